@@ -1,0 +1,125 @@
+"""Geometry, energy and stress: pure functions of (foam, settings). Nothing here mutates.
+
+Units are the paper's dimensionless ones: lengths in the datafile's units, tensions in units
+of gamma_eq, surfactant concentration in units of Gamma_eq.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernel
+from .mesh import Foam
+
+
+def seg_lengths(foam: Foam) -> np.ndarray:
+    """(S,) segment lengths."""
+    d = foam.seg_vectors()
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+def seg_tensions(foam: Foam, E_hat: float) -> np.ndarray:
+    """(S,) tension gamma = gamma_eq * (1 - E_hat ln Gamma), Gamma = m / l (Eq. 6)."""
+    gamma_eq = np.repeat(foam.film_tension, np.diff(foam.film_start))
+    if E_hat == 0.0:
+        return gamma_eq.copy()
+    conc = foam.seg_mass / seg_lengths(foam)
+    return gamma_eq * (1.0 - E_hat * np.log(conc))
+
+
+def bubble_areas(foam: Foam) -> np.ndarray:
+    """(B,) signed areas of the bubbles (counter-clockwise loops are positive)."""
+    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
+    return kernel.bubble_areas(
+        foam.pos,
+        foam.seg_a,
+        foam.seg_b,
+        foam.seg_wrap,
+        periods,
+        foam.film_start,
+        foam.bubble_start,
+        foam.bubble_film,
+        foam.bubble_sign,
+    )
+
+
+def film_lengths(foam: Foam) -> np.ndarray:
+    """(F,) film lengths (sum of their segments)."""
+    return np.add.reduceat(seg_lengths(foam), foam.film_start[:-1]) if foam.n_films else np.zeros(0)
+
+
+def energy(foam: Foam, E_hat: float = 0.0) -> float:
+    """Total film energy: sum of length x tension. With E_hat = 0 this is sum of gamma_eq*l."""
+    return float(np.sum(seg_tensions(foam, E_hat) * seg_lengths(foam)))
+
+
+def mu2(areas: np.ndarray) -> float:
+    """Polydispersity mu2 = <(A - A_av)^2> / A_av^2."""
+    if len(areas) == 0:
+        return float("nan")
+    a = np.asarray(areas, dtype=float)
+    return float(np.mean((a - a.mean()) ** 2) / a.mean() ** 2)
+
+
+def mean_area(foam: Foam) -> float:
+    """A_av: box area / n on a torus, else the mean bubble area (nan with no bubbles)."""
+    if foam.n_bubbles == 0:
+        return float("nan")
+    if foam.periods is not None:
+        return foam.box_area / foam.n_bubbles
+    return float(np.mean(bubble_areas(foam)))
+
+
+def stress(foam: Foam, E_hat: float) -> dict[str, float]:
+    """The film (tension) part of the 2D stress tensor by the paper's Eq. 7, normalised.
+
+    sigma_ij = (1 / (n A_av)) * sum_segments gamma_i l_i t_i t_j, with t the unit segment
+    vector, then divided by gamma_eq / sqrt(A_av) (gamma_eq = 1). ``sxy_uniform`` uses the
+    length-weighted mean tension gamma_av on every segment (the paper's dashed curves).
+    Pressure contributes only to the isotropic part and is left out, as in the paper.
+    """
+    d = foam.seg_vectors()
+    length = np.hypot(d[:, 0], d[:, 1])
+    gamma = seg_tensions(foam, E_hat)
+    total_len = float(length.sum())
+    gamma_av = float(np.sum(gamma * length) / total_len) if total_len > 0 else float("nan")
+    a_av = mean_area(foam)
+    area = foam.box_area if foam.periods is not None else a_av * foam.n_bubbles
+    scale = np.sqrt(a_av) / area  # 1/(n A_av), then normalised by gamma_eq/sqrt(A_av)
+    # gamma l t_i t_j = gamma d_i d_j / l
+    w = gamma / length
+    sxx = float(np.sum(w * d[:, 0] ** 2) * scale)
+    syy = float(np.sum(w * d[:, 1] ** 2) * scale)
+    sxy = float(np.sum(w * d[:, 0] * d[:, 1]) * scale)
+    sxy_uniform = float(gamma_av * np.sum(d[:, 0] * d[:, 1] / length) * scale)
+    return {
+        "sxx": sxx,
+        "syy": syy,
+        "sxy": sxy,
+        "sxy_uniform": sxy_uniform,
+        "gamma_av": gamma_av,
+        "strain": float(foam.strain),
+        "time": float(foam.time),
+    }
+
+
+def surfactant_mass(foam: Foam) -> float:
+    return float(np.sum(foam.seg_mass))
+
+
+def vertex_angles(foam: Foam) -> list[np.ndarray]:
+    """For every three-film vertex, the three angles (degrees) between its films' end segments."""
+    d = foam.seg_vectors()
+    dirs: dict[int, list[np.ndarray]] = {}
+    for f in range(foam.n_films):
+        s0, s1 = foam.film_start[f], foam.film_start[f + 1] - 1
+        dirs.setdefault(int(foam.seg_a[s0]), []).append(d[s0])
+        dirs.setdefault(int(foam.seg_b[s1]), []).append(-d[s1])
+    out = []
+    for p, vs in dirs.items():
+        if len(vs) != 3 or foam.fixed[p]:
+            continue
+        ang = np.sort(np.mod([np.arctan2(v[1], v[0]) for v in vs], 2 * np.pi))
+        gaps = np.diff(np.concatenate([ang, [ang[0] + 2 * np.pi]]))
+        out.append(np.degrees(gaps))
+    return out

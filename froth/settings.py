@@ -1,0 +1,157 @@
+"""Physics and numerics settings: one registry, shared by the language, the kernel and dumps.
+
+Every setting has a name (SPEC.md's spellings are a contract), a kind, a default and a
+one-line meaning. ``Settings`` holds the values; unknown names are errors.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .errors import FrothError
+
+
+@dataclass(frozen=True)
+class Setting:
+    name: str
+    kind: str  # "float", "int", "bool", "choice", "float_or_auto"
+    default: object
+    doc: str
+    choices: tuple[str, ...] = ()
+    minimum: float | None = None  # inclusive lower bound for numbers
+    positive: bool = False  # strictly > 0
+
+
+REGISTRY: dict[str, Setting] = {}
+
+
+def _reg(*args, **kw) -> None:
+    s = Setting(*args, **kw)
+    REGISTRY[s.name.lower()] = s
+
+
+_reg("E_hat", "float", 1.0, "Gibbs elasticity E/gamma_eq in gamma = 1 - E_hat ln Gamma (Eq. 6)", minimum=0.0)
+_reg("mu_hat", "float", 1.0, "surfactant drag mu/lambda (Eq. 3)", positive=True)
+_reg("lambda", "float", 1.0, "wall drag lambda (Eqs. 1, 4)", positive=True)
+_reg(
+    "D_m",
+    "float_or_auto",
+    "auto",
+    "vertex surfactant exchange coefficient of Eq. 5; auto = Gamma_eq/(mu*sqrt(A_av))",
+    minimum=0.0,
+)
+_reg("C_w", "float", 50.0, "ideal-gas constant: P*A = C_w for a bubble of the average area", positive=True)
+_reg("pressure", "choice", "gas", "bubble pressure: gas (P*A = C_w) or exact (area constraint)", choices=("gas", "exact"))
+_reg("l_min", "float", 0.021, "shortest segment; a one-segment film shorter than this T1s", positive=True)
+_reg("l_max", "float", 0.12, "longest segment; longer ones are split", positive=True)
+_reg("dt", "float_or_auto", "auto", "time step; auto = the largest stable step, at most 1e-4", positive=True)
+_reg("dt_max", "float", 1e-4, "upper bound on the automatic time step", positive=True)
+_reg("rate", "float", 1.0, "shear rate used when a shear command gives none", positive=True)
+_reg(
+    "exchange",
+    "choice",
+    "pairwise",
+    "Eq. 5 read as pairwise exchange between every two films at a vertex, or cyclic (literal)",
+    choices=("pairwise", "cyclic"),
+)
+_reg("vertex_pressure", "bool", True, "bubble pressures also push vertices (off = the paper's Eq. 4 literally)")
+_reg("relax_tol", "float", 1e-3, "speed below which relax until/quasi-static shear stop", positive=True)
+_reg("max_time", "float", 1e4, "longest simulated time any single relax may take", positive=True)
+_reg("safety", "float", 0.5, "fraction of the smallest stability limit used by dt auto", positive=True)
+_reg("record_every", "int", 10, "record a CSV row every this many steps", positive=True)
+_reg("progress", "bool", True, "show a progress bar on a terminal for long runs")
+
+
+def lookup(name: str) -> Setting:
+    s = REGISTRY.get(name.lower())
+    if s is None:
+        close = [k.name for k in REGISTRY.values() if k.name.lower().startswith(name.lower()[:2])]
+        hint = f"did you mean {', '.join(close)}?" if close else "`help set` lists the settings"
+        raise FrothError(f"unknown setting '{name}'", hint=hint)
+    return s
+
+
+def coerce(setting: Setting, value: object) -> object:
+    """Check and convert a value for a setting; raise FrothError with what was expected."""
+    name = setting.name
+    if setting.kind == "choice":
+        v = str(value).lower()
+        if v not in setting.choices:
+            raise FrothError(f"setting {name} must be one of {', '.join(setting.choices)}, not '{value}'")
+        return v
+    if setting.kind == "bool":
+        if isinstance(value, str):
+            v = value.lower()
+            if v in ("on", "true", "yes", "1"):
+                return True
+            if v in ("off", "false", "no", "0"):
+                return False
+            raise FrothError(f"setting {name} is on or off, not '{value}'")
+        return bool(value)
+    if setting.kind == "float_or_auto" and isinstance(value, str) and value.lower() == "auto":
+        return "auto"
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            raise FrothError(f"setting {name} needs a number, not '{value}'") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise FrothError(f"setting {name} needs a number, not {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise FrothError(f"setting {name} needs a finite number, not {value}")
+    if setting.positive and v <= 0:
+        raise FrothError(f"setting {name} must be positive, not {value}")
+    if setting.minimum is not None and v < setting.minimum:
+        raise FrothError(f"setting {name} must be at least {setting.minimum}, not {value}")
+    if setting.kind == "int":
+        if v != int(v):
+            raise FrothError(f"setting {name} needs a whole number, not {value}")
+        return int(v)
+    return v
+
+
+class Settings:
+    """The values of every registered setting. Attribute access by exact name (``s.E_hat``)."""
+
+    def __init__(self, **values):
+        object.__setattr__(self, "_values", {k: s.default for k, s in REGISTRY.items()})
+        for k, v in values.items():
+            self.set(k, v)
+
+    def set(self, name: str, value: object) -> None:
+        s = lookup(name)
+        self._values[s.name.lower()] = coerce(s, value)
+
+    def get(self, name: str) -> object:
+        return self._values[lookup(name).name.lower()]
+
+    def __getattr__(self, name: str) -> object:
+        try:
+            return self._values[name.lower()]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name: str, value: object) -> None:
+        self.set(name, value)
+
+    def copy(self) -> Settings:
+        new = Settings()
+        new._values.update(self._values)
+        return new
+
+    def changed(self) -> dict[str, object]:
+        """Settings that differ from their defaults, by their registered spelling."""
+        return {
+            REGISTRY[k].name: v for k, v in self._values.items() if v != REGISTRY[k].default
+        }
+
+    def as_dict(self) -> dict[str, object]:
+        return {REGISTRY[k].name: v for k, v in self._values.items()}
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Settings) and self._values == other._values
+
+    def __repr__(self) -> str:
+        return f"Settings({self.changed()})"
