@@ -1,7 +1,8 @@
 """froth: a scripted geometry kernel for two-dimensional dry foams (Viscous Froth with surfactant)."""
 
+from .build import build_foam
 from .errors import FrothError
-from .mesh import Foam, build_foam
+from .mesh import Foam
 from .settings import Settings
 
 __version__ = "0.1.0"

@@ -11,8 +11,9 @@ from numba import njit
 
 
 @njit(cache=True)
-def bubble_areas(pos, seg_a, seg_b, seg_wrap, periods, film_start, bubble_start, bubble_film,
-                 bubble_sign):
+def bubble_areas(
+    pos, seg_a, seg_b, seg_wrap, periods, film_start, bubble_start, bubble_film, bubble_sign
+):
     """(B,) signed bubble areas by the shoelace formula along each unwrapped loop."""
     nb = len(bubble_start) - 1
     out = np.zeros(nb)

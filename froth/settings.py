@@ -31,7 +31,13 @@ def _reg(*args, **kw) -> None:
     REGISTRY[s.name.lower()] = s
 
 
-_reg("E_hat", "float", 1.0, "Gibbs elasticity E/gamma_eq in gamma = 1 - E_hat ln Gamma (Eq. 6)", minimum=0.0)
+_reg(
+    "E_hat",
+    "float",
+    1.0,
+    "Gibbs elasticity E/gamma_eq in gamma = 1 - E_hat ln Gamma (Eq. 6)",
+    minimum=0.0,
+)
 _reg("mu_hat", "float", 1.0, "surfactant drag mu/lambda (Eq. 3)", positive=True)
 _reg("lambda", "float", 1.0, "wall drag lambda (Eqs. 1, 4)", positive=True)
 _reg(
@@ -41,11 +47,35 @@ _reg(
     "vertex surfactant exchange coefficient of Eq. 5; auto = Gamma_eq/(mu*sqrt(A_av))",
     minimum=0.0,
 )
-_reg("C_w", "float", 50.0, "ideal-gas constant: P*A = C_w for a bubble of the average area", positive=True)
-_reg("pressure", "choice", "gas", "bubble pressure: gas (P*A = C_w) or exact (area constraint)", choices=("gas", "exact"))
-_reg("l_min", "float", 0.021, "shortest segment; a one-segment film shorter than this T1s", positive=True)
+_reg(
+    "C_w",
+    "float",
+    50.0,
+    "ideal-gas constant: P*A = C_w for a bubble of the average area",
+    positive=True,
+)
+_reg(
+    "pressure",
+    "choice",
+    "gas",
+    "bubble pressure: gas (P*A = C_w) or exact (area constraint)",
+    choices=("gas", "exact"),
+)
+_reg(
+    "l_min",
+    "float",
+    0.021,
+    "shortest segment; a one-segment film shorter than this T1s",
+    positive=True,
+)
 _reg("l_max", "float", 0.12, "longest segment; longer ones are split", positive=True)
-_reg("dt", "float_or_auto", "auto", "time step; auto = the largest stable step, at most 1e-4", positive=True)
+_reg(
+    "dt",
+    "float_or_auto",
+    "auto",
+    "time step; auto = the largest stable step, at most 1e-4",
+    positive=True,
+)
 _reg("dt_max", "float", 1e-4, "upper bound on the automatic time step", positive=True)
 _reg("rate", "float", 1.0, "shear rate used when a shear command gives none", positive=True)
 _reg(
@@ -55,10 +85,27 @@ _reg(
     "Eq. 5 read as pairwise exchange between every two films at a vertex, or cyclic (literal)",
     choices=("pairwise", "cyclic"),
 )
-_reg("vertex_pressure", "bool", True, "bubble pressures also push vertices (off = the paper's Eq. 4 literally)")
-_reg("relax_tol", "float", 1e-3, "speed below which relax until/quasi-static shear stop", positive=True)
+_reg(
+    "vertex_pressure",
+    "bool",
+    True,
+    "bubble pressures also push vertices (off = the paper's Eq. 4 literally)",
+)
+_reg(
+    "relax_tol",
+    "float",
+    1e-3,
+    "speed below which relax until/quasi-static shear stop",
+    positive=True,
+)
 _reg("max_time", "float", 1e4, "longest simulated time any single relax may take", positive=True)
-_reg("safety", "float", 0.5, "fraction of the smallest stability limit used by dt auto", positive=True)
+_reg(
+    "safety",
+    "float",
+    0.5,
+    "fraction of the smallest stability limit used by dt auto",
+    positive=True,
+)
 _reg("record_every", "int", 10, "record a CSV row every this many steps", positive=True)
 _reg("progress", "bool", True, "show a progress bar on a terminal for long runs")
 
@@ -78,7 +125,9 @@ def coerce(setting: Setting, value: object) -> object:
     if setting.kind == "choice":
         v = str(value).lower()
         if v not in setting.choices:
-            raise FrothError(f"setting {name} must be one of {', '.join(setting.choices)}, not '{value}'")
+            raise FrothError(
+                f"setting {name} must be one of {', '.join(setting.choices)}, not '{value}'"
+            )
         return v
     if setting.kind == "bool":
         if isinstance(value, str):
@@ -143,9 +192,7 @@ class Settings:
 
     def changed(self) -> dict[str, object]:
         """Settings that differ from their defaults, by their registered spelling."""
-        return {
-            REGISTRY[k].name: v for k, v in self._values.items() if v != REGISTRY[k].default
-        }
+        return {REGISTRY[k].name: v for k, v in self._values.items() if v != REGISTRY[k].default}
 
     def as_dict(self) -> dict[str, object]:
         return {REGISTRY[k].name: v for k, v in self._values.items()}

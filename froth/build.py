@@ -1,0 +1,326 @@
+"""Assemble a Foam from datafile elements (vertices, edges, faces) and check it on load."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import FrothError, SourceLoc
+from .mesh import Foam
+
+AREA_SUM_RTOL = 1e-8  # bubble areas must tile the torus to this relative precision
+
+
+@dataclass
+class EdgeSpec:
+    """One datafile edge: a straight segment between two vertex ids."""
+
+    id: int
+    a: int  # vertex id
+    b: int  # vertex id
+    wrap: tuple[int, int] = (0, 0)
+    tension: float = 1.0
+    mass: float | None = None  # surfactant mass; None = Gamma_eq * length
+    loc: SourceLoc | None = None
+
+
+@dataclass
+class FaceSpec:
+    """One datafile face: a signed loop of edge ids."""
+
+    id: int
+    edges: list[int]  # signed edge ids
+    area: float | None = None  # target area; None = the area as given
+    loc: SourceLoc | None = None
+
+
+@dataclass
+class VertexSpec:
+    id: int
+    x: float
+    y: float
+    fixed: bool = False
+    loc: SourceLoc | None = None
+
+
+def build_foam(
+    vertices: list[VertexSpec],
+    edges: list[EdgeSpec],
+    faces: list[FaceSpec],
+    periods: np.ndarray | None = None,
+) -> Foam:
+    """Assemble a Foam from datafile elements and check it (see SPEC.md, "On load").
+
+    Point order is vertex order; films are discovered as chains of edges through vertices
+    with exactly two edges, in the order of their first edge. Raises FrothError with the
+    location of the offending element.
+    """
+    vid: dict[int, int] = {}
+    for v in vertices:
+        if v.id in vid:
+            raise FrothError(f"duplicate vertex id {v.id}", v.loc)
+        vid[v.id] = len(vid)
+    P = len(vertices)
+    pos = np.array([[v.x, v.y] for v in vertices], dtype=float).reshape(P, 2)
+    fixed = np.array([v.fixed for v in vertices], dtype=bool)
+    if periods is not None:
+        periods = np.asarray(periods, dtype=float)
+        if periods.shape != (2, 2) or abs(np.linalg.det(periods)) < 1e-300:
+            raise FrothError("the torus periods must be two independent vectors")
+
+    eid: dict[int, int] = {}
+    ea = np.empty(len(edges), dtype=np.int64)
+    eb = np.empty(len(edges), dtype=np.int64)
+    for k, e in enumerate(edges):
+        if e.id in eid:
+            raise FrothError(f"duplicate edge id {e.id}", e.loc)
+        eid[e.id] = k
+        for end in (e.a, e.b):
+            if end not in vid:
+                raise FrothError(f"edge {e.id} uses undefined vertex {end}", e.loc)
+        ea[k], eb[k] = vid[e.a], vid[e.b]
+        if ea[k] == eb[k] and tuple(e.wrap) == (0, 0):
+            raise FrothError(f"edge {e.id} starts and ends at vertex {e.a}", e.loc)
+        if periods is None and tuple(e.wrap) != (0, 0):
+            raise FrothError(f"edge {e.id} has a wrap but there is no torus", e.loc)
+        if not e.tension > 0:
+            raise FrothError(f"edge {e.id} needs a positive tension, not {e.tension}", e.loc)
+        if e.mass is not None and not e.mass > 0:
+            raise FrothError(f"edge {e.id} needs a positive surfactant mass, not {e.mass}", e.loc)
+
+    # incidence: point -> list of (edge index, +1 if the edge starts there else -1)
+    inc: list[list[tuple[int, int]]] = [[] for _ in range(P)]
+    for k in range(len(edges)):
+        inc[ea[k]].append((k, +1))
+        inc[eb[k]].append((k, -1))
+    is_vertex = np.zeros(P, dtype=bool)
+    for p in range(P):
+        deg = len(inc[p])
+        v = vertices[p]
+        if deg == 0:
+            raise FrothError(f"vertex {v.id} is on no edge", v.loc)
+        if deg > 3:
+            raise FrothError(
+                f"vertex {v.id} has {deg} edges; dry-foam vertices have three films", v.loc
+            )
+        if deg == 1 and not fixed[p]:
+            raise FrothError(
+                f"vertex {v.id} ends a film but is not fixed", v.loc, hint="add `fixed`"
+            )
+        is_vertex[p] = fixed[p] or deg != 2
+
+    # films: chains of edges through two-edge points
+    edge_seg = np.full(len(edges), -1, dtype=np.int64)  # edge -> segment
+    edge_dir = np.zeros(len(edges), dtype=np.int64)  # +1 edge along the film, -1 against
+    seg_a, seg_b, seg_wrap, seg_mass, seg_edge = [], [], [], [], []
+    film_start = [0]
+    film_tension = []
+
+    def other_edge(p: int, k: int) -> tuple[int, int]:
+        (k1, s1), (k2, s2) = inc[p]
+        return (k2, s2) if k1 == k else (k1, s1)
+
+    for k0 in range(len(edges)):
+        if edge_seg[k0] >= 0:
+            continue
+        # walk backwards from the start of edge k0 to a vertex (or round a closed loop)
+        k, d = k0, +1
+        while True:
+            p = ea[k] if d > 0 else eb[k]
+            if is_vertex[p]:
+                break
+            k2, s2 = other_edge(p, k)
+            # the previous edge must end at p when followed along the film
+            k, d = k2, -s2
+            if k == k0:
+                break
+        start_k, start_d = k, d
+        chain = []
+        k, d = start_k, start_d
+        while True:
+            chain.append((k, d))
+            p = eb[k] if d > 0 else ea[k]
+            if is_vertex[p]:
+                break
+            k2, s2 = other_edge(p, k)
+            k, d = k2, s2
+            if k == start_k:
+                break
+        tension = edges[chain[0][0]].tension
+        for k, d in chain:
+            e = edges[k]
+            if e.tension != tension:
+                raise FrothError(
+                    f"edges {edges[chain[0][0]].id} and {e.id} are one film but have different "
+                    "tensions",
+                    e.loc,
+                )
+            edge_seg[k] = len(seg_a)
+            edge_dir[k] = d
+            a, b = (ea[k], eb[k]) if d > 0 else (eb[k], ea[k])
+            w = np.asarray(e.wrap, dtype=np.int64) * d
+            seg_a.append(a)
+            seg_b.append(b)
+            seg_wrap.append(w)
+            seg_mass.append(e.mass)
+            seg_edge.append(k)
+        if not is_vertex[seg_a[film_start[-1]]]:
+            # a closed film with no vertex: its first point becomes its vertex
+            is_vertex[seg_a[film_start[-1]]] = True
+        film_start.append(len(seg_a))
+        film_tension.append(tension)
+
+    S = len(seg_a)
+    seg_a = np.array(seg_a, dtype=np.int64)
+    seg_b = np.array(seg_b, dtype=np.int64)
+    seg_wrap = np.array(seg_wrap, dtype=np.int64).reshape(S, 2)
+    film_start = np.array(film_start, dtype=np.int64)
+    F = len(film_start) - 1
+    d = pos[seg_b] - pos[seg_a]
+    if periods is not None:
+        d = d + seg_wrap @ periods
+    length = np.hypot(d[:, 0], d[:, 1])
+    for s in range(S):
+        if length[s] == 0.0:
+            e = edges[seg_edge[s]]
+            raise FrothError(f"edge {e.id} has zero length", e.loc)
+    mass = np.array([length[s] if m is None else m for s, m in enumerate(seg_mass)], dtype=float)
+    seg_film = np.repeat(np.arange(F), np.diff(film_start))
+
+    # bubbles
+    film_left = np.full(F, -1, dtype=np.int64)
+    film_right = np.full(F, -1, dtype=np.int64)
+    bubble_start = [0]
+    bubble_film: list[int] = []
+    bubble_sign: list[int] = []
+    fid: dict[int, int] = {}
+    for b, face in enumerate(faces):
+        if face.id in fid:
+            raise FrothError(f"duplicate face id {face.id}", face.loc)
+        fid[face.id] = b
+        if not face.edges:
+            raise FrothError(f"face {face.id} has no edges", face.loc)
+        steps = []  # (segment, direction along the film)
+        for se in face.edges:
+            if abs(se) not in eid or se == 0:
+                raise FrothError(f"face {face.id} uses undefined edge {abs(se)}", face.loc)
+            k = eid[abs(se)]
+            steps.append((edge_seg[k], edge_dir[k] * (1 if se > 0 else -1), se))
+        # closure through points and wraps
+        wsum = np.zeros(2, dtype=np.int64)
+        for i, (s, dirn, se) in enumerate(steps):
+            s2, dir2, se2 = steps[(i + 1) % len(steps)]
+            end = seg_b[s] if dirn > 0 else seg_a[s]
+            start2 = seg_a[s2] if dir2 > 0 else seg_b[s2]
+            if end != start2:
+                raise FrothError(
+                    f"face {face.id} does not close: edge {se} ends at vertex "
+                    f"{vertices[end].id} but edge {se2} starts at vertex {vertices[start2].id}",
+                    face.loc,
+                )
+            wsum += seg_wrap[s] * dirn
+        if wsum.any():
+            raise FrothError(
+                f"face {face.id} does not close through its wraps (they add up to "
+                f"{tuple(int(x) for x in wsum)}, not (0, 0))",
+                face.loc,
+            )
+        # rotate the loop to start at a film end, then group segments into films
+        n = len(steps)
+        first = None
+        for i, (s, dirn, _) in enumerate(steps):
+            p = seg_a[s] if dirn > 0 else seg_b[s]
+            if is_vertex[p]:
+                first = i
+                break
+        if first is None:
+            raise FrothError(f"face {face.id} touches no vertex", face.loc)
+        steps = steps[first:] + steps[:first]
+        i = 0
+        loop = []
+        while i < n:
+            s, dirn, se = steps[i]
+            f = int(seg_film[s])
+            lo, hi = film_start[f], film_start[f + 1]
+            want = list(range(lo, hi)) if dirn > 0 else list(range(hi - 1, lo - 1, -1))
+            got = [st[0] for st in steps[i : i + len(want)]]
+            dirs = [st[1] for st in steps[i : i + len(want)]]
+            if got != want or any(x != dirn for x in dirs):
+                raise FrothError(
+                    f"face {face.id} enters the film of edge {abs(se)} but does not follow it "
+                    "from one vertex to the other",
+                    face.loc,
+                )
+            loop.append((f, dirn))
+            i += len(want)
+        for f, dirn in loop:
+            side = film_left if dirn > 0 else film_right
+            if side[f] >= 0:
+                e = edges[seg_edge[film_start[f]]]
+                raise FrothError(
+                    f"face {face.id} uses the film of edge {e.id} in the same direction as face "
+                    f"{faces[side[f]].id}",
+                    face.loc,
+                )
+            side[f] = b
+            bubble_film.append(f)
+            bubble_sign.append(dirn)
+        bubble_start.append(len(bubble_film))
+
+    foam = Foam(
+        pos=pos,
+        fixed=fixed,
+        is_vertex=is_vertex,
+        seg_a=seg_a,
+        seg_b=seg_b,
+        seg_wrap=seg_wrap,
+        seg_mass=mass,
+        film_start=film_start,
+        film_tension=np.array(film_tension, dtype=float),
+        film_left=film_left,
+        film_right=film_right,
+        bubble_start=np.array(bubble_start, dtype=np.int64),
+        bubble_film=np.array(bubble_film, dtype=np.int64),
+        bubble_sign=np.array(bubble_sign, dtype=np.int64),
+        target_area=np.zeros(len(faces)),
+        periods=periods,
+    )
+
+    from .geometry import bubble_areas
+
+    area = bubble_areas(foam)
+    for b, face in enumerate(faces):
+        if not area[b] > 0:
+            raise FrothError(
+                f"face {face.id} has area {area[b]:.6g}; a bubble's area must be positive",
+                face.loc,
+                hint="list its edges counter-clockwise (reverse the loop and every sign)",
+            )
+        if face.area is not None and not face.area > 0:
+            raise FrothError(
+                f"face {face.id} has target area {face.area}; it must be positive", face.loc
+            )
+        foam.target_area[b] = area[b] if face.area is None else face.area
+    if faces and periods is not None:
+        for f in range(F):
+            if film_left[f] < 0 or film_right[f] < 0:
+                e = edges[seg_edge[film_start[f]]]
+                n_faces = int(film_left[f] >= 0) + int(film_right[f] >= 0)
+                raise FrothError(
+                    f"the film of edge {e.id} is on {n_faces} face(s); on a torus every film "
+                    "borders two bubbles, once in each direction",
+                    e.loc,
+                )
+        if foam.euler != 0:
+            raise FrothError(
+                f"V - E + F = {foam.n_vertices} - {F} + {len(faces)} = {foam.euler}; on a torus "
+                "it must be 0"
+            )
+        total, box = float(area.sum()), foam.box_area
+        if abs(total - box) > AREA_SUM_RTOL * box:
+            raise FrothError(
+                f"the bubble areas add up to {total:.10g} but the box area is {box:.10g}",
+                hint="a face is missing, repeated or overlaps another",
+            )
+    return foam
