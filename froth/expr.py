@@ -1,0 +1,186 @@
+"""Arithmetic expressions: the grammar in ``grammar/expr.lark`` and its evaluator.
+
+``parse(text)`` gives a lark tree (see the top of ``expr.lark`` for its shape);
+``evaluate(tree, env)`` turns it into a float, raising FrothError with the file, line, column
+and a caret for unknown names, bad calls, division by zero and non-finite results.
+Trees from any grammar that imports ``expr.lark`` evaluate too (their rule names carry an
+``expr__`` prefix, which is stripped).
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+from collections.abc import Callable
+from functools import cache
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedInput
+
+from .errors import FrothError, SourceLoc
+
+CONSTANTS: dict[str, float] = {"pi": math.pi, "e": math.e}
+
+# name -> (function, number of arguments or None for one or more)
+FUNCTIONS: dict[str, tuple[Callable[..., float], int | None]] = {
+    "sqrt": (math.sqrt, 1),
+    "sin": (math.sin, 1),
+    "cos": (math.cos, 1),
+    "tan": (math.tan, 1),
+    "asin": (math.asin, 1),
+    "acos": (math.acos, 1),
+    "atan": (math.atan, 1),
+    "exp": (math.exp, 1),
+    "log": (math.log, 1),
+    "abs": (abs, 1),
+    "atan2": (math.atan2, 2),
+    "min": (min, None),
+    "max": (max, None),
+}
+
+
+def grammar_text(name: str) -> str:
+    """The text of a grammar file shipped in ``froth.grammar`` (e.g. ``"expr.lark"``)."""
+    return importlib.resources.files("froth.grammar").joinpath(name).read_text(encoding="utf-8")
+
+
+@cache
+def _parser(start: str) -> Lark:
+    text = grammar_text("expr.lark") + "\n%import common.WS\n%ignore WS\n"
+    return Lark(text, start=start, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+
+
+def parse(text: str, file: str = "<input>", start: str = "expr") -> Tree | Token:
+    """Parse one expression (``start`` = ``"expr"`` or ``"value"``). Raises FrothError."""
+    try:
+        return _parser(start).parse(text)
+    except UnexpectedInput as err:
+        line_text = (
+            text.splitlines()[err.line - 1] if 0 < err.line <= len(text.splitlines()) else text
+        )
+        loc = SourceLoc(file, err.line, err.column, line_text)
+        raise FrothError(f"not an arithmetic expression: {text.strip()!r}", loc) from None
+
+
+def _kind(tree: Tree) -> str:
+    return str(tree.data).rsplit("__", 1)[-1]
+
+
+def _loc(node: Tree | Token, file: str, source: str | None) -> SourceLoc | None:
+    if isinstance(node, Token):
+        line, column = node.line, node.column
+    else:
+        meta = node.meta
+        if meta.empty:
+            return SourceLoc(file)
+        line, column = meta.line, meta.column
+    if line is None:
+        return SourceLoc(file)
+    text = None
+    if source is not None:
+        lines = source.splitlines()
+        if 0 < line <= len(lines):
+            text = lines[line - 1]
+    return SourceLoc(file, line, column, text)
+
+
+def evaluate(
+    tree: Tree | Token, env: dict[str, float], file: str = "<input>", source: str | None = None
+) -> float:
+    """The value of an expression tree. ``env`` maps names to numbers (it shadows pi and e).
+
+    ``source`` is the text the tree was parsed from; with it, errors show the line and a caret.
+    """
+
+    def fail(msg: str, node: Tree | Token, hint: str | None = None) -> FrothError:
+        return FrothError(msg, _loc(node, file, source), hint=hint)
+
+    def ev(node: Tree | Token) -> float:
+        if isinstance(node, Token):  # a bare terminal (a grammar that inlined `number`)
+            return float(node) if node.type.endswith("NUMBER") else name(node)
+        kind = _kind(node)
+        c = node.children
+        if kind == "number":
+            return float(c[0])
+        if kind == "name":
+            return name(c[0])
+        if kind == "neg":
+            return -ev(c[0])
+        if kind == "pos":
+            return +ev(c[0])
+        if kind in ("add", "sub", "mul", "div", "pow"):
+            a, b = ev(c[0]), ev(c[1])
+            if kind == "add":
+                r = a + b
+            elif kind == "sub":
+                r = a - b
+            elif kind == "mul":
+                r = a * b
+            elif kind == "div":
+                if b == 0:
+                    raise fail("division by zero", c[1])
+                r = a / b
+            else:
+                try:
+                    r = a**b
+                except ZeroDivisionError:
+                    raise fail(
+                        f"{a:g} cannot be raised to the negative power {b:g}", node
+                    ) from None
+                except OverflowError:
+                    raise fail("the power is too large", node) from None
+                if isinstance(r, complex):
+                    raise fail(
+                        f"a negative number ({a:g}) to a fractional power ({b:g}) is not real",
+                        node,
+                    )
+            return finite(r, node)
+        if kind == "call":
+            fname = str(c[0])
+            args = [a for a in c[1:] if a is not None]
+            if fname not in FUNCTIONS:
+                raise fail(
+                    f"unknown function '{fname}'",
+                    c[0],
+                    hint="functions: " + ", ".join(FUNCTIONS),
+                )
+            fn, arity = FUNCTIONS[fname]
+            if arity is not None and len(args) != arity:
+                raise fail(
+                    f"{fname} takes {arity} argument{'s' if arity != 1 else ''}, not {len(args)}",
+                    node,
+                )
+            if arity is None and not args:
+                raise fail(f"{fname} needs at least one argument", node)
+            values = [ev(a) for a in args]
+            try:
+                r = fn(*values)
+            except (ValueError, OverflowError):
+                shown = ", ".join(f"{v:g}" for v in values)
+                raise fail(f"{fname}({shown}) is not defined", node) from None
+            return finite(float(r), node)
+        raise fail(f"not an arithmetic expression ({kind})", node)
+
+    def name(tok: Token) -> float:
+        key = str(tok)
+        if key in env:
+            return float(env[key])
+        if key in CONSTANTS:
+            return CONSTANTS[key]
+        known = sorted(env)
+        hint = f"defined names: {', '.join(known)}" if known else None
+        if key in FUNCTIONS:
+            hint = f"{key} is a function: write {key}(...)"
+        raise fail(f"unknown name '{key}'", tok, hint=hint)
+
+    def finite(r: float, node: Tree | Token) -> float:
+        if not math.isfinite(r):
+            raise fail("the result is not a finite number", node)
+        return r
+
+    return ev(tree)
+
+
+def evaluate_text(text: str, env: dict[str, float] | None = None, file: str = "<input>") -> float:
+    """Parse and evaluate one expression given as text."""
+    return evaluate(parse(text, file), env or {}, file, source=text)
