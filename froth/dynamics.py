@@ -1,33 +1,498 @@
-"""Protocols: relax, shear, oscillate. The only place (with froth.topology) that mutates a Foam.
-
-API used by the interpreter (signatures are stable; bodies land with the kernel issue):
+"""Protocols: relax, shear, oscillate — the Viscous Froth with surfactant transport driven in
+time. With froth.topology, the only code that mutates a Foam.
 
     relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None) -> dict
     shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None) -> dict
     oscillate(foam, settings, amp, omega, cycles, *, recorder=None, interrupt=None) -> dict
 
-``recorder`` is a ``Recorder`` (or anything with ``row(dict)``); ``interrupt`` is a
+``recorder`` is anything with ``row(dict)`` (keys: SPEC.md's CSV columns); ``interrupt`` a
 ``threading.Event``: when set, the run stops at the next safe point with the foam intact and
-raises ``FrothInterrupted``. Each returns a summary dict (steps, time, strain, dt, binding
-stability limit, T1 count).
+raises ``FrothInterrupted``. Each returns a summary dict.
+
+How the paper's equations are read (docs/physics.md has the derivations):
+  Eq. 1  interior point: lambda v_n = (F . n)/h + (P_left - P_right), F the net pull of its two
+         segments, h half their summed length; pressure enters through the variational area
+         gradient, 0.5 * rot(chord) per bubble, which is exactly Delta P * h for a straight pair.
+  Eq. 3  mu v_t = (gamma_next - gamma_prev)/h: zero when tension is uniform, so E_hat = 0 gives
+         the plain viscous froth exactly.
+  Eq. 4  vertex: lambda v = sum_i gamma_i u_i / sum_i l_i with u_i the unit vector from the vertex
+         along film i — the vertex moves toward the net pull (the paper's l_i points into the
+         vertex). Optionally (vertex_pressure, on by default) the same pressure force as above.
+  Eq. 5  pairwise: dm_i/dt = D_m sum_{j != i} (gamma_i - gamma_j) over the films at the vertex
+         (conserves mass; exchange cyclic is not implemented yet and is refused).
+  Eq. 6  gamma = gamma_eq (1 - E_hat ln(m / l)).
+  Gas    P_b = C_w (A0_b / A_av) / A_b: every bubble holds the gas that gives pressure C_w/A_av
+         at its own target area A0_b (one C_w for all bubbles would make them all equal-sized).
 """
 
 from __future__ import annotations
 
-from .errors import FrothError
+import math
+import os
+import sys
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernel, topology
+from .errors import FrothError, FrothInterrupted, StabilityError
+from .geometry import bubble_areas, mean_area, seg_lengths, seg_tensions
+from .mesh import Foam
+from .settings import Settings
+
+CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
+T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
+ROW_KEYS = (
+    "t",
+    "strain",
+    "sxy",
+    "sxy_uniform",
+    "sxx",
+    "syy",
+    "gamma_av",
+    "t1",
+    "energy",
+    "area_error",
+)
 
 
-def _unavailable(name: str):
-    raise FrothError(f"`{name}` is not available yet: the viscous froth kernel has not landed")
+@dataclass
+class Limits:
+    """Forward-Euler stability limits on dt for the current foam and settings."""
+
+    curvature: float
+    surfactant: float
+    gas: float
+    exchange: float
+
+    def items(self) -> list[tuple[str, float]]:
+        return [
+            ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
+            ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
+            ("gas stiffness (lambda A^2 / (C_b perimeter))", self.gas),
+            ("vertex exchange (2 l_min / 3 D_m E_hat gamma_eq)", self.exchange),
+        ]
+
+    def binding(self) -> tuple[str, float]:
+        return min(self.items(), key=lambda kv: kv[1])
 
 
-def relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None) -> dict:
-    _unavailable("relax")
+def d_m(foam: Foam, settings: Settings) -> float:
+    """D_m: the setting, or auto = Gamma_eq / (mu sqrt(A_av)) (the paper's definition with the
+    bubble size as the reference length)."""
+    if settings.D_m != "auto":
+        return float(settings.D_m)
+    a_av = mean_area(foam)
+    length = math.sqrt(a_av) if math.isfinite(a_av) else 1.0
+    return 1.0 / (settings.mu_hat * settings.get("lambda") * length)
 
 
-def shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None) -> dict:
-    _unavailable("shear")
+def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
+    """(B,) C_b with P_b = C_b / A_b."""
+    if foam.n_bubbles == 0:
+        return np.zeros(0)
+    a_av = mean_area(foam)
+    return settings.C_w * foam.target_area / a_av
 
 
-def oscillate(foam, settings, amp, omega, cycles, *, recorder=None, interrupt=None) -> dict:
-    _unavailable("oscillate")
+def stability_limits(foam: Foam, settings: Settings) -> Limits:
+    lam = settings.get("lambda")
+    mu = settings.mu_hat * lam
+    E = settings.E_hat
+    l_min = settings.l_min
+    inf = math.inf
+    gamma = seg_tensions(foam, E) if foam.n_segments else np.ones(1)
+    gmax = max(float(np.max(gamma)), float(np.max(foam.film_tension, initial=1.0)))
+    g0 = float(np.max(foam.film_tension, initial=1.0))
+    curvature = lam * l_min**2 / (2 * gmax)
+    surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
+    dm = d_m(foam, settings)
+    exchange = 2 * l_min / (3 * dm * E * g0) if E > 0 and dm > 0 else inf
+    gas = inf
+    if foam.n_bubbles and settings.pressure == "gas":
+        areas = np.abs(bubble_areas(foam))
+        lengths = seg_lengths(foam)
+        flen = np.add.reduceat(lengths, foam.film_start[:-1])
+        perim = np.add.reduceat(flen[foam.bubble_film], foam.bubble_start[:-1])
+        c = gas_constants(foam, settings)
+        gas = float(np.min(lam * areas**2 / (c * perim)))
+    return Limits(curvature, surfactant, gas, exchange)
+
+
+def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
+    """The step to use and a sentence saying why. A user-set dt above a limit is refused."""
+    limits = stability_limits(foam, settings)
+    name, value = limits.binding()
+    if settings.dt == "auto":
+        dt = min(settings.dt_max, settings.safety * value)
+        if dt == settings.dt_max:
+            return dt, f"dt = {dt:.3g} (dt_max; binding limit {name} = {value:.3g})"
+        return dt, f"dt = {dt:.3g} = {settings.safety:g} x the {name} limit {value:.3g}"
+    dt = float(settings.dt)
+    over = [(n, v) for n, v in limits.items() if dt > v]
+    if over:
+        n, v = min(over, key=lambda kv: kv[1])
+        raise StabilityError(
+            f"dt = {dt:.3g} is above the {n} stability limit {v:.3g}; the explicit step would "
+            "blow up",
+            hint=f"set dt auto, or set dt {settings.safety * v:.2g}",
+        )
+    return dt, f"dt = {dt:.3g} (set; binding limit {name} = {value:.3g})"
+
+
+class _Run:
+    """One protocol's state: derived per-segment arrays, rebuilt after topology changes."""
+
+    def __init__(
+        self, foam: Foam, settings: Settings, recorder, interrupt, label: str, total_steps: int
+    ):
+        self.foam = foam
+        self.s = settings
+        self.recorder = recorder
+        self.interrupt = interrupt
+        if settings.exchange != "pairwise":
+            raise FrothError("exchange cyclic is not implemented yet; use exchange pairwise")
+        if settings.l_max < 2.0 * settings.l_min:
+            raise FrothError(
+                f"l_max = {settings.l_max} must be at least twice l_min = {settings.l_min} "
+                "(a split segment must not be too short)"
+            )
+        self.pressure_mode = 0
+        if foam.n_bubbles:
+            self.pressure_mode = 1 if settings.pressure == "gas" else 2
+        self.gas_c = gas_constants(foam, settings)
+        self.pressure = np.zeros(foam.n_bubbles)
+        self.a_av = mean_area(foam) if foam.n_bubbles else 1.0
+        self.box_area = (
+            foam.box_area if foam.periods is not None else self.a_av * max(foam.n_bubbles, 1)
+        )
+        self.dm = d_m(foam, settings)
+        self.blocked: set[int] = set()
+        self.t1_new: list = []
+        self.splits = 0
+        self.merges = 0
+        self.steps = 0
+        self.worst_area = 0.0
+        self.label = label
+        self.total_steps = total_steps
+        self.started = _time.perf_counter()
+        self._bar = None
+        self._prepare()
+
+    # derived arrays ----------------------------------------------------------
+    def _prepare(self) -> None:
+        foam = self.foam
+        nseg = np.diff(foam.film_start)
+        seg_film = np.repeat(np.arange(foam.n_films), nseg)
+        self.seg_gamma0 = foam.film_tension[seg_film]
+        self.seg_left = foam.film_left[seg_film]
+        self.seg_right = foam.film_right[seg_film]
+        single = (nseg == 1).astype(np.int8)
+        for f in self.blocked:
+            if f < len(single) and single[f]:
+                single[f] = 2
+        # films ending at a fixed vertex never T1
+        v0, v1 = foam.film_vertices()
+        pinned = foam.fixed[v0] | foam.fixed[v1]
+        single[(single == 1) & pinned] = 2
+        self.seg_single = single[seg_film]
+        if foam.periods is None:
+            self.periods = np.zeros((2, 2))
+        else:
+            self.periods = foam.periods
+
+    def _topology(self) -> bool:
+        """Remesh and swap; True if anything changed."""
+        foam, s = self.foam, self.s
+        n_split, n_merge = topology.remesh(foam, s.l_min, s.l_max)
+        self.splits += n_split
+        self.merges += n_merge
+        changed = bool(n_split or n_merge)
+        lengths = None
+        for f in topology.t1_candidates(foam, s.l_min):
+            f = int(f)
+            if f in self.blocked:
+                continue
+            seg = foam.film_start[f]
+            lengths = foam.seg_vectors()[seg]
+            if math.hypot(*lengths) >= s.l_min:
+                continue
+            reason = topology.t1_blocked_reason(foam, f)
+            if reason is not None:
+                self.blocked.add(f)
+                changed = True
+                continue
+            event = topology.t1(foam, f, T1_LENGTH_FACTOR * s.l_min)
+            foam.t1_log.append(event)
+            self.t1_new.append(event)
+            changed = True
+        # a film that grew past l_min is no longer blocked
+        if self.blocked:
+            keep = set()
+            for f in self.blocked:
+                if f < foam.n_films and foam.film_start[f + 1] - foam.film_start[f] == 1:
+                    d = foam.seg_vectors()[foam.film_start[f]]
+                    if math.hypot(*d) < s.l_min:
+                        keep.add(f)
+            self.blocked = keep
+        self._prepare()
+        return changed
+
+    def _wrap(self) -> None:
+        topology.reduce_box(self.foam)
+        topology.rewrap(self.foam)
+        self._prepare()
+
+    # the loop ------------------------------------------------------------------
+    def run(
+        self,
+        nsteps: int,
+        dt: float,
+        shear_mode: int = 0,
+        rate: float = 0.0,
+        amp: float = 0.0,
+        omega: float = 0.0,
+        t0: float = 0.0,
+        strain0: float = 0.0,
+        tol: float = 0.0,
+    ) -> bool:
+        """Take nsteps steps (or stop early when settled, tol > 0). True if settled."""
+        foam, s = self.foam, self.s
+        every = int(s.record_every) if self.recorder is not None else 0
+        done = 0
+        stuck = 0
+        settled = False
+        self._progress_open(nsteps)
+        try:
+            while done < nsteps:
+                if self.interrupt is not None and self.interrupt.is_set():
+                    raise FrothInterrupted(
+                        f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam is "
+                        "intact (last completed step)"
+                    )
+                n = min(CHUNK, nsteps - done)
+                rows = np.zeros((n // max(every, 1) + 2 if every else 1, kernel.ROW_WIDTH))
+                mass = foam.seg_mass
+                pos = foam.pos
+                periods = self.periods.copy()
+                steps, status, nrows, t_new, strain_new, vmax, worst = kernel.run_chunk(
+                    pos,
+                    foam.seg_a,
+                    foam.seg_b,
+                    foam.seg_wrap,
+                    mass,
+                    self.seg_gamma0,
+                    self.seg_left,
+                    self.seg_right,
+                    self.seg_single,
+                    foam.is_vertex,
+                    foam.fixed,
+                    periods,
+                    foam.film_start,
+                    foam.bubble_start,
+                    foam.bubble_film,
+                    foam.bubble_sign,
+                    self.gas_c,
+                    foam.target_area,
+                    self.pressure,
+                    float(s.E_hat),
+                    float(s.mu_hat * s.get("lambda")),
+                    float(s.get("lambda")),
+                    float(self.dm),
+                    float(dt),
+                    float(s.l_min),
+                    float(s.l_max),
+                    bool(s.vertex_pressure),
+                    self.pressure_mode,
+                    shear_mode,
+                    float(rate),
+                    float(amp),
+                    float(omega),
+                    float(t0),
+                    float(strain0),
+                    float(foam.time),
+                    float(foam.strain),
+                    n,
+                    float(tol),
+                    every,
+                    self.steps,
+                    rows,
+                    float(len(foam.t1_log)),
+                    float(self.a_av),
+                    float(self.box_area),
+                )
+                if foam.periods is not None:
+                    foam.periods = periods
+                    self.periods = periods
+                foam.time, foam.strain = t_new, strain_new
+                self.worst_area = max(self.worst_area, worst)
+                done += steps
+                self.steps += steps
+                for r in rows[:nrows]:
+                    self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
+                self._progress(steps)
+                if status == kernel.SETTLED:
+                    settled = True
+                    break
+                if status == kernel.BLOWUP:
+                    self._blowup(vmax, dt)
+                if status == kernel.TOPOLOGY:
+                    changed = self._topology()
+                    stuck = stuck + 1 if steps == 0 else 0
+                    if stuck > 20 or (steps == 0 and not changed and stuck > 2):
+                        raise StabilityError(
+                            "the mesh could not be brought back within [l_min, l_max] "
+                            f"(t = {foam.time:.6g}); try a smaller dt or a larger l_max"
+                        )
+                elif foam.periods is not None:
+                    self._wrap()
+        finally:
+            self._progress_close()
+        if foam.periods is not None:
+            self._wrap()
+        return settled
+
+    def _blowup(self, vmax: float, dt: float) -> None:
+        from .datafile import dump  # the datafile layer writes the rescue state
+
+        path = os.path.abspath(f"froth-blowup-t{self.foam.time:.6g}.froth")
+        name, value = stability_limits(self.foam, self.s).binding()
+        try:
+            dump(self.foam, self.s, path)
+            saved = f"; the last good state is in {path}"
+        except Exception as exc:  # noqa: BLE001 - the error below matters more than the dump
+            saved = f"; could not save the last good state ({exc})"
+        raise StabilityError(
+            f"the run became unstable at t = {self.foam.time:.6g} (fastest point {vmax:.3g} "
+            f"moves more than l_min per step of {dt:.3g}, or a mass went non-positive); "
+            f"binding limit: {name} = {value:.3g}{saved}",
+            hint="set dt auto, or a smaller dt",
+        )
+
+    # progress --------------------------------------------------------------------
+    def _progress_open(self, nsteps: int) -> None:
+        if not self.s.progress or not sys.stderr.isatty() or nsteps < 2 * CHUNK:
+            return
+        from tqdm import tqdm
+
+        self._bar = tqdm(
+            total=nsteps, desc=self.label, unit="step", delay=2.0, file=sys.stderr, leave=False
+        )
+
+    def _progress(self, steps: int) -> None:
+        if self._bar is not None:
+            self._bar.update(steps)
+
+    def _progress_close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def summary(self, command: str, dt: float, why: str, **extra) -> dict:
+        out = {
+            "command": command,
+            "steps": self.steps,
+            "dt": dt,
+            "dt_reason": why,
+            "time": float(self.foam.time),
+            "strain": float(self.foam.strain),
+            "t1": len(self.t1_new),
+            "t1_total": len(self.foam.t1_log),
+            "splits": self.splits,
+            "merges": self.merges,
+            "worst_area_error": float(self.worst_area),
+            "wall_time": _time.perf_counter() - self.started,
+        }
+        out.update(extra)
+        return out
+
+
+def _check_mesh(foam: Foam) -> None:
+    if foam.n_segments == 0:
+        raise FrothError("there is no foam to evolve: load or generate one first")
+
+
+def relax(
+    foam: Foam, settings: Settings, time=None, until=None, *, recorder=None, interrupt=None
+) -> dict:
+    """Evolve without strain for a time ``time``, or until the fastest point is slower than
+    ``until`` (at most settings.max_time)."""
+    _check_mesh(foam)
+    if (time is None) == (until is None):
+        raise FrothError("relax needs a time T or `until TOL`")
+    run = _Run(foam, settings, recorder, interrupt, "relax", 0)
+    run._topology()
+    dt, why = choose_dt(foam, settings)
+    if time is not None:
+        if not time >= 0:
+            raise FrothError(f"relax time must be non-negative, not {time}")
+        nsteps = int(math.ceil(time / dt - 1e-9)) if time > 0 else 0
+        dt_eff = time / nsteps if nsteps else dt
+        run.run(nsteps, dt_eff)
+        return run.summary("relax", dt_eff, why)
+    if not until > 0:
+        raise FrothError(f"relax until needs a positive tolerance, not {until}")
+    nmax = int(math.ceil(settings.max_time / dt))
+    settled = run.run(nmax, dt, tol=float(until))
+    if not settled:
+        sys.stderr.write(
+            f"froth: relax until {until:g} stopped at max_time = {settings.max_time:g} before settling\n"
+        )
+    return run.summary("relax", dt, why, settled=settled)
+
+
+def shear(
+    foam: Foam, settings: Settings, strain, rate=None, *, recorder=None, interrupt=None
+) -> dict:
+    """Simple shear x += strain * y. With a rate: the paper's protocol (an affine increment
+    rate*dt every step, relaxation every step). Without: one quasi-static step, the affine
+    strain at once and then relaxation until settings.relax_tol."""
+    _check_mesh(foam)
+    if foam.periods is None:
+        raise FrothError("shear needs a torus (the box is sheared with the foam)")
+    strain = float(strain)
+    if rate is None:
+        F = np.array([[1.0, strain], [0.0, 1.0]])
+        foam.pos = foam.pos @ F.T
+        foam.periods = foam.periods @ F.T
+        foam.strain += strain
+        run = _Run(foam, settings, recorder, interrupt, "shear", 0)
+        run._topology()
+        dt, why = choose_dt(foam, settings)
+        nmax = int(math.ceil(settings.max_time / dt))
+        settled = run.run(nmax, dt, tol=float(settings.relax_tol))
+        return run.summary("shear", dt, why, settled=settled, quasi_static=True)
+    rate = float(rate)
+    if not rate > 0:
+        raise FrothError(f"shear rate must be positive, not {rate}")
+    run = _Run(foam, settings, recorder, interrupt, "shear", 0)
+    run._topology()
+    dt, why = choose_dt(foam, settings)
+    nsteps = max(1, int(math.ceil(abs(strain) / (rate * dt) - 1e-9)))
+    dt_eff = abs(strain) / (rate * nsteps)
+    run.run(nsteps, dt_eff, shear_mode=1, rate=math.copysign(rate, strain))
+    return run.summary("shear", dt_eff, why, rate=rate)
+
+
+def oscillate(
+    foam: Foam, settings: Settings, amp, omega, cycles, *, recorder=None, interrupt=None
+) -> dict:
+    """Oscillatory shear strain = strain0 + amp sin(omega (t - t0)) for ``cycles`` periods,
+    omega the angular frequency."""
+    _check_mesh(foam)
+    if foam.periods is None:
+        raise FrothError("oscillate needs a torus")
+    amp, omega = float(amp), float(omega)
+    if not omega > 0:
+        raise FrothError(f"oscillate needs a positive angular frequency, not {omega}")
+    if not cycles > 0:
+        raise FrothError(f"oscillate needs a positive number of cycles, not {cycles}")
+    run = _Run(foam, settings, recorder, interrupt, "oscillate", 0)
+    run._topology()
+    dt, why = choose_dt(foam, settings)
+    duration = float(cycles) * 2 * math.pi / omega
+    nsteps = max(1, int(math.ceil(duration / dt - 1e-9)))
+    dt_eff = duration / nsteps
+    run.run(nsteps, dt_eff, shear_mode=2, amp=amp, omega=omega, t0=foam.time, strain0=foam.strain)
+    return run.summary("oscillate", dt_eff, why, amp=amp, omega=omega, cycles=cycles)

@@ -47,3 +47,409 @@ def bubble_areas(
                 qy += dy
         out[b] = 0.5 * acc
     return out
+
+
+# ----------------------------------------------------------------------------- the step
+# status codes returned by run_chunk
+DONE = 0  # all requested steps taken
+TOPOLOGY = 1  # a segment left [l_min, l_max] or a one-segment film is shorter than l_min
+BLOWUP = 2  # the next step would give a non-finite or negative state (not applied)
+SETTLED = 3  # the fastest point is slower than the tolerance (relax until)
+
+# columns of a record row (SPEC.md's CSV columns, t1 filled in by the caller)
+ROW_T, ROW_STRAIN, ROW_SXY, ROW_SXYU, ROW_SXX, ROW_SYY, ROW_GAV, ROW_T1, ROW_E, ROW_AERR = range(10)
+ROW_WIDTH = 10
+
+
+@njit(cache=True)
+def _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln):
+    for s in range(len(seg_a)):
+        a = seg_a[s]
+        b = seg_b[s]
+        x = pos[b, 0] - pos[a, 0] + seg_wrap[s, 0] * periods[0, 0] + seg_wrap[s, 1] * periods[1, 0]
+        y = pos[b, 1] - pos[a, 1] + seg_wrap[s, 0] * periods[0, 1] + seg_wrap[s, 1] * periods[1, 1]
+        dx[s] = x
+        dy[s] = y
+        ln[s] = np.sqrt(x * x + y * y)
+
+
+@njit(cache=True)
+def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
+    """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
+    g[:, :] = 0.0
+    for s in range(len(seg_a)):
+        pl = pmult[seg_left[s]] if seg_left[s] >= 0 else 0.0
+        pr = pmult[seg_right[s]] if seg_right[s] >= 0 else 0.0
+        c = 0.5 * (pl - pr)
+        gx = c * dy[s]
+        gy = -c * dx[s]
+        g[seg_a[s], 0] += gx
+        g[seg_a[s], 1] += gy
+        g[seg_b[s], 0] += gx
+        g[seg_b[s], 1] += gy
+    out[:] = 0.0
+    for s in range(len(seg_a)):
+        a = seg_a[s]
+        b = seg_b[s]
+        val = 0.5 * (
+            dy[s] * (mob[a] * g[a, 0] + mob[b] * g[b, 0])
+            - dx[s] * (mob[a] * g[a, 1] + mob[b] * g[b, 1])
+        )
+        if seg_left[s] >= 0:
+            out[seg_left[s]] += val
+        if seg_right[s] >= 0:
+            out[seg_right[s]] -= val
+
+
+@njit(cache=True)
+def _cg(rhs, x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, tol, maxit):
+    """Solve K x = rhs by conjugate gradients (x is the warm start, updated in place)."""
+    nb = len(rhs)
+    r = np.empty(nb)
+    p = np.empty(nb)
+    kp = np.empty(nb)
+    if torus:
+        rhs -= rhs.mean()
+    _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
+    diag_scale = 0.0
+    for b in range(nb):
+        r[b] = rhs[b] - kp[b]
+        diag_scale += abs(rhs[b])
+    rr = 0.0
+    for b in range(nb):
+        p[b] = r[b]
+        rr += r[b] * r[b]
+    target = (tol * (diag_scale / nb + 1e-300)) ** 2 * nb
+    it = 0
+    while rr > target and it < maxit:
+        _apply_k(p, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
+        pkp = 0.0
+        for b in range(nb):
+            pkp += p[b] * kp[b]
+        if pkp <= 0.0:
+            break
+        alpha = rr / pkp
+        rr_new = 0.0
+        for b in range(nb):
+            x[b] += alpha * p[b]
+            r[b] -= alpha * kp[b]
+            rr_new += r[b] * r[b]
+        beta = rr_new / rr
+        rr = rr_new
+        for b in range(nb):
+            p[b] = r[b] + beta * p[b]
+        it += 1
+    return it
+
+
+@njit(cache=True)
+def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
+    for p in range(len(mob)):
+        if fixed[p] or hsum[p] == 0.0:
+            mob[p] = 0.0
+        elif is_vertex[p]:
+            mob[p] = 1.0 / (lam * hsum[p]) if vertex_pressure else 0.0
+        else:
+            mob[p] = 2.0 / (lam * hsum[p])
+
+
+@njit(cache=True)
+def run_chunk(
+    pos,
+    seg_a,
+    seg_b,
+    seg_wrap,
+    seg_mass,
+    seg_gamma0,
+    seg_left,
+    seg_right,
+    seg_single,
+    is_vertex,
+    fixed,
+    periods,
+    film_start,
+    bubble_start,
+    bubble_film,
+    bubble_sign,
+    gas_c,
+    target_area,
+    pressure_out,
+    E_hat,
+    mu,
+    lam,
+    D_m,
+    dt,
+    l_min,
+    l_max,
+    vertex_pressure,
+    pressure_mode,
+    shear_mode,
+    rate,
+    amp,
+    omega,
+    t0,
+    strain0,
+    time,
+    strain,
+    nsteps,
+    tol,
+    record_every,
+    step_offset,
+    rows,
+    t1_count,
+    a_av,
+    box_area,
+):
+    """Advance the foam by up to ``nsteps`` forward-Euler steps of the viscous froth with
+    surfactant (Eqs. 1, 3, 4, 5, 6 of Zaccagnino & Cox 2020). Mutates pos, seg_mass, periods,
+    pressure_out in place.
+
+    pressure_mode: 0 none, 1 ideal gas P_b = gas_c[b] / A_b, 2 exact areas (projection).
+    shear_mode: 0 none; 1 simple shear at ``rate``; 2 oscillation strain0 + amp sin(omega (t - t0)).
+    Returns (steps_taken, status, rows_written, time, strain, vmax, worst_area_err).
+    """
+    P = len(pos)
+    S = len(seg_a)
+    nb = len(bubble_start) - 1
+    torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
+    dx = np.empty(S)
+    dy = np.empty(S)
+    ln = np.empty(S)
+    gam = np.empty(S)
+    fx = np.empty(P)
+    fy = np.empty(P)
+    cx = np.empty(P)
+    cy = np.empty(P)
+    hsum = np.empty(P)
+    tg = np.empty(P)
+    px = np.empty(P)
+    py = np.empty(P)
+    vx = np.empty(P)
+    vy = np.empty(P)
+    mob = np.empty(P)
+    gsum = np.empty(P)
+    gcnt = np.empty(P)
+    dm = np.empty(S)
+    g = np.empty((P, 2))
+    pres = np.zeros(nb)
+    mult = np.zeros(nb)
+    err = np.zeros(nb)
+    surf = E_hat > 0.0
+    nrows = 0
+    vmax = 0.0
+    worst = 0.0
+    for step in range(nsteps):
+        _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+        # topology check before moving: the caller remeshes / swaps and calls again
+        # seg_single: 0 film of several segments (merge), 1 one-segment film (T1), 2 T1 blocked
+        for s in range(S):
+            l = ln[s]
+            if l > l_max or (l < l_min and seg_single[s] != 2):
+                return step, TOPOLOGY, nrows, time, strain, vmax, worst
+        # tensions (Eq. 6)
+        for s in range(S):
+            if surf:
+                gam[s] = seg_gamma0[s] * (1.0 - E_hat * np.log(seg_mass[s] / ln[s]))
+            else:
+                gam[s] = seg_gamma0[s]
+        # bubble areas and pressures
+        areas = bubble_areas(
+            pos, seg_a, seg_b, seg_wrap, periods, film_start, bubble_start, bubble_film, bubble_sign
+        )
+        worst_now = 0.0
+        for b in range(nb):
+            e = abs(areas[b] - target_area[b]) / target_area[b]
+            if e > worst_now:
+                worst_now = e
+        if worst_now > worst:
+            worst = worst_now
+        if pressure_mode == 1:
+            for b in range(nb):
+                pres[b] = gas_c[b] / areas[b]
+        # record (state at the start of the step)
+        if record_every > 0 and (step_offset + step) % record_every == 0 and nrows < rows.shape[0]:
+            _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)
+            nrows += 1
+        # scatter forces over segments
+        for p in range(P):
+            fx[p] = 0.0
+            fy[p] = 0.0
+            cx[p] = 0.0
+            cy[p] = 0.0
+            hsum[p] = 0.0
+            tg[p] = 0.0
+            px[p] = 0.0
+            py[p] = 0.0
+        for s in range(S):
+            a = seg_a[s]
+            b = seg_b[s]
+            ux = dx[s] / ln[s]
+            uy = dy[s] / ln[s]
+            tx = gam[s] * ux
+            ty = gam[s] * uy
+            fx[a] += tx
+            fy[a] += ty
+            fx[b] -= tx
+            fy[b] -= ty
+            cx[a] += dx[s]
+            cy[a] += dy[s]
+            cx[b] += dx[s]
+            cy[b] += dy[s]
+            hsum[a] += ln[s]
+            hsum[b] += ln[s]
+            tg[a] += gam[s]
+            tg[b] -= gam[s]
+            if pressure_mode == 1:
+                pl = pres[seg_left[s]] if seg_left[s] >= 0 else 0.0
+                pr = pres[seg_right[s]] if seg_right[s] >= 0 else 0.0
+                c = 0.5 * (pl - pr)
+                px[a] += c * dy[s]
+                py[a] -= c * dx[s]
+                px[b] += c * dy[s]
+                py[b] -= c * dx[s]
+        _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+        # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
+        vmax = 0.0
+        for p in range(P):
+            if fixed[p] or hsum[p] == 0.0:
+                vx[p] = 0.0
+                vy[p] = 0.0
+                continue
+            if is_vertex[p]:
+                vx[p] = fx[p] / (lam * hsum[p]) + mob[p] * px[p]
+                vy[p] = fy[p] / (lam * hsum[p]) + mob[p] * py[p]
+            else:
+                h = 0.5 * hsum[p]
+                cl = np.sqrt(cx[p] * cx[p] + cy[p] * cy[p])
+                tx = cx[p] / cl
+                ty = cy[p] / cl
+                fn = fy[p] * tx - fx[p] * ty  # component along the left normal (-ty, tx)
+                vx[p] = -ty * fn / (lam * h) + mob[p] * px[p]
+                vy[p] = tx * fn / (lam * h) + mob[p] * py[p]
+                if surf:
+                    vt = tg[p] / (mu * h)
+                    vx[p] += vt * tx
+                    vy[p] += vt * ty
+            sp = vx[p] * vx[p] + vy[p] * vy[p]
+            if sp > vmax:
+                vmax = sp
+        vmax = np.sqrt(vmax)
+        if not np.isfinite(vmax) or vmax * dt > l_min:
+            return step, BLOWUP, nrows, time, strain, vmax, worst
+        if tol > 0.0 and vmax < tol:
+            return step, SETTLED, nrows, time, strain, vmax, worst
+        # surfactant exchange across vertices (Eq. 5, pairwise reading)
+        if surf and D_m > 0.0:
+            for p in range(P):
+                gsum[p] = 0.0
+                gcnt[p] = 0.0
+            for s in range(S):
+                if is_vertex[seg_a[s]]:
+                    gsum[seg_a[s]] += gam[s]
+                    gcnt[seg_a[s]] += 1.0
+                if is_vertex[seg_b[s]]:
+                    gsum[seg_b[s]] += gam[s]
+                    gcnt[seg_b[s]] += 1.0
+            for s in range(S):
+                d = 0.0
+                if is_vertex[seg_a[s]]:
+                    d += gcnt[seg_a[s]] * gam[s] - gsum[seg_a[s]]
+                if is_vertex[seg_b[s]]:
+                    d += gcnt[seg_b[s]] * gam[s] - gsum[seg_b[s]]
+                dm[s] = dt * D_m * d
+                if not (seg_mass[s] + dm[s] > 0.0):
+                    return step, BLOWUP, nrows, time, strain, vmax, worst
+        # affine shear increment, then the relaxation step
+        if shear_mode == 1:
+            de = rate * dt
+        elif shear_mode == 2:
+            de = amp * (np.sin(omega * (time + dt - t0)) - np.sin(omega * (time - t0)))
+        else:
+            de = 0.0
+        if de != 0.0:
+            for p in range(P):
+                pos[p, 0] += de * pos[p, 1]
+            periods[0, 0] += de * periods[0, 1]
+            periods[1, 0] += de * periods[1, 1]
+            strain += de
+        for p in range(P):
+            pos[p, 0] += dt * vx[p]
+            pos[p, 1] += dt * vy[p]
+        if surf and D_m > 0.0:
+            for s in range(S):
+                seg_mass[s] += dm[s]
+        time += dt
+        if pressure_mode == 2 and nb > 0:
+            # project onto the area constraints: dx_p = mob_p sum_b c_b grad_p A_b
+            for _it in range(8):
+                _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+                areas = bubble_areas(
+                    pos,
+                    seg_a,
+                    seg_b,
+                    seg_wrap,
+                    periods,
+                    film_start,
+                    bubble_start,
+                    bubble_film,
+                    bubble_sign,
+                )
+                emax = 0.0
+                for b in range(nb):
+                    err[b] = target_area[b] - areas[b]
+                    if abs(err[b]) > emax * target_area[b]:
+                        emax = abs(err[b]) / target_area[b]
+                if emax < 1e-13:
+                    break
+                for p in range(P):
+                    hsum[p] = 0.0
+                for s in range(S):
+                    hsum[seg_a[s]] += ln[s]
+                    hsum[seg_b[s]] += ln[s]
+                _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+                for b in range(nb):
+                    mult[b] = 0.0
+                _cg(err, mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, 1e-14, 500)
+                _apply_k(mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, err)
+                for p in range(P):
+                    pos[p, 0] += mob[p] * g[p, 0]
+                    pos[p, 1] += mob[p] * g[p, 1]
+                for b in range(nb):
+                    pres[b] += mult[b] / dt
+            for b in range(nb):
+                pressure_out[b] = pres[b]
+                pres[b] = 0.0
+    if pressure_mode == 1:
+        for b in range(nb):
+            pressure_out[b] = pres[b]
+    return nsteps, DONE, nrows, time, strain, vmax, worst
+
+
+@njit(cache=True)
+def _record(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box_area):
+    sxx = 0.0
+    syy = 0.0
+    sxy = 0.0
+    geo = 0.0
+    glen = 0.0
+    tl = 0.0
+    for s in range(len(ln)):
+        w = gam[s] / ln[s]
+        sxx += w * dx[s] * dx[s]
+        syy += w * dy[s] * dy[s]
+        sxy += w * dx[s] * dy[s]
+        geo += dx[s] * dy[s] / ln[s]
+        glen += gam[s] * ln[s]
+        tl += ln[s]
+    scale = np.sqrt(a_av) / box_area
+    gav = glen / tl
+    row[ROW_T] = time
+    row[ROW_STRAIN] = strain
+    row[ROW_SXY] = sxy * scale
+    row[ROW_SXYU] = gav * geo * scale
+    row[ROW_SXX] = sxx * scale
+    row[ROW_SYY] = syy * scale
+    row[ROW_GAV] = gav
+    row[ROW_T1] = t1_count
+    row[ROW_E] = glen
+    row[ROW_AERR] = area_err
