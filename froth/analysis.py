@@ -206,10 +206,26 @@ def herschel_bulkley(rates, sigma_y, sigma_err=None) -> dict[str, float]:
 
 
 # ------------------------------------------------------------------ oscillation
-def _cycle_window(t: np.ndarray, omega: float, skip: int = 1) -> tuple[float, float, int]:
-    """(start, end, N): the N >= 1 whole periods after the first ``skip``, counted from t[0]."""
+def _origin(t: np.ndarray, t0) -> tuple[float, float]:
+    """(phase reference, cycle origin): strain = amp sin(omega (t - ref)); cycles are counted
+    from t[0], or from t0 when the record starts before the oscillation did."""
+    if t0 is None:
+        return 0.0, float(t[0])
+    try:
+        ref = float(t0)
+    except (TypeError, ValueError):
+        raise FrothError(f"t0 must be a number, not {t0!r}") from None
+    if not math.isfinite(ref):
+        raise FrothError(f"t0 must be finite, not {t0!r}")
+    return ref, max(float(t[0]), ref)
+
+
+def _cycle_window(
+    t: np.ndarray, omega: float, origin: float, skip: int = 1
+) -> tuple[float, float, int]:
+    """(start, end, N): the N >= 1 whole periods after the first ``skip``, from ``origin``."""
     period = 2 * math.pi / omega
-    total = (t[-1] - t[0]) / period
+    total = (t[-1] - origin) / period
     whole = math.floor(total + CYCLE_RTOL * max(1.0, total))
     n = whole - skip
     if n < 1:
@@ -217,8 +233,8 @@ def _cycle_window(t: np.ndarray, omega: float, skip: int = 1) -> tuple[float, fl
             f"the record spans {total:.4g} period(s) of 2 pi / omega = {period:.6g}; at least "
             f"{skip + 1} whole cycles are needed (the first is discarded as a transient)"
         )
-    start = t[0] + skip * period
-    return start, min(start + n * period, t[-1]), n
+    start = origin + skip * period
+    return start, min(start + n * period, float(t[-1])), n
 
 
 def _clip(t: np.ndarray, y: np.ndarray, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
@@ -232,54 +248,62 @@ def _trapezoid(y: np.ndarray, x: np.ndarray) -> float:
     return float(0.5 * np.sum((y[1:] + y[:-1]) * np.diff(x)))
 
 
-def _harmonic(t: np.ndarray, s: np.ndarray, omega: float, k: int) -> tuple[float, float]:
-    """(a_k, b_k) with s ~ sum_k a_k sin(k w t) + b_k cos(k w t) over the cycle window.
+def _harmonic(t: np.ndarray, s: np.ndarray, omega: float, k: int, t0) -> tuple[float, float]:
+    """(a_k, b_k) with s ~ sum_k a_k sin(k w (t - ref)) + b_k cos(k w (t - ref)).
 
-    a_k = (omega / (pi N)) * integral s sin(k omega t) dt, b_k likewise with cos; trapezoid
-    rule on the samples, with the window's ends interpolated linearly.
+    a_k = (omega / (pi N)) * integral s sin(k omega (t - ref)) dt over the N whole cycles after
+    the first, b_k likewise with cos; trapezoid rule, the window's ends interpolated linearly.
     """
-    a, b, n = _cycle_window(t, omega)
-    phase = k * omega * t
+    ref, origin = _origin(t, t0)
+    a, b, n = _cycle_window(t, omega, origin)
+    phase = k * omega * (t - ref)
     tc, fs = _clip(t, s * np.sin(phase), a, b)
     _, fc = _clip(t, s * np.cos(phase), a, b)
     scale = omega / (math.pi * n)
     return scale * _trapezoid(fs, tc), scale * _trapezoid(fc, tc)
 
 
-def moduli(t, stress, amp, freq) -> tuple[float, float]:
+def moduli(t, stress, amp, freq, t0=None) -> tuple[float, float]:
     """Storage and loss moduli (G', G'') from the first Fourier harmonic of the stress.
 
-    t: (N,) strictly increasing times on the strain's clock, strain = amp * sin(freq * t)
-    (t need not start at 0 or be uniform). stress: (N,). amp: strain amplitude eps0 (non-zero).
-    freq: angular frequency omega > 0. Over the N whole cycles after discarding the first
-    (counted from t[0]; a partial last cycle is dropped):
+    t: (N,) strictly increasing times, strain = amp * sin(freq * t) (t need not start at 0 or
+    be uniform); stress: (N,); amp: the strain amplitude eps0 (non-zero); freq: the angular
+    frequency omega > 0. Over the N whole cycles after discarding the first (counted from
+    t[0]; a partial last cycle is dropped):
 
         G'  = (omega / (pi eps0 N)) * integral sigma(t) sin(omega t) dt
         G'' = (omega / (pi eps0 N)) * integral sigma(t) cos(omega t) dt
 
-    so that sigma = eps0 (G' sin wt + G'' cos wt) (Eq. 8) is recovered exactly, and for a
-    nonlinear response these are its first-harmonic (Marmottant & Graner; section 4.2).
-    Returns floats in stress units. Trapezoid rule; ends of the window interpolated.
+    so sigma = eps0 (G' sin wt + G'' cos wt) (Eq. 8) is recovered exactly, and a nonlinear
+    response gives its first harmonic (Marmottant & Graner; the paper's section 4.2). Floats
+    in stress units. Trapezoid rule; the window's ends are interpolated.
+
+    t0: if the oscillation started at t0, i.e. strain = strain0 + amp sin(omega (t - t0)) as
+    ``froth.dynamics.oscillate`` runs it, pass t0 (the phase is then referred to t0 and the
+    cycles are counted from max(t[0], t0)). The default None means the contract's
+    strain = amp sin(omega t).
     """
     t, s = _times(t, stress)
     eps0 = _nonzero("amp", amp)
     omega = _positive("freq", freq)
-    a1, b1 = _harmonic(t, s, omega, 1)
+    a1, b1 = _harmonic(t, s, omega, 1, t0)
     return a1 / eps0, b1 / eps0
 
 
-def moduli_fit(t, stress, amp, freq) -> tuple[float, float]:
+def moduli_fit(t, stress, amp, freq, t0=None) -> tuple[float, float]:
     """(G', G'') by least squares of sigma = eps0 (G' sin wt + G'' cos wt) + c (Eqs. 8-9).
 
-    Same arguments and cycle window (whole cycles after the first) as ``moduli``; the samples
-    are weighted by their trapezoid share of time so non-uniform sampling does not bias the
-    fit towards densely sampled parts. For a pure sinusoid both methods agree; for a nonlinear
-    loop the fit and the first harmonic differ at second order in the harmonics' leakage.
+    Same arguments and cycle window (whole cycles after the first) as ``moduli``. Samples are
+    weighted by their trapezoid share of time, so non-uniform sampling does not favour densely
+    sampled parts. Over whole cycles sin, cos and 1 are orthogonal, so this fit equals the
+    first harmonic even for a nonlinear loop (to the discretisation error): a cross-check of
+    ``moduli``, and the paper's section 4.1 method, not a different measure.
     """
     t, s = _times(t, stress)
     eps0 = _nonzero("amp", amp)
     omega = _positive("freq", freq)
-    a, b, _ = _cycle_window(t, omega)
+    ref, origin = _origin(t, t0)
+    a, b, _ = _cycle_window(t, omega, origin)
     tc, sc = _clip(t, s, a, b)
     dt = np.diff(tc)
     w = np.zeros(len(tc))
@@ -287,44 +311,51 @@ def moduli_fit(t, stress, amp, freq) -> tuple[float, float]:
     w[1:] += dt / 2
     keep = w > 0
     tc, sc, w = tc[keep], sc[keep], np.sqrt(w[keep])
-    basis = np.column_stack([np.sin(omega * tc), np.cos(omega * tc), np.ones_like(tc)])
+    ph = omega * (tc - ref)
+    basis = np.column_stack([np.sin(ph), np.cos(ph), np.ones_like(tc)])
     coef, *_ = np.linalg.lstsq(basis * w[:, None], sc * w, rcond=None)
     return float(coef[0] / eps0), float(coef[1] / eps0)
 
 
-def harmonic_ratio(t, stress, freq) -> float:
-    """I3/I1: amplitude of the third harmonic of the stress over that of the first.
+def harmonic_ratio(t, stress, freq, t0=None) -> float:
+    """I3/I1: amplitude of the stress's third harmonic over that of its first.
 
     t, stress: (N,) as for ``moduli``, over the same whole cycles after the first; freq is
-    omega. 0 for a sinusoid, 1/3 for a square wave; a measure of the nonlinearity of the loop.
+    omega. 0 for a sinusoid, 1/3 for a square wave: a measure of how far the loop is from
+    an ellipse.
     """
     t, s = _times(t, stress)
     omega = _positive("freq", freq)
-    i1 = math.hypot(*_harmonic(t, s, omega, 1))
+    i1 = math.hypot(*_harmonic(t, s, omega, 1, t0))
     if i1 == 0.0:
         raise FrothError("the stress has no first harmonic; I3/I1 is undefined")
-    return math.hypot(*_harmonic(t, s, omega, 3)) / i1
+    return math.hypot(*_harmonic(t, s, omega, 3, t0)) / i1
 
 
-def lissajous(t, strain, stress, freq, cycle=2) -> tuple[np.ndarray, np.ndarray]:
+def lissajous(t, strain, stress, freq, cycle=2, t0=None) -> tuple[np.ndarray, np.ndarray]:
     """One cycle's (strain, stress) loop for plotting, e.g. the paper's Fig. 10b (cycle 2).
 
     t, strain, stress: (M,) arrays; freq: omega. Cycle k (1-based) is the period
-    [t[0] + (k-1) T, t[0] + k T], T = 2 pi / omega. Returns the (n,) strain and (n,) stress
-    samples in it, with both end points interpolated so the loop closes.
+    [o + (k-1) T, o + k T], T = 2 pi / omega, o = t[0] (or max(t[0], t0) with t0 as in
+    ``moduli``). Returns the (n,) strain and (n,) stress samples in it, both ends
+    interpolated so that a periodic loop closes.
     """
     t, s = _times(t, stress)
     _, e = _pair("t", t, "strain", strain)
     omega = _positive("freq", freq)
-    k = int(cycle)
+    try:
+        k = int(cycle)
+    except (TypeError, ValueError):
+        raise FrothError(f"cycle must be a positive whole number, not {cycle!r}") from None
     if k != cycle or k < 1:
         raise FrothError(f"cycle must be a positive whole number, not {cycle!r}")
+    _, origin = _origin(t, t0)
     period = 2 * math.pi / omega
-    a, b = t[0] + (k - 1) * period, t[0] + k * period
+    a, b = origin + (k - 1) * period, origin + k * period
     if b > t[-1] + CYCLE_RTOL * period * k:
-        have = (t[-1] - t[0]) / period
+        have = (t[-1] - origin) / period
         raise FrothError(f"cycle {k} is not in the record, which spans {have:.4g} period(s)")
-    b = min(b, t[-1])
+    b = min(b, float(t[-1]))
     _, ec = _clip(t, e, a, b)
     _, sc = _clip(t, s, a, b)
     return ec, sc

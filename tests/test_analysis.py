@@ -161,6 +161,25 @@ def test_nonuniform_sampling_offset_start_and_partial_last_cycle():
     assert abs(an.moduli(t, junk, eps0, w)[0] - ref[0]) > 0.1
 
 
+def test_oscillation_started_at_t0_after_a_relaxation():
+    # froth.dynamics.oscillate runs strain = strain0 + amp sin(w (t - t0)) from the foam's
+    # clock t0. A record of 2.7 time units of relaxation (junk stress) then 3 cycles: with
+    # t0 the phase and the cycle count start at t0, and G' = G, G'' = eta w to 1e-9 (uniform
+    # samples, whole cycles). Without t0 the phase is off by w t0 = 5.4 rad: G' is wrong by
+    # far more than 1e-9 (here by > 0.5).
+    G, eta, eps0, w, t0 = 1.3, 0.45, 0.8, 2.0, 2.7
+    t = np.concatenate([np.linspace(0, t0, 500, endpoint=False), cycles(w, 3, 4000, t0=t0)])
+    x = w * (t - t0)
+    sig = np.where(t < t0, 7.0, G * eps0 * np.sin(x) + eta * eps0 * w * np.cos(x))
+    G1, G2 = an.moduli(t, sig, eps0, w, t0=t0)
+    assert (G1, G2) == pytest.approx((G, eta * w), abs=1e-9)
+    assert an.moduli_fit(t, sig, eps0, w, t0=t0) == pytest.approx((G, eta * w), abs=1e-9)
+    assert abs(an.moduli(t[t >= t0], sig[t >= t0], eps0, w)[0] - G) > 0.5
+    le, _ = an.lissajous(t, eps0 * np.sin(x), sig, w, cycle=1, t0=t0)
+    assert le[0] == pytest.approx(0.0, abs=1e-12) and le.max() == pytest.approx(eps0, abs=1e-6)
+    assert len(le) == 4001
+
+
 def test_moduli_needs_a_whole_cycle_after_the_first():
     w = 1.0
     t = cycles(w, 1.9, 1000)
@@ -190,6 +209,9 @@ def test_elastoplastic_moduli_match_the_closed_form(eps0):
     want1, want2 = elastoplastic_moduli(G, sigma_y, eps0)
     assert G1 == pytest.approx(want1, abs=1e-6)
     assert G2 == pytest.approx(want2, abs=1e-6)
+    # the sinusoid fit over whole cycles is the same projection (sin, cos, 1 orthogonal),
+    # so it agrees with the first harmonic even for this nonlinear loop: 1e-9
+    assert an.moduli_fit(t, sig, eps0, w) == pytest.approx((G1, G2), abs=1e-9)
     # energy check: pi eps0^2 G'' is the parallelogram's area 4 sigma_y (eps0 - eps_y)
     assert math.pi * eps0**2 * want2 == pytest.approx(4 * sigma_y * (eps0 - sigma_y / G), rel=1e-14)
 
