@@ -1,0 +1,518 @@
+"""Foam generators: periodic Voronoi foams (with Lloyd smoothing to a target mu2) and honeycombs.
+
+Both return ``(foam, report)``: a checked :class:`froth.mesh.Foam` on a rectangular torus whose
+films are single straight segments (surfactant mass = length, Gamma = 1), and a dict of what
+was generated. See ``docs/generators.md``.
+
+The Voronoi topology is built combinatorially from the periodic Delaunay triangulation: a
+Voronoi vertex is a Delaunay triangle of generators and a film is a Delaunay edge, both
+identified modulo lattice translations by integer labels (generator index, image offset), never
+by comparing float coordinates. Integer labels are packed into int64 "member codes"
+``g * K**2 + (ox + H) * K + (oy + H)`` whose numeric order is the lexicographic order of
+``(g, ox, oy)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import Delaunay
+
+from . import geometry
+from .build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from .errors import FrothError
+from .geometry import bubble_areas
+from .mesh import Foam
+
+MU2_TOL = 5e-4  # the mu2 target is met to this absolute tolerance
+MAX_LLOYD = 1000  # full Lloyd steps allowed while chasing a mu2 target
+AREA_RTOL = 1e-9  # generated bubble areas must tile the box to this relative precision
+HONEYCOMB_ANGLES = "0, 30, 60, 90, ... (multiples of 30 degrees)"
+
+_K = 1024  # member-code radix for image offsets
+_H = _K // 2  # offsets are stored shifted by _H, so |offset| < _H
+
+
+# --------------------------------------------------------------------- member codes
+def _code(g, ox, oy):
+    return (np.asarray(g, dtype=np.int64) * _K + (np.asarray(ox) + _H)) * _K + (np.asarray(oy) + _H)
+
+
+def _decode(code):
+    code = np.asarray(code, dtype=np.int64)
+    return code // (_K * _K), (code // _K) % _K - _H, code % _K - _H
+
+
+def _lexless(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(M,) row-wise a < b in lexicographic order, for (M, k) int arrays."""
+    less = np.zeros(len(a), dtype=bool)
+    equal = np.ones(len(a), dtype=bool)
+    for j in range(a.shape[1]):
+        less |= equal & (a[:, j] < b[:, j])
+        equal &= a[:, j] == b[:, j]
+    return less
+
+
+# --------------------------------------------------------------------- tessellation
+class _Tessellation:
+    """The periodic Voronoi diagram of generators ``points`` (n, 2) in the box [0, Lx) x [0, Ly).
+
+    vertex_key (V, 3) member codes of each Voronoi vertex's Delaunay triangle (canonical: one
+    member has offset (0, 0)); vertex_pos (V, 2) circumcentres, wrapped into the box.
+    film_v (E, 2) start and end vertex; film_wrap (E, 2) lattice periods crossed;
+    film_left / film_right (E,) the generator on each side; film_member (E, 2) codes of the
+    Delaunay edge (right generator first) in the film's own frame; film_u (E, 2, 2) the
+    lattice offset of each end vertex's frame relative to the film's frame.
+    """
+
+    def __init__(self, points: np.ndarray, box: tuple[float, float]):
+        self.points = points
+        self.box = np.array(box, dtype=float)
+        self.n = len(points)
+        self._triangulate()
+        self._films()
+
+    # Delaunay of the generators plus every image inside a margin around the box, enlarging
+    # the margin until every triangle touching the primary box provably belongs to the
+    # periodic triangulation: its circumdisc lies inside the region where all images are
+    # present, so it is empty of generators in the infinite periodic plane.
+    def _triangulate(self):
+        n, L = self.n, self.box
+        margin = 4.0 * math.sqrt(L[0] * L[1] / n)
+        while True:
+            k = np.ceil(margin / L).astype(int)
+            ix, iy = np.meshgrid(
+                np.arange(-k[0], k[0] + 1), np.arange(-k[1], k[1] + 1), indexing="ij"
+            )
+            offsets = np.stack([ix.ravel(), iy.ravel()], axis=1)  # (I, 2)
+            if np.abs(offsets).max() * 4 + 2 >= _H:
+                raise FrothError("the Voronoi generators are too few for their box")
+            xy = self.points[None, :, :] + (offsets * L)[:, None, :]  # (I, n, 2)
+            g = np.broadcast_to(np.arange(n), (len(offsets), n))
+            off = np.broadcast_to(offsets[:, None, :], (len(offsets), n, 2))
+            keep = np.all((xy >= -margin) & (xy <= L + margin), axis=2)
+            xy, g, off = xy[keep], g[keep], off[keep]
+            tri = Delaunay(xy).simplices
+            central = np.any(np.all(off[tri] == 0, axis=2), axis=1)
+            tri = tri[central]
+            cc, radius = _circumcircles(xy[tri])
+            lo, hi = cc - radius[:, None], cc + radius[:, None]
+            if np.all(lo >= -margin) and np.all(hi <= L + margin):
+                break
+            margin *= 2.0
+        gt, ox, oy = g[tri], off[tri][..., 0], off[tri][..., 1]
+        # canonical form: translate each member in turn to offset (0, 0), keep the smallest
+        best = None
+        for a in range(3):
+            cand = np.sort(_code(gt, ox - ox[:, a : a + 1], oy - oy[:, a : a + 1]), axis=1)
+            best = cand if best is None else np.where(_lexless(cand, best)[:, None], cand, best)
+        keys = np.unique(best, axis=0)
+        # orient every triangle counter-clockwise, from the coordinates of its canonical image
+        kg, kx, ky = _decode(keys)
+        corners = self.points[kg] + np.stack([kx * L[0], ky * L[1]], axis=-1)
+        d1, d2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+        cw = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0] < 0
+        keys[cw] = keys[cw][:, [0, 2, 1]]
+        corners[cw] = corners[cw][:, [0, 2, 1]]
+        cc, _ = _circumcircles(corners)
+        shift = np.floor(cc / L).astype(np.int64)  # wrap each vertex into the box
+        self.vertex_key = keys
+        self.vertex_shift = shift
+        self.vertex_pos = cc - shift * L
+
+    def _films(self):
+        keys, shift = self.vertex_key, self.vertex_shift
+        V = len(keys)
+        g, ox, oy = _decode(keys)
+        ox, oy = ox - shift[:, :1], oy - shift[:, 1:]  # members in each vertex's own frame
+        rows = []
+        for i in range(3):
+            j = (i + 1) % 3
+            # directed Delaunay edge a -> b of the counter-clockwise triangle
+            ga, gb = g[:, i], g[:, j]
+            oa = np.stack([ox[:, i], oy[:, i]], axis=1)
+            ob = np.stack([ox[:, j], oy[:, j]], axis=1)
+            rows.append((ga, gb, oa, ob))
+        ga = np.concatenate([r[0] for r in rows])
+        gb = np.concatenate([r[1] for r in rows])
+        oa = np.concatenate([r[2] for r in rows])
+        ob = np.concatenate([r[3] for r in rows])
+        vert = np.tile(np.arange(V), 3)
+        # canonical undirected edge: anchor either end at offset (0, 0), keep the smaller pair
+        a0, b_rel = _code(ga, 0, 0), _code(gb, *(ob - oa).T)
+        b0, a_rel = _code(gb, 0, 0), _code(ga, *(oa - ob).T)
+        cand_a = np.stack([np.minimum(a0, b_rel), np.maximum(a0, b_rel)], axis=1)
+        cand_b = np.stack([np.minimum(b0, a_rel), np.maximum(b0, a_rel)], axis=1)
+        use_b = _lexless(cand_b, cand_a)
+        pair = np.where(use_b[:, None], cand_b, cand_a)
+        u = np.where(use_b[:, None], ob, oa)  # the anchor's offset in the vertex frame
+        start = np.where(use_b, a_rel, a0)  # code of a in the edge frame
+        forward = start == pair[:, 0]  # the triangle runs the edge from pair[0] to pair[1]
+        films, inverse, counts = np.unique(pair, axis=0, return_inverse=True, return_counts=True)
+        inverse = inverse.ravel()
+        E = len(films)
+        n_fwd = np.bincount(inverse[forward], minlength=E)
+        if np.any(counts != 2) or np.any(n_fwd != 1):
+            raise FrothError(
+                "the Voronoi generators are degenerate (four or more on a circle), so the "
+                "tessellation has a vertex with more than three films",
+                hint="use another seed, or perturb the points",
+            )
+        left = np.empty(E, dtype=np.int64)
+        right = np.empty(E, dtype=np.int64)
+        left[inverse[forward]] = vert[forward]
+        right[inverse[~forward]] = vert[~forward]
+        u_left = np.empty((E, 2), dtype=np.int64)
+        u_right = np.empty((E, 2), dtype=np.int64)
+        u_left[inverse[forward]] = u[forward]
+        u_right[inverse[~forward]] = u[~forward]
+        # the triangle left of the directed Delaunay edge P -> Q holds the film's start; the
+        # film runs along P -> Q turned clockwise, so Q's bubble is on its left
+        self.film_v = np.stack([left, right], axis=1)
+        self.film_wrap = u_left - u_right
+        self.film_member = films
+        self.film_u = np.stack([u_left, u_right], axis=1)
+        self.film_left = _decode(films[:, 1])[0]
+        self.film_right = _decode(films[:, 0])[0]
+
+    # half-films: every film once for the bubble on its left (+1) and once on its right (-1),
+    # with both ends as (vertex, lattice shift) in the bubble's own frame
+    def half_films(self):
+        E = len(self.film_v)
+        rows = []
+        for side, sign, (s, e) in ((1, +1, (0, 1)), (0, -1, (1, 0))):
+            gm, mx, my = _decode(self.film_member[:, side])
+            o = np.stack([mx, my], axis=1)
+            rows.append(
+                (
+                    np.arange(E),
+                    np.full(E, sign),
+                    gm,
+                    self.film_v[:, s],
+                    -self.film_u[:, s] - o,
+                    self.film_v[:, e],
+                    -self.film_u[:, e] - o,
+                )
+            )
+        return [np.concatenate(col) for col in zip(*rows, strict=True)]
+
+    def areas_centroids(self) -> tuple[np.ndarray, np.ndarray]:
+        """(n,) cell areas and (n, 2) centroids relative to their generators (Green's theorem)."""
+        _, _, bub, v0, s0, v1, s1 = self.half_films()
+        L = self.box
+        p = self.vertex_pos[v0] + s0 * L - self.points[bub]
+        q = self.vertex_pos[v1] + s1 * L - self.points[bub]
+        cross = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
+        area = 0.5 * np.bincount(bub, cross, minlength=self.n)
+        cx = np.bincount(bub, (p[:, 0] + q[:, 0]) * cross, minlength=self.n)
+        cy = np.bincount(bub, (p[:, 1] + q[:, 1]) * cross, minlength=self.n)
+        return area, np.stack([cx, cy], axis=1) / (6.0 * area[:, None])
+
+    def loops(self) -> list[list[int]]:
+        """Each generator's counter-clockwise loop of signed 1-based film ids."""
+        film, sign, bub, v0, s0, v1, s1 = self.half_films()
+        order = np.lexsort((film, bub))
+        by_bubble: list[dict] = [{} for _ in range(self.n)]
+        for h in order:
+            start = (int(v0[h]), int(s0[h, 0]), int(s0[h, 1]))
+            end = (int(v1[h]), int(s1[h, 0]), int(s1[h, 1]))
+            by_bubble[bub[h]][start] = (int(film[h]) + 1) * int(sign[h]), end
+        loops = []
+        for b, steps in enumerate(by_bubble):
+            if not steps:
+                raise FrothError(f"Voronoi cell {b} has no films")
+            first = next(iter(steps))
+            loop, at = [], first
+            while True:
+                edge, at = steps[at]
+                loop.append(edge)
+                if at == first or len(loop) > len(steps):
+                    break
+            if at != first or len(loop) != len(steps):
+                raise FrothError(f"Voronoi cell {b} is not one closed loop of films")
+            loops.append(loop)
+        return loops
+
+
+def _circumcircles(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, 2) centres and (T,) radii of the circles through (T, 3, 2) triangle corners."""
+    a = tri[:, 0]
+    b = tri[:, 1] - a
+    c = tri[:, 2] - a
+    d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+    b2 = (b**2).sum(axis=1)
+    c2 = (c**2).sum(axis=1)
+    ux = (c[:, 1] * b2 - b[:, 1] * c2) / d
+    uy = (b[:, 0] * c2 - c[:, 0] * b2) / d
+    return a + np.stack([ux, uy], axis=1), np.hypot(ux, uy)
+
+
+def _foam_from_tessellation(tess: _Tessellation) -> Foam:
+    vertices = [VertexSpec(i + 1, float(x), float(y)) for i, (x, y) in enumerate(tess.vertex_pos)]
+    edges = [
+        EdgeSpec(f + 1, int(a) + 1, int(b) + 1, (int(w[0]), int(w[1])))
+        for f, ((a, b), w) in enumerate(zip(tess.film_v, tess.film_wrap, strict=True))
+    ]
+    faces = [FaceSpec(b + 1, loop) for b, loop in enumerate(tess.loops())]
+    periods = np.diag(tess.box)
+    foam = build_foam(vertices, edges, faces, periods)
+    _check_dry_torus(foam)
+    return foam
+
+
+def _check_dry_torus(foam: Foam) -> None:
+    """The generator contract: 3-valent, two-sided films, Euler 0, areas tile the box."""
+    a, b = foam.film_vertices()
+    degree = np.bincount(np.concatenate([a, b]), minlength=foam.n_points)
+    if foam.n_points != foam.n_vertices or np.any(degree != 3):
+        raise FrothError("internal error: a generated vertex does not have three films")
+    if np.any(foam.film_left < 0) or np.any(foam.film_right < 0):
+        raise FrothError("internal error: a generated film does not border two bubbles")
+    if foam.euler != 0:
+        raise FrothError(f"internal error: generated foam has V - E + F = {foam.euler}")
+    total = float(bubble_areas(foam).sum())
+    if abs(total - foam.box_area) > AREA_RTOL * foam.box_area:
+        raise FrothError(
+            f"internal error: bubble areas add up to {total!r}, box area {foam.box_area!r}"
+        )
+
+
+# --------------------------------------------------------------------- Voronoi
+def _box_sides(n: int, area: float | None, box) -> tuple[float, float]:
+    if box is None:
+        a = 1.0 / n if area is None else float(area)
+        if not a > 0 or not math.isfinite(a):
+            raise FrothError(f"voronoi: the mean bubble area must be positive, not {area}")
+        side = math.sqrt(n * a)
+        return side, side
+    sides = np.broadcast_to(np.asarray(box, dtype=float), (2,))
+    if sides.shape != (2,) or not np.all(sides > 0) or not np.all(np.isfinite(sides)):
+        raise FrothError(f"voronoi: box must be a positive side or (Lx, Ly), not {box}")
+    if area is not None and abs(float(area) * n - sides[0] * sides[1]) > 1e-12 * sides.prod():
+        raise FrothError(
+            f"voronoi: area {area} x {n} bubbles does not match the box {tuple(sides)}",
+            hint="give either `area` or `box`",
+        )
+    return float(sides[0]), float(sides[1])
+
+
+def voronoi_from_points(points, box) -> Foam:
+    """The periodic Voronoi foam of generators ``points`` (n, 2) in a torus of side(s) ``box``.
+
+    Bubble b is the cell of generator b; points are taken modulo the box. ``box`` is a side
+    length or (Lx, Ly).
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
+        raise FrothError("voronoi needs at least two generator points, as an (n, 2) array")
+    Lx, Ly = _box_sides(len(pts), None, box)
+    L = np.array([Lx, Ly])
+    return _foam_from_tessellation(_Tessellation(np.mod(pts, L) % L, (Lx, Ly)))
+
+
+def _lloyd_move(tess: _Tessellation, alpha: float) -> np.ndarray:
+    """Generators moved the fraction ``alpha`` of the way to their cell centroids."""
+    _, centroid = tess.areas_centroids()
+    L = tess.box
+    return np.mod(tess.points + alpha * centroid, L) % L
+
+
+def _mu2_of(tess: _Tessellation) -> float:
+    return geometry.mu2(tess.areas_centroids()[0])
+
+
+def voronoi(
+    n: int,
+    seed: int = 0,
+    area: float | None = None,
+    lloyd: int = 0,
+    mu2: float | None = None,
+    box=None,
+) -> tuple[Foam, dict]:
+    """A periodic Voronoi foam of ``n`` bubbles from uniformly random generators.
+
+    The torus is square with side sqrt(n * area) (``area`` = mean bubble area, default 1/n so
+    the box is the unit square), or ``box`` = side or (Lx, Ly). ``lloyd=K`` applies K Lloyd
+    steps (each generator to its cell's centroid); ``mu2=M`` instead smooths until the area
+    polydispersity mu2 is M within MU2_TOL (full steps, then a bisected partial step).
+    Returns (foam, report) with report keys mu2, lloyd_steps, alpha, seed, n, area, box.
+    """
+    target = mu2
+    if isinstance(n, bool) or int(n) != n:
+        raise FrothError(f"voronoi: the number of bubbles must be an integer, not {n}")
+    n = int(n)
+    if n < 2:
+        raise FrothError(
+            f"voronoi: needs at least 2 bubbles, not {n}",
+            hint="one generator on a rectangular torus gives a rectangular lattice, whose Voronoi "
+            "vertices have four films, not three",
+        )
+    if isinstance(lloyd, bool) or int(lloyd) != lloyd or lloyd < 0:
+        raise FrothError(f"voronoi: lloyd must be a whole number of steps, not {lloyd}")
+    lloyd = int(lloyd)
+    if target is not None and lloyd:
+        raise FrothError("voronoi: give either `lloyd K` or `mu2 M`, not both")
+    if target is not None and not (0 < target < math.inf):
+        raise FrothError(f"voronoi: the mu2 target must be positive, not {target}")
+    Lx, Ly = _box_sides(n, area, box)
+    L = np.array([Lx, Ly])
+    rng = np.random.default_rng(seed)
+    points = rng.random((n, 2)) * L
+    tess = _Tessellation(points, (Lx, Ly))
+    steps, alpha = 0, 0.0
+    if target is None:
+        for _ in range(lloyd):
+            try:
+                tess = _Tessellation(_lloyd_move(tess, 1.0), (Lx, Ly))
+            except FrothError as err:
+                raise FrothError(
+                    f"voronoi: Lloyd step {steps + 1} of {lloyd} made the tessellation "
+                    f"degenerate: {err.message}",
+                    hint="with few bubbles Lloyd smoothing converges to a lattice whose "
+                    "vertices can have four films; use fewer steps or more bubbles",
+                ) from err
+            steps += 1
+    else:
+        tess, steps, alpha = _smooth_to(tess, float(target), seed)
+    foam = _foam_from_tessellation(tess)
+    report = {
+        "mu2": float(geometry.mu2(bubble_areas(foam))),
+        "lloyd_steps": steps,
+        "alpha": alpha,
+        "seed": seed,
+        "n": n,
+        "area": Lx * Ly / n,
+        "box": (Lx, Ly),
+    }
+    return foam, report
+
+
+def _smooth_to(tess: _Tessellation, target: float, seed) -> tuple[_Tessellation, int, float]:
+    """Lloyd-smooth until mu2 is within MU2_TOL of target: (tessellation, full steps, alpha)."""
+    box = tuple(tess.box)
+    now = _mu2_of(tess)
+    if abs(now - target) <= MU2_TOL:
+        return tess, 0, 0.0
+    if now < target:
+        raise FrothError(
+            f"voronoi: mu2 {target} is above this foam's unsmoothed mu2 {now:.4f} (seed "
+            f"{seed}); Lloyd smoothing can only lower mu2",
+            hint="use another seed, or a lower mu2 (unsmoothed Poisson-Voronoi foams average 0.28)",
+        )
+    for steps in range(MAX_LLOYD):
+        nxt = _Tessellation(_lloyd_move(tess, 1.0), box)
+        m_next = _mu2_of(nxt)
+        if m_next > target + MU2_TOL:
+            tess, now = nxt, m_next
+            continue
+        if m_next >= target - MU2_TOL:
+            return nxt, steps + 1, 0.0
+        # mu2 is continuous in alpha, above target at 0 and below at 1: bisect
+        lo, hi = 0.0, 1.0
+        for _ in range(60):
+            alpha = 0.5 * (lo + hi)
+            trial = _Tessellation(_lloyd_move(tess, alpha), box)
+            m = _mu2_of(trial)
+            if abs(m - target) <= MU2_TOL:
+                return trial, steps, alpha
+            lo, hi = (alpha, hi) if m > target else (lo, alpha)
+        raise FrothError(f"voronoi: could not bisect the Lloyd step to mu2 {target}")
+    raise FrothError(
+        f"voronoi: mu2 is still {now:.4f} after {MAX_LLOYD} Lloyd steps; {target} is out of reach",
+        hint="Lloyd smoothing converges to a centroidal tessellation with small but nonzero mu2",
+    )
+
+
+# --------------------------------------------------------------------- honeycomb
+# Hexagon corners in integer lattice units, counter-clockwise. "flat": one film family along
+# x (units s/2 in x, sqrt(3) s/2 in y); "pointy": one family along y (units sqrt(3) s/2, s/2).
+_FLAT_CORNERS = [(2, 0), (1, 1), (-1, 1), (-2, 0), (-1, -1), (1, -1)]
+_POINTY_CORNERS = [(1, 1), (0, 2), (-1, 1), (-1, -1), (0, -2), (1, -1)]
+
+
+def honeycomb(nx: int, ny: int, area: float | None = None, angle: float = 0.0) -> tuple[Foam, dict]:
+    """A perfect hexagonal foam of nx * ny bubbles on a rectangular torus.
+
+    ``area`` is each hexagon's area (default 1 / (nx * ny), so the box area is 1); the side is
+    s = sqrt(2 area / (3 sqrt 3)). ``angle`` (degrees, a multiple of 30) rotates the hexagons:
+    0 (mod 60) has one film family parallel to x ("flat-topped", nx columns of ny hexagons,
+    nx even); 30 (mod 60), e.g. 90, has one family parallel to y ("pointy-topped", ny rows of
+    nx hexagons, ny even). Returns (foam, report) with mu2, side, nx, ny, area, angle, box.
+    """
+    for name, v in (("nx", nx), ("ny", ny)):
+        if isinstance(v, bool) or int(v) != v or v < 1:
+            raise FrothError(f"honeycomb: {name} must be a positive whole number, not {v}")
+    nx, ny = int(nx), int(ny)
+    a = 1.0 / (nx * ny) if area is None else float(area)
+    if not a > 0 or not math.isfinite(a):
+        raise FrothError(f"honeycomb: the bubble area must be positive, not {area}")
+    turns = float(angle) / 30.0
+    if not math.isfinite(turns) or abs(turns - round(turns)) > 1e-9:
+        raise FrothError(
+            f"honeycomb: angle {angle} does not fit a hexagonal lattice in a rectangular box; "
+            f"allowed angles are {HONEYCOMB_ANGLES}"
+        )
+    pointy = round(turns) % 2 == 1
+    s = math.sqrt(2.0 * a / (3.0 * math.sqrt(3.0)))
+    h = math.sqrt(3.0) * s / 2.0
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    if pointy:
+        if ny % 2:
+            raise FrothError(
+                f"honeycomb: pointy-topped hexagons (angle {angle}) stack in offset rows, so ny "
+                f"must be even, not {ny}"
+            )
+        centres = np.stack([2 * i + j % 2, 3 * j], axis=1)
+        corners, unit, per = _POINTY_CORNERS, (h, s / 2.0), (2 * nx, 3 * ny)
+    else:
+        if nx % 2:
+            raise FrothError(
+                f"honeycomb: flat-topped hexagons (angle {angle}) stack in offset columns, so nx "
+                f"must be even, not {nx}",
+                hint="or use angle 90 for pointy-topped hexagons, which need ny even",
+            )
+        centres = np.stack([3 * i, 2 * j + i % 2], axis=1)
+        corners, unit, per = _FLAT_CORNERS, (s / 2.0, h), (3 * nx, 2 * ny)
+    # Exact integer identification of corners and films modulo the box (no float hashing).
+    per = np.array(per, dtype=np.int64)
+    vertex_id: dict[tuple[int, int], int] = {}
+    film_id: dict[tuple[int, int], tuple[int, int]] = {}  # doubled midpoint -> (id, start corner)
+    vertices, edges, faces = [], [], []
+
+    def vertex(c):
+        red = tuple(int(x) for x in np.mod(c, per))
+        if red not in vertex_id:
+            vertex_id[red] = len(vertex_id) + 1
+            vertices.append(VertexSpec(vertex_id[red], red[0] * unit[0], red[1] * unit[1]))
+        return vertex_id[red], np.floor_divide(c, per)
+
+    for b, c in enumerate(centres):
+        loop = []
+        pts = [c + np.array(d) for d in corners]
+        for k in range(6):
+            p, q = pts[k], pts[(k + 1) % 6]
+            mid = tuple(int(x) for x in np.mod(p + q, 2 * per))
+            if mid in film_id:
+                loop.append(-film_id[mid])
+                continue
+            (va, wa), (vb, wb) = vertex(p), vertex(q)
+            film_id[mid] = len(edges) + 1
+            edges.append(EdgeSpec(len(edges) + 1, va, vb, tuple(int(x) for x in wb - wa)))
+            loop.append(len(edges))
+        faces.append(FaceSpec(b + 1, loop))
+    periods = np.diag(per * np.array(unit))
+    foam = build_foam(vertices, edges, faces, periods)
+    _check_dry_torus(foam)
+    report = {
+        "mu2": float(geometry.mu2(bubble_areas(foam))),
+        "side": s,
+        "nx": nx,
+        "ny": ny,
+        "area": a,
+        "angle": float(angle),
+        "orientation": "pointy" if pointy else "flat",
+        "box": (float(periods[0, 0]), float(periods[1, 1])),
+    }
+    return foam, report
