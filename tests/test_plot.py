@@ -11,6 +11,7 @@ import pytest
 from froth import analysis as an
 from froth import plot
 from froth.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from froth.errors import FrothError
 from froth.geometry import bubble_areas, seg_lengths
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -159,7 +160,7 @@ def test_plot_foam_writes_a_png(tmp_path, sheared):
 
 
 def test_plot_foam_rejects_wrong_tension_shape():
-    with pytest.raises(Exception, match="one value per segment"):
+    with pytest.raises(FrothError, match="one value per segment"):
         plot.plot_foam(brick_foam(), tension=np.ones(3))
 
 
