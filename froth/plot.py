@@ -7,6 +7,8 @@ Each writes a PNG when given ``path`` and returns the Figure.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
@@ -191,7 +193,10 @@ def plot_stress_strain(
 ):
     """σ_xy against strain: solid with the actual tensions, dashed with uniform tension γ_av
     (as the paper's Figs. 4-5). strain, sxy, sxy_uniform: (N,) arrays, or lists of them for
-    several curves (strain may be one array shared by all); labels: one per curve."""
+    several curves (strain may be one array shared by all); labels: one per curve.
+    ``plot_stress_strain(strain, sxy, "file.png")`` (a path in third place) also works."""
+    if isinstance(sxy_uniform, (str, os.PathLike)) and path is None:
+        path, sxy_uniform = sxy_uniform, None
     curves = _curves(strain, sxy)
     uniform = _curves(strain, sxy_uniform)
     if uniform and len(uniform) != len(curves):

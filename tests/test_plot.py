@@ -169,6 +169,9 @@ def test_rheology_plots_write_pngs(tmp_path):
     sig = np.tanh(3 * eps)
     fig = plot.plot_stress_strain(eps, sig, 0.9 * sig, tmp_path / "ss.png")
     check_png(tmp_path / "ss.png", fig)
+    # a path in third place (no uniform curve) is taken as the path, as froth.session calls it
+    fig = plot.plot_stress_strain(eps, sig, str(tmp_path / "ss1.png"))
+    check_png(tmp_path / "ss1.png", fig)
     fig = plot.plot_stress_strain(
         eps, [sig, 2 * sig], [0.9 * sig, 1.8 * sig], tmp_path / "ss2.png", labels=["a", "b"]
     )
