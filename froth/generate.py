@@ -388,6 +388,17 @@ def voronoi(
     return foam, report
 
 
+def _seed_hint(n: int, box: tuple[float, float], target: float, seed) -> str:
+    """Suggest the next seed whose unsmoothed foam has mu2 above target (a few tries)."""
+    general = "unsmoothed Poisson-Voronoi foams average mu2 = 0.28"
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        for other in range(int(seed) + 1, int(seed) + 11):
+            points = np.random.default_rng(other).random((n, 2)) * np.array(box)
+            if _mu2_of(_Tessellation(points, box)) > target + MU2_TOL:
+                return f"seed {other} reaches it; {general}"
+    return f"use another seed or a lower mu2; {general}"
+
+
 def _smooth_to(tess: _Tessellation, target: float, seed) -> tuple[_Tessellation, int, float]:
     """Lloyd-smooth until mu2 is within MU2_TOL of target: (tessellation, full steps, alpha)."""
     box = tuple(tess.box)
@@ -398,7 +409,7 @@ def _smooth_to(tess: _Tessellation, target: float, seed) -> tuple[_Tessellation,
         raise FrothError(
             f"voronoi: mu2 {target} is above this foam's unsmoothed mu2 {now:.4f} (seed "
             f"{seed}); Lloyd smoothing can only lower mu2",
-            hint="use another seed, or a lower mu2 (unsmoothed Poisson-Voronoi foams average 0.28)",
+            hint=_seed_hint(len(tess.points), box, target, seed),
         )
     for steps in range(MAX_LLOYD):
         nxt = _Tessellation(_lloyd_move(tess, 1.0), box)

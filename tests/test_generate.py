@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull, Voronoi
 
 from froth.errors import FrothError
 from froth.generate import MU2_TOL, honeycomb, voronoi, voronoi_from_points
@@ -95,19 +96,23 @@ def test_mu2_target(n, area, target, seed):
 
 
 def test_mu2_target_replays_as_lloyd_steps():
-    # a target that lands on whole steps reports alpha = 0 and matches `lloyd K`
+    # a target equal to the mu2 after 3 full steps is met by exactly those steps (alpha = 0),
+    # giving the very foam `lloyd 3` gives
     _, free = voronoi(100, seed=2, lloyd=3)
     foam, report = voronoi(100, seed=2, mu2=free["mu2"])
-    if report["alpha"] == 0.0:
-        assert report["lloyd_steps"] == 3
-        assert foam.same_as(voronoi(100, seed=2, lloyd=3)[0])
-    assert abs(report["mu2"] - free["mu2"]) <= MU2_TOL
+    assert report["lloyd_steps"] == 3 and report["alpha"] == 0.0
+    assert foam.same_as(voronoi(100, seed=2, lloyd=3)[0])
 
 
 def test_mu2_target_above_unsmoothed_is_an_error():
     _, report = voronoi(100, seed=0)
     with pytest.raises(FrothError, match="can only lower mu2"):
         voronoi(100, seed=0, mu2=report["mu2"] + 0.05)
+    # seed 6's unsmoothed n = 320 foam has mu2 = 0.200 < 0.22: the hint names a seed that works
+    with pytest.raises(FrothError, match="0.2003") as err:
+        voronoi(320, seed=6, mu2=0.22)
+    assert err.value.hint.startswith("seed 7 reaches it")
+    assert voronoi(320, seed=7, mu2=0.22)[1]["mu2"] == pytest.approx(0.22, abs=MU2_TOL)
 
 
 @pytest.mark.parametrize("n, area", [(320, 0.09), (100, 0.03), (50, None)])
@@ -151,6 +156,39 @@ def test_near_cocircular_points():
     assert np.all(film_lengths(foam)[~short] > 0.1)
     with pytest.raises(FrothError, match="degenerate"):
         voronoi_from_points(grid, 1.0)
+
+
+def reference_cell_areas(points: np.ndarray, side: float) -> np.ndarray:
+    """Cell areas from scipy's (float-based) Voronoi of 5 x 5 periodic images: an independent
+    reference for the combinatorial construction."""
+    offsets = np.array([(i, j) for i in range(-2, 3) for j in range(-2, 3)])
+    images = (points[None, :, :] + side * offsets[:, None, :]).reshape(-1, 2)
+    vor = Voronoi(images)
+    central = int(np.flatnonzero((offsets == 0).all(axis=1))[0]) * len(points)
+    areas = []
+    for k in range(len(points)):
+        region = vor.regions[vor.point_region[central + k]]
+        assert -1 not in region
+        areas.append(ConvexHull(vor.vertices[region]).volume)
+    return np.array(areas)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_voronoi_areas_match_scipy(seed):
+    # same generators, areas from scipy.spatial.Voronoi: agreement to rounding (1e-12 rel)
+    # checks positions, wraps and loops together
+    foam, _ = voronoi(40, seed=seed)
+    points = np.random.default_rng(seed).random((40, 2))
+    np.testing.assert_allclose(bubble_areas(foam), reference_cell_areas(points, 1.0), rtol=1e-12)
+
+
+def test_clustered_points_enlarge_the_margin():
+    # 20 generators packed in a corner of the unit box leave huge cells, whose circumdiscs
+    # reach past the first image margin: the margin must grow until the triangulation is proven
+    points = np.random.default_rng(0).random((20, 2)) * 0.1
+    foam = voronoi_from_points(points, 1.0)
+    check_dry_torus(foam)
+    np.testing.assert_allclose(bubble_areas(foam), reference_cell_areas(points, 1.0), rtol=1e-9)
 
 
 def test_voronoi_of_a_triangular_lattice_is_the_honeycomb():
