@@ -92,3 +92,177 @@ def test_value_rule_reads_two_values_where_expr_reads_a_difference():
     assert evaluate(parse("-L/2", start="value"), {"L": 3.0}) == -1.5
     with pytest.raises(FrothError):
         parse("0.5 -0.25", start="value")
+
+
+# ---------------------------------------------------------------- datafiles
+
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from froth.datafile import is_datafile, load, loads  # noqa: E402
+from froth.geometry import bubble_areas  # noqa: E402
+from froth.settings import Settings  # noqa: E402
+
+DATA = Path(__file__).parent / "data"
+SE_DIR = Path(__file__).resolve().parents[2] / "shared" / "surface-evolver"
+SE_FILES = sorted(SE_DIR.glob("*.fe")) if SE_DIR.is_dir() else []
+GRAIN = SE_DIR / "100grain.fe"
+BRICKS = (DATA / "bricks.froth").read_text()
+needs_se = pytest.mark.skipif(
+    not GRAIN.is_file(), reason=f"Surface Evolver examples not found at {SE_DIR} (../shared)"
+)
+
+
+@pytest.mark.skipif(not SE_FILES, reason=f"no Surface Evolver examples in {SE_DIR} (../shared)")
+@pytest.mark.parametrize("path", SE_FILES, ids=lambda p: p.name)
+def test_every_surface_evolver_example_loads(path):
+    result = load(path)
+    foam = result.foam
+    assert result.format == "fe"
+    assert foam.n_bubbles > 0
+    if foam.torus:
+        # the areas tile the box: build_foam checks this to 1e-8, here it is round-off only
+        assert bubble_areas(foam).sum() == pytest.approx(foam.box_area, rel=1e-12)
+        assert foam.euler == 0
+
+
+@needs_se
+def test_100grain_is_100_bubbles_on_the_unit_torus():
+    result = load(GRAIN)
+    foam = result.foam
+    assert (foam.n_vertices, foam.n_films, foam.n_bubbles) == (200, 300, 100)
+    assert foam.n_points == 200 and foam.n_segments == 300  # one segment per film
+    assert foam.euler == 0
+    np.testing.assert_array_equal(foam.periods, np.eye(2))
+    areas = bubble_areas(foam)
+    # SE's wrap convention (+ moves the head by +1 period) makes the areas tile the box;
+    # the file's coordinates have 6 decimals, so the sum is 1 up to round-off
+    assert areas.sum() == pytest.approx(1.0, abs=1e-12)
+    assert areas.min() > 0
+    # no body has a volume, so the targets are the areas as given
+    np.testing.assert_array_equal(foam.target_area, areas)
+    assert np.all(foam.film_left >= 0) and np.all(foam.film_right >= 0)
+    assert result.commands == "" and result.settings == {}
+
+
+@needs_se
+def test_100grain_lists_what_it_ignored_with_line_numbers():
+    ignored = load(GRAIN).ignored
+    words = [entry.split(": ", 1)[1].split()[0] for entry in ignored]
+    assert words == ["autopop", "autochop", "area_normalization", "scale", "clipped"]
+    lines = [int(entry.split(": ", 1)[0].rsplit(":", 1)[1]) for entry in ignored]
+    assert lines == [15, 16, 17, 18, 730]
+    assert ignored[0] == f"{GRAIN}:15: autopop (Surface Evolver setting, ignored)"
+    assert ignored[-1].endswith("clipped (Surface Evolver command, ignored)")
+
+
+@needs_se
+def test_the_opposite_wrap_convention_would_not_tile_the_box():
+    """Guards the sign convention: with + and - swapped the 100grain areas no longer add up."""
+    lines = GRAIN.read_text().split("\n")
+    start = lines.index("EDGES")
+    end = lines.index("FACES")
+    swap = str.maketrans("+-", "-+")
+    lines[start:end] = [s.translate(swap) for s in lines[start:end]]
+    with pytest.raises(FrothError) as info:
+        loads("\n".join(lines), "flipped.fe")
+    assert "area" in info.value.message
+
+
+def test_bricks_loads_with_parameters_settings_and_commands():
+    result = load(DATA / "bricks.froth")
+    foam = result.foam
+    assert result.format == "froth"
+    assert (foam.n_vertices, foam.n_films, foam.n_bubbles, foam.euler) == (8, 12, 4, 0)
+    np.testing.assert_array_equal(foam.periods, [[2.0, 0.0], [0.0, 1.0]])
+    np.testing.assert_allclose(bubble_areas(foam), 0.5, rtol=0, atol=1e-15)  # exact bricks
+    assert result.parameters == {"W": 2.0, "H": 1.0}
+    assert result.settings == {"E_hat": 0.5, "pressure": "exact"}
+    assert Settings(**result.settings).changed() == {"E_hat": 0.5, "pressure": "exact"}
+    assert result.commands == 'print "loaded"\n'
+    assert result.commands_line == 43
+    assert BRICKS.split("\n")[result.commands_line - 1] == 'print "loaded"'
+    # positions from expressions: vertex 4 is at 0.75*W
+    assert foam.pos[3].tolist() == [1.5, 0.0]
+    # the two spellings of a wrap give the same segment vectors: edges 4 (+ *) and 8 (1 0)
+    np.testing.assert_array_equal(foam.seg_wrap[[3, 7]], [[1, 0], [1, 0]])
+
+
+def test_keywords_are_case_insensitive_and_comments_keep_line_numbers():
+    text = BRICKS.replace("vertices", "VERTICES").replace("torus", "Torus")
+    text = text.replace("faces\n", "/* two\nlines */ FACES // here\n")
+    result = loads(text, "mixed.froth")
+    assert result.foam.n_bubbles == 4
+    assert result.commands_line == 44  # one more line than bricks.froth
+
+
+def test_commands_on_the_read_line_keep_their_columns():
+    text = BRICKS.replace('read\nprint "loaded"\n', "read print 1\n")
+    result = loads(text, "x.froth")
+    assert result.commands_line == 42
+    assert result.commands.strip() == "print 1"
+    assert result.commands.index("print") == 5  # column 6, where it is in the file
+
+
+def test_a_datafile_without_read_has_no_commands():
+    text = BRICKS.split("read")[0]
+    result = loads(text)
+    assert (result.commands, result.commands_line) == ("", 0)
+
+
+@pytest.mark.parametrize(
+    "text, verdict",
+    [
+        (BRICKS, True),
+        ("// a comment\n\nvertices\n1 0 0\n", True),
+        ("STRING\nSPACE_DIMENSION 2\n", True),
+        ("E_hat 0.5\nread\nvoronoi 10 seed 1\n", True),
+        ("/* c */ parameter L = 1\n", True),
+        ("voronoi 10 seed 1\nrelax 1\n", False),
+        ("set E_hat 0.5\n", False),
+        ("E_hat = 0.5\n", False),  # an assignment, a command
+        ("", False),
+        ("// only a comment\n", False),
+    ],
+)
+def test_is_datafile(text, verdict):
+    assert is_datafile(text) is verdict
+
+
+def test_a_command_script_is_not_loaded_as_a_datafile():
+    with pytest.raises(FrothError) as info:
+        loads("\nvoronoi 10 seed 1\n", "s.froth")
+    assert "command script" in info.value.message
+    assert (info.value.loc.line, info.value.loc.column) == (2, 1)
+
+
+def test_se_density_and_surfactant_attributes_and_ignored_attributes():
+    text = """STRING
+SPACE_DIMENSION 2
+define edge attribute surfactant real
+define vertex attribute weight real
+vertices
+1 0 0 fixed
+2 1 0 fixed weight 3
+edges
+1 1 2 density 2 surfactant 0.25 color 5
+2 2 1 color 3
+read
+"""
+    result = loads(text, "a.fe")
+    foam = result.foam
+    assert foam.film_tension.tolist() == [2.0, 1.0]  # density is SE's name for tension
+    assert foam.seg_mass[0] == 0.25
+    assert [e.split(": ", 1)[1] for e in result.ignored] == [
+        "define vertex attribute weight real (Surface Evolver setting, ignored)",
+        "vertex attribute weight (ignored)",
+        "edge attribute color (ignored)",
+    ]
+
+
+def test_se_body_volume_sets_the_target_area():
+    text = BRICKS.split("read")[0].replace(" area 0.5", "")
+    text = "STRING\nSPACE_DIMENSION 2\n" + text + "bodies\n1 1 volume 0.4\n2 2\n"
+    foam = loads(text, "b.fe").foam
+    assert foam.target_area.tolist() == [0.4, 0.5, 0.5, 0.5]

@@ -1,0 +1,738 @@
+"""Datafiles: load ``.froth`` and Surface Evolver 2D ``.fe`` files, and write both.
+
+``load``/``loads`` parse with ``grammar/datafile.lark``, evaluate expressions with
+``froth.expr``, and assemble and check the foam with ``froth.build.build_foam``; every error is
+a FrothError with file:line:col and a caret. ``dump``/``dumps_froth``/``dumps_fe`` write a
+foam so that loading it back gives the same foam exactly (``Foam.same_as``).
+
+A file is a mesh part, then optionally ``read`` and command text. For ``.froth`` files the
+command text is returned unparsed (with the line it starts on) for the interpreter; for
+Surface Evolver files it is listed as ignored, with the SE-only settings of the header.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+from .build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from .errors import FrothError, SourceLoc
+from .expr import evaluate, grammar_text
+from .mesh import Foam
+from .settings import REGISTRY, Settings, coerce
+
+SECTIONS = ("vertices", "edges", "faces", "bodies")
+HEADER_KEYWORDS = ("torus", "periods", "parameter", "string", "space_dimension", "soapfilm")
+DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
+CLOCK = ("time", "strain")
+
+# Surface Evolver header settings that mean nothing to froth: skipped, and listed as ignored.
+SE_IGNORED = frozenset(
+    """autopop autochop area_normalization scale quantity method_instance define
+    gravity_constant gravity keep_originals conformal_metric symmetric_content effective_area
+    approximate_curvature runge_kutta diffusion clip_coeff homothety keep_macros linear
+    quadratic lagrange hessian_special_normal_vector length_method_name area_method_name
+    suppress_warning jiggle temperature total_time zoom_parameter""".split()
+)
+
+LINE_FORMS = {
+    "vertices": "a vertex: id x y [fixed]",
+    "edges": "an edge: id v1 v2 [wrap] [tension t] [mass m]",
+    "faces": "a face: id e1 -e2 e3 ... [area A]",
+    "bodies": "a body: id face [volume V]",
+    None: (
+        "a header line (torus, periods, parameter NAME = value, a setting NAME VALUE, "
+        "time T, strain S) or a section (vertices, edges, faces, bodies)"
+    ),
+}
+
+# Parse failures mapped to friendlier messages (lark's match_examples, see STYLE.md).
+SYNTAX_EXAMPLES = {
+    "a vertex has two coordinates, x and y; froth reads 2D files only": [
+        "vertices\n1 0 0 0\n",
+        "vertices\n1 0 0 fixed 0\n",
+    ],
+    "a wrap is two symbols, one per period (e.g. `+ *`), or two integers (e.g. `1 0`)": [
+        "edges\n1 1 2 *\n",
+        "edges\n1 1 2 +\n",
+        "edges\n1 1 2 1\n",
+        "edges\n1 1 2 * 1\n",
+    ],
+    "expected a vertex id, x and y (`id x y [fixed]`)": ["vertices\n1\n", "vertices\n1 0\n"],
+    "expected an edge id and the ids of its two vertices (`id v1 v2 [wrap]`)": [
+        "edges\n1\n",
+        "edges\n1 1\n",
+    ],
+    "expected a face id and its signed edges (`id e1 -e2 e3 ...`)": ["faces\n1\n"],
+    "expected a body id and its face (`id face [volume V]`)": ["bodies\n1\n"],
+    "periods needs two rows of two numbers": ["torus\nperiods\n1 0\n0\n", "periods\n1\n"],
+    "expected `parameter NAME = value`": ["parameter x\n", "parameter x 1\n", "parameter = 1\n"],
+}
+
+
+@dataclass
+class LoadResult:
+    """What a datafile gave: the foam, the settings it sets (registered name -> coerced value,
+    ready for ``Settings(**settings)``), what it ignored (human-readable, with line numbers),
+    the command text after ``read`` (unparsed; "" if none) and the 1-based line it starts on,
+    and the parameters it defined."""
+
+    foam: Foam
+    settings: dict[str, object] = field(default_factory=dict)
+    ignored: list[str] = field(default_factory=list)
+    commands: str = ""
+    commands_line: int = 0
+    parameters: dict[str, float] = field(default_factory=dict)
+    format: str = "froth"  # "froth" or "fe"
+
+
+# ------------------------------------------------------------------ the parser
+
+
+@cache
+def _parser() -> Lark:
+    import importlib.resources
+
+    here = importlib.resources.files("froth.grammar")
+    return Lark(
+        grammar_text("datafile.lark"),
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=True,
+        import_paths=[str(here)],
+    )
+
+
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+_FIRST_WORD = re.compile(r"[ \t\f]*([A-Za-z_][A-Za-z_0-9]*)")
+
+
+def _blank_comments(text: str, file: str) -> str:
+    """The text with every comment replaced by spaces (newlines kept, so positions hold)."""
+
+    def blank(m: re.Match) -> str:
+        return re.sub(r"[^\n]", " ", m.group(0))
+
+    out = _COMMENT.sub(blank, text)
+    opener = out.find("/*")
+    if opener >= 0:
+        line = out.count("\n", 0, opener) + 1
+        col = opener - (out.rfind("\n", 0, opener) + 1) + 1
+        raise FrothError(
+            "this /* comment is never closed", SourceLoc(file, line, col, _line(text, line))
+        )
+    return out
+
+
+def _line(text: str, n: int) -> str | None:
+    lines = text.splitlines()
+    return lines[n - 1] if 0 < n <= len(lines) else None
+
+
+def _first_word(line: str) -> str | None:
+    m = _FIRST_WORD.match(line)
+    return m.group(1).lower() if m else None
+
+
+def is_datafile(text: str) -> bool:
+    """True if the text is a datafile (its first word is a datafile keyword, or a setting name
+    followed by a value), False if it is a command script."""
+    try:
+        clean = _blank_comments(text, "<string>")
+    except FrothError:
+        clean = _COMMENT.sub(" ", text)
+    for line in clean.splitlines():
+        words = line.split()
+        if not words:
+            continue
+        word = words[0].lower()
+        if word in DATAFILE_KEYWORDS:
+            return True
+        if word in REGISTRY and len(words) >= 2 and words[1].lower() != "=":
+            return True
+        return False
+    return False
+
+
+# ------------------------------------------------------------------ loading
+
+
+def load(path: str | os.PathLike) -> LoadResult:
+    """Load a ``.froth`` or Surface Evolver ``.fe`` datafile. Raises FrothError."""
+    name = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FrothError(f"no such file: {name}") from None
+    except UnicodeDecodeError as err:
+        raise FrothError(f"{name} is not a text file ({err.reason} at byte {err.start})") from None
+    except OSError as err:
+        raise FrothError(f"cannot read {name}: {err.strerror or err}") from None
+    return loads(text, name)
+
+
+def loads(text: str, filename: str = "<string>") -> LoadResult:
+    """Load a datafile from text. Surface Evolver format if the name ends in ``.fe`` or the
+    header says ``STRING``; ``.froth`` otherwise."""
+    return _Loader(text, filename).run()
+
+
+class _Loader:
+    def __init__(self, text: str, file: str):
+        self.raw = text.replace("\r\n", "\n")
+        self.file = file
+        self.ignored: list[str] = []
+        self.env: dict[str, float] = {}
+        self.settings: dict[str, object] = {}
+        self.ignored_attrs: set[tuple[str, str]] = set()
+
+    # -- helpers
+    def loc(self, node: Tree | Token | None) -> SourceLoc | None:
+        if node is None:
+            return None
+        if isinstance(node, Token):
+            line, col = node.line, node.column
+        else:
+            if node.meta.empty:
+                return None
+            line, col = node.meta.line, node.meta.column
+        return SourceLoc(self.file, line, col, _line(self.raw, line))
+
+    def line_loc(self, line: int, col: int = 1) -> SourceLoc:
+        return SourceLoc(self.file, line, col, _line(self.raw, line))
+
+    def number(self, node: Tree | Token, what: str) -> float:
+        try:
+            return evaluate(node, self.env, self.file, source=self.raw)
+        except FrothError as err:
+            err.message = f"{what}: {err.message}"
+            raise
+
+    def ignore(self, line: int, what: str) -> None:
+        self.ignored.append(f"{self.file}:{line}: {what}")
+
+    # -- the file as a whole
+    def run(self) -> LoadResult:
+        if not is_datafile(self.raw):
+            first = next(
+                (i for i, s in enumerate(self.raw.splitlines(), 1) if s.strip()), 1
+            )  # first non-blank line
+            raise FrothError(
+                "this is a command script, not a datafile (a datafile starts with torus, "
+                "periods, parameter, a setting, vertices, edges, faces or bodies)",
+                self.line_loc(first, 1),
+                hint="run it with `froth run FILE`, or `include` it",
+            )
+        clean = _blank_comments(self.raw, self.file)
+        lines = clean.split("\n")
+        words = [_first_word(s) for s in lines]
+        read_at = next((i for i, w in enumerate(words) if w == "read"), None)
+        mesh_lines = lines if read_at is None else lines[:read_at]
+        self.se = self.file.lower().endswith(".fe") or any(
+            w in ("string", "space_dimension") for w in words[: len(mesh_lines)]
+        )
+        self.fmt = "fe" if self.se else "froth"
+
+        # SE-only settings: blank them (positions of the rest stay put) and list them
+        section = None
+        for i, w in enumerate(words[: len(mesh_lines)]):
+            if w in SECTIONS:
+                section = w
+            if w in SE_IGNORED:
+                stripped = " ".join(mesh_lines[i].split())
+                if w == "define" and re.fullmatch(
+                    r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
+                ):
+                    pass  # the surfactant mass froth writes into .fe files
+                else:
+                    where = "Surface Evolver setting" if section is None else "Surface Evolver"
+                    self.ignore(i + 1, f"{stripped} ({where}, ignored)")
+                mesh_lines[i] = ""
+
+        commands, commands_line = "", 0
+        if read_at is not None:
+            raw_lines = self.raw.split("\n")
+            m = re.search(r"read", lines[read_at], re.I)
+            rest_clean = lines[read_at][m.end() :]
+            if rest_clean.strip():
+                after = [" " * m.end() + raw_lines[read_at][m.end() :]] + raw_lines[read_at + 1 :]
+                commands_line = read_at + 1
+            else:
+                after = raw_lines[read_at + 1 :]
+                commands_line = read_at + 2
+            after_clean = [rest_clean] + lines[read_at + 1 :]
+            if any(s.strip() for s in after_clean):
+                if self.se:
+                    for k, s in enumerate(after_clean):
+                        if s.strip():
+                            what = " ".join(s.split())
+                            self.ignore(
+                                read_at + 1 + k, f"{what} (Surface Evolver command, ignored)"
+                            )
+                else:
+                    commands = "\n".join(after)
+            if not commands:
+                commands_line = 0
+
+        mesh_text = "\n".join(mesh_lines) + "\n"
+        try:
+            tree = _parser().parse(mesh_text)
+        except UnexpectedInput as err:
+            raise self.syntax_error(err, mesh_text) from None
+        foam = self.build(tree)
+        return LoadResult(
+            foam=foam,
+            settings=self.settings,
+            ignored=self.ignored,
+            commands=commands,
+            commands_line=commands_line,
+            parameters=dict(self.env),
+            format=self.fmt,
+        )
+
+    # -- syntax errors
+    def syntax_error(self, err: UnexpectedInput, mesh_text: str) -> FrothError:
+        lines = mesh_text.split("\n")
+        line = err.line if err.line and err.line > 0 else len(lines)
+        col = err.column if err.column and err.column > 0 else 1
+        if isinstance(err, UnexpectedToken) and err.token.type == "$END":
+            line = max(1, len([s for s in lines if s is not None]) - 1)
+            col = 1
+        section = None
+        for s in lines[: line - 1]:
+            w = _first_word(s)
+            if w in SECTIONS:
+                section = w
+        text = lines[line - 1] if 0 < line <= len(lines) else ""
+        word = _first_word(text)
+        m = _FIRST_WORD.match(text)
+        known = set(DATAFILE_KEYWORDS) | set(REGISTRY) | set(CLOCK)
+        if word is not None and word not in known and word != "read":
+            close = difflib.get_close_matches(word, sorted(known | SE_IGNORED), n=3)
+            hint = f"did you mean {', '.join(close)}?" if close else None
+            where = f"in {section}" if section else "in the header"
+            return FrothError(
+                f"unknown keyword '{m.group(1)}' {where}",
+                self.line_loc(line, m.start(1) + 1),
+                hint=hint,
+            )
+        label = err.match_examples(_parser().parse, SYNTAX_EXAMPLES, use_accepts=True)
+        if isinstance(err, UnexpectedCharacters):
+            found = f"unexpected character {text[col - 1 : col]!r}" if col <= len(text) else ""
+        elif isinstance(err, UnexpectedToken) and err.token.type == "$END":
+            found = "the mesh ends here"
+        elif isinstance(err, UnexpectedToken) and err.token.type == "_NL":
+            found = "the line ends too soon"
+        elif isinstance(err, UnexpectedToken):
+            found = f"unexpected {str(err.token)!r}"
+        else:
+            found = "cannot read this"
+        message = f"{found}; {label}" if label else f"{found}; expected {LINE_FORMS[section]}"
+        return FrothError(message, self.line_loc(line, col))
+
+    # -- the tree
+    def build(self, tree: Tree) -> Foam:
+        torus = periods = periods_node = torus_node = None
+        seen_string = False
+        clock = {"time": 0.0, "strain": 0.0}
+        vertices: list[VertexSpec] = []
+        edges: list[EdgeSpec] = []
+        faces: list[FaceSpec] = []
+        bodies: list[tuple[int, int, float | None, SourceLoc]] = []
+        faces_loc = None
+        first_loc = None
+        for node in tree.children:
+            kind = str(node.data)
+            kw = node.children[0]
+            if first_loc is None:
+                first_loc = self.loc(kw)
+            if kind == "torus":
+                torus, torus_node = True, kw
+            elif kind == "periods":
+                rows = [self.number(v, "periods") for v in node.children[1:]]
+                periods, periods_node = np.array(rows, dtype=float).reshape(2, 2), kw
+            elif kind == "parameter":
+                name = str(node.children[1])
+                self.env[name] = self.number(node.children[2], f"parameter {name}")
+            elif kind == "string":
+                seen_string = True
+            elif kind == "soapfilm":
+                raise FrothError(
+                    "SOAPFILM is a 3D Surface Evolver model; froth reads only 2D STRING models",
+                    self.loc(kw),
+                )
+            elif kind == "space_dimension":
+                dim = self.number(node.children[1], "space_dimension")
+                if dim != 2:
+                    raise FrothError(
+                        f"space_dimension {dim:g}: froth reads only 2D files",
+                        self.loc(node.children[1]),
+                    )
+            elif kind == "setting":
+                self.setting(kw, node.children[1], clock)
+            elif kind == "vertices":
+                vertices += [self.vertex(v) for v in node.children[1:]]
+            elif kind == "edges":
+                edges += [self.edge(e) for e in node.children[1:]]
+            elif kind == "faces":
+                faces_loc = faces_loc or self.loc(kw)
+                faces += [self.face(f) for f in node.children[1:]]
+            elif kind == "bodies":
+                bodies += [self.body(b) for b in node.children[1:]]
+        if self.se and not seen_string:
+            raise FrothError(
+                "a Surface Evolver file without STRING is a 3D soapfilm model; froth reads "
+                "only 2D STRING models",
+                first_loc or self.line_loc(1),
+                hint="add STRING and SPACE_DIMENSION 2 to the header if the file is 2D",
+            )
+        if torus and periods is None:
+            raise FrothError("torus needs periods (two rows of two numbers)", self.loc(torus_node))
+        if periods is not None:
+            if not torus:
+                raise FrothError(
+                    "periods given but this is not a torus", self.loc(periods_node), "add `torus`"
+                )
+            if abs(np.linalg.det(periods)) < 1e-300:
+                raise FrothError(
+                    "the torus periods must be two independent vectors", self.loc(periods_node)
+                )
+        self.apply_bodies(bodies, faces)
+        try:
+            foam = build_foam(vertices, edges, faces, periods)
+        except FrothError as err:
+            raise err.with_loc(faces_loc or first_loc) from None
+        foam.time = clock["time"]
+        foam.strain = clock["strain"]
+        return foam
+
+    def setting(self, name_tok: Token, value: Tree, clock: dict[str, float]) -> None:
+        name = str(name_tok)
+        key = name.lower()
+        if key in CLOCK:
+            clock[key] = self.number(value, name)
+            return
+        s = REGISTRY.get(key)
+        if s is None:
+            known = [r.name for r in REGISTRY.values()] + list(DATAFILE_KEYWORDS) + list(CLOCK)
+            close = difflib.get_close_matches(name, known, n=3)
+            hint = f"did you mean {', '.join(close)}?" if close else "`help set` lists the settings"
+            raise FrothError(f"unknown keyword or setting '{name}'", self.loc(name_tok), hint=hint)
+        word = None
+        if isinstance(value, Tree) and str(value.data).endswith("name"):
+            word = str(value.children[0])
+        if word is not None and (s.kind in ("choice", "bool") or word.lower() == "auto"):
+            raw: object = word
+        elif word is not None and word not in self.env and s.kind in ("float", "int"):
+            raise FrothError(f"setting {s.name} needs a number, not '{word}'", self.loc(value))
+        else:
+            raw = self.number(value, f"setting {s.name}")
+        try:
+            self.settings[s.name] = coerce(s, raw)
+        except FrothError as err:
+            raise err.with_loc(self.loc(value)) from None
+
+    def attrs(self, node_attrs: list, element: str, allowed: dict[str, str]) -> dict:
+        """Element attributes: name -> (value node or True, node). Unknown ones are errors in
+        .froth files and listed as ignored in Surface Evolver files."""
+        out: dict[str, tuple[object, object]] = {}
+        for a in node_attrs:
+            kind = str(a.data)
+            name_tok = a.children[0]
+            name = str(name_tok).lower()
+            canonical = allowed.get(name)
+            if canonical is None:
+                if self.se and name not in ("tension", "density", "mass", "area", "volume"):
+                    if (element, name) not in self.ignored_attrs:
+                        self.ignored_attrs.add((element, name))
+                        self.ignore(name_tok.line, f"{element} attribute {name} (ignored)")
+                    continue
+                ok = ", ".join(sorted(set(allowed))) or "none"
+                raise FrothError(
+                    f"unknown {element} attribute '{name_tok}' (allowed: {ok})",
+                    self.loc(name_tok),
+                )
+            if canonical in out:
+                raise FrothError(f"{canonical} is given twice", self.loc(name_tok))
+            if kind == "flag":
+                out[canonical] = (True, a)
+            else:
+                val = a.children[1] if len(a.children) > 1 else None
+                if val is None:
+                    raise FrothError(f"{name} needs a value", self.loc(name_tok))
+                out[canonical] = (val, a)
+        return out
+
+    def element_id(self, tok: Token, element: str) -> int:
+        v = int(tok)
+        if v == 0:
+            raise FrothError(f"{element} ids start at 1", self.loc(tok))
+        return v
+
+    def vertex(self, node: Tree) -> VertexSpec:
+        id_tok, xn, yn, *attr_nodes = node.children
+        loc = self.loc(id_tok)
+        vid = self.element_id(id_tok, "vertex")
+        x = self.number(xn, f"x of vertex {vid}")
+        y = self.number(yn, f"y of vertex {vid}")
+        a = self.attrs(attr_nodes, "vertex", {"fixed": "fixed"})
+        return VertexSpec(vid, x, y, fixed="fixed" in a, loc=loc)
+
+    def edge(self, node: Tree) -> EdgeSpec:
+        id_tok, a_tok, b_tok, wrap_node, *attr_nodes = node.children
+        eid = self.element_id(id_tok, "edge")
+        wrap = (0, 0)
+        if wrap_node is not None:
+            wrap = tuple(self.wrap_part(w) for w in wrap_node.children)
+        allowed = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
+        a = self.attrs(attr_nodes, "edge", allowed)
+        tension = self.number(a["tension"][0], f"tension of edge {eid}") if "tension" in a else 1.0
+        mass = self.number(a["mass"][0], f"surfactant mass of edge {eid}") if "mass" in a else None
+        return EdgeSpec(eid, int(a_tok), int(b_tok), wrap, tension, mass, loc=self.loc(id_tok))
+
+    @staticmethod
+    def wrap_part(w: Tree) -> int:
+        kind = str(w.data)
+        if kind == "wrap_symbol":
+            return {"*": 0, "+": 1, "-": -1}[str(w.children[0])]
+        return -int(w.children[0]) if kind == "negative_int" else int(w.children[0])
+
+    def signed_ids(self, nodes: list) -> tuple[list[int], list]:
+        ids, rest = [], []
+        for n in nodes:
+            if isinstance(n, Tree) and str(n.data) in ("signed_int", "negative_int"):
+                v = int(n.children[0])
+                if v == 0:
+                    raise FrothError("edge ids start at 1; 0 is no edge", self.loc(n))
+                ids.append(-v if str(n.data) == "negative_int" else v)
+            else:
+                rest.append(n)
+        return ids, rest
+
+    def face(self, node: Tree) -> FaceSpec:
+        id_tok, *items = node.children
+        fid = self.element_id(id_tok, "face")
+        loop, attr_nodes = self.signed_ids(items)
+        a = self.attrs(attr_nodes, "face", {"area": "area"})
+        area = self.number(a["area"][0], f"area of face {fid}") if "area" in a else None
+        return FaceSpec(fid, loop, area, loc=self.loc(id_tok))
+
+    def body(self, node: Tree) -> tuple[int, int, float | None, SourceLoc]:
+        id_tok, *items = node.children
+        bid = self.element_id(id_tok, "body")
+        face_ids, attr_nodes = self.signed_ids(items)
+        loc = self.loc(id_tok)
+        if len(face_ids) != 1:
+            raise FrothError(
+                f"body {bid} has {len(face_ids)} faces; a froth bubble is one face", loc
+            )
+        if face_ids[0] < 0:
+            raise FrothError(f"body {bid} uses face {-face_ids[0]} reversed", loc)
+        a = self.attrs(attr_nodes, "body", {"volume": "volume"})
+        volume = self.number(a["volume"][0], f"volume of body {bid}") if "volume" in a else None
+        return bid, face_ids[0], volume, loc
+
+    def apply_bodies(self, bodies: list, faces: list[FaceSpec]) -> None:
+        by_id = {f.id: f for f in faces}
+        seen: dict[int, int] = {}
+        used: dict[int, int] = {}
+        for bid, fid, volume, loc in bodies:
+            if bid in seen:
+                raise FrothError(f"duplicate body id {bid}", loc)
+            seen[bid] = fid
+            if fid not in by_id:
+                raise FrothError(f"body {bid} uses undefined face {fid}", loc)
+            if fid in used:
+                raise FrothError(f"body {bid} uses face {fid}, already body {used[fid]}", loc)
+            used[fid] = bid
+            if volume is not None:
+                face = by_id[fid]
+                if face.area is not None:
+                    raise FrothError(
+                        f"body {bid} sets the area of face {fid}, which already has `area`", loc
+                    )
+                face.area = volume
+
+
+# ------------------------------------------------------------------ writing
+
+
+def _f(x: float) -> str:
+    """A float written so that reading it back gives the same float."""
+    return repr(float(x))
+
+
+def _setting_text(value: object) -> str:
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, float):
+        return _f(value)
+    return str(value)
+
+
+def _face_loops(foam: Foam) -> list[list[int]]:
+    """Each bubble's loop as signed 1-based segment ids, starting at its first film."""
+    loops = []
+    for b in range(foam.n_bubbles):
+        loop: list[int] = []
+        for k in range(foam.bubble_start[b], foam.bubble_start[b + 1]):
+            f, sign = int(foam.bubble_film[k]), int(foam.bubble_sign[k])
+            segs = range(foam.film_start[f], foam.film_start[f + 1])
+            if sign > 0:
+                loop += [s + 1 for s in segs]
+            else:
+                loop += [-(s + 1) for s in reversed(segs)]
+        loops.append(loop)
+    return loops
+
+
+def _check_dumpable(foam: Foam) -> None:
+    # points the builder would not see as film ends, or would: its rule is fixed or deg != 2
+    deg = np.bincount(np.concatenate([foam.seg_a, foam.seg_b]), minlength=foam.n_points)
+    seen_as_vertex = foam.fixed | (deg != 2)
+    loop_starts = set()
+    for f in range(foam.n_films):
+        a = foam.seg_a[foam.film_start[f]]
+        b = foam.seg_b[foam.film_start[f + 1] - 1]
+        if a == b and deg[a] == 2:
+            loop_starts.add(int(a))
+    expected = seen_as_vertex.copy()
+    expected[list(loop_starts)] = True
+    bad = np.nonzero(expected != foam.is_vertex)[0]
+    if len(bad):
+        p = int(bad[0])
+        raise FrothError(
+            f"point {p + 1} is {'a' if foam.is_vertex[p] else 'not a'} film end but has "
+            f"{deg[p]} segments{' and is fixed' if foam.fixed[p] else ''}; a datafile cannot "
+            "say that, so this foam cannot be written exactly"
+        )
+
+
+def _settings_dict(settings: Settings | None) -> dict[str, object]:
+    return settings.changed() if settings is not None else {}
+
+
+def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
+    """The foam (and the settings that differ from their defaults) as a ``.froth`` datafile
+    that loads back to the same foam exactly."""
+    _check_dumpable(foam)
+    out = [
+        "// froth datafile: points, segments and bubbles in the foam's own order",
+        f"// {foam.n_bubbles} bubbles, {foam.n_films} films, {foam.n_vertices} vertices",
+    ]
+    if foam.periods is not None:
+        p = foam.periods
+        out += ["torus", "periods", f"{_f(p[0, 0])} {_f(p[0, 1])}", f"{_f(p[1, 0])} {_f(p[1, 1])}"]
+    if foam.time != 0.0 or foam.strain != 0.0:
+        out += [f"time {_f(foam.time)}", f"strain {_f(foam.strain)}"]
+    for name, value in _settings_dict(settings).items():
+        out.append(f"{name} {_setting_text(value)}")
+    out += ["", "vertices"]
+    for p in range(foam.n_points):
+        fixed = " fixed" if foam.fixed[p] else ""
+        out.append(f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{fixed}")
+    out += ["", "edges"]
+    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))
+    for s in range(foam.n_segments):
+        w = foam.seg_wrap[s]
+        wrap = f" {int(w[0])} {int(w[1])}" if w.any() else ""
+        t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
+        out.append(
+            f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap}{t} mass {_f(foam.seg_mass[s])}"
+        )
+    out += ["", "faces"]
+    for b, loop in enumerate(_face_loops(foam)):
+        ids = " ".join(str(i) for i in loop)
+        out.append(f"{b + 1} {ids} area {_f(foam.target_area[b])}")
+    out += ["", "read", ""]
+    return "\n".join(out)
+
+
+_SE_WRAP = {0: "*", 1: "+", -1: "-"}
+
+
+def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
+    """The foam as a Surface Evolver 2D string-model datafile (``.fe``). Surfactant masses go
+    in a declared edge attribute ``surfactant``; froth's clock and settings go in comments."""
+    _check_dumpable(foam)
+    if foam.n_segments and np.abs(foam.seg_wrap).max() > 1:
+        s = int(np.nonzero(np.abs(foam.seg_wrap).max(axis=1) > 1)[0][0])
+        raise FrothError(
+            f"segment {s + 1} crosses the box {tuple(int(x) for x in foam.seg_wrap[s])} times; "
+            "Surface Evolver wraps (* + -) cross it at most once",
+            hint="dump to .froth, which writes wraps as integers",
+        )
+    out = [
+        "// Surface Evolver 2D datafile written by froth",
+        "STRING",
+        "SPACE_DIMENSION 2",
+        "define edge attribute surfactant real",
+    ]
+    if foam.periods is not None:
+        p = foam.periods
+        out += ["TORUS", "PERIODS", f"{_f(p[0, 0])} {_f(p[0, 1])}", f"{_f(p[1, 0])} {_f(p[1, 1])}"]
+    if foam.time != 0.0 or foam.strain != 0.0:
+        out.append(f"// froth: time {_f(foam.time)} strain {_f(foam.strain)}")
+    for name, value in _settings_dict(settings).items():
+        out.append(f"// froth: {name} {_setting_text(value)}")
+    out += ["", "VERTICES"]
+    for p in range(foam.n_points):
+        fixed = " fixed" if foam.fixed[p] else ""
+        out.append(f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{fixed}")
+    out += ["", "EDGES"]
+    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))
+    for s in range(foam.n_segments):
+        w = foam.seg_wrap[s]
+        wrap = f" {_SE_WRAP[int(w[0])]} {_SE_WRAP[int(w[1])]}" if foam.periods is not None else ""
+        t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
+        out.append(
+            f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap}{t} "
+            f"surfactant {_f(foam.seg_mass[s])}"
+        )
+    out += ["", "FACES"]
+    loops = _face_loops(foam)
+    for b, loop in enumerate(loops):
+        out.append(f"{b + 1} " + " ".join(str(i) for i in loop))
+    out += ["", "BODIES"]
+    for b in range(len(loops)):
+        out.append(f"{b + 1} {b + 1} volume {_f(foam.target_area[b])}")
+    out += ["", "read", ""]
+    return "\n".join(out)
+
+
+def dump(foam: Foam, settings: Settings | None, path: str | os.PathLike) -> None:
+    """Write the foam to ``path`` as ``.froth`` or ``.fe`` (from the extension), atomically:
+    a failure leaves any existing file as it was."""
+    name = str(path)
+    ext = os.path.splitext(name)[1].lower()
+    if ext == ".froth":
+        text = dumps_froth(foam, settings)
+    elif ext == ".fe":
+        text = dumps_fe(foam, settings)
+    else:
+        raise FrothError(
+            f"cannot tell the format of '{name}' from its extension",
+            hint="use .froth (froth datafile) or .fe (Surface Evolver)",
+        )
+    directory = os.path.dirname(os.path.abspath(name))
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=ext, dir=directory)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, name)
+        tmp = None
+    except OSError as err:
+        raise FrothError(f"cannot write {name}: {err.strerror or err}") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
