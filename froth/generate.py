@@ -213,11 +213,12 @@ class _Tessellation:
         """Each generator's counter-clockwise loop of signed 1-based film ids."""
         film, sign, bub, v0, s0, v1, s1 = self.half_films()
         order = np.lexsort((film, bub))
+        starts = np.column_stack([v0, s0])[order].tolist()
+        ends = np.column_stack([v1, s1])[order].tolist()
+        signed = ((film + 1) * sign)[order].tolist()
         by_bubble: list[dict] = [{} for _ in range(self.n)]
-        for h in order:
-            start = (int(v0[h]), int(s0[h, 0]), int(s0[h, 1]))
-            end = (int(v1[h]), int(s1[h, 0]), int(s1[h, 1]))
-            by_bubble[bub[h]][start] = (int(film[h]) + 1) * int(sign[h]), end
+        for b, start, end, edge in zip(bub[order].tolist(), starts, ends, signed, strict=True):
+            by_bubble[b][tuple(start)] = edge, tuple(end)
         loops = []
         for b, steps in enumerate(by_bubble):
             if not steps:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -142,6 +145,31 @@ def test_same_seed_same_foam():
     for name in ("pos", "seg_a", "seg_b", "seg_wrap", "seg_mass", "bubble_film", "bubble_sign"):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes()
     assert not a.same_as(voronoi(150, seed=12, mu2=0.2)[0])
+
+
+FINGERPRINT = """
+import hashlib
+from froth.generate import honeycomb, voronoi
+digest = hashlib.sha256()
+for foam in (voronoi(120, seed=5, mu2=0.15)[0], honeycomb(6, 4, angle=90)[0]):
+    for name in foam.__dataclass_fields__:
+        value = getattr(foam, name)
+        if hasattr(value, "tobytes"):
+            digest.update(value.tobytes())
+print(digest.hexdigest())
+"""
+
+
+def test_same_foam_in_another_process():
+    # nothing may depend on string hashing or set order: different PYTHONHASHSEEDs agree
+    digests = set()
+    for hash_seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        out = subprocess.run(
+            [sys.executable, "-c", FINGERPRINT], env=env, capture_output=True, text=True, check=True
+        )
+        digests.add(out.stdout.strip())
+    assert len(digests) == 1
 
 
 def test_near_cocircular_points():
