@@ -34,6 +34,7 @@ SECTIONS = ("vertices", "edges", "faces", "bodies")
 HEADER_KEYWORDS = ("torus", "periods", "parameter", "string", "space_dimension", "soapfilm")
 DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
 CLOCK = ("time", "strain")
+ATTRIBUTES = frozenset(("fixed", "tension", "density", "mass", "surfactant", "area", "volume"))
 
 # Surface Evolver header settings that mean nothing to froth: skipped, and listed as ignored.
 SE_IGNORED = frozenset(
@@ -163,6 +164,37 @@ def is_datafile(text: str) -> bool:
     return False
 
 
+def _error_key(err: UnexpectedInput) -> tuple[int, str] | None:
+    state = getattr(err, "state", None)
+    if state is None:
+        return None
+    token = err.token.type if isinstance(err, UnexpectedToken) else "<character>"
+    return state.position, token
+
+
+@cache
+def _example_keys() -> dict[tuple[int, str], str]:
+    """Parser state and unexpected token of each example in SYNTAX_EXAMPLES -> its message.
+
+    Like lark's ``match_examples``, but on the top parser state only: lark compares whole
+    stacks, so an error in the third section would not match an example in the first."""
+    out: dict[tuple[int, str], str] = {}
+    for label, examples in SYNTAX_EXAMPLES.items():
+        for example in examples:
+            try:
+                _parser().parse(example)
+            except UnexpectedInput as err:
+                key = _error_key(err)
+                if key is not None:
+                    out.setdefault(key, label)
+    return out
+
+
+def _example_label(err: UnexpectedInput) -> str | None:
+    key = _error_key(err)
+    return _example_keys().get(key) if key is not None else None
+
+
 # ------------------------------------------------------------------ loading
 
 
@@ -241,6 +273,7 @@ class _Loader:
             w in ("string", "space_dimension") for w in words[: len(mesh_lines)]
         )
         self.fmt = "fe" if self.se else "froth"
+        self.check_dimension(mesh_lines)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
         section = None
@@ -299,6 +332,33 @@ class _Loader:
             format=self.fmt,
         )
 
+    def check_dimension(self, mesh_lines: list[str]) -> None:
+        """Refuse 3D files before parsing, so the message is about 3D, not a stray coordinate."""
+        for i, s in enumerate(mesh_lines):
+            w = _first_word(s)
+            if w == "soapfilm":
+                raise FrothError(
+                    "SOAPFILM is a 3D Surface Evolver model; froth reads only 2D STRING models",
+                    self.line_loc(i + 1, _FIRST_WORD.match(s).start(1) + 1),
+                )
+            if w == "space_dimension":
+                m = re.match(r"\s*space_dimension\s+(\S+)\s*$", s, re.I)
+                if m and m.group(1) != "2":
+                    raise FrothError(
+                        f"space_dimension {m.group(1)}: froth reads only 2D files",
+                        self.line_loc(i + 1, m.start(1) + 1),
+                    )
+            if w in SECTIONS:
+                break
+        if self.se and not any(_first_word(s) == "string" for s in mesh_lines):
+            first = next((i for i, s in enumerate(mesh_lines) if s.strip()), 0)
+            raise FrothError(
+                "a Surface Evolver file without STRING is a 3D soapfilm model; froth reads "
+                "only 2D STRING models",
+                self.line_loc(first + 1),
+                hint="add STRING and SPACE_DIMENSION 2 to the header if the file is 2D",
+            )
+
     # -- syntax errors
     def syntax_error(self, err: UnexpectedInput, mesh_text: str) -> FrothError:
         lines = mesh_text.split("\n")
@@ -317,7 +377,7 @@ class _Loader:
         m = _FIRST_WORD.match(text)
         known = set(DATAFILE_KEYWORDS) | set(REGISTRY) | set(CLOCK)
         if word is not None and word not in known and word != "read":
-            close = difflib.get_close_matches(word, sorted(known | SE_IGNORED), n=3)
+            close = difflib.get_close_matches(word, sorted(known | SE_IGNORED | ATTRIBUTES), n=3)
             hint = f"did you mean {', '.join(close)}?" if close else None
             where = f"in {section}" if section else "in the header"
             return FrothError(
@@ -325,7 +385,7 @@ class _Loader:
                 self.line_loc(line, m.start(1) + 1),
                 hint=hint,
             )
-        label = err.match_examples(_parser().parse, SYNTAX_EXAMPLES, use_accepts=True)
+        label = _example_label(err)
         if isinstance(err, UnexpectedCharacters):
             found = f"unexpected character {text[col - 1 : col]!r}" if col <= len(text) else ""
         elif isinstance(err, UnexpectedToken) and err.token.type == "$END":
@@ -342,7 +402,6 @@ class _Loader:
     # -- the tree
     def build(self, tree: Tree) -> Foam:
         torus = periods = periods_node = torus_node = None
-        seen_string = False
         clock = {"time": 0.0, "strain": 0.0}
         vertices: list[VertexSpec] = []
         edges: list[EdgeSpec] = []
@@ -364,7 +423,7 @@ class _Loader:
                 name = str(node.children[1])
                 self.env[name] = self.number(node.children[2], f"parameter {name}")
             elif kind == "string":
-                seen_string = True
+                pass  # checked before parsing (check_dimension)
             elif kind == "soapfilm":
                 raise FrothError(
                     "SOAPFILM is a 3D Surface Evolver model; froth reads only 2D STRING models",
@@ -388,13 +447,6 @@ class _Loader:
                 faces += [self.face(f) for f in node.children[1:]]
             elif kind == "bodies":
                 bodies += [self.body(b) for b in node.children[1:]]
-        if self.se and not seen_string:
-            raise FrothError(
-                "a Surface Evolver file without STRING is a 3D soapfilm model; froth reads "
-                "only 2D STRING models",
-                first_loc or self.line_loc(1),
-                hint="add STRING and SPACE_DIMENSION 2 to the header if the file is 2D",
-            )
         if torus and periods is None:
             raise FrothError("torus needs periods (two rows of two numbers)", self.loc(torus_node))
         if periods is not None:

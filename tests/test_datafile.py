@@ -266,3 +266,269 @@ def test_se_body_volume_sets_the_target_area():
     text = "STRING\nSPACE_DIMENSION 2\n" + text + "bodies\n1 1 volume 0.4\n2 2\n"
     foam = loads(text, "b.fe").foam
     assert foam.target_area.tolist() == [0.4, 0.5, 0.5, 0.5]
+
+
+# ---------------------------------------------------------------- load checks
+
+MESH = BRICKS.split("read")[0]
+
+
+def line_of(text: str, fragment: str) -> int:
+    """1-based number of the first line that starts with ``fragment``."""
+    return next(i for i, s in enumerate(text.split("\n"), 1) if s.startswith(fragment))
+
+
+def load_error(text: str, file: str = "bad.froth") -> FrothError:
+    with pytest.raises(FrothError) as info:
+        loads(text, file)
+    return info.value
+
+
+def assert_located(err: FrothError, text: str, line: int, column: int, file: str = "bad.froth"):
+    assert (err.loc.file, err.loc.line, err.loc.column) == (file, line, column)
+    shown = str(err).split("\n")
+    assert shown[0].startswith(f"{file}:{line}:{column}: ")
+    assert shown[1] == "    " + text.split("\n")[line - 1]
+    assert shown[2] == "    " + " " * (column - 1) + "^"
+
+
+def replace_line(text: str, start: str, new: str) -> str:
+    lines = text.split("\n")
+    k = line_of(text, start) - 1
+    lines[k] = new
+    return "\n".join(lines)
+
+
+def test_check_unknown_keyword_in_the_header():
+    text = MESH.replace("torus\n", "torus\nfrobnicate 3\n")
+    err = load_error(text)
+    assert "unknown keyword or setting 'frobnicate'" in err.message
+    assert_located(err, text, line_of(text, "frobnicate"), 1)
+
+
+def test_check_unknown_keyword_in_a_section():
+    text = MESH.replace("edges\n", "edges\n  tensions 3\n")
+    err = load_error(text)
+    assert err.message == "unknown keyword 'tensions' in edges"
+    assert err.hint == "did you mean tension?"
+    assert_located(err, text, line_of(text, "  tensions"), 3)
+
+
+def test_check_misspelt_setting_suggests_the_name():
+    text = MESH.replace("E_hat 0.5", "E_hta 0.5")
+    err = load_error(text)
+    assert "unknown keyword or setting 'E_hta'" in err.message
+    assert "E_hat" in err.hint
+    assert_located(err, text, line_of(text, "E_hta"), 1)
+
+
+def test_check_unknown_element_attribute():
+    text = replace_line(MESH, "6 6 7", "6 6 7 tension 1 colour 2")
+    err = load_error(text)
+    assert "unknown edge attribute 'colour'" in err.message
+    assert_located(err, text, line_of(text, "6 6 7"), 17)
+
+
+def test_check_undefined_vertex_id():
+    text = replace_line(MESH, "10 3 7", "10 3 77")
+    err = load_error(text)
+    assert err.message == "edge 10 uses undefined vertex 77"
+    assert_located(err, text, line_of(text, "10 3 77"), 1)
+
+
+def test_check_undefined_edge_id():
+    text = replace_line(MESH, "3 6 7 12", "3 6 7 13 -3 -2 -11")
+    err = load_error(text)
+    assert err.message == "face 3 uses undefined edge 13"
+    assert_located(err, text, line_of(text, "3 6 7 13"), 1)
+
+
+@pytest.mark.parametrize(
+    "section, line, message",
+    [
+        ("vertices", "5 0 0", "duplicate vertex id 5"),
+        ("edges", "5 1 5", "duplicate edge id 5"),
+        ("faces", "2 3 4 9 -8 -7 -10", "duplicate face id 2"),
+    ],
+)
+def test_check_duplicate_id(section, line, message):
+    # the duplicate goes last in its section, so the error is at the second definition
+    lines = MESH.split("\n")
+    end = next(i for i in range(line_of(MESH, section), len(lines)) if lines[i] == "")
+    lines.insert(end, line)
+    text = "\n".join(lines)
+    err = load_error(text)
+    assert err.message == message
+    assert_located(err, text, end + 1, 1)
+
+
+def test_check_face_loop_does_not_close():
+    text = replace_line(MESH, "1 1 2 10", "1 1 2 10 -6 -9 -5")
+    err = load_error(text)
+    assert err.message.startswith("face 1 does not close: edge -6 ends at vertex 6")
+    assert_located(err, text, line_of(text, "1 1 2 10"), 1)
+
+
+def test_check_face_loop_does_not_close_through_its_wraps():
+    text = replace_line(MESH, "4 4 1", "4 4 1 * *")  # edge 4 loses its wrap
+    err = load_error(text)
+    assert err.message == (
+        "face 2 does not close through its wraps (they add up to (-1, 0), not (0, 0))"
+    )
+    assert_located(err, text, line_of(text, "2 3 4 9"), 1)
+
+
+def test_check_film_used_twice_in_the_same_direction():
+    text = replace_line(MESH, "4 8 5 11", "4 6 7 12 -3 -2 -11")  # face 4 copies face 3
+    err = load_error(text)
+    assert err.message == "face 4 uses the film of edge 6 in the same direction as face 3"
+    assert_located(err, text, line_of(text, "4 6 7 12"), 1)
+
+
+def test_check_film_on_only_one_face_on_a_torus():
+    text = replace_line(MESH, "4 8 5 11", "")  # drop face 4
+    err = load_error(text)
+    assert err.message.startswith("the film of edge 1 is on 1 face(s)")
+    assert_located(err, text, line_of(text, "1 1 2"), 1)
+
+
+def test_check_euler_characteristic_on_a_torus():
+    # bricks 1 and 4 merged into one face through their shared vertex 1: every film still
+    # borders faces once each way and the areas still add up, but V - E + F = 8 - 12 + 3
+    merged = "1 1 2 10 -6 -5 -9 -4 -12 8 5 11 -1"
+    text = replace_line(replace_line(MESH, "4 8 5 11", ""), "1 1 2 10", merged)
+    err = load_error(text)
+    assert err.message == "V - E + F = 8 - 12 + 3 = -1; on a torus it must be 0"
+    assert_located(err, text, line_of(text, "faces"), 1)  # the faces keyword
+
+
+def test_check_areas_add_up_to_the_box_area():
+    # the same bricks in a box half as wide, with wraps of 2 so the films keep their shape:
+    # a double cover, Euler 0, but the areas add up to twice the box
+    text = MESH.replace("W 0\n", "W/2 0\n")
+    text = replace_line(text, "4 4 1", "4 4 1 2 0")
+    text = replace_line(text, "8 8 5", "8 8 5 2 0")
+    err = load_error(text)
+    assert err.message == "the bubble areas add up to 2 but the box area is 1"
+    assert_located(err, text, line_of(text, "faces"), 1)
+
+
+def test_check_negative_area():
+    text = "vertices\n1 0 0\n2 1 0\n3 0 1\nedges\n1 1 2\n2 2 3\n3 3 1\nfaces\n1 -3 -2 -1\n"
+    err = load_error(text)
+    assert err.message == "face 1 has area -0.5; a bubble's area must be positive"
+    assert "counter-clockwise" in err.hint
+    assert_located(err, text, 10, 1)
+
+
+def test_check_zero_area():
+    text = "vertices\n1 0 0\n2 1 0\nedges\n1 1 2\n2 2 1\nfaces\n 7 1 2\n"
+    err = load_error(text)
+    assert err.message == "face 7 has area 0; a bubble's area must be positive"
+    assert_located(err, text, 8, 2)
+
+
+def test_check_zero_target_area():
+    text = replace_line(MESH, "4 8 5 11", "4 8 5 11 -1 -4 -12 area 0")
+    err = load_error(text)
+    assert err.message == "face 4 has target area 0.0; it must be positive"
+    assert_located(err, text, line_of(text, "4 8 5 11"), 1)
+
+
+def test_check_non_numeric_value():
+    text = replace_line(MESH, "7 1 H/2", "7 1 HH/2")
+    err = load_error(text)
+    assert err.message.startswith("y of vertex 7: unknown name 'HH'")
+    assert "W, H" in err.hint or "H, W" in err.hint
+    assert_located(err, text, line_of(text, "7 1 HH"), 5)
+
+
+def test_check_non_numeric_setting():
+    text = MESH.replace("E_hat 0.5", "E_hat lots")
+    err = load_error(text)
+    assert err.message == "setting E_hat needs a number, not 'lots'"
+    assert_located(err, text, line_of(text, "E_hat"), 7)
+
+
+def test_check_bad_setting_value():
+    text = MESH.replace("pressure exact", "pressure vacuum")
+    err = load_error(text)
+    assert err.message == "setting pressure must be one of gas, exact, not 'vacuum'"
+    assert_located(err, text, line_of(text, "pressure"), 10)
+
+
+def test_check_garbage_character():
+    text = replace_line(MESH, "3 W/2 0", "3 W/2 0 @")
+    err = load_error(text)
+    assert err.message.startswith("unexpected character '@'; expected a vertex")
+    assert_located(err, text, line_of(text, "3 W/2 0"), 9)
+
+
+def test_check_three_coordinates():
+    text = replace_line(MESH, "3 W/2 0", "3 W/2 0 0")
+    err = load_error(text)
+    assert err.message == (
+        "unexpected '0'; a vertex has two coordinates, x and y; froth reads 2D files only"
+    )
+    assert_located(err, text, line_of(text, "3 W/2 0"), 9)
+
+
+def test_check_a_wrap_needs_two_parts():
+    text = replace_line(MESH, "4 4 1", "4 4 1 +")
+    err = load_error(text)
+    assert "a wrap is two symbols" in err.message
+    assert_located(err, text, line_of(text, "4 4 1"), 8)
+
+
+def test_check_missing_coordinate():
+    text = replace_line(MESH, "3 W/2 0", "3 W/2")
+    err = load_error(text)
+    assert err.message == "the line ends too soon; expected a vertex id, x and y (`id x y [fixed]`)"
+    assert_located(err, text, line_of(text, "3 W/2"), 6)
+
+
+def test_check_unclosed_comment():
+    text = MESH.replace("vertices", "/* vertices")
+    err = load_error(text)
+    assert err.message == "this /* comment is never closed"
+    assert_located(err, text, line_of(text, "/* vertices"), 1)
+
+
+def test_check_3d_surface_evolver_files_are_refused():
+    err = load_error("SPACE_DIMENSION 3\nvertices\n1 0 0 0\n", "cube.fe")
+    assert err.message == "space_dimension 3: froth reads only 2D files"
+    assert_located(err, "SPACE_DIMENSION 3", 1, 17, file="cube.fe")
+    err = load_error("vertices\n1 0 0 0\n", "cube.fe")
+    assert "3D soapfilm" in err.message
+    assert_located(err, "vertices", 1, 1, file="cube.fe")
+    err = load_error("STRING\nSOAPFILM\nvertices\n", "x.fe")
+    assert "SOAPFILM is a 3D" in err.message
+
+
+def test_check_body_with_several_faces():
+    text = "STRING\n" + MESH + "bodies\n1 1 2\n"
+    err = load_error(text, "b.fe")
+    assert err.message == "body 1 has 2 faces; a froth bubble is one face"
+    assert_located(err, text, len(text.split("\n")) - 1, 1, file="b.fe")  # the last line
+
+
+def test_check_torus_needs_periods():
+    text = "torus\nvertices\n"
+    err = load_error(text)
+    assert err.message.startswith("torus needs periods")
+    assert_located(err, text, 1, 1)
+
+
+def test_check_degenerate_periods():
+    text = MESH.replace("0 H\n", "W 0\n")
+    err = load_error(text)
+    assert err.message == "the torus periods must be two independent vectors"
+    assert_located(err, text, line_of(text, "periods"), 1)
+
+
+def test_load_of_a_missing_file_is_a_froth_error(tmp_path):
+    with pytest.raises(FrothError, match="no such file"):
+        load(tmp_path / "nothing.froth")
+    (tmp_path / "bin.froth").write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(FrothError, match="not a text file"):
+        load(tmp_path / "bin.froth")
