@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import Delaunay
+from scipy.spatial import Delaunay, cKDTree
 
 from . import geometry
 from .build import EdgeSpec, FaceSpec, VertexSpec, build_foam
@@ -87,7 +87,7 @@ class _Tessellation:
             )
             offsets = np.stack([ix.ravel(), iy.ravel()], axis=1)  # (I, 2)
             if np.abs(offsets).max() * 4 + 2 >= _H:
-                raise FrothError("the Voronoi generators are too few for their box")
+                raise FrothError("voronoi: could not triangulate the periodic generators")
             xy = self.points[None, :, :] + (offsets * L)[:, None, :]  # (I, n, 2)
             g = np.broadcast_to(np.arange(n), (len(offsets), n))
             off = np.broadcast_to(offsets[:, None, :], (len(offsets), n, 2))
@@ -287,7 +287,9 @@ def _box_sides(n: int, area: float | None, box) -> tuple[float, float]:
             raise FrothError(f"voronoi: the mean bubble area must be positive, not {area}")
         side = math.sqrt(n * a)
         return side, side
-    sides = np.broadcast_to(np.asarray(box, dtype=float), (2,))
+    sides = np.asarray(box, dtype=float).ravel()
+    if sides.shape == (1,):
+        sides = np.repeat(sides, 2)
     if sides.shape != (2,) or not np.all(sides > 0) or not np.all(np.isfinite(sides)):
         raise FrothError(f"voronoi: box must be a positive side or (Lx, Ly), not {box}")
     if area is not None and abs(float(area) * n - sides[0] * sides[1]) > 1e-12 * sides.prod():
@@ -307,9 +309,20 @@ def voronoi_from_points(points, box) -> Foam:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
         raise FrothError("voronoi needs at least two generator points, as an (n, 2) array")
+    if not np.all(np.isfinite(pts)):
+        raise FrothError("voronoi: the generator points must be finite numbers")
     Lx, Ly = _box_sides(len(pts), None, box)
     L = np.array([Lx, Ly])
-    return _foam_from_tessellation(_Tessellation(np.mod(pts, L) % L, (Lx, Ly)))
+    pts = np.mod(pts, L) % L
+    dist, near = cKDTree(pts, boxsize=L).query(pts, k=2)
+    close = dist[:, 1] <= 1e-12 * math.sqrt(Lx * Ly)
+    if np.any(close):
+        i = int(np.flatnonzero(close)[0])
+        j = int(near[i, 1] if near[i, 1] != i else near[i, 0])  # ties come in either order
+        raise FrothError(
+            f"voronoi: generator points {min(i, j)} and {max(i, j)} coincide (modulo the box)"
+        )
+    return _foam_from_tessellation(_Tessellation(pts, (Lx, Ly)))
 
 
 def _lloyd_move(tess: _Tessellation, alpha: float) -> np.ndarray:

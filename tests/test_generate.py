@@ -249,6 +249,15 @@ def test_voronoi_errors(kwargs, message):
         voronoi(**kwargs)
 
 
+def test_coincident_points_are_an_error():
+    points = np.random.default_rng(0).random((10, 2))
+    points[3] = points[5] + [1.0, 0.0]  # the same point one period away
+    with pytest.raises(FrothError, match="points 3 and 5 coincide"):
+        voronoi_from_points(points, 1.0)
+    with pytest.raises(FrothError, match="box must be"):
+        voronoi_from_points(points, (1.0, 2.0, 3.0))
+
+
 def test_lloyd_to_a_degenerate_lattice_is_a_clear_error():
     # two generators converge to a square lattice (four-fold vertices) under Lloyd smoothing
     with pytest.raises(FrothError, match="Lloyd step"):
