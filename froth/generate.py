@@ -350,7 +350,8 @@ def voronoi(
     the box is the unit square), or ``box`` = side or (Lx, Ly). ``lloyd=K`` applies K Lloyd
     steps (each generator to its cell's centroid); ``mu2=M`` instead smooths until the area
     polydispersity mu2 is M within MU2_TOL (full steps, then a bisected partial step).
-    Returns (foam, report) with report keys mu2, lloyd_steps, alpha, seed, n, area, box.
+    Returns (foam, report) with report keys mu2, mu2_unsmoothed, lloyd_steps, alpha, seed, n,
+    area, box.
     """
     target = mu2
     if isinstance(n, bool) or int(n) != n:
@@ -374,6 +375,7 @@ def voronoi(
     rng = np.random.default_rng(seed)
     points = rng.random((n, 2)) * L
     tess = _Tessellation(points, (Lx, Ly))
+    mu2_unsmoothed = _mu2_of(tess)
     steps, alpha = 0, 0.0
     if target is None:
         for _ in range(lloyd):
@@ -392,6 +394,7 @@ def voronoi(
     foam = _foam_from_tessellation(tess)
     report = {
         "mu2": float(geometry.mu2(bubble_areas(foam))),
+        "mu2_unsmoothed": mu2_unsmoothed,
         "lloyd_steps": steps,
         "alpha": alpha,
         "seed": seed,

@@ -67,6 +67,7 @@ def test_poisson_voronoi_mu2():
     # 0.026 (measured over 200 seeds), so the mean of 20 has a standard error of ~0.006;
     # allow three standard errors. Finite n and the fixed mean area bias it by < 0.001.
     values = [voronoi(500, seed=seed)[1]["mu2"] for seed in range(20)]
+    assert values[0] == pytest.approx(voronoi(500, seed=0, lloyd=1)[1]["mu2_unsmoothed"], abs=1e-12)
     assert abs(np.mean(values) - POISSON_VORONOI_MU2) < 0.018
 
 
