@@ -145,8 +145,9 @@ def _first_word(line: str) -> str | None:
 
 
 def is_datafile(text: str) -> bool:
-    """True if the text is a datafile (its first word is a datafile keyword, or a setting name
-    followed by a value), False if it is a command script."""
+    """True if the text is a datafile (its first word is a datafile keyword, a setting name
+    followed by a value, or ``time``/``strain`` and a number), False if it is a command
+    script."""
     try:
         clean = _blank_comments(text, "<string>")
     except FrothError:
@@ -158,8 +159,10 @@ def is_datafile(text: str) -> bool:
         word = words[0].lower()
         if word in DATAFILE_KEYWORDS:
             return True
-        if word in REGISTRY and len(words) >= 2 and words[1].lower() != "=":
+        if word in REGISTRY and len(words) >= 2 and words[1] != "=":
             return True
+        if word in CLOCK and len(words) == 2 and re.fullmatch(r"[-+]?[\d.][\w.+-]*", words[1]):
+            return True  # the clock line a dump of a sheared open foam starts with
         return False
     return False
 

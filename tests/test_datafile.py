@@ -222,6 +222,9 @@ def test_a_datafile_without_read_has_no_commands():
         ("voronoi 10 seed 1\nrelax 1\n", False),
         ("set E_hat 0.5\n", False),
         ("E_hat = 0.5\n", False),  # an assignment, a command
+        ("time 1.5\nvertices\n", True),
+        ("time\n", False),
+        ("strain = 2\n", False),
         ("", False),
         ("// only a comment\n", False),
     ],
