@@ -26,7 +26,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from .build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from .errors import FrothError, SourceLoc
-from .expr import evaluate, grammar_text
+from .expr import evaluate, grammar_text, tree_position
 from .mesh import Foam
 from .settings import REGISTRY, Settings, coerce
 
@@ -107,9 +107,8 @@ def _parser() -> Lark:
     return Lark(
         grammar_text("datafile.lark"),
         parser="lalr",
-        propagate_positions=True,
         maybe_placeholders=True,
-        import_paths=[str(here)],
+        import_paths=[str(here)],  # positions come from tokens (see froth.expr.tree_position)
     )
 
 
@@ -224,6 +223,7 @@ def loads(text: str, filename: str = "<string>") -> LoadResult:
 class _Loader:
     def __init__(self, text: str, file: str):
         self.raw = text.replace("\r\n", "\n")
+        self.raw_lines = self.raw.split("\n")
         self.file = file
         self.ignored: list[str] = []
         self.env: dict[str, float] = {}
@@ -237,13 +237,14 @@ class _Loader:
         if isinstance(node, Token):
             line, col = node.line, node.column
         else:
-            if node.meta.empty:
+            line, col = tree_position(node)
+            if line is None:
                 return None
-            line, col = node.meta.line, node.meta.column
-        return SourceLoc(self.file, line, col, _line(self.raw, line))
+        return self.line_loc(line, col)
 
     def line_loc(self, line: int, col: int = 1) -> SourceLoc:
-        return SourceLoc(self.file, line, col, _line(self.raw, line))
+        text = self.raw_lines[line - 1] if 0 < line <= len(self.raw_lines) else None
+        return SourceLoc(self.file, line, col, text)
 
     def number(self, node: Tree | Token, what: str) -> float:
         try:
@@ -257,7 +258,7 @@ class _Loader:
 
     # -- the file as a whole
     def run(self) -> LoadResult:
-        if not is_datafile(self.raw):
+        if not self.file.lower().endswith(".fe") and not is_datafile(self.raw):
             first = next(
                 (i for i, s in enumerate(self.raw.splitlines(), 1) if s.strip()), 1
             )  # first non-blank line
@@ -296,7 +297,7 @@ class _Loader:
 
         commands, commands_line = "", 0
         if read_at is not None:
-            raw_lines = self.raw.split("\n")
+            raw_lines = self.raw_lines
             m = re.search(r"read", lines[read_at], re.I)
             rest_clean = lines[read_at][m.end() :]
             if rest_clean.strip():
@@ -387,6 +388,18 @@ class _Loader:
                 f"unknown keyword '{m.group(1)}' {where}",
                 self.line_loc(line, m.start(1) + 1),
                 hint=hint,
+            )
+        if section is not None and (word in HEADER_KEYWORDS or word in REGISTRY or word in CLOCK):
+            return FrothError(
+                f"'{m.group(1)}' belongs in the header, before the first section",
+                self.line_loc(line, m.start(1) + 1),
+            )
+        if section is None and re.match(r"\s*[-+]?\d", text):
+            first = len(text) - len(text.lstrip()) + 1
+            return FrothError(
+                "an element line before any section",
+                self.line_loc(line, first),
+                hint="is the `vertices`, `edges` or `faces` line above it missing?",
             )
         label = _example_label(err)
         if isinstance(err, UnexpectedCharacters):

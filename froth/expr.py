@@ -70,10 +70,7 @@ def _loc(node: Tree | Token, file: str, source: str | None) -> SourceLoc | None:
     if isinstance(node, Token):
         line, column = node.line, node.column
     else:
-        meta = node.meta
-        if meta.empty:
-            return SourceLoc(file)
-        line, column = meta.line, meta.column
+        line, column = tree_position(node)
     if line is None:
         return SourceLoc(file)
     text = None
@@ -82,6 +79,16 @@ def _loc(node: Tree | Token, file: str, source: str | None) -> SourceLoc | None:
         if 0 < line <= len(lines):
             text = lines[line - 1]
     return SourceLoc(file, line, column, text)
+
+
+def tree_position(tree: Tree) -> tuple[int | None, int | None]:
+    """(line, column) where a tree starts: its meta if the parser propagated positions, else
+    its first token (so parsers may skip ``propagate_positions``, which costs time)."""
+    if not tree.meta.empty:
+        return tree.meta.line, tree.meta.column
+    for tok in tree.scan_values(lambda v: isinstance(v, Token)):
+        return tok.line, tok.column
+    return None, None
 
 
 def evaluate(

@@ -535,3 +535,34 @@ def test_load_of_a_missing_file_is_a_froth_error(tmp_path):
     (tmp_path / "bin.froth").write_bytes(b"\xff\xfe\x00")
     with pytest.raises(FrothError, match="not a text file"):
         load(tmp_path / "bin.froth")
+
+
+def test_check_header_line_inside_a_section():
+    text = MESH.replace("edges\n", "edges\nparameter Z = 1\n")
+    err = load_error(text)
+    assert err.message == "'parameter' belongs in the header, before the first section"
+    assert_located(err, text, line_of(text, "parameter Z"), 1)
+
+
+def test_check_element_line_before_any_section():
+    text = MESH.replace("\nvertices\n", "\n")
+    err = load_error(text)
+    assert err.message == "an element line before any section"
+    assert "vertices" in err.hint
+    assert_located(err, text, line_of(text, "1 0 0"), 1)
+
+
+def test_a_backslash_continues_a_long_line():
+    text = replace_line(MESH, "1 1 2 10", "1 1 2 10 \\\n   -6 -5 -9")
+    result = loads(text + "read\nprint 1\n")
+    assert result.foam.n_bubbles == 4
+    assert result.commands_line == len(text.split("\n")) + 1  # line numbers still right
+    err = load_error(replace_line(text, "4 8 5 11", "4 8 5 11 -1 -4 -12 area -1"))
+    assert err.loc.line == line_of(text, "4 8 5 11")
+
+
+def test_an_fe_file_may_start_with_any_se_keyword():
+    text = "symmetric_content\nSTRING\nSPACE_DIMENSION 2\nvertices\n1 0 0 fixed\n2 1 0 fixed\n"
+    result = loads(text + "edges\n1 1 2\n", "sym.fe")
+    assert result.foam.n_films == 1
+    assert result.ignored == ["sym.fe:1: symmetric_content (Surface Evolver setting, ignored)"]
