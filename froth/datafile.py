@@ -30,6 +30,7 @@ from .expr import evaluate, grammar_text, tree_position
 from .mesh import Foam
 from .settings import REGISTRY, Settings, coerce
 
+MAX_WRAP = 1_000_000  # periods a segment may cross: far beyond any foam, far inside int64
 SECTIONS = ("vertices", "edges", "faces", "bodies")
 HEADER_KEYWORDS = ("torus", "periods", "parameter", "string", "space_dimension", "soapfilm")
 DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
@@ -470,7 +471,9 @@ class _Loader:
                 raise FrothError(
                     "periods given but this is not a torus", self.loc(periods_node), "add `torus`"
                 )
-            if abs(np.linalg.det(periods)) < 1e-300:
+            with np.errstate(all="ignore"):
+                det = np.linalg.det(periods)
+            if not (np.isfinite(det) and abs(det) >= 1e-300):
                 raise FrothError(
                     "the torus periods must be two independent vectors", self.loc(periods_node)
                 )
@@ -567,12 +570,16 @@ class _Loader:
         mass = self.number(a["mass"][0], f"surfactant mass of edge {eid}") if "mass" in a else None
         return EdgeSpec(eid, int(a_tok), int(b_tok), wrap, tension, mass, loc=self.loc(id_tok))
 
-    @staticmethod
-    def wrap_part(w: Tree) -> int:
+    def wrap_part(self, w: Tree) -> int:
         kind = str(w.data)
         if kind == "wrap_symbol":
             return {"*": 0, "+": 1, "-": -1}[str(w.children[0])]
-        return -int(w.children[0]) if kind == "negative_int" else int(w.children[0])
+        n = int(w.children[0])
+        if n > MAX_WRAP:
+            raise FrothError(
+                f"a wrap of {n} periods is beyond any foam (at most {MAX_WRAP})", self.loc(w)
+            )
+        return -n if kind == "negative_int" else n
 
     def signed_ids(self, nodes: list) -> tuple[list[int], list]:
         ids, rest = [], []

@@ -84,10 +84,13 @@ def _loc(node: Tree | Token, file: str, source: str | None) -> SourceLoc | None:
 def tree_position(tree: Tree) -> tuple[int | None, int | None]:
     """(line, column) where a tree starts: its meta if the parser propagated positions, else
     its first token (so parsers may skip ``propagate_positions``, which costs time)."""
-    if not tree.meta.empty:
-        return tree.meta.line, tree.meta.column
-    for tok in tree.scan_values(lambda v: isinstance(v, Token)):
-        return tok.line, tok.column
+    node: Tree | Token | None = tree
+    while isinstance(node, Tree):  # down the leftmost branch, iteratively (trees may be deep)
+        if not node.meta.empty:
+            return node.meta.line, node.meta.column
+        node = next((c for c in node.children if c is not None), None)
+    if isinstance(node, Token):
+        return node.line, node.column
     return None, None
 
 
@@ -185,7 +188,10 @@ def evaluate(
             raise fail("the result is not a finite number", node)
         return r
 
-    return ev(tree)
+    try:
+        return ev(tree)
+    except RecursionError:
+        raise fail("the expression is nested too deeply", tree) from None
 
 
 def evaluate_text(text: str, env: dict[str, float] | None = None, file: str = "<input>") -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -93,3 +94,28 @@ def test_random_text_loads_or_raises_froth_error(text, name):
 )
 def test_keyword_soup_loads_or_raises_froth_error(words, name):
     check("vertices\n" + " ".join(words), name)
+
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("4 4 1 + *", "4 4 1 99999999999999999999 0"),  # beyond int64
+        ("4 4 1 + *", "4 4 1 9223372036854775807 0"),
+        ("1 0 0\n", "1 1e308 1e308\n"),
+        ("1 0 0\n", "1 1e-320 0\n"),
+        ("vertices\n1 0 0", "vertices\n99999999999999999999999 0 0"),
+        ("W 0\n0 H", "1e308 0\n0 1e308"),  # the box area overflows
+        ("E_hat 0.5", "E_hat 1e308*10"),
+        ("E_hat 0.5", "parameter x = " + "-" * 5000 + "1"),  # deeper than Python's stack
+        ("E_hat 0.5", "parameter x = " + "2^" * 3000 + "1"),
+        ("E_hat 0.5", "parameter x = " + "(" * 3000 + "1" + ")" * 3000),
+    ],
+)
+def test_extreme_values_raise_froth_error_or_load(old, new):
+    assert old in BRICKS
+    check(BRICKS.replace(old, new), "extreme.froth")
+
+
+def test_an_overflowing_box_is_refused():
+    with pytest.raises(FrothError, match="periods must be two independent vectors"):
+        loads(BRICKS.replace("W 0\n0 H", "1e308 0\n0 1e308"), "x.froth")
