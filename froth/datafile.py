@@ -35,6 +35,7 @@ SECTIONS = ("vertices", "edges", "faces", "bodies")
 HEADER_KEYWORDS = ("torus", "periods", "parameter", "string", "space_dimension", "soapfilm")
 DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
 CLOCK = ("time", "strain")
+SE_COLOR_ATTRS = frozenset(("color", "colour", "frontcolor", "backcolor"))
 ATTRIBUTES = frozenset(("fixed", "tension", "density", "mass", "surfactant", "area", "volume"))
 
 # Surface Evolver header settings that mean nothing to froth: skipped, and listed as ignored.
@@ -281,10 +282,7 @@ class _Loader:
         self.check_dimension(mesh_lines)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
-        section = None
         for i, w in enumerate(words[: len(mesh_lines)]):
-            if w in SECTIONS:
-                section = w
             if w in SE_IGNORED:
                 stripped = " ".join(mesh_lines[i].split())
                 if w == "define" and re.fullmatch(
@@ -292,8 +290,7 @@ class _Loader:
                 ):
                     pass  # the surfactant mass froth writes into .fe files
                 else:
-                    where = "Surface Evolver setting" if section is None else "Surface Evolver"
-                    self.ignore(i + 1, f"{stripped} ({where}, ignored)")
+                    self.ignore(i + 1, f"{stripped} (Surface Evolver setting, ignored)")
                 mesh_lines[i] = ""
 
         commands, commands_line = "", 0
@@ -327,10 +324,11 @@ class _Loader:
         except UnexpectedInput as err:
             raise self.syntax_error(err, mesh_text) from None
         foam = self.build(tree)
+        by_line = sorted(self.ignored, key=lambda s: int(s[len(self.file) + 1 :].split(":")[0]))
         return LoadResult(
             foam=foam,
             settings=self.settings,
-            ignored=self.ignored,
+            ignored=by_line,
             commands=commands,
             commands_line=commands_line,
             parameters=dict(self.env),
@@ -439,13 +437,8 @@ class _Loader:
             elif kind == "parameter":
                 name = str(node.children[1])
                 self.env[name] = self.number(node.children[2], f"parameter {name}")
-            elif kind == "string":
+            elif kind in ("string", "soapfilm"):
                 pass  # checked before parsing (check_dimension)
-            elif kind == "soapfilm":
-                raise FrothError(
-                    "SOAPFILM is a 3D Surface Evolver model; froth reads only 2D STRING models",
-                    self.loc(kw),
-                )
             elif kind == "space_dimension":
                 dim = self.number(node.children[1], "space_dimension")
                 if dim != 2:
@@ -516,10 +509,16 @@ class _Loader:
         """Element attributes: name -> (value node or True, node). Unknown ones are errors in
         .froth files and listed as ignored in Surface Evolver files."""
         out: dict[str, tuple[object, object]] = {}
-        for a in node_attrs:
+        node_attrs = list(node_attrs)
+        while node_attrs:
+            a = node_attrs.pop(0)
             kind = str(a.data)
             name_tok = a.children[0]
             name = str(name_tok).lower()
+            if name in SE_COLOR_ATTRS and kind == "other_attr" and a.children[1] is None:
+                nxt = node_attrs[0] if node_attrs else None
+                if nxt is not None and str(nxt.data) == "other_attr" and nxt.children[1] is None:
+                    node_attrs.pop(0)  # `color red`: the colour is a word
             canonical = allowed.get(name)
             if canonical is None:
                 if self.se and name not in ("tension", "density", "mass", "area", "volume"):

@@ -107,6 +107,7 @@ from froth.settings import Settings  # noqa: E402
 DATA = Path(__file__).parent / "data"
 SE_DIR = Path(__file__).resolve().parents[2] / "shared" / "surface-evolver"
 SE_FILES = sorted(SE_DIR.glob("*.fe")) if SE_DIR.is_dir() else []
+SE_FILES += sorted(DATA.glob("*.fe"))  # and our own hand-written ones
 GRAIN = SE_DIR / "100grain.fe"
 BRICKS = (DATA / "bricks.froth").read_text()
 needs_se = pytest.mark.skipif(
@@ -114,9 +115,9 @@ needs_se = pytest.mark.skipif(
 )
 
 
-@pytest.mark.skipif(not SE_FILES, reason=f"no Surface Evolver examples in {SE_DIR} (../shared)")
 @pytest.mark.parametrize("path", SE_FILES, ids=lambda p: p.name)
 def test_every_surface_evolver_example_loads(path):
+    """Every .fe in ../shared/surface-evolver (when it is there) and in tests/data loads."""
     result = load(path)
     foam = result.foam
     assert result.format == "fe"
@@ -566,3 +567,42 @@ def test_an_fe_file_may_start_with_any_se_keyword():
     result = loads(text + "edges\n1 1 2\n", "sym.fe")
     assert result.foam.n_films == 1
     assert result.ignored == ["sym.fe:1: symmetric_content (Surface Evolver setting, ignored)"]
+
+
+# ---------------------------------------------------------------- files in tests/data
+
+BAD = sorted((DATA / "bad").iterdir())
+
+
+@pytest.mark.parametrize("path", BAD, ids=lambda p: p.name)
+def test_bad_datafiles_fail_where_their_first_line_says(path):
+    """Each bad file's first line is `// expect LINE:COL: MESSAGE`."""
+    text = path.read_text()
+    where, message = text.split("\n")[0].removeprefix("// expect ").split(": ", 1)
+    line, column = (int(x) for x in where.split(":"))
+    with pytest.raises(FrothError) as info:
+        load(path)
+    err = info.value
+    assert err.message == message
+    assert_located(err, text, line, column, file=str(path))
+
+
+def test_hand_written_se_file_is_the_brick_wall():
+    result = load(DATA / "bricks.fe")
+    foam, bricks = result.foam, load(DATA / "bricks.froth").foam
+    assert result.format == "fe"
+    np.testing.assert_array_equal(foam.pos, bricks.pos)
+    np.testing.assert_array_equal(foam.seg_wrap, bricks.seg_wrap)
+    np.testing.assert_array_equal(foam.bubble_film, bricks.bubble_film)
+    assert foam.target_area.tolist() == [0.5, 0.5, 0.45, 0.5]  # body volumes; body 4 has none
+    assert foam.film_tension[1] == 1.2 and np.all(np.delete(foam.film_tension, 1) == 1.0)
+    assert result.parameters == {"half": 0.5}
+    assert [entry.split(": ", 1)[1] for entry in result.ignored] == [
+        "autopop (Surface Evolver setting, ignored)",
+        "autochop 0.015 (Surface Evolver setting, ignored)",
+        "quantity perimeter info_only method edge_length global (Surface Evolver setting, ignored)",
+        "edge attribute color (ignored)",
+        "g 10 (Surface Evolver command, ignored)",
+        "hessian (Surface Evolver command, ignored)",
+    ]
+    assert result.commands == ""

@@ -244,8 +244,8 @@ def test_a_write_error_midway_leaves_the_old_file(tmp_path, monkeypatch):
     assert sorted(os.listdir(tmp_path)) == ["keep.froth"]
 
 
-def test_a_generated_and_sheared_foam_round_trips():
-    """Foams the kernel makes (a Voronoi foam sheared with T1s and remeshing) dump exactly."""
+def test_a_generated_foam_round_trips():
+    """Foams the generator makes (a periodic Voronoi foam) dump exactly."""
     generate = pytest.importorskip("froth.generate")
     foam, _ = generate.voronoi(30, seed=1)
     again = loads(dumps_froth(foam, None), "v.froth").foam
