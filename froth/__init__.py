@@ -1,9 +1,60 @@
-"""froth: a scripted geometry kernel for two-dimensional dry foams (Viscous Froth with surfactant)."""
+"""froth: a scripted geometry kernel for two-dimensional dry foams (Viscous Froth with surfactant).
+
+The command language is a thin layer over this API::
+
+    import froth
+    foam = froth.voronoi(100, seed=1, area=0.03)      # a Foam (struct-of-arrays, numpy)
+    s = froth.run("voronoi 20 seed 1\\nrelax 0.1\\nstress")   # a Session
+    s.results[-1]["sxy"], s.foam.pos, s.series["sxy"]
+"""
+
+from __future__ import annotations
 
 from .build import build_foam
-from .errors import FrothError
+from .errors import FrothError, FrothInterrupted
 from .mesh import Foam
+from .session import Session
 from .settings import Settings
 
 __version__ = "0.1.0"
-__all__ = ["Foam", "FrothError", "Settings", "build_foam", "__version__"]
+__all__ = [
+    "Foam",
+    "FrothError",
+    "FrothInterrupted",
+    "Session",
+    "Settings",
+    "build_foam",
+    "honeycomb",
+    "load",
+    "run",
+    "voronoi",
+    "__version__",
+]
+
+
+def load(path) -> Foam:
+    """The foam of a ``.froth`` or Surface Evolver ``.fe`` datafile."""
+    from .datafile import load as _load
+
+    return _load(path).foam
+
+
+def voronoi(n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> Foam:
+    """A periodic Voronoi foam of n bubbles (``froth.generate.voronoi`` also gives its report)."""
+    from .generate import voronoi as _voronoi
+
+    return _voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)[0]
+
+
+def honeycomb(nx: int, ny: int, area=None, angle: float = 0.0) -> Foam:
+    """A periodic honeycomb of nx x ny hexagons (``froth.generate.honeycomb`` gives the report)."""
+    from .generate import honeycomb as _honeycomb
+
+    return _honeycomb(nx, ny, area=area, angle=angle)[0]
+
+
+def run(text: str, settings: Settings | None = None, json: bool = False, out=None) -> Session:
+    """Run command text in a new Session and return the Session (results in ``.results``)."""
+    session = Session(settings=settings, json=json, out=out)
+    session.run(text)
+    return session

@@ -1,0 +1,1238 @@
+"""The commands: one function per command, registered by name with ``@command``.
+
+Each function gets the running ``Interpreter`` and its parse tree (the grammar rule of the
+same name in grammar/commands.lark), reads its arguments, calls the ``Session`` API and
+returns a result dict (printed, or emitted as JSON) or None. Its docstring is the command's
+help page (sections Syntax, Examples, Description, Restrictions, Related, Default): ``help
+NAME`` prints it and docs/commands/NAME.md is generated from it by ``write_docs``.
+"""
+
+from __future__ import annotations
+
+import inspect
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from lark import Token, Tree
+
+from .errors import FrothError
+from .settings import REGISTRY
+
+SECTIONS = ("Syntax", "Examples", "Description", "Restrictions", "Related", "Default")
+
+
+@dataclass(frozen=True)
+class Command:
+    name: str
+    func: Callable
+    summary: str
+    aliases: tuple[str, ...] = ()
+
+    @property
+    def help(self) -> str:
+        return help_text(self.name)
+
+
+COMMANDS: dict[str, Command] = {}
+
+
+def command(name: str, summary: str, aliases: tuple[str, ...] = ()):
+    """Register ``func`` as the command ``name`` (the grammar rule of the same name)."""
+
+    def register(func: Callable) -> Callable:
+        if name in COMMANDS:
+            raise RuntimeError(f"command {name} registered twice")
+        if not func.__doc__:
+            raise RuntimeError(f"command {name} has no help page (docstring)")
+        COMMANDS[name] = Command(name, func, summary, aliases)
+        return func
+
+    return register
+
+
+def all_aliases() -> dict[str, str]:
+    return {a: c.name for c in COMMANDS.values() for a in c.aliases}
+
+
+def canonical(name: str) -> str | None:
+    """The command a name or alias means (case-insensitive), or None."""
+    n = name.lower()
+    if n in COMMANDS:
+        return n
+    return all_aliases().get(n)
+
+
+def _settings_table() -> str:
+    rows = ["| setting | default | meaning |", "| --- | --- | --- |"]
+    for s in REGISTRY.values():
+        default = s.default
+        if isinstance(default, bool):
+            default = "on" if default else "off"
+        rows.append(f"| `{s.name}` | {default} | {s.doc} |")
+    return "\n".join(rows)
+
+
+def help_text(name: str) -> str:
+    """The full help page of a command (Markdown), as ``help NAME`` prints it."""
+    cmd = COMMANDS[canonical(name) or name]
+    body = inspect.cleandoc(cmd.func.__doc__ or "")
+    body = body.replace("{settings_table}", _settings_table())
+    aliases = f"\n\nAlias: {', '.join(cmd.aliases)}." if cmd.aliases else ""
+    return f"# {cmd.name}\n\n{cmd.summary}{aliases}\n\n{body}\n"
+
+
+def sections(name: str) -> dict[str, str]:
+    """The ``## Section`` bodies of a help page."""
+    text = help_text(name)
+    out: dict[str, str] = {}
+    for m in re.finditer(r"^## (\w+)\n(.*?)(?=^## |\Z)", text, flags=re.S | re.M):
+        out[m.group(1)] = m.group(2).strip()
+    return out
+
+
+def usage(name: str) -> list[str]:
+    """The command forms listed under Syntax (one per indented line)."""
+    syn = sections(name).get("Syntax", "")
+    return [ln.strip() for ln in syn.splitlines() if ln.startswith("    ") and ln.strip()]
+
+
+def overview() -> str:
+    """``help`` with no argument: every command with its one-line summary."""
+    width = max(len(n) for n in COMMANDS)
+    lines = ["Commands (`help NAME` for a page):", ""]
+    for name in sorted(COMMANDS):
+        lines.append(f"  {name.ljust(width)}  {COMMANDS[name].summary}")
+    lines += [
+        "",
+        "Statements are separated by newlines or `;`; `//` and `/* */` are comments.",
+        "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, if and procedure.",
+    ]
+    return "\n".join(lines)
+
+
+def write_docs(directory: str | Path = "docs/commands") -> list[Path]:
+    """(Re)write docs/commands/NAME.md for every command; returns the paths."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in sorted(COMMANDS):
+        p = d / f"{name}.md"
+        p.write_text(help_text(name), encoding="utf-8")
+        written.append(p)
+    return written
+
+
+def _opts(ctx, tree: Tree, rule: str) -> dict[str, object]:
+    """Keyword options (``seed 3 area 0.09``) of a command as {keyword: expression node}."""
+    out: dict[str, object] = {}
+    for child in tree.children:
+        if isinstance(child, Tree) and child.data == rule:
+            key_tok, node = child.children
+            key = str(key_tok).lower()
+            if key in out:
+                raise FrothError(f"option '{key}' given twice", ctx.loc(key_tok))
+            out[key] = node
+    return out
+
+
+# ====================================================================== files
+@command("load", "read a datafile (.froth or Surface Evolver .fe) or run a script")
+def load(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        load "file"
+
+    ## Examples
+
+        load "foam.froth"
+        load "100grain.fe"
+
+    ## Description
+
+    Replaces the current foam with the one in `file`. A `.froth` or Surface Evolver `.fe`
+    datafile (vertices, edges, faces, optionally a torus) is read and checked: every face
+    loop closes, every film borders two bubbles, vertices have three films, V - E + F = 0
+    on a torus and the areas tile the box. Settings in the datafile header are applied;
+    Surface Evolver settings froth has no use for are listed in a notice (on stderr), never
+    silently skipped. Datafile parameters become variables. Commands after a datafile's
+    `read` are not run by `load` (`froth run FILE` runs them).
+
+    A `.froth` file that is not a datafile is a script: it runs as if included.
+
+    ## Restrictions
+
+    Only 2D STRING/TORUS Surface Evolver files can be read. Relative names are looked up in
+    the current directory, then next to the running script.
+
+    ## Related
+
+    dump, include, info
+
+    ## Default
+
+    none
+    """
+    from . import datafile
+
+    path = ctx.input_path(tree.children[0])
+    from .interpreter import read_text
+
+    text = read_text(path, ctx.loc(tree.children[0]))
+    if path.lower().endswith(".fe") or datafile.is_datafile(text):
+        result = ctx.session._load_datafile(path)
+        if (getattr(result, "commands", "") or "").strip():
+            ctx.session.notice(f"note: {path}: the commands after `read` were not run")
+        foam = ctx.session.foam
+        ctx.session.say(
+            f"loaded {path}: {foam.n_bubbles} bubbles, {foam.n_films} films, "
+            f"{foam.n_vertices} vertices"
+        )
+        return None
+    ctx.include(path, tree.children[0])
+    return None
+
+
+@command("dump", "write the foam to a .froth or Surface Evolver .fe datafile")
+def dump(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        dump "file"
+
+    ## Examples
+
+        dump "relaxed.froth"
+        dump "for_evolver.fe"
+
+    ## Description
+
+    Writes the current foam and the settings that differ from their defaults. The format
+    follows the extension: `.froth` writes froth's datafile, which loads back to exactly the
+    same foam (positions, wraps, surfactant masses, tensions, target areas, clock); `.fe`
+    writes a Surface Evolver STRING/TORUS datafile that Evolver can load. The file is written
+    atomically (a crash never leaves half a file).
+
+    ## Restrictions
+
+    Needs a foam. A `.fe` file keeps the geometry and topology but not surfactant masses.
+
+    ## Related
+
+    load, record, plot
+
+    ## Default
+
+    none
+    """
+    path = ctx.output_path(tree.children[0])
+    ctx.session.dump(path)
+    ctx.session.say(f"wrote {path}")
+    return None
+
+
+@command("include", "run the commands of another script file here")
+def include(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        include "file"
+
+    ## Examples
+
+        include "procedures.froth"
+
+    ## Description
+
+    Runs the script in `file` as if its text stood in place of the `include`. Its variables
+    and procedures stay defined afterwards. Errors point into the included file.
+
+    ## Restrictions
+
+    Includes may nest up to 20 deep. Relative names are looked up in the current directory,
+    then next to the running script.
+
+    ## Related
+
+    load, procedure
+
+    ## Default
+
+    none
+    """
+    ctx.include(ctx.input_path(tree.children[0]), tree.children[0])
+    return None
+
+
+# ====================================================================== language
+@command("set", "change a physics or numerics setting (no arguments: list them)")
+def set_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        set NAME VALUE
+        set
+
+    ## Examples
+
+        set E_hat 2
+        set mu_hat 0.5
+        set pressure exact
+        set dt auto
+        set dt 1e-5
+        set progress off
+
+    ## Description
+
+    Sets one of the registered settings below. VALUE is an expression (`set C_w 2*25`), or a
+    word for settings that take one (`auto`, `gas`, `exact`, `on`, `off`). Names are
+    case-insensitive. `set` alone lists every setting with its value (a result: JSON key
+    `settings`). Settings apply from the next command on and are written by `dump`.
+
+    {settings_table}
+
+    ## Restrictions
+
+    An unknown setting name is an error (before the script runs), as is a value of the wrong
+    kind or out of range.
+
+    ## Related
+
+    info, dump
+
+    ## Default
+
+    The defaults are in the table above.
+    """
+    name_tok, value_node = tree.children[0], tree.children[1]
+    s = ctx.session.settings
+    if name_tok is None:
+        return {"settings": s.as_dict()}
+    from .settings import lookup
+
+    try:
+        setting = lookup(str(name_tok))
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(name_tok)) from None
+    if isinstance(value_node, Token) and value_node.type == "STRING":
+        value: object = ctx.string(value_node)
+    elif (
+        isinstance(value_node, Tree)
+        and value_node.data.endswith("name")
+        and setting.kind in ("choice", "bool", "float_or_auto")
+        and str(value_node.children[0]).lower() not in ctx.env()
+    ):
+        value = str(value_node.children[0])
+    else:
+        value = ctx.value(value_node)
+        if isinstance(value, bool):
+            value = float(value)
+    try:
+        s.set(setting.name, value)
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(value_node)) from None
+    return None
+
+
+@command("print", "print values of expressions and strings")
+def print_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        print ITEM [, ITEM ...]
+
+    ## Examples
+
+        print "E_hat =", e
+        print 2*pi, sqrt(2)
+        print x > 1 and y < 2
+
+    ## Description
+
+    Prints its items separated by spaces: strings as they are, numbers with up to 10
+    significant digits, conditions as true/false. Output is human text (on stderr under
+    `froth run --json`, so stdout stays pure JSON).
+
+    ## Restrictions
+
+    Strings are in double or single quotes and end on the same line.
+
+    ## Related
+
+    set, info
+
+    ## Default
+
+    none
+    """
+    parts = []
+    for item in tree.children:
+        if item is None:
+            continue
+        if isinstance(item, Token) and item.type == "STRING":
+            parts.append(ctx.string(item))
+        else:
+            v = ctx.value(item)
+            parts.append(("true" if v else "false") if isinstance(v, bool) else f"{v:.10g}")
+    ctx.session.say(" ".join(parts))
+    return None
+
+
+@command("repeat", "run a block a number of times")
+def repeat(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        repeat N { COMMANDS }
+
+    ## Examples
+
+        repeat 10 { shear 0.01; stress }
+        repeat 3 {
+            relax 0.1
+            energy
+        }
+
+    ## Description
+
+    Runs the block N times. N is evaluated once, before the first pass.
+
+    ## Restrictions
+
+    N is a whole number >= 0. The `{` must be on the same line as `repeat`. Ctrl-C stops
+    the loop between commands (the foam stays as the last finished command left it).
+
+    ## Related
+
+    for, if, procedure
+
+    ## Default
+
+    none
+    """
+    count_node, block = tree.children
+    n = ctx.integer(count_node, "the repeat count", minimum=0)
+    for _ in range(n):
+        ctx.check_interrupt()
+        ctx.visit(block)
+    return None
+
+
+@command("for", "loop a variable over a range or a list of values")
+def for_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        for VAR = A to B [step C] { COMMANDS }
+        for VAR in V1, V2, ... { COMMANDS }
+
+    ## Examples
+
+        for i = 1 to 5 { print i }
+        for strain = 0 to 1 step 0.25 { print strain }
+        for e in 0.5, 1, 2 {
+            set E_hat e
+            print e
+        }
+
+    ## Description
+
+    The first form counts VAR from A to B inclusive in steps of C (negative C counts down);
+    the bounds are evaluated once. The second form takes VAR through the listed values in
+    order. VAR is an ordinary variable and keeps its last value after the loop.
+
+    ## Restrictions
+
+    C must not be 0. A range is counted as A + k C for whole k (no accumulated rounding),
+    and B is included if it is reached within 1e-9 of a step.
+
+    ## Related
+
+    repeat, if
+
+    ## Default
+
+    step 1
+    """
+    children = [c for c in tree.children]
+    var = str(children[0])
+    block = children[-1]
+    if any(isinstance(c, Token) and c.type == "TO" for c in children):
+        start_node, _to, stop_node, step_node = children[1], children[2], children[3], children[4]
+        a = ctx.number(start_node)
+        b = ctx.number(stop_node)
+        c = ctx.number(step_node) if step_node is not None else 1.0
+        if c == 0:
+            raise FrothError("the for step must not be 0", ctx.loc(step_node))
+        n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
+        if n > 10**9:
+            raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
+        for k in range(n):
+            ctx.check_interrupt()
+            ctx.assign_name(var, a + k * c)
+            ctx.visit(block)
+        return None
+    values = [ctx.number(v) for v in children[1:-1] if v is not None]
+    for v in values:
+        ctx.check_interrupt()
+        ctx.assign_name(var, v)
+        ctx.visit(block)
+    return None
+
+
+@command("if", "run a block when a condition holds")
+def if_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        if COND { COMMANDS }
+        if COND { COMMANDS } else { COMMANDS }
+        if COND { COMMANDS } else if COND { COMMANDS } else { COMMANDS }
+
+    ## Examples
+
+        if n > 100 { print "big" } else { print "small" }
+        if e >= 1 and not (mu < 0.5 or mu > 2) { relax 1 }
+
+    ## Description
+
+    COND compares expressions with `==`, `!=`, `<`, `<=`, `>`, `>=` and combines them with
+    `and`, `or`, `not` (loosest first: or, and, not, comparison); parentheses group.
+    A bare expression is true when it is not 0.
+
+    ## Restrictions
+
+    `else` must be on the same line as the closing `}`. Comparisons do not chain
+    (write `a < b and b < c`).
+
+    ## Related
+
+    for, repeat
+
+    ## Default
+
+    none
+    """
+    cond, block, other = tree.children
+    if ctx.value(cond):
+        ctx.visit(block)
+    elif other is not None:
+        ctx.visit(other)
+    return None
+
+
+@command("procedure", "define a named block of commands with parameters")
+def procedure(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        procedure NAME(P1, P2, ...) { COMMANDS }
+        procedure NAME { COMMANDS }
+
+    ## Examples
+
+        procedure step(de) {
+            shear de
+            stress
+        }
+        step(0.01)
+        repeat 10 { step(0.02) }
+
+        procedure report { info; energy }
+        report
+
+    ## Description
+
+    Defines NAME; a statement `NAME(ARGS)` (or `NAME` when there are no parameters) runs
+    the block with the parameters bound to the argument values. Parameters and variables
+    first assigned inside the procedure are local to the call; other variables are the
+    script's globals. Procedures may call themselves.
+
+    ## Restrictions
+
+    A procedure must be defined before it runs (calls to names defined nowhere in the
+    script or its includes are errors before anything runs). Calls nest at most 100 deep.
+    A command name cannot be a procedure name.
+
+    ## Related
+
+    include, repeat
+
+    ## Default
+
+    none
+    """
+    children = [c for c in tree.children if c is not None]
+    name_tok, body = children[0], children[-1]
+    params = [str(p) for p in children[1:-1]]
+    ctx.define(str(name_tok), params, body, name_tok)
+    return None
+
+
+@command("help", "show the help page of a command, or list the commands")
+def help_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        help
+        help NAME
+
+    ## Examples
+
+        help
+        help shear
+        help set
+
+    ## Description
+
+    `help` lists every command with a one-line summary; `help NAME` prints the command's page
+    (the same text as docs/commands/NAME.md): Syntax, Examples, Description, Restrictions,
+    Related, Default. `help set` also lists every setting.
+
+    ## Restrictions
+
+    none
+
+    ## Related
+
+    set
+
+    ## Default
+
+    none
+    """
+    (name_tok,) = tree.children
+    if name_tok is None:
+        ctx.session.say(overview())
+        return None
+    name = canonical(str(name_tok))
+    if name is None:
+        from .interpreter import command_names, suggest
+
+        raise FrothError(
+            f"no help for '{name_tok}': not a command",
+            ctx.loc(name_tok),
+            hint=suggest(str(name_tok), command_names()) or "`help` lists the commands",
+        )
+    ctx.session.say(help_text(name).rstrip())
+    return None
+
+
+@command("quit", "stop the script (in the REPL: leave)", aliases=("exit",))
+def quit_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        quit
+        exit
+
+    ## Examples
+
+        if bad { print "giving up"; quit }
+
+    ## Description
+
+    Stops the running script successfully; in the REPL, leaves it (as Ctrl-D does). An
+    open `record` file is closed.
+
+    ## Restrictions
+
+    none
+
+    ## Related
+
+    help
+
+    ## Default
+
+    none
+    """
+    from .interpreter import QuitScript
+
+    raise QuitScript()
+
+
+# ====================================================================== generators
+@command("voronoi", "generate a periodic Voronoi foam of N bubbles")
+def voronoi(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        voronoi N seed S [area A] [lloyd K] [mu2 M]
+
+    ## Examples
+
+        voronoi 320 seed 1 area 0.09
+        voronoi 100 seed 7 area 0.03 mu2 0.11
+        voronoi 50 seed 2 lloyd 5
+
+    ## Description
+
+    Replaces the foam with the Voronoi tessellation of N seeded random points in a square
+    periodic box, with average bubble area A (the box is N A). `lloyd K` applies K Lloyd
+    smoothing steps; `mu2 M` instead smooths until the polydispersity
+    mu2 = <(A - A_av)^2>/A_av^2 is about M. The achieved mu2 is reported (JSON key `mu2`).
+    The same N, S and options always give the same foam.
+
+    ## Restrictions
+
+    N >= 2; S, K are whole numbers >= 0; A > 0. `lloyd` and `mu2` exclude each other.
+
+    ## Related
+
+    honeycomb, load, info
+
+    ## Default
+
+    seed 0, area 1/N (a unit box), lloyd 0
+    """
+    opts = _opts(ctx, tree, "voronoi_option")
+    n = ctx.integer(tree.children[0], "the number of bubbles", minimum=2)
+    seed = ctx.integer(opts["seed"], "the seed", minimum=0) if "seed" in opts else 0
+    area = ctx.positive(opts["area"], "the area") if "area" in opts else None
+    lloyd = ctx.integer(opts["lloyd"], "the Lloyd steps", minimum=0) if "lloyd" in opts else 0
+    mu2 = None
+    if "mu2" in opts:
+        mu2 = ctx.number(opts["mu2"])
+        if mu2 < 0:
+            raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(opts["mu2"]))
+    if "lloyd" in opts and "mu2" in opts:
+        raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(opts["mu2"]))
+    return ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+
+
+@command("honeycomb", "generate a periodic honeycomb of NX by NY hexagons")
+def honeycomb(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        honeycomb NX NY [area A] [angle DEG]
+
+    ## Examples
+
+        honeycomb 4 4
+        honeycomb 2 2 area 0.09 angle 90
+
+    ## Description
+
+    Replaces the foam with a periodic honeycomb of NX x NY regular hexagons, each of area
+    A, in a periodic box that fits them, rotated by DEG degrees. A honeycomb is the
+    equilibrium foam with a known stress, which makes it the reference test of `stress`.
+
+    ## Restrictions
+
+    NX, NY are whole numbers >= 1; the generator says when a combination of NX, NY and
+    DEG cannot tile a periodic box.
+
+    ## Related
+
+    voronoi, stress
+
+    ## Default
+
+    area 1, angle 0
+    """
+    opts = _opts(ctx, tree, "honeycomb_option")
+    nx = ctx.integer(tree.children[0], "NX", minimum=1)
+    ny = ctx.integer(tree.children[1], "NY", minimum=1)
+    area = ctx.positive(opts["area"], "the area") if "area" in opts else None
+    angle = ctx.number(opts["angle"]) if "angle" in opts else 0.0
+    return ctx.session.honeycomb(nx, ny, area=area, angle=angle)
+
+
+# ====================================================================== dynamics
+@command("relax", "evolve the foam at fixed strain, for a time or to equilibrium")
+def relax(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        relax T
+        relax until TOL
+        relax
+
+    ## Examples
+
+        relax 0.5
+        relax until 1e-3
+        relax
+
+    ## Description
+
+    Runs the viscous froth dynamics with no imposed strain: for a time T, or until the
+    largest point speed is below TOL (bare `relax` uses the setting `relax_tol`). Bubble
+    pressures, surfactant transport, segment splitting/merging and T1s all act. Reports the
+    steps taken, the time step and the stability limit that bound it. Rows go to the
+    recorder every `record_every` steps.
+
+    ## Restrictions
+
+    Needs a foam. `relax until` gives up after the setting `max_time` of simulated time.
+    Ctrl-C stops at the next step with the foam intact.
+
+    ## Related
+
+    shear, oscillate, record, set
+
+    ## Default
+
+    TOL = `relax_tol` (1e-3)
+    """
+    children = tree.children
+    s = ctx.session
+    if len(children) == 2 and isinstance(children[0], Token) and children[0].type == "UNTIL":
+        tol = ctx.positive(children[1], "the tolerance")
+        return s.relax(until=tol)
+    if children and children[0] is not None:
+        t = ctx.number(children[0])
+        if not t >= 0:
+            raise FrothError(f"the relax time must be >= 0, not {t:g}", ctx.loc(children[0]))
+        return s.relax(time=t)
+    return s.relax(until=float(s.settings.relax_tol))
+
+
+@command("shear", "simple shear by a strain, at a rate or quasi-statically")
+def shear(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        shear STRAIN rate R
+        shear STRAIN
+
+    ## Examples
+
+        shear 5 rate 0.1
+        repeat 100 { shear 0.01; stress }
+
+    ## Description
+
+    With a rate, the paper's protocol: every step moves every point affinely,
+    x += dt R y, and shears the periodic box (Lees-Edwards), with the dynamics relaxing the
+    foam at the same time, until the total strain has grown by STRAIN. Without a rate, one
+    quasi-static step: the affine strain STRAIN at once, then relaxation to equilibrium.
+    The strain accumulates (`info` shows it). Rows go to the recorder; consecutive shears
+    make one series for `modulus`, `yield` and `plot stress`.
+
+    ## Restrictions
+
+    Needs a periodic foam. R > 0; STRAIN may be negative.
+
+    ## Related
+
+    relax, oscillate, modulus, yield, record
+
+    ## Default
+
+    quasi-static when no rate is given
+    """
+    strain_node, rate_node = tree.children
+    strain = ctx.number(strain_node)
+    rate = ctx.positive(rate_node, "the shear rate") if rate_node is not None else None
+    return ctx.session.shear(strain, rate=rate)
+
+
+@command("oscillate", "oscillatory shear strain AMP sin(FREQ t) for N cycles")
+def oscillate(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        oscillate AMP FREQ cycles N
+
+    ## Examples
+
+        oscillate 1 1 cycles 3
+        oscillate 0.01 10 cycles 5
+
+    ## Description
+
+    Imposes the strain AMP sin(FREQ t) (t from the start of the command; FREQ is the angular
+    frequency omega) for N cycles, recording the stress. `moduli` then gives G' and G''
+    and `plot lissajous` the stress-strain loop. Each `oscillate` starts a new series.
+
+    ## Restrictions
+
+    Needs a periodic foam. AMP and FREQ are values without a top-level + or - (write
+    `(a + b)` for a sum); FREQ > 0, N > 0.
+
+    ## Related
+
+    moduli, plot, shear
+
+    ## Default
+
+    none
+    """
+    amp_node, freq_node, cycles_node = tree.children
+    amp = ctx.number(amp_node)
+    if amp == 0:
+        raise FrothError("the amplitude must not be 0", ctx.loc(amp_node))
+    freq = ctx.positive(freq_node, "the angular frequency")
+    cycles = ctx.positive(cycles_node, "the number of cycles")
+    return ctx.session.oscillate(amp, freq, cycles)
+
+
+# ====================================================================== measurement
+@command("stress", "the stress tensor of the films (paper's Eq. 7)")
+def stress(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        stress
+
+    ## Examples
+
+        stress
+
+    ## Description
+
+    The film part of the 2D stress tensor, Eq. 7 of Zaccagnino & Cox (2020):
+    sigma_ij = (1/(n A_av)) sum_segments gamma l t_i t_j, normalised by gamma_eq/sqrt(A_av).
+    Keys: `sxx`, `syy`, `sxy` with the actual tensions; `sxy_uniform` with every film at the
+    length-weighted mean tension `gamma_av` (the paper's "geometric" stress); `strain`,
+    `time`. Pressure only adds to the isotropic part and is left out.
+
+    ## Restrictions
+
+    Needs a foam.
+
+    ## Related
+
+    energy, info, record
+
+    ## Default
+
+    none
+    """
+    return ctx.session.stress()
+
+
+@command("info", "counts, areas, polydispersity, surfactant mass, time and strain")
+def info(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        info
+
+    ## Examples
+
+        info
+
+    ## Description
+
+    Reports the foam: `vertices`, `films`, `bubbles`, `points`, `segments`, `euler`
+    (V - E + F, 0 on a torus), `box_area`, `total_area` (sum of bubble areas),
+    `mean_area`, `mu2` (polydispersity), `surfactant_mass`, `time`, `strain` and `t1`
+    (T1 count).
+
+    ## Restrictions
+
+    Needs a foam.
+
+    ## Related
+
+    areas, energy, stress, t1
+
+    ## Default
+
+    none
+    """
+    return ctx.session.info()
+
+
+@command("energy", "total film energy: sum of tension times length")
+def energy(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        energy
+
+    ## Examples
+
+        energy
+
+    ## Description
+
+    The sum over segments of tension x length (key `energy`), with the tension of Eq. 6 at
+    the current Ê (`set E_hat`); with Ê = 0 the total film length weighted by gamma_eq.
+
+    ## Restrictions
+
+    Needs a foam.
+
+    ## Related
+
+    stress, info
+
+    ## Default
+
+    none
+    """
+    return ctx.session.energy()
+
+
+@command("areas", "every bubble's area, target area and the worst area error")
+def areas(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        areas
+
+    ## Examples
+
+        areas
+
+    ## Description
+
+    Keys: `areas` (list, bubble order), `target` (target areas), `mean`, `mu2` and
+    `max_area_error` (largest |A - target|/target).
+
+    ## Restrictions
+
+    Needs a foam.
+
+    ## Related
+
+    info
+
+    ## Default
+
+    none
+    """
+    return ctx.session.areas()
+
+
+@command("t1", "the number of T1 neighbour swaps so far, and their list")
+def t1(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        t1
+
+    ## Examples
+
+        shear 1 rate 0.5
+        t1
+
+    ## Description
+
+    Keys: `count` and `events`, each with `time`, `strain`, `film`, `lost` (the two bubbles
+    that stopped touching) and `gained` (the two that now share the new film).
+
+    ## Restrictions
+
+    Needs a foam. Loading or generating a foam starts a new list.
+
+    ## Related
+
+    info, shear
+
+    ## Default
+
+    none
+    """
+    return ctx.session.t1()
+
+
+# ====================================================================== output
+@command("record", "write the time series of runs to a CSV file")
+def record(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        record "file.csv"
+        record off
+
+    ## Examples
+
+        record "shear.csv"
+        shear 5 rate 1
+        record off
+
+    ## Description
+
+    From now on, relax, shear and oscillate append a row every `record_every` steps with the
+    columns t, strain, sxy, sxy_uniform, sxx, syy, gamma_av, t1, energy, area_error (header
+    first; each row is flushed whole). Recording continues across commands until
+    `record off`, another `record`, or the end of the script. The rows of the last protocol
+    are also kept in memory for `modulus`, `yield`, `moduli` and `plot stress` whether or
+    not a file is open.
+
+    ## Restrictions
+
+    An existing file is overwritten.
+
+    ## Related
+
+    relax, shear, oscillate, plot
+
+    ## Default
+
+    off
+    """
+    (arg,) = tree.children
+    if isinstance(arg, Token) and arg.type == "OFF":
+        path = ctx.session.recorder.path
+        was = ctx.session.recorder.active
+        ctx.session.record(None)
+        if was:
+            ctx.session.say(f"stopped recording to {path}")
+        return None
+    path = ctx.output_path(arg)
+    try:
+        ctx.session.record(path)
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(arg)) from None
+    ctx.session.say(f"recording to {path}")
+    return None
+
+
+@command("plot", "draw the foam, the stress-strain curve or a Lissajous loop to an image")
+def plot(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        plot "file.png"
+        plot foam "file.png"
+        plot stress "file.png"
+        plot lissajous "file.png"
+
+    ## Examples
+
+        plot "foam.png"
+        shear 5 rate 1
+        plot stress "stress.png"
+
+    ## Description
+
+    `plot` (or `plot foam`) draws the foam periodic-aware, films coloured by tension.
+    `plot stress` draws sxy against strain for the last recorded shear (or oscillation);
+    `plot lissajous` the stress-strain loop of the last oscillation. The format follows the
+    extension (.png, .pdf, .svg).
+
+    ## Restrictions
+
+    Needs a foam, or the recorded series it draws.
+
+    ## Related
+
+    record, dump
+
+    ## Default
+
+    foam
+    """
+    kind_tok, path_tok = tree.children
+    kind = str(kind_tok).lower() if kind_tok is not None else "foam"
+    path = ctx.session.plot(ctx.output_path(path_tok), kind=kind)
+    ctx.session.say(f"wrote {path}")
+    return None
+
+
+# ====================================================================== analysis
+@command("modulus", "shear modulus G: slope of stress against strain in a window")
+def modulus(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        modulus [window A B]
+
+    ## Examples
+
+        shear 1 rate 0.5
+        modulus
+        modulus window 0 0.2
+
+    ## Description
+
+    The least-squares slope of sxy against strain over A <= strain <= B for the last
+    recorded shear series (keys `G`, `stderr`, and `G_uniform`, `stderr_uniform` from
+    `sxy_uniform`). See `froth.analysis.modulus`.
+
+    ## Restrictions
+
+    Needs a recorded shear with at least 3 rows in the window.
+
+    ## Related
+
+    yield, shear, record
+
+    ## Default
+
+    window 0.05 0.35 (the paper's section 3.3)
+    """
+    lo_node, hi_node = tree.children
+    window = (0.05, 0.35)
+    if lo_node is not None:
+        window = (ctx.number(lo_node), ctx.number(hi_node))
+    return ctx.session.modulus(window)
+
+
+@command("yield", "maximum stress and the yield stress of the last shear")
+def yield_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        yield [after E]
+
+    ## Examples
+
+        shear 5 rate 1
+        yield
+        yield after 2
+
+    ## Description
+
+    For the last recorded shear series: `sigma_M` (the maximum of sxy, the overshoot) at
+    `strain_M`, and `sigma_Y`, `std` (mean and standard deviation of sxy where
+    strain > E, the plastic plateau).
+
+    ## Restrictions
+
+    Needs a recorded shear reaching beyond strain E.
+
+    ## Related
+
+    modulus, shear
+
+    ## Default
+
+    after 3
+    """
+    (after_node,) = tree.children
+    after = ctx.number(after_node) if after_node is not None else 3.0
+    return ctx.session.yield_(after)
+
+
+@command("moduli", "storage and loss moduli G', G'' of the last oscillation")
+def moduli(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        moduli
+
+    ## Examples
+
+        oscillate 1 1 cycles 4
+        moduli
+
+    ## Description
+
+    G' (`G1`) and G'' (`G2`) of the last `oscillate` from the first Fourier harmonic of sxy
+    over the whole cycles after the first (valid in the nonlinear regime, the paper's
+    section 4.2), and `G1_fit`, `G2_fit` from a least-squares sinusoid fit
+    sigma = AMP (G' sin wt + G'' cos wt) + c.
+
+    ## Restrictions
+
+    Needs a recorded oscillation of at least two cycles.
+
+    ## Related
+
+    oscillate, plot
+
+    ## Default
+
+    none
+    """
+    return ctx.session.moduli()

@@ -1,0 +1,472 @@
+"""The Python API: a ``Session`` holds a foam, its settings, the recorder and the results.
+
+The command language is a thin layer over it: every command parses its arguments and calls
+one method here, which returns the result dict the command prints (or emits as JSON).
+
+    >>> import froth
+    >>> s = froth.Session(out=io.StringIO())
+    >>> s.run("honeycomb 4 4 area 0.09\\ninfo")[-1]["bubbles"]
+    16
+"""
+
+from __future__ import annotations
+
+import json as jsonlib
+import math
+import os
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from . import geometry
+from .errors import FrothError
+from .mesh import Foam
+from .record import Recorder
+from .settings import Settings
+
+
+def _plain(v: object) -> object:
+    """A JSON-safe copy of a result value: numpy to Python, NaN/inf to None."""
+    if isinstance(v, dict):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return [_plain(x) for x in v.tolist()]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    if v is None or isinstance(v, str):
+        return v
+    if hasattr(v, "__dict__"):
+        return _plain(vars(v))
+    return str(v)
+
+
+def to_json(result: dict) -> str:
+    """One line of strict JSON for a result dict."""
+    return jsonlib.dumps(_plain(result), allow_nan=False)
+
+
+def format_result(result: dict) -> str:
+    """Human-readable text for a result dict."""
+    name = result.get("command", "result")
+    items = [(k, v) for k, v in result.items() if k != "command"]
+    lines = [f"{name}:"]
+    width = max((len(k) for k, _ in items), default=0)
+    for k, v in items:
+        lines.append(f"  {k.ljust(width)}  {_show(v)}")
+    return "\n".join(lines)
+
+
+def _show(v: object, depth: int = 0) -> str:
+    if isinstance(v, (float, np.floating)):
+        return f"{float(v):.6g}"
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_show(x, depth + 1)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple)):
+        shown = [_show(x, depth + 1) for x in v[:12]]
+        more = f", ... ({len(v)} in all)" if len(v) > 12 else ""
+        return "[" + ", ".join(shown) + more + "]"
+    return str(v)
+
+
+class Session:
+    """One foam and everything done to it.
+
+    settings: a ``Settings`` (copied) or None for the defaults. json: emit results as one
+    JSON object per line on ``out`` (human text then goes to ``err``). out, err: text
+    streams (default: the current ``sys.stdout``/``sys.stderr``).
+
+    Attributes: ``foam`` (a ``Foam`` or None), ``settings``, ``results`` (every result dict
+    so far), ``variables`` (the script's variables), ``recorder``, ``interrupt`` (a
+    ``threading.Event`` the kernel polls; set it from another thread or a signal handler to
+    stop a run at the next safe point).
+    """
+
+    def __init__(self, settings: Settings | None = None, json: bool = False, out=None, err=None):
+        self.foam: Foam | None = None
+        self.settings = settings.copy() if settings is not None else Settings()
+        self.json = json
+        self._out = out
+        self._err = err
+        self.results: list[dict] = []
+        self.recorder = Recorder()
+        self.interrupt = threading.Event()
+        self.quit_requested = False
+        self.series_kind: str | None = None  # "relax", "shear" or "oscillate"
+        self.series_by_kind: dict[str, dict[str, np.ndarray]] = {}
+        self.oscillation: dict | None = None  # amp, omega, t0 of the last oscillate
+        from .interpreter import Interpreter
+
+        self.interpreter = Interpreter(self)
+
+    # ---------------------------------------------------------------- streams
+    @property
+    def out(self):
+        return self._out if self._out is not None else sys.stdout
+
+    @property
+    def err(self):
+        return self._err if self._err is not None else sys.stderr
+
+    def say(self, text: str) -> None:
+        """Human output (stdout, or stderr when stdout carries JSON)."""
+        stream = self.err if self.json else self.out
+        print(text, file=stream, flush=True)
+
+    def notice(self, text: str) -> None:
+        """A note about what happened (always stderr)."""
+        print(text, file=self.err, flush=True)
+
+    def emit(self, result: dict) -> dict:
+        """Keep a result and show it (JSON line or text)."""
+        self.results.append(result)
+        if self.json:
+            print(to_json(result), file=self.out, flush=True)
+        else:
+            print(format_result(result), file=self.out, flush=True)
+        return result
+
+    # ---------------------------------------------------------------- scripts
+    def run(self, text: str, filename: str = "<script>") -> list[dict]:
+        """Run command text; return the results it produced. Raises FrothError."""
+        self.interrupt.clear()
+        start = len(self.results)
+        self.interpreter.run_text(text, filename)
+        return self.results[start:]
+
+    def run_file(self, path: str | os.PathLike) -> list[dict]:
+        """Run a script, or load a datafile and run the commands after its ``read``.
+
+        Recording to a CSV stops at the end, as at the end of ``froth run``.
+        """
+        self.interrupt.clear()
+        start = len(self.results)
+        try:
+            self.interpreter.run_file(os.fspath(path))
+        finally:
+            self.recorder.close()
+        return self.results[start:]
+
+    def check(self, text: str, filename: str = "<script>") -> None:
+        """Parse and statically check command text without running it. Raises FrothError."""
+        self.interpreter.check_text(text, filename)
+
+    def close(self) -> None:
+        self.recorder.close()
+
+    def __enter__(self) -> Session:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ---------------------------------------------------------------- state
+    def need_foam(self) -> Foam:
+        if self.foam is None:
+            raise FrothError(
+                "there is no foam yet",
+                hint='load a datafile (`load "file.froth"`) or generate one '
+                "(`voronoi N seed S`, `honeycomb NX NY`)",
+            )
+        return self.foam
+
+    def set_foam(self, foam: Foam) -> None:
+        self.foam = foam
+        self.series_kind = None
+        self.series_by_kind = {}
+        self.oscillation = None
+        self.recorder.new_series()
+
+    @property
+    def series(self) -> dict[str, np.ndarray]:
+        """The last protocol's recorded series: ``{column: (N,) array}`` (see froth.record)."""
+        return self.recorder.series()
+
+    def set(self, name: str, value: object) -> None:
+        self.settings.set(name, value)
+
+    def _begin(self, kind: str) -> None:
+        """A protocol starts: a new in-memory series unless it continues one of its kind."""
+        if self.series_kind != kind:
+            self.recorder.new_series()
+            self.series_kind = kind
+
+    def _end(self, kind: str) -> None:
+        self.series_by_kind[kind] = self.recorder.series()
+
+    # ---------------------------------------------------------------- files
+    def load(self, path: str | os.PathLike) -> Foam:
+        """Load a ``.froth`` or Surface Evolver ``.fe`` datafile (its commands are not run)."""
+        result = self._load_datafile(os.fspath(path))
+        return result.foam
+
+    def _load_datafile(self, path: str):
+        from . import datafile
+
+        result = datafile.load(path)
+        for name, value in (result.settings or {}).items():
+            self.settings.set(name, value)
+        if result.ignored:
+            self.notice(
+                f"note: {path}: ignored Surface Evolver settings: {', '.join(result.ignored)}"
+            )
+        params = getattr(result, "parameters", None) or {}
+        for name, value in dict(params).items():
+            try:
+                self.interpreter.globals[str(name)] = float(value)
+            except (TypeError, ValueError):
+                pass
+        self.set_foam(result.foam)
+        return result
+
+    def dump(self, path: str | os.PathLike) -> str:
+        """Write the foam to ``path`` (``.froth`` or ``.fe``, from the extension)."""
+        from . import datafile
+
+        foam = self.need_foam()
+        path = os.fspath(path)
+        ext = Path(path).suffix.lower()
+        if ext not in (".froth", ".fe"):
+            raise FrothError(f"dump writes .froth or .fe files, not '{ext or path}'")
+        datafile.dump(foam, self.settings, path)
+        return path
+
+    # ---------------------------------------------------------------- generators
+    def voronoi(self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> dict:
+        """Generate a periodic Voronoi foam of n bubbles (see froth.generate.voronoi)."""
+        from . import generate
+
+        foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+        self.set_foam(foam)
+        return {"command": "voronoi", **dict(report or {})}
+
+    def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:
+        """Generate a periodic honeycomb of nx x ny hexagons (see froth.generate.honeycomb)."""
+        from . import generate
+
+        foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
+        self.set_foam(foam)
+        return {"command": "honeycomb", **dict(report or {})}
+
+    # ---------------------------------------------------------------- dynamics
+    def relax(self, time: float | None = None, until: float | None = None) -> dict:
+        """Relax for a time, or until the largest speed is below ``until``."""
+        from . import dynamics
+
+        foam = self.need_foam()
+        self._begin("relax")
+        try:
+            summary = dynamics.relax(
+                foam,
+                self.settings,
+                time=time,
+                until=until,
+                recorder=self.recorder,
+                interrupt=self.interrupt,
+            )
+        finally:
+            self._end("relax")
+        return {"command": "relax", **dict(summary or {})}
+
+    def shear(self, strain: float, rate: float | None = None) -> dict:
+        """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
+        from . import dynamics
+
+        foam = self.need_foam()
+        self._begin("shear")
+        try:
+            summary = dynamics.shear(
+                foam,
+                self.settings,
+                strain,
+                rate=rate,
+                recorder=self.recorder,
+                interrupt=self.interrupt,
+            )
+        finally:
+            self._end("shear")
+        return {"command": "shear", **dict(summary or {})}
+
+    def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
+        """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
+        from . import dynamics
+
+        foam = self.need_foam()
+        self.series_kind = None  # every oscillation is its own series
+        self._begin("oscillate")
+        self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
+        try:
+            summary = dynamics.oscillate(
+                foam,
+                self.settings,
+                amp,
+                freq,
+                cycles,
+                recorder=self.recorder,
+                interrupt=self.interrupt,
+            )
+        finally:
+            self._end("oscillate")
+        return {"command": "oscillate", **dict(summary or {})}
+
+    # ---------------------------------------------------------------- measurement
+    def stress(self) -> dict:
+        foam = self.need_foam()
+        return {"command": "stress", **geometry.stress(foam, float(self.settings.E_hat))}
+
+    def energy(self) -> dict:
+        foam = self.need_foam()
+        return {"command": "energy", "energy": geometry.energy(foam, float(self.settings.E_hat))}
+
+    def areas(self) -> dict:
+        foam = self.need_foam()
+        a = geometry.bubble_areas(foam)
+        target = np.asarray(foam.target_area, dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            err = np.where(target > 0, np.abs(a - target) / target, np.nan)
+        return {
+            "command": "areas",
+            "areas": a.tolist(),
+            "target": target.tolist(),
+            "mean": float(a.mean()) if len(a) else math.nan,
+            "mu2": geometry.mu2(a),
+            "max_area_error": float(np.nanmax(err)) if np.any(np.isfinite(err)) else math.nan,
+        }
+
+    def info(self) -> dict:
+        foam = self.need_foam()
+        a = geometry.bubble_areas(foam) if foam.n_bubbles else np.zeros(0)
+        return {
+            "command": "info",
+            "vertices": foam.n_vertices,
+            "films": foam.n_films,
+            "bubbles": foam.n_bubbles,
+            "points": foam.n_points,
+            "segments": foam.n_segments,
+            "euler": foam.euler,
+            "torus": foam.torus,
+            "box_area": foam.box_area,
+            "total_area": float(a.sum()),
+            "mean_area": geometry.mean_area(foam),
+            "mu2": geometry.mu2(a),
+            "surfactant_mass": geometry.surfactant_mass(foam),
+            "time": float(foam.time),
+            "strain": float(foam.strain),
+            "t1": len(foam.t1_log),
+        }
+
+    def t1(self) -> dict:
+        foam = self.need_foam()
+        events = [
+            {
+                "time": float(e.time),
+                "strain": float(e.strain),
+                "film": int(e.film),
+                "lost": [int(b) for b in e.lost],
+                "gained": [int(b) for b in e.gained],
+            }
+            for e in foam.t1_log
+        ]
+        return {"command": "t1", "count": len(events), "events": events}
+
+    # ---------------------------------------------------------------- analysis
+    def _shear_series(self, what: str) -> dict[str, np.ndarray]:
+        s = self.series_by_kind.get("shear")
+        if s is None or len(s["t"]) == 0:
+            raise FrothError(
+                f"{what} needs a recorded shear", hint="run `shear STRAIN rate R` first"
+            )
+        return s
+
+    def modulus(self, window: tuple[float, float] = (0.05, 0.35)) -> dict:
+        from . import analysis
+
+        s = self._shear_series("modulus")
+        G, stderr = analysis.modulus(s["strain"], s["sxy"], window=window)
+        out = {"command": "modulus", "G": G, "stderr": stderr, "window": list(window)}
+        try:
+            Gu, eu = analysis.modulus(s["strain"], s["sxy_uniform"], window=window)
+            out.update(G_uniform=Gu, stderr_uniform=eu)
+        except FrothError:
+            pass
+        return out
+
+    def yield_(self, after: float = 3.0) -> dict:
+        from . import analysis
+
+        s = self._shear_series("yield")
+        sigma_M, strain_M = analysis.max_stress(s["strain"], s["sxy"])
+        sigma_Y, std = analysis.yield_stress(s["strain"], s["sxy"], after=after)
+        return {
+            "command": "yield",
+            "sigma_M": sigma_M,
+            "strain_M": strain_M,
+            "sigma_Y": sigma_Y,
+            "std": std,
+            "after": after,
+        }
+
+    def moduli(self) -> dict:
+        from . import analysis
+
+        s = self.series_by_kind.get("oscillate")
+        if s is None or self.oscillation is None or len(s["t"]) == 0:
+            raise FrothError(
+                "moduli needs a recorded oscillation", hint="run `oscillate AMP FREQ cycles N`"
+            )
+        amp, omega = self.oscillation["amp"], self.oscillation["omega"]
+        t = s["t"] - self.oscillation["t0"]
+        G1, G2 = analysis.moduli(t, s["sxy"], amp, omega)
+        G1f, G2f = analysis.moduli_fit(t, s["sxy"], amp, omega)
+        return {
+            "command": "moduli",
+            "G1": G1,
+            "G2": G2,
+            "G1_fit": G1f,
+            "G2_fit": G2f,
+            "amp": amp,
+            "omega": omega,
+        }
+
+    # ---------------------------------------------------------------- output
+    def record(self, path: str | os.PathLike | None) -> None:
+        """Stream the recorded rows to a CSV at ``path``; None stops."""
+        if path is None:
+            self.recorder.close()
+        else:
+            self.recorder.open(path)
+
+    def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
+        """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
+        last oscillation's Lissajous loop ("lissajous") to an image file."""
+        from . import plot
+
+        path = os.fspath(path)
+        kind = kind.lower()
+        if kind == "foam":
+            foam = self.need_foam()
+            tension = geometry.seg_tensions(foam, float(self.settings.E_hat))
+            plot.plot_foam(foam, path, tension=tension)
+        elif kind == "stress":
+            s = self.series_by_kind.get("shear") or self.series_by_kind.get("oscillate")
+            if s is None or len(s["t"]) == 0:
+                raise FrothError("plot stress needs a recorded shear or oscillation")
+            plot.plot_stress_strain(s["strain"], s["sxy"], s["sxy_uniform"], path=path)
+        elif kind == "lissajous":
+            s = self.series_by_kind.get("oscillate")
+            if s is None or len(s["t"]) == 0:
+                raise FrothError("plot lissajous needs a recorded oscillation")
+            plot.plot_lissajous(s["strain"], s["sxy"], path=path)
+        else:
+            raise FrothError(f"plot draws foam, stress or lissajous, not '{kind}'")
+        return path
