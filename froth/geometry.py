@@ -107,14 +107,43 @@ def surfactant_mass(foam: Foam) -> float:
     return float(np.sum(foam.seg_mass))
 
 
-def vertex_angles(foam: Foam) -> list[np.ndarray]:
-    """For every three-film vertex, the three angles (degrees) between its films' end segments."""
+def film_curvatures(foam: Foam) -> list[np.ndarray]:
+    """Per film, the discrete curvature at each interior point (turning angle over the mean
+    of its two segment lengths), positive when the film turns left (centre on its left)."""
     d = foam.seg_vectors()
+    out = []
+    for f in range(foam.n_films):
+        lo, hi = foam.film_start[f], foam.film_start[f + 1]
+        d1, d2 = d[lo : hi - 1], d[lo + 1 : hi]
+        turn = np.arctan2(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0], np.sum(d1 * d2, axis=1))
+        h = 0.5 * (np.hypot(d1[:, 0], d1[:, 1]) + np.hypot(d2[:, 0], d2[:, 1]))
+        out.append(turn / h)
+    return out
+
+
+def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def vertex_angles(foam: Foam, tangent: bool = True) -> list[np.ndarray]:
+    """For every free three-film vertex, the three angles (degrees) between its films.
+
+    tangent=True measures between the films' tangents at the vertex: each end segment is a
+    chord of the film's arc, so it is turned back by half the angle it subtends (K l / 2, K
+    the film's mean discrete curvature) — Plateau's 120 degrees is a law about tangents.
+    tangent=False measures between the end segments themselves.
+    """
+    d = foam.seg_vectors()
+    curv = film_curvatures(foam) if tangent else None
     dirs: dict[int, list[np.ndarray]] = {}
     for f in range(foam.n_films):
         s0, s1 = foam.film_start[f], foam.film_start[f + 1] - 1
-        dirs.setdefault(int(foam.seg_a[s0]), []).append(d[s0])
-        dirs.setdefault(int(foam.seg_b[s1]), []).append(-d[s1])
+        k = float(curv[f].mean()) if tangent and len(curv[f]) else 0.0
+        t0 = _rotate(d[s0], -0.5 * k * np.hypot(*d[s0]))
+        t1 = _rotate(-d[s1], 0.5 * k * np.hypot(*d[s1]))
+        dirs.setdefault(int(foam.seg_a[s0]), []).append(t0)
+        dirs.setdefault(int(foam.seg_b[s1]), []).append(t1)
     out = []
     for p, vs in dirs.items():
         if len(vs) != 3 or foam.fixed[p]:

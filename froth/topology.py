@@ -333,7 +333,9 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     The bubbles T (beyond A) and Bo (beyond B) come to share a new film of length l_new,
     perpendicular to the old one at its midpoint; L and R stop touching. Vertex A becomes the
     new vertex on L's side (joining the films of A and B that border L), vertex B the one on
-    R's side. The new film keeps the old film's segment and its surfactant mass.
+    R's side. The new film reuses the old film's segment; the surfactant of the five segments
+    involved (the old film and the four end segments at A and B) is conserved and shared among
+    them at one concentration.
     """
     reason = t1_blocked_reason(foam, f)
     if reason is not None:
@@ -402,6 +404,16 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     seg_a[s_f], seg_b[s_f] = A, B
     seg_wrap[s_f] = 0
     foam.seg_a, foam.seg_b, foam.seg_wrap = seg_a, seg_b, seg_wrap
+    # surfactant: the five segments involved share their total mass at one concentration, so a
+    # new film born longer than the old one does not start nearly bare (gamma >> 1)
+    involved = np.array([s_f, aL[1], aR[1], bL[1], bR[1]])
+    d_new = foam.seg_vectors()[involved]
+    l_inv = np.hypot(d_new[:, 0], d_new[:, 1])
+    m_total = float(foam.seg_mass[involved].sum())
+    share = m_total * l_inv / l_inv.sum()
+    share[-1] = m_total - share[:-1].sum()
+    foam.seg_mass = foam.seg_mass.copy()
+    foam.seg_mass[involved] = share
     foam.film_left = foam.film_left.copy()
     foam.film_right = foam.film_right.copy()
     foam.film_left[f], foam.film_right[f] = Bo, T
