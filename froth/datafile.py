@@ -114,30 +114,44 @@ def _parser() -> Lark:
     )
 
 
-_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 _FIRST_WORD = re.compile(r"[ \t\f]*([A-Za-z_][A-Za-z_0-9]*)")
+_COMMENT_PART = re.compile(r"//|/\*")
 
 
-def _blank_comments(text: str, file: str) -> str:
-    """The text with every comment replaced by spaces (newlines kept, so positions hold)."""
-
-    def blank(m: re.Match) -> str:
-        return re.sub(r"[^\n]", " ", m.group(0))
-
-    out = _COMMENT.sub(blank, text)
-    opener = out.find("/*")
-    if opener >= 0:
-        line = out.count("\n", 0, opener) + 1
-        col = opener - (out.rfind("\n", 0, opener) + 1) + 1
-        raise FrothError(
-            "this /* comment is never closed", SourceLoc(file, line, col, _line(text, line))
-        )
-    return out
-
-
-def _line(text: str, n: int) -> str | None:
-    lines = text.splitlines()
-    return lines[n - 1] if 0 < n <= len(lines) else None
+def _blank_comments(
+    lines: list[str], stop_at_read: bool
+) -> tuple[list[str], int | None, tuple[int, int] | None]:
+    """The lines with every comment replaced by spaces (so positions hold), up to and
+    including the first line whose first word is ``read`` if ``stop_at_read``; that line's
+    index (None if there is none); and (line, column) indices of a block comment still open
+    at the end (None if all are closed)."""
+    out: list[str] = []
+    open_at: tuple[int, int] | None = None  # where the block comment we are in began
+    for i, line in enumerate(lines):
+        chars = list(line)
+        k = 0
+        while k < len(chars):
+            if open_at is not None:
+                close = line.find("*/", k)
+                stop = len(chars) if close < 0 else close + 2
+                chars[k:stop] = " " * (stop - k)
+                k = stop
+                if close >= 0:
+                    open_at = None
+                continue
+            m = _COMMENT_PART.search(line, k)
+            if m is None:
+                break
+            if m.group() == "//":
+                chars[m.start() :] = " " * (len(chars) - m.start())
+                break
+            open_at = (i, m.start())
+            k = m.start()
+        clean = "".join(chars)
+        out.append(clean)
+        if stop_at_read and open_at is None and _first_word(clean) == "read":
+            return out, i, None
+    return out, None, open_at
 
 
 def _first_word(line: str) -> str | None:
@@ -149,11 +163,8 @@ def is_datafile(text: str) -> bool:
     """True if the text is a datafile (its first word is a datafile keyword, a setting name
     followed by a value, or ``time``/``strain`` and a number), False if it is a command
     script."""
-    try:
-        clean = _blank_comments(text, "<string>")
-    except FrothError:
-        clean = _COMMENT.sub(" ", text)
-    for line in clean.splitlines():
+    clean, _, _ = _blank_comments(text.split("\n"), stop_at_read=True)
+    for line in clean:
         words = line.split()
         if not words:
             continue
@@ -260,6 +271,10 @@ class _Loader:
 
     # -- the file as a whole
     def run(self) -> LoadResult:
+        lines, read_at, open_at = _blank_comments(self.raw_lines, stop_at_read=True)
+        if open_at is not None:
+            line, col = open_at
+            raise FrothError("this /* comment is never closed", self.line_loc(line + 1, col + 1))
         if not self.file.lower().endswith(".fe") and not is_datafile(self.raw):
             first = next(
                 (i for i, s in enumerate(self.raw.splitlines(), 1) if s.strip()), 1
@@ -270,10 +285,7 @@ class _Loader:
                 self.line_loc(first, 1),
                 hint="run it with `froth run FILE`, or `include` it",
             )
-        clean = _blank_comments(self.raw, self.file)
-        lines = clean.split("\n")
         words = [_first_word(s) for s in lines]
-        read_at = next((i for i, w in enumerate(words) if w == "read"), None)
         mesh_lines = lines if read_at is None else lines[:read_at]
         self.se = self.file.lower().endswith(".fe") or any(
             w in ("string", "space_dimension") for w in words[: len(mesh_lines)]
@@ -304,17 +316,14 @@ class _Loader:
             else:
                 after = raw_lines[read_at + 1 :]
                 commands_line = read_at + 2
-            after_clean = [rest_clean] + lines[read_at + 1 :]
-            if any(s.strip() for s in after_clean):
-                if self.se:
-                    for k, s in enumerate(after_clean):
-                        if s.strip():
-                            what = " ".join(s.split())
-                            self.ignore(
-                                read_at + 1 + k, f"{what} (Surface Evolver command, ignored)"
-                            )
-                else:
-                    commands = "\n".join(after)
+            if self.se:
+                after_clean, _, _ = _blank_comments(raw_lines[read_at + 1 :], stop_at_read=False)
+                for k, line in enumerate([rest_clean, *after_clean]):
+                    if line.strip():
+                        what = " ".join(line.split())
+                        self.ignore(read_at + 1 + k, f"{what} (Surface Evolver command, ignored)")
+            elif rest_clean.strip() or any(line.strip() for line in raw_lines[read_at + 1 :]):
+                commands = "\n".join(after)  # comments and all: the interpreter reads them
             if not commands:
                 commands_line = 0
 

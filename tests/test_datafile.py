@@ -606,3 +606,16 @@ def test_hand_written_se_file_is_the_brick_wall():
         "hessian (Surface Evolver command, ignored)",
     ]
     assert result.commands == ""
+
+
+def test_command_text_after_read_is_returned_untouched():
+    commands = 'print "a /* not a comment"  // but this is\nprint "http://x"\n'
+    result = loads(MESH + "read\n" + commands, "c.froth")
+    assert result.commands == commands
+    assert result.commands_line == len(MESH.split("\n")) + 1
+
+
+def test_an_unclosed_comment_at_the_top_is_reported_as_such():
+    err = load_error("/* vertices\n1 0 0\n")
+    assert err.message == "this /* comment is never closed"
+    assert_located(err, "/* vertices", 1, 1)
