@@ -295,7 +295,7 @@ class _Loader:
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
         for i, w in enumerate(words[: len(mesh_lines)]):
-            if w in SE_IGNORED:
+            if w in SE_IGNORED and w not in REGISTRY:  # a froth setting of that name wins
                 stripped = " ".join(mesh_lines[i].split())
                 if w == "define" and re.fullmatch(
                     r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I

@@ -619,3 +619,10 @@ def test_an_unclosed_comment_at_the_top_is_reported_as_such():
     err = load_error("/* vertices\n1 0 0\n")
     assert err.message == "this /* comment is never closed"
     assert_located(err, "/* vertices", 1, 1)
+
+
+def test_a_header_only_datafile_gives_an_empty_foam_and_its_commands():
+    result = loads("E_hat 0.5\nread\nvoronoi 10 seed 1\n", "h.froth")
+    assert (result.foam.n_points, result.foam.n_films, result.foam.n_bubbles) == (0, 0, 0)
+    assert result.settings == {"E_hat": 0.5}
+    assert (result.commands, result.commands_line) == ("voronoi 10 seed 1\n", 3)
