@@ -88,7 +88,7 @@ def sections(name: str) -> dict[str, str]:
     text = help_text(name)
     out: dict[str, str] = {}
     for m in re.finditer(r"^## (\w+)\n(.*?)(?=^## |\Z)", text, flags=re.S | re.M):
-        out[m.group(1)] = m.group(2).strip()
+        out[m.group(1)] = m.group(2).strip("\n")
     return out
 
 

@@ -95,10 +95,11 @@ def command_names() -> list[str]:
 
 
 def suggest(word: str, choices) -> str | None:
-    close = difflib.get_close_matches(word.lower(), [c.lower() for c in choices], n=3, cutoff=0.6)
+    spelled = {c.lower(): c for c in choices}
+    close = difflib.get_close_matches(word.lower(), list(spelled), n=3, cutoff=0.6)
     if not close:
         return None
-    return "did you mean " + " or ".join(close) + "?"
+    return "did you mean " + " or ".join(spelled[c] for c in close) + "?"
 
 
 def _statement_prefix(line: str, column: int) -> str:

@@ -1,0 +1,103 @@
+"""Shared test helpers: a quiet Session, the froth executable, kernel detection, and the
+--regen-golden flag (rewrites tests/golden/*.json from the current code; review the diff)."""
+
+from __future__ import annotations
+
+import functools
+import io
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--regen-golden",
+        action="store_true",
+        default=False,
+        help="rewrite tests/golden/NAME.json from the current results (keeps each tolerance)",
+    )
+
+
+@pytest.fixture
+def regen_golden(request) -> bool:
+    return bool(request.config.getoption("--regen-golden"))
+
+
+class Quiet:
+    """A Session whose human output and notices are captured in ``.out`` / ``.err``."""
+
+    def __init__(self, **kw):
+        from froth.session import Session
+
+        self.out = io.StringIO()
+        self.err = io.StringIO()
+        self.session = Session(out=self.out, err=self.err, **kw)
+
+    def run(self, text: str, filename: str = "<script>") -> list[dict]:
+        return self.session.run(text, filename)
+
+    @property
+    def text(self) -> str:
+        return self.out.getvalue()
+
+
+@pytest.fixture
+def quiet():
+    """Factory: ``quiet()`` gives a fresh captured Session wrapper."""
+    made = []
+
+    def make(**kw) -> Quiet:
+        q = Quiet(**kw)
+        made.append(q)
+        return q
+
+    yield make
+    for q in made:
+        q.session.close()
+
+
+def froth_exe() -> list[str]:
+    """The installed `froth` console script next to this Python (else `python -m froth`)."""
+    exe = Path(sys.executable).parent / "froth"
+    if exe.exists():
+        return [str(exe)]
+    found = shutil.which("froth")
+    return [found] if found else [sys.executable, "-m", "froth"]
+
+
+def froth_env(**extra) -> dict[str, str]:
+    env = dict(os.environ)
+    # make sure the checkout's package is the one imported, whatever the install looks like
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    env.setdefault("PROMPT_TOOLKIT_NO_CPR", "1")
+    env.update(extra)
+    return env
+
+
+@functools.cache
+def kernel_available() -> bool:
+    """True once froth.dynamics really evolves foams (not the 'not available yet' stub)."""
+    from froth import dynamics
+    from froth.errors import FrothError
+    from froth.generate import honeycomb
+    from froth.settings import Settings
+
+    foam, _ = honeycomb(2, 2)
+    try:
+        dynamics.relax(foam, Settings(progress=False), time=0.0)
+    except FrothError as err:
+        return "not available" not in str(err)
+    return True
+
+
+def needs_kernel(fn):
+    """Skip a test until the dynamics kernel has landed."""
+    return pytest.mark.skipif(not kernel_available(), reason="the dynamics kernel has not landed")(
+        fn
+    )
