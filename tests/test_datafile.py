@@ -106,7 +106,11 @@ from froth.settings import Settings  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 SE_DIR = Path(__file__).resolve().parents[2] / "shared" / "surface-evolver"
-SE_FILES = sorted(SE_DIR.glob("*.fe")) if SE_DIR.is_dir() else []
+SE_FILES = (
+    sorted(SE_DIR.glob("*.fe"))
+    if SE_DIR.is_dir()
+    else [pytest.param(None, marks=pytest.mark.skip(reason=f"{SE_DIR} (../shared) is missing"))]
+)
 SE_FILES += sorted(DATA.glob("*.fe"))  # and our own hand-written ones
 GRAIN = SE_DIR / "100grain.fe"
 BRICKS = (DATA / "bricks.froth").read_text()
@@ -115,7 +119,7 @@ needs_se = pytest.mark.skipif(
 )
 
 
-@pytest.mark.parametrize("path", SE_FILES, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", SE_FILES, ids=lambda p: getattr(p, "name", "shared"))
 def test_every_surface_evolver_example_loads(path):
     """Every .fe in ../shared/surface-evolver (when it is there) and in tests/data loads."""
     result = load(path)

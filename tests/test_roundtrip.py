@@ -43,6 +43,22 @@ faces
 """
 
 
+SQUARE = """// one bubble bounded by a single closed film of four segments (no Plateau vertex)
+vertices
+1 0 0
+2 1 0
+3 1 1
+4 0 1
+edges
+1 1 2
+2 2 3
+3 3 4
+4 4 1
+faces
+1 1 2 3 4
+"""
+
+
 def refine(foam: Foam, pieces: int, seed: int, shear: float = 0.3) -> Foam:
     """Every segment split into ``pieces`` (new points appended in segment order), random
     masses and film tensions, every third vertex fixed, an affine shear and a clock."""
@@ -103,6 +119,7 @@ def foams() -> list[tuple[str, Foam]]:
         ("bricks-refined", refine(bricks, 3, seed=1)),
         ("open", loads(OPEN).foam),
         ("open-refined", refine(loads(OPEN).foam, 4, seed=2)),
+        ("square-loop", loads(SQUARE).foam),
     ]
     if GRAIN.is_file():
         grain = load(GRAIN).foam
