@@ -377,7 +377,7 @@ class _Loader:
         line = err.line if err.line and err.line > 0 else len(lines)
         col = err.column if err.column and err.column > 0 else 1
         if isinstance(err, UnexpectedToken) and err.token.type == "$END":
-            line = max(1, len([s for s in lines if s is not None]) - 1)
+            line = max((i + 1 for i, s in enumerate(lines) if s.strip()), default=1)
             col = 1
         section = None
         for s in lines[: line - 1]:
@@ -411,7 +411,7 @@ class _Loader:
             )
         label = _example_label(err)
         if isinstance(err, UnexpectedCharacters):
-            found = f"unexpected character {text[col - 1 : col]!r}" if col <= len(text) else ""
+            found = f"unexpected character {text[col - 1 : col]!r}"
         elif isinstance(err, UnexpectedToken) and err.token.type == "$END":
             found = "the mesh ends here"
         elif isinstance(err, UnexpectedToken) and err.token.type == "_NL":
@@ -704,6 +704,46 @@ def _settings_dict(settings: Settings | None) -> dict[str, object]:
     return settings.changed() if settings is not None else {}
 
 
+def _periods_lines(foam: Foam, keyword: str, periods_keyword: str) -> list[str]:
+    if foam.periods is None:
+        return []
+    p = foam.periods
+    rows = [f"{_f(p[0, 0])} {_f(p[0, 1])}", f"{_f(p[1, 0])} {_f(p[1, 1])}"]
+    return [keyword, periods_keyword, *rows]
+
+
+def _vertex_lines(foam: Foam) -> list[str]:
+    """Points in index order with ids 1..P (both formats)."""
+    return [
+        f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{' fixed' if foam.fixed[p] else ''}"
+        for p in range(foam.n_points)
+    ]
+
+
+def _edge_lines(foam: Foam, wrap_text, mass_keyword: str) -> list[str]:
+    """Segments in segment order with ids 1..S; ``wrap_text(wrap)`` writes a wrap."""
+    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))  # each segment's film's
+    out = []
+    for s in range(foam.n_segments):
+        t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
+        out.append(
+            f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap_text(foam.seg_wrap[s])}{t} "
+            f"{mass_keyword} {_f(foam.seg_mass[s])}"
+        )
+    return out
+
+
+def _froth_wrap(w: np.ndarray) -> str:
+    return f" {int(w[0])} {int(w[1])}" if w.any() else ""
+
+
+_SE_WRAP = {0: "*", 1: "+", -1: "-"}
+
+
+def _se_wrap(w: np.ndarray) -> str:
+    return f" {_SE_WRAP[int(w[0])]} {_SE_WRAP[int(w[1])]}"
+
+
 def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
     """The foam (and the settings that differ from their defaults) as a ``.froth`` datafile
     that loads back to the same foam exactly."""
@@ -712,35 +752,19 @@ def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
         "// froth datafile: points, segments and bubbles in the foam's own order",
         f"// {foam.n_bubbles} bubbles, {foam.n_films} films, {foam.n_vertices} vertices",
     ]
-    if foam.periods is not None:
-        p = foam.periods
-        out += ["torus", "periods", f"{_f(p[0, 0])} {_f(p[0, 1])}", f"{_f(p[1, 0])} {_f(p[1, 1])}"]
+    out += _periods_lines(foam, "torus", "periods")
     if foam.time != 0.0 or foam.strain != 0.0:
         out += [f"time {_f(foam.time)}", f"strain {_f(foam.strain)}"]
     for name, value in _settings_dict(settings).items():
         out.append(f"{name} {_setting_text(value)}")
-    out += ["", "vertices"]
-    for p in range(foam.n_points):
-        fixed = " fixed" if foam.fixed[p] else ""
-        out.append(f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{fixed}")
-    out += ["", "edges"]
-    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))
-    for s in range(foam.n_segments):
-        w = foam.seg_wrap[s]
-        wrap = f" {int(w[0])} {int(w[1])}" if w.any() else ""
-        t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
-        out.append(
-            f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap}{t} mass {_f(foam.seg_mass[s])}"
-        )
+    out += ["", "vertices", *_vertex_lines(foam)]
+    out += ["", "edges", *_edge_lines(foam, _froth_wrap, "mass")]
     out += ["", "faces"]
     for b, loop in enumerate(_face_loops(foam)):
         ids = " ".join(str(i) for i in loop)
         out.append(f"{b + 1} {ids} area {_f(foam.target_area[b])}")
     out += ["", "read", ""]
     return "\n".join(out)
-
-
-_SE_WRAP = {0: "*", 1: "+", -1: "-"}
 
 
 def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
@@ -760,27 +784,14 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
         "SPACE_DIMENSION 2",
         "define edge attribute surfactant real",
     ]
-    if foam.periods is not None:
-        p = foam.periods
-        out += ["TORUS", "PERIODS", f"{_f(p[0, 0])} {_f(p[0, 1])}", f"{_f(p[1, 0])} {_f(p[1, 1])}"]
+    out += _periods_lines(foam, "TORUS", "PERIODS")
     if foam.time != 0.0 or foam.strain != 0.0:
         out.append(f"// froth: time {_f(foam.time)} strain {_f(foam.strain)}")
     for name, value in _settings_dict(settings).items():
         out.append(f"// froth: {name} {_setting_text(value)}")
-    out += ["", "VERTICES"]
-    for p in range(foam.n_points):
-        fixed = " fixed" if foam.fixed[p] else ""
-        out.append(f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{fixed}")
-    out += ["", "EDGES"]
-    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))
-    for s in range(foam.n_segments):
-        w = foam.seg_wrap[s]
-        wrap = f" {_SE_WRAP[int(w[0])]} {_SE_WRAP[int(w[1])]}" if foam.periods is not None else ""
-        t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
-        out.append(
-            f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap}{t} "
-            f"surfactant {_f(foam.seg_mass[s])}"
-        )
+    out += ["", "VERTICES", *_vertex_lines(foam)]
+    wrap = _se_wrap if foam.periods is not None else (lambda w: "")
+    out += ["", "EDGES", *_edge_lines(foam, wrap, "surfactant")]
     out += ["", "FACES"]
     loops = _face_loops(foam)
     for b, loop in enumerate(loops):
