@@ -47,6 +47,14 @@ SE_IGNORED = frozenset(
     suppress_warning jiggle temperature total_time zoom_parameter""".split()
 )
 
+# Surface Evolver header sections froth cannot honour: refused with a clear message.
+SE_UNSUPPORTED = {
+    "constraint": "Surface Evolver constraints",
+    "boundary": "Surface Evolver parametrised boundaries",
+    "symmetry_group": "Surface Evolver symmetry groups",
+    "klein_bottle": "Klein bottle domains",
+}
+
 LINE_FORMS = {
     "vertices": "a vertex: id x y [fixed]",
     "edges": "an edge: id v1 v2 [wrap] [tension t] [mass m]",
@@ -291,7 +299,7 @@ class _Loader:
             w in ("string", "space_dimension") for w in words[: len(mesh_lines)]
         )
         self.fmt = "fe" if self.se else "froth"
-        self.check_dimension(mesh_lines)
+        self.check_supported(mesh_lines)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
         for i, w in enumerate(words[: len(mesh_lines)]):
@@ -344,10 +352,17 @@ class _Loader:
             format=self.fmt,
         )
 
-    def check_dimension(self, mesh_lines: list[str]) -> None:
-        """Refuse 3D files before parsing, so the message is about 3D, not a stray coordinate."""
+    def check_supported(self, mesh_lines: list[str]) -> None:
+        """Refuse 3D files and SE features froth lacks before parsing, so that the message
+        names the feature, not a stray token further on."""
         for i, s in enumerate(mesh_lines):
             w = _first_word(s)
+            if w in SE_UNSUPPORTED and w not in REGISTRY:
+                raise FrothError(
+                    f"{SE_UNSUPPORTED[w]} are not supported by froth",
+                    self.line_loc(i + 1, _FIRST_WORD.match(s).start(1) + 1),
+                    hint="froth foams live on a torus or in the open plane, with fixed vertices",
+                )
             if w == "soapfilm":
                 raise FrothError(
                     "SOAPFILM is a 3D Surface Evolver model; froth reads only 2D STRING models",
@@ -447,7 +462,7 @@ class _Loader:
                 name = str(node.children[1])
                 self.env[name] = self.number(node.children[2], f"parameter {name}")
             elif kind in ("string", "soapfilm"):
-                pass  # checked before parsing (check_dimension)
+                pass  # checked before parsing (check_supported)
             elif kind == "space_dimension":
                 dim = self.number(node.children[1], "space_dimension")
                 if dim != 2:

@@ -630,3 +630,16 @@ def test_a_header_only_datafile_gives_an_empty_foam_and_its_commands():
     assert (result.foam.n_points, result.foam.n_films, result.foam.n_bubbles) == (0, 0, 0)
     assert result.settings == {"E_hat": 0.5}
     assert (result.commands, result.commands_line) == ("voronoi 10 seed 1\n", 3)
+
+
+def test_se_torus_filled_is_a_torus():
+    text = "STRING\n" + MESH.replace("torus\n", "TORUS_FILLED\n")
+    foam = loads(text, "filled.fe").foam
+    np.testing.assert_array_equal(foam.periods, [[2.0, 0.0], [0.0, 1.0]])
+
+
+def test_check_se_constraints_are_refused_by_name():
+    text = "STRING\nSPACE_DIMENSION 2\nconstraint 1\nformula: y = 0\nvertices\n1 0 0\n"
+    err = load_error(text, "walls.fe")
+    assert err.message == "Surface Evolver constraints are not supported by froth"
+    assert_located(err, text, 3, 1, file="walls.fe")
