@@ -37,7 +37,7 @@ import numpy as np
 
 from . import kernel, topology
 from .errors import FrothError, FrothInterrupted, StabilityError
-from .geometry import bubble_areas, mean_area, seg_lengths, seg_tensions
+from .geometry import bubble_areas, mean_area, seg_tensions
 from .mesh import Foam
 from .settings import Settings
 
@@ -70,7 +70,7 @@ class Limits:
         return [
             ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
             ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
-            ("gas stiffness (lambda A^2 / (C_b perimeter))", self.gas),
+            ("gas stiffness (2 / fastest area-mode rate)", self.gas),
             ("vertex exchange (2 l_min / 3 D_m E_hat gamma_eq)", self.exchange),
         ]
 
@@ -111,13 +111,36 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     exchange = 2 * l_min / (3 * dm * E * g0) if E > 0 and dm > 0 else inf
     gas = inf
     if foam.n_bubbles and settings.pressure == "gas":
-        areas = np.abs(bubble_areas(foam))
-        lengths = seg_lengths(foam)
-        flen = np.add.reduceat(lengths, foam.film_start[:-1])
-        perim = np.add.reduceat(flen[foam.bubble_film], foam.bubble_start[:-1])
-        c = gas_constants(foam, settings)
-        gas = float(np.min(lam * areas**2 / (c * perim)))
+        rate = gas_rate(foam, settings)
+        gas = 2.0 / rate if rate > 0 else inf
     return Limits(curvature, surfactant, gas, exchange)
+
+
+def gas_rate(foam: Foam, settings: Settings) -> float:
+    """The fastest decay rate of an area perturbation under the gas law, from the actual mesh
+    (power iteration; 1.05 x the estimate, which converges from below). For one bubble with
+    every film point free it is C_b perimeter / (lambda A^2), SPEC's 2 lambda A^2/(C_w perimeter)
+    limit; neighbours couple (up to ~2x), and films without interior points soften it."""
+    areas = np.abs(bubble_areas(foam))
+    stiffness = gas_constants(foam, settings) / areas**2
+    seg_film = foam.seg_film()
+    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
+    rate = kernel.gas_rate_max(
+        foam.pos,
+        foam.seg_a,
+        foam.seg_b,
+        foam.seg_wrap,
+        foam.film_left[seg_film],
+        foam.film_right[seg_film],
+        foam.is_vertex,
+        foam.fixed,
+        periods,
+        stiffness,
+        float(settings.get("lambda")),
+        bool(settings.vertex_pressure),
+        60,
+    )
+    return 1.05 * float(rate)
 
 
 def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:

@@ -9,6 +9,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+# fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
 
 @njit(cache=True)
 def bubble_areas(
@@ -49,6 +52,35 @@ def bubble_areas(
     return out
 
 
+@njit(cache=True, fastmath=FAST)
+def _areas_from_d(
+    dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, out
+):
+    """Bubble areas as bubble_areas(), reusing segment vectors already computed this step."""
+    for b in range(len(bubble_start) - 1):
+        acc = 0.0
+        k0 = bubble_start[b]
+        f0 = bubble_film[k0]
+        p0 = seg_a[film_start[f0]] if bubble_sign[k0] > 0 else seg_b[film_start[f0 + 1] - 1]
+        qx = pos[p0, 0]
+        qy = pos[p0, 1]
+        for k in range(k0, bubble_start[b + 1]):
+            f = bubble_film[k]
+            lo = film_start[f]
+            hi = film_start[f + 1]
+            if bubble_sign[k] > 0:
+                for s in range(lo, hi):
+                    acc += qx * dy[s] - qy * dx[s]
+                    qx += dx[s]
+                    qy += dy[s]
+            else:
+                for s in range(hi - 1, lo - 1, -1):
+                    acc -= qx * dy[s] - qy * dx[s]
+                    qx -= dx[s]
+                    qy -= dy[s]
+        out[b] = 0.5 * acc
+
+
 # ----------------------------------------------------------------------------- the step
 # status codes returned by run_chunk
 DONE = 0  # all requested steps taken
@@ -61,7 +93,7 @@ ROW_T, ROW_STRAIN, ROW_SXY, ROW_SXYU, ROW_SXX, ROW_SYY, ROW_GAV, ROW_T1, ROW_E, 
 ROW_WIDTH = 10
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln):
     for s in range(len(seg_a)):
         a = seg_a[s]
@@ -73,7 +105,7 @@ def _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln):
         ln[s] = np.sqrt(x * x + y * y)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
     """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
     g[:, :] = 0.0
@@ -101,7 +133,7 @@ def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
             out[seg_right[s]] -= val
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _cg(rhs, x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, tol, maxit):
     """Solve K x = rhs by conjugate gradients (x is the warm start, updated in place)."""
     nb = len(rhs)
@@ -142,7 +174,7 @@ def _cg(rhs, x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, tol, m
     return it
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
     for p in range(len(mob)):
         if fixed[p] or hsum[p] == 0.0:
@@ -153,7 +185,7 @@ def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
             mob[p] = 2.0 / (lam * hsum[p])
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def run_chunk(
     pos,
     seg_a,
@@ -232,6 +264,7 @@ def run_chunk(
     dm = np.empty(S)
     g = np.empty((P, 2))
     pres = np.zeros(nb)
+    areas = np.zeros(nb)
     mult = np.zeros(nb)
     err = np.zeros(nb)
     surf = E_hat > 0.0
@@ -253,8 +286,8 @@ def run_chunk(
             else:
                 gam[s] = seg_gamma0[s]
         # bubble areas and pressures
-        areas = bubble_areas(
-            pos, seg_a, seg_b, seg_wrap, periods, film_start, bubble_start, bubble_film, bubble_sign
+        _areas_from_d(
+            dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, areas
         )
         worst_now = 0.0
         for b in range(nb):
@@ -383,16 +416,17 @@ def run_chunk(
             # project onto the area constraints: dx_p = mob_p sum_b c_b grad_p A_b
             for _it in range(8):
                 _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
-                areas = bubble_areas(
+                _areas_from_d(
+                    dx,
+                    dy,
                     pos,
                     seg_a,
                     seg_b,
-                    seg_wrap,
-                    periods,
                     film_start,
                     bubble_start,
                     bubble_film,
                     bubble_sign,
+                    areas,
                 )
                 emax = 0.0
                 for b in range(nb):
@@ -425,7 +459,7 @@ def run_chunk(
     return nsteps, DONE, nrows, time, strain, vmax, worst
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST)
 def _record(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box_area):
     sxx = 0.0
     syy = 0.0
@@ -453,3 +487,59 @@ def _record(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box_ar
     row[ROW_T1] = t1_count
     row[ROW_E] = glen
     row[ROW_AERR] = area_err
+
+
+@njit(cache=True)
+def gas_rate_max(
+    pos,
+    seg_a,
+    seg_b,
+    seg_wrap,
+    seg_left,
+    seg_right,
+    is_vertex,
+    fixed,
+    periods,
+    stiffness,
+    lam,
+    vertex_pressure,
+    iters,
+):
+    """Largest decay rate of area perturbations under the gas law: the top eigenvalue of
+    D^(1/2) K D^(1/2), K = J^T M J the area-rate response to pressures and D = dP/dA
+    (= C_b / A_b^2), by power iteration. Forward Euler is stable for dt < 2 / rate."""
+    P = len(pos)
+    S = len(seg_a)
+    nb = len(stiffness)
+    dx = np.empty(S)
+    dy = np.empty(S)
+    ln = np.empty(S)
+    _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+    hsum = np.zeros(P)
+    for s in range(S):
+        hsum[seg_a[s]] += ln[s]
+        hsum[seg_b[s]] += ln[s]
+    mob = np.empty(P)
+    _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+    g = np.empty((P, 2))
+    x = np.empty(nb)
+    y = np.empty(nb)
+    root = np.sqrt(stiffness)
+    for b in range(nb):
+        x[b] = 1.0 + 0.37 * np.sin(1.0 + 7.3 * b)  # deterministic, not orthogonal to the top mode
+    rate = 0.0
+    for _it in range(iters):
+        norm = 0.0
+        for b in range(nb):
+            norm += x[b] * x[b]
+        norm = np.sqrt(norm)
+        for b in range(nb):
+            x[b] = root[b] * x[b] / norm
+        _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
+        rate = 0.0
+        for b in range(nb):
+            y[b] *= root[b]
+            rate += y[b] * x[b] / root[b] if root[b] > 0 else 0.0
+        for b in range(nb):
+            x[b] = y[b]
+    return rate

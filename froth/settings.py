@@ -102,7 +102,7 @@ _reg("max_time", "float", 1e4, "longest simulated time any single relax may take
 _reg(
     "safety",
     "float",
-    0.5,
+    0.7,
     "fraction of the smallest stability limit used by dt auto",
     positive=True,
 )
