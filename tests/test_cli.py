@@ -1,0 +1,205 @@
+"""`froth run/check/help` as a user runs them: subprocesses, exit codes, clean stdout."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import REPO, froth_env, froth_exe, kernel_available, needs_kernel
+
+CONTRACT = Path("/work/shared/contract/check")
+
+
+def froth(*args, cwd=None, timeout=120, input=None):
+    return subprocess.run(
+        [*froth_exe(), *args],
+        cwd=cwd,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        input=input,
+    )
+
+
+def write(tmp_path: Path, name: str, text: str) -> Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def json_lines(stdout: str) -> list[dict]:
+    rows = []
+    for line in stdout.splitlines():
+        assert line.strip(), "an empty line on stdout"
+        rows.append(json.loads(line))  # every stdout line is JSON
+    return rows
+
+
+def test_run_json_prints_only_json_with_the_contract_keys(tmp_path):
+    write(
+        tmp_path,
+        "s.froth",
+        'honeycomb 2 2 area 0.09 angle 90\nprint "hello"\ninfo\nstress\nenergy\nt1\nhelp info\n',
+    )
+    r = froth("run", "s.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    rows = json_lines(r.stdout)
+    assert [row["command"] for row in rows] == ["honeycomb", "info", "stress", "energy", "t1"]
+    info, stress, energy, t1 = rows[1:]
+    for key in "vertices films bubbles points euler box_area total_area mu2 surfactant_mass time strain".split():
+        assert key in info
+    for key in "sxx syy sxy sxy_uniform gamma_av strain time".split():
+        assert key in stress
+    assert "energy" in energy and t1["count"] == 0
+    assert "hello" in r.stderr and "# info" in r.stderr
+
+
+def test_run_human_output(tmp_path):
+    write(tmp_path, "s.froth", "honeycomb 2 2\ninfo\nprint 1 + 1\n")
+    r = froth("run", "s.froth", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "info:" in r.stdout and "bubbles" in r.stdout and "2\n" in r.stdout
+
+
+def test_bad_script_exits_1_with_location_caret_and_no_traceback(tmp_path):
+    write(tmp_path, "bad.froth", "honeycomb 2 2\nfrobnicate 2\n")
+    r = froth("run", "bad.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 1
+    assert r.stdout == ""  # the error is found before anything runs
+    assert "bad.froth:2:1: unknown command 'frobnicate'" in r.stderr
+    assert "    frobnicate 2\n    ^" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_runtime_error_after_some_results(tmp_path):
+    write(tmp_path, "bad.froth", "honeycomb 2 2\ninfo\nset E_hat 2 - 3\n")
+    r = froth("run", "bad.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 1 and "bad.froth:3:11:" in r.stderr
+    assert [row["command"] for row in json_lines(r.stdout)] == ["honeycomb", "info"]
+    assert "Traceback" not in r.stderr
+
+
+def test_missing_file_and_bad_arguments(tmp_path):
+    r = froth("run", "nope.froth", cwd=tmp_path)
+    assert r.returncode == 1 and "no such file: nope.froth" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = froth("run", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = froth("frob", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_set_and_var_options(tmp_path):
+    write(tmp_path, "s.froth", "print e, n\nset\n")
+    r = froth(
+        "run",
+        "s.froth",
+        "--json",
+        "--set",
+        "E_hat=2.5",
+        "--var",
+        "e=3",
+        "--var",
+        "n=2*4",
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+    (row,) = json_lines(r.stdout)
+    assert row["settings"]["E_hat"] == 2.5 and "3 8" in r.stderr
+    r = froth("run", "s.froth", "--set", "E_hta=1", cwd=tmp_path)
+    assert r.returncode == 1 and "unknown setting" in r.stderr
+
+
+def test_help(tmp_path):
+    r = froth("help")
+    assert r.returncode == 0 and "voronoi" in r.stdout
+    r = froth("help", "relax")
+    assert r.returncode == 0 and r.stdout.startswith("# relax") and "## Default" in r.stdout
+    r = froth("help", "relx")
+    assert r.returncode == 1 and "relax" in r.stderr
+
+
+def test_check_a_datafile_and_a_script(tmp_path):
+    write(tmp_path, "mk.froth", 'honeycomb 2 2\ndump "h.froth"\n')
+    assert froth("run", "mk.froth", cwd=tmp_path).returncode == 0
+    r = froth("check", "h.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    (row,) = json_lines(r.stdout)
+    assert row["bubbles"] == 4 and row["euler"] == 0
+    write(tmp_path, "s.froth", "repeat 3 { relax 1 }\n")
+    r = froth("check", "s.froth", cwd=tmp_path)
+    assert r.returncode == 0 and "ok" in r.stderr
+    write(tmp_path, "b.froth", "repeat 3 { relax 1 \n")
+    r = froth("check", "b.froth", cwd=tmp_path)
+    assert r.returncode == 1 and "b.froth:" in r.stderr and "not closed" in r.stderr
+
+
+def test_run_a_datafile_runs_its_commands(tmp_path):
+    write(tmp_path, "mk.froth", 'honeycomb 2 2\ndump "h.froth"\n')
+    froth("run", "mk.froth", cwd=tmp_path)
+    text = (tmp_path / "h.froth").read_text().rstrip()
+    if not text.endswith("read"):
+        text += "\nread"
+    write(tmp_path, "h2.froth", text + "\ninfo\n")
+    r = froth("run", "h2.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert json_lines(r.stdout)[-1]["bubbles"] == 4
+
+
+def test_piped_repl_runs_lines_and_reports_errors():
+    r = froth("repl", input='x = 2\nrepeat 2 {\nprint x\n}\nnope\nprint "after"\n')
+    assert r.returncode == 1  # an input failed
+    assert r.stdout.split() == ["2", "2", "after"]
+    assert "unknown command 'nope'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_python_dash_m_froth():
+    r = subprocess.run(
+        [sys.executable, "-m", "froth", "help", "info"],
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=REPO,
+    )
+    assert r.returncode == 0 and r.stdout.startswith("# info")
+
+
+@needs_kernel
+def test_dynamics_through_the_cli_with_record(tmp_path):
+    write(
+        tmp_path,
+        "dyn.froth",
+        'voronoi 10 seed 3 area 0.09\nset progress off\nrecord "r.csv"\nrelax 0.01\n'
+        "shear 0.02 rate 1\nrecord off\nstress\n",
+    )
+    r = froth("run", "dyn.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    rows = json_lines(r.stdout)
+    assert rows[-1]["command"] == "stress" and rows[-1]["strain"] == pytest.approx(0.02)
+    lines = (tmp_path / "r.csv").read_text().splitlines()
+    assert lines[0].startswith("t,strain,sxy,sxy_uniform") and len(lines) > 1
+
+
+@pytest.mark.skipif(not CONTRACT.exists(), reason="no external contract check here")
+def test_the_external_contract_check():
+    if not kernel_available():
+        pytest.skip("the contract exercises the dynamics kernel, which has not landed")
+    exe = froth_exe()
+    if len(exe) != 1:
+        pytest.skip("no froth console script installed")
+    env = froth_env(FROTH=exe[0])
+    env["PATH"] = str(Path(exe[0]).parent) + os.pathsep + env.get("PATH", "")
+    if not shutil.which("bash"):
+        pytest.skip("no bash")
+    r = subprocess.run(
+        ["bash", str(CONTRACT)], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "every name in the contract is honoured" in r.stdout

@@ -1,0 +1,152 @@
+"""The real REPL driven through a pseudo-terminal (pexpect)."""
+
+from __future__ import annotations
+
+import re
+import time
+
+import pytest
+from conftest import froth_env, froth_exe, needs_kernel
+
+pexpect = pytest.importorskip("pexpect")
+
+PROMPT = "froth>"
+MORE = r"\.\.\.>"
+ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
+
+
+@pytest.fixture
+def repl(tmp_path):
+    history = tmp_path / "history"
+    exe = froth_exe()
+    child = pexpect.spawn(
+        exe[0],
+        exe[1:],
+        env=froth_env(FROTH_HISTORY=str(history), TERM="xterm"),
+        cwd=str(tmp_path),
+        encoding="utf-8",
+        timeout=30,
+        dimensions=(50, 200),
+    )
+    child.expect(PROMPT)
+    child.history = history
+    yield child
+    if child.isalive():
+        child.sendcontrol("d")
+        try:
+            child.expect(pexpect.EOF, timeout=10)
+        except pexpect.TIMEOUT:
+            child.terminate(force=True)
+
+
+def info_of(child) -> str:
+    """The `key value` lines `info` prints, without terminal escapes."""
+    child.sendline("info")
+    child.expect(r"info:")
+    child.expect(PROMPT)
+    text = ANSI.sub("", child.before)
+    lines = [ln.strip() for ln in text.splitlines() if re.match(r"^\s+\w+\s+\S", ln)]
+    assert any(ln.startswith("bubbles") for ln in lines), text
+    return "\n".join(lines)
+
+
+def test_a_command_an_error_and_back_to_the_prompt(repl):
+    repl.sendline("honeycomb 2 2")
+    repl.expect("orientation")
+    repl.expect(PROMPT)
+    repl.sendline("frobnicate 3")
+    repl.expect("unknown command 'frobnicate'")
+    repl.expect(PROMPT)
+    repl.sendline("info")
+    repl.expect(r"bubbles\s+4")  # the foam survived the error
+    repl.expect(PROMPT)
+
+
+def test_tab_completes_commands_and_settings(repl):
+    repl.send("vor\t")
+    repl.expect("voronoi")
+    repl.sendcontrol("c")  # clear the line
+    repl.expect(PROMPT)
+    repl.send("set E_h\t")
+    repl.expect("E_hat")
+    repl.send(" 2\r")
+    repl.expect(PROMPT)
+    repl.sendline("set")
+    repl.expect(r"E_hat: 2\b")
+    repl.expect(PROMPT)
+
+
+def test_multi_line_block(repl):
+    repl.sendline("repeat 2 {")
+    repl.expect(MORE)
+    repl.sendline('print "inside"')
+    repl.expect(MORE)
+    repl.sendline("}")
+    repl.expect("inside")
+    repl.expect("inside")
+    repl.expect(PROMPT)
+
+
+def test_history_is_saved_to_froth_history(repl):
+    repl.sendline("x = 12345")
+    repl.expect(PROMPT)
+    repl.sendcontrol("d")
+    repl.expect(pexpect.EOF)
+    assert "x = 12345" in repl.history.read_text()
+
+
+def test_history_is_recalled_in_a_new_session(tmp_path):
+    history = tmp_path / "h"
+    history.write_text("\n# 2026-01-01 00:00:00\n+print 777\n")
+    exe = froth_exe()
+    child = pexpect.spawn(
+        exe[0],
+        exe[1:],
+        env=froth_env(FROTH_HISTORY=str(history), TERM="xterm"),
+        encoding="utf-8",
+        timeout=30,
+        dimensions=(50, 200),
+    )
+    child.expect(PROMPT)
+    child.send("\x1b[A")  # up arrow: the previous session's line
+    child.send("\r")
+    child.expect("777")
+    child.expect(PROMPT)
+    child.sendcontrol("d")
+    child.expect(pexpect.EOF)
+
+
+def test_ctrl_c_stops_a_long_command_and_keeps_the_foam(repl):
+    repl.sendline("honeycomb 2 2")
+    repl.expect(PROMPT)
+    before = info_of(repl)
+    repl.sendline("x = 0; repeat 100000000 { x = x + 1; e = 2 * x }")
+    time.sleep(1.5)
+    repl.sendcontrol("c")
+    repl.expect("interrupted")
+    repl.expect(PROMPT)
+    after = info_of(repl)
+    assert before == after
+    repl.sendline("print x > 0, x < 100000000")
+    repl.expect("true true")
+    repl.expect(PROMPT)
+
+
+@needs_kernel
+def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
+    repl.sendline("voronoi 12 seed 1 area 0.09; set progress off")
+    repl.expect(PROMPT)
+    repl.sendline("relax 1e6")
+    time.sleep(2.0)
+    repl.sendcontrol("c")
+    repl.expect("interrupted")
+    repl.expect(PROMPT)
+    text = info_of(repl)
+    assert re.search(r"bubbles\s+12", text) and re.search(r"euler\s+0", text)
+
+
+def test_ctrl_d_and_quit_leave(repl):
+    repl.sendline("quit")
+    repl.expect(pexpect.EOF)
+    repl.close()
+    assert repl.exitstatus == 0
