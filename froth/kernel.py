@@ -525,6 +525,7 @@ def gas_rate_max(
     x = np.empty(nb)
     y = np.empty(nb)
     root = np.sqrt(stiffness)
+    z = np.empty(nb)
     for b in range(nb):
         x[b] = 1.0 + 0.37 * np.sin(1.0 + 7.3 * b)  # deterministic, not orthogonal to the top mode
     rate = 0.0
@@ -533,13 +534,16 @@ def gas_rate_max(
         for b in range(nb):
             norm += x[b] * x[b]
         norm = np.sqrt(norm)
+        if norm == 0.0:
+            return 0.0
         for b in range(nb):
-            x[b] = root[b] * x[b] / norm
-        _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
+            x[b] /= norm
+            z[b] = root[b] * x[b]
+        _apply_k(z, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
         rate = 0.0
         for b in range(nb):
             y[b] *= root[b]
-            rate += y[b] * x[b] / root[b] if root[b] > 0 else 0.0
+            rate += y[b] * x[b]  # Rayleigh quotient of the unit vector x
         for b in range(nb):
             x[b] = y[b]
     return rate
