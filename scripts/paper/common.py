@@ -1,0 +1,253 @@
+"""Shared helpers for the paper-reproduction scripts (scripts/paper/fig*.py).
+
+Zaccagnino & Cox, Soft Matter 16, 8861 (2020). Everything here drives froth's Python API
+(froth.generate, froth.dynamics, froth.analysis); nothing is specific to one figure:
+
+    paper_foam(seed, n, area, mu2)          the section-3.1 Voronoi foam and its report
+    relax_foam(foam, settings, tol)         relax until the fastest point is slower than tol
+    sheared_run(foam, settings, strain, rate, d_strain)
+                                            the paper's `shear STRAIN rate R`, recorded into
+                                            numpy arrays, with its T1 events and wall time
+    shear_metrics(run)                      G, sigma_M, sigma_Y, T1 counts, gamma_av of a run
+    mean_std(values)                        mean and sample std over seeds (std nan for one)
+    average_runs(metrics)                   mean/std of every metric over seeds
+    common_grid(runs, key)                  curves of several seeds on one strain grid
+    write_csv(path, columns)                a dict of equal-length arrays as a CSV table
+
+Stresses are froth's: sigma / (gamma_eq / sqrt(A_av)) by Eq. 7 with each film counted once
+(docs/analysis.md). Strains are dimensionless, times in units of lambda (T_lambda = A_av here).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import time
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from froth import analysis, dynamics
+from froth.generate import voronoi
+from froth.geometry import bubble_areas, energy, stress
+from froth.record import COLUMNS
+
+# Section 3.1: n = 320 bubbles, A_av = 0.09, mu2(A_b) = 0.22.
+PAPER_N = 320
+PAPER_AREA = 0.09
+PAPER_MU2 = 0.22
+# Section 3.3: G from the slope over 0.05 <= eps <= 0.35; section 3.4: sigma_Y for eps > 3.
+G_WINDOW = (0.05, 0.35)
+YIELD_AFTER = 3.0
+# Honeycomb shear modulus for froth's stress convention (each film once, tension gamma), in
+# units of gamma / sqrt(A): G = (1/2) (sqrt(3)/2)^(1/2) (tests/test_physics.py checks the
+# kernel against it). The paper's 0.931 = (sqrt(3)/2)^(1/2) is twice this: it counts the two
+# gas-liquid interfaces of each film.
+HONEYCOMB_G = 0.5 * math.sqrt(math.sqrt(3.0) / 2.0)
+
+
+class ArrayRecorder:
+    """A froth recorder (anything with ``row(dict)``) that keeps the rows for numpy."""
+
+    def __init__(self) -> None:
+        self.rows: list[dict] = []
+
+    def row(self, values: dict) -> None:
+        self.rows.append(values)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: np.array([r.get(k, math.nan) for r in self.rows], dtype=float) for k in COLUMNS}
+
+
+def paper_foam(seed: int, n: int = PAPER_N, area: float = PAPER_AREA, mu2: float = PAPER_MU2):
+    """The section-3.1 foam: a periodic Voronoi foam of n bubbles of mean area ``area``,
+    Lloyd-smoothed to polydispersity mu2. Returns (foam, report) as froth.generate.voronoi."""
+    return voronoi(n, seed=seed, area=area, mu2=mu2)
+
+
+def relax_foam(foam, settings, tol: float) -> dict:
+    """Relax ``foam`` in place until the fastest point moves slower than ``tol`` (at most
+    settings.max_time). Returns froth's relax summary plus the stress at the end."""
+    t0 = time.perf_counter()
+    summary = dynamics.relax(foam, settings, until=tol)
+    summary = dict(summary)
+    summary["wall"] = time.perf_counter() - t0
+    summary["stress"] = stress(foam, float(settings.E_hat))
+    return summary
+
+
+def record_every_for(rate: float, dt: float, d_strain: float) -> int:
+    """Steps between recorded rows so that rows are ``d_strain`` apart in strain."""
+    return max(1, int(round(d_strain / (rate * dt))))
+
+
+def sheared_run(foam, settings, strain: float, rate: float, d_strain: float = 1e-3) -> dict:
+    """Shear ``foam`` in place by ``strain`` at ``rate`` (froth.dynamics.shear, the paper's
+    protocol: an affine increment every step, relaxation every step), recording a row every
+    ``d_strain`` of strain (a row every settings.record_every steps, chosen here from the step
+    the kernel will use). Returns a dict with the recorded arrays (COLUMNS; strain counted from
+    the start of this shear; ``t1`` the T1s since its start), the T1 strains, froth's summary
+    and the wall time."""
+    s = settings.copy()
+    dt, _why = dynamics.choose_dt(foam, s)
+    s.record_every = record_every_for(rate, dt, d_strain)
+    rec = ArrayRecorder()
+    n_t1_before = len(foam.t1_log)
+    t_start, strain_start = float(foam.time), float(foam.strain)
+    t0 = time.perf_counter()
+    summary = dynamics.shear(foam, s, strain, rate=rate, recorder=rec)
+    wall = time.perf_counter() - t0
+    arr = rec.arrays()
+    # the kernel records the state at the start of a step (the first row is the unsheared
+    # foam); add the final state so the curve reaches the final strain
+    if len(arr["strain"]) == 0 or arr["strain"][-1] < float(foam.strain):
+        end = stress(foam, float(s.E_hat))
+        last = {
+            "t": float(foam.time),
+            "strain": float(foam.strain),
+            "sxy": end["sxy"],
+            "sxy_uniform": end["sxy_uniform"],
+            "sxx": end["sxx"],
+            "syy": end["syy"],
+            "gamma_av": end["gamma_av"],
+            "t1": float(len(foam.t1_log)),
+            "energy": energy(foam, float(s.E_hat)),
+            "area_error": float(
+                np.max(np.abs(np.abs(bubble_areas(foam)) - foam.target_area) / foam.target_area)
+            ),
+        }
+        arr = {k: np.append(v, last[k]) for k, v in arr.items()}
+    arr["strain"] = arr["strain"] - strain_start
+    arr["t"] = arr["t"] - t_start
+    arr["t1"] = arr["t1"] - n_t1_before
+    t1_strains = np.array([e.strain - strain_start for e in foam.t1_log[n_t1_before:]], dtype=float)
+    return {
+        "rate": float(rate),
+        "series": arr,
+        "t1_strains": t1_strains,
+        "summary": dict(summary),
+        "wall": wall,
+        "record_every": int(s.record_every),
+    }
+
+
+def shear_metrics(run: dict, window=G_WINDOW, after: float = YIELD_AFTER) -> dict:
+    """The paper's section-3 numbers for one sheared run:
+    G, G_err (slope and its standard error over ``window``, Eq. 7 stress), G_uniform (the same
+    with uniform tension gamma_av), sigma_M and strain_M (overshoot), sigma_Y and sigma_Y_std
+    (mean and spread for strain > after), t1_total, t1_window (T1s inside the G window),
+    t1_before_M (T1s before the overshoot), gamma_av0 (at the start), gamma_av (mean over the
+    run), gamma_av_plateau (mean for strain > after)."""
+    s = run["series"]
+    eps, sxy, sxyu, gav = s["strain"], s["sxy"], s["sxy_uniform"], s["gamma_av"]
+    G, G_err = analysis.modulus(eps, sxy, window=window)
+    Gu, _ = analysis.modulus(eps, sxyu, window=window)
+    sigma_M, strain_M = analysis.max_stress(eps, sxy)
+    out = {
+        "rate": run["rate"],
+        "G": G,
+        "G_err": G_err,
+        "G_uniform": Gu,
+        "sigma_M": sigma_M,
+        "strain_M": strain_M,
+        "sigma_M_uniform": analysis.max_stress(eps, sxyu)[0],
+        "t1_total": int(len(run["t1_strains"])),
+        "t1_window": int(
+            np.sum((run["t1_strains"] >= window[0]) & (run["t1_strains"] <= window[1]))
+        ),
+        "t1_before_window": int(np.sum(run["t1_strains"] < window[0])),
+        "t1_before_M": int(np.sum(run["t1_strains"] < strain_M)),
+        "gamma_av0": float(gav[0]),
+        "gamma_av": float(np.mean(gav)),
+        "max_strain": float(eps[-1]),
+        "wall": float(run["wall"]),
+        "steps": int(run["summary"]["steps"]),
+        "dt": float(run["summary"]["dt"]),
+        "worst_area_error": float(run["summary"]["worst_area_error"]),
+    }
+    if eps[-1] > after:
+        sigma_Y, sigma_Y_std = analysis.yield_stress(eps, sxy, after=after)
+        out["sigma_Y"], out["sigma_Y_std"] = sigma_Y, sigma_Y_std
+        out["sigma_Y_uniform"] = analysis.yield_stress(eps, sxyu, after=after)[0]
+        out["gamma_av_plateau"] = float(np.mean(gav[eps > after]))
+        out["yield_after"] = float(after)
+    else:
+        # a short (quick) run: the plateau is the last third of the strain
+        cut = 2.0 * eps[-1] / 3.0
+        sigma_Y, sigma_Y_std = analysis.yield_stress(eps, sxy, after=cut)
+        out["sigma_Y"], out["sigma_Y_std"] = sigma_Y, sigma_Y_std
+        out["sigma_Y_uniform"] = analysis.yield_stress(eps, sxyu, after=cut)[0]
+        out["gamma_av_plateau"] = float(np.mean(gav[eps > cut]))
+        out["yield_after"] = float(cut)
+    return out
+
+
+def mean_std(values: Iterable[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (ddof = 1) over seeds; std is nan for one value."""
+    v = np.asarray(list(values), dtype=float)
+    if len(v) == 0:
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else math.nan
+
+
+def average_runs(metrics: Sequence[dict]) -> dict:
+    """Mean and seed-to-seed std of every numeric metric over runs of one rate: each key k
+    becomes k (mean) and k_sd (sample std, nan for a single seed); n_seeds is added."""
+    out: dict = {"n_seeds": len(metrics)}
+    for k in metrics[0]:
+        vals = [m[k] for m in metrics]
+        if all(isinstance(v, (int, float)) for v in vals):
+            mean, sd = mean_std(vals)
+            out[k] = mean
+            out[k + "_sd"] = sd
+    return out
+
+
+def common_grid(
+    runs: Sequence[dict], key: str, step: float = 1e-3
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ``key`` series of several runs (one rate, several seeds) interpolated on one strain
+    grid (0 to the smallest final strain, ``step`` apart). Returns (grid, (R, N) values)."""
+    top = min(float(r["series"]["strain"][-1]) for r in runs)
+    grid = np.arange(0.0, top + 0.5 * step, step)
+    grid = grid[grid <= top]
+    vals = np.array([np.interp(grid, r["series"]["strain"], r["series"][key]) for r in runs])
+    return grid, vals
+
+
+def write_csv(path: str | os.PathLike, columns: dict[str, Sequence]) -> str:
+    """Write equal-length columns as a CSV table (header row first). Returns the path."""
+    names = list(columns)
+    n = {len(columns[k]) for k in names}
+    if len(n) != 1:
+        raise ValueError(f"columns have different lengths: {sorted(n)}")
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for i in range(n.pop()):
+            w.writerow([_fmt(columns[k][i]) for k in names])
+    return os.fspath(path)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v)) if math.isfinite(v) else "nan"
+    return str(v)
+
+
+def jsonable(obj):
+    """numpy scalars/arrays and non-finite floats made JSON-safe (nan/inf -> None)."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    return obj
