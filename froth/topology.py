@@ -18,16 +18,36 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     P = len(pos)
     S = len(seg_a)
     F = len(film_start) - 1
-    # upper bound on new points from splits
+    # which films need work, and an upper bound on new points from splits
     extra = 0
-    for s in range(S):
-        a = seg_a[s]
-        b = seg_b[s]
-        x = pos[b, 0] - pos[a, 0] + seg_wrap[s, 0] * periods[0, 0] + seg_wrap[s, 1] * periods[1, 0]
-        y = pos[b, 1] - pos[a, 1] + seg_wrap[s, 0] * periods[0, 1] + seg_wrap[s, 1] * periods[1, 1]
-        l = np.sqrt(x * x + y * y)
-        if l > l_max:
-            extra += int(np.ceil(l / l_max)) - 1
+    needs = np.zeros(F, dtype=np.bool_)
+    longest = 1
+    for f in range(F):
+        lo = film_start[f]
+        hi = film_start[f + 1]
+        if hi - lo > longest:
+            longest = hi - lo
+        for s in range(lo, hi):
+            a = seg_a[s]
+            b = seg_b[s]
+            x = (
+                pos[b, 0]
+                - pos[a, 0]
+                + seg_wrap[s, 0] * periods[0, 0]
+                + seg_wrap[s, 1] * periods[1, 0]
+            )
+            y = (
+                pos[b, 1]
+                - pos[a, 1]
+                + seg_wrap[s, 0] * periods[0, 1]
+                + seg_wrap[s, 1] * periods[1, 1]
+            )
+            l = np.sqrt(x * x + y * y)
+            if l > l_max:
+                extra += int(np.ceil(l / l_max)) - 1
+                needs[f] = True
+            elif l < l_min and hi - lo > 1:
+                needs[f] = True
     newpos = np.empty((P + extra, 2))
     newpos[:P] = pos
     alive = np.ones(P + extra, dtype=np.bool_)
@@ -40,15 +60,24 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     ns = 0
     n_split = 0
     n_merge = 0
+    cap = longest + extra + 1
+    pts = np.empty(cap + 1, dtype=np.int64)
+    wx = np.empty(cap, dtype=np.int64)
+    wy = np.empty(cap, dtype=np.int64)
+    ms = np.empty(cap)
     for f in range(F):
         out_start[f] = ns
         lo = film_start[f]
         n = film_start[f + 1] - lo
-        cap = n + extra + 1
-        pts = np.empty(cap + 1, dtype=np.int64)
-        wx = np.empty(cap, dtype=np.int64)
-        wy = np.empty(cap, dtype=np.int64)
-        ms = np.empty(cap)
+        if not needs[f]:
+            for j in range(lo, lo + n):
+                out_a[ns] = seg_a[j]
+                out_b[ns] = seg_b[j]
+                out_w[ns, 0] = seg_wrap[j, 0]
+                out_w[ns, 1] = seg_wrap[j, 1]
+                out_m[ns] = seg_mass[j]
+                ns += 1
+            continue
         for j in range(n):
             pts[j] = seg_a[lo + j]
             wx[j] = seg_wrap[lo + j, 0]
@@ -267,7 +296,9 @@ def t1_candidates(foam: Foam, l_min: float) -> np.ndarray:
     if len(single) == 0:
         return single
     s = foam.film_start[single]
-    d = foam.seg_vectors()[s]
+    d = foam.pos[foam.seg_b[s]] - foam.pos[foam.seg_a[s]]
+    if foam.periods is not None:
+        d = d + foam.seg_wrap[s] @ foam.periods
     short = np.hypot(d[:, 0], d[:, 1]) < l_min
     return single[short]
 
@@ -286,14 +317,7 @@ def t1_blocked_reason(foam: Foam, f: int) -> str | None:
     for bub in (L, R):
         if foam.bubble_start[bub + 1] - foam.bubble_start[bub] <= 3:
             return f"bubble {bub} would be left with fewer than three sides"
-    films_at = {A: [], B: []}
-    for g in range(foam.n_films):
-        if g == f:
-            continue
-        if v0[g] in films_at:
-            films_at[int(v0[g])].append(g)
-        if v1[g] in films_at and v1[g] != v0[g]:
-            films_at[int(v1[g])].append(g)
+    films_at = {A: _films_at(v0, v1, A, f), B: _films_at(v0, v1, B, f)}
     if len(films_at[A]) != 2 or len(films_at[B]) != 2:
         return "a vertex of the film does not have three films"
     others = films_at[A] + films_at[B]
@@ -307,24 +331,43 @@ def t1_blocked_reason(foam: Foam, f: int) -> str | None:
     return None
 
 
+def _vectors(foam: Foam, segs: np.ndarray) -> dict[int, np.ndarray]:
+    """Segment vectors of just these segments, by segment index (in the order given)."""
+    d = foam.pos[foam.seg_b[segs]] - foam.pos[foam.seg_a[segs]]
+    if foam.periods is not None:
+        d = d + foam.seg_wrap[segs] @ foam.periods
+    return {int(k): d[i] for i, k in enumerate(segs)}
+
+
+def _films_at(v0: np.ndarray, v1: np.ndarray, v: int, skip: int) -> list[int]:
+    """Films (other than ``skip``) with an end at vertex v; a film with both ends there once."""
+    hits = np.nonzero((v0 == v) | (v1 == v))[0]
+    return [int(g) for g in hits if g != skip]
+
+
 def _bubble_loop(foam: Foam, b: int) -> tuple[list[int], list[int]]:
     lo, hi = foam.bubble_start[b], foam.bubble_start[b + 1]
     return list(foam.bubble_film[lo:hi]), list(foam.bubble_sign[lo:hi])
 
 
 def _set_loops(foam: Foam, loops: dict[int, tuple[list[int], list[int]]]) -> None:
-    films, signs, start = [], [], [0]
-    for b in range(foam.n_bubbles):
-        if b in loops:
-            fl, sl = loops[b]
-        else:
-            fl, sl = _bubble_loop(foam, b)
-        films.extend(fl)
-        signs.extend(sl)
-        start.append(len(films))
-    foam.bubble_film = np.array(films, dtype=np.int64)
-    foam.bubble_sign = np.array(signs, dtype=np.int64)
-    foam.bubble_start = np.array(start, dtype=np.int64)
+    """Replace the loops of the bubbles in ``loops``, keeping every other bubble's slice."""
+    start = foam.bubble_start
+    pieces_f, pieces_s, sizes = [], [], np.diff(start).copy()
+    prev = 0
+    for b in sorted(loops):
+        pieces_f.append(foam.bubble_film[start[prev] : start[b]])
+        pieces_s.append(foam.bubble_sign[start[prev] : start[b]])
+        fl, sl = loops[b]
+        pieces_f.append(np.asarray(fl, dtype=np.int64))
+        pieces_s.append(np.asarray(sl, dtype=np.int64))
+        sizes[b] = len(fl)
+        prev = b + 1
+    pieces_f.append(foam.bubble_film[start[prev] :])
+    pieces_s.append(foam.bubble_sign[start[prev] :])
+    foam.bubble_film = np.concatenate(pieces_f)
+    foam.bubble_sign = np.concatenate(pieces_s)
+    foam.bubble_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
 
 
 def t1(foam: Foam, f: int, l_new: float) -> T1Event:
@@ -344,13 +387,10 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     s_f = int(foam.film_start[f])
     A, B = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
     L, R = int(foam.film_left[f]), int(foam.film_right[f])
-    d_f = foam.seg_vectors()[s_f]
-
+    v0, v1 = foam.film_vertices()
     # the end segment of each neighbouring film at A or B, and whether it starts there
     ends = []  # (film, segment, starts_at_vertex, vertex)
-    for g in range(foam.n_films):
-        if g == f:
-            continue
+    for g in sorted(set(_films_at(v0, v1, A, f)) | set(_films_at(v0, v1, B, f))):
         s0, s1 = int(foam.film_start[g]), int(foam.film_start[g + 1]) - 1
         for s, at_start in ((s0, True), (s1, False)):
             v = int(foam.seg_a[s]) if at_start else int(foam.seg_b[s])
@@ -367,7 +407,8 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     T = next(x for x in (int(foam.film_left[aL[0]]), int(foam.film_right[aL[0]])) if x != L)
     Bo = next(x for x in (int(foam.film_left[bL[0]]), int(foam.film_right[bL[0]])) if x != L)
 
-    seg_d = foam.seg_vectors()
+    seg_d = _vectors(foam, np.array([s_f, aL[1], aR[1], bL[1], bR[1]]))
+    d_f = seg_d[s_f]
     # far end of each end segment, unwrapped in A's frame
     pA = foam.pos[A].copy()
     pB_u = pA + d_f
@@ -407,7 +448,7 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     # surfactant: the five segments involved share their total mass at one concentration, so a
     # new film born longer than the old one does not start nearly bare (gamma >> 1)
     involved = np.array([s_f, aL[1], aR[1], bL[1], bR[1]])
-    d_new = foam.seg_vectors()[involved]
+    d_new = np.array([v for v in _vectors(foam, involved).values()])
     l_inv = np.hypot(d_new[:, 0], d_new[:, 1])
     m_total = float(foam.seg_mass[involved].sum())
     share = m_total * l_inv / l_inv.sum()
