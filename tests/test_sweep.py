@@ -1,0 +1,302 @@
+"""Parameter sweeps (froth.sweep): grid x seeds in worker processes, one tidy CSV row per run,
+reruns that skip finished runs, failures and dead workers recorded, dask gives the same."""
+
+from __future__ import annotations
+
+import csv
+import functools
+import os
+import signal
+from pathlib import Path
+
+import pytest
+
+from froth import sweep
+from froth.errors import FrothError
+
+TEMPLATE = """\
+// a tiny sweep: 8 bubbles, a short relaxation, then measure
+voronoi 8 seed {seed} area 0.09
+set E_hat {E_hat}
+relax 0.002
+stress
+info
+"""
+GRID = {"E_hat": ["0.5", "1"]}
+SEEDS = [1, 2]
+
+
+def _count(path: str, settings: dict, seed: int) -> None:
+    """pre_run hook: one line per executed run (in the worker), to count executions."""
+    with open(path, "a") as f:
+        f.write(f"{settings.get('E_hat')},{seed}\n")
+
+
+def _kill_if_two(settings: dict, seed: int) -> None:
+    """pre_run hook: the worker running E_hat = 2 kills its own process (SIGKILL)."""
+    if settings.get("E_hat") == "2":
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _executed(path: Path) -> list[str]:
+    return path.read_text().splitlines() if path.exists() else []
+
+
+def _csv(path: Path) -> tuple[list[str], list[dict]]:
+    with open(path, newline="") as f:
+        r = csv.DictReader(f)
+        return list(r.fieldnames or []), list(r)
+
+
+@pytest.fixture(scope="module")
+def first(tmp_path_factory):
+    """One real sweep (2 values x 2 seeds on 2 local workers), shared by several tests."""
+    d = tmp_path_factory.mktemp("sweep")
+    out, counter = d / "results.csv", d / "count.txt"
+    template = d / "tiny.froth"
+    template.write_text(TEMPLATE)
+    rows = sweep.run_sweep(
+        template,
+        GRID,
+        SEEDS,
+        out,
+        workers=2,
+        progress=False,
+        pre_run=functools.partial(_count, str(counter)),
+    )
+    return {"dir": d, "out": out, "counter": counter, "template": template, "rows": rows}
+
+
+def test_grid_gives_one_ok_row_per_run_with_tidy_columns(first):
+    rows = first["rows"]
+    assert len(rows) == 4, "2 E_hat values x 2 seeds are 4 runs"
+    assert all(r["status"] == "ok" for r in rows), [r["message"] for r in rows]
+    assert len(_executed(first["counter"])) == 4, "each run executed exactly once"
+    columns, written = _csv(first["out"])
+    assert columns[:2] == ["E_hat", "seed"], "settings columns, then the seed, come first"
+    assert columns[-4:] == ["wall_time", "status", "message", "run_key"], "fixed tail columns"
+    for col in ("stress.sxy", "stress.sxx", "info.bubbles", "relax.steps", "voronoi.mu2"):
+        assert col in columns, f"every command's results are columns ({col})"
+    assert [(r["E_hat"], r["seed"]) for r in written] == [
+        ("0.5", "1"),
+        ("0.5", "2"),
+        ("1", "1"),
+        ("1", "2"),
+    ], "one row per run, in grid order"
+    assert all(r["info.bubbles"] == "8" for r in written), "the filled script made 8 bubbles"
+    assert all(r["status"] == "ok" and r["message"] == "" for r in written)
+    assert all(float(r["wall_time"]) > 0 for r in written), "wall time is recorded"
+    assert len({r["run_key"] for r in written}) == 4, "each run has its own key"
+    by = {(r["E_hat"], r["seed"]): r for r in rows}
+    assert by[("0.5", 1)]["stress.sxy"] != by[("0.5", 2)]["stress.sxy"], (
+        "{seed} reached the generator: different seeds give different foams"
+    )
+    assert by[("0.5", 1)]["stress.sxx"] != by[("1", 1)]["stress.sxx"], (
+        "{E_hat} reached `set`: Ê changes the tensions, hence the stress"
+    )
+
+
+def test_same_run_in_process_gives_the_same_row(first):
+    """The worker ran exactly the filled script: running it here gives the same numbers."""
+    script = sweep.fill(TEMPLATE, {"E_hat": "1", "seed": "2"})
+    here = sweep.execute(script)
+    row = next(r for r in first["rows"] if r["E_hat"] == "1" and r["seed"] == 2)
+    assert here["status"] == "ok"
+    assert here["measured"]["stress.sxy"] == pytest.approx(row["stress.sxy"], rel=1e-12)
+
+
+def test_rerun_executes_nothing_and_keeps_the_rows(first):
+    before = first["out"].read_bytes()
+    counter = first["counter"]
+    n = len(_executed(counter))
+    rows = sweep.run_sweep(
+        first["template"],
+        GRID,
+        SEEDS,
+        first["out"],
+        workers=2,
+        progress=False,
+        pre_run=functools.partial(_count, str(counter)),
+    )
+    assert len(_executed(counter)) == n, "every run was already ok: nothing executed"
+    assert first["out"].read_bytes() == before, "the CSV is unchanged by a no-op rerun"
+    assert [r["run_key"] for r in rows] == [r["run_key"] for r in first["rows"]]
+    for old, new in zip(first["rows"], rows, strict=True):
+        assert new["stress.sxy"] == old["stress.sxy"], "floats round-trip exactly via the CSV"
+        assert new["info.bubbles"] == old["info.bubbles"] == 8, "integers come back as int"
+
+
+def test_changed_template_is_a_new_run(first, tmp_path):
+    out = tmp_path / "r.csv"
+    out.write_bytes(first["out"].read_bytes())
+    counter = tmp_path / "n.txt"
+    rows = sweep.run_sweep(
+        TEMPLATE + "energy\n",
+        {"E_hat": ["1"]},
+        [1],
+        out,
+        workers=1,
+        progress=False,
+        pre_run=functools.partial(_count, str(counter)),
+    )
+    assert len(_executed(counter)) == 1, "another template text is another key: it runs"
+    assert rows[0]["status"] == "ok" and "energy.energy" in rows[0]
+    _, written = _csv(out)
+    assert len(written) == 5, "the 4 earlier rows are kept and the new one added"
+
+
+def test_bad_value_is_one_failed_row_and_retried_on_rerun(tmp_path):
+    template = tmp_path / "t.froth"
+    template.write_text(TEMPLATE)
+    out, counter = tmp_path / "r.csv", tmp_path / "n.txt"
+    hook = functools.partial(_count, str(counter))
+    rows = sweep.run_sweep(
+        template, {"E_hat": ["0.5", "-1"]}, [3], out, workers=2, progress=False, pre_run=hook
+    )
+    status = {r["E_hat"]: r for r in rows}
+    assert status["0.5"]["status"] == "ok", "the good grid point is not affected"
+    bad = status["-1"]
+    assert bad["status"] == "failed", "a negative Ê is refused by `set`"
+    assert "E_hat must be at least" in bad["message"], "the FrothError text is the message"
+    assert "t.froth:3:" in bad["message"], "with the template's file and line"
+    assert bad.get("stress.sxy") is None, "no stress for a run that stopped before `stress`"
+    assert len(_executed(counter)) == 2
+    sweep.run_sweep(
+        template, {"E_hat": ["0.5", "-1"]}, [3], out, workers=2, progress=False, pre_run=hook
+    )
+    assert _executed(counter)[2:] == ["-1,3"], "a rerun retries only the failed run"
+    _, written = _csv(out)
+    assert len(written) == 2, "the retried run replaces its row, not a second one"
+
+
+def test_killed_worker_is_recorded_failed_and_the_sweep_completes(tmp_path):
+    out = tmp_path / "r.csv"
+    rows = sweep.run_sweep(
+        TEMPLATE,
+        {"E_hat": ["0.5", "2"]},
+        [1, 2],
+        out,
+        workers=2,
+        progress=False,
+        pre_run=_kill_if_two,
+    )
+    assert len(rows) == 4, "every run has a row although workers died"
+    for r in rows:
+        if r["E_hat"] == "2":
+            assert r["status"] == "failed", "the run whose worker died is failed"
+            assert "worker process died" in r["message"], r["message"]
+        else:
+            assert r["status"] == "ok", f"innocent runs still succeed: {r['message']}"
+    _, written = _csv(out)
+    assert sorted(r["status"] for r in written) == ["failed", "failed", "ok", "ok"]
+
+
+def test_cli_main_writes_the_csv_and_reports_failures(tmp_path, capsys):
+    template = tmp_path / "t.froth"
+    template.write_text(TEMPLATE)
+    out = tmp_path / "cli.csv"
+    argv = [str(template), "--grid", "E_hat=1,-2", "--seeds", "4", "--out", str(out)]
+    code = sweep.main([*argv, "--workers", "1", "--no-progress"])
+    assert code == 1, "a sweep with a failed run exits 1"
+    _, written = _csv(out)
+    assert [(r["E_hat"], r["status"]) for r in written] == [("1", "ok"), ("-2", "failed")]
+    assert sweep.main([str(template), "--grid", "E_hat", "--out", str(out)]) == 1, (
+        "a malformed --grid is a user error"
+    )
+    assert "NAME=v1,v2" in capsys.readouterr().err, "with a message saying the form"
+
+
+def test_timeout_stops_a_run_at_a_safe_point():
+    script = "voronoi 8 seed 1 area 0.09\nrelax 100\nstress\n"
+    result = sweep.execute(script, timeout=0.3)
+    assert result["status"] == "failed", "relax 100 cannot finish in 0.3 s"
+    assert "timed out after 0.3 s" in result["message"]
+    assert result["wall_time"] < 30, "it stopped soon after the limit"
+    assert "voronoi.n" in result["measured"], "results before the timeout are kept"
+
+
+def test_template_checks_before_anything_runs(tmp_path):
+    with pytest.raises(FrothError, match=r"\{Ehat\}"):
+        sweep.plan("set E_hat {Ehat}\nvoronoi 8 seed {seed}", {"E_hat": [1]}, [1])
+    with pytest.raises(FrothError, match="not in the template"):
+        sweep.plan("voronoi 8 seed {seed}", {"mu_hat": [1]}, [1])
+    with pytest.raises(FrothError, match="no \\{seed\\} placeholder"):
+        sweep.plan("set E_hat {E_hat}", {"E_hat": [1]}, [1, 2])
+    with pytest.raises(FrothError, match="not a froth sweep file"):
+        other = tmp_path / "other.csv"
+        other.write_text("a,b\n1,2\n")
+        sweep.run_sweep(TEMPLATE, GRID, SEEDS, other, progress=False)
+    assert other.read_text() == "a,b\n1,2\n", "an unrelated CSV is never overwritten"
+
+
+def test_plan_is_the_product_and_blocks_with_spaces_are_not_placeholders():
+    runs = sweep.plan(
+        "set E_hat {E_hat}\nset mu_hat {mu_hat}\nvoronoi 8 seed {seed}\nrepeat 2 { info }",
+        {"E_hat": [0.5, 1.0, 0.5], "mu_hat": ["1"]},
+        [7, 8],
+    )
+    assert len(runs) == 4, "duplicate values are dropped: 2 x 1 x 2 runs"
+    assert runs[0].script.startswith("set E_hat 0.5\nset mu_hat 1\nvoronoi 8 seed 7")
+    assert runs[0].script.endswith("repeat 2 { info }"), "`{ info }` is left as a block"
+    key = sweep.run_key("x", {"b": "2", "a": "1"}, 3)
+    assert key == sweep.run_key("x", {"a": "1", "b": "2"}, 3), "settings are sorted in the key"
+    assert key != sweep.run_key("x", {"a": "1", "b": "2"}, 4), "the seed is in the key"
+    assert sweep.parse_seeds("1,3-5") == [1, 3, 4, 5]
+
+
+def test_flatten_keeps_the_last_result_of_each_command():
+    flat = sweep.flatten(
+        [
+            {"command": "stress", "sxy": 1.0, "sxx": 2.0},
+            {"command": "voronoi", "box": (1.0, 2.0), "n": 8},
+            {"command": "stress", "sxy": 3.0},
+        ]
+    )
+    assert flat["stress.sxy"] == 3.0, "the last stress wins"
+    assert "stress.sxx" not in flat, "keys come from the last result only"
+    assert flat["voronoi.box"] == "[1.0, 2.0]", "lists are JSON text in one cell"
+    assert flat["voronoi.n"] == 8
+
+
+def test_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
+    out = tmp_path / "r.csv"
+    sweep.write_rows(out, ["a", "run_key", "status"], [{"a": 1, "run_key": "k", "status": "ok"}])
+    old = out.read_bytes()
+
+    def boom(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(sweep.os, "replace", boom)
+    with pytest.raises(OSError):
+        sweep.write_rows(out, ["a", "run_key", "status"], [{"a": 2, "run_key": "k"}])
+    assert out.read_bytes() == old, "the previous CSV is intact"
+    assert [p.name for p in tmp_path.iterdir()] == ["r.csv"], "no temp file is left behind"
+
+
+def test_dask_cluster_gives_the_same_results_as_the_pool(first, tmp_path):
+    distributed = pytest.importorskip(
+        "distributed", reason="dask.distributed is the optional extra froth[sweep]"
+    )
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        rows = sweep.run_sweep(
+            first["template"], GRID, SEEDS, tmp_path / "dask.csv", scheduler=client, progress=False
+        )
+    assert [r["status"] for r in rows] == ["ok"] * 4, [r["message"] for r in rows]
+    assert [r["run_key"] for r in rows] == [r["run_key"] for r in first["rows"]], (
+        "the same runs, in the same order"
+    )
+    skip = {"wall_time", "relax.wall_time", "run_key"}
+    for pool_row, dask_row in zip(first["rows"], rows, strict=True):
+        assert set(pool_row) == set(dask_row), "the same columns"
+        for k, v in pool_row.items():
+            if k in skip:
+                continue
+            if isinstance(v, float):
+                assert dask_row[k] == pytest.approx(v, rel=1e-12, abs=1e-15), k
+            else:
+                assert dask_row[k] == v, k
