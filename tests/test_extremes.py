@@ -1,0 +1,321 @@
+"""The extremes matrix (issue 3, item 8): E_hat in {0, 0.01, 5}, mu_hat in {0.01, 0.1, 10},
+shear rate in {0.01, 1, 10}, C_w in {5, 50, 5000}, on foams from n = 10 to 1000 bubbles and
+polydispersity up to mu2 = 0.5.
+
+Every combination must either run with the invariants intact
+
+  * surfactant mass conserved to 1e-12 relative (splits, merges, T1s and the pairwise vertex
+    exchange only move mass: the total changes by rounding, ~1e-16 per operation),
+  * all positions and masses finite, every recorded row finite,
+  * V - E + F = 0 on the torus, every bubble area positive and the areas tiling the box to
+    1e-9 relative (the shoelace sum of a closed tiling is the box area up to rounding),
+  * every film two-sided: in exactly one bubble loop forwards (its left bubble) and one
+    backwards (its right bubble),
+
+or stop with a FrothError / StabilityError whose message names the binding stability limit —
+never NaN, never a hang (a watchdog interrupts a run after WATCHDOG_S), never another exception.
+
+Each combination is short: a relax of N_RELAX steps, then shear to strain 0.05 at the given
+rate, the shear bounded to a step budget (so at rate 0.01 and a tiny stable step the strain
+reached is smaller). With dt auto every combination must run: the kernel picks a stable step.
+A user-set dt (the paper's 1e-4) may be refused up front, by the smallest limit it exceeds.
+
+    pytest tests/test_extremes.py              # the representative subset (default suite)
+    pytest -m slow tests/test_extremes.py      # the whole matrix
+    python tests/test_extremes.py              # the whole matrix as the markdown table of
+                                               # docs/convergence.md
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from froth import dynamics, geometry
+from froth.errors import FrothError, FrothInterrupted, StabilityError
+from froth.generate import voronoi, voronoi_from_points
+from froth.settings import Settings
+
+E_HATS = (0.0, 0.01, 5.0)
+MU_HATS = (0.01, 0.1, 10.0)
+RATES = (0.01, 1.0, 10.0)
+C_WS = (5.0, 50.0, 5000.0)
+USER_DT = 1e-4  # the paper's step
+
+N_RELAX = 100  # relax steps per combination
+SHEAR_STRAIN = 0.05
+POINT_STEPS = 2.0e6  # shear step budget: this many point-steps (n = 10: 5000 steps, n = 1000: 300)
+MAX_SHEAR_STEPS = 5000
+WATCHDOG_S = 120.0
+A_AV = 0.09  # the paper's mean bubble area
+
+
+# ----------------------------------------------------------------------------- foams
+def clustered_points(n: int, seed: int, area: float = A_AV):
+    """Half the generators uniform, half scattered tightly (0.35 sqrt(A)) around uniform ones:
+    cells next to a cluster are small, the others large, so mu2 rises to ~0.5."""
+    side = math.sqrt(n * area)
+    rng = np.random.default_rng(seed)
+    n_free = n - n // 2
+    free = rng.random((n_free, 2)) * side
+    hosts = rng.integers(0, n_free, n // 2)
+    near = free[hosts] + rng.normal(scale=0.35 * math.sqrt(area), size=(n // 2, 2))
+    return np.vstack([free, near]), side
+
+
+def clustered_foam(n: int, target: float = 0.5, tol: float = 0.05):
+    """The first seed whose clustered Voronoi foam has mu2 within tol of target."""
+    for seed in range(50):
+        pts, side = clustered_points(n, seed)
+        foam = voronoi_from_points(pts, side)
+        if abs(geometry.mu2(geometry.bubble_areas(foam)) - target) < tol:
+            return foam
+    raise AssertionError(f"no clustered foam of {n} bubbles with mu2 near {target}")
+
+
+@functools.cache
+def base_foam(key: str):
+    """The starting foams. Small ones start from the raw tessellation (straight one-segment
+    films, short films that T1 at once: the harshest start); n = 1000 is first relaxed briefly
+    at the default settings so that its initial remeshing and T1 burst (~5 s) is paid once."""
+    if key == "n10":
+        foam, _ = voronoi(10, seed=1, area=A_AV)
+    elif key == "n100":
+        foam, _ = voronoi(100, seed=1, area=A_AV)
+    elif key == "n1000":
+        foam, _ = voronoi(1000, seed=1, area=A_AV)
+        dynamics.relax(foam, Settings(progress=False), time=0.01)
+    elif key == "n30-mu2-0.5":
+        foam = clustered_foam(30)
+    elif key == "n100-mu2-0.5":
+        foam = clustered_foam(100)
+    else:
+        raise KeyError(key)
+    return foam
+
+
+FOAMS = ("n10", "n100", "n1000", "n30-mu2-0.5", "n100-mu2-0.5")
+USER_DT_FOAMS = ("n10", "n30-mu2-0.5")
+
+
+# ----------------------------------------------------------------------------- checks
+class Rows:
+    def __init__(self):
+        self.rows: list[dict] = []
+
+    def row(self, r: dict) -> None:
+        self.rows.append(r)
+
+
+def limit_names() -> list[str]:
+    return [name for name, _ in dynamics.Limits(1.0, 1.0, 1.0, 1.0).items()]
+
+
+def check_invariants(foam, m0: float) -> None:
+    m = geometry.surfactant_mass(foam)
+    assert abs(m - m0) <= 1e-12 * m0, f"surfactant mass drifted by {(m - m0) / m0:.3e}"
+    assert np.all(np.isfinite(foam.pos)), "a position is not finite"
+    assert np.all(np.isfinite(foam.seg_mass)) and np.all(foam.seg_mass > 0)
+    assert foam.euler == 0, f"V - E + F = {foam.euler}"
+    areas = geometry.bubble_areas(foam)
+    assert np.all(areas > 0), f"smallest bubble area {areas.min():.3e}"
+    assert abs(areas.sum() - foam.box_area) <= 1e-9 * foam.box_area
+    assert np.all(foam.film_left >= 0) and np.all(foam.film_right >= 0)
+    owner = np.repeat(np.arange(foam.n_bubbles), np.diff(foam.bubble_start))
+    fwd = foam.bubble_sign > 0
+    n_fwd = np.bincount(foam.bubble_film[fwd], minlength=foam.n_films)
+    n_bwd = np.bincount(foam.bubble_film[~fwd], minlength=foam.n_films)
+    assert np.all(n_fwd == 1) and np.all(n_bwd == 1), "a film is not in exactly two loops"
+    left = np.empty(foam.n_films, dtype=np.int64)
+    right = np.empty(foam.n_films, dtype=np.int64)
+    left[foam.bubble_film[fwd]] = owner[fwd]
+    right[foam.bubble_film[~fwd]] = owner[~fwd]
+    assert np.array_equal(left, foam.film_left) and np.array_equal(right, foam.film_right)
+
+
+def check_named(err: FrothError, foam, settings: Settings) -> str:
+    """The error names the binding limit; returns that limit's short name."""
+    msg = str(err)
+    lims = dynamics.stability_limits(foam, settings)
+    if "stability limit" in msg and settings.dt != "auto":
+        # refused up front: the smallest limit the user's dt exceeds
+        dt = float(settings.dt)
+        over = [(n, v) for n, v in lims.items() if dt > v]
+        assert over, f"refused although dt = {dt} is below every limit: {msg}"
+        expected = min(over, key=lambda kv: kv[1])[0]
+    elif "binding limit:" in msg:
+        # a blow-up: the binding limit of the last good state (the foam left behind)
+        expected = lims.binding()[0]
+    else:
+        named = [n for n in limit_names() if n in msg]
+        assert named, f"the error names no stability limit: {msg}"
+        expected = named[0]
+    assert expected in msg, f"expected the limit '{expected}' named in: {msg}"
+    return expected.split(" (")[0]
+
+
+def shear_steps(n_points: int, rate: float, dt: float) -> int:
+    budget = int(min(MAX_SHEAR_STEPS, max(300, POINT_STEPS / n_points)))
+    return max(1, min(budget, math.ceil(SHEAR_STRAIN / (rate * dt) - 1e-9)))
+
+
+def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
+    """Relax N_RELAX steps, then shear (bounded). Checks everything; returns what happened."""
+    foam = base_foam(foam_key).copy()
+    s = Settings(E_hat=E_hat, mu_hat=mu_hat, C_w=C_w, progress=False)
+    if dt is not None:
+        s.set("dt", dt)
+    lims = dynamics.stability_limits(foam, s)
+    binding, value = lims.binding()
+    step = float(dt) if dt is not None else min(s.dt_max, s.safety * value)
+    m0 = geometry.surfactant_mass(foam)
+    rows = Rows()
+    stop = threading.Event()
+    timer = threading.Timer(WATCHDOG_S, stop.set)
+    timer.start()
+    t0 = time.perf_counter()
+    info = {
+        "foam": foam_key,
+        "E_hat": E_hat,
+        "mu_hat": mu_hat,
+        "rate": rate,
+        "C_w": C_w,
+        "dt_set": dt,
+        "binding": binding.split(" (")[0],
+        "limit": value,
+        "outcome": "ran",
+        "strain": 0.0,
+        "steps": 0,
+        "t1": 0,
+    }
+    try:
+        out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
+        info["dt"] = out["dt"]
+        info["steps"] += out["steps"]
+        n = shear_steps(foam.n_points, rate, out["dt"])
+        strain = min(SHEAR_STRAIN, n * rate * out["dt"])
+        out = dynamics.shear(foam, s, strain, rate=rate, recorder=rows, interrupt=stop)
+        info["steps"] += out["steps"]
+        info["strain"] = float(foam.strain)
+        assert foam.strain == pytest.approx(strain, rel=1e-9)
+    except FrothInterrupted as err:
+        raise AssertionError(f"hang: still running after {WATCHDOG_S} s ({err})") from err
+    except FrothError as err:
+        info["error"] = str(err)
+        info["outcome"] = "refused" if "stability limit" in str(err) else "stopped"
+        info["named"] = check_named(err, foam, s)
+        if dt is None:
+            raise AssertionError(f"dt auto must run, but: {err}") from err
+    finally:
+        timer.cancel()
+    info["wall_s"] = time.perf_counter() - t0
+    info["t1"] = len(foam.t1_log) - len(base_foam(foam_key).t1_log)
+    check_invariants(foam, m0)
+    for r in rows.rows:
+        assert all(math.isfinite(v) for v in r.values()), f"a recorded row is not finite: {r}"
+    return info
+
+
+# ----------------------------------------------------------------------------- the matrix
+PHYSICS = list(itertools.product(E_HATS, MU_HATS, RATES, C_WS))
+MATRIX = [(f, *p, None) for f in FOAMS for p in PHYSICS] + [
+    (f, *p, USER_DT) for f in USER_DT_FOAMS for p in PHYSICS
+]
+
+
+def _id(c) -> str:
+    f, E, mu, rate, cw, dt = c
+    return f"{f}-E{E:g}-mu{mu:g}-rate{rate:g}-Cw{cw:g}-dt{'auto' if dt is None else f'{dt:g}'}"
+
+
+# every extreme value at least once, each foam, and the user-dt refusals of each limit kind
+SUBSET = [
+    ("n10", 0.0, 0.01, 10.0, 5000.0, None),
+    ("n10", 5.0, 0.01, 0.01, 5.0, None),
+    ("n100", 0.01, 10.0, 1.0, 50.0, None),
+    ("n100", 5.0, 0.1, 10.0, 5000.0, None),
+    ("n1000", 0.01, 0.1, 1.0, 50.0, None),
+    ("n30-mu2-0.5", 5.0, 0.01, 10.0, 50.0, None),
+    ("n100-mu2-0.5", 0.0, 10.0, 0.01, 5000.0, None),
+    ("n10", 5.0, 0.01, 1.0, 50.0, USER_DT),
+    ("n10", 0.0, 0.1, 1.0, 5000.0, USER_DT),
+    ("n30-mu2-0.5", 0.01, 0.1, 0.01, 5.0, USER_DT),
+]
+
+
+@pytest.mark.parametrize("combo", SUBSET, ids=_id)
+def test_extremes_subset(combo):
+    run_combo(*combo)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("combo", [c for c in MATRIX if c not in SUBSET], ids=_id)
+def test_extremes_matrix(combo):
+    run_combo(*combo)
+
+
+def test_user_dt_refusals_name_the_smallest_exceeded_limit():
+    # dt = 1e-4 with E_hat = 5, mu_hat = 0.01 exceeds the surfactant limit (4.4e-7) and the
+    # exchange limit; the message must name surfactant diffusion, the smaller. With E_hat = 0
+    # and C_w = 5000 only the gas limit (~5e-6 on this foam) is exceeded.
+    a = run_combo("n10", 5.0, 0.01, 1.0, 50.0, USER_DT)
+    assert a["outcome"] == "refused" and a["named"] == "surfactant diffusion"
+    b = run_combo("n10", 0.0, 0.1, 1.0, 5000.0, USER_DT)
+    assert b["outcome"] == "refused" and b["named"] == "gas stiffness"
+
+
+def test_clustered_foam_reaches_mu2_one_half():
+    for n in (30, 100):
+        foam = base_foam(f"n{n}-mu2-0.5")
+        assert abs(geometry.mu2(geometry.bubble_areas(foam)) - 0.5) < 0.05
+
+
+# ----------------------------------------------------------------------------- the table
+def table(results: list[dict]) -> str:
+    """Markdown: per (E_hat, mu_hat, C_w), the binding limit and auto step on each foam, and
+    what happened at each rate (auto) and with dt = 1e-4 set."""
+    lines = [
+        "| E_hat | mu_hat | C_w | binding limit (auto dt: " + ", ".join(FOAMS) + ") "
+        "| dt auto: outcome | dt = 1e-4 set: outcome |",
+        "|---|---|---|---|---|---|",
+    ]
+    for E, mu, cw in itertools.product(E_HATS, MU_HATS, C_WS):
+        group = [r for r in results if (r["E_hat"], r["mu_hat"], r["C_w"]) == (E, mu, cw)]
+        auto = [r for r in group if r["dt_set"] is None]
+        user = [r for r in group if r["dt_set"] is not None]
+        lims = []
+        for f in FOAMS:
+            rs = [r for r in auto if r["foam"] == f]
+            if rs:
+                names = sorted({r["binding"] for r in rs})
+                dts = [r.get("dt", float("nan")) for r in rs]
+                lims.append(f"{'/'.join(names)} {min(dts):.2g}")
+        auto_out = sorted({r["outcome"] for r in auto})
+        user_out = sorted(
+            {r["outcome"] + (f" ({r['named']})" if "named" in r else "") for r in user}
+        )
+        lines.append(
+            f"| {E:g} | {mu:g} | {cw:g} | {'; '.join(lims)} | {', '.join(auto_out)} "
+            f"| {', '.join(user_out)} |"
+        )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    t_start = time.perf_counter()
+    results = []
+    for c in MATRIX:
+        results.append(run_combo(*c))
+    wall = time.perf_counter() - t_start
+    print(table(results))
+    slowest = sorted(results, key=lambda r: -r["wall_s"])[:5]
+    print(f"\n{len(results)} combinations in {wall:.0f} s; slowest:")
+    for r in slowest:
+        print(f"  {_id(tuple(r[k] for k in ('foam', 'E_hat', 'mu_hat', 'rate', 'C_w', 'dt_set')))}"
+              f" {r['wall_s']:.1f} s, {r['steps']} steps, strain {r['strain']:.3g}")
