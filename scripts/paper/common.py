@@ -137,7 +137,8 @@ def shear_metrics(run: dict, window=G_WINDOW, after: float = YIELD_AFTER) -> dic
     G, G_err (slope and its standard error over ``window``, Eq. 7 stress), G_uniform (the same
     with uniform tension gamma_av), sigma_M and strain_M (overshoot), sigma_Y and sigma_Y_std
     (mean and spread for strain > after), t1_total, t1_window (T1s inside the G window),
-    t1_before_M (T1s before the overshoot), gamma_av0 (at the start), gamma_av (mean over the
+    t1_before_M (T1s before the overshoot), first_t1_strain, G_half_window (G over the first
+    half of the window, a sensitivity check), gamma_av0 (at the start), gamma_av (mean over the
     run), gamma_av_plateau (mean for strain > after)."""
     s = run["series"]
     eps, sxy, sxyu, gav = s["strain"], s["sxy"], s["sxy_uniform"], s["gamma_av"]
@@ -158,6 +159,9 @@ def shear_metrics(run: dict, window=G_WINDOW, after: float = YIELD_AFTER) -> dic
         ),
         "t1_before_window": int(np.sum(run["t1_strains"] < window[0])),
         "t1_before_M": int(np.sum(run["t1_strains"] < strain_M)),
+        "first_t1_strain": float(run["t1_strains"].min()) if len(run["t1_strains"]) else math.nan,
+        # sensitivity of G to the window: the first half of it only
+        "G_half_window": analysis.modulus(eps, sxy, window=(window[0], 0.5 * sum(window)))[0],
         "gamma_av0": float(gav[0]),
         "gamma_av": float(np.mean(gav)),
         "max_strain": float(eps[-1]),
