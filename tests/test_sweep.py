@@ -7,6 +7,7 @@ import csv
 import functools
 import os
 import signal
+import time
 from pathlib import Path
 
 import pytest
@@ -33,9 +34,11 @@ def _count(path: str, settings: dict, seed: int) -> None:
 
 
 def _kill_if_two(settings: dict, seed: int) -> None:
-    """pre_run hook: the worker running E_hat = 2 kills its own process (SIGKILL)."""
+    """pre_run hook: the worker running E_hat = 2 kills its own process (SIGKILL); the
+    others wait a little first, so that they are still in flight on the pool it breaks."""
     if settings.get("E_hat") == "2":
         os.kill(os.getpid(), signal.SIGKILL)
+    time.sleep(0.5)
 
 
 def _executed(path: Path) -> list[str]:
@@ -170,17 +173,19 @@ def test_bad_value_is_one_failed_row_and_retried_on_rerun(tmp_path):
 
 
 def test_killed_worker_is_recorded_failed_and_the_sweep_completes(tmp_path):
+    # E_hat = 2 and 0.5 start together on the 2-worker pool; the first kills its worker,
+    # which breaks the pool under both; 1 waits in the queue for a new pool.
     out = tmp_path / "r.csv"
     rows = sweep.run_sweep(
         TEMPLATE,
-        {"E_hat": ["0.5", "2"]},
-        [1, 2],
+        {"E_hat": ["2", "0.5", "1"]},
+        [1],
         out,
         workers=2,
         progress=False,
         pre_run=_kill_if_two,
     )
-    assert len(rows) == 4, "every run has a row although workers died"
+    assert len(rows) == 3, "every run has a row although a worker died"
     for r in rows:
         if r["E_hat"] == "2":
             assert r["status"] == "failed", "the run whose worker died is failed"
@@ -188,7 +193,7 @@ def test_killed_worker_is_recorded_failed_and_the_sweep_completes(tmp_path):
         else:
             assert r["status"] == "ok", f"innocent runs still succeed: {r['message']}"
     _, written = _csv(out)
-    assert sorted(r["status"] for r in written) == ["failed", "failed", "ok", "ok"]
+    assert sorted(r["status"] for r in written) == ["failed", "ok", "ok"], "all in the CSV"
 
 
 def test_cli_main_writes_the_csv_and_reports_failures(tmp_path, capsys):
