@@ -50,8 +50,8 @@ def main(argv=None) -> int:
     out = dynamics.shear(foam, settings, steps * args.dt, rate=1.0)
     wall = time.perf_counter() - t
     result = {
-        "scenario": "section 3.1: n=320, A_av=0.09, mu2=0.22, E_hat=mu_hat=1, shear rate 1, gas, dt=%g"
-        % args.dt,
+        "scenario": "section 3.1: n=320, A_av=0.09, mu2=0.22, E_hat=mu_hat=1, shear rate 1, gas, "
+        f"dt={args.dt:g}",
         "points": int(foam.n_points),
         "segments": int(foam.n_segments),
         "steps": int(out["steps"]),
