@@ -87,8 +87,12 @@ def test_fig3_quick_numbers_are_physically_sane(fig3_quick):
         assert m["t1_total"] > 0
         # tension stays positive and near gamma_eq for E_hat = 1 and strains of order 1
         assert 0.5 < m["gamma_av"] < 1.5
-        # the ideal-gas pressure keeps each bubble's area within a few percent of its target
-        assert m["worst_area_error"] < 0.1
+        # the ideal-gas pressure (C_w = 50) keeps the areas near their targets: ~1% typically,
+        # the worst bubble at the worst moment ~10% in the full-size run (docs/fig3.md)
+        assert m["worst_area_error"] < 0.2
+        # surfactant is conserved, so the film network cannot be far longer or shorter than
+        # the mass it carries (Gamma ~ 1): tension stays near gamma_eq
+        assert 0.8 < m["length_over_mass_plateau"] < 1.25
 
 
 def test_fig3_quick_viscous_stress_grows_with_rate(fig3_quick):

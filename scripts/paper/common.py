@@ -94,6 +94,7 @@ def sheared_run(foam, settings, strain: float, rate: float, d_strain: float = 1e
     s.record_every = record_every_for(rate, dt, d_strain)
     rec = ArrayRecorder()
     n_t1_before = len(foam.t1_log)
+    mass = float(np.sum(foam.seg_mass))  # conserved: T1s and remeshing keep it exactly
     t_start, strain_start = float(foam.time), float(foam.strain)
     t0 = time.perf_counter()
     summary = dynamics.shear(foam, s, strain, rate=rate, recorder=rec)
@@ -124,6 +125,7 @@ def sheared_run(foam, settings, strain: float, rate: float, d_strain: float = 1e
     t1_strains = np.array([e.strain - strain_start for e in foam.t1_log[n_t1_before:]], dtype=float)
     return {
         "rate": float(rate),
+        "surfactant_mass": mass,
         "series": arr,
         "t1_strains": t1_strains,
         "summary": dict(summary),
@@ -139,7 +141,9 @@ def shear_metrics(run: dict, window=G_WINDOW, after: float = YIELD_AFTER) -> dic
     (mean and spread for strain > after), t1_total, t1_window (T1s inside the G window),
     t1_before_M (T1s before the overshoot), first_t1_strain, G_half_window (G over the first
     half of the window, a sensitivity check), gamma_av0 (at the start), gamma_av (mean over the
-    run), gamma_av_plateau (mean for strain > after)."""
+    run), gamma_av_plateau (mean for strain > after), the plateau's drift (sigma_Y_slope) and
+    spread about it (sigma_Y_detrended_std), its jaggedness (sigma_jitter), T1s per unit
+    strain there, and the total film length over the surfactant mass (length_over_mass*)."""
     s = run["series"]
     eps, sxy, sxyu, gav = s["strain"], s["sxy"], s["sxy_uniform"], s["gamma_av"]
     G, G_err = analysis.modulus(eps, sxy, window=window)
@@ -170,21 +174,44 @@ def shear_metrics(run: dict, window=G_WINDOW, after: float = YIELD_AFTER) -> dic
         "dt": float(run["summary"]["dt"]),
         "worst_area_error": float(run["summary"]["worst_area_error"]),
     }
-    if eps[-1] > after:
-        sigma_Y, sigma_Y_std = analysis.yield_stress(eps, sxy, after=after)
-        out["sigma_Y"], out["sigma_Y_std"] = sigma_Y, sigma_Y_std
-        out["sigma_Y_uniform"] = analysis.yield_stress(eps, sxyu, after=after)[0]
-        out["gamma_av_plateau"] = float(np.mean(gav[eps > after]))
-        out["yield_after"] = float(after)
-    else:
-        # a short (quick) run: the plateau is the last third of the strain
-        cut = 2.0 * eps[-1] / 3.0
-        sigma_Y, sigma_Y_std = analysis.yield_stress(eps, sxy, after=cut)
-        out["sigma_Y"], out["sigma_Y_std"] = sigma_Y, sigma_Y_std
-        out["sigma_Y_uniform"] = analysis.yield_stress(eps, sxyu, after=cut)[0]
-        out["gamma_av_plateau"] = float(np.mean(gav[eps > cut]))
-        out["yield_after"] = float(cut)
+    # a short (quick) run has no strain > 3: its plateau is then the last third of the strain
+    cut = float(after) if eps[-1] > after else 2.0 * float(eps[-1]) / 3.0
+    sigma_Y, sigma_Y_std = analysis.yield_stress(eps, sxy, after=cut)
+    plateau = eps > cut
+    out["sigma_Y"], out["sigma_Y_std"] = sigma_Y, sigma_Y_std
+    out["sigma_Y_uniform"] = analysis.yield_stress(eps, sxyu, after=cut)[0]
+    out["yield_after"] = cut
+    # the plateau's spread split into a slow drift (a straight-line fit) and the jagged
+    # T1-driven part (rms about a running mean over a strain of JITTER_SPAN)
+    x, y = eps[plateau], sxy[plateau]
+    fit = np.polyfit(x, y, 1)
+    out["sigma_Y_slope"] = float(fit[0])
+    out["sigma_Y_detrended_std"] = float(np.std(y - np.polyval(fit, x)))
+    out["sigma_jitter"] = jitter(x, y, JITTER_SPAN)
+    out["t1_per_strain_plateau"] = float(np.sum(run["t1_strains"] > cut) / (eps[-1] - cut))
+    out["gamma_av_plateau"] = float(np.mean(gav[plateau]))
+    # total film length over the conserved surfactant mass (= the mean of 1/Gamma): with
+    # uniform Gamma, gamma_av = 1 + E_hat ln(L / M)
+    length = s["energy"] / gav
+    ok = np.isfinite(length)
+    out["length_over_mass0"] = float(length[0] / run["surfactant_mass"])
+    out["length_over_mass_plateau"] = float(np.mean(length[plateau & ok]) / run["surfactant_mass"])
     return out
+
+
+JITTER_SPAN = 0.1
+
+
+def jitter(x: np.ndarray, y: np.ndarray, span: float) -> float:
+    """rms of y about its running mean over a window of ``span`` in x (x evenly spaced)."""
+    dx = float(np.median(np.diff(x))) if len(x) > 1 else 0.0
+    k = int(round(span / dx)) if dx > 0 else 0
+    if k < 3 or len(y) < 2 * k:
+        return math.nan
+    kernel = np.ones(k) / k
+    smooth = np.convolve(y, kernel, mode="valid")
+    mid = y[k // 2 : k // 2 + len(smooth)]
+    return float(np.sqrt(np.mean((mid - smooth) ** 2)))
 
 
 def mean_std(values: Iterable[float]) -> tuple[float, float]:

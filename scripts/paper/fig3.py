@@ -38,7 +38,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
 
-from froth.geometry import seg_tensions  # noqa: E402
+from froth.geometry import film_lengths, seg_tensions  # noqa: E402
 from froth.plot import plot_foam  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
@@ -107,6 +107,10 @@ def run_seed(args, seed: int, settings: Settings, figdir: str | None) -> tuple[d
         "relaxed_sxy": relax["stress"]["sxy"],
         "relaxed_gamma_av": relax["stress"]["gamma_av"],
         "points": int(foam.n_points),
+        "films": int(foam.n_films),
+        # films that start close to the T1 length: candidates for early T1s
+        "films_shorter_than_2_l_min": int(np.sum(film_lengths(foam) < 2 * settings.l_min)),
+        "shortest_film": float(np.min(film_lengths(foam))),
     }
     relaxed = foam.copy()
     runs = []
