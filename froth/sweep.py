@@ -274,6 +274,7 @@ def execute(
 
     t0 = time.perf_counter()
     session = Session(out=io.StringIO(), err=io.StringIO())
+    session.settings.set("progress", False)  # the kernel's bars would garble the sweep's
     timer = None
     status, message = "ok", ""
     try:
@@ -307,13 +308,30 @@ def execute(
     }
 
 
-def _worker_init() -> None:
+_STARTED = None  # in a local worker: the queue on which it says which run it starts
+
+
+def _worker_init(started=None) -> None:
     """Warm a fresh worker (imports, grammar, compiled kernels), so that the first run's
-    wall time is like the others'. Failures here are not fatal: runs report them."""
+    wall time is like the others'. Failures here are not fatal: runs report them.
+    ``started`` is a queue for ``_pool_execute`` to report the start of each run."""
+    global _STARTED
+    _STARTED = started
     try:
         execute("honeycomb 2 2\nrelax 0.0002\nstress")
     except Exception:  # noqa: BLE001
         pass
+
+
+def _pool_execute(key: str, *args) -> dict:
+    """``execute`` in a local pool worker, first saying on the queue that ``key`` started
+    (a run's time limit counts from then, not from a pool's start-up)."""
+    if _STARTED is not None:
+        try:
+            _STARTED.put(key)
+        except Exception:  # noqa: BLE001 - the limit then counts from submission
+            pass
+    return execute(*args)
 
 
 # ---------------------------------------------------------------- the CSV
@@ -471,6 +489,7 @@ class _Backend:
         self.own_client = False
         self.executor = None  # the dask executor, or the shared local pool
         self.ctx = None
+        self.started = None  # local: the queue on which workers report starts
         if scheduler is not None:
             try:
                 from distributed import Client
@@ -493,6 +512,9 @@ class _Backend:
             self.where = f"dask scheduler {self.client.scheduler.address} ({threads} threads)"
         else:
             self.ctx = _mp_context()
+            # a SimpleQueue writes synchronously: no feeder thread in the worker holding
+            # the pipe's lock when a run kills its worker
+            self.started = self.ctx.SimpleQueue()
             self.slots = int(workers) if workers else local_workers()
             self.where = f"{self.slots} local worker{'s' if self.slots != 1 else ''}"
         if self.slots < 1:
@@ -511,7 +533,19 @@ class _Backend:
         return self._pool(1)
 
     def _pool(self, n: int) -> cf.ProcessPoolExecutor:
-        return cf.ProcessPoolExecutor(max_workers=n, mp_context=self.ctx, initializer=_worker_init)
+        return cf.ProcessPoolExecutor(
+            max_workers=n, mp_context=self.ctx, initializer=_worker_init, initargs=(self.started,)
+        )
+
+    def started_keys(self) -> list[str]:
+        """Keys of the runs local workers began since the last call."""
+        keys = []
+        try:
+            while self.started is not None and not self.started.empty():
+                keys.append(self.started.get())
+        except (OSError, EOFError, ValueError):
+            pass
+        return keys
 
     def drop_shared(self, executor) -> None:
         if executor is self.executor:
@@ -522,6 +556,8 @@ class _Backend:
         if self.local:
             if self.executor is not None:
                 self.executor.shutdown(wait=True, cancel_futures=True)
+            if self.started is not None:
+                self.started.close()
         else:
             self.executor.shutdown(wait=False)
             if self.own_client:
@@ -547,7 +583,8 @@ class _Flight:
     run: Run
     executor: cf.Executor
     isolated: bool
-    started: float
+    started: float  # submitted, then (local) when its worker began it
+    running: bool = False  # known to have begun (dask: from submission)
 
 
 # ---------------------------------------------------------------- the sweep
@@ -613,7 +650,8 @@ def run_sweep(
             _write(bar, f"sweep: run {_label(run)} failed: {first[0] if first else ''}")
 
     def task(run: Run):
-        return (execute, run.script, name, directory, timeout, pre_run, run.settings, run.seed)
+        args = (run.script, name, directory, timeout, pre_run, run.settings, run.seed)
+        return (_pool_execute, run.key, *args) if backend.local else (execute, *args)
 
     queue: collections.deque[tuple[Run, bool]] = collections.deque((r, False) for r in todo)
     flights: dict[cf.Future, _Flight] = {}
@@ -629,8 +667,14 @@ def run_sweep(
                     backend.drop_shared(executor)
                     queue.appendleft((run, isolated))
                     continue
-                flights[fut] = _Flight(run, executor, isolated, time.monotonic())
+                flights[fut] = _Flight(
+                    run, executor, isolated, time.monotonic(), running=not backend.local
+                )
             done, _ = cf.wait(list(flights), timeout=POLL, return_when=cf.FIRST_COMPLETED)
+            began = set(backend.started_keys())
+            for flight in flights.values():
+                if flight.run.key in began and not flight.running:
+                    flight.running, flight.started = True, time.monotonic()
             for fut in done:
                 flight = flights.pop(fut, None)
                 if flight is None:  # already handled with its broken pool
@@ -650,7 +694,7 @@ def run_sweep(
             if hard is not None:
                 now = time.monotonic()
                 for fut, flight in list(flights.items()):
-                    if fut in flights and now - flight.started > hard:
+                    if fut in flights and flight.running and now - flight.started > hard:
                         _hung(fut, flight, hard, flights, queue, backend, finish)
     except BaseException:
         for fut, flight in flights.items():

@@ -41,6 +41,12 @@ def _kill_if_two(settings: dict, seed: int) -> None:
     time.sleep(0.5)
 
 
+def _hang_if_three(settings: dict, seed: int) -> None:
+    """pre_run hook: the run with E_hat = 3 never answers (before the script's own timer)."""
+    if settings.get("E_hat") == "3":
+        time.sleep(120)
+
+
 def _executed(path: Path) -> list[str]:
     return path.read_text().splitlines() if path.exists() else []
 
@@ -218,6 +224,26 @@ def test_timeout_stops_a_run_at_a_safe_point():
     assert "timed out after 0.3 s" in result["message"]
     assert result["wall_time"] < 30, "it stopped soon after the limit"
     assert "voronoi.n" in result["measured"], "results before the timeout are kept"
+
+
+def test_run_that_never_answers_is_failed_and_its_worker_stopped(tmp_path, monkeypatch):
+    monkeypatch.setattr(sweep, "HARD_GRACE", 0.5)  # the hard limit: 2 x 1 + 0.5 s
+    t0 = time.monotonic()
+    rows = sweep.run_sweep(
+        TEMPLATE,
+        {"E_hat": ["3", "1"]},
+        [1],
+        tmp_path / "r.csv",
+        workers=2,
+        timeout=1.0,
+        progress=False,
+        pre_run=_hang_if_three,
+    )
+    by = {r["E_hat"]: r for r in rows}
+    assert by["3"]["status"] == "failed", "a run stuck past the hard limit is failed"
+    assert "no answer within 2.5 s" in by["3"]["message"], by["3"]["message"]
+    assert by["1"]["status"] == "ok", f"the other run is unaffected: {by['1']['message']}"
+    assert time.monotonic() - t0 < 60, "the stuck worker was killed, not waited for (120 s)"
 
 
 def test_template_checks_before_anything_runs(tmp_path):
