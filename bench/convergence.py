@@ -111,6 +111,15 @@ def orders(curves: list[np.ndarray]) -> dict:
         out["p_richardson_max"] = [math.log2(dmax[i] / dmax[i + 1]) for i in range(len(d) - 1)]
         out["p_richardson_rms"] = [math.log2(drms[i] / drms[i + 1]) for i in range(len(d) - 1)]
         out["p_vs_finest_max"] = [math.log2(err[i] / err[i + 1]) for i in range(len(err) - 1)]
+        # Richardson extrapolation with the observed order: s* = s_finest + d_last / (2^p - 1),
+        # and each level's relative error against it at the last recorded strain
+        p = out["p_richardson_max"][-1]
+        if p > 0:
+            star = c[-1] + (c[-1] - c[-2]) / (2.0**p - 1.0)
+            out["extrapolated_last"] = float(star[-1])
+            out["rel_error_vs_extrapolated_last"] = [
+                float(abs(x[-1] - star[-1]) / abs(star[-1])) for x in c
+            ]
     return out
 
 
@@ -246,6 +255,10 @@ def study(quick: bool = False) -> dict:
     return out
 
 
+def _fmt(xs, spec: str) -> str:
+    return "[" + ", ".join(format(x, spec) for x in xs) + "]"
+
+
 def _table(name: str, hs, res: dict, unit: str) -> str:
     lines = [f"{name}: {unit} | max |s_h - s_finest| | max |s_h - s_h/2| | p (Richardson, max)"]
     for i, h in enumerate(hs):
@@ -259,24 +272,41 @@ def _table(name: str, hs, res: dict, unit: str) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
-    ap.add_argument("--quick", action="store_true", help="the fast version (shorter relax, strain 0.2)")
+    ap.add_argument(
+        "--quick", action="store_true", help="the fast version (shorter relax, strain 0.2)"
+    )
     args = ap.parse_args(argv)
     res = study(quick=args.quick)
     if args.json:
         print(json.dumps(res))
         return 0
     print(res["scenario"])
-    print(f"relax: {res['relax_wall_s']:.1f} s, {res['relax_t1']} T1s; shortest film {res['min_film_after_relax']:.4f}")
+    print(
+        f"relax: {res['relax_wall_s']:.1f} s, {res['relax_t1']} T1s; shortest film {res['min_film_after_relax']:.4f}"
+    )
     d = res["dt_study"]
     print(_table("dt study", d["dt"], d, "dt"))
-    print(f"  T1s during shear: {d['t1_during_shear']}; wall {['%.1f' % w for w in d['wall_s']]} s")
+    print(f"  T1s during shear: {d['t1_during_shear']}; wall {_fmt(d['wall_s'], '.1f')} s")
     for r in d["pointwise"]:
-        print(f"  strain {r['strain']:.2f}: sxy {['%.8f' % v for v in r['sxy']]}  p = {r['p_richardson']:.3f}")
+        print(
+            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {r['p_richardson']:.3f}"
+        )
     m = res["lmax_study"]
     print(_table("l_max study", m["l_max"], m, "l_max"))
-    print(f"  common dt {m['dt']:.3g}; points {m['points']}; T1s {m['t1_during_run']}; wall {['%.1f' % w for w in m['wall_s']]} s")
+    print(
+        f"  common dt {m['dt']:.3g}; points {m['points']}; T1s {m['t1_during_run']}; wall {_fmt(m['wall_s'], '.1f')} s"
+    )
     for r in m["pointwise"]:
-        print(f"  strain {r['strain']:.2f}: sxy {['%.8f' % v for v in r['sxy']]}  p = {r['p_richardson']:.3f}")
+        print(
+            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {r['p_richardson']:.3f}"
+        )
+    for name, r in (("dt", d), ("l_max", m)):
+        if "extrapolated_last" in r:
+            rel = ", ".join(f"{x:.2e}" for x in r["rel_error_vs_extrapolated_last"])
+            print(
+                f"{name}: extrapolated sxy at the last strain {r['extrapolated_last']:.8f}; "
+                f"relative error of each level {rel}"
+            )
     print(f"total {res['wall_s']:.1f} s")
     return 0
 

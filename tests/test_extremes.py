@@ -143,6 +143,8 @@ def check_named(err: FrothError, foam, settings: Settings) -> str:
     """The error names the binding limit; returns that limit's short name."""
     msg = str(err)
     lims = dynamics.stability_limits(foam, settings)
+    if "stability limit" in msg or "binding limit:" in msg:
+        assert isinstance(err, StabilityError), f"{type(err).__name__}: {msg}"
     if "stability limit" in msg and settings.dt != "auto":
         # refused up front: the smallest limit the user's dt exceeds
         dt = float(settings.dt)
@@ -197,6 +199,11 @@ def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
     try:
         out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
         info["dt"] = out["dt"]
+        # what bound the step the relax chose: dt_max, or the limit its reason names
+        if "(dt_max" in out["dt_reason"] or "(set;" in out["dt_reason"]:
+            info["binding"] = "dt_max" if dt is None else "set"
+        else:
+            info["binding"] = next(n for n in limit_names() if n in out["dt_reason"]).split(" (")[0]
         info["steps"] += out["steps"]
         n = shear_steps(foam.n_points, rate, out["dt"])
         strain = min(SHEAR_STRAIN, n * rate * out["dt"])
@@ -317,5 +324,7 @@ if __name__ == "__main__":
     slowest = sorted(results, key=lambda r: -r["wall_s"])[:5]
     print(f"\n{len(results)} combinations in {wall:.0f} s; slowest:")
     for r in slowest:
-        print(f"  {_id(tuple(r[k] for k in ('foam', 'E_hat', 'mu_hat', 'rate', 'C_w', 'dt_set')))}"
-              f" {r['wall_s']:.1f} s, {r['steps']} steps, strain {r['strain']:.3g}")
+        print(
+            f"  {_id(tuple(r[k] for k in ('foam', 'E_hat', 'mu_hat', 'rate', 'C_w', 'dt_set')))}"
+            f" {r['wall_s']:.1f} s, {r['steps']} steps, strain {r['strain']:.3g}"
+        )
