@@ -484,7 +484,7 @@ class _Backend:
     """Where runs go: a local process pool (recreated if a worker dies, plus one-worker
     pools to find which run killed its worker) or a dask.distributed executor."""
 
-    def __init__(self, workers: int | None, scheduler):
+    def __init__(self, workers: int | None, scheduler, runs: int):
         self.client = None
         self.own_client = False
         self.executor = None  # the dask executor, or the shared local pool
@@ -500,7 +500,7 @@ class _Backend:
                 ) from None
             if isinstance(scheduler, str):
                 try:
-                    self.client = Client(scheduler, timeout=30)
+                    self.client = Client(scheduler, timeout=20)
                 except OSError as err:
                     raise FrothError(f"cannot reach the scheduler at {scheduler}: {err}") from None
                 self.own_client = True
@@ -515,9 +515,9 @@ class _Backend:
             # a SimpleQueue writes synchronously: no feeder thread in the worker holding
             # the pipe's lock when a run kills its worker
             self.started = self.ctx.SimpleQueue()
-            self.slots = int(workers) if workers else local_workers()
+            self.slots = min(int(workers) if workers else local_workers(), max(runs, 1))
             self.where = f"{self.slots} local worker{'s' if self.slots != 1 else ''}"
-        if self.slots < 1:
+        if workers is not None and int(workers) < 1:
             raise FrothError(f"--workers must be at least 1, not {workers}")
 
     @property
@@ -627,7 +627,7 @@ def run_sweep(
     if not todo:
         note(f"sweep: all {len(runs)} runs already ok in {out}; nothing to run")
         return table.returned()
-    backend = _Backend(workers, scheduler)
+    backend = _Backend(workers, scheduler, len(todo))
     note(
         f"sweep: {len(runs)} runs"
         + (f" ({skipped} already ok in {out}, skipped)" if skipped else "")
