@@ -185,6 +185,9 @@ class _Run:
         if foam.n_bubbles:
             self.pressure_mode = 1 if settings.pressure == "gas" else 2
         self.gas_c = gas_constants(foam, settings)
+        # outside an open foam: the ambient pressure at which a bubble at its target area and
+        # with straight films is at rest (P_b = C_w / A_av)
+        self.p_out = settings.C_w / mean_area(foam) if foam.n_bubbles else 0.0
         self.pressure = np.zeros(foam.n_bubbles)
         self.a_av = mean_area(foam) if foam.n_bubbles else 1.0
         self.box_area = (
@@ -317,6 +320,7 @@ class _Run:
                     foam.bubble_film,
                     foam.bubble_sign,
                     self.gas_c,
+                    float(self.p_out),
                     foam.target_area,
                     self.pressure,
                     float(s.E_hat),

@@ -62,12 +62,12 @@ def mu2(areas: np.ndarray) -> float:
 
 
 def mean_area(foam: Foam) -> float:
-    """A_av: box area / n on a torus, else the mean bubble area (nan with no bubbles)."""
+    """A_av: box area / n on a torus, else the mean target area (nan with no bubbles)."""
     if foam.n_bubbles == 0:
         return float("nan")
     if foam.periods is not None:
         return foam.box_area / foam.n_bubbles
-    return float(np.mean(bubble_areas(foam)))
+    return float(np.mean(foam.target_area))
 
 
 def stress(foam: Foam, E_hat: float) -> dict[str, float]:

@@ -204,6 +204,7 @@ def run_chunk(
     bubble_film,
     bubble_sign,
     gas_c,
+    p_out,
     target_area,
     pressure_out,
     E_hat,
@@ -237,6 +238,7 @@ def run_chunk(
     pressure_out in place.
 
     pressure_mode: 0 none, 1 ideal gas P_b = gas_c[b] / A_b, 2 exact areas (projection).
+    p_out: the gas pressure outside an open foam (bubble index -1), the ambient C_w / A_av.
     shear_mode: 0 none; 1 simple shear at ``rate``; 2 oscillation strain0 + amp sin(omega (t - t0)).
     Returns (steps_taken, status, rows_written, time, strain, vmax, worst_area_err).
     """
@@ -333,8 +335,8 @@ def run_chunk(
             tg[a] += gam[s]
             tg[b] -= gam[s]
             if pressure_mode == 1:
-                pl = pres[seg_left[s]] if seg_left[s] >= 0 else 0.0
-                pr = pres[seg_right[s]] if seg_right[s] >= 0 else 0.0
+                pl = pres[seg_left[s]] if seg_left[s] >= 0 else p_out
+                pr = pres[seg_right[s]] if seg_right[s] >= 0 else p_out
                 c = 0.5 * (pl - pr)
                 px[a] += c * dy[s]
                 py[a] -= c * dx[s]

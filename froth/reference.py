@@ -44,8 +44,9 @@ def velocities(
     if foam.n_bubbles:
         pressure = gas_c / bubble_areas(foam)
         left, right = foam.film_left[seg_film], foam.film_right[seg_film]
-        pl = np.where(left >= 0, pressure[np.maximum(left, 0)], 0.0)
-        pr = np.where(right >= 0, pressure[np.maximum(right, 0)], 0.0)
+        p_out = gas_c.sum() / foam.target_area.sum()  # = C_w / A_av, the ambient pressure
+        pl = np.where(left >= 0, pressure[np.maximum(left, 0)], p_out)
+        pr = np.where(right >= 0, pressure[np.maximum(right, 0)], p_out)
         c = 0.5 * (pl - pr)
         fp_seg = np.stack([c * d[:, 1], -c * d[:, 0]], axis=1)
         Fp = np.stack(

@@ -285,3 +285,29 @@ def test_t1_conserves_areas_to_first_order_and_topology():
     assert after.sum() == pytest.approx(foam.box_area, rel=1e-12)
     assert np.max(np.abs(after - before)) < 0.05**2
     assert len({*ev.lost, *ev.gained}) == 4
+
+
+def test_open_plane_bubble_relaxes_to_a_laplace_circle():
+    # One bubble in the open plane (no torus, so no wraps): a wobbly 64-gon relaxes to a circle
+    # whose gas pressure exceeds the ambient C_w / A_av by the Laplace pressure gamma / R.
+    # Tolerances: the radius is uniform to 1e-3 R; Laplace within 1% (the discrete curvature of
+    # a 64-gon is off by O((pi/64)^2) ~ 2e-3).
+    n, R0 = 64, 0.3
+    theta = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = R0 * (1 + 0.05 * np.cos(3 * theta))
+    verts = [VertexSpec(i + 1, r[i] * np.cos(t), r[i] * np.sin(t)) for i, t in enumerate(theta)]
+    edges = [EdgeSpec(i + 1, i + 1, (i + 1) % n + 1) for i in range(n)]
+    from froth.build import FaceSpec
+
+    foam = build_foam(verts, edges, [FaceSpec(1, list(range(1, n + 1)))])
+    s = Settings(E_hat=0.0, l_min=0.01, l_max=0.06)
+    dynamics.relax(foam, s, until=1e-6)
+    assert not foam.seg_wrap.any()
+    centre = foam.pos.mean(axis=0)
+    radius = np.hypot(*(foam.pos - centre).T)
+    R = radius.mean()
+    assert np.ptp(radius) < 1e-3 * R
+    area = geometry.bubble_areas(foam)[0]
+    pressure = dynamics.gas_constants(foam, s)[0] / area
+    ambient = s.C_w / foam.target_area[0]
+    assert pressure - ambient == pytest.approx(1.0 / R, rel=0.01)
