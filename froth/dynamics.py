@@ -19,7 +19,7 @@ How the paper's equations are read (docs/physics.md has the derivations):
          along film i — the vertex moves toward the net pull (the paper's l_i points into the
          vertex). Optionally (vertex_pressure, on by default) the same pressure force as above.
   Eq. 5  pairwise: dm_i/dt = D_m sum_{j != i} (gamma_i - gamma_j) over the films at the vertex
-         (conserves mass; exchange cyclic is not implemented yet and is refused).
+         (conserves mass); `exchange cyclic` is the literal form, films counter-clockwise.
   Eq. 6  gamma = gamma_eq (1 - E_hat ln(m / l)).
   Gas    P_b = C_w (A0_b / A_av) / A_b: every bubble holds the gas that gives pressure C_w/A_av
          at its own target area A0_b (one C_w for all bubbles would make them all equal-sized).
@@ -71,7 +71,7 @@ class Limits:
             ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
             ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
             ("gas stiffness (2 / fastest area-mode rate)", self.gas),
-            ("vertex exchange (2 l_min / 3 D_m E_hat gamma_eq)", self.exchange),
+            ("vertex exchange (Eq. 5: 2 l_min / 3 D_m E_hat gamma_eq pairwise)", self.exchange),
         ]
 
     def binding(self) -> tuple[str, float]:
@@ -108,7 +108,13 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     curvature = lam * l_min**2 / (2 * gmax)
     surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
     dm = d_m(foam, settings)
-    exchange = 2 * l_min / (3 * dm * E * g0) if E > 0 and dm > 0 else inf
+    # pairwise: rate 3 c, c = D_m E gamma_eq / l; cyclic: eigenvalues c (1.5 +- 0.87i), Euler
+    # stable for dt < 2 Re / |lambda|^2 = 1 / c
+    c_ex = dm * E * g0 / l_min
+    if E > 0 and dm > 0:
+        exchange = 2.0 / (3.0 * c_ex) if settings.exchange == "pairwise" else 1.0 / c_ex
+    else:
+        exchange = inf
     gas = inf
     if foam.n_bubbles and settings.pressure == "gas":
         rate = gas_rate(foam, settings)
@@ -143,6 +149,22 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
     return 1.05 * float(rate)
 
 
+def vertex_rings(foam: Foam) -> np.ndarray:
+    """(V, 3) the end segments of every vertex with three films, counter-clockwise."""
+    starts, ends = foam.film_start[:-1], foam.film_start[1:] - 1
+    seg = np.concatenate([starts, ends])
+    vert = np.concatenate([foam.seg_a[starts], foam.seg_b[ends]])
+    d = foam.seg_vectors()[seg]
+    d[len(starts) :] *= -1.0  # pointing away from the vertex
+    angle = np.arctan2(d[:, 1], d[:, 0])
+    order = np.lexsort((angle, vert))
+    vert, seg = vert[order], seg[order]
+    uniq, first, count = np.unique(vert, return_index=True, return_counts=True)
+    keep = (count == 3) & ~foam.fixed[uniq]
+    rows = first[keep][:, None] + np.arange(3)[None, :]
+    return seg[rows].astype(np.int64) if len(rows) else np.zeros((0, 3), np.int64)
+
+
 def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     """The step to use and a sentence saying why. A user-set dt above a limit is refused."""
     limits = stability_limits(foam, settings)
@@ -174,8 +196,6 @@ class _Run:
         self.s = settings
         self.recorder = recorder
         self.interrupt = interrupt
-        if settings.exchange != "pairwise":
-            raise FrothError("exchange cyclic is not implemented yet; use exchange pairwise")
         if settings.l_max < 2.0 * settings.l_min:
             raise FrothError(
                 f"l_max = {settings.l_max} must be at least twice l_min = {settings.l_min} "
@@ -223,6 +243,9 @@ class _Run:
         pinned = foam.fixed[v0] | foam.fixed[v1]
         single[(single == 1) & pinned] = 2
         self.seg_single = single[seg_film]
+        self.ring = (
+            vertex_rings(foam) if self.s.exchange == "cyclic" else np.zeros((0, 3), np.int64)
+        )
         if foam.periods is None:
             self.periods = np.zeros((2, 2))
         else:
@@ -327,6 +350,7 @@ class _Run:
                     float(s.mu_hat * s.get("lambda")),
                     float(s.get("lambda")),
                     float(self.dm),
+                    self.ring,
                     float(dt),
                     float(s.l_min),
                     float(s.l_max),

@@ -211,6 +211,7 @@ def run_chunk(
     mu,
     lam,
     D_m,
+    ring,
     dt,
     l_min,
     l_max,
@@ -239,6 +240,8 @@ def run_chunk(
 
     pressure_mode: 0 none, 1 ideal gas P_b = gas_c[b] / A_b, 2 exact areas (projection).
     p_out: the gas pressure outside an open foam (bubble index -1), the ambient C_w / A_av.
+    ring: (V, 3) end segments of each three-film vertex counter-clockwise for the cyclic reading
+    of Eq. 5, or shape (0, 3) for the pairwise reading.
     shear_mode: 0 none; 1 simple shear at ``rate``; 2 oscillation strain0 + amp sin(omega (t - t0)).
     Returns (steps_taken, status, rows_written, time, strain, vmax, worst_area_err).
     """
@@ -373,8 +376,24 @@ def run_chunk(
             return step, BLOWUP, nrows, time, strain, vmax, worst
         if tol > 0.0 and vmax < tol:
             return step, SETTLED, nrows, time, strain, vmax, worst
-        # surfactant exchange across vertices (Eq. 5, pairwise reading)
-        if surf and D_m > 0.0:
+        # surfactant exchange across vertices (Eq. 5)
+        if surf and D_m > 0.0 and ring.shape[0] > 0:
+            # cyclic (literal) reading: around each vertex, counter-clockwise films 1, 2, 3,
+            # dm_i/dt = D_m (gamma_i - gamma_k) with k the next film
+            for s in range(S):
+                dm[s] = 0.0
+            for r in range(ring.shape[0]):
+                s1 = ring[r, 0]
+                s2 = ring[r, 1]
+                s3 = ring[r, 2]
+                dm[s1] += dt * D_m * (gam[s1] - gam[s2])
+                dm[s2] += dt * D_m * (gam[s2] - gam[s3])
+                dm[s3] += dt * D_m * (gam[s3] - gam[s1])
+            for s in range(S):
+                if not (seg_mass[s] + dm[s] > 0.0):
+                    return step, BLOWUP, nrows, time, strain, vmax, worst
+        elif surf and D_m > 0.0:
+            # pairwise reading: dm_i/dt = D_m sum_{j != i} (gamma_i - gamma_j) at each vertex
             for p in range(P):
                 gsum[p] = 0.0
                 gcnt[p] = 0.0

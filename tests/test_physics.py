@@ -311,3 +311,18 @@ def test_open_plane_bubble_relaxes_to_a_laplace_circle():
     pressure = dynamics.gas_constants(foam, s)[0] / area
     ambient = s.C_w / foam.target_area[0]
     assert pressure - ambient == pytest.approx(1.0 / R, rel=0.01)
+
+
+def test_cyclic_exchange_conserves_mass_and_differs_from_pairwise():
+    # The literal (cyclic) reading of Eq. 5 also conserves surfactant exactly (each vertex's
+    # three rates sum to zero), but moves it differently from the pairwise reading.
+    # Tolerance 1e-12 relative, as for the pairwise test.
+    out = {}
+    for mode in ("pairwise", "cyclic"):
+        foam, _ = voronoi(16, seed=12, area=0.09)
+        s = Settings(exchange=mode, D_m=20.0)
+        m0 = geometry.surfactant_mass(foam)
+        dynamics.shear(foam, s, 0.2, rate=1.0)
+        assert abs(geometry.surfactant_mass(foam) - m0) / m0 < 1e-12
+        out[mode] = geometry.stress(foam, s.E_hat)["sxy"]
+    assert out["pairwise"] != out["cyclic"]
