@@ -1,0 +1,92 @@
+"""Every example script runs (in a scratch directory). Scripts whose first line is
+`// slow` (more than ~30 s) run only with `-m slow`."""
+
+from __future__ import annotations
+
+import io
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import REPO, froth_env, kernel_available
+
+from froth.session import Session
+
+SCRIPTS = sorted((REPO / "scripts").glob("*.froth"))
+DYNAMICS = ("relax", "shear", "oscillate")
+
+
+PLACEHOLDER = re.compile(r"\{([A-Za-z_]\w*)\}")
+
+
+def is_template(text: str) -> bool:
+    """A `froth sweep` template: {NAME} placeholders filled in per run."""
+    return bool(PLACEHOLDER.search(text))
+
+
+def params():
+    out = []
+    for p in SCRIPTS:
+        text = p.read_text()
+        slow = text.startswith("// slow") or is_template(text)
+        out.append(pytest.param(p, id=p.stem, marks=[pytest.mark.slow] if slow else []))
+    return out
+
+
+def uses_dynamics(text: str) -> bool:
+    return any(
+        line.strip().lower().startswith(DYNAMICS)
+        for line in text.splitlines()
+        if not line.strip().startswith("//")
+    )
+
+
+@pytest.mark.parametrize("path", params())
+def test_script_runs(path: Path, tmp_path, monkeypatch):
+    text = path.read_text()
+    if uses_dynamics(text) and not kernel_available():
+        pytest.skip("uses the dynamics kernel, which has not landed")
+    monkeypatch.chdir(tmp_path)
+    if is_template(text):  # a sweep template: run it once with every placeholder = 1
+        path = tmp_path / path.name
+        path.write_text(PLACEHOLDER.sub("1", text))
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run_file(path)
+    assert s.results, "a script should produce results"
+    assert not s.recorder.active  # run_file closes the CSV at the end
+
+
+def test_quickstart_py_writes_a_csv_and_a_png(tmp_path):
+    if not kernel_available():
+        pytest.skip("quickstart relaxes and shears: needs the kernel")
+    r = subprocess.run(
+        [sys.executable, str(REPO / "scripts" / "quickstart.py"), str(tmp_path)],
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "quickstart.csv").stat().st_size > 100
+    assert (tmp_path / "quickstart_foam.png").stat().st_size > 1000
+    assert "wrote" in r.stdout and "G =" in r.stdout
+
+
+def test_quickstart_froth_writes_its_files(tmp_path):
+    if not kernel_available():
+        pytest.skip("needs the kernel")
+    shutil.copy(REPO / "scripts" / "quickstart.froth", tmp_path)
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        s.run_file("quickstart.froth")
+    finally:
+        os.chdir(cwd)
+    for name in ("quickstart.csv", "quickstart_foam.png", "quickstart_stress.png"):
+        assert (tmp_path / name).exists(), name
