@@ -1,6 +1,6 @@
 """Sweep throughput: the same sweep of equal runs on 1 and on 2 local workers.
 
-    /work/venv/bin/python bench/sweep_scaling.py [--runs 8] [--bubbles 64] [--relax 3.5]
+    /work/venv/bin/python bench/sweep_scaling.py [--runs 8] [--bubbles 64] [--relax 7]
 
 Every run is the same script (a 64-bubble Voronoi foam, seed 1, relaxed for a fixed time;
 a ``{copy}`` placeholder in a comment makes the runs distinct, so none is skipped), about
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", type=int, default=8)
     p.add_argument("--bubbles", type=int, default=64)
-    p.add_argument("--relax", type=float, default=3.5)
+    p.add_argument("--relax", type=float, default=7.0)
     args = p.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)

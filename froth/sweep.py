@@ -145,7 +145,8 @@ def plan(template_text: str, grid: dict[str, Sequence], seeds: Sequence[int]) ->
             + " ha"
             + ("ve" if len(unknown) > 1 else "s")
             + " no --grid values",
-            hint="give each with --grid NAME=v1,v2 (a literal block needs a space: `{ info }`)",
+            hint=(f"the grid has {', '.join(names)}; " if names else "")
+            + "give each with --grid NAME=v1,v2 (a literal block needs a space: `{ info }`)",
         )
     unused = [n for n in names if n not in used]
     if unused:
