@@ -4,6 +4,7 @@
     froth run FILE [--json]    run a script, or load a datafile and run its commands
     froth check FILE           load/parse FILE and report, without running dynamics
     froth help [CMD]           the command list or one command's page
+    froth sweep TEMPLATE ...   a parameter sweep (froth.sweep, docs/sweep.md)
 
 Exit status: 0 success, 1 a user error (message `file:line:col: ...` with a caret on
 stderr), 2 an internal error, 130 interrupted. No Python traceback reaches the user unless
@@ -26,7 +27,9 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="froth",
         description="froth: a scripted geometry kernel for 2D dry foams.",
-        epilog="`froth help` lists the commands of the language.",
+        epilog="`froth help` lists the commands of the language; "
+        "`froth sweep TEMPLATE --grid NAME=v1,v2 --seeds 1-3 --out r.csv` runs a parameter "
+        "sweep (docs/sweep.md).",
     )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks of internal errors")
     p.add_argument("--version", action="store_true", help="print the version and exit")
@@ -161,6 +164,8 @@ def _help(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
+    if argv and argv[0] == "sweep":  # froth.sweep parses its own options
+        return _guard(lambda: _sweep(argv[1:]), debug)
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:
@@ -170,7 +175,8 @@ def main(argv: list[str] | None = None) -> int:
 
         print(f"froth {__version__}")
         return EXIT_OK
-    try:
+
+    def action() -> int:
         if args.action == "run":
             return _run(args)
         if args.action == "check":
@@ -180,6 +186,22 @@ def main(argv: list[str] | None = None) -> int:
         from .repl import main as repl_main
 
         return repl_main(debug=debug)
+
+    return _guard(action, debug)
+
+
+def _sweep(argv: list[str]) -> int:
+    from . import sweep
+
+    return int(sweep.main(argv) or 0)
+
+
+def _guard(action, debug: bool) -> int:
+    """Run ``action``; turn every failure into a message and an exit status."""
+    try:
+        return action()
+    except SystemExit as exit_:
+        return exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
     except FrothInterrupted as err:
         print(f"froth: {err}", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -142,6 +142,12 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
 
     token = getattr(err, "token", None)
     expected = set(getattr(err, "expected", ()) or ())
+    if re.match(r"\s*for\b", line_text, flags=re.I) and ".." in line_text:
+        return FrothError(
+            "a range is written `for VAR = A to B [step C]`",
+            loc,
+            hint="or `for VAR in V1, V2, ...`",
+        )
     prefix = _statement_prefix(line_text, column)
     words = prefix.split()
     if token is not None and token.type == "$END":

@@ -203,3 +203,30 @@ def test_the_external_contract_check():
     )
     assert r.returncode == 0, r.stdout + r.stderr
     assert "every name in the contract is honoured" in r.stdout
+
+
+def test_ctrl_c_during_froth_run_exits_130_without_a_traceback(tmp_path):
+    import signal
+    import time
+
+    write(tmp_path, "long.froth", "x = 0\nrepeat 100000000 { x = x + 1 }\n")
+    proc = subprocess.Popen(
+        [*froth_exe(), "run", "long.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+
+
+def test_froth_sweep_is_dispatched_to_froth_sweep():
+    r = froth("sweep", "--help")
+    assert r.returncode == 0 and "--grid" in r.stdout
+    r = froth("sweep", "no-such-template.froth", "--out", "x.csv")
+    assert r.returncode != 0 and "Traceback" not in r.stderr

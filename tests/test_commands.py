@@ -82,6 +82,11 @@ def test_for_list_of_values_and_empty_range(quiet):
     assert q.text.split() == ["0.5", "1", "2", "2"]
 
 
+def test_for_with_dots_explains_the_range_syntax(quiet):
+    err = error_of(quiet(), "for i in 1..5 { print i }")
+    assert "for VAR = A to B" in err.message and err.loc.line == 1
+
+
 def test_for_step_zero_is_an_error(quiet):
     err = error_of(quiet(), "for i = 1 to 2 step 0 { print i }")
     assert "step" in err.message and err.loc.line == 1
