@@ -229,6 +229,12 @@ def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
     return info
 
 
+@pytest.fixture(autouse=True)
+def _in_tmp(tmp_path, monkeypatch):
+    """A blow-up dumps its last good state into the working directory: keep it out of the repo."""
+    monkeypatch.chdir(tmp_path)
+
+
 # ----------------------------------------------------------------------------- the matrix
 PHYSICS = list(itertools.product(E_HATS, MU_HATS, RATES, C_WS))
 MATRIX = [(f, *p, None) for f in FOAMS for p in PHYSICS] + [
@@ -315,6 +321,10 @@ def table(results: list[dict]) -> str:
 
 
 if __name__ == "__main__":
+    import os
+    import tempfile
+
+    os.chdir(tempfile.mkdtemp(prefix="froth-extremes-"))  # where a blow-up would dump
     t_start = time.perf_counter()
     results = []
     for c in MATRIX:
@@ -328,3 +338,46 @@ if __name__ == "__main__":
             f"  {_id(tuple(r[k] for k in ('foam', 'E_hat', 'mu_hat', 'rate', 'C_w', 'dt_set')))}"
             f" {r['wall_s']:.1f} s, {r['steps']} steps, strain {r['strain']:.3g}"
         )
+
+
+# ----------------------------------------------------------------------------- kernel bugs found
+# Both found by running the extreme corner E_hat = 5, mu_hat = 10, rate 10 for longer than the
+# matrix does, on the clustered foam (n = 30, mu2 = 0.5). Reported to the lead; the xfails are
+# strict, so a fix shows up as XPASS and the marker must go.
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="kernel bug: dt auto is chosen once per command; over a long shear the tensions "
+    "grow (gamma_max 1.6 -> 6) and the curvature limit falls below the step in use",
+)
+def test_auto_step_stays_below_the_curvature_limit_through_a_long_shear():
+    foam = base_foam("n30-mu2-0.5").copy()
+    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
+    dynamics.relax(foam, s, time=0.01)
+    out = dynamics.shear(foam, s, 3.0, rate=10.0)
+    # measured: dt = 5.09e-5 (0.7 x the gas limit at the start), curvature limit at strain 3
+    # 3.65e-5 — a step that `set dt 5.09e-5` would have been refused for
+    end = dynamics.stability_limits(foam, s)
+    assert out["dt"] <= end.curvature
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=StabilityError,
+    reason="kernel bug: a one-segment film whose T1 is blocked (the four bubbles around it "
+    "are not distinct) shrinks far below l_min (to 2e-5) keeping its surfactant, so Gamma "
+    "rises and gamma = 1 - E_hat ln Gamma goes to -17; the run blows up at strain 6.31 with dt "
+    "auto, and the message names the curvature limit",
+)
+def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
+    foam = base_foam("n30-mu2-0.5").copy()
+    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
+    m0 = geometry.surfactant_mass(foam)
+    dynamics.relax(foam, s, time=0.01)
+    try:
+        dynamics.shear(foam, s, 8.0, rate=10.0)
+    finally:
+        check_invariants(foam, m0)  # the last good state is intact either way
+    assert np.all(geometry.seg_tensions(foam, s.E_hat) > 0)
