@@ -48,9 +48,10 @@ def test_fig3_quick_writes_its_outputs(fig3_quick):
     out, summary = fig3_quick
     assert summary["quick"] is True
     assert summary["rates"] == [0.3, 1.0]
-    for name in ("summary.csv", "summary.json", "t1_events.csv", "fig3.png", "fig3_uniform.png"):
+    for name in ("summary.csv", "summary.json", "t1_events.csv", "fig3.png", "fig3_rates.png"):
         assert (out / name).stat().st_size > 0, name
     assert (out / "fig3_foam.png").stat().st_size > 0
+    assert (out / "fig3_uniform.png").stat().st_size > 0
     # the JSON on stdout is the one written to the out directory
     assert json.loads((out / "summary.json").read_text()) == summary
     for rate in summary["rates"]:
@@ -105,3 +106,21 @@ def test_fig3_quick_viscous_stress_grows_with_rate(fig3_quick):
         d = read_csv(str(out / f"stress_strain_rate{rate:g}_seed0.csv"))
         stress.append(np.interp(at, d["strain"], d["sxy"]))
     assert stress[1] > stress[0]
+
+
+def test_fig3_replot_redraws_the_figures_from_the_tables(fig3_quick):
+    # --replot reads only OUT's tables: the figures come back and the summary is unchanged
+    out, summary = fig3_quick
+    for name in ("fig3.png", "fig3_uniform.png", "fig3_rates.png"):
+        (out / name).unlink()
+    proc = subprocess.run(
+        [sys.executable, FIG3, str(out), "--replot"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads(proc.stdout) == summary
+    for name in ("fig3.png", "fig3_uniform.png", "fig3_rates.png"):
+        assert (out / name).stat().st_size > 0, name

@@ -13,6 +13,7 @@ Zaccagnino & Cox, Soft Matter 16, 8861 (2020). Everything here drives froth's Py
     average_runs(metrics)                   mean/std of every metric over seeds
     common_grid(runs, key)                  curves of several seeds on one strain grid
     write_csv(path, columns)                a dict of equal-length arrays as a CSV table
+    read_csv(path)                          such a table back as float arrays
 
 Stresses are froth's: sigma / (gamma_eq / sqrt(A_av)) by Eq. 7 with each film counted once
 (docs/analysis.md). Strains are dimensionless, times in units of lambda (T_lambda = A_av here).
@@ -260,6 +261,14 @@ def write_csv(path: str | os.PathLike, columns: dict[str, Sequence]) -> str:
         for i in range(n.pop()):
             w.writerow([_fmt(columns[k][i]) for k in names])
     return os.fspath(path)
+
+
+def read_csv(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """A table written by ``write_csv`` (all numeric) back as float arrays by column."""
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    head, body = rows[0], rows[1:]
+    return {k: np.array([float(r[i]) for r in body], dtype=float) for i, k in enumerate(head)}
 
 
 def _fmt(v) -> str:

@@ -13,11 +13,13 @@ Outputs in OUT (default out/fig3/):
 and the figures (default docs/img/fig3*.png for a full run, OUT/fig3*.png with --quick):
     fig3.png          sigma_xy vs strain for the rates, small-strain inset with the G fits
     fig3_uniform.png  actual tensions vs uniform tension gamma_av per rate (as Figs. 4-5)
+    fig3_rates.png    G, sigma_M and sigma_Y against rate (as Figs. 6-7)
     fig3_foam.png     the relaxed foam, and the foam after the fastest shear
 
     python scripts/paper/fig3.py                 # full size, 1 seed (~4-5 min on one core)
     python scripts/paper/fig3.py --seeds 3       # averaged over 3 seeds, error bars
     python scripts/paper/fig3.py --quick         # n = 60, rates 0.3 and 1 to strain 2.5
+    python scripts/paper/fig3.py OUT --replot    # redraw the figures from OUT's tables
 
 The JSON summary is printed on stdout at the end (progress goes to stderr).
 """
@@ -67,7 +69,12 @@ def parse(argv=None) -> argparse.Namespace:
     p.add_argument("--relax-tol", type=float, default=1e-3, help="relax until speed < (1e-3)")
     p.add_argument("--d-strain", type=float, default=1e-3, help="strain between rows (1e-3)")
     p.add_argument("--figures", default=None, help="figure directory (docs/img; OUT if quick)")
+    p.add_argument(
+        "--replot", action="store_true", help="redraw the figures from OUT's tables, no run"
+    )
     a = p.parse_args(argv)
+    if a.replot:
+        return a
     if a.quick:
         a.n = a.n or 60
         a.rates = a.rates or [0.3, 1.0]
@@ -229,8 +236,89 @@ def draw_uniform(args, by_rate: dict, path: str) -> None:
     fig.savefig(path, dpi=90)
 
 
+def draw_rates(args, by_rate: dict, path: str) -> None:
+    """G, sigma_M and sigma_Y against rate (as the paper's Figs. 6 and 7). Error bars: the
+    seed-to-seed std with several seeds; with one, G's fit stderr, and for sigma_Y the spread
+    of the stress for strain > 3 (the paper's Fig. 7 bars)."""
+    rates = np.array(args.rates)
+    avg = [by_rate[r]["avg"] for r in args.rates]
+    several = avg[0]["n_seeds"] > 1
+
+    def col(k):
+        return np.array([a[k] if a.get(k) is not None else np.nan for a in avg], dtype=float)
+
+    def err(k, single):
+        return col(k + "_sd") if several else (col(single) if single else None)
+
+    fig = Figure(figsize=(8.0, 3.4), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 2, 1)
+    ax.errorbar(rates, col("G"), yerr=err("G", "G_err"), fmt="o-", capsize=3, label="G")
+    ax.plot(rates, col("G_uniform"), "s--", mfc="none", label="G, uniform tension γ_av")
+    ax.set_xlabel("shear rate ε̇")
+    ax.set_ylabel("G / (γ_eq / √A_av)")
+    ax.set_title("shear modulus over 0.05 ≤ ε ≤ 0.35", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    ax = fig.add_subplot(1, 2, 2)
+    ax.errorbar(rates, col("sigma_M"), yerr=err("sigma_M", None), fmt="v-", capsize=3, label="σ_M")
+    ax.errorbar(
+        rates,
+        col("sigma_Y"),
+        yerr=err("sigma_Y", "sigma_Y_std"),
+        fmt="o-",
+        capsize=3,
+        label=f"σ_Y (mean for ε > {avg[0]['yield_after']:.3g})",
+    )
+    ax.set_xlabel("shear rate ε̇")
+    ax.set_ylabel("σ / (γ_eq / √A_av)")
+    bars = "bars: seed-to-seed std" if several else "bars: G fit stderr, spread of σ for σ_Y"
+    ax.set_title(f"overshoot and plateau, {avg[0]['n_seeds']} seed(s)\n{bars}", fontsize=8)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+
+
+def draw_figures(args, by_rate: dict) -> list[str]:
+    paths = [os.path.join(args.figures, f"fig3{s}.png") for s in ("", "_uniform", "_rates")]
+    draw_fig3(args, by_rate, paths[0])
+    draw_uniform(args, by_rate, paths[1])
+    draw_rates(args, by_rate, paths[2])
+    return paths
+
+
+def replot(args) -> dict:
+    """Redraw fig3.png, fig3_uniform.png and fig3_rates.png from a finished run's OUT tables
+    (summary.json, the per-seed CSVs, t1_events.csv); the foam picture needs the foams."""
+    with open(os.path.join(args.out, "summary.json")) as fh:
+        summary = json.load(fh)
+    for k in ("n", "area", "E_hat", "mu_hat", "rates", "quick"):
+        setattr(args, k, summary[k])
+    args.mu2 = summary["mu2_target"]
+    args.d_strain = summary.get("d_strain", 1e-3)
+    if args.figures is None:
+        args.figures = args.out if args.quick else os.path.join(REPO, "docs", "img")
+    os.makedirs(args.figures, exist_ok=True)
+    t1 = common.read_csv(os.path.join(args.out, "t1_events.csv"))
+    by_rate = {}
+    for rate, avg in zip(summary["rates"], summary["per_rate"], strict=True):
+        runs = []
+        for seed in summary["seeds"]:
+            path = os.path.join(args.out, f"stress_strain_rate{rate:g}_seed{seed}.csv")
+            sel = (t1["rate"] == rate) & (t1["seed"] == seed)
+            runs.append({"series": common.read_csv(path), "t1_strains": t1["strain"][sel]})
+        by_rate[rate] = {"runs": runs, "avg": avg}
+    summary["figures"] = draw_figures(args, by_rate) + [os.path.join(args.figures, "fig3_foam.png")]
+    log(f"redrew the figures in {args.figures} from {args.out}")
+    print(json.dumps(summary, indent=1))
+    return summary
+
+
 def main(argv=None) -> dict:
     args = parse(argv)
+    if args.replot:
+        return replot(args)
     started = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
     os.makedirs(args.figures, exist_ok=True)
@@ -258,10 +346,7 @@ def main(argv=None) -> dict:
     summary_cols = {k: [by_rate[r]["avg"][k] for r in args.rates] for k in keys}
     common.write_csv(os.path.join(args.out, "summary.csv"), summary_cols)
 
-    # figures
-    fig3 = os.path.join(args.figures, "fig3.png")
-    draw_fig3(args, by_rate, fig3)
-    draw_uniform(args, by_rate, os.path.join(args.figures, "fig3_uniform.png"))
+    figures = draw_figures(args, by_rate)
 
     gamma_av = float(np.mean([by_rate[r]["avg"]["gamma_av"] for r in args.rates]))
     summary = {
@@ -285,8 +370,8 @@ def main(argv=None) -> dict:
         ],
         "honeycomb_G": common.HONEYCOMB_G,
         "honeycomb_G_gamma_av": common.HONEYCOMB_G * gamma_av,
-        "figures": [fig3, os.path.join(args.figures, "fig3_uniform.png")]
-        + ([os.path.join(args.figures, "fig3_foam.png")]),
+        "d_strain": args.d_strain,
+        "figures": figures + [os.path.join(args.figures, "fig3_foam.png")],
         "out": os.path.abspath(args.out),
         "wall": time.perf_counter() - started,
     }
