@@ -38,7 +38,7 @@ def main(argv=None) -> int:
         f = foam.copy()
         run = dynamics._Run(f, frozen, None, None, "bench", 0)
         t = time.perf_counter()
-        run.run(n, dt, shear_mode=1, rate=1.0)
+        run.run(n * dt, dt, shear_mode=1, rate=1.0)
         return (time.perf_counter() - t) / n
 
     def numpy_run():

@@ -42,6 +42,7 @@ from .mesh import Foam
 from .settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
+RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 ROW_KEYS = (
     "t",
@@ -296,7 +297,7 @@ class _Run:
     # the loop ------------------------------------------------------------------
     def run(
         self,
-        nsteps: int,
+        duration: float,
         dt: float,
         shear_mode: int = 0,
         rate: float = 0.0,
@@ -306,21 +307,39 @@ class _Run:
         strain0: float = 0.0,
         tol: float = 0.0,
     ) -> bool:
-        """Take nsteps steps (or stop early when settled, tol > 0). True if settled."""
+        """Evolve for ``duration`` (or stop early when settled, tol > 0). True if settled.
+
+        The stability limits are re-evaluated every RECHECK steps: tensions grow in a long
+        shear and the curvature limit with them. With dt auto the step follows the limits;
+        a user-set step that a limit has overtaken stops the run with the limit named.
+        """
         foam, s = self.foam, self.s
         every = int(s.record_every) if self.recorder is not None else 0
-        done = 0
+        t_end = foam.time + duration
         stuck = 0
         settled = False
-        self._progress_open(nsteps)
+        since_check = 0
+        self.dt_min = min(getattr(self, "dt_min", dt), dt)
+        self._progress_open(int(math.ceil(duration / dt - 1e-9)))
         try:
-            while done < nsteps:
+            while True:
+                remaining = t_end - foam.time
+                left = int(math.ceil(remaining / dt - 1e-6)) if remaining > 0 else 0
+                if left <= 0:
+                    break
                 if self.interrupt is not None and self.interrupt.is_set():
                     raise FrothInterrupted(
                         f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam is "
                         "intact (last completed step)"
                     )
-                n = min(CHUNK, nsteps - done)
+                if since_check >= RECHECK:
+                    since_check = 0
+                    dt = self._recheck(dt)
+                    left = max(1, int(math.ceil(remaining / dt - 1e-6)))
+                self.dt_last = dt
+                n = min(CHUNK, left)
+                # land exactly on t_end: the last steps share what is left
+                step_dt = remaining / left if left <= CHUNK else dt
                 rows = np.zeros((n // max(every, 1) + 2 if every else 1, kernel.ROW_WIDTH))
                 mass = foam.seg_mass
                 pos = foam.pos
@@ -351,7 +370,7 @@ class _Run:
                     float(s.get("lambda")),
                     float(self.dm),
                     self.ring,
-                    float(dt),
+                    float(step_dt),
                     float(s.l_min),
                     float(s.l_max),
                     bool(s.vertex_pressure),
@@ -378,8 +397,8 @@ class _Run:
                     self.periods = periods
                 foam.time, foam.strain = t_new, strain_new
                 self.worst_area = max(self.worst_area, worst)
-                done += steps
                 self.steps += steps
+                since_check += steps
                 for r in rows[:nrows]:
                     self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
                 self._progress(steps)
@@ -387,7 +406,7 @@ class _Run:
                     settled = True
                     break
                 if status == kernel.BLOWUP:
-                    self._blowup(vmax, dt)
+                    self._blowup(vmax, step_dt)
                 if status == kernel.TOPOLOGY:
                     changed = self._topology()
                     stuck = stuck + 1 if steps == 0 else 0
@@ -403,6 +422,15 @@ class _Run:
         if foam.periods is not None:
             self._wrap()
         return settled
+
+    def _recheck(self, dt: float) -> float:
+        """The step to go on with, given the limits of the foam as it is now."""
+        if self.s.dt == "auto":
+            new_dt, _ = choose_dt(self.foam, self.s)
+            self.dt_min = min(self.dt_min, new_dt)
+            return new_dt
+        choose_dt(self.foam, self.s)  # raises, naming the limit, if dt is now above one
+        return dt
 
     def _blowup(self, vmax: float, dt: float) -> None:
         from .datafile import dump  # the datafile layer writes the rescue state
@@ -444,7 +472,8 @@ class _Run:
         out = {
             "command": command,
             "steps": self.steps,
-            "dt": dt,
+            "dt": float(getattr(self, "dt_last", dt)),  # the step in use at the end
+            "dt_min": float(getattr(self, "dt_min", dt)),
             "dt_reason": why,
             "time": float(self.foam.time),
             "strain": float(self.foam.strain),
@@ -478,14 +507,11 @@ def relax(
     if time is not None:
         if not time >= 0:
             raise FrothError(f"relax time must be non-negative, not {time}")
-        nsteps = int(math.ceil(time / dt - 1e-9)) if time > 0 else 0
-        dt_eff = time / nsteps if nsteps else dt
-        run.run(nsteps, dt_eff)
-        return run.summary("relax", dt_eff, why)
+        run.run(float(time), dt)
+        return run.summary("relax", dt, why)
     if not until > 0:
         raise FrothError(f"relax until needs a positive tolerance, not {until}")
-    nmax = int(math.ceil(settings.max_time / dt))
-    settled = run.run(nmax, dt, tol=float(until))
+    settled = run.run(float(settings.max_time), dt, tol=float(until))
     if not settled:
         sys.stderr.write(
             f"froth: relax until {until:g} stopped at max_time = {settings.max_time:g} before settling\n"
@@ -511,8 +537,7 @@ def shear(
         run = _Run(foam, settings, recorder, interrupt, "shear", 0)
         run._topology()
         dt, why = choose_dt(foam, settings)
-        nmax = int(math.ceil(settings.max_time / dt))
-        settled = run.run(nmax, dt, tol=float(settings.relax_tol))
+        settled = run.run(float(settings.max_time), dt, tol=float(settings.relax_tol))
         return run.summary("shear", dt, why, settled=settled, quasi_static=True)
     rate = float(rate)
     if not rate > 0:
@@ -520,10 +545,8 @@ def shear(
     run = _Run(foam, settings, recorder, interrupt, "shear", 0)
     run._topology()
     dt, why = choose_dt(foam, settings)
-    nsteps = max(1, int(math.ceil(abs(strain) / (rate * dt) - 1e-9)))
-    dt_eff = abs(strain) / (rate * nsteps)
-    run.run(nsteps, dt_eff, shear_mode=1, rate=math.copysign(rate, strain))
-    return run.summary("shear", dt_eff, why, rate=rate)
+    run.run(abs(strain) / rate, dt, shear_mode=1, rate=math.copysign(rate, strain))
+    return run.summary("shear", dt, why, rate=rate)
 
 
 def oscillate(
@@ -543,7 +566,5 @@ def oscillate(
     run._topology()
     dt, why = choose_dt(foam, settings)
     duration = float(cycles) * 2 * math.pi / omega
-    nsteps = max(1, int(math.ceil(duration / dt - 1e-9)))
-    dt_eff = duration / nsteps
-    run.run(nsteps, dt_eff, shear_mode=2, amp=amp, omega=omega, t0=foam.time, strain0=foam.strain)
-    return run.summary("oscillate", dt_eff, why, amp=amp, omega=omega, cycles=cycles)
+    run.run(duration, dt, shear_mode=2, amp=amp, omega=omega, t0=foam.time, strain0=foam.strain)
+    return run.summary("oscillate", dt, why, amp=amp, omega=omega, cycles=cycles)
