@@ -442,8 +442,21 @@ class _Run:
             saved = f"; the last good state is in {path}"
         except Exception as exc:  # noqa: BLE001 - the error below matters more than the dump
             saved = f"; could not save the last good state ({exc})"
+        cause = ""
+        short = [f for f in self.blocked if f < self.foam.n_films]
+        if short:
+            lengths = [
+                float(np.hypot(*self.foam.seg_vectors()[self.foam.film_start[f]])) for f in short
+            ]
+            k = int(np.argmin(lengths))
+            f = short[k]
+            reason = topology.t1_blocked_reason(self.foam, f) or "it is blocked"
+            cause = (
+                f"; film {f} could not T1 ({reason}) and shrank to {lengths[k]:.2g} "
+                f"(l_min = {self.s.l_min:g}), concentrating its surfactant"
+            )
         raise StabilityError(
-            f"the run became unstable at t = {self.foam.time:.6g} (fastest point {vmax:.3g} "
+            f"the run became unstable at t = {self.foam.time:.6g}{cause} (fastest point {vmax:.3g} "
             f"moves more than l_min per step of {dt:.3g}, or a mass went non-positive); "
             f"binding limit: {name} = {value:.3g}{saved}",
             hint="set dt auto, or a smaller dt",
