@@ -129,9 +129,11 @@ def _pointwise(curves, strains, at):
     for e in at:
         k = int(np.argmin(np.abs(strains - e)))
         v = [float(x[k]) for x in curves]
-        d1, d2 = abs(v[0] - v[1]), abs(v[1] - v[2])
-        p = math.log2(d1 / d2) if d1 > 0 and d2 > 0 else float("nan")
-        rows.append({"strain": float(strains[k]), "sxy": v, "p_richardson": p})
+        ps = []
+        for i in range(len(v) - 2):
+            d1, d2 = abs(v[i] - v[i + 1]), abs(v[i + 1] - v[i + 2])
+            ps.append(math.log2(d1 / d2) if d1 > 0 and d2 > 0 else float("nan"))
+        rows.append({"strain": float(strains[k]), "sxy": v, "p_richardson": ps[0], "p_all": ps})
     return rows
 
 
@@ -228,7 +230,7 @@ def lmax_study(
     return res
 
 
-def study(quick: bool = False) -> dict:
+def study(quick: bool = False, lmax_levels: int = 3) -> dict:
     t0 = time.perf_counter()
     if quick:
         foam, report = relaxed_foam(n=40, seed=3, relax_time=2.0)
@@ -237,7 +239,7 @@ def study(quick: bool = False) -> dict:
     else:
         foam, report = relaxed_foam(n=40, seed=3, until=1e-4)
         strain = 0.3
-        lm = (0.12, 0.06, 0.03)
+        lm = (0.12, 0.06, 0.03, 0.015)[:lmax_levels]
     t_relax = time.perf_counter() - t0
     out = {
         "scenario": (
@@ -275,8 +277,15 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--quick", action="store_true", help="the fast version (shorter relax, strain 0.2)"
     )
+    ap.add_argument(
+        "--lmax-levels",
+        type=int,
+        default=3,
+        choices=(3, 4),
+        help="4 adds l_max = 0.015 (all levels then run at its stable dt: a few minutes)",
+    )
     args = ap.parse_args(argv)
-    res = study(quick=args.quick)
+    res = study(quick=args.quick, lmax_levels=args.lmax_levels)
     if args.json:
         print(json.dumps(res))
         return 0
@@ -289,7 +298,7 @@ def main(argv=None) -> int:
     print(f"  T1s during shear: {d['t1_during_shear']}; wall {_fmt(d['wall_s'], '.1f')} s")
     for r in d["pointwise"]:
         print(
-            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {r['p_richardson']:.3f}"
+            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {_fmt(r['p_all'], '.3f')}"
         )
     m = res["lmax_study"]
     print(_table("l_max study", m["l_max"], m, "l_max"))
@@ -298,7 +307,7 @@ def main(argv=None) -> int:
     )
     for r in m["pointwise"]:
         print(
-            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {r['p_richardson']:.3f}"
+            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {_fmt(r['p_all'], '.3f')}"
         )
     for name, r in (("dt", d), ("l_max", m)):
         if "extrapolated_last" in r:

@@ -173,9 +173,7 @@ def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
     s = Settings(E_hat=E_hat, mu_hat=mu_hat, C_w=C_w, progress=False)
     if dt is not None:
         s.set("dt", dt)
-    lims = dynamics.stability_limits(foam, s)
-    binding, value = lims.binding()
-    step = float(dt) if dt is not None else min(s.dt_max, s.safety * value)
+    binding, value = dynamics.stability_limits(foam, s).binding()
     m0 = geometry.surfactant_mass(foam)
     rows = Rows()
     stop = threading.Event()
@@ -197,13 +195,17 @@ def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
         "t1": 0,
     }
     try:
-        out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
-        info["dt"] = out["dt"]
-        # what bound the step the relax chose: dt_max, or the limit its reason names
+        # a zero-time relax remeshes, T1s and picks the step (or refuses a user's dt) ...
+        out = dynamics.relax(foam, s, time=0.0, interrupt=stop)
+        step = out["dt"]
+        info["dt"] = step
+        # what bound it: dt_max, or the limit its reason names
         if "(dt_max" in out["dt_reason"] or "(set;" in out["dt_reason"]:
             info["binding"] = "dt_max" if dt is None else "set"
         else:
             info["binding"] = next(n for n in limit_names() if n in out["dt_reason"]).split(" (")[0]
+        # ... then N_RELAX steps of it
+        out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
         info["steps"] += out["steps"]
         n = shear_steps(foam.n_points, rate, out["dt"])
         strain = min(SHEAR_STRAIN, n * rate * out["dt"])
@@ -342,17 +344,13 @@ if __name__ == "__main__":
 
 # ----------------------------------------------------------------------------- kernel bugs found
 # Both found by running the extreme corner E_hat = 5, mu_hat = 10, rate 10 for longer than the
-# matrix does, on the clustered foam (n = 30, mu2 = 0.5). Reported to the lead; the xfails are
-# strict, so a fix shows up as XPASS and the marker must go.
+# matrix does, on the clustered foam (n = 30, mu2 = 0.5), and reported to the lead.
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="kernel bug: dt auto is chosen once per command; over a long shear the tensions "
-    "grow (gamma_max 1.6 -> 6) and the curvature limit falls below the step in use",
-)
 def test_auto_step_stays_below_the_curvature_limit_through_a_long_shear():
+    # Bug 1 (fails on 7ffae20's kernel, where dt auto was chosen once per command): over a long
+    # shear the tensions grow (gamma_max 1.6 -> 6) and the curvature limit falls below the step
+    # chosen at the start. The kernel must follow the limits during the run.
     foam = base_foam("n30-mu2-0.5").copy()
     s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
     dynamics.relax(foam, s, time=0.01)
@@ -363,6 +361,7 @@ def test_auto_step_stays_below_the_curvature_limit_through_a_long_shear():
     assert out["dt"] <= end.curvature
 
 
+# Bug 2: strict, so a fix shows up as XPASS and the marker must go.
 @pytest.mark.xfail(
     strict=True,
     raises=StabilityError,
