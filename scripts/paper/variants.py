@@ -1,0 +1,117 @@
+"""Runs shared by Figs. 4-7 of Zaccagnino & Cox (2020): the section-3.1 foam sheared with
+different surfactant parameters (E_hat, mu_hat) and rates.
+
+    run_variant(E_hat, mu_hat, rate, strain, n, seed, out)  one sheared run, cached in OUT
+
+A run is keyed by its parameters; its series and metrics are written to OUT as
+``run_E<E>_mu<mu>_rate<R>_strain<S>_n<n>_seed<seed>.csv`` / ``.json`` and reused when the same
+run is asked for again (so fig6.py and fig7.py share work, and a rerun redraws at once).
+The relaxed foam of each (E_hat, mu_hat, n, seed) is relaxed with those parameters, since the
+surfactant distribution at rest depends on them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import common  # noqa: E402
+
+from froth.settings import Settings  # noqa: E402
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+E_VALUES = (2.0, 1.0, 0.5)  # Figs. 4(a-c), 6(a), 7(a) at mu_hat = 1
+MU_VALUES = (1.5, 1.0, 0.5)  # Figs. 5(d-f), 6(b), 7(b) at E_hat = 1
+RELAX_TOL = 1e-3  # the fig3 choice: 30x below the slowest shear's bubble-scale speed
+
+_relaxed: dict = {}
+
+
+def log(tag: str, msg: str) -> None:
+    sys.stderr.write(f"[{tag} {time.strftime('%H:%M:%S')}] {msg}\n")
+    sys.stderr.flush()
+
+
+def settings_for(E_hat: float, mu_hat: float) -> Settings:
+    return Settings(E_hat=E_hat, mu_hat=mu_hat, progress=False)
+
+
+def relaxed_foam(E_hat: float, mu_hat: float, n: int, seed: int, area: float = common.PAPER_AREA):
+    key = (E_hat, mu_hat, n, seed, area)
+    if key not in _relaxed:
+        foam, report = common.paper_foam(seed, n=n, area=area)
+        summary = common.relax_foam(foam, settings_for(E_hat, mu_hat), RELAX_TOL)
+        _relaxed[key] = (foam, report, summary)
+    foam, report, summary = _relaxed[key]
+    return foam.copy(), report, summary
+
+
+def _name(E_hat, mu_hat, rate, strain, n, seed) -> str:
+    return f"run_E{E_hat:g}_mu{mu_hat:g}_rate{rate:g}_strain{strain:g}_n{n}_seed{seed}"
+
+
+def run_variant(
+    E_hat: float,
+    mu_hat: float,
+    rate: float,
+    strain: float,
+    n: int,
+    seed: int,
+    out: str,
+    tag="paper",
+) -> dict:
+    """Shear the relaxed foam; returns {"series": arrays, "metrics": dict}. Cached in ``out``."""
+    os.makedirs(out, exist_ok=True)
+    base = os.path.join(out, _name(E_hat, mu_hat, rate, strain, n, seed))
+    if os.path.exists(base + ".json") and os.path.exists(base + ".csv"):
+        with open(base + ".json") as fh:
+            metrics = json.load(fh)
+        return {"series": common.read_csv(base + ".csv"), "metrics": metrics}
+    foam, report, relax = relaxed_foam(E_hat, mu_hat, n, seed)
+    log(tag, f"E_hat {E_hat:g} mu_hat {mu_hat:g}: shear {strain:g} at rate {rate:g} (n = {n})")
+    run = common.sheared_run(foam, settings_for(E_hat, mu_hat), strain, rate)
+    metrics = common.shear_metrics(run)
+    metrics.update({"E_hat": E_hat, "mu_hat": mu_hat, "n": n, "seed": seed, "mu2": report["mu2"]})
+    metrics["relax_time"] = float(relax["time"])
+    common.write_csv(base + ".csv", run["series"])
+    tmp = base + ".json.tmp"
+    with open(tmp, "w") as fh:
+        json.dump(common.jsonable(metrics), fh, indent=1)
+    os.replace(tmp, base + ".json")
+    log(
+        tag,
+        f"  done in {metrics['wall']:.1f} s: G = {metrics['G']:.4f}, T1s = {metrics['t1_total']}",
+    )
+    return {"series": run["series"], "metrics": metrics}
+
+
+def averaged(E_hat, mu_hat, rate, strain, n, seeds, out, tag="paper") -> dict:
+    """Metrics averaged over seeds (k and k_sd), and the runs themselves."""
+    runs = [run_variant(E_hat, mu_hat, rate, strain, n, s, out, tag) for s in seeds]
+    mean = common.average_runs([r["metrics"] for r in runs])
+    mean.update({"E_hat": E_hat, "mu_hat": mu_hat, "rate": rate})
+    return {"mean": mean, "runs": runs}
+
+
+def figure_path(name: str, quick: bool, out: str) -> str:
+    if quick:
+        return os.path.join(out, name)
+    os.makedirs(os.path.join(REPO, "docs", "img"), exist_ok=True)
+    return os.path.join(REPO, "docs", "img", name)
+
+
+def save(fig, path: str) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=90)
+
+
+def finite(x) -> np.ndarray:
+    return np.asarray(x, dtype=float)
