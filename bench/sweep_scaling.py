@@ -8,7 +8,8 @@ a ``{copy}`` placeholder in a comment makes the runs distinct, so none is skippe
 CSV rewrites included. Prints one JSON object: runs, wall_1, wall_2, speedup (wall_1 /
 wall_2), and for context the mean run time in the workers, the core count and the load
 average before each sweep (other processes on the machine lower the speedup; say so when
-quoting the figure).
+quoting the figure). ``--repeat K`` alternates the two sweeps K times and keeps the fastest
+of each.
 """
 
 from __future__ import annotations
@@ -61,16 +62,25 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs", type=int, default=8)
     p.add_argument("--bubbles", type=int, default=64)
     p.add_argument("--relax", type=float, default=7.0)
+    p.add_argument("--repeat", type=int, default=1, help="alternate 1 and 2 workers; keep the best")
     args = p.parse_args(argv)
-    with tempfile.TemporaryDirectory() as tmp:
-        d = Path(tmp)
-        one = sweep_wall(1, args.runs, args.bubbles, args.relax, d)
-        two = sweep_wall(2, args.runs, args.bubbles, args.relax, d)
+    ones, twos = [], []
+    for _ in range(max(1, args.repeat)):
+        for workers, keep in ((1, ones), (2, twos)):
+            with tempfile.TemporaryDirectory() as tmp:
+                keep.append(sweep_wall(workers, args.runs, args.bubbles, args.relax, Path(tmp)))
+    one = min(ones, key=lambda r: r["wall"])
+    two = min(twos, key=lambda r: r["wall"])
     report = {
         "runs": args.runs,
         "wall_1": round(one["wall"], 3),
         "wall_2": round(two["wall"], 3),
         "speedup": round(one["wall"] / two["wall"], 3),
+        # what the speedup would be had each of the 2 workers run as fast as the single one
+        # (other processes on the machine slow the 2-worker runs): an estimate, not a timing
+        "speedup_if_uncontended": round(
+            one["wall"] / two["wall"] * two["run_time_mean"] / one["run_time_mean"], 3
+        ),
         "run_time_mean_1": round(one["run_time_mean"], 3),
         "run_time_mean_2": round(two["run_time_mean"], 3),
         "cores": local_workers(),
