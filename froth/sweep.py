@@ -94,8 +94,10 @@ def fill(text: str, values: dict[str, str]) -> str:
 
 def value_text(value: object) -> str:
     """How a grid value is written into the script (and into the CSV)."""
-    if isinstance(value, float):
-        return repr(value)
+    if isinstance(value, float):  # numpy floats too: their repr is not a number
+        return repr(float(value))
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):  # numpy scalars
+        value = value.item()
     return str(value).strip()
 
 
@@ -289,7 +291,9 @@ def execute(
         session.interpreter.run_text(script, name, directory=directory)
     except FrothInterrupted as err:
         status = "failed"
-        message = f"timed out after {timeout:g} s (stopped at a safe point): {err}"
+        message = str(err)
+        if timeout is not None:
+            message = f"timed out after {timeout:g} s (stopped at a safe point): {message}"
     except FrothError as err:
         status, message = "failed", str(err)
     except Exception as err:  # noqa: BLE001 - a run's bug is recorded, not raised

@@ -273,6 +273,9 @@ def test_plan_is_the_product_and_blocks_with_spaces_are_not_placeholders():
     assert key == sweep.run_key("x", {"a": "1", "b": "2"}, 3), "settings are sorted in the key"
     assert key != sweep.run_key("x", {"a": "1", "b": "2"}, 4), "the seed is in the key"
     assert sweep.parse_seeds("1,3-5") == [1, 3, 4, 5]
+    np = pytest.importorskip("numpy")
+    (run,) = sweep.plan("set E_hat {E_hat}", {"E_hat": [np.float64(0.25)]}, [0])
+    assert run.script == "set E_hat 0.25", "numpy values are written as plain numbers"
 
 
 def test_flatten_keeps_the_last_result_of_each_command():
