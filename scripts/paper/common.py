@@ -223,13 +223,19 @@ def mean_std(values: Iterable[float]) -> tuple[float, float]:
     return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else math.nan
 
 
+CONSTANT_KEYS = ("rate", "yield_after")
+
+
 def average_runs(metrics: Sequence[dict]) -> dict:
     """Mean and seed-to-seed std of every numeric metric over runs of one rate: each key k
-    becomes k (mean) and k_sd (sample std, nan for a single seed); n_seeds is added."""
+    becomes k (mean) and k_sd (sample std, nan for a single seed); n_seeds is added. A value
+    of CONSTANT_KEYS (the rate, yield_after), the same in every run, is kept as it is."""
     out: dict = {"n_seeds": len(metrics)}
     for k in metrics[0]:
         vals = [m[k] for m in metrics]
-        if all(isinstance(v, (int, float)) for v in vals):
+        if k in CONSTANT_KEYS and all(v == vals[0] for v in vals):
+            out[k] = vals[0]
+        elif all(isinstance(v, (int, float)) for v in vals):
             mean, sd = mean_std(vals)
             out[k] = mean
             out[k + "_sd"] = sd

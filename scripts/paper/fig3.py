@@ -342,7 +342,7 @@ def main(argv=None) -> dict:
             t1_rows["seed"].append(r["seed"])
             t1_rows["strain"].append(float(e))
     common.write_csv(os.path.join(args.out, "t1_events.csv"), t1_rows)
-    keys = [k for k in by_rate[args.rates[0]]["avg"] if k != "rate_sd"]
+    keys = list(by_rate[args.rates[0]]["avg"])
     summary_cols = {k: [by_rate[r]["avg"][k] for r in args.rates] for k in keys}
     common.write_csv(os.path.join(args.out, "summary.csv"), summary_cols)
 
