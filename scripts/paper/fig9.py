@@ -1,0 +1,135 @@
+"""Fig. 9 of Zaccagnino & Cox (Soft Matter 2020): G', G'' against the angular frequency omega.
+
+Section 4.1: the section-4 foam (n = 100, A_av = 0.03, mu2 = 0.11), relaxed, then
+`oscillate 1 OMEGA cycles N` (eps0 = 1) for omega log-spaced from 0.1 to 10; G', G'' by the
+sinusoid fit of Eqs. 8-9 (froth.analysis.moduli_fit) and by the first harmonic
+(froth.analysis.moduli) over the cycles after the first. Panel (a) varies E_hat at
+mu_hat = 1, (b) mu_hat at E_hat = 1.
+
+Cost: a period is 2 pi / omega time units at dt ~ 3.5e-5 (the gas-stiffness limit of this
+foam binds), so omega = 0.1 costs ~1.8 M steps per cycle (~1.5 min at n = 100 on one free
+core) and dominates; cases run cheapest first, and --budget stops starting new ones.
+
+Outputs in OUT (default out/fig9/): moduli.csv (per condition: means and standard errors over
+seeds), runs.csv (per seed), summary.json; the figure fig9.png in docs/img (OUT with --quick).
+Runs are cached in --cache and shared with fig8.py and fig11.py.
+
+    python scripts/paper/fig9.py --quick            # n = 36, omega 0.3 1 3, 2 cycles
+    python scripts/paper/fig9.py --seeds 1          # full size
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import oscillation as osc  # noqa: E402
+
+TAG = "fig9"
+FULL_OMEGAS = tuple(float(w) for w in np.logspace(-1, 1, 5))  # 0.1, 0.316, 1, 3.16, 10
+QUICK_OMEGAS = (0.3, 1.0, 3.0)
+
+
+def parse(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    osc.add_common_args(p, TAG)
+    p.add_argument("--omegas", type=float, nargs="+", default=None, help="angular frequencies")
+    p.add_argument("--amp", type=float, default=1.0, help="strain amplitude eps0 (1)")
+    p.add_argument("--E-values", type=float, nargs="+", default=None, help="(0.5 1 2)")
+    p.add_argument("--mu-values", type=float, nargs="+", default=None, help="(0.5 1 1.5)")
+    p.add_argument("--sets", choices=("all", "base"), default="all", help="base: E = mu = 1")
+    a = p.parse_args(argv)
+    if a.quick:
+        a.omegas = a.omegas or list(QUICK_OMEGAS)
+        a.E_values = a.E_values or [1.0, 2.0]
+        a.mu_values = a.mu_values or [0.5, 1.0]
+    a.omegas = sorted(a.omegas or list(FULL_OMEGAS))
+    a.E_values = a.E_values or list(osc.E_VALUES)
+    a.mu_values = a.mu_values or list(osc.MU_VALUES)
+    if a.sets == "base":
+        a.E_values, a.mu_values = [1.0], [1.0]
+    return osc.finish_args(a, p)
+
+
+def combos(args) -> list[tuple[float, float]]:
+    out = [(1.0, 1.0)]
+    out += [(E, 1.0) for E in args.E_values if E != 1.0]
+    out += [(1.0, mu) for mu in args.mu_values if mu != 1.0]
+    return out
+
+
+def log_slope(x, y) -> float:
+    """Least-squares slope of ln y against ln x (nan with fewer than 2 positive points)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    ok = (x > 0) & (y > 0)
+    if ok.sum() < 2:
+        return math.nan
+    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+
+
+def main(argv=None) -> int:
+    args = parse(argv)
+    cs = combos(args)
+    specs = osc.spec_grid(args, [(E, mu, args.amp, w) for (E, mu) in cs for w in args.omegas])
+    # for a budget: the base seed first, cheap (high omega) runs first within it
+    specs.sort(key=lambda s: (s.seed != args.seed0, (s.E_hat, s.mu_hat) != (1.0, 1.0), s.cost()))
+    runs, missing = osc.run_cases(specs, args, TAG)
+    cols = osc.moduli_table(osc.group(runs))
+    osc.write_csv(os.path.join(args.out, "moduli.csv"), cols)
+    osc.write_runs_csv(os.path.join(args.out, "runs.csv"), runs)
+    fig_path = None
+    if runs:
+        # Fig. 9 is the sinusoid fit (section 4.1); the table carries both
+        plot_cols = dict(cols)
+        fig_path = osc.draw_moduli(
+            plot_cols,
+            cs,
+            "omega",
+            "angular frequency ω",
+            f"Fig. 9: moduli vs frequency, ε0 = {args.amp:g} (G′ filled, G″ open)",
+            os.path.join(args.figures, "fig9.png"),
+        )
+    E, mu, om = (np.asarray(cols[k]) for k in ("E_hat", "mu_hat", "omega"))
+    per_combo = {}
+    for e, m in cs:
+        sel = (E == e) & (mu == m)
+        if not sel.any():
+            continue
+        g1, g2 = np.asarray(cols["G1_fit"])[sel], np.asarray(cols["G2_fit"])[sel]
+        x = om[sel]
+        per_combo[f"E={e:g},mu={m:g}"] = {
+            "omegas": x,
+            "G1_fit": g1,
+            "G2_fit": g2,
+            "G1": np.asarray(cols["G1"])[sel],
+            "G2": np.asarray(cols["G2"])[sel],
+            "G1_sem": np.asarray(cols["G1_sem"])[sel],
+            "G2_sem": np.asarray(cols["G2_sem"])[sel],
+            "I3_I1": np.asarray(cols["I3_I1"])[sel],
+            "t1_per_cycle": np.asarray(cols["t1_per_cycle"])[sel],
+            "n_seeds": np.asarray(cols["n_seeds"])[sel],
+            "G1_above_G2_everywhere": bool(np.all(g1 > g2)),
+            "G2_peak_omega": float(x[int(np.argmax(g2))]),
+            "log_slope_G1": log_slope(x, g1),
+            "log_slope_G2": log_slope(x, g2),
+        }
+    print(
+        osc.summary_json(
+            TAG,
+            args,
+            runs,
+            missing,
+            {"amp": args.amp, "omegas": args.omegas, "figure_png": fig_path, "by_combo": per_combo},
+        )
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
