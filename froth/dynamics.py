@@ -39,23 +39,13 @@ from . import kernel, topology
 from .errors import FrothError, FrothInterrupted, StabilityError
 from .geometry import bubble_areas, mean_area, seg_tensions
 from .mesh import Foam
+from .record import COLUMNS
 from .settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
-ROW_KEYS = (
-    "t",
-    "strain",
-    "sxy",
-    "sxy_uniform",
-    "sxx",
-    "syy",
-    "gamma_av",
-    "t1",
-    "energy",
-    "area_error",
-)
+ROW_KEYS = COLUMNS  # the kernel's record row, in SPEC.md's CSV column order
 
 
 @dataclass
