@@ -10,8 +10,11 @@ from conftest import froth_env, froth_exe, needs_kernel
 
 pexpect = pytest.importorskip("pexpect")
 
-PROMPT = "froth>"
-MORE = r"\.\.\.>"
+# A fresh prompt starts a line; prompt_toolkit also repaints the old prompt line in place
+# when a line is accepted, which must not count as "back at the prompt".
+_ESC = r"(?:\x1b\[[0-9;?]*[A-Za-z])*"
+PROMPT = r"\n" + _ESC + "froth>"
+MORE = r"\n" + _ESC + r"\.\.\.>"
 ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
 
 
@@ -63,17 +66,37 @@ def test_a_command_an_error_and_back_to_the_prompt(repl):
 
 
 def test_tab_completes_commands_and_settings(repl):
-    repl.send("vor\t")
-    repl.expect("voronoi")
-    repl.sendcontrol("c")  # clear the line
+    # what the completed line does shows the completion (the echo is split by redraws)
+    def complete(before_tab: str, after_tab: str) -> None:
+        repl.send(before_tab + "\t")
+        time.sleep(1.0)  # completion runs asynchronously; let it land before more keys
+        repl.send(after_tab + "\r")
+
+    complete("vor", " 6 seed 1")
+    repl.expect(r"mu2_unsmoothed")
     repl.expect(PROMPT)
-    repl.send("set E_h\t")
-    repl.expect("E_hat")
-    repl.send(" 2\r")
+    complete("set E_h", " 2")
+    repl.expect(PROMPT)
+    complete("set pressure ex", "")
     repl.expect(PROMPT)
     repl.sendline("set")
     repl.expect(r"E_hat: 2\b")
+    repl.expect(r"pressure: exact")
     repl.expect(PROMPT)
+
+
+def test_completion_candidates():
+    from froth.repl import _words_for
+    from froth.session import Session
+
+    s = Session()
+    s.run("procedure myproc { print 1 }")
+    assert "voronoi" in _words_for("", s) and "myproc" in _words_for("", s)
+    assert "E_hat" in _words_for("set ", s) and "mu_hat" in _words_for("set m", s)
+    assert _words_for("set pressure ", s) == ["gas", "exact"]
+    assert "relax" in _words_for("help ", s)
+    assert "seed" in _words_for("voronoi 10 ", s)
+    assert "voronoi" in _words_for("repeat 2 { ", s)
 
 
 def test_multi_line_block(repl):
@@ -108,7 +131,13 @@ def test_history_is_recalled_in_a_new_session(tmp_path):
         dimensions=(50, 200),
     )
     child.expect(PROMPT)
-    child.send("\x1b[A")  # up arrow: the previous session's line
+    for _ in range(10):  # the history file loads in the background: retry the up arrow
+        child.send("\x1b[A")  # up arrow: the previous session's line
+        try:
+            child.expect("777", timeout=1.0)
+            break
+        except pexpect.TIMEOUT:
+            continue
     child.send("\r")
     child.expect("777")
     child.expect(PROMPT)
