@@ -31,7 +31,7 @@ def params():
     out = []
     for p in SCRIPTS:
         text = p.read_text()
-        slow = text.startswith("// slow") or is_template(text)
+        slow = text.startswith("// slow")
         out.append(pytest.param(p, id=p.stem, marks=[pytest.mark.slow] if slow else []))
     return out
 
