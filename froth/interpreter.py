@@ -39,7 +39,7 @@ def parser() -> Lark:
     path = importlib.resources.files("froth.grammar").joinpath("commands.lark")
     with importlib.resources.as_file(path) as p:
         return Lark.open(
-            str(p), parser="lalr", propagate_positions=True, maybe_placeholders=True, cache=False
+            str(p), parser="lalr", propagate_positions=True, maybe_placeholders=True, cache=True
         )
 
 
