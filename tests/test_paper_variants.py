@@ -44,3 +44,13 @@ def test_fig6_7_quick(tmp_path):
     assert len(out["rows"]) == 15  # 5 surfactant cases x 3 rates
     for row in out["rows"]:
         assert row["G"] > 0 and row["sigma_Y"] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,figure", [("fig6.py", "fig6.png"), ("fig7.py", "fig7.png")])
+def test_fig6_and_fig7_alone_quick(tmp_path, name, figure):
+    out = run_script(name, tmp_path)
+    # each writes just its own figure
+    assert [Path(p).name for p in out["figures"]] == [figure]
+    for row in out["rows"]:
+        assert row["G"] > 0  # the small-strain slope of a foam under shear is positive
