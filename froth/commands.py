@@ -20,6 +20,8 @@ from lark import Token, Tree
 from .errors import FrothError
 from .settings import REGISTRY
 
+MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
+
 SECTIONS = ("Syntax", "Examples", "Description", "Restrictions", "Related", "Default")
 
 
@@ -678,7 +680,8 @@ def voronoi(ctx, tree: Tree):
 
     ## Restrictions
 
-    N >= 2; S, K are whole numbers >= 0; A > 0. `lloyd` and `mu2` exclude each other.
+    2 <= N <= 1000000; S, K are whole numbers >= 0; A > 0. `lloyd` and `mu2` exclude each
+    other.
 
     ## Related
 
@@ -690,6 +693,10 @@ def voronoi(ctx, tree: Tree):
     """
     opts = _opts(ctx, tree, "voronoi_option")
     n = ctx.integer(tree.children[0], "the number of bubbles", minimum=2)
+    if n > MAX_BUBBLES:
+        raise FrothError(
+            f"voronoi makes at most {MAX_BUBBLES} bubbles, not {n}", ctx.loc(tree.children[0])
+        )
     seed = ctx.integer(opts["seed"], "the seed", minimum=0) if "seed" in opts else 0
     area = ctx.positive(opts["area"], "the area") if "area" in opts else None
     lloyd = ctx.integer(opts["lloyd"], "the Lloyd steps", minimum=0) if "lloyd" in opts else 0
@@ -723,8 +730,8 @@ def honeycomb(ctx, tree: Tree):
 
     ## Restrictions
 
-    NX, NY are whole numbers >= 1; the generator says when a combination of NX, NY and
-    DEG cannot tile a periodic box.
+    NX, NY are whole numbers >= 1 with NX NY <= 1000000; the generator says when a
+    combination of NX, NY and DEG cannot tile a periodic box.
 
     ## Related
 
@@ -737,6 +744,11 @@ def honeycomb(ctx, tree: Tree):
     opts = _opts(ctx, tree, "honeycomb_option")
     nx = ctx.integer(tree.children[0], "NX", minimum=1)
     ny = ctx.integer(tree.children[1], "NY", minimum=1)
+    if nx * ny > MAX_BUBBLES:
+        raise FrothError(
+            f"honeycomb makes at most {MAX_BUBBLES} bubbles, not {nx} x {ny}",
+            ctx.loc(tree.children[0]),
+        )
     area = ctx.positive(opts["area"], "the area") if "area" in opts else None
     angle = ctx.number(opts["angle"]) if "angle" in opts else 0.0
     return ctx.session.honeycomb(nx, ny, area=area, angle=angle)

@@ -347,6 +347,8 @@ def test_generator_argument_errors(quiet):
     assert "not both" in error_of(q, "voronoi 10 lloyd 2 mu2 0.1").message
     assert "twice" in error_of(q, "voronoi 10 seed 1 seed 2").message
     assert "at least 1" in error_of(q, "honeycomb 0 2").message
+    assert "at most" in error_of(q, "voronoi 1e9 seed 1").message
+    assert "at most" in error_of(q, "honeycomb 1e4 1e4").message
 
 
 def test_results_are_json_safe(quiet):
