@@ -216,10 +216,8 @@ class Session:
         result = datafile.load(path)
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
-        if result.ignored:
-            self.notice(
-                f"note: {path}: ignored Surface Evolver settings: {', '.join(result.ignored)}"
-            )
+        for item in result.ignored or ():  # each names its file:line and what was ignored
+            self.notice(f"note: {item}")
         params = getattr(result, "parameters", None) or {}
         for name, value in dict(params).items():
             try:
