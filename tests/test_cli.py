@@ -230,3 +230,18 @@ def test_froth_sweep_is_dispatched_to_froth_sweep():
     assert r.returncode == 0 and "--grid" in r.stdout
     r = froth("sweep", "no-such-template.froth", "--out", "x.csv")
     assert r.returncode != 0 and "Traceback" not in r.stderr
+
+
+def test_an_internal_error_is_one_message_and_exit_2(monkeypatch, capsys, tmp_path):
+    from froth import cli
+
+    def boom(args):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(cli, "_run", boom)
+    assert cli.main(["run", str(tmp_path / "x.froth")]) == 2
+    err = capsys.readouterr().err
+    assert "internal error: RuntimeError: kaboom" in err and "report" in err
+    assert "Traceback" not in err
+    assert cli.main(["run", str(tmp_path / "x.froth"), "--debug"]) == 2
+    assert "Traceback" in capsys.readouterr().err  # only with --debug
