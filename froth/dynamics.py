@@ -37,7 +37,7 @@ import numpy as np
 
 from . import kernel, topology
 from .errors import FrothError, FrothInterrupted, StabilityError
-from .geometry import bubble_areas, mean_area, seg_tensions
+from .geometry import bubble_areas, energy, mean_area, seg_tensions, stress
 from .mesh import Foam
 from .record import COLUMNS
 from .settings import Settings
@@ -411,7 +411,25 @@ class _Run:
             self._progress_close()
         if foam.periods is not None:
             self._wrap()
+        if self.recorder is not None:
+            self.recorder.row(self._state_row())  # the series ends where the run ends
         return settled
+
+    def _state_row(self) -> dict:
+        """A record row of the current state (the kernel records at the start of steps)."""
+        foam, E = self.foam, float(self.s.E_hat)
+        st = stress(foam, E)
+        areas = bubble_areas(foam) if foam.n_bubbles else np.zeros(0)
+        err = np.abs(areas - foam.target_area) / foam.target_area if foam.n_bubbles else [0.0]
+        values = {k: st[k] for k in ("sxy", "sxy_uniform", "sxx", "syy", "gamma_av")}
+        values.update(
+            t=float(foam.time),
+            strain=float(foam.strain),
+            t1=float(len(foam.t1_log)),
+            energy=energy(foam, E),
+            area_error=float(np.max(err)),
+        )
+        return {k: float(values[k]) for k in ROW_KEYS}
 
     def _recheck(self, dt: float) -> float:
         """The step to go on with, given the limits of the foam as it is now."""
