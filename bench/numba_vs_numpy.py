@@ -30,6 +30,7 @@ def main(argv=None) -> int:
     dynamics.relax(foam, s, time=0.3)
     frozen = s.copy()
     frozen.l_min, frozen.l_max = 0.005, 10.0  # no remeshing during the timing
+    frozen.curved_films = False
     dt, n = 5e-5, args.steps
     gas_c = dynamics.gas_constants(foam, s)
     dm = dynamics.d_m(foam, s)

@@ -45,6 +45,7 @@ from .settings import Settings
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
+CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
 ROW_KEYS = COLUMNS  # the kernel's record row, in SPEC.md's CSV column order
 
 
@@ -205,6 +206,8 @@ class _Run:
             foam.box_area if foam.periods is not None else self.a_av * max(foam.n_bubbles, 1)
         )
         self.dm = d_m(foam, settings)
+        # films longer than this always have an interior point (can curve)
+        self.l_curve = CURVE_FACTOR * settings.l_min if settings.curved_films else math.inf
         self.blocked: set[int] = set()
         self.t1_new: list = []
         self.splits = 0
@@ -245,7 +248,7 @@ class _Run:
     def _topology(self) -> bool:
         """Remesh and swap; True if anything changed."""
         foam, s = self.foam, self.s
-        n_split, n_merge = topology.remesh(foam, s.l_min, s.l_max)
+        n_split, n_merge = topology.remesh(foam, s.l_min, s.l_max, self.l_curve)
         self.splits += n_split
         self.merges += n_merge
         changed = bool(n_split or n_merge)
@@ -363,6 +366,7 @@ class _Run:
                     float(step_dt),
                     float(s.l_min),
                     float(s.l_max),
+                    float(self.l_curve),
                     bool(s.vertex_pressure),
                     self.pressure_mode,
                     shear_mode,

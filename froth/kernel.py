@@ -215,6 +215,7 @@ def run_chunk(
     dt,
     l_min,
     l_max,
+    l_curve,
     vertex_pressure,
     pressure_mode,
     shear_mode,
@@ -238,6 +239,7 @@ def run_chunk(
     surfactant (Eqs. 1, 3, 4, 5, 6 of Zaccagnino & Cox 2020). Mutates pos, seg_mass, periods,
     pressure_out in place.
 
+    l_curve: a one-segment film longer than this is handed back to be split (inf: never).
     pressure_mode: 0 none, 1 ideal gas P_b = gas_c[b] / A_b, 2 exact areas (projection).
     p_out: the gas pressure outside an open foam (bubble index -1), the ambient C_w / A_av.
     ring: (V, 3) end segments of each three-film vertex counter-clockwise for the cyclic reading
@@ -276,13 +278,50 @@ def run_chunk(
     nrows = 0
     vmax = 0.0
     worst = 0.0
+    if pressure_mode == 2 and nb > 0:
+        # a topology change (merge, recentred point, T1) moved areas off target: restore them
+        # before anything is recorded
+        _project_areas(
+            pos,
+            seg_a,
+            seg_b,
+            seg_wrap,
+            periods,
+            film_start,
+            bubble_start,
+            bubble_film,
+            bubble_sign,
+            seg_left,
+            seg_right,
+            is_vertex,
+            fixed,
+            target_area,
+            lam,
+            vertex_pressure,
+            torus,
+            dx,
+            dy,
+            ln,
+            areas,
+            err,
+            mult,
+            hsum,
+            mob,
+            g,
+            pres,
+            0.0,
+        )
     for step in range(nsteps):
         _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
         # topology check before moving: the caller remeshes / swaps and calls again
         # seg_single: 0 film of several segments (merge), 1 one-segment film (T1), 2 T1 blocked
         for s in range(S):
             l = ln[s]
-            if l > l_max or (l < l_min and seg_single[s] != 2):
+            if (
+                l > l_max
+                or (l < l_min and seg_single[s] != 2)
+                or (seg_single[s] != 0 and l > l_curve)
+            ):
                 return step, TOPOLOGY, nrows, time, strain, vmax, worst
         # tensions (Eq. 6)
         for s in range(S):
@@ -434,43 +473,36 @@ def run_chunk(
                 seg_mass[s] += dm[s]
         time += dt
         if pressure_mode == 2 and nb > 0:
-            # project onto the area constraints: dx_p = mob_p sum_b c_b grad_p A_b
-            for _it in range(8):
-                _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
-                _areas_from_d(
-                    dx,
-                    dy,
-                    pos,
-                    seg_a,
-                    seg_b,
-                    film_start,
-                    bubble_start,
-                    bubble_film,
-                    bubble_sign,
-                    areas,
-                )
-                emax = 0.0
-                for b in range(nb):
-                    err[b] = target_area[b] - areas[b]
-                    if abs(err[b]) > emax * target_area[b]:
-                        emax = abs(err[b]) / target_area[b]
-                if emax < 1e-13:
-                    break
-                for p in range(P):
-                    hsum[p] = 0.0
-                for s in range(S):
-                    hsum[seg_a[s]] += ln[s]
-                    hsum[seg_b[s]] += ln[s]
-                _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
-                for b in range(nb):
-                    mult[b] = 0.0
-                _cg(err, mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, 1e-14, 500)
-                _apply_k(mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, err)
-                for p in range(P):
-                    pos[p, 0] += mob[p] * g[p, 0]
-                    pos[p, 1] += mob[p] * g[p, 1]
-                for b in range(nb):
-                    pres[b] += mult[b] / dt
+            _project_areas(
+                pos,
+                seg_a,
+                seg_b,
+                seg_wrap,
+                periods,
+                film_start,
+                bubble_start,
+                bubble_film,
+                bubble_sign,
+                seg_left,
+                seg_right,
+                is_vertex,
+                fixed,
+                target_area,
+                lam,
+                vertex_pressure,
+                torus,
+                dx,
+                dy,
+                ln,
+                areas,
+                err,
+                mult,
+                hsum,
+                mob,
+                g,
+                pres,
+                1.0 / dt,
+            )
             for b in range(nb):
                 pressure_out[b] = pres[b]
                 pres[b] = 0.0
@@ -478,6 +510,72 @@ def run_chunk(
         for b in range(nb):
             pressure_out[b] = pres[b]
     return nsteps, DONE, nrows, time, strain, vmax, worst
+
+
+@njit(cache=True, fastmath=FAST)
+def _project_areas(
+    pos,
+    seg_a,
+    seg_b,
+    seg_wrap,
+    periods,
+    film_start,
+    bubble_start,
+    bubble_film,
+    bubble_sign,
+    seg_left,
+    seg_right,
+    is_vertex,
+    fixed,
+    target_area,
+    lam,
+    vertex_pressure,
+    torus,
+    dx,
+    dy,
+    ln,
+    areas,
+    err,
+    mult,
+    hsum,
+    mob,
+    g,
+    pres,
+    pressure_scale,
+):
+    """Project positions onto the area constraints, dx_p = mob_p sum_b c_b grad_p A_b with
+    K c = A0 - A (Newton, until every area is within 1e-13 relative). Adds
+    pressure_scale * c to ``pres`` (the Lagrange multipliers as pressures when it is 1/dt)."""
+    P = len(pos)
+    S = len(seg_a)
+    nb = len(target_area)
+    for _it in range(8):
+        _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+        _areas_from_d(
+            dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, areas
+        )
+        emax = 0.0
+        for b in range(nb):
+            err[b] = target_area[b] - areas[b]
+            if abs(err[b]) > emax * target_area[b]:
+                emax = abs(err[b]) / target_area[b]
+        if emax < 1e-13:
+            return
+        for p in range(P):
+            hsum[p] = 0.0
+        for s in range(S):
+            hsum[seg_a[s]] += ln[s]
+            hsum[seg_b[s]] += ln[s]
+        _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+        for b in range(nb):
+            mult[b] = 0.0
+        _cg(err, mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, 1e-14, 500)
+        _apply_k(mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, err)
+        for p in range(P):
+            pos[p, 0] += mob[p] * g[p, 0]
+            pos[p, 1] += mob[p] * g[p, 1]
+        for b in range(nb):
+            pres[b] += pressure_scale * mult[b]
 
 
 @njit(cache=True, fastmath=FAST)

@@ -92,6 +92,13 @@ _reg(
     "bubble pressures also push vertices (off = the paper's Eq. 4 literally)",
 )
 _reg(
+    "curved_films",
+    "bool",
+    True,
+    "a film longer than 2.2 l_min always has an interior point, so it can curve (off: the "
+    "bounds alone, which leave films up to l_max straight)",
+)
+_reg(
     "relax_tol",
     "float",
     1e-3,

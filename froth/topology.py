@@ -14,7 +14,7 @@ from .mesh import Foam, T1Event
 
 
 @njit(cache=True)
-def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max):
+def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve):
     P = len(pos)
     S = len(seg_a)
     F = len(film_start) - 1
@@ -47,6 +47,9 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
                 extra += int(np.ceil(l / l_max)) - 1
                 needs[f] = True
             elif l < l_min and hi - lo > 1:
+                needs[f] = True
+            elif hi - lo == 1 and l > l_curve:
+                extra += 1
                 needs[f] = True
     newpos = np.empty((P + extra, 2))
     newpos[:P] = pos
@@ -125,8 +128,9 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
             y = newpos[c, 1] - newpos[a, 1] + wxs * periods[0, 1] + wys * periods[1, 1]
             l = np.sqrt(x * x + y * y)
             mtot = ms[i] + ms[i + 1]
-            if l > l_max:
-                # merging would need a split: recentre the shared point instead
+            if l > l_max or (n == 2 and l > l_curve):
+                # merging would need a split (or leave a curvable film straight): recentre the
+                # shared point instead
                 q = pts[i + 1]
                 newpos[q, 0] = newpos[a, 0] + 0.5 * x
                 newpos[q, 1] = newpos[a, 1] + 0.5 * y
@@ -137,7 +141,7 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
                 ms[i] = 0.5 * mtot
                 ms[i + 1] = mtot - ms[i]
                 n_merge += 1
-                # both halves are >= l_max / 2 > l_min, so this segment is now fine
+                # both halves are >= min(l_max, l_curve) / 2 > l_min, so this segment is fine
                 continue
             alive[pts[i + 1]] = False
             wx[i] = wxs
@@ -161,7 +165,9 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
             k = 1
             if l > l_max:
                 k = int(np.ceil(l / l_max))
-                n_split += k - 1
+            if n == 1 and l > l_curve and k < 2:
+                k = 2  # a film long enough to curve gets an interior point
+            n_split += k - 1
             prev = a
             mpart = ms[j] / k
             mleft = ms[j]
@@ -212,9 +218,10 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     )
 
 
-def remesh(foam: Foam, l_min: float, l_max: float) -> tuple[int, int]:
+def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> tuple[int, int]:
     """Split segments longer than l_max and merge those shorter than l_min (inside films of
-    several segments), in place. Returns (splits, merges)."""
+    several segments), in place; a one-segment film longer than l_curve is split in two so it
+    can curve. Returns (splits, merges)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
     pos, newidx, a, b, w, m, start, n_split, n_merge = _remesh(
         foam.pos,
@@ -226,6 +233,7 @@ def remesh(foam: Foam, l_min: float, l_max: float) -> tuple[int, int]:
         periods,
         l_min,
         l_max,
+        l_curve,
     )
     if n_split == 0 and n_merge == 0:
         return 0, 0
