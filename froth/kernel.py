@@ -278,40 +278,46 @@ def run_chunk(
     nrows = 0
     vmax = 0.0
     worst = 0.0
-    if pressure_mode == 2 and nb > 0:
-        # a topology change (merge, recentred point, T1) moved areas off target: restore them
-        # before anything is recorded
-        _project_areas(
-            pos,
-            seg_a,
-            seg_b,
-            seg_wrap,
-            periods,
-            film_start,
-            bubble_start,
-            bubble_film,
-            bubble_sign,
-            seg_left,
-            seg_right,
-            is_vertex,
-            fixed,
-            target_area,
-            lam,
-            vertex_pressure,
-            torus,
-            dx,
-            dy,
-            ln,
-            areas,
-            err,
-            mult,
-            hsum,
-            mob,
-            g,
-            pres,
-            0.0,
-        )
-    for step in range(nsteps):
+    for step in range(nsteps + 1):
+        if pressure_mode == 2 and nb > 0:
+            # project the last step onto the area constraints (at step 0: restore the areas a
+            # topology change (merge, recentred point, T1) moved, before anything is recorded)
+            _project_areas(
+                pos,
+                seg_a,
+                seg_b,
+                seg_wrap,
+                periods,
+                film_start,
+                bubble_start,
+                bubble_film,
+                bubble_sign,
+                seg_left,
+                seg_right,
+                is_vertex,
+                fixed,
+                target_area,
+                lam,
+                vertex_pressure,
+                torus,
+                dx,
+                dy,
+                ln,
+                areas,
+                err,
+                mult,
+                hsum,
+                mob,
+                g,
+                pres,
+                0.0 if step == 0 else 1.0 / dt,
+            )
+            if step > 0:
+                for b in range(nb):
+                    pressure_out[b] = pres[b]
+                    pres[b] = 0.0
+        if step == nsteps:
+            break
         _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
         # topology check before moving: the caller remeshes / swaps and calls again
         # seg_single: 0 film of several segments (merge), 1 one-segment film (T1), 2 T1 blocked
@@ -472,40 +478,6 @@ def run_chunk(
             for s in range(S):
                 seg_mass[s] += dm[s]
         time += dt
-        if pressure_mode == 2 and nb > 0:
-            _project_areas(
-                pos,
-                seg_a,
-                seg_b,
-                seg_wrap,
-                periods,
-                film_start,
-                bubble_start,
-                bubble_film,
-                bubble_sign,
-                seg_left,
-                seg_right,
-                is_vertex,
-                fixed,
-                target_area,
-                lam,
-                vertex_pressure,
-                torus,
-                dx,
-                dy,
-                ln,
-                areas,
-                err,
-                mult,
-                hsum,
-                mob,
-                g,
-                pres,
-                1.0 / dt,
-            )
-            for b in range(nb):
-                pressure_out[b] = pres[b]
-                pres[b] = 0.0
     if pressure_mode == 1:
         for b in range(nb):
             pressure_out[b] = pres[b]
