@@ -14,6 +14,14 @@ from .mesh import Foam, T1Event
 
 
 @njit(cache=True)
+def _vec(pos, a, b, w0, w1, periods):
+    """The vector from point a to point b with wrap (w0, w1): pos[b] + w @ periods - pos[a]."""
+    x = pos[b, 0] - pos[a, 0] + w0 * periods[0, 0] + w1 * periods[1, 0]
+    y = pos[b, 1] - pos[a, 1] + w0 * periods[0, 1] + w1 * periods[1, 1]
+    return x, y
+
+
+@njit(cache=True)
 def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve):
     P = len(pos)
     S = len(seg_a)
@@ -28,20 +36,7 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
         if hi - lo > longest:
             longest = hi - lo
         for s in range(lo, hi):
-            a = seg_a[s]
-            b = seg_b[s]
-            x = (
-                pos[b, 0]
-                - pos[a, 0]
-                + seg_wrap[s, 0] * periods[0, 0]
-                + seg_wrap[s, 1] * periods[1, 0]
-            )
-            y = (
-                pos[b, 1]
-                - pos[a, 1]
-                + seg_wrap[s, 0] * periods[0, 1]
-                + seg_wrap[s, 1] * periods[1, 1]
-            )
+            x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
             l = np.sqrt(x * x + y * y)
             if l > l_max:
                 extra += int(np.ceil(l / l_max)) - 1
@@ -94,8 +89,7 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
             for j in range(n):
                 a = pts[j]
                 b = pts[j + 1]
-                x = newpos[b, 0] - newpos[a, 0] + wx[j] * periods[0, 0] + wy[j] * periods[1, 0]
-                y = newpos[b, 1] - newpos[a, 1] + wx[j] * periods[0, 1] + wy[j] * periods[1, 1]
+                x, y = _vec(newpos, a, b, wx[j], wy[j], periods)
                 l = np.sqrt(x * x + y * y)
                 if l < bestl:
                     bestl = l
@@ -113,19 +107,16 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
                 j1 = best + 1
                 a = pts[j0]
                 b = pts[j0 + 1]
-                x0 = newpos[b, 0] - newpos[a, 0] + wx[j0] * periods[0, 0] + wy[j0] * periods[1, 0]
-                y0 = newpos[b, 1] - newpos[a, 1] + wx[j0] * periods[0, 1] + wy[j0] * periods[1, 1]
+                x0, y0 = _vec(newpos, a, b, wx[j0], wy[j0], periods)
                 a = pts[j1]
                 b = pts[j1 + 1]
-                x1 = newpos[b, 0] - newpos[a, 0] + wx[j1] * periods[0, 0] + wy[j1] * periods[1, 0]
-                y1 = newpos[b, 1] - newpos[a, 1] + wx[j1] * periods[0, 1] + wy[j1] * periods[1, 1]
+                x1, y1 = _vec(newpos, a, b, wx[j1], wy[j1], periods)
                 i = j0 if x0 * x0 + y0 * y0 < x1 * x1 + y1 * y1 else best
             a = pts[i]
             c = pts[i + 2]
             wxs = wx[i] + wx[i + 1]
             wys = wy[i] + wy[i + 1]
-            x = newpos[c, 0] - newpos[a, 0] + wxs * periods[0, 0] + wys * periods[1, 0]
-            y = newpos[c, 1] - newpos[a, 1] + wxs * periods[0, 1] + wys * periods[1, 1]
+            x, y = _vec(newpos, a, c, wxs, wys, periods)
             l = np.sqrt(x * x + y * y)
             mtot = ms[i] + ms[i + 1]
             if l > l_max or (n == 2 and l > l_curve):
@@ -159,8 +150,7 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
         for j in range(n):
             a = pts[j]
             b = pts[j + 1]
-            x = newpos[b, 0] - newpos[a, 0] + wx[j] * periods[0, 0] + wy[j] * periods[1, 0]
-            y = newpos[b, 1] - newpos[a, 1] + wx[j] * periods[0, 1] + wy[j] * periods[1, 1]
+            x, y = _vec(newpos, a, b, wx[j], wy[j], periods)
             l = np.sqrt(x * x + y * y)
             k = 1
             if l > l_max:
