@@ -181,9 +181,7 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
 class _Run:
     """One protocol's state: derived per-segment arrays, rebuilt after topology changes."""
 
-    def __init__(
-        self, foam: Foam, settings: Settings, recorder, interrupt, label: str, total_steps: int
-    ):
+    def __init__(self, foam: Foam, settings: Settings, recorder, interrupt, label: str):
         self.foam = foam
         self.s = settings
         self.recorder = recorder
@@ -215,7 +213,6 @@ class _Run:
         self.steps = 0
         self.worst_area = 0.0
         self.label = label
-        self.total_steps = total_steps
         self.started = _time.perf_counter()
         self._bar = None
         self._prepare()
@@ -252,14 +249,11 @@ class _Run:
         self.splits += n_split
         self.merges += n_merge
         changed = bool(n_split or n_merge)
-        lengths = None
         for f in topology.t1_candidates(foam, s.l_min):
             f = int(f)
             if f in self.blocked:
                 continue
-            seg = foam.film_start[f]
-            lengths = foam.seg_vectors()[seg]
-            if math.hypot(*lengths) >= s.l_min:
+            if topology.segment_lengths(foam, [foam.film_start[f]])[0] >= s.l_min:
                 continue
             reason = topology.t1_blocked_reason(foam, f)
             if reason is not None:
@@ -275,8 +269,7 @@ class _Run:
             keep = set()
             for f in self.blocked:
                 if f < foam.n_films and foam.film_start[f + 1] - foam.film_start[f] == 1:
-                    d = foam.seg_vectors()[foam.film_start[f]]
-                    if math.hypot(*d) < s.l_min:
+                    if topology.segment_lengths(foam, [foam.film_start[f]])[0] < s.l_min:
                         keep.add(f)
             self.blocked = keep
         self._prepare()
@@ -457,9 +450,7 @@ class _Run:
         cause = ""
         short = [f for f in self.blocked if f < self.foam.n_films]
         if short:
-            lengths = [
-                float(np.hypot(*self.foam.seg_vectors()[self.foam.film_start[f]])) for f in short
-            ]
+            lengths = topology.segment_lengths(self.foam, self.foam.film_start[short])
             k = int(np.argmin(lengths))
             f = short[k]
             reason = topology.t1_blocked_reason(self.foam, f) or "it is blocked"
@@ -526,7 +517,7 @@ def relax(
     _check_mesh(foam)
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
-    run = _Run(foam, settings, recorder, interrupt, "relax", 0)
+    run = _Run(foam, settings, recorder, interrupt, "relax")
     run._topology()
     dt, why = choose_dt(foam, settings)
     if time is not None:
@@ -559,7 +550,7 @@ def shear(
         foam.pos = foam.pos @ F.T
         foam.periods = foam.periods @ F.T
         foam.strain += strain
-        run = _Run(foam, settings, recorder, interrupt, "shear", 0)
+        run = _Run(foam, settings, recorder, interrupt, "shear")
         run._topology()
         dt, why = choose_dt(foam, settings)
         settled = run.run(float(settings.max_time), dt, tol=float(settings.relax_tol))
@@ -567,7 +558,7 @@ def shear(
     rate = float(rate)
     if not rate > 0:
         raise FrothError(f"shear rate must be positive, not {rate}")
-    run = _Run(foam, settings, recorder, interrupt, "shear", 0)
+    run = _Run(foam, settings, recorder, interrupt, "shear")
     run._topology()
     dt, why = choose_dt(foam, settings)
     run.run(abs(strain) / rate, dt, shear_mode=1, rate=math.copysign(rate, strain))
@@ -587,7 +578,7 @@ def oscillate(
         raise FrothError(f"oscillate needs a positive angular frequency, not {omega}")
     if not cycles > 0:
         raise FrothError(f"oscillate needs a positive number of cycles, not {cycles}")
-    run = _Run(foam, settings, recorder, interrupt, "oscillate", 0)
+    run = _Run(foam, settings, recorder, interrupt, "oscillate")
     run._topology()
     dt, why = choose_dt(foam, settings)
     duration = float(cycles) * 2 * math.pi / omega

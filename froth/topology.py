@@ -337,6 +337,15 @@ def _vectors(foam: Foam, segs: np.ndarray) -> dict[int, np.ndarray]:
     return {int(k): d[i] for i, k in enumerate(segs)}
 
 
+def segment_lengths(foam: Foam, segs) -> np.ndarray:
+    """Lengths of just the segments ``segs`` (an index array), without the whole mesh's."""
+    segs = np.asarray(segs, dtype=np.int64)
+    d = foam.pos[foam.seg_b[segs]] - foam.pos[foam.seg_a[segs]]
+    if foam.periods is not None:
+        d = d + foam.seg_wrap[segs] @ foam.periods
+    return np.hypot(d[:, 0], d[:, 1])
+
+
 def _films_at(v0: np.ndarray, v1: np.ndarray, v: int, skip: int) -> list[int]:
     """Films (other than ``skip``) with an end at vertex v; a film with both ends there once."""
     hits = np.nonzero((v0 == v) | (v1 == v))[0]

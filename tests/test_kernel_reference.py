@@ -25,7 +25,7 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure):
     frozen = s.copy()
     frozen.l_min, frozen.l_max = 0.005, 10.0
     frozen.curved_films = False
-    run = dynamics._Run(foam, frozen, None, None, "test", 0)
+    run = dynamics._Run(foam, frozen, None, None, "test")
     run.run(n * dt, dt, shear_mode=1, rate=rate)
     assert run.splits == run.merges == 0 and not run.t1_new
     gas_c = dynamics.gas_constants(ref, s)
