@@ -5,6 +5,7 @@ mu_hat = 1 and (b) varying mu_hat at E_hat = 1, with a Herschel-Bulkley fit of e
     python scripts/paper/fig6_7.py                    # full size: n = 320, rates 0.1 0.3 1, strain 5
     python scripts/paper/fig6_7.py --only 6           # Fig. 6 only: strain 0.5 is enough for G
     python scripts/paper/fig6_7.py --quick            # n = 60, rates 0.3 1 3, strain 3.5
+    python scripts/paper/fig6_7.py --rates 0.1,0.3,1,3 # a fourth rate for the Herschel-Bulkley fit
 
 Runs are cached in OUT (see variants.py), so Fig. 4-5's rate-1 runs are reused when OUT is
 shared. Writes OUT/summary_fig6_7.csv, docs/img/fig6.png and fig7.png (OUT/ with --quick) and
@@ -67,11 +68,17 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true")
     p.add_argument("--seeds", type=int, default=1)
     p.add_argument("--only", choices=("6", "7"), help="only one figure (6 needs strain 0.5 only)")
+    p.add_argument(
+        "--rates",
+        help="comma-separated shear rates instead of the paper's (a Herschel-Bulkley fit needs 4+)",
+    )
     a = p.parse_args(argv)
     if a.quick:
         n, rates, strain = 60, (0.3, 1.0, 3.0), 3.5
     else:
         n, rates, strain = common.PAPER_N, (0.1, 0.3, 1.0), 5.0
+    if a.rates:
+        rates = tuple(float(r) for r in a.rates.split(","))
     if a.only == "6":
         strain = 0.5
     seeds = list(range(1, a.seeds + 1))
