@@ -38,28 +38,13 @@ def parse(argv=None) -> argparse.Namespace:
     osc.add_common_args(p, TAG)
     p.add_argument("--amps", type=float, nargs="+", default=None, help="eps0 values")
     p.add_argument("--omega", type=float, default=1.0, help="angular frequency (1)")
-    p.add_argument("--E-values", type=float, nargs="+", default=None, help="(0.5 1 2)")
-    p.add_argument("--mu-values", type=float, nargs="+", default=None, help="(0.5 1 1.5)")
-    p.add_argument("--sets", choices=("all", "base"), default="all", help="base: E = mu = 1")
+    osc.add_surfactant_args(p)
     a = p.parse_args(argv)
     if a.quick:
         a.amps = a.amps or list(QUICK_AMPS)
-        a.E_values = a.E_values or [1.0, 2.0]
-        a.mu_values = a.mu_values or [0.5, 1.0]
     a.amps = sorted(a.amps or list(FULL_AMPS))
-    a.E_values = a.E_values or list(osc.E_VALUES)
-    a.mu_values = a.mu_values or list(osc.MU_VALUES)
-    if a.sets == "base":
-        a.E_values, a.mu_values = [1.0], [1.0]
+    osc.finish_surfactant_args(a)
     return osc.finish_args(a, p)
-
-
-def combos(args) -> list[tuple[float, float]]:
-    """(E_hat, mu_hat) pairs: the base (1, 1) first, then panel a's and panel b's others."""
-    out = [(1.0, 1.0)]
-    out += [(E, 1.0) for E in args.E_values if E != 1.0]
-    out += [(1.0, mu) for mu in args.mu_values if mu != 1.0]
-    return out
 
 
 # for a budget: the amplitudes that say most first (the crossover region, then the ends)
@@ -84,7 +69,7 @@ def ordered_specs(args, combos_, amps, omega) -> list[osc.CaseSpec]:
 
 def main(argv=None) -> int:
     args = parse(argv)
-    cs = combos(args)
+    cs = osc.combos(args)
     specs = ordered_specs(args, cs, args.amps, args.omega)
     runs, missing = osc.run_cases(specs, args, TAG)
     groups = osc.group(runs)

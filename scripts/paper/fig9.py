@@ -41,27 +41,13 @@ def parse(argv=None) -> argparse.Namespace:
     osc.add_common_args(p, TAG)
     p.add_argument("--omegas", type=float, nargs="+", default=None, help="angular frequencies")
     p.add_argument("--amp", type=float, default=1.0, help="strain amplitude eps0 (1)")
-    p.add_argument("--E-values", type=float, nargs="+", default=None, help="(0.5 1 2)")
-    p.add_argument("--mu-values", type=float, nargs="+", default=None, help="(0.5 1 1.5)")
-    p.add_argument("--sets", choices=("all", "base"), default="all", help="base: E = mu = 1")
+    osc.add_surfactant_args(p)
     a = p.parse_args(argv)
     if a.quick:
         a.omegas = a.omegas or list(QUICK_OMEGAS)
-        a.E_values = a.E_values or [1.0, 2.0]
-        a.mu_values = a.mu_values or [0.5, 1.0]
     a.omegas = sorted(a.omegas or list(FULL_OMEGAS))
-    a.E_values = a.E_values or list(osc.E_VALUES)
-    a.mu_values = a.mu_values or list(osc.MU_VALUES)
-    if a.sets == "base":
-        a.E_values, a.mu_values = [1.0], [1.0]
+    osc.finish_surfactant_args(a)
     return osc.finish_args(a, p)
-
-
-def combos(args) -> list[tuple[float, float]]:
-    out = [(1.0, 1.0)]
-    out += [(E, 1.0) for E in args.E_values if E != 1.0]
-    out += [(1.0, mu) for mu in args.mu_values if mu != 1.0]
-    return out
 
 
 def log_slope(x, y) -> float:
@@ -75,7 +61,7 @@ def log_slope(x, y) -> float:
 
 def main(argv=None) -> int:
     args = parse(argv)
-    cs = combos(args)
+    cs = osc.combos(args)
     specs = osc.spec_grid(args, [(E, mu, args.amp, w) for (E, mu) in cs for w in args.omegas])
     # for a budget: the base seed first, cheap (high omega) runs first within it
     specs.sort(key=lambda s: (s.seed != args.seed0, (s.E_hat, s.mu_hat) != (1.0, 1.0), s.cost()))

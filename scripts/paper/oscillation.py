@@ -361,6 +361,32 @@ def add_common_args(p: argparse.ArgumentParser, fig: str) -> None:
     )
 
 
+def add_surfactant_args(p: argparse.ArgumentParser) -> None:
+    """The (E_hat, mu_hat) panels of Figs. 9 and 11: --E-values, --mu-values, --sets."""
+    p.add_argument("--E-values", type=float, nargs="+", default=None, help="(0.5 1 2)")
+    p.add_argument("--mu-values", type=float, nargs="+", default=None, help="(0.5 1 1.5)")
+    p.add_argument("--sets", choices=("all", "base"), default="all", help="base: E = mu = 1")
+
+
+def finish_surfactant_args(a: argparse.Namespace) -> None:
+    """Defaults of the surfactant panels (fewer with --quick; --sets base keeps E = mu = 1)."""
+    if a.quick:
+        a.E_values = a.E_values or [1.0, 2.0]
+        a.mu_values = a.mu_values or [0.5, 1.0]
+    a.E_values = a.E_values or list(E_VALUES)
+    a.mu_values = a.mu_values or list(MU_VALUES)
+    if a.sets == "base":
+        a.E_values, a.mu_values = [1.0], [1.0]
+
+
+def combos(args) -> list[tuple[float, float]]:
+    """(E_hat, mu_hat) pairs: the base (1, 1) first, then panel a's and panel b's others."""
+    out = [(1.0, 1.0)]
+    out += [(E, 1.0) for E in args.E_values if E != 1.0]
+    out += [(1.0, mu) for mu in args.mu_values if mu != 1.0]
+    return out
+
+
 def finish_args(a: argparse.Namespace, p: argparse.ArgumentParser) -> argparse.Namespace:
     if a.quick:
         a.n = a.n or QUICK_N
