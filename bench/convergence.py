@@ -39,8 +39,10 @@ import time
 
 import numpy as np
 
-from froth import dynamics, geometry, topology
-from froth.generate import voronoi
+from froth.kernel import protocols as dynamics
+from froth.kernel import topology
+from froth.mesh import geometry
+from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
 RATIO = 5.7  # l_max / l_min, the paper's 0.12 / 0.021

@@ -14,8 +14,9 @@ import json
 import statistics
 import time
 
-from froth import dynamics, reference
-from froth.generate import voronoi
+from froth.kernel import protocols as dynamics
+from froth.kernel import reference
+from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
 

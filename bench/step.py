@@ -16,8 +16,8 @@ import sys
 import time
 
 import froth
-from froth import dynamics
-from froth.generate import voronoi
+from froth.kernel import protocols as dynamics
+from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
 

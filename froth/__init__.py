@@ -10,11 +10,11 @@ The command language is a thin layer over this API::
 
 from __future__ import annotations
 
-from .build import build_foam
-from .errors import FrothError, FrothInterrupted
-from .mesh import Foam
-from .session import Session
-from .settings import Settings
+from froth.errors import FrothError, FrothInterrupted
+from froth.interp.session import Session
+from froth.mesh.build import build_foam
+from froth.mesh.foam import Foam
+from froth.settings import Settings
 
 __version__ = "0.1.0"
 __all__ = [
@@ -34,21 +34,21 @@ __all__ = [
 
 def load(path) -> Foam:
     """The foam of a ``.froth`` or Surface Evolver ``.fe`` datafile."""
-    from .datafile import load as _load
+    from froth.lang.datafile import load as _load
 
     return _load(path).foam
 
 
 def voronoi(n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> Foam:
-    """A periodic Voronoi foam of n bubbles (``froth.generate.voronoi`` also gives its report)."""
-    from .generate import voronoi as _voronoi
+    """A periodic Voronoi foam of n bubbles (``froth.mesh.generate.voronoi`` also gives its report)."""
+    from froth.mesh.generate import voronoi as _voronoi
 
     return _voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)[0]
 
 
 def honeycomb(nx: int, ny: int, area=None, angle: float = 0.0) -> Foam:
-    """A periodic honeycomb of nx x ny hexagons (``froth.generate.honeycomb`` gives the report)."""
-    from .generate import honeycomb as _honeycomb
+    """A periodic honeycomb of nx x ny hexagons (``froth.mesh.generate.honeycomb`` gives the report)."""
+    from froth.mesh.generate import honeycomb as _honeycomb
 
     return _honeycomb(nx, ny, area=area, angle=angle)[0]
 

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .errors import FrothError
+from froth.errors import FrothError
 
 # A record that stops within this fraction of a period short of a whole cycle (float rounding
 # in t = k * 2 pi / omega) still counts the cycle as whole.
@@ -279,7 +279,7 @@ def moduli(t, stress, amp, freq, t0=None) -> tuple[float, float]:
     in stress units. Trapezoid rule; the window's ends are interpolated.
 
     t0: if the oscillation started at t0, i.e. strain = strain0 + amp sin(omega (t - t0)) as
-    ``froth.dynamics.oscillate`` runs it, pass t0 (the phase is then referred to t0 and the
+    ``froth.kernel.protocols.oscillate`` runs it, pass t0 (the phase is then referred to t0 and the
     cycles are counted from max(t[0], t0)). The default None means the contract's
     strain = amp sin(omega t).
     """

@@ -51,4 +51,9 @@ class FrothInterrupted(FrothError):
 
 
 class StabilityError(FrothError):
-    """A run stopped because the explicit step would be (or became) unstable."""
+    """A run stopped because the step would be (or became) unstable. ``foam`` is the last good
+    state when the run had started (the Session writes it to a rescue dump), else None."""
+
+    def __init__(self, message: str, loc=None, hint: str | None = None, foam=None):
+        super().__init__(message, loc, hint)
+        self.foam = foam

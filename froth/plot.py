@@ -14,8 +14,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from .errors import FrothError
-from .mesh import Foam
+from froth.errors import FrothError
+from froth.mesh.foam import Foam
 
 DPI = 100
 # a clipped piece shorter than this fraction of its segment is a touch of a box corner/edge
@@ -139,11 +139,11 @@ def plot_foam(
 ):
     """Draw the foam: films coloured by tension with a colorbar, box outline, equal aspect.
 
-    tension: (S,) segment tensions (default ``froth.geometry.seg_tensions(foam, 0.0)``, the
+    tension: (S,) segment tensions (default ``froth.mesh.geometry.seg_tensions(foam, 0.0)``, the
     films' gamma_eq). Periodic-aware through ``foam_lines``; one LineCollection, so ~10^4
     segments draw in well under a second. Returns the Figure (PNG written to ``path`` if given).
     """
-    from .geometry import seg_tensions
+    from froth.mesh.geometry import seg_tensions
 
     if tension is None:
         tension = seg_tensions(foam, 0.0)
@@ -246,7 +246,7 @@ def plot_flow_curve(rates, sigma_y, sigma_err=None, fit=None, path=None, ax=None
 
     rates, sigma_y, sigma_err: (N,) arrays. fit: a ``froth.analysis.herschel_bulkley`` dict
     to draw σ0 + K rate^n, or True to fit here (weighted by sigma_err)."""
-    from .analysis import herschel_bulkley
+    from froth.analysis import herschel_bulkley
 
     r = np.asarray(rates, dtype=float)
     s = np.asarray(sigma_y, dtype=float)

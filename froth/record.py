@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from .errors import FrothError
+from froth.errors import FrothError
 
 # SPEC.md's CSV columns, in order.
 COLUMNS: tuple[str, ...] = (

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import FrothError
+from froth.errors import FrothError
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import FrothError
+from froth.errors import FrothError
 
 PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
 IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -272,8 +272,8 @@ def execute(
     """
     import io
 
-    from .errors import FrothInterrupted
-    from .session import Session
+    from froth.errors import FrothInterrupted
+    from froth.interp.session import Session
 
     t0 = time.perf_counter()
     session = Session(out=io.StringIO(), err=io.StringIO())
@@ -472,7 +472,7 @@ def _mp_context():
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["froth.sweep", "froth.session"])
+        ctx.set_forkserver_preload(["froth.sweep", "froth.interp.session"])
         return ctx
     return multiprocessing.get_context("spawn")
 

@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 import froth
-from froth import analysis, geometry
+from froth import analysis
+from froth.mesh import geometry
 
 
 def main(out_dir: str = ".") -> int:

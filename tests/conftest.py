@@ -33,7 +33,7 @@ class Quiet:
     """A Session whose human output and notices are captured in ``.out`` / ``.err``."""
 
     def __init__(self, **kw):
-        from froth.session import Session
+        from froth.interp.session import Session
 
         self.out = io.StringIO()
         self.err = io.StringIO()
@@ -82,10 +82,10 @@ def froth_env(**extra) -> dict[str, str]:
 
 @functools.cache
 def kernel_available() -> bool:
-    """True once froth.dynamics really evolves foams (not the 'not available yet' stub)."""
-    from froth import dynamics
+    """True once froth.kernel.protocols really evolves foams (not the 'not available yet' stub)."""
     from froth.errors import FrothError
-    from froth.generate import honeycomb
+    from froth.kernel import protocols as dynamics
+    from froth.mesh.generate import honeycomb
     from froth.settings import Settings
 
     foam, _ = honeycomb(2, 2)

@@ -162,7 +162,7 @@ def test_nonuniform_sampling_offset_start_and_partial_last_cycle():
 
 
 def test_oscillation_started_at_t0_after_a_relaxation():
-    # froth.dynamics.oscillate runs strain = strain0 + amp sin(w (t - t0)) from the foam's
+    # froth.kernel.protocols.oscillate runs strain = strain0 + amp sin(w (t - t0)) from the foam's
     # clock t0. A record of 2.7 time units of relaxation (junk stress) then 3 cycles: with
     # t0 the phase and the cycle count start at t0, and G' = G, G'' = eta w to 1e-9 (uniform
     # samples, whole cycles). Without t0 the phase is off by w t0 = 5.4 rad: G' is wrong by

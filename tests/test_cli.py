@@ -233,7 +233,7 @@ def test_froth_sweep_is_dispatched_to_froth_sweep():
 
 
 def test_an_internal_error_is_one_message_and_exit_2(monkeypatch, capsys, tmp_path):
-    from froth import cli
+    from froth.interp import cli
 
     def boom(args):
         raise RuntimeError("kaboom")

@@ -11,8 +11,8 @@ import pytest
 from conftest import needs_kernel
 
 import froth
-from froth import geometry
 from froth.errors import FrothError, FrothInterrupted
+from froth.mesh import geometry
 from froth.record import COLUMNS, Recorder
 
 
@@ -352,7 +352,7 @@ def test_generator_argument_errors(quiet):
 
 
 def test_results_are_json_safe(quiet):
-    from froth.session import to_json
+    from froth.interp.session import to_json
 
     q = quiet()
     for r in q.run("honeycomb 2 2\ninfo\nstress\nareas\nset"):

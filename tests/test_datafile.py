@@ -9,7 +9,7 @@ import pytest
 from lark import Lark
 
 from froth.errors import FrothError
-from froth.expr import evaluate, evaluate_text, parse
+from froth.lang.expr import evaluate, evaluate_text, parse
 
 # ---------------------------------------------------------------- expressions
 
@@ -80,7 +80,7 @@ def test_expression_rules_import_into_another_grammar():
         %import common.WS
         %ignore WS
     """
-    here = importlib.resources.files("froth.grammar")
+    here = importlib.resources.files("froth.lang")
     parser = Lark(grammar, parser="lalr", import_paths=[str(here)], propagate_positions=True)
     tree = parser.parse("print 1 + x*2, -3^2")
     assert str(tree.children[0].data) == "expr__add"
@@ -100,8 +100,8 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from froth.datafile import is_datafile, load, loads  # noqa: E402
-from froth.geometry import bubble_areas  # noqa: E402
+from froth.lang.datafile import is_datafile, load, loads  # noqa: E402
+from froth.mesh.geometry import bubble_areas  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
 DATA = Path(__file__).parent / "data"

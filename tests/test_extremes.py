@@ -37,9 +37,10 @@ import time
 import numpy as np
 import pytest
 
-from froth import dynamics, geometry
 from froth.errors import FrothError, FrothInterrupted, StabilityError
-from froth.generate import voronoi, voronoi_from_points
+from froth.kernel import protocols as dynamics
+from froth.mesh import geometry
+from froth.mesh.generate import voronoi, voronoi_from_points
 from froth.settings import Settings
 
 E_HATS = (0.0, 0.01, 5.0)

@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from froth.errors import FrothError
-from froth.session import Session
+from froth.interp.session import Session
 
 # Cheap commands and fragments: no dynamics (too slow to fuzz), small foams only.
 WORDS = [

@@ -9,9 +9,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from froth.datafile import LoadResult, loads
 from froth.errors import FrothError
-from froth.mesh import Foam
+from froth.lang.datafile import LoadResult, loads
+from froth.mesh.foam import Foam
 
 BRICKS = (Path(__file__).parent / "data" / "bricks.froth").read_text()
 MESH = BRICKS.split("read")[0]

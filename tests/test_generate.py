@@ -12,9 +12,9 @@ import pytest
 from scipy.spatial import ConvexHull, Voronoi
 
 from froth.errors import FrothError
-from froth.generate import MU2_TOL, honeycomb, voronoi, voronoi_from_points
-from froth.geometry import bubble_areas, film_lengths, mu2, seg_lengths, vertex_angles
-from froth.mesh import Foam
+from froth.mesh.foam import Foam
+from froth.mesh.generate import MU2_TOL, honeycomb, voronoi, voronoi_from_points
+from froth.mesh.geometry import bubble_areas, film_lengths, mu2, seg_lengths, vertex_angles
 
 # Poisson-Voronoi cells in the plane: variance of the area / mean area^2 (Weaire et al. 1986;
 # Kiang's gamma fit gives 2/7 ~ 0.286, the numerical value is 0.2802).
@@ -150,7 +150,7 @@ def test_same_seed_same_foam():
 
 FINGERPRINT = """
 import hashlib
-from froth.generate import honeycomb, voronoi
+from froth.mesh.generate import honeycomb, voronoi
 digest = hashlib.sha256()
 for foam in (voronoi(120, seed=5, mu2=0.15)[0], honeycomb(6, 4, angle=90)[0]):
     for name in foam.__dataclass_fields__:

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from conftest import kernel_available
 
-from froth.session import Session, _plain
+from froth.interp.session import Session, _plain
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 SCENARIOS = sorted(GOLDEN.glob("*.froth"))

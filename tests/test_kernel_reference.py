@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from froth import dynamics, reference
-from froth.generate import voronoi
+from froth.kernel import protocols as dynamics
+from froth.kernel import reference
+from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
 

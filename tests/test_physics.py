@@ -3,15 +3,18 @@ conservation laws and Plateau's laws. Each test states its tolerance and why."""
 
 from __future__ import annotations
 
+import io
 import math
 
 import numpy as np
 import pytest
 
-from froth import dynamics, geometry, topology
-from froth.build import EdgeSpec, VertexSpec, build_foam
 from froth.errors import StabilityError
-from froth.generate import honeycomb, voronoi
+from froth.kernel import protocols as dynamics
+from froth.kernel import topology
+from froth.mesh import geometry
+from froth.mesh.build import EdgeSpec, VertexSpec, build_foam
+from froth.mesh.generate import honeycomb, voronoi
 from froth.settings import Settings
 
 
@@ -255,14 +258,18 @@ def test_auto_step_names_the_gas_limit_when_it_binds():
 
 
 def test_blowup_stops_with_a_message_and_keeps_the_last_good_state(tmp_path, monkeypatch):
+    # the kernel hands back the last good foam; the Session (not the kernel) writes the dump
+    from froth.interp.session import Session
+
     monkeypatch.chdir(tmp_path)
-    foam, _ = voronoi(10, seed=1, area=0.09)
-    s = Settings()
+    session = Session(out=io.StringIO(), err=io.StringIO())
+    session.voronoi(10, seed=1, area=0.09)
     monkeypatch.setattr(dynamics, "choose_dt", lambda foam, settings: (0.05, "forced"))
     with pytest.raises(StabilityError, match="unstable") as err:
-        dynamics.relax(foam, s, time=1.0)
+        session.relax(time=1.0)
+    assert err.value.foam is None  # written, then dropped
     assert "froth-blowup" in str(err.value)
-    assert np.all(np.isfinite(foam.pos))
+    assert np.all(np.isfinite(session.foam.pos))
     assert list(tmp_path.glob("froth-blowup-*.froth"))
 
 
@@ -297,7 +304,7 @@ def test_open_plane_bubble_relaxes_to_a_laplace_circle():
     r = R0 * (1 + 0.05 * np.cos(3 * theta))
     verts = [VertexSpec(i + 1, r[i] * np.cos(t), r[i] * np.sin(t)) for i, t in enumerate(theta)]
     edges = [EdgeSpec(i + 1, i + 1, (i + 1) % n + 1) for i in range(n)]
-    from froth.build import FaceSpec
+    from froth.mesh.build import FaceSpec
 
     foam = build_foam(verts, edges, [FaceSpec(1, list(range(1, n + 1)))])
     s = Settings(E_hat=0.0, l_min=0.01, l_max=0.06)

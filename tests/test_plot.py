@@ -10,9 +10,9 @@ import pytest
 
 from froth import analysis as an
 from froth import plot
-from froth.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from froth.errors import FrothError
-from froth.geometry import bubble_areas, seg_lengths
+from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from froth.mesh.geometry import bubble_areas, seg_lengths
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -169,7 +169,7 @@ def test_rheology_plots_write_pngs(tmp_path):
     sig = np.tanh(3 * eps)
     fig = plot.plot_stress_strain(eps, sig, 0.9 * sig, tmp_path / "ss.png")
     check_png(tmp_path / "ss.png", fig)
-    # a path in third place (no uniform curve) is taken as the path, as froth.session calls it
+    # a path in third place (no uniform curve) is taken as the path, as froth.interp.session calls it
     fig = plot.plot_stress_strain(eps, sig, str(tmp_path / "ss1.png"))
     check_png(tmp_path / "ss1.png", fig)
     fig = plot.plot_stress_strain(

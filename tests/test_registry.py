@@ -7,20 +7,20 @@ from pathlib import Path
 
 import pytest
 
-from froth import commands
-from froth.commands import COMMANDS, SECTIONS, help_text, sections
-from froth.interpreter import parse, parser
+from froth.interp import commands
+from froth.interp.commands import COMMANDS, SECTIONS, help_text, sections
+from froth.interp.interpreter import parse, parser
 
 REPO = Path(__file__).resolve().parent.parent
-GRAMMAR = REPO / "grammar" / "commands.lark"
+GRAMMAR = REPO / "froth" / "lang" / "commands.lark"
 DOCS = REPO / "docs" / "commands"
 
 
 def grammar_commands() -> set[str]:
-    """The alternatives of the `command` rule in grammar/commands.lark."""
+    """The alternatives of the `command` rule in froth/lang/commands.lark."""
     text = GRAMMAR.read_text()
     m = re.search(r"^\?command:(.*?)(?=^\S|\Z)", text, flags=re.S | re.M)
-    assert m, "grammar/commands.lark has no `?command:` rule"
+    assert m, "froth/lang/commands.lark has no `?command:` rule"
     names = {alt.strip() for alt in m.group(1).split("|")}
     names.discard("")
     return names
@@ -49,7 +49,7 @@ def test_help_page_file_matches_the_docstring(name):
     page = DOCS / f"{name}.md"
     assert page.read_text(encoding="utf-8") == help_text(name), (
         f"docs/commands/{name}.md is stale; regenerate with "
-        "`python -c \"import froth.commands as c; c.write_docs('docs/commands')\"`"
+        "`python -c \"import froth.interp.commands as c; c.write_docs('docs/commands')\"`"
     )
 
 

@@ -86,8 +86,8 @@ def test_tab_completes_commands_and_settings(repl):
 
 
 def test_completion_candidates():
-    from froth.repl import _words_for
-    from froth.session import Session
+    from froth.interp.repl import _words_for
+    from froth.interp.session import Session
 
     s = Session()
     s.run("procedure myproc { print 1 }")

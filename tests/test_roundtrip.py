@@ -13,10 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from froth.datafile import dump, dumps_fe, dumps_froth, load, loads
 from froth.errors import FrothError
-from froth.geometry import bubble_areas
-from froth.mesh import Foam
+from froth.lang.datafile import load, loads
+from froth.mesh.foam import Foam
+from froth.mesh.geometry import bubble_areas
+from froth.mesh.writers import dump, dumps_fe, dumps_froth
 from froth.settings import Settings
 
 DATA = Path(__file__).parent / "data"
@@ -263,7 +264,7 @@ def test_a_write_error_midway_leaves_the_old_file(tmp_path, monkeypatch):
 
 def test_a_generated_foam_round_trips():
     """Foams the generator makes (a periodic Voronoi foam) dump exactly."""
-    generate = pytest.importorskip("froth.generate")
+    generate = pytest.importorskip("froth.mesh.generate")
     foam, _ = generate.voronoi(30, seed=1)
     again = loads(dumps_froth(foam, None), "v.froth").foam
     assert again.same_as(foam)

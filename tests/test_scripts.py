@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from conftest import REPO, froth_env, kernel_available
 
-from froth.session import Session
+from froth.interp.session import Session
 
 SCRIPTS = sorted((REPO / "scripts").glob("*.froth"))
 DYNAMICS = ("relax", "shear", "oscillate")

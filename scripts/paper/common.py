@@ -1,7 +1,7 @@
 """Shared helpers for the paper-reproduction scripts (scripts/paper/fig*.py).
 
 Zaccagnino & Cox, Soft Matter 16, 8861 (2020). Everything here drives froth's Python API
-(froth.generate, froth.dynamics, froth.analysis); nothing is specific to one figure:
+(froth.mesh.generate, froth.kernel.protocols, froth.analysis); nothing is specific to one figure:
 
     paper_foam(seed, n, area, mu2)          the section-3.1 Voronoi foam and its report
     relax_foam(foam, settings, tol)         relax until the fastest point is slower than tol
@@ -29,9 +29,10 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from froth import analysis, dynamics
-from froth.generate import voronoi
-from froth.geometry import bubble_areas, energy, stress
+from froth import analysis
+from froth.kernel import protocols as dynamics
+from froth.mesh.generate import voronoi
+from froth.mesh.geometry import bubble_areas, energy, stress
 from froth.record import COLUMNS
 
 # Section 3.1: n = 320 bubbles, A_av = 0.09, mu2(A_b) = 0.22.
@@ -63,7 +64,7 @@ class ArrayRecorder:
 
 def paper_foam(seed: int, n: int = PAPER_N, area: float = PAPER_AREA, mu2: float = PAPER_MU2):
     """The section-3.1 foam: a periodic Voronoi foam of n bubbles of mean area ``area``,
-    Lloyd-smoothed to polydispersity mu2. Returns (foam, report) as froth.generate.voronoi."""
+    Lloyd-smoothed to polydispersity mu2. Returns (foam, report) as froth.mesh.generate.voronoi."""
     return voronoi(n, seed=seed, area=area, mu2=mu2)
 
 
@@ -84,7 +85,7 @@ def record_every_for(rate: float, dt: float, d_strain: float) -> int:
 
 
 def sheared_run(foam, settings, strain: float, rate: float, d_strain: float = 1e-3) -> dict:
-    """Shear ``foam`` in place by ``strain`` at ``rate`` (froth.dynamics.shear, the paper's
+    """Shear ``foam`` in place by ``strain`` at ``rate`` (froth.kernel.protocols.shear, the paper's
     protocol: an affine increment every step, relaxation every step), recording a row every
     ``d_strain`` of strain (a row every settings.record_every steps, chosen here from the step
     the kernel will use). Returns a dict with the recorded arrays (COLUMNS; strain counted from

@@ -40,7 +40,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
 
-from froth.geometry import film_lengths, seg_tensions  # noqa: E402
+from froth.mesh.geometry import film_lengths, seg_tensions  # noqa: E402
 from froth.plot import plot_foam  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 

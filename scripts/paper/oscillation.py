@@ -40,9 +40,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from common import jsonable, write_csv  # noqa: E402  (read-only use of the fig3 helpers)
 
-from froth import analysis, dynamics  # noqa: E402
-from froth.generate import voronoi  # noqa: E402
-from froth.geometry import bubble_areas, energy, stress  # noqa: E402
+from froth import analysis  # noqa: E402
+from froth.kernel import protocols as dynamics  # noqa: E402
+from froth.mesh.generate import voronoi  # noqa: E402
+from froth.mesh.geometry import bubble_areas, energy, stress  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import FrothError, SourceLoc
-from .mesh import Foam
+from froth.errors import FrothError, SourceLoc
+from froth.mesh.foam import Foam
 
 AREA_SUM_RTOL = 1e-8  # bubble areas must tile the torus to this relative precision
 
@@ -287,7 +287,7 @@ def build_foam(
         periods=periods,
     )
 
-    from .geometry import bubble_areas
+    from froth.mesh.geometry import bubble_areas
 
     area = bubble_areas(foam)
     for b, face in enumerate(faces):

@@ -1,6 +1,6 @@
 """Foam generators: periodic Voronoi foams (with Lloyd smoothing to a target mu2) and honeycombs.
 
-Both return ``(foam, report)``: a checked :class:`froth.mesh.Foam` on a rectangular torus whose
+Both return ``(foam, report)``: a checked :class:`froth.mesh.foam.Foam` on a rectangular torus whose
 films are single straight segments (surfactant mass = length, Gamma = 1), and a dict of what
 was generated. See ``docs/generators.md``.
 
@@ -19,11 +19,11 @@ import math
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
-from . import geometry
-from .build import EdgeSpec, FaceSpec, VertexSpec, build_foam
-from .errors import FrothError
-from .geometry import bubble_areas
-from .mesh import Foam
+from froth.errors import FrothError
+from froth.mesh import geometry
+from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from froth.mesh.foam import Foam
+from froth.mesh.geometry import bubble_areas
 
 MU2_TOL = 5e-4  # the mu2 target is met to this absolute tolerance
 MAX_LLOYD = 1000  # full Lloyd steps allowed while chasing a mu2 target

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernel
-from .mesh import Foam
+from froth.mesh import primitives
+from froth.mesh.foam import Foam
 
 
 def seg_lengths(foam: Foam) -> np.ndarray:
@@ -30,7 +30,7 @@ def seg_tensions(foam: Foam, E_hat: float) -> np.ndarray:
 def bubble_areas(foam: Foam) -> np.ndarray:
     """(B,) signed areas of the bubbles (counter-clockwise loops are positive)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    return kernel.bubble_areas(
+    return primitives.bubble_areas(
         foam.pos,
         foam.seg_a,
         foam.seg_b,

@@ -1,7 +1,7 @@
 """The commands: one function per command, registered by name with ``@command``.
 
 Each function gets the running ``Interpreter`` and its parse tree (the grammar rule of the
-same name in grammar/commands.lark), reads its arguments, calls the ``Session`` API and
+same name in froth/lang/commands.lark), reads its arguments, calls the ``Session`` API and
 returns a result dict (printed, or emitted as JSON) or None. Its docstring is the command's
 help page (sections Syntax, Examples, Description, Restrictions, Related, Default): ``help
 NAME`` prints it and docs/commands/NAME.md is generated from it by ``write_docs``.
@@ -17,8 +17,8 @@ from pathlib import Path
 
 from lark import Token, Tree
 
-from .errors import FrothError
-from .settings import REGISTRY
+from froth.errors import FrothError
+from froth.settings import REGISTRY
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
 
@@ -177,10 +177,10 @@ def load(ctx, tree: Tree):
 
     none
     """
-    from . import datafile
+    from froth.lang import datafile
 
     path = ctx.input_path(tree.children[0])
-    from .interpreter import read_text
+    from froth.interp.interpreter import read_text
 
     text = read_text(path, ctx.loc(tree.children[0]))
     if path.lower().endswith(".fe") or datafile.is_datafile(text):
@@ -312,7 +312,7 @@ def set_(ctx, tree: Tree):
     s = ctx.session.settings
     if name_tok is None:
         return {"settings": s.as_dict()}
-    from .settings import lookup
+    from froth.settings import lookup
 
     try:
         setting = lookup(str(name_tok))
@@ -611,7 +611,7 @@ def help_(ctx, tree: Tree):
         return None
     name = canonical(str(name_tok))
     if name is None:
-        from .interpreter import command_names, suggest
+        from froth.interp.interpreter import command_names, suggest
 
         raise FrothError(
             f"no help for '{name_tok}': not a command",
@@ -651,7 +651,7 @@ def quit_(ctx, tree: Tree):
 
     none
     """
-    from .interpreter import QuitScript
+    from froth.interp.interpreter import QuitScript
 
     raise QuitScript()
 

@@ -18,7 +18,7 @@ import os
 import signal
 import sys
 
-from .errors import FrothError, FrothInterrupted
+from froth.errors import FrothError, FrothInterrupted
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -79,7 +79,7 @@ def _pairs(items: list[str], what: str) -> list[tuple[str, str]]:
     return out
 
 
-class _SigintToEvent:
+class SigintToEvent:
     """While active, the first Ctrl-C sets ``event`` (the kernel stops at a safe point);
     a second one raises KeyboardInterrupt."""
 
@@ -105,25 +105,25 @@ class _SigintToEvent:
 
 
 def _run(args) -> int:
-    from .session import Session
+    from froth.interp.session import Session
 
     session = Session(json=args.json)
     for name, value in _pairs(args.set, "set"):
         session.settings.set(name, value)
     if args.var:
-        from .expr import evaluate_text
+        from froth.lang.expr import evaluate_text
 
         for name, value in _pairs(args.var, "var"):
             session.interpreter.globals[name] = evaluate_text(value, {}, f"--var {name}")
-    with _SigintToEvent(session.interrupt):
+    with SigintToEvent(session.interrupt):
         session.run_file(args.file)
     return EXIT_OK
 
 
 def _check(args) -> int:
-    from . import datafile
-    from .interpreter import read_text
-    from .session import Session, format_result, to_json
+    from froth.interp.interpreter import read_text
+    from froth.interp.session import Session, format_result, to_json
+    from froth.lang import datafile
 
     session = Session(json=args.json)
     text = read_text(args.file)
@@ -147,8 +147,8 @@ def _check(args) -> int:
 
 
 def _help(args) -> int:
-    from .commands import canonical, help_text, overview
-    from .interpreter import command_names, suggest
+    from froth.interp.commands import canonical, help_text, overview
+    from froth.interp.interpreter import command_names, suggest
 
     if args.command is None:
         print(overview())
@@ -171,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exit_:
         return int(exit_.code or 0)
     if args.version:
-        from . import __version__
+        from froth import __version__
 
         print(f"froth {__version__}")
         return EXIT_OK
@@ -183,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
             return _check(args)
         if args.action == "help":
             return _help(args)
-        from .repl import main as repl_main
+        from froth.interp.repl import main as repl_main
 
         return repl_main(debug=debug)
 
@@ -191,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _sweep(argv: list[str]) -> int:
-    from . import sweep
+    from froth import sweep
 
     return int(sweep.main(argv) or 0)
 

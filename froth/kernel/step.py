@@ -1,7 +1,7 @@
 """Numba kernels: the hot loops over the mesh arrays. Pure array-in/array-out functions.
 
-See ``froth.mesh`` for the layout. Every function here works on plain arrays so it can be
-compiled once and reused; the Python layer (``froth.dynamics``) owns the state.
+See ``froth.mesh.foam`` for the layout. Every function here works on plain arrays so it can be
+compiled once and reused; the Python layer (``froth.kernel.protocols``) owns the state.
 """
 
 from __future__ import annotations
@@ -9,47 +9,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
+
 # fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN
 FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
-
-
-@njit(cache=True)
-def bubble_areas(
-    pos, seg_a, seg_b, seg_wrap, periods, film_start, bubble_start, bubble_film, bubble_sign
-):
-    """(B,) signed bubble areas by the shoelace formula along each unwrapped loop."""
-    nb = len(bubble_start) - 1
-    out = np.zeros(nb)
-    for b in range(nb):
-        qx = 0.0
-        qy = 0.0
-        first = True
-        acc = 0.0
-        for k in range(bubble_start[b], bubble_start[b + 1]):
-            f = bubble_film[k]
-            sgn = bubble_sign[k]
-            lo = film_start[f]
-            hi = film_start[f + 1]
-            n = hi - lo
-            for j in range(n):
-                s = lo + j if sgn > 0 else hi - 1 - j
-                dx = pos[seg_b[s], 0] - pos[seg_a[s], 0]
-                dy = pos[seg_b[s], 1] - pos[seg_a[s], 1]
-                dx += seg_wrap[s, 0] * periods[0, 0] + seg_wrap[s, 1] * periods[1, 0]
-                dy += seg_wrap[s, 0] * periods[0, 1] + seg_wrap[s, 1] * periods[1, 1]
-                if sgn < 0:
-                    dx = -dx
-                    dy = -dy
-                if first:
-                    p0 = seg_a[s] if sgn > 0 else seg_b[s]
-                    qx = pos[p0, 0]
-                    qy = pos[p0, 1]
-                    first = False
-                acc += qx * dy - qy * dx
-                qx += dx
-                qy += dy
-        out[b] = 0.5 * acc
-    return out
 
 
 @njit(cache=True, fastmath=FAST)

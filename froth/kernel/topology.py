@@ -10,15 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .mesh import Foam, T1Event
-
-
-@njit(cache=True)
-def _vec(pos, a, b, w0, w1, periods):
-    """The vector from point a to point b with wrap (w0, w1): pos[b] + w @ periods - pos[a]."""
-    x = pos[b, 0] - pos[a, 0] + w0 * periods[0, 0] + w1 * periods[1, 0]
-    y = pos[b, 1] - pos[a, 1] + w0 * periods[0, 1] + w1 * periods[1, 1]
-    return x, y
+from froth.mesh.foam import Foam, T1Event
+from froth.mesh.primitives import seg_vector as _vec
 
 
 @njit(cache=True)

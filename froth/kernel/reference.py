@@ -1,4 +1,4 @@
-"""A plain-numpy version of one kernel step: the readable reference for ``froth.kernel``.
+"""A plain-numpy version of one kernel step: the readable reference for ``froth.kernel.step``.
 
 It computes the same forward-Euler step (gas pressure, Eqs. 1, 3, 4, 5, 6 as read in
 docs/physics.md) with whole-array operations and ``np.bincount`` scatters. It is used to check
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import bubble_areas
-from .mesh import Foam
+from froth.mesh.foam import Foam
+from froth.mesh.geometry import bubble_areas
 
 
 def _scatter(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:

@@ -1,5 +1,5 @@
 """Protocols: relax, shear, oscillate — the Viscous Froth with surfactant transport driven in
-time. With froth.topology, the only code that mutates a Foam.
+time. With froth.kernel.topology, the only code that mutates a Foam.
 
     relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None) -> dict
     shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None) -> dict
@@ -28,19 +28,18 @@ How the paper's equations are read (docs/physics.md has the derivations):
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time as _time
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernel, topology
-from .errors import FrothError, FrothInterrupted, StabilityError
-from .geometry import bubble_areas, energy, mean_area, seg_tensions, stress
-from .mesh import Foam
-from .record import COLUMNS
-from .settings import Settings
+from froth.errors import FrothError, FrothInterrupted, StabilityError
+from froth.kernel import step, topology
+from froth.mesh.foam import Foam
+from froth.mesh.geometry import bubble_areas, energy, mean_area, seg_tensions, stress
+from froth.record import COLUMNS
+from froth.settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
@@ -123,7 +122,7 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
     stiffness = gas_constants(foam, settings) / areas**2
     seg_film = foam.seg_film()
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    rate = kernel.gas_rate_max(
+    rate = step.gas_rate_max(
         foam.pos,
         foam.seg_a,
         foam.seg_b,
@@ -326,11 +325,11 @@ class _Run:
                 n = min(CHUNK, left)
                 # land exactly on t_end: the last steps share what is left
                 step_dt = remaining / left if left <= CHUNK else dt
-                rows = np.zeros((n // max(every, 1) + 2 if every else 1, kernel.ROW_WIDTH))
+                rows = np.zeros((n // max(every, 1) + 2 if every else 1, step.ROW_WIDTH))
                 mass = foam.seg_mass
                 pos = foam.pos
                 periods = self.periods.copy()
-                steps, status, nrows, t_new, strain_new, vmax, worst = kernel.run_chunk(
+                steps, status, nrows, t_new, strain_new, vmax, worst = step.run_chunk(
                     pos,
                     foam.seg_a,
                     foam.seg_b,
@@ -389,12 +388,12 @@ class _Run:
                 for r in rows[:nrows]:
                     self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
                 self._progress(steps)
-                if status == kernel.SETTLED:
+                if status == step.SETTLED:
                     settled = True
                     break
-                if status == kernel.BLOWUP:
+                if status == step.BLOWUP:
                     self._blowup(vmax, step_dt)
-                if status == kernel.TOPOLOGY:
+                if status == step.TOPOLOGY:
                     changed = self._topology()
                     stuck = stuck + 1 if steps == 0 else 0
                     if stuck > 20 or (steps == 0 and not changed and stuck > 2):
@@ -438,15 +437,7 @@ class _Run:
         return dt
 
     def _blowup(self, vmax: float, dt: float) -> None:
-        from .datafile import dump  # the datafile layer writes the rescue state
-
-        path = os.path.abspath(f"froth-blowup-t{self.foam.time:.6g}.froth")
         name, value = stability_limits(self.foam, self.s).binding()
-        try:
-            dump(self.foam, self.s, path)
-            saved = f"; the last good state is in {path}"
-        except Exception as exc:  # noqa: BLE001 - the error below matters more than the dump
-            saved = f"; could not save the last good state ({exc})"
         cause = ""
         short = [f for f in self.blocked if f < self.foam.n_films]
         if short:
@@ -461,8 +452,9 @@ class _Run:
         raise StabilityError(
             f"the run became unstable at t = {self.foam.time:.6g}{cause} (fastest point {vmax:.3g} "
             f"moves more than l_min per step of {dt:.3g}, or a mass went non-positive); "
-            f"binding limit: {name} = {value:.3g}{saved}",
+            f"binding limit: {name} = {value:.3g}",
             hint="set dt auto, or a smaller dt",
+            foam=self.foam.copy(),
         )
 
     # progress --------------------------------------------------------------------

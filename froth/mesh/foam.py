@@ -17,7 +17,7 @@ bubbles     ``bubble_start`` (B+1,) offsets into ``bubble_film``/``bubble_sign``
             ``target_area`` (B,).
 box         ``periods`` (2, 2): rows are the period vectors, or None for an open plane.
 
-Indices are not identities: only topology code (``froth.topology``) renumbers.
+Indices are not identities: only topology code (``froth.kernel.topology``) renumbers.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
-"""Parse and run command text (grammar/commands.lark) against a Session.
+"""Parse and run command text (froth/lang/commands.lark) against a Session.
 
 One grammar rule per command; ``Interpreter.visit`` finds the command's registered function
-by the rule's name (``froth.commands.COMMANDS``), so adding a command is one rule, one
+by the rule's name (``froth.interp.commands.COMMANDS``), so adding a command is one rule, one
 decorated function and one help page. Control flow (blocks, repeat, for, if, procedures)
 runs here; errors carry file:line:col and a caret.
 """
@@ -19,9 +19,9 @@ from pathlib import Path
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from . import expr as exprmod
-from .errors import FrothError, FrothInterrupted, SourceLoc
-from .settings import REGISTRY
+from froth.errors import FrothError, FrothInterrupted, SourceLoc
+from froth.lang import expr as exprmod
+from froth.settings import REGISTRY
 
 MAX_CALL_DEPTH = 100
 MAX_INCLUDE_DEPTH = 20
@@ -36,7 +36,7 @@ def parser() -> Lark:
     """The command-language parser (LALR, positions on every node)."""
     import importlib.resources
 
-    path = importlib.resources.files("froth.grammar").joinpath("commands.lark")
+    path = importlib.resources.files("froth.lang").joinpath("commands.lark")
     with importlib.resources.as_file(path) as p:
         return Lark.open(
             str(p), parser="lalr", propagate_positions=True, maybe_placeholders=True, cache=True
@@ -89,7 +89,7 @@ _TOKEN_NAMES = {
 
 
 def command_names() -> list[str]:
-    from .commands import COMMANDS, all_aliases
+    from froth.interp.commands import COMMANDS, all_aliases
 
     return sorted(set(COMMANDS) | set(all_aliases()))
 
@@ -125,7 +125,7 @@ def is_incomplete(text: str) -> bool:
 
 def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     """A friendly FrothError (with caret) for a lark parse failure."""
-    from .commands import COMMANDS, canonical, usage
+    from froth.interp.commands import COMMANDS, canonical, usage
 
     line = getattr(err, "line", None)
     column = getattr(err, "column", None)
@@ -220,7 +220,7 @@ class Procedure:
 
 class Interpreter:
     """Runs parsed command trees. ``visit(tree)`` dispatches by rule name: registered
-    commands go to their function in ``froth.commands``, the rest to methods here."""
+    commands go to their function in ``froth.interp.commands``, the rest to methods here."""
 
     def __init__(self, session) -> None:
         self.session = session
@@ -264,7 +264,7 @@ class Interpreter:
         """Run a script, or load a datafile and run its commands after `read`."""
         text = read_text(path)
         directory = str(Path(path).resolve().parent)
-        from . import datafile
+        from froth.lang import datafile
 
         if path.lower().endswith(".fe") or datafile.is_datafile(text):
             result = self.session._load_datafile(path)
@@ -310,7 +310,7 @@ class Interpreter:
                 self._collect_procedures(subtree, sub, out, depth + 1)
 
     def _check(self, tree: Tree, source: Source, defined: set[str]) -> None:
-        from .commands import COMMANDS
+        from froth.interp.commands import COMMANDS
 
         for node in tree.iter_subtrees():
             if node.data == "set" and node.children and node.children[0] is not None:
@@ -334,7 +334,7 @@ class Interpreter:
 
     # ------------------------------------------------------------ dispatch
     def visit(self, tree: Tree):
-        from .commands import COMMANDS
+        from froth.interp.commands import COMMANDS
 
         cmd = COMMANDS.get(tree.data)
         if cmd is not None:
@@ -493,7 +493,7 @@ class Interpreter:
             self.include_depth -= 1
 
     def define(self, name: str, params: list[str], body: Tree, tok: Token) -> None:
-        from .commands import COMMANDS
+        from froth.interp.commands import COMMANDS
 
         if name.lower() in COMMANDS:
             raise FrothError(f"'{name}' is a command; choose another procedure name", self.loc(tok))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .errors import FrothError, FrothInterrupted
+from froth.errors import FrothError, FrothInterrupted
 
 PROMPT = "froth> "
 CONTINUE = "...> "
@@ -30,8 +30,8 @@ def history_path() -> str:
 
 def _words_for(text_before: str, session) -> list[str]:
     """Completion candidates for the word being typed, given the text before it."""
-    from .commands import COMMANDS, all_aliases
-    from .settings import REGISTRY
+    from froth.interp.commands import COMMANDS, all_aliases
+    from froth.settings import REGISTRY
 
     line = text_before
     for sep in (";", "{", "}"):
@@ -93,11 +93,11 @@ def make_completer(session):
 
 def run_one(session, text: str) -> None:
     """Run one complete input; errors are printed (the session carries on)."""
-    from .cli import _SigintToEvent
+    from froth.interp.cli import SigintToEvent
 
     session.interrupt.clear()
     try:
-        with _SigintToEvent(session.interrupt):
+        with SigintToEvent(session.interrupt):
             session.run(text, filename="<stdin>")
     except FrothInterrupted:
         print("interrupted (the foam is as the last finished step left it)", file=session.err)
@@ -108,7 +108,7 @@ def run_one(session, text: str) -> None:
 
 
 def _incomplete(text: str) -> bool:
-    from .interpreter import is_incomplete
+    from froth.interp.interpreter import is_incomplete
 
     return is_incomplete(text)
 
@@ -117,7 +117,7 @@ def _tty_loop(session, debug: bool) -> int:
     from prompt_toolkit import PromptSession
     from prompt_toolkit.history import FileHistory
 
-    from . import __version__
+    from froth import __version__
 
     try:
         history = FileHistory(history_path())
@@ -205,7 +205,7 @@ def _run_piped(session, text: str, debug: bool) -> bool:
 
 
 def main(debug: bool = False) -> int:
-    from .session import Session
+    from froth.interp.session import Session
 
     session = Session()
     if sys.stdin.isatty() and sys.stdout.isatty():

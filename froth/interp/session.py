@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import geometry
-from .errors import FrothError
-from .mesh import Foam
-from .record import Recorder
-from .settings import Settings
+from froth.errors import FrothError, StabilityError
+from froth.mesh import geometry, writers
+from froth.mesh.foam import Foam
+from froth.record import Recorder
+from froth.settings import Settings
 
 
 def _plain(v: object) -> object:
@@ -105,7 +105,7 @@ class Session:
         self.series_kind: str | None = None  # "relax", "shear" or "oscillate"
         self.series_by_kind: dict[str, dict[str, np.ndarray]] = {}
         self.oscillation: dict | None = None  # amp, omega, t0 of the last oscillate
-        from .interpreter import Interpreter
+        from froth.interp.interpreter import Interpreter
 
         self.interpreter = Interpreter(self)
 
@@ -211,7 +211,7 @@ class Session:
         return result.foam
 
     def _load_datafile(self, path: str):
-        from . import datafile
+        from froth.lang import datafile
 
         result = datafile.load(path)
         for name, value in (result.settings or {}).items():
@@ -229,28 +229,38 @@ class Session:
 
     def dump(self, path: str | os.PathLike) -> str:
         """Write the foam to ``path`` (``.froth`` or ``.fe``, from the extension)."""
-        from . import datafile
-
         foam = self.need_foam()
         path = os.fspath(path)
         ext = Path(path).suffix.lower()
         if ext not in (".froth", ".fe"):
             raise FrothError(f"dump writes .froth or .fe files, not '{ext or path}'")
-        datafile.dump(foam, self.settings, path)
+        writers.dump(foam, self.settings, path)
         return path
+
+    def _rescue(self, err: StabilityError) -> None:
+        """Write the last good foam of a run that blew up, and say where in the message."""
+        if err.foam is None:
+            return
+        path = os.path.abspath(f"froth-blowup-t{err.foam.time:.6g}.froth")
+        try:
+            writers.dump(err.foam, self.settings, path)
+            err.message += f"; the last good state is in {path}"
+        except FrothError as exc:
+            err.message += f"; could not save the last good state ({exc.message})"
+        err.foam = None
 
     # ---------------------------------------------------------------- generators
     def voronoi(self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> dict:
-        """Generate a periodic Voronoi foam of n bubbles (see froth.generate.voronoi)."""
-        from . import generate
+        """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi)."""
+        from froth.mesh import generate
 
         foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
         self.set_foam(foam)
         return {"command": "voronoi", **dict(report or {})}
 
     def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:
-        """Generate a periodic honeycomb of nx x ny hexagons (see froth.generate.honeycomb)."""
-        from . import generate
+        """Generate a periodic honeycomb of nx x ny hexagons (see froth.mesh.generate.honeycomb)."""
+        from froth.mesh import generate
 
         foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
         self.set_foam(foam)
@@ -259,7 +269,7 @@ class Session:
     # ---------------------------------------------------------------- dynamics
     def relax(self, time: float | None = None, until: float | None = None) -> dict:
         """Relax for a time, or until the largest speed is below ``until``."""
-        from . import dynamics
+        from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
         self._begin("relax")
@@ -272,13 +282,16 @@ class Session:
                 recorder=self.recorder,
                 interrupt=self.interrupt,
             )
+        except StabilityError as err:
+            self._rescue(err)
+            raise
         finally:
             self._end("relax")
         return {"command": "relax", **dict(summary or {})}
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
         """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
-        from . import dynamics
+        from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
         self._begin("shear")
@@ -291,13 +304,16 @@ class Session:
                 recorder=self.recorder,
                 interrupt=self.interrupt,
             )
+        except StabilityError as err:
+            self._rescue(err)
+            raise
         finally:
             self._end("shear")
         return {"command": "shear", **dict(summary or {})}
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
         """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
-        from . import dynamics
+        from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
         self.series_kind = None  # every oscillation is its own series
@@ -313,6 +329,9 @@ class Session:
                 recorder=self.recorder,
                 interrupt=self.interrupt,
             )
+        except StabilityError as err:
+            self._rescue(err)
+            raise
         finally:
             self._end("oscillate")
         return {"command": "oscillate", **dict(summary or {})}
@@ -387,7 +406,7 @@ class Session:
         return s
 
     def modulus(self, window: tuple[float, float] = (0.05, 0.35)) -> dict:
-        from . import analysis
+        from froth import analysis
 
         s = self._shear_series("modulus")
         G, stderr = analysis.modulus(s["strain"], s["sxy"], window=window)
@@ -400,7 +419,7 @@ class Session:
         return out
 
     def yield_(self, after: float = 3.0) -> dict:
-        from . import analysis
+        from froth import analysis
 
         s = self._shear_series("yield")
         sigma_M, strain_M = analysis.max_stress(s["strain"], s["sxy"])
@@ -415,7 +434,7 @@ class Session:
         }
 
     def moduli(self) -> dict:
-        from . import analysis
+        from froth import analysis
 
         s = self.series_by_kind.get("oscillate")
         if s is None or self.oscillation is None or len(s["t"]) == 0:
@@ -447,7 +466,7 @@ class Session:
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
         last oscillation's Lissajous loop ("lissajous") to an image file."""
-        from . import plot
+        from froth import plot
 
         path = os.fspath(path)
         kind = kind.lower()

@@ -1,4 +1,4 @@
-"""Arithmetic expressions: the grammar in ``grammar/expr.lark`` and its evaluator.
+"""Arithmetic expressions: the grammar in ``froth/lang/expr.lark`` and its evaluator.
 
 ``parse(text)`` gives a lark tree (see the top of ``expr.lark`` for its shape);
 ``evaluate(tree, env)`` turns it into a float, raising FrothError with the file, line, column
@@ -17,7 +17,7 @@ from functools import cache
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
-from .errors import FrothError, SourceLoc
+from froth.errors import FrothError, SourceLoc
 
 CONSTANTS: dict[str, float] = {"pi": math.pi, "e": math.e}
 
@@ -40,8 +40,8 @@ FUNCTIONS: dict[str, tuple[Callable[..., float], int | None]] = {
 
 
 def grammar_text(name: str) -> str:
-    """The text of a grammar file shipped in ``froth.grammar`` (e.g. ``"expr.lark"``)."""
-    return importlib.resources.files("froth.grammar").joinpath(name).read_text(encoding="utf-8")
+    """The text of a grammar file shipped in ``froth.lang`` (e.g. ``"expr.lark"``)."""
+    return importlib.resources.files("froth.lang").joinpath(name).read_text(encoding="utf-8")
 
 
 @cache

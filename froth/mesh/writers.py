@@ -1,0 +1,199 @@
+"""Writers: a foam as a ``.froth`` or Surface Evolver ``.fe`` datafile (no parser needed).
+
+``dump``/``dumps_froth``/``dumps_fe`` write a foam so that loading it back
+(``froth.lang.datafile``) gives the same foam exactly (``Foam.same_as``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+
+from froth.errors import FrothError
+from froth.mesh.foam import Foam
+from froth.settings import Settings
+
+
+def _f(x: float) -> str:
+    """A float written so that reading it back gives the same float."""
+    return repr(float(x))
+
+
+def _setting_text(value: object) -> str:
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, float):
+        return _f(value)
+    return str(value)
+
+
+def _face_loops(foam: Foam) -> list[list[int]]:
+    """Each bubble's loop as signed 1-based segment ids, starting at its first film."""
+    loops = []
+    for b in range(foam.n_bubbles):
+        loop: list[int] = []
+        for k in range(foam.bubble_start[b], foam.bubble_start[b + 1]):
+            f, sign = int(foam.bubble_film[k]), int(foam.bubble_sign[k])
+            segs = range(foam.film_start[f], foam.film_start[f + 1])
+            if sign > 0:
+                loop += [s + 1 for s in segs]
+            else:
+                loop += [-(s + 1) for s in reversed(segs)]
+        loops.append(loop)
+    return loops
+
+
+def _check_dumpable(foam: Foam) -> None:
+    # points the builder would not see as film ends, or would: its rule is fixed or deg != 2
+    deg = np.bincount(np.concatenate([foam.seg_a, foam.seg_b]), minlength=foam.n_points)
+    seen_as_vertex = foam.fixed | (deg != 2)
+    loop_starts = set()
+    for f in range(foam.n_films):
+        a = foam.seg_a[foam.film_start[f]]
+        b = foam.seg_b[foam.film_start[f + 1] - 1]
+        if a == b and deg[a] == 2:
+            loop_starts.add(int(a))
+    expected = seen_as_vertex.copy()
+    expected[list(loop_starts)] = True
+    bad = np.nonzero(expected != foam.is_vertex)[0]
+    if len(bad):
+        p = int(bad[0])
+        raise FrothError(
+            f"point {p + 1} is {'a' if foam.is_vertex[p] else 'not a'} film end but has "
+            f"{deg[p]} segments{' and is fixed' if foam.fixed[p] else ''}; a datafile cannot "
+            "say that, so this foam cannot be written exactly"
+        )
+
+
+def _settings_dict(settings: Settings | None) -> dict[str, object]:
+    return settings.changed() if settings is not None else {}
+
+
+def _periods_lines(foam: Foam, keyword: str, periods_keyword: str) -> list[str]:
+    if foam.periods is None:
+        return []
+    p = foam.periods
+    rows = [f"{_f(p[0, 0])} {_f(p[0, 1])}", f"{_f(p[1, 0])} {_f(p[1, 1])}"]
+    return [keyword, periods_keyword, *rows]
+
+
+def _vertex_lines(foam: Foam) -> list[str]:
+    """Points in index order with ids 1..P (both formats)."""
+    return [
+        f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{' fixed' if foam.fixed[p] else ''}"
+        for p in range(foam.n_points)
+    ]
+
+
+def _edge_lines(foam: Foam, wrap_text, mass_keyword: str) -> list[str]:
+    """Segments in segment order with ids 1..S; ``wrap_text(wrap)`` writes a wrap."""
+    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))  # each segment's film's
+    out = []
+    for s in range(foam.n_segments):
+        t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
+        out.append(
+            f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap_text(foam.seg_wrap[s])}{t} "
+            f"{mass_keyword} {_f(foam.seg_mass[s])}"
+        )
+    return out
+
+
+def _froth_wrap(w: np.ndarray) -> str:
+    return f" {int(w[0])} {int(w[1])}" if w.any() else ""
+
+
+_SE_WRAP = {0: "*", 1: "+", -1: "-"}
+
+
+def _se_wrap(w: np.ndarray) -> str:
+    return f" {_SE_WRAP[int(w[0])]} {_SE_WRAP[int(w[1])]}"
+
+
+def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
+    """The foam (and the settings that differ from their defaults) as a ``.froth`` datafile
+    that loads back to the same foam exactly."""
+    _check_dumpable(foam)
+    out = [
+        "// froth datafile: points, segments and bubbles in the foam's own order",
+        f"// {foam.n_bubbles} bubbles, {foam.n_films} films, {foam.n_vertices} vertices",
+    ]
+    out += _periods_lines(foam, "torus", "periods")
+    if foam.time != 0.0 or foam.strain != 0.0:
+        out += [f"time {_f(foam.time)}", f"strain {_f(foam.strain)}"]
+    for name, value in _settings_dict(settings).items():
+        out.append(f"{name} {_setting_text(value)}")
+    out += ["", "vertices", *_vertex_lines(foam)]
+    out += ["", "edges", *_edge_lines(foam, _froth_wrap, "mass")]
+    out += ["", "faces"]
+    for b, loop in enumerate(_face_loops(foam)):
+        ids = " ".join(str(i) for i in loop)
+        out.append(f"{b + 1} {ids} area {_f(foam.target_area[b])}")
+    out += ["", "read", ""]
+    return "\n".join(out)
+
+
+def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
+    """The foam as a Surface Evolver 2D string-model datafile (``.fe``). Surfactant masses go
+    in a declared edge attribute ``surfactant``; froth's clock and settings go in comments."""
+    _check_dumpable(foam)
+    if foam.n_segments and np.abs(foam.seg_wrap).max() > 1:
+        s = int(np.nonzero(np.abs(foam.seg_wrap).max(axis=1) > 1)[0][0])
+        raise FrothError(
+            f"segment {s + 1} crosses the box {tuple(int(x) for x in foam.seg_wrap[s])} times; "
+            "Surface Evolver wraps (* + -) cross it at most once",
+            hint="dump to .froth, which writes wraps as integers",
+        )
+    out = [
+        "// Surface Evolver 2D datafile written by froth",
+        "STRING",
+        "SPACE_DIMENSION 2",
+        "define edge attribute surfactant real",
+    ]
+    out += _periods_lines(foam, "TORUS", "PERIODS")
+    if foam.time != 0.0 or foam.strain != 0.0:
+        out.append(f"// froth: time {_f(foam.time)} strain {_f(foam.strain)}")
+    for name, value in _settings_dict(settings).items():
+        out.append(f"// froth: {name} {_setting_text(value)}")
+    out += ["", "VERTICES", *_vertex_lines(foam)]
+    wrap = _se_wrap if foam.periods is not None else (lambda w: "")
+    out += ["", "EDGES", *_edge_lines(foam, wrap, "surfactant")]
+    out += ["", "FACES"]
+    loops = _face_loops(foam)
+    for b, loop in enumerate(loops):
+        out.append(f"{b + 1} " + " ".join(str(i) for i in loop))
+    out += ["", "BODIES"]
+    for b in range(len(loops)):
+        out.append(f"{b + 1} {b + 1} volume {_f(foam.target_area[b])}")
+    out += ["", "read", ""]
+    return "\n".join(out)
+
+
+def dump(foam: Foam, settings: Settings | None, path: str | os.PathLike) -> None:
+    """Write the foam to ``path`` as ``.froth`` or ``.fe`` (from the extension), atomically:
+    a failure leaves any existing file as it was."""
+    name = str(path)
+    ext = os.path.splitext(name)[1].lower()
+    if ext == ".froth":
+        text = dumps_froth(foam, settings)
+    elif ext == ".fe":
+        text = dumps_fe(foam, settings)
+    else:
+        raise FrothError(
+            f"cannot tell the format of '{name}' from its extension",
+            hint="use .froth (froth datafile) or .fe (Surface Evolver)",
+        )
+    directory = os.path.dirname(os.path.abspath(name))
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=ext, dir=directory)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, name)
+        tmp = None
+    except OSError as err:
+        raise FrothError(f"cannot write {name}: {err.strerror or err}") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
