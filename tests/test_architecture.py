@@ -1,0 +1,67 @@
+"""The layout as architecture: the import contracts of pyproject.toml ``[tool.importlinter]``
+(the same check ``.ci/run`` runs as ``lint-imports``), and what every module starts with."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+PACKAGE = REPO / "froth"
+
+# Function-level imports are for optional or heavy dependencies only (issue 9, item 2).
+# froth.plot is the module that carries matplotlib.
+OPTIONAL = ("matplotlib", "dask", "distributed", "tqdm", "prompt_toolkit", "scipy", "traceback")
+OPTIONAL_FROTH = ("froth.plot",)
+
+
+def modules() -> list[Path]:
+    return sorted(PACKAGE.rglob("*.py"))
+
+
+def test_import_contracts():
+    """Every contract in pyproject.toml holds (lint-imports exits 0)."""
+    pytest.importorskip("importlinter", reason='pip install -e ".[test]" (import-linter)')
+    from importlinter.cli import lint_imports
+
+    code = lint_imports(config_filename=str(REPO / "pyproject.toml"), no_cache=True, no_logo=True)
+    assert code == 0, "lint-imports found a broken contract: its report is in the output above"
+
+
+@pytest.mark.parametrize("path", modules(), ids=lambda p: str(p.relative_to(REPO)))
+def test_module_says_what_it_is_for(path):
+    """Every module opens with a docstring."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    assert ast.get_docstring(tree), f"{path.relative_to(REPO)} has no module docstring"
+
+
+def function_level_imports() -> list[str]:
+    found = []
+    for path in modules():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for sub in ast.walk(node):
+                if isinstance(sub, ast.ImportFrom) and sub.module == "froth":
+                    names = [f"froth.{a.name}" for a in sub.names]
+                elif isinstance(sub, ast.ImportFrom):
+                    names = [sub.module or ""]
+                elif isinstance(sub, ast.Import):
+                    names = [a.name for a in sub.names]
+                else:
+                    continue
+                for name in names:
+                    if name.split(".")[0] not in OPTIONAL and name not in OPTIONAL_FROTH:
+                        found.append(f"{path.relative_to(REPO)}:{sub.lineno}: {name}")
+    return sorted(set(found))
+
+
+@pytest.mark.xfail(
+    reason="issue 9 item 2: froth modules still import each other inside functions", strict=False
+)
+def test_function_level_imports_only_for_optional_dependencies():
+    found = function_level_imports()
+    assert not found, f"{len(found)} function-level imports:\n" + "\n".join(found)
