@@ -77,6 +77,21 @@ _reg(
     positive=True,
 )
 _reg("dt_max", "float", 1e-4, "upper bound on the automatic time step", positive=True)
+_reg(
+    "integrator",
+    "choice",
+    "explicit",
+    "time stepping: rkc (stabilised Runge-Kutta-Chebyshev, step chosen by accuracy) or "
+    "explicit (the paper's forward Euler, step chosen by stability)",
+    choices=("rkc", "explicit"),
+)
+_reg(
+    "accuracy",
+    "float",
+    1e-3,
+    "target relative error of the recorded stress from time stepping (rkc with dt auto)",
+    positive=True,
+)
 _reg("rate", "float", 1.0, "shear rate used when a shear command gives none", positive=True)
 _reg(
     "exchange",

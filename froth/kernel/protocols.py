@@ -35,13 +35,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
-from froth.kernel import step, topology
+from froth.kernel import rkc, step, topology
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas, energy, mean_area, seg_tensions, stress
 from froth.record import COLUMNS
 from froth.settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
+RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
+RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
+RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
+RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
@@ -298,6 +302,8 @@ class _Run:
         shear and the curvature limit with them. With dt auto the step follows the limits;
         a user-set step that a limit has overtaken stops the run with the limit named.
         """
+        if self.s.integrator == "rkc":
+            return self._run_rkc(duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol)
         foam, s = self.foam, self.s
         every = int(s.record_every) if self.recorder is not None else 0
         t_end = foam.time + duration
@@ -409,6 +415,140 @@ class _Run:
             self._wrap()
         if self.recorder is not None:
             self.recorder.row(self._state_row())  # the series ends where the run ends
+        return settled
+
+    def _run_rkc(self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol) -> bool:
+        """The loop of ``run`` with RKC steps: the step adapts to ``accuracy`` (dt auto) or is
+        the set dt; the stages follow the stiffness; topology is kept up between steps."""
+        foam, s = self.foam, self.s
+        record = self.recorder is not None
+        t_end = foam.time + duration
+        lam = float(s.get("lambda"))
+        # the protocol's strain is strain0 + (rate (t - t0) or amp sin(omega (t - t0)))
+        t_ref, strain_ref = (t0, strain0) if shear_mode == 2 else (foam.time, 0.0)
+        prm = rkc.Params(
+            float(s.E_hat),
+            float(s.mu_hat * lam),
+            lam,
+            float(self.dm),
+            float(self.p_out),
+            float(s.l_min),
+            float(s.l_max),
+            float(self.l_curve),
+            bool(s.vertex_pressure),
+            self.pressure_mode,
+            shear_mode,
+            float(rate),
+            float(amp),
+            float(omega),
+            float(t_ref),
+            float(strain_ref),
+            float(self.a_av),
+            float(self.box_area),
+        )
+        fixed_dt = s.dt != "auto"
+        accuracy = math.inf if fixed_dt else float(s.accuracy)
+        h = float(s.dt) if fixed_dt else getattr(self, "h_next", 1e-4)
+        # the largest strain one step may take: the recorded series resolves the stress-strain
+        # curve at least this finely
+        speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
+        h_max = float(s.dt) if fixed_dt else RKC_MAX_STEP
+        if speed > 0 and not fixed_dt:
+            h_max = min(h_max, RKC_STRAIN_STEP / speed)
+        len_scale = float(s.l_min)
+        stuck = 0
+        settled = False
+        self._progress_open(0)
+        try:
+            while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
+                if self.interrupt is not None and self.interrupt.is_set():
+                    raise FrothInterrupted(
+                        f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam "
+                        "is intact (last completed step)"
+                    )
+                rho_gas = 0.0
+                if self.pressure_mode == 1:
+                    rho_gas = RKC_GAS_SAFETY * gas_rate(foam, s)
+                mesh = rkc.Mesh(
+                    foam.seg_a,
+                    foam.seg_b,
+                    foam.seg_wrap,
+                    self.seg_gamma0,
+                    self.seg_left,
+                    self.seg_right,
+                    self.seg_single,
+                    foam.is_vertex,
+                    foam.fixed,
+                    foam.film_start,
+                    foam.bubble_start,
+                    foam.bubble_film,
+                    foam.bubble_sign,
+                    self.gas_c,
+                    foam.target_area,
+                    self.ring,
+                )
+                rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
+                periods = self.periods.copy()
+                out = rkc.run_rkc(
+                    mesh,
+                    prm,
+                    foam.pos,
+                    foam.seg_mass,
+                    periods,
+                    self.pressure,
+                    float(foam.time),
+                    float(foam.strain),
+                    float(t_end),
+                    float(h),
+                    float(h_max),
+                    accuracy,
+                    len_scale,
+                    float(rho_gas),
+                    RKC_CHUNK,
+                    float(tol),
+                    rows,
+                    float(len(foam.t1_log)),
+                    record,
+                )
+                steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out
+                if fixed_dt:
+                    h = float(s.dt)
+                self.h_next = h
+                if foam.periods is not None:
+                    foam.periods = periods
+                    self.periods = periods
+                foam.time, foam.strain = t_new, strain_new
+                self.worst_area = max(self.worst_area, worst)
+                self.steps += steps
+                self.evaluations = getattr(self, "evaluations", 0) + evals
+                self.err_max = max(getattr(self, "err_max", 0.0), err)
+                if steps:
+                    self.dt_last = h
+                    self.dt_min = min(getattr(self, "dt_min", h), h)
+                    self.stages_max = max(getattr(self, "stages_max", 0), stages)
+                for r in rows[:nrows]:
+                    self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
+                if status == step.SETTLED:
+                    settled = True
+                    break
+                if status == step.BLOWUP:
+                    self._blowup(vmax, h)
+                if status == step.TOPOLOGY:
+                    changed = self._topology()
+                    stuck = stuck + 1 if steps == 0 else 0
+                    if stuck > 20 or (steps == 0 and not changed and stuck > 2):
+                        raise StabilityError(
+                            "the mesh could not be brought back within [l_min, l_max] "
+                            f"(t = {foam.time:.6g}); try a smaller dt or a larger l_max"
+                        )
+                elif foam.periods is not None:
+                    self._wrap()
+        finally:
+            self._progress_close()
+        if foam.periods is not None:
+            self._wrap()
+        if self.recorder is not None:
+            self.recorder.row(self._state_row())
         return settled
 
     def _state_row(self) -> dict:
