@@ -1,6 +1,6 @@
 """Physics and numerics settings: one registry, shared by the language, the kernel and dumps.
 
-Every setting has a name (SPEC.md's spellings are a contract), a kind, a default and a
+Every setting has a name (docs/contract.md lists those that are a contract), a kind, a default and a
 one-line meaning. ``Settings`` holds the values; unknown names are errors.
 """
 

@@ -12,7 +12,10 @@ from pathlib import Path
 import pytest
 from conftest import REPO, froth_env, froth_exe, kernel_available, needs_kernel
 
-CONTRACT = Path("/work/shared/contract/check")
+# The external checker of docs/contract.md (not part of this repository; .ci/run runs it too).
+CONTRACT = (
+    Path(os.environ["FROTH_CONTRACT_CHECK"]) if "FROTH_CONTRACT_CHECK" in os.environ else None
+)
 
 
 def froth(*args, cwd=None, timeout=120, input=None):
@@ -187,7 +190,10 @@ def test_dynamics_through_the_cli_with_record(tmp_path):
     assert lines[0].startswith("t,strain,sxy,sxy_uniform") and len(lines) > 1
 
 
-@pytest.mark.skipif(not CONTRACT.exists(), reason="no external contract check here")
+@pytest.mark.skipif(
+    CONTRACT is None or not CONTRACT.is_file(),
+    reason="set FROTH_CONTRACT_CHECK=PATH/contract/check (the external names checker)",
+)
 def test_the_external_contract_check():
     if not kernel_available():
         pytest.skip("the contract exercises the dynamics kernel, which has not landed")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -407,11 +408,7 @@ def test_dump_refuses_other_extensions(quiet):
 def test_load_a_surface_evolver_file_notes_what_it_ignored(quiet, tmp_path):
     import shutil
 
-    src = "/work/shared/surface-evolver/100grain.fe"
-    try:
-        shutil.copy(src, tmp_path / "g.fe")
-    except OSError:
-        pytest.skip("no Surface Evolver example here")
+    shutil.copy(Path(__file__).parent / "data" / "100grain.fe", tmp_path / "g.fe")
     q = quiet()
     q.run(f'load "{tmp_path / "g.fe"}"\ninfo')
     assert q.session.results[-1]["bubbles"] == 100

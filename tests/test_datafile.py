@@ -105,23 +105,24 @@ from froth.mesh.geometry import bubble_areas  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
-SE_DIR = Path(__file__).resolve().parents[2] / "shared" / "surface-evolver"
-SE_FILES = (
-    sorted(SE_DIR.glob("*.fe"))
-    if SE_DIR.is_dir()
-    else [pytest.param(None, marks=pytest.mark.skip(reason=f"{SE_DIR} (../shared) is missing"))]
-)
-SE_FILES += sorted(DATA.glob("*.fe"))  # and our own hand-written ones
-GRAIN = SE_DIR / "100grain.fe"
+# Surface Evolver's own 2D example, copied from the Debian package evolver-doc (tests/data/README.md).
+SE_DOC = Path("/usr/share/doc/evolver/examples")
+SE_FILES = sorted(DATA.glob("*.fe"))  # SE's 100grain.fe and our own hand-written ones
+GRAIN = DATA / "100grain.fe"
 BRICKS = (DATA / "bricks.froth").read_text()
-needs_se = pytest.mark.skipif(
-    not GRAIN.is_file(), reason=f"Surface Evolver examples not found at {SE_DIR} (../shared)"
+
+
+@pytest.mark.skipif(
+    not (SE_DOC / "100grain.fe").is_file(),
+    reason="apt-get install evolver-doc (Surface Evolver's examples) to check tests/data/100grain.fe",
 )
+def test_the_surface_evolver_example_is_the_packaged_one():
+    assert GRAIN.read_bytes() == (SE_DOC / "100grain.fe").read_bytes()
 
 
-@pytest.mark.parametrize("path", SE_FILES, ids=lambda p: getattr(p, "name", "shared"))
+@pytest.mark.parametrize("path", SE_FILES, ids=lambda p: p.name)
 def test_every_surface_evolver_example_loads(path):
-    """Every .fe in ../shared/surface-evolver (when it is there) and in tests/data loads."""
+    """Every .fe in tests/data loads."""
     result = load(path)
     foam = result.foam
     assert result.format == "fe"
@@ -132,7 +133,6 @@ def test_every_surface_evolver_example_loads(path):
         assert foam.euler == 0
 
 
-@needs_se
 def test_100grain_is_100_bubbles_on_the_unit_torus():
     result = load(GRAIN)
     foam = result.foam
@@ -151,7 +151,6 @@ def test_100grain_is_100_bubbles_on_the_unit_torus():
     assert result.commands == "" and result.settings == {}
 
 
-@needs_se
 def test_100grain_lists_what_it_ignored_with_line_numbers():
     ignored = load(GRAIN).ignored
     words = [entry.split(": ", 1)[1].split()[0] for entry in ignored]
@@ -162,7 +161,6 @@ def test_100grain_lists_what_it_ignored_with_line_numbers():
     assert ignored[-1].endswith("clipped (Surface Evolver command, ignored)")
 
 
-@needs_se
 def test_the_opposite_wrap_convention_would_not_tile_the_box():
     """Guards the sign convention: with + and - swapped the 100grain areas no longer add up."""
     lines = GRAIN.read_text().split("\n")

@@ -21,10 +21,7 @@ from froth.mesh.writers import dump, dumps_fe, dumps_froth
 from froth.settings import Settings
 
 DATA = Path(__file__).parent / "data"
-GRAIN = Path(__file__).resolve().parents[2] / "shared" / "surface-evolver" / "100grain.fe"
-needs_se = pytest.mark.skipif(
-    not GRAIN.is_file(), reason=f"Surface Evolver examples not found at {GRAIN.parent}"
-)
+GRAIN = DATA / "100grain.fe"  # Surface Evolver's example (tests/data/README.md)
 
 OPEN = """// two triangles sharing edge 1, in the open plane
 vertices
@@ -122,9 +119,8 @@ def foams() -> list[tuple[str, Foam]]:
         ("open-refined", refine(loads(OPEN).foam, 4, seed=2)),
         ("square-loop", loads(SQUARE).foam),
     ]
-    if GRAIN.is_file():
-        grain = load(GRAIN).foam
-        out += [("100grain", grain), ("100grain-refined", refine(grain, 3, seed=3))]
+    grain = load(GRAIN).foam
+    out += [("100grain", grain), ("100grain-refined", refine(grain, 3, seed=3))]
     return out
 
 
@@ -159,7 +155,6 @@ def test_fe_round_trip_is_exact_for_the_mesh(name, foam):
     assert loads(dumps_fe(foam, None), f"{name}.fe").ignored == []
 
 
-@needs_se
 def test_se_to_froth_to_se_to_froth_is_exact():
     first = load(GRAIN).foam
     fe = dumps_fe(first, None)
@@ -171,7 +166,6 @@ def test_se_to_froth_to_se_to_froth_is_exact():
     assert dumps_fe(fourth, None) == fe
 
 
-@needs_se
 def test_same_as_is_not_trivially_true():
     """A one-ulp change in one coordinate breaks the round-trip equality."""
     foam = load(GRAIN).foam

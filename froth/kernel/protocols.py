@@ -5,9 +5,9 @@ time. With froth.kernel.topology, the only code that mutates a Foam.
     shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None) -> dict
     oscillate(foam, settings, amp, omega, cycles, *, recorder=None, interrupt=None) -> dict
 
-``recorder`` is anything with ``row(dict)`` (keys: SPEC.md's CSV columns); ``interrupt`` a
-``threading.Event``: when set, the run stops at the next safe point with the foam intact and
-raises ``FrothInterrupted``. Each returns a summary dict.
+``recorder`` is anything with ``row(dict)`` (keys: docs/contract.md's record columns);
+``interrupt`` a ``threading.Event``: when set, the run stops at the next safe point with the foam
+intact and raises ``FrothInterrupted``. Each returns a summary dict.
 
 How the paper's equations are read (docs/physics.md has the derivations):
   Eq. 1  interior point: lambda v_n = (F . n)/h + (P_left - P_right), F the net pull of its two
@@ -49,7 +49,7 @@ RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
-ROW_KEYS = COLUMNS  # the kernel's record row, in SPEC.md's CSV column order
+ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 
 
 @dataclass
@@ -120,8 +120,9 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
 def gas_rate(foam: Foam, settings: Settings) -> float:
     """The fastest decay rate of an area perturbation under the gas law, from the actual mesh
     (power iteration; 1.05 x the estimate, which converges from below). For one bubble with
-    every film point free it is C_b perimeter / (lambda A^2), SPEC's 2 lambda A^2/(C_w perimeter)
-    limit; neighbours couple (up to ~2x), and films without interior points soften it."""
+    every film point free it is C_b perimeter / (lambda A^2), the step limit 2/r being
+    2 lambda A^2/(C_w perimeter); neighbours couple (up to ~2x), and films without interior
+    points soften it."""
     areas = np.abs(bubble_areas(foam))
     stiffness = gas_constants(foam, settings) / areas**2
     seg_film = foam.seg_film()

@@ -51,7 +51,7 @@ TOPOLOGY = 1  # a segment left [l_min, l_max] or a one-segment film is shorter t
 BLOWUP = 2  # the next step would give a non-finite or negative state (not applied)
 SETTLED = 3  # the fastest point is slower than the tolerance (relax until)
 
-# columns of a record row (SPEC.md's CSV columns, t1 filled in by the caller)
+# columns of a record row (docs/contract.md's record columns, t1 filled in by the caller)
 ROW_T, ROW_STRAIN, ROW_SXY, ROW_SXYU, ROW_SXX, ROW_SYY, ROW_GAV, ROW_T1, ROW_E, ROW_AERR = range(10)
 ROW_WIDTH = 10
 

@@ -50,7 +50,7 @@ def build_foam(
     faces: list[FaceSpec],
     periods: np.ndarray | None = None,
 ) -> Foam:
-    """Assemble a Foam from datafile elements and check it (see SPEC.md, "On load").
+    """Assemble a Foam from datafile elements and check it (docs/datafile.md, "Checks on load").
 
     Point order is vertex order; films are discovered as chains of edges through vertices
     with exactly two edges, in the order of their first edge. Raises FrothError with the
