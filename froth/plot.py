@@ -2,7 +2,8 @@
 
 Every function draws on a matplotlib ``Figure`` made here (or on an ``ax`` the caller gives),
 never through pyplot's global state, so it works headless and does not disturb a notebook.
-Each writes a PNG when given ``path`` and returns the Figure.
+Each writes a picture when given ``path`` (the format from its extension: .png, .pdf, .svg, ...;
+others are refused; written atomically through ``froth.fileio``) and returns the Figure.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from froth import fileio
 from froth.errors import FrothError
 from froth.mesh.foam import Foam
 
@@ -32,9 +34,27 @@ def _figure(ax, figsize=(6.0, 4.5)):
     return fig, fig.add_subplot(1, 1, 1)
 
 
+def image_format(path) -> str:
+    """The image format of ``path`` from its extension (``png``, ``pdf``, ``svg``, ...), or a
+    FrothError naming the formats matplotlib can write."""
+    name = os.fspath(path)
+    ext = os.path.splitext(name)[1].lower().lstrip(".")
+    supported = FigureCanvasAgg.get_supported_filetypes()
+    if ext not in supported:
+        shown = f"'.{ext}'" if ext else "no extension"
+        raise FrothError(
+            f"cannot write a picture to {name}: {shown} is not an image format",
+            hint="use one of " + ", ".join("." + k for k in sorted(supported)),
+        )
+    return ext
+
+
 def _save(fig: Figure, path) -> Figure:
+    """Write the figure to ``path`` in the format of its extension, atomically."""
     if path is not None:
-        fig.savefig(path, dpi=DPI, format="png")
+        fmt = image_format(path)
+        with fileio.atomic_open(path, binary=True) as fh:
+            fig.savefig(fh, dpi=DPI, format=fmt)
     return fig
 
 

@@ -3,8 +3,10 @@
 The kernel calls ``recorder.row(values)`` every ``record_every`` steps of relax, shear and
 oscillate with the keys of ``COLUMNS`` (missing keys are recorded as NaN). Rows always go to
 an in-memory series (``series()`` gives numpy arrays); while a CSV is open (``record
-"file.csv"``) each row is also written as one complete line and flushed, so a crash never
-leaves a half-written row.
+"file.csv"``) each row is also written as one complete line with one system call, so a crash
+never leaves a half-written row (``froth.fileio.LineStream``: an existing file is replaced only
+when the first new row is complete; ``append=True`` continues a file with the same columns; a
+failed write truncates back to the last whole row and raises a FrothError naming the file).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import os
 
 import numpy as np
 
-from froth.errors import FrothError
+from froth.fileio import LineStream
 
 # SPEC.md's CSV columns, in order.
 COLUMNS: tuple[str, ...] = (
@@ -43,9 +45,10 @@ class Recorder:
 
     def __init__(self) -> None:
         self._rows: list[tuple[float, ...]] = []
-        self._file = None
+        self._file: LineStream | None = None
         self.path: str | None = None
         self.rows_written = 0
+        self.notes: list[str] = []  # what opening the last CSV did (a partial row dropped)
 
     # ---------------------------------------------------------------- memory
     def new_series(self) -> None:
@@ -58,8 +61,11 @@ class Recorder:
         self._rows.append(row)
         if self._file is not None:
             line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
-            self._file.write(line)
-            self._file.flush()
+            try:
+                self._file.write_line(line)
+            finally:
+                if self._file.closed:  # the write failed: the stream gave up the file
+                    self._file = None
             self.rows_written += 1
 
     def __len__(self) -> int:
@@ -75,26 +81,23 @@ class Recorder:
     def active(self) -> bool:
         return self._file is not None
 
-    def open(self, path: str | os.PathLike) -> None:
-        """Start writing rows to a CSV at ``path`` (header first); closes any previous one."""
+    def open(self, path: str | os.PathLike, append: bool = False) -> None:
+        """Start writing rows to a CSV at ``path`` (header first); closes any previous one.
+
+        A new CSV replaces an existing file only when its first row is written. ``append``
+        continues an existing file whose header is ``COLUMNS`` (FrothError if it differs)."""
         self.close()
-        try:
-            f = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115 - kept open
-        except OSError as err:
-            raise FrothError(f"cannot write {os.fspath(path)}: {err.strerror}") from None
-        f.write(",".join(COLUMNS) + "\n")
-        f.flush()
-        self._file = f
+        stream = LineStream(path, ",".join(COLUMNS), append=append)
+        self._file = stream
+        self.notes = list(stream.notes)
         self.path = os.fspath(path)
         self.rows_written = 0
 
     def close(self) -> None:
         """Stop writing the CSV (the in-memory series is kept)."""
         if self._file is not None:
-            try:
-                self._file.close()
-            finally:
-                self._file = None
+            stream, self._file = self._file, None
+            stream.close()
 
     def __del__(self) -> None:  # pragma: no cover - best effort at interpreter exit
         try:

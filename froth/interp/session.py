@@ -20,11 +20,17 @@ from pathlib import Path
 
 import numpy as np
 
+from froth import fileio
 from froth.errors import FrothError, StabilityError
 from froth.mesh import geometry, writers
 from froth.mesh.foam import Foam
 from froth.record import Recorder
 from froth.settings import Settings
+
+# Limits checked before a generator or a run starts (docs/limits.md).
+MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
+MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
+FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 
 
 def _plain(v: object) -> object:
@@ -105,6 +111,7 @@ class Session:
         self.series_kind: str | None = None  # "relax", "shear" or "oscillate"
         self.series_by_kind: dict[str, dict[str, np.ndarray]] = {}
         self.oscillation: dict | None = None  # amp, omega, t0 of the last oscillate
+        self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
         from froth.interp.interpreter import Interpreter
 
         self.interpreter = Interpreter(self)
@@ -118,23 +125,54 @@ class Session:
     def err(self):
         return self._err if self._err is not None else sys.stderr
 
+    @staticmethod
+    def _print(text: str, stream) -> None:
+        """Print and flush; a stream that cannot be written (a closed pipe, a full disk) is a
+        FrothError naming it."""
+        try:
+            print(text, file=stream, flush=True)
+        except OSError as err:
+            name = getattr(stream, "name", None)
+            shown = name if isinstance(name, str) else "the output"
+            raise fileio.write_error(shown, err) from None
+
     def say(self, text: str) -> None:
         """Human output (stdout, or stderr when stdout carries JSON)."""
-        stream = self.err if self.json else self.out
-        print(text, file=stream, flush=True)
+        self._print(text, self.err if self.json else self.out)
 
     def notice(self, text: str) -> None:
         """A note about what happened (always stderr)."""
-        print(text, file=self.err, flush=True)
+        try:
+            print(text, file=self.err, flush=True)
+        except OSError:  # nowhere left to say it
+            pass
 
     def emit(self, result: dict) -> dict:
         """Keep a result and show it (JSON line or text)."""
         self.results.append(result)
-        if self.json:
-            print(to_json(result), file=self.out, flush=True)
-        else:
-            print(format_result(result), file=self.out, flush=True)
+        self._print(to_json(result) if self.json else format_result(result), self.out)
         return result
+
+    # ---------------------------------------------------------------- the user's files
+    def protect(self, path: str | os.PathLike) -> None:
+        """Mark a file as input (the running script, an include, a loaded datafile): no
+        output of this session may be written to it."""
+        ident = fileio.file_id(path)
+        if ident is not None:
+            self._protected.setdefault(ident, os.fspath(path))
+
+    def check_output(self, path: str | os.PathLike, what: str) -> None:
+        """Refuse to write ``what`` to a file this session read its input from."""
+        ident = fileio.file_id(path)
+        if ident is not None and ident in self._protected:
+            source = self._protected[ident]
+            same = os.path.abspath(source) == os.path.abspath(os.fspath(path))
+            raise FrothError(
+                f"refusing to write {what} to {os.fspath(path)}: "
+                + ("it is " if same else f"it is the same file as {source}, ")
+                + "an input of this run (the script, an included file or a loaded datafile)",
+                hint="choose another file name",
+            )
 
     # ---------------------------------------------------------------- scripts
     def run(self, text: str, filename: str = "<script>") -> list[dict]:
@@ -151,6 +189,7 @@ class Session:
         """
         self.interrupt.clear()
         start = len(self.results)
+        self.protect(path)
         try:
             self.interpreter.run_file(os.fspath(path))
         finally:
@@ -214,6 +253,7 @@ class Session:
         from froth.lang import datafile
 
         result = datafile.load(path)
+        self.protect(path)
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored
@@ -234,6 +274,7 @@ class Session:
         ext = Path(path).suffix.lower()
         if ext not in (".froth", ".fe"):
             raise FrothError(f"dump writes .froth or .fe files, not '{ext or path}'")
+        self.check_output(path, "a dump")
         writers.dump(foam, self.settings, path)
         return path
 
@@ -254,7 +295,19 @@ class Session:
         """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi)."""
         from froth.mesh import generate
 
-        foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+        self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
+        try:
+            foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+        except FrothError:
+            raise
+        except Exception as err:  # scipy.spatial's QhullError: a degenerate point set
+            if type(err).__name__ != "QhullError":
+                raise
+            first = str(err).strip().splitlines()[0] if str(err).strip() else ""
+            raise FrothError(
+                f"voronoi: the tessellation of {n} points failed ({first})",
+                hint="try another seed or a bubble area nearer 1",
+            ) from None
         self.set_foam(foam)
         return {"command": "voronoi", **dict(report or {})}
 
@@ -262,9 +315,41 @@ class Session:
         """Generate a periodic honeycomb of nx x ny hexagons (see froth.mesh.generate.honeycomb)."""
         from froth.mesh import generate
 
+        self._check_generator_area("honeycomb", nx * ny, 1.0 if area is None else area)
         foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
         self.set_foam(foam)
         return {"command": "honeycomb", **dict(report or {})}
+
+    def _check_generator_area(self, what: str, n: int, area: float) -> None:
+        """Refuse a bubble area that the numbers cannot carry, before generating."""
+        area = float(area)
+        if not math.isfinite(area) or area < MIN_AREA:
+            raise FrothError(f"{what}: the bubble area must be at least {MIN_AREA:g}, not {area:g}")
+        need = n * (FILM_PER_BUBBLE * math.sqrt(area) / float(self.settings.l_max) + 3.0)
+        if need > MAX_POINTS:
+            raise FrothError(
+                f"{what}: {n} bubbles of area {area:g} would need about {need:.3g} points at "
+                f"l_max = {self.settings.l_max:g}; the limit is {MAX_POINTS:.3g}",
+                hint="use a smaller area (lengths are in units where l_max is "
+                f"{self.settings.l_max:g}) or fewer bubbles",
+            )
+
+    def _check_size(self, foam: Foam, what: str) -> None:
+        """Refuse a run whose films, cut at l_max, would need more than MAX_POINTS points."""
+        with np.errstate(all="ignore"):
+            lengths = geometry.seg_lengths(foam)
+            total = float(np.sum(lengths)) if len(lengths) else 0.0
+        need = (
+            foam.n_points + total / float(self.settings.l_max) if math.isfinite(total) else math.inf
+        )
+        if need > MAX_POINTS:
+            raise FrothError(
+                f"{what}: the films are {total:.3g} long; cut at l_max = "
+                f"{self.settings.l_max:g} they would need about {need:.3g} points, and the "
+                f"limit is {MAX_POINTS:.3g}",
+                hint="a foam this large for its l_max would exhaust memory; raise l_max or "
+                "use smaller bubbles",
+            )
 
     # ---------------------------------------------------------------- dynamics
     def relax(self, time: float | None = None, until: float | None = None) -> dict:
@@ -272,6 +357,7 @@ class Session:
         from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
+        self._check_size(foam, "relax")
         self._begin("relax")
         try:
             summary = dynamics.relax(
@@ -294,6 +380,7 @@ class Session:
         from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
+        self._check_size(foam, "shear")
         self._begin("shear")
         try:
             summary = dynamics.shear(
@@ -316,6 +403,7 @@ class Session:
         from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
+        self._check_size(foam, "oscillate")
         self.series_kind = None  # every oscillation is its own series
         self._begin("oscillate")
         self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
@@ -456,12 +544,17 @@ class Session:
         }
 
     # ---------------------------------------------------------------- output
-    def record(self, path: str | os.PathLike | None) -> None:
-        """Stream the recorded rows to a CSV at ``path``; None stops."""
+    def record(self, path: str | os.PathLike | None, append: bool = False) -> None:
+        """Stream the recorded rows to a CSV at ``path``; None stops. A new CSV replaces an
+        existing file when its first row is written; ``append`` continues an existing CSV
+        with the same columns."""
         if path is None:
             self.recorder.close()
-        else:
-            self.recorder.open(path)
+            return
+        self.check_output(path, "a record CSV")
+        self.recorder.open(path, append=append)
+        for note in self.recorder.notes:
+            self.notice(f"note: {note}")
 
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
@@ -470,6 +563,9 @@ class Session:
 
         path = os.fspath(path)
         kind = kind.lower()
+        if kind in ("foam", "stress", "lissajous"):
+            plot.image_format(path)
+            self.check_output(path, "a picture")
         if kind == "foam":
             foam = self.need_foam()
             tension = geometry.seg_tensions(foam, float(self.settings.E_hat))

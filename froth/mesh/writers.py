@@ -7,10 +7,10 @@
 from __future__ import annotations
 
 import os
-import tempfile
 
 import numpy as np
 
+from froth import fileio
 from froth.errors import FrothError
 from froth.mesh.foam import Foam
 from froth.settings import Settings
@@ -136,7 +136,8 @@ def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
 
 def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     """The foam as a Surface Evolver 2D string-model datafile (``.fe``). Surfactant masses go
-    in a declared edge attribute ``surfactant``; froth's clock and settings go in comments."""
+    in a declared edge attribute ``surfactant``; froth's clock and settings go in ``// froth:``
+    comments after ``read``, which froth's loader reads back (a reload resumes exactly)."""
     _check_dumpable(foam)
     if foam.n_segments and np.abs(foam.seg_wrap).max() > 1:
         s = int(np.nonzero(np.abs(foam.seg_wrap).max(axis=1) > 1)[0][0])
@@ -152,10 +153,6 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
         "define edge attribute surfactant real",
     ]
     out += _periods_lines(foam, "TORUS", "PERIODS")
-    if foam.time != 0.0 or foam.strain != 0.0:
-        out.append(f"// froth: time {_f(foam.time)} strain {_f(foam.strain)}")
-    for name, value in _settings_dict(settings).items():
-        out.append(f"// froth: {name} {_setting_text(value)}")
     out += ["", "VERTICES", *_vertex_lines(foam)]
     wrap = _se_wrap if foam.periods is not None else (lambda w: "")
     out += ["", "EDGES", *_edge_lines(foam, wrap, "surfactant")]
@@ -166,13 +163,20 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     out += ["", "BODIES"]
     for b in range(len(loops)):
         out.append(f"{b + 1} {b + 1} volume {_f(foam.target_area[b])}")
-    out += ["", "read", ""]
+    # froth's clock and settings: comments to Evolver, read back by froth's loader
+    out += ["", "read"]
+    if foam.time != 0.0 or foam.strain != 0.0:
+        out.append(f"// froth: time {_f(foam.time)} strain {_f(foam.strain)}")
+    for name, value in _settings_dict(settings).items():
+        out.append(f"// froth: {name} {_setting_text(value)}")
+    out.append("")
     return "\n".join(out)
 
 
 def dump(foam: Foam, settings: Settings | None, path: str | os.PathLike) -> None:
-    """Write the foam to ``path`` as ``.froth`` or ``.fe`` (from the extension), atomically:
-    a failure leaves any existing file as it was."""
+    """Write the foam to ``path`` as ``.froth`` or ``.fe`` (from the extension), atomically
+    (``froth.fileio``): a failure leaves any existing file as it was, an existing file keeps
+    its mode, a symlink is written through."""
     name = str(path)
     ext = os.path.splitext(name)[1].lower()
     if ext == ".froth":
@@ -184,16 +188,4 @@ def dump(foam: Foam, settings: Settings | None, path: str | os.PathLike) -> None
             f"cannot tell the format of '{name}' from its extension",
             hint="use .froth (froth datafile) or .fe (Surface Evolver)",
         )
-    directory = os.path.dirname(os.path.abspath(name))
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=ext, dir=directory)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, name)
-        tmp = None
-    except OSError as err:
-        raise FrothError(f"cannot write {name}: {err.strerror or err}") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+    fileio.write_text(name, text)
