@@ -1053,6 +1053,7 @@ def record(ctx, tree: Tree):
     ## Syntax
 
         record "file.csv"
+        record append "file.csv"
         record off
 
     ## Examples
@@ -1061,18 +1062,31 @@ def record(ctx, tree: Tree):
         shear 5 rate 1
         record off
 
+        record append "shear.csv"    // a restarted script continues the same file
+        shear 5 rate 1
+
     ## Description
 
     From now on, relax, shear and oscillate append a row every `record_every` steps with the
     columns t, strain, sxy, sxy_uniform, sxx, syy, gamma_av, t1, energy, area_error (header
-    first; each row is flushed whole). Recording continues across commands until
-    `record off`, another `record`, or the end of the script. The rows of the last protocol
-    are also kept in memory for `modulus`, `yield`, `moduli` and `plot stress` whether or
-    not a file is open.
+    first; each row is written whole, with one system call). Recording continues across
+    commands until `record off`, another `record`, or the end of the script. The rows of the
+    last protocol are also kept in memory for `modulus`, `yield`, `moduli` and `plot stress`
+    whether or not a file is open.
+
+    `record "file.csv"` starts a new file: the header and rows go to a temporary file in the
+    same folder, which replaces `file.csv` when the first row is complete, so an existing
+    file is kept until the new run has something to put in its place (a script that fails
+    before its first row leaves it as it was). `record append "file.csv"` continues an
+    existing CSV: its header must be the columns above (else the command is refused), and a
+    partial last row left by a killed run is removed first; a missing file is started new.
 
     ## Restrictions
 
-    An existing file is overwritten.
+    `record "file.csv"` replaces an existing file once the first row is written (its mode is
+    kept; a symlink is written through). The running script, an included file or a loaded
+    datafile cannot be recorded to. A failed write (disk full, no permission) stops the run
+    with an error naming the file; the rows already written stay whole.
 
     ## Related
 
@@ -1082,7 +1096,8 @@ def record(ctx, tree: Tree):
 
     off
     """
-    (arg,) = tree.children
+    children = [c for c in tree.children if c is not None]
+    arg = children[-1]
     if isinstance(arg, Token) and arg.type == "OFF":
         path = ctx.session.recorder.path
         was = ctx.session.recorder.active
@@ -1090,12 +1105,13 @@ def record(ctx, tree: Tree):
         if was:
             ctx.session.say(f"stopped recording to {path}")
         return None
+    append = any(isinstance(c, Token) and c.type == "APPEND" for c in children)
     path = ctx.output_path(arg)
     try:
-        ctx.session.record(path)
+        ctx.session.record(path, append=append)
     except FrothError as err:
         raise err.with_loc(ctx.loc(arg)) from None
-    ctx.session.say(f"recording to {path}")
+    ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
     return None
 
 
