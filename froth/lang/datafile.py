@@ -52,6 +52,7 @@ SE_UNSUPPORTED = {
     "boundary": "Surface Evolver parametrised boundaries",
     "symmetry_group": "Surface Evolver symmetry groups",
     "klein_bottle": "Klein bottle domains",
+    "metric": "Surface Evolver Riemannian metrics (METRIC)",
 }
 
 LINE_FORMS = {
@@ -122,6 +123,9 @@ def _parser() -> Lark:
 
 
 _FIRST_WORD = re.compile(r"[ \t\f]*([A-Za-z_][A-Za-z_0-9]*)")
+_NUMERIC_ROW = re.compile(r"[ \t\f]*[-+]?(\d|\.\d)")  # a row of numbers (a matrix in the header)
+_FROTH_COMMENT = re.compile(r"[ \t\f]*//[ \t]*froth:(.*)$")
+SE_SUFFIXES = (".fe", ".dmp")  # Surface Evolver datafiles and the dumps SE writes
 _COMMENT_PART = re.compile(r"//|/\*")
 
 
@@ -161,6 +165,11 @@ def _blank_comments(
     return out, None, open_at
 
 
+def is_se_name(name: str) -> bool:
+    """True if a file name says Surface Evolver (``.fe``, or ``.dmp`` as SE's dumps)."""
+    return str(name).lower().endswith(SE_SUFFIXES)
+
+
 def _first_word(line: str) -> str | None:
     m = _FIRST_WORD.match(line)
     return m.group(1).lower() if m else None
@@ -176,8 +185,8 @@ def is_datafile(text: str) -> bool:
         if not words:
             continue
         word = words[0].lower()
-        if word in DATAFILE_KEYWORDS:
-            return True
+        if word in DATAFILE_KEYWORDS or word.endswith("_predicted"):
+            return True  # (*_predicted: the first lines of a Surface Evolver dump)
         if word in REGISTRY and len(words) >= 2 and words[1] != "=":
             return True
         if word in CLOCK and len(words) == 2 and re.fullmatch(r"[-+]?[\d.][\w.+-]*", words[1]):
@@ -282,7 +291,7 @@ class _Loader:
         if open_at is not None:
             line, col = open_at
             raise FrothError("this /* comment is never closed", self.line_loc(line + 1, col + 1))
-        if not self.file.lower().endswith(".fe") and not is_datafile(self.raw):
+        if not is_se_name(self.file) and not is_datafile(self.raw):
             first = next(
                 (i for i, s in enumerate(self.raw.splitlines(), 1) if s.strip()), 1
             )  # first non-blank line
@@ -294,23 +303,15 @@ class _Loader:
             )
         words = [_first_word(s) for s in lines]
         mesh_lines = lines if read_at is None else lines[:read_at]
-        self.se = self.file.lower().endswith(".fe") or any(
+        self.se = is_se_name(self.file) or any(
             w in ("string", "space_dimension") for w in words[: len(mesh_lines)]
         )
         self.fmt = "fe" if self.se else "froth"
         self.check_supported(mesh_lines)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
-        for i, w in enumerate(words[: len(mesh_lines)]):
-            if w in SE_IGNORED and w not in REGISTRY:  # a froth setting of that name wins
-                stripped = " ".join(mesh_lines[i].split())
-                if w == "define" and re.fullmatch(
-                    r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
-                ):
-                    pass  # the surfactant mass froth writes into .fe files
-                else:
-                    self.ignore(i + 1, f"{stripped} (Surface Evolver setting, ignored)")
-                mesh_lines[i] = ""
+        self.skip_se_only(mesh_lines, words)
+        self.read_froth_comments(lines, read_at)
 
         commands, commands_line = "", 0
         if read_at is not None:
@@ -340,6 +341,9 @@ class _Loader:
         except UnexpectedInput as err:
             raise self.syntax_error(err, mesh_text) from None
         foam = self.build(tree)
+        if self.froth_clock:
+            foam.time = self.froth_clock.get("time", foam.time)
+            foam.strain = self.froth_clock.get("strain", foam.strain)
         by_line = sorted(self.ignored, key=lambda s: int(s[len(self.file) + 1 :].split(":")[0]))
         return LoadResult(
             foam=foam,
@@ -350,6 +354,104 @@ class _Loader:
             parameters=dict(self.env),
             format=self.fmt,
         )
+
+    def skip_se_only(self, mesh_lines: list[str], words: list[str | None]) -> None:
+        """Blank the lines froth has no use for, each listed once as ignored with its line.
+
+        Anywhere: the settings of SE_IGNORED. In a Surface Evolver file's header, also every
+        line froth does not know (VIEW_MATRIX and its rows, slice_coeff, SCALE: ... FIXED,
+        vertices_predicted, an ideal-gas PRESSURE p, #define, ...): what SE's `dump` writes
+        loads. The rows of a matrix and the lines of a { } block go with their keyword."""
+        header_end = next((i for i, w in enumerate(words) if w in SECTIONS), len(mesh_lines))
+        header_end = min(header_end, len(mesh_lines))
+        known = set(HEADER_KEYWORDS) | set(REGISTRY) | set(CLOCK) | {"torus_filled"}
+        i = 0
+        rows_of_periods = 0  # the lines after `periods` are its rows, whatever they start with
+        while i < len(mesh_lines):
+            line = mesh_lines[i]
+            w = words[i]
+            stripped = " ".join(line.split())
+            what = None
+            if rows_of_periods and stripped:
+                rows_of_periods -= 1
+                i += 1
+                continue
+            if w == "periods":
+                rows_of_periods = max(0, 2 - len(stripped.split()[1:]) // 2)
+            if w in SE_IGNORED and w not in REGISTRY:  # a froth setting of that name wins
+                if w == "define" and re.fullmatch(
+                    r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
+                ):
+                    mesh_lines[i] = ""  # the surfactant mass froth writes into .fe files
+                    i += 1
+                    continue
+                what = "Surface Evolver setting, ignored"
+            elif self.se and i < header_end and stripped:
+                if w == "pressure" and re.match(r"pressure\s*:?\s*[-+.\d]", stripped, re.I):
+                    what = (
+                        "Surface Evolver ideal-gas ambient pressure, ignored; froth's gas law "
+                        "is `pressure gas` with C_w"
+                    )
+                elif w is None and stripped.startswith("#"):
+                    what = "Surface Evolver macro, ignored"
+                elif w is not None and w not in known and w not in SE_UNSUPPORTED:
+                    what = "Surface Evolver setting, ignored"
+            if what is None:
+                i += 1
+                continue
+            first = i
+            mesh_lines[i] = ""
+            depth = line.count("{") - line.count("}")
+            i += 1
+            while i < len(mesh_lines) and (
+                depth > 0 or (i < header_end and _NUMERIC_ROW.match(mesh_lines[i]))
+            ):
+                depth += mesh_lines[i].count("{") - mesh_lines[i].count("}")
+                mesh_lines[i] = ""
+                i += 1
+            shown = stripped if len(stripped) <= 70 else stripped[:67] + "..."
+            rows = sum(1 for k in range(first + 1, i) if self.raw_lines[k].strip())
+            if rows:
+                shown += f" and the {rows} line{'s' if rows > 1 else ''} after it"
+            self.ignore(first + 1, f"{shown} ({what})")
+
+    def read_froth_comments(self, lines: list[str], read_at: int | None) -> None:
+        """Settings and clock that froth writes into a Surface Evolver file as comments,
+        `// froth: E_hat 0` and `// froth: time T strain S` (in the `read` section, which SE
+        runs and froth lists; older dumps had them in the header): read back, so that a
+        `.fe` dump resumes where it stopped."""
+        self.froth_clock: dict[str, float] = {}
+        if not self.se:
+            return
+        for i, raw in enumerate(self.raw_lines):
+            m = _FROTH_COMMENT.match(raw)
+            if m is None:
+                continue
+            items = m.group(1).split()
+            col = m.start(1) + 1
+            if len(items) % 2:
+                self.ignore(i + 1, f"froth comment '{m.group(1).strip()}' (not NAME VALUE pairs)")
+                continue
+            for name, value in zip(items[::2], items[1::2], strict=True):
+                key = name.lower()
+                at = self.line_loc(i + 1, raw.find(value, col - 1) + 1)
+                if key in CLOCK:
+                    try:
+                        v = float(value)
+                    except ValueError:
+                        raise FrothError(f"froth comment: {key} needs a number", at) from None
+                    if not np.isfinite(v):
+                        raise FrothError(f"froth comment: {key} needs a finite number", at)
+                    self.froth_clock[key] = v
+                    continue
+                setting = REGISTRY.get(key)
+                if setting is None:
+                    self.ignore(i + 1, f"froth comment setting '{name}' (unknown, ignored)")
+                    continue
+                try:
+                    self.settings[setting.name] = coerce(setting, value)
+                except FrothError as err:
+                    raise err.with_loc(at) from None
 
     def check_supported(self, mesh_lines: list[str]) -> None:
         """Refuse 3D files and SE features froth lacks before parsing, so that the message

@@ -1,0 +1,267 @@
+"""Surface Evolver's own files: its examples, the dumps it writes, and froth's `.fe` dumps read
+back by Evolver and by froth (tests/data/se/README.md says where each file comes from).
+
+The tests marked `integration` run the installed `evolver`; without it they skip and say how
+to install it.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from froth.errors import FrothError
+from froth.lang.datafile import is_datafile, load, loads
+from froth.mesh.geometry import bubble_areas
+from froth.mesh.writers import dumps_fe
+from froth.settings import Settings
+
+SE = Path(__file__).parent / "data" / "se"
+DATA = Path(__file__).parent / "data"
+APT = "apt-get update && apt-get install -y evolver-nox evolver-doc"
+EVOLVER = shutil.which("evolver")
+needs_evolver = pytest.mark.skipif(
+    EVOLVER is None, reason=f"Surface Evolver is not installed: {APT}"
+)
+
+# file -> (bubbles, films, vertices, points, torus)
+LOADS = {
+    "100grain.fe": (100, 300, 200, 200, True),
+    "100grain.dmp": (100, 300, 200, 200, True),
+    "100grain_g5.dmp": (100, 300, 200, 1808, True),
+    "bricks_gas.dmp": (4, 12, 8, 56, True),
+    "plane.fe": (2, 3, 2, 6, False),
+    "plane.dmp": (2, 3, 2, 13, False),
+}
+# file -> what froth says when it refuses it (the feature, by name)
+REFUSED = {
+    "metric.fe": "Surface Evolver Riemannian metrics (METRIC) are not supported by froth",
+    "slidestr.fe": "Surface Evolver constraints are not supported by froth",
+    "knotty.fe": "Surface Evolver parametrised boundaries are not supported by froth",
+    "popstr.fe": "a vertex has two coordinates, x and y; froth reads 2D files only",
+}
+
+
+def test_the_corpus_is_every_file_in_the_folder():
+    files = {p.name for p in SE.iterdir() if p.suffix in (".fe", ".dmp")}
+    assert files == set(LOADS) | set(REFUSED)
+
+
+@pytest.mark.parametrize("name", sorted(LOADS))
+def test_surface_evolver_file_loads_with_its_counts(name):
+    result = load(SE / name)
+    foam = result.foam
+    assert result.format == "fe"
+    counts = (foam.n_bubbles, foam.n_films, foam.n_vertices, foam.n_points, foam.torus)
+    assert counts == LOADS[name]
+    areas = bubble_areas(foam)
+    assert np.all(areas > 0)
+    if foam.torus:
+        assert areas.sum() == pytest.approx(foam.box_area, rel=1e-9)
+        assert foam.euler == 0
+    else:
+        assert areas.sum() == pytest.approx(2.0, rel=1e-3)  # SE kept both volumes at 1
+
+
+@pytest.mark.parametrize("name", sorted(REFUSED))
+def test_surface_evolver_file_froth_cannot_honour_is_refused_by_name(name):
+    with pytest.raises(FrothError) as info:
+        load(SE / name)
+    err = info.value
+    assert REFUSED[name] in err.message
+    assert err.loc.file.endswith(name) and err.loc.line > 0 and err.loc.column > 0
+
+
+def test_a_dump_is_recognised_as_a_datafile_whatever_its_name():
+    text = (SE / "100grain.dmp").read_text()
+    assert is_datafile(text)
+    assert loads(text, "dump.txt").foam.n_bubbles == 100  # the header says STRING
+
+
+def notes(name: str) -> dict[int, str]:
+    """The ignored-notes of a file by line number (each line has one note at most)."""
+    out: dict[int, str] = {}
+    for entry in load(SE / name).ignored:
+        where, what = entry.split(": ", 1)
+        line = int(where.rsplit(":", 1)[1])
+        assert line not in out or what.split()[0] == "body", f"two notes for line {line}"
+        out.setdefault(line, what)
+    return out
+
+
+def test_every_se_only_header_line_of_a_dump_is_one_notice_with_its_line():
+    got = notes("100grain_g5.dmp")
+    text = (SE / "100grain_g5.dmp").read_text().split("\n")
+    for key in (
+        "vertices_predicted",
+        "LINEAR",
+        "SCALE:",
+        "AUTOCHOP",
+        "AUTOPOP",
+        "TOTAL_TIME",
+        "AREA_NORMALIZATION",
+        "VIEW_MATRIX",
+        "slice_coeff",
+    ):
+        line = next(i for i, s in enumerate(text, 1) if s.startswith(key))
+        assert line in got, key
+        assert got[line].split()[0] == key.rstrip(":") or got[line].startswith(key)
+        assert "ignored" in got[line]
+    view = next(i for i, s in enumerate(text, 1) if s.startswith("VIEW_MATRIX"))
+    assert got[view] == "VIEW_MATRIX and the 3 lines after it (Surface Evolver setting, ignored)"
+    assert not any(view < k <= view + 3 for k in got)  # its rows: no notes of their own
+    assert got[17] == "SCALE: 5e-06 FIXED (Surface Evolver setting, ignored)"
+    # the read section: SE commands, listed
+    assert any(v == "gravity off (Surface Evolver command, ignored)" for v in got.values())
+
+
+def test_the_ideal_gas_pressure_header_is_skipped_with_its_meaning():
+    got = notes("bricks_gas.dmp")
+    assert got[30].startswith("PRESSURE: 1 (Surface Evolver ideal-gas ambient pressure, ignored")
+    assert load(SE / "bricks_gas.dmp").settings == {}  # not read as froth's `pressure`
+
+
+def test_se_header_lines_froth_does_not_know_are_skipped_in_se_files_only():
+    mesh = (DATA / "bricks.fe").read_text()
+    extra = (
+        "VIEW_MATRIX\n1 0 0\n0 1 0\n0 0 1\nclip_coeff = {{0,0,0,0}}\n#define G 2\n"
+        "hessian_epsilon 1e-8\ncheck_increase\nfrobnicate 3 4 5\n"
+    )
+    text = mesh.replace("TORUS\n", extra + "TORUS\n")
+    result = loads(text, "x.fe")
+    assert result.foam.n_bubbles == 4
+    first = [e.split(": ", 1)[1].split()[0] for e in result.ignored]
+    for word in ("VIEW_MATRIX", "clip_coeff", "#define", "hessian_epsilon", "frobnicate"):
+        assert word in first
+    # the same lines in a .froth file are errors (a typo there must not pass silently)
+    froth_text = (DATA / "bricks.froth").read_text().replace("torus\n", "frobnicate 3\ntorus\n")
+    with pytest.raises(FrothError, match="unknown keyword or setting 'frobnicate'"):
+        loads(froth_text, "x.froth")
+
+
+# ---------------------------------------------------------------- froth's own .fe dumps
+
+
+def relaxed_bricks():
+    import io
+
+    from froth.interp.session import Session
+
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run(f'load "{DATA / "bricks.froth"}"\nset E_hat 0\nset progress off\nrelax 0.01')
+    return s
+
+
+def test_a_froth_fe_dump_resumes_exactly_where_it_stopped(tmp_path):
+    import io
+
+    from froth.interp.session import Session
+
+    s = relaxed_bricks()
+    path = tmp_path / "x.fe"
+    s.run(f'dump "{path}"')
+    text = path.read_text().split("\n")
+    read = text.index("read")
+    assert any(line.startswith("// froth: time ") for line in text[read:])
+    assert "// froth: E_hat 0.0" in text[read:]
+    assert not any(line.startswith("// froth:") for line in text[:read])
+
+    t = Session(out=io.StringIO(), err=io.StringIO())
+    t.run(f'load "{path}"')
+    assert t.settings.E_hat == 0.0
+    assert t.settings.as_dict() == s.settings.as_dict()
+    assert t.foam.same_as(s.foam)  # positions, masses, targets and the clock
+    e1 = s.run("energy")[-1]["energy"]
+    e2 = t.run("energy")[-1]["energy"]
+    assert e2 == e1
+    s.run("relax 0.01")
+    t.run("relax 0.01")
+    assert t.foam.same_as(s.foam)
+
+
+def test_older_dumps_with_froth_comments_in_the_header_still_load():
+    foam = load(DATA / "bricks.froth").foam
+    text = dumps_fe(foam, Settings(E_hat=0.25)).replace(
+        "TORUS\n", "TORUS\n// froth: time 1.5 strain 0.25\n// froth: E_hat 0.25\n"
+    )
+    result = loads(text, "old.fe")
+    assert result.settings == {"E_hat": 0.25}
+    assert (result.foam.time, result.foam.strain) == (1.5, 0.25)
+
+
+def test_a_bad_froth_comment_is_an_error_with_a_caret():
+    foam = load(DATA / "bricks.froth").foam
+    text = dumps_fe(foam, None) + "// froth: E_hat -3\n"
+    with pytest.raises(FrothError) as info:
+        loads(text, "bad.fe")
+    err = info.value
+    assert "E_hat" in err.message and err.loc.line == len(text.split("\n")) - 1
+    assert str(err).split("\n")[2].strip() == "^"
+
+
+# ---------------------------------------------------------------- with Surface Evolver
+
+
+def evolver(datafile: Path, commands: str, cwd: Path) -> str:
+    """Run Evolver in batch on a datafile (exit at the first error); its output."""
+    cmds = cwd / "cmds.txt"
+    cmds.write_text(commands + "\nq\n")
+    proc = subprocess.run(
+        [EVOLVER, "-x", "-f", str(cmds), str(datafile)],
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out
+    assert "ERROR" not in out, out
+    return out
+
+
+@pytest.mark.integration
+@needs_evolver
+def test_evolver_dumps_of_its_own_example_load(tmp_path):
+    shutil.copy(SE / "100grain.fe", tmp_path)
+    evolver(tmp_path / "100grain.fe", 'g 5\ndump "after.dmp"', tmp_path)
+    result = load(tmp_path / "after.dmp")
+    foam = result.foam
+    assert (foam.n_bubbles, foam.n_films, foam.n_vertices) == (100, 300, 200)
+    assert foam.n_points > 200  # autochop refined the films
+    assert bubble_areas(foam).sum() == pytest.approx(1.0, rel=1e-9)
+    assert any("VIEW_MATRIX" in e for e in result.ignored)
+
+
+@pytest.mark.integration
+@needs_evolver
+def test_froth_fe_dumps_load_in_evolver_and_come_back(tmp_path):
+    s = relaxed_bricks()
+    s.run(f'dump "{tmp_path / "x.fe"}"')
+    out = evolver(tmp_path / "x.fe", 'g 5\ndump "x.dmp"', tmp_path)
+    assert "energy" in out
+    back = load(tmp_path / "x.dmp").foam
+    assert (back.n_bubbles, back.n_films, back.n_vertices) == (4, 12, 8)
+    # SE kept the areas (froth's target areas as body volumes) and the surfactant attribute
+    assert bubble_areas(back) == pytest.approx(s.foam.target_area, rel=1e-6)
+    assert back.seg_mass.sum() == pytest.approx(s.foam.seg_mass.sum(), rel=1e-12)
+
+
+@pytest.mark.integration
+@needs_evolver
+def test_froth_fe_dump_of_an_open_foam_and_a_voronoi_foam_load_in_evolver(tmp_path):
+    import io
+
+    from froth.interp.session import Session
+
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run(f'load "{SE / "plane.fe"}"\ndump "{tmp_path / "p.fe"}"')
+    s.run(f'voronoi 30 seed 2 area 0.09\ndump "{tmp_path / "v.fe"}"')
+    evolver(tmp_path / "p.fe", 'g 3\ndump "p.dmp"', tmp_path)
+    evolver(tmp_path / "v.fe", 'g 3\ndump "v.dmp"', tmp_path)
+    assert load(tmp_path / "p.dmp").foam.n_bubbles == 2
+    assert load(tmp_path / "v.dmp").foam.n_bubbles == 30
