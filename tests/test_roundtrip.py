@@ -21,7 +21,7 @@ from froth.mesh.writers import dump, dumps_fe, dumps_froth
 from froth.settings import Settings
 
 DATA = Path(__file__).parent / "data"
-GRAIN = DATA / "100grain.fe"  # Surface Evolver's example (tests/data/README.md)
+GRAIN = DATA / "se" / "100grain.fe"  # Surface Evolver's example (tests/data/se/README.md)
 
 OPEN = """// two triangles sharing edge 1, in the open plane
 vertices
@@ -148,10 +148,7 @@ def test_froth_round_trip_is_exact(name, foam):
 @pytest.mark.parametrize("name, foam", FOAMS, ids=IDS)
 def test_fe_round_trip_is_exact_for_the_mesh(name, foam):
     again = loads(dumps_fe(foam, None), f"{name}.fe").foam
-    # the .fe format has no clock: compare with the clock reset
-    want = foam.copy()
-    want.time, want.strain = 0.0, 0.0
-    assert again.same_as(want)
+    assert again.same_as(foam)  # the clock too: `// froth: time T strain S` after `read`
     assert loads(dumps_fe(foam, None), f"{name}.fe").ignored == []
 
 
@@ -202,7 +199,11 @@ def test_fe_writes_se_notation_and_refuses_wraps_beyond_one_period():
     text = dumps_fe(foam, Settings(E_hat=0.25))
     lines = text.split("\n")
     assert lines[1:4] == ["STRING", "SPACE_DIMENSION 2", "define edge attribute surfactant real"]
-    assert "TORUS" in lines and "BODIES" in lines and lines[-2] == "read"
+    assert (
+        "TORUS" in lines
+        and "BODIES" in lines
+        and lines[-3:] == ["read", "// froth: E_hat 0.25", ""]
+    )
     assert "4 4 1 + * surfactant 0.5" in lines  # edge 4 crosses the x period once
     assert "// froth: E_hat 0.25" in lines
     wide = foam.copy()
