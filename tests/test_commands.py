@@ -408,7 +408,7 @@ def test_dump_refuses_other_extensions(quiet):
 def test_load_a_surface_evolver_file_notes_what_it_ignored(quiet, tmp_path):
     import shutil
 
-    shutil.copy(Path(__file__).parent / "data" / "100grain.fe", tmp_path / "g.fe")
+    shutil.copy(Path(__file__).parent / "data" / "se" / "100grain.fe", tmp_path / "g.fe")
     q = quiet()
     q.run(f'load "{tmp_path / "g.fe"}"\ninfo')
     assert q.session.results[-1]["bubbles"] == 100

@@ -105,24 +105,27 @@ from froth.mesh.geometry import bubble_areas  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
-# Surface Evolver's own 2D example, copied from the Debian package evolver-doc (tests/data/README.md).
+# Surface Evolver's own examples, copied from the Debian package evolver-doc (tests/data/se/).
 SE_DOC = Path("/usr/share/doc/evolver/examples")
-SE_FILES = sorted(DATA.glob("*.fe"))  # SE's 100grain.fe and our own hand-written ones
-GRAIN = DATA / "100grain.fe"
+SE_FILES = sorted(DATA.glob("*.fe"))  # our own hand-written ones (tests/data/se: test_se_files)
+GRAIN = DATA / "se" / "100grain.fe"
 BRICKS = (DATA / "bricks.froth").read_text()
 
 
 @pytest.mark.skipif(
     not (SE_DOC / "100grain.fe").is_file(),
-    reason="apt-get install evolver-doc (Surface Evolver's examples) to check tests/data/100grain.fe",
+    reason="apt-get update && apt-get install -y evolver-doc (to check tests/data/se against it)",
 )
-def test_the_surface_evolver_example_is_the_packaged_one():
-    assert GRAIN.read_bytes() == (SE_DOC / "100grain.fe").read_bytes()
+def test_the_surface_evolver_examples_are_the_packaged_ones():
+    copies = [p for p in sorted((DATA / "se").glob("*.fe")) if (SE_DOC / p.name).is_file()]
+    assert GRAIN in copies
+    for p in copies:
+        assert p.read_bytes() == (SE_DOC / p.name).read_bytes(), p.name
 
 
 @pytest.mark.parametrize("path", SE_FILES, ids=lambda p: p.name)
 def test_every_surface_evolver_example_loads(path):
-    """Every .fe in tests/data loads."""
+    """Every .fe of our own in tests/data loads."""
     result = load(path)
     foam = result.foam
     assert result.format == "fe"
