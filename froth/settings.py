@@ -7,7 +7,7 @@ one-line meaning. ``Settings`` holds the values; unknown names are errors.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from froth.errors import FrothError
 
@@ -21,6 +21,23 @@ class Setting:
     choices: tuple[str, ...] = ()
     minimum: float | None = None  # inclusive lower bound for numbers
     positive: bool = False  # strictly > 0
+    maximum: float | None = None  # upper bound for numbers (inclusive unless below)
+    maximum_open: bool = False  # strictly < maximum
+
+    def range_text(self) -> str:
+        """The allowed numbers as an interval, e.g. ``(0, 1]`` (empty for non-numbers)."""
+        if self.kind not in ("float", "int", "float_or_auto"):
+            return ""
+        lo = 0.0 if self.positive and self.minimum is None else self.minimum
+        left = "(" if self.positive else "["
+        right = ")" if self.maximum is None or self.maximum_open else "]"
+        lo_s = "-inf" if lo is None else f"{lo:g}"
+        hi_s = "inf" if self.maximum is None else f"{self.maximum:g}"
+        if lo is None:
+            left = "("
+        if self.kind == "int" and self.positive:
+            left, lo_s = "[", "1"
+        return f"{left}{lo_s}, {hi_s}{right}"
 
 
 REGISTRY: dict[str, Setting] = {}
@@ -132,6 +149,36 @@ _reg("record_every", "int", 10, "record a CSV row every this many steps", positi
 _reg("progress", "bool", True, "show a progress bar on a terminal for long runs")
 
 
+# The upper end of every numeric setting's range (the lower ends are registered above). The
+# physics has no hard ceiling for most of them; these are far beyond any meaningful foam
+# (lengths and times in units of the bubble size and the relaxation time) and keep every
+# product the kernel forms finite. safety and accuracy are fractions.
+_MAXIMUM: dict[str, tuple[float, bool]] = {
+    "E_hat": (1e6, False),
+    "mu_hat": (1e6, False),
+    "lambda": (1e6, False),
+    "D_m": (1e6, False),
+    "C_w": (1e6, False),
+    "l_min": (1e6, False),
+    "l_max": (1e6, False),
+    "dt": (1e3, False),
+    "dt_max": (1e3, False),
+    "accuracy": (1.0, True),
+    "rate": (1e6, False),
+    "relax_tol": (1e6, False),
+    "max_time": (1e9, False),
+    "safety": (1.0, False),
+    "record_every": (1e9, False),
+}
+for _name, (_hi, _open) in _MAXIMUM.items():
+    if _name.lower() in REGISTRY:
+        _s = REGISTRY[_name.lower()]
+        REGISTRY[_name.lower()] = replace(_s, maximum=_hi, maximum_open=_open)
+for _s in list(REGISTRY.values()):  # every number has an upper end
+    if _s.kind in ("float", "int", "float_or_auto") and _s.maximum is None:
+        REGISTRY[_s.name.lower()] = replace(_s, maximum=1e6)
+
+
 def lookup(name: str) -> Setting:
     s = REGISTRY.get(name.lower())
     if s is None:
@@ -172,10 +219,15 @@ def coerce(setting: Setting, value: object) -> object:
     v = float(value)
     if not math.isfinite(v):
         raise FrothError(f"setting {name} needs a finite number, not {value}")
+    hi = setting.maximum
+    where = f" (its range is {setting.range_text()})"
     if setting.positive and v <= 0:
-        raise FrothError(f"setting {name} must be positive, not {value}")
+        raise FrothError(f"setting {name} must be positive{where}, not {value}")
     if setting.minimum is not None and v < setting.minimum:
-        raise FrothError(f"setting {name} must be at least {setting.minimum}, not {value}")
+        raise FrothError(f"setting {name} must be at least {setting.minimum:g}{where}, not {value}")
+    if hi is not None and (v >= hi if setting.maximum_open else v > hi):
+        bound = f"less than {hi:g}" if setting.maximum_open else f"at most {hi:g}"
+        raise FrothError(f"setting {name} must be {bound}{where}, not {value}")
     if setting.kind == "int":
         if v != int(v):
             raise FrothError(f"setting {name} needs a whole number, not {value}")

@@ -274,6 +274,8 @@ def test_set_every_registered_setting(quiet):
         v = s.choices[-1] if s.kind == "choice" else values.get(s.kind, None)
         if v is None:
             v = 2 if s.kind == "int" else (s.default if s.default else 1.0) * 1.5
+            if s.maximum is not None and v >= s.maximum:  # a fraction (safety): inside its range
+                v = s.default
         q.run(f"set {s.name} {v}")
     assert q.session.settings.pressure == "exact" and q.session.settings.dt == "auto"
 
