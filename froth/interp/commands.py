@@ -158,16 +158,21 @@ def load(ctx, tree: Tree):
     datafile (vertices, edges, faces, optionally a torus) is read and checked: every face
     loop closes, every film borders two bubbles, vertices have three films, V - E + F = 0
     on a torus and the areas tile the box. Settings in the datafile header are applied;
-    Surface Evolver settings froth has no use for are listed in a notice (on stderr), never
-    silently skipped. Datafile parameters become variables. Commands after a datafile's
-    `read` are not run by `load` (`froth run FILE` runs them).
+    Surface Evolver settings froth has no use for (everything SE's `dump` writes in a
+    header: VIEW_MATRIX and its rows, slice_coeff, `SCALE: ... FIXED`, TOTAL_TIME, an
+    ideal-gas PRESSURE, ...) are skipped with one notice each naming the line (on
+    stderr), never silently. A `.fe` file that froth dumped has its settings and clock
+    restored from its `// froth:` comments. Datafile parameters become variables. Commands
+    after a datafile's `read` are not run by `load` (`froth run FILE` runs them).
 
     A `.froth` file that is not a datafile is a script: it runs as if included.
 
     ## Restrictions
 
-    Only 2D STRING/TORUS Surface Evolver files can be read. Relative names are looked up in
-    the current directory, then next to the running script.
+    Only 2D STRING Surface Evolver files can be read (on a torus or in the plane), and the
+    dumps SE writes (`.dmp`, or any name whose header says STRING); METRIC, constraints,
+    boundaries and 3D files are refused by name. Relative names are looked up in the
+    current directory, then next to the running script.
 
     ## Related
 
@@ -183,7 +188,7 @@ def load(ctx, tree: Tree):
     from froth.interp.interpreter import read_text
 
     text = read_text(path, ctx.loc(tree.children[0]))
-    if path.lower().endswith(".fe") or datafile.is_datafile(text):
+    if datafile.is_se_name(path) or datafile.is_datafile(text):
         result = ctx.session._load_datafile(path)
         if (getattr(result, "commands", "") or "").strip():
             ctx.session.notice(f"note: {path}: the commands after `read` were not run")
@@ -214,12 +219,14 @@ def dump(ctx, tree: Tree):
     Writes the current foam and the settings that differ from their defaults. The format
     follows the extension: `.froth` writes froth's datafile, which loads back to exactly the
     same foam (positions, wraps, surfactant masses, tensions, target areas, clock); `.fe`
-    writes a Surface Evolver STRING/TORUS datafile that Evolver can load. The file is written
-    atomically (a crash never leaves half a file).
+    writes a Surface Evolver STRING/TORUS datafile that Evolver 2.70 loads and iterates.
+    The file is written atomically (a crash never leaves half a file).
 
     ## Restrictions
 
-    Needs a foam. A `.fe` file keeps the geometry and topology but not surfactant masses.
+    Needs a foam. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
+    attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
+    `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly.
 
     ## Related
 

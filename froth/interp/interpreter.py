@@ -266,12 +266,12 @@ class Interpreter:
         directory = str(Path(path).resolve().parent)
         from froth.lang import datafile
 
-        if path.lower().endswith(".fe") or datafile.is_datafile(text):
+        if datafile.is_se_name(path) or datafile.is_datafile(text):
             result = self.session._load_datafile(path)
             commands = (getattr(result, "commands", "") or "").strip()
             if not commands:
                 return
-            if path.lower().endswith(".fe"):
+            if getattr(result, "format", "froth") == "fe":
                 n = len(commands.splitlines())
                 self.session.notice(
                     f"note: {path}: the {n} line(s) of Surface Evolver commands after `read` "
