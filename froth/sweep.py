@@ -28,7 +28,6 @@ import csv
 import hashlib
 import itertools
 import json
-import math
 import multiprocessing
 import os
 import re
@@ -40,6 +39,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from froth import jsonio
 from froth.errors import FrothError
 
 PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
@@ -234,21 +234,7 @@ def _scalar(v: object) -> object:
     if isinstance(v, float):
         return float(v)
     if isinstance(v, (list, tuple, set)):
-        return json.dumps(_json_safe(list(v)), allow_nan=False)
-    return str(v)
-
-
-def _json_safe(v: object) -> object:
-    if isinstance(v, (list, tuple)):
-        return [_json_safe(x) for x in v]
-    if isinstance(v, dict):
-        return {str(k): _json_safe(x) for k, x in v.items()}
-    if hasattr(v, "tolist"):
-        return _json_safe(v.tolist())
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if v is None or isinstance(v, (str, bool, int, float)):
-        return v
+        return jsonio.dumps(list(v))
     return str(v)
 
 

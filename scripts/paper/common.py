@@ -30,6 +30,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from froth import analysis
+from froth.jsonio import plain
 from froth.kernel import protocols as dynamics
 from froth.mesh.generate import voronoi
 from froth.mesh.geometry import bubble_areas, energy, stress
@@ -284,17 +285,4 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def jsonable(obj):
-    """numpy scalars/arrays and non-finite floats made JSON-safe (nan/inf -> None)."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    return obj
+jsonable = plain  # numpy and non-finite floats made JSON-safe: the library's one conversion
