@@ -92,10 +92,10 @@ def test_missing_file_and_bad_arguments(tmp_path):
     r = froth("run", "nope.froth", cwd=tmp_path)
     assert r.returncode == 1 and "no such file: nope.froth" in r.stderr
     assert "Traceback" not in r.stderr
-    r = froth("run", cwd=tmp_path)
-    assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = froth("run", cwd=tmp_path)  # a usage error is a user error: 1 (2 is an internal error)
+    assert r.returncode == 1 and "Traceback" not in r.stderr
     r = froth("frob", cwd=tmp_path)
-    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.returncode == 1 and "Traceback" not in r.stderr
 
 
 def test_set_and_var_options(tmp_path):

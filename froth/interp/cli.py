@@ -6,21 +6,37 @@
     froth help [CMD]           the command list or one command's page
     froth sweep TEMPLATE ...   a parameter sweep (froth.sweep, docs/sweep.md)
 
-Exit status: 0 success, 1 a user error (message `file:line:col: ...` with a caret on
-stderr), 2 an internal error, 130 interrupted. No Python traceback reaches the user unless
---debug is given.
+Exit status: 0 success; 1 a user error (message `file:line:col: ...` with a caret on
+stderr; also a bad command line, and an output that cannot be written: a full disk, a closed
+pipe such as `froth run s.froth | head -1`); 2 an internal error (a bug in froth); 130
+stopped by SIGINT (Ctrl-C); 143 stopped by SIGTERM. SIGINT and SIGTERM stop a run at its
+next safe point (the foam is whole, the CSV ends in a whole row); a second one stops at once.
+No Python traceback or warning reaches the user unless --debug is given.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
+import math
 import os
+import re
 import signal
 import sys
+import warnings
 
 from froth.errors import FrothError, FrothInterrupted
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+EXIT_CODES = (
+    "exit status: 0 ok; 1 a user error (a bad script, datafile, option or value, or an "
+    "output that cannot be written: full disk, no folder, no permission, closed pipe); "
+    "2 an internal error (a bug in froth); 130 stopped by SIGINT (Ctrl-C); 143 stopped by "
+    "SIGTERM."
+)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -29,7 +45,7 @@ def _parser() -> argparse.ArgumentParser:
         description="froth: a scripted geometry kernel for 2D dry foams.",
         epilog="`froth help` lists the commands of the language; "
         "`froth sweep TEMPLATE --grid NAME=v1,v2 --seeds 1-3 --out r.csv` runs a parameter "
-        "sweep (docs/sweep.md).",
+        "sweep (docs/sweep.md). " + EXIT_CODES,
     )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks of internal errors")
     p.add_argument("--version", action="store_true", help="print the version and exit")
@@ -79,44 +95,79 @@ def _pairs(items: list[str], what: str) -> list[tuple[str, str]]:
     return out
 
 
-class SigintToEvent:
-    """While active, the first Ctrl-C sets ``event`` (the kernel stops at a safe point);
-    a second one raises KeyboardInterrupt."""
+def _variable(name: str, text: str) -> float:
+    """The value of ``--var NAME=VALUE``: NAME an identifier, VALUE a finite number."""
+    if not _NAME.match(name):
+        raise FrothError(
+            f"--var {name}={text}: '{name}' is not a variable name",
+            hint="a name is a letter or _ followed by letters, digits or _",
+        )
+    from froth.lang.expr import evaluate_text
 
-    def __init__(self, event) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        value = evaluate_text(text, {}, f"--var {name}")
+    try:
+        value = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise FrothError(f"--var {name}={text}: not a number") from None
+    if not math.isfinite(value):
+        raise FrothError(f"--var {name}={text}: the value is {value}; a variable must be finite")
+    return value
+
+
+class SigintToEvent:
+    """While active, the first Ctrl-C (and, with ``sigterm``, the first SIGTERM) sets
+    ``event`` (the kernel stops at a safe point); a second one raises KeyboardInterrupt.
+    ``signum`` is the last signal caught (None if none)."""
+
+    def __init__(self, event, sigterm: bool = False) -> None:
         self.event = event
-        self.old = None
+        self.signals = (signal.SIGINT, signal.SIGTERM) if sigterm else (signal.SIGINT,)
+        self.old: dict[int, object] = {}
+        self.signum: int | None = None
 
     def __enter__(self):
         def handler(signum, frame):
+            self.signum = signum
             if self.event.is_set():
                 raise KeyboardInterrupt
             self.event.set()
 
-        try:
-            self.old = signal.signal(signal.SIGINT, handler)
-        except ValueError:  # not the main thread
-            self.old = None
+        for sig in self.signals:
+            try:
+                self.old[sig] = signal.signal(sig, handler)
+            except ValueError:  # not the main thread
+                pass
         return self
 
     def __exit__(self, *exc) -> None:
-        if self.old is not None:
-            signal.signal(signal.SIGINT, self.old)
+        for sig, old in self.old.items():
+            signal.signal(sig, old)
+        self.old = {}
+
+
+_SIGNALLED: list[int] = []  # the signal that stopped the run (for the exit status)
 
 
 def _run(args) -> int:
+    from froth import fileio
     from froth.interp.session import Session
 
     session = Session(json=args.json)
     for name, value in _pairs(args.set, "set"):
         session.settings.set(name, value)
-    if args.var:
-        from froth.lang.expr import evaluate_text
-
-        for name, value in _pairs(args.var, "var"):
-            session.interpreter.globals[name] = evaluate_text(value, {}, f"--var {name}")
-    with SigintToEvent(session.interrupt):
-        session.run_file(args.file)
+    for name, value in _pairs(args.var, "var"):
+        session.interpreter.globals[name] = _variable(name, value)
+    for folder in {os.getcwd(), os.path.dirname(os.path.abspath(args.file))}:
+        fileio.clean_stale(folder)  # temporaries a killed run left behind
+    guard = SigintToEvent(session.interrupt, sigterm=True)
+    try:
+        with guard:
+            session.run_file(args.file)
+    finally:
+        if guard.signum is not None:
+            _SIGNALLED.append(guard.signum)
     return EXIT_OK
 
 
@@ -164,12 +215,36 @@ def _help(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
+    if not debug:  # the backstop: no Python warning (with its source path) reaches the user
+        warnings.simplefilter("ignore")
+    try:
+        return _main(argv, debug)
+    finally:
+        _quiet_stdout()
+
+
+def _quiet_stdout() -> None:
+    """Flush stdout now; if it cannot be written (a closed pipe, a full disk), point it at
+    /dev/null so that Python's own flush at exit prints nothing."""
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):
+            pass
+
+
+def _main(argv: list[str], debug: bool) -> int:
     if argv and argv[0] == "sweep":  # froth.sweep parses its own options
         return _guard(lambda: _sweep(argv[1:]), debug)
     try:
         args = _parser().parse_args(argv)
-    except SystemExit as exit_:
-        return int(exit_.code or 0)
+    except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
+        code = int(exit_.code or 0) if isinstance(exit_.code, int | None) else EXIT_USER
+        return EXIT_USER if code == 2 else code
     if args.version:
         from froth import __version__
 
@@ -196,40 +271,60 @@ def _sweep(argv: list[str]) -> int:
     return int(sweep.main(argv) or 0)
 
 
+def _interrupted_status() -> int:
+    return EXIT_TERMINATED if _SIGNALLED and _SIGNALLED[-1] == signal.SIGTERM else EXIT_INTERRUPTED
+
+
+def _say(text: str) -> None:
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
+
+
 def _guard(action, debug: bool) -> int:
     """Run ``action``; turn every failure into a message and an exit status."""
+    _SIGNALLED.clear()
     try:
         return action()
     except SystemExit as exit_:
         return exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
     except FrothInterrupted as err:
-        print(f"froth: {err}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        status = _interrupted_status()
+        if status == EXIT_TERMINATED:
+            err.message = f"terminated (SIGTERM): {err.message}"
+        _say(f"froth: {err}")
+        return status
     except FrothError as err:
-        print(str(err), file=sys.stderr)
+        _say(str(err))
         return EXIT_USER
     except KeyboardInterrupt:
-        print("froth: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except BrokenPipeError:
-        # stdout closed early (e.g. piped into head): not an error worth a message
-        try:
-            sys.stdout = open(os.devnull, "w")  # noqa: SIM115
-        except OSError:
-            pass
-        return EXIT_OK
-    except Exception as err:  # noqa: BLE001 - the last line of defence against tracebacks
-        if debug:
-            import traceback
+        status = _interrupted_status()
+        _say("froth: terminated" if status == EXIT_TERMINATED else "froth: interrupted")
+        return status
+    except OSError as err:  # stdout gone (a closed pipe, a full disk); others are bugs
+        if err.errno not in (errno.EPIPE, errno.ENOSPC, errno.EDQUOT):
+            return _internal(err, debug)
+        from froth.fileio import write_error
 
-            traceback.print_exc()
-        print(
-            f"froth: internal error: {type(err).__name__}: {err}\n"
-            "This is a bug in froth; please report it with the script that caused it "
-            "(rerun with --debug for the traceback).",
-            file=sys.stderr,
-        )
-        return EXIT_INTERNAL
+        name = getattr(sys.stdout, "name", "<stdout>")
+        _say(str(write_error(name if isinstance(name, str) else "<stdout>", err)))
+        return EXIT_USER
+    except Exception as err:  # noqa: BLE001 - the last line of defence against tracebacks
+        return _internal(err, debug)
+
+
+def _internal(err: BaseException, debug: bool) -> int:
+    if debug:
+        import traceback
+
+        traceback.print_exception(err)
+    _say(
+        f"froth: internal error: {type(err).__name__}: {err}\n"
+        "This is a bug in froth; please report it with the script that caused it "
+        "(rerun with --debug for the traceback)."
+    )
+    return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover
