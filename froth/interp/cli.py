@@ -215,10 +215,11 @@ def _help(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
-    if not debug:  # the backstop: no Python warning (with its source path) reaches the user
-        warnings.simplefilter("ignore")
     try:
-        return _main(argv, debug)
+        with warnings.catch_warnings():
+            if not debug:  # the backstop: no Python warning (with its source path) reaches the user
+                warnings.simplefilter("ignore")
+            return _main(argv, debug)
     finally:
         _quiet_stdout()
 
