@@ -317,10 +317,28 @@ def build_foam(
                 f"V - E + F = {foam.n_vertices} - {F} + {len(faces)} = {foam.euler}; on a torus "
                 "it must be 0"
             )
-        total, box = float(area.sum()), foam.box_area
-        if abs(total - box) > AREA_SUM_RTOL * box:
-            raise FrothError(
-                f"the bubble areas add up to {total:.10g} but the box area is {box:.10g}",
-                hint="a face is missing, repeated or overlaps another",
-            )
+    if periods is not None:
+        _check_tiling(foam, area)
     return foam
+
+
+def _check_tiling(foam: Foam, area: np.ndarray) -> None:
+    """On a torus the bubbles tile the box: their areas add up to the box area (to
+    AREA_SUM_RTOL); a torus with no bubbles is no foam. (Target areas need not tile: a
+    Surface Evolver body without a volume constraint, or a run in gas-pressure mode, leaves
+    them apart from the box area.)"""
+    box = foam.box_area
+    if not (np.isfinite(box) and box > 0):
+        raise FrothError(f"the torus box area is {box:.6g}; it must be a positive finite number")
+    if foam.n_bubbles == 0:
+        raise FrothError(
+            "the torus has no bubbles (no faces); on a torus the bubbles must tile the box",
+            hint="add the faces, or drop `torus` for a foam without periodic boundaries",
+        )
+    with np.errstate(all="ignore"):
+        total = float(np.sum(area))
+    if not (np.isfinite(total) and abs(total - box) <= AREA_SUM_RTOL * box):
+        raise FrothError(
+            f"the bubble areas add up to {total:.10g} but the box area is {box:.10g}",
+            hint="a face is missing, repeated or overlaps another",
+        )
