@@ -1,14 +1,16 @@
-"""The real REPL driven through a pseudo-terminal (pexpect)."""
+"""The real REPL driven through a pseudo-terminal (pexpect). Every wait is on what the
+terminal shows (a prompt, a completion, a marker printed by the command), never a sleep; the
+pexpect tests are marked ``integration``."""
 
 from __future__ import annotations
 
 import re
-import time
 
 import pytest
-from conftest import froth_env, froth_exe, needs_kernel
+from conftest import froth_env, froth_exe
 
-pexpect = pytest.importorskip("pexpect")
+pexpect = pytest.importorskip("pexpect", reason='pip install -e ".[test]" (pexpect)')
+integration = pytest.mark.integration
 
 # A fresh prompt starts a line; prompt_toolkit also repaints the old prompt line in place
 # when a line is accepted, which must not count as "back at the prompt".
@@ -16,6 +18,14 @@ _ESC = r"(?:\x1b\[[0-9;?]*[A-Za-z])*"
 PROMPT = r"\n" + _ESC + "froth>"
 MORE = r"\n" + _ESC + r"\.\.\.>"
 ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
+# A number a command prints that its echo does not contain: the command is running.
+MARK = "print 1234 * 1000"
+MARKED = r"(?<![0-9])1234000(?![0-9])"
+
+
+def shown(text: str) -> str:
+    """A pattern for text as the terminal draws it: escapes may stand between its characters."""
+    return _ESC.join(re.escape(c) for c in text)
 
 
 @pytest.fixture
@@ -53,6 +63,7 @@ def info_of(child) -> str:
     return "\n".join(lines)
 
 
+@integration
 def test_a_command_an_error_and_back_to_the_prompt(repl):
     repl.sendline("honeycomb 2 2")
     repl.expect("orientation")
@@ -65,19 +76,22 @@ def test_a_command_an_error_and_back_to_the_prompt(repl):
     repl.expect(PROMPT)
 
 
+@integration
 def test_tab_completes_commands_and_settings(repl):
-    # what the completed line does shows the completion (the echo is split by redraws)
-    def complete(before_tab: str, after_tab: str) -> None:
+    # completion runs asynchronously: wait until the terminal shows the completed word's tail
+    # before typing on; what the completed line then does shows the completion was right
+    def complete(before_tab: str, completed: str, after_tab: str) -> None:
         repl.send(before_tab + "\t")
-        time.sleep(1.0)  # completion runs asynchronously; let it land before more keys
+        word = before_tab.split()[-1]
+        repl.expect(shown(completed[len(word) :]))
         repl.send(after_tab + "\r")
 
-    complete("vor", " 6 seed 1")
+    complete("vor", "voronoi", " 6 seed 1")
     repl.expect(r"mu2_unsmoothed")
     repl.expect(PROMPT)
-    complete("set E_h", " 2")
+    complete("set E_h", "E_hat", " 2")
     repl.expect(PROMPT)
-    complete("set pressure ex", "")
+    complete("set pressure ex", "exact", "")
     repl.expect(PROMPT)
     repl.sendline("set")
     repl.expect(r"E_hat: 2\b")
@@ -99,6 +113,7 @@ def test_completion_candidates():
     assert "voronoi" in _words_for("repeat 2 { ", s)
 
 
+@integration
 def test_multi_line_block(repl):
     repl.sendline("repeat 2 {")
     repl.expect(MORE)
@@ -110,6 +125,7 @@ def test_multi_line_block(repl):
     repl.expect(PROMPT)
 
 
+@integration
 def test_history_is_saved_to_froth_history(repl):
     repl.sendline("x = 12345")
     repl.expect(PROMPT)
@@ -118,6 +134,7 @@ def test_history_is_saved_to_froth_history(repl):
     assert "x = 12345" in repl.history.read_text()
 
 
+@integration
 def test_history_is_recalled_in_a_new_session(tmp_path):
     history = tmp_path / "h"
     history.write_text("\n# 2026-01-01 00:00:00\n+print 777\n")
@@ -145,12 +162,13 @@ def test_history_is_recalled_in_a_new_session(tmp_path):
     child.expect(pexpect.EOF)
 
 
+@integration
 def test_ctrl_c_stops_a_long_command_and_keeps_the_foam(repl):
     repl.sendline("honeycomb 2 2")
     repl.expect(PROMPT)
     before = info_of(repl)
-    repl.sendline("x = 0; repeat 100000000 { x = x + 1; e = 2 * x }")
-    time.sleep(1.5)
+    repl.sendline(MARK + "; x = 0; repeat 100000000 { x = x + 1; e = 2 * x }")
+    repl.expect(MARKED)  # the loop is running
     repl.sendcontrol("c")
     repl.expect("interrupted")
     repl.expect(PROMPT)
@@ -161,12 +179,12 @@ def test_ctrl_c_stops_a_long_command_and_keeps_the_foam(repl):
     repl.expect(PROMPT)
 
 
-@needs_kernel
+@integration
 def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
-    repl.sendline("voronoi 12 seed 1 area 0.09; set progress off")
+    repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
     repl.expect(PROMPT)
     repl.sendline("relax 1e6")
-    time.sleep(2.0)
+    repl.expect(r"step/s|s/step")  # the kernel's progress bar (after 2 s): it is stepping
     repl.sendcontrol("c")
     repl.expect("interrupted")
     repl.expect(PROMPT)
@@ -174,6 +192,7 @@ def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
     assert re.search(r"bubbles\s+12", text) and re.search(r"euler\s+0", text)
 
 
+@integration
 def test_ctrl_d_and_quit_leave(repl):
     repl.sendline("quit")
     repl.expect(pexpect.EOF)
