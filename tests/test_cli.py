@@ -44,6 +44,7 @@ def json_lines(stdout: str) -> list[dict]:
     return rows
 
 
+@pytest.mark.integration
 def test_run_json_prints_only_json_with_the_contract_keys(tmp_path):
     write(
         tmp_path,
@@ -63,6 +64,7 @@ def test_run_json_prints_only_json_with_the_contract_keys(tmp_path):
     assert "hello" in r.stderr and "# info" in r.stderr
 
 
+@pytest.mark.integration
 def test_run_human_output(tmp_path):
     write(tmp_path, "s.froth", "honeycomb 2 2\ninfo\nprint 1 + 1\n")
     r = froth("run", "s.froth", cwd=tmp_path)
@@ -70,6 +72,7 @@ def test_run_human_output(tmp_path):
     assert "info:" in r.stdout and "bubbles" in r.stdout and "2\n" in r.stdout
 
 
+@pytest.mark.integration
 def test_bad_script_exits_1_with_location_caret_and_no_traceback(tmp_path):
     write(tmp_path, "bad.froth", "honeycomb 2 2\nfrobnicate 2\n")
     r = froth("run", "bad.froth", "--json", cwd=tmp_path)
@@ -80,6 +83,7 @@ def test_bad_script_exits_1_with_location_caret_and_no_traceback(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.integration
 def test_runtime_error_after_some_results(tmp_path):
     write(tmp_path, "bad.froth", "honeycomb 2 2\ninfo\nset E_hat 2 - 3\n")
     r = froth("run", "bad.froth", "--json", cwd=tmp_path)
@@ -88,6 +92,7 @@ def test_runtime_error_after_some_results(tmp_path):
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.integration
 def test_missing_file_and_bad_arguments(tmp_path):
     r = froth("run", "nope.froth", cwd=tmp_path)
     assert r.returncode == 1 and "no such file: nope.froth" in r.stderr
@@ -98,6 +103,7 @@ def test_missing_file_and_bad_arguments(tmp_path):
     assert r.returncode == 1 and "Traceback" not in r.stderr
 
 
+@pytest.mark.integration
 def test_set_and_var_options(tmp_path):
     write(tmp_path, "s.froth", "print e, n\nset\n")
     r = froth(
@@ -119,6 +125,7 @@ def test_set_and_var_options(tmp_path):
     assert r.returncode == 1 and "unknown setting" in r.stderr
 
 
+@pytest.mark.integration
 def test_help(tmp_path):
     r = froth("help")
     assert r.returncode == 0 and "voronoi" in r.stdout
@@ -128,6 +135,7 @@ def test_help(tmp_path):
     assert r.returncode == 1 and "relax" in r.stderr
 
 
+@pytest.mark.integration
 def test_check_a_datafile_and_a_script(tmp_path):
     write(tmp_path, "mk.froth", 'honeycomb 2 2\ndump "h.froth"\n')
     assert froth("run", "mk.froth", cwd=tmp_path).returncode == 0
@@ -143,6 +151,7 @@ def test_check_a_datafile_and_a_script(tmp_path):
     assert r.returncode == 1 and "b.froth:" in r.stderr and "not closed" in r.stderr
 
 
+@pytest.mark.integration
 def test_run_a_datafile_runs_its_commands(tmp_path):
     write(tmp_path, "mk.froth", 'honeycomb 2 2\ndump "h.froth"\n')
     froth("run", "mk.froth", cwd=tmp_path)
@@ -155,6 +164,7 @@ def test_run_a_datafile_runs_its_commands(tmp_path):
     assert json_lines(r.stdout)[-1]["bubbles"] == 4
 
 
+@pytest.mark.integration
 def test_piped_repl_runs_lines_and_reports_errors():
     r = froth("repl", input='x = 2\nrepeat 2 {\nprint x\n}\nnope\nprint "after"\n')
     assert r.returncode == 1  # an input failed
@@ -162,6 +172,7 @@ def test_piped_repl_runs_lines_and_reports_errors():
     assert "unknown command 'nope'" in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.integration
 def test_python_dash_m_froth():
     r = subprocess.run(
         [sys.executable, "-m", "froth", "help", "info"],
@@ -174,6 +185,7 @@ def test_python_dash_m_froth():
     assert r.returncode == 0 and r.stdout.startswith("# info")
 
 
+@pytest.mark.integration
 @needs_kernel
 def test_dynamics_through_the_cli_with_record(tmp_path):
     write(
@@ -194,6 +206,7 @@ def test_dynamics_through_the_cli_with_record(tmp_path):
     CONTRACT is None or not CONTRACT.is_file(),
     reason="set FROTH_CONTRACT_CHECK=PATH/contract/check (the external names checker)",
 )
+@pytest.mark.integration
 def test_the_external_contract_check():
     if not kernel_available():
         pytest.skip("the contract exercises the dynamics kernel, which has not landed")
@@ -211,6 +224,7 @@ def test_the_external_contract_check():
     assert "every name in the contract is honoured" in r.stdout
 
 
+@pytest.mark.integration
 def test_ctrl_c_during_froth_run_exits_130_without_a_traceback(tmp_path):
     import signal
     import time
@@ -231,6 +245,7 @@ def test_ctrl_c_during_froth_run_exits_130_without_a_traceback(tmp_path):
     assert "interrupted" in err and "Traceback" not in err
 
 
+@pytest.mark.integration
 def test_froth_sweep_is_dispatched_to_froth_sweep():
     r = froth("sweep", "--help")
     assert r.returncode == 0 and "--grid" in r.stdout

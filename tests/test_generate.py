@@ -161,6 +161,7 @@ print(digest.hexdigest())
 """
 
 
+@pytest.mark.integration
 def test_same_foam_in_another_process():
     # nothing may depend on string hashing or set order: different PYTHONHASHSEEDs agree
     digests = set()

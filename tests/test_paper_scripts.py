@@ -44,6 +44,7 @@ def fig3_quick(tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.integration
 def test_fig3_quick_writes_its_outputs(fig3_quick):
     out, summary = fig3_quick
     assert summary["quick"] is True
@@ -63,6 +64,7 @@ def test_fig3_quick_writes_its_outputs(fig3_quick):
         assert np.all(np.isfinite(s["sxy"])) and np.all(np.isfinite(s["sxy_uniform"]))
 
 
+@pytest.mark.integration
 def test_fig3_quick_numbers_are_physically_sane(fig3_quick):
     _, summary = fig3_quick
     assert len(summary["per_rate"]) == 2
@@ -96,6 +98,7 @@ def test_fig3_quick_numbers_are_physically_sane(fig3_quick):
         assert 0.8 < m["length_over_mass_plateau"] < 1.25
 
 
+@pytest.mark.integration
 def test_fig3_quick_viscous_stress_grows_with_rate(fig3_quick):
     # Both rates shear the same relaxed foam; at a strain inside the elastic window the faster
     # shear carries more viscous stress on top of the same elastic stress.
@@ -108,6 +111,7 @@ def test_fig3_quick_viscous_stress_grows_with_rate(fig3_quick):
     assert stress[1] > stress[0]
 
 
+@pytest.mark.integration
 def test_fig3_replot_redraws_the_figures_from_the_tables(fig3_quick):
     # --replot reads only OUT's tables: the figures come back and the summary is unchanged
     out, summary = fig3_quick

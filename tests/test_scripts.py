@@ -59,6 +59,7 @@ def test_script_runs(path: Path, tmp_path, monkeypatch):
     assert not s.recorder.active  # run_file closes the CSV at the end
 
 
+@pytest.mark.integration
 def test_quickstart_py_writes_a_csv_and_a_png(tmp_path):
     if not kernel_available():
         pytest.skip("quickstart relaxes and shears: needs the kernel")

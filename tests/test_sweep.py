@@ -76,6 +76,7 @@ def first(tmp_path_factory):
     return {"dir": d, "out": out, "counter": counter, "template": template, "rows": rows}
 
 
+@pytest.mark.integration
 def test_grid_gives_one_ok_row_per_run_with_tidy_columns(first):
     rows = first["rows"]
     assert len(rows) == 4, "2 E_hat values x 2 seeds are 4 runs"
@@ -105,6 +106,7 @@ def test_grid_gives_one_ok_row_per_run_with_tidy_columns(first):
     )
 
 
+@pytest.mark.integration
 def test_same_run_in_process_gives_the_same_row(first):
     """The worker ran exactly the filled script: running it here gives the same numbers."""
     script = sweep.fill(TEMPLATE, {"E_hat": "1", "seed": "2"})
@@ -114,6 +116,7 @@ def test_same_run_in_process_gives_the_same_row(first):
     assert here["measured"]["stress.sxy"] == pytest.approx(row["stress.sxy"], rel=1e-12)
 
 
+@pytest.mark.integration
 def test_rerun_executes_nothing_and_keeps_the_rows(first):
     before = first["out"].read_bytes()
     counter = first["counter"]
@@ -135,6 +138,7 @@ def test_rerun_executes_nothing_and_keeps_the_rows(first):
         assert new["info.bubbles"] == old["info.bubbles"] == 8, "integers come back as int"
 
 
+@pytest.mark.integration
 def test_changed_template_is_a_new_run(first, tmp_path):
     out = tmp_path / "r.csv"
     out.write_bytes(first["out"].read_bytes())
@@ -154,6 +158,7 @@ def test_changed_template_is_a_new_run(first, tmp_path):
     assert len(written) == 5, "the 4 earlier rows are kept and the new one added"
 
 
+@pytest.mark.integration
 def test_bad_value_is_one_failed_row_and_retried_on_rerun(tmp_path):
     template = tmp_path / "t.froth"
     template.write_text(TEMPLATE)
@@ -178,6 +183,7 @@ def test_bad_value_is_one_failed_row_and_retried_on_rerun(tmp_path):
     assert len(written) == 2, "the retried run replaces its row, not a second one"
 
 
+@pytest.mark.integration
 def test_killed_worker_is_recorded_failed_and_the_sweep_completes(tmp_path):
     # E_hat = 2 and 0.5 start together on the 2-worker pool; the first kills its worker,
     # which breaks the pool under both; 1 waits in the queue for a new pool.
@@ -202,6 +208,7 @@ def test_killed_worker_is_recorded_failed_and_the_sweep_completes(tmp_path):
     assert sorted(r["status"] for r in written) == ["failed", "ok", "ok"], "all in the CSV"
 
 
+@pytest.mark.integration
 def test_cli_main_writes_the_csv_and_reports_failures(tmp_path, capsys):
     template = tmp_path / "t.froth"
     template.write_text(TEMPLATE)
@@ -226,6 +233,7 @@ def test_timeout_stops_a_run_at_a_safe_point():
     assert "voronoi.n" in result["measured"], "results before the timeout are kept"
 
 
+@pytest.mark.integration
 def test_run_that_never_answers_is_failed_and_its_worker_stopped(tmp_path, monkeypatch):
     monkeypatch.setattr(sweep, "HARD_GRACE", 0.5)  # the hard limit: 2 x 1 + 0.5 s
     t0 = time.monotonic()
@@ -307,6 +315,7 @@ def test_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["r.csv"], "no temp file is left behind"
 
 
+@pytest.mark.integration
 def test_dask_cluster_gives_the_same_results_as_the_pool(first, tmp_path):
     distributed = pytest.importorskip(
         "distributed", reason="dask.distributed is the optional extra froth[sweep]"
