@@ -1,9 +1,8 @@
-"""Shared test helpers: a quiet Session, the froth executable, kernel detection, and the
+"""Shared test helpers: a quiet Session, the froth executable and its environment, and the
 --regen-golden flag (rewrites tests/golden/*.json from the current code; review the diff)."""
 
 from __future__ import annotations
 
-import functools
 import io
 import os
 import shutil
@@ -80,24 +79,12 @@ def froth_env(**extra) -> dict[str, str]:
     return env
 
 
-@functools.cache
 def kernel_available() -> bool:
-    """True once froth.kernel.protocols really evolves foams (not the 'not available yet' stub)."""
-    from froth.errors import FrothError
-    from froth.kernel import protocols as dynamics
-    from froth.mesh.generate import honeycomb
-    from froth.settings import Settings
-
-    foam, _ = honeycomb(2, 2)
-    try:
-        dynamics.relax(foam, Settings(progress=False), time=0.0)
-    except FrothError as err:
-        return "not available" not in str(err)
+    """Always True: the kernel has landed. Kept only while tests/test_cli.py and
+    tests/test_scripts.py still call it; a broken kernel must fail tests, not skip them."""
     return True
 
 
 def needs_kernel(fn):
-    """Skip a test until the dynamics kernel has landed."""
-    return pytest.mark.skipif(not kernel_available(), reason="the dynamics kernel has not landed")(
-        fn
-    )
+    """A no-op, kept only while tests/test_cli.py still uses it (see kernel_available)."""
+    return fn
