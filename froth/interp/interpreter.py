@@ -12,6 +12,7 @@ import difflib
 import math
 import os
 import re
+import stat
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -25,6 +26,9 @@ from froth.settings import REGISTRY
 
 MAX_CALL_DEPTH = 100
 MAX_INCLUDE_DEPTH = 20
+MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
+MAX_READ_CHARS = 1_000_000_000  # any file read as text (a script, or a datafile sniffed)
+MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
 
 
 class QuitScript(Exception):
@@ -203,6 +207,7 @@ def _find_word(line: str, word: str, before_col: int) -> int | None:
 def parse(text: str, source: Source | None = None) -> Tree:
     """Parse command text into a tree, or raise FrothError with a caret."""
     source = source or Source("<script>", text)
+    check_line_lengths(text, source)
     try:
         return parser().parse(text)
     except UnexpectedInput as err:
@@ -482,7 +487,8 @@ class Interpreter:
                 f"include nested more than {MAX_INCLUDE_DEPTH} deep (does a file include itself?)",
                 self.loc(tok),
             )
-        text = read_text(path, self.loc(tok))
+        text = read_text(path, self.loc(tok), limit=MAX_INCLUDE_CHARS, regular=True)
+        self.session.protect(path)  # an included file is an input: never an output
         source = Source(path, text, directory=str(Path(path).resolve().parent))
         tree = parse(text, source)
         self.check_tree(tree, source)
@@ -532,10 +538,27 @@ class Interpreter:
             self.frames.pop()
 
 
-def read_text(path: str, loc: SourceLoc | None = None) -> str:
+def read_text(
+    path: str, loc: SourceLoc | None = None, limit: int = MAX_READ_CHARS, regular: bool = False
+) -> str:
+    """The text of ``path`` (UTF-8): at most ``limit`` characters, else a FrothError naming
+    the limit; a device (``/dev/zero``) is refused, and with ``regular`` anything but a
+    regular file (a pipe too)."""
     try:
+        kind = os.stat(path).st_mode
+        if (regular and not stat.S_ISREG(kind) and not stat.S_ISDIR(kind)) or (
+            stat.S_ISBLK(kind) or (stat.S_ISCHR(kind) and not _is_tty(path))
+        ):
+            raise FrothError(f"cannot read {path}: it is not a regular file", loc)
         with open(path, encoding="utf-8") as f:
-            return f.read()
+            text = f.read(limit + 1)
+        if len(text) > limit:
+            raise FrothError(
+                f"{path} is larger than {limit} characters, the limit for "
+                + ("an included file" if regular else "a file froth reads"),
+                loc,
+            )
+        return text
     except FileNotFoundError:
         raise FrothError(f"no such file: {path}", loc) from None
     except IsADirectoryError:
@@ -544,3 +567,36 @@ def read_text(path: str, loc: SourceLoc | None = None) -> str:
         raise FrothError(f"{path} is not a UTF-8 text file", loc) from None
     except OSError as err:
         raise FrothError(f"cannot read {path}: {err.strerror}", loc) from None
+
+
+# ------------------------------------------------------------------ input limits
+def check_line_lengths(text: str, source: Source) -> None:
+    """Refuse, before parsing, a line (joined with its backslash continuations) longer than
+    MAX_LINE_CHARS: it bounds the size of one expression and the time and memory to parse it."""
+    if len(text) <= MAX_LINE_CHARS:
+        return
+    first, run = None, 0
+    for number, line in enumerate(text.split("\n"), 1):
+        if first is None:
+            first, run = number, 0
+        run += len(line) + 1
+        if run > MAX_LINE_CHARS:
+            raise FrothError(
+                f"line {first} is longer than {MAX_LINE_CHARS} characters (the limit on one "
+                "line of a script, with its continuations)",
+                SourceLoc(source.name, first, 1, None),
+                hint="split the expression or the list over several statements",
+            )
+        if not line.rstrip(" \t\r").endswith("\\"):
+            first = None
+
+
+def _is_tty(path: str) -> bool:
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
+    except OSError:
+        return False
+    try:
+        return os.isatty(fd)
+    finally:
+        os.close(fd)
