@@ -423,6 +423,8 @@ def repeat(ctx, tree: Tree):
     """
     count_node, block = tree.children
     n = ctx.integer(count_node, "the repeat count", minimum=0)
+    if n > 10**9:  # the same cap as `for` (docs/limits.md)
+        raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
     for _ in range(n):
         ctx.check_interrupt()
         ctx.visit(block)
