@@ -362,3 +362,52 @@ class LineStream:
             except OSError:
                 pass
         self._abandon()
+
+
+# ------------------------------------------------------------------ an output's lock
+@contextlib.contextmanager
+def locked(path: str | os.PathLike, what: str = "another froth process") -> Iterator[None]:
+    """Hold an exclusive lock on the output ``path`` (``fcntl.flock`` on a hidden
+    ``.NAME.lock`` beside it, removed on release) or refuse at once with a FrothError naming
+    the process that holds it: two writers of one file never interleave."""
+    import fcntl
+
+    shown = os.fspath(path)
+    target = resolve(path)
+    directory, base = os.path.split(target)
+    lock = os.path.join(directory or ".", f".{base}.lock")
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+        except OSError as err:
+            raise FrothError(f"cannot lock {shown}: {_reason(err)}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as err:
+            holder = ""
+            with contextlib.suppress(OSError, ValueError):
+                holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip()
+            os.close(fd)
+            if err.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                by = f" (pid {holder})" if holder.isdigit() else ""
+                raise FrothError(
+                    f"{what}{by} is writing {shown}; two cannot write one file",
+                    hint="wait for it to finish, or choose another output file",
+                ) from None
+            raise FrothError(f"cannot lock {shown}: {_reason(err)}") from None
+        try:  # the lock file may have been removed by its last holder meanwhile
+            same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+        except OSError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        with contextlib.suppress(OSError):
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(lock)
+        os.close(fd)

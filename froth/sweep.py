@@ -31,15 +31,15 @@ import json
 import multiprocessing
 import os
 import re
+import signal
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from froth import jsonio
+from froth import fileio, jsonio
 from froth.errors import FrothError
 
 PLACEHOLDER = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
@@ -48,7 +48,7 @@ TAIL = ("wall_time", "status", "message", "run_key")  # the last columns of ever
 HARD_GRACE = 10.0  # seconds past 2 x timeout before a silent run's worker is killed
 POLL = 0.5  # seconds between checks for hung runs
 
-EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
 
 # ---------------------------------------------------------------- templates and the grid
@@ -347,25 +347,13 @@ def read_rows(path: str | os.PathLike) -> tuple[list[str], list[dict]]:
 
 
 def write_rows(path: str | os.PathLike, columns: list[str], rows: list[dict]) -> None:
-    """Write the CSV atomically: a temp file in the same directory, then os.replace."""
-    path = Path(path)
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-            w = csv.DictWriter(f, fieldnames=columns, restval="", extrasaction="ignore")
-            w.writeheader()
-            for row in rows:
-                w.writerow({k: ("" if v is None else v) for k, v in row.items()})
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Write the CSV atomically (``froth.fileio``: a temporary beside it, renamed over it
+    when whole; its mode kept, a symlink written through)."""
+    with fileio.atomic_open(path, newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, restval="", extrasaction="ignore")
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: ("" if v is None else v) for k, v in row.items()})
 
 
 def parse_cell(text: str) -> object:
@@ -611,6 +599,15 @@ def run_sweep(
     out = Path(out)
     if not out.parent.exists() and str(out.parent):
         raise FrothError(f"the output directory '{out.parent}' does not exist")
+    with fileio.locked(out, "another froth sweep"):  # read, run and write under one lock
+        return _run_locked(
+            out, runs, text, name, directory, grid, workers, scheduler, timeout, progress, pre_run
+        )
+
+
+def _run_locked(
+    out, runs, text, name, directory, grid, workers, scheduler, timeout, progress, pre_run
+) -> list[dict]:
     table = _Table(out, runs, [str(n) for n in grid])
     todo = [r for r in runs if not table.done_ok(r)]
     skipped = len(runs) - len(todo)
@@ -866,13 +863,33 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``froth sweep ...``: 0 when every run is ok, 1 for a user error or failed runs,
-    2 for an internal error, 130 when interrupted."""
+    """``froth sweep ...``: 0 when every run is ok, 1 for a user error (a bad command line
+    too) or failed runs, 2 for an internal error, 130 when interrupted (SIGINT), 143 when
+    terminated (SIGTERM; the workers are ended either way)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = _parser().parse_args(argv)
-    except SystemExit as exit_:
-        return int(exit_.code or 0)
+    except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
+        code = exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
+        return EXIT_USER if code == 2 else code
+    caught: list[int] = []
+
+    def on_term(signum, frame):  # SIGTERM stops the sweep as Ctrl-C does: workers ended
+        caught.append(signum)
+        raise KeyboardInterrupt
+
+    try:
+        old_term = signal.signal(signal.SIGTERM, on_term)
+    except ValueError:  # not the main thread
+        old_term = None
+    try:
+        return _main(args, caught)
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _main(args, caught: list[int]) -> int:
     try:
         rows = run_sweep(
             Path(args.template),
@@ -888,8 +905,9 @@ def main(argv: list[str] | None = None) -> int:
         print(str(err), file=sys.stderr)
         return EXIT_USER
     except KeyboardInterrupt:
-        print(f"froth sweep: interrupted; finished runs are in {args.out}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        how = "terminated (SIGTERM)" if caught else "interrupted"
+        print(f"froth sweep: {how}; finished runs are in {args.out}", file=sys.stderr)
+        return EXIT_TERMINATED if caught else EXIT_INTERRUPTED
     except Exception as err:  # noqa: BLE001 - no traceback reaches the user without --debug
         if args.debug:
             import traceback

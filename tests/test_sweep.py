@@ -309,7 +309,7 @@ def test_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(sweep.os, "replace", boom)
-    with pytest.raises(OSError):
+    with pytest.raises(FrothError, match="cannot write .*r.csv: disk full"):  # names the file
         sweep.write_rows(out, ["a", "run_key", "status"], [{"a": 2, "run_key": "k"}])
     assert out.read_bytes() == old, "the previous CSV is intact"
     assert [p.name for p in tmp_path.iterdir()] == ["r.csv"], "no temp file is left behind"
