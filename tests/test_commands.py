@@ -84,8 +84,12 @@ def test_for_list_of_values_and_empty_range(quiet):
 
 
 def test_for_with_dots_explains_the_range_syntax(quiet):
-    err = error_of(quiet(), "for i in 1..5 { print i }")
-    assert "for VAR = A to B" in err.message and err.loc.line == 1
+    # `for i in 1..5` is a range now (issue 10); a malformed one still explains the forms
+    q = quiet()
+    q.run("for i in 1..3 { print i }")
+    assert q.text.split() == ["1", "2", "3"]
+    err = error_of(quiet(), "for i in 1...5 { print i }")  # 1 .. .5
+    assert "whole number" in err.message and (err.loc.line, err.loc.column) == (1, 13)
 
 
 def test_for_step_zero_is_an_error(quiet):

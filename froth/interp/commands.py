@@ -382,11 +382,33 @@ def print_(ctx, tree: Tree):
             continue
         if isinstance(item, Token) and item.type == "STRING":
             parts.append(ctx.string(item))
+        elif (listed := _list_attribute(ctx, item)) is not None:
+            parts.append(listed)
         else:
             v = ctx.value(item)
             parts.append(("true" if v else "false") if isinstance(v, bool) else f"{v:.10g}")
     ctx.session.say(" ".join(parts))
     return None
+
+
+def _list_attribute(ctx, item) -> str | None:
+    """The text of `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (lists of ids), else None."""
+    from froth.interp.interpreter import LIST_ATTRIBUTES
+
+    if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
+        return None
+    attr = str(item.children[1])
+    if item.data == "element_attr":
+        kind = str(item.children[0].children[0]).lower()
+        if (kind, attr) not in LIST_ATTRIBUTES:
+            return None
+        kind, index = ctx.element(item.children[0])
+    else:
+        bound = ctx.bound.get(str(item.children[0]))
+        if bound is None or (bound[0], attr) not in LIST_ATTRIBUTES:
+            return None
+        kind, index = bound
+    return ctx.element_text(kind, index, attr)
 
 
 @command("repeat", "run a block a number of times")
@@ -412,10 +434,11 @@ def repeat(ctx, tree: Tree):
 
     N is a whole number >= 0. The `{` must be on the same line as `repeat`. Ctrl-C stops
     the loop between commands (the foam stays as the last finished command left it).
+    `break` leaves the loop, `continue` starts its next pass.
 
     ## Related
 
-    for, if, procedure
+    for, while, foreach, if, break, procedure
 
     ## Default
 
@@ -426,8 +449,8 @@ def repeat(ctx, tree: Tree):
     if n > 10**9:  # the same cap as `for` (docs/limits.md)
         raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
     for _ in range(n):
-        ctx.check_interrupt()
-        ctx.visit(block)
+        if not ctx.loop_pass(block):
+            break
     return None
 
 
@@ -437,12 +460,14 @@ def for_(ctx, tree: Tree):
     ## Syntax
 
         for VAR = A to B [step C] { COMMANDS }
+        for VAR in A..B { COMMANDS }
         for VAR in V1, V2, ... { COMMANDS }
 
     ## Examples
 
         for i = 1 to 5 { print i }
-        for strain = 0 to 1 step 0.25 { print strain }
+        for eps = 0 to 1 step 0.25 { print eps }
+        for i in 1..count(bubble) { print bubble[i].area }
         for e in 0.5, 1, 2 {
             set E_hat e
             print e
@@ -451,17 +476,21 @@ def for_(ctx, tree: Tree):
     ## Description
 
     The first form counts VAR from A to B inclusive in steps of C (negative C counts down);
-    the bounds are evaluated once. The second form takes VAR through the listed values in
-    order. VAR is an ordinary variable and keeps its last value after the loop.
+    the bounds are evaluated once. `for VAR in A..B` counts the whole numbers A, A+1, ..., B
+    (none when B < A). The last form takes VAR through the listed values in order. VAR is an
+    ordinary variable and keeps its last value after the loop. `break` leaves the loop,
+    `continue` starts its next pass.
 
     ## Restrictions
 
     C must not be 0. A range is counted as A + k C for whole k (no accumulated rounding),
-    and B is included if it is reached within 1e-9 of a step.
+    and B is included if it is reached within 1e-9 of a step. A and B of `A..B` are whole
+    numbers. VAR may not be the name of a setting or a quantity (`time`, `strain`,
+    `energy`): that is an error naming both.
 
     ## Related
 
-    repeat, if
+    repeat, while, foreach, if, break
 
     ## Default
 
@@ -480,16 +509,18 @@ def for_(ctx, tree: Tree):
         n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
         if n > 10**9:
             raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
+        ctx.check_variable_name(var, ctx.loc(children[0]))
         for k in range(n):
-            ctx.check_interrupt()
             ctx.assign_name(var, a + k * c)
-            ctx.visit(block)
+            if not ctx.loop_pass(block):
+                break
         return None
     values = [ctx.number(v) for v in children[1:-1] if v is not None]
+    ctx.check_variable_name(var, ctx.loc(children[0]))
     for v in values:
-        ctx.check_interrupt()
         ctx.assign_name(var, v)
-        ctx.visit(block)
+        if not ctx.loop_pass(block):
+            break
     return None
 
 
@@ -506,21 +537,38 @@ def if_(ctx, tree: Tree):
 
         if n > 100 { print "big" } else { print "small" }
         if e >= 1 and not (mu < 0.5 or mu > 2) { relax 1 }
+        if stress.sxy > 0.1 {
+            print "yielding"
+        }
+        else if count(film where length < 2*l_min) > 0 {
+            print "short films"
+        }
+        else {
+            print "fine"
+        }
 
     ## Description
 
     COND compares expressions with `==`, `!=`, `<`, `<=`, `>`, `>=` and combines them with
     `and`, `or`, `not` (loosest first: or, and, not, comparison); parentheses group.
-    A bare expression is true when it is not 0.
+    A bare expression is true when it is not 0. Expressions read the foam when they are
+    evaluated: `stress.sxy`, `info.bubbles`, `energy`, `time`, `strain`, `t1.count`, every
+    setting by name (`E_hat`, `l_min`), the last `modulus`/`yield`/`moduli` result
+    (`modulus.G`, `yield.sigma_Y`, `moduli.G1`), elements (`film[3].length`) and aggregates
+    (`count(film where length < 2*l_min)`, `sum(bubble, area)`; see `foreach`).
+
+    `else` (and `else if`) may follow the `}` on the same line or start the next line;
+    blank lines and comments may stand between.
 
     ## Restrictions
 
-    `else` must be on the same line as the closing `}`. Comparisons do not chain
-    (write `a < b and b < c`).
+    Comparisons do not chain (write `a < b and b < c`). In the REPL an `if` runs as soon
+    as its line is complete, so there an `else` must be on the `}` line (or put the whole
+    `if` inside `{ }`).
 
     ## Related
 
-    for, repeat
+    while, for, repeat, foreach
 
     ## Default
 
@@ -531,6 +579,313 @@ def if_(ctx, tree: Tree):
         ctx.visit(block)
     elif other is not None:
         ctx.visit(other)
+    return None
+
+
+@command("while", "run a block as long as a condition holds")
+def while_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        while COND { COMMANDS }
+
+    ## Examples
+
+        while stress.sxy < 0.2 { shear 0.01 }
+        n = 0
+        while n < 10 {
+            n = n + 1
+            if n == 3 { continue }
+            if energy < 4 { break }
+        }
+
+    ## Description
+
+    Evaluates COND (as `if` does: comparisons, `and`, `or`, `not`, quantities such as
+    `stress.sxy` or `count(film where length < 2*l_min)` read from the foam now) and, while
+    it is true, runs the block and evaluates it again. `break` leaves the loop, `continue`
+    starts its next pass (COND is evaluated first).
+
+    ## Restrictions
+
+    A loop that never ends runs until stopped: Ctrl-C (in the REPL and under `froth run`)
+    stops it between commands, with the foam as the last finished command left it.
+
+    ## Related
+
+    if, for, repeat, foreach, break, continue
+
+    ## Default
+
+    none
+    """
+    cond, block = tree.children
+    while ctx.value(cond):
+        if not ctx.loop_pass(block):
+            break
+    return None
+
+
+@command("break", "leave the innermost loop")
+def break_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        break
+
+    ## Examples
+
+        repeat 100 {
+            shear 0.01
+            if stress.sxy > 0.3 { break }
+        }
+
+    ## Description
+
+    Leaves the innermost `repeat`, `for`, `while` or `foreach` at once; the script goes on
+    after the loop.
+
+    ## Restrictions
+
+    Only inside a loop (an error before the script runs otherwise); inside a procedure, only
+    inside a loop of that procedure.
+
+    ## Related
+
+    continue, while, repeat, for, foreach
+
+    ## Default
+
+    none
+    """
+    from froth.interp.interpreter import BreakLoop
+
+    raise BreakLoop()
+
+
+@command("continue", "start the next pass of the innermost loop")
+def continue_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        continue
+
+    ## Examples
+
+        for i in 1..10 {
+            if i == 5 { continue }
+            print i
+        }
+
+    ## Description
+
+    Skips the rest of the innermost loop's block: `repeat` and `for` go on with their next
+    pass, `while` evaluates its condition again, `foreach` goes to the next element.
+
+    ## Restrictions
+
+    Only inside a loop (an error before the script runs otherwise).
+
+    ## Related
+
+    break, while, repeat, for, foreach
+
+    ## Default
+
+    none
+    """
+    from froth.interp.interpreter import ContinueLoop
+
+    raise ContinueLoop()
+
+
+@command("foreach", "run a block for every film, bubble or vertex (that matches a condition)")
+def foreach(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        foreach film NAME [where COND] { COMMANDS }
+        foreach bubble NAME [where COND] { COMMANDS }
+        foreach vertex NAME [where COND] { COMMANDS }
+
+    ## Examples
+
+        foreach film f where f.length < 2*l_min { print f.id, f.length, f.bubbles }
+        foreach bubble b where sides == 5 {
+            set bubble[b.id].target_area 1.1*b.target_area
+        }
+        print count(film where length < 2*l_min), sum(bubble, area), avg(bubble, pressure)
+        print max(bubble where sides == 5, pressure), min(film, length)
+        print film[3].length, bubble[1].x, vertex[2].fixed
+
+    ## Description
+
+    Runs the block once for each element, in id order, with NAME standing for it:
+    `NAME.ATTR` reads an attribute (read when evaluated), `NAME.id` its id. In COND the
+    attributes may also be written bare (`where length < 0.1`). One element is
+    `film[i]`, `bubble[i]`, `vertex[i]`; aggregates over all elements (or those matching
+    `where COND`, attributes bare inside) are `count(KIND [where COND])` and
+    `sum|min|max|avg(KIND [where COND], EXPR)`.
+
+    Attributes. film: `id`, `length`, `tension` (length-weighted mean at the current
+    E_hat), `rest_tension` (gamma_eq), `surfactant` (mass), `points` (points along it,
+    both ends included), `bubbles` (the two ids, left and right of its direction; 0 is the
+    outside; `bubble1`, `bubble2` one each). bubble: `id`, `area`, `target_area`,
+    `pressure`, `sides` (films around it), `perimeter`, `x`, `y` (centroid of its loop,
+    unwrapped from its first point). vertex (every point, as `dump` writes them): `id`,
+    `x`, `y`, `films` (ids of the films it is on), `valence` (2 inside a film, 3 at a
+    Plateau vertex), `fixed` (1 or 0). Lists of ids print; they are not numbers.
+
+    `pressure` is the gas law C_w (A0/A_av)/A under `pressure gas`; under `pressure exact`
+    the pressures are the area constraints' multipliers, read from Laplace's law
+    (P_left - P_right = gamma kappa on every curved film) by least squares, with mean 0 on a
+    torus (only differences have a meaning there).
+
+    Ids are those `dump` writes and `load` reads: bubbles are the faces 1..B, vertices the
+    points 1..P, films 1..F in the order of their segments in a dump. They are stable until
+    the topology changes: a T1, a segment split or merge (relax, shear, oscillate) may
+    renumber films, points and segments (bubbles keep their ids through T1s). The ids of a
+    `foreach` are those at its start; an id that no longer exists is an error.
+
+    ## Restrictions
+
+    Needs a foam. NAME may not be a variable, a setting or a quantity name. A script
+    variable with the name of an attribute is an error where the attribute is written bare.
+
+    ## Related
+
+    fix, set, while, for, info
+
+    ## Default
+
+    every element (no where)
+    """
+    kind_tok, name_tok, cond, block = tree.children
+    kind = str(kind_tok).lower()
+    name = str(name_tok)
+    ctx.check_variable_name(name, ctx.loc(name_tok))
+    if name in ctx.env():
+        raise FrothError(
+            f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(name_tok)
+        )
+    n = ctx.table().count(kind)
+    ctx.bound[name] = (kind, 0)
+    try:
+        for index in range(n):
+            ctx.check_interrupt()
+            if index >= ctx.table().count(kind):
+                raise FrothError(
+                    f"{kind} {index + 1} no longer exists (the block changed the topology)",
+                    ctx.loc(tree),
+                )
+            ctx.bound[name] = (kind, index)
+            if cond is not None:
+                ctx.current.append((kind, index))
+                try:
+                    keep = ctx.value(cond)
+                finally:
+                    ctx.current.pop()
+                if not keep:
+                    continue
+            if not ctx.loop_pass(block):
+                break
+    finally:
+        del ctx.bound[name]
+    return None
+
+
+def _vertex(ctx, tree: Tree) -> int:
+    (elem,) = tree.children
+    kind, index = ctx.element(elem)
+    if kind != "vertex":
+        raise FrothError(f"only vertices can be fixed, not a {kind}", ctx.loc(elem))
+    return index
+
+
+@command("fix", "hold a vertex still: it no longer relaxes")
+def fix(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        fix vertex[ID]
+
+    ## Examples
+
+        fix vertex[1]
+        foreach vertex v where v.valence == 3 and v.x < 0.1 { fix vertex[v.id] }
+
+    ## Description
+
+    Fixes the vertex (a point that ends films: a Plateau vertex) with this id (as `dump`
+    writes it): the dynamics no longer move it and the films ending at it never T1. `dump`
+    writes it `fixed`. Under shear a fixed vertex is kept as an affine point: it moves with
+    the imposed strain, x += d(strain) y, like every point and the box, and only does not
+    relax. Held in place instead, it would be dragged through the periodic images of the
+    sheared box and the films ending at it would stretch without bound.
+
+    ## Restrictions
+
+    Needs a foam. Only points that end films can be fixed (a point inside a film cannot:
+    the film would have to be split there).
+
+    ## Related
+
+    unfix, foreach, dump
+
+    ## Default
+
+    none
+    """
+    index = _vertex(ctx, tree)
+    foam = ctx.session.need_foam()
+    if not foam.is_vertex[index]:
+        raise FrothError(
+            f"vertex {index + 1} is a point inside a film; only points that end films can be fixed",
+            ctx.loc(tree.children[0]),
+        )
+    foam.fixed[index] = True
+    ctx._table = None
+    return None
+
+
+@command("unfix", "let a fixed vertex move again")
+def unfix(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        unfix vertex[ID]
+
+    ## Examples
+
+        unfix vertex[1]
+
+    ## Description
+
+    The vertex moves with the dynamics again (see `fix`).
+
+    ## Restrictions
+
+    Needs a foam. A fixed vertex where fewer than three films meet stays fixed (it is the
+    end of a film, which a free point cannot be).
+
+    ## Related
+
+    fix, foreach
+
+    ## Default
+
+    none
+    """
+    index = _vertex(ctx, tree)
+    foam = ctx.session.need_foam()
+    valence = ctx.table().value("vertex", "valence", index)
+    if foam.fixed[index] and valence < 3:
+        raise FrothError(
+            f"vertex {index + 1} ends a film with {int(valence)} segment(s) and must stay fixed",
+            ctx.loc(tree.children[0]),
+        )
+    foam.fixed[index] = False
+    ctx._table = None
     return None
 
 

@@ -17,11 +17,13 @@ from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
+import numpy as np
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
 from froth.lang import expr as exprmod
+from froth.mesh import geometry
 from froth.settings import REGISTRY
 
 MAX_CALL_DEPTH = 100
@@ -29,6 +31,255 @@ MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
 MAX_READ_CHARS = 1_000_000_000  # any file read as text (a script, or a datafile sniffed)
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
+
+
+# ------------------------------------------------------------------ quantities and elements
+class BreakLoop(Exception):
+    """`break`: leave the innermost loop."""
+
+
+class ContinueLoop(Exception):
+    """`continue`: the next pass of the innermost loop."""
+
+
+LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
+
+# bare names with a value of their own (besides every setting by name)
+BARE_QUANTITIES = ("energy", "time", "strain")
+# NAME.KEY quantities computed when read (the rest are the last result of the command)
+LIVE_RESULTS = ("stress", "info", "areas", "t1", "energy")
+
+ELEMENT_KINDS = ("film", "bubble", "vertex")
+ATTRIBUTES: dict[str, dict[str, str]] = {
+    "film": {
+        "id": "the film's id (1..films, the order of its segments in a dump)",
+        "length": "length (sum of its segments)",
+        "tension": "mean tension (length-weighted, at the current E_hat)",
+        "rest_tension": "equilibrium tension gamma_eq (`tension` of the datafile)",
+        "surfactant": "surfactant mass (sum over its segments)",
+        "points": "number of points along it, both ends included",
+        "bubbles": "the ids of the bubbles on its left and right (0: the outside)",
+        "bubble1": "the id of the bubble on its left (0: the outside)",
+        "bubble2": "the id of the bubble on its right (0: the outside)",
+    },
+    "bubble": {
+        "id": "the bubble's id (1..bubbles, its face id in a dump)",
+        "area": "area",
+        "target_area": "target area A0 (gas law and exact constraint)",
+        "pressure": "pressure: gas law C_w (A0/A_av)/A; `pressure exact`: Laplace's law",
+        "sides": "number of films around it",
+        "perimeter": "perimeter",
+        "x": "centroid x (of its loop unwrapped from its first point)",
+        "y": "centroid y",
+    },
+    "vertex": {
+        "id": "the point's id (1..points, its vertex id in a dump)",
+        "x": "x",
+        "y": "y",
+        "films": "the ids of the films it is on (one for a point inside a film)",
+        "valence": "number of segments at it (2 inside a film, 3 at a Plateau vertex)",
+        "fixed": "1 if fixed, else 0",
+    },
+}
+LIST_ATTRIBUTES = frozenset((("film", "bubbles"), ("vertex", "films")))
+
+
+class ElementTable:
+    """Attributes of every film, bubble and vertex of a foam as arrays, computed on first
+    use (one table per evaluation: the foam may change between statements)."""
+
+    def __init__(self, session) -> None:
+        self.session = session
+        self.foam = session.need_foam()
+        self.cache: dict[tuple[str, str], object] = {}
+
+    def count(self, kind: str) -> int:
+        f = self.foam
+        return {"film": f.n_films, "bubble": f.n_bubbles, "vertex": f.n_points}[kind]
+
+    def column(self, kind: str, attr: str):
+        key = (kind, attr)
+        if key not in self.cache:
+            self.cache[key] = getattr(self, f"_{kind}_{attr}")()
+        return self.cache[key]
+
+    def value(self, kind: str, attr: str, index: int):
+        col = self.column(kind, attr)
+        return col[index]
+
+    # films
+    def _film_id(self):
+        return np.arange(1, self.foam.n_films + 1, dtype=float)
+
+    def _film_length(self):
+        return geometry.film_lengths(self.foam)
+
+    def _seg_len(self):
+        if ("seg", "len") not in self.cache:
+            self.cache[("seg", "len")] = geometry.seg_lengths(self.foam)
+        return self.cache[("seg", "len")]
+
+    def _film_tension(self):
+        f = self.foam
+        if not f.n_films:
+            return np.zeros(0)
+        t = geometry.seg_tensions(f, float(self.session.settings.E_hat))
+        lengths = self._seg_len()
+        return np.add.reduceat(t * lengths, f.film_start[:-1]) / np.add.reduceat(
+            lengths, f.film_start[:-1]
+        )
+
+    def _film_rest_tension(self):
+        return np.asarray(self.foam.film_tension, dtype=float)
+
+    def _film_surfactant(self):
+        f = self.foam
+        return np.add.reduceat(f.seg_mass, f.film_start[:-1]) if f.n_films else np.zeros(0)
+
+    def _film_points(self):
+        return np.diff(self.foam.film_start).astype(float) + 1
+
+    def _film_bubble1(self):
+        return self.foam.film_left.astype(float) + 1
+
+    def _film_bubble2(self):
+        return self.foam.film_right.astype(float) + 1
+
+    def _film_bubbles(self):
+        a, b = self._film_bubble1(), self._film_bubble2()
+        return [(int(x), int(y)) for x, y in zip(a, b, strict=True)]
+
+    # bubbles
+    def _bubble_id(self):
+        return np.arange(1, self.foam.n_bubbles + 1, dtype=float)
+
+    def _bubble_area(self):
+        return geometry.bubble_areas(self.foam)
+
+    def _bubble_target_area(self):
+        return np.asarray(self.foam.target_area, dtype=float)
+
+    def _bubble_sides(self):
+        return np.diff(self.foam.bubble_start).astype(float)
+
+    def _bubble_perimeter(self):
+        f = self.foam
+        if not f.n_bubbles:
+            return np.zeros(0)
+        return np.add.reduceat(self.column("film", "length")[f.bubble_film], f.bubble_start[:-1])
+
+    def _centroids(self) -> np.ndarray:
+        if ("bubble", "centroid") in self.cache:
+            return self.cache[("bubble", "centroid")]
+        f = self.foam
+        d = f.seg_vectors()
+        out = np.zeros((f.n_bubbles, 2))
+        for b in range(f.n_bubbles):
+            vecs, first = [], None
+            for k in range(f.bubble_start[b], f.bubble_start[b + 1]):
+                film, sign = int(f.bubble_film[k]), int(f.bubble_sign[k])
+                lo, hi = f.film_start[film], f.film_start[film + 1]
+                if sign > 0:
+                    vecs.append(d[lo:hi])
+                    p0 = f.seg_a[lo]
+                else:
+                    vecs.append(-d[lo:hi][::-1])
+                    p0 = f.seg_b[hi - 1]
+                if first is None:
+                    first = f.pos[p0]
+            steps = np.concatenate(vecs)
+            pts = first + np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)[:-1]])
+            x, y = pts[:, 0], pts[:, 1]
+            x1, y1 = np.roll(x, -1), np.roll(y, -1)
+            cross = x * y1 - x1 * y
+            a = cross.sum() / 2
+            if a == 0:
+                out[b] = pts.mean(axis=0)
+            else:
+                out[b] = [((x + x1) * cross).sum() / (6 * a), ((y + y1) * cross).sum() / (6 * a)]
+        self.cache[("bubble", "centroid")] = out
+        return out
+
+    def _bubble_x(self):
+        return self._centroids()[:, 0]
+
+    def _bubble_y(self):
+        return self._centroids()[:, 1]
+
+    def _bubble_pressure(self):
+        f, s = self.foam, self.session.settings
+        area = self.column("bubble", "area")
+        if s.pressure == "gas":
+            from froth.kernel.protocols import gas_constants
+
+            return gas_constants(f, s) / area
+        # exact areas: the pressures are Lagrange multipliers; read them from Laplace's law,
+        # P_left - P_right = gamma kappa on every curved film, by least squares (on a torus
+        # up to a constant: the mean is set to 0)
+        curv = geometry.film_curvatures(f)
+        tension = self.column("film", "tension")
+        rows, rhs = [], []
+        nb = f.n_bubbles
+        for k, kap in enumerate(curv):
+            if len(kap) == 0:
+                continue
+            row = np.zeros(nb)
+            left, right = int(f.film_left[k]), int(f.film_right[k])
+            if left >= 0:
+                row[left] += 1
+            if right >= 0:
+                row[right] -= 1
+            rows.append(row)
+            rhs.append(tension[k] * float(np.mean(kap)))
+        if f.torus:
+            rows.append(np.ones(nb))
+            rhs.append(0.0)
+        if not rows:
+            return np.zeros(nb)
+        sol, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+        return sol
+
+    # vertices (every point, as `dump` writes them)
+    def _vertex_id(self):
+        return np.arange(1, self.foam.n_points + 1, dtype=float)
+
+    def _vertex_x(self):
+        return self.foam.pos[:, 0].copy()
+
+    def _vertex_y(self):
+        return self.foam.pos[:, 1].copy()
+
+    def _vertex_fixed(self):
+        return self.foam.fixed.astype(float)
+
+    def _vertex_valence(self):
+        f = self.foam
+        return np.bincount(np.concatenate([f.seg_a, f.seg_b]), minlength=f.n_points).astype(float)
+
+    def _vertex_films(self):
+        f = self.foam
+        seg_film = f.seg_film()
+        films: list[set[int]] = [set() for _ in range(f.n_points)]
+        for s_, (a, b) in enumerate(zip(f.seg_a, f.seg_b, strict=True)):
+            films[a].add(int(seg_film[s_]) + 1)
+            films[b].add(int(seg_film[s_]) + 1)
+        return [tuple(sorted(x)) for x in films]
+
+
+def _scalar(v, what: str, loc) -> float:
+    if isinstance(v, tuple):
+        shown = ", ".join(str(x) for x in v)
+        raise FrothError(
+            f"{what} is a list of ids ({shown}), not a number",
+            loc,
+            hint="print it, or use count(...) and the single-id attributes (film: bubble1, "
+            "bubble2)",
+        )
+    if isinstance(v, (bool, np.bool_)):
+        return float(v)
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return float(v)
+    raise FrothError(f"{what} is not a number ({v!r})", loc)
 
 
 class QuitScript(Exception):
@@ -148,7 +399,7 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     expected = set(getattr(err, "expected", ()) or ())
     if re.match(r"\s*for\b", line_text, flags=re.I) and ".." in line_text:
         return FrothError(
-            "a range is written `for VAR = A to B [step C]`",
+            "a range is written `for VAR = A to B [step C]` or `for VAR in A..B`",
             loc,
             hint="or `for VAR in V1, V2, ...`",
         )
@@ -205,13 +456,41 @@ def _find_word(line: str, word: str, before_col: int) -> int | None:
 
 
 def parse(text: str, source: Source | None = None) -> Tree:
-    """Parse command text into a tree, or raise FrothError with a caret."""
+    """Parse command text into a tree, or raise FrothError with a caret. An `else` on the
+    line after an `if`'s `}` is joined to that `if` (``attach_else``)."""
     source = source or Source("<script>", text)
     check_line_lengths(text, source)
     try:
-        return parser().parse(text)
+        tree = parser().parse(text)
     except UnexpectedInput as err:
         raise translate_parse_error(err, source) from None
+    attach_else(tree, source)
+    return tree
+
+
+def attach_else(tree: Tree, source: Source) -> None:
+    """Join every `else` statement to the `if` just before it in the same block (blank lines
+    and comments between are allowed: the grammar keeps only statements)."""
+    for node in list(tree.iter_subtrees()):
+        if node.data not in ("start", "block"):
+            continue
+        kept: list = []
+        for child in node.children:
+            if isinstance(child, Tree) and child.data == "else_clause":
+                prev = kept[-1] if kept else None
+                if not (isinstance(prev, Tree) and prev.data == "if"):
+                    raise FrothError(
+                        "`else` without an `if` just before it", node_loc(child, source)
+                    )
+                last = prev
+                while isinstance(last.children[2], Tree) and last.children[2].data == "if":
+                    last = last.children[2]
+                if last.children[2] is not None:
+                    raise FrothError("this `if` already has an `else`", node_loc(child, source))
+                last.children[2] = child.children[0]
+                continue
+            kept.append(child)
+        node.children = kept
 
 
 # ------------------------------------------------------------------ the interpreter
@@ -234,6 +513,10 @@ class Interpreter:
         self.procedures: dict[str, Procedure] = {}
         self.sources: list[Source] = []
         self.include_depth = 0
+        self.bound: dict[str, tuple[str, int]] = {}  # foreach names -> (kind, index)
+        self.current: list[tuple[str, int]] = []  # the element an aggregate is looking at
+        self._table: ElementTable | None = None
+        self._eval_depth = 0
 
     # ------------------------------------------------------------ entry points
     @property
@@ -314,9 +597,32 @@ class Interpreter:
                     continue  # reported when it runs
                 self._collect_procedures(subtree, sub, out, depth + 1)
 
+    def _check_loops(self, tree: Tree, source: Source) -> None:
+        """`break` and `continue` only inside a loop (a procedure body starts afresh)."""
+        stack = [(tree, False)]
+        while stack:
+            node, in_loop = stack.pop()
+            for child in node.children:
+                if not isinstance(child, Tree):
+                    continue
+                if child.data in ("break", "continue") and not in_loop:
+                    raise FrothError(
+                        f"`{child.data}` outside a loop",
+                        node_loc(child, source),
+                        hint="it leaves (break) or restarts (continue) the innermost repeat, "
+                        "for, while or foreach",
+                    )
+                if child.data in LOOP_RULES:
+                    stack.append((child, True))
+                elif child.data == "procedure":
+                    stack.append((child, False))
+                elif child.data in ("block", "if"):
+                    stack.append((child, in_loop))
+
     def _check(self, tree: Tree, source: Source, defined: set[str]) -> None:
         from froth.interp.commands import COMMANDS
 
+        self._check_loops(tree, source)
         for node in tree.iter_subtrees():
             if node.data == "set" and node.children and node.children[0] is not None:
                 name_tok = node.children[0]
@@ -389,7 +695,34 @@ class Interpreter:
             return {**self.globals, **self.frames[-1]}
         return self.globals
 
+    def builtin(self, name: str) -> str | None:
+        """What a name means before any variable: "the setting E_hat", "the quantity
+        energy", or None."""
+        low = name.lower()
+        if low in BARE_QUANTITIES:
+            return f"the quantity {low}"
+        if low in REGISTRY:
+            return f"the setting {REGISTRY[low].name}"
+        return None
+
+    def check_variable_name(self, name: str, loc: SourceLoc | None = None) -> None:
+        """A script's names shadow no setting, quantity or element name: an error naming both."""
+        what = self.builtin(name)
+        if what is not None:
+            hint = (
+                f"`set {REGISTRY[name.lower()].name} VALUE` changes the setting"
+                if what.startswith("the setting")
+                else None
+            )
+            raise FrothError(
+                f"the variable '{name}' would hide {what}; choose another name", loc, hint=hint
+            )
+        if name in self.bound:
+            kind = self.bound[name][0]
+            raise FrothError(f"'{name}' is the {kind} of a foreach loop; choose another name", loc)
+
     def assign_name(self, name: str, value: float) -> None:
+        self.check_variable_name(name)
         if self.frames and name in self.frames[-1]:
             self.frames[-1][name] = value
         elif self.frames and name not in self.globals:
@@ -399,11 +732,22 @@ class Interpreter:
 
     def rule_assign(self, tree: Tree) -> None:
         name, node = tree.children
+        self.check_variable_name(str(name), self.loc(name))
         self.assign_name(str(name), self.number(node))
 
     # ------------------------------------------------------------ evaluation
     def value(self, node):
-        """Evaluate a condition or an arithmetic expression: a float or a bool."""
+        """Evaluate a condition or an arithmetic expression: a float or a bool. Quantities,
+        elements and aggregates are read from the foam now (one ElementTable per evaluation)."""
+        self._eval_depth += 1
+        try:
+            return self._value(node)
+        finally:
+            self._eval_depth -= 1
+            if self._eval_depth == 0:
+                self._table = None
+
+    def _value(self, node):
         if isinstance(node, Tree):
             kind = node.data
             if kind == "or_":
@@ -425,7 +769,7 @@ class Interpreter:
                 }[str(op)]
         src = self.source
         try:
-            return exprmod.evaluate(node, self.env(), src.name, source=src.text)
+            return exprmod.evaluate(node, self.env(), src.name, source=src.text, resolver=self)
         except FrothError:
             raise
         except (ArithmeticError, ValueError) as err:
@@ -434,6 +778,233 @@ class Interpreter:
     def number(self, node) -> float:
         v = self.value(node)
         return float(v)
+
+    # ------------------------------------------------------------ the resolver (froth.lang.expr)
+    def table(self) -> ElementTable:
+        if self._table is None or self._table.foam is not self.session.foam:
+            self._table = ElementTable(self.session)
+        return self._table
+
+    def name(self, tok: Token) -> float | None:
+        """A name's value when it is not a plain variable: an attribute of the element an
+        aggregate is looking at, a quantity (energy, time, strain) or a setting; else None."""
+        key = str(tok)
+        if self.current:
+            kind, index = self.current[-1]
+            if key in ATTRIBUTES[kind]:
+                if key in self.env():
+                    raise FrothError(
+                        f"'{key}' is both a variable and the {kind} attribute {key}; rename "
+                        "the variable",
+                        self.loc(tok),
+                    )
+                return self.attribute(kind, index, key, tok)
+        what = self.builtin(key)
+        if what is None:
+            if key in self.bound:
+                kind = self.bound[key][0]
+                raise FrothError(
+                    f"'{key}' is a {kind}, not a number",
+                    self.loc(tok),
+                    hint=f"its attributes: {', '.join(f'{key}.{a}' for a in ATTRIBUTES[kind])}",
+                )
+            return None
+        if key in self.env():
+            raise FrothError(
+                f"'{key}' is both a variable of this script and {what}; rename the variable",
+                self.loc(tok),
+            )
+        low = key.lower()
+        try:
+            if low in BARE_QUANTITIES:
+                foam = self.session.need_foam()
+                if low == "energy":
+                    return geometry.energy(foam, float(self.session.settings.E_hat))
+                return float(foam.time if low == "time" else foam.strain)
+            setting = REGISTRY[low]
+            v = self.session.settings.get(setting.name)
+        except FrothError as err:
+            raise err.with_loc(self.loc(tok)) from None
+        if isinstance(v, bool):
+            return 1.0 if v else 0.0
+        if isinstance(v, str):
+            raise FrothError(
+                f"the setting {setting.name} is '{v}', a word, not a number", self.loc(tok)
+            )
+        return float(v)
+
+    def node(self, tree: Tree) -> float:
+        """The value of a quantity (stress.sxy, modulus.G, f.length), an element attribute
+        (film[3].length) or an aggregate (count(film where length < 0.1))."""
+        kind = tree.data
+        if kind == "quantity":
+            return self.quantity(tree)
+        if kind == "element_attr":
+            elem, attr = tree.children
+            ekind, index = self.element(elem)
+            return self.attribute(ekind, index, str(attr), attr)
+        return self.aggregate(tree)
+
+    def quantity(self, tree: Tree) -> float:
+        from froth.interp.commands import COMMANDS, canonical
+
+        obj_tok, key_tok = tree.children
+        obj, key = str(obj_tok), str(key_tok)
+        if obj in self.bound:
+            ekind, index = self.bound[obj]
+            return self.attribute(ekind, index, key, key_tok)
+        low = obj.lower()
+        cname = canonical(low)
+        if low in LIVE_RESULTS:
+            try:
+                result = getattr(self.session, low)()
+            except FrothError as err:
+                raise err.with_loc(self.loc(obj_tok)) from None
+        elif cname is not None and cname in COMMANDS:
+            result = next(
+                (r for r in reversed(self.session.results) if r.get("command") == cname), None
+            )
+            if result is None:
+                raise FrothError(
+                    f"there is no {cname} result yet",
+                    self.loc(obj_tok),
+                    hint=f"run `{cname}` first; {cname}.KEY is its last result",
+                )
+        else:
+            names = sorted(set(LIVE_RESULTS) | {"modulus", "yield", "moduli", "relax", "shear"})
+            raise FrothError(
+                f"unknown quantity '{obj}.{key}'",
+                self.loc(obj_tok),
+                hint=f"quantities: {', '.join(n + '.KEY' for n in names)}; or a foreach name",
+            )
+        keys = [k for k in result if k != "command"]
+        found = key if key in result else next((k for k in keys if k.lower() == key.lower()), None)
+        if found is None:
+            raise FrothError(
+                f"{cname or low} has no '{key}'", self.loc(key_tok), hint=f"keys: {', '.join(keys)}"
+            )
+        v = result[found]
+        what = f"{cname or low}.{found}"
+        if isinstance(v, (list, tuple, dict)) or v is None or isinstance(v, str):
+            raise FrothError(f"{what} is not a number ({v!r:.60})", self.loc(key_tok))
+        v = _scalar(v, what, self.loc(key_tok))
+        if not math.isfinite(v):
+            raise FrothError(f"{what} is {v} here, not a number", self.loc(key_tok))
+        return v
+
+    def element(self, tree: Tree) -> tuple[str, int]:
+        """(kind, 0-based index) of film[i], bubble[i], vertex[i]."""
+        kind_tok, index_node = tree.children
+        kind = str(kind_tok).lower()
+        n = self.integer(index_node, f"the {kind} id")
+        count = self.table().count(kind)
+        if not 1 <= n <= count:
+            plural = {"film": "films", "bubble": "bubbles", "vertex": "vertices"}[kind]
+            raise FrothError(
+                f"there is no {kind} {n}: the {plural} are 1..{count}", self.loc(index_node)
+            )
+        return kind, n - 1
+
+    def attribute(self, kind: str, index: int, attr: str, tok) -> float:
+        if attr not in ATTRIBUTES[kind]:
+            raise FrothError(
+                f"a {kind} has no attribute '{attr}'",
+                self.loc(tok),
+                hint=f"{kind} attributes: {', '.join(ATTRIBUTES[kind])}",
+            )
+        table = self.table()
+        if index >= table.count(kind):
+            raise FrothError(
+                f"{kind} {index + 1} no longer exists (the topology changed)", self.loc(tok)
+            )
+        v = table.value(kind, attr, index)
+        return _scalar(v, f"{kind}[{index + 1}].{attr}", self.loc(tok))
+
+    def element_text(self, kind: str, index: int, attr: str) -> str:
+        """An attribute as print shows it (lists of ids too)."""
+        v = self.table().value(kind, attr, index)
+        if isinstance(v, tuple):
+            return " ".join(str(x) for x in v)
+        return f"{float(v):.10g}"
+
+    def aggregate(self, tree: Tree) -> float:
+        fname_tok, kind_tok, cond, body = tree.children
+        fname = str(fname_tok).lower()
+        kind = str(kind_tok).lower()
+        if fname not in ("count", "sum", "min", "max", "avg"):
+            raise FrothError(
+                f"'{fname_tok}' of {kind}s is not an aggregate",
+                self.loc(fname_tok),
+                hint="aggregates: count, sum, min, max, avg, e.g. sum(bubble, area)",
+            )
+        if fname == "count" and body is not None:
+            raise FrothError("count(...) takes no attribute", self.loc(body))
+        if fname != "count" and body is None:
+            raise FrothError(
+                f"{fname}({kind} ...) needs an attribute: {fname}({kind}, ATTR)",
+                self.loc(fname_tok),
+                hint=f"{kind} attributes: {', '.join(ATTRIBUTES[kind])}",
+            )
+        n = self.table().count(kind)
+        values: list[float] = []
+        for index in range(n):
+            self.current.append((kind, index))
+            try:
+                if cond is not None and not self.value(cond):
+                    continue
+                values.append(1.0 if body is None else self.number(body))
+            finally:
+                self.current.pop()
+        if fname in ("count", "sum"):
+            return float(sum(values))
+        if not values:
+            raise FrothError(f"{fname}: no {kind} matches", self.loc(fname_tok))
+        if fname == "min":
+            return min(values)
+        if fname == "max":
+            return max(values)
+        return sum(values) / len(values)
+
+    # ------------------------------------------------------------ loops
+    def loop_pass(self, block: Tree) -> bool:
+        """One pass of a loop's body; False when it ran `break`."""
+        self.check_interrupt()
+        try:
+            self.visit(block)
+        except BreakLoop:
+            return False
+        except ContinueLoop:
+            pass
+        return True
+
+    def rule_for_range(self, tree: Tree) -> None:
+        var_tok, a_node, _range, b_node, block = tree.children
+        a = self.integer(a_node, "the start of the range")
+        b = self.integer(b_node, "the end of the range")
+        if b - a > 10**9:
+            raise FrothError("the for loop would run more than 1e9 times", self.loc(tree))
+        var = str(var_tok)
+        self.check_variable_name(var, self.loc(var_tok))
+        for i in range(a, b + 1):
+            self.assign_name(var, float(i))
+            if not self.loop_pass(block):
+                break
+
+    def rule_set_element(self, tree: Tree) -> None:
+        elem, attr_tok, value_node = tree.children
+        kind, index = self.element(elem)
+        attr = str(attr_tok)
+        if (kind, attr) != ("bubble", "target_area"):
+            raise FrothError(
+                f"{kind}[{index + 1}].{attr} cannot be set",
+                self.loc(attr_tok),
+                hint="settable: bubble[i].target_area",
+            )
+        v = self.number(value_node)
+        if not v > 0:
+            raise FrothError(f"a target area must be positive, not {v:g}", self.loc(value_node))
+        self.session.foam.target_area[index] = v
+        self._table = None
 
     def integer(self, node, what: str, minimum: int | None = None) -> int:
         v = self.number(node)
@@ -478,8 +1049,6 @@ class Interpreter:
         return node_loc(node, self.source)
 
     # ------------------------------------------------------------ control flow
-    def run_loop_body(self, block: Tree) -> None:
-        self.visit(block)
 
     def include(self, path: str, tok: Token) -> None:
         if self.include_depth >= MAX_INCLUDE_DEPTH:
@@ -505,6 +1074,8 @@ class Interpreter:
             raise FrothError(f"'{name}' is a command; choose another procedure name", self.loc(tok))
         if len(set(params)) != len(params):
             raise FrothError(f"procedure {name} repeats a parameter name", self.loc(tok))
+        for p in params:
+            self.check_variable_name(p, self.loc(tok))
         self.procedures[name] = Procedure(name, params, body, self.source)
 
     def rule_call(self, tree: Tree) -> None:

@@ -94,12 +94,28 @@ def tree_position(tree: Tree) -> tuple[int | None, int | None]:
     return None, None
 
 
+MAX_FLOAT_TEXT = "1.8e308"  # the largest double, as said in messages
+
+# rules other grammars add to expressions (froth/lang/commands.lark: quantities, elements and
+# aggregates); evaluated by the ``resolver`` given to ``evaluate``
+RESOLVED = frozenset(("quantity", "element_attr", "aggregate"))
+
+
 def evaluate(
-    tree: Tree | Token, env: dict[str, float], file: str = "<input>", source: str | None = None
+    tree: Tree | Token,
+    env: dict[str, float],
+    file: str = "<input>",
+    source: str | None = None,
+    resolver=None,
 ) -> float:
     """The value of an expression tree. ``env`` maps names to numbers (it shadows pi and e).
 
     ``source`` is the text the tree was parsed from; with it, errors show the line and a caret.
+    ``resolver`` (optional) evaluates what plain arithmetic has no meaning for: its
+    ``name(token)`` gives a number for a name or None (then ``env`` and the constants are
+    looked at), its ``node(tree)`` the value of a ``quantity``, ``element_attr`` or
+    ``aggregate`` tree. A number too large for a double and an overflow are errors: inf and
+    nan never enter through literals or arithmetic.
     """
 
     def fail(msg: str, node: Tree | Token, hint: str | None = None) -> FrothError:
@@ -111,7 +127,16 @@ def evaluate(
         kind = _kind(node)
         c = node.children
         if kind == "number":
-            return float(c[0])
+            v = float(c[0])
+            if not math.isfinite(v):
+                raise fail(
+                    f"the number {c[0]} is too large (doubles end at {MAX_FLOAT_TEXT})", c[0]
+                )
+            return v
+        if kind in RESOLVED:
+            if resolver is None:
+                raise fail("a quantity or an element cannot be used here", node)
+            return finite(float(resolver.node(node)), node)
         if kind == "name":
             return name(c[0])
         if kind == "neg":
@@ -138,7 +163,9 @@ def evaluate(
                         f"{a:g} cannot be raised to the negative power {b:g}", node
                     ) from None
                 except OverflowError:
-                    raise fail("the power is too large", node) from None
+                    raise fail(
+                        f"the power is too large (overflow: beyond {MAX_FLOAT_TEXT})", node
+                    ) from None
                 if isinstance(r, complex):
                     raise fail(
                         f"a negative number ({a:g}) to a fractional power ({b:g}) is not real",
@@ -165,7 +192,12 @@ def evaluate(
             values = [ev(a) for a in args]
             try:
                 r = fn(*values)
-            except (ValueError, OverflowError):
+            except OverflowError:
+                shown = ", ".join(f"{v:g}" for v in values)
+                raise fail(
+                    f"{fname}({shown}) is not defined (overflow: beyond {MAX_FLOAT_TEXT})", node
+                ) from None
+            except ValueError:
                 shown = ", ".join(f"{v:g}" for v in values)
                 raise fail(f"{fname}({shown}) is not defined", node) from None
             return finite(float(r), node)
@@ -173,6 +205,10 @@ def evaluate(
 
     def name(tok: Token) -> float:
         key = str(tok)
+        if resolver is not None:
+            v = resolver.name(tok)
+            if v is not None:
+                return float(v)
         if key in env:
             return float(env[key])
         if key in CONSTANTS:
@@ -185,7 +221,11 @@ def evaluate(
 
     def finite(r: float, node: Tree | Token) -> float:
         if not math.isfinite(r):
-            raise fail("the result is not a finite number", node)
+            if math.isinf(r):
+                raise fail(
+                    f"overflow: the result is not a finite number (beyond {MAX_FLOAT_TEXT})", node
+                )
+            raise fail("the result is not a number", node)
         return r
 
     try:
