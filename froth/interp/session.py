@@ -30,6 +30,7 @@ from froth.settings import Settings
 # Limits checked before a generator or a run starts (docs/limits.md).
 MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
 MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
+MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
 FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 
 
@@ -296,6 +297,11 @@ class Session:
         from froth.mesh import generate
 
         self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
+        if lloyd > MAX_LLOYD_STEPS:
+            raise FrothError(
+                f"voronoi: at most {MAX_LLOYD_STEPS} Lloyd steps, not {lloyd}",
+                hint="a few tens already make the cells regular",
+            )
         try:
             foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
         except FrothError:
