@@ -39,7 +39,7 @@ import pytest
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
 from froth.kernel import protocols as dynamics
-from froth.mesh import geometry
+from froth.mesh import geometry, validate
 from froth.mesh.generate import voronoi, voronoi_from_points
 from froth.settings import Settings
 
@@ -119,25 +119,12 @@ def limit_names() -> list[str]:
 
 
 def check_invariants(foam, m0: float) -> None:
+    """Mass conserved (a property of the run), then every invariant of the foam itself
+    (froth.mesh.validate: finite positions, positive masses, V - E + F = 0, two-sided films,
+    closed loops, positive areas tiling the box to 1e-9)."""
     m = geometry.surfactant_mass(foam)
     assert abs(m - m0) <= 1e-12 * m0, f"surfactant mass drifted by {(m - m0) / m0:.3e}"
-    assert np.all(np.isfinite(foam.pos)), "a position is not finite"
-    assert np.all(np.isfinite(foam.seg_mass)) and np.all(foam.seg_mass > 0)
-    assert foam.euler == 0, f"V - E + F = {foam.euler}"
-    areas = geometry.bubble_areas(foam)
-    assert np.all(areas > 0), f"smallest bubble area {areas.min():.3e}"
-    assert abs(areas.sum() - foam.box_area) <= 1e-9 * foam.box_area
-    assert np.all(foam.film_left >= 0) and np.all(foam.film_right >= 0)
-    owner = np.repeat(np.arange(foam.n_bubbles), np.diff(foam.bubble_start))
-    fwd = foam.bubble_sign > 0
-    n_fwd = np.bincount(foam.bubble_film[fwd], minlength=foam.n_films)
-    n_bwd = np.bincount(foam.bubble_film[~fwd], minlength=foam.n_films)
-    assert np.all(n_fwd == 1) and np.all(n_bwd == 1), "a film is not in exactly two loops"
-    left = np.empty(foam.n_films, dtype=np.int64)
-    right = np.empty(foam.n_films, dtype=np.int64)
-    left[foam.bubble_film[fwd]] = owner[fwd]
-    right[foam.bubble_film[~fwd]] = owner[~fwd]
-    assert np.array_equal(left, foam.film_left) and np.array_equal(right, foam.film_right)
+    validate(foam, area_rtol=1e-9)
 
 
 def check_named(err: FrothError, foam, settings: Settings) -> str:
