@@ -18,7 +18,7 @@ import numpy as np
 
 from froth.fileio import LineStream
 
-# SPEC.md's CSV columns, in order.
+# The record columns of docs/contract.md, in order.
 COLUMNS: tuple[str, ...] = (
     "t",
     "strain",
