@@ -437,6 +437,13 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
         else:
             name = first
             cname = canonical(name)
+            if token is not None and token.type == "EQUAL" and len(words) == 1:
+                also = " (and the quantity energy)" if cname == "energy" else ""
+                idx = _find_word(line_text, words[0], column)
+                return FrothError(
+                    f"'{words[0]}' is the command {cname}{also}; a variable cannot take its name",
+                    source.loc(line, idx + 1 if idx is not None else column),
+                )
             hint = "usage: " + "  |  ".join(usage(cname)) if cname else None
             return FrothError(f"unexpected {shown} in `{cname or name}`", loc, hint=hint)
     if token is not None and token.type == "RBRACE":
