@@ -44,6 +44,7 @@ def uses_dynamics(text: str) -> bool:
     )
 
 
+@pytest.mark.integration  # every shipped script end to end: language, kernel, files
 @pytest.mark.parametrize("path", params())
 def test_script_runs(path: Path, tmp_path, monkeypatch):
     text = path.read_text()
@@ -76,6 +77,7 @@ def test_quickstart_py_writes_a_csv_and_a_png(tmp_path):
     assert "wrote" in r.stdout and "G =" in r.stdout
 
 
+@pytest.mark.integration
 def test_quickstart_froth_writes_its_files(tmp_path):
     if not kernel_available():
         pytest.skip("needs the kernel")
