@@ -1,0 +1,804 @@
+"""Equilibrium by minimisation: damped Newton on the film energy (plus the gas energy, or with
+the bubble areas as constraints) with a sparse Hessian, the Surface Evolver way.
+
+    equilibrate(foam, settings, tol, *, max_iter=200, interrupt=None, blocked=()) -> dict
+    needs_topology(foam, l_min, l_max, l_curve=inf, blocked=()) -> bool
+
+The connectivity is never changed: when an accepted iterate needs remeshing or a T1 the call
+returns status "topology" and the caller fixes the mesh and calls again. docs/equilibrium.md
+has the energies, the degrees of freedom, the residual and the globalisation.
+
+Units are the paper's dimensionless ones (gamma_eq = 1): energies in gamma_eq x length,
+forces (the residual) in gamma_eq, pressures in gamma_eq / length.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import splu
+
+from froth.errors import FrothInterrupted
+from froth.mesh import primitives
+from froth.mesh.foam import Foam
+from froth.settings import Settings
+
+MAX_MOVE = 0.5  # no point moves more than this x l_min in one iteration (a trust radius)
+AREA_RTOL = 1e-13  # exact pressure: the projection holds every area to this, relative
+MU_FLOOR = 1e-10  # Levenberg-Marquardt damping floor, x the mean film stiffness
+MU_REJECT = 1e-4  # the damping after a first rejected step, x the mean film stiffness
+MU_CEIL = 1e8  # give up ("stalled") when the damping must exceed this x the stiffness
+MAX_FIT = 2  # dampings tried to fit a step into the trust radius before it is scaled
+MAX_REJECT = 25  # rejected trial steps in a row before "stalled"
+NOISE = 1e-13  # merit changes below this x the film energy are rounding
+
+CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", "unsupported"
+
+
+# ----------------------------------------------------------------------------- topology
+def _seg_single(foam: Foam, blocked=()) -> np.ndarray:
+    """(S,) int8: 0 a segment of a film of several segments, 1 a one-segment film between two
+    free vertices (T1 when shorter than l_min), 2 a one-segment film that cannot T1 (ends at a
+    fixed vertex, or its film index is in ``blocked``)."""
+    nseg = np.diff(foam.film_start)
+    single = (nseg == 1).astype(np.int8)
+    v0, v1 = foam.film_vertices()
+    pinned = foam.fixed[v0] | foam.fixed[v1]
+    single[(single == 1) & pinned] = 2
+    for f in blocked:
+        if 0 <= f < len(single) and single[f]:
+            single[f] = 2
+    return np.repeat(single, nseg)
+
+
+def _topology_needed(length, single, l_min, l_max, l_curve) -> bool:
+    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths."""
+    return bool(
+        np.any(
+            (length > l_max)
+            | ((length < l_min) & (single != 2))
+            | ((single != 0) & (length > l_curve))
+        )
+    )
+
+
+def needs_topology(
+    foam: Foam, l_min: float, l_max: float, l_curve: float = math.inf, blocked=()
+) -> bool:
+    """True if the mesh needs remeshing or a T1 before (or instead of) more relaxation: a
+    segment longer than l_max, a segment shorter than l_min in a film of several segments, a
+    one-segment film between two free vertices shorter than l_min, or (curved films) a
+    one-segment film longer than l_curve. ``blocked``: film indices whose T1 was refused."""
+    if foam.n_segments == 0:
+        return False
+    d = foam.seg_vectors()
+    return _topology_needed(
+        np.hypot(d[:, 0], d[:, 1]), _seg_single(foam, blocked), l_min, l_max, l_curve
+    )
+
+
+# ----------------------------------------------------------------------------- the model
+class _Model:
+    """Everything about one call that the connectivity fixes: DOF classes, per-segment
+    constants, the energy case. Arrays: S segments, P points, B bubbles, C exchange
+    components (D_m > 0)."""
+
+    def __init__(self, foam: Foam, settings: Settings, blocked):
+        from froth.kernel import protocols  # lazy: protocols imports this module
+
+        self.foam = foam
+        P, S, B = foam.n_points, foam.n_segments, foam.n_bubbles
+        self.P, self.S, self.B = P, S, B
+        self.a = foam.seg_a.astype(np.int64)
+        self.b = foam.seg_b.astype(np.int64)
+        self.periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
+        self.wrap_shift = (foam.seg_wrap @ foam.periods) if foam.periods is not None else None
+        seg_film = foam.seg_film()
+        nseg = np.diff(foam.film_start)
+        self.gamma0 = foam.film_tension[seg_film].astype(float)
+        self.left = foam.film_left[seg_film]
+        self.right = foam.film_right[seg_film]
+        self.E = float(settings.E_hat)
+        self.mass = foam.seg_mass
+        self.reason = ""
+        self.l_min = float(settings.l_min)
+        self.l_max = float(settings.l_max)
+        self.l_curve = protocols.CURVE_FACTOR * self.l_min if settings.curved_films else math.inf
+        self.single = _seg_single(foam, blocked)
+        # energy case: "plain" (E_hat = 0), "film" (each segment keeps its mass), "uniform"
+        # (D_m > 0: one tension per exchange component)
+        dm = protocols.d_m(foam, settings) if self.E > 0 else 0.0
+        self.case = "plain" if self.E == 0 else ("film" if dm == 0 else "uniform")
+        self.pressure = "none"
+        if B:
+            self.pressure = settings.pressure
+            if not settings.vertex_pressure:
+                self.reason = (
+                    "vertex_pressure off (the paper's literal Eq. 4: vertices feel no pressure) "
+                    "makes the rest state a stationary point of no energy"
+                )
+        self.gas_c = protocols.gas_constants(foam, settings) if B else np.zeros(0)
+        self.p_out = 0.0
+        if B and foam.periods is None:
+            self.p_out = float(settings.C_w) / float(np.mean(foam.target_area))
+        self.torus = foam.periods is not None
+        self.target = foam.target_area.astype(float)
+        if self.pressure == "exact" and self.torus and B:
+            box = foam.box_area
+            if abs(self.target.sum() - box) > 1e-11 * box:
+                self.reason = (
+                    f"the target areas sum to {self.target.sum():.15g}, not the box area "
+                    f"{box:.15g}: on a torus exact areas cannot all hold"
+                )
+        # exact pressure on a torus: the areas tile the box, one constraint is redundant
+        self.n_con = B - 1 if (self.pressure == "exact" and self.torus and B) else B
+        if self.case == "uniform":
+            self._components(foam, settings, seg_film, nseg)
+        # degrees of freedom
+        deg = np.bincount(self.a, minlength=P) + np.bincount(self.b, minlength=P)
+        free = ~foam.fixed & (deg > 0)
+        vert = foam.is_vertex & free
+        inner = ~foam.is_vertex & free
+        if self.case == "film":
+            two_d = vert | inner
+            normal = np.zeros(P, bool)
+        else:
+            two_d = vert
+            normal = inner
+        self.pinned = -1
+        if self.torus and not foam.fixed.any() and not normal.any() and two_d.any():
+            # every point moves in 2D: translation is an exact null mode; pin one vertex (at
+            # equilibrium its force is minus the sum of all others', i.e. zero)
+            cand = np.nonzero(vert)[0]
+            self.pinned = int(cand[0] if len(cand) else np.nonzero(two_d)[0][0])
+        self.two_d = np.nonzero(two_d)[0]  # points whose force is a 2-vector
+        moving = two_d.copy()
+        if self.pinned >= 0:
+            moving[self.pinned] = False
+        self.move2 = np.nonzero(moving)[0]
+        self.normal = np.nonzero(normal)[0]
+        # interior points: the segment arriving (prev) and leaving (next)
+        seg_in = np.full(P, -1, np.int64)
+        seg_out = np.full(P, -1, np.int64)
+        seg_in[self.b] = np.arange(S)
+        seg_out[self.a] = np.arange(S)
+        self.n_in = seg_in[self.normal]
+        self.n_out = seg_out[self.normal]
+        self.n_prev = self.a[self.n_in]  # (N,) the neighbours of the normal-only points
+        self.n_next = self.b[self.n_out]
+        k = len(self.move2)
+        self.n_dof = 2 * k + len(self.normal)
+        # (P, 2) DOF index of each point's two basis vectors (-1: none)
+        self.dof = np.full((P, 2), -1, np.int64)
+        self.dof[self.move2, 0] = np.arange(0, 2 * k, 2)
+        self.dof[self.move2, 1] = np.arange(1, 2 * k, 2)
+        self.dof[self.normal, 0] = 2 * k + np.arange(len(self.normal))
+
+    def _components(self, foam, settings, seg_film, nseg) -> None:
+        """Exchange components: films joined through vertices where Eq. 5 exchanges mass."""
+        F = foam.n_films
+        v0, v1 = foam.film_vertices()
+        ends_v = np.concatenate([v0, v1])
+        ends_f = np.concatenate([np.arange(F), np.arange(F)])
+        count = np.bincount(ends_v, minlength=foam.n_points)
+        ok = count[ends_v] >= 2
+        if settings.exchange == "cyclic":
+            ok &= (count[ends_v] == 3) & ~foam.fixed[ends_v]
+        # bipartite film-vertex graph: films 0..F-1, vertices F..F+P-1
+        rows = ends_f[ok]
+        cols = F + ends_v[ok]
+        n = F + foam.n_points
+        g = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+        _, label = connected_components(g, directed=False)
+        _, comp_f = np.unique(label[:F], return_inverse=True)
+        self.comp = comp_f[seg_film]  # (S,) component of each segment
+        self.n_comp = int(comp_f.max()) + 1 if F else 0
+        self.comp_mass = np.bincount(self.comp, weights=foam.seg_mass, minlength=self.n_comp)
+        g0 = self.gamma0
+        lo = np.full(self.n_comp, np.inf)
+        hi = np.full(self.n_comp, -np.inf)
+        np.minimum.at(lo, self.comp, g0)
+        np.maximum.at(hi, self.comp, g0)
+        if np.any(hi != lo):
+            self.reason = (
+                "non-uniform film tensions with E_hat > 0 and D_m > 0: the rest state of "
+                "vertex exchange is not the minimum of one free energy here"
+            )
+        self.comp_g0 = lo
+
+    # ---------------------------------------------------------------- geometry
+    def seg(self, pos):
+        """(S, 2) segment vectors and (S,) lengths."""
+        d = pos[self.b] - pos[self.a]
+        if self.wrap_shift is not None:
+            d = d + self.wrap_shift
+        return d, np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+
+    def areas(self, pos) -> np.ndarray:
+        if not self.B:
+            return np.zeros(0)
+        f = self.foam
+        return primitives.bubble_areas(
+            pos,
+            self.a,
+            self.b,
+            f.seg_wrap,
+            self.periods,
+            f.film_start,
+            f.bubble_start,
+            f.bubble_film,
+            f.bubble_sign,
+        )
+
+    # ---------------------------------------------------------------- film energy
+    def tension(self, length):
+        """(S,) dF/dl: the segment tensions, (S,) d2F/dl2 and the (C,) component lengths."""
+        if self.case == "plain":
+            return self.gamma0, np.zeros(self.S), None
+        if self.case == "film":
+            g = self.gamma0 * (1.0 - self.E * np.log(self.mass / length))
+            return g, self.gamma0 * self.E / length, None
+        L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
+        gc = self.comp_g0 * (1.0 - self.E * np.log(self.comp_mass / L))
+        return gc[self.comp], np.zeros(self.S), L
+
+    def film_energy(self, length) -> float:
+        """W: the film free energy."""
+        E = self.E
+        if self.case == "plain":
+            return float(np.sum(self.gamma0 * length))
+        if self.case == "film":
+            return float(np.sum(self.gamma0 * length * (1 - E - E * np.log(self.mass / length))))
+        L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
+        return float(np.sum(self.comp_g0 * L * (1 - E - E * np.log(self.comp_mass / L))))
+
+    def film_energy_change(self, d0, l0, d1, l1) -> float:
+        """W(new) - W(old), summed term by term so that it is accurate near a minimum."""
+        dl = np.sum((d1 - d0) * (d1 + d0), axis=1) / (l1 + l0)
+        E = self.E
+        if self.case == "plain":
+            return float(np.sum(self.gamma0 * dl))
+        if self.case == "film":
+            x = (1 - E - E * np.log(self.mass)) * dl + E * (
+                dl * np.log(l1) + l0 * np.log1p(dl / l0)
+            )
+            return float(np.sum(self.gamma0 * x))
+        L0 = np.bincount(self.comp, weights=l0, minlength=self.n_comp)
+        dL = np.bincount(self.comp, weights=dl, minlength=self.n_comp)
+        x = (1 - E - E * np.log(self.comp_mass)) * dL + E * (
+            dL * np.log(L0 + dL) + L0 * np.log1p(dL / L0)
+        )
+        return float(np.sum(self.comp_g0 * x))
+
+    # ---------------------------------------------------------------- derivatives
+    def gradient(self, d, length, gam) -> np.ndarray:
+        """(P, 2) gradient of W."""
+        P = self.P
+        tx = gam * d[:, 0] / length
+        ty = gam * d[:, 1] / length
+        g = np.empty((P, 2))
+        g[:, 0] = np.bincount(self.b, tx, P) - np.bincount(self.a, tx, P)
+        g[:, 1] = np.bincount(self.b, ty, P) - np.bincount(self.a, ty, P)
+        return g
+
+    def area_jacobian(self, d) -> sp.csr_matrix:
+        """(2P, B) sparse: column b is grad A_b (the variational 0.5 rot(segment) per end)."""
+        a2, b2 = 2 * self.a, 2 * self.b
+        hx, hy = 0.5 * d[:, 1], -0.5 * d[:, 0]
+        rows, cols, vals = [], [], []
+        for side, sign in ((self.left, 1.0), (self.right, -1.0)):
+            m = side >= 0
+            c = side[m]
+            for r, v in ((a2[m], hx[m]), (a2[m] + 1, hy[m]), (b2[m], hx[m]), (b2[m] + 1, hy[m])):
+                rows.append(r)
+                cols.append(c)
+                vals.append(sign * v)
+        return sp.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(2 * self.P, self.B),
+        )
+
+    def length_gradients(self, d, length) -> sp.csr_matrix:
+        """(2P, C) sparse: column c is the gradient of component c's total length."""
+        ux, uy = d[:, 0] / length, d[:, 1] / length
+        a2, b2 = 2 * self.a, 2 * self.b
+        rows = np.concatenate([a2, a2 + 1, b2, b2 + 1])
+        cols = np.tile(self.comp, 4)
+        vals = np.concatenate([-ux, -uy, ux, uy])
+        return sp.csr_matrix((vals, (rows, cols)), shape=(2 * self.P, self.n_comp))
+
+    def hessian(self, d, length, gam, f2, area_w) -> sp.csr_matrix:
+        """(2P, 2P) sparse Hessian: per segment gamma d2l/dx2 + F'' (dl/dx)(dl/dx)^T, plus
+        sum_b area_w[b] d2A_b/dx2 (constant per-segment blocks of the shoelace formula)."""
+        ux, uy = d[:, 0] / length, d[:, 1] / length
+        inv = 1.0 / length
+        qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
+        qyy = gam * (1 - uy * uy) * inv + f2 * uy * uy
+        qxy = -gam * ux * uy * inv + f2 * ux * uy
+        a2, b2 = 2 * self.a, 2 * self.b
+        rows, cols, vals = [], [], []
+        for i, j, sgn in ((a2, a2, 1.0), (b2, b2, 1.0), (a2, b2, -1.0), (b2, a2, -1.0)):
+            rows += [i, i, i + 1, i + 1]
+            cols += [j, j + 1, j, j + 1]
+            vals += [sgn * qxx, sgn * qxy, sgn * qxy, sgn * qyy]
+        if area_w is not None and len(area_w):
+            wl = np.where(self.left >= 0, area_w[np.maximum(self.left, 0)], 0.0)
+            wr = np.where(self.right >= 0, area_w[np.maximum(self.right, 0)], 0.0)
+            w = 0.5 * (wl - wr)
+            rows += [a2, a2 + 1, b2 + 1, b2]
+            cols += [b2 + 1, b2, a2, a2 + 1]
+            vals += [w, -w, w, -w]
+        return sp.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(2 * self.P, 2 * self.P),
+        )
+
+    def basis(self, d) -> tuple[np.ndarray, np.ndarray]:
+        """(P, 2, 2) basis vectors of every point's DOFs (basis[p, k] belongs to DOF
+        dof[p, k]; zero where there is none) and the (N, 2) unit normals of the normal-only
+        points, perpendicular to their chord p_next - p_prev (re-taken at every state)."""
+        c = d[self.n_in] + d[self.n_out]
+        cl = np.hypot(c[:, 0], c[:, 1])
+        nrm = np.stack([-c[:, 1] / cl, c[:, 0] / cl], axis=1)
+        basis = np.zeros((self.P, 2, 2))
+        basis[self.move2, 0, 0] = 1.0
+        basis[self.move2, 1, 1] = 1.0
+        basis[self.normal, 0] = nrm
+        return basis, nrm
+
+    def reduce(self, basis, v) -> np.ndarray:
+        """(n,) DOF components of a (P, 2) field (a gradient)."""
+        out = np.zeros(self.n_dof)
+        for k in (0, 1):
+            m = self.dof[:, k] >= 0
+            out[self.dof[m, k]] = np.sum(basis[m, k] * v[m], axis=1)
+        return out
+
+    def expand(self, basis, x) -> np.ndarray:
+        """(P, 2) point displacements of a (n,) DOF vector."""
+        out = np.zeros((self.P, 2))
+        for k in (0, 1):
+            m = self.dof[:, k] >= 0
+            out[m] += basis[m, k] * x[self.dof[m, k], None]
+        return out
+
+    def area_force(self, d, w) -> np.ndarray:
+        """(P, 2) sum_b w_b grad A_b (the kernel's pressure force for w = P)."""
+        wl = np.where(self.left >= 0, w[np.maximum(self.left, 0)], 0.0)
+        wr = np.where(self.right >= 0, w[np.maximum(self.right, 0)], 0.0)
+        c = 0.5 * (wl - wr)
+        fx, fy = c * d[:, 1], -c * d[:, 0]
+        P = self.P
+        out = np.empty((P, 2))
+        out[:, 0] = np.bincount(self.a, fx, P) + np.bincount(self.b, fx, P)
+        out[:, 1] = np.bincount(self.a, fy, P) + np.bincount(self.b, fy, P)
+        return out
+
+    def area_dot(self, d, step) -> np.ndarray:
+        """(B,) grad A_b . step for a (P, 2) displacement."""
+        h = 0.5 * (
+            d[:, 1] * (step[self.a, 0] + step[self.b, 0])
+            - d[:, 0] * (step[self.a, 1] + step[self.b, 1])
+        )
+        out = np.zeros(self.B)
+        m = self.left >= 0
+        out += np.bincount(self.left[m], h[m], self.B)
+        m = self.right >= 0
+        out -= np.bincount(self.right[m], h[m], self.B)
+        return out
+
+    def _end_coo(self, basis, vec_a, vec_b, col):
+        """COO triplets of a (n, k) matrix with per-segment vectors at each end: entry
+        (dof of end e, col[s]) = basis . vec_e[s]."""
+        rows, cols, vals = [], [], []
+        for pts, v in ((self.a, vec_a), (self.b, vec_b)):
+            for k in (0, 1):
+                r = self.dof[pts, k]
+                m = (r >= 0) & (col >= 0)
+                rows.append(r[m])
+                cols.append(col[m])
+                vals.append(np.sum(basis[pts[m], k] * v[m], axis=1))
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+
+    def area_jacobian_r(self, basis, d):
+        """COO (rows, cols, vals) of the (n, B) reduced area Jacobian."""
+        h = 0.5 * np.stack([d[:, 1], -d[:, 0]], axis=1)
+        r1, c1, v1 = self._end_coo(basis, h, h, self.left)
+        r2, c2, v2 = self._end_coo(basis, h, h, self.right)
+        return np.concatenate([r1, r2]), np.concatenate([c1, c2]), np.concatenate([v1, -v2])
+
+    def length_gradients_r(self, basis, d, length):
+        """COO of the (n, C) reduced gradients of the components' total lengths."""
+        u = d / length[:, None]
+        return self._end_coo(basis, -u, u, self.comp)
+
+    def hessian_r(self, basis, d, length, gam, f2, area_w):
+        """COO of the (n, n) reduced Hessian B^T H B (see ``hessian``)."""
+        ux, uy = d[:, 0] / length, d[:, 1] / length
+        inv = 1.0 / length
+        qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
+        qyy = gam * (1 - uy * uy) * inv + f2 * uy * uy
+        qxy = -gam * ux * uy * inv + f2 * ux * uy
+        w = None
+        if area_w is not None and len(area_w):
+            wl = np.where(self.left >= 0, area_w[np.maximum(self.left, 0)], 0.0)
+            wr = np.where(self.right >= 0, area_w[np.maximum(self.right, 0)], 0.0)
+            w = 0.5 * (wl - wr)
+        rows, cols, vals = [], [], []
+        for i, j, sgn in (
+            (self.a, self.a, 1.0),
+            (self.b, self.b, 1.0),
+            (self.a, self.b, -1.0),
+            (self.b, self.a, -1.0),
+        ):
+            for ka in (0, 1):
+                bi = basis[i, ka]
+                ri = self.dof[i, ka]
+                for kb in (0, 1):
+                    bj = basis[j, kb]
+                    cj = self.dof[j, kb]
+                    m = (ri >= 0) & (cj >= 0)
+                    if not m.any():
+                        continue
+                    x, y = bi[m], bj[m]
+                    v = sgn * (
+                        x[:, 0] * (qxx[m] * y[:, 0] + qxy[m] * y[:, 1])
+                        + x[:, 1] * (qxy[m] * y[:, 0] + qyy[m] * y[:, 1])
+                    )
+                    if w is not None and sgn < 0:
+                        # area block (a, b) = w M, (b, a) = w M^T, M = [[0, 1], [-1, 0]]
+                        cross = x[:, 0] * y[:, 1] - x[:, 1] * y[:, 0]
+                        v = v + (w[m] * cross if i is self.a else -w[m] * cross)
+                    rows.append(ri[m])
+                    cols.append(cj[m])
+                    vals.append(v)
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+
+    def basis_correction(self, basis, nrm, d, g):
+        """COO of d(n_p . g_p)/dx through the normal's rotation: the normal-only rows of the
+        residual Jacobian beyond B^T H B (non-symmetric; zero when the films are straight)."""
+        c = d[self.n_in] + d[self.n_out]
+        cl = np.hypot(c[:, 0], c[:, 1])
+        gp = g[self.normal]
+        coef = (gp[:, 0] * c[:, 0] + gp[:, 1] * c[:, 1]) / cl**2  # (g . t) / |c|
+        r = self.dof[self.normal, 0]
+        rows, cols, vals = [], [], []
+        for q, sgn in ((self.n_next, -1.0), (self.n_prev, 1.0)):
+            for k in (0, 1):
+                cq = self.dof[q, k]
+                m = cq >= 0
+                rows.append(r[m])
+                cols.append(cq[m])
+                vals.append(sgn * coef[m] * np.sum(nrm[m] * basis[q[m], k], axis=1))
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+
+    def quadratic(self, st, step) -> float:
+        """step^T H step for a (P, 2) displacement: the symmetric model's curvature."""
+        dd = step[self.b] - step[self.a]
+        ux, uy = st.d[:, 0] / st.l, st.d[:, 1] / st.l
+        along = dd[:, 0] * ux + dd[:, 1] * uy
+        q = float(np.sum(st.gam * (np.sum(dd * dd, axis=1) - along**2) / st.l + st.f2 * along**2))
+        if self.B:
+            w = st.area_w
+            wl = np.where(self.left >= 0, w[np.maximum(self.left, 0)], 0.0)
+            wr = np.where(self.right >= 0, w[np.maximum(self.right, 0)], 0.0)
+            cross = step[self.a, 0] * step[self.b, 1] - step[self.a, 1] * step[self.b, 0]
+            q += float(np.sum((wl - wr) * cross))
+            if self.pressure == "gas":
+                q += float(np.sum(self.gas_c / st.A**2 * self.area_dot(st.d, step) ** 2))
+        if self.case == "uniform":
+            dL = np.bincount(self.comp, along, self.n_comp)
+            q += float(np.sum(self.comp_g0 * self.E / st.L * dL**2))
+        return q
+
+    def residual(self, force, nrm) -> float:
+        """Max over the free points of |force| (2D points) or |force . n| (normal-only)."""
+        r = 0.0
+        if len(self.two_d):
+            f = force[self.two_d]
+            r = float(np.max(np.hypot(f[:, 0], f[:, 1])))
+        if len(self.normal):
+            f = force[self.normal]
+            r = max(r, float(np.max(np.abs(f[:, 0] * nrm[:, 0] + f[:, 1] * nrm[:, 1]))))
+        return r
+
+
+class _State:
+    """Derived quantities at one configuration."""
+
+    def __init__(self, model: _Model, pos: np.ndarray):
+        self.pos = pos
+        self.d, self.l = model.seg(pos)
+        self.A = model.areas(pos)
+        self.gam, self.f2, self.L = model.tension(self.l)
+        self.gW = model.gradient(self.d, self.l, self.gam)
+        self.basis, self.nrm = model.basis(self.d)
+        self.lam = np.zeros(model.B)  # pressures (gas) or multipliers (exact)
+        self.area_w = np.zeros(model.B)  # weights of the area Hessians
+        self.g = self.gW  # gradient of the merit (gas) or of the Lagrangian (exact)
+        self.gr = model.reduce(self.basis, self.gW)  # (n,) reduced gradient of W
+        self.Jr = None  # (n, B) reduced area Jacobian (exact pressure)
+
+
+def _jr(model: _Model, basis, d) -> sp.csc_matrix:
+    r, c, v = model.area_jacobian_r(basis, d)
+    return sp.csc_matrix((v, (r, c)), shape=(model.n_dof, model.B))
+
+
+def _multipliers(model: _Model, st: _State) -> None:
+    """Fill st.lam, st.g, st.area_w: gas pressures, or least-squares Lagrange multipliers
+    (the pressures that best balance the film forces on the free DOFs)."""
+    if model.pressure == "gas":
+        st.lam = model.gas_c / st.A
+        st.area_w = model.p_out - st.lam
+        st.g = st.gW + model.area_force(st.d, st.area_w)
+        return
+    if model.pressure != "exact":
+        return
+    nc = model.n_con
+    st.Jr = _jr(model, st.basis, st.d)
+    lam = np.zeros(model.B)
+    if nc and model.n_dof:
+        Jc = st.Jr[:, :nc]
+        lam[:nc] = splu((Jc.T @ Jc).tocsc()).solve(Jc.T @ st.gr)
+    if model.torus:
+        lam -= lam.mean()  # the gauge of the kernel's exact pressures (mean zero)
+    st.lam = lam
+    st.area_w = -lam
+    st.g = st.gW - model.area_force(st.d, lam)
+
+
+def _project(model: _Model, pos: np.ndarray, basis):
+    """Exact pressure: move ``pos`` along the DOFs (basis fixed) onto the area constraints by
+    min-norm Newton steps. Returns (pos, worst relative area error)."""
+    nc = model.n_con
+    worst = math.inf
+    for _ in range(12):
+        A = model.areas(pos)
+        err = model.target - A
+        new = float(np.max(np.abs(err) / model.target))
+        if new < AREA_RTOL or (new >= 0.5 * worst and new < 1e-12):
+            return pos, new
+        if not np.all(A > 0):
+            return pos, math.inf
+        worst = new
+        d, _ = model.seg(pos)
+        Jc = _jr(model, basis, d)[:, :nc]
+        c = splu((Jc.T @ Jc).tocsc()).solve(err[:nc])
+        pos = pos + model.expand(basis, Jc @ c)
+    A = model.areas(pos)
+    return pos, float(np.max(np.abs(model.target - A) / model.target))
+
+
+def _merit_change(model: _Model, old: _State, new: _State) -> float:
+    dW = model.film_energy_change(old.d, old.l, new.d, new.l)
+    if model.pressure == "gas":
+        dA = new.A - old.A
+        dW += float(-np.sum(model.gas_c * np.log1p(dA / old.A)) + model.p_out * np.sum(dA))
+    return dW
+
+
+class _System:
+    """The Newton system at one state, assembled once (COO) and solved for several dampings.
+
+    Unknowns: the (n,) DOF step, then (gas) B auxiliaries y = D J^T dx with D = C_b / A_b^2,
+    or (exact) minus the new multipliers, then (D_m > 0) one auxiliary per exchange component
+    for the rank-one F'' (dL)^2 term — so that every block stays sparse. The DOF block is the
+    reduced Hessian plus the normal-rotation correction (the exact Jacobian of the residual)."""
+
+    def __init__(self, model: _Model, st: _State):
+        n = model.n_dof
+        self.n = n
+        r, c, v = model.hessian_r(
+            st.basis, st.d, st.l, st.gam, st.f2, st.area_w if model.B else None
+        )
+        diag = r == c
+        self.scale = float(np.sum(np.abs(v[diag])) / max(n, 1)) or 1.0
+        rows, cols, vals = [r], [c], [v]
+        if len(model.normal):
+            r, c, v = model.basis_correction(st.basis, st.nrm, st.d, st.g)
+            rows.append(r)
+            cols.append(c)
+            vals.append(v)
+        # gas: Newton on the merit W + E_gas; exact: the KKT form takes the gradient of W
+        self.g = model.reduce(st.basis, st.g) if model.pressure == "gas" else st.gr
+        rhs = [-self.g]
+        off = n
+
+        def block(rr, cc, vv, dvals):
+            nonlocal off
+            k = len(dvals)
+            rows.extend([rr, cc + off, off + np.arange(k)])
+            cols.extend([cc + off, rr, off + np.arange(k)])
+            vals.extend([vv, vv, dvals])
+            off += k
+
+        if model.pressure == "gas":
+            rr, cc, vv = model.area_jacobian_r(st.basis, st.d)
+            block(rr, cc, vv, -(st.A**2) / model.gas_c)
+            rhs.append(np.zeros(model.B))
+        elif model.pressure == "exact" and model.n_con:
+            rr, cc, vv = model.area_jacobian_r(st.basis, st.d)
+            m = cc < model.n_con
+            block(rr[m], cc[m], vv[m], np.zeros(model.n_con))
+            rhs.append(model.target[: model.n_con] - st.A[: model.n_con])
+        if model.case == "uniform":
+            rr, cc, vv = model.length_gradients_r(st.basis, st.d, st.l)
+            block(rr, cc, vv, -st.L / (model.comp_g0 * model.E))
+            rhs.append(np.zeros(model.n_comp))
+        self.size = off
+        self.rows = np.concatenate(rows)
+        self.cols = np.concatenate(cols)
+        self.vals = np.concatenate(vals)
+        self.rhs = np.concatenate(rhs)
+        self.diag = np.arange(n)
+
+    def solve(self, mu: float):
+        """(n,) the step for damping mu (x the mean stiffness), or None."""
+        n = self.n
+        K = sp.csc_matrix(
+            (
+                np.concatenate([self.vals, np.full(n, mu * self.scale)]),
+                (np.concatenate([self.rows, self.diag]), np.concatenate([self.cols, self.diag])),
+            ),
+            shape=(self.size, self.size),
+        )
+        try:
+            sol = splu(K, permc_spec="MMD_AT_PLUS_A").solve(self.rhs)
+        except RuntimeError:
+            return None
+        if not np.all(np.isfinite(sol)):
+            return None
+        return sol[:n]
+
+
+def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dict:
+    if model.case == "uniform":
+        # one concentration per exchange component: m_s = (M_c / L_c) l_s, total exact
+        m = model.comp_mass[model.comp] / st.L[model.comp] * st.l
+        for c in range(model.n_comp):
+            idx = np.nonzero(model.comp == c)[0]
+            m[idx[-1]] = model.comp_mass[c] - np.sum(m[idx[:-1]])
+        foam.seg_mass[:] = m
+    force = -st.g
+    return {
+        "status": status,
+        "residual": model.residual(force, st.nrm) if model.n_dof or len(model.two_d) else 0.0,
+        "iterations": it,
+        "energy": model.film_energy(st.l),
+        "pressures": st.lam.copy(),
+        "reason": reason,
+        "case": model.case,
+        "pressure": model.pressure,
+        "dofs": model.n_dof,
+    }
+
+
+def equilibrate(
+    foam: Foam,
+    settings: Settings,
+    tol: float,
+    *,
+    max_iter: int = 200,
+    interrupt=None,
+    blocked=(),
+) -> dict:
+    """Move the foam to mechanical equilibrium with its current connectivity.
+
+    Minimises the film free energy W (with E_hat = 0: sum gamma0 l; E_hat > 0, D_m = 0: each
+    segment keeps its mass, sum F(l; m); D_m > 0: one tension per exchange component, F(L; M))
+    plus, for ``pressure gas``, -sum_b C_b ln A_b (+ p_out sum A_b on an open plane), or, for
+    ``pressure exact``, subject to A_b = target_area[b]. Free vertices move in 2D; interior
+    points in 2D when each segment keeps its mass, otherwise only along their normal. Damped
+    (Levenberg-Marquardt) Newton with a sparse Hessian; see docs/equilibrium.md.
+
+    foam.pos (P, 2) is updated in place to every accepted iterate (and foam.seg_mass (S,) to one
+    concentration per component when D_m > 0). ``tol``: the force residual to reach, in units of
+    gamma_eq. ``blocked``: films whose T1 was refused (they may stay shorter than l_min).
+    ``interrupt``: a threading.Event; when set, FrothInterrupted is raised with the foam at the
+    last accepted iterate.
+
+    Returns {"status": "converged" | "topology" | "stalled" | "unsupported", "residual": max
+    force on a free DOF (gamma_eq), "iterations", "energy": W, "pressures": (B,) gas pressures or
+    Lagrange multipliers (mean zero on a torus), "reason": str, "case", "pressure", "dofs"}.
+    """
+    model = _Model(foam, settings, blocked)
+    pos = foam.pos.astype(float).copy()
+    st = _State(model, pos)
+    if model.reason:
+        return _finish(model, foam, st, UNSUPPORTED, 0, model.reason)
+    if model.pressure == "exact" and model.n_dof:
+        pos, err = _project(model, pos, st.basis)
+        if not err < 1e-12:
+            return _finish(model, foam, st, STALLED, 0, "could not reach the target areas")
+        foam.pos[:] = pos
+        st = _State(model, pos)
+    _multipliers(model, st)
+    if _topology_needed(st.l, model.single, model.l_min, model.l_max, model.l_curve):
+        return _finish(model, foam, st, TOPOLOGY, 0)
+    if model.n_dof == 0:
+        return _finish(model, foam, st, CONVERGED, 0)
+    res = model.residual(-st.g, st.nrm)
+    mu = MU_FLOOR
+    max_move = MAX_MOVE * model.l_min
+    it = 0
+    while it < max_iter:
+        if interrupt is not None and interrupt.is_set():
+            _finish(model, foam, st, STALLED, it)
+            raise FrothInterrupted(
+                f"interrupted after {it} Newton iterations (residual {res:.3g}); the foam is at "
+                "the last accepted iterate"
+            )
+        system = _System(model, st)
+        noise = NOISE * max(abs(model.film_energy(st.l)), 1e-300)
+        rejects = 0
+        fits = 0
+        while True:
+            dx = system.solve(mu)
+            ok = dx is not None
+            if ok:
+                step = model.expand(st.basis, dx)
+                big = float(np.max(np.hypot(step[:, 0], step[:, 1])))
+                if big > max_move and fits < MAX_FIT:
+                    # too long for the trust radius: damp (LM shortens and turns the step
+                    # toward steepest descent, away from soft modes) rather than scale
+                    fits += 1
+                    mu = max(mu * 10.0, MU_REJECT)
+                    continue
+                if big > max_move:
+                    step *= max_move / big
+                gm = st.gW if model.pressure == "exact" else st.g
+                pred = float(np.sum(gm * step)) + 0.5 * model.quadratic(st, step)
+                ok = pred < 0 or abs(pred) <= noise
+            if ok:
+                trial = pos + step
+                if model.pressure == "exact":
+                    trial, err = _project(model, trial, st.basis)
+                    ok = err < 1e-12
+            if ok:
+                new = _State(model, trial)
+                ok = bool(np.all(np.sum(new.d * st.d, axis=1) > 0) and np.all(new.l > 0))
+                if ok and model.B:
+                    ok = bool(np.all(new.A > 0))
+            if ok:
+                _multipliers(model, new)
+                new_res = model.residual(-new.g, new.nrm)
+                change = _merit_change(model, st, new)
+                if abs(pred) > noise:
+                    # sufficient decrease against the model (a trust-region ratio test)
+                    ratio = change / pred
+                    ok = ratio > 1e-4
+                else:
+                    # below rounding the energy cannot judge: the residual must not grow
+                    ratio = 1.0
+                    ok = change <= noise and (new_res < res or new_res < tol)
+            if ok:
+                break
+            rejects += 1
+            mu = max(mu * 10.0, MU_REJECT)
+            if rejects >= MAX_REJECT or mu > MU_CEIL:
+                if res < tol:  # already converged: no step can do better than rounding
+                    return _finish(model, foam, st, CONVERGED, it)
+                return _finish(
+                    model,
+                    foam,
+                    st,
+                    STALLED,
+                    it,
+                    f"no step decreased the energy after {rejects} tries (damping {mu:.3g})",
+                )
+        it += 1
+        pos, st, res = trial, new, new_res
+        foam.pos[:] = pos
+        if ratio > 0.75:
+            mu = max(mu * 0.1, MU_FLOOR)
+        elif ratio < 0.25:
+            mu = mu * 4.0
+        if _topology_needed(st.l, model.single, model.l_min, model.l_max, model.l_curve):
+            return _finish(model, foam, st, TOPOLOGY, it)
+        if res < tol:
+            return _finish(model, foam, st, CONVERGED, it)
+    return _finish(model, foam, st, STALLED, it, f"max_iter = {max_iter} reached")
