@@ -265,3 +265,113 @@ def test_froth_fe_dump_of_an_open_foam_and_a_voronoi_foam_load_in_evolver(tmp_pa
     evolver(tmp_path / "v.fe", 'g 3\ndump "v.dmp"', tmp_path)
     assert load(tmp_path / "p.dmp").foam.n_bubbles == 2
     assert load(tmp_path / "v.dmp").foam.n_bubbles == 30
+
+
+# ---------------------------------------------------------------- the fast path (item 6)
+
+FORMS = """parameter W = 2
+torus
+periods
+W 0
+0 W/2
+vertices
+1 0 0 fixed
+2   0.5   0 FIXED
+3 +1.0 -0.0
+4 1.5e0 .0
+5 0 0.5 // a comment
+6 0.5 5E-1 /* another */
+7 1. (W/4)
+8 1.5 0.5
+edges
+1 1 2 * * tension 1 mass 0.5
+2 2 3 tension 1 surfactant 0.5
+3 3 4 0 0 Density 1
+4 4 1 + *
+5 5 6 mass 0.25 tension 1
+6 6 7 tension 1
+7 7 8 mass (0.5)
+8 8 5 1 0
+9 1 5
+10 3 7 +0 -0
+11 6 2 * +
+12 8 4 0 1
+faces
+1 1 2 10 -6 -5 -9 area 0.5
+2 3 4 9 -8 -7 -10 \\
+  area 0.5
+3 6 7 12 -3 -2 -11
+4 8 5 11 -1 -4 -12 area (0.25*2)
+"""
+
+
+def both_paths(text: str, name: str, monkeypatch):
+    from froth.lang import datafile
+
+    fast = loads(text, name)
+    monkeypatch.setattr(datafile, "FAST", False)
+    slow = loads(text, name)
+    monkeypatch.setattr(datafile, "FAST", True)
+    return fast, slow
+
+
+@pytest.mark.parametrize(
+    "name, text",
+    [("forms.froth", FORMS), ("forms.fe", "STRING\n" + FORMS)]
+    + [(p.name, p.read_text()) for p in sorted(SE.glob("*")) if p.name in LOADS]
+    + [("bricks.froth", (DATA / "bricks.froth").read_text())],
+)
+def test_the_fast_path_reads_exactly_what_the_grammar_reads(name, text, monkeypatch):
+    fast, slow = both_paths(text, name, monkeypatch)
+    assert fast.foam.same_as(slow.foam)
+    assert fast.ignored == slow.ignored and fast.settings == slow.settings
+    assert np.array_equal(fast.foam.target_area, slow.foam.target_area)
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("2   0.5   0 FIXED", "2 0.5 0 fixed fixed", "fixed is given twice"),
+        ("3 +1.0 -0.0", "3 +1.0 1e999", "too large"),
+        ("6 6 7 tension 1", "6 6 7 tension 1 tension 2", "tension is given twice"),
+        ("9 1 5", "0 1 5", "edge ids start at 1"),
+        ("9 1 5", "9 1 99", "undefined vertex 99"),
+        ("3 6 7 12 -3 -2 -11", "3 6 7 12 -3 -2 -11 0", "0 is no edge"),
+        ("8 8 5 1 0", "8 8 5 2000000 0", "beyond any foam"),
+    ],
+)
+def test_lines_the_fast_path_refuses_get_the_grammar_s_errors(old, new, message, monkeypatch):
+    text = FORMS.replace(old, new)
+    assert text != FORMS
+    errors = []
+    for fast in (True, False):
+        from froth.lang import datafile
+
+        monkeypatch.setattr(datafile, "FAST", fast)
+        with pytest.raises(FrothError) as info:
+            loads(text, "e.froth")
+        errors.append(str(info.value))
+    assert errors[0] == errors[1]
+    assert message in errors[0]
+
+
+def test_a_12000_line_dump_goes_through_the_fast_path(tmp_path):
+    """Every element line of a dump is read without lark (the speed of item 6: about
+    0.1 s for the parse of 12,000 lines on an idle core, build_foam besides)."""
+    import time
+
+    from froth.lang import datafile
+    from froth.mesh.generate import voronoi
+    from froth.mesh.writers import dumps_froth
+
+    foam, _ = voronoi(2000, seed=1, area=0.01)
+    text = dumps_froth(foam, None)
+    assert len(text.split("\n")) > 12000
+    loader = datafile._Loader(text, "big.froth")
+    t0 = time.perf_counter()
+    result = loader.run()
+    elapsed = time.perf_counter() - t0
+    assert result.foam.same_as(foam)
+    n = {k: len(v) for k, v in loader.fast.items()}
+    assert n == {"vertices": foam.n_points, "edges": foam.n_segments, "faces": 2000, "bodies": 0}
+    assert elapsed < 10  # a loaded machine; the figure that matters is in the docstring

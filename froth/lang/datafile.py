@@ -13,6 +13,7 @@ Surface Evolver files it is listed as ignored, with the SE-only settings of the 
 from __future__ import annotations
 
 import difflib
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -139,6 +140,11 @@ def _blank_comments(
     out: list[str] = []
     open_at: tuple[int, int] | None = None  # where the block comment we are in began
     for i, line in enumerate(lines):
+        if open_at is None and "/" not in line:  # no comment starts or goes on here
+            out.append(line)
+            if stop_at_read and _first_word(line) == "read":
+                return out, i, None
+            continue
         chars = list(line)
         k = 0
         while k < len(chars):
@@ -224,6 +230,40 @@ def _example_keys() -> dict[tuple[int, str], str]:
 def _example_label(err: UnexpectedInput) -> str | None:
     key = _error_key(err)
     return _example_keys().get(key) if key is not None else None
+
+
+# ------------------------------------------------------------------ the fast path
+# Element lines in their plainest form (whitespace-separated literal numbers, wraps and the
+# attributes froth knows) are read by these patterns instead of lark: a 12,000-line file
+# loads in a fraction of the time. They accept a subset of what datafile.lark accepts and
+# give the same values (tests/test_se_files.py compares both, FAST off and on, on every
+# form); any other line (an expression, an SE attribute, a continuation, an error) goes to
+# the grammar.
+FAST = True
+_NUM = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+_FAST_VERTEX = re.compile(
+    rf"[ \t\f]*(\d+)[ \t\f]+({_NUM})[ \t\f]+({_NUM})(?:[ \t\f]+(fixed))?[ \t\f\r]*", re.I
+)
+_FAST_EDGE = re.compile(
+    r"[ \t\f]*(\d+)[ \t\f]+(\d+)[ \t\f]+(\d+)"
+    r"(?:[ \t\f]+([*+-])[ \t\f]+([*+-])(?![^ \t\f\r])|[ \t\f]+([-+]?\d+)[ \t\f]+([-+]?\d+))?"
+    rf"((?:[ \t\f]+(?:tension|density|mass|surfactant)[ \t\f]+{_NUM})*)[ \t\f\r]*",
+    re.I,
+)
+_FAST_ATTR = re.compile(rf"(tension|density|mass|surfactant)[ \t\f]+({_NUM})", re.I)
+_FAST_FACE = re.compile(
+    rf"[ \t\f]*(\d+)((?:[ \t\f]+[-+]?\d+)+)(?:[ \t\f]+area[ \t\f]+({_NUM}))?[ \t\f\r]*", re.I
+)
+_FAST_BODY = re.compile(
+    rf"[ \t\f]*(\d+)[ \t\f]+(\+?\d+)(?:[ \t\f]+volume[ \t\f]+({_NUM}))?[ \t\f\r]*", re.I
+)
+_WRAP_SYMBOL = {"*": 0, "+": 1, "-": -1}
+_EDGE_KEYS = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
+
+
+def _finite(text: str) -> float | None:
+    v = float(text)
+    return v if math.isfinite(v) else None
 
 
 # ------------------------------------------------------------------ loading
@@ -312,6 +352,7 @@ class _Loader:
         # SE-only settings: blank them (positions of the rest stay put) and list them
         self.skip_se_only(mesh_lines, words)
         self.read_froth_comments(lines, read_at)
+        self.fast = self.fast_lines(mesh_lines, words)
 
         commands, commands_line = "", 0
         if read_at is not None:
@@ -453,6 +494,99 @@ class _Loader:
                 except FrothError as err:
                     raise err.with_loc(at) from None
 
+    def fast_lines(self, mesh_lines: list[str], words: list[str | None]) -> dict[str, list]:
+        """Read the plain element lines with the fast patterns and blank them (the grammar
+        then sees the rest, at the same line numbers). Returns the specs by section."""
+        out: dict[str, list] = {name: [] for name in SECTIONS}
+        if not FAST:
+            return out
+        section = None
+        continued = False  # the line before ended with a backslash
+        for i, line in enumerate(mesh_lines):
+            w = words[i] if i < len(words) else None
+            ends_continued = line.rstrip().endswith("\\")
+            if continued or ends_continued:
+                continued = ends_continued
+                continue
+            if w in SECTIONS:
+                section = w
+                continue
+            if section is None or not line.strip():
+                continue
+            spec = getattr(self, "fast_" + section)(line, i + 1)
+            if spec is not None:
+                out[section].append(spec)
+                mesh_lines[i] = ""
+        return out
+
+    def fast_loc(self, line: int, m: re.Match) -> SourceLoc:
+        return self.line_loc(line, m.start(1) + 1)
+
+    def fast_vertices(self, line: str, n: int) -> VertexSpec | None:
+        m = _FAST_VERTEX.fullmatch(line)
+        if m is None or int(m.group(1)) == 0:
+            return None
+        x, y = _finite(m.group(2)), _finite(m.group(3))
+        if x is None or y is None:
+            return None
+        return VertexSpec(
+            int(m.group(1)), x, y, fixed=m.group(4) is not None, loc=self.fast_loc(n, m)
+        )
+
+    def fast_edges(self, line: str, n: int) -> EdgeSpec | None:
+        m = _FAST_EDGE.fullmatch(line)
+        if m is None or int(m.group(1)) == 0:
+            return None
+        if m.group(4) is not None:
+            wrap = (_WRAP_SYMBOL[m.group(4)], _WRAP_SYMBOL[m.group(5)])
+        elif m.group(6) is not None:
+            wrap = (int(m.group(6)), int(m.group(7)))
+            if max(abs(wrap[0]), abs(wrap[1])) > MAX_WRAP:
+                return None
+        else:
+            wrap = (0, 0)
+        values: dict[str, float] = {}
+        for a in _FAST_ATTR.finditer(m.group(8)):
+            key = _EDGE_KEYS[a.group(1).lower()]
+            v = _finite(a.group(2))
+            if key in values or v is None:
+                return None  # given twice, or not finite: the grammar path says so
+            values[key] = v
+        return EdgeSpec(
+            int(m.group(1)),
+            int(m.group(2)),
+            int(m.group(3)),
+            wrap,
+            values.get("tension", 1.0),
+            values.get("mass"),
+            loc=self.fast_loc(n, m),
+        )
+
+    def fast_faces(self, line: str, n: int) -> FaceSpec | None:
+        m = _FAST_FACE.fullmatch(line)
+        if m is None or int(m.group(1)) == 0:
+            return None
+        loop = [int(t) for t in m.group(2).split()]
+        if 0 in loop:
+            return None
+        area = None
+        if m.group(3) is not None:
+            area = _finite(m.group(3))
+            if area is None:
+                return None
+        return FaceSpec(int(m.group(1)), loop, area, loc=self.fast_loc(n, m))
+
+    def fast_bodies(self, line: str, n: int):
+        m = _FAST_BODY.fullmatch(line)
+        if m is None or int(m.group(1)) == 0 or int(m.group(2)) == 0:
+            return None
+        volume = None
+        if m.group(3) is not None:
+            volume = _finite(m.group(3))
+            if volume is None:
+                return None
+        return int(m.group(1)), int(m.group(2)), volume, self.fast_loc(n, m)
+
     def check_supported(self, mesh_lines: list[str]) -> None:
         """Refuse 3D files and SE features froth lacks before parsing, so that the message
         names the feature, not a stray token further on."""
@@ -582,6 +716,13 @@ class _Loader:
                 faces += [self.face(f) for f in node.children[1:]]
             elif kind == "bodies":
                 bodies += [self.body(b) for b in node.children[1:]]
+        fast = getattr(self, "fast", None)
+        if fast:  # the lines the fast path read, merged in file order
+            by_line = lambda spec: spec.loc.line  # noqa: E731
+            vertices = sorted(vertices + fast["vertices"], key=by_line)
+            edges = sorted(edges + fast["edges"], key=by_line)
+            faces = sorted(faces + fast["faces"], key=by_line)
+            bodies = sorted(bodies + fast["bodies"], key=lambda b: b[3].line)
         if torus and periods is None:
             raise FrothError("torus needs periods (two rows of two numbers)", self.loc(torus_node))
         if periods is not None:
