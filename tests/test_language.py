@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import froth_env, froth_exe
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from froth.errors import FrothError, FrothInterrupted
 from froth.interp.session import Session
@@ -422,3 +424,106 @@ def test_froth_run_prints_quantities_and_aggregates(tmp_path):
     assert e == pytest.approx(12 * SIDE, rel=1e-9)  # printed with 10 significant digits
     assert n == 12 and per == pytest.approx(24 * SIDE, rel=1e-9)
     assert lines[1].split()[0] == "6" and len(lines[1].split()) == 3
+
+
+# ---------------------------------------------------------------- fuzzing the new grammar
+
+NEW_WORDS = [
+    "honeycomb 2 2",
+    "while",
+    "break",
+    "continue",
+    "foreach film f",
+    "foreach bubble b",
+    "foreach vertex v",
+    "where",
+    "for i in 1..3",
+    "..",
+    "else",
+    "else if",
+    "if",
+    "{",
+    "}",
+    "\n",
+    ";",
+    "film[1]",
+    "bubble[",
+    "vertex[2]",
+    "]",
+    "[",
+    ".",
+    ".length",
+    ".area",
+    ".bubbles",
+    ".x",
+    "f.length",
+    "b.pressure",
+    "stress.sxy",
+    "info.bubbles",
+    "modulus.G",
+    "t1.count",
+    "energy",
+    "time",
+    "strain",
+    "E_hat",
+    "l_min",
+    "count(film",
+    "sum(bubble,",
+    "max(film, length)",
+    "avg(",
+    "length",
+    "area",
+    "sides",
+    ")",
+    ",",
+    "<",
+    "==",
+    "and",
+    "not",
+    "x =",
+    "x",
+    "print",
+    "set bubble[1].target_area",
+    "fix vertex[1]",
+    "unfix vertex[1]",
+    "1",
+    "0",
+    "-1",
+    "1e309",
+    "2.5",
+    "*",
+    "+",
+]
+
+
+@settings(
+    max_examples=300,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(st.lists(st.sampled_from(NEW_WORDS), min_size=0, max_size=16).map(" ".join))
+def test_fragments_of_the_new_grammar_never_crash(text):
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    timer = threading.Timer(1.0, s.interrupt.set)  # a `while 1 {}` is stopped as Ctrl-C would
+    timer.start()
+    try:
+        s.run(text)
+    except FrothError as err:
+        assert str(err)
+    finally:
+        timer.cancel()
+        s.close()
+
+
+def test_foreach_reads_the_foam_as_the_block_changes_it(tmp_path):
+    s = run(
+        tmp_path,
+        "voronoi 9 seed 2 area 0.09\nset E_hat 0\nt = 0\nforeach bubble b where b.id <= 2 {\n"
+        "  relax 0.01\n  t = time\n  x = b.x\n}\n",
+    )
+    v = s.interpreter.globals
+    assert v["t"] == pytest.approx(0.02, rel=1e-9)
+    table = s.interpreter  # after the loop the foam read is the relaxed one
+    assert v["x"] == pytest.approx(
+        table.value(table.check_text("y = bubble[2].x").children[0].children[1]), rel=1e-12
+    )

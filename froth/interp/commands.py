@@ -109,7 +109,9 @@ def overview() -> str:
     lines += [
         "",
         "Statements are separated by newlines or `;`; `//` and `/* */` are comments.",
-        "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, if and procedure.",
+        "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, while, foreach, if and",
+        "procedure. Expressions read the foam: stress.sxy, info.bubbles, energy, time, E_hat,",
+        "modulus.G, film[3].length, count(film where length < 2*l_min) (`help foreach`).",
     ]
     return "\n".join(lines)
 

@@ -746,6 +746,8 @@ class Interpreter:
     def value(self, node):
         """Evaluate a condition or an arithmetic expression: a float or a bool. Quantities,
         elements and aggregates are read from the foam now (one ElementTable per evaluation)."""
+        if self._eval_depth == 0:
+            self._table = None  # the foam may have changed since (relax, shear, set, fix)
         self._eval_depth += 1
         try:
             return self._value(node)
