@@ -527,3 +527,46 @@ def test_foreach_reads_the_foam_as_the_block_changes_it(tmp_path):
     assert v["x"] == pytest.approx(
         table.value(table.check_text("y = bubble[2].x").children[0].children[1]), rel=1e-12
     )
+
+
+def test_a_forced_t1_swaps_neighbours_and_keeps_the_areas(tmp_path):
+    s = run(
+        tmp_path,
+        HONEYCOMB
+        + "a0 = sum(bubble, area)\nt1 film[1]\nn = t1.count\nnsides = sum(bubble, sides)\n"
+        "five = count(bubble where sides == 5)\na1 = sum(bubble, area)\n",
+    )
+    v = s.interpreter.globals
+    assert (v["n"], v["nsides"], v["five"]) == (1, 24, 2)  # 2 films per side: 2 x 12 films
+    assert v["a1"] == pytest.approx(v["a0"], rel=EXACT)
+    event = s.foam.t1_log[0]
+    assert sorted(event.lost) != sorted(event.gained)
+
+
+@pytest.mark.parametrize(
+    "script, message",
+    [
+        ("t1 bubble[1]", "a T1 swaps a film, not a bubble"),
+        (
+            "fix vertex[{end}]\nt1 film[1]",
+            "film 1 cannot be swapped: the film ends at a fixed vertex",
+        ),
+        ("t1 film[99]", "there is no film 99"),
+    ],
+)
+def test_a_forced_t1_without_a_valid_result_is_refused_with_the_reason(tmp_path, script, message):
+    from froth.mesh.generate import honeycomb
+
+    foam, _ = honeycomb(2, 2, area=1.0)
+    end = int(foam.seg_a[foam.film_start[0]]) + 1
+    err = error(tmp_path, HONEYCOMB + script.format(end=end) + "\n")
+    assert message in err.message
+
+
+def test_a_forced_t1_of_a_curved_film_is_refused(tmp_path):
+    text = (
+        "voronoi 16 seed 3 area 0.09\nset l_max 0.02\nset l_min 0.005\nset E_hat 0\nrelax 0.01\n"
+        "foreach film f where f.points > 2 {\n  t1 film[f.id]\n}\n"
+    )
+    err = error(tmp_path, text)
+    assert "segments; only a straight one-segment film can be swapped" in err.message

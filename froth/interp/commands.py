@@ -1380,35 +1380,74 @@ def areas(ctx, tree: Tree):
     return ctx.session.areas()
 
 
-@command("t1", "the number of T1 neighbour swaps so far, and their list")
+@command("t1", "the number of T1 neighbour swaps so far, and their list; or force one")
 def t1(ctx, tree: Tree):
     """
     ## Syntax
 
         t1
+        t1 film[ID]
 
     ## Examples
 
         shear 1 rate 0.5
         t1
+        honeycomb 2 2
+        t1 film[1]
+        print t1.count
 
     ## Description
 
-    Keys: `count` and `events`, each with `time`, `strain`, `film`, `lost` (the two bubbles
-    that stopped touching) and `gained` (the two that now share the new film).
+    `t1` reports the swaps so far. Keys: `count` and `events`, each with `time`, `strain`,
+    `film`, `lost` (the two bubbles that stopped touching) and `gained` (the two that now
+    share the new film); bubbles are counted from 0 here (add 1 for the ids of `bubble[i]`).
+
+    `t1 film[ID]` forces the neighbour swap of that film now, as the dynamics do when a
+    film shrinks below `l_min`: the two bubbles on its sides stop touching and the two at
+    its ends come to share a new film 1.2 `l_min` long, perpendicular to the old one at its
+    midpoint; the surfactant of the films involved is conserved. The swap is added to the
+    list `t1` reports and the result is that list.
 
     ## Restrictions
 
-    Needs a foam. Loading or generating a foam starts a new list.
+    Needs a foam. A forced swap is refused, with the reason, when it has no valid result:
+    the film has more than one segment (only a straight one-segment film is swapped; curved
+    films are chains of segments), ends at a fixed vertex, is a loop, borders the outside
+    or the same bubble twice, would leave a bubble with fewer than three sides, or the four
+    bubbles around it are not distinct (a bubble would touch itself). Loading or generating
+    a foam starts a new list. A swap renumbers nothing but the films' ends: film and bubble
+    ids stay.
 
     ## Related
 
-    info, shear
+    info, shear, foreach
 
     ## Default
 
     none
     """
+    (elem,) = tree.children
+    if elem is not None:
+        from froth.kernel import topology
+        from froth.kernel.protocols import T1_LENGTH_FACTOR
+
+        kind, index = ctx.element(elem)
+        if kind != "film":
+            raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
+        foam = ctx.session.need_foam()
+        nseg = int(foam.film_start[index + 1] - foam.film_start[index])
+        if nseg != 1:
+            raise FrothError(
+                f"film {index + 1} has {nseg} segments; only a straight one-segment film can "
+                "be swapped",
+                ctx.loc(elem),
+            )
+        try:
+            event = topology.t1(foam, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
+        except topology.T1Blocked as err:
+            raise FrothError(f"film {index + 1} cannot be swapped: {err}", ctx.loc(elem)) from None
+        foam.t1_log.append(event)
+        ctx._table = None
     return ctx.session.t1()
 
 
