@@ -570,3 +570,27 @@ def test_a_forced_t1_of_a_curved_film_is_refused(tmp_path):
     )
     err = error(tmp_path, text)
     assert "segments; only a straight one-segment film can be swapped" in err.message
+
+
+@pytest.mark.integration
+def test_ctrl_c_stops_a_while_under_froth_run(tmp_path):
+    import signal
+    import time
+
+    script = tmp_path / "spin.froth"
+    script.write_text('honeycomb 2 2\nx = 0\nprint "spinning"\nwhile 1 { x = x + 1 }\n')
+    proc = subprocess.Popen(
+        [*froth_exe(), "run", str(script)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=froth_env(),
+    )
+    assert proc.stdout.readline().strip().startswith("honeycomb")
+    while "spinning" not in proc.stdout.readline():
+        pass
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "spin.froth:4:1: interrupted" in err and "Traceback" not in err
