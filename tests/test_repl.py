@@ -167,8 +167,8 @@ def test_ctrl_c_stops_a_long_command_and_keeps_the_foam(repl):
     repl.sendline("honeycomb 2 2")
     repl.expect(PROMPT)
     before = info_of(repl)
-    repl.sendline(MARK + "; x = 0; repeat 100000000 { x = x + 1; e = 2 * x }")
-    repl.expect(MARKED)  # the loop is running
+    repl.sendline("x = 0; repeat 100000000 { x = x + 1; e = 2 * x; if x == 1 { " + MARK + " } }")
+    repl.expect(MARKED)  # the loop has gone round once
     repl.sendcontrol("c")
     repl.expect("interrupted")
     repl.expect(PROMPT)
