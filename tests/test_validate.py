@@ -14,7 +14,7 @@ from froth.mesh.generate import honeycomb, voronoi
 from froth.mesh.geometry import bubble_areas
 
 DATA = Path(__file__).parent / "data"
-VALID = ["bricks.froth", "bricks.fe", "se/100grain.fe", "se/100grain_g5.dmp", "se/plane.fe"]
+VALID = ["bricks.froth", "bricks.fe", "se/100grain.fe", "se/plane.fe"]
 
 
 @pytest.mark.parametrize("name", VALID)
@@ -22,17 +22,26 @@ def test_loaded_foams_are_valid(name):
     validate(load(DATA / name).foam)
 
 
+def test_a_refined_surface_evolver_foam_is_valid(grain_g5):
+    validate(grain_g5)
+
+
 def test_generated_foams_are_valid():
     validate(voronoi(50, seed=3, area=0.09)[0])
     validate(honeycomb(4, 2, area=0.09, angle=90)[0])
 
 
-@pytest.fixture
-def grain():
+@pytest.fixture(scope="module")
+def grain_g5():
     """Surface Evolver's 100-grain foam after 5 of its steps: films of many segments."""
     foam = load(DATA / "se" / "100grain_g5.dmp").foam
     assert np.any(np.diff(foam.film_start) > 2)
     return foam
+
+
+@pytest.fixture
+def grain(grain_g5):
+    return grain_g5.copy()
 
 
 def broken(foam, match: str) -> None:
