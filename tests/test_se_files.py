@@ -34,6 +34,7 @@ LOADS = {
     "100grain.dmp": (100, 300, 200, 200, True),
     "100grain_g5.dmp": (100, 300, 200, 1808, True),
     "bricks_gas.dmp": (4, 12, 8, 56, True),
+    "bricks.dmp": (4, 12, 8, 8, True),
     "plane.fe": (2, 3, 2, 6, False),
     "plane.dmp": (2, 3, 2, 13, False),
 }
@@ -375,3 +376,12 @@ def test_a_12000_line_dump_goes_through_the_fast_path(tmp_path):
     n = {k: len(v) for k, v in loader.fast.items()}
     assert n == {"vertices": foam.n_points, "edges": foam.n_segments, "faces": 2000, "bodies": 0}
     assert elapsed < 10  # a loaded machine; the figure that matters is in the docstring
+
+
+def test_a_dump_keeps_parameters_and_body_volumes():
+    result = load(SE / "bricks.dmp")
+    assert result.parameters == {"half": 0.5}
+    assert result.foam.target_area.tolist() == [0.5, 0.5, 0.45, 0.5]
+    got = notes("bricks.dmp")
+    assert got[20] == "quantity perimeter; (Surface Evolver setting, ignored)"
+    assert got[43].startswith("QUANTITY perimeter INFO_ONLY")
