@@ -81,10 +81,12 @@ def froth_env(**extra) -> dict[str, str]:
 
 def kernel_available() -> bool:
     """Always True: the kernel has landed. Kept only while tests/test_cli.py and
-    tests/test_scripts.py still call it; a broken kernel must fail tests, not skip them."""
+    tests/test_scripts.py still call it (and test_commands.py uses needs_kernel); a broken
+    kernel must fail tests, not skip them."""
     return True
 
 
 def needs_kernel(fn):
-    """A no-op, kept only while tests/test_cli.py still uses it (see kernel_available)."""
+    """A no-op, kept only while tests/test_cli.py and test_commands.py still use it (see
+    kernel_available)."""
     return fn
