@@ -594,3 +594,21 @@ def test_ctrl_c_stops_a_while_under_froth_run(tmp_path):
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert "spin.froth:4:1: interrupted" in err and "Traceback" not in err
+
+
+def test_surface_evolver_names(tmp_path):
+    s = run(
+        tmp_path,
+        HONEYCOMB + "e = total_energy\nne = edge_count\nnb = body_count + facet_count\n"
+        "nv = vertex_count\na = body[2].area + facet[2].area\nl = sum(edge, length)\n"
+        "k = 0\nforeach edge e1 where e1.length > 0.5 do { k = k + e1.film }\n"
+        "g = edge[1].concentration\nv = edge[1].v2\n",
+    )
+    v = s.interpreter.globals
+    foam = s.foam
+    assert v["e"] == pytest.approx(12 * SIDE, rel=EXACT)
+    assert (v["ne"], v["nb"], v["nv"]) == (foam.n_segments, 8, foam.n_points)
+    assert v["a"] == pytest.approx(2.0, rel=EXACT)
+    assert v["l"] == pytest.approx(12 * SIDE, rel=EXACT)
+    assert v["k"] == sum(range(1, 13))  # one segment per film
+    assert v["g"] == pytest.approx(1.0, rel=EXACT) and v["v"] == foam.seg_b[0] + 1

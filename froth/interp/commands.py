@@ -395,13 +395,13 @@ def print_(ctx, tree: Tree):
 
 def _list_attribute(ctx, item) -> str | None:
     """The text of `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (lists of ids), else None."""
-    from froth.interp.interpreter import LIST_ATTRIBUTES
+    from froth.interp.interpreter import LIST_ATTRIBUTES, element_kind
 
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
         return None
     attr = str(item.children[1])
     if item.data == "element_attr":
-        kind = str(item.children[0].children[0]).lower()
+        kind = element_kind(item.children[0].children[0])
         if (kind, attr) not in LIST_ATTRIBUTES:
             return None
         kind, index = ctx.element(item.children[0])
@@ -709,6 +709,7 @@ def foreach(ctx, tree: Tree):
         foreach film NAME [where COND] { COMMANDS }
         foreach bubble NAME [where COND] { COMMANDS }
         foreach vertex NAME [where COND] { COMMANDS }
+        foreach edge NAME [where COND] [do] { COMMANDS }
 
     ## Examples
 
@@ -719,6 +720,8 @@ def foreach(ctx, tree: Tree):
         print count(film where length < 2*l_min), sum(bubble, area), avg(bubble, pressure)
         print max(bubble where sides == 5, pressure), min(film, length)
         print film[3].length, bubble[1].x, vertex[2].fixed
+        foreach edge e where e.length < 0.01 do { print e.id, e.film }
+        print total_energy, body[1].area, edge_count
 
     ## Description
 
@@ -736,7 +739,14 @@ def foreach(ctx, tree: Tree):
     `pressure`, `sides` (films around it), `perimeter`, `x`, `y` (centroid of its loop,
     unwrapped from its first point). vertex (every point, as `dump` writes them): `id`,
     `x`, `y`, `films` (ids of the films it is on), `valence` (2 inside a film, 3 at a
-    Plateau vertex), `fixed` (1 or 0). Lists of ids print; they are not numbers.
+    Plateau vertex), `fixed` (1 or 0). edge (a segment, as `dump` writes it): `id`,
+    `length`, `tension`, `surfactant`, `concentration` (mass / length), `film`, `v1`, `v2`
+    (its vertex ids). Lists of ids print; they are not numbers.
+
+    For Surface Evolver users: `body[i]` and `facet[i]` are `bubble[i]`, `edge` is SE's
+    edge (froth's segment; a film is a chain of them), `do` may precede the block, and
+    `total_energy`, `vertex_count`, `edge_count`, `facet_count`, `body_count` read as in
+    SE.
 
     `pressure` is the gas law C_w (A0/A_av)/A under `pressure gas`; under `pressure exact`
     the pressures are the area constraints' multipliers, read from Laplace's law
@@ -763,7 +773,9 @@ def foreach(ctx, tree: Tree):
     every element (no where)
     """
     kind_tok, name_tok, cond, block = tree.children
-    kind = str(kind_tok).lower()
+    from froth.interp.interpreter import element_kind
+
+    kind = element_kind(kind_tok)
     name = str(name_tok)
     ctx.check_variable_name(name, ctx.loc(name_tok))
     if name in ctx.env():

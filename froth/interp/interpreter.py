@@ -46,10 +46,28 @@ LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
 
 # bare names with a value of their own (besides every setting by name)
 BARE_QUANTITIES = ("energy", "time", "strain")
+# Surface Evolver's names of the same things (read-only, as in SE)
+SE_QUANTITIES = {
+    "total_energy": "energy",
+    "vertex_count": "points",
+    "edge_count": "segments",
+    "facet_count": "bubbles",
+    "body_count": "bubbles",
+}
 # NAME.KEY quantities computed when read (the rest are the last result of the command)
 LIVE_RESULTS = ("stress", "info", "areas", "t1", "energy")
 
-ELEMENT_KINDS = ("film", "bubble", "vertex")
+ELEMENT_KINDS = ("film", "bubble", "vertex", "edge")
+KIND_ALIASES = {"body": "bubble", "facet": "bubble"}  # Surface Evolver's names
+PLURALS = {"film": "films", "bubble": "bubbles", "vertex": "vertices", "edge": "edges"}
+
+
+def element_kind(tok) -> str:
+    """film, bubble, vertex or edge for an ELEMENT token (body and facet are bubbles)."""
+    kind = str(tok).lower()
+    return KIND_ALIASES.get(kind, kind)
+
+
 ATTRIBUTES: dict[str, dict[str, str]] = {
     "film": {
         "id": "the film's id (1..films, the order of its segments in a dump)",
@@ -71,6 +89,16 @@ ATTRIBUTES: dict[str, dict[str, str]] = {
         "perimeter": "perimeter",
         "x": "centroid x (of its loop unwrapped from its first point)",
         "y": "centroid y",
+    },
+    "edge": {
+        "id": "the segment's id (1..segments, its edge id in a dump)",
+        "length": "length",
+        "tension": "tension at the current E_hat (Eq. 6)",
+        "surfactant": "surfactant mass",
+        "concentration": "surfactant concentration Gamma = mass / length",
+        "film": "the id of the film it is part of",
+        "v1": "the id of the vertex it starts at",
+        "v2": "the id of the vertex it ends at",
     },
     "vertex": {
         "id": "the point's id (1..points, its vertex id in a dump)",
@@ -95,7 +123,12 @@ class ElementTable:
 
     def count(self, kind: str) -> int:
         f = self.foam
-        return {"film": f.n_films, "bubble": f.n_bubbles, "vertex": f.n_points}[kind]
+        return {
+            "film": f.n_films,
+            "bubble": f.n_bubbles,
+            "vertex": f.n_points,
+            "edge": f.n_segments,
+        }[kind]
 
     def column(self, kind: str, attr: str):
         key = (kind, attr)
@@ -238,6 +271,31 @@ class ElementTable:
             return np.zeros(nb)
         sol, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
         return sol
+
+    # edges (the segments, as `dump` writes them)
+    def _edge_id(self):
+        return np.arange(1, self.foam.n_segments + 1, dtype=float)
+
+    def _edge_length(self):
+        return self._seg_len()
+
+    def _edge_tension(self):
+        return geometry.seg_tensions(self.foam, float(self.session.settings.E_hat))
+
+    def _edge_surfactant(self):
+        return np.asarray(self.foam.seg_mass, dtype=float)
+
+    def _edge_concentration(self):
+        return self._edge_surfactant() / self._seg_len()
+
+    def _edge_film(self):
+        return self.foam.seg_film().astype(float) + 1
+
+    def _edge_v1(self):
+        return self.foam.seg_a.astype(float) + 1
+
+    def _edge_v2(self):
+        return self.foam.seg_b.astype(float) + 1
 
     # vertices (every point, as `dump` writes them)
     def _vertex_id(self):
@@ -708,6 +766,8 @@ class Interpreter:
         low = name.lower()
         if low in BARE_QUANTITIES:
             return f"the quantity {low}"
+        if low in SE_QUANTITIES:
+            return f"the Surface Evolver quantity {low}"
         if low in REGISTRY:
             return f"the setting {REGISTRY[low].name}"
         return None
@@ -825,6 +885,10 @@ class Interpreter:
             )
         low = key.lower()
         try:
+            if low in SE_QUANTITIES:
+                low = SE_QUANTITIES[low]
+                if low != "energy":
+                    return float(self.session.info()[low])
             if low in BARE_QUANTITIES:
                 foam = self.session.need_foam()
                 if low == "energy":
@@ -904,11 +968,11 @@ class Interpreter:
     def element(self, tree: Tree) -> tuple[str, int]:
         """(kind, 0-based index) of film[i], bubble[i], vertex[i]."""
         kind_tok, index_node = tree.children
-        kind = str(kind_tok).lower()
+        kind = element_kind(kind_tok)
         n = self.integer(index_node, f"the {kind} id")
         count = self.table().count(kind)
         if not 1 <= n <= count:
-            plural = {"film": "films", "bubble": "bubbles", "vertex": "vertices"}[kind]
+            plural = PLURALS[kind]
             raise FrothError(
                 f"there is no {kind} {n}: the {plural} are 1..{count}", self.loc(index_node)
             )
@@ -939,7 +1003,7 @@ class Interpreter:
     def aggregate(self, tree: Tree) -> float:
         fname_tok, kind_tok, cond, body = tree.children
         fname = str(fname_tok).lower()
-        kind = str(kind_tok).lower()
+        kind = element_kind(kind_tok)
         if fname not in ("count", "sum", "min", "max", "avg"):
             raise FrothError(
                 f"'{fname_tok}' of {kind}s is not an aggregate",
