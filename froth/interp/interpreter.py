@@ -654,9 +654,10 @@ class Interpreter:
                 out.add(str(node.children[0]))
             elif node.data in ("include", "load") and depth < MAX_INCLUDE_DEPTH:
                 path = self._resolve(self.string(node.children[0]), source)
-                try:
-                    text = read_text(path)
+                try:  # bounded as `include` is: a huge or endless file is refused when run
+                    text = read_text(path, limit=MAX_INCLUDE_CHARS, regular=True)
                     sub = Source(path, text, directory=str(Path(path).resolve().parent))
+                    check_line_lengths(text, sub)
                     subtree = parser().parse(text)
                 except (FrothError, UnexpectedInput):
                     continue  # reported when it runs
