@@ -612,3 +612,12 @@ def test_surface_evolver_names(tmp_path):
     assert v["l"] == pytest.approx(12 * SIDE, rel=EXACT)
     assert v["k"] == sum(range(1, 13))  # one segment per film
     assert v["g"] == pytest.approx(1.0, rel=EXACT) and v["v"] == foam.seg_b[0] + 1
+
+
+def test_a_command_name_in_an_expression_says_how_to_read_its_results(tmp_path):
+    text = HONEYCOMB + "x = stress + 1\n"
+    err = error(tmp_path, text)
+    assert err.message == "'stress' is a command, not a number" and "stress.sxy" in err.hint
+    assert_caret(err, text, 2, 5)
+    v = run(tmp_path, HONEYCOMB + "set progress off\nrelax 0.001\nn = relax.steps\n")
+    assert v.interpreter.globals["n"] == v.results[-1]["steps"]

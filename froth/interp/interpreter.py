@@ -56,6 +56,21 @@ SE_QUANTITIES = {
 }
 # NAME.KEY quantities computed when read (the rest are the last result of the command)
 LIVE_RESULTS = ("stress", "info", "areas", "t1", "energy")
+RESULT_COMMANDS = ("modulus", "yield", "moduli", "relax", "shear", "oscillate", "voronoi")
+RESULT_EXAMPLES = {
+    "stress": "stress.sxy",
+    "info": "info.bubbles",
+    "areas": "areas.mean",
+    "t1": "t1.count",
+    "energy": "energy.energy, or energy alone",
+    "modulus": "modulus.G",
+    "yield": "yield.sigma_Y",
+    "moduli": "moduli.G1",
+    "relax": "relax.steps",
+    "shear": "shear.steps",
+    "oscillate": "oscillate.steps",
+    "voronoi": "voronoi.mu2",
+}
 
 ELEMENT_KINDS = ("film", "bubble", "vertex", "edge")
 KIND_ALIASES = {"body": "bubble", "facet": "bubble"}  # Surface Evolver's names
@@ -878,6 +893,16 @@ class Interpreter:
                     self.loc(tok),
                     hint=f"its attributes: {', '.join(f'{key}.{a}' for a in ATTRIBUTES[kind])}",
                 )
+            if key not in self.env():
+                from froth.interp.commands import canonical
+
+                cname = canonical(key)
+                if cname is not None and (cname in LIVE_RESULTS or cname in RESULT_COMMANDS):
+                    raise FrothError(
+                        f"'{key}' is a command, not a number",
+                        self.loc(tok),
+                        hint=f"its results read as {cname}.KEY (e.g. {RESULT_EXAMPLES[cname]})",
+                    )
             return None
         if key in self.env():
             raise FrothError(
