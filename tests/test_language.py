@@ -337,9 +337,16 @@ def test_set_target_area_moves_the_gas_pressure(tmp_path):
 
 
 def test_exact_pressures_follow_laplace_and_have_mean_zero(tmp_path):
-    s = run(tmp_path, "voronoi 16 seed 3 area 0.09\nset pressure exact\nrelax 0.05\n")
-    p = np.array([s.interpreter.value(tree) for tree in _exprs(s, 16, "bubble[{i}].pressure")])
-    assert abs(p.mean()) < 1e-9 and np.ptp(p) > 0
+    """At rest under the gas law the pressures are known; Laplace's law read off the films
+    (what `pressure exact` reports) gives them back, up to the constant."""
+    s = run(tmp_path, "voronoi 16 seed 3 area 0.09\nset E_hat 0\nrelax until 1e-4\n")
+    gas = np.array([s.interpreter.value(t) for t in _exprs(s, 16, "bubble[{i}].pressure")])
+    s.settings.set("pressure", "exact")
+    laplace = np.array([s.interpreter.value(t) for t in _exprs(s, 16, "bubble[{i}].pressure")])
+    assert abs(laplace.mean()) < 1e-12
+    spread = np.ptp(gas)
+    assert spread > 1  # the test means something
+    assert np.abs(laplace - (gas - gas.mean())).max() < 2e-3 * spread  # measured: 5e-4
 
 
 def _exprs(s: Session, n: int, pattern: str):
