@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from froth.errors import FrothError
 from froth.lang.datafile import is_datafile, load, loads
@@ -385,3 +387,92 @@ def test_a_dump_keeps_parameters_and_body_volumes():
     got = notes("bricks.dmp")
     assert got[20] == "quantity perimeter; (Surface Evolver setting, ignored)"
     assert got[43].startswith("QUANTITY perimeter INFO_ONLY")
+
+
+def _slow_spec(section: str, line: str, se: bool):
+    """The spec the grammar gives for one element line (None if it refuses it)."""
+    from froth.lang import datafile
+
+    loader = datafile._Loader(f"{section}\n{line}\n", "x.fe" if se else "x.froth")
+    loader.se = se
+    try:
+        tree = datafile._parser().parse(f"{section}\n{line}\n")
+        node = tree.children[0].children[1]
+        return getattr(
+            loader,
+            {"vertices": "vertex", "edges": "edge", "faces": "face", "bodies": "body"}[section],
+        )(node)
+    except (FrothError, Exception):  # noqa: BLE001 - any refusal: the fast path must refuse too
+        return None
+
+
+_numbers = st.sampled_from(
+    [
+        "0",
+        "1",
+        "-1",
+        "+2",
+        "0.5",
+        "-.5",
+        ".25",
+        "5.",
+        "1e3",
+        "-2.5E-2",
+        "1e999",
+        "(1)",
+        "1-2",
+        "007",
+        "x",
+    ]
+)
+_ints = st.sampled_from(["1", "2", "3", "12", "0", "-1", "+4", "1000001", "9999999"])
+_sep = st.sampled_from([" ", "  ", "\t"])
+
+
+@st.composite
+def element_lines(draw):
+    section = draw(st.sampled_from(["vertices", "edges", "faces", "bodies"]))
+    parts = [draw(_ints)]
+    if section == "vertices":
+        parts += [draw(_numbers), draw(_numbers)]
+        parts += draw(st.lists(st.sampled_from(["fixed", "FIXED", "color", "1"]), max_size=2))
+    elif section == "edges":
+        parts += [draw(_ints), draw(_ints)]
+        parts += draw(st.lists(st.sampled_from(["*", "+", "-", "0", "1", "-1"]), max_size=3))
+        for _ in range(draw(st.integers(0, 3))):
+            parts += [
+                draw(st.sampled_from(["tension", "density", "mass", "surfactant", "color"])),
+                draw(_numbers),
+            ]
+    elif section == "faces":
+        parts += draw(st.lists(_ints, min_size=1, max_size=5))
+        if draw(st.booleans()):
+            parts += ["area", draw(_numbers)]
+    else:
+        parts += draw(st.lists(_ints, min_size=1, max_size=2))
+        if draw(st.booleans()):
+            parts += [draw(st.sampled_from(["volume", "VOLUME", "density"])), draw(_numbers)]
+    sep = draw(_sep)
+    return section, draw(_sep)[:1].strip() + sep.join(parts) + draw(st.sampled_from(["", " "]))
+
+
+@settings(max_examples=400, deadline=None)
+@given(element_lines(), st.booleans())
+def test_what_the_fast_path_reads_the_grammar_reads_the_same(item, se):
+    from froth.lang import datafile
+
+    section, line = item
+    loader = datafile._Loader("", "x.fe" if se else "x.froth")
+    loader.raw_lines = [section, line]
+    loader.se = se
+    fast = getattr(loader, "fast_" + section)(line, 2)
+    if fast is None:
+        return  # left to the grammar: nothing to compare
+    slow = _slow_spec(section, line, se)
+    assert slow is not None, f"the fast path read {line!r}, which the grammar refuses"
+    if section == "bodies":
+        assert fast[:3] == slow[:3]
+    else:
+        f, g = vars(fast).copy(), vars(slow).copy()
+        f.pop("loc"), g.pop("loc")
+        assert f == g, line
