@@ -1,0 +1,479 @@
+"""The fault suite (issue 8): froth at the edges, every case through `froth run` in a subprocess.
+
+The user's files (never overwritten by an output, outputs atomic, modes and symlinks kept,
+stale temporaries cleaned), failed writes (a full disk through /dev/full and RLIMIT_FSIZE, a
+closed pipe through `| head`, a missing folder), signals (SIGTERM/SIGINT to a long relax:
+exit 143/130, the CSV whole), sweeps on one CSV, values refused at the door, limits, exit
+codes, and no traceback, warning or source path on stderr. docs/limits.md lists each limit.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import stat
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import froth_env, froth_exe
+
+pytestmark = pytest.mark.integration
+
+COLUMNS = "t,strain,sxy,sxy_uniform,sxx,syy,gamma_av,t1,energy,area_error"
+FOAM = "voronoi 16 seed 1\n"
+
+
+def froth(*args, cwd=None, timeout=180, preexec=None, stdout=subprocess.PIPE):
+    return subprocess.run(
+        [*froth_exe(), *args],
+        cwd=cwd,
+        env=froth_env(),
+        stdout=stdout,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=timeout,
+        preexec_fn=preexec,
+    )
+
+
+def run_script(tmp_path: Path, text: str, *args, name="s.froth", **kw):
+    (tmp_path / name).write_text(text)
+    return froth("run", name, *args, cwd=tmp_path, **kw)
+
+
+def clean(stderr: str) -> None:
+    """No traceback, no Python warning, no source path of froth reaches the user."""
+    assert "Traceback" not in stderr, stderr
+    assert "Warning" not in stderr, stderr
+    assert ".py:" not in stderr and "/froth/" not in stderr, stderr
+    assert "internal error" not in stderr, stderr
+
+
+def user_error(r, *words: str) -> None:
+    assert r.returncode == 1, (r.returncode, r.stderr)
+    clean(r.stderr)
+    for w in words:
+        assert w in r.stderr, (w, r.stderr)
+
+
+def whole_csv(path: Path, min_rows: int = 0) -> list[str]:
+    """The CSV has froth's header and only whole rows (ten numbers each, newline-ended)."""
+    data = path.read_text()
+    assert data.endswith("\n"), "the last row is whole"
+    lines = data.splitlines()
+    assert lines[0] == COLUMNS
+    for line in lines[1:]:
+        cells = line.split(",")
+        assert len(cells) == 10, line
+        [float(c) for c in cells]
+    assert len(lines) - 1 >= min_rows, len(lines)
+    return lines
+
+
+def dead_pid() -> int:
+    p = subprocess.Popen(["true"])
+    p.wait()
+    return p.pid
+
+
+# ====================================================================== the user's files
+def test_dump_of_the_running_scripts_own_name_is_refused(tmp_path):
+    text = FOAM + 'dump "s.froth"\n'
+    r = run_script(tmp_path, text)
+    user_error(r, "refusing to write", "s.froth")
+    assert (tmp_path / "s.froth").read_text() == text, "the script is untouched"
+
+
+def test_outputs_onto_an_included_file_or_a_loaded_datafile_are_refused(tmp_path):
+    (tmp_path / "lib.froth").write_text("x = 1\n")
+    text = FOAM + 'include "lib.froth"\ndump "lib.froth"\n'
+    r = run_script(tmp_path, text)
+    user_error(r, "refusing to write", "lib.froth")
+    assert (tmp_path / "lib.froth").read_text() == "x = 1\n"
+
+    r = run_script(tmp_path, FOAM + 'dump "foam.froth"\n', name="mk.froth")
+    assert r.returncode == 0, r.stderr
+    before = (tmp_path / "foam.froth").read_bytes()
+    r = run_script(tmp_path, 'load "foam.froth"\nrecord "foam.froth"\nrelax 0.001\n')
+    user_error(r, "refusing to write a record CSV", "foam.froth")
+    # another name for the same file is the same file
+    os.symlink("s.froth", tmp_path / "pic.png")
+    r = run_script(tmp_path, FOAM + 'plot "pic.png"\n')
+    user_error(r, "refusing to write a picture", "same file as")
+    assert (tmp_path / "foam.froth").read_bytes() == before
+
+
+def test_dump_overwrite_keeps_the_mode_and_new_files_follow_the_umask(tmp_path):
+    target = tmp_path / "out.froth"
+    target.write_text("old\n")
+    target.chmod(0o644)
+    r = run_script(
+        tmp_path,
+        FOAM + 'dump "out.froth"\ndump "new.froth"\nplot "p.png"\n',
+        preexec=lambda: os.umask(0o027),
+    )
+    assert r.returncode == 0, r.stderr
+    assert stat.S_IMODE(target.stat().st_mode) == 0o644, "a 0644 target stays 0644"
+    assert target.read_text().startswith("// froth datafile")
+    assert stat.S_IMODE((tmp_path / "new.froth").stat().st_mode) == 0o640, "umask 027"
+    assert stat.S_IMODE((tmp_path / "p.png").stat().st_mode) == 0o640
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+def test_a_symlink_is_written_through_to_its_target(tmp_path):
+    (tmp_path / "real").mkdir()
+    real = tmp_path / "real" / "target.froth"
+    real.write_text("old\n")
+    os.symlink(real, tmp_path / "link.froth")
+    os.symlink(tmp_path / "real" / "t.csv", tmp_path / "link.csv")
+    r = run_script(tmp_path, FOAM + 'dump "link.froth"\nrecord "link.csv"\nrelax 0.002\n')
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "link.froth").is_symlink() and (tmp_path / "link.csv").is_symlink()
+    assert real.read_text().startswith("// froth datafile")
+    whole_csv(tmp_path / "real" / "t.csv", min_rows=1)
+
+
+def test_stale_temporaries_of_a_killed_run_are_cleaned_on_the_next_start(tmp_path):
+    stale = tmp_path / f".tmp-{dead_pid()}-0123abcd-out.froth"
+    stale.write_text("half a dump")
+    mine = tmp_path / ".tmp-notfroth"  # not froth's pattern: left alone
+    mine.write_text("a user's file")
+    r = run_script(tmp_path, FOAM + 'dump "out.froth"\n')
+    assert r.returncode == 0, r.stderr
+    assert not stale.exists() and mine.exists()
+
+
+def test_kill_9_during_a_run_leaves_no_temporary_after_the_next_start(tmp_path):
+    (tmp_path / "s.froth").write_text('voronoi 64 seed 1 area 0.09\nrecord "r.csv"\nrelax 1000\n')
+    proc = subprocess.Popen(
+        [*froth_exe(), "run", "s.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    wait_for_rows(tmp_path / "r.csv", proc)
+    proc.kill()
+    proc.wait()
+    whole_csv(tmp_path / "r.csv", min_rows=1)
+    r = run_script(tmp_path, FOAM + 'dump "out.froth"\n', name="t.froth")
+    assert r.returncode == 0, r.stderr
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+# ====================================================================== record
+def test_record_keeps_an_existing_csv_until_the_first_new_row(tmp_path):
+    old = COLUMNS + "\n" + ",".join(["1.0"] * 10) + "\n"
+    (tmp_path / "r.csv").write_text(old)
+    r = run_script(tmp_path, FOAM + 'record "r.csv"\nshear 0.2 rate -1\n')
+    user_error(r, "rate must be positive")
+    assert (tmp_path / "r.csv").read_text() == old, "a run that failed before a row keeps it"
+    r = run_script(tmp_path, FOAM + 'record "r.csv"\nrelax 0.002\n')
+    assert r.returncode == 0, r.stderr
+    lines = whole_csv(tmp_path / "r.csv", min_rows=1)
+    assert lines[1] != ",".join(["1.0"] * 10), "the new run replaced it"
+
+
+def test_record_append_continues_a_csv_and_checks_its_columns(tmp_path):
+    r = run_script(tmp_path, FOAM + 'record "r.csv"\nrelax 0.002\n')
+    assert r.returncode == 0, r.stderr
+    n1 = len(whole_csv(tmp_path / "r.csv", min_rows=1))
+    with open(tmp_path / "r.csv", "a") as f:
+        f.write("0.5,0.0,0.1")  # a row cut short by a kill
+    r = run_script(tmp_path, FOAM + 'record append "r.csv"\nrelax 0.002\n')
+    assert r.returncode == 0, r.stderr
+    assert "partial row" in r.stderr
+    lines = whole_csv(tmp_path / "r.csv")
+    assert len(lines) > n1 and lines.count(COLUMNS) == 1, "one header, rows appended"
+    (tmp_path / "other.csv").write_text("a,b\n1,2\n")
+    r = run_script(tmp_path, FOAM + 'record append "other.csv"\n')
+    user_error(r, "cannot append to other.csv", "columns")
+    assert (tmp_path / "other.csv").read_text() == "a,b\n1,2\n"
+
+
+# ====================================================================== failed writes
+def test_a_full_disk_is_a_clean_error_naming_the_file(tmp_path):
+    os.symlink("/dev/full", tmp_path / "full.froth")
+    os.symlink("/dev/full", tmp_path / "full.png")
+    for cmd, name in (
+        ('record "/dev/full"', "/dev/full"),
+        ('dump "full.froth"', "full.froth"),
+        ('plot "full.png"', "full.png"),
+    ):
+        r = run_script(tmp_path, FOAM + cmd + "\nrelax 0.002\n")
+        user_error(r, f"cannot write {name}", "No space left on device")
+    r = froth("run", "s.froth", cwd=tmp_path, stdout=open("/dev/full", "w"))  # noqa: SIM115
+    user_error(r, "No space left on device")
+
+
+def _limit_file_size(limit: int):
+    def pre():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # EFBIG instead of death
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return pre
+
+
+def test_a_disk_filling_mid_run_leaves_only_whole_rows(tmp_path):
+    limit = 4000  # bytes: a header and a few dozen rows, then every write fails
+    r = run_script(tmp_path, FOAM + 'record "r.csv"\nrelax 1\n', preexec=_limit_file_size(limit))
+    user_error(r, "cannot write r.csv", "File too large")
+    lines = whole_csv(tmp_path / "r.csv", min_rows=1)
+    assert sum(len(x) + 1 for x in lines) <= limit
+    r = run_script(tmp_path, FOAM + 'dump "big.froth"\n', preexec=_limit_file_size(1000))
+    user_error(r, "cannot write big.froth")
+    assert not (tmp_path / "big.froth").exists(), "no half dump"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+def test_a_missing_folder_is_a_clean_error(tmp_path):
+    for cmd in (
+        'plot "/nonexistent/x.png"',
+        'dump "/nonexistent/x.froth"',
+        'record "/nonexistent/x.csv"',
+    ):
+        r = run_script(tmp_path, FOAM + cmd + "\n")
+        user_error(r, "cannot write /nonexistent/x.", "no folder /nonexistent")
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_no_permission_is_a_clean_error(tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        r = run_script(tmp_path, FOAM + 'dump "ro/x.froth"\n')
+        user_error(r, "cannot write ro/x.froth", "Permission denied")
+    finally:
+        ro.chmod(0o755)
+
+
+def test_a_closed_pipe_ends_the_run_with_exit_1_and_no_traceback(tmp_path):
+    (tmp_path / "s.froth").write_text(
+        FOAM + 'record "r.csv"\nrelax 0.002\nrepeat 2000 { info }\nprint "not reached"\n'
+    )
+    for json in ([], ["--json"]):  # with --json only results go to stdout: rows come first
+        proc = subprocess.Popen(
+            [*froth_exe(), "run", "s.froth", *json],
+            cwd=tmp_path,
+            env=froth_env(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        proc.stdout.readline()  # `| head -1`
+        proc.stdout.close()
+        err = proc.stderr.read()
+        assert proc.wait(timeout=120) == 1, err
+        clean(err)
+        assert "broken pipe" in err and "<stdout>" in err
+        assert "not reached" not in err
+        if json:
+            whole_csv(tmp_path / "r.csv", min_rows=1)
+
+
+# ====================================================================== signals
+def wait_for_rows(csv: Path, proc, rows: int = 3, timeout: float = 120) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            pytest.fail(f"froth ended early: {proc.returncode}")
+        if csv.exists() and csv.read_text().count("\n") > rows:
+            return
+        time.sleep(0.2)
+    pytest.fail("no rows recorded in time")
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_stops_a_long_relax_with_its_exit_code_and_a_whole_csv(tmp_path, sig, code):
+    (tmp_path / "s.froth").write_text(
+        'voronoi 64 seed 1 area 0.09\nrecord "r.csv"\nrelax 1000\ndump "after.froth"\n'
+    )
+    proc = subprocess.Popen(
+        [*froth_exe(), "run", "s.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    wait_for_rows(tmp_path / "r.csv", proc)
+    started = time.monotonic()
+    proc.send_signal(sig)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == code, err
+    assert time.monotonic() - started < 10, "stopped promptly"
+    clean(err)
+    assert "interrupted at t =" in err
+    assert ("SIGTERM" in err) == (sig == signal.SIGTERM)
+    whole_csv(tmp_path / "r.csv", min_rows=3)
+    assert not (tmp_path / "after.froth").exists(), "the script stopped there"
+
+
+# ====================================================================== sweeps
+TEMPLATE = "voronoi 12 seed {seed} area 0.09\nset E_hat {E_hat}\nenergy\n"
+
+
+def test_a_second_sweep_on_a_locked_csv_refuses_and_drops_no_rows(tmp_path):
+    from froth import fileio
+
+    (tmp_path / "t.froth").write_text(TEMPLATE)
+    args = ["sweep", "t.froth", "--seeds", "1", "--out", "r.csv", "--workers", "1", "--no-progress"]
+    r = froth(*args, "--grid", "E_hat=1", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    before = (tmp_path / "r.csv").read_text()
+    with fileio.locked(tmp_path / "r.csv", "the test"):
+        r = froth(*args, "--grid", "E_hat=2", cwd=tmp_path)
+    user_error(r, "another froth sweep", "is writing r.csv")
+    assert (tmp_path / "r.csv").read_text() == before
+    r = froth(*args, "--grid", "E_hat=2", cwd=tmp_path)  # once free, both grids' rows
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "r.csv").read_text().count("\n") == 3
+    assert not list(tmp_path.glob(".*.lock"))
+
+
+def _children(pid: int) -> set[int]:
+    out = set()
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.add(int(d.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_sigterm_ends_a_sweep_and_its_workers_with_143(tmp_path):
+    (tmp_path / "t.froth").write_text("voronoi 64 seed {seed} area 0.09\nrelax {T}\n")
+    proc = subprocess.Popen(
+        [
+            *froth_exe(),
+            "sweep",
+            "t.froth",
+            "--grid",
+            "T=1000",
+            "--seeds",
+            "1-2",
+            "--out",
+            "r.csv",
+            "--workers",
+            "2",
+            "--no-progress",
+        ],
+        cwd=tmp_path,
+        env=froth_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    end = time.monotonic() + 120
+    workers: set[int] = set()
+    while time.monotonic() < end and not workers:
+        time.sleep(0.5)
+        workers = _children(proc.pid)
+    assert workers, "the sweep started its workers"
+    time.sleep(2)
+    proc.send_signal(signal.SIGTERM)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 143, err
+    clean(err)
+    time.sleep(1)
+    alive = [
+        w
+        for w in workers
+        if Path(f"/proc/{w}").exists()
+        and "Z" not in (Path(f"/proc/{w}/stat").read_text().rsplit(")", 1)[1].split()[:1])
+    ]
+    assert not alive, f"orphaned workers {alive}"
+
+
+# ====================================================================== values at the door
+def test_var_names_and_values_are_checked(tmp_path):
+    (tmp_path / "s.froth").write_text("print x\n")
+    user_error(froth("run", "s.froth", "--var", "1x=3", cwd=tmp_path), "not a variable name")
+    user_error(froth("run", "s.froth", "--var", "x=1e309", cwd=tmp_path), "1e309")
+    r = froth("run", "s.froth", "--var", "x=3", cwd=tmp_path)
+    assert r.returncode == 0 and "3" in r.stdout
+
+
+def test_settings_outside_their_range_are_refused(tmp_path):
+    user_error(run_script(tmp_path, "set safety 5\n"), "safety", "(0, 1]")
+    user_error(run_script(tmp_path, "set safety 0\n"), "safety")
+    user_error(run_script(tmp_path, "set record_every 0\n"), "record_every")
+    user_error(run_script(tmp_path, "info\n", "--set", "E_hat=-1"), "E_hat")
+    user_error(run_script(tmp_path, "info\n", "--set", "E_hat=1e309"), "E_hat")
+    r = run_script(tmp_path, "set safety 1\nset accuracy 0.5\n")
+    assert r.returncode == 0, r.stderr
+
+
+def test_plot_refuses_an_extension_matplotlib_cannot_write(tmp_path):
+    r = run_script(tmp_path, FOAM + 'plot "x.bogus"\n')
+    user_error(r, "x.bogus", "not an image format", ".png")
+    assert not (tmp_path / "x.bogus").exists()
+    r = run_script(tmp_path, FOAM + 'plot "x.svg"\n')
+    assert r.returncode == 0 and (tmp_path / "x.svg").read_text().lstrip().startswith("<?xml")
+
+
+def test_an_empty_torus_is_refused(tmp_path):
+    (tmp_path / "empty.froth").write_text(
+        "torus\nperiods\n1 0\n0 1\n\nvertices\n\nedges\n\nfaces\n\nread\n"
+    )
+    r = froth("run", "empty.froth", cwd=tmp_path)
+    user_error(r, "no bubbles")
+    assert "nan" not in r.stdout + r.stderr
+
+
+def test_huge_areas_are_clean_errors_without_warnings(tmp_path):
+    user_error(run_script(tmp_path, "honeycomb 2 2 area 1e300\nrelax 0.001\n"), "limit")
+    user_error(run_script(tmp_path, "voronoi 16 area 1e300\n"), "limit")
+    user_error(run_script(tmp_path, "voronoi 16 area 1e-300\n"), "at least")
+
+
+# ====================================================================== limits
+def test_include_of_a_device_or_a_huge_file_is_refused_at_once(tmp_path):
+    r = run_script(tmp_path, 'include "/dev/zero"\n', timeout=60)
+    user_error(r, "/dev/zero", "not a regular file")
+    with open(tmp_path / "big.froth", "w") as f:
+        f.write(("x = 1\n" * 1_000_000) * 2)  # 12 MB
+    r = run_script(tmp_path, 'include "big.froth"\n', timeout=60)
+    user_error(r, "big.froth", "10000000")
+
+
+def test_repeat_and_expression_size_are_capped(tmp_path):
+    user_error(run_script(tmp_path, "repeat 1e12 { print 1 }\n"), "at most 1e9")
+    started = time.monotonic()
+    r = run_script(tmp_path, "x = " + "+".join(["1"] * 500_000) + "\n", timeout=60)
+    user_error(r, "longer than 10000 characters")
+    assert time.monotonic() - started < 20
+
+
+# ====================================================================== exit codes
+def test_exit_codes_usage_errors_exit_1_and_help_documents_them(tmp_path):
+    user_error(froth("run", cwd=tmp_path))
+    user_error(froth("frob", cwd=tmp_path))
+    user_error(froth("sweep", cwd=tmp_path))
+    r = froth("--help", cwd=tmp_path)
+    assert r.returncode == 0
+    text = " ".join(r.stdout.split())
+    for code in ("0 ok", "1 a user error", "2 an internal error", "130", "143"):
+        assert code in text, code
+
+
+def test_python_m_froth_is_the_same_command(tmp_path):
+    (tmp_path / "s.froth").write_text(FOAM + 'dump "s.froth"\n')
+    r = subprocess.run(
+        [sys.executable, "-m", "froth", "run", "s.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    user_error(r, "refusing to write")
