@@ -274,6 +274,8 @@ def execute(
             timer.daemon = True
             timer.start()
         session.interrupt.clear()
+        if name != "<template>":
+            session.protect(name)  # the template is an input: no run may overwrite it
         session.interpreter.run_text(script, name, directory=directory)
     except FrothInterrupted as err:
         status = "failed"
