@@ -7,6 +7,7 @@ to install it.
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -39,6 +40,7 @@ LOADS = {
     "bricks.dmp": (4, 12, 8, 8, True),
     "plane.fe": (2, 3, 2, 6, False),
     "plane.dmp": (2, 3, 2, 13, False),
+    "plane_commands.fe": (2, 3, 2, 6, False),
 }
 # file -> what froth says when it refuses it (the feature, by name)
 REFUSED = {
@@ -476,3 +478,56 @@ def test_what_the_fast_path_reads_the_grammar_reads_the_same(item, se):
         f, g = vars(fast).copy(), vars(slow).copy()
         f.pop("loc"), g.pop("loc")
         assert f == g, line
+
+
+# ---------------------------------------------------------------- SE read sections
+
+
+def test_se_commands_froth_has_are_kept_and_the_rest_listed():
+    result = load(SE / "plane_commands.fe")
+    text = (SE / "plane_commands.fe").read_text().split("\n")
+    kept = result.commands.split("\n")
+    start = result.commands_line
+    assert text[
+        start
+        - 1
+        + kept.index(
+            "print total_energy  // kept: froth has print and "
+            "total_energy, and reads them as SE does"
+        )
+    ]
+    shown = [line for line in kept if line.strip()]
+    assert shown[0].startswith("print total_energy")
+    assert shown[1].startswith("foreach edge ee where ee.length > 0.5 do {")
+    assert len(shown) == 4  # print, and the three lines of the foreach
+    got = notes("plane_commands.fe")
+    assert [v.split(" (")[0] for v in got.values()] == [
+        "gogo := { r; g 20 }",
+        'printf "%f\\n", total_energy',
+        "g 5",
+    ]
+
+
+def run_froth_file(path: Path) -> list[str]:
+    import io
+
+    from froth.interp.session import Session
+
+    out = io.StringIO()
+    s = Session(out=out, err=io.StringIO())
+    s.run_file(path)
+    return out.getvalue().split()
+
+
+def test_froth_runs_the_kept_commands_of_an_se_file():
+    assert run_froth_file(SE / "plane_commands.fe") == ["7", "1", "2", "3", "4", "5", "6", "7"]
+
+
+@pytest.mark.integration
+@needs_evolver
+def test_evolver_prints_what_froth_prints_for_the_kept_commands(tmp_path):
+    shutil.copy(SE / "plane_commands.fe", tmp_path)
+    out = evolver(tmp_path / "plane_commands.fe", "", tmp_path)
+    before_printf = out.split("printf")[0]  # what the kept print and foreach printed
+    printed = [w.strip() for w in before_printf.split("\n") if re.fullmatch(r"\s*\d+", w)]
+    assert printed == run_froth_file(SE / "plane_commands.fe")

@@ -638,14 +638,7 @@ class Interpreter:
             result = self.session._load_datafile(path)
             commands = (getattr(result, "commands", "") or "").strip()
             if not commands:
-                return
-            if getattr(result, "format", "froth") == "fe":
-                n = len(commands.splitlines())
-                self.session.notice(
-                    f"note: {path}: the {n} line(s) of Surface Evolver commands after `read` "
-                    "were not run"
-                )
-                return
+                return  # (a Surface Evolver file's other commands are listed by the loader)
             first = int(getattr(result, "commands_line", 1) or 1)
             padded = "\n" * (first - 1) + result.commands
             source = Source(path, text, directory=directory)

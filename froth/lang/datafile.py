@@ -266,6 +266,29 @@ def _finite(text: str) -> float | None:
     return v if math.isfinite(v) else None
 
 
+# Surface Evolver commands froth has with the same meaning: kept from an SE file's read
+# section when the statement is also froth syntax (`print total_energy`, `foreach edge e
+# where e.length < 0.01 do { print e.id }`, `quit`); `froth run FILE.fe` runs them.
+SE_KEPT = frozenset(("print", "foreach", "quit"))
+
+
+@cache
+def _command_parser() -> Lark:
+    import importlib.resources
+
+    path = importlib.resources.files("froth.lang").joinpath("commands.lark")
+    with importlib.resources.as_file(path) as p:
+        return Lark.open(str(p), parser="lalr", maybe_placeholders=True, cache=True)
+
+
+def _parses_as_commands(text: str) -> bool:
+    try:
+        _command_parser().parse(text + "\n")
+    except UnexpectedInput:
+        return False
+    return True
+
+
 # ------------------------------------------------------------------ loading
 
 
@@ -366,11 +389,7 @@ class _Loader:
                 after = raw_lines[read_at + 1 :]
                 commands_line = read_at + 2
             if self.se:
-                after_clean, _, _ = _blank_comments(raw_lines[read_at + 1 :], stop_at_read=False)
-                for k, line in enumerate([rest_clean, *after_clean]):
-                    if line.strip():
-                        what = " ".join(line.split())
-                        self.ignore(read_at + 1 + k, f"{what} (Surface Evolver command, ignored)")
+                commands, commands_line = self.se_commands(read_at, rest_clean)
             elif rest_clean.strip() or any(line.strip() for line in raw_lines[read_at + 1 :]):
                 commands = "\n".join(after)  # comments and all: the interpreter reads them
             if not commands:
@@ -395,6 +414,43 @@ class _Loader:
             parameters=dict(self.env),
             format=self.fmt,
         )
+
+    def se_commands(self, read_at: int, rest_clean: str) -> tuple[str, int]:
+        """The read section of a Surface Evolver file: the statements froth has with the same
+        meaning (SE_KEPT: print, foreach, quit, in froth's syntax, which SE's overlaps) are
+        kept as commands at their line numbers; every other line is listed as ignored. A
+        `{ ... }` spanning lines is one statement."""
+        raw_lines = self.raw_lines
+        if rest_clean.strip():
+            self.ignore(
+                read_at + 1, f"{' '.join(rest_clean.split())} (Surface Evolver command, ignored)"
+            )
+        clean, _, _ = _blank_comments(raw_lines[read_at + 1 :], stop_at_read=False)
+        kept = [""] * len(clean)
+        k = 0
+        while k < len(clean):
+            if not clean[k].strip():
+                k += 1
+                continue
+            first, depth = k, 0
+            while True:  # a statement: up to the line where its braces close
+                depth += clean[k].count("{") - clean[k].count("}")
+                k += 1
+                if depth <= 0 or k >= len(clean):
+                    break
+            unit = clean[first:k]
+            if _first_word(unit[0]) in SE_KEPT and _parses_as_commands("\n".join(unit)):
+                kept[first:k] = raw_lines[read_at + 1 + first : read_at + 1 + k]
+                continue
+            for j, line in enumerate(unit):
+                if line.strip():
+                    what = " ".join(line.split())
+                    self.ignore(
+                        read_at + 2 + first + j, f"{what} (Surface Evolver command, ignored)"
+                    )
+        if not any(line.strip() for line in kept):
+            return "", 0
+        return "\n".join(kept), read_at + 2
 
     def skip_se_only(self, mesh_lines: list[str], words: list[str | None]) -> None:
         """Blank the lines froth has no use for, each listed once as ignored with its line.
