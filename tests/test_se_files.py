@@ -531,3 +531,20 @@ def test_evolver_prints_what_froth_prints_for_the_kept_commands(tmp_path):
     before_printf = out.split("printf")[0]  # what the kept print and foreach printed
     printed = [w.strip() for w in before_printf.split("\n") if re.fullmatch(r"\s*\d+", w)]
     assert printed == run_froth_file(SE / "plane_commands.fe")
+
+
+def test_a_kept_se_command_froth_cannot_run_is_reported_and_skipped(tmp_path):
+    import io
+
+    from froth.interp.session import Session
+
+    text = (SE / "plane_commands.fe").read_text().replace("g 5\n", "print scale\nprint 1+1\n")
+    path = tmp_path / "k.fe"
+    path.write_text(text)
+    out, err = io.StringIO(), io.StringIO()
+    Session(out=out, err=err).run_file(path)
+    assert out.getvalue().split()[-1] == "2"  # the statements after it ran
+    line = text.split("\n").index("print scale") + 1
+    assert f"{path}:{line}: unknown name 'scale' (Surface Evolver command, not run)" in (
+        err.getvalue()
+    )

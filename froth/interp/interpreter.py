@@ -644,7 +644,21 @@ class Interpreter:
             source = Source(path, text, directory=directory)
             tree = parse(padded, source)
             self.check_tree(tree, source)
-            self.run_tree(tree, source)
+            if getattr(result, "format", "froth") != "fe":
+                self.run_tree(tree, source)
+                return
+            # a Surface Evolver file's kept statements: one that froth cannot run (a name
+            # only SE knows) is reported and skipped, as the lines froth did not keep are
+            for stmt in tree.children:
+                try:
+                    self.run_tree(Tree("start", [stmt]), source)
+                except FrothInterrupted:
+                    raise
+                except FrothError as err:
+                    where = f"{path}:{err.loc.line}" if err.loc and err.loc.line else path
+                    self.session.notice(
+                        f"note: {where}: {err.message} (Surface Evolver command, not run)"
+                    )
         else:
             self.run_text(text, path, directory=directory)
 
