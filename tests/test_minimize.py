@@ -152,6 +152,10 @@ def test_gradient_and_hessian_match_central_differences(rough_foam, E, Dm, press
     np.add.at(Hr, (r, c), v)
     H0 = m.hessian(st.d, st.l, st.gam, st.f2, st.area_w).toarray()
     assert np.max(np.abs(Hr - Bm.T @ H0 @ Bm)) < 1e-12 * np.max(np.abs(H0))
+    r2, c2, v2 = m.hessian_r_numpy(st.basis, st.d, st.l, st.gam, st.f2, st.area_w)
+    Hr2 = np.zeros((m.n_dof, m.n_dof))
+    np.add.at(Hr2, (r2, c2), v2)
+    assert np.max(np.abs(Hr2 - Hr)) < 1e-13 * np.max(np.abs(H0))  # numba == numpy reference
     # the quadratic model's curvature along a random step is step^T H step
     step = rng.normal(size=(m.P, 2)) * 1e-3
     assert m.quadratic(st, step) == pytest.approx(step.ravel() @ H @ step.ravel(), rel=1e-10)

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
@@ -34,6 +35,14 @@ MU_CEIL = 1e8  # give up ("stalled") when the damping must exceed this x the sti
 MAX_FIT = 2  # dampings tried to fit a step into the trust radius before it is scaled
 MAX_REJECT = 25  # rejected trial steps in a row before "stalled"
 NOISE = 1e-13  # merit changes below this x the film energy are rounding
+
+# SuperLU on the structurally symmetric Newton/KKT matrix: minimum degree on A + A^T and a
+# preference for diagonal pivots (measured 2x faster than the defaults, same residual)
+LU_OPTIONS = {
+    "permc_spec": "MMD_AT_PLUS_A",
+    "diag_pivot_thresh": 0.001,
+    "options": {"SymmetricMode": True},
+}
 
 CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", "unsupported"
 
@@ -392,16 +401,8 @@ class _Model:
 
     def _end_coo(self, basis, vec_a, vec_b, col):
         """COO triplets of a (n, k) matrix with per-segment vectors at each end: entry
-        (dof of end e, col[s]) = basis . vec_e[s]."""
-        rows, cols, vals = [], [], []
-        for pts, v in ((self.a, vec_a), (self.b, vec_b)):
-            for k in (0, 1):
-                r = self.dof[pts, k]
-                m = (r >= 0) & (col >= 0)
-                rows.append(r[m])
-                cols.append(col[m])
-                vals.append(np.sum(basis[pts[m], k] * v[m], axis=1))
-        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+        (dof of end e, col[s]) = basis . vec_e[s] (col[s] < 0: no entry)."""
+        return _end_coo(self.a, self.b, self.dof, basis, vec_a, vec_b, col)
 
     def area_jacobian_r(self, basis, d):
         """COO (rows, cols, vals) of the (n, B) reduced area Jacobian."""
@@ -416,7 +417,17 @@ class _Model:
         return self._end_coo(basis, -u, u, self.comp)
 
     def hessian_r(self, basis, d, length, gam, f2, area_w):
-        """COO of the (n, n) reduced Hessian B^T H B (see ``hessian``)."""
+        """COO of the (n, n) reduced Hessian B^T H B (see ``hessian``): the numba assembly,
+        equal to ``hessian_r_numpy`` (tested)."""
+        w = np.zeros(self.S)
+        if area_w is not None and len(area_w):
+            wl = np.where(self.left >= 0, area_w[np.maximum(self.left, 0)], 0.0)
+            wr = np.where(self.right >= 0, area_w[np.maximum(self.right, 0)], 0.0)
+            w = 0.5 * (wl - wr)
+        return _hessian_coo(self.a, self.b, self.dof, basis, d, length, gam, f2, w)
+
+    def hessian_r_numpy(self, basis, d, length, gam, f2, area_w):
+        """The vectorised-numpy reference of ``hessian_r``."""
         ux, uy = d[:, 0] / length, d[:, 1] / length
         inv = 1.0 / length
         qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
@@ -506,6 +517,87 @@ class _Model:
         return r
 
 
+@njit(cache=True)
+def _hessian_coo(seg_a, seg_b, dof, basis, d, length, gam, f2, w):
+    """COO triplets of the reduced Hessian: per segment the 4x4 block [[Q, -Q], [-Q, Q]],
+    Q = gamma (I - u u^T)/l + F'' u u^T, plus the area block w M in (a, b) and w M^T in (b, a)
+    (M = [[0, 1], [-1, 0]]), each projected on the DOF basis vectors of its two points."""
+    S = len(seg_a)
+    rows = np.empty(16 * S, np.int64)
+    cols = np.empty(16 * S, np.int64)
+    vals = np.empty(16 * S)
+    k = 0
+    for s in range(S):
+        ux = d[s, 0] / length[s]
+        uy = d[s, 1] / length[s]
+        inv = 1.0 / length[s]
+        qxx = gam[s] * (1 - ux * ux) * inv + f2[s] * ux * ux
+        qyy = gam[s] * (1 - uy * uy) * inv + f2[s] * uy * uy
+        qxy = -gam[s] * ux * uy * inv + f2[s] * ux * uy
+        for e1 in range(2):
+            i = seg_a[s] if e1 == 0 else seg_b[s]
+            for e2 in range(2):
+                j = seg_a[s] if e2 == 0 else seg_b[s]
+                sgn = 1.0 if e1 == e2 else -1.0
+                for ka in range(2):
+                    ri = dof[i, ka]
+                    if ri < 0:
+                        continue
+                    x0 = basis[i, ka, 0]
+                    x1 = basis[i, ka, 1]
+                    for kb in range(2):
+                        cj = dof[j, kb]
+                        if cj < 0:
+                            continue
+                        y0 = basis[j, kb, 0]
+                        y1 = basis[j, kb, 1]
+                        v = sgn * (x0 * (qxx * y0 + qxy * y1) + x1 * (qxy * y0 + qyy * y1))
+                        if e1 != e2:
+                            cross = x0 * y1 - x1 * y0
+                            v += w[s] * cross if e1 == 0 else -w[s] * cross
+                        rows[k] = ri
+                        cols[k] = cj
+                        vals[k] = v
+                        k += 1
+    return rows[:k], cols[:k], vals[:k]
+
+
+@njit(cache=True)
+def _end_coo(seg_a, seg_b, dof, basis, vec_a, vec_b, col):
+    S = len(seg_a)
+    rows = np.empty(4 * S, np.int64)
+    cols = np.empty(4 * S, np.int64)
+    vals = np.empty(4 * S)
+    k = 0
+    for s in range(S):
+        if col[s] < 0:
+            continue
+        for e in range(2):
+            p = seg_a[s] if e == 0 else seg_b[s]
+            for kk in range(2):
+                r = dof[p, kk]
+                if r < 0:
+                    continue
+                if e == 0:
+                    v = basis[p, kk, 0] * vec_a[s, 0] + basis[p, kk, 1] * vec_a[s, 1]
+                else:
+                    v = basis[p, kk, 0] * vec_b[s, 0] + basis[p, kk, 1] * vec_b[s, 1]
+                rows[k] = r
+                cols[k] = col[s]
+                vals[k] = v
+                k += 1
+    return rows[:k], cols[:k], vals[:k]
+
+
+def _gram_solve(Jc, rhs):
+    """Solve (Jc^T Jc) x = rhs for the (B', B') Gram matrix of the reduced area gradients
+    (dense below 600 bubbles, where LAPACK beats a sparse factorisation)."""
+    G = Jc.T @ Jc
+    if G.shape[0] <= 600:
+        return np.linalg.solve(G.toarray(), rhs)
+    return splu(G.tocsc()).solve(rhs)
+
+
 class _State:
     """Derived quantities at one configuration."""
 
@@ -543,7 +635,7 @@ def _multipliers(model: _Model, st: _State) -> None:
     lam = np.zeros(model.B)
     if nc and model.n_dof:
         Jc = st.Jr[:, :nc]
-        lam[:nc] = splu((Jc.T @ Jc).tocsc()).solve(Jc.T @ st.gr)
+        lam[:nc] = _gram_solve(Jc, Jc.T @ st.gr)
     if model.torus:
         lam -= lam.mean()  # the gauge of the kernel's exact pressures (mean zero)
     st.lam = lam
@@ -567,7 +659,7 @@ def _project(model: _Model, pos: np.ndarray, basis):
         worst = new
         d, _ = model.seg(pos)
         Jc = _jr(model, basis, d)[:, :nc]
-        c = splu((Jc.T @ Jc).tocsc()).solve(err[:nc])
+        c = _gram_solve(Jc, err[:nc])
         pos = pos + model.expand(basis, Jc @ c)
     A = model.areas(pos)
     return pos, float(np.max(np.abs(model.target - A) / model.target))
@@ -647,7 +739,7 @@ class _System:
             shape=(self.size, self.size),
         )
         try:
-            sol = splu(K, permc_spec="MMD_AT_PLUS_A").solve(self.rhs)
+            sol = splu(K, **LU_OPTIONS).solve(self.rhs)
         except RuntimeError:
             return None
         if not np.all(np.isfinite(sol)):
