@@ -628,3 +628,16 @@ def test_a_command_name_in_an_expression_says_how_to_read_its_results(tmp_path):
     assert_caret(err, text, 2, 5)
     v = run(tmp_path, HONEYCOMB + "set progress off\nrelax 0.001\nn = relax.steps\n")
     assert v.interpreter.globals["n"] == v.results[-1]["steps"]
+
+
+def test_film_and_bubble_ids_survive_t1s_and_remeshing(tmp_path):
+    """What the foreach page says about ids: a shear with T1s and remeshing keeps every film
+    and bubble id (the film's ends and segments change, its id does not)."""
+    s = run(
+        tmp_path,
+        "voronoi 16 seed 3 area 0.09\nnf = count(film)\nnb = count(bubble)\n"
+        "shear 0.6 rate 1\nn1 = t1.count\n"
+        "nf2 = count(film)\nnb2 = count(bubble)\n",
+    )
+    v = s.interpreter.globals
+    assert v["n1"] > 0 and (v["nf2"], v["nb2"]) == (v["nf"], v["nb"])

@@ -754,10 +754,12 @@ def foreach(ctx, tree: Tree):
     torus (only differences have a meaning there).
 
     Ids are those `dump` writes and `load` reads: bubbles are the faces 1..B, vertices the
-    points 1..P, films 1..F in the order of their segments in a dump. They are stable until
-    the topology changes: a T1, a segment split or merge (relax, shear, oscillate) may
-    renumber films, points and segments (bubbles keep their ids through T1s). The ids of a
-    `foreach` are those at its start; an id that no longer exists is an error.
+    points 1..P, edges the segments 1..S, films 1..F in the order of their segments in a
+    dump. Bubble and film ids are stable through T1s (a swap rewires the film in place)
+    and remeshing (every film is kept, in order); vertex and edge ids change when the
+    dynamics split or merge segments (relax, shear, oscillate renumber the points and
+    segments of the films they remesh). The ids of a `foreach` are those at its start; an
+    id that no longer exists is an error.
 
     ## Restrictions
 
