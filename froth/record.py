@@ -2,7 +2,8 @@
 
 The kernel calls ``recorder.row(values)`` every ``record_every`` steps of relax, shear and
 oscillate with the keys of ``COLUMNS`` (missing keys are recorded as NaN). Rows always go to
-an in-memory series (``series()`` gives numpy arrays); while a CSV is open (``record
+an in-memory series (80 bytes a row, at most ``MAX_MEMORY_ROWS``: past that it is thinned to
+every second row, so memory stays bounded however long a run is; the CSV keeps every row) (``series()`` gives numpy arrays); while a CSV is open (``record
 "file.csv"``) each row is also written as one complete line with one system call, so a crash
 never leaves a half-written row (``froth.fileio.LineStream``: an existing file is replaced only
 when the first new row is complete; ``append=True`` continues a file with the same columns; a
@@ -33,6 +34,10 @@ COLUMNS: tuple[str, ...] = (
 )
 
 
+CHUNK = 4096  # rows per block of the in-memory series (80 bytes a row)
+MAX_MEMORY_ROWS = 2_000_000  # rows kept in memory (160 MB); past this every second is dropped
+
+
 def _number(v: object) -> float:
     try:
         return float(v)  # type: ignore[arg-type]
@@ -44,7 +49,12 @@ class Recorder:
     """Collects rows of ``COLUMNS``; ``open(path)`` also streams them to a CSV."""
 
     def __init__(self) -> None:
-        self._rows: list[tuple[float, ...]] = []
+        self._blocks: list[np.ndarray] = []  # full (CHUNK, ncols) blocks
+        self._block = np.empty((CHUNK, len(COLUMNS)))
+        self._fill = 0  # rows used in ``_block``
+        self._stride = 1  # keep every ``_stride``-th row in memory (1 until thinned)
+        self._seen = 0  # rows offered since the series started
+        self.thinned = False  # the in-memory series was thinned to stay under MAX_MEMORY_ROWS
         self._file: LineStream | None = None
         self.path: str | None = None
         self.rows_written = 0
@@ -53,12 +63,42 @@ class Recorder:
     # ---------------------------------------------------------------- memory
     def new_series(self) -> None:
         """Start a fresh in-memory series (the CSV, if open, carries on)."""
-        self._rows = []
+        self._blocks = []
+        self._fill = 0
+        self._stride = 1
+        self._seen = 0
+        self.thinned = False
+
+    def _keep(self, row: tuple[float, ...]) -> None:
+        """Add a row to the in-memory series, in blocks of CHUNK rows; past MAX_MEMORY_ROWS
+        every second row is dropped (and from then on only every second one kept), so a run
+        of any length holds at most MAX_MEMORY_ROWS rows, over its whole span."""
+        self._seen += 1
+        if (self._seen - 1) % self._stride:
+            return
+        self._block[self._fill] = row
+        self._fill += 1
+        if self._fill == CHUNK:
+            self._blocks.append(self._block)
+            self._block = np.empty((CHUNK, len(COLUMNS)))
+            self._fill = 0
+        if len(self) > MAX_MEMORY_ROWS:
+            data = self._data()[::2]
+            self._stride *= 2
+            self.thinned = True
+            full = len(data) // CHUNK * CHUNK
+            self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
+            self._block = np.empty((CHUNK, len(COLUMNS)))
+            self._fill = len(data) - full
+            self._block[: self._fill] = data[full:]
+
+    def _data(self) -> np.ndarray:
+        return np.concatenate([*self._blocks, self._block[: self._fill]], axis=0)
 
     def row(self, values: dict) -> None:
         """Record one sample; ``values`` maps column names to numbers."""
         row = tuple(_number(values.get(k, math.nan)) for k in COLUMNS)
-        self._rows.append(row)
+        self._keep(row)
         if self._file is not None:
             line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
             try:
@@ -69,11 +109,11 @@ class Recorder:
             self.rows_written += 1
 
     def __len__(self) -> int:
-        return len(self._rows)
+        return len(self._blocks) * CHUNK + self._fill
 
     def series(self) -> dict[str, np.ndarray]:
         """The current series as ``{column: (N,) float array}``."""
-        data = np.array(self._rows, dtype=float).reshape(len(self._rows), len(COLUMNS))
+        data = self._data()
         return {k: data[:, i].copy() for i, k in enumerate(COLUMNS)}
 
     # ---------------------------------------------------------------- CSV

@@ -477,3 +477,21 @@ def test_python_m_froth_is_the_same_command(tmp_path):
         timeout=120,
     )
     user_error(r, "refusing to write")
+
+
+def test_a_quasi_static_shear_that_would_exhaust_memory_is_refused(tmp_path):
+    r = run_script(tmp_path, "voronoi 16 seed 1 area 0.09\nshear 1e6\n", timeout=60)
+    user_error(r, "shear: strained by 1e+06 at once", "limit")
+
+
+def test_the_in_memory_series_stays_bounded_however_long_the_run(monkeypatch):
+    from froth import record
+
+    monkeypatch.setattr(record, "MAX_MEMORY_ROWS", 10_000)
+    rec = record.Recorder()
+    for i in range(100_000):
+        rec.row({"t": float(i)})
+    t = rec.series()["t"]
+    assert len(rec) <= 10_000 and rec.thinned
+    assert t[0] == 0.0 and t[-1] > 99_000, "the whole span is kept"
+    assert (t[1:] - t[:-1] > 0).all()

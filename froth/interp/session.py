@@ -243,6 +243,15 @@ class Session:
 
     def _end(self, kind: str) -> None:
         self.series_by_kind[kind] = self.recorder.series()
+        if self.recorder.thinned and not getattr(self, "_told_thinned", False):
+            self._told_thinned = True
+            from froth.record import MAX_MEMORY_ROWS
+
+            self.notice(
+                f"note: the {kind} series passed {MAX_MEMORY_ROWS} rows; to bound memory, the "
+                "copy kept for modulus, yield, moduli and plot is thinned to every second row "
+                "(again each time it fills), over the whole run; a CSV keeps every row"
+            )
 
     # ---------------------------------------------------------------- files
     def load(self, path: str | os.PathLike) -> Foam:
@@ -340,15 +349,23 @@ class Session:
                 f"{self.settings.l_max:g}) or fewer bubbles",
             )
 
-    def _check_size(self, foam: Foam, what: str) -> None:
-        """Refuse a run whose films, cut at l_max, would need more than MAX_POINTS points."""
+    def _check_size(self, foam: Foam, what: str, stretch: float = 1.0) -> None:
+        """Refuse a run whose films, cut at l_max, would need more than MAX_POINTS points
+        (``stretch``: how many times longer they may get at once, for a quasi-static shear)."""
         with np.errstate(all="ignore"):
             lengths = geometry.seg_lengths(foam)
-            total = float(np.sum(lengths)) if len(lengths) else 0.0
+            total = float(np.sum(lengths)) * stretch if len(lengths) else 0.0
         need = (
             foam.n_points + total / float(self.settings.l_max) if math.isfinite(total) else math.inf
         )
         if need > MAX_POINTS:
+            if stretch != 1.0:
+                raise FrothError(
+                    f"{what}: strained by {stretch - 1:g} at once, the films could grow to "
+                    f"{total:.3g} long; cut at l_max = {self.settings.l_max:g} they would need "
+                    f"about {need:.3g} points, and the limit is {MAX_POINTS:.3g}",
+                    hint="shear at a rate (`shear STRAIN rate R`), or in smaller steps",
+                )
             raise FrothError(
                 f"{what}: the films are {total:.3g} long; cut at l_max = "
                 f"{self.settings.l_max:g} they would need about {need:.3g} points, and the "
@@ -386,7 +403,9 @@ class Session:
         from froth.kernel import protocols as dynamics
 
         foam = self.need_foam()
-        self._check_size(foam, "shear")
+        # a quasi-static shear applies the whole strain at once: films up to 1 + |strain| longer
+        stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
+        self._check_size(foam, "shear", stretch)
         self._begin("shear")
         try:
             summary = dynamics.shear(
