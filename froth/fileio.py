@@ -11,7 +11,8 @@ expects of the name:
   directly, since nothing can be renamed over it.
 
 Temporaries are named ``.tmp-PID-XXXXXXXX-NAME``; one left by a killed run (its process is
-gone) is removed the next time froth writes into that folder. Every failure is a
+gone) is removed the next time froth writes into that folder (as are, once an hour old, the
+``.tmp-XXXXXXXX.froth`` and ``.NAME.XXXXXXXX.tmp`` temporaries of earlier froth versions). Every failure is a
 ``FrothError`` naming the file (``cannot write out.csv: No space left on device``).
 
 ``LineStream`` is the streaming variant for CSVs written row by row: rows are whole lines,
@@ -27,12 +28,16 @@ import os
 import re
 import secrets
 import stat
+import time
 from collections.abc import Iterator
 
 from froth.errors import FrothError
 
 TMP_PREFIX = ".tmp-"
 _TMP_NAME = re.compile(r"\.tmp-(\d+)-[0-9a-f]{8}-")
+# temporaries of froth before fileio (tempfile.mkstemp names, no pid): removed once old
+_LEGACY = re.compile(r"(\.tmp-[a-z0-9_]{8}\.(froth|fe))|(\..+\.[a-z0-9_]{8}\.tmp)\Z")
+LEGACY_AGE = 3600.0  # seconds
 
 
 def _reason(err: OSError) -> str:
@@ -70,9 +75,18 @@ def clean_stale(directory: str | os.PathLike) -> list[str]:
         names = os.listdir(directory)
     except OSError:
         return removed
+    now = time.time()
     for name in names:
         m = _TMP_NAME.match(name)
-        if m is None or _pid_alive(int(m.group(1))):
+        if m is None:
+            if not _LEGACY.fullmatch(name):
+                continue
+            try:
+                if now - os.stat(os.path.join(directory, name)).st_mtime < LEGACY_AGE:
+                    continue
+            except OSError:
+                continue
+        elif _pid_alive(int(m.group(1))):
             continue
         try:
             os.unlink(os.path.join(directory, name))

@@ -310,6 +310,9 @@ def _worker_init(started=None) -> None:
     ``started`` is a queue for ``_pool_execute`` to report the start of each run."""
     global _STARTED
     _STARTED = started
+    import warnings
+
+    warnings.simplefilter("ignore")  # as in the CLI: no Python warning reaches the terminal
     try:
         execute("honeycomb 2 2\nrelax 0.0002\nstress")
     except Exception:  # noqa: BLE001
