@@ -285,6 +285,7 @@ def set_(ctx, tree: Tree):
 
         set NAME VALUE
         set
+        set bubble[ID].target_area VALUE
 
     ## Examples
 
@@ -294,13 +295,19 @@ def set_(ctx, tree: Tree):
         set dt auto
         set dt 1e-5
         set progress off
+        set bubble[3].target_area 1.2 * bubble[3].target_area
 
     ## Description
 
     Sets one of the registered settings below. VALUE is an expression (`set C_w 2*25`), or a
     word for settings that take one (`auto`, `gas`, `exact`, `on`, `off`). Names are
     case-insensitive. `set` alone lists every setting with its value (a result: JSON key
-    `settings`). Settings apply from the next command on and are written by `dump`.
+    `settings`). Settings apply from the next command on and are written by `dump`. Every
+    setting reads as a number in expressions by its name (`print 2*l_min`; on/off as 1/0).
+
+    `set bubble[ID].target_area VALUE` changes one bubble's target area A0: the area the
+    gas law (`pressure gas`) holds it near and the exact constraint (`pressure exact`)
+    holds it at. It is written by `dump`.
 
     {settings_table}
 
