@@ -134,7 +134,7 @@ def test_se_header_lines_froth_does_not_know_are_skipped_in_se_files_only():
     mesh = (DATA / "bricks.fe").read_text()
     extra = (
         "VIEW_MATRIX\n1 0 0\n0 1 0\n0 0 1\nclip_coeff = {{0,0,0,0}}\n#define G 2\n"
-        "hessian_epsilon 1e-8\ncheck_increase\nfrobnicate 3 4 5\n"
+        "hessian_epsilon 1e-8\ncheck_increase\nfrobnicate 3 4 5\nPRESSURE 2.5\nSCALE: 0.2 FIXED\n"
     )
     text = mesh.replace("TORUS\n", extra + "TORUS\n")
     result = loads(text, "x.fe")
@@ -142,6 +142,8 @@ def test_se_header_lines_froth_does_not_know_are_skipped_in_se_files_only():
     first = [e.split(": ", 1)[1].split()[0] for e in result.ignored]
     for word in ("VIEW_MATRIX", "clip_coeff", "#define", "hessian_epsilon", "frobnicate"):
         assert word in first
+    assert "PRESSURE" in first and "SCALE:" in first
+    assert result.settings == {}  # PRESSURE 2.5 is not froth's `pressure`
     # the same lines in a .froth file are errors (a typo there must not pass silently)
     froth_text = (DATA / "bricks.froth").read_text().replace("torus\n", "frobnicate 3\ntorus\n")
     with pytest.raises(FrothError, match="unknown keyword or setting 'frobnicate'"):
