@@ -121,18 +121,20 @@ def _folder(target: str, shown: str) -> str:
     return directory
 
 
-def _create_tmp(target: str, mode: int | None, shown: str) -> tuple[int, str]:
-    """A new temporary beside ``target``: (fd, path). Mode: the target's, else the umask's."""
+def _create_tmp(target: str, st: os.stat_result | None, shown: str) -> tuple[int, str]:
+    """A new temporary beside ``target``: (fd, path). Its mode (and, where allowed, owner)
+    are the existing target's, else the umask's."""
     tmp = _tmp_name(target)
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)
     except OSError as err:
         raise write_error(shown, err) from None
-    if mode is not None:
-        try:
-            os.fchmod(fd, mode)
-        except OSError:
-            pass
+    if st is not None:
+        with contextlib.suppress(OSError):
+            if (st.st_uid, st.st_gid) != (os.geteuid(), os.getegid()):
+                os.fchown(fd, st.st_uid, st.st_gid)  # root, or a group the user is in
+        with contextlib.suppress(OSError):
+            os.fchmod(fd, stat.S_IMODE(st.st_mode))
     return fd, tmp
 
 
@@ -174,7 +176,7 @@ def atomic_open(
         return
     directory = _folder(target, shown)
     clean_stale(directory)
-    fd, tmp = _create_tmp(target, stat.S_IMODE(st.st_mode) if st is not None else None, shown)
+    fd, tmp = _create_tmp(target, st, shown)
     done = False
     try:
         if binary:
@@ -274,9 +276,8 @@ class LineStream:
     def _open_new(self, st: os.stat_result | None) -> None:
         directory = _folder(self.target, self.shown)
         clean_stale(directory)
-        mode = stat.S_IMODE(st.st_mode) if st is not None else None
         self._existed = st is not None
-        self._fd, self._tmp = _create_tmp(self.target, mode, self.shown)
+        self._fd, self._tmp = _create_tmp(self.target, st, self.shown)
         self._write(self.header + "\n")
 
     def _open_append(self) -> None:
