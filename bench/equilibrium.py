@@ -5,7 +5,7 @@
 Cases (docs/equilibrium.md has the table):
   honeycomb  honeycomb(2, 2, area 0.09), quasi-static shear 0.004: G (derived 0.465302) and
              G/G0 with E_hat 0.5, 1 and D_m 0 (derived 5/3, 2); gas and exact pressure.
-  relax30    voronoi 30 seed 1 area 0.03, relaxed by the dynamics to speed 1e-2, then Newton to
+  relax30    voronoi 30 seed 1 area 0.03, relaxed by the dynamics (gas) to speed 1e-2, then Newton to
              a force residual 1e-10 (with the remeshing and T1s that asks for).
   shear100   voronoi 100 seed 1 area 0.03, relaxed the same way, then 100 quasi-static steps of
              strain 0.01, each converged to 1e-10: total time, Newton iterations, T1s.
@@ -33,6 +33,7 @@ def settle(foam, s, tol=1e-10, counts=None):
     TOPOLOGY loop does; within one call a T1 that would undo one made earlier is blocked."""
     blocked: set[int] = set()
     gained: set[frozenset] = set()
+    undo: set[int] = set()
     l_curve = dynamics.CURVE_FACTOR * s.l_min if s.curved_films else math.inf
     counts = counts if counts is not None else {}
     for key in ("iterations", "rounds", "t1"):
@@ -46,12 +47,23 @@ def settle(foam, s, tol=1e-10, counts=None):
         topology.remesh(foam, s.l_min, s.l_max, l_curve)
         for f in topology.t1_candidates(foam, s.l_min):
             f = int(f)
-            if f in blocked:
+            collapsed = (
+                f in undo
+                and topology.segment_lengths(foam, [foam.film_start[f]])[0]
+                < minimize.COLLAPSE * s.l_min
+            )
+            if f in blocked and not collapsed:
                 continue
             pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
-            if pair in gained or topology.t1_blocked_reason(foam, f) is not None:
+            if topology.t1_blocked_reason(foam, f) is not None:
                 blocked.add(f)
                 continue
+            if pair in gained and not collapsed:
+                blocked.add(f)  # would undo a T1 of this call: keep the film (short)
+                undo.add(f)
+                continue
+            blocked.discard(f)
+            undo.discard(f)
             ev = topology.t1(foam, f, dynamics.T1_LENGTH_FACTOR * s.l_min)
             foam.t1_log.append(ev)
             gained.add(frozenset(ev.gained))
@@ -82,14 +94,16 @@ def honeycomb_case(E, pressure, Dm=0.0, eps=0.004):
     return {"G": G, "status": r["status"], "residual": r["residual"], "seconds": t}
 
 
-def near_rest(n, pressure):
+def near_rest(n):
+    """The dynamics (gas pressure: under exact pressure `relax until` never settles, issue 7)
+    to speed 1e-2: the topology a raw Voronoi foam coarsens to, near rest."""
     foam, _ = voronoi(n, seed=1, area=0.03)
-    dynamics.relax(foam, Settings(E_hat=0.0, pressure=pressure), until=1e-2)
+    dynamics.relax(foam, Settings(E_hat=0.0, pressure="gas"), until=1e-2)
     return foam
 
 
 def relax_case(n, pressure):
-    foam = near_rest(n, pressure)
+    foam = near_rest(n)
     s = Settings(E_hat=0.0, pressure=pressure)
     counts: dict = {}
     t = time.process_time()
@@ -99,7 +113,7 @@ def relax_case(n, pressure):
 
 
 def shear_case(n, pressure, steps, de=0.01):
-    foam = near_rest(n, pressure)
+    foam = near_rest(n)
     s = Settings(E_hat=0.0, pressure=pressure)
     settle(foam, s)
     counts: dict = {}

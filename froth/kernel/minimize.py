@@ -34,6 +34,7 @@ MU_REJECT = 1e-4  # the damping after a first rejected step, x the mean film sti
 MU_CEIL = 1e8  # give up ("stalled") when the damping must exceed this x the stiffness
 MAX_FIT = 2  # dampings tried to fit a step into the trust radius before it is scaled
 MAX_REJECT = 25  # rejected trial steps in a row before "stalled"
+COLLAPSE = 0.05  # a blocked film shorter than this x l_min is handed back (status topology)
 NOISE = 1e-13  # merit changes below this x the film energy are rounding
 
 # SuperLU on the structurally symmetric Newton/KKT matrix: minimum degree on A + A^T and a
@@ -51,24 +52,27 @@ CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", 
 def _seg_single(foam: Foam, blocked=()) -> np.ndarray:
     """(S,) int8: 0 a segment of a film of several segments, 1 a one-segment film between two
     free vertices (T1 when shorter than l_min), 2 a one-segment film that cannot T1 (ends at a
-    fixed vertex, or its film index is in ``blocked``)."""
+    fixed vertex), 3 one whose film index is in ``blocked`` (the caller refused its T1)."""
     nseg = np.diff(foam.film_start)
     single = (nseg == 1).astype(np.int8)
     v0, v1 = foam.film_vertices()
     pinned = foam.fixed[v0] | foam.fixed[v1]
     single[(single == 1) & pinned] = 2
     for f in blocked:
-        if 0 <= f < len(single) and single[f]:
-            single[f] = 2
+        if 0 <= f < len(single) and single[f] == 1:
+            single[f] = 3
     return np.repeat(single, nseg)
 
 
 def _topology_needed(length, single, l_min, l_max, l_curve) -> bool:
-    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths."""
+    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths, plus: a film
+    the caller blocked (single 3) that collapses below COLLAPSE x l_min is handed back too
+    (the block was wrong: that topology has no rest state with the film)."""
     return bool(
         np.any(
             (length > l_max)
-            | ((length < l_min) & (single != 2))
+            | ((length < l_min) & (single <= 1))
+            | ((single == 3) & (length < COLLAPSE * l_min))
             | ((single != 0) & (length > l_curve))
         )
     )
@@ -80,7 +84,8 @@ def needs_topology(
     """True if the mesh needs remeshing or a T1 before (or instead of) more relaxation: a
     segment longer than l_max, a segment shorter than l_min in a film of several segments, a
     one-segment film between two free vertices shorter than l_min, or (curved films) a
-    one-segment film longer than l_curve. ``blocked``: film indices whose T1 was refused."""
+    one-segment film longer than l_curve. ``blocked``: film indices whose T1 was refused (they
+    may stay shorter than l_min, down to COLLAPSE x l_min)."""
     if foam.n_segments == 0:
         return False
     d = foam.seg_vectors()
