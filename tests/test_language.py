@@ -641,3 +641,21 @@ def test_film_and_bubble_ids_survive_t1s_and_remeshing(tmp_path):
     )
     v = s.interpreter.globals
     assert v["n1"] > 0 and (v["nf2"], v["nb2"]) == (v["nf"], v["nb"])
+
+
+def test_refine_splits_every_segment_and_changes_no_measure(tmp_path):
+    s = run(
+        tmp_path,
+        "voronoi 16 seed 3 area 0.09\nset E_hat 0.5\nrelax 0.02\ne0 = energy\nns = count(edge)\n"
+        "np0 = count(vertex)\nnf = count(film)\nrefine\ne1 = energy\n",
+    )
+    v = s.interpreter.globals
+    foam = s.foam
+    assert (foam.n_segments, foam.n_points) == (2 * v["ns"], v["np0"] + v["ns"])
+    assert foam.n_films == v["nf"]
+    assert v["e1"] == pytest.approx(v["e0"], rel=1e-13)  # E_hat 0.5: concentrations kept
+    from froth.lang.datafile import loads
+    from froth.mesh.writers import dumps_froth
+
+    assert loads(dumps_froth(foam, None)).foam.same_as(foam)  # a valid, dumpable foam
+    s.run("relax 0.01")  # and the dynamics take it from there

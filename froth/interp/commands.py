@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from lark import Token, Tree
 
 from froth.errors import FrothError
@@ -910,6 +911,62 @@ def unfix(ctx, tree: Tree):
     foam.fixed[index] = False
     ctx._table = None
     return None
+
+
+@command("refine", "split every segment in two at its midpoint")
+def refine(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        refine
+
+    ## Examples
+
+        honeycomb 2 2
+        refine
+        print count(edge), count(film)
+
+    ## Description
+
+    Splits every segment of every film at its midpoint (Surface Evolver's `r`): the new
+    point is an interior point of its film, each half keeps half the surfactant (so the
+    concentration, the tensions, the lengths, the areas and the energy are unchanged), and
+    the film, bubble and Plateau-vertex ids stay. Reports `points` and `segments`.
+
+    ## Restrictions
+
+    Needs a foam. The dynamics merge segments shorter than `l_min` again at their next step
+    (`set l_min` lower first to keep a finer mesh). Vertex and edge ids change: the new
+    points come after the old ones, and every segment becomes two consecutive ones.
+
+    ## Related
+
+    t1, set, info
+
+    ## Default
+
+    none
+    """
+    foam = ctx.session.need_foam()
+    S, P = foam.n_segments, foam.n_points
+    d = foam.seg_vectors()
+    mid = np.arange(P, P + S)  # the new point of segment s is P + s
+    a = np.empty(2 * S, dtype=np.int64)
+    b = np.empty(2 * S, dtype=np.int64)
+    a[0::2], b[0::2] = foam.seg_a, mid
+    a[1::2], b[1::2] = mid, foam.seg_b
+    wrap = np.zeros((2 * S, 2), dtype=np.int64)
+    wrap[1::2] = foam.seg_wrap  # the second half crosses the box if the segment did
+    half = foam.seg_mass / 2
+    mass = np.empty(2 * S)
+    mass[0::2], mass[1::2] = half, foam.seg_mass - half
+    foam.pos = np.concatenate([foam.pos, foam.pos[foam.seg_a] + d / 2])
+    foam.fixed = np.concatenate([foam.fixed, np.zeros(S, dtype=bool)])
+    foam.is_vertex = np.concatenate([foam.is_vertex, np.zeros(S, dtype=bool)])
+    foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass = a, b, wrap, mass
+    foam.film_start = 2 * foam.film_start
+    ctx._table = None
+    return {"points": foam.n_points, "segments": foam.n_segments}
 
 
 @command("procedure", "define a named block of commands with parameters")
