@@ -22,6 +22,7 @@ from froth.errors import FrothError
 from froth.settings import REGISTRY
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
+MAX_REFINED_SEGMENTS = 10_000_000  # refine refuses more (a loop of refines doubles each time)
 
 SECTIONS = ("Syntax", "Examples", "Description", "Restrictions", "Related", "Default")
 
@@ -935,8 +936,9 @@ def refine(ctx, tree: Tree):
 
     ## Restrictions
 
-    Needs a foam. The dynamics merge segments shorter than `l_min` again at their next step
-    (`set l_min` lower first to keep a finer mesh). Vertex and edge ids change: the new
+    Needs a foam; refused when it would make more than 10,000,000 segments. The dynamics
+    merge segments shorter than `l_min` again at their next step (`set l_min` lower first
+    to keep a finer mesh). Vertex and edge ids change: the new
     points come after the old ones, and every segment becomes two consecutive ones.
 
     ## Related
@@ -949,6 +951,10 @@ def refine(ctx, tree: Tree):
     """
     foam = ctx.session.need_foam()
     S, P = foam.n_segments, foam.n_points
+    if 2 * S > MAX_REFINED_SEGMENTS:
+        raise FrothError(
+            f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})", ctx.loc(tree)
+        )
     d = foam.seg_vectors()
     mid = np.arange(P, P + S)  # the new point of segment s is P + s
     a = np.empty(2 * S, dtype=np.int64)
