@@ -659,3 +659,12 @@ def test_refine_splits_every_segment_and_changes_no_measure(tmp_path):
 
     assert loads(dumps_froth(foam, None)).foam.same_as(foam)  # a valid, dumpable foam
     s.run("relax 0.01")  # and the dynamics take it from there
+
+
+def test_print_shows_lists_of_results_and_ids(tmp_path):
+    s = run(tmp_path, HONEYCOMB + "print areas.target, film[1].bubbles, vertex[1].films\n")
+    text = s.out.getvalue().strip().split("\n")[-1].split()
+    foam = s.foam
+    assert [float(x) for x in text[:4]] == pytest.approx([1.0] * 4, rel=EXACT)
+    assert text[4:6] == [str(foam.film_left[0] + 1), str(foam.film_right[0] + 1)]
+    assert len(text) == 9  # and the three films at vertex 1

@@ -403,12 +403,20 @@ def print_(ctx, tree: Tree):
 
 
 def _list_attribute(ctx, item) -> str | None:
-    """The text of `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (lists of ids), else None."""
+    """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
+    a result (`areas.areas`); else None."""
     from froth.interp.interpreter import LIST_ATTRIBUTES, element_kind
 
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
         return None
     attr = str(item.children[1])
+    if item.data == "quantity" and str(item.children[0]) not in ctx.bound:
+        _what, v = ctx.result_value(item)  # a list in a result (areas.areas, modulus.window)
+        if isinstance(v, (list, tuple)) and all(
+            isinstance(x, (int, float, np.integer, np.floating)) for x in v
+        ):
+            return " ".join(f"{float(x):.10g}" for x in v)
+        return None
     if item.data == "element_attr":
         kind = element_kind(item.children[0].children[0])
         if (kind, attr) not in LIST_ATTRIBUTES:

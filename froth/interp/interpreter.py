@@ -952,13 +952,26 @@ class Interpreter:
         return self.aggregate(tree)
 
     def quantity(self, tree: Tree) -> float:
-        from froth.interp.commands import COMMANDS, canonical
-
         obj_tok, key_tok = tree.children
         obj, key = str(obj_tok), str(key_tok)
         if obj in self.bound:
             ekind, index = self.bound[obj]
             return self.attribute(ekind, index, key, key_tok)
+        what, v = self.result_value(tree)
+        if isinstance(v, (list, tuple, dict)) or v is None or isinstance(v, str):
+            raise FrothError(f"{what} is not a number ({v!r:.60})", self.loc(key_tok))
+        v = _scalar(v, what, self.loc(key_tok))
+        if not math.isfinite(v):
+            raise FrothError(f"{what} is {v} here, not a number", self.loc(key_tok))
+        return v
+
+    def result_value(self, tree: Tree) -> tuple[str, object]:
+        """("stress.sxy", value) of a NAME.KEY quantity: a live result (stress, info, areas,
+        t1, energy) computed now, or the last result of the command NAME."""
+        from froth.interp.commands import COMMANDS, canonical
+
+        obj_tok, key_tok = tree.children
+        obj, key = str(obj_tok), str(key_tok)
         low = obj.lower()
         cname = canonical(low)
         if low in LIVE_RESULTS:
@@ -989,14 +1002,7 @@ class Interpreter:
             raise FrothError(
                 f"{cname or low} has no '{key}'", self.loc(key_tok), hint=f"keys: {', '.join(keys)}"
             )
-        v = result[found]
-        what = f"{cname or low}.{found}"
-        if isinstance(v, (list, tuple, dict)) or v is None or isinstance(v, str):
-            raise FrothError(f"{what} is not a number ({v!r:.60})", self.loc(key_tok))
-        v = _scalar(v, what, self.loc(key_tok))
-        if not math.isfinite(v):
-            raise FrothError(f"{what} is {v} here, not a number", self.loc(key_tok))
-        return v
+        return f"{cname or low}.{found}", result[found]
 
     def element(self, tree: Tree) -> tuple[str, int]:
         """(kind, 0-based index) of film[i], bubble[i], vertex[i]."""
