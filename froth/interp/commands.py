@@ -405,7 +405,7 @@ def print_(ctx, tree: Tree):
 def _list_attribute(ctx, item) -> str | None:
     """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
     a result (`areas.areas`); else None."""
-    from froth.interp.interpreter import LIST_ATTRIBUTES, element_kind
+    from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
         return None
@@ -792,7 +792,7 @@ def foreach(ctx, tree: Tree):
     every element (no where)
     """
     kind_tok, name_tok, cond, block = tree.children
-    from froth.interp.interpreter import element_kind
+    from froth.interp.elements import element_kind
 
     kind = element_kind(kind_tok)
     name = str(name_tok)

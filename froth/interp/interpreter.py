@@ -17,11 +17,17 @@ from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
-import numpy as np
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
+from froth.interp.elements import (
+    ATTRIBUTES,
+    PLURALS,
+    ElementTable,
+    element_kind,
+    scalar,
+)
 from froth.lang import expr as exprmod
 from froth.mesh import geometry
 from froth.settings import REGISTRY
@@ -71,288 +77,6 @@ RESULT_EXAMPLES = {
     "oscillate": "oscillate.steps",
     "voronoi": "voronoi.mu2",
 }
-
-ELEMENT_KINDS = ("film", "bubble", "vertex", "edge")
-KIND_ALIASES = {"body": "bubble", "facet": "bubble"}  # Surface Evolver's names
-PLURALS = {"film": "films", "bubble": "bubbles", "vertex": "vertices", "edge": "edges"}
-
-
-def element_kind(tok) -> str:
-    """film, bubble, vertex or edge for an ELEMENT token (body and facet are bubbles)."""
-    kind = str(tok).lower()
-    return KIND_ALIASES.get(kind, kind)
-
-
-ATTRIBUTES: dict[str, dict[str, str]] = {
-    "film": {
-        "id": "the film's id (1..films, the order of its segments in a dump)",
-        "length": "length (sum of its segments)",
-        "tension": "mean tension (length-weighted, at the current E_hat)",
-        "rest_tension": "equilibrium tension gamma_eq (`tension` of the datafile)",
-        "surfactant": "surfactant mass (sum over its segments)",
-        "points": "number of points along it, both ends included",
-        "bubbles": "the ids of the bubbles on its left and right (0: the outside)",
-        "bubble1": "the id of the bubble on its left (0: the outside)",
-        "bubble2": "the id of the bubble on its right (0: the outside)",
-    },
-    "bubble": {
-        "id": "the bubble's id (1..bubbles, its face id in a dump)",
-        "area": "area",
-        "target_area": "target area A0 (gas law and exact constraint)",
-        "pressure": "pressure: gas law C_w (A0/A_av)/A; `pressure exact`: Laplace's law",
-        "sides": "number of films around it",
-        "perimeter": "perimeter",
-        "x": "centroid x (of its loop unwrapped from its first point)",
-        "y": "centroid y",
-    },
-    "edge": {
-        "id": "the segment's id (1..segments, its edge id in a dump)",
-        "length": "length",
-        "tension": "tension at the current E_hat (Eq. 6)",
-        "surfactant": "surfactant mass",
-        "concentration": "surfactant concentration Gamma = mass / length",
-        "film": "the id of the film it is part of",
-        "v1": "the id of the vertex it starts at",
-        "v2": "the id of the vertex it ends at",
-    },
-    "vertex": {
-        "id": "the point's id (1..points, its vertex id in a dump)",
-        "x": "x",
-        "y": "y",
-        "films": "the ids of the films it is on (one for a point inside a film)",
-        "valence": "number of segments at it (2 inside a film, 3 at a Plateau vertex)",
-        "fixed": "1 if fixed, else 0",
-    },
-}
-LIST_ATTRIBUTES = frozenset((("film", "bubbles"), ("vertex", "films")))
-
-
-class ElementTable:
-    """Attributes of every film, bubble and vertex of a foam as arrays, computed on first
-    use (one table per evaluation: the foam may change between statements)."""
-
-    def __init__(self, session) -> None:
-        self.session = session
-        self.foam = session.need_foam()
-        self.cache: dict[tuple[str, str], object] = {}
-
-    def count(self, kind: str) -> int:
-        f = self.foam
-        return {
-            "film": f.n_films,
-            "bubble": f.n_bubbles,
-            "vertex": f.n_points,
-            "edge": f.n_segments,
-        }[kind]
-
-    def column(self, kind: str, attr: str):
-        key = (kind, attr)
-        if key not in self.cache:
-            self.cache[key] = getattr(self, f"_{kind}_{attr}")()
-        return self.cache[key]
-
-    def value(self, kind: str, attr: str, index: int):
-        col = self.column(kind, attr)
-        return col[index]
-
-    # films
-    def _film_id(self):
-        return np.arange(1, self.foam.n_films + 1, dtype=float)
-
-    def _film_length(self):
-        return geometry.film_lengths(self.foam)
-
-    def _seg_len(self):
-        if ("seg", "len") not in self.cache:
-            self.cache[("seg", "len")] = geometry.seg_lengths(self.foam)
-        return self.cache[("seg", "len")]
-
-    def _film_tension(self):
-        f = self.foam
-        if not f.n_films:
-            return np.zeros(0)
-        t = geometry.seg_tensions(f, float(self.session.settings.E_hat))
-        lengths = self._seg_len()
-        return np.add.reduceat(t * lengths, f.film_start[:-1]) / np.add.reduceat(
-            lengths, f.film_start[:-1]
-        )
-
-    def _film_rest_tension(self):
-        return np.asarray(self.foam.film_tension, dtype=float)
-
-    def _film_surfactant(self):
-        f = self.foam
-        return np.add.reduceat(f.seg_mass, f.film_start[:-1]) if f.n_films else np.zeros(0)
-
-    def _film_points(self):
-        return np.diff(self.foam.film_start).astype(float) + 1
-
-    def _film_bubble1(self):
-        return self.foam.film_left.astype(float) + 1
-
-    def _film_bubble2(self):
-        return self.foam.film_right.astype(float) + 1
-
-    def _film_bubbles(self):
-        a, b = self._film_bubble1(), self._film_bubble2()
-        return [(int(x), int(y)) for x, y in zip(a, b, strict=True)]
-
-    # bubbles
-    def _bubble_id(self):
-        return np.arange(1, self.foam.n_bubbles + 1, dtype=float)
-
-    def _bubble_area(self):
-        return geometry.bubble_areas(self.foam)
-
-    def _bubble_target_area(self):
-        return np.asarray(self.foam.target_area, dtype=float)
-
-    def _bubble_sides(self):
-        return np.diff(self.foam.bubble_start).astype(float)
-
-    def _bubble_perimeter(self):
-        f = self.foam
-        if not f.n_bubbles:
-            return np.zeros(0)
-        return np.add.reduceat(self.column("film", "length")[f.bubble_film], f.bubble_start[:-1])
-
-    def _centroids(self) -> np.ndarray:
-        if ("bubble", "centroid") in self.cache:
-            return self.cache[("bubble", "centroid")]
-        f = self.foam
-        d = f.seg_vectors()
-        out = np.zeros((f.n_bubbles, 2))
-        for b in range(f.n_bubbles):
-            vecs, first = [], None
-            for k in range(f.bubble_start[b], f.bubble_start[b + 1]):
-                film, sign = int(f.bubble_film[k]), int(f.bubble_sign[k])
-                lo, hi = f.film_start[film], f.film_start[film + 1]
-                if sign > 0:
-                    vecs.append(d[lo:hi])
-                    p0 = f.seg_a[lo]
-                else:
-                    vecs.append(-d[lo:hi][::-1])
-                    p0 = f.seg_b[hi - 1]
-                if first is None:
-                    first = f.pos[p0]
-            steps = np.concatenate(vecs)
-            pts = first + np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)[:-1]])
-            x, y = pts[:, 0], pts[:, 1]
-            x1, y1 = np.roll(x, -1), np.roll(y, -1)
-            cross = x * y1 - x1 * y
-            a = cross.sum() / 2
-            if a == 0:
-                out[b] = pts.mean(axis=0)
-            else:
-                out[b] = [((x + x1) * cross).sum() / (6 * a), ((y + y1) * cross).sum() / (6 * a)]
-        self.cache[("bubble", "centroid")] = out
-        return out
-
-    def _bubble_x(self):
-        return self._centroids()[:, 0]
-
-    def _bubble_y(self):
-        return self._centroids()[:, 1]
-
-    def _bubble_pressure(self):
-        f, s = self.foam, self.session.settings
-        area = self.column("bubble", "area")
-        if s.pressure == "gas":
-            from froth.kernel.protocols import gas_constants
-
-            return gas_constants(f, s) / area
-        # exact areas: the pressures are Lagrange multipliers; read them from Laplace's law,
-        # P_left - P_right = gamma kappa on every curved film, by least squares (on a torus
-        # up to a constant: the mean is set to 0)
-        curv = geometry.film_curvatures(f)
-        tension = self.column("film", "tension")
-        rows, rhs = [], []
-        nb = f.n_bubbles
-        for k, kap in enumerate(curv):
-            if len(kap) == 0:
-                continue
-            row = np.zeros(nb)
-            left, right = int(f.film_left[k]), int(f.film_right[k])
-            if left >= 0:
-                row[left] += 1
-            if right >= 0:
-                row[right] -= 1
-            rows.append(row)
-            rhs.append(tension[k] * float(np.mean(kap)))
-        if f.torus:
-            rows.append(np.ones(nb))
-            rhs.append(0.0)
-        if not rows:
-            return np.zeros(nb)
-        sol, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
-        return sol
-
-    # edges (the segments, as `dump` writes them)
-    def _edge_id(self):
-        return np.arange(1, self.foam.n_segments + 1, dtype=float)
-
-    def _edge_length(self):
-        return self._seg_len()
-
-    def _edge_tension(self):
-        return geometry.seg_tensions(self.foam, float(self.session.settings.E_hat))
-
-    def _edge_surfactant(self):
-        return np.asarray(self.foam.seg_mass, dtype=float)
-
-    def _edge_concentration(self):
-        return self._edge_surfactant() / self._seg_len()
-
-    def _edge_film(self):
-        return self.foam.seg_film().astype(float) + 1
-
-    def _edge_v1(self):
-        return self.foam.seg_a.astype(float) + 1
-
-    def _edge_v2(self):
-        return self.foam.seg_b.astype(float) + 1
-
-    # vertices (every point, as `dump` writes them)
-    def _vertex_id(self):
-        return np.arange(1, self.foam.n_points + 1, dtype=float)
-
-    def _vertex_x(self):
-        return self.foam.pos[:, 0].copy()
-
-    def _vertex_y(self):
-        return self.foam.pos[:, 1].copy()
-
-    def _vertex_fixed(self):
-        return self.foam.fixed.astype(float)
-
-    def _vertex_valence(self):
-        f = self.foam
-        return np.bincount(np.concatenate([f.seg_a, f.seg_b]), minlength=f.n_points).astype(float)
-
-    def _vertex_films(self):
-        f = self.foam
-        seg_film = f.seg_film()
-        films: list[set[int]] = [set() for _ in range(f.n_points)]
-        for s_, (a, b) in enumerate(zip(f.seg_a, f.seg_b, strict=True)):
-            films[a].add(int(seg_film[s_]) + 1)
-            films[b].add(int(seg_film[s_]) + 1)
-        return [tuple(sorted(x)) for x in films]
-
-
-def _scalar(v, what: str, loc) -> float:
-    if isinstance(v, tuple):
-        shown = ", ".join(str(x) for x in v)
-        raise FrothError(
-            f"{what} is a list of ids ({shown}), not a number",
-            loc,
-            hint="print it, or use count(...) and the single-id attributes (film: bubble1, "
-            "bubble2)",
-        )
-    if isinstance(v, (bool, np.bool_)):
-        return float(v)
-    if isinstance(v, (int, float, np.integer, np.floating)):
-        return float(v)
-    raise FrothError(f"{what} is not a number ({v!r})", loc)
 
 
 class QuitScript(Exception):
@@ -960,7 +684,7 @@ class Interpreter:
         what, v = self.result_value(tree)
         if isinstance(v, (list, tuple, dict)) or v is None or isinstance(v, str):
             raise FrothError(f"{what} is not a number ({v!r:.60})", self.loc(key_tok))
-        v = _scalar(v, what, self.loc(key_tok))
+        v = scalar(v, what, self.loc(key_tok))
         if not math.isfinite(v):
             raise FrothError(f"{what} is {v} here, not a number", self.loc(key_tok))
         return v
@@ -1030,7 +754,7 @@ class Interpreter:
                 f"{kind} {index + 1} no longer exists (the topology changed)", self.loc(tok)
             )
         v = table.value(kind, attr, index)
-        return _scalar(v, f"{kind}[{index + 1}].{attr}", self.loc(tok))
+        return scalar(v, f"{kind}[{index + 1}].{attr}", self.loc(tok))
 
     def element_text(self, kind: str, index: int, attr: str) -> str:
         """An attribute as print shows it (lists of ids too)."""
