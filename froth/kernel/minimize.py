@@ -753,7 +753,7 @@ class _System:
 
 
 def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dict:
-    if model.case == "uniform":
+    if model.case == "uniform" and status != UNSUPPORTED:
         # one concentration per exchange component: m_s = (M_c / L_c) l_s, total exact
         m = model.comp_mass[model.comp] / st.L[model.comp] * st.l
         for c in range(model.n_comp):
