@@ -355,3 +355,31 @@ def test_interrupt_raises_with_the_foam_at_an_accepted_iterate(voronoi_near_rest
     with pytest.raises(FrothInterrupted):
         minimize.equilibrate(foam, s, 1e-10, interrupt=ev)
     assert np.array_equal(foam.pos, pos)
+
+
+def test_a_strain_cycle_returns_the_energy_at_fixed_areas(voronoi_near_rest):
+    # Exact areas: +-0.002 quasi-static cycles must bring W back (the explicit kernel drifts by
+    # 1.2e-3, issue 7). What can remain is path dependence of where the normal-only interior
+    # points sit along their films, O(eps^2 (K h)^2): measured 3e-12 relative on this fine
+    # mesh (1e-9 on the coarse 30-bubble foam of docs/equilibrium.md), asserted < 1e-9.
+    # The modulus from W's curvature, d2W/deps2 / box (normalised), and from the stress slope
+    # must agree: at normal-only points the tangential forces do not vanish, so
+    # dW/deps = box sigma_xy holds to O((K h)^2) only: measured 3e-6, asserted 1e-4.
+    s = Settings(E_hat=0.0, l_min=0.008, l_max=0.03, pressure="exact")
+    foam = voronoi_near_rest.copy()
+    assert settle(foam, s)["status"] == "converged"
+    W0 = geometry.energy(foam, 0.0)
+    W, sxy = {}, {}
+    for e in (0.002, -0.002):
+        g = foam.copy()
+        shear_affinely(g, e)
+        assert settle(g, s)["status"] == "converged"
+        assert len(g.t1_log) == len(foam.t1_log)  # no T1 at this strain
+        W[e], sxy[e] = geometry.energy(g, 0.0), geometry.stress(g, 0.0)["sxy"]
+        shear_affinely(g, -e)
+        assert settle(g, s)["status"] == "converged"
+        assert abs(geometry.energy(g, 0.0) - W0) < 1e-9 * W0
+    G_energy = (W[0.002] + W[-0.002] - 2 * W0) / (0.002**2 * foam.box_area)
+    G_energy *= math.sqrt(geometry.mean_area(foam))
+    G_stress = (sxy[0.002] - sxy[-0.002]) / 0.004
+    assert G_energy == pytest.approx(G_stress, rel=1e-4)
