@@ -383,3 +383,13 @@ def test_a_strain_cycle_returns_the_energy_at_fixed_areas(voronoi_near_rest):
     G_energy *= math.sqrt(geometry.mean_area(foam))
     G_stress = (sxy[0.002] - sxy[-0.002]) / 0.004
     assert G_energy == pytest.approx(G_stress, rel=1e-4)
+
+
+def test_the_restated_conventions_equal_the_kernels():
+    # minimize restates d_m, gas_constants and CURVE_FACTOR (no import of protocols, which
+    # imports minimize); they must stay the kernel's, exactly
+    foam, _ = voronoi(12, seed=3, area=0.05)
+    for s in (Settings(), Settings(D_m=0.3, C_w=7.0, mu_hat=0.5)):
+        assert minimize.d_m(foam, s) == dynamics.d_m(foam, s)
+        assert np.array_equal(minimize.gas_constants(foam, s), dynamics.gas_constants(foam, s))
+    assert minimize.CURVE_FACTOR == dynamics.CURVE_FACTOR

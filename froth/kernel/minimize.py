@@ -25,6 +25,7 @@ from scipy.sparse.linalg import splu
 from froth.errors import FrothInterrupted
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
+from froth.mesh.geometry import mean_area
 from froth.settings import Settings
 
 MAX_MOVE = 0.5  # no point moves more than this x l_min in one iteration (a trust radius)
@@ -46,6 +47,27 @@ LU_OPTIONS = {
 }
 
 CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", "unsupported"
+
+
+# The kernel's conventions, restated here so that froth.kernel.protocols can import this
+# module without a cycle (tests/test_minimize.py asserts they equal protocols' own).
+CURVE_FACTOR = 2.2  # with curved_films, a one-segment film longer than this x l_min is split
+
+
+def d_m(foam: Foam, settings: Settings) -> float:
+    """D_m: the setting, or auto = Gamma_eq / (mu sqrt(A_av)) (= protocols.d_m)."""
+    if settings.D_m != "auto":
+        return float(settings.D_m)
+    a_av = mean_area(foam)
+    length = math.sqrt(a_av) if math.isfinite(a_av) else 1.0
+    return 1.0 / (settings.mu_hat * settings.get("lambda") * length)
+
+
+def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
+    """(B,) C_b with P_b = C_b / A_b: C_w A0_b / A_av (= protocols.gas_constants)."""
+    if foam.n_bubbles == 0:
+        return np.zeros(0)
+    return settings.C_w * foam.target_area / mean_area(foam)
 
 
 # ----------------------------------------------------------------------------- topology
@@ -101,8 +123,6 @@ class _Model:
     components (D_m > 0)."""
 
     def __init__(self, foam: Foam, settings: Settings, blocked):
-        from froth.kernel import protocols  # lazy: protocols imports this module
-
         self.foam = foam
         P, S, B = foam.n_points, foam.n_segments, foam.n_bubbles
         self.P, self.S, self.B = P, S, B
@@ -120,11 +140,11 @@ class _Model:
         self.reason = ""
         self.l_min = float(settings.l_min)
         self.l_max = float(settings.l_max)
-        self.l_curve = protocols.CURVE_FACTOR * self.l_min if settings.curved_films else math.inf
+        self.l_curve = CURVE_FACTOR * self.l_min if settings.curved_films else math.inf
         self.single = _seg_single(foam, blocked)
         # energy case: "plain" (E_hat = 0), "film" (each segment keeps its mass), "uniform"
         # (D_m > 0: one tension per exchange component)
-        dm = protocols.d_m(foam, settings) if self.E > 0 else 0.0
+        dm = d_m(foam, settings) if self.E > 0 else 0.0
         self.case = "plain" if self.E == 0 else ("film" if dm == 0 else "uniform")
         self.pressure = "none"
         if B:
@@ -134,7 +154,7 @@ class _Model:
                     "vertex_pressure off (the paper's literal Eq. 4: vertices feel no pressure) "
                     "makes the rest state a stationary point of no energy"
                 )
-        self.gas_c = protocols.gas_constants(foam, settings) if B else np.zeros(0)
+        self.gas_c = gas_constants(foam, settings) if B else np.zeros(0)
         self.p_out = 0.0
         if B and foam.periods is None:
             self.p_out = float(settings.C_w) / float(np.mean(foam.target_area))
