@@ -36,7 +36,8 @@ MU_CEIL = 1e8  # give up ("stalled") when the damping must exceed this x the sti
 MAX_FIT = 2  # dampings tried to fit a step into the trust radius before it is scaled
 MAX_REJECT = 25  # rejected trial steps in a row before "stalled"
 COLLAPSE = 0.05  # a blocked film shorter than this x l_min is handed back (status topology)
-NOISE = 1e-13  # merit changes below this x the film energy are rounding
+NOISE = 1e-13  # merit changes below this x sum gamma0 l are rounding
+NOISE_GAS = 1e-14  # ... and below this x sum C_b (gas)
 
 # SuperLU on the structurally symmetric Newton/KKT matrix: minimum degree on A + A^T and a
 # preference for diagonal pivots (measured 2x faster than the defaults, same residual)
@@ -850,7 +851,9 @@ def equilibrate(
                 "the last accepted iterate"
             )
         system = _System(model, st)
-        noise = NOISE * max(abs(model.film_energy(st.l)), 1e-300)
+        # rounding of the merit change: relative to the film energy's terms (sum gamma0 l, not
+        # W, which is ~0 when E_hat = 1) and to the gas terms C_b (dA/A is rounded to ~1e-15)
+        noise = NOISE * float(np.sum(model.gamma0 * st.l)) + NOISE_GAS * float(np.sum(model.gas_c))
         rejects = 0
         fits = 0
         while True:
