@@ -913,8 +913,8 @@ def equilibrate(
         it += 1
         pos, st, res = trial, new, new_res
         foam.pos[:] = pos
-        if ratio > 0.75:
-            mu = max(mu * 0.1, MU_FLOOR)
+        if ratio > 0.75 and big <= 0.5 * max_move:
+            mu = max(mu * 0.1, MU_FLOOR)  # a good model and a step well inside the radius
         elif ratio < 0.25:
             mu = mu * 4.0
         if _topology_needed(st.l, model.single, model.l_min, model.l_max, model.l_curve):
