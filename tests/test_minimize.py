@@ -393,3 +393,24 @@ def test_the_restated_conventions_equal_the_kernels():
         assert minimize.d_m(foam, s) == dynamics.d_m(foam, s)
         assert np.array_equal(minimize.gas_constants(foam, s), dynamics.gas_constants(foam, s))
     assert minimize.CURVE_FACTOR == dynamics.CURVE_FACTOR
+
+
+@pytest.mark.parametrize(
+    "E,Dm,pressure",
+    [(0.0, 0.0, "gas"), (0.0, 0.0, "exact"), (1.0, 0.0, "gas"), (1.0, "auto", "exact")],
+)
+def test_a_raw_voronoi_foam_reaches_rest_through_its_t1s(E, Dm, pressure):
+    # The globalisation from far away: straight from the generator (films meeting at any
+    # angle, short films to swap), with the remeshing and T1s equilibrate asks for, every
+    # energy case reaches a force residual of 1e-10; exact areas hold to 1e-12 and the
+    # surfactant is conserved to 1e-12 through the splits, merges and T1s.
+    foam, _ = voronoi(30, seed=1, area=0.03)
+    s = Settings(E_hat=E, D_m=Dm, pressure=pressure)
+    mass = foam.seg_mass.sum()
+    r = settle(foam, s)
+    assert r["status"] == "converged" and r["residual"] < 1e-10
+    assert len(foam.t1_log) > 5  # it did go through T1s
+    assert abs(foam.seg_mass.sum() - mass) < 1e-12 * mass
+    if pressure == "exact":
+        err = np.abs(geometry.bubble_areas(foam) - foam.target_area) / foam.target_area
+        assert err.max() < 1e-12
