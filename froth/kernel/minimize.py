@@ -121,7 +121,8 @@ def needs_topology(
 class _Model:
     """Everything about one call that the connectivity fixes: DOF classes, per-segment
     constants, the energy case. Arrays: S segments, P points, B bubbles, C exchange
-    components (D_m > 0)."""
+    components (D_m > 0), n DOFs. ``dof`` (P, 2) maps each point's basis vectors to DOF
+    indices (-1: none); the per-state basis vectors are ``_State.basis`` (P, 2, 2)."""
 
     def __init__(self, foam: Foam, settings: Settings, blocked):
         self.foam = foam
@@ -320,7 +321,8 @@ class _Model:
         return g
 
     def area_jacobian(self, d) -> sp.csr_matrix:
-        """(2P, B) sparse: column b is grad A_b (the variational 0.5 rot(segment) per end)."""
+        """(2P, B) sparse: column b is grad A_b (the variational 0.5 rot(segment) per end).
+        Full-space reference (tests); the solver assembles ``area_jacobian_r``."""
         a2, b2 = 2 * self.a, 2 * self.b
         hx, hy = 0.5 * d[:, 1], -0.5 * d[:, 0]
         rows, cols, vals = [], [], []
@@ -337,7 +339,8 @@ class _Model:
         )
 
     def length_gradients(self, d, length) -> sp.csr_matrix:
-        """(2P, C) sparse: column c is the gradient of component c's total length."""
+        """(2P, C) sparse: column c is the gradient of component c's total length.
+        Full-space reference (tests); the solver assembles ``length_gradients_r``."""
         ux, uy = d[:, 0] / length, d[:, 1] / length
         a2, b2 = 2 * self.a, 2 * self.b
         rows = np.concatenate([a2, a2 + 1, b2, b2 + 1])
@@ -347,7 +350,9 @@ class _Model:
 
     def hessian(self, d, length, gam, f2, area_w) -> sp.csr_matrix:
         """(2P, 2P) sparse Hessian: per segment gamma d2l/dx2 + F'' (dl/dx)(dl/dx)^T, plus
-        sum_b area_w[b] d2A_b/dx2 (constant per-segment blocks of the shoelace formula)."""
+        sum_b area_w[b] d2A_b/dx2 (constant per-segment blocks of the shoelace formula).
+        Full-space reference (tests); the solver assembles ``hessian_r``. Units: gamma_eq /
+        length (film part), pressure (area part)."""
         ux, uy = d[:, 0] / length, d[:, 1] / length
         inv = 1.0 / length
         qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
