@@ -757,18 +757,28 @@ class _System:
         self.cols = np.concatenate(cols)
         self.vals = np.concatenate(vals)
         self.rhs = np.concatenate(rhs)
-        self.diag = np.arange(n)
+        # the undamped matrix in CSC once, with explicit diagonal entries on the DOF block so
+        # that every damping only adds to them (no re-sorting per solve)
+        diag = np.arange(n)
+        K = sp.coo_matrix(
+            (
+                np.concatenate([self.vals, np.zeros(n)]),
+                (np.concatenate([self.rows, diag]), np.concatenate([self.cols, diag])),
+            ),
+            shape=(off, off),
+        ).tocsc()
+        K.sum_duplicates()
+        col = np.repeat(np.arange(off), np.diff(K.indptr))
+        self.dpos = np.nonzero((K.indices == col) & (col < n))[0]
+        assert len(self.dpos) == n
+        self.K = K
 
     def solve(self, mu: float):
         """(n,) the step for damping mu (x the mean stiffness), or None."""
         n = self.n
-        K = sp.csc_matrix(
-            (
-                np.concatenate([self.vals, np.full(n, mu * self.scale)]),
-                (np.concatenate([self.rows, self.diag]), np.concatenate([self.cols, self.diag])),
-            ),
-            shape=(self.size, self.size),
-        )
+        data = self.K.data.copy()
+        data[self.dpos] += mu * self.scale
+        K = sp.csc_matrix((data, self.K.indices, self.K.indptr), shape=self.K.shape)
         try:
             sol = splu(K, **LU_OPTIONS).solve(self.rhs)
         except RuntimeError:
