@@ -299,6 +299,13 @@ def test_relaxed_voronoi_obeys_plateau_and_laplace(voronoi_near_rest, pressure):
     if pressure == "exact":
         err = np.abs(geometry.bubble_areas(foam) - foam.target_area) / foam.target_area
         assert err.max() < 1e-12
+    # at rest the mesh stops changing: another call converges without asking for topology
+    # work and moves no point by more than rounding (measured 3e-14; asserted 1e-12)
+    pos, W = foam.pos.copy(), geometry.energy(foam, 0.0)
+    again = minimize.equilibrate(foam, s, 1e-10)
+    assert again["status"] == "converged"
+    assert np.max(np.abs(foam.pos - pos)) < 1e-12
+    assert abs(geometry.energy(foam, 0.0) - W) < 1e-13 * W
 
 
 def test_relaxing_with_fixed_masses_conserves_every_segment_mass(voronoi_near_rest):
