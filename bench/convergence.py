@@ -61,7 +61,7 @@ class Curve:
 
 
 def base_settings(**kw) -> Settings:
-    return Settings(progress=False, **kw)
+    return Settings(progress=False, integrator="explicit", **kw)
 
 
 def relaxed_foam(n: int = 40, seed: int = 3, until: float = 1e-4, relax_time: float | None = None):

@@ -80,7 +80,7 @@ _reg("dt_max", "float", 1e-4, "upper bound on the automatic time step", positive
 _reg(
     "integrator",
     "choice",
-    "explicit",
+    "rkc",
     "time stepping: rkc (stabilised Runge-Kutta-Chebyshev, step chosen by accuracy) or "
     "explicit (the paper's forward Euler, step chosen by stability)",
     choices=("rkc", "explicit"),

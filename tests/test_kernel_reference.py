@@ -17,7 +17,7 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure):
     # 20 steps with shear, gas pressure and exchange; tolerance 1e-12 in positions and masses:
     # the two differ only in summation order (bincount vs sequential scatter).
     foam, _ = voronoi(24, seed=3, area=0.09)
-    s = Settings(E_hat=E_hat, vertex_pressure=vertex_pressure, dt=5e-5)
+    s = Settings(E_hat=E_hat, vertex_pressure=vertex_pressure, dt=5e-5, integrator="explicit")
     dynamics.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
     ref = foam.copy()
     dt, rate, n = 5e-5, 1.0, 20

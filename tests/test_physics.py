@@ -185,7 +185,7 @@ def test_gas_area_drift_per_step_is_small():
     # but from one step to the next the change is tiny. Measured here (docs/physics.md): we
     # assert < 1e-5 relative per step in steady shear at the paper's settings.
     foam, _ = voronoi(20, seed=7, area=0.09)
-    s = Settings()
+    s = Settings(integrator="explicit")  # the paper's scheme, one step per command below
     dynamics.relax(foam, s, time=0.2)
     dynamics.shear(foam, s, 0.2, rate=1.0)
     worst = 0.0
@@ -249,7 +249,7 @@ def test_auto_step_names_the_gas_limit_when_it_binds():
     # C_w = 5000: the gas stiffness limit lambda A^2/(C_b perimeter) drops ~100x below the
     # curvature limit; dt auto must respect it and the run must stay bounded.
     foam, _ = voronoi(10, seed=1, area=0.09)
-    s = Settings(C_w=5000.0)
+    s = Settings(C_w=5000.0, integrator="explicit")  # the explicit step's own limits
     out = dynamics.relax(foam, s, time=0.002)
     assert "gas" in out["dt_reason"]
     lim = dynamics.stability_limits(foam, s)
@@ -263,6 +263,7 @@ def test_blowup_stops_with_a_message_and_keeps_the_last_good_state(tmp_path, mon
 
     monkeypatch.chdir(tmp_path)
     session = Session(out=io.StringIO(), err=io.StringIO())
+    session.settings.integrator = "explicit"  # a forced explicit step 500x its limit
     session.voronoi(10, seed=1, area=0.09)
     monkeypatch.setattr(dynamics, "choose_dt", lambda foam, settings: (0.05, "forced"))
     with pytest.raises(StabilityError, match="unstable") as err:

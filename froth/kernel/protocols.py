@@ -46,6 +46,7 @@ RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
 RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
 RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
+RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
@@ -164,6 +165,16 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     """The step to use and a sentence saying why. A user-set dt above a limit is refused."""
     limits = stability_limits(foam, settings)
     name, value = limits.binding()
+    if settings.integrator == "rkc":
+        # stable at any step: the stages follow the stiffness, the accuracy picks the step
+        if settings.dt == "auto":
+            return min(settings.dt_max, settings.safety * value), (
+                f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}; the "
+                f"stiffest explicit limit, {name} = {value:.3g}, sets the stages"
+            )
+        return float(settings.dt), (
+            f"dt = {float(settings.dt):.3g} (set; RKC stages follow the {name} limit {value:.3g})"
+        )
     if settings.dt == "auto":
         dt = min(settings.dt_max, settings.safety * value)
         if dt == settings.dt_max:
@@ -447,6 +458,8 @@ class _Run:
             float(self.box_area),
         )
         fixed_dt = s.dt != "auto"
+        if not hasattr(self, "rkc_stats"):
+            self.rkc_stats = np.zeros(6, np.int64)
         accuracy = math.inf if fixed_dt else float(s.accuracy)
         h = float(s.dt) if fixed_dt else getattr(self, "h_next", 1e-4)
         # the largest strain one step may take: the recorded series resolves the stress-strain
@@ -466,9 +479,7 @@ class _Run:
                         f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam "
                         "is intact (last completed step)"
                     )
-                rho_gas = 0.0
-                if self.pressure_mode == 1:
-                    rho_gas = RKC_GAS_SAFETY * gas_rate(foam, s)
+                rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = rkc.Mesh(
                     foam.seg_a,
                     foam.seg_b,
@@ -509,8 +520,16 @@ class _Run:
                     rows,
                     float(len(foam.t1_log)),
                     record,
+                    self.rkc_stats,
                 )
-                steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out
+                steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
+                    :11
+                ]
+                new_mesh, foam.pos, foam.seg_mass, n_split, n_merge = out[11:]
+                if n_split or n_merge:
+                    self._adopt(new_mesh)
+                    self.splits += n_split
+                    self.merges += n_merge
                 if fixed_dt:
                     h = float(s.dt)
                 self.h_next = h
@@ -550,6 +569,32 @@ class _Run:
         if self.recorder is not None:
             self.recorder.row(self._state_row())
         return settled
+
+    def _adopt(self, mesh) -> None:
+        """Take the connectivity of a mesh the RKC kernel remeshed (films and bubbles keep
+        their indices; points and segments are new)."""
+        foam = self.foam
+        foam.seg_a, foam.seg_b, foam.seg_wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
+        foam.film_start, foam.is_vertex, foam.fixed = mesh.film_start, mesh.is_vertex, mesh.fixed
+        self.seg_gamma0, self.seg_left, self.seg_right = (
+            mesh.seg_gamma0,
+            mesh.seg_left,
+            mesh.seg_right,
+        )
+        self.seg_single = mesh.seg_single
+
+    def _gas_rho(self) -> float:
+        """The gas modes' rate for RKC's stage count, re-measured on the mesh when the time or
+        the number of points has moved on (it changes slowly: areas are nearly fixed)."""
+        foam = self.foam
+        last = getattr(self, "_gas_at", None)
+        if (
+            last is None
+            or foam.time - last[0] > RKC_GAS_RECHECK
+            or abs(foam.n_points - last[1]) > 0.05 * last[1]
+        ):
+            self._gas_at = (foam.time, foam.n_points, RKC_GAS_SAFETY * gas_rate(foam, self.s))
+        return self._gas_at[2]
 
     def _state_row(self) -> dict:
         """A record row of the current state (the kernel records at the start of steps)."""
@@ -631,7 +676,23 @@ class _Run:
             "merges": self.merges,
             "worst_area_error": float(self.worst_area),
             "wall_time": _time.perf_counter() - self.started,
+            "integrator": self.s.integrator,
         }
+        if self.s.integrator == "rkc":
+            out["evaluations"] = int(getattr(self, "evaluations", 0))
+            out["stages_max"] = int(getattr(self, "stages_max", 0))
+            st = getattr(self, "rkc_stats", np.zeros(6, np.int64))
+            out["step_set_by"] = {
+                "error": int(st[0]),
+                "shrink": int(st[1]),
+                "dt_max": int(st[2]),
+                "rejected": int(st[3]),
+                "accepted_by_positions": int(st[4]),
+                "accepted_by_stress": int(st[5]),
+            }
+            out["accuracy"] = float(self.s.accuracy)
+            # the largest accepted local error estimate, as a fraction of the target
+            out["error_estimate"] = float(getattr(self, "err_max", 0.0)) * float(self.s.accuracy)
         out.update(extra)
         return out
 

@@ -37,11 +37,13 @@ from froth.kernel.step import (
     SETTLED,
     TOPOLOGY,
     _areas_from_d,
+    _cg,
     _mobility,
     _project_areas,
     _record,
     _segments,
 )
+from froth.kernel.topology import _remesh
 
 # pressure modes
 PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT = 0, 1, 2
@@ -60,14 +62,16 @@ Params = namedtuple(
 )
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
 
-EPS_DAMP = 2.0 / 13.0  # rkc.f's damping: stability interval ~0.653 s^2
+EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
+POS_TOL = 10.0  # RMS position error per step: this x accuracy x l_min
+STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
 
 
 @njit(cache=True)
 def stages_for(h, rho):
     """Number of RKC stages that make step h stable for spectral radius rho (rkc.f)."""
-    s = 1 + int(np.sqrt(1.54 * h * rho + 1.0))
+    s = 1 + int(np.sqrt(STAGE_COEF * h * rho + 1.0))
     if s < 2:
         s = 2
     return s
@@ -144,7 +148,8 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         tg[p] = 0.0
         px[p] = 0.0
         py[p] = 0.0
-    gas = prm.pressure_mode == PRESSURE_GAS
+    # exact areas: the multipliers in w.pres, solved at the start of the step, held over it
+    gas = prm.pressure_mode != PRESSURE_NONE and nb > 0
     for s in range(S):
         a = seg_a[s]
         b = seg_b[s]
@@ -242,7 +247,7 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
 
 
 Work = namedtuple(
-    "Work", "dx dy ln gam areas pres fx fy cx cy hsum tg px py mob gsum gcnt err mult g"
+    "Work", "dx dy ln gam areas pres fx fy cx cy hsum tg px py mob gsum gcnt err mult g mlow which"
 )
 
 
@@ -269,6 +274,8 @@ def _work(P, S, nb):
         np.zeros(nb),
         np.zeros(nb),
         np.empty((P, 2)),
+        np.empty(S),
+        np.zeros(1, np.int64),
     )
 
 
@@ -283,6 +290,89 @@ def _needs_topology(mesh, prm, ln):
         ):
             return True
     return False
+
+
+@njit(cache=True, fastmath=FAST)
+def _needs_t1(mesh, prm, ln):
+    """A one-segment film between free vertices shorter than l_min (a T1, done in Python)."""
+    for s in range(len(ln)):
+        if mesh.seg_single[s] == 1 and ln[s] < prm.l_min:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _remesh_mesh(mesh, prm, pos, mass, box):
+    """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
+    the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
+    mesh, splits, merges)."""
+    F = len(mesh.film_start) - 1
+    film_g0 = np.empty(F)
+    film_l = np.empty(F, np.int64)
+    film_r = np.empty(F, np.int64)
+    film_blocked = np.zeros(F, np.bool_)
+    for f in range(F):
+        s0 = mesh.film_start[f]
+        film_g0[f] = mesh.seg_gamma0[s0]
+        film_l[f] = mesh.seg_left[s0]
+        film_r[f] = mesh.seg_right[s0]
+        film_blocked[f] = mesh.seg_single[s0] == 2
+    new_pos, newidx, a, b, wr, m, start, n_split, n_merge = _remesh(
+        pos,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.seg_wrap,
+        mass,
+        mesh.film_start,
+        box,
+        prm.l_min,
+        prm.l_max,
+        prm.l_curve,
+    )
+    P_new = len(new_pos)
+    is_vertex = np.zeros(P_new, np.bool_)
+    fixed = np.zeros(P_new, np.bool_)
+    for p in range(len(pos)):
+        q = newidx[p]
+        if q >= 0:
+            is_vertex[q] = mesh.is_vertex[p]
+            fixed[q] = mesh.fixed[p]
+    S_new = len(a)
+    g0 = np.empty(S_new)
+    left = np.empty(S_new, np.int64)
+    right = np.empty(S_new, np.int64)
+    single = np.empty(S_new, np.int8)
+    for f in range(F):
+        lo = start[f]
+        hi = start[f + 1]
+        code = 0
+        if hi - lo == 1:
+            # a blocked film stays blocked; a film ending at a fixed vertex never T1s
+            code = 2 if film_blocked[f] or fixed[a[lo]] or fixed[b[lo]] else 1
+        for s in range(lo, hi):
+            g0[s] = film_g0[f]
+            left[s] = film_l[f]
+            right[s] = film_r[f]
+            single[s] = code
+    new_mesh = Mesh(
+        a,
+        b,
+        wr,
+        g0,
+        left,
+        right,
+        single,
+        is_vertex,
+        fixed,
+        start,
+        mesh.bubble_start,
+        mesh.bubble_film,
+        mesh.bubble_sign,
+        mesh.gas_c,
+        mesh.target_area,
+        mesh.ring,
+    )
+    return new_pos, m, new_mesh, n_split, n_merge
 
 
 @njit(cache=True, fastmath=FAST)
@@ -337,6 +427,7 @@ def run_rkc(
     rows,
     t1_count,
     record,
+    stats,
 ):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
@@ -344,15 +435,21 @@ def run_rkc(
     h: the first step to try (adapted from the error estimate, at most h_max). accuracy: the
     target local error, relative for masses and in units of ``len_scale`` for positions
     (weighted max norm). rho_gas: the gas modes' rate (0: none). record: write a row (the
-    state at the start of every step) into ``rows``.
+    state at the start of every step) into ``rows``. stats: (4,) int64 counters of steps
+    whose size the error estimate, the shrink limit or h_max set, and of rejected steps.
+    Splits and merges are done here (``froth.kernel.topology._remesh``), so the mesh, pos and
+    mass may be new arrays: a T1 (or the cyclic exchange's vertex rings) returns TOPOLOGY.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
-    largest accepted error estimate, stages of the last step).
+    largest accepted error estimate, stages of the last step, mesh, pos, mass, splits,
+    merges).
     """
     P = len(pos)
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
     w = _work(P, S, nb)
+    for b in range(nb):
+        w.pres[b] = pressure_out[b]  # warm start of the exact-area multipliers
     f0x = np.empty((P, 2))
     f0m = np.empty(S)
     fjx = np.empty((P, 2))
@@ -377,15 +474,67 @@ def run_rkc(
     h_prev = 0.0
     err_prev = 0.0
     have_f0 = False
+    n_split = 0
+    n_merge = 0
+    remeshes = 0
+    need_projection = True
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
             break
         _box_at(prm, box_ref, strain_ref, time, box)
+        if need_projection and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+            # restore the areas a topology change moved, before anything is recorded
+            _project(mesh, prm, pos, box, torus, w)
+        need_projection = False
         _segments(pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
         if _needs_topology(mesh, prm, w.ln):
+            if mesh.ring.shape[0] == 0 and not _needs_t1(mesh, prm, w.ln):
+                # splits and merges only: remesh here, without a trip through Python
+                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box)
+                n_split += ns
+                n_merge += nm
+                P = len(pos)
+                S = len(mass)
+                w = _work(P, S, nb)
+                for b in range(nb):
+                    w.pres[b] = pressure_out[b]
+                f0x = np.empty((P, 2))
+                f0m = np.empty(S)
+                fjx = np.empty((P, 2))
+                fjm = np.empty(S)
+                y1x = np.empty((P, 2))
+                y1m = np.empty(S)
+                y2x = np.empty((P, 2))
+                y2m = np.empty(S)
+                yjx = np.empty((P, 2))
+                yjm = np.empty(S)
+                have_f0 = False
+                need_projection = True
+                remeshes += 1
+                if remeshes < 2:  # a second remesh with no step between: let Python look
+                    continue
             _store(periods, box)
-            return (steps, evals, TOPOLOGY, nrows, time, strain, h, vmax, worst, err_max, last_s)
+            return (
+                steps,
+                evals,
+                TOPOLOGY,
+                nrows,
+                time,
+                strain,
+                h,
+                vmax,
+                worst,
+                err_max,
+                last_s,
+                mesh,
+                pos,
+                mass,
+                n_split,
+                n_merge,
+            )
         if not have_f0:
+            if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+                evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             vmax = _rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True
@@ -429,15 +578,55 @@ def run_rkc(
             nrows += 1
         if not np.isfinite(vmax):
             _store(periods, box)
-            return (steps, evals, BLOWUP, nrows, time, strain, h, vmax, worst, err_max, last_s)
+            return (
+                steps,
+                evals,
+                BLOWUP,
+                nrows,
+                time,
+                strain,
+                h,
+                vmax,
+                worst,
+                err_max,
+                last_s,
+                mesh,
+                pos,
+                mass,
+                n_split,
+                n_merge,
+            )
         if tol > 0.0 and vmax < tol:
             _store(periods, box)
-            return (steps, evals, SETTLED, nrows, time, strain, h, vmax, worst, err_max, last_s)
+            return (
+                steps,
+                evals,
+                SETTLED,
+                nrows,
+                time,
+                strain,
+                h,
+                vmax,
+                worst,
+                err_max,
+                last_s,
+                mesh,
+                pos,
+                mass,
+                n_split,
+                n_merge,
+            )
         rho = _spectral_radius(mesh, prm, w.ln, w.gam, rho_gas)
-        # no point may move more than a third of l_min in one step: topology is checked
+        # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
-        h_geo = prm.l_min / (3.0 * vmax + 1e-300)
+        h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln)
         rejected = 0
+        if h <= min(h_max, h_geo):
+            stats[0] += 1
+        elif h_geo < h_max:
+            stats[1] += 1
+        else:
+            stats[2] += 1
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
@@ -445,7 +634,7 @@ def run_rkc(
             s = stages_for(hh, rho)
             if s > MAX_STAGES:
                 s = MAX_STAGES
-                hh = min(hh, ((s - 1) ** 2 - 1.0) / (1.54 * rho))
+                hh = min(hh, ((s - 1) ** 2 - 1.0) / (STAGE_COEF * rho))
             ok = _rkc_step(
                 mesh,
                 prm,
@@ -475,16 +664,52 @@ def run_rkc(
                 _box_at(prm, box_ref, strain_ref, time + hh, box)
                 _rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
                 evals += 1
-                err = _error(pos, mass, yjx, yjm, f0x, f0m, fjx, fjm, hh, accuracy, len_scale)
+                err = _error(
+                    mesh,
+                    prm,
+                    box,
+                    time,
+                    pos,
+                    mass,
+                    yjx,
+                    yjm,
+                    f0x,
+                    f0m,
+                    fjx,
+                    fjm,
+                    hh,
+                    accuracy,
+                    len_scale,
+                    w,
+                )
                 ok = np.isfinite(err)
             else:
                 err = np.inf
             if ok and err <= 1.0:
+                stats[4 + w.which[0]] += 1
                 break
             rejected += 1
+            stats[3] += 1
             if rejected > 30 or hh < 1e-12:
                 _store(periods, box)
-                return (steps, evals, BLOWUP, nrows, time, strain, hh, vmax, worst, err_max, s)
+                return (
+                    steps,
+                    evals,
+                    BLOWUP,
+                    nrows,
+                    time,
+                    strain,
+                    hh,
+                    vmax,
+                    worst,
+                    err_max,
+                    s,
+                    mesh,
+                    pos,
+                    mass,
+                    n_split,
+                    n_merge,
+                )
             # rkc.f: shrink on rejection
             if np.isfinite(err):
                 h = 0.8 * hh / err ** (1.0 / 3.0)
@@ -492,8 +717,12 @@ def run_rkc(
                     h = 0.1 * hh
             else:
                 h = 0.25 * hh
-        # accept
+        # accept; fixed points move only with the affine shear, exactly (no stage rounding)
+        de_fixed = strain_at(prm, time + hh) - strain_at(prm, time)
         for p in range(P):
+            if mesh.fixed[p]:
+                yjx[p, 0] = pos[p, 0] + de_fixed * pos[p, 1]
+                yjx[p, 1] = pos[p, 1]
             pos[p, 0] = yjx[p, 0]
             pos[p, 1] = yjx[p, 1]
             f0x[p, 0] = fjx[p, 0]
@@ -506,41 +735,11 @@ def run_rkc(
         _box_at(prm, box_ref, strain_ref, time, box)
         if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
-                w.pres[b] = 0.0
-            _project_areas(
-                pos,
-                mesh.seg_a,
-                mesh.seg_b,
-                mesh.seg_wrap,
-                box,
-                mesh.film_start,
-                mesh.bubble_start,
-                mesh.bubble_film,
-                mesh.bubble_sign,
-                mesh.seg_left,
-                mesh.seg_right,
-                mesh.is_vertex,
-                mesh.fixed,
-                mesh.target_area,
-                prm.lam,
-                prm.vertex_pressure,
-                torus,
-                w.dx,
-                w.dy,
-                w.ln,
-                w.areas,
-                w.err,
-                w.mult,
-                w.hsum,
-                w.mob,
-                w.g,
-                w.pres,
-                1.0 / hh,
-            )
-            for b in range(nb):
                 pressure_out[b] = w.pres[b]
+            _project(mesh, prm, pos, box, torus, w)
             have_f0 = False  # the projection moved the points
         steps += 1
+        remeshes = 0
         last_s = s
         if err > err_max:
             err_max = err
@@ -563,13 +762,132 @@ def run_rkc(
         h_prev = hh
         err_prev = err
         h = fac * hh
-    if prm.pressure_mode == PRESSURE_GAS and nb > 0:
+    if prm.pressure_mode != PRESSURE_NONE and nb > 0:
         for b in range(nb):
             pressure_out[b] = w.pres[b]
     _box_at(prm, box_ref, strain_ref, time, box)
     _store(periods, box)
     status = DONE
-    return (steps, evals, status, nrows, time, strain, h, vmax, worst, err_max, last_s)
+    return (
+        steps,
+        evals,
+        status,
+        nrows,
+        time,
+        strain,
+        h,
+        vmax,
+        worst,
+        err_max,
+        last_s,
+        mesh,
+        pos,
+        mass,
+        n_split,
+        n_merge,
+    )
+
+
+@njit(cache=True, fastmath=FAST)
+def _project(mesh, prm, pos, box, torus, w):
+    """Move the points onto the area constraints (froth.kernel.step._project_areas)."""
+    _project_areas(
+        pos,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.seg_wrap,
+        box,
+        mesh.film_start,
+        mesh.bubble_start,
+        mesh.bubble_film,
+        mesh.bubble_sign,
+        mesh.seg_left,
+        mesh.seg_right,
+        mesh.is_vertex,
+        mesh.fixed,
+        mesh.target_area,
+        prm.lam,
+        prm.vertex_pressure,
+        torus,
+        w.dx,
+        w.dy,
+        w.ln,
+        w.areas,
+        w.err,
+        w.mult,
+        w.hsum,
+        w.mob,
+        w.g,
+        w.mlow,  # the multipliers are not wanted here: scale 0 adds nothing
+        0.0,
+    )
+
+
+@njit(cache=True, fastmath=FAST)
+def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
+    """The area multipliers (pressures) of ``pressure exact`` for the state: K p = -dA/dt of
+    the tension-driven motion, K = J^T M J (the area response to pressures), so that the
+    areas are stationary to first order over the step; warm-started from w.pres. The
+    projection after the step removes what is left. Returns the evaluations it used."""
+    nb = len(mesh.bubble_start) - 1
+    keep = w.err
+    for b in range(nb):
+        keep[b] = w.pres[b]
+        w.pres[b] = 0.0
+    _rhs(mesh, prm, t, pos, mass, box, w, vel, dmass)  # tension only (pressures zero)
+    erate = strain_rate_at(prm, t)
+    rate = w.areas
+    for b in range(nb):
+        rate[b] = 0.0
+    dx, dy = w.dx, w.dy
+    for s in range(len(mesh.seg_a)):
+        a = mesh.seg_a[s]
+        b = mesh.seg_b[s]
+        # the affine part keeps every area (det = 1): only the relaxation velocities count
+        vx = vel[a, 0] - erate * pos[a, 1] + vel[b, 0] - erate * pos[b, 1]
+        vy = vel[a, 1] + vel[b, 1]
+        val = 0.5 * (dy[s] * vx - dx[s] * vy)
+        if mesh.seg_left[s] >= 0:
+            rate[mesh.seg_left[s]] -= val
+        if mesh.seg_right[s] >= 0:
+            rate[mesh.seg_right[s]] += val
+    for b in range(nb):
+        w.pres[b] = keep[b]
+    _cg(
+        rate,
+        w.pres,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.seg_left,
+        mesh.seg_right,
+        dx,
+        dy,
+        w.mob,
+        w.g,
+        torus,
+        1e-12,
+        500,
+    )
+    return 1
+
+
+@njit(cache=True, fastmath=FAST)
+def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
+    """The step in which the fastest-shrinking segment would lose half its length, at the
+    current rates (the affine part of the velocity taken exactly: dd/dt = erate d_y e_x)."""
+    erate = strain_rate_at(prm, t)
+    h = 1e300
+    for s in range(len(ln)):
+        a = mesh.seg_a[s]
+        b = mesh.seg_b[s]
+        rvx = (vel[b, 0] - erate * pos[b, 1]) - (vel[a, 0] - erate * pos[a, 1])
+        rvy = vel[b, 1] - vel[a, 1]
+        rate = (dx[s] * (rvx + erate * dy[s]) + dy[s] * rvy) / ln[s]
+        if rate < 0.0:
+            lim = -0.5 * ln[s] / rate
+            if lim < h:
+                h = lim
+    return h
 
 
 @njit(cache=True)
@@ -593,23 +911,64 @@ def _speed(mesh, vel, pos, prm, t):
 
 
 @njit(cache=True, fastmath=FAST)
-def _error(pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy, len_scale):
-    """rkc.f's embedded estimate, est = 0.8 (y_n - y_n+1) + 0.4 h (F_n + F_n+1), in the
-    weighted max norm: positions against accuracy * len_scale, masses relative."""
-    err = 0.0
-    atol = accuracy * len_scale
-    for p in range(len(pos)):
+def _film_stress(mesh, prm, x, m, box, w):
+    """(sxy, (sxx - syy) / 2, (sxx + syy) / 2) of Eq. 7 with the actual tensions, unnormalised."""
+    _segments(x, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
+    sxy = 0.0
+    dif = 0.0
+    tr = 0.0
+    for s in range(len(m)):
+        g = mesh.seg_gamma0[s]
+        if prm.E_hat > 0.0:
+            g = g * (1.0 - prm.E_hat * np.log(m[s] / w.ln[s]))
+        c = g / w.ln[s]
+        sxy += c * w.dx[s] * w.dy[s]
+        dif += 0.5 * c * (w.dx[s] * w.dx[s] - w.dy[s] * w.dy[s])
+        tr += 0.5 * c * (w.dx[s] * w.dx[s] + w.dy[s] * w.dy[s])
+    return sxy, dif, tr
+
+
+@njit(cache=True, fastmath=FAST)
+def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy, len_scale, w):
+    """The step's error against the target (1 is on target), from rkc.f's embedded estimate
+    est = 0.8 (y_n - y_n+1) + 0.4 h (F_n + F_n+1), read two ways, the larger counting:
+
+    - the recorded stress: the deviatoric film stress (Eq. 7, actual tensions) at y_n+1 and at
+      y_n+1 - est, against ``accuracy`` times its trace (the film-tension scale);
+    - the motion: the RMS position error against ``accuracy`` times the RMS of the step's
+      relaxation displacement (the affine shear, which the scheme integrates exactly, taken
+      out), with a floor of 1e-3 accuracy ``len_scale`` for a foam at rest. This is what makes
+      a decay rate or a relaxation time right to ``accuracy``, where the stress barely moves.
+    Masses enter through the tensions of the stress estimate."""
+    P = len(pos)
+    S = len(mass)
+    e2 = 0.0
+    d2 = 0.0
+    r0 = strain_rate_at(prm, t)
+    r1 = strain_rate_at(prm, t + h)
+    for p in range(P):
         for k in range(2):
             est = 0.8 * (pos[p, k] - yx[p, k]) + 0.4 * h * (f0x[p, k] + f1x[p, k])
-            e = abs(est) / atol
-            if e > err:
-                err = e
-    for q in range(len(mass)):
+            w.g[p, k] = yx[p, k] - est
+            e2 += est * est
+        ddx = yx[p, 0] - pos[p, 0] - 0.5 * h * (r0 * pos[p, 1] + r1 * yx[p, 1])
+        ddy = yx[p, 1] - pos[p, 1]
+        d2 += ddx * ddx + ddy * ddy
+    rms_err = np.sqrt(e2 / (2 * P))
+    rms_move = np.sqrt(d2 / (2 * P))
+    pos_err = rms_err / (POS_TOL * accuracy * len_scale)
+    mlow = w.mlow
+    for q in range(S):
         est = 0.8 * (mass[q] - ym[q]) + 0.4 * h * (f0m[q] + f1m[q])
-        e = abs(est) / (accuracy * max(abs(mass[q]), abs(ym[q])) + 1e-300)
-        if e > err:
-            err = e
-    return err
+        mlow[q] = ym[q] - est
+        if not (mlow[q] > 0.0):
+            return np.inf
+    a_xy, a_d, a_tr = _film_stress(mesh, prm, yx, ym, box, w)
+    b_xy, b_d, b_tr = _film_stress(mesh, prm, w.g, mlow, box, w)
+    scale = abs(a_tr) + 1e-300
+    stress_err = max(abs(a_xy - b_xy), abs(a_d - b_d)) / (accuracy * scale)
+    w.which[0] = 1 if stress_err > pos_err else 0
+    return max(stress_err, pos_err)
 
 
 @njit(cache=True, fastmath=FAST)
