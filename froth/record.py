@@ -2,9 +2,12 @@
 
 The kernel calls ``recorder.row(values)`` every ``record_every`` steps of relax, shear and
 oscillate with the keys of ``COLUMNS`` (missing keys are recorded as NaN). Rows always go to
-an in-memory series (``series()`` gives numpy arrays); while a CSV is open (``record
-"file.csv"``) each row is also written as one complete line and flushed, so a crash never
-leaves a half-written row.
+an in-memory series (80 bytes a row, at most ``MAX_MEMORY_ROWS``: past that it is thinned to
+every second row, so memory stays bounded however long a run is; the CSV keeps every row) (``series()`` gives numpy arrays); while a CSV is open (``record
+"file.csv"``) each row is also written as one complete line with one system call, so a crash
+never leaves a half-written row (``froth.fileio.LineStream``: an existing file is replaced only
+when the first new row is complete; ``append=True`` continues a file with the same columns; a
+failed write truncates back to the last whole row and raises a FrothError naming the file).
 """
 
 from __future__ import annotations
@@ -14,9 +17,9 @@ import os
 
 import numpy as np
 
-from froth.errors import FrothError
+from froth.fileio import LineStream
 
-# SPEC.md's CSV columns, in order.
+# The record columns of docs/contract.md, in order.
 COLUMNS: tuple[str, ...] = (
     "t",
     "strain",
@@ -31,6 +34,10 @@ COLUMNS: tuple[str, ...] = (
 )
 
 
+CHUNK = 4096  # rows per block of the in-memory series (80 bytes a row)
+MAX_MEMORY_ROWS = 2_000_000  # rows kept in memory (160 MB); past this every second is dropped
+
+
 def _number(v: object) -> float:
     try:
         return float(v)  # type: ignore[arg-type]
@@ -42,32 +49,71 @@ class Recorder:
     """Collects rows of ``COLUMNS``; ``open(path)`` also streams them to a CSV."""
 
     def __init__(self) -> None:
-        self._rows: list[tuple[float, ...]] = []
-        self._file = None
+        self._blocks: list[np.ndarray] = []  # full (CHUNK, ncols) blocks
+        self._block = np.empty((CHUNK, len(COLUMNS)))
+        self._fill = 0  # rows used in ``_block``
+        self._stride = 1  # keep every ``_stride``-th row in memory (1 until thinned)
+        self._seen = 0  # rows offered since the series started
+        self.thinned = False  # the in-memory series was thinned to stay under MAX_MEMORY_ROWS
+        self._file: LineStream | None = None
         self.path: str | None = None
         self.rows_written = 0
+        self.notes: list[str] = []  # what opening the last CSV did (a partial row dropped)
 
     # ---------------------------------------------------------------- memory
     def new_series(self) -> None:
         """Start a fresh in-memory series (the CSV, if open, carries on)."""
-        self._rows = []
+        self._blocks = []
+        self._fill = 0
+        self._stride = 1
+        self._seen = 0
+        self.thinned = False
+
+    def _keep(self, row: tuple[float, ...]) -> None:
+        """Add a row to the in-memory series, in blocks of CHUNK rows; past MAX_MEMORY_ROWS
+        every second row is dropped (and from then on only every second one kept), so a run
+        of any length holds at most MAX_MEMORY_ROWS rows, over its whole span."""
+        self._seen += 1
+        if (self._seen - 1) % self._stride:
+            return
+        self._block[self._fill] = row
+        self._fill += 1
+        if self._fill == CHUNK:
+            self._blocks.append(self._block)
+            self._block = np.empty((CHUNK, len(COLUMNS)))
+            self._fill = 0
+        if len(self) > MAX_MEMORY_ROWS:
+            data = self._data()[::2]
+            self._stride *= 2
+            self.thinned = True
+            full = len(data) // CHUNK * CHUNK
+            self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
+            self._block = np.empty((CHUNK, len(COLUMNS)))
+            self._fill = len(data) - full
+            self._block[: self._fill] = data[full:]
+
+    def _data(self) -> np.ndarray:
+        return np.concatenate([*self._blocks, self._block[: self._fill]], axis=0)
 
     def row(self, values: dict) -> None:
         """Record one sample; ``values`` maps column names to numbers."""
         row = tuple(_number(values.get(k, math.nan)) for k in COLUMNS)
-        self._rows.append(row)
+        self._keep(row)
         if self._file is not None:
             line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
-            self._file.write(line)
-            self._file.flush()
+            try:
+                self._file.write_line(line)
+            finally:
+                if self._file.closed:  # the write failed: the stream gave up the file
+                    self._file = None
             self.rows_written += 1
 
     def __len__(self) -> int:
-        return len(self._rows)
+        return len(self._blocks) * CHUNK + self._fill
 
     def series(self) -> dict[str, np.ndarray]:
         """The current series as ``{column: (N,) float array}``."""
-        data = np.array(self._rows, dtype=float).reshape(len(self._rows), len(COLUMNS))
+        data = self._data()
         return {k: data[:, i].copy() for i, k in enumerate(COLUMNS)}
 
     # ---------------------------------------------------------------- CSV
@@ -75,26 +121,23 @@ class Recorder:
     def active(self) -> bool:
         return self._file is not None
 
-    def open(self, path: str | os.PathLike) -> None:
-        """Start writing rows to a CSV at ``path`` (header first); closes any previous one."""
+    def open(self, path: str | os.PathLike, append: bool = False) -> None:
+        """Start writing rows to a CSV at ``path`` (header first); closes any previous one.
+
+        A new CSV replaces an existing file only when its first row is written. ``append``
+        continues an existing file whose header is ``COLUMNS`` (FrothError if it differs)."""
         self.close()
-        try:
-            f = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115 - kept open
-        except OSError as err:
-            raise FrothError(f"cannot write {os.fspath(path)}: {err.strerror}") from None
-        f.write(",".join(COLUMNS) + "\n")
-        f.flush()
-        self._file = f
+        stream = LineStream(path, ",".join(COLUMNS), append=append)
+        self._file = stream
+        self.notes = list(stream.notes)
         self.path = os.fspath(path)
         self.rows_written = 0
 
     def close(self) -> None:
         """Stop writing the CSV (the in-memory series is kept)."""
         if self._file is not None:
-            try:
-                self._file.close()
-            finally:
-                self._file = None
+            stream, self._file = self._file, None
+            stream.close()
 
     def __del__(self) -> None:  # pragma: no cover - best effort at interpreter exit
         try:

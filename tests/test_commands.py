@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -83,8 +84,12 @@ def test_for_list_of_values_and_empty_range(quiet):
 
 
 def test_for_with_dots_explains_the_range_syntax(quiet):
-    err = error_of(quiet(), "for i in 1..5 { print i }")
-    assert "for VAR = A to B" in err.message and err.loc.line == 1
+    # `for i in 1..5` is a range now (issue 10); a malformed one still explains the forms
+    q = quiet()
+    q.run("for i in 1..3 { print i }")
+    assert q.text.split() == ["1", "2", "3"]
+    err = error_of(quiet(), "for i in 1...5 { print i }")  # 1 .. .5
+    assert "whole number" in err.message and (err.loc.line, err.loc.column) == (1, 13)
 
 
 def test_for_step_zero_is_an_error(quiet):
@@ -273,6 +278,8 @@ def test_set_every_registered_setting(quiet):
         v = s.choices[-1] if s.kind == "choice" else values.get(s.kind, None)
         if v is None:
             v = 2 if s.kind == "int" else (s.default if s.default else 1.0) * 1.5
+            if s.maximum is not None and v >= s.maximum:  # a fraction (safety): inside its range
+                v = s.default
         q.run(f"set {s.name} {v}")
     assert q.session.settings.pressure == "exact" and q.session.settings.dt == "auto"
 
@@ -407,11 +414,7 @@ def test_dump_refuses_other_extensions(quiet):
 def test_load_a_surface_evolver_file_notes_what_it_ignored(quiet, tmp_path):
     import shutil
 
-    src = "/work/shared/surface-evolver/100grain.fe"
-    try:
-        shutil.copy(src, tmp_path / "g.fe")
-    except OSError:
-        pytest.skip("no Surface Evolver example here")
+    shutil.copy(Path(__file__).parent / "data" / "se" / "100grain.fe", tmp_path / "g.fe")
     q = quiet()
     q.run(f'load "{tmp_path / "g.fe"}"\ninfo')
     assert q.session.results[-1]["bubbles"] == 100

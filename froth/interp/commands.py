@@ -109,7 +109,9 @@ def overview() -> str:
     lines += [
         "",
         "Statements are separated by newlines or `;`; `//` and `/* */` are comments.",
-        "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, if and procedure.",
+        "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, while, foreach, if and",
+        "procedure. Expressions read the foam: stress.sxy, info.bubbles, energy, time, E_hat,",
+        "modulus.G, film[3].length, count(film where length < 2*l_min) (`help foreach`).",
     ]
     return "\n".join(lines)
 
@@ -158,16 +160,21 @@ def load(ctx, tree: Tree):
     datafile (vertices, edges, faces, optionally a torus) is read and checked: every face
     loop closes, every film borders two bubbles, vertices have three films, V - E + F = 0
     on a torus and the areas tile the box. Settings in the datafile header are applied;
-    Surface Evolver settings froth has no use for are listed in a notice (on stderr), never
-    silently skipped. Datafile parameters become variables. Commands after a datafile's
-    `read` are not run by `load` (`froth run FILE` runs them).
+    Surface Evolver settings froth has no use for (everything SE's `dump` writes in a
+    header: VIEW_MATRIX and its rows, slice_coeff, `SCALE: ... FIXED`, TOTAL_TIME, an
+    ideal-gas PRESSURE, ...) are skipped with one notice each naming the line (on
+    stderr), never silently. A `.fe` file that froth dumped has its settings and clock
+    restored from its `// froth:` comments. Datafile parameters become variables. Commands
+    after a datafile's `read` are not run by `load` (`froth run FILE` runs them).
 
     A `.froth` file that is not a datafile is a script: it runs as if included.
 
     ## Restrictions
 
-    Only 2D STRING/TORUS Surface Evolver files can be read. Relative names are looked up in
-    the current directory, then next to the running script.
+    Only 2D STRING Surface Evolver files can be read (on a torus or in the plane), and the
+    dumps SE writes (`.dmp`, or any name whose header says STRING); METRIC, constraints,
+    boundaries and 3D files are refused by name. Relative names are looked up in the
+    current directory, then next to the running script.
 
     ## Related
 
@@ -183,7 +190,7 @@ def load(ctx, tree: Tree):
     from froth.interp.interpreter import read_text
 
     text = read_text(path, ctx.loc(tree.children[0]))
-    if path.lower().endswith(".fe") or datafile.is_datafile(text):
+    if datafile.is_se_name(path) or datafile.is_datafile(text):
         result = ctx.session._load_datafile(path)
         if (getattr(result, "commands", "") or "").strip():
             ctx.session.notice(f"note: {path}: the commands after `read` were not run")
@@ -214,12 +221,14 @@ def dump(ctx, tree: Tree):
     Writes the current foam and the settings that differ from their defaults. The format
     follows the extension: `.froth` writes froth's datafile, which loads back to exactly the
     same foam (positions, wraps, surfactant masses, tensions, target areas, clock); `.fe`
-    writes a Surface Evolver STRING/TORUS datafile that Evolver can load. The file is written
-    atomically (a crash never leaves half a file).
+    writes a Surface Evolver STRING/TORUS datafile that Evolver 2.70 loads and iterates.
+    The file is written atomically (a crash never leaves half a file).
 
     ## Restrictions
 
-    Needs a foam. A `.fe` file keeps the geometry and topology but not surfactant masses.
+    Needs a foam. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
+    attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
+    `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly.
 
     ## Related
 
@@ -276,6 +285,7 @@ def set_(ctx, tree: Tree):
 
         set NAME VALUE
         set
+        set bubble[ID].target_area VALUE
 
     ## Examples
 
@@ -285,13 +295,19 @@ def set_(ctx, tree: Tree):
         set dt auto
         set dt 1e-5
         set progress off
+        set bubble[3].target_area 1.2 * bubble[3].target_area
 
     ## Description
 
     Sets one of the registered settings below. VALUE is an expression (`set C_w 2*25`), or a
     word for settings that take one (`auto`, `gas`, `exact`, `on`, `off`). Names are
     case-insensitive. `set` alone lists every setting with its value (a result: JSON key
-    `settings`). Settings apply from the next command on and are written by `dump`.
+    `settings`). Settings apply from the next command on and are written by `dump`. Every
+    setting reads as a number in expressions by its name (`print 2*l_min`; on/off as 1/0).
+
+    `set bubble[ID].target_area VALUE` changes one bubble's target area A0: the area the
+    gas law (`pressure gas`) holds it near and the exact constraint (`pressure exact`)
+    holds it at. It is written by `dump`.
 
     {settings_table}
 
@@ -375,11 +391,33 @@ def print_(ctx, tree: Tree):
             continue
         if isinstance(item, Token) and item.type == "STRING":
             parts.append(ctx.string(item))
+        elif (listed := _list_attribute(ctx, item)) is not None:
+            parts.append(listed)
         else:
             v = ctx.value(item)
             parts.append(("true" if v else "false") if isinstance(v, bool) else f"{v:.10g}")
     ctx.session.say(" ".join(parts))
     return None
+
+
+def _list_attribute(ctx, item) -> str | None:
+    """The text of `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (lists of ids), else None."""
+    from froth.interp.interpreter import LIST_ATTRIBUTES, element_kind
+
+    if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
+        return None
+    attr = str(item.children[1])
+    if item.data == "element_attr":
+        kind = element_kind(item.children[0].children[0])
+        if (kind, attr) not in LIST_ATTRIBUTES:
+            return None
+        kind, index = ctx.element(item.children[0])
+    else:
+        bound = ctx.bound.get(str(item.children[0]))
+        if bound is None or (bound[0], attr) not in LIST_ATTRIBUTES:
+            return None
+        kind, index = bound
+    return ctx.element_text(kind, index, attr)
 
 
 @command("repeat", "run a block a number of times")
@@ -405,10 +443,11 @@ def repeat(ctx, tree: Tree):
 
     N is a whole number >= 0. The `{` must be on the same line as `repeat`. Ctrl-C stops
     the loop between commands (the foam stays as the last finished command left it).
+    `break` leaves the loop, `continue` starts its next pass.
 
     ## Related
 
-    for, if, procedure
+    for, while, foreach, if, break, procedure
 
     ## Default
 
@@ -416,9 +455,11 @@ def repeat(ctx, tree: Tree):
     """
     count_node, block = tree.children
     n = ctx.integer(count_node, "the repeat count", minimum=0)
+    if n > 10**9:  # the same cap as `for` (docs/limits.md)
+        raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
     for _ in range(n):
-        ctx.check_interrupt()
-        ctx.visit(block)
+        if not ctx.loop_pass(block):
+            break
     return None
 
 
@@ -428,12 +469,14 @@ def for_(ctx, tree: Tree):
     ## Syntax
 
         for VAR = A to B [step C] { COMMANDS }
+        for VAR in A..B { COMMANDS }
         for VAR in V1, V2, ... { COMMANDS }
 
     ## Examples
 
         for i = 1 to 5 { print i }
-        for strain = 0 to 1 step 0.25 { print strain }
+        for eps = 0 to 1 step 0.25 { print eps }
+        for i in 1..count(bubble) { print bubble[i].area }
         for e in 0.5, 1, 2 {
             set E_hat e
             print e
@@ -442,17 +485,21 @@ def for_(ctx, tree: Tree):
     ## Description
 
     The first form counts VAR from A to B inclusive in steps of C (negative C counts down);
-    the bounds are evaluated once. The second form takes VAR through the listed values in
-    order. VAR is an ordinary variable and keeps its last value after the loop.
+    the bounds are evaluated once. `for VAR in A..B` counts the whole numbers A, A+1, ..., B
+    (none when B < A). The last form takes VAR through the listed values in order. VAR is an
+    ordinary variable and keeps its last value after the loop. `break` leaves the loop,
+    `continue` starts its next pass.
 
     ## Restrictions
 
     C must not be 0. A range is counted as A + k C for whole k (no accumulated rounding),
-    and B is included if it is reached within 1e-9 of a step.
+    and B is included if it is reached within 1e-9 of a step. A and B of `A..B` are whole
+    numbers. VAR may not be the name of a setting or a quantity (`time`, `strain`,
+    `energy`): that is an error naming both.
 
     ## Related
 
-    repeat, if
+    repeat, while, foreach, if, break
 
     ## Default
 
@@ -471,16 +518,18 @@ def for_(ctx, tree: Tree):
         n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
         if n > 10**9:
             raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
+        ctx.check_variable_name(var, ctx.loc(children[0]))
         for k in range(n):
-            ctx.check_interrupt()
             ctx.assign_name(var, a + k * c)
-            ctx.visit(block)
+            if not ctx.loop_pass(block):
+                break
         return None
     values = [ctx.number(v) for v in children[1:-1] if v is not None]
+    ctx.check_variable_name(var, ctx.loc(children[0]))
     for v in values:
-        ctx.check_interrupt()
         ctx.assign_name(var, v)
-        ctx.visit(block)
+        if not ctx.loop_pass(block):
+            break
     return None
 
 
@@ -497,21 +546,38 @@ def if_(ctx, tree: Tree):
 
         if n > 100 { print "big" } else { print "small" }
         if e >= 1 and not (mu < 0.5 or mu > 2) { relax 1 }
+        if stress.sxy > 0.1 {
+            print "yielding"
+        }
+        else if count(film where length < 2*l_min) > 0 {
+            print "short films"
+        }
+        else {
+            print "fine"
+        }
 
     ## Description
 
     COND compares expressions with `==`, `!=`, `<`, `<=`, `>`, `>=` and combines them with
     `and`, `or`, `not` (loosest first: or, and, not, comparison); parentheses group.
-    A bare expression is true when it is not 0.
+    A bare expression is true when it is not 0. Expressions read the foam when they are
+    evaluated: `stress.sxy`, `info.bubbles`, `energy`, `time`, `strain`, `t1.count`, every
+    setting by name (`E_hat`, `l_min`), the last `modulus`/`yield`/`moduli` result
+    (`modulus.G`, `yield.sigma_Y`, `moduli.G1`), elements (`film[3].length`) and aggregates
+    (`count(film where length < 2*l_min)`, `sum(bubble, area)`; see `foreach`).
+
+    `else` (and `else if`) may follow the `}` on the same line or start the next line;
+    blank lines and comments may stand between.
 
     ## Restrictions
 
-    `else` must be on the same line as the closing `}`. Comparisons do not chain
-    (write `a < b and b < c`).
+    Comparisons do not chain (write `a < b and b < c`). In the REPL an `if` runs as soon
+    as its line is complete, so there an `else` must be on the `}` line (or put the whole
+    `if` inside `{ }`).
 
     ## Related
 
-    for, repeat
+    while, for, repeat, foreach
 
     ## Default
 
@@ -522,6 +588,327 @@ def if_(ctx, tree: Tree):
         ctx.visit(block)
     elif other is not None:
         ctx.visit(other)
+    return None
+
+
+@command("while", "run a block as long as a condition holds")
+def while_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        while COND { COMMANDS }
+
+    ## Examples
+
+        while stress.sxy < 0.2 { shear 0.01 }
+        n = 0
+        while n < 10 {
+            n = n + 1
+            if n == 3 { continue }
+            if energy < 4 { break }
+        }
+
+    ## Description
+
+    Evaluates COND (as `if` does: comparisons, `and`, `or`, `not`, quantities such as
+    `stress.sxy` or `count(film where length < 2*l_min)` read from the foam now) and, while
+    it is true, runs the block and evaluates it again. `break` leaves the loop, `continue`
+    starts its next pass (COND is evaluated first).
+
+    ## Restrictions
+
+    A loop that never ends runs until stopped: Ctrl-C (in the REPL and under `froth run`)
+    stops it between commands, with the foam as the last finished command left it.
+
+    ## Related
+
+    if, for, repeat, foreach, break, continue
+
+    ## Default
+
+    none
+    """
+    cond, block = tree.children
+    while ctx.value(cond):
+        if not ctx.loop_pass(block):
+            break
+    return None
+
+
+@command("break", "leave the innermost loop")
+def break_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        break
+
+    ## Examples
+
+        repeat 100 {
+            shear 0.01
+            if stress.sxy > 0.3 { break }
+        }
+
+    ## Description
+
+    Leaves the innermost `repeat`, `for`, `while` or `foreach` at once; the script goes on
+    after the loop.
+
+    ## Restrictions
+
+    Only inside a loop (an error before the script runs otherwise); inside a procedure, only
+    inside a loop of that procedure.
+
+    ## Related
+
+    continue, while, repeat, for, foreach
+
+    ## Default
+
+    none
+    """
+    from froth.interp.interpreter import BreakLoop
+
+    raise BreakLoop()
+
+
+@command("continue", "start the next pass of the innermost loop")
+def continue_(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        continue
+
+    ## Examples
+
+        for i in 1..10 {
+            if i == 5 { continue }
+            print i
+        }
+
+    ## Description
+
+    Skips the rest of the innermost loop's block: `repeat` and `for` go on with their next
+    pass, `while` evaluates its condition again, `foreach` goes to the next element.
+
+    ## Restrictions
+
+    Only inside a loop (an error before the script runs otherwise).
+
+    ## Related
+
+    break, while, repeat, for, foreach
+
+    ## Default
+
+    none
+    """
+    from froth.interp.interpreter import ContinueLoop
+
+    raise ContinueLoop()
+
+
+@command("foreach", "run a block for every film, bubble or vertex (that matches a condition)")
+def foreach(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        foreach film NAME [where COND] { COMMANDS }
+        foreach bubble NAME [where COND] { COMMANDS }
+        foreach vertex NAME [where COND] { COMMANDS }
+        foreach edge NAME [where COND] [do] { COMMANDS }
+
+    ## Examples
+
+        foreach film f where f.length < 2*l_min { print f.id, f.length, f.bubbles }
+        foreach bubble b where sides == 5 {
+            set bubble[b.id].target_area 1.1*b.target_area
+        }
+        print count(film where length < 2*l_min), sum(bubble, area), avg(bubble, pressure)
+        print max(bubble where sides == 5, pressure), min(film, length)
+        print film[3].length, bubble[1].x, vertex[2].fixed
+        foreach edge e where e.length < 0.01 do { print e.id, e.film }
+        print total_energy, body[1].area, edge_count
+
+    ## Description
+
+    Runs the block once for each element, in id order, with NAME standing for it:
+    `NAME.ATTR` reads an attribute (read when evaluated), `NAME.id` its id. In COND the
+    attributes may also be written bare (`where length < 0.1`). One element is
+    `film[i]`, `bubble[i]`, `vertex[i]`; aggregates over all elements (or those matching
+    `where COND`, attributes bare inside) are `count(KIND [where COND])` and
+    `sum|min|max|avg(KIND [where COND], EXPR)`.
+
+    Attributes. film: `id`, `length`, `tension` (length-weighted mean at the current
+    E_hat), `rest_tension` (gamma_eq), `surfactant` (mass), `points` (points along it,
+    both ends included), `bubbles` (the two ids, left and right of its direction; 0 is the
+    outside; `bubble1`, `bubble2` one each). bubble: `id`, `area`, `target_area`,
+    `pressure`, `sides` (films around it), `perimeter`, `x`, `y` (centroid of its loop,
+    unwrapped from its first point). vertex (every point, as `dump` writes them): `id`,
+    `x`, `y`, `films` (ids of the films it is on), `valence` (2 inside a film, 3 at a
+    Plateau vertex), `fixed` (1 or 0). edge (a segment, as `dump` writes it): `id`,
+    `length`, `tension`, `surfactant`, `concentration` (mass / length), `film`, `v1`, `v2`
+    (its vertex ids). Lists of ids print; they are not numbers.
+
+    For Surface Evolver users: `body[i]` and `facet[i]` are `bubble[i]`, `edge` is SE's
+    edge (froth's segment; a film is a chain of them), `do` may precede the block, and
+    `total_energy`, `vertex_count`, `edge_count`, `facet_count`, `body_count` read as in
+    SE.
+
+    `pressure` is the gas law C_w (A0/A_av)/A under `pressure gas`; under `pressure exact`
+    the pressures are the area constraints' multipliers, read from Laplace's law
+    (P_left - P_right = gamma kappa on every curved film) by least squares, with mean 0 on a
+    torus (only differences have a meaning there).
+
+    Ids are those `dump` writes and `load` reads: bubbles are the faces 1..B, vertices the
+    points 1..P, edges the segments 1..S, films 1..F in the order of their segments in a
+    dump. Bubble and film ids are stable through T1s (a swap rewires the film in place)
+    and remeshing (every film is kept, in order); vertex and edge ids change when the
+    dynamics split or merge segments (relax, shear, oscillate renumber the points and
+    segments of the films they remesh). The ids of a `foreach` are those at its start; an
+    id that no longer exists is an error.
+
+    ## Restrictions
+
+    Needs a foam. NAME may not be a variable, a setting or a quantity name. A script
+    variable with the name of an attribute is an error where the attribute is written bare.
+
+    ## Related
+
+    fix, set, while, for, info
+
+    ## Default
+
+    every element (no where)
+    """
+    kind_tok, name_tok, cond, block = tree.children
+    from froth.interp.interpreter import element_kind
+
+    kind = element_kind(kind_tok)
+    name = str(name_tok)
+    ctx.check_variable_name(name, ctx.loc(name_tok))
+    if name in ctx.env():
+        raise FrothError(
+            f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(name_tok)
+        )
+    n = ctx.table().count(kind)
+    ctx.bound[name] = (kind, 0)
+    try:
+        for index in range(n):
+            ctx.check_interrupt()
+            if index >= ctx.table().count(kind):
+                raise FrothError(
+                    f"{kind} {index + 1} no longer exists (the block changed the topology)",
+                    ctx.loc(tree),
+                )
+            ctx.bound[name] = (kind, index)
+            if cond is not None:
+                ctx.current.append((kind, index))
+                try:
+                    keep = ctx.value(cond)
+                finally:
+                    ctx.current.pop()
+                if not keep:
+                    continue
+            if not ctx.loop_pass(block):
+                break
+    finally:
+        del ctx.bound[name]
+    return None
+
+
+def _vertex(ctx, tree: Tree) -> int:
+    (elem,) = tree.children
+    kind, index = ctx.element(elem)
+    if kind != "vertex":
+        raise FrothError(f"only vertices can be fixed, not a {kind}", ctx.loc(elem))
+    return index
+
+
+@command("fix", "hold a vertex still: it no longer relaxes")
+def fix(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        fix vertex[ID]
+
+    ## Examples
+
+        fix vertex[1]
+        foreach vertex v where v.valence == 3 and v.x < 0.1 { fix vertex[v.id] }
+
+    ## Description
+
+    Fixes the vertex (a point that ends films: a Plateau vertex) with this id (as `dump`
+    writes it): the dynamics no longer move it and the films ending at it never T1. `dump`
+    writes it `fixed`. Under shear a fixed vertex is kept as an affine point: it moves with
+    the imposed strain, x += d(strain) y, like every point and the box, and only does not
+    relax. Held in place instead, it would be dragged through the periodic images of the
+    sheared box and the films ending at it would stretch without bound.
+
+    ## Restrictions
+
+    Needs a foam. Only points that end films can be fixed (a point inside a film cannot:
+    the film would have to be split there).
+
+    ## Related
+
+    unfix, foreach, dump
+
+    ## Default
+
+    none
+    """
+    index = _vertex(ctx, tree)
+    foam = ctx.session.need_foam()
+    if not foam.is_vertex[index]:
+        raise FrothError(
+            f"vertex {index + 1} is a point inside a film; only points that end films can be fixed",
+            ctx.loc(tree.children[0]),
+        )
+    foam.fixed[index] = True
+    ctx._table = None
+    return None
+
+
+@command("unfix", "let a fixed vertex move again")
+def unfix(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        unfix vertex[ID]
+
+    ## Examples
+
+        unfix vertex[1]
+
+    ## Description
+
+    The vertex moves with the dynamics again (see `fix`).
+
+    ## Restrictions
+
+    Needs a foam. A fixed vertex where fewer than three films meet stays fixed (it is the
+    end of a film, which a free point cannot be).
+
+    ## Related
+
+    fix, foreach
+
+    ## Default
+
+    none
+    """
+    index = _vertex(ctx, tree)
+    foam = ctx.session.need_foam()
+    valence = ctx.table().value("vertex", "valence", index)
+    if foam.fixed[index] and valence < 3:
+        raise FrothError(
+            f"vertex {index + 1} ends a film with {int(valence)} segment(s) and must stay fixed",
+            ctx.loc(tree.children[0]),
+        )
+    foam.fixed[index] = False
+    ctx._table = None
     return None
 
 
@@ -1014,35 +1401,74 @@ def areas(ctx, tree: Tree):
     return ctx.session.areas()
 
 
-@command("t1", "the number of T1 neighbour swaps so far, and their list")
+@command("t1", "the number of T1 neighbour swaps so far, and their list; or force one")
 def t1(ctx, tree: Tree):
     """
     ## Syntax
 
         t1
+        t1 film[ID]
 
     ## Examples
 
         shear 1 rate 0.5
         t1
+        honeycomb 2 2
+        t1 film[1]
+        print t1.count
 
     ## Description
 
-    Keys: `count` and `events`, each with `time`, `strain`, `film`, `lost` (the two bubbles
-    that stopped touching) and `gained` (the two that now share the new film).
+    `t1` reports the swaps so far. Keys: `count` and `events`, each with `time`, `strain`,
+    `film`, `lost` (the two bubbles that stopped touching) and `gained` (the two that now
+    share the new film); bubbles are counted from 0 here (add 1 for the ids of `bubble[i]`).
+
+    `t1 film[ID]` forces the neighbour swap of that film now, as the dynamics do when a
+    film shrinks below `l_min`: the two bubbles on its sides stop touching and the two at
+    its ends come to share a new film 1.2 `l_min` long, perpendicular to the old one at its
+    midpoint; the surfactant of the films involved is conserved. The swap is added to the
+    list `t1` reports and the result is that list.
 
     ## Restrictions
 
-    Needs a foam. Loading or generating a foam starts a new list.
+    Needs a foam. A forced swap is refused, with the reason, when it has no valid result:
+    the film has more than one segment (only a straight one-segment film is swapped; curved
+    films are chains of segments), ends at a fixed vertex, is a loop, borders the outside
+    or the same bubble twice, would leave a bubble with fewer than three sides, or the four
+    bubbles around it are not distinct (a bubble would touch itself). Loading or generating
+    a foam starts a new list. A swap renumbers nothing but the films' ends: film and bubble
+    ids stay.
 
     ## Related
 
-    info, shear
+    info, shear, foreach
 
     ## Default
 
     none
     """
+    (elem,) = tree.children
+    if elem is not None:
+        from froth.kernel import topology
+        from froth.kernel.protocols import T1_LENGTH_FACTOR
+
+        kind, index = ctx.element(elem)
+        if kind != "film":
+            raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
+        foam = ctx.session.need_foam()
+        nseg = int(foam.film_start[index + 1] - foam.film_start[index])
+        if nseg != 1:
+            raise FrothError(
+                f"film {index + 1} has {nseg} segments; only a straight one-segment film can "
+                "be swapped",
+                ctx.loc(elem),
+            )
+        try:
+            event = topology.t1(foam, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
+        except topology.T1Blocked as err:
+            raise FrothError(f"film {index + 1} cannot be swapped: {err}", ctx.loc(elem)) from None
+        foam.t1_log.append(event)
+        ctx._table = None
     return ctx.session.t1()
 
 
@@ -1053,6 +1479,7 @@ def record(ctx, tree: Tree):
     ## Syntax
 
         record "file.csv"
+        record append "file.csv"
         record off
 
     ## Examples
@@ -1061,18 +1488,31 @@ def record(ctx, tree: Tree):
         shear 5 rate 1
         record off
 
+        record append "shear.csv"    // a restarted script continues the same file
+        shear 5 rate 1
+
     ## Description
 
     From now on, relax, shear and oscillate append a row every `record_every` steps with the
     columns t, strain, sxy, sxy_uniform, sxx, syy, gamma_av, t1, energy, area_error (header
-    first; each row is flushed whole). Recording continues across commands until
-    `record off`, another `record`, or the end of the script. The rows of the last protocol
-    are also kept in memory for `modulus`, `yield`, `moduli` and `plot stress` whether or
-    not a file is open.
+    first; each row is written whole, with one system call). Recording continues across
+    commands until `record off`, another `record`, or the end of the script. The rows of the
+    last protocol are also kept in memory for `modulus`, `yield`, `moduli` and `plot stress`
+    whether or not a file is open.
+
+    `record "file.csv"` starts a new file: the header and rows go to a temporary file in the
+    same folder, which replaces `file.csv` when the first row is complete, so an existing
+    file is kept until the new run has something to put in its place (a script that fails
+    before its first row leaves it as it was). `record append "file.csv"` continues an
+    existing CSV: its header must be the columns above (else the command is refused), and a
+    partial last row left by a killed run is removed first; a missing file is started new.
 
     ## Restrictions
 
-    An existing file is overwritten.
+    `record "file.csv"` replaces an existing file once the first row is written (its mode is
+    kept; a symlink is written through). The running script, an included file or a loaded
+    datafile cannot be recorded to. A failed write (disk full, no permission) stops the run
+    with an error naming the file; the rows already written stay whole.
 
     ## Related
 
@@ -1082,7 +1522,8 @@ def record(ctx, tree: Tree):
 
     off
     """
-    (arg,) = tree.children
+    children = [c for c in tree.children if c is not None]
+    arg = children[-1]
     if isinstance(arg, Token) and arg.type == "OFF":
         path = ctx.session.recorder.path
         was = ctx.session.recorder.active
@@ -1090,12 +1531,13 @@ def record(ctx, tree: Tree):
         if was:
             ctx.session.say(f"stopped recording to {path}")
         return None
+    append = any(isinstance(c, Token) and c.type == "APPEND" for c in children)
     path = ctx.output_path(arg)
     try:
-        ctx.session.record(path)
+        ctx.session.record(path, append=append)
     except FrothError as err:
         raise err.with_loc(ctx.loc(arg)) from None
-    ctx.session.say(f"recording to {path}")
+    ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
     return None
 
 

@@ -13,6 +13,7 @@ Surface Evolver files it is listed as ignored, with the SE-only settings of the 
 from __future__ import annotations
 
 import difflib
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -52,6 +53,7 @@ SE_UNSUPPORTED = {
     "boundary": "Surface Evolver parametrised boundaries",
     "symmetry_group": "Surface Evolver symmetry groups",
     "klein_bottle": "Klein bottle domains",
+    "metric": "Surface Evolver Riemannian metrics (METRIC)",
 }
 
 LINE_FORMS = {
@@ -122,6 +124,9 @@ def _parser() -> Lark:
 
 
 _FIRST_WORD = re.compile(r"[ \t\f]*([A-Za-z_][A-Za-z_0-9]*)")
+_NUMERIC_ROW = re.compile(r"[ \t\f]*[-+]?(\d|\.\d)")  # a row of numbers (a matrix in the header)
+_FROTH_COMMENT = re.compile(r"[ \t\f]*//[ \t]*froth:(.*)$")
+SE_SUFFIXES = (".fe", ".dmp")  # Surface Evolver datafiles and the dumps SE writes
 _COMMENT_PART = re.compile(r"//|/\*")
 
 
@@ -135,6 +140,11 @@ def _blank_comments(
     out: list[str] = []
     open_at: tuple[int, int] | None = None  # where the block comment we are in began
     for i, line in enumerate(lines):
+        if open_at is None and "/" not in line:  # no comment starts or goes on here
+            out.append(line)
+            if stop_at_read and _first_word(line) == "read":
+                return out, i, None
+            continue
         chars = list(line)
         k = 0
         while k < len(chars):
@@ -161,6 +171,11 @@ def _blank_comments(
     return out, None, open_at
 
 
+def is_se_name(name: str) -> bool:
+    """True if a file name says Surface Evolver (``.fe``, or ``.dmp`` as SE's dumps)."""
+    return str(name).lower().endswith(SE_SUFFIXES)
+
+
 def _first_word(line: str) -> str | None:
     m = _FIRST_WORD.match(line)
     return m.group(1).lower() if m else None
@@ -176,8 +191,8 @@ def is_datafile(text: str) -> bool:
         if not words:
             continue
         word = words[0].lower()
-        if word in DATAFILE_KEYWORDS:
-            return True
+        if word in DATAFILE_KEYWORDS or word.endswith("_predicted"):
+            return True  # (*_predicted: the first lines of a Surface Evolver dump)
         if word in REGISTRY and len(words) >= 2 and words[1] != "=":
             return True
         if word in CLOCK and len(words) == 2 and re.fullmatch(r"[-+]?[\d.][\w.+-]*", words[1]):
@@ -215,6 +230,63 @@ def _example_keys() -> dict[tuple[int, str], str]:
 def _example_label(err: UnexpectedInput) -> str | None:
     key = _error_key(err)
     return _example_keys().get(key) if key is not None else None
+
+
+# ------------------------------------------------------------------ the fast path
+# Element lines in their plainest form (whitespace-separated literal numbers, wraps and the
+# attributes froth knows) are read by these patterns instead of lark: a 12,000-line file
+# loads in a fraction of the time. They accept a subset of what datafile.lark accepts and
+# give the same values (tests/test_se_files.py compares both, FAST off and on, on every
+# form); any other line (an expression, an SE attribute, a continuation, an error) goes to
+# the grammar.
+FAST = True
+_NUM = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+_FAST_VERTEX = re.compile(
+    rf"[ \t\f]*(\d+)[ \t\f]+({_NUM})[ \t\f]+({_NUM})(?:[ \t\f]+(fixed))?[ \t\f\r]*", re.I
+)
+_FAST_EDGE = re.compile(
+    r"[ \t\f]*(\d+)[ \t\f]+(\d+)[ \t\f]+(\d+)"
+    r"(?:[ \t\f]+([*+-])[ \t\f]+([*+-])(?![^ \t\f\r])|[ \t\f]+([-+]?\d+)[ \t\f]+([-+]?\d+))?"
+    rf"((?:[ \t\f]+(?:tension|density|mass|surfactant)[ \t\f]+{_NUM})*)[ \t\f\r]*",
+    re.I,
+)
+_FAST_ATTR = re.compile(rf"(tension|density|mass|surfactant)[ \t\f]+({_NUM})", re.I)
+_FAST_FACE = re.compile(
+    rf"[ \t\f]*(\d+)((?:[ \t\f]+[-+]?\d+)+)(?:[ \t\f]+area[ \t\f]+({_NUM}))?[ \t\f\r]*", re.I
+)
+_FAST_BODY = re.compile(
+    rf"[ \t\f]*(\d+)[ \t\f]+(\+?\d+)(?:[ \t\f]+volume[ \t\f]+({_NUM}))?[ \t\f\r]*", re.I
+)
+_WRAP_SYMBOL = {"*": 0, "+": 1, "-": -1}
+_EDGE_KEYS = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
+
+
+def _finite(text: str) -> float | None:
+    v = float(text)
+    return v if math.isfinite(v) else None
+
+
+# Surface Evolver commands froth has with the same meaning: kept from an SE file's read
+# section when the statement is also froth syntax (`print total_energy`, `foreach edge e
+# where e.length < 0.01 do { print e.id }`, `quit`); `froth run FILE.fe` runs them.
+SE_KEPT = frozenset(("print", "foreach", "quit"))
+
+
+@cache
+def _command_parser() -> Lark:
+    import importlib.resources
+
+    path = importlib.resources.files("froth.lang").joinpath("commands.lark")
+    with importlib.resources.as_file(path) as p:
+        return Lark.open(str(p), parser="lalr", maybe_placeholders=True, cache=True)
+
+
+def _parses_as_commands(text: str) -> bool:
+    try:
+        _command_parser().parse(text + "\n")
+    except UnexpectedInput:
+        return False
+    return True
 
 
 # ------------------------------------------------------------------ loading
@@ -282,7 +354,7 @@ class _Loader:
         if open_at is not None:
             line, col = open_at
             raise FrothError("this /* comment is never closed", self.line_loc(line + 1, col + 1))
-        if not self.file.lower().endswith(".fe") and not is_datafile(self.raw):
+        if not is_se_name(self.file) and not is_datafile(self.raw):
             first = next(
                 (i for i, s in enumerate(self.raw.splitlines(), 1) if s.strip()), 1
             )  # first non-blank line
@@ -294,23 +366,16 @@ class _Loader:
             )
         words = [_first_word(s) for s in lines]
         mesh_lines = lines if read_at is None else lines[:read_at]
-        self.se = self.file.lower().endswith(".fe") or any(
+        self.se = is_se_name(self.file) or any(
             w in ("string", "space_dimension") for w in words[: len(mesh_lines)]
         )
         self.fmt = "fe" if self.se else "froth"
         self.check_supported(mesh_lines)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
-        for i, w in enumerate(words[: len(mesh_lines)]):
-            if w in SE_IGNORED and w not in REGISTRY:  # a froth setting of that name wins
-                stripped = " ".join(mesh_lines[i].split())
-                if w == "define" and re.fullmatch(
-                    r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
-                ):
-                    pass  # the surfactant mass froth writes into .fe files
-                else:
-                    self.ignore(i + 1, f"{stripped} (Surface Evolver setting, ignored)")
-                mesh_lines[i] = ""
+        self.skip_se_only(mesh_lines, words)
+        self.read_froth_comments(lines, read_at)
+        self.fast = self.fast_lines(mesh_lines, words)
 
         commands, commands_line = "", 0
         if read_at is not None:
@@ -324,11 +389,7 @@ class _Loader:
                 after = raw_lines[read_at + 1 :]
                 commands_line = read_at + 2
             if self.se:
-                after_clean, _, _ = _blank_comments(raw_lines[read_at + 1 :], stop_at_read=False)
-                for k, line in enumerate([rest_clean, *after_clean]):
-                    if line.strip():
-                        what = " ".join(line.split())
-                        self.ignore(read_at + 1 + k, f"{what} (Surface Evolver command, ignored)")
+                commands, commands_line = self.se_commands(read_at, rest_clean)
             elif rest_clean.strip() or any(line.strip() for line in raw_lines[read_at + 1 :]):
                 commands = "\n".join(after)  # comments and all: the interpreter reads them
             if not commands:
@@ -340,6 +401,9 @@ class _Loader:
         except UnexpectedInput as err:
             raise self.syntax_error(err, mesh_text) from None
         foam = self.build(tree)
+        if self.froth_clock:
+            foam.time = self.froth_clock.get("time", foam.time)
+            foam.strain = self.froth_clock.get("strain", foam.strain)
         by_line = sorted(self.ignored, key=lambda s: int(s[len(self.file) + 1 :].split(":")[0]))
         return LoadResult(
             foam=foam,
@@ -350,6 +414,234 @@ class _Loader:
             parameters=dict(self.env),
             format=self.fmt,
         )
+
+    def se_commands(self, read_at: int, rest_clean: str) -> tuple[str, int]:
+        """The read section of a Surface Evolver file: the statements froth has with the same
+        meaning (SE_KEPT: print, foreach, quit, in froth's syntax, which SE's overlaps) are
+        kept as commands at their line numbers; every other line is listed as ignored. A
+        `{ ... }` spanning lines is one statement."""
+        raw_lines = self.raw_lines
+        if rest_clean.strip():
+            self.ignore(
+                read_at + 1, f"{' '.join(rest_clean.split())} (Surface Evolver command, ignored)"
+            )
+        clean, _, _ = _blank_comments(raw_lines[read_at + 1 :], stop_at_read=False)
+        kept = [""] * len(clean)
+        k = 0
+        while k < len(clean):
+            if not clean[k].strip():
+                k += 1
+                continue
+            first, depth = k, 0
+            while True:  # a statement: up to the line where its braces close
+                depth += clean[k].count("{") - clean[k].count("}")
+                k += 1
+                if depth <= 0 or k >= len(clean):
+                    break
+            unit = clean[first:k]
+            if _first_word(unit[0]) in SE_KEPT and _parses_as_commands("\n".join(unit)):
+                kept[first:k] = raw_lines[read_at + 1 + first : read_at + 1 + k]
+                continue
+            for j, line in enumerate(unit):
+                if line.strip():
+                    what = " ".join(line.split())
+                    self.ignore(
+                        read_at + 2 + first + j, f"{what} (Surface Evolver command, ignored)"
+                    )
+        if not any(line.strip() for line in kept):
+            return "", 0
+        return "\n".join(kept), read_at + 2
+
+    def skip_se_only(self, mesh_lines: list[str], words: list[str | None]) -> None:
+        """Blank the lines froth has no use for, each listed once as ignored with its line.
+
+        Anywhere: the settings of SE_IGNORED. In a Surface Evolver file's header, also every
+        line froth does not know (VIEW_MATRIX and its rows, slice_coeff, SCALE: ... FIXED,
+        vertices_predicted, an ideal-gas PRESSURE p, #define, ...): what SE's `dump` writes
+        loads. The rows of a matrix and the lines of a { } block go with their keyword."""
+        header_end = next((i for i, w in enumerate(words) if w in SECTIONS), len(mesh_lines))
+        header_end = min(header_end, len(mesh_lines))
+        known = set(HEADER_KEYWORDS) | set(REGISTRY) | set(CLOCK) | {"torus_filled"}
+        i = 0
+        rows_of_periods = 0  # the lines after `periods` are its rows, whatever they start with
+        while i < len(mesh_lines):
+            line = mesh_lines[i]
+            w = words[i]
+            stripped = " ".join(line.split())
+            what = None
+            if rows_of_periods and stripped:
+                rows_of_periods -= 1
+                i += 1
+                continue
+            if w == "periods":
+                rows_of_periods = max(0, 2 - len(stripped.split()[1:]) // 2)
+            if w in SE_IGNORED and w not in REGISTRY:  # a froth setting of that name wins
+                if w == "define" and re.fullmatch(
+                    r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
+                ):
+                    mesh_lines[i] = ""  # the surfactant mass froth writes into .fe files
+                    i += 1
+                    continue
+                what = "Surface Evolver setting, ignored"
+            elif self.se and i < header_end and stripped:
+                if w == "pressure" and re.match(r"pressure\s*:?\s*[-+.\d]", stripped, re.I):
+                    what = (
+                        "Surface Evolver ideal-gas ambient pressure, ignored; froth's gas law "
+                        "is `pressure gas` with C_w"
+                    )
+                elif w is None and stripped.startswith("#"):
+                    what = "Surface Evolver macro, ignored"
+                elif w is not None and w not in known and w not in SE_UNSUPPORTED:
+                    what = "Surface Evolver setting, ignored"
+            if what is None:
+                i += 1
+                continue
+            first = i
+            mesh_lines[i] = ""
+            depth = line.count("{") - line.count("}")
+            i += 1
+            while i < len(mesh_lines) and (
+                depth > 0 or (i < header_end and _NUMERIC_ROW.match(mesh_lines[i]))
+            ):
+                depth += mesh_lines[i].count("{") - mesh_lines[i].count("}")
+                mesh_lines[i] = ""
+                i += 1
+            shown = stripped if len(stripped) <= 70 else stripped[:67] + "..."
+            rows = sum(1 for k in range(first + 1, i) if self.raw_lines[k].strip())
+            if rows:
+                shown += f" and the {rows} line{'s' if rows > 1 else ''} after it"
+            self.ignore(first + 1, f"{shown} ({what})")
+
+    def read_froth_comments(self, lines: list[str], read_at: int | None) -> None:
+        """Settings and clock that froth writes into a Surface Evolver file as comments,
+        `// froth: E_hat 0` and `// froth: time T strain S` (in the `read` section, which SE
+        runs and froth lists; older dumps had them in the header): read back, so that a
+        `.fe` dump resumes where it stopped."""
+        self.froth_clock: dict[str, float] = {}
+        if not self.se:
+            return
+        for i, raw in enumerate(self.raw_lines):
+            m = _FROTH_COMMENT.match(raw)
+            if m is None:
+                continue
+            items = m.group(1).split()
+            col = m.start(1) + 1
+            if len(items) % 2:
+                self.ignore(i + 1, f"froth comment '{m.group(1).strip()}' (not NAME VALUE pairs)")
+                continue
+            for name, value in zip(items[::2], items[1::2], strict=True):
+                key = name.lower()
+                at = self.line_loc(i + 1, raw.find(value, col - 1) + 1)
+                if key in CLOCK:
+                    try:
+                        v = float(value)
+                    except ValueError:
+                        raise FrothError(f"froth comment: {key} needs a number", at) from None
+                    if not np.isfinite(v):
+                        raise FrothError(f"froth comment: {key} needs a finite number", at)
+                    self.froth_clock[key] = v
+                    continue
+                setting = REGISTRY.get(key)
+                if setting is None:
+                    self.ignore(i + 1, f"froth comment setting '{name}' (unknown, ignored)")
+                    continue
+                try:
+                    self.settings[setting.name] = coerce(setting, value)
+                except FrothError as err:
+                    raise err.with_loc(at) from None
+
+    def fast_lines(self, mesh_lines: list[str], words: list[str | None]) -> dict[str, list]:
+        """Read the plain element lines with the fast patterns and blank them (the grammar
+        then sees the rest, at the same line numbers). Returns the specs by section."""
+        out: dict[str, list] = {name: [] for name in SECTIONS}
+        if not FAST:
+            return out
+        section = None
+        continued = False  # the line before ended with a backslash
+        for i, line in enumerate(mesh_lines):
+            w = words[i] if i < len(words) else None
+            ends_continued = line.rstrip().endswith("\\")
+            if continued or ends_continued:
+                continued = ends_continued
+                continue
+            if w in SECTIONS:
+                section = w
+                continue
+            if section is None or not line.strip():
+                continue
+            spec = getattr(self, "fast_" + section)(line, i + 1)
+            if spec is not None:
+                out[section].append(spec)
+                mesh_lines[i] = ""
+        return out
+
+    def fast_loc(self, line: int, m: re.Match) -> SourceLoc:
+        return self.line_loc(line, m.start(1) + 1)
+
+    def fast_vertices(self, line: str, n: int) -> VertexSpec | None:
+        m = _FAST_VERTEX.fullmatch(line)
+        if m is None or int(m.group(1)) == 0:
+            return None
+        x, y = _finite(m.group(2)), _finite(m.group(3))
+        if x is None or y is None:
+            return None
+        return VertexSpec(
+            int(m.group(1)), x, y, fixed=m.group(4) is not None, loc=self.fast_loc(n, m)
+        )
+
+    def fast_edges(self, line: str, n: int) -> EdgeSpec | None:
+        m = _FAST_EDGE.fullmatch(line)
+        if m is None or int(m.group(1)) == 0:
+            return None
+        if m.group(4) is not None:
+            wrap = (_WRAP_SYMBOL[m.group(4)], _WRAP_SYMBOL[m.group(5)])
+        elif m.group(6) is not None:
+            wrap = (int(m.group(6)), int(m.group(7)))
+            if max(abs(wrap[0]), abs(wrap[1])) > MAX_WRAP:
+                return None
+        else:
+            wrap = (0, 0)
+        values: dict[str, float] = {}
+        for a in _FAST_ATTR.finditer(m.group(8)):
+            key = _EDGE_KEYS[a.group(1).lower()]
+            v = _finite(a.group(2))
+            if key in values or v is None:
+                return None  # given twice, or not finite: the grammar path says so
+            values[key] = v
+        return EdgeSpec(
+            int(m.group(1)),
+            int(m.group(2)),
+            int(m.group(3)),
+            wrap,
+            values.get("tension", 1.0),
+            values.get("mass"),
+            loc=self.fast_loc(n, m),
+        )
+
+    def fast_faces(self, line: str, n: int) -> FaceSpec | None:
+        m = _FAST_FACE.fullmatch(line)
+        if m is None or int(m.group(1)) == 0:
+            return None
+        loop = [int(t) for t in m.group(2).split()]
+        if 0 in loop:
+            return None
+        area = None
+        if m.group(3) is not None:
+            area = _finite(m.group(3))
+            if area is None:
+                return None
+        return FaceSpec(int(m.group(1)), loop, area, loc=self.fast_loc(n, m))
+
+    def fast_bodies(self, line: str, n: int):
+        m = _FAST_BODY.fullmatch(line)
+        if m is None or int(m.group(1)) == 0 or int(m.group(2)) == 0:
+            return None
+        volume = None
+        if m.group(3) is not None:
+            volume = _finite(m.group(3))
+            if volume is None:
+                return None
+        return int(m.group(1)), int(m.group(2)), volume, self.fast_loc(n, m)
 
     def check_supported(self, mesh_lines: list[str]) -> None:
         """Refuse 3D files and SE features froth lacks before parsing, so that the message
@@ -480,6 +772,13 @@ class _Loader:
                 faces += [self.face(f) for f in node.children[1:]]
             elif kind == "bodies":
                 bodies += [self.body(b) for b in node.children[1:]]
+        fast = getattr(self, "fast", None)
+        if fast:  # the lines the fast path read, merged in file order
+            by_line = lambda spec: spec.loc.line  # noqa: E731
+            vertices = sorted(vertices + fast["vertices"], key=by_line)
+            edges = sorted(edges + fast["edges"], key=by_line)
+            faces = sorted(faces + fast["faces"], key=by_line)
+            bodies = sorted(bodies + fast["bodies"], key=lambda b: b[3].line)
         if torus and periods is None:
             raise FrothError("torus needs periods (two rows of two numbers)", self.loc(torus_node))
         if periods is not None:
