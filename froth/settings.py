@@ -133,8 +133,8 @@ _reg(
 _reg(
     "relax_tol",
     "float",
-    1e-3,
-    "speed below which relax until/quasi-static shear stop",
+    1e-10,
+    "force residual (units of gamma_eq) at which bare relax and quasi-static shear stop",
     positive=True,
 )
 _reg("max_time", "float", 1e4, "longest simulated time any single relax may take", positive=True)

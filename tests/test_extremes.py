@@ -155,13 +155,22 @@ def shear_steps(n_points: int, rate: float, dt: float) -> int:
     return max(1, min(budget, math.ceil(SHEAR_STRAIN / (rate * dt) - 1e-9)))
 
 
-def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
-    """Relax N_RELAX steps, then shear (bounded). Checks everything; returns what happened."""
+def run_combo(
+    foam_key, E_hat, mu_hat, rate, C_w, dt=None, integrator="explicit", dt_factor=None
+) -> dict:
+    """Relax N_RELAX steps, then shear (bounded). Checks everything; returns what happened.
+
+    integrator: "explicit" (the matrix as first built: the paper's scheme and its refusals)
+    or "rkc"; dt_factor: set dt to this multiple of the smallest explicit limit (rkc must run
+    at 10x and 100x it: its stages follow the stiffness)."""
     foam = base_foam(foam_key).copy()
-    s = Settings(E_hat=E_hat, mu_hat=mu_hat, C_w=C_w, progress=False)
+    s = Settings(E_hat=E_hat, mu_hat=mu_hat, C_w=C_w, progress=False, integrator=integrator)
     if dt is not None:
         s.set("dt", dt)
     binding, value = dynamics.stability_limits(foam, s).binding()
+    if dt_factor is not None:
+        dt = dt_factor * value
+        s.set("dt", dt)
     m0 = geometry.surfactant_mass(foam)
     rows = Rows()
     stop = threading.Event()
@@ -190,6 +199,8 @@ def run_combo(foam_key, E_hat, mu_hat, rate, C_w, dt=None) -> dict:
         # what bound it: dt_max, or the limit its reason names
         if "(dt_max" in out["dt_reason"] or "(set;" in out["dt_reason"]:
             info["binding"] = "dt_max" if dt is None else "set"
+        elif "RKC steps chosen" in out["dt_reason"]:
+            info["binding"] = "accuracy"
         else:
             info["binding"] = next(n for n in limit_names() if n in out["dt_reason"]).split(" (")[0]
         # ... then N_RELAX steps of it
@@ -261,6 +272,29 @@ def test_extremes_subset(combo):
 @pytest.mark.parametrize("combo", [c for c in MATRIX if c not in SUBSET], ids=_id)
 def test_extremes_matrix(combo):
     run_combo(*combo)
+
+
+# the default integrator on the same corners, with dt auto and with steps 10x and 100x the
+# smallest explicit limit: every run completes with the invariants (checked in run_combo)
+RKC_SUBSET = [c[:5] for c in SUBSET if c[5] is None]
+
+
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+@pytest.mark.parametrize("combo", RKC_SUBSET, ids=lambda c: _id((*c, None))[:-7])
+def test_extremes_rkc(combo, factor):
+    info = run_combo(*combo, integrator="rkc", dt_factor=factor)
+    assert info["outcome"] == "ran", info.get("error")
+    assert info["strain"] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+@pytest.mark.parametrize(
+    "combo", [(f, *p) for f in FOAMS for p in PHYSICS if (f, *p) not in RKC_SUBSET], ids=str
+)
+def test_extremes_matrix_rkc(combo, factor):
+    info = run_combo(*combo, integrator="rkc", dt_factor=factor)
+    assert info["outcome"] == "ran", info.get("error")
 
 
 def test_user_dt_refusals_name_the_smallest_exceeded_limit():
@@ -340,7 +374,7 @@ def test_auto_step_stays_below_the_curvature_limit_through_a_long_shear():
     # shear the tensions grow (gamma_max 1.6 -> 6) and the curvature limit falls below the step
     # chosen at the start. The kernel must follow the limits during the run.
     foam = base_foam("n30-mu2-0.5").copy()
-    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
+    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False, integrator="explicit")
     dynamics.relax(foam, s, time=0.01)
     out = dynamics.shear(foam, s, 3.0, rate=10.0)
     # measured: dt = 5.09e-5 (0.7 x the gas limit at the start), curvature limit at strain 3
@@ -360,7 +394,7 @@ def test_auto_step_stays_below_the_curvature_limit_through_a_long_shear():
 )
 def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
     foam = base_foam("n30-mu2-0.5").copy()
-    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
+    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False, integrator="explicit")
     m0 = geometry.surfactant_mass(foam)
     dynamics.relax(foam, s, time=0.01)
     try:

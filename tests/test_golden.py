@@ -47,6 +47,14 @@ NUMERICS = frozenset(
         "wall_time",
         "events",
         "worst_area_error",
+        "evaluations",
+        "stages_max",
+        "step_set_by",
+        "error_estimate",
+        "residual",
+        "newton_iterations",
+        "rounds",
+        "dynamics_bursts",
     }
 )
 

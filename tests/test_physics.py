@@ -240,7 +240,7 @@ def test_no_bubbles_means_no_pressure():
 def test_a_step_above_the_curvature_limit_is_refused_with_the_limit_named():
     # C_w = 1 puts the gas limit far above the curvature limit lambda l_min^2 / 2 = 2.2e-4
     foam, _ = voronoi(10, seed=1, area=0.09)
-    s = Settings(dt=1e-3, C_w=1.0)
+    s = Settings(dt=1e-3, C_w=1.0, integrator="explicit")  # the explicit limits
     with pytest.raises(StabilityError, match="curvature"):
         dynamics.relax(foam, s, time=0.01)
 

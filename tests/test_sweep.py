@@ -225,9 +225,10 @@ def test_cli_main_writes_the_csv_and_reports_failures(tmp_path, capsys):
 
 
 def test_timeout_stops_a_run_at_a_safe_point():
-    script = "voronoi 8 seed 1 area 0.09\nrelax 100\nstress\n"
+    script = "voronoi 8 seed 1 area 0.09\nrelax 1000\nstress\n"
     result = sweep.execute(script, timeout=0.3)
-    assert result["status"] == "failed", "relax 100 cannot finish in 0.3 s"
+    # rkc at rest takes steps of 0.05 with ~40 stages: 20,000 steps, minutes, not 0.3 s
+    assert result["status"] == "failed", "relax 1000 cannot finish in 0.3 s"
     assert "timed out after 0.3 s" in result["message"]
     assert result["wall_time"] < 30, "it stopped soon after the limit"
     assert "voronoi.n" in result["measured"], "results before the timeout are kept"

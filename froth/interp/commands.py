@@ -1159,16 +1159,31 @@ def relax(ctx, tree: Tree):
 
     ## Description
 
-    Runs the viscous froth dynamics with no imposed strain: for a time T, or until the
-    largest point speed is below TOL (bare `relax` uses the setting `relax_tol`). Bubble
-    pressures, surfactant transport, segment splitting/merging and T1s all act. Reports the
-    steps taken, the time step and the stability limit that bound it. Rows go to the
-    recorder every `record_every` steps.
+    `relax T` runs the viscous froth dynamics with no imposed strain for a time T: bubble
+    pressures, surfactant transport, segment splitting/merging and T1s all act, with the
+    integrator of the setting `integrator` (rkc by default, steps chosen for the setting
+    `accuracy`; explicit: the paper's forward Euler). Reports the integrator, the steps and
+    evaluations taken, the step and what bound it. Rows go to the recorder every step (rkc) or
+    every `record_every` steps (explicit).
+
+    `relax until TOL` solves for the equilibrium directly, the Surface Evolver way: damped
+    Newton on the film energy (with the gas energy, or the bubble areas as constraints under
+    `pressure exact`) with a sparse Hessian, remeshing and T1s between Newton solves, until
+    the force residual — the largest net force on any free point (its normal component for
+    points that may only move normally), in units of gamma_eq — is below TOL on a mesh that
+    needs no change. With surfactant the energy is each segment's free energy at fixed mass
+    when `D_m` is 0, and one common tension (exchange across vertices) otherwise. At the
+    default TOL = 1e-10 equilibrium quantities (stress, energy, areas) are converged far
+    below 1e-6 relative. Where Newton stalls (far from any minimum) the dynamics runs briefly
+    and Newton starts again; where no energy describes the rest state (`vertex_pressure
+    off`) the dynamics runs until the fastest point is slower than TOL. Bare `relax` is
+    `relax until relax_tol`.
 
     ## Restrictions
 
-    Needs a foam. `relax until` gives up after the setting `max_time` of simulated time.
-    Ctrl-C stops at the next step with the foam intact.
+    Needs a foam. The dynamics fallback of `relax until` gives up after the setting
+    `max_time` of simulated time. Ctrl-C stops at the next step (or Newton iteration) with
+    the foam intact.
 
     ## Related
 
@@ -1176,7 +1191,7 @@ def relax(ctx, tree: Tree):
 
     ## Default
 
-    TOL = `relax_tol` (1e-3)
+    TOL = `relax_tol` (1e-10)
     """
     children = tree.children
     s = ctx.session
@@ -1208,8 +1223,10 @@ def shear(ctx, tree: Tree):
 
     With a rate, the paper's protocol: every step moves every point affinely,
     x += dt R y, and shears the periodic box (Lees-Edwards), with the dynamics relaxing the
-    foam at the same time, until the total strain has grown by STRAIN. Without a rate, one
-    quasi-static step: the affine strain STRAIN at once, then relaxation to equilibrium.
+    foam at the same time, until the total strain has grown by STRAIN (integrated by the
+    setting `integrator`: rkc by default, to the setting `accuracy`). Without a rate, one
+    quasi-static step: the affine strain STRAIN at once, then the equilibrium solved for
+    directly as `relax until relax_tol` does (Newton, force residual below `relax_tol`).
     The strain accumulates (`info` shows it). Rows go to the recorder; consecutive shears
     make one series for `modulus`, `yield` and `plot stress`.
 

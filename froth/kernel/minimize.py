@@ -23,6 +23,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
 from froth.errors import FrothInterrupted
+from froth.kernel import limits
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
 from froth.settings import Settings
@@ -96,7 +97,6 @@ class _Model:
     components (D_m > 0)."""
 
     def __init__(self, foam: Foam, settings: Settings, blocked):
-        from froth.kernel import protocols  # lazy: protocols imports this module
 
         self.foam = foam
         P, S, B = foam.n_points, foam.n_segments, foam.n_bubbles
@@ -115,11 +115,11 @@ class _Model:
         self.reason = ""
         self.l_min = float(settings.l_min)
         self.l_max = float(settings.l_max)
-        self.l_curve = protocols.CURVE_FACTOR * self.l_min if settings.curved_films else math.inf
+        self.l_curve = limits.CURVE_FACTOR * self.l_min if settings.curved_films else math.inf
         self.single = _seg_single(foam, blocked)
         # energy case: "plain" (E_hat = 0), "film" (each segment keeps its mass), "uniform"
         # (D_m > 0: one tension per exchange component)
-        dm = protocols.d_m(foam, settings) if self.E > 0 else 0.0
+        dm = limits.d_m(foam, settings) if self.E > 0 else 0.0
         self.case = "plain" if self.E == 0 else ("film" if dm == 0 else "uniform")
         self.pressure = "none"
         if B:
@@ -129,7 +129,7 @@ class _Model:
                     "vertex_pressure off (the paper's literal Eq. 4: vertices feel no pressure) "
                     "makes the rest state a stationary point of no energy"
                 )
-        self.gas_c = protocols.gas_constants(foam, settings) if B else np.zeros(0)
+        self.gas_c = limits.gas_constants(foam, settings) if B else np.zeros(0)
         self.p_out = 0.0
         if B and foam.periods is None:
             self.p_out = float(settings.C_w) / float(np.mean(foam.target_area))

@@ -30,120 +30,35 @@ from __future__ import annotations
 import math
 import sys
 import time as _time
-from dataclasses import dataclass
 
 import numpy as np
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
-from froth.kernel import rkc, step, topology
+from froth.kernel import minimize, rkc, step, topology
+from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
+    CURVE_FACTOR,
+    Limits,
+    d_m,
+    gas_constants,
+    gas_rate,
+    stability_limits,
+)
 from froth.mesh.foam import Foam
-from froth.mesh.geometry import bubble_areas, energy, mean_area, seg_tensions, stress
+from froth.mesh.geometry import bubble_areas, energy, mean_area, stress
 from froth.record import COLUMNS
 from froth.settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
+EQUILIBRIUM_BURST = 0.02  # time the dynamics runs where Newton stalls, before Newton again
+EQUILIBRIUM_ROUNDS = 500  # Newton solves (with mesh upkeep between) before giving up
 RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
 RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
 RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
-CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
-
-
-@dataclass
-class Limits:
-    """Forward-Euler stability limits on dt for the current foam and settings."""
-
-    curvature: float
-    surfactant: float
-    gas: float
-    exchange: float
-
-    def items(self) -> list[tuple[str, float]]:
-        return [
-            ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
-            ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
-            ("gas stiffness (2 / fastest area-mode rate)", self.gas),
-            ("vertex exchange (Eq. 5: 2 l_min / 3 D_m E_hat gamma_eq pairwise)", self.exchange),
-        ]
-
-    def binding(self) -> tuple[str, float]:
-        return min(self.items(), key=lambda kv: kv[1])
-
-
-def d_m(foam: Foam, settings: Settings) -> float:
-    """D_m: the setting, or auto = Gamma_eq / (mu sqrt(A_av)) (the paper's definition with the
-    bubble size as the reference length)."""
-    if settings.D_m != "auto":
-        return float(settings.D_m)
-    a_av = mean_area(foam)
-    length = math.sqrt(a_av) if math.isfinite(a_av) else 1.0
-    return 1.0 / (settings.mu_hat * settings.get("lambda") * length)
-
-
-def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
-    """(B,) C_b with P_b = C_b / A_b."""
-    if foam.n_bubbles == 0:
-        return np.zeros(0)
-    a_av = mean_area(foam)
-    return settings.C_w * foam.target_area / a_av
-
-
-def stability_limits(foam: Foam, settings: Settings) -> Limits:
-    lam = settings.get("lambda")
-    mu = settings.mu_hat * lam
-    E = settings.E_hat
-    l_min = settings.l_min
-    inf = math.inf
-    gamma = seg_tensions(foam, E) if foam.n_segments else np.ones(1)
-    gmax = max(float(np.max(gamma)), float(np.max(foam.film_tension, initial=1.0)))
-    g0 = float(np.max(foam.film_tension, initial=1.0))
-    curvature = lam * l_min**2 / (2 * gmax)
-    surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
-    dm = d_m(foam, settings)
-    # pairwise: rate 3 c, c = D_m E gamma_eq / l; cyclic: eigenvalues c (1.5 +- 0.87i), Euler
-    # stable for dt < 2 Re / |lambda|^2 = 1 / c
-    c_ex = dm * E * g0 / l_min
-    if E > 0 and dm > 0:
-        exchange = 2.0 / (3.0 * c_ex) if settings.exchange == "pairwise" else 1.0 / c_ex
-    else:
-        exchange = inf
-    gas = inf
-    if foam.n_bubbles and settings.pressure == "gas":
-        rate = gas_rate(foam, settings)
-        gas = 2.0 / rate if rate > 0 else inf
-    return Limits(curvature, surfactant, gas, exchange)
-
-
-def gas_rate(foam: Foam, settings: Settings) -> float:
-    """The fastest decay rate of an area perturbation under the gas law, from the actual mesh
-    (power iteration; 1.05 x the estimate, which converges from below). For one bubble with
-    every film point free it is C_b perimeter / (lambda A^2), the step limit 2/r being
-    2 lambda A^2/(C_w perimeter); neighbours couple (up to ~2x), and films without interior
-    points soften it."""
-    areas = np.abs(bubble_areas(foam))
-    stiffness = gas_constants(foam, settings) / areas**2
-    seg_film = foam.seg_film()
-    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    rate = step.gas_rate_max(
-        foam.pos,
-        foam.seg_a,
-        foam.seg_b,
-        foam.seg_wrap,
-        foam.film_left[seg_film],
-        foam.film_right[seg_film],
-        foam.is_vertex,
-        foam.fixed,
-        periods,
-        stiffness,
-        float(settings.get("lambda")),
-        bool(settings.vertex_pressure),
-        60,
-    )
-    return 1.05 * float(rate)
 
 
 def vertex_rings(foam: Foam) -> np.ndarray:
@@ -703,6 +618,68 @@ def _check_mesh(foam: Foam) -> None:
         raise FrothError("there is no foam to evolve: load or generate one first")
 
 
+def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
+    """Bring the foam to rest by minimisation (froth.kernel.minimize: Newton on the
+    constrained energy), keeping the mesh up between Newton solves (splits, merges, T1s) until
+    the force residual is below ``tol`` (units of gamma_eq) on a mesh that needs no change.
+
+    Where Newton stalls (far from any minimum: a raw Voronoi foam) the dynamics runs for a
+    short burst and Newton starts again; where no energy describes the rest state
+    (vertex_pressure off, or per-film tensions with exchange), the dynamics runs until the
+    fastest point is slower than tol (at most max_time), as the paper's scheme would."""
+    foam, s = run.foam, run.s
+    rounds = iterations = bursts = 0
+    residual = math.inf
+    note = None
+    while True:
+        if run.interrupt is not None and run.interrupt.is_set():
+            raise FrothInterrupted(
+                f"interrupted while equilibrating (residual {residual:.3g}); the foam is intact"
+            )
+        rounds += 1
+        out = minimize.equilibrate(foam, s, tol, interrupt=run.interrupt, blocked=run.blocked)
+        iterations += int(out["iterations"])
+        residual = float(out["residual"])
+        status = out["status"]
+        if status == minimize.CONVERGED:
+            if len(out["pressures"]) == len(run.pressure):
+                run.pressure = np.asarray(out["pressures"], dtype=float)
+            if not run._topology():
+                break  # at rest on a mesh that needs nothing: done
+        elif status == minimize.TOPOLOGY:
+            run._topology()
+        elif status == minimize.UNSUPPORTED:
+            note = f"no energy describes this rest state ({out['reason']}): relaxed in time"
+            settled = run.run(float(s.max_time), dt, tol=tol)
+            if not settled:
+                note += f"; stopped at max_time = {s.max_time:g} before settling"
+            if run.recorder is not None:
+                pass  # run.run recorded the series
+            return {"settled": settled, "method": "dynamics", "note": note}
+        else:  # stalled: let the dynamics carry the foam nearer a minimum, then Newton again
+            bursts += 1
+            run.run(EQUILIBRIUM_BURST, dt)
+        if rounds >= EQUILIBRIUM_ROUNDS:
+            note = (
+                f"stopped after {rounds} rounds of Newton and mesh upkeep (residual "
+                f"{residual:.3g}, asked {tol:g}): the mesh keeps changing"
+            )
+            break
+    if run.recorder is not None:
+        run.recorder.row(run._state_row())
+    found = {
+        "settled": residual < tol and note is None,
+        "method": "newton",
+        "residual": residual,
+        "newton_iterations": iterations,
+        "rounds": rounds,
+        "dynamics_bursts": bursts,
+    }
+    if note:
+        found["note"] = note
+    return found
+
+
 def relax(
     foam: Foam, settings: Settings, time=None, until=None, *, recorder=None, interrupt=None
 ) -> dict:
@@ -721,12 +698,8 @@ def relax(
         return run.summary("relax", dt, why)
     if not until > 0:
         raise FrothError(f"relax until needs a positive tolerance, not {until}")
-    settled = run.run(float(settings.max_time), dt, tol=float(until))
-    if not settled:
-        sys.stderr.write(
-            f"froth: relax until {until:g} stopped at max_time = {settings.max_time:g} before settling\n"
-        )
-    return run.summary("relax", dt, why, settled=settled)
+    found = _equilibrium(run, float(until), dt)
+    return run.summary("relax", dt, why, **found)
 
 
 def shear(
@@ -747,8 +720,8 @@ def shear(
         run = _Run(foam, settings, recorder, interrupt, "shear")
         run._topology()
         dt, why = choose_dt(foam, settings)
-        settled = run.run(float(settings.max_time), dt, tol=float(settings.relax_tol))
-        return run.summary("shear", dt, why, settled=settled, quasi_static=True)
+        found = _equilibrium(run, float(settings.relax_tol), dt)
+        return run.summary("shear", dt, why, quasi_static=True, **found)
     rate = float(rate)
     if not rate > 0:
         raise FrothError(f"shear rate must be positive, not {rate}")

@@ -935,27 +935,21 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
 
     - the recorded stress: the deviatoric film stress (Eq. 7, actual tensions) at y_n+1 and at
       y_n+1 - est, against ``accuracy`` times its trace (the film-tension scale);
-    - the motion: the RMS position error against ``accuracy`` times the RMS of the step's
-      relaxation displacement (the affine shear, which the scheme integrates exactly, taken
-      out), with a floor of 1e-3 accuracy ``len_scale`` for a foam at rest. This is what makes
-      a decay rate or a relaxation time right to ``accuracy``, where the stress barely moves.
+    - the motion: the RMS position error against POS_TOL x ``accuracy`` x ``len_scale``
+      (l_min). This keeps a decay rate or a relaxation time right where the stress barely
+      moves (a pinned film's curve shortening: within 1% of pi^2 at accuracy 1e-3). RMS, not
+      max: the stiff modes a merge or a T1 excites are local, and the estimate of a damped stiff
+      mode is ~0.4 h rho times its amplitude, so one such point must not set the step.
     Masses enter through the tensions of the stress estimate."""
     P = len(pos)
     S = len(mass)
     e2 = 0.0
-    d2 = 0.0
-    r0 = strain_rate_at(prm, t)
-    r1 = strain_rate_at(prm, t + h)
     for p in range(P):
         for k in range(2):
             est = 0.8 * (pos[p, k] - yx[p, k]) + 0.4 * h * (f0x[p, k] + f1x[p, k])
             w.g[p, k] = yx[p, k] - est
             e2 += est * est
-        ddx = yx[p, 0] - pos[p, 0] - 0.5 * h * (r0 * pos[p, 1] + r1 * yx[p, 1])
-        ddy = yx[p, 1] - pos[p, 1]
-        d2 += ddx * ddx + ddy * ddy
     rms_err = np.sqrt(e2 / (2 * P))
-    rms_move = np.sqrt(d2 / (2 * P))
     pos_err = rms_err / (POS_TOL * accuracy * len_scale)
     mlow = w.mlow
     for q in range(S):

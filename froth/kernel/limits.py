@@ -1,0 +1,110 @@
+"""The model's constants and the explicit step's stability limits for a foam and settings:
+D_m (Eq. 5), the per-bubble gas constants, the curvature/surfactant/gas/exchange limits on dt.
+Shared by the protocols, the RKC stage count and the minimiser."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from froth.kernel import step
+from froth.mesh.foam import Foam
+from froth.mesh.geometry import bubble_areas, mean_area, seg_tensions
+from froth.settings import Settings
+
+CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
+
+
+@dataclass
+class Limits:
+    """Forward-Euler stability limits on dt for the current foam and settings."""
+
+    curvature: float
+    surfactant: float
+    gas: float
+    exchange: float
+
+    def items(self) -> list[tuple[str, float]]:
+        return [
+            ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
+            ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
+            ("gas stiffness (2 / fastest area-mode rate)", self.gas),
+            ("vertex exchange (Eq. 5: 2 l_min / 3 D_m E_hat gamma_eq pairwise)", self.exchange),
+        ]
+
+    def binding(self) -> tuple[str, float]:
+        return min(self.items(), key=lambda kv: kv[1])
+
+
+def d_m(foam: Foam, settings: Settings) -> float:
+    """D_m: the setting, or auto = Gamma_eq / (mu sqrt(A_av)) (the paper's definition with the
+    bubble size as the reference length)."""
+    if settings.D_m != "auto":
+        return float(settings.D_m)
+    a_av = mean_area(foam)
+    length = math.sqrt(a_av) if math.isfinite(a_av) else 1.0
+    return 1.0 / (settings.mu_hat * settings.get("lambda") * length)
+
+
+def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
+    """(B,) C_b with P_b = C_b / A_b."""
+    if foam.n_bubbles == 0:
+        return np.zeros(0)
+    a_av = mean_area(foam)
+    return settings.C_w * foam.target_area / a_av
+
+
+def stability_limits(foam: Foam, settings: Settings) -> Limits:
+    lam = settings.get("lambda")
+    mu = settings.mu_hat * lam
+    E = settings.E_hat
+    l_min = settings.l_min
+    inf = math.inf
+    gamma = seg_tensions(foam, E) if foam.n_segments else np.ones(1)
+    gmax = max(float(np.max(gamma)), float(np.max(foam.film_tension, initial=1.0)))
+    g0 = float(np.max(foam.film_tension, initial=1.0))
+    curvature = lam * l_min**2 / (2 * gmax)
+    surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
+    dm = d_m(foam, settings)
+    # pairwise: rate 3 c, c = D_m E gamma_eq / l; cyclic: eigenvalues c (1.5 +- 0.87i), Euler
+    # stable for dt < 2 Re / |lambda|^2 = 1 / c
+    c_ex = dm * E * g0 / l_min
+    if E > 0 and dm > 0:
+        exchange = 2.0 / (3.0 * c_ex) if settings.exchange == "pairwise" else 1.0 / c_ex
+    else:
+        exchange = inf
+    gas = inf
+    if foam.n_bubbles and settings.pressure == "gas":
+        rate = gas_rate(foam, settings)
+        gas = 2.0 / rate if rate > 0 else inf
+    return Limits(curvature, surfactant, gas, exchange)
+
+
+def gas_rate(foam: Foam, settings: Settings) -> float:
+    """The fastest decay rate of an area perturbation under the gas law, from the actual mesh
+    (power iteration; 1.05 x the estimate, which converges from below). For one bubble with
+    every film point free it is C_b perimeter / (lambda A^2), the step limit 2/r being
+    2 lambda A^2/(C_w perimeter); neighbours couple (up to ~2x), and films without interior
+    points soften it."""
+    areas = np.abs(bubble_areas(foam))
+    stiffness = gas_constants(foam, settings) / areas**2
+    seg_film = foam.seg_film()
+    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
+    rate = step.gas_rate_max(
+        foam.pos,
+        foam.seg_a,
+        foam.seg_b,
+        foam.seg_wrap,
+        foam.film_left[seg_film],
+        foam.film_right[seg_film],
+        foam.is_vertex,
+        foam.fixed,
+        periods,
+        stiffness,
+        float(settings.get("lambda")),
+        bool(settings.vertex_pressure),
+        60,
+    )
+    return 1.05 * float(rate)
