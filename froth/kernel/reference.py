@@ -106,3 +106,70 @@ def step(
     foam.pos += dt * v
     foam.seg_mass = foam.seg_mass + dm
     foam.time += dt
+
+
+# ----------------------------------------------------------------------------- RKC
+def rkc_coefficients(s: int, eps: float) -> list[tuple[float, float, float, float, float]]:
+    """Per stage j = 2..s of an s-stage second-order RKC step (Sommeijer, Shampine & Verwer
+    1998) with damping eps: (mu_j, nu_j, mus_j, a_{j-1}, c_{j-1}), where
+    Y_j = (1 - mu - nu) Y_0 + mu Y_{j-1} + nu Y_{j-2} + h mus (F(Y_{j-1}) - a_{j-1} F(Y_0)) and
+    c_{j-1} is the time fraction of Y_{j-1}; index 0 holds stage 1's (w1 b1, ...). Built from
+    the Chebyshev polynomials directly (not the kernel's running recurrences)."""
+    from numpy.polynomial import chebyshev as C
+
+    w0 = 1.0 + eps / s**2
+    Ts = C.Chebyshev.basis(s)
+    w1 = Ts.deriv(1)(w0) / Ts.deriv(2)(w0)
+
+    def b(j: int) -> float:
+        j = max(j, 2)
+        T = C.Chebyshev.basis(j)
+        return T.deriv(2)(w0) / T.deriv(1)(w0) ** 2
+
+    def T(j: int) -> float:
+        return C.Chebyshev.basis(j)(w0)
+
+    out = [(w1 * b(1), 0.0, 0.0, 0.0, 0.0)]
+    c = [0.0, w1 * b(1)]  # stage time fractions c_0, c_1
+    for j in range(2, s + 1):
+        mu = 2.0 * w0 * b(j) / b(j - 1)
+        nu = -b(j) / b(j - 2)
+        mus = 2.0 * w1 * b(j) / b(j - 1)
+        a_prev = 1.0 - b(j - 1) * T(j - 1)
+        out.append((mu, nu, mus, a_prev, c[j - 1]))
+        c.append(mu * c[j - 1] + nu * c[j - 2] + mus * (1.0 - a_prev))
+    return out
+
+
+def rkc_step(rhs, y0: np.ndarray, t: float, h: float, s: int, eps: float) -> np.ndarray:
+    """One s-stage RKC step of dy/dt = rhs(y, t) from y0 (any shape), in plain numpy."""
+    coef = rkc_coefficients(s, eps)
+    f0 = rhs(y0, t)
+    prev2, prev1 = y0, y0 + h * coef[0][0] * f0
+    for j in range(2, s + 1):
+        mu, nu, mus, a_prev, c_prev = coef[j - 1]
+        fj = rhs(prev1, t + c_prev * h)
+        y = (1.0 - mu - nu) * y0 + mu * prev1 + nu * prev2 + h * mus * (fj - a_prev * f0)
+        prev2, prev1 = prev1, y
+    return prev1
+
+
+def rhs_of(foam: Foam, gas_c, E_hat, mu, lam, D_m, vertex_pressure=True, rate=0.0, t0=0.0):
+    """The RKC kernel's right-hand side as a function of (y, t) for ``rkc_step``: y packs the
+    positions (P, 2) and the masses (S,) as one vector; the box shears at ``rate`` from t0."""
+    P = foam.n_points
+    base = foam.periods.copy() if foam.periods is not None else None
+
+    def rhs(y: np.ndarray, t: float) -> np.ndarray:
+        f = foam.copy()
+        f.pos = y[: 2 * P].reshape(P, 2).copy()
+        f.seg_mass = y[2 * P :].copy()
+        if base is not None:
+            f.periods = base.copy()
+            f.periods[:, 0] += rate * (t - t0) * base[:, 1]
+        v, gamma = velocities(f, gas_c, E_hat, mu, lam, vertex_pressure)
+        v[:, 0] += rate * f.pos[:, 1]
+        dm = exchange(f, gamma, D_m) if (E_hat > 0 and D_m > 0) else np.zeros(foam.n_segments)
+        return np.concatenate([v.ravel(), dm])
+
+    return rhs
