@@ -184,7 +184,7 @@ def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
     repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
     repl.expect(PROMPT)
     repl.sendline("relax 1e6")
-    repl.expect(r"step/s|s/step")  # the kernel's progress bar (after 2 s): it is stepping
+    repl.expect(r"step/s|s/step|time/s|s/time")  # the progress bar (after 2 s): it is stepping
     repl.sendcontrol("c")
     repl.expect("interrupted")
     repl.expect(PROMPT)

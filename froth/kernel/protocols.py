@@ -56,6 +56,7 @@ RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
 RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
 RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
+RKC_RESTART_STEP = 1e-4  # the step an RKC run restarts from after a T1
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
@@ -387,7 +388,14 @@ class _Run:
         len_scale = float(s.l_min)
         stuck = 0
         settled = False
-        self._progress_open(0)
+        # the kernel records every step; the series the user gets is sampled evenly in time,
+        # every record_every x dt_max (the explicit scheme's default spacing), by linear
+        # interpolation between steps: an evenly sampled series is what modulus, yield and
+        # moduli fit (rows bunched around T1s, where the steps are short, would bias them)
+        self._record_dt = float(s.record_every) * float(s.dt_max)
+        self._next_record = foam.time
+        self._last_row = None
+        self._progress_open(float(duration), unit="time")
         try:
             while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
                 if self.interrupt is not None and self.interrupt.is_set():
@@ -416,6 +424,7 @@ class _Run:
                 )
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
                 periods = self.periods.copy()
+                t_start_chunk = foam.time
                 out = rkc.run_rkc(
                     mesh,
                     prm,
@@ -461,15 +470,20 @@ class _Run:
                     self.dt_last = h
                     self.dt_min = min(getattr(self, "dt_min", h), h)
                     self.stages_max = max(getattr(self, "stages_max", 0), stages)
-                for r in rows[:nrows]:
-                    self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
+                self._resample(rows[:nrows])
+                self._progress(t_new - t_start_chunk)
                 if status == step.SETTLED:
                     settled = True
                     break
                 if status == step.BLOWUP:
                     self._blowup(vmax, h)
                 if status == step.TOPOLOGY:
+                    t1_before = len(foam.t1_log)
                     changed = self._topology()
+                    if len(foam.t1_log) > t1_before and not fixed_dt:
+                        # a T1 is a discontinuity: start again from a small step (the
+                        # controller grows it by up to 10x a step once the transient is resolved)
+                        h = min(h, RKC_RESTART_STEP)
                     stuck = stuck + 1 if steps == 0 else 0
                     if stuck > 20 or (steps == 0 and not changed and stuck > 2):
                         raise StabilityError(
@@ -485,6 +499,27 @@ class _Run:
         if self.recorder is not None:
             self.recorder.row(self._state_row())
         return settled
+
+    def _resample(self, raw: np.ndarray) -> None:
+        """Feed the recorder rows at t = t0 + k record_dt, interpolated linearly in time between
+        the kernel's per-step rows (the T1 count is taken from the earlier row: it is a count)."""
+        if self.recorder is None:
+            return
+        col_t, col_t1 = ROW_KEYS.index("t"), ROW_KEYS.index("t1")
+        for r in raw:
+            prev = self._last_row
+            while self._next_record <= r[col_t] + 1e-12 * max(1.0, abs(r[col_t])):
+                t = self._next_record
+                if prev is None or r[col_t] - prev[col_t] <= 0.0 or t >= r[col_t]:
+                    out = r.copy()
+                else:
+                    a = (t - prev[col_t]) / (r[col_t] - prev[col_t])
+                    out = prev + a * (r - prev)
+                    out[col_t1] = prev[col_t1]
+                out[col_t] = t
+                self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in out), strict=True)))
+                self._next_record += self._record_dt
+            self._last_row = r.copy()
 
     def _adopt(self, mesh) -> None:
         """Take the connectivity of a mesh the RKC kernel remeshed (films and bubbles keep
@@ -559,13 +594,17 @@ class _Run:
         )
 
     # progress --------------------------------------------------------------------
-    def _progress_open(self, nsteps: int) -> None:
-        if not self.s.progress or not sys.stderr.isatty() or nsteps < 2 * CHUNK:
+    def _progress_open(self, nsteps: float, unit: str = "step") -> None:
+        """A progress bar on a terminal for a long run: in steps (explicit) or in simulated
+        time (rkc, whose steps are not known in advance)."""
+        if not self.s.progress or not sys.stderr.isatty():
             return
-        from tqdm import tqdm
+        if unit == "step" and nsteps < 2 * CHUNK:
+            return
+        from tqdm import tqdm  # optional at run time: only a terminal needs it
 
         self._bar = tqdm(
-            total=nsteps, desc=self.label, unit="step", delay=2.0, file=sys.stderr, leave=False
+            total=nsteps, desc=self.label, unit=unit, delay=2.0, file=sys.stderr, leave=False
         )
 
     def _progress(self, steps: int) -> None:
@@ -681,10 +720,20 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
 
 
 def relax(
-    foam: Foam, settings: Settings, time=None, until=None, *, recorder=None, interrupt=None
+    foam: Foam,
+    settings: Settings,
+    time=None,
+    until=None,
+    *,
+    recorder=None,
+    interrupt=None,
+    method: str = "newton",
 ) -> dict:
-    """Evolve without strain for a time ``time``, or until the fastest point is slower than
-    ``until`` (at most settings.max_time)."""
+    """Evolve without strain for a time ``time``, or to rest: with ``until`` the equilibrium
+    is solved for (method "newton": force residual below ``until``, in gamma_eq) or, with
+    method "speed", the dynamics runs until the fastest point is slower than ``until`` (at most
+    settings.max_time) — the rule of froth before the minimiser, which the paper scripts'
+    starting-foam recipe keeps."""
     _check_mesh(foam)
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
@@ -698,6 +747,14 @@ def relax(
         return run.summary("relax", dt, why)
     if not until > 0:
         raise FrothError(f"relax until needs a positive tolerance, not {until}")
+    if method == "speed":
+        settled = run.run(float(settings.max_time), dt, tol=float(until))
+        found = {"settled": settled, "method": "dynamics"}
+        if not settled:
+            found["note"] = f"stopped at max_time = {settings.max_time:g} before settling"
+        return run.summary("relax", dt, why, **found)
+    if method != "newton":
+        raise FrothError(f"relax method is newton or speed, not {method!r}")
     found = _equilibrium(run, float(until), dt)
     return run.summary("relax", dt, why, **found)
 

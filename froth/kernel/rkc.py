@@ -65,6 +65,9 @@ __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
 POS_TOL = 10.0  # RMS position error per step: this x accuracy x l_min
+T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is due
+OUTLIER = 5.0  # a point whose error is above this x the RMS is an outlier ...
+OUTLIER_SHARE = 0.0  # ... when such points are at most this share of all
 STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
 
 
@@ -873,8 +876,9 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
 
 @njit(cache=True, fastmath=FAST)
 def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
-    """The step in which the fastest-shrinking segment would lose half its length, at the
-    current rates (the affine part of the velocity taken exactly: dd/dt = erate d_y e_x)."""
+    """The step in which the fastest-shrinking segment would lose half its length, or a film
+    that may T1 would pass below (1 - T1_LOCATE) l_min, at the current rates (the affine part of
+    the velocity taken exactly: dd/dt = erate d_y e_x)."""
     erate = strain_rate_at(prm, t)
     h = 1e300
     for s in range(len(ln)):
@@ -885,6 +889,12 @@ def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
         rate = (dx[s] * (rvx + erate * dy[s]) + dy[s] * rvy) / ln[s]
         if rate < 0.0:
             lim = -0.5 * ln[s] / rate
+            if mesh.seg_single[s] == 1 and ln[s] > prm.l_min:
+                # a film heading for its T1: land within T1_LOCATE of l_min, so the swap
+                # happens when it would in a fine-stepped run (its time sets the stress after)
+                reach = (ln[s] - (1.0 - T1_LOCATE) * prm.l_min) / (-rate)
+                if reach < lim:
+                    lim = reach
             if lim < h:
                 h = lim
     return h
@@ -944,12 +954,29 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
     P = len(pos)
     S = len(mass)
     e2 = 0.0
+    pe = w.fx  # per-point squared error (scratch)
     for p in range(P):
+        pe[p] = 0.0
         for k in range(2):
             est = 0.8 * (pos[p, k] - yx[p, k]) + 0.4 * h * (f0x[p, k] + f1x[p, k])
             w.g[p, k] = yx[p, k] - est
-            e2 += est * est
-    rms_err = np.sqrt(e2 / (2 * P))
+            pe[p] += est * est
+        e2 += pe[p]
+    # robust RMS: the few points of a stiff transient (just after a T1 or a merge: a damped
+    # stiff mode's estimate is ~0.4 h rho x its amplitude) are left out when they are outliers
+    # (above OUTLIER^2 x the mean) and at most OUTLIER_SHARE of the points
+    cut = OUTLIER * OUTLIER * e2 / P
+    n_out = 0
+    e_out = 0.0
+    for p in range(P):
+        if pe[p] > cut:
+            n_out += 1
+            e_out += pe[p]
+    if 0 < n_out <= OUTLIER_SHARE * P:
+        e2 -= e_out
+        rms_err = np.sqrt(e2 / (2 * (P - n_out)))
+    else:
+        rms_err = np.sqrt(e2 / (2 * P))
     pos_err = rms_err / (POS_TOL * accuracy * len_scale)
     mlow = w.mlow
     for q in range(S):

@@ -73,7 +73,7 @@ def relax_foam(foam, settings, tol: float) -> dict:
     """Relax ``foam`` in place until the fastest point moves slower than ``tol`` (at most
     settings.max_time). Returns froth's relax summary plus the stress at the end."""
     t0 = time.perf_counter()
-    summary = dynamics.relax(foam, settings, until=tol)
+    summary = dynamics.relax(foam, settings, until=tol, method="speed")
     summary = dict(summary)
     summary["wall"] = time.perf_counter() - t0
     summary["stress"] = stress(foam, float(settings.E_hat))

@@ -133,7 +133,7 @@ def section4_foam(
         t0 = time.perf_counter()
         foam, report = voronoi(n, seed=seed, area=area, mu2=mu2)
         s = settings_for(E_hat, mu_hat)
-        summ = dynamics.relax(foam, s, until=relax_tol)
+        summ = dynamics.relax(foam, s, until=relax_tol, method="speed")
         st = stress(foam, E_hat)
         info = {
             "mu2": float(report["mu2"]),
