@@ -21,9 +21,11 @@ EPS = 0.004  # the issue's quasi-static strain
 
 def settle(foam, s, tol=1e-10):
     """equilibrate, fixing the mesh when it asks (remesh, T1; a T1 that would undo one made
-    during this call is blocked instead, as a quasi-static caller must)."""
+    during this call is blocked instead, as a quasi-static caller must, unless the film then
+    collapses below COLLAPSE x l_min, which equilibrate hands back)."""
     blocked: set[int] = set()
     gained: set[frozenset] = set()
+    undo: set[int] = set()
     l_curve = dynamics.CURVE_FACTOR * s.l_min if s.curved_films else math.inf
     for _ in range(200):
         r = minimize.equilibrate(foam, s, tol, blocked=blocked)
@@ -32,13 +34,25 @@ def settle(foam, s, tol=1e-10):
         topology.remesh(foam, s.l_min, s.l_max, l_curve)
         for f in topology.t1_candidates(foam, s.l_min):
             f = int(f)
-            if f in blocked:
+            collapsed = (
+                f in undo
+                and topology.segment_lengths(foam, [foam.film_start[f]])[0]
+                < minimize.COLLAPSE * s.l_min
+            )
+            if f in blocked and not collapsed:
                 continue
             pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
-            if pair in gained or topology.t1_blocked_reason(foam, f) is not None:
+            if topology.t1_blocked_reason(foam, f) is not None:
                 blocked.add(f)
                 continue
+            if pair in gained and not collapsed:
+                blocked.add(f)  # would undo a T1 of this call: keep the film (short)
+                undo.add(f)
+                continue
+            blocked.discard(f)
+            undo.discard(f)
             ev = topology.t1(foam, f, dynamics.T1_LENGTH_FACTOR * s.l_min)
+            foam.t1_log.append(ev)
             gained.add(frozenset(ev.gained))
         topology.reduce_box(foam)
         topology.rewrap(foam)
@@ -285,6 +299,13 @@ def test_relaxed_voronoi_obeys_plateau_and_laplace(voronoi_near_rest, pressure):
     if pressure == "exact":
         err = np.abs(geometry.bubble_areas(foam) - foam.target_area) / foam.target_area
         assert err.max() < 1e-12
+    # at rest the mesh stops changing: another call converges without asking for topology
+    # work and moves no point by more than rounding (measured 3e-14; asserted 1e-12)
+    pos, W = foam.pos.copy(), geometry.energy(foam, 0.0)
+    again = minimize.equilibrate(foam, s, 1e-10)
+    assert again["status"] == "converged"
+    assert np.max(np.abs(foam.pos - pos)) < 1e-12
+    assert abs(geometry.energy(foam, 0.0) - W) < 1e-13 * W
 
 
 def test_relaxing_with_fixed_masses_conserves_every_segment_mass(voronoi_near_rest):
@@ -341,3 +362,52 @@ def test_interrupt_raises_with_the_foam_at_an_accepted_iterate(voronoi_near_rest
     with pytest.raises(FrothInterrupted):
         minimize.equilibrate(foam, s, 1e-10, interrupt=ev)
     assert np.array_equal(foam.pos, pos)
+
+
+def test_a_strain_cycle_returns_the_energy_at_fixed_areas(voronoi_near_rest):
+    # Exact areas: +-0.002 quasi-static cycles must bring W back (the explicit kernel drifts by
+    # 1.2e-3, issue 7). What can remain is path dependence of where the normal-only interior
+    # points sit along their films, O(eps^2 (K h)^2): measured 3e-12 relative on this fine
+    # mesh (1e-9 on the coarse 30-bubble foam of docs/equilibrium.md), asserted < 1e-9.
+    # The modulus from W's curvature, d2W/deps2 / box (normalised), and from the stress slope
+    # must agree: at normal-only points the tangential forces do not vanish, so
+    # dW/deps = box sigma_xy holds to O((K h)^2) only: measured 3e-6, asserted 1e-4.
+    s = Settings(E_hat=0.0, l_min=0.008, l_max=0.03, pressure="exact")
+    foam = voronoi_near_rest.copy()
+    assert settle(foam, s)["status"] == "converged"
+    W0 = geometry.energy(foam, 0.0)
+    W, sxy = {}, {}
+    for e in (0.002, -0.002):
+        g = foam.copy()
+        shear_affinely(g, e)
+        assert settle(g, s)["status"] == "converged"
+        assert len(g.t1_log) == len(foam.t1_log)  # no T1 at this strain
+        W[e], sxy[e] = geometry.energy(g, 0.0), geometry.stress(g, 0.0)["sxy"]
+        shear_affinely(g, -e)
+        assert settle(g, s)["status"] == "converged"
+        assert abs(geometry.energy(g, 0.0) - W0) < 1e-9 * W0
+    G_energy = (W[0.002] + W[-0.002] - 2 * W0) / (0.002**2 * foam.box_area)
+    G_energy *= math.sqrt(geometry.mean_area(foam))
+    G_stress = (sxy[0.002] - sxy[-0.002]) / 0.004
+    assert G_energy == pytest.approx(G_stress, rel=1e-4)
+
+
+@pytest.mark.parametrize(
+    "E,Dm,pressure",
+    [(0.0, 0.0, "gas"), (0.0, 0.0, "exact"), (1.0, 0.0, "gas"), (1.0, "auto", "exact")],
+)
+def test_a_raw_voronoi_foam_reaches_rest_through_its_t1s(E, Dm, pressure):
+    # The globalisation from far away: straight from the generator (films meeting at any
+    # angle, short films to swap), with the remeshing and T1s equilibrate asks for, every
+    # energy case reaches a force residual of 1e-10; exact areas hold to 1e-12 and the
+    # surfactant is conserved to 1e-12 through the splits, merges and T1s.
+    foam, _ = voronoi(30, seed=1, area=0.03)
+    s = Settings(E_hat=E, D_m=Dm, pressure=pressure)
+    mass = foam.seg_mass.sum()
+    r = settle(foam, s)
+    assert r["status"] == "converged" and r["residual"] < 1e-10
+    assert len(foam.t1_log) > 5  # it did go through T1s
+    assert abs(foam.seg_mass.sum() - mass) < 1e-12 * mass
+    if pressure == "exact":
+        err = np.abs(geometry.bubble_areas(foam) - foam.target_area) / foam.target_area
+        assert err.max() < 1e-12

@@ -15,12 +15,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from lark import Token, Tree
 
 from froth.errors import FrothError
 from froth.settings import REGISTRY
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
+MAX_REFINED_SEGMENTS = 10_000_000  # refine refuses more (a loop of refines doubles each time)
 
 SECTIONS = ("Syntax", "Examples", "Description", "Restrictions", "Related", "Default")
 
@@ -401,12 +403,20 @@ def print_(ctx, tree: Tree):
 
 
 def _list_attribute(ctx, item) -> str | None:
-    """The text of `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (lists of ids), else None."""
-    from froth.interp.interpreter import LIST_ATTRIBUTES, element_kind
+    """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
+    a result (`areas.areas`); else None."""
+    from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
         return None
     attr = str(item.children[1])
+    if item.data == "quantity" and str(item.children[0]) not in ctx.bound:
+        _what, v = ctx.result_value(item)  # a list in a result (areas.areas, modulus.window)
+        if isinstance(v, (list, tuple)) and all(
+            isinstance(x, (int, float, np.integer, np.floating)) for x in v
+        ):
+            return " ".join(f"{float(x):.10g}" for x in v)
+        return None
     if item.data == "element_attr":
         kind = element_kind(item.children[0].children[0])
         if (kind, attr) not in LIST_ATTRIBUTES:
@@ -782,7 +792,7 @@ def foreach(ctx, tree: Tree):
     every element (no where)
     """
     kind_tok, name_tok, cond, block = tree.children
-    from froth.interp.interpreter import element_kind
+    from froth.interp.elements import element_kind
 
     kind = element_kind(kind_tok)
     name = str(name_tok)
@@ -910,6 +920,67 @@ def unfix(ctx, tree: Tree):
     foam.fixed[index] = False
     ctx._table = None
     return None
+
+
+@command("refine", "split every segment in two at its midpoint")
+def refine(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        refine
+
+    ## Examples
+
+        honeycomb 2 2
+        refine
+        print count(edge), count(film)
+
+    ## Description
+
+    Splits every segment of every film at its midpoint (Surface Evolver's `r`): the new
+    point is an interior point of its film, each half keeps half the surfactant (so the
+    concentration, the tensions, the lengths, the areas and the energy are unchanged), and
+    the film, bubble and Plateau-vertex ids stay. Reports `points` and `segments`.
+
+    ## Restrictions
+
+    Needs a foam; refused when it would make more than 10,000,000 segments. The dynamics
+    merge segments shorter than `l_min` again at their next step (`set l_min` lower first
+    to keep a finer mesh). Vertex and edge ids change: the new
+    points come after the old ones, and every segment becomes two consecutive ones.
+
+    ## Related
+
+    t1, set, info
+
+    ## Default
+
+    none
+    """
+    foam = ctx.session.need_foam()
+    S, P = foam.n_segments, foam.n_points
+    if 2 * S > MAX_REFINED_SEGMENTS:
+        raise FrothError(
+            f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})", ctx.loc(tree)
+        )
+    d = foam.seg_vectors()
+    mid = np.arange(P, P + S)  # the new point of segment s is P + s
+    a = np.empty(2 * S, dtype=np.int64)
+    b = np.empty(2 * S, dtype=np.int64)
+    a[0::2], b[0::2] = foam.seg_a, mid
+    a[1::2], b[1::2] = mid, foam.seg_b
+    wrap = np.zeros((2 * S, 2), dtype=np.int64)
+    wrap[1::2] = foam.seg_wrap  # the second half crosses the box if the segment did
+    half = foam.seg_mass / 2
+    mass = np.empty(2 * S)
+    mass[0::2], mass[1::2] = half, foam.seg_mass - half
+    foam.pos = np.concatenate([foam.pos, foam.pos[foam.seg_a] + d / 2])
+    foam.fixed = np.concatenate([foam.fixed, np.zeros(S, dtype=bool)])
+    foam.is_vertex = np.concatenate([foam.is_vertex, np.zeros(S, dtype=bool)])
+    foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass = a, b, wrap, mass
+    foam.film_start = 2 * foam.film_start
+    ctx._table = None
+    return {"points": foam.n_points, "segments": foam.n_segments}
 
 
 @command("procedure", "define a named block of commands with parameters")

@@ -35,7 +35,9 @@ MU_REJECT = 1e-4  # the damping after a first rejected step, x the mean film sti
 MU_CEIL = 1e8  # give up ("stalled") when the damping must exceed this x the stiffness
 MAX_FIT = 2  # dampings tried to fit a step into the trust radius before it is scaled
 MAX_REJECT = 25  # rejected trial steps in a row before "stalled"
-NOISE = 1e-13  # merit changes below this x the film energy are rounding
+COLLAPSE = 0.05  # a blocked film shorter than this x l_min is handed back (status topology)
+NOISE = 1e-13  # merit changes below this x sum gamma0 l are rounding
+NOISE_GAS = 1e-14  # ... and below this x sum C_b (gas)
 
 # SuperLU on the structurally symmetric Newton/KKT matrix: minimum degree on A + A^T and a
 # preference for diagonal pivots (measured 2x faster than the defaults, same residual)
@@ -52,24 +54,27 @@ CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", 
 def _seg_single(foam: Foam, blocked=()) -> np.ndarray:
     """(S,) int8: 0 a segment of a film of several segments, 1 a one-segment film between two
     free vertices (T1 when shorter than l_min), 2 a one-segment film that cannot T1 (ends at a
-    fixed vertex, or its film index is in ``blocked``)."""
+    fixed vertex), 3 one whose film index is in ``blocked`` (the caller refused its T1)."""
     nseg = np.diff(foam.film_start)
     single = (nseg == 1).astype(np.int8)
     v0, v1 = foam.film_vertices()
     pinned = foam.fixed[v0] | foam.fixed[v1]
     single[(single == 1) & pinned] = 2
     for f in blocked:
-        if 0 <= f < len(single) and single[f]:
-            single[f] = 2
+        if 0 <= f < len(single) and single[f] == 1:
+            single[f] = 3
     return np.repeat(single, nseg)
 
 
 def _topology_needed(length, single, l_min, l_max, l_curve) -> bool:
-    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths."""
+    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths, plus: a film
+    the caller blocked (single 3) that collapses below COLLAPSE x l_min is handed back too
+    (the block was wrong: that topology has no rest state with the film)."""
     return bool(
         np.any(
             (length > l_max)
-            | ((length < l_min) & (single != 2))
+            | ((length < l_min) & (single <= 1))
+            | ((single == 3) & (length < COLLAPSE * l_min))
             | ((single != 0) & (length > l_curve))
         )
     )
@@ -81,7 +86,8 @@ def needs_topology(
     """True if the mesh needs remeshing or a T1 before (or instead of) more relaxation: a
     segment longer than l_max, a segment shorter than l_min in a film of several segments, a
     one-segment film between two free vertices shorter than l_min, or (curved films) a
-    one-segment film longer than l_curve. ``blocked``: film indices whose T1 was refused."""
+    one-segment film longer than l_curve. ``blocked``: film indices whose T1 was refused (they
+    may stay shorter than l_min, down to COLLAPSE x l_min)."""
     if foam.n_segments == 0:
         return False
     d = foam.seg_vectors()
@@ -94,7 +100,8 @@ def needs_topology(
 class _Model:
     """Everything about one call that the connectivity fixes: DOF classes, per-segment
     constants, the energy case. Arrays: S segments, P points, B bubbles, C exchange
-    components (D_m > 0)."""
+    components (D_m > 0), n DOFs. ``dof`` (P, 2) maps each point's basis vectors to DOF
+    indices (-1: none); the per-state basis vectors are ``_State.basis`` (P, 2, 2)."""
 
     def __init__(self, foam: Foam, settings: Settings, blocked):
 
@@ -294,7 +301,8 @@ class _Model:
         return g
 
     def area_jacobian(self, d) -> sp.csr_matrix:
-        """(2P, B) sparse: column b is grad A_b (the variational 0.5 rot(segment) per end)."""
+        """(2P, B) sparse: column b is grad A_b (the variational 0.5 rot(segment) per end).
+        Full-space reference (tests); the solver assembles ``area_jacobian_r``."""
         a2, b2 = 2 * self.a, 2 * self.b
         hx, hy = 0.5 * d[:, 1], -0.5 * d[:, 0]
         rows, cols, vals = [], [], []
@@ -311,7 +319,8 @@ class _Model:
         )
 
     def length_gradients(self, d, length) -> sp.csr_matrix:
-        """(2P, C) sparse: column c is the gradient of component c's total length."""
+        """(2P, C) sparse: column c is the gradient of component c's total length.
+        Full-space reference (tests); the solver assembles ``length_gradients_r``."""
         ux, uy = d[:, 0] / length, d[:, 1] / length
         a2, b2 = 2 * self.a, 2 * self.b
         rows = np.concatenate([a2, a2 + 1, b2, b2 + 1])
@@ -321,7 +330,9 @@ class _Model:
 
     def hessian(self, d, length, gam, f2, area_w) -> sp.csr_matrix:
         """(2P, 2P) sparse Hessian: per segment gamma d2l/dx2 + F'' (dl/dx)(dl/dx)^T, plus
-        sum_b area_w[b] d2A_b/dx2 (constant per-segment blocks of the shoelace formula)."""
+        sum_b area_w[b] d2A_b/dx2 (constant per-segment blocks of the shoelace formula).
+        Full-space reference (tests); the solver assembles ``hessian_r``. Units: gamma_eq /
+        length (film part), pressure (area part)."""
         ux, uy = d[:, 0] / length, d[:, 1] / length
         inv = 1.0 / length
         qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
@@ -726,18 +737,28 @@ class _System:
         self.cols = np.concatenate(cols)
         self.vals = np.concatenate(vals)
         self.rhs = np.concatenate(rhs)
-        self.diag = np.arange(n)
+        # the undamped matrix in CSC once, with explicit diagonal entries on the DOF block so
+        # that every damping only adds to them (no re-sorting per solve)
+        diag = np.arange(n)
+        K = sp.coo_matrix(
+            (
+                np.concatenate([self.vals, np.zeros(n)]),
+                (np.concatenate([self.rows, diag]), np.concatenate([self.cols, diag])),
+            ),
+            shape=(off, off),
+        ).tocsc()
+        K.sum_duplicates()
+        col = np.repeat(np.arange(off), np.diff(K.indptr))
+        self.dpos = np.nonzero((K.indices == col) & (col < n))[0]
+        assert len(self.dpos) == n
+        self.K = K
 
     def solve(self, mu: float):
         """(n,) the step for damping mu (x the mean stiffness), or None."""
         n = self.n
-        K = sp.csc_matrix(
-            (
-                np.concatenate([self.vals, np.full(n, mu * self.scale)]),
-                (np.concatenate([self.rows, self.diag]), np.concatenate([self.cols, self.diag])),
-            ),
-            shape=(self.size, self.size),
-        )
+        data = self.K.data.copy()
+        data[self.dpos] += mu * self.scale
+        K = sp.csc_matrix((data, self.K.indices, self.K.indptr), shape=self.K.shape)
         try:
             sol = splu(K, **LU_OPTIONS).solve(self.rhs)
         except RuntimeError:
@@ -748,7 +769,7 @@ class _System:
 
 
 def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dict:
-    if model.case == "uniform":
+    if model.case == "uniform" and status != UNSUPPORTED:
         # one concentration per exchange component: m_s = (M_c / L_c) l_s, total exact
         m = model.comp_mass[model.comp] / st.L[model.comp] * st.l
         for c in range(model.n_comp):
@@ -825,7 +846,9 @@ def equilibrate(
                 "the last accepted iterate"
             )
         system = _System(model, st)
-        noise = NOISE * max(abs(model.film_energy(st.l)), 1e-300)
+        # rounding of the merit change: relative to the film energy's terms (sum gamma0 l, not
+        # W, which is ~0 when E_hat = 1) and to the gas terms C_b (dA/A is rounded to ~1e-15)
+        noise = NOISE * float(np.sum(model.gamma0 * st.l)) + NOISE_GAS * float(np.sum(model.gas_c))
         rejects = 0
         fits = 0
         while True:
@@ -885,8 +908,8 @@ def equilibrate(
         it += 1
         pos, st, res = trial, new, new_res
         foam.pos[:] = pos
-        if ratio > 0.75:
-            mu = max(mu * 0.1, MU_FLOOR)
+        if ratio > 0.75 and big <= 0.5 * max_move:
+            mu = max(mu * 0.1, MU_FLOOR)  # a good model and a step well inside the radius
         elif ratio < 0.25:
             mu = mu * 4.0
         if _topology_needed(st.l, model.single, model.l_min, model.l_max, model.l_curve):
