@@ -69,7 +69,7 @@ def relaxed_foam(n: int = 40, seed: int = 3, until: float = 1e-4, relax_time: fl
     foam, report = voronoi(n, seed=seed, area=0.09)
     s = base_settings()
     if relax_time is None:
-        dynamics.relax(foam, s, until=until)
+        dynamics.relax(foam, s, until=until, method="speed")
     else:
         dynamics.relax(foam, s, time=relax_time)
     return foam, report

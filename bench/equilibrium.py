@@ -98,7 +98,7 @@ def near_rest(n):
     """The dynamics (gas pressure: under exact pressure `relax until` never settles, issue 7)
     to speed 1e-2: the topology a raw Voronoi foam coarsens to, near rest."""
     foam, _ = voronoi(n, seed=1, area=0.03)
-    dynamics.relax(foam, Settings(E_hat=0.0, pressure="gas"), until=1e-2)
+    dynamics.relax(foam, Settings(E_hat=0.0, pressure="gas"), until=1e-2, method="speed")
     return foam
 
 

@@ -264,8 +264,8 @@ def test_exchange_gives_one_tension_and_the_plain_modulus():
 def voronoi_near_rest():
     """A 16-bubble Voronoi foam with fine segments, relaxed by the dynamics to speed 1e-2."""
     foam, _ = voronoi(16, seed=5, area=0.09)
-    s = Settings(E_hat=0.0, l_min=0.008, l_max=0.03)
-    dynamics.relax(foam, s, until=1e-2)
+    s = Settings(E_hat=0.0, l_min=0.008, l_max=0.03, integrator="explicit")
+    dynamics.relax(foam, s, until=1e-2, method="speed")
     return foam
 
 

@@ -138,6 +138,8 @@ class _Run:
         # films longer than this always have an interior point (can curve)
         self.l_curve = CURVE_FACTOR * settings.l_min if settings.curved_films else math.inf
         self.blocked: set[int] = set()
+        self.gained: set | None = None  # during an equilibrium: bubble pairs its T1s joined
+        self.undo: set[int] = set()
         self.t1_new: list = []
         self.splits = 0
         self.merges = 0
@@ -191,9 +193,24 @@ class _Run:
                 self.blocked.add(f)
                 changed = True
                 continue
+            if self.gained is not None:
+                # within one equilibrium, a T1 that would undo one made during it is refused:
+                # near a T1 both topologies may want the film shorter than l_min, and the swaps
+                # would never end. Unless the kept film collapses (then the undo is real).
+                pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
+                length = topology.segment_lengths(foam, [foam.film_start[f]])[0]
+                collapsed = f in self.undo and length < minimize.COLLAPSE * s.l_min
+                if pair in self.gained and not collapsed:
+                    self.blocked.add(f)
+                    self.undo.add(f)
+                    changed = True
+                    continue
+                self.undo.discard(f)
             event = topology.t1(foam, f, T1_LENGTH_FACTOR * s.l_min)
             foam.t1_log.append(event)
             self.t1_new.append(event)
+            if self.gained is not None:
+                self.gained.add(frozenset(event.gained))
             changed = True
         # a film that grew past l_min is no longer blocked
         if self.blocked:
@@ -670,6 +687,7 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
     rounds = iterations = bursts = 0
     residual = math.inf
     note = None
+    run.gained, run.undo = set(), set()
     while True:
         if run.interrupt is not None and run.interrupt.is_set():
             raise FrothInterrupted(
