@@ -97,7 +97,7 @@ _reg("dt_max", "float", 1e-4, "upper bound on the automatic time step", positive
 _reg(
     "integrator",
     "choice",
-    "explicit",
+    "rkc",
     "time stepping: rkc (stabilised Runge-Kutta-Chebyshev, step chosen by accuracy) or "
     "explicit (the paper's forward Euler, step chosen by stability)",
     choices=("rkc", "explicit"),
@@ -133,8 +133,8 @@ _reg(
 _reg(
     "relax_tol",
     "float",
-    1e-3,
-    "speed below which relax until/quasi-static shear stop",
+    1e-10,
+    "force residual (units of gamma_eq) at which bare relax and quasi-static shear stop",
     positive=True,
 )
 _reg("max_time", "float", 1e4, "longest simulated time any single relax may take", positive=True)

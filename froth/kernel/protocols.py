@@ -30,119 +30,36 @@ from __future__ import annotations
 import math
 import sys
 import time as _time
-from dataclasses import dataclass
 
 import numpy as np
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
-from froth.kernel import rkc, step, topology
+from froth.kernel import minimize, rkc, step, topology
+from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
+    CURVE_FACTOR,
+    Limits,
+    d_m,
+    gas_constants,
+    gas_rate,
+    stability_limits,
+)
 from froth.mesh.foam import Foam
-from froth.mesh.geometry import bubble_areas, energy, mean_area, seg_tensions, stress
+from froth.mesh.geometry import bubble_areas, energy, mean_area, stress
 from froth.record import COLUMNS
 from froth.settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
+EQUILIBRIUM_BURST = 0.02  # time the dynamics runs where Newton stalls, before Newton again
+EQUILIBRIUM_ROUNDS = 500  # Newton solves (with mesh upkeep between) before giving up
 RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
 RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
+RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
+RKC_RESTART_STEP = 1e-4  # the step an RKC run restarts from after a T1
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
-CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
-
-
-@dataclass
-class Limits:
-    """Forward-Euler stability limits on dt for the current foam and settings."""
-
-    curvature: float
-    surfactant: float
-    gas: float
-    exchange: float
-
-    def items(self) -> list[tuple[str, float]]:
-        return [
-            ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
-            ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
-            ("gas stiffness (2 / fastest area-mode rate)", self.gas),
-            ("vertex exchange (Eq. 5: 2 l_min / 3 D_m E_hat gamma_eq pairwise)", self.exchange),
-        ]
-
-    def binding(self) -> tuple[str, float]:
-        return min(self.items(), key=lambda kv: kv[1])
-
-
-def d_m(foam: Foam, settings: Settings) -> float:
-    """D_m: the setting, or auto = Gamma_eq / (mu sqrt(A_av)) (the paper's definition with the
-    bubble size as the reference length)."""
-    if settings.D_m != "auto":
-        return float(settings.D_m)
-    a_av = mean_area(foam)
-    length = math.sqrt(a_av) if math.isfinite(a_av) else 1.0
-    return 1.0 / (settings.mu_hat * settings.get("lambda") * length)
-
-
-def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
-    """(B,) C_b with P_b = C_b / A_b."""
-    if foam.n_bubbles == 0:
-        return np.zeros(0)
-    a_av = mean_area(foam)
-    return settings.C_w * foam.target_area / a_av
-
-
-def stability_limits(foam: Foam, settings: Settings) -> Limits:
-    lam = settings.get("lambda")
-    mu = settings.mu_hat * lam
-    E = settings.E_hat
-    l_min = settings.l_min
-    inf = math.inf
-    gamma = seg_tensions(foam, E) if foam.n_segments else np.ones(1)
-    gmax = max(float(np.max(gamma)), float(np.max(foam.film_tension, initial=1.0)))
-    g0 = float(np.max(foam.film_tension, initial=1.0))
-    curvature = lam * l_min**2 / (2 * gmax)
-    surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
-    dm = d_m(foam, settings)
-    # pairwise: rate 3 c, c = D_m E gamma_eq / l; cyclic: eigenvalues c (1.5 +- 0.87i), Euler
-    # stable for dt < 2 Re / |lambda|^2 = 1 / c
-    c_ex = dm * E * g0 / l_min
-    if E > 0 and dm > 0:
-        exchange = 2.0 / (3.0 * c_ex) if settings.exchange == "pairwise" else 1.0 / c_ex
-    else:
-        exchange = inf
-    gas = inf
-    if foam.n_bubbles and settings.pressure == "gas":
-        rate = gas_rate(foam, settings)
-        gas = 2.0 / rate if rate > 0 else inf
-    return Limits(curvature, surfactant, gas, exchange)
-
-
-def gas_rate(foam: Foam, settings: Settings) -> float:
-    """The fastest decay rate of an area perturbation under the gas law, from the actual mesh
-    (power iteration; 1.05 x the estimate, which converges from below). For one bubble with
-    every film point free it is C_b perimeter / (lambda A^2), the step limit 2/r being
-    2 lambda A^2/(C_w perimeter); neighbours couple (up to ~2x), and films without interior
-    points soften it."""
-    areas = np.abs(bubble_areas(foam))
-    stiffness = gas_constants(foam, settings) / areas**2
-    seg_film = foam.seg_film()
-    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    rate = step.gas_rate_max(
-        foam.pos,
-        foam.seg_a,
-        foam.seg_b,
-        foam.seg_wrap,
-        foam.film_left[seg_film],
-        foam.film_right[seg_film],
-        foam.is_vertex,
-        foam.fixed,
-        periods,
-        stiffness,
-        float(settings.get("lambda")),
-        bool(settings.vertex_pressure),
-        60,
-    )
-    return 1.05 * float(rate)
 
 
 def vertex_rings(foam: Foam) -> np.ndarray:
@@ -165,6 +82,16 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     """The step to use and a sentence saying why. A user-set dt above a limit is refused."""
     limits = stability_limits(foam, settings)
     name, value = limits.binding()
+    if settings.integrator == "rkc":
+        # stable at any step: the stages follow the stiffness, the accuracy picks the step
+        if settings.dt == "auto":
+            return min(settings.dt_max, settings.safety * value), (
+                f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}; the "
+                f"stiffest explicit limit, {name} = {value:.3g}, sets the stages"
+            )
+        return float(settings.dt), (
+            f"dt = {float(settings.dt):.3g} (set; RKC stages follow the {name} limit {value:.3g})"
+        )
     if settings.dt == "auto":
         dt = min(settings.dt_max, settings.safety * value)
         if dt == settings.dt_max:
@@ -211,6 +138,8 @@ class _Run:
         # films longer than this always have an interior point (can curve)
         self.l_curve = CURVE_FACTOR * settings.l_min if settings.curved_films else math.inf
         self.blocked: set[int] = set()
+        self.gained: set | None = None  # during an equilibrium: bubble pairs its T1s joined
+        self.undo: set[int] = set()
         self.t1_new: list = []
         self.splits = 0
         self.merges = 0
@@ -264,9 +193,24 @@ class _Run:
                 self.blocked.add(f)
                 changed = True
                 continue
+            if self.gained is not None:
+                # within one equilibrium, a T1 that would undo one made during it is refused:
+                # near a T1 both topologies may want the film shorter than l_min, and the swaps
+                # would never end. Unless the kept film collapses (then the undo is real).
+                pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
+                length = topology.segment_lengths(foam, [foam.film_start[f]])[0]
+                collapsed = f in self.undo and length < minimize.COLLAPSE * s.l_min
+                if pair in self.gained and not collapsed:
+                    self.blocked.add(f)
+                    self.undo.add(f)
+                    changed = True
+                    continue
+                self.undo.discard(f)
             event = topology.t1(foam, f, T1_LENGTH_FACTOR * s.l_min)
             foam.t1_log.append(event)
             self.t1_new.append(event)
+            if self.gained is not None:
+                self.gained.add(frozenset(event.gained))
             changed = True
         # a film that grew past l_min is no longer blocked
         if self.blocked:
@@ -448,6 +392,8 @@ class _Run:
             float(self.box_area),
         )
         fixed_dt = s.dt != "auto"
+        if not hasattr(self, "rkc_stats"):
+            self.rkc_stats = np.zeros(6, np.int64)
         accuracy = math.inf if fixed_dt else float(s.accuracy)
         h = float(s.dt) if fixed_dt else getattr(self, "h_next", 1e-4)
         # the largest strain one step may take: the recorded series resolves the stress-strain
@@ -459,7 +405,14 @@ class _Run:
         len_scale = float(s.l_min)
         stuck = 0
         settled = False
-        self._progress_open(0)
+        # the kernel records every step; the series the user gets is sampled evenly in time,
+        # every record_every x dt_max (the explicit scheme's default spacing), by linear
+        # interpolation between steps: an evenly sampled series is what modulus, yield and
+        # moduli fit (rows bunched around T1s, where the steps are short, would bias them)
+        self._record_dt = float(s.record_every) * float(s.dt_max)
+        self._next_record = foam.time
+        self._last_row = None
+        self._progress_open(float(duration), unit="time")
         try:
             while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
                 if self.interrupt is not None and self.interrupt.is_set():
@@ -467,9 +420,7 @@ class _Run:
                         f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam "
                         "is intact (last completed step)"
                     )
-                rho_gas = 0.0
-                if self.pressure_mode == 1:
-                    rho_gas = RKC_GAS_SAFETY * gas_rate(foam, s)
+                rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = rkc.Mesh(
                     foam.seg_a,
                     foam.seg_b,
@@ -490,6 +441,7 @@ class _Run:
                 )
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
                 periods = self.periods.copy()
+                t_start_chunk = foam.time
                 out = rkc.run_rkc(
                     mesh,
                     prm,
@@ -510,8 +462,16 @@ class _Run:
                     rows,
                     float(len(foam.t1_log)),
                     record,
+                    self.rkc_stats,
                 )
-                steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out
+                steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
+                    :11
+                ]
+                new_mesh, foam.pos, foam.seg_mass, n_split, n_merge = out[11:]
+                if n_split or n_merge:
+                    self._adopt(new_mesh)
+                    self.splits += n_split
+                    self.merges += n_merge
                 if fixed_dt:
                     h = float(s.dt)
                 self.h_next = h
@@ -527,15 +487,20 @@ class _Run:
                     self.dt_last = h
                     self.dt_min = min(getattr(self, "dt_min", h), h)
                     self.stages_max = max(getattr(self, "stages_max", 0), stages)
-                for r in rows[:nrows]:
-                    self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
+                self._resample(rows[:nrows])
+                self._progress(t_new - t_start_chunk)
                 if status == step.SETTLED:
                     settled = True
                     break
                 if status == step.BLOWUP:
                     self._blowup(vmax, h)
                 if status == step.TOPOLOGY:
+                    t1_before = len(foam.t1_log)
                     changed = self._topology()
+                    if len(foam.t1_log) > t1_before and not fixed_dt:
+                        # a T1 is a discontinuity: start again from a small step (the
+                        # controller grows it by up to 10x a step once the transient is resolved)
+                        h = min(h, RKC_RESTART_STEP)
                     stuck = stuck + 1 if steps == 0 else 0
                     if stuck > 20 or (steps == 0 and not changed and stuck > 2):
                         raise StabilityError(
@@ -551,6 +516,53 @@ class _Run:
         if self.recorder is not None:
             self.recorder.row(self._state_row())
         return settled
+
+    def _resample(self, raw: np.ndarray) -> None:
+        """Feed the recorder rows at t = t0 + k record_dt, interpolated linearly in time between
+        the kernel's per-step rows (the T1 count is taken from the earlier row: it is a count)."""
+        if self.recorder is None:
+            return
+        col_t, col_t1 = ROW_KEYS.index("t"), ROW_KEYS.index("t1")
+        for r in raw:
+            prev = self._last_row
+            while self._next_record <= r[col_t] + 1e-12 * max(1.0, abs(r[col_t])):
+                t = self._next_record
+                if prev is None or r[col_t] - prev[col_t] <= 0.0 or t >= r[col_t]:
+                    out = r.copy()
+                else:
+                    a = (t - prev[col_t]) / (r[col_t] - prev[col_t])
+                    out = prev + a * (r - prev)
+                    out[col_t1] = prev[col_t1]
+                out[col_t] = t
+                self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in out), strict=True)))
+                self._next_record += self._record_dt
+            self._last_row = r.copy()
+
+    def _adopt(self, mesh) -> None:
+        """Take the connectivity of a mesh the RKC kernel remeshed (films and bubbles keep
+        their indices; points and segments are new)."""
+        foam = self.foam
+        foam.seg_a, foam.seg_b, foam.seg_wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
+        foam.film_start, foam.is_vertex, foam.fixed = mesh.film_start, mesh.is_vertex, mesh.fixed
+        self.seg_gamma0, self.seg_left, self.seg_right = (
+            mesh.seg_gamma0,
+            mesh.seg_left,
+            mesh.seg_right,
+        )
+        self.seg_single = mesh.seg_single
+
+    def _gas_rho(self) -> float:
+        """The gas modes' rate for RKC's stage count, re-measured on the mesh when the time or
+        the number of points has moved on (it changes slowly: areas are nearly fixed)."""
+        foam = self.foam
+        last = getattr(self, "_gas_at", None)
+        if (
+            last is None
+            or foam.time - last[0] > RKC_GAS_RECHECK
+            or abs(foam.n_points - last[1]) > 0.05 * last[1]
+        ):
+            self._gas_at = (foam.time, foam.n_points, RKC_GAS_SAFETY * gas_rate(foam, self.s))
+        return self._gas_at[2]
 
     def _state_row(self) -> dict:
         """A record row of the current state (the kernel records at the start of steps)."""
@@ -599,13 +611,17 @@ class _Run:
         )
 
     # progress --------------------------------------------------------------------
-    def _progress_open(self, nsteps: int) -> None:
-        if not self.s.progress or not sys.stderr.isatty() or nsteps < 2 * CHUNK:
+    def _progress_open(self, nsteps: float, unit: str = "step") -> None:
+        """A progress bar on a terminal for a long run: in steps (explicit) or in simulated
+        time (rkc, whose steps are not known in advance)."""
+        if not self.s.progress or not sys.stderr.isatty():
             return
-        from tqdm import tqdm
+        if unit == "step" and nsteps < 2 * CHUNK:
+            return
+        from tqdm import tqdm  # optional at run time: only a terminal needs it
 
         self._bar = tqdm(
-            total=nsteps, desc=self.label, unit="step", delay=2.0, file=sys.stderr, leave=False
+            total=nsteps, desc=self.label, unit=unit, delay=2.0, file=sys.stderr, leave=False
         )
 
     def _progress(self, steps: int) -> None:
@@ -632,7 +648,23 @@ class _Run:
             "merges": self.merges,
             "worst_area_error": float(self.worst_area),
             "wall_time": _time.perf_counter() - self.started,
+            "integrator": self.s.integrator,
         }
+        if self.s.integrator == "rkc":
+            out["evaluations"] = int(getattr(self, "evaluations", 0))
+            out["stages_max"] = int(getattr(self, "stages_max", 0))
+            st = getattr(self, "rkc_stats", np.zeros(6, np.int64))
+            out["step_set_by"] = {
+                "error": int(st[0]),
+                "shrink": int(st[1]),
+                "dt_max": int(st[2]),
+                "rejected": int(st[3]),
+                "accepted_by_positions": int(st[4]),
+                "accepted_by_stress": int(st[5]),
+            }
+            out["accuracy"] = float(self.s.accuracy)
+            # the largest accepted local error estimate, as a fraction of the target
+            out["error_estimate"] = float(getattr(self, "err_max", 0.0)) * float(self.s.accuracy)
         out.update(extra)
         return out
 
@@ -642,11 +674,84 @@ def _check_mesh(foam: Foam) -> None:
         raise FrothError("there is no foam to evolve: load or generate one first")
 
 
+def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
+    """Bring the foam to rest by minimisation (froth.kernel.minimize: Newton on the
+    constrained energy), keeping the mesh up between Newton solves (splits, merges, T1s) until
+    the force residual is below ``tol`` (units of gamma_eq) on a mesh that needs no change.
+
+    Where Newton stalls (far from any minimum: a raw Voronoi foam) the dynamics runs for a
+    short burst and Newton starts again; where no energy describes the rest state
+    (vertex_pressure off, or per-film tensions with exchange), the dynamics runs until the
+    fastest point is slower than tol (at most max_time), as the paper's scheme would."""
+    foam, s = run.foam, run.s
+    rounds = iterations = bursts = 0
+    residual = math.inf
+    note = None
+    run.gained, run.undo = set(), set()
+    while True:
+        if run.interrupt is not None and run.interrupt.is_set():
+            raise FrothInterrupted(
+                f"interrupted while equilibrating (residual {residual:.3g}); the foam is intact"
+            )
+        rounds += 1
+        out = minimize.equilibrate(foam, s, tol, interrupt=run.interrupt, blocked=run.blocked)
+        iterations += int(out["iterations"])
+        residual = float(out["residual"])
+        status = out["status"]
+        if status == minimize.CONVERGED:
+            if len(out["pressures"]) == len(run.pressure):
+                run.pressure = np.asarray(out["pressures"], dtype=float)
+            if not run._topology():
+                break  # at rest on a mesh that needs nothing: done
+        elif status == minimize.TOPOLOGY:
+            run._topology()
+        elif status == minimize.UNSUPPORTED:
+            note = f"no energy describes this rest state ({out['reason']}): relaxed in time"
+            settled = run.run(float(s.max_time), dt, tol=tol)
+            if not settled:
+                note += f"; stopped at max_time = {s.max_time:g} before settling"
+            if run.recorder is not None:
+                pass  # run.run recorded the series
+            return {"settled": settled, "method": "dynamics", "note": note}
+        else:  # stalled: let the dynamics carry the foam nearer a minimum, then Newton again
+            bursts += 1
+            run.run(EQUILIBRIUM_BURST, dt)
+        if rounds >= EQUILIBRIUM_ROUNDS:
+            note = (
+                f"stopped after {rounds} rounds of Newton and mesh upkeep (residual "
+                f"{residual:.3g}, asked {tol:g}): the mesh keeps changing"
+            )
+            break
+    if run.recorder is not None:
+        run.recorder.row(run._state_row())
+    found = {
+        "settled": residual < tol and note is None,
+        "method": "newton",
+        "residual": residual,
+        "newton_iterations": iterations,
+        "rounds": rounds,
+        "dynamics_bursts": bursts,
+    }
+    if note:
+        found["note"] = note
+    return found
+
+
 def relax(
-    foam: Foam, settings: Settings, time=None, until=None, *, recorder=None, interrupt=None
+    foam: Foam,
+    settings: Settings,
+    time=None,
+    until=None,
+    *,
+    recorder=None,
+    interrupt=None,
+    method: str = "newton",
 ) -> dict:
-    """Evolve without strain for a time ``time``, or until the fastest point is slower than
-    ``until`` (at most settings.max_time)."""
+    """Evolve without strain for a time ``time``, or to rest: with ``until`` the equilibrium
+    is solved for (method "newton": force residual below ``until``, in gamma_eq) or, with
+    method "speed", the dynamics runs until the fastest point is slower than ``until`` (at most
+    settings.max_time) — the rule of froth before the minimiser, which the paper scripts'
+    starting-foam recipe keeps."""
     _check_mesh(foam)
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
@@ -660,12 +765,16 @@ def relax(
         return run.summary("relax", dt, why)
     if not until > 0:
         raise FrothError(f"relax until needs a positive tolerance, not {until}")
-    settled = run.run(float(settings.max_time), dt, tol=float(until))
-    if not settled:
-        sys.stderr.write(
-            f"froth: relax until {until:g} stopped at max_time = {settings.max_time:g} before settling\n"
-        )
-    return run.summary("relax", dt, why, settled=settled)
+    if method == "speed":
+        settled = run.run(float(settings.max_time), dt, tol=float(until))
+        found = {"settled": settled, "method": "dynamics"}
+        if not settled:
+            found["note"] = f"stopped at max_time = {settings.max_time:g} before settling"
+        return run.summary("relax", dt, why, **found)
+    if method != "newton":
+        raise FrothError(f"relax method is newton or speed, not {method!r}")
+    found = _equilibrium(run, float(until), dt)
+    return run.summary("relax", dt, why, **found)
 
 
 def shear(
@@ -686,8 +795,8 @@ def shear(
         run = _Run(foam, settings, recorder, interrupt, "shear")
         run._topology()
         dt, why = choose_dt(foam, settings)
-        settled = run.run(float(settings.max_time), dt, tol=float(settings.relax_tol))
-        return run.summary("shear", dt, why, settled=settled, quasi_static=True)
+        found = _equilibrium(run, float(settings.relax_tol), dt)
+        return run.summary("shear", dt, why, quasi_static=True, **found)
     rate = float(rate)
     if not rate > 0:
         raise FrothError(f"shear rate must be positive, not {rate}")
