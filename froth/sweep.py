@@ -47,6 +47,7 @@ IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 TAIL = ("wall_time", "status", "message", "run_key")  # the last columns of every row
 HARD_GRACE = 10.0  # seconds past 2 x timeout before a silent run's worker is killed
 POLL = 0.5  # seconds between checks for hung runs
+WATCH = 0.5  # seconds between a worker's checks that its sweep is still there
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
@@ -304,12 +305,14 @@ def execute(
 _STARTED = None  # in a local worker: the queue on which it says which run it starts
 
 
-def _worker_init(started=None) -> None:
+def _worker_init(started=None, owner: int | None = None) -> None:
     """Warm a fresh worker (imports, grammar, compiled kernels), so that the first run's
     wall time is like the others'. Failures here are not fatal: runs report them.
-    ``started`` is a queue for ``_pool_execute`` to report the start of each run."""
+    ``started`` is a queue for ``_pool_execute`` to report the start of each run; the
+    worker ends itself when the sweep process ``owner`` is gone."""
     global _STARTED
     _STARTED = started
+    _die_with(owner)
     import warnings
 
     warnings.simplefilter("ignore")  # as in the CLI: no Python warning reaches the terminal
@@ -317,6 +320,35 @@ def _worker_init(started=None) -> None:
         execute("honeycomb 2 2\nrelax 0.0002\nstress")
     except Exception:  # noqa: BLE001
         pass
+
+
+def _die_with(owner: int | None) -> None:
+    """End this worker soon after the sweep process ``owner`` ends, however it ends (a sweep
+    killed by SIGKILL would otherwise orphan its workers, ~480 MB each): a daemon thread
+    checks every WATCH seconds."""
+    if not owner or owner == os.getpid():
+        return
+
+    def gone() -> bool:
+        try:
+            os.kill(owner, 0)
+        except ProcessLookupError:
+            return True
+        except OSError:
+            return False
+        try:  # a killed sweep its parent has not yet reaped is a zombie: gone too
+            with open(f"/proc/{owner}/stat", "rb") as f:
+                return f.read().rsplit(b")", 1)[1].split()[0] in (b"Z", b"X")
+        except (OSError, IndexError):
+            return False
+
+    def watch() -> None:
+        while True:
+            time.sleep(WATCH)
+            if gone():
+                os._exit(1)
+
+    threading.Thread(target=watch, name="froth-sweep-watch", daemon=True).start()
 
 
 def _pool_execute(key: str, *args) -> dict:
@@ -518,7 +550,10 @@ class _Backend:
 
     def _pool(self, n: int) -> cf.ProcessPoolExecutor:
         return cf.ProcessPoolExecutor(
-            max_workers=n, mp_context=self.ctx, initializer=_worker_init, initargs=(self.started,)
+            max_workers=n,
+            mp_context=self.ctx,
+            initializer=_worker_init,
+            initargs=(self.started, os.getpid()),
         )
 
     def started_keys(self) -> list[str]:
@@ -877,6 +912,8 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
         code = exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
         return EXIT_USER if code == 2 else code
+    if not args.debug:  # the workers and multiprocessing's helpers too: no Python warnings
+        os.environ["PYTHONWARNINGS"] = "ignore"
     caught: list[int] = []
 
     def on_term(signum, frame):  # SIGTERM stops the sweep as Ctrl-C does: workers ended

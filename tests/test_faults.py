@@ -267,8 +267,9 @@ def test_a_closed_pipe_ends_the_run_with_exit_1_and_no_traceback(tmp_path):
         )
         proc.stdout.readline()  # `| head -1`
         proc.stdout.close()
-        err = proc.stderr.read()
-        assert proc.wait(timeout=120) == 1, err
+        proc.stdout = None
+        err = proc.communicate(timeout=120)[1]
+        assert proc.returncode == 1, err
         clean(err)
         assert "broken pipe" in err and "<stdout>" in err
         assert "not reached" not in err
@@ -304,8 +305,8 @@ def test_a_signal_stops_a_long_relax_with_its_exit_code_and_a_whole_csv(tmp_path
     wait_for_rows(tmp_path / "r.csv", proc)
     started = time.monotonic()
     proc.send_signal(sig)
-    err = proc.stderr.read()
-    assert proc.wait(timeout=60) == code, err
+    err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == code, err
     assert time.monotonic() - started < 10, "stopped promptly"
     clean(err)
     assert "interrupted at t =" in err
@@ -336,21 +337,36 @@ def test_a_second_sweep_on_a_locked_csv_refuses_and_drops_no_rows(tmp_path):
     assert not list(tmp_path.glob(".*.lock"))
 
 
-def _children(pid: int) -> set[int]:
-    out = set()
+def _descendants(pid: int) -> set[int]:
+    parents: dict[int, int] = {}
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
             try:
                 fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
             except OSError:
                 continue
-            if int(fields[1]) == pid:
-                out.add(int(d.name))
+            if fields[0] != "Z":
+                parents[int(d.name)] = int(fields[1])
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        kids = {c for c, pp in parents.items() if pp == p}
+        todo.extend(kids - out)
+        out |= kids
     return out
 
 
+def _alive(pid: int) -> bool:
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return False
+    return fields[0] != "Z"
+
+
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
-def test_sigterm_ends_a_sweep_and_its_workers_with_143(tmp_path):
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGKILL, -9)])
+def test_killing_a_sweep_ends_its_workers(tmp_path, sig, code):
     (tmp_path / "t.froth").write_text("voronoi 64 seed {seed} area 0.09\nrelax {T}\n")
     proc = subprocess.Popen(
         [
@@ -375,23 +391,21 @@ def test_sigterm_ends_a_sweep_and_its_workers_with_143(tmp_path):
     )
     end = time.monotonic() + 120
     workers: set[int] = set()
-    while time.monotonic() < end and not workers:
+    while time.monotonic() < end and len(workers) < 4:  # tracker, forkserver, 2 workers
         time.sleep(0.5)
-        workers = _children(proc.pid)
-    assert workers, "the sweep started its workers"
+        workers = _descendants(proc.pid)
+    assert len(workers) >= 4, f"the sweep started its workers: {workers}"
     time.sleep(2)
-    proc.send_signal(signal.SIGTERM)
-    err = proc.stderr.read()
-    assert proc.wait(timeout=60) == 143, err
+    proc.send_signal(sig)
+    status = proc.wait(timeout=60)
+    # stderr ends when the last worker holding it has ended (or this times out: orphans)
+    err = proc.communicate(timeout=60)[1]
+    assert status == code, err
     clean(err)
-    time.sleep(1)
-    alive = [
-        w
-        for w in workers
-        if Path(f"/proc/{w}").exists()
-        and "Z" not in (Path(f"/proc/{w}/stat").read_text().rsplit(")", 1)[1].split()[:1])
-    ]
-    assert not alive, f"orphaned workers {alive}"
+    end = time.monotonic() + 10
+    while time.monotonic() < end and any(_alive(w) for w in workers):
+        time.sleep(0.2)
+    assert not [w for w in workers if _alive(w)], "no orphaned workers"
 
 
 # ====================================================================== values at the door
