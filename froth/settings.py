@@ -109,7 +109,6 @@ _reg(
     "target relative error of the recorded stress from time stepping (rkc with dt auto)",
     positive=True,
 )
-_reg("rate", "float", 1.0, "shear rate used when a shear command gives none", positive=True)
 _reg(
     "exchange",
     "choice",
@@ -164,7 +163,6 @@ _MAXIMUM: dict[str, tuple[float, bool]] = {
     "dt": (1e3, False),
     "dt_max": (1e3, False),
     "accuracy": (1.0, True),
-    "rate": (1e6, False),
     "relax_tol": (1e6, False),
     "max_time": (1e9, False),
     "safety": (1.0, False),

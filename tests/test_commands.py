@@ -286,9 +286,11 @@ def test_set_every_registered_setting(quiet):
 
 def test_set_word_values_and_expressions(quiet):
     q = quiet()
-    q.run("set dt 1e-5; set pressure EXACT; set progress off; c = 25; set C_w 2*c; set rate 3")
+    q.run(
+        "set dt 1e-5; set pressure EXACT; set progress off; c = 25; set C_w 2*c; set accuracy c/1e4"
+    )
     s = q.session.settings
-    assert (s.dt, s.pressure, s.progress, s.C_w, s.rate) == (1e-5, "exact", False, 50.0, 3.0)
+    assert (s.dt, s.pressure, s.progress, s.C_w, s.accuracy) == (1e-5, "exact", False, 50.0, 25e-4)
     q.run("set dt auto")
     assert s.dt == "auto"
 
