@@ -46,6 +46,17 @@ def image_format(path) -> str:
             f"cannot write a picture to {name}: {shown} is not an image format",
             hint="use one of " + ", ".join("." + k for k in sorted(supported)),
         )
+    if ext == "pgf":  # matplotlib's PGF writer runs TeX to measure the text
+        import shutil
+
+        import matplotlib
+
+        tex = str(matplotlib.rcParams.get("pgf.texsystem", "xelatex"))
+        if shutil.which(tex) is None:
+            raise FrothError(
+                f"cannot write a picture to {name}: .pgf needs {tex}, which is not installed",
+                hint="use .pdf or .svg",
+            )
     return ext
 
 
@@ -54,7 +65,10 @@ def _save(fig: Figure, path) -> Figure:
     if path is not None:
         fmt = image_format(path)
         with fileio.atomic_open(path, binary=True) as fh:
-            fig.savefig(fh, dpi=DPI, format=fmt)
+            try:
+                fig.savefig(fh, dpi=DPI, format=fmt)
+            except (RuntimeError, ValueError) as err:  # a writer missing a tool or a library
+                raise FrothError(f"cannot write a picture to {os.fspath(path)}: {err}") from None
     return fig
 
 

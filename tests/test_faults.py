@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import resource
+import shutil
 import signal
 import stat
 import subprocess
@@ -431,6 +432,8 @@ def test_plot_refuses_an_extension_matplotlib_cannot_write(tmp_path):
     r = run_script(tmp_path, FOAM + 'plot "x.bogus"\n')
     user_error(r, "x.bogus", "not an image format", ".png")
     assert not (tmp_path / "x.bogus").exists()
+    if shutil.which("xelatex") is None:  # matplotlib lists .pgf but needs TeX to write it
+        user_error(run_script(tmp_path, FOAM + 'plot "x.pgf"\n'), "needs xelatex")
     r = run_script(tmp_path, FOAM + 'plot "x.svg"\n')
     assert r.returncode == 0 and (tmp_path / "x.svg").read_text().lstrip().startswith("<?xml")
 
