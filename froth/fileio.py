@@ -53,7 +53,10 @@ def write_error(path: str | os.PathLike, err: OSError) -> FrothError:
 
 def resolve(path: str | os.PathLike) -> str:
     """The file a write to ``path`` lands in: symlinks followed, ``~`` expanded."""
-    return os.path.realpath(os.path.expanduser(os.fspath(path)))
+    name = os.fspath(path)
+    if not name.strip():
+        raise FrothError(f"an output needs a file name, not {name!r}")
+    return os.path.realpath(os.path.expanduser(name))
 
 
 def _pid_alive(pid: int) -> bool:

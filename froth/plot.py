@@ -41,9 +41,9 @@ def image_format(path) -> str:
     ext = os.path.splitext(name)[1].lower().lstrip(".")
     supported = FigureCanvasAgg.get_supported_filetypes()
     if ext not in supported:
-        shown = f"'.{ext}'" if ext else "no extension"
+        why = f"'.{ext}' is not an image format" if ext else "the name has no image extension"
         raise FrothError(
-            f"cannot write a picture to {name}: {shown} is not an image format",
+            f"cannot write a picture to {name}: {why}",
             hint="use one of " + ", ".join("." + k for k in sorted(supported)),
         )
     if ext == "pgf":  # matplotlib's PGF writer runs TeX to measure the text
