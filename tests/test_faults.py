@@ -512,3 +512,10 @@ def test_the_in_memory_series_stays_bounded_however_long_the_run(monkeypatch):
     assert len(rec) <= 10_000 and rec.thinned
     assert t[0] == 0.0 and t[-1] > 99_000, "the whole span is kept"
     assert (t[1:] - t[:-1] > 0).all()
+
+
+def test_a_utf8_bom_is_not_part_of_a_script(tmp_path):
+    (tmp_path / "lib.froth").write_bytes(b'\xef\xbb\xbfprint "included"\n')
+    (tmp_path / "s.froth").write_bytes(b'\xef\xbb\xbfinclude "lib.froth"\nprint "ok"\n')
+    r = froth("run", "s.froth", cwd=tmp_path)
+    assert r.returncode == 0 and "included" in r.stdout and "ok" in r.stdout, r.stderr

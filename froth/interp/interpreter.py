@@ -957,7 +957,7 @@ def read_text(
             stat.S_ISBLK(kind) or (stat.S_ISCHR(kind) and not _is_tty(path))
         ):
             raise FrothError(f"cannot read {path}: it is not a regular file", loc)
-        with open(path, encoding="utf-8") as f:
+        with open(path, encoding="utf-8-sig") as f:  # a BOM is not part of the text
             text = f.read(limit + 1)
         if len(text) > limit:
             raise FrothError(
