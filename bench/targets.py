@@ -30,8 +30,10 @@ from froth import analysis  # noqa: E402
 
 
 def timed_run(section, seed, command, **settings):
-    s = _session(**settings)
-    s.load(relaxed(section, seed))
+    s = _session()
+    s.load(relaxed(section, seed))  # a datafile's settings apply on load: set ours after
+    for k, v in settings.items():
+        s.settings.set(k, v)
     t = time.perf_counter()
     out = s.run(command)[-1]
     return time.perf_counter() - t, out, s
@@ -101,6 +103,7 @@ def main(argv=None) -> int:
         # one starting state for all: the relaxed foam brought to rest (Newton, 1e-10)
         s = _session()
         s.load(relaxed("s31", args.seed))
+        s.settings.integrator = "rkc"
         s.run("relax until 1e-10")
         start = str(Path(relaxed("s31", args.seed)).with_name(f"s31_s{args.seed}_rest.froth"))
         s.dump(start)
@@ -114,6 +117,7 @@ def main(argv=None) -> int:
         for rate in (0.01, 0.03, 0.1, 1.0):
             r = _session()
             r.load(start)
+            r.settings.integrator = "rkc"
             t = time.perf_counter()
             r.run(f"shear 0.35 rate {rate}")
             row[f"G_rate_{rate:g}"] = shear_stats(r)["G"]

@@ -63,8 +63,12 @@ def relaxed(section: str, seed: int, l_max: float = 0.12) -> str:
 
 def run(section: str, seed: int, integrator: str, l_max: float = 0.12, strain=5.0, **settings):
     """One run; returns (wall seconds, summary, series)."""
-    s = _session(integrator=integrator, l_max=l_max, l_min=l_max / (0.12 / 0.021), **settings)
-    s.load(relaxed(section, seed, l_max))
+    s = _session()
+    s.load(relaxed(section, seed, l_max))  # a datafile's settings apply on load: set ours after
+    for k, v in dict(
+        integrator=integrator, l_max=l_max, l_min=l_max / (0.12 / 0.021), **settings
+    ).items():
+        s.settings.set(k, v)
     t = time.perf_counter()
     if section == "s31":
         out = s.shear(strain, rate=1.0)

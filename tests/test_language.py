@@ -125,7 +125,7 @@ def test_a_result_not_yet_computed_is_an_error_with_the_command_to_run(tmp_path)
         ("E_hat = 2", "the setting E_hat"),
         ("energy = 2", "the command energy (and the quantity energy)"),
         ("for time = 1 to 3 { print 1 }", "the quantity time"),
-        ("for rate in 1, 2 { print 1 }", "the setting rate"),
+        ("for safety in 1, 2 { print 1 }", "the setting safety"),
         ("procedure p(strain) { print 1 }", "the quantity strain"),
     ],
 )
@@ -138,11 +138,11 @@ def test_a_datafile_parameter_named_like_a_setting_is_an_error_where_used(tmp_pa
     (tmp_path / "p.froth").write_text(
         (Path(__file__).parent / "data" / "bricks.froth")
         .read_text()
-        .replace("parameter W = 2", "parameter W = 2\nparameter rate = 3")
+        .replace("parameter W = 2", "parameter W = 2\nparameter safety = 3")
     )
-    text = 'load "p.froth"\nprint rate\n'
+    text = 'load "p.froth"\nprint safety\n'
     err = error(tmp_path, text)
-    assert "both a variable of this script and the setting rate" in err.message
+    assert "both a variable of this script and the setting safety" in err.message
     assert_caret(err, text, 2, 7)
 
 

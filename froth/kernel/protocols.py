@@ -57,6 +57,7 @@ RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of 
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
 RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
 RKC_RESTART_STEP = 1e-4  # the step an RKC run restarts from after a T1
+RKC_LOCAL_FRACTION = 0.1  # the local error tolerance, as a fraction of the accuracy asked
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
@@ -394,7 +395,9 @@ class _Run:
         fixed_dt = s.dt != "auto"
         if not hasattr(self, "rkc_stats"):
             self.rkc_stats = np.zeros(6, np.int64)
-        accuracy = math.inf if fixed_dt else float(s.accuracy)
+        # the controller's local tolerance: a tenth of the accuracy asked, measured so that
+        # the quantities users fit (G, sigma_M, G', G'') land within it (docs/performance.md)
+        accuracy = math.inf if fixed_dt else RKC_LOCAL_FRACTION * float(s.accuracy)
         h = float(s.dt) if fixed_dt else getattr(self, "h_next", 1e-4)
         # the largest strain one step may take: the recorded series resolves the stress-strain
         # curve at least this finely
@@ -664,7 +667,9 @@ class _Run:
             }
             out["accuracy"] = float(self.s.accuracy)
             # the largest accepted local error estimate, as a fraction of the target
-            out["error_estimate"] = float(getattr(self, "err_max", 0.0)) * float(self.s.accuracy)
+            out["error_estimate"] = (
+                float(getattr(self, "err_max", 0.0)) * RKC_LOCAL_FRACTION * float(self.s.accuracy)
+            )
         out.update(extra)
         return out
 
