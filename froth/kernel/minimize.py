@@ -66,6 +66,20 @@ def _seg_single(foam: Foam, blocked=()) -> np.ndarray:
     return np.repeat(single, nseg)
 
 
+def _swap_needed(length, single, l_min, l_max) -> bool:
+    """Mid-solve, with remeshing deferred to the end: only what must not wait — a film due its
+    T1 (or a blocked one collapsing), or a segment far outside the bounds (below l_min / 4 in a
+    film of several, above 2 l_max)."""
+    return bool(
+        np.any(
+            ((length < l_min) & (single == 1))
+            | ((single == 3) & (length < COLLAPSE * l_min))
+            | ((length < 0.25 * l_min) & (single == 0))
+            | (length > 2.0 * l_max)
+        )
+    )
+
+
 def _topology_needed(length, single, l_min, l_max, l_curve) -> bool:
     """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths, plus: a film
     the caller blocked (single 3) that collapses below COLLAPSE x l_min is handed back too
@@ -799,6 +813,7 @@ def equilibrate(
     max_iter: int = 200,
     interrupt=None,
     blocked=(),
+    defer_remesh: bool = False,
 ) -> dict:
     """Move the foam to mechanical equilibrium with its current connectivity.
 
@@ -812,6 +827,8 @@ def equilibrate(
     foam.pos (P, 2) is updated in place to every accepted iterate (and foam.seg_mass (S,) to one
     concentration per component when D_m > 0). ``tol``: the force residual to reach, in units of
     gamma_eq. ``blocked``: films whose T1 was refused (they may stay shorter than l_min).
+    ``defer_remesh``: mid-solve, stop only for a T1 (or a segment far outside the bounds),
+    leaving splits and merges to the caller after convergence (fewer, larger solves).
     ``interrupt``: a threading.Event; when set, FrothInterrupted is raised with the foam at the
     last accepted iterate.
 
@@ -913,7 +930,11 @@ def equilibrate(
             mu = max(mu * 0.1, MU_FLOOR)  # a good model and a step well inside the radius
         elif ratio < 0.25:
             mu = mu * 4.0
-        if _topology_needed(st.l, model.single, model.l_min, model.l_max, model.l_curve):
+        if defer_remesh:
+            stop = _swap_needed(st.l, model.single, model.l_min, model.l_max)
+        else:
+            stop = _topology_needed(st.l, model.single, model.l_min, model.l_max, model.l_curve)
+        if stop:
             return _finish(model, foam, st, TOPOLOGY, it)
         if res < tol:
             return _finish(model, foam, st, CONVERGED, it)

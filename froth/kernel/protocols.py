@@ -52,6 +52,7 @@ CHUNK = 500  # steps per kernel call: interrupts and progress are seen this ofte
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
 EQUILIBRIUM_BURST = 0.02  # time the dynamics runs where Newton stalls, before Newton again
 EQUILIBRIUM_ROUNDS = 500  # Newton solves (with mesh upkeep between) before giving up
+EQUILIBRIUM_CHURN = 40  # rounds without rest before a dynamics burst
 RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
 RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
@@ -679,6 +680,16 @@ def _check_mesh(foam: Foam) -> None:
         raise FrothError("there is no foam to evolve: load or generate one first")
 
 
+def _dynamics_burst(run: _Run, dt: float) -> None:
+    """Run the dynamics for EQUILIBRIUM_BURST with the equilibrium's own T1 guard lifted (its
+    blocked films must be free to swap in time), then start the guard afresh."""
+    run.blocked -= run.undo
+    run.gained = None
+    run._prepare()
+    run.run(EQUILIBRIUM_BURST, dt)
+    run.gained, run.undo = set(), set()
+
+
 def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
     """Bring the foam to rest by minimisation (froth.kernel.minimize: Newton on the
     constrained energy), keeping the mesh up between Newton solves (splits, merges, T1s) until
@@ -699,7 +710,9 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
                 f"interrupted while equilibrating (residual {residual:.3g}); the foam is intact"
             )
         rounds += 1
-        out = minimize.equilibrate(foam, s, tol, interrupt=run.interrupt, blocked=run.blocked)
+        out = minimize.equilibrate(
+            foam, s, tol, interrupt=run.interrupt, blocked=run.blocked, defer_remesh=True
+        )
         iterations += int(out["iterations"])
         residual = float(out["residual"])
         status = out["status"]
@@ -720,7 +733,12 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
             return {"settled": settled, "method": "dynamics", "note": note}
         else:  # stalled: let the dynamics carry the foam nearer a minimum, then Newton again
             bursts += 1
-            run.run(EQUILIBRIUM_BURST, dt)
+            _dynamics_burst(run, dt)
+        if rounds % EQUILIBRIUM_CHURN == 0 and status != minimize.CONVERGED:
+            # many rounds and no rest: a sequence of T1s that Newton keeps undoing; let the
+            # dynamics take the foam through it, then Newton again with a fresh T1 history
+            bursts += 1
+            _dynamics_burst(run, dt)
         if rounds >= EQUILIBRIUM_ROUNDS:
             note = (
                 f"stopped after {rounds} rounds of Newton and mesh upkeep (residual "
