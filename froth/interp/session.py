@@ -11,7 +11,6 @@ one method here, which returns the result dict the command prints (or emits as J
 
 from __future__ import annotations
 
-import json as jsonlib
 import math
 import os
 import sys
@@ -20,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth import fileio
+from froth import fileio, jsonio
 from froth.errors import FrothError, StabilityError
 from froth.mesh import geometry, writers
 from froth.mesh.foam import Foam
@@ -34,31 +33,9 @@ MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
 FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 
 
-def _plain(v: object) -> object:
-    """A JSON-safe copy of a result value: numpy to Python, NaN/inf to None."""
-    if isinstance(v, dict):
-        return {str(k): _plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_plain(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return [_plain(x) for x in v.tolist()]
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        f = float(v)
-        return f if math.isfinite(f) else None
-    if v is None or isinstance(v, str):
-        return v
-    if hasattr(v, "__dict__"):
-        return _plain(vars(v))
-    return str(v)
-
-
 def to_json(result: dict) -> str:
-    """One line of strict JSON for a result dict."""
-    return jsonlib.dumps(_plain(result), allow_nan=False)
+    """One line of strict JSON for a result dict (froth.jsonio: numpy to Python, NaN to null)."""
+    return jsonio.dumps(result)
 
 
 def format_result(result: dict) -> str:
@@ -375,28 +352,33 @@ class Session:
             )
 
     # ---------------------------------------------------------------- dynamics
-    def relax(self, time: float | None = None, until: float | None = None) -> dict:
-        """Relax for a time, or until the largest speed is below ``until``."""
-        from froth.kernel import protocols as dynamics
-
-        foam = self.need_foam()
-        self._check_size(foam, "relax")
-        self._begin("relax")
+    def _protocol(self, kind: str, protocol, *args, **kw) -> dict:
+        """Run one protocol of froth.kernel.protocols on the foam with the recorder and the
+        interrupt; a run that blew up leaves its last good state in a rescue dump."""
+        self._begin(kind)
         try:
-            summary = dynamics.relax(
-                foam,
+            summary = protocol(
+                self.foam,
                 self.settings,
-                time=time,
-                until=until,
+                *args,
                 recorder=self.recorder,
                 interrupt=self.interrupt,
+                **kw,
             )
         except StabilityError as err:
             self._rescue(err)
             raise
         finally:
-            self._end("relax")
-        return {"command": "relax", **dict(summary or {})}
+            self._end(kind)
+        return {"command": kind, **dict(summary or {})}
+
+    def relax(self, time: float | None = None, until: float | None = None) -> dict:
+        """Relax for a time, or to rest: ``until`` is the force residual (units of gamma_eq)
+        that the equilibrium is solved to (froth.kernel.protocols.relax)."""
+        from froth.kernel import protocols as dynamics
+
+        self._check_size(self.need_foam(), "relax")
+        return self._protocol("relax", dynamics.relax, time=time, until=until)
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
         """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
@@ -406,22 +388,7 @@ class Session:
         # a quasi-static shear applies the whole strain at once: films up to 1 + |strain| longer
         stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
         self._check_size(foam, "shear", stretch)
-        self._begin("shear")
-        try:
-            summary = dynamics.shear(
-                foam,
-                self.settings,
-                strain,
-                rate=rate,
-                recorder=self.recorder,
-                interrupt=self.interrupt,
-            )
-        except StabilityError as err:
-            self._rescue(err)
-            raise
-        finally:
-            self._end("shear")
-        return {"command": "shear", **dict(summary or {})}
+        return self._protocol("shear", dynamics.shear, strain, rate=rate)
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
         """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
@@ -430,24 +397,8 @@ class Session:
         foam = self.need_foam()
         self._check_size(foam, "oscillate")
         self.series_kind = None  # every oscillation is its own series
-        self._begin("oscillate")
         self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
-        try:
-            summary = dynamics.oscillate(
-                foam,
-                self.settings,
-                amp,
-                freq,
-                cycles,
-                recorder=self.recorder,
-                interrupt=self.interrupt,
-            )
-        except StabilityError as err:
-            self._rescue(err)
-            raise
-        finally:
-            self._end("oscillate")
-        return {"command": "oscillate", **dict(summary or {})}
+        return self._protocol("oscillate", dynamics.oscillate, amp, freq, cycles)
 
     # ---------------------------------------------------------------- measurement
     def stress(self) -> dict:

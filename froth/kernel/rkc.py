@@ -282,6 +282,29 @@ def _work(P, S, nb):
     )
 
 
+@njit(cache=True)
+def _arrays(P, S, nb, pressure_out):
+    """The work arrays and the stage vectors (F0, Fj, Y_j-1, Y_j-2, Y_j as positions (P, 2)
+    and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
+    warm-started from ``pressure_out``."""
+    w = _work(P, S, nb)
+    for b in range(nb):
+        w.pres[b] = pressure_out[b]
+    return (
+        w,
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+    )
+
+
 @njit(cache=True, fastmath=FAST)
 def _needs_topology(mesh, prm, ln):
     for s in range(len(ln)):
@@ -450,19 +473,7 @@ def run_rkc(
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
-    w = _work(P, S, nb)
-    for b in range(nb):
-        w.pres[b] = pressure_out[b]  # warm start of the exact-area multipliers
-    f0x = np.empty((P, 2))
-    f0m = np.empty(S)
-    fjx = np.empty((P, 2))
-    fjm = np.empty(S)
-    y1x = np.empty((P, 2))
-    y1m = np.empty(S)
-    y2x = np.empty((P, 2))
-    y2m = np.empty(S)
-    yjx = np.empty((P, 2))
-    yjm = np.empty(S)
+    w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(P, S, nb, pressure_out)
     box = np.empty((2, 2))
     box_ref = periods.copy()
     strain_ref = strain_at(prm, time)  # the box is a function of the protocol's strain
@@ -498,19 +509,9 @@ def run_rkc(
                 n_merge += nm
                 P = len(pos)
                 S = len(mass)
-                w = _work(P, S, nb)
-                for b in range(nb):
-                    w.pres[b] = pressure_out[b]
-                f0x = np.empty((P, 2))
-                f0m = np.empty(S)
-                fjx = np.empty((P, 2))
-                fjm = np.empty(S)
-                y1x = np.empty((P, 2))
-                y1m = np.empty(S)
-                y2x = np.empty((P, 2))
-                y2m = np.empty(S)
-                yjx = np.empty((P, 2))
-                yjm = np.empty(S)
+                w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(
+                    P, S, nb, pressure_out
+                )
                 have_f0 = False
                 need_projection = True
                 remeshes += 1
