@@ -444,6 +444,9 @@ class Session:
             "time": float(foam.time),
             "strain": float(foam.strain),
             "t1": len(foam.t1_log),
+            # how the next relax/shear/oscillate will step (docs/physics.md)
+            "integrator": self.settings.integrator,
+            "accuracy": float(self.settings.accuracy),
         }
 
     def t1(self) -> dict:
