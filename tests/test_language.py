@@ -78,8 +78,8 @@ def test_every_info_and_stress_key_is_a_quantity(tmp_path):
     for command in ("info", "stress", "areas"):
         result = getattr(s, command)()
         for key, want in result.items():
-            if key == "command" or isinstance(want, (list, dict)):
-                continue
+            if key == "command" or isinstance(want, (list, dict, str)):
+                continue  # a word (info.integrator) is reported, not a number to compute with
             got = s.interpreter.value(
                 s.interpreter.check_text(f"x = {command}.{key}").children[0].children[1]
             )
