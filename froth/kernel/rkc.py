@@ -731,8 +731,17 @@ def run_rkc(
             pos[p, 1] = yjx[p, 1]
             f0x[p, 0] = fjx[p, 0]
             f0x[p, 1] = fjx[p, 1]
+        # Eq. 5 conserves surfactant exactly, and so does each stage, but the stage weights
+        # (mu + nu + 1 - mu - nu) sum to one only to rounding: over hundreds of stages that is
+        # 1e-12 of the mass, so the total is restored (a relative change of ~1e-14)
+        m_old = 0.0
+        m_new = 0.0
         for q in range(S):
-            mass[q] = yjm[q]
+            m_old += mass[q]
+            m_new += yjm[q]
+        fix = m_old / m_new
+        for q in range(S):
+            mass[q] = yjm[q] * fix
             f0m[q] = fjm[q]
         time += hh
         strain = base_strain + strain_at(prm, time) - strain_ref
