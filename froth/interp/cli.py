@@ -26,6 +26,7 @@ import sys
 import warnings
 
 from froth.errors import FrothError, FrothInterrupted
+from froth.interp.signals import SigintToEvent
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM
@@ -114,37 +115,6 @@ def _variable(name: str, text: str) -> float:
     if not math.isfinite(value):
         raise FrothError(f"--var {name}={text}: the value is {value}; a variable must be finite")
     return value
-
-
-class SigintToEvent:
-    """While active, the first Ctrl-C (and, with ``sigterm``, the first SIGTERM) sets
-    ``event`` (the kernel stops at a safe point); a second one raises KeyboardInterrupt.
-    ``signum`` is the last signal caught (None if none)."""
-
-    def __init__(self, event, sigterm: bool = False) -> None:
-        self.event = event
-        self.signals = (signal.SIGINT, signal.SIGTERM) if sigterm else (signal.SIGINT,)
-        self.old: dict[int, object] = {}
-        self.signum: int | None = None
-
-    def __enter__(self):
-        def handler(signum, frame):
-            self.signum = signum
-            if self.event.is_set():
-                raise KeyboardInterrupt
-            self.event.set()
-
-        for sig in self.signals:
-            try:
-                self.old[sig] = signal.signal(sig, handler)
-            except ValueError:  # not the main thread
-                pass
-        return self
-
-    def __exit__(self, *exc) -> None:
-        for sig, old in self.old.items():
-            signal.signal(sig, old)
-        self.old = {}
 
 
 _SIGNALLED: list[int] = []  # the signal that stopped the run (for the exit status)

@@ -93,7 +93,7 @@ def make_completer(session):
 
 def run_one(session, text: str) -> None:
     """Run one complete input; errors are printed (the session carries on)."""
-    from froth.interp.cli import SigintToEvent
+    from froth.interp.signals import SigintToEvent
 
     session.interrupt.clear()
     try:
