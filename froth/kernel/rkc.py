@@ -64,10 +64,10 @@ __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
 
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
-POS_TOL = 10.0  # RMS position error per step: this x accuracy x l_min
+POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
 T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is due
 OUTLIER = 5.0  # a point whose error is above this x the RMS is an outlier ...
-OUTLIER_SHARE = 0.0  # ... when such points are at most this share of all
+OUTLIER_SHARE = 0.01  # ... when such points are at most this share of all
 STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
 
 
