@@ -957,7 +957,7 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
       y_n+1 - est, against ``accuracy`` times its trace (the film-tension scale);
     - the motion: the RMS position error against POS_TOL x ``accuracy`` x ``len_scale``
       (l_min). This keeps a decay rate or a relaxation time right where the stress barely
-      moves (a pinned film's curve shortening: within 1% of pi^2 at accuracy 1e-3). RMS, not
+      moves (a pinned film's curve shortening: within 0.3% of pi^2 at the default). RMS, not
       max: the stiff modes a merge or a T1 excites are local, and the estimate of a damped stiff
       mode is ~0.4 h rho times its amplitude, so one such point must not set the step.
     Masses enter through the tensions of the stress estimate."""
