@@ -249,7 +249,11 @@ def test_evolver_dumps_of_its_own_example_load(tmp_path):
 def test_froth_fe_dumps_load_in_evolver_and_come_back(tmp_path):
     s = relaxed_bricks()
     s.run(f'dump "{tmp_path / "x.fe"}"')
-    out = evolver(tmp_path / "x.fe", 'g 5\ndump "x.dmp"', tmp_path)
+    # on a torus the body volumes add up to the box, so fixing all of them is one constraint
+    # too many: Evolver's constraint matrix is singular in exact arithmetic, and whether it
+    # notices ("Constraint adjustment matrix singular") depends on rounding. One body is left
+    # free; its volume then follows from the others.
+    out = evolver(tmp_path / "x.fe", 'unset body[4] target\ng 5\ndump "x.dmp"', tmp_path)
     assert "energy" in out
     back = load(tmp_path / "x.dmp").foam
     assert (back.n_bubbles, back.n_films, back.n_vertices) == (4, 12, 8)
@@ -269,7 +273,7 @@ def test_froth_fe_dump_of_an_open_foam_and_a_voronoi_foam_load_in_evolver(tmp_pa
     s.run(f'load "{SE / "plane.fe"}"\ndump "{tmp_path / "p.fe"}"')
     s.run(f'voronoi 30 seed 2 area 0.09\ndump "{tmp_path / "v.fe"}"')
     evolver(tmp_path / "p.fe", 'g 3\ndump "p.dmp"', tmp_path)
-    evolver(tmp_path / "v.fe", 'g 3\ndump "v.dmp"', tmp_path)
+    evolver(tmp_path / "v.fe", 'unset body[30] target\ng 3\ndump "v.dmp"', tmp_path)  # as above
     assert load(tmp_path / "p.dmp").foam.n_bubbles == 2
     assert load(tmp_path / "v.dmp").foam.n_bubbles == 30
 
