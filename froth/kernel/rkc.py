@@ -492,6 +492,7 @@ def run_rkc(
     n_merge = 0
     remeshes = 0
     need_projection = True
+    status = DONE
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
             break
@@ -517,25 +518,8 @@ def run_rkc(
                 remeshes += 1
                 if remeshes < 2:  # a second remesh with no step between: let Python look
                     continue
-            _store(periods, box)
-            return (
-                steps,
-                evals,
-                TOPOLOGY,
-                nrows,
-                time,
-                strain,
-                h,
-                vmax,
-                worst,
-                err_max,
-                last_s,
-                mesh,
-                pos,
-                mass,
-                n_split,
-                n_merge,
-            )
+            status = TOPOLOGY
+            break
         if not have_f0:
             if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
@@ -581,45 +565,11 @@ def run_rkc(
             )
             nrows += 1
         if not np.isfinite(vmax):
-            _store(periods, box)
-            return (
-                steps,
-                evals,
-                BLOWUP,
-                nrows,
-                time,
-                strain,
-                h,
-                vmax,
-                worst,
-                err_max,
-                last_s,
-                mesh,
-                pos,
-                mass,
-                n_split,
-                n_merge,
-            )
+            status = BLOWUP
+            break
         if tol > 0.0 and vmax < tol:
-            _store(periods, box)
-            return (
-                steps,
-                evals,
-                SETTLED,
-                nrows,
-                time,
-                strain,
-                h,
-                vmax,
-                worst,
-                err_max,
-                last_s,
-                mesh,
-                pos,
-                mass,
-                n_split,
-                n_merge,
-            )
+            status = SETTLED
+            break
         rho = _spectral_radius(mesh, prm, w.ln, w.gam, rho_gas)
         # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
@@ -695,25 +645,10 @@ def run_rkc(
             rejected += 1
             stats[3] += 1
             if rejected > 30 or hh < 1e-12:
-                _store(periods, box)
-                return (
-                    steps,
-                    evals,
-                    BLOWUP,
-                    nrows,
-                    time,
-                    strain,
-                    hh,
-                    vmax,
-                    worst,
-                    err_max,
-                    s,
-                    mesh,
-                    pos,
-                    mass,
-                    n_split,
-                    n_merge,
-                )
+                status = BLOWUP
+                h = hh
+                last_s = s
+                break
             # rkc.f: shrink on rejection
             if np.isfinite(err):
                 h = 0.8 * hh / err ** (1.0 / 3.0)
@@ -721,6 +656,8 @@ def run_rkc(
                     h = 0.1 * hh
             else:
                 h = 0.25 * hh
+        if status != DONE:
+            break  # no step would do: handed back unchanged, as a blow-up
         # accept; fixed points move only with the affine shear, exactly (no stage rounding)
         de_fixed = strain_at(prm, time + hh) - strain_at(prm, time)
         for p in range(P):
@@ -775,12 +712,11 @@ def run_rkc(
         h_prev = hh
         err_prev = err
         h = fac * hh
-    if prm.pressure_mode != PRESSURE_NONE and nb > 0:
+    if status == DONE and prm.pressure_mode != PRESSURE_NONE and nb > 0:
         for b in range(nb):
             pressure_out[b] = w.pres[b]
-    _box_at(prm, box_ref, strain_ref, time, box)
+    _box_at(prm, box_ref, strain_ref, time, box)  # the box of the state handed back
     _store(periods, box)
-    status = DONE
     return (
         steps,
         evals,
