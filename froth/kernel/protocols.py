@@ -265,11 +265,7 @@ class _Run:
                 left = int(math.ceil(remaining / dt - 1e-6)) if remaining > 0 else 0
                 if left <= 0:
                     break
-                if self.interrupt is not None and self.interrupt.is_set():
-                    raise FrothInterrupted(
-                        f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam is "
-                        "intact (last completed step)"
-                    )
+                self._check_interrupt()
                 if since_check >= RECHECK:
                     since_check = 0
                     dt = self._recheck(dt)
@@ -347,21 +343,12 @@ class _Run:
                 if status == step.BLOWUP:
                     self._blowup(vmax, step_dt)
                 if status == step.TOPOLOGY:
-                    changed = self._topology()
-                    stuck = stuck + 1 if steps == 0 else 0
-                    if stuck > 20 or (steps == 0 and not changed and stuck > 2):
-                        raise StabilityError(
-                            "the mesh could not be brought back within [l_min, l_max] "
-                            f"(t = {foam.time:.6g}); try a smaller dt or a larger l_max"
-                        )
+                    stuck, _ = self._upkeep(steps, stuck)
                 elif foam.periods is not None:
                     self._wrap()
         finally:
             self._progress_close()
-        if foam.periods is not None:
-            self._wrap()
-        if self.recorder is not None:
-            self.recorder.row(self._state_row())  # the series ends where the run ends
+        self._end_run()
         return settled
 
     def _run_rkc(self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol) -> bool:
@@ -419,11 +406,7 @@ class _Run:
         self._progress_open(float(duration), unit="time")
         try:
             while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
-                if self.interrupt is not None and self.interrupt.is_set():
-                    raise FrothInterrupted(
-                        f"interrupted at t = {foam.time:.6g}, strain = {foam.strain:.6g}; the foam "
-                        "is intact (last completed step)"
-                    )
+                self._check_interrupt()
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = rkc.Mesh(
                     foam.seg_a,
@@ -499,27 +482,44 @@ class _Run:
                 if status == step.BLOWUP:
                     self._blowup(vmax, h)
                 if status == step.TOPOLOGY:
-                    t1_before = len(foam.t1_log)
-                    changed = self._topology()
-                    if len(foam.t1_log) > t1_before and not fixed_dt:
+                    stuck, swapped = self._upkeep(steps, stuck)
+                    if swapped and not fixed_dt:
                         # a T1 is a discontinuity: start again from a small step (the
                         # controller grows it by up to 10x a step once the transient is resolved)
                         h = min(h, RKC_RESTART_STEP)
-                    stuck = stuck + 1 if steps == 0 else 0
-                    if stuck > 20 or (steps == 0 and not changed and stuck > 2):
-                        raise StabilityError(
-                            "the mesh could not be brought back within [l_min, l_max] "
-                            f"(t = {foam.time:.6g}); try a smaller dt or a larger l_max"
-                        )
                 elif foam.periods is not None:
                     self._wrap()
         finally:
             self._progress_close()
-        if foam.periods is not None:
+        self._end_run()
+        return settled
+
+    def _check_interrupt(self) -> None:
+        if self.interrupt is not None and self.interrupt.is_set():
+            raise FrothInterrupted(
+                f"interrupted at t = {self.foam.time:.6g}, strain = {self.foam.strain:.6g}; the "
+                "foam is intact (last completed step)"
+            )
+
+    def _upkeep(self, steps: int, stuck: int) -> tuple[int, bool]:
+        """Remesh and swap after a kernel call stopped for topology; returns (calls in a row
+        that made no step, whether a T1 happened). A mesh that cannot be fixed is an error."""
+        t1_before = len(self.foam.t1_log)
+        changed = self._topology()
+        stuck = stuck + 1 if steps == 0 else 0
+        if stuck > 20 or (steps == 0 and not changed and stuck > 2):
+            raise StabilityError(
+                "the mesh could not be brought back within [l_min, l_max] "
+                f"(t = {self.foam.time:.6g}); try a smaller dt or a larger l_max"
+            )
+        return stuck, len(self.foam.t1_log) > t1_before
+
+    def _end_run(self) -> None:
+        """Points back in the box, and the series ends where the run ends."""
+        if self.foam.periods is not None:
             self._wrap()
         if self.recorder is not None:
             self.recorder.row(self._state_row())
-        return settled
 
     def _resample(self, raw: np.ndarray) -> None:
         """Feed the recorder rows at t = t0 + k record_dt, interpolated linearly in time between
