@@ -3,7 +3,8 @@
 Zaccagnino & Cox, Soft Matter 16, 8861 (2020). Everything here drives froth's Python API
 (froth.mesh.generate, froth.kernel.protocols, froth.analysis); nothing is specific to one figure:
 
-    paper_foam(seed, n, area, mu2)          the section-3.1 Voronoi foam and its report
+    paper_foam(seed, n, area, mu2, recipe)  the section-3.1 Voronoi foam and its report
+    relax_recipe(foam, settings, how)       relax as a recipe says (time:T, rest:TOL, speed:V)
     relax_foam(foam, settings, tol)         relax until the fastest point is slower than tol
     sheared_run(foam, settings, strain, rate, d_strain)
                                             the paper's `shear STRAIN rate R`, recorded into
@@ -28,11 +29,11 @@ import time
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+import recipes  # noqa: E402  (scripts/paper is on sys.path when its scripts run)
 
 from froth import analysis
 from froth.jsonio import plain
 from froth.kernel import protocols as dynamics
-from froth.mesh.generate import voronoi
 from froth.mesh.geometry import bubble_areas, energy, stress
 from froth.record import COLUMNS
 
@@ -63,10 +64,26 @@ class ArrayRecorder:
         return {k: np.array([r.get(k, math.nan) for r in self.rows], dtype=float) for k in COLUMNS}
 
 
-def paper_foam(seed: int, n: int = PAPER_N, area: float = PAPER_AREA, mu2: float = PAPER_MU2):
-    """The section-3.1 foam: a periodic Voronoi foam of n bubbles of mean area ``area``,
-    Lloyd-smoothed to polydispersity mu2. Returns (foam, report) as froth.mesh.generate.voronoi."""
-    return voronoi(n, seed=seed, area=area, mu2=mu2)
+def paper_foam(
+    seed: int,
+    n: int = PAPER_N,
+    area: float = PAPER_AREA,
+    mu2: float = PAPER_MU2,
+    recipe: str = recipes.DEFAULT["s3"][0],
+):
+    """The section-3.1 foam number ``seed`` of ``recipe`` (recipes.py): a periodic Voronoi foam
+    of n bubbles of mean area ``area`` (Lloyd-smoothed to mu2, or unsmoothed, or an unsmoothed
+    one whose mu2 is near mu2). Returns (foam, report) as froth.mesh.generate.voronoi, with the
+    recipe and the Voronoi seed used."""
+    return recipes.make_foam(recipe, seed, n, area, mu2)
+
+
+def relax_recipe(foam, settings, how: str) -> dict:
+    """Relax ``foam`` in place as the recipe's ``how`` says ("time:5", "rest:1e-6",
+    "speed:1e-3"; recipes.parse_relax). Returns relax_foam's dict."""
+    summary = recipes.relax(foam, settings, how)
+    summary["stress"] = stress(foam, float(settings.E_hat))
+    return summary
 
 
 def relax_foam(foam, settings, tol: float) -> dict:

@@ -39,6 +39,7 @@ from matplotlib.figure import Figure
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
+import recipes  # noqa: E402
 
 from froth.mesh.geometry import film_lengths, seg_tensions  # noqa: E402
 from froth.plot import plot_foam  # noqa: E402
@@ -58,7 +59,7 @@ def parse(argv=None) -> argparse.Namespace:
     p.add_argument("out", nargs="?", default="out/fig3", help="output directory (out/fig3)")
     p.add_argument("--quick", action="store_true", help="n = 60, rates 0.3 1, strain 2.5")
     p.add_argument("--seeds", type=int, default=1, help="number of foams averaged (1)")
-    p.add_argument("--seed0", type=int, default=0, help="first Voronoi seed (0)")
+    p.add_argument("--seed0", type=int, default=1, help="first foam (1)")
     p.add_argument("--n", type=int, default=None, help="bubbles (320; 60 with --quick)")
     p.add_argument("--rates", type=float, nargs="+", default=None, help="(0.1 0.3 1)")
     p.add_argument("--strain", type=float, default=None, help="final strain (5; 2.5 quick)")
@@ -66,13 +67,18 @@ def parse(argv=None) -> argparse.Namespace:
     p.add_argument("--mu2", type=float, default=common.PAPER_MU2, help="polydispersity (0.22)")
     p.add_argument("--E-hat", type=float, default=1.0, dest="E_hat", help="E_hat (1)")
     p.add_argument("--mu-hat", type=float, default=1.0, dest="mu_hat", help="mu_hat (1)")
-    p.add_argument("--relax-tol", type=float, default=1e-3, help="relax until speed < (1e-3)")
+    p.add_argument(
+        "--relax-tol", type=float, default=None, help="the same as --relax speed:TOL (old form)"
+    )
+    recipes.add_arguments(p, "s3")
     p.add_argument("--d-strain", type=float, default=1e-3, help="strain between rows (1e-3)")
     p.add_argument("--figures", default=None, help="figure directory (docs/img; OUT if quick)")
     p.add_argument(
         "--replot", action="store_true", help="redraw the figures from OUT's tables, no run"
     )
     a = p.parse_args(argv)
+    if a.relax_tol is not None:
+        a.relax = f"speed:{a.relax_tol:g}"
     if a.replot:
         return a
     if a.quick:
@@ -92,10 +98,12 @@ def parse(argv=None) -> argparse.Namespace:
 def run_seed(args, seed: int, settings: Settings, figdir: str | None) -> tuple[dict, list[dict]]:
     """Build, relax and shear one foam at every rate. Returns (foam info, runs)."""
     t0 = time.perf_counter()
-    foam, report = common.paper_foam(seed, n=args.n, area=args.area, mu2=args.mu2)
+    foam, report = common.paper_foam(
+        seed, n=args.n, area=args.area, mu2=args.mu2, recipe=args.recipe
+    )
     t_gen = time.perf_counter() - t0
     log(f"seed {seed}: voronoi n = {args.n}, mu2 = {report['mu2']:.4f} ({t_gen:.1f} s)")
-    relax = common.relax_foam(foam, settings, args.relax_tol)
+    relax = common.relax_recipe(foam, settings, args.relax)
     log(
         f"seed {seed}: relaxed to t = {relax['time']:.4g} ({relax['steps']} steps, "
         f"{relax['t1']} T1s, settled {relax.get('settled')}, {relax['wall']:.1f} s); "
@@ -361,7 +369,8 @@ def main(argv=None) -> dict:
         "strain": args.strain,
         "rates": args.rates,
         "seeds": seeds,
-        "relax_tol": args.relax_tol,
+        "recipe": args.recipe,
+        "relax": args.relax,
         "G_window": list(common.G_WINDOW),
         "foams": infos,
         "per_rate": [

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
+import recipes  # noqa: E402
 import variants as V  # noqa: E402
 
 
@@ -42,7 +43,9 @@ def main(argv=None) -> int:
     p.add_argument("out", nargs="?", default="out/fig4_5")
     p.add_argument("--quick", action="store_true")
     p.add_argument("--seeds", type=int, default=1)
+    recipes.add_arguments(p, "s3")
     a = p.parse_args(argv)
+    V.RECIPE, V.RELAX = a.recipe, a.relax
     n, strain = (60, 2.0) if a.quick else (common.PAPER_N, 5.0)
     seeds = list(range(1, a.seeds + 1))
     cases = [(E, 1.0) for E in V.E_VALUES] + [(1.0, mu) for mu in V.MU_VALUES if mu != 1.0]

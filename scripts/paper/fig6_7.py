@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
+import recipes  # noqa: E402
 import variants as V  # noqa: E402
 
 from froth import analysis  # noqa: E402
@@ -67,12 +68,14 @@ def main(argv=None) -> int:
     p.add_argument("out", nargs="?", default="out/fig4_5")
     p.add_argument("--quick", action="store_true")
     p.add_argument("--seeds", type=int, default=1)
+    recipes.add_arguments(p, "s3")
     p.add_argument("--only", choices=("6", "7"), help="only one figure (6 needs strain 0.5 only)")
     p.add_argument(
         "--rates",
         help="comma-separated shear rates instead of the paper's (a Herschel-Bulkley fit needs 4+)",
     )
     a = p.parse_args(argv)
+    V.RECIPE, V.RELAX = a.recipe, a.relax
     if a.quick:
         n, rates, strain = 60, (0.3, 1.0, 3.0), 3.5
     else:

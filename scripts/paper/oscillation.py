@@ -5,7 +5,7 @@ n = 100 bubbles, A_av = 0.03, mu2(A_b) = 0.11, relaxed, then driven by
 strain = eps0 sin(omega t) (froth's ``oscillate AMP OMEGA cycles N``). Everything here drives
 froth's Python API:
 
-    section4_foam(seed, n, E_hat, mu_hat, relax_tol)   the relaxed foam (memoised per process)
+    section4_foam(seed, n, E_hat, mu_hat, relax, ...)  the relaxed foam (memoised per process)
     oscillation_run(foam, settings, amp, omega, cycles) one oscillation recorded into arrays
     case(spec, cache_dir)                               the same, built from a CaseSpec and
                                                         cached on disk (npz + json) so the
@@ -38,11 +38,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import recipes  # noqa: E402
 from common import jsonable, write_csv  # noqa: E402  (read-only use of the fig3 helpers)
 
 from froth import analysis  # noqa: E402
 from froth.kernel import protocols as dynamics  # noqa: E402
-from froth.mesh.generate import voronoi  # noqa: E402
 from froth.mesh.geometry import bubble_areas, energy, stress  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
@@ -72,7 +72,8 @@ def log(tag: str, msg: str) -> None:
 
 @dataclasses.dataclass(frozen=True)
 class CaseSpec:
-    """One oscillation: foam (seed, n, E_hat, mu_hat, relax_tol) and drive (amp, omega, cycles)."""
+    """One oscillation: foam (seed, n, E_hat, mu_hat, recipe, relax, segment-bound scale
+    l_scale) and drive (amp, omega, cycles)."""
 
     seed: int
     n: int
@@ -81,9 +82,11 @@ class CaseSpec:
     amp: float
     omega: float
     cycles: int
-    relax_tol: float = 1e-4
+    relax: str = recipes.DEFAULT["s4"][1]
     area: float = SECTION4_AREA
     mu2: float = SECTION4_MU2
+    recipe: str = recipes.DEFAULT["s4"][0]
+    l_scale: float = 1.0
 
     def key(self) -> str:
         text = json.dumps(dataclasses.asdict(self), sort_keys=True)
@@ -100,8 +103,12 @@ class CaseSpec:
         return self.cycles * 2 * math.pi / self.omega
 
 
-def settings_for(E_hat: float, mu_hat: float) -> Settings:
-    return Settings(E_hat=E_hat, mu_hat=mu_hat, progress=False)
+def settings_for(E_hat: float, mu_hat: float, l_scale: float = 1.0) -> Settings:
+    """The run's settings: froth's defaults with E_hat, mu_hat, and l_min, l_max times l_scale."""
+    s = Settings(E_hat=E_hat, mu_hat=mu_hat, progress=False)
+    if l_scale != 1.0:
+        s.l_min, s.l_max = s.l_min * l_scale, s.l_max * l_scale
+    return s
 
 
 _RELAXED: dict[tuple, tuple] = {}
@@ -112,16 +119,18 @@ def section4_foam(
     n: int = SECTION4_N,
     E_hat: float = 1.0,
     mu_hat: float = 1.0,
-    relax_tol: float = 1e-4,
+    relax: str = recipes.DEFAULT["s4"][1],
     area: float = SECTION4_AREA,
     mu2: float = SECTION4_MU2,
     cache_dir: str | None = None,
+    recipe: str = recipes.DEFAULT["s4"][0],
+    l_scale: float = 1.0,
 ):
-    """The section-4 foam of ``seed``, relaxed with the run's E_hat, mu_hat until the fastest
-    point is slower than ``relax_tol``. Returns (a copy of the foam, info dict). Memoised per
+    """The section-4 foam number ``seed`` of ``recipe``, relaxed with the run's E_hat, mu_hat
+    as ``relax`` says (recipes.py). Returns (a copy of the foam, info dict). Memoised per
     process and, with ``cache_dir``, pickled there, so the cases of all figures share one
-    relaxation (at n = 100 and tol 1e-4 it takes ~75 time units, ~2 M steps)."""
-    k = (seed, n, E_hat, mu_hat, relax_tol, area, mu2)
+    relaxation."""
+    k = (seed, n, E_hat, mu_hat, relax, area, mu2, recipe, l_scale)
     path = None
     if cache_dir:
         tag = hashlib.sha1(repr(k).encode()).hexdigest()[:16]
@@ -131,15 +140,17 @@ def section4_foam(
                 _RELAXED[k] = pickle.load(fh)
     if k not in _RELAXED:
         t0 = time.perf_counter()
-        foam, report = voronoi(n, seed=seed, area=area, mu2=mu2)
-        s = settings_for(E_hat, mu_hat)
-        summ = dynamics.relax(foam, s, until=relax_tol, method="speed")
+        foam, report = recipes.make_foam(recipe, seed, n, area, mu2)
+        s = settings_for(E_hat, mu_hat, l_scale)
+        summ = recipes.relax(foam, s, relax)
         st = stress(foam, E_hat)
         info = {
             "mu2": float(report["mu2"]),
+            "recipe": recipe,
+            "voronoi_seed": int(report["seed"]),
             "relax_time": float(summ["time"]),
             "relax_steps": int(summ["steps"]),
-            "relax_t1": int(summ["t1"]),
+            "relax_t1": int(summ["relax_t1"]),
             "relax_settled": bool(summ.get("settled")),
             "relax_wall": time.perf_counter() - t0,
             "relaxed_sxy": float(st["sxy"]),
@@ -227,11 +238,19 @@ def case(spec: CaseSpec, cache_dir: str | None) -> dict:
         meta["cached"] = True
         return meta
     foam, info = section4_foam(
-        spec.seed, spec.n, spec.E_hat, spec.mu_hat, spec.relax_tol, spec.area, spec.mu2, cache_dir
+        spec.seed,
+        spec.n,
+        spec.E_hat,
+        spec.mu_hat,
+        spec.relax,
+        spec.area,
+        spec.mu2,
+        cache_dir,
+        spec.recipe,
+        spec.l_scale,
     )
-    run = oscillation_run(
-        foam, settings_for(spec.E_hat, spec.mu_hat), spec.amp, spec.omega, spec.cycles
-    )
+    s = settings_for(spec.E_hat, spec.mu_hat, spec.l_scale)
+    run = oscillation_run(foam, s, spec.amp, spec.omega, spec.cycles)
     run["spec"] = dataclasses.asdict(spec)
     run["foam"] = info
     run["points"] = int(foam.n_points) if hasattr(foam, "n_points") else None
@@ -351,7 +370,16 @@ def add_common_args(p: argparse.ArgumentParser, fig: str) -> None:
     p.add_argument("--seed0", type=int, default=1, help="first Voronoi seed (1)")
     p.add_argument("--n", type=int, default=None, help="bubbles (100; 36 with --quick)")
     p.add_argument("--cycles", type=int, default=None, help="periods per run (3; 2 quick)")
-    p.add_argument("--relax-tol", type=float, default=1e-4, help="relax until speed < (1e-4)")
+    p.add_argument(
+        "--relax-tol", type=float, default=None, help="the same as --relax speed:TOL (old form)"
+    )
+    recipes.add_arguments(p, "s4")
+    p.add_argument(
+        "--l-scale",
+        type=float,
+        default=1.0,
+        help="segment bounds l_min, l_max times this (sqrt(1/3) = 0.577: section 3's per sqrt(A))",
+    )
     p.add_argument("--cache", default=None, help="run cache (out/oscillation_cache; OUT quick)")
     p.add_argument("--figures", default=None, help="figure directory (docs/img; OUT if quick)")
     p.add_argument(
@@ -389,6 +417,10 @@ def combos(args) -> list[tuple[float, float]]:
 
 
 def finish_args(a: argparse.Namespace, p: argparse.ArgumentParser) -> argparse.Namespace:
+    if a.relax_tol is not None:
+        a.relax = f"speed:{a.relax_tol:g}"
+    if not a.l_scale > 0:
+        p.error("--l-scale must be positive")
     if a.quick:
         a.n = a.n or QUICK_N
         a.cycles = a.cycles or 2
@@ -422,7 +454,9 @@ def spec_grid(args, conditions: Iterable[tuple[float, float, float, float]]) -> 
             amp=amp,
             omega=om,
             cycles=args.cycles,
-            relax_tol=args.relax_tol,
+            relax=args.relax,
+            recipe=args.recipe,
+            l_scale=args.l_scale,
         )
         for k in range(args.seeds)
         for (E, mu, amp, om) in conditions
@@ -484,7 +518,9 @@ def summary_json(tag: str, args, runs, missing, extra: dict) -> str:
         "n": args.n,
         "seeds": args.seeds,
         "cycles": args.cycles,
-        "relax_tol": args.relax_tol,
+        "relax": args.relax,
+        "recipe": args.recipe,
+        "l_scale": args.l_scale,
         "runs": len(runs),
         "runs_cached": sum(bool(r.get("cached")) for r in runs),
         "missing": missing,

@@ -22,13 +22,15 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
+import recipes  # noqa: E402
 
 from froth.settings import Settings  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 E_VALUES = (2.0, 1.0, 0.5)  # Figs. 4(a-c), 6(a), 7(a) at mu_hat = 1
 MU_VALUES = (1.5, 1.0, 0.5)  # Figs. 5(d-f), 6(b), 7(b) at E_hat = 1
-RELAX_TOL = 1e-3  # the fig3 choice: 30x below the slowest shear's bubble-scale speed
+# the starting foam (recipes.py): fig4_5.py and fig6_7.py set these from --recipe, --relax
+RECIPE, RELAX = recipes.DEFAULT["s3"]
 
 _relaxed: dict = {}
 
@@ -43,17 +45,18 @@ def settings_for(E_hat: float, mu_hat: float) -> Settings:
 
 
 def relaxed_foam(E_hat: float, mu_hat: float, n: int, seed: int, area: float = common.PAPER_AREA):
-    key = (E_hat, mu_hat, n, seed, area)
+    key = (E_hat, mu_hat, n, seed, area, RECIPE, RELAX)
     if key not in _relaxed:
-        foam, report = common.paper_foam(seed, n=n, area=area)
-        summary = common.relax_foam(foam, settings_for(E_hat, mu_hat), RELAX_TOL)
+        foam, report = common.paper_foam(seed, n=n, area=area, recipe=RECIPE)
+        summary = common.relax_recipe(foam, settings_for(E_hat, mu_hat), RELAX)
         _relaxed[key] = (foam, report, summary)
     foam, report, summary = _relaxed[key]
     return foam.copy(), report, summary
 
 
 def _name(E_hat, mu_hat, rate, strain, n, seed) -> str:
-    return f"run_E{E_hat:g}_mu{mu_hat:g}_rate{rate:g}_strain{strain:g}_n{n}_seed{seed}"
+    foam = f"{RECIPE}_{RELAX.replace(':', '')}"
+    return f"run_{foam}_E{E_hat:g}_mu{mu_hat:g}_rate{rate:g}_strain{strain:g}_n{n}_seed{seed}"
 
 
 def run_variant(
@@ -78,6 +81,7 @@ def run_variant(
     run = common.sheared_run(foam, settings_for(E_hat, mu_hat), strain, rate)
     metrics = common.shear_metrics(run)
     metrics.update({"E_hat": E_hat, "mu_hat": mu_hat, "n": n, "seed": seed, "mu2": report["mu2"]})
+    metrics.update({"recipe": RECIPE, "relax": RELAX, "voronoi_seed": report["seed"]})
     metrics["relax_time"] = float(relax["time"])
     common.write_csv(base + ".csv", run["series"])
     tmp = base + ".json.tmp"
