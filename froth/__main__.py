@@ -2,6 +2,6 @@
 
 import sys
 
-from froth.interp.cli import main
+from froth.cli_main import main
 
 sys.exit(main())

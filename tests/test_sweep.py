@@ -14,6 +14,7 @@ import pytest
 
 from froth import sweep
 from froth.errors import FrothError
+from froth.sweep import backends
 
 TEMPLATE = """\
 // a tiny sweep: 8 bubbles, a short relaxation, then measure
@@ -236,7 +237,7 @@ def test_timeout_stops_a_run_at_a_safe_point():
 
 @pytest.mark.integration
 def test_run_that_never_answers_is_failed_and_its_worker_stopped(tmp_path, monkeypatch):
-    monkeypatch.setattr(sweep, "HARD_GRACE", 0.5)  # the hard limit: 2 x 1 + 0.5 s
+    monkeypatch.setattr(backends, "HARD_GRACE", 0.5)  # the hard limit: 2 x 1 + 0.5 s
     t0 = time.monotonic()
     rows = sweep.run_sweep(
         TEMPLATE,
@@ -309,7 +310,7 @@ def test_failed_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
     def boom(src, dst):
         raise OSError("disk full")
 
-    monkeypatch.setattr(sweep.os, "replace", boom)
+    monkeypatch.setattr(os, "replace", boom)
     with pytest.raises(FrothError, match="cannot write .*r.csv: disk full"):  # names the file
         sweep.write_rows(out, ["a", "run_key", "status"], [{"a": 2, "run_key": "k"}])
     assert out.read_bytes() == old, "the previous CSV is intact"

@@ -24,6 +24,7 @@ import re
 import signal
 import sys
 import warnings
+from collections.abc import Callable
 
 from froth.errors import FrothError, FrothInterrupted
 from froth.interp.signals import SigintToEvent
@@ -182,14 +183,18 @@ def _help(args) -> int:
     return EXIT_OK
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(
+    argv: list[str] | None = None, subcommands: dict[str, Callable[[list[str]], int]] | None = None
+) -> int:
+    """``subcommands``: {name: main(argv)} of the layers above this one (``froth sweep``;
+    froth.cli_main, the console command, passes them), each parsing its own options."""
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
     try:
         with warnings.catch_warnings():
             if not debug:  # the backstop: no Python warning (with its source path) reaches the user
                 warnings.simplefilter("ignore")
-            return _main(argv, debug)
+            return _main(argv, debug, subcommands or {})
     finally:
         _quiet_stdout()
 
@@ -208,9 +213,9 @@ def _quiet_stdout() -> None:
             pass
 
 
-def _main(argv: list[str], debug: bool) -> int:
-    if argv and argv[0] == "sweep":  # froth.sweep parses its own options
-        return _guard(lambda: _sweep(argv[1:]), debug)
+def _main(argv: list[str], debug: bool, subcommands: dict) -> int:
+    if argv and argv[0] in subcommands:  # e.g. froth sweep (froth.sweep.cli)
+        return _guard(lambda: int(subcommands[argv[0]](argv[1:]) or 0), debug)
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
@@ -234,12 +239,6 @@ def _main(argv: list[str], debug: bool) -> int:
         return repl_main(debug=debug)
 
     return _guard(action, debug)
-
-
-def _sweep(argv: list[str]) -> int:
-    from froth import sweep
-
-    return int(sweep.main(argv) or 0)
 
 
 def _interrupted_status() -> int:

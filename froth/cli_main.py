@@ -1,0 +1,18 @@
+"""The ``froth`` console command: froth.interp.cli with the subcommands of the layers above it.
+
+``froth sweep`` lives in froth.sweep, which drives Sessions and so sits above froth.interp;
+froth.interp.cli cannot import it without an import cycle. This module, above both, hands
+the CLI its subcommands: ``froth = "froth.cli_main:main"`` in pyproject.toml.
+"""
+
+from __future__ import annotations
+
+from froth.interp import cli
+from froth.sweep import cli as sweep_cli
+
+SUBCOMMANDS = {"sweep": sweep_cli.main}  # each parses its own options
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``froth ...``: exit status as froth.interp.cli.main (0, 1, 2, 130, 143)."""
+    return cli.main(argv, subcommands=SUBCOMMANDS)
