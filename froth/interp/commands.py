@@ -19,6 +19,7 @@ import numpy as np
 from lark import Token, Tree
 
 from froth.errors import FrothError
+from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, read_text, suggest
 from froth.settings import REGISTRY
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
@@ -58,6 +59,11 @@ def command(name: str, summary: str, aliases: tuple[str, ...] = ()):
 
 def all_aliases() -> dict[str, str]:
     return {a: c.name for c in COMMANDS.values() for a in c.aliases}
+
+
+def command_names() -> list[str]:
+    """Every command name and alias, sorted."""
+    return sorted(set(COMMANDS) | set(all_aliases()))
 
 
 def canonical(name: str) -> str | None:
@@ -189,8 +195,6 @@ def load(ctx, tree: Tree):
     from froth.lang import datafile
 
     path = ctx.input_path(tree.children[0])
-    from froth.interp.interpreter import read_text
-
     text = read_text(path, ctx.loc(tree.children[0]))
     if datafile.is_se_name(path) or datafile.is_datafile(text):
         result = ctx.session._load_datafile(path)
@@ -677,8 +681,6 @@ def break_(ctx, tree: Tree):
 
     none
     """
-    from froth.interp.interpreter import BreakLoop
-
     raise BreakLoop()
 
 
@@ -713,8 +715,6 @@ def continue_(ctx, tree: Tree):
 
     none
     """
-    from froth.interp.interpreter import ContinueLoop
-
     raise ContinueLoop()
 
 
@@ -1069,8 +1069,6 @@ def help_(ctx, tree: Tree):
         return None
     name = canonical(str(name_tok))
     if name is None:
-        from froth.interp.interpreter import command_names, suggest
-
         raise FrothError(
             f"no help for '{name_tok}': not a command",
             ctx.loc(name_tok),
@@ -1109,8 +1107,6 @@ def quit_(ctx, tree: Tree):
 
     none
     """
-    from froth.interp.interpreter import QuitScript
-
     raise QuitScript()
 
 

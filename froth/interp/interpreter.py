@@ -8,11 +8,9 @@ runs here; errors carry file:line:col and a caret.
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 import re
-import stat
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -21,6 +19,15 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
+from froth.interp.commands import COMMANDS, canonical, command_names, usage
+from froth.interp.context import (
+    MAX_READ_CHARS,  # noqa: F401 - froth.interp.interpreter.MAX_READ_CHARS, as before
+    BreakLoop,
+    ContinueLoop,
+    QuitScript,
+    read_text,
+    suggest,
+)
 from froth.interp.elements import (
     ATTRIBUTES,
     PLURALS,
@@ -35,19 +42,10 @@ from froth.settings import REGISTRY
 MAX_CALL_DEPTH = 100
 MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
-MAX_READ_CHARS = 1_000_000_000  # any file read as text (a script, or a datafile sniffed)
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
 
 
 # ------------------------------------------------------------------ quantities and elements
-class BreakLoop(Exception):
-    """`break`: leave the innermost loop."""
-
-
-class ContinueLoop(Exception):
-    """`continue`: the next pass of the innermost loop."""
-
-
 LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
 
 # bare names with a value of their own (besides every setting by name)
@@ -77,10 +75,6 @@ RESULT_EXAMPLES = {
     "oscillate": "oscillate.steps",
     "voronoi": "voronoi.mu2",
 }
-
-
-class QuitScript(Exception):
-    """`quit`/`exit`: stop the script (not an error)."""
 
 
 @cache
@@ -140,20 +134,6 @@ _TOKEN_NAMES = {
 }
 
 
-def command_names() -> list[str]:
-    from froth.interp.commands import COMMANDS, all_aliases
-
-    return sorted(set(COMMANDS) | set(all_aliases()))
-
-
-def suggest(word: str, choices) -> str | None:
-    spelled = {c.lower(): c for c in choices}
-    close = difflib.get_close_matches(word.lower(), list(spelled), n=3, cutoff=0.6)
-    if not close:
-        return None
-    return "did you mean " + " or ".join(spelled[c] for c in close) + "?"
-
-
 def _statement_prefix(line: str, column: int) -> str:
     """The text of the current statement before ``column`` (1-based) on ``line``."""
     before = line[: max(column - 1, 0)]
@@ -177,8 +157,6 @@ def is_incomplete(text: str) -> bool:
 
 def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     """A friendly FrothError (with caret) for a lark parse failure."""
-    from froth.interp.commands import COMMANDS, canonical, usage
-
     line = getattr(err, "line", None)
     column = getattr(err, "column", None)
     if line is None or line < 1:
@@ -432,8 +410,6 @@ class Interpreter:
                     stack.append((child, in_loop))
 
     def _check(self, tree: Tree, source: Source, defined: set[str]) -> None:
-        from froth.interp.commands import COMMANDS
-
         self._check_loops(tree, source)
         for node in tree.iter_subtrees():
             if node.data == "set" and node.children and node.children[0] is not None:
@@ -457,8 +433,6 @@ class Interpreter:
 
     # ------------------------------------------------------------ dispatch
     def visit(self, tree: Tree):
-        from froth.interp.commands import COMMANDS
-
         cmd = COMMANDS.get(tree.data)
         if cmd is not None:
             return self.run_command(cmd, tree)
@@ -625,8 +599,6 @@ class Interpreter:
                     hint=f"its attributes: {', '.join(f'{key}.{a}' for a in ATTRIBUTES[kind])}",
                 )
             if key not in self.env():
-                from froth.interp.commands import canonical
-
                 cname = canonical(key)
                 if cname is not None and (cname in LIVE_RESULTS or cname in RESULT_COMMANDS):
                     raise FrothError(
@@ -692,8 +664,6 @@ class Interpreter:
     def result_value(self, tree: Tree) -> tuple[str, object]:
         """("stress.sxy", value) of a NAME.KEY quantity: a live result (stress, info, areas,
         t1, energy) computed now, or the last result of the command NAME."""
-        from froth.interp.commands import COMMANDS, canonical
-
         obj_tok, key_tok = tree.children
         obj, key = str(obj_tok), str(key_tok)
         low = obj.lower()
@@ -904,8 +874,6 @@ class Interpreter:
             self.include_depth -= 1
 
     def define(self, name: str, params: list[str], body: Tree, tok: Token) -> None:
-        from froth.interp.commands import COMMANDS
-
         if name.lower() in COMMANDS:
             raise FrothError(f"'{name}' is a command; choose another procedure name", self.loc(tok))
         if len(set(params)) != len(params):
@@ -945,37 +913,6 @@ class Interpreter:
             self.frames.pop()
 
 
-def read_text(
-    path: str, loc: SourceLoc | None = None, limit: int = MAX_READ_CHARS, regular: bool = False
-) -> str:
-    """The text of ``path`` (UTF-8): at most ``limit`` characters, else a FrothError naming
-    the limit; a device (``/dev/zero``) is refused, and with ``regular`` anything but a
-    regular file (a pipe too)."""
-    try:
-        kind = os.stat(path).st_mode
-        if (regular and not stat.S_ISREG(kind) and not stat.S_ISDIR(kind)) or (
-            stat.S_ISBLK(kind) or (stat.S_ISCHR(kind) and not _is_tty(path))
-        ):
-            raise FrothError(f"cannot read {path}: it is not a regular file", loc)
-        with open(path, encoding="utf-8-sig") as f:  # a BOM is not part of the text
-            text = f.read(limit + 1)
-        if len(text) > limit:
-            raise FrothError(
-                f"{path} is larger than {limit} characters, the limit for "
-                + ("an included file" if regular else "a file froth reads"),
-                loc,
-            )
-        return text
-    except FileNotFoundError:
-        raise FrothError(f"no such file: {path}", loc) from None
-    except IsADirectoryError:
-        raise FrothError(f"{path} is a directory, not a file", loc) from None
-    except UnicodeDecodeError:
-        raise FrothError(f"{path} is not a UTF-8 text file", loc) from None
-    except OSError as err:
-        raise FrothError(f"cannot read {path}: {err.strerror}", loc) from None
-
-
 # ------------------------------------------------------------------ input limits
 def check_line_lengths(text: str, source: Source) -> None:
     """Refuse, before parsing, a line (joined with its backslash continuations) longer than
@@ -996,14 +933,3 @@ def check_line_lengths(text: str, source: Source) -> None:
             )
         if not line.rstrip(" \t\r").endswith("\\"):
             first = None
-
-
-def _is_tty(path: str) -> bool:
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
-    except OSError:
-        return False
-    try:
-        return os.isatty(fd)
-    finally:
-        os.close(fd)

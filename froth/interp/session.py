@@ -21,6 +21,7 @@ import numpy as np
 
 from froth import fileio, jsonio
 from froth.errors import FrothError, StabilityError
+from froth.interp.interpreter import Interpreter
 from froth.mesh import geometry, writers
 from froth.mesh.foam import Foam
 from froth.record import Recorder
@@ -90,8 +91,6 @@ class Session:
         self.series_by_kind: dict[str, dict[str, np.ndarray]] = {}
         self.oscillation: dict | None = None  # amp, omega, t0 of the last oscillate
         self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
-        from froth.interp.interpreter import Interpreter
-
         self.interpreter = Interpreter(self)
 
     # ---------------------------------------------------------------- streams
