@@ -3,7 +3,8 @@
     /work/venv/bin/python bench/sweep_scaling.py [--runs 8] [--bubbles 64] [--relax 7]
 
 Every run is the same script (a 64-bubble Voronoi foam, seed 1, relaxed for a fixed time;
-a ``{copy}`` placeholder in a comment makes the runs distinct, so none is skipped), about
+a grid variable ``copy`` that the script reads and ignores makes the runs distinct, so none is
+skipped), about
 3-5 s each on an idle core. The whole ``run_sweep`` call is timed, pool start-up and the
 CSV rewrites included. Prints one JSON object: runs, wall_1, wall_2, speedup (wall_1 /
 wall_2), and for context the mean run time in the workers, the core count and the load
@@ -26,7 +27,8 @@ from pathlib import Path
 from froth.sweep import local_workers, run_sweep
 
 TEMPLATE = """\
-// sweep_scaling: copy {copy} of one equal run
+// sweep_scaling: one equal run; the grid variable copy only makes each run its own
+copy_number = copy
 voronoi {bubbles} seed 1 area 0.09
 relax {relax}
 stress

@@ -75,7 +75,6 @@ KNOWN = {
     "froth/interp/cli.py: froth.interp.repl",
     "froth/interp/cli.py: froth.interp.session",
     "froth/interp/cli.py: froth.lang",
-    "froth/interp/cli.py: froth.lang.expr",
     "froth/interp/commands.py: froth.interp.elements",
     "froth/interp/commands.py: froth.kernel",
     "froth/interp/commands.py: froth.kernel.protocols",

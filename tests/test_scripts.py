@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from conftest import REPO, froth_env, kernel_available
 
+from froth import sweep
 from froth.interp.session import Session
 
 SCRIPTS = sorted((REPO / "scripts").glob("*.froth"))
@@ -20,6 +21,7 @@ DYNAMICS = ("relax", "shear", "oscillate")
 
 
 PLACEHOLDER = re.compile(r"\{([A-Za-z_]\w*)\}")
+SWEEP_GRID = re.compile(r"--grid (\w+)=(\S+)")  # in the `froth sweep` line of a template
 
 
 def is_template(text: str) -> bool:
@@ -51,10 +53,20 @@ def test_script_runs(path: Path, tmp_path, monkeypatch):
     if uses_dynamics(text) and not kernel_available():
         pytest.skip("uses the dynamics kernel, which has not landed")
     monkeypatch.chdir(tmp_path)
-    if is_template(text):  # a sweep template: run it once with every placeholder = 1
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    grid = SWEEP_GRID.findall(text)
+    if grid:  # a sweep template: its first grid point, as `froth sweep` would run it
+        (run,) = sweep.plan(text, {n: [v.split(",")[0]] for n, v in grid}, [1])
+        for kind, name, value in run.inputs:
+            if kind == "var":
+                s.interpreter.globals[name] = value
+            else:
+                s.set(name, value)
+        path = tmp_path / path.name
+        path.write_text(run.script)
+    elif is_template(text):  # {NAME} placeholders (deprecated): run it once with each = 1
         path = tmp_path / path.name
         path.write_text(PLACEHOLDER.sub("1", text))
-    s = Session(out=io.StringIO(), err=io.StringIO())
     s.run_file(path)
     assert s.results, "a script should produce results"
     assert not s.recorder.active  # run_file closes the CSV at the end

@@ -260,8 +260,8 @@ def test_template_checks_before_anything_runs(tmp_path):
     with pytest.raises(FrothError, match=r"\{Ehat\}"):
         sweep.plan("set E_hat {Ehat}\nvoronoi 8 seed {seed}", {"E_hat": [1]}, [1])
     with pytest.raises(FrothError, match="not in the template"):
-        sweep.plan("voronoi 8 seed {seed}", {"mu_hat": [1]}, [1])
-    with pytest.raises(FrothError, match="no \\{seed\\} placeholder"):
+        sweep.plan("voronoi 8 seed {seed}", {"rat": [1]}, [1])
+    with pytest.raises(FrothError, match="never reads the variable seed"):
         sweep.plan("set E_hat {E_hat}", {"E_hat": [1]}, [1, 2])
     with pytest.raises(FrothError, match="not a froth sweep file"):
         other = tmp_path / "other.csv"
@@ -345,3 +345,88 @@ def test_dask_cluster_gives_the_same_results_as_the_pool(first, tmp_path):
                 assert dask_row[k] == pytest.approx(v, rel=1e-12, abs=1e-15), k
             else:
                 assert dask_row[k] == v, k
+
+
+# ---------------------------------------------------------------- grid values as settings and variables
+BLOCKS = """\
+// a sweep over rate and E_hat: {rate} in this comment stays as it is, and so does rate = 1
+voronoi 8 seed seed area 0.09
+relax 0.002
+if rate > 0 { energy }
+repeat 1 {info}
+stress
+"""
+
+
+def test_grid_values_reach_the_script_as_settings_and_variables():
+    runs = sweep.plan(BLOCKS, {"E_hat": ["0.5", "2"], "rate": ["-1", "0.25"]}, [1, 2])
+    assert len(runs) == 8
+    assert all(r.script == BLOCKS for r in runs), "the script is never rewritten"
+    assert runs[0].inputs == (("set", "E_hat", "0.5"), ("var", "rate", -1.0), ("var", "seed", 1.0))
+    assert runs[3].inputs == (("set", "E_hat", "0.5"), ("var", "rate", 0.25), ("var", "seed", 2.0))
+    neg, pos = (
+        sweep.execute(BLOCKS, inputs=runs[0].inputs),
+        sweep.execute(BLOCKS, inputs=runs[2].inputs),
+    )
+    for r in (neg, pos):
+        assert r["status"] == "ok", r["message"]
+        assert r["measured"]["info.bubbles"] == 8, "`repeat 1 {info}` is a block, not a placeholder"
+        assert r["measured"]["voronoi.seed"] == 1, "seed is a variable"
+    assert "energy.energy" not in neg["measured"], (
+        "rate = -1: the `if rate > 0 { }` block is skipped"
+    )
+    assert "energy.energy" in pos["measured"], "rate = 0.25: it runs"
+    hard = sweep.execute(BLOCKS, inputs=runs[4].inputs)  # E_hat = 2, same foam
+    assert hard["measured"]["stress.sxx"] != neg["measured"]["stress.sxx"], "E_hat was set"
+
+
+def test_a_grid_setting_with_a_bad_value_is_a_failed_run_naming_it():
+    (run,) = sweep.plan("voronoi 8 seed 1 area 0.09\ninfo", {"E_hat": ["-1"]}, [0])
+    result = sweep.execute(run.script, inputs=run.inputs)
+    assert result["status"] == "failed"
+    assert result["message"].startswith("--grid E_hat=-1: "), result["message"]
+
+
+def test_grid_checks_for_settings_and_variables():
+    with pytest.raises(FrothError, match="sets E_hat itself"):
+        sweep.plan("set E_hat 1\nvoronoi 8 seed 1", {"E_hat": [1]}, [0])
+    with pytest.raises(FrothError, match="assigns rate itself"):
+        sweep.plan("rate = 1\nprint rate", {"rate": [2]}, [0])
+    with pytest.raises(FrothError, match="rate=fast: not a number"):
+        sweep.plan("print rate", {"rate": ["fast"]}, [0])
+    with pytest.raises(FrothError, match="would hide the quantity energy"):
+        sweep.plan("print energy", {"energy": [1]}, [0])
+    with pytest.raises(FrothError, match="unknown command 'nosuch'"):
+        sweep.plan("print rate\nnosuch", {"rate": [1]}, [0])  # checked before anything runs
+    (run,) = sweep.plan("print rate", {"rate": ["2*pi"]}, [0])
+    assert run.inputs[0] == ("var", "rate", pytest.approx(6.283185307179586)), "as --var does"
+
+
+def test_deprecated_placeholders_are_filled_outside_comments(tmp_path, capsys):
+    text = '// E_hat is {E_hat}\nset E_hat {E_hat}\nprint seed\nrecord "r_{seed}.csv"'
+    assert sweep.placeholders(text) == ["E_hat", "seed"]
+    assert sweep.fill(text, {"E_hat": "2", "seed": "3"}) == (
+        '// E_hat is {E_hat}\nset E_hat 2\nprint seed\nrecord "r_3.csv"'
+    ), "a comment is never rewritten; strings are (file names per run)"
+    (run,) = sweep.plan("set E_hat {E_hat}\nvoronoi 8 seed {seed} area 0.09", {"E_hat": [2]}, [4])
+    assert run.script == "set E_hat 2\nvoronoi 8 seed 4 area 0.09"
+    assert all(kind != "set" for kind, _, _ in run.inputs), "the filled `set` sets it, once"
+    with pytest.raises(FrothError, match="not a froth sweep file"):  # the note comes first
+        other = tmp_path / "other.csv"
+        other.write_text("a,b\n")
+        sweep.run_sweep("set E_hat {E_hat}\ninfo", {"E_hat": [2]}, [0], other)
+    assert "{E_hat} are deprecated" in capsys.readouterr().err
+
+
+@pytest.mark.integration
+def test_sweep_over_a_script_with_blocks_and_the_grid_name_in_a_comment(tmp_path):
+    template = tmp_path / "blocks.froth"
+    template.write_text(BLOCKS)
+    rows = sweep.run_sweep(
+        template, {"rate": ["-1", "0.25"]}, [1], tmp_path / "r.csv", workers=1, progress=False
+    )
+    assert [r["status"] for r in rows] == ["ok", "ok"], [r["message"] for r in rows]
+    assert [r["rate"] for r in rows] == ["-1", "0.25"]
+    assert [r.get("energy.energy") is not None for r in rows] == [False, True]
+    assert all(r["info.bubbles"] == 8 for r in rows)
+    assert template.read_text() == BLOCKS

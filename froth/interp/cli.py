@@ -18,9 +18,7 @@ from __future__ import annotations
 
 import argparse
 import errno
-import math
 import os
-import re
 import signal
 import sys
 import warnings
@@ -31,7 +29,6 @@ from froth.interp.signals import SigintToEvent
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 EXIT_CODES = (
     "exit status: 0 ok; 1 a user error (a bad script, datafile, option or value, or an "
@@ -99,23 +96,9 @@ def _pairs(items: list[str], what: str) -> list[tuple[str, str]]:
 
 def _variable(name: str, text: str) -> float:
     """The value of ``--var NAME=VALUE``: NAME an identifier, VALUE a finite number."""
-    if not _NAME.match(name):
-        raise FrothError(
-            f"--var {name}={text}: '{name}' is not a variable name",
-            hint="a name is a letter or _ followed by letters, digits or _",
-        )
-    from froth.lang.expr import evaluate_text
+    from froth.interp.interpreter import variable_value
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        value = evaluate_text(text, {}, f"--var {name}")
-    try:
-        value = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise FrothError(f"--var {name}={text}: not a number") from None
-    if not math.isfinite(value):
-        raise FrothError(f"--var {name}={text}: the value is {value}; a variable must be finite")
-    return value
+    return variable_value(name, text)
 
 
 _SIGNALLED: list[int] = []  # the signal that stopped the run (for the exit status)

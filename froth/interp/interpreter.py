@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -911,6 +912,26 @@ class Interpreter:
         finally:
             self.sources.pop()
             self.frames.pop()
+
+
+def variable_value(name: str, text: str, what: str = "--var") -> float:
+    """The value of ``NAME=VALUE`` given from outside a script (``froth run --var``, a
+    ``froth sweep`` grid): NAME an identifier, VALUE an expression with a finite value."""
+    if not _WORD.fullmatch(name):
+        raise FrothError(
+            f"{what} {name}={text}: '{name}' is not a variable name",
+            hint="a name is a letter or _ followed by letters, digits or _",
+        )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        value = exprmod.evaluate_text(text, {}, f"{what} {name}")
+    try:
+        value = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise FrothError(f"{what} {name}={text}: not a number") from None
+    if not math.isfinite(value):
+        raise FrothError(f"{what} {name}={text}: the value is {value}; a variable must be finite")
+    return value
 
 
 # ------------------------------------------------------------------ input limits

@@ -1,11 +1,13 @@
 """Parameter sweeps: one template script, a grid of settings x seeds, one tidy CSV.
 
-A template is a ``.froth`` script with ``{NAME}`` placeholders (``NAME`` an identifier, no
-spaces inside the braces) and usually ``{seed}``. Every point of the Cartesian product of
-the grid values and the seeds is one run: the filled script runs in a fresh
-``froth.Session`` in a worker process, and one CSV row per run collects the settings, the
-seed, every result of the script (the last result of each command, keys ``command.key``,
-e.g. ``stress.sxy``), the run's wall time, its status (``ok``/``failed``) and message.
+A template is an ordinary ``.froth`` script. Every point of the Cartesian product of the
+grid values and the seeds is one run in a fresh ``froth.Session`` in a worker process: a
+grid name that is a setting (``E_hat``) is set before the script runs, any other name and
+``seed`` are script variables (as ``froth run --set``/``--var``); the script text is never
+rewritten (the ``{NAME}`` placeholders of earlier versions still work, deprecated). One CSV
+row per run collects the settings, the seed, every result of the script (the last result of
+each command, keys ``command.key``, e.g. ``stress.sxy``), the run's wall time, its status
+(``ok``/``failed``) and message.
 
     >>> from froth.sweep import run_sweep
     >>> rows = run_sweep("shear.froth", {"E_hat": [0.5, 1, 2]}, seeds=[1, 2], out="g.csv")

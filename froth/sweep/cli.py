@@ -20,8 +20,8 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="froth sweep",
         description="Run a .froth template over a grid of settings x seeds; one CSV row per run.",
-        epilog="Placeholders are {NAME} (no spaces inside the braces) and {seed}. "
-        "See docs/sweep.md.",
+        epilog="A grid NAME that is a setting is set before the script runs (as froth run "
+        "--set); any other NAME, and seed, is a script variable (as --var). See docs/sweep.md.",
     )
     p.add_argument("template", help="the .froth template")
     p.add_argument(
@@ -29,13 +29,13 @@ def _parser() -> argparse.ArgumentParser:
         action="append",
         default=[],
         metavar="NAME=v1,v2,...",
-        help="values of the placeholder {NAME} (repeatable; the grid is their product)",
+        help="values of the setting or variable NAME (repeatable; the grid is their product)",
     )
     p.add_argument(
         "--seeds",
         default="0",
         metavar="S1,S2,...",
-        help="seeds for {seed}: a comma list, ranges A-B allowed (default 0)",
+        help="values of the variable seed: a comma list, ranges A-B allowed (default 0)",
     )
     p.add_argument("--out", required=True, metavar="FILE.csv", help="the results CSV")
     p.add_argument(

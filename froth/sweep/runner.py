@@ -14,7 +14,7 @@ from froth import fileio
 from froth.errors import FrothError
 from froth.sweep import backends
 from froth.sweep.backends import POLL, _Backend, _broken, _failed, _Flight, _hung, _kill_pool
-from froth.sweep.plan import Run, load_template, plan
+from froth.sweep.plan import Run, legacy_placeholders, load_template, plan
 from froth.sweep.table import _Table
 from froth.sweep.worker import _pool_execute, execute
 
@@ -45,7 +45,18 @@ def run_sweep(
     values, ``wall_time``, ``status`` (``ok``/``failed``), ``message``, ``run_key``.
     """
     text, name, directory = load_template(template)
-    runs = plan(text, grid, seeds)
+    runs = plan(text, grid, seeds, name)
+    legacy = legacy_placeholders(text, [str(n) for n in grid])
+    if legacy and progress:
+        shown = ", ".join(f"{{{n}}}" for n in legacy)
+        print(
+            f"note: {name}: the placeholders {shown} are deprecated and still filled in; grid "
+            "values are now the run's settings and variables: drop `set NAME {NAME}` lines "
+            "and write the name itself (`voronoi 64 seed seed`, `shear 1 rate rate`); "
+            "see docs/sweep.md",
+            file=sys.stderr,
+            flush=True,
+        )
     if timeout is not None and not float(timeout) > 0:
         raise FrothError(f"a timeout is a positive number of seconds, not {timeout}")
     out = Path(out)
@@ -90,7 +101,7 @@ def _run_locked(
             _write(bar, f"sweep: run {_label(run)} failed: {first[0] if first else ''}")
 
     def task(run: Run):
-        args = (run.script, name, directory, timeout, pre_run, run.settings, run.seed)
+        args = (run.script, name, directory, timeout, pre_run, run.settings, run.seed, run.inputs)
         return (_pool_execute, run.key, *args) if backend.local else (execute, *args)
 
     queue: collections.deque[tuple[Run, bool]] = collections.deque((r, False) for r in todo)

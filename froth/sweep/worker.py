@@ -7,7 +7,7 @@ import os
 import threading
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from froth import jsonio
 from froth.errors import FrothError, FrothInterrupted
@@ -63,14 +63,17 @@ def execute(
     pre_run: Callable[[dict, int], None] | None = None,
     settings: dict[str, str] | None = None,
     seed: int = 0,
+    inputs: Sequence[tuple[str, str, object]] = (),
 ) -> dict:
-    """Run one filled script in a fresh Session (in whichever process calls it).
+    """Run one script in a fresh Session (in whichever process calls it).
 
     Returns ``{"measured": flat results, "wall_time", "status", "message"}``; never raises
     for a failing script (a FrothError's text, or ``Type: message``, is the message). The
     results produced before a failure are kept. ``timeout`` stops the script at the next
     safe point after that many seconds. ``pre_run(settings, seed)``, if given, is called
-    first (per-run setup; the tests use it to kill the worker).
+    first (per-run setup; the tests use it to kill the worker). ``inputs`` are the run's
+    grid values, ``(kind, name, value)``, given to the Session before the script runs as
+    ``froth run`` gives ``--set`` (kind ``set``) and ``--var`` (kind ``var``).
     """
     t0 = time.perf_counter()
     session = Session(out=io.StringIO(), err=io.StringIO())
@@ -80,6 +83,8 @@ def execute(
     try:
         if pre_run is not None:
             pre_run(dict(settings or {}), int(seed))
+        for kind, key, value in inputs:
+            _give(session, kind, key, value)
         if timeout is not None:
             timer = threading.Timer(float(timeout), session.interrupt.set)
             timer.daemon = True
@@ -110,6 +115,17 @@ def execute(
         "status": status,
         "message": message,
     }
+
+
+def _give(session: Session, kind: str, name: str, value: object) -> None:
+    """One grid value to the Session: a setting, or a script variable."""
+    if kind == "var":
+        session.interpreter.globals[name] = float(value)  # type: ignore[arg-type]
+        return
+    try:
+        session.settings.set(name, value)
+    except FrothError as err:
+        raise FrothError(f"--grid {name}={value}: {err.message}", hint=err.hint) from None
 
 
 _STARTED = None  # in a local worker: the queue on which it says which run it starts
