@@ -15,6 +15,7 @@ from froth.interp.session import Session
 from froth.mesh.build import build_foam
 from froth.mesh.foam import Foam
 from froth.settings import Settings
+from froth.trajectory import Trajectory, load_trajectory
 
 __version__ = "0.1.0"
 __all__ = [
@@ -23,13 +24,27 @@ __all__ = [
     "FrothInterrupted",
     "Session",
     "Settings",
+    "Trajectory",
     "build_foam",
     "honeycomb",
     "load",
+    "load_trajectory",
     "run",
     "voronoi",
     "__version__",
 ]
+
+
+def _foam_png(foam: Foam) -> bytes:
+    """The picture a Foam shows in Jupyter (froth.plot.foam_png)."""
+    from froth.plot import foam_png  # matplotlib is heavy: loaded when a picture is asked for
+
+    return foam_png(foam)
+
+
+# The mesh layer draws nothing (it may not import froth.plot): the package gives Foam its
+# Jupyter picture here, where every layer is in reach.
+Foam._repr_png_ = _foam_png
 
 
 def load(path) -> Foam:

@@ -429,3 +429,114 @@ def locked(path: str | os.PathLike, what: str = "another froth process") -> Iter
         with contextlib.suppress(OSError):
             os.unlink(lock)
         os.close(fd)
+
+
+# ------------------------------------------------------------------ streams of binary frames
+class FrameStream:
+    """A binary file written a whole record at a time (a trajectory being recorded).
+
+    As ``LineStream``, for bytes: ``FrameStream(path, header)`` writes ``header`` to a
+    temporary beside ``path`` that replaces it when the first record is complete (an
+    existing file is kept until then; ``close()`` before any record leaves it as it was and
+    creates nothing). ``write_record`` appends one record, a loop of ``os.write`` from one
+    buffer; if it fails, the file is truncated back to the end of the last whole record,
+    the stream is closed and a FrothError naming the file is raised. A kill during a write
+    can leave only the last record torn: the format's reader must drop it (froth.trajectory
+    checks a length and a checksum per record).
+    """
+
+    def __init__(self, path: str | os.PathLike, header: bytes) -> None:
+        self.shown = os.fspath(path)
+        self.target = resolve(path)
+        self.records = 0
+        self._fd: int | None = None
+        self._tmp: str | None = None
+        self._good = 0
+        st = _existing(self.target, self.shown)
+        if st is not None and not stat.S_ISREG(st.st_mode):
+            raise FrothError(
+                f"cannot write {self.shown}: not a regular file (a trajectory is read back by "
+                "seeking, so it must be one)"
+            )
+        directory = _folder(self.target, self.shown)
+        clean_stale(directory)
+        self._fd, self._tmp = _create_tmp(self.target, st, self.shown)
+        self._write(header)
+
+    def _write(self, data: bytes) -> None:
+        fd = self._fd
+        if fd is None:
+            raise FrothError(f"cannot write {self.shown}: it is closed")
+        try:
+            view = memoryview(data)
+            while view:
+                n = os.write(fd, view)
+                view = view[n:]
+        except OSError as err:
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, self._good)
+            self._abandon()
+            raise write_error(self.shown, err) from None
+        self._good += len(data)
+
+    def write_record(self, data: bytes) -> None:
+        """Append one whole record."""
+        self._write(data)
+        self.records += 1
+        if self._tmp is not None:  # the first record is in: the new file replaces the old
+            try:
+                os.replace(self._tmp, self.target)
+            except OSError as err:
+                self._abandon()
+                raise write_error(self.shown, err) from None
+            self._tmp = None
+
+    def _abandon(self) -> None:
+        fd, self._fd = self._fd, None
+        if fd is not None:
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        if self._tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self._tmp)
+            self._tmp = None
+
+    @property
+    def closed(self) -> bool:
+        return self._fd is None
+
+    def close(self) -> None:
+        """Finish the file (flushed to disk); before any record, nothing is created."""
+        if self._fd is not None and self._tmp is None:
+            with contextlib.suppress(OSError):
+                _fsync(self._fd)
+        self._abandon()
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[str]:
+    """``with atomic_path("out.mp4") as tmp: tool.write(tmp)``: for writers that need a file
+    name (ffmpeg), not a handle. ``tmp`` is a temporary beside the target ending in the
+    target's name (so its extension is the target's); it replaces the target when the block
+    ends without an exception, and is removed otherwise."""
+    shown = os.fspath(path)
+    target = resolve(path)
+    st = _existing(target, shown)
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise FrothError(f"cannot write {shown}: not a regular file")
+    directory = _folder(target, shown)
+    clean_stale(directory)
+    fd, tmp = _create_tmp(target, st, shown)
+    os.close(fd)
+    done = False
+    try:
+        yield tmp
+        try:
+            os.replace(tmp, target)
+        except OSError as err:
+            raise write_error(shown, err) from None
+        done = True
+    finally:
+        if not done:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)

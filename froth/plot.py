@@ -4,11 +4,15 @@ Every function draws on a matplotlib ``Figure`` made here (or on an ``ax`` the c
 never through pyplot's global state, so it works headless and does not disturb a notebook.
 Each writes a picture when given ``path`` (the format from its extension: .png, .pdf, .svg, ...;
 others are refused; written atomically through ``froth.fileio``) and returns the Figure.
+``movie`` renders a trajectory (froth.trajectory) frame by frame with the same film colouring
+to a .gif (Pillow) or .mp4 (ffmpeg); ``foam_png`` is the small picture a Foam shows in Jupyter.
 """
 
 from __future__ import annotations
 
+import io
 import os
+import shutil
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -20,6 +24,10 @@ from froth.errors import FrothError
 from froth.mesh.foam import Foam
 
 DPI = 100
+MOVIE_FORMATS = ("gif", "mp4")
+MAX_GIF_FRAMES = 300  # a GIF is assembled in memory (~0.25 MB a frame): longer runs are thinned
+MAX_MP4_FRAMES = 100_000  # ffmpeg takes frames as they are drawn (memory stays one frame)
+GIF_DPI = 80
 # a clipped piece shorter than this fraction of its segment is a touch of a box corner/edge
 PIECE_MIN = 1e-12
 
@@ -170,6 +178,7 @@ def plot_foam(
     title=None,
     cmap="viridis",
     linewidth=1.0,
+    clim=None,
 ):
     """Draw the foam: films coloured by tension with a colorbar, box outline, equal aspect.
 
@@ -191,9 +200,7 @@ def plot_foam(
     fig, ax = _figure(ax, figsize=(6.5, 5.5))
     vals = tension[idx]
     finite = vals[np.isfinite(vals)]
-    vmin, vmax = (float(finite.min()), float(finite.max())) if len(finite) else (0.0, 1.0)
-    if vmax - vmin < 1e-9 * max(1.0, abs(vmax)):  # uniform tension: a readable unit band
-        vmin, vmax = vmin - 0.05 * max(1.0, abs(vmin)), vmax + 0.05 * max(1.0, abs(vmax))
+    vmin, vmax = _clim(finite) if clim is None else clim
     lc = LineCollection(lines, array=vals, cmap=cmap, linewidths=linewidth)
     lc.set_clim(vmin, vmax)
     ax.add_collection(lc)
@@ -219,6 +226,158 @@ def plot_foam(
         )
     ax.set_title(title, fontsize=9)
     return _save(fig, path)
+
+
+def _clim(finite: np.ndarray) -> tuple[float, float]:
+    """The colour range of tensions: min to max, or a readable band around a uniform one."""
+    vmin, vmax = (float(finite.min()), float(finite.max())) if len(finite) else (0.0, 1.0)
+    if vmax - vmin < 1e-9 * max(1.0, abs(vmax)):  # uniform tension: a readable unit band
+        vmin, vmax = vmin - 0.05 * max(1.0, abs(vmin)), vmax + 0.05 * max(1.0, abs(vmax))
+    return vmin, vmax
+
+
+def foam_png(foam: Foam, size=(4.2, 3.6), dpi=72) -> bytes:
+    """A small PNG of the foam as ``plot_foam`` draws it (films at their gamma_eq): what
+    ``Foam._repr_png_`` shows in Jupyter."""
+    fig = Figure(figsize=size, dpi=dpi)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    plot_foam(
+        foam, ax=ax, title=f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g}"
+    )
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+# ------------------------------------------------------------------ movies
+def movie_format(path) -> str:
+    """``gif`` or ``mp4`` from the extension of ``path``; a FrothError otherwise, and for
+    .mp4 when ffmpeg is not installed (naming .gif, which needs only Pillow)."""
+    name = os.fspath(path)
+    ext = os.path.splitext(name)[1].lower().lstrip(".")
+    if ext not in MOVIE_FORMATS:
+        why = f"'.{ext}' is not a movie format" if ext else "the name has no extension"
+        raise FrothError(f"cannot write a movie to {name}: {why}", hint="use .gif or .mp4")
+    if ext == "mp4" and _ffmpeg() is None:
+        raise FrothError(
+            f"cannot write {name}: an .mp4 movie needs ffmpeg, which is not installed "
+            "(not on PATH)",
+            hint=f'write a GIF instead (needs no ffmpeg): movie "{os.path.splitext(name)[0]}.gif"',
+        )
+    return ext
+
+
+def _ffmpeg() -> str | None:
+    import matplotlib  # the heavy optional dependency: only a movie asks where ffmpeg is
+
+    configured = str(matplotlib.rcParams.get("animation.ffmpeg_path", "ffmpeg"))
+    return shutil.which(configured) or shutil.which("ffmpeg")
+
+
+def _movie_frames(n: int, cap: int) -> np.ndarray:
+    """Indices of at most ``cap`` frames of ``n``, evenly spread, first and last kept."""
+    if n <= cap:
+        return np.arange(n)
+    return np.unique(np.round(np.linspace(0, n - 1, cap)).astype(int))
+
+
+def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
+    """Render a trajectory to ``path`` (.gif or .mp4); returns the number of frames drawn.
+
+    ``traj`` is a froth.trajectory.Trajectory (anything with ``len``, ``foam(i)``,
+    ``tension(i)``). Films are coloured by their recorded tension as ``plot_foam`` colours
+    them, on one colour scale and one view for the whole movie (the range over the frames
+    drawn), so colours and the box compare across frames. A GIF holds at most
+    MAX_GIF_FRAMES frames (evenly chosen from a longer trajectory), an MP4 MAX_MP4_FRAMES.
+    The file is written atomically. ``fps`` default: 10 frames a second."""
+    fmt = movie_format(path)
+    n = len(traj)
+    if n == 0:
+        raise FrothError(f"cannot write {os.fspath(path)}: the trajectory has no frames")
+    fps = 10.0 if fps is None else float(fps)
+    if not (np.isfinite(fps) and 0 < fps <= 1000):
+        raise FrothError(f"movie fps must be in (0, 1000], not {fps}")
+    chosen = _movie_frames(n, MAX_GIF_FRAMES if fmt == "gif" else MAX_MP4_FRAMES)
+    # one pass for the colour range and the view, one frame in memory at a time
+    lo, hi = np.inf, -np.inf
+    corners = []
+    for i in chosen:
+        foam, tension = traj.foam(int(i)), traj.tension(int(i))
+        finite = tension[np.isfinite(tension)]
+        if len(finite):
+            lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
+        if foam.periods is not None:
+            P = np.asarray(foam.periods, dtype=float)
+            corners.append(np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1]]))
+        elif foam.n_points:
+            corners.append(np.array([foam.pos.min(axis=0), foam.pos.max(axis=0)]))
+    clim = _clim(np.array([lo, hi]) if np.isfinite(lo) else np.zeros(0))
+    pts = np.concatenate(corners) if corners else np.zeros((1, 2))
+    span = float(np.ptp(pts, axis=0).max()) or 1.0
+    pad = 0.02 * span
+    dpi = GIF_DPI if fmt == "gif" else DPI
+    fig = Figure(figsize=(6.5, 5.5), dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    lc = LineCollection(np.zeros((0, 2, 2)), cmap=cmap, linewidths=linewidth)
+    lc.set_clim(*clim)
+    lc.set_array(np.zeros(0))
+    ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label="film tension γ / γ_eq")
+    (box_line,) = ax.plot([], [], color="0.4", lw=0.8, ls="--")
+    ax.set_xlim(pts[:, 0].min() - pad, pts[:, 0].max() + pad)
+    ax.set_ylim(pts[:, 1].min() - pad, pts[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    title = ax.set_title("", fontsize=9)
+
+    def draw(i: int) -> None:
+        foam, tension = traj.foam(i), traj.tension(i)
+        lines, idx = foam_lines(foam, return_index=True)
+        lc.set_segments(lines)
+        lc.set_array(np.asarray(tension, dtype=float)[idx])
+        if foam.periods is not None:
+            P = np.asarray(foam.periods, dtype=float)
+            box = np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1], [0.0, 0.0]])
+            box_line.set_data(box[:, 0], box[:, 1])
+        title.set_text(
+            f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g} "
+            f"(frame {i + 1} of {n})"
+        )
+        canvas.draw()
+
+    if fmt == "gif":
+        from PIL import Image  # Pillow comes with matplotlib; only a GIF needs it
+
+        images = []
+        for i in chosen:
+            draw(int(i))
+            rgb = np.asarray(canvas.buffer_rgba())[..., :3]
+            images.append(Image.fromarray(rgb).quantize(colors=255))
+        with fileio.atomic_open(path, binary=True) as fh:
+            images[0].save(
+                fh,
+                format="GIF",
+                save_all=True,
+                append_images=images[1:],
+                duration=max(20, int(round(1000.0 / fps))),
+                loop=0,
+            )
+        return len(images)
+    from matplotlib.animation import FFMpegWriter  # ffmpeg's pipe; only an .mp4 needs it
+
+    with fileio.atomic_path(path) as tmp:
+        writer = FFMpegWriter(fps=fps)
+        try:
+            with writer.saving(fig, tmp, dpi):
+                for i in chosen:
+                    draw(int(i))
+                    writer.grab_frame()
+        except (OSError, RuntimeError, ValueError) as err:
+            raise FrothError(f"cannot write {os.fspath(path)}: ffmpeg failed: {err}") from None
+    return len(chosen)
 
 
 # ------------------------------------------------------------------ rheology curves

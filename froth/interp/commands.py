@@ -1561,7 +1561,7 @@ def t1(ctx, tree: Tree):
 
 
 # ====================================================================== output
-@command("record", "write the time series of runs to a CSV file")
+@command("record", "write the time series of runs to a CSV file, or the foam to a trajectory")
 def record(ctx, tree: Tree):
     """
     ## Syntax
@@ -1569,6 +1569,9 @@ def record(ctx, tree: Tree):
         record "file.csv"
         record append "file.csv"
         record off
+        record positions "file.traj" every DT
+        record positions "file.traj"
+        record positions off
 
     ## Examples
 
@@ -1578,6 +1581,10 @@ def record(ctx, tree: Tree):
 
         record append "shear.csv"    // a restarted script continues the same file
         shear 5 rate 1
+
+        record positions "shear.traj" every 0.01
+        shear 1 rate 1
+        movie "shear.gif"
 
     ## Description
 
@@ -1595,12 +1602,27 @@ def record(ctx, tree: Tree):
     existing CSV: its header must be the columns above (else the command is refused), and a
     partial last row left by a killed run is removed first; a missing file is started new.
 
+    `record positions "file.traj" every DT` streams the foam itself: a frame at the start of
+    the next run and then every DT of simulated time (DT > 0), with the points, segments,
+    wraps, box (the sheared periods) and per-segment tension and surfactant, time and
+    strain. Runs end their steps on each frame's time, so a frame is the foam exactly then.
+    Without `every`, frames come at the CSV's row spacing, `record_every` x `dt_max` of
+    simulated time (1e-3 by default), plus one at each equilibrium reached (`relax until`,
+    a quasi-static `shear S`), as the CSV gets a row there. The file (one file, whatever its
+    extension) is froth's append-only trajectory format: a kill at any moment leaves every
+    frame but a torn last one readable (docs/trajectories.md); read it with
+    `froth.load_trajectory` or render it with `movie`. It replaces an existing file when the
+    first frame is complete. `record positions off` stops it; `record off` stops both, as
+    does the end of the script.
+
     ## Restrictions
 
     `record "file.csv"` replaces an existing file once the first row is written (its mode is
     kept; a symlink is written through). The running script, an included file or a loaded
     datafile cannot be recorded to. A failed write (disk full, no permission) stops the run
-    with an error naming the file; the rows already written stay whole.
+    with an error naming the file; the rows (or frames) already written stay whole. Frames
+    are whole foams (about 60 bytes a segment): DT sets the disk space a run needs. A
+    quasi-static `shear S` takes no simulated time: with `every DT` it adds no frame.
 
     ## Related
 
@@ -1611,6 +1633,8 @@ def record(ctx, tree: Tree):
     off
     """
     children = [c for c in tree.children if c is not None]
+    if isinstance(children[0], Token) and children[0].type == "POSITIONS":
+        return _record_positions(ctx, children[1:])
     arg = children[-1]
     if isinstance(arg, Token) and arg.type == "OFF":
         path = ctx.session.recorder.path
@@ -1618,6 +1642,7 @@ def record(ctx, tree: Tree):
         ctx.session.record(None)
         if was:
             ctx.session.say(f"stopped recording to {path}")
+        _record_positions(ctx, [arg])
         return None
     append = any(isinstance(c, Token) and c.type == "APPEND" for c in children)
     path = ctx.output_path(arg)
@@ -1626,6 +1651,86 @@ def record(ctx, tree: Tree):
     except FrothError as err:
         raise err.with_loc(ctx.loc(arg)) from None
     ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
+    return None
+
+
+def _record_positions(ctx, args: list) -> None:
+    """`record positions "file" [every DT]` and `record positions off`."""
+    s = ctx.session
+    if isinstance(args[0], Token) and args[0].type == "OFF":
+        if s.positions is not None:
+            path, n = s.positions.path, s.positions.frames
+            s.record_positions(None)
+            ctx.session.say(f"stopped recording positions to {path} ({n} frames)")
+        return None
+    every = ctx.positive(args[1], "the frame interval DT") if len(args) > 1 else None
+    path = ctx.output_path(args[0])
+    try:
+        s.record_positions(path, every)
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(args[0])) from None
+    spacing = f"every {every:g}" if every is not None else f"every {s.positions.spacing:g}"
+    ctx.session.say(f"recording positions to {path} ({spacing} of simulated time)")
+    return None
+
+
+@command("movie", "render a recorded trajectory to a .gif or .mp4 movie")
+def movie(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        movie "file.gif"
+        movie "file.mp4" from "run.traj"
+        movie "file.gif" from "run.traj" fps 20
+
+    ## Examples
+
+        record positions "shear.traj" every 0.02
+        shear 1 rate 1
+        movie "shear.gif"
+        movie "shear.mp4" from "shear.traj" fps 25
+
+    ## Description
+
+    Draws every frame of a trajectory as `plot` draws the foam (films coloured by tension,
+    the box dashed), on one colour scale and one view for the whole movie, and writes the
+    frames as an animated GIF (Pillow, which comes with matplotlib) or an MP4 (ffmpeg).
+    Without `from`, the trajectory is the one `record positions` is writing now (its frames
+    so far); `from "run.traj"` reads a trajectory file written by this or an earlier run
+    (a torn last frame of a killed run is left out, with a note). `fps` is the frames per
+    second of the movie. The file is written atomically.
+
+    ## Restrictions
+
+    The format follows the extension: `.gif` or `.mp4`. An `.mp4` needs `ffmpeg` on the
+    PATH (the error says so, and names the `.gif` alternative). A GIF is assembled in
+    memory, so at most 300 frames are drawn (evenly chosen from a longer trajectory); an
+    MP4 streams its frames to ffmpeg (at most 100,000). The movie cannot be written over
+    the trajectory or an input of the run.
+
+    ## Related
+
+    record, plot
+
+    ## Default
+
+    fps 10; the trajectory being recorded
+    """
+    out_tok, src_tok, fps_node = tree.children
+    path = ctx.output_path(out_tok)
+    source = ctx.input_path(src_tok) if src_tok is not None else None
+    fps = ctx.positive(fps_node, "fps") if fps_node is not None else None
+    from froth import plot as pictures
+
+    try:
+        pictures.movie_format(path)
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(out_tok)) from None
+    try:
+        result = ctx.session.movie(path, source=source, fps=fps)
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(src_tok if src_tok is not None else out_tok)) from None
+    ctx.session.say(f"wrote {path} ({result['frames']} frames from {result['source']})")
     return None
 
 

@@ -84,6 +84,7 @@ class Session:
         self._err = err
         self.results: list[dict] = []
         self.recorder = Recorder()
+        self.positions = None  # a froth.trajectory.TrajectoryWriter while `record positions`
         self.interrupt = threading.Event()
         self.quit_requested = False
         self.series_kind: str | None = None  # "relax", "shear" or "oscillate"
@@ -172,6 +173,7 @@ class Session:
             self.interpreter.run_file(os.fspath(path))
         finally:
             self.recorder.close()
+            self.record_positions(None)
         return self.results[start:]
 
     def check(self, text: str, filename: str = "<script>") -> None:
@@ -180,6 +182,7 @@ class Session:
 
     def close(self) -> None:
         self.recorder.close()
+        self.record_positions(None)
 
     def __enter__(self) -> Session:
         return self
@@ -203,6 +206,8 @@ class Session:
         self.series_by_kind = {}
         self.oscillation = None
         self.recorder.new_series()
+        if self.positions is not None:
+            self.positions.rewind(float(foam.time))
 
     @property
     def series(self) -> dict[str, np.ndarray]:
@@ -363,6 +368,7 @@ class Session:
                 *args,
                 recorder=self.recorder,
                 interrupt=self.interrupt,
+                frames=self.positions,
                 **kw,
             )
         except StabilityError as err:
@@ -534,6 +540,51 @@ class Session:
         self.recorder.open(path, append=append)
         for note in self.recorder.notes:
             self.notice(f"note: {note}")
+
+    def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
+        """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
+        simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
+        froth.trajectory has the format; ``froth.load_trajectory`` reads it back."""
+        from froth.trajectory import TrajectoryWriter
+
+        if self.positions is not None:
+            self.positions.close()
+            self.positions = None
+        if path is None:
+            return
+        self.check_output(path, "a trajectory")
+        self.positions = TrajectoryWriter(path, every, self.settings)
+
+    def movie(
+        self,
+        path: str | os.PathLike,
+        source: str | os.PathLike | None = None,
+        fps: float | None = None,
+    ) -> dict:
+        """Render a trajectory (``source``, or the one being recorded) to a .gif or .mp4."""
+        from froth import plot
+        from froth.trajectory import load_trajectory
+
+        path = os.fspath(path)
+        plot.movie_format(path)
+        if source is None:
+            if self.positions is None:
+                raise FrothError(
+                    "movie needs a trajectory: none is being recorded",
+                    hint='record one first (`record positions "run.traj"`), or name one: '
+                    'movie "out.gif" from "run.traj"',
+                )
+            source = self.positions.path
+            if self.positions.frames == 0:
+                raise FrothError(f"movie: no frame has been recorded to {source} yet")
+        self.check_output(path, "a movie")
+        if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
+            raise FrothError(f"refusing to write the movie over its trajectory {source}")
+        traj = load_trajectory(source)
+        if traj.note:
+            self.notice(f"note: {traj.note}")
+        shown = plot.movie(traj, path, fps=fps)
+        return {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
 
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the

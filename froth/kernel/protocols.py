@@ -1,11 +1,15 @@
 """Protocols: relax, shear, oscillate — the Viscous Froth with surfactant transport driven in
 time. With froth.kernel.topology, the only code that mutates a Foam.
 
-    relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None) -> dict
-    shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None) -> dict
-    oscillate(foam, settings, amp, omega, cycles, *, recorder=None, interrupt=None) -> dict
+    relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None, frames=None)
+    shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None, frames=None)
+    oscillate(foam, settings, amp, omega, cycles, *, recorder=None, interrupt=None, frames=None)
 
 ``recorder`` is anything with ``row(dict)`` (keys: docs/contract.md's record columns);
+``frames`` (``record positions``, froth.trajectory) anything with ``next_time`` (the simulated
+time of the next frame: -inf for now, inf for none), ``write(foam)`` (a frame at a due time;
+it moves ``next_time`` on) and ``settled(foam)`` (an equilibrium was reached): a run ends its
+kernel calls on ``next_time`` so every frame is the foam exactly at its time;
 ``interrupt`` a ``threading.Event``: when set, the run stops at the next safe point with the foam
 intact and raises ``FrothInterrupted``. Each returns a summary dict.
 
@@ -114,10 +118,13 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
 class _Run:
     """One protocol's state: derived per-segment arrays, rebuilt after topology changes."""
 
-    def __init__(self, foam: Foam, settings: Settings, recorder, interrupt, label: str):
+    def __init__(
+        self, foam: Foam, settings: Settings, recorder, interrupt, label: str, frames=None
+    ):
         self.foam = foam
         self.s = settings
         self.recorder = recorder
+        self.frames = frames
         self.interrupt = interrupt
         if settings.l_max < 2.0 * settings.l_min:
             raise FrothError(
@@ -265,10 +272,15 @@ class _Run:
                 left = int(math.ceil(remaining / dt - 1e-6)) if remaining > 0 else 0
                 if left <= 0:
                     break
+                self._frame()
                 self._check_interrupt()
                 if since_check >= RECHECK:
                     since_check = 0
                     dt = self._recheck(dt)
+                    left = max(1, int(math.ceil(remaining / dt - 1e-6)))
+                t_stop = self._stop(t_end)
+                if t_stop < t_end:  # a frame is due first: this chunk lands on its time
+                    remaining = t_stop - foam.time
                     left = max(1, int(math.ceil(remaining / dt - 1e-6)))
                 self.dt_last = dt
                 n = min(CHUNK, left)
@@ -406,6 +418,7 @@ class _Run:
         self._progress_open(float(duration), unit="time")
         try:
             while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
+                self._frame()
                 self._check_interrupt()
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = rkc.Mesh(
@@ -438,7 +451,7 @@ class _Run:
                     self.pressure,
                     float(foam.time),
                     float(foam.strain),
-                    float(t_end),
+                    float(self._stop(t_end)),
                     float(h),
                     float(h_max),
                     accuracy,
@@ -520,6 +533,23 @@ class _Run:
             self._wrap()
         if self.recorder is not None:
             self.recorder.row(self._state_row())
+        self._frame()
+
+    def _frame(self) -> None:
+        """Write a trajectory frame if one is due at the foam's time."""
+        fr = self.frames
+        if fr is not None:
+            nxt = fr.next_time
+            if self.foam.time >= nxt - 1e-9 * max(1.0, abs(nxt)):
+                fr.write(self.foam)
+
+    def _stop(self, t_end: float) -> float:
+        """Where the next kernel call must stop: t_end, or the next frame's time before it."""
+        fr = self.frames
+        if fr is None:
+            return t_end
+        nxt = fr.next_time
+        return nxt if self.foam.time < nxt < t_end else t_end
 
     def _resample(self, raw: np.ndarray) -> None:
         """Feed the recorder rows at t = t0 + k record_dt, interpolated linearly in time between
@@ -747,6 +777,8 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
             break
     if run.recorder is not None:
         run.recorder.row(run._state_row())
+    if run.frames is not None:
+        run.frames.settled(foam)
     found = {
         "settled": residual < tol and note is None,
         "method": "newton",
@@ -769,6 +801,7 @@ def relax(
     recorder=None,
     interrupt=None,
     method: str = "newton",
+    frames=None,
 ) -> dict:
     """Evolve without strain for a time ``time``, or to rest: with ``until`` the equilibrium
     is solved for (method "newton": force residual below ``until``, in gamma_eq) or, with
@@ -778,7 +811,7 @@ def relax(
     _check_mesh(foam)
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
-    run = _Run(foam, settings, recorder, interrupt, "relax")
+    run = _Run(foam, settings, recorder, interrupt, "relax", frames)
     run._topology()
     dt, why = choose_dt(foam, settings)
     if time is not None:
@@ -801,7 +834,14 @@ def relax(
 
 
 def shear(
-    foam: Foam, settings: Settings, strain, rate=None, *, recorder=None, interrupt=None
+    foam: Foam,
+    settings: Settings,
+    strain,
+    rate=None,
+    *,
+    recorder=None,
+    interrupt=None,
+    frames=None,
 ) -> dict:
     """Simple shear x += strain * y. With a rate: the paper's protocol (an affine increment
     rate*dt every step, relaxation every step). Without: one quasi-static step, the affine
@@ -815,7 +855,7 @@ def shear(
         foam.pos = foam.pos @ F.T
         foam.periods = foam.periods @ F.T
         foam.strain += strain
-        run = _Run(foam, settings, recorder, interrupt, "shear")
+        run = _Run(foam, settings, recorder, interrupt, "shear", frames)
         run._topology()
         dt, why = choose_dt(foam, settings)
         found = _equilibrium(run, float(settings.relax_tol), dt)
@@ -823,7 +863,7 @@ def shear(
     rate = float(rate)
     if not rate > 0:
         raise FrothError(f"shear rate must be positive, not {rate}")
-    run = _Run(foam, settings, recorder, interrupt, "shear")
+    run = _Run(foam, settings, recorder, interrupt, "shear", frames)
     run._topology()
     dt, why = choose_dt(foam, settings)
     run.run(abs(strain) / rate, dt, shear_mode=1, rate=math.copysign(rate, strain))
@@ -831,7 +871,15 @@ def shear(
 
 
 def oscillate(
-    foam: Foam, settings: Settings, amp, omega, cycles, *, recorder=None, interrupt=None
+    foam: Foam,
+    settings: Settings,
+    amp,
+    omega,
+    cycles,
+    *,
+    recorder=None,
+    interrupt=None,
+    frames=None,
 ) -> dict:
     """Oscillatory shear strain = strain0 + amp sin(omega (t - t0)) for ``cycles`` periods,
     omega the angular frequency."""
@@ -843,7 +891,7 @@ def oscillate(
         raise FrothError(f"oscillate needs a positive angular frequency, not {omega}")
     if not cycles > 0:
         raise FrothError(f"oscillate needs a positive number of cycles, not {cycles}")
-    run = _Run(foam, settings, recorder, interrupt, "oscillate")
+    run = _Run(foam, settings, recorder, interrupt, "oscillate", frames)
     run._topology()
     dt, why = choose_dt(foam, settings)
     duration = float(cycles) * 2 * math.pi / omega
