@@ -124,6 +124,15 @@ def _folder(target: str, shown: str) -> str:
     return directory
 
 
+def check_folder(path: str | os.PathLike) -> None:
+    """FrothError now if ``path`` could not be written for want of its folder (or for being
+    a folder): for outputs that take long to make (a movie) before their first write."""
+    shown = os.fspath(path)
+    target = resolve(path)
+    _existing(target, shown)
+    _folder(target, shown)
+
+
 def _create_tmp(target: str, st: os.stat_result | None, shown: str) -> tuple[int, str]:
     """A new temporary beside ``target``: (fd, path). Its mode (and, where allowed, owner)
     are the existing target's, else the umask's."""

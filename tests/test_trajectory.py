@@ -380,3 +380,57 @@ def test_a_foam_draws_itself_for_jupyter_without_importing_matplotlib_first():
         [sys.executable, "-c", code], capture_output=True, text=True, env=froth_env()
     )
     assert r.stdout.strip() == "False", r.stderr
+
+
+# ====================================================================== through `froth run`
+def froth_run(tmp_path: Path, text: str, preexec=None):
+    (tmp_path / "s.froth").write_text(text)
+    return subprocess.run(
+        [*froth_exe(), "run", "s.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=preexec,
+    )
+
+
+def user_error(r, *words):
+    assert r.returncode == 1, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr and "internal error" not in r.stderr, r.stderr
+    assert ".py:" not in r.stderr, r.stderr
+    for w in words:
+        assert w in r.stderr, (w, r.stderr)
+
+
+@pytest.mark.integration
+def test_unwritable_trajectories_are_clean_errors_with_a_caret(tmp_path):
+    r = froth_run(tmp_path, 'honeycomb 2 2\nrecord positions "nofolder/x.traj" every 0.1\n')
+    user_error(r, "s.froth:2:18: cannot write nofolder/x.traj: no folder nofolder", "^")
+    (tmp_path / "full.traj").symlink_to("/dev/full")
+    r = froth_run(tmp_path, 'honeycomb 2 2\nrecord positions "full.traj"\n')
+    user_error(r, "s.froth:2:18: cannot write full.traj: not a regular file")
+    r = froth_run(tmp_path, 'honeycomb 2 2\nmovie "nofolder/m.gif" from "x.traj"\n')
+    user_error(r, "s.froth:2:7:", "no folder nofolder")
+
+
+@pytest.mark.integration
+def test_a_disk_filling_mid_run_leaves_whole_frames(tmp_path):
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # EFBIG instead of death
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_FSIZE, (60_000, 60_000))
+
+    r = froth_run(
+        tmp_path,
+        'voronoi 16 seed 1\nrecord positions "d.traj" every 0.001\nrelax 1\n',
+        preexec=limit,
+    )
+    user_error(r, "cannot write d.traj", "File too large")
+    traj = froth.load_trajectory(tmp_path / "d.traj")
+    assert len(traj) >= 1 and traj.dropped == 0, "cut back to its last whole frame"
+    for foam in traj:
+        validate(foam)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]

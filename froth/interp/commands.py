@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from lark import Token, Tree
 
+from froth import fileio
 from froth.errors import FrothError
 from froth.settings import REGISTRY
 
@@ -1720,10 +1721,11 @@ def movie(ctx, tree: Tree):
     path = ctx.output_path(out_tok)
     source = ctx.input_path(src_tok) if src_tok is not None else None
     fps = ctx.positive(fps_node, "fps") if fps_node is not None else None
-    from froth import plot as pictures
+    from froth import plot as pictures  # matplotlib: loaded when a picture is made
 
     try:
         pictures.movie_format(path)
+        fileio.check_folder(path)
     except FrothError as err:
         raise err.with_loc(ctx.loc(out_tok)) from None
     try:

@@ -60,7 +60,9 @@ def _words_for(text_before: str, session) -> list[str]:
     if first == "plot" and len(prior) == 1:
         return ["foam", "stress", "lissajous"]
     if first == "record" and len(prior) == 1:
-        return ["off"]
+        return ["off", "append", "positions"]
+    if first == "record" and len(prior) == 3 and prior[1].lower() == "positions":
+        return ["every"]
     if first == "relax" and len(prior) == 1:
         return ["until"]
     options = {
@@ -70,6 +72,7 @@ def _words_for(text_before: str, session) -> list[str]:
         "oscillate": ["cycles"],
         "modulus": ["window"],
         "yield": ["after"],
+        "movie": ["from", "fps"],
     }
     return options.get(first, []) + sorted(session.interpreter.globals)
 
