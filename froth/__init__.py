@@ -6,6 +6,7 @@ The command language is a thin layer over this API::
     foam = froth.voronoi(100, seed=1, area=0.03)      # a Foam (struct-of-arrays, numpy)
     s = froth.run("voronoi 20 seed 1\\nrelax 0.1\\nstress")   # a Session
     s.results[-1]["sxy"], s.foam.pos, s.series["sxy"]
+    traj = froth.load_trajectory("run.traj")          # frames of `record positions`, lazily
 """
 
 from __future__ import annotations

@@ -1622,7 +1622,7 @@ def record(ctx, tree: Tree):
     kept; a symlink is written through). The running script, an included file or a loaded
     datafile cannot be recorded to. A failed write (disk full, no permission) stops the run
     with an error naming the file; the rows (or frames) already written stay whole. Frames
-    are whole foams (about 60 bytes a segment): DT sets the disk space a run needs. A
+    are whole foams (about 100 bytes a segment): DT sets the disk space a run needs. A
     quasi-static `shear S` takes no simulated time: with `every DT` it adds no frame.
 
     ## Related
