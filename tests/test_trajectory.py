@@ -434,3 +434,13 @@ def test_a_disk_filling_mid_run_leaves_whole_frames(tmp_path):
     for foam in traj:
         validate(foam)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+def test_the_repl_completes_the_new_words():
+    from froth.interp.repl import _words_for
+    from froth.interp.session import Session
+
+    s = Session()
+    assert "positions" in _words_for("record ", s)
+    assert _words_for('record positions "a.traj" ', s) == ["every"]
+    assert "from" in _words_for('movie "a.gif" ', s)
