@@ -13,7 +13,16 @@ PACKAGE = REPO / "froth"
 
 # Function-level imports are for optional or heavy dependencies only (issue 9, item 2), each
 # with a one-line reason. froth.plot is the module that carries matplotlib.
-OPTIONAL = ("matplotlib", "dask", "distributed", "tqdm", "prompt_toolkit", "scipy", "traceback")
+OPTIONAL = (
+    "matplotlib",
+    "dask",
+    "distributed",
+    "tqdm",
+    "prompt_toolkit",
+    "scipy",
+    "traceback",
+    "PIL",
+)
 OPTIONAL_FROTH = ("froth.plot",)
 
 

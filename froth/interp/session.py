@@ -26,6 +26,7 @@ from froth.mesh import geometry, writers
 from froth.mesh.foam import Foam
 from froth.record import Recorder
 from froth.settings import Settings
+from froth.trajectory import TrajectoryWriter, load_trajectory
 
 # Limits checked before a generator or a run starts (docs/limits.md).
 MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
@@ -544,7 +545,6 @@ class Session:
         """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
         simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
         froth.trajectory has the format; ``froth.load_trajectory`` reads it back."""
-        from froth.trajectory import TrajectoryWriter
 
         if self.positions is not None:
             self.positions.close()
@@ -562,7 +562,6 @@ class Session:
     ) -> dict:
         """Render a trajectory (``source``, or the one being recorded) to a .gif or .mp4."""
         from froth import plot
-        from froth.trajectory import load_trajectory
 
         path = os.fspath(path)
         plot.movie_format(path)
