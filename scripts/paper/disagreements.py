@@ -126,6 +126,47 @@ def run_s3(task: dict) -> dict:
     return m
 
 
+DROP = 1e-3  # a stress drop this large (about 1% of the stress at strain 0.1) is visible
+
+
+def window_drops(eps, sxy, window=common.G_WINDOW) -> tuple[int, float]:
+    """Plastic events seen in the stress inside the G window: the number of falls of sxy by
+    more than DROP below its running maximum (counted once each, the maximum then reset), and
+    the largest fall below the running maximum."""
+    inside = (eps >= window[0]) & (eps <= window[1])
+    y = np.asarray(sxy)[inside]
+    count, top, largest = 0, -math.inf, 0.0
+    for v in y:
+        top = max(top, v)
+        largest = max(largest, top - v)
+        if top - v > DROP:
+            count += 1
+            top = v
+    return count, float(largest)
+
+
+def run_s3w(task: dict) -> dict:
+    """The G window only (shear to 0.4): T1s and stress drops inside 0.05-0.35."""
+    foam, info = relaxed(task, S3["area"], S3["n"], S3["mu2"])
+    run = common.sheared_run(foam, settings_for(task), 0.4, S3["rate"])
+    s = run["series"]
+    G, G_err = common.analysis.modulus(s["strain"], s["sxy"], window=common.G_WINDOW)
+    t1 = run["t1_strains"]
+    drops, largest = window_drops(s["strain"], s["sxy"])
+    return {
+        "G": G,
+        "G_err": G_err,
+        "t1_window": int(np.sum((t1 >= 0.05) & (t1 <= 0.35))),
+        "first_t1_strain": float(t1.min()) if len(t1) else math.nan,
+        "drops_window": drops,
+        "largest_drop_window": largest,
+        "short_films": info["short_films"],
+        "gamma_av_rest": info["gamma_av"],
+        "mu2_before": info["mu2_before"],
+        "voronoi_seed": info["voronoi_seed"],
+    }
+
+
 def run_s4(task: dict) -> dict:
     foam, info = relaxed(task, S4["area"], S4["n"], S4["mu2"])
     run = osc.oscillation_run(foam, settings_for(task), task["amp"], task["omega"], task["cycles"])
@@ -155,7 +196,8 @@ def execute(task: dict, out: str) -> dict:
         with open(path) as fh:
             return json.load(fh)
     t0 = time.perf_counter()
-    metrics = run_s3(task) if task["part"] == "s3" else run_s4(task)
+    runner = {"s3": run_s3, "s3w": run_s3w, "s4": run_s4}[task["part"]]
+    metrics = runner(task)
     rec = {"task": task, "metrics": common.jsonable(metrics), "wall": time.perf_counter() - t0}
     with open(path + ".tmp", "w") as fh:
         json.dump(rec, fh)
@@ -182,6 +224,26 @@ def tasks_s3(seeds: int) -> list[dict]:
                         {**base, "recipe": recipe, "relax": "time:5", "reading": reading}
                         | {"mu_hat": mu, "seed": k}
                     )
+    return out
+
+
+def tasks_s3e(seeds: int) -> list[dict]:
+    """E_hat 0.5 and 2 (Fig. 4 a, c) for the gap's E_hat dependence, per recipe."""
+    base = {"part": "s3", "mu_hat": 1.0, "reading": "default", "relax": "time:5"}
+    return [
+        {**base, "recipe": recipe, "E_hat": E, "seed": k}
+        for recipe in ("poisson", "lloyd", "select")
+        for E in (0.5, 2.0)
+        for k in range(1, seeds + 1)
+    ]
+
+
+def tasks_s3w(seeds: int) -> list[dict]:
+    """The G window of every recipe (mu_hat = 1) and every reading (poisson and lloyd)."""
+    out = []
+    for t in tasks_s3(seeds):
+        if t["mu_hat"] == 1.0:
+            out.append({**t, "part": "s3w"})
     return out
 
 
@@ -274,6 +336,27 @@ def table_s3(recs: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def table_s3w(recs: list[dict]) -> str:
+    rows = {}
+    for r in recs:
+        t = r["task"]
+        rows.setdefault((t["recipe"], t["relax"], t["reading"]), []).append(r["metrics"])
+    cols = [
+        ("films < 2 l_min at rest", "short_films"),
+        ("T1s 0.05–0.35", "t1_window"),
+        ("first T1 ε", "first_t1_strain"),
+        (f"stress drops > {DROP:g}", "drops_window"),
+        ("largest drop", "largest_drop_window"),
+        ("G", "G"),
+    ]
+    head = "| recipe | relax | reading | seeds | " + " | ".join(c for c, _ in cols) + " |"
+    lines = [head, "|" + " --- |" * (4 + len(cols))]
+    for (recipe, relax, reading), ms_ in sorted(rows.items()):
+        vals = [ms(m[k] for m in ms_) for _, k in cols]
+        lines.append(f"| {recipe} | {relax} | {reading} | {len(ms_)} | " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
 def table_s4(recs: list[dict]) -> str:
     """Per (recipe, bounds, seed): yield amplitude and crossover; then mean ± sd over seeds."""
     amp_runs: dict = {}
@@ -358,21 +441,33 @@ def _first_below(x, y, level) -> float:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("out", nargs="?", default="out/disagreements")
-    p.add_argument("--part", choices=("s3", "s4", "s4w", "all"), default="all")
+    p.add_argument("--part", choices=("s3", "s3e", "s3w", "s4", "s4w", "all"), default="all")
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--table-only", action="store_true", help="print the tables of cached runs")
     a = p.parse_args(argv)
-    parts = ("s3", "s4", "s4w") if a.part == "all" else (a.part,)
+    parts = ("s3", "s3e", "s3w", "s4", "s4w") if a.part == "all" else (a.part,)
     for part in parts:
-        tasks = tasks_s3(a.seeds) if part == "s3" else tasks_s4(a.seeds, part)
+        if part == "s3":
+            tasks = tasks_s3(a.seeds)
+        elif part == "s3e":
+            tasks = tasks_s3e(a.seeds)
+        elif part == "s3w":
+            tasks = tasks_s3w(a.seeds)
+        else:
+            tasks = tasks_s4(a.seeds, part)
         if a.table_only:
             recs = [execute_cached(t, a.out) for t in tasks]
             recs = [r for r in recs if r]
         else:
             recs = run_all(tasks, a.out, a.jobs)
         print(f"\n### {part}\n")
-        print(table_s3(recs) if part == "s3" else table_s4(recs))
+        if part in ("s3", "s3e"):
+            print(table_s3(recs))
+        elif part == "s3w":
+            print(table_s3w(recs))
+        else:
+            print(table_s4(recs))
     return 0
 
 
