@@ -29,12 +29,23 @@ import variants as V  # noqa: E402
 
 
 def gaps(series: dict, strain_M: float, after: float) -> dict:
-    eps, gap = series["strain"], series["sxy"] - series["sxy_uniform"]
+    """The actual-minus-uniform stress gap before sigma_M and on the plateau, with the uniform
+    tension read two ways (docs/paper.md): gamma_av (froth's sxy_uniform) and gamma_eq = 1
+    (sxy_uniform / gamma_av, the film geometry alone)."""
+    eps = series["strain"]
+    gap = series["sxy"] - series["sxy_uniform"]
+    gap1 = series["sxy"] - series["sxy_uniform"] / series["gamma_av"]
     pre = eps <= strain_M
     post = eps > after
+
+    def mean(x, where):
+        return float(np.mean(x[where])) if where.any() else float("nan")
+
     return {
-        "gap_pre_M": float(np.mean(gap[pre])),
-        "gap_plateau": float(np.mean(gap[post])) if post.any() else float("nan"),
+        "gap_pre_M": mean(gap, pre),
+        "gap_plateau": mean(gap, post),
+        "gap1_pre_M": mean(gap1, pre),
+        "gap1_plateau": mean(gap1, post),
     }
 
 
@@ -54,7 +65,12 @@ def main(argv=None) -> int:
         res = V.averaged(E, mu, 1.0, strain, n, seeds, a.out, tag="fig4_5")
         m = res["mean"]
         first = res["runs"][0]
-        g = gaps(first["series"], first["metrics"]["strain_M"], first["metrics"]["yield_after"])
+        per_seed = [
+            gaps(r["series"], r["metrics"]["strain_M"], r["metrics"]["yield_after"])
+            for r in res["runs"]
+        ]
+        g = {k: float(np.mean([x[k] for x in per_seed])) for k in per_seed[0]}
+        g.update({k + "_sd": common.mean_std(x[k] for x in per_seed)[1] for k in per_seed[0]})
         row = {
             "E_hat": E,
             "mu_hat": mu,
@@ -81,6 +97,8 @@ def main(argv=None) -> int:
         s = curves[(E, mu)]
         ax.plot(s["strain"], s["sxy"], color="tab:blue", lw=1, label="actual tensions")
         ax.plot(s["strain"], s["sxy_uniform"], "--", color="tab:red", lw=1, label="uniform γ_av")
+        one = s["sxy_uniform"] / s["gamma_av"]
+        ax.plot(s["strain"], one, ":", color="tab:green", lw=1, label="uniform γ_eq = 1")
         ax.set_title(f"{'abcdef'[i]})  Ê = {E:g}, μ̂ = {mu:g}", fontsize=9)
         ax.set_xlabel("strain ε")
         ax.set_ylabel("σ_xy / (γ_eq/√A_av)")

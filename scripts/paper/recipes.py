@@ -126,7 +126,7 @@ def relax(foam, settings, how: str) -> dict:
 
 
 # The scripts' defaults (docs/paper.md, "The starting foam", argues the choice).
-DEFAULT = {"s3": ("lloyd", "speed:1e-3"), "s4": ("lloyd", "speed:1e-4")}
+DEFAULT = {"s3": ("select", "time:5"), "s4": ("lloyd", "time:5")}
 
 
 def add_arguments(parser, section: str) -> None:
