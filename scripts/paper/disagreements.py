@@ -372,11 +372,11 @@ def table_s4(recs: list[dict]) -> str:
     if amp_runs:
         lines += [
             "| recipe | bounds × | seeds | G′(ε0 0.1) | first ε0 with T1s/cycle > 1 | ε0 where G′ halves | "
-            "G′/G″ crossover ε0 | G′, G″ at ε0 = 1 |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- |",
+            "G′/G″ crossover ε0 | the same, sinusoid fit (Eqs. 8–9) | G′, G″ at ε0 = 1 |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
         ]
         for g, by_seed in sorted(amp_runs.items()):
-            g01, yt1, half, cross, at1 = [], [], [], [], []
+            g01, yt1, half, cross, cross_fit, at1 = [], [], [], [], [], []
             for _seed, ms_ in by_seed.items():
                 ms_ = sorted(ms_, key=lambda m: m["amp"])
                 a = np.array([m["amp"] for m in ms_])
@@ -388,6 +388,9 @@ def table_s4(recs: list[dict]) -> str:
                 yt1.append(float(y[0]) if len(y) else math.nan)
                 half.append(_first_below(a, G1, 0.5 * G1[0]))
                 cross.append(osc.crossover(a, G1, G2))
+                fit1 = np.array([m["G1_fit"] for m in ms_])
+                fit2 = np.array([m["G2_fit"] for m in ms_])
+                cross_fit.append(osc.crossover(a, fit1, fit2))
                 i1 = np.flatnonzero(a == 1.0)
                 if len(i1):
                     at1.append((G1[i1[0]], G2[i1[0]]))
@@ -398,7 +401,7 @@ def table_s4(recs: list[dict]) -> str:
             )
             lines.append(
                 f"| {g[0]} | {g[1]:.3g} | {len(by_seed)} | {ms(g01)} | {ms(yt1)} | {ms(half)} | "
-                f"{ms(cross)} | {at1s} |"
+                f"{ms(cross)} | {ms(cross_fit)} | {at1s} |"
             )
     if om_runs:
         lines += [
