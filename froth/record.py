@@ -12,6 +12,7 @@ failed write truncates back to the last whole row and raises a FrothError naming
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 
@@ -59,6 +60,7 @@ class Recorder:
         self.path: str | None = None
         self.rows_written = 0
         self.notes: list[str] = []  # what opening the last CSV did (a partial row dropped)
+        self._sha = hashlib.sha256()  # of the CSV's bytes so far (a checkpoint keeps it)
 
     # ---------------------------------------------------------------- memory
     def new_series(self) -> None:
@@ -106,6 +108,7 @@ class Recorder:
             finally:
                 if self._file.closed:  # the write failed: the stream gave up the file
                     self._file = None
+            self._sha.update(line.encode("utf-8"))
             self.rows_written += 1
 
     def __len__(self) -> int:
@@ -132,6 +135,48 @@ class Recorder:
         self.notes = list(stream.notes)
         self.path = os.fspath(path)
         self.rows_written = 0
+        self._sha = hashlib.sha256()
+        if stream._tmp is None and stream._regular and append:  # continuing a file
+            with open(stream.target, "rb") as f:
+                self._sha.update(f.read(stream._good))
+        else:
+            self._sha.update((stream.header + "\n").encode("utf-8"))
+
+    # ---------------------------------------------------------------- checkpoints
+    def memory_state(self) -> dict:
+        """The in-memory series and its thinning (froth.interp.checkpoint)."""
+        return {
+            "data": self._data(),
+            "stride": self._stride,
+            "seen": self._seen,
+            "thinned": self.thinned,
+        }
+
+    def restore_memory(self, state: dict) -> None:
+        data = np.asarray(state["data"], dtype=float).reshape(-1, len(COLUMNS))
+        full = len(data) // CHUNK * CHUNK
+        self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
+        self._block = np.empty((CHUNK, len(COLUMNS)))
+        self._fill = len(data) - full
+        self._block[: self._fill] = data[full:]
+        self._stride, self._seen = int(state["stride"]), int(state["seen"])
+        self.thinned = bool(state["thinned"])
+
+    def csv_state(self) -> dict | None:
+        """Where the CSV being recorded is: its path, bytes and rows so far, their SHA-256,
+        and whether it is in place yet (a new CSV replaces the old at its first row)."""
+        stream = self._file
+        if stream is None:
+            return None
+        return {
+            "path": self.path,
+            "target": stream.target,
+            "size": stream._good,
+            "rows": self.rows_written,
+            "sha256": self._sha.hexdigest(),
+            "placed": stream._tmp is None,
+            "regular": stream._regular,
+        }
 
     def close(self) -> None:
         """Stop writing the CSV (the in-memory series is kept)."""

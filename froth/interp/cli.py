@@ -2,6 +2,7 @@
 
     froth                      the REPL (also `froth repl`)
     froth run FILE [--json]    run a script, or load a datafile and run its commands
+    froth run FILE --resume C  go on from the checkpoint C of a killed run of FILE
     froth check FILE           load/parse FILE and report, without running dynamics
     froth help [CMD]           the command list or one command's page
     froth sweep TEMPLATE ...   a parameter sweep (froth.sweep, docs/sweep.md)
@@ -71,6 +72,14 @@ def _parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="a script variable before the script runs (repeatable)",
     )
+    run.add_argument(
+        "--resume",
+        metavar="CHECKPOINT",
+        help="go on from a checkpoint that a run of this same script wrote "
+        '(`checkpoint "CHECKPOINT" every T`), after it was killed: what was done is skipped, '
+        "the command that was running is finished with the same steps, and the outputs "
+        "come out as an uninterrupted run's, bit for bit",
+    )
     run.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
 
     check = sub.add_parser("check", help="load a datafile or parse a script and report")
@@ -131,6 +140,12 @@ def _run(args) -> int:
         session.interpreter.globals[name] = _variable(name, value)
     for folder in {os.getcwd(), os.path.dirname(os.path.abspath(args.file))}:
         fileio.clean_stale(folder)  # temporaries a killed run left behind
+    if args.resume is not None:
+        state = session.resume(args.resume, args.file)
+        session.notice(
+            f"resuming {args.file} from {args.resume} (t = {state['time']:.6g}); output "
+            "printed before the checkpoint is not printed again"
+        )
     guard = SigintToEvent(session.interrupt, sigterm=True)
     try:
         with guard:

@@ -464,12 +464,14 @@ def repeat(ctx, tree: Tree):
     none
     """
     count_node, block = tree.children
-    n = ctx.integer(count_node, "the repeat count", minimum=0)
-    if n > 10**9:  # the same cap as `for` (docs/limits.md)
-        raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
-    for _ in range(n):
-        if not ctx.loop_pass(block):
-            break
+
+    def setup() -> dict:
+        n = ctx.integer(count_node, "the repeat count", minimum=0)
+        if n > 10**9:  # the same cap as `for` (docs/limits.md)
+            raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
+        return {"n": n}
+
+    ctx.loop("repeat", setup, lambda frame: range(frame["pass"], frame["n"]), block)
     return None
 
 
@@ -520,26 +522,40 @@ def for_(ctx, tree: Tree):
     block = children[-1]
     if any(isinstance(c, Token) and c.type == "TO" for c in children):
         start_node, _to, stop_node, step_node = children[1], children[2], children[3], children[4]
-        a = ctx.number(start_node)
-        b = ctx.number(stop_node)
-        c = ctx.number(step_node) if step_node is not None else 1.0
-        if c == 0:
-            raise FrothError("the for step must not be 0", ctx.loc(step_node))
-        n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
-        if n > 10**9:
-            raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
-        ctx.check_variable_name(var, ctx.loc(children[0]))
-        for k in range(n):
-            ctx.assign_name(var, a + k * c)
-            if not ctx.loop_pass(block):
-                break
+
+        def setup() -> dict:
+            a = ctx.number(start_node)
+            b = ctx.number(stop_node)
+            c = ctx.number(step_node) if step_node is not None else 1.0
+            if c == 0:
+                raise FrothError("the for step must not be 0", ctx.loc(step_node))
+            n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
+            if n > 10**9:
+                raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
+            ctx.check_variable_name(var, ctx.loc(children[0]))
+            return {"a": a, "c": c, "n": n}
+
+        def steps(frame):
+            for k in range(frame["pass"], frame["n"]):
+                if not frame.get("resumed"):
+                    ctx.assign_name(var, frame["a"] + k * frame["c"])
+                yield k
+
+        ctx.loop("for", setup, steps, block)
         return None
-    values = [ctx.number(v) for v in children[1:-1] if v is not None]
-    ctx.check_variable_name(var, ctx.loc(children[0]))
-    for v in values:
-        ctx.assign_name(var, v)
-        if not ctx.loop_pass(block):
-            break
+
+    def listed() -> dict:
+        values = [ctx.number(v) for v in children[1:-1] if v is not None]
+        ctx.check_variable_name(var, ctx.loc(children[0]))
+        return {"values": values}
+
+    def passes(frame):
+        for k in range(frame["pass"], len(frame["values"])):
+            if not frame.get("resumed"):
+                ctx.assign_name(var, frame["values"][k])
+            yield k
+
+    ctx.loop("for", listed, passes, block)
     return None
 
 
@@ -594,10 +610,15 @@ def if_(ctx, tree: Tree):
     none
     """
     cond, block, other = tree.children
-    if ctx.value(cond):
-        ctx.visit(block)
-    elif other is not None:
-        ctx.visit(other)
+    back = ctx.resume_frame("if")
+    branch = back["branch"] if back is not None else (0 if ctx.value(cond) else 1)
+    if branch == 1 and other is None:
+        return None
+    ctx.position.append({"k": "if", "branch": branch})
+    try:
+        ctx.visit(block if branch == 0 else other)
+    finally:
+        ctx.position.pop()
     return None
 
 
@@ -639,9 +660,14 @@ def while_(ctx, tree: Tree):
     none
     """
     cond, block = tree.children
-    while ctx.value(cond):
-        if not ctx.loop_pass(block):
-            break
+
+    def passes(frame):
+        k = frame["pass"]
+        while frame.get("resumed") or ctx.value(cond):  # (a resumed pass was begun)
+            yield k
+            k += 1
+
+    ctx.loop("while", dict, passes, block)
     return None
 
 
@@ -801,10 +827,9 @@ def foreach(ctx, tree: Tree):
         raise FrothError(
             f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(name_tok)
         )
-    n = ctx.table().count(kind)
-    ctx.bound[name] = (kind, 0)
-    try:
-        for index in range(n):
+
+    def passes(frame):
+        for index in range(frame["pass"], frame["n"]):
             ctx.check_interrupt()
             if index >= ctx.table().count(kind):
                 raise FrothError(
@@ -812,7 +837,7 @@ def foreach(ctx, tree: Tree):
                     ctx.loc(tree),
                 )
             ctx.bound[name] = (kind, index)
-            if cond is not None:
+            if cond is not None and not frame.get("resumed"):
                 ctx.current.append((kind, index))
                 try:
                     keep = ctx.value(cond)
@@ -820,8 +845,11 @@ def foreach(ctx, tree: Tree):
                     ctx.current.pop()
                 if not keep:
                     continue
-            if not ctx.loop_pass(block):
-                break
+            yield index
+
+    ctx.bound[name] = (kind, 0)
+    try:
+        ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, block)
     finally:
         del ctx.bound[name]
     return None
@@ -1626,6 +1654,75 @@ def record(ctx, tree: Tree):
     except FrothError as err:
         raise err.with_loc(ctx.loc(arg)) from None
     ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
+    return None
+
+
+@command("checkpoint", "save everything a run needs to resume exactly, now or every T")
+def checkpoint(ctx, tree: Tree):
+    """
+    ## Syntax
+
+        checkpoint "file.froth"
+        checkpoint "file.froth" every T
+        checkpoint off
+
+    ## Examples
+
+        checkpoint "run.froth" every 0.5
+        shear 5 rate 1
+
+        repeat 100 { shear 0.01; checkpoint "run.froth" }
+
+    ## Description
+
+    `checkpoint "file.froth" every T` writes a checkpoint each time the simulated time
+    passes a multiple of T: inside `relax T`, `shear STRAIN rate R` and `oscillate` at the
+    first boundary of the integrator's chunks after it (where the whole state of the run is
+    in hand), and before the next statement otherwise. `checkpoint "file.froth"` writes one
+    now. `checkpoint off` stops the schedule. A killed run then goes on with
+    `froth run SCRIPT --resume file.froth`: the script runs again, the statements finished
+    before the checkpoint are skipped (their effects come from the file), and the statement
+    that was running (a shear half done) is finished with the same steps, so every output
+    after it (the record CSV, dumps, pictures) is the same, bit for bit, as an uninterrupted
+    run's.
+
+    The file is a `.froth` dump of the foam (`load` reads it) followed by the exact state in
+    `//@` comment lines: the foam's arrays in their own order, the clock, strain and T1 log,
+    the settings, the script's variables and results, the recorded series, the record CSV's
+    length, rows and checksum, where the script was (the statement, the pass of every loop
+    around it) and the integrator's state (its step, counters and pending record times). It
+    is written atomically: a kill while it is written leaves the previous checkpoint whole.
+
+    ## Restrictions
+
+    A checkpoint belongs to its script: resuming with another script, or one edited since,
+    is refused (a hash of the script's text is kept). Output printed before the checkpoint
+    (`print`, results) is not printed again by the resumed run. `relax until`, a
+    quasi-static `shear STRAIN` and the generators are not entered mid-way: a checkpoint due
+    during them is written before the next statement. The running script, an included file
+    or a loaded datafile cannot be written to.
+
+    ## Related
+
+    record, dump, load
+
+    ## Default
+
+    off
+    """
+    children = [c for c in tree.children if c is not None]
+    arg = children[0]
+    if isinstance(arg, Token) and arg.type == "OFF":
+        ctx.session.checkpoint(None)
+        return None
+    every = ctx.positive(children[1], "the checkpoint interval") if len(children) > 1 else None
+    path = ctx.output_path(arg)
+    try:
+        ctx.session.checkpoint(path, every=every)
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(arg)) from None
+    if every is None:
+        ctx.session.say(f"wrote checkpoint {path}")
     return None
 
 

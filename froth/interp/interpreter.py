@@ -321,6 +321,12 @@ class Interpreter:
         self.current: list[tuple[str, int]] = []  # the element an aggregate is looking at
         self._table: ElementTable | None = None
         self._eval_depth = 0
+        # where the script is, for a checkpoint: one frame per block ({"k": "block", "i":
+        # the statement running}) and per loop, if or procedure call (froth.interp.checkpoint)
+        self.position: list[dict] = []
+        self.resume: list[dict] = []  # frames of a checkpoint still to walk back into
+        self.resume_protocol: dict | None = None  # a relax/shear/oscillate to finish
+        self.opaque = 0  # > 0 inside a construct a checkpoint cannot return into (foreach)
 
     # ------------------------------------------------------------ entry points
     @property
@@ -355,6 +361,10 @@ class Interpreter:
     def run_file(self, path: str) -> None:
         """Run a script, or load a datafile and run its commands after `read`."""
         text = read_text(path)
+        if not self.sources:
+            from froth.interp.checkpoint import script_hash
+
+            self.session.script = (path, script_hash(text))
         directory = str(Path(path).resolve().parent)
         from froth.lang import datafile
 
@@ -470,7 +480,10 @@ class Interpreter:
     def run_command(self, cmd, tree: Tree):
         self.check_interrupt()
         try:
-            result = cmd.func(self, tree)
+            if self.resume_protocol is not None and not self.resume:
+                result = self._finish_protocol(cmd, tree)
+            else:
+                result = cmd.func(self, tree)
         except FrothError as err:
             raise err.with_loc(node_loc(tree, self.source)) from None
         except (ArithmeticError, ValueError) as err:
@@ -486,14 +499,60 @@ class Interpreter:
             raise FrothInterrupted("interrupted")
 
     def statements(self, children) -> None:
-        for stmt in children:
-            if stmt is None:
-                continue
-            self.check_interrupt()
-            try:
-                self.visit(stmt)
-            except FrothError as err:
-                raise err.with_loc(node_loc(stmt, self.source)) from None
+        start = 0
+        back = self.resume_frame("block")
+        if back is not None:  # resuming: the statements before are done (their effects are
+            start = int(back["i"])  # in the checkpoint); procedures are defined again
+            for stmt in children[:start]:
+                if isinstance(stmt, Tree) and stmt.data == "procedure":
+                    self.visit(stmt)
+        frame = {"k": "block", "i": start}
+        self.position.append(frame)
+        try:
+            for i in range(start, len(children)):
+                stmt = children[i]
+                if stmt is None:
+                    continue
+                frame["i"] = i
+                self.check_interrupt()
+                self.session.checkpoint_boundary()
+                try:
+                    self.visit(stmt)
+                except FrothError as err:
+                    raise err.with_loc(node_loc(stmt, self.source)) from None
+        finally:
+            self.position.pop()
+
+    # ------------------------------------------------------------ checkpoint and resume
+    def resume_frame(self, kind: str) -> dict | None:
+        """The next frame of a checkpoint being resumed into, if any (it must be a ``kind``)."""
+        if not self.resume:
+            return None
+        frame = self.resume.pop(0)
+        if frame.get("k") != kind:
+            raise FrothError(
+                f"cannot resume: the checkpoint was inside a {frame.get('k')} where this "
+                f"script has a {kind}"
+            )
+        return frame
+
+    def resumable(self) -> bool:
+        """Whether a checkpoint taken now could be resumed into (not inside a foreach, not
+        while a resume is still walking back in)."""
+        return self.opaque == 0 and not self.resume and self.resume_protocol is None
+
+    def _finish_protocol(self, cmd, tree: Tree):
+        from froth.interp.commands import COMMANDS
+
+        state, self.resume_protocol = self.resume_protocol, None
+        kind = state["call"]["command"]
+        if cmd.name not in ("relax", "shear", "oscillate") or COMMANDS[kind] is not cmd:
+            raise FrothError(
+                f"cannot resume: the checkpoint was taken in a {kind}, and this statement is "
+                f"a {cmd.name}",
+                node_loc(tree, self.source),
+            )
+        return self.session.resume_protocol(state)
 
     def rule_start(self, tree: Tree) -> None:
         self.statements(tree.children)
@@ -802,6 +861,29 @@ class Interpreter:
         return sum(values) / len(values)
 
     # ------------------------------------------------------------ loops
+    def loop(self, kind: str, setup, passes, block: Tree, begin=None) -> None:
+        """Run ``block`` once per pass of a loop, with a position frame for checkpoints.
+
+        ``setup()`` evaluates the loop's bounds once (a dict, kept in the frame so that a
+        resumed run does not evaluate them again); ``passes(frame)`` yields the pass numbers
+        and does each pass's own work (a loop variable, a condition) before it is yielded.
+        Resuming, the interrupted pass is entered without that work (``begin``: its number)."""
+        back = self.resume_frame(kind)
+        if back is not None:
+            frame = back
+            frame["resumed"] = True
+        else:
+            frame = {"k": kind, "pass": 0, **setup()}
+        self.position.append(frame)
+        try:
+            for p in passes(frame):
+                frame["pass"] = p
+                frame.pop("resumed", None)
+                if not self.loop_pass(block):
+                    break
+        finally:
+            self.position.pop()
+
     def loop_pass(self, block: Tree) -> bool:
         """One pass of a loop's body; False when it ran `break`."""
         self.check_interrupt()
@@ -815,16 +897,23 @@ class Interpreter:
 
     def rule_for_range(self, tree: Tree) -> None:
         var_tok, a_node, _range, b_node, block = tree.children
-        a = self.integer(a_node, "the start of the range")
-        b = self.integer(b_node, "the end of the range")
-        if b - a > 10**9:
-            raise FrothError("the for loop would run more than 1e9 times", self.loc(tree))
         var = str(var_tok)
-        self.check_variable_name(var, self.loc(var_tok))
-        for i in range(a, b + 1):
-            self.assign_name(var, float(i))
-            if not self.loop_pass(block):
-                break
+
+        def setup() -> dict:
+            a = self.integer(a_node, "the start of the range")
+            b = self.integer(b_node, "the end of the range")
+            if b - a > 10**9:
+                raise FrothError("the for loop would run more than 1e9 times", self.loc(tree))
+            self.check_variable_name(var, self.loc(var_tok))
+            return {"a": a, "b": b}
+
+        def passes(frame):
+            for k in range(frame["pass"], frame["b"] - frame["a"] + 1):
+                if not frame.get("resumed"):
+                    self.assign_name(var, float(frame["a"] + k))
+                yield k
+
+        self.loop("for", setup, passes, block)
 
     def rule_set_element(self, tree: Tree) -> None:
         elem, attr_tok, value_node = tree.children
@@ -931,16 +1020,23 @@ class Interpreter:
                 f"procedure {name} takes {len(proc.params)} argument(s), not {len(args)}",
                 self.loc(name_tok),
             )
-        values = [self.number(a) for a in args]
+        resuming = bool(self.resume)  # the arguments were evaluated before the checkpoint
+        values = [0.0] * len(args) if resuming else [self.number(a) for a in args]
         if len(self.frames) >= MAX_CALL_DEPTH:
             raise FrothError(
                 f"procedure calls nested more than {MAX_CALL_DEPTH} deep", self.loc(name_tok)
             )
-        self.frames.append(dict(zip(proc.params, values, strict=True)))
+        local = dict(zip(proc.params, values, strict=True))
+        back = self.resume_frame("call")
+        if back is not None:
+            local = dict(back["locals"])
+        self.frames.append(local)
         self.sources.append(proc.source)
+        self.position.append({"k": "call", "name": name, "locals": local})
         try:
             self.visit(proc.body)
         finally:
+            self.position.pop()
             self.sources.pop()
             self.frames.pop()
 

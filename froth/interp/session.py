@@ -90,6 +90,8 @@ class Session:
         self.series_by_kind: dict[str, dict[str, np.ndarray]] = {}
         self.oscillation: dict | None = None  # amp, omega, t0 of the last oscillate
         self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
+        self.script: tuple[str, str] | None = None  # the running script: (path, sha256)
+        self.checkpointer: dict | None = None  # {"path", "every", "next"} while scheduled
         from froth.interp.interpreter import Interpreter
 
         self.interpreter = Interpreter(self)
@@ -352,10 +354,11 @@ class Session:
             )
 
     # ---------------------------------------------------------------- dynamics
-    def _protocol(self, kind: str, protocol, *args, **kw) -> dict:
+    def _protocol(self, kind: str, protocol, *args, begin: bool = True, **kw) -> dict:
         """Run one protocol of froth.kernel.protocols on the foam with the recorder and the
         interrupt; a run that blew up leaves its last good state in a rescue dump."""
-        self._begin(kind)
+        if begin:
+            self._begin(kind)
         try:
             summary = protocol(
                 self.foam,
@@ -363,6 +366,7 @@ class Session:
                 *args,
                 recorder=self.recorder,
                 interrupt=self.interrupt,
+                checkpoint=self._checkpoint_hook if self.checkpointer else None,
                 **kw,
             )
         except StabilityError as err:
@@ -399,6 +403,147 @@ class Session:
         self.series_kind = None  # every oscillation is its own series
         self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
         return self._protocol("oscillate", dynamics.oscillate, amp, freq, cycles)
+
+    # ---------------------------------------------------------------- checkpoints
+    def checkpoint(self, path: str | os.PathLike | None, every: float | None = None) -> None:
+        """Write a checkpoint to ``path`` now (``every`` None: resuming goes on after the
+        statement running), or every ``every`` of simulated time; None stops the schedule.
+        See froth.interp.checkpoint."""
+        from froth.interp import checkpoint as ck
+
+        if path is None:
+            self.checkpointer = None
+            return
+        path = os.fspath(path)
+        self.check_output(path, "a checkpoint")
+        if self.script is None:
+            raise FrothError(
+                "checkpoint needs a script run by `froth run FILE` (a resume runs it again)"
+            )
+        if every is None:
+            self._write_checkpoint(path, None, after=True)
+            return
+        every = float(every)
+        if not (math.isfinite(every) and every > 0):
+            raise FrothError(f"the checkpoint interval must be positive, not {every:g}")
+        now = float(self.foam.time) if self.foam is not None else 0.0
+        self.checkpointer = {"path": path, "every": every, "next": ck.next_due(now, every)}
+
+    def _due(self) -> bool:
+        c = self.checkpointer
+        return (
+            c is not None
+            and self.foam is not None
+            and float(self.foam.time) >= c["next"]
+            and self.interpreter.resumable()
+        )
+
+    def _advance(self) -> None:
+        from froth.interp.checkpoint import next_due
+
+        c = self.checkpointer
+        c["next"] = next_due(float(self.foam.time), c["every"])
+
+    def checkpoint_boundary(self) -> None:
+        """Before a statement: write the checkpoint if one is due."""
+        if self._due():
+            self._advance()
+            self._write_checkpoint(self.checkpointer["path"], None)
+
+    def _checkpoint_hook(self, run) -> None:
+        """At a chunk boundary of a relax, shear or oscillate: write one if due."""
+        if self._due():
+            self._advance()
+            self._write_checkpoint(self.checkpointer["path"], run.snapshot())
+
+    def _write_checkpoint(self, path: str, protocol: dict | None, after: bool = False) -> None:
+        from froth.interp import checkpoint as ck
+
+        interp = self.interpreter
+        position = ck.encode(interp.position)
+        if after:  # a `checkpoint` statement: resume after it
+            position[-1]["i"] += 1
+        state = {
+            "version": ck.VERSION,
+            "script": {"path": self.script[0], "sha256": self.script[1]},
+            "time": float(self.foam.time) if self.foam is not None else 0.0,
+            "position": position,
+            "protocol": ck.encode(protocol),
+            "foam": ck.encode_foam(self.foam),
+            "settings": ck.encode(self.settings._values),
+            "globals": ck.encode(interp.globals),
+            "results": ck.encode(self.results),
+            "series_kind": self.series_kind,
+            "series_by_kind": ck.encode(self.series_by_kind),
+            "oscillation": ck.encode(self.oscillation),
+            "told_thinned": bool(getattr(self, "_told_thinned", False)),
+            "memory": ck.encode(self.recorder.memory_state()),
+            "csv": self.recorder.csv_state(),
+            "checkpointer": ck.encode(self.checkpointer),
+            "protected": sorted(set(self._protected.values())),
+        }
+        ck.write(path, state, self.foam, self.settings)
+
+    def resume(self, checkpoint_path: str, script_path: str) -> dict:
+        """Put back the state of a checkpoint before ``run_file(script_path)`` runs the
+        script again: it skips what was done and finishes what was running. The checkpoint
+        must come from this script as it is now. Returns the checkpoint's state."""
+        from froth.interp import checkpoint as ck
+        from froth.interp.interpreter import read_text
+
+        state = ck.read(checkpoint_path)
+        text = read_text(script_path)
+        saved = state["script"]
+        if ck.script_hash(text) != saved["sha256"]:
+            raise FrothError(
+                f"cannot resume: {checkpoint_path} was written by a run of {saved['path']}, "
+                f"and {script_path} is not that script as it was then (it is another script, "
+                "or it was edited since)",
+                hint="run the script afresh, or resume with the script the checkpoint came from",
+            )
+        try:
+            self._restore(state, checkpoint_path)
+        except FrothError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError) as err:
+            raise FrothError(
+                f"cannot resume: the checkpoint {checkpoint_path} is damaged ({err!r})"
+            ) from None
+        return state
+
+    def _restore(self, state: dict, checkpoint_path: str) -> None:
+        from froth.interp import checkpoint as ck
+
+        interp = self.interpreter
+        self.foam = ck.decode_foam(state["foam"])
+        self.settings._values.update(ck.decode(state["settings"]))
+        interp.globals.update(ck.decode(state["globals"]))
+        self.results = ck.decode(state["results"])
+        self.series_kind = state["series_kind"]
+        self.series_by_kind = ck.decode(state["series_by_kind"])
+        self.oscillation = ck.decode(state["oscillation"])
+        self._told_thinned = bool(state["told_thinned"])
+        self.recorder.restore_memory(ck.decode(state["memory"]))
+        self.checkpointer = ck.decode(state["checkpointer"])
+        for name in state["protected"]:
+            self.protect(name)
+        csv = state["csv"]
+        if csv is not None:
+            if csv["placed"] and csv["regular"]:
+                ck.restore_csv(csv["path"], csv["size"], csv["sha256"], checkpoint_path)
+                self.record(csv["path"], append=True)
+            else:
+                self.record(csv["path"])
+            self.recorder.rows_written = int(csv["rows"])
+        interp.resume = ck.decode(state["position"])
+        interp.resume_protocol = ck.decode(state["protocol"])
+
+    def resume_protocol(self, state: dict) -> dict:
+        """Finish the relax, shear or oscillate a checkpoint was taken in."""
+        from froth.kernel import protocols as dynamics
+
+        kind = state["call"]["command"]
+        return self._protocol(kind, dynamics.resume, state, begin=False)
 
     # ---------------------------------------------------------------- measurement
     def stress(self) -> dict:

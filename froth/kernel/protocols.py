@@ -112,7 +112,17 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
 
 
 class _Run:
-    """One protocol's state: derived per-segment arrays, rebuilt after topology changes."""
+    """One protocol's state: derived per-segment arrays, rebuilt after topology changes.
+
+    ``checkpoint``: None, or a callable given the run at every chunk boundary of a
+    time-stepped run (``snapshot()`` then captures everything needed to go on exactly;
+    ``resume`` rebuilds the run from it)."""
+
+    checkpoint = None
+    # attributes that are not state: the objects a run is handed, and the wall clock
+    _NOT_STATE = frozenset(
+        ("foam", "s", "recorder", "interrupt", "checkpoint", "_bar", "started", "_loop", "_call")
+    )
 
     def __init__(self, foam: Foam, settings: Settings, recorder, interrupt, label: str):
         self.foam = foam
@@ -242,6 +252,7 @@ class _Run:
         t0: float = 0.0,
         strain0: float = 0.0,
         tol: float = 0.0,
+        resume: dict | None = None,
     ) -> bool:
         """Evolve for ``duration`` (or stop early when settled, tol > 0). True if settled.
 
@@ -250,13 +261,22 @@ class _Run:
         a user-set step that a limit has overtaken stops the run with the limit named.
         """
         if self.s.integrator == "rkc":
-            return self._run_rkc(duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol)
+            return self._run_rkc(
+                duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume
+            )
         foam, s = self.foam, self.s
         every = int(s.record_every) if self.recorder is not None else 0
         t_end = foam.time + duration
         stuck = 0
         settled = False
         since_check = 0
+        if resume is not None:  # a checkpoint's loop state (froth.interp.checkpoint)
+            t_end, stuck, since_check, dt = (
+                resume["t_end"],
+                resume["stuck"],
+                resume["since_check"],
+                resume["dt"],
+            )
         self.dt_min = min(getattr(self, "dt_min", dt), dt)
         self._progress_open(int(math.ceil(duration / dt - 1e-9)))
         try:
@@ -266,6 +286,14 @@ class _Run:
                 if left <= 0:
                     break
                 self._check_interrupt()
+                if self.checkpoint is not None:  # a chunk boundary: the state is all here
+                    self._loop = {
+                        "t_end": t_end,
+                        "stuck": stuck,
+                        "since_check": since_check,
+                        "dt": dt,
+                    }
+                    self.checkpoint(self)
                 if since_check >= RECHECK:
                     since_check = 0
                     dt = self._recheck(dt)
@@ -351,7 +379,9 @@ class _Run:
         self._end_run()
         return settled
 
-    def _run_rkc(self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol) -> bool:
+    def _run_rkc(
+        self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None
+    ) -> bool:
         """The loop of ``run`` with RKC steps: the step adapts to ``accuracy`` (dt auto) or is
         the set dt; the stages follow the stiffness; topology is kept up between steps."""
         foam, s = self.foam, self.s
@@ -360,6 +390,8 @@ class _Run:
         lam = float(s.get("lambda"))
         # the protocol's strain is strain0 + (rate (t - t0) or amp sin(omega (t - t0)))
         t_ref, strain_ref = (t0, strain0) if shear_mode == 2 else (foam.time, 0.0)
+        if resume is not None:  # a checkpoint's loop state (froth.interp.checkpoint)
+            t_end, t_ref, strain_ref = resume["t_end"], resume["t_ref"], resume["strain_ref"]
         prm = rkc.Params(
             float(s.E_hat),
             float(s.mu_hat * lam),
@@ -387,6 +419,8 @@ class _Run:
         # the quantities users fit (G, sigma_M, G', G'') land within it (docs/performance.md)
         accuracy = math.inf if fixed_dt else RKC_LOCAL_FRACTION * float(s.accuracy)
         h = float(s.dt) if fixed_dt else getattr(self, "h_next", 1e-4)
+        if resume is not None:
+            h = resume["h"]
         # the largest strain one step may take: the recorded series resolves the stress-strain
         # curve at least this finely
         speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
@@ -394,19 +428,29 @@ class _Run:
         if speed > 0 and not fixed_dt:
             h_max = min(h_max, RKC_STRAIN_STEP / speed)
         len_scale = float(s.l_min)
-        stuck = 0
+        stuck = 0 if resume is None else resume["stuck"]
         settled = False
         # the kernel records every step; the series the user gets is sampled evenly in time,
         # every record_every x dt_max (the explicit scheme's default spacing), by linear
         # interpolation between steps: an evenly sampled series is what modulus, yield and
         # moduli fit (rows bunched around T1s, where the steps are short, would bias them)
-        self._record_dt = float(s.record_every) * float(s.dt_max)
-        self._next_record = foam.time
-        self._last_row = None
+        if resume is None:  # (a resumed run has these from its checkpoint)
+            self._record_dt = float(s.record_every) * float(s.dt_max)
+            self._next_record = foam.time
+            self._last_row = None
         self._progress_open(float(duration), unit="time")
         try:
             while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
                 self._check_interrupt()
+                if self.checkpoint is not None:  # a chunk boundary: the state is all here
+                    self._loop = {
+                        "t_end": t_end,
+                        "h": h,
+                        "stuck": stuck,
+                        "t_ref": t_ref,
+                        "strain_ref": strain_ref,
+                    }
+                    self.checkpoint(self)
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = rkc.Mesh(
                     foam.seg_a,
@@ -493,6 +537,13 @@ class _Run:
             self._progress_close()
         self._end_run()
         return settled
+
+    def snapshot(self) -> dict:
+        """The run's whole state at the chunk boundary the checkpoint hook is called at:
+        its attributes (the foam excepted: it is saved on its own), the loop's locals and
+        the protocol call it belongs to. Values are numpy arrays, numbers, sets and lists."""
+        attrs = {k: v for k, v in self.__dict__.items() if k not in self._NOT_STATE}
+        return {"attrs": attrs, "loop": dict(self._loop), "call": dict(self._call)}
 
     def _check_interrupt(self) -> None:
         if self.interrupt is not None and self.interrupt.is_set():
@@ -769,6 +820,7 @@ def relax(
     recorder=None,
     interrupt=None,
     method: str = "newton",
+    checkpoint=None,
 ) -> dict:
     """Evolve without strain for a time ``time``, or to rest: with ``until`` the equilibrium
     is solved for (method "newton": force residual below ``until``, in gamma_eq) or, with
@@ -784,7 +836,7 @@ def relax(
     if time is not None:
         if not time >= 0:
             raise FrothError(f"relax time must be non-negative, not {time}")
-        run.run(float(time), dt)
+        _timed(run, checkpoint, "relax", dt, why, {}, duration=float(time), dt=dt)
         return run.summary("relax", dt, why)
     if not until > 0:
         raise FrothError(f"relax until needs a positive tolerance, not {until}")
@@ -801,7 +853,14 @@ def relax(
 
 
 def shear(
-    foam: Foam, settings: Settings, strain, rate=None, *, recorder=None, interrupt=None
+    foam: Foam,
+    settings: Settings,
+    strain,
+    rate=None,
+    *,
+    recorder=None,
+    interrupt=None,
+    checkpoint=None,
 ) -> dict:
     """Simple shear x += strain * y. With a rate: the paper's protocol (an affine increment
     rate*dt every step, relaxation every step). Without: one quasi-static step, the affine
@@ -826,12 +885,31 @@ def shear(
     run = _Run(foam, settings, recorder, interrupt, "shear")
     run._topology()
     dt, why = choose_dt(foam, settings)
-    run.run(abs(strain) / rate, dt, shear_mode=1, rate=math.copysign(rate, strain))
+    _timed(
+        run,
+        checkpoint,
+        "shear",
+        dt,
+        why,
+        {"rate": rate},
+        duration=abs(strain) / rate,
+        dt=dt,
+        shear_mode=1,
+        rate=math.copysign(rate, strain),
+    )
     return run.summary("shear", dt, why, rate=rate)
 
 
 def oscillate(
-    foam: Foam, settings: Settings, amp, omega, cycles, *, recorder=None, interrupt=None
+    foam: Foam,
+    settings: Settings,
+    amp,
+    omega,
+    cycles,
+    *,
+    recorder=None,
+    interrupt=None,
+    checkpoint=None,
 ) -> dict:
     """Oscillatory shear strain = strain0 + amp sin(omega (t - t0)) for ``cycles`` periods,
     omega the angular frequency."""
@@ -847,5 +925,52 @@ def oscillate(
     run._topology()
     dt, why = choose_dt(foam, settings)
     duration = float(cycles) * 2 * math.pi / omega
-    run.run(duration, dt, shear_mode=2, amp=amp, omega=omega, t0=foam.time, strain0=foam.strain)
-    return run.summary("oscillate", dt, why, amp=amp, omega=omega, cycles=cycles)
+    extra = {"amp": amp, "omega": omega, "cycles": cycles}
+    _timed(
+        run,
+        checkpoint,
+        "oscillate",
+        dt,
+        why,
+        extra,
+        duration=duration,
+        dt=dt,
+        shear_mode=2,
+        amp=amp,
+        omega=omega,
+        t0=foam.time,
+        strain0=foam.strain,
+    )
+    return run.summary("oscillate", dt, why, **extra)
+
+
+def _timed(run: _Run, checkpoint, command: str, step_dt: float, why: str, extra: dict, **args):
+    """The time-stepped run of a protocol, with the checkpoint hook at its chunk boundaries
+    (and what ``resume`` needs to finish it: the arguments and the summary's)."""
+    run.checkpoint = checkpoint
+    run._call = {"command": command, "dt": step_dt, "why": why, "extra": extra, "args": args}
+    try:
+        run.run(**args)
+    finally:
+        run.checkpoint = None
+
+
+def resume(
+    foam: Foam, settings: Settings, state: dict, *, recorder=None, interrupt=None, checkpoint=None
+) -> dict:
+    """Finish a protocol from ``_Run.snapshot()`` taken at a chunk boundary (the foam as it
+    was then): the same steps, rows and summary as the run that was checkpointed."""
+    run = _Run.__new__(_Run)
+    run.__dict__.update(state["attrs"])
+    run.foam, run.s, run.recorder, run.interrupt = foam, settings, recorder, interrupt
+    run.started, run._bar = _time.perf_counter(), None
+    if foam.periods is not None:
+        run.periods = foam.periods  # the run shares the foam's box (see _prepare)
+    call = state["call"]
+    run._call = call
+    run.checkpoint = checkpoint
+    try:
+        run.run(**call["args"], resume=state["loop"])
+    finally:
+        run.checkpoint = None
+    return run.summary(call["command"], call["dt"], call["why"], **call["extra"])
