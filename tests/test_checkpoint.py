@@ -1,0 +1,186 @@
+"""Checkpoint and resume (issue 8, item 5): a run killed with SIGKILL and resumed from its
+checkpoint writes the same files, byte for byte, as a run that was never stopped; a wrong,
+missing or damaged checkpoint is a clean user error.
+
+The kill points are random but seeded: after the first checkpoint exists, a delay drawn
+from ``random.Random(SEED)`` over the reference run's length.
+"""
+
+from __future__ import annotations
+
+import random
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from conftest import froth_env, froth_exe
+
+pytestmark = pytest.mark.integration
+
+SEED = 8
+OUTPUTS = ("a.csv", "mid.froth", "end.froth")
+
+# every kind of position a checkpoint can be taken in: the top level, a for loop, an if, a
+# procedure call, a while loop; inside an RKC shear, an oscillation and an explicit shear
+SCRIPT = """\
+procedure leg(s) {
+  shear s rate 1
+  x = x + stress.sxy
+}
+voronoi 16 seed 1
+relax 0.05
+checkpoint "run.froth" every 0.1
+record "a.csv"
+x = 0
+for i = 1 to 3 {
+  leg(0.5)
+  if i == 2 { dump "mid.froth" }
+}
+oscillate 0.1 20 cycles 1
+set integrator explicit
+n = 0
+while n < 2 {
+  shear 0.04 rate 1
+  n = n + 1
+}
+record off
+dump "end.froth"
+print x, n
+"""
+
+
+def froth(*args, cwd, timeout=120):
+    return subprocess.run(
+        [*froth_exe(), *args],
+        cwd=cwd,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def start(folder: Path, *args) -> subprocess.Popen:
+    return subprocess.Popen(
+        [*froth_exe(), "run", "s.froth", *args],
+        cwd=folder,
+        env=froth_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def kill_after_checkpoint(proc: subprocess.Popen, folder: Path, delay: float) -> bool:
+    """SIGKILL ``proc`` ``delay`` seconds after its checkpoint exists; True if it was still
+    running then."""
+    deadline = time.monotonic() + 120
+    while not (folder / "run.froth").exists() and proc.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    time.sleep(delay)
+    alive = proc.poll() is None
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    return alive
+
+
+def clean(stderr: str) -> None:
+    assert "Traceback" not in stderr and "internal error" not in stderr, stderr
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> tuple[Path, float]:
+    """The uninterrupted run (checkpointing as it goes) and how long it took."""
+    folder = tmp_path_factory.mktemp("reference")
+    (folder / "s.froth").write_text(SCRIPT)
+    began = time.monotonic()
+    r = froth("run", "s.froth", cwd=folder)
+    assert r.returncode == 0, r.stderr
+    return folder, time.monotonic() - began
+
+
+def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path):
+    ref, length = reference
+    rng = random.Random(SEED)
+    killed = 0
+    for k in range(3):
+        folder = tmp_path / f"kill{k}"
+        folder.mkdir()
+        (folder / "s.froth").write_text(SCRIPT)
+        killed += kill_after_checkpoint(start(folder), folder, rng.uniform(0.0, 0.5 * length))
+        if k == 0:  # the resumed run is killed too, and resumed again
+            proc = start(folder, "--resume", "run.froth")
+            killed += kill_after_checkpoint(proc, folder, rng.uniform(0.0, 0.3 * length))
+        r = froth("run", "s.froth", "--resume", "run.froth", cwd=folder)
+        assert r.returncode == 0, r.stderr
+        clean(r.stderr)
+        assert "resuming s.froth from run.froth" in r.stderr
+        for name in OUTPUTS:
+            assert (folder / name).read_bytes() == (ref / name).read_bytes(), (k, name)
+    assert killed >= 2, "the kills came too late to test a resume"
+
+
+def test_resuming_from_the_last_checkpoint_of_a_finished_run_is_exact(reference, tmp_path):
+    ref, _ = reference
+    shutil.copytree(ref, tmp_path / "again")
+    folder = tmp_path / "again"
+    r = froth("run", "s.froth", "--resume", "run.froth", cwd=folder)
+    assert r.returncode == 0, r.stderr
+    for name in OUTPUTS:
+        assert (folder / name).read_bytes() == (ref / name).read_bytes(), name
+
+
+def test_a_checkpoint_loads_as_a_foam(reference, tmp_path):
+    ref, _ = reference
+    shutil.copy(ref / "run.froth", tmp_path / "ck.froth")
+    (tmp_path / "t.froth").write_text('load "ck.froth"\ninfo\n')
+    r = froth("run", "t.froth", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert '"bubbles": 16' in r.stdout
+
+
+def test_another_script_is_refused(reference, tmp_path):
+    ref, _ = reference
+    shutil.copy(ref / "run.froth", tmp_path / "run.froth")
+    (tmp_path / "s.froth").write_text(SCRIPT.replace("cycles 1", "cycles 2"))
+    r = froth("run", "s.froth", "--resume", "run.froth", cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    clean(r.stderr)
+    assert "is not that script" in r.stderr
+
+
+def test_a_missing_damaged_or_foreign_checkpoint_is_a_user_error(reference, tmp_path):
+    ref, _ = reference
+    (tmp_path / "s.froth").write_text(SCRIPT)
+    r = froth("run", "s.froth", "--resume", "nothing.froth", cwd=tmp_path)
+    assert r.returncode == 1 and "no such file" in r.stderr, r.stderr
+    clean(r.stderr)
+    text = (ref / "run.froth").read_text()
+    (tmp_path / "cut.froth").write_text(text[: len(text) * 2 // 3])
+    r = froth("run", "s.froth", "--resume", "cut.froth", cwd=tmp_path)
+    assert r.returncode == 1 and "damaged" in r.stderr, r.stderr
+    clean(r.stderr)
+    lines = text.splitlines(keepends=True)
+    k = next(i for i, line in enumerate(lines) if line.startswith("//@ "))
+    lines[k] = lines[k][:40] + ("7" if lines[k][40] != "7" else "8") + lines[k][41:]
+    (tmp_path / "edited.froth").write_text("".join(lines))
+    r = froth("run", "s.froth", "--resume", "edited.froth", cwd=tmp_path)
+    assert r.returncode == 1 and "damaged" in r.stderr, r.stderr
+    shutil.copy(ref / "mid.froth", tmp_path / "mid.froth")
+    r = froth("run", "s.froth", "--resume", "mid.froth", cwd=tmp_path)
+    assert r.returncode == 1 and "not a froth checkpoint" in r.stderr, r.stderr
+    clean(r.stderr)
+
+
+def test_a_record_file_changed_since_the_checkpoint_is_refused(reference, tmp_path):
+    ref, _ = reference
+    shutil.copytree(ref, tmp_path / "changed")
+    folder = tmp_path / "changed"
+    (folder / "a.csv").write_text("t,strain\n")
+    r = froth("run", "s.froth", "--resume", "run.froth", cwd=folder)
+    assert r.returncode == 1, r.stderr
+    clean(r.stderr)
+    assert "is not the one the checkpoint was taken with" in r.stderr
