@@ -369,7 +369,10 @@ class Interpreter:
         from froth.lang import datafile
 
         if datafile.is_se_name(path) or datafile.is_datafile(text):
-            result = self.session._load_datafile(path)
+            if self.resume:  # resuming: the foam and settings come from the checkpoint
+                result = datafile.load(path)
+            else:
+                result = self.session._load_datafile(path)
             commands = (getattr(result, "commands", "") or "").strip()
             if not commands:
                 return  # (a Surface Evolver file's other commands are listed by the loader)

@@ -11,8 +11,13 @@ from numba import njit
 
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
 
-# fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN
-FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
+# without "reassoc": with it LLVM may reorder floating-point sums (vectorised reductions),
+# and the code numba runs in the process that compiles the kernel and the code it loads
+# from its cache later summed in different orders (results differing in the last bits
+# between the first run after an install and every later one). Without it the two agree
+# bit for bit, at no measurable cost (docs/limits.md, "Bits and the numba cache").
+FAST = {"nsz", "arcp", "contract", "afn"}
 
 
 @njit(cache=True, fastmath=FAST)
