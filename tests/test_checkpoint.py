@@ -73,11 +73,19 @@ def start(folder: Path, *args) -> subprocess.Popen:
     )
 
 
+def inode(path: Path) -> int | None:
+    try:
+        return path.stat().st_ino
+    except FileNotFoundError:
+        return None
+
+
 def kill_after_checkpoint(proc: subprocess.Popen, folder: Path, delay: float) -> bool:
-    """SIGKILL ``proc`` ``delay`` seconds after its checkpoint exists; True if it was still
-    running then."""
+    """SIGKILL ``proc`` ``delay`` seconds after it wrote a checkpoint (a new run.froth: each
+    is a new file renamed into place); True if it was still running then."""
+    before = inode(folder / "run.froth")
     deadline = time.monotonic() + 120
-    while not (folder / "run.froth").exists() and proc.poll() is None:
+    while inode(folder / "run.froth") in (None, before) and proc.poll() is None:
         assert time.monotonic() < deadline
         time.sleep(0.005)
     time.sleep(delay)
