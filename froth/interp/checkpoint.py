@@ -30,6 +30,7 @@ from froth.mesh.foam import Foam, T1Event
 VERSION = 1
 MARK = "//@"
 LINE = 4000  # characters of JSON per comment line (a script line may have 10,000)
+MAX_CHARS = 1_000_000_000  # a checkpoint is read whole (the limit on any file read as text)
 HEADER = (
     "// froth checkpoint: resume with `froth run SCRIPT --resume FILE`; the lines below "
     "hold the exact state (do not edit)"
@@ -136,12 +137,16 @@ def write(path: str, state: dict, foam: Foam | None, settings) -> None:
 
 def read(path: str) -> dict:
     """The state of a checkpoint file; a missing, foreign or damaged file is a FrothError."""
-    from froth.interp.interpreter import read_text
-
     try:
-        text = read_text(path)
-    except FrothError as err:
-        raise FrothError(f"cannot resume: {err.message}") from None
+        with open(path, "rb") as f:
+            data = f.read(MAX_CHARS + 1)
+    except FileNotFoundError:
+        raise FrothError(f"cannot resume: no such file: {path}") from None
+    except OSError as err:
+        raise FrothError(f"cannot resume: cannot read {path}: {err.strerror}") from None
+    if len(data) > MAX_CHARS:
+        raise FrothError(f"cannot resume: {path} is larger than {MAX_CHARS} bytes")
+    text = data.decode("utf-8", "replace")
     pieces: list[str] = []
     end = None
     for line in text.splitlines():

@@ -9,6 +9,7 @@ runs here; errors carry file:line:col and a caret.
 from __future__ import annotations
 
 import difflib
+import hashlib
 import math
 import os
 import re
@@ -361,10 +362,8 @@ class Interpreter:
     def run_file(self, path: str) -> None:
         """Run a script, or load a datafile and run its commands after `read`."""
         text = read_text(path)
-        if not self.sources:
-            from froth.interp.checkpoint import script_hash
-
-            self.session.script = (path, script_hash(text))
+        if not self.sources:  # the script a checkpoint belongs to (froth.interp.checkpoint)
+            self.session.script = (path, hashlib.sha256(text.encode("utf-8")).hexdigest())
         directory = str(Path(path).resolve().parent)
         from froth.lang import datafile
 
@@ -385,17 +384,22 @@ class Interpreter:
                 self.run_tree(tree, source)
                 return
             # a Surface Evolver file's kept statements: one that froth cannot run (a name
-            # only SE knows) is reported and skipped, as the lines froth did not keep are
-            for stmt in tree.children:
-                try:
-                    self.run_tree(Tree("start", [stmt]), source)
-                except FrothInterrupted:
-                    raise
-                except FrothError as err:
-                    where = f"{path}:{err.loc.line}" if err.loc and err.loc.line else path
-                    self.session.notice(
-                        f"note: {where}: {err.message} (Surface Evolver command, not run)"
-                    )
+            # only SE knows) is reported and skipped, as the lines froth did not keep are;
+            # one tree per statement, so a checkpoint could not find its place again
+            self.opaque += 1
+            try:
+                for stmt in tree.children:
+                    try:
+                        self.run_tree(Tree("start", [stmt]), source)
+                    except FrothInterrupted:
+                        raise
+                    except FrothError as err:
+                        where = f"{path}:{err.loc.line}" if err.loc and err.loc.line else path
+                        self.session.notice(
+                            f"note: {where}: {err.message} (Surface Evolver command, not run)"
+                        )
+            finally:
+                self.opaque -= 1
         else:
             self.run_text(text, path, directory=directory)
 

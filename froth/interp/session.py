@@ -421,6 +421,11 @@ class Session:
                 "checkpoint needs a script run by `froth run FILE` (a resume runs it again)"
             )
         if every is None:
+            if not self.interpreter.resumable():
+                raise FrothError(
+                    "a checkpoint cannot be taken among a Surface Evolver file's commands "
+                    "(a resume could not find its place in them)"
+                )
             self._write_checkpoint(path, None, after=True)
             return
         every = float(every)
