@@ -3,7 +3,7 @@ checkpoint writes the same files, byte for byte, as a run that was never stopped
 missing or damaged checkpoint is a clean user error.
 
 The kill points are random but seeded: after the first checkpoint exists, a delay drawn
-from ``random.Random(SEED)`` over the reference run's length.
+from ``random.Random(SEED)`` over the time the reference run went on after its first.
 """
 
 from __future__ import annotations
@@ -101,13 +101,18 @@ def clean(stderr: str) -> None:
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> tuple[Path, float]:
-    """The uninterrupted run (checkpointing as it goes) and how long it took."""
+    """The uninterrupted run (checkpointing as it goes) and how long it ran after its first
+    checkpoint (the span the kills are drawn from)."""
     folder = tmp_path_factory.mktemp("reference")
     (folder / "s.froth").write_text(SCRIPT)
-    began = time.monotonic()
-    r = froth("run", "s.froth", cwd=folder)
-    assert r.returncode == 0, r.stderr
-    return folder, time.monotonic() - began
+    proc = start(folder)
+    deadline = time.monotonic() + 120
+    while inode(folder / "run.froth") is None and proc.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    first = time.monotonic()
+    assert proc.wait(timeout=120) == 0
+    return folder, time.monotonic() - first
 
 
 def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path):
@@ -118,10 +123,10 @@ def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path):
         folder = tmp_path / f"kill{k}"
         folder.mkdir()
         (folder / "s.froth").write_text(SCRIPT)
-        killed += kill_after_checkpoint(start(folder), folder, rng.uniform(0.0, 0.5 * length))
+        killed += kill_after_checkpoint(start(folder), folder, rng.uniform(0.0, 0.9 * length))
         if k == 0:  # the resumed run is killed too, and resumed again
             proc = start(folder, "--resume", "run.froth")
-            killed += kill_after_checkpoint(proc, folder, rng.uniform(0.0, 0.3 * length))
+            killed += kill_after_checkpoint(proc, folder, rng.uniform(0.0, 0.5 * length))
         r = froth("run", "s.froth", "--resume", "run.froth", cwd=folder)
         assert r.returncode == 0, r.stderr
         clean(r.stderr)
