@@ -42,6 +42,7 @@ def test_values_round_trip_exactly():
 
 
 SCRIPT = """\
+procedure done() { print "k =", k }
 voronoi 16 seed 1
 checkpoint "every.froth" every 0.15
 record "a.csv"
@@ -55,7 +56,7 @@ set integrator explicit
 shear 0.08 rate 1
 record off
 dump "end.froth"
-print k
+done
 """
 
 
@@ -85,11 +86,14 @@ def test_resumed_run_writes_the_same_bytes(reference, tmp_path, monkeypatch, che
     state = ck.read(str(folder / checkpoint))
     if checkpoint == "every.froth":  # at t = 0.15 or just after: inside the explicit shear
         assert state["protocol"] is not None
+        # at the top level, after a procedure definition (which once made resuming stop)
+        assert len(state["position"]) == 1
     else:  # after the checkpoint statement, in the first pass of the repeat
         assert state["position"][1] == {"k": "repeat", "pass": 0, "n": 3}
     monkeypatch.chdir(folder)
     printed = run(folder, resume=checkpoint)
-    assert printed.strip().endswith("3")  # k came back from the checkpoint
+    # k came back from the checkpoint, and the procedure defined before it is defined again
+    assert printed.strip().endswith("k = 3")
     for name in ("a.csv", "end.froth"):
         assert (folder / name).read_bytes() == (reference / name).read_bytes(), name
 

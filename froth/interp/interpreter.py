@@ -510,9 +510,13 @@ class Interpreter:
         back = self.resume_frame("block")
         if back is not None:  # resuming: the statements before are done (their effects are
             start = int(back["i"])  # in the checkpoint); procedures are defined again
-            for stmt in children[:start]:
-                if isinstance(stmt, Tree) and stmt.data == "procedure":
-                    self.visit(stmt)
+            pending, self.resume_protocol = self.resume_protocol, None
+            try:
+                for stmt in children[:start]:
+                    if isinstance(stmt, Tree) and stmt.data == "procedure":
+                        self.visit(stmt)
+            finally:
+                self.resume_protocol = pending
         frame = {"k": "block", "i": start}
         self.position.append(frame)
         try:
