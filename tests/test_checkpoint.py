@@ -21,7 +21,7 @@ from conftest import froth_env, froth_exe
 pytestmark = pytest.mark.integration
 
 SEED = 8
-OUTPUTS = ("a.csv", "mid.froth", "end.froth")
+OUTPUTS = ("a.csv", "a.traj", "mid.froth", "end.froth")
 
 # every kind of position a checkpoint can be taken in: the top level, a for loop, an if, a
 # procedure call, a while loop; inside an RKC shear, an oscillation and an explicit shear
@@ -34,6 +34,7 @@ voronoi 16 seed 1
 relax 0.05
 checkpoint "run.froth" every 0.1
 record "a.csv"
+record positions "a.traj" every 0.05
 x = 0
 for i = 1 to 3 {
   leg(0.5)
@@ -47,6 +48,7 @@ while n < 2 {
   n = n + 1
 }
 record off
+record positions off
 dump "end.froth"
 print x, n
 """

@@ -25,6 +25,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.mesh import writers
 from froth.mesh.foam import Foam, T1Event
 
 VERSION = 1
@@ -119,8 +120,6 @@ def script_hash(text: str) -> str:
 # ------------------------------------------------------------------ the file
 def write(path: str, state: dict, foam: Foam | None, settings) -> None:
     """Write a checkpoint atomically (froth.fileio): the dump, then the state."""
-    from froth.mesh import writers
-
     body = json.dumps(state, separators=(",", ":"), allow_nan=True)
     digest = hashlib.sha256(body.encode("utf-8")).hexdigest()
     parts = []
@@ -198,13 +197,14 @@ def csv_prefix_hash(path: str, size: int) -> str | None:
 
 
 def restore_csv(path: str, size: int, digest: str, checkpoint: str) -> None:
-    """Cut the record CSV back to its length at the checkpoint (the rows a killed run wrote
-    after it go), after checking that its first ``size`` bytes are the ones checkpointed."""
+    """Cut a streamed output (the record CSV, a trajectory) back to its length at the
+    checkpoint (what a killed run wrote after it goes), after checking that its first
+    ``size`` bytes are the ones checkpointed."""
     found = csv_prefix_hash(path, size)
     if found != digest:
         raise FrothError(
-            f"cannot resume from {checkpoint}: the record file {path} is not the one the "
-            "checkpoint was taken with (it is missing, shorter, or its rows differ)",
+            f"cannot resume from {checkpoint}: the output {path} is not the one the "
+            "checkpoint was taken with (it is missing, shorter, or its contents differ)",
             hint="resume in the folder the run was started in, with its CSV as the run left it",
         )
     try:

@@ -19,19 +19,17 @@ from __future__ import annotations
 
 import argparse
 import errno
-import math
 import os
-import re
 import signal
 import sys
 import warnings
+from collections.abc import Callable
 
 from froth.errors import FrothError, FrothInterrupted
 from froth.interp.signals import SigintToEvent
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 EXIT_CODES = (
     "exit status: 0 ok; 1 a user error (a bad script, datafile, option or value, or an "
@@ -107,23 +105,9 @@ def _pairs(items: list[str], what: str) -> list[tuple[str, str]]:
 
 def _variable(name: str, text: str) -> float:
     """The value of ``--var NAME=VALUE``: NAME an identifier, VALUE a finite number."""
-    if not _NAME.match(name):
-        raise FrothError(
-            f"--var {name}={text}: '{name}' is not a variable name",
-            hint="a name is a letter or _ followed by letters, digits or _",
-        )
-    from froth.lang.expr import evaluate_text
+    from froth.interp.interpreter import variable_value
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        value = evaluate_text(text, {}, f"--var {name}")
-    try:
-        value = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise FrothError(f"--var {name}={text}: not a number") from None
-    if not math.isfinite(value):
-        raise FrothError(f"--var {name}={text}: the value is {value}; a variable must be finite")
-    return value
+    return variable_value(name, text)
 
 
 _SIGNALLED: list[int] = []  # the signal that stopped the run (for the exit status)
@@ -197,14 +181,18 @@ def _help(args) -> int:
     return EXIT_OK
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(
+    argv: list[str] | None = None, subcommands: dict[str, Callable[[list[str]], int]] | None = None
+) -> int:
+    """``subcommands``: {name: main(argv)} of the layers above this one (``froth sweep``;
+    froth.cli_main, the console command, passes them), each parsing its own options."""
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
     try:
         with warnings.catch_warnings():
             if not debug:  # the backstop: no Python warning (with its source path) reaches the user
                 warnings.simplefilter("ignore")
-            return _main(argv, debug)
+            return _main(argv, debug, subcommands or {})
     finally:
         _quiet_stdout()
 
@@ -223,9 +211,9 @@ def _quiet_stdout() -> None:
             pass
 
 
-def _main(argv: list[str], debug: bool) -> int:
-    if argv and argv[0] == "sweep":  # froth.sweep parses its own options
-        return _guard(lambda: _sweep(argv[1:]), debug)
+def _main(argv: list[str], debug: bool, subcommands: dict) -> int:
+    if argv and argv[0] in subcommands:  # e.g. froth sweep (froth.sweep.cli)
+        return _guard(lambda: int(subcommands[argv[0]](argv[1:]) or 0), debug)
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
@@ -249,12 +237,6 @@ def _main(argv: list[str], debug: bool) -> int:
         return repl_main(debug=debug)
 
     return _guard(action, debug)
-
-
-def _sweep(argv: list[str]) -> int:
-    from froth import sweep
-
-    return int(sweep.main(argv) or 0)
 
 
 def _interrupted_status() -> int:

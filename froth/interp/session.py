@@ -21,10 +21,13 @@ import numpy as np
 
 from froth import fileio, jsonio
 from froth.errors import FrothError, StabilityError
+from froth.interp import checkpoint as ck
+from froth.interp.interpreter import Interpreter, read_text
 from froth.mesh import geometry, writers
 from froth.mesh.foam import Foam
 from froth.record import Recorder
 from froth.settings import Settings
+from froth.trajectory import TrajectoryWriter, load_trajectory
 
 # Limits checked before a generator or a run starts (docs/limits.md).
 MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
@@ -84,6 +87,7 @@ class Session:
         self._err = err
         self.results: list[dict] = []
         self.recorder = Recorder()
+        self.positions = None  # a froth.trajectory.TrajectoryWriter while `record positions`
         self.interrupt = threading.Event()
         self.quit_requested = False
         self.series_kind: str | None = None  # "relax", "shear" or "oscillate"
@@ -92,8 +96,6 @@ class Session:
         self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
         self.script: tuple[str, str] | None = None  # the running script: (path, sha256)
         self.checkpointer: dict | None = None  # {"path", "every", "next"} while scheduled
-        from froth.interp.interpreter import Interpreter
-
         self.interpreter = Interpreter(self)
 
     # ---------------------------------------------------------------- streams
@@ -174,6 +176,7 @@ class Session:
             self.interpreter.run_file(os.fspath(path))
         finally:
             self.recorder.close()
+            self.record_positions(None)
         return self.results[start:]
 
     def check(self, text: str, filename: str = "<script>") -> None:
@@ -182,6 +185,7 @@ class Session:
 
     def close(self) -> None:
         self.recorder.close()
+        self.record_positions(None)
 
     def __enter__(self) -> Session:
         return self
@@ -205,6 +209,8 @@ class Session:
         self.series_by_kind = {}
         self.oscillation = None
         self.recorder.new_series()
+        if self.positions is not None:
+            self.positions.rewind(float(foam.time))
 
     @property
     def series(self) -> dict[str, np.ndarray]:
@@ -367,6 +373,7 @@ class Session:
                 recorder=self.recorder,
                 interrupt=self.interrupt,
                 checkpoint=self._checkpoint_hook if self.checkpointer else None,
+                frames=self.positions,
                 **kw,
             )
         except StabilityError as err:
@@ -409,8 +416,6 @@ class Session:
         """Write a checkpoint to ``path`` now (``every`` None: resuming goes on after the
         statement running), or every ``every`` of simulated time; None stops the schedule.
         See froth.interp.checkpoint."""
-        from froth.interp import checkpoint as ck
-
         if path is None:
             self.checkpointer = None
             return
@@ -444,10 +449,8 @@ class Session:
         )
 
     def _advance(self) -> None:
-        from froth.interp.checkpoint import next_due
-
         c = self.checkpointer
-        c["next"] = next_due(float(self.foam.time), c["every"])
+        c["next"] = ck.next_due(float(self.foam.time), c["every"])
 
     def checkpoint_boundary(self) -> None:
         """Before a statement: write the checkpoint if one is due."""
@@ -462,8 +465,6 @@ class Session:
             self._write_checkpoint(self.checkpointer["path"], run.snapshot())
 
     def _write_checkpoint(self, path: str, protocol: dict | None, after: bool = False) -> None:
-        from froth.interp import checkpoint as ck
-
         interp = self.interpreter
         position = ck.encode(interp.position)
         if after:  # a `checkpoint` statement: resume after it
@@ -484,6 +485,11 @@ class Session:
             "told_thinned": bool(getattr(self, "_told_thinned", False)),
             "memory": ck.encode(self.recorder.memory_state()),
             "csv": self.recorder.csv_state(),
+            "positions": (
+                self.positions.state()
+                if self.positions is not None and self.positions.active
+                else None
+            ),
             "checkpointer": ck.encode(self.checkpointer),
             "protected": sorted(set(self._protected.values())),
         }
@@ -493,9 +499,6 @@ class Session:
         """Put back the state of a checkpoint before ``run_file(script_path)`` runs the
         script again: it skips what was done and finishes what was running. The checkpoint
         must come from this script as it is now. Returns the checkpoint's state."""
-        from froth.interp import checkpoint as ck
-        from froth.interp.interpreter import read_text
-
         state = ck.read(checkpoint_path)
         text = read_text(script_path)
         saved = state["script"]
@@ -517,8 +520,6 @@ class Session:
         return state
 
     def _restore(self, state: dict, checkpoint_path: str) -> None:
-        from froth.interp import checkpoint as ck
-
         interp = self.interpreter
         self.foam = ck.decode_foam(state["foam"])
         self.settings._values.update(ck.decode(state["settings"]))
@@ -540,6 +541,12 @@ class Session:
             else:
                 self.record(csv["path"])
             self.recorder.rows_written = int(csv["rows"])
+        traj = state.get("positions")
+        if traj is not None:
+            self.check_output(traj["path"], "a trajectory")
+            if traj["placed"]:
+                ck.restore_csv(traj["path"], traj["size"], traj["sha256"], checkpoint_path)
+            self.positions = TrajectoryWriter.reopen(traj, self.settings)
         interp.resume = ck.decode(state["position"])
         interp.resume_protocol = ck.decode(state["protocol"])
 
@@ -684,6 +691,49 @@ class Session:
         self.recorder.open(path, append=append)
         for note in self.recorder.notes:
             self.notice(f"note: {note}")
+
+    def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
+        """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
+        simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
+        froth.trajectory has the format; ``froth.load_trajectory`` reads it back."""
+
+        if self.positions is not None:
+            self.positions.close()
+            self.positions = None
+        if path is None:
+            return
+        self.check_output(path, "a trajectory")
+        self.positions = TrajectoryWriter(path, every, self.settings)
+
+    def movie(
+        self,
+        path: str | os.PathLike,
+        source: str | os.PathLike | None = None,
+        fps: float | None = None,
+    ) -> dict:
+        """Render a trajectory (``source``, or the one being recorded) to a .gif or .mp4."""
+        from froth import plot
+
+        path = os.fspath(path)
+        plot.movie_format(path)
+        if source is None:
+            if self.positions is None:
+                raise FrothError(
+                    "movie needs a trajectory: none is being recorded",
+                    hint='record one first (`record positions "run.traj"`), or name one: '
+                    'movie "out.gif" from "run.traj"',
+                )
+            source = self.positions.path
+            if self.positions.frames == 0:
+                raise FrothError(f"movie: no frame has been recorded to {source} yet")
+        self.check_output(path, "a movie")
+        if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
+            raise FrothError(f"refusing to write the movie over its trajectory {source}")
+        traj = load_trajectory(source)
+        if traj.note:
+            self.notice(f"note: {traj.note}")
+        shown = plot.movie(traj, path, fps=fps)
+        return {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
 
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
