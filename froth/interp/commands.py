@@ -1705,13 +1705,13 @@ def checkpoint(ctx, tree: Tree):
     `froth run SCRIPT --resume file.froth`: the script runs again, the statements finished
     before the checkpoint are skipped (their effects come from the file), and the statement
     that was running (a shear half done) is finished with the same steps, so every output
-    after it (the record CSV, dumps, pictures) is the same, bit for bit, as an uninterrupted
-    run's.
+    after it (the record CSV, the trajectory, dumps, pictures) is the same, bit for bit, as
+    an uninterrupted run's.
 
     The file is a `.froth` dump of the foam (`load` reads it) followed by the exact state in
     `//@` comment lines: the foam's arrays in their own order, the clock, strain and T1 log,
     the settings, the script's variables and results, the recorded series, the record CSV's
-    length, rows and checksum, where the script was (the statement, the pass of every loop
+    and the `record positions` trajectory's length and checksum, where the script was (the statement, the pass of every loop
     around it) and the integrator's state (its step, counters and pending record times). It
     is written atomically: a kill while it is written leaves the previous checkpoint whole.
 
