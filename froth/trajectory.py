@@ -23,6 +23,7 @@ holds one frame while writing it, a reader an offset, time and strain per frame.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import math
@@ -122,7 +123,9 @@ class TrajectoryWriter:
             else float(settings.record_every) * float(settings.dt_max)
         )
         meta = {"every": every, "spacing": self.spacing}
-        self._stream = fileio.FrameStream(path, encode_header(meta))
+        header = encode_header(meta)
+        self._stream = fileio.FrameStream(path, header)
+        self._sha = hashlib.sha256(header)  # of the file's bytes so far (for a checkpoint)
         self._t0: float | None = None  # the time of the first frame of the schedule
         self._k = 0  # frames of the schedule written (the next is at t0 + k spacing)
         self.next_time = -math.inf
@@ -138,12 +141,51 @@ class TrajectoryWriter:
 
     def _put(self, foam: Foam) -> None:
         arrays = frame_arrays(foam, float(self.settings.E_hat))
+        record = encode_frame(arrays)
         try:
-            self._stream.write_record(encode_frame(arrays))
+            self._stream.write_record(record)
         except FrothError:
             self.next_time = math.inf
             raise
+        self._sha.update(record)
         self.frames += 1
+
+    # ---------------------------------------------------------------- checkpoints
+    def state(self) -> dict:
+        """Where the writer is (froth.interp.checkpoint): its schedule, and the file's
+        length, SHA-256 and whether it is in place yet (the first frame puts it there)."""
+        return {
+            "path": self.path,
+            "every": self.every,
+            "spacing": self.spacing,
+            "t0": self._t0,
+            "k": self._k,
+            "next_time": self.next_time,
+            "frames": self.frames,
+            "size": self._stream._good,
+            "sha256": self._sha.hexdigest(),
+            "placed": self._stream._tmp is None,
+        }
+
+    @classmethod
+    def reopen(cls, state: dict, settings) -> TrajectoryWriter:
+        """A writer that goes on as the one whose ``state()`` this is: appending to its file
+        (which must be as long as it was then: froth.interp.checkpoint cuts it back), or,
+        with no frame written yet, starting the file again."""
+        writer = cls(state["path"], state["every"], settings) if not state["placed"] else None
+        if writer is None:
+            writer = cls.__new__(cls)
+            writer.path, writer.settings = state["path"], settings
+            writer.every = state["every"]
+            writer._stream = fileio.FrameStream.reopen(state["path"], state["size"])
+            writer._sha = hashlib.sha256()
+            with open(writer._stream.target, "rb") as f:
+                writer._sha.update(f.read(state["size"]))
+        writer.spacing = state["spacing"]
+        writer._t0, writer._k = state["t0"], state["k"]
+        writer.next_time, writer.frames = state["next_time"], state["frames"]
+        writer._stream.records = state["frames"]
+        return writer
 
     def write(self, foam: Foam) -> None:
         """A frame of the foam now (a due time of the schedule)."""
