@@ -448,7 +448,9 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--table-only", action="store_true", help="print the tables of cached runs")
+    p.add_argument("--markdown", help="also write the tables to this markdown file")
     a = p.parse_args(argv)
+    text = [MARKDOWN_HEAD] if a.markdown else []
     parts = ("s3", "s3e", "s3w", "s4", "s4w") if a.part == "all" else (a.part,)
     for part in parts:
         if part == "s3":
@@ -464,14 +466,38 @@ def main(argv=None) -> int:
             recs = [r for r in recs if r]
         else:
             recs = run_all(tasks, a.out, a.jobs)
-        print(f"\n### {part}\n")
         if part in ("s3", "s3e"):
-            print(table_s3(recs))
+            table = table_s3(recs)
         elif part == "s3w":
-            print(table_s3w(recs))
+            table = table_s3w(recs)
         else:
-            print(table_s4(recs))
+            table = table_s4(recs)
+        section = f"\n## {PART_TITLES[part]}\n\n{table}\n"
+        print(section)
+        text.append(section)
+    if a.markdown:
+        with open(a.markdown + ".tmp", "w") as fh:
+            fh.write("".join(text))
+        os.replace(a.markdown + ".tmp", a.markdown)
     return 0
+
+
+MARKDOWN_HEAD = """# The disagreement table, in full
+
+Written by `python scripts/paper/disagreements.py out/disagreements --seeds 3 --markdown
+docs/paper_disagreements.md` (runs cached in OUT; `--table-only` redraws from the cache).
+docs/paper.md reads these tables. Values are mean ± sample standard deviation over the seeds
+(foams 1, 2, 3 of each recipe). Stresses in gamma_eq/sqrt(A_av); "gap" is the actual stress
+minus the stress at uniform tension, read as gamma_av (froth's `sxy_uniform`) or gamma_eq = 1;
+"< ε_M" is its mean up to the overshoot, "plateau" its mean for strain > 3.
+"""
+PART_TITLES = {
+    "s3": "Section 3: n = 320, rate 1 to strain 5, Ê = 1 (recipes, readings, μ̂)",
+    "s3e": "Section 3: Ê = 0.5 and 2 (μ̂ = 1), per recipe",
+    "s3w": "Section 3: the G window 0.05 ≤ ε ≤ 0.35 (T1s and visible stress drops)",
+    "s4": "Section 4: n = 100, ω = 1, Ê = μ̂ = 1, ε0 sweep (2 cycles, the second analysed)",
+    "s4w": "Section 4: ε0 = 0.1, ω sweep, μ̂ = 0.5, 1, 1.5 (the G″ peak)",
+}
 
 
 def execute_cached(task: dict, out: str):
