@@ -1,8 +1,10 @@
 """The commands: one function per command, registered by name with ``@command``.
 
-Each function gets the running ``Interpreter`` and its parse tree (the grammar rule of the
-same name in froth/lang/commands.lark), reads its arguments, calls the ``Session`` API and
-returns a result dict (printed, or emitted as JSON) or None. Its docstring is the command's
+Each function gets the running ``Interpreter`` and its typed arguments (froth.lang.args: the
+grammar rule of the same name in froth/lang/commands.lark built into a structure with named
+fields, e.g. ``Shear(strain, rate)``; a rule without a structure there gets its parse tree),
+evaluates them, calls the ``Session`` API and returns a result dict (printed, or emitted as
+JSON) or None. Its docstring is the command's
 help page (sections Syntax, Examples, Description, Restrictions, Related, Default): ``help
 NAME`` prints it and docs/commands/NAME.md is generated from it by ``write_docs``.
 """
@@ -16,11 +18,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from lark import Token, Tree
+from lark import Tree
 
 from froth import fileio
 from froth.errors import FrothError
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, read_text, suggest
+from froth.lang import args as A
 from froth.settings import REGISTRY
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
@@ -137,22 +140,9 @@ def write_docs(directory: str | Path = "docs/commands") -> list[Path]:
     return written
 
 
-def _opts(ctx, tree: Tree, rule: str) -> dict[str, object]:
-    """Keyword options (``seed 3 area 0.09``) of a command as {keyword: expression node}."""
-    out: dict[str, object] = {}
-    for child in tree.children:
-        if isinstance(child, Tree) and child.data == rule:
-            key_tok, node = child.children
-            key = str(key_tok).lower()
-            if key in out:
-                raise FrothError(f"option '{key}' given twice", ctx.loc(key_tok))
-            out[key] = node
-    return out
-
-
 # ====================================================================== files
 @command("load", "read a datafile (.froth or Surface Evolver .fe) or run a script")
-def load(ctx, tree: Tree):
+def load(ctx, a: A.Load):
     """
     ## Syntax
 
@@ -195,8 +185,8 @@ def load(ctx, tree: Tree):
     """
     from froth.lang import datafile
 
-    path = ctx.input_path(tree.children[0])
-    text = read_text(path, ctx.loc(tree.children[0]))
+    path = ctx.input_path(a.path)
+    text = read_text(path, ctx.loc(a.path))
     if datafile.is_se_name(path) or datafile.is_datafile(text):
         result = ctx.session._load_datafile(path)
         if (getattr(result, "commands", "") or "").strip():
@@ -207,12 +197,12 @@ def load(ctx, tree: Tree):
             f"{foam.n_vertices} vertices"
         )
         return None
-    ctx.include(path, tree.children[0])
+    ctx.include(path, a.path)
     return None
 
 
 @command("dump", "write the foam to a .froth or Surface Evolver .fe datafile")
-def dump(ctx, tree: Tree):
+def dump(ctx, a: A.Dump):
     """
     ## Syntax
 
@@ -245,14 +235,14 @@ def dump(ctx, tree: Tree):
 
     none
     """
-    path = ctx.output_path(tree.children[0])
+    path = ctx.output_path(a.path)
     ctx.session.dump(path)
     ctx.session.say(f"wrote {path}")
     return None
 
 
 @command("include", "run the commands of another script file here")
-def include(ctx, tree: Tree):
+def include(ctx, a: A.Include):
     """
     ## Syntax
 
@@ -280,13 +270,13 @@ def include(ctx, tree: Tree):
 
     none
     """
-    ctx.include(ctx.input_path(tree.children[0]), tree.children[0])
+    ctx.include(ctx.input_path(a.path), a.path)
     return None
 
 
 # ====================================================================== language
 @command("set", "change a physics or numerics setting (no arguments: list them)")
-def set_(ctx, tree: Tree):
+def set_(ctx, a: A.Set):
     """
     ## Syntax
 
@@ -331,38 +321,37 @@ def set_(ctx, tree: Tree):
 
     The defaults are in the table above.
     """
-    name_tok, value_node = tree.children[0], tree.children[1]
     s = ctx.session.settings
-    if name_tok is None:
+    if a.name is None:
         return {"settings": s.as_dict()}
     from froth.settings import lookup
 
     try:
-        setting = lookup(str(name_tok))
+        setting = lookup(str(a.name))
     except FrothError as err:
-        raise err.with_loc(ctx.loc(name_tok)) from None
-    if isinstance(value_node, Token) and value_node.type == "STRING":
-        value: object = ctx.string(value_node)
+        raise err.with_loc(ctx.loc(a.name)) from None
+    word = a.value.bare_name if isinstance(a.value, A.Expr) else None
+    if not isinstance(a.value, A.Expr):  # a STRING
+        value: object = ctx.string(a.value)
     elif (
-        isinstance(value_node, Tree)
-        and value_node.data.endswith("name")
+        word is not None
         and setting.kind in ("choice", "bool", "float_or_auto")
-        and str(value_node.children[0]).lower() not in ctx.env()
+        and str(word).lower() not in ctx.env()
     ):
-        value = str(value_node.children[0])
+        value = str(word)
     else:
-        value = ctx.value(value_node)
+        value = ctx.value(a.value)
         if isinstance(value, bool):
             value = float(value)
     try:
         s.set(setting.name, value)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(value_node)) from None
+        raise err.with_loc(ctx.loc(a.value)) from None
     return None
 
 
 @command("print", "print values of expressions and strings")
-def print_(ctx, tree: Tree):
+def print_(ctx, a: A.Print):
     """
     ## Syntax
 
@@ -393,12 +382,10 @@ def print_(ctx, tree: Tree):
     none
     """
     parts = []
-    for item in tree.children:
-        if item is None:
-            continue
-        if isinstance(item, Token) and item.type == "STRING":
+    for item in a.items:
+        if not isinstance(item, A.Expr):  # a STRING
             parts.append(ctx.string(item))
-        elif (listed := _list_attribute(ctx, item)) is not None:
+        elif (listed := _list_attribute(ctx, item.node)) is not None:
             parts.append(listed)
         else:
             v = ctx.value(item)
@@ -407,7 +394,7 @@ def print_(ctx, tree: Tree):
     return None
 
 
-def _list_attribute(ctx, item) -> str | None:
+def _list_attribute(ctx, item: Tree) -> str | None:
     """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
     a result (`areas.areas`); else None."""
     from froth.interp.elements import LIST_ATTRIBUTES, element_kind
@@ -436,7 +423,7 @@ def _list_attribute(ctx, item) -> str | None:
 
 
 @command("repeat", "run a block a number of times")
-def repeat(ctx, tree: Tree):
+def repeat(ctx, a: A.Repeat):
     """
     ## Syntax
 
@@ -468,18 +455,17 @@ def repeat(ctx, tree: Tree):
 
     none
     """
-    count_node, block = tree.children
-    n = ctx.integer(count_node, "the repeat count", minimum=0)
+    n = ctx.integer(a.count, "the repeat count", minimum=0)
     if n > 10**9:  # the same cap as `for` (docs/limits.md)
-        raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
+        raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(a.count))
     for _ in range(n):
-        if not ctx.loop_pass(block):
+        if not ctx.loop_pass(a.body.node):
             break
     return None
 
 
 @command("for", "loop a variable over a range or a list of values")
-def for_(ctx, tree: Tree):
+def for_(ctx, a: A.ForTo | A.ForIn):
     """
     ## Syntax
 
@@ -520,36 +506,33 @@ def for_(ctx, tree: Tree):
 
     step 1
     """
-    children = [c for c in tree.children]
-    var = str(children[0])
-    block = children[-1]
-    if any(isinstance(c, Token) and c.type == "TO" for c in children):
-        start_node, _to, stop_node, step_node = children[1], children[2], children[3], children[4]
-        a = ctx.number(start_node)
-        b = ctx.number(stop_node)
-        c = ctx.number(step_node) if step_node is not None else 1.0
-        if c == 0:
-            raise FrothError("the for step must not be 0", ctx.loc(step_node))
-        n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
+    var = str(a.var)
+    if isinstance(a, A.ForTo):
+        x0 = ctx.number(a.start)
+        x1 = ctx.number(a.stop)
+        dx = ctx.number(a.step) if a.step is not None else 1.0
+        if dx == 0:
+            raise FrothError("the for step must not be 0", ctx.loc(a.step))
+        n = int((x1 - x0) / dx + 1e-9) + 1 if (x1 - x0) * dx >= 0 else 0
         if n > 10**9:
-            raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
-        ctx.check_variable_name(var, ctx.loc(children[0]))
+            raise FrothError("the for loop would run more than 1e9 times", ctx.loc(a.meta))
+        ctx.check_variable_name(var, ctx.loc(a.var))
         for k in range(n):
-            ctx.assign_name(var, a + k * c)
-            if not ctx.loop_pass(block):
+            ctx.assign_name(var, x0 + k * dx)
+            if not ctx.loop_pass(a.body.node):
                 break
         return None
-    values = [ctx.number(v) for v in children[1:-1] if v is not None]
-    ctx.check_variable_name(var, ctx.loc(children[0]))
+    values = [ctx.number(v) for v in a.values]
+    ctx.check_variable_name(var, ctx.loc(a.var))
     for v in values:
         ctx.assign_name(var, v)
-        if not ctx.loop_pass(block):
+        if not ctx.loop_pass(a.body.node):
             break
     return None
 
 
 @command("if", "run a block when a condition holds")
-def if_(ctx, tree: Tree):
+def if_(ctx, a: A.If):
     """
     ## Syntax
 
@@ -598,16 +581,15 @@ def if_(ctx, tree: Tree):
 
     none
     """
-    cond, block, other = tree.children
-    if ctx.value(cond):
-        ctx.visit(block)
-    elif other is not None:
-        ctx.visit(other)
+    if ctx.value(a.cond):
+        ctx.visit(a.body.node)
+    elif a.orelse is not None:
+        ctx.visit(a.orelse.node)
     return None
 
 
 @command("while", "run a block as long as a condition holds")
-def while_(ctx, tree: Tree):
+def while_(ctx, a: A.While):
     """
     ## Syntax
 
@@ -643,15 +625,14 @@ def while_(ctx, tree: Tree):
 
     none
     """
-    cond, block = tree.children
-    while ctx.value(cond):
-        if not ctx.loop_pass(block):
+    while ctx.value(a.cond):
+        if not ctx.loop_pass(a.body.node):
             break
     return None
 
 
 @command("break", "leave the innermost loop")
-def break_(ctx, tree: Tree):
+def break_(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -686,7 +667,7 @@ def break_(ctx, tree: Tree):
 
 
 @command("continue", "start the next pass of the innermost loop")
-def continue_(ctx, tree: Tree):
+def continue_(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -720,7 +701,7 @@ def continue_(ctx, tree: Tree):
 
 
 @command("foreach", "run a block for every film, bubble or vertex (that matches a condition)")
-def foreach(ctx, tree: Tree):
+def foreach(ctx, a: A.Foreach):
     """
     ## Syntax
 
@@ -792,15 +773,14 @@ def foreach(ctx, tree: Tree):
 
     every element (no where)
     """
-    kind_tok, name_tok, cond, block = tree.children
     from froth.interp.elements import element_kind
 
-    kind = element_kind(kind_tok)
-    name = str(name_tok)
-    ctx.check_variable_name(name, ctx.loc(name_tok))
+    kind = element_kind(a.kind)
+    name = str(a.name)
+    ctx.check_variable_name(name, ctx.loc(a.name))
     if name in ctx.env():
         raise FrothError(
-            f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(name_tok)
+            f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(a.name)
         )
     n = ctx.table().count(kind)
     ctx.bound[name] = (kind, 0)
@@ -810,26 +790,25 @@ def foreach(ctx, tree: Tree):
             if index >= ctx.table().count(kind):
                 raise FrothError(
                     f"{kind} {index + 1} no longer exists (the block changed the topology)",
-                    ctx.loc(tree),
+                    ctx.loc(a.meta),
                 )
             ctx.bound[name] = (kind, index)
-            if cond is not None:
+            if a.where is not None:
                 ctx.current.append((kind, index))
                 try:
-                    keep = ctx.value(cond)
+                    keep = ctx.value(a.where)
                 finally:
                     ctx.current.pop()
                 if not keep:
                     continue
-            if not ctx.loop_pass(block):
+            if not ctx.loop_pass(a.body.node):
                 break
     finally:
         del ctx.bound[name]
     return None
 
 
-def _vertex(ctx, tree: Tree) -> int:
-    (elem,) = tree.children
+def _vertex(ctx, elem: A.Element) -> int:
     kind, index = ctx.element(elem)
     if kind != "vertex":
         raise FrothError(f"only vertices can be fixed, not a {kind}", ctx.loc(elem))
@@ -837,7 +816,7 @@ def _vertex(ctx, tree: Tree) -> int:
 
 
 @command("fix", "hold a vertex still: it no longer relaxes")
-def fix(ctx, tree: Tree):
+def fix(ctx, a: A.Fix):
     """
     ## Syntax
 
@@ -870,12 +849,12 @@ def fix(ctx, tree: Tree):
 
     none
     """
-    index = _vertex(ctx, tree)
+    index = _vertex(ctx, a.element)
     foam = ctx.session.need_foam()
     if not foam.is_vertex[index]:
         raise FrothError(
             f"vertex {index + 1} is a point inside a film; only points that end films can be fixed",
-            ctx.loc(tree.children[0]),
+            ctx.loc(a.element),
         )
     foam.fixed[index] = True
     ctx._table = None
@@ -883,7 +862,7 @@ def fix(ctx, tree: Tree):
 
 
 @command("unfix", "let a fixed vertex move again")
-def unfix(ctx, tree: Tree):
+def unfix(ctx, a: A.Fix):
     """
     ## Syntax
 
@@ -910,13 +889,13 @@ def unfix(ctx, tree: Tree):
 
     none
     """
-    index = _vertex(ctx, tree)
+    index = _vertex(ctx, a.element)
     foam = ctx.session.need_foam()
     valence = ctx.table().value("vertex", "valence", index)
     if foam.fixed[index] and valence < 3:
         raise FrothError(
             f"vertex {index + 1} ends a film with {int(valence)} segment(s) and must stay fixed",
-            ctx.loc(tree.children[0]),
+            ctx.loc(a.element),
         )
     foam.fixed[index] = False
     ctx._table = None
@@ -924,7 +903,7 @@ def unfix(ctx, tree: Tree):
 
 
 @command("refine", "split every segment in two at its midpoint")
-def refine(ctx, tree: Tree):
+def refine(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -962,7 +941,8 @@ def refine(ctx, tree: Tree):
     S, P = foam.n_segments, foam.n_points
     if 2 * S > MAX_REFINED_SEGMENTS:
         raise FrothError(
-            f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})", ctx.loc(tree)
+            f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})",
+            ctx.loc(a.meta),
         )
     d = foam.seg_vectors()
     mid = np.arange(P, P + S)  # the new point of segment s is P + s
@@ -985,7 +965,7 @@ def refine(ctx, tree: Tree):
 
 
 @command("procedure", "define a named block of commands with parameters")
-def procedure(ctx, tree: Tree):
+def procedure(ctx, a: A.Procedure):
     """
     ## Syntax
 
@@ -1025,15 +1005,12 @@ def procedure(ctx, tree: Tree):
 
     none
     """
-    children = [c for c in tree.children if c is not None]
-    name_tok, body = children[0], children[-1]
-    params = [str(p) for p in children[1:-1]]
-    ctx.define(str(name_tok), params, body, name_tok)
+    ctx.define(str(a.name), [str(p) for p in a.params], a.body.node, a.name)
     return None
 
 
 @command("help", "show the help page of a command, or list the commands")
-def help_(ctx, tree: Tree):
+def help_(ctx, a: A.Help):
     """
     ## Syntax
 
@@ -1064,7 +1041,7 @@ def help_(ctx, tree: Tree):
 
     none
     """
-    (name_tok,) = tree.children
+    name_tok = a.name
     if name_tok is None:
         ctx.session.say(overview())
         return None
@@ -1080,7 +1057,7 @@ def help_(ctx, tree: Tree):
 
 
 @command("quit", "stop the script (in the REPL: leave)", aliases=("exit",))
-def quit_(ctx, tree: Tree):
+def quit_(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1113,7 +1090,7 @@ def quit_(ctx, tree: Tree):
 
 # ====================================================================== generators
 @command("voronoi", "generate a periodic Voronoi foam of N bubbles")
-def voronoi(ctx, tree: Tree):
+def voronoi(ctx, a: A.Voronoi):
     """
     ## Syntax
 
@@ -1146,27 +1123,24 @@ def voronoi(ctx, tree: Tree):
 
     seed 0, area 1/N (a unit box), lloyd 0
     """
-    opts = _opts(ctx, tree, "voronoi_option")
-    n = ctx.integer(tree.children[0], "the number of bubbles", minimum=2)
+    n = ctx.integer(a.n, "the number of bubbles", minimum=2)
     if n > MAX_BUBBLES:
-        raise FrothError(
-            f"voronoi makes at most {MAX_BUBBLES} bubbles, not {n}", ctx.loc(tree.children[0])
-        )
-    seed = ctx.integer(opts["seed"], "the seed", minimum=0) if "seed" in opts else 0
-    area = ctx.positive(opts["area"], "the area") if "area" in opts else None
-    lloyd = ctx.integer(opts["lloyd"], "the Lloyd steps", minimum=0) if "lloyd" in opts else 0
+        raise FrothError(f"voronoi makes at most {MAX_BUBBLES} bubbles, not {n}", ctx.loc(a.n))
+    seed = ctx.integer(a.seed, "the seed", minimum=0) if a.seed is not None else 0
+    area = ctx.positive(a.area, "the area") if a.area is not None else None
+    lloyd = ctx.integer(a.lloyd, "the Lloyd steps", minimum=0) if a.lloyd is not None else 0
     mu2 = None
-    if "mu2" in opts:
-        mu2 = ctx.number(opts["mu2"])
+    if a.mu2 is not None:
+        mu2 = ctx.number(a.mu2)
         if mu2 < 0:
-            raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(opts["mu2"]))
-    if "lloyd" in opts and "mu2" in opts:
-        raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(opts["mu2"]))
+            raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(a.mu2))
+    if a.lloyd is not None and a.mu2 is not None:
+        raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(a.mu2))
     return ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
 
 
 @command("honeycomb", "generate a periodic honeycomb of NX by NY hexagons")
-def honeycomb(ctx, tree: Tree):
+def honeycomb(ctx, a: A.Honeycomb):
     """
     ## Syntax
 
@@ -1196,22 +1170,20 @@ def honeycomb(ctx, tree: Tree):
 
     area 1, angle 0
     """
-    opts = _opts(ctx, tree, "honeycomb_option")
-    nx = ctx.integer(tree.children[0], "NX", minimum=1)
-    ny = ctx.integer(tree.children[1], "NY", minimum=1)
+    nx = ctx.integer(a.nx, "NX", minimum=1)
+    ny = ctx.integer(a.ny, "NY", minimum=1)
     if nx * ny > MAX_BUBBLES:
         raise FrothError(
-            f"honeycomb makes at most {MAX_BUBBLES} bubbles, not {nx} x {ny}",
-            ctx.loc(tree.children[0]),
+            f"honeycomb makes at most {MAX_BUBBLES} bubbles, not {nx} x {ny}", ctx.loc(a.nx)
         )
-    area = ctx.positive(opts["area"], "the area") if "area" in opts else None
-    angle = ctx.number(opts["angle"]) if "angle" in opts else 0.0
+    area = ctx.positive(a.area, "the area") if a.area is not None else None
+    angle = ctx.number(a.angle) if a.angle is not None else 0.0
     return ctx.session.honeycomb(nx, ny, area=area, angle=angle)
 
 
 # ====================================================================== dynamics
 @command("relax", "evolve the foam at fixed strain, for a time or to equilibrium")
-def relax(ctx, tree: Tree):
+def relax(ctx, a: A.Relax):
     """
     ## Syntax
 
@@ -1261,21 +1233,20 @@ def relax(ctx, tree: Tree):
 
     TOL = `relax_tol` (1e-10)
     """
-    children = tree.children
     s = ctx.session
-    if len(children) == 2 and isinstance(children[0], Token) and children[0].type == "UNTIL":
-        tol = ctx.positive(children[1], "the tolerance")
+    if a.until is not None:
+        tol = ctx.positive(a.until, "the tolerance")
         return s.relax(until=tol)
-    if children and children[0] is not None:
-        t = ctx.number(children[0])
+    if a.time is not None:
+        t = ctx.number(a.time)
         if not t >= 0:
-            raise FrothError(f"the relax time must be >= 0, not {t:g}", ctx.loc(children[0]))
+            raise FrothError(f"the relax time must be >= 0, not {t:g}", ctx.loc(a.time))
         return s.relax(time=t)
     return s.relax(until=float(s.settings.relax_tol))
 
 
 @command("shear", "simple shear by a strain, at a rate or quasi-statically")
-def shear(ctx, tree: Tree):
+def shear(ctx, a: A.Shear):
     """
     ## Syntax
 
@@ -1310,14 +1281,13 @@ def shear(ctx, tree: Tree):
 
     quasi-static when no rate is given
     """
-    strain_node, rate_node = tree.children
-    strain = ctx.number(strain_node)
-    rate = ctx.positive(rate_node, "the shear rate") if rate_node is not None else None
+    strain = ctx.number(a.strain)
+    rate = ctx.positive(a.rate, "the shear rate") if a.rate is not None else None
     return ctx.session.shear(strain, rate=rate)
 
 
 @command("oscillate", "oscillatory shear strain AMP sin(FREQ t) for N cycles")
-def oscillate(ctx, tree: Tree):
+def oscillate(ctx, a: A.Oscillate):
     """
     ## Syntax
 
@@ -1347,18 +1317,17 @@ def oscillate(ctx, tree: Tree):
 
     none
     """
-    amp_node, freq_node, cycles_node = tree.children
-    amp = ctx.number(amp_node)
+    amp = ctx.number(a.amp)
     if amp == 0:
-        raise FrothError("the amplitude must not be 0", ctx.loc(amp_node))
-    freq = ctx.positive(freq_node, "the angular frequency")
-    cycles = ctx.positive(cycles_node, "the number of cycles")
+        raise FrothError("the amplitude must not be 0", ctx.loc(a.amp))
+    freq = ctx.positive(a.freq, "the angular frequency")
+    cycles = ctx.positive(a.cycles, "the number of cycles")
     return ctx.session.oscillate(amp, freq, cycles)
 
 
 # ====================================================================== measurement
 @command("stress", "the stress tensor of the films (paper's Eq. 7)")
-def stress(ctx, tree: Tree):
+def stress(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1392,7 +1361,7 @@ def stress(ctx, tree: Tree):
 
 
 @command("info", "counts, areas, polydispersity, surfactant mass, time and strain")
-def info(ctx, tree: Tree):
+def info(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1425,7 +1394,7 @@ def info(ctx, tree: Tree):
 
 
 @command("energy", "total film energy: sum of tension times length")
-def energy(ctx, tree: Tree):
+def energy(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1456,7 +1425,7 @@ def energy(ctx, tree: Tree):
 
 
 @command("areas", "every bubble's area, target area and the worst area error")
-def areas(ctx, tree: Tree):
+def areas(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1487,7 +1456,7 @@ def areas(ctx, tree: Tree):
 
 
 @command("t1", "the number of T1 neighbour swaps so far, and their list; or force one")
-def t1(ctx, tree: Tree):
+def t1(ctx, a: A.T1):
     """
     ## Syntax
 
@@ -1532,7 +1501,7 @@ def t1(ctx, tree: Tree):
 
     none
     """
-    (elem,) = tree.children
+    elem = a.film
     if elem is not None:
         from froth.kernel import topology
         from froth.kernel.protocols import T1_LENGTH_FACTOR
@@ -1559,7 +1528,7 @@ def t1(ctx, tree: Tree):
 
 # ====================================================================== output
 @command("record", "write the time series of runs to a CSV file, or the foam to a trajectory")
-def record(ctx, tree: Tree):
+def record(ctx, a: A.Record):
     """
     ## Syntax
 
@@ -1629,50 +1598,47 @@ def record(ctx, tree: Tree):
 
     off
     """
-    children = [c for c in tree.children if c is not None]
-    if isinstance(children[0], Token) and children[0].type == "POSITIONS":
-        return _record_positions(ctx, children[1:])
-    arg = children[-1]
-    if isinstance(arg, Token) and arg.type == "OFF":
+    if a.positions:
+        return _record_positions(ctx, a)
+    if a.off is not None:
         path = ctx.session.recorder.path
         was = ctx.session.recorder.active
         ctx.session.record(None)
         if was:
             ctx.session.say(f"stopped recording to {path}")
-        _record_positions(ctx, [arg])
+        _record_positions(ctx, a)
         return None
-    append = any(isinstance(c, Token) and c.type == "APPEND" for c in children)
-    path = ctx.output_path(arg)
+    path = ctx.output_path(a.path)
     try:
-        ctx.session.record(path, append=append)
+        ctx.session.record(path, append=a.append)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(arg)) from None
-    ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
+        raise err.with_loc(ctx.loc(a.path)) from None
+    ctx.session.say(f"{'appending' if a.append else 'recording'} to {path}")
     return None
 
 
-def _record_positions(ctx, args: list) -> None:
-    """`record positions "file" [every DT]` and `record positions off`."""
+def _record_positions(ctx, a: A.Record) -> None:
+    """`record positions "file" [every DT]`, and `record [positions] off`."""
     s = ctx.session
-    if isinstance(args[0], Token) and args[0].type == "OFF":
+    if a.off is not None:
         if s.positions is not None:
             path, n = s.positions.path, s.positions.frames
             s.record_positions(None)
             ctx.session.say(f"stopped recording positions to {path} ({n} frames)")
         return None
-    every = ctx.positive(args[1], "the frame interval DT") if len(args) > 1 else None
-    path = ctx.output_path(args[0])
+    every = ctx.positive(a.every, "the frame interval DT") if a.every is not None else None
+    path = ctx.output_path(a.path)
     try:
         s.record_positions(path, every)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(args[0])) from None
+        raise err.with_loc(ctx.loc(a.path)) from None
     spacing = f"every {every:g}" if every is not None else f"every {s.positions.spacing:g}"
     ctx.session.say(f"recording positions to {path} ({spacing} of simulated time)")
     return None
 
 
 @command("movie", "render a recorded trajectory to a .gif or .mp4 movie")
-def movie(ctx, tree: Tree):
+def movie(ctx, a: A.Movie):
     """
     ## Syntax
 
@@ -1713,10 +1679,10 @@ def movie(ctx, tree: Tree):
 
     fps 10; the trajectory being recorded
     """
-    out_tok, src_tok, fps_node = tree.children
+    out_tok, src_tok = a.path, a.source
     path = ctx.output_path(out_tok)
     source = ctx.input_path(src_tok) if src_tok is not None else None
-    fps = ctx.positive(fps_node, "fps") if fps_node is not None else None
+    fps = ctx.positive(a.fps, "fps") if a.fps is not None else None
     from froth import plot as pictures  # matplotlib: loaded when a picture is made
 
     try:
@@ -1733,7 +1699,7 @@ def movie(ctx, tree: Tree):
 
 
 @command("plot", "draw the foam, the stress-strain curve or a Lissajous loop to an image")
-def plot(ctx, tree: Tree):
+def plot(ctx, a: A.Plot):
     """
     ## Syntax
 
@@ -1767,16 +1733,15 @@ def plot(ctx, tree: Tree):
 
     foam
     """
-    kind_tok, path_tok = tree.children
-    kind = str(kind_tok).lower() if kind_tok is not None else "foam"
-    path = ctx.session.plot(ctx.output_path(path_tok), kind=kind)
+    kind = str(a.kind).lower() if a.kind is not None else "foam"
+    path = ctx.session.plot(ctx.output_path(a.path), kind=kind)
     ctx.session.say(f"wrote {path}")
     return None
 
 
 # ====================================================================== analysis
 @command("modulus", "shear modulus G: slope of stress against strain in a window")
-def modulus(ctx, tree: Tree):
+def modulus(ctx, a: A.Modulus):
     """
     ## Syntax
 
@@ -1806,15 +1771,15 @@ def modulus(ctx, tree: Tree):
 
     window 0.05 0.35 (the paper's section 3.3)
     """
-    lo_node, hi_node = tree.children
     window = (0.05, 0.35)
-    if lo_node is not None:
-        window = (ctx.number(lo_node), ctx.number(hi_node))
+    if a.window is not None:
+        lo, hi = a.window
+        window = (ctx.number(lo), ctx.number(hi))
     return ctx.session.modulus(window)
 
 
 @command("yield", "maximum stress and the yield stress of the last shear")
-def yield_(ctx, tree: Tree):
+def yield_(ctx, a: A.Yield):
     """
     ## Syntax
 
@@ -1844,13 +1809,12 @@ def yield_(ctx, tree: Tree):
 
     after 3
     """
-    (after_node,) = tree.children
-    after = ctx.number(after_node) if after_node is not None else 3.0
+    after = ctx.number(a.after) if a.after is not None else 3.0
     return ctx.session.yield_(after)
 
 
 @command("moduli", "storage and loss moduli G', G'' of the last oscillation")
-def moduli(ctx, tree: Tree):
+def moduli(ctx, a: A.NoArguments):
     """
     ## Syntax
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.tree import Meta
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
 from froth.interp.commands import COMMANDS, canonical, command_names, usage
@@ -37,6 +38,7 @@ from froth.interp.elements import (
     scalar,
 )
 from froth.lang import expr as exprmod
+from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
 from froth.mesh import geometry
 from froth.settings import REGISTRY
 
@@ -109,12 +111,19 @@ class Source:
         return SourceLoc(self.name, line, column or 0, text)
 
 
-def node_loc(node: Tree | Token, source: Source) -> SourceLoc:
+def node_loc(node: Tree | Token | Meta | Expr | Block | Element, source: Source) -> SourceLoc:
+    """Where a node starts: a token, a tree, a tree's meta, or a piece of a command's typed
+    arguments (froth.lang.args: an Expr or Block at its tree, an Element at its meta)."""
+    if isinstance(node, (Expr, Block)):
+        node = node.node
+    elif isinstance(node, Element):
+        node = node.meta
     if isinstance(node, Token):
         return source.loc(node.line, node.column)
-    if node.meta.empty:
+    meta = node if isinstance(node, Meta) else node.meta
+    if meta.empty:
         return SourceLoc(source.name)
-    return source.loc(node.meta.line, node.meta.column)
+    return source.loc(meta.line, meta.column)
 
 
 # ------------------------------------------------------------------ parse errors
@@ -376,9 +385,9 @@ class Interpreter:
         """Procedure names defined in ``tree`` and in the scripts it includes or loads."""
         for node in tree.iter_subtrees():
             if node.data == "procedure":
-                out.add(str(node.children[0]))
+                out.add(str(arguments(node).name))
             elif node.data in ("include", "load") and depth < MAX_INCLUDE_DEPTH:
-                path = self._resolve(self.string(node.children[0]), source)
+                path = self._resolve(self.string(arguments(node).path), source)
                 try:  # bounded as `include` is: a huge or endless file is refused when run
                     text = read_text(path, limit=MAX_INCLUDE_CHARS, regular=True)
                     sub = Source(path, text, directory=str(Path(path).resolve().parent))
@@ -413,8 +422,7 @@ class Interpreter:
     def _check(self, tree: Tree, source: Source, defined: set[str]) -> None:
         self._check_loops(tree, source)
         for node in tree.iter_subtrees():
-            if node.data == "set" and node.children and node.children[0] is not None:
-                name_tok = node.children[0]
+            if node.data == "set" and (name_tok := arguments(node).name) is not None:
                 if str(name_tok).lower() not in REGISTRY:
                     hint = suggest(str(name_tok), [s.name for s in REGISTRY.values()])
                     raise FrothError(
@@ -445,7 +453,9 @@ class Interpreter:
     def run_command(self, cmd, tree: Tree):
         self.check_interrupt()
         try:
-            result = cmd.func(self, tree)
+            result = cmd.func(self, arguments(tree))  # typed (froth.lang.args), or the tree
+        except ArgumentError as err:
+            raise err.with_loc(node_loc(err.node, self.source)) from None
         except FrothError as err:
             raise err.with_loc(node_loc(tree, self.source)) from None
         except (ArithmeticError, ValueError) as err:
@@ -527,7 +537,10 @@ class Interpreter:
     # ------------------------------------------------------------ evaluation
     def value(self, node):
         """Evaluate a condition or an arithmetic expression: a float or a bool. Quantities,
-        elements and aggregates are read from the foam now (one ElementTable per evaluation)."""
+        elements and aggregates are read from the foam now (one ElementTable per evaluation).
+        ``node`` is a tree, or an Expr of a command's typed arguments."""
+        if isinstance(node, Expr):
+            node = node.node
         if self._eval_depth == 0:
             self._table = None  # the foam may have changed since (relax, shear, set, fix)
         self._eval_depth += 1
@@ -699,9 +712,13 @@ class Interpreter:
             )
         return f"{cname or low}.{found}", result[found]
 
-    def element(self, tree: Tree) -> tuple[str, int]:
-        """(kind, 0-based index) of film[i], bubble[i], vertex[i]."""
-        kind_tok, index_node = tree.children
+    def element(self, tree: Tree | Element) -> tuple[str, int]:
+        """(kind, 0-based index) of film[i], bubble[i], vertex[i] (a tree, or the Element of a
+        command's typed arguments)."""
+        if isinstance(tree, Element):
+            kind_tok, index_node = tree.kind, tree.index
+        else:
+            kind_tok, index_node = tree.children
         kind = element_kind(kind_tok)
         n = self.integer(index_node, f"the {kind} id")
         count = self.table().count(kind)
@@ -785,31 +802,31 @@ class Interpreter:
         return True
 
     def rule_for_range(self, tree: Tree) -> None:
-        var_tok, a_node, _range, b_node, block = tree.children
-        a = self.integer(a_node, "the start of the range")
-        b = self.integer(b_node, "the end of the range")
+        r = arguments(tree)  # froth.lang.args.ForRange
+        a = self.integer(r.start, "the start of the range")
+        b = self.integer(r.stop, "the end of the range")
         if b - a > 10**9:
-            raise FrothError("the for loop would run more than 1e9 times", self.loc(tree))
-        var = str(var_tok)
-        self.check_variable_name(var, self.loc(var_tok))
+            raise FrothError("the for loop would run more than 1e9 times", self.loc(r.meta))
+        var = str(r.var)
+        self.check_variable_name(var, self.loc(r.var))
         for i in range(a, b + 1):
             self.assign_name(var, float(i))
-            if not self.loop_pass(block):
+            if not self.loop_pass(r.body.node):
                 break
 
     def rule_set_element(self, tree: Tree) -> None:
-        elem, attr_tok, value_node = tree.children
-        kind, index = self.element(elem)
-        attr = str(attr_tok)
+        s = arguments(tree)  # froth.lang.args.SetElement
+        kind, index = self.element(s.element)
+        attr = str(s.attr)
         if (kind, attr) != ("bubble", "target_area"):
             raise FrothError(
                 f"{kind}[{index + 1}].{attr} cannot be set",
-                self.loc(attr_tok),
+                self.loc(s.attr),
                 hint="settable: bubble[i].target_area",
             )
-        v = self.number(value_node)
+        v = self.number(s.value)
         if not v > 0:
-            raise FrothError(f"a target area must be positive, not {v:g}", self.loc(value_node))
+            raise FrothError(f"a target area must be positive, not {v:g}", self.loc(s.value))
         self.session.foam.target_area[index] = v
         self._table = None
 
