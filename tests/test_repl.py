@@ -113,6 +113,42 @@ def test_completion_candidates():
     assert "voronoi" in _words_for("repeat 2 { ", s)
 
 
+def test_completion_follows_the_grammar(tmp_path, monkeypatch):
+    # what the parser accepts at the cursor (froth/lang/commands.lark), not a hand-kept table
+    from froth.interp.repl import completions
+    from froth.interp.session import Session
+    from froth.settings import REGISTRY
+
+    s = Session()
+    s.run("strain_max = 2")
+    assert completions("she", s) == ["shear"]
+    assert completions("SHE", s) == ["shear"]  # keywords are case-insensitive
+    assert completions("shear 0.1 ", s) == ["rate"]
+    assert completions("shear 0.1 r", s) == ["rate"]
+    assert completions("shear 0.1 rate 1 ", s) == []
+    after_set = completions("set ", s)
+    assert {r.name for r in REGISTRY.values()} <= set(after_set)
+    assert completions("set mu_h", s) == ["mu_hat"]
+    assert completions("set integrator ", s) == ["rkc", "explicit"]
+    assert set(completions("foreach ", s)) >= {"film", "bubble", "vertex"}
+    assert completions("foreach film f ", s) == ["do", "where"]
+    assert completions("voronoi 10 seed 1 a", s) == ["area"]
+    assert completions("record ", s) == ["append", "off", "positions"]
+    assert completions('record positions "x.traj" ', s) == ["every"]
+    assert completions("plot ", s) == ["foam", "stress", "lissajous"]
+    assert completions("x = 1; she", s) == ["shear"]  # after another statement on the line
+    assert completions("repeat 2 {she", s) == ["shear"]
+    assert completions("shear strain_m", s) == ["strain_max"]  # a variable where NAME is
+    assert completions("help osc", s) == ["oscillate"]
+    # where a STRING may stand: file names
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "foam.froth").write_text("")
+    (tmp_path / "folder").mkdir()
+    assert completions('load "fo', s) == ['"foam.froth"', '"folder/']
+    assert completions('print "fo', s) == ['"foam.froth"', '"folder/']
+    assert completions("shear 1 rate 1 fo", s) == []  # no NAME, no STRING accepted there
+
+
 @integration
 def test_multi_line_block(repl):
     repl.sendline("repeat 2 {")

@@ -1,8 +1,8 @@
 """The interactive prompt: `froth` with no arguments.
 
 prompt_toolkit on a terminal: history in ~/.froth_history (or $FROTH_HISTORY), tab
-completion of commands, procedures and settings, `...> ` continuation while a `{` block is
-open. An error prints and returns to the prompt with the foam intact; Ctrl-C while a command
+completion from the grammar (what may follow the cursor, with the session's names and file
+paths), `...> ` continuation while a `{` block is open. An error prints and returns to the prompt with the foam intact; Ctrl-C while a command
 runs stops it at the next safe point (the foam as the last finished step left it); Ctrl-C at
 the prompt clears the line; Ctrl-D (or `quit`) leaves. Piped input is read line by line
 without prompts.
@@ -10,8 +10,13 @@ without prompts.
 
 from __future__ import annotations
 
+import glob
 import os
+import re
 import sys
+from functools import cache
+
+from lark.exceptions import UnexpectedInput
 
 from froth.errors import FrothError, FrothInterrupted
 
@@ -28,53 +33,145 @@ def history_path() -> str:
     return os.environ.get("FROTH_HISTORY") or os.path.expanduser("~/.froth_history")
 
 
-def _words_for(text_before: str, session) -> list[str]:
-    """Completion candidates for the word being typed, given the text before it."""
-    from froth.interp.commands import COMMANDS, all_aliases
+# ------------------------------------------------------------------ completion
+# What may follow the cursor comes from the grammar (froth/lang/commands.lark): lark's
+# interactive parser is fed the text before the word being typed and says which terminals it
+# accepts there. Keyword terminals are words (their patterns: `shear\b`,
+# `(film|bubble|...)\b`); where it accepts a NAME or a STRING the candidates are the names
+# the session knows at that position (settings after `set`, commands after `help`, variables,
+# procedures) or file paths.
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z_0-9]*$")
+_KEYWORD = re.compile(r"\(?((?:[A-Za-z_][A-Za-z_0-9]*\|)*[A-Za-z_][A-Za-z_0-9]*)\)?\\b")
+
+
+@cache
+def _keyword_words() -> dict[str, tuple[str, ...]]:
+    """Terminal name -> the words it matches, for the grammar's keyword terminals."""
+    from froth.interp.interpreter import parser
+
+    out: dict[str, tuple[str, ...]] = {}
+    for term in parser().terminals:
+        m = _KEYWORD.fullmatch(term.pattern.value)
+        if m:
+            out[term.name] = tuple(m.group(1).split("|"))
+    return out
+
+
+def _accepted(prefix: str) -> tuple[set[str], list] | None:
+    """(terminals the grammar accepts after ``prefix``, the tokens of ``prefix``), or None
+    when ``prefix`` does not parse. A line that fails is retried from its last statement."""
+    from froth.interp.interpreter import parser
+
+    tries = [prefix]
+    cut = max(prefix.rfind(c) for c in ";{}")
+    if cut >= 0:
+        tries.append(prefix[cut + 1 :])
+    for text in tries:
+        try:
+            ip = parser().parse_interactive(text)
+            tokens = ip.exhaust_lexer()
+            return set(ip.accepts()), tokens
+        except UnexpectedInput:
+            continue
+    return None
+
+
+def _open_string(text: str) -> int | None:
+    """Where an unclosed string starts in ``text`` (the index of its quote), or None."""
+    quote, start = None, None
+    for i, ch in enumerate(text):
+        if ch == "\n":
+            quote = start = None
+        elif quote is None and ch in "\"'":
+            quote, start = ch, i
+        elif ch == quote:
+            quote = start = None
+    return start
+
+
+def current_word(text_before: str) -> str:
+    """The word being completed: an open string with its quote, or the name at the cursor."""
+    start = _open_string(text_before)
+    if start is not None:
+        return text_before[start:]
+    m = _IDENT.search(text_before)
+    return m.group(0) if m else ""
+
+
+def _paths(partial: str) -> list[str]:
+    """Files and folders starting with ``partial`` (a string's text so far)."""
+    found = []
+    for p in sorted(glob.glob(os.path.expanduser(partial) + "*"))[:200]:
+        shown = partial + p[len(os.path.expanduser(partial)) :]
+        found.append(shown + "/" if os.path.isdir(p) else shown)
+    return found
+
+
+def _setting_words(name: str) -> list[str] | None:
+    """The words a setting takes as a value (``set pressure gas``), or None for a number."""
     from froth.settings import REGISTRY
 
-    line = text_before
-    for sep in (";", "{", "}"):
-        line = line.rsplit(sep, 1)[-1]
-    words = line.split()
-    typing_new = line.endswith((" ", "\t")) or not words
-    prior = words if typing_new else words[:-1]
-    commands = sorted(set(COMMANDS) | set(all_aliases()))
-    if not prior:
-        return commands + sorted(session.interpreter.procedures)
-    first = prior[0].lower()
-    if first == "set" and len(prior) == 1:
-        return [s.name for s in REGISTRY.values()]
-    if first == "set" and len(prior) == 2:
-        s = REGISTRY.get(prior[1].lower())
-        if s is not None:
-            if s.kind == "choice":
-                return list(s.choices)
-            if s.kind == "bool":
-                return ["on", "off"]
-            if s.kind == "float_or_auto":
-                return ["auto"]
+    s = REGISTRY.get(name.lower())
+    if s is None:
         return []
-    if first == "help" and len(prior) == 1:
-        return commands
-    if first == "plot" and len(prior) == 1:
-        return ["foam", "stress", "lissajous"]
-    if first == "record" and len(prior) == 1:
-        return ["off", "append", "positions"]
-    if first == "record" and len(prior) == 3 and prior[1].lower() == "positions":
-        return ["every"]
-    if first == "relax" and len(prior) == 1:
-        return ["until"]
-    options = {
-        "voronoi": ["seed", "area", "lloyd", "mu2"],
-        "honeycomb": ["area", "angle"],
-        "shear": ["rate"],
-        "oscillate": ["cycles"],
-        "modulus": ["window"],
-        "yield": ["after"],
-        "movie": ["from", "fps"],
-    }
-    return options.get(first, []) + sorted(session.interpreter.globals)
+    if s.kind == "choice":
+        return list(s.choices)
+    if s.kind == "bool":
+        return ["on", "off"]
+    if s.kind == "float_or_auto":
+        return ["auto"]
+    return None
+
+
+def _words_for(text_before: str, session) -> list[str]:
+    """Completion candidates for the word being typed (``current_word``), given the text
+    before the cursor: what the grammar accepts there, with the session's names."""
+    from froth.interp.commands import command_names
+    from froth.settings import REGISTRY
+
+    word = current_word(text_before)
+    prefix = text_before[: len(text_before) - len(word)]
+    found = _accepted(prefix)
+    if found is None:
+        return []
+    accepts, tokens = found
+    if word[:1] in ("'", '"'):  # inside a string: file names, where a STRING may stand
+        if "STRING" not in accepts:
+            return []
+        q = word[0]
+        return [q + p + ("" if p.endswith("/") else q) for p in _paths(word[1:])]
+    keywords = _keyword_words()
+    # keywords first, element kinds (which start an expression: film[3].length) last
+    words = [
+        w for t in sorted(accepts, key=lambda t: (t == "ELEMENT", t)) for w in keywords.get(t, ())
+    ]
+    last = [t.type for t in tokens[-2:]]
+    variables = sorted(session.interpreter.globals)
+    if last[-1:] == ["_SET"]:  # a setting (or an element: set bubble[i].target_area)
+        return [s.name for s in REGISTRY.values()] + words
+    if last == ["_SET", "NAME"]:  # its value
+        choices = _setting_words(str(tokens[-1]))
+        return choices if choices is not None else variables + words
+    if "NAME" not in accepts:
+        return words
+    if last[-1:] == ["_HELP"]:
+        return command_names()
+    if last[-1:] in (["_FOR"], ["_PROCEDURE"]) or last == ["_FOREACH", "ELEMENT"]:
+        return words  # a new name
+    if "_SHEAR" in accepts:  # a statement starts here: a command, a procedure, `x = ...`
+        return sorted(set(words)) + sorted(session.interpreter.procedures) + variables
+    return words + variables
+
+
+def completions(text_before: str, session) -> list[str]:
+    """The candidates for the word at the cursor that extend it (case-insensitive)."""
+    word = current_word(text_before)
+    low = word.lower()
+    seen: dict[str, None] = {}
+    for cand in _words_for(text_before, session):
+        if cand.lower().startswith(low) and cand != word:
+            seen.setdefault(cand)
+    return list(seen)
 
 
 def make_completer(session):
@@ -83,13 +180,9 @@ def make_completer(session):
     class FrothCompleter(Completer):
         def get_completions(self, document, complete_event):
             before = document.text_before_cursor
-            word = document.get_word_before_cursor(WORD=True)
-            if word and not word[-1:].isalnum() and word[-1:] != "_":
-                word = ""
-            low = word.lower()
-            for cand in _words_for(before, session):
-                if cand.lower().startswith(low) and cand != word:
-                    yield Completion(cand, start_position=-len(word))
+            word = current_word(before)
+            for cand in completions(before, session):
+                yield Completion(cand, start_position=-len(word))
 
     return FrothCompleter()
 
