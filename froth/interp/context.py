@@ -22,7 +22,9 @@ MAX_READ_CHARS = 1_000_000_000  # any file read as text (a script, or a datafile
 class Context(Protocol):
     """The running interpreter as a command function gets it (``froth.interp.interpreter.
     Interpreter`` is the one implementation): the Session, the script's variables and
-    elements, and the evaluation of argument nodes with their locations for messages."""
+    elements, and the evaluation of argument nodes with their locations for messages. An
+    argument node is a piece of a command's typed arguments (froth.lang.args: an ``Expr``,
+    an ``Element``, a ``Token``, the command's ``meta``) or a parse tree."""
 
     session: Any  # the froth.interp.session.Session being driven
     bound: dict[str, tuple[str, int]]  # foreach names -> (kind, index)
