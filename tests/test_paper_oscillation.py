@@ -12,6 +12,8 @@ import sys
 
 import pytest
 
+from froth.kernel.protocols import RKC_MAX_STEP
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPTS = os.path.join(REPO, "scripts", "paper")
 
@@ -43,8 +45,10 @@ def finite(x) -> bool:
 def check_common(summary: dict, out, png: str) -> None:
     assert summary["quick"] is True, "the summary says which size ran"
     assert summary["runs"] >= 1 and summary["missing"] == [], "every quick case ran"
-    assert summary["dt_used"] and all(0 < dt <= 1e-4 for dt in summary["dt_used"]), (
-        "the summary reports the step used, at or below the paper's 1e-4"
+    # the scripts run froth's default integrator (RKC): its step is chosen by the accuracy,
+    # positive and at most the integrator's cap (the explicit scheme would be <= 1e-4)
+    assert summary["dt_used"] and all(0 < dt <= RKC_MAX_STEP for dt in summary["dt_used"]), (
+        "the summary reports the step used, positive and within the RKC step cap"
     )
     path = os.path.join(out, png)
     assert os.path.exists(path), f"the figure {png} is written to the out dir with --quick"
