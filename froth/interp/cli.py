@@ -21,11 +21,18 @@ import errno
 import os
 import signal
 import sys
+import traceback
 import warnings
 from collections.abc import Callable
 
+import froth
+from froth import fileio
 from froth.errors import FrothError, FrothInterrupted
-from froth.interp.signals import SigintToEvent
+from froth.fileio import write_error
+from froth.interp.commands import canonical, help_text, overview
+from froth.interp.interpreter import command_names, suggest, variable_value
+from froth.interp.repl import main as repl_main
+from froth.interp.session import Session, format_result, to_json
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM
@@ -96,8 +103,6 @@ def _pairs(items: list[str], what: str) -> list[tuple[str, str]]:
 
 def _variable(name: str, text: str) -> float:
     """The value of ``--var NAME=VALUE``: NAME an identifier, VALUE a finite number."""
-    from froth.interp.interpreter import variable_value
-
     return variable_value(name, text)
 
 
@@ -105,45 +110,34 @@ _SIGNALLED: list[int] = []  # the signal that stopped the run (for the exit stat
 
 
 def _run(args) -> int:
-    from froth import fileio
-    from froth.interp.session import Session
-
     session = Session(json=args.json)
     for name, value in _pairs(args.set, "set"):
         session.settings.set(name, value)
     for name, value in _pairs(args.var, "var"):
-        session.interpreter.globals[name] = _variable(name, value)
+        session.variables[name] = _variable(name, value)
     for folder in {os.getcwd(), os.path.dirname(os.path.abspath(args.file))}:
         fileio.clean_stale(folder)  # temporaries a killed run left behind
-    guard = SigintToEvent(session.interrupt, sigterm=True)
+    guard = None
     try:
-        with guard:
-            session.run_file(args.file)
+        with session.interruptible(sigterm=True) as guard:
+            session.run_file(args.file)  # Session.open(args.file, commands="run")
     finally:
-        if guard.signum is not None:
+        if guard is not None and guard.signum is not None:
             _SIGNALLED.append(guard.signum)
     return EXIT_OK
 
 
 def _check(args) -> int:
-    from froth.interp.interpreter import read_text
-    from froth.interp.session import Session, format_result, to_json
-    from froth.lang import datafile
-
     session = Session(json=args.json)
-    text = read_text(args.file)
-    if args.file.lower().endswith(".fe") or datafile.is_datafile(text):
-        result = session._load_datafile(args.file)
+    opened = session.open(args.file, commands="check")
+    for note in opened.notes:
+        print(note, file=sys.stderr, flush=True)
+    if opened.kind == "datafile":
         report = session.info()
-        if (result.commands or "").strip():
-            if result.format == "froth":
-                session.check(
-                    "\n" * (max(result.commands_line, 1) - 1) + result.commands, args.file
-                )
-            report["commands_lines"] = len(result.commands.strip().splitlines())
-        report["ignored"] = list(result.ignored)
+        if opened.commands.strip():
+            report["commands_lines"] = len(opened.commands.strip().splitlines())
+        report["ignored"] = list(opened.ignored)
     else:
-        session.check(text, args.file)
         report = {"command": "check", "file": args.file, "ok": True}
     print(to_json(report) if args.json else format_result(report), flush=True)
     if not args.json:
@@ -152,9 +146,6 @@ def _check(args) -> int:
 
 
 def _help(args) -> int:
-    from froth.interp.commands import canonical, help_text, overview
-    from froth.interp.interpreter import command_names, suggest
-
     if args.command is None:
         print(overview())
         return EXIT_OK
@@ -205,9 +196,7 @@ def _main(argv: list[str], debug: bool, subcommands: dict) -> int:
         code = int(exit_.code or 0) if isinstance(exit_.code, int | None) else EXIT_USER
         return EXIT_USER if code == 2 else code
     if args.version:
-        from froth import __version__
-
-        print(f"froth {__version__}")
+        print(f"froth {froth.__version__}")
         return EXIT_OK
 
     def action() -> int:
@@ -217,8 +206,6 @@ def _main(argv: list[str], debug: bool, subcommands: dict) -> int:
             return _check(args)
         if args.action == "help":
             return _help(args)
-        from froth.interp.repl import main as repl_main
-
         return repl_main(debug=debug)
 
     return _guard(action, debug)
@@ -258,8 +245,6 @@ def _guard(action, debug: bool) -> int:
     except OSError as err:  # stdout gone (a closed pipe, a full disk); others are bugs
         if err.errno not in (errno.EPIPE, errno.ENOSPC, errno.EDQUOT):
             return _internal(err, debug)
-        from froth.fileio import write_error
-
         name = getattr(sys.stdout, "name", "<stdout>")
         _say(str(write_error(name if isinstance(name, str) else "<stdout>", err)))
         return EXIT_USER
@@ -269,8 +254,6 @@ def _guard(action, debug: bool) -> int:
 
 def _internal(err: BaseException, debug: bool) -> int:
     if debug:
-        import traceback
-
         traceback.print_exception(err)
     _say(
         f"froth: internal error: {type(err).__name__}: {err}\n"

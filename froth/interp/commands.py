@@ -20,8 +20,11 @@ from lark import Token, Tree
 
 from froth import fileio
 from froth.errors import FrothError
-from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, read_text, suggest
-from froth.settings import REGISTRY
+from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
+from froth.interp.elements import LIST_ATTRIBUTES, element_kind
+from froth.kernel import topology
+from froth.kernel.protocols import T1_LENGTH_FACTOR
+from froth.settings import REGISTRY, lookup
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
 MAX_REFINED_SEGMENTS = 10_000_000  # refine refuses more (a loop of refines doubles each time)
@@ -193,14 +196,14 @@ def load(ctx, tree: Tree):
 
     none
     """
-    from froth.lang import datafile
-
     path = ctx.input_path(tree.children[0])
-    text = read_text(path, ctx.loc(tree.children[0]))
-    if datafile.is_se_name(path) or datafile.is_datafile(text):
-        result = ctx.session._load_datafile(path)
-        if (getattr(result, "commands", "") or "").strip():
-            ctx.session.notice(f"note: {path}: the commands after `read` were not run")
+    try:
+        opened = ctx.session.open(path, commands="skip")
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(tree.children[0])) from None
+    if opened.kind == "datafile":
+        for note in opened.notes:
+            ctx.session.notice(note)
         foam = ctx.session.foam
         ctx.session.say(
             f"loaded {path}: {foam.n_bubbles} bubbles, {foam.n_films} films, "
@@ -335,8 +338,6 @@ def set_(ctx, tree: Tree):
     s = ctx.session.settings
     if name_tok is None:
         return {"settings": s.as_dict()}
-    from froth.settings import lookup
-
     try:
         setting = lookup(str(name_tok))
     except FrothError as err:
@@ -410,8 +411,6 @@ def print_(ctx, tree: Tree):
 def _list_attribute(ctx, item) -> str | None:
     """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
     a result (`areas.areas`); else None."""
-    from froth.interp.elements import LIST_ATTRIBUTES, element_kind
-
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
         return None
     attr = str(item.children[1])
@@ -793,8 +792,6 @@ def foreach(ctx, tree: Tree):
     every element (no where)
     """
     kind_tok, name_tok, cond, block = tree.children
-    from froth.interp.elements import element_kind
-
     kind = element_kind(kind_tok)
     name = str(name_tok)
     ctx.check_variable_name(name, ctx.loc(name_tok))
@@ -1534,9 +1531,6 @@ def t1(ctx, tree: Tree):
     """
     (elem,) = tree.children
     if elem is not None:
-        from froth.kernel import topology
-        from froth.kernel.protocols import T1_LENGTH_FACTOR
-
         kind, index = ctx.element(elem)
         if kind != "film":
             raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))

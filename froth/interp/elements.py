@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.errors import FrothError
+from froth.kernel.protocols import gas_constants
 from froth.mesh import geometry
 
 ELEMENT_KINDS = ("film", "bubble", "vertex", "edge")
@@ -199,8 +200,6 @@ class ElementTable:
         f, s = self.foam, self.session.settings
         area = self.column("bubble", "area")
         if s.pressure == "gas":
-            from froth.kernel.protocols import gas_constants
-
             return gas_constants(f, s) / area
         # exact areas: the pressures are Lagrange multipliers; read them from Laplace's law,
         # P_left - P_right = gamma kappa on every curved film, by least squares (on a torus

@@ -8,6 +8,7 @@ runs here; errors carry file:line:col and a caret.
 
 from __future__ import annotations
 
+import importlib.resources
 import math
 import os
 import re
@@ -81,8 +82,6 @@ RESULT_EXAMPLES = {
 @cache
 def parser() -> Lark:
     """The command-language parser (LALR, positions on every node)."""
-    import importlib.resources
-
     path = importlib.resources.files("froth.lang").joinpath("commands.lark")
     with importlib.resources.as_file(path) as p:
         return Lark.open(
@@ -332,38 +331,37 @@ class Interpreter:
             self.sources.pop()
 
     def run_file(self, path: str) -> None:
-        """Run a script, or load a datafile and run its commands after `read`."""
-        text = read_text(path)
-        directory = str(Path(path).resolve().parent)
-        from froth.lang import datafile
+        """Run a script, or load a datafile and run its commands after `read` (the same as
+        ``Session.open(path, commands="run")``, which is the one way in)."""
+        self.session.open(path, commands="run")
 
-        if datafile.is_se_name(path) or datafile.is_datafile(text):
-            result = self.session._load_datafile(path)
-            commands = (getattr(result, "commands", "") or "").strip()
-            if not commands:
-                return  # (a Surface Evolver file's other commands are listed by the loader)
-            first = int(getattr(result, "commands_line", 1) or 1)
-            padded = "\n" * (first - 1) + result.commands
-            source = Source(path, text, directory=directory)
-            tree = parse(padded, source)
-            self.check_tree(tree, source)
-            if getattr(result, "format", "froth") != "fe":
-                self.run_tree(tree, source)
-                return
-            # a Surface Evolver file's kept statements: one that froth cannot run (a name
-            # only SE knows) is reported and skipped, as the lines froth did not keep are
-            for stmt in tree.children:
-                try:
-                    self.run_tree(Tree("start", [stmt]), source)
-                except FrothInterrupted:
-                    raise
-                except FrothError as err:
-                    where = f"{path}:{err.loc.line}" if err.loc and err.loc.line else path
-                    self.session.notice(
-                        f"note: {where}: {err.message} (Surface Evolver command, not run)"
-                    )
-        else:
-            self.run_text(text, path, directory=directory)
+    def datafile_commands(self, path: str, text: str, loaded, run: bool = True, note=None) -> None:
+        """Check, and with ``run`` run, the commands after a datafile's `read` (``loaded``:
+        its froth.lang.datafile.LoadResult, ``text`` the file's text). A Surface Evolver
+        file's kept statements run one by one: one froth cannot run (a name only SE knows)
+        is passed to ``note`` and skipped, as the lines froth did not keep are."""
+        commands = (getattr(loaded, "commands", "") or "").strip()
+        if not commands:
+            return  # (a Surface Evolver file's other commands are listed by the loader)
+        first = int(getattr(loaded, "commands_line", 1) or 1)
+        padded = "\n" * (first - 1) + loaded.commands
+        source = Source(path, text, directory=str(Path(path).resolve().parent))
+        tree = parse(padded, source)
+        self.check_tree(tree, source)
+        if not run:
+            return
+        if getattr(loaded, "format", "froth") != "fe":
+            self.run_tree(tree, source)
+            return
+        for stmt in tree.children:
+            try:
+                self.run_tree(Tree("start", [stmt]), source)
+            except FrothInterrupted:
+                raise
+            except FrothError as err:
+                where = f"{path}:{err.loc.line}" if err.loc and err.loc.line else path
+                if note is not None:
+                    note(f"note: {where}: {err.message} (Surface Evolver command, not run)")
 
     # ------------------------------------------------------------ static checks
     def check_tree(self, tree: Tree, source: Source) -> None:

@@ -12,8 +12,14 @@ from __future__ import annotations
 
 import os
 import sys
+import traceback
 
+import froth
 from froth.errors import FrothError, FrothInterrupted
+from froth.interp.commands import COMMANDS, all_aliases
+from froth.interp.interpreter import is_incomplete
+from froth.interp.session import Session
+from froth.settings import REGISTRY
 
 PROMPT = "froth> "
 CONTINUE = "...> "
@@ -30,9 +36,6 @@ def history_path() -> str:
 
 def _words_for(text_before: str, session) -> list[str]:
     """Completion candidates for the word being typed, given the text before it."""
-    from froth.interp.commands import COMMANDS, all_aliases
-    from froth.settings import REGISTRY
-
     line = text_before
     for sep in (";", "{", "}"):
         line = line.rsplit(sep, 1)[-1]
@@ -78,7 +81,7 @@ def _words_for(text_before: str, session) -> list[str]:
 
 
 def make_completer(session):
-    from prompt_toolkit.completion import Completer, Completion
+    from prompt_toolkit.completion import Completer, Completion  # only a terminal needs it
 
     class FrothCompleter(Completer):
         def get_completions(self, document, complete_event):
@@ -96,11 +99,8 @@ def make_completer(session):
 
 def run_one(session, text: str) -> None:
     """Run one complete input; errors are printed (the session carries on)."""
-    from froth.interp.signals import SigintToEvent
-
-    session.interrupt.clear()
     try:
-        with SigintToEvent(session.interrupt):
+        with session.interruptible():
             session.run(text, filename="<stdin>")
     except FrothInterrupted:
         print("interrupted (the foam is as the last finished step left it)", file=session.err)
@@ -111,21 +111,17 @@ def run_one(session, text: str) -> None:
 
 
 def _incomplete(text: str) -> bool:
-    from froth.interp.interpreter import is_incomplete
-
     return is_incomplete(text)
 
 
 def _tty_loop(session, debug: bool) -> int:
-    from prompt_toolkit import PromptSession
+    from prompt_toolkit import PromptSession  # heavy; only an interactive terminal needs it
     from prompt_toolkit.history import FileHistory
-
-    from froth import __version__
 
     try:
         history = FileHistory(history_path())
     except OSError:
-        from prompt_toolkit.history import InMemoryHistory
+        from prompt_toolkit.history import InMemoryHistory  # (as above)
 
         history = InMemoryHistory()
     prompt = PromptSession(
@@ -133,7 +129,7 @@ def _tty_loop(session, debug: bool) -> int:
         completer=make_completer(session),
         complete_while_typing=False,
     )
-    print(BANNER.format(version=__version__), flush=True)
+    print(BANNER.format(version=froth.__version__), flush=True)
     while not session.quit_requested:
         lines: list[str] = []
         try:
@@ -160,8 +156,6 @@ def _guarded(fn, *args, debug: bool = False) -> None:
         fn(*args)
     except Exception as err:  # noqa: BLE001 - the REPL must survive a bug in one command
         if debug:
-            import traceback
-
             traceback.print_exc()
         print(
             f"froth: internal error: {type(err).__name__}: {err} (please report it; "
@@ -200,16 +194,12 @@ def _run_piped(session, text: str, debug: bool) -> bool:
         print(str(err), file=sys.stderr)
     except Exception as err:  # noqa: BLE001
         if debug:
-            import traceback
-
             traceback.print_exc()
         print(f"froth: internal error: {type(err).__name__}: {err}", file=sys.stderr)
     return False
 
 
 def main(debug: bool = False) -> int:
-    from froth.interp.session import Session
-
     session = Session()
     if sys.stdin.isatty() and sys.stdout.isatty():
         return _tty_loop(session, debug)

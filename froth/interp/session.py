@@ -15,16 +15,23 @@ import math
 import os
 import sys
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from froth import fileio, jsonio
+from froth import analysis, fileio, jsonio
 from froth.errors import FrothError, StabilityError
+from froth.interp.context import read_text
 from froth.interp.interpreter import Interpreter
-from froth.mesh import geometry, writers
+from froth.interp.signals import SigintToEvent
+from froth.kernel import protocols as dynamics
+from froth.lang import datafile
+from froth.mesh import generate, geometry, writers
 from froth.mesh.foam import Foam
-from froth.record import Recorder
+from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
 from froth.trajectory import TrajectoryWriter, load_trajectory
 
@@ -33,6 +40,30 @@ MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_ma
 MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
 MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
 FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
+OPEN_MODES = ("run", "skip", "check")  # Session.open(path, commands=...)
+
+
+@dataclass
+class Opened:
+    """What ``Session.open`` read, and did with the commands.
+
+    kind: "datafile" or "script"; format: "froth" or "fe" for a datafile, "script" for a
+    script. commands: a datafile's command text after ``read`` ("" if none), or the
+    script's text; commands_line: the 1-based line it starts on. ignored: what a datafile's
+    reader skipped (each names its file:line). notes: every note of the opening, as the
+    CLI shows them (``note: ...``). results: the result dicts the commands produced (only
+    with ``commands="run"``). foam: the session's foam afterwards (None if there is none).
+    """
+
+    path: str
+    kind: str
+    format: str
+    commands: str = ""
+    commands_line: int = 1
+    ignored: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    results: list[dict] = field(default_factory=list)
+    foam: Foam | None = None
 
 
 def to_json(result: dict) -> str:
@@ -154,27 +185,103 @@ class Session:
             )
 
     # ---------------------------------------------------------------- scripts
-    def run(self, text: str, filename: str = "<script>") -> list[dict]:
-        """Run command text; return the results it produced. Raises FrothError."""
+    def run(
+        self, text: str, filename: str = "<script>", directory: str | None = None
+    ) -> list[dict]:
+        """Run command text; return the results it produced. Raises FrothError.
+        ``directory``: where relative input names are looked for after the current one."""
         self.interrupt.clear()
         start = len(self.results)
-        self.interpreter.run_text(text, filename)
+        self.interpreter.run_text(text, filename, directory=directory)
         return self.results[start:]
 
+    def open(self, path: str | os.PathLike, commands: str = "run") -> Opened:
+        """Open a datafile (``.froth``, Surface Evolver ``.fe``/``.dmp``) or a script: the
+        one way in for ``froth run``, ``froth check``, ``load`` and the Python API.
+
+        A datafile's foam, settings and parameters (as variables) are loaded in every mode.
+        ``commands`` says what happens to the commands (a datafile's after ``read``, or a
+        whole script): "run" checks and runs them, "check" only checks them statically
+        (parse, unknown commands and settings), "skip" leaves them alone. The file is an
+        input of this session from then on (no output may overwrite it).
+
+        Nothing is written by ``open`` itself: what it noticed is in the returned
+        ``Opened.notes``. With "run", the commands write their results as they run (on
+        ``out``), and the notes go to ``err`` as they arise as well, before the commands
+        that follow them. Raises FrothError.
+        """
+        if commands not in OPEN_MODES:
+            raise ValueError(f"commands must be one of {OPEN_MODES}, not {commands!r}")
+        path = os.fspath(path)
+        run = commands == "run"
+        notes: list[str] = []
+
+        def note(text: str) -> None:
+            notes.append(text)
+            if run:
+                self.notice(text)
+
+        if run:
+            self.interrupt.clear()
+        start = len(self.results)
+        text = read_text(path)
+        self.protect(path)
+        if datafile.is_se_name(path) or datafile.is_datafile(text):
+            loaded = self._apply_datafile(path, note)
+            opened = Opened(
+                path,
+                "datafile",
+                loaded.format,
+                commands=loaded.commands or "",
+                commands_line=int(loaded.commands_line or 1),
+                ignored=list(loaded.ignored or ()),
+                notes=notes,
+            )
+            if commands == "skip":
+                if opened.commands.strip():
+                    note(f"note: {path}: the commands after `read` were not run")
+            elif commands == "check" and loaded.format == "fe":
+                pass  # a Surface Evolver file's kept statements are checked as they run
+            else:
+                self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
+        else:
+            opened = Opened(path, "script", "script", commands=text, notes=notes)
+            directory = str(Path(path).resolve().parent)
+            if run:
+                self.interpreter.run_text(text, path, directory=directory)
+            elif commands == "check":
+                self.interpreter.check_text(text, path)
+        opened.results = self.results[start:]
+        opened.foam = self.foam
+        return opened
+
     def run_file(self, path: str | os.PathLike) -> list[dict]:
-        """Run a script, or load a datafile and run the commands after its ``read``.
+        """Run a script, or load a datafile and run the commands after its ``read``
+        (``open(path, commands="run")``); return the results.
 
         Recording to a CSV stops at the end, as at the end of ``froth run``.
         """
-        self.interrupt.clear()
-        start = len(self.results)
-        self.protect(path)
         try:
-            self.interpreter.run_file(os.fspath(path))
+            return self.open(path, commands="run").results
         finally:
             self.recorder.close()
             self.record_positions(None)
-        return self.results[start:]
+
+    @contextmanager
+    def interruptible(self, sigterm: bool = False) -> Iterator[SigintToEvent]:
+        """While inside, the first Ctrl-C (and, with ``sigterm``, SIGTERM) stops what runs
+        at its next safe point (it sets ``interrupt``); a second one raises
+        KeyboardInterrupt. Yields the guard: its ``signum`` is the signal caught (None if
+        none). Signals are only caught in the main thread."""
+        self.interrupt.clear()
+        guard = SigintToEvent(self.interrupt, sigterm=sigterm)
+        with guard:
+            yield guard
+
+    @property
+    def variables(self) -> dict[str, float]:
+        """The script's variables (``--var``, datafile parameters, assignments)."""
+        return self.interpreter.globals
 
     def check(self, text: str, filename: str = "<script>") -> None:
         """Parse and statically check command text without running it. Raises FrothError."""
@@ -227,8 +334,6 @@ class Session:
         self.series_by_kind[kind] = self.recorder.series()
         if self.recorder.thinned and not getattr(self, "_told_thinned", False):
             self._told_thinned = True
-            from froth.record import MAX_MEMORY_ROWS
-
             self.notice(
                 f"note: the {kind} series passed {MAX_MEMORY_ROWS} rows; to bound memory, the "
                 "copy kept for modulus, yield, moduli and plot is thinned to every second row "
@@ -237,19 +342,24 @@ class Session:
 
     # ---------------------------------------------------------------- files
     def load(self, path: str | os.PathLike) -> Foam:
-        """Load a ``.froth`` or Surface Evolver ``.fe`` datafile (its commands are not run)."""
-        result = self._load_datafile(os.fspath(path))
-        return result.foam
+        """Load a ``.froth`` or Surface Evolver ``.fe`` datafile (its commands are not run;
+        ``open(path, commands="skip")``, whose notes say what was ignored)."""
+        opened = self.open(path, commands="skip")
+        if opened.kind != "datafile":
+            raise FrothError(
+                f"{os.fspath(path)} is a script, not a datafile",
+                hint="run it with Session.open(path) or run_file",
+            )
+        return opened.foam
 
-    def _load_datafile(self, path: str):
-        from froth.lang import datafile
-
+    def _apply_datafile(self, path: str, note):
+        """Read a datafile into this session: its settings, foam and parameters; what the
+        reader ignored goes to ``note``. Returns the froth.lang.datafile.LoadResult."""
         result = datafile.load(path)
-        self.protect(path)
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored
-            self.notice(f"note: {item}")
+            note(f"note: {item}")
         params = getattr(result, "parameters", None) or {}
         for name, value in dict(params).items():
             try:
@@ -285,8 +395,6 @@ class Session:
     # ---------------------------------------------------------------- generators
     def voronoi(self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> dict:
         """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi)."""
-        from froth.mesh import generate
-
         self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
         if lloyd > MAX_LLOYD_STEPS:
             raise FrothError(
@@ -310,8 +418,6 @@ class Session:
 
     def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:
         """Generate a periodic honeycomb of nx x ny hexagons (see froth.mesh.generate.honeycomb)."""
-        from froth.mesh import generate
-
         self._check_generator_area("honeycomb", nx * ny, 1.0 if area is None else area)
         foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
         self.set_foam(foam)
@@ -381,15 +487,11 @@ class Session:
     def relax(self, time: float | None = None, until: float | None = None) -> dict:
         """Relax for a time, or to rest: ``until`` is the force residual (units of gamma_eq)
         that the equilibrium is solved to (froth.kernel.protocols.relax)."""
-        from froth.kernel import protocols as dynamics
-
         self._check_size(self.need_foam(), "relax")
         return self._protocol("relax", dynamics.relax, time=time, until=until)
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
         """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
-        from froth.kernel import protocols as dynamics
-
         foam = self.need_foam()
         # a quasi-static shear applies the whole strain at once: films up to 1 + |strain| longer
         stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
@@ -398,8 +500,6 @@ class Session:
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
         """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
-        from froth.kernel import protocols as dynamics
-
         foam = self.need_foam()
         self._check_size(foam, "oscillate")
         self.series_kind = None  # every oscillation is its own series
@@ -479,8 +579,6 @@ class Session:
         return s
 
     def modulus(self, window: tuple[float, float] = (0.05, 0.35)) -> dict:
-        from froth import analysis
-
         s = self._shear_series("modulus")
         G, stderr = analysis.modulus(s["strain"], s["sxy"], window=window)
         out = {"command": "modulus", "G": G, "stderr": stderr, "window": list(window)}
@@ -492,8 +590,6 @@ class Session:
         return out
 
     def yield_(self, after: float = 3.0) -> dict:
-        from froth import analysis
-
         s = self._shear_series("yield")
         sigma_M, strain_M = analysis.max_stress(s["strain"], s["sxy"])
         sigma_Y, std = analysis.yield_stress(s["strain"], s["sxy"], after=after)
@@ -507,8 +603,6 @@ class Session:
         }
 
     def moduli(self) -> dict:
-        from froth import analysis
-
         s = self.series_by_kind.get("oscillate")
         if s is None or self.oscillation is None or len(s["t"]) == 0:
             raise FrothError(
@@ -561,7 +655,7 @@ class Session:
         fps: float | None = None,
     ) -> dict:
         """Render a trajectory (``source``, or the one being recorded) to a .gif or .mp4."""
-        from froth import plot
+        from froth import plot  # matplotlib: loaded when a picture is made
 
         path = os.fspath(path)
         plot.movie_format(path)
@@ -587,7 +681,7 @@ class Session:
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
         last oscillation's Lissajous loop ("lissajous") to an image file."""
-        from froth import plot
+        from froth import plot  # matplotlib: loaded when a picture is made
 
         path = os.fspath(path)
         kind = kind.lower()

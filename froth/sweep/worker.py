@@ -89,10 +89,9 @@ def execute(
             timer = threading.Timer(float(timeout), session.interrupt.set)
             timer.daemon = True
             timer.start()
-        session.interrupt.clear()
         if name != "<template>":
             session.protect(name)  # the template is an input: no run may overwrite it
-        session.interpreter.run_text(script, name, directory=directory)
+        session.run(script, name, directory=directory)  # (clears the interrupt first)
     except FrothInterrupted as err:
         status = "failed"
         message = str(err)
@@ -120,7 +119,7 @@ def execute(
 def _give(session: Session, kind: str, name: str, value: object) -> None:
     """One grid value to the Session: a setting, or a script variable."""
     if kind == "var":
-        session.interpreter.globals[name] = float(value)  # type: ignore[arg-type]
+        session.variables[name] = float(value)  # type: ignore[arg-type]
         return
     try:
         session.settings.set(name, value)
