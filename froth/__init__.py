@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from froth.errors import FrothError, FrothInterrupted
 from froth.interp.session import Session
+from froth.lang import datafile as _datafile
+from froth.mesh import generate as _generate
 from froth.mesh.build import build_foam
 from froth.mesh.foam import Foam
 from froth.settings import Settings
@@ -50,23 +52,17 @@ Foam._repr_png_ = _foam_png
 
 def load(path) -> Foam:
     """The foam of a ``.froth`` or Surface Evolver ``.fe`` datafile."""
-    from froth.lang.datafile import load as _load
-
-    return _load(path).foam
+    return _datafile.load(path).foam
 
 
 def voronoi(n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> Foam:
     """A periodic Voronoi foam of n bubbles (``froth.mesh.generate.voronoi`` also gives its report)."""
-    from froth.mesh.generate import voronoi as _voronoi
-
-    return _voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)[0]
+    return _generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)[0]
 
 
 def honeycomb(nx: int, ny: int, area=None, angle: float = 0.0) -> Foam:
     """A periodic honeycomb of nx x ny hexagons (``froth.mesh.generate.honeycomb`` gives the report)."""
-    from froth.mesh.generate import honeycomb as _honeycomb
-
-    return _honeycomb(nx, ny, area=area, angle=angle)[0]
+    return _generate.honeycomb(nx, ny, area=area, angle=angle)[0]
 
 
 def run(text: str, settings: Settings | None = None, json: bool = False, out=None) -> Session:

@@ -158,7 +158,7 @@ def herschel_bulkley(rates, sigma_y, sigma_err=None) -> dict[str, float]:
     covariance; with sigma_err the errors are taken as absolute), ``cov`` (3, 3) and ``chi2``
     (the weighted residual sum of squares). Bounds: sigma0 >= 0, K >= 0, 0.01 <= n <= 5.
     """
-    from scipy.optimize import curve_fit
+    from scipy.optimize import curve_fit  # slow to import; only this fit needs it
 
     r, s = _pair("rates", rates, "sigma_y", sigma_y, min_len=4)
     if np.any(r <= 0):

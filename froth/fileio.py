@@ -397,7 +397,7 @@ def locked(path: str | os.PathLike, what: str = "another froth process") -> Iter
     """Hold an exclusive lock on the output ``path`` (``fcntl.flock`` on a hidden
     ``.NAME.lock`` beside it, removed on release) or refuse at once with a FrothError naming
     the process that holds it: two writers of one file never interleave."""
-    import fcntl
+    import fcntl  # POSIX only: froth still imports where there is none; only a lock needs it
 
     shown = os.fspath(path)
     target = resolve(path)

@@ -20,8 +20,10 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
 from froth import fileio
+from froth.analysis import herschel_bulkley
 from froth.errors import FrothError
 from froth.mesh.foam import Foam
+from froth.mesh.geometry import seg_tensions
 
 DPI = 100
 MOVIE_FORMATS = ("gif", "mp4")
@@ -55,9 +57,7 @@ def image_format(path) -> str:
             hint="use one of " + ", ".join("." + k for k in sorted(supported)),
         )
     if ext == "pgf":  # matplotlib's PGF writer runs TeX to measure the text
-        import shutil
-
-        import matplotlib
+        import matplotlib  # the heavy optional dependency
 
         tex = str(matplotlib.rcParams.get("pgf.texsystem", "xelatex"))
         if shutil.which(tex) is None:
@@ -186,8 +186,6 @@ def plot_foam(
     films' gamma_eq). Periodic-aware through ``foam_lines``; one LineCollection, so ~10^4
     segments draw in well under a second. Returns the Figure (PNG written to ``path`` if given).
     """
-    from froth.mesh.geometry import seg_tensions
-
     if tension is None:
         tension = seg_tensions(foam, 0.0)
     tension = np.asarray(tension, dtype=float)
@@ -439,8 +437,6 @@ def plot_flow_curve(rates, sigma_y, sigma_err=None, fit=None, path=None, ax=None
 
     rates, sigma_y, sigma_err: (N,) arrays. fit: a ``froth.analysis.herschel_bulkley`` dict
     to draw σ0 + K rate^n, or True to fit here (weighted by sigma_err)."""
-    from froth.analysis import herschel_bulkley
-
     r = np.asarray(rates, dtype=float)
     s = np.asarray(sigma_y, dtype=float)
     e = None if sigma_err is None else np.asarray(sigma_err, dtype=float)

@@ -20,8 +20,8 @@ OPTIONAL = (
     "tqdm",
     "prompt_toolkit",
     "scipy",
-    "traceback",
     "PIL",
+    "fcntl",  # POSIX only (froth.fileio.locked)
 )
 OPTIONAL_FROTH = ("froth.plot",)
 
@@ -69,58 +69,7 @@ def function_level_imports() -> list[str]:
     return sorted(set(found))
 
 
-# What is left of issue 9 item 2: function-level imports still to move to the top of their
-# module (none of them is a cycle any more: lint-imports has no ignored import). froth/sweep/,
-# froth/cli_main.py, interpreter <-> commands and session -> interpreter are gone from here.
-# Delete an entry when its import moves; a new function-level import fails the test below.
-KNOWN = {
-    "froth/__init__.py: froth.lang.datafile",
-    "froth/__init__.py: froth.mesh.generate",
-    "froth/fileio.py: fcntl",
-    "froth/interp/cli.py: froth.__version__",
-    "froth/interp/cli.py: froth.fileio",
-    "froth/interp/cli.py: froth.interp.commands",
-    "froth/interp/cli.py: froth.interp.interpreter",
-    "froth/interp/cli.py: froth.interp.repl",
-    "froth/interp/cli.py: froth.interp.session",
-    "froth/interp/cli.py: froth.lang",
-    "froth/interp/commands.py: froth.interp.elements",
-    "froth/interp/commands.py: froth.kernel",
-    "froth/interp/commands.py: froth.kernel.protocols",
-    "froth/interp/commands.py: froth.lang",
-    "froth/interp/commands.py: froth.settings",
-    "froth/interp/elements.py: froth.kernel.protocols",
-    "froth/interp/interpreter.py: froth.lang",
-    "froth/interp/interpreter.py: importlib.resources",
-    "froth/interp/repl.py: froth.__version__",
-    "froth/interp/repl.py: froth.interp.commands",
-    "froth/interp/repl.py: froth.interp.interpreter",
-    "froth/interp/repl.py: froth.interp.session",
-    "froth/interp/repl.py: froth.interp.signals",
-    "froth/interp/repl.py: froth.settings",
-    "froth/interp/session.py: froth.analysis",
-    "froth/interp/session.py: froth.kernel",
-    "froth/interp/session.py: froth.lang",
-    "froth/interp/session.py: froth.mesh",
-    "froth/interp/session.py: froth.record",
-    "froth/kernel/reference.py: numpy.polynomial",
-    "froth/lang/datafile.py: importlib.resources",
-    "froth/mesh/build.py: froth.mesh.geometry",
-    "froth/plot.py: froth.analysis",
-    "froth/plot.py: froth.mesh.geometry",
-    "froth/plot.py: shutil",
-}
-
-
-def test_no_new_function_level_imports():
-    """Function-level imports only for optional dependencies, or one of those still KNOWN."""
-    new = [f for f in function_level_imports() if f not in KNOWN]
-    assert not new, f"{len(new)} new function-level imports (import at the top):\n" + "\n".join(new)
-
-
-@pytest.mark.xfail(
-    reason="issue 9 item 2: the KNOWN function-level imports are still to move", strict=False
-)
 def test_function_level_imports_only_for_optional_dependencies():
+    """Issue 9 item 2: every other import is at the top of its module (a new one fails)."""
     found = function_level_imports()
     assert not found, f"{len(found)} function-level imports:\n" + "\n".join(found)

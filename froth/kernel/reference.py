@@ -9,6 +9,7 @@ the numba kernel (tests/test_kernel_reference.py) and to measure what numba buys
 from __future__ import annotations
 
 import numpy as np
+from numpy.polynomial import chebyshev as C
 
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
@@ -115,8 +116,6 @@ def rkc_coefficients(s: int, eps: float) -> list[tuple[float, float, float, floa
     Y_j = (1 - mu - nu) Y_0 + mu Y_{j-1} + nu Y_{j-2} + h mus (F(Y_{j-1}) - a_{j-1} F(Y_0)) and
     c_{j-1} is the time fraction of Y_{j-1}; index 0 holds stage 1's (w1 b1, ...). Built from
     the Chebyshev polynomials directly (not the kernel's running recurrences)."""
-    from numpy.polynomial import chebyshev as C
-
     w0 = 1.0 + eps / s**2
     Ts = C.Chebyshev.basis(s)
     w1 = Ts.deriv(1)(w0) / Ts.deriv(2)(w0)

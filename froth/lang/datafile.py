@@ -13,6 +13,7 @@ Surface Evolver files it is listed as ignored, with the SE-only settings of the 
 from __future__ import annotations
 
 import difflib
+import importlib.resources
 import math
 import os
 import re
@@ -112,8 +113,6 @@ class LoadResult:
 
 @cache
 def _parser() -> Lark:
-    import importlib.resources
-
     here = importlib.resources.files("froth.lang")
     return Lark(
         grammar_text("datafile.lark"),
@@ -274,8 +273,6 @@ SE_KEPT = frozenset(("print", "foreach", "quit"))
 
 @cache
 def _command_parser() -> Lark:
-    import importlib.resources
-
     path = importlib.resources.files("froth.lang").joinpath("commands.lark")
     with importlib.resources.as_file(path) as p:
         return Lark.open(str(p), parser="lalr", maybe_placeholders=True, cache=True)

@@ -8,6 +8,7 @@ import numpy as np
 
 from froth.errors import FrothError, SourceLoc
 from froth.mesh.foam import Foam
+from froth.mesh.geometry import bubble_areas
 
 AREA_SUM_RTOL = 1e-8  # bubble areas must tile the torus to this relative precision
 
@@ -286,8 +287,6 @@ def build_foam(
         target_area=np.zeros(len(faces)),
         periods=periods,
     )
-
-    from froth.mesh.geometry import bubble_areas
 
     area = bubble_areas(foam)
     for b, face in enumerate(faces):

@@ -45,7 +45,7 @@ class _Backend:
         self.started = None  # local: the queue on which workers report starts
         if scheduler is not None:
             try:
-                from distributed import Client
+                from distributed import Client  # optional (dask): only a cluster needs it
             except ImportError:
                 raise FrothError(
                     "--scheduler needs dask.distributed",

@@ -181,7 +181,7 @@ def _bar(total: int, progress: bool):
     if not progress:
         return None
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # only a sweep with a progress bar needs it
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
     bar = tqdm(total=total, file=sys.stderr, unit="run", desc="sweep", dynamic_ncols=True)
