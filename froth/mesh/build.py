@@ -57,6 +57,50 @@ def build_foam(
     with exactly two edges, in the order of their first edge. Raises FrothError with the
     location of the offending element.
     """
+    vid, pos, fixed, periods = _index_vertices(vertices, periods)
+    eid, ea, eb = _index_edges(edges, vid, periods)
+    inc, is_vertex = _incidence(vertices, fixed, ea, eb)
+    films = _films(edges, ea, eb, inc, is_vertex)
+    seg_wrap = films.seg_wrap
+    length = _seg_lengths(pos, films.seg_a, films.seg_b, seg_wrap, periods)
+    for s in range(len(length)):
+        if length[s] == 0.0:
+            e = edges[films.seg_edge[s]]
+            raise FrothError(f"edge {e.id} has zero length", e.loc)
+    mass = np.array(
+        [length[s] if m is None else m for s, m in enumerate(films.seg_mass)], dtype=float
+    )
+    sides = _bubbles(faces, vertices, edges, eid, films, is_vertex)
+    foam = Foam(
+        pos=pos,
+        fixed=fixed,
+        is_vertex=is_vertex,
+        seg_a=films.seg_a,
+        seg_b=films.seg_b,
+        seg_wrap=seg_wrap,
+        seg_mass=mass,
+        film_start=films.film_start,
+        film_tension=np.array(films.film_tension, dtype=float),
+        film_left=sides.film_left,
+        film_right=sides.film_right,
+        bubble_start=np.array(sides.bubble_start, dtype=np.int64),
+        bubble_film=np.array(sides.bubble_film, dtype=np.int64),
+        bubble_sign=np.array(sides.bubble_sign, dtype=np.int64),
+        target_area=np.zeros(len(faces)),
+        periods=periods,
+    )
+    area = bubble_areas(foam)
+    _set_target_areas(foam, faces, area)
+    if faces and periods is not None:
+        _check_torus(foam, faces, edges, films)
+    if periods is not None:
+        _check_tiling(foam, area)
+    return foam
+
+
+def _index_vertices(vertices: list[VertexSpec], periods):
+    """Vertex id -> point index, the (P, 2) positions, the fixed flags and the periods
+    (checked: two independent vectors, or None)."""
     vid: dict[int, int] = {}
     for v in vertices:
         if v.id in vid:
@@ -69,7 +113,11 @@ def build_foam(
         periods = np.asarray(periods, dtype=float)
         if periods.shape != (2, 2) or abs(np.linalg.det(periods)) < 1e-300:
             raise FrothError("the torus periods must be two independent vectors")
+    return vid, pos, fixed, periods
 
+
+def _index_edges(edges: list[EdgeSpec], vid: dict[int, int], periods):
+    """Edge id -> edge index, and each edge's two point indices; every edge checked."""
     eid: dict[int, int] = {}
     ea = np.empty(len(edges), dtype=np.int64)
     eb = np.empty(len(edges), dtype=np.int64)
@@ -89,10 +137,15 @@ def build_foam(
             raise FrothError(f"edge {e.id} needs a positive tension, not {e.tension}", e.loc)
         if e.mass is not None and not e.mass > 0:
             raise FrothError(f"edge {e.id} needs a positive surfactant mass, not {e.mass}", e.loc)
+    return eid, ea, eb
 
-    # incidence: point -> list of (edge index, +1 if the edge starts there else -1)
+
+def _incidence(vertices: list[VertexSpec], fixed: np.ndarray, ea: np.ndarray, eb: np.ndarray):
+    """point -> [(edge index, +1 if the edge starts there else -1)], and which points are
+    film ends (fixed, or not on exactly two edges); the degrees checked."""
+    P = len(vertices)
     inc: list[list[tuple[int, int]]] = [[] for _ in range(P)]
-    for k in range(len(edges)):
+    for k in range(len(ea)):
         inc[ea[k]].append((k, +1))
         inc[eb[k]].append((k, -1))
     is_vertex = np.zeros(P, dtype=bool)
@@ -110,44 +163,41 @@ def build_foam(
                 f"vertex {v.id} ends a film but is not fixed", v.loc, hint="add `fixed`"
             )
         is_vertex[p] = fixed[p] or deg != 2
+    return inc, is_vertex
 
-    # films: chains of edges through two-edge points
-    edge_seg = np.full(len(edges), -1, dtype=np.int64)  # edge -> segment
-    edge_dir = np.zeros(len(edges), dtype=np.int64)  # +1 edge along the film, -1 against
+
+@dataclass
+class _Films:
+    """The segments in film order (from ``_films``) and where each edge went."""
+
+    seg_a: np.ndarray
+    seg_b: np.ndarray
+    seg_wrap: np.ndarray  # (S, 2)
+    seg_mass: list  # float or None (Gamma_eq * length) per segment
+    seg_edge: list[int]  # segment -> edge index
+    film_start: np.ndarray
+    film_tension: list[float]
+    edge_seg: np.ndarray  # edge -> segment
+    edge_dir: np.ndarray  # +1 edge along the film, -1 against
+
+    @property
+    def seg_film(self) -> np.ndarray:
+        return np.repeat(np.arange(len(self.film_start) - 1), np.diff(self.film_start))
+
+
+def _films(edges: list[EdgeSpec], ea, eb, inc, is_vertex: np.ndarray) -> _Films:
+    """The films: chains of edges through two-edge points, in the order of their first
+    edge. A closed film with no vertex gets its first point as its vertex (in
+    ``is_vertex``)."""
+    edge_seg = np.full(len(edges), -1, dtype=np.int64)
+    edge_dir = np.zeros(len(edges), dtype=np.int64)
     seg_a, seg_b, seg_wrap, seg_mass, seg_edge = [], [], [], [], []
     film_start = [0]
     film_tension = []
-
-    def other_edge(p: int, k: int) -> tuple[int, int]:
-        (k1, s1), (k2, s2) = inc[p]
-        return (k2, s2) if k1 == k else (k1, s1)
-
     for k0 in range(len(edges)):
         if edge_seg[k0] >= 0:
             continue
-        # walk backwards from the start of edge k0 to a vertex (or round a closed loop)
-        k, d = k0, +1
-        while True:
-            p = ea[k] if d > 0 else eb[k]
-            if is_vertex[p]:
-                break
-            k2, s2 = other_edge(p, k)
-            # the previous edge must end at p when followed along the film
-            k, d = k2, -s2
-            if k == k0:
-                break
-        start_k, start_d = k, d
-        chain = []
-        k, d = start_k, start_d
-        while True:
-            chain.append((k, d))
-            p = eb[k] if d > 0 else ea[k]
-            if is_vertex[p]:
-                break
-            k2, s2 = other_edge(p, k)
-            k, d = k2, s2
-            if k == start_k:
-                break
+        chain = _chain(k0, ea, eb, inc, is_vertex)
         tension = edges[chain[0][0]].tension
         for k, d in chain:
             e = edges[k]
@@ -171,30 +221,77 @@ def build_foam(
             is_vertex[seg_a[film_start[-1]]] = True
         film_start.append(len(seg_a))
         film_tension.append(tension)
-
     S = len(seg_a)
-    seg_a = np.array(seg_a, dtype=np.int64)
-    seg_b = np.array(seg_b, dtype=np.int64)
-    seg_wrap = np.array(seg_wrap, dtype=np.int64).reshape(S, 2)
-    film_start = np.array(film_start, dtype=np.int64)
-    F = len(film_start) - 1
+    return _Films(
+        seg_a=np.array(seg_a, dtype=np.int64),
+        seg_b=np.array(seg_b, dtype=np.int64),
+        seg_wrap=np.array(seg_wrap, dtype=np.int64).reshape(S, 2),
+        seg_mass=seg_mass,
+        seg_edge=seg_edge,
+        film_start=np.array(film_start, dtype=np.int64),
+        film_tension=film_tension,
+        edge_seg=edge_seg,
+        edge_dir=edge_dir,
+    )
+
+
+def _chain(k0: int, ea, eb, inc, is_vertex: np.ndarray) -> list[tuple[int, int]]:
+    """The film through edge k0 as [(edge, +1 along it or -1 against)], from a vertex to a
+    vertex (or once round a closed loop)."""
+
+    def other_edge(p: int, k: int) -> tuple[int, int]:
+        (k1, s1), (k2, s2) = inc[p]
+        return (k2, s2) if k1 == k else (k1, s1)
+
+    # walk backwards from the start of edge k0 to a vertex (or round a closed loop)
+    k, d = k0, +1
+    while True:
+        p = ea[k] if d > 0 else eb[k]
+        if is_vertex[p]:
+            break
+        k2, s2 = other_edge(p, k)
+        # the previous edge must end at p when followed along the film
+        k, d = k2, -s2
+        if k == k0:
+            break
+    start_k, start_d = k, d
+    chain = []
+    k, d = start_k, start_d
+    while True:
+        chain.append((k, d))
+        p = eb[k] if d > 0 else ea[k]
+        if is_vertex[p]:
+            break
+        k2, s2 = other_edge(p, k)
+        k, d = k2, s2
+        if k == start_k:
+            break
+    return chain
+
+
+def _seg_lengths(pos, seg_a, seg_b, seg_wrap, periods) -> np.ndarray:
     d = pos[seg_b] - pos[seg_a]
     if periods is not None:
         d = d + seg_wrap @ periods
-    length = np.hypot(d[:, 0], d[:, 1])
-    for s in range(S):
-        if length[s] == 0.0:
-            e = edges[seg_edge[s]]
-            raise FrothError(f"edge {e.id} has zero length", e.loc)
-    mass = np.array([length[s] if m is None else m for s, m in enumerate(seg_mass)], dtype=float)
-    seg_film = np.repeat(np.arange(F), np.diff(film_start))
+    return np.hypot(d[:, 0], d[:, 1])
 
-    # bubbles
-    film_left = np.full(F, -1, dtype=np.int64)
-    film_right = np.full(F, -1, dtype=np.int64)
-    bubble_start = [0]
-    bubble_film: list[int] = []
-    bubble_sign: list[int] = []
+
+@dataclass
+class _Sides:
+    """Each film's bubble on its left and right, and each bubble's films (from ``_bubbles``)."""
+
+    film_left: np.ndarray
+    film_right: np.ndarray
+    bubble_start: list[int]
+    bubble_film: list[int]
+    bubble_sign: list[int]
+
+
+def _bubbles(faces, vertices, edges, eid, films: _Films, is_vertex) -> _Sides:
+    """The bubbles: each face a closed loop of whole films, each film side used once."""
+    F = len(films.film_start) - 1
+    seg_film = films.seg_film
+    sides = _Sides(np.full(F, -1, dtype=np.int64), np.full(F, -1, dtype=np.int64), [0], [], [])
     fid: dict[int, int] = {}
     for b, face in enumerate(faces):
         if face.id in fid:
@@ -207,88 +304,83 @@ def build_foam(
             if abs(se) not in eid or se == 0:
                 raise FrothError(f"face {face.id} uses undefined edge {abs(se)}", face.loc)
             k = eid[abs(se)]
-            steps.append((edge_seg[k], edge_dir[k] * (1 if se > 0 else -1), se))
-        # closure through points and wraps
-        wsum = np.zeros(2, dtype=np.int64)
-        for i, (s, dirn, se) in enumerate(steps):
-            s2, dir2, se2 = steps[(i + 1) % len(steps)]
-            end = seg_b[s] if dirn > 0 else seg_a[s]
-            start2 = seg_a[s2] if dir2 > 0 else seg_b[s2]
-            if end != start2:
-                raise FrothError(
-                    f"face {face.id} does not close: edge {se} ends at vertex "
-                    f"{vertices[end].id} but edge {se2} starts at vertex {vertices[start2].id}",
-                    face.loc,
-                )
-            wsum += seg_wrap[s] * dirn
-        if wsum.any():
-            raise FrothError(
-                f"face {face.id} does not close through its wraps (they add up to "
-                f"{tuple(int(x) for x in wsum)}, not (0, 0))",
-                face.loc,
-            )
-        # rotate the loop to start at a film end, then group segments into films
-        n = len(steps)
-        first = None
-        for i, (s, dirn, _) in enumerate(steps):
-            p = seg_a[s] if dirn > 0 else seg_b[s]
-            if is_vertex[p]:
-                first = i
-                break
-        if first is None:
-            raise FrothError(f"face {face.id} touches no vertex", face.loc)
-        steps = steps[first:] + steps[:first]
-        i = 0
-        loop = []
-        while i < n:
-            s, dirn, se = steps[i]
-            f = int(seg_film[s])
-            lo, hi = film_start[f], film_start[f + 1]
-            want = list(range(lo, hi)) if dirn > 0 else list(range(hi - 1, lo - 1, -1))
-            got = [st[0] for st in steps[i : i + len(want)]]
-            dirs = [st[1] for st in steps[i : i + len(want)]]
-            if got != want or any(x != dirn for x in dirs):
-                raise FrothError(
-                    f"face {face.id} enters the film of edge {abs(se)} but does not follow it "
-                    "from one vertex to the other",
-                    face.loc,
-                )
-            loop.append((f, dirn))
-            i += len(want)
-        for f, dirn in loop:
-            side = film_left if dirn > 0 else film_right
+            steps.append((films.edge_seg[k], films.edge_dir[k] * (1 if se > 0 else -1), se))
+        _check_closed(face, steps, vertices, films)
+        for f, dirn in _face_films(face, steps, films, seg_film, is_vertex):
+            side = sides.film_left if dirn > 0 else sides.film_right
             if side[f] >= 0:
-                e = edges[seg_edge[film_start[f]]]
+                e = edges[films.seg_edge[films.film_start[f]]]
                 raise FrothError(
                     f"face {face.id} uses the film of edge {e.id} in the same direction as face "
                     f"{faces[side[f]].id}",
                     face.loc,
                 )
             side[f] = b
-            bubble_film.append(f)
-            bubble_sign.append(dirn)
-        bubble_start.append(len(bubble_film))
+            sides.bubble_film.append(f)
+            sides.bubble_sign.append(dirn)
+        sides.bubble_start.append(len(sides.bubble_film))
+    return sides
 
-    foam = Foam(
-        pos=pos,
-        fixed=fixed,
-        is_vertex=is_vertex,
-        seg_a=seg_a,
-        seg_b=seg_b,
-        seg_wrap=seg_wrap,
-        seg_mass=mass,
-        film_start=film_start,
-        film_tension=np.array(film_tension, dtype=float),
-        film_left=film_left,
-        film_right=film_right,
-        bubble_start=np.array(bubble_start, dtype=np.int64),
-        bubble_film=np.array(bubble_film, dtype=np.int64),
-        bubble_sign=np.array(bubble_sign, dtype=np.int64),
-        target_area=np.zeros(len(faces)),
-        periods=periods,
-    )
 
-    area = bubble_areas(foam)
+def _check_closed(face: FaceSpec, steps, vertices, films: _Films) -> None:
+    """A face's loop closes through its points and through its wraps."""
+    seg_a, seg_b = films.seg_a, films.seg_b
+    wsum = np.zeros(2, dtype=np.int64)
+    for i, (s, dirn, se) in enumerate(steps):
+        s2, dir2, se2 = steps[(i + 1) % len(steps)]
+        end = seg_b[s] if dirn > 0 else seg_a[s]
+        start2 = seg_a[s2] if dir2 > 0 else seg_b[s2]
+        if end != start2:
+            raise FrothError(
+                f"face {face.id} does not close: edge {se} ends at vertex "
+                f"{vertices[end].id} but edge {se2} starts at vertex {vertices[start2].id}",
+                face.loc,
+            )
+        wsum += films.seg_wrap[s] * dirn
+    if wsum.any():
+        raise FrothError(
+            f"face {face.id} does not close through its wraps (they add up to "
+            f"{tuple(int(x) for x in wsum)}, not (0, 0))",
+            face.loc,
+        )
+
+
+def _face_films(face: FaceSpec, steps, films: _Films, seg_film, is_vertex) -> list:
+    """A closed face's loop as [(film, +1 or -1)]: rotated to start at a film end, its
+    segments grouped into whole films."""
+    seg_a, seg_b, film_start = films.seg_a, films.seg_b, films.film_start
+    n = len(steps)
+    first = None
+    for i, (s, dirn, _) in enumerate(steps):
+        p = seg_a[s] if dirn > 0 else seg_b[s]
+        if is_vertex[p]:
+            first = i
+            break
+    if first is None:
+        raise FrothError(f"face {face.id} touches no vertex", face.loc)
+    steps = steps[first:] + steps[:first]
+    i = 0
+    loop = []
+    while i < n:
+        s, dirn, se = steps[i]
+        f = int(seg_film[s])
+        lo, hi = film_start[f], film_start[f + 1]
+        want = list(range(lo, hi)) if dirn > 0 else list(range(hi - 1, lo - 1, -1))
+        got = [st[0] for st in steps[i : i + len(want)]]
+        dirs = [st[1] for st in steps[i : i + len(want)]]
+        if got != want or any(x != dirn for x in dirs):
+            raise FrothError(
+                f"face {face.id} enters the film of edge {abs(se)} but does not follow it "
+                "from one vertex to the other",
+                face.loc,
+            )
+        loop.append((f, dirn))
+        i += len(want)
+    return loop
+
+
+def _set_target_areas(foam: Foam, faces: list[FaceSpec], area: np.ndarray) -> None:
+    """Every bubble's area positive; its target area the face's, or the area as given."""
     for b, face in enumerate(faces):
         if not area[b] > 0:
             raise FrothError(
@@ -301,24 +393,25 @@ def build_foam(
                 f"face {face.id} has target area {face.area}; it must be positive", face.loc
             )
         foam.target_area[b] = area[b] if face.area is None else face.area
-    if faces and periods is not None:
-        for f in range(F):
-            if film_left[f] < 0 or film_right[f] < 0:
-                e = edges[seg_edge[film_start[f]]]
-                n_faces = int(film_left[f] >= 0) + int(film_right[f] >= 0)
-                raise FrothError(
-                    f"the film of edge {e.id} is on {n_faces} face(s); on a torus every film "
-                    "borders two bubbles, once in each direction",
-                    e.loc,
-                )
-        if foam.euler != 0:
+
+
+def _check_torus(foam: Foam, faces, edges, films: _Films) -> None:
+    """On a torus every film borders two bubbles, and V - E + F = 0."""
+    F = len(films.film_start) - 1
+    for f in range(F):
+        if foam.film_left[f] < 0 or foam.film_right[f] < 0:
+            e = edges[films.seg_edge[films.film_start[f]]]
+            n_faces = int(foam.film_left[f] >= 0) + int(foam.film_right[f] >= 0)
             raise FrothError(
-                f"V - E + F = {foam.n_vertices} - {F} + {len(faces)} = {foam.euler}; on a torus "
-                "it must be 0"
+                f"the film of edge {e.id} is on {n_faces} face(s); on a torus every film "
+                "borders two bubbles, once in each direction",
+                e.loc,
             )
-    if periods is not None:
-        _check_tiling(foam, area)
-    return foam
+    if foam.euler != 0:
+        raise FrothError(
+            f"V - E + F = {foam.n_vertices} - {F} + {len(faces)} = {foam.euler}; on a torus "
+            "it must be 0"
+        )
 
 
 def _check_tiling(foam: Foam, area: np.ndarray) -> None:
