@@ -16,29 +16,16 @@ from froth.mesh.primitives import seg_vector as _vec
 
 @njit(cache=True)
 def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve):
+    """The new mesh: each film that needs work has its short segments merged (``_merge_film``)
+    and its long ones split (``_split_film``); the others are copied. Returns the points
+    (compacted), the old -> new point index (-1: removed), the segment arrays, the film
+    starts and the numbers of splits and merges."""
     P = len(pos)
     S = len(seg_a)
     F = len(film_start) - 1
-    # which films need work, and an upper bound on new points from splits
-    extra = 0
-    needs = np.zeros(F, dtype=np.bool_)
-    longest = 1
-    for f in range(F):
-        lo = film_start[f]
-        hi = film_start[f + 1]
-        if hi - lo > longest:
-            longest = hi - lo
-        for s in range(lo, hi):
-            x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
-            l = np.sqrt(x * x + y * y)
-            if l > l_max:
-                extra += int(np.ceil(l / l_max)) - 1
-                needs[f] = True
-            elif l < l_min and hi - lo > 1:
-                needs[f] = True
-            elif hi - lo == 1 and l > l_curve:
-                extra += 1
-                needs[f] = True
+    needs, extra, longest = _films_to_remesh(
+        pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve
+    )
     newpos = np.empty((P + extra, 2))
     newpos[:P] = pos
     alive = np.ones(P + extra, dtype=np.bool_)
@@ -75,106 +62,175 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
             wy[j] = seg_wrap[lo + j, 1]
             ms[j] = seg_mass[lo + j]
         pts[n] = seg_b[lo + n - 1]
-        # merges: repeatedly take the shortest segment below l_min
-        while n > 1:
-            best = -1
-            bestl = l_min
-            for j in range(n):
-                a = pts[j]
-                b = pts[j + 1]
-                x, y = _vec(newpos, a, b, wx[j], wy[j], periods)
-                l = np.sqrt(x * x + y * y)
-                if l < bestl:
-                    bestl = l
-                    best = j
-            if best < 0:
-                break
-            # merge segment i with i+1 (removing point pts[i+1])
-            if best == 0:
-                i = 0
-            elif best == n - 1:
-                i = n - 2
-            else:
-                # the shorter neighbour
-                j0 = best - 1
-                j1 = best + 1
-                a = pts[j0]
-                b = pts[j0 + 1]
-                x0, y0 = _vec(newpos, a, b, wx[j0], wy[j0], periods)
-                a = pts[j1]
-                b = pts[j1 + 1]
-                x1, y1 = _vec(newpos, a, b, wx[j1], wy[j1], periods)
-                i = j0 if x0 * x0 + y0 * y0 < x1 * x1 + y1 * y1 else best
-            a = pts[i]
-            c = pts[i + 2]
-            wxs = wx[i] + wx[i + 1]
-            wys = wy[i] + wy[i + 1]
-            x, y = _vec(newpos, a, c, wxs, wys, periods)
+        n, merged = _merge_film(newpos, alive, pts, wx, wy, ms, n, periods, l_min, l_max, l_curve)
+        n_merge += merged
+        ns, np_, split = _split_film(
+            newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out_a, out_b, out_w, out_m, ns, np_
+        )
+        n_split += split
+    out_start[F] = ns
+    final_pos, newidx = _compact(newpos, alive, np_, out_a, out_b, ns)
+    return (
+        final_pos,
+        newidx,
+        out_a[:ns].copy(),
+        out_b[:ns].copy(),
+        out_w[:ns].copy(),
+        out_m[:ns].copy(),
+        out_start,
+        n_split,
+        n_merge,
+    )
+
+
+@njit(cache=True)
+def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve):
+    """Which films need work, an upper bound on the points their splits add, and the
+    longest film's segment count."""
+    F = len(film_start) - 1
+    extra = 0
+    needs = np.zeros(F, dtype=np.bool_)
+    longest = 1
+    for f in range(F):
+        lo = film_start[f]
+        hi = film_start[f + 1]
+        if hi - lo > longest:
+            longest = hi - lo
+        for s in range(lo, hi):
+            x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
             l = np.sqrt(x * x + y * y)
-            mtot = ms[i] + ms[i + 1]
-            if l > l_max or (n == 2 and l > l_curve):
-                # merging would need a split (or leave a curvable film straight): recentre the
-                # shared point instead
-                q = pts[i + 1]
-                newpos[q, 0] = newpos[a, 0] + 0.5 * x
-                newpos[q, 1] = newpos[a, 1] + 0.5 * y
-                wx[i] = 0
-                wy[i] = 0
-                wx[i + 1] = wxs
-                wy[i + 1] = wys
-                ms[i] = 0.5 * mtot
-                ms[i + 1] = mtot - ms[i]
-                n_merge += 1
-                # both halves are >= min(l_max, l_curve) / 2 > l_min, so this segment is fine
-                continue
-            alive[pts[i + 1]] = False
-            wx[i] = wxs
-            wy[i] = wys
-            ms[i] = mtot
-            for j in range(i + 1, n - 1):
-                wx[j] = wx[j + 1]
-                wy[j] = wy[j + 1]
-                ms[j] = ms[j + 1]
-            for j in range(i + 1, n):
-                pts[j] = pts[j + 1]
-            n -= 1
-            n_merge += 1
-        # splits, written straight to the output
+            if l > l_max:
+                extra += int(np.ceil(l / l_max)) - 1
+                needs[f] = True
+            elif l < l_min and hi - lo > 1:
+                needs[f] = True
+            elif hi - lo == 1 and l > l_curve:
+                extra += 1
+                needs[f] = True
+    return needs, extra, longest
+
+
+@njit(cache=True)
+def _merge_film(newpos, alive, pts, wx, wy, ms, n, periods, l_min, l_max, l_curve):
+    """Merge one film's segments (points ``pts[:n + 1]``, wraps ``wx``, ``wy``, masses
+    ``ms``, in place): repeatedly the shortest below l_min with its shorter neighbour, or,
+    where the merged segment would need a split, recentre the shared point. Returns the new
+    segment count and the number of merges."""
+    n_merge = 0
+    while n > 1:
+        best = -1
+        bestl = l_min
         for j in range(n):
             a = pts[j]
             b = pts[j + 1]
             x, y = _vec(newpos, a, b, wx[j], wy[j], periods)
             l = np.sqrt(x * x + y * y)
-            k = 1
-            if l > l_max:
-                k = int(np.ceil(l / l_max))
-            if n == 1 and l > l_curve and k < 2:
-                k = 2  # a film long enough to curve gets an interior point
-            n_split += k - 1
-            prev = a
-            mpart = ms[j] / k
-            mleft = ms[j]
-            for piece in range(k - 1):
-                q = np_
-                np_ += 1
-                newpos[q, 0] = newpos[a, 0] + x * (piece + 1) / k
-                newpos[q, 1] = newpos[a, 1] + y * (piece + 1) / k
-                out_a[ns] = prev
-                out_b[ns] = q
-                out_w[ns, 0] = 0
-                out_w[ns, 1] = 0
-                out_m[ns] = mpart
-                mleft -= mpart
-                ns += 1
-                prev = q
+            if l < bestl:
+                bestl = l
+                best = j
+        if best < 0:
+            break
+        # merge segment i with i+1 (removing point pts[i+1])
+        if best == 0:
+            i = 0
+        elif best == n - 1:
+            i = n - 2
+        else:
+            # the shorter neighbour
+            j0 = best - 1
+            j1 = best + 1
+            a = pts[j0]
+            b = pts[j0 + 1]
+            x0, y0 = _vec(newpos, a, b, wx[j0], wy[j0], periods)
+            a = pts[j1]
+            b = pts[j1 + 1]
+            x1, y1 = _vec(newpos, a, b, wx[j1], wy[j1], periods)
+            i = j0 if x0 * x0 + y0 * y0 < x1 * x1 + y1 * y1 else best
+        a = pts[i]
+        c = pts[i + 2]
+        wxs = wx[i] + wx[i + 1]
+        wys = wy[i] + wy[i + 1]
+        x, y = _vec(newpos, a, c, wxs, wys, periods)
+        l = np.sqrt(x * x + y * y)
+        mtot = ms[i] + ms[i + 1]
+        if l > l_max or (n == 2 and l > l_curve):
+            # merging would need a split (or leave a curvable film straight): recentre the
+            # shared point instead
+            q = pts[i + 1]
+            newpos[q, 0] = newpos[a, 0] + 0.5 * x
+            newpos[q, 1] = newpos[a, 1] + 0.5 * y
+            wx[i] = 0
+            wy[i] = 0
+            wx[i + 1] = wxs
+            wy[i + 1] = wys
+            ms[i] = 0.5 * mtot
+            ms[i + 1] = mtot - ms[i]
+            n_merge += 1
+            # both halves are >= min(l_max, l_curve) / 2 > l_min, so this segment is fine
+            continue
+        alive[pts[i + 1]] = False
+        wx[i] = wxs
+        wy[i] = wys
+        ms[i] = mtot
+        for j in range(i + 1, n - 1):
+            wx[j] = wx[j + 1]
+            wy[j] = wy[j + 1]
+            ms[j] = ms[j + 1]
+        for j in range(i + 1, n):
+            pts[j] = pts[j + 1]
+        n -= 1
+        n_merge += 1
+    return n, n_merge
+
+
+@njit(cache=True)
+def _split_film(
+    newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out_a, out_b, out_w, out_m, ns, np_
+):
+    """Split one film's segments longer than l_max (a one-segment film longer than l_curve
+    in two), writing the segments to ``out_*`` from ``ns`` and new points to ``newpos`` from
+    ``np_``. Returns the next ``ns`` and ``np_`` and the number of splits."""
+    n_split = 0
+    for j in range(n):
+        a = pts[j]
+        b = pts[j + 1]
+        x, y = _vec(newpos, a, b, wx[j], wy[j], periods)
+        l = np.sqrt(x * x + y * y)
+        k = 1
+        if l > l_max:
+            k = int(np.ceil(l / l_max))
+        if n == 1 and l > l_curve and k < 2:
+            k = 2  # a film long enough to curve gets an interior point
+        n_split += k - 1
+        prev = a
+        mpart = ms[j] / k
+        mleft = ms[j]
+        for piece in range(k - 1):
+            q = np_
+            np_ += 1
+            newpos[q, 0] = newpos[a, 0] + x * (piece + 1) / k
+            newpos[q, 1] = newpos[a, 1] + y * (piece + 1) / k
             out_a[ns] = prev
-            out_b[ns] = b
-            out_w[ns, 0] = wx[j]
-            out_w[ns, 1] = wy[j]
-            out_m[ns] = mleft
+            out_b[ns] = q
+            out_w[ns, 0] = 0
+            out_w[ns, 1] = 0
+            out_m[ns] = mpart
+            mleft -= mpart
             ns += 1
-    out_start[F] = ns
-    # compact the points
+            prev = q
+        out_a[ns] = prev
+        out_b[ns] = b
+        out_w[ns, 0] = wx[j]
+        out_w[ns, 1] = wy[j]
+        out_m[ns] = mleft
+        ns += 1
+    return ns, np_, n_split
+
+
+@njit(cache=True)
+def _compact(newpos, alive, np_, out_a, out_b, ns):
+    """Drop the points merges removed: the compacted positions and old -> new index (-1:
+    removed); the segments' ends ``out_a[:ns]``, ``out_b[:ns]`` renumbered in place."""
     newidx = np.full(np_, -1, dtype=np.int64)
     k = 0
     for p in range(np_):
@@ -188,17 +244,7 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     for s in range(ns):
         out_a[s] = newidx[out_a[s]]
         out_b[s] = newidx[out_b[s]]
-    return (
-        final_pos,
-        newidx,
-        out_a[:ns].copy(),
-        out_b[:ns].copy(),
-        out_w[:ns].copy(),
-        out_m[:ns].copy(),
-        out_start,
-        n_split,
-        n_merge,
-    )
+    return final_pos, newidx
 
 
 def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> tuple[int, int]:
@@ -383,13 +429,28 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     reason = t1_blocked_reason(foam, f)
     if reason is not None:
         raise T1Blocked(reason)
-    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
     s_f = int(foam.film_start[f])
     A, B = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
     L, R = int(foam.film_left[f]), int(foam.film_right[f])
+    aL, aR, bL, bR = _corner_ends(foam, f, A, B, L, R)
+    T = next(x for x in (int(foam.film_left[aL[0]]), int(foam.film_right[aL[0]])) if x != L)
+    Bo = next(x for x in (int(foam.film_left[bL[0]]), int(foam.film_right[bL[0]])) if x != L)
+    _swap_geometry(foam, s_f, A, B, (aL, aR, bL, bR), l_new)
+    # surfactant: the five segments involved share their total mass at one concentration, so a
+    # new film born longer than the old one does not start nearly bare (gamma >> 1)
+    _share_mass(foam, np.array([s_f, aL[1], aR[1], bL[1], bR[1]]))
+    foam.film_left = foam.film_left.copy()
+    foam.film_right = foam.film_right.copy()
+    foam.film_left[f], foam.film_right[f] = Bo, T
+    _swap_loops(foam, f, L, R, (T, (aL[0], aR[0]), -1), (Bo, (bL[0], bR[0]), +1))
+    return T1Event(time=foam.time, strain=foam.strain, film=f, lost=(L, R), gained=(T, Bo))
+
+
+def _corner_ends(foam: Foam, f: int, A: int, B: int, L: int, R: int) -> tuple:
+    """The end segment at A or B of each neighbouring film of f, as (film, segment,
+    starts_at_vertex, vertex): the ones at A bordering L and R, then at B."""
     v0, v1 = foam.film_vertices()
-    # the end segment of each neighbouring film at A or B, and whether it starts there
-    ends = []  # (film, segment, starts_at_vertex, vertex)
+    ends = []
     for g in sorted(set(_films_at(v0, v1, A, f)) | set(_films_at(v0, v1, B, f))):
         s0, s1 = int(foam.film_start[g]), int(foam.film_start[g + 1]) - 1
         for s, at_start in ((s0, True), (s1, False)):
@@ -404,9 +465,15 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     aR = next(e for e in ends if e[3] == A and borders(e[0], R))
     bL = next(e for e in ends if e[3] == B and borders(e[0], L))
     bR = next(e for e in ends if e[3] == B and borders(e[0], R))
-    T = next(x for x in (int(foam.film_left[aL[0]]), int(foam.film_right[aL[0]])) if x != L)
-    Bo = next(x for x in (int(foam.film_left[bL[0]]), int(foam.film_right[bL[0]])) if x != L)
+    return aL, aR, bL, bR
 
+
+def _swap_geometry(foam: Foam, s_f: int, A: int, B: int, corners: tuple, l_new: float) -> None:
+    """Move A and B onto the new film (length l_new, perpendicular to the old one at its
+    midpoint, A on L's side) and rewire the end segments: aL stays on A, bL moves to A, aR
+    moves to B, bR stays on B (each keeping its far end, its wrap recomputed)."""
+    aL, aR, bL, bR = corners
+    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
     seg_d = _vectors(foam, np.array([s_f, aL[1], aR[1], bL[1], bR[1]]))
     d_f = seg_d[s_f]
     # far end of each end segment, unwrapped in A's frame
@@ -425,7 +492,6 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     newB = centre - 0.5 * l_new * n_left  # on R's side
     foam.pos[A] = newA
     foam.pos[B] = newB
-    # rewire: aL stays on A, bL moves to A, aR moves to B, bR stays on B
     target = {aL[1]: (A, aL[2]), bL[1]: (A, bL[2]), aR[1]: (B, aR[2]), bR[1]: (B, bR[2])}
     seg_a, seg_b, seg_wrap = foam.seg_a.copy(), foam.seg_b.copy(), foam.seg_wrap.copy()
     for s, (v, at_start) in target.items():
@@ -445,9 +511,11 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     seg_a[s_f], seg_b[s_f] = A, B
     seg_wrap[s_f] = 0
     foam.seg_a, foam.seg_b, foam.seg_wrap = seg_a, seg_b, seg_wrap
-    # surfactant: the five segments involved share their total mass at one concentration, so a
-    # new film born longer than the old one does not start nearly bare (gamma >> 1)
-    involved = np.array([s_f, aL[1], aR[1], bL[1], bR[1]])
+
+
+def _share_mass(foam: Foam, involved: np.ndarray) -> None:
+    """The segments ``involved`` share their total surfactant mass in proportion to their
+    lengths (one concentration); the last takes the rounding, so the total is exact."""
     d_new = np.array([v for v in _vectors(foam, involved).values()])
     l_inv = np.hypot(d_new[:, 0], d_new[:, 1])
     m_total = float(foam.seg_mass[involved].sum())
@@ -455,10 +523,11 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     share[-1] = m_total - share[:-1].sum()
     foam.seg_mass = foam.seg_mass.copy()
     foam.seg_mass[involved] = share
-    foam.film_left = foam.film_left.copy()
-    foam.film_right = foam.film_right.copy()
-    foam.film_left[f], foam.film_right[f] = Bo, T
 
+
+def _swap_loops(foam: Foam, f: int, L: int, R: int, *gainers) -> None:
+    """Film f leaves the loops of L and R and joins those of each ``(bubble, (g1, g2),
+    sign)`` in ``gainers``, between its films g1 and g2."""
     loops = {}
     for bub in (L, R):
         fl, sl = _bubble_loop(foam, bub)
@@ -466,7 +535,7 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
         del fl[k]
         del sl[k]
         loops[bub] = (fl, sl)
-    for bub, pair, sign in ((T, (aL[0], aR[0]), -1), (Bo, (bL[0], bR[0]), +1)):
+    for bub, pair, sign in gainers:
         fl, sl = _bubble_loop(foam, bub)
         n = len(fl)
         for k in range(n):
@@ -478,4 +547,3 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
             raise T1Blocked("the bubble beyond the film does not have a corner there")
         loops[bub] = (fl, sl)
     _set_loops(foam, loops)
-    return T1Event(time=foam.time, strain=foam.strain, film=f, lost=(L, R), gained=(T, Bo))
