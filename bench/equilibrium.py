@@ -21,56 +21,16 @@ import time
 
 import numpy as np
 
-from froth.kernel import minimize, topology
 from froth.kernel import protocols as dynamics
+from froth.kernel import topology
 from froth.mesh import geometry
 from froth.mesh.generate import honeycomb, voronoi
 from froth.settings import Settings
 
 
 def settle(foam, s, tol=1e-10, counts=None):
-    """equilibrate until converged, remeshing and swapping between calls as the kernel's
-    TOPOLOGY loop does; within one call a T1 that would undo one made earlier is blocked."""
-    blocked: set[int] = set()
-    gained: set[frozenset] = set()
-    undo: set[int] = set()
-    l_curve = dynamics.CURVE_FACTOR * s.l_min if s.curved_films else math.inf
-    counts = counts if counts is not None else {}
-    for key in ("iterations", "rounds", "t1"):
-        counts.setdefault(key, 0)
-    for _ in range(1000):
-        r = minimize.equilibrate(foam, s, tol, blocked=blocked)
-        counts["iterations"] += r["iterations"]
-        counts["rounds"] += 1
-        if r["status"] != "topology":
-            return r
-        topology.remesh(foam, s.l_min, s.l_max, l_curve)
-        for f in topology.t1_candidates(foam, s.l_min):
-            f = int(f)
-            collapsed = (
-                f in undo
-                and topology.segment_lengths(foam, [foam.film_start[f]])[0]
-                < minimize.COLLAPSE * s.l_min
-            )
-            if f in blocked and not collapsed:
-                continue
-            pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
-            if topology.t1_blocked_reason(foam, f) is not None:
-                blocked.add(f)
-                continue
-            if pair in gained and not collapsed:
-                blocked.add(f)  # would undo a T1 of this call: keep the film (short)
-                undo.add(f)
-                continue
-            blocked.discard(f)
-            undo.discard(f)
-            ev = topology.t1(foam, f, dynamics.T1_LENGTH_FACTOR * s.l_min)
-            foam.t1_log.append(ev)
-            gained.add(frozenset(ev.gained))
-            counts["t1"] += 1
-        topology.reduce_box(foam)
-        topology.rewrap(foam)
-    raise RuntimeError("the mesh kept changing")
+    """froth.kernel.protocols.settle: equilibrate, fixing the mesh when it asks."""
+    return dynamics.settle(foam, s, tol, counts=counts)
 
 
 def shear_affinely(foam, eps):

@@ -19,44 +19,9 @@ HONEYCOMB_G = 0.5 * math.sqrt(math.sqrt(3.0) / 2.0)  # docs/physics.md: 0.465302
 EPS = 0.004  # the issue's quasi-static strain
 
 
-def settle(foam, s, tol=1e-10):
-    """equilibrate, fixing the mesh when it asks (remesh, T1; a T1 that would undo one made
-    during this call is blocked instead, as a quasi-static caller must, unless the film then
-    collapses below COLLAPSE x l_min, which equilibrate hands back)."""
-    blocked: set[int] = set()
-    gained: set[frozenset] = set()
-    undo: set[int] = set()
-    l_curve = dynamics.CURVE_FACTOR * s.l_min if s.curved_films else math.inf
-    for _ in range(200):
-        r = minimize.equilibrate(foam, s, tol, blocked=blocked)
-        if r["status"] != "topology":
-            return r
-        topology.remesh(foam, s.l_min, s.l_max, l_curve)
-        for f in topology.t1_candidates(foam, s.l_min):
-            f = int(f)
-            collapsed = (
-                f in undo
-                and topology.segment_lengths(foam, [foam.film_start[f]])[0]
-                < minimize.COLLAPSE * s.l_min
-            )
-            if f in blocked and not collapsed:
-                continue
-            pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
-            if topology.t1_blocked_reason(foam, f) is not None:
-                blocked.add(f)
-                continue
-            if pair in gained and not collapsed:
-                blocked.add(f)  # would undo a T1 of this call: keep the film (short)
-                undo.add(f)
-                continue
-            blocked.discard(f)
-            undo.discard(f)
-            ev = topology.t1(foam, f, dynamics.T1_LENGTH_FACTOR * s.l_min)
-            foam.t1_log.append(ev)
-            gained.add(frozenset(ev.gained))
-        topology.reduce_box(foam)
-        topology.rewrap(foam)
-    raise AssertionError("the mesh kept changing")
+def settle(foam, s, tol=1e-10, counts=None):
+    """froth.kernel.protocols.settle: equilibrate, fixing the mesh when it asks."""
+    return dynamics.settle(foam, s, tol, counts=counts, max_rounds=200)
 
 
 def shear_affinely(foam, eps):

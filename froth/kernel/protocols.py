@@ -792,6 +792,58 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
     return found
 
 
+def settle(
+    foam: Foam, settings: Settings, tol: float = 1e-10, counts=None, max_rounds: int = 1000
+) -> dict:
+    """Newton to rest with the simplest mesh upkeep, no recorder: ``minimize.equilibrate``
+    until converged, remeshing and swapping between calls when it asks (status topology);
+    within one call a T1 that would undo one made earlier is blocked instead, as a
+    quasi-static caller must, unless the film then collapses below COLLAPSE x l_min (which
+    equilibrate hands back). ``counts``, if given, gains ``iterations``, ``rounds``, ``t1``.
+    Returns the last equilibrate result. (``relax(until=)`` is the full protocol: dynamics
+    bursts, records, notes; this loop is what bench/equilibrium.py and the tests time.)"""
+    blocked: set[int] = set()
+    gained: set[frozenset] = set()
+    undo: set[int] = set()
+    l_curve = CURVE_FACTOR * settings.l_min if settings.curved_films else math.inf
+    counts = counts if counts is not None else {}
+    for key in ("iterations", "rounds", "t1"):
+        counts.setdefault(key, 0)
+    for _ in range(max_rounds):
+        r = minimize.equilibrate(foam, settings, tol, blocked=blocked)
+        counts["iterations"] += r["iterations"]
+        counts["rounds"] += 1
+        if r["status"] != "topology":
+            return r
+        topology.remesh(foam, settings.l_min, settings.l_max, l_curve)
+        for f in topology.t1_candidates(foam, settings.l_min):
+            f = int(f)
+            collapsed = (
+                f in undo
+                and topology.segment_lengths(foam, [foam.film_start[f]])[0]
+                < minimize.COLLAPSE * settings.l_min
+            )
+            if f in blocked and not collapsed:
+                continue
+            pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
+            if topology.t1_blocked_reason(foam, f) is not None:
+                blocked.add(f)
+                continue
+            if pair in gained and not collapsed:
+                blocked.add(f)  # would undo a T1 of this call: keep the film (short)
+                undo.add(f)
+                continue
+            blocked.discard(f)
+            undo.discard(f)
+            ev = topology.t1(foam, f, T1_LENGTH_FACTOR * settings.l_min)
+            foam.t1_log.append(ev)
+            gained.add(frozenset(ev.gained))
+            counts["t1"] += 1
+        topology.reduce_box(foam)
+        topology.rewrap(foam)
+    raise FrothError(f"the mesh kept changing ({max_rounds} rounds of Newton and upkeep)")
+
+
 def relax(
     foam: Foam,
     settings: Settings,
