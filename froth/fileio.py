@@ -246,7 +246,62 @@ def read_limited(path: str, limit: int, what: str = "file") -> bytes:
 
 
 # ------------------------------------------------------------------ streams of lines
-class LineStream:
+class _WholeWrites:
+    """What LineStream and FrameStream share: each write is whole (a loop of ``os.write``
+    from one buffer; on failure the file is cut back to the end of the last whole write,
+    the stream closed and a FrothError naming the file raised), and a temporary that
+    replaces the target once the first whole row or record is in."""
+
+    shown: str
+    target: str
+    _fd: int | None = None
+    _tmp: str | None = None  # the temporary until the first row or record is in
+    _good = 0  # offset after the last whole write
+    _regular = True  # a regular file (one that can be cut back)
+
+    def _write_bytes(self, data: bytes) -> None:
+        fd = self._fd
+        if fd is None:
+            raise FrothError(f"cannot write {self.shown}: it is closed")
+        try:
+            view = memoryview(data)
+            while view:
+                n = os.write(fd, view)
+                view = view[n:]
+        except OSError as err:
+            if self._regular:
+                with contextlib.suppress(OSError):
+                    os.ftruncate(fd, self._good)
+            self._abandon()
+            raise write_error(self.shown, err) from None
+        self._good += len(data)
+
+    def _commit(self) -> None:
+        """The first whole row or record is in: the temporary replaces the target."""
+        if self._tmp is not None:
+            try:
+                os.replace(self._tmp, self.target)
+            except OSError as err:
+                self._abandon()
+                raise write_error(self.shown, err) from None
+            self._tmp = None
+
+    def _abandon(self) -> None:
+        fd, self._fd = self._fd, None
+        if fd is not None:
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        if self._tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self._tmp)
+            self._tmp = None
+
+    @property
+    def closed(self) -> bool:
+        return self._fd is None
+
+
+class LineStream(_WholeWrites):
     """A text file written a whole line at a time (a CSV being recorded).
 
     ``LineStream(path, header)`` starts a new file: the header and the rows go to a
@@ -334,48 +389,13 @@ class LineStream:
 
     # ------------------------------------------------------------ writing
     def _write(self, line: str) -> None:
-        data = line.encode("utf-8")
-        fd = self._fd
-        if fd is None:
-            raise FrothError(f"cannot write {self.shown}: it is closed")
-        try:
-            view = memoryview(data)
-            while view:
-                n = os.write(fd, view)
-                view = view[n:]
-        except OSError as err:
-            if self._regular:
-                with contextlib.suppress(OSError):
-                    os.ftruncate(fd, self._good)
-            self._abandon()
-            raise write_error(self.shown, err) from None
-        self._good += len(data)
+        self._write_bytes(line.encode("utf-8"))
 
     def write_line(self, line: str) -> None:
         """Write one whole line (a newline is added if missing)."""
         self._write(line if line.endswith("\n") else line + "\n")
         self.rows += 1
-        if self._tmp is not None:  # the first row is in: the new file replaces the old
-            try:
-                os.replace(self._tmp, self.target)
-            except OSError as err:
-                self._abandon()
-                raise write_error(self.shown, err) from None
-            self._tmp = None
-
-    def _abandon(self) -> None:
-        fd, self._fd = self._fd, None
-        if fd is not None:
-            with contextlib.suppress(OSError):
-                os.close(fd)
-        if self._tmp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(self._tmp)
-            self._tmp = None
-
-    @property
-    def closed(self) -> bool:
-        return self._fd is None
+        self._commit()  # the first row is in: the new file replaces the old
 
     def close(self) -> None:
         """Finish the file. Before any row: an existing file is kept as it was; a new name
@@ -441,7 +461,7 @@ def locked(path: str | os.PathLike, what: str = "another froth process") -> Iter
 
 
 # ------------------------------------------------------------------ streams of binary frames
-class FrameStream:
+class FrameStream(_WholeWrites):
     """A binary file written a whole record at a time (a trajectory being recorded).
 
     As ``LineStream``, for bytes: ``FrameStream(path, header)`` writes ``header`` to a
@@ -470,49 +490,13 @@ class FrameStream:
         directory = _folder(self.target, self.shown)
         clean_stale(directory)
         self._fd, self._tmp = _create_tmp(self.target, st, self.shown)
-        self._write(header)
-
-    def _write(self, data: bytes) -> None:
-        fd = self._fd
-        if fd is None:
-            raise FrothError(f"cannot write {self.shown}: it is closed")
-        try:
-            view = memoryview(data)
-            while view:
-                n = os.write(fd, view)
-                view = view[n:]
-        except OSError as err:
-            with contextlib.suppress(OSError):
-                os.ftruncate(fd, self._good)
-            self._abandon()
-            raise write_error(self.shown, err) from None
-        self._good += len(data)
+        self._write_bytes(header)
 
     def write_record(self, data: bytes) -> None:
         """Append one whole record."""
-        self._write(data)
+        self._write_bytes(data)
         self.records += 1
-        if self._tmp is not None:  # the first record is in: the new file replaces the old
-            try:
-                os.replace(self._tmp, self.target)
-            except OSError as err:
-                self._abandon()
-                raise write_error(self.shown, err) from None
-            self._tmp = None
-
-    def _abandon(self) -> None:
-        fd, self._fd = self._fd, None
-        if fd is not None:
-            with contextlib.suppress(OSError):
-                os.close(fd)
-        if self._tmp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(self._tmp)
-            self._tmp = None
-
-    @property
-    def closed(self) -> bool:
-        return self._fd is None
+        self._commit()  # the first record is in: the new file replaces the old
 
     def close(self) -> None:
         """Finish the file (flushed to disk); before any record, nothing is created."""
