@@ -41,6 +41,7 @@ from froth.kernel.step import (
     _mobility,
     _project_areas,
     _record,
+    _scatter,
     _segments,
 )
 from froth.kernel.topology import _remesh
@@ -142,44 +143,30 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         for b in range(nb):
             pres[b] = mesh.gas_c[b] / w.areas[b]
     fx, fy, cx, cy, hsum, tg, px, py = w.fx, w.fy, w.cx, w.cy, w.hsum, w.tg, w.px, w.py
-    for p in range(P):
-        fx[p] = 0.0
-        fy[p] = 0.0
-        cx[p] = 0.0
-        cy[p] = 0.0
-        hsum[p] = 0.0
-        tg[p] = 0.0
-        px[p] = 0.0
-        py[p] = 0.0
     # exact areas: the multipliers in w.pres, solved at the start of the step, held over it
     gas = prm.pressure_mode != PRESSURE_NONE and nb > 0
-    for s in range(S):
-        a = seg_a[s]
-        b = seg_b[s]
-        ux = dx[s] / ln[s]
-        uy = dy[s] / ln[s]
-        tx = gam[s] * ux
-        ty = gam[s] * uy
-        fx[a] += tx
-        fy[a] += ty
-        fx[b] -= tx
-        fy[b] -= ty
-        cx[a] += dx[s]
-        cy[a] += dy[s]
-        cx[b] += dx[s]
-        cy[b] += dy[s]
-        hsum[a] += ln[s]
-        hsum[b] += ln[s]
-        tg[a] += gam[s]
-        tg[b] -= gam[s]
-        if gas:
-            pl = pres[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else prm.p_out
-            pr = pres[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else prm.p_out
-            c = 0.5 * (pl - pr)
-            px[a] += c * dy[s]
-            py[a] -= c * dx[s]
-            px[b] += c * dy[s]
-            py[b] -= c * dx[s]
+    _scatter(
+        P,
+        seg_a,
+        seg_b,
+        dx,
+        dy,
+        ln,
+        gam,
+        gas,
+        pres,
+        mesh.seg_left,
+        mesh.seg_right,
+        prm.p_out,
+        fx,
+        fy,
+        cx,
+        cy,
+        hsum,
+        tg,
+        px,
+        py,
+    )
     mob = w.mob
     _mobility(mesh.is_vertex, mesh.fixed, hsum, prm.lam, prm.vertex_pressure, mob)
     # Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)

@@ -149,6 +149,72 @@ def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
 
 
 @njit(cache=True, fastmath=FAST)
+def _scatter(
+    P,
+    seg_a,
+    seg_b,
+    dx,
+    dy,
+    ln,
+    gam,
+    pressure,
+    pres,
+    seg_left,
+    seg_right,
+    p_out,
+    fx,
+    fy,
+    cx,
+    cy,
+    hsum,
+    tg,
+    px,
+    py,
+):
+    """The per-point sums of the segments at points 0..P-1, zeroed first, that Eqs. 1, 3 and
+    4 read: the tension force (fx, fy), the chord sum (cx, cy), the length sum hsum, the
+    tension difference tg and, with ``pressure``, the pressure force (px, py) from the
+    bubble pressures ``pres`` (p_out outside an open foam). The one copy for the explicit
+    step (run_chunk) and the RKC right-hand side (froth.kernel.rkc._rhs)."""
+    for p in range(P):
+        fx[p] = 0.0
+        fy[p] = 0.0
+        cx[p] = 0.0
+        cy[p] = 0.0
+        hsum[p] = 0.0
+        tg[p] = 0.0
+        px[p] = 0.0
+        py[p] = 0.0
+    for s in range(len(seg_a)):
+        a = seg_a[s]
+        b = seg_b[s]
+        ux = dx[s] / ln[s]
+        uy = dy[s] / ln[s]
+        tx = gam[s] * ux
+        ty = gam[s] * uy
+        fx[a] += tx
+        fy[a] += ty
+        fx[b] -= tx
+        fy[b] -= ty
+        cx[a] += dx[s]
+        cy[a] += dy[s]
+        cx[b] += dx[s]
+        cy[b] += dy[s]
+        hsum[a] += ln[s]
+        hsum[b] += ln[s]
+        tg[a] += gam[s]
+        tg[b] -= gam[s]
+        if pressure:
+            pl = pres[seg_left[s]] if seg_left[s] >= 0 else p_out
+            pr = pres[seg_right[s]] if seg_right[s] >= 0 else p_out
+            c = 0.5 * (pl - pr)
+            px[a] += c * dy[s]
+            py[a] -= c * dx[s]
+            px[b] += c * dy[s]
+            py[b] -= c * dx[s]
+
+
+@njit(cache=True, fastmath=FAST)
 def run_chunk(
     pos,
     seg_a,
@@ -317,42 +383,28 @@ def run_chunk(
             _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)
             nrows += 1
         # scatter forces over segments
-        for p in range(P):
-            fx[p] = 0.0
-            fy[p] = 0.0
-            cx[p] = 0.0
-            cy[p] = 0.0
-            hsum[p] = 0.0
-            tg[p] = 0.0
-            px[p] = 0.0
-            py[p] = 0.0
-        for s in range(S):
-            a = seg_a[s]
-            b = seg_b[s]
-            ux = dx[s] / ln[s]
-            uy = dy[s] / ln[s]
-            tx = gam[s] * ux
-            ty = gam[s] * uy
-            fx[a] += tx
-            fy[a] += ty
-            fx[b] -= tx
-            fy[b] -= ty
-            cx[a] += dx[s]
-            cy[a] += dy[s]
-            cx[b] += dx[s]
-            cy[b] += dy[s]
-            hsum[a] += ln[s]
-            hsum[b] += ln[s]
-            tg[a] += gam[s]
-            tg[b] -= gam[s]
-            if pressure_mode == 1:
-                pl = pres[seg_left[s]] if seg_left[s] >= 0 else p_out
-                pr = pres[seg_right[s]] if seg_right[s] >= 0 else p_out
-                c = 0.5 * (pl - pr)
-                px[a] += c * dy[s]
-                py[a] -= c * dx[s]
-                px[b] += c * dy[s]
-                py[b] -= c * dx[s]
+        _scatter(
+            P,
+            seg_a,
+            seg_b,
+            dx,
+            dy,
+            ln,
+            gam,
+            pressure_mode == 1,
+            pres,
+            seg_left,
+            seg_right,
+            p_out,
+            fx,
+            fy,
+            cx,
+            cy,
+            hsum,
+            tg,
+            px,
+            py,
+        )
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
