@@ -492,6 +492,25 @@ class FrameStream(_WholeWrites):
         self._fd, self._tmp = _create_tmp(self.target, st, self.shown)
         self._write_bytes(header)
 
+    @classmethod
+    def reopen(cls, path: str | os.PathLike, size: int) -> FrameStream:
+        """Go on appending records to ``path``, a file of ``size`` bytes in this stream's
+        format (a resumed run's trajectory, cut back to where its checkpoint was taken)."""
+        self = cls.__new__(cls)
+        self.shown, self.target = os.fspath(path), resolve(path)
+        self.records, self._tmp = 0, None
+        try:
+            self._fd = os.open(self.target, os.O_RDWR | os.O_CLOEXEC)
+            found = os.fstat(self._fd).st_size
+            if found != size:
+                os.close(self._fd)
+                raise FrothError(f"cannot append to {self.shown}: it is {found} bytes, not {size}")
+            os.lseek(self._fd, size, os.SEEK_SET)
+        except OSError as err:
+            raise write_error(self.shown, err) from None
+        self._good = size
+        return self
+
     def write_record(self, data: bytes) -> None:
         """Append one whole record."""
         self._write_bytes(data)
