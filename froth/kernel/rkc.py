@@ -145,28 +145,8 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     fx, fy, cx, cy, hsum, tg, px, py = w.fx, w.fy, w.cx, w.cy, w.hsum, w.tg, w.px, w.py
     # exact areas: the multipliers in w.pres, solved at the start of the step, held over it
     gas = prm.pressure_mode != PRESSURE_NONE and nb > 0
-    _scatter(
-        P,
-        seg_a,
-        seg_b,
-        dx,
-        dy,
-        ln,
-        gam,
-        gas,
-        pres,
-        mesh.seg_left,
-        mesh.seg_right,
-        prm.p_out,
-        fx,
-        fy,
-        cx,
-        cy,
-        hsum,
-        tg,
-        px,
-        py,
-    )
+    seg = (seg_a, seg_b, mesh.seg_left, mesh.seg_right)
+    _scatter(P, seg, (dx, dy, ln), gam, gas, pres, prm.p_out, (fx, fy, cx, cy, hsum, tg, px, py))
     mob = w.mob
     _mobility(mesh.is_vertex, mesh.fixed, hsum, prm.lam, prm.vertex_pressure, mob)
     # Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)

@@ -154,33 +154,16 @@ def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
 
 
 @njit(cache=True, fastmath=FAST)
-def _scatter(
-    P,
-    seg_a,
-    seg_b,
-    dx,
-    dy,
-    ln,
-    gam,
-    pressure,
-    pres,
-    seg_left,
-    seg_right,
-    p_out,
-    fx,
-    fy,
-    cx,
-    cy,
-    hsum,
-    tg,
-    px,
-    py,
-):
+def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
     """The per-point sums of the segments at points 0..P-1, zeroed first, that Eqs. 1, 3 and
-    4 read: the tension force (fx, fy), the chord sum (cx, cy), the length sum hsum, the
-    tension difference tg and, with ``pressure``, the pressure force (px, py) from the
-    bubble pressures ``pres`` (p_out outside an open foam). The one copy for the explicit
-    step (run_chunk) and the RKC right-hand side (froth.kernel.rkc._rhs)."""
+    4 read: ``sums`` = (fx, fy, cx, cy, hsum, tg, px, py), the tension force, the chord sum,
+    the length sum, the tension difference and, with ``pressure``, the pressure force from
+    the bubble pressures ``pres`` (p_out outside an open foam). seg: (seg_a, seg_b, seg_left,
+    seg_right); d: the segment vectors and lengths (dx, dy, ln); gam: the tensions. The one
+    copy for the explicit step (run_chunk) and the RKC right-hand side (rkc._rhs)."""
+    seg_a, seg_b, seg_left, seg_right = seg
+    dx, dy, ln = d
+    fx, fy, cx, cy, hsum, tg, px, py = sums
     for p in range(P):
         fx[p] = 0.0
         fy[p] = 0.0
@@ -297,6 +280,9 @@ def run_chunk(
     tg = np.empty(P)
     px = np.empty(P)
     py = np.empty(P)
+    sums = (fx, fy, cx, cy, hsum, tg, px, py)  # what _scatter fills
+    seg4 = (seg_a, seg_b, seg_left, seg_right)
+    d3 = (dx, dy, ln)
     vx = np.empty(P)
     vy = np.empty(P)
     mob = np.empty(P)
@@ -388,28 +374,7 @@ def run_chunk(
             _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)
             nrows += 1
         # scatter forces over segments
-        _scatter(
-            P,
-            seg_a,
-            seg_b,
-            dx,
-            dy,
-            ln,
-            gam,
-            pressure_mode == 1,
-            pres,
-            seg_left,
-            seg_right,
-            p_out,
-            fx,
-            fy,
-            cx,
-            cy,
-            hsum,
-            tg,
-            px,
-            py,
-        )
+        _scatter(P, seg4, d3, gam, pressure_mode == 1, pres, p_out, sums)
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
