@@ -707,36 +707,14 @@ def run_rkc(
 @njit(cache=True, fastmath=FAST)
 def _project(mesh, prm, pos, box, torus, w):
     """Move the points onto the area constraints (froth.kernel.step._project_areas)."""
-    _project_areas(
-        pos,
-        mesh.seg_a,
-        mesh.seg_b,
-        mesh.seg_wrap,
-        box,
-        mesh.film_start,
-        mesh.bubble_start,
-        mesh.bubble_film,
-        mesh.bubble_sign,
-        mesh.seg_left,
-        mesh.seg_right,
-        mesh.is_vertex,
-        mesh.fixed,
-        mesh.target_area,
-        prm.lam,
-        prm.vertex_pressure,
-        torus,
-        w.dx,
-        w.dy,
-        w.ln,
-        w.areas,
-        w.err,
-        w.mult,
-        w.hsum,
-        w.mob,
-        w.g,
-        w.mlow,  # the multipliers are not wanted here: scale 0 adds nothing
-        0.0,
-    )
+    area_mesh = (
+        mesh.seg_a, mesh.seg_b, mesh.seg_wrap, mesh.film_start, mesh.bubble_start,
+        mesh.bubble_film, mesh.bubble_sign, mesh.seg_left, mesh.seg_right, mesh.is_vertex,
+        mesh.fixed, mesh.target_area,
+    )  # fmt: skip
+    area_work = (w.dx, w.dy, w.ln, w.areas, w.err, w.mult, w.hsum, w.mob, w.g)
+    # the multipliers are not wanted here: scale 0 adds nothing to w.mlow
+    _project_areas(pos, box, area_mesh, prm.lam, prm.vertex_pressure, torus, area_work, w.mlow, 0.0)
 
 
 @njit(cache=True, fastmath=FAST)

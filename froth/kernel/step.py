@@ -294,6 +294,12 @@ def run_chunk(
     areas = np.zeros(nb)
     mult = np.zeros(nb)
     err = np.zeros(nb)
+    # what _project_areas reads and works in
+    area_mesh = (
+        seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
+        seg_left, seg_right, is_vertex, fixed, target_area,
+    )  # fmt: skip
+    area_work = (dx, dy, ln, areas, err, mult, hsum, mob, g)
     surf = E_hat > 0.0
     nrows = 0
     vmax = 0.0
@@ -302,35 +308,9 @@ def run_chunk(
         if pressure_mode == 2 and nb > 0:
             # project the last step onto the area constraints (at step 0: restore the areas a
             # topology change (merge, recentred point, T1) moved, before anything is recorded)
+            scale = 0.0 if step == 0 else 1.0 / dt
             _project_areas(
-                pos,
-                seg_a,
-                seg_b,
-                seg_wrap,
-                periods,
-                film_start,
-                bubble_start,
-                bubble_film,
-                bubble_sign,
-                seg_left,
-                seg_right,
-                is_vertex,
-                fixed,
-                target_area,
-                lam,
-                vertex_pressure,
-                torus,
-                dx,
-                dy,
-                ln,
-                areas,
-                err,
-                mult,
-                hsum,
-                mob,
-                g,
-                pres,
-                0.0 if step == 0 else 1.0 / dt,
+                pos, periods, area_mesh, lam, vertex_pressure, torus, area_work, pres, scale
             )
             if step > 0:
                 for b in range(nb):
@@ -470,39 +450,18 @@ def run_chunk(
 
 
 @njit(cache=True, fastmath=FAST)
-def _project_areas(
-    pos,
-    seg_a,
-    seg_b,
-    seg_wrap,
-    periods,
-    film_start,
-    bubble_start,
-    bubble_film,
-    bubble_sign,
-    seg_left,
-    seg_right,
-    is_vertex,
-    fixed,
-    target_area,
-    lam,
-    vertex_pressure,
-    torus,
-    dx,
-    dy,
-    ln,
-    areas,
-    err,
-    mult,
-    hsum,
-    mob,
-    g,
-    pres,
-    pressure_scale,
-):
+def _project_areas(pos, periods, mesh, lam, vertex_pressure, torus, work, pres, pressure_scale):
     """Project positions onto the area constraints, dx_p = mob_p sum_b c_b grad_p A_b with
     K c = A0 - A (Newton, until every area is within 1e-13 relative). Adds
-    pressure_scale * c to ``pres`` (the Lagrange multipliers as pressures when it is 1/dt)."""
+    pressure_scale * c to ``pres`` (the Lagrange multipliers as pressures when it is 1/dt).
+    mesh: (seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
+    seg_left, seg_right, is_vertex, fixed, target_area); work: the scratch arrays (dx, dy,
+    ln, areas, err, mult, hsum, mob, g)."""
+    (
+        seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
+        seg_left, seg_right, is_vertex, fixed, target_area,
+    ) = mesh  # fmt: skip
+    dx, dy, ln, areas, err, mult, hsum, mob, g = work
     P = len(pos)
     S = len(seg_a)
     nb = len(target_area)
