@@ -11,6 +11,7 @@ import pytest
 
 from froth.errors import FrothError
 from froth.interp.session import Opened, Session
+from froth.record import COLUMNS
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -117,3 +118,15 @@ def test_interruptible_clears_and_restores():
         signal.getsignal(signal.SIGINT)(signal.SIGINT, None)  # a first Ctrl-C: a safe stop
         assert s.interrupt.is_set() and guard.signum == signal.SIGINT
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_record_returns_its_notes(tmp_path):
+    """Appending to a CSV that ends in a partial row: the note is returned, not printed."""
+    path = tmp_path / "r.csv"
+    path.write_text(",".join(COLUMNS) + "\n" + ",".join(["0"] * len(COLUMNS)) + "\n0,0.1,")
+    s = quiet()
+    notes = s.record(path, append=True)
+    assert len(notes) == 1 and "partial row" in notes[0] and notes[0].startswith("note: ")
+    assert s.err.getvalue() == ""
+    s.close()
+    assert s.record(None) == []

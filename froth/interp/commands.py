@@ -1666,9 +1666,11 @@ def record(ctx, tree: Tree):
     append = any(isinstance(c, Token) and c.type == "APPEND" for c in children)
     path = ctx.output_path(arg)
     try:
-        ctx.session.record(path, append=append)
+        notes = ctx.session.record(path, append=append)
     except FrothError as err:
         raise err.with_loc(ctx.loc(arg)) from None
+    for note in notes:
+        ctx.session.notice(note)
     ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
     return None
 
@@ -1819,6 +1821,8 @@ def movie(ctx, tree: Tree):
         result = ctx.session.movie(path, source=source, fps=fps)
     except FrothError as err:
         raise err.with_loc(ctx.loc(src_tok if src_tok is not None else out_tok)) from None
+    for note in result.get("notes", ()):
+        ctx.session.notice(note)
     ctx.session.say(f"wrote {path} ({result['frames']} frames from {result['source']})")
     return None
 

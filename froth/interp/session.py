@@ -786,17 +786,17 @@ class Session:
         }
 
     # ---------------------------------------------------------------- output
-    def record(self, path: str | os.PathLike | None, append: bool = False) -> None:
+    def record(self, path: str | os.PathLike | None, append: bool = False) -> list[str]:
         """Stream the recorded rows to a CSV at ``path``; None stops. A new CSV replaces an
         existing file when its first row is written; ``append`` continues an existing CSV
-        with the same columns."""
+        with the same columns. Returns the notes of the opening (``note: ...``, e.g. a
+        partial last row that an append removed); nothing is written to the streams."""
         if path is None:
             self.recorder.close()
-            return
+            return []
         self.check_output(path, "a record CSV")
         self.recorder.open(path, append=append)
-        for note in self.recorder.notes:
-            self.notice(f"note: {note}")
+        return [f"note: {note}" for note in self.recorder.notes]
 
     def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
         """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
@@ -836,10 +836,11 @@ class Session:
         if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
             raise FrothError(f"refusing to write the movie over its trajectory {source}")
         traj = load_trajectory(source)
-        if traj.note:
-            self.notice(f"note: {traj.note}")
         shown = plot.movie(traj, path, fps=fps)
-        return {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
+        result = {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
+        if traj.note:  # (a torn last frame, dropped): for the caller to show
+            result["notes"] = [f"note: {traj.note}"]
+        return result
 
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
