@@ -556,8 +556,29 @@ def run_rkc(
             if s > MAX_STAGES:
                 s = MAX_STAGES
                 hh = min(hh, ((s - 1) ** 2 - 1.0) / (STAGE_COEF * rho))
-            stages = (f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm)
-            ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stages, box)
+            ok = _rkc_step(
+                mesh,
+                prm,
+                pos,
+                mass,
+                box_ref,
+                strain_ref,
+                time,
+                hh,
+                s,
+                w,
+                f0x,
+                f0m,
+                fjx,
+                fjm,
+                y1x,
+                y1m,
+                y2x,
+                y2m,
+                yjx,
+                yjm,
+                box,
+            )
             evals += s
             if ok:
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
@@ -863,11 +884,31 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
 
 
 @njit(cache=True, fastmath=FAST)
-def _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, h, s, w, stages, box):
+def _rkc_step(
+    mesh,
+    prm,
+    pos,
+    mass,
+    box_ref,
+    strain_ref,
+    time,
+    h,
+    s,
+    w,
+    f0x,
+    f0m,
+    fjx,
+    fjm,
+    y1x,
+    y1m,
+    y2x,
+    y2m,
+    yjx,
+    yjm,
+    box,
+):
     """One s-stage RKC step of size h from (pos, mass) with F0 = (f0x, f0m) given; the result
-    goes to (yjx, yjm). False if a stage became non-finite or a mass non-positive. stages:
-    (f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm), positions (P, 2) and masses (S,)."""
-    f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stages
+    goes to (yjx, yjm). False if a stage became non-finite or a mass non-positive."""
     P = len(pos)
     S = len(mass)
     w0 = 1.0 + EPS_DAMP / (s * s)
