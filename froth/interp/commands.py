@@ -1,8 +1,10 @@
 """The commands: one function per command, registered by name with ``@command``.
 
-Each function gets the running ``Interpreter`` and its parse tree (the grammar rule of the
-same name in froth/lang/commands.lark), reads its arguments, calls the ``Session`` API and
-returns a result dict (printed, or emitted as JSON) or None. Its docstring is the command's
+Each function gets the running ``Interpreter`` and its typed arguments (froth.lang.args: the
+grammar rule of the same name in froth/lang/commands.lark built into a structure with named
+fields, e.g. ``Shear(strain, rate)``; a rule without a structure there gets its parse tree),
+evaluates them, calls the ``Session`` API and returns a result dict (printed, or emitted as
+JSON) or None. Its docstring is the command's
 help page (sections Syntax, Examples, Description, Restrictions, Related, Default): ``help
 NAME`` prints it and docs/commands/NAME.md is generated from it by ``write_docs``.
 """
@@ -16,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from lark import Token, Tree
+from lark import Tree
 
 from froth import fileio
 from froth.errors import FrothError
@@ -24,6 +26,7 @@ from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 from froth.kernel import topology
 from froth.kernel.protocols import T1_LENGTH_FACTOR
+from froth.lang import args as A
 from froth.settings import REGISTRY, lookup
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
@@ -140,22 +143,9 @@ def write_docs(directory: str | Path = "docs/commands") -> list[Path]:
     return written
 
 
-def _opts(ctx, tree: Tree, rule: str) -> dict[str, object]:
-    """Keyword options (``seed 3 area 0.09``) of a command as {keyword: expression node}."""
-    out: dict[str, object] = {}
-    for child in tree.children:
-        if isinstance(child, Tree) and child.data == rule:
-            key_tok, node = child.children
-            key = str(key_tok).lower()
-            if key in out:
-                raise FrothError(f"option '{key}' given twice", ctx.loc(key_tok))
-            out[key] = node
-    return out
-
-
 # ====================================================================== files
 @command("load", "read a datafile (.froth or Surface Evolver .fe) or run a script")
-def load(ctx, tree: Tree):
+def load(ctx, a: A.Load):
     """
     ## Syntax
 
@@ -196,11 +186,11 @@ def load(ctx, tree: Tree):
 
     none
     """
-    path = ctx.input_path(tree.children[0])
+    path = ctx.input_path(a.path)
     try:
         opened = ctx.session.open(path, commands="skip")
     except FrothError as err:
-        raise err.with_loc(ctx.loc(tree.children[0])) from None
+        raise err.with_loc(ctx.loc(a.path)) from None
     if opened.kind == "datafile":
         for note in opened.notes:
             ctx.session.notice(note)
@@ -210,12 +200,12 @@ def load(ctx, tree: Tree):
             f"{foam.n_vertices} vertices"
         )
         return None
-    ctx.include(path, tree.children[0])
+    ctx.include(path, a.path)
     return None
 
 
 @command("dump", "write the foam to a .froth or Surface Evolver .fe datafile")
-def dump(ctx, tree: Tree):
+def dump(ctx, a: A.Dump):
     """
     ## Syntax
 
@@ -248,14 +238,14 @@ def dump(ctx, tree: Tree):
 
     none
     """
-    path = ctx.output_path(tree.children[0])
+    path = ctx.output_path(a.path)
     ctx.session.dump(path)
     ctx.session.say(f"wrote {path}")
     return None
 
 
 @command("include", "run the commands of another script file here")
-def include(ctx, tree: Tree):
+def include(ctx, a: A.Include):
     """
     ## Syntax
 
@@ -283,13 +273,13 @@ def include(ctx, tree: Tree):
 
     none
     """
-    ctx.include(ctx.input_path(tree.children[0]), tree.children[0])
+    ctx.include(ctx.input_path(a.path), a.path)
     return None
 
 
 # ====================================================================== language
 @command("set", "change a physics or numerics setting (no arguments: list them)")
-def set_(ctx, tree: Tree):
+def set_(ctx, a: A.Set):
     """
     ## Syntax
 
@@ -334,36 +324,35 @@ def set_(ctx, tree: Tree):
 
     The defaults are in the table above.
     """
-    name_tok, value_node = tree.children[0], tree.children[1]
     s = ctx.session.settings
-    if name_tok is None:
+    if a.name is None:
         return {"settings": s.as_dict()}
     try:
-        setting = lookup(str(name_tok))
+        setting = lookup(str(a.name))
     except FrothError as err:
-        raise err.with_loc(ctx.loc(name_tok)) from None
-    if isinstance(value_node, Token) and value_node.type == "STRING":
-        value: object = ctx.string(value_node)
+        raise err.with_loc(ctx.loc(a.name)) from None
+    word = a.value.bare_name if isinstance(a.value, A.Expr) else None
+    if not isinstance(a.value, A.Expr):  # a STRING
+        value: object = ctx.string(a.value)
     elif (
-        isinstance(value_node, Tree)
-        and value_node.data.endswith("name")
+        word is not None
         and setting.kind in ("choice", "bool", "float_or_auto")
-        and str(value_node.children[0]).lower() not in ctx.env()
+        and str(word).lower() not in ctx.env()
     ):
-        value = str(value_node.children[0])
+        value = str(word)
     else:
-        value = ctx.value(value_node)
+        value = ctx.value(a.value)
         if isinstance(value, bool):
             value = float(value)
     try:
         s.set(setting.name, value)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(value_node)) from None
+        raise err.with_loc(ctx.loc(a.value)) from None
     return None
 
 
 @command("print", "print values of expressions and strings")
-def print_(ctx, tree: Tree):
+def print_(ctx, a: A.Print):
     """
     ## Syntax
 
@@ -394,12 +383,10 @@ def print_(ctx, tree: Tree):
     none
     """
     parts = []
-    for item in tree.children:
-        if item is None:
-            continue
-        if isinstance(item, Token) and item.type == "STRING":
+    for item in a.items:
+        if not isinstance(item, A.Expr):  # a STRING
             parts.append(ctx.string(item))
-        elif (listed := _list_attribute(ctx, item)) is not None:
+        elif (listed := _list_attribute(ctx, item.node)) is not None:
             parts.append(listed)
         else:
             v = ctx.value(item)
@@ -408,7 +395,7 @@ def print_(ctx, tree: Tree):
     return None
 
 
-def _list_attribute(ctx, item) -> str | None:
+def _list_attribute(ctx, item: Tree) -> str | None:
     """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
     a result (`areas.areas`); else None."""
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
@@ -435,7 +422,7 @@ def _list_attribute(ctx, item) -> str | None:
 
 
 @command("repeat", "run a block a number of times")
-def repeat(ctx, tree: Tree):
+def repeat(ctx, a: A.Repeat):
     """
     ## Syntax
 
@@ -467,20 +454,19 @@ def repeat(ctx, tree: Tree):
 
     none
     """
-    count_node, block = tree.children
 
     def setup() -> dict:
-        n = ctx.integer(count_node, "the repeat count", minimum=0)
+        n = ctx.integer(a.count, "the repeat count", minimum=0)
         if n > 10**9:  # the same cap as `for` (docs/limits.md)
-            raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(count_node))
+            raise FrothError(f"repeat runs a block at most 1e9 times, not {n}", ctx.loc(a.count))
         return {"n": n}
 
-    ctx.loop("repeat", setup, lambda frame: range(frame["pass"], frame["n"]), block)
+    ctx.loop("repeat", setup, lambda frame: range(frame["pass"], frame["n"]), a.body.node)
     return None
 
 
 @command("for", "loop a variable over a range or a list of values")
-def for_(ctx, tree: Tree):
+def for_(ctx, a: A.ForTo | A.ForIn):
     """
     ## Syntax
 
@@ -521,23 +507,20 @@ def for_(ctx, tree: Tree):
 
     step 1
     """
-    children = [c for c in tree.children]
-    var = str(children[0])
-    block = children[-1]
-    if any(isinstance(c, Token) and c.type == "TO" for c in children):
-        start_node, _to, stop_node, step_node = children[1], children[2], children[3], children[4]
+    var = str(a.var)
+    if isinstance(a, A.ForTo):
 
         def setup() -> dict:
-            a = ctx.number(start_node)
-            b = ctx.number(stop_node)
-            c = ctx.number(step_node) if step_node is not None else 1.0
-            if c == 0:
-                raise FrothError("the for step must not be 0", ctx.loc(step_node))
-            n = int((b - a) / c + 1e-9) + 1 if (b - a) * c >= 0 else 0
+            x0 = ctx.number(a.start)
+            x1 = ctx.number(a.stop)
+            dx = ctx.number(a.step) if a.step is not None else 1.0
+            if dx == 0:
+                raise FrothError("the for step must not be 0", ctx.loc(a.step))
+            n = int((x1 - x0) / dx + 1e-9) + 1 if (x1 - x0) * dx >= 0 else 0
             if n > 10**9:
-                raise FrothError("the for loop would run more than 1e9 times", ctx.loc(tree))
-            ctx.check_variable_name(var, ctx.loc(children[0]))
-            return {"a": a, "c": c, "n": n}
+                raise FrothError("the for loop would run more than 1e9 times", ctx.loc(a.meta))
+            ctx.check_variable_name(var, ctx.loc(a.var))
+            return {"a": x0, "c": dx, "n": n}
 
         def steps(frame):
             for k in range(frame["pass"], frame["n"]):
@@ -545,12 +528,12 @@ def for_(ctx, tree: Tree):
                     ctx.assign_name(var, frame["a"] + k * frame["c"])
                 yield k
 
-        ctx.loop("for", setup, steps, block)
+        ctx.loop("for", setup, steps, a.body.node)
         return None
 
     def listed() -> dict:
-        values = [ctx.number(v) for v in children[1:-1] if v is not None]
-        ctx.check_variable_name(var, ctx.loc(children[0]))
+        values = [ctx.number(v) for v in a.values]
+        ctx.check_variable_name(var, ctx.loc(a.var))
         return {"values": values}
 
     def passes(frame):
@@ -559,12 +542,12 @@ def for_(ctx, tree: Tree):
                 ctx.assign_name(var, frame["values"][k])
             yield k
 
-    ctx.loop("for", listed, passes, block)
+    ctx.loop("for", listed, passes, a.body.node)
     return None
 
 
 @command("if", "run a block when a condition holds")
-def if_(ctx, tree: Tree):
+def if_(ctx, a: A.If):
     """
     ## Syntax
 
@@ -613,21 +596,20 @@ def if_(ctx, tree: Tree):
 
     none
     """
-    cond, block, other = tree.children
     back = ctx.resume_frame("if")
-    branch = back["branch"] if back is not None else (0 if ctx.value(cond) else 1)
-    if branch == 1 and other is None:
+    branch = back["branch"] if back is not None else (0 if ctx.value(a.cond) else 1)
+    if branch == 1 and a.orelse is None:
         return None
     ctx.position.append({"k": "if", "branch": branch})
     try:
-        ctx.visit(block if branch == 0 else other)
+        ctx.visit(a.body.node if branch == 0 else a.orelse.node)
     finally:
         ctx.position.pop()
     return None
 
 
 @command("while", "run a block as long as a condition holds")
-def while_(ctx, tree: Tree):
+def while_(ctx, a: A.While):
     """
     ## Syntax
 
@@ -663,20 +645,19 @@ def while_(ctx, tree: Tree):
 
     none
     """
-    cond, block = tree.children
 
     def passes(frame):
         k = frame["pass"]
-        while frame.get("resumed") or ctx.value(cond):  # (a resumed pass was begun)
+        while frame.get("resumed") or ctx.value(a.cond):  # (a resumed pass was begun)
             yield k
             k += 1
 
-    ctx.loop("while", dict, passes, block)
+    ctx.loop("while", dict, passes, a.body.node)
     return None
 
 
 @command("break", "leave the innermost loop")
-def break_(ctx, tree: Tree):
+def break_(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -711,7 +692,7 @@ def break_(ctx, tree: Tree):
 
 
 @command("continue", "start the next pass of the innermost loop")
-def continue_(ctx, tree: Tree):
+def continue_(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -745,7 +726,7 @@ def continue_(ctx, tree: Tree):
 
 
 @command("foreach", "run a block for every film, bubble or vertex (that matches a condition)")
-def foreach(ctx, tree: Tree):
+def foreach(ctx, a: A.Foreach):
     """
     ## Syntax
 
@@ -817,13 +798,12 @@ def foreach(ctx, tree: Tree):
 
     every element (no where)
     """
-    kind_tok, name_tok, cond, block = tree.children
-    kind = element_kind(kind_tok)
-    name = str(name_tok)
-    ctx.check_variable_name(name, ctx.loc(name_tok))
+    kind = element_kind(a.kind)
+    name = str(a.name)
+    ctx.check_variable_name(name, ctx.loc(a.name))
     if name in ctx.env():
         raise FrothError(
-            f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(name_tok)
+            f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(a.name)
         )
 
     def passes(frame):
@@ -832,13 +812,13 @@ def foreach(ctx, tree: Tree):
             if index >= ctx.table().count(kind):
                 raise FrothError(
                     f"{kind} {index + 1} no longer exists (the block changed the topology)",
-                    ctx.loc(tree),
+                    ctx.loc(a.meta),
                 )
             ctx.bound[name] = (kind, index)
-            if cond is not None and not frame.get("resumed"):
+            if a.where is not None and not frame.get("resumed"):
                 ctx.current.append((kind, index))
                 try:
-                    keep = ctx.value(cond)
+                    keep = ctx.value(a.where)
                 finally:
                     ctx.current.pop()
                 if not keep:
@@ -847,14 +827,13 @@ def foreach(ctx, tree: Tree):
 
     ctx.bound[name] = (kind, 0)
     try:
-        ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, block)
+        ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, a.body.node)
     finally:
         del ctx.bound[name]
     return None
 
 
-def _vertex(ctx, tree: Tree) -> int:
-    (elem,) = tree.children
+def _vertex(ctx, elem: A.Element) -> int:
     kind, index = ctx.element(elem)
     if kind != "vertex":
         raise FrothError(f"only vertices can be fixed, not a {kind}", ctx.loc(elem))
@@ -862,7 +841,7 @@ def _vertex(ctx, tree: Tree) -> int:
 
 
 @command("fix", "hold a vertex still: it no longer relaxes")
-def fix(ctx, tree: Tree):
+def fix(ctx, a: A.Fix):
     """
     ## Syntax
 
@@ -895,12 +874,12 @@ def fix(ctx, tree: Tree):
 
     none
     """
-    index = _vertex(ctx, tree)
+    index = _vertex(ctx, a.element)
     foam = ctx.session.need_foam()
     if not foam.is_vertex[index]:
         raise FrothError(
             f"vertex {index + 1} is a point inside a film; only points that end films can be fixed",
-            ctx.loc(tree.children[0]),
+            ctx.loc(a.element),
         )
     foam.fixed[index] = True
     ctx._table = None
@@ -908,7 +887,7 @@ def fix(ctx, tree: Tree):
 
 
 @command("unfix", "let a fixed vertex move again")
-def unfix(ctx, tree: Tree):
+def unfix(ctx, a: A.Fix):
     """
     ## Syntax
 
@@ -935,13 +914,13 @@ def unfix(ctx, tree: Tree):
 
     none
     """
-    index = _vertex(ctx, tree)
+    index = _vertex(ctx, a.element)
     foam = ctx.session.need_foam()
     valence = ctx.table().value("vertex", "valence", index)
     if foam.fixed[index] and valence < 3:
         raise FrothError(
             f"vertex {index + 1} ends a film with {int(valence)} segment(s) and must stay fixed",
-            ctx.loc(tree.children[0]),
+            ctx.loc(a.element),
         )
     foam.fixed[index] = False
     ctx._table = None
@@ -949,7 +928,7 @@ def unfix(ctx, tree: Tree):
 
 
 @command("refine", "split every segment in two at its midpoint")
-def refine(ctx, tree: Tree):
+def refine(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -987,7 +966,8 @@ def refine(ctx, tree: Tree):
     S, P = foam.n_segments, foam.n_points
     if 2 * S > MAX_REFINED_SEGMENTS:
         raise FrothError(
-            f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})", ctx.loc(tree)
+            f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})",
+            ctx.loc(a.meta),
         )
     d = foam.seg_vectors()
     mid = np.arange(P, P + S)  # the new point of segment s is P + s
@@ -1010,7 +990,7 @@ def refine(ctx, tree: Tree):
 
 
 @command("procedure", "define a named block of commands with parameters")
-def procedure(ctx, tree: Tree):
+def procedure(ctx, a: A.Procedure):
     """
     ## Syntax
 
@@ -1050,15 +1030,12 @@ def procedure(ctx, tree: Tree):
 
     none
     """
-    children = [c for c in tree.children if c is not None]
-    name_tok, body = children[0], children[-1]
-    params = [str(p) for p in children[1:-1]]
-    ctx.define(str(name_tok), params, body, name_tok)
+    ctx.define(str(a.name), [str(p) for p in a.params], a.body.node, a.name)
     return None
 
 
 @command("help", "show the help page of a command, or list the commands")
-def help_(ctx, tree: Tree):
+def help_(ctx, a: A.Help):
     """
     ## Syntax
 
@@ -1089,7 +1066,7 @@ def help_(ctx, tree: Tree):
 
     none
     """
-    (name_tok,) = tree.children
+    name_tok = a.name
     if name_tok is None:
         ctx.session.say(overview())
         return None
@@ -1105,7 +1082,7 @@ def help_(ctx, tree: Tree):
 
 
 @command("quit", "stop the script (in the REPL: leave)", aliases=("exit",))
-def quit_(ctx, tree: Tree):
+def quit_(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1138,7 +1115,7 @@ def quit_(ctx, tree: Tree):
 
 # ====================================================================== generators
 @command("voronoi", "generate a periodic Voronoi foam of N bubbles")
-def voronoi(ctx, tree: Tree):
+def voronoi(ctx, a: A.Voronoi):
     """
     ## Syntax
 
@@ -1171,27 +1148,24 @@ def voronoi(ctx, tree: Tree):
 
     seed 0, area 1/N (a unit box), lloyd 0
     """
-    opts = _opts(ctx, tree, "voronoi_option")
-    n = ctx.integer(tree.children[0], "the number of bubbles", minimum=2)
+    n = ctx.integer(a.n, "the number of bubbles", minimum=2)
     if n > MAX_BUBBLES:
-        raise FrothError(
-            f"voronoi makes at most {MAX_BUBBLES} bubbles, not {n}", ctx.loc(tree.children[0])
-        )
-    seed = ctx.integer(opts["seed"], "the seed", minimum=0) if "seed" in opts else 0
-    area = ctx.positive(opts["area"], "the area") if "area" in opts else None
-    lloyd = ctx.integer(opts["lloyd"], "the Lloyd steps", minimum=0) if "lloyd" in opts else 0
+        raise FrothError(f"voronoi makes at most {MAX_BUBBLES} bubbles, not {n}", ctx.loc(a.n))
+    seed = ctx.integer(a.seed, "the seed", minimum=0) if a.seed is not None else 0
+    area = ctx.positive(a.area, "the area") if a.area is not None else None
+    lloyd = ctx.integer(a.lloyd, "the Lloyd steps", minimum=0) if a.lloyd is not None else 0
     mu2 = None
-    if "mu2" in opts:
-        mu2 = ctx.number(opts["mu2"])
+    if a.mu2 is not None:
+        mu2 = ctx.number(a.mu2)
         if mu2 < 0:
-            raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(opts["mu2"]))
-    if "lloyd" in opts and "mu2" in opts:
-        raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(opts["mu2"]))
+            raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(a.mu2))
+    if a.lloyd is not None and a.mu2 is not None:
+        raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(a.mu2))
     return ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
 
 
 @command("honeycomb", "generate a periodic honeycomb of NX by NY hexagons")
-def honeycomb(ctx, tree: Tree):
+def honeycomb(ctx, a: A.Honeycomb):
     """
     ## Syntax
 
@@ -1221,22 +1195,20 @@ def honeycomb(ctx, tree: Tree):
 
     area 1, angle 0
     """
-    opts = _opts(ctx, tree, "honeycomb_option")
-    nx = ctx.integer(tree.children[0], "NX", minimum=1)
-    ny = ctx.integer(tree.children[1], "NY", minimum=1)
+    nx = ctx.integer(a.nx, "NX", minimum=1)
+    ny = ctx.integer(a.ny, "NY", minimum=1)
     if nx * ny > MAX_BUBBLES:
         raise FrothError(
-            f"honeycomb makes at most {MAX_BUBBLES} bubbles, not {nx} x {ny}",
-            ctx.loc(tree.children[0]),
+            f"honeycomb makes at most {MAX_BUBBLES} bubbles, not {nx} x {ny}", ctx.loc(a.nx)
         )
-    area = ctx.positive(opts["area"], "the area") if "area" in opts else None
-    angle = ctx.number(opts["angle"]) if "angle" in opts else 0.0
+    area = ctx.positive(a.area, "the area") if a.area is not None else None
+    angle = ctx.number(a.angle) if a.angle is not None else 0.0
     return ctx.session.honeycomb(nx, ny, area=area, angle=angle)
 
 
 # ====================================================================== dynamics
 @command("relax", "evolve the foam at fixed strain, for a time or to equilibrium")
-def relax(ctx, tree: Tree):
+def relax(ctx, a: A.Relax):
     """
     ## Syntax
 
@@ -1286,21 +1258,20 @@ def relax(ctx, tree: Tree):
 
     TOL = `relax_tol` (1e-10)
     """
-    children = tree.children
     s = ctx.session
-    if len(children) == 2 and isinstance(children[0], Token) and children[0].type == "UNTIL":
-        tol = ctx.positive(children[1], "the tolerance")
+    if a.until is not None:
+        tol = ctx.positive(a.until, "the tolerance")
         return s.relax(until=tol)
-    if children and children[0] is not None:
-        t = ctx.number(children[0])
+    if a.time is not None:
+        t = ctx.number(a.time)
         if not t >= 0:
-            raise FrothError(f"the relax time must be >= 0, not {t:g}", ctx.loc(children[0]))
+            raise FrothError(f"the relax time must be >= 0, not {t:g}", ctx.loc(a.time))
         return s.relax(time=t)
     return s.relax(until=float(s.settings.relax_tol))
 
 
 @command("shear", "simple shear by a strain, at a rate or quasi-statically")
-def shear(ctx, tree: Tree):
+def shear(ctx, a: A.Shear):
     """
     ## Syntax
 
@@ -1335,14 +1306,13 @@ def shear(ctx, tree: Tree):
 
     quasi-static when no rate is given
     """
-    strain_node, rate_node = tree.children
-    strain = ctx.number(strain_node)
-    rate = ctx.positive(rate_node, "the shear rate") if rate_node is not None else None
+    strain = ctx.number(a.strain)
+    rate = ctx.positive(a.rate, "the shear rate") if a.rate is not None else None
     return ctx.session.shear(strain, rate=rate)
 
 
 @command("oscillate", "oscillatory shear strain AMP sin(FREQ t) for N cycles")
-def oscillate(ctx, tree: Tree):
+def oscillate(ctx, a: A.Oscillate):
     """
     ## Syntax
 
@@ -1372,18 +1342,17 @@ def oscillate(ctx, tree: Tree):
 
     none
     """
-    amp_node, freq_node, cycles_node = tree.children
-    amp = ctx.number(amp_node)
+    amp = ctx.number(a.amp)
     if amp == 0:
-        raise FrothError("the amplitude must not be 0", ctx.loc(amp_node))
-    freq = ctx.positive(freq_node, "the angular frequency")
-    cycles = ctx.positive(cycles_node, "the number of cycles")
+        raise FrothError("the amplitude must not be 0", ctx.loc(a.amp))
+    freq = ctx.positive(a.freq, "the angular frequency")
+    cycles = ctx.positive(a.cycles, "the number of cycles")
     return ctx.session.oscillate(amp, freq, cycles)
 
 
 # ====================================================================== measurement
 @command("stress", "the stress tensor of the films (paper's Eq. 7)")
-def stress(ctx, tree: Tree):
+def stress(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1417,7 +1386,7 @@ def stress(ctx, tree: Tree):
 
 
 @command("info", "counts, areas, polydispersity, surfactant mass, time and strain")
-def info(ctx, tree: Tree):
+def info(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1450,7 +1419,7 @@ def info(ctx, tree: Tree):
 
 
 @command("energy", "total film energy: sum of tension times length")
-def energy(ctx, tree: Tree):
+def energy(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1481,7 +1450,7 @@ def energy(ctx, tree: Tree):
 
 
 @command("areas", "every bubble's area, target area and the worst area error")
-def areas(ctx, tree: Tree):
+def areas(ctx, a: A.NoArguments):
     """
     ## Syntax
 
@@ -1512,7 +1481,7 @@ def areas(ctx, tree: Tree):
 
 
 @command("t1", "the number of T1 neighbour swaps so far, and their list; or force one")
-def t1(ctx, tree: Tree):
+def t1(ctx, a: A.T1):
     """
     ## Syntax
 
@@ -1557,7 +1526,7 @@ def t1(ctx, tree: Tree):
 
     none
     """
-    (elem,) = tree.children
+    elem = a.film
     if elem is not None:
         kind, index = ctx.element(elem)
         if kind != "film":
@@ -1581,7 +1550,7 @@ def t1(ctx, tree: Tree):
 
 # ====================================================================== output
 @command("record", "write the time series of runs to a CSV file, or the foam to a trajectory")
-def record(ctx, tree: Tree):
+def record(ctx, a: A.Record):
     """
     ## Syntax
 
@@ -1651,32 +1620,29 @@ def record(ctx, tree: Tree):
 
     off
     """
-    children = [c for c in tree.children if c is not None]
-    if isinstance(children[0], Token) and children[0].type == "POSITIONS":
-        return _record_positions(ctx, children[1:])
-    arg = children[-1]
-    if isinstance(arg, Token) and arg.type == "OFF":
+    if a.positions:
+        return _record_positions(ctx, a)
+    if a.off is not None:
         path = ctx.session.recorder.path
         was = ctx.session.recorder.active
         ctx.session.record(None)
         if was:
             ctx.session.say(f"stopped recording to {path}")
-        _record_positions(ctx, [arg])
+        _record_positions(ctx, a)
         return None
-    append = any(isinstance(c, Token) and c.type == "APPEND" for c in children)
-    path = ctx.output_path(arg)
+    path = ctx.output_path(a.path)
     try:
-        notes = ctx.session.record(path, append=append)
+        notes = ctx.session.record(path, append=a.append)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(arg)) from None
+        raise err.with_loc(ctx.loc(a.path)) from None
     for note in notes:
         ctx.session.notice(note)
-    ctx.session.say(f"{'appending' if append else 'recording'} to {path}")
+    ctx.session.say(f"{'appending' if a.append else 'recording'} to {path}")
     return None
 
 
 @command("checkpoint", "save everything a run needs to resume exactly, now or every T")
-def checkpoint(ctx, tree: Tree):
+def checkpoint(ctx, a: A.Checkpoint):
     """
     ## Syntax
 
@@ -1728,44 +1694,42 @@ def checkpoint(ctx, tree: Tree):
 
     off
     """
-    children = [c for c in tree.children if c is not None]
-    arg = children[0]
-    if isinstance(arg, Token) and arg.type == "OFF":
+    if a.off is not None:
         ctx.session.checkpoint(None)
         return None
-    every = ctx.positive(children[1], "the checkpoint interval") if len(children) > 1 else None
-    path = ctx.output_path(arg)
+    every = ctx.positive(a.every, "the checkpoint interval") if a.every is not None else None
+    path = ctx.output_path(a.path)
     try:
         ctx.session.checkpoint(path, every=every)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(arg)) from None
+        raise err.with_loc(ctx.loc(a.path)) from None
     if every is None:
         ctx.session.say(f"wrote checkpoint {path}")
     return None
 
 
-def _record_positions(ctx, args: list) -> None:
-    """`record positions "file" [every DT]` and `record positions off`."""
+def _record_positions(ctx, a: A.Record) -> None:
+    """`record positions "file" [every DT]`, and `record [positions] off`."""
     s = ctx.session
-    if isinstance(args[0], Token) and args[0].type == "OFF":
+    if a.off is not None:
         if s.positions is not None:
             path, n = s.positions.path, s.positions.frames
             s.record_positions(None)
             ctx.session.say(f"stopped recording positions to {path} ({n} frames)")
         return None
-    every = ctx.positive(args[1], "the frame interval DT") if len(args) > 1 else None
-    path = ctx.output_path(args[0])
+    every = ctx.positive(a.every, "the frame interval DT") if a.every is not None else None
+    path = ctx.output_path(a.path)
     try:
         s.record_positions(path, every)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(args[0])) from None
+        raise err.with_loc(ctx.loc(a.path)) from None
     spacing = f"every {every:g}" if every is not None else f"every {s.positions.spacing:g}"
     ctx.session.say(f"recording positions to {path} ({spacing} of simulated time)")
     return None
 
 
 @command("movie", "render a recorded trajectory to a .gif or .mp4 movie")
-def movie(ctx, tree: Tree):
+def movie(ctx, a: A.Movie):
     """
     ## Syntax
 
@@ -1806,10 +1770,10 @@ def movie(ctx, tree: Tree):
 
     fps 10; the trajectory being recorded
     """
-    out_tok, src_tok, fps_node = tree.children
+    out_tok, src_tok = a.path, a.source
     path = ctx.output_path(out_tok)
     source = ctx.input_path(src_tok) if src_tok is not None else None
-    fps = ctx.positive(fps_node, "fps") if fps_node is not None else None
+    fps = ctx.positive(a.fps, "fps") if a.fps is not None else None
     from froth import plot as pictures  # matplotlib: loaded when a picture is made
 
     try:
@@ -1828,7 +1792,7 @@ def movie(ctx, tree: Tree):
 
 
 @command("plot", "draw the foam, the stress-strain curve or a Lissajous loop to an image")
-def plot(ctx, tree: Tree):
+def plot(ctx, a: A.Plot):
     """
     ## Syntax
 
@@ -1862,16 +1826,15 @@ def plot(ctx, tree: Tree):
 
     foam
     """
-    kind_tok, path_tok = tree.children
-    kind = str(kind_tok).lower() if kind_tok is not None else "foam"
-    path = ctx.session.plot(ctx.output_path(path_tok), kind=kind)
+    kind = str(a.kind).lower() if a.kind is not None else "foam"
+    path = ctx.session.plot(ctx.output_path(a.path), kind=kind)
     ctx.session.say(f"wrote {path}")
     return None
 
 
 # ====================================================================== analysis
 @command("modulus", "shear modulus G: slope of stress against strain in a window")
-def modulus(ctx, tree: Tree):
+def modulus(ctx, a: A.Modulus):
     """
     ## Syntax
 
@@ -1901,15 +1864,15 @@ def modulus(ctx, tree: Tree):
 
     window 0.05 0.35 (the paper's section 3.3)
     """
-    lo_node, hi_node = tree.children
     window = (0.05, 0.35)
-    if lo_node is not None:
-        window = (ctx.number(lo_node), ctx.number(hi_node))
+    if a.window is not None:
+        lo, hi = a.window
+        window = (ctx.number(lo), ctx.number(hi))
     return ctx.session.modulus(window)
 
 
 @command("yield", "maximum stress and the yield stress of the last shear")
-def yield_(ctx, tree: Tree):
+def yield_(ctx, a: A.Yield):
     """
     ## Syntax
 
@@ -1939,13 +1902,12 @@ def yield_(ctx, tree: Tree):
 
     after 3
     """
-    (after_node,) = tree.children
-    after = ctx.number(after_node) if after_node is not None else 3.0
+    after = ctx.number(a.after) if a.after is not None else 3.0
     return ctx.session.yield_(after)
 
 
 @command("moduli", "storage and loss moduli G', G'' of the last oscillation")
-def moduli(ctx, tree: Tree):
+def moduli(ctx, a: A.NoArguments):
     """
     ## Syntax
 

@@ -308,9 +308,8 @@ def table_s3(recs: list[dict]) -> str:
     rows = {}
     for r in recs:
         t = r["task"]
-        rows.setdefault((t["recipe"], t["relax"], t["reading"], t["mu_hat"]), []).append(
-            r["metrics"]
-        )
+        key = (t["recipe"], t["relax"], t["reading"], t["E_hat"], t["mu_hat"])
+        rows.setdefault(key, []).append(r["metrics"])
     cols = [
         ("μ2 before", "mu2_before"),
         ("γ_av at rest", "gamma_av_rest"),
@@ -326,12 +325,14 @@ def table_s3(recs: list[dict]) -> str:
         ("gap(γ=1) < ε_M", "gap1_pre_M"),
         ("gap(γ=1) plateau", "gap1_plateau"),
     ]
-    head = "| recipe | relax | reading | μ̂ | seeds | " + " | ".join(c for c, _ in cols) + " |"
-    lines = [head, "|" + " --- |" * (5 + len(cols))]
-    for (recipe, relax, reading, mu), ms_ in sorted(rows.items()):
+    head = "| recipe | relax | reading | Ê | μ̂ | seeds | " + " | ".join(c for c, _ in cols) + " |"
+    lines = [head, "|" + " --- |" * (6 + len(cols))]
+    for (recipe, relax, reading, E, mu), ms_ in sorted(rows.items()):
         vals = [ms(m[k] for m in ms_) for _, k in cols]
         lines.append(
-            f"| {recipe} | {relax} | {reading} | {mu:g} | {len(ms_)} | " + " | ".join(vals) + " |"
+            f"| {recipe} | {relax} | {reading} | {E:g} | {mu:g} | {len(ms_)} | "
+            + " | ".join(vals)
+            + " |"
         )
     return "\n".join(lines)
 
@@ -369,6 +370,7 @@ def table_s4(recs: list[dict]) -> str:
         if t["amp"] == 0.1:
             om_runs.setdefault(g + (t["mu_hat"],), {}).setdefault(t["seed"], []).append(m)
     lines = []
+    amp_runs = {g: v for g, v in amp_runs.items() if min(len(x) for x in v.values()) >= 3}
     if amp_runs:
         lines += [
             "| recipe | bounds × | seeds | G′(ε0 0.1) | first ε0 with T1s/cycle > 1 | ε0 where G′ halves | "
