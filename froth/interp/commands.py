@@ -22,9 +22,12 @@ from lark import Tree
 
 from froth import fileio
 from froth.errors import FrothError
-from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, read_text, suggest
+from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
+from froth.interp.elements import LIST_ATTRIBUTES, element_kind
+from froth.kernel import topology
+from froth.kernel.protocols import T1_LENGTH_FACTOR
 from froth.lang import args as A
-from froth.settings import REGISTRY
+from froth.settings import REGISTRY, lookup
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
 MAX_REFINED_SEGMENTS = 10_000_000  # refine refuses more (a loop of refines doubles each time)
@@ -183,14 +186,14 @@ def load(ctx, a: A.Load):
 
     none
     """
-    from froth.lang import datafile
-
     path = ctx.input_path(a.path)
-    text = read_text(path, ctx.loc(a.path))
-    if datafile.is_se_name(path) or datafile.is_datafile(text):
-        result = ctx.session._load_datafile(path)
-        if (getattr(result, "commands", "") or "").strip():
-            ctx.session.notice(f"note: {path}: the commands after `read` were not run")
+    try:
+        opened = ctx.session.open(path, commands="skip")
+    except FrothError as err:
+        raise err.with_loc(ctx.loc(a.path)) from None
+    if opened.kind == "datafile":
+        for note in opened.notes:
+            ctx.session.notice(note)
         foam = ctx.session.foam
         ctx.session.say(
             f"loaded {path}: {foam.n_bubbles} bubbles, {foam.n_films} films, "
@@ -324,8 +327,6 @@ def set_(ctx, a: A.Set):
     s = ctx.session.settings
     if a.name is None:
         return {"settings": s.as_dict()}
-    from froth.settings import lookup
-
     try:
         setting = lookup(str(a.name))
     except FrothError as err:
@@ -397,8 +398,6 @@ def print_(ctx, a: A.Print):
 def _list_attribute(ctx, item: Tree) -> str | None:
     """The text of a list: `film[i].bubbles`, `f.bubbles`, `vertex[i].films` (ids), a list in
     a result (`areas.areas`); else None."""
-    from froth.interp.elements import LIST_ATTRIBUTES, element_kind
-
     if not isinstance(item, Tree) or item.data not in ("element_attr", "quantity"):
         return None
     attr = str(item.children[1])
@@ -799,8 +798,6 @@ def foreach(ctx, a: A.Foreach):
 
     every element (no where)
     """
-    from froth.interp.elements import element_kind
-
     kind = element_kind(a.kind)
     name = str(a.name)
     ctx.check_variable_name(name, ctx.loc(a.name))
@@ -1531,9 +1528,6 @@ def t1(ctx, a: A.T1):
     """
     elem = a.film
     if elem is not None:
-        from froth.kernel import topology
-        from froth.kernel.protocols import T1_LENGTH_FACTOR
-
         kind, index = ctx.element(elem)
         if kind != "film":
             raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
@@ -1638,9 +1632,11 @@ def record(ctx, a: A.Record):
         return None
     path = ctx.output_path(a.path)
     try:
-        ctx.session.record(path, append=a.append)
+        notes = ctx.session.record(path, append=a.append)
     except FrothError as err:
         raise err.with_loc(ctx.loc(a.path)) from None
+    for note in notes:
+        ctx.session.notice(note)
     ctx.session.say(f"{'appending' if a.append else 'recording'} to {path}")
     return None
 
@@ -1789,6 +1785,8 @@ def movie(ctx, a: A.Movie):
         result = ctx.session.movie(path, source=source, fps=fps)
     except FrothError as err:
         raise err.with_loc(ctx.loc(src_tok if src_tok is not None else out_tok)) from None
+    for note in result.get("notes", ()):
+        ctx.session.notice(note)
     ctx.session.say(f"wrote {path} ({result['frames']} frames from {result['source']})")
     return None
 

@@ -14,11 +14,17 @@ import glob
 import os
 import re
 import sys
+import traceback
 from functools import cache
 
 from lark.exceptions import UnexpectedInput
 
+import froth
 from froth.errors import FrothError, FrothInterrupted
+from froth.interp.commands import command_names
+from froth.interp.interpreter import is_incomplete, parser
+from froth.interp.session import Session
+from froth.settings import REGISTRY
 
 PROMPT = "froth> "
 CONTINUE = "...> "
@@ -47,8 +53,6 @@ _KEYWORD = re.compile(r"\(?((?:[A-Za-z_][A-Za-z_0-9]*\|)*[A-Za-z_][A-Za-z_0-9]*)
 @cache
 def _keyword_words() -> dict[str, tuple[str, ...]]:
     """Terminal name -> the words it matches, for the grammar's keyword terminals."""
-    from froth.interp.interpreter import parser
-
     out: dict[str, tuple[str, ...]] = {}
     for term in parser().terminals:
         m = _KEYWORD.fullmatch(term.pattern.value)
@@ -60,8 +64,6 @@ def _keyword_words() -> dict[str, tuple[str, ...]]:
 def _accepted(prefix: str) -> tuple[set[str], list] | None:
     """(terminals the grammar accepts after ``prefix``, the tokens of ``prefix``), or None
     when ``prefix`` does not parse. A line that fails is retried from its last statement."""
-    from froth.interp.interpreter import parser
-
     tries = [prefix]
     cut = max(prefix.rfind(c) for c in ";{}")
     if cut >= 0:
@@ -109,8 +111,6 @@ def _paths(partial: str) -> list[str]:
 
 def _setting_words(name: str) -> list[str] | None:
     """The words a setting takes as a value (``set pressure gas``), or None for a number."""
-    from froth.settings import REGISTRY
-
     s = REGISTRY.get(name.lower())
     if s is None:
         return []
@@ -126,9 +126,6 @@ def _setting_words(name: str) -> list[str] | None:
 def _words_for(text_before: str, session) -> list[str]:
     """Completion candidates for the word being typed (``current_word``), given the text
     before the cursor: what the grammar accepts there, with the session's names."""
-    from froth.interp.commands import command_names
-    from froth.settings import REGISTRY
-
     word = current_word(text_before)
     prefix = text_before[: len(text_before) - len(word)]
     found = _accepted(prefix)
@@ -175,7 +172,7 @@ def completions(text_before: str, session) -> list[str]:
 
 
 def make_completer(session):
-    from prompt_toolkit.completion import Completer, Completion
+    from prompt_toolkit.completion import Completer, Completion  # only a terminal needs it
 
     class FrothCompleter(Completer):
         def get_completions(self, document, complete_event):
@@ -189,11 +186,8 @@ def make_completer(session):
 
 def run_one(session, text: str) -> None:
     """Run one complete input; errors are printed (the session carries on)."""
-    from froth.interp.signals import SigintToEvent
-
-    session.interrupt.clear()
     try:
-        with SigintToEvent(session.interrupt):
+        with session.interruptible():
             session.run(text, filename="<stdin>")
     except FrothInterrupted:
         print("interrupted (the foam is as the last finished step left it)", file=session.err)
@@ -204,21 +198,17 @@ def run_one(session, text: str) -> None:
 
 
 def _incomplete(text: str) -> bool:
-    from froth.interp.interpreter import is_incomplete
-
     return is_incomplete(text)
 
 
 def _tty_loop(session, debug: bool) -> int:
-    from prompt_toolkit import PromptSession
+    from prompt_toolkit import PromptSession  # heavy; only an interactive terminal needs it
     from prompt_toolkit.history import FileHistory
-
-    from froth import __version__
 
     try:
         history = FileHistory(history_path())
     except OSError:
-        from prompt_toolkit.history import InMemoryHistory
+        from prompt_toolkit.history import InMemoryHistory  # (as above)
 
         history = InMemoryHistory()
     prompt = PromptSession(
@@ -226,7 +216,7 @@ def _tty_loop(session, debug: bool) -> int:
         completer=make_completer(session),
         complete_while_typing=False,
     )
-    print(BANNER.format(version=__version__), flush=True)
+    print(BANNER.format(version=froth.__version__), flush=True)
     while not session.quit_requested:
         lines: list[str] = []
         try:
@@ -253,8 +243,6 @@ def _guarded(fn, *args, debug: bool = False) -> None:
         fn(*args)
     except Exception as err:  # noqa: BLE001 - the REPL must survive a bug in one command
         if debug:
-            import traceback
-
             traceback.print_exc()
         print(
             f"froth: internal error: {type(err).__name__}: {err} (please report it; "
@@ -293,16 +281,12 @@ def _run_piped(session, text: str, debug: bool) -> bool:
         print(str(err), file=sys.stderr)
     except Exception as err:  # noqa: BLE001
         if debug:
-            import traceback
-
             traceback.print_exc()
         print(f"froth: internal error: {type(err).__name__}: {err}", file=sys.stderr)
     return False
 
 
 def main(debug: bool = False) -> int:
-    from froth.interp.session import Session
-
     session = Session()
     if sys.stdin.isatty() and sys.stdout.isatty():
         return _tty_loop(session, debug)

@@ -41,6 +41,7 @@ from froth.kernel.step import (
     _mobility,
     _project_areas,
     _record,
+    _scatter,
     _segments,
 )
 from froth.kernel.topology import _remesh
@@ -142,44 +143,10 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         for b in range(nb):
             pres[b] = mesh.gas_c[b] / w.areas[b]
     fx, fy, cx, cy, hsum, tg, px, py = w.fx, w.fy, w.cx, w.cy, w.hsum, w.tg, w.px, w.py
-    for p in range(P):
-        fx[p] = 0.0
-        fy[p] = 0.0
-        cx[p] = 0.0
-        cy[p] = 0.0
-        hsum[p] = 0.0
-        tg[p] = 0.0
-        px[p] = 0.0
-        py[p] = 0.0
     # exact areas: the multipliers in w.pres, solved at the start of the step, held over it
     gas = prm.pressure_mode != PRESSURE_NONE and nb > 0
-    for s in range(S):
-        a = seg_a[s]
-        b = seg_b[s]
-        ux = dx[s] / ln[s]
-        uy = dy[s] / ln[s]
-        tx = gam[s] * ux
-        ty = gam[s] * uy
-        fx[a] += tx
-        fy[a] += ty
-        fx[b] -= tx
-        fy[b] -= ty
-        cx[a] += dx[s]
-        cy[a] += dy[s]
-        cx[b] += dx[s]
-        cy[b] += dy[s]
-        hsum[a] += ln[s]
-        hsum[b] += ln[s]
-        tg[a] += gam[s]
-        tg[b] -= gam[s]
-        if gas:
-            pl = pres[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else prm.p_out
-            pr = pres[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else prm.p_out
-            c = 0.5 * (pl - pr)
-            px[a] += c * dy[s]
-            py[a] -= c * dx[s]
-            px[b] += c * dy[s]
-            py[b] -= c * dx[s]
+    seg = (seg_a, seg_b, mesh.seg_left, mesh.seg_right)
+    _scatter(P, seg, (dx, dy, ln), gam, gas, pres, prm.p_out, (fx, fy, cx, cy, hsum, tg, px, py))
     mob = w.mob
     _mobility(mesh.is_vertex, mesh.fixed, hsum, prm.lam, prm.vertex_pressure, mob)
     # Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
@@ -740,36 +707,14 @@ def run_rkc(
 @njit(cache=True, fastmath=FAST)
 def _project(mesh, prm, pos, box, torus, w):
     """Move the points onto the area constraints (froth.kernel.step._project_areas)."""
-    _project_areas(
-        pos,
-        mesh.seg_a,
-        mesh.seg_b,
-        mesh.seg_wrap,
-        box,
-        mesh.film_start,
-        mesh.bubble_start,
-        mesh.bubble_film,
-        mesh.bubble_sign,
-        mesh.seg_left,
-        mesh.seg_right,
-        mesh.is_vertex,
-        mesh.fixed,
-        mesh.target_area,
-        prm.lam,
-        prm.vertex_pressure,
-        torus,
-        w.dx,
-        w.dy,
-        w.ln,
-        w.areas,
-        w.err,
-        w.mult,
-        w.hsum,
-        w.mob,
-        w.g,
-        w.mlow,  # the multipliers are not wanted here: scale 0 adds nothing
-        0.0,
-    )
+    area_mesh = (
+        mesh.seg_a, mesh.seg_b, mesh.seg_wrap, mesh.film_start, mesh.bubble_start,
+        mesh.bubble_film, mesh.bubble_sign, mesh.seg_left, mesh.seg_right, mesh.is_vertex,
+        mesh.fixed, mesh.target_area,
+    )  # fmt: skip
+    area_work = (w.dx, w.dy, w.ln, w.areas, w.err, w.mult, w.hsum, w.mob, w.g)
+    # the multipliers are not wanted here: scale 0 adds nothing to w.mlow
+    _project_areas(pos, box, area_mesh, prm.lam, prm.vertex_pressure, torus, area_work, w.mlow, 0.0)
 
 
 @njit(cache=True, fastmath=FAST)

@@ -154,6 +154,55 @@ def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
 
 
 @njit(cache=True, fastmath=FAST)
+def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
+    """The per-point sums of the segments at points 0..P-1, zeroed first, that Eqs. 1, 3 and
+    4 read: ``sums`` = (fx, fy, cx, cy, hsum, tg, px, py), the tension force, the chord sum,
+    the length sum, the tension difference and, with ``pressure``, the pressure force from
+    the bubble pressures ``pres`` (p_out outside an open foam). seg: (seg_a, seg_b, seg_left,
+    seg_right); d: the segment vectors and lengths (dx, dy, ln); gam: the tensions. The one
+    copy for the explicit step (run_chunk) and the RKC right-hand side (rkc._rhs)."""
+    seg_a, seg_b, seg_left, seg_right = seg
+    dx, dy, ln = d
+    fx, fy, cx, cy, hsum, tg, px, py = sums
+    for p in range(P):
+        fx[p] = 0.0
+        fy[p] = 0.0
+        cx[p] = 0.0
+        cy[p] = 0.0
+        hsum[p] = 0.0
+        tg[p] = 0.0
+        px[p] = 0.0
+        py[p] = 0.0
+    for s in range(len(seg_a)):
+        a = seg_a[s]
+        b = seg_b[s]
+        ux = dx[s] / ln[s]
+        uy = dy[s] / ln[s]
+        tx = gam[s] * ux
+        ty = gam[s] * uy
+        fx[a] += tx
+        fy[a] += ty
+        fx[b] -= tx
+        fy[b] -= ty
+        cx[a] += dx[s]
+        cy[a] += dy[s]
+        cx[b] += dx[s]
+        cy[b] += dy[s]
+        hsum[a] += ln[s]
+        hsum[b] += ln[s]
+        tg[a] += gam[s]
+        tg[b] -= gam[s]
+        if pressure:
+            pl = pres[seg_left[s]] if seg_left[s] >= 0 else p_out
+            pr = pres[seg_right[s]] if seg_right[s] >= 0 else p_out
+            c = 0.5 * (pl - pr)
+            px[a] += c * dy[s]
+            py[a] -= c * dx[s]
+            px[b] += c * dy[s]
+            py[b] -= c * dx[s]
+
+
+@njit(cache=True, fastmath=FAST)
 def run_chunk(
     pos,
     seg_a,
@@ -231,6 +280,9 @@ def run_chunk(
     tg = np.empty(P)
     px = np.empty(P)
     py = np.empty(P)
+    sums = (fx, fy, cx, cy, hsum, tg, px, py)  # what _scatter fills
+    seg4 = (seg_a, seg_b, seg_left, seg_right)
+    d3 = (dx, dy, ln)
     vx = np.empty(P)
     vy = np.empty(P)
     mob = np.empty(P)
@@ -242,6 +294,12 @@ def run_chunk(
     areas = np.zeros(nb)
     mult = np.zeros(nb)
     err = np.zeros(nb)
+    # what _project_areas reads and works in
+    area_mesh = (
+        seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
+        seg_left, seg_right, is_vertex, fixed, target_area,
+    )  # fmt: skip
+    area_work = (dx, dy, ln, areas, err, mult, hsum, mob, g)
     surf = E_hat > 0.0
     nrows = 0
     vmax = 0.0
@@ -250,35 +308,9 @@ def run_chunk(
         if pressure_mode == 2 and nb > 0:
             # project the last step onto the area constraints (at step 0: restore the areas a
             # topology change (merge, recentred point, T1) moved, before anything is recorded)
+            scale = 0.0 if step == 0 else 1.0 / dt
             _project_areas(
-                pos,
-                seg_a,
-                seg_b,
-                seg_wrap,
-                periods,
-                film_start,
-                bubble_start,
-                bubble_film,
-                bubble_sign,
-                seg_left,
-                seg_right,
-                is_vertex,
-                fixed,
-                target_area,
-                lam,
-                vertex_pressure,
-                torus,
-                dx,
-                dy,
-                ln,
-                areas,
-                err,
-                mult,
-                hsum,
-                mob,
-                g,
-                pres,
-                0.0 if step == 0 else 1.0 / dt,
+                pos, periods, area_mesh, lam, vertex_pressure, torus, area_work, pres, scale
             )
             if step > 0:
                 for b in range(nb):
@@ -322,42 +354,7 @@ def run_chunk(
             _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)
             nrows += 1
         # scatter forces over segments
-        for p in range(P):
-            fx[p] = 0.0
-            fy[p] = 0.0
-            cx[p] = 0.0
-            cy[p] = 0.0
-            hsum[p] = 0.0
-            tg[p] = 0.0
-            px[p] = 0.0
-            py[p] = 0.0
-        for s in range(S):
-            a = seg_a[s]
-            b = seg_b[s]
-            ux = dx[s] / ln[s]
-            uy = dy[s] / ln[s]
-            tx = gam[s] * ux
-            ty = gam[s] * uy
-            fx[a] += tx
-            fy[a] += ty
-            fx[b] -= tx
-            fy[b] -= ty
-            cx[a] += dx[s]
-            cy[a] += dy[s]
-            cx[b] += dx[s]
-            cy[b] += dy[s]
-            hsum[a] += ln[s]
-            hsum[b] += ln[s]
-            tg[a] += gam[s]
-            tg[b] -= gam[s]
-            if pressure_mode == 1:
-                pl = pres[seg_left[s]] if seg_left[s] >= 0 else p_out
-                pr = pres[seg_right[s]] if seg_right[s] >= 0 else p_out
-                c = 0.5 * (pl - pr)
-                px[a] += c * dy[s]
-                py[a] -= c * dx[s]
-                px[b] += c * dy[s]
-                py[b] -= c * dx[s]
+        _scatter(P, seg4, d3, gam, pressure_mode == 1, pres, p_out, sums)
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
@@ -453,39 +450,18 @@ def run_chunk(
 
 
 @njit(cache=True, fastmath=FAST)
-def _project_areas(
-    pos,
-    seg_a,
-    seg_b,
-    seg_wrap,
-    periods,
-    film_start,
-    bubble_start,
-    bubble_film,
-    bubble_sign,
-    seg_left,
-    seg_right,
-    is_vertex,
-    fixed,
-    target_area,
-    lam,
-    vertex_pressure,
-    torus,
-    dx,
-    dy,
-    ln,
-    areas,
-    err,
-    mult,
-    hsum,
-    mob,
-    g,
-    pres,
-    pressure_scale,
-):
+def _project_areas(pos, periods, mesh, lam, vertex_pressure, torus, work, pres, pressure_scale):
     """Project positions onto the area constraints, dx_p = mob_p sum_b c_b grad_p A_b with
     K c = A0 - A (Newton, until every area is within 1e-13 relative). Adds
-    pressure_scale * c to ``pres`` (the Lagrange multipliers as pressures when it is 1/dt)."""
+    pressure_scale * c to ``pres`` (the Lagrange multipliers as pressures when it is 1/dt).
+    mesh: (seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
+    seg_left, seg_right, is_vertex, fixed, target_area); work: the scratch arrays (dx, dy,
+    ln, areas, err, mult, hsum, mob, g)."""
+    (
+        seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
+        seg_left, seg_right, is_vertex, fixed, target_area,
+    ) = mesh  # fmt: skip
+    dx, dy, ln, areas, err, mult, hsum, mob, g = work
     P = len(pos)
     S = len(seg_a)
     nb = len(target_area)
