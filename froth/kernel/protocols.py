@@ -538,9 +538,9 @@ class _Run:
                 self.steps += steps
                 self.evaluations = getattr(self, "evaluations", 0) + evals
                 self.err_max = max(getattr(self, "err_max", 0.0), err)
-                if steps:
-                    self.dt_last = h
-                    self.dt_min = min(getattr(self, "dt_min", h), h)
+                if steps:  # (h is the controller's next proposal; a step takes at most h_max)
+                    self.dt_last = min(h, h_max)
+                    self.dt_min = min(getattr(self, "dt_min", h), self.dt_last)
                     self.stages_max = max(getattr(self, "stages_max", 0), stages)
                 self._resample(rows[:nrows])
                 self._progress(t_new - t_start_chunk)
