@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from froth.kernel import protocols as dynamics
-from froth.kernel import reference
+from froth.kernel import reference, rkc
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
@@ -49,8 +49,6 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
     # reference (reference.rkc_step: coefficients from the Chebyshev polynomials themselves,
     # the explicit reference's velocities and exchange); gas pressure, shear at `rate`.
     # Tolerance 1e-12: they differ in summation order only (the step is 5e-4 at 7 stages).
-    from froth.kernel import rkc
-
     foam, _ = voronoi(24, seed=3, area=0.09)
     s = Settings(E_hat=E_hat, integrator="explicit")
     dynamics.relax(foam, s, time=0.02)
@@ -88,3 +86,167 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
     assert np.max(np.abs(got_m - want[2 * P :])) < 1e-12
     # and the step really moved the foam (a test that could not fail would not)
     assert np.max(np.abs(got_x - foam.pos)) > 1e-6
+
+
+# ----------------------------------------------------------------------------- every mode
+# (pressure, exchange, shear): the modes the kernels have beyond gas / pairwise / steady, each
+# alone and all three together. Oscillation: strain = AMP sin(OMEGA (t - t0)) with the phase
+# ~1 rad into the cycle, so the rate changes by ~2% over a 5e-4 step (stage times matter).
+MODES = [
+    ("exact", "pairwise", "steady"),
+    ("gas", "cyclic", "steady"),
+    ("gas", "pairwise", "oscillation"),
+    ("exact", "cyclic", "oscillation"),
+]
+AMP, OMEGA = 0.05, 30.0
+
+
+def _mode_id(m):
+    return "-".join(m)
+
+
+def _relaxed(pressure, exchange, integrator):
+    foam, _ = voronoi(24, seed=3, area=0.09)
+    s = Settings(E_hat=1.0, pressure=pressure, exchange=exchange, integrator="explicit", dt=5e-5)
+    dynamics.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
+    s.integrator = integrator
+    return foam, s
+
+
+def _protocol(shear, t_start):
+    """(kernel keyword arguments of _Run.run, reference strain function)."""
+    if shear == "steady":
+        return {"shear_mode": 1, "rate": 1.0}, reference.steady(1.0, t_start)
+    t0 = t_start - 1.0 / OMEGA  # the cycle started 1 rad ago
+    kw = {"shear_mode": 2, "amp": AMP, "omega": OMEGA, "t0": t0, "strain0": 0.0}
+    return kw, reference.oscillation(AMP, OMEGA, t0)
+
+
+def _frozen(s):
+    # no remeshing or T1 during the comparison (bounds far outside the segment lengths)
+    f = s.copy()
+    f.l_min, f.l_max = 0.005, 10.0
+    f.curved_films = False
+    return f
+
+
+def test_cyclic_order_is_counter_clockwise_and_differs_from_pairwise():
+    # the reference's own order (from the triangle of directions) against the angles, and the
+    # kernel's rings (froth.kernel.protocols.vertex_rings: lexsort by angle) as the same cycles
+    foam, _ = voronoi(24, seed=3, area=0.09)
+    ring = reference.cyclic_order(foam)
+    assert len(ring) == int(foam.is_vertex.sum())  # every vertex of a Voronoi torus
+    d = foam.seg_vectors()
+    for s1, s2, s3 in ring:
+        # the direction of each end away from the shared vertex
+        shared = set(foam.seg_a[[s1]]) | set(foam.seg_b[[s1]])
+        p = next(q for q in shared if q in (foam.seg_a[s2], foam.seg_b[s2]))
+        ang = [np.arctan2(*(d[s] if foam.seg_a[s] == p else -d[s])[::-1]) for s in (s1, s2, s3)]
+        turns = [(ang[(k + 1) % 3] - ang[k]) % (2 * np.pi) for k in range(3)]
+        assert sum(turns) == pytest.approx(2 * np.pi)  # once round, counter-clockwise
+    cycles = {tuple(np.roll(r, -int(np.argmin(r)))) for r in ring}
+    kernel = {tuple(np.roll(r, -int(np.argmin(r)))) for r in dynamics.vertex_rings(foam)}
+    assert cycles == kernel
+    gamma = np.random.default_rng(0).uniform(0.5, 1.5, foam.n_segments)
+    cyc = reference.exchange(foam, gamma, 1.0, "cyclic")
+    assert abs(cyc.sum()) < 1e-12  # conserves mass
+    assert np.max(np.abs(cyc - reference.exchange(foam, gamma, 1.0))) > 0.1
+
+
+def test_area_gradient_is_the_derivative_of_the_areas():
+    # the dense J of the exact-pressure reference against central differences of bubble_areas
+    from froth.mesh.geometry import bubble_areas
+
+    foam, _ = voronoi(12, seed=5, area=0.09)
+    J = reference.area_gradient(foam)
+    v = np.random.default_rng(1).normal(size=foam.pos.shape)
+    e = 1e-6
+    up, dn = foam.copy(), foam.copy()
+    up.pos = foam.pos + e * v
+    dn.pos = foam.pos - e * v
+    fd = (bubble_areas(up) - bubble_areas(dn)) / (2 * e)
+    assert np.max(np.abs(J @ v.ravel() - fd)) < 1e-8
+
+
+@pytest.mark.parametrize("mode", MODES, ids=_mode_id)
+def test_explicit_step_matches_the_numpy_reference_in_every_mode(mode):
+    # as test_kernel_step_matches_the_numpy_reference: 20 steps of run_chunk against
+    # reference.step, here with exact areas (no pressure force in the step, then the
+    # projection: the reference's Newton on a dense K = J M J^T), cyclic exchange (the
+    # reference orders the films itself) and the oscillating strain. Tolerance 1e-12.
+    pressure, exchange, shear = mode
+    foam, s = _relaxed(pressure, exchange, "explicit")
+    ref = foam.copy()
+    dt, n = 5e-5, 20
+    kw, strain = _protocol(shear, foam.time)
+    run = dynamics._Run(foam, _frozen(s), None, None, "test")
+    run.run(n * dt, dt, **kw)
+    assert run.splits == run.merges == 0 and not run.t1_new
+    gas_c = dynamics.gas_constants(ref, s)
+    if pressure == "exact":  # the kernel restores the areas before its first step
+        reference.project_areas(ref)
+    for _ in range(n):
+        de = strain(ref.time + dt)[0] - strain(ref.time)[0]
+        reference.step(
+            ref, gas_c, dt, 1.0, s.mu_hat, 1.0, dynamics.d_m(ref, s), True, de, pressure, exchange
+        )
+    assert np.max(np.abs(foam.seg_vectors() - ref.seg_vectors())) < 1e-12
+    assert np.max(np.abs(foam.seg_mass - ref.seg_mass)) < 1e-12
+    assert foam.strain == pytest.approx(ref.strain, abs=1e-14)
+    if pressure == "exact":
+        from froth.mesh.geometry import bubble_areas
+
+        assert np.max(np.abs(bubble_areas(ref) / ref.target_area - 1)) < 1e-12
+
+
+@pytest.mark.parametrize("h", [1e-4, 2e-3])
+@pytest.mark.parametrize("mode", MODES, ids=_mode_id)
+def test_rkc_step_matches_the_numpy_reference_in_every_mode(mode, h, monkeypatch):
+    # one RKC step through the production path (protocols._Run with a set dt: run_rkc with
+    # its exact-area multipliers, stages, box at the stage times, projection) against
+    # reference.rkc_foam_step. Exact pressure: the kernel solves K p = -dA/dt by conjugate
+    # gradients to a residual of 1e-12 x the mean |rhs| and projects by CG at 1e-14 until the
+    # areas are within 1e-13; the reference solves the same systems densely (lstsq). The CG
+    # residual moves the points by ~h |M J^T K^-1 r|, far below rounding here: measured
+    # agreement 1.3e-15 in segment vectors and 1e-16 in masses, so 1e-12 holds in every mode.
+    pressure, exchange, shear = mode
+    foam, s = _relaxed(pressure, exchange, "rkc")
+    s.dt = h
+    ref = foam.copy()
+    kw, strain = _protocol(shear, foam.time)
+    run = dynamics._Run(foam, _frozen(s), None, None, "test")
+    run.run(h, h, **kw)
+    assert run.steps == 1 and run.splits == run.merges == 0 and not run.t1_new
+    stages = run.stages_max
+    assert stages >= 2
+    args = (dynamics.gas_constants(ref, s), 1.0, s.mu_hat, 1.0, dynamics.d_m(ref, s))
+
+    def ref_step(strain=strain):
+        return reference.rkc_foam_step(
+            ref, h, stages, rkc.EPS_DAMP, *args, strain=strain, pressure=pressure,
+            exchange_mode=exchange,
+        )  # fmt: skip
+
+    got = ref_step()
+    assert np.max(np.abs(foam.seg_vectors() - got.seg_vectors())) < 1e-12
+    assert np.max(np.abs(foam.seg_mass - got.seg_mass)) < 1e-12
+    assert foam.strain == pytest.approx(got.strain, abs=1e-14)
+    assert np.max(np.abs(foam.periods - got.periods)) < 1e-13
+    assert np.max(np.abs(got.seg_vectors() - ref.seg_vectors())) > 1e-6  # the step moved it
+
+    # the comparison can fail on each mode's detail (measured at h = 5e-4: 1e-4 to 7e-6)
+    def far(other):
+        return np.max(np.abs(foam.seg_vectors() - other.seg_vectors())) > 1e-9
+
+    if shear == "oscillation":  # the affine rate of the step's start at every stage
+        r0 = strain(ref.time)[1]
+        assert far(ref_step(lambda t: (strain(t)[0], r0)))
+    if exchange == "cyclic":  # clockwise instead of counter-clockwise
+        order = reference.cyclic_order
+        with monkeypatch.context() as m:
+            m.setattr(reference, "cyclic_order", lambda f: order(f)[:, ::-1])
+            assert far(ref_step())
+    if pressure == "exact":  # the projection alone, no multipliers in the stages
+        with monkeypatch.context() as m:
+            m.setattr(reference, "exact_multipliers", lambda f, *a: np.zeros(f.n_bubbles))
+            assert far(ref_step())
