@@ -156,15 +156,18 @@ def shear_steps(n_points: int, rate: float, dt: float) -> int:
 
 
 def run_combo(
-    foam_key, E_hat, mu_hat, rate, C_w, dt=None, integrator="explicit", dt_factor=None
+    foam_key, E_hat, mu_hat, rate, C_w, dt=None, integrator="explicit", dt_factor=None, **extra
 ) -> dict:
     """Relax N_RELAX steps, then shear (bounded). Checks everything; returns what happened.
 
     integrator: "explicit" (the matrix as first built: the paper's scheme and its refusals)
     or "rkc"; dt_factor: set dt to this multiple of the smallest explicit limit (rkc must run
-    at 10x and 100x it: its stages follow the stiffness)."""
+    at 10x and 100x it: its stages follow the stiffness); extra: further settings (pressure,
+    exchange, accuracy)."""
     foam = base_foam(foam_key).copy()
     s = Settings(E_hat=E_hat, mu_hat=mu_hat, C_w=C_w, progress=False, integrator=integrator)
+    for key, value in extra.items():
+        s.set(key, value)
     if dt is not None:
         s.set("dt", dt)
     binding, value = dynamics.stability_limits(foam, s).binding()
@@ -178,6 +181,7 @@ def run_combo(
     timer.start()
     t0 = time.perf_counter()
     info = {
+        **extra,
         "foam": foam_key,
         "E_hat": E_hat,
         "mu_hat": mu_hat,
@@ -190,7 +194,10 @@ def run_combo(
         "strain": 0.0,
         "steps": 0,
         "t1": 0,
+        "rejected": 0,  # rkc: steps retried shorter (a stage went non-finite or non-positive)
+        "stages_max": 0,
     }
+    t_start = foam.time
     try:
         # a zero-time relax remeshes, T1s and picks the step (or refuses a user's dt) ...
         out = dynamics.relax(foam, s, time=0.0, interrupt=stop)
@@ -205,11 +212,11 @@ def run_combo(
             info["binding"] = next(n for n in limit_names() if n in out["dt_reason"]).split(" (")[0]
         # ... then N_RELAX steps of it
         out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
-        info["steps"] += out["steps"]
+        _count(info, out)
         n = shear_steps(foam.n_points, rate, out["dt"])
         strain = min(SHEAR_STRAIN, n * rate * out["dt"])
         out = dynamics.shear(foam, s, strain, rate=rate, recorder=rows, interrupt=stop)
-        info["steps"] += out["steps"]
+        _count(info, out)
         info["strain"] = float(foam.strain)
         assert foam.strain == pytest.approx(strain, rel=1e-9)
     except FrothInterrupted as err:
@@ -223,11 +230,18 @@ def run_combo(
     finally:
         timer.cancel()
     info["wall_s"] = time.perf_counter() - t0
+    info["mean_step"] = (foam.time - t_start) / max(info["steps"], 1)
     info["t1"] = len(foam.t1_log) - len(base_foam(foam_key).t1_log)
     check_invariants(foam, m0)
     for r in rows.rows:
         assert all(math.isfinite(v) for v in r.values()), f"a recorded row is not finite: {r}"
     return info
+
+
+def _count(info: dict, out: dict) -> None:
+    info["steps"] += out["steps"]
+    info["rejected"] += out.get("step_set_by", {}).get("rejected", 0)
+    info["stages_max"] = max(info["stages_max"], out.get("stages_max", 0))
 
 
 @pytest.fixture(autouse=True)
@@ -279,12 +293,62 @@ def test_extremes_matrix(combo):
 RKC_SUBSET = [c[:5] for c in SUBSET if c[5] is None]
 
 
+def check_rkc(info: dict, factor) -> None:
+    """An rkc run of the matrix ran; with a forced step, every step was taken at it (none
+    retried shorter because a stage went non-finite or a mass non-positive: the stages
+    followed the stiffness) or shorter only where the shrink limit or t_end cut it."""
+    assert info["outcome"] == "ran", info.get("error")
+    assert info["strain"] > 0
+    if factor is not None:
+        assert info["rejected"] == 0, f"{info['rejected']} forced steps were retried shorter"
+        assert info["mean_step"] <= info["dt"] * (1 + 1e-9)
+
+
 @pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
 @pytest.mark.parametrize("combo", RKC_SUBSET, ids=lambda c: _id((*c, None))[:-7])
 def test_extremes_rkc(combo, factor):
-    info = run_combo(*combo, integrator="rkc", dt_factor=factor)
-    assert info["outcome"] == "ran", info.get("error")
-    assert info["strain"] > 0
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor), factor)
+
+
+# the same corners with the other readings the kernel has: the literal (cyclic) Eq. 5, whose
+# rotation RKC must also damp, and exact areas (multipliers per step, then the projection).
+# Exact areas on n = 1000 take 10-80 s a case (CG per step on 1000 bubbles): slow only.
+RKC_MODES = [
+    {"exchange": "cyclic"},
+    {"pressure": "exact"},
+    {"exchange": "cyclic", "pressure": "exact"},
+]
+
+
+def _modes_cases(slow: bool):
+    out = []
+    for c in RKC_SUBSET:
+        for m in RKC_MODES:
+            heavy = c[0] == "n1000" and "pressure" in m
+            default = m != RKC_MODES[2] and not heavy
+            if default != slow:
+                out.append((c, m))
+    return out
+
+
+def _mode_case_id(cm) -> str:
+    c, m = cm
+    return _id((*c, None))[:-7] + "-" + "-".join(f"{k}_{v}" for k, v in m.items())
+
+
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+@pytest.mark.parametrize("case", _modes_cases(slow=False), ids=_mode_case_id)
+def test_extremes_rkc_modes(case, factor):
+    combo, modes = case
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor, **modes), factor)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+@pytest.mark.parametrize("case", _modes_cases(slow=True), ids=_mode_case_id)
+def test_extremes_rkc_modes_slow(case, factor):
+    combo, modes = case
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor, **modes), factor)
 
 
 @pytest.mark.slow
@@ -293,8 +357,7 @@ def test_extremes_rkc(combo, factor):
     "combo", [(f, *p) for f in FOAMS for p in PHYSICS if (f, *p) not in RKC_SUBSET], ids=str
 )
 def test_extremes_matrix_rkc(combo, factor):
-    info = run_combo(*combo, integrator="rkc", dt_factor=factor)
-    assert info["outcome"] == "ran", info.get("error")
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor), factor)
 
 
 def test_user_dt_refusals_name_the_smallest_exceeded_limit():
