@@ -465,3 +465,37 @@ def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
     finally:
         check_invariants(foam, m0)  # the last good state is intact either way
     assert np.all(geometry.seg_tensions(foam, s.E_hat) > 0)
+
+
+# ----------------------------------------------------------------------------- rkc and the cyclic Eq. 5
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+def test_rkc_cyclic_exchange_above_its_limit_is_stable_and_accurate(factor):
+    # The literal (cyclic) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C,
+    # c_i = D_m E_hat gamma0 / m_i, up to 30 degrees off the negative real axis, and RKC's
+    # stability region is a thin band about the real axis: no stage count holds them beyond
+    # h max c = 2.27. With D_m = 1000 the exchange binds (explicit limit 4.2e-6 on this foam);
+    # before the kernel capped the step at 2 / max c (rkc.CYCLIC_HC), a set step 100x the
+    # limit amplified the rotation until a stage mass went non-positive and was retried shorter
+    # (119 retries in 177 steps), ending with masses 8.6% and sigma_xy 50% off; dt auto had the
+    # masses 2-4e-3 off at any accuracy (the estimate does not see them). Now: no retries, and
+    # the masses of t = 0.01 within 1e-3 of forward Euler at 0.7 x the limit (measured 1e-4).
+    foam = base_foam("n10").copy()
+    s = Settings(E_hat=5.0, mu_hat=10.0, D_m=1000.0, exchange="cyclic", progress=False)
+    dynamics.relax(foam, s, time=0.002)
+    m0 = geometry.surfactant_mass(foam)
+    limit = dynamics.stability_limits(foam, s).exchange
+    ref = foam.copy()
+    explicit = s.copy()
+    explicit.integrator = "explicit"
+    dynamics.relax(ref, explicit, time=0.01)
+    run = s.copy()
+    if factor is not None:
+        run.set("dt", factor * limit)
+    out = dynamics.relax(foam, run, time=0.01)
+    assert out["step_set_by"]["rejected"] == 0
+    assert out["step_set_by"]["cyclic_exchange"] > 0  # the cap was what bound
+    check_invariants(foam, m0)
+    assert foam.n_segments == ref.n_segments and len(foam.t1_log) == len(ref.t1_log)
+    assert np.max(np.abs(foam.seg_mass / ref.seg_mass - 1)) < 1e-3
+    sxy, sxy_ref = geometry.stress(foam, 5.0)["sxy"], geometry.stress(ref, 5.0)["sxy"]
+    assert abs(sxy - sxy_ref) < 1e-3 * abs(sxy_ref)

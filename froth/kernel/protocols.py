@@ -394,7 +394,7 @@ class _Run:
         )
         fixed_dt = s.dt != "auto"
         if not hasattr(self, "rkc_stats"):
-            self.rkc_stats = np.zeros(6, np.int64)
+            self.rkc_stats = np.zeros(7, np.int64)
         # the controller's local tolerance: a tenth of the accuracy asked, measured so that
         # the quantities users fit (G, sigma_M, G', G'') land within it (docs/performance.md)
         accuracy = math.inf if fixed_dt else RKC_LOCAL_FRACTION * float(s.accuracy)
@@ -687,7 +687,7 @@ class _Run:
         if self.s.integrator == "rkc":
             out["evaluations"] = int(getattr(self, "evaluations", 0))
             out["stages_max"] = int(getattr(self, "stages_max", 0))
-            st = getattr(self, "rkc_stats", np.zeros(6, np.int64))
+            st = getattr(self, "rkc_stats", np.zeros(7, np.int64))
             out["step_set_by"] = {
                 "error": int(st[0]),
                 "shrink": int(st[1]),
@@ -695,6 +695,7 @@ class _Run:
                 "rejected": int(st[3]),
                 "accepted_by_positions": int(st[4]),
                 "accepted_by_stress": int(st[5]),
+                "cyclic_exchange": int(st[6]),  # capped by the cyclic Eq. 5's rotation
             }
             out["accuracy"] = float(self.s.accuracy)
             # the largest accepted local error estimate, as a fraction of the target

@@ -69,6 +69,12 @@ T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is du
 OUTLIER = 5.0  # a point whose error is above this x the RMS is an outlier ...
 OUTLIER_SHARE = 0.01  # ... when such points are at most this share of all
 STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
+# the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
+# diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
+# axis (|Im| <= 0.86 max c). RKC's stability region is a thin band about the real axis, so no
+# stage count holds them beyond h max c = 2.27 (the damped Chebyshev polynomials of every s,
+# unequal masses sampled: docs/physics.md). The step is capped at this x 1 / max c.
+CYCLIC_HC = 2.0
 
 
 @njit(cache=True)
@@ -402,6 +408,23 @@ def _remesh_mesh(mesh, prm, pos, mass, box):
 
 
 @njit(cache=True, fastmath=FAST)
+def _cyclic_limit(mesh, prm, mass):
+    """The longest step that keeps the cyclic exchange's rotating modes stable (CYCLIC_HC /
+    max c over the vertex rings, c = D_m E_hat gamma0 / m); inf for the pairwise reading."""
+    ring = mesh.ring
+    if ring.shape[0] == 0 or not (prm.E_hat > 0.0 and prm.D_m > 0.0):
+        return 1e300
+    cmax = 0.0
+    for r in range(ring.shape[0]):
+        for k in range(3):
+            q = ring[r, k]
+            c = mesh.seg_gamma0[q] / mass[q]
+            if c > cmax:
+                cmax = c
+    return CYCLIC_HC / (prm.D_m * prm.E_hat * cmax)
+
+
+@njit(cache=True, fastmath=FAST)
 def _spectral_radius(mesh, prm, ln, gam, rho_gas):
     """Upper estimate of the stiffest rate of the current state: the curvature zig-zag on the
     shortest segment (floored at l_min / 2: shorter ones are remeshed or swapped at once),
@@ -461,8 +484,10 @@ def run_rkc(
     h: the first step to try (adapted from the error estimate, at most h_max). accuracy: the
     target local error, relative for masses and in units of ``len_scale`` for positions
     (weighted max norm). rho_gas: the gas modes' rate (0: none). record: write a row (the
-    state at the start of every step) into ``rows``. stats: (4,) int64 counters of steps
-    whose size the error estimate, the shrink limit or h_max set, and of rejected steps.
+    state at the start of every step) into ``rows``. stats: (7,) int64 counters of steps
+    whose size the error estimate, the shrink limit or h_max set, of rejected steps, of
+    steps accepted on the position or the stress estimate, and of steps the cyclic
+    exchange's limit (``_cyclic_limit``) capped.
     Splits and merges are done here (``froth.kernel.topology._remesh``), so the mesh, pos and
     mass may be new arrays: a T1 (or the cyclic exchange's vertex rings) returns TOPOLOGY.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
@@ -574,13 +599,20 @@ def run_rkc(
         # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
         h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln)
+        # set steps and error-controlled ones alike: the error estimate does not see the
+        # rotation's mass error (measured: docs/physics.md)
+        h_cyc = _cyclic_limit(mesh, prm, mass)
         rejected = 0
-        if h <= min(h_max, h_geo):
+        if h <= min(h_max, h_geo, h_cyc):
             stats[0] += 1
+        elif h_cyc < min(h_max, h_geo):
+            stats[6] += 1
         elif h_geo < h_max:
             stats[1] += 1
         else:
             stats[2] += 1
+        if h_cyc < h_geo:
+            h_geo = h_cyc
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
