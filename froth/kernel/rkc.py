@@ -425,13 +425,20 @@ def _cyclic_limit(mesh, prm, mass):
 
 
 @njit(cache=True, fastmath=FAST)
-def _spectral_radius(mesh, prm, ln, gam, rho_gas):
+def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     """Upper estimate of the stiffest rate of the current state: the curvature zig-zag on the
     shortest segment (floored at l_min / 2: shorter ones are remeshed or swapped at once),
-    surfactant diffusion on it, vertex exchange, and the gas modes (from the mesh, given)."""
+    surfactant diffusion on it, vertex exchange, and the gas modes (from the mesh, given).
+
+    Exchange: Eq. 5 linearised is dm/dt = -D_m A diag(c) dm, c_s = E_hat gamma0_s / m_s; by
+    Gershgorin each row of A sums to at most 2 (k - 1) per three-film vertex the segment ends
+    at (pairwise: k = 3, so 4 per end, 8 for a one-segment film between two vertices; cyclic: 2
+    per end, 4), against the 3 c of an isolated vertex: measured on the extremes foams, the
+    pairwise modes reach 4.7 max c (docs/physics.md)."""
     lmin = 1e300
     gmax = 0.0
     g0 = 0.0
+    cmax = 0.0  # max gamma0 / m, the segment length floored as below
     for s in range(len(ln)):
         if ln[s] < lmin:
             lmin = ln[s]
@@ -439,6 +446,9 @@ def _spectral_radius(mesh, prm, ln, gam, rho_gas):
             gmax = gam[s]
         if mesh.seg_gamma0[s] > g0:
             g0 = mesh.seg_gamma0[s]
+        c = mesh.seg_gamma0[s] * ln[s] / (mass[s] * max(ln[s], 0.5 * prm.l_min))
+        if c > cmax:
+            cmax = c
     if lmin < 0.5 * prm.l_min:
         lmin = 0.5 * prm.l_min
     rho = 4.0 * gmax / (prm.lam * lmin * lmin)
@@ -447,7 +457,8 @@ def _spectral_radius(mesh, prm, ln, gam, rho_gas):
         if r > rho:
             rho = r
         if prm.D_m > 0.0:
-            r = 3.0 * prm.D_m * prm.E_hat * g0 / lmin
+            rows = 4.0 if mesh.ring.shape[0] > 0 else 8.0
+            r = rows * prm.D_m * prm.E_hat * cmax
             if r > rho:
                 rho = r
     if rho_gas > rho:
@@ -595,7 +606,7 @@ def run_rkc(
         if tol > 0.0 and vmax < tol:
             status = SETTLED
             break
-        rho = _spectral_radius(mesh, prm, w.ln, w.gam, rho_gas)
+        rho = _spectral_radius(mesh, prm, w.ln, w.gam, mass, rho_gas)
         # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
         h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln)
