@@ -1,5 +1,7 @@
-"""The numba kernel against the plain-numpy reference step (froth/reference.py), written
-separately from the same equations: they must agree to rounding."""
+"""The numba kernels (explicit step and RKC) against the plain-numpy reference
+(froth/kernel/reference.py), written separately from the same equations, in every mode: gas and
+exact pressure, pairwise and cyclic exchange, steady and oscillating strain. They must agree to
+rounding (1e-12; measured ~1e-15)."""
 
 from __future__ import annotations
 

@@ -13,9 +13,11 @@ The right-hand side is the explicit kernel's, read as an ODE in (positions, segm
     dx/dt = v(x, m, box(t)) + strain_rate(t) * (y, 0)      (Eqs. 1, 3, 4 and the affine shear)
     dm/dt = exchange(gamma)                                  (Eq. 5; Eq. 6 gives gamma)
 
-with the box a known function of time (the strain protocol). ``pressure exact`` uses no
-pressure force in the stages and projects the completed step onto the area constraints
-(pressures = multipliers / h), as the explicit kernel does each step.
+with the box a known function of time (the strain protocol). ``pressure exact`` solves the
+area multipliers at the start of each step (K p = -dA/dt of the tension-driven motion,
+``_exact_pressures``), holds them as the pressures over the stages, and projects the completed
+step onto the area constraints (checked against a dense numpy solve of the same systems in
+tests/test_kernel_reference.py).
 
 Layout of the arguments: ``Mesh`` (connectivity and per-segment constants, rebuilt after each
 topology change) and ``Params`` (the physics and the protocol), two named tuples built once
