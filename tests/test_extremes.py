@@ -475,10 +475,12 @@ def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
 # ----------------------------------------------------------------------------- rkc, stiff exchange
 AUTO_PAIRWISE_MASSES = pytest.mark.xfail(
     strict=True,
-    reason="not diagnosed: with dt auto and D_m = 1000 (pairwise) the masses end up to 21% "
-    "(max over segments) off forward Euler at 0.7 x the limit, sigma_xy 0.3-1%; the same with "
-    "the old stage count (117 steps) and the new (16 steps). The error estimate sees masses "
-    "only through the stress; which run is off, and on which segment, is not looked into",
+    reason="rkc error control: with dt auto (accuracy 1e-3) and D_m = 1000 (pairwise) the "
+    "masses end up to 21% off forward Euler at 0.7 x the limit (two segments near one vertex), "
+    "segment vectors 5.5e-3 off, sigma_xy 0.3-1%; forward Euler itself is within 9e-5 of a "
+    "quarter of its step, so the rkc run is the one off. Accuracy 1e-5 still leaves 9e-3 "
+    "(masses) and 2e-4 (positions). The same with the old stage count (117 steps) and the new "
+    "(16). Not diagnosed further (the estimate sees masses only through the stress)",
 )
 
 
