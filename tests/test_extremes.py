@@ -476,7 +476,7 @@ def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
 AUTO_PAIRWISE_MASSES = pytest.mark.xfail(
     strict=True,
     reason="rkc error control: with dt auto (accuracy 1e-3) and D_m = 1000 (pairwise) the "
-    "masses end up to 21% off forward Euler at 0.7 x the limit (two segments near one vertex), "
+    "masses end up to 21% off forward Euler at 0.7 x the limit (both segments of one short film), "
     "segment vectors 5.5e-3 off, sigma_xy 0.3-1%; forward Euler itself is within 9e-5 of a "
     "quarter of its step, so the rkc run is the one off. Accuracy 1e-5 still leaves 9e-3 "
     "(masses) and 2e-4 (positions). The same with the old stage count (117 steps) and the new "
