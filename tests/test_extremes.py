@@ -156,15 +156,18 @@ def shear_steps(n_points: int, rate: float, dt: float) -> int:
 
 
 def run_combo(
-    foam_key, E_hat, mu_hat, rate, C_w, dt=None, integrator="explicit", dt_factor=None
+    foam_key, E_hat, mu_hat, rate, C_w, dt=None, integrator="explicit", dt_factor=None, **extra
 ) -> dict:
     """Relax N_RELAX steps, then shear (bounded). Checks everything; returns what happened.
 
     integrator: "explicit" (the matrix as first built: the paper's scheme and its refusals)
     or "rkc"; dt_factor: set dt to this multiple of the smallest explicit limit (rkc must run
-    at 10x and 100x it: its stages follow the stiffness)."""
+    at 10x and 100x it: its stages follow the stiffness); extra: further settings (pressure,
+    exchange, accuracy)."""
     foam = base_foam(foam_key).copy()
     s = Settings(E_hat=E_hat, mu_hat=mu_hat, C_w=C_w, progress=False, integrator=integrator)
+    for key, value in extra.items():
+        s.set(key, value)
     if dt is not None:
         s.set("dt", dt)
     binding, value = dynamics.stability_limits(foam, s).binding()
@@ -178,6 +181,7 @@ def run_combo(
     timer.start()
     t0 = time.perf_counter()
     info = {
+        **extra,
         "foam": foam_key,
         "E_hat": E_hat,
         "mu_hat": mu_hat,
@@ -190,7 +194,10 @@ def run_combo(
         "strain": 0.0,
         "steps": 0,
         "t1": 0,
+        "rejected": 0,  # rkc: steps retried shorter (a stage went non-finite or non-positive)
+        "stages_max": 0,
     }
+    t_start = foam.time
     try:
         # a zero-time relax remeshes, T1s and picks the step (or refuses a user's dt) ...
         out = dynamics.relax(foam, s, time=0.0, interrupt=stop)
@@ -205,11 +212,11 @@ def run_combo(
             info["binding"] = next(n for n in limit_names() if n in out["dt_reason"]).split(" (")[0]
         # ... then N_RELAX steps of it
         out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
-        info["steps"] += out["steps"]
+        _count(info, out)
         n = shear_steps(foam.n_points, rate, out["dt"])
         strain = min(SHEAR_STRAIN, n * rate * out["dt"])
         out = dynamics.shear(foam, s, strain, rate=rate, recorder=rows, interrupt=stop)
-        info["steps"] += out["steps"]
+        _count(info, out)
         info["strain"] = float(foam.strain)
         assert foam.strain == pytest.approx(strain, rel=1e-9)
     except FrothInterrupted as err:
@@ -223,11 +230,18 @@ def run_combo(
     finally:
         timer.cancel()
     info["wall_s"] = time.perf_counter() - t0
+    info["mean_step"] = (foam.time - t_start) / max(info["steps"], 1)
     info["t1"] = len(foam.t1_log) - len(base_foam(foam_key).t1_log)
     check_invariants(foam, m0)
     for r in rows.rows:
         assert all(math.isfinite(v) for v in r.values()), f"a recorded row is not finite: {r}"
     return info
+
+
+def _count(info: dict, out: dict) -> None:
+    info["steps"] += out["steps"]
+    info["rejected"] += out.get("step_set_by", {}).get("rejected", 0)
+    info["stages_max"] = max(info["stages_max"], out.get("stages_max", 0))
 
 
 @pytest.fixture(autouse=True)
@@ -279,12 +293,67 @@ def test_extremes_matrix(combo):
 RKC_SUBSET = [c[:5] for c in SUBSET if c[5] is None]
 
 
+def check_rkc(info: dict, factor, strict: bool = True) -> None:
+    """An rkc run of the matrix ran; with a forced step and ``strict``, every step was taken
+    at it (none retried shorter because a stage went non-finite or a mass non-positive: the
+    stages followed the stiffness) or shorter only where the shrink limit or t_end cut it.
+
+    Not strict in the slow matrix: there the corner n30-mu2-0.5, E_hat 5, mu_hat 10, C_w 5 at
+    100x (dt 0.022) retries 20 / 3 / 3-7 steps shorter at rates 0.01 / 1 / 10 (measured
+    16 Dec; the estimate's lower-order masses go non-positive; not diagnosed further) and
+    still completes with the invariants, which is what the matrix asks."""
+    assert info["outcome"] == "ran", info.get("error")
+    assert info["strain"] > 0
+    if factor is not None and strict:
+        assert info["rejected"] == 0, f"{info['rejected']} forced steps were retried shorter"
+        assert info["mean_step"] <= info["dt"] * (1 + 1e-9)
+
+
 @pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
 @pytest.mark.parametrize("combo", RKC_SUBSET, ids=lambda c: _id((*c, None))[:-7])
 def test_extremes_rkc(combo, factor):
-    info = run_combo(*combo, integrator="rkc", dt_factor=factor)
-    assert info["outcome"] == "ran", info.get("error")
-    assert info["strain"] > 0
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor), factor)
+
+
+# the same corners with the other readings the kernel has: the literal (cyclic) Eq. 5, whose
+# rotation RKC must also damp, and exact areas (multipliers per step, then the projection).
+# Exact areas on n = 1000 take 10-80 s a case (CG per step on 1000 bubbles): slow only.
+RKC_MODES = [
+    {"exchange": "cyclic"},
+    {"pressure": "exact"},
+    {"exchange": "cyclic", "pressure": "exact"},
+]
+
+
+def _modes_cases(slow: bool):
+    out = []
+    for c in RKC_SUBSET:
+        for m in RKC_MODES:
+            heavy = c[0] == "n1000" and "pressure" in m
+            default = m != RKC_MODES[2] and not heavy
+            if default != slow:
+                out.append((c, m))
+    return out
+
+
+def _mode_case_id(cm) -> str:
+    c, m = cm
+    return _id((*c, None))[:-7] + "-" + "-".join(f"{k}_{v}" for k, v in m.items())
+
+
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+@pytest.mark.parametrize("case", _modes_cases(slow=False), ids=_mode_case_id)
+def test_extremes_rkc_modes(case, factor):
+    combo, modes = case
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor, **modes), factor)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("factor", [None, 10.0, 100.0], ids=["auto", "10x", "100x"])
+@pytest.mark.parametrize("case", _modes_cases(slow=True), ids=_mode_case_id)
+def test_extremes_rkc_modes_slow(case, factor):
+    combo, modes = case
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor, **modes), factor, strict=False)
 
 
 @pytest.mark.slow
@@ -293,8 +362,7 @@ def test_extremes_rkc(combo, factor):
     "combo", [(f, *p) for f in FOAMS for p in PHYSICS if (f, *p) not in RKC_SUBSET], ids=str
 )
 def test_extremes_matrix_rkc(combo, factor):
-    info = run_combo(*combo, integrator="rkc", dt_factor=factor)
-    assert info["outcome"] == "ran", info.get("error")
+    check_rkc(run_combo(*combo, integrator="rkc", dt_factor=factor), factor, strict=False)
 
 
 def test_user_dt_refusals_name_the_smallest_exceeded_limit():
@@ -402,3 +470,69 @@ def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
     finally:
         check_invariants(foam, m0)  # the last good state is intact either way
     assert np.all(geometry.seg_tensions(foam, s.E_hat) > 0)
+
+
+# ----------------------------------------------------------------------------- rkc, stiff exchange
+AUTO_PAIRWISE_MASSES = pytest.mark.xfail(
+    strict=True,
+    reason="rkc error control: with dt auto (accuracy 1e-3) and D_m = 1000 (pairwise) the "
+    "masses end up to 21% off forward Euler at 0.7 x the limit (both segments of one short film), "
+    "segment vectors 5.5e-3 off, sigma_xy 0.3-1%; forward Euler itself is within 9e-5 of a "
+    "quarter of its step, so the rkc run is the one off. Accuracy 1e-5 still leaves 9e-3 "
+    "(masses) and 2e-4 (positions). The same with the old stage count (117 steps) and the new "
+    "(16). Not diagnosed further (the estimate sees masses only through the stress)",
+)
+
+
+@pytest.mark.parametrize(
+    "exchange,factor",
+    [
+        pytest.param("pairwise", None, id="pairwise-auto", marks=AUTO_PAIRWISE_MASSES),
+        pytest.param("pairwise", 10.0, id="pairwise-10x"),
+        pytest.param("pairwise", 100.0, id="pairwise-100x"),
+        pytest.param("cyclic", None, id="cyclic-auto"),
+        pytest.param("cyclic", 10.0, id="cyclic-10x"),
+        pytest.param("cyclic", 100.0, id="cyclic-100x"),
+    ],
+)
+def test_rkc_stiff_exchange_above_its_limit_is_stable_and_accurate(exchange, factor):
+    # D_m = 1000 (set) makes Eq. 5 the stiffest mode (explicit limit 4.2e-6 on this foam; with
+    # D_m auto it never binds). Two kernel faults showed here (docs/physics.md, "The cyclic
+    # Eq. 5 under RKC" and the stage count):
+    # * pairwise: the stage count took the exchange rate as 3 max c (c = D_m E_hat gamma0 / m,
+    #   an isolated vertex); the foam's modes reach 3.9-4.7 max c (a one-segment film ends at
+    #   two vertices), so a set step 10x / 100x the limit fell outside the damped interval and
+    #   was retried shorter 30 / 66 times in t = 0.01 (951 / 814 on the clustered n = 30 foam);
+    # * cyclic: its modes are up to 30 degrees off the real axis and leave RKC's stability
+    #   region at any stage count beyond h max c = 2.27; a set step 100x the limit was retried
+    #   119 times in 177 steps and ended with masses 8.6% and sigma_xy 50% off; dt auto had the
+    #   masses 2-4e-3 off at any accuracy (the estimate does not see them).
+    # Now: no retries, and masses and stress of t = 0.01 close to forward Euler at 0.7 x the
+    # limit (the numbers are in the asserts; measured below them).
+    foam = base_foam("n10").copy()
+    s = Settings(E_hat=5.0, mu_hat=10.0, D_m=1000.0, exchange=exchange, progress=False)
+    dynamics.relax(foam, s, time=0.002)
+    m0 = geometry.surfactant_mass(foam)
+    limit = dynamics.stability_limits(foam, s).exchange
+    ref = foam.copy()
+    explicit = s.copy()
+    explicit.integrator = "explicit"
+    dynamics.relax(ref, explicit, time=0.01)
+    run = s.copy()
+    if factor is not None:
+        run.set("dt", factor * limit)
+    out = dynamics.relax(foam, run, time=0.01)
+    if factor is not None:
+        assert out["step_set_by"]["rejected"] == 0  # (dt auto rejects for accuracy)
+    if exchange == "cyclic":
+        assert out["step_set_by"]["cyclic_exchange"] > 0  # the cap was what bound
+    check_invariants(foam, m0)
+    assert foam.n_segments == ref.n_segments and len(foam.t1_log) == len(ref.t1_log)
+    dm = np.max(np.abs(foam.seg_mass / ref.seg_mass - 1))
+    dsxy = abs(geometry.stress(foam, 5.0)["sxy"] / geometry.stress(ref, 5.0)["sxy"] - 1)
+    print(f"{exchange} {factor}: steps {out['steps']}, masses {dm:.2e}, sxy {dsxy:.2e}")
+    # measured: cyclic 9.7e-5 / 1.8e-4 (masses / sxy) in all three (the cap sets the step);
+    # pairwise 10x 4.0e-4 / 2.6e-4, 100x 3.5e-3 / 1.9e-3 (36 steps of 4.2e-4 with no error
+    # control: a set step buys its own accuracy)
+    tol = 1e-2 if (exchange, factor) == ("pairwise", 100.0) else 1e-3
+    assert dm < tol and dsxy < tol, (dm, dsxy)

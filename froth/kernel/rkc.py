@@ -13,9 +13,11 @@ The right-hand side is the explicit kernel's, read as an ODE in (positions, segm
     dx/dt = v(x, m, box(t)) + strain_rate(t) * (y, 0)      (Eqs. 1, 3, 4 and the affine shear)
     dm/dt = exchange(gamma)                                  (Eq. 5; Eq. 6 gives gamma)
 
-with the box a known function of time (the strain protocol). ``pressure exact`` uses no
-pressure force in the stages and projects the completed step onto the area constraints
-(pressures = multipliers / h), as the explicit kernel does each step.
+with the box a known function of time (the strain protocol). ``pressure exact`` solves the
+area multipliers at the start of each step (K p = -dA/dt of the tension-driven motion,
+``_exact_pressures``), holds them as the pressures over the stages, and projects the completed
+step onto the area constraints (checked against a dense numpy solve of the same systems in
+tests/test_kernel_reference.py).
 
 Layout of the arguments: ``Mesh`` (connectivity and per-segment constants, rebuilt after each
 topology change) and ``Params`` (the physics and the protocol), two named tuples built once
@@ -70,6 +72,12 @@ T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is du
 OUTLIER = 5.0  # a point whose error is above this x the RMS is an outlier ...
 OUTLIER_SHARE = 0.01  # ... when such points are at most this share of all
 STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
+# the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
+# diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
+# axis (|Im| <= 0.86 max c). RKC's stability region is a thin band about the real axis, so no
+# stage count holds them beyond h max c = 2.27 (the damped Chebyshev polynomials of every s,
+# unequal masses sampled: docs/physics.md). The step is capped at this x 1 / max c.
+CYCLIC_HC = 2.0
 
 
 @njit(cache=True)
@@ -369,13 +377,37 @@ def _remesh_mesh(mesh, prm, pos, mass, box):
 
 
 @njit(cache=True, fastmath=FAST)
-def _spectral_radius(mesh, prm, ln, gam, rho_gas):
+def _cyclic_limit(mesh, prm, mass):
+    """The longest step that keeps the cyclic exchange's rotating modes stable (CYCLIC_HC /
+    max c over the vertex rings, c = D_m E_hat gamma0 / m); inf for the pairwise reading."""
+    ring = mesh.ring
+    if ring.shape[0] == 0 or not (prm.E_hat > 0.0 and prm.D_m > 0.0):
+        return 1e300
+    cmax = 0.0
+    for r in range(ring.shape[0]):
+        for k in range(3):
+            q = ring[r, k]
+            c = mesh.seg_gamma0[q] / mass[q]
+            if c > cmax:
+                cmax = c
+    return CYCLIC_HC / (prm.D_m * prm.E_hat * cmax)
+
+
+@njit(cache=True, fastmath=FAST)
+def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     """Upper estimate of the stiffest rate of the current state: the curvature zig-zag on the
     shortest segment (floored at l_min / 2: shorter ones are remeshed or swapped at once),
-    surfactant diffusion on it, vertex exchange, and the gas modes (from the mesh, given)."""
+    surfactant diffusion on it, vertex exchange, and the gas modes (from the mesh, given).
+
+    Exchange: Eq. 5 linearised is dm/dt = -D_m A diag(c) dm, c_s = E_hat gamma0_s / m_s; by
+    Gershgorin each row of A sums to at most 2 (k - 1) per three-film vertex the segment ends
+    at (pairwise: k = 3, so 4 per end, 8 for a one-segment film between two vertices; cyclic: 2
+    per end, 4), against the 3 c of an isolated vertex: measured on the extremes foams, the
+    pairwise modes reach 4.7 max c (docs/physics.md)."""
     lmin = 1e300
     gmax = 0.0
     g0 = 0.0
+    cmax = 0.0  # max gamma0 / m, the segment length floored as below
     for s in range(len(ln)):
         if ln[s] < lmin:
             lmin = ln[s]
@@ -383,6 +415,9 @@ def _spectral_radius(mesh, prm, ln, gam, rho_gas):
             gmax = gam[s]
         if mesh.seg_gamma0[s] > g0:
             g0 = mesh.seg_gamma0[s]
+        c = mesh.seg_gamma0[s] * ln[s] / (mass[s] * max(ln[s], 0.5 * prm.l_min))
+        if c > cmax:
+            cmax = c
     if lmin < 0.5 * prm.l_min:
         lmin = 0.5 * prm.l_min
     rho = 4.0 * gmax / (prm.lam * lmin * lmin)
@@ -391,7 +426,8 @@ def _spectral_radius(mesh, prm, ln, gam, rho_gas):
         if r > rho:
             rho = r
         if prm.D_m > 0.0:
-            r = 3.0 * prm.D_m * prm.E_hat * g0 / lmin
+            rows = 4.0 if mesh.ring.shape[0] > 0 else 8.0
+            r = rows * prm.D_m * prm.E_hat * cmax
             if r > rho:
                 rho = r
     if rho_gas > rho:
@@ -428,8 +464,10 @@ def run_rkc(
     h: the first step to try (adapted from the error estimate, at most h_max). accuracy: the
     target local error, relative for masses and in units of ``len_scale`` for positions
     (weighted max norm). rho_gas: the gas modes' rate (0: none). record: write a row (the
-    state at the start of every step) into ``rows``. stats: (4,) int64 counters of steps
-    whose size the error estimate, the shrink limit or h_max set, and of rejected steps.
+    state at the start of every step) into ``rows``. stats: (7,) int64 counters of steps
+    whose size the error estimate, the shrink limit or h_max set, of rejected steps, of
+    steps accepted on the position or the stress estimate, and of steps the cyclic
+    exchange's limit (``_cyclic_limit``) capped.
     Splits and merges are done here (``froth.kernel.topology._remesh``), so the mesh, pos and
     mass may be new arrays: a T1 (or the cyclic exchange's vertex rings) returns TOPOLOGY.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
@@ -537,17 +575,24 @@ def run_rkc(
         if tol > 0.0 and vmax < tol:
             status = SETTLED
             break
-        rho = _spectral_radius(mesh, prm, w.ln, w.gam, rho_gas)
+        rho = _spectral_radius(mesh, prm, w.ln, w.gam, mass, rho_gas)
         # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
         h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln)
+        # set steps and error-controlled ones alike: the error estimate does not see the
+        # rotation's mass error (measured: docs/physics.md)
+        h_cyc = _cyclic_limit(mesh, prm, mass)
         rejected = 0
-        if h <= min(h_max, h_geo):
+        if h <= min(h_max, h_geo, h_cyc):
             stats[0] += 1
+        elif h_cyc < min(h_max, h_geo):
+            stats[6] += 1
         elif h_geo < h_max:
             stats[1] += 1
         else:
             stats[2] += 1
+        if h_cyc < h_geo:
+            h_geo = h_cyc
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
