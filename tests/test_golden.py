@@ -107,7 +107,8 @@ def compare(got, want, rtol: float, atol: float, counts: dict, where: str, key=N
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
-def test_golden(path: Path, regen_golden: bool):
+def test_golden(path: Path, regen_golden: bool, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a scenario's outputs (trajectories, movies) land here
     expected_path = path.with_suffix(".json")
     meta = json.loads(expected_path.read_text()) if expected_path.exists() else dict(DEFAULT)
     results = run_scenario(path)
