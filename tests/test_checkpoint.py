@@ -125,7 +125,17 @@ def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path):
         folder = tmp_path / f"kill{k}"
         folder.mkdir()
         (folder / "s.froth").write_text(SCRIPT)
-        killed += kill_after_checkpoint(start(folder), folder, rng.uniform(0.0, 0.9 * length))
+        delay = rng.uniform(0.0, 0.9 * length)
+        # the span was measured on the reference run; on a machine whose load changes a run
+        # may finish before its kill: then start afresh with half the delay (a few times)
+        for _attempt in range(6):
+            if kill_after_checkpoint(start(folder), folder, delay):
+                killed += 1
+                break
+            for f in folder.iterdir():
+                if f.name != "s.froth" and f.is_file():
+                    f.unlink()
+            delay *= 0.5
         if k == 0:  # the resumed run is killed too, and resumed again
             proc = start(folder, "--resume", "run.froth")
             killed += kill_after_checkpoint(proc, folder, rng.uniform(0.0, 0.5 * length))
