@@ -115,6 +115,23 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     return dt, f"dt = {dt:.3g} (set; binding limit {name} = {value:.3g})"
 
 
+def state_row(foam: Foam, E_hat: float) -> dict:
+    """The record row (ROW_KEYS, docs/contract.md's columns) of ``foam`` as it is now: the one
+    builder of a row outside the kernel's loop (the Session, the paper scripts)."""
+    st = stress(foam, E_hat)
+    areas = bubble_areas(foam) if foam.n_bubbles else np.zeros(0)
+    err = np.abs(areas - foam.target_area) / foam.target_area if foam.n_bubbles else [0.0]
+    values = {k: st[k] for k in ("sxy", "sxy_uniform", "sxx", "syy", "gamma_av")}
+    values.update(
+        t=float(foam.time),
+        strain=float(foam.strain),
+        t1=float(len(foam.t1_log)),
+        energy=energy(foam, E_hat),
+        area_error=float(np.max(err)),
+    )
+    return {k: float(values[k]) for k in ROW_KEYS}
+
+
 class _Run:
     """One protocol's state: derived per-segment arrays, rebuilt after topology changes.
 
@@ -662,19 +679,7 @@ class _Run:
 
     def _state_row(self) -> dict:
         """A record row of the current state (the kernel records at the start of steps)."""
-        foam, E = self.foam, float(self.s.E_hat)
-        st = stress(foam, E)
-        areas = bubble_areas(foam) if foam.n_bubbles else np.zeros(0)
-        err = np.abs(areas - foam.target_area) / foam.target_area if foam.n_bubbles else [0.0]
-        values = {k: st[k] for k in ("sxy", "sxy_uniform", "sxx", "syy", "gamma_av")}
-        values.update(
-            t=float(foam.time),
-            strain=float(foam.strain),
-            t1=float(len(foam.t1_log)),
-            energy=energy(foam, E),
-            area_error=float(np.max(err)),
-        )
-        return {k: float(values[k]) for k in ROW_KEYS}
+        return state_row(self.foam, float(self.s.E_hat))
 
     def _recheck(self, dt: float) -> float:
         """The step to go on with, given the limits of the foam as it is now."""

@@ -34,8 +34,8 @@ import recipes  # noqa: E402  (scripts/paper is on sys.path when its scripts run
 from froth import analysis
 from froth.jsonio import plain
 from froth.kernel import protocols as dynamics
-from froth.mesh.geometry import bubble_areas, energy, stress
-from froth.record import COLUMNS
+from froth.mesh.geometry import stress
+from froth.record import Recorder
 
 # Section 3.1: n = 320 bubbles, A_av = 0.09, mu2(A_b) = 0.22.
 PAPER_N = 320
@@ -49,19 +49,6 @@ YIELD_AFTER = 3.0
 # kernel against it). The paper's 0.931 = (sqrt(3)/2)^(1/2) is twice this: it counts the two
 # gas-liquid interfaces of each film.
 HONEYCOMB_G = 0.5 * math.sqrt(math.sqrt(3.0) / 2.0)
-
-
-class ArrayRecorder:
-    """A froth recorder (anything with ``row(dict)``) that keeps the rows for numpy."""
-
-    def __init__(self) -> None:
-        self.rows: list[dict] = []
-
-    def row(self, values: dict) -> None:
-        self.rows.append(values)
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        return {k: np.array([r.get(k, math.nan) for r in self.rows], dtype=float) for k in COLUMNS}
 
 
 def paper_foam(
@@ -112,32 +99,18 @@ def sheared_run(foam, settings, strain: float, rate: float, d_strain: float = 1e
     s = settings.copy()
     dt, _why = dynamics.choose_dt(foam, s)
     s.record_every = record_every_for(rate, dt, d_strain)
-    rec = ArrayRecorder()
+    rec = Recorder()  # froth's own: the rows in memory, as numpy arrays by column
     n_t1_before = len(foam.t1_log)
     mass = float(np.sum(foam.seg_mass))  # conserved: T1s and remeshing keep it exactly
     t_start, strain_start = float(foam.time), float(foam.strain)
     t0 = time.perf_counter()
     summary = dynamics.shear(foam, s, strain, rate=rate, recorder=rec)
     wall = time.perf_counter() - t0
-    arr = rec.arrays()
+    arr = rec.series()
     # the kernel records the state at the start of a step (the first row is the unsheared
     # foam); add the final state so the curve reaches the final strain
     if len(arr["strain"]) == 0 or arr["strain"][-1] < float(foam.strain):
-        end = stress(foam, float(s.E_hat))
-        last = {
-            "t": float(foam.time),
-            "strain": float(foam.strain),
-            "sxy": end["sxy"],
-            "sxy_uniform": end["sxy_uniform"],
-            "sxx": end["sxx"],
-            "syy": end["syy"],
-            "gamma_av": end["gamma_av"],
-            "t1": float(len(foam.t1_log)),
-            "energy": energy(foam, float(s.E_hat)),
-            "area_error": float(
-                np.max(np.abs(np.abs(bubble_areas(foam)) - foam.target_area) / foam.target_area)
-            ),
-        }
+        last = dynamics.state_row(foam, float(s.E_hat))
         arr = {k: np.append(v, last[k]) for k, v in arr.items()}
     arr["strain"] = arr["strain"] - strain_start
     arr["t"] = arr["t"] - t_start

@@ -43,7 +43,8 @@ from common import jsonable, write_csv  # noqa: E402  (read-only use of the fig3
 
 from froth import analysis  # noqa: E402
 from froth.kernel import protocols as dynamics  # noqa: E402
-from froth.mesh.geometry import bubble_areas, energy, stress  # noqa: E402
+from froth.mesh.geometry import stress  # noqa: E402
+from froth.record import Recorder  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -166,29 +167,6 @@ def section4_foam(
     return foam.copy(), dict(info)
 
 
-class _Rows:
-    def __init__(self) -> None:
-        self.rows: list[dict] = []
-
-    def row(self, values: dict) -> None:
-        self.rows.append(values)
-
-
-def _state_row(foam, E_hat: float) -> dict:
-    st = stress(foam, E_hat)
-    err = np.abs(np.abs(bubble_areas(foam)) - foam.target_area) / foam.target_area
-    return {
-        "t": float(foam.time),
-        "strain": float(foam.strain),
-        "sxy": st["sxy"],
-        "sxy_uniform": st["sxy_uniform"],
-        "gamma_av": st["gamma_av"],
-        "t1": float(len(foam.t1_log)),
-        "energy": energy(foam, E_hat),
-        "area_error": float(np.max(err)),
-    }
-
-
 def oscillation_run(
     foam, settings: Settings, amp: float, omega: float, cycles: int, rows=ROWS_PER_CYCLE
 ) -> dict:
@@ -199,13 +177,14 @@ def oscillation_run(
     dt, why = dynamics.choose_dt(foam, s)
     steps_per_cycle = 2 * math.pi / omega / dt
     s.record_every = max(1, int(steps_per_cycle // rows))
-    rec = _Rows()
+    rec = Recorder()  # froth's own: the rows in memory, as numpy arrays by column
     t_start, e_start, t1_start = float(foam.time), float(foam.strain), len(foam.t1_log)
     t0 = time.perf_counter()
     summary = dynamics.oscillate(foam, s, amp, omega, cycles, recorder=rec)
     wall = time.perf_counter() - t0
-    data = rec.rows + [_state_row(foam, float(s.E_hat))]  # the kernel records step starts
-    series = {k: np.array([r[k] for r in data], dtype=float) for k in SERIES}
+    last = dynamics.state_row(foam, float(s.E_hat))  # the kernel records step starts
+    rows = rec.series()
+    series = {k: np.append(rows[k], last[k]) for k in SERIES}
     series["t"] -= t_start
     series["strain"] -= e_start
     series["t1"] -= t1_start
