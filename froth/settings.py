@@ -136,7 +136,13 @@ _reg(
     "force residual (units of gamma_eq) at which bare relax and quasi-static shear stop",
     positive=True,
 )
-_reg("max_time", "float", 1e4, "longest simulated time any single relax may take", positive=True)
+_reg(
+    "max_time",
+    "float",
+    1e4,
+    "longest simulated time one relax, shear at a rate or oscillate may take",
+    positive=True,
+)
 _reg(
     "safety",
     "float",

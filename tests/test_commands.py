@@ -572,6 +572,6 @@ def test_interrupting_the_kernel_raises_and_keeps_a_valid_foam(quiet):
     timer = threading.Timer(0.2, q.session.interrupt.set)
     timer.start()
     with pytest.raises(FrothInterrupted):
-        q.session.interpreter.run_text("relax 1e6")
+        q.session.interpreter.run_text("relax 1e4")
     (info,) = q.run("info")
     assert info["euler"] == 0 and info["bubbles"] == 12

@@ -219,7 +219,7 @@ def test_ctrl_c_stops_a_long_command_and_keeps_the_foam(repl):
 def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
     repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
     repl.expect(PROMPT)
-    repl.sendline("relax 1e6")
+    repl.sendline("relax 1e4")
     repl.expect(r"step/s|s/step|time/s|s/time")  # the progress bar (after 2 s): it is stepping
     repl.sendcontrol("c")
     repl.expect("interrupted")

@@ -1246,7 +1246,8 @@ def relax(ctx, a: A.Relax):
 
     ## Restrictions
 
-    Needs a foam. The dynamics fallback of `relax until` gives up after the setting
+    Needs a foam. T is at most the setting `max_time` (1e4 by default: a longer `relax T`
+    is refused before it starts); the dynamics fallback of `relax until` gives up after
     `max_time` of simulated time. Ctrl-C stops at the next step (or Newton iteration) with
     the foam intact.
 
@@ -1296,7 +1297,9 @@ def shear(ctx, a: A.Shear):
 
     ## Restrictions
 
-    Needs a periodic foam. R > 0; STRAIN may be negative.
+    Needs a periodic foam. R > 0; STRAIN may be negative, |STRAIN| <= 1000; at a rate, the
+    time |STRAIN| / R is at most the setting `max_time` (a longer shear is refused before
+    it starts).
 
     ## Related
 
@@ -1332,7 +1335,8 @@ def oscillate(ctx, a: A.Oscillate):
     ## Restrictions
 
     Needs a periodic foam. AMP and FREQ are values without a top-level + or - (write
-    `(a + b)` for a sum); FREQ > 0, N > 0.
+    `(a + b)` for a sum); FREQ > 0, 0 < N <= 10000, |AMP| <= 1000, and the time
+    2 pi N / FREQ is at most the setting `max_time` (else refused before it starts).
 
     ## Related
 

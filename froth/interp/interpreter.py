@@ -327,8 +327,8 @@ class Interpreter:
         self.check_tree(tree, source)
         self.run_tree(tree, source)
 
-    def check_text(self, text: str, name: str = "<script>") -> Tree:
-        source = Source(name, text)
+    def check_text(self, text: str, name: str = "<script>", directory: str | None = None) -> Tree:
+        source = Source(name, text, directory=directory)
         tree = parse(text, source)
         self.check_tree(tree, source)
         return tree
@@ -351,24 +351,25 @@ class Interpreter:
         ``Session.open(path, commands="run")``, which is the one way in)."""
         self.session.open(path, commands="run")
 
-    def datafile_commands(self, path: str, text: str, loaded, run: bool = True, note=None) -> None:
+    def datafile_commands(self, path: str, text: str, loaded, run: bool = True, note=None):
         """Check, and with ``run`` run, the commands after a datafile's `read` (``loaded``:
-        its froth.lang.datafile.LoadResult, ``text`` the file's text). A Surface Evolver
+        its froth.lang.datafile.LoadResult, ``text`` the file's text); without ``run``,
+        return their tree (None if there are none). A Surface Evolver
         file's kept statements run one by one: one froth cannot run (a name only SE knows)
         is passed to ``note`` and skipped, as the lines froth did not keep are."""
         commands = (getattr(loaded, "commands", "") or "").strip()
         if not commands:
-            return  # (a Surface Evolver file's other commands are listed by the loader)
+            return None  # (a Surface Evolver file's other commands are listed by the loader)
         first = int(getattr(loaded, "commands_line", 1) or 1)
         padded = "\n" * (first - 1) + loaded.commands
         source = Source(path, text, directory=str(Path(path).resolve().parent))
         tree = parse(padded, source)
         self.check_tree(tree, source)
         if not run:
-            return
+            return tree
         if getattr(loaded, "format", "froth") != "fe":
             self.run_tree(tree, source)
-            return
+            return None
         # one tree per statement, so a checkpoint could not find its place again
         self.opaque += 1
         try:

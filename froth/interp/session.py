@@ -25,8 +25,15 @@ import numpy as np
 from froth import analysis, fileio, jsonio
 from froth.errors import FrothError, StabilityError
 from froth.interp import checkpoint as ck
+from froth.interp import limits, static
 from froth.interp.context import read_text
-from froth.interp.interpreter import Interpreter
+from froth.interp.interpreter import Interpreter, Source
+from froth.interp.limits import (  # noqa: F401 - the limits, by their old names here
+    FILM_PER_BUBBLE,
+    MAX_LLOYD_STEPS,
+    MAX_POINTS,
+    MIN_AREA,
+)
 from froth.interp.signals import SigintToEvent
 from froth.kernel import protocols as dynamics
 from froth.lang import datafile
@@ -36,12 +43,11 @@ from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
 from froth.trajectory import TrajectoryWriter, load_trajectory
 
-# Limits checked before a generator or a run starts (docs/limits.md).
-MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
-MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
-MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
-FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 OPEN_MODES = ("run", "skip", "check")  # Session.open(path, commands=...)
+
+
+def _folder(path: str) -> str:
+    return str(Path(path).resolve().parent)
 
 
 @dataclass
@@ -252,14 +258,17 @@ class Session:
             elif commands == "check" and loaded.format == "fe":
                 pass  # a Surface Evolver file's kept statements are checked as they run
             else:
-                self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
+                tree = self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
+                if commands == "check" and tree is not None:  # their literal values too
+                    static.check_values(self, tree, Source(path, text, directory=_folder(path)))
         else:
             opened = Opened(path, "script", "script", commands=text, notes=notes)
             directory = str(Path(path).resolve().parent)
             if run:
                 self.interpreter.run_text(text, path, directory=directory)
             elif commands == "check":
-                self.interpreter.check_text(text, path)
+                tree = self.interpreter.check_text(text, path, directory=directory)
+                static.check_values(self, tree, Source(path, text, directory=directory))
         opened.results = self.results[start:]
         opened.foam = self.foam
         return opened
@@ -413,11 +422,7 @@ class Session:
     def voronoi(self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> dict:
         """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi)."""
         self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
-        if lloyd > MAX_LLOYD_STEPS:
-            raise FrothError(
-                f"voronoi: at most {MAX_LLOYD_STEPS} Lloyd steps, not {lloyd}",
-                hint="a few tens already make the cells regular",
-            )
+        limits.check_lloyd(lloyd)
         try:
             foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
         except FrothError:
@@ -442,17 +447,7 @@ class Session:
 
     def _check_generator_area(self, what: str, n: int, area: float) -> None:
         """Refuse a bubble area that the numbers cannot carry, before generating."""
-        area = float(area)
-        if not math.isfinite(area) or area < MIN_AREA:
-            raise FrothError(f"{what}: the bubble area must be at least {MIN_AREA:g}, not {area:g}")
-        need = n * (FILM_PER_BUBBLE * math.sqrt(area) / float(self.settings.l_max) + 3.0)
-        if need > MAX_POINTS:
-            raise FrothError(
-                f"{what}: {n} bubbles of area {area:g} would need about {need:.3g} points at "
-                f"l_max = {self.settings.l_max:g}; the limit is {MAX_POINTS:.3g}",
-                hint="use a smaller area (lengths are in units where l_max is "
-                f"{self.settings.l_max:g}) or fewer bubbles",
-            )
+        limits.check_generator(what, n, area, self.settings)
 
     def _check_size(self, foam: Foam, what: str, stretch: float = 1.0) -> None:
         """Refuse a run whose films, cut at l_max, would need more than MAX_POINTS points
@@ -506,11 +501,14 @@ class Session:
     def relax(self, time: float | None = None, until: float | None = None) -> dict:
         """Relax for a time, or to rest: ``until`` is the force residual (units of gamma_eq)
         that the equilibrium is solved to (froth.kernel.protocols.relax)."""
+        if time is not None:
+            limits.check_relax(time, self.settings)
         self._check_size(self.need_foam(), "relax")
         return self._protocol("relax", dynamics.relax, time=time, until=until)
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
         """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
+        limits.check_shear(strain, rate, self.settings)
         foam = self.need_foam()
         # a quasi-static shear applies the whole strain at once: films up to 1 + |strain| longer
         stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
@@ -519,6 +517,7 @@ class Session:
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
         """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
+        limits.check_oscillate(amp, freq, cycles, self.settings)
         foam = self.need_foam()
         self._check_size(foam, "oscillate")
         self.series_kind = None  # every oscillation is its own series

@@ -1,0 +1,91 @@
+"""The limits a command's values are checked against before it starts (docs/limits.md).
+
+They need only the values and the settings (no foam), so `froth run` (through the Session)
+and `froth check` (froth.interp.static, on the literal values of a script) apply the same
+ones with the same messages.
+"""
+
+from __future__ import annotations
+
+import math
+
+from froth.errors import FrothError
+
+MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
+MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
+MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
+FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
+MAX_STRAIN = 1000.0  # |STRAIN| of one `shear`, |AMP| of one `oscillate`
+MAX_CYCLES = 10_000  # `oscillate ... cycles N`: N at most this
+
+_RAISE_TIME = "`set max_time T` raises the cap (up to 1e9), or split the run into several commands"
+
+
+def check_generator(what: str, n: int, area: float, settings) -> None:
+    """Refuse a bubble area that the numbers cannot carry, before generating."""
+    area = float(area)
+    if not math.isfinite(area) or area < MIN_AREA:
+        raise FrothError(f"{what}: the bubble area must be at least {MIN_AREA:g}, not {area:g}")
+    l_max = float(settings.l_max)
+    need = n * (FILM_PER_BUBBLE * math.sqrt(area) / l_max + 3.0)
+    if need > MAX_POINTS:
+        raise FrothError(
+            f"{what}: {n} bubbles of area {area:g} would need about {need:.3g} points at "
+            f"l_max = {l_max:g}; the limit is {MAX_POINTS:.3g}",
+            hint=f"use a smaller area (lengths are in units where l_max is {l_max:g}) or "
+            "fewer bubbles",
+        )
+
+
+def check_lloyd(lloyd: int) -> None:
+    if lloyd > MAX_LLOYD_STEPS:
+        raise FrothError(
+            f"voronoi: at most {MAX_LLOYD_STEPS} Lloyd steps, not {lloyd}",
+            hint="a few tens already make the cells regular",
+        )
+
+
+def _check_time(what: str, time: float, settings) -> None:
+    cap = float(settings.max_time)
+    if time > cap:
+        raise FrothError(
+            f"{what} would take {time:.6g} of simulated time, more than max_time = {cap:g} "
+            "(the cap on one relax, shear or oscillate)",
+            hint=_RAISE_TIME,
+        )
+
+
+def check_relax(time: float, settings) -> None:
+    """`relax T`: T at most the setting max_time."""
+    _check_time(f"relax {time:g}", float(time), settings)
+
+
+def check_shear(strain: float, rate: float | None, settings) -> None:
+    """`shear STRAIN [rate R]`: |STRAIN| at most MAX_STRAIN and, at a rate, the time
+    |STRAIN| / R at most max_time."""
+    strain = float(strain)
+    if abs(strain) > MAX_STRAIN:
+        raise FrothError(
+            f"shear: the strain of one shear is at most {MAX_STRAIN:g}, not {strain:g}",
+            hint="several shears accumulate (`info` shows the strain)",
+        )
+    if rate is not None:
+        _check_time(f"shear {strain:g} rate {rate:g}", abs(strain) / float(rate), settings)
+
+
+def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
+    """`oscillate AMP FREQ cycles N`: |AMP| at most MAX_STRAIN, N at most MAX_CYCLES, and the
+    time 2 pi N / FREQ at most max_time."""
+    amp, freq, cycles = float(amp), float(freq), float(cycles)
+    if abs(amp) > MAX_STRAIN:
+        raise FrothError(
+            f"oscillate: the amplitude is at most {MAX_STRAIN:g}, not {amp:g}",
+        )
+    if cycles > MAX_CYCLES:
+        raise FrothError(
+            f"oscillate: at most {MAX_CYCLES} cycles, not {cycles:g}",
+            hint="several oscillates in a row are separate series for `moduli`",
+        )
+    _check_time(
+        f"oscillate {amp:g} {freq:g} cycles {cycles:g}", 2 * math.pi * cycles / freq, settings
+    )

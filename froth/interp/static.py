@@ -1,0 +1,208 @@
+"""`froth check`: the literal values of a script against the limits of run time.
+
+``check_values(session, tree, source)`` walks a parsed (and already statically checked)
+script in text order and gives every command whose values are literals (numbers, or
+arithmetic on numbers, pi and e) to that command's own function, against a ``Checker``: an
+interpreter that evaluates only literals and a session that only checks. So `set safety 5`,
+`shear 0.1 rate -1`, `voronoi 0`, `relax -1`, `record positions "f" every -1` and a relax
+beyond `max_time` are refused by `froth check` with the message, the file:line:col and the
+caret that `froth run` would give when it got there. A value that depends on a variable or
+on the foam is left to run time. The settings follow the script's literal `set`s in text
+order (a `set` of a computed value makes that setting its most lenient value).
+
+`include "FILE"` and `load "FILE"` with a file that exists are followed: an included script
+(or a loaded one) is parsed and checked in the same way, errors located in that file; a
+loaded datafile is read (its errors are the loader's, with its file:line) and its settings
+applied. A file that does not exist yet (a script may write it first) is not followed.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from lark import Token, Tree
+
+from froth.errors import FrothError
+from froth.interp import limits
+from froth.interp.commands import COMMANDS
+from froth.interp.context import read_text
+from froth.interp.interpreter import (
+    MAX_INCLUDE_CHARS,
+    MAX_INCLUDE_DEPTH,
+    Interpreter,
+    Source,
+    node_loc,
+    parse,
+)
+from froth.lang import datafile
+from froth.lang import expr as exprmod
+from froth.lang.args import ArgumentError, Expr, arguments
+from froth.settings import REGISTRY
+
+# the commands whose functions check their values before they touch the foam or a file
+CHECKED = frozenset(
+    ("set", "voronoi", "honeycomb", "relax", "shear", "oscillate", "repeat", "record")
+)
+CHECKED |= frozenset(("checkpoint", "modulus", "yield"))
+
+
+class NotLiteral(Exception):
+    """A value that needs the running script (a variable, a quantity): left to run time."""
+
+
+class Stop(Exception):
+    """The command reached the foam or a file: its values have all been checked."""
+
+
+class _Literals:
+    """The resolver of froth.lang.expr.evaluate for literals: pi and e, nothing else."""
+
+    def name(self, tok: Token) -> None:
+        if str(tok) not in exprmod.CONSTANTS:
+            raise NotLiteral
+        return None
+
+    def node(self, tree: Tree) -> float:
+        raise NotLiteral
+
+
+class CheckSession:
+    """What a command function sees as its session while checked: the settings so far, the
+    limits of the generators and the runs (froth.interp.limits), and nothing else."""
+
+    def __init__(self, settings) -> None:
+        self.settings = settings
+
+    def voronoi(self, n, seed=0, area=None, lloyd=0, mu2=None):
+        limits.check_generator("voronoi", n, 1.0 / n if area is None else area, self.settings)
+        limits.check_lloyd(lloyd)
+        raise Stop
+
+    def honeycomb(self, nx, ny, area=None, angle=0.0):
+        limits.check_generator("honeycomb", nx * ny, 1.0 if area is None else area, self.settings)
+        raise Stop
+
+    def relax(self, time=None, until=None):
+        if time is not None:
+            limits.check_relax(time, self.settings)
+        raise Stop
+
+    def shear(self, strain, rate=None):
+        limits.check_shear(strain, rate, self.settings)
+        raise Stop
+
+    def oscillate(self, amp, freq, cycles):
+        limits.check_oscillate(amp, freq, cycles, self.settings)
+        raise Stop
+
+    def __getattr__(self, name: str):
+        raise Stop
+
+
+class Checker(Interpreter):
+    """An interpreter that runs a command's function only as far as its literal values go."""
+
+    def __init__(self, settings) -> None:
+        super().__init__(CheckSession(settings))
+        self.defined: set[str] = set()  # the procedures of the script and what it includes
+
+    def env(self) -> dict[str, float]:
+        return {}
+
+    def value(self, node):
+        if isinstance(node, Expr):
+            node = node.node
+        if isinstance(node, Tree) and node.data in ("or_", "and_", "not_", "compare"):
+            raise NotLiteral
+        src = self.source
+        return exprmod.evaluate(node, {}, src.name, source=src.text, resolver=_Literals())
+
+    def loop(self, kind, setup, passes, block, begin=None) -> None:
+        setup()  # the loop's bounds (repeat N: N at most 1e9); its body is walked apart
+        raise Stop
+
+    def check_variable_name(self, name, loc=None) -> None:
+        pass  # checked by run time, with the script's variables
+
+
+def check_values(session, tree: Tree, source: Source) -> None:
+    """Check the literal values of ``tree`` (from ``source``) and of the files it includes
+    or loads, against a copy of ``session``'s settings; raise the first FrothError."""
+    checker = Checker(session.settings.copy())
+    checker._collect_procedures(tree, source, checker.defined, depth=0)
+    _walk(checker, tree, source, depth=0)
+
+
+def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
+    checker.sources.append(source)
+    try:
+        for node in tree.iter_subtrees_topdown():
+            name = str(node.data)
+            if name in ("include", "load"):
+                _follow(checker, node, source, depth)
+            elif name in CHECKED:
+                _command(checker, node, source)
+    finally:
+        checker.sources.pop()
+
+
+def _command(checker: Checker, node: Tree, source: Source) -> None:
+    cmd = COMMANDS[str(node.data)]
+    try:
+        cmd.func(checker, arguments(node))
+    except (NotLiteral, Stop):
+        if node.data == "set":
+            _lenient(checker, node)
+    except ArgumentError as err:
+        raise err.with_loc(node_loc(err.node, source)) from None
+    except FrothError as err:
+        raise err.with_loc(node_loc(node, source)) from None
+
+
+def _lenient(checker: Checker, node: Tree) -> None:
+    """A `set` of a value known only at run time: the setting takes the end of its range
+    that refuses least (the largest max_time, the largest l_max)."""
+    a = arguments(node)
+    setting = REGISTRY.get(str(a.name).lower()) if a.name is not None else None
+    if setting is not None and setting.name in ("max_time", "l_max"):
+        checker.session.settings.set(setting.name, setting.maximum)
+
+
+def _follow(checker: Checker, node: Tree, source: Source, depth: int) -> None:
+    """Check an included script, or a loaded datafile or script, if the file exists."""
+    if depth >= MAX_INCLUDE_DEPTH:
+        return  # run time refuses a deeper nesting; a guarded recursion may never reach it
+    tok = arguments(node).path
+    path = Interpreter._resolve(checker.string(tok), source)
+    if not os.path.exists(path):
+        return  # the script may write it before it reads it
+    loc = node_loc(tok, source)
+    if node.data == "include":
+        text = read_text(path, loc, limit=MAX_INCLUDE_CHARS, regular=True)
+    else:
+        text = read_text(path, loc)
+        if datafile.is_se_name(path) or datafile.is_datafile(text):
+            _datafile(checker, path, text, loc, depth)
+            return
+        if len(text) > MAX_INCLUDE_CHARS:  # a loaded script is run as an include
+            read_text(path, loc, limit=MAX_INCLUDE_CHARS, regular=True)
+    sub = Source(path, text, directory=str(Path(path).resolve().parent))
+    subtree = parse(text, sub)
+    checker._check(subtree, sub, checker.defined)  # unknown commands, settings, procedures
+    _walk(checker, subtree, sub, depth + 1)
+
+
+def _datafile(checker: Checker, path: str, text: str, loc, depth: int) -> None:
+    try:
+        loaded = datafile.load(path)
+    except FrothError as err:
+        raise err if err.loc is not None else err.with_loc(loc) from None
+    for name, value in (loaded.settings or {}).items():
+        checker.session.settings.set(name, value)
+    commands = (getattr(loaded, "commands", "") or "").strip()
+    if commands and getattr(loaded, "format", "froth") != "fe":
+        first = int(getattr(loaded, "commands_line", 1) or 1)
+        sub = Source(path, text, directory=str(Path(path).resolve().parent))
+        subtree = parse("\n" * (first - 1) + loaded.commands, sub)
+        _walk(checker, subtree, sub, depth + 1)
