@@ -519,3 +519,59 @@ def test_a_utf8_bom_is_not_part_of_a_script(tmp_path):
     (tmp_path / "s.froth").write_bytes(b'\xef\xbb\xbfinclude "lib.froth"\nprint "ok"\n')
     r = froth("run", "s.froth", cwd=tmp_path)
     assert r.returncode == 0 and "included" in r.stdout and "ok" in r.stdout, r.stderr
+
+
+# ====================================================================== froth check, caps
+def test_froth_check_refuses_a_literal_out_of_range_in_an_included_file(tmp_path):
+    (tmp_path / "inc.froth").write_text("voronoi 16 seed 1\nshear 0.1 rate -1\n")
+    (tmp_path / "s.froth").write_text('set safety 0.5\ninclude "inc.froth"\n')
+    r = froth("check", "s.froth", cwd=tmp_path, timeout=60)
+    user_error(r, "inc.froth:2:16: the shear rate must be positive", "^")
+    (tmp_path / "s.froth").write_text("set safety 5\n")
+    user_error(froth("check", "s.froth", cwd=tmp_path, timeout=60), "s.froth:1:12:", "(0, 1]")
+
+
+def test_a_relax_beyond_max_time_is_refused_before_it_starts(tmp_path):
+    started = time.monotonic()
+    r = run_script(tmp_path, FOAM + "relax 1e6\n", timeout=60)
+    user_error(r, "more than max_time = 10000")
+    r = run_script(tmp_path, FOAM + "shear 1 rate 1e-7\n", timeout=60)
+    user_error(r, "of simulated time", "max_time")
+    assert time.monotonic() - started < 30
+
+
+# ====================================================================== one Ctrl-C, at once
+def _interrupt_after(tmp_path: Path, text: str, wait: float) -> tuple[int, str, float]:
+    (tmp_path / "s.froth").write_text(text)
+    proc = subprocess.Popen(
+        [*froth_exe(), "run", "s.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(wait)
+    assert proc.poll() is None, "still working when the signal comes"
+    started = time.monotonic()
+    proc.send_signal(signal.SIGINT)  # one Ctrl-C
+    out, err = proc.communicate(timeout=60)
+    assert "after" not in out, "the script stopped there"
+    return proc.returncode, err, time.monotonic() - started
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "voronoi 2000 lloyd 10000\n",  # Lloyd iterations (minutes)
+        "honeycomb 1000 1000 area 0.09\n",  # a million bubbles
+        "x = 1\n" * 2_000_000,  # parsing a 12 MB script
+    ],
+    ids=["lloyd", "honeycomb", "parse"],
+)
+def test_one_ctrl_c_stops_a_generator_or_the_parser_within_a_second(tmp_path, text):
+    code, err, took = _interrupt_after(tmp_path, text + 'print "after"\n', wait=4.0)
+    assert code == 130, err
+    assert took < 1.5, f"stopped {took:.2f} s after one Ctrl-C"
+    clean(err)
+    assert "interrupted" in err

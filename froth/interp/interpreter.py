@@ -323,8 +323,9 @@ class Interpreter:
 
     def run_text(self, text: str, name: str = "<script>", directory: str | None = None) -> None:
         source = Source(name, text, directory=directory)
-        tree = parse(text, source)
-        self.check_tree(tree, source)
+        with self.session.at_once():  # parsing a huge script: one Ctrl-C stops it
+            tree = parse(text, source)
+            self.check_tree(tree, source)
         self.run_tree(tree, source)
 
     def check_text(self, text: str, name: str = "<script>", directory: str | None = None) -> Tree:
@@ -978,11 +979,13 @@ class Interpreter:
                 f"include nested more than {MAX_INCLUDE_DEPTH} deep (does a file include itself?)",
                 self.loc(tok),
             )
-        text = read_text(path, self.loc(tok), limit=MAX_INCLUDE_CHARS, regular=True)
+        with self.session.at_once():
+            text = read_text(path, self.loc(tok), limit=MAX_INCLUDE_CHARS, regular=True)
         self.session.protect(path)  # an included file is an input: never an output
         source = Source(path, text, directory=str(Path(path).resolve().parent))
-        tree = parse(text, source)
-        self.check_tree(tree, source)
+        with self.session.at_once():
+            tree = parse(text, source)
+            self.check_tree(tree, source)
         self.include_depth += 1
         try:
             self.run_tree(tree, source)

@@ -133,6 +133,7 @@ class Session:
         self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
         self.script: tuple[str, str] | None = None  # the running script: (path, sha256)
         self.checkpointer: dict | None = None  # {"path", "every", "next"} while scheduled
+        self._guard: SigintToEvent | None = None  # the signal handler while interruptible
         self.interpreter = Interpreter(self)
 
     # ---------------------------------------------------------------- streams
@@ -233,7 +234,8 @@ class Session:
         if run:
             self.interrupt.clear()
         start = len(self.results)
-        text = read_text(path)
+        with self.at_once():
+            text = read_text(path)
         if run:
             self.interpreter.script_id(path, text)
         self.protect(path)
@@ -293,8 +295,23 @@ class Session:
         none). Signals are only caught in the main thread."""
         self.interrupt.clear()
         guard = SigintToEvent(self.interrupt, sigterm=sigterm)
-        with guard:
-            yield guard
+        outer, self._guard = self._guard, guard
+        try:
+            with guard:
+                yield guard
+        finally:
+            self._guard = outer
+
+    @contextmanager
+    def at_once(self) -> Iterator[None]:
+        """Work that changes nothing until it returns (a generator, parsing, reading a
+        datafile): inside ``interruptible``, the first Ctrl-C stops it at once
+        (FrothInterrupted) instead of at the next statement. Elsewhere, nothing changes."""
+        if self._guard is None:
+            yield
+            return
+        with self._guard.at_once():
+            yield
 
     @property
     def variables(self) -> dict[str, float]:
@@ -381,7 +398,8 @@ class Session:
     def _apply_datafile(self, path: str, note):
         """Read a datafile into this session: its settings, foam and parameters; what the
         reader ignored goes to ``note``. Returns the froth.lang.datafile.LoadResult."""
-        result = datafile.load(path)
+        with self.at_once():  # a huge datafile: one Ctrl-C stops its reading
+            result = datafile.load(path)
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored
@@ -424,7 +442,8 @@ class Session:
         self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
         limits.check_lloyd(lloyd)
         try:
-            foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+            with self.at_once():  # Lloyd steps: one Ctrl-C stops them
+                foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
         except FrothError:
             raise
         except Exception as err:  # scipy.spatial's QhullError: a degenerate point set
@@ -441,7 +460,8 @@ class Session:
     def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:
         """Generate a periodic honeycomb of nx x ny hexagons (see froth.mesh.generate.honeycomb)."""
         self._check_generator_area("honeycomb", nx * ny, 1.0 if area is None else area)
-        foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
+        with self.at_once():
+            foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
         self.set_foam(foam)
         return {"command": "honeycomb", **dict(report or {})}
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
-from froth.errors import FrothError
+from froth.errors import FrothError, FrothInterrupted
 from froth.mesh import geometry
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from froth.mesh.foam import Foam
@@ -381,6 +381,8 @@ def voronoi(
         for _ in range(lloyd):
             try:
                 tess = _Tessellation(_lloyd_move(tess, 1.0), (Lx, Ly))
+            except FrothInterrupted:
+                raise  # Ctrl-C (froth.interp.signals), not a degenerate step
             except FrothError as err:
                 raise FrothError(
                     f"voronoi: Lloyd step {steps + 1} of {lloyd} made the tessellation "
