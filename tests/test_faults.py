@@ -575,3 +575,28 @@ def test_one_ctrl_c_stops_a_generator_or_the_parser_within_a_second(tmp_path, te
     assert took < 1.5, f"stopped {took:.2f} s after one Ctrl-C"
     clean(err)
     assert "interrupted" in err
+
+
+# ====================================================================== full disk: trajectories
+def test_record_positions_on_a_full_disk_fails_naming_the_file_with_whole_frames(tmp_path):
+    """/dev/full is refused at once (a trajectory must be seekable); a disk that fills
+    mid-run (RLIMIT_FSIZE: EFBIG on the write that crosses it) leaves whole frames."""
+    from froth import load_trajectory
+
+    os.symlink("/dev/full", tmp_path / "full.traj")
+    r = run_script(tmp_path, FOAM + 'record positions "full.traj" every 0.001\nrelax 0.01\n')
+    user_error(r, "cannot write full.traj", "not a regular file")  # refused before a frame
+    limit = 60_000  # bytes: a few frames of 16 bubbles, then every write fails
+    r = run_script(
+        tmp_path,
+        FOAM + 'record positions "t.traj" every 0.001\nrelax 1\n',
+        preexec=_limit_file_size(limit),
+    )
+    user_error(r, "cannot write t.traj", "File too large")
+    size = (tmp_path / "t.traj").stat().st_size
+    assert size <= limit
+    traj = load_trajectory(tmp_path / "t.traj")
+    assert len(traj) >= 1
+    for i in range(len(traj)):  # every frame kept is whole and reads back
+        assert traj[i].n_bubbles == 16
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
