@@ -25,8 +25,15 @@ import numpy as np
 from froth import analysis, fileio, jsonio
 from froth.errors import FrothError, StabilityError
 from froth.interp import checkpoint as ck
+from froth.interp import limits, static
 from froth.interp.context import read_text
-from froth.interp.interpreter import Interpreter
+from froth.interp.interpreter import Interpreter, Source
+from froth.interp.limits import (  # noqa: F401 - the limits, by their old names here
+    FILM_PER_BUBBLE,
+    MAX_LLOYD_STEPS,
+    MAX_POINTS,
+    MIN_AREA,
+)
 from froth.interp.signals import SigintToEvent
 from froth.kernel import protocols as dynamics
 from froth.lang import datafile
@@ -36,12 +43,11 @@ from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
 from froth.trajectory import TrajectoryWriter, load_trajectory
 
-# Limits checked before a generator or a run starts (docs/limits.md).
-MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
-MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
-MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
-FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 OPEN_MODES = ("run", "skip", "check")  # Session.open(path, commands=...)
+
+
+def _folder(path: str) -> str:
+    return str(Path(path).resolve().parent)
 
 
 @dataclass
@@ -127,6 +133,7 @@ class Session:
         self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
         self.script: tuple[str, str] | None = None  # the running script: (path, sha256)
         self.checkpointer: dict | None = None  # {"path", "every", "next"} while scheduled
+        self._guard: SigintToEvent | None = None  # the signal handler while interruptible
         self.interpreter = Interpreter(self)
 
     # ---------------------------------------------------------------- streams
@@ -227,7 +234,8 @@ class Session:
         if run:
             self.interrupt.clear()
         start = len(self.results)
-        text = read_text(path)
+        with self.at_once():
+            text = read_text(path)
         if run:
             self.interpreter.script_id(path, text)
         self.protect(path)
@@ -252,14 +260,17 @@ class Session:
             elif commands == "check" and loaded.format == "fe":
                 pass  # a Surface Evolver file's kept statements are checked as they run
             else:
-                self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
+                tree = self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
+                if commands == "check" and tree is not None:  # their literal values too
+                    static.check_values(self, tree, Source(path, text, directory=_folder(path)))
         else:
             opened = Opened(path, "script", "script", commands=text, notes=notes)
             directory = str(Path(path).resolve().parent)
             if run:
                 self.interpreter.run_text(text, path, directory=directory)
             elif commands == "check":
-                self.interpreter.check_text(text, path)
+                tree = self.interpreter.check_text(text, path, directory=directory)
+                static.check_values(self, tree, Source(path, text, directory=directory))
         opened.results = self.results[start:]
         opened.foam = self.foam
         return opened
@@ -284,8 +295,23 @@ class Session:
         none). Signals are only caught in the main thread."""
         self.interrupt.clear()
         guard = SigintToEvent(self.interrupt, sigterm=sigterm)
-        with guard:
-            yield guard
+        outer, self._guard = self._guard, guard
+        try:
+            with guard:
+                yield guard
+        finally:
+            self._guard = outer
+
+    @contextmanager
+    def at_once(self) -> Iterator[None]:
+        """Work that changes nothing until it returns (a generator, parsing, reading a
+        datafile): inside ``interruptible``, the first Ctrl-C stops it at once
+        (FrothInterrupted) instead of at the next statement. Elsewhere, nothing changes."""
+        if self._guard is None:
+            yield
+            return
+        with self._guard.at_once():
+            yield
 
     @property
     def variables(self) -> dict[str, float]:
@@ -372,7 +398,8 @@ class Session:
     def _apply_datafile(self, path: str, note):
         """Read a datafile into this session: its settings, foam and parameters; what the
         reader ignored goes to ``note``. Returns the froth.lang.datafile.LoadResult."""
-        result = datafile.load(path)
+        with self.at_once():  # a huge datafile: one Ctrl-C stops its reading
+            result = datafile.load(path)
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored
@@ -413,13 +440,10 @@ class Session:
     def voronoi(self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> dict:
         """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi)."""
         self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
-        if lloyd > MAX_LLOYD_STEPS:
-            raise FrothError(
-                f"voronoi: at most {MAX_LLOYD_STEPS} Lloyd steps, not {lloyd}",
-                hint="a few tens already make the cells regular",
-            )
+        limits.check_lloyd(lloyd)
         try:
-            foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+            with self.at_once():  # Lloyd steps: one Ctrl-C stops them
+                foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
         except FrothError:
             raise
         except Exception as err:  # scipy.spatial's QhullError: a degenerate point set
@@ -436,23 +460,14 @@ class Session:
     def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:
         """Generate a periodic honeycomb of nx x ny hexagons (see froth.mesh.generate.honeycomb)."""
         self._check_generator_area("honeycomb", nx * ny, 1.0 if area is None else area)
-        foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
+        with self.at_once():
+            foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
         self.set_foam(foam)
         return {"command": "honeycomb", **dict(report or {})}
 
     def _check_generator_area(self, what: str, n: int, area: float) -> None:
         """Refuse a bubble area that the numbers cannot carry, before generating."""
-        area = float(area)
-        if not math.isfinite(area) or area < MIN_AREA:
-            raise FrothError(f"{what}: the bubble area must be at least {MIN_AREA:g}, not {area:g}")
-        need = n * (FILM_PER_BUBBLE * math.sqrt(area) / float(self.settings.l_max) + 3.0)
-        if need > MAX_POINTS:
-            raise FrothError(
-                f"{what}: {n} bubbles of area {area:g} would need about {need:.3g} points at "
-                f"l_max = {self.settings.l_max:g}; the limit is {MAX_POINTS:.3g}",
-                hint="use a smaller area (lengths are in units where l_max is "
-                f"{self.settings.l_max:g}) or fewer bubbles",
-            )
+        limits.check_generator(what, n, area, self.settings)
 
     def _check_size(self, foam: Foam, what: str, stretch: float = 1.0) -> None:
         """Refuse a run whose films, cut at l_max, would need more than MAX_POINTS points
@@ -506,11 +521,14 @@ class Session:
     def relax(self, time: float | None = None, until: float | None = None) -> dict:
         """Relax for a time, or to rest: ``until`` is the force residual (units of gamma_eq)
         that the equilibrium is solved to (froth.kernel.protocols.relax)."""
+        if time is not None:
+            limits.check_relax(time, self.settings)
         self._check_size(self.need_foam(), "relax")
         return self._protocol("relax", dynamics.relax, time=time, until=until)
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
         """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
+        limits.check_shear(strain, rate, self.settings)
         foam = self.need_foam()
         # a quasi-static shear applies the whole strain at once: films up to 1 + |strain| longer
         stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
@@ -519,6 +537,7 @@ class Session:
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
         """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
+        limits.check_oscillate(amp, freq, cycles, self.settings)
         foam = self.need_foam()
         self._check_size(foam, "oscillate")
         self.series_kind = None  # every oscillation is its own series
