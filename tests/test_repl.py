@@ -4,7 +4,9 @@ pexpect tests are marked ``integration``."""
 
 from __future__ import annotations
 
+import io
 import re
+import time
 
 import pytest
 from conftest import froth_env, froth_exe
@@ -226,6 +228,33 @@ def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
     repl.expect(PROMPT)
     text = info_of(repl)
     assert re.search(r"bubbles\s+12", text) and re.search(r"euler\s+0", text)
+
+
+@integration
+def test_a_burst_of_ctrl_c_leaves_no_traceback_or_warning(repl):
+    # issue 8: bursts of Ctrl-C used to leak Python tracebacks and asyncio warnings; five
+    # in 0.1 s while the kernel steps must give "interrupted", a prompt, and nothing else
+    log = io.StringIO()
+    repl.logfile_read = log  # everything the REPL prints from here on
+    repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
+    repl.expect(PROMPT)
+    repl.sendline("relax 1e4")
+    repl.expect(r"step/s|s/step|time/s|s/time")
+    for _ in range(5):
+        repl.sendcontrol("c")
+        time.sleep(0.02)
+    repl.expect("interrupted")
+    repl.expect(PROMPT)
+    repl.sendline("print 6 * 7")  # the REPL still reads and runs
+    repl.expect("42")
+    repl.expect(PROMPT)
+    time.sleep(0.5)  # anything printed late (a warning at teardown of a task) arrives too
+    repl.sendline("")
+    repl.expect(PROMPT)
+    seen = log.getvalue()
+    assert "interrupted" in seen  # the log holds the whole exchange
+    for bad in ("Traceback", "Warning", "asyncio", "Exception"):
+        assert bad not in seen, f"{bad!r} leaked after a Ctrl-C burst"
 
 
 @integration
