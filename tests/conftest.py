@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import os
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -77,6 +78,20 @@ def froth_env(**extra) -> dict[str, str]:
     env.setdefault("PROMPT_TOOLKIT_NO_CPR", "1")
     env.update(extra)
     return env
+
+
+def froth_run(*args, cwd=None, timeout=120, input=None):
+    """Run the installed `froth` with ``args`` (output captured as text): the one subprocess
+    helper of the CLI, checkpoint and fault tests."""
+    return subprocess.run(
+        [*froth_exe(), *args],
+        cwd=cwd,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        input=input,
+    )
 
 
 def kernel_available() -> bool:

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import froth_env, froth_exe
+from conftest import froth_env, froth_exe, froth_run
 
 pytestmark = pytest.mark.integration
 
@@ -54,15 +54,8 @@ print x, n
 """
 
 
-def froth(*args, cwd, timeout=120):
-    return subprocess.run(
-        [*froth_exe(), *args],
-        cwd=cwd,
-        env=froth_env(),
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+def froth(*args, cwd=None, timeout=120, input=None):
+    return froth_run(*args, cwd=cwd, timeout=timeout, input=input)
 
 
 def start(folder: Path, *args) -> subprocess.Popen:

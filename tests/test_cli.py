@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import REPO, froth_env, froth_exe, kernel_available, needs_kernel
+from conftest import REPO, froth_env, froth_exe, froth_run, kernel_available, needs_kernel
 
 # The external checker of docs/contract.md (not part of this repository; .ci/run runs it too).
 CONTRACT = (
@@ -19,15 +19,7 @@ CONTRACT = (
 
 
 def froth(*args, cwd=None, timeout=120, input=None):
-    return subprocess.run(
-        [*froth_exe(), *args],
-        cwd=cwd,
-        env=froth_env(),
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        input=input,
-    )
+    return froth_run(*args, cwd=cwd, timeout=timeout, input=input)
 
 
 def write(tmp_path: Path, name: str, text: str) -> Path:
