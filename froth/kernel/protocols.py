@@ -320,16 +320,9 @@ class _Run:
                 left = int(math.ceil(remaining / dt - 1e-6)) if remaining > 0 else 0
                 if left <= 0:
                     break
-                self._frame()
-                self._check_interrupt()
-                if self.checkpoint is not None:  # a chunk boundary: the state is all here
-                    self._loop = {
-                        "t_end": t_end,
-                        "stuck": stuck,
-                        "since_check": since_check,
-                        "dt": dt,
-                    }
-                    self.checkpoint(self)
+                self._boundary(
+                    {"t_end": t_end, "stuck": stuck, "since_check": since_check, "dt": dt}
+                )
                 if since_check >= RECHECK:
                     since_check = 0
                     dt = self._recheck(dt)
@@ -481,17 +474,15 @@ class _Run:
         self._progress_open(float(duration), unit="time")
         try:
             while t_end - foam.time > 1e-12 * max(1.0, abs(t_end)):
-                self._frame()
-                self._check_interrupt()
-                if self.checkpoint is not None:  # a chunk boundary: the state is all here
-                    self._loop = {
+                self._boundary(
+                    {
                         "t_end": t_end,
                         "h": h,
                         "stuck": stuck,
                         "t_ref": t_ref,
                         "strain_ref": strain_ref,
                     }
-                    self.checkpoint(self)
+                )
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = rkc.Mesh(
                     foam.seg_a,
@@ -585,6 +576,16 @@ class _Run:
         the protocol call it belongs to. Values are numpy arrays, numbers, sets and lists."""
         attrs = {k: v for k, v in self.__dict__.items() if k not in self._NOT_STATE}
         return {"attrs": attrs, "loop": dict(self._loop), "call": dict(self._call)}
+
+    def _boundary(self, loop: dict) -> None:
+        """A chunk boundary of a time-stepped loop: a frame if one is due, an interrupt, and
+        the checkpoint hook (``loop``: the loop's locals, all ``resume`` needs besides the
+        run's attributes)."""
+        self._frame()
+        self._check_interrupt()
+        if self.checkpoint is not None:
+            self._loop = loop
+            self.checkpoint(self)
 
     def _check_interrupt(self) -> None:
         if self.interrupt is not None and self.interrupt.is_set():
@@ -1048,13 +1049,23 @@ def oscillate(
     return run.summary("oscillate", dt, why, **extra)
 
 
-def _timed(run: _Run, checkpoint, command: str, step_dt: float, why: str, extra: dict, **args):
+def _timed(
+    run: _Run,
+    checkpoint,
+    command: str,
+    step_dt: float,
+    why: str,
+    extra: dict,
+    resume: dict | None = None,
+    **args,
+):
     """The time-stepped run of a protocol, with the checkpoint hook at its chunk boundaries
-    (and what ``resume`` needs to finish it: the arguments and the summary's)."""
+    (and what ``resume`` needs to finish it: the arguments and the summary's); ``resume``, a
+    snapshot's loop state to go on from."""
     run.checkpoint = checkpoint
     run._call = {"command": command, "dt": step_dt, "why": why, "extra": extra, "args": args}
     try:
-        run.run(**args)
+        run.run(**args, resume=resume)
     finally:
         run.checkpoint = None
 
@@ -1080,10 +1091,14 @@ def resume(
     if foam.periods is not None:
         run.periods = foam.periods  # the run shares the foam's box (see _prepare)
     call = state["call"]
-    run._call = call
-    run.checkpoint = checkpoint
-    try:
-        run.run(**call["args"], resume=state["loop"])
-    finally:
-        run.checkpoint = None
+    _timed(
+        run,
+        checkpoint,
+        call["command"],
+        call["dt"],
+        call["why"],
+        call["extra"],
+        resume=state["loop"],
+        **call["args"],
+    )
     return run.summary(call["command"], call["dt"], call["why"], **call["extra"])

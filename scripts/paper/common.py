@@ -4,8 +4,7 @@ Zaccagnino & Cox, Soft Matter 16, 8861 (2020). Everything here drives froth's Py
 (froth.mesh.generate, froth.kernel.protocols, froth.analysis); nothing is specific to one figure:
 
     paper_foam(seed, n, area, mu2, recipe)  the section-3.1 Voronoi foam and its report
-    relax_recipe(foam, settings, how)       relax as a recipe says (time:T, rest:TOL, speed:V)
-    relax_foam(foam, settings, tol)         relax until the fastest point is slower than tol
+    (relaxation: recipes.relax(foam, settings, how), as a recipe says: time:T, rest:TOL, speed:V)
     sheared_run(foam, settings, strain, rate, d_strain)
                                             the paper's `shear STRAIN rate R`, recorded into
                                             numpy arrays, with its T1 events and wall time
@@ -34,7 +33,6 @@ import recipes  # noqa: E402  (scripts/paper is on sys.path when its scripts run
 from froth import analysis
 from froth.jsonio import plain
 from froth.kernel import protocols as dynamics
-from froth.mesh.geometry import stress
 from froth.record import Recorder
 
 # Section 3.1: n = 320 bubbles, A_av = 0.09, mu2(A_b) = 0.22.
@@ -63,25 +61,6 @@ def paper_foam(
     one whose mu2 is near mu2). Returns (foam, report) as froth.mesh.generate.voronoi, with the
     recipe and the Voronoi seed used."""
     return recipes.make_foam(recipe, seed, n, area, mu2)
-
-
-def relax_recipe(foam, settings, how: str) -> dict:
-    """Relax ``foam`` in place as the recipe's ``how`` says ("time:5", "rest:1e-6",
-    "speed:1e-3"; recipes.parse_relax). Returns relax_foam's dict."""
-    summary = recipes.relax(foam, settings, how)
-    summary["stress"] = stress(foam, float(settings.E_hat))
-    return summary
-
-
-def relax_foam(foam, settings, tol: float) -> dict:
-    """Relax ``foam`` in place until the fastest point moves slower than ``tol`` (at most
-    settings.max_time). Returns froth's relax summary plus the stress at the end."""
-    t0 = time.perf_counter()
-    summary = dynamics.relax(foam, settings, until=tol, method="speed")
-    summary = dict(summary)
-    summary["wall"] = time.perf_counter() - t0
-    summary["stress"] = stress(foam, float(settings.E_hat))
-    return summary
 
 
 def record_every_for(rate: float, dt: float, d_strain: float) -> int:

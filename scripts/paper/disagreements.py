@@ -62,15 +62,14 @@ YIELD_T1 = 1.0  # T1s per cycle above which an amplitude counts as yielded
 
 
 def settings_for(task: dict) -> Settings:
-    s = Settings(E_hat=task["E_hat"], mu_hat=task["mu_hat"], progress=False)
+    """The figure scripts' settings (oscillation.settings_for: E_hat, mu_hat, the segment-bound
+    scale) with the task's reading of the model on top."""
+    s = osc.settings_for(task["E_hat"], task["mu_hat"], task.get("l_scale", 1.0))
     for k, v in READINGS[task["reading"]].items():
         if k == "D_m_L":
             s.D_m = 1.0 / (task["mu_hat"] * v)
         else:
             setattr(s, k, v)
-    if task.get("l_scale", 1.0) != 1.0:
-        s.l_min = s.l_min * task["l_scale"]
-        s.l_max = s.l_max * task["l_scale"]
     return s
 
 

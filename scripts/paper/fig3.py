@@ -1,10 +1,10 @@
 """Fig. 3 of Zaccagnino & Cox (Soft Matter 2020): shear stress against strain at three rates.
 
 Section 3.1's setting: a periodic Voronoi foam of n = 320 bubbles, A_av = 0.09, mu2 = 0.22,
-E_hat = mu_hat = 1, gas pressure P A = C_w = 50 (froth's defaults). The foam is first relaxed
-until its fastest point moves slower than --relax-tol (default 1e-3, i.e. 30x slower than the
-bubble-scale non-affine speed rate * sqrt(A_av) = 0.03 of the slowest rate; docs/fig3.md),
-then each rate shears a copy of the same relaxed foam to strain 5 (`shear 5 rate R`).
+E_hat = mu_hat = 1, gas pressure P A = C_w = 50 (froth's defaults). The foam is made and
+relaxed as --recipe and --relax say (recipes.py; by default an unsmoothed Voronoi foam of the
+paper's mu2, relaxed for t = 5: docs/paper.md argues the choice), then each rate shears a copy
+of the same relaxed foam to strain 5 (`shear 5 rate R`).
 
 Outputs in OUT (default out/fig3/):
     stress_strain_rate<R>_seed<S>.csv   the recorded series (froth's record columns)
@@ -67,9 +67,6 @@ def parse(argv=None) -> argparse.Namespace:
     p.add_argument("--mu2", type=float, default=common.PAPER_MU2, help="polydispersity (0.22)")
     p.add_argument("--E-hat", type=float, default=1.0, dest="E_hat", help="E_hat (1)")
     p.add_argument("--mu-hat", type=float, default=1.0, dest="mu_hat", help="mu_hat (1)")
-    p.add_argument(
-        "--relax-tol", type=float, default=None, help="the same as --relax speed:TOL (old form)"
-    )
     recipes.add_arguments(p, "s3")
     p.add_argument("--d-strain", type=float, default=1e-3, help="strain between rows (1e-3)")
     p.add_argument("--figures", default=None, help="figure directory (docs/img; OUT if quick)")
@@ -77,8 +74,6 @@ def parse(argv=None) -> argparse.Namespace:
         "--replot", action="store_true", help="redraw the figures from OUT's tables, no run"
     )
     a = p.parse_args(argv)
-    if a.relax_tol is not None:
-        a.relax = f"speed:{a.relax_tol:g}"
     if a.replot:
         return a
     if a.quick:
@@ -103,7 +98,7 @@ def run_seed(args, seed: int, settings: Settings, figdir: str | None) -> tuple[d
     )
     t_gen = time.perf_counter() - t0
     log(f"seed {seed}: voronoi n = {args.n}, mu2 = {report['mu2']:.4f} ({t_gen:.1f} s)")
-    relax = common.relax_recipe(foam, settings, args.relax)
+    relax = recipes.relax(foam, settings, args.relax)
     log(
         f"seed {seed}: relaxed to t = {relax['time']:.4g} ({relax['steps']} steps, "
         f"{relax['t1']} T1s, settled {relax.get('settled')}, {relax['wall']:.1f} s); "

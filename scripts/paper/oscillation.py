@@ -43,7 +43,6 @@ from common import jsonable, write_csv  # noqa: E402  (read-only use of the fig3
 
 from froth import analysis  # noqa: E402
 from froth.kernel import protocols as dynamics  # noqa: E402
-from froth.mesh.geometry import stress  # noqa: E402
 from froth.record import Recorder  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
@@ -144,7 +143,7 @@ def section4_foam(
         foam, report = recipes.make_foam(recipe, seed, n, area, mu2)
         s = settings_for(E_hat, mu_hat, l_scale)
         summ = recipes.relax(foam, s, relax)
-        st = stress(foam, E_hat)
+        st = summ["stress"]
         info = {
             "mu2": float(report["mu2"]),
             "recipe": recipe,
@@ -349,9 +348,6 @@ def add_common_args(p: argparse.ArgumentParser, fig: str) -> None:
     p.add_argument("--seed0", type=int, default=1, help="first Voronoi seed (1)")
     p.add_argument("--n", type=int, default=None, help="bubbles (100; 36 with --quick)")
     p.add_argument("--cycles", type=int, default=None, help="periods per run (3; 2 quick)")
-    p.add_argument(
-        "--relax-tol", type=float, default=None, help="the same as --relax speed:TOL (old form)"
-    )
     recipes.add_arguments(p, "s4")
     p.add_argument(
         "--l-scale",
@@ -396,8 +392,6 @@ def combos(args) -> list[tuple[float, float]]:
 
 
 def finish_args(a: argparse.Namespace, p: argparse.ArgumentParser) -> argparse.Namespace:
-    if a.relax_tol is not None:
-        a.relax = f"speed:{a.relax_tol:g}"
     if not a.l_scale > 0:
         p.error("--l-scale must be positive")
     if a.quick:

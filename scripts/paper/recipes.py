@@ -102,7 +102,8 @@ def parse_relax(text: str) -> tuple[str, float]:
 
 def relax(foam, settings, how: str) -> dict:
     """Relax ``foam`` in place as ``how`` says (parse_relax). Returns froth's summary plus
-    wall (s), gamma_av and sxy at the end, mu2 after, t1 (T1s during the relaxation)."""
+    wall (s), the stress at the end (``stress``: froth.mesh.geometry.stress's dict, and its
+    gamma_av and sxy), mu2 after, relax_t1 (T1s during the relaxation)."""
     kind, value = parse_relax(how)
     t1_before = len(foam.t1_log)
     t0 = time.perf_counter()
@@ -117,6 +118,7 @@ def relax(foam, settings, how: str) -> dict:
     out.update(
         relax=how,
         wall=time.perf_counter() - t0,
+        stress=st,
         gamma_av=float(st["gamma_av"]),
         sxy=float(st["sxy"]),
         mu2_after=float(mu2(bubble_areas(foam))),
@@ -144,6 +146,12 @@ def add_arguments(parser, section: str) -> None:
         default=how,
         type=_relax_arg,
         help=f"relaxation before the protocol: time:T, rest:TOL or speed:V ({how})",
+    )
+    parser.add_argument(
+        "--relax-tol",
+        dest="relax",
+        type=lambda v: _relax_arg(f"speed:{v}"),
+        help="the same as --relax speed:TOL (the old form)",
     )
 
 

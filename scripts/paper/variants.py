@@ -48,7 +48,7 @@ def relaxed_foam(E_hat: float, mu_hat: float, n: int, seed: int, area: float = c
     key = (E_hat, mu_hat, n, seed, area, RECIPE, RELAX)
     if key not in _relaxed:
         foam, report = common.paper_foam(seed, n=n, area=area, recipe=RECIPE)
-        summary = common.relax_recipe(foam, settings_for(E_hat, mu_hat), RELAX)
+        summary = recipes.relax(foam, settings_for(E_hat, mu_hat), RELAX)
         _relaxed[key] = (foam, report, summary)
     foam, report, summary = _relaxed[key]
     return foam.copy(), report, summary
