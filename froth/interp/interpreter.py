@@ -104,6 +104,11 @@ class Source:
     def __post_init__(self) -> None:
         self.lines = self.text.splitlines()
 
+    @classmethod
+    def of_file(cls, path: str, text: str) -> Source:
+        """The text of the file ``path``: relative names in it are looked for beside it."""
+        return cls(path, text, directory=str(Path(path).resolve().parent))
+
     def loc(self, line: int | None, column: int | None) -> SourceLoc:
         if line is None:
             return SourceLoc(self.name)
@@ -363,7 +368,7 @@ class Interpreter:
             return None  # (a Surface Evolver file's other commands are listed by the loader)
         first = int(getattr(loaded, "commands_line", 1) or 1)
         padded = "\n" * (first - 1) + loaded.commands
-        source = Source(path, text, directory=str(Path(path).resolve().parent))
+        source = Source.of_file(path, text)
         tree = parse(padded, source)
         self.check_tree(tree, source)
         if not run:
@@ -408,7 +413,7 @@ class Interpreter:
                 path = self._resolve(self.string(arguments(node).path), source)
                 try:  # bounded as `include` is: a huge or endless file is refused when run
                     text = read_text(path, limit=MAX_INCLUDE_CHARS, regular=True)
-                    sub = Source(path, text, directory=str(Path(path).resolve().parent))
+                    sub = Source.of_file(path, text)
                     check_line_lengths(text, sub)
                     subtree = parser().parse(text)
                 except (FrothError, UnexpectedInput):
@@ -982,7 +987,7 @@ class Interpreter:
         with self.session.at_once():
             text = read_text(path, self.loc(tok), limit=MAX_INCLUDE_CHARS, regular=True)
         self.session.protect(path)  # an included file is an input: never an output
-        source = Source(path, text, directory=str(Path(path).resolve().parent))
+        source = Source.of_file(path, text)
         with self.session.at_once():
             tree = parse(text, source)
             self.check_tree(tree, source)

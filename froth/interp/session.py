@@ -262,10 +262,10 @@ class Session:
             else:
                 tree = self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
                 if commands == "check" and tree is not None:  # their literal values too
-                    static.check_values(self, tree, Source(path, text, directory=_folder(path)))
+                    static.check_values(self, tree, Source.of_file(path, text))
         else:
             opened = Opened(path, "script", "script", commands=text, notes=notes)
-            directory = str(Path(path).resolve().parent)
+            directory = _folder(path)
             if run:
                 self.interpreter.run_text(text, path, directory=directory)
             elif commands == "check":

@@ -19,7 +19,6 @@ applied. A file that does not exist yet (a script may write it first) is not fol
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 from lark import Token, Tree
 
@@ -187,7 +186,7 @@ def _follow(checker: Checker, node: Tree, source: Source, depth: int) -> None:
             return
         if len(text) > MAX_INCLUDE_CHARS:  # a loaded script is run as an include
             read_text(path, loc, limit=MAX_INCLUDE_CHARS, regular=True)
-    sub = Source(path, text, directory=str(Path(path).resolve().parent))
+    sub = Source.of_file(path, text)
     subtree = parse(text, sub)
     checker._check(subtree, sub, checker.defined)  # unknown commands, settings, procedures
     _walk(checker, subtree, sub, depth + 1)
@@ -203,6 +202,6 @@ def _datafile(checker: Checker, path: str, text: str, loc, depth: int) -> None:
     commands = (getattr(loaded, "commands", "") or "").strip()
     if commands and getattr(loaded, "format", "froth") != "fe":
         first = int(getattr(loaded, "commands_line", 1) or 1)
-        sub = Source(path, text, directory=str(Path(path).resolve().parent))
+        sub = Source.of_file(path, text)
         subtree = parse("\n" * (first - 1) + loaded.commands, sub)
         _walk(checker, subtree, sub, depth + 1)
