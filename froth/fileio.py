@@ -134,8 +134,10 @@ def check_folder(path: str | os.PathLike) -> None:
 
 
 def _create_tmp(target: str, st: os.stat_result | None, shown: str) -> tuple[int, str]:
-    """A new temporary beside ``target``: (fd, path). Its mode (and, where allowed, owner)
-    are the existing target's, else the umask's."""
+    """A new temporary beside ``target``: (fd, path), once the folder is known to exist and
+    the stale temporaries of killed runs in it are gone. Its mode (and, where allowed,
+    owner) are the existing target's, else the umask's."""
+    clean_stale(_folder(target, shown))
     tmp = _tmp_name(target)
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)
@@ -186,8 +188,6 @@ def atomic_open(
             with contextlib.suppress(OSError):
                 fh.close()
         return
-    directory = _folder(target, shown)
-    clean_stale(directory)
     fd, tmp = _create_tmp(target, st, shown)
     done = False
     try:
@@ -341,8 +341,6 @@ class LineStream(_WholeWrites):
         self._write(self.header + "\n")
 
     def _open_new(self, st: os.stat_result | None) -> None:
-        directory = _folder(self.target, self.shown)
-        clean_stale(directory)
         self._existed = st is not None
         self._fd, self._tmp = _create_tmp(self.target, st, self.shown)
         self._write(self.header + "\n")
@@ -487,8 +485,6 @@ class FrameStream(_WholeWrites):
                 f"cannot write {self.shown}: not a regular file (a trajectory is read back by "
                 "seeking, so it must be one)"
             )
-        directory = _folder(self.target, self.shown)
-        clean_stale(directory)
         self._fd, self._tmp = _create_tmp(self.target, st, self.shown)
         self._write_bytes(header)
 
@@ -536,8 +532,6 @@ def atomic_path(path: str | os.PathLike) -> Iterator[str]:
     st = _existing(target, shown)
     if st is not None and not stat.S_ISREG(st.st_mode):
         raise FrothError(f"cannot write {shown}: not a regular file")
-    directory = _folder(target, shown)
-    clean_stale(directory)
     fd, tmp = _create_tmp(target, st, shown)
     os.close(fd)
     done = False
