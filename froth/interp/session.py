@@ -28,12 +28,6 @@ from froth.interp import checkpoint as ck
 from froth.interp import limits, static
 from froth.interp.context import read_text
 from froth.interp.interpreter import Interpreter, Source
-from froth.interp.limits import (  # noqa: F401 - the limits, by their old names here
-    FILM_PER_BUBBLE,
-    MAX_LLOYD_STEPS,
-    MAX_POINTS,
-    MIN_AREA,
-)
 from froth.interp.signals import SigintToEvent
 from froth.kernel import protocols as dynamics
 from froth.lang import datafile
@@ -387,14 +381,6 @@ class Session:
             )
         return opened.foam
 
-    def _load_datafile(self, path: str | os.PathLike):
-        """Deprecated (issue 9): use ``open(path, commands="skip")``. Kept for code written
-        against it: loads the datafile, shows what it ignored on ``err``, returns the
-        froth.lang.datafile.LoadResult."""
-        path = os.fspath(path)
-        self.protect(path)
-        return self._apply_datafile(path, self.notice)
-
     def _apply_datafile(self, path: str, note):
         """Read a datafile into this session: its settings, foam and parameters; what the
         reader ignored goes to ``note``. Returns the froth.lang.datafile.LoadResult."""
@@ -470,7 +456,7 @@ class Session:
         limits.check_generator(what, n, area, self.settings)
 
     def _check_size(self, foam: Foam, what: str, stretch: float = 1.0) -> None:
-        """Refuse a run whose films, cut at l_max, would need more than MAX_POINTS points
+        """Refuse a run whose films, cut at l_max, would need more than limits.MAX_POINTS points
         (``stretch``: how many times longer they may get at once, for a quasi-static shear)."""
         with np.errstate(all="ignore"):
             lengths = geometry.seg_lengths(foam)
@@ -478,18 +464,18 @@ class Session:
         need = (
             foam.n_points + total / float(self.settings.l_max) if math.isfinite(total) else math.inf
         )
-        if need > MAX_POINTS:
+        if need > limits.MAX_POINTS:
             if stretch != 1.0:
                 raise FrothError(
                     f"{what}: strained by {stretch - 1:g} at once, the films could grow to "
                     f"{total:.3g} long; cut at l_max = {self.settings.l_max:g} they would need "
-                    f"about {need:.3g} points, and the limit is {MAX_POINTS:.3g}",
+                    f"about {need:.3g} points, and the limit is {limits.MAX_POINTS:.3g}",
                     hint="shear at a rate (`shear STRAIN rate R`), or in smaller steps",
                 )
             raise FrothError(
                 f"{what}: the films are {total:.3g} long; cut at l_max = "
                 f"{self.settings.l_max:g} they would need about {need:.3g} points, and the "
-                f"limit is {MAX_POINTS:.3g}",
+                f"limit is {limits.MAX_POINTS:.3g}",
                 hint="a foam this large for its l_max would exhaust memory; raise l_max or "
                 "use smaller bubbles",
             )
