@@ -833,11 +833,28 @@ def foreach(ctx, a: A.Foreach):
     return None
 
 
-def _vertex(ctx, elem: A.Element) -> int:
+def _set_fixed(ctx, elem: A.Element, fixed: bool) -> None:
+    """`fix` (``fixed`` True) and `unfix`: set the vertex's flag, after the check that it may
+    change (only a point that ends films can be fixed; one that ends a film, with fewer than
+    three films, must stay fixed)."""
     kind, index = ctx.element(elem)
     if kind != "vertex":
         raise FrothError(f"only vertices can be fixed, not a {kind}", ctx.loc(elem))
-    return index
+    foam = ctx.session.need_foam()
+    if fixed and not foam.is_vertex[index]:
+        raise FrothError(
+            f"vertex {index + 1} is a point inside a film; only points that end films can be fixed",
+            ctx.loc(elem),
+        )
+    if not fixed:
+        valence = ctx.table().value("vertex", "valence", index)
+        if foam.fixed[index] and valence < 3:
+            raise FrothError(
+                f"vertex {index + 1} ends a film with {int(valence)} segment(s) and must stay fixed",
+                ctx.loc(elem),
+            )
+    foam.fixed[index] = fixed
+    ctx._table = None
 
 
 @command("fix", "hold a vertex still: it no longer relaxes")
@@ -874,15 +891,7 @@ def fix(ctx, a: A.Fix):
 
     none
     """
-    index = _vertex(ctx, a.element)
-    foam = ctx.session.need_foam()
-    if not foam.is_vertex[index]:
-        raise FrothError(
-            f"vertex {index + 1} is a point inside a film; only points that end films can be fixed",
-            ctx.loc(a.element),
-        )
-    foam.fixed[index] = True
-    ctx._table = None
+    _set_fixed(ctx, a.element, True)
     return None
 
 
@@ -914,16 +923,7 @@ def unfix(ctx, a: A.Fix):
 
     none
     """
-    index = _vertex(ctx, a.element)
-    foam = ctx.session.need_foam()
-    valence = ctx.table().value("vertex", "valence", index)
-    if foam.fixed[index] and valence < 3:
-        raise FrothError(
-            f"vertex {index + 1} ends a film with {int(valence)} segment(s) and must stay fixed",
-            ctx.loc(a.element),
-        )
-    foam.fixed[index] = False
-    ctx._table = None
+    _set_fixed(ctx, a.element, False)
     return None
 
 
