@@ -473,7 +473,7 @@ def test_what_the_fast_path_reads_the_grammar_reads_the_same(item, se):
     loader = datafile._Loader("", "x.fe" if se else "x.froth")
     loader.raw_lines = [section, line]
     loader.se = se
-    fast = getattr(loader, "fast_" + section)(line, 2)
+    fast = loader.fast_spec(section, line, 2)
     if fast is None:
         return  # left to the grammar: nothing to compare
     slow = _slow_spec(section, line, se)

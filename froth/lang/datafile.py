@@ -260,9 +260,29 @@ _WRAP_SYMBOL = {"*": 0, "+": 1, "-": -1}
 _EDGE_KEYS = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
 
 
-def _finite(text: str) -> float | None:
+class _Slow(Exception):
+    """An element line the fast patterns leave to the grammar, which reads it or says what is
+    wrong with it."""
+
+
+def _fast_match(pattern: re.Pattern, line: str) -> re.Match:
+    """The fast pattern's match of a whole element line whose id (group 1) is not 0, else
+    _Slow."""
+    m = pattern.fullmatch(line)
+    if m is None or int(m.group(1)) == 0:
+        raise _Slow
+    return m
+
+
+def _fast_number(text: str | None) -> float | None:
+    """A number of a fast-read line: None if the (optional) group is absent, the value if it
+    is finite, else _Slow."""
+    if text is None:
+        return None
     v = float(text)
-    return v if math.isfinite(v) else None
+    if not math.isfinite(v):
+        raise _Slow
+    return v
 
 
 # Surface Evolver commands froth has with the same meaning: kept from an SE file's read
@@ -566,44 +586,47 @@ class _Loader:
                 continue
             if section is None or not line.strip():
                 continue
-            spec = getattr(self, "fast_" + section)(line, i + 1)
+            spec = self.fast_spec(section, line, i + 1)
             if spec is not None:
                 out[section].append(spec)
                 mesh_lines[i] = ""
         return out
 
+    def fast_spec(self, section: str, line: str, n: int):
+        """The spec of element line ``n`` of ``section`` read by its fast pattern, or None
+        (left to the grammar)."""
+        try:
+            return getattr(self, "fast_" + section)(line, n)
+        except _Slow:
+            return None
+
     def fast_loc(self, line: int, m: re.Match) -> SourceLoc:
         return self.line_loc(line, m.start(1) + 1)
 
-    def fast_vertices(self, line: str, n: int) -> VertexSpec | None:
-        m = _FAST_VERTEX.fullmatch(line)
-        if m is None or int(m.group(1)) == 0:
-            return None
-        x, y = _finite(m.group(2)), _finite(m.group(3))
-        if x is None or y is None:
-            return None
+    # the fast readers of one section's line: its spec, or _Slow
+    def fast_vertices(self, line: str, n: int) -> VertexSpec:
+        m = _fast_match(_FAST_VERTEX, line)
+        x, y = _fast_number(m.group(2)), _fast_number(m.group(3))
         return VertexSpec(
             int(m.group(1)), x, y, fixed=m.group(4) is not None, loc=self.fast_loc(n, m)
         )
 
-    def fast_edges(self, line: str, n: int) -> EdgeSpec | None:
-        m = _FAST_EDGE.fullmatch(line)
-        if m is None or int(m.group(1)) == 0:
-            return None
+    def fast_edges(self, line: str, n: int) -> EdgeSpec:
+        m = _fast_match(_FAST_EDGE, line)
         if m.group(4) is not None:
             wrap = (_WRAP_SYMBOL[m.group(4)], _WRAP_SYMBOL[m.group(5)])
         elif m.group(6) is not None:
             wrap = (int(m.group(6)), int(m.group(7)))
             if max(abs(wrap[0]), abs(wrap[1])) > MAX_WRAP:
-                return None
+                raise _Slow
         else:
             wrap = (0, 0)
         values: dict[str, float] = {}
         for a in _FAST_ATTR.finditer(m.group(8)):
             key = _EDGE_KEYS[a.group(1).lower()]
-            v = _finite(a.group(2))
-            if key in values or v is None:
-                return None  # given twice, or not finite: the grammar path says so
+            v = _fast_number(a.group(2))
+            if key in values:
+                raise _Slow  # given twice: the grammar path says so
             values[key] = v
         return EdgeSpec(
             int(m.group(1)),
@@ -615,30 +638,18 @@ class _Loader:
             loc=self.fast_loc(n, m),
         )
 
-    def fast_faces(self, line: str, n: int) -> FaceSpec | None:
-        m = _FAST_FACE.fullmatch(line)
-        if m is None or int(m.group(1)) == 0:
-            return None
+    def fast_faces(self, line: str, n: int) -> FaceSpec:
+        m = _fast_match(_FAST_FACE, line)
         loop = [int(t) for t in m.group(2).split()]
         if 0 in loop:
-            return None
-        area = None
-        if m.group(3) is not None:
-            area = _finite(m.group(3))
-            if area is None:
-                return None
-        return FaceSpec(int(m.group(1)), loop, area, loc=self.fast_loc(n, m))
+            raise _Slow
+        return FaceSpec(int(m.group(1)), loop, _fast_number(m.group(3)), loc=self.fast_loc(n, m))
 
     def fast_bodies(self, line: str, n: int):
-        m = _FAST_BODY.fullmatch(line)
-        if m is None or int(m.group(1)) == 0 or int(m.group(2)) == 0:
-            return None
-        volume = None
-        if m.group(3) is not None:
-            volume = _finite(m.group(3))
-            if volume is None:
-                return None
-        return int(m.group(1)), int(m.group(2)), volume, self.fast_loc(n, m)
+        m = _fast_match(_FAST_BODY, line)
+        if int(m.group(2)) == 0:
+            raise _Slow
+        return int(m.group(1)), int(m.group(2)), _fast_number(m.group(3)), self.fast_loc(n, m)
 
     def check_supported(self, mesh_lines: list[str]) -> None:
         """Refuse 3D files and SE features froth lacks before parsing, so that the message
