@@ -256,10 +256,22 @@ def _foam_from_tessellation(tess: _Tessellation) -> Foam:
         for f, ((a, b), w) in enumerate(zip(tess.film_v, tess.film_wrap, strict=True))
     ]
     faces = [FaceSpec(b + 1, loop) for b, loop in enumerate(tess.loops())]
-    periods = np.diag(tess.box)
-    foam = build_foam(vertices, edges, faces, periods)
+    return _on_torus(vertices, edges, faces, tess.box)
+
+
+def _on_torus(vertices, edges, faces, box) -> Foam:
+    """The foam of these specs on the rectangular torus of sides ``box``, checked against
+    the generator contract (_check_dry_torus)."""
+    foam = build_foam(vertices, edges, faces, np.diag(box))
     _check_dry_torus(foam)
     return foam
+
+
+def _report(foam: Foam, **fields) -> dict:
+    """A generator's report: the foam's mu2, then the generator's own ``fields``, then the
+    box sides."""
+    box = (float(foam.periods[0, 0]), float(foam.periods[1, 1]))
+    return {"mu2": float(geometry.mu2(bubble_areas(foam))), **fields, "box": box}
 
 
 def _check_dry_torus(foam: Foam) -> None:
@@ -394,16 +406,15 @@ def voronoi(
     else:
         tess, steps, alpha = _smooth_to(tess, float(target), seed)
     foam = _foam_from_tessellation(tess)
-    report = {
-        "mu2": float(geometry.mu2(bubble_areas(foam))),
-        "mu2_unsmoothed": mu2_unsmoothed,
-        "lloyd_steps": steps,
-        "alpha": alpha,
-        "seed": seed,
-        "n": n,
-        "area": Lx * Ly / n,
-        "box": (Lx, Ly),
-    }
+    report = _report(
+        foam,
+        mu2_unsmoothed=mu2_unsmoothed,
+        lloyd_steps=steps,
+        alpha=alpha,
+        seed=seed,
+        n=n,
+        area=Lx * Ly / n,
+    )
     return foam, report
 
 
@@ -532,17 +543,14 @@ def honeycomb(nx: int, ny: int, area: float | None = None, angle: float = 0.0) -
             edges.append(EdgeSpec(len(edges) + 1, va, vb, tuple(int(x) for x in wb - wa)))
             loop.append(len(edges))
         faces.append(FaceSpec(b + 1, loop))
-    periods = np.diag(per * np.array(unit))
-    foam = build_foam(vertices, edges, faces, periods)
-    _check_dry_torus(foam)
-    report = {
-        "mu2": float(geometry.mu2(bubble_areas(foam))),
-        "side": s,
-        "nx": nx,
-        "ny": ny,
-        "area": a,
-        "angle": float(angle),
-        "orientation": "pointy" if pointy else "flat",
-        "box": (float(periods[0, 0]), float(periods[1, 1])),
-    }
+    foam = _on_torus(vertices, edges, faces, per * np.array(unit))
+    report = _report(
+        foam,
+        side=s,
+        nx=nx,
+        ny=ny,
+        area=a,
+        angle=float(angle),
+        orientation="pointy" if pointy else "flat",
+    )
     return foam, report
