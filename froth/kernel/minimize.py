@@ -304,6 +304,13 @@ class _Model:
         return float(np.sum(self.comp_g0 * x))
 
     # ---------------------------------------------------------------- derivatives
+    def across(self, w) -> np.ndarray:
+        """(S,) per segment: the bubble value ``w`` (B,) on its left minus the one on its
+        right (0 for a side with no bubble)."""
+        wl = np.where(self.left >= 0, w[np.maximum(self.left, 0)], 0.0)
+        wr = np.where(self.right >= 0, w[np.maximum(self.right, 0)], 0.0)
+        return wl - wr
+
     def gradient(self, d, length, gam) -> np.ndarray:
         """(P, 2) gradient of W."""
         P = self.P
@@ -359,9 +366,7 @@ class _Model:
             cols += [j, j + 1, j, j + 1]
             vals += [sgn * qxx, sgn * qxy, sgn * qxy, sgn * qyy]
         if area_w is not None and len(area_w):
-            wl = np.where(self.left >= 0, area_w[np.maximum(self.left, 0)], 0.0)
-            wr = np.where(self.right >= 0, area_w[np.maximum(self.right, 0)], 0.0)
-            w = 0.5 * (wl - wr)
+            w = 0.5 * self.across(area_w)
             rows += [a2, a2 + 1, b2 + 1, b2]
             cols += [b2 + 1, b2, a2, a2 + 1]
             vals += [w, -w, w, -w]
@@ -401,9 +406,7 @@ class _Model:
 
     def area_force(self, d, w) -> np.ndarray:
         """(P, 2) sum_b w_b grad A_b (the kernel's pressure force for w = P)."""
-        wl = np.where(self.left >= 0, w[np.maximum(self.left, 0)], 0.0)
-        wr = np.where(self.right >= 0, w[np.maximum(self.right, 0)], 0.0)
-        c = 0.5 * (wl - wr)
+        c = 0.5 * self.across(w)
         fx, fy = c * d[:, 1], -c * d[:, 0]
         P = self.P
         out = np.empty((P, 2))
@@ -446,9 +449,7 @@ class _Model:
         equal to ``hessian_r_numpy`` (tested)."""
         w = np.zeros(self.S)
         if area_w is not None and len(area_w):
-            wl = np.where(self.left >= 0, area_w[np.maximum(self.left, 0)], 0.0)
-            wr = np.where(self.right >= 0, area_w[np.maximum(self.right, 0)], 0.0)
-            w = 0.5 * (wl - wr)
+            w = 0.5 * self.across(area_w)
         return _hessian_coo(self.a, self.b, self.dof, basis, d, length, gam, f2, w)
 
     def hessian_r_numpy(self, basis, d, length, gam, f2, area_w):
@@ -460,9 +461,7 @@ class _Model:
         qxy = -gam * ux * uy * inv + f2 * ux * uy
         w = None
         if area_w is not None and len(area_w):
-            wl = np.where(self.left >= 0, area_w[np.maximum(self.left, 0)], 0.0)
-            wr = np.where(self.right >= 0, area_w[np.maximum(self.right, 0)], 0.0)
-            w = 0.5 * (wl - wr)
+            w = 0.5 * self.across(area_w)
         rows, cols, vals = [], [], []
         for i, j, sgn in (
             (self.a, self.a, 1.0),
@@ -518,11 +517,8 @@ class _Model:
         along = dd[:, 0] * ux + dd[:, 1] * uy
         q = float(np.sum(st.gam * (np.sum(dd * dd, axis=1) - along**2) / st.l + st.f2 * along**2))
         if self.B:
-            w = st.area_w
-            wl = np.where(self.left >= 0, w[np.maximum(self.left, 0)], 0.0)
-            wr = np.where(self.right >= 0, w[np.maximum(self.right, 0)], 0.0)
             cross = step[self.a, 0] * step[self.b, 1] - step[self.a, 1] * step[self.b, 0]
-            q += float(np.sum((wl - wr) * cross))
+            q += float(np.sum(self.across(st.area_w) * cross))
             if self.pressure == "gas":
                 q += float(np.sum(self.gas_c / st.A**2 * self.area_dot(st.d, step) ** 2))
         if self.case == "uniform":
@@ -543,14 +539,19 @@ class _Model:
 
 
 @njit(cache=True)
+def _triplets(n):
+    """Room for ``n`` COO triplets (rows, cols, vals): filled from the front, and the first k
+    (the count filled) of each returned, by _hessian_coo and _end_coo."""
+    return np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n)
+
+
+@njit(cache=True)
 def _hessian_coo(seg_a, seg_b, dof, basis, d, length, gam, f2, w):
     """COO triplets of the reduced Hessian: per segment the 4x4 block [[Q, -Q], [-Q, Q]],
     Q = gamma (I - u u^T)/l + F'' u u^T, plus the area block w M in (a, b) and w M^T in (b, a)
     (M = [[0, 1], [-1, 0]]), each projected on the DOF basis vectors of its two points."""
     S = len(seg_a)
-    rows = np.empty(16 * S, np.int64)
-    cols = np.empty(16 * S, np.int64)
-    vals = np.empty(16 * S)
+    rows, cols, vals = _triplets(16 * S)
     k = 0
     for s in range(S):
         ux = d[s, 0] / length[s]
@@ -590,9 +591,7 @@ def _hessian_coo(seg_a, seg_b, dof, basis, d, length, gam, f2, w):
 @njit(cache=True)
 def _end_coo(seg_a, seg_b, dof, basis, vec_a, vec_b, col):
     S = len(seg_a)
-    rows = np.empty(4 * S, np.int64)
-    cols = np.empty(4 * S, np.int64)
-    vals = np.empty(4 * S)
+    rows, cols, vals = _triplets(4 * S)
     k = 0
     for s in range(S):
         if col[s] < 0:
