@@ -81,6 +81,27 @@ def test_open_a_script_in_each_mode(tmp_path):
         quiet().open(path, commands="check")
 
 
+def test_a_datafile_is_read_once_and_a_bom_is_not_part_of_it(datafile, monkeypatch):
+    """``open`` parses the text it read (a BOM dropped, as for a script), in every mode and
+    in `froth check`'s `load`; ``froth.load`` reads the same text."""
+    import froth
+    from froth.lang import datafile as reader
+
+    bom = datafile.with_name("bom.froth")
+    bom.write_bytes(b"\xef\xbb\xbf" + datafile.read_bytes())
+    (datafile.parent / "s.froth").write_text('load "bom.froth"\ninfo\n')
+    assert froth.load(bom).n_bubbles == 4
+
+    def second_read(path):
+        raise AssertionError(f"{path} read again")
+
+    monkeypatch.setattr(reader, "load", second_read)
+    for mode in ("run", "skip", "check"):
+        assert quiet().open(bom, commands=mode).foam.n_bubbles == 4
+    quiet().open(datafile.parent / "s.froth", commands="check")
+    assert quiet().open(datafile.parent / "s.froth").results[-1]["bubbles"] == 4
+
+
 def test_open_makes_the_file_an_input(datafile):
     s = quiet()
     s.open(datafile, commands="skip")

@@ -236,9 +236,9 @@ class Session:
         if datafile.is_se_name(path) or datafile.is_datafile(text):
             if run and self.interpreter.resume:
                 # resuming (froth run --resume): the foam and settings come from the checkpoint
-                loaded = datafile.load(path)
+                loaded = datafile.loads(text, path)
             else:
-                loaded = self._apply_datafile(path, note)
+                loaded = self._apply_datafile(path, text, note)
             opened = Opened(
                 path,
                 "datafile",
@@ -381,11 +381,12 @@ class Session:
             )
         return opened.foam
 
-    def _apply_datafile(self, path: str, note):
-        """Read a datafile into this session: its settings, foam and parameters; what the
-        reader ignored goes to ``note``. Returns the froth.lang.datafile.LoadResult."""
-        with self.at_once():  # a huge datafile: one Ctrl-C stops its reading
-            result = datafile.load(path)
+    def _apply_datafile(self, path: str, text: str, note):
+        """Read a datafile (``text``, the file ``path`` as ``open`` read it) into this
+        session: its settings, foam and parameters; what the reader ignored goes to
+        ``note``. Returns the froth.lang.datafile.LoadResult."""
+        with self.at_once():  # a huge datafile: one Ctrl-C stops its parsing
+            result = datafile.loads(text, path)
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored

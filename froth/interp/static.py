@@ -193,8 +193,10 @@ def _follow(checker: Checker, node: Tree, source: Source, depth: int) -> None:
 
 
 def _datafile(checker: Checker, path: str, text: str, loc, depth: int) -> None:
+    """Check a loaded datafile: its text (read once, by _follow) parsed as ``load`` parses
+    it, its settings applied, the commands after its ``read`` checked."""
     try:
-        loaded = datafile.load(path)
+        loaded = datafile.loads(text, path)
     except FrothError as err:
         raise err if err.loc is not None else err.with_loc(loc) from None
     for name, value in (loaded.settings or {}).items():

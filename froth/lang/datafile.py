@@ -313,7 +313,7 @@ def load(path: str | os.PathLike) -> LoadResult:
     """Load a ``.froth`` or Surface Evolver ``.fe`` datafile. Raises FrothError."""
     name = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")  # a BOM is not part of the text
     except FileNotFoundError:
         raise FrothError(f"no such file: {name}") from None
     except UnicodeDecodeError as err:
