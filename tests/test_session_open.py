@@ -4,11 +4,13 @@ script (issue 9); ``Session.interruptible``; notes travel in the result, not on 
 from __future__ import annotations
 
 import io
+import json
 import signal
 from pathlib import Path
 
 import pytest
 
+from froth import record
 from froth.errors import FrothError
 from froth.interp.session import Opened, Session
 from froth.record import COLUMNS
@@ -151,3 +153,40 @@ def test_record_returns_its_notes(tmp_path):
     assert s.err.getvalue() == ""
     s.close()
     assert s.record(None) == []
+
+
+THINNED = "note: the relax series passed"  # a series longer than record.MAX_MEMORY_ROWS
+LONG_RELAX = "voronoi 8 seed 1 area 0.09\nset record_every 1\nset progress off\n"
+
+
+def test_a_thinned_series_note_travels_in_the_result_of_its_protocol(monkeypatch):
+    monkeypatch.setattr(record, "MAX_MEMORY_ROWS", 20)  # a relax of 0.05 records ~40 rows
+    s = quiet()
+    s.run(LONG_RELAX)
+    result = s.relax(time=0.05)
+    assert s.recorder.thinned
+    assert len(result["notes"]) == 1 and result["notes"][0].startswith(THINNED)
+    assert "thinned to every second row" in result["notes"][0]
+    assert s.err.getvalue() == ""  # the library printed nothing
+    assert "notes" not in s.relax(time=0.05)  # told once a session
+    shared = io.StringIO()  # the command's output then the note, in the order they come
+    s = Session(out=shared, err=shared)
+    s.run(LONG_RELAX + 'relax 0.05\nprint "next"\nrelax 0.05\n')
+    text = shared.getvalue()
+    assert text.count(THINNED) == 1
+    assert text.index("relax:") < text.index(THINNED) < text.index("next")
+    assert all("notes" not in r for r in s.results)  # shown, not kept with the result
+
+
+def test_froth_run_prints_the_thinned_note_once_after_the_command(monkeypatch, capsys, tmp_path):
+    from froth.interp import cli
+
+    monkeypatch.setattr(record, "MAX_MEMORY_ROWS", 20)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.froth").write_text(LONG_RELAX + "relax 0.05\nrelax 0.05\n")
+    assert cli.main(["run", "s.froth", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert err.count(THINNED) == 1 and THINNED not in out, err
+    results = [json.loads(line) for line in out.splitlines()]
+    assert [r["command"] for r in results] == ["voronoi", "relax", "relax"]
+    assert all("notes" not in r for r in results)  # the JSON keys are unchanged

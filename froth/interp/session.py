@@ -162,9 +162,14 @@ class Session:
             pass
 
     def emit(self, result: dict) -> dict:
-        """Keep a result and show it (JSON line or text)."""
+        """Keep a result and show it (JSON line or text), then its ``notes`` (a list of
+        ``note: ...`` lines, if any) on err: they are not part of what is kept or shown."""
+        notes = result.get("notes", ())
+        result = {k: v for k, v in result.items() if k != "notes"}
         self.results.append(result)
         self._print(to_json(result) if self.json else format_result(result), self.out)
+        for note in notes:
+            self.notice(note)
         return result
 
     # ---------------------------------------------------------------- the user's files
@@ -361,13 +366,18 @@ class Session:
 
     def _end(self, kind: str) -> None:
         self.series_by_kind[kind] = self.recorder.series()
-        if self.recorder.thinned and not getattr(self, "_told_thinned", False):
-            self._told_thinned = True
-            self.notice(
-                f"note: the {kind} series passed {MAX_MEMORY_ROWS} rows; to bound memory, the "
-                "copy kept for modulus, yield, moduli and plot is thinned to every second row "
-                "(again each time it fills), over the whole run; a CSV keeps every row"
-            )
+
+    def _series_notes(self, kind: str) -> list[str]:
+        """The notes of a protocol's series, for its result: once a session, that the
+        in-memory series was thinned."""
+        if not self.recorder.thinned or getattr(self, "_told_thinned", False):
+            return []
+        self._told_thinned = True
+        return [
+            f"note: the {kind} series passed {MAX_MEMORY_ROWS} rows; to bound memory, the "
+            "copy kept for modulus, yield, moduli and plot is thinned to every second row "
+            "(again each time it fills), over the whole run; a CSV keeps every row"
+        ]
 
     # ---------------------------------------------------------------- files
     def load(self, path: str | os.PathLike) -> Foam:
@@ -503,7 +513,11 @@ class Session:
             raise
         finally:
             self._end(kind)
-        return {"command": kind, **dict(summary or {})}
+        result = {"command": kind, **dict(summary or {})}
+        notes = self._series_notes(kind)
+        if notes:  # for the caller to show (the CLI: after the result)
+            result["notes"] = notes
+        return result
 
     def relax(self, time: float | None = None, until: float | None = None) -> dict:
         """Relax for a time, or to rest: ``until`` is the force residual (units of gamma_eq)
