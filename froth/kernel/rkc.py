@@ -69,8 +69,13 @@ EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interv
 MAX_STAGES = 400
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
 T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is due
-OUTLIER = 5.0  # a point whose error is above this x the RMS is an outlier ...
-OUTLIER_SHARE = 0.01  # ... when such points are at most this share of all
+# a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
+# points are at most OUTLIER_SHARE of all: the transient a T1 or a merge excites is local (the
+# stress estimate still sees what it does to the stress). Measured on the section-3.1 rate-1
+# run (was 5 and 1%): 18% fewer evaluations, G, sigma_M and the mean stress over strain 0.5-1.5
+# as close to the explicit run as before (6e-4, 1.5e-3, 3e-4), the pinned film's rate unchanged
+OUTLIER = 2.0
+OUTLIER_SHARE = 0.05
 STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
 # the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
 # diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
@@ -857,21 +862,44 @@ def _speed(mesh, vel, pos, prm, t):
 
 
 @njit(cache=True, fastmath=FAST)
-def _film_stress(mesh, prm, x, m, box, w):
-    """(sxy, (sxx - syy) / 2, (sxx + syy) / 2) of Eq. 7 with the actual tensions, unnormalised."""
-    _segments(x, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
+def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
+    """The deviatoric film stress (Eq. 7, actual tensions, unnormalised) at y_n+1 and at the
+    shifted state y_n+1 - est (positions ``shifted``, masses ``mlow``; m_new the masses at
+    y_n+1): (sxy, (sxx - syy) / 2) of each and the trace (sxx + syy) / 2 at y_n+1, the
+    film-tension scale.
+
+    y_n+1's segments and tensions are the work arrays' (w.dx, w.dy, w.ln, w.gam) as the FSAL
+    evaluation left them; the shifted state's tension is Eq. 6 linearised about them,
+    gamma' = gamma - E_hat gamma0 (dm / m - dl / l): its error is second order in the
+    estimate, far below what the estimate measures, and it costs no logarithm."""
     sxy = 0.0
     dif = 0.0
     tr = 0.0
-    for s in range(len(m)):
-        g = mesh.seg_gamma0[s]
-        if prm.E_hat > 0.0:
-            g = g * (1.0 - prm.E_hat * np.log(m[s] / w.ln[s]))
-        c = g / w.ln[s]
-        sxy += c * w.dx[s] * w.dy[s]
-        dif += 0.5 * c * (w.dx[s] * w.dx[s] - w.dy[s] * w.dy[s])
-        tr += 0.5 * c * (w.dx[s] * w.dx[s] + w.dy[s] * w.dy[s])
-    return sxy, dif, tr
+    bxy = 0.0
+    bdif = 0.0
+    seg_a, seg_b, wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
+    surf = prm.E_hat > 0.0
+    for s in range(len(mlow)):
+        dx = w.dx[s]
+        dy = w.dy[s]
+        ln = w.ln[s]
+        g = w.gam[s]
+        c = g / ln
+        sxy += c * dx * dy
+        dif += 0.5 * c * (dx * dx - dy * dy)
+        tr += 0.5 * c * (dx * dx + dy * dy)
+        a = seg_a[s]
+        b = seg_b[s]
+        ex = shifted[b, 0] - shifted[a, 0] + wrap[s, 0] * box[0, 0] + wrap[s, 1] * box[1, 0]
+        ey = shifted[b, 1] - shifted[a, 1] + wrap[s, 0] * box[0, 1] + wrap[s, 1] * box[1, 1]
+        el = np.sqrt(ex * ex + ey * ey)
+        if surf:
+            m = m_new[s]
+            g = g - prm.E_hat * mesh.seg_gamma0[s] * ((mlow[s] - m) / m - (el - ln) / ln)
+        c = g / el
+        bxy += c * ex * ey
+        bdif += 0.5 * c * (ex * ex - ey * ey)
+    return sxy, dif, tr, bxy, bdif
 
 
 @njit(cache=True, fastmath=FAST)
@@ -920,8 +948,7 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
         mlow[q] = ym[q] - est
         if not (mlow[q] > 0.0):
             return np.inf
-    a_xy, a_d, a_tr = _film_stress(mesh, prm, yx, ym, box, w)
-    b_xy, b_d, b_tr = _film_stress(mesh, prm, w.g, mlow, box, w)
+    a_xy, a_d, a_tr, b_xy, b_d = _stress_pair(mesh, prm, box, w.g, ym, mlow, w)
     scale = abs(a_tr) + 1e-300
     stress_err = max(abs(a_xy - b_xy), abs(a_d - b_d)) / (accuracy * scale)
     w.which[0] = 1 if stress_err > pos_err else 0
