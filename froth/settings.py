@@ -130,6 +130,14 @@ _reg(
     "bounds alone, which leave films up to l_max straight)",
 )
 _reg(
+    "gas_implicit",
+    "bool",
+    True,
+    "rkc with pressure gas: the bubble pressures solved linearly implicitly once a step and "
+    "held over its stages, so the gas stiffness does not set the stages (off: the gas law at "
+    "every stage)",
+)
+_reg(
     "relax_tol",
     "float",
     1e-10,

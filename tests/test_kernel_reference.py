@@ -201,9 +201,18 @@ def test_explicit_step_matches_the_numpy_reference_in_every_mode(mode):
         assert np.max(np.abs(bubble_areas(ref) / ref.target_area - 1)) < 1e-12
 
 
+# the RKC modes: every MODES entry with the settings' defaults (gas pressures implicit), and
+# the gas law at every stage (gas_implicit off) once
+RKC_MODES = [(m, True) for m in MODES] + [(("gas", "pairwise", "steady"), False)]
+
+
+def _rkc_mode_id(m):
+    return _mode_id(m[0]) + ("" if m[1] else "-gas_stages")
+
+
 @pytest.mark.parametrize("h", [1e-4, 2e-3])
-@pytest.mark.parametrize("mode", MODES, ids=_mode_id)
-def test_rkc_step_matches_the_numpy_reference_in_every_mode(mode, h, monkeypatch):
+@pytest.mark.parametrize("rkc_mode", RKC_MODES, ids=_rkc_mode_id)
+def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeypatch):
     # one RKC step through the production path (protocols._Run with a set dt: run_rkc with
     # its exact-area multipliers, stages, box at the stage times, projection) against
     # reference.rkc_foam_step. Exact pressure: the kernel solves K p = -dA/dt by conjugate
@@ -211,8 +220,13 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(mode, h, monkeypatch
     # areas are within 1e-13; the reference solves the same systems densely (lstsq). The CG
     # residual moves the points by ~h |M J^T K^-1 r|, far below rounding here: measured
     # agreement 1.3e-15 in segment vectors and 1e-16 in masses, so 1e-12 holds in every mode.
+    # Gas implicit: the kernel solves (K + E) dp = -dA/dt by Jacobi-preconditioned CG to
+    # 1e-11 x the mean |rhs|, the reference densely; the residual moves the points by
+    # ~h |M J (K + E)^-1 r| < 1e-14 here.
+    mode, gas_implicit = rkc_mode
     pressure, exchange, shear = mode
     foam, s = _relaxed(pressure, exchange, "rkc")
+    s.gas_implicit = gas_implicit
     s.dt = h
     ref = foam.copy()
     kw, strain = _protocol(shear, foam.time)
@@ -223,10 +237,10 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(mode, h, monkeypatch
     assert stages >= 2
     args = (dynamics.gas_constants(ref, s), 1.0, s.mu_hat, 1.0, dynamics.d_m(ref, s))
 
-    def ref_step(strain=strain):
+    def ref_step(strain=strain, implicit=gas_implicit):
         return reference.rkc_foam_step(
             ref, h, stages, rkc.EPS_DAMP, *args, strain=strain, pressure=pressure,
-            exchange_mode=exchange,
+            exchange_mode=exchange, gas_implicit=implicit,
         )  # fmt: skip
 
     got = ref_step()
@@ -252,3 +266,5 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(mode, h, monkeypatch
         with monkeypatch.context() as m:
             m.setattr(reference, "exact_multipliers", lambda f, *a: np.zeros(f.n_bubbles))
             assert far(ref_step())
+    if pressure == "gas":  # the other reading of the gas pressures
+        assert far(ref_step(implicit=not gas_implicit))

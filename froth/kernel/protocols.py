@@ -89,7 +89,13 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     limits = stability_limits(foam, settings)
     name, value = limits.binding()
     if settings.integrator == "rkc":
-        # stable at any step: the stages follow the stiffness, the accuracy picks the step
+        # stable at any step: the stages follow the stiffness, the accuracy picks the step;
+        # gas pressures solved implicitly (gas_implicit) leave the gas stiffness out
+        if settings.pressure == "gas" and settings.gas_implicit:
+            name, value = min(
+                (kv for kv in limits.items() if not kv[0].startswith("gas")),
+                key=lambda kv: kv[1],
+            )
         if settings.dt == "auto":
             return min(settings.dt_max, settings.safety * value), (
                 f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}; the "
@@ -172,6 +178,8 @@ class _Run:
         self.pressure_mode = 0
         if foam.n_bubbles:
             self.pressure_mode = 1 if settings.pressure == "gas" else 2
+        if self.pressure_mode == 1 and settings.integrator == "rkc" and settings.gas_implicit:
+            self.pressure_mode = rkc.PRESSURE_GAS_IMPLICIT
         self.gas_c = gas_constants(foam, settings)
         # outside an open foam: the ambient pressure at which a bubble at its target area and
         # with straight films is at rest (P_b = C_w / A_av)

@@ -189,6 +189,23 @@ def exact_multipliers(
     return solve_k(foam, lam, vertex_pressure, -(J @ v0.ravel()))[0]
 
 
+def gas_implicit_pressures(
+    foam: Foam, gas_c, E_hat: float, mu: float, lam: float, vertex_pressure: bool, h: float,
+    p_out=0.0,
+) -> np.ndarray:
+    """The pressures the RKC kernel holds over a first step of size h under ``gas_implicit``
+    (rkc._gas_pressures): p* = p0 + dp, (K + E) dp = -dA/dt(p0), p0 = c / A the gas law of
+    the start, E = diag(A / (h p0)), K = J M J^T, dA/dt = J v(p0) (dense solve)."""
+    A = bubble_areas(foam)
+    p0 = gas_c / A
+    v0, _ = velocities(foam, None, E_hat, mu, lam, vertex_pressure, p0, p_out)
+    J = area_gradient(foam)
+    M = mobility(foam, lam, vertex_pressure)
+    K = (J * M) @ J.T
+    dp = np.linalg.solve(K + np.diag(A / (h * p0)), -(J @ v0.ravel()))
+    return p0 + dp
+
+
 # ----------------------------------------------------------------------------- strain
 def steady(rate: float, t0: float = 0.0):
     """The strain protocol eps(t) = rate (t - t0): t -> (eps, d eps / dt)."""
@@ -342,15 +359,19 @@ def rkc_foam_step(
     pressure: str = "gas",
     exchange_mode: str = "pairwise",
     p_out=None,
+    gas_implicit: bool = False,
 ) -> Foam:
     """One RKC step of the whole model from foam (a new Foam at foam.time + h). With pressure
     exact: the multipliers of the start state (``exact_multipliers``) held over the stages,
-    then the completed step projected onto the areas (``project_areas``)."""
+    then the completed step projected onto the areas (``project_areas``). With pressure gas
+    and ``gas_implicit``: the pressures of ``gas_implicit_pressures`` held over the stages."""
     if p_out is None:  # the ambient C_w / A_av outside an open foam
         p_out = gas_c.sum() / foam.target_area.sum() if gas_c is not None else 0.0
     pressures = None
     if pressure == "exact" and foam.n_bubbles:
         pressures = exact_multipliers(foam, E_hat, mu, lam, vertex_pressure, p_out)
+    if pressure == "gas" and gas_implicit and foam.n_bubbles:
+        pressures = gas_implicit_pressures(foam, gas_c, E_hat, mu, lam, vertex_pressure, h, p_out)
     shear = strain if strain is not None else steady(0.0)
     rhs = rhs_of(
         foam, gas_c, E_hat, mu, lam, D_m, vertex_pressure, strain=shear,

@@ -48,8 +48,9 @@ from froth.kernel.step import (
 )
 from froth.kernel.topology import _remesh
 
-# pressure modes
-PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT = 0, 1, 2
+# pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
+# implicitly once a step (``_gas_pressures``) and held over its stages
+PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT, PRESSURE_GAS_IMPLICIT = 0, 1, 2, 3
 # strain protocols
 SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
 
@@ -83,6 +84,9 @@ STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the dam
 # stage count holds them beyond h max c = 2.27 (the damped Chebyshev polynomials of every s,
 # unequal masses sampled: docs/physics.md). The step is capped at this x 1 / max c.
 CYCLIC_HC = 2.0
+GAS_CG_TOL = 1e-11
+
+GAS_CG_MAXIT = 500
 
 
 @njit(cache=True)
@@ -230,12 +234,17 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
 
 
 Work = namedtuple(
-    "Work", "dx dy ln gam areas pres fx fy cx cy hsum tg px py mob gsum gcnt err mult g mlow which"
+    "Work",
+    "dx dy ln gam areas pres fx fy cx cy hsum tg px py mob gsum gcnt err mult g mlow which "
+    "fb pold shift dx0 dy0 mob0 ra dp_last kdiag inv_diag slot_b slot_g k_id k_val k_cnt eg a_end",
 )
 
 
 @njit(cache=True)
-def _work(P, S, nb):
+def _work(P, S, nb, k_width=1, degree=3):
+    """Work arrays for P points, S segments, nb bubbles; K's rows ``k_width`` wide (1 + the
+    most films a bubble has: a bubble's row holds itself and the bubbles across its films) and
+    ``degree`` slots a point (the most segments at a point: the bubbles it borders)."""
     return Work(
         np.empty(S),
         np.empty(S),
@@ -259,15 +268,42 @@ def _work(P, S, nb):
         np.empty((P, 2)),
         np.empty(S),
         np.zeros(1, np.int64),
+        np.empty((P, 2)),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.empty(S),
+        np.empty(S),
+        np.empty(P),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.empty((P, degree), np.int64),
+        np.empty((P, degree, 2)),
+        np.empty((nb, k_width), np.int64),
+        np.empty((nb, k_width)),
+        np.zeros(nb, np.int64),
+        np.zeros((P, 2)),
+        np.zeros(nb),
     )
 
 
 @njit(cache=True)
-def _arrays(P, S, nb, pressure_out):
+def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
     """The work arrays and the stage vectors (F0, Fj, Y_j-1, Y_j-2, Y_j as positions (P, 2)
     and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
     warm-started from ``pressure_out``."""
-    w = _work(P, S, nb)
+    films = 1
+    for b in range(nb):
+        films = max(films, bubble_start[b + 1] - bubble_start[b])
+    ends = np.zeros(P, np.int64)
+    for s in range(S):
+        ends[seg_a[s]] += 1
+        ends[seg_b[s]] += 1
+    degree = max(3, ends.max()) if P > 0 else 3
+    # a bubble's row: itself, the bubbles across its films, and at a vertex of more than three
+    # films those it meets only there
+    w = _work(P, S, nb, 1 + films * (degree - 2), degree)
     for b in range(nb):
         w.pres[b] = pressure_out[b]
     return (
@@ -483,7 +519,9 @@ def run_rkc(
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
-    w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(P, S, nb, pressure_out)
+    w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(
+        P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b
+    )
     box = np.empty((2, 2))
     box_ref = periods.copy()
     strain_ref = strain_at(prm, time)  # the box is a function of the protocol's strain
@@ -502,6 +540,7 @@ def run_rkc(
     n_merge = 0
     remeshes = 0
     need_projection = True
+    implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     status = DONE
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
@@ -521,7 +560,7 @@ def run_rkc(
                 P = len(pos)
                 S = len(mass)
                 w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(
-                    P, S, nb, pressure_out
+                    P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b
                 )
                 have_f0 = False
                 need_projection = True
@@ -533,6 +572,21 @@ def run_rkc(
         if not have_f0:
             if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
+            if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
+                _areas_from_d(
+                    w.dx,
+                    w.dy,
+                    pos,
+                    mesh.seg_a,
+                    mesh.seg_b,
+                    mesh.film_start,
+                    mesh.bubble_start,
+                    mesh.bubble_film,
+                    mesh.bubble_sign,
+                    w.areas,
+                )
+                for b in range(nb):
+                    w.pres[b] = mesh.gas_c[b] / w.areas[b]
             vmax = _rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True
@@ -598,6 +652,8 @@ def run_rkc(
             stats[2] += 1
         if h_cyc < h_geo:
             h_geo = h_cyc
+        if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
+            _gas_start(mesh, prm, time, pos, w, f0x)
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
@@ -606,6 +662,10 @@ def run_rkc(
             if s > MAX_STAGES:
                 s = MAX_STAGES
                 hh = min(hh, ((s - 1) ** 2 - 1.0) / (STAGE_COEF * rho))
+            if implicit_gas:
+                _gas_pressures(
+                    mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, GAS_CG_TOL
+                )
             ok = _rkc_step(
                 mesh,
                 prm,
@@ -635,6 +695,8 @@ def run_rkc(
                 _box_at(prm, box_ref, strain_ref, time + hh, box)
                 _rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
                 evals += 1
+                if implicit_gas:
+                    _gas_error(mesh, hh, yjx, w)
                 err = _error(
                     mesh,
                     prm,
@@ -705,6 +767,9 @@ def run_rkc(
                 pressure_out[b] = w.pres[b]
             _project(mesh, prm, pos, box, torus, w)
             have_f0 = False  # the projection moved the points
+        if implicit_gas:
+            for b in range(nb):
+                w.dp_last[b] = w.mult[b]
         steps += 1
         remeshes = 0
         last_s = s
@@ -816,6 +881,242 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
 
 
 @njit(cache=True, fastmath=FAST)
+def _gas_start(mesh, prm, t, pos, w, f0x):
+    """What every attempt of a step's ``_gas_pressures`` starts from, kept while the stages
+    overwrite the work arrays: F0 and the pressures it was evaluated at (w.fb, w.pold), the
+    segments and mobilities of the step's start (w.dx0, w.dy0, w.mob0) and the bubbles' area
+    rates at F0 (w.ra, the affine part left out: it keeps every area)."""
+    P = len(pos)
+    nb = len(mesh.bubble_start) - 1
+    erate = strain_rate_at(prm, t)
+    for p in range(P):
+        w.fb[p, 0] = f0x[p, 0]
+        w.fb[p, 1] = f0x[p, 1]
+        w.mob0[p] = w.mob[p]
+    for b in range(nb):
+        w.pold[b] = w.pres[b]
+        w.ra[b] = 0.0
+    for s in range(len(mesh.seg_a)):
+        w.dx0[s] = w.dx[s]
+        w.dy0[s] = w.dy[s]
+        a = mesh.seg_a[s]
+        b = mesh.seg_b[s]
+        vx = f0x[a, 0] - erate * pos[a, 1] + f0x[b, 0] - erate * pos[b, 1]
+        vy = f0x[a, 1] + f0x[b, 1]
+        val = 0.5 * (w.dy[s] * vx - w.dx[s] * vy)  # the left bubble's dA/dt from this segment
+        if mesh.seg_left[s] >= 0:
+            w.ra[mesh.seg_left[s]] += val
+        if mesh.seg_right[s] >= 0:
+            w.ra[mesh.seg_right[s]] -= val
+    _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
+
+
+@njit(cache=True, fastmath=FAST)
+def _k_assemble(mesh, dx, dy, mob, w):
+    """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
+    matrix-free) as rows of at most K_WIDTH entries: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p.
+    dA_b/dx_p is half the perpendicular of the segments at p on b's boundary (+ on a segment's
+    left, - on its right, as in _apply_k), gathered per point in slots (a point borders two
+    bubbles, a vertex three, or as many as its segments). The rows are wide enough by construction (_work).
+    Assembled once a step, a product costs ~7 nb instead of two passes over the segments."""
+    P = len(mob)
+    nb = len(w.k_cnt)
+    slot_b, slot_g = w.slot_b, w.slot_g
+    D = slot_b.shape[1]
+    for p in range(P):
+        for k in range(D):
+            slot_b[p, k] = -1
+            slot_g[p, k, 0] = 0.0
+            slot_g[p, k, 1] = 0.0
+    for s in range(len(mesh.seg_a)):
+        vx = 0.5 * dy[s]
+        vy = -0.5 * dx[s]
+        for side in range(2):
+            bub = mesh.seg_left[s] if side == 0 else mesh.seg_right[s]
+            if bub < 0:
+                continue
+            sg = 1.0 if side == 0 else -1.0
+            for end in range(2):
+                q = mesh.seg_a[s] if end == 0 else mesh.seg_b[s]
+                for k in range(D):
+                    if slot_b[q, k] == bub or slot_b[q, k] == -1:
+                        slot_b[q, k] = bub
+                        slot_g[q, k, 0] += sg * vx
+                        slot_g[q, k, 1] += sg * vy
+                        break
+    for b in range(nb):
+        w.k_cnt[b] = 0
+    for p in range(P):
+        m = mob[p]
+        if m == 0.0:
+            continue
+        for i in range(D):
+            bi = slot_b[p, i]
+            if bi < 0:
+                continue
+            for j in range(D):
+                bj = slot_b[p, j]
+                if bj < 0:
+                    continue
+                v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
+                n = w.k_cnt[bi]
+                k = 0
+                while k < n and w.k_id[bi, k] != bj:
+                    k += 1
+                if k == n:
+                    w.k_id[bi, n] = bj
+                    w.k_val[bi, n] = 0.0
+                    w.k_cnt[bi] = n + 1
+                w.k_val[bi, k] += v
+    for b in range(nb):
+        w.kdiag[b] = 0.0
+        for k in range(w.k_cnt[b]):
+            if w.k_id[b, k] == b:
+                w.kdiag[b] = w.k_val[b, k]
+
+
+@njit(cache=True, fastmath=FAST)
+def _k_times(k_id, k_val, k_cnt, shift, x, out):
+    for b in range(len(x)):
+        acc = shift[b] * x[b]
+        for k in range(k_cnt[b]):
+            acc += k_val[b, k] * x[k_id[b, k]]
+        out[b] = acc
+
+
+@njit(cache=True, fastmath=FAST)
+def _pcg(k_id, k_val, k_cnt, shift, inv_diag, rhs, x, tol, maxit):
+    """Solve (K + diag(shift)) x = rhs, K assembled by ``_k_assemble``, by Jacobi-
+    preconditioned conjugate gradients from the warm start x (updated in place), to an RMS
+    residual of tol x the mean |rhs|. (step._cg is the matrix-free CG of the exact-area
+    solves; this one is for the small assembled system of the gas pressures.)"""
+    nb = len(rhs)
+    r = np.empty(nb)
+    z = np.empty(nb)
+    p = np.empty(nb)
+    kp = np.empty(nb)
+    _k_times(k_id, k_val, k_cnt, shift, x, kp)
+    scale = 0.0
+    rr = 0.0
+    rz = 0.0
+    for b in range(nb):
+        r[b] = rhs[b] - kp[b]
+        z[b] = inv_diag[b] * r[b]
+        p[b] = z[b]
+        scale += abs(rhs[b])
+        rr += r[b] * r[b]
+        rz += r[b] * z[b]
+    target = (tol * (scale / nb + 1e-300)) ** 2 * nb
+    it = 0
+    while rr > target and it < maxit:
+        _k_times(k_id, k_val, k_cnt, shift, p, kp)
+        pkp = 0.0
+        for b in range(nb):
+            pkp += p[b] * kp[b]
+        if pkp <= 0.0:
+            break
+        alpha = rz / pkp
+        rr = 0.0
+        rz_new = 0.0
+        for b in range(nb):
+            x[b] += alpha * p[b]
+            r[b] -= alpha * kp[b]
+            z[b] = inv_diag[b] * r[b]
+            rr += r[b] * r[b]
+            rz_new += r[b] * z[b]
+        beta = rz_new / rz
+        rz = rz_new
+        for b in range(nb):
+            p[b] = z[b] + beta * p[b]
+        it += 1
+    return it
+
+
+@njit(cache=True, fastmath=FAST)
+def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
+    """The gas pressures of a step of size h, linearly implicit, held over its stages.
+
+    The gas law p_b = c_b / A_b makes the area modes stiff (their rate grows with C_w): taken
+    explicitly they would set RKC's stage count. Here the step's pressures p* are those of the
+    areas at its end, linearised: p* = p0 - (p0 / A) h dA/dt(p*), with dA/dt linear in the
+    pressures, dA/dt(p) = dA/dt(p_old) + K (p - p_old), K = J^T M J (the area response that
+    ``pressure exact`` solves with). So (K + E) dp = E (p0 - p_old) - dA/dt(p_old), E =
+    diag(A / (h p0)), p* = p_old + dp: backward Euler for the area modes (stable at any h, and
+    areas off their gas-law value are pulled back), the pressure part of the velocity moved by
+    M J dp. As h -> 0 this is the explicit gas law, as C_w -> oo the exact area constraint.
+
+    In: what ``_gas_start`` kept, w.areas (the areas at the step's start). Out: w.pres = p*,
+    f0x = F0 at p*."""
+    nb = len(mesh.bubble_start) - 1
+    rhs = w.err
+    dp = w.mult
+    for b in range(nb):
+        p0 = mesh.gas_c[b] / w.areas[b]
+        w.shift[b] = w.areas[b] / (h * p0)
+        w.inv_diag[b] = 1.0 / (w.kdiag[b] + w.shift[b])
+        rhs[b] = w.shift[b] * (p0 - w.pold[b]) - w.ra[b]
+        dp[b] = guess * w.dp_last[b]
+    _pcg(w.k_id, w.k_val, w.k_cnt, w.shift, w.inv_diag, rhs, dp, tol, GAS_CG_MAXIT)
+    for b in range(nb):
+        w.pres[b] = w.pold[b] + dp[b]
+    # F0 at p*: the pressure force is linear in the pressures, M J dp added
+    _push(mesh, dp, w.dx0, w.dy0, 1.0, w.mob0, w.g)
+    for p in range(len(f0x)):
+        f0x[p, 0] = w.fb[p, 0] + w.g[p, 0]
+        f0x[p, 1] = w.fb[p, 1] + w.g[p, 1]
+
+
+@njit(cache=True, fastmath=FAST)
+def _push(mesh, dp, dx, dy, scale, mob, out):
+    """out = scale mob M J dp per point: how the pressure changes dp move the points (the
+    pressure force of ``_scatter``, c = (p_left - p_right) / 2 along each segment's normal,
+    times the point's mobility)."""
+    for p in range(len(out)):
+        out[p, 0] = 0.0
+        out[p, 1] = 0.0
+    for s in range(len(mesh.seg_a)):
+        pl = dp[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else 0.0
+        pr = dp[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else 0.0
+        c = 0.5 * (pl - pr)
+        out[mesh.seg_a[s], 0] += c * dy[s]
+        out[mesh.seg_a[s], 1] -= c * dx[s]
+        out[mesh.seg_b[s], 0] += c * dy[s]
+        out[mesh.seg_b[s], 1] -= c * dx[s]
+    for p in range(len(out)):
+        out[p, 0] *= scale * mob[p]
+        out[p, 1] *= scale * mob[p]
+
+
+@njit(cache=True, fastmath=FAST)
+def _gas_error(mesh, h, y, w):
+    """The error of holding the gas pressures at p* over a step, into w.eg (per point): the
+    pressures of the gas law move from p0 = c / A(t) to p1 = c / A(t + h) over it, and p*
+    (about p1 when the area modes are fast) stands for their mean, (p0 + p1) / 2, so the
+    points move by h M J (p* - (p0 + p1) / 2) more than they should: first order in h, what
+    the embedded estimate of the stages, which see p* as constant, cannot see. y: the step's
+    end, whose segments are in w.dx, w.dy (the evaluation there)."""
+    nb = len(mesh.bubble_start) - 1
+    _areas_from_d(
+        w.dx,
+        w.dy,
+        y,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.film_start,
+        mesh.bubble_start,
+        mesh.bubble_film,
+        mesh.bubble_sign,
+        w.a_end,
+    )
+    d = w.a_end  # (reused for the pressure error)
+    for b in range(nb):
+        p0 = mesh.gas_c[b] / w.areas[b]
+        p1 = mesh.gas_c[b] / w.a_end[b]
+        d[b] = w.pres[b] - 0.5 * (p0 + p1)
+    _push(mesh, d, w.dx0, w.dy0, h, w.mob0, w.eg)
+
+
+@njit(cache=True, fastmath=FAST)
 def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
     """The step in which the fastest-shrinking segment would lose half its length, or a film
     that may T1 would pass below (1 - T1_LOCATE) l_min, at the current rates (the affine part of
@@ -914,7 +1215,9 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
       moves (a pinned film's curve shortening: within 0.3% of pi^2 at the default). RMS, not
       max: the stiff modes a merge or a T1 excites are local, and the estimate of a damped stiff
       mode is ~0.4 h rho times its amplitude, so one such point must not set the step.
-    Masses enter through the tensions of the stress estimate."""
+    Masses enter through the tensions of the stress estimate. With the gas pressures held over
+    the step (``_gas_pressures``) the estimate adds w.eg, what holding them moved the points
+    (``_gas_error``; zero otherwise)."""
     P = len(pos)
     S = len(mass)
     e2 = 0.0
@@ -923,7 +1226,7 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
         pe[p] = 0.0
         for k in range(2):
             est = 0.8 * (pos[p, k] - yx[p, k]) + 0.4 * h * (f0x[p, k] + f1x[p, k])
-            w.g[p, k] = yx[p, k] - est
+            w.g[p, k] = yx[p, k] - est - w.eg[p, k]
             pe[p] += est * est
         e2 += pe[p]
     # robust RMS: the few points of a stiff transient (just after a T1 or a merge: a damped
