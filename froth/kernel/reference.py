@@ -190,7 +190,13 @@ def exact_multipliers(
 
 
 def gas_implicit_pressures(
-    foam: Foam, gas_c, E_hat: float, mu: float, lam: float, vertex_pressure: bool, h: float,
+    foam: Foam,
+    gas_c,
+    E_hat: float,
+    mu: float,
+    lam: float,
+    vertex_pressure: bool,
+    h: float,
     p_out=0.0,
 ) -> np.ndarray:
     """The pressures the RKC kernel holds over a first step of size h under ``gas_implicit``
