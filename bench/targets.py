@@ -11,7 +11,8 @@ Targets (wall time, numba compilation excluded by a warm-up; this 2-core machine
               each to a force residual of relax_tol = 1e-10 (<= 10 s)
   relax30     a 30-bubble foam relaxed to a force residual of 1e-10
   slow        G at rates 0.01 and 0.03 (strain 0.35) against the quasi-static G of the same foam
-With --explicit the rate runs are repeated with `set integrator explicit` for the ratio.
+With --explicit the rate runs are repeated with `set integrator explicit` for the ratio, with
+--gas-stages with `set gas_implicit off` (RKC with the gas law at every stage).
 """
 
 from __future__ import annotations
@@ -54,6 +55,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--only", default=None)
     ap.add_argument("--explicit", action="store_true", help="also the explicit integrator")
+    ap.add_argument("--gas-stages", action="store_true", help="also rkc with gas_implicit off")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     want = args.only.split(",") if args.only else None
@@ -67,21 +69,34 @@ def main(argv=None) -> int:
     s = _session()  # warm-up: compile the kernels
     s.voronoi(16, seed=1, area=0.09)
     s.run("shear 0.01 rate 1\noscillate 0.01 1 cycles 0.1\nrelax until 1e-6\nshear 0.001")
-    integrators = ["rkc", "explicit"] if args.explicit else ["rkc"]
-    for integ in integrators:
+    integrators = [("rkc", True)]
+    if args.gas_stages:
+        integrators.append(("rkc", False))
+    if args.explicit:
+        integrators.append(("explicit", True))
+    for integ, gas_implicit in integrators:
+        label = integ if gas_implicit else "rkc gas_implicit off"
         if on("s31_rate1"):
-            wall, out, sess = timed_run("s31", args.seed, "shear 5 rate 1", integrator=integ)
-            emit({"target": "s31_rate1", "integrator": integ, "wall_s": wall,
-                  "steps": out["steps"], **shear_stats(sess)})  # fmt: skip
+            wall, out, sess = timed_run(
+                "s31", args.seed, "shear 5 rate 1", integrator=integ, gas_implicit=gas_implicit
+            )
+            emit({"target": "s31_rate1", "integrator": label, "wall_s": wall,
+                  "steps": out["steps"], "evaluations": out.get("evaluations"), **shear_stats(sess)})  # fmt: skip
         if on("s31_rate01"):
-            wall, out, sess = timed_run("s31", args.seed, "shear 5 rate 0.1", integrator=integ)
-            emit({"target": "s31_rate01", "integrator": integ, "wall_s": wall,
-                  "steps": out["steps"], **shear_stats(sess)})  # fmt: skip
+            wall, out, sess = timed_run(
+                "s31", args.seed, "shear 5 rate 0.1", integrator=integ, gas_implicit=gas_implicit
+            )
+            emit({"target": "s31_rate01", "integrator": label, "wall_s": wall,
+                  "steps": out["steps"], "evaluations": out.get("evaluations"), **shear_stats(sess)})  # fmt: skip
         if on("s4_omega01"):
             wall, out, sess = timed_run(
-                "s4", args.seed, "oscillate 1 0.1 cycles 2\nmoduli", integrator=integ
+                "s4",
+                args.seed,
+                "oscillate 1 0.1 cycles 2\nmoduli",
+                integrator=integ,
+                gas_implicit=gas_implicit,
             )
-            emit({"target": "s4_omega01", "integrator": integ, "wall_s": wall,
+            emit({"target": "s4_omega01", "integrator": label, "wall_s": wall,
                   "G1": out["G1"], "G2": out["G2"]})  # fmt: skip
     if on("qs"):
         s = _session()

@@ -322,6 +322,7 @@ class _Run:
             )
         self.dt_min = min(getattr(self, "dt_min", dt), dt)
         self._progress_open(int(math.ceil(duration / dt - 1e-9)))
+        prm = self._params(shear_mode, rate, amp, omega, t0, strain0)
         try:
             while True:
                 remaining = t_end - foam.time
@@ -348,43 +349,13 @@ class _Run:
                 pos = foam.pos
                 periods = self.periods.copy()
                 steps, status, nrows, t_new, strain_new, vmax, worst = step.run_chunk(
+                    self._mesh(),
+                    prm,
                     pos,
-                    foam.seg_a,
-                    foam.seg_b,
-                    foam.seg_wrap,
                     mass,
-                    self.seg_gamma0,
-                    self.seg_left,
-                    self.seg_right,
-                    self.seg_single,
-                    foam.is_vertex,
-                    foam.fixed,
                     periods,
-                    foam.film_start,
-                    foam.bubble_start,
-                    foam.bubble_film,
-                    foam.bubble_sign,
-                    self.gas_c,
-                    float(self.p_out),
-                    foam.target_area,
                     self.pressure,
-                    float(s.E_hat),
-                    float(s.mu_hat * s.get("lambda")),
-                    float(s.get("lambda")),
-                    float(self.dm),
-                    self.ring,
                     float(step_dt),
-                    float(s.l_min),
-                    float(s.l_max),
-                    float(self.l_curve),
-                    bool(s.vertex_pressure),
-                    self.pressure_mode,
-                    shear_mode,
-                    float(rate),
-                    float(amp),
-                    float(omega),
-                    float(t0),
-                    float(strain0),
                     float(foam.time),
                     float(foam.strain),
                     n,
@@ -393,8 +364,6 @@ class _Run:
                     self.steps,
                     rows,
                     float(len(foam.t1_log)),
-                    float(self.a_av),
-                    float(self.box_area),
                 )
                 if foam.periods is not None:
                     foam.periods = periods
@@ -428,31 +397,11 @@ class _Run:
         foam, s = self.foam, self.s
         record = self.recorder is not None
         t_end = foam.time + duration
-        lam = float(s.get("lambda"))
         # the protocol's strain is strain0 + (rate (t - t0) or amp sin(omega (t - t0)))
         t_ref, strain_ref = (t0, strain0) if shear_mode == 2 else (foam.time, 0.0)
         if resume is not None:  # a checkpoint's loop state (froth.interp.checkpoint)
             t_end, t_ref, strain_ref = resume["t_end"], resume["t_ref"], resume["strain_ref"]
-        prm = rkc.Params(
-            float(s.E_hat),
-            float(s.mu_hat * lam),
-            lam,
-            float(self.dm),
-            float(self.p_out),
-            float(s.l_min),
-            float(s.l_max),
-            float(self.l_curve),
-            bool(s.vertex_pressure),
-            self.pressure_mode,
-            shear_mode,
-            float(rate),
-            float(amp),
-            float(omega),
-            float(t_ref),
-            float(strain_ref),
-            float(self.a_av),
-            float(self.box_area),
-        )
+        prm = self._params(shear_mode, rate, amp, omega, t_ref, strain_ref)
         fixed_dt = s.dt != "auto"
         if not hasattr(self, "rkc_stats"):
             self.rkc_stats = np.zeros(7, np.int64)
@@ -492,24 +441,7 @@ class _Run:
                     }
                 )
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
-                mesh = rkc.Mesh(
-                    foam.seg_a,
-                    foam.seg_b,
-                    foam.seg_wrap,
-                    self.seg_gamma0,
-                    self.seg_left,
-                    self.seg_right,
-                    self.seg_single,
-                    foam.is_vertex,
-                    foam.fixed,
-                    foam.film_start,
-                    foam.bubble_start,
-                    foam.bubble_film,
-                    foam.bubble_sign,
-                    self.gas_c,
-                    foam.target_area,
-                    self.ring,
-                )
+                mesh = self._mesh()
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
                 periods = self.periods.copy()
                 t_start_chunk = foam.time
@@ -577,6 +509,54 @@ class _Run:
             self._progress_close()
         self._end_run()
         return settled
+
+    def _mesh(self) -> step.Mesh:
+        """The kernels' view of the mesh as it is now (rebuilt after each topology change)."""
+        foam = self.foam
+        return step.Mesh(
+            foam.seg_a,
+            foam.seg_b,
+            foam.seg_wrap,
+            self.seg_gamma0,
+            self.seg_left,
+            self.seg_right,
+            self.seg_single,
+            foam.is_vertex,
+            foam.fixed,
+            foam.film_start,
+            foam.bubble_start,
+            foam.bubble_film,
+            foam.bubble_sign,
+            self.gas_c,
+            foam.target_area,
+            self.ring,
+        )
+
+    def _params(self, shear_mode, rate, amp, omega, t0, strain0) -> step.Params:
+        """The kernels' physics and protocol (strain0 + rate (t - t0) or + amp sin(omega (t -
+        t0)); the explicit loop passes the oscillation's origin, RKC its chunk's reference)."""
+        s = self.s
+        lam = float(s.get("lambda"))
+        return step.Params(
+            float(s.E_hat),
+            float(s.mu_hat * lam),
+            lam,
+            float(self.dm),
+            float(self.p_out),
+            float(s.l_min),
+            float(s.l_max),
+            float(self.l_curve),
+            bool(s.vertex_pressure),
+            self.pressure_mode,
+            shear_mode,
+            float(rate),
+            float(amp),
+            float(omega),
+            float(t0),
+            float(strain0),
+            float(self.a_av),
+            float(self.box_area),
+        )
 
     def snapshot(self) -> dict:
         """The run's whole state at the chunk boundary the checkpoint hook is called at:

@@ -20,8 +20,9 @@ step onto the area constraints (checked against a dense numpy solve of the same 
 tests/test_kernel_reference.py).
 
 Layout of the arguments: ``Mesh`` (connectivity and per-segment constants, rebuilt after each
-topology change) and ``Params`` (the physics and the protocol), two named tuples built once
-per chunk; see ``froth.mesh.foam`` for the arrays.
+topology change) and ``Params`` (the physics and the protocol), the two named tuples of
+``froth.kernel.step`` that the explicit ``run_chunk`` takes too, built once per chunk; see
+``froth.mesh.foam`` for the arrays.
 """
 
 from __future__ import annotations
@@ -38,6 +39,8 @@ from froth.kernel.step import (
     ROW_WIDTH,
     SETTLED,
     TOPOLOGY,
+    Mesh,
+    Params,
     _areas_from_d,
     _cg,
     _mobility,
@@ -54,16 +57,6 @@ PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT, PRESSURE_GAS_IMPLICIT = 0, 1, 2, 3
 # strain protocols
 SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
 
-Mesh = namedtuple(
-    "Mesh",
-    "seg_a seg_b seg_wrap seg_gamma0 seg_left seg_right seg_single is_vertex fixed "
-    "film_start bubble_start bubble_film bubble_sign gas_c target_area ring",
-)
-Params = namedtuple(
-    "Params",
-    "E_hat mu lam D_m p_out l_min l_max l_curve vertex_pressure pressure_mode "
-    "shear_mode rate amp omega t0 strain0 a_av box_area",
-)
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
 
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long

@@ -6,6 +6,8 @@ compiled once and reused; the Python layer (``froth.kernel.protocols``) owns the
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
@@ -50,6 +52,19 @@ def _areas_from_d(
 
 
 # ----------------------------------------------------------------------------- the step
+# the two named structures both integrators take (built once per kernel call): the mesh's
+# connectivity and per-segment constants (rebuilt after each topology change; froth.mesh.foam
+# for the arrays), and the physics with the strain protocol
+Mesh = namedtuple(
+    "Mesh",
+    "seg_a seg_b seg_wrap seg_gamma0 seg_left seg_right seg_single is_vertex fixed "
+    "film_start bubble_start bubble_film bubble_sign gas_c target_area ring",
+)
+Params = namedtuple(
+    "Params",
+    "E_hat mu lam D_m p_out l_min l_max l_curve vertex_pressure pressure_mode "
+    "shear_mode rate amp omega t0 strain0 a_av box_area",
+)
 # status codes returned by run_chunk
 DONE = 0  # all requested steps taken
 TOPOLOGY = 1  # a segment left [l_min, l_max] or a one-segment film is shorter than l_min
@@ -204,43 +219,13 @@ def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
 
 @njit(cache=True, fastmath=FAST)
 def run_chunk(
+    mesh,
+    prm,
     pos,
-    seg_a,
-    seg_b,
-    seg_wrap,
     seg_mass,
-    seg_gamma0,
-    seg_left,
-    seg_right,
-    seg_single,
-    is_vertex,
-    fixed,
     periods,
-    film_start,
-    bubble_start,
-    bubble_film,
-    bubble_sign,
-    gas_c,
-    p_out,
-    target_area,
     pressure_out,
-    E_hat,
-    mu,
-    lam,
-    D_m,
-    ring,
     dt,
-    l_min,
-    l_max,
-    l_curve,
-    vertex_pressure,
-    pressure_mode,
-    shear_mode,
-    rate,
-    amp,
-    omega,
-    t0,
-    strain0,
     time,
     strain,
     nsteps,
@@ -249,21 +234,36 @@ def run_chunk(
     step_offset,
     rows,
     t1_count,
-    a_av,
-    box_area,
 ):
     """Advance the foam by up to ``nsteps`` forward-Euler steps of the viscous froth with
     surfactant (Eqs. 1, 3, 4, 5, 6 of Zaccagnino & Cox 2020). Mutates pos, seg_mass, periods,
     pressure_out in place.
 
-    l_curve: a one-segment film longer than this is handed back to be split (inf: never).
-    pressure_mode: 0 none, 1 ideal gas P_b = gas_c[b] / A_b, 2 exact areas (projection).
-    p_out: the gas pressure outside an open foam (bubble index -1), the ambient C_w / A_av.
-    ring: (V, 3) end segments of each three-film vertex counter-clockwise for the cyclic reading
-    of Eq. 5, or shape (0, 3) for the pairwise reading.
-    shear_mode: 0 none; 1 simple shear at ``rate``; 2 oscillation strain0 + amp sin(omega (t - t0)).
+    mesh: ``Mesh`` (connectivity and per-segment constants); prm: ``Params`` (the physics and
+    the protocol; its t0, strain0 the oscillation's origin). Of Params: l_curve, a one-segment
+    film longer than this is handed back to be split (inf: never); pressure_mode 0 none, 1 ideal
+    gas P_b = gas_c[b] / A_b, 2 exact areas (projection); p_out, the gas pressure outside an
+    open foam (bubble index -1), the ambient C_w / A_av; shear_mode 0 none, 1 simple shear at
+    ``rate``, 2 oscillation strain0 + amp sin(omega (t - t0)). Of Mesh: ring, (V, 3) end
+    segments of each three-film vertex counter-clockwise for the cyclic reading of Eq. 5, or
+    shape (0, 3) for the pairwise reading.
     Returns (steps_taken, status, rows_written, time, strain, vmax, worst_area_err).
     """
+    seg_a, seg_b, seg_wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
+    seg_gamma0, seg_left, seg_right = mesh.seg_gamma0, mesh.seg_left, mesh.seg_right
+    seg_single, is_vertex, fixed = mesh.seg_single, mesh.is_vertex, mesh.fixed
+    film_start, bubble_start = mesh.film_start, mesh.bubble_start
+    bubble_film, bubble_sign = mesh.bubble_film, mesh.bubble_sign
+    gas_c, target_area, ring = mesh.gas_c, mesh.target_area, mesh.ring
+    E_hat, mu, lam, D_m, p_out = prm.E_hat, prm.mu, prm.lam, prm.D_m, prm.p_out
+    l_min, l_max, l_curve = prm.l_min, prm.l_max, prm.l_curve
+    vertex_pressure, pressure_mode, shear_mode = (
+        prm.vertex_pressure,
+        prm.pressure_mode,
+        prm.shear_mode,
+    )
+    rate, amp, omega, t0 = prm.rate, prm.amp, prm.omega, prm.t0  # (strain0: RKC only)
+    a_av, box_area = prm.a_av, prm.box_area
     P = len(pos)
     S = len(seg_a)
     nb = len(bubble_start) - 1
