@@ -77,7 +77,7 @@ STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the dam
 # stage count holds them beyond h max c = 2.27 (the damped Chebyshev polynomials of every s,
 # unequal masses sampled: docs/physics.md). The step is capped at this x 1 / max c.
 CYCLIC_HC = 2.0
-GAS_CG_TOL = 1e-11
+GAS_CG_TOL = 1e-9
 
 GAS_CG_MAXIT = 500
 
@@ -311,6 +311,23 @@ def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
         np.empty(S),
         np.empty((P, 2)),
         np.empty(S),
+    )
+
+
+@njit(cache=True, fastmath=FAST)
+def _mesh_areas(mesh, w, pos, out):
+    """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
+    _areas_from_d(
+        w.dx,
+        w.dy,
+        pos,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.film_start,
+        mesh.bubble_start,
+        mesh.bubble_film,
+        mesh.bubble_sign,
+        out,
     )
 
 
@@ -566,18 +583,7 @@ def run_rkc(
             if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
-                _areas_from_d(
-                    w.dx,
-                    w.dy,
-                    pos,
-                    mesh.seg_a,
-                    mesh.seg_b,
-                    mesh.film_start,
-                    mesh.bubble_start,
-                    mesh.bubble_film,
-                    mesh.bubble_sign,
-                    w.areas,
-                )
+                _mesh_areas(mesh, w, pos, w.areas)
                 for b in range(nb):
                     w.pres[b] = mesh.gas_c[b] / w.areas[b]
             vmax = _rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
@@ -587,18 +593,7 @@ def run_rkc(
             vmax = _speed(mesh, f0x, pos, prm, time)
         # area error and the record row (state at the start of the step)
         if nb > 0:
-            _areas_from_d(
-                w.dx,
-                w.dy,
-                pos,
-                mesh.seg_a,
-                mesh.seg_b,
-                mesh.film_start,
-                mesh.bubble_start,
-                mesh.bubble_film,
-                mesh.bubble_sign,
-                w.areas,
-            )
+            _mesh_areas(mesh, w, pos, w.areas)
         worst_now = 0.0
         for b in range(nb):
             e = abs(w.areas[b] - mesh.target_area[b]) / mesh.target_area[b]
@@ -1089,18 +1084,7 @@ def _gas_error(mesh, h, y, w):
     the embedded estimate of the stages, which see p* as constant, cannot see. y: the step's
     end, whose segments are in w.dx, w.dy (the evaluation there)."""
     nb = len(mesh.bubble_start) - 1
-    _areas_from_d(
-        w.dx,
-        w.dy,
-        y,
-        mesh.seg_a,
-        mesh.seg_b,
-        mesh.film_start,
-        mesh.bubble_start,
-        mesh.bubble_film,
-        mesh.bubble_sign,
-        w.a_end,
-    )
+    _mesh_areas(mesh, w, y, w.a_end)
     d = w.a_end  # (reused for the pressure error)
     for b in range(nb):
         p0 = mesh.gas_c[b] / w.areas[b]
