@@ -80,6 +80,10 @@ CYCLIC_HC = 2.0
 GAS_CG_TOL = 1e-9
 
 GAS_CG_MAXIT = 500
+# K is reassembled every this many steps (and at the start of a kernel call) and kept across
+# splits and merges: it moves with the geometry slowly, and what a stale K mispredicts of the
+# areas is in the gas-law error of the step (``_gas_error``) and pulled back by the next step
+GAS_K_REUSE = 8
 
 
 @njit(cache=True)
@@ -551,6 +555,7 @@ def run_rkc(
     remeshes = 0
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
+    k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
     status = DONE
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
@@ -569,9 +574,12 @@ def run_rkc(
                 n_merge += nm
                 P = len(pos)
                 S = len(mass)
+                w_old = w
                 w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(
                     P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b
                 )
+                if implicit_gas:  # K and the last pressure change live in bubble space
+                    _keep_gas(w_old, w)
                 have_f0 = False
                 need_projection = True
                 remeshes += 1
@@ -641,7 +649,9 @@ def run_rkc(
         if h_cyc < h_geo:
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
-            _gas_start(mesh, prm, time, pos, w, f0x)
+            _gas_start(mesh, prm, time, pos, w, f0x, k_age >= GAS_K_REUSE)
+            if k_age >= GAS_K_REUSE:
+                k_age = 0
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
@@ -758,6 +768,7 @@ def run_rkc(
         if implicit_gas:
             for b in range(nb):
                 w.dp_last[b] = w.mult[b]
+            k_age += 1
         steps += 1
         remeshes = 0
         last_s = s
@@ -869,11 +880,11 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
 
 
 @njit(cache=True, fastmath=FAST)
-def _gas_start(mesh, prm, t, pos, w, f0x):
+def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
     """What every attempt of a step's ``_gas_pressures`` starts from, kept while the stages
     overwrite the work arrays: F0 and the pressures it was evaluated at (w.fb, w.pold), the
     segments and mobilities of the step's start (w.dx0, w.dy0, w.mob0) and the bubbles' area
-    rates at F0 (w.ra, the affine part left out: it keeps every area)."""
+    rates at F0 (w.ra, the affine part left out: it keeps every area); and K, if ``assemble``."""
     P = len(pos)
     nb = len(mesh.bubble_start) - 1
     erate = strain_rate_at(prm, t)
@@ -896,7 +907,8 @@ def _gas_start(mesh, prm, t, pos, w, f0x):
             w.ra[mesh.seg_left[s]] += val
         if mesh.seg_right[s] >= 0:
             w.ra[mesh.seg_right[s]] -= val
-    _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
+    if assemble:
+        _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
 
 
 @njit(cache=True, fastmath=FAST)
@@ -961,6 +973,18 @@ def _k_assemble(mesh, dx, dy, mob, w):
         for k in range(w.k_cnt[b]):
             if w.k_id[b, k] == b:
                 w.kdiag[b] = w.k_val[b, k]
+
+
+@njit(cache=True)
+def _keep_gas(old, new):
+    """Carry K and the last pressure change over to a remeshed mesh's work arrays."""
+    for b in range(len(old.k_cnt)):
+        new.k_cnt[b] = old.k_cnt[b]
+        new.kdiag[b] = old.kdiag[b]
+        new.dp_last[b] = old.dp_last[b]
+        for k in range(old.k_cnt[b]):
+            new.k_id[b, k] = old.k_id[b, k]
+            new.k_val[b, k] = old.k_val[b, k]
 
 
 @njit(cache=True, fastmath=FAST)
