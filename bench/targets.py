@@ -56,11 +56,16 @@ def main(argv=None) -> int:
     ap.add_argument("--only", default=None)
     ap.add_argument("--explicit", action="store_true", help="also the explicit integrator")
     ap.add_argument("--gas-stages", action="store_true", help="also rkc with gas_implicit off")
+    ap.add_argument("--accuracy", type=float, default=None, help="set accuracy (default: 1e-3)")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     want = args.only.split(",") if args.only else None
 
+    extra = {} if args.accuracy is None else {"accuracy": args.accuracy}
+
     def emit(row):
+        if extra:
+            row = {**row, **extra}
         print(json.dumps(row) if args.json else row, flush=True)
 
     def on(name):
@@ -78,13 +83,23 @@ def main(argv=None) -> int:
         label = integ if gas_implicit else "rkc gas_implicit off"
         if on("s31_rate1"):
             wall, out, sess = timed_run(
-                "s31", args.seed, "shear 5 rate 1", integrator=integ, gas_implicit=gas_implicit
+                "s31",
+                args.seed,
+                "shear 5 rate 1",
+                integrator=integ,
+                gas_implicit=gas_implicit,
+                **extra,
             )
             emit({"target": "s31_rate1", "integrator": label, "wall_s": wall,
                   "steps": out["steps"], "evaluations": out.get("evaluations"), **shear_stats(sess)})  # fmt: skip
         if on("s31_rate01"):
             wall, out, sess = timed_run(
-                "s31", args.seed, "shear 5 rate 0.1", integrator=integ, gas_implicit=gas_implicit
+                "s31",
+                args.seed,
+                "shear 5 rate 0.1",
+                integrator=integ,
+                gas_implicit=gas_implicit,
+                **extra,
             )
             emit({"target": "s31_rate01", "integrator": label, "wall_s": wall,
                   "steps": out["steps"], "evaluations": out.get("evaluations"), **shear_stats(sess)})  # fmt: skip
