@@ -110,6 +110,7 @@ def main(argv=None) -> int:
                 "oscillate 1 0.1 cycles 2\nmoduli",
                 integrator=integ,
                 gas_implicit=gas_implicit,
+                **extra,
             )
             emit({"target": "s4_omega01", "integrator": label, "wall_s": wall,
                   "G1": out["G1"], "G2": out["G2"]})  # fmt: skip
