@@ -65,11 +65,11 @@ POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
 T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is due
 # a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
 # points are at most OUTLIER_SHARE of all: the transient a T1 or a merge excites is local (the
-# stress estimate still sees what it does to the stress). Measured on the section-3.1 rate-1
-# run (was 5 and 1%): 18% fewer evaluations, G, sigma_M and the mean stress over strain 0.5-1.5
-# as close to the explicit run as before (6e-4, 1.5e-3, 3e-4), the pinned film's rate unchanged
-OUTLIER = 2.0
-OUTLIER_SHARE = 0.05
+# stress estimate still sees what it does to the stress). (2 x and 5% took 18% of the
+# evaluations away with the gas law at every stage, none with the gas pressures implicit, and
+# raised the largest pre-yield stress error from 1.8e-3 to 2.2e-3: kept at 5 x and 1%.)
+OUTLIER = 5.0
+OUTLIER_SHARE = 0.01
 STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
 # the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
 # diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
