@@ -77,7 +77,7 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
     arrays = [np.empty((P, 2)) if k % 2 == 0 else np.empty(S) for k in range(8)]
     ok = rkc._rkc_step(
         mesh, prm, foam.pos, foam.seg_mass, foam.periods.copy(), 0.0, 0.0, h, stages, w,
-        f0x, f0m, *arrays, box,
+        (f0x, f0m, *arrays), box,
     )  # fmt: skip
     assert ok
     got_x, got_m = arrays[6], arrays[7]

@@ -375,15 +375,9 @@ class _Run:
                 for r in rows[:nrows]:
                     self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
                 self._progress(steps)
-                if status == step.SETTLED:
-                    settled = True
+                settled, stuck, _ = self._after_chunk(status, vmax, step_dt, steps, stuck)
+                if settled:
                     break
-                if status == step.BLOWUP:
-                    self._blowup(vmax, step_dt)
-                if status == step.TOPOLOGY:
-                    stuck, _ = self._upkeep(steps, stuck)
-                elif foam.periods is not None:
-                    self._wrap()
         finally:
             self._progress_close()
         self._end_run()
@@ -492,19 +486,13 @@ class _Run:
                     self.stages_max = max(getattr(self, "stages_max", 0), stages)
                 self._resample(rows[:nrows])
                 self._progress(t_new - t_start_chunk)
-                if status == step.SETTLED:
-                    settled = True
+                settled, stuck, swapped = self._after_chunk(status, vmax, h, steps, stuck)
+                if settled:
                     break
-                if status == step.BLOWUP:
-                    self._blowup(vmax, h)
-                if status == step.TOPOLOGY:
-                    stuck, swapped = self._upkeep(steps, stuck)
-                    if swapped and not fixed_dt:
-                        # a T1 is a discontinuity: start again from a small step (the
-                        # controller grows it by up to 10x a step once the transient is resolved)
-                        h = min(h, RKC_RESTART_STEP)
-                elif foam.periods is not None:
-                    self._wrap()
+                if swapped and not fixed_dt:
+                    # a T1 is a discontinuity: start again from a small step (the controller
+                    # grows it by up to 10x a step once the transient is resolved)
+                    h = min(h, RKC_RESTART_STEP)
         finally:
             self._progress_close()
         self._end_run()
@@ -581,6 +569,21 @@ class _Run:
                 f"interrupted at t = {self.foam.time:.6g}, strain = {self.foam.strain:.6g}; the "
                 "foam is intact (last completed step)"
             )
+
+    def _after_chunk(self, status, vmax, dt, steps, stuck) -> tuple[bool, int, bool]:
+        """What a kernel call's status asks for: (settled, calls in a row that made no step,
+        whether a T1 happened). A blow-up raises; a topology stop is kept up (``_upkeep``);
+        otherwise the points are brought back into the box."""
+        if status == step.SETTLED:
+            return True, stuck, False
+        if status == step.BLOWUP:
+            self._blowup(vmax, dt)
+        swapped = False
+        if status == step.TOPOLOGY:
+            stuck, swapped = self._upkeep(steps, stuck)
+        elif self.foam.periods is not None:
+            self._wrap()
+        return False, stuck, swapped
 
     def _upkeep(self, steps: int, stuck: int) -> tuple[int, bool]:
         """Remesh and swap after a kernel call stopped for topology; returns (calls in a row

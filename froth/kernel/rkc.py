@@ -48,6 +48,7 @@ from froth.kernel.step import (
     _record,
     _scatter,
     _segments,
+    no_k,
 )
 from froth.kernel.topology import _remesh
 
@@ -287,8 +288,8 @@ def _work(P, S, nb, k_width=1, degree=3):
 
 @njit(cache=True)
 def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
-    """The work arrays and the stage vectors (F0, Fj, Y_j-1, Y_j-2, Y_j as positions (P, 2)
-    and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
+    """The work arrays and the stage vectors (a tuple: F0, Fj, Y_j-1, Y_j-2, Y_j as positions
+    (P, 2) and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
     warm-started from ``pressure_out``."""
     films = 1
     for b in range(nb):
@@ -303,8 +304,7 @@ def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
     w = _work(P, S, nb, 1 + films * (degree - 2), degree)
     for b in range(nb):
         w.pres[b] = pressure_out[b]
-    return (
-        w,
+    stage = (
         np.empty((P, 2)),
         np.empty(S),
         np.empty((P, 2)),
@@ -316,6 +316,7 @@ def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
         np.empty((P, 2)),
         np.empty(S),
     )
+    return w, stage
 
 
 @njit(cache=True, fastmath=FAST)
@@ -533,9 +534,8 @@ def run_rkc(
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
-    w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(
-        P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b
-    )
+    w, stage = _arrays(P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b)
+    f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     box = np.empty((2, 2))
     box_ref = periods.copy()
     strain_ref = strain_at(prm, time)  # the box is a function of the protocol's strain
@@ -575,9 +575,10 @@ def run_rkc(
                 P = len(pos)
                 S = len(mass)
                 w_old = w
-                w, f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = _arrays(
+                w, stage = _arrays(
                     P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b
                 )
+                f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
                 if implicit_gas:  # K and the last pressure change live in bubble space
                     _keep_gas(w_old, w)
                 have_f0 = False
@@ -675,16 +676,7 @@ def run_rkc(
                 hh,
                 s,
                 w,
-                f0x,
-                f0m,
-                fjx,
-                fjm,
-                y1x,
-                y1m,
-                y2x,
-                y2m,
-                yjx,
-                yjm,
+                stage,
                 box,
             )
             evals += s
@@ -861,21 +853,8 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
             rate[mesh.seg_right[s]] += val
     for b in range(nb):
         w.pres[b] = keep[b]
-    _cg(
-        rate,
-        w.pres,
-        mesh.seg_a,
-        mesh.seg_b,
-        mesh.seg_left,
-        mesh.seg_right,
-        dx,
-        dy,
-        w.mob,
-        w.g,
-        torus,
-        1e-12,
-        500,
-    )
+    kf = (mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, w.mob, w.g)
+    _cg(rate, w.pres, kf, no_k(), torus, 1e-12, 500)
     return 1
 
 
@@ -988,63 +967,6 @@ def _keep_gas(old, new):
 
 
 @njit(cache=True, fastmath=FAST)
-def _k_times(k_id, k_val, k_cnt, shift, x, out):
-    for b in range(len(x)):
-        acc = shift[b] * x[b]
-        for k in range(k_cnt[b]):
-            acc += k_val[b, k] * x[k_id[b, k]]
-        out[b] = acc
-
-
-@njit(cache=True, fastmath=FAST)
-def _pcg(k_id, k_val, k_cnt, shift, inv_diag, rhs, x, tol, maxit):
-    """Solve (K + diag(shift)) x = rhs, K assembled by ``_k_assemble``, by Jacobi-
-    preconditioned conjugate gradients from the warm start x (updated in place), to an RMS
-    residual of tol x the mean |rhs|. (step._cg is the matrix-free CG of the exact-area
-    solves; this one is for the small assembled system of the gas pressures.)"""
-    nb = len(rhs)
-    r = np.empty(nb)
-    z = np.empty(nb)
-    p = np.empty(nb)
-    kp = np.empty(nb)
-    _k_times(k_id, k_val, k_cnt, shift, x, kp)
-    scale = 0.0
-    rr = 0.0
-    rz = 0.0
-    for b in range(nb):
-        r[b] = rhs[b] - kp[b]
-        z[b] = inv_diag[b] * r[b]
-        p[b] = z[b]
-        scale += abs(rhs[b])
-        rr += r[b] * r[b]
-        rz += r[b] * z[b]
-    target = (tol * (scale / nb + 1e-300)) ** 2 * nb
-    it = 0
-    while rr > target and it < maxit:
-        _k_times(k_id, k_val, k_cnt, shift, p, kp)
-        pkp = 0.0
-        for b in range(nb):
-            pkp += p[b] * kp[b]
-        if pkp <= 0.0:
-            break
-        alpha = rz / pkp
-        rr = 0.0
-        rz_new = 0.0
-        for b in range(nb):
-            x[b] += alpha * p[b]
-            r[b] -= alpha * kp[b]
-            z[b] = inv_diag[b] * r[b]
-            rr += r[b] * r[b]
-            rz_new += r[b] * z[b]
-        beta = rz_new / rz
-        rz = rz_new
-        for b in range(nb):
-            p[b] = z[b] + beta * p[b]
-        it += 1
-    return it
-
-
-@njit(cache=True, fastmath=FAST)
 def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
     """The gas pressures of a step of size h, linearly implicit, held over its stages.
 
@@ -1068,7 +990,9 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
         w.inv_diag[b] = 1.0 / (w.kdiag[b] + w.shift[b])
         rhs[b] = w.shift[b] * (p0 - w.pold[b]) - w.ra[b]
         dp[b] = guess * w.dp_last[b]
-    _pcg(w.k_id, w.k_val, w.k_cnt, w.shift, w.inv_diag, rhs, dp, tol, GAS_CG_MAXIT)
+    kf = (mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, w.dx0, w.dy0, w.mob0, w.g)
+    ka = (w.k_id, w.k_val, w.k_cnt, w.shift, w.inv_diag)
+    _cg(rhs, dp, kf, ka, torus, tol, GAS_CG_MAXIT)
     for b in range(nb):
         w.pres[b] = w.pold[b] + dp[b]
     # F0 at p*: the pressure force is linear in the pressures, M J dp added
@@ -1271,20 +1195,13 @@ def _rkc_step(
     h,
     s,
     w,
-    f0x,
-    f0m,
-    fjx,
-    fjm,
-    y1x,
-    y1m,
-    y2x,
-    y2m,
-    yjx,
-    yjm,
+    stage,
     box,
 ):
     """One s-stage RKC step of size h from (pos, mass) with F0 = (f0x, f0m) given; the result
-    goes to (yjx, yjm). False if a stage became non-finite or a mass non-positive."""
+    goes to (yjx, yjm). ``stage``: the stage vectors as ``_arrays`` makes them, (f0x, f0m,
+    fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm). False if a stage became non-finite or a mass non-positive."""
+    f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     P = len(pos)
     S = len(mass)
     w0 = 1.0 + EPS_DAMP / (s * s)

@@ -116,43 +116,86 @@ def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
             out[seg_right[s]] -= val
 
 
+@njit(cache=True)
+def no_k():
+    """The ``ka`` of ``_cg`` for K applied matrix-free (no assembled rows, no shift, no
+    preconditioner)."""
+    return (
+        np.zeros((0, 0), np.int64),
+        np.zeros((0, 0)),
+        np.zeros(0, np.int64),
+        np.zeros(0),
+        np.zeros(0),
+    )
+
+
 @njit(cache=True, fastmath=FAST)
-def _cg(rhs, x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, tol, maxit):
-    """Solve K x = rhs by conjugate gradients (x is the warm start, updated in place)."""
+def _k_product(x, kf, ka, out):
+    """out = K x, K = J^T M J: matrix-free from kf = (seg_a, seg_b, seg_left, seg_right, dx,
+    dy, mob, g) (``_apply_k``), or, when ka = (k_id, k_val, k_cnt, shift, inv_diag) has rows
+    (froth.kernel.rkc._k_assemble), from them with diag(shift) added."""
+    k_id, k_val, k_cnt, shift, _ = ka
+    if len(k_cnt) > 0:
+        for b in range(len(x)):
+            acc = shift[b] * x[b]
+            for k in range(k_cnt[b]):
+                acc += k_val[b, k] * x[k_id[b, k]]
+            out[b] = acc
+    else:
+        seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g = kf
+        _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out)
+
+
+@njit(cache=True, fastmath=FAST)
+def _cg(rhs, x, kf, ka, torus, tol, maxit):
+    """Solve K x = rhs by conjugate gradients (x is the warm start, updated in place), K as
+    ``_k_product`` applies it: matrix-free (ka = ``no_k()``: on a torus K's uniform null space
+    is projected out of rhs) or assembled with a shift, Jacobi-preconditioned by ka's
+    inv_diag. Stops when the RMS residual is below tol x the mean |rhs|; returns the
+    iterations."""
     nb = len(rhs)
+    inv_diag = ka[4]
+    precond = len(inv_diag) > 0
     r = np.empty(nb)
+    z = np.empty(nb)
     p = np.empty(nb)
     kp = np.empty(nb)
-    if torus:
+    if torus and len(ka[2]) == 0:
         rhs -= rhs.mean()
-    _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
+    _k_product(x, kf, ka, kp)
     diag_scale = 0.0
     for b in range(nb):
         r[b] = rhs[b] - kp[b]
         diag_scale += abs(rhs[b])
     rr = 0.0
+    rz = 0.0
     for b in range(nb):
-        p[b] = r[b]
+        z[b] = inv_diag[b] * r[b] if precond else r[b]
+        p[b] = z[b]
         rr += r[b] * r[b]
+        rz += r[b] * z[b]
     target = (tol * (diag_scale / nb + 1e-300)) ** 2 * nb
     it = 0
     while rr > target and it < maxit:
-        _apply_k(p, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
+        _k_product(p, kf, ka, kp)
         pkp = 0.0
         for b in range(nb):
             pkp += p[b] * kp[b]
         if pkp <= 0.0:
             break
-        alpha = rr / pkp
-        rr_new = 0.0
+        alpha = rz / pkp
+        rr = 0.0
+        rz_new = 0.0
         for b in range(nb):
             x[b] += alpha * p[b]
             r[b] -= alpha * kp[b]
-            rr_new += r[b] * r[b]
-        beta = rr_new / rr
-        rr = rr_new
+            z[b] = inv_diag[b] * r[b] if precond else r[b]
+            rr += r[b] * r[b]
+            rz_new += r[b] * z[b]
+        beta = rz_new / rz
+        rz = rz_new
         for b in range(nb):
-            p[b] = r[b] + beta * p[b]
+            p[b] = z[b] + beta * p[b]
         it += 1
     return it
 
@@ -485,7 +528,8 @@ def _project_areas(pos, periods, mesh, lam, vertex_pressure, torus, work, pres, 
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         for b in range(nb):
             mult[b] = 0.0
-        _cg(err, mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, torus, 1e-14, 500)
+        kf = (seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g)
+        _cg(err, mult, kf, no_k(), torus, 1e-14, 500)
         _apply_k(mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, err)
         for p in range(P):
             pos[p, 0] += mob[p] * g[p, 0]
