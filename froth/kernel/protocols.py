@@ -237,36 +237,9 @@ class _Run:
         self.splits += n_split
         self.merges += n_merge
         changed = bool(n_split or n_merge)
-        for f in topology.t1_candidates(foam, s.l_min):
-            f = int(f)
-            if f in self.blocked:
-                continue
-            if topology.segment_lengths(foam, [foam.film_start[f]])[0] >= s.l_min:
-                continue
-            reason = topology.t1_blocked_reason(foam, f)
-            if reason is not None:
-                self.blocked.add(f)
-                changed = True
-                continue
-            if self.gained is not None:
-                # within one equilibrium, a T1 that would undo one made during it is refused:
-                # near a T1 both topologies may want the film shorter than l_min, and the swaps
-                # would never end. Unless the kept film collapses (then the undo is real).
-                pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
-                length = topology.segment_lengths(foam, [foam.film_start[f]])[0]
-                collapsed = f in self.undo and length < minimize.COLLAPSE * s.l_min
-                if pair in self.gained and not collapsed:
-                    self.blocked.add(f)
-                    self.undo.add(f)
-                    changed = True
-                    continue
-                self.undo.discard(f)
-            event = topology.t1(foam, f, T1_LENGTH_FACTOR * s.l_min)
-            foam.t1_log.append(event)
-            self.t1_new.append(event)
-            if self.gained is not None:
-                self.gained.add(frozenset(event.gained))
-            changed = True
+        events, refused = swap_short_films(foam, s.l_min, self.blocked, self.gained, self.undo)
+        self.t1_new.extend(events)
+        changed = changed or bool(events) or refused
         # a film that grew past l_min is no longer blocked
         if self.blocked:
             keep = set()
@@ -852,6 +825,49 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
     return found
 
 
+def swap_short_films(
+    foam: Foam, l_min: float, blocked: set, gained: set | None, undo: set
+) -> tuple[list, bool]:
+    """The T1s the mesh asks for: every one-segment film shorter than l_min is swapped
+    (``topology.t1``, logged in foam.t1_log) unless a T1 there is impossible (then it joins
+    ``blocked``) or it is in ``blocked``. With ``gained`` (the bubble pairs the T1s of one
+    equilibrium have joined; None outside one) a T1 that would undo one made during it is
+    refused: near a T1 both topologies may want the film shorter than l_min, and the swaps
+    would never end; the film is kept short, in ``blocked`` and ``undo``, until it collapses
+    below minimize.COLLAPSE x l_min (then the undo is real and is made). Returns (the events,
+    whether a film was newly blocked or refused). The one T1 guard of the dynamics' upkeep
+    (``_Run._topology``) and of ``settle``."""
+    events = []
+    refused = False
+    for f in topology.t1_candidates(foam, l_min):
+        f = int(f)
+        length = topology.segment_lengths(foam, [foam.film_start[f]])[0]
+        if length >= l_min:  # an earlier swap of this pass moved it
+            continue
+        collapsed = f in undo and length < minimize.COLLAPSE * l_min
+        if f in blocked and not collapsed:
+            continue
+        if topology.t1_blocked_reason(foam, f) is not None:
+            blocked.add(f)
+            refused = True
+            continue
+        if gained is not None:
+            pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
+            if pair in gained and not collapsed:
+                blocked.add(f)  # would undo a T1 of this equilibrium: keep the film (short)
+                undo.add(f)
+                refused = True
+                continue
+        blocked.discard(f)
+        undo.discard(f)
+        event = topology.t1(foam, f, T1_LENGTH_FACTOR * l_min)
+        foam.t1_log.append(event)
+        events.append(event)
+        if gained is not None:
+            gained.add(frozenset(event.gained))
+    return events, refused
+
+
 def settle(
     foam: Foam, settings: Settings, tol: float = 1e-10, counts=None, max_rounds: int = 1000
 ) -> dict:
@@ -876,29 +892,8 @@ def settle(
         if r["status"] != "topology":
             return r
         topology.remesh(foam, settings.l_min, settings.l_max, l_curve)
-        for f in topology.t1_candidates(foam, settings.l_min):
-            f = int(f)
-            collapsed = (
-                f in undo
-                and topology.segment_lengths(foam, [foam.film_start[f]])[0]
-                < minimize.COLLAPSE * settings.l_min
-            )
-            if f in blocked and not collapsed:
-                continue
-            pair = frozenset((int(foam.film_left[f]), int(foam.film_right[f])))
-            if topology.t1_blocked_reason(foam, f) is not None:
-                blocked.add(f)
-                continue
-            if pair in gained and not collapsed:
-                blocked.add(f)  # would undo a T1 of this call: keep the film (short)
-                undo.add(f)
-                continue
-            blocked.discard(f)
-            undo.discard(f)
-            ev = topology.t1(foam, f, T1_LENGTH_FACTOR * settings.l_min)
-            foam.t1_log.append(ev)
-            gained.add(frozenset(ev.gained))
-            counts["t1"] += 1
+        events, _ = swap_short_films(foam, settings.l_min, blocked, gained, undo)
+        counts["t1"] += len(events)
         topology.reduce_box(foam)
         topology.rewrap(foam)
     raise FrothError(f"the mesh kept changing ({max_rounds} rounds of Newton and upkeep)")
