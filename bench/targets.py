@@ -79,41 +79,27 @@ def main(argv=None) -> int:
         integrators.append(("rkc", False))
     if args.explicit:
         integrators.append(("explicit", True))
+    # (target, foam, command): the rate runs, each for every integrator asked
+    rate_runs = [
+        ("s31_rate1", "s31", "shear 5 rate 1"),
+        ("s31_rate01", "s31", "shear 5 rate 0.1"),
+        ("s4_omega01", "s4", "oscillate 1 0.1 cycles 2\nmoduli"),
+    ]
     for integ, gas_implicit in integrators:
         label = integ if gas_implicit else "rkc gas_implicit off"
-        if on("s31_rate1"):
+        for target, section, command in rate_runs:
+            if not on(target):
+                continue
             wall, out, sess = timed_run(
-                "s31",
-                args.seed,
-                "shear 5 rate 1",
-                integrator=integ,
-                gas_implicit=gas_implicit,
-                **extra,
+                section, args.seed, command, integrator=integ, gas_implicit=gas_implicit, **extra
             )
-            emit({"target": "s31_rate1", "integrator": label, "wall_s": wall,
-                  "steps": out["steps"], "evaluations": out.get("evaluations"), **shear_stats(sess)})  # fmt: skip
-        if on("s31_rate01"):
-            wall, out, sess = timed_run(
-                "s31",
-                args.seed,
-                "shear 5 rate 0.1",
-                integrator=integ,
-                gas_implicit=gas_implicit,
-                **extra,
-            )
-            emit({"target": "s31_rate01", "integrator": label, "wall_s": wall,
-                  "steps": out["steps"], "evaluations": out.get("evaluations"), **shear_stats(sess)})  # fmt: skip
-        if on("s4_omega01"):
-            wall, out, sess = timed_run(
-                "s4",
-                args.seed,
-                "oscillate 1 0.1 cycles 2\nmoduli",
-                integrator=integ,
-                gas_implicit=gas_implicit,
-                **extra,
-            )
-            emit({"target": "s4_omega01", "integrator": label, "wall_s": wall,
-                  "G1": out["G1"], "G2": out["G2"]})  # fmt: skip
+            row = {"target": target, "integrator": label, "wall_s": wall}
+            if section == "s4":  # (out: the moduli's result)
+                row.update(G1=out["G1"], G2=out["G2"])
+            else:
+                row.update(steps=out["steps"], evaluations=out.get("evaluations"))
+                row.update(shear_stats(sess))
+            emit(row)
     if on("qs"):
         s = _session()
         s.voronoi(100, seed=args.seed, area=0.03)
