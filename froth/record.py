@@ -99,7 +99,11 @@ class Recorder:
 
     def row(self, values: dict) -> None:
         """Record one sample; ``values`` maps column names to numbers."""
-        row = tuple(_number(values.get(k, math.nan)) for k in COLUMNS)
+        self.row_values([_number(values.get(k, math.nan)) for k in COLUMNS])
+
+    def row_values(self, values) -> None:
+        """Record one sample given as floats in ``COLUMNS`` order (the kernels' rows)."""
+        row = tuple(values)
         self._keep(row)
         if self._file is not None:
             line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"

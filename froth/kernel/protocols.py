@@ -346,7 +346,7 @@ class _Run:
                 self.steps += steps
                 since_check += steps
                 for r in rows[:nrows]:
-                    self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in r), strict=True)))
+                    self._put_row(r.tolist())
                 self._progress(steps)
                 settled, stuck, _ = self._after_chunk(status, vmax, step_dt, steps, stuck)
                 if settled:
@@ -612,9 +612,18 @@ class _Run:
                     out = prev + a * (r - prev)
                     out[col_t1] = prev[col_t1]
                 out[col_t] = t
-                self.recorder.row(dict(zip(ROW_KEYS, (float(x) for x in out), strict=True)))
+                self._put_row(out.tolist())
                 self._next_record += self._record_dt
             self._last_row = r.copy()
+
+    def _put_row(self, values: list) -> None:
+        """A kernel row (floats in ROW_KEYS order) to the recorder: as they are if it takes
+        them (froth.record.Recorder.row_values), else as the {column: value} of any recorder."""
+        rec = self.recorder
+        if hasattr(rec, "row_values"):
+            rec.row_values(values)
+        else:
+            rec.row(dict(zip(ROW_KEYS, values, strict=True)))
 
     def _adopt(self, mesh) -> None:
         """Take the connectivity of a mesh the RKC kernel remeshed (films and bubbles keep
