@@ -252,6 +252,12 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
     several segments), in place; a one-segment film longer than l_curve is split in two so it
     can curve. Returns (splits, merges)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
+    needs, _, _ = _films_to_remesh(
+        foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.film_start, periods, l_min,
+        l_max, l_curve,
+    )  # fmt: skip
+    if not needs.any():  # (the usual case after an RKC call, which remeshes itself)
+        return 0, 0
     pos, newidx, a, b, w, m, start, n_split, n_merge = _remesh(
         foam.pos,
         foam.seg_a,
