@@ -665,20 +665,7 @@ def run_rkc(
                 _gas_pressures(
                     mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, GAS_CG_TOL
                 )
-            ok = _rkc_step(
-                mesh,
-                prm,
-                pos,
-                mass,
-                box_ref,
-                strain_ref,
-                time,
-                hh,
-                s,
-                w,
-                stage,
-                box,
-            )
+            ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
             evals += s
             if ok:
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
