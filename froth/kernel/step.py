@@ -260,6 +260,11 @@ def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
             py[b] -= c * dx[s]
 
 
+@njit(cache=True)
+def _empty4(n):
+    return np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+
+
 @njit(cache=True, fastmath=FAST)
 def run_chunk(
     mesh,
@@ -311,32 +316,22 @@ def run_chunk(
     S = len(seg_a)
     nb = len(bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
-    dx = np.empty(S)
-    dy = np.empty(S)
-    ln = np.empty(S)
-    gam = np.empty(S)
-    fx = np.empty(P)
-    fy = np.empty(P)
-    cx = np.empty(P)
-    cy = np.empty(P)
-    hsum = np.empty(P)
-    tg = np.empty(P)
-    px = np.empty(P)
-    py = np.empty(P)
+    # work arrays: per segment, per point, per bubble
+    dx, dy, ln, gam = _empty4(S)
+    fx, fy, cx, cy = _empty4(P)
+    hsum, tg, px, py = _empty4(P)
     sums = (fx, fy, cx, cy, hsum, tg, px, py)  # what _scatter fills
     seg4 = (seg_a, seg_b, seg_left, seg_right)
     d3 = (dx, dy, ln)
-    vx = np.empty(P)
-    vy = np.empty(P)
-    mob = np.empty(P)
-    gsum = np.empty(P)
+    vx, vy, mob, gsum = _empty4(P)
     gcnt = np.empty(P)
     dm = np.empty(S)
     g = np.empty((P, 2))
-    pres = np.zeros(nb)
-    areas = np.zeros(nb)
-    mult = np.zeros(nb)
-    err = np.zeros(nb)
+    pres, areas, mult, err = _empty4(nb)
+    pres[:] = 0.0
+    areas[:] = 0.0
+    mult[:] = 0.0
+    err[:] = 0.0
     # what _project_areas reads and works in
     area_mesh = (
         seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
