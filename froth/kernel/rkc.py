@@ -17,7 +17,9 @@ with the box a known function of time (the strain protocol). ``pressure exact`` 
 area multipliers at the start of each step (K p = -dA/dt of the tension-driven motion,
 ``_exact_pressures``), holds them as the pressures over the stages, and projects the completed
 step onto the area constraints (checked against a dense numpy solve of the same systems in
-tests/test_kernel_reference.py).
+tests/test_kernel_reference.py). ``pressure gas`` with ``gas_implicit`` (the default) solves
+the gas pressures linearly implicitly once a step and holds them too (``_gas_pressures``), so
+the gas stiffness does not set the stages; the error of holding them enters the estimate.
 
 Layout of the arguments: ``Mesh`` (connectivity and per-segment constants, rebuilt after each
 topology change) and ``Params`` (the physics and the protocol), the two named tuples of
