@@ -263,10 +263,18 @@ class Settings:
         return self._values[lookup(name).name.lower()]
 
     def __getattr__(self, name: str) -> object:
+        if name.startswith("__"):  # (copy and pickle look for hooks before _values exists)
+            raise AttributeError(name)
         try:
             return self._values[name.lower()]
         except KeyError:
             raise AttributeError(name) from None
+
+    def __getstate__(self) -> dict:
+        return dict(self._values)
+
+    def __setstate__(self, state: dict) -> None:
+        object.__setattr__(self, "_values", dict(state))
 
     def __setattr__(self, name: str, value: object) -> None:
         self.set(name, value)

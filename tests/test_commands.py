@@ -3,8 +3,10 @@ include) and errors with file:line:col and a caret."""
 
 from __future__ import annotations
 
+import copy
 import csv
 import math
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +17,7 @@ import froth
 from froth.errors import FrothError, FrothInterrupted
 from froth.mesh import geometry
 from froth.record import COLUMNS, Recorder
+from froth.settings import Settings
 
 
 def error_of(q, text: str, filename: str = "<script>") -> FrothError:
@@ -575,3 +578,14 @@ def test_interrupting_the_kernel_raises_and_keeps_a_valid_foam(quiet):
         q.session.interpreter.run_text("relax 1e4")
     (info,) = q.run("info")
     assert info["euler"] == 0 and info["bubbles"] == 12
+
+
+def test_settings_survive_pickle_and_copy():
+    # a Settings travels to worker processes (scripts/paper --jobs, sweeps): pickling and
+    # deep-copying must give equal, independent values (before the fix both recursed forever)
+    s = Settings(E_hat=0.5, pressure="exact")
+    s.set("dt", 2e-5)
+    for t in (pickle.loads(pickle.dumps(s)), copy.deepcopy(s)):
+        assert (t.E_hat, t.pressure, t.dt, t.get("lambda")) == (0.5, "exact", 2e-5, 1.0)
+        t.E_hat = 2.0
+        assert s.E_hat == 0.5

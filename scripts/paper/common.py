@@ -225,6 +225,34 @@ def common_grid(
     return grid, vals
 
 
+def _call(fn, task):
+    return fn(*task)
+
+
+def parallel(fn, tasks, jobs: int = 1) -> list:
+    """``fn(*task)`` for each task, in ``jobs`` worker processes (spawned: each loads the
+    compiled kernels from numba's cache) or, with jobs 1, here; results in task order. fn
+    must be a module-level function (it is pickled by name)."""
+    tasks = list(tasks)
+    if jobs <= 1 or len(tasks) <= 1:
+        return [fn(*t) for t in tasks]
+    import multiprocessing  # only a parallel run needs them
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx) as pool:
+        return list(pool.map(_call, [fn] * len(tasks), tasks))
+
+
+def add_jobs_argument(p) -> None:
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="runs at once, in worker processes (1; 2 on a 2-core machine halves the time)",
+    )
+
+
 def write_csv(path: str | os.PathLike, columns: dict[str, Sequence]) -> str:
     """Write equal-length columns as a CSV table (header row first). Returns the path."""
     names = list(columns)

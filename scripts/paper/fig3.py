@@ -70,6 +70,7 @@ def parse(argv=None) -> argparse.Namespace:
     recipes.add_arguments(p, "s3")
     p.add_argument("--d-strain", type=float, default=1e-3, help="strain between rows (1e-3)")
     p.add_argument("--figures", default=None, help="figure directory (docs/img; OUT if quick)")
+    common.add_jobs_argument(p)
     p.add_argument(
         "--replot", action="store_true", help="redraw the figures from OUT's tables, no run"
     )
@@ -328,8 +329,8 @@ def main(argv=None) -> dict:
     settings = Settings(E_hat=args.E_hat, mu_hat=args.mu_hat, progress=False)
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
     infos, all_runs = [], []
-    for seed in seeds:
-        info, runs = run_seed(args, seed, settings, args.figures)
+    tasks = [(args, seed, settings, args.figures) for seed in seeds]
+    for info, runs in common.parallel(run_seed, tasks, args.jobs):  # (seed by seed with jobs 1)
         infos.append(info)
         all_runs.extend(runs)
     by_rate = {}
@@ -345,8 +346,10 @@ def main(argv=None) -> dict:
             t1_rows["seed"].append(r["seed"])
             t1_rows["strain"].append(float(e))
     common.write_csv(os.path.join(args.out, "t1_events.csv"), t1_rows)
-    keys = list(by_rate[args.rates[0]]["avg"])
-    summary_cols = {k: [by_rate[r]["avg"][k] for r in args.rates] for k in keys}
+    # every rate's keys: a value constant over the seeds at one rate (yield_after, which a
+    # short run takes from its final strain) may vary at another and come with a _sd there
+    keys = list(dict.fromkeys(k for r in args.rates for k in by_rate[r]["avg"]))
+    summary_cols = {k: [by_rate[r]["avg"].get(k, float("nan")) for r in args.rates] for k in keys}
     common.write_csv(os.path.join(args.out, "summary.csv"), summary_cols)
 
     figures = draw_figures(args, by_rate)

@@ -55,12 +55,14 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true")
     p.add_argument("--seeds", type=int, default=1)
     recipes.add_arguments(p, "s3")
+    common.add_jobs_argument(p)
     a = p.parse_args(argv)
     V.RECIPE, V.RELAX = a.recipe, a.relax
     n, strain = (60, 2.0) if a.quick else (common.PAPER_N, 5.0)
     seeds = list(range(1, a.seeds + 1))
     cases = [(E, 1.0) for E in V.E_VALUES] + [(1.0, mu) for mu in V.MU_VALUES if mu != 1.0]
     rows, curves = [], {}
+    V.prefetch([(E, mu, 1.0, k) for E, mu in cases for k in seeds], strain, n, a.out, a.jobs)
     for E, mu in cases:
         res = V.averaged(E, mu, 1.0, strain, n, seeds, a.out, tag="fig4_5")
         m = res["mean"]

@@ -74,6 +74,7 @@ def main(argv=None) -> int:
         "--rates",
         help="comma-separated shear rates instead of the paper's (a Herschel-Bulkley fit needs 4+)",
     )
+    common.add_jobs_argument(p)
     a = p.parse_args(argv)
     V.RECIPE, V.RELAX = a.recipe, a.relax
     if a.quick:
@@ -86,6 +87,10 @@ def main(argv=None) -> int:
         strain = 0.5
     seeds = list(range(1, a.seeds + 1))
     cases = [(E, 1.0) for E in V.E_VALUES] + [(1.0, mu) for mu in V.MU_VALUES if mu != 1.0]
+    V.prefetch(
+        [(E, mu, rate, k) for rate in rates for E, mu in cases for k in seeds],
+        strain, n, a.out, a.jobs,
+    )  # fmt: skip
     rows = []
     for rate in sorted(rates, reverse=True):  # the fast rates first: the figure fills early
         for E, mu in cases:

@@ -39,7 +39,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import recipes  # noqa: E402
-from common import jsonable, write_csv  # noqa: E402  (read-only use of the fig3 helpers)
+from common import add_jobs_argument, jsonable, parallel, write_csv  # noqa: E402
 
 from froth import analysis  # noqa: E402
 from froth.kernel import protocols as dynamics  # noqa: E402
@@ -159,9 +159,10 @@ def section4_foam(
         _RELAXED[k] = (foam, info)
         if path:
             os.makedirs(cache_dir, exist_ok=True)
-            with open(path + ".tmp", "wb") as fh:
+            tmp = f"{path}.{os.getpid()}.tmp"  # (workers of a --jobs run may race here)
+            with open(tmp, "wb") as fh:
                 pickle.dump((foam, info), fh)
-            os.replace(path + ".tmp", path)
+            os.replace(tmp, path)
     foam, info = _RELAXED[k]
     return foam.copy(), dict(info)
 
@@ -202,6 +203,11 @@ def oscillation_run(
 def is_cached(spec: CaseSpec, cache_dir: str | None) -> bool:
     path = os.path.join(cache_dir, spec.key()) if cache_dir else None
     return bool(path and os.path.exists(path + ".json") and os.path.exists(path + ".npz"))
+
+
+def _case_quietly(spec: CaseSpec, cache_dir: str) -> None:
+    """``case`` in a worker process: its result goes to the cache only."""
+    case(spec, cache_dir)
 
 
 def case(spec: CaseSpec, cache_dir: str | None) -> dict:
@@ -363,6 +369,7 @@ def add_common_args(p: argparse.ArgumentParser, fig: str) -> None:
         default=None,
         help="wall seconds; cases not started by then are skipped and listed as missing",
     )
+    add_jobs_argument(p)
 
 
 def add_surfactant_args(p: argparse.ArgumentParser) -> None:
@@ -441,6 +448,11 @@ def run_cases(specs: Sequence[CaseSpec], args, tag: str) -> tuple[list[dict], li
     args.budget wall seconds have passed, only cached cases are still loaded and the others
     are skipped. Returns (runs done, specs missing)."""
     t0 = time.perf_counter()
+    if getattr(args, "jobs", 1) > 1 and args.cache and args.budget is None:
+        # the uncached cases in worker processes first, costliest first; the loop below then
+        # reads every one from the cache
+        todo = sorted((sp for sp in specs if not is_cached(sp, args.cache)), key=CaseSpec.cost)
+        parallel(_case_quietly, [(sp, args.cache) for sp in todo[::-1]], args.jobs)
     done, missing = [], []
     for i, sp in enumerate(specs):
         over = args.budget is not None and time.perf_counter() - t0 > args.budget

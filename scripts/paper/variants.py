@@ -95,6 +95,27 @@ def run_variant(
     return {"series": run["series"], "metrics": metrics}
 
 
+def _run_quietly(recipe, relax, E_hat, mu_hat, rate, strain, n, seed, out) -> None:
+    """run_variant in a worker process (its module globals set as the parent's)."""
+    global RECIPE, RELAX
+    RECIPE, RELAX = recipe, relax
+    run_variant(E_hat, mu_hat, rate, strain, n, seed, out, tag="worker")
+
+
+def prefetch(runs, strain, n, out, jobs: int) -> None:
+    """Run the (E_hat, mu_hat, rate, seed) ``runs`` not yet cached in ``out`` in ``jobs``
+    worker processes, slowest rate first, so that the figure's loop then reads them all from
+    the cache. Nothing to do with jobs 1."""
+    if jobs <= 1:
+        return
+    todo = [
+        (RECIPE, RELAX, E, mu, rate, strain, n, seed, out)
+        for E, mu, rate, seed in sorted(runs, key=lambda r: r[2])
+        if not os.path.exists(os.path.join(out, _name(E, mu, rate, strain, n, seed)) + ".json")
+    ]
+    common.parallel(_run_quietly, todo, jobs)
+
+
 def averaged(E_hat, mu_hat, rate, strain, n, seeds, out, tag="paper") -> dict:
     """Metrics averaged over seeds (k and k_sd), and the runs themselves."""
     runs = [run_variant(E_hat, mu_hat, rate, strain, n, s, out, tag) for s in seeds]
