@@ -26,6 +26,11 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     needs, extra, longest = _films_to_remesh(
         pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve
     )
+    if not needs.any():  # nothing to do (the usual case after an RKC call): copies, no rebuild
+        return (
+            pos.copy(), np.arange(P), seg_a.copy(), seg_b.copy(), seg_wrap.copy(),
+            seg_mass.copy(), film_start.copy(), 0, 0,
+        )  # fmt: skip
     newpos = np.empty((P + extra, 2))
     newpos[:P] = pos
     alive = np.ones(P + extra, dtype=np.bool_)
@@ -252,12 +257,6 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
     several segments), in place; a one-segment film longer than l_curve is split in two so it
     can curve. Returns (splits, merges)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    needs, _, _ = _films_to_remesh(
-        foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.film_start, periods, l_min,
-        l_max, l_curve,
-    )  # fmt: skip
-    if not needs.any():  # (the usual case after an RKC call, which remeshes itself)
-        return 0, 0
     pos, newidx, a, b, w, m, start, n_split, n_merge = _remesh(
         foam.pos,
         foam.seg_a,
