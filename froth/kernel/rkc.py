@@ -45,6 +45,7 @@ from froth.kernel.step import (
     Params,
     _areas_from_d,
     _cg,
+    _j_times,
     _mobility,
     _project_areas,
     _record,
@@ -53,6 +54,7 @@ from froth.kernel.step import (
     no_k,
 )
 from froth.kernel.topology import _remesh
+from froth.mesh.primitives import seg_vector
 
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
 # implicitly once a step (``_gas_pressures``) and held over its stages
@@ -80,8 +82,9 @@ STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the dam
 # stage count holds them beyond h max c = 2.27 (the damped Chebyshev polynomials of every s,
 # unequal masses sampled: docs/physics.md). The step is capped at this x 1 / max c.
 CYCLIC_HC = 2.0
+# the gas pressures' CG: to this fraction of its right-hand side (the moduli agree to 9 digits
+# with 1e-11), at most this many products
 GAS_CG_TOL = 1e-9
-
 GAS_CG_MAXIT = 500
 # K is reassembled every this many steps (and at the start of a kernel call) and kept across
 # splits and merges: it moves with the geometry slowly, and what a stale K mispredicts of the
@@ -652,8 +655,9 @@ def run_rkc(
         if h_cyc < h_geo:
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
-            _gas_start(mesh, prm, time, pos, w, f0x, k_age >= GAS_K_REUSE)
-            if k_age >= GAS_K_REUSE:
+            assemble = k_age >= GAS_K_REUSE
+            _gas_start(mesh, prm, time, pos, w, f0x, assemble)
+            if assemble:
                 k_age = 0
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
@@ -824,27 +828,33 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
         keep[b] = w.pres[b]
         w.pres[b] = 0.0
     _rhs(mesh, prm, t, pos, mass, box, w, vel, dmass)  # tension only (pressures zero)
-    erate = strain_rate_at(prm, t)
     rate = w.areas
-    for b in range(nb):
-        rate[b] = 0.0
     dx, dy = w.dx, w.dy
-    for s in range(len(mesh.seg_a)):
-        a = mesh.seg_a[s]
-        b = mesh.seg_b[s]
-        # the affine part keeps every area (det = 1): only the relaxation velocities count
-        vx = vel[a, 0] - erate * pos[a, 1] + vel[b, 0] - erate * pos[b, 1]
-        vy = vel[a, 1] + vel[b, 1]
-        val = 0.5 * (dy[s] * vx - dx[s] * vy)
-        if mesh.seg_left[s] >= 0:
-            rate[mesh.seg_left[s]] -= val
-        if mesh.seg_right[s] >= 0:
-            rate[mesh.seg_right[s]] += val
+    _area_rates(mesh, strain_rate_at(prm, t), pos, vel, dx, dy, rate)
     for b in range(nb):
+        rate[b] = -rate[b]
         w.pres[b] = keep[b]
     kf = (mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, w.mob, w.g)
     _cg(rate, w.pres, kf, no_k(), torus, 1e-12, 500)
     return 1
+
+
+@njit(cache=True, fastmath=FAST)
+def _area_rates(mesh, erate, pos, vel, dx, dy, out):
+    """out = dA/dt of every bubble under the velocities ``vel`` (segment vectors dx, dy), the
+    affine part (rate ``erate``) left out: it keeps every area (det = 1)."""
+    for b in range(len(out)):
+        out[b] = 0.0
+    for s in range(len(mesh.seg_a)):
+        a = mesh.seg_a[s]
+        b = mesh.seg_b[s]
+        vx = vel[a, 0] - erate * pos[a, 1] + vel[b, 0] - erate * pos[b, 1]
+        vy = vel[a, 1] + vel[b, 1]
+        val = 0.5 * (dy[s] * vx - dx[s] * vy)  # the left bubble's dA/dt from this segment
+        if mesh.seg_left[s] >= 0:
+            out[mesh.seg_left[s]] += val
+        if mesh.seg_right[s] >= 0:
+            out[mesh.seg_right[s]] -= val
 
 
 @njit(cache=True, fastmath=FAST)
@@ -853,28 +863,16 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
     overwrite the work arrays: F0 and the pressures it was evaluated at (w.fb, w.pold), the
     segments and mobilities of the step's start (w.dx0, w.dy0, w.mob0) and the bubbles' area
     rates at F0 (w.ra, the affine part left out: it keeps every area); and K, if ``assemble``."""
-    P = len(pos)
-    nb = len(mesh.bubble_start) - 1
-    erate = strain_rate_at(prm, t)
-    for p in range(P):
+    for p in range(len(pos)):
         w.fb[p, 0] = f0x[p, 0]
         w.fb[p, 1] = f0x[p, 1]
         w.mob0[p] = w.mob[p]
-    for b in range(nb):
+    for b in range(len(mesh.bubble_start) - 1):
         w.pold[b] = w.pres[b]
-        w.ra[b] = 0.0
     for s in range(len(mesh.seg_a)):
         w.dx0[s] = w.dx[s]
         w.dy0[s] = w.dy[s]
-        a = mesh.seg_a[s]
-        b = mesh.seg_b[s]
-        vx = f0x[a, 0] - erate * pos[a, 1] + f0x[b, 0] - erate * pos[b, 1]
-        vy = f0x[a, 1] + f0x[b, 1]
-        val = 0.5 * (w.dy[s] * vx - w.dx[s] * vy)  # the left bubble's dA/dt from this segment
-        if mesh.seg_left[s] >= 0:
-            w.ra[mesh.seg_left[s]] += val
-        if mesh.seg_right[s] >= 0:
-            w.ra[mesh.seg_right[s]] -= val
+    _area_rates(mesh, strain_rate_at(prm, t), pos, f0x, w.dx, w.dy, w.ra)
     if assemble:
         _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
 
@@ -882,11 +880,12 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
 @njit(cache=True, fastmath=FAST)
 def _k_assemble(mesh, dx, dy, mob, w):
     """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
-    matrix-free) as rows of at most K_WIDTH entries: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p.
-    dA_b/dx_p is half the perpendicular of the segments at p on b's boundary (+ on a segment's
-    left, - on its right, as in _apply_k), gathered per point in slots (a point borders two
-    bubbles, a vertex three, or as many as its segments). The rows are wide enough by construction (_work).
-    Assembled once a step, a product costs ~7 nb instead of two passes over the segments."""
+    matrix-free) as rows: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p, dA_b/dx_p half the
+    perpendicular of the segments at p on b's boundary (+ on a segment's left, - on its right,
+    as in _apply_k), gathered per point in slots (a point borders two bubbles, a vertex three,
+    or as many as its segments; rows and slots are wide enough by construction, _arrays).
+    Assembled every GAS_K_REUSE steps, a product then costs ~7 nb instead of two passes over
+    the segments."""
     P = len(mob)
     nb = len(w.k_cnt)
     slot_b, slot_g = w.slot_b, w.slot_g
@@ -993,20 +992,9 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
 
 @njit(cache=True, fastmath=FAST)
 def _push(mesh, dp, dx, dy, scale, mob, out):
-    """out = scale mob M J dp per point: how the pressure changes dp move the points (the
-    pressure force of ``_scatter``, c = (p_left - p_right) / 2 along each segment's normal,
-    times the point's mobility)."""
-    for p in range(len(out)):
-        out[p, 0] = 0.0
-        out[p, 1] = 0.0
-    for s in range(len(mesh.seg_a)):
-        pl = dp[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else 0.0
-        pr = dp[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else 0.0
-        c = 0.5 * (pl - pr)
-        out[mesh.seg_a[s], 0] += c * dy[s]
-        out[mesh.seg_a[s], 1] -= c * dx[s]
-        out[mesh.seg_b[s], 0] += c * dy[s]
-        out[mesh.seg_b[s], 1] -= c * dx[s]
+    """out = scale M J dp per point: how the pressure changes dp move the points (J dp by
+    ``step._j_times``, times the point's mobility)."""
+    _j_times(dp, mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, out)
     for p in range(len(out)):
         out[p, 0] *= scale * mob[p]
         out[p, 1] *= scale * mob[p]
@@ -1103,10 +1091,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
         sxy += c * dx * dy
         dif += 0.5 * c * (dx * dx - dy * dy)
         tr += 0.5 * c * (dx * dx + dy * dy)
-        a = seg_a[s]
-        b = seg_b[s]
-        ex = shifted[b, 0] - shifted[a, 0] + wrap[s, 0] * box[0, 0] + wrap[s, 1] * box[1, 0]
-        ey = shifted[b, 1] - shifted[a, 1] + wrap[s, 0] * box[0, 1] + wrap[s, 1] * box[1, 1]
+        ex, ey = seg_vector(shifted, seg_a[s], seg_b[s], wrap[s, 0], wrap[s, 1], box)
         el = np.sqrt(ex * ex + ey * ey)
         if surf:
             m = m_new[s]
@@ -1130,8 +1115,9 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
       max: the stiff modes a merge or a T1 excites are local, and the estimate of a damped stiff
       mode is ~0.4 h rho times its amplitude, so one such point must not set the step.
     Masses enter through the tensions of the stress estimate. With the gas pressures held over
-    the step (``_gas_pressures``) the estimate adds w.eg, what holding them moved the points
-    (``_gas_error``; zero otherwise)."""
+    the step (``_gas_pressures``) the stress reading's shifted state also moves by w.eg, what
+    holding them moved the points (``_gas_error``; zero otherwise); the motion reading does
+    not see it."""
     P = len(pos)
     S = len(mass)
     e2 = 0.0

@@ -89,8 +89,9 @@ def _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln):
 
 
 @njit(cache=True, fastmath=FAST)
-def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
-    """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
+def _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g):
+    """g = J p per point (P, 2): the force of bubble pressures (or multipliers) p on each point,
+    c = (p_left - p_right) / 2 along each segment's normal at both its ends (nothing outside)."""
     g[:, :] = 0.0
     for s in range(len(seg_a)):
         pl = pmult[seg_left[s]] if seg_left[s] >= 0 else 0.0
@@ -102,6 +103,12 @@ def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
         g[seg_a[s], 1] += gy
         g[seg_b[s], 0] += gx
         g[seg_b[s], 1] += gy
+
+
+@njit(cache=True, fastmath=FAST)
+def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
+    """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
+    _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
     out[:] = 0.0
     for s in range(len(seg_a)):
         a = seg_a[s]
@@ -327,11 +334,10 @@ def run_chunk(
     gcnt = np.empty(P)
     dm = np.empty(S)
     g = np.empty((P, 2))
-    pres, areas, mult, err = _empty4(nb)
-    pres[:] = 0.0
-    areas[:] = 0.0
-    mult[:] = 0.0
-    err[:] = 0.0
+    pres = np.zeros(nb)
+    areas = np.zeros(nb)
+    mult = np.zeros(nb)
+    err = np.zeros(nb)
     # what _project_areas reads and works in
     area_mesh = (
         seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
