@@ -84,6 +84,14 @@ def vertex_rings(foam: Foam) -> np.ndarray:
     return seg[rows].astype(np.int64) if len(rows) else np.zeros((0, 3), np.int64)
 
 
+def gas_implicit(settings: Settings) -> bool:
+    """Whether the run solves its gas pressures once a step (rkc with pressure gas and
+    gas_implicit on) instead of taking them from the areas at every stage."""
+    return (
+        settings.integrator == "rkc" and settings.pressure == "gas" and bool(settings.gas_implicit)
+    )
+
+
 def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     """The step to use and a sentence saying why. A user-set dt above a limit is refused."""
     limits = stability_limits(foam, settings)
@@ -91,7 +99,7 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
     if settings.integrator == "rkc":
         # stable at any step: the stages follow the stiffness, the accuracy picks the step;
         # gas pressures solved implicitly (gas_implicit) leave the gas stiffness out
-        if settings.pressure == "gas" and settings.gas_implicit:
+        if gas_implicit(settings):
             name, value = min(
                 (kv for kv in limits.items() if not kv[0].startswith("gas")),
                 key=lambda kv: kv[1],
@@ -178,7 +186,7 @@ class _Run:
         self.pressure_mode = 0
         if foam.n_bubbles:
             self.pressure_mode = 1 if settings.pressure == "gas" else 2
-        if self.pressure_mode == 1 and settings.integrator == "rkc" and settings.gas_implicit:
+        if self.pressure_mode == 1 and gas_implicit(settings):
             self.pressure_mode = rkc.PRESSURE_GAS_IMPLICIT
         self.gas_c = gas_constants(foam, settings)
         # outside an open foam: the ambient pressure at which a bubble at its target area and
