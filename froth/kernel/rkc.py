@@ -878,44 +878,86 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
 
 
 @njit(cache=True, fastmath=FAST)
+def _k_add(w, bi, bj, v):
+    """K_bi,bj += v in K's rows (an entry is made the first time a pair is met)."""
+    n = w.k_cnt[bi]
+    k = 0
+    while k < n and w.k_id[bi, k] != bj:
+        k += 1
+    if k == n:
+        w.k_id[bi, n] = bj
+        w.k_val[bi, n] = 0.0
+        w.k_cnt[bi] = n + 1
+    w.k_val[bi, k] += v
+
+
+@njit(cache=True, fastmath=FAST)
 def _k_assemble(mesh, dx, dy, mob, w):
     """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
     matrix-free) as rows: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p, dA_b/dx_p half the
     perpendicular of the segments at p on b's boundary (+ on a segment's left, - on its right,
-    as in _apply_k), gathered per point in slots (a point borders two bubbles, a vertex three,
-    or as many as its segments; rows and slots are wide enough by construction, _arrays).
+    as in _apply_k). An interior point borders only its film's two bubbles, with gradients g
+    and -g, so a film adds k_f = sum mob |g|^2 over its interior points to K_LL and K_RR and
+    -k_f to K_LR and K_RL; a vertex borders three bubbles (or as many as its segments), its
+    gradients gathered in slots (rows and slots are wide enough by construction, _arrays).
     Assembled every GAS_K_REUSE steps, a product then costs ~7 nb instead of two passes over
     the segments."""
     P = len(mob)
     nb = len(w.k_cnt)
     slot_b, slot_g = w.slot_b, w.slot_g
     D = slot_b.shape[1]
+    for b in range(nb):
+        w.k_cnt[b] = 0
+    for f in range(len(mesh.film_start) - 1):
+        lo = mesh.film_start[f]
+        hi = mesh.film_start[f + 1]
+        kf = 0.0
+        for s in range(lo, hi):
+            q = mesh.seg_b[s]
+            if mesh.is_vertex[q] or mob[q] == 0.0:
+                continue
+            t = s + 1 if s + 1 < hi else lo  # the segment after q (a closed film wraps)
+            gx = 0.5 * (dy[s] + dy[t])
+            gy = -0.5 * (dx[s] + dx[t])
+            kf += mob[q] * (gx * gx + gy * gy)
+        left = mesh.seg_left[lo]
+        right = mesh.seg_right[lo]
+        if kf == 0.0:
+            continue
+        if left >= 0:
+            _k_add(w, left, left, kf)
+        if right >= 0:
+            _k_add(w, right, right, kf)
+        if left >= 0 and right >= 0:
+            _k_add(w, left, right, -kf)
+            _k_add(w, right, left, -kf)
     for p in range(P):
-        for k in range(D):
-            slot_b[p, k] = -1
-            slot_g[p, k, 0] = 0.0
-            slot_g[p, k, 1] = 0.0
+        if mesh.is_vertex[p]:
+            for k in range(D):
+                slot_b[p, k] = -1
+                slot_g[p, k, 0] = 0.0
+                slot_g[p, k, 1] = 0.0
     for s in range(len(mesh.seg_a)):
         vx = 0.5 * dy[s]
         vy = -0.5 * dx[s]
-        for side in range(2):
-            bub = mesh.seg_left[s] if side == 0 else mesh.seg_right[s]
-            if bub < 0:
+        for end in range(2):
+            q = mesh.seg_a[s] if end == 0 else mesh.seg_b[s]
+            if not mesh.is_vertex[q]:
                 continue
-            sg = 1.0 if side == 0 else -1.0
-            for end in range(2):
-                q = mesh.seg_a[s] if end == 0 else mesh.seg_b[s]
+            for side in range(2):
+                bub = mesh.seg_left[s] if side == 0 else mesh.seg_right[s]
+                if bub < 0:
+                    continue
+                sg = 1.0 if side == 0 else -1.0
                 for k in range(D):
                     if slot_b[q, k] == bub or slot_b[q, k] == -1:
                         slot_b[q, k] = bub
                         slot_g[q, k, 0] += sg * vx
                         slot_g[q, k, 1] += sg * vy
                         break
-    for b in range(nb):
-        w.k_cnt[b] = 0
     for p in range(P):
         m = mob[p]
-        if m == 0.0:
+        if not mesh.is_vertex[p] or m == 0.0:
             continue
         for i in range(D):
             bi = slot_b[p, i]
@@ -926,15 +968,7 @@ def _k_assemble(mesh, dx, dy, mob, w):
                 if bj < 0:
                     continue
                 v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
-                n = w.k_cnt[bi]
-                k = 0
-                while k < n and w.k_id[bi, k] != bj:
-                    k += 1
-                if k == n:
-                    w.k_id[bi, n] = bj
-                    w.k_val[bi, n] = 0.0
-                    w.k_cnt[bi] = n + 1
-                w.k_val[bi, k] += v
+                _k_add(w, bi, bj, v)
     for b in range(nb):
         w.kdiag[b] = 0.0
         for k in range(w.k_cnt[b]):
