@@ -10,6 +10,7 @@ import pytest
 
 from froth.kernel import protocols as dynamics
 from froth.kernel import reference, rkc
+from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
@@ -268,3 +269,64 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
             assert far(ref_step())
     if pressure == "gas":  # the other reading of the gas pressures
         assert far(ref_step(implicit=not gas_implicit))
+
+
+# ----------------------------------------------------------------------------- stiffness
+@pytest.mark.parametrize("E_hat", [1.0, 0.0])
+def test_power_iteration_finds_the_spectral_radius(E_hat):
+    # Under error control the stage count takes its stiffness from rkc._power_rho (nonlinear
+    # power iteration, rkc.f's RKCRHO) as a ratio to the cheap bound _spectral_radius. Here it
+    # is checked against the largest |eigenvalue| of the numpy reference's right-hand side
+    # (reference.rhs_of, written separately), its Jacobian taken densely by central
+    # differences at a relaxed 24-bubble foam, the pressures held at the gas law's (as the
+    # default gas_implicit holds them over a step: the gas modes are not in the stages).
+    # Tolerances: the iteration stops when its estimate changes by < 1% a step (rkc.RHO_TOL,
+    # rkc.f's rule), which does not bound its distance from the radius: it approaches from
+    # below and stopped 5.4% and 2.3% below here, in 9 and 7 evaluations (at 0.2% it was
+    # 1.5% and 0.7%, in 19 and 12, and the runs took more evaluations in all). So: within 7%
+    # below and 3% above, and, times the safety factor the stage count applies
+    # (rkc.RHO_SAFETY = 1.2, rkc.f's), above it. The bound, what the stage count used before
+    # and a set dt still uses, is 2.2x the radius here.
+    foam, _ = voronoi(24, seed=3, area=0.09)
+    s = Settings(E_hat=E_hat, integrator="explicit")
+    dynamics.relax(foam, s, time=0.02)
+    run = dynamics._Run(foam, s, None, None, "test")
+    run._topology()
+    lam, mu, dm = 1.0, s.mu_hat, dynamics.d_m(foam, s)
+    gas_c = dynamics.gas_constants(foam, s)
+    prm = rkc.Params(
+        E_hat, mu, lam, dm, float(run.p_out), s.l_min, s.l_max, float(run.l_curve), True,
+        rkc.PRESSURE_GAS_IMPLICIT, rkc.SHEAR_NONE, 0.0, 0.0, 0.0, 0.0, 0.0,
+        float(run.a_av), float(run.box_area),
+    )  # fmt: skip
+    mesh = rkc.Mesh(
+        foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
+        run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
+        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring,
+    )  # fmt: skip
+    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
+    w = rkc._work(P, S, nb)
+    f0x, f0m = np.empty((P, 2)), np.empty(S)
+    box = foam.periods.copy()
+    pressures = gas_c / geometry.bubble_areas(foam)
+    w.pres[:] = pressures
+    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, w, f0x, f0m)
+    bound = rkc._spectral_radius(mesh, prm, w.ln, w.gam, foam.seg_mass, 0.0)
+    scratch = tuple(np.empty((P, 2)) if k % 2 == 0 else np.empty(S) for k in range(6))
+    est, evals = rkc._power_rho(
+        mesh, prm, 0.0, foam.pos, foam.seg_mass, box, w, f0x, f0m, scratch, float(s.l_min)
+    )
+    rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, pressures=pressures)
+    y0 = np.concatenate([foam.pos.ravel(), foam.seg_mass])
+    scale = np.concatenate([np.full(2 * P, float(s.l_min)), foam.seg_mass]) * 1e-6
+    jac = np.empty((len(y0), len(y0)))
+    for k in range(len(y0)):
+        e = np.zeros(len(y0))
+        e[k] = scale[k]
+        jac[:, k] = (rhs(y0 + e, 0.0) - rhs(y0 - e, 0.0)) / (2 * scale[k])
+    radius = np.max(np.abs(np.linalg.eigvals(jac)))
+    print(f"E_hat {E_hat}: radius {radius:.6g}, power {est:.6g} ({evals} evaluations), "
+          f"bound {bound:.6g}")  # fmt: skip
+    assert 0.93 * radius <= est <= 1.03 * radius
+    assert rkc.RHO_SAFETY * est >= radius
+    assert bound >= est and bound >= radius

@@ -380,6 +380,8 @@ class _Run:
         fixed_dt = s.dt != "auto"
         if not hasattr(self, "rkc_stats"):
             self.rkc_stats = np.zeros(7, np.int64)
+        if not hasattr(self, "rho_state"):  # the measured stiffness ratio (rkc.RHO_EVERY)
+            self.rho_state = np.zeros(3)
         # the controller's local tolerance: a tenth of the accuracy asked, measured so that
         # the quantities users fit (G, sigma_M, G', G'') land within it (docs/performance.md)
         accuracy = math.inf if fixed_dt else RKC_LOCAL_FRACTION * float(s.accuracy)
@@ -441,6 +443,7 @@ class _Run:
                     float(len(foam.t1_log)),
                     record,
                     self.rkc_stats,
+                    self.rho_state,
                 )
                 steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
                     :11

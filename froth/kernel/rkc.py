@@ -90,6 +90,21 @@ GAS_CG_MAXIT = 500
 # splits and merges: it moves with the geometry slowly, and what a stale K mispredicts of the
 # areas is in the gas-law error of the step (``_gas_error``) and pulled back by the next step
 GAS_K_REUSE = 8
+# the stiffness under error control (dt auto): the Gershgorin-type bound of _spectral_radius
+# (2.0-2.3x the true radius on the paper's foams) scaled by the ratio of the measured spectral
+# radius (nonlinear power iteration, rkc.f's RKCRHO, ``_power_rho``) to that bound, times
+# RHO_SAFETY (rkc.f's 1.2). The ratio is measured again every RHO_EVERY steps (rkc.f: 25; on
+# the section-3.1 foam it stays within 0.37-0.57 over a run, so 100) and when a step is
+# rejected twice, and carried across kernel calls; between measurements the bound follows a
+# new stiff spot (the ratio multiplies it). At least RHO_FLOOR. A set dt keeps the bound itself:
+# no error control would catch a step outside the stable interval.
+RHO_SAFETY = 1.2
+RHO_EVERY = 100
+RHO_ITERS = 20  # power iterations at most (rkc.f: 50)
+RHO_TOL = 0.01  # converged when the estimate changes by less than this fraction
+RHO_EPS = 1e-7  # the perturbation, relative (masses) and in units of len_scale (positions)
+RHO_SEED = 1.5  # the start vector is concentrated on segments within this of the stiffest
+RHO_FLOOR = 0.05
 
 
 @njit(cache=True)
@@ -497,6 +512,86 @@ def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
 
 
 @njit(cache=True, fastmath=FAST)
+def _weighted_norm(vx, vm, mass, len_scale):
+    acc = 0.0
+    for p in range(len(vx)):
+        acc += (vx[p, 0] * vx[p, 0] + vx[p, 1] * vx[p, 1]) / (len_scale * len_scale)
+    for q in range(len(vm)):
+        acc += (vm[q] / mass[q]) ** 2
+    return np.sqrt(acc)
+
+
+@njit(cache=True, fastmath=FAST)
+def _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
+    """The spectral radius of the right-hand side's Jacobian at (pos, mass), where F = (f0x,
+    f0m), by nonlinear power iteration (rkc.f's RKCRHO): v <- (F(y + v) - F(y)) rescaled to a
+    small norm, the estimate |F(y + v) - F(y)| / |v|, until it changes by less than RHO_TOL.
+    The norm weighs positions in units of len_scale and masses relatively (the eigenvalues do
+    not depend on it, only how fast the iteration finds them). The stiff modes are local (the
+    curvature zig-zag on the shortest segments, exchange on the smallest masses), so the start
+    is a zig-zag on the segments within RHO_SEED of the shortest and on the masses within it
+    of the fastest exchange, over a small deterministic background that holds every mode.
+    Pressures are held as the step holds them. Overwrites the work arrays' evaluation state
+    and the three scratch stage vectors (v, y + v, F). Returns (rho, evaluations)."""
+    vx, vm, yx, ym, fx, fm = scratch
+    P = len(pos)
+    S = len(mass)
+    ln = w.ln
+    lmin = 1e300
+    cmax = 0.0
+    for q in range(S):
+        if ln[q] < lmin:
+            lmin = ln[q]
+        c = mesh.seg_gamma0[q] / mass[q]
+        if c > cmax:
+            cmax = c
+    for p in range(P):  # background: a fixed pseudo-random pattern, 0.1 of the seeds
+        vx[p, 0] = 0.1 * len_scale * (((p * 7919 + 13) % 199) / 99.0 - 1.0)
+        vx[p, 1] = 0.1 * len_scale * (((p * 104729 + 7) % 197) / 98.0 - 1.0)
+    for q in range(S):
+        vm[q] = 0.1 * mass[q] * (((q * 7919 + 3) % 193) / 96.0 - 1.0)
+    for q in range(S):
+        sg = 1.0 if q % 2 == 0 else -1.0
+        if ln[q] < RHO_SEED * lmin:
+            nx = -w.dy[q] / ln[q] * len_scale * sg
+            ny = w.dx[q] / ln[q] * len_scale * sg
+            a = mesh.seg_a[q]
+            b = mesh.seg_b[q]
+            vx[a, 0] += nx
+            vx[a, 1] += ny
+            vx[b, 0] -= nx
+            vx[b, 1] -= ny
+        if mesh.seg_gamma0[q] / mass[q] * RHO_SEED > cmax:
+            vm[q] += sg * mass[q]
+    vn = _weighted_norm(vx, vm, mass, len_scale)
+    target = RHO_EPS * np.sqrt(2.0 * P + S)
+    sigma = 0.0
+    evals = 0
+    for it in range(RHO_ITERS):
+        f = target / vn
+        for p in range(P):
+            yx[p, 0] = pos[p, 0] + f * vx[p, 0]
+            yx[p, 1] = pos[p, 1] + f * vx[p, 1]
+        for q in range(S):
+            ym[q] = mass[q] + f * vm[q]
+        _rhs(mesh, prm, t, yx, ym, box, w, fx, fm)
+        evals += 1
+        for p in range(P):
+            vx[p, 0] = fx[p, 0] - f0x[p, 0]
+            vx[p, 1] = fx[p, 1] - f0x[p, 1]
+        for q in range(S):
+            vm[q] = fm[q] - f0m[q]
+        vn = _weighted_norm(vx, vm, mass, len_scale)
+        if not (vn > 0.0) or not np.isfinite(vn):
+            break
+        old = sigma
+        sigma = vn / target
+        if it >= 2 and abs(sigma - old) <= RHO_TOL * sigma:
+            break
+    return sigma, evals
+
+
+@njit(cache=True, fastmath=FAST)
 def run_rkc(
     mesh,
     prm,
@@ -518,6 +613,7 @@ def run_rkc(
     t1_count,
     record,
     stats,
+    rho_state,
 ):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
@@ -528,7 +624,10 @@ def run_rkc(
     state at the start of every step) into ``rows``. stats: (7,) int64 counters of steps
     whose size the error estimate, the shrink limit or h_max set, of rejected steps, of
     steps accepted on the position or the stress estimate, and of steps the cyclic
-    exchange's limit (``_cyclic_limit``) capped.
+    exchange's limit (``_cyclic_limit``) capped. rho_state: (3,) float, the measured ratio
+    of the spectral radius to _spectral_radius's bound (0: not measured yet), the steps since
+    it was measured and the evaluations the measurements took; used and updated under error
+    control (finite accuracy: RHO_EVERY).
     Splits and merges are done here (``froth.kernel.topology._remesh``), so the mesh, pos and
     mass may be new arrays: a T1 (or the cyclic exchange's vertex rings) returns TOPOLOGY.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
@@ -636,7 +735,12 @@ def run_rkc(
         if tol > 0.0 and vmax < tol:
             status = SETTLED
             break
-        rho = _spectral_radius(mesh, prm, w.ln, w.gam, mass, rho_gas)
+        measured = np.isfinite(accuracy)  # error control: the measured stiffness
+        if measured:
+            bound = _spectral_radius(mesh, prm, w.ln, w.gam, mass, 0.0)
+            remeasure = rho_state[0] <= 0.0 or rho_state[1] >= RHO_EVERY
+        else:
+            rho = _spectral_radius(mesh, prm, w.ln, w.gam, mass, rho_gas)
         # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
         h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln)
@@ -659,6 +763,18 @@ def run_rkc(
             _gas_start(mesh, prm, time, pos, w, f0x, assemble)
             if assemble:
                 k_age = 0
+        if measured:
+            # (here: what follows reads only what _gas_start kept, and F0 is at the pressures
+            # that w.pres holds, the ones the power iteration holds)
+            if remeasure:
+                rho_p, n_ev = _power_rho(
+                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale
+                )
+                evals += n_ev
+                rho_state[2] += n_ev
+                rho_state[0] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
+                rho_state[1] = 0.0
+            rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
@@ -706,6 +822,20 @@ def run_rkc(
                 break
             rejected += 1
             stats[3] += 1
+            if measured and rejected == 2:
+                # a step outside the stable interval is rejected again when shortened (one
+                # rejected for accuracy rarely is): measure again, and keep the larger (F0
+                # and the pressures held are the failed attempt's, a pair)
+                _box_at(prm, box_ref, strain_ref, time, box)
+                rho_p, n_ev = _power_rho(
+                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale
+                )
+                evals += n_ev
+                rho_state[2] += n_ev
+                if bound > 0.0 and rho_p / bound > rho_state[0]:
+                    rho_state[0] = rho_p / bound
+                rho_state[1] = 0.0
+                rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
             if rejected > 30 or hh < 1e-12:
                 status = BLOWUP
                 h = hh
@@ -755,6 +885,7 @@ def run_rkc(
                 w.dp_last[b] = w.mult[b]
             k_age += 1
         steps += 1
+        rho_state[1] += 1.0
         remeshes = 0
         last_s = s
         if err > err_max:

@@ -1,0 +1,208 @@
+"""Benchmark: where the RKC kernel's time goes, part by part, in one run as the user runs it.
+
+    python bench/rkc_breakdown.py                       # section-3.1 foam, shear 5 rate 1
+    python bench/rkc_breakdown.py --command "shear 5 rate 0.1" --json
+
+numba has no profiler, so this builds a timed copy of ``froth/kernel/rkc.py`` in a temporary
+folder: the same source with CPU-clock reads (libc ``clock()``, called from nopython code
+through ctypes) around each part of ``run_rkc``'s step loop, summed into spare counters. The
+copy replaces ``run_rkc`` for the run; the rest of froth is untouched. Each marker the copy
+needs must occur exactly once in the source, or the script stops saying which: a change to the
+loop shows up here instead of as wrong figures. The clock reads cost ~1 us each (a dozen a
+step), included in the parts; the in-kernel remesh (splits and merges between steps) is the
+kernel's time not in any part; Python's share is the run's wall time minus the kernel's.
+The copy cannot be cached (ctypes pointers), so it compiles at every start (~1 min).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from tradeoff import _session, relaxed  # noqa: E402
+
+from froth.kernel import protocols, rkc  # noqa: E402
+
+# (part, marker in run_rkc, where the clock read goes): each part runs from the previous
+# read to this one
+PARTS = [
+    "topology check",
+    "fresh F0 (after a remesh or a kernel call's start)",
+    "areas and the record row",
+    "spectral radius, shrink and cyclic limits",
+    "gas pressures: start and K",
+    "stiffness measurement (power iteration, every 100 steps)",
+    "gas pressures: the solve",
+    "RKC stages",
+    "FSAL evaluation",
+    "gas-law error",
+    "error estimate",
+    "accept",
+]
+FIRST = 7  # the first spare counter (run_rkc's own use 0..6)
+
+_EDITS = [
+    (
+        "        if _needs_topology(mesh, prm, w.ln):\n",
+        "        _c0 = _clock()\n        if _needs_topology(mesh, prm, w.ln):\n",
+    ),
+    (
+        "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
+        "        stats[7] += _clock() - _c0\n        _c0 = _clock()\n"
+        "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
+    ),
+    (
+        "        # area error and the record row (state at the start of the step)\n",
+        "        stats[8] += _clock() - _c0\n        _c0 = _clock()\n",
+    ),
+    (
+        "        measured = np.isfinite(accuracy)",
+        "        stats[9] += _clock() - _c0\n        _c0 = _clock()\n"
+        "        measured = np.isfinite(accuracy)",
+    ),
+    (
+        "        if implicit_gas:  # F0 at the pressures held so far, from which each attempt",
+        "        stats[10] += _clock() - _c0\n        _c0 = _clock()\n"
+        "        if implicit_gas:  # F0 at the pressures held so far, from which each attempt",
+    ),
+    (
+        "        if measured:\n            # (here: what follows",
+        "        stats[11] += _clock() - _c0\n        _c0 = _clock()\n"
+        "        if measured:\n            # (here: what follows",
+    ),
+    (
+        "        while True:\n            hh = min(h, h_max, h_geo, t_end - time)\n",
+        "        stats[12] += _clock() - _c0\n"
+        "        while True:\n            hh = min(h, h_max, h_geo, t_end - time)\n",
+    ),
+    (
+        "            if implicit_gas:\n                _gas_pressures(",
+        "            _c0 = _clock()\n            if implicit_gas:\n                _gas_pressures(",
+    ),
+    (
+        "            ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
+        "stage, box)\n",
+        "            stats[13] += _clock() - _c0\n            _c0 = _clock()\n"
+        "            ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
+        "stage, box)\n"
+        "            stats[14] += _clock() - _c0\n            _c0 = _clock()\n",
+    ),
+    (
+        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w)\n",
+        "                stats[15] += _clock() - _c0\n                _c0 = _clock()\n"
+        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w)\n"
+        "                stats[16] += _clock() - _c0\n                _c0 = _clock()\n",
+    ),
+    (
+        "                ok = np.isfinite(err)\n",
+        "                ok = np.isfinite(err)\n                stats[17] += _clock() - _c0\n",
+    ),
+    (
+        "        # accept; fixed points move only with the affine shear",
+        "        _c0 = _clock()\n        # accept; fixed points move only with the affine shear",
+    ),
+    (
+        "        steps += 1\n",
+        "        steps += 1\n        stats[18] += _clock() - _c0\n",
+    ),
+]
+_CLOCK = (
+    "from numba import njit\nimport ctypes\n\n_clock = ctypes.CDLL(None).clock\n"
+    "_clock.restype = ctypes.c_long\n_clock.argtypes = ()\n"
+)
+
+
+def timed_module():
+    """The timed copy of froth.kernel.rkc, imported from a temporary folder."""
+    src = Path(rkc.__file__).read_text()
+    for old, new in [("from numba import njit\n", _CLOCK), *_EDITS]:
+        n = src.count(old)
+        if n != 1:
+            raise SystemExit(f"rkc_breakdown: marker found {n} times in rkc.py:\n{old}")
+        src = src.replace(old, new)
+    path = Path(tempfile.mkdtemp(prefix="froth-rkc-timed-")) / "rkc_timed.py"
+    path.write_text(src)
+    spec = importlib.util.spec_from_file_location("rkc_timed", path)
+    mod = importlib.util.module_from_spec(spec)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "cannot cache": ctypes pointers
+        spec.loader.exec_module(mod)
+    return mod
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--command", default="shear 5 rate 1")
+    ap.add_argument("--section", default="s31", choices=["s31", "s4"])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--accuracy", type=float, default=None)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+
+    timed = timed_module()
+    clocks = np.zeros(len(PARTS), np.int64)
+    kernel = [0.0, 0]
+
+    def run_rkc(*a):
+        stats = a[19]
+        big = np.zeros(FIRST + len(PARTS), np.int64)
+        big[:FIRST] = stats
+        t = time.perf_counter()
+        out = timed.run_rkc(*a[:19], big, *a[20:])
+        kernel[0] += time.perf_counter() - t
+        kernel[1] += 1
+        stats[:] = big[:FIRST]
+        clocks[:] += big[FIRST:]
+        return out
+
+    protocols.rkc.run_rkc = run_rkc
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = _session()  # warm-up: compile the timed copy
+        s.voronoi(16, seed=1, area=0.09)
+        s.run("shear 0.01 rate 1")
+    clocks[:] = 0
+    kernel[:] = [0.0, 0]
+    s = _session()
+    s.load(relaxed(args.section, args.seed))
+    s.settings.integrator = "rkc"
+    if args.accuracy is not None:
+        s.settings.accuracy = args.accuracy
+    t = time.perf_counter()
+    out = s.run(args.command)[-1]
+    wall = time.perf_counter() - t
+    parts = {name: clocks[i] / 1e6 for i, name in enumerate(PARTS)}
+    parts["in-kernel remesh and the rest of the kernel"] = kernel[0] - sum(parts.values())
+    parts["Python (T1s, upkeep, the record)"] = wall - kernel[0]
+    row = {
+        "command": args.command,
+        "section": args.section,
+        "wall_s": wall,
+        "kernel_calls": kernel[1],
+        "steps": out.get("steps"),
+        "evaluations": out.get("evaluations"),
+        "t1": out.get("t1"),
+        "parts_s": parts,
+    }
+    if args.json:
+        print(json.dumps(row))
+    else:
+        print(f"{args.command} ({args.section}): {wall:.2f} s, {row['steps']} steps, "
+              f"{row['evaluations']} evaluations, {row['t1']} T1s, {kernel[1]} kernel calls")  # fmt: skip
+        for name, sec in parts.items():
+            print(f"  {name:48s} {sec:6.3f} s  {100 * sec / wall:5.1f}%")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
