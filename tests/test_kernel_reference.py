@@ -330,3 +330,27 @@ def test_power_iteration_finds_the_spectral_radius(E_hat):
     assert 0.93 * radius <= est <= 1.03 * radius
     assert rkc.RHO_SAFETY * est >= radius
     assert bound >= est and bound >= radius
+
+
+def test_stage_count_is_the_fewest_stable_stages():
+    # stages_for takes the exact stability interval beta(s) (rkc.stability_length), not the
+    # uniform 0.58 (s - 1)^2 below it. Checked on the step itself: the numpy reference's RKC step
+    # (reference.rkc_step, equal to the kernel's to 1e-12) on y' = z y has |R(z)| <= 1 over
+    # [-beta(s), 0] (400 points; 1e-12 for rounding), and the stage count for h rho = beta(s)
+    # is s, for 1.001 beta(s) it is s + 1.
+    for s in range(2, 16):
+        beta = rkc.stability_length(s)
+        worst = max(
+            abs(
+                reference.rkc_step(lambda y, t, z=z: z * y, np.ones(1), 0.0, 1.0, s, rkc.EPS_DAMP)[
+                    0
+                ]
+            )
+            for z in -np.linspace(0.0, beta, 400)
+        )
+        assert worst <= 1.0 + 1e-12, (s, worst)
+        assert rkc.stages_for(beta, 1.0) == s
+        assert rkc.stages_for(1.001 * beta, 1.0) == s + 1
+    # and it is the longer interval: 1.8 at s = 2 against 0.58, 14.2 at s = 5 against 9.3
+    assert rkc.stability_length(2) == pytest.approx(1.8, rel=1e-3)
+    assert rkc.stability_length(5) == pytest.approx(14.238, rel=1e-3)

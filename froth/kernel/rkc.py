@@ -75,7 +75,7 @@ T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is du
 # raised the largest pre-yield stress error from 1.8e-3 to 2.2e-3: kept at 5 x and 1%.)
 OUTLIER = 5.0
 OUTLIER_SHARE = 0.01
-STAGE_COEF = 1.0 / 0.58  # stages s with h rho <= 0.58 (s - 1)^2: inside the damped interval
+STAGE_COEF = 1.0 / 0.58  # beta(s) >= 0.58 (s - 1)^2 at every s: the first guess of stages_for
 # the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
 # diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
 # axis (|Im| <= 0.86 max c). RKC's stability region is a thin band about the real axis, so no
@@ -108,11 +108,45 @@ RHO_FLOOR = 0.05
 
 
 @njit(cache=True)
+def stability_length(s):
+    """beta(s): the real stability interval [-beta, 0] of an s-stage step with damping
+    EPS_DAMP. The stage polynomial is a + b T_s(w0 + w1 z), bounded by |a| + |b| while its
+    argument stays in [-1, 1], i.e. down to z = -(1 + w0) / w1, w1 = T_s'(w0) / T_s''(w0) (the
+    w1 of _rkc_step, from the same recurrences). 1.8 at s = 2, 4.8 at 3, 14.2 at 5, 58.6 at 10,
+    -> ~0.59 s^2 (tests/test_kernel_reference.py checks it against the step itself)."""
+    w0 = 1.0 + EPS_DAMP / (s * s)
+    zjm1 = w0
+    zjm2 = 1.0
+    dzjm1 = 1.0
+    dzjm2 = 0.0
+    d2zjm1 = 0.0
+    d2zjm2 = 0.0
+    for _j in range(2, s + 1):
+        zj = 2.0 * w0 * zjm1 - zjm2
+        dzj = 2.0 * w0 * dzjm1 - dzjm2 + 2.0 * zjm1
+        d2zj = 2.0 * w0 * d2zjm1 - d2zjm2 + 4.0 * dzjm1
+        zjm2 = zjm1
+        zjm1 = zj
+        dzjm2 = dzjm1
+        dzjm1 = dzj
+        d2zjm2 = d2zjm1
+        d2zjm1 = d2zj
+    return (1.0 + w0) * d2zjm1 / dzjm1
+
+
+@njit(cache=True)
 def stages_for(h, rho):
-    """Number of RKC stages that make step h stable for spectral radius rho (rkc.f)."""
-    s = 1 + int(np.sqrt(STAGE_COEF * h * rho + 1.0))
+    """The fewest RKC stages (at least 2) whose stability interval holds h rho: from the
+    uniform bound beta(s) >= 0.58 (s - 1)^2, then to the exact beta(s) (which is up to 2x
+    longer at the few stages most steps take)."""
+    x = h * rho
+    s = 1 + int(np.sqrt(STAGE_COEF * x + 1.0))
     if s < 2:
         s = 2
+    while s > 2 and stability_length(s - 1) >= x:
+        s -= 1
+    while stability_length(s) < x and s <= MAX_STAGES:
+        s += 1
     return s
 
 
@@ -782,7 +816,7 @@ def run_rkc(
             s = stages_for(hh, rho)
             if s > MAX_STAGES:
                 s = MAX_STAGES
-                hh = min(hh, ((s - 1) ** 2 - 1.0) / (STAGE_COEF * rho))
+                hh = min(hh, stability_length(s) / rho)
             if implicit_gas:
                 _gas_pressures(
                     mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, GAS_CG_TOL
