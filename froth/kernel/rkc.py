@@ -67,7 +67,11 @@ __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
-T1_LOCATE = 0.05  # a T1 happens within this fraction of l_min of where it is due
+# a film's T1 is done just after it reaches l_min: the step that would carry it past is cut to
+# end when, at its current rate, it is T1_LOCATE of its distance to l_min and T1_OVERSHOOT of
+# l_min past it (``_shrink_limit``); the error of that guess is second order in the step
+T1_LOCATE = 0.02
+T1_OVERSHOOT = 1e-4
 # a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
 # points are at most OUTLIER_SHARE of all: the transient a T1 or a merge excites is local (the
 # stress estimate still sees what it does to the stress). (2 x and 5% took 18% of the
@@ -1220,8 +1224,8 @@ def _gas_error(mesh, h, y, w):
 @njit(cache=True, fastmath=FAST)
 def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
     """The step in which the fastest-shrinking segment would lose half its length, or a film
-    that may T1 would pass below (1 - T1_LOCATE) l_min, at the current rates (the affine part of
-    the velocity taken exactly: dd/dt = erate d_y e_x)."""
+    that may T1 would pass just below l_min (T1_LOCATE, T1_OVERSHOOT), at the current rates
+    (the affine part of the velocity taken exactly: dd/dt = erate d_y e_x)."""
     erate = strain_rate_at(prm, t)
     h = 1e300
     for s in range(len(ln)):
@@ -1233,9 +1237,11 @@ def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
         if rate < 0.0:
             lim = -0.5 * ln[s] / rate
             if mesh.seg_single[s] == 1 and ln[s] > prm.l_min:
-                # a film heading for its T1: land within T1_LOCATE of l_min, so the swap
-                # happens when it would in a fine-stepped run (its time sets the stress after)
-                reach = (ln[s] - (1.0 - T1_LOCATE) * prm.l_min) / (-rate)
+                # a film heading for its T1: land just past l_min, so the swap happens when
+                # it would in a fine-stepped run (its time sets the stress after; a step
+                # that merely crossed l_min somewhere would do it up to a step late)
+                gap = ln[s] - prm.l_min
+                reach = (gap * (1.0 + T1_LOCATE) + T1_OVERSHOOT * prm.l_min) / (-rate)
                 if reach < lim:
                     lim = reach
             if lim < h:
