@@ -45,13 +45,9 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure):
     assert foam.strain == pytest.approx(ref.strain, abs=1e-15)
 
 
-@pytest.mark.parametrize("E_hat,rate", [(1.0, 1.0), (0.0, 0.0)])
-@pytest.mark.parametrize("stages", [2, 7])
-def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
-    # one RKC step of the kernel (froth.kernel.rkc._rkc_step with its _rhs) against the numpy
-    # reference (reference.rkc_step: coefficients from the Chebyshev polynomials themselves,
-    # the explicit reference's velocities and exchange); gas pressure, shear at `rate`.
-    # Tolerance 1e-12: they differ in summation order only (the step is 5e-4 at 7 stages).
+def _kernel_inputs(E_hat, pressure_mode, rate):
+    """A relaxed 24-bubble foam and the kernels' structures for it: (foam, s, prm, mesh,
+    (lam, mu, D_m), gas constants), gas pressure at the given mode, shear at ``rate``."""
     foam, _ = voronoi(24, seed=3, area=0.09)
     s = Settings(E_hat=E_hat, integrator="explicit")
     dynamics.relax(foam, s, time=0.02)
@@ -59,10 +55,9 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
     run._topology()
     lam, mu, dm = 1.0, s.mu_hat, dynamics.d_m(foam, s)
     gas_c = dynamics.gas_constants(foam, s)
-    h = 1e-4 * stages
     prm = rkc.Params(
         E_hat, mu, lam, dm, float(run.p_out), s.l_min, s.l_max, float(run.l_curve), True,
-        rkc.PRESSURE_GAS, rkc.SHEAR_RATE if rate else rkc.SHEAR_NONE, rate, 0.0, 0.0, 0.0, 0.0,
+        pressure_mode, rkc.SHEAR_RATE if rate else rkc.SHEAR_NONE, rate, 0.0, 0.0, 0.0, 0.0,
         float(run.a_av), float(run.box_area),
     )  # fmt: skip
     mesh = rkc.Mesh(
@@ -70,6 +65,18 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
         run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
         foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring,
     )  # fmt: skip
+    return foam, s, prm, mesh, (lam, mu, dm), gas_c
+
+
+@pytest.mark.parametrize("E_hat,rate", [(1.0, 1.0), (0.0, 0.0)])
+@pytest.mark.parametrize("stages", [2, 7])
+def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
+    # one RKC step of the kernel (froth.kernel.rkc._rkc_step with its _rhs) against the numpy
+    # reference (reference.rkc_step: coefficients from the Chebyshev polynomials themselves,
+    # the explicit reference's velocities and exchange); gas pressure, shear at `rate`.
+    # Tolerance 1e-12: they differ in summation order only (the step is 5e-4 at 7 stages).
+    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS, rate)
+    h = 1e-4 * stages
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
     w = rkc._work(P, S, nb)
     f0x, f0m = np.empty((P, 2)), np.empty(S)
@@ -287,23 +294,7 @@ def test_power_iteration_finds_the_spectral_radius(E_hat):
     # below and 3% above, and, times the safety factor the stage count applies
     # (rkc.RHO_SAFETY = 1.2, rkc.f's), above it. The bound, what the stage count used before
     # and a set dt still uses, is 2.2x the radius here.
-    foam, _ = voronoi(24, seed=3, area=0.09)
-    s = Settings(E_hat=E_hat, integrator="explicit")
-    dynamics.relax(foam, s, time=0.02)
-    run = dynamics._Run(foam, s, None, None, "test")
-    run._topology()
-    lam, mu, dm = 1.0, s.mu_hat, dynamics.d_m(foam, s)
-    gas_c = dynamics.gas_constants(foam, s)
-    prm = rkc.Params(
-        E_hat, mu, lam, dm, float(run.p_out), s.l_min, s.l_max, float(run.l_curve), True,
-        rkc.PRESSURE_GAS_IMPLICIT, rkc.SHEAR_NONE, 0.0, 0.0, 0.0, 0.0, 0.0,
-        float(run.a_av), float(run.box_area),
-    )  # fmt: skip
-    mesh = rkc.Mesh(
-        foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
-        run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
-        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring,
-    )  # fmt: skip
+    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS_IMPLICIT, 0.0)
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
     w = rkc._work(P, S, nb)
     f0x, f0m = np.empty((P, 2)), np.empty(S)

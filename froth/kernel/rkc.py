@@ -119,23 +119,26 @@ def stability_length(s):
     w1 of _rkc_step, from the same recurrences). 1.8 at s = 2, 4.8 at 3, 14.2 at 5, 58.6 at 10,
     -> ~0.59 s^2 (tests/test_kernel_reference.py checks it against the step itself)."""
     w0 = 1.0 + EPS_DAMP / (s * s)
-    zjm1 = w0
-    zjm2 = 1.0
-    dzjm1 = 1.0
-    dzjm2 = 0.0
-    d2zjm1 = 0.0
-    d2zjm2 = 0.0
+    z = (w0, 1.0)
+    dz = (1.0, 0.0)
+    d2z = (0.0, 0.0)
     for _j in range(2, s + 1):
-        zj = 2.0 * w0 * zjm1 - zjm2
-        dzj = 2.0 * w0 * dzjm1 - dzjm2 + 2.0 * zjm1
-        d2zj = 2.0 * w0 * d2zjm1 - d2zjm2 + 4.0 * dzjm1
-        zjm2 = zjm1
-        zjm1 = zj
-        dzjm2 = dzjm1
-        dzjm1 = dzj
-        d2zjm2 = d2zjm1
-        d2zjm1 = d2zj
-    return (1.0 + w0) * d2zjm1 / dzjm1
+        zj, dzj, d2zj = _chebyshev_next(w0, z, dz, d2z)
+        z = (zj, z[0])
+        dz = (dzj, dz[0])
+        d2z = (d2zj, d2z[0])
+    return (1.0 + w0) * d2z[0] / dz[0]
+
+
+@njit(cache=True, fastmath=FAST)
+def _chebyshev_next(w0, z, dz, d2z):
+    """T_j(w0), T_j'(w0), T_j''(w0) from the pairs (j - 1, j - 2) of each: the three-term
+    recurrences rkc.f's stage coefficients come from (``_rkc_step``, ``stability_length``)."""
+    return (
+        2.0 * w0 * z[0] - z[1],
+        2.0 * w0 * dz[0] - dz[1] + 2.0 * z[0],
+        2.0 * w0 * d2z[0] - d2z[1] + 4.0 * dz[0],
+    )
 
 
 @njit(cache=True)
@@ -1410,9 +1413,7 @@ def _rkc_step(
     d2zjm1 = 0.0
     d2zjm2 = 0.0
     for _j in range(2, s + 1):
-        zj = 2.0 * w0 * zjm1 - zjm2
-        dzj = 2.0 * w0 * dzjm1 - dzjm2 + 2.0 * zjm1
-        d2zj = 2.0 * w0 * d2zjm1 - d2zjm2 + 4.0 * dzjm1
+        zj, dzj, d2zj = _chebyshev_next(w0, (zjm1, zjm2), (dzjm1, dzjm2), (d2zjm1, d2zjm2))
         bj = d2zj / (dzj * dzj)
         ajm1 = 1.0 - zjm1 * bjm1
         mu = 2.0 * w0 * bj / bjm1
