@@ -66,9 +66,9 @@ _EDITS = [
         "        stats[8] += _clock() - _c0\n        _c0 = _clock()\n",
     ),
     (
-        "        measured = np.isfinite(accuracy)",
+        "        if measured:\n            bound = _spectral_radius(",
         "        stats[9] += _clock() - _c0\n        _c0 = _clock()\n"
-        "        measured = np.isfinite(accuracy)",
+        "        if measured:\n            bound = _spectral_radius(",
     ),
     (
         "        if implicit_gas:  # F0 at the pressures held so far, from which each attempt",

@@ -111,34 +111,27 @@ RHO_SEED = 1.5  # the start vector is concentrated on segments within this of th
 RHO_FLOOR = 0.05
 
 
+@njit(cache=True, fastmath=FAST)
+def _damped(s):
+    """(w0, w1) of the damped s-stage Chebyshev polynomial (rkc.f): w0 = 1 + EPS_DAMP / s^2,
+    w1 = T_s'(w0) / T_s''(w0) in closed form."""
+    w0 = 1.0 + EPS_DAMP / (s * s)
+    temp1 = w0 * w0 - 1.0
+    temp2 = np.sqrt(temp1)
+    arg = s * np.log(w0 + temp2)
+    w1 = np.sinh(arg) * temp1 / (np.cosh(arg) * s * temp2 - w0 * np.sinh(arg))
+    return w0, w1
+
+
 @njit(cache=True)
 def stability_length(s):
     """beta(s): the real stability interval [-beta, 0] of an s-stage step with damping
     EPS_DAMP. The stage polynomial is a + b T_s(w0 + w1 z), bounded by |a| + |b| while its
-    argument stays in [-1, 1], i.e. down to z = -(1 + w0) / w1, w1 = T_s'(w0) / T_s''(w0) (the
-    w1 of _rkc_step, from the same recurrences). 1.8 at s = 2, 4.8 at 3, 14.2 at 5, 58.6 at 10,
-    -> ~0.59 s^2 (tests/test_kernel_reference.py checks it against the step itself)."""
-    w0 = 1.0 + EPS_DAMP / (s * s)
-    z = (w0, 1.0)
-    dz = (1.0, 0.0)
-    d2z = (0.0, 0.0)
-    for _j in range(2, s + 1):
-        zj, dzj, d2zj = _chebyshev_next(w0, z, dz, d2z)
-        z = (zj, z[0])
-        dz = (dzj, dz[0])
-        d2z = (d2zj, d2z[0])
-    return (1.0 + w0) * d2z[0] / dz[0]
-
-
-@njit(cache=True, fastmath=FAST)
-def _chebyshev_next(w0, z, dz, d2z):
-    """T_j(w0), T_j'(w0), T_j''(w0) from the pairs (j - 1, j - 2) of each: the three-term
-    recurrences rkc.f's stage coefficients come from (``_rkc_step``, ``stability_length``)."""
-    return (
-        2.0 * w0 * z[0] - z[1],
-        2.0 * w0 * dz[0] - dz[1] + 2.0 * z[0],
-        2.0 * w0 * d2z[0] - d2z[1] + 4.0 * dz[0],
-    )
+    argument stays in [-1, 1], i.e. down to z = -(1 + w0) / w1 (``_damped``, as _rkc_step
+    takes them). 1.8 at s = 2, 4.8 at 3, 14.2 at 5, 58.6 at 10, -> ~0.59 s^2
+    (tests/test_kernel_reference.py checks it against the step itself)."""
+    w0, w1 = _damped(s)
+    return (1.0 + w0) / w1
 
 
 @njit(cache=True)
@@ -633,6 +626,22 @@ def _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
 
 
 @njit(cache=True, fastmath=FAST)
+def _measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, bound,
+                       rho_state, keep_larger):  # fmt: skip
+    """Measure the ratio of the spectral radius (``_power_rho``) to the bound into
+    rho_state (at least RHO_FLOOR; 1 without a bound), or, with ``keep_larger``, keep the
+    larger of it and the ratio held; restart the step count. Returns the evaluations."""
+    rho_p, n_ev = _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale)
+    if not keep_larger:
+        rho_state[0] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
+    elif bound > 0.0 and rho_p / bound > rho_state[0]:
+        rho_state[0] = rho_p / bound
+    rho_state[1] = 0.0
+    rho_state[2] += n_ev
+    return n_ev
+
+
+@njit(cache=True, fastmath=FAST)
 def run_rkc(
     mesh,
     prm,
@@ -701,6 +710,7 @@ def run_rkc(
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
+    measured = np.isfinite(accuracy)  # error control: the stages for the measured stiffness
     status = DONE
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
@@ -776,7 +786,6 @@ def run_rkc(
         if tol > 0.0 and vmax < tol:
             status = SETTLED
             break
-        measured = np.isfinite(accuracy)  # error control: the measured stiffness
         if measured:
             bound = _spectral_radius(mesh, prm, w.ln, w.gam, mass, 0.0)
             remeasure = rho_state[0] <= 0.0 or rho_state[1] >= RHO_EVERY
@@ -808,13 +817,10 @@ def run_rkc(
             # (here: what follows reads only what _gas_start kept, and F0 is at the pressures
             # that w.pres holds, the ones the power iteration holds)
             if remeasure:
-                rho_p, n_ev = _power_rho(
-                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale
-                )
-                evals += n_ev
-                rho_state[2] += n_ev
-                rho_state[0] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
-                rho_state[1] = 0.0
+                evals += _measure_stiffness(
+                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
+                    bound, rho_state, False,
+                )  # fmt: skip
             rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
@@ -868,14 +874,10 @@ def run_rkc(
                 # rejected for accuracy rarely is): measure again, and keep the larger (F0
                 # and the pressures held are the failed attempt's, a pair)
                 _box_at(prm, box_ref, strain_ref, time, box)
-                rho_p, n_ev = _power_rho(
-                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale
-                )
-                evals += n_ev
-                rho_state[2] += n_ev
-                if bound > 0.0 and rho_p / bound > rho_state[0]:
-                    rho_state[0] = rho_p / bound
-                rho_state[1] = 0.0
+                evals += _measure_stiffness(
+                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
+                    bound, rho_state, True,
+                )  # fmt: skip
                 rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
             if rejected > 30 or hh < 1e-12:
                 status = BLOWUP
@@ -1383,15 +1385,12 @@ def _rkc_step(
 ):
     """One s-stage RKC step of size h from (pos, mass) with F0 = (f0x, f0m) given; the result
     goes to (yjx, yjm). ``stage``: the stage vectors as ``_arrays`` makes them, (f0x, f0m,
-    fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm). False if a stage became non-finite or a mass non-positive."""
+    fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm). False if a stage became non-finite or a mass
+    non-positive."""
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     P = len(pos)
     S = len(mass)
-    w0 = 1.0 + EPS_DAMP / (s * s)
-    temp1 = w0 * w0 - 1.0
-    temp2 = np.sqrt(temp1)
-    arg = s * np.log(w0 + temp2)
-    w1 = np.sinh(arg) * temp1 / (np.cosh(arg) * s * temp2 - w0 * np.sinh(arg))
+    w0, w1 = _damped(s)
     bjm1 = 1.0 / (2.0 * w0) ** 2
     bjm2 = bjm1
     # stage 1: y2 holds Y_{j-2} = Y0 (pos), y1 holds Y_{j-1}
@@ -1413,7 +1412,9 @@ def _rkc_step(
     d2zjm1 = 0.0
     d2zjm2 = 0.0
     for _j in range(2, s + 1):
-        zj, dzj, d2zj = _chebyshev_next(w0, (zjm1, zjm2), (dzjm1, dzjm2), (d2zjm1, d2zjm2))
+        zj = 2.0 * w0 * zjm1 - zjm2
+        dzj = 2.0 * w0 * dzjm1 - dzjm2 + 2.0 * zjm1
+        d2zj = 2.0 * w0 * d2zjm1 - d2zjm2 + 4.0 * dzjm1
         bj = d2zj / (dzj * dzj)
         ajm1 = 1.0 - zjm1 * bjm1
         mu = 2.0 * w0 * bj / bjm1
