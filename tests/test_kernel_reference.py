@@ -78,7 +78,7 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
     foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS, rate)
     h = 1e-4 * stages
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    w = rkc._work(P, S, nb)
+    w, _ = rkc._arrays(mesh, P, S, nb, np.zeros(nb))
     f0x, f0m = np.empty((P, 2)), np.empty(S)
     box = np.empty((2, 2))
     rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, f0x, f0m)
@@ -296,7 +296,7 @@ def test_power_iteration_finds_the_spectral_radius(E_hat):
     # and a set dt still uses, is 2.2x the radius here.
     foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS_IMPLICIT, 0.0)
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    w = rkc._work(P, S, nb)
+    w, _ = rkc._arrays(mesh, P, S, nb, np.zeros(nb))
     f0x, f0m = np.empty((P, 2)), np.empty(S)
     box = foam.periods.copy()
     pressures = gas_c / geometry.bubble_areas(foam)

@@ -46,10 +46,8 @@ from froth.kernel.step import (
     _areas_from_d,
     _cg,
     _j_times,
-    _mobility,
     _project_areas,
     _record,
-    _scatter,
     _segments,
     no_k,
 )
@@ -181,20 +179,34 @@ def _box_at(prm, periods_ref, strain_ref, t, out):
 @njit(cache=True, fastmath=FAST)
 def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     """Velocities (P, 2) and surfactant rates dm/dt (S,) of the state (pos, mass) at time t in
-    the box ``periods``; ``w`` holds the work arrays. Returns the largest speed."""
+    the box ``periods``; ``w`` holds the work arrays (on return: the segment vectors, lengths,
+    tensions and the mobilities of this state). Returns the largest speed.
+
+    Per segment first (vectors, Eq. 6, the tension vectors, the pressure jump), in loops that
+    vectorise apart from the logarithm's; then each point gathers from its segments: an
+    interior point from its film's two consecutive segments (Eqs. 1, 3), a vertex from the
+    end segments ``w.vtab`` lists for it in segment order (Eq. 4, and Eq. 5's sums). The sums
+    are those ``froth.kernel.step._scatter`` forms for the explicit kernel, in the same order,
+    without scattering into per-point accumulators."""
     seg_a, seg_b = mesh.seg_a, mesh.seg_b
+    is_vertex, fixed = mesh.is_vertex, mesh.fixed
     S = len(seg_a)
     P = len(pos)
     nb = len(mesh.bubble_start) - 1
-    dx, dy, ln, gam = w.dx, w.dy, w.ln, w.gam
-    _segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
+    dx, dy, ln, gam, tx, ty, cs = w.dx, w.dy, w.ln, w.gam, w.tx, w.ty, w.cs
     surf = prm.E_hat > 0.0
+    lam = prm.lam
+    _segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6
-    for s in range(S):
-        if surf:
+    if surf:
+        for s in range(S):
             gam[s] = mesh.seg_gamma0[s] * (1.0 - prm.E_hat * np.log(mass[s] / ln[s]))
-        else:
+    else:
+        for s in range(S):
             gam[s] = mesh.seg_gamma0[s]
+    for s in range(S):
+        tx[s] = gam[s] * (dx[s] / ln[s])
+        ty[s] = gam[s] * (dy[s] / ln[s])
     pres = w.pres
     if prm.pressure_mode == PRESSURE_GAS and nb > 0:
         _areas_from_d(
@@ -211,83 +223,126 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         )
         for b in range(nb):
             pres[b] = mesh.gas_c[b] / w.areas[b]
-    fx, fy, cx, cy, hsum, tg, px, py = w.fx, w.fy, w.cx, w.cy, w.hsum, w.tg, w.px, w.py
-    # exact areas: the multipliers in w.pres, solved at the start of the step, held over it
-    gas = prm.pressure_mode != PRESSURE_NONE and nb > 0
-    seg = (seg_a, seg_b, mesh.seg_left, mesh.seg_right)
-    _scatter(P, seg, (dx, dy, ln), gam, gas, pres, prm.p_out, (fx, fy, cx, cy, hsum, tg, px, py))
-    mob = w.mob
-    _mobility(mesh.is_vertex, mesh.fixed, hsum, prm.lam, prm.vertex_pressure, mob)
-    # Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
+    # each segment's pressure jump / 2 (exact areas: the multipliers in w.pres, solved at the
+    # start of the step, held over it)
+    if prm.pressure_mode != PRESSURE_NONE and nb > 0:
+        for s in range(S):
+            pl = pres[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else prm.p_out
+            pr = pres[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else prm.p_out
+            cs[s] = 0.5 * (pl - pr)
+    else:
+        for s in range(S):
+            cs[s] = 0.0
     erate = strain_rate_at(prm, t)
     vmax = 0.0
+    # the interior points: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), each
+    # between its film's segments s and u
+    for s in range(S):
+        q = seg_b[s]
+        if is_vertex[q]:
+            continue
+        u = s + 1
+        if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
+            u = s
+            while u > 0 and seg_a[u] == seg_b[u - 1]:
+                u -= 1
+        hs = ln[s] + ln[u]
+        if fixed[q] or hs == 0.0:
+            w.mob[q] = 0.0
+            vel[q, 0] = erate * pos[q, 1]
+            vel[q, 1] = 0.0
+            continue
+        fqx = -tx[s] + tx[u]
+        fqy = -ty[s] + ty[u]
+        cqx = dx[s] + dx[u]
+        cqy = dy[s] + dy[u]
+        h = 0.5 * hs
+        m = 1.0 / (lam * h)  # (= 2 / (lam hs) exactly: the mobility of Eq. 1)
+        w.mob[q] = m
+        cl = 1.0 / np.sqrt(cqx * cqx + cqy * cqy)
+        ex = cqx * cl
+        ey = cqy * cl
+        fn = fqy * ex - fqx * ey  # along the left normal (-ey, ex)
+        vx = m * (-ey * fn + (cs[s] * dy[s] + cs[s] * dy[u]))
+        vy = m * (ex * fn + (-(cs[s] * dx[s]) - cs[s] * dx[u]))
+        if surf:
+            vt = (-gam[s] + gam[u]) / (prm.mu * h)
+            vx += vt * ex
+            vy += vt * ey
+        sp = vx * vx + vy * vy
+        if sp > vmax:
+            vmax = sp
+        vel[q, 0] = vx + erate * pos[q, 1]
+        vel[q, 1] = vy
+    # the vertices: Eq. 4 (fixed points are carried by the affine shear, as the explicit
+    # kernel carries them), and the sums of the pairwise Eq. 5
+    vtab = w.vtab
+    D = vtab.shape[1]
+    pairwise = surf and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
+    for s in range(S):
+        dmass[s] = 0.0
     for p in range(P):
-        if mesh.fixed[p] or hsum[p] == 0.0:
-            vel[p, 0] = 0.0
+        if not is_vertex[p]:
+            continue
+        fvx = 0.0
+        fvy = 0.0
+        hs = 0.0
+        pvx = 0.0
+        pvy = 0.0
+        gs = 0.0
+        n = 0
+        for k in range(D):
+            e = vtab[p, k]
+            if e < 0:
+                break
+            sg = e >> 1
+            if e & 1 == 0:  # the segment starts here
+                fvx += tx[sg]
+                fvy += ty[sg]
+            else:
+                fvx -= tx[sg]
+                fvy -= ty[sg]
+            hs += ln[sg]
+            pvx += cs[sg] * dy[sg]
+            pvy -= cs[sg] * dx[sg]
+            gs += gam[sg]
+            n += 1
+        if pairwise:  # dm_i/dt = D_m sum_{j != i} (gamma_i - gamma_j) at each vertex
+            for k in range(n):
+                sg = vtab[p, k] >> 1
+                dmass[sg] += n * gam[sg] - gs
+        if fixed[p] or hs == 0.0:
+            w.mob[p] = 0.0
+            vel[p, 0] = erate * pos[p, 1]
             vel[p, 1] = 0.0
             continue
-        if mesh.is_vertex[p]:
-            vx = fx[p] / (prm.lam * hsum[p]) + mob[p] * px[p]
-            vy = fy[p] / (prm.lam * hsum[p]) + mob[p] * py[p]
-        else:
-            h = 0.5 * hsum[p]
-            cl = np.sqrt(cx[p] * cx[p] + cy[p] * cy[p])
-            tx = cx[p] / cl
-            ty = cy[p] / cl
-            fn = fy[p] * tx - fx[p] * ty
-            vx = -ty * fn / (prm.lam * h) + mob[p] * px[p]
-            vy = tx * fn / (prm.lam * h) + mob[p] * py[p]
-            if surf:
-                vt = tg[p] / (prm.mu * h)
-                vx += vt * tx
-                vy += vt * ty
+        m = 1.0 / (lam * hs) if prm.vertex_pressure else 0.0
+        w.mob[p] = m
+        vx = fvx / (lam * hs) + m * pvx
+        vy = fvy / (lam * hs) + m * pvy
         sp = vx * vx + vy * vy
         if sp > vmax:
             vmax = sp
         vel[p, 0] = vx + erate * pos[p, 1]
         vel[p, 1] = vy
-    # fixed points are carried by the affine shear as the explicit kernel carries them
-    for p in range(P):
-        if mesh.fixed[p] or hsum[p] == 0.0:
-            vel[p, 0] = erate * pos[p, 1]
-    # Eq. 5
-    for s in range(S):
-        dmass[s] = 0.0
-    if surf and prm.D_m > 0.0:
+    if pairwise:
+        for s in range(S):
+            dmass[s] = prm.D_m * dmass[s]
+    elif surf and prm.D_m > 0.0:  # cyclic: around each vertex counter-clockwise (mesh.ring)
         ring = mesh.ring
-        if ring.shape[0] > 0:
-            for r in range(ring.shape[0]):
-                s1 = ring[r, 0]
-                s2 = ring[r, 1]
-                s3 = ring[r, 2]
-                dmass[s1] += prm.D_m * (gam[s1] - gam[s2])
-                dmass[s2] += prm.D_m * (gam[s2] - gam[s3])
-                dmass[s3] += prm.D_m * (gam[s3] - gam[s1])
-        else:
-            gsum, gcnt = w.gsum, w.gcnt
-            for p in range(P):
-                gsum[p] = 0.0
-                gcnt[p] = 0.0
-            for s in range(S):
-                if mesh.is_vertex[seg_a[s]]:
-                    gsum[seg_a[s]] += gam[s]
-                    gcnt[seg_a[s]] += 1.0
-                if mesh.is_vertex[seg_b[s]]:
-                    gsum[seg_b[s]] += gam[s]
-                    gcnt[seg_b[s]] += 1.0
-            for s in range(S):
-                d = 0.0
-                if mesh.is_vertex[seg_a[s]]:
-                    d += gcnt[seg_a[s]] * gam[s] - gsum[seg_a[s]]
-                if mesh.is_vertex[seg_b[s]]:
-                    d += gcnt[seg_b[s]] * gam[s] - gsum[seg_b[s]]
-                dmass[s] = prm.D_m * d
+        for r in range(ring.shape[0]):
+            s1 = ring[r, 0]
+            s2 = ring[r, 1]
+            s3 = ring[r, 2]
+            dmass[s1] += prm.D_m * (gam[s1] - gam[s2])
+            dmass[s2] += prm.D_m * (gam[s2] - gam[s3])
+            dmass[s3] += prm.D_m * (gam[s3] - gam[s1])
     return np.sqrt(vmax)
 
 
 Work = namedtuple(
     "Work",
-    "dx dy ln gam areas pres fx fy cx cy hsum tg px py mob gsum gcnt err mult g mlow which "
+    "dx dy ln gam tx ty cs vtab areas pres fx hsum mob err mult g mlow which "
     "fb pold shift dx0 dy0 mob0 ra dp_last kdiag inv_diag slot_b slot_g k_id k_val k_cnt eg a_end",
 )
 
@@ -296,22 +351,19 @@ Work = namedtuple(
 def _work(P, S, nb, k_width=1, degree=3):
     """Work arrays for P points, S segments, nb bubbles; K's rows ``k_width`` wide (1 + the
     most films a bubble has: a bubble's row holds itself and the bubbles across its films) and
-    ``degree`` slots a point (the most segments at a point: the bubbles it borders)."""
+    ``degree`` slots a point (the most segments at a point: the bubbles it borders). vtab is
+    left for ``_vertex_table``."""
     return Work(
         np.empty(S),
         np.empty(S),
         np.empty(S),
         np.empty(S),
+        np.empty(S),
+        np.empty(S),
+        np.empty(S),
+        np.full((P, degree), -1, np.int64),
         np.zeros(nb),
         np.zeros(nb),
-        np.empty(P),
-        np.empty(P),
-        np.empty(P),
-        np.empty(P),
-        np.empty(P),
-        np.empty(P),
-        np.empty(P),
-        np.empty(P),
         np.empty(P),
         np.empty(P),
         np.empty(P),
@@ -341,10 +393,27 @@ def _work(P, S, nb, k_width=1, degree=3):
 
 
 @njit(cache=True)
-def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
+def _vertex_table(mesh, vtab):
+    """Each vertex's end segments in segment order, into its row of vtab (-1 after them): 2 s
+    where segment s starts at the vertex, 2 s + 1 where it ends there."""
+    cnt = np.zeros(vtab.shape[0], np.int64)
+    for s in range(len(mesh.seg_a)):
+        a = mesh.seg_a[s]
+        if mesh.is_vertex[a]:
+            vtab[a, cnt[a]] = 2 * s
+            cnt[a] += 1
+        b = mesh.seg_b[s]
+        if mesh.is_vertex[b]:
+            vtab[b, cnt[b]] = 2 * s + 1
+            cnt[b] += 1
+
+
+@njit(cache=True)
+def _arrays(mesh, P, S, nb, pressure_out):
     """The work arrays and the stage vectors (a tuple: F0, Fj, Y_j-1, Y_j-2, Y_j as positions
     (P, 2) and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
     warm-started from ``pressure_out``."""
+    bubble_start, seg_a, seg_b = mesh.bubble_start, mesh.seg_a, mesh.seg_b
     films = 1
     for b in range(nb):
         films = max(films, bubble_start[b + 1] - bubble_start[b])
@@ -356,6 +425,7 @@ def _arrays(P, S, nb, pressure_out, bubble_start, seg_a, seg_b):
     # a bubble's row: itself, the bubbles across its films, and at a vertex of more than three
     # films those it meets only there
     w = _work(P, S, nb, 1 + films * (degree - 2), degree)
+    _vertex_table(mesh, w.vtab)
     for b in range(nb):
         w.pres[b] = pressure_out[b]
     stage = (
@@ -688,7 +758,7 @@ def run_rkc(
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
-    w, stage = _arrays(P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b)
+    w, stage = _arrays(mesh, P, S, nb, pressure_out)
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     box = np.empty((2, 2))
     box_ref = periods.copy()
@@ -730,9 +800,7 @@ def run_rkc(
                 P = len(pos)
                 S = len(mass)
                 w_old = w
-                w, stage = _arrays(
-                    P, S, nb, pressure_out, mesh.bubble_start, mesh.seg_a, mesh.seg_b
-                )
+                w, stage = _arrays(mesh, P, S, nb, pressure_out)
                 f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
                 if implicit_gas:  # K and the last pressure change live in bubble space
                     _keep_gas(w_old, w)

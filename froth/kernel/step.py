@@ -224,8 +224,10 @@ def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
     4 read: ``sums`` = (fx, fy, cx, cy, hsum, tg, px, py), the tension force, the chord sum,
     the length sum, the tension difference and, with ``pressure``, the pressure force from
     the bubble pressures ``pres`` (p_out outside an open foam). seg: (seg_a, seg_b, seg_left,
-    seg_right); d: the segment vectors and lengths (dx, dy, ln); gam: the tensions. The one
-    copy for the explicit step (run_chunk) and the RKC right-hand side (rkc._rhs)."""
+    seg_right); d: the segment vectors and lengths (dx, dy, ln); gam: the tensions. The
+    explicit step's (run_chunk); the RKC right-hand side (rkc._rhs) gathers the same sums in
+    the same order point by point (both tested against the numpy reference,
+    tests/test_kernel_reference.py)."""
     seg_a, seg_b, seg_left, seg_right = seg
     dx, dy, ln = d
     fx, fy, cx, cy, hsum, tg, px, py = sums
