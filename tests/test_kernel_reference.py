@@ -345,3 +345,32 @@ def test_stage_count_is_the_fewest_stable_stages():
     # and it is the longer interval: 1.8 at s = 2 against 0.58, 14.2 at s = 5 against 9.3
     assert rkc.stability_length(2) == pytest.approx(1.8, rel=1e-3)
     assert rkc.stability_length(5) == pytest.approx(14.238, rel=1e-3)
+
+
+def test_vectorised_logarithm_matches_numpy():
+    # rkc._logs (Eq. 6's logarithm in loops that vectorise) against np.log: over the range of
+    # concentrations a run meets and far beyond (1e-300 .. 1e300), at the points where the
+    # mantissa's reduction switches (sqrt 2, powers of two) and near 1, where log x is small
+    # and only a relative error counts. Tolerance: 2 ulp of the result, what the series
+    # (truncated below 1e-17) and the rounding of z = (m - 1) / (m + 1) leave; zero, negative,
+    # non-finite and subnormal arguments give exactly np.log's -inf / nan / value.
+    rng = np.random.default_rng(7)
+    x = np.concatenate(
+        [
+            np.exp(rng.uniform(-690.0, 690.0, 4000)),
+            1.0 + rng.uniform(-1e-3, 1e-3, 2000),
+            np.sqrt(2.0) * (1.0 + np.arange(-20, 21) * 2.0**-52),
+            2.0 ** np.arange(-1000.0, 1000.0, 37.0),
+            [1.0, 0.5, 2.0],
+        ]
+    )
+    out, scratch = np.empty_like(x), np.empty_like(x)
+    rkc._logs(x, out, scratch)
+    want = np.log(x)
+    ulp = np.spacing(np.abs(want))
+    assert np.max(np.abs(out - want) / ulp) <= 2.0
+    odd = np.array([0.0, -1.0, np.inf, np.nan, 1e-310, -np.inf])
+    out, scratch = np.empty_like(odd), np.empty_like(odd)
+    rkc._logs(odd, out, scratch)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        np.testing.assert_array_equal(out, np.log(odd))

@@ -109,7 +109,53 @@ RHO_SEED = 1.5  # the start vector is concentrated on segments within this of th
 RHO_FLOOR = 0.05
 
 
-@njit(cache=True, fastmath=FAST)
+# _logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
+LN2_HI = 6.93147180369123816490e-01
+LN2_LO = 1.90821492927058770002e-10
+TINY = 2.2250738585072014e-308
+HUGE = 1.7976931348623157e308
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _logs(x, out, scratch):
+    """out = log(x), in loops that vectorise (np.log is a call per element, the step's largest
+    single cost): x = 2^e m with m in [1/sqrt 2, sqrt 2), log m = 2 atanh(z), z = (m - 1) /
+    (m + 1), |z| <= 0.172, by its series to z^23 (the next term is below 1e-17 of it), log x =
+    e ln 2 + log m. Within 2 ulp of np.log (tests/test_kernel_reference.py). Zero, negative,
+    non-finite and subnormal x go to np.log (its -inf and nan are what the blow-up checks
+    read). scratch: a float array as long as x (its bits hold the mantissas)."""
+    xi = x.view(np.int64)
+    mi = scratch.view(np.int64)
+    n = len(x)
+    for i in range(n):
+        b = xi[i]
+        mi[i] = (b & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000
+        out[i] = ((b >> 52) & 0x7FF) - 1023
+    for i in range(n):
+        m0 = scratch[i]
+        big = m0 > 1.4142135623730951
+        m = 0.5 * m0 if big else m0
+        e = out[i] + (1.0 if big else 0.0)
+        z = (m - 1.0) / (m + 1.0)
+        z2 = z * z
+        p = 1.0 / 23.0
+        p = p * z2 + 1.0 / 21.0
+        p = p * z2 + 1.0 / 19.0
+        p = p * z2 + 1.0 / 17.0
+        p = p * z2 + 1.0 / 15.0
+        p = p * z2 + 1.0 / 13.0
+        p = p * z2 + 1.0 / 11.0
+        p = p * z2 + 1.0 / 9.0
+        p = p * z2 + 1.0 / 7.0
+        p = p * z2 + 1.0 / 5.0
+        p = p * z2 + 1.0 / 3.0
+        out[i] = e * LN2_HI + ((2.0 * z + 2.0 * z * z2 * p) + e * LN2_LO)
+    for i in range(n):
+        if not (x[i] >= TINY and x[i] <= HUGE):
+            out[i] = np.log(x[i])
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _damped(s):
     """(w0, w1) of the damped s-stage Chebyshev polynomial (rkc.f): w0 = 1 + EPS_DAMP / s^2,
     w1 = T_s'(w0) / T_s''(w0) in closed form."""
@@ -176,7 +222,7 @@ def _box_at(prm, periods_ref, strain_ref, t, out):
         out[i, 1] = periods_ref[i, 1]
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     """Velocities (P, 2) and surfactant rates dm/dt (S,) of the state (pos, mass) at time t in
     the box ``periods``; ``w`` holds the work arrays (on return: the segment vectors, lengths,
@@ -197,10 +243,13 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     surf = prm.E_hat > 0.0
     lam = prm.lam
     _segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
-    # Eq. 6
+    # Eq. 6 (tx, ty, cs are scratch until filled below)
     if surf:
         for s in range(S):
-            gam[s] = mesh.seg_gamma0[s] * (1.0 - prm.E_hat * np.log(mass[s] / ln[s]))
+            tx[s] = mass[s] / ln[s]
+        _logs(tx, ty, cs)
+        for s in range(S):
+            gam[s] = mesh.seg_gamma0[s] * (1.0 - prm.E_hat * ty[s])
     else:
         for s in range(S):
             gam[s] = mesh.seg_gamma0[s]
@@ -443,7 +492,7 @@ def _arrays(mesh, P, S, nb, pressure_out):
     return w, stage
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _mesh_areas(mesh, w, pos, out):
     """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
     _areas_from_d(
@@ -460,7 +509,7 @@ def _mesh_areas(mesh, w, pos, out):
     )
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _needs_topology(mesh, prm, ln):
     for s in range(len(ln)):
         l = ln[s]
@@ -473,7 +522,7 @@ def _needs_topology(mesh, prm, ln):
     return False
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _needs_t1(mesh, prm, ln):
     """A one-segment film between free vertices shorter than l_min (a T1, done in Python)."""
     for s in range(len(ln)):
@@ -556,7 +605,7 @@ def _remesh_mesh(mesh, prm, pos, mass, box):
     return new_pos, m, new_mesh, n_split, n_merge
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _cyclic_limit(mesh, prm, mass):
     """The longest step that keeps the cyclic exchange's rotating modes stable (CYCLIC_HC /
     max c over the vertex rings, c = D_m E_hat gamma0 / m); inf for the pairwise reading."""
@@ -573,7 +622,7 @@ def _cyclic_limit(mesh, prm, mass):
     return CYCLIC_HC / (prm.D_m * prm.E_hat * cmax)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     """Upper estimate of the stiffest rate of the current state: the curvature zig-zag on the
     shortest segment (floored at l_min / 2: shorter ones are remeshed or swapped at once),
@@ -615,7 +664,7 @@ def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     return rho
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _weighted_norm(vx, vm, mass, len_scale):
     acc = 0.0
     for p in range(len(vx)):
@@ -625,7 +674,7 @@ def _weighted_norm(vx, vm, mass, len_scale):
     return np.sqrt(acc)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
     """The spectral radius of the right-hand side's Jacobian at (pos, mass), where F = (f0x,
     f0m), by nonlinear power iteration (rkc.f's RKCRHO): v <- (F(y + v) - F(y)) rescaled to a
@@ -695,7 +744,7 @@ def _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
     return sigma, evals
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, bound,
                        rho_state, keep_larger):  # fmt: skip
     """Measure the ratio of the spectral radius (``_power_rho``) to the bound into
@@ -711,7 +760,7 @@ def _measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_s
     return n_ev
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def run_rkc(
     mesh,
     prm,
@@ -1045,7 +1094,7 @@ def run_rkc(
     )
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _project(mesh, prm, pos, box, torus, w):
     """Move the points onto the area constraints (froth.kernel.step._project_areas)."""
     area_mesh = (
@@ -1058,7 +1107,7 @@ def _project(mesh, prm, pos, box, torus, w):
     _project_areas(pos, box, area_mesh, prm.lam, prm.vertex_pressure, torus, area_work, w.mlow, 0.0)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
     """The area multipliers (pressures) of ``pressure exact`` for the state: K p = -dA/dt of
     the tension-driven motion, K = J^T M J (the area response to pressures), so that the
@@ -1081,7 +1130,7 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
     return 1
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _area_rates(mesh, erate, pos, vel, dx, dy, out):
     """out = dA/dt of every bubble under the velocities ``vel`` (segment vectors dx, dy), the
     affine part (rate ``erate``) left out: it keeps every area (det = 1)."""
@@ -1099,7 +1148,7 @@ def _area_rates(mesh, erate, pos, vel, dx, dy, out):
             out[mesh.seg_right[s]] -= val
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
     """What every attempt of a step's ``_gas_pressures`` starts from, kept while the stages
     overwrite the work arrays: F0 and the pressures it was evaluated at (w.fb, w.pold), the
@@ -1119,7 +1168,7 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
         _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _k_add(w, bi, bj, v):
     """K_bi,bj += v in K's rows (an entry is made the first time a pair is met)."""
     n = w.k_cnt[bi]
@@ -1133,7 +1182,7 @@ def _k_add(w, bi, bj, v):
     w.k_val[bi, k] += v
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _k_assemble(mesh, dx, dy, mob, w):
     """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
     matrix-free) as rows: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p, dA_b/dx_p half the
@@ -1230,7 +1279,7 @@ def _keep_gas(old, new):
             new.k_val[b, k] = old.k_val[b, k]
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
     """The gas pressures of a step of size h, linearly implicit, held over its stages.
 
@@ -1266,7 +1315,7 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
         f0x[p, 1] = w.fb[p, 1] + w.g[p, 1]
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _push(mesh, dp, dx, dy, scale, mob, out):
     """out = scale M J dp per point: how the pressure changes dp move the points (J dp by
     ``step._j_times``, times the point's mobility)."""
@@ -1276,7 +1325,7 @@ def _push(mesh, dp, dx, dy, scale, mob, out):
         out[p, 1] *= scale * mob[p]
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _gas_error(mesh, h, y, w):
     """The error of holding the gas pressures at p* over a step, into w.eg (per point): the
     pressures of the gas law move from p0 = c / A(t) to p1 = c / A(t + h) over it, and p*
@@ -1294,7 +1343,7 @@ def _gas_error(mesh, h, y, w):
     _push(mesh, d, w.dx0, w.dy0, h, w.mob0, w.eg)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
     """The step in which the fastest-shrinking segment would lose half its length, or a film
     that may T1 would pass just below l_min (T1_LOCATE, T1_OVERSHOOT), at the current rates
@@ -1329,7 +1378,7 @@ def _store(periods, box):
         periods[i, 1] = box[i, 1]
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _speed(mesh, vel, pos, prm, t):
     """Largest relaxation speed in a velocity array (the affine shear taken out)."""
     erate = strain_rate_at(prm, t)
@@ -1342,7 +1391,7 @@ def _speed(mesh, vel, pos, prm, t):
     return np.sqrt(vmax)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
     """The deviatoric film stress (Eq. 7, actual tensions, unnormalised) at y_n+1 and at the
     shifted state y_n+1 - est (positions ``shifted``, masses ``mlow``; m_new the masses at
@@ -1380,7 +1429,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
     return sxy, dif, tr, bxy, bdif
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy, len_scale, w):
     """The step's error against the target (1 is on target), from rkc.f's embedded estimate
     est = 0.8 (y_n - y_n+1) + 0.4 h (F_n + F_n+1), read two ways, the larger counting:
@@ -1436,7 +1485,7 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
     return max(stress_err, pos_err)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _rkc_step(
     mesh,
     prm,
