@@ -374,3 +374,43 @@ def test_vectorised_logarithm_matches_numpy():
     rkc._logs(odd, out, scratch)
     with np.errstate(divide="ignore", invalid="ignore"):
         np.testing.assert_array_equal(out, np.log(odd))
+
+
+def test_the_kernels_t1s_are_the_python_t1s():
+    # The RKC kernel swaps short films itself (rkc._t1_pass, through topology._t1_swap, the
+    # one T1 of both paths) instead of handing them to protocols.swap_short_films. On a raw
+    # Voronoi foam, whose many short films make a T1 pass of several swaps (each changing the
+    # next one's neighbours), both passes must give the same events in the same order and the
+    # same mesh bit for bit: the kernel's bookkeeping (a film's sides per segment, the
+    # bubbles' loops, the order of the candidates and their lengths after earlier swaps) is
+    # Python's.
+    foam, _ = voronoi(60, seed=5, area=0.09)
+    s = Settings(integrator="rkc")
+    run = dynamics._Run(foam, s, None, None, "test")
+    mesh = run._mesh()
+    prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    l_new = dynamics.T1_LENGTH_FACTOR * s.l_min
+    py = foam.copy()
+    want, refused = dynamics.swap_short_films(py, s.l_min, set(), None, set())
+    assert len(want) >= 5 and not refused  # a pass of several swaps, none blocked
+    pos, mass = foam.pos.copy(), foam.seg_mass.copy()
+    events = np.empty((64, 7))
+    new, n, handed = rkc._t1_pass(
+        mesh, prm, pos, mass, foam.periods.copy(), True, l_new, events, 0, 0.5, 0.25
+    )
+    assert not handed and n == len(want)
+    for row, ev in zip(events[:n], want, strict=True):
+        assert (int(row[2]), (int(row[3]), int(row[4])), (int(row[5]), int(row[6]))) == (
+            ev.film,
+            ev.lost,
+            ev.gained,
+        )
+        assert (row[0], row[1]) == (0.5, 0.25)
+    first = new.film_start[:-1]
+    for got, ref in [
+        (pos, py.pos), (mass, py.seg_mass), (new.seg_a, py.seg_a), (new.seg_b, py.seg_b),
+        (new.seg_wrap, py.seg_wrap), (new.seg_left[first], py.film_left),
+        (new.seg_right[first], py.film_right), (new.bubble_start, py.bubble_start),
+        (new.bubble_film, py.bubble_film), (new.bubble_sign, py.bubble_sign),
+    ]:  # fmt: skip
+        np.testing.assert_array_equal(got, ref)

@@ -47,13 +47,14 @@ from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
     gas_rate,
     stability_limits,
 )
-from froth.mesh.foam import Foam
+from froth.mesh.foam import Foam, T1Event
 from froth.mesh.geometry import bubble_areas, energy, mean_area, stress
 from froth.record import COLUMNS
 from froth.settings import Settings
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
+RKC_EVENTS = 64  # T1s one RKC kernel call may do (then it hands back)
 EQUILIBRIUM_BURST = 0.02  # time the dynamics runs where Newton stalls, before Newton again
 EQUILIBRIUM_ROUNDS = 500  # Newton solves (with mesh upkeep between) before giving up
 EQUILIBRIUM_CHURN = 40  # rounds without rest before a dynamics burst
@@ -420,6 +421,7 @@ class _Run:
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
                 mesh = self._mesh()
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
+                events = np.empty((RKC_EVENTS, 7))
                 periods = self.periods.copy()
                 t_start_chunk = foam.time
                 out = rkc.run_rkc(
@@ -444,15 +446,30 @@ class _Run:
                     record,
                     self.rkc_stats,
                     self.rho_state,
+                    # the T1s in the kernel, but not in an equilibrium's dynamics (Python's
+                    # swap_short_films refuses the T1s that would undo one made during it)
+                    T1_LENGTH_FACTOR * float(s.l_min) if self.gained is None else 0.0,
+                    RKC_RESTART_STEP,
+                    events,
                 )
                 steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
                     :11
                 ]
-                new_mesh, foam.pos, foam.seg_mass, n_split, n_merge = out[11:]
-                if n_split or n_merge:
+                new_mesh, foam.pos, foam.seg_mass, n_split, n_merge, n_t1 = out[11:]
+                if n_split or n_merge or n_t1:
                     self._adopt(new_mesh)
                     self.splits += n_split
                     self.merges += n_merge
+                for row in events[:n_t1]:
+                    event = T1Event(
+                        time=float(row[0]),
+                        strain=float(row[1]),
+                        film=int(row[2]),
+                        lost=(int(row[3]), int(row[4])),
+                        gained=(int(row[5]), int(row[6])),
+                    )
+                    foam.t1_log.append(event)
+                    self.t1_new.append(event)
                 if fixed_dt:
                     h = float(s.dt)
                 self.h_next = h
@@ -637,11 +654,16 @@ class _Run:
             rec.row(dict(zip(ROW_KEYS, values, strict=True)))
 
     def _adopt(self, mesh) -> None:
-        """Take the connectivity of a mesh the RKC kernel remeshed (films and bubbles keep
-        their indices; points and segments are new)."""
+        """Take the connectivity of a mesh the RKC kernel remeshed or swapped (films and
+        bubbles keep their indices; points and segments are new; a T1 changes a film's sides
+        and the bubbles' loops)."""
         foam = self.foam
         foam.seg_a, foam.seg_b, foam.seg_wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
         foam.film_start, foam.is_vertex, foam.fixed = mesh.film_start, mesh.is_vertex, mesh.fixed
+        first = mesh.film_start[:-1]
+        foam.film_left, foam.film_right = mesh.seg_left[first], mesh.seg_right[first]
+        foam.bubble_start, foam.bubble_film = mesh.bubble_start, mesh.bubble_film
+        foam.bubble_sign = mesh.bubble_sign
         self.seg_gamma0, self.seg_left, self.seg_right = (
             mesh.seg_gamma0,
             mesh.seg_left,

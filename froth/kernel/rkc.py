@@ -51,7 +51,7 @@ from froth.kernel.step import (
     _segments,
     no_k,
 )
-from froth.kernel.topology import _remesh
+from froth.kernel.topology import _remesh, _t1_reason, _t1_swap
 from froth.mesh.primitives import seg_vector
 
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
@@ -70,6 +70,7 @@ POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
 # l_min past it (``_shrink_limit``); the error of that guess is second order in the step
 T1_LOCATE = 0.02
 T1_OVERSHOOT = 1e-4
+T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 # a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
 # points are at most OUTLIER_SHARE of all: the transient a T1 or a merge excites is local (the
 # stress estimate still sees what it does to the stress). (2 x and 5% took 18% of the
@@ -605,6 +606,87 @@ def _remesh_mesh(mesh, prm, pos, mass, box):
     return new_pos, m, new_mesh, n_split, n_merge
 
 
+@njit(cache=True)
+def _t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, strain):
+    """The T1s the mesh asks for, as ``protocols.swap_short_films`` does them outside an
+    equilibrium: each one-segment film between free vertices shorter than l_min, in film
+    order (its length taken after the swaps before it), swapped by ``topology._t1_swap`` (pos
+    and mass in place), logged in ``events``. Hands the rest to Python (returns handed) at a
+    film a T1 cannot swap (Python blocks it), when ``events`` is full, or when a blocked film
+    has grown back past l_min (Python unblocks it), before any swap. Returns (mesh,
+    n_events, handed)."""
+    fs = mesh.film_start
+    F = len(fs) - 1
+    for f in range(F):
+        s = fs[f]
+        if fs[f + 1] - s == 1 and mesh.seg_single[s] == 2:
+            if mesh.fixed[mesh.seg_a[s]] or mesh.fixed[mesh.seg_b[s]]:
+                continue  # pinned, not blocked: never swapped
+            x, y = seg_vector(pos, mesh.seg_a[s], mesh.seg_b[s], mesh.seg_wrap[s, 0],
+                              mesh.seg_wrap[s, 1], box)  # fmt: skip
+            if np.sqrt(x * x + y * y) >= prm.l_min:
+                return mesh, n_events, True
+    film_left = np.empty(F, np.int64)
+    film_right = np.empty(F, np.int64)
+    for f in range(F):
+        film_left[f] = mesh.seg_left[fs[f]]
+        film_right[f] = mesh.seg_right[fs[f]]
+    seg_a = mesh.seg_a.copy()
+    seg_b = mesh.seg_b.copy()
+    seg_wrap = mesh.seg_wrap.copy()
+    b_start, b_film, b_sign = mesh.bubble_start, mesh.bubble_film, mesh.bubble_sign
+    handed = False
+    for f in range(F):
+        s = fs[f]
+        if fs[f + 1] - s != 1 or mesh.seg_single[s] != 1:
+            continue
+        x, y = seg_vector(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], box)
+        if np.sqrt(x * x + y * y) >= prm.l_min:
+            continue
+        code, _ = _t1_reason(seg_a, seg_b, fs, film_left, film_right, mesh.fixed, b_start, f)
+        if code != 0 or n_events == events.shape[0]:
+            handed = True
+            break
+        L, R, T, Bo, b_start, b_film, b_sign = _t1_swap(
+            pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, b_start, b_film,
+            b_sign, box, torus, f, l_new,
+        )  # fmt: skip
+        row = events[n_events]
+        row[0] = time
+        row[1] = strain
+        row[2] = f
+        row[3] = L
+        row[4] = R
+        row[5] = T
+        row[6] = Bo
+        n_events += 1
+    seg_left = mesh.seg_left.copy()
+    seg_right = mesh.seg_right.copy()
+    for f in range(F):
+        for s in range(fs[f], fs[f + 1]):
+            seg_left[s] = film_left[f]
+            seg_right[s] = film_right[f]
+    new_mesh = Mesh(
+        seg_a,
+        seg_b,
+        seg_wrap,
+        mesh.seg_gamma0,
+        seg_left,
+        seg_right,
+        mesh.seg_single,
+        mesh.is_vertex,
+        mesh.fixed,
+        fs,
+        b_start,
+        b_film,
+        b_sign,
+        mesh.gas_c,
+        mesh.target_area,
+        mesh.ring,
+    )
+    return new_mesh, n_events, handed
+
+
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def _cyclic_limit(mesh, prm, mass):
     """The longest step that keeps the cyclic exchange's rotating modes stable (CYCLIC_HC /
@@ -783,6 +865,9 @@ def run_rkc(
     record,
     stats,
     rho_state,
+    l_new,
+    h_restart,
+    events,
 ):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
@@ -797,11 +882,15 @@ def run_rkc(
     of the spectral radius to _spectral_radius's bound (0: not measured yet), the steps since
     it was measured and the evaluations the measurements took; used and updated under error
     control (finite accuracy: RHO_EVERY).
-    Splits and merges are done here (``froth.kernel.topology._remesh``), so the mesh, pos and
-    mass may be new arrays: a T1 (or the cyclic exchange's vertex rings) returns TOPOLOGY.
+    Splits and merges are done here (``froth.kernel.topology._remesh``), and with l_new > 0
+    the T1s too (``_t1_pass``: the new films l_new long, each logged in a row of ``events``,
+    (time, strain, film, lost left, lost right, gained T, gained Bo); after them the step
+    starts again from at most h_restart under error control), so the mesh, pos and mass may
+    be new arrays. A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
+    film; the cyclic exchange's vertex rings; a full ``events``) returns TOPOLOGY.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
     largest accepted error estimate, stages of the last step, mesh, pos, mass, splits,
-    merges).
+    merges, T1s logged).
     """
     P = len(pos)
     S = len(mass)
@@ -826,6 +915,8 @@ def run_rkc(
     n_split = 0
     n_merge = 0
     remeshes = 0
+    passes = 0  # T1 passes since the last step
+    n_events = 0
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
@@ -841,23 +932,44 @@ def run_rkc(
         need_projection = False
         _segments(pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
         if _needs_topology(mesh, prm, w.ln):
-            if mesh.ring.shape[0] == 0 and not _needs_t1(mesh, prm, w.ln):
-                # splits and merges only: remesh here, without a trip through Python
+            t1_due = _needs_t1(mesh, prm, w.ln)
+            if mesh.ring.shape[0] == 0 and (not t1_due or (l_new > 0.0 and passes < T1_PASSES)):
+                # splits and merges (and T1s): here, without a trip through Python
                 pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box)
                 n_split += ns
                 n_merge += nm
+                handed = False
+                swapped = False
+                if t1_due:
+                    n_before = n_events
+                    mesh, n_events, handed = _t1_pass(
+                        mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, strain
+                    )
+                    swapped = n_events > n_before
+                    t1_count += n_events - n_before
+                    passes += 1
                 P = len(pos)
                 S = len(mass)
                 w_old = w
                 w, stage = _arrays(mesh, P, S, nb, pressure_out)
                 f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
-                if implicit_gas:  # K and the last pressure change live in bubble space
+                if swapped:
+                    # as a new kernel call starts: K (the bubbles' neighbours have changed)
+                    # and the step controller's memory afresh; a T1 is a discontinuity, so the
+                    # step restarts small (the controller grows it by up to 10x a step)
+                    k_age = GAS_K_REUSE
+                    h_prev = 0.0
+                    err_prev = 0.0
+                    if measured and h > h_restart:
+                        h = h_restart
+                    remeshes = 0
+                elif implicit_gas:  # K and the last pressure change live in bubble space
                     _keep_gas(w_old, w)
                 have_f0 = False
                 need_projection = True
                 remeshes += 1
-                if remeshes < 2:  # a second remesh with no step between: let Python look
-                    continue
+                if not handed and remeshes < 2:
+                    continue  # (a second remesh with no step between: let Python look)
             status = TOPOLOGY
             break
         if not have_f0:
@@ -1047,6 +1159,7 @@ def run_rkc(
         steps += 1
         rho_state[1] += 1.0
         remeshes = 0
+        passes = 0
         last_s = s
         if err > err_max:
             err_max = err
@@ -1091,6 +1204,7 @@ def run_rkc(
         mass,
         n_split,
         n_merge,
+        n_events,
     )
 
 

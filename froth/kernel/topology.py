@@ -348,32 +348,84 @@ def t1_candidates(foam: Foam, l_min: float) -> np.ndarray:
     return single[short]
 
 
+# why a T1 is impossible: _t1_reason's codes (0: possible) and what t1_blocked_reason says
+T1_REASONS = (
+    None,
+    "the film ends at a fixed vertex",
+    "the film is a loop",
+    "the film does not separate two different bubbles",
+    "bubble {} would be left with fewer than three sides",
+    "a vertex of the film does not have three films",
+    "the neighbouring films are not distinct",
+    "the four bubbles around the film are not distinct",
+)
+
+
+@njit(cache=True)
+def _films_at(seg_a, seg_b, film_start, v, skip, out):
+    """Films (other than ``skip``) with an end at vertex v, ascending, into out (a film with
+    both ends there once); returns how many (those beyond len(out) counted, not stored)."""
+    n = 0
+    for g in range(len(film_start) - 1):
+        if g != skip and (seg_a[film_start[g]] == v or seg_b[film_start[g + 1] - 1] == v):
+            if n < len(out):
+                out[n] = g
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _t1_reason(seg_a, seg_b, film_start, film_left, film_right, fixed, bubble_start, f):
+    """(code, bubble): why film f cannot be swapped (T1_REASONS; 0: it can), the bubble the
+    reason names (-1: none)."""
+    A = seg_a[film_start[f]]
+    B = seg_b[film_start[f + 1] - 1]
+    if fixed[A] or fixed[B]:
+        return 1, -1
+    if A == B:
+        return 2, -1
+    L = film_left[f]
+    R = film_right[f]
+    if L < 0 or R < 0 or L == R:
+        return 3, -1
+    for bub in (L, R):
+        if bubble_start[bub + 1] - bubble_start[bub] <= 3:
+            return 4, bub
+    others = np.empty(4, np.int64)
+    if (
+        _films_at(seg_a, seg_b, film_start, A, f, others[:2]) != 2
+        or _films_at(seg_a, seg_b, film_start, B, f, others[2:]) != 2
+    ):
+        return 5, -1
+    for i in range(4):
+        for j in range(i):
+            if others[i] == others[j]:
+                return 6, -1
+    sides = np.empty(8, np.int64)
+    for i in range(4):
+        sides[2 * i] = film_left[others[i]]
+        sides[2 * i + 1] = film_right[others[i]]
+    distinct = 0
+    for i in range(8):
+        new = True
+        for j in range(i):
+            if sides[j] == sides[i]:
+                new = False
+        if new:
+            distinct += 1
+    if distinct != 4:
+        return 7, -1
+    return 0, -1
+
+
 def t1_blocked_reason(foam: Foam, f: int) -> str | None:
     """Why film f cannot be swapped, or None if it can."""
-    v0, v1 = _film_ends(foam)
-    A, B = int(v0[f]), int(v1[f])
-    if foam.fixed[A] or foam.fixed[B]:
-        return "the film ends at a fixed vertex"
-    if A == B:
-        return "the film is a loop"
-    L, R = int(foam.film_left[f]), int(foam.film_right[f])
-    if L < 0 or R < 0 or L == R:
-        return "the film does not separate two different bubbles"
-    for bub in (L, R):
-        if foam.bubble_start[bub + 1] - foam.bubble_start[bub] <= 3:
-            return f"bubble {bub} would be left with fewer than three sides"
-    films_at = {A: _films_at(v0, v1, A, f), B: _films_at(v0, v1, B, f)}
-    if len(films_at[A]) != 2 or len(films_at[B]) != 2:
-        return "a vertex of the film does not have three films"
-    others = films_at[A] + films_at[B]
-    if len(set(others)) != 4:
-        return "the neighbouring films are not distinct"
-    sides = set()
-    for g in others:
-        sides.update((int(foam.film_left[g]), int(foam.film_right[g])))
-    if len(sides) != 4:
-        return "the four bubbles around the film are not distinct"
-    return None
+    code, bub = _t1_reason(
+        foam.seg_a, foam.seg_b, foam.film_start, foam.film_left, foam.film_right, foam.fixed,
+        foam.bubble_start, int(f),
+    )  # fmt: skip
+    reason = T1_REASONS[code]
+    return reason.format(bub) if reason is not None else None
 
 
 def _vectors(foam: Foam, segs: np.ndarray) -> dict[int, np.ndarray]:
@@ -393,165 +445,225 @@ def segment_lengths(foam: Foam, segs) -> np.ndarray:
     return np.hypot(d[:, 0], d[:, 1])
 
 
-def _films_at(v0: np.ndarray, v1: np.ndarray, v: int, skip: int) -> list[int]:
-    """Films (other than ``skip``) with an end at vertex v; a film with both ends there once."""
-    hits = np.nonzero((v0 == v) | (v1 == v))[0]
-    return [int(g) for g in hits if g != skip]
+@njit(cache=True)
+def _vector(pos, seg_a, seg_b, seg_wrap, periods, s):
+    """Segment s's vector, (pos[b] - pos[a]) + wrap @ periods."""
+    a = seg_a[s]
+    b = seg_b[s]
+    w0 = seg_wrap[s, 0]
+    w1 = seg_wrap[s, 1]
+    return (
+        (pos[b, 0] - pos[a, 0]) + (w0 * periods[0, 0] + w1 * periods[1, 0]),
+        (pos[b, 1] - pos[a, 1]) + (w0 * periods[0, 1] + w1 * periods[1, 1]),
+    )
 
 
-def _bubble_loop(foam: Foam, b: int) -> tuple[list[int], list[int]]:
-    lo, hi = foam.bubble_start[b], foam.bubble_start[b + 1]
-    return list(foam.bubble_film[lo:hi]), list(foam.bubble_sign[lo:hi])
+@njit(cache=True)
+def _lattice_wrap(dx, dy, rx, ry, periods):
+    """Integer wrap w with raw + w @ periods == desired (to rounding), (dx, dy) the desired
+    vector, (rx, ry) the raw one: the 2 x 2 system periods^T w = desired - raw by its inverse."""
+    a, b = periods[0, 0], periods[0, 1]
+    c, d = periods[1, 0], periods[1, 1]
+    ex = dx - rx
+    ey = dy - ry
+    det = a * d - b * c
+    return np.rint((d * ex - c * ey) / det), np.rint((a * ey - b * ex) / det)
 
 
-def _set_loops(foam: Foam, loops: dict[int, tuple[list[int], list[int]]]) -> None:
-    """Replace the loops of the bubbles in ``loops``, keeping every other bubble's slice."""
-    start = foam.bubble_start
-    pieces_f, pieces_s, sizes = [], [], np.diff(start).copy()
-    prev = 0
-    for b in sorted(loops):
-        pieces_f.append(foam.bubble_film[start[prev] : start[b]])
-        pieces_s.append(foam.bubble_sign[start[prev] : start[b]])
-        fl, sl = loops[b]
-        pieces_f.append(np.asarray(fl, dtype=np.int64))
-        pieces_s.append(np.asarray(sl, dtype=np.int64))
-        sizes[b] = len(fl)
-        prev = b + 1
-    pieces_f.append(foam.bubble_film[start[prev] :])
-    pieces_s.append(foam.bubble_sign[start[prev] :])
-    foam.bubble_film = np.concatenate(pieces_f)
-    foam.bubble_sign = np.concatenate(pieces_s)
-    foam.bubble_start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-
-
-def t1(foam: Foam, f: int, l_new: float) -> T1Event:
-    """Swap the one-segment film f (A -> B, bubble L on its left, R on its right).
+@njit(cache=True)
+def _t1_swap(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right,
+             bubble_start, bubble_film, bubble_sign, periods, torus, f, l_new):  # fmt: skip
+    """Swap the one-segment film f (A -> B, bubble L on its left, R on its right), in place
+    on the point, segment and film arrays (t1_blocked_reason must have found it possible).
 
     The bubbles T (beyond A) and Bo (beyond B) come to share a new film of length l_new,
     perpendicular to the old one at its midpoint; L and R stop touching. Vertex A becomes the
     new vertex on L's side (joining the films of A and B that border L), vertex B the one on
-    R's side. The new film reuses the old film's segment; the surfactant of the five segments
-    involved (the old film and the four end segments at A and B) is conserved and shared among
-    them at one concentration.
-    """
+    R's side: of the end segments at A and B, the one at A bordering L stays on A, the one at
+    B bordering L moves to A, the one at A bordering R moves to B, the one at B bordering R
+    stays on B, each keeping its far end, its wrap recomputed. The new film reuses the old
+    film's segment; the surfactant of the five segments involved (the old film and the four
+    end segments) is shared among them at one concentration, in proportion to their new
+    lengths (the last takes the rounding), so a new film born longer than the old one does
+    not start nearly bare (gamma >> 1). Film f leaves the loops of L and R and joins T's
+    (between the films at A, sign -1) and Bo's (between those at B, +1). Returns (L, R, T,
+    Bo) and the new bubble arrays (bubble_start, bubble_film, bubble_sign)."""
+    s_f = film_start[f]
+    A = seg_a[s_f]
+    B = seg_b[s_f]
+    L = film_left[f]
+    R = film_right[f]
+    # the end segments at A and B of the four neighbouring films, in film order: (film,
+    # segment, starts at the vertex, vertex)
+    near = np.empty(4, np.int64)
+    _films_at(seg_a, seg_b, film_start, A, f, near[:2])
+    _films_at(seg_a, seg_b, film_start, B, f, near[2:])
+    near.sort()
+    e_g = np.empty(8, np.int64)
+    e_s = np.empty(8, np.int64)
+    e_start = np.empty(8, np.bool_)
+    e_v = np.empty(8, np.int64)
+    n = 0
+    for g in near:
+        s0 = film_start[g]
+        s1 = film_start[g + 1] - 1
+        for k in range(2):
+            s = s0 if k == 0 else s1
+            v = seg_a[s] if k == 0 else seg_b[s]
+            if v == A or v == B:
+                e_g[n] = g
+                e_s[n] = s
+                e_start[n] = k == 0
+                e_v[n] = v
+                n += 1
+    corner = np.full(4, -1, np.int64)  # aL, aR, bL, bR: indices into the ends
+    for i in range(n):
+        g = e_g[i]
+        for k in range(4):
+            v = A if k < 2 else B
+            bub = L if k % 2 == 0 else R
+            if corner[k] < 0 and e_v[i] == v and (film_left[g] == bub or film_right[g] == bub):
+                corner[k] = i
+    aL, aR, bL, bR = corner[0], corner[1], corner[2], corner[3]
+    T = film_left[e_g[aL]] if film_left[e_g[aL]] != L else film_right[e_g[aL]]
+    Bo = film_left[e_g[bL]] if film_left[e_g[bL]] != L else film_right[e_g[bL]]
+    # geometry: the far end of each end segment, unwrapped in A's frame
+    dfx, dfy = _vector(pos, seg_a, seg_b, seg_wrap, periods, s_f)
+    pax = pos[A, 0]
+    pay = pos[A, 1]
+    far = np.empty((4, 2))
+    for k in range(4):
+        i = corner[k]
+        ex, ey = _vector(pos, seg_a, seg_b, seg_wrap, periods, e_s[i])
+        bx = pax if e_v[i] == A else pax + dfx
+        by = pay if e_v[i] == A else pay + dfy
+        far[k, 0] = bx + (ex if e_start[i] else -ex)
+        far[k, 1] = by + (ey if e_start[i] else -ey)
+    cx = pax + 0.5 * dfx
+    cy = pay + 0.5 * dfy
+    norm = np.hypot(dfx, dfy)
+    nx = -dfy / norm
+    ny = dfx / norm
+    half = 0.5 * l_new
+    pos[A, 0] = cx + half * nx  # on L's side
+    pos[A, 1] = cy + half * ny
+    pos[B, 0] = cx - half * nx  # on R's side
+    pos[B, 1] = cy - half * ny
+    for k in (0, 2, 1, 3):  # aL and bL to A, aR and bR to B
+        i = corner[k]
+        s = e_s[i]
+        v = A if k % 2 == 0 else B
+        if e_start[i]:
+            seg_a[s] = v
+            dx = far[k, 0] - pos[v, 0]
+            dy = far[k, 1] - pos[v, 1]
+            rx = pos[seg_b[s], 0] - pos[v, 0]
+            ry = pos[seg_b[s], 1] - pos[v, 1]
+        else:
+            seg_b[s] = v
+            dx = pos[v, 0] - far[k, 0]
+            dy = pos[v, 1] - far[k, 1]
+            rx = pos[v, 0] - pos[seg_a[s], 0]
+            ry = pos[v, 1] - pos[seg_a[s], 1]
+        if torus:
+            w0, w1 = _lattice_wrap(dx, dy, rx, ry, periods)
+            seg_wrap[s, 0] = int(w0)
+            seg_wrap[s, 1] = int(w1)
+    seg_a[s_f] = A
+    seg_b[s_f] = B
+    seg_wrap[s_f, 0] = 0
+    seg_wrap[s_f, 1] = 0
+    # surfactant: one concentration over the five segments
+    inv = np.empty(5, np.int64)
+    inv[0] = s_f
+    for k in range(4):
+        inv[k + 1] = e_s[corner[(0, 1, 2, 3)[k]]]
+    lens = np.empty(5)
+    m_total = 0.0
+    l_total = 0.0
+    for k in range(5):
+        ex, ey = _vector(pos, seg_a, seg_b, seg_wrap, periods, inv[k])
+        lens[k] = np.hypot(ex, ey)
+        m_total += seg_mass[inv[k]]
+        l_total += lens[k]
+    rest = 0.0
+    for k in range(4):
+        share = m_total * lens[k] / l_total
+        seg_mass[inv[k]] = share
+        rest += share
+    seg_mass[inv[4]] = m_total - rest
+    film_left[f] = Bo
+    film_right[f] = T
+    # the loops: f leaves L's and R's, joins T's between aL's and aR's films (sign -1) and
+    # Bo's between bL's and bR's (+1)
+    nb = len(bubble_start) - 1
+    start = np.empty(nb + 1, np.int64)
+    films = np.empty(len(bubble_film), np.int64)
+    signs = np.empty(len(bubble_sign), np.int64)
+    j = 0
+    for b in range(nb):
+        start[b] = j
+        lo = bubble_start[b]
+        hi = bubble_start[b + 1]
+        if b == T or b == Bo:
+            g1 = e_g[aL] if b == T else e_g[bL]
+            g2 = e_g[aR] if b == T else e_g[bR]
+            sign = -1 if b == T else 1
+            m = hi - lo
+            at = -1
+            for k in range(m):
+                x = bubble_film[lo + k]
+                y = bubble_film[lo + (k + 1) % m]
+                if (x == g1 and y == g2) or (x == g2 and y == g1):
+                    at = k
+                    break
+            for k in range(m):
+                films[j] = bubble_film[lo + k]
+                signs[j] = bubble_sign[lo + k]
+                j += 1
+                if k == at:
+                    films[j] = f
+                    signs[j] = sign
+                    j += 1
+        else:
+            for k in range(lo, hi):
+                if (b == L or b == R) and bubble_film[k] == f:
+                    continue
+                films[j] = bubble_film[k]
+                signs[j] = bubble_sign[k]
+                j += 1
+    start[nb] = j
+    return L, R, T, Bo, start, films, signs
+
+
+def t1(foam: Foam, f: int, l_new: float) -> T1Event:
+    """Swap the one-segment film f (``_t1_swap``), new arrays on the foam; raises T1Blocked
+    if the T1 is impossible."""
     reason = t1_blocked_reason(foam, f)
     if reason is not None:
         raise T1Blocked(reason)
-    s_f = int(foam.film_start[f])
-    A, B = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
-    L, R = int(foam.film_left[f]), int(foam.film_right[f])
-    aL, aR, bL, bR = _corner_ends(foam, f, A, B, L, R)
-    T = next(x for x in (int(foam.film_left[aL[0]]), int(foam.film_right[aL[0]])) if x != L)
-    Bo = next(x for x in (int(foam.film_left[bL[0]]), int(foam.film_right[bL[0]])) if x != L)
-    _swap_geometry(foam, s_f, A, B, (aL, aR, bL, bR), l_new)
-    # surfactant: the five segments involved share their total mass at one concentration, so a
-    # new film born longer than the old one does not start nearly bare (gamma >> 1)
-    _share_mass(foam, np.array([s_f, aL[1], aR[1], bL[1], bR[1]]))
-    foam.film_left = foam.film_left.copy()
-    foam.film_right = foam.film_right.copy()
-    foam.film_left[f], foam.film_right[f] = Bo, T
-    _swap_loops(foam, f, L, R, (T, (aL[0], aR[0]), -1), (Bo, (bL[0], bR[0]), +1))
-    return T1Event(time=foam.time, strain=foam.strain, film=f, lost=(L, R), gained=(T, Bo))
-
-
-def _corner_ends(foam: Foam, f: int, A: int, B: int, L: int, R: int) -> tuple:
-    """The end segment at A or B of each neighbouring film of f, as (film, segment,
-    starts_at_vertex, vertex): the ones at A bordering L and R, then at B."""
-    v0, v1 = foam.film_vertices()
-    ends = []
-    for g in sorted(set(_films_at(v0, v1, A, f)) | set(_films_at(v0, v1, B, f))):
-        s0, s1 = int(foam.film_start[g]), int(foam.film_start[g + 1]) - 1
-        for s, at_start in ((s0, True), (s1, False)):
-            v = int(foam.seg_a[s]) if at_start else int(foam.seg_b[s])
-            if v in (A, B):
-                ends.append((g, s, at_start, v))
-
-    def borders(g: int, bub: int) -> bool:
-        return int(foam.film_left[g]) == bub or int(foam.film_right[g]) == bub
-
-    aL = next(e for e in ends if e[3] == A and borders(e[0], L))
-    aR = next(e for e in ends if e[3] == A and borders(e[0], R))
-    bL = next(e for e in ends if e[3] == B and borders(e[0], L))
-    bR = next(e for e in ends if e[3] == B and borders(e[0], R))
-    return aL, aR, bL, bR
-
-
-def _swap_geometry(foam: Foam, s_f: int, A: int, B: int, corners: tuple, l_new: float) -> None:
-    """Move A and B onto the new film (length l_new, perpendicular to the old one at its
-    midpoint, A on L's side) and rewire the end segments: aL stays on A, bL moves to A, aR
-    moves to B, bR stays on B (each keeping its far end, its wrap recomputed)."""
-    aL, aR, bL, bR = corners
-    periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    seg_d = _vectors(foam, np.array([s_f, aL[1], aR[1], bL[1], bR[1]]))
-    d_f = seg_d[s_f]
-    # far end of each end segment, unwrapped in A's frame
-    pA = foam.pos[A].copy()
-    pB_u = pA + d_f
-
-    def far(e) -> np.ndarray:
-        g, s, at_start, v = e
-        base = pA if v == A else pB_u
-        return base + (seg_d[s] if at_start else -seg_d[s])
-
-    far_pts = {e[1]: far(e) for e in (aL, aR, bL, bR)}
-    centre = pA + 0.5 * d_f
-    n_left = np.array([-d_f[1], d_f[0]]) / np.hypot(d_f[0], d_f[1])
-    newA = centre + 0.5 * l_new * n_left  # on L's side
-    newB = centre - 0.5 * l_new * n_left  # on R's side
-    foam.pos[A] = newA
-    foam.pos[B] = newB
-    target = {aL[1]: (A, aL[2]), bL[1]: (A, bL[2]), aR[1]: (B, aR[2]), bR[1]: (B, bR[2])}
-    seg_a, seg_b, seg_wrap = foam.seg_a.copy(), foam.seg_b.copy(), foam.seg_wrap.copy()
-    for s, (v, at_start) in target.items():
-        q = far_pts[s]
-        vpos = newA if v == A else newB
-        if at_start:
-            seg_a[s] = v
-            desired = q - vpos
-            raw = foam.pos[seg_b[s]] - foam.pos[v]
-        else:
-            seg_b[s] = v
-            desired = vpos - q
-            raw = foam.pos[v] - foam.pos[seg_a[s]]
-        if foam.periods is not None:
-            seg_wrap[s] = _lattice_wrap(desired, raw, periods)
-    # the new film A -> B (A on L's side): its left is Bo, its right is T
-    seg_a[s_f], seg_b[s_f] = A, B
-    seg_wrap[s_f] = 0
-    foam.seg_a, foam.seg_b, foam.seg_wrap = seg_a, seg_b, seg_wrap
-
-
-def _share_mass(foam: Foam, involved: np.ndarray) -> None:
-    """The segments ``involved`` share their total surfactant mass in proportion to their
-    lengths (one concentration); the last takes the rounding, so the total is exact."""
-    d_new = np.array([v for v in _vectors(foam, involved).values()])
-    l_inv = np.hypot(d_new[:, 0], d_new[:, 1])
-    m_total = float(foam.seg_mass[involved].sum())
-    share = m_total * l_inv / l_inv.sum()
-    share[-1] = m_total - share[:-1].sum()
-    foam.seg_mass = foam.seg_mass.copy()
-    foam.seg_mass[involved] = share
-
-
-def _swap_loops(foam: Foam, f: int, L: int, R: int, *gainers) -> None:
-    """Film f leaves the loops of L and R and joins those of each ``(bubble, (g1, g2),
-    sign)`` in ``gainers``, between its films g1 and g2."""
-    loops = {}
-    for bub in (L, R):
-        fl, sl = _bubble_loop(foam, bub)
-        k = fl.index(f)
-        del fl[k]
-        del sl[k]
-        loops[bub] = (fl, sl)
-    for bub, pair, sign in gainers:
-        fl, sl = _bubble_loop(foam, bub)
-        n = len(fl)
-        for k in range(n):
-            if {fl[k], fl[(k + 1) % n]} == set(pair):
-                fl.insert(k + 1, f)
-                sl.insert(k + 1, sign)
-                break
-        else:  # pragma: no cover - guarded by t1_blocked_reason
-            raise T1Blocked("the bubble beyond the film does not have a corner there")
-        loops[bub] = (fl, sl)
-    _set_loops(foam, loops)
+    torus = foam.periods is not None
+    periods = foam.periods if torus else np.zeros((2, 2))
+    pos, seg_a, seg_b = foam.pos.copy(), foam.seg_a.copy(), foam.seg_b.copy()
+    seg_wrap, seg_mass = foam.seg_wrap.copy(), foam.seg_mass.copy()
+    left, right = foam.film_left.copy(), foam.film_right.copy()
+    L, R, T, Bo, start, films, signs = _t1_swap(
+        pos, seg_a, seg_b, seg_wrap, seg_mass, foam.film_start, left, right, foam.bubble_start,
+        foam.bubble_film, foam.bubble_sign, periods, torus, int(f), float(l_new),
+    )  # fmt: skip
+    foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass = (
+        pos,
+        seg_a,
+        seg_b,
+        seg_wrap,
+        seg_mass,
+    )
+    foam.film_left, foam.film_right = left, right
+    foam.bubble_start, foam.bubble_film, foam.bubble_sign = start, films, signs
+    return T1Event(
+        time=foam.time,
+        strain=foam.strain,
+        film=int(f),
+        lost=(int(L), int(R)),
+        gained=(int(T), int(Bo)),
+    )
