@@ -9,8 +9,9 @@ through ctypes) around each part of ``run_rkc``'s step loop, summed into spare c
 copy replaces ``run_rkc`` for the run; the rest of froth is untouched. Each marker the copy
 needs must occur exactly once in the source, or the script stops saying which: a change to the
 loop shows up here instead of as wrong figures. The clock reads cost ~1 us each (a dozen a
-step), included in the parts; the in-kernel remesh (splits and merges between steps) is the
-kernel's time not in any part; Python's share is the run's wall time minus the kernel's.
+step), included in the parts; the remesh, the T1 pass and the work arrays rebuilt after them
+are parts of their own, "the rest of the kernel" is its time in no part; Python's share is
+the run's wall time minus the kernel's.
 The copy cannot be cached (ctypes pointers), so it compiles at every start (~1 min).
 """
 
@@ -48,6 +49,9 @@ PARTS = [
     "gas-law error",
     "error estimate",
     "accept",
+    "remesh (splits and merges, and the mesh rebuilt)",
+    "T1 pass (the swaps in the kernel)",
+    "work arrays after a remesh or a T1",
 ]
 FIRST = 7  # the first spare counter (run_rkc's own use 0..6)
 
@@ -114,6 +118,27 @@ _EDITS = [
     (
         "        steps += 1\n",
         "        steps += 1\n        stats[18] += _clock() - _c0\n",
+    ),
+    (
+        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box)\n",
+        "                _c1 = _clock()\n"
+        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box)\n"
+        "                stats[19] += _clock() - _c1\n",
+    ),
+    (
+        "                    n_before = n_events\n",
+        "                    n_before = n_events\n                    _c1 = _clock()\n",
+    ),
+    (
+        "                    swapped = n_events > n_before\n",
+        "                    swapped = n_events > n_before\n"
+        "                    stats[20] += _clock() - _c1\n",
+    ),
+    (
+        "                w, stage = _arrays(mesh, P, S, nb, pressure_out)\n",
+        "                _c1 = _clock()\n"
+        "                w, stage = _arrays(mesh, P, S, nb, pressure_out)\n"
+        "                stats[21] += _clock() - _c1\n",
     ),
 ]
 _CLOCK = (
@@ -182,7 +207,7 @@ def main(argv=None) -> int:
     out = s.run(args.command)[-1]
     wall = time.perf_counter() - t
     parts = {name: clocks[i] / 1e6 for i, name in enumerate(PARTS)}
-    parts["in-kernel remesh and the rest of the kernel"] = kernel[0] - sum(parts.values())
+    parts["the rest of the kernel"] = kernel[0] - sum(parts.values())
     parts["Python (T1s, upkeep, the record)"] = wall - kernel[0]
     row = {
         "command": args.command,

@@ -3,6 +3,12 @@ Lees-Edwards reduction of a sheared torus. The only code that renumbers the mesh
 
 Every operation conserves surfactant mass: splits divide a segment's mass, merges add two,
 and a T1 hands the old film's mass to the new one.
+
+The remesh kernels take numba's numpy error model (a float division is not checked for zero,
+so their loops vectorise; their results are unchanged). The T1 kernels keep the default: under
+the numpy model LLVM fuses their multiply-adds otherwise, which moved a swapped vertex by
+4e-16, and they are kept bit for bit the numpy T1 they replaced (the explicit scheme's T1s
+with them).
 """
 
 from __future__ import annotations
@@ -14,7 +20,7 @@ from froth.mesh.foam import Foam, T1Event
 from froth.mesh.primitives import seg_vector as _vec
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve):
     """The new mesh: each film that needs work has its short segments merged (``_merge_film``)
     and its long ones split (``_split_film``); the others are copied. Returns the points
@@ -43,52 +49,66 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     ns = 0
     n_split = 0
     n_merge = 0
+    removed = 0
     cap = longest + extra + 1
     pts = np.empty(cap + 1, dtype=np.int64)
     wx = np.empty(cap, dtype=np.int64)
     wy = np.empty(cap, dtype=np.int64)
     ms = np.empty(cap)
-    for f in range(F):
+    f = 0
+    while f < F:
+        if not needs[f]:
+            # a run of films that need nothing: copied as one block
+            g = f
+            while g < F and not needs[g]:
+                out_start[g] = ns + film_start[g] - film_start[f]
+                g += 1
+            lo = film_start[f]
+            hi = film_start[g]
+            out_a[ns : ns + hi - lo] = seg_a[lo:hi]
+            out_b[ns : ns + hi - lo] = seg_b[lo:hi]
+            out_w[ns : ns + hi - lo] = seg_wrap[lo:hi]
+            out_m[ns : ns + hi - lo] = seg_mass[lo:hi]
+            ns += hi - lo
+            f = g
+            continue
         out_start[f] = ns
         lo = film_start[f]
         n = film_start[f + 1] - lo
-        if not needs[f]:
-            for j in range(lo, lo + n):
-                out_a[ns] = seg_a[j]
-                out_b[ns] = seg_b[j]
-                out_w[ns, 0] = seg_wrap[j, 0]
-                out_w[ns, 1] = seg_wrap[j, 1]
-                out_m[ns] = seg_mass[j]
-                ns += 1
-            continue
         for j in range(n):
             pts[j] = seg_a[lo + j]
             wx[j] = seg_wrap[lo + j, 0]
             wy[j] = seg_wrap[lo + j, 1]
             ms[j] = seg_mass[lo + j]
         pts[n] = seg_b[lo + n - 1]
+        n0 = n
         n, merged = _merge_film(newpos, alive, pts, wx, wy, ms, n, periods, l_min, l_max, l_curve)
         n_merge += merged
+        removed += n0 - n
         ns, np_, split = _split_film(
             newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out_a, out_b, out_w, out_m, ns, np_
         )
         n_split += split
+        f += 1
     out_start[F] = ns
-    final_pos, newidx = _compact(newpos, alive, np_, out_a, out_b, ns)
+    if removed == 0:  # splits only: the new points follow the old ones, none renumbered
+        final_pos, newidx = newpos[:np_], np.arange(np_)
+    else:
+        final_pos, newidx = _compact(newpos, alive, np_, out_a, out_b, ns)
     return (
         final_pos,
         newidx,
-        out_a[:ns].copy(),
-        out_b[:ns].copy(),
-        out_w[:ns].copy(),
-        out_m[:ns].copy(),
+        out_a[:ns],
+        out_b[:ns],
+        out_w[:ns],
+        out_m[:ns],
         out_start,
         n_split,
         n_merge,
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve):
     """Which films need work, an upper bound on the points their splits add, and the
     longest film's segment count."""
@@ -115,7 +135,7 @@ def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_
     return needs, extra, longest
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _merge_film(newpos, alive, pts, wx, wy, ms, n, periods, l_min, l_max, l_curve):
     """Merge one film's segments (points ``pts[:n + 1]``, wraps ``wx``, ``wy``, masses
     ``ms``, in place): repeatedly the shortest below l_min with its shorter neighbour, or,
@@ -188,7 +208,7 @@ def _merge_film(newpos, alive, pts, wx, wy, ms, n, periods, l_min, l_max, l_curv
     return n, n_merge
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _split_film(
     newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out_a, out_b, out_w, out_m, ns, np_
 ):
@@ -232,7 +252,7 @@ def _split_film(
     return ns, np_, n_split
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _compact(newpos, alive, np_, out_a, out_b, ns):
     """Drop the points merges removed: the compacted positions and old -> new index (-1:
     removed); the segments' ends ``out_a[:ns]``, ``out_b[:ns]`` renumbered in place."""
