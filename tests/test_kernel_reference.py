@@ -233,6 +233,7 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
     # ~h |M J (K + E)^-1 r| < 1e-14 here.
     mode, gas_implicit = rkc_mode
     pressure, exchange, shear = mode
+    monkeypatch.setattr(rkc, "GAS_CG_TOL", 1e-11)  # (runs use 1e-6: a solve, not a reading)
     foam, s = _relaxed(pressure, exchange, "rkc")
     s.gas_implicit = gas_implicit
     s.dt = h

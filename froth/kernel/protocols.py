@@ -451,6 +451,7 @@ class _Run:
                     T1_LENGTH_FACTOR * float(s.l_min) if self.gained is None else 0.0,
                     RKC_RESTART_STEP,
                     events,
+                    rkc.GAS_CG_TOL,
                 )
                 steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
                     :11

@@ -85,9 +85,13 @@ STAGE_COEF = 1.0 / 0.58  # beta(s) >= 0.58 (s - 1)^2 at every s: the first guess
 # stage count holds them beyond h max c = 2.27 (the damped Chebyshev polynomials of every s,
 # unequal masses sampled: docs/physics.md). The step is capped at this x 1 / max c.
 CYCLIC_HC = 2.0
-# the gas pressures' CG: to this fraction of its right-hand side (the moduli agree to 9 digits
-# with 1e-11), at most this many products
-GAS_CG_TOL = 1e-9
+# the gas pressures' CG: to this fraction of its right-hand side, at most this many products.
+# Read by protocols at each kernel call (run_rkc's gas_tol; the reference tests solve to 1e-11).
+# What the residual leaves in the held pressures is in the gas-law error of the step
+# (``_gas_error``). Measured against 1e-9 (2 seeds, default accuracy): G' and G'' of the
+# section-4 foam within 5e-5, G and sigma_M of section 3.1 within 4e-5 (sigma_Y within 1.2%,
+# a T1 sequence that differs: its seed spread is 1.2%); ~30% fewer products, 3-7% of the run
+GAS_CG_TOL = 1e-6
 GAS_CG_MAXIT = 500
 # K is reassembled every this many steps (and at the start of a kernel call) and kept across
 # splits and merges: it moves with the geometry slowly, and what a stale K mispredicts of the
@@ -868,6 +872,7 @@ def run_rkc(
     l_new,
     h_restart,
     events,
+    gas_tol,
 ):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
@@ -886,7 +891,8 @@ def run_rkc(
     the T1s too (``_t1_pass``: the new films l_new long, each logged in a row of ``events``,
     (time, strain, film, lost left, lost right, gained T, gained Bo); after them the step
     starts again from at most h_restart under error control), so the mesh, pos and mass may
-    be new arrays. A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
+    be new arrays. gas_tol: the relative residual the gas pressures' CG solves to
+    (GAS_CG_TOL). A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
     film; the cyclic exchange's vertex rings; a full ``events``) returns TOPOLOGY.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
     largest accepted error estimate, stages of the last step, mesh, pos, mass, splits,
@@ -1061,7 +1067,7 @@ def run_rkc(
                 hh = min(hh, stability_length(s) / rho)
             if implicit_gas:
                 _gas_pressures(
-                    mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, GAS_CG_TOL
+                    mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol
                 )
             ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
             evals += s
