@@ -11,6 +11,7 @@ The command language is a thin layer over this API::
 
 from __future__ import annotations
 
+import froth._numba_cache  # noqa: F401  (first: the kernels' cache folder, before any kernel)
 from froth.errors import FrothError, FrothInterrupted
 from froth.interp.session import Session
 from froth.lang import datafile as _datafile

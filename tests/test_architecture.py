@@ -73,3 +73,29 @@ def test_function_level_imports_only_for_optional_dependencies():
     """Issue 9 item 2: every other import is at the top of its module (a new one fails)."""
     found = function_level_imports()
     assert not found, f"{len(found)} function-level imports:\n" + "\n".join(found)
+
+
+def test_the_numba_cache_is_keyed_by_every_kernel_source(tmp_path):
+    # numba checks a cached function against its own file only, but a kernel inlines the
+    # numba functions it calls from other files (rkc.run_rkc runs topology._remesh): so the
+    # cache folder is named by a hash of every file with numba functions
+    # (froth._numba_cache). Checked: the list is every such file, numba caches there, and
+    # a one-byte change to any one of them (here the one least likely to be thought of)
+    # changes the folder.
+    import numba
+
+    from froth import _numba_cache as nc
+
+    with_njit = sorted(
+        str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if "@njit" in p.read_text()
+    )
+    assert with_njit == sorted(nc.KERNEL_SOURCES)
+    assert numba.config.CACHE_DIR == str(nc.cache_dir())
+    for rel in nc.KERNEL_SOURCES:
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_bytes((PACKAGE / rel).read_bytes())
+    key = nc.source_key(tmp_path)
+    assert key == nc.source_key()
+    path = tmp_path / "mesh/primitives.py"
+    path.write_bytes(path.read_bytes() + b"\n")
+    assert nc.source_key(tmp_path) != key

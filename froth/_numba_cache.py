@@ -1,0 +1,49 @@
+"""numba's on-disk cache, keyed by the kernels' sources.
+
+numba decides whether a cached function is stale from its own source file only, but a kernel
+inlines the numba functions it calls from other files: edit ``froth/kernel/topology.py`` alone
+and ``rkc.run_rkc`` would go on running the old remesh from its cache (seen while developing:
+82 us a remesh against 33 us for the code on disk). So the cache lives in a folder named by a
+hash of every file with numba functions: a change to any of them starts a fresh cache, and
+going back finds the old one. The folder is ``froth/__pycache__/numba-KEY``, or
+``$NUMBA_CACHE_DIR/froth-KEY`` when that is set. (Where it cannot be written, numba falls back
+to its own unkeyed places.) Imported first by ``froth/__init__.py``, before any kernel is
+decorated."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+ROOT = Path(__file__).resolve().parent
+# every file of froth with numba functions (tests/test_architecture.py checks the list)
+KERNEL_SOURCES = (
+    "kernel/minimize.py",
+    "kernel/rkc.py",
+    "kernel/step.py",
+    "kernel/topology.py",
+    "mesh/primitives.py",
+)
+
+
+def source_key(root: Path = ROOT) -> str:
+    """A hash of the kernel sources under ``root`` (16 hex digits)."""
+    h = hashlib.sha256()
+    for rel in KERNEL_SOURCES:
+        h.update(rel.encode())
+        h.update((root / rel).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_dir(root: Path = ROOT) -> Path:
+    """The folder numba caches froth's kernels in."""
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return Path(user) / f"froth-{source_key(root)}"
+    return root / "__pycache__" / f"numba-{source_key(root)}"
+
+
+numba.config.CACHE_DIR = str(cache_dir())
