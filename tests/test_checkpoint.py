@@ -202,3 +202,27 @@ def test_a_record_file_changed_since_the_checkpoint_is_refused(reference, tmp_pa
     assert r.returncode == 1, r.stderr
     clean(r.stderr)
     assert "is not the one the checkpoint was taken with" in r.stderr
+
+
+@pytest.mark.slow
+def test_a_fresh_compile_and_a_cached_kernel_write_the_same_bytes(tmp_path):
+    # The kill-and-resume test above compares a run with runs resumed from it; where the
+    # reference is the first run after a kernel change (as in CI's clean clone) it compiled
+    # the kernels itself and the resumed runs load them from numba's cache, so the two must
+    # agree bit for bit (docs/limits.md, "Bits and the numba cache": LLVM's reciprocal
+    # estimates in vectorised loops once made them differ). Here directly: the script twice
+    # against an empty cache folder, the first compiling, the second loading. Slow: the first
+    # run compiles every kernel (~1-2 min).
+    env = froth_env(NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    for k in (1, 2):
+        folder = tmp_path / f"run{k}"
+        folder.mkdir()
+        (folder / "s.froth").write_text(SCRIPT)
+        r = subprocess.run(
+            [*froth_exe(), "run", "s.froth"], cwd=folder, env=env, capture_output=True, text=True,
+            timeout=600,
+        )  # fmt: skip
+        assert r.returncode == 0, r.stderr
+    assert any((tmp_path / "cache").rglob("*.nbi"))  # the second run had a cache to load
+    for name in OUTPUTS:
+        assert (tmp_path / "run1" / name).read_bytes() == (tmp_path / "run2" / name).read_bytes()

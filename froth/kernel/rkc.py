@@ -37,7 +37,6 @@ from numba import njit
 from froth.kernel.step import (
     BLOWUP,
     DONE,
-    FAST,
     ROW_WIDTH,
     SETTLED,
     TOPOLOGY,
@@ -62,6 +61,12 @@ SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
 
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
 
+# the RKC kernels' fastmath: FAST without arcp and afn. Once numba's numpy error model let
+# their loops vectorise, LLVM's reciprocal estimates (arcp, afn) made the code a process
+# compiled and the code it loaded from numba's cache differ in the last bits (a run compiled
+# fresh and a run from the cache wrote different CSVs, which broke kill-and-resume); without
+# them the two agree bit for bit (docs/limits.md, "Bits and the numba cache")
+FAST_RKC = {"nsz", "contract"}
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
@@ -121,7 +126,7 @@ TINY = 2.2250738585072014e-308
 HUGE = 1.7976931348623157e308
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _logs(x, out, scratch):
     """out = log(x), in loops that vectorise (np.log is a call per element, the step's largest
     single cost): x = 2^e m with m in [1/sqrt 2, sqrt 2), log m = 2 atanh(z), z = (m - 1) /
@@ -160,7 +165,7 @@ def _logs(x, out, scratch):
             out[i] = np.log(x[i])
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _damped(s):
     """(w0, w1) of the damped s-stage Chebyshev polynomial (rkc.f): w0 = 1 + EPS_DAMP / s^2,
     w1 = T_s'(w0) / T_s''(w0) in closed form."""
@@ -227,7 +232,7 @@ def _box_at(prm, periods_ref, strain_ref, t, out):
         out[i, 1] = periods_ref[i, 1]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     """Velocities (P, 2) and surfactant rates dm/dt (S,) of the state (pos, mass) at time t in
     the box ``periods``; ``w`` holds the work arrays (on return: the segment vectors, lengths,
@@ -497,7 +502,7 @@ def _arrays(mesh, P, S, nb, pressure_out):
     return w, stage
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _mesh_areas(mesh, w, pos, out):
     """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
     _areas_from_d(
@@ -514,7 +519,7 @@ def _mesh_areas(mesh, w, pos, out):
     )
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _needs_topology(mesh, prm, ln):
     for s in range(len(ln)):
         l = ln[s]
@@ -527,7 +532,7 @@ def _needs_topology(mesh, prm, ln):
     return False
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _needs_t1(mesh, prm, ln):
     """A one-segment film between free vertices shorter than l_min (a T1, done in Python)."""
     for s in range(len(ln)):
@@ -691,7 +696,7 @@ def _t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, st
     return new_mesh, n_events, handed
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _cyclic_limit(mesh, prm, mass):
     """The longest step that keeps the cyclic exchange's rotating modes stable (CYCLIC_HC /
     max c over the vertex rings, c = D_m E_hat gamma0 / m); inf for the pairwise reading."""
@@ -708,7 +713,7 @@ def _cyclic_limit(mesh, prm, mass):
     return CYCLIC_HC / (prm.D_m * prm.E_hat * cmax)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     """Upper estimate of the stiffest rate of the current state: the curvature zig-zag on the
     shortest segment (floored at l_min / 2: shorter ones are remeshed or swapped at once),
@@ -750,7 +755,7 @@ def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     return rho
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _weighted_norm(vx, vm, mass, len_scale):
     acc = 0.0
     for p in range(len(vx)):
@@ -760,7 +765,7 @@ def _weighted_norm(vx, vm, mass, len_scale):
     return np.sqrt(acc)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
     """The spectral radius of the right-hand side's Jacobian at (pos, mass), where F = (f0x,
     f0m), by nonlinear power iteration (rkc.f's RKCRHO): v <- (F(y + v) - F(y)) rescaled to a
@@ -830,7 +835,7 @@ def _power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
     return sigma, evals
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, bound,
                        rho_state, keep_larger):  # fmt: skip
     """Measure the ratio of the spectral radius (``_power_rho``) to the bound into
@@ -846,7 +851,7 @@ def _measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_s
     return n_ev
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def run_rkc(
     mesh,
     prm,
@@ -1214,7 +1219,7 @@ def run_rkc(
     )
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _project(mesh, prm, pos, box, torus, w):
     """Move the points onto the area constraints (froth.kernel.step._project_areas)."""
     area_mesh = (
@@ -1227,7 +1232,7 @@ def _project(mesh, prm, pos, box, torus, w):
     _project_areas(pos, box, area_mesh, prm.lam, prm.vertex_pressure, torus, area_work, w.mlow, 0.0)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
     """The area multipliers (pressures) of ``pressure exact`` for the state: K p = -dA/dt of
     the tension-driven motion, K = J^T M J (the area response to pressures), so that the
@@ -1250,7 +1255,7 @@ def _exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
     return 1
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _area_rates(mesh, erate, pos, vel, dx, dy, out):
     """out = dA/dt of every bubble under the velocities ``vel`` (segment vectors dx, dy), the
     affine part (rate ``erate``) left out: it keeps every area (det = 1)."""
@@ -1268,7 +1273,7 @@ def _area_rates(mesh, erate, pos, vel, dx, dy, out):
             out[mesh.seg_right[s]] -= val
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
     """What every attempt of a step's ``_gas_pressures`` starts from, kept while the stages
     overwrite the work arrays: F0 and the pressures it was evaluated at (w.fb, w.pold), the
@@ -1288,7 +1293,7 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
         _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _k_add(w, bi, bj, v):
     """K_bi,bj += v in K's rows (an entry is made the first time a pair is met)."""
     n = w.k_cnt[bi]
@@ -1302,7 +1307,7 @@ def _k_add(w, bi, bj, v):
     w.k_val[bi, k] += v
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _k_assemble(mesh, dx, dy, mob, w):
     """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
     matrix-free) as rows: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p, dA_b/dx_p half the
@@ -1399,7 +1404,7 @@ def _keep_gas(old, new):
             new.k_val[b, k] = old.k_val[b, k]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
     """The gas pressures of a step of size h, linearly implicit, held over its stages.
 
@@ -1435,7 +1440,7 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
         f0x[p, 1] = w.fb[p, 1] + w.g[p, 1]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _push(mesh, dp, dx, dy, scale, mob, out):
     """out = scale M J dp per point: how the pressure changes dp move the points (J dp by
     ``step._j_times``, times the point's mobility)."""
@@ -1445,7 +1450,7 @@ def _push(mesh, dp, dx, dy, scale, mob, out):
         out[p, 1] *= scale * mob[p]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _gas_error(mesh, h, y, w):
     """The error of holding the gas pressures at p* over a step, into w.eg (per point): the
     pressures of the gas law move from p0 = c / A(t) to p1 = c / A(t + h) over it, and p*
@@ -1463,7 +1468,7 @@ def _gas_error(mesh, h, y, w):
     _push(mesh, d, w.dx0, w.dy0, h, w.mob0, w.eg)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
     """The step in which the fastest-shrinking segment would lose half its length, or a film
     that may T1 would pass just below l_min (T1_LOCATE, T1_OVERSHOOT), at the current rates
@@ -1498,7 +1503,7 @@ def _store(periods, box):
         periods[i, 1] = box[i, 1]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _speed(mesh, vel, pos, prm, t):
     """Largest relaxation speed in a velocity array (the affine shear taken out)."""
     erate = strain_rate_at(prm, t)
@@ -1511,7 +1516,7 @@ def _speed(mesh, vel, pos, prm, t):
     return np.sqrt(vmax)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
     """The deviatoric film stress (Eq. 7, actual tensions, unnormalised) at y_n+1 and at the
     shifted state y_n+1 - est (positions ``shifted``, masses ``mlow``; m_new the masses at
@@ -1549,7 +1554,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
     return sxy, dif, tr, bxy, bdif
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy, len_scale, w):
     """The step's error against the target (1 is on target), from rkc.f's embedded estimate
     est = 0.8 (y_n - y_n+1) + 0.4 h (F_n + F_n+1), read two ways, the larger counting:
@@ -1605,7 +1610,7 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
     return max(stress_err, pos_err)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _rkc_step(
     mesh,
     prm,
