@@ -11,7 +11,12 @@ The command language is a thin layer over this API::
 
 from __future__ import annotations
 
-import froth._numba_cache  # noqa: F401  (first: the kernels' cache folder, before any kernel)
+from froth import _numba_cache
+
+# first: froth's numba kernels, decorated with their cache in a folder keyed by their sources
+with _numba_cache.keyed():
+    from froth.kernel import minimize, rkc, step, topology  # noqa: F401
+    from froth.mesh import primitives  # noqa: F401
 from froth.errors import FrothError, FrothInterrupted
 from froth.interp.session import Session
 from froth.lang import datafile as _datafile

@@ -7,13 +7,15 @@ and ``rkc.run_rkc`` would go on running the old remesh from its cache (seen whil
 hash of every file with numba functions: a change to any of them starts a fresh cache, and
 going back finds the old one. The folder is ``froth/__pycache__/numba-KEY``, or
 ``$NUMBA_CACHE_DIR/froth-KEY`` when that is set. (Where it cannot be written, numba falls back
-to its own unkeyed places.) Imported first by ``froth/__init__.py``, before any kernel is
-decorated."""
+to its own unkeyed places.) Only froth's kernels: ``froth/__init__.py`` imports them first,
+inside ``keyed()``, and numba fixes a function's cache folder when it is decorated, so the
+numba functions of a user's own code keep numba's usual places."""
 
 from __future__ import annotations
 
 import hashlib
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import numba
@@ -46,4 +48,13 @@ def cache_dir(root: Path = ROOT) -> Path:
     return root / "__pycache__" / f"numba-{source_key(root)}"
 
 
-numba.config.CACHE_DIR = str(cache_dir())
+@contextmanager
+def keyed():
+    """numba's cache folder set to ``cache_dir()`` for the functions decorated inside, and
+    put back after."""
+    previous = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(cache_dir())
+    try:
+        yield
+    finally:
+        numba.config.CACHE_DIR = previous

@@ -79,18 +79,30 @@ def test_the_numba_cache_is_keyed_by_every_kernel_source(tmp_path):
     # numba checks a cached function against its own file only, but a kernel inlines the
     # numba functions it calls from other files (rkc.run_rkc runs topology._remesh): so the
     # cache folder is named by a hash of every file with numba functions
-    # (froth._numba_cache). Checked: the list is every such file, numba caches there, and
-    # a one-byte change to any one of them (here the one least likely to be thought of)
+    # (froth._numba_cache). Checked: the list is every such file, froth's kernels cache
+    # there while numba's setting for everyone else's functions is left as it was, and a
+    # one-byte change to any one of them (here the one least likely to be thought of)
     # changes the folder.
+    import os
+
     import numba
 
     from froth import _numba_cache as nc
+    from froth.kernel import minimize, rkc, step, topology
+    from froth.mesh import primitives
 
     with_njit = sorted(
         str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if "@njit" in p.read_text()
     )
     assert with_njit == sorted(nc.KERNEL_SOURCES)
-    assert numba.config.CACHE_DIR == str(nc.cache_dir())
+    one_of_each = (
+        minimize._hessian_coo, rkc.run_rkc, step.run_chunk, topology._remesh,
+        primitives.seg_vector,
+    )  # fmt: skip
+    for kernel in one_of_each:
+        path = kernel._cache._impl._locator.get_cache_path()  # (numba's own record of it)
+        assert path.startswith(str(nc.cache_dir()))
+    assert numba.config.CACHE_DIR == os.environ.get("NUMBA_CACHE_DIR", "")
     for rel in nc.KERNEL_SOURCES:
         (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / rel).write_bytes((PACKAGE / rel).read_bytes())
