@@ -534,7 +534,7 @@ def _needs_topology(mesh, prm, ln):
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _needs_t1(mesh, prm, ln):
-    """A one-segment film between free vertices shorter than l_min (a T1, done in Python)."""
+    """A one-segment film between free vertices shorter than l_min (a T1: ``_t1_pass``)."""
     for s in range(len(ln)):
         if mesh.seg_single[s] == 1 and ln[s] < prm.l_min:
             return True

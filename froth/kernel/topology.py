@@ -350,10 +350,6 @@ class T1Blocked(Exception):
     bubble touching itself, or a film ending at a fixed vertex)."""
 
 
-def _film_ends(foam: Foam) -> tuple[np.ndarray, np.ndarray]:
-    return foam.film_vertices()
-
-
 def t1_candidates(foam: Foam, l_min: float) -> np.ndarray:
     """Films made of one segment, between two free vertices, shorter than l_min."""
     nseg = np.diff(foam.film_start)
@@ -448,14 +444,6 @@ def t1_blocked_reason(foam: Foam, f: int) -> str | None:
     return reason.format(bub) if reason is not None else None
 
 
-def _vectors(foam: Foam, segs: np.ndarray) -> dict[int, np.ndarray]:
-    """Segment vectors of just these segments, by segment index (in the order given)."""
-    d = foam.pos[foam.seg_b[segs]] - foam.pos[foam.seg_a[segs]]
-    if foam.periods is not None:
-        d = d + foam.seg_wrap[segs] @ foam.periods
-    return {int(k): d[i] for i, k in enumerate(segs)}
-
-
 def segment_lengths(foam: Foam, segs) -> np.ndarray:
     """Lengths of just the segments ``segs`` (an index array), without the whole mesh's."""
     segs = np.asarray(segs, dtype=np.int64)
@@ -467,7 +455,9 @@ def segment_lengths(foam: Foam, segs) -> np.ndarray:
 
 @njit(cache=True)
 def _vector(pos, seg_a, seg_b, seg_wrap, periods, s):
-    """Segment s's vector, (pos[b] - pos[a]) + wrap @ periods."""
+    """Segment s's vector, (pos[b] - pos[a]) + wrap @ periods: associated as the numpy T1
+    computed it (primitives.seg_vector adds the wraps' terms one by one), so the swap is that
+    T1's bit for bit."""
     a = seg_a[s]
     b = seg_b[s]
     w0 = seg_wrap[s, 0]
@@ -597,7 +587,7 @@ def _t1_swap(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_
     inv = np.empty(5, np.int64)
     inv[0] = s_f
     for k in range(4):
-        inv[k + 1] = e_s[corner[(0, 1, 2, 3)[k]]]
+        inv[k + 1] = e_s[corner[k]]
     lens = np.empty(5)
     m_total = 0.0
     l_total = 0.0
