@@ -71,9 +71,15 @@ EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interv
 MAX_STAGES = 400
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
 # a film's T1 is done just after it reaches l_min: the step that would carry it past is cut to
-# end when, at its current rate, it is T1_LOCATE of its distance to l_min and T1_OVERSHOOT of
-# l_min past it (``_shrink_limit``); the error of that guess is second order in the step
+# end when, at its current rate, it is a fraction (the slack) of its distance to l_min and
+# T1_OVERSHOOT of l_min past it (``_shrink_limit``); the error of that guess is second order in
+# the step. The slack is T1_SLACK x the local tolerance under error control (0.02 at the
+# default accuracy 1e-3, whose local tolerance is 1e-4; at most T1_SLACK_MAX) and T1_LOCATE with
+# set steps: a T1 up to slack x the landing step late, bought back in steps (docs/physics.md:
+# at accuracy 1e-2, 0.2 takes 16% fewer steps at rate 1)
 T1_LOCATE = 0.02
+T1_SLACK = 200.0
+T1_SLACK_MAX = 0.5
 T1_OVERSHOOT = 1e-4
 T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 # a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
@@ -932,6 +938,7 @@ def run_rkc(
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
     measured = np.isfinite(accuracy)  # error control: the stages for the measured stiffness
+    slack = min(T1_SLACK * accuracy, T1_SLACK_MAX) if measured else T1_LOCATE
     status = DONE
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
@@ -1033,7 +1040,7 @@ def run_rkc(
             rho = _spectral_radius(mesh, prm, w.ln, w.gam, mass, rho_gas)
         # no segment may lose more than half its length in one step: topology is checked
         # between steps, and a film must not jump past its T1
-        h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln)
+        h_geo = _shrink_limit(mesh, prm, time, pos, f0x, w.dx, w.dy, w.ln, slack)
         # set steps and error-controlled ones alike: the error estimate does not see the
         # rotation's mass error (measured: docs/physics.md)
         h_cyc = _cyclic_limit(mesh, prm, mass)
@@ -1469,10 +1476,11 @@ def _gas_error(mesh, h, y, w):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
+def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln, slack):
     """The step in which the fastest-shrinking segment would lose half its length, or a film
-    that may T1 would pass just below l_min (T1_LOCATE, T1_OVERSHOOT), at the current rates
-    (the affine part of the velocity taken exactly: dd/dt = erate d_y e_x)."""
+    that may T1 would pass just below l_min (``slack`` of its distance to l_min past it, and
+    T1_OVERSHOOT), at the current rates (the affine part of the velocity taken exactly: dd/dt =
+    erate d_y e_x)."""
     erate = strain_rate_at(prm, t)
     h = 1e300
     for s in range(len(ln)):
@@ -1488,7 +1496,7 @@ def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln):
                 # it would in a fine-stepped run (its time sets the stress after; a step
                 # that merely crossed l_min somewhere would do it up to a step late)
                 gap = ln[s] - prm.l_min
-                reach = (gap * (1.0 + T1_LOCATE) + T1_OVERSHOOT * prm.l_min) / (-rate)
+                reach = (gap * (1.0 + slack) + T1_OVERSHOOT * prm.l_min) / (-rate)
                 if reach < lim:
                     lim = reach
             if lim < h:
