@@ -135,10 +135,15 @@ _EDITS = [
         "                    stats[20] += _clock() - _c1\n",
     ),
     (
-        "                w, stage = _arrays(mesh, P, S, nb, pressure_out)\n",
-        "                _c1 = _clock()\n"
-        "                w, stage = _arrays(mesh, P, S, nb, pressure_out)\n"
-        "                stats[21] += _clock() - _c1\n",
+        "                keep = implicit_gas and not swapped\n",
+        "                _c1 = _clock()\n                keep = implicit_gas and not swapped\n",
+    ),
+    (
+        "                f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage\n"
+        "                if swapped:\n",
+        "                f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage\n"
+        "                stats[21] += _clock() - _c1\n"
+        "                if swapped:\n",
     ),
 ]
 _CLOCK = (

@@ -82,6 +82,7 @@ T1_SLACK = 200.0
 T1_SLACK_MAX = 0.5
 T1_OVERSHOOT = 1e-4
 T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
+CAPACITY = 1.25  # the work arrays' room for points and segments (a remesh reuses them)
 # a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
 # points are at most OUTLIER_SHARE of all: the transient a T1 or a merge excites is local (the
 # stress estimate still sees what it does to the stress). (2 x and 5% took 18% of the
@@ -474,36 +475,154 @@ def _vertex_table(mesh, vtab):
 
 
 @njit(cache=True)
-def _arrays(mesh, P, S, nb, pressure_out):
-    """The work arrays and the stage vectors (a tuple: F0, Fj, Y_j-1, Y_j-2, Y_j as positions
-    (P, 2) and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
-    warm-started from ``pressure_out``."""
+def _sizes(mesh, P, S, nb, ends):
+    """The widths the work arrays need for this mesh: (degree, k_width) as ``_work`` takes them
+    (``ends``: P ints of scratch)."""
     bubble_start, seg_a, seg_b = mesh.bubble_start, mesh.seg_a, mesh.seg_b
     films = 1
     for b in range(nb):
         films = max(films, bubble_start[b + 1] - bubble_start[b])
-    ends = np.zeros(P, np.int64)
+    for p in range(P):
+        ends[p] = 0
     for s in range(S):
         ends[seg_a[s]] += 1
         ends[seg_b[s]] += 1
-    degree = max(3, ends.max()) if P > 0 else 3
+    degree = 3
+    for p in range(P):
+        degree = max(degree, ends[p])
     # a bubble's row: itself, the bubbles across its films, and at a vertex of more than three
     # films those it meets only there
-    w = _work(P, S, nb, 1 + films * (degree - 2), degree)
+    return degree, 1 + films * (degree - 2)
+
+
+@njit(cache=True)
+def _stage_vectors(P, S):
+    """The stage vectors: F0, Fj, Y_j-1, Y_j-2, Y_j as positions (P, 2) and masses (S,)."""
+    return (
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+        np.empty((P, 2)),
+        np.empty(S),
+    )
+
+
+@njit(cache=True)
+def _arrays(mesh, P, S, nb, pressure_out):
+    """The work arrays and the stage vectors (a tuple: F0, Fj, Y_j-1, Y_j-2, Y_j as positions
+    (P, 2) and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
+    warm-started from ``pressure_out``."""
+    degree, k_width = _sizes(mesh, P, S, nb, np.empty(P, np.int64))
+    w = _work(P, S, nb, k_width, degree)
     _vertex_table(mesh, w.vtab)
     for b in range(nb):
         w.pres[b] = pressure_out[b]
+    return w, _stage_vectors(P, S)
+
+
+@njit(cache=True)
+def _room(P, S, nb, degree, k_width):
+    """Work arrays and stage vectors with room to spare (CAPACITY), for ``_arrays_in``."""
+    Pc = int(CAPACITY * P) + 16
+    Sc = int(CAPACITY * S) + 16
+    return (
+        _work(Pc, Sc, nb, k_width + 2, degree + 1),
+        _stage_vectors(Pc, Sc),
+        np.empty(Pc, np.int64),
+    )
+
+
+@njit(cache=True)
+def _fits(room, P, S, degree, k_width):
+    w = room[0]
+    return (
+        w.hsum.shape[0] >= P
+        and w.dx.shape[0] >= S
+        and w.vtab.shape[1] >= degree
+        and w.k_id.shape[1] >= k_width
+    )
+
+
+@njit(cache=True)
+def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
+    """``_arrays`` for a mesh that fits ``room`` (``_fits``): its arrays' leading parts, set as
+    ``_arrays`` sets fresh ones (the rows of a vertex table wider than needed end in -1, K's
+    rows and the point slots wider than needed stay unused: the same values in the same
+    order). keep_gas: K and the last pressure change carried over (as ``_keep_gas``)."""
+    r, rs, _ = room
+    w = Work(
+        r.dx[:S],
+        r.dy[:S],
+        r.ln[:S],
+        r.gam[:S],
+        r.tx[:S],
+        r.ty[:S],
+        r.cs[:S],
+        r.vtab[:P],
+        r.areas,
+        r.pres,
+        r.fx[:P],
+        r.hsum[:P],
+        r.mob[:P],
+        r.err,
+        r.mult,
+        r.g[:P],
+        r.mlow[:S],
+        r.which,
+        r.fb[:P],
+        r.pold,
+        r.shift,
+        r.dx0[:S],
+        r.dy0[:S],
+        r.mob0[:P],
+        r.ra,
+        r.dp_last,
+        r.kdiag,
+        r.inv_diag,
+        r.slot_b[:P],
+        r.slot_g[:P],
+        r.k_id,
+        r.k_val,
+        r.k_cnt,
+        r.eg[:P],
+        r.a_end,
+    )
+    w.vtab[:, :] = -1
+    _vertex_table(mesh, w.vtab)
+    w.which[0] = 0
+    for b in range(nb):
+        w.areas[b] = 0.0
+        w.pres[b] = pressure_out[b]
+        w.err[b] = 0.0
+        w.mult[b] = 0.0
+        w.pold[b] = 0.0
+        w.shift[b] = 0.0
+        w.ra[b] = 0.0
+        w.inv_diag[b] = 0.0
+        w.a_end[b] = 0.0
+        if not keep_gas:
+            w.dp_last[b] = 0.0
+            w.kdiag[b] = 0.0
+            w.k_cnt[b] = 0
+    for p in range(P):
+        w.eg[p, 0] = 0.0
+        w.eg[p, 1] = 0.0
     stage = (
-        np.empty((P, 2)),
-        np.empty(S),
-        np.empty((P, 2)),
-        np.empty(S),
-        np.empty((P, 2)),
-        np.empty(S),
-        np.empty((P, 2)),
-        np.empty(S),
-        np.empty((P, 2)),
-        np.empty(S),
+        rs[0][:P],
+        rs[1][:S],
+        rs[2][:P],
+        rs[3][:S],
+        rs[4][:P],
+        rs[5][:S],
+        rs[6][:P],
+        rs[7][:S],
+        rs[8][:P],
+        rs[9][:S],
     )
     return w, stage
 
@@ -913,7 +1032,9 @@ def run_rkc(
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
-    w, stage = _arrays(mesh, P, S, nb, pressure_out)
+    degree, k_width = _sizes(mesh, P, S, nb, np.empty(P, np.int64))
+    room = _room(P, S, nb, degree, k_width)
+    w, stage = _arrays_in(room, mesh, P, S, nb, pressure_out, False)
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     box = np.empty((2, 2))
     box_ref = periods.copy()
@@ -968,8 +1089,20 @@ def run_rkc(
                     passes += 1
                 P = len(pos)
                 S = len(mass)
-                w_old = w
-                w, stage = _arrays(mesh, P, S, nb, pressure_out)
+                # the work arrays for the new mesh: the same ones while they have room, K and
+                # the last pressure change (in bubble space) kept unless the bubbles'
+                # neighbours have changed
+                keep = implicit_gas and not swapped
+                ends = room[2] if P <= len(room[2]) else np.empty(P, np.int64)
+                degree, k_width = _sizes(mesh, P, S, nb, ends)
+                if not _fits(room, P, S, degree, k_width):
+                    w_old = w
+                    room = _room(P, S, nb, degree, k_width)
+                    w, stage = _arrays_in(room, mesh, P, S, nb, pressure_out, False)
+                    if keep:
+                        _keep_gas(w_old, w)
+                else:
+                    w, stage = _arrays_in(room, mesh, P, S, nb, pressure_out, keep)
                 f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
                 if swapped:
                     # as a new kernel call starts: K (the bubbles' neighbours have changed)
@@ -981,8 +1114,6 @@ def run_rkc(
                     if measured and h > h_restart:
                         h = h_restart
                     remeshes = 0
-                elif implicit_gas:  # K and the last pressure change live in bubble space
-                    _keep_gas(w_old, w)
                 have_f0 = False
                 need_projection = True
                 remeshes += 1
