@@ -50,7 +50,7 @@ from froth.kernel.step import (
     _segments,
     no_k,
 )
-from froth.kernel.topology import _remesh, _t1_reason, _t1_swap
+from froth.kernel.topology import _films_to_remesh, _remesh_films, _t1_reason, _t1_swap
 from froth.mesh.primitives import seg_vector
 
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
@@ -409,7 +409,8 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
 Work = namedtuple(
     "Work",
     "dx dy ln gam tx ty cs vtab areas pres fx hsum mob err mult g mlow which "
-    "fb pold shift dx0 dy0 mob0 ra dp_last kdiag inv_diag slot_b slot_g k_id k_val k_cnt eg a_end",
+    "fb pold shift dx0 dy0 mob0 ra dp_last kdiag inv_diag slot_b slot_g k_id k_val k_cnt eg a_end "
+    "dpe",
 )
 
 
@@ -454,6 +455,7 @@ def _work(P, S, nb, k_width=1, degree=3):
         np.empty((nb, k_width)),
         np.zeros(nb, np.int64),
         np.zeros((P, 2)),
+        np.zeros(nb),
         np.zeros(nb),
     )
 
@@ -591,6 +593,7 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
         r.k_cnt,
         r.eg[:P],
         r.a_end,
+        r.dpe,
     )
     w.vtab[:, :] = -1
     _vertex_table(mesh, w.vtab)
@@ -605,6 +608,7 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
         w.ra[b] = 0.0
         w.inv_diag[b] = 0.0
         w.a_end[b] = 0.0
+        w.dpe[b] = 0.0
         if not keep_gas:
             w.dp_last[b] = 0.0
             w.kdiag[b] = 0.0
@@ -670,7 +674,14 @@ def _needs_t1(mesh, prm, ln):
 def _remesh_mesh(mesh, prm, pos, mass, box):
     """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
     the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
-    mesh, splits, merges)."""
+    mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
+    T1 is due)."""
+    needs, extra, longest = _films_to_remesh(
+        pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, mesh.film_start, box, prm.l_min,
+        prm.l_max, prm.l_curve,
+    )  # fmt: skip
+    if not needs.any():
+        return pos, mass, mesh, 0, 0
     F = len(mesh.film_start) - 1
     film_g0 = np.empty(F)
     film_l = np.empty(F, np.int64)
@@ -682,7 +693,7 @@ def _remesh_mesh(mesh, prm, pos, mass, box):
         film_l[f] = mesh.seg_left[s0]
         film_r[f] = mesh.seg_right[s0]
         film_blocked[f] = mesh.seg_single[s0] == 2
-    new_pos, newidx, a, b, wr, m, start, n_split, n_merge = _remesh(
+    new_pos, newidx, a, b, wr, m, start, n_split, n_merge = _remesh_films(
         pos,
         mesh.seg_a,
         mesh.seg_b,
@@ -693,6 +704,9 @@ def _remesh_mesh(mesh, prm, pos, mass, box):
         prm.l_min,
         prm.l_max,
         prm.l_curve,
+        needs,
+        extra,
+        longest,
     )
     P_new = len(new_pos)
     is_vertex = np.zeros(P_new, np.bool_)
@@ -1058,6 +1072,7 @@ def run_rkc(
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
+    areas_known = False  # w.a_end holds the areas of pos (the last step's end)
     measured = np.isfinite(accuracy)  # error control: the stages for the measured stiffness
     slack = min(T1_SLACK * accuracy, T1_SLACK_MAX) if measured else T1_LOCATE
     status = DONE
@@ -1115,6 +1130,7 @@ def run_rkc(
                         h = h_restart
                     remeshes = 0
                 have_f0 = False
+                areas_known = False
                 need_projection = True
                 remeshes += 1
                 if not handed and remeshes < 2:
@@ -1125,7 +1141,10 @@ def run_rkc(
             if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
-                _mesh_areas(mesh, w, pos, w.areas)
+                _mesh_areas(mesh, w, pos, w.a_end)
+                areas_known = True
+                for b in range(nb):
+                    w.areas[b] = w.a_end[b]
                 for b in range(nb):
                     w.pres[b] = mesh.gas_c[b] / w.areas[b]
             vmax = _rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
@@ -1134,8 +1153,12 @@ def run_rkc(
         else:
             vmax = _speed(mesh, f0x, pos, prm, time)
         # area error and the record row (state at the start of the step)
-        if nb > 0:
+        if areas_known:  # (the same sums of the same segment vectors)
+            for b in range(nb):
+                w.areas[b] = w.a_end[b]
+        elif nb > 0:
             _mesh_areas(mesh, w, pos, w.areas)
+        areas_known = False
         worst_now = 0.0
         for b in range(nb):
             e = abs(w.areas[b] - mesh.target_area[b]) / mesh.target_area[b]
@@ -1273,10 +1296,14 @@ def run_rkc(
             break  # no step would do: handed back unchanged, as a blow-up
         # accept; fixed points move only with the affine shear, exactly (no stage rounding)
         de_fixed = strain_at(prm, time + hh) - strain_at(prm, time)
+        # the gas-law error took the areas at y_n+1 (w.a_end), the next step's start's unless
+        # a fixed point moved from where the stages put it
+        areas_known = implicit_gas
         for p in range(P):
             if mesh.fixed[p]:
                 yjx[p, 0] = pos[p, 0] + de_fixed * pos[p, 1]
                 yjx[p, 1] = pos[p, 1]
+                areas_known = False
             pos[p, 0] = yjx[p, 0]
             pos[p, 1] = yjx[p, 1]
             f0x[p, 0] = fjx[p, 0]
@@ -1595,10 +1622,11 @@ def _gas_error(mesh, h, y, w):
     (about p1 when the area modes are fast) stands for their mean, (p0 + p1) / 2, so the
     points move by h M J (p* - (p0 + p1) / 2) more than they should: first order in h, what
     the embedded estimate of the stages, which see p* as constant, cannot see. y: the step's
-    end, whose segments are in w.dx, w.dy (the evaluation there)."""
+    end, whose segments are in w.dx, w.dy (the evaluation there); its areas are left in
+    w.a_end, the next step's start's."""
     nb = len(mesh.bubble_start) - 1
     _mesh_areas(mesh, w, y, w.a_end)
-    d = w.a_end  # (reused for the pressure error)
+    d = w.dpe
     for b in range(nb):
         p0 = mesh.gas_c[b] / w.areas[b]
         p1 = mesh.gas_c[b] / w.a_end[b]

@@ -26,12 +26,24 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
     and its long ones split (``_split_film``); the others are copied. Returns the points
     (compacted), the old -> new point index (-1: removed), the segment arrays, the film
     starts and the numbers of splits and merges."""
-    P = len(pos)
-    S = len(seg_a)
-    F = len(film_start) - 1
     needs, extra, longest = _films_to_remesh(
         pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve
     )
+    return _remesh_films(
+        pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve,
+        needs, extra, longest,
+    )  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _remesh_films(
+    pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve,
+    needs, extra, longest,
+):  # fmt: skip
+    """``_remesh`` of the films ``_films_to_remesh`` found (needs, extra, longest)."""
+    P = len(pos)
+    S = len(seg_a)
+    F = len(film_start) - 1
     if not needs.any():  # nothing to do (the usual case after an RKC call): copies, no rebuild
         return (
             pos.copy(), np.arange(P), seg_a.copy(), seg_b.copy(), seg_wrap.copy(),
