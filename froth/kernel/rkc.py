@@ -555,7 +555,9 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
     """``_arrays`` for a mesh that fits ``room`` (``_fits``): its arrays' leading parts, set as
     ``_arrays`` sets fresh ones (the rows of a vertex table wider than needed end in -1, K's
     rows and the point slots wider than needed stay unused: the same values in the same
-    order). keep_gas: K and the last pressure change carried over (as ``_keep_gas``)."""
+    order; w.eg, zero in fresh arrays, is written by ``_gas_error`` before each read with the
+    gas pressures implicit and never written otherwise). keep_gas: K and the last pressure
+    change carried over (as ``_keep_gas``)."""
     r, rs, _ = room
     w = Work(
         r.dx[:S],
@@ -613,9 +615,6 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
             w.dp_last[b] = 0.0
             w.kdiag[b] = 0.0
             w.k_cnt[b] = 0
-    for p in range(P):
-        w.eg[p, 0] = 0.0
-        w.eg[p, 1] = 0.0
     stage = (
         rs[0][:P],
         rs[1][:S],
@@ -1108,8 +1107,9 @@ def run_rkc(
                 # the last pressure change (in bubble space) kept unless the bubbles'
                 # neighbours have changed
                 keep = implicit_gas and not swapped
-                ends = room[2] if P <= len(room[2]) else np.empty(P, np.int64)
-                degree, k_width = _sizes(mesh, P, S, nb, ends)
+                if swapped:  # (splits and merges change neither a vertex's films nor a bubble's)
+                    ends = room[2] if P <= len(room[2]) else np.empty(P, np.int64)
+                    degree, k_width = _sizes(mesh, P, S, nb, ends)
                 if not _fits(room, P, S, degree, k_width):
                     w_old = w
                     room = _room(P, S, nb, degree, k_width)
@@ -1460,7 +1460,8 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _k_add(w, bi, bj, v):
-    """K_bi,bj += v in K's rows (an entry is made the first time a pair is met)."""
+    """K_bi,bj += v in K's rows (an entry is made the first time a pair is met); returns the
+    entry's place in row bi."""
     n = w.k_cnt[bi]
     k = 0
     while k < n and w.k_id[bi, k] != bj:
@@ -1470,6 +1471,7 @@ def _k_add(w, bi, bj, v):
         w.k_val[bi, n] = 0.0
         w.k_cnt[bi] = n + 1
     w.k_val[bi, k] += v
+    return k
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -1482,16 +1484,29 @@ def _k_assemble(mesh, dx, dy, mob, w):
     -k_f to K_LR and K_RL; a vertex borders three bubbles (or as many as its segments), its
     gradients gathered in slots (rows and slots are wide enough by construction, _arrays).
     Assembled every GAS_K_REUSE steps, a product then costs ~7 nb instead of two passes over
-    the segments."""
+    the segments.
+
+    Where an entry sits in its row is remembered (a film's four, a bubble's diagonal) as it is
+    made, so that a vertex finds the entries of its pairs through the film between them
+    instead of searching the rows: the same entries, made in the same order, and the same
+    sums (only where no film at the vertex joins a pair, or its entry is not made yet, is the
+    row searched)."""
     P = len(mob)
     nb = len(w.k_cnt)
+    F = len(mesh.film_start) - 1
     slot_b, slot_g = w.slot_b, w.slot_g
     D = slot_b.shape[1]
     for b in range(nb):
         w.k_cnt[b] = 0
-    for f in range(len(mesh.film_start) - 1):
+    at_diag = np.full(nb, -1, np.int64)
+    at_lr = np.full(F, -1, np.int64)  # the (left, right) entry in the left bubble's row
+    at_rl = np.full(F, -1, np.int64)
+    seg_film = np.empty(len(mesh.seg_a), np.int64)
+    for f in range(F):
         lo = mesh.film_start[f]
         hi = mesh.film_start[f + 1]
+        for s in range(lo, hi):
+            seg_film[s] = f
         kf = 0.0
         for s in range(lo, hi):
             q = mesh.seg_b[s]
@@ -1506,12 +1521,12 @@ def _k_assemble(mesh, dx, dy, mob, w):
         if kf == 0.0:
             continue
         if left >= 0:
-            _k_add(w, left, left, kf)
+            at_diag[left] = _k_add(w, left, left, kf)
         if right >= 0:
-            _k_add(w, right, right, kf)
+            at_diag[right] = _k_add(w, right, right, kf)
         if left >= 0 and right >= 0:
-            _k_add(w, left, right, -kf)
-            _k_add(w, right, left, -kf)
+            at_lr[f] = _k_add(w, left, right, -kf)
+            at_rl[f] = _k_add(w, right, left, -kf)
     for p in range(P):
         if mesh.is_vertex[p]:
             for k in range(D):
@@ -1536,6 +1551,7 @@ def _k_assemble(mesh, dx, dy, mob, w):
                         slot_g[q, k, 0] += sg * vx
                         slot_g[q, k, 1] += sg * vy
                         break
+    vtab = w.vtab
     for p in range(P):
         m = mob[p]
         if not mesh.is_vertex[p] or m == 0.0:
@@ -1549,7 +1565,38 @@ def _k_assemble(mesh, dx, dy, mob, w):
                 if bj < 0:
                     continue
                 v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
-                _k_add(w, bi, bj, v)
+                # the entry's place: the diagonal's, or that of the film here between bi, bj
+                k = -1
+                f = -1
+                lr = True
+                if bi == bj:
+                    k = at_diag[bi]
+                else:
+                    for e in range(vtab.shape[1]):
+                        code = vtab[p, e]
+                        if code < 0:
+                            break
+                        s = code >> 1
+                        if mesh.seg_left[s] == bi and mesh.seg_right[s] == bj:
+                            f = seg_film[s]
+                            k = at_lr[f]
+                            break
+                        if mesh.seg_left[s] == bj and mesh.seg_right[s] == bi:
+                            f = seg_film[s]
+                            k = at_rl[f]
+                            lr = False
+                            break
+                if k >= 0:
+                    w.k_val[bi, k] += v
+                else:
+                    k = _k_add(w, bi, bj, v)
+                    if bi == bj:
+                        at_diag[bi] = k
+                    elif f >= 0:
+                        if lr:
+                            at_lr[f] = k
+                        else:
+                            at_rl[f] = k
     for b in range(nb):
         w.kdiag[b] = 0.0
         for k in range(w.k_cnt[b]):
