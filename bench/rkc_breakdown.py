@@ -120,9 +120,9 @@ _EDITS = [
         "        steps += 1\n        stats[18] += _clock() - _c0\n",
     ),
     (
-        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box)\n",
+        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n",
         "                _c1 = _clock()\n"
-        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box)\n"
+        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n"
         "                stats[19] += _clock() - _c1\n",
     ),
     (
