@@ -140,6 +140,41 @@ def _frozen(s):
     return f
 
 
+def test_reused_work_arrays_are_set_as_fresh_ones():
+    # run_rkc reuses its work arrays across remeshes and T1s (views of arrays with room,
+    # rkc._arrays_in): they must hold what fresh ones (rkc._arrays) start with, and one
+    # evaluation in each must give the same bits; a room too small must be seen (_fits).
+    foam, s, prm, mesh, _, gas_c = _kernel_inputs(1.0, rkc.PRESSURE_GAS_IMPLICIT, 1.0)
+    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
+    pressure = np.linspace(1.0, 2.0, nb)
+    fresh, fresh_stage = rkc._arrays(mesh, P, S, nb, pressure)
+    degree, k_width = rkc._sizes(mesh, P, S, nb, np.empty(P, np.int64))
+    room = rkc._room(P + 7, S + 9, nb, degree, k_width)
+    for b in room[0]:  # stale values everywhere, as after an earlier mesh
+        if b.dtype.kind == "f":
+            b[...] = 7.5
+        else:
+            b[...] = 3
+    reused, stage = rkc._arrays_in(room, mesh, P, S, nb, pressure, False)
+    assert reused.dx.shape == (S,) and reused.hsum.shape == (P,) and stage[0].shape == (P, 2)
+    w_fresh = fresh.vtab.shape[1]
+    assert np.array_equal(reused.vtab[:, :w_fresh], fresh.vtab)
+    assert np.all(reused.vtab[:, w_fresh:] == -1)
+    for name in ("areas", "err", "mult", "pold", "shift", "ra", "dp_last", "kdiag", "inv_diag"):
+        assert np.all(getattr(reused, name) == 0.0), name
+    assert np.all(reused.k_cnt == 0) and reused.which[0] == 0
+    assert np.array_equal(reused.pres, pressure)
+    box = foam.periods.copy()
+    v1, m1 = np.empty((P, 2)), np.empty(S)
+    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, fresh, v1, m1)
+    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, reused, stage[0], stage[1])
+    assert np.array_equal(v1, stage[0]) and np.array_equal(m1, stage[1])
+    assert np.max(np.abs(v1)) > 1e-3  # (the foam moves: equal zeros would prove nothing)
+    assert rkc._fits(room, P + 7, S + 9, degree, k_width)
+    assert not rkc._fits(room, P + 7 + int(0.25 * (P + 7)) + 17, S, degree, k_width)
+    assert not rkc._fits(room, P, S, degree + 2, k_width)
+
+
 def test_cyclic_order_is_counter_clockwise_and_differs_from_pairwise():
     # the reference's own order (from the triangle of directions) against the angles, and the
     # kernel's rings (froth.kernel.protocols.vertex_rings: lexsort by angle) as the same cycles
