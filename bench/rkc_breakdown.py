@@ -38,7 +38,7 @@ from froth.kernel import protocols, rkc  # noqa: E402
 # read to this one
 PARTS = [
     "topology check",
-    "fresh F0 (after a remesh, patched, or a T1 or a kernel call's start)",
+    "fresh F0 (after a remesh or a kernel call's start)",
     "areas and the record row",
     "spectral radius, shrink and cyclic limits",
     "gas pressures: start and K",
@@ -61,9 +61,9 @@ _EDITS = [
         "        _c0 = _clock()\n        if _needs_topology(mesh, prm, w.ln):\n",
     ),
     (
-        "        if not have_f0 and patch:\n",
+        "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
         "        stats[7] += _clock() - _c0\n        _c0 = _clock()\n"
-        "        if not have_f0 and patch:\n",
+        "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
     ),
     (
         "        # area error and the record row (state at the start of the step)\n",
@@ -120,13 +120,9 @@ _EDITS = [
         "        steps += 1\n        stats[18] += _clock() - _c0\n",
     ),
     (
-        "                pos, mass, mesh, ns, nm, newidx, remeshed = _remesh_mesh(\n"
-        "                    mesh, prm, pos, mass, box, w.ln\n"
-        "                )\n",
+        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n",
         "                _c1 = _clock()\n"
-        "                pos, mass, mesh, ns, nm, newidx, remeshed = _remesh_mesh(\n"
-        "                    mesh, prm, pos, mass, box, w.ln\n"
-        "                )\n"
+        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n"
         "                stats[19] += _clock() - _c1\n",
     ),
     (

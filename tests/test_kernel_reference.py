@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from froth.kernel import protocols as dynamics
-from froth.kernel import reference, rkc, step
+from froth.kernel import reference, rkc
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -173,54 +173,6 @@ def test_reused_work_arrays_are_set_as_fresh_ones():
     assert rkc._fits(room, P + 7, S + 9, degree, k_width)
     assert not rkc._fits(room, P + 7 + int(0.25 * (P + 7)) + 17, S, degree, k_width)
     assert not rkc._fits(room, P, S, degree + 2, k_width)
-
-
-@pytest.mark.parametrize("E_hat", [1.0, 0.0])
-def test_f0_patched_after_a_remesh_is_the_full_evaluation(E_hat):
-    # after splits and merges run_rkc patches F0 (rkc._rhs_after_remesh: the points of films
-    # not remeshed keep their velocities, the rest computed again) instead of evaluating it
-    # afresh: it must be _rhs's on the new mesh bit for bit, velocities, surfactant rates and
-    # mobilities, at the same pressures. l_max is moved below the longest segment and an
-    # interior segment is shortened below l_min, so that the remesh splits and merges.
-    foam, s, prm, mesh, _, gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS_IMPLICIT, 1.0)
-    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    d = foam.seg_vectors()
-    ln = np.hypot(*d.T)
-    prm = prm._replace(l_max=0.999 * ln.max())
-    # an interior segment shortened below l_min (its end point moved along it)
-    s0 = np.nonzero(~(foam.is_vertex[foam.seg_a] | foam.is_vertex[foam.seg_b]))[0][0]
-    foam.pos[foam.seg_b[s0]] -= (1.0 - 0.5 * prm.l_min / ln[s0]) * d[s0]
-    pressure = gas_c / geometry.bubble_areas(foam) * np.linspace(0.99, 1.01, nb)  # (any pressures)
-    box = foam.periods.copy()
-    degree, k_width = rkc._sizes(mesh, P, S, nb, np.empty(P, np.int64))
-    room = rkc._room(P, S, nb, degree, k_width)
-    w, stage = rkc._arrays_in(room, mesh, P, S, nb, pressure, False)
-    rkc._rhs(mesh, prm, 0.3, foam.pos, foam.seg_mass, box, w, stage[0], stage[1])
-    old_vel, old_dm, old_mob = stage[0].copy(), stage[1].copy(), w.mob.copy()
-    step._segments(foam.pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
-    pos, mass, new, ns, nm, newidx, remeshed = rkc._remesh_mesh(
-        mesh, prm, foam.pos.copy(), foam.seg_mass.copy(), box, w.ln
-    )
-    assert ns >= 1 and nm >= 1 and remeshed.sum() >= 2
-    P2, S2 = len(pos), len(mass)
-    w2, stage2 = rkc._arrays_in(room, new, P2, S2, nb, np.zeros(nb), True)  # pressures kept
-    assert np.array_equal(w2.pres, pressure)
-    step._segments(pos, new.seg_a, new.seg_b, new.seg_wrap, box, w2.dx, w2.dy, w2.ln)
-    rkc._rhs_after_remesh(
-        new, prm, 0.3, pos, mass, w2, stage2[0], stage2[1], old_vel, old_dm, old_mob, newidx,
-        remeshed, mesh.film_start,
-    )  # fmt: skip
-    full, _ = rkc._arrays(new, P2, S2, nb, pressure)
-    vel, dm = np.empty((P2, 2)), np.empty(S2)
-    rkc._rhs(new, prm, 0.3, pos, mass, box, full, vel, dm)
-    assert np.array_equal(stage2[0], vel)
-    assert np.array_equal(stage2[1], dm)
-    assert np.array_equal(w2.mob, full.mob) and np.array_equal(w2.gam, full.gam)
-    # (and a patch that copied nothing would not pass: most points kept their velocities)
-    kept = newidx[:P][newidx[:P] >= 0]
-    assert len(kept) > 0.8 * P
-    if E_hat > 0:
-        assert np.max(np.abs(dm)) > 0.0
 
 
 def test_cyclic_order_is_counter_clockwise_and_differs_from_pairwise():

@@ -406,175 +406,6 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     return np.sqrt(vmax)
 
 
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _rhs_after_remesh(
-    mesh, prm, t, pos, mass, w, vel, dmass, old_vel, old_dm, old_mob, newidx, needs, old_start
-):
-    """``_rhs`` of a state just remeshed (splits and merges, no T1; the exchange pairwise),
-    from the evaluation of the same state before the remesh (old_vel, old_dm, old_mob, at the
-    same pressures w.pres): a point whose film was not remeshed, and a vertex none of whose
-    films was, keeps its velocity and mobility (newidx: old -> new point), a segment of a film
-    not remeshed its surfactant rate unless it ends at a vertex of one that was (old_start: the
-    old film starts); the rest is computed as ``_rhs`` computes it, so the result is ``_rhs``'s
-    bit for bit (tested). The per-segment values (w.dx .. w.cs) are computed for every segment,
-    as later parts of the step read them; w.dx, w.dy, w.ln must already hold pos's segments.
-    Returns nothing (the caller takes the speed from ``_speed``)."""
-    seg_a, seg_b = mesh.seg_a, mesh.seg_b
-    is_vertex, fixed = mesh.is_vertex, mesh.fixed
-    film_start = mesh.film_start
-    S = len(seg_a)
-    P = len(pos)
-    F = len(film_start) - 1
-    nb = len(mesh.bubble_start) - 1
-    dx, dy, ln, gam, tx, ty, cs = w.dx, w.dy, w.ln, w.gam, w.tx, w.ty, w.cs
-    surf = prm.E_hat > 0.0
-    lam = prm.lam
-    # the per-segment passes, as in _rhs
-    if surf:
-        for s in range(S):
-            tx[s] = mass[s] / ln[s]
-        _logs(tx, ty, cs)
-        for s in range(S):
-            gam[s] = mesh.seg_gamma0[s] * (1.0 - prm.E_hat * ty[s])
-    else:
-        for s in range(S):
-            gam[s] = mesh.seg_gamma0[s]
-    for s in range(S):
-        tx[s] = gam[s] * (dx[s] / ln[s])
-        ty[s] = gam[s] * (dy[s] / ln[s])
-    pres = w.pres
-    if prm.pressure_mode != PRESSURE_NONE and nb > 0:
-        for s in range(S):
-            pl = pres[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else prm.p_out
-            pr = pres[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else prm.p_out
-            cs[s] = 0.5 * (pl - pr)
-    else:
-        for s in range(S):
-            cs[s] = 0.0
-    erate = strain_rate_at(prm, t)
-    # the points of remeshed films (their end vertices among them) are computed again
-    dirty = np.zeros(P, np.bool_)
-    for f in range(F):
-        if needs[f]:
-            for s in range(film_start[f], film_start[f + 1]):
-                dirty[seg_a[s]] = True
-                dirty[seg_b[s]] = True
-    for p in range(len(newidx)):
-        q = newidx[p]
-        if q >= 0 and not dirty[q]:
-            vel[q, 0] = old_vel[p, 0]
-            vel[q, 1] = old_vel[p, 1]
-            w.mob[q] = old_mob[p]
-    for f in range(F):
-        if not needs[f]:
-            continue
-        for s in range(film_start[f], film_start[f + 1]):  # the interior points, as in _rhs
-            q = seg_b[s]
-            if is_vertex[q]:
-                continue
-            u = s + 1
-            if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
-                u = s
-                while u > 0 and seg_a[u] == seg_b[u - 1]:
-                    u -= 1
-            hs = ln[s] + ln[u]
-            if fixed[q] or hs == 0.0:
-                w.mob[q] = 0.0
-                vel[q, 0] = erate * pos[q, 1]
-                vel[q, 1] = 0.0
-                continue
-            fqx = -tx[s] + tx[u]
-            fqy = -ty[s] + ty[u]
-            cqx = dx[s] + dx[u]
-            cqy = dy[s] + dy[u]
-            h = 0.5 * hs
-            m = 1.0 / (lam * h)
-            w.mob[q] = m
-            cl = 1.0 / np.sqrt(cqx * cqx + cqy * cqy)
-            ex = cqx * cl
-            ey = cqy * cl
-            fn = fqy * ex - fqx * ey
-            vx = m * (-ey * fn + (cs[s] * dy[s] + cs[s] * dy[u]))
-            vy = m * (ex * fn + (-(cs[s] * dx[s]) - cs[s] * dx[u]))
-            if surf:
-                vt = (-gam[s] + gam[u]) / (prm.mu * h)
-                vx += vt * ex
-                vy += vt * ey
-            vel[q, 0] = vx + erate * pos[q, 1]
-            vel[q, 1] = vy
-    vtab = w.vtab
-    D = vtab.shape[1]
-    for p in range(P):  # the vertices of remeshed films, as in _rhs
-        if not (is_vertex[p] and dirty[p]):
-            continue
-        fvx = 0.0
-        fvy = 0.0
-        hs = 0.0
-        pvx = 0.0
-        pvy = 0.0
-        for k in range(D):
-            e = vtab[p, k]
-            if e < 0:
-                break
-            sg = e >> 1
-            if e & 1 == 0:
-                fvx += tx[sg]
-                fvy += ty[sg]
-            else:
-                fvx -= tx[sg]
-                fvy -= ty[sg]
-            hs += ln[sg]
-            pvx += cs[sg] * dy[sg]
-            pvy -= cs[sg] * dx[sg]
-        if fixed[p] or hs == 0.0:
-            w.mob[p] = 0.0
-            vel[p, 0] = erate * pos[p, 1]
-            vel[p, 1] = 0.0
-            continue
-        m = 1.0 / (lam * hs) if prm.vertex_pressure else 0.0
-        w.mob[p] = m
-        vx = fvx / (lam * hs) + m * pvx
-        vy = fvy / (lam * hs) + m * pvy
-        vel[p, 0] = vx + erate * pos[p, 1]
-        vel[p, 1] = vy
-    # Eq. 5, pairwise: a segment's rate is D_m times its sum over the vertices it ends at, in
-    # point order, of n gamma - (the sum of gamma there); zero inside films
-    pairwise = surf and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
-    for f in range(F):
-        lo = film_start[f]
-        hi = film_start[f + 1]
-        if needs[f] or not pairwise:
-            for s in range(lo, hi):
-                dmass[s] = 0.0
-        else:
-            o = old_start[f] - lo
-            for s in range(lo, hi):
-                dmass[s] = old_dm[s + o]
-    if not pairwise:
-        return
-    for f in range(F):
-        for s in (film_start[f], film_start[f + 1] - 1):
-            a = seg_a[s]
-            b = seg_b[s]
-            if not ((is_vertex[a] and dirty[a]) or (is_vertex[b] and dirty[b])):
-                continue
-            acc = 0.0
-            for k in range(2):
-                v = (a if a < b else b) if k == 0 else (b if a < b else a)
-                if not is_vertex[v]:
-                    continue  # (a loop at a vertex counts there twice, as in _rhs)
-                gs = 0.0
-                n = 0
-                for j in range(D):
-                    e = vtab[v, j]
-                    if e < 0:
-                        break
-                    gs += gam[e >> 1]
-                    n += 1
-                acc += n * gam[s] - gs
-            dmass[s] = prm.D_m * acc
-
-
 Work = namedtuple(
     "Work",
     "dx dy ln gam tx ty cs vtab areas pres fx hsum mob err mult g mlow which "
@@ -701,12 +532,10 @@ def _room(P, S, nb, degree, k_width):
     """Work arrays and stage vectors with room to spare (CAPACITY), for ``_arrays_in``."""
     Pc = int(CAPACITY * P) + 16
     Sc = int(CAPACITY * S) + 16
-    spare = (np.empty((Pc, 2)), np.empty(Sc), np.empty(Pc))  # F0 and mobilities before a remesh
     return (
         _work(Pc, Sc, nb, k_width + 2, degree + 1),
         _stage_vectors(Pc, Sc),
         np.empty(Pc, np.int64),
-        spare,
     )
 
 
@@ -729,7 +558,7 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
     order; w.eg, zero in fresh arrays, is written by ``_gas_error`` before each read with the
     gas pressures implicit and never written otherwise). keep_gas: K and the last pressure
     change carried over (as ``_keep_gas``)."""
-    r, rs, _, _ = room
+    r, rs, _ = room
     w = Work(
         r.dx[:S],
         r.dy[:S],
@@ -773,8 +602,7 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
     w.which[0] = 0
     for b in range(nb):
         w.areas[b] = 0.0
-        if not keep_gas:  # (kept: the pressures held, which a patched F0 is at)
-            w.pres[b] = pressure_out[b]
+        w.pres[b] = pressure_out[b]
         w.err[b] = 0.0
         w.mult[b] = 0.0
         w.pold[b] = 0.0
@@ -878,13 +706,13 @@ def _films_to_remesh_ln(film_start, ln, l_min, l_max, l_curve):
 def _remesh_mesh(mesh, prm, pos, mass, box, ln):
     """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
     the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
-    mesh, splits, merges, the old -> new point index (-1: removed), the films remeshed): the
-    arrays given when there is nothing to split or merge (only a T1 is due)."""
+    mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
+    T1 is due)."""
     needs, extra, longest = _films_to_remesh_ln(
         mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve
     )
     if not needs.any():
-        return pos, mass, mesh, 0, 0, np.arange(len(pos)), needs
+        return pos, mass, mesh, 0, 0
     F = len(mesh.film_start) - 1
     film_g0 = np.empty(F)
     film_l = np.empty(F, np.int64)
@@ -954,7 +782,7 @@ def _remesh_mesh(mesh, prm, pos, mass, box, ln):
         mesh.target_area,
         mesh.ring,
     )
-    return new_pos, m, new_mesh, n_split, n_merge, newidx, needs
+    return new_pos, m, new_mesh, n_split, n_merge
 
 
 @njit(cache=True)
@@ -1276,12 +1104,6 @@ def run_rkc(
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
     areas_known = False  # w.a_end holds the areas of pos (the last step's end)
-    patch = False  # F0 to be patched after a remesh (see below)
-    old_start = mesh.film_start
-    P_old = 0
-    S_old = 0
-    newidx = np.empty(0, np.int64)
-    remeshed = np.empty(0, np.bool_)
     measured = np.isfinite(accuracy)  # error control: the stages for the measured stiffness
     slack = min(T1_SLACK * accuracy, T1_SLACK_MAX) if measured else T1_LOCATE
     status = DONE
@@ -1298,12 +1120,7 @@ def run_rkc(
             t1_due = _needs_t1(mesh, prm, w.ln)
             if mesh.ring.shape[0] == 0 and (not t1_due or (l_new > 0.0 and passes < T1_PASSES)):
                 # splits and merges (and T1s): here, without a trip through Python
-                old_start = mesh.film_start
-                P_old = len(pos)
-                S_old = len(mass)
-                pos, mass, mesh, ns, nm, newidx, remeshed = _remesh_mesh(
-                    mesh, prm, pos, mass, box, w.ln
-                )
+                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)
                 n_split += ns
                 n_merge += nm
                 handed = False
@@ -1325,7 +1142,6 @@ def run_rkc(
                 if swapped:  # (splits and merges change neither a vertex's films nor a bubble's)
                     ends = room[2] if P <= len(room[2]) else np.empty(P, np.int64)
                     degree, k_width = _sizes(mesh, P, S, nb, ends)
-                patch = False
                 if not _fits(room, P, S, degree, k_width):
                     w_old = w
                     room = _room(P, S, nb, degree, k_width)
@@ -1333,17 +1149,6 @@ def run_rkc(
                     if keep:
                         _keep_gas(w_old, w)
                 else:
-                    # after splits and merges alone F0 is patched: what it was before them is
-                    # kept (``_rhs_after_remesh``; the pressures held stay in w.pres)
-                    patch = keep and have_f0 and ns + nm > 0
-                    if patch:
-                        old = room[3]
-                        for p in range(P_old):
-                            old[0][p, 0] = f0x[p, 0]
-                            old[0][p, 1] = f0x[p, 1]
-                            old[2][p] = w.mob[p]
-                        for q in range(S_old):
-                            old[1][q] = f0m[q]
                     w, stage = _arrays_in(room, mesh, P, S, nb, pressure_out, keep)
                 f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
                 if swapped:
@@ -1364,17 +1169,7 @@ def run_rkc(
                     continue  # (a second remesh with no step between: let Python look)
             status = TOPOLOGY
             break
-        if not have_f0 and patch:
-            old = room[3]
-            _rhs_after_remesh(
-                mesh, prm, time, pos, mass, w, f0x, f0m, old[0][:P_old], old[1][:S_old],
-                old[2][:P_old], newidx, remeshed, old_start,
-            )  # fmt: skip
-            vmax = _speed(mesh, f0x, pos, prm, time)
-            evals += 1
-            have_f0 = True
-            patch = False
-        elif not have_f0:
+        if not have_f0:
             if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
