@@ -104,6 +104,13 @@ CYCLIC_HC = 2.0
 # section-4 foam within 5e-5, G and sigma_M of section 3.1 within 4e-5 (sigma_Y within 1.2%,
 # a T1 sequence that differs: its seed spread is 1.2%); ~30% fewer products, 3-7% of the run
 GAS_CG_TOL = 1e-6
+# ... or, under error control, until the rest could move the points by at most a fraction of
+# the step's position tolerance (``_gas_pressures``), GAS_CG_FLOOR x the local tolerance (0.01
+# at accuracy 1e-2, 1e-3 at the default: the solve's share of the error vanishes as the
+# accuracy asked tightens, as an inexact Newton's forcing term does); a bubble's perimeter
+# taken as PERIMETER sqrt(area) (a regular hexagon's: 2 sqrt(2 sqrt(3)))
+GAS_CG_FLOOR = 10.0
+PERIMETER = 3.7224
 GAS_CG_MAXIT = 500
 # K is reassembled every this many steps (and at the start of a kernel call) and kept across
 # splits and merges: it moves with the geometry slowly, and what a stale K mispredicts of the
@@ -1106,6 +1113,8 @@ def run_rkc(
     areas_known = False  # w.a_end holds the areas of pos (the last step's end)
     measured = np.isfinite(accuracy)  # error control: the stages for the measured stiffness
     slack = min(T1_SLACK * accuracy, T1_SLACK_MAX) if measured else T1_LOCATE
+    # (the position tolerance x the fraction of it the gas pressures' CG may leave)
+    cg_pos_tol = GAS_CG_FLOOR * accuracy * POS_TOL * accuracy * len_scale if measured else 0.0
     status = DONE
     while steps < max_steps:
         if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
@@ -1265,8 +1274,9 @@ def run_rkc(
                 hh = min(hh, stability_length(s) / rho)
             if implicit_gas:
                 _gas_pressures(
-                    mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol
-                )
+                    mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol,
+                    cg_pos_tol,
+                )  # fmt: skip
             ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
             evals += s
             if ok:
@@ -1649,7 +1659,7 @@ def _keep_gas(old, new):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
+def _gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol):
     """The gas pressures of a step of size h, linearly implicit, held over its stages.
 
     The gas law p_b = c_b / A_b makes the area modes stiff (their rate grows with C_w): taken
@@ -1661,11 +1671,22 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
     areas off their gas-law value are pulled back), the pressure part of the velocity moved by
     M J dp. As h -> 0 this is the explicit gas law, as C_w -> oo the exact area constraint.
 
+    The CG stops at ``tol`` relative to the right-hand side, or once what is left of it can
+    move the points by no more than ``pos_tol`` (a fraction of the step's position tolerance,
+    GAS_CG_FLOOR; 0: no such bound): a residual r leaves an error e with (K + E) e = r, so
+    the area rates are off by K e = r - E e, of the size of r; bubble b's, spread over its
+    perimeter (~PERIMETER sqrt(A_b)), is a normal speed r_b / perimeter, which over the step
+    moves the points by h r_b / perimeter.
+
     In: what ``_gas_start`` kept, w.areas (the areas at the step's start). Out: w.pres = p*,
     f0x = F0 at p*."""
     nb = len(mesh.bubble_start) - 1
     rhs = w.err
     dp = w.mult
+    floor2 = 0.0
+    c = pos_tol * PERIMETER / h
+    for b in range(nb):
+        floor2 += c * c * w.areas[b]
     for b in range(nb):
         p0 = mesh.gas_c[b] / w.areas[b]
         w.shift[b] = w.areas[b] / (h * p0)
@@ -1674,7 +1695,7 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol):
         dp[b] = guess * w.dp_last[b]
     kf = (mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, w.dx0, w.dy0, w.mob0, w.g)
     ka = (w.k_id, w.k_val, w.k_cnt, w.shift, w.inv_diag)
-    _cg(rhs, dp, kf, ka, torus, tol, GAS_CG_MAXIT)
+    _cg(rhs, dp, kf, ka, torus, tol, GAS_CG_MAXIT, floor2)
     for b in range(nb):
         w.pres[b] = w.pold[b] + dp[b]
     # F0 at p*: the pressure force is linear in the pressures, M J dp added

@@ -154,12 +154,12 @@ def _k_product(x, kf, ka, out):
 
 
 @njit(cache=True, fastmath=FAST)
-def _cg(rhs, x, kf, ka, torus, tol, maxit):
+def _cg(rhs, x, kf, ka, torus, tol, maxit, floor2=0.0):
     """Solve K x = rhs by conjugate gradients (x is the warm start, updated in place), K as
     ``_k_product`` applies it: matrix-free (ka = ``no_k()``: on a torus K's uniform null space
     is projected out of rhs) or assembled with a shift, Jacobi-preconditioned by ka's
-    inv_diag. Stops when the RMS residual is below tol x the mean |rhs|; returns the
-    iterations."""
+    inv_diag. Stops when the RMS residual is below tol x the mean |rhs|, or its squared norm
+    below ``floor2`` (an absolute bound; 0: none); returns the iterations."""
     nb = len(rhs)
     inv_diag = ka[4]
     precond = len(inv_diag) > 0
@@ -181,7 +181,7 @@ def _cg(rhs, x, kf, ka, torus, tol, maxit):
         p[b] = z[b]
         rr += r[b] * r[b]
         rz += r[b] * z[b]
-    target = (tol * (diag_scale / nb + 1e-300)) ** 2 * nb
+    target = max((tol * (diag_scale / nb + 1e-300)) ** 2 * nb, floor2)
     it = 0
     while rr > target and it < maxit:
         _k_product(p, kf, ka, kp)
