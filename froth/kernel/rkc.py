@@ -50,7 +50,7 @@ from froth.kernel.step import (
     _segments,
     no_k,
 )
-from froth.kernel.topology import _remesh_films, _t1_reason, _t1_swap
+from froth.kernel.topology import _films_from_lengths, _remesh_films, _t1_reason, _t1_swap
 from froth.mesh.primitives import seg_vector
 
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
@@ -677,46 +677,14 @@ def _needs_t1(mesh, prm, ln):
 
 
 @njit(cache=True)
-def _films_to_remesh_ln(film_start, ln, l_min, l_max, l_curve):
-    """``topology._films_to_remesh`` from the segment lengths at hand (the step loop's w.ln,
-    of the same state), without computing them again. Its bound on the points splits add
-    counts one more for every segment of a film that needs work: a length here and the one
-    ``_split_film`` computes may differ in the last bit (FMA contraction), and the bound sizes
-    the new arrays. (A film whose length is within that bit of a bound may wait for the next
-    check; the decisions are otherwise ``_films_to_remesh``'s.)"""
-    F = len(film_start) - 1
-    extra = 0
-    needs = np.zeros(F, dtype=np.bool_)
-    longest = 1
-    for f in range(F):
-        lo = film_start[f]
-        hi = film_start[f + 1]
-        if hi - lo > longest:
-            longest = hi - lo
-        add = 0
-        for s in range(lo, hi):
-            l = ln[s]
-            if l > l_max:
-                add += int(np.ceil(l / l_max)) - 1
-                needs[f] = True
-            elif l < l_min and hi - lo > 1:
-                needs[f] = True
-            elif hi - lo == 1 and l > l_curve:
-                add += 1
-                needs[f] = True
-        if needs[f]:
-            extra += add + hi - lo
-    return needs, extra, longest
-
-
-@njit(cache=True)
 def _remesh_mesh(mesh, prm, pos, mass, box, ln):
     """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
     the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
     mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
     T1 is due)."""
-    needs, extra, longest = _films_to_remesh_ln(
-        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve
+    # the films to remesh from the step loop's lengths of the same state (w.ln), not again
+    needs, extra, longest = _films_from_lengths(
+        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, True
     )
     if not needs.any():
         return pos, mass, mesh, 0, 0

@@ -124,6 +124,21 @@ def _remesh_films(
 def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve):
     """Which films need work, an upper bound on the points their splits add, and the
     longest film's segment count."""
+    ln = np.empty(len(seg_a))
+    for s in range(len(seg_a)):
+        x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
+        ln[s] = np.sqrt(x * x + y * y)
+    return _films_from_lengths(film_start, ln, l_min, l_max, l_curve, False)
+
+
+@njit(cache=True, error_model="numpy")
+def _films_from_lengths(film_start, ln, l_min, l_max, l_curve, margin):
+    """``_films_to_remesh`` from the segment lengths ``ln``: a film needs work if a segment
+    is longer than l_max (split), shorter than l_min in a film of several (merged), or it is
+    one segment longer than l_curve (split in two). margin: the bound on the new points
+    counts one more for every segment of a film that needs work (for lengths computed
+    elsewhere, which may differ from ``_split_film``'s in the last bit: the bound sizes the
+    new arrays)."""
     F = len(film_start) - 1
     extra = 0
     needs = np.zeros(F, dtype=np.bool_)
@@ -134,8 +149,7 @@ def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_
         if hi - lo > longest:
             longest = hi - lo
         for s in range(lo, hi):
-            x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
-            l = np.sqrt(x * x + y * y)
+            l = ln[s]
             if l > l_max:
                 extra += int(np.ceil(l / l_max)) - 1
                 needs[f] = True
@@ -144,6 +158,8 @@ def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_
             elif hi - lo == 1 and l > l_curve:
                 extra += 1
                 needs[f] = True
+        if margin and needs[f]:
+            extra += hi - lo
     return needs, extra, longest
 
 
