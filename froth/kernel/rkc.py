@@ -1716,18 +1716,21 @@ def _shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln, slack):
         rvx = (vel[b, 0] - erate * pos[b, 1]) - (vel[a, 0] - erate * pos[a, 1])
         rvy = vel[b, 1] - vel[a, 1]
         rate = (dx[s] * (rvx + erate * dy[s]) + dy[s] * rvy) / ln[s]
-        if rate < 0.0:
-            lim = -0.5 * ln[s] / rate
-            if mesh.seg_single[s] == 1 and ln[s] > prm.l_min:
-                # a film heading for its T1: land just past l_min, so the swap happens when
-                # it would in a fine-stepped run (its time sets the stress after; a step
-                # that merely crossed l_min somewhere would do it up to a step late)
-                gap = ln[s] - prm.l_min
-                reach = (gap * (1.0 + slack) + T1_OVERSHOOT * prm.l_min) / (-rate)
-                if reach < lim:
-                    lim = reach
-            if lim < h:
-                h = lim
+        # (computed for every segment and then chosen: whether a segment shrinks is as good
+        # as random from one to the next, and a branch on it cost 3x the loop in mispredicts)
+        lim = -0.5 * ln[s] / rate
+        if not rate < 0.0:
+            lim = 1e300
+        if mesh.seg_single[s] == 1 and ln[s] > prm.l_min and rate < 0.0:
+            # a film heading for its T1: land just past l_min, so the swap happens when it
+            # would in a fine-stepped run (its time sets the stress after; a step that merely
+            # crossed l_min somewhere would do it up to a step late)
+            gap = ln[s] - prm.l_min
+            reach = (gap * (1.0 + slack) + T1_OVERSHOOT * prm.l_min) / (-rate)
+            if reach < lim:
+                lim = reach
+        if lim < h:
+            h = lim
     return h
 
 
