@@ -524,8 +524,9 @@ def _stage_vectors(P, S):
 @njit(cache=True)
 def _arrays(mesh, P, S, nb, pressure_out):
     """The work arrays and the stage vectors (a tuple: F0, Fj, Y_j-1, Y_j-2, Y_j as positions
-    (P, 2) and masses (S,)) for a mesh of P points and S segments; the exact-area multipliers
-    warm-started from ``pressure_out``."""
+    (P, 2) and masses (S,)) for a mesh of P points and S segments, freshly allocated; the
+    exact-area multipliers warm-started from ``pressure_out``. (run_rkc takes views of arrays
+    with room instead, ``_arrays_in``, which must set what this sets: tested against it.)"""
     degree, k_width = _sizes(mesh, P, S, nb, np.empty(P, np.int64))
     w = _work(P, S, nb, k_width, degree)
     _vertex_table(mesh, w.vtab)
@@ -1150,12 +1151,10 @@ def run_rkc(
             if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += _exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
-                _mesh_areas(mesh, w, pos, w.a_end)
+                _mesh_areas(mesh, w, pos, w.a_end)  # (the step's start takes them from there)
                 areas_known = True
                 for b in range(nb):
-                    w.areas[b] = w.a_end[b]
-                for b in range(nb):
-                    w.pres[b] = mesh.gas_c[b] / w.areas[b]
+                    w.pres[b] = mesh.gas_c[b] / w.a_end[b]
             vmax = _rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True
