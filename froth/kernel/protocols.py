@@ -711,11 +711,18 @@ class _Run:
                 f"; film {f} could not T1 ({reason}) and shrank to {lengths[k]:.2g} "
                 f"(l_min = {self.s.l_min:g}), concentrating its surfactant"
             )
+        if 0.0 < dt < rkc.CLOCK * max(1.0, abs(self.foam.time)):
+            # rkc's steps fell below the clock's resolution (a film heading for zero length)
+            what = f"the step fell to {dt:.3g}, which the clock at t cannot resolve"
+        else:
+            what = (
+                f"fastest point {vmax:.3g} moves more than l_min per step of {dt:.3g}, or a "
+                "mass went non-positive"
+            )
         raise StabilityError(
-            f"the run became unstable at t = {self.foam.time:.6g}{cause} (fastest point {vmax:.3g} "
-            f"moves more than l_min per step of {dt:.3g}, or a mass went non-positive); "
+            f"the run became unstable at t = {self.foam.time:.6g}{cause} ({what}); "
             f"binding limit: {name} = {value:.3g}",
-            hint="set dt auto, or a smaller dt",
+            hint=_blowup_hint(self.s, bool(short)),
             foam=self.foam.copy(),
         )
 
@@ -779,6 +786,21 @@ class _Run:
             )
         out.update(extra)
         return out
+
+
+def _blowup_hint(settings: Settings, blocked: bool) -> str:
+    """What to try after a blow-up: a smaller or an automatic step, or, where the step was
+    chosen already and a film that could not T1 shrank away, what would let it swap."""
+    if settings.dt != "auto":
+        return "set dt auto, or a smaller dt"
+    if blocked:
+        return (
+            "the step was chosen already (dt auto): the film's T1 is what is missing; a foam "
+            "with more bubbles gives every film four distinct neighbours"
+        )
+    if settings.integrator == "rkc":
+        return "set a smaller accuracy, or a set dt"
+    return "set a smaller dt"
 
 
 def _check_mesh(foam: Foam) -> None:

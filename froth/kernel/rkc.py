@@ -81,6 +81,9 @@ T1_LOCATE = 0.02
 T1_SLACK = 200.0
 T1_SLACK_MAX = 0.5
 T1_OVERSHOOT = 1e-4
+# the clock's resolution: a run ends within this x max(1, t) of its end, and a step shorter than
+# it (not the run's last) is no step (``run_rkc``)
+CLOCK = 1e-12
 T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 CAPACITY = 1.25  # the work arrays' room for points and segments (a remesh reuses them)
 # a point whose error is above OUTLIER x the RMS is an outlier, left out of the RMS when such
@@ -1086,7 +1089,7 @@ def run_rkc(
     cg_pos_tol = GAS_CG_FLOOR * accuracy * POS_TOL * accuracy * len_scale if measured else 0.0
     status = DONE
     while steps < max_steps:
-        if t_end - time <= 1e-12 * max(1.0, abs(t_end)):
+        if t_end - time <= CLOCK * max(1.0, abs(t_end)):
             break
         _box_at(prm, box_ref, strain_ref, time, box)
         if need_projection and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
@@ -1235,6 +1238,14 @@ def run_rkc(
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
                 hh = t_end - time
+            if hh < CLOCK * max(1.0, abs(time)) and hh < t_end - time:
+                # a step the clock cannot resolve, not the run's last: the shrink limit's
+                # Zeno, a film that cannot T1 heading for zero length at a finite time (its
+                # steps halve with its length and time stops: handed back as a blow-up,
+                # which names the film)
+                status = BLOWUP
+                h = hh
+                break
             s = stages_for(hh, rho)
             if s > MAX_STAGES:
                 s = MAX_STAGES
