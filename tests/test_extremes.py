@@ -472,22 +472,42 @@ def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
     assert np.all(geometry.seg_tensions(foam, s.E_hat) > 0)
 
 
+def test_blocked_t1_under_rkc_stops_naming_the_film_instead_of_hanging():
+    # The same run under rkc (the default integrator): the blocked film's shrink limit halves
+    # the step with its length, the step reaches 1.5e-16 at t = 0.62, where t + h == t, and
+    # the run hung (found running over ten minutes; each kernel call made its steps and came
+    # back, so only an interrupt could end it). Now a step the clock cannot resolve is no
+    # step: the run stops (measured: in 1.4 s, at t = 0.620278, the film at 3.9e-11) and says
+    # which film could not T1 and why, with the last good state intact.
+    foam = base_foam("n30-mu2-0.5").copy()
+    s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
+    assert s.integrator == "rkc" and s.dt == "auto"
+    m0 = geometry.surfactant_mass(foam)
+    dynamics.relax(foam, s, time=0.01)
+    stop = threading.Event()
+    timer = threading.Timer(WATCHDOG_S, stop.set)
+    timer.start()
+    try:
+        with pytest.raises(StabilityError) as err:
+            dynamics.shear(foam, s, 8.0, rate=10.0, interrupt=stop)
+    except FrothInterrupted as hung:
+        raise AssertionError(f"hang: still running after {WATCHDOG_S} s") from hung
+    finally:
+        timer.cancel()
+    msg = str(err.value)
+    assert "could not T1 (the four bubbles around the film are not distinct)" in msg, msg
+    assert "which the clock at t cannot resolve" in msg, msg
+    assert "dt auto" in err.value.hint and "four distinct neighbours" in err.value.hint
+    # the blocked film is at strain 6.10 whatever the integrator (forward Euler: 6.105)
+    assert 6.0 < foam.strain < 6.2
+    check_invariants(foam, m0)
+
+
 # ----------------------------------------------------------------------------- rkc, stiff exchange
-AUTO_PAIRWISE_MASSES = pytest.mark.xfail(
-    strict=True,
-    reason="rkc error control: with dt auto (accuracy 1e-3) and D_m = 1000 (pairwise) the "
-    "masses end up to 21% off forward Euler at 0.7 x the limit (both segments of one short film), "
-    "segment vectors 5.5e-3 off, sigma_xy 0.3-1%; forward Euler itself is within 9e-5 of a "
-    "quarter of its step, so the rkc run is the one off. Accuracy 1e-5 still leaves 9e-3 "
-    "(masses) and 2e-4 (positions). The same with the old stage count (117 steps) and the new "
-    "(16). Not diagnosed further (the estimate sees masses only through the stress)",
-)
-
-
 @pytest.mark.parametrize(
     "exchange,factor",
     [
-        pytest.param("pairwise", None, id="pairwise-auto", marks=AUTO_PAIRWISE_MASSES),
+        pytest.param("pairwise", None, id="pairwise-auto"),
         pytest.param("pairwise", 10.0, id="pairwise-10x"),
         pytest.param("pairwise", 100.0, id="pairwise-100x"),
         pytest.param("cyclic", None, id="cyclic-auto"),
@@ -507,8 +527,22 @@ def test_rkc_stiff_exchange_above_its_limit_is_stable_and_accurate(exchange, fac
     #   region at any stage count beyond h max c = 2.27; a set step 100x the limit was retried
     #   119 times in 177 steps and ended with masses 8.6% and sigma_xy 50% off; dt auto had the
     #   masses 2-4e-3 off at any accuracy (the estimate does not see them).
-    # Now: no retries, and masses and stress of t = 0.01 close to forward Euler at 0.7 x the
-    # limit (the numbers are in the asserts; measured below them).
+    # Now: no retries, and the state at t = 0.011 close to forward Euler at 0.7 x the limit.
+    # What is compared is what the physics sees, each relative to its scale:
+    # * the concentrations Gamma = m / l of the segments (the tensions, gamma = 1 - E_hat ln
+    #   Gamma), not the segments' masses: a segment's mass follows where the interior points
+    #   sit along their film, the parametrisation, which the motion reading controls only to
+    #   POS_TOL x the local tolerance x l_min a step. With dt auto, seg 32's mass was 2.3% off
+    #   and its length 2.6% (its film's interior point 6e-4 along the film), its Gamma 2.5e-4;
+    # * the films' masses (a recentring leaves them; Eq. 5 moves them);
+    # * the vertices' positions, relative to l_min;
+    # * sigma_xy relative to the stress scale (the trace, the film tension's), the scale the
+    #   accuracy is defined on: this relaxing foam's sigma_xy is -5e-3 of it, so against itself
+    #   a 1e-5 difference was 0.3%.
+    # t = 0.011, so that both runs have made the same remeshes (asserted below): at t = 0.01
+    # forward Euler had recentred a two-segment film's interior point (a segment below l_min)
+    # at t = 0.0118 and rkc had not yet (at 0.0119), and the segments' masses compared index by
+    # index were 21% apart - the xfail this test carried, read then as rkc's mass error.
     foam = base_foam("n10").copy()
     s = Settings(E_hat=5.0, mu_hat=10.0, D_m=1000.0, exchange=exchange, progress=False)
     dynamics.relax(foam, s, time=0.002)
@@ -517,22 +551,35 @@ def test_rkc_stiff_exchange_above_its_limit_is_stable_and_accurate(exchange, fac
     ref = foam.copy()
     explicit = s.copy()
     explicit.integrator = "explicit"
-    dynamics.relax(ref, explicit, time=0.01)
+    out_ref = dynamics.relax(ref, explicit, time=0.011)
     run = s.copy()
     if factor is not None:
         run.set("dt", factor * limit)
-    out = dynamics.relax(foam, run, time=0.01)
+    out = dynamics.relax(foam, run, time=0.011)
     if factor is not None:
         assert out["step_set_by"]["rejected"] == 0  # (dt auto rejects for accuracy)
     if exchange == "cyclic":
         assert out["step_set_by"]["cyclic_exchange"] > 0  # the cap was what bound
     check_invariants(foam, m0)
     assert foam.n_segments == ref.n_segments and len(foam.t1_log) == len(ref.t1_log)
-    dm = np.max(np.abs(foam.seg_mass / ref.seg_mass - 1))
-    dsxy = abs(geometry.stress(foam, 5.0)["sxy"] / geometry.stress(ref, 5.0)["sxy"] - 1)
-    print(f"{exchange} {factor}: steps {out['steps']}, masses {dm:.2e}, sxy {dsxy:.2e}")
-    # measured: cyclic 9.7e-5 / 1.8e-4 (masses / sxy) in all three (the cap sets the step);
-    # pairwise 10x 4.0e-4 / 2.6e-4, 100x 3.5e-3 / 1.9e-3 (36 steps of 4.2e-4 with no error
-    # control: a set step buys its own accuracy)
-    tol = 1e-2 if (exchange, factor) == ("pairwise", 100.0) else 1e-3
-    assert dm < tol and dsxy < tol, (dm, dsxy)
+    assert (out["splits"], out["merges"]) == (out_ref["splits"], out_ref["merges"])
+    assert np.array_equal(foam.film_start, ref.film_start)
+    gam = foam.seg_mass / geometry.seg_lengths(foam)
+    gam_ref = ref.seg_mass / geometry.seg_lengths(ref)
+    d_gamma = np.max(np.abs(gam / gam_ref - 1))
+    film_mass = np.add.reduceat(foam.seg_mass, foam.film_start[:-1])
+    film_mass_ref = np.add.reduceat(ref.seg_mass, ref.film_start[:-1])
+    d_film = np.max(np.abs(film_mass / film_mass_ref - 1))
+    v = foam.is_vertex
+    d_vertex = np.max(np.abs(foam.pos[v] - ref.pos[v])) / s.l_min
+    st, st_ref = geometry.stress(foam, 5.0), geometry.stress(ref, 5.0)
+    d_sxy = abs(st["sxy"] - st_ref["sxy"]) / (st_ref["sxx"] + st_ref["syy"])
+    got = (d_gamma, d_film, d_vertex, d_sxy)
+    print(f"{exchange} {factor}: steps {out['steps']}, Gamma/films/vertices/sxy {got}")
+    # measured (Gamma, film masses, vertices / l_min, sxy / trace): pairwise auto 1.9e-4,
+    # 2.2e-4, 7.7e-4, 2.3e-5 (31 steps); 10x 4.2e-6, 1.8e-5, 4.2e-5, 7.9e-7; 100x 5.8e-5,
+    # 4.3e-5, 9.7e-5, 2.3e-6 (40 steps of 4.2e-4 with no error control: a set step buys its
+    # own accuracy); cyclic 3.2e-6, 2.3e-5, 5.8e-5, 5.6e-7 in all three (the cap sets the
+    # step). The tolerance is the default accuracy, 1e-3, for every case
+    tol = 1e-3
+    assert max(got) < tol, got
