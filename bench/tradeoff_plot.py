@@ -14,6 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter  # noqa: E402
 
 PANELS = [("s31", "G"), ("s31", "sigma_Y"), ("s4", "G1"), ("s4", "G2")]
 LABEL = {"G": "G", "sigma_Y": "σ_Y", "G1": "G′", "G2": "G″"}
@@ -44,6 +45,10 @@ def main(argv) -> int:
             ax.axhline(spread[section][key], color="r", ls="--", label="seed-to-seed spread")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        # wall times span one decade or two: plain numbers at 1, 2, 5 x 10^k, no minor labels
+        ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel(f"relative error of {LABEL[key]}")
         ax.set_title(f"{'section 3.1, rate 1' if section == 's31' else 'section 4, ω = 1'}: "
