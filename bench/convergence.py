@@ -152,7 +152,9 @@ def dt_study(foam, strain=0.3, dt0=1e-4, levels=3, d_strain=0.01, settings=None)
         wall.append(time.perf_counter() - t)
         if strains is None:
             strains = st
-        elif len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-9:
+        # (the record just before the end can fall a rounding of the last step apart: 6e-8 of
+        # strain at E_hat = 0, where sigma_xy moves by 1e-8 over it)
+        elif len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-6:
             raise ValueError("the runs did not record at the same strains")
         curves.append(sxy)
         t1s.append(t1)
@@ -212,7 +214,9 @@ def lmax_study(
             t1 = ["relax"] * t1_relax + t1
         if strains is None:
             strains = st
-        elif len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-9:
+        # (the record just before the end can fall a rounding of the last step apart: 6e-8 of
+        # strain at E_hat = 0, where sigma_xy moves by 1e-8 over it)
+        elif len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-6:
             raise ValueError("the runs did not record at the same strains")
         curves.append(sxy)
         t1s.append(t1)
