@@ -1,6 +1,8 @@
 """The vertex drag's share of the spatial error (issue 7, item 5), measured on the foam.
 
-    python bench/vertex_drag.py --json     # four l_max studies, two at a time (~3 min)
+    python bench/vertex_drag.py --json     # four l_max studies, two at a time (~1 min)
+    python bench/vertex_drag.py --D-m 0    # the same without the exchange of Eq. 5
+    python bench/vertex_drag.py --levels 4 # down to l_max 0.015 (~3 min)
 
 docs/convergence.md derives that the first-order error in l_max is the vertex drag of Eq. 4,
 lambda (sum l_i) v_V, isotropic and on whole segments, and shows it on an analytic Y. The
@@ -89,29 +91,36 @@ def _patched_copy(where: Path) -> Path:
     return where
 
 
-def _worker(E_hat: float) -> dict:
-    """The l_max study of bench/convergence.py at E_hat, on whichever froth is importable."""
+LEVELS = (0.12, 0.06, 0.03, 0.015)
+
+
+def _worker(E_hat: float, D_m: str, levels: int) -> dict:
+    """The l_max study of bench/convergence.py at E_hat and D_m, on whichever froth is
+    importable."""
     import functools
 
     sys.path.insert(0, str(ROOT / "bench"))
     import convergence
 
-    convergence.base_settings = functools.partial(convergence.base_settings, E_hat=E_hat)
+    convergence.base_settings = functools.partial(
+        convergence.base_settings, E_hat=E_hat, D_m=D_m if D_m == "auto" else float(D_m)
+    )
     foam, _ = convergence.relaxed_foam(n=40, seed=3, until=1e-4)
-    res = convergence.lmax_study(foam, strain=0.3, l_maxes=(0.12, 0.06, 0.03))
+    res = convergence.lmax_study(foam, strain=0.3, l_maxes=LEVELS[:levels])
     return {
-        "p_richardson_max": res["p_richardson_max"][0],
-        "p_richardson_rms": res["p_richardson_rms"][0],
+        "l_max": list(LEVELS[:levels]),
+        "p_richardson_max": res["p_richardson_max"],
+        "p_richardson_rms": res["p_richardson_rms"],
         "rel_error_vs_extrapolated_last": res["rel_error_vs_extrapolated_last"],
         "sxy_at_0.3": res["pointwise"][-1]["sxy"],
         "t1_during_run": res["t1_during_run"],
     }
 
 
-def _run(path: Path, cache: Path, E_hat: float) -> dict:
+def _run(path: Path, cache: Path, E_hat: float, D_m: str = "auto", levels: int = 3) -> dict:
     env = dict(os.environ, PYTHONPATH=str(path), NUMBA_CACHE_DIR=str(cache))
     out = subprocess.run(
-        [sys.executable, __file__, "--worker", str(E_hat)],
+        [sys.executable, __file__, "--worker", str(E_hat), "--D-m", D_m, "--levels", str(levels)],
         env=env,
         capture_output=True,
         text=True,
@@ -123,10 +132,12 @@ def _run(path: Path, cache: Path, E_hat: float) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--D-m", default="auto", help="the exchange coefficient (0: none)")
+    ap.add_argument("--levels", type=int, default=3, choices=(3, 4))
     ap.add_argument("--worker", type=float, default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker is not None:
-        print(json.dumps(_worker(args.worker)))
+        print(json.dumps(_worker(args.worker, args.D_m, args.levels)))
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -137,9 +148,9 @@ def main(argv=None) -> int:
             for drag, path in (("paper", ROOT), ("consistent", copy))
         ]
         with ThreadPoolExecutor(2) as pool:
-            results = list(pool.map(lambda j: _run(j[2], j[3], j[1]), jobs))
+            results = list(pool.map(lambda j: _run(j[2], j[3], j[1], args.D_m, args.levels), jobs))
     rows = [
-        {"drag": drag, "E_hat": E_hat, **res}
+        {"drag": drag, "E_hat": E_hat, "D_m": args.D_m, **res}
         for (drag, E_hat, _, _), res in zip(jobs, results, strict=True)
     ]
     for row in rows:
@@ -147,10 +158,10 @@ def main(argv=None) -> int:
             print(json.dumps(row))
         else:
             errs = ", ".join(f"{e:.2%}" for e in row["rel_error_vs_extrapolated_last"])
+            ps = ", ".join(f"{p:.2f}" for p in row["p_richardson_max"])
             print(
-                f"E_hat {row['E_hat']:g}, {row['drag']:>10} drag: p = "
-                f"{row['p_richardson_max']:.2f} (max) {row['p_richardson_rms']:.2f} (rms); "
-                f"error at l_max 0.12, 0.06, 0.03: {errs}"
+                f"E_hat {row['E_hat']:g}, D_m {row['D_m']}, {row['drag']:>10} drag: p = {ps} "
+                f"(max); error at l_max {', '.join(f'{lm:g}' for lm in row['l_max'])}: {errs}"
             )
     return 0
 

@@ -43,5 +43,5 @@ def test_the_consistent_drag_makes_the_dry_foam_second_order(tmp_path):
     copy = vd._patched_copy(tmp_path / "consistent")
     res = vd._run(copy, tmp_path / "cache", 0.0)
     assert all(not t for t in res["t1_during_run"])
-    assert 1.5 < res["p_richardson_max"] < 2.5, res
+    assert 1.5 < res["p_richardson_max"][0] < 2.5, res
     assert res["rel_error_vs_extrapolated_last"][0] < 0.01, res
