@@ -4,23 +4,14 @@ applicable as the kernel changes; the slow one re-measures the orders the docs q
 
 from __future__ import annotations
 
-import importlib.util
 import py_compile
+import sys
 from pathlib import Path
 
 import pytest
 
-BENCH = Path(__file__).resolve().parent.parent / "bench" / "vertex_drag.py"
-
-
-def _bench():
-    spec = importlib.util.spec_from_file_location("froth_bench_vertex_drag", BENCH)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-vd = _bench()
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+import vertex_drag as vd  # noqa: E402  (bench/ is not a package)
 
 
 def test_the_consistent_drag_patch_applies_to_the_kernel(tmp_path):
