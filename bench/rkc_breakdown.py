@@ -102,9 +102,9 @@ _EDITS = [
         "            stats[14] += _clock() - _c0\n            _c0 = _clock()\n",
     ),
     (
-        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w)\n",
+        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w, prm.vertex_drag)\n",
         "                stats[15] += _clock() - _c0\n                _c0 = _clock()\n"
-        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w)\n"
+        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w, prm.vertex_drag)\n"
         "                stats[16] += _clock() - _c0\n                _c0 = _clock()\n",
     ),
     (

@@ -123,6 +123,15 @@ _reg(
     "bubble pressures also push vertices (off = the paper's Eq. 4 literally)",
 )
 _reg(
+    "vertex_drag",
+    "choice",
+    "paper",
+    "a vertex's drag: paper (Eq. 4, lambda times its segments' lengths, isotropic) or "
+    "consistent (its half-segments' drag, normal lambda and tangential mu: second order in "
+    "l_max without surfactant; gas or no pressure)",
+    choices=("paper", "consistent"),
+)
+_reg(
     "curved_films",
     "bool",
     True,

@@ -15,12 +15,26 @@ from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
 
-@pytest.mark.parametrize("E_hat,vertex_pressure", [(1.0, True), (0.0, True), (2.0, False)])
-def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure):
+@pytest.mark.parametrize(
+    "E_hat,vertex_pressure,drag",
+    [
+        (1.0, True, "paper"),
+        (0.0, True, "paper"),
+        (2.0, False, "paper"),
+        (1.0, True, "consistent"),
+        (0.0, True, "consistent"),
+        (2.0, False, "consistent"),
+    ],
+)
+def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure, drag):
     # 20 steps with shear, gas pressure and exchange; tolerance 1e-12 in positions and masses:
-    # the two differ only in summation order (bincount vs sequential scatter).
+    # the two differ only in summation order (bincount vs sequential scatter). The consistent
+    # vertex drag: the kernel inverts M in closed form, the reference solves with numpy.
     foam, _ = voronoi(24, seed=3, area=0.09)
-    s = Settings(E_hat=E_hat, vertex_pressure=vertex_pressure, dt=5e-5, integrator="explicit")
+    s = Settings(
+        E_hat=E_hat, vertex_pressure=vertex_pressure, dt=5e-5, integrator="explicit",
+        vertex_drag=drag,
+    )  # fmt: skip
     dynamics.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
     ref = foam.copy()
     dt, rate, n = 5e-5, 1.0, 20
@@ -36,8 +50,9 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure):
     mu = s.mu_hat * s.get("lambda")
     for _ in range(n):
         reference.step(
-            ref, gas_c, dt, E_hat, mu, 1.0, dynamics.d_m(ref, s), vertex_pressure, rate * dt
-        )
+            ref, gas_c, dt, E_hat, mu, 1.0, dynamics.d_m(ref, s), vertex_pressure, rate * dt,
+            vertex_drag=drag,
+        )  # fmt: skip
     # the kernel run may have rewrapped points into the box: compare segment vectors and masses
     assert foam.n_segments == ref.n_segments
     assert np.max(np.abs(foam.seg_vectors() - ref.seg_vectors())) < 1e-12
@@ -45,7 +60,7 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure):
     assert foam.strain == pytest.approx(ref.strain, abs=1e-15)
 
 
-def _kernel_inputs(E_hat, pressure_mode, rate):
+def _kernel_inputs(E_hat, pressure_mode, rate, drag=rkc.DRAG_PAPER):
     """A relaxed 24-bubble foam and the kernels' structures for it: (foam, s, prm, mesh,
     (lam, mu, D_m), gas constants), gas pressure at the given mode, shear at ``rate``."""
     foam, _ = voronoi(24, seed=3, area=0.09)
@@ -58,7 +73,7 @@ def _kernel_inputs(E_hat, pressure_mode, rate):
     prm = rkc.Params(
         E_hat, mu, lam, dm, float(run.p_out), s.l_min, s.l_max, float(run.l_curve), True,
         pressure_mode, rkc.SHEAR_RATE if rate else rkc.SHEAR_NONE, rate, 0.0, 0.0, 0.0, 0.0,
-        float(run.a_av), float(run.box_area),
+        float(run.a_av), float(run.box_area), drag,
     )  # fmt: skip
     mesh = rkc.Mesh(
         foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
@@ -68,14 +83,16 @@ def _kernel_inputs(E_hat, pressure_mode, rate):
     return foam, s, prm, mesh, (lam, mu, dm), gas_c
 
 
+@pytest.mark.parametrize("drag", ["paper", "consistent"])
 @pytest.mark.parametrize("E_hat,rate", [(1.0, 1.0), (0.0, 0.0)])
 @pytest.mark.parametrize("stages", [2, 7])
-def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
+def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages, drag):
     # one RKC step of the kernel (froth.kernel.rkc._rkc_step with its _rhs) against the numpy
     # reference (reference.rkc_step: coefficients from the Chebyshev polynomials themselves,
     # the explicit reference's velocities and exchange); gas pressure, shear at `rate`.
     # Tolerance 1e-12: they differ in summation order only (the step is 5e-4 at 7 stages).
-    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS, rate)
+    code = rkc.DRAG_CONSISTENT if drag == "consistent" else rkc.DRAG_PAPER
+    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS, rate, code)
     h = 1e-4 * stages
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
     w, _ = rkc._arrays(mesh, P, S, nb, np.zeros(nb))
@@ -89,7 +106,7 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages):
     )  # fmt: skip
     assert ok
     got_x, got_m = arrays[6], arrays[7]
-    rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, rate=rate)
+    rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, rate=rate, vertex_drag=drag)
     y0 = np.concatenate([foam.pos.ravel(), foam.seg_mass])
     want = reference.rkc_step(rhs, y0, 0.0, h, stages, rkc.EPS_DAMP)
     assert np.max(np.abs(got_x.ravel() - want[: 2 * P])) < 1e-12
@@ -246,11 +263,15 @@ def test_explicit_step_matches_the_numpy_reference_in_every_mode(mode):
 
 # the RKC modes: every MODES entry with the settings' defaults (gas pressures implicit), and
 # the gas law at every stage (gas_implicit off) once
-RKC_MODES = [(m, True) for m in MODES] + [(("gas", "pairwise", "steady"), False)]
+RKC_MODES = [(m, True, "paper") for m in MODES] + [
+    (("gas", "pairwise", "steady"), False, "paper"),
+    (("gas", "pairwise", "steady"), True, "consistent"),  # the vertices' tensor mobility in K
+    (("gas", "pairwise", "oscillation"), False, "consistent"),
+]
 
 
 def _rkc_mode_id(m):
-    return _mode_id(m[0]) + ("" if m[1] else "-gas_stages")
+    return _mode_id(m[0]) + ("" if m[1] else "-gas_stages") + ("-consistent" * (m[2] != "paper"))
 
 
 @pytest.mark.parametrize("h", [1e-4, 2e-3])
@@ -266,11 +287,12 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
     # Gas implicit: the kernel solves (K + E) dp = -dA/dt by Jacobi-preconditioned CG to
     # 1e-11 x the mean |rhs|, the reference densely; the residual moves the points by
     # ~h |M J (K + E)^-1 r| < 1e-14 here.
-    mode, gas_implicit = rkc_mode
+    mode, gas_implicit, drag = rkc_mode
     pressure, exchange, shear = mode
     monkeypatch.setattr(rkc, "GAS_CG_TOL", 1e-11)  # (runs use 1e-6: a solve, not a reading)
     foam, s = _relaxed(pressure, exchange, "rkc")
     s.gas_implicit = gas_implicit
+    s.vertex_drag = drag
     s.dt = h
     ref = foam.copy()
     kw, strain = _protocol(shear, foam.time)
@@ -284,7 +306,7 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
     def ref_step(strain=strain, implicit=gas_implicit):
         return reference.rkc_foam_step(
             ref, h, stages, rkc.EPS_DAMP, *args, strain=strain, pressure=pressure,
-            exchange_mode=exchange, gas_implicit=implicit,
+            exchange_mode=exchange, gas_implicit=implicit, vertex_drag=drag,
         )  # fmt: skip
 
     got = ref_step()
@@ -312,6 +334,11 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
             assert far(ref_step())
     if pressure == "gas":  # the other reading of the gas pressures
         assert far(ref_step(implicit=not gas_implicit))
+    if drag == "consistent":  # the paper's vertex drag instead
+        assert far(reference.rkc_foam_step(
+            ref, h, stages, rkc.EPS_DAMP, *args, strain=strain, pressure=pressure,
+            exchange_mode=exchange, gas_implicit=gas_implicit,
+        ))  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- stiffness

@@ -66,6 +66,11 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     gmax = max(float(np.max(gamma)), float(np.max(foam.film_tension, initial=1.0)))
     g0 = float(np.max(foam.film_tension, initial=1.0))
     curvature = lam * l_min**2 / (2 * gmax)
+    if settings.vertex_drag == "consistent":
+        # a vertex's rate under the consistent drag is up to twice the zig-zag's: its
+        # stiffness is at most sum gamma / l (3 gamma / l_min), its drag at least DRAG_FLOOR
+        # lam sum l (0.375 lam l_min), 8 gamma / (lam l_min^2) against 4
+        curvature *= 0.5
     surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
     dm = d_m(foam, settings)
     # pairwise: rate 3 c, c = D_m E gamma_eq / l; cyclic: eigenvalues c (1.5 +- 0.87i), Euler

@@ -62,6 +62,7 @@ RKC_MAX_STEP = 0.05  # the longest RKC step (relaxation without strain)
 RKC_STRAIN_STEP = 0.005  # the most strain one RKC step may take (resolution of the record)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
 RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
+VERTEX_DRAG = {"paper": step.DRAG_PAPER, "consistent": step.DRAG_CONSISTENT}
 RKC_RESTART_STEP = 1e-3  # the step an RKC run restarts from after a T1
 RKC_LOCAL_FRACTION = 0.1  # the local error tolerance, as a fraction of the accuracy asked
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
@@ -187,6 +188,12 @@ class _Run:
         self.pressure_mode = 0
         if foam.n_bubbles:
             self.pressure_mode = 1 if settings.pressure == "gas" else 2
+        if self.pressure_mode == 2 and settings.vertex_drag == "consistent":
+            raise FrothError(
+                "vertex_drag consistent is built for the gas pressures (and foams without "
+                "bubbles): the exact projection reads a vertex's mobility as a scalar",
+                hint="set pressure gas, or set vertex_drag paper",
+            )
         if self.pressure_mode == 1 and gas_implicit(settings):
             self.pressure_mode = rkc.PRESSURE_GAS_IMPLICIT
         self.gas_c = gas_constants(foam, settings)
@@ -546,6 +553,7 @@ class _Run:
             float(strain0),
             float(self.a_av),
             float(self.box_area),
+            VERTEX_DRAG[s.vertex_drag],
         )
 
     def snapshot(self) -> dict:

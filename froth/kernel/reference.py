@@ -18,6 +18,8 @@ from numpy.polynomial import chebyshev as C
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
 
+DRAG_FLOOR = 0.125  # the kernels' (froth.kernel.step.DRAG_FLOOR), stated again: a reference
+
 
 def _scatter(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
     return np.bincount(index, weights=values, minlength=n)
@@ -32,12 +34,16 @@ def velocities(
     vertex_pressure: bool = True,
     pressures: np.ndarray | None = None,
     p_out: float | None = None,
+    vertex_drag: str = "paper",
 ) -> tuple[np.ndarray, np.ndarray]:
     """(P, 2) point velocities and (S,) tensions of the current state.
 
     Bubble pressures: ``pressures`` if given (the exact-area multipliers), else the gas
     P_b = gas_c / A_b; with neither (gas_c None) there is no pressure force. ``p_out`` is the
-    pressure outside an open foam (default the ambient C_w / A_av of the gas constants)."""
+    pressure outside an open foam (default the ambient C_w / A_av of the gas constants).
+    ``vertex_drag``: "paper" (Eq. 4, lambda sum l isotropic) or "consistent" (the drag of the
+    vertex's half-segments, sum (l/2)(lambda n n^T + mu_t t t^T), mu_t = mu with surfactant and
+    0 without, its smaller eigenvalue held at least DRAG_FLOOR lambda sum l)."""
     P = foam.n_points
     a, b = foam.seg_a, foam.seg_b
     d = foam.seg_vectors()
@@ -70,10 +76,26 @@ def velocities(
     v = np.zeros((P, 2))
     vert = foam.is_vertex & ~foam.fixed & (hsum > 0)
     inner = ~foam.is_vertex & ~foam.fixed & (hsum > 0)
-    mob_v = 1.0 / (lam * hsum[vert])
-    v[vert] = F[vert] * mob_v[:, None]
-    if vertex_pressure:
-        v[vert] += Fp[vert] * mob_v[:, None]
+    if vertex_drag == "consistent":
+        # M = sum over the vertex's segments of (l/2)(lam n n^T + mu_t t t^T), t = d / l
+        mu_t = mu if E_hat > 0 else 0.0
+        tt = d[:, :, None] * d[:, None, :] / ln[:, None, None]  # l t t^T
+        nn = ln[:, None, None] * np.eye(2) - tt  # l n n^T
+        seg_m = 0.5 * (lam * nn + mu_t * tt)
+        M = np.zeros((P, 2, 2))
+        np.add.at(M, a, seg_m)
+        np.add.at(M, b, seg_m)
+        Mv = M[vert]
+        e_min = np.linalg.eigvalsh(Mv)[:, 0]
+        floor = DRAG_FLOOR * lam * hsum[vert]
+        Mv = Mv + np.maximum(floor - e_min, 0.0)[:, None, None] * np.eye(2)
+        rhs_v = F[vert] + (Fp[vert] if vertex_pressure else 0.0)
+        v[vert] = np.linalg.solve(Mv, rhs_v[:, :, None])[:, :, 0]
+    else:
+        mob_v = 1.0 / (lam * hsum[vert])
+        v[vert] = F[vert] * mob_v[:, None]
+        if vertex_pressure:
+            v[vert] += Fp[vert] * mob_v[:, None]
     h = 0.5 * hsum[inner]
     t = chord[inner] / np.hypot(chord[inner, 0], chord[inner, 1])[:, None]
     n = np.stack([-t[:, 1], t[:, 0]], axis=1)
@@ -198,16 +220,32 @@ def gas_implicit_pressures(
     vertex_pressure: bool,
     h: float,
     p_out=0.0,
+    vertex_drag: str = "paper",
 ) -> np.ndarray:
     """The pressures the RKC kernel holds over a first step of size h under ``gas_implicit``
     (rkc._gas_pressures): p* = p0 + dp, (K + E) dp = -dA/dt(p0), p0 = c / A the gas law of
-    the start, E = diag(A / (h p0)), K = J M J^T, dA/dt = J v(p0) (dense solve)."""
+    the start, E = diag(A / (h p0)), K = J M J^T, dA/dt = J v(p0) (dense solve). With the
+    consistent vertex drag M is not diagonal: K is taken column by column from the
+    velocities' response to each bubble's pressure (they are affine in the pressures)."""
     A = bubble_areas(foam)
     p0 = gas_c / A
-    v0, _ = velocities(foam, None, E_hat, mu, lam, vertex_pressure, p0, p_out)
+    v0, _ = velocities(foam, None, E_hat, mu, lam, vertex_pressure, p0, p_out, vertex_drag)
     J = area_gradient(foam)
-    M = mobility(foam, lam, vertex_pressure)
-    K = (J * M) @ J.T
+    if vertex_drag == "consistent":
+        nb = foam.n_bubbles
+        base, _ = velocities(foam, None, E_hat, mu, lam, vertex_pressure, np.zeros(nb), 0.0,
+                             vertex_drag)  # fmt: skip
+        cols = []
+        for b in range(nb):
+            unit = np.zeros(nb)
+            unit[b] = 1.0
+            vb, _ = velocities(foam, None, E_hat, mu, lam, vertex_pressure, unit, 0.0,
+                               vertex_drag)  # fmt: skip
+            cols.append((vb - base).ravel())
+        K = J @ np.array(cols).T
+    else:
+        M = mobility(foam, lam, vertex_pressure)
+        K = (J * M) @ J.T
     dp = np.linalg.solve(K + np.diag(A / (h * p0)), -(J @ v0.ravel()))
     return p0 + dp
 
@@ -236,11 +274,12 @@ def step(
     shear_increment: float = 0.0,
     pressure: str = "gas",
     exchange_mode: str = "pairwise",
+    vertex_drag: str = "paper",
 ) -> None:
     """One forward-Euler step in place: affine shear increment, then relaxation. With pressure
     exact the step has no pressure force and is then projected onto the areas."""
     gas = gas_c if pressure == "gas" else None
-    v, gamma = velocities(foam, gas, E_hat, mu, lam, vertex_pressure)
+    v, gamma = velocities(foam, gas, E_hat, mu, lam, vertex_pressure, vertex_drag=vertex_drag)
     dm = exchange(foam, gamma, D_m, exchange_mode) * dt if (E_hat > 0 and D_m > 0) else 0.0
     if shear_increment:
         foam.pos[:, 0] += shear_increment * foam.pos[:, 1]
@@ -314,6 +353,7 @@ def rhs_of(
     p_out=None,
     exchange_mode="pairwise",
     t_box=None,
+    vertex_drag="paper",
 ):
     """The RKC kernel's right-hand side as a function of (y, t) for ``rkc_step``: y packs the
     positions (P, 2) and the masses (S,) as one vector. The box is foam's box (taken as the
@@ -337,7 +377,9 @@ def rhs_of(
         if base is not None:
             f.periods = base.copy()
             f.periods[:, 0] += (eps - eps0) * base[:, 1]
-        v, gamma = velocities(f, gas_c, E_hat, mu, lam, vertex_pressure, pressures, p_out)
+        v, gamma = velocities(
+            f, gas_c, E_hat, mu, lam, vertex_pressure, pressures, p_out, vertex_drag
+        )
         v[:, 0] += erate * f.pos[:, 1]
         dm = (
             exchange(f, gamma, D_m, exchange_mode)
@@ -366,6 +408,7 @@ def rkc_foam_step(
     exchange_mode: str = "pairwise",
     p_out=None,
     gas_implicit: bool = False,
+    vertex_drag: str = "paper",
 ) -> Foam:
     """One RKC step of the whole model from foam (a new Foam at foam.time + h). With pressure
     exact: the multipliers of the start state (``exact_multipliers``) held over the stages,
@@ -377,11 +420,13 @@ def rkc_foam_step(
     if pressure == "exact" and foam.n_bubbles:
         pressures = exact_multipliers(foam, E_hat, mu, lam, vertex_pressure, p_out)
     if pressure == "gas" and gas_implicit and foam.n_bubbles:
-        pressures = gas_implicit_pressures(foam, gas_c, E_hat, mu, lam, vertex_pressure, h, p_out)
+        pressures = gas_implicit_pressures(
+            foam, gas_c, E_hat, mu, lam, vertex_pressure, h, p_out, vertex_drag
+        )
     shear = strain if strain is not None else steady(0.0)
     rhs = rhs_of(
         foam, gas_c, E_hat, mu, lam, D_m, vertex_pressure, strain=shear,
-        pressures=pressures, p_out=p_out, exchange_mode=exchange_mode,
+        pressures=pressures, p_out=p_out, exchange_mode=exchange_mode, vertex_drag=vertex_drag,
     )  # fmt: skip
     y = rkc_step(rhs, np.concatenate([foam.pos.ravel(), foam.seg_mass]), foam.time, h, stages, eps)
     out = foam.copy()

@@ -37,6 +37,8 @@ from numba import njit
 from froth.kernel.step import (
     BLOWUP,
     DONE,
+    DRAG_CONSISTENT,
+    DRAG_PAPER,
     ROW_WIDTH,
     SETTLED,
     TOPOLOGY,
@@ -49,6 +51,7 @@ from froth.kernel.step import (
     _record,
     _segments,
     no_k,
+    vertex_mobility,
 )
 from froth.kernel.topology import _films_from_lengths, _remesh_films, _t1_reason, _t1_swap
 from froth.mesh.primitives import seg_vector
@@ -59,7 +62,7 @@ PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT, PRESSURE_GAS_IMPLICIT = 0, 1, 2, 3
 # strain protocols
 SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
 
-__all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH"]
+__all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER", "DRAG_CONSISTENT"]
 
 # the RKC kernels' fastmath: FAST without arcp and afn. Once numba's numpy error model let
 # their loops vectorise, LLVM's reciprocal estimates (arcp, afn) made the code a process
@@ -355,6 +358,8 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     vtab = w.vtab
     D = vtab.shape[1]
     pairwise = surf and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
+    consistent = prm.vertex_drag == DRAG_CONSISTENT
+    mu_t = prm.mu if surf else 0.0  # (the consistent drag: no sliding drag without surfactant)
     for s in range(S):
         dmass[s] = 0.0
     for p in range(P):
@@ -366,6 +371,9 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         pvx = 0.0
         pvy = 0.0
         gs = 0.0
+        sxx = 0.0
+        sxy = 0.0
+        syy = 0.0
         n = 0
         for k in range(D):
             e = vtab[p, k]
@@ -382,6 +390,10 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             pvx += cs[sg] * dy[sg]
             pvy -= cs[sg] * dx[sg]
             gs += gam[sg]
+            if consistent:
+                sxx += dx[sg] * dx[sg] / ln[sg]
+                sxy += dx[sg] * dy[sg] / ln[sg]
+                syy += dy[sg] * dy[sg] / ln[sg]
             n += 1
         if pairwise:  # dm_i/dt = D_m sum_{j != i} (gamma_i - gamma_j) at each vertex
             for k in range(n):
@@ -392,10 +404,23 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             vel[p, 0] = erate * pos[p, 1]
             vel[p, 1] = 0.0
             continue
-        m = 1.0 / (lam * hs) if prm.vertex_pressure else 0.0
-        w.mob[p] = m
-        vx = fvx / (lam * hs) + m * pvx
-        vy = fvy / (lam * hs) + m * pvy
+        if consistent:
+            mxx, mxy, myy = vertex_mobility(lam, mu_t, hs, sxx, sxy, syy)
+            if not prm.vertex_pressure:
+                pvx = 0.0
+                pvy = 0.0
+            vx = mxx * (fvx + pvx) + mxy * (fvy + pvy)
+            vy = mxy * (fvx + pvx) + myy * (fvy + pvy)
+            # the pressures' share (K, _push): M^-1, or nothing without vertex_pressure
+            keep = 1.0 if prm.vertex_pressure else 0.0
+            w.mob[p] = keep * mxx
+            w.mobt[p, 0] = keep * mxy
+            w.mobt[p, 1] = keep * myy
+        else:
+            m = 1.0 / (lam * hs) if prm.vertex_pressure else 0.0
+            w.mob[p] = m
+            vx = fvx / (lam * hs) + m * pvx
+            vy = fvy / (lam * hs) + m * pvy
         sp = vx * vx + vy * vy
         if sp > vmax:
             vmax = sp
@@ -420,7 +445,7 @@ Work = namedtuple(
     "Work",
     "dx dy ln gam tx ty cs vtab areas pres fx hsum mob err mult g mlow which "
     "fb pold shift dx0 dy0 mob0 ra dp_last kdiag inv_diag slot_b slot_g k_id k_val k_cnt eg a_end "
-    "dpe",
+    "dpe mobt mobt0",
 )
 
 
@@ -467,6 +492,8 @@ def _work(P, S, nb, k_width=1, degree=3):
         np.zeros((P, 2)),
         np.zeros(nb),
         np.zeros(nb),
+        np.zeros((P, 2)),
+        np.zeros((P, 2)),
     )
 
 
@@ -607,6 +634,8 @@ def _arrays_in(room, mesh, P, S, nb, pressure_out, keep_gas):
         r.eg[:P],
         r.a_end,
         r.dpe,
+        r.mobt[:P],
+        r.mobt0[:P],
     )
     w.vtab[:, :] = -1
     _vertex_table(mesh, w.vtab)
@@ -890,6 +919,8 @@ def _spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
     if lmin < 0.5 * prm.l_min:
         lmin = 0.5 * prm.l_min
     rho = 4.0 * gmax / (prm.lam * lmin * lmin)
+    if prm.vertex_drag == DRAG_CONSISTENT:
+        rho *= 2.0  # a vertex's rate under the consistent drag (froth.kernel.limits)
     if prm.E_hat > 0.0:
         r = 4.0 * prm.E_hat * g0 / (prm.mu * lmin * lmin)
         if r > rho:
@@ -1253,7 +1284,7 @@ def run_rkc(
             if implicit_gas:
                 _gas_pressures(
                     mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol,
-                    cg_pos_tol,
+                    cg_pos_tol, prm.vertex_drag,
                 )  # fmt: skip
             ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
             evals += s
@@ -1263,7 +1294,7 @@ def run_rkc(
                 _rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
                 evals += 1
                 if implicit_gas:
-                    _gas_error(mesh, hh, yjx, w)
+                    _gas_error(mesh, hh, yjx, w, prm.vertex_drag)
                 err = _error(
                     mesh,
                     prm,
@@ -1468,6 +1499,8 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
         w.fb[p, 0] = f0x[p, 0]
         w.fb[p, 1] = f0x[p, 1]
         w.mob0[p] = w.mob[p]
+        w.mobt0[p, 0] = w.mobt[p, 0]
+        w.mobt0[p, 1] = w.mobt[p, 1]
     for b in range(len(mesh.bubble_start) - 1):
         w.pold[b] = w.pres[b]
     for s in range(len(mesh.seg_a)):
@@ -1475,7 +1508,7 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
         w.dy0[s] = w.dy[s]
     _area_rates(mesh, strain_rate_at(prm, t), pos, f0x, w.dx, w.dy, w.ra)
     if assemble:
-        _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w)
+        _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w.mobt0, prm.vertex_drag, w)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -1495,7 +1528,7 @@ def _k_add(w, bi, bj, v):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _k_assemble(mesh, dx, dy, mob, w):
+def _k_assemble(mesh, dx, dy, mob, mobt, drag, w):
     """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
     matrix-free) as rows: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p, dA_b/dx_p half the
     perpendicular of the segments at p on b's boundary (+ on a segment's left, - on its right,
@@ -1584,7 +1617,15 @@ def _k_assemble(mesh, dx, dy, mob, w):
                 bj = slot_b[p, j]
                 if bj < 0:
                     continue
-                v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
+                if drag == DRAG_CONSISTENT:  # g_i^T M^-1 g_j, M^-1 = (mob, mobt)
+                    v = (
+                        m * slot_g[p, i, 0] * slot_g[p, j, 0]
+                        + mobt[p, 0]
+                        * (slot_g[p, i, 0] * slot_g[p, j, 1] + slot_g[p, i, 1] * slot_g[p, j, 0])
+                        + mobt[p, 1] * slot_g[p, i, 1] * slot_g[p, j, 1]
+                    )
+                else:
+                    v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
                 # the entry's place: the diagonal's, or that of the film here between bi, bj
                 k = -1
                 f = -1
@@ -1637,7 +1678,7 @@ def _keep_gas(old, new):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol):
+def _gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag):
     """The gas pressures of a step of size h, linearly implicit, held over its stages.
 
     The gas law p_b = c_b / A_b makes the area modes stiff (their rate grows with C_w): taken
@@ -1677,24 +1718,36 @@ def _gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol):
     for b in range(nb):
         w.pres[b] = w.pold[b] + dp[b]
     # F0 at p*: the pressure force is linear in the pressures, M J dp added
-    _push(mesh, dp, w.dx0, w.dy0, 1.0, w.mob0, w.g)
+    _push(mesh, dp, w.dx0, w.dy0, 1.0, w.mob0, w.mobt0, drag, w.g)
     for p in range(len(f0x)):
         f0x[p, 0] = w.fb[p, 0] + w.g[p, 0]
         f0x[p, 1] = w.fb[p, 1] + w.g[p, 1]
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _push(mesh, dp, dx, dy, scale, mob, out):
+def _push(mesh, dp, dx, dy, scale, mob, mobt, drag, out):
     """out = scale M J dp per point: how the pressure changes dp move the points (J dp by
-    ``step._j_times``, times the point's mobility)."""
+    ``step._j_times``, times the point's mobility: with the consistent drag a vertex's is the
+    tensor (mob, mobt))."""
     _j_times(dp, mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, out)
+    if drag == DRAG_CONSISTENT:
+        for p in range(len(out)):
+            if mesh.is_vertex[p]:
+                gx = out[p, 0]
+                gy = out[p, 1]
+                out[p, 0] = scale * (mob[p] * gx + mobt[p, 0] * gy)
+                out[p, 1] = scale * (mobt[p, 0] * gx + mobt[p, 1] * gy)
+            else:
+                out[p, 0] *= scale * mob[p]
+                out[p, 1] *= scale * mob[p]
+        return
     for p in range(len(out)):
         out[p, 0] *= scale * mob[p]
         out[p, 1] *= scale * mob[p]
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _gas_error(mesh, h, y, w):
+def _gas_error(mesh, h, y, w, drag):
     """The error of holding the gas pressures at p* over a step, into w.eg (per point): the
     pressures of the gas law move from p0 = c / A(t) to p1 = c / A(t + h) over it, and p*
     (about p1 when the area modes are fast) stands for their mean, (p0 + p1) / 2, so the
@@ -1709,7 +1762,7 @@ def _gas_error(mesh, h, y, w):
         p0 = mesh.gas_c[b] / w.areas[b]
         p1 = mesh.gas_c[b] / w.a_end[b]
         d[b] = w.pres[b] - 0.5 * (p0 + p1)
-    _push(mesh, d, w.dx0, w.dy0, h, w.mob0, w.eg)
+    _push(mesh, d, w.dx0, w.dy0, h, w.mob0, w.mobt0, drag, w.eg)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")

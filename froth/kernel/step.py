@@ -63,8 +63,17 @@ Mesh = namedtuple(
 Params = namedtuple(
     "Params",
     "E_hat mu lam D_m p_out l_min l_max l_curve vertex_pressure pressure_mode "
-    "shear_mode rate amp omega t0 strain0 a_av box_area",
+    "shear_mode rate amp omega t0 strain0 a_av box_area vertex_drag",
 )
+# a vertex's drag (Eq. 4): the paper's, lambda (sum of its segments' lengths) isotropic, or the
+# consistent one, its half-segments' sum (l/2)(lambda n n^T + mu_t t t^T) (``vertex_mobility``)
+DRAG_PAPER, DRAG_CONSISTENT = 0, 1
+# the consistent drag's smallest eigenvalue is held at least this x lambda x (sum of lengths):
+# a Y at 120 degrees without surfactant has 0.25, so this binds only where a vertex's films are
+# near collinear (where the normal-only drag is singular), and the vertex's rate stays under
+# twice the curvature zig-zag's (the stability limits count that)
+DRAG_FLOOR = 0.125
+
 # status codes returned by run_chunk
 DONE = 0  # all requested steps taken
 TOPOLOGY = 1  # a segment left [l_min, l_max] or a one-segment film is shorter than l_min
@@ -219,6 +228,27 @@ def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
 
 
 @njit(cache=True, fastmath=FAST)
+def vertex_mobility(lam, mu_t, hs, sxx, sxy, syy):
+    """The consistent drag's mobility at a vertex, the inverse of M = sum over its segments of
+    (l/2)(lam n n^T + mu_t t t^T) = (lam/2) hs I + ((mu_t - lam)/2) S, hs = sum l, S = sum
+    d d^T / l (d a segment's vector): the drag its half-segments carry, as an interior point
+    carries the halves around it (mu_t = mu with surfactant, 0 without; docs/convergence.md,
+    section 1b). M's smaller eigenvalue is held at least DRAG_FLOOR lam hs. Returns (m_xx,
+    m_xy, m_yy) of M^-1."""
+    a = 0.5 * lam * hs + 0.5 * (mu_t - lam) * sxx
+    b = 0.5 * (mu_t - lam) * sxy
+    c = 0.5 * lam * hs + 0.5 * (mu_t - lam) * syy
+    half = 0.5 * (a - c)
+    e_min = 0.5 * (a + c) - np.sqrt(half * half + b * b)
+    floor = DRAG_FLOOR * lam * hs
+    if e_min < floor:
+        a += floor - e_min
+        c += floor - e_min
+    det = a * c - b * b
+    return c / det, -b / det, a / det
+
+
+@njit(cache=True, fastmath=FAST)
 def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
     """The per-point sums of the segments at points 0..P-1, zeroed first, that Eqs. 1, 3 and
     4 read: ``sums`` = (fx, fy, cx, cy, hsum, tg, px, py), the tension force, the chord sum,
@@ -333,6 +363,9 @@ def run_chunk(
     seg4 = (seg_a, seg_b, seg_left, seg_right)
     d3 = (dx, dy, ln)
     vx, vy, mob, gsum = _empty4(P)
+    consistent = prm.vertex_drag == DRAG_CONSISTENT
+    sxx, sxy, syy, _ = _empty4(P if consistent else 0)  # the consistent drag's sum d d^T / l
+    mu_t = mu if E_hat > 0.0 else 0.0  # a film without surfactant does not resist sliding
     gcnt = np.empty(P)
     dm = np.empty(S)
     g = np.empty((P, 2))
@@ -404,12 +437,28 @@ def run_chunk(
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
+        if consistent:
+            for p in range(P):
+                sxx[p] = 0.0
+                sxy[p] = 0.0
+                syy[p] = 0.0
+            for s in range(S):
+                for q in (seg_a[s], seg_b[s]):
+                    sxx[q] += dx[s] * dx[s] / ln[s]
+                    sxy[q] += dx[s] * dy[s] / ln[s]
+                    syy[q] += dy[s] * dy[s] / ln[s]
         for p in range(P):
             if fixed[p] or hsum[p] == 0.0:
                 vx[p] = 0.0
                 vy[p] = 0.0
                 continue
-            if is_vertex[p]:
+            if is_vertex[p] and consistent:
+                mxx, mxy, myy = vertex_mobility(lam, mu_t, hsum[p], sxx[p], sxy[p], syy[p])
+                bx = fx[p] + (px[p] if vertex_pressure else 0.0)
+                by = fy[p] + (py[p] if vertex_pressure else 0.0)
+                vx[p] = mxx * bx + mxy * by
+                vy[p] = mxy * bx + myy * by
+            elif is_vertex[p]:
                 vx[p] = fx[p] / (lam * hsum[p]) + mob[p] * px[p]
                 vy[p] = fy[p] / (lam * hsum[p]) + mob[p] * py[p]
             else:
