@@ -288,6 +288,25 @@ def test_extremes_matrix(combo):
     run_combo(*combo)
 
 
+# the consistent vertex drag (`set vertex_drag consistent`) on the corners where it first
+# blew up under forward Euler with dt auto (the gas limit was estimated with Eq. 4's vertex
+# mobility: 0.0 / 0.01 / rate 10 / C_w 5000 at t = 9.8e-4, 0.01 / 0.1 / 0.01 / 50 at 3.3e-3) and
+# two more, under both integrators: every run completes with the invariants
+DRAG_CORNERS = [
+    ("n30-mu2-0.5", 0.0, 0.01, 10.0, 5000.0),
+    ("n30-mu2-0.5", 0.01, 0.1, 0.01, 50.0),
+    ("n30-mu2-0.5", 5.0, 0.01, 1.0, 5.0),
+    ("n10", 5.0, 10.0, 10.0, 50.0),
+]
+
+
+@pytest.mark.parametrize("integrator", ["explicit", "rkc"])
+@pytest.mark.parametrize("combo", DRAG_CORNERS, ids=lambda c: _id((*c, None))[:-7])
+def test_extremes_with_the_consistent_drag(combo, integrator):
+    info = run_combo(*combo, integrator=integrator, vertex_drag="consistent")
+    assert info["outcome"] == "ran", info
+
+
 # the default integrator on the same corners, with dt auto and with steps 10x and 100x the
 # smallest explicit limit: every run completes with the invariants (checked in run_combo)
 RKC_SUBSET = [c[:5] for c in SUBSET if c[5] is None]

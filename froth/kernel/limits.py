@@ -111,5 +111,7 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
         float(settings.get("lambda")),
         bool(settings.vertex_pressure),
         60,
+        step.DRAG_CONSISTENT if settings.vertex_drag == "consistent" else step.DRAG_PAPER,
+        float(settings.mu_hat * settings.get("lambda")) if settings.E_hat > 0 else 0.0,
     )
     return 1.05 * float(rate)

@@ -115,21 +115,28 @@ def _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g):
 
 
 @njit(cache=True, fastmath=FAST)
-def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
-    """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
-    _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
+def _area_rates_of(v, seg_a, seg_b, seg_left, seg_right, dx, dy, scale, out):
+    """out = J v (times ``scale`` per point): the bubbles' area rates under point velocities v
+    (``_apply_k``'s second half, for a v that is not a scalar mobility times J^T p)."""
     out[:] = 0.0
     for s in range(len(seg_a)):
         a = seg_a[s]
         b = seg_b[s]
         val = 0.5 * (
-            dy[s] * (mob[a] * g[a, 0] + mob[b] * g[b, 0])
-            - dx[s] * (mob[a] * g[a, 1] + mob[b] * g[b, 1])
+            dy[s] * (scale[a] * v[a, 0] + scale[b] * v[b, 0])
+            - dx[s] * (scale[a] * v[a, 1] + scale[b] * v[b, 1])
         )
         if seg_left[s] >= 0:
             out[seg_left[s]] += val
         if seg_right[s] >= 0:
             out[seg_right[s]] -= val
+
+
+@njit(cache=True, fastmath=FAST)
+def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
+    """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
+    _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
+    _area_rates_of(g, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, out)
 
 
 @njit(cache=True)
@@ -635,10 +642,13 @@ def gas_rate_max(
     lam,
     vertex_pressure,
     iters,
+    drag=DRAG_PAPER,
+    mu_t=0.0,
 ):
     """Largest decay rate of area perturbations under the gas law: the top eigenvalue of
     D^(1/2) K D^(1/2), K = J^T M J the area-rate response to pressures and D = dP/dA
-    (= C_b / A_b^2), by power iteration. Forward Euler is stable for dt < 2 / rate."""
+    (= C_b / A_b^2), by power iteration. Forward Euler is stable for dt < 2 / rate. With the
+    consistent vertex drag (tangential drag mu_t) a vertex's M is its ``vertex_mobility``."""
     P = len(pos)
     S = len(seg_a)
     nb = len(stiffness)
@@ -652,6 +662,23 @@ def gas_rate_max(
         hsum[seg_b[s]] += ln[s]
     mob = np.empty(P)
     _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+    tensor = drag == DRAG_CONSISTENT and vertex_pressure
+    mt = np.zeros((P if tensor else 0, 3))  # a vertex's M^-1 (xx, xy, yy)
+    if tensor:
+        sxx = np.zeros(P)
+        sxy = np.zeros(P)
+        syy = np.zeros(P)
+        for s in range(S):
+            for q in (seg_a[s], seg_b[s]):
+                sxx[q] += dx[s] * dx[s] / ln[s]
+                sxy[q] += dx[s] * dy[s] / ln[s]
+                syy[q] += dy[s] * dy[s] / ln[s]
+        for p in range(P):
+            if is_vertex[p] and not fixed[p] and hsum[p] > 0.0:
+                mt[p, 0], mt[p, 1], mt[p, 2] = vertex_mobility(
+                    lam, mu_t, hsum[p], sxx[p], sxy[p], syy[p]
+                )
+    ones = np.ones(P)
     g = np.empty((P, 2))
     x = np.empty(nb)
     y = np.empty(nb)
@@ -670,7 +697,21 @@ def gas_rate_max(
         for b in range(nb):
             x[b] /= norm
             z[b] = root[b] * x[b]
-        _apply_k(z, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
+        if tensor:
+            # K z = J M J^T z with M a tensor at the vertices: J^T z, times M, then J
+            _j_times(z, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
+            for p in range(P):
+                if is_vertex[p]:
+                    gx = g[p, 0]
+                    gy = g[p, 1]
+                    g[p, 0] = mt[p, 0] * gx + mt[p, 1] * gy
+                    g[p, 1] = mt[p, 1] * gx + mt[p, 2] * gy
+                else:
+                    g[p, 0] *= mob[p]
+                    g[p, 1] *= mob[p]
+            _area_rates_of(g, seg_a, seg_b, seg_left, seg_right, dx, dy, ones, y)
+        else:
+            _apply_k(z, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
         rate = 0.0
         for b in range(nb):
             y[b] *= root[b]
