@@ -256,6 +256,20 @@ def vertex_mobility(lam, mu_t, hs, sxx, sxy, syy):
 
 
 @njit(cache=True, fastmath=FAST)
+def _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy):
+    """The consistent drag's S = sum d d^T / l over each point's segments (zeroed first)."""
+    for p in range(len(sxx)):
+        sxx[p] = 0.0
+        sxy[p] = 0.0
+        syy[p] = 0.0
+    for s in range(len(seg_a)):
+        for q in (seg_a[s], seg_b[s]):
+            sxx[q] += dx[s] * dx[s] / ln[s]
+            sxy[q] += dx[s] * dy[s] / ln[s]
+            syy[q] += dy[s] * dy[s] / ln[s]
+
+
+@njit(cache=True, fastmath=FAST)
 def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
     """The per-point sums of the segments at points 0..P-1, zeroed first, that Eqs. 1, 3 and
     4 read: ``sums`` = (fx, fy, cx, cy, hsum, tg, px, py), the tension force, the chord sum,
@@ -445,15 +459,7 @@ def run_chunk(
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
         if consistent:
-            for p in range(P):
-                sxx[p] = 0.0
-                sxy[p] = 0.0
-                syy[p] = 0.0
-            for s in range(S):
-                for q in (seg_a[s], seg_b[s]):
-                    sxx[q] += dx[s] * dx[s] / ln[s]
-                    sxy[q] += dx[s] * dy[s] / ln[s]
-                    syy[q] += dy[s] * dy[s] / ln[s]
+            _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
         for p in range(P):
             if fixed[p] or hsum[p] == 0.0:
                 vx[p] = 0.0
@@ -665,14 +671,8 @@ def gas_rate_max(
     tensor = drag == DRAG_CONSISTENT and vertex_pressure
     mt = np.zeros((P if tensor else 0, 3))  # a vertex's M^-1 (xx, xy, yy)
     if tensor:
-        sxx = np.zeros(P)
-        sxy = np.zeros(P)
-        syy = np.zeros(P)
-        for s in range(S):
-            for q in (seg_a[s], seg_b[s]):
-                sxx[q] += dx[s] * dx[s] / ln[s]
-                sxy[q] += dx[s] * dy[s] / ln[s]
-                syy[q] += dy[s] * dy[s] / ln[s]
+        sxx, sxy, syy, _ = _empty4(P)
+        _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
         for p in range(P):
             if is_vertex[p] and not fixed[p] and hsum[p] > 0.0:
                 mt[p, 0], mt[p, 1], mt[p, 2] = vertex_mobility(
