@@ -401,6 +401,9 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
                 dmass[sg] += n * gam[sg] - gs
         if fixed[p] or hs == 0.0:
             w.mob[p] = 0.0
+            if consistent:  # (the tensor's other entries too: _push reads them)
+                w.mobt[p, 0] = 0.0
+                w.mobt[p, 1] = 0.0
             vel[p, 0] = erate * pos[p, 1]
             vel[p, 1] = 0.0
             continue
