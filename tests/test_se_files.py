@@ -554,3 +554,25 @@ def test_a_kept_se_command_froth_cannot_run_is_reported_and_skipped(tmp_path):
     assert f"{path}:{line}: unknown name 'scale' (Surface Evolver command, not run)" in (
         err.getvalue()
     )
+
+
+def test_forward_euler_runs_surface_evolvers_100grain_with_dt_auto(tmp_path):
+    # `load 100grain.fe`, `set integrator explicit` and a short relax: the unrelaxed grain
+    # foam's gas limit falls within the first chunk of 500 steps, and forward Euler at dt auto
+    # (2.69e-6 at the start) blew up at t = 1.9e-4 ("the run became unstable ... binding limit:
+    # gas stiffness = 1.05e-06"). Now a blow-up under dt auto goes on from the last good state
+    # at the step the limits give there. Measured: the relax completes in 2,223 steps, the
+    # shortest 7.3e-7, the last 5.4e-6.
+    import json
+
+    from conftest import froth_run
+
+    script = tmp_path / "s.froth"
+    script.write_text(
+        f'load "{SE / "100grain.fe"}"\nset E_hat 0\nset integrator explicit\nrelax 0.002\n'
+    )
+    r = froth_run("run", str(script), "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["command"] == "relax" and out["time"] == pytest.approx(0.002)
+    assert out["dt_min"] < 0.9 * 2.69e-6, out  # the retries shortened the step

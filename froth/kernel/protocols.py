@@ -66,6 +66,10 @@ VERTEX_DRAG = {"paper": step.DRAG_PAPER, "consistent": step.DRAG_CONSISTENT}
 RKC_RESTART_STEP = 1e-3  # the step an RKC run restarts from after a T1
 RKC_LOCAL_FRACTION = 0.1  # the local error tolerance, as a fraction of the accuracy asked
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
+# forward Euler with dt auto: a blow-up goes on from the last good state at the step the limits
+# give there when that is below this fraction of the step that failed (each retry shortens
+# the step by at least this much, so retries end; otherwise the blow-up is reported)
+BLOWUP_RETRY = 0.9
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 
@@ -364,6 +368,16 @@ class _Run:
                 for r in rows[:nrows]:
                     self._put_row(r.tolist())
                 self._progress(steps)
+                if status == step.BLOWUP and s.dt == "auto":
+                    # the limits fell within the chunk (an unrelaxed foam's gas stiffness can
+                    # in tens of steps): the kernel stopped before the step that failed, so go
+                    # on from there at the step the limits give now, if it is shorter
+                    new_dt, _ = choose_dt(foam, s)
+                    if new_dt < BLOWUP_RETRY * step_dt:
+                        dt = new_dt
+                        self.dt_min = min(self.dt_min, dt)
+                        since_check = 0
+                        continue
                 settled, stuck, _ = self._after_chunk(status, vmax, step_dt, steps, stuck)
                 if settled:
                     break
