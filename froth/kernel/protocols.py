@@ -372,10 +372,9 @@ class _Run:
                     # the limits fell within the chunk (an unrelaxed foam's gas stiffness can
                     # in tens of steps): the kernel stopped before the step that failed, so go
                     # on from there at the step the limits give now, if it is shorter
-                    new_dt, _ = choose_dt(foam, s)
+                    new_dt = self._recheck(dt)
                     if new_dt < BLOWUP_RETRY * step_dt:
                         dt = new_dt
-                        self.dt_min = min(self.dt_min, dt)
                         since_check = 0
                         continue
                 settled, stuck, _ = self._after_chunk(status, vmax, step_dt, steps, stuck)

@@ -39,6 +39,7 @@ from froth.kernel.step import (
     DONE,
     DRAG_CONSISTENT,
     DRAG_PAPER,
+    FAST_RKC,
     ROW_WIDTH,
     SETTLED,
     TOPOLOGY,
@@ -50,6 +51,7 @@ from froth.kernel.step import (
     _project_areas,
     _record,
     _segments,
+    _times_mobility,
     no_k,
     vertex_mobility,
 )
@@ -64,12 +66,6 @@ SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
 
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER", "DRAG_CONSISTENT"]
 
-# the RKC kernels' fastmath: FAST without arcp and afn. Once numba's numpy error model let
-# their loops vectorise, LLVM's reciprocal estimates (arcp, afn) made the code a process
-# compiled and the code it loaded from numba's cache differ in the last bits (a run compiled
-# fresh and a run from the cache wrote different CSVs, which broke kill-and-resume); without
-# them the two agree bit for bit (docs/limits.md, "Bits and the numba cache")
-FAST_RKC = {"nsz", "contract"}
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
@@ -1734,15 +1730,7 @@ def _push(mesh, dp, dx, dy, scale, mob, mobt, drag, out):
     tensor (mob, mobt))."""
     _j_times(dp, mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, out)
     if drag == DRAG_CONSISTENT:
-        for p in range(len(out)):
-            if mesh.is_vertex[p]:
-                gx = out[p, 0]
-                gy = out[p, 1]
-                out[p, 0] = scale * (mob[p] * gx + mobt[p, 0] * gy)
-                out[p, 1] = scale * (mobt[p, 0] * gx + mobt[p, 1] * gy)
-            else:
-                out[p, 0] *= scale * mob[p]
-                out[p, 1] *= scale * mob[p]
+        _times_mobility(mesh.is_vertex, mob, mobt, scale, out)
         return
     for p in range(len(out)):
         out[p, 0] *= scale * mob[p]

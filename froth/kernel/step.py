@@ -20,6 +20,13 @@ from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kerne
 # between the first run after an install and every later one). Without it the two agree
 # bit for bit, at no measurable cost (docs/limits.md, "Bits and the numba cache").
 FAST = {"nsz", "arcp", "contract", "afn"}
+# the RKC kernels' fastmath (and of what they call here): FAST without arcp and afn. Once
+# numba's numpy error model let their loops vectorise, LLVM's reciprocal estimates (arcp, afn)
+# made the code a process compiled and the code it loaded from numba's cache differ in the
+# last bits (a run compiled fresh and a run from the cache wrote different CSVs, which broke
+# kill-and-resume); without them the two agree bit for bit (docs/limits.md, "Bits and the
+# numba cache")
+FAST_RKC = {"nsz", "contract"}
 
 
 @njit(cache=True, fastmath=FAST)
@@ -234,7 +241,7 @@ def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
             mob[p] = 2.0 / (lam * hsum[p])
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST_RKC)
 def vertex_mobility(lam, mu_t, hs, sxx, sxy, syy):
     """The consistent drag's mobility at a vertex, the inverse of M = sum over its segments of
     (l/2)(lam n n^T + mu_t t t^T) = (lam/2) hs I + ((mu_t - lam)/2) S, hs = sum l, S = sum
@@ -253,6 +260,22 @@ def vertex_mobility(lam, mu_t, hs, sxx, sxy, syy):
         c += floor - e_min
     det = a * c - b * b
     return c / det, -b / det, a / det
+
+
+@njit(cache=True, fastmath=FAST_RKC)
+def _times_mobility(is_vertex, mob, mobt, scale, g):
+    """g <- scale M^-1 g per point, in place, under the consistent vertex drag: an interior
+    point's mobility is the scalar mob, a vertex's the tensor (mob, mobt) = (m_xx; m_xy, m_yy)
+    of ``vertex_mobility`` (zero where the point is fixed or the pressures do not push it)."""
+    for p in range(len(g)):
+        if is_vertex[p]:
+            gx = g[p, 0]
+            gy = g[p, 1]
+            g[p, 0] = scale * (mob[p] * gx + mobt[p, 0] * gy)
+            g[p, 1] = scale * (mobt[p, 0] * gx + mobt[p, 1] * gy)
+        else:
+            g[p, 0] *= scale * mob[p]
+            g[p, 1] *= scale * mob[p]
 
 
 @njit(cache=True, fastmath=FAST)
@@ -669,13 +692,13 @@ def gas_rate_max(
     mob = np.empty(P)
     _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
     tensor = drag == DRAG_CONSISTENT and vertex_pressure
-    mt = np.zeros((P if tensor else 0, 3))  # a vertex's M^-1 (xx, xy, yy)
+    mobt = np.zeros((P if tensor else 0, 2))  # a vertex's (m_xy, m_yy); m_xx in mob
     if tensor:
         sxx, sxy, syy, _ = _empty4(P)
         _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
         for p in range(P):
             if is_vertex[p] and not fixed[p] and hsum[p] > 0.0:
-                mt[p, 0], mt[p, 1], mt[p, 2] = vertex_mobility(
+                mob[p], mobt[p, 0], mobt[p, 1] = vertex_mobility(
                     lam, mu_t, hsum[p], sxx[p], sxy[p], syy[p]
                 )
     ones = np.ones(P)
@@ -700,15 +723,7 @@ def gas_rate_max(
         if tensor:
             # K z = J M J^T z with M a tensor at the vertices: J^T z, times M, then J
             _j_times(z, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
-            for p in range(P):
-                if is_vertex[p]:
-                    gx = g[p, 0]
-                    gy = g[p, 1]
-                    g[p, 0] = mt[p, 0] * gx + mt[p, 1] * gy
-                    g[p, 1] = mt[p, 1] * gx + mt[p, 2] * gy
-                else:
-                    g[p, 0] *= mob[p]
-                    g[p, 1] *= mob[p]
+            _times_mobility(is_vertex, mob, mobt, 1.0, g)
             _area_rates_of(g, seg_a, seg_b, seg_left, seg_right, dx, dy, ones, y)
         else:
             _apply_k(z, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
