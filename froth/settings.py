@@ -174,7 +174,10 @@ _reg("progress", "bool", True, "show a progress bar on a terminal for long runs"
 # The upper end of every numeric setting's range (the lower ends are registered above). The
 # physics has no hard ceiling for most of them; these are far beyond any meaningful foam
 # (lengths and times in units of the bubble size and the relaxation time) and keep every
-# product the kernel forms finite. safety and accuracy are fractions.
+# product the kernel forms finite. safety and accuracy are fractions; accuracy stops at 0.1
+# (a 10% error of the stress): above it the steps RKC takes are no longer small against the
+# mesh (at 0.5 and 0.9 a step's points could move 1.5 and 2.7 l_min off the solution, the held
+# gas pressures let the areas run 137% off, then the mesh tangled: docs/extremes.md).
 _MAXIMUM: dict[str, tuple[float, bool]] = {
     "E_hat": (1e6, False),
     "mu_hat": (1e6, False),
@@ -185,7 +188,7 @@ _MAXIMUM: dict[str, tuple[float, bool]] = {
     "l_max": (1e6, False),
     "dt": (1e3, False),
     "dt_max": (1e3, False),
-    "accuracy": (1.0, True),
+    "accuracy": (0.1, False),
     "relax_tol": (1e6, False),
     "max_time": (1e9, False),
     "safety": (1.0, False),

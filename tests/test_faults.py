@@ -424,7 +424,9 @@ def test_settings_outside_their_range_are_refused(tmp_path):
     user_error(run_script(tmp_path, "set record_every 0\n"), "record_every")
     user_error(run_script(tmp_path, "info\n", "--set", "E_hat=-1"), "E_hat")
     user_error(run_script(tmp_path, "info\n", "--set", "E_hat=1e309"), "E_hat")
-    r = run_script(tmp_path, "set safety 1\nset accuracy 0.5\n")
+    # accuracy's range ends at 0.1 (docs/limits.md: coarser steps tangle the mesh)
+    user_error(run_script(tmp_path, "set accuracy 0.5\n"), "accuracy", "(0, 0.1]")
+    r = run_script(tmp_path, "set safety 1\nset accuracy 0.1\n")
     assert r.returncode == 0, r.stderr
 
 

@@ -69,6 +69,10 @@ __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER",
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
+# the stress reading's scale is the film stress's trace, but at least this fraction of the
+# trace at the films' equilibrium tensions (``_error``): the paper's foams carry gamma_av ~ 0.92
+# gamma_eq, so the floor binds only where the tensions collapse (docs/physics.md)
+TRACE_FLOOR = 0.5
 # a film's T1 is done just after it reaches l_min: the step that would carry it past is cut to
 # end when, at its current rate, it is a fraction (the slack) of its distance to l_min and
 # T1_OVERSHOOT of l_min past it (``_shrink_limit``); the error of that guess is second order in
@@ -1812,8 +1816,9 @@ def _speed(mesh, vel, pos, prm, t):
 def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
     """The deviatoric film stress (Eq. 7, actual tensions, unnormalised) at y_n+1 and at the
     shifted state y_n+1 - est (positions ``shifted``, masses ``mlow``; m_new the masses at
-    y_n+1): (sxy, (sxx - syy) / 2) of each and the trace (sxx + syy) / 2 at y_n+1, the
-    film-tension scale.
+    y_n+1): (sxy, (sxx - syy) / 2) of each, the trace (sxx + syy) / 2 at y_n+1 (the
+    film-tension scale) and the same trace at the films' equilibrium tensions gamma0 (the
+    floor of that scale, ``_error``).
 
     y_n+1's segments and tensions are the work arrays' (w.dx, w.dy, w.ln, w.gam) as the FSAL
     evaluation left them; the shifted state's tension is Eq. 6 linearised about them,
@@ -1822,6 +1827,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
     sxy = 0.0
     dif = 0.0
     tr = 0.0
+    tr0 = 0.0
     bxy = 0.0
     bdif = 0.0
     seg_a, seg_b, wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
@@ -1835,6 +1841,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
         sxy += c * dx * dy
         dif += 0.5 * c * (dx * dx - dy * dy)
         tr += 0.5 * c * (dx * dx + dy * dy)
+        tr0 += 0.5 * mesh.seg_gamma0[s] * ln
         ex, ey = seg_vector(shifted, seg_a[s], seg_b[s], wrap[s, 0], wrap[s, 1], box)
         el = np.sqrt(ex * ex + ey * ey)
         if surf:
@@ -1843,7 +1850,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
         c = g / el
         bxy += c * ex * ey
         bdif += 0.5 * c * (ex * ex - ey * ey)
-    return sxy, dif, tr, bxy, bdif
+    return sxy, dif, tr, tr0, bxy, bdif
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -1895,8 +1902,12 @@ def _error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy
         mlow[q] = ym[q] - est
         if not (mlow[q] > 0.0):
             return np.inf
-    a_xy, a_d, a_tr, b_xy, b_d = _stress_pair(mesh, prm, box, w.g, ym, mlow, w)
-    scale = abs(a_tr) + 1e-300
+    a_xy, a_d, a_tr, a_tr0, b_xy, b_d = _stress_pair(mesh, prm, box, w.g, ym, mlow, w)
+    # the film-tension scale, floored at TRACE_FLOOR of what the films would carry at their
+    # equilibrium tensions: where Eq. 6 drives the tensions to zero (a large E_hat: the films
+    # shrink until Gamma = exp(1/E_hat)) a tolerance relative to the trace alone vanished with
+    # it and the step fell below what the clock resolves
+    scale = max(abs(a_tr), TRACE_FLOOR * a_tr0) + 1e-300
     stress_err = max(abs(a_xy - b_xy), abs(a_d - b_d)) / (accuracy * scale)
     w.which[0] = 1 if stress_err > pos_err else 0
     return max(stress_err, pos_err)

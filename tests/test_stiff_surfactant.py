@@ -1,0 +1,66 @@
+"""The default integrator where the surfactant is stiff: never worse than forward Euler.
+
+At a large Gibbs elasticity the films shrink until their surfactant is compressed to
+Gamma = exp(1 / E_hat) and Eq. 6's tension vanishes (E_hat = 100: Gamma = 1.01005, gamma ~ 1e-10
+at t = 0.08 on the 16-bubble foam below). RKC measured its stress error against the film
+stress's trace, which vanished with the tensions, so the tolerance went to zero and the step
+fell below what the clock resolves ("the run became unstable at t = 0.0797"); forward Euler,
+with no error control, went on. The stress reading's scale is now floored at half the trace
+the films would carry at their equilibrium tensions (``rkc.TRACE_FLOOR``, docs/physics.md).
+
+Each case runs the same script under both integrators through the interpreter `froth run`
+uses, with default settings but the one named.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from froth.mesh import geometry
+
+SCRIPT = "voronoi 16 seed 1\nset E_hat {E}\nset integrator {integrator}\nrelax 0.1\nstress\n"
+
+
+def _run(quiet, E: float, integrator: str):
+    q = quiet()
+    results = q.run(SCRIPT.format(E=E, integrator=integrator))
+    relax = next(r for r in results if r["command"] == "relax")
+    stress = next(r for r in results if r["command"] == "stress")
+    return q.session, relax, stress
+
+
+@pytest.mark.parametrize(
+    "E", [30.0, 100.0, pytest.param(1000.0, marks=pytest.mark.slow)], ids=lambda e: f"E{e:g}"
+)
+def test_rkc_finishes_where_forward_euler_does_at_large_elasticity(quiet, E):
+    rkc, r_relax, r_stress = _run(quiet, E, "rkc")
+    fe, e_relax, e_stress = _run(quiet, E, "explicit")
+    assert r_relax["time"] == pytest.approx(0.1, abs=1e-12)
+    # no more than forward Euler's cost: an evaluation of the right-hand side is what one
+    # explicit step costs (measured: 2,470 / 19,437 at E_hat 30, 3,078 / 64,788 at 100,
+    # 18,899 / 647,879 at 1000)
+    assert r_relax["evaluations"] < e_relax["steps"]
+    # the same stress within what accuracy promises: the default 1e-3 of the stress scale the
+    # error control now uses, at least half the equilibrium-tension trace, ~0.5 in these
+    # normalised units (the honeycomb-like foam's sxx at gamma = 1 is ~1.0). Measured: 1e-5 at
+    # E_hat 30, 5e-8 at 100 (both stresses ~0 there: the tensions have collapsed)
+    for key in ("sxx", "syy", "sxy"):
+        assert abs(r_stress[key] - e_stress[key]) < 1e-3 * 0.5, key
+    # the invariants the run must keep: surfactant (splits, merges and the exchange only move
+    # it: rounding) and the areas tiling the box
+    for s in (rkc, fe):
+        assert geometry.bubble_areas(s.foam).sum() == pytest.approx(1.0, rel=1e-12)
+    m_rkc = geometry.surfactant_mass(rkc.foam)
+    m_fe = geometry.surfactant_mass(fe.foam)
+    assert m_rkc == pytest.approx(m_fe, rel=1e-12)
+
+
+def test_the_tensions_collapse_as_eq6_says_at_large_elasticity(quiet):
+    """The physics behind the failure: the films shrink at fixed surfactant until the tension
+    vanishes, Gamma -> exp(1 / E_hat). At E_hat = 100 that is 1.01005; by t = 0.1 every
+    segment's concentration is there to 1e-6 (the film length has nothing left to gain)."""
+    s, _, stress = _run(quiet, 100.0, "rkc")
+    foam = s.foam
+    gamma = foam.seg_mass / geometry.seg_lengths(foam)
+    assert abs(gamma - 1.0100501670841680).max() < 1e-6
+    assert abs(stress["gamma_av"]) < 1e-5
