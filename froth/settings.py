@@ -176,8 +176,9 @@ _reg("progress", "bool", True, "show a progress bar on a terminal for long runs"
 # (lengths and times in units of the bubble size and the relaxation time) and keep every
 # product the kernel forms finite. safety and accuracy are fractions; accuracy stops at 0.1
 # (a 10% error of the stress): above it the steps RKC takes are no longer small against the
-# mesh (at 0.5 and 0.9 a step's points could move 1.5 and 2.7 l_min off the solution, the held
-# gas pressures let the areas run 137% off, then the mesh tangled: docs/extremes.md).
+# mesh (at 0.5 and 0.9 a step's points could move 1.5 and 2.7 l_min off the solution and the
+# mesh tangled; with the motion's tolerance capped at l_min / 4 the runs ended, but with areas
+# 137% and 1.5e5 % off: the held gas pressures are not in the estimate. docs/extremes.md).
 _MAXIMUM: dict[str, tuple[float, bool]] = {
     "E_hat": (1e6, False),
     "mu_hat": (1e6, False),
