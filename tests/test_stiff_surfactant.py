@@ -64,3 +64,33 @@ def test_the_tensions_collapse_as_eq6_says_at_large_elasticity(quiet):
     gamma = foam.seg_mass / geometry.seg_lengths(foam)
     assert abs(gamma - 1.0100501670841680).max() < 1e-6
     assert abs(stress["gamma_av"]) < 1e-5
+
+
+@pytest.mark.parametrize(
+    "setting, integrator, command, limit",
+    [
+        ("mu_hat 1e-12", "rkc", "relax 0.1", "surfactant diffusion"),
+        ("mu_hat 1e-12", "explicit", "relax 0.1", "surfactant diffusion"),
+        ("lambda 1e-12", "rkc", "shear 0.1 rate 1", "curvature"),
+        ("lambda 1e-12", "explicit", "oscillate 0.1 1 cycles 1", "curvature"),
+    ],
+)
+def test_a_run_no_integrator_could_finish_is_refused_before_it_starts(
+    quiet, setting, integrator, command, limit
+):
+    """mu_hat and lambda 1e-12 are inside their ranges, but their limits (2.2e-16) would make
+    a relax of 0.1 take ~1e12 evaluations under either integrator (RKC's longest stable step
+    of 400 stages covers 2.6e-14): both used to start and stop at t = 0 ("the step fell below
+    what the clock resolves") or run for ever. Refused at the command, the foam untouched."""
+    from froth.errors import StabilityError
+
+    q = quiet()
+    q.run(f"voronoi 16 seed 1\nset {setting}\nset integrator {integrator}\n")
+    before = q.session.foam.pos.copy()
+    with pytest.raises(StabilityError) as err:
+        q.run(command + "\n", "s.froth")
+    message = str(err.value)
+    assert limit in message and "evaluations" in message
+    assert err.value.hint and err.value.hint.startswith("raise")
+    # nothing ran: the foam is as it was, the clock at 0
+    assert (q.session.foam.pos == before).all() and q.session.foam.time == 0.0

@@ -71,6 +71,18 @@ RECHECK = 2000  # steps between re-evaluations of the stability limits during a 
 # the step by at least this much, so retries end; otherwise the blow-up is reported)
 BLOWUP_RETRY = 0.9
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
+# a timed run that even its cheapest stable steps could not finish in this many evaluations of
+# the right-hand side is refused before it starts (``_check_affordable``): ~1 hour at 16
+# bubbles, days at 320 (an evaluation costs 3-40 us); where a limit makes a run this long, the
+# setting behind it is far outside the physics (mu_hat or lambda 1e-12: 1e12 evaluations)
+MAX_EVALUATIONS = 1e9
+# the settings behind each limit, for the refusal's hint (limits.Limits.items' order)
+_LIMIT_FIX = (
+    "raise lambda or l_min (the curvature rate is 4 gamma / lambda l_min^2)",
+    "raise mu_hat or lower E_hat (the surfactant diffuses at E_hat gamma_eq / mu)",
+    "lower C_w, or set pressure exact (the gas law's area modes are stiff at a large C_w)",
+    "lower D_m (Eq. 5's exchange rate is 3 D_m E_hat gamma_eq / l_min)",
+)
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 
 
@@ -133,6 +145,37 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
             hint=f"set dt auto, or set dt {settings.safety * v:.2g}",
         )
     return dt, f"dt = {dt:.3g} (set; binding limit {name} = {value:.3g})"
+
+
+def _check_affordable(foam: Foam, settings: Settings, command: str, duration: float) -> None:
+    """Refuse up front a timed run of ``duration`` that the stiffest stability limit would
+    make longer than MAX_EVALUATIONS even at its cheapest: forward Euler needs duration / dt
+    steps; RKC's longest stable step of MAX_STAGES stages is beta(MAX_STAGES) / rho with
+    rho = 2 / limit (rkc.stability_length), so it needs at least duration rho MAX_STAGES /
+    beta evaluations. (Where the stages follow a looser bound the run costs more, not less.)"""
+    limits = stability_limits(foam, settings)
+    items = limits.items()
+    fixes = dict(zip((name for name, _ in items), _LIMIT_FIX, strict=True))
+    if settings.integrator == "rkc" and gas_implicit(settings):
+        items = [kv for kv in items if not kv[0].startswith("gas")]
+    name, value = min(items, key=lambda kv: kv[1])
+    if not (duration > 0 and value > 0 and math.isfinite(value)):
+        return
+    if settings.integrator == "rkc":
+        per_evaluation = rkc.stability_length(rkc.MAX_STAGES) * value / 2.0 / rkc.MAX_STAGES
+        scheme = f"RKC's longest stable step ({rkc.MAX_STAGES} stages)"
+    else:
+        dt = float(settings.dt) if settings.dt != "auto" else settings.safety * value
+        per_evaluation = min(dt, float(settings.dt_max))
+        scheme = "the explicit step"
+    need = duration / per_evaluation
+    if need > MAX_EVALUATIONS:
+        raise StabilityError(
+            f"{command} over a time of {duration:.3g} would take at least {need:.2g} "
+            f"evaluations (froth stops short of {MAX_EVALUATIONS:.0e}): the {name} limit "
+            f"{value:.3g} bounds {scheme} to {per_evaluation:.3g} of time an evaluation",
+            hint=fixes[name],
+        )
 
 
 def state_row(foam: Foam, E_hat: float) -> dict:
@@ -1005,12 +1048,14 @@ def relax(
     _check_mesh(foam)
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
+    if time is not None:
+        if not time >= 0:
+            raise FrothError(f"relax time must be non-negative, not {time}")
+        _check_affordable(foam, settings, "relax", float(time))
     run = _Run(foam, settings, recorder, interrupt, "relax", frames)
     run._topology()
     dt, why = choose_dt(foam, settings)
     if time is not None:
-        if not time >= 0:
-            raise FrothError(f"relax time must be non-negative, not {time}")
         _timed(run, checkpoint, "relax", dt, why, {}, duration=float(time), dt=dt)
         return run.summary("relax", dt, why)
     if not until > 0:
@@ -1058,6 +1103,7 @@ def shear(
     rate = float(rate)
     if not rate > 0:
         raise FrothError(f"shear rate must be positive, not {rate}")
+    _check_affordable(foam, settings, "shear", abs(strain) / rate)
     run = _Run(foam, settings, recorder, interrupt, "shear", frames)
     run._topology()
     dt, why = choose_dt(foam, settings)
@@ -1098,10 +1144,11 @@ def oscillate(
         raise FrothError(f"oscillate needs a positive angular frequency, not {omega}")
     if not cycles > 0:
         raise FrothError(f"oscillate needs a positive number of cycles, not {cycles}")
+    duration = float(cycles) * 2 * math.pi / omega
+    _check_affordable(foam, settings, "oscillate", duration)
     run = _Run(foam, settings, recorder, interrupt, "oscillate", frames)
     run._topology()
     dt, why = choose_dt(foam, settings)
-    duration = float(cycles) * 2 * math.pi / omega
     extra = {"amp": amp, "omega": omega, "cycles": cycles}
     _timed(
         run,
