@@ -23,6 +23,14 @@ from froth.errors import FrothError
 # A record that stops within this fraction of a period short of a whole cycle (float rounding
 # in t = k * 2 pi / omega) still counts the cycle as whole.
 CYCLE_RTOL = 1e-9
+# The fewest samples a cycle (period / the largest gap between samples over the analysed
+# cycles) that ``moduli``, ``moduli_fit`` and ``harmonic_ratio`` accept. Measured on a clean
+# sinusoid (G'' = 0.1 G') sampled evenly from a random phase, worst of 20: the first-harmonic
+# error is about 0.14 / n^2 of |G*| (4 samples: 3.6e-2, 8: 5.3e-3, 12: 1.6e-3, 16: 7.0e-4,
+# 20: 3.6e-4; with a strong 3rd and 5th harmonic 1.4e-3 at 16), and at 2 samples a cycle it
+# is the whole modulus (9.8e-1). 16 keeps a clean sinusoid within the default accuracy, 1e-3
+# (docs/analysis.md); froth's oscillate records 20 a cycle at least (steps_per_cycle).
+MIN_SAMPLES_PER_CYCLE = 16
 
 
 # ------------------------------------------------------------------ input checks
@@ -237,6 +245,24 @@ def _cycle_window(
     return start, min(start + n * period, float(t[-1])), n
 
 
+def _check_resolved(t: np.ndarray, a: float, b: float, period: float) -> None:
+    """Refuse a record whose samples over [a, b] are too sparse for a first harmonic: fewer
+    than MIN_SAMPLES_PER_CYCLE a period where they are sparsest (its largest gap)."""
+    i0 = max(int(np.searchsorted(t, a, side="right")) - 1, 0)
+    i1 = min(int(np.searchsorted(t, b, side="left")), len(t) - 1)
+    gap = float(np.max(np.diff(t[i0 : i1 + 1]))) if i1 > i0 else math.inf
+    per_cycle = period / gap
+    need = MIN_SAMPLES_PER_CYCLE
+    if per_cycle < need * (1.0 - 1e-6):
+        raise FrothError(
+            f"the record has {per_cycle:.3g} samples a cycle where it is sparsest (a gap of "
+            f"{gap:.3g} in a period of {period:.3g}); the first harmonic needs at least {need} "
+            "(fewer alias the response: G'' can come out negative)",
+            hint="record the oscillation more finely (froth's oscillate records at least "
+            "steps_per_cycle samples a cycle, 20 by default: `set steps_per_cycle` raises it)",
+        )
+
+
 def _clip(t: np.ndarray, y: np.ndarray, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
     """The samples of y(t) in [a, b], with linearly interpolated end points at a and b."""
     inside = (t > a) & (t < b)
@@ -256,6 +282,7 @@ def _harmonic(t: np.ndarray, s: np.ndarray, omega: float, k: int, t0) -> tuple[f
     """
     ref, origin = _origin(t, t0)
     a, b, n = _cycle_window(t, omega, origin)
+    _check_resolved(t, a, b, 2 * math.pi / omega)
     phase = k * omega * (t - ref)
     tc, fs = _clip(t, s * np.sin(phase), a, b)
     _, fc = _clip(t, s * np.cos(phase), a, b)
@@ -304,6 +331,7 @@ def moduli_fit(t, stress, amp, freq, t0=None) -> tuple[float, float]:
     omega = _positive("freq", freq)
     ref, origin = _origin(t, t0)
     a, b, _ = _cycle_window(t, omega, origin)
+    _check_resolved(t, a, b, 2 * math.pi / omega)
     tc, sc = _clip(t, s, a, b)
     dt = np.diff(tc)
     w = np.zeros(len(tc))

@@ -23,6 +23,7 @@ class Setting:
     positive: bool = False  # strictly > 0
     maximum: float | None = None  # upper bound for numbers (inclusive unless below)
     maximum_open: bool = False  # strictly < maximum
+    auto_reads_as: float | None = None  # the number ``auto`` reads as in expressions (None: a word)
 
     def range_text(self) -> str:
         """The allowed numbers as an interval, e.g. ``(0, 1]`` (empty for non-numbers)."""
@@ -90,10 +91,24 @@ _reg(
     "dt",
     "float_or_auto",
     "auto",
-    "time step; auto = the largest stable step, at most 1e-4",
+    "time step; auto = explicit: the largest stable step, at most dt_max; rkc: chosen for "
+    "accuracy; a set dt under rkc is a fixed step whose error is estimated (error_estimate) "
+    "and warned of above the accuracy's local tolerance",
     positive=True,
 )
-_reg("dt_max", "float", 1e-4, "upper bound on the automatic time step", positive=True)
+# forward Euler's cap on its automatic step when dt_max is auto (the paper's dt), and the unit of
+# the recorded series' spacing (record_every x this)
+DT_MAX_EXPLICIT = 1e-4
+_reg(
+    "dt_max",
+    "float_or_auto",
+    "auto",
+    "cap on the automatic step of either integrator; auto = explicit: 1e-4, rkc: none beyond "
+    "its own (0.05, and 0.005 of strain a step); also sets the record spacing, record_every "
+    "x dt_max (auto: x 1e-4); a set dt is used as it is",
+    positive=True,
+    auto_reads_as=DT_MAX_EXPLICIT,
+)
 _reg(
     "integrator",
     "choice",
@@ -168,6 +183,14 @@ _reg(
     positive=True,
 )
 _reg("record_every", "int", 10, "record a CSV row every this many steps", positive=True)
+_reg(
+    "steps_per_cycle",
+    "int",
+    20,
+    "oscillate: the step and the record spacing are at most the period / this (a set dt "
+    "longer is refused); moduli needs 16 recorded samples a cycle",
+    positive=True,
+)
 _reg("progress", "bool", True, "show a progress bar on a terminal for long runs")
 
 
@@ -190,6 +213,7 @@ _MAXIMUM: dict[str, tuple[float, bool]] = {
     "max_time": (1e9, False),
     "safety": (1.0, False),
     "record_every": (1e9, False),
+    "steps_per_cycle": (1e6, False),
 }
 for _name, (_hi, _open) in _MAXIMUM.items():
     if _name.lower() in REGISTRY:
@@ -198,6 +222,21 @@ for _name, (_hi, _open) in _MAXIMUM.items():
 for _s in list(REGISTRY.values()):  # every number has an upper end
     if _s.kind in ("float", "int", "float_or_auto") and _s.maximum is None:
         REGISTRY[_s.name.lower()] = replace(_s, maximum=1e6)
+
+
+def dt_cap(settings) -> float:
+    """The cap on the automatic step of the settings' integrator: dt_max when set, else
+    DT_MAX_EXPLICIT for forward Euler and none (inf) for RKC, whose own caps are the
+    protocols' (froth.kernel.protocols.RKC_MAX_STEP, RKC_STRAIN_STEP)."""
+    if settings.dt_max != "auto":
+        return float(settings.dt_max)
+    return DT_MAX_EXPLICIT if settings.integrator == "explicit" else math.inf
+
+
+def record_unit(settings) -> float:
+    """The record spacing's unit: dt_max when set, else DT_MAX_EXPLICIT (the series of RKC and
+    the default trajectory are sampled every record_every x this of simulated time)."""
+    return DT_MAX_EXPLICIT if settings.dt_max == "auto" else float(settings.dt_max)
 
 
 def lookup(name: str) -> Setting:

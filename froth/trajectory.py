@@ -38,6 +38,7 @@ from froth import fileio
 from froth.errors import FrothError
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import seg_lengths, seg_tensions
+from froth.settings import record_unit
 
 MAGIC = b"FROTHTRJ"
 VERSION = 1
@@ -106,7 +107,7 @@ class TrajectoryWriter:
     the first frame: the start of the first run after opening).
 
     ``every`` None is the default spacing, ``settings.record_every x settings.dt_max`` (the
-    spacing of the CSV's rows, 1e-3 by default), and then each equilibrium reached
+    spacing of the CSV's rows, 1e-3 by default: an auto dt_max counts as 1e-4), and then each equilibrium reached
     (``relax until``, a quasi-static ``shear S``) adds a frame too, as it adds a CSV row;
     with ``every`` given, frames are at the regular times only. ``settings`` is read when a
     frame is written (the tension uses the E_hat in force then)."""
@@ -120,7 +121,7 @@ class TrajectoryWriter:
         self.spacing = (
             float(every)
             if every is not None
-            else float(settings.record_every) * float(settings.dt_max)
+            else float(settings.record_every) * record_unit(settings)
         )
         meta = {"every": every, "spacing": self.spacing}
         header = encode_header(meta)

@@ -265,7 +265,7 @@ def test_blowup_stops_with_a_message_and_keeps_the_last_good_state(tmp_path, mon
     session = Session(out=io.StringIO(), err=io.StringIO())
     session.settings.integrator = "explicit"  # a forced explicit step 500x its limit
     session.voronoi(10, seed=1, area=0.09)
-    monkeypatch.setattr(dynamics, "choose_dt", lambda foam, settings: (0.05, "forced"))
+    monkeypatch.setattr(dynamics, "choose_dt", lambda foam, settings, period=None: (0.05, "forced"))
     with pytest.raises(StabilityError, match="unstable") as err:
         session.relax(time=1.0)
     assert err.value.foam is None  # written, then dropped

@@ -309,6 +309,20 @@ def set_(ctx, a: A.Set):
     gas law (`pressure gas`) holds it near and the exact constraint (`pressure exact`)
     holds it at. It is written by `dump`.
 
+    The time step, by integrator. With `dt auto`, `integrator rkc` (the default) chooses
+    each step for `accuracy`, at most 0.05 and 0.005 of strain a step; `dt_max` caps it
+    only when set (its default `auto` adds no cap: `set dt_max 1e-7` makes every RKC step
+    at most 1e-7); `integrator explicit` takes `safety` x the smallest stability limit, at
+    most `dt_max` (auto: 1e-4, the paper's step). In an oscillation either is also at most
+    the period / `steps_per_cycle`. A set `dt` is the step itself (dt_max does not cap
+    it): forward Euler refuses one above a stability limit, naming it; RKC takes it as a
+    fixed step, still estimates its local error (the result's `error_estimate`) and, when
+    that is above the local tolerance dt auto keeps (a tenth of `accuracy`), warns once
+    with the estimate and `set dt auto` (docs/physics.md). `dt_max` also sets the spacing
+    of the recorded series, `record_every` x `dt_max` of simulated time (auto counts as
+    1e-4 there, and in expressions: `2*dt_max` is 2e-4), so a small dt_max gives a fine
+    record with steps as short.
+
     {settings_table}
 
     ## Restrictions
@@ -1332,11 +1346,20 @@ def oscillate(ctx, a: A.Oscillate):
     frequency omega) for N cycles, recording the stress. `moduli` then gives G' and G''
     and `plot lissajous` the stress-strain loop. Each `oscillate` starts a new series.
 
+    The period bounds the step: with `dt auto` no step is longer than 2 pi / FREQ /
+    `steps_per_cycle` (20 by default), for either integrator, and the recorded series is
+    sampled at least as often (rkc: rows every record_every x dt_max or period /
+    steps_per_cycle, the shorter; explicit: every record_every steps, or fewer so that a
+    cycle has steps_per_cycle rows). So `oscillate 0.01 1e6 cycles 3` takes 60 steps and
+    records 61 rows, and `moduli` has the 16 samples a cycle it needs.
+
     ## Restrictions
 
     Needs a periodic foam. AMP and FREQ are values without a top-level + or - (write
     `(a + b)` for a sum); FREQ > 0, 0 < N <= 10000, |AMP| <= 1000, and the time
-    2 pi N / FREQ is at most the setting `max_time` (else refused before it starts).
+    2 pi N / FREQ is at most the setting `max_time` (else refused before it starts). A set
+    `dt` longer than 2 pi / FREQ / steps_per_cycle is refused before it starts, naming that
+    step (`set dt auto`, a smaller dt, or a lower `steps_per_cycle`).
 
     ## Related
 
@@ -1931,7 +1954,12 @@ def moduli(ctx, a: A.NoArguments):
 
     ## Restrictions
 
-    Needs a recorded oscillation of at least two cycles.
+    Needs a recorded oscillation of at least two cycles, sampled at least 16 times a cycle
+    where its samples are sparsest (the period over the largest gap between rows): fewer
+    alias the response (at 2 a cycle the first harmonic is off by the whole modulus, and
+    G'' can come out negative) and are refused, naming the samples a cycle the record has.
+    `oscillate` records 20 a cycle at least (`steps_per_cycle`); docs/analysis.md has the
+    error against samples a cycle.
 
     ## Related
 

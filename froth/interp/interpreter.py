@@ -717,6 +717,8 @@ class Interpreter:
             raise err.with_loc(self.loc(tok)) from None
         if isinstance(v, bool):
             return 1.0 if v else 0.0
+        if v == "auto" and setting.auto_reads_as is not None:  # dt_max: 1e-4 (its spacing)
+            return float(setting.auto_reads_as)
         if isinstance(v, str):
             raise FrothError(
                 f"the setting {setting.name} is '{v}', a word, not a number", self.loc(tok)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from froth.errors import FrothError
+from froth.kernel import protocols
 
 MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
 MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
@@ -74,8 +75,8 @@ def check_shear(strain: float, rate: float | None, settings) -> None:
 
 
 def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
-    """`oscillate AMP FREQ cycles N`: |AMP| at most MAX_STRAIN, N at most MAX_CYCLES, and the
-    time 2 pi N / FREQ at most max_time."""
+    """`oscillate AMP FREQ cycles N`: |AMP| at most MAX_STRAIN, N at most MAX_CYCLES, the
+    time 2 pi N / FREQ at most max_time, and a set dt at most 2 pi / FREQ / steps_per_cycle."""
     amp, freq, cycles = float(amp), float(freq), float(cycles)
     if abs(amp) > MAX_STRAIN:
         raise FrothError(
@@ -89,3 +90,5 @@ def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
     _check_time(
         f"oscillate {amp:g} {freq:g} cycles {cycles:g}", 2 * math.pi * cycles / freq, settings
     )
+    if freq > 0:  # a set dt longer than the period / steps_per_cycle
+        protocols.check_cycle_dt(settings, 2 * math.pi / freq)

@@ -515,6 +515,11 @@ class Session:
             self._end(kind)
         result = {"command": kind, **dict(summary or {})}
         notes = self._series_notes(kind)
+        warning = result.get("warning")
+        warned = self.__dict__.setdefault("_warned", set())
+        if warning and self.settings.dt not in warned:  # (once a session for each set dt)
+            warned.add(self.settings.dt)
+            notes.append(f"warning: {warning}")
         if notes:  # for the caller to show (the CLI: after the result)
             result["notes"] = notes
         return result

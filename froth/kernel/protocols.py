@@ -50,7 +50,7 @@ from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
 from froth.mesh.foam import Foam, T1Event
 from froth.mesh.geometry import bubble_areas, energy, mean_area, stress
 from froth.record import COLUMNS
-from froth.settings import Settings
+from froth.settings import Settings, dt_cap, record_unit
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
@@ -65,6 +65,7 @@ RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
 VERTEX_DRAG = {"paper": step.DRAG_PAPER, "consistent": step.DRAG_CONSISTENT}
 RKC_RESTART_STEP = 1e-3  # the step an RKC run restarts from after a T1
 RKC_LOCAL_FRACTION = 0.1  # the local error tolerance, as a fraction of the accuracy asked
+RESAMPLE_CHECK = 10_000  # rows the RKC resampling writes between looks at the interrupt
 RECHECK = 2000  # steps between re-evaluations of the stability limits during a run
 # forward Euler with dt auto: a blow-up goes on from the last good state at the step the limits
 # give there when that is below this fraction of the step that failed (each retry shortens
@@ -98,10 +99,36 @@ def gas_implicit(settings: Settings) -> bool:
     )
 
 
-def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
-    """The step to use and a sentence saying why. A user-set dt above a limit is refused."""
+def cycle_step(settings: Settings, period: float | None) -> float:
+    """The longest step (and record spacing) an oscillation of ``period`` allows: the period
+    / ``steps_per_cycle`` (inf outside an oscillation)."""
+    if period is None:
+        return math.inf
+    return float(period) / float(settings.steps_per_cycle)
+
+
+def check_cycle_dt(settings: Settings, period: float | None) -> None:
+    """Refuse a set dt longer than the oscillation's period / steps_per_cycle."""
+    cap = cycle_step(settings, period)
+    if settings.dt != "auto" and float(settings.dt) > cap * (1.0 + 1e-9):
+        n = int(settings.steps_per_cycle)
+        raise FrothError(
+            f"dt = {float(settings.dt):.3g} is longer than the oscillation's period "
+            f"{period:.3g} / steps_per_cycle = {cap:.3g}: fewer than {n} steps a cycle would "
+            "not resolve it",
+            hint=f"set dt auto, or set dt {cap:.2g}, or a lower frequency "
+            "(`set steps_per_cycle` changes the steps a cycle needs)",
+        )
+
+
+def choose_dt(foam: Foam, settings: Settings, period: float | None = None) -> tuple[float, str]:
+    """The step to use and a sentence saying why. A user-set dt above a limit is refused, and
+    so is one longer than an oscillation's ``period`` / steps_per_cycle (with dt auto the
+    period caps the step)."""
+    check_cycle_dt(settings, period)
     limits = stability_limits(foam, settings)
     name, value = limits.binding()
+    cycle = cycle_step(settings, period)
     if settings.integrator == "rkc":
         # stable at any step: the stages follow the stiffness, the accuracy picks the step;
         # gas pressures solved implicitly (gas_implicit) leave the gas stiffness out
@@ -111,16 +138,27 @@ def choose_dt(foam: Foam, settings: Settings) -> tuple[float, str]:
                 key=lambda kv: kv[1],
             )
         if settings.dt == "auto":
-            return min(settings.dt_max, settings.safety * value), (
-                f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}; the "
-                f"stiffest explicit limit, {name} = {value:.3g}, sets the stages"
+            caps = ""
+            if settings.dt_max != "auto":
+                caps += f", at most dt_max = {float(settings.dt_max):.3g}"
+            if cycle < math.inf:
+                caps += f", at most period / steps_per_cycle = {cycle:.3g}"
+            return min(record_unit(settings), settings.safety * value, cycle), (
+                f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}{caps}; "
+                f"the stiffest explicit limit, {name} = {value:.3g}, sets the stages"
             )
         return float(settings.dt), (
-            f"dt = {float(settings.dt):.3g} (set; RKC stages follow the {name} limit {value:.3g})"
+            f"dt = {float(settings.dt):.3g} (set; a fixed RKC step, its error estimated; "
+            f"stages follow the {name} limit {value:.3g})"
         )
     if settings.dt == "auto":
-        dt = min(settings.dt_max, settings.safety * value)
-        if dt == settings.dt_max:
+        cap = dt_cap(settings)
+        dt = min(cap, settings.safety * value)
+        if cycle < dt:
+            return cycle, (
+                f"dt = {cycle:.3g} (period / steps_per_cycle; binding limit {name} = {value:.3g})"
+            )
+        if dt == cap:
             return dt, f"dt = {dt:.3g} (dt_max; binding limit {name} = {value:.3g})"
         return dt, f"dt = {dt:.3g} = {settings.safety:g} x the {name} limit {value:.3g}"
     dt = float(settings.dt)
@@ -220,6 +258,7 @@ class _Run:
         self.merges = 0
         self.steps = 0
         self.worst_area = 0.0
+        self.osc_period = None  # an oscillation's period: it caps the step and the spacing
         self.label = label
         self.started = _time.perf_counter()
         self._bar = None
@@ -334,6 +373,8 @@ class _Run:
                     remaining = t_stop - foam.time
                     left = max(1, int(math.ceil(remaining / dt - 1e-6)))
                 self.dt_last = dt
+                if every:
+                    every = self._row_every(dt)
                 n = min(CHUNK, left)
                 # land exactly on t_end: the last steps share what is left
                 step_dt = remaining / left if left <= CHUNK else dt
@@ -412,18 +453,22 @@ class _Run:
         # the largest strain one step may take: the recorded series resolves the stress-strain
         # curve at least this finely
         speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
-        h_max = float(s.dt) if fixed_dt else RKC_MAX_STEP
+        # with dt auto: a dt_max that is set caps the step (dt_cap), as an oscillation's
+        # period / steps_per_cycle does (a set dt longer than that was refused)
+        cycle = cycle_step(s, getattr(self, "osc_period", None))
+        h_max = float(s.dt) if fixed_dt else min(RKC_MAX_STEP, dt_cap(s), cycle)
         if speed > 0 and not fixed_dt:
             h_max = min(h_max, RKC_STRAIN_STEP / speed)
         len_scale = float(s.l_min)
         stuck = 0 if resume is None else resume["stuck"]
         settled = False
         # the kernel records every step; the series the user gets is sampled evenly in time,
-        # every record_every x dt_max (the explicit scheme's default spacing), by linear
+        # every record_every x dt_max (the explicit scheme's default spacing; dt_max auto:
+        # 1e-4), and at most period / steps_per_cycle in an oscillation, by linear
         # interpolation between steps: an evenly sampled series is what modulus, yield and
         # moduli fit (rows bunched around T1s, where the steps are short, would bias them)
         if resume is None:  # (a resumed run has these from its checkpoint)
-            self._record_dt = float(s.record_every) * float(s.dt_max)
+            self._record_dt = min(float(s.record_every) * record_unit(s), cycle)
             self._next_record = foam.time
             self._last_row = None
         self._progress_open(float(duration), unit="time")
@@ -651,6 +696,7 @@ class _Run:
         if self.recorder is None:
             return
         col_t, col_t1 = ROW_KEYS.index("t"), ROW_KEYS.index("t1")
+        written = 0
         for r in raw:
             prev = self._last_row
             while self._next_record <= r[col_t] + 1e-12 * max(1.0, abs(r[col_t])):
@@ -664,6 +710,9 @@ class _Run:
                 out[col_t] = t
                 self._put_row(out.tolist())
                 self._next_record += self._record_dt
+                written += 1
+                if written % RESAMPLE_CHECK == 0:  # (a long step between fine rows)
+                    self._check_interrupt()
             self._last_row = r.copy()
 
     def _put_row(self, values: list) -> None:
@@ -712,12 +761,22 @@ class _Run:
 
     def _recheck(self, dt: float) -> float:
         """The step to go on with, given the limits of the foam as it is now."""
+        period = getattr(self, "osc_period", None)
         if self.s.dt == "auto":
-            new_dt, _ = choose_dt(self.foam, self.s)
+            new_dt, _ = choose_dt(self.foam, self.s, period)
             self.dt_min = min(self.dt_min, new_dt)
             return new_dt
-        choose_dt(self.foam, self.s)  # raises, naming the limit, if dt is now above one
+        choose_dt(self.foam, self.s, period)  # raises, naming the limit, if dt is above one
         return dt
+
+    def _row_every(self, dt: float) -> int:
+        """Forward Euler's steps between record rows: record_every, and in an oscillation at
+        most the steps of period / steps_per_cycle (so a cycle has that many rows)."""
+        every = int(self.s.record_every)
+        cycle = cycle_step(self.s, getattr(self, "osc_period", None))
+        if cycle < math.inf:
+            every = max(1, min(every, int(cycle / dt * (1.0 + 1e-9))))
+        return every
 
     def _blowup(self, vmax: float, dt: float) -> None:
         name, value = stability_limits(self.foam, self.s).binding()
@@ -801,12 +860,30 @@ class _Run:
                 "cyclic_exchange": int(st[6]),  # capped by the cyclic Eq. 5's rotation
             }
             out["accuracy"] = float(self.s.accuracy)
-            # the largest accepted local error estimate, as a fraction of the target
-            out["error_estimate"] = (
-                float(getattr(self, "err_max", 0.0)) * RKC_LOCAL_FRACTION * float(self.s.accuracy)
-            )
+            # the largest accepted local error estimate (the kernel's is a fraction of the
+            # local tolerance under error control, the error itself under a set dt)
+            local = RKC_LOCAL_FRACTION * float(self.s.accuracy)
+            err = float(getattr(self, "err_max", 0.0))
+            out["error_estimate"] = err if self.s.dt != "auto" else err * local
+            if self.s.dt != "auto" and err > local:
+                out["warning"] = _fixed_dt_warning(float(self.s.dt), err, local, self.s)
         out.update(extra)
         return out
+
+
+def _fixed_dt_warning(dt: float, err: float, local: float, settings: Settings) -> str:
+    """What a set dt under RKC that missed the accuracy says: its largest local error estimate
+    against the local tolerance dt auto keeps, and a step that would meet it (the local error
+    of RKC's embedded estimate grows as h^3, rkc.f, while it is small: an estimate of order 1
+    or more says only that the step is far too long)."""
+    fix = "set dt auto"
+    if err < 1.0:
+        fix += f" (or a dt below about {0.8 * dt * (local / err) ** (1.0 / 3.0):.2g})"
+    return (
+        f"dt = {dt:g} is set under rkc: a fixed step, and its local error estimate reached "
+        f"{err:.3g}, above the {local:.3g} that dt auto keeps for accuracy "
+        f"{float(settings.accuracy):g}: the results are less accurate than asked; {fix}"
+    )
 
 
 def _blowup_hint(settings: Settings, blocked: bool) -> str:
@@ -1098,9 +1175,11 @@ def oscillate(
         raise FrothError(f"oscillate needs a positive angular frequency, not {omega}")
     if not cycles > 0:
         raise FrothError(f"oscillate needs a positive number of cycles, not {cycles}")
+    check_cycle_dt(settings, 2 * math.pi / omega)  # (before anything changes)
     run = _Run(foam, settings, recorder, interrupt, "oscillate", frames)
+    run.osc_period = 2 * math.pi / omega
     run._topology()
-    dt, why = choose_dt(foam, settings)
+    dt, why = choose_dt(foam, settings, run.osc_period)
     duration = float(cycles) * 2 * math.pi / omega
     extra = {"amp": amp, "omega": omega, "cycles": cycles}
     _timed(

@@ -1117,6 +1117,10 @@ def run_rkc(
     slack = min(T1_SLACK * accuracy, T1_SLACK_MAX) if measured else T1_LOCATE
     # (the position tolerance x the fraction of it the gas pressures' CG may leave)
     cg_pos_tol = GAS_CG_FLOOR * accuracy * POS_TOL * accuracy * len_scale if measured else 0.0
+    # a set step (accuracy inf: no error control) still has its error estimated, against 1
+    # (the local error itself, which the caller reports and warns of); it is never rejected
+    # or resized for it
+    err_scale = accuracy if measured else 1.0
     status = DONE
     while steps < max_steps:
         if t_end - time <= CLOCK * max(1.0, abs(t_end)):
@@ -1308,14 +1312,14 @@ def run_rkc(
                     fjx,
                     fjm,
                     hh,
-                    accuracy,
+                    err_scale,
                     len_scale,
                     w,
                 )
                 ok = np.isfinite(err)
             else:
                 err = np.inf
-            if ok and err <= 1.0:
+            if ok and (err <= 1.0 or not measured):
                 stats[4 + w.which[0]] += 1
                 break
             rejected += 1
@@ -1391,7 +1395,7 @@ def run_rkc(
             err_max = err
         # step control (rkc.f): h_new = 0.8 h / err^(1/3), with the predictive correction
         fac = 10.0
-        if err > 0.0:
+        if measured and err > 0.0:
             if h_prev > 0.0 and err_prev > 0.0:
                 fac = (hh / h_prev) * (err_prev / err) ** (1.0 / 3.0) * 0.8 / err ** (1.0 / 3.0)
                 fac2 = 0.8 / err ** (1.0 / 3.0)
