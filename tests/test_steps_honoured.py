@@ -129,6 +129,29 @@ def test_a_tiny_dt_max_finishes_with_a_bounded_record(tmp_path):
     assert len(csv.read_text().splitlines()) == len(s.recorder) + 1  # + the header
 
 
+def test_the_issues_tiny_dt_max_relax_is_refused_before_it_starts(tmp_path):
+    # `set dt_max 1e-12` then `relax 0.1`: at least 1e11 steps (days), now refused at once
+    # naming the count and the limit, 1e9 steps, by `froth run` and `froth check` alike;
+    # the foam is untouched
+    s = session()
+    s.run(FOAM + "set dt_max 1e-12")
+    err = error_of(s, "relax 0.1")
+    assert "relax 0.1 would take at least 1e+11 steps at dt_max = 1e-12" in err.message
+    assert "the limit is 1e+09" in err.message
+    assert s.foam.time == 0.0
+    script = tmp_path / "tiny.froth"
+    script.write_text(FOAM + "set dt_max 1e-12\nrelax 0.1\n")
+    with pytest.raises(FrothError) as info:
+        session().open(str(script), commands="check")
+    assert (info.value.loc.line, info.value.loc.column) == (3, 1)
+    # and a set dt, and steps_per_cycle x cycles, count the same way
+    assert "at dt = 1e-10" in error_of(s, "set dt 1e-10\nshear 1 rate 1").message
+    q = session()
+    q.run(FOAM + "set steps_per_cycle 1e6")
+    err = error_of(q, "oscillate 0.01 10 cycles 2000")
+    assert "at least 2e+09 steps at steps_per_cycle = 1000000" in err.message
+
+
 def test_the_resampling_stops_at_an_interrupt():
     # a long step resampled finely: the interrupt is looked at every RESAMPLE_CHECK rows,
     # so a set Event stops it within them (not at the end of the command)

@@ -18,6 +18,9 @@ MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
 FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 MAX_STRAIN = 1000.0  # |STRAIN| of one `shear`, |AMP| of one `oscillate`
 MAX_CYCLES = 10_000  # `oscillate ... cycles N`: N at most this
+# the steps one relax T, shear at a rate or oscillate may need at the step a user set (a set dt,
+# a set dt_max, steps_per_cycle): at ~30 us a step on a small foam, 1e9 is 8 hours
+MAX_STEPS = 1e9
 
 _RAISE_TIME = "`set max_time T` raises the cap (up to 1e9), or split the run into several commands"
 
@@ -56,9 +59,31 @@ def _check_time(what: str, time: float, settings) -> None:
         )
 
 
+def _check_steps(what: str, time: float, settings, cycles: float | None = None) -> None:
+    """Refuse a run that the step a user set makes longer than MAX_STEPS steps: a set dt is
+    the step, a set dt_max bounds it (`set dt_max 1e-12` then `relax 0.1`: 1e11 steps), and an
+    oscillation takes at least steps_per_cycle a cycle."""
+    need, why = 0.0, ""
+    if settings.dt != "auto":
+        need, why = time / float(settings.dt), f"at dt = {float(settings.dt):g}"
+    elif settings.dt_max != "auto":
+        need, why = time / float(settings.dt_max), f"at dt_max = {float(settings.dt_max):g}"
+    if cycles is not None and settings.dt == "auto":
+        per = float(cycles) * float(settings.steps_per_cycle)
+        if per > need:
+            need, why = per, f"at steps_per_cycle = {int(settings.steps_per_cycle)}"
+    if need > MAX_STEPS:
+        raise FrothError(
+            f"{what} would take at least {need:.3g} steps {why}; the limit is {MAX_STEPS:.0e}",
+            hint="a longer step (`set dt auto`, `set dt_max auto` or a larger one), fewer steps "
+            "a cycle, or a shorter run",
+        )
+
+
 def check_relax(time: float, settings) -> None:
-    """`relax T`: T at most the setting max_time."""
+    """`relax T`: T at most the setting max_time, and at most MAX_STEPS steps of a set step."""
     _check_time(f"relax {time:g}", float(time), settings)
+    _check_steps(f"relax {time:g}", float(time), settings)
 
 
 def check_shear(strain: float, rate: float | None, settings) -> None:
@@ -72,6 +97,7 @@ def check_shear(strain: float, rate: float | None, settings) -> None:
         )
     if rate is not None:
         _check_time(f"shear {strain:g} rate {rate:g}", abs(strain) / float(rate), settings)
+        _check_steps(f"shear {strain:g} rate {rate:g}", abs(strain) / float(rate), settings)
 
 
 def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
@@ -92,3 +118,5 @@ def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
     )
     if freq > 0:  # a set dt longer than the period / steps_per_cycle
         protocols.check_cycle_dt(settings, 2 * math.pi / freq)
+        what = f"oscillate {amp:g} {freq:g} cycles {cycles:g}"
+        _check_steps(what, 2 * math.pi * cycles / freq, settings, cycles)

@@ -161,14 +161,16 @@ def _command(checker: Checker, node: Tree, source: Source) -> None:
 
 def _lenient(checker: Checker, node: Tree) -> None:
     """A `set` of a value known only at run time: the setting takes the end of its range
-    that refuses least (the largest max_time, the largest l_max; dt auto and one step a
-    cycle, which no oscillation refuses)."""
+    that refuses least (the largest max_time, the largest l_max; dt and dt_max auto and one
+    step a cycle, which refuse no run for its steps)."""
     a = arguments(node)
     setting = REGISTRY.get(str(a.name).lower()) if a.name is not None else None
     if setting is not None and setting.name in ("max_time", "l_max"):
         checker.session.settings.set(setting.name, setting.maximum)
-    elif setting is not None and setting.name in ("dt", "steps_per_cycle"):
-        checker.session.settings.set(setting.name, "auto" if setting.name == "dt" else 1)
+    elif setting is not None and setting.name in ("dt", "dt_max", "steps_per_cycle"):
+        checker.session.settings.set(
+            setting.name, 1 if setting.name == "steps_per_cycle" else "auto"
+        )
 
 
 def _follow(checker: Checker, node: Tree, source: Source, depth: int) -> None:
