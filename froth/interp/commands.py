@@ -1261,8 +1261,10 @@ def relax(ctx, a: A.Relax):
     ## Restrictions
 
     Needs a foam. T is at most the setting `max_time` (1e4 by default: a longer `relax T`
-    is refused before it starts); the dynamics fallback of `relax until` gives up after
-    `max_time` of simulated time. Ctrl-C stops at the next step (or Newton iteration) with
+    is refused before it starts), and at most 1e9 steps of a step the user set (T / dt
+    for a set `dt`, T / dt_max for a set `dt_max`: `set dt_max 1e-12` then `relax 0.1` is
+    refused); the dynamics fallback of `relax until` gives up after `max_time` of
+    simulated time. Ctrl-C stops at the next step (or Newton iteration) with
     the foam intact.
 
     ## Related
@@ -1313,7 +1315,7 @@ def shear(ctx, a: A.Shear):
 
     Needs a periodic foam. R > 0; STRAIN may be negative, |STRAIN| <= 1000; at a rate, the
     time |STRAIN| / R is at most the setting `max_time` (a longer shear is refused before
-    it starts).
+    it starts), and at most 1e9 steps of a set `dt` or `dt_max`.
 
     ## Related
 
@@ -1359,7 +1361,8 @@ def oscillate(ctx, a: A.Oscillate):
     `(a + b)` for a sum); FREQ > 0, 0 < N <= 10000, |AMP| <= 1000, and the time
     2 pi N / FREQ is at most the setting `max_time` (else refused before it starts). A set
     `dt` longer than 2 pi / FREQ / steps_per_cycle is refused before it starts, naming that
-    step (`set dt auto`, a smaller dt, or a lower `steps_per_cycle`).
+    step (`set dt auto`, a smaller dt, or a lower `steps_per_cycle`), as is a run of more
+    than 1e9 steps (N x steps_per_cycle, or the time over a set `dt` or `dt_max`).
 
     ## Related
 
