@@ -121,7 +121,8 @@ _reg(
     "accuracy",
     "float",
     1e-3,
-    "target relative error of the recorded stress from time stepping (rkc with dt auto)",
+    "target relative error of the recorded stress from time stepping (rkc with dt auto; "
+    "a set dt under rkc is warned of when its local error estimate is above a tenth of it)",
     positive=True,
 )
 _reg(
@@ -182,7 +183,15 @@ _reg(
     "fraction of the smallest stability limit used by dt auto",
     positive=True,
 )
-_reg("record_every", "int", 10, "record a CSV row every this many steps", positive=True)
+_reg(
+    "record_every",
+    "int",
+    10,
+    "record a CSV row every this many steps (explicit; rkc: every record_every x dt_max of "
+    "simulated time, dt_max auto counting as 1e-4; in an oscillation at least steps_per_cycle "
+    "rows a cycle)",
+    positive=True,
+)
 _reg(
     "steps_per_cycle",
     "int",
