@@ -63,20 +63,26 @@ def _check_steps(what: str, time: float, settings, cycles: float | None = None) 
     """Refuse a run that the step a user set makes longer than MAX_STEPS steps: a set dt is
     the step, a set dt_max bounds it (`set dt_max 1e-12` then `relax 0.1`: 1e11 steps), and an
     oscillation takes at least steps_per_cycle a cycle."""
-    need, why = 0.0, ""
+    need, why, name = 0.0, "", ""
     if settings.dt != "auto":
-        need, why = time / float(settings.dt), f"at dt = {float(settings.dt):g}"
+        need, why, name = time / float(settings.dt), f"at dt = {float(settings.dt):g}", "dt"
     elif settings.dt_max != "auto":
         need, why = time / float(settings.dt_max), f"at dt_max = {float(settings.dt_max):g}"
+        name = "dt_max"
     if cycles is not None and settings.dt == "auto":
         per = float(cycles) * float(settings.steps_per_cycle)
         if per > need:
             need, why = per, f"at steps_per_cycle = {int(settings.steps_per_cycle)}"
+            name = "steps_per_cycle"
     if need > MAX_STEPS:
+        hint = (
+            "fewer steps a cycle (`set steps_per_cycle`, 20 by default) or fewer cycles"
+            if name == "steps_per_cycle"
+            else f"a longer step (`set {name} auto`, or a larger {name}), or a shorter run"
+        )
         raise FrothError(
             f"{what} would take at least {need:.3g} steps {why}; the limit is {MAX_STEPS:.0e}",
-            hint="a longer step (`set dt auto`, `set dt_max auto` or a larger one), fewer steps "
-            "a cycle, or a shorter run",
+            hint=hint,
         )
 
 
