@@ -195,6 +195,18 @@ def test_a_fast_oscillation_takes_20_steps_and_rows_a_cycle():
     assert m["G1"] == pytest.approx(m["G1_fit"], rel=1e-9)
 
 
+def test_the_issues_20_cycles_at_omega_1e4_give_a_positive_loss_modulus():
+    # the issue: `oscillate 0.01 1e4 cycles 20` recorded 14 rows and gave G'' = -0.083. Now
+    # 20 steps and rows a cycle: 400 steps, 401 rows; G'' measured 4.2e-3 (G' 0.835), and
+    # the sampling error at 20 a cycle is 3.6e-4 of |G*|, so G'' is positive beyond it
+    s = session()
+    s.run(FOAM + "oscillate 0.01 1e4 cycles 20\nmoduli")
+    assert last(s, "oscillate")["steps"] == 400
+    assert len(s.recorder) == 401
+    m = last(s, "moduli")
+    assert m["G2"] > 3.6e-4 * math.hypot(m["G1"], m["G2"])
+
+
 def test_forward_euler_records_20_rows_a_cycle_too():
     # explicit: dt auto capped at period / 20 = 3.14e-5 at omega 1e4 (its limits allow
     # 7e-5) and a row every step: 60 steps and 61 rows for 3 cycles
