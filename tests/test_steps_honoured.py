@@ -146,6 +146,10 @@ def test_the_issues_tiny_dt_max_relax_is_refused_before_it_starts(tmp_path):
     assert (info.value.loc.line, info.value.loc.column) == (3, 1)
     # and a set dt, and steps_per_cycle x cycles, count the same way
     assert "at dt = 1e-10" in error_of(s, "set dt 1e-10\nshear 1 rate 1").message
+    # a set dt under rkc with a tiny dt_max: few steps, but rows record_every x dt_max =
+    # 1e-11 apart, 1e10 of them for relax 0.1: refused as rows
+    err = error_of(s, "set dt 0.01\nrelax 0.1")
+    assert "relax 0.1 would record 1e+10 rows, record_every x dt_max = 1e-11 apart" in err.message
     q = session()
     q.run(FOAM + "set steps_per_cycle 1e6")
     err = error_of(q, "oscillate 0.01 10 cycles 2000")

@@ -84,6 +84,19 @@ def _check_steps(what: str, time: float, settings, cycles: float | None = None) 
             f"{what} would take at least {need:.3g} steps {why}; the limit is {MAX_STEPS:.0e}",
             hint=hint,
         )
+    if settings.dt != "auto" and settings.dt_max != "auto" and settings.integrator == "rkc":
+        # a set dt's steps are not capped by dt_max, but rkc's rows are record_every x dt_max
+        # apart: a step as long as dt would write dt / that rows (the explicit scheme's rows
+        # are every record_every steps, so its steps bound them)
+        spacing = float(settings.record_every) * float(settings.dt_max)
+        rows = time / spacing
+        if rows > MAX_STEPS:
+            raise FrothError(
+                f"{what} would record {rows:.3g} rows, record_every x dt_max = {spacing:g} "
+                f"apart; the limit is {MAX_STEPS:.0e}",
+                hint="`set dt_max auto` (rows 1e-4 x record_every apart), a larger dt_max or "
+                "record_every, or a shorter run",
+            )
 
 
 def check_relax(time: float, settings) -> None:
