@@ -321,7 +321,9 @@ def set_(ctx, a: A.Set):
     with the estimate and `set dt auto` (docs/physics.md). `dt_max` also sets the spacing
     of the recorded series, `record_every` x `dt_max` of simulated time (auto counts as
     1e-4 there, and in expressions: `2*dt_max` is 2e-4), so a small dt_max gives a fine
-    record with steps as short.
+    record with steps as short. A relax, shear or oscillate that a set step would make
+    longer than 1e9 steps (or, under rkc with both dt and dt_max set, 1e9 rows) is refused
+    before it starts (docs/limits.md).
 
     {settings_table}
 
