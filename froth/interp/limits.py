@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from froth.errors import FrothError
+from froth.kernel import protocols
 
 MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
 MIN_AREA = 1e-12  # smallest mean bubble area a generator accepts (lengths ~1e-6)
@@ -17,6 +18,9 @@ MAX_LLOYD_STEPS = 10_000  # `voronoi N lloyd K`: K at most this
 FILM_PER_BUBBLE = 1.9  # film length per bubble of unit area (a hexagon: half its perimeter)
 MAX_STRAIN = 1000.0  # |STRAIN| of one `shear`, |AMP| of one `oscillate`
 MAX_CYCLES = 10_000  # `oscillate ... cycles N`: N at most this
+# the steps one relax T, shear at a rate or oscillate may need at the step a user set (a set dt,
+# a set dt_max, steps_per_cycle): at ~30 us a step on a small foam, 1e9 is 8 hours
+MAX_STEPS = 1e9
 
 _RAISE_TIME = "`set max_time T` raises the cap (up to 1e9), or split the run into several commands"
 
@@ -55,9 +59,50 @@ def _check_time(what: str, time: float, settings) -> None:
         )
 
 
+def _check_steps(what: str, time: float, settings, cycles: float | None = None) -> None:
+    """Refuse a run that the step a user set makes longer than MAX_STEPS steps: a set dt is
+    the step, a set dt_max bounds it (`set dt_max 1e-12` then `relax 0.1`: 1e11 steps), and an
+    oscillation takes at least steps_per_cycle a cycle."""
+    need, why, name = 0.0, "", ""
+    if settings.dt != "auto":
+        need, why, name = time / float(settings.dt), f"at dt = {float(settings.dt):g}", "dt"
+    elif settings.dt_max != "auto":
+        need, why = time / float(settings.dt_max), f"at dt_max = {float(settings.dt_max):g}"
+        name = "dt_max"
+    if cycles is not None and settings.dt == "auto":
+        per = float(cycles) * float(settings.steps_per_cycle)
+        if per > need:
+            need, why = per, f"at steps_per_cycle = {int(settings.steps_per_cycle)}"
+            name = "steps_per_cycle"
+    if need > MAX_STEPS:
+        hint = (
+            "fewer steps a cycle (`set steps_per_cycle`, 20 by default) or fewer cycles"
+            if name == "steps_per_cycle"
+            else f"a longer step (`set {name} auto`, or a larger {name}), or a shorter run"
+        )
+        raise FrothError(
+            f"{what} would take at least {need:.3g} steps {why}; the limit is {MAX_STEPS:.0e}",
+            hint=hint,
+        )
+    if settings.dt != "auto" and settings.dt_max != "auto" and settings.integrator == "rkc":
+        # a set dt's steps are not capped by dt_max, but rkc's rows are record_every x dt_max
+        # apart: a step as long as dt would write dt / that rows (the explicit scheme's rows
+        # are every record_every steps, so its steps bound them)
+        spacing = float(settings.record_every) * float(settings.dt_max)
+        rows = time / spacing
+        if rows > MAX_STEPS:
+            raise FrothError(
+                f"{what} would record {rows:.3g} rows, record_every x dt_max = {spacing:g} "
+                f"apart; the limit is {MAX_STEPS:.0e}",
+                hint="`set dt_max auto` (rows 1e-4 x record_every apart), a larger dt_max or "
+                "record_every, or a shorter run",
+            )
+
+
 def check_relax(time: float, settings) -> None:
-    """`relax T`: T at most the setting max_time."""
+    """`relax T`: T at most the setting max_time, and at most MAX_STEPS steps of a set step."""
     _check_time(f"relax {time:g}", float(time), settings)
+    _check_steps(f"relax {time:g}", float(time), settings)
 
 
 def check_shear(strain: float, rate: float | None, settings) -> None:
@@ -71,11 +116,12 @@ def check_shear(strain: float, rate: float | None, settings) -> None:
         )
     if rate is not None:
         _check_time(f"shear {strain:g} rate {rate:g}", abs(strain) / float(rate), settings)
+        _check_steps(f"shear {strain:g} rate {rate:g}", abs(strain) / float(rate), settings)
 
 
 def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
-    """`oscillate AMP FREQ cycles N`: |AMP| at most MAX_STRAIN, N at most MAX_CYCLES, and the
-    time 2 pi N / FREQ at most max_time."""
+    """`oscillate AMP FREQ cycles N`: |AMP| at most MAX_STRAIN, N at most MAX_CYCLES, the
+    time 2 pi N / FREQ at most max_time, and a set dt at most 2 pi / FREQ / steps_per_cycle."""
     amp, freq, cycles = float(amp), float(freq), float(cycles)
     if abs(amp) > MAX_STRAIN:
         raise FrothError(
@@ -89,3 +135,7 @@ def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
     _check_time(
         f"oscillate {amp:g} {freq:g} cycles {cycles:g}", 2 * math.pi * cycles / freq, settings
     )
+    if freq > 0:  # a set dt longer than the period / steps_per_cycle
+        protocols.check_cycle_dt(settings, 2 * math.pi / freq)
+        what = f"oscillate {amp:g} {freq:g} cycles {cycles:g}"
+        _check_steps(what, 2 * math.pi * cycles / freq, settings, cycles)
