@@ -1782,6 +1782,7 @@ def movie(ctx, a: A.Movie):
 
     try:
         pictures.movie_format(path)
+        ctx.session._claim(path, "movie")  # (Session.movie claims it; the caret goes here)
         fileio.check_folder(path)
     except FrothError as err:
         raise err.with_loc(ctx.loc(out_tok)) from None

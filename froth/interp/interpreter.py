@@ -320,6 +320,9 @@ class Interpreter:
         self.resume: list[dict] = []  # frames of a checkpoint still to walk back into
         self.resume_protocol: dict | None = None  # a relax/shear/oscillate to finish
         self.opaque = 0  # > 0 inside a construct a checkpoint cannot return into (foreach)
+        # the commands running (innermost last), for the outputs they claim: (name, tree,
+        # source); command_loc() makes the SourceLoc when it is asked for
+        self.commands: list[tuple[str, Tree, Source]] = []
 
     # ------------------------------------------------------------ entry points
     @property
@@ -473,8 +476,17 @@ class Interpreter:
             raise FrothError(f"internal: no handler for rule '{tree.data}'")
         return method(tree)
 
+    def command_loc(self) -> tuple[str, SourceLoc] | None:
+        """The command running now (the innermost): its name and where it is; None
+        outside a script (the Python API calling the Session)."""
+        if not self.commands:
+            return None
+        name, tree, source = self.commands[-1]
+        return name, node_loc(tree, source)
+
     def run_command(self, cmd, tree: Tree):
         self.check_interrupt()
+        self.commands.append((cmd.name, tree, self.source))
         try:
             if self.resume_protocol is not None and not self.resume:
                 result = self._finish_protocol(cmd, tree)
@@ -486,6 +498,8 @@ class Interpreter:
             raise err.with_loc(node_loc(tree, self.source)) from None
         except (ArithmeticError, ValueError) as err:
             raise FrothError(f"{cmd.name}: {err}", node_loc(tree, self.source)) from None
+        finally:
+            self.commands.pop()
         if isinstance(result, dict):
             result = {"command": cmd.name, **{k: v for k, v in result.items() if k != "command"}}
             self.session.emit(result)

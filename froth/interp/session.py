@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from froth import analysis, fileio, jsonio
-from froth.errors import FrothError, StabilityError
+from froth.errors import FrothError, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
-from froth.interp import limits, static
+from froth.interp import limits, outputs, static
 from froth.interp.context import read_text
 from froth.interp.interpreter import Interpreter, Source
 from froth.interp.signals import SigintToEvent
@@ -38,6 +38,8 @@ from froth.settings import Settings
 from froth.trajectory import TrajectoryWriter, load_trajectory
 
 OPEN_MODES = ("run", "skip", "check")  # Session.open(path, commands=...)
+
+OUTPUT_METHODS = {"trajectory": "record_positions"}  # the Session method of each, if not kind
 
 
 def _folder(path: str) -> str:
@@ -125,6 +127,8 @@ class Session:
         self.series_by_kind: dict[str, dict[str, np.ndarray]] = {}
         self.oscillation: dict | None = None  # amp, omega, t0 of the last oscillate
         self._protected: dict[tuple[int, int], str] = {}  # input files: (dev, inode) -> name
+        # the outputs of this run: resolved path -> froth.interp.outputs.owner(...)
+        self._outputs: dict[str, dict] = {}
         self.script: tuple[str, str] | None = None  # the running script: (path, sha256)
         self.checkpointer: dict | None = None  # {"path", "every", "next"} while scheduled
         self._guard: SigintToEvent | None = None  # the signal handler while interruptible
@@ -192,6 +196,31 @@ class Session:
                 + "an input of this run (the script, an included file or a loaded datafile)",
                 hint="choose another file name",
             )
+
+    def _claim(self, path: str | os.PathLike, kind: str) -> str:
+        """Refuse ``kind`` of output (a key of froth.interp.outputs.OUTPUTS) to ``path`` when
+        this run has given that file to an output of another kind, naming it and the command
+        that made it; the same kind again is the user's overwrite (a dump in a loop, a
+        record restarted). Compared by resolved path (symlinks followed, ``./a`` and ``a``
+        alike). Returns that path, for ``_own`` once the output is written or opened."""
+        key = fileio.resolve(path)
+        first = self._outputs.get(key)
+        if first is not None and first["kind"] != kind:
+            raise outputs.refusal(kind, path, first)
+        return key
+
+    def _own(self, key: str, kind: str, path: str | os.PathLike) -> None:
+        """``path`` (resolved: ``key``) is ``kind``'s from now on, for the rest of the run."""
+        if key in self._outputs:
+            return
+        where = self.interpreter.command_loc()
+        if where is None:  # the Python API
+            by, at = f"Session.{OUTPUT_METHODS.get(kind, kind)}()", None
+        else:
+            by, at = where[0], [where[1].file, where[1].line, where[1].column]
+        if kind == "trajectory" and by == "record":
+            by = "record positions"
+        self._outputs[key] = outputs.owner(kind, os.fspath(path), by, at)
 
     # ---------------------------------------------------------------- scripts
     def run(
@@ -418,7 +447,10 @@ class Session:
         if ext not in (".froth", ".fe"):
             raise FrothError(f"dump writes .froth or .fe files, not '{ext or path}'")
         self.check_output(path, "a dump")
-        writers.dump(foam, self.settings, path)
+        key = self._claim(path, "dump")
+        with self.at_once():  # a signal stops the write; the old file stays (atomic)
+            writers.dump(foam, self.settings, path)
+        self._own(key, "dump", path)
         return path
 
     def _rescue(self, err: StabilityError) -> None:
@@ -555,6 +587,7 @@ class Session:
             return
         path = os.fspath(path)
         self.check_output(path, "a checkpoint")
+        key = self._claim(path, "checkpoint")
         if self.script is None:
             raise FrothError(
                 "checkpoint needs a script run by `froth run FILE` (a resume runs it again)"
@@ -565,13 +598,27 @@ class Session:
                     "a checkpoint cannot be taken among a Surface Evolver file's commands "
                     "(a resume could not find its place in them)"
                 )
-            self._write_checkpoint(path, None, after=True)
+            with self.at_once():  # a signal stops the write; the old checkpoint stays
+                self._write_checkpoint(path, None, after=True)
+            self._own(key, "checkpoint", path)
             return
         every = float(every)
         if not (math.isfinite(every) and every > 0):
             raise FrothError(f"the checkpoint interval must be positive, not {every:g}")
         now = float(self.foam.time) if self.foam is not None else 0.0
-        self.checkpointer = {"path": path, "every": every, "next": ck.next_due(now, every)}
+        where = self.interpreter.command_loc()
+        at = (
+            None
+            if where is None
+            else [where[1].file, where[1].line, where[1].column, where[1].text]
+        )
+        self.checkpointer = {
+            "path": path,
+            "every": every,
+            "next": ck.next_due(now, every),
+            "at": at,
+        }
+        self._own(key, "checkpoint", path)
 
     def _due(self) -> bool:
         c = self.checkpointer
@@ -590,13 +637,26 @@ class Session:
         """Before a statement: write the checkpoint if one is due."""
         if self._due():
             self._advance()
-            self._write_checkpoint(self.checkpointer["path"], None)
+            self._scheduled_checkpoint(None)
 
     def _checkpoint_hook(self, run) -> None:
         """At a chunk boundary of a relax, shear or oscillate: write one if due."""
         if self._due():
             self._advance()
-            self._write_checkpoint(self.checkpointer["path"], run.snapshot())
+            self._scheduled_checkpoint(run.snapshot())
+
+    def _scheduled_checkpoint(self, protocol: dict | None) -> None:
+        """Write the checkpoint of ``checkpoint "FILE" every T``; a failure (a full disk)
+        is located at that command, which asked for it."""
+        c = self.checkpointer
+        try:
+            self._write_checkpoint(c["path"], protocol)
+        except FrothError as err:
+            at = c.get("at")
+            if at is not None and err.loc is None:
+                err.loc = SourceLoc(str(at[0]), int(at[1]), int(at[2]), at[3])
+                err.message += f" (the checkpoint every {c['every']:g} of simulated time)"
+            raise
 
     def _write_checkpoint(self, path: str, protocol: dict | None, after: bool = False) -> None:
         interp = self.interpreter
@@ -626,6 +686,7 @@ class Session:
             ),
             "checkpointer": ck.encode(self.checkpointer),
             "protected": sorted(set(self._protected.values())),
+            "outputs": ck.encode(self._outputs),
         }
         ck.write(path, state, self.foam, self.settings)
 
@@ -667,6 +728,7 @@ class Session:
         self.checkpointer = ck.decode(state["checkpointer"])
         for name in state["protected"]:
             self.protect(name)
+        self._outputs.update(ck.decode(state.get("outputs") or {}))
         csv = state["csv"]
         if csv is not None:
             if csv["placed"] and csv["regular"]:
@@ -815,14 +877,16 @@ class Session:
             self.recorder.close()
             return []
         self.check_output(path, "a record CSV")
+        key = self._claim(path, "record")
         self.recorder.open(path, append=append)
+        self._own(key, "record", path)
         return [f"note: {note}" for note in self.recorder.notes]
 
     def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
         """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
         simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
         froth.trajectory has the format; ``froth.load_trajectory`` reads it back."""
-
+        key = self._claim(path, "trajectory") if path is not None else None
         if self.positions is not None:
             self.positions.close()
             self.positions = None
@@ -830,6 +894,7 @@ class Session:
             return
         self.check_output(path, "a trajectory")
         self.positions = TrajectoryWriter(path, every, self.settings)
+        self._own(key, "trajectory", path)
 
     def movie(
         self,
@@ -855,8 +920,11 @@ class Session:
         self.check_output(path, "a movie")
         if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
             raise FrothError(f"refusing to write the movie over its trajectory {source}")
-        traj = load_trajectory(source)
-        shown = plot.movie(traj, path, fps=fps)
+        key = self._claim(path, "movie")
+        with self.at_once():  # a signal stops it between frames; the old file stays
+            traj = load_trajectory(source)
+            shown = plot.movie(traj, path, fps=fps)
+        self._own(key, "movie", path)
         result = {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
         if traj.note:  # (a torn last frame, dropped): for the caller to show
             result["notes"] = [f"note: {traj.note}"]
@@ -869,9 +937,19 @@ class Session:
 
         path = os.fspath(path)
         kind = kind.lower()
-        if kind in ("foam", "stress", "lissajous"):
-            plot.image_format(path)
-            self.check_output(path, "a picture")
+        if kind not in ("foam", "stress", "lissajous"):
+            raise FrothError(f"plot draws foam, stress or lissajous, not '{kind}'")
+        plot.image_format(path)
+        self.check_output(path, "a picture")
+        key = self._claim(path, "plot")
+        with self.at_once():  # a signal stops the drawing; the old file stays (atomic)
+            self._draw(path, kind)
+        self._own(key, "plot", path)
+        return path
+
+    def _draw(self, path: str, kind: str) -> None:
+        from froth import plot  # matplotlib: loaded when a picture is made
+
         if kind == "foam":
             foam = self.need_foam()
             tension = geometry.seg_tensions(foam, float(self.settings.E_hat))
@@ -881,11 +959,8 @@ class Session:
             if s is None or len(s["t"]) == 0:
                 raise FrothError("plot stress needs a recorded shear or oscillation")
             plot.plot_stress_strain(s["strain"], s["sxy"], s["sxy_uniform"], path=path)
-        elif kind == "lissajous":
+        else:  # lissajous
             s = self.series_by_kind.get("oscillate")
             if s is None or len(s["t"]) == 0:
                 raise FrothError("plot lissajous needs a recorded oscillation")
             plot.plot_lissajous(s["strain"], s["sxy"], path=path)
-        else:
-            raise FrothError(f"plot draws foam, stress or lissajous, not '{kind}'")
-        return path

@@ -22,8 +22,9 @@ import os
 
 from lark import Token, Tree
 
+from froth import fileio
 from froth.errors import FrothError
-from froth.interp import limits
+from froth.interp import limits, outputs
 from froth.interp.commands import COMMANDS
 from froth.interp.context import read_text
 from froth.interp.interpreter import (
@@ -105,6 +106,8 @@ class Checker(Interpreter):
     def __init__(self, settings) -> None:
         super().__init__(CheckSession(settings))
         self.defined: set[str] = set()  # the procedures of the script and what it includes
+        # the files the script's outputs name: resolved path -> (outputs.owner, branches)
+        self.outputs: dict[str, tuple[dict, tuple]] = {}
 
     def env(self) -> dict[str, float]:
         return {}
@@ -135,6 +138,7 @@ def check_values(session, tree: Tree, source: Source) -> None:
 
 def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
     checker.sources.append(source)
+    branches = _branches(tree)
     try:
         for node in tree.iter_subtrees_topdown():
             name = str(node.data)
@@ -142,8 +146,58 @@ def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
                 _follow(checker, node, source, depth)
             elif name in CHECKED:
                 _command(checker, node, source)
+            if name in OUTPUT_COMMANDS:
+                _output(checker, node, source, branches.get(id(node), ()))
     finally:
         checker.sources.pop()
+
+
+OUTPUT_COMMANDS = frozenset(("dump", "plot", "movie", "record", "checkpoint"))
+
+
+def _branches(tree: Tree) -> dict[int, tuple]:
+    """For each node under an `if`: the branches it is in, ((id of the if, the child it is
+    in), ...), outermost first. Two outputs in different branches of one `if` never both
+    run, so they cannot collide."""
+    found: dict[int, tuple] = {}
+    stack = [(tree, ())]
+    while stack:
+        node, inside = stack.pop()
+        found[id(node)] = inside
+        for i, child in enumerate(node.children):
+            if isinstance(child, Tree):
+                stack.append((child, (*inside, (id(node), i)) if node.data == "if" else inside))
+    return found
+
+
+def _exclusive(a: tuple, b: tuple) -> bool:
+    here = dict(a)
+    return any(node in here and here[node] != i for node, i in b)
+
+
+def _output(checker: Checker, node: Tree, source: Source, branches: tuple) -> None:
+    """An output command with its file named: refused, as `froth run` refuses it (Session.
+    _claim), when an earlier output of another kind names the same file."""
+    a = arguments(node)
+    if getattr(a, "path", None) is None:
+        return  # `record off`, `checkpoint off`
+    kind = str(node.data)
+    if kind == "record" and a.positions:
+        kind = "trajectory"
+    path = checker.output_path(a.path)
+    try:
+        key = fileio.resolve(path)
+    except FrothError:
+        return  # an empty name: the command's own error, at run time
+    first = checker.outputs.get(key)
+    loc = node_loc(node, source)
+    if first is None:
+        by = "record positions" if kind == "trajectory" else kind
+        where = [loc.file, loc.line, loc.column]
+        checker.outputs[key] = (outputs.owner(kind, path, by, where), branches)
+    elif first[0]["kind"] != kind and not _exclusive(first[1], branches):
+        at = node if kind in ("dump", "plot") else a.path  # where `froth run` puts the caret
+        raise outputs.refusal(kind, path, first[0]).with_loc(node_loc(at, source))
 
 
 def _command(checker: Checker, node: Tree, source: Source) -> None:
