@@ -229,6 +229,11 @@ def dump(ctx, a: A.Dump):
     Needs a foam. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
     attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
     `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly.
+    Another `dump` to the same file overwrites it (a dump in a loop keeps the newest).
+    A file that another kind of output of this run writes (a record CSV, a trajectory, a
+    checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
+    (docs/limits.md, "One file, one output").
+    Ctrl-C (or SIGTERM) stops a long dump at once and leaves the old file as it was.
 
     ## Related
 
@@ -1615,6 +1620,12 @@ def record(ctx, a: A.Record):
     with an error naming the file; the rows (or frames) already written stay whole. Frames
     are whole foams (about 100 bytes a segment): DT sets the disk space a run needs. A
     quasi-static `shear S` takes no simulated time: with `every DT` it adds no frame.
+    Another `record` to the same file starts it again (and another `record positions` its
+    trajectory).
+    A file that another kind of output of this run writes (a record CSV, a trajectory, a
+    checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
+    (docs/limits.md, "One file, one output"):
+    `record "r.csv"` then `checkpoint "r.csv" every 0.1` is refused at the checkpoint.
 
     ## Related
 
@@ -1689,6 +1700,13 @@ def checkpoint(ctx, a: A.Checkpoint):
     quasi-static `shear STRAIN` and the generators are not entered mid-way: a checkpoint due
     during them is written before the next statement. The running script, an included file
     or a loaded datafile cannot be written to.
+    A file that another kind of output of this run writes (a record CSV, a trajectory, a
+    checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
+    (docs/limits.md, "One file, one output"); a
+    checkpoint taken now onto the file of the scheduled one is allowed (both are
+    checkpoints). Ctrl-C stops `checkpoint "FILE"` at once, leaving the old checkpoint. A
+    failed write of the schedule (a full disk) stops the run with an error located at the
+    `checkpoint ... every` command.
 
     ## Related
 
@@ -1765,6 +1783,10 @@ def movie(ctx, a: A.Movie):
     memory, so at most 300 frames are drawn (evenly chosen from a longer trajectory); an
     MP4 streams its frames to ffmpeg (at most 100,000). The movie cannot be written over
     the trajectory or an input of the run.
+    A file that another kind of output of this run writes (a record CSV, a trajectory, a
+    checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
+    (docs/limits.md, "One file, one output"). Ctrl-C (or SIGTERM) stops
+    the movie between two frames, within about a frame's drawing, and leaves the old file.
 
     ## Related
 
@@ -1821,7 +1843,12 @@ def plot(ctx, a: A.Plot):
 
     ## Restrictions
 
-    Needs a foam, or the recorded series it draws.
+    Needs a foam, or the recorded series it draws. Another `plot` to the same file
+    overwrites it.
+    A file that another kind of output of this run writes (a record CSV, a trajectory, a
+    checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
+    (docs/limits.md, "One file, one output"). Ctrl-C stops a long drawing at once and leaves the
+    old file.
 
     ## Related
 

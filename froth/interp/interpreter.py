@@ -530,9 +530,9 @@ class Interpreter:
                 if stmt is None:
                     continue
                 frame["i"] = i
-                self.check_interrupt()
-                self.session.checkpoint_boundary()
-                try:
+                try:  # a signal between statements: located at the one it kept from running
+                    self.check_interrupt()
+                    self.session.checkpoint_boundary()  # (its errors: at `checkpoint`)
                     self.visit(stmt)
                 except FrothError as err:
                     raise err.with_loc(node_loc(stmt, self.source)) from None
