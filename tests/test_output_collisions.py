@@ -268,3 +268,33 @@ def test_a_resumed_run_refuses_what_the_uninterrupted_run_refused(tmp_path, monk
     s.close()
     assert info.value.message == err.message and info.value.loc.line == 5
     assert _is("record", tmp_path / "r.froth")
+
+
+@pytest.mark.integration
+def test_the_piped_repl_refuses_and_goes_on(tmp_path):
+    """`froth` with its input piped (the REPL without a terminal): the refused dump is an
+    error with its caret, the inputs after it run, the exit status says one failed."""
+    lines = FOAM + 'record "r.froth"\nrelax 0.01\ndump "r.froth"\nrelax 0.01\nprint "went on"\n'
+    r = subprocess.run(
+        froth_exe(),
+        input=lines,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=froth_env(),
+        timeout=300,
+    )
+    assert r.returncode == 1, r.stderr
+    assert r.stderr == (
+        "<stdin>:1:1: refusing to write a dump to r.froth: this run already writes the record "
+        "CSV there, by `record` at <stdin>:1:1; two outputs cannot share one file\n"
+        '    dump "r.froth"\n'
+        "    ^\n"
+        "hint: give each output its own file name\n"
+    ), r.stderr
+    assert "went on" in r.stdout
+    rows = (tmp_path / "r.froth").read_text().splitlines()
+    assert rows[0].startswith("t,strain,")
+    # the record went on through the second relax: its last row is at t = 0.02 (the end of
+    # a run is recorded; 1e-12 allows the sum of the steps' rounding)
+    assert abs(float(rows[-1].split(",")[0]) - 0.02) < 1e-12, rows[-1]

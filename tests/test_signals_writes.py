@@ -66,9 +66,12 @@ def _signal_during(tmp_path, text: str, sig: int, wait: float, name: str = "s.fr
         assert proc.poll() is None, "the write was over before the signal"
         proc.send_signal(sig)
         sent = time.monotonic()
-        rest = proc.stdout.read()
-        proc.wait(timeout=60)
+        try:
+            proc.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            pytest.fail("froth run did not stop within 120 s of the signal")
         ended = time.monotonic()
+        rest = proc.stdout.read()
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -114,7 +117,8 @@ def test_ctrl_c_stops_a_write_into_a_fifo_nobody_reads(tmp_path, command):
     blocks the open. That used to outlast every Ctrl-C; now the first stops it."""
     os.mkfifo(tmp_path / command.split('"')[1])
     text = 'honeycomb 2 2\nprint "writing"\n' + command + '\nprint "after"\n'
-    status, err, said, took = _signal_during(tmp_path, text, signal.SIGINT, wait=0.5)
+    # 2 s: matplotlib is imported (about 1 s on a loaded machine) and the open is blocked
+    status, err, said, took = _signal_during(tmp_path, text, signal.SIGINT, wait=2.0)
     assert status == 130, err
     assert said < 1.0 and took < 1.5, (said, took)
     assert err == f"froth: s.froth:3:1: interrupted\n    {command}\n    ^\n", err
