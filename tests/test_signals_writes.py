@@ -192,3 +192,53 @@ def test_a_file_size_limit_under_checkpoint_every_is_located_at_that_command(tmp
     ), r.stderr
     assert not (tmp_path / "run.froth").exists()
     _no_temporaries(tmp_path)
+
+
+def test_a_signal_during_a_scheduled_checkpoint_stops_the_write_and_keeps_the_one_before(
+    tmp_path, monkeypatch
+):
+    """`checkpoint "FILE" every T` of a big foam takes long (40,000 bubbles: 26 MB in 12 s
+    here); the first signal stops it where it is, the temporary is removed and the previous
+    checkpoint stays whole. The write is slowed here (a 30 KB checkpoint written 100
+    characters at a time, 10 ms apart: 3 s) so the signal lands inside it."""
+    from froth import fileio
+    from froth.errors import FrothInterrupted
+    from froth.interp import checkpoint as ck
+
+    monkeypatch.chdir(tmp_path)
+    writes: list[float] = []
+    sent: list[float] = []
+
+    def slow_write(path, text):
+        writes.append(time.monotonic())
+        with fileio.atomic_open(path) as fh:
+            if len(writes) == 2:  # the second checkpoint: a signal 0.3 s into it
+                timer = threading.Timer(
+                    0.3,
+                    lambda: (sent.append(time.monotonic()), os.kill(os.getpid(), signal.SIGINT)),
+                )
+                timer.start()
+            for i in range(0, len(text), 100):
+                fh.write(text[i : i + 100])
+                if len(writes) == 2:
+                    time.sleep(0.01)
+
+    monkeypatch.setattr(fileio, "write_text", slow_write)
+    script = tmp_path / "s.froth"
+    script.write_text(
+        'honeycomb 2 2\ncheckpoint "c.froth" every 0.05\nrelax 0.05\nrelax 0.05\nrelax 0.05\n'
+    )
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    with s.interruptible(), pytest.raises(FrothInterrupted) as info:
+        s.run_file(str(script))
+    stopped = time.monotonic()
+    s.close()
+    assert len(writes) == 2 and sent, (writes, sent)
+    assert stopped - sent[0] < 1.0, f"stopped {stopped - sent[0]:.2f} s after the signal"
+    assert info.value.message == (
+        "interrupted while writing the checkpoint c.froth (the one before is kept)"
+    )
+    assert info.value.loc is not None and info.value.loc.line == 5  # the statement it stopped
+    kept = ck.read("c.froth")  # whole (its checksum holds): the first checkpoint, t = 0.05
+    assert kept["time"] == pytest.approx(0.05, abs=1e-12)
+    _no_temporaries(tmp_path)

@@ -1704,9 +1704,9 @@ def checkpoint(ctx, a: A.Checkpoint):
     checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
     (docs/limits.md, "One file, one output"); a
     checkpoint taken now onto the file of the scheduled one is allowed (both are
-    checkpoints). Ctrl-C stops `checkpoint "FILE"` at once, leaving the old checkpoint. A
-    failed write of the schedule (a full disk) stops the run with an error located at the
-    `checkpoint ... every` command.
+    checkpoints). Ctrl-C stops the writing of a checkpoint (now or on the schedule) at once,
+    leaving the one before. A failed write of the schedule (a full disk) stops the run with
+    an error located at the `checkpoint ... every` command.
 
     ## Related
 

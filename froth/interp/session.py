@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from froth import analysis, fileio, jsonio
-from froth.errors import FrothError, SourceLoc, StabilityError
+from froth.errors import FrothError, FrothInterrupted, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
 from froth.interp import limits, outputs, static
 from froth.interp.context import read_text
@@ -647,10 +647,17 @@ class Session:
 
     def _scheduled_checkpoint(self, protocol: dict | None) -> None:
         """Write the checkpoint of ``checkpoint "FILE" every T``; a failure (a full disk)
-        is located at that command, which asked for it."""
+        is located at that command, which asked for it. A signal stops the write at once
+        (the foam is at a safe point here, as for an interrupt), the old file kept."""
         c = self.checkpointer
         try:
-            self._write_checkpoint(c["path"], protocol)
+            with self.at_once():  # a big foam's checkpoint takes seconds: a signal stops it
+                self._write_checkpoint(c["path"], protocol)
+        except FrothInterrupted as err:  # (located at the statement it stopped)
+            err.message = (
+                f"interrupted while writing the checkpoint {c['path']} (the one before is kept)"
+            )
+            raise
         except FrothError as err:
             at = c.get("at")
             if at is not None and err.loc is None:
