@@ -35,7 +35,7 @@ LINE = {
 BY = {"trajectory": "record positions"}  # the command a message names, if not the kind
 EXT = {"dump": ".froth", "plot": ".png", "movie": ".gif"}  # kinds whose extension is fixed
 # where the run puts the caret: under the file name, or at the command (dump, plot)
-CARET_AT_NAME = {"record": 1, "trajectory": 1, "checkpoint": 1, "movie": 1}
+CARET_AT_NAME = frozenset(("record", "trajectory", "checkpoint", "movie"))
 
 
 def _pairs():
