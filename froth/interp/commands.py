@@ -1161,7 +1161,15 @@ def voronoi(ctx, a: A.Voronoi):
             raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(a.mu2))
     if a.lloyd is not None and a.mu2 is not None:
         raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(a.mu2))
-    return ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+    return _located(ctx, a, ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2))
+
+
+def _located(ctx, a, result: dict) -> dict:
+    """A generator's result with its notes placed at the command (`note: file:line:col: ...`)."""
+    if result.get("notes"):
+        where = ctx.loc(a.meta)
+        result["notes"] = [n.replace("note: ", f"note: {where}: ", 1) for n in result["notes"]]
+    return result
 
 
 @command("honeycomb", "generate a periodic honeycomb of NX by NY hexagons")
@@ -1203,7 +1211,7 @@ def honeycomb(ctx, a: A.Honeycomb):
         )
     area = ctx.positive(a.area, "the area") if a.area is not None else None
     angle = ctx.number(a.angle) if a.angle is not None else 0.0
-    return ctx.session.honeycomb(nx, ny, area=area, angle=angle)
+    return _located(ctx, a, ctx.session.honeycomb(nx, ny, area=area, angle=angle))
 
 
 # ====================================================================== dynamics

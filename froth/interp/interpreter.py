@@ -23,6 +23,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.tree import Meta
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
+from froth.interp import limits
 from froth.interp.commands import COMMANDS, canonical, command_names, usage
 from froth.interp.context import (
     MAX_READ_CHARS,  # noqa: F401 - froth.interp.interpreter.MAX_READ_CHARS, as before
@@ -931,8 +932,12 @@ class Interpreter:
         v = self.number(s.value)
         if not v > 0:
             raise FrothError(f"a target area must be positive, not {v:g}", self.loc(s.value))
-        self.session.foam.target_area[index] = v
+        foam = self.session.foam
+        before = limits.target_sums(foam)
+        foam.target_area[index] = v
         self._table = None
+        if before is None and (told := limits.target_note(foam, self.session.settings)):
+            self.session.notice(f"note: {self.loc(s.meta)}: {told}")
 
     def integer(self, node, what: str, minimum: int | None = None) -> int:
         v = self.number(node)

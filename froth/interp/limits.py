@@ -89,3 +89,60 @@ def check_oscillate(amp: float, freq: float, cycles: float, settings) -> None:
     _check_time(
         f"oscillate {amp:g} {freq:g} cycles {cycles:g}", 2 * math.pi * cycles / freq, settings
     )
+
+
+# ---------------------------------------------------------------- target areas (a foam)
+# The target areas of a torus "sum to the box area" within this relative tolerance: the one
+# froth.kernel.minimize uses for the same question (beyond it exact areas cannot all hold).
+TARGET_SUM_RTOL = 1e-11
+
+
+def target_sums(foam) -> tuple[float, float] | None:
+    """(sum of the target areas, box area) of a torus foam whose targets do not sum to its
+    box area (TARGET_SUM_RTOL); None when they do, or for a foam without a torus or bubbles."""
+    if foam is None or foam.periods is None or foam.n_bubbles == 0:
+        return None
+    total = float(sum(float(a) for a in foam.target_area))
+    box = float(foam.box_area)
+    if math.isfinite(total) and abs(total - box) <= TARGET_SUM_RTOL * box:
+        return None
+    return total, box
+
+
+def target_note(foam, settings) -> str | None:
+    """What a change of the targets that leaves them not summing to the box area means, for a
+    note (``note: ...``); None when they sum to it."""
+    sums = target_sums(foam)
+    if sums is None:
+        return None
+    total, box = sums
+    head = f"the target areas now sum to {total:.10g} and the box area is {box:.10g}"
+    if settings.pressure == "exact":
+        return (
+            f"{head}: under pressure exact every area is held at its target, which the box "
+            "cannot fit, so the next relax, shear or oscillate is refused unless they sum to "
+            "the box area again (or `set pressure gas`)"
+        )
+    return (
+        f"{head}: under pressure gas the bubbles share the box by their gas, each coming to "
+        f"about {box / total:.4g} of its target (P_b = C_w (A0_b / A_av) / A_b)"
+    )
+
+
+def check_targets(what: str, foam, settings) -> None:
+    """A run under pressure exact on a torus needs target areas that sum to the box area:
+    refuse it at once, naming both sums and the fix (the dynamics and the minimiser cannot
+    hold them; `relax until` used to fall back to the dynamics until max_time)."""
+    if settings.pressure != "exact":
+        return
+    sums = target_sums(foam)
+    if sums is None:
+        return
+    total, box = sums
+    raise FrothError(
+        f"{what}: the target areas sum to {total:.10g} but the box area is {box:.10g}; "
+        "under pressure exact on a torus every bubble is held at its target area and the "
+        "areas always add up to the box area, so these targets cannot hold",
+        hint=f"change targets so they sum to {box:.10g} (what one bubble gains, others give "
+        "up: `set bubble[j].target_area ...`), or `set pressure gas`, which accepts them",
+    )

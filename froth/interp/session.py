@@ -244,6 +244,9 @@ class Session:
                 loaded = datafile.loads(text, path)
             else:
                 loaded = self._apply_datafile(path, text, note)
+                told = limits.target_note(self.foam, self.settings)
+                if told:  # face areas (`area`) that do not tile the box: said, never silent
+                    note(f"note: {path}: {told.replace('now ', '', 1)}")
             opened = Opened(
                 path,
                 "datafile",
@@ -452,7 +455,7 @@ class Session:
                 hint="try another seed or a bubble area nearer 1",
             ) from None
         self.set_foam(foam)
-        return {"command": "voronoi", **dict(report or {})}
+        return self._generated("voronoi", foam, report)
 
     def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:
         """Generate a periodic honeycomb of nx x ny hexagons (see froth.mesh.generate.honeycomb)."""
@@ -460,7 +463,17 @@ class Session:
         with self.at_once():
             foam, report = generate.honeycomb(nx, ny, area=area, angle=angle)
         self.set_foam(foam)
-        return {"command": "honeycomb", **dict(report or {})}
+        return self._generated("honeycomb", foam, report)
+
+    def _generated(self, what: str, foam: Foam, report) -> dict:
+        """A generator's result, with a note when its bubbles are smaller than l_min resolves
+        (froth.mesh.generate.resolution_note; docs/generators.md)."""
+        result = {"command": what, **dict(report or {})}
+        s = self.settings
+        note = generate.resolution_note(what, foam, float(s.l_min), float(s.l_max))
+        if note:  # for the caller to show (the CLI: after the result, on stderr)
+            result["notes"] = [note]
+        return result
 
     def _check_generator_area(self, what: str, n: int, area: float) -> None:
         """Refuse a bubble area that the numbers cannot carry, before generating."""
@@ -525,6 +538,7 @@ class Session:
         if time is not None:
             limits.check_relax(time, self.settings)
         self._check_size(self.need_foam(), "relax")
+        limits.check_targets("relax", self.foam, self.settings)
         return self._protocol("relax", dynamics.relax, time=time, until=until)
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
@@ -534,6 +548,7 @@ class Session:
         # a quasi-static shear applies the whole strain at once: films up to 1 + |strain| longer
         stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
         self._check_size(foam, "shear", stretch)
+        limits.check_targets("shear", foam, self.settings)
         return self._protocol("shear", dynamics.shear, strain, rate=rate)
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
@@ -541,6 +556,7 @@ class Session:
         limits.check_oscillate(amp, freq, cycles, self.settings)
         foam = self.need_foam()
         self._check_size(foam, "oscillate")
+        limits.check_targets("oscillate", foam, self.settings)
         self.series_kind = None  # every oscillation is its own series
         self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
         return self._protocol("oscillate", dynamics.oscillate, amp, freq, cycles)

@@ -70,6 +70,13 @@ RECHECK = 2000  # steps between re-evaluations of the stability limits during a 
 # give there when that is below this fraction of the step that failed (each retry shortens
 # the step by at least this much, so retries end; otherwise the blow-up is reported)
 BLOWUP_RETRY = 0.9
+# ... and where the step moved a point more than l_min although below the stability limits (a
+# state far from the one they linearise about: a target area changed, the gas pressures
+# jumped), the retry's step also keeps every point within MOTION_FRACTION l_min of where it
+# was, so that no segment (at least l_min long) loses more than half its length in a step
+# (RKC's shrink limit); only for a step within the stability limits (above them the blow-up is
+# the instability, reported as before)
+MOTION_FRACTION = 0.25
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 
@@ -373,6 +380,13 @@ class _Run:
                     # in tens of steps): the kernel stopped before the step that failed, so go
                     # on from there at the step the limits give now, if it is shorter
                     new_dt = self._recheck(dt)
+                    if (
+                        math.isfinite(vmax)
+                        and vmax * step_dt > s.l_min
+                        and step_dt <= stability_limits(foam, s).binding()[1]
+                    ):  # a stable step that moves too far: the motion, not an instability
+                        new_dt = min(new_dt, MOTION_FRACTION * s.l_min / vmax)
+                        self.dt_min = min(self.dt_min, new_dt)
                     if new_dt < BLOWUP_RETRY * step_dt:
                         dt = new_dt
                         since_check = 0

@@ -554,3 +554,57 @@ def honeycomb(nx: int, ny: int, area: float | None = None, angle: float = 0.0) -
         orientation="pointy" if pointy else "flat",
     )
     return foam, report
+
+
+# --------------------------------------------------------------------- resolution
+HEX = 3.0 * math.sqrt(3.0) / 2.0  # a regular hexagon of side s has area HEX s^2
+
+
+def hexagon_side(area):
+    """The side sqrt(2 A / (3 sqrt 3)) of the regular hexagon of area A: the length of a
+    bubble's films in a relaxed foam of bubbles of that size (docs/generators.md)."""
+    return np.sqrt(np.abs(area) / HEX)
+
+
+def unresolved(foam: Foam, l_min: float) -> dict | None:
+    """The bubbles of ``foam`` whose hexagon side is below ``l_min`` (their films would start
+    at or below the T1 length), or None when there are none: a dict with ``count``, ``n``,
+    ``smallest`` (area), ``side_min``, ``side_mean`` (of the mean area) and ``area_needed``
+    (the mean area at which the smallest bubble's side reaches l_min)."""
+    if foam.n_bubbles == 0:
+        return None
+    areas = np.abs(bubble_areas(foam))
+    sides = hexagon_side(areas)
+    below = sides < l_min
+    if not np.any(below):
+        return None
+    a_min = float(np.min(areas))
+    a_av = float(np.mean(areas))
+    return {
+        "count": int(np.sum(below)),
+        "n": int(foam.n_bubbles),
+        "smallest": a_min,
+        "side_min": float(np.min(sides)),
+        "side_mean": float(hexagon_side(a_av)),
+        "area_needed": a_av * HEX * l_min**2 / a_min,
+    }
+
+
+def resolution_note(what: str, foam: Foam, l_min: float, l_max: float) -> str | None:
+    """The note a generator's command gives when bubbles are smaller than l_min resolves
+    (``unresolved``): the sizes and the two fixes. None when every bubble is resolved."""
+    u = unresolved(foam, l_min)
+    if u is None:
+        return None
+    some = "all" if u["count"] == u["n"] else f"{u['count']} of"
+    digits = 1 - math.floor(math.log10(u["side_min"]))  # two significant digits, rounded down
+    s_fix = math.floor(u["side_min"] * 10**digits) / 10**digits
+    return (
+        f"note: {what}: {some} {u['n']} bubbles are smaller than l_min = {l_min:g} resolves: "
+        f"a regular hexagon of their area has sides below l_min (the smallest bubble, area "
+        f"{u['smallest']:.3g}: side {u['side_min']:.3g}; a bubble of the mean area: side "
+        f"{u['side_mean']:.3g}), so their films start at or below the T1 length and the "
+        "kernel swaps them until they are resolved or cannot swap (a run then stops); "
+        f"fix: a mean area of at least {u['area_needed']:.3g} (`area`), or `set l_min "
+        f"{s_fix:.2g}` with l_max at least {2 * s_fix:.2g} (now {l_max:g})"
+    )
