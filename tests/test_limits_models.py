@@ -143,7 +143,7 @@ def test_mu_hat_to_infinity_freezes_the_surfactant(quiet):
     # the fixed-mass rest state, modulus (1 + 3 E_hat)/(1 + E_hat) G0 = 2 G0 = 0.93060
     # (docs/equilibrium.md); at mu_hat 1 the exchange equalises the tensions and it is G0.
     # The exchange over the relaxation moves G by ~ D_m E_hat t / l ~ 1/mu_hat: measured
-    # 0.90615 at mu_hat 1e3 (2.6%), 0.930568 at 1e6 (2.7e-5), 0.465302 at 1.
+    # 0.90615 at mu_hat 1e3 (2.6%), 0.930568 at 1e6 (4.0e-5), 0.465302 at 1.
     G = {}
     for mu in ("1", "1e3", "1e6"):
         q = quiet()
@@ -151,10 +151,12 @@ def test_mu_hat_to_infinity_freezes_the_surfactant(quiet):
         r = q.session.results[-1]
         G[mu] = r["sxy"] / r["strain"]
     frozen = 2 * G0
-    assert G["1e6"] == pytest.approx(frozen, rel=1e-4)  # 4x the 2.7e-5 measured
+    assert G["1e6"] == pytest.approx(frozen, rel=1e-4)  # 2.5x the 4.0e-5 measured
     off_3, off_6 = frozen - G["1e3"], frozen - G["1e6"]
     assert off_3 > 0 and off_6 > 0
-    assert 300 <= off_3 / off_6 <= 3000  # ~1/mu_hat: 1000, within the factor the relax allows
+    # ~1/mu_hat (1000); measured 660: the exchange over the relaxation is not linear in
+    # time at 1e3 (2.6% relaxed); 300-3000 excludes no dependence and 1/mu_hat^2
+    assert 300 <= off_3 / off_6 <= 3000
     assert G["1"] == pytest.approx(G0, rel=1e-4)  # exchange at work: one tension, G0
 
 

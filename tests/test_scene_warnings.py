@@ -97,7 +97,7 @@ def test_gas_targets_that_overfill_the_box_are_noted_with_both_sums(quiet):
     q.run(GAS_SCRIPT, "t.froth")
     note = _note(q.err.getvalue(), "target areas")
     foam = q.session.foam
-    total = float(np.sum(foam.target_area))  # 15/16 + 0.9 (bubble 3 was 0.0678)
+    total = float(np.sum(foam.target_area))  # 1 - 0.0321 + 0.9 (bubble 3 had 0.0321)
     assert total == pytest.approx(1.86789547, abs=1e-8)
     assert note.startswith("note: t.froth:2:1: the target areas now sum to 1.86789547 and the")
     assert "box area is 1:" in note and "pressure gas" in note
@@ -170,12 +170,12 @@ def test_exact_refusal_through_froth_run_exits_1_without_a_traceback(tmp_path):
 @pytest.mark.parametrize("integrator", ["explicit", "rkc"])
 def test_first_step_after_a_target_change_runs_and_reaches_the_gas_share(quiet, integrator):
     # bubble 3 of the 16-bubble unit torus given target 0.9: its gas law pressure jumps to
-    # C_w (0.9 / A_av) / A = 50 x 14.4 / 0.0625 ~ 1.2e4, and forward Euler at dt auto (0.7 x
+    # C_w (0.9 / A_av) / A = 50 x 14.4 / 0.0321 = 2.2e4, and forward Euler at dt auto (0.7 x
     # the gas limit 5.04e-6, which does see the new target) moved the fastest point 2.08e4 x
     # 3.53e-6 = 3.5 l_min in its first step: "the run became unstable at t = 0". A stable step
     # that moves a point more than l_min is now retried with every point kept within l_min / 4.
     # At rest the gas law shares the box in proportion to the gas: A_3 = 0.9 / sum(A0) x box =
-    # 0.4818, up to the Laplace pressure (~1/R against P ~ 1.7e3: < 1%, the tolerance).
+    # 0.4818, up to the Laplace pressure (~1/R = 2.6 against P ~ 1.5e3 for bubble 3: 0.2%; < 1%, the tolerance).
     q = quiet()
     q.run(f"set integrator {integrator}\n{GAS_SCRIPT}relax 0.01\n")
     out = q.session.results[-1]

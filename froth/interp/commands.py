@@ -307,7 +307,11 @@ def set_(ctx, a: A.Set):
 
     `set bubble[ID].target_area VALUE` changes one bubble's target area A0: the area the
     gas law (`pressure gas`) holds it near and the exact constraint (`pressure exact`)
-    holds it at. It is written by `dump`.
+    holds it at. It is written by `dump`. On a torus the areas always add up to the box
+    area: when a change leaves the targets summing to something else, a note says so with
+    both sums. Under `pressure gas` the run goes on (the bubbles share the box by their gas,
+    each near box/sum of its target); under `pressure exact` the next `relax`, `shear` or
+    `oscillate` is refused, naming both sums, until the targets sum to the box area again.
 
     {settings_table}
 
@@ -1135,6 +1139,12 @@ def voronoi(ctx, a: A.Voronoi):
     mu2 = <(A - A_av)^2>/A_av^2 is about M. The achieved mu2 is reported (JSON key `mu2`).
     The same N, S and options always give the same foam.
 
+    When bubbles are smaller than the current `l_min` resolves (a regular hexagon of their
+    area, side sqrt(2 A / (3 sqrt 3)), has sides below l_min: their films start at or below
+    the T1 length), a note on stderr names how many, the smallest and the mean bubble's
+    side, and the fixes: the mean area at which every bubble is resolved, or the l_min
+    (and l_max) that resolves them. `voronoi 5000 seed 1` at the default area is such a foam.
+
     ## Restrictions
 
     2 <= N <= 1000000; S, K are whole numbers >= 0; A > 0. `lloyd` and `mu2` exclude each
@@ -1189,6 +1199,7 @@ def honeycomb(ctx, a: A.Honeycomb):
     Replaces the foam with a periodic honeycomb of NX x NY regular hexagons, each of area
     A, in a periodic box that fits them, rotated by DEG degrees. A honeycomb is the
     equilibrium foam with a known stress, which makes it the reference test of `stress`.
+    Hexagons whose side is below `l_min` get the note `voronoi` gives (see there).
 
     ## Restrictions
 
@@ -1201,7 +1212,7 @@ def honeycomb(ctx, a: A.Honeycomb):
 
     ## Default
 
-    area 1, angle 0
+    area 1/(NX NY) (a box of area 1), angle 0
     """
     nx = ctx.integer(a.nx, "NX", minimum=1)
     ny = ctx.integer(a.ny, "NY", minimum=1)
@@ -1257,7 +1268,9 @@ def relax(ctx, a: A.Relax):
     Needs a foam. T is at most the setting `max_time` (1e4 by default: a longer `relax T`
     is refused before it starts); the dynamics fallback of `relax until` gives up after
     `max_time` of simulated time. Ctrl-C stops at the next step (or Newton iteration) with
-    the foam intact.
+    the foam intact. Under `pressure exact` on a torus the target areas must sum to the box
+    area (to 1e-11 relative): otherwise it is refused at once, naming both sums (as are
+    `shear` and `oscillate`).
 
     ## Related
 
