@@ -134,8 +134,27 @@ def test_exact_targets_that_do_not_tile_are_refused_within_a_second(quiet):
     # gas accepts them; restoring the sum under exact runs again
     q.run("set pressure gas\nrelax 0.001\nset pressure exact\n")
     a5 = float(foam.target_area[4]) / 1.01
-    q.run(f"set bubble[5].target_area {a5!r}\nrelax 0.001\n")
+    q.run(f"set bubble[5].target_area {a5!r}\nrelax 0.001\n", "c.froth")
     assert q.session.results[-1]["command"] == "relax"
+    assert "note: c.froth:1:1: the target areas sum to the box area again (2.7)" in q.err.getvalue()
+
+
+def test_a_change_made_in_two_sets_notes_the_break_and_the_repair(quiet):
+    # bubble 3 gains 0.02 and bubble 4 gives it up: one note when the first set breaks the
+    # sum, one when the second restores it, and pressure exact then holds the new areas (the
+    # projection to 1e-13; printed to 10 digits)
+    q = quiet()
+    q.run(
+        "voronoi 16 seed 1\nset pressure exact\nset integrator explicit\n"
+        "set bubble[3].target_area bubble[3].area + 0.02\n"
+        "set bubble[4].target_area bubble[4].area - 0.02\nrelax 0.01\n",
+        "k.froth",
+    )
+    err = q.err.getvalue()
+    assert "k.froth:4:1: the target areas now sum to 1.02" in err
+    assert "k.froth:5:1: the target areas sum to the box area again (1)" in err
+    areas = np.abs(bubble_areas(q.session.foam))
+    assert np.allclose(areas, q.session.foam.target_area, rtol=1e-10, atol=0)
 
 
 def test_datafile_areas_that_do_not_tile_the_box_are_noted_on_load(quiet, tmp_path):

@@ -938,6 +938,11 @@ class Interpreter:
         self._table = None
         if before is None and (told := limits.target_note(foam, self.session.settings)):
             self.session.notice(f"note: {self.loc(s.meta)}: {told}")
+        elif before is not None and limits.target_sums(foam) is None:
+            self.session.notice(
+                f"note: {self.loc(s.meta)}: the target areas sum to the box area again "
+                f"({foam.box_area:.10g})"
+            )
 
     def integer(self, node, what: str, minimum: int | None = None) -> int:
         v = self.number(node)
