@@ -184,3 +184,27 @@ def test_D_m_to_infinity_is_one_tension_at_every_vertex(quiet):
     # the limit itself: the tensions at the end are one to ~1/D_m (measured spreads 3.9e-5 and
     # 3.9e-6 at 1e3 and 1e4; 5.7e-3 at D_m auto = 3.33)
     assert spreads[1] / spreads[2] >= 5 and spreads[2] <= 1e-5, spreads
+
+
+def test_D_m_to_infinity_on_a_disordered_foam_equalises_each_vertex_not_the_foam(quiet):
+    # On a Voronoi foam with curved films the limit is equal tensions among each vertex's
+    # films; along a film Eq. 3 still relaxes the tension at the finite rate of mu_hat, so the
+    # foam as a whole keeps a spread. After shear 0.05 rate 1 (voronoi 16 seed 1 area 0.09)
+    # the largest spread at a vertex was measured 7.2e-4, 7.3e-5, 8.5e-6 at D_m 1e2, 1e3,
+    # 1e4 (1.6e-2 at D_m auto), while the spread over the foam stays 8.6e-3, 7.9e-3, 7.8e-3.
+    at_vertex, overall = [], []
+    for dm in ("1e2", "1e3", "1e4"):
+        q = quiet()
+        q.run(RELAXED + f"set D_m {dm}\nshear 0.05 rate 1\n")
+        foam = q.session.foam
+        gam = seg_tensions(foam, 1.0)
+        worst = 0.0
+        for v in np.flatnonzero(foam.is_vertex):
+            g = gam[(foam.seg_a == v) | (foam.seg_b == v)]
+            worst = max(worst, float(np.max(g) - np.min(g)))
+        at_vertex.append(worst)
+        overall.append(float(np.max(gam) - np.min(gam)))
+    # each tenfold D_m: at least 5x closer at the vertices (ideal 10x; measured 9.8x, 8.6x)
+    assert at_vertex[0] / at_vertex[1] >= 5 and at_vertex[1] / at_vertex[2] >= 5, at_vertex
+    # ... and the foam-wide spread is what Eq. 3 leaves: it converges (to 2%), not to zero
+    assert overall[2] == pytest.approx(overall[1], rel=2e-2) and overall[2] > 100 * at_vertex[2]
