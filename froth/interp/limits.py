@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from froth.errors import FrothError
 
 MAX_POINTS = 10_000_000  # points a foam may need once its films are cut at l_max
@@ -102,26 +104,26 @@ def target_sums(foam) -> tuple[float, float] | None:
     box area (TARGET_SUM_RTOL); None when they do, or for a foam without a torus or bubbles."""
     if foam is None or foam.periods is None or foam.n_bubbles == 0:
         return None
-    total = float(sum(float(a) for a in foam.target_area))
+    total = float(np.sum(foam.target_area))
     box = float(foam.box_area)
     if math.isfinite(total) and abs(total - box) <= TARGET_SUM_RTOL * box:
         return None
     return total, box
 
 
-def target_note(foam, settings) -> str | None:
-    """What a change of the targets that leaves them not summing to the box area means, for a
-    note (``note: ...``); None when they sum to it."""
+def target_note(foam, settings, verb: str = "now sum") -> str | None:
+    """What target areas that do not sum to the box area mean, for a note (``note: ...``;
+    ``verb``: "now sum" after a change, "sum" for a loaded file); None when they sum to it."""
     sums = target_sums(foam)
     if sums is None:
         return None
     total, box = sums
-    head = f"the target areas now sum to {total:.10g} and the box area is {box:.10g}"
+    head = f"the target areas {verb} to {total:.10g} and the box area is {box:.10g}"
     if settings.pressure == "exact":
         return (
             f"{head}: under pressure exact every area is held at its target, which the box "
             "cannot fit, so the next relax, shear or oscillate is refused unless they sum to "
-            "the box area again (or `set pressure gas`)"
+            "the box area (or `set pressure gas`)"
         )
     return (
         f"{head}: under pressure gas the bubbles share the box by their gas, each coming to "

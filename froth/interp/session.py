@@ -244,9 +244,9 @@ class Session:
                 loaded = datafile.loads(text, path)
             else:
                 loaded = self._apply_datafile(path, text, note)
-                told = limits.target_note(self.foam, self.settings)
+                told = limits.target_note(self.foam, self.settings, verb="sum")
                 if told:  # face areas (`area`) that do not tile the box: said, never silent
-                    note(f"note: {path}: {told.replace('now ', '', 1)}")
+                    note(f"note: {path}: {told}")
             opened = Opened(
                 path,
                 "datafile",
