@@ -312,7 +312,11 @@ def set_(ctx, a: A.Set):
 
     `set bubble[ID].target_area VALUE` changes one bubble's target area A0: the area the
     gas law (`pressure gas`) holds it near and the exact constraint (`pressure exact`)
-    holds it at. It is written by `dump`.
+    holds it at. It is written by `dump`. On a torus the areas always add up to the box
+    area: when a change leaves the targets summing to something else, a note says so with
+    both sums. Under `pressure gas` the run goes on (the bubbles share the box by their gas,
+    each near box/sum of its target); under `pressure exact` the next `relax`, `shear` or
+    `oscillate` is refused, naming both sums, until the targets sum to the box area again.
 
     The time step, by integrator. With `dt auto`, `integrator rkc` (the default) chooses
     each step for `accuracy`, at most 0.05 and 0.005 of strain a step; `dt_max` caps it
@@ -1156,6 +1160,12 @@ def voronoi(ctx, a: A.Voronoi):
     mu2 = <(A - A_av)^2>/A_av^2 is about M. The achieved mu2 is reported (JSON key `mu2`).
     The same N, S and options always give the same foam.
 
+    When bubbles are smaller than the current `l_min` resolves (a regular hexagon of their
+    area, side sqrt(2 A / (3 sqrt 3)), has sides below l_min: their films start at or below
+    the T1 length), a note on stderr names how many, the smallest and the mean bubble's
+    side, and the fixes: the mean area at which every bubble is resolved, or the l_min
+    (and l_max) that resolves them. `voronoi 5000 seed 1` at the default area is such a foam.
+
     ## Restrictions
 
     2 <= N <= 1000000; S, K are whole numbers >= 0; A > 0. `lloyd` and `mu2` exclude each
@@ -1182,7 +1192,15 @@ def voronoi(ctx, a: A.Voronoi):
             raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(a.mu2))
     if a.lloyd is not None and a.mu2 is not None:
         raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(a.mu2))
-    return ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+    return _located(ctx, a, ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2))
+
+
+def _located(ctx, a, result: dict) -> dict:
+    """A generator's result with its notes placed at the command (`note: file:line:col: ...`)."""
+    if result.get("notes"):
+        where = ctx.loc(a.meta)
+        result["notes"] = [n.replace("note: ", f"note: {where}: ", 1) for n in result["notes"]]
+    return result
 
 
 @command("honeycomb", "generate a periodic honeycomb of NX by NY hexagons")
@@ -1202,6 +1220,7 @@ def honeycomb(ctx, a: A.Honeycomb):
     Replaces the foam with a periodic honeycomb of NX x NY regular hexagons, each of area
     A, in a periodic box that fits them, rotated by DEG degrees. A honeycomb is the
     equilibrium foam with a known stress, which makes it the reference test of `stress`.
+    Hexagons whose side is below `l_min` get the note `voronoi` gives (see there).
 
     ## Restrictions
 
@@ -1214,7 +1233,7 @@ def honeycomb(ctx, a: A.Honeycomb):
 
     ## Default
 
-    area 1, angle 0
+    area 1/(NX NY) (a box of area 1), angle 0
     """
     nx = ctx.integer(a.nx, "NX", minimum=1)
     ny = ctx.integer(a.ny, "NY", minimum=1)
@@ -1224,7 +1243,7 @@ def honeycomb(ctx, a: A.Honeycomb):
         )
     area = ctx.positive(a.area, "the area") if a.area is not None else None
     angle = ctx.number(a.angle) if a.angle is not None else 0.0
-    return ctx.session.honeycomb(nx, ny, area=area, angle=angle)
+    return _located(ctx, a, ctx.session.honeycomb(nx, ny, area=area, angle=angle))
 
 
 # ====================================================================== dynamics
@@ -1272,7 +1291,9 @@ def relax(ctx, a: A.Relax):
     for a set `dt`, T / dt_max for a set `dt_max`: `set dt_max 1e-12` then `relax 0.1` is
     refused); the dynamics fallback of `relax until` gives up after `max_time` of
     simulated time. Ctrl-C stops at the next step (or Newton iteration) with
-    the foam intact.
+    the foam intact. Under `pressure exact` on a torus the target areas must sum to the box
+    area (to 1e-11 relative): otherwise it is refused at once, naming both sums (as are
+    `shear` and `oscillate`).
 
     ## Related
 
