@@ -72,7 +72,7 @@ def test_expression_errors_have_location_and_caret(text, message, column):
 
 def test_expression_rules_import_into_another_grammar():
     """The command grammar imports `expr`; the prefixed trees it gets must still evaluate."""
-    import importlib.resources
+    from froth.lang.expr import grammar_path
 
     grammar = """
         start: "print"i expr ("," value)*
@@ -80,7 +80,7 @@ def test_expression_rules_import_into_another_grammar():
         %import common.WS
         %ignore WS
     """
-    here = importlib.resources.files("froth.lang")
+    here = grammar_path("expr.lark").parent
     parser = Lark(grammar, parser="lalr", import_paths=[str(here)], propagate_positions=True)
     tree = parser.parse("print 1 + x*2, -3^2")
     assert str(tree.children[0].data) == "expr__add"

@@ -1,4 +1,4 @@
-"""Token sequences made from the grammar's own terminals (froth/lang/commands.lark) through the
+"""Token sequences made from the grammar's own terminals (grammar/commands.lark) through the
 static check that `froth check` runs: the text is accepted, or refused with a FrothError that
 points at its line with a caret; never another exception.
 

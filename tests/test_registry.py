@@ -12,15 +12,15 @@ from froth.interp.commands import COMMANDS, SECTIONS, help_text, sections
 from froth.interp.interpreter import parse, parser
 
 REPO = Path(__file__).resolve().parent.parent
-GRAMMAR = REPO / "froth" / "lang" / "commands.lark"
+GRAMMAR = REPO / "grammar" / "commands.lark"
 DOCS = REPO / "docs" / "commands"
 
 
 def grammar_commands() -> set[str]:
-    """The alternatives of the `command` rule in froth/lang/commands.lark."""
+    """The alternatives of the `command` rule in grammar/commands.lark."""
     text = GRAMMAR.read_text()
     m = re.search(r"^\?command:(.*?)(?=^\S|\Z)", text, flags=re.S | re.M)
-    assert m, "froth/lang/commands.lark has no `?command:` rule"
+    assert m, "grammar/commands.lark has no `?command:` rule"
     names = {alt.strip() for alt in m.group(1).split("|")}
     names.discard("")
     return names

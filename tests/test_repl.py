@@ -116,7 +116,7 @@ def test_completion_candidates():
 
 
 def test_completion_follows_the_grammar(tmp_path, monkeypatch):
-    # what the parser accepts at the cursor (froth/lang/commands.lark), not a hand-kept table
+    # what the parser accepts at the cursor (grammar/commands.lark), not a hand-kept table
     from froth.interp.repl import completions
     from froth.interp.session import Session
     from froth.settings import REGISTRY

@@ -1,7 +1,7 @@
 """The commands: one function per command, registered by name with ``@command``.
 
 Each function gets the running ``Interpreter`` and its typed arguments (froth.lang.args: the
-grammar rule of the same name in froth/lang/commands.lark built into a structure with named
+grammar rule of the same name in grammar/commands.lark built into a structure with named
 fields, e.g. ``Shear(strain, rate)``; a rule without a structure there gets its parse tree),
 evaluates them, calls the ``Session`` API and returns a result dict (printed, or emitted as
 JSON) or None. Its docstring is the command's

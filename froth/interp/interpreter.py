@@ -1,4 +1,4 @@
-"""Parse and run command text (froth/lang/commands.lark) against a Session.
+"""Parse and run command text (grammar/commands.lark) against a Session.
 
 One grammar rule per command; ``Interpreter.visit`` finds the command's registered function
 by the rule's name (``froth.interp.commands.COMMANDS``), so adding a command is one rule, one
@@ -9,7 +9,6 @@ runs here; errors carry file:line:col and a caret.
 from __future__ import annotations
 
 import hashlib
-import importlib.resources
 import math
 import os
 import re
@@ -42,6 +41,7 @@ from froth.interp.elements import (
 )
 from froth.lang import expr as exprmod
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
+from froth.lang.expr import grammar_path
 from froth.mesh import geometry
 from froth.settings import REGISTRY
 
@@ -86,11 +86,13 @@ RESULT_EXAMPLES = {
 @cache
 def parser() -> Lark:
     """The command-language parser (LALR, positions on every node)."""
-    path = importlib.resources.files("froth.lang").joinpath("commands.lark")
-    with importlib.resources.as_file(path) as p:
-        return Lark.open(
-            str(p), parser="lalr", propagate_positions=True, maybe_placeholders=True, cache=True
-        )
+    return Lark.open(
+        str(grammar_path("commands.lark")),
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=True,
+        cache=True,
+    )
 
 
 @dataclass

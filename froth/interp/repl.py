@@ -40,7 +40,7 @@ def history_path() -> str:
 
 
 # ------------------------------------------------------------------ completion
-# What may follow the cursor comes from the grammar (froth/lang/commands.lark): lark's
+# What may follow the cursor comes from the grammar (grammar/commands.lark): lark's
 # interactive parser is fed the text before the word being typed and says which terminals it
 # accepts there. Keyword terminals are words (their patterns: `shear\b`,
 # `(film|bubble|...)\b`); where it accepts a NAME or a STRING the candidates are the names

@@ -1,4 +1,4 @@
-"""Typed command arguments: a command's parse tree (froth/lang/commands.lark) as a small
+"""Typed command arguments: a command's parse tree (grammar/commands.lark) as a small
 structure with named fields, built by a lark ``Transformer``.
 
 ``arguments(tree)`` gives, for a command rule with a builder here, e.g. ``shear 5 rate 1`` ->

@@ -1,6 +1,6 @@
 """Datafiles: load ``.froth`` and Surface Evolver 2D ``.fe`` files, and write both.
 
-``load``/``loads`` parse with ``froth/lang/datafile.lark``, evaluate expressions with
+``load``/``loads`` parse with ``grammar/datafile.lark``, evaluate expressions with
 ``froth.lang.expr``, and assemble and check the foam with ``froth.mesh.build.build_foam``; every error is
 a FrothError with file:line:col and a caret. ``dump``/``dumps_froth``/``dumps_fe`` write a
 foam so that loading it back gives the same foam exactly (``Foam.same_as``).
@@ -13,7 +13,6 @@ Surface Evolver files it is listed as ignored, with the SE-only settings of the 
 from __future__ import annotations
 
 import difflib
-import importlib.resources
 import math
 import os
 import re
@@ -26,7 +25,7 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from froth.errors import FrothError, SourceLoc
-from froth.lang.expr import evaluate, grammar_text, tree_position
+from froth.lang.expr import evaluate, grammar_path, grammar_text, tree_position
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from froth.mesh.foam import Foam
 from froth.settings import REGISTRY, coerce
@@ -113,7 +112,7 @@ class LoadResult:
 
 @cache
 def _parser() -> Lark:
-    here = importlib.resources.files("froth.lang")
+    here = grammar_path("datafile.lark").parent
     return Lark(
         grammar_text("datafile.lark"),
         parser="lalr",
@@ -293,9 +292,9 @@ SE_KEPT = frozenset(("print", "foreach", "quit"))
 
 @cache
 def _command_parser() -> Lark:
-    path = importlib.resources.files("froth.lang").joinpath("commands.lark")
-    with importlib.resources.as_file(path) as p:
-        return Lark.open(str(p), parser="lalr", maybe_placeholders=True, cache=True)
+    return Lark.open(
+        str(grammar_path("commands.lark")), parser="lalr", maybe_placeholders=True, cache=True
+    )
 
 
 def _parses_as_commands(text: str) -> bool:

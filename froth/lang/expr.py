@@ -1,4 +1,4 @@
-"""Arithmetic expressions: the grammar in ``froth/lang/expr.lark`` and its evaluator.
+"""Arithmetic expressions: the grammar in ``grammar/expr.lark`` and its evaluator.
 
 ``parse(text)`` gives a lark tree (see the top of ``expr.lark`` for its shape);
 ``evaluate(tree, env)`` turns it into a float, raising FrothError with the file, line, column
@@ -9,10 +9,10 @@ Trees from any grammar that imports ``expr.lark`` evaluate too (their rule names
 
 from __future__ import annotations
 
-import importlib.resources
 import math
 from collections.abc import Callable
 from functools import cache
+from pathlib import Path
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
@@ -39,9 +39,28 @@ FUNCTIONS: dict[str, tuple[Callable[..., float], int | None]] = {
 }
 
 
+# The lark grammars live in the repository's top-level grammar/ folder, their one definition;
+# the wheel ships them as package data inside the package, froth/grammar/ (pyproject.toml maps
+# the folder there). So an installed froth reads froth/grammar/, a checkout grammar/ beside
+# froth/ (a checkout has no froth/grammar/).
+_PACKAGE = Path(__file__).resolve().parent.parent
+GRAMMAR_DIRS = (_PACKAGE / "grammar", _PACKAGE.parent / "grammar")
+
+
+def grammar_path(name: str) -> Path:
+    """The path of a grammar file (e.g. ``"expr.lark"``): installed, or in the checkout."""
+    for folder in GRAMMAR_DIRS:
+        path = folder / name
+        if path.is_file():
+            return path
+    raise FileNotFoundError(
+        f"froth's grammar {name} is in none of {[str(d) for d in GRAMMAR_DIRS]}"
+    )
+
+
 def grammar_text(name: str) -> str:
-    """The text of a grammar file shipped in ``froth.lang`` (e.g. ``"expr.lark"``)."""
-    return importlib.resources.files("froth.lang").joinpath(name).read_text(encoding="utf-8")
+    """The text of a grammar file (e.g. ``"expr.lark"``, see ``grammar_path``)."""
+    return grammar_path(name).read_text(encoding="utf-8")
 
 
 @cache
@@ -96,7 +115,7 @@ def tree_position(tree: Tree) -> tuple[int | None, int | None]:
 
 MAX_FLOAT_TEXT = "1.8e308"  # the largest double, as said in messages
 
-# rules other grammars add to expressions (froth/lang/commands.lark: quantities, elements and
+# rules other grammars add to expressions (grammar/commands.lark: quantities, elements and
 # aggregates); evaluated by the ``resolver`` given to ``evaluate``
 RESOLVED = frozenset(("quantity", "element_attr", "aggregate"))
 
