@@ -8,6 +8,7 @@ runs here; errors carry file:line:col and a caret.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import importlib.resources
 import math
@@ -40,6 +41,7 @@ from froth.interp.elements import (
     scalar,
 )
 from froth.lang import expr as exprmod
+from froth.lang import lines
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
 from froth.mesh import geometry
 from froth.settings import REGISTRY
@@ -48,6 +50,8 @@ MAX_CALL_DEPTH = 100
 MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
+MAX_SCRIPT_CHARS = MAX_INCLUDE_CHARS  # a script's text (a datafile may be larger)
+MAX_SCRIPT_TOKENS = 400_000  # a script's words, numbers, symbols: about 10 s to parse
 
 
 # ------------------------------------------------------------------ quantities and elements
@@ -98,11 +102,16 @@ class Source:
 
     name: str
     text: str
-    lines: list[str] = field(default_factory=list)
     directory: str | None = None
+    _lines: list[str] | None = field(default=None, repr=False, compare=False)
 
-    def __post_init__(self) -> None:
-        self.lines = self.text.splitlines()
+    @property
+    def lines(self) -> list[str]:
+        """The text's lines, split when a message first needs one (a million-line script
+        that runs without an error never splits them)."""
+        if self._lines is None:
+            self._lines = self.text.splitlines()
+        return self._lines
 
     @classmethod
     def of_file(cls, path: str, text: str) -> Source:
@@ -155,6 +164,19 @@ def _statement_prefix(line: str, column: int) -> str:
     for sep in (";", "{", "}"):
         before = before.rsplit(sep, 1)[-1]
     return before.strip()
+
+
+def _parse(text: str) -> Tree:
+    """``parser().parse(text)`` with the cyclic garbage collector paused: lark allocates
+    several objects a token, none of them cyclic garbage, and the collector's passes over
+    them took 15% of the parse of a 50,000-line script."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        return parser().parse(text)
+    finally:
+        if was:
+            gc.enable()
 
 
 def is_incomplete(text: str) -> bool:
@@ -252,13 +274,19 @@ def _find_word(line: str, word: str, before_col: int) -> int | None:
     return best
 
 
-def parse(text: str, source: Source | None = None) -> Tree:
+def parse(text: str, source: Source | None = None, first_line: int = 1) -> Tree:
     """Parse command text into a tree, or raise FrothError with a caret. An `else` on the
-    line after an `if`'s `}` is joined to that `if` (``attach_else``)."""
+    line after an `if`'s `}` is joined to that `if` (``attach_else``). ``first_line``: the
+    line of ``source`` the text starts on (the commands after a datafile's `read`), so that
+    positions are the file's."""
     source = source or Source("<script>", text)
-    check_line_lengths(text, source)
+    check_line_lengths(text, source, first_line)
+    check_script_size(text, source, first_line)
+    if first_line > 1:  # one comment over the lines before: the parser takes one step
+        pad = "\n" if first_line == 2 else "/*" + "\n" * (first_line - 2) + "*/\n"
+        text = pad + text
     try:
-        tree = parser().parse(text)
+        tree = _parse(text)
     except UnexpectedInput as err:
         raise translate_parse_error(err, source) from None
     attach_else(tree, source)
@@ -367,9 +395,8 @@ class Interpreter:
         if not commands:
             return None  # (a Surface Evolver file's other commands are listed by the loader)
         first = int(getattr(loaded, "commands_line", 1) or 1)
-        padded = "\n" * (first - 1) + loaded.commands
         source = Source.of_file(path, text)
-        tree = parse(padded, source)
+        tree = parse(loaded.commands, source, first_line=first)
         self.check_tree(tree, source)
         if not run:
             return tree
@@ -415,7 +442,8 @@ class Interpreter:
                     text = read_text(path, limit=MAX_INCLUDE_CHARS, regular=True)
                     sub = Source.of_file(path, text)
                     check_line_lengths(text, sub)
-                    subtree = parser().parse(text)
+                    check_script_size(text, sub)
+                    subtree = _parse(text)
                 except (FrothError, UnexpectedInput):
                     continue  # reported when it runs
                 self._collect_procedures(subtree, sub, out, depth + 1)
@@ -1065,22 +1093,66 @@ def variable_value(name: str, text: str, what: str = "--var") -> float:
 
 
 # ------------------------------------------------------------------ input limits
-def check_line_lengths(text: str, source: Source) -> None:
+def check_line_lengths(text: str, source: Source, first_line: int = 1) -> None:
     """Refuse, before parsing, a line (joined with its backslash continuations) longer than
-    MAX_LINE_CHARS: it bounds the size of one expression and the time and memory to parse it."""
+    MAX_LINE_CHARS: it bounds the size of one expression and the time and memory to parse it.
+    A comment counts as any text. Without continuations the text is not split (one regular
+    expression over it: a 150 MB comment line is found at once, without a copy)."""
     if len(text) <= MAX_LINE_CHARS:
+        return
+    if _CONTINUED.search(text) is None:
+        number = lines.long_line(text, MAX_LINE_CHARS)
+        if number is not None:
+            raise _long_line_error(number, text, source, first_line)
         return
     first, run = None, 0
     for number, line in enumerate(text.split("\n"), 1):
         if first is None:
-            first, run = number, 0
-        run += len(line) + 1
+            first, run = number, -1
+        run += len(line) + 1  # the joined line: its pieces and the ends of line between
         if run > MAX_LINE_CHARS:
-            raise FrothError(
-                f"line {first} is longer than {MAX_LINE_CHARS} characters (the limit on one "
-                "line of a script, with its continuations)",
-                SourceLoc(source.name, first, 1, None),
-                hint="split the expression or the list over several statements",
-            )
+            raise _long_line_error(first, text, source, first_line)
         if not line.rstrip(" \t\r").endswith("\\"):
             first = None
+
+
+_CONTINUED = re.compile(r"\\[ \t\r\f]*\n")
+
+
+def _long_line_error(number: int, text: str, source: Source, first_line: int) -> FrothError:
+    shown = number + first_line - 1
+    return FrothError(
+        f"line {shown} is longer than {MAX_LINE_CHARS} characters (the limit on one "
+        "line of a script, with its continuations; comments count)",
+        SourceLoc(source.name, shown, 1, lines.line_text(text, number)),
+        hint="split the expression or the list over several statements",
+    )
+
+
+def check_script_size(text: str, source: Source, first_line: int = 1) -> None:
+    """Refuse, before parsing, a script longer than MAX_SCRIPT_CHARS characters or with more
+    than MAX_SCRIPT_TOKENS words, numbers, strings and symbols (the parser's steps: about
+    10 s and 500 MB at the limit; docs/limits.md)."""
+    if len(text) > MAX_SCRIPT_CHARS:
+        raise FrothError(
+            f"{source.name} is larger than {MAX_SCRIPT_CHARS} characters, the limit for a script",
+            SourceLoc(source.name, first_line, 1, lines.line_text(text, 1)),
+            hint=_SHORTER,
+        )
+    if len(text) <= MAX_SCRIPT_TOKENS:
+        return  # every token has a character at least
+    count, number = lines.count_tokens(text, MAX_SCRIPT_TOKENS)
+    if number is not None:
+        raise FrothError(
+            f"the script is too long: it passes {MAX_SCRIPT_TOKENS} words, numbers and "
+            f"symbols (the limit for one script or included file) on line "
+            f"{number + first_line - 1}",
+            SourceLoc(source.name, number + first_line - 1, 1, lines.line_text(text, number)),
+            hint=_SHORTER,
+        )
+
+
+_SHORTER = (
+    "write repeated statements as a loop (`for i = 1 to N { ... }`, `repeat N { ... }`) or "
+    "a procedure, or split the work over several scripts (a checkpoint carries the state)"
+)

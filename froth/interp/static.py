@@ -205,5 +205,5 @@ def _datafile(checker: Checker, path: str, text: str, loc, depth: int) -> None:
     if commands and getattr(loaded, "format", "froth") != "fe":
         first = int(getattr(loaded, "commands_line", 1) or 1)
         sub = Source.of_file(path, text)
-        subtree = parse("\n" * (first - 1) + loaded.commands, sub)
+        subtree = parse(loaded.commands, sub, first_line=first)
         _walk(checker, subtree, sub, depth + 1)

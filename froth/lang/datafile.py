@@ -17,6 +17,7 @@ import importlib.resources
 import math
 import os
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -27,10 +28,12 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from froth.errors import FrothError, SourceLoc
 from froth.lang.expr import evaluate, grammar_text, tree_position
+from froth.lang.lines import line_text, long_line
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from froth.mesh.foam import Foam
 from froth.settings import REGISTRY, coerce
 
+MAX_DATAFILE_LINE_CHARS = 1_000_000  # one line of a datafile (a face of ~100,000 edges)
 MAX_WRAP = 1_000_000  # periods a segment may cross: far beyond any foam, far inside int64
 SECTIONS = ("vertices", "edges", "faces", "bodies")
 HEADER_KEYWORDS = ("torus", "periods", "parameter", "string", "space_dimension", "soapfilm")
@@ -180,12 +183,40 @@ def _first_word(line: str) -> str | None:
     return m.group(1).lower() if m else None
 
 
+def _sniffed_lines(text: str) -> Iterator[str]:
+    """The lines of ``text`` with their comments removed (not blanked: positions do not
+    matter here), one at a time, without copying a comment or more than
+    MAX_DATAFILE_LINE_CHARS + 1 characters of a line (``is_datafile`` reads the first line
+    with something on it; a longer line is refused by whichever reader takes the file)."""
+    n, p, in_block = len(text), 0, False
+    cap = MAX_DATAFILE_LINE_CHARS + 1
+    while p <= n:
+        e = text.find("\n", p)
+        e = n if e < 0 else e
+        parts: list[str] = []
+        k = p
+        while k < e:
+            if in_block:
+                close = text.find("*/", k, e)
+                if close < 0:
+                    break
+                k, in_block = close + 2, False
+                continue
+            m = _COMMENT_PART.search(text, k, e)
+            stop = e if m is None else m.start()
+            parts.append(text[k : min(stop, k + cap)])
+            if m is None or m.group() == "//":
+                break
+            in_block, k = True, m.start()  # (as _blank_comments: its `*/` may close it)
+        yield " ".join(parts)
+        p = e + 1
+
+
 def is_datafile(text: str) -> bool:
     """True if the text is a datafile (its first word is a datafile keyword, a setting name
     followed by a value, or ``time``/``strain`` and a number), False if it is a command
-    script."""
-    clean, _, _ = _blank_comments(text.split("\n"), stop_at_read=True)
-    for line in clean:
+    script. Only the text up to its first line with something besides comments is read."""
+    for line in _sniffed_lines(text):
         words = line.split()
         if not words:
             continue
@@ -331,6 +362,14 @@ def loads(text: str, filename: str = "<string>") -> LoadResult:
 
 class _Loader:
     def __init__(self, text: str, file: str):
+        number = long_line(text, MAX_DATAFILE_LINE_CHARS)  # before any copy of the text
+        if number is not None:
+            raise FrothError(
+                f"line {number} is longer than {MAX_DATAFILE_LINE_CHARS} characters (the "
+                "limit on one line of a datafile; comments count)",
+                SourceLoc(file, number, 1, line_text(text, number)),
+                hint="a face's edges may go on on the next line after a backslash",
+            )
         self.raw = text.replace("\r\n", "\n")
         self.raw_lines = self.raw.split("\n")
         self.file = file
