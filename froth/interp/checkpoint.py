@@ -20,6 +20,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 
 import numpy as np
 
@@ -135,7 +136,23 @@ def write(path: str, state: dict, foam: Foam | None, settings) -> None:
 
 
 def read(path: str) -> dict:
-    """The state of a checkpoint file; a missing, foreign or damaged file is a FrothError."""
+    """The state of a checkpoint file; a missing, foreign or damaged file is a FrothError.
+    Anything but a regular file (a device such as /dev/zero, a FIFO, a folder) and a file
+    larger than MAX_CHARS are refused from its stat, before it is opened (opening a FIFO
+    would wait for a writer)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise FrothError(f"cannot resume: no such file: {path}") from None
+    except OSError as err:
+        raise FrothError(f"cannot resume: cannot read {path}: {err.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FrothError(
+            f"cannot resume: {path} is not a regular file (a device, a pipe or a folder)",
+            hint='a checkpoint is a file written by `checkpoint "FILE"` in the script',
+        )
+    if st.st_size > MAX_CHARS:
+        raise FrothError(f"cannot resume: {path} is larger than {MAX_CHARS} bytes")
     try:
         with open(path, "rb") as f:
             data = f.read(MAX_CHARS + 1)

@@ -14,6 +14,7 @@ import importlib.resources
 import math
 import os
 import re
+import sys
 import warnings
 from dataclasses import dataclass, field
 from functools import cache
@@ -46,7 +47,17 @@ from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
 from froth.mesh import geometry
 from froth.settings import REGISTRY
 
-MAX_CALL_DEPTH = 100
+MAX_CALL_DEPTH = 100  # procedure calls nested at once, wherever the call sits
+MAX_BLOCK_DEPTH = 50  # blocks `{ }` (and `else if`s) nested in one file, checked before it runs
+# Python frames the interpreter takes for one procedure call and for one block around it
+# (measured: a call 6, an `if` block 6, a loop's 8), so that the recursion limit needed for
+# the deepest nesting the limits allow is known: a froth call never meets Python's limit
+# before MAX_CALL_DEPTH. (Python >= 3.11 keeps these frames off the C stack.)
+_FRAMES_CALL, _FRAMES_BLOCK = 12, 10
+_FRAMES_EXPR = 20_000  # an expression of one 10,000-character line, at the innermost call
+PYTHON_DEPTH = (MAX_CALL_DEPTH + 20 + 2) * (
+    _FRAMES_CALL + MAX_BLOCK_DEPTH * _FRAMES_BLOCK
+) + _FRAMES_EXPR
 MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
@@ -103,6 +114,7 @@ class Source:
     name: str
     text: str
     directory: str | None = None
+    first_line: int = 1  # the line of its input ``text`` starts on (the REPL's later inputs)
     _lines: list[str] | None = field(default=None, repr=False, compare=False)
 
     @property
@@ -121,8 +133,12 @@ class Source:
     def loc(self, line: int | None, column: int | None) -> SourceLoc:
         if line is None:
             return SourceLoc(self.name)
-        text = self.lines[line - 1] if 0 < line <= len(self.lines) else None
-        return SourceLoc(self.name, line, column or 0, text)
+        return SourceLoc(self.name, line, column or 0, self.line_text(line))
+
+    def line_text(self, line: int) -> str | None:
+        """The text of line ``line`` (counted as in its input), or None."""
+        k = line - self.first_line
+        return self.lines[k] if 0 <= k < len(self.lines) else None
 
 
 def node_loc(node: Tree | Token | Meta | Expr | Block | Element, source: Source) -> SourceLoc:
@@ -197,9 +213,10 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     line = getattr(err, "line", None)
     column = getattr(err, "column", None)
     if line is None or line < 1:
-        line, column = max(len(source.lines), 1), len(source.lines[-1]) + 1 if source.lines else 1
+        line = source.first_line + max(len(source.lines), 1) - 1
+        column = len(source.lines[-1]) + 1 if source.lines else 1
     loc = source.loc(line, column)
-    line_text = source.lines[line - 1] if 0 < line <= len(source.lines) else ""
+    line_text = source.line_text(line) or ""
 
     if isinstance(err, UnexpectedCharacters):
         ch = line_text[column - 1] if 0 < column <= len(line_text) else "?"
@@ -354,10 +371,14 @@ class Interpreter:
     def source(self) -> Source:
         return self.sources[-1] if self.sources else Source("<script>", "")
 
-    def run_text(self, text: str, name: str = "<script>", directory: str | None = None) -> None:
-        source = Source(name, text, directory=directory)
+    def run_text(
+        self, text: str, name: str = "<script>", directory: str | None = None, first_line: int = 1
+    ) -> None:
+        """Parse, check and run ``text``; ``first_line``: the line of the input it starts on
+        (the REPL numbers the lines of a session, piped or typed, from 1 on)."""
+        source = Source(name, text, directory=directory, first_line=first_line)
         with self.session.at_once():  # parsing a huge script: one Ctrl-C stops it
-            tree = parse(text, source)
+            tree = parse(text, source, first_line)
             self.check_tree(tree, source)
         self.run_tree(tree, source)
 
@@ -368,6 +389,10 @@ class Interpreter:
         return tree
 
     def run_tree(self, tree: Tree, source: Source) -> None:
+        outermost = not self.sources
+        limit = sys.getrecursionlimit()
+        if outermost and limit < PYTHON_DEPTH:  # room for the deepest nesting allowed
+            sys.setrecursionlimit(PYTHON_DEPTH)
         self.sources.append(source)
         try:
             self.visit(tree)
@@ -375,10 +400,12 @@ class Interpreter:
             if len(self.sources) > 1:
                 raise
             self.session.quit_requested = True
-        except RecursionError:
+        except RecursionError:  # pragma: no cover - the limits above keep below it
             raise FrothError("the script is nested too deeply", node_loc(tree, source)) from None
         finally:
             self.sources.pop()
+            if outermost and limit < PYTHON_DEPTH:
+                sys.setrecursionlimit(limit)
 
     def run_file(self, path: str) -> None:
         """Run a script, or load a datafile and run its commands after `read` (the same as
@@ -470,8 +497,32 @@ class Interpreter:
                 elif child.data in ("block", "if"):
                     stack.append((child, in_loop))
 
+    def _check_nesting(self, tree: Tree, source: Source) -> None:
+        """Blocks nested at most MAX_BLOCK_DEPTH deep (an `else if` is a block in the
+        `else`; a procedure's body counts from its own braces): the interpreter recurses
+        through them, and this bounds the Python frames of one procedure call."""
+        stack = [(tree, 0)]
+        while stack:
+            node, depth = stack.pop()
+            for k, child in enumerate(node.children):
+                if not isinstance(child, Tree):
+                    continue
+                inner = 0 if child.data == "procedure" else depth  # a body starts afresh
+                if child.data == "block" or (node.data == "if" and k == 2 and child.data == "if"):
+                    inner += 1
+                    if inner > MAX_BLOCK_DEPTH:
+                        raise FrothError(
+                            f"blocks nested more than {MAX_BLOCK_DEPTH} deep (an `else if` "
+                            "counts as a block inside the `else`)",
+                            node_loc(child, source),
+                            hint="a procedure can hold the inner blocks: its body starts "
+                            "at depth 1 again",
+                        )
+                stack.append((child, inner))
+
     def _check(self, tree: Tree, source: Source, defined: set[str]) -> None:
         self._check_loops(tree, source)
+        self._check_nesting(tree, source)
         for node in tree.iter_subtrees():
             if node.data == "set" and (name_tok := arguments(node).name) is not None:
                 if str(name_tok).lower() not in REGISTRY:
@@ -674,9 +725,15 @@ class Interpreter:
                     ">=": x >= y,
                 }[str(op)]
         src = self.source
+        shifted = src.first_line != 1  # (expr finds a line's text by its number in src.text)
         try:
-            return exprmod.evaluate(node, self.env(), src.name, source=src.text, resolver=self)
-        except FrothError:
+            return exprmod.evaluate(
+                node, self.env(), src.name, source=None if shifted else src.text, resolver=self
+            )
+        except FrothError as err:
+            loc = err.loc
+            if shifted and loc is not None and loc.text is None and loc.file == src.name:
+                err.loc = src.loc(loc.line or None, loc.column)
             raise
         except (ArithmeticError, ValueError) as err:
             raise FrothError(str(err), node_loc(node, src)) from None

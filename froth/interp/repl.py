@@ -184,11 +184,12 @@ def make_completer(session):
     return FrothCompleter()
 
 
-def run_one(session, text: str) -> None:
-    """Run one complete input; errors are printed (the session carries on)."""
+def run_one(session, text: str, first_line: int = 1) -> None:
+    """Run one complete input (starting on line ``first_line`` of the session's input);
+    errors are printed (the session carries on)."""
     try:
         with session.interruptible():
-            session.run(text, filename="<stdin>")
+            session.run(text, filename="<stdin>", first_line=first_line)
     except FrothInterrupted:
         print("interrupted (the foam is as the last finished step left it)", file=session.err)
     except FrothError as err:
@@ -217,6 +218,7 @@ def _tty_loop(session, debug: bool) -> int:
         complete_while_typing=False,
     )
     print(BANNER.format(version=froth.__version__), flush=True)
+    number = 1  # the line of the session the next input starts on (for messages)
     while not session.quit_requested:
         lines: list[str] = []
         try:
@@ -231,7 +233,8 @@ def _tty_loop(session, debug: bool) -> int:
             break
         text = "\n".join(lines)
         if text.strip():
-            _guarded(run_one, session, text, debug=debug)
+            _guarded(run_one, session, text, number, debug=debug)
+        number += len(lines)
     session.close()
     return 0
 
@@ -255,27 +258,28 @@ def _pipe_loop(session, debug: bool) -> int:
     """Piped stdin: no prompts; complete inputs run as they arrive. Exit 1 if any failed."""
     failed = False
     buf: list[str] = []
+    number = 1  # the line of stdin the input in ``buf`` starts on (messages say it)
     for line in sys.stdin:
         buf.append(line.rstrip("\n"))
         text = "\n".join(buf)
         if _incomplete(text):
             continue
-        buf = []
+        first, number, buf = number, number + len(buf), []
         if not text.strip():
             continue
-        ok = _run_piped(session, text, debug)
+        ok = _run_piped(session, text, debug, first)
         failed = failed or not ok
         if session.quit_requested:
             break
     if buf and "\n".join(buf).strip():
-        failed = not _run_piped(session, "\n".join(buf), debug) or failed
+        failed = not _run_piped(session, "\n".join(buf), debug, number) or failed
     session.close()
     return 1 if failed else 0
 
 
-def _run_piped(session, text: str, debug: bool) -> bool:
+def _run_piped(session, text: str, debug: bool, first_line: int = 1) -> bool:
     try:
-        session.run(text, filename="<stdin>")
+        session.run(text, filename="<stdin>", first_line=first_line)
         return True
     except FrothError as err:
         print(str(err), file=sys.stderr)

@@ -195,13 +195,18 @@ class Session:
 
     # ---------------------------------------------------------------- scripts
     def run(
-        self, text: str, filename: str = "<script>", directory: str | None = None
+        self,
+        text: str,
+        filename: str = "<script>",
+        directory: str | None = None,
+        first_line: int = 1,
     ) -> list[dict]:
         """Run command text; return the results it produced. Raises FrothError.
-        ``directory``: where relative input names are looked for after the current one."""
+        ``directory``: where relative input names are looked for after the current one;
+        ``first_line``: the line of ``filename`` the text starts on (for messages)."""
         self.interrupt.clear()
         start = len(self.results)
-        self.interpreter.run_text(text, filename, directory=directory)
+        self.interpreter.run_text(text, filename, directory=directory, first_line=first_line)
         return self.results[start:]
 
     def open(self, path: str | os.PathLike, commands: str = "run") -> Opened:
