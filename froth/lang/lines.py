@@ -17,7 +17,8 @@ from functools import cache
 # approximation from above of the parser's tokens (`1.5e-3` is one either way; `..` is two
 # here), which is what a limit needs.
 _TOKEN = re.compile(
-    r"//[^\n]*|/\*.*?\*/|\"[^\"\n]*\"|'[^'\n]*'|[A-Za-z_0-9.]+(?:[eE][-+]?[0-9]+)?|\n|[^\s]",
+    r"//[^\n]*|/\*.*?\*/|\"[^\"\n]*\"|'[^'\n]*'|(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+    r"|[A-Za-z_0-9.]+|\n|[^\s]",
     re.S,
 )
 _CHUNK = 1 << 16  # characters counted at once, cut at an end of line
