@@ -471,6 +471,8 @@ class Interpreter:
                     check_line_lengths(text, sub)
                     check_script_size(text, sub)
                     subtree = _parse(text)
+                except FrothInterrupted:
+                    raise  # (a FrothError too: one Ctrl-C stops the check at once)
                 except (FrothError, UnexpectedInput):
                     continue  # reported when it runs
                 self._collect_procedures(subtree, sub, out, depth + 1)

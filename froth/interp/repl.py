@@ -232,9 +232,9 @@ def _tty_loop(session, debug: bool) -> int:
         except EOFError:
             break
         text = "\n".join(lines)
+        first, number = number, number + len(lines)
         if text.strip():
-            _guarded(run_one, session, text, number, debug=debug)
-        number += len(lines)
+            _guarded(run_one, session, text, first, debug=debug)
     session.close()
     return 0
 
