@@ -567,14 +567,16 @@ def _interrupt_after(tmp_path: Path, text: str, wait: float) -> tuple[int, str, 
     [
         "voronoi 2000 lloyd 10000\n",  # Lloyd iterations (minutes)
         "honeycomb 1000 1000 area 0.09\n",  # a million bubbles
-        # parsing: a script is at most 400,000 tokens (about 10 s), so a script including
-        # one at the limit 20 times (it was a 12 MB script of 2,000,000 lines)
+        # parsing: a script is at most MAX_SCRIPT_TOKENS tokens (under 10 s), so a script
+        # including one at the limit 20 times (it was a 12 MB script of 2,000,000 lines)
         'include "big.froth"\n' * 20,
     ],
     ids=["lloyd", "honeycomb", "parse"],
 )
 def test_one_ctrl_c_stops_a_generator_or_the_parser_within_a_second(tmp_path, text):
-    (tmp_path / "big.froth").write_text("x = 1\n" * 99_999)  # 399,996 tokens
+    from froth.interp.interpreter import MAX_SCRIPT_TOKENS
+
+    (tmp_path / "big.froth").write_text("x = 1\n" * (MAX_SCRIPT_TOKENS // 4 - 1))  # 4 a line
     code, err, took = _interrupt_after(tmp_path, text + 'print "after"\n', wait=4.0)
     assert code == 130, err
     assert took < 1.5, f"stopped {took:.2f} s after one Ctrl-C"

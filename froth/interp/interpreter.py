@@ -62,7 +62,7 @@ MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
 MAX_SCRIPT_CHARS = MAX_INCLUDE_CHARS  # a script's text (a datafile may be larger)
-MAX_SCRIPT_TOKENS = 400_000  # a script's words, numbers, symbols: about 10 s to parse
+MAX_SCRIPT_TOKENS = 300_000  # a script's words, numbers, symbols: under 10 s of CPU to run
 
 
 # ------------------------------------------------------------------ quantities and elements
