@@ -21,6 +21,7 @@ from froth.interp.interpreter import (
     MAX_CALL_DEPTH,
     MAX_LINE_CHARS,
     MAX_SCRIPT_TOKENS,
+    PYTHON_DEPTH,
 )
 from froth.interp.session import Session
 from froth.lang import lines
@@ -238,5 +239,12 @@ def test_the_largest_script_and_the_million_line_one_within_budget(tmp_path):
         assert after.ru_maxrss * 1024 < 500e6, (name, after.ru_maxrss)
 
 
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(pytest.main([__file__, "-v"]))
+def test_an_expression_as_deep_as_a_line_allows_runs_and_checks_alike(tmp_path):
+    # 4,990 parentheses (a line of 9,985 characters, inside the line limit): run and check
+    # both evaluate it (check ran out of Python's recursion at about 300 while run did not)
+    (tmp_path / "s.froth").write_text("x = " + "(" * 4990 + "1" + ")" * 4990 + "\n")
+    Session().open(str(tmp_path / "s.froth"), commands="check")
+    s = Session()
+    s.open(str(tmp_path / "s.froth"))
+    assert s.variables["x"] == 1.0
+    assert sys.getrecursionlimit() < PYTHON_DEPTH  # put back after the run

@@ -263,7 +263,10 @@ def include(ctx, a: A.Include):
     ## Restrictions
 
     Includes may nest up to 20 deep. Relative names are looked up in the current directory,
-    then next to the running script.
+    then next to the running script. The file must be a regular file (not a device or a pipe)
+    of at most 10,000,000 characters; like any script it may have at most 300,000 words,
+    numbers and symbols and no line longer than 10,000 characters, comments included
+    (docs/limits.md).
 
     ## Related
 
@@ -584,7 +587,9 @@ def if_(ctx, a: A.If):
 
     ## Restrictions
 
-    Comparisons do not chain (write `a < b and b < c`). In the REPL an `if` runs as soon
+    Comparisons do not chain (write `a < b and b < c`). Blocks `{ }` nest at most 50 deep in
+    a file (an `else if` counts as a block inside the `else`; a procedure's body counts from
+    its own `{`): a deeper one is refused before anything runs. In the REPL an `if` runs as soon
     as its line is complete, so there an `else` must be on the `}` line (or put the whole
     `if` inside `{ }`).
 
@@ -1019,8 +1024,14 @@ def procedure(ctx, a: A.Procedure):
     ## Restrictions
 
     A procedure must be defined before it runs (calls to names defined nowhere in the
-    script or its includes are errors before anything runs). Calls nest at most 100 deep.
-    A command name cannot be a procedure name.
+    script or its includes are errors before anything runs). Calls nest at most 100 deep,
+    wherever the call sits (inside any number of blocks): the 101st nested call is refused at
+    that call, `procedure calls nested more than 100 deep`. `froth check` refuses the same
+    call, with the same message, when the depth is in the text: a chain of procedures calling
+    one another (in any branch); a procedure that calls itself, directly or through others,
+    nests as deep as its values say when it runs, so check accepts it and run stops it at the
+    101st call. A body's blocks count from its own `{` towards the limit of 50 nested blocks
+    (`help if`). A command name cannot be a procedure name.
 
     ## Related
 
@@ -1688,7 +1699,9 @@ def checkpoint(ctx, a: A.Checkpoint):
     (`print`, results) is not printed again by the resumed run. `relax until`, a
     quasi-static `shear STRAIN` and the generators are not entered mid-way: a checkpoint due
     during them is written before the next statement. The running script, an included file
-    or a loaded datafile cannot be written to.
+    or a loaded datafile cannot be written to. `--resume` takes a regular file only: a
+    device (`/dev/zero`), a FIFO or a folder is refused at once, from its stat, before it is
+    opened.
 
     ## Related
 

@@ -16,6 +16,8 @@ import os
 import re
 import sys
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -58,6 +60,8 @@ _FRAMES_EXPR = 20_000  # an expression of one 10,000-character line, at the inne
 PYTHON_DEPTH = (MAX_CALL_DEPTH + 20 + 2) * (
     _FRAMES_CALL + MAX_BLOCK_DEPTH * _FRAMES_BLOCK
 ) + _FRAMES_EXPR
+if sys.version_info < (3, 11):  # pragma: no cover - frames on the C stack: stay well inside it
+    PYTHON_DEPTH = 10_000  # (100 calls in 5 blocks each; deeper gets "nested too deeply")
 MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
@@ -389,13 +393,10 @@ class Interpreter:
         return tree
 
     def run_tree(self, tree: Tree, source: Source) -> None:
-        outermost = not self.sources
-        limit = sys.getrecursionlimit()
-        if outermost and limit < PYTHON_DEPTH:  # room for the deepest nesting allowed
-            sys.setrecursionlimit(PYTHON_DEPTH)
         self.sources.append(source)
         try:
-            self.visit(tree)
+            with python_depth():
+                self.visit(tree)
         except QuitScript:
             if len(self.sources) > 1:
                 raise
@@ -404,8 +405,6 @@ class Interpreter:
             raise FrothError("the script is nested too deeply", node_loc(tree, source)) from None
         finally:
             self.sources.pop()
-            if outermost and limit < PYTHON_DEPTH:
-                sys.setrecursionlimit(limit)
 
     def run_file(self, path: str) -> None:
         """Run a script, or load a datafile and run its commands after `read` (the same as
@@ -1152,6 +1151,22 @@ def variable_value(name: str, text: str, what: str = "--var") -> float:
 
 
 # ------------------------------------------------------------------ input limits
+@contextmanager
+def python_depth() -> Iterator[None]:
+    """Python's recursion limit raised, while inside, to PYTHON_DEPTH: room for the deepest
+    nesting of calls, includes, blocks and an expression that the limits allow (a run, and
+    `froth check`, which evaluates the same expressions)."""
+    limit = sys.getrecursionlimit()
+    if limit >= PYTHON_DEPTH:
+        yield
+        return
+    sys.setrecursionlimit(PYTHON_DEPTH)
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(limit)
+
+
 def check_line_lengths(text: str, source: Source, first_line: int = 1) -> None:
     """Refuse, before parsing, a line (joined with its backslash continuations) longer than
     MAX_LINE_CHARS: it bounds the size of one expression and the time and memory to parse it.

@@ -34,6 +34,7 @@ from froth.interp.interpreter import (
     Source,
     node_loc,
     parse,
+    python_depth,
 )
 from froth.lang import datafile
 from froth.lang import expr as exprmod
@@ -131,7 +132,8 @@ def check_values(session, tree: Tree, source: Source) -> None:
     or loads, against a copy of ``session``'s settings; raise the first FrothError."""
     checker = Checker(session.settings.copy())
     checker._collect_procedures(tree, source, checker.defined, depth=0)
-    _walk(checker, tree, source, depth=0)
+    with python_depth():  # the expressions are evaluated as deep as a run evaluates them
+        _walk(checker, tree, source, depth=0)
 
 
 def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
