@@ -183,10 +183,15 @@ def test_check_says_what_run_says_for_a_chain_of_calls(tmp_path):
 
 
 def test_check_leaves_a_recursion_to_run_time(tmp_path):
-    # how deep f(n) recurses depends on n: check accepts it (documented), run refuses the
-    # 101st call
+    # how deep f(n) recurses depends on n: check accepts it with a note saying so, run
+    # refuses the 101st call
     (tmp_path / "r.froth").write_text("procedure f(n) { if n > 0 { f(n - 1) } }\nf(200)\n")
-    Session().open(str(tmp_path / "r.froth"), commands="check")
+    opened = Session().open(str(tmp_path / "r.froth"), commands="check")
+    assert opened.notes == [
+        f"note: {tmp_path / 'r.froth'}:2: f calls itself (directly or through other "
+        "procedures): how deep it nests depends on values known when it runs; a run refuses "
+        "the call nested 101 deep"
+    ]
     assert error_of(tmp_path / "r.froth").message == "procedure calls nested more than 100 deep"
 
 

@@ -1029,8 +1029,8 @@ def procedure(ctx, a: A.Procedure):
     that call, `procedure calls nested more than 100 deep`. `froth check` refuses the same
     call, with the same message, when the depth is in the text: a chain of procedures calling
     one another (in any branch); a procedure that calls itself, directly or through others,
-    nests as deep as its values say when it runs, so check accepts it and run stops it at the
-    101st call. A body's blocks count from its own `{` towards the limit of 50 nested blocks
+    nests as deep as its values say when it runs, so check accepts it with a note saying so
+    and run stops it at the 101st call. A body's blocks count from its own `{` towards the limit of 50 nested blocks
     (`help if`). A command name cannot be a procedure name.
 
     ## Related

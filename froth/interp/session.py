@@ -266,7 +266,8 @@ class Session:
             else:
                 tree = self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
                 if commands == "check" and tree is not None:  # their literal values too
-                    static.check_values(self, tree, Source.of_file(path, text))
+                    for n in static.check_values(self, tree, Source.of_file(path, text)):
+                        note(n)
         else:
             opened = Opened(path, "script", "script", commands=text, notes=notes)
             directory = _folder(path)
@@ -274,7 +275,8 @@ class Session:
                 self.interpreter.run_text(text, path, directory=directory)
             elif commands == "check":
                 tree = self.interpreter.check_text(text, path, directory=directory)
-                static.check_values(self, tree, Source(path, text, directory=directory))
+                for n in static.check_values(self, tree, Source(path, text, directory=directory)):
+                    note(n)
         opened.results = self.results[start:]
         opened.foam = self.foam
         return opened

@@ -107,6 +107,7 @@ class Checker(Interpreter):
     def __init__(self, settings) -> None:
         super().__init__(CheckSession(settings))
         self.defined: set[str] = set()  # the procedures of the script and what it includes
+        self.notes: list[str] = []  # what only a run can tell
 
     def env(self) -> dict[str, float]:
         return {}
@@ -127,13 +128,15 @@ class Checker(Interpreter):
         pass  # checked by run time, with the script's variables
 
 
-def check_values(session, tree: Tree, source: Source) -> None:
+def check_values(session, tree: Tree, source: Source) -> list[str]:
     """Check the literal values of ``tree`` (from ``source``) and of the files it includes
-    or loads, against a copy of ``session``'s settings; raise the first FrothError."""
+    or loads, against a copy of ``session``'s settings; raise the first FrothError. Returns
+    the notes on what only a run can tell (a recursive procedure's depth)."""
     checker = Checker(session.settings.copy())
     checker._collect_procedures(tree, source, checker.defined, depth=0)
     with python_depth():  # the expressions are evaluated as deep as a run evaluates them
         _walk(checker, tree, source, depth=0)
+    return checker.notes
 
 
 def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
@@ -147,7 +150,9 @@ def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
             elif name in CHECKED:
                 _command(checker, node, source)
             elif name == "call":
-                calls.check(node, source)
+                note = calls.check(node, source)
+                if note is not None and note not in checker.notes:
+                    checker.notes.append(note)
     finally:
         checker.sources.pop()
 
@@ -168,6 +173,7 @@ class CallChains:
             if node.data == "procedure":
                 bodies.setdefault(str(arguments(node).name), []).append(node)
         self.calls: dict[str, list[Tree]] = {}
+        self.recurses: set[str] = set()  # procedures that call themselves, or reach one that does
         for name, nodes in bodies.items():
             found = _calls_in(nodes[-1])
             self.inside.update(id(c) for n in nodes for c in _calls_in(n))
@@ -202,9 +208,13 @@ class CallChains:
                 callee = str(call.children[0])
                 if callee in active or callee not in self.calls:
                     best[name] = None  # recursion, or a procedure not followed here
+                    if callee in active:
+                        self.recurses.update(n for n, _ in stack)
                     continue
                 if callee in depth:
                     d = depth[callee]
+                    if callee in self.recurses:
+                        self.recurses.update(n for n, _ in stack)
                     b = best[name]
                     best[name] = None if d is None or b is None else max(b, d + 1)
                     continue
@@ -213,13 +223,21 @@ class CallChains:
                 stack.append((callee, iter(self.calls[callee])))
         return depth
 
-    def check(self, node: Tree, source: Source) -> None:
+    def check(self, node: Tree, source: Source) -> str | None:
+        """Refuse a call outside the procedures whose chain is too deep; a note (returned)
+        for one whose depth only a run can tell."""
         if id(node) in self.inside:
-            return
+            return None
         name = str(node.children[0])
         d = self.depth.get(name)
+        if d is None and name in self.recurses:
+            return (
+                f"note: {source.name}:{node_loc(node, source).line}: {name} calls itself "
+                "(directly or through other procedures): how deep it nests depends on values "
+                f"known when it runs; a run refuses the call nested {MAX_CALL_DEPTH + 1} deep"
+            )
         if d is None or d <= MAX_CALL_DEPTH:
-            return
+            return None
         call, level = node, 1  # follow the deepest chain to the call that passes the limit
         while level <= MAX_CALL_DEPTH:
             name = str(call.children[0])
