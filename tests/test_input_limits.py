@@ -6,11 +6,10 @@ exit codes); the time and memory budgets are asserted only in the slow test at t
 
 from __future__ import annotations
 
+import json
 import os
-import resource
 import subprocess
 import sys
-import time
 
 import pytest
 from conftest import froth_env, froth_exe
@@ -46,6 +45,31 @@ def froth(*args, cwd, timeout=120, input=None):
     )
 
 
+# one froth process measured by a parent of its own: RUSAGE_CHILDREN keeps the largest child
+# a process ever waited for, so pytest's own would carry earlier tests' peaks
+_WRAP = (
+    "import json, resource, subprocess, sys\n"
+    "r = subprocess.run(sys.argv[1:], capture_output=True, text=True)\n"
+    "u = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
+    "print(json.dumps([r.returncode, u.ru_utime + u.ru_stime, u.ru_maxrss * 1024, r.stderr]))\n"
+)
+
+
+def measured(*args, cwd, timeout=300) -> tuple[int, float, int, str]:
+    """(exit code, CPU seconds, peak resident bytes, stderr) of one `froth` run."""
+    out = subprocess.run(
+        [sys.executable, "-c", _WRAP, *froth_exe(), *args],
+        cwd=cwd,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=True,
+    ).stdout
+    code, cpu, peak, stderr = json.loads(out)
+    return code, cpu, peak, stderr
+
+
 # ------------------------------------------------------------------ long lines
 def test_a_comment_line_over_the_limit_is_refused_with_its_line(tmp_path):
     # a // comment and a /* */ comment count as any text: exactly one character over the
@@ -74,10 +98,9 @@ def test_a_huge_comment_line_is_refused_without_copies(tmp_path):
     # (a list of the line's characters, 8 bytes each: 400 MB for these 50 MB alone).
     with open(tmp_path / "big.froth", "w") as f:
         f.write("// " + "c" * 50_000_000 + "\nx = 1\n")
-    r = froth("run", "big.froth", cwd=tmp_path, timeout=120)
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-    assert r.returncode == 1, r.stderr
-    assert r.stderr.startswith("big.froth:1:1: line 1 is longer than 10000 characters")
+    code, _, peak, stderr = measured("run", "big.froth", cwd=tmp_path)
+    assert code == 1, stderr
+    assert stderr.startswith("big.froth:1:1: line 1 is longer than 10000 characters")
     assert peak < 400e6, peak
 
 
@@ -120,12 +143,11 @@ def test_count_tokens_counts_what_the_parser_steps_over():
 def test_a_script_just_under_the_token_limit_runs(tmp_path):
     # the largest accepted script runs to its end (the limit is not off by one; slow:
     # 100,000 statements parse and run in about 10 s)
-    n = (MAX_SCRIPT_TOKENS - 3) // 4
-    (tmp_path / "s.froth").write_text("x = 1\n" * n + "print 7\n")
+    n = MAX_SCRIPT_TOKENS // 4 - 1  # and `y = 7` with its end of line: the limit exactly
+    (tmp_path / "s.froth").write_text("x = 1\n" * n + "y = 7\n")
     s = Session()
-    s.out = open(os.devnull, "w")  # noqa: SIM115
     s.open(str(tmp_path / "s.froth"))
-    assert s.variables["x"] == 1.0
+    assert (s.variables["x"], s.variables["y"]) == (1.0, 7.0)  # ran to its last line
 
 
 # ------------------------------------------------------------------ procedure depth
@@ -233,15 +255,11 @@ def test_the_largest_script_and_the_million_line_one_within_budget(tmp_path):
     n = (MAX_SCRIPT_TOKENS - 3) // 4
     (tmp_path / "at.froth").write_text("".join(f"x = {i % 10}\n" for i in range(n)) + "print 7\n")
     (tmp_path / "million.froth").write_text("x = 1\n" * 1_000_000)
-    for name, code in (("at.froth", 0), ("million.froth", 1)):
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        started = time.monotonic()
-        r = froth("run", name, cwd=tmp_path, timeout=300)
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-        assert r.returncode == code, r.stderr
-        assert cpu < 10.0, (name, cpu, time.monotonic() - started)
-        assert after.ru_maxrss * 1024 < 500e6, (name, after.ru_maxrss)
+    for name, want in (("at.froth", 0), ("million.froth", 1)):
+        code, cpu, peak, stderr = measured("run", name, cwd=tmp_path)
+        assert code == want, stderr
+        assert cpu < 10.0, (name, cpu)
+        assert peak < 500e6, (name, peak)
 
 
 def test_an_expression_as_deep_as_a_line_allows_runs_and_checks_alike(tmp_path):
