@@ -5,7 +5,8 @@ completion from the grammar (what may follow the cursor, with the session's name
 paths), `...> ` continuation while a `{` block is open. An error prints and returns to the prompt with the foam intact; Ctrl-C while a command
 runs stops it at the next safe point (the foam as the last finished step left it); Ctrl-C at
 the prompt clears the line; Ctrl-D (or `quit`) leaves. Piped input is read line by line
-without prompts.
+without prompts. Messages number the lines of the whole session's input, typed or piped
+(`<stdin>:6:7` for line 6), not of each input alone.
 """
 
 from __future__ import annotations
