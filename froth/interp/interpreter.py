@@ -71,6 +71,7 @@ MAX_SCRIPT_TOKENS = 300_000  # a script's words, numbers, symbols: under 10 s of
 
 # ------------------------------------------------------------------ quantities and elements
 LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
+_HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure"}  # the statements with a `{ }`
 
 # bare names with a value of their own (besides every setting by name)
 BARE_QUANTITIES = ("energy", "time", "strain")
@@ -506,8 +507,8 @@ class Interpreter:
         while stack:
             node, depth = stack.pop()
             for k, child in enumerate(node.children):
-                if not isinstance(child, Tree):
-                    continue
+                if not isinstance(child, Tree) or child.data not in _HOLDS_BLOCKS:
+                    continue  # (an expression holds no block: not walked)
                 inner = 0 if child.data == "procedure" else depth  # a body starts afresh
                 if child.data == "block" or (node.data == "if" and k == 2 and child.data == "if"):
                     inner += 1
