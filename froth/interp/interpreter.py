@@ -8,11 +8,15 @@ runs here; errors carry file:line:col and a caret.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import math
 import os
 import re
+import sys
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -40,19 +44,35 @@ from froth.interp.elements import (
     scalar,
 )
 from froth.lang import expr as exprmod
+from froth.lang import lines
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
 from froth.lang.expr import grammar_path
 from froth.mesh import geometry
 from froth.settings import REGISTRY
 
-MAX_CALL_DEPTH = 100
+MAX_CALL_DEPTH = 100  # procedure calls nested at once, wherever the call sits
+MAX_BLOCK_DEPTH = 50  # blocks `{ }` (and `else if`s) nested in one file, checked before it runs
+# Python frames the interpreter takes for one procedure call and for one block around it
+# (measured: a call 6, an `if` block 6, a loop's 8), so that the recursion limit needed for
+# the deepest nesting the limits allow is known: a froth call never meets Python's limit
+# before MAX_CALL_DEPTH. (Python >= 3.11 keeps these frames off the C stack.)
+_FRAMES_CALL, _FRAMES_BLOCK = 12, 10
+_FRAMES_EXPR = 20_000  # an expression of one 10,000-character line, at the innermost call
+PYTHON_DEPTH = (MAX_CALL_DEPTH + 20 + 2) * (
+    _FRAMES_CALL + MAX_BLOCK_DEPTH * _FRAMES_BLOCK
+) + _FRAMES_EXPR
+if sys.version_info < (3, 11):  # pragma: no cover - frames on the C stack: stay well inside it
+    PYTHON_DEPTH = 10_000  # (100 calls in 5 blocks each; deeper gets "nested too deeply")
 MAX_INCLUDE_DEPTH = 20
 MAX_INCLUDE_CHARS = 10_000_000  # an included script (10 MB of text); docs/limits.md
 MAX_LINE_CHARS = 10_000  # one line of a script with its continuations: expression size
+MAX_SCRIPT_CHARS = MAX_INCLUDE_CHARS  # a script's text (a datafile may be larger)
+MAX_SCRIPT_TOKENS = 300_000  # a script's words, numbers, symbols: under 10 s of CPU to run
 
 
 # ------------------------------------------------------------------ quantities and elements
 LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
+_HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure"}  # the statements with a `{ }`
 
 # bare names with a value of their own (besides every setting by name)
 BARE_QUANTITIES = ("energy", "time", "strain")
@@ -101,11 +121,17 @@ class Source:
 
     name: str
     text: str
-    lines: list[str] = field(default_factory=list)
     directory: str | None = None
+    first_line: int = 1  # the line of its input ``text`` starts on (the REPL's later inputs)
+    _lines: list[str] | None = field(default=None, repr=False, compare=False)
 
-    def __post_init__(self) -> None:
-        self.lines = self.text.splitlines()
+    @property
+    def lines(self) -> list[str]:
+        """The text's lines, split when a message first needs one (a million-line script
+        that runs without an error never splits them)."""
+        if self._lines is None:
+            self._lines = self.text.splitlines()
+        return self._lines
 
     @classmethod
     def of_file(cls, path: str, text: str) -> Source:
@@ -115,8 +141,12 @@ class Source:
     def loc(self, line: int | None, column: int | None) -> SourceLoc:
         if line is None:
             return SourceLoc(self.name)
-        text = self.lines[line - 1] if 0 < line <= len(self.lines) else None
-        return SourceLoc(self.name, line, column or 0, text)
+        return SourceLoc(self.name, line, column or 0, self.line_text(line))
+
+    def line_text(self, line: int) -> str | None:
+        """The text of line ``line`` (counted as in its input), or None."""
+        k = line - self.first_line
+        return self.lines[k] if 0 <= k < len(self.lines) else None
 
 
 def node_loc(node: Tree | Token | Meta | Expr | Block | Element, source: Source) -> SourceLoc:
@@ -160,6 +190,19 @@ def _statement_prefix(line: str, column: int) -> str:
     return before.strip()
 
 
+def _parse(text: str) -> Tree:
+    """``parser().parse(text)`` with the cyclic garbage collector paused: lark allocates
+    several objects a token, none of them cyclic garbage, and the collector's passes over
+    them took 15% of the parse of a 50,000-line script."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        return parser().parse(text)
+    finally:
+        if was:
+            gc.enable()
+
+
 def is_incomplete(text: str) -> bool:
     """True if ``text`` ends inside an open ``{`` block (the REPL then asks for more)."""
     try:
@@ -178,9 +221,10 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     line = getattr(err, "line", None)
     column = getattr(err, "column", None)
     if line is None or line < 1:
-        line, column = max(len(source.lines), 1), len(source.lines[-1]) + 1 if source.lines else 1
+        line = source.first_line + max(len(source.lines), 1) - 1
+        column = len(source.lines[-1]) + 1 if source.lines else 1
     loc = source.loc(line, column)
-    line_text = source.lines[line - 1] if 0 < line <= len(source.lines) else ""
+    line_text = source.line_text(line) or ""
 
     if isinstance(err, UnexpectedCharacters):
         ch = line_text[column - 1] if 0 < column <= len(line_text) else "?"
@@ -255,13 +299,19 @@ def _find_word(line: str, word: str, before_col: int) -> int | None:
     return best
 
 
-def parse(text: str, source: Source | None = None) -> Tree:
+def parse(text: str, source: Source | None = None, first_line: int = 1) -> Tree:
     """Parse command text into a tree, or raise FrothError with a caret. An `else` on the
-    line after an `if`'s `}` is joined to that `if` (``attach_else``)."""
+    line after an `if`'s `}` is joined to that `if` (``attach_else``). ``first_line``: the
+    line of ``source`` the text starts on (the commands after a datafile's `read`), so that
+    positions are the file's."""
     source = source or Source("<script>", text)
-    check_line_lengths(text, source)
+    check_line_lengths(text, source, first_line)
+    check_script_size(text, source, first_line)
+    if first_line > 1:  # one comment over the lines before: the parser takes one step
+        pad = "\n" if first_line == 2 else "/*" + "\n" * (first_line - 2) + "*/\n"
+        text = pad + text
     try:
-        tree = parser().parse(text)
+        tree = _parse(text)
     except UnexpectedInput as err:
         raise translate_parse_error(err, source) from None
     attach_else(tree, source)
@@ -332,10 +382,14 @@ class Interpreter:
     def source(self) -> Source:
         return self.sources[-1] if self.sources else Source("<script>", "")
 
-    def run_text(self, text: str, name: str = "<script>", directory: str | None = None) -> None:
-        source = Source(name, text, directory=directory)
+    def run_text(
+        self, text: str, name: str = "<script>", directory: str | None = None, first_line: int = 1
+    ) -> None:
+        """Parse, check and run ``text``; ``first_line``: the line of the input it starts on
+        (the REPL numbers the lines of a session, piped or typed, from 1 on)."""
+        source = Source(name, text, directory=directory, first_line=first_line)
         with self.session.at_once():  # parsing a huge script: one Ctrl-C stops it
-            tree = parse(text, source)
+            tree = parse(text, source, first_line)
             self.check_tree(tree, source)
         self.run_tree(tree, source)
 
@@ -348,12 +402,13 @@ class Interpreter:
     def run_tree(self, tree: Tree, source: Source) -> None:
         self.sources.append(source)
         try:
-            self.visit(tree)
+            with python_depth():
+                self.visit(tree)
         except QuitScript:
             if len(self.sources) > 1:
                 raise
             self.session.quit_requested = True
-        except RecursionError:
+        except RecursionError:  # pragma: no cover - the limits above keep below it
             raise FrothError("the script is nested too deeply", node_loc(tree, source)) from None
         finally:
             self.sources.pop()
@@ -373,9 +428,8 @@ class Interpreter:
         if not commands:
             return None  # (a Surface Evolver file's other commands are listed by the loader)
         first = int(getattr(loaded, "commands_line", 1) or 1)
-        padded = "\n" * (first - 1) + loaded.commands
         source = Source.of_file(path, text)
-        tree = parse(padded, source)
+        tree = parse(loaded.commands, source, first_line=first)
         self.check_tree(tree, source)
         if not run:
             return tree
@@ -421,7 +475,10 @@ class Interpreter:
                     text = read_text(path, limit=MAX_INCLUDE_CHARS, regular=True)
                     sub = Source.of_file(path, text)
                     check_line_lengths(text, sub)
-                    subtree = parser().parse(text)
+                    check_script_size(text, sub)
+                    subtree = _parse(text)
+                except FrothInterrupted:
+                    raise  # (a FrothError too: one Ctrl-C stops the check at once)
                 except (FrothError, UnexpectedInput):
                     continue  # reported when it runs
                 self._collect_procedures(subtree, sub, out, depth + 1)
@@ -448,8 +505,32 @@ class Interpreter:
                 elif child.data in ("block", "if"):
                     stack.append((child, in_loop))
 
+    def _check_nesting(self, tree: Tree, source: Source) -> None:
+        """Blocks nested at most MAX_BLOCK_DEPTH deep (an `else if` is a block in the
+        `else`; a procedure's body counts from its own braces): the interpreter recurses
+        through them, and this bounds the Python frames of one procedure call."""
+        stack = [(tree, 0)]
+        while stack:
+            node, depth = stack.pop()
+            for k, child in enumerate(node.children):
+                if not isinstance(child, Tree) or child.data not in _HOLDS_BLOCKS:
+                    continue  # (an expression holds no block: not walked)
+                inner = 0 if child.data == "procedure" else depth  # a body starts afresh
+                if child.data == "block" or (node.data == "if" and k == 2 and child.data == "if"):
+                    inner += 1
+                    if inner > MAX_BLOCK_DEPTH:
+                        raise FrothError(
+                            f"blocks nested more than {MAX_BLOCK_DEPTH} deep (an `else if` "
+                            "counts as a block inside the `else`)",
+                            node_loc(child, source),
+                            hint="a procedure can hold the inner blocks: its body starts "
+                            "at depth 1 again",
+                        )
+                stack.append((child, inner))
+
     def _check(self, tree: Tree, source: Source, defined: set[str]) -> None:
         self._check_loops(tree, source)
+        self._check_nesting(tree, source)
         for node in tree.iter_subtrees():
             if node.data == "set" and (name_tok := arguments(node).name) is not None:
                 if str(name_tok).lower() not in REGISTRY:
@@ -663,9 +744,15 @@ class Interpreter:
                     ">=": x >= y,
                 }[str(op)]
         src = self.source
+        shifted = src.first_line != 1  # (expr finds a line's text by its number in src.text)
         try:
-            return exprmod.evaluate(node, self.env(), src.name, source=src.text, resolver=self)
-        except FrothError:
+            return exprmod.evaluate(
+                node, self.env(), src.name, source=None if shifted else src.text, resolver=self
+            )
+        except FrothError as err:
+            loc = err.loc
+            if shifted and loc is not None and loc.text is None and loc.file == src.name:
+                err.loc = src.loc(loc.line or None, loc.column)
             raise
         except (ArithmeticError, ValueError) as err:
             raise FrothError(str(err), node_loc(node, src)) from None
@@ -1093,22 +1180,82 @@ def variable_value(name: str, text: str, what: str = "--var") -> float:
 
 
 # ------------------------------------------------------------------ input limits
-def check_line_lengths(text: str, source: Source) -> None:
+@contextmanager
+def python_depth() -> Iterator[None]:
+    """Python's recursion limit raised, while inside, to PYTHON_DEPTH: room for the deepest
+    nesting of calls, includes, blocks and an expression that the limits allow (a run, and
+    `froth check`, which evaluates the same expressions)."""
+    limit = sys.getrecursionlimit()
+    if limit >= PYTHON_DEPTH:
+        yield
+        return
+    sys.setrecursionlimit(PYTHON_DEPTH)
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(limit)
+
+
+def check_line_lengths(text: str, source: Source, first_line: int = 1) -> None:
     """Refuse, before parsing, a line (joined with its backslash continuations) longer than
-    MAX_LINE_CHARS: it bounds the size of one expression and the time and memory to parse it."""
+    MAX_LINE_CHARS: it bounds the size of one expression and the time and memory to parse it.
+    A comment counts as any text. Without continuations the text is not split (one regular
+    expression over it: a 150 MB comment line is found at once, without a copy)."""
     if len(text) <= MAX_LINE_CHARS:
+        return
+    if _CONTINUED.search(text) is None:
+        number = lines.long_line(text, MAX_LINE_CHARS)
+        if number is not None:
+            raise _long_line_error(number, text, source, first_line)
         return
     first, run = None, 0
     for number, line in enumerate(text.split("\n"), 1):
         if first is None:
-            first, run = number, 0
-        run += len(line) + 1
+            first, run = number, -1
+        run += len(line) + 1  # the joined line: its pieces and the ends of line between
         if run > MAX_LINE_CHARS:
-            raise FrothError(
-                f"line {first} is longer than {MAX_LINE_CHARS} characters (the limit on one "
-                "line of a script, with its continuations)",
-                SourceLoc(source.name, first, 1, None),
-                hint="split the expression or the list over several statements",
-            )
+            raise _long_line_error(first, text, source, first_line)
         if not line.rstrip(" \t\r").endswith("\\"):
             first = None
+
+
+_CONTINUED = re.compile(r"\\[ \t\r\f]*\n")
+
+
+def _long_line_error(number: int, text: str, source: Source, first_line: int) -> FrothError:
+    shown = number + first_line - 1
+    return FrothError(
+        f"line {shown} is longer than {MAX_LINE_CHARS} characters (the limit on one "
+        "line of a script, with its continuations; comments count)",
+        SourceLoc(source.name, shown, 1, lines.line_text(text, number)),
+        hint="split the expression or the list over several statements",
+    )
+
+
+def check_script_size(text: str, source: Source, first_line: int = 1) -> None:
+    """Refuse, before parsing, a script longer than MAX_SCRIPT_CHARS characters or with more
+    than MAX_SCRIPT_TOKENS words, numbers, strings and symbols (the parser's steps: about
+    10 s and 500 MB at the limit; docs/limits.md)."""
+    if len(text) > MAX_SCRIPT_CHARS:
+        raise FrothError(
+            f"{source.name} is larger than {MAX_SCRIPT_CHARS} characters, the limit for a script",
+            SourceLoc(source.name, first_line, 1, lines.line_text(text, 1)),
+            hint=_SHORTER,
+        )
+    if len(text) <= MAX_SCRIPT_TOKENS:
+        return  # every token has a character at least
+    count, number = lines.count_tokens(text, MAX_SCRIPT_TOKENS)
+    if number is not None:
+        raise FrothError(
+            f"the script is too long: it passes {MAX_SCRIPT_TOKENS} words, numbers and "
+            f"symbols (the limit for one script or included file) on line "
+            f"{number + first_line - 1}",
+            SourceLoc(source.name, number + first_line - 1, 1, lines.line_text(text, number)),
+            hint=_SHORTER,
+        )
+
+
+_SHORTER = (
+    "write repeated statements as a loop (`for i = 1 to N { ... }`, `repeat N { ... }`) or "
+    "a procedure, or split the work over several scripts (a checkpoint carries the state)"
+)

@@ -224,13 +224,18 @@ class Session:
 
     # ---------------------------------------------------------------- scripts
     def run(
-        self, text: str, filename: str = "<script>", directory: str | None = None
+        self,
+        text: str,
+        filename: str = "<script>",
+        directory: str | None = None,
+        first_line: int = 1,
     ) -> list[dict]:
         """Run command text; return the results it produced. Raises FrothError.
-        ``directory``: where relative input names are looked for after the current one."""
+        ``directory``: where relative input names are looked for after the current one;
+        ``first_line``: the line of ``filename`` the text starts on (for messages)."""
         self.interrupt.clear()
         start = len(self.results)
-        self.interpreter.run_text(text, filename, directory=directory)
+        self.interpreter.run_text(text, filename, directory=directory, first_line=first_line)
         return self.results[start:]
 
     def open(self, path: str | os.PathLike, commands: str = "run") -> Opened:
@@ -293,7 +298,8 @@ class Session:
             else:
                 tree = self.interpreter.datafile_commands(path, text, loaded, run=run, note=note)
                 if commands == "check" and tree is not None:  # their literal values too
-                    static.check_values(self, tree, Source.of_file(path, text))
+                    for n in static.check_values(self, tree, Source.of_file(path, text)):
+                        note(n)
         else:
             opened = Opened(path, "script", "script", commands=text, notes=notes)
             directory = _folder(path)
@@ -301,7 +307,8 @@ class Session:
                 self.interpreter.run_text(text, path, directory=directory)
             elif commands == "check":
                 tree = self.interpreter.check_text(text, path, directory=directory)
-                static.check_values(self, tree, Source(path, text, directory=directory))
+                for n in static.check_values(self, tree, Source(path, text, directory=directory)):
+                    note(n)
         opened.results = self.results[start:]
         opened.foam = self.foam
         return opened

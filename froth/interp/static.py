@@ -25,6 +25,7 @@ from lark import Token, Tree
 from froth import fileio
 from froth.errors import FrothError
 from froth.interp import limits, outputs
+from froth.interp.calls import CallChains
 from froth.interp.commands import COMMANDS
 from froth.interp.context import read_text
 from froth.interp.interpreter import (
@@ -34,6 +35,7 @@ from froth.interp.interpreter import (
     Source,
     node_loc,
     parse,
+    python_depth,
 )
 from froth.lang import datafile
 from froth.lang import expr as exprmod
@@ -108,6 +110,7 @@ class Checker(Interpreter):
         self.defined: set[str] = set()  # the procedures of the script and what it includes
         # the files the script's outputs name: resolved path -> (outputs.owner, branches)
         self.outputs: dict[str, tuple[dict, tuple]] = {}
+        self.notes: list[str] = []  # what only a run can tell
 
     def env(self) -> dict[str, float]:
         return {}
@@ -128,17 +131,21 @@ class Checker(Interpreter):
         pass  # checked by run time, with the script's variables
 
 
-def check_values(session, tree: Tree, source: Source) -> None:
+def check_values(session, tree: Tree, source: Source) -> list[str]:
     """Check the literal values of ``tree`` (from ``source``) and of the files it includes
-    or loads, against a copy of ``session``'s settings; raise the first FrothError."""
+    or loads, against a copy of ``session``'s settings; raise the first FrothError. Returns
+    the notes on what only a run can tell (a recursive procedure's depth)."""
     checker = Checker(session.settings.copy())
     checker._collect_procedures(tree, source, checker.defined, depth=0)
-    _walk(checker, tree, source, depth=0)
+    with python_depth():  # the expressions are evaluated as deep as a run evaluates them
+        _walk(checker, tree, source, depth=0)
+    return checker.notes
 
 
 def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
     checker.sources.append(source)
     branches = _branches(tree)
+    calls = CallChains(tree)
     try:
         for node in tree.iter_subtrees_topdown():
             name = str(node.data)
@@ -146,6 +153,10 @@ def _walk(checker: Checker, tree: Tree, source: Source, depth: int) -> None:
                 _follow(checker, node, source, depth)
             elif name in CHECKED:
                 _command(checker, node, source)
+            elif name == "call":
+                note = calls.check(node, source)
+                if note is not None and note not in checker.notes:
+                    checker.notes.append(note)
             if name in OUTPUT_COMMANDS:
                 _output(checker, node, source, branches.get(id(node), ()))
     finally:
@@ -264,5 +275,5 @@ def _datafile(checker: Checker, path: str, text: str, loc, depth: int) -> None:
     if commands and getattr(loaded, "format", "froth") != "fe":
         first = int(getattr(loaded, "commands_line", 1) or 1)
         sub = Source.of_file(path, text)
-        subtree = parse("\n" * (first - 1) + loaded.commands, sub)
+        subtree = parse(loaded.commands, sub, first_line=first)
         _walk(checker, subtree, sub, depth + 1)
