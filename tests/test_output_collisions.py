@@ -285,9 +285,10 @@ def test_the_piped_repl_refuses_and_goes_on(tmp_path):
         timeout=300,
     )
     assert r.returncode == 1, r.stderr
+    # piped lines keep their numbers (FOAM is line 1): the record is line 2, the dump line 4
     assert r.stderr == (
-        "<stdin>:1:1: refusing to write a dump to r.froth: this run already writes the record "
-        "CSV there, by `record` at <stdin>:1:1; two outputs cannot share one file\n"
+        "<stdin>:4:1: refusing to write a dump to r.froth: this run already writes the record "
+        "CSV there, by `record` at <stdin>:2:1; two outputs cannot share one file\n"
         '    dump "r.froth"\n'
         "    ^\n"
         "hint: give each output its own file name\n"
