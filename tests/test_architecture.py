@@ -111,3 +111,24 @@ def test_the_numba_cache_is_keyed_by_every_kernel_source(tmp_path):
     path = tmp_path / "mesh/primitives.py"
     path.write_bytes(path.read_bytes() + b"\n")
     assert nc.source_key(tmp_path) != key
+
+
+def test_every_package_is_listed_for_the_wheel():
+    """pyproject.toml lists the packages (froth.grammar is mapped from the top-level grammar/
+    folder, which `packages.find` cannot see): a new subpackage missing from the list would be
+    left out of the wheel and an installed froth would fail to import it."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+
+    listed = set(
+        tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {
+        ".".join(p.parent.relative_to(REPO).parts) for p in (REPO / "froth").rglob("__init__.py")
+    }
+    assert found | {"froth.grammar"} == listed
+    assert sorted(p.name for p in (REPO / "grammar").glob("*.lark")) == [
+        "commands.lark",
+        "datafile.lark",
+        "expr.lark",
+    ]
+    assert not list((REPO / "froth").rglob("*.lark"))  # one definition: grammar/ only
