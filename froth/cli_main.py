@@ -1,16 +1,17 @@
 """The ``froth`` console command: froth.interp.cli with the subcommands of the layers above it.
 
-``froth sweep`` lives in froth.sweep, which drives Sessions and so sits above froth.interp;
+``froth sweep`` lives in froth.sweep (and ``froth golden`` in froth.golden), which drives Sessions and so sits above froth.interp;
 froth.interp.cli cannot import it without an import cycle. This module, above both, hands
 the CLI its subcommands: ``froth = "froth.cli_main:main"`` in pyproject.toml.
 """
 
 from __future__ import annotations
 
+from froth.golden import cli as golden_cli
 from froth.interp import cli
 from froth.sweep import cli as sweep_cli
 
-SUBCOMMANDS = {"sweep": sweep_cli.main}  # each parses its own options
+SUBCOMMANDS = {"sweep": sweep_cli.main, "golden": golden_cli.main}  # each parses its own options
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,5 +1,6 @@
-"""Shared test helpers: a quiet Session, the froth executable and its environment, and the
---regen-golden flag (rewrites tests/golden/*.json from the current code; review the diff)."""
+"""Shared test helpers: a quiet Session, the froth executable and its environment; and the
+golden-output plugin (froth.golden.plugin: tests/golden/NAME.froth with NAME.golden.json are
+its test items; `pytest --froth-golden-record` re-records them, review the diff)."""
 
 from __future__ import annotations
 
@@ -15,18 +16,9 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 
 
-def pytest_addoption(parser):
-    parser.addoption(
-        "--regen-golden",
-        action="store_true",
-        default=False,
-        help="rewrite tests/golden/NAME.json from the current results (keeps each tolerance)",
-    )
-
-
-@pytest.fixture
-def regen_golden(request) -> bool:
-    return bool(request.config.getoption("--regen-golden"))
+# By its module name, which is also its entry point's name: an install of froth that has the
+# entry point registered it already (then this is a no-op), an older install has not.
+pytest_plugins = ["froth.golden.plugin"]
 
 
 class Quiet:

@@ -1,143 +1,56 @@
-"""Golden scenarios: tests/golden/NAME.froth and NAME.json. They compare physical outputs
-only, so that they fail for physics, not for a compiler, a step-size heuristic or a remeshing
-change: stress, energy, areas, surfactant mass, strain, the topology of the foam (vertices,
-films, bubbles, Euler number) and the T1 count. Step, split and merge counts, time steps,
-mesh points and segments, wall and simulated times and the T1 event list are never compared
-(``NUMERICS``).
+"""Golden scenarios: tests/golden/NAME.froth and NAME.golden.json, run as test items by the
+golden-output plugin (froth.golden.plugin, loaded by tests/conftest.py: the node ids are
+``tests/golden/NAME.froth::golden``) with the checker users have (`froth golden check`,
+docs/golden.md). They compare physical outputs only, so that they fail for physics, not for a
+compiler, a step-size heuristic or a remeshing change: stress, energy, areas, surfactant mass,
+strain, the topology of the foam (vertices, films, bubbles, Euler number) and the T1 count.
+Step, split and merge counts, time steps, mesh points and segments, wall and simulated times
+and the T1 event list are never compared (``froth.golden.EXCLUDED``).
 
-NAME.json: ``{"about": why the tolerance is what it is, "tolerance": {"rtol": R, "atol": A}``
-(for every compared number), ``"counts": {KEY: N}`` (integer counts, such as the T1 count,
-that may differ by N), ``"results": [one dict per result, as `froth run --json` prints them,
-physical keys only]}``. ``pytest --regen-golden`` rewrites the results from the current code
-(keeping "about", the tolerance and the counts); review the diff before committing.
+Each file's ``given`` holds the tolerances measured for the scenario (its ``about`` says how),
+which win over the derived ones; ``"strict": true`` makes a key the file lacks fail.
+``pytest --froth-golden-record tests/golden`` re-records them (keeping about, given, strict);
+review the diff before committing. This module checks the files themselves and the
+comparison the plugin makes.
 """
 
 from __future__ import annotations
 
-import io
-import json
-import math
 from pathlib import Path
 
 import pytest
 
-from froth.interp.session import Session
-from froth.jsonio import plain
+from froth import golden
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 SCENARIOS = sorted(GOLDEN.glob("*.froth"))
-DEFAULT = {
-    "about": "no dynamics: round-off only",
-    "tolerance": {"rtol": 1e-9, "atol": 1e-12},
-    "counts": {},
+
+# The tolerances the scenarios were measured for (their `about`), as before the migration to
+# froth.golden: a golden file may tighten them, never loosen them.
+MEASURED = {
+    "honeycomb": ({"rtol": 1e-9, "atol": 1e-12}, {}),
+    "language": ({"rtol": 1e-9, "atol": 1e-12}, {}),
+    "voronoi": ({"rtol": 1e-9, "atol": 1e-12}, {}),
+    "relax_shear": ({"rtol": 1e-5, "atol": 1e-9}, {"t1": 1, "t1_total": 1, "count": 1}),
+    "trajectory": ({"rtol": 1e-5, "atol": 1e-9}, {}),
 }
 
-# Numerics, not physics: never compared, not written into the golden files.
-NUMERICS = frozenset(
-    {
-        "steps",
-        "splits",
-        "merges",
-        "dt",
-        "dt_min",
-        "dt_reason",
-        "points",
-        "segments",
-        "time",
-        "wall_time",
-        "events",
-        "worst_area_error",
-        "evaluations",
-        "stages_max",
-        "step_set_by",
-        "error_estimate",
-        "residual",
-        "newton_iterations",
-        "rounds",
-        "dynamics_bursts",
-    }
-)
 
-
-def run_scenario(path: Path) -> list[dict]:
-    s = Session(out=io.StringIO(), err=io.StringIO())
-    try:
-        s.run(path.read_text(), filename=path.name)
-        return [physical(plain(r)) for r in s.results]
-    finally:
-        s.close()
-
-
-def physical(result: dict) -> dict:
-    return {k: v for k, v in result.items() if k not in NUMERICS}
-
-
-def compare(got, want, rtol: float, atol: float, counts: dict, where: str, key=None) -> list[str]:
-    """Differences between a result and its expectation, as readable lines."""
-    if isinstance(want, dict):
-        if not isinstance(got, dict):
-            return [f"{where}: expected a dict, got {got!r}"]
-        out = []
-        for k in sorted((set(want) | set(got)) - NUMERICS):
-            if k not in got:
-                out.append(f"{where}.{k}: missing")
-            elif k not in want:
-                out.append(f"{where}.{k}: unexpected (regenerate if it is new)")
-            else:
-                out += compare(got[k], want[k], rtol, atol, counts, f"{where}.{k}", k)
-        return out
-    if isinstance(want, list):
-        if not isinstance(got, list) or len(got) != len(want):
-            return [f"{where}: expected {len(want)} items, got {got!r:.80}"]
-        out = []
-        for i, (g, w) in enumerate(zip(got, want, strict=True)):
-            out += compare(g, w, rtol, atol, counts, f"{where}[{i}]", key)
-        return out
-    if isinstance(want, bool) or isinstance(got, bool) or want is None or isinstance(want, str):
-        return [] if got == want else [f"{where}: expected {want!r}, got {got!r}"]
-    if isinstance(want, int) and isinstance(got, int) and key in counts:
-        if abs(got - want) <= counts[key]:
-            return []
-        return [f"{where}: expected {want} ± {counts[key]}, got {got}"]
-    if isinstance(want, (int, float)) and isinstance(got, (int, float)):
-        if math.isclose(got, want, rel_tol=rtol, abs_tol=atol):
-            return []
-        return [f"{where}: expected {want!r}, got {got!r} (rtol {rtol:g}, atol {atol:g})"]
-    return [f"{where}: expected {want!r}, got {got!r}"]
+def test_every_scenario_has_a_golden_file():
+    assert [p.stem for p in SCENARIOS] == sorted(MEASURED)
+    for p in SCENARIOS:
+        assert golden.golden_path(p).exists(), f"record it: froth golden record {p}"
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
-def test_golden(path: Path, regen_golden: bool, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # a scenario's outputs (trajectories, movies) land here
-    expected_path = path.with_suffix(".json")
-    meta = json.loads(expected_path.read_text()) if expected_path.exists() else dict(DEFAULT)
-    results = run_scenario(path)
-    if regen_golden:
-        meta = {
-            "about": meta.get("about", DEFAULT["about"]),
-            "tolerance": meta.get("tolerance", DEFAULT["tolerance"]),
-            "counts": meta.get("counts", {}),
-            "results": results,
-        }
-        expected_path.write_text(json.dumps(meta, indent=1) + "\n")
-        return
-    assert expected_path.exists(), f"no {expected_path.name}: run pytest --regen-golden"
-    tol = meta["tolerance"]
-    problems = compare(
-        results,
-        meta["results"],
-        float(tol.get("rtol", 0.0)),
-        float(tol.get("atol", 0.0)),
-        {k: int(n) for k, n in meta.get("counts", {}).items()},
-        path.stem,
-    )
-    assert not problems, "\n".join(problems[:20])
-
-
-@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
-def test_golden_files_hold_physics_only(path: Path):
-    meta = json.loads(path.with_suffix(".json").read_text())
-    assert meta.get("about"), f"{path.stem}.json: say why the tolerance is what it is"
+def test_golden_files_hold_physics_only_at_the_measured_tolerances(path: Path):
+    meta = golden.read_golden(golden.golden_path(path))
+    assert meta.get("about"), f"{path.stem}: say why the tolerance is what it is"
+    assert meta["strict"] is True  # a new key fails, as it always did here
+    star, counts = MEASURED[path.stem]
+    given = dict(meta["given"])
+    assert given.pop("*") == star  # every number: the measured tolerance
+    assert given == {k: {"abs": n} for k, n in counts.items()}  # and the count allowances
 
     def keys(v):
         if isinstance(v, dict):
@@ -148,19 +61,46 @@ def test_golden_files_hold_physics_only(path: Path):
             for x in v:
                 yield from keys(x)
 
-    assert not set(keys(meta["results"])) & NUMERICS
+    assert not set(keys([r["expected"] for r in meta["results"]])) & golden.EXCLUDED
+
+
+def _run(results: list[dict]) -> golden.Run:
+    meta = [{"line": i + 1, "column": 1, "text": None} for i in range(len(results))]
+    return golden.Run("w.froth", results, meta)
+
+
+def _file(results: list[dict], tol: dict, counts: dict, strict=True) -> dict:
+    given = {"*": tol, **{k: {"abs": n} for k, n in counts.items()}}
+    return {
+        "format": golden.FORMAT,
+        "given": given,
+        "strict": strict,
+        "results": [{"index": i, "expected": r, "tolerance": {}} for i, r in enumerate(results)],
+    }
+
+
+def moved(got: dict, want: dict, rtol: float, atol: float, counts: dict) -> bool:
+    """Whether the plugin's comparison fails ``got`` against ``want`` (as the old compare)."""
+    return not golden.compare(
+        _run([got]), _file([want], {"rtol": rtol, "atol": atol}, counts), "w"
+    ).ok
 
 
 def test_compare_catches_differences():
     want = {"command": "x", "a": 1.0, "b": [1, 2], "s": "q", "t1": 3}
-    assert compare(dict(want), want, 1e-9, 0, {}, "w") == []
-    assert compare({**want, "a": 1.1}, want, 1e-9, 0, {}, "w")
-    assert compare({**want, "a": 1.0 + 1e-12}, want, 1e-9, 0, {}, "w") == []
-    assert compare({**want, "b": [1]}, want, 1e-9, 0, {}, "w")
-    assert compare({**want, "s": "r"}, want, 1e-9, 0, {}, "w")
-    assert compare({k: v for k, v in want.items() if k != "a"}, want, 1e-9, 0, {}, "w")
-    assert compare({**want, "new": 1}, want, 1e-9, 0, {}, "w")
-    assert compare({**want, "steps": 5}, want, 1e-9, 0, {}, "w") == []  # numerics: ignored
-    assert compare({**want, "t1": 4}, want, 1e-9, 0, {}, "w")
-    assert compare({**want, "t1": 4}, want, 1e-9, 0, {"t1": 1}, "w") == []
-    assert compare({**want, "t1": 5}, want, 1e-9, 0, {"t1": 1}, "w")
+    assert not moved(dict(want), want, 1e-9, 0, {})
+    assert moved({**want, "a": 1.1}, want, 1e-9, 0, {})
+    assert not moved({**want, "a": 1.0 + 1e-12}, want, 1e-9, 0, {})
+    assert moved({**want, "b": [1]}, want, 1e-9, 0, {})
+    assert moved({**want, "s": "r"}, want, 1e-9, 0, {})
+    assert moved({k: v for k, v in want.items() if k != "a"}, want, 1e-9, 0, {})
+    assert moved({**want, "new": 1}, want, 1e-9, 0, {})  # strict: a new key fails
+    assert not moved({**want, "steps": 5}, want, 1e-9, 0, {})  # numerics: ignored
+    assert moved({**want, "t1": 4}, want, 1e-9, 0, {})
+    assert not moved({**want, "t1": 4}, want, 1e-9, 0, {"t1": 1})
+    assert moved({**want, "t1": 5}, want, 1e-9, 0, {"t1": 1})
+    assert moved({**want, "command": "y"}, want, 1e-9, 0, {})  # another command
+    # and the result count: one fewer, one more
+    two = _file([want, want], {"rtol": 1e-9, "atol": 0}, {})
+    assert not golden.compare(_run([want]), two, "w").ok
+    assert not golden.compare(_run([want, want, want]), two, "w").ok

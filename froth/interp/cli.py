@@ -6,6 +6,7 @@
     froth check FILE           load/parse FILE and report, without running dynamics
     froth help [CMD]           the command list or one command's page
     froth sweep TEMPLATE ...   a parameter sweep (froth.sweep, docs/sweep.md)
+    froth golden record|check S.froth   golden outputs of a scenario (froth.golden, docs/golden.md)
 
 Exit status: 0 success; 1 a user error (message `file:line:col: ...` with a caret on
 stderr; also a bad command line, and an output that cannot be written: a full disk, a closed
@@ -52,7 +53,9 @@ def _parser() -> argparse.ArgumentParser:
         description="froth: a scripted geometry kernel for 2D dry foams.",
         epilog="`froth help` lists the commands of the language; "
         "`froth sweep TEMPLATE --grid NAME=v1,v2 --seeds 1-3 --out r.csv` runs a parameter "
-        "sweep (docs/sweep.md). " + EXIT_CODES,
+        "sweep (docs/sweep.md); `froth golden record S.froth` writes S.golden.json (the script's "
+        "results with tolerances) and `froth golden check S.froth` reports what moved "
+        "(docs/golden.md). " + EXIT_CODES,
     )
     p.add_argument("--debug", action="store_true", help="show Python tracebacks of internal errors")
     p.add_argument("--version", action="store_true", help="print the version and exit")
