@@ -276,24 +276,23 @@ def test_compare_value_kinds():
 
 # ---------------------------------------------------------------- the pytest plugin
 def test_plugin_collects_a_scenario_and_reports(pytester):
-    # pytester runs pytest in-process in its own folder (its cwd for this test)
-    script = write(pytester.path, "scen.froth", SHEAR)
+    # pytester runs pytest in-process in its own folder (its cwd for this test); the
+    # scenario has no dynamics (the plugin is under test here, not the rule): fast
+    script = write(pytester.path, "scen.froth", "honeycomb 2 2 area 0.09\nstress\ninfo\n")
     write(pytester.path, "other.froth", "honeycomb 2 2 area 0.09\n")  # no golden: not a test
     golden.record(script)
-    res = pytester.runpytest("-p", "froth.golden.plugin", "-q", "--collect-only")
-    assert "scen.froth::golden" in res.stdout.str() and "other.froth" not in res.stdout.str()
-    res = pytester.runpytest("-p", "froth.golden.plugin", "-q")
-    res.assert_outcomes(passed=1)
+    res = pytester.runpytest("-p", "froth.golden.plugin", "-v")
+    res.assert_outcomes(passed=1)  # scen.froth only: other.froth has no golden file
+    res.stdout.fnmatch_lines(["*scen.froth::golden PASSED*"])
     data = load(script)
     result(data, "stress")["expected"]["syy"] += 0.5  # far outside any tolerance
     golden.golden_path(script).write_text(json.dumps(data))
     res = pytester.runpytest("-p", "froth.golden.plugin", "-q")
     res.assert_outcomes(failed=1)
-    res.stdout.fnmatch_lines(["*scen.froth:4:1: result 2 (`stress`): 1 value moved*", "*syy:*"])
+    res.stdout.fnmatch_lines(["*scen.froth:2:1: result 1 (`stress`): 1 value moved*", "*syy:*"])
     res = pytester.runpytest("-p", "froth.golden.plugin", "-q", "--froth-golden-record")
     res.assert_outcomes(passed=1)
-    res = pytester.runpytest("-p", "froth.golden.plugin", "-q")
-    res.assert_outcomes(passed=1)  # re-recorded
+    assert golden.check(script).ok  # re-recorded: the file holds this run's values again
     res = pytester.runpytest("-p", "no:froth.golden.plugin", "-q")
     assert res.ret == pytest.ExitCode.NO_TESTS_COLLECTED  # off: nothing collected
 
@@ -328,3 +327,34 @@ def test_the_installed_command(tmp_path):
     assert "Traceback" not in done.stderr
     help_ = froth_run("--help")
     assert "froth golden record S.froth" in help_.stdout
+
+
+@pytest.mark.integration
+def test_sigterm_stops_a_recording_and_writes_nothing(tmp_path):
+    import signal
+    import time
+
+    from tests.conftest import froth_env, froth_exe
+
+    script = write(
+        tmp_path,
+        "long.froth",
+        'voronoi 64 seed 1 area 0.09\nrecord "r.csv"\nrelax 1000\nstress\n',
+    )
+    proc = subprocess.Popen(
+        [*froth_exe(), "golden", "record", "long.froth"],
+        cwd=tmp_path,
+        env=froth_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while not (tmp_path / "r.csv").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)  # the first row: the run (and its signal handler) has started
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    # as froth run: stopped at the next safe point, exit 143, the message with its caret
+    assert proc.returncode == 143, err
+    assert "long.froth:3:1: terminated (SIGTERM): interrupted" in err
+    assert not golden.golden_path(script).exists()  # nothing recorded

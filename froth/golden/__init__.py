@@ -229,13 +229,20 @@ class Run:
     meta: list[dict]
 
 
-def run_script(script: str | os.PathLike, err=None) -> Run:
+def run_script(script: str | os.PathLike, err=None, signalled: list | None = None) -> Run:
     """Run ``script`` as ``froth run SCRIPT --json`` does (default settings), its human output
-    swallowed and its notes on ``err``; the results without the excluded keys."""
+    swallowed and its notes on ``err``; the results without the excluded keys. SIGINT and
+    SIGTERM stop it at its next safe point (FrothInterrupted); the signal that did is appended
+    to ``signalled`` (the CLI's exit status: 130 or 143)."""
     session = _Recording(out=io.StringIO(), err=err)
+    guard = None
     try:
-        with session.interruptible(sigterm=True):
-            session.run_file(os.fspath(script))
+        try:
+            with session.interruptible(sigterm=True) as guard:
+                session.run_file(os.fspath(script))
+        finally:
+            if signalled is not None and guard is not None and guard.signum is not None:
+                signalled.append(guard.signum)
         results = [
             {k: v for k, v in plain(r).items() if k not in EXCLUDED} for r in session.results
         ]
@@ -351,7 +358,9 @@ def _nonneg(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
 
 
-def record(script: str | os.PathLike, force: bool = False, err=None) -> tuple[Path, dict]:
+def record(
+    script: str | os.PathLike, force: bool = False, err=None, signalled: list | None = None
+) -> tuple[Path, dict]:
     """Run ``script`` and write its golden file; refuses to replace one without ``force``
     (then ``about``, ``given`` and ``strict`` are kept). Nothing is written when the script
     fails."""
@@ -365,7 +374,7 @@ def record(script: str | os.PathLike, force: bool = False, err=None) -> tuple[Pa
                 "about, given and strict); review the diff before committing",
             )
         old = read_golden(target)
-    run = run_script(script, err=err)
+    run = run_script(script, err=err, signalled=signalled)
     golden = build(run, old)
     fileio.write_text(target, dumps(golden))
     return target, golden
@@ -559,7 +568,7 @@ def compare(run: Run, golden: dict, golden_name: str = "") -> Report:
     return report
 
 
-def check(script: str | os.PathLike, err=None) -> Report:
+def check(script: str | os.PathLike, err=None, signalled: list | None = None) -> Report:
     """Run ``script`` again and compare it with its golden file."""
     target = golden_path(script)
     if not target.exists():
@@ -568,4 +577,4 @@ def check(script: str | os.PathLike, err=None) -> Report:
             hint=f"record it with `froth golden record {script}`",
         )
     golden = read_golden(target)
-    return compare(run_script(script, err=err), golden, os.fspath(target))
+    return compare(run_script(script, err=err, signalled=signalled), golden, os.fspath(target))

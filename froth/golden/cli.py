@@ -13,6 +13,10 @@ import sys
 from pathlib import Path
 
 from froth import golden, jsonio
+from froth.interp import cli
+
+# the signal that stopped a run, for froth.interp.cli's exit status (130 SIGINT, 143 SIGTERM)
+SIGNALLED = cli._SIGNALLED
 
 EXIT_OK, EXIT_USER = 0, 1
 
@@ -52,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USER if code == 2 else code
     if args.action == "record":
         for script in args.scripts:
-            target, data = golden.record(script, force=args.force)
+            target, data = golden.record(script, force=args.force, signalled=SIGNALLED)
             n = sum(len(r["expected"]) - 1 for r in data["results"])
             print(
                 f"{script}: wrote {target} ({len(data['results'])} results, {n} values)",
@@ -62,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_OK
     status = EXIT_OK
     for script in args.scripts:
-        report = golden.check(script)
+        report = golden.check(script, signalled=SIGNALLED)
         if args.json:
             print(jsonio.dumps(report.as_dict()), flush=True)
         source = _source(script)
