@@ -145,9 +145,12 @@ def test_given_tolerance_wins_and_ignore(recorded, capsys):
     golden.golden_path(recorded).write_text(json.dumps(data))
     assert cli("check", str(recorded)) == 1
     assert "(tolerance rtol 0.04)" in capsys.readouterr().err
-    data["given"] = {"sxx": "ignore"}
+    data["given"] = {"sxx": "ignore", "stres.sxy": {"rtol": 1}}  # the second a typo
     golden.golden_path(recorded).write_text(json.dumps(data))
     assert cli("check", str(recorded)) == 0
+    assert f'note: {recorded}: given "stres.sxy" matches no key of any result' in (
+        capsys.readouterr().err
+    )
 
 
 # ---------------------------------------------------------------- overwrite, errors
@@ -189,6 +192,8 @@ def test_check_without_golden_file_and_malformed_ones(tmp_path, monkeypatch, cap
     err = capsys.readouterr().err
     assert f"no golden file {tmp_path / 'a.golden.json'}" in err
     assert f"hint: record it with `froth golden record {script}`" in err
+    assert cli("check", str(tmp_path / "none.froth")) == 1  # no script: as froth run says
+    assert capsys.readouterr().err == f"no such file: {tmp_path / 'none.froth'}\n"
     g = golden.golden_path(script)
     g.write_text('{"format": "froth-golden 1", "results": [,]}')
     assert cli("check", str(script)) == 1

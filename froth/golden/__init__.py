@@ -412,10 +412,12 @@ def _tol_text(tol) -> str:
     return f"tolerance {tol}"
 
 
-def _given(golden: dict, command: str, key: str):
+def _given(golden: dict, command: str, key: str, used: set | None = None):
     given = golden.get("given", {})
     for name in (f"{command}.{key}", key, "*"):
         if name in given:
+            if used is not None:
+                used.add(name)
             return given[name]
     return None
 
@@ -516,6 +518,7 @@ def compare(run: Run, golden: dict, golden_name: str = "") -> Report:
     report = Report(run.script, golden_name or os.fspath(golden_path(run.script)))
     strict = bool(golden.get("strict", False))
     want_all = golden["results"]
+    used: set[str] = set()
     for i, want in enumerate(want_all):
         expected = want["expected"]
         command = str(expected.get("command", want.get("command", "?")))
@@ -540,7 +543,7 @@ def compare(run: Run, golden: dict, golden_name: str = "") -> Report:
         for key in sorted(set(expected) | set(got)):
             if key == "command" or key in EXCLUDED:
                 continue
-            tol = _given(golden, command, key)
+            tol = _given(golden, command, key, used)
             if tol is None:
                 tol = derived.get(key, "exact")
             if tol == "ignore":
@@ -560,6 +563,8 @@ def compare(run: Run, golden: dict, golden_name: str = "") -> Report:
                 report.moved.append(
                     Moved(i, command, key, expected[key], got[key], tol, got_line or line, got_col)
                 )
+    for name in sorted(set(golden.get("given", {})) - used):  # a typo would hold nothing
+        report.notes.append(f'given "{name}" matches no key of any result')
     for j in range(len(want_all), len(run.results)):
         report.problems.append(
             f"result {j} (`{run.results[j].get('command')}`, line {run.meta[j]['line']}) is "
@@ -571,6 +576,8 @@ def compare(run: Run, golden: dict, golden_name: str = "") -> Report:
 def check(script: str | os.PathLike, err=None, signalled: list | None = None) -> Report:
     """Run ``script`` again and compare it with its golden file."""
     target = golden_path(script)
+    if not os.path.exists(script):
+        raise FrothError(f"no such file: {os.fspath(script)}")  # as froth run says it
     if not target.exists():
         raise FrothError(
             f"{script}: no golden file {target}",
