@@ -251,13 +251,16 @@ def test_tolerance_from_dynamics_accuracy_and_t1_allowance(tmp_path, monkeypatch
     got = rules(
         tmp_path,
         "honeycomb 2 2 area 0.09\nrelax until 1e-4\nset accuracy 1e-2\n"
-        "shear 0.02 rate 1\nstress\nt1\n"
+        'record "r.csv"\nshear 0.4 rate 1\nrecord off\nstress\nt1\nmodulus\n'
         "honeycomb 2 2 area 0.09\nset integrator explicit\nrelax 0.01\ninfo\n",
     )
     rule, tol = got["stress"]
     # the loosest so far: accuracy 1e-2 beats relax until 1e-4; stress floor = rtol x 1
     assert tol["sxy"] == {"rtol": 1e-2, "atol": 1e-2}
     assert "accuracy 0.01" in rule and "relax until" in rule
+    # what is fitted to the stress (G and its standard error) carries the stress's floor
+    assert got["modulus"][1]["G"] == {"rtol": 1e-2, "atol": 1e-2}
+    assert got["modulus"][1]["stderr"] == {"rtol": 1e-2, "atol": 1e-2}
     assert got["t1"][1]["count"] == {"abs": 1}  # after dynamics a marginal T1 may flip
     assert got["shear"][1]["t1_total"] == {"abs": 1}
     rule, tol = got["info"]

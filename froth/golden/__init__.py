@@ -78,8 +78,13 @@ T1_COMMAND_KEYS = {"t1": frozenset({"count"})}
 # floor is the relative tolerance times that scale, so a stress that crosses zero (sxy of a
 # honeycomb) is held to the same promise as its neighbours.
 STRESS_KEYS = frozenset(
-    {"sxx", "syy", "sxy", "sxy_uniform", "gamma_av", "G", "G_err", "tau_y", "G1", "G2"}
-)
+    {
+        "sxx", "syy", "sxy", "sxy_uniform", "gamma_av",  # stress
+        "G", "stderr",  # modulus
+        "sigma_M", "sigma_Y", "std",  # yield
+        "G1", "G2", "G1_fit", "G2_fit",  # moduli
+    }
+)  # fmt: skip
 ROUND_OFF = 1e-9  # relative: another BLAS, numpy or summation order
 ROUND_OFF_ABS = 1e-12
 
@@ -133,33 +138,23 @@ def tolerance_for(command: str, key: str, value, bound: Bound):
         return {"abs": 1} if bound.dynamic else "exact"
     if isinstance(value, bool) or value is None or isinstance(value, str):
         return "exact"
-    if isinstance(value, int):
+    if not _has_float(value):
         return "exact"  # counts and inputs (vertices, films, n, seed): no rounding to allow
-    if _all_ints(value):
-        return "exact"
-    if not _numeric(value):
-        return "exact"
     rtol = bound.rtol
     atol = rtol if key in STRESS_KEYS and bound.dynamic else ROUND_OFF_ABS
     return {"rtol": rtol, "atol": max(atol, ROUND_OFF_ABS)}
 
 
-def _numeric(v) -> bool:
-    if isinstance(v, bool):
-        return False
-    if isinstance(v, (int, float)):
+def _has_float(v) -> bool:
+    """A float anywhere in a value: then every number of it (a list, a nested object) gets
+    the key's numeric tolerance; strings and booleans in it still compare exactly."""
+    if isinstance(v, float):
         return True
     if isinstance(v, list):
-        return bool(v) and all(_numeric(x) or x is None for x in v)
+        return any(_has_float(x) for x in v)
+    if isinstance(v, dict):
+        return any(_has_float(x) for x in v.values())
     return False
-
-
-def _all_ints(v) -> bool:
-    return (
-        isinstance(v, list)
-        and bool(v)
-        and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
-    )
 
 
 # ---------------------------------------------------------------------- running a script
