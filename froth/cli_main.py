@@ -1,7 +1,8 @@
 """The ``froth`` console command: froth.interp.cli with the subcommands of the layers above it.
 
-``froth sweep`` lives in froth.sweep (and ``froth golden`` in froth.golden), which drives Sessions and so sits above froth.interp;
-froth.interp.cli cannot import it without an import cycle. This module, above both, hands
+``froth sweep`` and ``froth golden`` live in froth.sweep and froth.golden, which drive
+Sessions and so sit above froth.interp; froth.interp.cli cannot import them without an import
+cycle. This module, above both, hands
 the CLI its subcommands: ``froth = "froth.cli_main:main"`` in pyproject.toml.
 """
 
