@@ -9,8 +9,7 @@
 Every setting that changes the dynamics (froth/settings.py) is set, alone, to the ends of its
 range in docs/limits.md (an open end: a value just inside it, 1e-12 for (0, ...]), to its
 default x 1e3 and / 1e3 (a value out of range is kept: it must be refused at its `set`), and
-to the paper's values, on `voronoi 16 seed 1` and (the values away from the default, a subset:
-VALUES_320) on `voronoi 320 seed 1 area 0.09`, under `set integrator rkc` (the default) and
+to the paper's values, on `voronoi 16 seed 1` and `voronoi 320 seed 1 area 0.09`, under `set integrator rkc` (the default) and
 `set integrator explicit`. The script of a case (script()) generates the foam, sets the one
 setting, prints `info`, relaxes for RELAX_T (forward Euler at the paper's settings: ~100-150
 steps on the 16 foam), shears by 0.02 at rate 1, then prints `stress` and `info`. Each case is
@@ -25,6 +24,7 @@ Outcomes (classify()):
               first dynamics command with no step done (no blow-up dump, no t > 0 named)
   failed      exit 1 after steps: the message is kept
   timeout     over the budget (stopped with SIGTERM, then SIGKILL): a finding, not a pass
+              (the steps are those done when SIGTERM stopped the command, if it printed them)
   internal    exit 2 (a bug), or any other exit code
 
 A violation: one integrator finishes and the other fails mid-run or times out on the same foam
@@ -124,30 +124,9 @@ VALUES: tuple[tuple[tuple[tuple[str, str], ...], str], ...] = (
 # Not in the matrix: relax_tol (only `relax until` and quasi-static shear read it), max_time
 # (a cap on T, refused up front: tests/test_faults.py), record_every and progress (output only).
 
-# The 320-bubble foam: the values away from the default that the 16 foam finishes well within
-# its budget, and the paper's (a 320 case costs ~20x a 16 one; the rest would time out at
-# every step size the 16 foam needed seconds for).
-VALUES_320 = {
-    "defaults",
-    "E_hat=0",
-    "E_hat=1e3",
-    "E_hat=2",
-    "mu_hat=1e3",
-    "mu_hat=0.5",
-    "lambda=1e3",
-    "D_m=0",
-    "D_m=4e3",
-    "C_w=0.05",
-    "C_w=5e4",
-    "l_max=120",
-    "dt=0.1",
-    "dt_max=0.1",
-    "accuracy=0.1",
-    "pressure=exact",
-    "exchange=cyclic",
-    "vertex_drag=consistent",
-    "gas_implicit=off",
-}
+# The 320-bubble foam runs every value too (VALUES_320 = None); a set of labels here would
+# restrict it to those.
+VALUES_320: set[str] | None = None
 
 
 @dataclass(frozen=True)
@@ -171,7 +150,7 @@ def cases(foams=("16", "320")) -> list[Case]:
     for foam in foams:
         for sets, kind in VALUES:
             c = Case(foam, "rkc", sets, kind)
-            if foam == "320" and c.label not in VALUES_320:
+            if foam == "320" and VALUES_320 is not None and c.label not in VALUES_320:
                 continue
             for integ in INTEGRATORS:
                 out.append(Case(foam, integ, sets, kind))
@@ -245,17 +224,16 @@ def classify(case: Case, rc: int | None, stdout: str, stderr: str, folder: Path)
     evals = sum(int(r.get("evaluations", r.get("steps", 0))) for r in dyn) if dyn else None
     wall = sum(float(r.get("wall_time", 0.0)) for r in dyn) if dyn else None
     area_err = mass = None
-    if infos:
+    if len(infos) >= 2:  # the info after the dynamics (a run stopped early has none)
         last = infos[-1]
         area_err = abs(last["total_area"] - last["box_area"]) / last["box_area"]
-    if len(infos) >= 2:
         m0, m1 = infos[0]["surfactant_mass"], infos[-1]["surfactant_mass"]
         mass = abs(m1 - m0) / abs(m0) if m0 else abs(m1 - m0)
     nan = any(_nonfinite(r) for r in results)
     where = _WHERE.search(stderr)
     message = ""
     if where:
-        message = f"{where['line']}:{where['col']}: {where['msg']}"
+        message = f"{where['line']}:{where['col']}: {where['msg']}".replace(f"{folder}/", "")
     elif stderr.strip():
         message = stderr.strip().splitlines()[-1]
     if rc is None:
