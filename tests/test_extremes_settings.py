@@ -18,7 +18,11 @@ and the two integrators must not disagree (one finishing where the other fails m
 runs out of the budget).
 
     pytest tests/test_extremes_settings.py            # SUBSET, on the 16 foam (~60 s)
-    pytest -m slow tests/test_extremes_settings.py    # the whole matrix
+    pytest -m slow tests/test_extremes_settings.py    # the whole matrix (~25 min)
+
+The slow matrix fails where the matrix finds a violation or a timeout: docs/extremes-matrix.md
+lists them, each with its script (they are not marked xfail: a timeout depends on the machine,
+and each is a bug to fix, in froth/kernel/ or by a refusal up front).
 """
 
 from __future__ import annotations
@@ -33,19 +37,22 @@ import extremes as bench  # noqa: E402  (bench/ is not a package)
 
 pytestmark = pytest.mark.integration  # subprocesses of `froth run`
 
-# A representative subset for the default suite: one refusal at `set` (accuracy 1, out of its
-# range), one at the dynamics command (l_max below 2 l_min ... and MAX_POINTS), each choice
-# setting's non-default, the paper's E_hat, a far value of a physical constant each
-# integrator finishes, and the defaults (the paper's section 3).
+# A representative subset for the default suite (9 pairs, 18 runs: 30-60 s on two shared
+# cores): the defaults (the paper's section 3), the paper's E_hat 2, E_hat at its lower bound,
+# C_w ÷ 1e3, the consistent vertex drag and pressure exact; a refusal at `set` (accuracy 1, out
+# of its range), a refusal at the relax by both integrators (l_max 1e-12: the points it would
+# need) and by one where the other finishes (dt 0.1: above forward Euler's stability limits;
+# RKC takes any set step).
 SUBSET = (
     "defaults",
     "E_hat=2",
     "E_hat=0",
     "C_w=0.05",
+    "vertex_drag=consistent",
+    "pressure=exact",
     "accuracy=1",
     "l_max=1e-12 l_min=5e-13",
-    "pressure=exact",
-    "exchange=cyclic",
+    "dt=0.1",
 )
 
 
@@ -58,28 +65,33 @@ def _pairs(foam: str) -> list[tuple[str, str, tuple]]:
 
 
 def check_pair(foam: str, sets: tuple, kind: str) -> None:
-    rows = {}
-    for integ in bench.INTEGRATORS:
-        case = bench.Case(foam, integ, sets, kind)
-        row = bench.run_case(case)
-        rows[integ] = row
-        where = f"{case.id}: script\n{bench.script(case)}-> {row.outcome} ({row.message})"
-        assert row.outcome in ("finished", "refused"), where
-        if row.outcome == "finished":
-            assert row.exit == 0, where
-            # the areas tile the box and the mass only moves: rounding, ~1e-16 an operation
-            assert row.area_error <= 1e-12, where
-            assert row.mass_change <= 1e-12, where
-            assert not row.nan, where
-        else:
-            assert row.exit == 1, where
-            first = bench.SET_LINE
-            assert row.line is not None, f"{where}: no file:line:col in the message"
-            assert first <= row.line <= bench.dynamics_line(case), where
-            assert row.steps is None, f"{where}: refused after {row.steps} steps"
+    """Both integrators on one foam and setting: each finishes with the invariants or is
+    refused up front, and they do not disagree."""
+    cases = {integ: bench.Case(foam, integ, sets, kind) for integ in bench.INTEGRATORS}
+    rows = {integ: bench.run_case(case) for integ, case in cases.items()}
+    # first the disagreement: one integrator finishing where the other fails mid-run or runs
+    # out of the budget
     done = {k for k, r in rows.items() if r.outcome == "finished"}
     bad = {k for k, r in rows.items() if r.outcome in ("failed", "timeout")}
     assert not (done and bad), {k: (r.outcome, r.message) for k, r in rows.items()}
+    for integ, case in cases.items():
+        row = rows[integ]
+        where = f"{case.id} -> {row.outcome} ({row.message}); the script:\n{bench.script(case)}"
+        if row.exit == 0:
+            # the bubble areas tile the box, and splits, merges, T1s and the exchange only move
+            # surfactant: both are sums of rounding errors (~1e-16 an operation), not of the
+            # time step
+            assert row.area_error <= 1e-12, f"area error {row.area_error:.3g}: {where}"
+            assert row.mass_change <= 1e-12, f"mass change {row.mass_change:.3g}: {where}"
+            assert not row.nan, f"NaN in a result: {where}"
+            assert row.outcome == "finished", where
+        else:
+            assert row.exit == 1, where  # not a timeout (None), nor an internal error (2)
+            assert row.line is not None, f"no file:line:col in the message: {where}"
+            # on a `set` line, or on the relax before any step (no blow-up dump, no t > 0)
+            assert row.outcome == "refused", where
+            assert bench.SET_LINE <= row.line <= bench.dynamics_line(case), where
+            assert row.steps is None, f"refused after {row.steps} steps: {where}"
 
 
 def _ids(p) -> str:
