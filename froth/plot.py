@@ -5,7 +5,7 @@ never through pyplot's global state, so it works headless and does not disturb a
 Each writes a picture when given ``path`` (the format from its extension: .png, .pdf, .svg, ...;
 others are refused; written atomically through ``froth.fileio``) and returns the Figure.
 ``movie`` renders a trajectory (froth.trajectory) frame by frame with the same film colouring
-to a .gif (Pillow) or .mp4 (ffmpeg); ``foam_png`` is the small picture a Foam shows in Jupyter.
+to a .gif (Pillow) or .mp4 (ffmpeg: on PATH, or imageio-ffmpeg's); ``foam_png`` is the small picture a Foam shows in Jupyter.
 """
 
 from __future__ import annotations
@@ -260,17 +260,32 @@ def movie_format(path) -> str:
     if ext == "mp4" and _ffmpeg() is None:
         raise FrothError(
             f"cannot write {name}: an .mp4 movie needs ffmpeg, which is not installed "
-            "(not on PATH)",
-            hint=f'write a GIF instead (needs no ffmpeg): movie "{os.path.splitext(name)[0]}.gif"',
+            "(not on PATH, and the imageio-ffmpeg package is not installed)",
+            hint='pip install "froth[movie]" brings an ffmpeg; or write a GIF (needs no '
+            f'ffmpeg): movie "{os.path.splitext(name)[0]}.gif"',
         )
     return ext
 
 
 def _ffmpeg() -> str | None:
+    """The ffmpeg binary an MP4 is written with: matplotlib's ``animation.ffmpeg_path``
+    (default "ffmpeg") or ``ffmpeg`` found on PATH, else the one the imageio-ffmpeg package
+    ships (the ``movie`` extra); None when there is none."""
     import matplotlib  # the heavy optional dependency: only a movie asks where ffmpeg is
 
     configured = str(matplotlib.rcParams.get("animation.ffmpeg_path", "ffmpeg"))
-    return shutil.which(configured) or shutil.which("ffmpeg")
+    found = shutil.which(configured) or shutil.which("ffmpeg")
+    if found:
+        return found
+    try:
+        import imageio_ffmpeg  # optional: froth[movie]
+    except ImportError:
+        return None
+    try:
+        exe = imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:  # the package without a binary for this platform
+        return None
+    return exe if exe and os.access(exe, os.X_OK) else None
 
 
 def _movie_frames(n: int, cap: int) -> np.ndarray:
@@ -364,9 +379,11 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
                 loop=0,
             )
         return len(images)
+    import matplotlib  # (loaded already by the Figure above)
     from matplotlib.animation import FFMpegWriter  # ffmpeg's pipe; only an .mp4 needs it
 
-    with fileio.atomic_path(path) as tmp:
+    exe = _ffmpeg() or "ffmpeg"
+    with fileio.atomic_path(path) as tmp, matplotlib.rc_context({"animation.ffmpeg_path": exe}):
         writer = FFMpegWriter(fps=fps)
         try:
             with writer.saving(fig, tmp, dpi):
