@@ -85,6 +85,11 @@ def _parser() -> argparse.ArgumentParser:
         "the command that was running is finished with the same steps, and the outputs "
         "come out as an uninterrupted run's, bit for bit",
     )
+    run.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar on the terminal (as `set progress off`)",
+    )
     run.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
 
     check = sub.add_parser("check", help="load a datafile or parse a script and report")
@@ -120,6 +125,8 @@ _SIGNALLED: list[int] = []  # the signal that stopped the run (for the exit stat
 
 def _run(args) -> int:
     session = Session(json=args.json)
+    if args.quiet:
+        session.settings.set("progress", "off")
     for name, value in _pairs(args.set, "set"):
         session.settings.set(name, value)
     for name, value in _pairs(args.var, "var"):
