@@ -22,6 +22,9 @@ OPTIONAL = (
     "scipy",
     "PIL",
     "fcntl",  # POSIX only (froth.fileio.locked)
+    "imageio_ffmpeg",  # the movie extra (froth.plot._ffmpeg)
+    "meshio",  # the export extra (froth.export)
+    "h5py",  # the export extra (froth.export)
 )
 OPTIONAL_FROTH = ("froth.plot",)
 

@@ -12,6 +12,7 @@ NAME`` prints it and docs/commands/NAME.md is generated from it by ``write_docs`
 from __future__ import annotations
 
 import inspect
+import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -204,17 +205,22 @@ def load(ctx, a: A.Load):
     return None
 
 
-@command("dump", "write the foam to a .froth or Surface Evolver .fe datafile")
+@command(
+    "dump", "write the foam to a datafile (.froth, .fe), ParaView (.vtu) or a trajectory to HDF5"
+)
 def dump(ctx, a: A.Dump):
     """
     ## Syntax
 
         dump "file"
+        dump "file.h5" from "run.traj"
 
     ## Examples
 
         dump "relaxed.froth"
         dump "for_evolver.fe"
+        dump "foam.vtu"
+        dump "run.h5" from "run.traj"
 
     ## Description
 
@@ -222,11 +228,22 @@ def dump(ctx, a: A.Dump):
     follows the extension: `.froth` writes froth's datafile, which loads back to exactly the
     same foam (positions, wraps, surfactant masses, tensions, target areas, clock); `.fe`
     writes a Surface Evolver STRING/TORUS datafile that Evolver 2.70 loads and iterates.
+    `.vtu` (VTK XML) or `.vtk` (legacy VTK) writes the foam for ParaView through meshio:
+    every segment a line cell with its `tension`, surfactant concentration `Gamma`, `mass`
+    and `film` id, every bubble a polygon with its `area`, `target_area`, `pressure` (as
+    `foreach` gives it) and `bubble` id, the time, strain and periods as field data; on a
+    torus each film and bubble is unwrapped whole (a bubble's centroid in the box), never
+    cut at the box. `.h5` or `.hdf5` writes a trajectory (`from "run.traj"`, or the one
+    `record positions` is writing now) through h5py: datasets `time`, `strain`, `t1`,
+    `sxx`, `syy`, `sxy`, `sxy_uniform`, `gamma_av` (one value a frame) and a group
+    `frames/NNNNNN` of each frame's arrays (docs/trajectories.md).
     The file is written atomically (a crash never leaves half a file).
 
     ## Restrictions
 
-    Needs a foam. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
+    Needs a foam (an `.h5` export needs a trajectory instead). `.vtu`, `.vtk` need meshio
+    and `.h5` needs h5py (`pip install "froth[export]"`; the error says so). ParaView's
+    polydata `.vtp` is not written: `.vtu` holds the same cells. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
     attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
     `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly.
     Another `dump` to the same file overwrites it (a dump in a loop keeps the newest).
@@ -237,14 +254,20 @@ def dump(ctx, a: A.Dump):
 
     ## Related
 
-    load, record, plot
+    load, record, plot, movie
 
     ## Default
 
     none
     """
     path = ctx.output_path(a.path)
-    ctx.session.dump(path)
+    source = ctx.input_path(a.source) if a.source is not None else None
+    try:
+        ctx.session.dump(path, source=source)
+    except FrothError as err:  # a trajectory that cannot be read: the caret at its name
+        if a.source is None or err.loc is not None or os.fspath(source) not in err.message:
+            raise
+        raise err.with_loc(ctx.loc(a.source)) from None
     ctx.session.say(f"wrote {path}")
     return None
 
@@ -1822,7 +1845,8 @@ def movie(ctx, a: A.Movie):
 
     Draws every frame of a trajectory as `plot` draws the foam (films coloured by tension,
     the box dashed), on one colour scale and one view for the whole movie, and writes the
-    frames as an animated GIF (Pillow, which comes with matplotlib) or an MP4 (ffmpeg).
+    frames as an animated GIF (Pillow, which comes with matplotlib) or an MP4 (ffmpeg: the
+    one on the PATH, else the binary the imageio-ffmpeg package ships).
     Without `from`, the trajectory is the one `record positions` is writing now (its frames
     so far); `from "run.traj"` reads a trajectory file written by this or an earlier run
     (a torn last frame of a killed run is left out, with a note). `fps` is the frames per
@@ -1830,8 +1854,9 @@ def movie(ctx, a: A.Movie):
 
     ## Restrictions
 
-    The format follows the extension: `.gif` or `.mp4`. An `.mp4` needs `ffmpeg` on the
-    PATH (the error says so, and names the `.gif` alternative). A GIF is assembled in
+    The format follows the extension: `.gif` or `.mp4`. An `.mp4` needs `ffmpeg`: on the
+    PATH, or from `pip install "froth[movie]"` (imageio-ffmpeg; without either the error
+    says so, and names the `.gif` alternative). A GIF is assembled in
     memory, so at most 300 frames are drawn (evenly chosen from a longer trajectory); an
     MP4 streams its frames to ffmpeg (at most 100,000). The movie cannot be written over
     the trajectory or an input of the run.

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 import threading
 from collections.abc import Iterator
@@ -22,11 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from froth import analysis, fileio, jsonio
+from froth import analysis, export, fileio, jsonio
 from froth.errors import FrothError, FrothInterrupted, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
 from froth.interp import limits, outputs, static
 from froth.interp.context import read_text
+from froth.interp.elements import ElementTable
 from froth.interp.interpreter import Interpreter, Source
 from froth.interp.signals import SigintToEvent
 from froth.kernel import protocols as dynamics
@@ -442,19 +444,89 @@ class Session:
         self.set_foam(result.foam)
         return result
 
-    def dump(self, path: str | os.PathLike) -> str:
-        """Write the foam to ``path`` (``.froth`` or ``.fe``, from the extension)."""
-        foam = self.need_foam()
+    def dump(self, path: str | os.PathLike, source: str | os.PathLike | None = None) -> str:
+        """Write the foam to ``path``: ``.froth`` or ``.fe`` (a datafile), ``.vtu`` or
+        ``.vtk`` (ParaView, froth.export); or a trajectory (``source``, or the one being
+        recorded) to ``.h5``/``.hdf5``."""
         path = os.fspath(path)
         ext = Path(path).suffix.lower()
-        if ext not in (".froth", ".fe"):
-            raise FrothError(f"dump writes .froth or .fe files, not '{ext or path}'")
+        if "%" in path:  # one Surface Evolver dump a frame (FoamVis reads such a series)
+            return self._dump_trajectory(path, source)
+        formats = (".froth", ".fe", *export.VTK_FORMATS, *export.HDF5_FORMATS)
+        if ext not in formats:
+            raise FrothError(
+                f"dump writes {', '.join(formats)} files, not '{ext or path}'",
+                hint="a .vtp (polydata) is not written: .vtu opens in ParaView the same way"
+                if ext == ".vtp"
+                else None,
+            )
+        if ext in export.HDF5_FORMATS:
+            return self._dump_trajectory(path, source)
+        if source is not None:
+            raise FrothError(
+                f"dump {ext} writes the foam now; `from` names a trajectory for .h5 or .hdf5"
+            )
+        foam = self.need_foam()
         self.check_output(path, "a dump")
         key = self._claim(path, "dump")
         with self.at_once():  # a signal stops the write; the old file stays (atomic)
-            writers.dump(foam, self.settings, path)
+            if ext in export.VTK_FORMATS:
+                pressure = ElementTable(self).column("bubble", "pressure")
+                export.write_vtk(foam, path, float(self.settings.E_hat), pressure)
+            else:
+                writers.dump(foam, self.settings, path)
         self._own(key, "dump", path)
         return path
+
+    def _dump_trajectory(self, path: str, source) -> str:
+        """A trajectory to HDF5 (``.h5``), or one SE dump a frame (``path`` a pattern with one
+        ``%d``, such as ``f%04d.dmp``: the frame's number from 0)."""
+        ext = Path(path).suffix.lower()
+        series = "%" in path
+        if series:
+            if ext not in (".dmp", ".fe"):
+                raise FrothError(
+                    f"a dump a frame ('{path}') writes Surface Evolver files: .dmp or .fe, "
+                    f"not '{ext or path}'",
+                    hint='dump "f%04d.dmp" from "run.traj"',
+                )
+            if path.count("%") != 1 or not re.search(r"%0?[1-9]?d", path):
+                raise FrothError(
+                    f"a dump a frame needs one %d in its name (the frame's number), not '{path}'",
+                    hint='dump "f%04d.dmp" from "run.traj" writes f0000.dmp, f0001.dmp, ...',
+                )
+        if source is None:
+            if self.positions is None:
+                raise FrothError(
+                    f"dump {Path(path).suffix} writes a trajectory: none is being recorded",
+                    hint='record one first (`record positions "run.traj"`), or name one: '
+                    f'dump "{path}" from "run.traj"',
+                )
+            source = self.positions.path
+        self.check_output(path, "a dump")
+        if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
+            raise FrothError(f"refusing to write the export over its trajectory {source}")
+        key = self._claim(path, "dump")
+        with self.at_once():
+            traj = load_trajectory(source)
+            if series:
+                self._dump_frames(traj, path)
+            else:
+                export.trajectory_to_hdf5(traj, path)
+        self._own(key, "dump", path)
+        return path
+
+    def _dump_frames(self, traj, pattern: str) -> int:
+        """Every frame of ``traj`` as a Surface Evolver dump ``pattern % i``, each written
+        atomically, with the settings now but the E_hat the frame was recorded with."""
+        if len(traj) == 0:
+            raise FrothError(f"cannot write {pattern}: the trajectory {traj.path} has no frames")
+        settings = self.settings.copy()
+        for i in range(len(traj)):
+            arrays = traj.arrays(i)
+            settings.set("E_hat", float(arrays["E_hat"]))
+            fileio.write_text(pattern % i, writers.dumps_fe(traj.foam(i), settings))
+        return len(traj)
 
     def _rescue(self, err: StabilityError) -> None:
         """Write the last good foam of a run that blew up, and say where in the message."""

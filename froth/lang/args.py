@@ -100,6 +100,7 @@ class Load:
 class Dump:
     meta: Meta
     path: Token
+    source: Token | None = None  # `dump "t.h5" from "run.traj"`
 
 
 @dataclass(frozen=True)
@@ -364,8 +365,8 @@ class ArgumentBuilder(Transformer):
     def load(self, meta, path):
         return Load(meta, path)
 
-    def dump(self, meta, path):
-        return Dump(meta, path)
+    def dump(self, meta, path, source=None):
+        return Dump(meta, path, source)
 
     def include(self, meta, path):
         return Include(meta, path)
