@@ -455,7 +455,8 @@ class Session:
         formats = (".froth", ".fe", *export.VTK_FORMATS, *export.HDF5_FORMATS)
         if ext not in formats:
             raise FrothError(
-                f"dump writes {', '.join(formats)} files, not '{ext or path}'",
+                "dump writes .froth or .fe (datafiles), .vtu or .vtk (VTK, for ParaView), .h5 "
+                f"or .hdf5 (a trajectory), or f%04d.dmp (a dump a frame), not '{ext or path}'",
                 hint="a .vtp (polydata) is not written: .vtu opens in ParaView the same way"
                 if ext == ".vtp"
                 else None,
