@@ -125,7 +125,8 @@ def test_a_trajectory_exports_to_hdf5_with_time_strain_and_stress(quiet, here):
         'shear 0.5 rate 1\ndump "live.h5"\nrecord positions off\ndump "run.h5" from "run.traj"',
         "s.froth",
     )
-    assert "wrote run.h5" in q.text and "wrote live.h5" in q.text
+    assert "wrote run.h5 (6 frames from run.traj)" in q.text, q.text
+    assert "wrote live.h5 (6 frames from run.traj)" in q.text
     traj = froth.load_trajectory("run.traj")
     assert len(traj) == 6  # t = 0, 0.1, ..., 0.5
     with h5py.File(here / "run.h5", "r") as h5:
@@ -203,6 +204,7 @@ def test_a_surface_evolver_dump_a_frame_for_foamvis(quiet, here):
         "s.froth",
     )
     traj = froth.load_trajectory("run.traj")
+    assert "wrote f0000.dmp .. f0003.dmp (4 frames from run.traj)" in q.text, q.text
     names = sorted(p.name for p in here.glob("f*.dmp"))
     assert names == [f"f{i:04d}.dmp" for i in range(len(traj))] and len(traj) == 4
     for i, name in enumerate(names):

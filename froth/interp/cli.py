@@ -2,6 +2,7 @@
 
     froth                      the REPL (also `froth repl`)
     froth run FILE [--json]    run a script, or load a datafile and run its commands
+    froth run FILE --quiet     the same without the progress bar (as `set progress off`)
     froth run FILE --resume C  go on from the checkpoint C of a killed run of FILE
     froth check FILE           load/parse FILE and report, without running dynamics
     froth help [CMD]           the command list or one command's page

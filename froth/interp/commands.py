@@ -29,6 +29,7 @@ from froth.kernel import topology
 from froth.kernel.protocols import T1_LENGTH_FACTOR
 from froth.lang import args as A
 from froth.settings import REGISTRY, lookup
+from froth.trajectory import load_trajectory
 
 MAX_BUBBLES = 1_000_000  # generators refuse more (a typo like 1e9 would exhaust memory)
 MAX_REFINED_SEGMENTS = 10_000_000  # refine refuses more (a loop of refines doubles each time)
@@ -268,6 +269,13 @@ def dump(ctx, a: A.Dump):
         if a.source is None or err.loc is not None or os.fspath(source) not in err.message:
             raise
         raise err.with_loc(ctx.loc(a.source)) from None
+    suffix = Path(path).suffix.lower()
+    if "%" in path or suffix in (".h5", ".hdf5"):  # a trajectory's export: say how much
+        src = os.fspath(source) if source is not None else ctx.session.positions.path
+        n = len(load_trajectory(src))
+        shown = f"{path % 0} .. {path % (n - 1)}" if "%" in path else path
+        ctx.session.say(f"wrote {shown} ({n} frames from {src})")
+        return None
     ctx.session.say(f"wrote {path}")
     return None
 
