@@ -94,3 +94,47 @@ def test_froth_run_writes_an_mp4_with_no_ffmpeg_on_path(tmp_path):
     assert "wrote m.mp4 (7 frames from run.traj)" in proc.stdout
     _, frames = read_back(tmp_path / "m.mp4")
     assert len(frames) == 7  # the 7 frames of the trajectory, as in the Session test
+
+
+@pytest.mark.integration
+def test_one_sigint_stops_an_mp4_between_frames_and_keeps_the_old_file(tmp_path):
+    """The bundled ffmpeg keeps the movie's signal behaviour (tests/test_signals_writes.py has
+    the GIF's): SIGINT to froth mid-movie gives exit 130 with the located message, the old
+    file as it was and no temporary (ffmpeg's pipe closed, its output removed)."""
+    import signal
+    import subprocess
+    import time
+
+    old = b"the old movie\n"
+    (tmp_path / "m.mp4").write_bytes(old)
+    (tmp_path / "s.froth").write_text(
+        'honeycomb 4 4\nrecord positions "t.traj" every 0.001\nrelax 0.3\n'
+        'print "writing"\nmovie "m.mp4"\n'
+    )  # 301 frames: about 30 s to draw here, so the signal lands mid-movie
+    proc = subprocess.Popen(
+        [*froth_exe(), "run", "s.froth"],
+        cwd=tmp_path,
+        env=froth_env(PATH=str(tmp_path / "empty-bin")),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        for line in proc.stdout:
+            if "writing" in line:
+                break
+        time.sleep(2.0)
+        assert proc.poll() is None, "the movie was over before the signal"
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=120)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    # the GIF's bound in test_signals_writes is 1.5 s to the exit; ffmpeg's pipe adds its close
+    assert took < 3.0, f"exited {took:.2f} s after the signal"
+    assert err == 'froth: s.froth:5:7: interrupted\n    movie "m.mp4"\n          ^\n', err
+    assert (tmp_path / "m.mp4").read_bytes() == old
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".tmp-")] == []
