@@ -200,7 +200,12 @@ _reg(
     "longer is refused); moduli needs 16 recorded samples a cycle",
     positive=True,
 )
-_reg("progress", "bool", True, "show a progress bar on a terminal for long runs")
+_reg(
+    "progress",
+    "bool",
+    True,
+    "show a progress bar on a terminal for long runs (time, strain, T1s, time left)",
+)
 
 
 # The upper end of every numeric setting's range (the lower ends are registered above). The

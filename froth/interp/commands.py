@@ -215,6 +215,7 @@ def dump(ctx, a: A.Dump):
 
         dump "file"
         dump "file.h5" from "run.traj"
+        dump "f%04d.dmp" from "run.traj"
 
     ## Examples
 
@@ -222,6 +223,7 @@ def dump(ctx, a: A.Dump):
         dump "for_evolver.fe"
         dump "foam.vtu"
         dump "run.h5" from "run.traj"
+        dump "frames/f%04d.dmp" from "run.traj"
 
     ## Description
 
@@ -237,7 +239,10 @@ def dump(ctx, a: A.Dump):
     cut at the box. `.h5` or `.hdf5` writes a trajectory (`from "run.traj"`, or the one
     `record positions` is writing now) through h5py: datasets `time`, `strain`, `t1`,
     `sxx`, `syy`, `sxy`, `sxy_uniform`, `gamma_av` (one value a frame) and a group
-    `frames/NNNNNN` of each frame's arrays (docs/trajectories.md).
+    `frames/NNNNNN` of each frame's arrays (docs/trajectories.md). A name with one `%d`
+    (`f%04d.dmp`, ending `.dmp` or `.fe`) writes every frame of the trajectory as its own
+    Surface Evolver dump, numbered from 0 (`f0000.dmp`, `f0001.dmp`, ...), the series
+    FoamVis reads; `load` reads each back to its frame.
     The file is written atomically (a crash never leaves half a file).
 
     ## Restrictions
