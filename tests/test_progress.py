@@ -111,3 +111,15 @@ def test_froth_run_quiet_silences_it(terminal, tmp_path):
     terminal.truncate()
     assert cli.main(["run", "s.froth", "--quiet"]) == 0
     assert terminal.getvalue() == ""
+
+
+def test_an_oscillation_shows_the_signed_strain_now(quiet, terminal):
+    terminal = terminal()
+    q = quiet()
+    q.run("voronoi 16 seed 3 area 1/16\noscillate 0.05 10 cycles 1", "s.froth")
+    shown = renders(terminal.getvalue())
+    # t runs to 2 pi / 10 = 0.628319 (shown as %g); ε is the strain now, signed, 3 decimals
+    line = re.compile(r"^oscillate +\d+%\|.*\| t \d\.\d{3}/0\.628319  ε [+-]0\.0\d\d  T1 \d+ \[")
+    assert shown and all(line.match(r) for r in shown), shown
+    # one cycle ends where it started: ε back to 0 (to the 3 decimals shown)
+    assert "t 0.628/0.628319  ε " in shown[-1] and re.search(r"ε [+-]0\.000 ", shown[-1])
