@@ -165,6 +165,11 @@ def test_hdf5_from_python(here, quiet):
     [
         ('honeycomb 2 2\ndump "x.vtp"', 1, "dump writes .froth or .fe (datafiles), .vtu or .vtk"),
         ('honeycomb 2 2\ndump "t.h5"', 1, "dump .h5 writes a trajectory: none is being recorded"),
+        (
+            'honeycomb 2 2; record positions "r.traj"\ndump "t.h5"',
+            1,
+            "no frame has been recorded to r.traj yet",
+        ),
         ('honeycomb 2 2\ndump "t.h5" from "none.traj"', 18, "cannot read none.traj"),
         ('honeycomb 2 2\ndump "x.vtu" from "a.traj"', 1, "`from` names a trajectory"),
     ],

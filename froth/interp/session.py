@@ -504,6 +504,8 @@ class Session:
                     f'dump "{path}" from "run.traj"',
                 )
             source = self.positions.path
+            if self.positions.frames == 0:  # (the file there is still the old one, if any)
+                raise FrothError(f"dump: no frame has been recorded to {source} yet")
         self.check_output(path, "a dump")
         if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
             raise FrothError(f"refusing to write the export over its trajectory {source}")
