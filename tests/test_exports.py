@@ -230,7 +230,7 @@ def test_a_surface_evolver_dump_a_frame_for_foamvis(quiet, here):
     "name, message",
     [
         ("f.dmp", "dump writes .froth"),  # no pattern: a .dmp of the foam is not a format
-        ("f%04d.png", "writes Surface Evolver files: .dmp or .fe"),
+        ("f%04d.png", "writes Surface Evolver files (.dmp or .fe) or VTK (.vtu or .vtk)"),
         ("f%s.dmp", "needs one %d in its name"),
         ("f%d%d.dmp", "needs one %d in its name"),
     ],
@@ -243,3 +243,26 @@ def test_frame_dump_patterns_are_checked(quiet, here, name, message):
     assert message in info.value.message, str(info.value)
     assert str(info.value).startswith("s.froth:1:1:"), str(info.value)
     assert list(here.glob("f*")) == []
+
+
+def test_a_vtk_file_a_frame_for_a_paraview_series(quiet, here):
+    q = quiet()
+    q.run(
+        'set E_hat 0.5\nvoronoi 16 seed 1 area 1/16\nrecord positions "run.traj" every 0.1\n'
+        'shear 0.3 rate 1\nrecord positions off\ndump "v%03d.vtu" from "run.traj"',
+        "s.froth",
+    )
+    traj = froth.load_trajectory("run.traj")
+    assert "wrote v000.vtu .. v003.vtu (4 frames from run.traj)" in q.text, q.text
+    for i in range(len(traj)):
+        mesh = meshio.read(here / f"v{i:03d}.vtu")
+        lines, polys, ld, pd = cells_and_data(mesh)
+        frame = traj.foam(i)
+        np.testing.assert_allclose(ld["tension"], traj.tension(i), rtol=0, atol=1e-12)
+        got = np.array([shoelace(mesh.points[p, :2]) for p in polys])
+        np.testing.assert_allclose(got, bubble_areas(frame)[pd["bubble"] - 1], rtol=0, atol=1e-12)
+        assert float(mesh.field_data["time"][0]) == traj.times[i]
+    # the last frame is the foam at the end of the shear: its pressures are the live foam's
+    assert traj.times[-1] == q.session.foam.time
+    pressure = ElementTable(q.session).column("bubble", "pressure")
+    np.testing.assert_allclose(pd["pressure"], pressure[pd["bubble"] - 1], rtol=0, atol=1e-12)

@@ -480,15 +480,16 @@ class Session:
         return path
 
     def _dump_trajectory(self, path: str, source) -> str:
-        """A trajectory to HDF5 (``.h5``), or one SE dump a frame (``path`` a pattern with one
-        ``%d``, such as ``f%04d.dmp``: the frame's number from 0)."""
+        """A trajectory to HDF5 (``.h5``), or one file a frame (``path`` a pattern with one
+        ``%d``, such as ``f%04d.dmp``: the frame's number from 0): Surface Evolver dumps
+        (``.dmp``, ``.fe``) or VTK (``.vtu``, ``.vtk``)."""
         ext = Path(path).suffix.lower()
         series = "%" in path
         if series:
-            if ext not in (".dmp", ".fe"):
+            if ext not in (".dmp", ".fe", *export.VTK_FORMATS):
                 raise FrothError(
-                    f"a dump a frame ('{path}') writes Surface Evolver files: .dmp or .fe, "
-                    f"not '{ext or path}'",
+                    f"a dump a frame ('{path}') writes Surface Evolver files (.dmp or .fe) or "
+                    f"VTK (.vtu or .vtk), not '{ext or path}'",
                     hint='dump "f%04d.dmp" from "run.traj"',
                 )
             if path.count("%") != 1 or not re.search(r"%0?[1-9]?d", path):
@@ -520,15 +521,22 @@ class Session:
         return path
 
     def _dump_frames(self, traj, pattern: str) -> int:
-        """Every frame of ``traj`` as a Surface Evolver dump ``pattern % i``, each written
-        atomically, with the settings now but the E_hat the frame was recorded with."""
+        """Every frame of ``traj`` as a Surface Evolver dump or a VTK file ``pattern % i``,
+        each written atomically, with the settings now but the E_hat the frame was recorded
+        with (the tensions, and the pressures of a VTK file, are the frame's)."""
         if len(traj) == 0:
             raise FrothError(f"cannot write {pattern}: the trajectory {traj.path} has no frames")
+        vtk = Path(pattern).suffix.lower() in export.VTK_FORMATS
         settings = self.settings.copy()
         for i in range(len(traj)):
             arrays = traj.arrays(i)
             settings.set("E_hat", float(arrays["E_hat"]))
-            fileio.write_text(pattern % i, writers.dumps_fe(traj.foam(i), settings))
+            foam = traj.foam(i)
+            if vtk:
+                pressure = ElementTable(_FrameView(foam, settings)).column("bubble", "pressure")
+                export.write_vtk(foam, pattern % i, float(arrays["E_hat"]), pressure)
+            else:
+                fileio.write_text(pattern % i, writers.dumps_fe(foam, settings))
         return len(traj)
 
     def _rescue(self, err: StabilityError) -> None:
@@ -1067,3 +1075,15 @@ class Session:
             if s is None or len(s["t"]) == 0:
                 raise FrothError("plot lissajous needs a recorded oscillation")
             plot.plot_lissajous(s["strain"], s["sxy"], path=path)
+
+
+@dataclass
+class _FrameView:
+    """A recorded frame as ``ElementTable`` reads a Session (its foam and settings), for the
+    pressures of a frame's VTK file."""
+
+    foam: Foam
+    settings: Settings
+
+    def need_foam(self) -> Foam:
+        return self.foam
