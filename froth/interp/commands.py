@@ -242,7 +242,8 @@ def dump(ctx, a: A.Dump):
     `frames/NNNNNN` of each frame's arrays (docs/trajectories.md). A name with one `%d`
     (`f%04d.dmp`, ending `.dmp` or `.fe`) writes every frame of the trajectory as its own
     Surface Evolver dump, numbered from 0 (`f0000.dmp`, `f0001.dmp`, ...), the series
-    FoamVis reads; `load` reads each back to its frame.
+    FoamVis reads; `load` reads each back to its frame. Ending `.vtu` or `.vtk`
+    (`v%04d.vtu`), it writes a VTK file a frame, which ParaView opens as one time series.
     The file is written atomically (a crash never leaves half a file).
 
     ## Restrictions
