@@ -25,6 +25,7 @@ shear 1 rate 1
 record positions off
 movie "shear.mp4" from "shear.traj" fps 25
 dump "shear.h5" from "shear.traj"
+dump "f%04d.dmp" from "shear.traj"
 dump "sheared.vtu"
 """
 
