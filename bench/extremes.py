@@ -27,8 +27,10 @@ Outcomes (classify()):
               (the steps are those done when SIGTERM stopped the command, if it printed them)
   internal    exit 2 (a bug), or any other exit code
 
-A violation: one integrator finishes and the other fails mid-run or times out on the same foam
-and setting; a `broken` finish; an internal error. tests/test_extremes_settings.py runs the
+A violation: one integrator finishes and the other fails mid-run on the same foam and setting,
+or the default (rkc) runs out of the budget where forward Euler finishes; a `broken` finish; an
+internal error. Forward Euler over the budget where RKC finishes is listed (slower than the
+default), not a violation: the default is the one promised never to be worse. tests/test_extremes_settings.py runs the
 same cases (CASES) as tests.
 """
 
@@ -328,7 +330,8 @@ def violations(rows: list[Row]) -> list[str]:
     for (foam, setting), pair in by.items():
         for a, b in (("rkc", "explicit"), ("explicit", "rkc")):
             if a in pair and b in pair:
-                if pair[a].outcome == "finished" and pair[b].outcome in ("failed", "timeout"):
+                late = ("failed", "timeout") if b == "rkc" else ("failed",)
+                if pair[a].outcome == "finished" and pair[b].outcome in late:
                     out.append(
                         f"{foam} bubbles, {setting}: {a} finished, {b} {pair[b].outcome}"
                         f" ({pair[b].message})"

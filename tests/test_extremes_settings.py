@@ -72,10 +72,15 @@ def check_pair(foam: str, sets: tuple, kind: str) -> None:
     # first the disagreement: one integrator finishing where the other fails mid-run or runs
     # out of the budget
     done = {k for k, r in rows.items() if r.outcome == "finished"}
-    bad = {k for k, r in rows.items() if r.outcome in ("failed", "timeout")}
+    bad = {k for k, r in rows.items() if r.outcome == "failed"}
+    if rows["explicit"].outcome == "finished" and rows["rkc"].outcome == "timeout":
+        bad.add("rkc")  # the default must never be worse than forward Euler
     assert not (done and bad), {k: (r.outcome, r.message) for k, r in rows.items()}
     for integ, case in cases.items():
         row = rows[integ]
+        if row.outcome == "timeout":
+            continue  # forward Euler slower than the default, or both over the budget: a cost
+        # (the bench lists it), not a failure of either
         where = f"{case.id} -> {row.outcome} ({row.message}); the script:\n{bench.script(case)}"
         if row.exit == 0:
             # the bubble areas tile the box, and splits, merges, T1s and the exchange only move

@@ -94,3 +94,42 @@ def test_a_run_no_integrator_could_finish_is_refused_before_it_starts(
     assert err.value.hint and err.value.hint.startswith("raise")
     # nothing ran: the foam is as it was, the clock at 0
     assert (q.session.foam.pos == before).all() and q.session.foam.time == 0.0
+
+
+def test_forward_euler_at_dt_auto_holds_a_stiff_pairwise_exchange(quiet):
+    """The explicit exchange limit is Gershgorin's 8 D_m E_hat max gamma0/m (limits.py): with
+    the isolated vertex's 3 D_m E_hat gamma_eq / l_min it was 2.7x too long, and forward Euler
+    blew up at dt auto on this foam at t = 3.7e-5 (D_m 4e3; the matrix of
+    docs/extremes-matrix.md). Now it finishes, with the areas tiling the box and the
+    surfactant kept (rounding: 1e-12)."""
+    q = quiet()
+    q.run("voronoi 320 seed 1 area 0.09\nset integrator explicit\nset D_m 4e3\n")
+    m0 = geometry.surfactant_mass(q.session.foam)
+    results = q.run("relax 0.01\nshear 0.02 rate 1\n")
+    assert "vertex exchange" in results[0]["dt_reason"]
+    foam = q.session.foam
+    assert foam.time == pytest.approx(0.03, abs=1e-12)
+    assert geometry.bubble_areas(foam).sum() == pytest.approx(1.0 * 320 * 0.09, rel=1e-12)
+    assert geometry.surfactant_mass(foam) == pytest.approx(m0, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "script",
+    ["voronoi 16 seed 1\nset l_max 1e6\nset l_min 5e5\n", "voronoi 5000 seed 1\n"],
+    ids=["l_min-5e5", "voronoi-5000"],
+)
+def test_a_foam_l_min_cannot_resolve_is_refused_before_it_runs(quiet, script):
+    """l_min is the T1 length: longer than the bubbles' size sqrt(A_av), every film is shorter
+    than it (l_min 5e5 on the unit box finished with the areas 3.7e-4 off the box and the mesh
+    tangled; voronoi 5000 at its default area, sqrt(A_av) = 0.0141 < 0.021, took 14,238 T1s in
+    t = 1e-6). Refused at the run, the foam untouched, the hint giving the paper's ratios."""
+    from froth.errors import FrothError
+
+    q = quiet()
+    q.run(script)
+    before = q.session.foam.pos.copy()
+    with pytest.raises(FrothError) as err:
+        q.run("relax 1e-6\n", "s.froth")
+    assert "longer than the bubbles' size" in str(err.value)
+    assert "set l_min" in err.value.hint
+    assert (q.session.foam.pos == before).all()

@@ -11,7 +11,7 @@ import numpy as np
 
 from froth.kernel import step
 from froth.mesh.foam import Foam
-from froth.mesh.geometry import bubble_areas, mean_area, seg_tensions
+from froth.mesh.geometry import bubble_areas, mean_area, seg_lengths, seg_tensions
 from froth.settings import Settings
 
 CURVE_FACTOR = 2.2  # with curved_films, a film longer than this x l_min has >= 2 segments
@@ -31,7 +31,7 @@ class Limits:
             ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
             ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
             ("gas stiffness (2 / fastest area-mode rate)", self.gas),
-            ("vertex exchange (Eq. 5: 2 l_min / 3 D_m E_hat gamma_eq pairwise)", self.exchange),
+            ("vertex exchange (Eq. 5: 1 / 4 D_m E_hat max gamma0 / m pairwise)", self.exchange),
         ]
 
     def binding(self) -> tuple[str, float]:
@@ -56,6 +56,16 @@ def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
     return settings.C_w * foam.target_area / a_av
 
 
+def _exchange_c(foam: Foam, l_min: float) -> float:
+    """max over segments of gamma0_s / (Gamma_s max(l_s, l_min / 2)): Eq. 5's linearised rate
+    per unit D_m E_hat, as rkc._spectral_radius takes it."""
+    if foam.n_segments == 0:
+        return 1.0 / l_min
+    gamma0 = np.repeat(foam.film_tension, np.diff(foam.film_start))
+    ln = seg_lengths(foam)
+    return float(np.max(gamma0 * ln / (foam.seg_mass * np.maximum(ln, 0.5 * l_min))))
+
+
 def stability_limits(foam: Foam, settings: Settings) -> Limits:
     lam = settings.get("lambda")
     mu = settings.mu_hat * lam
@@ -73,11 +83,18 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
         curvature *= 0.5
     surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
     dm = d_m(foam, settings)
-    # pairwise: rate 3 c, c = D_m E gamma_eq / l; cyclic: eigenvalues c (1.5 +- 0.87i), Euler
-    # stable for dt < 2 Re / |lambda|^2 = 1 / c
-    c_ex = dm * E * g0 / l_min
+    # cyclic: eigenvalues c (1.5 +- 0.87i) at an isolated vertex, c = D_m E gamma_eq / l_min,
+    # Euler stable for dt < 2 Re / |lambda|^2 = 1 / c. Pairwise: the linearised Eq. 5 is
+    # dm/dt = -D_m A diag(c_s) dm with c_s = E gamma0_s / m_s (the length floored at l_min / 2,
+    # as RKC's stage count takes it, rkc._spectral_radius), and by Gershgorin its rate is at
+    # most 8 D_m max c_s (4 per end of a one-segment film): dt < 2 / (8 D_m max c_s). (The
+    # isolated vertex's 3 c, the limit until 23 Dec 2026, was 2.7x too long on the 320-bubble
+    # foam at D_m 4e3 and 1e6: forward Euler blew up at dt auto, docs/extremes-matrix.md.)
     if E > 0 and dm > 0:
-        exchange = 2.0 / (3.0 * c_ex) if settings.exchange == "pairwise" else 1.0 / c_ex
+        if settings.exchange == "pairwise":
+            exchange = 2.0 / (8.0 * dm * E * _exchange_c(foam, l_min))
+        else:
+            exchange = 1.0 / (dm * E * g0 / l_min)
     else:
         exchange = inf
     gas = inf

@@ -89,7 +89,7 @@ _LIMIT_FIX = (
     "raise lambda or l_min (the curvature rate is 4 gamma / lambda l_min^2)",
     "raise mu_hat or lower E_hat (the surfactant diffuses at E_hat gamma_eq / mu)",
     "lower C_w, or set pressure exact (the gas law's area modes are stiff at a large C_w)",
-    "lower D_m (Eq. 5's exchange rate is 3 D_m E_hat gamma_eq / l_min)",
+    "lower D_m (Eq. 5 exchanges at up to 8 D_m E_hat gamma_eq / m a segment)",
 )
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 
@@ -1037,9 +1037,23 @@ def _blowup_hint(settings: Settings, blocked: bool) -> str:
     return "set a smaller dt"
 
 
-def _check_mesh(foam: Foam) -> None:
+def _check_mesh(foam: Foam, settings: Settings) -> None:
+    """A foam to evolve, and one l_min can resolve: l_min is the T1 length, and where it is
+    longer than the mean bubble's size sqrt(A_av) every film is shorter than it, so the
+    remesh and the T1s cannot bring the mesh back (l_min = 5e5 on a unit box: areas off the
+    box by 3.7e-4, the mesh tangled, docs/extremes-matrix.md). A foam merely finer than l_min
+    in places is noted by its generator (froth.mesh.generate.resolution_note) and runs."""
     if foam.n_segments == 0:
         raise FrothError("there is no foam to evolve: load or generate one first")
+    if foam.n_bubbles:
+        size = math.sqrt(mean_area(foam))
+        if settings.l_min > size:
+            raise FrothError(
+                f"l_min = {settings.l_min:g} is longer than the bubbles' size sqrt(A_av) = "
+                f"{size:.3g}: every film would be shorter than the T1 length",
+                hint=f"set l_min {0.07 * size:.2g} and l_max {0.4 * size:.2g} (the paper's "
+                "0.021 and 0.12 at A_av = 0.09), or make the bubbles larger",
+            )
 
 
 def _dynamics_burst(run: _Run, dt: float) -> None:
@@ -1215,7 +1229,7 @@ def relax(
     method "speed", the dynamics runs until the fastest point is slower than ``until`` (at most
     settings.max_time) — the rule of froth before the minimiser, which the paper scripts'
     starting-foam recipe keeps."""
-    _check_mesh(foam)
+    _check_mesh(foam, settings)
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
     if time is not None:
@@ -1256,7 +1270,7 @@ def shear(
     """Simple shear x += strain * y. With a rate: the paper's protocol (an affine increment
     rate*dt every step, relaxation every step). Without: one quasi-static step, the affine
     strain at once and then relaxation until settings.relax_tol."""
-    _check_mesh(foam)
+    _check_mesh(foam, settings)
     if foam.periods is None:
         raise FrothError("shear needs a torus (the box is sheared with the foam)")
     strain = float(strain)
@@ -1306,7 +1320,7 @@ def oscillate(
 ) -> dict:
     """Oscillatory shear strain = strain0 + amp sin(omega (t - t0)) for ``cycles`` periods,
     omega the angular frequency."""
-    _check_mesh(foam)
+    _check_mesh(foam, settings)
     if foam.periods is None:
         raise FrothError("oscillate needs a torus")
     amp, omega = float(amp), float(omega)
