@@ -12,7 +12,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import froth_env, froth_exe
+from conftest import froth_env, froth_exe, froth_run
 
 from froth.errors import FrothError
 from froth.interp.interpreter import (
@@ -31,18 +31,6 @@ def error_of(path, mode="run") -> FrothError:
     with pytest.raises(FrothError) as info:
         Session().open(str(path), commands=mode)
     return info.value
-
-
-def froth(*args, cwd, timeout=120, input=None):
-    return subprocess.run(
-        [*froth_exe(), *args],
-        cwd=cwd,
-        env=froth_env(),
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        input=input,
-    )
 
 
 # one froth process measured by a parent of its own: RUSAGE_CHILDREN keeps the largest child
@@ -226,7 +214,7 @@ def test_resume_refuses_a_fifo_and_a_device_at_once(tmp_path):
     (tmp_path / "s.froth").write_text("print 1\n")
     os.mkfifo(tmp_path / "ff")
     for target in ("ff", "/dev/zero"):
-        r = froth("run", "s.froth", "--resume", target, cwd=tmp_path, timeout=60)
+        r = froth_run("run", "s.froth", "--resume", target, cwd=tmp_path, timeout=60)
         assert r.returncode == 1, r.stderr
         assert f"cannot resume: {target} is not a regular file" in r.stderr
         assert "Traceback" not in r.stderr
@@ -238,7 +226,7 @@ def test_piped_repl_input_keeps_its_line_numbers(tmp_path):
     # the errors on lines 6 and 8 of stdin say 6 and 8 (they said 1), after a block that
     # spans lines 3-5
     text = "x = 1\nprint x\nif x > 0 {\n  print 2\n}\nprint nope\nprint 3\nrelax -1\n"
-    r = froth("repl", cwd=tmp_path, input=text)
+    r = froth_run("repl", cwd=tmp_path, input=text)
     assert r.returncode == 1
     assert "<stdin>:6:7: unknown name 'nope'" in r.stderr
     assert "<stdin>:8:7: the relax time must be >= 0, not -1" in r.stderr

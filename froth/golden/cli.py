@@ -49,11 +49,9 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    try:
-        args = _parser().parse_args(argv)
-    except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
-        code = exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
-        return EXIT_USER if code == 2 else code
+    args, code = cli.parse_command_line(_parser(), argv)
+    if args is None:
+        return code
     if args.action == "record":
         for script in args.scripts:
             target, data = golden.record(script, force=args.force, signalled=SIGNALLED)

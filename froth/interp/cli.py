@@ -213,14 +213,23 @@ def _quiet_stdout() -> None:
             pass
 
 
+def parse_command_line(parser: argparse.ArgumentParser, argv: list[str]):
+    """(args, None), or (None, the exit code) where argparse would exit: 0 after --help, and
+    froth's EXIT_USER for a bad command line (argparse's 2 is froth's internal error). The
+    `froth` command and its subcommands (froth sweep, froth golden) all read them so."""
+    try:
+        return parser.parse_args(argv), None
+    except SystemExit as exit_:
+        code = int(exit_.code or 0) if isinstance(exit_.code, int | None) else EXIT_USER
+        return None, EXIT_USER if code == 2 else code
+
+
 def _main(argv: list[str], debug: bool, subcommands: dict) -> int:
     if argv and argv[0] in subcommands:  # e.g. froth sweep (froth.sweep.cli)
         return _guard(lambda: int(subcommands[argv[0]](argv[1:]) or 0), debug)
-    try:
-        args = _parser().parse_args(argv)
-    except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
-        code = int(exit_.code or 0) if isinstance(exit_.code, int | None) else EXIT_USER
-        return EXIT_USER if code == 2 else code
+    args, code = parse_command_line(_parser(), argv)
+    if args is None:
+        return code
     if args.version:
         print(f"froth {froth.__version__}")
         return EXIT_OK

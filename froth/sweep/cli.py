@@ -10,6 +10,7 @@ import traceback
 from pathlib import Path
 
 from froth.errors import FrothError
+from froth.interp import cli
 from froth.sweep.plan import parse_grid, parse_seeds
 from froth.sweep.runner import run_sweep
 
@@ -60,11 +61,9 @@ def main(argv: list[str] | None = None) -> int:
     too) or failed runs, 2 for an internal error, 130 when interrupted (SIGINT), 143 when
     terminated (SIGTERM; the workers are ended either way)."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    try:
-        args = _parser().parse_args(argv)
-    except SystemExit as exit_:  # argparse: 0 after --help, 2 for a bad command line
-        code = exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
-        return EXIT_USER if code == 2 else code
+    args, code = cli.parse_command_line(_parser(), argv)
+    if args is None:
+        return code
     if not args.debug:  # the workers and multiprocessing's helpers too: no Python warnings
         os.environ["PYTHONWARNINGS"] = "ignore"
     caught: list[int] = []
