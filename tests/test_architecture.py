@@ -22,8 +22,10 @@ OPTIONAL = (
     "scipy",
     "PIL",
     "fcntl",  # POSIX only (froth.fileio.locked)
+    "pandas",  # the extra `notebook` (Session.dataframe, Trajectory.dataframe)
+    "tkinter",  # the live view's window (froth.interp.view), only where `show` is asked for
 )
-OPTIONAL_FROTH = ("froth.plot",)
+OPTIONAL_FROTH = ("froth.plot", "froth.interp.view")  # (view: matplotlib on Tk)
 
 
 def modules() -> list[Path]:

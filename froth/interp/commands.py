@@ -1870,6 +1870,64 @@ def movie(ctx, a: A.Movie):
     return None
 
 
+@command("show", "open a window that redraws the foam and the stress curve as runs go")
+def show(ctx, a: A.Show):
+    """
+    ## Syntax
+
+        show
+        show ids
+        show off
+
+    ## Examples
+
+        voronoi 64 seed 1 area 0.09
+        show                 // a window: the foam, and the stress curve of what is recorded
+        relax until 1e-2
+        shear 1 rate 1       // redrawn while it runs
+        show ids             // the same, with the bubble ids
+        show off
+
+    ## Description
+
+    Opens a window (matplotlib on Tk) with the foam on the left, films coloured by tension
+    as `plot` colours them and the box dashed, and on the right σxy of the series being
+    recorded (against strain in a shear, against time in a relax or an oscillation). While
+    relax, shear and oscillate run, the window is redrawn at most every 0.5 s of wall time
+    and never sooner than 19 times the last redraw took, so drawing costs at most about 5%
+    of a run's wall time; between redraws the window only handles its events (moving,
+    resizing, closing), at most every 0.05 s. It is redrawn after each command when a
+    redraw is due, and always after each line of the REPL (or text given to
+    `Session.run`). `show ids` labels every bubble with its id (as `bubble[i]` counts
+    them); `show` again takes the labels off. `show off` closes the window, as does the end
+    of the script or of the REPL. Closing the window by hand turns the view off.
+
+    ## Restrictions
+
+    Needs a display: without one (no `DISPLAY`, or a window cannot be opened) `show` says
+    so in a note and the script goes on without a window (`plot "foam.png"` draws a
+    picture instead). A Newton solve (`relax until`, a quasi-static `shear S`) is not
+    redrawn while it runs, only after it. The window shows the foam as the last redraw
+    found it: within 0.5 s of a run, not every step. Under the REPL the window handles its
+    events while the prompt waits.
+
+    ## Related
+
+    plot, movie, record
+
+    ## Default
+
+    off (no window)
+    """
+    if a.off:
+        ctx.session.show(False)
+        return None
+    why = ctx.session.show(True, ids=a.ids)
+    if why is not None:
+        ctx.session.notice(f"note: show: {why}; no window opens and the script goes on")
+    return None
+
+
 @command("plot", "draw the foam, the stress-strain curve or a Lissajous loop to an image")
 def plot(ctx, a: A.Plot):
     """

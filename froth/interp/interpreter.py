@@ -504,6 +504,7 @@ class Interpreter:
         if isinstance(result, dict):
             result = {"command": cmd.name, **{k: v for k, v in result.items() if k != "command"}}
             self.session.emit(result)
+        self.session.redraw()  # the live view (`show`), when one is open and a redraw is due
         return result
 
     def check_interrupt(self) -> None:

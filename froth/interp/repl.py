@@ -13,6 +13,7 @@ from __future__ import annotations
 import glob
 import os
 import re
+import select
 import sys
 import traceback
 from functools import cache
@@ -221,7 +222,8 @@ def _tty_loop(session, debug: bool) -> int:
         lines: list[str] = []
         try:
             while True:
-                line = prompt.prompt(CONTINUE if lines else PROMPT)
+                hook = _view_inputhook(session) if session.view is not None else None
+                line = prompt.prompt(CONTINUE if lines else PROMPT, inputhook=hook)
                 lines.append(line)
                 if not _incomplete("\n".join(lines)):
                     break
@@ -234,6 +236,21 @@ def _tty_loop(session, debug: bool) -> int:
             _guarded(run_one, session, text, debug=debug)
     session.close()
     return 0
+
+
+def _view_inputhook(session):
+    """While the prompt waits: let the live view's window handle its events (``show``)."""
+
+    def hook(context) -> None:
+        while not context.input_is_ready():
+            view = session.view
+            if view is None or view.closed:
+                select.select([context.fileno()], [], [])  # nothing to pump: wait for a key
+                return
+            view.pump(force=True)
+            select.select([context.fileno()], [], [], 0.05)
+
+    return hook
 
 
 def _guarded(fn, *args, debug: bool = False) -> None:

@@ -35,7 +35,7 @@ from froth.mesh import generate, geometry, writers
 from froth.mesh.foam import Foam
 from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
-from froth.trajectory import TrajectoryWriter, load_trajectory
+from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
 
 OPEN_MODES = ("run", "skip", "check")  # Session.open(path, commands=...)
 
@@ -132,6 +132,7 @@ class Session:
         self.script: tuple[str, str] | None = None  # the running script: (path, sha256)
         self.checkpointer: dict | None = None  # {"path", "every", "next"} while scheduled
         self._guard: SigintToEvent | None = None  # the signal handler while interruptible
+        self.view = None  # the live view's window (froth.interp.view.LiveView) while `show`
         self.interpreter = Interpreter(self)
 
     # ---------------------------------------------------------------- streams
@@ -230,7 +231,10 @@ class Session:
         ``directory``: where relative input names are looked for after the current one."""
         self.interrupt.clear()
         start = len(self.results)
-        self.interpreter.run_text(text, filename, directory=directory)
+        try:
+            self.interpreter.run_text(text, filename, directory=directory)
+        finally:
+            self.redraw(force=True)  # the live view shows the foam as the text left it
         return self.results[start:]
 
     def open(self, path: str | os.PathLike, commands: str = "run") -> Opened:
@@ -356,6 +360,7 @@ class Session:
     def close(self) -> None:
         self.recorder.close()
         self.record_positions(None)
+        self.show(False)
 
     def __enter__(self) -> Session:
         return self
@@ -549,7 +554,7 @@ class Session:
                 *args,
                 recorder=self.recorder,
                 interrupt=self.interrupt,
-                checkpoint=self._checkpoint_hook if self.checkpointer else None,
+                checkpoint=self._chunk_hook(),
                 frames=self.positions,
                 **kw,
             )
@@ -597,6 +602,91 @@ class Session:
         self.series_kind = None  # every oscillation is its own series
         self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
         return self._protocol("oscillate", dynamics.oscillate, amp, freq, cycles)
+
+    # ---------------------------------------------------------------- the live view
+    def show(self, on: bool = True, ids: bool = False) -> str | None:
+        """Open the live view (``show``: a window that redraws the foam and the stress curve
+        while runs go and after each command; froth.interp.view), or close it (``on``
+        False). ``ids``: label the bubbles with their ids. Returns why no window could open
+        (no display), or None: the session goes on without one either way."""
+        if not on:
+            if self.view is not None:
+                self.view.close()
+                self.view = None
+            return None
+        if self.view is not None and not self.view.closed:
+            self.view.ids = ids
+        else:
+            from froth.interp.view import open_view  # matplotlib and Tk: only `show` needs them
+
+            opened = open_view(ids=ids)
+            if isinstance(opened, str):
+                self.view = None
+                return opened
+            self.view = opened
+        self.redraw(force=True)
+        return None
+
+    def redraw(self, force: bool = False) -> None:
+        """Redraw the live view if one is open and a redraw is due (or ``force``); between
+        redraws only its window's events are handled (froth.interp.view.LiveView.update)."""
+        v = self.view
+        if v is None:
+            return
+        if v.closed:  # the user closed the window: the view is off
+            self.view = None
+            return
+        if not force and not v.due():
+            v.pump()
+            return
+        foam = self.foam
+        tension = None if foam is None else geometry.seg_tensions(foam, float(self.settings.E_hat))
+        v.update(foam, tension, self.recorder.series(), self.series_kind, force=True)
+
+    def _chunk_hook(self):
+        """What the protocols call at their chunk boundaries: the checkpoint (when one is
+        scheduled) and the live view (when it is open); None when neither is."""
+        if self.checkpointer and self.view is not None:
+            return self._checkpoint_and_view
+        if self.checkpointer:
+            return self._checkpoint_hook
+        if self.view is not None:
+            return self._view_hook
+        return None
+
+    def _view_hook(self, run) -> None:
+        self.redraw()
+
+    def _checkpoint_and_view(self, run) -> None:
+        self._checkpoint_hook(run)
+        self.redraw()
+
+    # ---------------------------------------------------------------- notebooks
+    def _repr_png_(self) -> bytes | None:
+        """In Jupyter: the foam as a picture, films coloured by their tension at the
+        session's E_hat (froth.plot.foam_png); None (the text repr) without a foam."""
+        if self.foam is None:
+            return None
+        from froth.plot import foam_png  # matplotlib: loaded when a picture is asked for
+
+        tension = geometry.seg_tensions(self.foam, float(self.settings.E_hat))
+        return foam_png(self.foam, tension=tension)
+
+    def dataframe(self, kind: str | None = None):
+        """The recorded series as a pandas DataFrame, one column a record column (t,
+        strain, sxy, ...: froth.record.COLUMNS): the last protocol's (``kind`` None, as
+        ``series``) or the last relax, shear or oscillate's. Needs pandas (``pip install
+        "froth[notebook]"``)."""
+        pd = require_pandas("Session.dataframe()")
+        if kind is None:
+            series = self.series
+        elif kind in ("relax", "shear", "oscillate"):
+            series = self.series_by_kind.get(kind)
+            if series is None:
+                raise FrothError(f"there is no {kind} series yet", hint=f"run a {kind} first")
+        else:
+            raise FrothError(f"a series is of relax, shear or oscillate, not '{kind}'")
+        return pd.DataFrame({k: np.asarray(v) for k, v in series.items()})
 
     # ---------------------------------------------------------------- checkpoints
     def checkpoint(self, path: str | os.PathLike | None, every: float | None = None) -> None:

@@ -292,6 +292,15 @@ class Record:
 
 
 @dataclass(frozen=True)
+class Show:
+    """``show``, ``show ids`` (ids True), ``show off`` (off True)."""
+
+    meta: Meta
+    off: bool
+    ids: bool
+
+
+@dataclass(frozen=True)
 class Plot:
     meta: Meta
     kind: Token | None  # PLOT_KIND (foam, stress, lissajous); None: foam
@@ -465,6 +474,9 @@ class ArgumentBuilder(Transformer):
 
     def movie(self, meta, path, source, fps):
         return Movie(meta, path, source, fps)
+
+    def show(self, meta, word):
+        return Show(meta, _is(word, "OFF"), _is(word, "IDS"))
 
     def modulus(self, meta, lo, hi):
         return Modulus(meta, None if lo is None else (lo, hi))
