@@ -56,6 +56,17 @@ def _foam_png(foam: Foam) -> bytes:
 Foam._repr_png_ = _foam_png
 
 
+def _trajectory_html(traj: Trajectory) -> str:
+    """The animation a Trajectory shows in Jupyter (froth.plot.trajectory_html)."""
+    from froth.plot import trajectory_html  # matplotlib: loaded when the animation is asked for
+
+    return trajectory_html(traj)
+
+
+# (froth.trajectory and froth.plot are siblings, which may not import each other)
+Trajectory._repr_html_ = _trajectory_html
+
+
 def load(path) -> Foam:
     """The foam of a ``.froth`` or Surface Evolver ``.fe`` datafile."""
     return _datafile.load(path).foam

@@ -5,7 +5,8 @@ never through pyplot's global state, so it works headless and does not disturb a
 Each writes a picture when given ``path`` (the format from its extension: .png, .pdf, .svg, ...;
 others are refused; written atomically through ``froth.fileio``) and returns the Figure.
 ``movie`` renders a trajectory (froth.trajectory) frame by frame with the same film colouring
-to a .gif (Pillow) or .mp4 (ffmpeg); ``foam_png`` is the small picture a Foam shows in Jupyter.
+to a .gif (Pillow) or .mp4 (ffmpeg); ``foam_png`` is the small picture a Foam shows in Jupyter,
+``trajectory_html`` the HTML/JS animation a Trajectory shows there.
 """
 
 from __future__ import annotations
@@ -234,14 +235,17 @@ def _clim(finite: np.ndarray) -> tuple[float, float]:
     return vmin, vmax
 
 
-def foam_png(foam: Foam, size=(4.2, 3.6), dpi=72) -> bytes:
-    """A small PNG of the foam as ``plot_foam`` draws it (films at their gamma_eq): what
-    ``Foam._repr_png_`` shows in Jupyter."""
+def foam_png(foam: Foam, size=(4.2, 3.6), dpi=72, tension=None) -> bytes:
+    """A small PNG of the foam as ``plot_foam`` draws it (films at their gamma_eq, or at
+    ``tension``): what ``Foam._repr_png_`` (and a Session's) shows in Jupyter."""
     fig = Figure(figsize=size, dpi=dpi)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     plot_foam(
-        foam, ax=ax, title=f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g}"
+        foam,
+        ax=ax,
+        tension=tension,
+        title=f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g}",
     )
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
@@ -376,6 +380,71 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
         except (OSError, RuntimeError, ValueError) as err:
             raise FrothError(f"cannot write {os.fspath(path)}: ffmpeg failed: {err}") from None
     return len(chosen)
+
+
+MAX_HTML_FRAMES = 60  # an HTML animation embeds every frame as a PNG (~30 kB each at 72 dpi)
+HTML_DPI = 72
+
+
+def trajectory_html(traj, frames: int = MAX_HTML_FRAMES, fps: float = 10.0) -> str:
+    """A trajectory as an HTML/JavaScript animation (matplotlib's ``Animation.to_jshtml``:
+    the frames embedded as PNGs with a player; no ffmpeg): what a ``Trajectory`` shows in
+    Jupyter (``_repr_html_``). At most ``frames`` frames, evenly chosen, first and last
+    kept; drawn as ``movie`` draws them (films coloured by tension on one scale for the
+    whole animation, one view, the box dashed)."""
+    from matplotlib.animation import FuncAnimation
+
+    n = len(traj)
+    if n == 0:
+        return f"<p>{traj!r}: no frames</p>"
+    chosen = _movie_frames(n, max(1, int(frames)))
+    lo, hi = np.inf, -np.inf
+    corners = []
+    for i in chosen:
+        foam, tension = traj.foam(int(i)), traj.tension(int(i))
+        finite = tension[np.isfinite(tension)]
+        if len(finite):
+            lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
+        if foam.periods is not None:
+            P = np.asarray(foam.periods, dtype=float)
+            corners.append(np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1]]))
+        elif foam.n_points:
+            corners.append(np.array([foam.pos.min(axis=0), foam.pos.max(axis=0)]))
+    clim = _clim(np.array([lo, hi]) if np.isfinite(lo) else np.zeros(0))
+    pts = np.concatenate(corners) if corners else np.zeros((1, 2))
+    pad = 0.02 * (float(np.ptp(pts, axis=0).max()) or 1.0)
+    fig = Figure(figsize=(5.0, 4.2), dpi=HTML_DPI)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    lc = LineCollection(np.zeros((0, 2, 2)), cmap="viridis", linewidths=1.0)
+    lc.set_clim(*clim)
+    lc.set_array(np.zeros(0))
+    ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label="film tension γ / γ_eq")
+    (box_line,) = ax.plot([], [], color="0.4", lw=0.8, ls="--")
+    ax.set_xlim(pts[:, 0].min() - pad, pts[:, 0].max() + pad)
+    ax.set_ylim(pts[:, 1].min() - pad, pts[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    title = ax.set_title("", fontsize=9)
+
+    def draw(k: int):
+        i = int(chosen[k])
+        foam, tension = traj.foam(i), traj.tension(i)
+        lines, idx = foam_lines(foam, return_index=True)
+        lc.set_segments(lines)
+        lc.set_array(np.asarray(tension, dtype=float)[idx])
+        if foam.periods is not None:
+            P = np.asarray(foam.periods, dtype=float)
+            box = np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1], [0.0, 0.0]])
+            box_line.set_data(box[:, 0], box[:, 1])
+        title.set_text(
+            f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g} "
+            f"(frame {i + 1} of {n})"
+        )
+        return (lc, box_line, title)
+
+    anim = FuncAnimation(fig, draw, frames=len(chosen), interval=1000.0 / float(fps), blit=False)
+    return anim.to_jshtml(fps=float(fps), default_mode="loop")
 
 
 # ------------------------------------------------------------------ rheology curves

@@ -36,6 +36,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.mesh import geometry
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import seg_lengths, seg_tensions
 from froth.settings import record_unit
@@ -331,14 +332,7 @@ class Trajectory:
         return self.arrays(i)["seg_tension"]
 
     def foam(self, i: int) -> Foam:
-        a = self.arrays(i)
-        kw = {name: a[name] for name in FOAM_ARRAYS}
-        return Foam(
-            **kw,
-            periods=a["periods"] if "periods" in a else None,
-            time=float(a["time"]),
-            strain=float(a["strain"]),
-        )
+        return _foam_of(self.arrays(i))
 
     def __len__(self) -> int:
         return len(self._offsets)
@@ -355,6 +349,53 @@ class Trajectory:
     def __repr__(self) -> str:
         span = f", t = {self.times[0]:.6g} .. {self.times[-1]:.6g}" if len(self) else ""
         return f"<Trajectory {self.path!r}: {len(self)} frames{span}>"
+
+    def dataframe(self, stress: bool = True):
+        """The frames as a pandas DataFrame, one row a frame: ``frame``, ``time``,
+        ``strain`` and (``stress``, reading every frame once, one in memory at a time)
+        ``sxx``, ``syy``, ``sxy``, ``sxy_uniform``, ``gamma_av`` (Eq. 7, as ``stress``
+        gives them), ``energy``, ``t1``, ``bubbles``. Needs pandas (``pip install
+        "froth[notebook]"``)."""
+        pd = require_pandas("Trajectory.dataframe()")
+        data = {"frame": np.arange(len(self)), "time": self.times, "strain": self.strains}
+        if stress:
+            rows = []
+            for i in range(len(self)):
+                a = self.arrays(i)
+                foam = _foam_of(a)
+                e_hat = float(a["E_hat"])
+                row = geometry.stress(foam, e_hat)
+                row["energy"] = geometry.energy(foam, e_hat)
+                row["t1"] = int(a["t1"])
+                row["bubbles"] = foam.n_bubbles
+                rows.append(row)
+            for key in ("sxx", "syy", "sxy", "sxy_uniform", "gamma_av", "energy", "t1"):
+                data[key] = np.array([r[key] for r in rows])
+            data["bubbles"] = np.array([r["bubbles"] for r in rows], dtype=int)
+        return pd.DataFrame(data)
+
+
+def _foam_of(a: dict) -> Foam:
+    """The Foam of a frame's arrays."""
+    kw = {name: a[name] for name in FOAM_ARRAYS}
+    return Foam(
+        **kw,
+        periods=a["periods"] if "periods" in a else None,
+        time=float(a["time"]),
+        strain=float(a["strain"]),
+    )
+
+
+def require_pandas(what: str):
+    """The pandas module, or a FrothError naming the extra that brings it."""
+    try:
+        import pandas  # the optional extra `notebook`
+    except ImportError:
+        raise FrothError(
+            f"{what} needs pandas, which is not installed",
+            hint='pip install "froth[notebook]" (or pip install pandas)',
+        ) from None
+    return pandas
 
 
 def load_trajectory(path: str | os.PathLike) -> Trajectory:
