@@ -1893,12 +1893,12 @@ def show(ctx, a: A.Show):
     Opens a window (matplotlib on Tk) with the foam on the left, films coloured by tension
     as `plot` colours them and the box dashed, and on the right σxy of the series being
     recorded (against strain in a shear, against time in a relax or an oscillation). While
-    relax, shear and oscillate run, the window is redrawn at most every 0.5 s of wall time
-    and never sooner than 19 times the last redraw took, so drawing costs at most about 5%
-    of a run's wall time; between redraws the window only handles its events (moving,
-    resizing, closing), at most every 0.05 s. It is redrawn after each command when a
-    redraw is due, and always after each line of the REPL (or text given to
-    `Session.run`). `show ids` labels every bubble with its id (as `bubble[i]` counts
+    relax, shear and oscillate run, the window is redrawn at their chunk boundaries at most
+    every 0.5 s of wall time, and only while the view's redraws and event handling stay
+    within 5% of the wall time since the line (or script) started; between redraws the
+    window handles its events (moving, resizing, closing), at most every 0.1 s. It is
+    redrawn after each command when a redraw is due, and always at the end of each line of
+    the REPL (or text given to `Session.run`). docs/viewing.md has the measured cost. `show ids` labels every bubble with its id (as `bubble[i]` counts
     them); `show` again takes the labels off. `show off` closes the window, as does the end
     of the script or of the REPL. Closing the window by hand turns the view off.
 

@@ -231,6 +231,8 @@ class Session:
         ``directory``: where relative input names are looked for after the current one."""
         self.interrupt.clear()
         start = len(self.results)
+        if self.view is not None:
+            self.view.rest()  # (the time before this text is not run time)
         try:
             self.interpreter.run_text(text, filename, directory=directory)
         finally:
@@ -624,7 +626,10 @@ class Session:
                 self.view = None
                 return opened
             self.view = opened
-        self.redraw(force=True)
+            self.redraw(force=True)  # the first redraw of a window costs more (fonts, mapping)
+        self.redraw(force=True)  # what a redraw costs from now on: the budget's estimate
+        self.view.pump(force=True)  # (and what handling the window's events costs)
+        self.view.rest()  # (opening the window is not a run's time)
         return None
 
     def redraw(self, force: bool = False) -> None:

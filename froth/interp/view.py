@@ -7,12 +7,15 @@ recorded series' σxy on the right (against strain in a shear, against time othe
 
 The kernel draws nothing (it may not import matplotlib): the Session hands the protocols a
 callable for their chunk boundaries (the one the checkpoints use), which calls ``update``
-here. ``update`` redraws at most every ``interval`` seconds of wall time, and never sooner
-than ``BUDGET_FACTOR`` times the last redraw took, so drawing costs at most about
-1 / (BUDGET_FACTOR + 1) of a run's wall time (docs/viewing.md has the measurement); between
-redraws it only lets the window handle its events (moves, resizes, close), at most every
-``PUMP_INTERVAL`` seconds. After each command the view is redrawn at once (``update(...,
-force=True)``), so what a script or the REPL shows between commands is the foam as it is.
+here. The view keeps an account of the wall time it takes (redraws, and letting the window
+handle its events) since its clock started (``rest``: each line of the REPL, each text given
+to ``Session.run``): ``update`` redraws at most every ``interval`` seconds, and only when one
+more redraw, costing what the last one did, keeps that account within FRACTION (5%) of the
+wall time; between redraws the window handles its events, at most every PUMP_INTERVAL
+seconds and within the same account. So the view takes at most about 5% of a run's wall
+time, and after a slow redraw it waits longer (docs/viewing.md has the measurement). At the
+end of each REPL line (``Session.run``) the view is redrawn whatever it costs, so what the
+window shows between lines is the foam as it is.
 
 Without a display (no ``DISPLAY`` on X11, or Tk cannot open a window) ``open_view`` returns
 the reason instead of a view; the command says so in a note and the script goes on.
@@ -27,8 +30,9 @@ import time
 import numpy as np
 
 INTERVAL = 0.5  # seconds of wall time between redraws, at least
-BUDGET_FACTOR = 19.0  # wait at least this many times the last redraw took: <= 5% drawing
-PUMP_INTERVAL = 0.05  # seconds between letting the window handle its events
+FRACTION = 0.05  # the share of the wall time the view may take (redraws and events)
+PUMP_INTERVAL = 0.1  # seconds between letting the window handle its events, at least
+MAX_CURVE_POINTS = 2000  # the stress curve is drawn through at most this many of its rows
 TITLE = "froth: the live view"
 
 
@@ -98,10 +102,13 @@ class LiveView:
         self.interval = float(interval)
         self.closed = False
         self.draws = 0
-        self.draw_seconds = 0.0  # wall time spent redrawing and handling events
+        self.draw_seconds = 0.0  # wall time spent redrawing and handling events, in all
+        self.spent = 0.0  # the same since the budget's clock started (``rest``)
+        self._since = time.perf_counter()
         self._last_draw = -np.inf
         self._last_cost = 0.0
         self._last_pump = -np.inf
+        self._pump_cost = 0.0
         self._labels: list = []
         fig = Figure(figsize=(11.0, 5.0), dpi=100)
         self.manager = FigureCanvasTkAgg.new_manager(fig, 1)
@@ -130,11 +137,25 @@ class LiveView:
         self.closed = True
 
     # ------------------------------------------------------------ drawing
+    def _affordable(self, now: float, cost: float) -> bool:
+        """Whether spending ``cost`` more seconds now keeps the view's time since the
+        budget's clock started (``rest``) within FRACTION of the wall time."""
+        return self.spent + cost <= FRACTION * (now - self._since)
+
     def due(self) -> bool:
-        """Whether a redraw is due: ``interval`` seconds since the last, and at least
-        BUDGET_FACTOR times as long as the last one took."""
-        wait = max(self.interval, BUDGET_FACTOR * self._last_cost)
-        return not self.closed and time.perf_counter() - self._last_draw >= wait
+        """Whether a redraw is due: ``interval`` seconds since the last, and one more redraw
+        (costing what the last did) keeps the view within its FRACTION of the wall time."""
+        if self.closed:
+            return False
+        now = time.perf_counter()
+        return now - self._last_draw >= self.interval and self._affordable(now, self._last_cost)
+
+    def rest(self) -> None:
+        """Start the budget's clock again (the REPL's next line, ``Session.run``): the
+        window shows the foam as it is, and the time the user spent typing is not run
+        time that the view may take its share of."""
+        self._since = time.perf_counter()
+        self.spent = 0.0
 
     def update(self, foam, tension, series: dict | None, kind: str | None, force=False) -> bool:
         """Redraw if due (or ``force``); otherwise let the window handle its events. True if
@@ -154,26 +175,33 @@ class LiveView:
             return False
         done = time.perf_counter()
         self._last_cost = done - now
-        self.draw_seconds += done - now
-        self._last_draw = done
-        self._last_pump = done
+        self._spend(done - now)
+        self._last_draw = self._last_pump = done
         self.draws += 1
         return True
 
     def pump(self, force: bool = False) -> None:
-        """Let the window handle its events (at most every PUMP_INTERVAL seconds)."""
+        """Let the window handle its events: at most every PUMP_INTERVAL seconds, and only
+        within the view's FRACTION of the wall time (or at once: ``force``)."""
         if self.closed:
             return
         now = time.perf_counter()
-        if not force and now - self._last_pump < PUMP_INTERVAL:
+        if not force and (
+            now - self._last_pump < PUMP_INTERVAL or not self._affordable(now, self._pump_cost)
+        ):
             return
         try:
             self.canvas.flush_events()
         except Exception:  # noqa: BLE001 - the window is gone
             self.closed = True
         done = time.perf_counter()
-        self.draw_seconds += done - now
+        self._pump_cost = done - now
+        self._spend(done - now)
         self._last_pump = done
+
+    def _spend(self, seconds: float) -> None:
+        self.spent += seconds
+        self.draw_seconds += seconds
 
     def _draw(self, foam, tension, series, kind) -> None:
         from froth.plot import _clim, foam_lines
@@ -215,11 +243,13 @@ class LiveView:
         ax2 = self.ax_stress
         if series is not None and len(series.get("t", ())):
             against_strain = kind == "shear" and np.ptp(series["strain"]) > 0
-            x = series["strain"] if against_strain else series["t"]
-            y = series["sxy"]
+            every = max(1, -(-len(series["t"]) // MAX_CURVE_POINTS))  # thinned for drawing
+            x = (series["strain"] if against_strain else series["t"])[::every]
+            y = series["sxy"][::every]
             self.curve.set_data(x, y)
             ax2.set_xlabel("strain ε" if against_strain else "time t")
-            ax2.set_title(f"σ_xy of the {kind or 'last'} series ({len(x)} rows)", fontsize=9)
+            n = len(series["t"])
+            ax2.set_title(f"σ_xy of the {kind or 'last'} series ({n} rows)", fontsize=9)
             ax2.relim()
             ax2.autoscale_view()
         else:
