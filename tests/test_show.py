@@ -86,9 +86,10 @@ def test_show_parses_its_three_forms():
 
 def test_redraws_keep_to_the_budget(monkeypatch):
     # the throttle alone (no window), on a fake clock: the view may take 5% of the wall
-    # time since its clock started. After 0.1 s spent on a redraw at t = 100 (the clock
-    # started at t = 98), the next one (estimated at 0.1 s) is due when 0.2 s is 5% of the
-    # time since 98, at t = 102; and never sooner than the interval (0.5 s) after the last
+    # time since its clock started, a redraw budgeted at twice the last one's cost. After
+    # 0.1 s spent on a redraw at t = 100 (the clock started at t = 98), the next one (0.2 s
+    # budgeted) is due when 0.3 s is 5% of the time since 98, at t = 104; and never sooner
+    # than the interval (0.5 s) after the last
     view = live.LiveView.__new__(live.LiveView)
     view.closed, view.interval = False, live.INTERVAL
     clock = [98.0]
@@ -96,15 +97,16 @@ def test_redraws_keep_to_the_budget(monkeypatch):
     view.rest()
     view.spent = view.draw_seconds = 0.1
     view._last_draw, view._last_cost = 100.0, 0.1
-    for t, due in ((100.4, False), (101.0, False), (101.99, False), (102.0, True)):
+    for t, due in ((100.4, False), (102.0, False), (103.99, False), (104.01, True)):
         clock[0] = t
         assert view.due() is due, t
-    view.rest()  # a new REPL line at t = 102: the typing time is not run time
-    view._last_draw, view._last_cost = 102.0, 0.001  # a cheap redraw: the interval binds
-    for t, due in ((102.49, False), (102.5, True)):
+    view.rest()  # a new REPL line at t = 104.01: the typing time is not run time
+    view._last_draw, view._last_cost = 104.0, 0.001  # a cheap redraw: the interval binds
+    for t, due in ((104.49, False), (104.51, True)):
         clock[0] = t
         assert view.due() is due, t
-    # events are handled within the same account (a pump of 0.01 s: 5% of 0.2 s)
+    # events are handled within the same account (a pump of 0.01 s, budgeted 0.02 s: 5%
+    # of 0.4 s)
     view.canvas = type(
         "C", (), {"flush_events": lambda self: clock.__setitem__(0, clock[0] + 0.01)}
     )()
@@ -112,10 +114,10 @@ def test_redraws_keep_to_the_budget(monkeypatch):
     view._last_pump, view._pump_cost = -1.0, 0.01
     clock[0] += 0.1
     view.pump()
-    assert view.spent == 0.0  # 0.01 s is more than 5% of 0.1 s: not yet
-    clock[0] += 0.15
+    assert view.spent == 0.0  # 0.02 s is more than 5% of 0.1 s: not yet
+    clock[0] += 0.35
     view.pump()
-    assert view.spent == pytest.approx(0.01, abs=1e-12)  # within 5% of 0.25 s: handled
+    assert view.spent == pytest.approx(0.01, abs=1e-12)  # within 5% of 0.45 s: handled
     view.closed = True  # a closed window is never redrawn
     assert view.due() is False
 

@@ -10,7 +10,7 @@ callable for their chunk boundaries (the one the checkpoints use), which calls `
 here. The view keeps an account of the wall time it takes (redraws, and letting the window
 handle its events) since its clock started (``rest``: each line of the REPL, each text given
 to ``Session.run``): ``update`` redraws at most every ``interval`` seconds, and only when one
-more redraw, costing what the last one did, keeps that account within FRACTION (5%) of the
+more redraw, costing MARGIN (2) times what the last one did, keeps that account within FRACTION (5%) of the
 wall time; between redraws the window handles its events, at most every PUMP_INTERVAL
 seconds and within the same account. So the view takes at most about 5% of a run's wall
 time, and after a slow redraw it waits longer (docs/viewing.md has the measurement). At the
@@ -32,6 +32,8 @@ import numpy as np
 INTERVAL = 0.5  # seconds of wall time between redraws, at least
 FRACTION = 0.05  # the share of the wall time the view may take (redraws and events)
 PUMP_INTERVAL = 0.1  # seconds between letting the window handle its events, at least
+MARGIN = 2.0  # a redraw is budgeted at this many times the last one's cost (a shared
+# machine's load moves it: at 1x, a 20-strain shear's view took 6.2% of it)
 MAX_CURVE_POINTS = 2000  # the stress curve is drawn through at most this many of its rows
 TITLE = "froth: the live view"
 
@@ -126,6 +128,7 @@ class LiveView:
         self.ax_foam.set_ylabel("y")
         (self.curve,) = self.ax_stress.plot([], [], "-", lw=1.2, color="C0")
         self.ax_stress.set_ylabel("σ_xy / (γ_eq / √A_av)")
+        self.ax_stress.set_xlabel("strain ε")  # (before tight_layout: it makes room)
         self.ax_stress.grid(alpha=0.3)
         self.ax_stress.set_title("no series recorded yet", fontsize=9)
         fig.tight_layout()
@@ -138,13 +141,15 @@ class LiveView:
 
     # ------------------------------------------------------------ drawing
     def _affordable(self, now: float, cost: float) -> bool:
-        """Whether spending ``cost`` more seconds now keeps the view's time since the
-        budget's clock started (``rest``) within FRACTION of the wall time."""
-        return self.spent + cost <= FRACTION * (now - self._since)
+        """Whether spending ``cost`` (MARGIN times it, to be safe) more seconds now keeps the
+        view's time since the budget's clock started (``rest``) within FRACTION of the wall
+        time."""
+        return self.spent + MARGIN * cost <= FRACTION * (now - self._since)
 
     def due(self) -> bool:
         """Whether a redraw is due: ``interval`` seconds since the last, and one more redraw
-        (costing what the last did) keeps the view within its FRACTION of the wall time."""
+        (costing MARGIN times what the last did) keeps the view within its FRACTION of the
+        wall time."""
         if self.closed:
             return False
         now = time.perf_counter()
