@@ -203,3 +203,55 @@ def test_froth_run_with_show_under_xvfb_exits_0(xdisplay, tmp_path):
     assert "note: show" not in done.stderr  # a window opened: nothing to say
     assert "Traceback" not in done.stderr
     assert '"command": "stress"' in done.stdout
+
+
+def _film_pixels(shot: np.ndarray) -> int:
+    r, g, b = (shot[..., k].astype(int) for k in range(3))
+    return int(((b - r > 60) & (g > 40)).sum())  # viridis, as above
+
+
+@pytest.mark.integration
+@NEEDS_XVFB
+def test_the_window_from_the_repl_follows_each_line(xdisplay, tmp_path):
+    pexpect = pytest.importorskip("pexpect", reason='pip install -e ".[test]" (pexpect)')
+    from conftest import froth_env, froth_exe
+    from test_repl import PROMPT
+
+    _display, fb = xdisplay
+    exe = froth_exe()
+    child = pexpect.spawn(
+        exe[0],
+        exe[1:],
+        env=froth_env(FROTH_HISTORY=str(tmp_path / "history"), TERM="xterm"),
+        cwd=str(tmp_path),
+        encoding="utf-8",
+        timeout=120,
+        dimensions=(50, 200),
+    )
+    try:
+        child.expect(PROMPT)
+        child.sendline("voronoi 36 seed 1 area 0.09")
+        child.expect(PROMPT)
+        before = screenshot(fb)
+        child.sendline("show")
+        child.expect(PROMPT)
+        opened = screenshot(fb)
+        child.sendline("shear 0.5 rate 1")
+        child.expect(r"shear:")
+        child.expect(PROMPT)
+        sheared = screenshot(fb)
+        child.sendline("show off")
+        child.expect(PROMPT)
+        closed = screenshot(fb)
+        child.sendline("quit")
+        child.expect(pexpect.EOF)
+    finally:
+        if child.isalive():
+            child.terminate(force=True)
+    assert _film_pixels(before) == 0  # no window yet
+    assert _film_pixels(opened) > 1000, _film_pixels(opened)  # the foam, at `show`
+    # after the line the window shows the sheared foam and its stress curve: the screen
+    # changed where the films and the curve are (hundreds of pixels, not a cursor's few)
+    changed = (sheared != opened).any(axis=2).sum()
+    assert changed > 2000, changed
+    assert _film_pixels(closed) == 0  # `show off`: gone
