@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import gc
 import io
+import json
 import sys
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from conftest import froth_run
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
 from xvfb import screenshot, virtual_display, xvfb  # noqa: E402
 
+from froth.interp import checkpoint as ck
 from froth.interp import view as live
 from froth.interp.interpreter import parse
 from froth.interp.session import Session
@@ -193,16 +195,32 @@ def test_closing_the_window_by_hand_turns_the_view_off(xdisplay):
 
 @pytest.mark.integration
 @NEEDS_XVFB
-def test_froth_run_with_show_under_xvfb_exits_0(xdisplay, tmp_path):
+def test_froth_run_with_show_under_xvfb_exits_0(xdisplay, tmp_path, monkeypatch):
     script = tmp_path / "s.froth"
     script.write_text(
-        "voronoi 16 seed 1 area 0.09\nshow\nrelax 0.05\nshear 0.1 rate 1\nshow off\nstress\n"
+        'voronoi 16 seed 1 area 0.09\ncheckpoint "c.froth" every 0.05\nshow\nrelax 0.05\n'
+        "shear 0.1 rate 1\nshow off\nstress\n"
     )
     done = froth_run("run", str(script), "--json", cwd=tmp_path)  # (DISPLAY: the fixture's)
     assert done.returncode == 0, done.stderr
     assert "note: show" not in done.stderr  # a window opened: nothing to say
     assert "Traceback" not in done.stderr
-    assert '"command": "stress"' in done.stdout
+    with_window = ck.read(str(tmp_path / "c.froth"))
+    # the same script without a display: the window changes nothing a run computes, and the
+    # chunk-boundary hook still takes the checkpoints where it did
+    monkeypatch.setenv("DISPLAY", "")
+    bare = froth_run("run", str(script), "--json", cwd=tmp_path)
+    assert bare.returncode == 0, bare.stderr
+    assert "note: show: there is no display" in bare.stderr
+
+    def results(out: str) -> list[dict]:
+        rows = [json.loads(line) for line in out.splitlines()]
+        return [{k: v for k, v in r.items() if k != "wall_time"} for r in rows]
+
+    assert results(done.stdout) == results(bare.stdout)  # every result, to the last digit
+    without = ck.read(str(tmp_path / "c.froth"))
+    assert with_window["time"] == without["time"]
+    assert with_window["position"] == without["position"]
 
 
 def _film_pixels(shot: np.ndarray) -> int:
