@@ -25,8 +25,10 @@ OPTIONAL = (
     "imageio_ffmpeg",  # the movie extra (froth.plot._ffmpeg)
     "meshio",  # the export extra (froth.export)
     "h5py",  # the export extra (froth.export)
+    "pandas",  # the extra `notebook` (Session.dataframe, Trajectory.dataframe)
+    "tkinter",  # the live view's window (froth.interp.view), only where `show` is asked for
 )
-OPTIONAL_FROTH = ("froth.plot",)
+OPTIONAL_FROTH = ("froth.plot", "froth.interp.view")  # (view: matplotlib on Tk)
 
 
 def modules() -> list[Path]:
