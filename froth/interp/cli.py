@@ -33,6 +33,7 @@ from froth.fileio import write_error
 from froth.interp.commands import canonical, help_text, overview
 from froth.interp.interpreter import command_names, suggest, variable_value
 from froth.interp.repl import main as repl_main
+from froth.interp.se import se_answer
 from froth.interp.session import Session, format_result, to_json
 
 EXIT_OK, EXIT_USER, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -166,6 +167,9 @@ def _help(args) -> int:
         return EXIT_OK
     name = canonical(args.command)
     if name is None:
+        answer = se_answer(args.command)
+        if answer is not None:
+            raise FrothError(f"no help for '{args.command}': {answer[0]}", hint=answer[1])
         hint = suggest(args.command, command_names())
         raise FrothError(f"no help for '{args.command}': not a command", hint=hint)
     print(help_text(name).rstrip())

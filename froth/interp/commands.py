@@ -24,6 +24,7 @@ from froth import fileio
 from froth.errors import FrothError
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
+from froth.interp.se import se_answer
 from froth.kernel import topology
 from froth.kernel.protocols import T1_LENGTH_FACTOR
 from froth.lang import args as A
@@ -1097,10 +1098,13 @@ def help_(ctx, a: A.Help):
         return None
     name = canonical(str(name_tok))
     if name is None:
+        answer = se_answer(str(name_tok))
         raise FrothError(
-            f"no help for '{name_tok}': not a command",
+            f"no help for '{name_tok}': " + (answer[0] if answer else "not a command"),
             ctx.loc(name_tok),
-            hint=suggest(str(name_tok), command_names()) or "`help` lists the commands",
+            hint=answer[1]
+            if answer is not None
+            else suggest(str(name_tok), command_names()) or "`help` lists the commands",
         )
     ctx.session.say(help_text(name).rstrip())
     return None

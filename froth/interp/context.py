@@ -7,7 +7,6 @@ both import this module, so neither imports the other's module in a cycle (issue
 
 from __future__ import annotations
 
-import difflib
 import os
 import stat
 from typing import Any, Protocol
@@ -66,11 +65,39 @@ class QuitScript(Exception):
 
 
 def suggest(word: str, choices) -> str | None:
-    spelled = {c.lower(): c for c in choices}
-    close = difflib.get_close_matches(word.lower(), list(spelled), n=3, cutoff=0.6)
-    if not close:
+    """ "did you mean X?" for a misspelling of one of ``choices``, or None. A suggestion needs
+    a real likeness, a typo's: at most one edit (an insertion, deletion, substitution or
+    swap of neighbours) per four letters of ``word``, and a word of three letters or more.
+    difflib's ratio alone sent `define` to refine and `constraint` to continue."""
+    low = word.lower()
+    if len(low) < 3:
         return None
-    return "did you mean " + " or ".join(spelled[c] for c in close) + "?"
+    spelled = {c.lower(): c for c in choices}
+    allowed = max(1, len(low) // 4)
+    scored = sorted((d, c) for c in spelled if (d := edit_distance(low, c, allowed)) <= allowed)
+    if not scored:
+        return None
+    return "did you mean " + " or ".join(spelled[c] for _, c in scored[:3]) + "?"
+
+
+def edit_distance(a: str, b: str, cap: int) -> int:
+    """The optimal-string-alignment distance between ``a`` and ``b`` (insertions, deletions,
+    substitutions and swaps of neighbours), or ``cap + 1`` once it is known to exceed cap."""
+    if abs(len(a) - len(b)) > cap:
+        return cap + 1
+    prev2: list[int] = []
+    prev = list(range(len(b) + 1))
+    for i in range(1, len(a) + 1):
+        cur = [i] + [0] * len(b)
+        for j in range(1, len(b) + 1):
+            cost = a[i - 1] != b[j - 1]
+            cur[j] = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + cost)
+            if i > 1 and j > 1 and a[i - 1] == b[j - 2] and a[i - 2] == b[j - 1]:
+                cur[j] = min(cur[j], prev2[j - 2] + 1)
+        if min(cur) > cap:
+            return cap + 1
+        prev2, prev = prev, cur
+    return prev[-1]
 
 
 def read_text(

@@ -40,6 +40,7 @@ from froth.interp.elements import (
     element_kind,
     scalar,
 )
+from froth.interp.se import SE_OPERATORS, operator_answer, se_answer
 from froth.lang import expr as exprmod
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
 from froth.mesh import geometry
@@ -180,6 +181,9 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     loc = source.loc(line, column)
     line_text = source.lines[line - 1] if 0 < line <= len(source.lines) else ""
 
+    se_error = _se_parse_error(line_text, column, source, line)
+    if se_error is not None:
+        return se_error
     if isinstance(err, UnexpectedCharacters):
         ch = line_text[column - 1] if 0 < column <= len(line_text) else "?"
         if ch in "\"'":
@@ -196,6 +200,18 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
         )
     prefix = _statement_prefix(line_text, column)
     words = prefix.split()
+    at_end = token is not None and (token.type in ("$END", "_NL") or not str(token).strip())
+    whole = _statement_prefix(line_text, len(line_text) + 1).split() if at_end else []
+    if token is not None and str(token) in (";", "}"):
+        whole = words  # `set E_hat; relax 1`
+    if len(whole) == 2 and whole[0].lower() == "set":
+        if whole[1].lower() in REGISTRY:  # `set E_hat`: the caret at the end of the line
+            end = len(line_text.rstrip()) + 1 if at_end else column
+            return FrothError(
+                f"set {whole[1]} needs a value",
+                source.loc(line, end),
+                hint=f"usage: set {whole[1]} VALUE (`help set` lists the values it takes)",
+            )
     if token is not None and token.type == "$END":
         if "RBRACE" in expected:
             return FrothError("unexpected end of input: a '{' block is not closed", loc)
@@ -216,15 +232,13 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
         first = words[0].lower()
         if first not in COMMANDS and first not in command_names():
             if len(words) == 1 and token is not None and token.type not in ("EQUAL", "LPAR"):
-                hint = suggest(first, command_names()) or "`help` lists the commands"
+                message, hint = unknown_command(words[0], command_names())
                 start_col = line_text.find(words[0], 0) + 1 if words[0] in line_text else column
                 # point at the unknown word itself
                 idx = _find_word(line_text, words[0], column)
                 if idx is not None:
                     start_col = idx + 1
-                return FrothError(
-                    f"unknown command '{words[0]}'", source.loc(line, start_col), hint=hint
-                )
+                return FrothError(message, source.loc(line, start_col), hint=hint)
         else:
             name = first
             cname = canonical(name)
@@ -242,6 +256,65 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     want = sorted({_TOKEN_NAMES.get(t, t.strip("_").lower()) for t in expected})[:6]
     hint = "expected " + ", ".join(want) if want else None
     return FrothError(f"unexpected {shown}", loc, hint=hint)
+
+
+def unknown_command(word: str, choices, kind: str = "unknown command") -> tuple[str, str]:
+    """(message, hint) for a command froth does not know: Surface Evolver's answer for an SE
+    word (froth.interp.se), else "did you mean" for a near miss, else where to look."""
+    answer = se_answer(word)
+    if answer is not None:
+        return answer
+    return f"{kind} '{word}'", suggest(word, choices) or "`help` lists the commands"
+
+
+def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> FrothError | None:
+    """A parse error in a statement that is Surface Evolver's: `x += 2`, `x := 1`,
+    `histogram(edge, length)`, `#define`. None if the statement is not one of these."""
+    start = max(
+        line_text.rfind(sep, 0, max(column - 1, 0)) for sep in (";", "{", "}")
+    )  # the statement begins after the last separator before the error
+    start = start + 1 if start >= 0 else 0
+    stmt = line_text[start:]
+    lead = len(stmt) - len(stmt.lstrip())
+    m = re.match(r"([A-Za-z_][A-Za-z_0-9.\[\]]*)\s*(:=|\+=|-=|\*=|/=)(.*)", stmt.lstrip())
+    if m and m.group(2) in SE_OPERATORS:
+        message, hint = operator_answer(m.group(1), m.group(2), m.group(3).split(";")[0])
+        col = start + lead + 1 + m.start(2)
+        return FrothError(message, source.loc(line, col), hint=hint or None)
+    m = re.match(r"#\s*([A-Za-z_]+)", stmt.lstrip())
+    if m:
+        return FrothError(
+            f"froth has no #{m.group(1)} in a script (Surface Evolver's macros)",
+            source.loc(line, start + lead + 1),
+            hint="a script variable is `NAME = EXPR`",
+        )
+    m = re.match(r"set\s+([A-Za-z]+)\s*\[([^\]]*)\]\s+([A-Za-z_]+)\s*(.*)", stmt.lstrip(), re.I)
+    if m:  # SE's `set body[3] target 0.1`, `set edge[2] tension 2`
+        kind, index, attr, value = m.groups()
+        value = value.split(";")[0].strip() or "VALUE"
+        col = start + lead + 1 + m.start(3)
+        if attr.lower() in ("target", "volume", "target_area"):
+            return FrothError(
+                f"froth writes it `set bubble[{index}].target_area {value}`",
+                source.loc(line, col),
+                hint="Surface Evolver's `set body[ID] target V`; body and facet mean a bubble",
+            )
+        return FrothError(
+            f"froth has no `set {kind}[{index}] {attr}` yet",
+            source.loc(line, col),
+            hint="`set bubble[ID].target_area VALUE` is the one element setting froth has",
+        )
+    if re.match(r"if\b", stmt.lstrip(), re.I) and re.search(r"\bthen\b", stmt, re.I):
+        answer = se_answer("then")
+        col = start + re.search(r"\bthen\b", stmt, re.I).start() + 1
+        return FrothError(answer[0], source.loc(line, col), hint=answer[1])
+    m = _WORD.match(stmt.lstrip())
+    follows = stmt.lstrip()[m.end() :].lstrip()[:1] if m else ""
+    if m and m.group(0).lower() not in command_names() and follows != "=":
+        answer = se_answer(m.group(0))
+        if answer is not None:
+            return FrothError(answer[0], source.loc(line, start + lead + 1), hint=answer[1])
+    return None
 
 
 def _find_word(line: str, word: str, before_col: int) -> int | None:
@@ -461,11 +534,9 @@ class Interpreter:
                 name = str(node.children[0])
                 if name not in defined:
                     choices = sorted(defined) + sorted(COMMANDS)
-                    hint = suggest(name, choices) or "`help` lists the commands"
                     kind = "unknown procedure" if len(node.children) > 1 else "unknown command"
-                    raise FrothError(
-                        f"{kind} '{name}'", node_loc(node.children[0], source), hint=hint
-                    )
+                    message, hint = unknown_command(name, choices, kind)
+                    raise FrothError(message, node_loc(node.children[0], source), hint=hint)
 
     # ------------------------------------------------------------ dispatch
     def visit(self, tree: Tree):
@@ -823,7 +894,7 @@ class Interpreter:
     def attribute(self, kind: str, index: int, attr: str, tok) -> float:
         if attr not in ATTRIBUTES[kind]:
             raise FrothError(
-                f"a {kind} has no attribute '{attr}'",
+                f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} has no attribute '{attr}'",
                 self.loc(tok),
                 hint=f"{kind} attributes: {', '.join(ATTRIBUTES[kind])}",
             )
@@ -1038,12 +1109,10 @@ class Interpreter:
         args = [a for a in tree.children[1:] if a is not None]
         proc = self.procedures.get(name)
         if proc is None:
-            hint = suggest(name, list(self.procedures) + command_names())
-            raise FrothError(
-                f"unknown command or procedure '{name}'",
-                self.loc(name_tok),
-                hint=hint or "`help` lists the commands",
+            message, hint = unknown_command(
+                name, list(self.procedures) + command_names(), "unknown command or procedure"
             )
+            raise FrothError(message, self.loc(name_tok), hint=hint)
         if len(args) != len(proc.params):
             raise FrothError(
                 f"procedure {name} takes {len(proc.params)} argument(s), not {len(args)}",
