@@ -1286,7 +1286,12 @@ def relax(ctx, a: A.Relax):
     below 1e-6 relative. Where Newton stalls (far from any minimum) the dynamics runs briefly
     and Newton starts again; where no energy describes the rest state (`vertex_pressure
     off`) the dynamics runs until the fastest point is slower than TOL. Bare `relax` is
-    `relax until relax_tol`.
+    `relax until relax_tol`. Reports what the minimiser did: `newton_iterations` (Newton
+    steps over all solves), `rounds` (Newton solves with the mesh upkeep between them),
+    `residual` (the force residual reached), `energy_before`, `energy` and `energy_change`
+    (the energy of the command `energy`), `dynamics_bursts`, and the T1s, splits and merges
+    of the mesh upkeep; the time-stepping fields (`steps`, `dt`, `time`, `error_estimate`,
+    ...) only when the dynamics ran (a burst, or the rest state relaxed in time).
 
     ## Restrictions
 
@@ -1562,7 +1567,7 @@ def t1(ctx, a: A.T1):
 
     `t1` reports the swaps so far. Keys: `count` and `events`, each with `time`, `strain`,
     `film`, `lost` (the two bubbles that stopped touching) and `gained` (the two that now
-    share the new film); bubbles are counted from 0 here (add 1 for the ids of `bubble[i]`).
+    share the new film), as the ids of `film[i]` and `bubble[i]` (from 1).
 
     `t1 film[ID]` forces the neighbour swap of that film now, as the dynamics do when a
     film shrinks below `l_min`: the two bubbles on its sides stop touching and the two at

@@ -834,9 +834,11 @@ class Session:
             {
                 "time": float(e.time),
                 "strain": float(e.strain),
-                "film": int(e.film),
-                "lost": [int(b) for b in e.lost],
-                "gained": [int(b) for b in e.gained],
+                # ids as `film[i]` and `bubble[i]` take them (1-based), as everywhere a
+                # user sees an element; the kernel's log keeps its 0-based indices
+                "film": int(e.film) + 1,
+                "lost": [int(b) + 1 for b in e.lost],
+                "gained": [int(b) + 1 for b in e.gained],
             }
             for e in foam.t1_log
         ]

@@ -845,7 +845,7 @@ class _Run:
             f = short[k]
             reason = topology.t1_blocked_reason(self.foam, f) or "it is blocked"
             cause = (
-                f"; film {f} could not T1 ({reason}) and shrank to {lengths[k]:.2g} "
+                f"; film {f + 1} could not T1 ({reason}) and shrank to {lengths[k]:.2g} "
                 f"(l_min = {self.s.l_min:g}), concentrating its surfactant"
             )
         if 0.0 < dt < rkc.CLOCK * max(1.0, abs(self.foam.time)):
@@ -1159,8 +1159,34 @@ def relax(
         return run.summary("relax", dt, why, **found)
     if method != "newton":
         raise FrothError(f"relax method is newton or speed, not {method!r}")
+    before = energy(foam, float(settings.E_hat))
     found = _equilibrium(run, float(until), dt)
-    return run.summary("relax", dt, why, **found)
+    return newton_report(run.summary("relax", dt, why, **found), before, foam, settings)
+
+
+# what only a time-stepped run has: a Newton equilibrium that took no dynamics burst reports
+# none of it (its steps, step sizes, clock and error estimate would all be zeros)
+DYNAMICS_KEYS = (
+    "steps", "dt", "dt_min", "dt_reason", "time", "integrator", "evaluations", "stages_max",
+    "step_set_by", "accuracy", "error_estimate",
+)  # fmt: skip
+
+
+def newton_report(out: dict, before: float, foam: Foam, settings: Settings) -> dict:
+    """`relax until`'s report: what the minimiser did (newton_iterations, rounds of Newton and
+    mesh upkeep, the force residual reached, the energy before, after and its change) and,
+    only when the dynamics ran (dynamics_bursts > 0, or the rest state was relaxed in time),
+    the time-stepping fields."""
+    if out.get("method") != "newton":
+        return out
+    after = energy(foam, float(settings.E_hat))
+    out["energy_before"] = float(before)
+    out["energy"] = float(after)
+    out["energy_change"] = float(after - before)
+    if int(out.get("dynamics_bursts", 0)) == 0:
+        for key in DYNAMICS_KEYS:
+            out.pop(key, None)
+    return out
 
 
 def shear(

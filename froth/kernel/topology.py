@@ -469,7 +469,7 @@ def t1_blocked_reason(foam: Foam, f: int) -> str | None:
         foam.bubble_start, int(f),
     )  # fmt: skip
     reason = T1_REASONS[code]
-    return reason.format(bub) if reason is not None else None
+    return reason.format(bub + 1) if reason is not None else None  # 1-based, as bubble[i]
 
 
 def segment_lengths(foam: Foam, segs) -> np.ndarray:
