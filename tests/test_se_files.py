@@ -41,6 +41,8 @@ LOADS = {
     "plane.fe": (2, 3, 2, 6, False),
     "plane.dmp": (2, 3, 2, 13, False),
     "plane_commands.fe": (2, 3, 2, 6, False),
+    "plane_empty_bodies.fe": (2, 3, 2, 6, False),  # bodies 3 and 4 without a face: dropped
+    "plane_se_dump.dmp": (2, 3, 2, 7, False),
 }
 # file -> what froth says when it refuses it (the feature, by name)
 REFUSED = {
@@ -48,6 +50,7 @@ REFUSED = {
     "slidestr.fe": "Surface Evolver constraints are not supported by froth",
     "knotty.fe": "Surface Evolver parametrised boundaries are not supported by froth",
     "popstr.fe": "a vertex has two coordinates, x and y; froth reads 2D files only",
+    "plane_refined_surfactant.dmp": "edge 8 has tension -0.3863 at E_hat 2",
 }
 
 

@@ -428,7 +428,8 @@ class Session:
         session: its settings, foam and parameters; what the reader ignored goes to
         ``note``. Returns the froth.lang.datafile.LoadResult."""
         with self.at_once():  # a huge datafile: one Ctrl-C stops its parsing
-            result = datafile.loads(text, path)
+            # the tensions are checked at the E_hat the foam will have (the file's, else ours)
+            result = datafile.loads(text, path, E_hat=float(self.settings.E_hat))
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored

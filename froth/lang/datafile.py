@@ -125,6 +125,9 @@ def _parser() -> Lark:
 _FIRST_WORD = re.compile(r"[ \t\f]*([A-Za-z_][A-Za-z_0-9]*)")
 _NUMERIC_ROW = re.compile(r"[ \t\f]*[-+]?(\d|\.\d)")  # a row of numbers (a matrix in the header)
 _FROTH_COMMENT = re.compile(r"[ \t\f]*//[ \t]*froth:(.*)$")
+# the settings a froth .fe dump names in its `// froth:` lines when they differ from the
+# defaults (the ones a user sets most); said when a Surface Evolver dump has lost them
+FROTH_DUMPED = ("E_hat", "mu_hat", "lambda", "D_m", "C_w", "pressure", "l_min", "l_max")
 SE_SUFFIXES = (".fe", ".dmp")  # Surface Evolver datafiles and the dumps SE writes
 _COMMENT_PART = re.compile(r"//|/\*")
 
@@ -309,8 +312,11 @@ def _parses_as_commands(text: str) -> bool:
 # ------------------------------------------------------------------ loading
 
 
-def load(path: str | os.PathLike) -> LoadResult:
-    """Load a ``.froth`` or Surface Evolver ``.fe`` datafile. Raises FrothError."""
+def load(path: str | os.PathLike, E_hat: float | None = None) -> LoadResult:
+    """Load a ``.froth`` or Surface Evolver ``.fe`` datafile. Raises FrothError. ``E_hat``
+    is the value in force where the file sets none (a Session's): every edge's tension at
+    the E_hat the foam will have must be positive (with neither, only a file's own E_hat
+    is checked)."""
     name = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8-sig")  # a BOM is not part of the text
@@ -320,16 +326,20 @@ def load(path: str | os.PathLike) -> LoadResult:
         raise FrothError(f"{name} is not a text file ({err.reason} at byte {err.start})") from None
     except OSError as err:
         raise FrothError(f"cannot read {name}: {err.strerror or err}") from None
-    return loads(text, name)
+    return loads(text, name, E_hat)
 
 
-def loads(text: str, filename: str = "<string>") -> LoadResult:
+def loads(text: str, filename: str = "<string>", E_hat: float | None = None) -> LoadResult:
     """Load a datafile from text. Surface Evolver format if the name ends in ``.fe`` or the
-    header says ``STRING``; ``.froth`` otherwise."""
-    return _Loader(text, filename).run()
+    header says ``STRING``; ``.froth`` otherwise. ``E_hat`` as for ``load``."""
+    loader = _Loader(text, filename)
+    loader.session_E_hat = E_hat
+    return loader.run()
 
 
 class _Loader:
+    session_E_hat: float | None = None  # E_hat where the file sets none (loads)
+
     def __init__(self, text: str, file: str):
         self.raw = text.replace("\r\n", "\n")
         self.raw_lines = self.raw.split("\n")
@@ -497,6 +507,7 @@ class _Loader:
                     r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
                 ):
                     mesh_lines[i] = ""  # the surfactant mass froth writes into .fe files
+                    self.froth_surfactant = True
                     i += 1
                     continue
                 what = "Surface Evolver setting, ignored"
@@ -537,10 +548,12 @@ class _Loader:
         self.froth_clock: dict[str, float] = {}
         if not self.se:
             return
+        found = False
         for i, raw in enumerate(self.raw_lines):
             m = _FROTH_COMMENT.match(raw)
             if m is None:
                 continue
+            found = True
             items = m.group(1).split()
             col = m.start(1) + 1
             if len(items) % 2:
@@ -566,6 +579,16 @@ class _Loader:
                     self.settings[setting.name] = coerce(setting, value)
                 except FrothError as err:
                     raise err.with_loc(at) from None
+        head = "\n".join(self.raw_lines[:3])
+        if not found and getattr(self, "froth_surfactant", False) and "Dump of structure" in head:
+            # froth's .fe dump, loaded and dumped by Surface Evolver, which drops comments
+            self.ignore(
+                1,
+                "a Surface Evolver dump of a froth file, without froth's `// froth:` lines "
+                f"(SE's dump drops comments): froth's settings ({', '.join(FROTH_DUMPED)}) "
+                "and clock (time, strain) were not found; the settings keep the session's "
+                "values (the defaults unless set) and the clock starts at 0",
+            )
 
     def fast_lines(self, mesh_lines: list[str], words: list[str | None]) -> dict[str, list]:
         """Read the plain element lines with the fast patterns and blank them (the grammar
@@ -802,7 +825,7 @@ class _Loader:
                 )
         self.apply_bodies(bodies, faces)
         try:
-            foam = build_foam(vertices, edges, faces, periods)
+            foam = build_foam(vertices, edges, faces, periods, E_hat=self.E_hat())
         except FrothError as err:
             raise err.with_loc(faces_loc or first_loc) from None
         foam.time = clock["time"]
@@ -935,6 +958,8 @@ class _Loader:
         bid = self.element_id(id_tok, "body")
         face_ids, attr_nodes = self.signed_ids(items)
         loc = self.loc(id_tok)
+        if not face_ids:  # SE keeps a body whose facets all vanished (a grain that shrank away)
+            return bid, None, None, loc
         if len(face_ids) != 1:
             raise FrothError(
                 f"body {bid} has {len(face_ids)} faces; a froth bubble is one face", loc
@@ -945,14 +970,25 @@ class _Loader:
         volume = self.number(a["volume"][0], f"volume of body {bid}") if "volume" in a else None
         return bid, face_ids[0], volume, loc
 
+    def E_hat(self) -> float | None:
+        """The E_hat the foam will have: as this file sets it (a setting or a `// froth:`
+        line), else the loader's (the session's value), else None (no check). The tensions
+        on load are checked at it."""
+        value = self.settings.get(REGISTRY["e_hat"].name, self.session_E_hat)
+        return None if value is None else float(value)
+
     def apply_bodies(self, bodies: list, faces: list[FaceSpec]) -> None:
         by_id = {f.id: f for f in faces}
         seen: dict[int, int] = {}
         used: dict[int, int] = {}
+        empty = []
         for bid, fid, volume, loc in bodies:
             if bid in seen:
                 raise FrothError(f"duplicate body id {bid}", loc)
             seen[bid] = fid
+            if fid is None:
+                empty.append((bid, loc))
+                continue
             if fid not in by_id:
                 raise FrothError(f"body {bid} uses undefined face {fid}", loc)
             if fid in used:
@@ -965,3 +1001,11 @@ class _Loader:
                         f"body {bid} sets the area of face {fid}, which already has `area`", loc
                     )
                 face.area = volume
+        if empty:
+            ids = ", ".join(str(b) for b, _ in empty)
+            self.ignore(
+                empty[0][1].line,
+                f"{'bodies' if len(empty) > 1 else 'body'} {ids} "
+                f"{'have' if len(empty) > 1 else 'has'} no face (grains that vanished in "
+                "Surface Evolver): dropped",
+            )

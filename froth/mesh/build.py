@@ -50,6 +50,8 @@ def build_foam(
     edges: list[EdgeSpec],
     faces: list[FaceSpec],
     periods: np.ndarray | None = None,
+    *,
+    E_hat: float | None = None,
 ) -> Foam:
     """Assemble a Foam from datafile elements and check it (docs/datafile.md, "Checks on load").
 
@@ -70,6 +72,8 @@ def build_foam(
     mass = np.array(
         [length[s] if m is None else m for s, m in enumerate(films.seg_mass)], dtype=float
     )
+    if E_hat is not None:
+        _check_tensions(edges, films, length, mass, float(E_hat))
     sides = _bubbles(faces, vertices, edges, eid, films, is_vertex)
     foam = Foam(
         pos=pos,
@@ -138,6 +142,32 @@ def _index_edges(edges: list[EdgeSpec], vid: dict[int, int], periods):
         if e.mass is not None and not e.mass > 0:
             raise FrothError(f"edge {e.id} needs a positive surfactant mass, not {e.mass}", e.loc)
     return eid, ea, eb
+
+
+def _check_tensions(edges, films, length, mass, E_hat: float) -> None:
+    """Refuse an edge whose tension at ``E_hat`` is not positive: gamma = gamma_eq (1 - E_hat
+    ln Gamma), Gamma = mass / length (Eq. 6). A film with no positive tension has no
+    equilibrium (SE's refine copies the extensive surfactant to both halves of an edge,
+    doubling Gamma: at E_hat 1 a Gamma above e gives a negative tension)."""
+    if E_hat == 0.0 or not len(length):
+        return
+    conc = mass / length
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gamma = 1.0 - E_hat * np.log(conc)
+    bad = np.nonzero(~(gamma > 0))[0]
+    if len(bad):
+        s = int(bad[0])
+        e = edges[films.seg_edge[s]]
+        raise FrothError(
+            f"edge {e.id} has tension {e.tension * gamma[s]:.4g} at E_hat {E_hat:g}: its "
+            f"surfactant {mass[s]:.6g} on length {length[s]:.6g} is concentration "
+            f"{conc[s]:.4g}, and a film's tension must be positive"
+            + (f" (the first of {len(bad)} such edges)" if len(bad) > 1 else ""),
+            e.loc,
+            hint="Surface Evolver's refine copies an edge's surfactant to both halves "
+            "(doubling its concentration), and its dump drops froth's `// froth: E_hat` "
+            "line: `set E_hat` to the foam's value before `load`, or load froth's own dump",
+        )
 
 
 def _incidence(vertices: list[VertexSpec], fixed: np.ndarray, ea: np.ndarray, eb: np.ndarray):
