@@ -570,13 +570,7 @@ def test_a_forced_t1_without_a_valid_result_is_refused_with_the_reason(tmp_path,
     assert message in err.message
 
 
-def test_a_forced_t1_of_a_curved_film_is_refused(tmp_path):
-    text = (
-        "voronoi 16 seed 3 area 0.09\nset l_max 0.02\nset l_min 0.005\nset E_hat 0\nrelax 0.01\n"
-        "foreach film f where f.points > 2 {\n  t1 film[f.id]\n}\n"
-    )
-    err = error(tmp_path, text)
-    assert "segments; only a straight one-segment film can be swapped" in err.message
+# a forced T1 of a curved film: tests/test_se_defects.py (it is collapsed first, issue 21)
 
 
 @pytest.mark.integration

@@ -1572,14 +1572,16 @@ def t1(ctx, a: A.T1):
     `t1 film[ID]` forces the neighbour swap of that film now, as the dynamics do when a
     film shrinks below `l_min`: the two bubbles on its sides stop touching and the two at
     its ends come to share a new film 1.2 `l_min` long, perpendicular to the old one at its
-    midpoint; the surfactant of the films involved is conserved. The swap is added to the
+    midpoint; the surfactant of the films involved is conserved. A film of several segments
+    (a curved film) is first collapsed to one straight segment between its two vertices,
+    its interior points removed and their surfactant masses added (the film's mass is kept
+    exactly); the remesher splits the new film again as it runs. The swap is added to the
     list `t1` reports and the result is that list.
 
     ## Restrictions
 
     Needs a foam. A forced swap is refused, with the reason, when it has no valid result:
-    the film has more than one segment (only a straight one-segment film is swapped; curved
-    films are chains of segments), ends at a fixed vertex, is a loop, borders the outside
+    the film ends at a fixed vertex, is a loop, borders the outside
     or the same bubble twice, would leave a bubble with fewer than three sides, or the four
     bubbles around it are not distinct (a bubble would touch itself). Loading or generating
     a foam starts a new list. A swap renumbers nothing but the films' ends: film and bubble
@@ -1599,17 +1601,16 @@ def t1(ctx, a: A.T1):
         if kind != "film":
             raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
         foam = ctx.session.need_foam()
-        nseg = int(foam.film_start[index + 1] - foam.film_start[index])
-        if nseg != 1:
-            raise FrothError(
-                f"film {index + 1} has {nseg} segments; only a straight one-segment film can "
-                "be swapped",
-                ctx.loc(elem),
-            )
+        reason = topology.t1_blocked_reason(foam, index)  # before anything changes
+        if reason is not None:
+            raise FrothError(f"film {index + 1} cannot be swapped: {reason}", ctx.loc(elem))
+        trial = foam.copy()  # a film of several segments is collapsed to one first
+        topology.collapse_film(trial, index)
         try:
-            event = topology.t1(foam, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
+            event = topology.t1(trial, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
         except topology.T1Blocked as err:
             raise FrothError(f"film {index + 1} cannot be swapped: {err}", ctx.loc(elem)) from None
+        foam.__dict__.update(trial.__dict__)  # the session's foam object, swapped
         foam.t1_log.append(event)
         ctx._table = None
     return ctx.session.t1()

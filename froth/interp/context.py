@@ -67,14 +67,20 @@ class QuitScript(Exception):
 def suggest(word: str, choices) -> str | None:
     """ "did you mean X?" for a misspelling of one of ``choices``, or None. A suggestion needs
     a real likeness, a typo's: at most one edit (an insertion, deletion, substitution or
-    swap of neighbours) per four letters of ``word``, and a word of three letters or more.
-    difflib's ratio alone sent `define` to refine and `constraint` to continue."""
+    swap of neighbours) per four letters of ``word``, the same first letter (or the first
+    two swapped), and a word of three letters or more. difflib's ratio alone sent `define`
+    to refine and `constraint` to continue."""
     low = word.lower()
     if len(low) < 3:
         return None
     spelled = {c.lower(): c for c in choices}
     allowed = max(1, len(low) // 4)
-    scored = sorted((d, c) for c in spelled if (d := edit_distance(low, c, allowed)) <= allowed)
+    scored = sorted(
+        (d, c)
+        for c in spelled
+        if (c[0] == low[0] or c[:2] == low[1::-1])  # a typo keeps the first letter (or swaps it)
+        and (d := edit_distance(low, c, allowed)) <= allowed
+    )
     if not scored:
         return None
     return "did you mean " + " or ".join(spelled[c] for _, c in scored[:3]) + "?"

@@ -1137,6 +1137,7 @@ def relax(
     settings.max_time) — the rule of froth before the minimiser, which the paper scripts'
     starting-foam recipe keeps."""
     _check_mesh(foam)
+    before = energy(foam, float(settings.E_hat))  # `relax until` reports the change
     if (time is None) == (until is None):
         raise FrothError("relax needs a time T or `until TOL`")
     if time is not None:
@@ -1159,7 +1160,6 @@ def relax(
         return run.summary("relax", dt, why, **found)
     if method != "newton":
         raise FrothError(f"relax method is newton or speed, not {method!r}")
-    before = energy(foam, float(settings.E_hat))
     found = _equilibrium(run, float(until), dt)
     return newton_report(run.summary("relax", dt, why, **found), before, foam, settings)
 

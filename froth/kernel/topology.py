@@ -332,6 +332,42 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
     return int(n_split), int(n_merge)
 
 
+def collapse_film(foam: Foam, f: int) -> int:
+    """Make film ``f`` one straight segment between its two end vertices, in place: its
+    interior points are removed, the new segment's wrap is the sum of the old ones' (the
+    same ends, the same crossing of the box) and its surfactant mass their sum, exactly
+    (the masses are added, no length enters). Other films, bubbles and the film's own id are
+    untouched; points after the removed ones move down. Returns how many segments went."""
+    s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
+    n = s1 - s0
+    if n <= 1:
+        return 0
+    interior = foam.seg_b[s0 : s1 - 1].copy()  # the points between the film's segments
+    mass = float(np.sum(foam.seg_mass[s0:s1]))
+    wrap = foam.seg_wrap[s0:s1].sum(axis=0)
+    a, b = int(foam.seg_a[s0]), int(foam.seg_b[s1 - 1])
+    keep_seg = np.ones(foam.n_segments, dtype=bool)
+    keep_seg[s0 + 1 : s1] = False
+    seg_a, seg_b = foam.seg_a.copy(), foam.seg_b.copy()
+    seg_wrap, seg_mass = foam.seg_wrap.copy(), foam.seg_mass.copy()
+    seg_b[s0], seg_wrap[s0], seg_mass[s0] = b, wrap, mass
+    seg_a[s0] = a
+    keep_pt = np.ones(foam.n_points, dtype=bool)
+    keep_pt[interior] = False
+    newidx = np.cumsum(keep_pt) - 1
+    foam.pos = foam.pos[keep_pt]
+    foam.fixed = foam.fixed[keep_pt]
+    foam.is_vertex = foam.is_vertex[keep_pt]
+    foam.seg_a = newidx[seg_a[keep_seg]].astype(foam.seg_a.dtype)
+    foam.seg_b = newidx[seg_b[keep_seg]].astype(foam.seg_b.dtype)
+    foam.seg_wrap = seg_wrap[keep_seg]
+    foam.seg_mass = seg_mass[keep_seg]
+    start = foam.film_start.copy()
+    start[f + 1 :] -= n - 1
+    foam.film_start = start
+    return n - 1
+
+
 # ----------------------------------------------------------------------------- wraps
 def _lattice_wrap(desired: np.ndarray, raw: np.ndarray, periods: np.ndarray) -> np.ndarray:
     """Integer wrap w with raw + w @ periods == desired (to rounding): the 2 x 2 system

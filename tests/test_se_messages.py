@@ -1,0 +1,180 @@
+"""Messages a Surface Evolver user meets (issue 21, item 6 and defect 6): SE's commands and
+keywords answered "froth has no X" with the nearest froth command, never a "did you mean"
+guessed from the letters; ids 1-based wherever a user sees them."""
+
+from __future__ import annotations
+
+import io
+import re
+from pathlib import Path
+
+import pytest
+
+from froth.errors import FrothError
+from froth.interp.context import edit_distance, suggest
+from froth.interp.interpreter import command_names
+from froth.interp.se import SE_ANSWERS
+from froth.interp.session import Session
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+
+
+def run(tmp_path: Path, text: str, name: str = "se.froth") -> Session:
+    path = tmp_path / name
+    path.write_text(text)
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.settings.set("progress", False)
+    s.run_file(path)
+    return s
+
+
+def error(tmp_path: Path, text: str) -> FrothError:
+    with pytest.raises(FrothError) as info:
+        run(tmp_path, text)
+    return info.value
+
+
+def caret(err: FrothError) -> tuple[int, int]:
+    """(line, column) of the error, checked against the caret line it prints."""
+    shown = str(err).split("\n")
+    assert shown[0].startswith(f"{err.loc}: ")
+    assert shown[2] == "    " + " " * (err.loc.column - 1) + "^"
+    return err.loc.line, err.loc.column
+
+
+# (script, the message exactly, a piece of the hint, line, column): each the outcome a
+# Surface Evolver user should get; the old ones were "did you mean continue?" (constraint),
+# refine (define), quit (quantity), no pointer (g, r), "expected lsqb" (histogram),
+# "unknown command 'x'" (+=), "unexpected end of input" (set E_hat)
+CASES = [
+    (
+        "constraint 1\n",
+        "froth has no constraints yet (Surface Evolver's constraint/boundary: planned, see "
+        "docs/surface-evolver.md)",
+        "fix vertex[ID]",
+        1,
+        1,
+    ),
+    ("define vertex attribute foo real\n", None, "NAME = EXPR", 1, 1),
+    ("quantity q energy method edge_length\n", None, "`energy`", 1, 1),
+    (
+        "g 10\n",
+        "froth has no g (Surface Evolver's gradient-descent iteration)",
+        "relax until",
+        1,
+        1,
+    ),
+    ("g\n", "froth has no g (Surface Evolver's gradient-descent iteration)", "relax until", 1, 1),
+    ("r\n", "froth has no r (Surface Evolver's refine)", "`refine`", 1, 1),
+    ("hessian\n", None, "relax until TOL", 1, 1),
+    ("hessian_seek\n", None, "relax until TOL", 1, 1),
+    ("histogram(edge, length)\n", None, "max(film, length)", 1, 1),
+    ("x = 1\nx += 2\n", "froth has no += yet; write x = x + 2", None, 2, 3),
+    ("x = 1; x *= 3\n", "froth has no *= yet; write x = x * 3", None, 1, 10),
+    ("foo := 3\n", "froth has no := yet", "write foo = 3", 1, 5),
+    ("set E_hat\n", "set E_hat needs a value", "set E_hat VALUE", 1, 10),
+    ("set E_hat", "set E_hat needs a value", "set E_hat VALUE", 1, 10),  # no newline: $END
+    ("q\n", "froth has no q (Surface Evolver's quit)", "`quit`", 1, 1),
+    ("list vertex[3]\n", None, "print film[ID].length", 1, 1),
+    ('printf "%d\\n", 3\n', "froth has no printf yet (C formats)", "print", 1, 1),
+    ("t1_edgeswap edge[1]\n", None, "t1 film[ID]", 1, 1),
+    ("#define WW 3\n", None, "NAME = EXPR", 1, 1),
+    ("if 1 then print 2\n", "froth has no `if C then S` yet", "if C {", 1, 6),
+    ("unset body[1] target\n", None, "target_area", 1, 1),
+    ("honeycomb 2 2\nset body[3] target 0.1\n", None, "set body[ID] target", 2, 13),
+]
+
+
+@pytest.mark.parametrize("script,message,hint,line,column", CASES)
+def test_surface_evolver_words_get_froth_s_answer(tmp_path, script, message, hint, line, column):
+    err = error(tmp_path, script)
+    if message is not None:
+        assert err.message == message
+    else:  # the SE words froth lacks: the message says so, by its first word
+        word = re.match(r"#?\w+", script.splitlines()[-1].split()[0]).group(0).lstrip("#")
+        assert err.message.startswith("froth ") and word in err.message, err.message
+    if hint is not None:
+        assert hint in (err.hint or ""), err.hint
+    assert "did you mean" not in str(err)  # never a guess from the letters
+    assert caret(err) == (line, column)
+
+
+def test_an_edge_takes_an_article_that_fits(tmp_path):
+    err = error(tmp_path, "honeycomb 2 2\nprint edge[1].foo\n")
+    assert err.message == "an edge has no attribute 'foo'"  # was "a edge"
+    err = error(tmp_path, "honeycomb 2 2\nprint film[1].foo\n")
+    assert err.message == "a film has no attribute 'foo'"
+
+
+def test_a_variable_may_still_be_named_like_an_se_command(tmp_path):
+    # `q` and `g` are Surface Evolver commands, but `q = 2` is an assignment, not SE's quit
+    s = run(tmp_path, "q = 2\ng = q + 1\n")
+    assert (s.interpreter.globals["q"], s.interpreter.globals["g"]) == (2.0, 3.0)
+
+
+@pytest.mark.parametrize(
+    "typo,want",
+    [
+        ("relx", "relax"),
+        ("stres", "stress"),
+        ("voronio", "voronoi"),
+        ("shaer", "shear"),
+        ("rlax", "relax"),
+        ("erlax", "relax"),
+    ],
+)
+def test_a_typo_still_gets_its_command(typo, want):
+    # one edit (a swap of neighbours counts as one) is a typo's likeness
+    assert suggest(typo, command_names()) == f"did you mean {want}?"
+
+
+@pytest.mark.parametrize("word", ["define", "constraint", "quantity", "printf2", "ab"])
+def test_a_word_without_a_typo_s_likeness_gets_no_guess(word):
+    # define/refine differ in the first letter, which a typo keeps (difflib's ratio 0.83
+    # passed it); constraint/continue by 5 edits, quantity/quit by 4; two letters are too
+    # few to guess from
+    assert suggest(word, command_names()) is None
+
+
+def test_edit_distance_counts_a_swap_as_one():
+    assert edit_distance("shaer", "shear", 3) == 1
+    assert edit_distance("define", "refine", 3) == 1
+    assert edit_distance("constraint", "continue", 2) == 3  # capped: over 2 is all it says
+
+
+def test_help_answers_an_se_word(tmp_path):
+    err = error(tmp_path, "help hessian\n")
+    assert (
+        err.message == "no help for 'hessian': froth has no hessian (Surface Evolver's Newton step)"
+    )
+    assert "relax until TOL" in err.hint
+
+
+def test_the_t1_log_names_films_and_bubbles_from_1(tmp_path):
+    # defect 5: `t1 film[16]` reported `film: 15`; the log's ids are those of film[i] and
+    # bubble[i]
+    s = run(tmp_path, "voronoi 16 seed 1 area 0.09\nt1 film[16]\n")
+    event = s.results[-1]["events"][-1]
+    assert event["film"] == 16
+    kernel = s.foam.t1_log[-1]  # the kernel keeps 0-based indices
+    assert event["lost"] == [b + 1 for b in kernel.lost]
+    assert event["gained"] == [b + 1 for b in kernel.gained]
+    assert min(event["lost"] + event["gained"]) >= 1
+
+
+def test_docs_surface_evolver_lists_every_word_of_the_table():
+    page = (DOCS / "surface-evolver.md").read_text()
+    # the first cell of every table row, each of its `...` spellings a row of its own
+    rows = {
+        w.strip()
+        for m in re.finditer(r"^\| (`[^|]+)\|", page, flags=re.M)
+        for w in re.findall(r"`([^`]+)`", m.group(1))
+    }
+    for word in SE_ANSWERS:
+        assert any(word.lower() in re.split(r"[\s(\[,]+", r.lower()) for r in rows), word
+    for word in ("g", "r", "u", "V", "hessian", "hessian_seek", "t1_edgeswap", "refine",
+                 "list", "histogram", "printf", ":=", "+=", "foreach", "while", "if",
+                 "set body", "constraint", "boundary", "quantity", "define", "#define",
+                 "DIFFUSION", "dump", "load", "q"):  # fmt: skip
+        spelled = re.compile(r"(^|\s)" + re.escape(word.lower()) + r"(\s|\[|\(|$)")
+        assert any(spelled.search(r.lower()) for r in rows), word
