@@ -178,3 +178,23 @@ def test_docs_surface_evolver_lists_every_word_of_the_table():
                  "DIFFUSION", "dump", "load", "q"):  # fmt: skip
         spelled = re.compile(r"(^|\s)" + re.escape(word.lower()) + r"(\s|\[|\(|$)")
         assert any(spelled.search(r.lower()) for r in rows), word
+
+
+@pytest.mark.integration
+def test_froth_run_answers_an_se_command_file_with_exit_1_and_no_traceback(tmp_path):
+    import subprocess
+
+    from conftest import froth_env, froth_exe
+
+    script = tmp_path / "se.froth"
+    script.write_text("honeycomb 2 2\nhessian_seek\n")
+    proc = subprocess.run(
+        [*froth_exe(), "run", str(script)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=froth_env(),
+    )
+    assert proc.returncode == 1  # a user error (docs/limits.md, exit codes)
+    assert f"{script}:2:1: froth has no hessian_seek" in proc.stderr
+    assert "hint: `relax until TOL`" in proc.stderr and "Traceback" not in proc.stderr
