@@ -25,6 +25,7 @@ from froth import fileio
 from froth.errors import FrothError
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
+from froth.interp.se import se_answer
 from froth.kernel import topology
 from froth.kernel.protocols import T1_LENGTH_FACTOR
 from froth.lang import args as A
@@ -1145,10 +1146,13 @@ def help_(ctx, a: A.Help):
         return None
     name = canonical(str(name_tok))
     if name is None:
+        answer = se_answer(str(name_tok))
         raise FrothError(
-            f"no help for '{name_tok}': not a command",
+            f"no help for '{name_tok}': " + (answer[0] if answer else "not a command"),
             ctx.loc(name_tok),
-            hint=suggest(str(name_tok), command_names()) or "`help` lists the commands",
+            hint=answer[1]
+            if answer is not None
+            else suggest(str(name_tok), command_names()) or "`help` lists the commands",
         )
     ctx.session.say(help_text(name).rstrip())
     return None
@@ -1330,7 +1334,12 @@ def relax(ctx, a: A.Relax):
     below 1e-6 relative. Where Newton stalls (far from any minimum) the dynamics runs briefly
     and Newton starts again; where no energy describes the rest state (`vertex_pressure
     off`) the dynamics runs until the fastest point is slower than TOL. Bare `relax` is
-    `relax until relax_tol`.
+    `relax until relax_tol`. Reports what the minimiser did: `newton_iterations` (Newton
+    steps over all solves), `rounds` (Newton solves with the mesh upkeep between them),
+    `residual` (the force residual reached), `energy_before`, `energy` and `energy_change`
+    (the energy of the command `energy`), `dynamics_bursts`, and the T1s, splits and merges
+    of the mesh upkeep; the time-stepping fields (`steps`, `dt`, `time`, `error_estimate`,
+    ...) only when the dynamics ran (a burst, or the rest state relaxed in time).
 
     ## Restrictions
 
@@ -1606,19 +1615,21 @@ def t1(ctx, a: A.T1):
 
     `t1` reports the swaps so far. Keys: `count` and `events`, each with `time`, `strain`,
     `film`, `lost` (the two bubbles that stopped touching) and `gained` (the two that now
-    share the new film); bubbles are counted from 0 here (add 1 for the ids of `bubble[i]`).
+    share the new film), as the ids of `film[i]` and `bubble[i]` (from 1).
 
     `t1 film[ID]` forces the neighbour swap of that film now, as the dynamics do when a
     film shrinks below `l_min`: the two bubbles on its sides stop touching and the two at
     its ends come to share a new film 1.2 `l_min` long, perpendicular to the old one at its
-    midpoint; the surfactant of the films involved is conserved. The swap is added to the
+    midpoint; the surfactant of the films involved is conserved. A film of several segments
+    (a curved film) is first collapsed to one straight segment between its two vertices,
+    its interior points removed and their surfactant masses added (the film's mass is kept
+    exactly); the remesher splits the new film again as it runs. The swap is added to the
     list `t1` reports and the result is that list.
 
     ## Restrictions
 
     Needs a foam. A forced swap is refused, with the reason, when it has no valid result:
-    the film has more than one segment (only a straight one-segment film is swapped; curved
-    films are chains of segments), ends at a fixed vertex, is a loop, borders the outside
+    the film ends at a fixed vertex, is a loop, borders the outside
     or the same bubble twice, would leave a bubble with fewer than three sides, or the four
     bubbles around it are not distinct (a bubble would touch itself). Loading or generating
     a foam starts a new list. A swap renumbers nothing but the films' ends: film and bubble
@@ -1638,17 +1649,16 @@ def t1(ctx, a: A.T1):
         if kind != "film":
             raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
         foam = ctx.session.need_foam()
-        nseg = int(foam.film_start[index + 1] - foam.film_start[index])
-        if nseg != 1:
-            raise FrothError(
-                f"film {index + 1} has {nseg} segments; only a straight one-segment film can "
-                "be swapped",
-                ctx.loc(elem),
-            )
+        reason = topology.t1_blocked_reason(foam, index)  # before anything changes
+        if reason is not None:
+            raise FrothError(f"film {index + 1} cannot be swapped: {reason}", ctx.loc(elem))
+        trial = foam.copy()  # a film of several segments is collapsed to one first
+        topology.collapse_film(trial, index)
         try:
-            event = topology.t1(foam, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
+            event = topology.t1(trial, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
         except topology.T1Blocked as err:
             raise FrothError(f"film {index + 1} cannot be swapped: {err}", ctx.loc(elem)) from None
+        foam.__dict__.update(trial.__dict__)  # the session's foam object, swapped
         foam.t1_log.append(event)
         ctx._table = None
     return ctx.session.t1()

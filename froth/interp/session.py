@@ -444,7 +444,8 @@ class Session:
         session: its settings, foam and parameters; what the reader ignored goes to
         ``note``. Returns the froth.lang.datafile.LoadResult."""
         with self.at_once():  # a huge datafile: one Ctrl-C stops its parsing
-            result = datafile.loads(text, path)
+            # the tensions are checked at the E_hat the foam will have (the file's, else ours)
+            result = datafile.loads(text, path, E_hat=float(self.settings.E_hat))
         for name, value in (result.settings or {}).items():
             self.settings.set(name, value)
         for item in result.ignored or ():  # each names its file:line and what was ignored
@@ -1019,9 +1020,11 @@ class Session:
             {
                 "time": float(e.time),
                 "strain": float(e.strain),
-                "film": int(e.film),
-                "lost": [int(b) for b in e.lost],
-                "gained": [int(b) for b in e.gained],
+                # ids as `film[i]` and `bubble[i]` take them (1-based), as everywhere a
+                # user sees an element; the kernel's log keeps its 0-based indices
+                "film": int(e.film) + 1,
+                "lost": [int(b) + 1 for b in e.lost],
+                "gained": [int(b) + 1 for b in e.gained],
             }
             for e in foam.t1_log
         ]
