@@ -222,7 +222,7 @@ def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
     repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
     repl.expect(PROMPT)
     repl.sendline("relax 1e4")
-    repl.expect(r"step/s|s/step|time/s|s/time")  # the progress bar (after 2 s): it is stepping
+    repl.expect(r"\| t \d")  # the progress bar (after 2 s: "relax  0%|...| t 0.12/1e+04"): it is stepping
     repl.sendcontrol("c")
     repl.expect("interrupted")
     repl.expect(PROMPT)
@@ -239,7 +239,7 @@ def test_a_burst_of_ctrl_c_leaves_no_traceback_or_warning(repl):
     repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
     repl.expect(PROMPT)
     repl.sendline("relax 1e4")
-    repl.expect(r"step/s|s/step|time/s|s/time")
+    repl.expect(r"\| t \d")  # the progress bar: the kernel is stepping
     for _ in range(5):
         repl.sendcontrol("c")
         time.sleep(0.02)
