@@ -222,7 +222,9 @@ def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
     repl.sendline("voronoi 12 seed 1 area 0.09; set progress on")
     repl.expect(PROMPT)
     repl.sendline("relax 1e4")
-    repl.expect(r"\| t \d")  # the progress bar (after 2 s: "relax  0%|...| t 0.12/1e+04"): it is stepping
+    repl.expect(
+        r"\| t \d"
+    )  # the progress bar (after 2 s: "relax  0%|...| t 0.12/1e+04"): it is stepping
     repl.sendcontrol("c")
     repl.expect("interrupted")
     repl.expect(PROMPT)
