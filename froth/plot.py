@@ -317,23 +317,7 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
     if not (np.isfinite(fps) and 0 < fps <= 1000):
         raise FrothError(f"movie fps must be in (0, 1000], not {fps}")
     chosen = _movie_frames(n, MAX_GIF_FRAMES if fmt == "gif" else MAX_MP4_FRAMES)
-    # one pass for the colour range and the view, one frame in memory at a time
-    lo, hi = np.inf, -np.inf
-    corners = []
-    for i in chosen:
-        foam, tension = traj.foam(int(i)), traj.tension(int(i))
-        finite = tension[np.isfinite(tension)]
-        if len(finite):
-            lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
-        if foam.periods is not None:
-            P = np.asarray(foam.periods, dtype=float)
-            corners.append(np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1]]))
-        elif foam.n_points:
-            corners.append(np.array([foam.pos.min(axis=0), foam.pos.max(axis=0)]))
-    clim = _clim(np.array([lo, hi]) if np.isfinite(lo) else np.zeros(0))
-    pts = np.concatenate(corners) if corners else np.zeros((1, 2))
-    span = float(np.ptp(pts, axis=0).max()) or 1.0
-    pad = 0.02 * span
+    clim, pts, pad = _frames_view(traj, chosen)
     dpi = GIF_DPI if fmt == "gif" else DPI
     fig = Figure(figsize=(6.5, 5.5), dpi=dpi)
     canvas = FigureCanvasAgg(fig)
@@ -404,18 +388,10 @@ MAX_HTML_FRAMES = 60  # an HTML animation embeds every frame as a PNG (~30 kB ea
 HTML_DPI = 72
 
 
-def trajectory_html(traj, frames: int = MAX_HTML_FRAMES, fps: float = 10.0) -> str:
-    """A trajectory as an HTML/JavaScript animation (matplotlib's ``Animation.to_jshtml``:
-    the frames embedded as PNGs with a player; no ffmpeg): what a ``Trajectory`` shows in
-    Jupyter (``_repr_html_``). At most ``frames`` frames, evenly chosen, first and last
-    kept; drawn as ``movie`` draws them (films coloured by tension on one scale for the
-    whole animation, one view, the box dashed)."""
-    from matplotlib.animation import FuncAnimation
-
-    n = len(traj)
-    if n == 0:
-        return f"<p>{traj!r}: no frames</p>"
-    chosen = _movie_frames(n, max(1, int(frames)))
+def _frames_view(traj, chosen):
+    """One pass over the chosen frames (one in memory at a time) for what every frame of an
+    animation shares: the tension colour range, the corners of the view and its padding
+    ((2,) clim, (k, 2) points, pad), as ``movie`` and ``trajectory_html`` draw them."""
     lo, hi = np.inf, -np.inf
     corners = []
     for i in chosen:
@@ -430,7 +406,22 @@ def trajectory_html(traj, frames: int = MAX_HTML_FRAMES, fps: float = 10.0) -> s
             corners.append(np.array([foam.pos.min(axis=0), foam.pos.max(axis=0)]))
     clim = _clim(np.array([lo, hi]) if np.isfinite(lo) else np.zeros(0))
     pts = np.concatenate(corners) if corners else np.zeros((1, 2))
-    pad = 0.02 * (float(np.ptp(pts, axis=0).max()) or 1.0)
+    return clim, pts, 0.02 * (float(np.ptp(pts, axis=0).max()) or 1.0)
+
+
+def trajectory_html(traj, frames: int = MAX_HTML_FRAMES, fps: float = 10.0) -> str:
+    """A trajectory as an HTML/JavaScript animation (matplotlib's ``Animation.to_jshtml``:
+    the frames embedded as PNGs with a player; no ffmpeg): what a ``Trajectory`` shows in
+    Jupyter (``_repr_html_``). At most ``frames`` frames, evenly chosen, first and last
+    kept; drawn as ``movie`` draws them (films coloured by tension on one scale for the
+    whole animation, one view, the box dashed)."""
+    from matplotlib.animation import FuncAnimation
+
+    n = len(traj)
+    if n == 0:
+        return f"<p>{traj!r}: no frames</p>"
+    chosen = _movie_frames(n, max(1, int(frames)))
+    clim, pts, pad = _frames_view(traj, chosen)
     fig = Figure(figsize=(5.0, 4.2), dpi=HTML_DPI)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)

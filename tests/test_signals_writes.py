@@ -134,7 +134,9 @@ def test_ctrl_c_stops_a_write_into_a_fifo_nobody_reads(tmp_path, command):
 def test_one_signal_stops_a_long_dump_or_plot_and_keeps_the_old_file(tmp_path, command, target):
     """40,000 bubbles: the dump writes 12 MB in about 2 s, the plot draws for about 2 s."""
     (tmp_path / target).write_bytes(OLD)
-    text = 'honeycomb 200 200\nprint "writing"\n' + command + '\nprint "after"\n'
+    # area 0.09: bubbles l_min resolves (at the default 1/40000 the generator notes they are
+    # not, on stderr, which this test reads whole)
+    text = 'honeycomb 200 200 area 0.09\nprint "writing"\n' + command + '\nprint "after"\n'
     status, err, said, took = _signal_during(tmp_path, text, signal.SIGINT, wait=0.3)
     assert status == 130, err
     assert said < 1.0 and took < 1.5, (said, took)
