@@ -336,18 +336,7 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
     title = ax.set_title("", fontsize=9)
 
     def draw(i: int) -> None:
-        foam, tension = traj.foam(i), traj.tension(i)
-        lines, idx = foam_lines(foam, return_index=True)
-        lc.set_segments(lines)
-        lc.set_array(np.asarray(tension, dtype=float)[idx])
-        if foam.periods is not None:
-            P = np.asarray(foam.periods, dtype=float)
-            box = np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1], [0.0, 0.0]])
-            box_line.set_data(box[:, 0], box[:, 1])
-        title.set_text(
-            f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g} "
-            f"(frame {i + 1} of {n})"
-        )
+        _draw_frame(traj, i, n, lc, box_line, title)
         canvas.draw()
 
     if fmt == "gif":
@@ -386,6 +375,23 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
 
 MAX_HTML_FRAMES = 60  # an HTML animation embeds every frame as a PNG (~30 kB each at 72 dpi)
 HTML_DPI = 72
+
+
+def _draw_frame(traj, i: int, n: int, lc, box_line, title) -> None:
+    """Frame i of n of an animation into its artists: the films coloured by tension, the box
+    and the title (``movie`` and ``trajectory_html`` draw every frame so)."""
+    foam, tension = traj.foam(i), traj.tension(i)
+    lines, idx = foam_lines(foam, return_index=True)
+    lc.set_segments(lines)
+    lc.set_array(np.asarray(tension, dtype=float)[idx])
+    if foam.periods is not None:
+        P = np.asarray(foam.periods, dtype=float)
+        box = np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1], [0.0, 0.0]])
+        box_line.set_data(box[:, 0], box[:, 1])
+    title.set_text(
+        f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g} "
+        f"(frame {i + 1} of {n})"
+    )
 
 
 def _frames_view(traj, chosen):
@@ -437,19 +443,7 @@ def trajectory_html(traj, frames: int = MAX_HTML_FRAMES, fps: float = 10.0) -> s
     title = ax.set_title("", fontsize=9)
 
     def draw(k: int):
-        i = int(chosen[k])
-        foam, tension = traj.foam(i), traj.tension(i)
-        lines, idx = foam_lines(foam, return_index=True)
-        lc.set_segments(lines)
-        lc.set_array(np.asarray(tension, dtype=float)[idx])
-        if foam.periods is not None:
-            P = np.asarray(foam.periods, dtype=float)
-            box = np.array([[0.0, 0.0], P[0], P[0] + P[1], P[1], [0.0, 0.0]])
-            box_line.set_data(box[:, 0], box[:, 1])
-        title.set_text(
-            f"{foam.n_bubbles} bubbles; t = {foam.time:.4g}, ε = {foam.strain:.4g} "
-            f"(frame {i + 1} of {n})"
-        )
+        _draw_frame(traj, int(chosen[k]), n, lc, box_line, title)
         return (lc, box_line, title)
 
     anim = FuncAnimation(fig, draw, frames=len(chosen), interval=1000.0 / float(fps), blit=False)
