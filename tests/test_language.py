@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import math
+import re
 import subprocess
 import threading
 from pathlib import Path
@@ -594,7 +595,10 @@ def test_ctrl_c_stops_a_while_under_froth_run(tmp_path):
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
-    assert "spin.froth:4:1: interrupted" in err and "Traceback" not in err
+    # the signal is located at the statement it kept from running: the loop (col 1, between
+    # passes) or the assignment in its body (col 11); which one is a race, both are right
+    assert re.search(r"spin\.froth:4:(1|11): interrupted", err), err
+    assert "Traceback" not in err
 
 
 def test_surface_evolver_names(tmp_path):
