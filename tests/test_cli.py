@@ -221,7 +221,7 @@ def test_ctrl_c_during_froth_run_exits_130_without_a_traceback(tmp_path):
     import signal
     import time
 
-    write(tmp_path, "long.froth", "x = 0\nrepeat 100000000 { x = x + 1 }\n")
+    write(tmp_path, "long.froth", 'x = 0\nprint "counting"\nrepeat 100000000 { x = x + 1 }\n')
     proc = subprocess.Popen(
         [*froth_exe(), "run", "long.froth"],
         cwd=tmp_path,
@@ -230,7 +230,12 @@ def test_ctrl_c_during_froth_run_exits_130_without_a_traceback(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(2.0)
+    # the signal is sent once the script runs (a fixed sleep raced the start under load:
+    # a SIGINT during Python's imports is Python's traceback, not froth's)
+    for line in proc.stdout:  # ends if the process dies first (the asserts below say so)
+        if "counting" in line:
+            break
+    time.sleep(0.3)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err

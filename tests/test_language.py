@@ -589,8 +589,9 @@ def test_ctrl_c_stops_a_while_under_froth_run(tmp_path):
         env=froth_env(),
     )
     assert proc.stdout.readline().strip().startswith("honeycomb")
-    while "spinning" not in proc.stdout.readline():
-        pass
+    for line in proc.stdout:  # ends if the process dies first (the asserts below say so)
+        if "spinning" in line:
+            break
     time.sleep(0.3)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
