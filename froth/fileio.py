@@ -215,10 +215,6 @@ def write_text(path: str | os.PathLike, text: str) -> None:
         fh.write(text)
 
 
-def same_file(a: os.stat_result, b: os.stat_result) -> bool:
-    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
-
-
 def file_id(path: str | os.PathLike) -> tuple[int, int] | None:
     """(device, inode) of the file ``path`` names (symlinks followed), or None."""
     try:
@@ -226,23 +222,6 @@ def file_id(path: str | os.PathLike) -> tuple[int, int] | None:
     except (OSError, ValueError):
         return None
     return (st.st_dev, st.st_ino)
-
-
-def read_limited(path: str, limit: int, what: str = "file") -> bytes:
-    """The bytes of a regular file of at most ``limit`` bytes; FrothError otherwise."""
-    try:
-        st = os.stat(path)
-    except OSError as err:
-        raise FrothError(f"cannot read {path}: {err.strerror or err}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise FrothError(f"cannot read {path}: not a regular file")
-    if st.st_size > limit:
-        raise FrothError(f"{path} is {st.st_size} bytes; a {what} may be at most {limit} bytes")
-    with open(path, "rb") as fh:
-        data = fh.read(limit + 1)
-    if len(data) > limit:
-        raise FrothError(f"{path} is more than {limit} bytes; a {what} may be at most {limit}")
-    return data
 
 
 # ------------------------------------------------------------------ streams of lines
