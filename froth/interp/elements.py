@@ -14,7 +14,6 @@ from froth.errors import FrothError
 from froth.kernel.protocols import gas_constants
 from froth.mesh import geometry
 
-ELEMENT_KINDS = ("film", "bubble", "vertex", "edge")
 KIND_ALIASES = {"body": "bubble", "facet": "bubble"}  # Surface Evolver's names
 PLURALS = {"film": "films", "bubble": "bubbles", "vertex": "vertices", "edge": "edges"}
 
