@@ -369,15 +369,6 @@ def collapse_film(foam: Foam, f: int) -> int:
 
 
 # ----------------------------------------------------------------------------- wraps
-def _lattice_wrap(desired: np.ndarray, raw: np.ndarray, periods: np.ndarray) -> np.ndarray:
-    """Integer wrap w with raw + w @ periods == desired (to rounding): the 2 x 2 system
-    periods^T w = desired - raw by its inverse (np.linalg.solve costs ~20 us a call here)."""
-    (a, b), (c, d) = periods  # periods^T = [[a, c], [b, d]]
-    rx, ry = desired[0] - raw[0], desired[1] - raw[1]
-    det = a * d - b * c
-    return np.rint(np.array([(d * rx - c * ry) / det, (a * ry - b * rx) / det])).astype(np.int64)
-
-
 def rewrap(foam: Foam) -> None:
     """Move every point into the primary cell (fractional coordinates in [0, 1)), adjusting
     the wraps of its segments so that no segment vector changes."""
