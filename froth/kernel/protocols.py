@@ -434,9 +434,7 @@ class _Run:
         a user-set step that a limit has overtaken stops the run with the limit named.
         """
         if self.s.integrator == "rkc":
-            return self._run_rkc(
-                duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume
-            )
+            return self._run_rkc(duration, shear_mode, rate, amp, omega, t0, strain0, tol, resume)
         foam, s = self.foam, self.s
         every = int(s.record_every) if self.recorder is not None else 0
         t_end = foam.time + duration
@@ -534,7 +532,7 @@ class _Run:
         return settled
 
     def _run_rkc(
-        self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None
+        self, duration, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None
     ) -> bool:
         """The loop of ``run`` with RKC steps: the step adapts to ``accuracy`` (dt auto) or is
         the set dt; the stages follow the stiffness; topology is kept up between steps."""
@@ -1104,8 +1102,6 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
             settled = run.run(float(s.max_time), dt, tol=tol)
             if not settled:
                 note += f"; stopped at max_time = {s.max_time:g} before settling"
-            if run.recorder is not None:
-                pass  # run.run recorded the series
             return {"settled": settled, "method": "dynamics", "note": note}
         else:  # stalled: let the dynamics carry the foam nearer a minimum, then Newton again
             bursts += 1
