@@ -84,16 +84,3 @@ def froth_run(*args, cwd=None, timeout=120, input=None):
         timeout=timeout,
         input=input,
     )
-
-
-def kernel_available() -> bool:
-    """Always True: the kernel has landed. Kept only while tests/test_cli.py and
-    tests/test_scripts.py still call it (and test_commands.py uses needs_kernel); a broken
-    kernel must fail tests, not skip them."""
-    return True
-
-
-def needs_kernel(fn):
-    """A no-op, kept only while tests/test_cli.py and test_commands.py still use it (see
-    kernel_available)."""
-    return fn

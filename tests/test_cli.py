@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import REPO, froth_env, froth_exe, froth_run, kernel_available, needs_kernel
+from conftest import REPO, froth_env, froth_exe, froth_run
 
 # The external checker of docs/contract.md (not part of this repository; .ci/run runs it too).
 CONTRACT = (
@@ -178,7 +178,6 @@ def test_python_dash_m_froth():
 
 
 @pytest.mark.integration
-@needs_kernel
 def test_dynamics_through_the_cli_with_record(tmp_path):
     write(
         tmp_path,
@@ -200,8 +199,6 @@ def test_dynamics_through_the_cli_with_record(tmp_path):
 )
 @pytest.mark.integration
 def test_the_external_contract_check():
-    if not kernel_available():
-        pytest.skip("the contract exercises the dynamics kernel, which has not landed")
     exe = froth_exe()
     if len(exe) != 1:
         pytest.skip("no froth console script installed")

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import needs_kernel
 
 import froth
 from froth.errors import FrothError, FrothInterrupted
@@ -526,7 +525,6 @@ def test_json_session_emits_one_object_per_result():
 
 
 # ---------------------------------------------------------------- dynamics (kernel)
-@needs_kernel
 def test_relax_shear_record_modulus_yield(quiet, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     q = quiet()
@@ -544,7 +542,6 @@ def test_relax_shear_record_modulus_yield(quiet, tmp_path, monkeypatch):
     assert y["sigma_M"] >= y["sigma_Y"] - 3 * y["std"]
 
 
-@needs_kernel
 def test_consecutive_shears_make_one_series(quiet):
     q = quiet()
     q.run("voronoi 12 seed 2 area 0.09\nset progress off\nshear 0.1 rate 1")
@@ -557,7 +554,6 @@ def test_consecutive_shears_make_one_series(quiet):
     assert len(q.session.series_by_kind["shear"]["t"]) == len(s["t"])
 
 
-@needs_kernel
 def test_oscillate_then_moduli(quiet):
     q = quiet()
     q.run("voronoi 12 seed 2 area 0.09\nset progress off\noscillate 0.05 10 cycles 3\nmoduli")
@@ -566,7 +562,6 @@ def test_oscillate_then_moduli(quiet):
     assert m["amp"] == 0.05 and m["omega"] == 10
 
 
-@needs_kernel
 def test_interrupting_the_kernel_raises_and_keeps_a_valid_foam(quiet):
     import threading
 

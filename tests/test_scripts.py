@@ -11,13 +11,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import REPO, froth_env, kernel_available
+from conftest import REPO, froth_env
 
 from froth import sweep
 from froth.interp.session import Session
 
 SCRIPTS = sorted((REPO / "scripts").glob("*.froth"))
-DYNAMICS = ("relax", "shear", "oscillate")
 
 
 PLACEHOLDER = re.compile(r"\{([A-Za-z_]\w*)\}")
@@ -38,20 +37,10 @@ def params():
     return out
 
 
-def uses_dynamics(text: str) -> bool:
-    return any(
-        line.strip().lower().startswith(DYNAMICS)
-        for line in text.splitlines()
-        if not line.strip().startswith("//")
-    )
-
-
 @pytest.mark.integration  # every shipped script end to end: language, kernel, files
 @pytest.mark.parametrize("path", params())
 def test_script_runs(path: Path, tmp_path, monkeypatch):
     text = path.read_text()
-    if uses_dynamics(text) and not kernel_available():
-        pytest.skip("uses the dynamics kernel, which has not landed")
     monkeypatch.chdir(tmp_path)
     s = Session(out=io.StringIO(), err=io.StringIO())
     grid = SWEEP_GRID.findall(text)
@@ -74,8 +63,6 @@ def test_script_runs(path: Path, tmp_path, monkeypatch):
 
 @pytest.mark.integration
 def test_quickstart_py_writes_a_csv_and_a_png(tmp_path):
-    if not kernel_available():
-        pytest.skip("quickstart relaxes and shears: needs the kernel")
     r = subprocess.run(
         [sys.executable, str(REPO / "scripts" / "quickstart.py"), str(tmp_path)],
         env=froth_env(),
@@ -91,8 +78,6 @@ def test_quickstart_py_writes_a_csv_and_a_png(tmp_path):
 
 @pytest.mark.integration
 def test_quickstart_froth_writes_its_files(tmp_path):
-    if not kernel_available():
-        pytest.skip("needs the kernel")
     shutil.copy(REPO / "scripts" / "quickstart.froth", tmp_path)
     s = Session(out=io.StringIO(), err=io.StringIO())
     import os
