@@ -31,7 +31,7 @@ from froth.interp.context import read_text
 from froth.interp.elements import ElementTable
 from froth.interp.interpreter import Interpreter, Source
 from froth.interp.signals import SigintToEvent
-from froth.kernel import protocols as dynamics
+from froth.kernel import protocols
 from froth.lang import datafile
 from froth.mesh import generate, geometry, writers
 from froth.mesh.foam import Foam
@@ -674,7 +674,7 @@ class Session:
             limits.check_relax(time, self.settings)
         self._check_size(self.need_foam(), "relax")
         limits.check_targets("relax", self.foam, self.settings)
-        return self._protocol("relax", dynamics.relax, time=time, until=until)
+        return self._protocol("relax", protocols.relax, time=time, until=until)
 
     def shear(self, strain: float, rate: float | None = None) -> dict:
         """Shear by ``strain`` at ``rate`` (None: one quasi-static step)."""
@@ -684,7 +684,7 @@ class Session:
         stretch = 1.0 + abs(float(strain)) if rate is None else 1.0
         self._check_size(foam, "shear", stretch)
         limits.check_targets("shear", foam, self.settings)
-        return self._protocol("shear", dynamics.shear, strain, rate=rate)
+        return self._protocol("shear", protocols.shear, strain, rate=rate)
 
     def oscillate(self, amp: float, freq: float, cycles: float) -> dict:
         """Oscillatory shear strain = amp sin(freq t) (freq is the angular frequency)."""
@@ -694,7 +694,7 @@ class Session:
         limits.check_targets("oscillate", foam, self.settings)
         self.series_kind = None  # every oscillation is its own series
         self.oscillation = {"amp": amp, "omega": freq, "t0": float(foam.time)}
-        return self._protocol("oscillate", dynamics.oscillate, amp, freq, cycles)
+        return self._protocol("oscillate", protocols.oscillate, amp, freq, cycles)
 
     # ---------------------------------------------------------------- the live view
     def show(self, on: bool = True, ids: bool = False) -> str | None:
@@ -963,7 +963,7 @@ class Session:
     def resume_protocol(self, state: dict) -> dict:
         """Finish the relax, shear or oscillate a checkpoint was taken in."""
         kind = state["call"]["command"]
-        return self._protocol(kind, dynamics.resume, state, begin=False)
+        return self._protocol(kind, protocols.resume, state, begin=False)
 
     # ---------------------------------------------------------------- measurement
     def stress(self) -> dict:
