@@ -38,7 +38,7 @@ import numpy as np
 import pytest
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
-from froth.kernel import protocols as dynamics
+from froth.kernel import protocols
 from froth.mesh import geometry, validate
 from froth.mesh.generate import voronoi, voronoi_from_points
 from froth.settings import Settings
@@ -91,7 +91,7 @@ def base_foam(key: str):
         foam, _ = voronoi(100, seed=1, area=A_AV)
     elif key == "n1000":
         foam, _ = voronoi(1000, seed=1, area=A_AV)
-        dynamics.relax(foam, Settings(progress=False), time=0.01)
+        protocols.relax(foam, Settings(progress=False), time=0.01)
     elif key == "n30-mu2-0.5":
         foam = clustered_foam(30)
     elif key == "n100-mu2-0.5":
@@ -115,7 +115,7 @@ class Rows:
 
 
 def limit_names() -> list[str]:
-    return [name for name, _ in dynamics.Limits(1.0, 1.0, 1.0, 1.0).items()]
+    return [name for name, _ in protocols.Limits(1.0, 1.0, 1.0, 1.0).items()]
 
 
 def check_invariants(foam, m0: float) -> None:
@@ -130,7 +130,7 @@ def check_invariants(foam, m0: float) -> None:
 def check_named(err: FrothError, foam, settings: Settings) -> str:
     """The error names the binding limit; returns that limit's short name."""
     msg = str(err)
-    lims = dynamics.stability_limits(foam, settings)
+    lims = protocols.stability_limits(foam, settings)
     if "stability limit" in msg or "binding limit:" in msg:
         assert isinstance(err, StabilityError), f"{type(err).__name__}: {msg}"
     if "stability limit" in msg and settings.dt != "auto":
@@ -170,7 +170,7 @@ def run_combo(
         s.set(key, value)
     if dt is not None:
         s.set("dt", dt)
-    binding, value = dynamics.stability_limits(foam, s).binding()
+    binding, value = protocols.stability_limits(foam, s).binding()
     if dt_factor is not None:
         dt = dt_factor * value
         s.set("dt", dt)
@@ -200,7 +200,7 @@ def run_combo(
     t_start = foam.time
     try:
         # a zero-time relax remeshes, T1s and picks the step (or refuses a user's dt) ...
-        out = dynamics.relax(foam, s, time=0.0, interrupt=stop)
+        out = protocols.relax(foam, s, time=0.0, interrupt=stop)
         step = out["dt"]
         info["dt"] = step
         # what bound it: dt_max, or the limit its reason names
@@ -211,11 +211,11 @@ def run_combo(
         else:
             info["binding"] = next(n for n in limit_names() if n in out["dt_reason"]).split(" (")[0]
         # ... then N_RELAX steps of it
-        out = dynamics.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
+        out = protocols.relax(foam, s, time=N_RELAX * step, recorder=rows, interrupt=stop)
         _count(info, out)
         n = shear_steps(foam.n_points, rate, out["dt"])
         strain = min(SHEAR_STRAIN, n * rate * out["dt"])
-        out = dynamics.shear(foam, s, strain, rate=rate, recorder=rows, interrupt=stop)
+        out = protocols.shear(foam, s, strain, rate=rate, recorder=rows, interrupt=stop)
         _count(info, out)
         info["strain"] = float(foam.strain)
         assert foam.strain == pytest.approx(strain, rel=1e-9)
@@ -462,11 +462,11 @@ def test_auto_step_stays_below_the_curvature_limit_through_a_long_shear():
     # chosen at the start. The kernel must follow the limits during the run.
     foam = base_foam("n30-mu2-0.5").copy()
     s = Settings(E_hat=5.0, mu_hat=10.0, progress=False, integrator="explicit")
-    dynamics.relax(foam, s, time=0.01)
-    out = dynamics.shear(foam, s, 3.0, rate=10.0)
+    protocols.relax(foam, s, time=0.01)
+    out = protocols.shear(foam, s, 3.0, rate=10.0)
     # measured: dt = 5.09e-5 (0.7 x the gas limit at the start), curvature limit at strain 3
     # 3.65e-5 — a step that `set dt 5.09e-5` would have been refused for
-    end = dynamics.stability_limits(foam, s)
+    end = protocols.stability_limits(foam, s)
     assert out["dt"] <= end.curvature
 
 
@@ -483,9 +483,9 @@ def test_long_shear_at_extreme_elasticity_runs_with_dt_auto():
     foam = base_foam("n30-mu2-0.5").copy()
     s = Settings(E_hat=5.0, mu_hat=10.0, progress=False, integrator="explicit")
     m0 = geometry.surfactant_mass(foam)
-    dynamics.relax(foam, s, time=0.01)
+    protocols.relax(foam, s, time=0.01)
     try:
-        dynamics.shear(foam, s, 8.0, rate=10.0)
+        protocols.shear(foam, s, 8.0, rate=10.0)
     finally:
         check_invariants(foam, m0)  # the last good state is intact either way
     assert np.all(geometry.seg_tensions(foam, s.E_hat) > 0)
@@ -502,13 +502,13 @@ def test_blocked_t1_under_rkc_stops_naming_the_film_instead_of_hanging():
     s = Settings(E_hat=5.0, mu_hat=10.0, progress=False)
     assert s.integrator == "rkc" and s.dt == "auto"
     m0 = geometry.surfactant_mass(foam)
-    dynamics.relax(foam, s, time=0.01)
+    protocols.relax(foam, s, time=0.01)
     stop = threading.Event()
     timer = threading.Timer(WATCHDOG_S, stop.set)
     timer.start()
     try:
         with pytest.raises(StabilityError) as err:
-            dynamics.shear(foam, s, 8.0, rate=10.0, interrupt=stop)
+            protocols.shear(foam, s, 8.0, rate=10.0, interrupt=stop)
     except FrothInterrupted as hung:
         raise AssertionError(f"hang: still running after {WATCHDOG_S} s") from hung
     finally:
@@ -564,17 +564,17 @@ def test_rkc_stiff_exchange_above_its_limit_is_stable_and_accurate(exchange, fac
     # index were 21% apart - the xfail this test carried, read then as rkc's mass error.
     foam = base_foam("n10").copy()
     s = Settings(E_hat=5.0, mu_hat=10.0, D_m=1000.0, exchange=exchange, progress=False)
-    dynamics.relax(foam, s, time=0.002)
+    protocols.relax(foam, s, time=0.002)
     m0 = geometry.surfactant_mass(foam)
-    limit = dynamics.stability_limits(foam, s).exchange
+    limit = protocols.stability_limits(foam, s).exchange
     ref = foam.copy()
     explicit = s.copy()
     explicit.integrator = "explicit"
-    out_ref = dynamics.relax(ref, explicit, time=0.011)
+    out_ref = protocols.relax(ref, explicit, time=0.011)
     run = s.copy()
     if factor is not None:
         run.set("dt", factor * limit)
-    out = dynamics.relax(foam, run, time=0.011)
+    out = protocols.relax(foam, run, time=0.011)
     if factor is not None:
         assert out["step_set_by"]["rejected"] == 0  # (dt auto rejects for accuracy)
     if exchange == "cyclic":

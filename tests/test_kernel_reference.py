@@ -8,8 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from froth.kernel import protocols as dynamics
-from froth.kernel import reference, rkc
+from froth.kernel import protocols, reference, rkc
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -35,7 +34,7 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure, drag):
         E_hat=E_hat, vertex_pressure=vertex_pressure, dt=5e-5, integrator="explicit",
         vertex_drag=drag,
     )  # fmt: skip
-    dynamics.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
+    protocols.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
     ref = foam.copy()
     dt, rate, n = 5e-5, 1.0, 20
     # no remeshing or T1 during the comparison (bounds far outside the segment lengths); the
@@ -43,14 +42,14 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure, drag):
     frozen = s.copy()
     frozen.l_min, frozen.l_max = 0.005, 10.0
     frozen.curved_films = False
-    run = dynamics._Run(foam, frozen, None, None, "test")
+    run = protocols._Run(foam, frozen, None, None, "test")
     run.run(n * dt, dt, shear_mode=1, rate=rate)
     assert run.splits == run.merges == 0 and not run.t1_new
-    gas_c = dynamics.gas_constants(ref, s)
+    gas_c = protocols.gas_constants(ref, s)
     mu = s.mu_hat * s.get("lambda")
     for _ in range(n):
         reference.step(
-            ref, gas_c, dt, E_hat, mu, 1.0, dynamics.d_m(ref, s), vertex_pressure, rate * dt,
+            ref, gas_c, dt, E_hat, mu, 1.0, protocols.d_m(ref, s), vertex_pressure, rate * dt,
             vertex_drag=drag,
         )  # fmt: skip
     # the kernel run may have rewrapped points into the box: compare segment vectors and masses
@@ -65,11 +64,11 @@ def _kernel_inputs(E_hat, pressure_mode, rate, drag=rkc.DRAG_PAPER):
     (lam, mu, D_m), gas constants), gas pressure at the given mode, shear at ``rate``."""
     foam, _ = voronoi(24, seed=3, area=0.09)
     s = Settings(E_hat=E_hat, integrator="explicit")
-    dynamics.relax(foam, s, time=0.02)
-    run = dynamics._Run(foam, s, None, None, "test")
+    protocols.relax(foam, s, time=0.02)
+    run = protocols._Run(foam, s, None, None, "test")
     run._topology()
-    lam, mu, dm = 1.0, s.mu_hat, dynamics.d_m(foam, s)
-    gas_c = dynamics.gas_constants(foam, s)
+    lam, mu, dm = 1.0, s.mu_hat, protocols.d_m(foam, s)
+    gas_c = protocols.gas_constants(foam, s)
     prm = rkc.Params(
         E_hat, mu, lam, dm, float(run.p_out), s.l_min, s.l_max, float(run.l_curve), True,
         pressure_mode, rkc.SHEAR_RATE if rate else rkc.SHEAR_NONE, rate, 0.0, 0.0, 0.0, 0.0,
@@ -135,7 +134,7 @@ def _mode_id(m):
 def _relaxed(pressure, exchange, integrator):
     foam, _ = voronoi(24, seed=3, area=0.09)
     s = Settings(E_hat=1.0, pressure=pressure, exchange=exchange, integrator="explicit", dt=5e-5)
-    dynamics.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
+    protocols.relax(foam, s, time=0.02)  # refine films and settle the Voronoi transient
     s.integrator = integrator
     return foam, s
 
@@ -207,7 +206,7 @@ def test_cyclic_order_is_counter_clockwise_and_differs_from_pairwise():
         turns = [(ang[(k + 1) % 3] - ang[k]) % (2 * np.pi) for k in range(3)]
         assert sum(turns) == pytest.approx(2 * np.pi)  # once round, counter-clockwise
     cycles = {tuple(np.roll(r, -int(np.argmin(r)))) for r in ring}
-    kernel = {tuple(np.roll(r, -int(np.argmin(r)))) for r in dynamics.vertex_rings(foam)}
+    kernel = {tuple(np.roll(r, -int(np.argmin(r)))) for r in protocols.vertex_rings(foam)}
     assert cycles == kernel
     gamma = np.random.default_rng(0).uniform(0.5, 1.5, foam.n_segments)
     cyc = reference.exchange(foam, gamma, 1.0, "cyclic")
@@ -241,16 +240,16 @@ def test_explicit_step_matches_the_numpy_reference_in_every_mode(mode):
     ref = foam.copy()
     dt, n = 5e-5, 20
     kw, strain = _protocol(shear, foam.time)
-    run = dynamics._Run(foam, _frozen(s), None, None, "test")
+    run = protocols._Run(foam, _frozen(s), None, None, "test")
     run.run(n * dt, dt, **kw)
     assert run.splits == run.merges == 0 and not run.t1_new
-    gas_c = dynamics.gas_constants(ref, s)
+    gas_c = protocols.gas_constants(ref, s)
     if pressure == "exact":  # the kernel restores the areas before its first step
         reference.project_areas(ref)
     for _ in range(n):
         de = strain(ref.time + dt)[0] - strain(ref.time)[0]
         reference.step(
-            ref, gas_c, dt, 1.0, s.mu_hat, 1.0, dynamics.d_m(ref, s), True, de, pressure, exchange
+            ref, gas_c, dt, 1.0, s.mu_hat, 1.0, protocols.d_m(ref, s), True, de, pressure, exchange
         )
     assert np.max(np.abs(foam.seg_vectors() - ref.seg_vectors())) < 1e-12
     assert np.max(np.abs(foam.seg_mass - ref.seg_mass)) < 1e-12
@@ -296,12 +295,12 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
     s.dt = h
     ref = foam.copy()
     kw, strain = _protocol(shear, foam.time)
-    run = dynamics._Run(foam, _frozen(s), None, None, "test")
+    run = protocols._Run(foam, _frozen(s), None, None, "test")
     run.run(h, h, **kw)
     assert run.steps == 1 and run.splits == run.merges == 0 and not run.t1_new
     stages = run.stages_max
     assert stages >= 2
-    args = (dynamics.gas_constants(ref, s), 1.0, s.mu_hat, 1.0, dynamics.d_m(ref, s))
+    args = (protocols.gas_constants(ref, s), 1.0, s.mu_hat, 1.0, protocols.d_m(ref, s))
 
     def ref_step(strain=strain, implicit=gas_implicit):
         return reference.rkc_foam_step(
@@ -449,12 +448,12 @@ def test_the_kernels_t1s_are_the_python_t1s():
     # Python's.
     foam, _ = voronoi(60, seed=5, area=0.09)
     s = Settings(integrator="rkc")
-    run = dynamics._Run(foam, s, None, None, "test")
+    run = protocols._Run(foam, s, None, None, "test")
     mesh = run._mesh()
     prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    l_new = dynamics.T1_LENGTH_FACTOR * s.l_min
+    l_new = protocols.T1_LENGTH_FACTOR * s.l_min
     py = foam.copy()
-    want, refused = dynamics.swap_short_films(py, s.l_min, set(), None, set())
+    want, refused = protocols.swap_short_films(py, s.l_min, set(), None, set())
     assert len(want) >= 5 and not refused  # a pass of several swaps, none blocked
     pos, mass = foam.pos.copy(), foam.seg_mass.copy()
     events = np.empty((64, 7))

@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from froth.errors import FrothInterrupted
-from froth.kernel import minimize, topology
-from froth.kernel import protocols as dynamics
+from froth.kernel import minimize, protocols, topology
 from froth.mesh import geometry
 from froth.mesh.generate import honeycomb, voronoi
 from froth.settings import Settings
@@ -21,7 +20,7 @@ EPS = 0.004  # the issue's quasi-static strain
 
 def settle(foam, s, tol=1e-10, counts=None):
     """froth.kernel.protocols.settle: equilibrate, fixing the mesh when it asks."""
-    return dynamics.settle(foam, s, tol, counts=counts, max_rounds=200)
+    return protocols.settle(foam, s, tol, counts=counts, max_rounds=200)
 
 
 def shear_affinely(foam, eps):
@@ -33,7 +32,7 @@ def shear_affinely(foam, eps):
 
 def honeycomb_modulus(s):
     foam, _ = honeycomb(2, 2, area=0.09)
-    topology.remesh(foam, s.l_min, s.l_max, dynamics.CURVE_FACTOR * s.l_min)
+    topology.remesh(foam, s.l_min, s.l_max, protocols.CURVE_FACTOR * s.l_min)
     r0 = settle(foam, s)
     assert r0["status"] == "converged"
     before = geometry.stress(foam, s.E_hat)["sxy"]
@@ -208,7 +207,7 @@ def test_exchange_gives_one_tension_and_the_plain_modulus():
     # conserved to rounding (1e-12 relative) and the concentration is uniform.
     s = Settings(E_hat=1.0, D_m="auto", pressure="gas")
     foam, _ = honeycomb(2, 2, area=0.09)
-    topology.remesh(foam, s.l_min, s.l_max, dynamics.CURVE_FACTOR * s.l_min)
+    topology.remesh(foam, s.l_min, s.l_max, protocols.CURVE_FACTOR * s.l_min)
     rng = np.random.default_rng(4)
     foam.seg_mass = foam.seg_mass * rng.uniform(0.9, 1.1, foam.n_segments)
     mass = foam.seg_mass.sum()
@@ -230,7 +229,7 @@ def voronoi_near_rest():
     """A 16-bubble Voronoi foam with fine segments, relaxed by the dynamics to speed 1e-2."""
     foam, _ = voronoi(16, seed=5, area=0.09)
     s = Settings(E_hat=0.0, l_min=0.008, l_max=0.03, integrator="explicit")
-    dynamics.relax(foam, s, until=1e-2, method="speed")
+    protocols.relax(foam, s, until=1e-2, method="speed")
     return foam
 
 
@@ -314,8 +313,8 @@ def test_a_mesh_that_needs_remeshing_is_handed_back_untouched():
     r = minimize.equilibrate(foam, s, 1e-10)
     assert r["status"] == "topology" and r["iterations"] == 0
     assert np.array_equal(foam.pos, pos)
-    topology.remesh(foam, s.l_min, s.l_max, dynamics.CURVE_FACTOR * s.l_min)
-    assert not minimize.needs_topology(foam, s.l_min, s.l_max, dynamics.CURVE_FACTOR * s.l_min)
+    topology.remesh(foam, s.l_min, s.l_max, protocols.CURVE_FACTOR * s.l_min)
+    assert not minimize.needs_topology(foam, s.l_min, s.l_max, protocols.CURVE_FACTOR * s.l_min)
 
 
 def test_interrupt_raises_with_the_foam_at_an_accepted_iterate(voronoi_near_rest):

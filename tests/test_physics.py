@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from froth.errors import StabilityError
-from froth.kernel import protocols as dynamics
-from froth.kernel import topology
+from froth.kernel import protocols, topology
 from froth.mesh import geometry
 from froth.mesh.build import EdgeSpec, VertexSpec, build_foam
 from froth.mesh.generate import honeycomb, voronoi
@@ -54,7 +53,7 @@ def test_pinned_film_decays_at_the_curve_shortening_rate():
     ends = foam.pos[[0, -1]].copy()
     s = Settings(E_hat=0.0, l_min=0.005, l_max=0.05)
     a0 = bump_amplitude(foam)
-    dynamics.relax(foam, s, time=0.05)
+    protocols.relax(foam, s, time=0.05)
     rate = -math.log(bump_amplitude(foam) / a0) / 0.05
     assert rate == pytest.approx(math.pi**2, rel=0.01)
     # fixed vertices stay put exactly
@@ -68,7 +67,7 @@ def test_pinned_film_rate_scales_with_tension_over_drag():
     s = Settings(E_hat=0.0, l_min=0.005, l_max=0.05)
     s.set("lambda", 2.0)
     a0 = bump_amplitude(foam)
-    dynamics.relax(foam, s, time=0.05)
+    protocols.relax(foam, s, time=0.05)
     rate = -math.log(bump_amplitude(foam) / a0) / 0.05
     assert rate == pytest.approx(math.pi**2 / 2, rel=0.01)
 
@@ -83,9 +82,9 @@ def test_honeycomb_quasistatic_modulus_matches_the_derived_value(angle):
     # O(eps) nonlinear correction and the relaxation stops at speed 1e-7.
     foam, _ = honeycomb(4, 4, area=0.09, angle=angle)
     s = Settings(E_hat=0.0, relax_tol=1e-7)
-    dynamics.relax(foam, s, until=1e-7)
+    protocols.relax(foam, s, until=1e-7)
     before = geometry.stress(foam, 0.0)["sxy"]
-    dynamics.shear(foam, s, 0.01)
+    protocols.shear(foam, s, 0.01)
     G = (geometry.stress(foam, 0.0)["sxy"] - before) / 0.01
     assert G == pytest.approx(HONEYCOMB_G, rel=1e-3)
 
@@ -95,7 +94,7 @@ def relaxed_voronoi():
     """A 16-bubble Voronoi foam relaxed to rest with uniform tension and fine segments."""
     foam, _ = voronoi(16, seed=5, area=0.09)
     s = Settings(E_hat=0.0, l_min=0.008, l_max=0.03)
-    dynamics.relax(foam, s, until=1e-5)
+    protocols.relax(foam, s, until=1e-5)
     return foam, s
 
 
@@ -116,7 +115,7 @@ def test_relaxed_voronoi_has_uniform_curvature_and_laplace_law(relaxed_voronoi):
     # and the pressure is the gas law's P = C_b / A.
     foam, s = relaxed_voronoi
     areas = geometry.bubble_areas(foam)
-    pressure = dynamics.gas_constants(foam, s) / areas
+    pressure = protocols.gas_constants(foam, s) / areas
     curv = [(f, k) for f, k in enumerate(geometry.film_curvatures(foam)) if len(k) >= 2]
     scale = np.median([np.abs(k).mean() for _, k in curv])
     for f, k in curv:
@@ -134,8 +133,8 @@ def test_surfactant_mass_is_conserved_through_shear_with_t1s_and_remeshing():
     foam, _ = voronoi(30, seed=4, area=0.09)
     s = Settings()
     m0 = geometry.surfactant_mass(foam)
-    dynamics.relax(foam, s, time=0.05)
-    out = dynamics.shear(foam, s, 3.0, rate=1.0)
+    protocols.relax(foam, s, time=0.05)
+    out = protocols.shear(foam, s, 3.0, rate=1.0)
     assert len(foam.t1_log) > 0 and out["splits"] > 0 and out["merges"] > 0
     assert abs(geometry.surfactant_mass(foam) - m0) / m0 < 1e-12
     # the topology stayed a valid torus foam
@@ -151,7 +150,7 @@ def test_wraps_stay_right_at_large_strain():
     # every bubble loop still closes through its wraps and the areas tile the box (1e-9).
     foam, _ = voronoi(20, seed=8, area=0.09)
     s = Settings(E_hat=0.0)
-    dynamics.shear(foam, s, 5.0, rate=1.0)
+    protocols.shear(foam, s, 5.0, rate=1.0)
     p1, p2 = foam.periods
     assert abs(p2[0]) <= 0.5 * p1[0] + 1e-12
     # the strain is a sum of ~1.5e5 increments: rounding bound N * eps ~ 3e-11
@@ -173,7 +172,7 @@ def test_exact_pressure_holds_areas_to_1e10():
     foam, _ = voronoi(16, seed=6, area=0.09)
     s = Settings(pressure="exact")
     rows = Rows()
-    dynamics.shear(foam, s, 0.3, rate=1.0, recorder=rows)
+    protocols.shear(foam, s, 0.3, rate=1.0, recorder=rows)
     err = np.abs(geometry.bubble_areas(foam) - foam.target_area) / foam.target_area
     assert err.max() < 1e-10
     # every recorded state after the first projection
@@ -186,12 +185,12 @@ def test_gas_area_drift_per_step_is_small():
     # assert < 1e-5 relative per step in steady shear at the paper's settings.
     foam, _ = voronoi(20, seed=7, area=0.09)
     s = Settings(integrator="explicit")  # the paper's scheme, one step per command below
-    dynamics.relax(foam, s, time=0.2)
-    dynamics.shear(foam, s, 0.2, rate=1.0)
+    protocols.relax(foam, s, time=0.2)
+    protocols.shear(foam, s, 0.2, rate=1.0)
     worst = 0.0
     prev = geometry.bubble_areas(foam)
     for _ in range(50):
-        dynamics.shear(foam, s, 1e-4, rate=1.0)
+        protocols.shear(foam, s, 1e-4, rate=1.0)
         now = geometry.bubble_areas(foam)
         worst = max(worst, float(np.max(np.abs(now - prev) / prev)))
         prev = now
@@ -205,7 +204,7 @@ def test_e_hat_zero_is_the_plain_viscous_froth_exactly():
     for mu_hat in (0.1, 10.0):
         foam, _ = voronoi(12, seed=9, area=0.09)
         s = Settings(E_hat=0.0, mu_hat=mu_hat, dt=2e-5)
-        dynamics.shear(foam, s, 0.2, rate=1.0)
+        protocols.shear(foam, s, 0.2, rate=1.0)
         runs.append(foam)
     a, b = runs
     assert np.array_equal(a.pos, b.pos)
@@ -231,8 +230,8 @@ def test_no_bubbles_means_no_pressure():
 
     s = Settings(E_hat=0.0, dt=5e-5, C_w=1e-300)
     a, b = network(True), network(False)
-    dynamics.relax(a, s, time=0.01)
-    dynamics.relax(b, s, time=0.01)
+    protocols.relax(a, s, time=0.01)
+    protocols.relax(b, s, time=0.01)
     assert not a.t1_log and not b.t1_log
     assert np.array_equal(a.pos, b.pos)
 
@@ -242,7 +241,7 @@ def test_a_step_above_the_curvature_limit_is_refused_with_the_limit_named():
     foam, _ = voronoi(10, seed=1, area=0.09)
     s = Settings(dt=1e-3, C_w=1.0, integrator="explicit")  # the explicit limits
     with pytest.raises(StabilityError, match="curvature"):
-        dynamics.relax(foam, s, time=0.01)
+        protocols.relax(foam, s, time=0.01)
 
 
 def test_auto_step_names_the_gas_limit_when_it_binds():
@@ -250,9 +249,9 @@ def test_auto_step_names_the_gas_limit_when_it_binds():
     # curvature limit; dt auto must respect it and the run must stay bounded.
     foam, _ = voronoi(10, seed=1, area=0.09)
     s = Settings(C_w=5000.0, integrator="explicit")  # the explicit step's own limits
-    out = dynamics.relax(foam, s, time=0.002)
+    out = protocols.relax(foam, s, time=0.002)
     assert "gas" in out["dt_reason"]
-    lim = dynamics.stability_limits(foam, s)
+    lim = protocols.stability_limits(foam, s)
     assert out["dt"] <= lim.gas
     assert np.all(np.isfinite(foam.pos))
 
@@ -265,7 +264,9 @@ def test_blowup_stops_with_a_message_and_keeps_the_last_good_state(tmp_path, mon
     session = Session(out=io.StringIO(), err=io.StringIO())
     session.settings.integrator = "explicit"  # a forced explicit step 500x its limit
     session.voronoi(10, seed=1, area=0.09)
-    monkeypatch.setattr(dynamics, "choose_dt", lambda foam, settings, period=None: (0.05, "forced"))
+    monkeypatch.setattr(
+        protocols, "choose_dt", lambda foam, settings, period=None: (0.05, "forced")
+    )
     with pytest.raises(StabilityError, match="unstable") as err:
         session.relax(time=1.0)
     assert err.value.foam is None  # written, then dropped
@@ -309,14 +310,14 @@ def test_open_plane_bubble_relaxes_to_a_laplace_circle():
 
     foam = build_foam(verts, edges, [FaceSpec(1, list(range(1, n + 1)))])
     s = Settings(E_hat=0.0, l_min=0.01, l_max=0.06)
-    dynamics.relax(foam, s, until=1e-6)
+    protocols.relax(foam, s, until=1e-6)
     assert not foam.seg_wrap.any()
     centre = foam.pos.mean(axis=0)
     radius = np.hypot(*(foam.pos - centre).T)
     R = radius.mean()
     assert np.ptp(radius) < 1e-3 * R
     area = geometry.bubble_areas(foam)[0]
-    pressure = dynamics.gas_constants(foam, s)[0] / area
+    pressure = protocols.gas_constants(foam, s)[0] / area
     ambient = s.C_w / foam.target_area[0]
     assert pressure - ambient == pytest.approx(1.0 / R, rel=0.01)
 
@@ -330,7 +331,7 @@ def test_cyclic_exchange_conserves_mass_and_differs_from_pairwise():
         foam, _ = voronoi(16, seed=12, area=0.09)
         s = Settings(exchange=mode, D_m=20.0)
         m0 = geometry.surfactant_mass(foam)
-        dynamics.shear(foam, s, 0.2, rate=1.0)
+        protocols.shear(foam, s, 0.2, rate=1.0)
         assert abs(geometry.surfactant_mass(foam) - m0) / m0 < 1e-12
         out[mode] = geometry.stress(foam, s.E_hat)["sxy"]
     assert out["pairwise"] != out["cyclic"]
