@@ -39,8 +39,7 @@ import time
 
 import numpy as np
 
-from froth.kernel import protocols as dynamics
-from froth.kernel import topology
+from froth.kernel import protocols, topology
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -69,9 +68,9 @@ def relaxed_foam(n: int = 40, seed: int = 3, until: float = 1e-4, relax_time: fl
     foam, report = voronoi(n, seed=seed, area=0.09)
     s = base_settings()
     if relax_time is None:
-        dynamics.relax(foam, s, until=until, method="speed")
+        protocols.relax(foam, s, until=until, method="speed")
     else:
-        dynamics.relax(foam, s, time=relax_time)
+        protocols.relax(foam, s, time=relax_time)
     return foam, report
 
 
@@ -86,7 +85,7 @@ def _shear_curve(foam, settings: Settings, strain: float, dt: float, d_strain: f
     s.set("record_every", every)
     t1_before = len(f.t1_log)
     curve = Curve()
-    out = dynamics.shear(f, s, strain, rate=1.0, recorder=curve)
+    out = protocols.shear(f, s, strain, rate=1.0, recorder=curve)
     if out["dt"] != dt and abs(out["dt"] - dt) > 1e-12 * dt:
         raise ValueError(f"the shear ran at dt = {out['dt']}, not {dt}")
     final = geometry.stress(f, s.E_hat)
@@ -142,8 +141,8 @@ def _pointwise(curves, strains, at):
 def dt_study(foam, strain=0.3, dt0=1e-4, levels=3, d_strain=0.01, settings=None) -> dict:
     settings = settings or base_settings()
     dts = [dt0 / 2**k for k in range(levels)]
-    limit = dynamics.stability_limits(foam, settings)
-    auto, _ = dynamics.choose_dt(foam, settings.copy())
+    limit = protocols.stability_limits(foam, settings)
+    auto, _ = protocols.choose_dt(foam, settings.copy())
     curves, t1s, wall = [], [], []
     strains = None
     for dt in dts:
@@ -196,7 +195,7 @@ def lmax_study(
         s.set("l_min", lm / RATIO)
         levels.append((lm, s, refine(foam, lm)))
     # one dt for all levels: 0.7 x the auto step of the finest, rounded down to divide d_strain
-    auto_fine, _ = dynamics.choose_dt(levels[-1][2], levels[-1][1])
+    auto_fine, _ = protocols.choose_dt(levels[-1][2], levels[-1][1])
     per = int(math.ceil(d_strain / (0.7 * auto_fine)))
     dt = d_strain / per
     curves, t1s, wall, points = [], [], [], []
@@ -205,7 +204,7 @@ def lmax_study(
         t = time.perf_counter()
         s.set("dt", dt)
         t1_before = len(f.t1_log)
-        dynamics.relax(f, s, time=relax_time)
+        protocols.relax(f, s, time=relax_time)
         t1_relax = len(f.t1_log) - t1_before
         st, sxy, f_end, t1, _ = _shear_curve(f, s, strain, dt, d_strain)
         wall.append(time.perf_counter() - t)

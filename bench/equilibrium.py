@@ -21,8 +21,7 @@ import time
 
 import numpy as np
 
-from froth.kernel import protocols as dynamics
-from froth.kernel import topology
+from froth.kernel import protocols, topology
 from froth.mesh import geometry
 from froth.mesh.generate import honeycomb, voronoi
 from froth.settings import Settings
@@ -30,7 +29,7 @@ from froth.settings import Settings
 
 def settle(foam, s, tol=1e-10, counts=None):
     """froth.kernel.protocols.settle: equilibrate, fixing the mesh when it asks."""
-    return dynamics.settle(foam, s, tol, counts=counts)
+    return protocols.settle(foam, s, tol, counts=counts)
 
 
 def shear_affinely(foam, eps):
@@ -43,7 +42,7 @@ def shear_affinely(foam, eps):
 def honeycomb_case(E, pressure, Dm=0.0, eps=0.004):
     s = Settings(E_hat=E, D_m=Dm, pressure=pressure)
     foam, _ = honeycomb(2, 2, area=0.09)
-    topology.remesh(foam, s.l_min, s.l_max, dynamics.CURVE_FACTOR * s.l_min)
+    topology.remesh(foam, s.l_min, s.l_max, protocols.CURVE_FACTOR * s.l_min)
     settle(foam, s)
     before = geometry.stress(foam, E)["sxy"]
     shear_affinely(foam, eps)
@@ -58,7 +57,7 @@ def near_rest(n):
     """The dynamics (gas pressure: under exact pressure `relax until` never settles, issue 7)
     to speed 1e-2: the topology a raw Voronoi foam coarsens to, near rest."""
     foam, _ = voronoi(n, seed=1, area=0.03)
-    dynamics.relax(foam, Settings(E_hat=0.0, pressure="gas"), until=1e-2, method="speed")
+    protocols.relax(foam, Settings(E_hat=0.0, pressure="gas"), until=1e-2, method="speed")
     return foam
 
 

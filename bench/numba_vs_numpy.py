@@ -14,8 +14,7 @@ import json
 import statistics
 import time
 
-from froth.kernel import protocols as dynamics
-from froth.kernel import reference
+from froth.kernel import protocols, reference
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
@@ -28,17 +27,17 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     foam, _ = voronoi(320, seed=1, area=0.09, mu2=0.22)
     s = Settings(progress=False)
-    dynamics.relax(foam, s, time=0.3)
+    protocols.relax(foam, s, time=0.3)
     frozen = s.copy()
     frozen.l_min, frozen.l_max = 0.005, 10.0  # no remeshing during the timing
     frozen.curved_films = False
     dt, n = 5e-5, args.steps
-    gas_c = dynamics.gas_constants(foam, s)
-    dm = dynamics.d_m(foam, s)
+    gas_c = protocols.gas_constants(foam, s)
+    dm = protocols.d_m(foam, s)
 
     def numba_run():
         f = foam.copy()
-        run = dynamics._Run(f, frozen, None, None, "bench")
+        run = protocols._Run(f, frozen, None, None, "bench")
         t = time.perf_counter()
         run.run(n * dt, dt, shear_mode=1, rate=1.0)
         return (time.perf_counter() - t) / n

@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from froth.analysis import modulus
-from froth.kernel import protocols as dynamics
+from froth.kernel import protocols
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -46,9 +46,9 @@ class Rows:
 
 def start(E_hat: float, seed: int = 1):
     foam, _ = voronoi(30, seed=seed, area=0.09)
-    dynamics.relax(foam, Settings(E_hat=0.0, progress=False), time=1.0)
+    protocols.relax(foam, Settings(E_hat=0.0, progress=False), time=1.0)
     s = Settings(E_hat=E_hat, progress=False)
-    dynamics.relax(foam, s, until=1e-10)
+    protocols.relax(foam, s, until=1e-10)
     foam.time, foam.strain = 0.0, 0.0
     foam.t1_log = []
     return foam, s
@@ -60,7 +60,7 @@ def quasi_static(foam, s, strain: float) -> dict:
     x = [0.0]
     y = [geometry.stress(foam, s.E_hat)["sxy"]]
     for _ in range(int(round(strain / STEP))):
-        dynamics.shear(foam, s, STEP)
+        protocols.shear(foam, s, STEP)
         x.append(foam.strain)
         y.append(geometry.stress(foam, s.E_hat)["sxy"])
     G, err = modulus(np.array(x), np.array(y), WINDOW)
@@ -71,7 +71,7 @@ def at_rate(foam, s, strain: float, rate: float) -> dict:
     foam = foam.copy()
     rows = Rows()
     t = time.perf_counter()
-    out = dynamics.shear(foam, s, strain, rate=rate, recorder=rows)
+    out = protocols.shear(foam, s, strain, rate=rate, recorder=rows)
     x = np.array([r["strain"] for r in rows.rows])
     y = np.array([r["sxy"] for r in rows.rows])
     G, err = modulus(x, y, WINDOW)

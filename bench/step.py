@@ -16,7 +16,7 @@ import sys
 import time
 
 import froth
-from froth.kernel import protocols as dynamics
+from froth.kernel import protocols
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
 
@@ -43,11 +43,11 @@ def main(argv=None) -> int:
     settings = Settings(dt=args.dt, progress=False)
     foam, report = section31_foam(args.seed)
     # warm-up: compile every kernel and settle the Voronoi transient
-    dynamics.relax(foam, Settings(progress=False), time=0.5)
-    dynamics.shear(foam, settings, 0.01, rate=1.0)
+    protocols.relax(foam, Settings(progress=False), time=0.5)
+    protocols.shear(foam, settings, 0.01, rate=1.0)
 
     t = time.perf_counter()
-    out = dynamics.shear(foam, settings, steps * args.dt, rate=1.0)
+    out = protocols.shear(foam, settings, steps * args.dt, rate=1.0)
     wall = time.perf_counter() - t
     result = {
         "scenario": "section 3.1: n=320, A_av=0.09, mu2=0.22, E_hat=mu_hat=1, shear rate 1, gas, "
@@ -65,9 +65,9 @@ def main(argv=None) -> int:
     }
     if args.full:
         foam, _ = section31_foam(args.seed)
-        dynamics.relax(foam, Settings(progress=False), time=0.5)
+        protocols.relax(foam, Settings(progress=False), time=0.5)
         t = time.perf_counter()
-        full = dynamics.shear(foam, settings, 5.0, rate=1.0)
+        full = protocols.shear(foam, settings, 5.0, rate=1.0)
         result["full_run_wall_s"] = time.perf_counter() - t
         result["full_run_steps"] = int(full["steps"])
         result["full_run_t1"] = int(full["t1"])
