@@ -32,7 +32,7 @@ import recipes  # noqa: E402  (scripts/paper is on sys.path when its scripts run
 
 from froth import analysis
 from froth.jsonio import plain
-from froth.kernel import protocols as dynamics
+from froth.kernel import protocols
 from froth.record import Recorder
 
 # Section 3.1: n = 320 bubbles, A_av = 0.09, mu2(A_b) = 0.22.
@@ -76,20 +76,20 @@ def sheared_run(foam, settings, strain: float, rate: float, d_strain: float = 1e
     the start of this shear; ``t1`` the T1s since its start), the T1 strains, froth's summary
     and the wall time."""
     s = settings.copy()
-    dt, _why = dynamics.choose_dt(foam, s)
+    dt, _why = protocols.choose_dt(foam, s)
     s.record_every = record_every_for(rate, dt, d_strain)
     rec = Recorder()  # froth's own: the rows in memory, as numpy arrays by column
     n_t1_before = len(foam.t1_log)
     mass = float(np.sum(foam.seg_mass))  # conserved: T1s and remeshing keep it exactly
     t_start, strain_start = float(foam.time), float(foam.strain)
     t0 = time.perf_counter()
-    summary = dynamics.shear(foam, s, strain, rate=rate, recorder=rec)
+    summary = protocols.shear(foam, s, strain, rate=rate, recorder=rec)
     wall = time.perf_counter() - t0
     arr = rec.series()
     # the kernel records the state at the start of a step (the first row is the unsheared
     # foam); add the final state so the curve reaches the final strain
     if len(arr["strain"]) == 0 or arr["strain"][-1] < float(foam.strain):
-        last = dynamics.state_row(foam, float(s.E_hat))
+        last = protocols.state_row(foam, float(s.E_hat))
         arr = {k: np.append(v, last[k]) for k, v in arr.items()}
     arr["strain"] = arr["strain"] - strain_start
     arr["t"] = arr["t"] - t_start

@@ -42,7 +42,7 @@ import recipes  # noqa: E402
 from common import add_jobs_argument, jsonable, parallel, write_csv  # noqa: E402
 
 from froth import analysis  # noqa: E402
-from froth.kernel import protocols as dynamics  # noqa: E402
+from froth.kernel import protocols  # noqa: E402
 from froth.record import Recorder  # noqa: E402
 from froth.settings import Settings  # noqa: E402
 
@@ -174,15 +174,15 @@ def oscillation_run(
     per period. Returns {series: arrays SERIES with t counted from the start (so strain =
     amp sin(omega t)), t1 counted from the start; summary: froth's; wall; dt; record_every}."""
     s = settings.copy()
-    dt, why = dynamics.choose_dt(foam, s)
+    dt, why = protocols.choose_dt(foam, s)
     steps_per_cycle = 2 * math.pi / omega / dt
     s.record_every = max(1, int(steps_per_cycle // rows))
     rec = Recorder()  # froth's own: the rows in memory, as numpy arrays by column
     t_start, e_start, t1_start = float(foam.time), float(foam.strain), len(foam.t1_log)
     t0 = time.perf_counter()
-    summary = dynamics.oscillate(foam, s, amp, omega, cycles, recorder=rec)
+    summary = protocols.oscillate(foam, s, amp, omega, cycles, recorder=rec)
     wall = time.perf_counter() - t0
-    last = dynamics.state_row(foam, float(s.E_hat))  # the kernel records step starts
+    last = protocols.state_row(foam, float(s.E_hat))  # the kernel records step starts
     rows = rec.series()
     series = {k: np.append(rows[k], last[k]) for k in SERIES}
     series["t"] -= t_start
