@@ -2,10 +2,10 @@
 
 The explicit kernel (``froth.kernel.step``) takes forward-Euler steps that the stiffest mode
 bounds: the curvature zig-zag (rate 4 gamma / lambda l^2), surfactant diffusion
-(2 E_hat gamma_eq / mu l^2) and the gas stiffness, while the dt error they buy is ~1000x below
+(4 E_hat gamma_eq / mu l^2) and the gas stiffness, while the dt error they buy is ~1000x below
 the spatial error. RKC (Sommeijer, Shampine & Verwer 1998; Verwer's rkc.f) takes s Euler-like
-stages per step whose real stability interval grows as 0.65 s^2, so a step h costs
-s ~ sqrt(1.54 h rho) evaluations instead of h rho / 2: the step is set by accuracy, estimated
+stages per step whose real stability interval grows as 0.59 s^2 (EPS_DAMP = 1), so a step h
+costs s ~ sqrt(1.69 h rho) evaluations, not h rho / 2: the step is set by accuracy, estimated
 from the embedded second-order error estimate (step control as in rkc.f), not by stability.
 
 The right-hand side is the explicit kernel's, read as an ODE in (positions, segment masses):
