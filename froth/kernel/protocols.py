@@ -1,5 +1,8 @@
 """Protocols: relax, shear, oscillate — the Viscous Froth with surfactant transport driven in
-time. With froth.kernel.topology, the only code that mutates a Foam.
+time, mutating the Foam they are given in place. So do froth.kernel.topology (remeshing, T1s),
+froth.kernel.minimize.equilibrate (positions, segment masses), the numpy oracle
+froth.kernel.reference, and the commands that edit a foam (froth.interp: `fix`/`unfix`,
+`refine`, `set bubble[i].target_area`).
 
     relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None, frames=None)
     shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None, frames=None)
