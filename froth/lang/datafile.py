@@ -1,9 +1,10 @@
-"""Datafiles: load ``.froth`` and Surface Evolver 2D ``.fe`` files, and write both.
+"""Datafiles: load ``.froth`` and Surface Evolver 2D ``.fe`` files (the writers are in
+``froth.mesh.writers``: ``dump``/``dumps_froth``/``dumps_fe``, whose output loads back here to
+the same foam exactly, ``Foam.same_as``).
 
 ``load``/``loads`` parse with ``grammar/datafile.lark``, evaluate expressions with
 ``froth.lang.expr``, and assemble and check the foam with ``froth.mesh.build.build_foam``; every error is
-a FrothError with file:line:col and a caret. ``dump``/``dumps_froth``/``dumps_fe`` write a
-foam so that loading it back gives the same foam exactly (``Foam.same_as``).
+a FrothError with file:line:col and a caret.
 
 A file is a mesh part, then optionally ``read`` and command text. For ``.froth`` files the
 command text is returned unparsed (with the line it starts on) for the interpreter; for
