@@ -2,9 +2,9 @@
 structure with named fields, built by a lark ``Transformer``.
 
 ``arguments(tree)`` gives, for a command rule with a builder here, e.g. ``shear 5 rate 1`` ->
-``Shear(meta, strain=Expr(5), rate=Expr(1))``; for any other rule the tree itself (so a
-command not converted yet still gets its tree). The result is cached on the tree: a loop
-builds its commands' arguments once.
+``Shear(meta, strain=Expr(5), rate=Expr(1))``; for a rule without a builder the tree itself
+(every command rule of grammar/commands.lark has one: ``BUILT_RULES``). The result is cached
+on the tree: a loop builds its commands' arguments once.
 
 What stays unevaluated: expressions and conditions are ``Expr`` (the lark tree, evaluated
 when the command runs, against the variables and quantities of that moment); strings, names
