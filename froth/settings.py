@@ -91,9 +91,10 @@ _reg(
     "dt",
     "float_or_auto",
     "auto",
-    "time step; auto = explicit: the largest stable step, at most dt_max; rkc: chosen for "
-    "accuracy; a set dt under rkc is a fixed step whose error is estimated (error_estimate) "
-    "and warned of above the accuracy's local tolerance",
+    "time step; auto = rkc: chosen for accuracy; explicit: safety x the smallest stability "
+    "limit, at most dt_max (1e-4 when auto); either, oscillating, at most period / "
+    "steps_per_cycle. A set dt is the step: explicit refuses one above a stability limit, rkc "
+    "estimates its error (error_estimate) and warns above the accuracy's local tolerance",
     positive=True,
 )
 # forward Euler's cap on its automatic step when dt_max is auto (the paper's dt), and the unit of
