@@ -1,4 +1,4 @@
-"""The foam mesh: struct-of-arrays with integer connectivity (see STYLE.md).
+"""The foam mesh: struct-of-arrays with integer connectivity (docs/STYLE.md, 1).
 
 Layout
 ------
