@@ -71,7 +71,7 @@ LINE_FORMS = {
     ),
 }
 
-# Parse failures mapped to friendlier messages (lark's match_examples, see STYLE.md).
+# Parse failures mapped to friendlier messages (lark's match_examples, docs/STYLE.md, 4).
 SYNTAX_EXAMPLES = {
     "a vertex has two coordinates, x and y; froth reads 2D files only": [
         "vertices\n1 0 0 0\n",
