@@ -1,4 +1,4 @@
-"""One command = one grammar rule + one registered function + one help page (STYLE.md #3)."""
+"""One command = one grammar rule + one registered function + one help page (docs/STYLE.md, 3)."""
 
 from __future__ import annotations
 
