@@ -1,5 +1,5 @@
 """Why numba: the same forward-Euler step (gas, surfactant, exchange, shear) by the numba
-kernel and by the plain-numpy reference (froth/reference.py), on the section-3.1 foam.
+kernel and by the plain-numpy reference (froth/kernel/reference.py), on the section-3.1 foam.
 
     python bench/numba_vs_numpy.py [--json]
 

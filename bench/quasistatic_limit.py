@@ -15,7 +15,8 @@ brought to rest (Newton, force residual 1e-10) with each case's E_hat. From that
 G is the least-squares slope of sigma_xy (normalised, Eq. 7 with the actual tensions) in the
 paper's window 0.05 <= strain <= 0.35 (froth.analysis.modulus) for every protocol. Times are
 wall seconds on a shared machine and exclude numba compilation (the cache is warm after a first
-run). Not a test: the figures go into docs/performance.md.
+run). Not a test: the figures are in docs/archive/performance-log.md ("Slow rates meet the
+quasi-static limit").
 """
 
 from __future__ import annotations
