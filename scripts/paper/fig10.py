@@ -44,12 +44,9 @@ def parse(argv=None) -> argparse.Namespace:
     osc.add_common_args(p, TAG)
     p.add_argument("--amps", type=float, nargs="+", default=None, help="(0.1 0.3 1 2 3)")
     p.add_argument("--omega", type=float, default=1.0, help="angular frequency (1)")
-    p.add_argument("--E-hat", type=float, default=1.0, dest="E_hat", help="E_hat (1)")
-    p.add_argument("--mu-hat", type=float, default=1.0, dest="mu_hat", help="mu_hat (1)")
+    osc.add_condition_args(p)
     a = p.parse_args(argv)
-    if a.quick:
-        a.amps = a.amps or list(QUICK_AMPS)
-    a.amps = sorted(a.amps or list(FULL_AMPS))
+    osc.sweep_values(a, "amps", QUICK_AMPS, FULL_AMPS)
     return osc.finish_args(a, p)
 
 
@@ -86,39 +83,15 @@ def main(argv=None) -> int:
     args = parse(argv)
     specs = osc.spec_grid(args, [(args.E_hat, args.mu_hat, a, args.omega) for a in args.amps])
     specs.sort(key=lambda s: s.seed)
-    runs, missing = osc.run_cases(specs, args, TAG)
-    for r in runs:
-        sp = r["spec"]
-        osc.write_series_csv(
-            os.path.join(args.out, f"stress_eps0{sp['amp']:g}_seed{sp['seed']}.csv"), r
-        )
-    cols = osc.moduli_table(osc.group(runs))
-    osc.write_csv(os.path.join(args.out, "shape.csv"), cols)
-    osc.write_runs_csv(os.path.join(args.out, "runs.csv"), runs)
-    first_seed = {r["spec"]["amp"]: r for r in runs if r["spec"]["seed"] == args.seed0}
-    fig_path = (
-        draw(first_seed, args.omega, os.path.join(args.figures, "fig10.png")) if runs else None
+    runs, missing, cols = osc.drive(
+        specs, args, TAG, "shape.csv", "stress_eps0{amp:g}_seed{seed}.csv"
     )
+    first = osc.first_seed(runs, args, "amp")
+    fig_path = draw(first, args.omega, os.path.join(args.figures, "fig10.png")) if runs else None
     keys = ("I3_I1", "I3_I1_sem", "G1", "G2")
-    by_amp = {
-        f"{a:g}": {k: cols[k][i] for k in keys + ("t1_per_cycle", "n_seeds")}
-        for i, a in enumerate(cols["amp"])
-    }
-    print(
-        osc.summary_json(
-            TAG,
-            args,
-            runs,
-            missing,
-            {
-                "omega": args.omega,
-                "amps": args.amps,
-                "figure_png": fig_path,
-                "by_amp": by_amp,
-            },
-        )
-    )
-    return 0
+    extra = {"omega": args.omega, "amps": args.amps, "figure_png": fig_path}
+    extra["by_amp"] = osc.by_value(cols, "amp", keys)
+    return osc.finish(TAG, args, runs, missing, extra)
 
 
 if __name__ == "__main__":

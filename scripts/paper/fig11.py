@@ -22,8 +22,6 @@ import math
 import os
 import sys
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import oscillation as osc  # noqa: E402
@@ -40,9 +38,7 @@ def parse(argv=None) -> argparse.Namespace:
     p.add_argument("--omega", type=float, default=1.0, help="angular frequency (1)")
     osc.add_surfactant_args(p)
     a = p.parse_args(argv)
-    if a.quick:
-        a.amps = a.amps or list(QUICK_AMPS)
-    a.amps = sorted(a.amps or list(FULL_AMPS))
+    osc.sweep_values(a, "amps", QUICK_AMPS, FULL_AMPS)
     osc.finish_surfactant_args(a)
     return osc.finish_args(a, p)
 
@@ -71,11 +67,7 @@ def main(argv=None) -> int:
     args = parse(argv)
     cs = osc.combos(args)
     specs = ordered_specs(args, cs, args.amps, args.omega)
-    runs, missing = osc.run_cases(specs, args, TAG)
-    groups = osc.group(runs)
-    cols = osc.moduli_table(groups)
-    osc.write_csv(os.path.join(args.out, "moduli.csv"), cols)
-    osc.write_runs_csv(os.path.join(args.out, "runs.csv"), runs)
+    runs, missing, cols = osc.drive(specs, args, TAG, "moduli.csv")
     fig_path = (
         osc.draw_moduli(
             cols,
@@ -88,43 +80,19 @@ def main(argv=None) -> int:
         if runs
         else None
     )
-    per_combo = {}
-    E, mu, amp = (np.asarray(cols[k]) for k in ("E_hat", "mu_hat", "amp"))
-    for e, m in cs:
-        sel = (E == e) & (mu == m)
-        if not sel.any():
-            continue
-        x, g1, g2 = amp[sel], np.asarray(cols["G1"])[sel], np.asarray(cols["G2"])[sel]
+    keys = ("G1", "G2", "G1_sem", "G2_sem", "G1_fit", "I3_I1", "t1_per_cycle", "n_seeds")
+    per_combo = osc.by_combo(cols, cs, "amp", keys)
+    for row in per_combo.values():
+        x, g1, g2 = row["amps"], row["G1"], row["G2"]
         small = x <= 0.1 + 1e-12
-        per_combo[f"E={e:g},mu={m:g}"] = {
-            "amps": x,
-            "G1": g1,
-            "G2": g2,
-            "G1_sem": np.asarray(cols["G1_sem"])[sel],
-            "G2_sem": np.asarray(cols["G2_sem"])[sel],
-            "G1_fit": np.asarray(cols["G1_fit"])[sel],
-            "I3_I1": np.asarray(cols["I3_I1"])[sel],
-            "t1_per_cycle": np.asarray(cols["t1_per_cycle"])[sel],
-            "n_seeds": np.asarray(cols["n_seeds"])[sel],
-            "crossover_strain": osc.crossover(x, g1, g2),
-            # flatness below eps0 = 0.1: largest / smallest G' (and G'') there
-            "G1_spread_below_0.1": float(g1[small].max() / g1[small].min())
-            if small.sum() > 1
-            else math.nan,
-            "G2_spread_below_0.1": float(g2[small].max() / g2[small].min())
-            if small.sum() > 1
-            else math.nan,
-        }
-    print(
-        osc.summary_json(
-            TAG,
-            args,
-            runs,
-            missing,
-            {"omega": args.omega, "amps": args.amps, "figure_png": fig_path, "by_combo": per_combo},
-        )
-    )
-    return 0
+        row["crossover_strain"] = osc.crossover(x, g1, g2)
+        # flatness below eps0 = 0.1: largest / smallest G' (and G'') there
+        for name, g in (("G1", g1), ("G2", g2)):
+            spread = float(g[small].max() / g[small].min()) if small.sum() > 1 else math.nan
+            row[f"{name}_spread_below_0.1"] = spread
+    extra = {"omega": args.omega, "amps": args.amps, "figure_png": fig_path}
+    extra["by_combo"] = per_combo
+    return osc.finish(TAG, args, runs, missing, extra)
 
 
 if __name__ == "__main__":

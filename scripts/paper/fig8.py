@@ -36,14 +36,10 @@ def parse(argv=None) -> argparse.Namespace:
     osc.add_common_args(p, TAG)
     p.add_argument("--omegas", type=float, nargs="+", default=None, help="(0.1 1 10)")
     p.add_argument("--amp", type=float, default=1.0, help="strain amplitude eps0 (1)")
-    p.add_argument("--E-hat", type=float, default=1.0, dest="E_hat", help="E_hat (1)")
-    p.add_argument("--mu-hat", type=float, default=1.0, dest="mu_hat", help="mu_hat (1)")
+    osc.add_condition_args(p)
     a = p.parse_args(argv)
-    if a.quick:
-        a.omegas = a.omegas or list(QUICK_OMEGAS)
-    a.omegas = sorted(a.omegas or list(FULL_OMEGAS))
-    a = osc.finish_args(a, p)
-    return a
+    osc.sweep_values(a, "omegas", QUICK_OMEGAS, FULL_OMEGAS)
+    return osc.finish_args(a, p)
 
 
 def draw(runs_by_omega: dict, amp: float, path: str) -> str:
@@ -73,37 +69,15 @@ def main(argv=None) -> int:
     args = parse(argv)
     specs = osc.spec_grid(args, [(args.E_hat, args.mu_hat, args.amp, w) for w in args.omegas])
     specs.sort(key=lambda s: (s.seed, s.cost()))
-    runs, missing = osc.run_cases(specs, args, TAG)
-    for r in runs:
-        sp = r["spec"]
-        name = f"loops_omega{sp['omega']:g}_seed{sp['seed']}.csv"
-        osc.write_series_csv(os.path.join(args.out, name), r)
-    cols = osc.moduli_table(osc.group(runs))
-    osc.write_csv(os.path.join(args.out, "moduli.csv"), cols)
-    osc.write_runs_csv(os.path.join(args.out, "runs.csv"), runs)
-    first_seed = {r["spec"]["omega"]: r for r in runs if r["spec"]["seed"] == args.seed0}
-    fig_path = draw(first_seed, args.amp, os.path.join(args.figures, "fig8.png")) if runs else None
-    keys = ("G1_fit", "G2_fit", "G1", "G2", "G1_sem", "G2_sem", "I3_I1")
-    by_omega = {
-        f"{w:g}": {k: cols[k][i] for k in keys + ("t1_per_cycle", "n_seeds")}
-        for i, w in enumerate(cols["omega"])
-    }
-    print(
-        osc.summary_json(
-            TAG,
-            args,
-            runs,
-            missing,
-            {
-                "amp": args.amp,
-                "E_hat": args.E_hat,
-                "mu_hat": args.mu_hat,
-                "figure_png": fig_path,
-                "by_omega": by_omega,
-            },
-        )
+    runs, missing, cols = osc.drive(
+        specs, args, TAG, "moduli.csv", "loops_omega{omega:g}_seed{seed}.csv"
     )
-    return 0
+    first = osc.first_seed(runs, args, "omega")
+    fig_path = draw(first, args.amp, os.path.join(args.figures, "fig8.png")) if runs else None
+    keys = ("G1_fit", "G2_fit", "G1", "G2", "G1_sem", "G2_sem", "I3_I1")
+    extra = {"amp": args.amp, "E_hat": args.E_hat, "mu_hat": args.mu_hat}
+    extra |= {"figure_png": fig_path, "by_omega": osc.by_value(cols, "omega", keys)}
+    return osc.finish(TAG, args, runs, missing, extra)
 
 
 if __name__ == "__main__":

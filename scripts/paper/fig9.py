@@ -43,9 +43,7 @@ def parse(argv=None) -> argparse.Namespace:
     p.add_argument("--amp", type=float, default=1.0, help="strain amplitude eps0 (1)")
     osc.add_surfactant_args(p)
     a = p.parse_args(argv)
-    if a.quick:
-        a.omegas = a.omegas or list(QUICK_OMEGAS)
-    a.omegas = sorted(a.omegas or list(FULL_OMEGAS))
+    osc.sweep_values(a, "omegas", QUICK_OMEGAS, FULL_OMEGAS)
     osc.finish_surfactant_args(a)
     return osc.finish_args(a, p)
 
@@ -65,56 +63,29 @@ def main(argv=None) -> int:
     specs = osc.spec_grid(args, [(E, mu, args.amp, w) for (E, mu) in cs for w in args.omegas])
     # for a budget: the base seed first, cheap (high omega) runs first within it
     specs.sort(key=lambda s: (s.seed != args.seed0, (s.E_hat, s.mu_hat) != (1.0, 1.0), s.cost()))
-    runs, missing = osc.run_cases(specs, args, TAG)
-    cols = osc.moduli_table(osc.group(runs))
-    osc.write_csv(os.path.join(args.out, "moduli.csv"), cols)
-    osc.write_runs_csv(os.path.join(args.out, "runs.csv"), runs)
+    runs, missing, cols = osc.drive(specs, args, TAG, "moduli.csv")
     fig_path = None
     if runs:
         # Fig. 9 is the sinusoid fit (section 4.1); the table carries both
-        plot_cols = dict(cols)
         fig_path = osc.draw_moduli(
-            plot_cols,
+            cols,
             cs,
             "omega",
             "angular frequency ω",
             f"Fig. 9: moduli vs frequency, ε0 = {args.amp:g} (G′ filled, G″ open)",
             os.path.join(args.figures, "fig9.png"),
         )
-    E, mu, om = (np.asarray(cols[k]) for k in ("E_hat", "mu_hat", "omega"))
-    per_combo = {}
-    for e, m in cs:
-        sel = (E == e) & (mu == m)
-        if not sel.any():
-            continue
-        g1, g2 = np.asarray(cols["G1_fit"])[sel], np.asarray(cols["G2_fit"])[sel]
-        x = om[sel]
-        per_combo[f"E={e:g},mu={m:g}"] = {
-            "omegas": x,
-            "G1_fit": g1,
-            "G2_fit": g2,
-            "G1": np.asarray(cols["G1"])[sel],
-            "G2": np.asarray(cols["G2"])[sel],
-            "G1_sem": np.asarray(cols["G1_sem"])[sel],
-            "G2_sem": np.asarray(cols["G2_sem"])[sel],
-            "I3_I1": np.asarray(cols["I3_I1"])[sel],
-            "t1_per_cycle": np.asarray(cols["t1_per_cycle"])[sel],
-            "n_seeds": np.asarray(cols["n_seeds"])[sel],
-            "G1_above_G2_everywhere": bool(np.all(g1 > g2)),
-            "G2_peak_omega": float(x[int(np.argmax(g2))]),
-            "log_slope_G1": log_slope(x, g1),
-            "log_slope_G2": log_slope(x, g2),
-        }
-    print(
-        osc.summary_json(
-            TAG,
-            args,
-            runs,
-            missing,
-            {"amp": args.amp, "omegas": args.omegas, "figure_png": fig_path, "by_combo": per_combo},
-        )
-    )
-    return 0
+    keys = ("G1_fit", "G2_fit", "G1", "G2", "G1_sem", "G2_sem", "I3_I1", "t1_per_cycle")
+    per_combo = osc.by_combo(cols, cs, "omega", keys + ("n_seeds",))
+    for row in per_combo.values():
+        x, g1, g2 = row["omegas"], row["G1_fit"], row["G2_fit"]
+        row["G1_above_G2_everywhere"] = bool(np.all(g1 > g2))
+        row["G2_peak_omega"] = float(x[int(np.argmax(g2))])
+        row["log_slope_G1"] = log_slope(x, g1)
+        row["log_slope_G2"] = log_slope(x, g2)
+    extra = {"amp": args.amp, "omegas": args.omegas, "figure_png": fig_path}
+    extra["by_combo"] = per_combo
+    return osc.finish(TAG, args, runs, missing, extra)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,16 @@ froth's Python API:
     average(metrics)                                    mean and standard error over seeds
     crossover(x, G1, G2)                                first x where G'' overtakes G'
 
+The driver the four figure scripts share (each keeps only its sweep, its order and its plot):
+
+    sweep_values(a, name, quick, full)                  the swept values (quick or full size)
+    drive(specs, args, tag, table, series)              run the cases, write the series CSVs,
+                                                        the per-condition and per-seed tables
+    first_seed(runs, args, key)                         the base seed's runs by one condition
+    by_value(cols, xkey, keys)                          the table's rows by one condition
+    by_combo(cols, combos, xkey, keys)                  its columns by (E_hat, mu_hat) panel
+    finish(tag, args, runs, missing, extra)             print (and write) the summary JSON
+
 Stresses are froth's (Eq. 7, each film once, normalised by gamma_eq / sqrt(A_av)); time is in
 units of lambda (T_lambda = A_av = 0.03 here), strain dimensionless. The moduli are taken over
 the whole cycles after the first (the first is a transient), as froth.analysis does.
@@ -390,6 +400,19 @@ def finish_surfactant_args(a: argparse.Namespace) -> None:
         a.E_values, a.mu_values = [1.0], [1.0]
 
 
+def add_condition_args(p: argparse.ArgumentParser) -> None:
+    """The one (E_hat, mu_hat) of Figs. 8 and 10: --E-hat, --mu-hat (both 1)."""
+    p.add_argument("--E-hat", type=float, default=1.0, dest="E_hat", help="E_hat (1)")
+    p.add_argument("--mu-hat", type=float, default=1.0, dest="mu_hat", help="mu_hat (1)")
+
+
+def sweep_values(a: argparse.Namespace, name: str, quick, full) -> None:
+    """Set ``a.<name>`` (the swept omegas or amplitudes) to the ones given, else to ``quick``
+    with --quick, else to ``full``; sorted ascending."""
+    values = getattr(a, name) or list(quick if a.quick else full)
+    setattr(a, name, sorted(values))
+
+
 def combos(args) -> list[tuple[float, float]]:
     """(E_hat, mu_hat) pairs: the base (1, 1) first, then panel a's and panel b's others."""
     out = [(1.0, 1.0)]
@@ -492,6 +515,58 @@ def write_runs_csv(path: str, runs: Sequence[dict]) -> str:
 
 def write_series_csv(path: str, run: dict) -> str:
     return write_csv(path, run["series"])
+
+
+def drive(
+    specs: Sequence[CaseSpec], args, tag: str, table: str, series: str | None = None
+) -> tuple[list[dict], list[dict], dict]:
+    """What every section-4 figure does with its cases: run them (run_cases, in the order
+    given), write each run's recorded series to OUT/``series`` (a format string of the run's
+    spec, e.g. ``"loops_omega{omega:g}_seed{seed}.csv"``; none if None), the per-condition
+    table (moduli_table) to OUT/``table`` and the per-seed one to OUT/runs.csv. Returns (runs,
+    missing specs, the per-condition columns)."""
+    runs, missing = run_cases(specs, args, tag)
+    if series is not None:
+        for r in runs:
+            write_series_csv(os.path.join(args.out, series.format(**r["spec"])), r)
+    cols = moduli_table(group(runs))
+    write_csv(os.path.join(args.out, table), cols)
+    write_runs_csv(os.path.join(args.out, "runs.csv"), runs)
+    return runs, missing, cols
+
+
+def first_seed(runs: Sequence[dict], args, key: str) -> dict:
+    """The runs of the first seed (args.seed0) by their spec's ``key`` (omega or amp)."""
+    return {r["spec"][key]: r for r in runs if r["spec"]["seed"] == args.seed0}
+
+
+def by_value(cols: dict, xkey: str, keys: Sequence[str]) -> dict:
+    """The per-condition table as {f"{x:g}": {k: value}} for the swept ``xkey`` (Figs. 8, 10:
+    one (E_hat, mu_hat)), with ``keys`` plus t1_per_cycle and n_seeds."""
+    keys = tuple(keys) + ("t1_per_cycle", "n_seeds")
+    return {f"{x:g}": {k: cols[k][i] for k in keys} for i, x in enumerate(cols[xkey])}
+
+
+def by_combo(cols: dict, combos_, xkey: str, keys: Sequence[str]) -> dict:
+    """The per-condition table by (E_hat, mu_hat) panel (Figs. 9, 11): {"E=..,mu=..": {xkey +
+    "s": the swept values, k: the column's values for each of ``keys``}}, in the order of
+    ``combos_``; a combination without a run is left out."""
+    E, mu = np.asarray(cols["E_hat"]), np.asarray(cols["mu_hat"])
+    out = {}
+    for e, m in combos_:
+        sel = (E == e) & (mu == m)
+        if not sel.any():
+            continue
+        row = {xkey + "s": np.asarray(cols[xkey])[sel]}
+        row.update({k: np.asarray(cols[k])[sel] for k in keys})
+        out[f"E={e:g},mu={m:g}"] = row
+    return out
+
+
+def finish(tag: str, args, runs, missing, extra: dict) -> int:
+    """Print the summary JSON (summary_json: also written to OUT/summary.json); exit code 0."""
+    print(summary_json(tag, args, runs, missing, extra))
+    return 0
 
 
 def summary_json(tag: str, args, runs, missing, extra: dict) -> str:
