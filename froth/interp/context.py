@@ -2,7 +2,8 @@
 signals, ``read_text`` and ``suggest``.
 
 froth.interp.commands needs these and froth.interp.interpreter dispatches to the commands;
-both import this module, so neither imports the other's module in a cycle (issue 9).
+both import this module, so neither imports the other's module in a cycle (the importlinter
+contract "acyclic" in pyproject.toml).
 """
 
 from __future__ import annotations
