@@ -17,7 +17,8 @@ Section 4 (n = 100, A_av = 0.03, E_hat = mu_hat = 1): part s4 sweeps eps0 at ome
 yield amplitude (first eps0 with more than YIELD_T1 T1s per cycle, and where G' has fallen to
 half its small-amplitude value) and the G'/G'' crossover; part s4w sweeps omega at eps0 = 0.1
 for mu_hat 0.5, 1, 1.5 to find the G'' peak. Both at the paper's segment bounds (l_min 0.021,
-l_max 0.12) and at the bounds scaled by sqrt(0.03/0.09) (issue 11 item 4).
+l_max 0.12) and at the bounds scaled by sqrt(0.03/0.09) (the same bounds per sqrt(A_av) as
+section 3's foam: docs/paper_disagreements.md).
 """
 
 from __future__ import annotations
