@@ -1,4 +1,4 @@
-"""Convergence of the pre-yield stress curve sigma_xy(strain) in dt and in l_max (issue 3, item 7).
+"""Convergence of the pre-yield stress curve sigma_xy(strain) in dt and in l_max (docs/convergence.md, section 1).
 
 The scenario: a Voronoi foam (n = 40, seed 3, A_av = 0.09, unsmoothed mu2 = 0.22) relaxed at the
 paper's settings (E_hat = mu_hat = 1, C_w = 50, gas pressure, l_min/l_max = 0.021/0.12) until

@@ -54,7 +54,7 @@ def honeycomb_case(E, pressure, Dm=0.0, eps=0.004):
 
 
 def near_rest(n):
-    """The dynamics (gas pressure: under exact pressure `relax until` never settles, issue 7)
+    """The dynamics (gas pressure: under exact pressure the explicit `relax until` never settles)
     to speed 1e-2: the topology a raw Voronoi foam coarsens to, near rest."""
     foam, _ = voronoi(n, seed=1, area=0.03)
     protocols.relax(foam, Settings(E_hat=0.0, pressure="gas"), until=1e-2, method="speed")

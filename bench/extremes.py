@@ -1,4 +1,4 @@
-"""The extremes matrix of the settings (issue 26, item 8), run as a user runs froth.
+"""The extremes matrix of the settings (docs/extremes-matrix.md), run as a user runs froth.
 
     python bench/extremes.py                # the whole matrix, a markdown table on stdout
     python bench/extremes.py --json         # one JSON row per case

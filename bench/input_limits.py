@@ -1,4 +1,4 @@
-"""Time and peak memory of big inputs through `froth run` / `froth check` (issue 26 item 6).
+"""Time and peak memory of big inputs through `froth run` / `froth check` (docs/limits.md).
 
 Each case is one `froth` subprocess; its CPU time (user + system) and peak resident memory
 come from ``resource.getrusage(RUSAGE_CHILDREN)`` in a parent of its own (CPU, not wall time, because

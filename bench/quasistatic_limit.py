@@ -1,4 +1,4 @@
-"""Slow rates meet the quasi-static limit (issue 7): G at shear rates 0.01, 0.03, 0.1 against
+"""Slow rates meet the quasi-static limit: G at shear rates 0.01, 0.03, 0.1 against
 the quasi-static G on the same foam.
 
     python bench/quasistatic_limit.py [--json] [--strain 0.4] [--rates 0.01 0.03 0.1]

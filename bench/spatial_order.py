@@ -1,4 +1,4 @@
-"""Spatial order of the discretisation on cases with an analytic (or a clean) answer (issue 7, item 5).
+"""Spatial order of the discretisation on cases with an analytic (or a clean) answer (docs/convergence.md, section 1b).
 
 A standalone numpy model of froth's right-hand side (docs/physics.md, Eqs. 1 and 4 with
 E_hat = 0, vertex_pressure on, fixed bubble pressures instead of the gas law), on a

@@ -1,4 +1,4 @@
-"""The l_max convergence of the *quasi-static* stress of the convergence.py foam (issue 7, item 5).
+"""The l_max convergence of the *quasi-static* stress of the convergence.py foam (docs/convergence.md, section 1b).
 
 The same foam as bench/convergence.py --quick (voronoi(40, seed=3, area=0.09) relaxed for t = 2
 at the paper's settings), refined to l_max = 0.12, 0.06, 0.03, 0.015 (l_min = l_max / 5.7) by

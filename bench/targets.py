@@ -1,4 +1,4 @@
-"""Benchmark: the speed targets of issue 7, each as the user runs it (default settings).
+"""Benchmark: the speed targets (docs/performance.md), each as the user runs it (default settings).
 
     python bench/targets.py --json             # every target, one JSON object per line
     python bench/targets.py --only qs --json   # one of: s31_rate1 s31_rate01 s4_omega01 qs relax30 slow

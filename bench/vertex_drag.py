@@ -1,4 +1,4 @@
-"""The vertex drag's share of the spatial error (issue 7, item 5), measured on the foam.
+"""The vertex drag's share of the spatial error (docs/convergence.md, section 1b), measured on the foam.
 
     python bench/vertex_drag.py --json     # four l_max studies, two at a time (~1 min)
     python bench/vertex_drag.py --D-m 0    # the same without the exchange of Eq. 5
