@@ -11,7 +11,7 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 PACKAGE = REPO / "froth"
 
-# Function-level imports are for optional or heavy dependencies only (issue 9, item 2), each
+# Function-level imports are for optional or heavy dependencies only, each
 # with a one-line reason. froth.plot is the module that carries matplotlib.
 OPTIONAL = (
     "matplotlib",
@@ -75,7 +75,7 @@ def function_level_imports() -> list[str]:
 
 
 def test_function_level_imports_only_for_optional_dependencies():
-    """Issue 9 item 2: every other import is at the top of its module (a new one fails)."""
+    """Every other import is at the top of its module (a new one fails)."""
     found = function_level_imports()
     assert not found, f"{len(found)} function-level imports:\n" + "\n".join(found)
 

@@ -1,4 +1,4 @@
-"""Checkpoint and resume (issue 8, item 5): a run killed with SIGKILL and resumed from its
+"""Checkpoint and resume (docs/limits.md, "Restarts"): a run killed with SIGKILL and resumed from its
 checkpoint writes the same files, byte for byte, as a run that was never stopped; a wrong,
 missing or damaged checkpoint is a clean user error.
 

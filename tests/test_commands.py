@@ -86,7 +86,7 @@ def test_for_list_of_values_and_empty_range(quiet):
 
 
 def test_for_with_dots_explains_the_range_syntax(quiet):
-    # `for i in 1..5` is a range now (issue 10); a malformed one still explains the forms
+    # `for i in 1..5` is a range; a malformed one still explains the forms
     q = quiet()
     q.run("for i in 1..3 { print i }")
     assert q.text.split() == ["1", "2", "3"]

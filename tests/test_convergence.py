@@ -1,4 +1,4 @@
-"""dt and l_max convergence of the pre-yield stress curve (issue 3, item 7). The study itself is
+"""dt and l_max convergence of the pre-yield stress curve (docs/convergence.md). The study itself is
 bench/convergence.py (docs/convergence.md has the figures); these tests run it.
 
 The foam (n = 40, seed 3) has no T1 up to strain 0.4: a T1 is a discontinuous topology change

@@ -1,4 +1,4 @@
-"""Files other tools open (issue 25, item 4): `dump "x.vtu"` / `dump "x.vtk"` through meshio
+"""Files other tools open (docs/viewing.md): `dump "x.vtu"` / `dump "x.vtk"` through meshio
 (ParaView), `dump "t.h5" from "run.traj"` through h5py, each read back with that library and
 compared with froth's own numbers. Tolerances: 1e-12 where the file holds the number froth
 computed (float64 written and read back exactly; 1e-12 allows the last bit of a sum done in

@@ -1,4 +1,4 @@
-"""The extremes matrix (issue 3, item 8): E_hat in {0, 0.01, 5}, mu_hat in {0.01, 0.1, 10},
+"""The extremes matrix (docs/extremes.md): E_hat in {0, 0.01, 5}, mu_hat in {0.01, 0.1, 10},
 shear rate in {0.01, 1, 10}, C_w in {5, 50, 5000}, on foams from n = 10 to 1000 bubbles and
 polydispersity up to mu2 = 0.5.
 

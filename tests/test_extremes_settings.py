@@ -1,4 +1,4 @@
-"""The extremes matrix of the settings (issue 26, item 8) as tests: every setting that changes
+"""The extremes matrix of the settings (docs/extremes-matrix.md) as tests: every setting that changes
 the dynamics at the ends of its range, x/÷ 1e3 from its default and at the paper's values, on
 `voronoi 16 seed 1` (and, slow, `voronoi 320 seed 1 area 0.09`), under both integrators. The
 cases, the script of each and how a run is classified are bench/extremes.py's (CASES,

@@ -1,4 +1,4 @@
-"""The fault suite (issue 8): froth at the edges, every case through `froth run` in a subprocess.
+"""The fault suite: froth at the edges, every case through `froth run` in a subprocess.
 
 The user's files (never overwritten by an output, outputs atomic, modes and symlinks kept,
 stale temporaries cleaned), failed writes (a full disk through /dev/full and RLIMIT_FSIZE, a

@@ -1,4 +1,4 @@
-"""`froth golden record|check` and the pytest plugin (issue 25 item 6; docs/golden.md).
+"""`froth golden record|check` and the pytest plugin (docs/golden.md).
 
 The scenarios are a 2x2 honeycomb (4 bubbles): cheap, and sheared at rate 1 it runs the
 default rkc dynamics, so every kind of the tolerance rule is exercised in a second or two.

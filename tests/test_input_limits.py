@@ -1,4 +1,4 @@
-"""Input limits that hold (issue 26 item 6): long comment lines, long scripts, procedure
+"""Input limits that hold (docs/limits.md): long comment lines, long scripts, procedure
 depth wherever the call sits (run and check alike), --resume on devices and FIFOs, and the
 line numbers of piped REPL input. The default tests assert outcomes (messages, lines,
 exit codes); the time and memory budgets are asserted only in the slow test at the end

@@ -1,4 +1,4 @@
-"""The language of issue 10: quantities in expressions, control flow, elements as objects.
+"""The command language: quantities in expressions, control flow, elements as objects.
 
 Each construct has a golden script run through ``Session.run_file`` (one through `froth run`
 in a subprocess) that asserts a number with a stated tolerance; the honeycomb of unit-area
@@ -571,7 +571,7 @@ def test_a_forced_t1_without_a_valid_result_is_refused_with_the_reason(tmp_path,
     assert message in err.message
 
 
-# a forced T1 of a curved film: tests/test_se_defects.py (it is collapsed first, issue 21)
+# a forced T1 of a curved film: tests/test_se_defects.py (it is collapsed first)
 
 
 @pytest.mark.integration

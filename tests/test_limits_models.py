@@ -1,4 +1,4 @@
-"""The limits agree with their own computations (issue 26, item 2; docs/extremes.md, "Limits").
+"""The limits agree with their own computations (docs/extremes.md, "Limits").
 
 Each test runs scripts through the Session `froth run` uses and compares a run at (or near) a
 limit of the model with the model the limit gives:

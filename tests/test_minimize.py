@@ -330,7 +330,7 @@ def test_interrupt_raises_with_the_foam_at_an_accepted_iterate(voronoi_near_rest
 
 def test_a_strain_cycle_returns_the_energy_at_fixed_areas(voronoi_near_rest):
     # Exact areas: +-0.002 quasi-static cycles must bring W back (the explicit kernel drifts by
-    # 1.2e-3, issue 7). What can remain is path dependence of where the normal-only interior
+    # 1.2e-3: docs/equilibrium.md). What can remain is path dependence of where the normal-only interior
     # points sit along their films, O(eps^2 (K h)^2): measured 3e-12 relative on this fine
     # mesh (1e-9 on the coarse 30-bubble foam of docs/equilibrium.md), asserted < 1e-9.
     # The modulus from W's curvature, d2W/deps2 / box (normalised), and from the stress slope

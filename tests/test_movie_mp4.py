@@ -1,4 +1,4 @@
-"""MP4 movies without a system ffmpeg (issue 25, item 1): `movie "m.mp4"` finds ffmpeg on
+"""MP4 movies without a system ffmpeg (docs/viewing.md): `movie "m.mp4"` finds ffmpeg on
 PATH, else the binary the imageio-ffmpeg package ships (the `movie` extra, in `test`), and the
 MP4 it writes is read back frame by frame. PATH is emptied of ffmpeg in every test here, so
 the bundled binary is what runs, as on a plain `pip install "froth[movie]"`."""

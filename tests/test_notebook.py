@@ -1,4 +1,4 @@
-"""Notebooks (issue 25 item 3): a Session shows its foam, a Trajectory plays as an HTML/JS
+"""Notebooks (docs/viewing.md): a Session shows its foam, a Trajectory plays as an HTML/JS
 animation (no ffmpeg), the series are pandas DataFrames (the extra `notebook`), and the
 example notebook docs/notebooks/quickstart.ipynb runs in a real kernel with the outputs
 checked."""

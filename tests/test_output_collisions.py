@@ -1,4 +1,4 @@
-"""Issue 26 item 4: no output destroys another.
+"""No output destroys another (docs/limits.md, the file guarantees).
 
 Two outputs of different kinds (a record CSV, a trajectory, a checkpoint, a dump, a picture,
 a movie) aimed at one file in one run are refused at the second command, with its

@@ -1,4 +1,4 @@
-"""The progress bar of long runs (issue 25, item 5): physical time and strain rounded to the
+"""The progress bar of long runs (docs/viewing.md): physical time and strain rounded to the
 run's scale (`t 209.1/1000`, `ε 0.42/5`), the T1s of the run, elapsed<remaining wall time;
 `set progress off` and `froth run --quiet` silence it. The bar is driven through a Session
 (what `froth run` uses) with stderr a fake terminal (a StringIO that says it is a tty), its

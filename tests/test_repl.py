@@ -234,7 +234,7 @@ def test_ctrl_c_stops_the_kernel_and_returns_to_the_prompt(repl):
 
 @integration
 def test_a_burst_of_ctrl_c_leaves_no_traceback_or_warning(repl):
-    # issue 8: bursts of Ctrl-C used to leak Python tracebacks and asyncio warnings; five
+    # bursts of Ctrl-C used to leak Python tracebacks and asyncio warnings; five
     # in 0.1 s while the kernel steps must give "interrupted", a prompt, and nothing else
     log = io.StringIO()
     repl.logfile_read = log  # everything the REPL prints from here on

@@ -1,4 +1,4 @@
-"""Scenes the kernel cannot run are named before they run (issue 26, item 7).
+"""Scenes the kernel cannot run are named before they run.
 
 Generators say when their bubbles are smaller than l_min resolves (docs/generators.md,
 "Resolution"); target areas that no longer sum to the box area are noted under pressure gas

@@ -1,4 +1,4 @@
-"""Defects a Surface Evolver user met (issue 21): `relax until`'s report (defect 7), `t1` on
+"""Defects a Surface Evolver user met: `relax until`'s report (defect 7), `t1` on
 any film (defect 5), SE dumps with empty bodies (defect 3), tensions and lost settings on
 load (defect 2). Through the Session the CLI uses, default settings."""
 

@@ -1,4 +1,4 @@
-"""Messages a Surface Evolver user meets (issue 21, item 6 and defect 6): SE's commands and
+"""Messages a Surface Evolver user meets (docs/surface-evolver.md): SE's commands and
 keywords answered "froth has no X" with the nearest froth command, never a "did you mean"
 guessed from the letters; ids 1-based wherever a user sees them."""
 

@@ -1,5 +1,5 @@
 """``Session.open(path, commands="run"|"skip"|"check")``: the one way to open a datafile or a
-script (issue 9); ``Session.interruptible``; notes travel in the result, not on a stream."""
+script; ``Session.interruptible``; notes travel in the result, not on a stream."""
 
 from __future__ import annotations
 

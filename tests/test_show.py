@@ -1,4 +1,4 @@
-"""The live view (`show`, issue 25 item 2): a window under a virtual X server (Debian's
+"""The live view (`show`, docs/viewing.md): a window under a virtual X server (Debian's
 xvfb) that shows the foam and the stress curve and is redrawn while runs go; without a
 display a note, and the script goes on."""
 

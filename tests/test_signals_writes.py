@@ -1,4 +1,4 @@
-"""Issue 26 item 5: signals stop long writes at once; exit-1 errors carry file:line:col.
+"""Signals stop long writes at once; exit-1 errors carry file:line:col.
 
 `movie`, `dump`, `plot` and `checkpoint "FILE"` write atomically (a temporary renamed over
 the target when whole) inside the signal guard's ``at_once`` region: the first SIGINT or

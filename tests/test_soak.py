@@ -1,4 +1,4 @@
-"""The soak (issue 8, "nothing runaway"): a long run under shear, oscillation and T1s with
+"""The soak ("nothing runaway"): a long run under shear, oscillation and T1s with
 its memory sampled, which must not grow after a warm-up.
 
 Slow (30 minutes by default): ``pytest -m slow tests/test_soak.py``. ``FROTH_SOAK_SECONDS``

@@ -1,4 +1,4 @@
-"""Issue 26 item 3: steps that honour what they are given. Each test is a reproduction from the
+"""Steps that honour what they are given. Each test is a reproduction from the
 issue, run as a user runs it (a script through the Session the CLI uses, default settings but
 for what the script sets), with the number that showed the fault."""
 

@@ -1,4 +1,4 @@
-"""Trajectories and movies (issue 10, item 7): `record positions`, froth.load_trajectory,
+"""Trajectories and movies (docs/trajectories.md): `record positions`, froth.load_trajectory,
 `movie`, Foam._repr_png_. The grammar of each form, frames equal to the foam at their times,
 every frame a valid Foam, crash safety (a file cut anywhere reads back its whole frames),
 bounded memory (frames are not kept), and clean errors with a location and no traceback."""
