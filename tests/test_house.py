@@ -1,0 +1,209 @@
+"""The house (docs that say what the code does, no dead code): the statements a newcomer reads
+agree with the code, and what was removed stays removed.
+
+Each test reads the tree as it is, so a stale citation or a dead helper that comes back fails
+here, not in a reader's head."""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+TEXT = (".py", ".md", ".froth", ".toml", ".lark", ".fe", ".txt", ".cfg", ".yml", ".yaml")
+
+
+def tracked_text() -> dict[str, str]:
+    """Every tracked text file of the repository (path -> text); untracked scratch is not
+    the repository. Outside a git checkout (a wheel), the package's own files."""
+    try:
+        out = subprocess.run(
+            ["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True
+        ).stdout.split()
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout: the repository's files are not all here")
+    files = {}
+    for rel in out:
+        path = REPO / rel
+        if (rel.endswith(TEXT) or rel == ".ci/run") and path.is_file():
+            files[rel] = path.read_text(encoding="utf-8", errors="replace")
+    return files
+
+
+FILES = tracked_text()
+# this file names what it forbids, so it is the one file the searches leave out
+SELF = str(Path(__file__).resolve().relative_to(REPO))
+
+
+def hits(pattern: str, flags=0) -> list[str]:
+    rx = re.compile(pattern, flags)
+    return [
+        f"{rel}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)!r}"
+        for rel, text in FILES.items()
+        if rel != SELF
+        for m in rx.finditer(text)
+    ]
+
+
+def test_no_issue_numbers_are_cited():
+    # the issues are not in the repository: a citation "issue 7" tells a reader nothing, so
+    # each says what it meant (a doc page, a reason) instead; the count is exact: zero
+    assert hits(r"\bissues?[\s#]*\d+", re.I) == []
+
+
+def test_no_module_that_no_longer_exists_is_cited():
+    # froth.dynamics became froth.kernel.protocols and froth/reference.py
+    # froth/kernel/reference.py; neither old name may remain in code, docs or imports
+    assert hits(r"froth[./]dynamics\b|protocols as dynamics|froth/reference\.py") == []
+
+
+def test_style_md_exists_and_its_citations_name_its_items():
+    style = REPO / "docs" / "STYLE.md"
+    items = {int(n) for n in re.findall(r"^(\d+)\. ", style.read_text(), flags=re.M)}
+    # docs/STYLE.md numbers its habits 1..8; every "docs/STYLE.md, N" in the tree names one
+    assert items == set(range(1, 9))
+    cited = {int(n) for n in re.findall(r"docs/STYLE\.md, (\d+)", "\n".join(FILES.values()))}
+    assert cited and cited <= items, cited - items
+    # and nothing cites a bare STYLE.md (the one that was never in the repository)
+    assert hits(r"(?<![/\w])STYLE\.md") == []
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        r"def same_file\b",  # froth/fileio.py: no caller
+        r"def read_limited\b",  # froth/fileio.py: no caller
+        r"\bELEMENT_KINDS\b",  # froth/interp/elements.py: never read
+        r"\bkernel_available\b",  # tests/conftest.py: always True
+        r"\bneeds_kernel\b",  # tests/conftest.py: a no-op decorator
+    ],
+)
+def test_dead_code_stays_removed(name):
+    # removed as dead (grep of the whole tree found no reader); none may come back unread
+    assert hits(name) == []
+
+
+def test_topology_defines_one_lattice_wrap():
+    # the numpy _lattice_wrap was shadowed by the numba one defined after it: one definition
+    text = FILES["froth/kernel/topology.py"]
+    assert len(re.findall(r"^def _lattice_wrap\(", text, flags=re.M)) == 1
+
+
+def test_run_rkc_takes_no_unread_step():
+    # _Run._run_rkc chose its own step (accuracy or the set dt) and never read a dt argument
+    import inspect
+
+    from froth.kernel.protocols import _Run
+
+    assert "dt" not in inspect.signature(_Run._run_rkc).parameters
+
+
+def test_rkc_docstring_quotes_the_measured_stability_interval():
+    from froth.kernel import rkc
+
+    beta = rkc.stability_length(400) / 400**2  # the large-s limit of beta(s) / s^2
+    doc = rkc.__doc__
+    grows = float(re.search(r"grows as (\d\.\d+) s\^2", doc).group(1))
+    cost = float(re.search(r"sqrt\((\d\.\d+) h rho\)", doc).group(1))
+    # quoted to two digits: 0.59 against 0.5919 (EPS_DAMP = 1), and s = sqrt(h rho / beta)
+    # = sqrt(1.69 h rho); half a unit of the last digit quoted is the rounding allowed
+    assert abs(grows - beta) <= 0.005
+    assert abs(cost - 1.0 / beta) <= 0.005
+
+
+def test_pairwise_exchange_limit_is_the_documented_formula():
+    # docs/physics.md: the pairwise exchange's forward-Euler limit is
+    # 1 / (4 D_m E_hat max_s gamma_eq,s / m_s), m_s the segment's mass (its length floored at
+    # l_min / 2). Computed here from the foam's arrays, independently of froth.kernel.limits;
+    # the two agree to rounding (1e-12 relative: the same few floating-point operations)
+    from froth.kernel import limits
+    from froth.mesh.generate import voronoi
+    from froth.mesh.geometry import seg_lengths
+    from froth.settings import Settings
+
+    foam, _ = voronoi(12, seed=2, area=0.09)
+    s = Settings(progress=False)
+    gamma0 = np.repeat(foam.film_tension, np.diff(foam.film_start))
+    ln = seg_lengths(foam)
+    # m_s with the length floored: Gamma_s max(l_s, l_min / 2), Gamma_s = m_s / l_s (a raw
+    # Voronoi foam has segments shorter than l_min / 2, so the floor is exercised)
+    assert ln.min() < 0.5 * s.l_min
+    floored_mass = foam.seg_mass / ln * np.maximum(ln, 0.5 * s.l_min)
+    c = np.max(gamma0 / floored_mass)
+    documented = 1.0 / (4.0 * limits.d_m(foam, s) * s.E_hat * c)
+    assert limits.stability_limits(foam, s).exchange == pytest.approx(documented, rel=1e-12)
+    # the statement it replaced, 2 l_min / (3 D_m E_hat gamma_eq), is not this limit (here
+    # more than 2x off): the test tells the two apart
+    old = 2.0 * s.l_min / (3.0 * limits.d_m(foam, s) * s.E_hat)
+    assert abs(math.log(old / documented)) > math.log(2.0)
+
+
+def test_readme_layout_names_every_module():
+    # the README's layout is the map a newcomer reads first: every package and module of
+    # froth/ (but __init__ and caches) appears in it
+    readme = FILES["README.md"]
+    layout = readme[readme.index("## Layout") : readme.index("## Dependencies")]
+    names = sorted(
+        p.name
+        for p in (REPO / "froth").iterdir()
+        if p.name not in ("__init__.py", "__pycache__", "grammar")
+        and (p.is_dir() or p.suffix == ".py")
+    )
+    missing = [n for n in names if f"froth/{n}" not in layout]
+    assert missing == []
+
+
+def test_the_archived_lab_logs_are_linked_from_their_pages():
+    # the dated sections left docs/performance.md and docs/physics.md for docs/archive/; each
+    # page links its log and the log exists, so nothing measured was lost
+    for page, log in (("performance", "performance-log"), ("physics", "physics-log")):
+        assert (REPO / "docs" / "archive" / f"{log}.md").is_file()
+        assert f"docs/archive/{log}.md" in FILES[f"docs/{page}.md"]
+    # and the main performance page keeps no dated "Latest/Before/Earlier" lab-log section
+    heads = re.findall(r"^###? (?:Latest|Before|Earlier):", FILES["docs/performance.md"], re.M)
+    assert heads == []
+
+
+@pytest.mark.parametrize("name", ["dt", "dt_max", "record_every"])
+def test_time_step_settings_help_covers_both_integrators(name):
+    # the help of these three once described forward Euler only; each now says what rkc (the
+    # default) does with it as well as what explicit does
+    from froth.settings import REGISTRY
+
+    help_text = REGISTRY[name].doc
+    assert "rkc" in help_text and "explicit" in help_text, help_text
+
+
+def test_paper_oscillation_driver_groups_by_panel():
+    # scripts/paper/oscillation.py's by_combo (the table of Figs. 9 and 11 by (E_hat, mu_hat)
+    # panel): rows are selected exactly, in the order of the combos, absent ones left out
+    import sys
+
+    sys.path.insert(0, str(REPO / "scripts" / "paper"))
+    try:
+        import oscillation as osc
+    finally:
+        sys.path.pop(0)
+    cols = {
+        "E_hat": [1.0, 1.0, 2.0],
+        "mu_hat": [1.0, 1.0, 1.0],
+        "omega": [0.3, 1.0, 0.3],
+        "G1": [0.5, 0.4, 0.6],
+        "n_seeds": [1, 1, 1],
+        "t1_per_cycle": [0.0, 2.0, 1.0],
+    }
+    out = osc.by_combo(cols, [(2.0, 1.0), (1.0, 1.0), (1.0, 0.5)], "omega", ("G1",))
+    assert list(out) == ["E=2,mu=1", "E=1,mu=1"]  # (1, 0.5) ran no case
+    assert out["E=1,mu=1"]["omegas"].tolist() == [0.3, 1.0]
+    assert out["E=1,mu=1"]["G1"].tolist() == [0.5, 0.4]
+    assert out["E=2,mu=1"]["G1"].tolist() == [0.6]
+    one = {k: v[:2] for k, v in cols.items()}  # one (E_hat, mu_hat), as in Figs. 8 and 10
+    assert osc.by_value(one, "omega", ("G1",)) == {
+        "0.3": {"G1": 0.5, "t1_per_cycle": 0.0, "n_seeds": 1},
+        "1": {"G1": 0.4, "t1_per_cycle": 2.0, "n_seeds": 1},
+    }
