@@ -42,21 +42,10 @@ import numpy as np
 from froth.kernel import protocols, topology
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
+from froth.record import Recorder
 from froth.settings import Settings
 
 RATIO = 5.7  # l_max / l_min, the paper's 0.12 / 0.021
-
-
-class Curve:
-    """A recorder: keeps (strain, sxy) rows."""
-
-    def __init__(self):
-        self.strain: list[float] = []
-        self.sxy: list[float] = []
-
-    def row(self, r: dict) -> None:
-        self.strain.append(r["strain"])
-        self.sxy.append(r["sxy"])
 
 
 def base_settings(**kw) -> Settings:
@@ -84,13 +73,14 @@ def _shear_curve(foam, settings: Settings, strain: float, dt: float, d_strain: f
         raise ValueError(f"dt = {dt} does not divide the record interval {d_strain}")
     s.set("record_every", every)
     t1_before = len(f.t1_log)
-    curve = Curve()
-    out = protocols.shear(f, s, strain, rate=1.0, recorder=curve)
+    rec = Recorder()  # froth's own: the rows as numpy arrays by column
+    out = protocols.shear(f, s, strain, rate=1.0, recorder=rec)
     if out["dt"] != dt and abs(out["dt"] - dt) > 1e-12 * dt:
         raise ValueError(f"the shear ran at dt = {out['dt']}, not {dt}")
     final = geometry.stress(f, s.E_hat)
-    strains = np.array(curve.strain + [final["strain"]])
-    sxy = np.array(curve.sxy + [final["sxy"]])
+    rows = rec.series()
+    strains = np.append(rows["strain"], final["strain"])
+    sxy = np.append(rows["sxy"], final["sxy"])
     t1 = [ev.strain for ev in f.t1_log[t1_before:]]
     return strains, sxy, f, t1, out
 
@@ -138,6 +128,27 @@ def _pointwise(curves, strains, at):
     return rows
 
 
+def _same_strains(strains, st):
+    """The first level's recorded strains, checked against each later level's ``st``."""
+    if strains is None:
+        return st
+    # (the record just before the end can fall a rounding of the last step apart: 6e-8 of
+    # strain at E_hat = 0, where sigma_xy moves by 1e-8 over it)
+    if len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-6:
+        raise ValueError("the runs did not record at the same strains")
+    return strains
+
+
+def _levels(res: dict, curves, strains, strain) -> dict:
+    """``res`` with the levels' curves, their errors and orders, and the pointwise orders at
+    strains 0.1, 0.2 and the last."""
+    res["strain"] = strains.tolist()
+    res["sxy"] = [x.tolist() for x in curves]
+    res.update(orders(curves))
+    res["pointwise"] = _pointwise(curves, strains, sorted({0.1, 0.2, strain}))
+    return res
+
+
 def dt_study(foam, strain=0.3, dt0=1e-4, levels=3, d_strain=0.01, settings=None) -> dict:
     settings = settings or base_settings()
     dts = [dt0 / 2**k for k in range(levels)]
@@ -149,12 +160,7 @@ def dt_study(foam, strain=0.3, dt0=1e-4, levels=3, d_strain=0.01, settings=None)
         t = time.perf_counter()
         st, sxy, _, t1, out = _shear_curve(foam, settings, strain, dt, d_strain)
         wall.append(time.perf_counter() - t)
-        if strains is None:
-            strains = st
-        # (the record just before the end can fall a rounding of the last step apart: 6e-8 of
-        # strain at E_hat = 0, where sigma_xy moves by 1e-8 over it)
-        elif len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-6:
-            raise ValueError("the runs did not record at the same strains")
+        strains = _same_strains(strains, st)
         curves.append(sxy)
         t1s.append(t1)
     res = {
@@ -164,12 +170,8 @@ def dt_study(foam, strain=0.3, dt0=1e-4, levels=3, d_strain=0.01, settings=None)
         "binding_limit_value": limit.binding()[1],
         "t1_during_shear": t1s,
         "wall_s": wall,
-        "strain": strains.tolist(),
-        "sxy": [x.tolist() for x in curves],
     }
-    res.update(orders(curves))
-    res["pointwise"] = _pointwise(curves, strains, sorted({0.1, 0.2, strain}))
-    return res
+    return _levels(res, curves, strains, strain)
 
 
 def refine(foam, l_max: float):
@@ -211,12 +213,7 @@ def lmax_study(
         points.append(int(f_end.n_points))
         if t1_relax:
             t1 = ["relax"] * t1_relax + t1
-        if strains is None:
-            strains = st
-        # (the record just before the end can fall a rounding of the last step apart: 6e-8 of
-        # strain at E_hat = 0, where sigma_xy moves by 1e-8 over it)
-        elif len(st) != len(strains) or np.max(np.abs(st - strains)) > 1e-6:
-            raise ValueError("the runs did not record at the same strains")
+        strains = _same_strains(strains, st)
         curves.append(sxy)
         t1s.append(t1)
     res = {
@@ -227,12 +224,8 @@ def lmax_study(
         "points": points,
         "t1_during_run": t1s,
         "wall_s": wall,
-        "strain": strains.tolist(),
-        "sxy": [x.tolist() for x in curves],
     }
-    res.update(orders(curves))
-    res["pointwise"] = _pointwise(curves, strains, sorted({0.1, 0.2, strain}))
-    return res
+    return _levels(res, curves, strains, strain)
 
 
 def study(quick: bool = False, lmax_levels: int = 3) -> dict:
@@ -276,6 +269,13 @@ def _table(name: str, hs, res: dict, unit: str) -> str:
     return "\n".join(lines)
 
 
+def _pointwise_lines(r: dict) -> list[str]:
+    return [
+        f"  strain {x['strain']:.2f}: sxy {_fmt(x['sxy'], '.8f')}  p = {_fmt(x['p_all'], '.3f')}"
+        for x in r["pointwise"]
+    ]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
@@ -301,19 +301,13 @@ def main(argv=None) -> int:
     d = res["dt_study"]
     print(_table("dt study", d["dt"], d, "dt"))
     print(f"  T1s during shear: {d['t1_during_shear']}; wall {_fmt(d['wall_s'], '.1f')} s")
-    for r in d["pointwise"]:
-        print(
-            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {_fmt(r['p_all'], '.3f')}"
-        )
+    print("\n".join(_pointwise_lines(d)))
     m = res["lmax_study"]
     print(_table("l_max study", m["l_max"], m, "l_max"))
     print(
         f"  common dt {m['dt']:.3g}; points {m['points']}; T1s {m['t1_during_run']}; wall {_fmt(m['wall_s'], '.1f')} s"
     )
-    for r in m["pointwise"]:
-        print(
-            f"  strain {r['strain']:.2f}: sxy {_fmt(r['sxy'], '.8f')}  p = {_fmt(r['p_all'], '.3f')}"
-        )
+    print("\n".join(_pointwise_lines(m)))
     for name, r in (("dt", d), ("l_max", m)):
         if "extrapolated_last" in r:
             rel = ", ".join(f"{x:.2e}" for x in r["rel_error_vs_extrapolated_last"])
