@@ -207,3 +207,51 @@ def test_paper_oscillation_driver_groups_by_panel():
         "0.3": {"G1": 0.5, "t1_per_cycle": 0.0, "n_seeds": 1},
         "1": {"G1": 0.4, "t1_per_cycle": 2.0, "n_seeds": 1},
     }
+
+
+DOC_PAGES = {rel: text for rel, text in FILES.items() if rel.endswith(".md")}
+
+
+def _resolves(name: str) -> bool:
+    """``froth.a.b.c``: the longest importable module prefix, then attributes."""
+    import importlib
+
+    parts = name.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        for attr in parts[i:]:
+            if not hasattr(obj, attr):
+                return False
+            obj = getattr(obj, attr)
+        return True
+    return False
+
+
+def test_every_python_name_a_doc_page_cites_exists():
+    # docs cited froth.dynamics, froth.generate, froth.build, froth.geometry after the modules
+    # moved; every dotted froth name in a Markdown page must import (module, then attributes)
+    rx = re.compile(r"(?<![\w/.])froth(?:\.[A-Za-z_]\w*)+")
+    cited = {m.group(0): rel for rel, text in DOC_PAGES.items() for m in rx.finditer(text)}
+    names = {n for n in cited if not n.endswith((".py", ".md", ".froth", ".fe", ".lark"))}
+    assert len(names) >= 30  # the pages cite 36 today: the search itself works
+    missing = sorted(f"{cited[n]}: {n}" for n in names if not _resolves(n))
+    assert missing == []
+
+
+def test_every_repository_path_a_doc_page_cites_exists():
+    # a page that cites froth/reference.py (now froth/kernel/reference.py) sends a reader
+    # nowhere; NAME and figN are the pages' placeholders, not paths
+    rx = re.compile(
+        r"(?<![\w/.-])((?:froth|bench|scripts|tests|docs|grammar)/[\w./-]*\w\.(?:py|md|lark|froth))"
+    )
+    cited = {m.group(1): rel for rel, text in DOC_PAGES.items() for m in rx.finditer(text)}
+    assert len(cited) > 50
+    missing = sorted(
+        f"{rel}: {p}"
+        for p, rel in cited.items()
+        if not (REPO / p).exists() and "NAME" not in p and "figN" not in p
+    )
+    assert missing == []
