@@ -105,8 +105,9 @@ _reg(
     "float_or_auto",
     "auto",
     "cap on the automatic step of either integrator; auto = explicit: 1e-4, rkc: none beyond "
-    "its own (0.05, and 0.005 of strain a step); also sets the record spacing, record_every "
-    "x dt_max (auto: x 1e-4); a set dt is used as it is",
+    "its own (0.05, and 0.005 of strain a step); also sets rkc's record spacing and that of "
+    "`record positions` without `every`, record_every x dt_max (auto: x 1e-4); a set dt is "
+    "used as it is",
     positive=True,
     auto_reads_as=DT_MAX_EXPLICIT,
 )
