@@ -23,13 +23,16 @@ from pathlib import Path
 
 import numpy as np
 
-from froth import analysis, export, fileio, jsonio
+from froth import export, fileio
 from froth.errors import FrothError, FrothInterrupted, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
 from froth.interp import limits, outputs, static
 from froth.interp.context import read_text
 from froth.interp.elements import ElementTable
 from froth.interp.interpreter import Interpreter, Source
+from froth.interp.results import format_result, to_json  # noqa: F401  (re-exported: froth.interp.cli)
+from froth.interp.session_measure import SessionMeasurements
+from froth.interp.session_output import SessionOutputs
 from froth.interp.signals import SigintToEvent
 from froth.kernel import protocols
 from froth.lang import datafile
@@ -37,7 +40,7 @@ from froth.mesh import generate, geometry, writers
 from froth.mesh.foam import Foam
 from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
-from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
+from froth.trajectory import TrajectoryWriter, load_trajectory
 
 OPEN_MODES = ("run", "skip", "check")  # Session.open(path, commands=...)
 
@@ -71,37 +74,7 @@ class Opened:
     foam: Foam | None = None
 
 
-def to_json(result: dict) -> str:
-    """One line of strict JSON for a result dict (froth.jsonio: numpy to Python, NaN to null)."""
-    return jsonio.dumps(result)
-
-
-def format_result(result: dict) -> str:
-    """Human-readable text for a result dict."""
-    name = result.get("command", "result")
-    items = [(k, v) for k, v in result.items() if k != "command"]
-    lines = [f"{name}:"]
-    width = max((len(k) for k, _ in items), default=0)
-    for k, v in items:
-        lines.append(f"  {k.ljust(width)}  {_show(v)}")
-    return "\n".join(lines)
-
-
-def _show(v: object, depth: int = 0) -> str:
-    if isinstance(v, (float, np.floating)):
-        return f"{float(v):.6g}"
-    if isinstance(v, np.ndarray):
-        v = v.tolist()
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}: {_show(x, depth + 1)}" for k, x in v.items()) + "}"
-    if isinstance(v, (list, tuple)):
-        shown = [_show(x, depth + 1) for x in v[:12]]
-        more = f", ... ({len(v)} in all)" if len(v) > 12 else ""
-        return "[" + ", ".join(shown) + more + "]"
-    return str(v)
-
-
-class Session:
+class Session(SessionMeasurements, SessionOutputs):
     """One foam and everything done to it.
 
     settings: a ``Settings`` (copied) or None for the defaults. json: emit results as one
@@ -112,6 +85,10 @@ class Session:
     so far), ``variables`` (the script's variables), ``recorder``, ``interrupt`` (a
     ``threading.Event`` the kernel polls; set it from another thread or a signal handler to
     stop a run at the next safe point).
+
+    The measurements and analyses (``stress`` ... ``moduli``) are the mixin
+    froth.interp.session_measure, the files written and the notebook views (``record`` ...
+    ``dataframe``) froth.interp.session_output; the rest is here.
     """
 
     def __init__(self, settings: Settings | None = None, json: bool = False, out=None, err=None):
@@ -757,33 +734,6 @@ class Session:
         self._checkpoint_hook(run)
         self.redraw()
 
-    # ---------------------------------------------------------------- notebooks
-    def _repr_png_(self) -> bytes | None:
-        """In Jupyter: the foam as a picture, films coloured by their tension at the
-        session's E_hat (froth.plot.foam_png); None (the text repr) without a foam."""
-        if self.foam is None:
-            return None
-        from froth.plot import foam_png  # matplotlib: loaded when a picture is asked for
-
-        tension = geometry.seg_tensions(self.foam, float(self.settings.E_hat))
-        return foam_png(self.foam, tension=tension)
-
-    def dataframe(self, kind: str | None = None):
-        """The recorded series as a pandas DataFrame, one column a record column (t,
-        strain, sxy, ...: froth.record.COLUMNS): the last protocol's (``kind`` None, as
-        ``series``) or the last relax, shear or oscillate's. Needs pandas (``pip install
-        "froth[notebook]"``)."""
-        pd = require_pandas("Session.dataframe()")
-        if kind is None:
-            series = self.series
-        elif kind in ("relax", "shear", "oscillate"):
-            series = self.series_by_kind.get(kind)
-            if series is None:
-                raise FrothError(f"there is no {kind} series yet", hint=f"run a {kind} first")
-        else:
-            raise FrothError(f"a series is of relax, shear or oscillate, not '{kind}'")
-        return pd.DataFrame({k: np.asarray(v) for k, v in series.items()})
-
     # ---------------------------------------------------------------- checkpoints
     def checkpoint(self, path: str | os.PathLike | None, every: float | None = None) -> None:
         """Write a checkpoint to ``path`` now (``every`` None: resuming goes on after the
@@ -964,222 +914,6 @@ class Session:
         """Finish the relax, shear or oscillate a checkpoint was taken in."""
         kind = state["call"]["command"]
         return self._protocol(kind, protocols.resume, state, begin=False)
-
-    # ---------------------------------------------------------------- measurement
-    def stress(self) -> dict:
-        foam = self.need_foam()
-        return {"command": "stress", **geometry.stress(foam, float(self.settings.E_hat))}
-
-    def energy(self) -> dict:
-        foam = self.need_foam()
-        return {"command": "energy", "energy": geometry.energy(foam, float(self.settings.E_hat))}
-
-    def areas(self) -> dict:
-        foam = self.need_foam()
-        a = geometry.bubble_areas(foam)
-        target = np.asarray(foam.target_area, dtype=float)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            err = np.where(target > 0, np.abs(a - target) / target, np.nan)
-        return {
-            "command": "areas",
-            "areas": a.tolist(),
-            "target": target.tolist(),
-            "mean": float(a.mean()) if len(a) else math.nan,
-            "mu2": geometry.mu2(a),
-            "max_area_error": float(np.nanmax(err)) if np.any(np.isfinite(err)) else math.nan,
-        }
-
-    def info(self) -> dict:
-        foam = self.need_foam()
-        a = geometry.bubble_areas(foam) if foam.n_bubbles else np.zeros(0)
-        return {
-            "command": "info",
-            "vertices": foam.n_vertices,
-            "films": foam.n_films,
-            "bubbles": foam.n_bubbles,
-            "points": foam.n_points,
-            "segments": foam.n_segments,
-            "euler": foam.euler,
-            "torus": foam.torus,
-            "box_area": foam.box_area,
-            "total_area": float(a.sum()),
-            "mean_area": geometry.mean_area(foam),
-            "mu2": geometry.mu2(a),
-            "surfactant_mass": geometry.surfactant_mass(foam),
-            "time": float(foam.time),
-            "strain": float(foam.strain),
-            "t1": len(foam.t1_log),
-            # how the next relax/shear/oscillate will step (docs/physics.md)
-            "integrator": self.settings.integrator,
-            "accuracy": float(self.settings.accuracy),
-        }
-
-    def t1(self) -> dict:
-        foam = self.need_foam()
-        events = [
-            {
-                "time": float(e.time),
-                "strain": float(e.strain),
-                # ids as `film[i]` and `bubble[i]` take them (1-based), as everywhere a
-                # user sees an element; the kernel's log keeps its 0-based indices
-                "film": int(e.film) + 1,
-                "lost": [int(b) + 1 for b in e.lost],
-                "gained": [int(b) + 1 for b in e.gained],
-            }
-            for e in foam.t1_log
-        ]
-        return {"command": "t1", "count": len(events), "events": events}
-
-    # ---------------------------------------------------------------- analysis
-    def _shear_series(self, what: str) -> dict[str, np.ndarray]:
-        s = self.series_by_kind.get("shear")
-        if s is None or len(s["t"]) == 0:
-            raise FrothError(
-                f"{what} needs a recorded shear", hint="run `shear STRAIN rate R` first"
-            )
-        return s
-
-    def modulus(self, window: tuple[float, float] = (0.05, 0.35)) -> dict:
-        s = self._shear_series("modulus")
-        G, stderr = analysis.modulus(s["strain"], s["sxy"], window=window)
-        out = {"command": "modulus", "G": G, "stderr": stderr, "window": list(window)}
-        try:
-            Gu, eu = analysis.modulus(s["strain"], s["sxy_uniform"], window=window)
-            out.update(G_uniform=Gu, stderr_uniform=eu)
-        except FrothError:
-            pass
-        return out
-
-    def yield_(self, after: float = 3.0) -> dict:
-        s = self._shear_series("yield")
-        sigma_M, strain_M = analysis.max_stress(s["strain"], s["sxy"])
-        sigma_Y, std = analysis.yield_stress(s["strain"], s["sxy"], after=after)
-        return {
-            "command": "yield",
-            "sigma_M": sigma_M,
-            "strain_M": strain_M,
-            "sigma_Y": sigma_Y,
-            "std": std,
-            "after": after,
-        }
-
-    def moduli(self) -> dict:
-        s = self.series_by_kind.get("oscillate")
-        if s is None or self.oscillation is None or len(s["t"]) == 0:
-            raise FrothError(
-                "moduli needs a recorded oscillation", hint="run `oscillate AMP FREQ cycles N`"
-            )
-        amp, omega = self.oscillation["amp"], self.oscillation["omega"]
-        t = s["t"] - self.oscillation["t0"]
-        G1, G2 = analysis.moduli(t, s["sxy"], amp, omega)
-        G1f, G2f = analysis.moduli_fit(t, s["sxy"], amp, omega)
-        return {
-            "command": "moduli",
-            "G1": G1,
-            "G2": G2,
-            "G1_fit": G1f,
-            "G2_fit": G2f,
-            "amp": amp,
-            "omega": omega,
-        }
-
-    # ---------------------------------------------------------------- output
-    def record(self, path: str | os.PathLike | None, append: bool = False) -> list[str]:
-        """Stream the recorded rows to a CSV at ``path``; None stops. A new CSV replaces an
-        existing file when its first row is written; ``append`` continues an existing CSV
-        with the same columns. Returns the notes of the opening (``note: ...``, e.g. a
-        partial last row that an append removed); nothing is written to the streams."""
-        if path is None:
-            self.recorder.close()
-            return []
-        self.check_output(path, "a record CSV")
-        key = self._claim(path, "record")
-        self.recorder.open(path, append=append)
-        self._own(key, "record", path)
-        return [f"note: {note}" for note in self.recorder.notes]
-
-    def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
-        """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
-        simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
-        froth.trajectory has the format; ``froth.load_trajectory`` reads it back."""
-        key = self._claim(path, "trajectory") if path is not None else None
-        if self.positions is not None:
-            self.positions.close()
-            self.positions = None
-        if path is None:
-            return
-        self.check_output(path, "a trajectory")
-        self.positions = TrajectoryWriter(path, every, self.settings)
-        self._own(key, "trajectory", path)
-
-    def movie(
-        self,
-        path: str | os.PathLike,
-        source: str | os.PathLike | None = None,
-        fps: float | None = None,
-    ) -> dict:
-        """Render a trajectory (``source``, or the one being recorded) to a .gif or .mp4."""
-        from froth import plot  # matplotlib: loaded when a picture is made
-
-        path = os.fspath(path)
-        plot.movie_format(path)
-        if source is None:
-            if self.positions is None:
-                raise FrothError(
-                    "movie needs a trajectory: none is being recorded",
-                    hint='record one first (`record positions "run.traj"`), or name one: '
-                    'movie "out.gif" from "run.traj"',
-                )
-            source = self.positions.path
-            if self.positions.frames == 0:
-                raise FrothError(f"movie: no frame has been recorded to {source} yet")
-        self.check_output(path, "a movie")
-        if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
-            raise FrothError(f"refusing to write the movie over its trajectory {source}")
-        key = self._claim(path, "movie")
-        with self.at_once():  # a signal stops it between frames; the old file stays
-            traj = load_trajectory(source)
-            shown = plot.movie(traj, path, fps=fps)
-        self._own(key, "movie", path)
-        result = {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
-        if traj.note:  # (a torn last frame, dropped): for the caller to show
-            result["notes"] = [f"note: {traj.note}"]
-        return result
-
-    def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
-        """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
-        last oscillation's Lissajous loop ("lissajous") to an image file."""
-        from froth import plot  # matplotlib: loaded when a picture is made
-
-        path = os.fspath(path)
-        kind = kind.lower()
-        if kind not in ("foam", "stress", "lissajous"):
-            raise FrothError(f"plot draws foam, stress or lissajous, not '{kind}'")
-        plot.image_format(path)
-        self.check_output(path, "a picture")
-        key = self._claim(path, "plot")
-        with self.at_once():  # a signal stops the drawing; the old file stays (atomic)
-            self._draw(path, kind)
-        self._own(key, "plot", path)
-        return path
-
-    def _draw(self, path: str, kind: str) -> None:
-        from froth import plot  # matplotlib: loaded when a picture is made
-
-        if kind == "foam":
-            foam = self.need_foam()
-            tension = geometry.seg_tensions(foam, float(self.settings.E_hat))
-            plot.plot_foam(foam, path, tension=tension)
-        elif kind == "stress":
-            s = self.series_by_kind.get("shear") or self.series_by_kind.get("oscillate")
-            if s is None or len(s["t"]) == 0:
-                raise FrothError("plot stress needs a recorded shear or oscillation")
-            plot.plot_stress_strain(s["strain"], s["sxy"], s["sxy_uniform"], path=path)
-        else:  # lissajous
-            s = self.series_by_kind.get("oscillate")
-            if s is None or len(s["t"]) == 0:
-                raise FrothError("plot lissajous needs a recorded oscillation")
-            plot.plot_lissajous(s["strain"], s["sxy"], path=path)
 
 
 @dataclass

@@ -1,0 +1,149 @@
+"""The Session's outputs: the record CSV (``record``), the trajectory (``record_positions``),
+pictures (``plot``), movies (``movie``), and in a notebook the foam as a picture
+(``_repr_png_``) and the series as a DataFrame (``dataframe``).
+
+A mixin of ``froth.interp.session.Session`` (which it does not import, so the two modules
+make no cycle): it uses the session's output bookkeeping (``check_output``, ``_claim``,
+``_own``: one file, one kind of output, froth.interp.outputs), ``at_once`` (a signal stops a
+drawing between frames, the old file kept), ``recorder``, ``positions``, ``need_foam``,
+``settings``, ``series`` and ``series_by_kind``.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from froth import fileio
+from froth.errors import FrothError
+from froth.mesh import geometry
+from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
+
+
+class SessionOutputs:
+    """Session methods that write the user's files or show the foam (see the module)."""
+
+    def record(self, path: str | os.PathLike | None, append: bool = False) -> list[str]:
+        """Stream the recorded rows to a CSV at ``path``; None stops. A new CSV replaces an
+        existing file when its first row is written; ``append`` continues an existing CSV
+        with the same columns. Returns the notes of the opening (``note: ...``, e.g. a
+        partial last row that an append removed); nothing is written to the streams."""
+        if path is None:
+            self.recorder.close()
+            return []
+        self.check_output(path, "a record CSV")
+        key = self._claim(path, "record")
+        self.recorder.open(path, append=append)
+        self._own(key, "record", path)
+        return [f"note: {note}" for note in self.recorder.notes]
+
+    def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
+        """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
+        simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
+        froth.trajectory has the format; ``froth.load_trajectory`` reads it back."""
+        key = self._claim(path, "trajectory") if path is not None else None
+        if self.positions is not None:
+            self.positions.close()
+            self.positions = None
+        if path is None:
+            return
+        self.check_output(path, "a trajectory")
+        self.positions = TrajectoryWriter(path, every, self.settings)
+        self._own(key, "trajectory", path)
+
+    def movie(
+        self,
+        path: str | os.PathLike,
+        source: str | os.PathLike | None = None,
+        fps: float | None = None,
+    ) -> dict:
+        """Render a trajectory (``source``, or the one being recorded) to a .gif or .mp4."""
+        from froth import plot  # matplotlib: loaded when a picture is made
+
+        path = os.fspath(path)
+        plot.movie_format(path)
+        if source is None:
+            if self.positions is None:
+                raise FrothError(
+                    "movie needs a trajectory: none is being recorded",
+                    hint='record one first (`record positions "run.traj"`), or name one: '
+                    'movie "out.gif" from "run.traj"',
+                )
+            source = self.positions.path
+            if self.positions.frames == 0:
+                raise FrothError(f"movie: no frame has been recorded to {source} yet")
+        self.check_output(path, "a movie")
+        if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
+            raise FrothError(f"refusing to write the movie over its trajectory {source}")
+        key = self._claim(path, "movie")
+        with self.at_once():  # a signal stops it between frames; the old file stays
+            traj = load_trajectory(source)
+            shown = plot.movie(traj, path, fps=fps)
+        self._own(key, "movie", path)
+        result = {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
+        if traj.note:  # (a torn last frame, dropped): for the caller to show
+            result["notes"] = [f"note: {traj.note}"]
+        return result
+
+    def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
+        """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
+        last oscillation's Lissajous loop ("lissajous") to an image file."""
+        from froth import plot  # matplotlib: loaded when a picture is made
+
+        path = os.fspath(path)
+        kind = kind.lower()
+        if kind not in ("foam", "stress", "lissajous"):
+            raise FrothError(f"plot draws foam, stress or lissajous, not '{kind}'")
+        plot.image_format(path)
+        self.check_output(path, "a picture")
+        key = self._claim(path, "plot")
+        with self.at_once():  # a signal stops the drawing; the old file stays (atomic)
+            self._draw(path, kind)
+        self._own(key, "plot", path)
+        return path
+
+    def _draw(self, path: str, kind: str) -> None:
+        from froth import plot  # matplotlib: loaded when a picture is made
+
+        if kind == "foam":
+            foam = self.need_foam()
+            tension = geometry.seg_tensions(foam, float(self.settings.E_hat))
+            plot.plot_foam(foam, path, tension=tension)
+        elif kind == "stress":
+            s = self.series_by_kind.get("shear") or self.series_by_kind.get("oscillate")
+            if s is None or len(s["t"]) == 0:
+                raise FrothError("plot stress needs a recorded shear or oscillation")
+            plot.plot_stress_strain(s["strain"], s["sxy"], s["sxy_uniform"], path=path)
+        else:  # lissajous
+            s = self.series_by_kind.get("oscillate")
+            if s is None or len(s["t"]) == 0:
+                raise FrothError("plot lissajous needs a recorded oscillation")
+            plot.plot_lissajous(s["strain"], s["sxy"], path=path)
+
+    # ---------------------------------------------------------------- notebooks
+    def _repr_png_(self) -> bytes | None:
+        """In Jupyter: the foam as a picture, films coloured by their tension at the
+        session's E_hat (froth.plot.foam_png); None (the text repr) without a foam."""
+        if self.foam is None:
+            return None
+        from froth.plot import foam_png  # matplotlib: loaded when a picture is asked for
+
+        tension = geometry.seg_tensions(self.foam, float(self.settings.E_hat))
+        return foam_png(self.foam, tension=tension)
+
+    def dataframe(self, kind: str | None = None):
+        """The recorded series as a pandas DataFrame, one column a record column (t,
+        strain, sxy, ...: froth.record.COLUMNS): the last protocol's (``kind`` None, as
+        ``series``) or the last relax, shear or oscillate's. Needs pandas (``pip install
+        "froth[notebook]"``)."""
+        pd = require_pandas("Session.dataframe()")
+        if kind is None:
+            series = self.series
+        elif kind in ("relax", "shear", "oscillate"):
+            series = self.series_by_kind.get(kind)
+            if series is None:
+                raise FrothError(f"there is no {kind} series yet", hint=f"run a {kind} first")
+        else:
+            raise FrothError(f"a series is of relax, shear or oscillate, not '{kind}'")
+        return pd.DataFrame({k: np.asarray(v) for k, v in series.items()})
