@@ -255,3 +255,30 @@ def test_every_repository_path_a_doc_page_cites_exists():
         if not (REPO / p).exists() and "NAME" not in p and "figN" not in p
     )
     assert missing == []
+
+
+def test_every_kernel_and_mesh_name_a_doc_page_cites_exists():
+    # the pages also cite functions by their module's short name (`rkc._spectral_radius`,
+    # `protocols.settle`): docs/equilibrium.md described a `minimize.gas_constants` that had
+    # become `limits.gas_constants`; every such name must exist in its module
+    import importlib
+
+    short = {
+        "kernel": ("protocols", "rkc", "topology", "step", "limits", "minimize", "reference"),
+        "mesh": ("geometry", "generate", "build", "writers", "primitives", "validate"),
+    }
+    modules = {
+        m: importlib.import_module(f"froth.{pkg}.{m}") for pkg, ms in short.items() for m in ms
+    }
+    rx = re.compile(r"`(?:froth\.(?:kernel|mesh)\.)?(" + "|".join(modules) + r")\.([A-Za-z_]\w*)")
+    cited = {
+        (m.group(1), m.group(2)): rel
+        for rel, text in DOC_PAGES.items()
+        for m in rx.finditer(text)
+        if m.group(2) not in ("py", "md")
+    }
+    assert len(cited) >= 20  # 29 today: the search itself works
+    missing = sorted(
+        f"{rel}: {m}.{a}" for (m, a), rel in cited.items() if not hasattr(modules[m], a)
+    )
+    assert missing == []
