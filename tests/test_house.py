@@ -26,7 +26,9 @@ def tracked_text() -> dict[str, str]:
             ["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True
         ).stdout.split()
     except (OSError, subprocess.CalledProcessError):
-        pytest.skip("not a git checkout: the repository's files are not all here")
+        pytest.skip(
+            "not a git checkout: the repository's files are not all here", allow_module_level=True
+        )
     files = {}
     for rel in out:
         path = REPO / rel
