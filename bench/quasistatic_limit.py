@@ -1,4 +1,4 @@
-"""Slow rates meet the quasi-static limit (issue 7): G at shear rates 0.01, 0.03, 0.1 against
+"""Slow rates meet the quasi-static limit: G at shear rates 0.01, 0.03, 0.1 against
 the quasi-static G on the same foam.
 
     python bench/quasistatic_limit.py [--json] [--strain 0.4] [--rates 0.01 0.03 0.1]
@@ -15,7 +15,8 @@ brought to rest (Newton, force residual 1e-10) with each case's E_hat. From that
 G is the least-squares slope of sigma_xy (normalised, Eq. 7 with the actual tensions) in the
 paper's window 0.05 <= strain <= 0.35 (froth.analysis.modulus) for every protocol. Times are
 wall seconds on a shared machine and exclude numba compilation (the cache is warm after a first
-run). Not a test: the figures go into docs/performance.md.
+run). Not a test: the figures are in docs/archive/performance-log.md ("Slow rates meet the
+quasi-static limit").
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import time
 import numpy as np
 
 from froth.analysis import modulus
-from froth.kernel import protocols as dynamics
+from froth.kernel import protocols
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -46,9 +47,9 @@ class Rows:
 
 def start(E_hat: float, seed: int = 1):
     foam, _ = voronoi(30, seed=seed, area=0.09)
-    dynamics.relax(foam, Settings(E_hat=0.0, progress=False), time=1.0)
+    protocols.relax(foam, Settings(E_hat=0.0, progress=False), time=1.0)
     s = Settings(E_hat=E_hat, progress=False)
-    dynamics.relax(foam, s, until=1e-10)
+    protocols.relax(foam, s, until=1e-10)
     foam.time, foam.strain = 0.0, 0.0
     foam.t1_log = []
     return foam, s
@@ -60,7 +61,7 @@ def quasi_static(foam, s, strain: float) -> dict:
     x = [0.0]
     y = [geometry.stress(foam, s.E_hat)["sxy"]]
     for _ in range(int(round(strain / STEP))):
-        dynamics.shear(foam, s, STEP)
+        protocols.shear(foam, s, STEP)
         x.append(foam.strain)
         y.append(geometry.stress(foam, s.E_hat)["sxy"])
     G, err = modulus(np.array(x), np.array(y), WINDOW)
@@ -71,7 +72,7 @@ def at_rate(foam, s, strain: float, rate: float) -> dict:
     foam = foam.copy()
     rows = Rows()
     t = time.perf_counter()
-    out = dynamics.shear(foam, s, strain, rate=rate, recorder=rows)
+    out = protocols.shear(foam, s, strain, rate=rate, recorder=rows)
     x = np.array([r["strain"] for r in rows.rows])
     y = np.array([r["sxy"] for r in rows.rows])
     G, err = modulus(x, y, WINDOW)

@@ -1,5 +1,8 @@
 """Protocols: relax, shear, oscillate — the Viscous Froth with surfactant transport driven in
-time. With froth.kernel.topology, the only code that mutates a Foam.
+time, mutating the Foam they are given in place. So do froth.kernel.topology (remeshing, T1s),
+froth.kernel.minimize.equilibrate (positions, segment masses), the numpy oracle
+froth.kernel.reference, and the commands that edit a foam (froth.interp: `fix`/`unfix`,
+`refine`, `set bubble[i].target_area`).
 
     relax(foam, settings, time=None, until=None, *, recorder=None, interrupt=None, frames=None)
     shear(foam, settings, strain, rate=None, *, recorder=None, interrupt=None, frames=None)
@@ -434,9 +437,7 @@ class _Run:
         a user-set step that a limit has overtaken stops the run with the limit named.
         """
         if self.s.integrator == "rkc":
-            return self._run_rkc(
-                duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume
-            )
+            return self._run_rkc(duration, shear_mode, rate, amp, omega, t0, strain0, tol, resume)
         foam, s = self.foam, self.s
         every = int(s.record_every) if self.recorder is not None else 0
         t_end = foam.time + duration
@@ -534,7 +535,7 @@ class _Run:
         return settled
 
     def _run_rkc(
-        self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None
+        self, duration, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None
     ) -> bool:
         """The loop of ``run`` with RKC steps: the step adapts to ``accuracy`` (dt auto) or is
         the set dt; the stages follow the stiffness; topology is kept up between steps."""
@@ -1104,8 +1105,6 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
             settled = run.run(float(s.max_time), dt, tol=tol)
             if not settled:
                 note += f"; stopped at max_time = {s.max_time:g} before settling"
-            if run.recorder is not None:
-                pass  # run.run recorded the series
             return {"settled": settled, "method": "dynamics", "note": note}
         else:  # stalled: let the dynamics carry the foam nearer a minimum, then Newton again
             bursts += 1
