@@ -92,6 +92,7 @@ _LIMIT_FIX = (
     "lower D_m (Eq. 5 exchanges at up to 8 D_m E_hat gamma_eq / m a segment)",
 )
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
+_COL_T = ROW_KEYS.index("t")
 
 
 def vertex_rings(foam: Foam) -> np.ndarray:
@@ -433,10 +434,84 @@ class _Run:
         shear and the curvature limit with them. With dt auto the step follows the limits;
         a user-set step that a limit has overtaken stops the run with the limit named.
         """
-        if self.s.integrator == "rkc":
-            return self._run_rkc(
-                duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume
-            )
+        args = (shear_mode, rate, amp, omega, t0, strain0, tol)
+        if self.s.integrator == "explicit":
+            return self._run_explicit(duration, dt, *args, resume=resume)
+        # under rkc, a set or capped step at which forward Euler is stable is taken by forward
+        # Euler (explicit_step); a checkpoint's loop state says which kernel it was taken in
+        # (one without "kernel" predates the choice: RKC's)
+        kernel = "rkc" if resume is not None else None
+        if resume is not None and resume.get("kernel") == "explicit":
+            kernel, h = "explicit", float(resume["dt"])
+        elif resume is None:
+            h = self.explicit_step(shear_mode, rate, amp, omega)
+            kernel = "explicit" if h is not None else "rkc"
+        if kernel == "explicit":
+            self.explicit_steps = getattr(self, "explicit_steps", 0)
+            settled = self._run_explicit(duration, h, *args, resume=resume, fallback=True)
+            if not self._handover:
+                return settled
+            # forward Euler is no longer stable at this step (the limits fell, or it blew
+            # up): RKC goes on from the last good state to the same end, the record with it
+            duration, resume = self._handover_end - self.foam.time, None
+            self.handed_over = True
+        return self._run_rkc(
+            duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume,
+            go_on=kernel == "explicit",
+        )  # fmt: skip
+
+    def explicit_step(self, shear_mode: int, rate: float, amp: float, omega: float):
+        """The forward Euler step RKC's run takes instead, or None. Where the user fixed the
+        step (`dt`) or capped it (`dt_max`, where that cap binds RKC's own: below
+        RKC_MAX_STEP and RKC_STRAIN_STEP / speed) at or below ``safety`` x the smallest
+        explicit stability limit (froth.kernel.limits: the gas stiffness counted, as forward
+        Euler takes the pressures from the areas), an RKC step of that size has at least one
+        stage, each an evaluation plus RKC's overhead (the stiffness and error estimates,
+        the implicit gas pressures): forward Euler's one evaluation a step of the same size
+        is stable there and cheaper. The step is the one `integrator explicit` takes at the
+        same settings (the set dt; dt auto: dt_max, or the oscillation's period /
+        steps_per_cycle if shorter), so the run is forward Euler's bit for bit."""
+        s = self.s
+        if s.integrator != "rkc" or getattr(self, "no_explicit", False):
+            return None
+        cycle = cycle_step(s, getattr(self, "osc_period", None))
+        if s.dt != "auto":
+            h = float(s.dt)
+        elif s.dt_max != "auto":
+            h = min(float(s.dt_max), cycle)
+            speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
+            own = min(RKC_MAX_STEP, RKC_STRAIN_STEP / speed if speed > 0 else math.inf)
+            if float(s.dt_max) > own:  # RKC's own caps bind first: not a capped step
+                return None
+        else:
+            return None
+        return h if self._explicit_stable(h) else None
+
+    def _explicit_stable(self, h: float) -> bool:
+        """Whether forward Euler's step ``h`` is within ``safety`` x the smallest explicit
+        stability limit of the foam as it is now."""
+        return h <= self.s.safety * stability_limits(self.foam, self.s).binding()[1]
+
+    def _run_explicit(
+        self,
+        duration,
+        dt,
+        shear_mode=0,
+        rate=0.0,
+        amp=0.0,
+        omega=0.0,
+        t0=0.0,
+        strain0=0.0,
+        tol=0.0,
+        resume=None,
+        fallback=False,
+    ) -> bool:
+        """The forward Euler loop of ``run``. ``fallback``: forward Euler steps of ``dt``
+        under rkc (``explicit_step``): the step stays ``dt`` while it is within the limits
+        (re-checked every RECHECK steps), the record is RKC's (every record_every x dt_max
+        of simulated time), and where the step is no longer stable (the limits fell below
+        it, or a chunk blew up) the loop hands over (``_handover``) to RKC, which goes on
+        from the last good state."""
         foam, s = self.foam, self.s
         every = int(s.record_every) if self.recorder is not None else 0
         t_end = foam.time + duration
@@ -450,11 +525,22 @@ class _Run:
                 resume["since_check"],
                 resume["dt"],
             )
+        self._handover = False
+        resampled = False
+        if fallback and every:
+            every, resampled = self._fallback_record(dt, resume is None)
         self.dt_min = min(getattr(self, "dt_min", dt), dt)
         self._progress_open(
             t_end, shear_mode, rate, short=int(math.ceil(duration / dt - 1e-9)) < 2 * CHUNK
         )
-        prm = self._params(shear_mode, rate, amp, omega, t0, strain0)
+        # forward Euler takes the gas pressures from the areas (rkc's mode solves them)
+        mode = (
+            rkc.PRESSURE_GAS
+            if fallback and self.pressure_mode == rkc.PRESSURE_GAS_IMPLICIT
+            else None
+        )
+        prm = self._params(shear_mode, rate, amp, omega, t0, strain0, mode)
+        loop = {"kernel": "explicit"} if fallback else {}
         try:
             while True:
                 remaining = t_end - foam.time
@@ -462,18 +548,23 @@ class _Run:
                 if left <= 0:
                     break
                 self._boundary(
-                    {"t_end": t_end, "stuck": stuck, "since_check": since_check, "dt": dt}
+                    {"t_end": t_end, "stuck": stuck, "since_check": since_check, "dt": dt, **loop}
                 )
                 if since_check >= RECHECK:
                     since_check = 0
-                    dt = self._recheck(dt)
+                    if fallback:
+                        if not self._explicit_stable(dt):
+                            self._handover, self._handover_end = True, t_end
+                            break
+                    else:
+                        dt = self._recheck(dt)
                     left = max(1, int(math.ceil(remaining / dt - 1e-6)))
                 t_stop = self._stop(t_end)
                 if t_stop < t_end:  # a frame is due first: this chunk lands on its time
                     remaining = t_stop - foam.time
                     left = max(1, int(math.ceil(remaining / dt - 1e-6)))
                 self.dt_last = dt
-                if every:
+                if every and not fallback:
                     every = self._row_every(dt)
                 n = min(CHUNK, left)
                 # land exactly on t_end: the last steps share what is left
@@ -506,9 +597,27 @@ class _Run:
                 self.worst_area = max(self.worst_area, worst)
                 self.steps += steps
                 since_check += steps
-                for r in rows[:nrows]:
-                    self._put_row(r.tolist())
+                if fallback:
+                    self.explicit_steps += steps
+                    if steps:
+                        self.stages_max = max(getattr(self, "stages_max", 0), 1)
+                    self.evaluations = getattr(self, "evaluations", 0) + steps
+                    if resampled:
+                        self._resample(rows[:nrows])
+                    else:
+                        for r in rows[:nrows]:
+                            self._put_row(r.tolist())
+                        if nrows:  # (where RKC's resampling goes on after a handover)
+                            self._last_row = rows[nrows - 1].copy()
+                            self._next_record = self._last_row[_COL_T] + self._record_dt
+                else:
+                    for r in rows[:nrows]:
+                        self._put_row(r.tolist())
                 self._progress()
+                if fallback and status == step.BLOWUP:
+                    # (the kernel stopped before the step that failed): RKC goes on from here
+                    self._handover, self._handover_end = True, t_end
+                    break
                 if status == step.BLOWUP and s.dt == "auto":
                     # the limits fell within the chunk (an unrelaxed foam's gas stiffness can
                     # in tens of steps): the kernel stopped before the step that failed, so go
@@ -530,12 +639,42 @@ class _Run:
                     break
         finally:
             self._progress_close()
+        if self._handover:
+            return False
         self._end_run()
         return settled
 
+    def _fallback_record(self, dt: float, start: bool) -> tuple[int, bool]:
+        """The record of forward Euler's steps under rkc: RKC's series, every record_every x
+        dt_max (auto: 1e-4) of simulated time and at most an oscillation's period /
+        steps_per_cycle (``_record_dt``). Returns (the kernel's steps between rows, whether
+        its rows are resampled): where the spacing is a whole number k of steps the kernel
+        writes every k-th step's row as it is (a capped step, dt_max: k = record_every, the
+        rows of `integrator explicit`), else it writes rows about the spacing apart and
+        RKC's linear resampling puts them on the spacing. ``start``: a new run (a resumed
+        one has the resampling's state from its checkpoint)."""
+        s = self.s
+        cycle = cycle_step(s, getattr(self, "osc_period", None))
+        if s.dt == "auto":  # a capped step: forward Euler's own spacing
+            every = self._row_every(dt)
+            if start:
+                self._record_dt = every * dt
+                self._next_record, self._last_row = self.foam.time, None
+            return every, False
+        spacing = min(float(s.record_every) * record_unit(s), cycle)
+        if start:
+            self._record_dt = spacing
+            self._next_record, self._last_row = self.foam.time, None
+        k = spacing / dt
+        whole = round(k)
+        if whole >= 1 and abs(k - whole) <= 1e-9 * k:
+            return int(whole), False
+        return max(1, int(math.floor(k))), True
+
     def _run_rkc(
-        self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None
-    ) -> bool:
+        self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None,
+        go_on=False,
+    ) -> bool:  # fmt: skip
         """The loop of ``run`` with RKC steps: the step adapts to ``accuracy`` (dt auto) or is
         the set dt; the stages follow the stiffness; topology is kept up between steps."""
         foam, s = self.foam, self.s
@@ -574,7 +713,8 @@ class _Run:
         # 1e-4), and at most period / steps_per_cycle in an oscillation, by linear
         # interpolation between steps: an evenly sampled series is what modulus, yield and
         # moduli fit (rows bunched around T1s, where the steps are short, would bias them)
-        if resume is None:  # (a resumed run has these from its checkpoint)
+        # (a resumed run has these from its checkpoint; one forward Euler handed over, from it)
+        if resume is None and not (go_on and self.recorder is not None):
             self._record_dt = min(float(s.record_every) * record_unit(s), cycle)
             self._next_record = foam.time
             self._last_row = None
@@ -693,9 +833,10 @@ class _Run:
             self.ring,
         )
 
-    def _params(self, shear_mode, rate, amp, omega, t0, strain0) -> step.Params:
+    def _params(self, shear_mode, rate, amp, omega, t0, strain0, mode=None) -> step.Params:
         """The kernels' physics and protocol (strain0 + rate (t - t0) or + amp sin(omega (t -
-        t0)); the explicit loop passes the oscillation's origin, RKC its chunk's reference)."""
+        t0)); the explicit loop passes the oscillation's origin, RKC its chunk's reference);
+        ``mode``: the pressure mode, if not the run's."""
         s = self.s
         lam = float(s.get("lambda"))
         return step.Params(
@@ -708,7 +849,7 @@ class _Run:
             float(s.l_max),
             float(self.l_curve),
             bool(s.vertex_pressure),
-            self.pressure_mode,
+            self.pressure_mode if mode is None else mode,
             shear_mode,
             float(rate),
             float(amp),
@@ -1000,11 +1141,42 @@ class _Run:
             # local tolerance under error control, the error itself under a set dt)
             local = RKC_LOCAL_FRACTION * float(self.s.accuracy)
             err = float(getattr(self, "err_max", 0.0))
-            out["error_estimate"] = err if self.s.dt != "auto" else err * local
+            explicit = int(getattr(self, "explicit_steps", 0))
+            if explicit < self.steps:  # (forward Euler's steps estimate none)
+                out["error_estimate"] = err if self.s.dt != "auto" else err * local
             if self.s.dt != "auto" and err > local:
                 out["warning"] = _fixed_dt_warning(float(self.s.dt), err, local, self.s)
+            if explicit:
+                out.update(self._kernel_report(explicit))
         out.update(extra)
         return out
+
+    def _kernel_report(self, explicit: int) -> dict:
+        """What a run under rkc that took forward Euler steps (``explicit_step``) reports:
+        ``kernel`` ("explicit", or "explicit, then rkc" where the limits fell below the step
+        and RKC went on), ``explicit_steps`` and ``kernel_reason``."""
+        s = self.s
+        what = f"dt = {float(s.dt):.3g} is set" if s.dt != "auto" else (
+            f"dt_max = {float(s.dt_max):.3g} caps the step"
+        )  # fmt: skip
+        reason = (
+            f"{what}, within {s.safety:g} x the smallest explicit stability limit: forward "
+            "Euler steps of it (one evaluation each, no error estimate) cost less than RKC's"
+        )
+        kernel = "explicit"
+        name, value = stability_limits(self.foam, s).binding()
+        out = {
+            "dt_reason": f"{what}: forward Euler steps under rkc (binding limit {name} = {value:.3g})"
+        }
+        if getattr(self, "handed_over", False):
+            kernel = "explicit, then rkc"
+            reason += (
+                f"; after {explicit} of them the limits fell below the step (or a step blew "
+                "up) and RKC took the rest"
+            )
+        if kernel != "explicit":
+            out = {}
+        return {**out, "kernel": kernel, "explicit_steps": explicit, "kernel_reason": reason}
 
 
 def _fixed_dt_warning(dt: float, err: float, local: float, settings: Settings) -> str:
