@@ -197,3 +197,61 @@ def test_froth_run_json_reports_the_kernel(tmp_path):
     assert [x.get("kernel") for x in relax] == ["explicit", None]
     assert relax[0]["explicit_steps"] == 1000
     assert np.isclose(relax[1]["time"], 0.002, rtol=0, atol=1e-15)
+
+
+HANDOVER = """\
+voronoi 16 seed 1
+set dt 1e-5
+record "{csv}"
+shear 0.05 rate 1
+record off
+stress
+"""
+
+
+def test_where_the_limits_fall_below_the_step_rkc_takes_over(quiet, tmp_path, monkeypatch):
+    # The hand-over's mechanics: a real foam whose limits fall below a set step in mid-run
+    # is rare at these sizes (voronoi 16 seed 1's gas limit moves by ~2% over a shear), so
+    # the limits are made to fall: the choice and the first re-check (every 500 steps here)
+    # find the step stable, the second does not (at t ~ 0.01)
+    monkeypatch.setattr(protocols, "RECHECK", 500)
+    calls = []
+    real = protocols._Run._explicit_stable
+
+    def stable(self, h):
+        calls.append(h)
+        return real(self, h) and len(calls) < 3
+
+    q = quiet()
+    with monkeypatch.context() as m:
+        m.setattr(protocols._Run, "_explicit_stable", stable)
+        results = q.run(HANDOVER.format(csv=tmp_path / "h.csv"))
+    shear = next(r for r in results if r["command"] == "shear")
+    assert shear["kernel"] == "explicit, then rkc"
+    # the re-check is at the first chunk boundary after 500 steps since the last (chunks
+    # end early at topology stops): 1018 steps on this foam
+    fe_steps = shear["explicit_steps"]
+    assert 1000 <= fe_steps < 1500
+    # the rest in RKC's fixed steps of the set dt, each of >= 2 stages: 0.05 / 1e-5 in all
+    assert shear["steps"] == 5000
+    assert shear["evaluations"] >= fe_steps + 2 * (5000 - fe_steps)
+    assert shear["time"] == pytest.approx(0.05, abs=1e-12)
+    assert "error_estimate" in shear  # RKC's steps estimate their error again
+    # the record goes on evenly: a row every 1e-3 of time across the hand-over
+    with open(tmp_path / "h.csv") as f:
+        t = np.array([float(row[0]) for row in list(csv.reader(f))[1:]])
+    assert len(t) == 51  # t = 0, 1e-3, ..., 0.049 and the end-of-command row at 0.05
+    assert np.abs(np.diff(t) - 1e-3).max() < 1e-12  # (the clock's rounding: 2e-16 here)
+    # against forward Euler all the way: the same run within the accuracy asked, 1e-3 of the
+    # stress scale (~1, the trace of this foam's film stress); measured 1.5e-6 in sxy,
+    # forward Euler's own time error at dt 1e-5 (RKC at this step is the more accurate)
+    fe = quiet()
+    ref = fe.run(
+        HANDOVER.format(csv=tmp_path / "fe.csv").replace(
+            "set dt", "set integrator explicit\nset dt"
+        )
+    )
+    s_ho = next(r for r in results if r["command"] == "stress")
+    s_fe = next(r for r in ref if r["command"] == "stress")
+    for key in ("sxx", "syy", "sxy"):
+        assert abs(s_ho[key] - s_fe[key]) < 1e-3, (key, s_ho[key] - s_fe[key])
