@@ -449,12 +449,15 @@ def main(argv=None) -> int:
     p.add_argument("--write", action="store_true", help="replace the table in " + str(DOC))
     p.add_argument("--foam", choices=tuple(FOAMS), action="append", help="only this foam")
     p.add_argument("--only", action="append", help="only the cases of this setting")
+    p.add_argument("--case", action="append", help="only the cases of this label (dt=1e-7)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--budget", type=float, default=BUDGET_S, help="seconds a case may take")
     a = p.parse_args(argv)
     todo = cases(tuple(a.foam) if a.foam else tuple(FOAMS))
     if a.only:
         todo = [c for c in todo if any(k in a.only for k, _ in c.sets)]
+    if a.case:
+        todo = [c for c in todo if c.label in a.case]
     t0 = time.perf_counter()
     rows: dict[str, Row] = {}
     with ThreadPoolExecutor(a.workers) as pool:

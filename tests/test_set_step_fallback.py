@@ -51,6 +51,10 @@ def _run(quiet, tmp_path, integrator: str, sets: str, name: str):
     return q.session, dyn, stress, rows, path
 
 
+def dyn_reason(r: dict) -> str:
+    return r["kernel_reason"]
+
+
 def _same_foam(a, b) -> None:
     assert a.pos.tobytes() == b.pos.tobytes()
     assert a.seg_mass.tobytes() == b.seg_mass.tobytes()
@@ -70,6 +74,9 @@ def test_a_set_dt_under_rkc_takes_forward_eulers_steps_bit_for_bit(quiet, tmp_pa
         assert r["stages_max"] == 1
         assert "error_estimate" not in r  # forward Euler's steps estimate none: not a 0
         assert "within 0.7 x the smallest explicit stability limit" in r["kernel_reason"]
+        # 0.1 x 1e-6 x (1 / T_lambda + rate), T_lambda = 1/16: 1.6e-6 (relax), 1.7e-6 (shear)
+        assert "about 1.6e-06 of the stress" in dyn_reason(r_dyn[0])
+        assert "about 1.7e-06 of the stress" in dyn_reason(r_dyn[1])
         assert r["dt_reason"].startswith("dt = 1e-06 is set: forward Euler steps under rkc")
     # the same steps, so the same bits: positions, masses, clock, T1s and the stress
     _same_foam(rkc.foam, fe.foam)
@@ -112,6 +119,14 @@ def test_the_default_settings_and_steps_beyond_the_limits_stay_rkc(quiet, tmp_pa
     for r, a in zip(capped, dyn, strict=True):
         assert "kernel" not in r
         assert (r["steps"], r["evaluations"]) == (a["steps"], a["evaluations"])
+    # a set or capped step where forward Euler's time error could exceed the accuracy asked:
+    # FE_ERROR x 1e-5 x (16 + 1) = 1.7e-5 against accuracy 1e-9 (measured: 1.9e-6), so RKC's
+    # steps, estimated (and, under the set dt, warned of) as before
+    for sets in ("set dt 1e-5", "set dt_max 1e-5"):
+        _, tight, _, _, _ = _run(quiet, tmp_path, "rkc", sets + "\nset accuracy 1e-9", "tight")
+        for r in tight:
+            assert "kernel" not in r and r["evaluations"] > r["steps"], sets
+            assert "error_estimate" in r
     # dt 1e-4 is above 0.7 x the gas limit 9.98e-5 (forward Euler refuses it outright): a
     # fixed RKC step with its error estimated, as before
     _, fixed, _, _, _ = _run(quiet, tmp_path, "rkc", "set dt 1e-4", "fixed")

@@ -368,7 +368,14 @@ def set_(ctx, a: A.Set):
     it): forward Euler refuses one above a stability limit, naming it; RKC takes it as a
     fixed step, still estimates its local error (the result's `error_estimate`) and, when
     that is above the local tolerance dt auto keeps (a tenth of `accuracy`), warns once
-    with the estimate and `set dt auto` (docs/physics.md). `dt_max` also sets the spacing
+    with the estimate and `set dt auto` (docs/physics.md). Where a set `dt`, or a `dt_max`
+    below RKC's own caps, is at most `safety` x the smallest explicit stability limit, an
+    RKC step costs more than forward Euler's stable step of the same size, so `rkc` takes
+    forward Euler's steps there (the same steps and bits as `integrator explicit`; its
+    record spacing stays RKC's) and the result says so: `kernel` explicit,
+    `explicit_steps`, `kernel_reason`, and no `error_estimate`; where the limits fall
+    below the step in mid-run, RKC takes the rest (`kernel` "explicit, then rkc").
+    `dt_max` also sets the spacing
     of the recorded series, `record_every` x `dt_max` of simulated time (auto counts as
     1e-4 there, and in expressions: `2*dt_max` is 2e-4), so a small dt_max gives a fine
     record with steps as short. A relax, shear or oscillate that a set step would make

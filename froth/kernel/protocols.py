@@ -79,6 +79,13 @@ BLOWUP_RETRY = 0.9
 # the instability, reported as before)
 MOTION_FRACTION = 0.25
 T1_LENGTH_FACTOR = 1.2  # a new film is born this many times l_min long
+# forward Euler's relative time error in the stress is about FE_ERROR x dt x (1 / T_lambda +
+# the strain rate), with room: measured on voronoi 16 seed 1 (T_lambda = 1/16) against RKC at
+# accuracy 1e-9, 1.9e-6 at dt 1e-5 and 9.7e-6 at 5e-5 in `relax 0.05` (0.012 of dt /
+# T_lambda), 1.0e-5 at dt 1e-5 in `shear 0.05 rate 10` (0.039 of dt (1 / T_lambda + rate));
+# 4e-6 at dt 1e-4 on docs/convergence.md's 40 bubbles (0.0036). Under rkc a set or capped
+# step is taken by forward Euler only where this is within `accuracy` (``explicit_step``)
+FE_ERROR = 0.1
 # a timed run that even its cheapest stable steps could not finish in this many evaluations of
 # the right-hand side is refused before it starts (``_check_affordable``): ~1 hour at 16
 # bubbles, days at 320 (an evaluation costs 3-40 us); where a limit makes a run this long, the
@@ -472,20 +479,32 @@ class _Run:
         same settings (the set dt; dt auto: dt_max, or the oscillation's period /
         steps_per_cycle if shorter), so the run is forward Euler's bit for bit."""
         s = self.s
-        if s.integrator != "rkc" or getattr(self, "no_explicit", False):
+        if s.integrator != "rkc":
             return None
         cycle = cycle_step(s, getattr(self, "osc_period", None))
+        speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
         if s.dt != "auto":
             h = float(s.dt)
         elif s.dt_max != "auto":
             h = min(float(s.dt_max), cycle)
-            speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
             own = min(RKC_MAX_STEP, RKC_STRAIN_STEP / speed if speed > 0 else math.inf)
             if float(s.dt_max) > own:  # RKC's own caps bind first: not a capped step
                 return None
         else:
             return None
+        # forward Euler is first order: where its time error at h could exceed the accuracy
+        # asked, RKC's steps (error-controlled under a cap, estimated and warned of under a
+        # set dt) are what the accuracy buys
+        self.explicit_error = self._explicit_error(h, speed)
+        if self.explicit_error > float(s.accuracy):
+            return None
         return h if self._explicit_stable(h) else None
+
+    def _explicit_error(self, h: float, speed: float) -> float:
+        """A bound on forward Euler's relative time error in the stress at step ``h``:
+        FE_ERROR x h x (1 / T_lambda + the strain rate), T_lambda = lambda A_av / gamma_eq."""
+        t_lambda = float(self.s.get("lambda")) * self.a_av
+        return FE_ERROR * h * (1.0 / t_lambda + speed)
 
     def _explicit_stable(self, h: float) -> bool:
         """Whether forward Euler's step ``h`` is within ``safety`` x the smallest explicit
@@ -1161,7 +1180,9 @@ class _Run:
         )  # fmt: skip
         reason = (
             f"{what}, within {s.safety:g} x the smallest explicit stability limit: forward "
-            "Euler steps of it (one evaluation each, no error estimate) cost less than RKC's"
+            "Euler steps of it (one evaluation each, no error estimate) cost less than RKC's; "
+            f"their time error, about {getattr(self, 'explicit_error', 0.0):.2g} of the stress "
+            f"at most, is within accuracy {float(s.accuracy):g}"
         )
         kernel = "explicit"
         name, value = stability_limits(self.foam, s).binding()
