@@ -79,15 +79,22 @@ def test_the_auto_step_is_unchanged_and_its_estimate_within_the_tolerance():
 # ------------------------------------------------------------------ dt_max
 def test_dt_max_caps_every_rkc_step():
     # the issue: `set dt_max 1e-7` then `relax 1` took 287 RKC steps of dt ~ 0.012; relax
-    # 1e-5 at a cap of 1e-7 is 100 steps exactly (the clock lands on 1e-5 to 1e-12), every
-    # one set by the cap, none longer
+    # 1e-5 at a cap of 1e-7 is 100 steps exactly (the clock lands on 1e-5 to 1e-12), none
+    # longer. A cap this far inside the explicit limits is taken by forward Euler's steps of
+    # it (cheaper than RKC's there: tests/test_set_step_fallback.py), so the cap is the step
     s = session()
     s.run(FOAM + "set dt_max 1e-7\nrelax 1e-5")
     r = last(s, "relax")
     assert r["steps"] == 100
-    assert r["step_set_by"]["dt_max"] == 100
-    assert r["dt"] <= 1e-7 * (1 + 1e-12)
-    assert "at most dt_max = 1e-07" in r["dt_reason"]
+    assert r["kernel"] == "explicit" and r["explicit_steps"] == 100
+    assert r["dt"] == r["dt_min"] == 1e-7
+    # a cap above the explicit limits (~1e-4 here) caps RKC's own steps: none longer, so
+    # relax 0.02 takes at least 20 (measured: 30, 10 of them set by the cap)
+    s.run("set dt_max 1e-3\nrelax 0.02")
+    r = last(s, "relax")
+    assert "kernel" not in r and r["steps"] >= 20 and r["step_set_by"]["dt_max"] >= 1
+    assert r["dt"] <= 1e-3 * (1 + 1e-12)
+    assert "at most dt_max = 0.001" in r["dt_reason"]
 
 
 def test_dt_max_auto_keeps_both_integrators_defaults():
