@@ -94,7 +94,7 @@ _reg(
     "time step; auto = explicit: the largest stable step, at most dt_max; rkc: chosen for "
     "accuracy; a set dt under rkc is a fixed step whose error is estimated (error_estimate) "
     "and warned of above the accuracy's local tolerance, taken by forward Euler's steps "
-    "where it is within safety x the explicit stability limits (kernel: explicit)",
+    "where it is within safety x the explicit stability limits (pressure gas; kernel: explicit)",
     positive=True,
 )
 # forward Euler's cap on its automatic step when dt_max is auto (the paper's dt), and the unit of
@@ -107,7 +107,8 @@ _reg(
     "cap on the automatic step of either integrator; auto = explicit: 1e-4, rkc: none beyond "
     "its own (0.05, and 0.005 of strain a step); also sets the record spacing, record_every "
     "x dt_max (auto: x 1e-4); a set dt is used as it is; under rkc a dt_max within safety x "
-    "the explicit stability limits is taken by forward Euler's steps (kernel: explicit)",
+    "the explicit stability limits is taken by forward Euler's steps (pressure gas; kernel: "
+    "explicit)",
     positive=True,
     auto_reads_as=DT_MAX_EXPLICIT,
 )

@@ -127,6 +127,11 @@ def test_the_default_settings_and_steps_beyond_the_limits_stay_rkc(quiet, tmp_pa
         for r in tight:
             assert "kernel" not in r and r["evaluations"] > r["steps"], sets
             assert "error_estimate" in r
+    # under pressure exact forward Euler's projection every step costs more than RKC's steps
+    # on large foams (protocols._Run.explicit_step): RKC's steps, as before
+    _, exact, _, _, _ = _run(quiet, tmp_path, "rkc", "set dt 1e-6\nset pressure exact", "exact")
+    for r in exact:
+        assert "kernel" not in r and r["evaluations"] > r["steps"] == 2000
     # dt 1e-4 is above 0.7 x the gas limit 9.98e-5 (forward Euler refuses it outright): a
     # fixed RKC step with its error estimated, as before
     _, fixed, _, _, _ = _run(quiet, tmp_path, "rkc", "set dt 1e-4", "fixed")

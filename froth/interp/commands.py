@@ -370,8 +370,9 @@ def set_(ctx, a: A.Set):
     that is above the local tolerance dt auto keeps (a tenth of `accuracy`), warns once
     with the estimate and `set dt auto` (docs/physics.md). Where a set `dt`, or a `dt_max`
     below RKC's own caps, is at most `safety` x the smallest explicit stability limit, an
-    RKC step costs more than forward Euler's stable step of the same size, so `rkc` takes
-    forward Euler's steps there (the same steps and bits as `integrator explicit`; its
+    RKC step costs more than forward Euler's stable step of the same size, so under
+    `pressure gas` (and where forward Euler's modelled time error is within `accuracy`)
+    `rkc` takes forward Euler's steps there (the same steps and bits as `integrator explicit`; its
     record spacing stays RKC's) and the result says so: `kernel` explicit,
     `explicit_steps`, `kernel_reason`, and no `error_estimate`; where the limits fall
     below the step in mid-run, RKC takes the rest (`kernel` "explicit, then rkc").

@@ -477,9 +477,14 @@ class _Run:
         the implicit gas pressures): forward Euler's one evaluation a step of the same size
         is stable there and cheaper. The step is the one `integrator explicit` takes at the
         same settings (the set dt; dt auto: dt_max, or the oscillation's period /
-        steps_per_cycle if shorter), so the run is forward Euler's bit for bit."""
+        steps_per_cycle if shorter), so the run is forward Euler's bit for bit. Not under
+        pressure exact, nor where forward Euler's time error could exceed the accuracy
+        (``_explicit_error``)."""
         s = self.s
-        if s.integrator != "rkc":
+        # (under pressure exact forward Euler's projection every step costs more than RKC's
+        # steps: 8.9 s against 7.5 s for 2,000 steps of 1e-6 on voronoi 320 seed 1 area 0.09,
+        # 0.09 against 0.12 on 16 bubbles; RKC keeps them)
+        if s.integrator != "rkc" or self.pressure_mode == rkc.PRESSURE_EXACT:
             return None
         cycle = cycle_step(s, getattr(self, "osc_period", None))
         speed = abs(rate) if shear_mode == 1 else abs(amp * omega) if shear_mode == 2 else 0.0
