@@ -439,7 +439,9 @@ class _Run:
 
         The stability limits are re-evaluated every RECHECK steps: tensions grow in a long
         shear and the curvature limit with them. With dt auto the step follows the limits;
-        a user-set step that a limit has overtaken stops the run with the limit named.
+        a user-set step that a limit has overtaken stops the run with the limit named. Under
+        rkc, a set or capped step within the explicit limits is taken by forward Euler's
+        loop (``explicit_step``), RKC taking over where the limits overtake it.
         """
         args = (shear_mode, rate, amp, omega, t0, strain0, tol)
         if self.s.integrator == "explicit":
