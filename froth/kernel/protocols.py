@@ -483,9 +483,10 @@ class _Run:
         pressure exact, nor where forward Euler's time error could exceed the accuracy
         (``_explicit_error``)."""
         s = self.s
-        # (under pressure exact forward Euler's projection every step costs more than RKC's
-        # steps: 8.9 s against 7.5 s for 2,000 steps of 1e-6 on voronoi 320 seed 1 area 0.09,
-        # 0.09 against 0.12 on 16 bubbles; RKC keeps them)
+        # (under pressure exact forward Euler's projection every step costs as much as RKC's
+        # five-evaluation steps: 8.9, 13.7, 16.6 s against 7.5, 12.5, 15.9 s in three runs of
+        # 2,000 steps of 1e-6 on voronoi 320 seed 1 area 0.09, a loaded machine; no gain
+        # there to take, so RKC keeps them)
         if s.integrator != "rkc" or self.pressure_mode == rkc.PRESSURE_EXACT:
             return None
         cycle = cycle_step(s, getattr(self, "osc_period", None))
