@@ -17,8 +17,11 @@ from __future__ import annotations
 import csv
 import io
 import json
+import random
 import shutil
+import signal
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -275,3 +278,101 @@ def test_where_the_limits_fall_below_the_step_rkc_takes_over(quiet, tmp_path, mo
     s_fe = next(r for r in ref if r["command"] == "stress")
     for key in ("sxx", "syy", "sxy"):
         assert abs(s_ho[key] - s_fe[key]) < 1e-3, (key, s_ho[key] - s_fe[key])
+
+
+KILLED = """\
+voronoi 16 seed 1
+set dt 1e-6
+checkpoint "run.froth" every 0.005
+record "a.csv"
+record positions "a.traj" every 0.01
+shear 0.04 rate 1
+set dt auto
+set dt_max 1e-6
+relax 0.04
+record off
+record positions off
+dump "end.froth"
+"""
+
+
+def _start(folder, *args) -> subprocess.Popen:
+    return subprocess.Popen(
+        [*froth_exe(), "run", "s.froth", *args],
+        cwd=folder,
+        env=froth_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def _inode(path):
+    try:
+        return path.stat().st_ino
+    except FileNotFoundError:
+        return None
+
+
+def _kill_after_checkpoint(proc, folder, delay: float) -> bool:
+    """SIGKILL ``proc`` ``delay`` s after it wrote a checkpoint; True if it was still running."""
+    before = _inode(folder / "run.froth")
+    deadline = time.monotonic() + 120
+    while _inode(folder / "run.froth") in (None, before) and proc.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    time.sleep(delay)
+    alive = proc.poll() is None
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    return alive
+
+
+@pytest.mark.integration
+def test_a_run_killed_in_forward_eulers_steps_resumes_to_the_same_bytes(tmp_path):
+    # 80,000 forward Euler steps under rkc (a set dt, then a capped one), checkpointed every
+    # 0.005 of time (inside the loop: its state names the kernel), killed with SIGKILL after a
+    # checkpoint and resumed: the CSV, the trajectory and the final dump are the same bytes
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    (ref / "s.froth").write_text(KILLED)
+    proc = _start(ref)
+    deadline = time.monotonic() + 120
+    while _inode(ref / "run.froth") is None and proc.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    first = time.monotonic()
+    assert proc.wait(timeout=300) == 0
+    length = time.monotonic() - first
+    rng = random.Random(26)
+    killed = inside = 0
+    for k in range(2):
+        folder = tmp_path / f"kill{k}"
+        folder.mkdir()
+        (folder / "s.froth").write_text(KILLED)
+        delay = rng.uniform(0.0, 0.8 * length)
+        for _attempt in range(6):  # (a loaded machine may finish first: half the delay)
+            if _kill_after_checkpoint(_start(folder), folder, delay):
+                killed += 1
+                break
+            for f in folder.iterdir():
+                if f.name != "s.froth" and f.is_file():
+                    f.unlink()
+            delay *= 0.5
+        state = ck.read(str(folder / "run.froth"))
+        if state["protocol"] is not None:  # (every due time but 0.04 is inside a command)
+            assert state["protocol"]["loop"]["kernel"] == "explicit"
+            inside += 1
+        r = subprocess.run(
+            [*froth_exe(), "run", "s.froth", "--resume", "run.froth"],
+            cwd=folder,
+            env=froth_env(),
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert r.returncode == 0, r.stderr
+        assert "Traceback" not in r.stderr
+        for name in ("a.csv", "a.traj", "end.froth"):
+            assert (folder / name).read_bytes() == (ref / name).read_bytes(), (k, name)
+    assert killed >= 1, "the kills came too late to test a resume"
+    assert inside >= 1, "no kill fell inside forward Euler's loop"
