@@ -94,7 +94,9 @@ _reg(
     "time step; auto = rkc: chosen for accuracy; explicit: safety x the smallest stability "
     "limit, at most dt_max (1e-4 when auto); either, oscillating, at most period / "
     "steps_per_cycle. A set dt is the step: explicit refuses one above a stability limit, rkc "
-    "estimates its error (error_estimate) and warns above the accuracy's local tolerance",
+    "estimates its error (error_estimate) and warns above the accuracy's local tolerance, and "
+    "takes it by forward Euler's steps where it is within safety x the explicit stability "
+    "limits (pressure gas; kernel: explicit)",
     positive=True,
 )
 # forward Euler's cap on its automatic step when dt_max is auto (the paper's dt), and the unit of
@@ -107,7 +109,8 @@ _reg(
     "cap on the automatic step of either integrator; auto = explicit: 1e-4, rkc: none beyond "
     "its own (0.05, and 0.005 of strain a step); also sets rkc's record spacing and that of "
     "`record positions` without `every`, record_every x dt_max (auto: x 1e-4); a set dt is "
-    "used as it is",
+    "used as it is; under rkc a dt_max within safety x the explicit stability limits is taken "
+    "by forward Euler's steps (pressure gas; kernel: explicit)",
     positive=True,
     auto_reads_as=DT_MAX_EXPLICIT,
 )
