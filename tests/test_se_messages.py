@@ -44,8 +44,9 @@ def caret(err: FrothError) -> tuple[int, int]:
 
 # (script, the message exactly, a piece of the hint, line, column): each the outcome a
 # Surface Evolver user should get; the old ones were "did you mean continue?" (constraint),
-# refine (define), quit (quantity), no pointer (g, r), "expected lsqb" (histogram),
-# "unknown command 'x'" (+=), "unexpected end of input" (set E_hat)
+# refine (define), quit (quantity), "unexpected end of input" (set E_hat). (g, r, q,
+# hessian, histogram, printf, list, :=, +=, `if C then S`, `set body[i] target V` are froth
+# commands now: tests/test_se_language.py)
 CASES = [
     (
         "constraint 1\n",
@@ -57,31 +58,10 @@ CASES = [
     ),
     ("define vertex attribute foo real\n", None, "NAME = EXPR", 1, 1),
     ("quantity q energy method edge_length\n", None, "`energy`", 1, 1),
-    (
-        "g 10\n",
-        "froth has no g (Surface Evolver's gradient-descent iteration)",
-        "relax until",
-        1,
-        1,
-    ),
-    ("g\n", "froth has no g (Surface Evolver's gradient-descent iteration)", "relax until", 1, 1),
-    ("r\n", "froth has no r (Surface Evolver's refine)", "`refine`", 1, 1),
-    ("hessian\n", None, "relax until TOL", 1, 1),
-    ("hessian_seek\n", None, "relax until TOL", 1, 1),
-    ("histogram(edge, length)\n", None, "max(film, length)", 1, 1),
-    ("x = 1\nx += 2\n", "froth has no += yet; write x = x + 2", None, 2, 3),
-    ("x = 1; x *= 3\n", "froth has no *= yet; write x = x * 3", None, 1, 10),
-    ("foo := 3\n", "froth has no := yet", "write foo = 3", 1, 5),
     ("set E_hat\n", "set E_hat needs a value", "set E_hat VALUE", 1, 10),
     ("set E_hat", "set E_hat needs a value", "set E_hat VALUE", 1, 10),  # no newline: $END
-    ("q\n", "froth has no q (Surface Evolver's quit)", "`quit`", 1, 1),
-    ("list vertex[3]\n", None, "print film[ID].length", 1, 1),
-    ('printf "%d\\n", 3\n', "froth has no printf yet (C formats)", "print", 1, 1),
-    ("t1_edgeswap edge[1]\n", None, "t1 film[ID]", 1, 1),
     ("#define WW 3\n", None, "NAME = EXPR", 1, 1),
-    ("if 1 then print 2\n", "froth has no `if C then S` yet", "if C {", 1, 6),
-    ("unset body[1] target\n", None, "target_area", 1, 1),
-    ("honeycomb 2 2\nset body[3] target 0.1\n", None, "set body[ID] target", 2, 13),
+    ("unset body[1] target\n", None, "set body[ID] target V", 1, 1),
 ]
 
 
@@ -128,7 +108,7 @@ def test_a_typo_still_gets_its_command(typo, want):
     assert suggest(typo, command_names()) == f"did you mean {want}?"
 
 
-@pytest.mark.parametrize("word", ["define", "constraint", "quantity", "printf2", "ab"])
+@pytest.mark.parametrize("word", ["define", "constraint", "quantity", "volume", "ab"])
 def test_a_word_without_a_typo_s_likeness_gets_no_guess(word):
     # define/refine differ in the first letter, which a typo keeps (difflib's ratio 0.83
     # passed it); constraint/continue by 5 edits, quantity/quit by 4; two letters are too
@@ -143,10 +123,8 @@ def test_edit_distance_counts_a_swap_as_one():
 
 
 def test_help_answers_an_se_word(tmp_path):
-    err = error(tmp_path, "help hessian\n")
-    assert (
-        err.message == "no help for 'hessian': froth has no hessian (Surface Evolver's Newton step)"
-    )
+    err = error(tmp_path, "help V\n")
+    assert err.message == "no help for 'V': froth has no V (Surface Evolver's vertex averaging)"
     assert "relax until TOL" in err.hint
 
 
@@ -187,7 +165,7 @@ def test_froth_run_answers_an_se_command_file_with_exit_1_and_no_traceback(tmp_p
     from conftest import froth_env, froth_exe
 
     script = tmp_path / "se.froth"
-    script.write_text("honeycomb 2 2\nhessian_seek\n")
+    script.write_text("honeycomb 2 2\nV\n")
     proc = subprocess.run(
         [*froth_exe(), "run", str(script)],
         capture_output=True,
@@ -196,5 +174,5 @@ def test_froth_run_answers_an_se_command_file_with_exit_1_and_no_traceback(tmp_p
         env=froth_env(),
     )
     assert proc.returncode == 1  # a user error (docs/limits.md, exit codes)
-    assert f"{script}:2:1: froth has no hessian_seek" in proc.stderr
+    assert f"{script}:2:1: froth has no V" in proc.stderr
     assert "hint: `relax until TOL`" in proc.stderr and "Traceback" not in proc.stderr

@@ -26,8 +26,7 @@ from froth.errors import FrothError
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 from froth.interp.se import se_answer
-from froth.kernel import topology
-from froth.kernel.protocols import T1_LENGTH_FACTOR
+from froth.interp.se_commands import SE_COMMANDS, force_t1
 from froth.lang import args as A
 from froth.settings import REGISTRY, lookup
 from froth.trajectory import load_trajectory
@@ -995,7 +994,7 @@ def unfix(ctx, a: A.Fix):
     return None
 
 
-@command("refine", "split every segment in two at its midpoint")
+@command("refine", "split every segment in two at its midpoint", aliases=("r",))
 def refine(ctx, a: A.NoArguments):
     """
     ## Syntax
@@ -1158,7 +1157,7 @@ def help_(ctx, a: A.Help):
     return None
 
 
-@command("quit", "stop the script (in the REPL: leave)", aliases=("exit",))
+@command("quit", "stop the script (in the REPL: leave)", aliases=("exit", "q"))
 def quit_(ctx, a: A.NoArguments):
     """
     ## Syntax
@@ -1648,19 +1647,7 @@ def t1(ctx, a: A.T1):
         kind, index = ctx.element(elem)
         if kind != "film":
             raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
-        foam = ctx.session.need_foam()
-        reason = topology.t1_blocked_reason(foam, index)  # before anything changes
-        if reason is not None:
-            raise FrothError(f"film {index + 1} cannot be swapped: {reason}", ctx.loc(elem))
-        trial = foam.copy()  # a film of several segments is collapsed to one first
-        topology.collapse_film(trial, index)
-        try:
-            event = topology.t1(trial, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
-        except topology.T1Blocked as err:
-            raise FrothError(f"film {index + 1} cannot be swapped: {err}", ctx.loc(elem)) from None
-        foam.__dict__.update(trial.__dict__)  # the session's foam object, swapped
-        foam.t1_log.append(event)
-        ctx._table = None
+        force_t1(ctx, index, ctx.loc(elem))
     return ctx.session.t1()
 
 
@@ -2147,3 +2134,8 @@ def moduli(ctx, a: A.NoArguments):
     none
     """
     return ctx.session.moduli()
+
+
+# Surface Evolver's commands (froth.interp.se_commands): registered as every command here
+for _name, (_summary, _aliases, _func) in SE_COMMANDS.items():
+    command(_name, _summary, _aliases)(_func)

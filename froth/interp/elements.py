@@ -46,6 +46,8 @@ ATTRIBUTES: dict[str, dict[str, str]] = {
         "perimeter": "perimeter",
         "x": "centroid x (of its loop unwrapped from its first point)",
         "y": "centroid y",
+        "volume": "area (Surface Evolver's name: a 2D body's volume)",
+        "target": "target area (Surface Evolver's name)",
     },
     "edge": {
         "id": "the segment's id (1..segments, its edge id in a dump)",
@@ -65,6 +67,10 @@ ATTRIBUTES: dict[str, dict[str, str]] = {
         "valence": "number of segments at it (2 inside a film, 3 at a Plateau vertex)",
         "fixed": "1 if fixed, else 0",
     },
+}
+# Surface Evolver's names of froth's attributes (read and set alike)
+ATTRIBUTE_ALIASES: dict[str, dict[str, str]] = {
+    "bubble": {"volume": "area", "target": "target_area"}
 }
 LIST_ATTRIBUTES = frozenset((("film", "bubbles"), ("vertex", "films")))
 
@@ -148,6 +154,12 @@ class ElementTable:
 
     def _bubble_target_area(self):
         return np.asarray(self.foam.target_area, dtype=float)
+
+    def _bubble_volume(self):
+        return self.column("bubble", "area")
+
+    def _bubble_target(self):
+        return self.column("bubble", "target_area")
 
     def _bubble_sides(self):
         return np.diff(self.foam.bubble_start).astype(float)

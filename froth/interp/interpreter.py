@@ -26,7 +26,6 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.tree import Meta
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
-from froth.interp import limits
 from froth.interp.commands import COMMANDS, canonical, command_names, usage
 from froth.interp.context import (
     MAX_READ_CHARS,  # noqa: F401 - froth.interp.interpreter.MAX_READ_CHARS, as before
@@ -43,7 +42,8 @@ from froth.interp.elements import (
     element_kind,
     scalar,
 )
-from froth.interp.se import SE_OPERATORS, operator_answer, se_answer
+from froth.interp.se import EMPTY_AGGREGATE, SE_OPERATORS, operator_answer, se_answer
+from froth.interp.se_lang import SEStatements
 from froth.lang import expr as exprmod
 from froth.lang import lines
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
@@ -425,7 +425,7 @@ class Procedure:
     source: Source
 
 
-class Interpreter:
+class Interpreter(SEStatements):
     """Runs parsed command trees. ``visit(tree)`` dispatches by rule name: registered
     commands go to their function in ``froth.interp.commands``, the rest to methods here."""
 
@@ -1013,8 +1013,6 @@ class Interpreter:
                 self.loc(fname_tok),
                 hint="aggregates: count, sum, min, max, avg, e.g. sum(bubble, area)",
             )
-        if fname == "count" and body is not None:
-            raise FrothError("count(...) takes no attribute", self.loc(body))
         if fname != "count" and body is None:
             raise FrothError(
                 f"{fname}({kind} ...) needs an attribute: {fname}({kind}, ATTR)",
@@ -1028,13 +1026,14 @@ class Interpreter:
             try:
                 if cond is not None and not self.value(cond):
                     continue
-                values.append(1.0 if body is None else self.number(body))
+                # count(KIND, ATTR) counts (Surface Evolver's count(edge where ..., id))
+                values.append(1.0 if fname == "count" else self.number(body))
             finally:
                 self.current.pop()
         if fname in ("count", "sum"):
             return float(sum(values))
-        if not values:
-            raise FrothError(f"{fname}: no {kind} matches", self.loc(fname_tok))
+        if not values:  # what Surface Evolver gives for none (froth.interp.se.EMPTY)
+            return EMPTY_AGGREGATE[fname]
         if fname == "min":
             return min(values)
         if fname == "max":
@@ -1097,29 +1096,12 @@ class Interpreter:
         self.loop("for", setup, passes, r.body.node)
 
     def rule_set_element(self, tree: Tree) -> None:
+        """`set bubble[i].target_area V`, and Surface Evolver's `set body[i] target V`,
+        `set edge[i] tension T` (froth.interp.se_lang)."""
         s = arguments(tree)  # froth.lang.args.SetElement
         kind, index = self.element(s.element)
-        attr = str(s.attr)
-        if (kind, attr) != ("bubble", "target_area"):
-            raise FrothError(
-                f"{kind}[{index + 1}].{attr} cannot be set",
-                self.loc(s.attr),
-                hint="settable: bubble[i].target_area",
-            )
-        v = self.number(s.value)
-        if not v > 0:
-            raise FrothError(f"a target area must be positive, not {v:g}", self.loc(s.value))
-        foam = self.session.foam
-        before = limits.target_sums(foam)
-        foam.target_area[index] = v
-        self._table = None
-        if before is None and (told := limits.target_note(foam, self.session.settings)):
-            self.session.notice(f"note: {self.loc(s.meta)}: {told}")
-        elif before is not None and limits.target_sums(foam) is None:
-            self.session.notice(
-                f"note: {self.loc(s.meta)}: the target areas sum to the box area again "
-                f"({foam.box_area:.10g})"
-            )
+        attr = self.settable(kind, index, str(s.attr), s.attr)
+        self.set_attribute(kind, index, attr, self.number(s.value), s.value, s.meta)
 
     def integer(self, node, what: str, minimum: int | None = None) -> int:
         v = self.number(node)
