@@ -1,0 +1,199 @@
+"""Surface Evolver's command language in froth (issue 21, item 1): `:=`, `+=` ..., `if C then
+S else S`, `while/foreach ... do S`, printf, list, histogram, g, hessian, r, q, t1_edgeswap,
+SE's element names, attributes and edits, aggregates with an attribute and over nothing.
+Run through the Session the CLI uses, at default settings."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import pytest
+
+from froth.errors import FrothError
+from froth.interp.session import Session
+
+SE = Path(__file__).resolve().parent / "data" / "se"
+
+
+def run(tmp_path: Path, text: str) -> tuple[Session, str]:
+    path = tmp_path / "se.froth"
+    path.write_text(text)
+    out = io.StringIO()
+    s = Session(out=out, err=io.StringIO())
+    s.settings.set("progress", False)
+    s.run_file(path)
+    return s, out.getvalue()
+
+
+def error(tmp_path: Path, text: str) -> FrothError:
+    with pytest.raises(FrothError) as info:
+        run(tmp_path, text)
+    err = info.value
+    shown = str(err).split("\n")  # file:line:col, the line, the caret under the column
+    assert shown[0].startswith(f"{err.loc}: ")
+    assert shown[2] == "    " + " " * (err.loc.column - 1) + "^"
+    return err
+
+
+PLANE = f'load "{SE / "plane_froth.fe"}"\n'
+
+
+def test_assignment_and_updates_are_exact(tmp_path):
+    s, _ = run(tmp_path, "a := 3\na += 2\na *= 4\na -= 6\na /= 7\nb = 1\nb := b + 1\n")
+    # ((3 + 2) * 4 - 6) / 7 = 2 exactly in binary floating point; b = 2
+    assert s.interpreter.globals == {"a": 2.0, "b": 2.0}
+
+
+def test_an_update_of_a_name_without_a_value_is_an_error_at_the_name(tmp_path):
+    err = error(tmp_path, "zz += 1\n")
+    assert err.message == "'zz' has no value yet: `zz += ...` updates a variable"
+    assert (err.loc.line, err.loc.column) == (1, 1) and "zz := 0" in err.hint
+
+
+def test_an_update_dividing_by_zero_is_an_error_at_the_operator(tmp_path):
+    err = error(tmp_path, "a = 1\na /= 0\n")
+    assert err.message == "division by zero" and (err.loc.line, err.loc.column) == (2, 3)
+
+
+def test_if_then_else_and_do_bodies_run_one_statement_or_a_block(tmp_path):
+    text = (
+        "n = 0\n"
+        "if 1 > 0 then n += 1 else n += 100\n"
+        "if 1 < 0 then n += 100 else n += 10\n"
+        "if 1 > 0 then if 1 < 0 then n += 1000 else n += 1000000\n"  # else: the inner if
+        "while n < 1000020 do n += 5\n"
+        "k = 0\n"
+        "while k < 3 do { k += 1; n += 1 }\n"
+        "if n > 0 { n += 0 } else { n = -1 }\n"  # froth's own spelling, unchanged
+    )
+    s, _ = run(tmp_path, text)
+    # 1 + 10 + 1000000 = 1000011, then +5 until >= 1000020: 1000021, then +3
+    assert s.interpreter.globals["n"] == 1000024.0
+    assert s.interpreter.globals["k"] == 3.0
+
+
+def test_foreach_do_one_statement_and_se_names(tmp_path):
+    _, out = run(
+        tmp_path,
+        PLANE + 'foreach edge ee where ee.length > 0.5 do printf "%d ", ee.id\n'
+        'printf "\\n%g %g %g\\n", body[1].volume, body[2].target, facet[1].area\n',
+    )
+    # plane_froth.fe: 7 unit edges, two unit-area bodies (targets 1)
+    assert out.splitlines()[-2:] == ["1 2 3 4 5 6 7 ", "1 1 1"]
+
+
+def test_printf_writes_what_c_writes(tmp_path):
+    _, out = run(
+        tmp_path,
+        'printf "%5d|%-5d|%05.1f|%+.3e|%10.4g|%s|%%\\n", 42, 7, 3.14159, 12345.678, '
+        '0.000123456, "text"\nprintf "%d %i\\t%E %G\\n", 5.7, -2.9, 3, 0.000012\n',
+    )
+    # the first line as SE 2.70 printed it (tests/data/se/cmds_plane.se.out); %d/%i of a
+    # number that is not whole: its whole part, as C's conversion to int
+    assert out == "   42|7    |003.1|+1.235e+04| 0.0001235|text|%\n5 -2\t3.000000E+00 1.2E-05\n"
+
+
+@pytest.mark.parametrize(
+    "text,message,column",
+    [
+        ('printf "%d %d\\n", 1\n', "printf: the format has more conversions than the 1 value(s) given", 8),
+        ('printf "%d\\n", 1, 2\n', "printf: 2 values given, but the format has 1 conversion(s)", 19),
+        ('printf "%s\\n", 3\n', "printf: %s takes a string, not a number", 16),
+        ('printf "%d\\n", "a"\n', "printf: %d takes a number, not a string", 16),
+        ('printf "%ld\\n", 3\n', "printf: froth has no conversion '%l'", 8),
+    ],
+)  # fmt: skip
+def test_printf_errors_name_the_item_and_write_nothing(tmp_path, text, message, column):
+    with pytest.raises(FrothError) as info:
+        s, out = run(tmp_path, text)
+    err = info.value
+    assert err.message == message and (err.loc.line, err.loc.column) == (1, column)
+
+
+def test_aggregates_take_se_s_attribute_and_give_se_s_values_over_nothing(tmp_path):
+    _, out = run(
+        tmp_path,
+        PLANE + 'printf "%d %d\\n", count(edge where length > 0.5, id), count(vertex, x)\n'
+        'printf "%.17g %.17g %g %g %d\\n", max(edge where length > 9, length), '
+        "min(edge where length > 9, length), avg(edge where length > 9, length), "
+        "sum(edge where length > 9, length), count(edge where length > 9, id)\n",
+    )
+    # SE 2.70: -9.9999999999999998e+37 (max), 9.9999999999999998e+37 (min), 0, 0, 0
+    assert out.splitlines()[-2:] == ["7 6", "-9.9999999999999998e+37 9.9999999999999998e+37 0 0 0"]
+
+
+def test_element_edits(tmp_path):
+    s, out = run(
+        tmp_path,
+        PLANE + "vertex[1].x := 0.1\nvertex[1].y += 0.05\nset edge[7] tension 2\n"
+        "set body[1] target 1.2\nbody[2].target *= 1.5\n"
+        'printf "%.15g %.15g %.15g\\n", total_energy, body[1].target, body[2].target\n',
+    )
+    # as SE printed it for the same edits (cmds_plane.se.out: 7.85663647759314 after the
+    # tension and the move); targets 1.2 and 1.5
+    assert out.splitlines()[-1] == "7.85663647759314 1.2 1.5"
+    assert tuple(s.foam.pos[0]) == (0.1, 0.05)
+
+
+def test_an_edge_of_a_film_of_several_edges_names_the_film(tmp_path):
+    err = error(tmp_path, PLANE + "set edge[1] tension 2\n")
+    # plane_froth.fe: edges 1, 2, 3 are film 1 (the corners are points inside it)
+    assert err.message == (
+        "edge 1 is one of the 3 segments of film 1; froth has one equilibrium tension per film"
+    )
+    assert "set film[1].rest_tension 2" in err.hint and (err.loc.line, err.loc.column) == (2, 1)
+
+
+def test_a_read_only_attribute_is_refused_with_what_can_be_set(tmp_path):
+    err = error(tmp_path, PLANE + "body[1].volume := 2\n")
+    assert err.message == "bubble[1].area cannot be set"
+    assert "body[i].target" in err.hint and (err.loc.line, err.loc.column) == (2, 9)
+
+
+def test_unset_says_froth_has_no_free_bubble(tmp_path):
+    err = error(tmp_path, PLANE + "unset body[1] target\n")
+    assert err.message.startswith("froth has no bubble without a target area")
+    assert (err.loc.line, err.loc.column) == (2, 1)
+
+
+def test_list_and_histogram_print_se_s_tables(tmp_path):
+    _, out = run(tmp_path, PLANE + "list vertex[3]\nlist facet\nhistogram(edge, length)\n")
+    # SE 2.70's output for plane_froth.fe (list facet as measured: `list facet` in SE)
+    assert out.splitlines()[-6:] == [
+        "// Id               X                Y",
+        "  3                  2                 0",
+        "// Id    edges",
+        "  1   7 1 2 3 /*area 1*/",
+        "  2   4 5 6 -7 /*area 1*/",
+        "         1 -          1     7",
+    ]
+
+
+def test_g_iterates_froth_s_minimiser_to_rest(tmp_path):
+    s, out = run(tmp_path, PLANE + "g 40\n")
+    lines = out.splitlines()
+    # Newton converges well before 40 iterations and says so; the energy falls from 7
+    assert lines[-1].startswith("g: converged (force residual")
+    energies = [float(ln.split()[-1]) for ln in lines if ". energy:" in ln]
+    assert all(b <= a + 1e-12 for a, b in zip(energies, energies[1:], strict=False))
+    # froth's minimum of this mesh (interior points move along the normal only): measured
+    assert energies[-1] == pytest.approx(6.82266429847244, rel=1e-12)
+
+
+def test_g_takes_a_whole_count(tmp_path):
+    err = error(tmp_path, PLANE + "g 0\n")
+    assert err.message == "g takes a whole number of iterations 1..1000000, not 0"
+
+
+def test_q_quits_and_r_refines(tmp_path):
+    s, out = run(tmp_path, PLANE + "r\nprint count(edge)\nq\nprint 99\n")
+    assert out.splitlines()[-1] == "14"  # 7 edges halved; nothing after q
+    assert s.quit_requested
+
+
+def test_t1_edgeswap_swaps_the_film_of_the_edge(tmp_path):
+    s, out = run(tmp_path, "honeycomb 2 2\nff = edge[1].film\nt1_edgeswap edge[1]\n")
+    event = s.results[-1]["events"][-1]
+    # the swap of the film edge 1 was part of, reported as `t1 film[F]` reports it
+    assert s.results[-1]["count"] == 1 and event["film"] == s.interpreter.globals["ff"]
