@@ -619,6 +619,7 @@ def if_(ctx, a: A.If):
         if COND { COMMANDS }
         if COND { COMMANDS } else { COMMANDS }
         if COND { COMMANDS } else if COND { COMMANDS } else { COMMANDS }
+        if COND then STATEMENT [else STATEMENT]
 
     ## Examples
 
@@ -645,7 +646,9 @@ def if_(ctx, a: A.If):
     (`count(film where length < 2*l_min)`, `sum(bubble, area)`; see `foreach`).
 
     `else` (and `else if`) may follow the `}` on the same line or start the next line;
-    blank lines and comments may stand between.
+    blank lines and comments may stand between. Surface Evolver's `if C then S else S`
+    takes one statement (or a `{ }` block) after `then` and after `else`, on one line; a
+    dangling `else` belongs to the innermost `if`.
 
     ## Restrictions
 
@@ -681,6 +684,7 @@ def while_(ctx, a: A.While):
     ## Syntax
 
         while COND { COMMANDS }
+        while COND do STATEMENT
 
     ## Examples
 
@@ -697,7 +701,8 @@ def while_(ctx, a: A.While):
     Evaluates COND (as `if` does: comparisons, `and`, `or`, `not`, quantities such as
     `stress.sxy` or `count(film where length < 2*l_min)` read from the foam now) and, while
     it is true, runs the block and evaluates it again. `break` leaves the loop, `continue`
-    starts its next pass (COND is evaluated first).
+    starts its next pass (COND is evaluated first). Surface Evolver's `while C do S` takes
+    one statement (or a `{ }` block) after `do`.
 
     ## Restrictions
 
@@ -801,6 +806,7 @@ def foreach(ctx, a: A.Foreach):
         foreach bubble NAME [where COND] { COMMANDS }
         foreach vertex NAME [where COND] { COMMANDS }
         foreach edge NAME [where COND] [do] { COMMANDS }
+        foreach KIND NAME [where COND] do STATEMENT
 
     ## Examples
 
