@@ -43,6 +43,8 @@ LOADS = {
     "plane_commands.fe": (2, 3, 2, 6, False),
     "plane_empty_bodies.fe": (2, 3, 2, 6, False),  # bodies 3 and 4 without a face: dropped
     "plane_se_dump.dmp": (2, 3, 2, 7, False),
+    "plane_froth.fe": (2, 3, 2, 6, False),  # froth's dump of plane.fe (test_se_peer_cmds)
+    "torus6.fe": (6, 18, 12, 12, True),  # froth's dump, every film one edge (the same)
 }
 # file -> what froth says when it refuses it (the feature, by name)
 REFUSED = {

@@ -82,14 +82,20 @@ def test_froth_prints_what_surface_evolver_printed(cmds, datafile, tmp_path):
         same_numbers(a, b)
 
 
-def test_list_and_histogram_tables_are_surface_evolver_s_line_for_line(tmp_path):
-    se_out = (SE / "cmds_plane.se.out").read_text()
-    got = froth_output("cmds_plane.txt", "plane_froth.fe", tmp_path).splitlines()
+@pytest.mark.parametrize("cmds,datafile,count", [(*CASES[0], 6), (*CASES[1], 6)])
+def test_list_and_histogram_tables_are_surface_evolver_s_line_for_line(
+    cmds, datafile, count, tmp_path
+):
+    se_out = (SE / cmds.replace(".txt", ".se.out")).read_text()
+    got = froth_output(cmds, datafile, tmp_path).splitlines()
     blocks = tables(se_out)
-    assert len(blocks) == 6  # list vertex[3], list edge where, 3 histograms, list vertex
+    assert len(blocks) == count  # every list and histogram of the file (none empty)
+    assert all(blocks)
+    start = 0
     for block in blocks:  # each SE table appears whole, in order, in froth's output
-        k = next((i for i in range(len(got)) if got[i : i + len(block)] == block), None)
+        k = next((i for i in range(start, len(got)) if got[i : i + len(block)] == block), None)
         assert k is not None, "\n".join(block)
+        start = k + len(block)
 
 
 def test_the_torus_hessian_energy_is_surface_evolver_s(tmp_path):

@@ -195,11 +195,14 @@ def list_lines(ctx, kind: str, indices: list[int], word: str = "") -> list[str]:
         lines = ["// Id    endpoints"]
         length = table.column("edge", "length")
         rest = np.asarray(foam.film_tension, dtype=float)[foam.seg_film()]
+        torus = foam.periods is not None
         for i in indices:
-            line = f"{i + 1:3d} {int(foam.seg_a[i]) + 1:7d} {int(foam.seg_b[i]) + 1:4d}   "
+            line = f"{i + 1:3d} {int(foam.seg_a[i]) + 1:7d} {int(foam.seg_b[i]) + 1:4d}     "
+            if torus:  # SE's wraps, as a dump writes them: * + - per period
+                line += writers._se_wrap(foam.seg_wrap[i]).lstrip() + " "
             if rest[i] != 1.0:  # SE lists an edge's density (its tension) when it is not 1
-                line += f"   density {_g(rest[i])}"
-            line += f"  /*length {_g(length[i])}*/  surfactant  {_g15(foam.seg_mass[i])}"
+                line += f" density {_g(rest[i])}  "
+            line += f"/*length {_g(length[i])}*/  surfactant {float(foam.seg_mass[i]):2.15g}"
             lines.append(line)
         return lines
     if kind == "film":  # froth's own: SE has no films
@@ -249,7 +252,8 @@ def list_(ctx, tree: Tree):
     ## Description
 
     Surface Evolver's element listing, in its format: `vertex` (id, x, y), `edge` (id, its
-    two vertices, `density T` when its tension is not 1, its length and its surfactant
+    two vertices, on a torus its wraps `* + -`, `density T` when its tension is not 1, its
+    length and its surfactant
     mass, which a froth `.fe` dump writes as SE's edge attribute `surfactant`), `facet`
     (id, its edges as signed ids, its area), `body` (id, its facet, its target area as
     `volume`, its area as `actual`, its pressure as `lagrange_multiplier`); `bubble` lists
@@ -264,8 +268,9 @@ def list_(ctx, tree: Tree):
 
     ## Restrictions
 
-    Needs a foam. SE's wraps of an edge on a torus (`* + -`) and a body's `centerofmass`
-    flag are not listed. An empty selection lists the header alone.
+    Needs a foam. A body's `centerofmass` flag and `volconst` are not listed, and its
+    `lagrange_multiplier` is froth's pressure (SE's is 0 until an iteration has set it).
+    An empty selection lists the header alone.
 
     ## Related
 
