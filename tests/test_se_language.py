@@ -197,3 +197,15 @@ def test_t1_edgeswap_swaps_the_film_of_the_edge(tmp_path):
     event = s.results[-1]["events"][-1]
     # the swap of the film edge 1 was part of, reported as `t1 film[F]` reports it
     assert s.results[-1]["count"] == 1 and event["film"] == s.interpreter.globals["ff"]
+
+
+def test_a_command_defined_with_colon_equals_runs_by_its_name(tmp_path):
+    s, out = run(tmp_path, PLANE + 'gogo := { r; printf "%d\\n", count(edge, id) }\ngogo\ngogo\n')
+    # SE prints 14 and 28 for the same file (each `r` doubles the 7 edges)
+    assert [ln for ln in out.splitlines() if ln.isdigit()] == ["14", "28"]
+    assert "gogo" in s.interpreter.procedures
+
+
+def test_a_colon_equals_to_a_value_is_still_an_assignment(tmp_path):
+    s, _ = run(tmp_path, "gogo := 2 * 3\n")
+    assert s.interpreter.globals["gogo"] == 6.0

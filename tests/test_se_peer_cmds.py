@@ -19,7 +19,11 @@ from froth.interp.session import Session
 
 SE = Path(__file__).resolve().parent / "data" / "se"
 EVOLVER = shutil.which("evolver")
-CASES = [("cmds_plane.txt", "plane_froth.fe"), ("cmds_torus.txt", "torus6.fe")]
+CASES = [
+    ("cmds_plane.txt", "plane_froth.fe"),
+    ("cmds_torus.txt", "torus6.fe"),
+    ("cmds_refine.txt", "plane_froth.fe"),
+]
 # a printf line of the command files: V (a variable), N (counts), E (energies, lengths, areas)
 _TAGGED = re.compile(r"^[VNE] ")
 
@@ -82,7 +86,7 @@ def test_froth_prints_what_surface_evolver_printed(cmds, datafile, tmp_path):
         same_numbers(a, b)
 
 
-@pytest.mark.parametrize("cmds,datafile,count", [(*CASES[0], 6), (*CASES[1], 6)])
+@pytest.mark.parametrize("cmds,datafile,count", [(*CASES[0], 6), (*CASES[1], 6), (*CASES[2], 2)])
 def test_list_and_histogram_tables_are_surface_evolver_s_line_for_line(
     cmds, datafile, count, tmp_path
 ):

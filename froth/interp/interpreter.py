@@ -73,7 +73,9 @@ MAX_SCRIPT_TOKENS = 300_000  # a script's words, numbers, symbols: under 10 s of
 
 # ------------------------------------------------------------------ quantities and elements
 LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
-_HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure"}  # the statements with a `{ }`
+# the statements with a `{ }` (define_command: Surface Evolver's `NAME := { ... }`)
+_HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure", "define_command"}
+_DEFINES = ("procedure", "define_command")  # the statements that define a procedure
 
 # bare names with a value of their own (besides every setting by name)
 BARE_QUANTITIES = ("energy", "time", "strain")
@@ -542,6 +544,8 @@ class Interpreter(SEStatements):
         for node in tree.iter_subtrees():
             if node.data == "procedure":
                 out.add(str(arguments(node).name))
+            elif node.data == "define_command":
+                out.add(str(node.children[0]))
             elif node.data in ("include", "load") and depth < MAX_INCLUDE_DEPTH:
                 path = self._resolve(self.string(arguments(node).path), source)
                 try:  # bounded as `include` is: a huge or endless file is refused when run
@@ -573,7 +577,7 @@ class Interpreter(SEStatements):
                     )
                 if child.data in LOOP_RULES:
                     stack.append((child, True))
-                elif child.data == "procedure":
+                elif child.data in _DEFINES:
                     stack.append((child, False))
                 elif child.data in ("block", "if"):
                     stack.append((child, in_loop))
@@ -588,7 +592,7 @@ class Interpreter(SEStatements):
             for k, child in enumerate(node.children):
                 if not isinstance(child, Tree) or child.data not in _HOLDS_BLOCKS:
                     continue  # (an expression holds no block: not walked)
-                inner = 0 if child.data == "procedure" else depth  # a body starts afresh
+                inner = 0 if child.data in _DEFINES else depth  # a body starts afresh
                 if child.data == "block" or (node.data == "if" and k == 2 and child.data == "if"):
                     inner += 1
                     if inner > MAX_BLOCK_DEPTH:
@@ -674,7 +678,7 @@ class Interpreter(SEStatements):
             pending, self.resume_protocol = self.resume_protocol, None
             try:
                 for stmt in children[:start]:
-                    if isinstance(stmt, Tree) and stmt.data == "procedure":
+                    if isinstance(stmt, Tree) and stmt.data in _DEFINES:
                         self.visit(stmt)
             finally:
                 self.resume_protocol = pending

@@ -297,18 +297,19 @@ def list_(ctx, tree: Tree):
 def histogram_lines(values: list[float]) -> list[str]:
     """Surface Evolver 2.70's histogram: HISTOGRAM_BINS bins of equal width from the least
     value to the greatest (the greatest in the last), one line each, `lo - hi count`; one
-    line when every value is the same; "No qualifying values." for none."""
+    line when every value is the same; "No qualifying values." for none. The count follows
+    five spaces, unpadded (SE's `     %d`: measured with counts 6 and 20)."""
     if not values:
         return ["No qualifying values."]
     lo, hi = min(values), max(values)
     if hi == lo:
-        return [f"{lo:10.5g} - {hi:10.5g} {len(values):5d}"]
+        return [f"{lo:10.5g} - {hi:10.5g}     {len(values)}"]
     width = (hi - lo) / HISTOGRAM_BINS
     counts = [0] * HISTOGRAM_BINS
     for v in values:
         counts[min(int((v - lo) / width), HISTOGRAM_BINS - 1)] += 1
     return [
-        f"{lo + k * width:10.5g} - {lo + (k + 1) * width:10.5g} {counts[k]:5d}"
+        f"{lo + k * width:10.5g} - {lo + (k + 1) * width:10.5g}     {counts[k]}"
         for k in range(HISTOGRAM_BINS)
     ]
 
@@ -330,7 +331,7 @@ def histogram(ctx, tree: Tree):
     Surface Evolver's histogram of EXPR over the elements (attributes bare, as in an
     aggregate): 21 bins of equal width from the least value to the greatest (the greatest
     falls in the last), one line a bin, `low - high count`, in SE's format (`%10.5g -
-    %10.5g %5d`). When every value is the same it is one line; when no element matches,
+    %10.5g     %d`). When every value is the same it is one line; when no element matches,
     `No qualifying values.` (as SE).
 
     ## Restrictions

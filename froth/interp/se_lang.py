@@ -1,4 +1,5 @@
-"""Surface Evolver's statements in froth's language: updates and element edits.
+"""Surface Evolver's statements in froth's language: updates, element edits, and SE's
+command definitions (`gogo := { g 5; hessian }`, a procedure without parameters).
 
 The grammar (grammar/commands.lark) reads SE's spellings beside froth's: `x := 2` is
 `x = 2`; `x += 2` (and `-=`, `*=`, `/=`) updates a variable; `vertex[1].x := 0.5`,
@@ -60,6 +61,11 @@ def apply_update(op: str, old: float, value: float, loc) -> float:
 
 class SEStatements:
     """`NAME op= EXPR` and the element edits (see the module docstring)."""
+
+    def rule_define_command(self, tree: Tree) -> None:
+        """Surface Evolver's `NAME := { COMMANDS }`: the procedure NAME, no parameters."""
+        name_tok, body = tree.children
+        self.define(str(name_tok), [], body, name_tok)
 
     def rule_assign_op(self, tree: Tree) -> None:
         name_tok, op, node = tree.children
