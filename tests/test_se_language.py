@@ -209,3 +209,20 @@ def test_a_command_defined_with_colon_equals_runs_by_its_name(tmp_path):
 def test_a_colon_equals_to_a_value_is_still_an_assignment(tmp_path):
     s, _ = run(tmp_path, "gogo := 2 * 3\n")
     assert s.interpreter.globals["gogo"] == 6.0
+
+
+def test_foreach_without_a_name_reads_attributes_bare(tmp_path):
+    _, out = run(
+        tmp_path,
+        PLANE + 'foreach edge where length > 0.5 do printf "%d ", id\nprintf "\\n"\n'
+        'foreach vertex where x > 1.5 do { printf "%g %g\\n", x, y; break }\n',
+    )
+    # SE prints the 7 edge ids for the first (all are unit edges); vertex 3 is (2, 0)
+    assert out.splitlines()[-2:] == ["1 2 3 4 5 6 7 ", "2 0"]
+
+
+def test_se_command_words_may_still_name_variables(tmp_path):
+    s, _ = run(tmp_path, "printf = 2\nhistogram = 3\nlist = 4\nhessian = 5\nt1_edgeswap = 6\n")
+    assert s.interpreter.globals == {
+        "printf": 2.0, "histogram": 3.0, "list": 4.0, "hessian": 5.0, "t1_edgeswap": 6.0
+    }  # fmt: skip

@@ -807,6 +807,7 @@ def foreach(ctx, a: A.Foreach):
         foreach vertex NAME [where COND] { COMMANDS }
         foreach edge NAME [where COND] [do] { COMMANDS }
         foreach KIND NAME [where COND] do STATEMENT
+        foreach KIND [where COND] do STATEMENT
 
     ## Examples
 
@@ -841,7 +842,9 @@ def foreach(ctx, a: A.Foreach):
     (its vertex ids). Lists of ids print; they are not numbers.
 
     For Surface Evolver users: `body[i]` and `facet[i]` are `bubble[i]`, `edge` is SE's
-    edge (froth's segment; a film is a chain of them), `do` may precede the block, and
+    edge (froth's segment; a film is a chain of them), `do` may precede the block or one
+    statement, NAME may be left out (`foreach edge where length > 0.1 do printf "%d\\n",
+    id`: the body reads the attributes bare, as COND does), and
     `total_energy`, `vertex_count`, `edge_count`, `facet_count`, `body_count` read as in
     SE.
 
@@ -872,8 +875,10 @@ def foreach(ctx, a: A.Foreach):
     every element (no where)
     """
     kind = element_kind(a.kind)
-    name = str(a.name)
-    ctx.check_variable_name(name, ctx.loc(a.name))
+    anonymous = a.name is None  # SE's `foreach edge do print length`: attributes bare
+    name = "" if anonymous else str(a.name)
+    if not anonymous:
+        ctx.check_variable_name(name, ctx.loc(a.name))
     if name in ctx.env():
         raise FrothError(
             f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(a.name)
@@ -896,8 +901,17 @@ def foreach(ctx, a: A.Foreach):
                     ctx.current.pop()
                 if not keep:
                     continue
-            yield index
+            if anonymous:  # the body reads the element's attributes bare
+                ctx.current.append((kind, index))
+            try:
+                yield index
+            finally:
+                if anonymous:
+                    ctx.current.pop()
 
+    if anonymous:
+        ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, a.body.node)
+        return None
     ctx.bound[name] = (kind, 0)
     try:
         ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, a.body.node)

@@ -75,7 +75,11 @@ MAX_SCRIPT_TOKENS = 300_000  # a script's words, numbers, symbols: under 10 s of
 LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
 # the statements with a `{ }` (define_command: Surface Evolver's `NAME := { ... }`)
 _HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure", "define_command"}
-_DEFINES = ("procedure", "define_command")  # the statements that define a procedure
+_DEFINES = ("procedure", "define_command")
+_RELAXES = (
+    "hessian",
+    "hessian_seek",
+)  # commands that run `relax until` (a checkpoint's)  # the statements that define a procedure
 
 # bare names with a value of their own (besides every setting by name)
 BARE_QUANTITIES = ("energy", "time", "strain")
@@ -720,7 +724,9 @@ class Interpreter(SEStatements):
     def _finish_protocol(self, cmd, tree: Tree):
         state, self.resume_protocol = self.resume_protocol, None
         kind = state["call"]["command"]
-        if cmd.name not in ("relax", "shear", "oscillate") or COMMANDS[kind] is not cmd:
+        # Surface Evolver's hessian and hessian_seek run `relax until` (se_commands)
+        same = COMMANDS[kind] is cmd or (kind == "relax" and cmd.name in _RELAXES)
+        if cmd.name not in ("relax", "shear", "oscillate", *_RELAXES) or not same:
             raise FrothError(
                 f"cannot resume: the checkpoint was taken in a {kind}, and this statement is "
                 f"a {cmd.name}",
