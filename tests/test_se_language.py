@@ -226,3 +226,64 @@ def test_se_command_words_may_still_name_variables(tmp_path):
     assert s.interpreter.globals == {
         "printf": 2.0, "histogram": 3.0, "list": 4.0, "hessian": 5.0, "t1_edgeswap": 6.0
     }  # fmt: skip
+
+
+@pytest.mark.parametrize("word,resumes", [("hessian", True), ("hessian_seek", True), ("g", False)])
+def test_a_relax_checkpoint_resumes_into_hessian_only(tmp_path, word, resumes, monkeypatch):
+    # a checkpoint taken inside hessian's `relax until` names the protocol "relax"; resuming,
+    # the statement it returns to is the hessian (froth.interp.interpreter._finish_protocol)
+    from froth.interp.commands import COMMANDS
+    from froth.interp.interpreter import parse
+
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    finished = []
+    monkeypatch.setattr(s, "resume_protocol", lambda state: finished.append(state) or {})
+    interp = s.interpreter
+    interp.resume_protocol = {"call": {"command": "relax"}}
+    tree = parse(word).children[0]
+    if resumes:
+        interp._finish_protocol(COMMANDS[word], tree)
+        assert finished == [{"call": {"command": "relax"}}]
+    else:
+        with pytest.raises(FrothError) as info:
+            interp._finish_protocol(COMMANDS[word], tree)
+        assert info.value.message == (
+            "cannot resume: the checkpoint was taken in a relax, and this statement is a g"
+        )
+
+
+@pytest.mark.integration
+def test_froth_run_of_an_se_command_file(tmp_path):
+    import json
+    import shutil
+    import subprocess
+
+    from conftest import froth_env, froth_exe
+
+    shutil.copy(SE / "plane_froth.fe", tmp_path)
+    good = tmp_path / "good.froth"
+    good.write_text(
+        'load "plane_froth.fe"\nnn := 2\nnn += 1\n'
+        'if nn == 3 then printf "%d edges\\n", count(edge, id) else printf "wrong\\n"\nenergy\n'
+    )
+    bad = tmp_path / "bad.froth"
+    bad.write_text('load "plane_froth.fe"\nprintf "%d %d\\n", 1\n')
+    run = [*froth_exe(), "run"]
+    ok = subprocess.run(
+        [*run, str(good), "--json"], capture_output=True, text=True, timeout=300,
+        env=froth_env(), cwd=tmp_path,
+    )  # fmt: skip
+    assert ok.returncode == 0, ok.stderr
+    # --json: stdout is JSON only (the energy result), printf's text goes to stderr
+    assert [json.loads(ln)["command"] for ln in ok.stdout.splitlines()] == ["energy"]
+    assert "7 edges\n" in ok.stderr
+    err = subprocess.run(
+        [*run, str(bad)], capture_output=True, text=True, timeout=300, env=froth_env(),
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert err.returncode == 1  # a user error (docs/limits.md, exit codes)
+    assert f"{bad}:2:8: printf: the format has more conversions than the 1 value(s) given" in (
+        err.stderr
+    )
+    assert '    printf "%d %d\\n", 1\n           ^' in err.stderr
+    assert "Traceback" not in err.stderr
