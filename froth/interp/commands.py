@@ -331,6 +331,8 @@ def set_(ctx, a: A.Set):
         set NAME VALUE
         set
         set bubble[ID].target_area VALUE
+        set KIND[ID].ATTR VALUE
+        set KIND[ID] ATTR VALUE
 
     ## Examples
 
@@ -341,6 +343,7 @@ def set_(ctx, a: A.Set):
         set dt 1e-5
         set progress off
         set bubble[3].target_area 1.2 * bubble[3].target_area
+        set body[3] target 0.1
 
     ## Description
 
@@ -357,6 +360,16 @@ def set_(ctx, a: A.Set):
     both sums. Under `pressure gas` the run goes on (the bubbles share the box by their gas,
     each near box/sum of its target); under `pressure exact` the next `relax`, `shear` or
     `oscillate` is refused, naming both sums, until the targets sum to the box area again.
+
+    The other settable element attributes, in froth's spelling and Surface Evolver's:
+    `set vertex[ID].x VALUE` (and `.y`: the point moves there, nothing relaxes),
+    `set film[ID].rest_tension VALUE` (the film's equilibrium tension gamma_eq),
+    `set edge[ID].tension VALUE` (SE's edge is froth's segment: allowed when it is its
+    film's only one, as froth has one gamma_eq per film; otherwise the message names the
+    film), and SE's forms without the dot: `set body[ID] target VALUE` (`body` and `facet`
+    mean a bubble, `target` its target area), `set edge[ID] tension VALUE`. The same
+    attributes take `:=`, `=`, `+=`, `-=`, `*=`, `/=` as statements (`vertex[1].x := 0.5`,
+    `body[2].target *= 1.1`).
 
     The time step, by integrator. With `dt auto`, `integrator rkc` (the default) chooses
     each step for `accuracy`, at most 0.05 and 0.005 of strain a step; `dt_max` caps it
