@@ -287,3 +287,20 @@ def test_froth_run_of_an_se_command_file(tmp_path):
     )
     assert '    printf "%d %d\\n", 1\n           ^' in err.stderr
     assert "Traceback" not in err.stderr
+
+
+@pytest.mark.parametrize(
+    "text,message,column",
+    [
+        ("x +=\n", "`x +=` needs a value after it", 5),
+        ("vertex[1].x :=\n", "`vertex[1].x :=` needs a value after it", 15),
+        ("stress.sxy := 2\n", "'stress.sxy' cannot take :=", 1),
+        ("energy += 1\n", "'energy' cannot take +=", 1),
+        ("set body[3] target\n", "`set body[3] target` needs a value", 19),
+        ("x += )\n", "unexpected ')'", 6),  # an error in the value: the parser's own
+        ("if 1 then\n", "unexpected end of line in `if`", 10),
+    ],
+)
+def test_malformed_se_statements_are_located_with_what_is_missing(tmp_path, text, message, column):
+    err = error(tmp_path, text)
+    assert err.message == message and (err.loc.line, err.loc.column) == (1, column)

@@ -42,8 +42,8 @@ from froth.interp.elements import (
     element_kind,
     scalar,
 )
-from froth.interp.se import EMPTY_AGGREGATE, SE_OPERATORS, operator_answer, se_answer
-from froth.interp.se_lang import SEStatements
+from froth.interp.se import EMPTY_AGGREGATE, SE_OPERATORS, se_answer
+from froth.interp.se_lang import SETTABLE_TEXT, SEStatements
 from froth.lang import expr as exprmod
 from froth.lang import lines
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
@@ -320,8 +320,10 @@ def unknown_command(word: str, choices, kind: str = "unknown command") -> tuple[
 
 
 def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> FrothError | None:
-    """A parse error in a statement that is Surface Evolver's: `x += 2`, `x := 1`,
-    `histogram(edge, length)`, `#define`. None if the statement is not one of these."""
+    """A parse error in a statement written in Surface Evolver's spellings: `x +=` or
+    `x :=` without a value, an assignment to what cannot take one (`stress.sxy := 2`),
+    `set body[3] target` without a value, `#define`, an SE word froth lacks. None if the
+    statement is not one of these."""
     start = max(
         line_text.rfind(sep, 0, max(column - 1, 0)) for sep in (";", "{", "}")
     )  # the statement begins after the last separator before the error
@@ -330,9 +332,21 @@ def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> F
     lead = len(stmt) - len(stmt.lstrip())
     m = re.match(r"([A-Za-z_][A-Za-z_0-9.\[\]]*)\s*(:=|\+=|-=|\*=|/=)(.*)", stmt.lstrip())
     if m and m.group(2) in SE_OPERATORS:
-        message, hint = operator_answer(m.group(1), m.group(2), m.group(3).split(";")[0])
+        name, op, rest = m.group(1), m.group(2), m.group(3).split(";")[0]
         col = start + lead + 1 + m.start(2)
-        return FrothError(message, source.loc(line, col), hint=hint or None)
+        if not rest.strip():
+            return FrothError(
+                f"`{name} {op}` needs a value after it",
+                source.loc(line, col + len(op)),
+                hint=f"write {name} {op} EXPR",
+            )
+        if column <= col:  # the name cannot be assigned (an error in the value: the parser's)
+            return FrothError(
+                f"'{name}' cannot take {op}",
+                source.loc(line, start + lead + 1),
+                hint=f"{op} assigns to a variable or to a settable element attribute: "
+                f"{SETTABLE_TEXT}",
+            )
     m = re.match(r"#\s*([A-Za-z_]+)", stmt.lstrip())
     if m:
         return FrothError(
@@ -340,26 +354,14 @@ def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> F
             source.loc(line, start + lead + 1),
             hint="a script variable is `NAME = EXPR`",
         )
-    m = re.match(r"set\s+([A-Za-z]+)\s*\[([^\]]*)\]\s+([A-Za-z_]+)\s*(.*)", stmt.lstrip(), re.I)
-    if m:  # SE's `set body[3] target 0.1`, `set edge[2] tension 2`
-        kind, index, attr, value = m.groups()
-        value = value.split(";")[0].strip() or "VALUE"
-        col = start + lead + 1 + m.start(3)
-        if attr.lower() in ("target", "volume", "target_area"):
-            return FrothError(
-                f"froth writes it `set bubble[{index}].target_area {value}`",
-                source.loc(line, col),
-                hint="Surface Evolver's `set body[ID] target V`; body and facet mean a bubble",
-            )
+    m = re.match(r"set\s+([A-Za-z]+)\s*\[([^\]]*)\]\s*\.?\s*([A-Za-z_]+)\s*$", stmt.lstrip(), re.I)
+    if m:  # SE's `set body[3] target` (froth's `set bubble[3].target_area`) without a value
+        kind, index, attr = m.groups()
         return FrothError(
-            f"froth has no `set {kind}[{index}] {attr}` yet",
-            source.loc(line, col),
-            hint="`set bubble[ID].target_area VALUE` is the one element setting froth has",
+            f"`{stmt.strip()}` needs a value",
+            source.loc(line, len(line_text.rstrip()) + 1),
+            hint=f"usage: set {kind}[ID] {attr} VALUE",
         )
-    if re.match(r"if\b", stmt.lstrip(), re.I) and re.search(r"\bthen\b", stmt, re.I):
-        answer = se_answer("then")
-        col = start + re.search(r"\bthen\b", stmt, re.I).start() + 1
-        return FrothError(answer[0], source.loc(line, col), hint=answer[1])
     m = _WORD.match(stmt.lstrip())
     follows = stmt.lstrip()[m.end() :].lstrip()[:1] if m else ""
     if m and m.group(0).lower() not in command_names() and follows != "=":

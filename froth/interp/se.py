@@ -66,11 +66,3 @@ def se_answer(word: str) -> tuple[str, str] | None:
     if entry is None:
         return None
     return entry
-
-
-def operator_answer(name: str, op: str, rest: str) -> tuple[str, str]:
-    """(message, hint) for `NAME op= EXPR`: froth writes it `NAME = NAME op EXPR`."""
-    rest = rest.strip() or "EXPR"
-    if op == ":=":
-        return "froth has no := yet", f"write {name} = {rest}"
-    return f"froth has no {op} yet; write {name} = {name} {op[0]} {rest}", ""
