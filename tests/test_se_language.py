@@ -304,3 +304,21 @@ def test_froth_run_of_an_se_command_file(tmp_path):
 def test_malformed_se_statements_are_located_with_what_is_missing(tmp_path, text, message, column):
     err = error(tmp_path, text)
     assert err.message == message and (err.loc.line, err.loc.column) == (1, column)
+
+
+def test_list_and_t1_edgeswap_take_a_foreach_name(tmp_path):
+    _, out = run(tmp_path, PLANE + "foreach edge ee where ee.id < 3 do list ee\n")
+    # as SE 2.70 prints the same loop on plane_froth.fe: the header before each edge
+    assert out.splitlines()[-4:] == [
+        "// Id    endpoints",
+        "  1       5    6     /*length 1*/  surfactant  1",
+        "// Id    endpoints",
+        "  2       6    1     /*length 1*/  surfactant  1",
+    ]
+    s, _ = run(
+        tmp_path,
+        "honeycomb 2 2\nff = edge[1].film\nforeach edge ee where ee.id == 1 do "
+        "{ t1_edgeswap ee; break }\n",
+    )
+    assert s.results[-1]["count"] == 1
+    assert s.results[-1]["events"][-1]["film"] == s.interpreter.globals["ff"]

@@ -158,6 +158,19 @@ def printf(ctx, tree: Tree):
 
 
 # ---------------------------------------------------------------- list
+def bound_element(ctx, tok: Token, what: str) -> tuple[str, int]:
+    """(kind, 0-based index) of the element a foreach name stands for (SE's `list ee`)."""
+    bound = ctx.bound.get(str(tok))
+    if bound is None:
+        raise FrothError(
+            f"'{tok}' is not an element of a foreach",
+            ctx.loc(tok),
+            hint=f"{what} takes KIND[ID] (`edge[3]`) or the name of a foreach's element "
+            f"(`foreach edge ee do {what} ee`)",
+        )
+    return bound
+
+
 def _selected(ctx, kind: str, cond) -> list[int]:
     """The 0-based indices of the ``kind`` elements for which ``cond`` holds (all: None)."""
     out = []
@@ -240,6 +253,7 @@ def list_(ctx, tree: Tree):
 
         list KIND[ID]
         list KIND [where COND]
+        list NAME
 
     ## Examples
 
@@ -248,6 +262,7 @@ def list_(ctx, tree: Tree):
         list body
         list facet[2]
         list film where points > 2
+        foreach edge ee where ee.length < 0.01 do list ee
 
     ## Description
 
@@ -259,7 +274,8 @@ def list_(ctx, tree: Tree):
     `volume`, its area as `actual`, its pressure as `lagrange_multiplier`); `bubble` lists
     as `body`, and `film` (froth's own: a chain of edges) lists its points, length, mean
     tension and the bubbles on its two sides. `where COND` keeps the elements for which it
-    holds (attributes bare, as in `count(edge where length > 0.05)`).
+    holds (attributes bare, as in `count(edge where length > 0.05)`). `list NAME` lists the
+    element a `foreach` NAME stands for.
 
     Ids are froth's (as `dump` writes them and `vertex[i]` reads them); on a file that froth
     wrote, SE's are the same. A file SE wrote is numbered again when froth loads it
@@ -285,6 +301,9 @@ def list_(ctx, tree: Tree):
         word = str(child.children[0]).lower()
         kind, index = ctx.element(child)
         indices = [index]
+    elif child.type == "NAME":  # list ee: the element of a foreach
+        kind, index = bound_element(ctx, child, "list")
+        word, indices = kind, [index]
     else:
         word = str(child).lower()
         kind = element_kind(child)
@@ -533,17 +552,19 @@ def t1_edgeswap(ctx, tree: Tree):
     ## Syntax
 
         t1_edgeswap edge[ID]
+        t1_edgeswap NAME
 
     ## Examples
 
         t1_edgeswap edge[7]
-        foreach edge ee where ee.length < 0.01 do t1_edgeswap edge[ee.id]
+        foreach edge ee where ee.length < 0.01 do t1_edgeswap ee
 
     ## Description
 
     Surface Evolver's T1 on an edge: froth's `t1 film[F]` of the film F the edge is part of
     (SE's edge is froth's segment; a film of several segments is collapsed to one first,
-    as `t1` does). The report is `t1`'s.
+    as `t1` does); `t1_edgeswap NAME` swaps the edge a `foreach` NAME stands for. The
+    report is `t1`'s.
 
     ## Restrictions
 
@@ -559,7 +580,10 @@ def t1_edgeswap(ctx, tree: Tree):
     none
     """
     elem = tree.children[0]
-    kind, index = ctx.element(elem)
+    if isinstance(elem, Tree):
+        kind, index = ctx.element(elem)
+    else:  # t1_edgeswap ee: the element of a foreach
+        kind, index = bound_element(ctx, elem, "t1_edgeswap")
     if kind == "film":
         film = index
     elif kind == "edge":
