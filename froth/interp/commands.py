@@ -129,6 +129,8 @@ def overview() -> str:
         "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, while, foreach, if and",
         "procedure. Expressions read the foam: stress.sxy, info.bubbles, energy, time, E_hat,",
         "modulus.G, film[3].length, count(film where length < 2*l_min) (`help foreach`).",
+        "Surface Evolver's spellings work too: x := 1, x += 1, if C then S else S, while C do",
+        "S, printf, list, histogram, g, hessian, r, q (docs/surface-evolver.md).",
     ]
     return "\n".join(lines)
 
@@ -454,7 +456,7 @@ def print_(ctx, a: A.Print):
 
     ## Related
 
-    set, info
+    printf, set, info
 
     ## Default
 
