@@ -322,3 +322,15 @@ def test_list_and_t1_edgeswap_take_a_foreach_name(tmp_path):
     )
     assert s.results[-1]["count"] == 1
     assert s.results[-1]["events"][-1]["film"] == s.interpreter.globals["ff"]
+
+
+def test_g_reaches_surface_evolver_s_minimum_of_the_torus(tmp_path):  # about 5 s
+    # torus6.fe (every film one edge, l_min 0.001: steps of at most 0.0005) reaches SE's
+    # energy at rest (3.47099676426892, tests/data/se/cmds_torus.se.out) after 368
+    # iterations (measured); the residual bar 1e-10 leaves the energy at rounding
+    s, out = run(tmp_path, f'load "{SE / "torus6.fe"}"\ng 1000\n')
+    lines = out.splitlines()
+    assert lines[-1].startswith("g: converged")
+    count = sum(". energy:" in ln for ln in lines)
+    assert 300 < count < 450, count  # about 368: the trust radius sets the pace
+    assert float(lines[-2].split()[-1]) == pytest.approx(3.47099676426892, rel=1e-13)

@@ -420,11 +420,15 @@ def g(ctx, tree: Tree):
     ## Description
 
     N iterations (1 without N) of froth's minimiser, Surface Evolver's `g` in froth: each
-    iteration is one accepted step of damped Newton (Levenberg-Marquardt, with the sparse
-    Hessian) on the energy that `relax until` minimises (the films' energy; with
+    iteration is one call of the minimiser `relax until` uses (froth.kernel.minimize)
+    limited to one accepted step of damped Newton (Levenberg-Marquardt with the sparse
+    Hessian; its damping starts afresh each iteration, and a rejected trial step is tried
+    again, more damped, within the same iteration) on the energy that `relax until` minimises (the films' energy; with
     `pressure exact` the bubble areas held at their targets, with `pressure gas` the gas
-    energy added), not SE's gradient-descent step with a line search: where SE needs
-    hundreds of `g`s, froth is at the minimum after a few. It prints, as SE does, one line
+    energy added), not SE's gradient-descent step with a line search. Newton converges fast once its
+    steps fit the trust radius (below): tests/data/se/plane_froth.fe (unit films, `l_min`
+    0.021) is at rest after 19 iterations; torus6.fe (`l_min` 0.001, so steps of at most
+    0.0005) after 368, at SE's energy at rest (3.47099676426892). It prints, as SE does, one line
     an iteration counting down, with the energy after it (sum of tension times length at
     the current E_hat). It stops early, saying so, when the force residual is below 1e-10
     (converged) or no step lowers the energy.
