@@ -334,3 +334,12 @@ def test_g_reaches_surface_evolver_s_minimum_of_the_torus(tmp_path):  # about 5 
     count = sum(". energy:" in ln for ln in lines)
     assert 300 < count < 450, count  # about 368: the trust radius sets the pace
     assert float(lines[-2].split()[-1]) == pytest.approx(3.47099676426892, rel=1e-13)
+
+
+@pytest.mark.parametrize("text,column", [("procedure r { print 1 }\n", 11), ("q := { r }\n", 1)])
+def test_a_procedure_may_not_take_the_name_of_se_s_q_or_r(tmp_path, text, column):
+    # `r` and `q` run refine and quit now: a procedure of that name could never be called
+    err = error(tmp_path, text)
+    name = "r" if text.startswith("procedure") else "q"
+    assert err.message == f"'{name}' is a command; choose another procedure name"
+    assert (err.loc.line, err.loc.column) == (1, column)

@@ -1179,7 +1179,7 @@ class Interpreter(SEStatements):
             self.include_depth -= 1
 
     def define(self, name: str, params: list[str], body: Tree, tok: Token) -> None:
-        if name.lower() in COMMANDS:
+        if canonical(name) is not None:  # a command or an alias (SE's q, r: quit, refine)
             raise FrothError(f"'{name}' is a command; choose another procedure name", self.loc(tok))
         if len(set(params)) != len(params):
             raise FrothError(f"procedure {name} repeats a parameter name", self.loc(tok))
