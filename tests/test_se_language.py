@@ -1,4 +1,4 @@
-"""Surface Evolver's command language in froth (issue 21, item 1): `:=`, `+=` ..., `if C then
+"""Surface Evolver's command language in froth (docs/surface-evolver.md): `:=`, `+=` ..., `if C then
 S else S`, `while/foreach ... do S`, printf, list, histogram, g, hessian, r, q, t1_edgeswap,
 SE's element names, attributes and edits, aggregates with an attribute and over nothing.
 Run through the Session the CLI uses, at default settings."""

@@ -1,5 +1,5 @@
-"""Surface Evolver command files run in SE and in froth print the same numbers (issue 21,
-item 1 and 7): tests/data/se/cmds_*.txt, SE's output recorded beside them (cmds_*.se.out,
+"""Surface Evolver command files run in SE and in froth print the same numbers
+(docs/surface-evolver.md): tests/data/se/cmds_*.txt, SE's output recorded beside them (cmds_*.se.out,
 tests/data/se/README.md says how it was made). froth runs each with one `load "FILE.fe"` line
 put first, through the Session the CLI uses, at default settings (the datafiles carry
 froth's settings in `// froth:` lines, which SE reads as comments). When `evolver` is
@@ -71,7 +71,7 @@ def same_numbers(se_line: str, froth_line: str) -> None:
             continue
         if se_line.startswith(("N ", "V ")):
             assert x == y, (se_line, froth_line)  # counts and script variables: exactly
-        else:  # the issue's bar: energies, lengths, areas within 1e-5 relative
+        else:  # the bar SE users asked for: energies, lengths, areas within 1e-5 relative
             assert abs(fx - fy) <= 1e-5 * max(abs(fx), 1e-12), (se_line, froth_line)
 
 
