@@ -26,8 +26,7 @@ from froth.errors import FrothError
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 from froth.interp.se import se_answer
-from froth.kernel import topology
-from froth.kernel.protocols import T1_LENGTH_FACTOR
+from froth.interp.se_commands import SE_COMMANDS, force_t1
 from froth.lang import args as A
 from froth.settings import REGISTRY, lookup
 from froth.trajectory import load_trajectory
@@ -130,6 +129,8 @@ def overview() -> str:
         "Variables: `x = 2*pi`; blocks `{ ... }` follow repeat, for, while, foreach, if and",
         "procedure. Expressions read the foam: stress.sxy, info.bubbles, energy, time, E_hat,",
         "modulus.G, film[3].length, count(film where length < 2*l_min) (`help foreach`).",
+        "Surface Evolver's spellings work too: x := 1, x += 1, if C then S else S, while C do",
+        "S, printf, list, histogram, g, hessian, r, q (docs/surface-evolver.md).",
     ]
     return "\n".join(lines)
 
@@ -332,6 +333,8 @@ def set_(ctx, a: A.Set):
         set NAME VALUE
         set
         set bubble[ID].target_area VALUE
+        set KIND[ID].ATTR VALUE
+        set KIND[ID] ATTR VALUE
 
     ## Examples
 
@@ -342,6 +345,7 @@ def set_(ctx, a: A.Set):
         set dt 1e-5
         set progress off
         set bubble[3].target_area 1.2 * bubble[3].target_area
+        set body[3] target 0.1
 
     ## Description
 
@@ -358,6 +362,16 @@ def set_(ctx, a: A.Set):
     both sums. Under `pressure gas` the run goes on (the bubbles share the box by their gas,
     each near box/sum of its target); under `pressure exact` the next `relax`, `shear` or
     `oscillate` is refused, naming both sums, until the targets sum to the box area again.
+
+    The other settable element attributes, in froth's spelling and Surface Evolver's:
+    `set vertex[ID].x VALUE` (and `.y`: the point moves there, nothing relaxes),
+    `set film[ID].rest_tension VALUE` (the film's equilibrium tension gamma_eq),
+    `set edge[ID].tension VALUE` (SE's edge is froth's segment: allowed when it is its
+    film's only one, as froth has one gamma_eq per film; otherwise the message names the
+    film), and SE's forms without the dot: `set body[ID] target VALUE` (`body` and `facet`
+    mean a bubble, `target` its target area), `set edge[ID] tension VALUE`. The same
+    attributes take `:=`, `=`, `+=`, `-=`, `*=`, `/=` as statements (`vertex[1].x := 0.5`,
+    `body[2].target *= 1.1`).
 
     The time step, by integrator. With `dt auto`, `integrator rkc` (the default) chooses
     each step for `accuracy`, at most 0.05 and 0.005 of strain a step; `dt_max` caps it
@@ -450,7 +464,7 @@ def print_(ctx, a: A.Print):
 
     ## Related
 
-    set, info
+    printf, set, info
 
     ## Default
 
@@ -628,6 +642,7 @@ def if_(ctx, a: A.If):
         if COND { COMMANDS }
         if COND { COMMANDS } else { COMMANDS }
         if COND { COMMANDS } else if COND { COMMANDS } else { COMMANDS }
+        if COND then STATEMENT [else STATEMENT]
 
     ## Examples
 
@@ -654,7 +669,9 @@ def if_(ctx, a: A.If):
     (`count(film where length < 2*l_min)`, `sum(bubble, area)`; see `foreach`).
 
     `else` (and `else if`) may follow the `}` on the same line or start the next line;
-    blank lines and comments may stand between.
+    blank lines and comments may stand between. Surface Evolver's `if C then S else S`
+    takes one statement (or a `{ }` block) after `then` and after `else`, on one line; a
+    dangling `else` belongs to the innermost `if`.
 
     ## Restrictions
 
@@ -690,6 +707,7 @@ def while_(ctx, a: A.While):
     ## Syntax
 
         while COND { COMMANDS }
+        while COND do STATEMENT
 
     ## Examples
 
@@ -706,7 +724,8 @@ def while_(ctx, a: A.While):
     Evaluates COND (as `if` does: comparisons, `and`, `or`, `not`, quantities such as
     `stress.sxy` or `count(film where length < 2*l_min)` read from the foam now) and, while
     it is true, runs the block and evaluates it again. `break` leaves the loop, `continue`
-    starts its next pass (COND is evaluated first).
+    starts its next pass (COND is evaluated first). Surface Evolver's `while C do S` takes
+    one statement (or a `{ }` block) after `do`.
 
     ## Restrictions
 
@@ -810,6 +829,8 @@ def foreach(ctx, a: A.Foreach):
         foreach bubble NAME [where COND] { COMMANDS }
         foreach vertex NAME [where COND] { COMMANDS }
         foreach edge NAME [where COND] [do] { COMMANDS }
+        foreach KIND NAME [where COND] do STATEMENT
+        foreach KIND [where COND] do STATEMENT
 
     ## Examples
 
@@ -844,7 +865,9 @@ def foreach(ctx, a: A.Foreach):
     (its vertex ids). Lists of ids print; they are not numbers.
 
     For Surface Evolver users: `body[i]` and `facet[i]` are `bubble[i]`, `edge` is SE's
-    edge (froth's segment; a film is a chain of them), `do` may precede the block, and
+    edge (froth's segment; a film is a chain of them), `do` may precede the block or one
+    statement, NAME may be left out (`foreach edge where length > 0.1 do printf "%d\\n",
+    id`: the body reads the attributes bare, as COND does), and
     `total_energy`, `vertex_count`, `edge_count`, `facet_count`, `body_count` read as in
     SE.
 
@@ -875,8 +898,10 @@ def foreach(ctx, a: A.Foreach):
     every element (no where)
     """
     kind = element_kind(a.kind)
-    name = str(a.name)
-    ctx.check_variable_name(name, ctx.loc(a.name))
+    anonymous = a.name is None  # SE's `foreach edge do print length`: attributes bare
+    name = "" if anonymous else str(a.name)
+    if not anonymous:
+        ctx.check_variable_name(name, ctx.loc(a.name))
     if name in ctx.env():
         raise FrothError(
             f"'{name}' is a variable; a foreach name must be a new name", ctx.loc(a.name)
@@ -899,8 +924,17 @@ def foreach(ctx, a: A.Foreach):
                     ctx.current.pop()
                 if not keep:
                     continue
-            yield index
+            if anonymous:  # the body reads the element's attributes bare
+                ctx.current.append((kind, index))
+            try:
+                yield index
+            finally:
+                if anonymous:
+                    ctx.current.pop()
 
+    if anonymous:
+        ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, a.body.node)
+        return None
     ctx.bound[name] = (kind, 0)
     try:
         ctx.loop("foreach", lambda: {"n": ctx.table().count(kind)}, passes, a.body.node)
@@ -1003,7 +1037,7 @@ def unfix(ctx, a: A.Fix):
     return None
 
 
-@command("refine", "split every segment in two at its midpoint")
+@command("refine", "split every segment in two at its midpoint", aliases=("r",))
 def refine(ctx, a: A.NoArguments):
     """
     ## Syntax
@@ -1166,7 +1200,7 @@ def help_(ctx, a: A.Help):
     return None
 
 
-@command("quit", "stop the script (in the REPL: leave)", aliases=("exit",))
+@command("quit", "stop the script (in the REPL: leave)", aliases=("exit", "q"))
 def quit_(ctx, a: A.NoArguments):
     """
     ## Syntax
@@ -1656,19 +1690,7 @@ def t1(ctx, a: A.T1):
         kind, index = ctx.element(elem)
         if kind != "film":
             raise FrothError(f"a T1 swaps a film, not a {kind}", ctx.loc(elem))
-        foam = ctx.session.need_foam()
-        reason = topology.t1_blocked_reason(foam, index)  # before anything changes
-        if reason is not None:
-            raise FrothError(f"film {index + 1} cannot be swapped: {reason}", ctx.loc(elem))
-        trial = foam.copy()  # a film of several segments is collapsed to one first
-        topology.collapse_film(trial, index)
-        try:
-            event = topology.t1(trial, index, T1_LENGTH_FACTOR * float(ctx.session.settings.l_min))
-        except topology.T1Blocked as err:
-            raise FrothError(f"film {index + 1} cannot be swapped: {err}", ctx.loc(elem)) from None
-        foam.__dict__.update(trial.__dict__)  # the session's foam object, swapped
-        foam.t1_log.append(event)
-        ctx._table = None
+        force_t1(ctx, index, ctx.loc(elem))
     return ctx.session.t1()
 
 
@@ -2155,3 +2177,8 @@ def moduli(ctx, a: A.NoArguments):
     none
     """
     return ctx.session.moduli()
+
+
+# Surface Evolver's commands (froth.interp.se_commands): registered as every command here
+for _name, (_summary, _aliases, _func) in SE_COMMANDS.items():
+    command(_name, _summary, _aliases)(_func)

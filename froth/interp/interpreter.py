@@ -26,7 +26,6 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.tree import Meta
 
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
-from froth.interp import limits
 from froth.interp.commands import COMMANDS, canonical, command_names, usage
 from froth.interp.context import (
     MAX_READ_CHARS,  # noqa: F401 - froth.interp.interpreter.MAX_READ_CHARS, as before
@@ -43,7 +42,8 @@ from froth.interp.elements import (
     element_kind,
     scalar,
 )
-from froth.interp.se import SE_OPERATORS, operator_answer, se_answer
+from froth.interp.se import EMPTY_AGGREGATE, SE_OPERATORS, se_answer
+from froth.interp.se_lang import SETTABLE_TEXT, SEStatements
 from froth.lang import expr as exprmod
 from froth.lang import lines
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
@@ -73,7 +73,13 @@ MAX_SCRIPT_TOKENS = 300_000  # a script's words, numbers, symbols: under 10 s of
 
 # ------------------------------------------------------------------ quantities and elements
 LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
-_HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure"}  # the statements with a `{ }`
+# the statements with a `{ }` (define_command: Surface Evolver's `NAME := { ... }`)
+_HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure", "define_command"}
+_DEFINES = ("procedure", "define_command")
+_RELAXES = (
+    "hessian",
+    "hessian_seek",
+)  # commands that run `relax until` (a checkpoint's)  # the statements that define a procedure
 
 # bare names with a value of their own (besides every setting by name)
 BARE_QUANTITIES = ("energy", "time", "strain")
@@ -314,8 +320,10 @@ def unknown_command(word: str, choices, kind: str = "unknown command") -> tuple[
 
 
 def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> FrothError | None:
-    """A parse error in a statement that is Surface Evolver's: `x += 2`, `x := 1`,
-    `histogram(edge, length)`, `#define`. None if the statement is not one of these."""
+    """A parse error in a statement written in Surface Evolver's spellings: `x +=` or
+    `x :=` without a value, an assignment to what cannot take one (`stress.sxy := 2`),
+    `set body[3] target` without a value, `#define`, an SE word froth lacks. None if the
+    statement is not one of these."""
     start = max(
         line_text.rfind(sep, 0, max(column - 1, 0)) for sep in (";", "{", "}")
     )  # the statement begins after the last separator before the error
@@ -324,9 +332,21 @@ def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> F
     lead = len(stmt) - len(stmt.lstrip())
     m = re.match(r"([A-Za-z_][A-Za-z_0-9.\[\]]*)\s*(:=|\+=|-=|\*=|/=)(.*)", stmt.lstrip())
     if m and m.group(2) in SE_OPERATORS:
-        message, hint = operator_answer(m.group(1), m.group(2), m.group(3).split(";")[0])
+        name, op, rest = m.group(1), m.group(2), m.group(3).split(";")[0]
         col = start + lead + 1 + m.start(2)
-        return FrothError(message, source.loc(line, col), hint=hint or None)
+        if not rest.strip():
+            return FrothError(
+                f"`{name} {op}` needs a value after it",
+                source.loc(line, col + len(op)),
+                hint=f"write {name} {op} EXPR",
+            )
+        if column <= col:  # the name cannot be assigned (an error in the value: the parser's)
+            return FrothError(
+                f"'{name}' cannot take {op}",
+                source.loc(line, start + lead + 1),
+                hint=f"{op} assigns to a variable or to a settable element attribute: "
+                f"{SETTABLE_TEXT}",
+            )
     m = re.match(r"#\s*([A-Za-z_]+)", stmt.lstrip())
     if m:
         return FrothError(
@@ -334,26 +354,14 @@ def _se_parse_error(line_text: str, column: int, source: Source, line: int) -> F
             source.loc(line, start + lead + 1),
             hint="a script variable is `NAME = EXPR`",
         )
-    m = re.match(r"set\s+([A-Za-z]+)\s*\[([^\]]*)\]\s+([A-Za-z_]+)\s*(.*)", stmt.lstrip(), re.I)
-    if m:  # SE's `set body[3] target 0.1`, `set edge[2] tension 2`
-        kind, index, attr, value = m.groups()
-        value = value.split(";")[0].strip() or "VALUE"
-        col = start + lead + 1 + m.start(3)
-        if attr.lower() in ("target", "volume", "target_area"):
-            return FrothError(
-                f"froth writes it `set bubble[{index}].target_area {value}`",
-                source.loc(line, col),
-                hint="Surface Evolver's `set body[ID] target V`; body and facet mean a bubble",
-            )
+    m = re.match(r"set\s+([A-Za-z]+)\s*\[([^\]]*)\]\s*\.?\s*([A-Za-z_]+)\s*$", stmt.lstrip(), re.I)
+    if m:  # SE's `set body[3] target` (froth's `set bubble[3].target_area`) without a value
+        kind, index, attr = m.groups()
         return FrothError(
-            f"froth has no `set {kind}[{index}] {attr}` yet",
-            source.loc(line, col),
-            hint="`set bubble[ID].target_area VALUE` is the one element setting froth has",
+            f"`{stmt.strip()}` needs a value",
+            source.loc(line, len(line_text.rstrip()) + 1),
+            hint=f"usage: set {kind}[ID] {attr} VALUE",
         )
-    if re.match(r"if\b", stmt.lstrip(), re.I) and re.search(r"\bthen\b", stmt, re.I):
-        answer = se_answer("then")
-        col = start + re.search(r"\bthen\b", stmt, re.I).start() + 1
-        return FrothError(answer[0], source.loc(line, col), hint=answer[1])
     m = _WORD.match(stmt.lstrip())
     follows = stmt.lstrip()[m.end() :].lstrip()[:1] if m else ""
     if m and m.group(0).lower() not in command_names() and follows != "=":
@@ -425,7 +433,7 @@ class Procedure:
     source: Source
 
 
-class Interpreter:
+class Interpreter(SEStatements):
     """Runs parsed command trees. ``visit(tree)`` dispatches by rule name: registered
     commands go to their function in ``froth.interp.commands``, the rest to methods here."""
 
@@ -542,6 +550,8 @@ class Interpreter:
         for node in tree.iter_subtrees():
             if node.data == "procedure":
                 out.add(str(arguments(node).name))
+            elif node.data == "define_command":
+                out.add(str(node.children[0]))
             elif node.data in ("include", "load") and depth < MAX_INCLUDE_DEPTH:
                 path = self._resolve(self.string(arguments(node).path), source)
                 try:  # bounded as `include` is: a huge or endless file is refused when run
@@ -573,7 +583,7 @@ class Interpreter:
                     )
                 if child.data in LOOP_RULES:
                     stack.append((child, True))
-                elif child.data == "procedure":
+                elif child.data in _DEFINES:
                     stack.append((child, False))
                 elif child.data in ("block", "if"):
                     stack.append((child, in_loop))
@@ -588,7 +598,7 @@ class Interpreter:
             for k, child in enumerate(node.children):
                 if not isinstance(child, Tree) or child.data not in _HOLDS_BLOCKS:
                     continue  # (an expression holds no block: not walked)
-                inner = 0 if child.data == "procedure" else depth  # a body starts afresh
+                inner = 0 if child.data in _DEFINES else depth  # a body starts afresh
                 if child.data == "block" or (node.data == "if" and k == 2 and child.data == "if"):
                     inner += 1
                     if inner > MAX_BLOCK_DEPTH:
@@ -674,7 +684,7 @@ class Interpreter:
             pending, self.resume_protocol = self.resume_protocol, None
             try:
                 for stmt in children[:start]:
-                    if isinstance(stmt, Tree) and stmt.data == "procedure":
+                    if isinstance(stmt, Tree) and stmt.data in _DEFINES:
                         self.visit(stmt)
             finally:
                 self.resume_protocol = pending
@@ -716,7 +726,9 @@ class Interpreter:
     def _finish_protocol(self, cmd, tree: Tree):
         state, self.resume_protocol = self.resume_protocol, None
         kind = state["call"]["command"]
-        if cmd.name not in ("relax", "shear", "oscillate") or COMMANDS[kind] is not cmd:
+        # Surface Evolver's hessian and hessian_seek run `relax until` (se_commands)
+        same = COMMANDS[kind] is cmd or (kind == "relax" and cmd.name in _RELAXES)
+        if cmd.name not in ("relax", "shear", "oscillate", *_RELAXES) or not same:
             raise FrothError(
                 f"cannot resume: the checkpoint was taken in a {kind}, and this statement is "
                 f"a {cmd.name}",
@@ -1013,8 +1025,6 @@ class Interpreter:
                 self.loc(fname_tok),
                 hint="aggregates: count, sum, min, max, avg, e.g. sum(bubble, area)",
             )
-        if fname == "count" and body is not None:
-            raise FrothError("count(...) takes no attribute", self.loc(body))
         if fname != "count" and body is None:
             raise FrothError(
                 f"{fname}({kind} ...) needs an attribute: {fname}({kind}, ATTR)",
@@ -1028,13 +1038,14 @@ class Interpreter:
             try:
                 if cond is not None and not self.value(cond):
                     continue
-                values.append(1.0 if body is None else self.number(body))
+                # count(KIND, ATTR) counts (Surface Evolver's count(edge where ..., id))
+                values.append(1.0 if fname == "count" else self.number(body))
             finally:
                 self.current.pop()
         if fname in ("count", "sum"):
             return float(sum(values))
-        if not values:
-            raise FrothError(f"{fname}: no {kind} matches", self.loc(fname_tok))
+        if not values:  # what Surface Evolver gives for none (froth.interp.se.EMPTY)
+            return EMPTY_AGGREGATE[fname]
         if fname == "min":
             return min(values)
         if fname == "max":
@@ -1097,29 +1108,12 @@ class Interpreter:
         self.loop("for", setup, passes, r.body.node)
 
     def rule_set_element(self, tree: Tree) -> None:
+        """`set bubble[i].target_area V`, and Surface Evolver's `set body[i] target V`,
+        `set edge[i] tension T` (froth.interp.se_lang)."""
         s = arguments(tree)  # froth.lang.args.SetElement
         kind, index = self.element(s.element)
-        attr = str(s.attr)
-        if (kind, attr) != ("bubble", "target_area"):
-            raise FrothError(
-                f"{kind}[{index + 1}].{attr} cannot be set",
-                self.loc(s.attr),
-                hint="settable: bubble[i].target_area",
-            )
-        v = self.number(s.value)
-        if not v > 0:
-            raise FrothError(f"a target area must be positive, not {v:g}", self.loc(s.value))
-        foam = self.session.foam
-        before = limits.target_sums(foam)
-        foam.target_area[index] = v
-        self._table = None
-        if before is None and (told := limits.target_note(foam, self.session.settings)):
-            self.session.notice(f"note: {self.loc(s.meta)}: {told}")
-        elif before is not None and limits.target_sums(foam) is None:
-            self.session.notice(
-                f"note: {self.loc(s.meta)}: the target areas sum to the box area again "
-                f"({foam.box_area:.10g})"
-            )
+        attr = self.settable(kind, index, str(s.attr), s.attr)
+        self.set_attribute(kind, index, attr, self.number(s.value), s.value, s.meta)
 
     def integer(self, node, what: str, minimum: int | None = None) -> int:
         v = self.number(node)
@@ -1185,7 +1179,7 @@ class Interpreter:
             self.include_depth -= 1
 
     def define(self, name: str, params: list[str], body: Tree, tok: Token) -> None:
-        if name.lower() in COMMANDS:
+        if canonical(name) is not None:  # a command or an alias (SE's q, r: quit, refine)
             raise FrothError(f"'{name}' is a command; choose another procedure name", self.loc(tok))
         if len(set(params)) != len(params):
             raise FrothError(f"procedure {name} repeats a parameter name", self.loc(tok))
