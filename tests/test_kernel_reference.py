@@ -6,6 +6,8 @@ rounding (1e-12; measured ~1e-15)."""
 from __future__ import annotations
 
 import numpy as np
+
+from froth.kernel.walls import no_cons
 import pytest
 
 from froth.kernel import protocols as dynamics
@@ -78,7 +80,7 @@ def _kernel_inputs(E_hat, pressure_mode, rate, drag=rkc.DRAG_PAPER):
     mesh = rkc.Mesh(
         foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
         run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
-        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring,
+        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring, no_cons(),
     )  # fmt: skip
     return foam, s, prm, mesh, (lam, mu, dm), gas_c
 

@@ -38,7 +38,7 @@ import time as _time
 import numpy as np
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
-from froth.kernel import minimize, rkc, step, topology
+from froth.kernel import minimize, rkc, step, topology, walls
 from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
     CURVE_FACTOR,
     Limits,
@@ -334,6 +334,7 @@ class _Run:
                 "bubbles): the exact projection reads a vertex's mobility as a scalar",
                 hint="set pressure gas, or set vertex_drag paper",
             )
+        walls.check_scene(foam, settings, label)
         if self.pressure_mode == 1 and gas_implicit(settings):
             self.pressure_mode = rkc.PRESSURE_GAS_IMPLICIT
         self.gas_c = gas_constants(foam, settings)
@@ -374,11 +375,13 @@ class _Run:
         for f in self.blocked:
             if f < len(single) and single[f]:
                 single[f] = 2
-        # films ending at a fixed vertex never T1
+        # films ending at a fixed vertex never T1 (nor, as yet, films ending on a wall)
         v0, v1 = foam.film_vertices()
-        pinned = foam.fixed[v0] | foam.fixed[v1]
+        held = topology.held_points(foam)
+        pinned = held[v0] | held[v1]
         single[(single == 1) & pinned] = 2
         self.seg_single = single[seg_film]
+        self.cons = walls.kernel_cons(foam)
         self.ring = (
             vertex_rings(foam) if self.s.exchange == "cyclic" else np.zeros((0, 3), np.int64)
         )
@@ -691,6 +694,7 @@ class _Run:
             self.gas_c,
             foam.target_area,
             self.ring,
+            self.cons,
         )
 
     def _params(self, shear_mode, rate, amp, omega, t0, strain0) -> step.Params:
@@ -847,6 +851,9 @@ class _Run:
             mesh.seg_right,
         )
         self.seg_single = mesh.seg_single
+        if foam.constraints is not None:
+            walls.adopt(foam, mesh.cons)
+            self.cons = mesh.cons
 
     def _gas_rho(self) -> float:
         """The gas modes' rate for RKC's stage count, re-measured on the mesh when the time or
@@ -1100,7 +1107,7 @@ def _equilibrium(run: _Run, tol: float, dt: float) -> dict:
         elif status == minimize.TOPOLOGY:
             run._topology()
         elif status == minimize.UNSUPPORTED:
-            note = f"no energy describes this rest state ({out['reason']}): relaxed in time"
+            note = f"Newton cannot solve for this rest state ({out['reason']}): relaxed in time"
             settled = run.run(float(s.max_time), dt, tol=tol)
             if not settled:
                 note += f"; stopped at max_time = {s.max_time:g} before settling"

@@ -56,6 +56,7 @@ from froth.kernel.step import (
     vertex_mobility,
 )
 from froth.kernel.topology import _films_from_lengths, _remesh_films, _t1_reason, _t1_swap
+from froth.kernel.walls import Cons, has_walls, hold_velocities, snap
 from froth.mesh.primitives import seg_vector
 
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
@@ -359,6 +360,8 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     D = vtab.shape[1]
     pairwise = surf and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
     consistent = prm.vertex_drag == DRAG_CONSISTENT
+    walls = has_walls(mesh.cons)
+    seg_wall = mesh.cons.seg_wall
     mu_t = prm.mu if surf else 0.0  # (the consistent drag: no sliding drag without surfactant)
     for s in range(S):
         dmass[s] = 0.0
@@ -386,9 +389,11 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             else:
                 fvx -= tx[sg]
                 fvy -= ty[sg]
-            hs += ln[sg]
             pvx += cs[sg] * dy[sg]
             pvy -= cs[sg] * dx[sg]
+            if walls and seg_wall[sg]:  # a wall piece: no drag, no exchange (walls.py)
+                continue
+            hs += ln[sg]
             gs += gam[sg]
             if consistent:
                 sxx += dx[sg] * dx[sg] / ln[sg]
@@ -396,12 +401,16 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
                 syy += dy[sg] * dy[sg] / ln[sg]
             n += 1
         if pairwise:  # dm_i/dt = D_m sum_{j != i} (gamma_i - gamma_j) at each vertex
-            for k in range(n):
-                sg = vtab[p, k] >> 1
-                dmass[sg] += n * gam[sg] - gs
+            for k in range(D):
+                e = vtab[p, k]
+                if e < 0:
+                    break
+                sg = e >> 1
+                if not (walls and seg_wall[sg]):
+                    dmass[sg] += n * gam[sg] - gs
         if fixed[p] or hs == 0.0:
             w.mob[p] = 0.0
-            if consistent:  # (the tensor's other entries too: _push reads them)
+            if consistent or walls:  # (the tensor's other entries too: _push reads them)
                 w.mobt[p, 0] = 0.0
                 w.mobt[p, 1] = 0.0
             vel[p, 0] = erate * pos[p, 1]
@@ -422,6 +431,9 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         else:
             m = 1.0 / (lam * hs) if prm.vertex_pressure else 0.0
             w.mob[p] = m
+            if walls:  # the tensor form the walls' projection reads (walls.hold_velocities)
+                w.mobt[p, 0] = 0.0
+                w.mobt[p, 1] = m
             vx = fvx / (lam * hs) + m * pvx
             vy = fvy / (lam * hs) + m * pvy
         sp = vx * vx + vy * vy
@@ -438,10 +450,28 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             s1 = ring[r, 0]
             s2 = ring[r, 1]
             s3 = ring[r, 2]
+            if walls and (seg_wall[s1] or seg_wall[s2] or seg_wall[s3]):
+                continue  # (a film ending on a wall exchanges with no wall piece)
             dmass[s1] += prm.D_m * (gam[s1] - gam[s2])
             dmass[s2] += prm.D_m * (gam[s2] - gam[s3])
             dmass[s3] += prm.D_m * (gam[s3] - gam[s1])
+    if walls:  # the points on walls move along them (walls.py); the speed is theirs
+        hold_velocities(mesh.cons, pos, vel, w.mob, is_vertex, w.mobt, True)
+        vmax = 0.0
+        for p in range(P):
+            sp = vel[p, 0] * vel[p, 0] + vel[p, 1] * vel[p, 1]
+            if sp > vmax:
+                vmax = sp
     return np.sqrt(vmax)
+
+
+@njit(cache=True)
+def _mobility_kind(mesh, prm):
+    """How the pressures' share of the motion reads the mobilities: the vertices' tensors
+    (DRAG_CONSISTENT) under the consistent drag, and wherever walls project them."""
+    if prm.vertex_drag == DRAG_CONSISTENT or has_walls(mesh.cons):
+        return DRAG_CONSISTENT
+    return prm.vertex_drag
 
 
 Work = namedtuple(
@@ -763,18 +793,25 @@ def _remesh_mesh(mesh, prm, pos, mass, box, ln):
     left = np.empty(S_new, np.int64)
     right = np.empty(S_new, np.int64)
     single = np.empty(S_new, np.int8)
+    cons = _remeshed_cons(mesh.cons, newidx, P_new, a, b, start)
+    walls = has_walls(cons)
     for f in range(F):
         lo = start[f]
         hi = start[f + 1]
         code = 0
         if hi - lo == 1:
-            # a blocked film stays blocked; a film ending at a fixed vertex never T1s
+            # a blocked film stays blocked; a film ending at a fixed vertex never T1s (nor,
+            # as yet, one ending on a wall: docs/scenes.md)
             code = 2 if film_blocked[f] or fixed[a[lo]] or fixed[b[lo]] else 1
+            if walls and (cons.point[a[lo], 0] >= 0 or cons.point[b[lo], 0] >= 0):
+                code = 2
         for s in range(lo, hi):
             g0[s] = film_g0[f]
             left[s] = film_l[f]
             right[s] = film_r[f]
             single[s] = code
+    if walls:
+        snap(cons, new_pos)  # a split's new point is the chord's midpoint: onto the curve
     new_mesh = Mesh(
         a,
         b,
@@ -792,8 +829,34 @@ def _remesh_mesh(mesh, prm, pos, mass, box, ln):
         mesh.gas_c,
         mesh.target_area,
         mesh.ring,
+        cons,
     )
     return new_pos, m, new_mesh, n_split, n_merge
+
+
+@njit(cache=True)
+def _remeshed_cons(cons, newidx, P_new, a, b, start):
+    """The walls' arrays for a remeshed mesh: a vertex keeps its curves, a wall piece's points
+    (old and new) are on its curve, a segment is a wall piece's if its film is."""
+    if not has_walls(cons):
+        return cons
+    point = np.full((P_new, 2), -1, np.int64)
+    for p in range(cons.point.shape[0]):  # (the old points; newidx goes on for new ones)
+        q = newidx[p]
+        if q >= 0:
+            point[q, 0] = cons.point[p, 0]
+            point[q, 1] = cons.point[p, 1]
+    seg_wall = np.zeros(len(a), np.bool_)
+    for f in range(len(start) - 1):
+        c = cons.film[f]
+        if c < 0:
+            continue
+        for s in range(start[f], start[f + 1]):
+            seg_wall[s] = True
+            if s > start[f]:  # an interior point of the piece
+                point[a[s], 0] = c
+                point[a[s], 1] = -1
+    return Cons(point, cons.code, cons.val, cons.par, seg_wall, cons.film)
 
 
 @njit(cache=True)
@@ -873,6 +936,7 @@ def _t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, st
         mesh.gas_c,
         mesh.target_area,
         mesh.ring,
+        mesh.cons,
     )
     return new_mesh, n_events, handed
 
@@ -1291,7 +1355,7 @@ def run_rkc(
             if implicit_gas:
                 _gas_pressures(
                     mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol,
-                    cg_pos_tol, prm.vertex_drag,
+                    cg_pos_tol, _mobility_kind(mesh, prm),
                 )  # fmt: skip
             ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
             evals += s
@@ -1301,7 +1365,7 @@ def run_rkc(
                 _rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
                 evals += 1
                 if implicit_gas:
-                    _gas_error(mesh, hh, yjx, w, prm.vertex_drag)
+                    _gas_error(mesh, hh, yjx, w, _mobility_kind(mesh, prm))
                 err = _error(
                     mesh,
                     prm,
@@ -1366,6 +1430,10 @@ def run_rkc(
             pos[p, 1] = yjx[p, 1]
             f0x[p, 0] = fjx[p, 0]
             f0x[p, 1] = fjx[p, 1]
+        # back on the curves (a curved one's chord is off it by h^2)
+        if has_walls(mesh.cons) and snap(mesh.cons, pos):
+            areas_known = False
+            have_f0 = False
         # Eq. 5 conserves surfactant exactly, and so does each stage, but the stage weights
         # (mu + nu + 1 - mu - nu) sum to one only to rounding: over hundreds of stages that is
         # 1e-12 of the mass, so the total is restored (a relative change of ~1e-14)
@@ -1515,7 +1583,7 @@ def _gas_start(mesh, prm, t, pos, w, f0x, assemble):
         w.dy0[s] = w.dy[s]
     _area_rates(mesh, strain_rate_at(prm, t), pos, f0x, w.dx, w.dy, w.ra)
     if assemble:
-        _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w.mobt0, prm.vertex_drag, w)
+        _k_assemble(mesh, w.dx0, w.dy0, w.mob0, w.mobt0, _mobility_kind(mesh, prm), w)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -1614,8 +1682,10 @@ def _k_assemble(mesh, dx, dy, mob, mobt, drag, w):
     vtab = w.vtab
     for p in range(P):
         m = mob[p]
-        if not mesh.is_vertex[p] or m == 0.0:
+        if not mesh.is_vertex[p]:
             continue
+        if m == 0.0 and (drag != DRAG_CONSISTENT or (mobt[p, 0] == 0.0 and mobt[p, 1] == 0.0)):
+            continue  # (a wall's projection may leave m_xx 0 and m_yy not: a vertical wall)
         for i in range(D):
             bi = slot_b[p, i]
             if bi < 0:

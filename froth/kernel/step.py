@@ -11,6 +11,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from froth.kernel.walls import drop_wall_lengths, has_walls, hold_xy, snap
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
 
 # fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
@@ -65,7 +66,7 @@ def _areas_from_d(
 Mesh = namedtuple(
     "Mesh",
     "seg_a seg_b seg_wrap seg_gamma0 seg_left seg_right seg_single is_vertex fixed "
-    "film_start bubble_start bubble_film bubble_sign gas_c target_area ring",
+    "film_start bubble_start bubble_film bubble_sign gas_c target_area ring cons",
 )
 Params = namedtuple(
     "Params",
@@ -410,6 +411,9 @@ def run_chunk(
     consistent = prm.vertex_drag == DRAG_CONSISTENT
     sxx, sxy, syy, _ = _empty4(P if consistent else 0)  # the consistent drag's sum d d^T / l
     mu_t = mu if E_hat > 0.0 else 0.0  # a film without surfactant does not resist sliding
+    cons = mesh.cons
+    walls = has_walls(cons)
+    seg_wall = cons.seg_wall
     gcnt = np.empty(P)
     dm = np.empty(S)
     g = np.empty((P, 2))
@@ -478,6 +482,8 @@ def run_chunk(
             nrows += 1
         # scatter forces over segments
         _scatter(P, seg4, d3, gam, pressure_mode == 1, pres, p_out, sums)
+        if walls:  # a wall piece carries no drag (froth.kernel.walls)
+            drop_wall_lengths(cons, seg_a, seg_b, ln, hsum)
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
@@ -512,6 +518,8 @@ def run_chunk(
             sp = vx[p] * vx[p] + vy[p] * vy[p]
             if sp > vmax:
                 vmax = sp
+        if walls:  # the points on walls move along them; the speed is theirs
+            vmax = hold_xy(cons, pos, vx, vy, is_vertex)
         vmax = np.sqrt(vmax)
         if not np.isfinite(vmax) or vmax * dt > l_min:
             return step, BLOWUP, nrows, time, strain, vmax, worst
@@ -527,6 +535,8 @@ def run_chunk(
                 s1 = ring[r, 0]
                 s2 = ring[r, 1]
                 s3 = ring[r, 2]
+                if walls and (seg_wall[s1] or seg_wall[s2] or seg_wall[s3]):
+                    continue  # (a film ending on a wall exchanges with no wall piece)
                 dm[s1] += dt * D_m * (gam[s1] - gam[s2])
                 dm[s2] += dt * D_m * (gam[s2] - gam[s3])
                 dm[s3] += dt * D_m * (gam[s3] - gam[s1])
@@ -539,6 +549,8 @@ def run_chunk(
                 gsum[p] = 0.0
                 gcnt[p] = 0.0
             for s in range(S):
+                if walls and seg_wall[s]:
+                    continue  # a wall piece exchanges nothing
                 if is_vertex[seg_a[s]]:
                     gsum[seg_a[s]] += gam[s]
                     gcnt[seg_a[s]] += 1.0
@@ -546,6 +558,9 @@ def run_chunk(
                     gsum[seg_b[s]] += gam[s]
                     gcnt[seg_b[s]] += 1.0
             for s in range(S):
+                if walls and seg_wall[s]:
+                    dm[s] = 0.0
+                    continue
                 d = 0.0
                 if is_vertex[seg_a[s]]:
                     d += gcnt[seg_a[s]] * gam[s] - gsum[seg_a[s]]
@@ -570,6 +585,8 @@ def run_chunk(
         for p in range(P):
             pos[p, 0] += dt * vx[p]
             pos[p, 1] += dt * vy[p]
+        if walls:
+            snap(cons, pos)
         if surf and D_m > 0.0:
             for s in range(S):
                 seg_mass[s] += dm[s]

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.mesh.constraints import point_con, snap_all
 from froth.mesh.foam import Foam, T1Event
 from froth.mesh.primitives import seg_vector as _vec
 
@@ -329,7 +330,22 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
     fixed[newidx[old]] = foam.fixed[old]
     foam.pos, foam.is_vertex, foam.fixed = pos, is_vertex, fixed
     foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass, foam.film_start = a, b, w, m, start
+    if foam.constraints is not None:  # a vertex keeps its curves; new points onto theirs
+        c = foam.constraints
+        vcon = np.full((new_n, 2), -1, np.int64)
+        vcon[newidx[old]] = c.vertex_con[old]
+        c.vertex_con = vcon
+        point = point_con(vcon, c.film_con, is_vertex, a, b, start)
+        code, val = c.program()
+        snap_all(point, code, val, c.par, foam.pos)
     return int(n_split), int(n_merge)
+
+
+def held_points(foam: Foam) -> np.ndarray:
+    """(P,) the points a T1 may not move: fixed ones, and (as yet) those on a wall."""
+    if foam.constraints is None:
+        return foam.fixed
+    return foam.fixed | (foam.constraints.vertex_con[:, 0] >= 0)
 
 
 def collapse_film(foam: Foam, f: int) -> int:
@@ -501,8 +517,8 @@ def _t1_reason(seg_a, seg_b, film_start, film_left, film_right, fixed, bubble_st
 def t1_blocked_reason(foam: Foam, f: int) -> str | None:
     """Why film f cannot be swapped, or None if it can."""
     code, bub = _t1_reason(
-        foam.seg_a, foam.seg_b, foam.film_start, foam.film_left, foam.film_right, foam.fixed,
-        foam.bubble_start, int(f),
+        foam.seg_a, foam.seg_b, foam.film_start, foam.film_left, foam.film_right,
+        held_points(foam), foam.bubble_start, int(f),
     )  # fmt: skip
     reason = T1_REASONS[code]
     return reason.format(bub + 1) if reason is not None else None  # 1-based, as bubble[i]

@@ -33,9 +33,13 @@ from froth.mesh.foam import Foam
 from froth.settings import REGISTRY, coerce
 
 MAX_DATAFILE_LINE_CHARS = 1_000_000  # one line of a datafile (a face of ~100,000 edges)
+SNAP_NOTE = 1e-9  # a point off its constraint by this x the foam's size: snapped silently
+SNAP_REFUSE = 1e-2  # ... by more than this: refused
 MAX_WRAP = 1_000_000  # periods a segment may cross: far beyond any foam, far inside int64
 SECTIONS = ("vertices", "edges", "faces", "bodies")
-HEADER_KEYWORDS = ("torus", "periods", "parameter", "string", "space_dimension", "soapfilm")
+HEADER_KEYWORDS = (
+    "torus", "periods", "parameter", "string", "space_dimension", "soapfilm", "constraint"
+)
 DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
 CLOCK = ("time", "strain")
 SE_COLOR_ATTRS = frozenset(("color", "colour", "frontcolor", "backcolor"))
@@ -52,7 +56,6 @@ SE_IGNORED = frozenset(
 
 # Surface Evolver header sections froth cannot honour: refused with a clear message.
 SE_UNSUPPORTED = {
-    "constraint": "Surface Evolver constraints",
     "boundary": "Surface Evolver parametrised boundaries",
     "symmetry_group": "Surface Evolver symmetry groups",
     "klein_bottle": "Klein bottle domains",
@@ -386,6 +389,8 @@ class _Loader:
         self.env: dict[str, float] = {}
         self.settings: dict[str, object] = {}
         self.ignored_attrs: set[tuple[str, str]] = set()
+        self.constraint_specs: list[tuple[int, str, int, int, int]] = []  # id, text, line, col, end
+        self.notes: list[str] = []
 
     # -- helpers
     def loc(self, node: Tree | Token | None) -> SourceLoc | None:
@@ -436,6 +441,7 @@ class _Loader:
         )
         self.fmt = "fe" if self.se else "froth"
         self.check_supported(mesh_lines)
+        self.read_constraints(mesh_lines, words)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
         self.skip_se_only(mesh_lines, words)
@@ -577,6 +583,118 @@ class _Loader:
             if rows:
                 shown += f" and the {rows} line{'s' if rows > 1 else ''} after it"
             self.ignore(first + 1, f"{shown} ({what})")
+
+    def read_constraints(self, mesh_lines: list[str], words: list[str | None]) -> None:
+        """Surface Evolver's ``constraint N`` blocks of the header: the id and the formula
+        (``formula: LHS = RHS``, also spelled ``function:``, on the same line or the next),
+        kept for ``build`` (which compiles them once the parameters are known); the lines
+        blanked. Content and energy integrals and one-sided constraints are refused by name."""
+        header_end = next((i for i, w in enumerate(words) if w in SECTIONS), len(mesh_lines))
+        i = 0
+        while i < min(header_end, len(mesh_lines)):
+            if words[i] != "constraint":
+                i += 1
+                continue
+            line = mesh_lines[i]
+            m = re.match(r"\s*constraint\s+(\d+)\b(.*)$", line, re.I)
+            if m is None:
+                raise FrothError(
+                    "expected `constraint N` (its id), then `formula: LHS = RHS`",
+                    self.line_loc(i + 1, 1),
+                )
+            cid = int(m.group(1))
+            if cid == 0:
+                raise FrothError("constraint ids start at 1", self.line_loc(i + 1, m.start(1) + 1))
+            if any(c[0] == cid for c in self.constraint_specs):
+                raise FrothError(
+                    f"constraint {cid} is defined twice", self.line_loc(i + 1, m.start(1) + 1)
+                )
+            start = i
+            rest_col = m.start(2)
+            rest = m.group(2)
+            for flag in re.finditer(r"[A-Za-z_]+", rest.split(":")[0]):
+                word = flag.group(0).lower()
+                if word in ("formula", "function"):
+                    break
+                if word in ("nonnegative", "nonpositive"):
+                    raise FrothError(
+                        f"one-sided constraints ({word}) are not supported by froth yet",
+                        self.line_loc(i + 1, rest_col + flag.start() + 1),
+                        hint="a wall the foam stays on: drop the word",
+                    )
+                if word not in ("global", "convex"):
+                    raise FrothError(
+                        f"unknown constraint attribute '{flag.group(0)}'",
+                        self.line_loc(i + 1, rest_col + flag.start() + 1),
+                    )
+                if word == "convex":
+                    raise FrothError(
+                        "convex constraints (a gap energy) are not supported by froth",
+                        self.line_loc(i + 1, rest_col + flag.start() + 1),
+                    )
+            mesh_lines[i] = ""
+            fm = re.search(r"(formula|function)\s*:", rest, re.I)
+            j = i
+            if fm is None:
+                j = i + 1
+                while j < len(mesh_lines) and not mesh_lines[j].strip():
+                    j += 1
+                fm = (
+                    re.match(r"\s*(formula|function)\s*:", mesh_lines[j])
+                    if j < len(mesh_lines)
+                    else None
+                )
+                if fm is None:
+                    raise FrothError(
+                        f"constraint {cid} needs a formula (`formula: LHS = RHS`)",
+                        self.line_loc(j + 1 if j < len(mesh_lines) else i + 1, 1),
+                    )
+                text, col = mesh_lines[j][fm.end() :], fm.end()
+                mesh_lines[j] = ""
+            else:
+                text, col = rest[fm.end() :], rest_col + fm.end()
+            self.constraint_specs.append((cid, text, j + 1, col, start + 1))
+            i = j + 1
+            while i < len(mesh_lines) and not mesh_lines[i].strip():
+                i += 1
+            if i < len(mesh_lines) and re.match(r"\s*(content|energy)\s*:", mesh_lines[i], re.I):
+                kind = re.match(r"\s*(content|energy)", mesh_lines[i], re.I).group(1).lower()
+                raise FrothError(
+                    f"constraint {kind} integrals are not supported by froth yet",
+                    self.line_loc(i + 1, 1),
+                    hint="bound the bubbles with wall pieces instead: edges of `density 0` "
+                    "on the constraint (their area counts, exactly for straight walls)",
+                )
+
+    def compile_constraints(self) -> tuple[list, list[str], np.ndarray]:
+        """The constraints read by ``read_constraints``, compiled (``froth.lang.formula``)."""
+        from froth.lang.expr import parse as parse_expr
+        from froth.lang.formula import compile_formula
+        from froth.mesh.constraints import Constraint
+
+        items, par_names = [], []
+        for cid, text, line, col, _ in self.constraint_specs:
+            loc = self.line_loc(line, col + 1)
+            if text.count("=") != 1:
+                raise FrothError(f"constraint {cid}: a formula is one equation, LHS = RHS", loc)
+            left, right = text.split("=")
+            sides = []
+            for part, offset in ((left, col), (right, col + len(left) + 1)):
+                try:
+                    sides.append(parse_expr(part))
+                except FrothError:
+                    raise FrothError(
+                        f"constraint {cid}: not an arithmetic expression: {part.strip()!r}",
+                        self.line_loc(line, offset + len(part) - len(part.lstrip()) + 1),
+                    ) from None
+            try:
+                code, val = compile_formula(sides[0], sides[1], par_names, self.env)
+            except FrothError as err:
+                raise FrothError(f"constraint {cid}: {err.message}", loc) from None
+            formula = " ".join(left.split()) + " = " + " ".join(right.split())
+            items.append(Constraint(cid, formula, code, val))
+        par = np.array([self.env[n] for n in par_names], float)
+        return items, par_names, par
 
     def read_froth_comments(self, lines: list[str], read_at: int | None) -> None:
         """Settings and clock that froth writes into a Surface Evolver file as comments,
@@ -862,13 +980,62 @@ class _Loader:
                     "the torus periods must be two independent vectors", self.loc(periods_node)
                 )
         self.apply_bodies(bodies, faces)
+        items, par_names, par = self.compile_constraints()
         try:
-            foam = build_foam(vertices, edges, faces, periods, E_hat=self.E_hat())
+            foam = build_foam(
+                vertices,
+                edges,
+                faces,
+                periods,
+                E_hat=self.E_hat(),
+                constraints=items,
+                par_names=par_names,
+                par=par,
+            )
         except FrothError as err:
             raise err.with_loc(faces_loc or first_loc) from None
+        if foam.constraints is not None:
+            self.snap_to_constraints(foam, vertices)
         foam.time = clock["time"]
         foam.strain = clock["strain"]
         return foam
+
+    def snap_to_constraints(self, foam: Foam, vertices: list[VertexSpec]) -> None:
+        """Put every point said to be on a constraint on it: within SNAP_NOTE x the foam's
+        size silently (rounding in the file), within SNAP_REFUSE with a note, beyond it an
+        error naming the vertex."""
+        from froth.mesh.constraints import point_con, snap_all
+
+        cons = foam.constraints
+        pc = point_con(
+            cons.vertex_con, cons.film_con, foam.is_vertex, foam.seg_a, foam.seg_b, foam.film_start
+        )
+        code, val = cons.program()
+        new = foam.pos.copy()
+        snap_all(pc, code, val, cons.par, new)
+        lo, hi = foam.pos.min(axis=0), foam.pos.max(axis=0)
+        size = float(np.hypot(*(hi - lo))) or 1.0
+        moved = np.hypot(*(new - foam.pos).T)
+        bad = ~np.isfinite(moved) | (moved > SNAP_REFUSE * size)
+        if bad.any():
+            p = int(np.flatnonzero(bad)[0])
+            v = vertices[p] if p < len(vertices) else None
+            c = cons.items[int(pc[p, 0])]
+            raise FrothError(
+                f"vertex {v.id if v else p + 1} is {moved[p]:.3g} from constraint {c.id} "
+                f"({c.formula}), which it is said to be on",
+                v.loc if v else None,
+                hint=f"froth puts a point on its constraint if it is within {SNAP_REFUSE:g} of "
+                "the foam's size; move the vertex onto the curve",
+            )
+        far = moved > SNAP_NOTE * size
+        if far.any():
+            self.ignore(
+                vertices[int(np.flatnonzero(far)[0])].loc.line,
+                f"{int(far.sum())} point(s) moved onto their constraints (at most "
+                f"{moved.max():.3g})",
+            )
+        foam.pos = new
 
     def setting(self, name_tok: Token, value: Tree, clock: dict[str, float]) -> None:
         name = str(name_tok)
@@ -945,8 +1112,25 @@ class _Loader:
         vid = self.element_id(id_tok, "vertex")
         x = self.number(xn, f"x of vertex {vid}")
         y = self.number(yn, f"y of vertex {vid}")
+        attr_nodes, cons = self.constraint_attrs(attr_nodes, "vertex", vid)
         a = self.attrs(attr_nodes, "vertex", {"fixed": "fixed"})
-        return VertexSpec(vid, x, y, fixed="fixed" in a, loc=loc)
+        return VertexSpec(vid, x, y, fixed="fixed" in a, loc=loc, constraints=cons)
+
+    def constraint_attrs(self, attr_nodes: list, element: str, eid: int) -> tuple[list, tuple]:
+        """The attributes other than ``constraint N [M]``, and the constraint ids named."""
+        rest, ids = [], []
+        for a in attr_nodes:
+            if isinstance(a, Tree) and str(a.data) == "constraint_attr":
+                for tok in a.children[1:]:
+                    c = int(tok)
+                    if not any(spec[0] == c for spec in self.constraint_specs):
+                        raise FrothError(
+                            f"{element} {eid}: there is no constraint {c}", self.loc(tok)
+                        )
+                    ids.append(c)
+            else:
+                rest.append(a)
+        return rest, tuple(ids)
 
     def edge(self, node: Tree) -> EdgeSpec:
         id_tok, a_tok, b_tok, wrap_node, *attr_nodes = node.children
@@ -955,10 +1139,13 @@ class _Loader:
         if wrap_node is not None:
             wrap = tuple(self.wrap_part(w) for w in wrap_node.children)
         allowed = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
+        attr_nodes, cons = self.constraint_attrs(attr_nodes, "edge", eid)
         a = self.attrs(attr_nodes, "edge", allowed)
         tension = self.number(a["tension"][0], f"tension of edge {eid}") if "tension" in a else 1.0
         mass = self.number(a["mass"][0], f"surfactant mass of edge {eid}") if "mass" in a else None
-        return EdgeSpec(eid, int(a_tok), int(b_tok), wrap, tension, mass, loc=self.loc(id_tok))
+        return EdgeSpec(
+            eid, int(a_tok), int(b_tok), wrap, tension, mass, loc=self.loc(id_tok), constraints=cons
+        )
 
     def wrap_part(self, w: Tree) -> int:
         kind = str(w.data)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from froth.errors import FrothError, SourceLoc
+from froth.mesh.constraints import Constraint, Constraints
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
 
@@ -24,6 +25,7 @@ class EdgeSpec:
     tension: float = 1.0
     mass: float | None = None  # surfactant mass; None = Gamma_eq * length
     loc: SourceLoc | None = None
+    constraints: tuple[int, ...] = ()  # constraint ids (1-based, as in the file)
 
 
 @dataclass
@@ -43,6 +45,7 @@ class VertexSpec:
     y: float
     fixed: bool = False
     loc: SourceLoc | None = None
+    constraints: tuple[int, ...] = ()  # constraint ids (1-based, as in the file)
 
 
 def build_foam(
@@ -52,16 +55,26 @@ def build_foam(
     periods: np.ndarray | None = None,
     *,
     E_hat: float | None = None,
+    constraints: list[Constraint] | None = None,
+    par_names: list[str] | None = None,
+    par: np.ndarray | None = None,
 ) -> Foam:
     """Assemble a Foam from datafile elements and check it (docs/datafile.md, "Checks on load").
 
     Point order is vertex order; films are discovered as chains of edges through vertices
     with exactly two edges, in the order of their first edge. Raises FrothError with the
     location of the offending element.
+
+    With ``constraints`` (``froth.mesh.constraints``; their ids are the ones vertices and
+    edges name): a film of zero tension is a wall piece on the constraint its edges (or all its
+    points) are on; a film may end at a point on a constraint; where two edges of different
+    tension meet, two films meet at a vertex.
     """
     vid, pos, fixed, periods = _index_vertices(vertices, periods)
     eid, ea, eb = _index_edges(edges, vid, periods)
-    inc, is_vertex = _incidence(vertices, fixed, ea, eb)
+    cons_ids = {c.id: i for i, c in enumerate(constraints or [])}
+    vcon = _vertex_constraints(vertices, cons_ids)
+    inc, is_vertex = _incidence(vertices, fixed, ea, eb, edges, vcon)
     films = _films(edges, ea, eb, inc, is_vertex)
     seg_wrap = films.seg_wrap
     length = _seg_lengths(pos, films.seg_a, films.seg_b, seg_wrap, periods)
@@ -93,6 +106,10 @@ def build_foam(
         target_area=np.zeros(len(faces)),
         periods=periods,
     )
+    if constraints or any(t <= 0 for t in films.film_tension):
+        foam.constraints = _walls(foam, edges, films, vcon, constraints or [], cons_ids)
+        foam.constraints.par_names = list(par_names or [])
+        foam.constraints.par = np.asarray(par if par is not None else [], float)
     area = bubble_areas(foam)
     _set_target_areas(foam, faces, area)
     if faces and periods is not None:
@@ -137,7 +154,14 @@ def _index_edges(edges: list[EdgeSpec], vid: dict[int, int], periods):
             raise FrothError(f"edge {e.id} starts and ends at vertex {e.a}", e.loc)
         if periods is None and tuple(e.wrap) != (0, 0):
             raise FrothError(f"edge {e.id} has a wrap but there is no torus", e.loc)
-        if not e.tension > 0:
+        if e.tension == 0 and not e.constraints:
+            raise FrothError(
+                f"edge {e.id} has tension 0 but is on no constraint: an edge without tension "
+                "is a piece of a wall, on the constraint it lies on",
+                e.loc,
+                hint="add `constraint N` to the edge (or give it a positive tension)",
+            )
+        if not e.tension >= 0:
             raise FrothError(f"edge {e.id} needs a positive tension, not {e.tension}", e.loc)
         if e.mass is not None and not e.mass > 0:
             raise FrothError(f"edge {e.id} needs a positive surfactant mass, not {e.mass}", e.loc)
@@ -154,7 +178,8 @@ def _check_tensions(edges, films, length, mass, E_hat: float) -> None:
     conc = mass / length
     with np.errstate(divide="ignore", invalid="ignore"):
         gamma = 1.0 - E_hat * np.log(conc)
-    bad = np.nonzero(~(gamma > 0))[0]
+    wall = np.array([edges[k].tension == 0 for k in films.seg_edge], dtype=bool)
+    bad = np.nonzero(~(gamma > 0) & ~wall)[0]  # (a wall piece has no tension: see _walls)
     if len(bad):
         s = int(bad[0])
         e = edges[films.seg_edge[s]]
@@ -170,9 +195,93 @@ def _check_tensions(edges, films, length, mass, E_hat: float) -> None:
         )
 
 
-def _incidence(vertices: list[VertexSpec], fixed: np.ndarray, ea: np.ndarray, eb: np.ndarray):
+def _vertex_constraints(vertices: list[VertexSpec], cons_ids: dict[int, int]) -> np.ndarray:
+    """(P, 2) the constraint indices each vertex names (-1: none); at most two (a corner)."""
+    out = np.full((len(vertices), 2), -1, np.int64)
+    for p, v in enumerate(vertices):
+        ids = list(dict.fromkeys(v.constraints))
+        if len(ids) > 2:
+            raise FrothError(
+                f"vertex {v.id} is on {len(ids)} constraints; a point can be on two at most "
+                "(a corner)",
+                v.loc,
+            )
+        for k, c in enumerate(ids):
+            if c not in cons_ids:
+                raise FrothError(f"vertex {v.id}: there is no constraint {c}", v.loc)
+            out[p, k] = cons_ids[c]
+    return out
+
+
+def _walls(foam: Foam, edges, films, vcon: np.ndarray, constraints, cons_ids) -> Constraints:
+    """The constraints of a loaded foam: each zero-tension film a wall piece on the
+    constraint its edges name (or all its points are on), its end vertices on it too."""
+    F = foam.n_films
+    film_con = np.full(F, -1, np.int64)
+    vcon = vcon.copy()
+    for f in range(F):
+        lo, hi = foam.film_start[f], foam.film_start[f + 1]
+        first = edges[films.seg_edge[lo]]
+        named = [set(edges[films.seg_edge[s]].constraints) for s in range(lo, hi)]
+        t = films.film_tension[f]
+        if t < 0:
+            raise FrothError(f"edge {first.id} has a negative tension {t:g}", first.loc)
+        if t > 0:
+            if any(named):
+                e = edges[films.seg_edge[next(i for i in range(hi - lo) if named[i]) + lo]]
+                raise FrothError(
+                    f"edge {e.id} has a tension and is on a constraint: froth holds only wall "
+                    "pieces (edges of tension 0, or density 0) on a constraint, and the points "
+                    "where films end on it",
+                    e.loc,
+                    hint="give the edge `density 0` if it is a piece of the wall, or put the "
+                    "constraint on the vertex where the film meets the wall",
+                )
+            continue
+        common = set.intersection(*named) if all(named) else set()
+        if not common:  # no edge names it: the constraint all the film's points are on
+            pts = [foam.seg_a[s] for s in range(lo, hi)] + [foam.seg_b[hi - 1]]
+            sets = [set(int(c) for c in vcon[p] if c >= 0) for p in pts]
+            inter = set.intersection(*sets)
+            if not inter:
+                raise FrothError(
+                    f"edge {first.id} has tension 0 but is on no constraint: an edge without "
+                    "tension is a piece of a wall, on the constraint it lies on",
+                    first.loc,
+                    hint="add `constraint N` to the edge (or `tension 1` if it is a film)",
+                )
+            c = min(inter)
+        else:
+            ids = sorted(common)
+            missing = [i for i in ids if i not in cons_ids]
+            if missing:
+                raise FrothError(f"edge {first.id}: there is no constraint {missing[0]}", first.loc)
+            c = cons_ids[ids[0]]
+        film_con[f] = c
+        for p in (foam.seg_a[lo], foam.seg_b[hi - 1]):  # its ends are on its constraint
+            if c not in vcon[p]:
+                free = np.flatnonzero(vcon[p] < 0)
+                if not len(free):
+                    raise FrothError(
+                        f"edge {first.id}: its end is already on two other constraints",
+                        first.loc,
+                    )
+                vcon[p, free[0]] = c
+    vcon[~foam.is_vertex] = -1
+    return Constraints(list(constraints), [], np.zeros(0), vcon, film_con)
+
+
+def _incidence(
+    vertices: list[VertexSpec],
+    fixed: np.ndarray,
+    ea: np.ndarray,
+    eb: np.ndarray,
+    edges: list[EdgeSpec] | None = None,
+    vcon: np.ndarray | None = None,
+):
     """point -> [(edge index, +1 if the edge starts there else -1)], and which points are
-    film ends (fixed, or not on exactly two edges); the degrees checked."""
+    film ends (fixed, not on exactly two edges, or where edges of different tensions meet);
+    the degrees checked (a film may end at a fixed point or a point on a constraint)."""
     P = len(vertices)
     inc: list[list[tuple[int, int]]] = [[] for _ in range(P)]
     for k in range(len(ea)):
@@ -188,11 +297,18 @@ def _incidence(vertices: list[VertexSpec], fixed: np.ndarray, ea: np.ndarray, eb
             raise FrothError(
                 f"vertex {v.id} has {deg} edges; dry-foam vertices have three films", v.loc
             )
-        if deg == 1 and not fixed[p]:
+        held = fixed[p] or (vcon is not None and vcon[p, 0] >= 0)
+        if deg == 1 and not held:
             raise FrothError(
                 f"vertex {v.id} ends a film but is not fixed", v.loc, hint="add `fixed`"
             )
         is_vertex[p] = fixed[p] or deg != 2
+        if deg == 2 and edges is not None:
+            (k1, _), (k2, _) = inc[p]
+            is_vertex[p] |= edges[k1].tension != edges[k2].tension
+            # a film's point on a constraint is a vertex (two films meet there); inside a
+            # wall piece it is an interior point (the piece is on the constraint)
+            is_vertex[p] |= held and not fixed[p] and edges[k1].tension != 0
     return inc, is_vertex
 
 

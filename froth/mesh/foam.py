@@ -16,6 +16,8 @@ bubbles     ``bubble_start`` (B+1,) offsets into ``bubble_film``/``bubble_sign``
             boundary as a closed counter-clockwise loop of films (+1 along, -1 against);
             ``target_area`` (B,).
 box         ``periods`` (2, 2): rows are the period vectors, or None for an open plane.
+walls       ``constraints``: the curves points are held on and the wall pieces (films of zero
+            tension on a curve), or None (``froth.mesh.constraints``).
 
 Indices are not identities: only topology code (``froth.kernel.topology``) renumbers.
 """
@@ -25,6 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from froth.mesh.constraints import Constraints
 
 
 @dataclass
@@ -54,6 +58,7 @@ class Foam:
     bubble_sign: np.ndarray
     target_area: np.ndarray
     periods: np.ndarray | None = None
+    constraints: Constraints | None = None
     time: float = 0.0
     strain: float = 0.0
     t1_log: list[T1Event] = field(default_factory=list)
@@ -114,7 +119,7 @@ class Foam:
         kw = {}
         for name in self.__dataclass_fields__:
             v = getattr(self, name)
-            kw[name] = v.copy() if isinstance(v, np.ndarray) else v
+            kw[name] = v.copy() if isinstance(v, np.ndarray | Constraints) else v
         kw["t1_log"] = list(self.t1_log)
         return Foam(**kw)
 

@@ -1,0 +1,186 @@
+"""Walls in the kernels: points held on constraint curves, and wall pieces (films of zero
+tension on a curve, ``froth.mesh.constraints``).
+
+``Cons`` is the part of ``step.Mesh`` the walls add: per point the constraints it is on
+(``point``, (P, 2), -1: none), the curves' programs (``code``, ``val``) and parameters
+(``par``), per segment whether it is a wall piece (``seg_wall``) and per film its constraint
+(``film``). A scene without walls has empty arrays (``no_cons``) and every kernel tests
+``has_walls`` once, so it takes the same steps and bits as before walls existed.
+
+The motion (docs/scenes.md): a point on one curve moves as it would free, less its velocity's
+part along the curve's normal, which the wall takes: with the isotropic drag of Eq. 4 this is
+the motion of least dissipation along the curve; under the consistent drag the velocity is
+t (t . F) / (t . M t) for the drag tensor M and tangent t. A point on two curves (a corner)
+and the interior points of wall pieces do not move. A wall piece carries no drag (the drag on a
+film end at a wall is its films'), no tension and no surfactant exchange.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+from numba import njit
+
+from froth.errors import FrothError
+from froth.mesh.constraints import point_con, snap_all, unit_normal
+
+Cons = namedtuple("Cons", "point code val par seg_wall film")
+
+
+def no_cons() -> Cons:
+    """The Cons of a scene without walls: empty arrays of the kernels' types."""
+    return Cons(
+        np.zeros((0, 2), np.int64),
+        np.zeros((0, 1), np.int64),
+        np.zeros((0, 1)),
+        np.zeros(0),
+        np.zeros(0, np.bool_),
+        np.zeros(0, np.int64),
+    )
+
+
+@njit(cache=True)
+def has_walls(cons) -> bool:
+    return cons.point.shape[0] > 0
+
+
+@njit(cache=True)
+def tangent_at(cons, p, pos, is_vertex):
+    """(kind, tx, ty) at point p: kind 0 free, 1 on one curve (unit tangent t), 2 held (a
+    corner or a wall piece's interior point)."""
+    c1 = cons.point[p, 0]
+    if c1 < 0:
+        return 0, 0.0, 0.0
+    if cons.point[p, 1] >= 0 or not is_vertex[p]:
+        return 2, 0.0, 0.0
+    nx, ny = unit_normal(cons.code, cons.val, cons.par, c1, pos[p, 0], pos[p, 1])
+    return 1, -ny, nx
+
+
+@njit(cache=True)
+def drop_wall_lengths(cons, seg_a, seg_b, ln, hsum):
+    """hsum (the length sums of each point's segments) less the wall pieces' lengths: a wall
+    piece carries no drag."""
+    for s in range(len(seg_a)):
+        if cons.seg_wall[s]:
+            hsum[seg_a[s]] -= ln[s]
+            hsum[seg_b[s]] -= ln[s]
+
+
+@njit(cache=True)
+def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
+    """The velocities (P, 2) of the points on walls, in place: along the curve (its normal
+    part taken by the wall), or zero where held; their mobilities (``mob``, and with
+    ``tensor`` the vertex tensors ``mobt``: (m_xx in mob; m_xy, m_yy)) made the same
+    projection's, so that the pressures' share (the implicit gas law, exact areas) moves
+    them along the curve too."""
+    for p in range(cons.point.shape[0]):
+        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
+        if kind == 0:
+            continue
+        if kind == 2:
+            vel[p, 0] = 0.0
+            vel[p, 1] = 0.0
+            mob[p] = 0.0
+            if tensor:
+                mobt[p, 0] = 0.0
+                mobt[p, 1] = 0.0
+            continue
+        if tensor:
+            mxx, mxy, myy = mob[p], mobt[p, 0], mobt[p, 1]
+        else:
+            mxx, mxy, myy = mob[p], 0.0, mob[p]
+        # the free velocity v = M^-1 F: F = M v, then v_t = t (t . F) / (t . M t), with the
+        # drag M the inverse of the mobility (m_xx, m_xy; m_xy, m_yy)
+        det = mxx * myy - mxy * mxy
+        vx, vy = vel[p, 0], vel[p, 1]
+        if det > 0.0:
+            fx = (myy * vx - mxy * vy) / det
+            fy = (-mxy * vx + mxx * vy) / det
+            tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
+            m_t = 1.0 / tmt
+            vt = m_t * (tx * fx + ty * fy)
+        else:  # no mobility (a vertex the pressures do not push): project the velocity
+            m_t = 0.0
+            vt = tx * vx + ty * vy
+        vel[p, 0] = vt * tx
+        vel[p, 1] = vt * ty
+        if tensor:
+            mob[p] = m_t * tx * tx
+            mobt[p, 0] = m_t * tx * ty
+            mobt[p, 1] = m_t * ty * ty
+        # (scalar mobilities: the explicit integrator's, whose gas pressures are explicit, in
+        # the velocity projected above; exact areas with walls are refused before a run)
+
+
+@njit(cache=True)
+def hold_xy(cons, pos, vx, vy, is_vertex):
+    """``hold_velocities`` for the explicit integrator's velocities (vx, vy) and its scalar
+    mobilities (the tension's and the gas pressures' push together, projected). Returns the
+    largest squared speed."""
+    for p in range(cons.point.shape[0]):
+        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
+        if kind == 1:
+            vt = tx * vx[p] + ty * vy[p]
+            vx[p] = vt * tx
+            vy[p] = vt * ty
+        elif kind == 2:
+            vx[p] = 0.0
+            vy[p] = 0.0
+    vmax = 0.0
+    for p in range(len(vx)):
+        sp = vx[p] * vx[p] + vy[p] * vy[p]
+        if sp > vmax:
+            vmax = sp
+    return vmax
+
+
+@njit(cache=True)
+def snap(cons, pos):
+    """Every point on a wall back on its curve(s), in place; whether any moved."""
+    return snap_all(cons.point, cons.code, cons.val, cons.par, pos)
+
+
+# ----------------------------------------------------------------------- the Python side
+def kernel_cons(foam) -> Cons:
+    """The Cons of a foam as it is now (``no_cons()`` without walls)."""
+    c = foam.constraints
+    if c is None:
+        return no_cons()
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    code, val = c.program()
+    seg_film = np.repeat(np.arange(foam.n_films), np.diff(foam.film_start))
+    seg_wall = c.film_con[seg_film] >= 0
+    return Cons(point, code, val, c.par.astype(float), seg_wall, c.film_con.astype(np.int64))
+
+
+def adopt(foam, cons: Cons) -> None:
+    """Take the walls' per-point arrays of a mesh the RKC kernel remeshed."""
+    foam.constraints.vertex_con = np.where(foam.is_vertex[:, None], cons.point, -1)
+
+
+def check_scene(foam, settings, label: str) -> None:
+    """Refuse, before a run, what walls do not have yet (each named, docs/scenes.md)."""
+    if foam.constraints is None:
+        return
+    if foam.periods is not None:
+        raise FrothError(
+            "walls (constraints) on a torus are not supported yet: froth's walls bound foams "
+            "in the open plane (a box, a bubble on a wall)",
+            hint="load the foam without `torus` and `periods`",
+        )
+    if settings.pressure == "exact" and foam.n_bubbles:
+        raise FrothError(
+            "pressure exact with walls is not supported yet (the area projection reads a "
+            "point's mobility as a scalar, and a point on a wall moves along it only)",
+            hint="set pressure gas",
+        )
+    if label in ("shear", "oscillate"):
+        raise FrothError(
+            f"{label} strains the foam affinely, which would carry the walls with it: a scene "
+            "with walls is driven by moving its walls (constraint parameters), not by `"
+            f"{label}`",
+            hint="change a parameter the constraint reads (`NAME := value`) and `relax`",
+        )

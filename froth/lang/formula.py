@@ -1,0 +1,118 @@
+"""Constraint formulas (``formula: LHS = RHS``) compiled to the postfix programs of
+``froth.mesh.constraints``: x and y are the point's coordinates, any other name a parameter
+(read at run time from the constraints' parameter array, so that ``NAME := value`` moves the
+constraint), pi and e constants unless defined."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from lark import Token, Tree
+
+from froth.errors import FrothError, SourceLoc
+from froth.lang.expr import _kind, _loc
+from froth.mesh import constraints as C
+
+_CONSTANTS = {"pi": math.pi, "e": math.e}
+_BINARY = {"add": C.OP_ADD, "sub": C.OP_SUB, "mul": C.OP_MUL, "div": C.OP_DIV, "pow": C.OP_POW}
+
+
+def compile_formula(
+    lhs: Tree | Token,
+    rhs: Tree | Token,
+    par_names: list[str],
+    known: set[str] | dict,
+    file: str = "<input>",
+    source: str | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(code, val) of ``lhs - rhs``. A name other than x, y and the constants must be in
+    ``known`` (the file's parameters); it is appended to ``par_names`` when new."""
+    code: list[int] = []
+    val: list[float] = []
+
+    def emit(op: int, v: float = 0.0) -> None:
+        code.append(op)
+        val.append(v)
+
+    def fail(msg: str, node) -> FrothError:
+        return FrothError(msg, _loc(node, file, source) or SourceLoc(file))
+
+    def name(tok: Token) -> None:
+        n = str(tok)
+        low = n.lower()
+        if low == "x" or low == "x1":
+            emit(C.OP_X)
+        elif low == "y" or low == "x2":
+            emit(C.OP_Y)
+        elif n in known:
+            if n not in par_names:
+                par_names.append(n)
+            emit(C.OP_PAR, float(par_names.index(n)))
+        elif low in _CONSTANTS:
+            emit(C.OP_CONST, _CONSTANTS[low])
+        else:
+            raise fail(
+                f"unknown name '{n}' in a constraint formula (x, y, pi, e and the "
+                "parameters defined above it)",
+                tok,
+            )
+
+    def ev(node) -> None:
+        if isinstance(node, Token):
+            if node.type.endswith("NUMBER"):
+                emit(C.OP_CONST, float(node))
+            else:
+                name(node)
+            return
+        kind = _kind(node)
+        c = node.children
+        if kind == "number":
+            emit(C.OP_CONST, float(c[0]))
+        elif kind == "name":
+            name(c[0])
+        elif kind == "neg":
+            ev(c[0])
+            emit(C.OP_NEG)
+        elif kind == "pos":
+            ev(c[0])
+        elif kind in _BINARY:
+            ev(c[0])
+            ev(c[1])
+            emit(_BINARY[kind])
+        elif kind == "call":
+            fname = str(c[0]).lower()
+            args = [a for a in c[1:] if a is not None]
+            if fname in C.UNARY and len(args) == 1:
+                ev(args[0])
+                emit(C.UNARY[fname])
+            elif fname == "atan2" and len(args) == 2:
+                ev(args[0])
+                ev(args[1])
+                emit(C.OP_ATAN2)
+            else:
+                raise fail(
+                    f"'{c[0]}' with {len(args)} argument(s) cannot be used in a constraint "
+                    f"formula (functions: {', '.join(sorted(C.UNARY))}, atan2)",
+                    node,
+                )
+        else:
+            raise fail("this cannot be used in a constraint formula", node)
+
+    ev(lhs)
+    ev(rhs)
+    emit(C.OP_SUB)
+    if _depth(code) > C.MAX_STACK:
+        raise fail(f"the formula is too deep (more than {C.MAX_STACK} nested terms)", lhs)
+    return np.array(code, np.int64), np.array(val, float)
+
+
+def _depth(code: list[int]) -> int:
+    n = deepest = 0
+    for op in code:
+        if op in (C.OP_CONST, C.OP_X, C.OP_Y, C.OP_PAR):
+            n += 1
+        elif C.OP_ADD <= op <= C.OP_POW or op == C.OP_ATAN2:
+            n -= 1
+        deepest = max(deepest, n)
+    return deepest

@@ -1,0 +1,292 @@
+"""Constraints: curves f(x, y) = 0 that points are held on (Surface Evolver's ``constraint N
+formula: ...``), as arrays the kernels read.
+
+A constraint's formula is compiled (``froth.lang.formula``) into a small postfix program,
+evaluated here with its gradient (forward-mode: every stack entry carries its value and its x
+and y derivatives), so any formula Surface Evolver accepts in 2D runs in the compiled kernels
+without compiling them again; the parameters it reads are an array (``par``), so a parameter
+changed from a script moves the constraint at once.
+
+Who is on a constraint
+----------------------
+``vertex_con`` (P, 2): the constraints a film-ending vertex is on (-1: none; two: a corner,
+where the point is held at their intersection). ``film_con`` (F,): the constraint a wall piece
+lies on (-1: an ordinary film). A wall piece is a film of zero tension on a constraint: it
+bounds bubbles (its side of a wall) and carries no tension, drag or surfactant exchange; its
+interior points are on its constraint. ``point_con(foam)`` is the per-point view the kernels
+take: a vertex's own constraints, a wall piece's interior points its constraint.
+
+The motion on a constraint (docs/scenes.md): a point moves as it would free, less the part of
+its velocity along the curve's normal (the wall takes the normal force); at a corner it does
+not move. After each step a point is put back on its curve by Newton's method along the
+gradient (``snap``), which is exact for a straight wall and quadratic for a curved one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+# the program's operations (one int64 per entry of ``code``; ``val`` holds a constant or a
+# parameter's index)
+OP_END, OP_CONST, OP_X, OP_Y, OP_PAR = 0, 1, 2, 3, 4
+OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_POW, OP_NEG = 5, 6, 7, 8, 9, 10
+OP_SQRT, OP_SIN, OP_COS, OP_TAN, OP_EXP, OP_LOG, OP_ABS = 11, 12, 13, 14, 15, 16, 17
+OP_ASIN, OP_ACOS, OP_ATAN, OP_ATAN2 = 18, 19, 20, 21
+UNARY = {
+    "sqrt": OP_SQRT,
+    "sin": OP_SIN,
+    "cos": OP_COS,
+    "tan": OP_TAN,
+    "exp": OP_EXP,
+    "log": OP_LOG,
+    "abs": OP_ABS,
+    "asin": OP_ASIN,
+    "acos": OP_ACOS,
+    "atan": OP_ATAN,
+}
+MAX_STACK = 64
+SNAP_ITERATIONS = 8  # Newton steps back onto a curve (a line needs one, a circle two or three)
+
+
+@dataclass
+class Constraint:
+    """One constraint as the user wrote it: its id (1-based, as in the file), the formula's
+    text (``lhs = rhs``) and the program of ``lhs - rhs``."""
+
+    id: int
+    formula: str
+    code: np.ndarray
+    val: np.ndarray
+
+
+@dataclass
+class Constraints:
+    """The constraints of a scene and the parameters their formulas read."""
+
+    items: list[Constraint]
+    par_names: list[str]
+    par: np.ndarray
+    vertex_con: np.ndarray  # (P, 2) int64
+    film_con: np.ndarray  # (F,) int64
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Constraints):
+            return NotImplemented
+        return (
+            [(c.id, c.formula) for c in self.items] == [(c.id, c.formula) for c in other.items]
+            and self.par_names == other.par_names
+            and np.array_equal(self.par, other.par)
+            and np.array_equal(self.vertex_con, other.vertex_con)
+            and np.array_equal(self.film_con, other.film_con)
+        )
+
+    def copy(self) -> Constraints:
+        return Constraints(
+            list(self.items),
+            list(self.par_names),
+            self.par.copy(),
+            self.vertex_con.copy(),
+            self.film_con.copy(),
+        )
+
+    def index(self, user_id: int) -> int:
+        for i, c in enumerate(self.items):
+            if c.id == user_id:
+                return i
+        raise KeyError(user_id)
+
+    def program(self) -> tuple[np.ndarray, np.ndarray]:
+        """(C, K) int64 codes and (C, K) float values, each row ended by OP_END."""
+        k = max((len(c.code) for c in self.items), default=0) + 1
+        code = np.zeros((len(self.items), k), np.int64)
+        val = np.zeros((len(self.items), k))
+        for i, c in enumerate(self.items):
+            code[i, : len(c.code)] = c.code
+            val[i, : len(c.val)] = c.val
+        return code, val
+
+
+@dataclass
+class Program:
+    """The arrays the kernels read (``froth.kernel.step.Mesh.cons``)."""
+
+    point: np.ndarray  # (P, 2) int64, or (0, 2): no constraints
+    code: np.ndarray
+    val: np.ndarray
+    par: np.ndarray
+    seg_wall: np.ndarray  # (S,) bool, or (0,)
+    film: np.ndarray  # (F,) int64, or (0,)
+    extra: dict = field(default_factory=dict)
+
+
+def point_con(vertex_con, film_con, is_vertex, seg_a, seg_b, film_start) -> np.ndarray:
+    """(P, 2) the constraints of every point: a vertex's own, a wall piece's interior points
+    the piece's constraint."""
+    out = np.where(is_vertex[:, None], vertex_con, -1).astype(np.int64)
+    for f in np.flatnonzero(film_con >= 0):
+        lo, hi = film_start[f], film_start[f + 1]
+        inner = seg_b[lo : hi - 1]
+        out[inner, 0] = film_con[f]
+        out[inner, 1] = -1
+    return out
+
+
+@njit(cache=True)
+def con_eval(code, val, par, c, x, y):
+    """(f, df/dx, df/dy) of constraint c at (x, y)."""
+    sv = np.empty(MAX_STACK)
+    sx = np.empty(MAX_STACK)
+    sy = np.empty(MAX_STACK)
+    n = 0
+    for k in range(code.shape[1]):
+        op = code[c, k]
+        if op == OP_END:
+            break
+        if op == OP_CONST:
+            sv[n] = val[c, k]
+            sx[n] = 0.0
+            sy[n] = 0.0
+            n += 1
+        elif op == OP_X:
+            sv[n] = x
+            sx[n] = 1.0
+            sy[n] = 0.0
+            n += 1
+        elif op == OP_Y:
+            sv[n] = y
+            sx[n] = 0.0
+            sy[n] = 1.0
+            n += 1
+        elif op == OP_PAR:
+            sv[n] = par[int(val[c, k])]
+            sx[n] = 0.0
+            sy[n] = 0.0
+            n += 1
+        elif op <= OP_POW:  # binary: a (n-2), b (n-1) -> a op b
+            av, ax, ay = sv[n - 2], sx[n - 2], sy[n - 2]
+            bv, bx, by = sv[n - 1], sx[n - 1], sy[n - 1]
+            n -= 1
+            if op == OP_ADD:
+                rv, rx, ry = av + bv, ax + bx, ay + by
+            elif op == OP_SUB:
+                rv, rx, ry = av - bv, ax - bx, ay - by
+            elif op == OP_MUL:
+                rv, rx, ry = av * bv, ax * bv + av * bx, ay * bv + av * by
+            elif op == OP_DIV:
+                rv = av / bv
+                rx = (ax - rv * bx) / bv
+                ry = (ay - rv * by) / bv
+            else:  # a^b
+                if bx == 0.0 and by == 0.0:  # a constant power (also of a negative base)
+                    rv = av**bv
+                    d = bv * av ** (bv - 1.0) if bv != 0.0 else 0.0
+                    rx, ry = d * ax, d * ay
+                else:
+                    rv = av**bv
+                    la = np.log(av)
+                    rx = rv * (bx * la + bv * ax / av)
+                    ry = rv * (by * la + bv * ay / av)
+            sv[n - 1], sx[n - 1], sy[n - 1] = rv, rx, ry
+        elif op == OP_ATAN2:
+            av, ax, ay = sv[n - 2], sx[n - 2], sy[n - 2]  # atan2(a, b) = atan2(y-like, x-like)
+            bv, bx, by = sv[n - 1], sx[n - 1], sy[n - 1]
+            n -= 1
+            r2 = av * av + bv * bv
+            sv[n - 1] = np.arctan2(av, bv)
+            sx[n - 1] = (bv * ax - av * bx) / r2
+            sy[n - 1] = (bv * ay - av * by) / r2
+        else:  # unary on the top entry
+            v = sv[n - 1]
+            if op == OP_NEG:
+                r, d = -v, -1.0
+            elif op == OP_SQRT:
+                r = np.sqrt(v)
+                d = 0.5 / r
+            elif op == OP_SIN:
+                r, d = np.sin(v), np.cos(v)
+            elif op == OP_COS:
+                r, d = np.cos(v), -np.sin(v)
+            elif op == OP_TAN:
+                r = np.tan(v)
+                d = 1.0 + r * r
+            elif op == OP_EXP:
+                r = np.exp(v)
+                d = r
+            elif op == OP_LOG:
+                r, d = np.log(v), 1.0 / v
+            elif op == OP_ABS:
+                r = abs(v)
+                d = 1.0 if v >= 0.0 else -1.0
+            elif op == OP_ASIN:
+                r, d = np.arcsin(v), 1.0 / np.sqrt(1.0 - v * v)
+            elif op == OP_ACOS:
+                r, d = np.arccos(v), -1.0 / np.sqrt(1.0 - v * v)
+            else:  # OP_ATAN
+                r, d = np.arctan(v), 1.0 / (1.0 + v * v)
+            sv[n - 1] = r
+            sx[n - 1] = d * sx[n - 1]
+            sy[n - 1] = d * sy[n - 1]
+    return sv[0], sx[0], sy[0]
+
+
+@njit(cache=True)
+def snap_point(code, val, par, c1, c2, x, y):
+    """(x, y) moved onto constraint c1 (and c2 too where c2 >= 0: their intersection nearest
+    the point) by Newton's method along the gradient(s)."""
+    for _ in range(SNAP_ITERATIONS):
+        f1, g1x, g1y = con_eval(code, val, par, c1, x, y)
+        if c2 < 0:
+            g2 = g1x * g1x + g1y * g1y
+            if g2 == 0.0:
+                break
+            dx = -f1 * g1x / g2
+            dy = -f1 * g1y / g2
+        else:
+            f2, g2x, g2y = con_eval(code, val, par, c2, x, y)
+            det = g1x * g2y - g1y * g2x
+            if det == 0.0:
+                break
+            dx = (-f1 * g2y + f2 * g1y) / det
+            dy = (-f2 * g1x + f1 * g2x) / det
+        x += dx
+        y += dy
+        if abs(dx) + abs(dy) <= 1e-15 * (1.0 + abs(x) + abs(y)):
+            break
+    return x, y
+
+
+@njit(cache=True)
+def snap_all(point, code, val, par, pos):
+    """Every constrained point of ``pos`` (in place) back on its constraint(s). Returns
+    whether any point moved."""
+    moved = False
+    for p in range(point.shape[0]):
+        c1 = point[p, 0]
+        if c1 >= 0:
+            x, y = snap_point(code, val, par, c1, point[p, 1], pos[p, 0], pos[p, 1])
+            if x != pos[p, 0] or y != pos[p, 1]:
+                moved = True
+            pos[p, 0] = x
+            pos[p, 1] = y
+    return moved
+
+
+@njit(cache=True)
+def unit_normal(code, val, par, c, x, y):
+    """The unit normal (nx, ny) of constraint c at (x, y): its gradient's direction."""
+    _, gx, gy = con_eval(code, val, par, c, x, y)
+    g = np.sqrt(gx * gx + gy * gy)
+    if g == 0.0:
+        return 0.0, 0.0
+    return gx / g, gy / g
+
+
+def distance(cons: Constraints, c: int, x: float, y: float) -> float:
+    """How far (x, y) is from constraint c (first order: |f| / |grad f|)."""
+    code, val = cons.program()
+    f, gx, gy = con_eval(code, val, cons.par, c, x, y)
+    g = float(np.hypot(gx, gy))
+    return abs(f) / g if g > 0 else float("inf") if f != 0 else 0.0
