@@ -6,12 +6,11 @@ rounding (1e-12; measured ~1e-15)."""
 from __future__ import annotations
 
 import numpy as np
-
-from froth.kernel.walls import no_cons
 import pytest
 
 from froth.kernel import protocols as dynamics
 from froth.kernel import reference, rkc
+from froth.kernel.walls import no_cons
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings

@@ -14,9 +14,15 @@ from froth.errors import FrothError
 from froth.kernel.protocols import gas_constants
 from froth.mesh import geometry
 
-ELEMENT_KINDS = ("film", "bubble", "vertex", "edge")
+ELEMENT_KINDS = ("film", "bubble", "vertex", "edge", "constraint")
 KIND_ALIASES = {"body": "bubble", "facet": "bubble"}  # Surface Evolver's names
-PLURALS = {"film": "films", "bubble": "bubbles", "vertex": "vertices", "edge": "edges"}
+PLURALS = {
+    "film": "films",
+    "bubble": "bubbles",
+    "vertex": "vertices",
+    "edge": "edges",
+    "constraint": "constraints",
+}
 
 
 def element_kind(tok) -> str:
@@ -65,6 +71,13 @@ ATTRIBUTES: dict[str, dict[str, str]] = {
         "valence": "number of segments at it (2 inside a film, 3 at a Plateau vertex)",
         "fixed": "1 if fixed, else 0",
     },
+    "constraint": {
+        "id": "the constraint's id (as in the datafile)",
+        "fx": "x of the force the foam exerts on it (films' tensions where they end on it, "
+        "bubbles' pressures on it less the outside's; docs/scenes.md)",
+        "fy": "y of that force",
+        "points": "number of points on it",
+    },
 }
 LIST_ATTRIBUTES = frozenset((("film", "bubbles"), ("vertex", "films")))
 
@@ -85,6 +98,7 @@ class ElementTable:
             "bubble": f.n_bubbles,
             "vertex": f.n_points,
             "edge": f.n_segments,
+            "constraint": len(f.constraints.items) if f.constraints is not None else 0,
         }[kind]
 
     def column(self, kind: str, attr: str):
@@ -226,6 +240,38 @@ class ElementTable:
             return np.zeros(nb)
         sol, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
         return sol
+
+    # constraints (walls)
+    def _constraint_id(self):
+        c = self.foam.constraints
+        return np.array([k.id for k in c.items], float) if c is not None else np.zeros(0)
+
+    def _wall_forces(self):
+        if ("constraint", "force") not in self.cache:
+            f, s = self.foam, self.session.settings
+            p_out = float(s.C_w) / float(np.mean(f.target_area)) if f.n_bubbles else 0.0
+            pres = self.column("bubble", "pressure") if f.n_bubbles else np.zeros(0)
+            self.cache[("constraint", "force")] = geometry.wall_forces(
+                f, float(s.E_hat), np.asarray(pres, float), p_out
+            )
+        return self.cache[("constraint", "force")]
+
+    def _constraint_fx(self):
+        return self._wall_forces()[:, 0].copy()
+
+    def _constraint_fy(self):
+        return self._wall_forces()[:, 1].copy()
+
+    def _constraint_points(self):
+        from froth.kernel.walls import kernel_cons
+
+        c = self.foam.constraints
+        if c is None:
+            return np.zeros(0)
+        point = kernel_cons(self.foam).point
+        return np.array(
+            [float(((point[:, 0] == i) | (point[:, 1] == i)).sum()) for i in range(len(c.items))]
+        )
 
     # edges (the segments, as `dump` writes them)
     def _edge_id(self):

@@ -151,9 +151,7 @@ class _Model:
                     "makes the rest state a stationary point of no energy"
                 )
         if foam.constraints is not None:
-            self.reason = (
-                "walls: froth's Newton solver has no constraints yet (docs/scenes.md)"
-            )
+            self.reason = "walls: froth's Newton solver has no constraints yet (docs/scenes.md)"
         self.gas_c = limits.gas_constants(foam, settings) if B else np.zeros(0)
         self.p_out = 0.0
         if B and foam.periods is None:

@@ -1303,6 +1303,7 @@ def shear(
     """Simple shear x += strain * y. With a rate: the paper's protocol (an affine increment
     rate*dt every step, relaxation every step). Without: one quasi-static step, the affine
     strain at once and then relaxation until settings.relax_tol."""
+    walls.check_scene(foam, settings, "shear")
     _check_mesh(foam, settings)
     if foam.periods is None:
         raise FrothError("shear needs a torus (the box is sheared with the foam)")
@@ -1353,6 +1354,7 @@ def oscillate(
 ) -> dict:
     """Oscillatory shear strain = strain0 + amp sin(omega (t - t0)) for ``cycles`` periods,
     omega the angular frequency."""
+    walls.check_scene(foam, settings, "oscillate")
     _check_mesh(foam, settings)
     if foam.periods is None:
         raise FrothError("oscillate needs a torus")

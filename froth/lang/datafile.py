@@ -38,7 +38,13 @@ SNAP_REFUSE = 1e-2  # ... by more than this: refused
 MAX_WRAP = 1_000_000  # periods a segment may cross: far beyond any foam, far inside int64
 SECTIONS = ("vertices", "edges", "faces", "bodies")
 HEADER_KEYWORDS = (
-    "torus", "periods", "parameter", "string", "space_dimension", "soapfilm", "constraint"
+    "torus",
+    "periods",
+    "parameter",
+    "string",
+    "space_dimension",
+    "soapfilm",
+    "constraint",
 )
 DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
 CLOCK = ("time", "strain")

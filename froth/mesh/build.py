@@ -309,6 +309,9 @@ def _incidence(
             # a film's point on a constraint is a vertex (two films meet there); inside a
             # wall piece it is an interior point (the piece is on the constraint)
             is_vertex[p] |= held and not fixed[p] and edges[k1].tension != 0
+            # a corner (a point on two curves), or where wall pieces of two curves meet
+            is_vertex[p] |= vcon is not None and vcon[p, 1] >= 0
+            is_vertex[p] |= set(edges[k1].constraints) != set(edges[k2].constraints)
     return inc, is_vertex
 
 

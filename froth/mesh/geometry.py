@@ -152,3 +152,50 @@ def vertex_angles(foam: Foam, tangent: bool = True) -> list[np.ndarray]:
         gaps = np.diff(np.concatenate([ang, [ang[0] + 2 * np.pi]]))
         out.append(np.degrees(gaps))
     return out
+
+
+def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -> np.ndarray:
+    """(C, 2) the force the foam exerts on each constraint (docs/scenes.md): at every point on
+    it, the films' tensions that end there and the bubbles' pressures on the half-segments
+    around it (``p_out`` outside), less the outside's; of a point that slides along the curve
+    the part along the curve's normal (the rest moves the point against its drag), of a held
+    point (a corner, split evenly between its two curves; a wall piece's interior point) all
+    of it. A film between walls y = 0 and y = H pulls the top one with fy = -gamma."""
+    from froth.mesh.constraints import point_con, unit_normal
+
+    c = foam.constraints
+    if c is None:
+        return np.zeros((0, 2))
+    P = foam.n_points
+    d = foam.seg_vectors()
+    ln = np.hypot(d[:, 0], d[:, 1])
+    gam = seg_tensions(foam, E_hat)
+    t = gam[:, None] * d / ln[:, None]
+    force = np.zeros((P, 2))
+    np.add.at(force, foam.seg_a, t)
+    np.add.at(force, foam.seg_b, -t)
+    seg_film = foam.seg_film()
+    left = foam.film_left[seg_film]
+    right = foam.film_right[seg_film]
+    pl = np.where(left >= 0, pressures[np.maximum(left, 0)], p_out) if len(pressures) else p_out
+    pr = np.where(right >= 0, pressures[np.maximum(right, 0)], p_out) if len(pressures) else p_out
+    half = 0.5 * (pl - pr)
+    push = np.stack([half * d[:, 1], -half * d[:, 0]], axis=1)
+    np.add.at(force, foam.seg_a, push)
+    np.add.at(force, foam.seg_b, push)
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    code, val = c.program()
+    out = np.zeros((len(c.items), 2))
+    for p in np.flatnonzero(point[:, 0] >= 0):
+        c1, c2 = int(point[p, 0]), int(point[p, 1])
+        if c2 >= 0:
+            out[c1] += 0.5 * force[p]
+            out[c2] += 0.5 * force[p]
+        elif not foam.is_vertex[p]:
+            out[c1] += force[p]
+        else:
+            nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
+            fn = force[p, 0] * nx + force[p, 1] * ny
+            out[c1] += fn * np.array([nx, ny])
+    return out

@@ -49,6 +49,27 @@ def _check_dumpable(foam: Foam) -> None:
     # points the builder would not see as film ends, or would: its rule is fixed or deg != 2
     deg = np.bincount(np.concatenate([foam.seg_a, foam.seg_b]), minlength=foam.n_points)
     seen_as_vertex = foam.fixed | (deg != 2)
+    # where two segments of different tension meet, or a film's point is on a constraint
+    tension = np.repeat(foam.film_tension, np.diff(foam.film_start))
+    two = np.flatnonzero(deg == 2)
+    if len(two) and foam.n_segments:
+        t_at = [[] for _ in range(foam.n_points)]
+        for s_ in range(foam.n_segments):
+            t_at[foam.seg_a[s_]].append(tension[s_])
+            t_at[foam.seg_b[s_]].append(tension[s_])
+        cons = foam.constraints
+        wall = cons.film_con[foam.seg_film()] if cons is not None else None
+        w_at = [[] for _ in range(foam.n_points)]
+        if wall is not None:
+            for s_ in range(foam.n_segments):
+                w_at[foam.seg_a[s_]].append(wall[s_])
+                w_at[foam.seg_b[s_]].append(wall[s_])
+        for p in two:
+            t1, t2 = t_at[p]
+            held = cons is not None and cons.vertex_con[p, 0] >= 0
+            corner = cons is not None and cons.vertex_con[p, 1] >= 0
+            differ = wall is not None and w_at[p][0] != w_at[p][1]
+            seen_as_vertex[p] |= t1 != t2 or (held and t1 != 0) or corner or differ
     loop_starts = set()
     for f in range(foam.n_films):
         a = foam.seg_a[foam.film_start[f]]
@@ -79,10 +100,40 @@ def _periods_lines(foam: Foam, keyword: str, periods_keyword: str) -> list[str]:
     return [keyword, periods_keyword, *rows]
 
 
+def _point_constraints(foam: Foam) -> list[str]:
+    """Each point's ` constraint N [M]` (its curves' ids; a wall piece's interior points its
+    piece's), or ''."""
+    c = foam.constraints
+    if c is None:
+        return [""] * foam.n_points
+    from froth.mesh.constraints import point_con
+
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    out = []
+    for p in range(foam.n_points):
+        ids = [str(c.items[int(k)].id) for k in point[p] if k >= 0]
+        out.append(f" constraint {' '.join(ids)}" if ids else "")
+    return out
+
+
+def _constraint_lines(foam: Foam) -> list[str]:
+    """The parameters the constraints read and the constraints (both formats)."""
+    c = foam.constraints
+    if c is None:
+        return []
+    out = [f"parameter {n} = {_f(v)}" for n, v in zip(c.par_names, c.par, strict=True)]
+    for k in c.items:
+        out += ["", f"constraint {k.id}", f"formula: {k.formula}"]
+    return out + [""]
+
+
 def _vertex_lines(foam: Foam) -> list[str]:
     """Points in index order with ids 1..P (both formats)."""
+    cons = _point_constraints(foam)
     return [
         f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{' fixed' if foam.fixed[p] else ''}"
+        f"{cons[p]}"
         for p in range(foam.n_points)
     ]
 
@@ -90,9 +141,14 @@ def _vertex_lines(foam: Foam) -> list[str]:
 def _edge_lines(foam: Foam, wrap_text, mass_keyword: str) -> list[str]:
     """Segments in segment order with ids 1..S; ``wrap_text(wrap)`` writes a wrap."""
     tension = np.repeat(foam.film_tension, np.diff(foam.film_start))  # each segment's film's
+    wall = np.full(foam.n_segments, -1, np.int64)
+    if foam.constraints is not None:
+        wall = foam.constraints.film_con[foam.seg_film()]
     out = []
     for s in range(foam.n_segments):
         t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
+        if wall[s] >= 0:
+            t += f" constraint {foam.constraints.items[int(wall[s])].id}"
         out.append(
             f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap_text(foam.seg_wrap[s])}{t} "
             f"{mass_keyword} {_f(foam.seg_mass[s])}"
@@ -120,6 +176,7 @@ def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
         f"// {foam.n_bubbles} bubbles, {foam.n_films} films, {foam.n_vertices} vertices",
     ]
     out += _periods_lines(foam, "torus", "periods")
+    out += _constraint_lines(foam)
     if foam.time != 0.0 or foam.strain != 0.0:
         out += [f"time {_f(foam.time)}", f"strain {_f(foam.strain)}"]
     for name, value in _settings_dict(settings).items():
@@ -153,6 +210,7 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
         "define edge attribute surfactant real",
     ]
     out += _periods_lines(foam, "TORUS", "PERIODS")
+    out += _constraint_lines(foam)
     out += ["", "VERTICES", *_vertex_lines(foam)]
     wrap = _se_wrap if foam.periods is not None else (lambda w: "")
     out += ["", "EDGES", *_edge_lines(foam, wrap, "surfactant")]

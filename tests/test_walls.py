@@ -1,0 +1,169 @@
+"""Walls: constraints in datafiles, points held on them, wall pieces and the forces on walls,
+through ``froth run`` with the default settings (docs/scenes.md).
+
+The analytic answers: a bubble of area A on a straight wall, with no wall energy, is at rest a
+semicircle of radius R = sqrt(2 A / pi) meeting the wall at 90 degrees, its film's length pi R
+and its pressure above the outside's gamma / R (Laplace); a film across a box between two
+walls is straight, perpendicular to both, and pulls each with its tension gamma.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from froth.errors import FrothError
+from froth.lang.datafile import load, loads
+from froth.mesh.writers import dumps_fe, dumps_froth
+from tests.conftest import froth_env, froth_exe
+
+DATA = Path(__file__).parent / "data" / "walls"
+
+
+def run_script(tmp_path, text: str) -> tuple[list[str], subprocess.CompletedProcess]:
+    script = tmp_path / "s.froth"
+    script.write_text(text)
+    r = subprocess.run(
+        [*froth_exe(), "run", str(script)],
+        capture_output=True,
+        text=True,
+        env=froth_env(),
+        cwd=tmp_path,
+        timeout=900,
+    )
+    assert r.returncode == 0, r.stderr
+    return [ln for ln in r.stdout.splitlines() if ln.startswith("=")], r
+
+
+@pytest.mark.integration
+def test_a_bubble_on_a_wall_relaxes_to_a_semicircle(tmp_path):
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "semicircle.froth"}"\n'
+        "set E_hat 0\n"
+        "relax 20\n"
+        'print "=", bubble[1].area, film[2].length, bubble[1].pressure - C_w / '
+        "bubble[1].target_area\n"
+        'dump "rest.froth"\n',
+    )
+    area, length, dp = (float(x) for x in lines[0].split()[1:])
+    R = math.sqrt(2 * area / math.pi)
+    # the default mesh (l_max 0.12 on a film of length ~3.5: ~30 segments): an inscribed
+    # polygon's length is short of the arc by (pi/N)^2/6 ~ 2e-3 relative; 0.5% bounds it
+    assert length == pytest.approx(math.pi * R, rel=5e-3)
+    # Laplace: the pressure jump across the film is gamma / R; discretised curvature and the
+    # remaining motion (relax 20 = 20 T_lambda): 2%
+    assert dp == pytest.approx(1.0 / R, rel=2e-2)
+    foam = load(tmp_path / "rest.froth").foam
+    film = foam.film_start[1], foam.film_start[2]
+    pts = foam.pos[foam.seg_a[film[0] : film[1]]]
+    centre_x = 0.5 * (foam.pos[0, 0] + foam.pos[1, 0])
+    r = np.hypot(pts[:, 0] - centre_x, pts[:, 1])
+    # every point of the film on the circle of radius R about the wall's midpoint: 1%
+    assert np.max(np.abs(r / R - 1)) < 1e-2
+    # the wall's points stay on the wall (y = 0) to rounding
+    on_wall = foam.pos[foam.seg_a[foam.film_start[0] : foam.film_start[1]]]
+    assert np.max(np.abs(on_wall[:, 1])) < 1e-14
+
+
+@pytest.mark.integration
+def test_a_film_across_a_box_is_straight_and_pulls_each_wall_with_its_tension(tmp_path):
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "box_film.froth"}"\n'
+        "set E_hat 0\n"
+        "relax 20\n"
+        'print "=", film[7].length, constraint[2].fy, constraint[1].fy, constraint[2].fx, '
+        "constraint[3].fx + constraint[4].fx, bubble[1].area, bubble[2].area\n",
+    )
+    length, fy_top, fy_bottom, fx_top, fx_sides, a1, a2 = (float(x) for x in lines[0].split()[1:])
+    # at rest the film is the shortest path between the walls: straight and vertical, of
+    # length H = 1 (its ends slide along the walls until it meets them at 90 degrees); the
+    # approach is exponential in time, and 20 T_lambda leave it within 1e-6
+    assert length == pytest.approx(1.0, abs=1e-6)
+    # the equal bubbles have the outside's pressure: the top wall is pulled down by the
+    # film's tension alone, gamma = 1, the bottom one up (1e-6: the film's remaining tilt)
+    assert fy_top == pytest.approx(-1.0, abs=1e-6)
+    assert fy_bottom == pytest.approx(1.0, abs=1e-6)
+    assert abs(fx_top) < 1e-6
+    # the side walls take the bubbles' pressures, which differ by 2 C_w delta / A where the
+    # film stands delta off the middle: the time stepping's error control (default accuracy)
+    # leaves delta ~ 3e-8 (measured: 2.6e-8), so the sum is ~ 100 delta ~ 3e-6; 1e-5 bounds it
+    assert abs(fx_sides) < 1e-5
+    assert a1 == pytest.approx(1.0, abs=1e-6) and a2 == pytest.approx(1.0, abs=1e-6)
+
+
+def test_a_walled_foam_dumps_and_loads_back_the_same(tmp_path):
+    foam = load(DATA / "box_film.froth").foam
+    again = loads(dumps_froth(foam), "again.froth").foam
+    assert again.same_as(foam)
+    fe = loads(dumps_fe(foam), "again.fe").foam
+    assert np.array_equal(fe.pos, foam.pos)
+    assert fe.constraints == foam.constraints
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            "vertices\n1 0 0 fixed\n2 1 0 fixed\nedges\n1 1 2 tension 0\n",
+            "has tension 0 but is on no constraint",
+        ),
+        (
+            "constraint 1\nformula: y = 0\nvertices\n1 0 0.5 constraint 1\n2 1 0 fixed\n"
+            "edges\n1 1 2\n",
+            "is 0.5 from constraint 1 (y = 0)",
+        ),
+        ("constraint 1\nformula: y = Q\nvertices\n1 0 0 fixed\n", "unknown name 'Q'"),
+        (
+            "constraint 1\nformula: x^2 + y^2 = 1\ncontent:\nc1: 0\nvertices\n1 0 0 fixed\n",
+            "constraint content integrals are not supported",
+        ),
+        ("constraint 1\nvertices\n1 0 0 fixed\n", "constraint 1 needs a formula"),
+        (
+            "constraint 1\nformula: y = 0\nvertices\n1 0 0 constraint 2\n",
+            "there is no constraint 2",
+        ),
+    ],
+)
+def test_bad_constraints_are_refused_with_their_line(text, message):
+    with pytest.raises(FrothError) as info:
+        loads(text, "bad.froth")
+    assert message in str(info.value)
+    assert info.value.loc is not None and info.value.loc.line is not None
+
+
+def test_a_point_a_little_off_its_wall_is_put_on_it():
+    text = (
+        (DATA / "box_film.froth")
+        .read_text()
+        .replace("5 0.8 0 constraint 1", "5 0.8 1e-5 constraint 1")
+    )
+    r = loads(text, "near.froth")
+    assert r.foam.pos[4, 1] == 0.0
+    assert any("moved onto their constraints" in s for s in r.ignored)
+
+
+@pytest.mark.integration
+def test_walls_refuse_what_they_do_not_have_yet(tmp_path):
+    script = tmp_path / "s.froth"
+    script.write_text(f'load "{DATA / "box_film.froth"}"\nshear 0.1\n')
+    r = subprocess.run(
+        [*froth_exe(), "run", str(script)], capture_output=True, text=True, env=froth_env()
+    )
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert "s.froth:2:1" in r.stderr and "driven by moving its walls" in r.stderr
+
+
+def test_relax_until_with_walls_relaxes_in_time_and_says_so(tmp_path):
+    from froth.interp.session import Session
+
+    s = Session()
+    s.run(f'load "{DATA / "box_film.froth"}"\nset E_hat 0\n')
+    out = s.run("relax until 1e-6\n")
+    assert "no constraints yet" in json.dumps(out, default=str)
