@@ -27,6 +27,8 @@ KERNEL_SOURCES = (
     "kernel/rkc.py",
     "kernel/step.py",
     "kernel/topology.py",
+    "kernel/walls.py",
+    "mesh/constraints.py",
     "mesh/primitives.py",
 )
 

@@ -639,8 +639,9 @@ def test_se_torus_filled_is_a_torus():
     np.testing.assert_array_equal(foam.periods, [[2.0, 0.0], [0.0, 1.0]])
 
 
-def test_check_se_constraints_are_refused_by_name():
-    text = "STRING\nSPACE_DIMENSION 2\nconstraint 1\nformula: y = 0\nvertices\n1 0 0\n"
+def test_check_se_boundaries_are_refused_by_name():
+    # constraints load (tests/test_walls.py); parametrised boundaries not yet
+    text = "STRING\nSPACE_DIMENSION 2\nboundary 1 parameters 1\nx1: p1\nx2: 0\nvertices\n1 0\n"
     err = load_error(text, "walls.fe")
-    assert err.message == "Surface Evolver constraints are not supported by froth"
+    assert err.message == "Surface Evolver parametrised boundaries are not supported by froth"
     assert_located(err, text, 3, 1, file="walls.fe")

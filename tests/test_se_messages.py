@@ -49,9 +49,9 @@ def caret(err: FrothError) -> tuple[int, int]:
 CASES = [
     (
         "constraint 1\n",
-        "froth has no constraints yet (Surface Evolver's constraint/boundary: planned, see "
-        "docs/surface-evolver.md)",
-        "fix vertex[ID]",
+        "constraints are declared in a datafile, as in Surface Evolver (`constraint N` then "
+        "`formula: LHS = RHS`, docs/scenes.md), not in a script",
+        "constraint[N].fy",
         1,
         1,
     ),

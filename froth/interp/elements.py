@@ -12,6 +12,7 @@ import numpy as np
 
 from froth.errors import FrothError
 from froth.kernel.protocols import gas_constants
+from froth.kernel.walls import kernel_cons
 from froth.mesh import geometry
 
 ELEMENT_KINDS = ("film", "bubble", "vertex", "edge", "constraint")
@@ -263,8 +264,6 @@ class ElementTable:
         return self._wall_forces()[:, 1].copy()
 
     def _constraint_points(self):
-        from froth.kernel.walls import kernel_cons
-
         c = self.foam.constraints
         if c is None:
             return np.zeros(0)

@@ -53,9 +53,9 @@ SE_ANSWERS: dict[str, tuple[str, str]] = {
     "printf": ("froth has no printf yet (C formats)", 'write `print "text", EXPR`'),
     "q": ("froth has no q (Surface Evolver's quit)", "write `quit`"),
     "constraint": (
-        "froth has no constraints yet (Surface Evolver's constraint/boundary: planned, see "
-        "docs/surface-evolver.md)",
-        "the nearest froth feature is `fix vertex[ID]` (a vertex held in place)",
+        "constraints are declared in a datafile, as in Surface Evolver (`constraint N` then "
+        "`formula: LHS = RHS`, docs/scenes.md), not in a script",
+        "in a script, `print constraint[N].fy` reads the force on one",
     ),
     "boundary": (
         "froth has no boundaries yet (Surface Evolver's constraint/boundary: planned, see "

@@ -27,8 +27,11 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from froth.errors import FrothError, SourceLoc
 from froth.lang.expr import evaluate, grammar_path, grammar_text, tree_position
+from froth.lang.expr import parse as parse_expr
+from froth.lang.formula import compile_formula
 from froth.lang.lines import line_text, long_line
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from froth.mesh.constraints import Constraint, point_con, snap_all
 from froth.mesh.foam import Foam
 from froth.settings import REGISTRY, coerce
 
@@ -674,10 +677,6 @@ class _Loader:
 
     def compile_constraints(self) -> tuple[list, list[str], np.ndarray]:
         """The constraints read by ``read_constraints``, compiled (``froth.lang.formula``)."""
-        from froth.lang.expr import parse as parse_expr
-        from froth.lang.formula import compile_formula
-        from froth.mesh.constraints import Constraint
-
         items, par_names = [], []
         for cid, text, line, col, _ in self.constraint_specs:
             loc = self.line_loc(line, col + 1)
@@ -1010,8 +1009,6 @@ class _Loader:
         """Put every point said to be on a constraint on it: within SNAP_NOTE x the foam's
         size silently (rounding in the file), within SNAP_REFUSE with a note, beyond it an
         error naming the vertex."""
-        from froth.mesh.constraints import point_con, snap_all
-
         cons = foam.constraints
         pc = point_con(
             cons.vertex_con, cons.film_con, foam.is_vertex, foam.seg_a, foam.seg_b, foam.film_start

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.mesh import primitives
+from froth.mesh.constraints import point_con, unit_normal
 from froth.mesh.foam import Foam
 
 
@@ -161,8 +162,6 @@ def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -
     the part along the curve's normal (the rest moves the point against its drag), of a held
     point (a corner, split evenly between its two curves; a wall piece's interior point) all
     of it. A film between walls y = 0 and y = H pulls the top one with fy = -gamma."""
-    from froth.mesh.constraints import point_con, unit_normal
-
     c = foam.constraints
     if c is None:
         return np.zeros((0, 2))

@@ -12,6 +12,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.mesh.constraints import point_con
 from froth.mesh.foam import Foam
 from froth.settings import Settings
 
@@ -106,8 +107,6 @@ def _point_constraints(foam: Foam) -> list[str]:
     c = foam.constraints
     if c is None:
         return [""] * foam.n_points
-    from froth.mesh.constraints import point_con
-
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
     out = []
