@@ -48,11 +48,13 @@ def caret(err: FrothError) -> tuple[int, int]:
 # "unknown command 'x'" (+=), "unexpected end of input" (set E_hat)
 CASES = [
     (
-        "constraint 1\n",
+        # (a file that starts with `constraint 1` is a datafile, whose constraint needs its
+        # formula: tests/test_walls.py; in a script the word gets this answer)
+        "x = 1\nconstraint 1\n",
         "constraints are declared in a datafile, as in Surface Evolver (`constraint N` then "
         "`formula: LHS = RHS`, docs/scenes.md), not in a script",
         "constraint[N].fy",
-        1,
+        2,
         1,
     ),
     ("define vertex attribute foo real\n", None, "NAME = EXPR", 1, 1),

@@ -167,3 +167,40 @@ def test_relax_until_with_walls_relaxes_in_time_and_says_so(tmp_path):
     s.run(f'load "{DATA / "box_film.froth"}"\nset E_hat 0\n')
     out = s.run("relax until 1e-6\n")
     assert "no constraints yet" in json.dumps(out, default=str)
+
+
+@pytest.mark.integration
+def test_moving_a_wall_by_its_parameter_carries_the_film_s_end(tmp_path):
+    # H := 1.5 moves the top wall (constraint 2: y = H) up by 0.5 with the point on it; the
+    # film then relaxes to the new height: straight, of length 1.5, pulling with -gamma
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "box_film.froth"}"\n'
+        "set E_hat 0\n"
+        "relax 5\n"
+        "H = 1.5\n"
+        'print "=", vertex[6].y, vertex[3].y\n'
+        "relax 20\n"
+        'print "=", film[7].length, constraint[2].fy\n',
+    )
+    y6, y3 = (float(x) for x in lines[0].split()[1:])
+    assert y6 == 1.5 and y3 == 1.5  # on y = H exactly (a line: one Newton step)
+    length, fy = (float(x) for x in lines[1].split()[1:])
+    # the film is straight again (1e-6, as in the box test); the bubbles were stretched, so
+    # their gas pressures differ from the outside's by C_w (1 - 1.5) / 1.5 each side: the
+    # top wall also feels that on its length W = 2: fy = -1 + 2 (p - p_out) with
+    # p - p_out = 50 (1/1.5 - 1) = -16.67: about -34.3
+    assert length == pytest.approx(1.5, abs=1e-6)
+    assert fy == pytest.approx(-1.0 + 2.0 * 50.0 * (1.0 / 1.5 - 1.0), rel=1e-4)
+
+
+def test_a_curved_wall_bounds_its_bubble_with_the_arc_not_the_chords():
+    # a disk of radius 1 bounded by a circular wall drawn as 8 chords: the chords enclose
+    # 2 sqrt(2) = 2.83; the wall's arcs (each chord's circular segment added) enclose pi,
+    # exactly to rounding (froth.mesh.constraints.arc_area)
+    from froth.mesh import geometry
+
+    foam = load(DATA / "disk.froth").foam
+    assert geometry.bubble_areas(foam)[0] == pytest.approx(math.pi, rel=1e-13)
+    # the target area a datafile without `area` gets is the bubble's area as loaded: the arc's
+    assert foam.target_area[0] == pytest.approx(math.pi, rel=1e-13)

@@ -772,6 +772,7 @@ class Interpreter:
             self.frames[-1][name] = value
         else:
             self.globals[name] = value
+            self.session.move_walls(name, value)
 
     def rule_assign(self, tree: Tree) -> None:
         name, node = tree.children

@@ -34,6 +34,7 @@ from froth.interp.signals import SigintToEvent
 from froth.kernel import protocols as dynamics
 from froth.lang import datafile
 from froth.mesh import generate, geometry, writers
+from froth.mesh.constraints import point_con, snap_all
 from froth.mesh.foam import Foam
 from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
@@ -458,6 +459,30 @@ class Session:
                 pass
         self.set_foam(result.foam)
         return result
+
+    def move_walls(self, name: str, value: float) -> None:
+        """A script assigned a datafile parameter that constraints read: the walls move (their
+        points put on the moved curves, as Surface Evolver's `NAME := value` does); the films
+        follow at the next relax."""
+        foam = self.foam
+        c = foam.constraints if foam is not None else None
+        if c is None or name not in c.par_names:
+            return
+        k = c.par_names.index(name)
+        old_par, old_pos = c.par.copy(), foam.pos.copy()
+        c.par[k] = float(value)
+        point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                          foam.film_start)  # fmt: skip
+        code, val = c.program()
+        snap_all(point, code, val, c.par, foam.pos)
+        if not np.all(np.isfinite(foam.pos)):
+            c.par[:] = old_par
+            foam.pos[:] = old_pos
+            raise FrothError(
+                f"{name} = {value:g} leaves points with no place on their constraints (a "
+                "curve that no longer passes near them)",
+                hint="move the wall in smaller steps, relaxing between them",
+            )
 
     def dump(self, path: str | os.PathLike, source: str | os.PathLike | None = None) -> str:
         """Write the foam to ``path``: ``.froth`` or ``.fe`` (a datafile), ``.vtu`` or

@@ -56,7 +56,7 @@ from froth.kernel.step import (
     vertex_mobility,
 )
 from froth.kernel.topology import _films_from_lengths, _remesh_films, _t1_reason, _t1_swap
-from froth.kernel.walls import Cons, has_walls, hold_velocities, snap
+from froth.kernel.walls import Cons, add_arc_areas, has_walls, hold_velocities, snap
 from froth.mesh.primitives import seg_vector
 
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
@@ -301,6 +301,9 @@ def _rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             mesh.bubble_sign,
             w.areas,
         )
+        if has_walls(mesh.cons):  # curved walls: their arcs' areas
+            add_arc_areas(mesh.cons, pos, seg_a, seg_b, dx, dy, mesh.seg_left, mesh.seg_right,
+                          w.areas)  # fmt: skip
         for b in range(nb):
             pres[b] = mesh.gas_c[b] / w.areas[b]
     # each segment's pressure jump / 2 (exact areas: the multipliers in w.pres, solved at the
@@ -718,6 +721,9 @@ def _mesh_areas(mesh, w, pos, out):
         mesh.bubble_sign,
         out,
     )
+    if has_walls(mesh.cons):  # curved walls: their arcs' areas
+        add_arc_areas(mesh.cons, pos, mesh.seg_a, mesh.seg_b, w.dx, w.dy, mesh.seg_left,
+                      mesh.seg_right, out)  # fmt: skip
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -856,7 +862,11 @@ def _remeshed_cons(cons, newidx, P_new, a, b, start):
             if s > start[f]:  # an interior point of the piece
                 point[a[s], 0] = c
                 point[a[s], 1] = -1
-    return Cons(point, cons.code, cons.val, cons.par, seg_wall, cons.film)
+    seg_con = np.full(len(a), -1, np.int64)
+    for f in range(len(start) - 1):
+        for s in range(start[f], start[f + 1]):
+            seg_con[s] = cons.film[f]
+    return Cons(point, cons.code, cons.val, cons.par, seg_wall, cons.film, seg_con)
 
 
 @njit(cache=True)

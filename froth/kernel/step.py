@@ -11,7 +11,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from froth.kernel.walls import drop_wall_lengths, has_walls, hold_xy, snap
+from froth.kernel.walls import add_arc_areas, drop_wall_lengths, has_walls, hold_xy, snap
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
 
 # fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
@@ -466,6 +466,8 @@ def run_chunk(
         _areas_from_d(
             dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, areas
         )
+        if walls:  # curved walls: their arcs' areas
+            add_arc_areas(cons, pos, seg_a, seg_b, dx, dy, seg_left, seg_right, areas)
         worst_now = 0.0
         for b in range(nb):
             e = abs(areas[b] - target_area[b]) / target_area[b]

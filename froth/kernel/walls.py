@@ -23,9 +23,9 @@ import numpy as np
 from numba import njit
 
 from froth.errors import FrothError
-from froth.mesh.constraints import point_con, snap_all, unit_normal
+from froth.mesh.constraints import arc_areas, point_con, snap_all, unit_normal
 
-Cons = namedtuple("Cons", "point code val par seg_wall film")
+Cons = namedtuple("Cons", "point code val par seg_wall film seg_con")
 
 
 def no_cons() -> Cons:
@@ -36,6 +36,7 @@ def no_cons() -> Cons:
         np.zeros((0, 1)),
         np.zeros(0),
         np.zeros(0, np.bool_),
+        np.zeros(0, np.int64),
         np.zeros(0, np.int64),
     )
 
@@ -152,8 +153,9 @@ def kernel_cons(foam) -> Cons:
                       foam.film_start)  # fmt: skip
     code, val = c.program()
     seg_film = np.repeat(np.arange(foam.n_films), np.diff(foam.film_start))
-    seg_wall = c.film_con[seg_film] >= 0
-    return Cons(point, code, val, c.par.astype(float), seg_wall, c.film_con.astype(np.int64))
+    seg_con = c.film_con[seg_film].astype(np.int64)
+    return Cons(point, code, val, c.par.astype(float), seg_con >= 0,
+                c.film_con.astype(np.int64), seg_con)  # fmt: skip
 
 
 def adopt(foam, cons: Cons) -> None:
@@ -184,3 +186,10 @@ def check_scene(foam, settings, label: str) -> None:
             f"{label}`",
             hint="change a parameter the constraint reads (`NAME := value`) and `relax`",
         )
+
+
+@njit(cache=True)
+def add_arc_areas(cons, pos, seg_a, seg_b, dx, dy, seg_left, seg_right, areas):
+    """The bubbles' areas (from their chords) made their curved walls' (``arc_areas``)."""
+    arc_areas(cons.code, cons.val, cons.par, cons.seg_con, pos, seg_a, dx, dy, seg_left,
+              seg_right, areas)  # fmt: skip

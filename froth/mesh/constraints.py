@@ -290,3 +290,46 @@ def distance(cons: Constraints, c: int, x: float, y: float) -> float:
     f, gx, gy = con_eval(code, val, cons.par, c, x, y)
     g = float(np.hypot(gx, gy))
     return abs(f) / g if g > 0 else float("inf") if f != 0 else 0.0
+
+
+@njit(cache=True)
+def arc_area(code, val, par, ax, ay, dx, dy, c):
+    """The area between a wall piece's chord, from (ax, ay) along (dx, dy), and its curve c,
+    signed + where the curve bulges to the chord's left: the circular segment through the
+    chord's ends and the curve's point on the chord's perpendicular bisector (its midpoint
+    put on the curve, ``snap``), R^2 (theta - sin theta) / 2. Exact for a circle (and 0 for a
+    line); for another curve the osculating circle's, an error of fifth order in the chord."""
+    mx = ax + 0.5 * dx
+    my = ay + 0.5 * dy
+    qx, qy = snap_point(code, val, par, c, -1, mx, my)
+    bx = qx - mx
+    by = qy - my
+    sag = np.sqrt(bx * bx + by * by)
+    chord = np.sqrt(dx * dx + dy * dy)
+    if sag <= 1e-15 * chord:
+        return 0.0
+    half = 0.5 * chord
+    R = (sag * sag + half * half) / (2.0 * sag)
+    theta = 2.0 * np.arcsin(min(1.0, half / R))
+    if sag > R:  # (the bulge is more than a half circle: the major arc)
+        theta = 2.0 * np.pi - theta
+    a = 0.5 * R * R * (theta - np.sin(theta))
+    return a if (-dy * bx + dx * by) > 0.0 else -a
+
+
+@njit(cache=True)
+def arc_areas(code, val, par, seg_con, pos, seg_a, dx, dy, seg_left, seg_right, areas):
+    """The bubbles' areas (from their chords, in place) made their curved walls': each wall
+    piece's segment (seg_con >= 0: its curve) adds ``arc_area`` to the bubble its curve bulges
+    into's loss and the other's gain."""
+    for s in range(len(seg_a)):
+        c = seg_con[s]
+        if c < 0:
+            continue
+        a = arc_area(code, val, par, pos[seg_a[s], 0], pos[seg_a[s], 1], dx[s], dy[s], c)
+        if a == 0.0:
+            continue
+        if seg_left[s] >= 0:
+            areas[seg_left[s]] -= a
+        if seg_right[s] >= 0:
+            areas[seg_right[s]] += a

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.mesh import primitives
-from froth.mesh.constraints import point_con, unit_normal
+from froth.mesh.constraints import arc_areas, point_con, unit_normal
 from froth.mesh.foam import Foam
 
 
@@ -31,7 +31,7 @@ def seg_tensions(foam: Foam, E_hat: float) -> np.ndarray:
 def bubble_areas(foam: Foam) -> np.ndarray:
     """(B,) signed areas of the bubbles (counter-clockwise loops are positive)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    return primitives.bubble_areas(
+    areas = primitives.bubble_areas(
         foam.pos,
         foam.seg_a,
         foam.seg_b,
@@ -42,6 +42,15 @@ def bubble_areas(foam: Foam) -> np.ndarray:
         foam.bubble_film,
         foam.bubble_sign,
     )
+    c = foam.constraints
+    if c is not None and foam.n_bubbles:  # curved walls: their arcs' areas (exact for circles)
+        code, val = c.program()
+        seg_film = foam.seg_film()
+        d = foam.seg_vectors()
+        arc_areas(code, val, c.par, c.film_con[seg_film].astype(np.int64), foam.pos, foam.seg_a,
+                  d[:, 0].copy(), d[:, 1].copy(), foam.film_left[seg_film],
+                  foam.film_right[seg_film], areas)  # fmt: skip
+    return areas
 
 
 def film_lengths(foam: Foam) -> np.ndarray:
