@@ -204,3 +204,14 @@ def test_a_curved_wall_bounds_its_bubble_with_the_arc_not_the_chords():
     assert geometry.bubble_areas(foam)[0] == pytest.approx(math.pi, rel=1e-13)
     # the target area a datafile without `area` gets is the bubble's area as loaded: the arc's
     assert foam.target_area[0] == pytest.approx(math.pi, rel=1e-13)
+
+
+def test_a_walled_foam_survives_a_checkpoint_s_encoding():
+    # a checkpoint stores the foam field by field (froth.interp.checkpoint): the walls with it
+    import json as _json
+
+    from froth.interp import checkpoint as ck
+
+    foam = load(DATA / "box_film.froth").foam
+    back = ck.decode_foam(_json.loads(_json.dumps(ck.encode_foam(foam))))
+    assert back.same_as(foam) and back.constraints == foam.constraints

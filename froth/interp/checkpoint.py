@@ -27,6 +27,7 @@ import numpy as np
 from froth import fileio
 from froth.errors import FrothError
 from froth.mesh import writers
+from froth.mesh.constraints import Constraint, Constraints
 from froth.mesh.foam import Foam, T1Event
 
 VERSION = 1
@@ -61,6 +62,13 @@ def encode(v: object) -> object:
                 encode(v.gained),
             ],
         }
+    if isinstance(v, Constraints):
+        items = [[c.id, c.formula, encode(c.code), encode(c.val)] for c in v.items]
+        return {
+            "__t": "walls",
+            "v": [items, list(v.par_names), encode(v.par), encode(v.vertex_con),
+                  encode(v.film_con)],
+        }  # fmt: skip
     if isinstance(v, tuple):
         return {"__t": "tuple", "v": [encode(x) for x in v]}
     if isinstance(v, (set, frozenset)):
@@ -89,6 +97,10 @@ def decode(v: object) -> object:
         return np.dtype(v["dtype"]).type(v["v"])
     if tag == "t1":
         return T1Event(*(decode(x) for x in v["v"]))
+    if tag == "walls":
+        items, names, par, vcon, fcon = v["v"]
+        cons = [Constraint(int(i), str(f), decode(c), decode(x)) for i, f, c, x in items]
+        return Constraints(cons, list(names), decode(par), decode(vcon), decode(fcon))
     if tag == "tuple":
         return tuple(decode(x) for x in v["v"])
     if tag == "set":

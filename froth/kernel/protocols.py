@@ -309,6 +309,7 @@ class _Run:
             "started",
             "_loop",
             "_call",
+            "cons",  # (derived from the foam: rebuilt on resume)
         )
     )
 
@@ -1425,6 +1426,7 @@ def resume(
     (``frames``: the trajectory writer as it was then, froth.trajectory)."""
     run = _Run.__new__(_Run)
     run.__dict__.update(state["attrs"])
+    run.cons = walls.kernel_cons(foam)
     run.foam, run.s, run.recorder, run.interrupt = foam, settings, recorder, interrupt
     run.frames = frames
     run.started, run._bar = _time.perf_counter(), None

@@ -169,8 +169,8 @@ def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -
     it, the films' tensions that end there and the bubbles' pressures on the half-segments
     around it (``p_out`` outside), less the outside's; of a point that slides along the curve
     the part along the curve's normal (the rest moves the point against its drag), of a held
-    point (a corner, split evenly between its two curves; a wall piece's interior point) all
-    of it. A film between walls y = 0 and y = H pulls the top one with fy = -gamma."""
+    point (a wall piece's interior point) all of it; a corner gives each curve the push on its
+    own wall piece's half-segment (a film's pull there is split evenly). A film between walls y = 0 and y = H pulls the top one with fy = -gamma."""
     c = foam.constraints
     if c is None:
         return np.zeros((0, 2))
@@ -195,12 +195,25 @@ def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -
                       foam.film_start)  # fmt: skip
     code, val = c.program()
     out = np.zeros((len(c.items), 2))
+    seg_con = c.film_con[seg_film]
+    corner = point[:, 1] >= 0
+    for s in np.flatnonzero(corner[foam.seg_a] | corner[foam.seg_b]):
+        # at a corner each half-segment's push goes to the curve its wall piece is on (a
+        # film's tension or push there is split evenly between the two)
+        for p, sign in ((foam.seg_a[s], 1.0), (foam.seg_b[s], -1.0)):
+            if not corner[p]:
+                continue
+            f = push[s] + sign * t[s]
+            if seg_con[s] >= 0 and seg_con[s] in point[p]:
+                out[seg_con[s]] += f
+            else:
+                out[point[p, 0]] += 0.5 * f
+                out[point[p, 1]] += 0.5 * f
     for p in np.flatnonzero(point[:, 0] >= 0):
-        c1, c2 = int(point[p, 0]), int(point[p, 1])
-        if c2 >= 0:
-            out[c1] += 0.5 * force[p]
-            out[c2] += 0.5 * force[p]
-        elif not foam.is_vertex[p]:
+        c1 = int(point[p, 0])
+        if corner[p]:
+            continue  # (above, by segment)
+        if not foam.is_vertex[p]:
             out[c1] += force[p]
         else:
             nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
