@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from froth.kernel import protocols, reference, rkc
+from froth.kernel.walls import no_cons
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -77,7 +78,7 @@ def _kernel_inputs(E_hat, pressure_mode, rate, drag=rkc.DRAG_PAPER):
     mesh = rkc.Mesh(
         foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
         run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
-        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring,
+        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring, no_cons(),
     )  # fmt: skip
     return foam, s, prm, mesh, (lam, mu, dm), gas_c
 

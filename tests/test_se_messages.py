@@ -49,11 +49,13 @@ def caret(err: FrothError) -> tuple[int, int]:
 # commands now: tests/test_se_language.py)
 CASES = [
     (
-        "constraint 1\n",
-        "froth has no constraints yet (Surface Evolver's constraint/boundary: planned, see "
-        "docs/surface-evolver.md)",
-        "fix vertex[ID]",
-        1,
+        # (a file that starts with `constraint 1` is a datafile, whose constraint needs its
+        # formula: tests/test_walls.py; in a script the word gets this answer)
+        "x = 1\nconstraint 1\n",
+        "constraints are declared in a datafile, as in Surface Evolver (`constraint N` then "
+        "`formula: LHS = RHS`, docs/scenes.md), not in a script",
+        "constraint[N].fy",
+        2,
         1,
     ),
     ("define vertex attribute foo real\n", None, "NAME = EXPR", 1, 1),

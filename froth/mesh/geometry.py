@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.mesh import primitives
+from froth.mesh.constraints import arc_areas, point_con, unit_normal
 from froth.mesh.foam import Foam
 
 
@@ -30,7 +31,7 @@ def seg_tensions(foam: Foam, E_hat: float) -> np.ndarray:
 def bubble_areas(foam: Foam) -> np.ndarray:
     """(B,) signed areas of the bubbles (counter-clockwise loops are positive)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    return primitives.bubble_areas(
+    areas = primitives.bubble_areas(
         foam.pos,
         foam.seg_a,
         foam.seg_b,
@@ -41,6 +42,15 @@ def bubble_areas(foam: Foam) -> np.ndarray:
         foam.bubble_film,
         foam.bubble_sign,
     )
+    c = foam.constraints
+    if c is not None and foam.n_bubbles:  # curved walls: their arcs' areas (exact for circles)
+        code, val = c.program()
+        seg_film = foam.seg_film()
+        d = foam.seg_vectors()
+        arc_areas(code, val, c.par, c.film_con[seg_film].astype(np.int64), foam.pos, foam.seg_a,
+                  d[:, 0].copy(), d[:, 1].copy(), foam.film_left[seg_film],
+                  foam.film_right[seg_film], areas)  # fmt: skip
+    return areas
 
 
 def film_lengths(foam: Foam) -> np.ndarray:
@@ -151,4 +161,62 @@ def vertex_angles(foam: Foam, tangent: bool = True) -> list[np.ndarray]:
         ang = np.sort(np.mod([np.arctan2(v[1], v[0]) for v in vs], 2 * np.pi))
         gaps = np.diff(np.concatenate([ang, [ang[0] + 2 * np.pi]]))
         out.append(np.degrees(gaps))
+    return out
+
+
+def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -> np.ndarray:
+    """(C, 2) the force the foam exerts on each constraint (docs/scenes.md): at every point on
+    it, the films' tensions that end there and the bubbles' pressures on the half-segments
+    around it (``p_out`` outside), less the outside's; of a point that slides along the curve
+    the part along the curve's normal (the rest moves the point against its drag), of a held
+    point (a wall piece's interior point) all of it; a corner gives each curve the push on its
+    own wall piece's half-segment (a film's pull there is split evenly). A film between walls y = 0 and y = H pulls the top one with fy = -gamma."""
+    c = foam.constraints
+    if c is None:
+        return np.zeros((0, 2))
+    P = foam.n_points
+    d = foam.seg_vectors()
+    ln = np.hypot(d[:, 0], d[:, 1])
+    gam = seg_tensions(foam, E_hat)
+    t = gam[:, None] * d / ln[:, None]
+    force = np.zeros((P, 2))
+    np.add.at(force, foam.seg_a, t)
+    np.add.at(force, foam.seg_b, -t)
+    seg_film = foam.seg_film()
+    left = foam.film_left[seg_film]
+    right = foam.film_right[seg_film]
+    pl = np.where(left >= 0, pressures[np.maximum(left, 0)], p_out) if len(pressures) else p_out
+    pr = np.where(right >= 0, pressures[np.maximum(right, 0)], p_out) if len(pressures) else p_out
+    half = 0.5 * (pl - pr)
+    push = np.stack([half * d[:, 1], -half * d[:, 0]], axis=1)
+    np.add.at(force, foam.seg_a, push)
+    np.add.at(force, foam.seg_b, push)
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    code, val = c.program()
+    out = np.zeros((len(c.items), 2))
+    seg_con = c.film_con[seg_film]
+    corner = point[:, 1] >= 0
+    for s in np.flatnonzero(corner[foam.seg_a] | corner[foam.seg_b]):
+        # at a corner each half-segment's push goes to the curve its wall piece is on (a
+        # film's tension or push there is split evenly between the two)
+        for p, sign in ((foam.seg_a[s], 1.0), (foam.seg_b[s], -1.0)):
+            if not corner[p]:
+                continue
+            f = push[s] + sign * t[s]
+            if seg_con[s] >= 0 and seg_con[s] in point[p]:
+                out[seg_con[s]] += f
+            else:
+                out[point[p, 0]] += 0.5 * f
+                out[point[p, 1]] += 0.5 * f
+    for p in np.flatnonzero(point[:, 0] >= 0):
+        c1 = int(point[p, 0])
+        if corner[p]:
+            continue  # (above, by segment)
+        if not foam.is_vertex[p]:
+            out[c1] += force[p]
+        else:
+            nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
+            fn = force[p, 0] * nx + force[p, 1] * ny
+            out[c1] += fn * np.array([nx, ny])
     return out
