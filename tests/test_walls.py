@@ -171,14 +171,14 @@ def test_relax_until_with_walls_relaxes_in_time_and_says_so(tmp_path):
 
 @pytest.mark.integration
 def test_moving_a_wall_by_its_parameter_carries_the_film_s_end(tmp_path):
-    # H := 1.5 moves the top wall (constraint 2: y = H) up by 0.5 with the point on it; the
+    # height := 1.5 moves the top wall (constraint 2: y = height) up by 0.5 with the point on it; the
     # film then relaxes to the new height: straight, of length 1.5, pulling with -gamma
     lines, _ = run_script(
         tmp_path,
         f'load "{DATA / "box_film.froth"}"\n'
         "set E_hat 0\n"
         "relax 5\n"
-        "H = 1.5\n"
+        "height = 1.5\n"
         'print "=", vertex[6].y, vertex[3].y\n'
         "relax 20\n"
         'print "=", film[7].length, constraint[2].fy\n',

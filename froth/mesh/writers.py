@@ -127,6 +127,16 @@ def _constraint_lines(foam: Foam) -> list[str]:
     return out + [""]
 
 
+def _enclosed(foam: Foam) -> bool:
+    """Whether walls close the foam in: every segment with the outside on a side is a wall
+    piece (and there are bubbles)."""
+    c = foam.constraints
+    if c is None or not foam.n_bubbles or foam.periods is not None:
+        return False
+    outside = (foam.film_left < 0) | (foam.film_right < 0)
+    return bool(np.all(c.film_con[outside] >= 0))
+
+
 def _vertex_lines(foam: Foam) -> list[str]:
     """Points in index order with ids 1..P (both formats)."""
     cons = _point_constraints(foam)
@@ -218,8 +228,13 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     for b, loop in enumerate(loops):
         out.append(f"{b + 1} " + " ".join(str(i) for i in loop))
     out += ["", "BODIES"]
+    # bubbles that fill a closed box of walls: their areas sum to the box's, so one volume
+    # constraint too many; Evolver's constraint matrix would be singular (its error 3005), so
+    # the last body is left free, as an SE user writes it (froth gives it its area on load)
+    free = len(loops) - 1 if _enclosed(foam) else -1
     for b in range(len(loops)):
-        out.append(f"{b + 1} {b + 1} volume {_f(foam.target_area[b])}")
+        volume = "" if b == free else f" volume {_f(foam.target_area[b])}"
+        out.append(f"{b + 1} {b + 1}{volume}")
     # froth's clock and settings: comments to Evolver, read back by froth's loader
     out += ["", "read"]
     if foam.time != 0.0 or foam.strain != 0.0:
