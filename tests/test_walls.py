@@ -215,3 +215,26 @@ def test_a_walled_foam_survives_a_checkpoint_s_encoding():
     foam = load(DATA / "box_film.froth").foam
     back = ck.decode_foam(_json.loads(_json.dumps(ck.encode_foam(foam))))
     assert back.same_as(foam) and back.constraints == foam.constraints
+
+
+@pytest.mark.integration
+def test_a_voronoi_foam_in_a_box_of_walls_relaxes_and_its_walls_balance(tmp_path):
+    lines, _ = run_script(
+        tmp_path,
+        "voronoi 30 seed 1 area 0.09 walls\n"
+        "set E_hat 0\n"
+        "relax 5\n"
+        'print "=", sum(bubble, area) - width * height, constraint[1].fy, constraint[3].fy, '
+        "constraint[1].fx + constraint[2].fx + constraint[3].fx + constraint[4].fx, "
+        "constraint[1].fy + constraint[2].fy + constraint[3].fy + constraint[4].fy\n",
+    )
+    darea, fy_bottom, fy_top, fx_net, fy_net = (float(x) for x in lines[0].split()[1:])
+    # the bubbles fill the box: their areas sum to it to rounding
+    assert abs(darea) < 1e-12
+    # the foam pushes (its films pull) each wall: the bottom one down... the forces are ~4
+    assert fy_bottom > 1 and fy_top < -1
+    # at rest the forces on the four walls cancel (Newton's third law), up to the model's
+    # discretisation (a point inside a film at E_hat 0 moves only along its normal, so its
+    # tangential force is not zero at rest): measured 0.5% of the wall force at the default
+    # l_max, 0.08% at l_max / 3; 1% bounds the default
+    assert math.hypot(fx_net, fy_net) < 1e-2 * abs(fy_bottom)

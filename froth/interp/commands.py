@@ -1238,11 +1238,12 @@ def voronoi(ctx, a: A.Voronoi):
     """
     ## Syntax
 
-        voronoi N seed S [area A] [lloyd K] [mu2 M]
+        voronoi N seed S [area A] [lloyd K] [mu2 M] [walls]
 
     ## Examples
 
         voronoi 320 seed 1 area 0.09
+        voronoi 100 seed 1 area 0.09 walls
         voronoi 100 seed 7 area 0.03 mu2 0.11
         voronoi 50 seed 2 lloyd 5
 
@@ -1253,6 +1254,12 @@ def voronoi(ctx, a: A.Voronoi):
     smoothing steps; `mu2 M` instead smooths until the polydispersity
     mu2 = <(A - A_av)^2>/A_av^2 is about M. The achieved mu2 is reported (JSON key `mu2`).
     The same N, S and options always give the same foam.
+
+    `walls` puts the same generators in a closed square box of walls of the same side instead
+    of a torus: each bubble is its cell's part inside the box, the box's sides are wall pieces
+    on constraints 1 to 4 (y = 0, x = width, y = height, x = 0, reading the parameters width
+    and height: `height = 1.5` moves the top wall), and `constraint[N].fx`, `.fy` are the forces
+    on them (docs/scenes.md). `lloyd` and `mu2` are for the torus only, as yet.
 
     When bubbles are smaller than the current `l_min` resolves (a regular hexagon of their
     area, side sqrt(2 A / (3 sqrt 3)), has sides below l_min: their films start at or below
@@ -1286,6 +1293,13 @@ def voronoi(ctx, a: A.Voronoi):
             raise FrothError(f"mu2 must be >= 0, not {mu2:g}", ctx.loc(a.mu2))
     if a.lloyd is not None and a.mu2 is not None:
         raise FrothError("give lloyd K or mu2 M, not both", ctx.loc(a.mu2))
+    if a.walls and (a.lloyd is not None or a.mu2 is not None):
+        raise FrothError(
+            "voronoi ... walls has no Lloyd smoothing yet (lloyd, mu2: the torus only)",
+            ctx.loc(a.lloyd if a.lloyd is not None else a.mu2),
+        )
+    if a.walls:
+        return _located(ctx, a, ctx.session.voronoi(n, seed=seed, area=area, walls=True))
     return _located(ctx, a, ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2))
 
 

@@ -569,13 +569,19 @@ class Session(SessionMeasurements, SessionOutputs):
         err.foam = None
 
     # ---------------------------------------------------------------- generators
-    def voronoi(self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None) -> dict:
-        """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi)."""
+    def voronoi(
+        self, n: int, seed: int = 0, area=None, lloyd: int = 0, mu2=None, walls: bool = False
+    ) -> dict:
+        """Generate a periodic Voronoi foam of n bubbles (see froth.mesh.generate.voronoi),
+        or with ``walls`` one in a closed box of walls (generate.walled_voronoi)."""
         self._check_generator_area("voronoi", n, 1.0 / n if area is None else area)
         limits.check_lloyd(lloyd)
         try:
             with self.at_once():  # Lloyd steps: one Ctrl-C stops them
-                foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
+                if walls:
+                    foam, report = generate.walled_voronoi(n, seed=seed, area=area)
+                else:
+                    foam, report = generate.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2)
         except FrothError:
             raise
         except Exception as err:  # scipy.spatial's QhullError: a degenerate point set
@@ -587,6 +593,9 @@ class Session(SessionMeasurements, SessionOutputs):
                 hint="try another seed or a bubble area nearer 1",
             ) from None
         self.set_foam(foam)
+        if foam.constraints is not None:  # the walls' parameters, as a datafile's would be
+            for name, value in zip(foam.constraints.par_names, foam.constraints.par, strict=True):
+                self.interpreter.globals[name] = float(value)
         return self._generated("voronoi", foam, report)
 
     def honeycomb(self, nx: int, ny: int, area=None, angle: float = 0.0) -> dict:

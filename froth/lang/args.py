@@ -252,6 +252,7 @@ class Voronoi:
     area: Expr | None
     lloyd: Expr | None
     mu2: Expr | None
+    walls: bool = False
 
 
 @dataclass(frozen=True)
@@ -365,7 +366,7 @@ class ArgumentBuilder(Transformer):
     def element(self, meta, kind, index):
         return Element(meta, kind, index)
 
-    def voronoi_option(self, meta, key, value):
+    def voronoi_option(self, meta, key, value=None):
         return Option(key, value)
 
     honeycomb_option = voronoi_option
@@ -442,8 +443,9 @@ class ArgumentBuilder(Transformer):
         return Oscillate(meta, amp, freq, cycles)
 
     def voronoi(self, meta, n, *options):
-        o = _options(options, ("seed", "area", "lloyd", "mu2"))
-        return Voronoi(meta, n, o["seed"], o["area"], o["lloyd"], o["mu2"])
+        o = _options(options, ("seed", "area", "lloyd", "mu2", "walls"))
+        walls = any(str(opt.key).lower() == "walls" for opt in options)
+        return Voronoi(meta, n, o["seed"], o["area"], o["lloyd"], o["mu2"], walls)
 
     def honeycomb(self, meta, nx, ny, *options):
         o = _options(options, ("area", "angle"))

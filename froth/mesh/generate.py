@@ -17,11 +17,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import Delaunay, cKDTree
+from scipy.spatial import Delaunay, Voronoi, cKDTree
 
 from froth.errors import FrothError, FrothInterrupted
+from froth.mesh import constraints as C
 from froth.mesh import geometry
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
+from froth.mesh.constraints import Constraint
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
 
@@ -608,3 +610,106 @@ def resolution_note(what: str, foam: Foam, l_min: float, l_max: float) -> str | 
         f"fix: a mean area of at least {u['area_needed']:.3g} (`area`), or `set l_min "
         f"{s_fix:.2g}` with l_max at least {2 * s_fix:.2g} (now {l_max:g})"
     )
+
+
+# ------------------------------------------------------------------ a Voronoi foam in a box
+def _wall_constraints(Lx: float, Ly: float) -> tuple[list[Constraint], list[str], np.ndarray]:
+    """The four walls of the box [0, Lx] x [0, Ly] as constraints 1..4 (y = 0, x = width,
+    y = height, x = 0) reading the parameters width and height."""
+
+    def line(cid, coord, par):
+        op = C.OP_X if coord == "x" else C.OP_Y
+        if par is None:
+            code, val, text = [op, C.OP_CONST, C.OP_SUB], [0.0, 0.0, 0.0], f"{coord} = 0"
+        else:
+            code, val, text = [op, C.OP_PAR, C.OP_SUB], [0.0, float(par), 0.0], None
+        name = ("width", "height")[par] if par is not None else None
+        return Constraint(cid, text or f"{coord} = {name}", np.array(code, np.int64),
+                          np.array(val))  # fmt: skip
+
+    items = [line(1, "y", None), line(2, "x", 0), line(3, "y", 1), line(4, "x", None)]
+    return items, ["width", "height"], np.array([Lx, Ly], float)
+
+
+def walled_voronoi_from_points(points, Lx: float, Ly: float) -> Foam:
+    """The Voronoi foam of generators ``points`` (n, 2) inside the closed box [0, Lx] x
+    [0, Ly]: each bubble the part of its generator's cell in the box, the box's sides wall
+    pieces on four constraints (docs/scenes.md). Built from the generators and their mirror
+    images in the four walls, whose bisectors with them are the walls, so the walls are
+    Voronoi edges exactly and a film meets a wall at a Voronoi vertex."""
+    pts = np.asarray(points, dtype=float)
+    n = len(pts)
+    mirrors = [
+        pts * [1, -1],  # across y = 0: wall 0 (constraint 1)
+        np.column_stack([2 * Lx - pts[:, 0], pts[:, 1]]),  # x = Lx (2)
+        np.column_stack([pts[:, 0], 2 * Ly - pts[:, 1]]),  # y = Ly (3)
+        pts * [-1, 1],  # x = 0 (4)
+    ]
+    vor = Voronoi(np.vstack([pts, *mirrors]))
+    size = math.hypot(Lx, Ly)
+    tol = 1e-9 * size
+    walls_at = (
+        lambda v: abs(v[1]) <= tol,
+        lambda v: abs(v[0] - Lx) <= tol,
+        lambda v: abs(v[1] - Ly) <= tol,
+        lambda v: abs(v[0]) <= tol,
+    )
+    vids: dict[int, int] = {}
+    vertices: list[VertexSpec] = []
+
+    def vertex(k: int) -> int:
+        if k not in vids:
+            v = vor.vertices[k].copy()
+            on = tuple(w + 1 for w in range(4) if walls_at[w](v))
+            if any(w in (1, 3) for w in on):
+                v[1] = 0.0 if 1 in on else Ly
+            if any(w in (2, 4) for w in on):
+                v[0] = Lx if 2 in on else 0.0
+            vids[k] = len(vertices) + 1
+            vertices.append(VertexSpec(vids[k], float(v[0]), float(v[1]), constraints=on))
+        return vids[k]
+
+    edges: list[EdgeSpec] = []
+    by_pair: dict[tuple[int, int], int] = {}
+    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices, strict=True):
+        if p >= n and q >= n:
+            continue
+        if -1 in ridge:
+            raise FrothError("voronoi walls: an unbounded cell (the generators are degenerate)")
+        a, b = vertex(ridge[0]), vertex(ridge[1])
+        eid = len(edges) + 1
+        if p < n and q < n:
+            edges.append(EdgeSpec(eid, a, b))
+        else:
+            wall = (max(p, q) // n) - 1  # which mirror: which wall
+            edges.append(EdgeSpec(eid, a, b, tension=0.0, constraints=(wall + 1,)))
+        by_pair[(a, b)] = eid
+        by_pair[(b, a)] = -eid
+    faces: list[FaceSpec] = []
+    for i in range(n):
+        region = vor.regions[vor.point_region[i]]
+        loop = [vertex(k) for k in region]
+        xy = np.array([[vertices[v - 1].x, vertices[v - 1].y] for v in loop])
+        signed = 0.5 * np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+        if signed < 0:
+            loop = loop[::-1]
+        faces.append(
+            FaceSpec(
+                i + 1, [by_pair[(loop[j], loop[(j + 1) % len(loop)])] for j in range(len(loop))]
+            )
+        )
+    items, names, par = _wall_constraints(Lx, Ly)
+    return build_foam(vertices, edges, faces, None, constraints=items, par_names=names, par=par)
+
+
+def walled_voronoi(n: int, seed: int = 0, area: float | None = None) -> tuple[Foam, dict]:
+    """``voronoi`` in a closed square box of walls instead of a torus: the same generators,
+    the same box side sqrt(n area)."""
+    Lx, Ly = _box_sides(int(n), area, None)
+    rng = np.random.default_rng(seed)
+    points = rng.random((int(n), 2)) * np.array([Lx, Ly])
+    foam = walled_voronoi_from_points(points, Lx, Ly)
+    mu2 = float(geometry.mu2(bubble_areas(foam)))
+    report = {"mu2": mu2, "mu2_unsmoothed": mu2, "lloyd_steps": 0, "alpha": 0.0, "seed": seed,
+              "n": int(n), "area": Lx * Ly / int(n), "box": (Lx, Ly), "walls": "box"}  # fmt: skip
+    return foam, report
