@@ -171,14 +171,14 @@ def test_relax_until_with_walls_relaxes_in_time_and_says_so(tmp_path):
 
 @pytest.mark.integration
 def test_moving_a_wall_by_its_parameter_carries_the_film_s_end(tmp_path):
-    # H := 1.5 moves the top wall (constraint 2: y = H) up by 0.5 with the point on it; the
+    # height := 1.5 moves the top wall (constraint 2: y = height) up by 0.5 with the point on it; the
     # film then relaxes to the new height: straight, of length 1.5, pulling with -gamma
     lines, _ = run_script(
         tmp_path,
         f'load "{DATA / "box_film.froth"}"\n'
         "set E_hat 0\n"
         "relax 5\n"
-        "H = 1.5\n"
+        "height = 1.5\n"
         'print "=", vertex[6].y, vertex[3].y\n'
         "relax 20\n"
         'print "=", film[7].length, constraint[2].fy\n',
@@ -215,3 +215,26 @@ def test_a_walled_foam_survives_a_checkpoint_s_encoding():
     foam = load(DATA / "box_film.froth").foam
     back = ck.decode_foam(_json.loads(_json.dumps(ck.encode_foam(foam))))
     assert back.same_as(foam) and back.constraints == foam.constraints
+
+
+@pytest.mark.integration
+def test_a_voronoi_foam_in_a_box_of_walls_relaxes_and_its_walls_balance(tmp_path):
+    lines, _ = run_script(
+        tmp_path,
+        "voronoi 30 seed 1 area 0.09 walls\n"
+        "set E_hat 0\n"
+        "relax 5\n"
+        'print "=", sum(bubble, area) - width * height, constraint[1].fy, constraint[3].fy, '
+        "constraint[1].fx + constraint[2].fx + constraint[3].fx + constraint[4].fx, "
+        "constraint[1].fy + constraint[2].fy + constraint[3].fy + constraint[4].fy\n",
+    )
+    darea, fy_bottom, fy_top, fx_net, fy_net = (float(x) for x in lines[0].split()[1:])
+    # the bubbles fill the box: their areas sum to it to rounding
+    assert abs(darea) < 1e-12
+    # the foam pushes (its films pull) each wall: the bottom one down... the forces are ~4
+    assert fy_bottom > 1 and fy_top < -1
+    # at rest the forces on the four walls cancel (Newton's third law), up to the model's
+    # discretisation (a point inside a film at E_hat 0 moves only along its normal, so its
+    # tangential force is not zero at rest): measured 0.5% of the wall force at the default
+    # l_max, 0.08% at l_max / 3; 1% bounds the default
+    assert math.hypot(fx_net, fy_net) < 1e-2 * abs(fy_bottom)
