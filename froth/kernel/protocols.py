@@ -472,7 +472,7 @@ class _Run:
             duration, resume = self._handover_end - self.foam.time, None
             self.handed_over = True
         return self._run_rkc(
-            duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume,
+            duration, shear_mode, rate, amp, omega, t0, strain0, tol, resume,
             go_on=kernel == "explicit",
         )  # fmt: skip
 
@@ -706,7 +706,7 @@ class _Run:
         return max(1, int(math.floor(k))), True
 
     def _run_rkc(
-        self, duration, dt, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None,
+        self, duration, shear_mode, rate, amp, omega, t0, strain0, tol, resume=None,
         go_on=False,
     ) -> bool:  # fmt: skip
         """The loop of ``run`` with RKC steps: the step adapts to ``accuracy`` (dt auto) or is
