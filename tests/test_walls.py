@@ -238,3 +238,32 @@ def test_a_voronoi_foam_in_a_box_of_walls_relaxes_and_its_walls_balance(tmp_path
     # tangential force is not zero at rest): measured 0.5% of the wall force at the default
     # l_max, 0.08% at l_max / 3; 1% bounds the default
     assert math.hypot(fx_net, fy_net) < 1e-2 * abs(fy_bottom)
+
+
+@pytest.mark.integration
+def test_a_bubble_leaves_a_wall_and_another_reaches_it(tmp_path):
+    # leave.froth: the middle bubble touches the bottom wall along 0.02 < l_min; the first
+    # upkeep swaps that wall piece (froth.kernel.wall_t1): the bubble is off the wall (four
+    # sides to three), the piece is now a film of tension 1 between the bubbles beside it
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "leave.froth"}"\n'
+        "set E_hat 0\n"
+        "relax 10\n"
+        'print "=", t1.count, bubble[2].sides, film[2].bubble1 * film[2].bubble2, '
+        "film[2].rest_tension, film[2].length, sum(bubble, area) - 3\n"
+        f'load "{DATA / "reach.froth"}"\n'
+        "relax 10\n"
+        'print "=", t1.count, bubble[2].sides, film[8].bubble1 * film[8].bubble2, '
+        "film[8].rest_tension, film[8].length, sum(bubble, area) - 3\n",
+    )
+    t1, sides, pair, tension, length, darea = (float(x) for x in lines[0].split()[1:])
+    assert (t1, sides, pair, tension) == (1, 3, 3, 1)  # bubbles 1 and 3 share film 2
+    assert length > 0.021  # it grew from 1.2 l_min and did not swap back
+    assert abs(darea) < 1e-12  # the box stays filled
+    # reach.froth: the middle bubble hangs 0.015 above the bottom wall by a short film; the
+    # swap brings it onto the wall: four sides, film 8 a wall piece (outside: bubble 0) that
+    # then spreads under it
+    t1, sides, pair, tension, length, darea = (float(x) for x in lines[1].split()[1:])
+    assert (t1, sides, pair, tension) == (1, 4, 0, 0)
+    assert length > 0.1 and abs(darea) < 1e-12

@@ -387,11 +387,12 @@ class _Run:
         for f in self.blocked:
             if f < len(single) and single[f]:
                 single[f] = 2
-        # films ending at a fixed vertex never T1 (nor, as yet, films ending on a wall)
+        # films ending at a fixed vertex never T1; next to a wall, those that cannot make a
+        # wall T1 (froth.kernel.wall_t1) never do
         v0, v1 = foam.film_vertices()
-        held = topology.held_points(foam)
-        pinned = held[v0] | held[v1]
+        pinned = foam.fixed[v0] | foam.fixed[v1]
         single[(single == 1) & pinned] = 2
+        single = topology.wall_t1_codes(foam, single)
         self.seg_single = single[seg_film]
         self.cons = walls.kernel_cons(foam)
         self.ring = (

@@ -809,8 +809,7 @@ def _remesh_mesh(mesh, prm, pos, mass, box, ln):
             # a blocked film stays blocked; a film ending at a fixed vertex never T1s (nor,
             # as yet, one ending on a wall: docs/scenes.md)
             code = 2 if film_blocked[f] or fixed[a[lo]] or fixed[b[lo]] else 1
-            if walls and (cons.point[a[lo], 0] >= 0 or cons.point[b[lo], 0] >= 0):
-                code = 2
+            # (next to a wall: 1, and the T1 pass hands it to Python, which swaps or blocks it)
         for s in range(lo, hi):
             g0[s] = film_g0[f]
             left[s] = film_l[f]
@@ -907,6 +906,10 @@ def _t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, st
         if np.sqrt(x * x + y * y) >= prm.l_min:
             continue
         code, _ = _t1_reason(seg_a, seg_b, fs, film_left, film_right, mesh.fixed, b_start, f)
+        if has_walls(mesh.cons) and (
+            mesh.cons.point[seg_a[s], 0] >= 0 or mesh.cons.point[seg_b[s], 0] >= 0
+        ):
+            code = 8  # a T1 next to a wall: Python's (froth.kernel.wall_t1)
         if code != 0 or n_events == events.shape[0]:
             handed = True
             break

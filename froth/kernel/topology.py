@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.wall_t1 import wall_t1, wall_t1_kind
 from froth.mesh.constraints import point_con, snap_all
 from froth.mesh.foam import Foam, T1Event
 from froth.mesh.primitives import seg_vector as _vec
@@ -342,10 +343,25 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
 
 
 def held_points(foam: Foam) -> np.ndarray:
-    """(P,) the points a T1 may not move: fixed ones, and (as yet) those on a wall."""
+    """(P,) the points a plain T1 may not move: fixed ones, and those on a wall (a film that
+    ends on a wall has its own T1s: ``froth.kernel.wall_t1``)."""
     if foam.constraints is None:
         return foam.fixed
     return foam.fixed | (foam.constraints.vertex_con[:, 0] >= 0)
+
+
+def wall_t1_codes(foam: Foam, single: np.ndarray) -> np.ndarray:
+    """``single`` (per film: 1 a one-segment film that may T1) with the films next to walls
+    that cannot (``wall_t1_kind``) set to 2 (blocked)."""
+    out = single.copy()
+    if foam.constraints is None:
+        return out
+    held = foam.constraints.vertex_con[:, 0] >= 0
+    a, b = foam.film_vertices()
+    for f in np.flatnonzero((single == 1) & (held[a] | held[b])):
+        if wall_t1_kind(foam, int(f))[0] is None:
+            out[f] = 2
+    return out
 
 
 def collapse_film(foam: Foam, f: int) -> int:
@@ -506,7 +522,11 @@ def _t1_reason(seg_a, seg_b, film_start, film_left, film_right, fixed, bubble_st
 
 
 def t1_blocked_reason(foam: Foam, f: int) -> str | None:
-    """Why film f cannot be swapped, or None if it can."""
+    """Why film f cannot be swapped, or None if it can (next to a wall: ``wall_t1``)."""
+    if foam.constraints is not None:
+        kind, why = wall_t1_kind(foam, int(f))
+        if kind is not None or why is not None:
+            return why
     code, bub = _t1_reason(
         foam.seg_a, foam.seg_b, foam.film_start, foam.film_left, foam.film_right,
         held_points(foam), foam.bubble_start, int(f),
@@ -723,6 +743,10 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     reason = t1_blocked_reason(foam, f)
     if reason is not None:
         raise T1Blocked(reason)
+    if foam.constraints is not None and wall_t1_kind(foam, int(f))[0] is not None:
+        L, R, T, Bo, start, films, signs = wall_t1(foam, int(f), float(l_new), _t1_swap)
+        foam.bubble_start, foam.bubble_film, foam.bubble_sign = start, films, signs
+        return T1Event(foam.time, foam.strain, int(f), (int(L), int(R)), (int(T), int(Bo)))
     torus = foam.periods is not None
     periods = foam.periods if torus else np.zeros((2, 2))
     pos, seg_a, seg_b = foam.pos.copy(), foam.seg_a.copy(), foam.seg_b.copy()
