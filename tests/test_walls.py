@@ -267,3 +267,43 @@ def test_a_bubble_leaves_a_wall_and_another_reaches_it(tmp_path):
     t1, sides, pair, tension, length, darea = (float(x) for x in lines[1].split()[1:])
     assert (t1, sides, pair, tension) == (1, 4, 0, 0)
     assert length > 0.1 and abs(darea) < 1e-12
+
+
+@pytest.mark.integration
+def test_the_box_compression_scene_gives_the_gas_law_s_force(tmp_path):
+    # scripts/scenes/box_compress.froth: 60 bubbles in a box, the top wall lowered 3% ten
+    # times. Every bubble's gas is compressed by the box's area ratio r, so the foam pushes
+    # the top wall up by (C_w / A_av)(1/r - 1) x its width more than at the start (the films'
+    # pull on it changes little): 459.8 at r = 0.97^10; 1% bounds the pressures' spread and
+    # the pull's change (measured 0.04%)
+    script = Path(__file__).parent.parent / "scripts" / "scenes" / "box_compress.froth"
+    r = subprocess.run(
+        [*froth_exe(), "run", str(script)],
+        capture_output=True,
+        text=True,
+        env=froth_env(),
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+    rows = [ln.split() for ln in r.stdout.splitlines() if ln.strip()[:1].isdigit()]
+    rows = [[float(x) for x in row] for row in rows if len(row) == 4]
+    assert len(rows) == 11
+    h0, fy0 = rows[0][0], rows[0][1]
+    h, fy = rows[-1][0], rows[-1][1]
+    width = 60 * 0.09 / h0  # the square box: side sqrt(60 x 0.09), height h0 at the start
+    expected = (50 / 0.09) * (h0 / h - 1) * width
+    assert fy - fy0 == pytest.approx(expected, rel=1e-2)
+    assert (tmp_path / "box_compress.png").stat().st_size > 10_000
+
+
+def test_a_wall_move_that_would_cross_another_is_refused_and_nothing_moves():
+    from froth.interp.session import Session
+
+    s = Session()
+    s.run(f'load "{DATA / "box_film.froth"}"\n')
+    before = s.foam.pos.copy()
+    with pytest.raises(FrothError) as info:
+        s.run("height = -1\n")
+    assert "turns a wall piece round" in str(info.value)
+    assert np.array_equal(s.foam.pos, before)
+    assert s.interpreter.globals["height"] == 1.0

@@ -783,8 +783,8 @@ class Interpreter(SEStatements):
         elif self.frames and name not in self.globals:
             self.frames[-1][name] = value
         else:
+            self.session.move_walls(name, value)  # (first: a move it refuses leaves both)
             self.globals[name] = value
-            self.session.move_walls(name, value)
 
     def rule_assign(self, tree: Tree) -> None:
         name, node = tree.children

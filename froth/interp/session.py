@@ -34,10 +34,9 @@ from froth.interp.results import format_result, to_json  # noqa: F401  (re-expor
 from froth.interp.session_measure import SessionMeasurements
 from froth.interp.session_output import SessionOutputs
 from froth.interp.signals import SigintToEvent
-from froth.kernel import protocols
+from froth.kernel import protocols, walls
 from froth.lang import datafile
 from froth.mesh import generate, geometry, writers
-from froth.mesh.constraints import point_con, snap_all
 from froth.mesh.foam import Foam
 from froth.record import MAX_MEMORY_ROWS, Recorder
 from froth.settings import Settings
@@ -445,21 +444,11 @@ class Session(SessionMeasurements, SessionOutputs):
         c = foam.constraints if foam is not None else None
         if c is None or name not in c.par_names:
             return
-        k = c.par_names.index(name)
-        old_par, old_pos = c.par.copy(), foam.pos.copy()
-        c.par[k] = float(value)
-        point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
-                          foam.film_start)  # fmt: skip
-        code, val = c.program()
-        snap_all(point, code, val, c.par, foam.pos)
-        if not np.all(np.isfinite(foam.pos)):
-            c.par[:] = old_par
-            foam.pos[:] = old_pos
-            raise FrothError(
-                f"{name} = {value:g} leaves points with no place on their constraints (a "
-                "curve that no longer passes near them)",
-                hint="move the wall in smaller steps, relaxing between them",
-            )
+        try:
+            walls.move(foam, c.par_names.index(name), float(value))
+        except FrothError as err:
+            err.message = f"{name} = {value:g}: {err.message}"
+            raise
 
     def dump(self, path: str | os.PathLike, source: str | os.PathLike | None = None) -> str:
         """Write the foam to ``path``: ``.froth`` or ``.fe`` (a datafile), ``.vtu`` or

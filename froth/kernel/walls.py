@@ -193,3 +193,46 @@ def add_arc_areas(cons, pos, seg_a, seg_b, dx, dy, seg_left, seg_right, areas):
     """The bubbles' areas (from their chords) made their curved walls' (``arc_areas``)."""
     arc_areas(cons.code, cons.val, cons.par, cons.seg_con, pos, seg_a, dx, dy, seg_left,
               seg_right, areas)  # fmt: skip
+
+
+def move(foam, k: int, value: float) -> None:
+    """Parameter ``k`` of the constraints set to ``value``, and the walls that read it moved:
+    the film ends and corners onto the moved curves (Newton, ``snap``), each wall piece's
+    interior points spread between its ends as they were along it, then onto its curve. A
+    wall piece that the move would turn round (a film end passed by a corner, or two walls
+    crossing) is refused, with the foam as it was."""
+    c = foam.constraints
+    old_par, old_pos = c.par.copy(), foam.pos.copy()
+    c.par[k] = float(value)
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    code, val = c.program()
+    ends = np.where(foam.is_vertex[:, None], point, -1)
+    snap_all(ends, code, val, c.par, foam.pos)
+    problem = (
+        None if np.all(np.isfinite(foam.pos)) else "leaves points with no place on their walls"
+    )
+    for f in np.flatnonzero(c.film_con >= 0):
+        lo, hi = foam.film_start[f], foam.film_start[f + 1]
+        a, b = foam.seg_a[lo], foam.seg_b[hi - 1]
+        before = old_pos[b] - old_pos[a]
+        after = foam.pos[b] - foam.pos[a]
+        if problem is None and float(before @ after) <= 0.0 and np.hypot(*before) > 0:
+            problem = (
+                f"turns a wall piece round (the film end at ({old_pos[a][0]:.4g}, "
+                f"{old_pos[a][1]:.4g}) or ({old_pos[b][0]:.4g}, {old_pos[b][1]:.4g}) would be "
+                "passed by a corner, or two walls would cross)"
+            )
+        if hi - lo > 1:  # the interior points: where they were along the piece, between its ends
+            inner = foam.seg_b[lo : hi - 1]
+            steps = np.hypot(*np.diff(old_pos[np.r_[a, inner, b]], axis=0).T)
+            t = np.cumsum(steps)[:-1] / max(steps.sum(), 1e-300)
+            foam.pos[inner] = foam.pos[a] + t[:, None] * after
+    snap_all(point, code, val, c.par, foam.pos)
+    if problem is not None:
+        c.par[:] = old_par
+        foam.pos[:] = old_pos
+        raise FrothError(
+            f"this move {problem}",
+            hint="move the wall in smaller steps, relaxing between them",
+        )
