@@ -307,3 +307,52 @@ def test_a_wall_move_that_would_cross_another_is_refused_and_nothing_moves():
     assert "turns a wall piece round" in str(info.value)
     assert np.array_equal(s.foam.pos, before)
     assert s.interpreter.globals["height"] == 1.0
+
+
+@pytest.mark.integration
+def test_plane_couette_the_wall_stress_tends_to_the_bulk_stress_as_the_speed_falls(tmp_path):
+    # scripts/scenes/plane_couette.froth: a bamboo foam in a channel, the top wall carried at
+    # U (no slip) until it has moved 0.1, the bottom held. The bulk stress (Eq. 7) is that of
+    # straight films tilted by atan(0.1): 4 gamma sin(theta) / L = 0.0995 whatever U. The top
+    # wall feels it plus the films' drag, lambda U/2 per length on each film: an excess linear
+    # in U (measured: the ratios of the excesses at U, U/2, U/4 are 2.000 and 2.000)
+    script = Path(__file__).parent.parent / "scripts" / "scenes" / "plane_couette.froth"
+    r = subprocess.run(
+        [*froth_exe(), "run", str(script)], capture_output=True, text=True, env=froth_env()
+    )
+    assert r.returncode == 0, r.stderr
+    rows = [
+        [float(x) for x in ln.split()] for ln in r.stdout.splitlines() if ln[:8].strip()[:1] == "0"
+    ]
+    assert [row[0] for row in rows] == [0.01, 0.005, 0.0025]
+    L = 4.0
+    theta = math.atan(0.1)
+    bulk = 4 * math.sin(theta) / L
+    for _, _, _, sxy, moved in rows:
+        assert moved == pytest.approx(0.1, abs=1e-9)  # no slip: carried exactly U t
+        assert sxy == pytest.approx(bulk, rel=1e-3)  # straight films: 1e-3 of their lag
+    excess = [-fx_top / L - sxy for _, fx_top, _, sxy, _ in rows]
+    # linear in U: halving the speed halves the excess (5%: the films' lag is not exactly
+    # linear), and at the slowest the wall stress is the bulk's within 1%
+    assert excess[0] / excess[1] == pytest.approx(2.0, rel=0.05)
+    assert excess[1] / excess[2] == pytest.approx(2.0, rel=0.05)
+    assert abs(excess[2]) < 1e-2 * bulk
+
+
+@pytest.mark.integration
+def test_a_channel_periodic_in_x_relaxes_its_films_straight_across(tmp_path):
+    # channel.froth: four tilted films across a channel of period 4 between y = 1 and y = 2;
+    # at rest each is straight across (length 1: energy 4), and the four pull the top wall
+    # with fy = -4 (the bubbles at the outside's pressure); the bubbles fill the channel
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "channel.froth"}"\n'
+        "set E_hat 0\n"
+        "relax 20\n"
+        'print "=", total_energy, constraint[2].fy, sum(bubble, area), vertex[5].x - vertex[1].x\n',
+    )
+    energy, fy, area, dx = (float(x) for x in lines[0].split()[1:])
+    assert energy == pytest.approx(4.0, abs=1e-6)  # (1e-6: as the box test)
+    assert fy == pytest.approx(-4.0, abs=1e-5)
+    assert area == pytest.approx(4.0, abs=1e-12)
+    assert abs(dx) < 1e-6

@@ -63,7 +63,9 @@ def encode(v: object) -> object:
             ],
         }
     if isinstance(v, Constraints):
-        items = [[c.id, c.formula, encode(c.code), encode(c.val)] for c in v.items]
+        items = [
+            [c.id, c.formula, encode(c.code), encode(c.val), c.vx, c.vy, c.slip] for c in v.items
+        ]
         return {
             "__t": "walls",
             "v": [items, list(v.par_names), encode(v.par), encode(v.vertex_con),
@@ -99,7 +101,10 @@ def decode(v: object) -> object:
         return T1Event(*(decode(x) for x in v["v"]))
     if tag == "walls":
         items, names, par, vcon, fcon = v["v"]
-        cons = [Constraint(int(i), str(f), decode(c), decode(x)) for i, f, c, x in items]
+        cons = [
+            Constraint(int(i), str(f), decode(c), decode(x), float(vx), float(vy), bool(slip))
+            for i, f, c, x, vx, vy, slip in items
+        ]
         return Constraints(cons, list(names), decode(par), decode(vcon), decode(fcon))
     if tag == "tuple":
         return tuple(decode(x) for x in v["v"])

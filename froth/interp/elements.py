@@ -79,6 +79,9 @@ ATTRIBUTES: dict[str, dict[str, str]] = {
         "bubbles' pressures on it less the outside's; docs/scenes.md)",
         "fy": "y of that force",
         "points": "number of points on it",
+        "vx": "the wall's velocity along x (settable: the wall carries its points, no slip)",
+        "vy": "the wall's velocity along y (settable)",
+        "slip": "1 if its points slide freely along it (the default), 0 if they move with it",
     },
 }
 # Surface Evolver's names of froth's attributes (read and set alike)
@@ -267,6 +270,15 @@ class ElementTable:
                 f, float(s.E_hat), np.asarray(pres, float), p_out
             )
         return self.cache[("constraint", "force")]
+
+    def _constraint_vx(self):
+        return np.array([k.vx for k in self.foam.constraints.items], float)
+
+    def _constraint_vy(self):
+        return np.array([k.vy for k in self.foam.constraints.items], float)
+
+    def _constraint_slip(self):
+        return np.array([float(k.slip) for k in self.foam.constraints.items], float)
 
     def _constraint_fx(self):
         return self._wall_forces()[:, 0].copy()

@@ -152,7 +152,7 @@ TARGET_SUM_RTOL = 1e-11
 def target_sums(foam) -> tuple[float, float] | None:
     """(sum of the target areas, box area) of a torus foam whose targets do not sum to its
     box area (TARGET_SUM_RTOL); None when they do, or for a foam without a torus or bubbles."""
-    if foam is None or foam.periods is None or foam.n_bubbles == 0:
+    if foam is None or foam.periods is None or foam.n_bubbles == 0 or foam.constraints is not None:
         return None
     total = float(np.sum(foam.target_area))
     box = float(foam.box_area)

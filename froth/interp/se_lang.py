@@ -35,10 +35,13 @@ SETTABLE = {
     ("bubble", "target_area"): "the target area",
     ("edge", "tension"): "the equilibrium tension of its film (a one-segment film)",
     ("film", "rest_tension"): "the film's equilibrium tension gamma_eq",
+    ("constraint", "vx"): "the wall's velocity along x (its points carried at it: no slip)",
+    ("constraint", "vy"): "the wall's velocity along y (its points carried at it: no slip)",
+    ("constraint", "slip"): "1: the wall's points slide freely (the default); 0: no slip",
 }
 SETTABLE_TEXT = (
     "vertex[i].x, vertex[i].y, bubble[i].target_area (SE: body[i].target), "
-    "edge[i].tension (a one-segment film), film[i].rest_tension"
+    "edge[i].tension (a one-segment film), film[i].rest_tension, constraint[i].vx, .vy, .slip"
 )
 
 
@@ -138,6 +141,15 @@ class SEStatements:
                     f"note: {self.loc(stmt)}: the target areas sum to the box area again "
                     f"({foam.box_area:.10g})"
                 )
+            return
+        if kind == "constraint":
+            item = foam.constraints.items[index]
+            if attr == "slip":
+                item.slip = bool(v)
+            else:
+                setattr(item, attr, float(v))
+                item.slip = False  # a wall given a velocity carries its points
+            self._table = None
             return
         if (kind, attr) in (("vertex", "x"), ("vertex", "y")):
             foam.pos[index, 0 if attr == "x" else 1] = v

@@ -355,8 +355,10 @@ class _Run:
         self.p_out = settings.C_w / mean_area(foam) if foam.n_bubbles else 0.0
         self.pressure = np.zeros(foam.n_bubbles)
         self.a_av = mean_area(foam) if foam.n_bubbles else 1.0
-        self.box_area = (
-            foam.box_area if foam.periods is not None else self.a_av * max(foam.n_bubbles, 1)
+        self.box_area = (  # (a channel's box is not its foam: as the plane, the bubbles' area)
+            foam.box_area
+            if foam.periods is not None and foam.constraints is None
+            else self.a_av * max(foam.n_bubbles, 1)
         )
         self.dm = d_m(foam, settings)
         # films longer than this always have an interior point (can curve)

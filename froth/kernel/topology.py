@@ -408,6 +408,8 @@ def rewrap(foam: Foam) -> None:
         return
     frac = np.linalg.solve(foam.periods.T, foam.pos.T).T
     shift = np.floor(frac).astype(np.int64)
+    if foam.constraints is not None:
+        shift[:, 1] = 0  # a channel: periodic along x only (its walls lie inside the box)
     if not shift.any():
         return
     foam.pos = foam.pos - shift @ foam.periods

@@ -25,7 +25,7 @@ from numba import njit
 from froth.errors import FrothError
 from froth.mesh.constraints import arc_areas, point_con, snap_all, unit_normal
 
-Cons = namedtuple("Cons", "point code val par seg_wall film seg_con")
+Cons = namedtuple("Cons", "point code val par seg_wall film seg_con motion")
 
 
 def no_cons() -> Cons:
@@ -38,6 +38,7 @@ def no_cons() -> Cons:
         np.zeros(0, np.bool_),
         np.zeros(0, np.int64),
         np.zeros(0, np.int64),
+        np.zeros((0, 3)),
     )
 
 
@@ -80,9 +81,12 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
         kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
         if kind == 0:
             continue
-        if kind == 2:
-            vel[p, 0] = 0.0
-            vel[p, 1] = 0.0
+        carried = kind == 1 or cons.point[p, 1] < 0  # (a corner is held)
+        if kind == 2 or cons.motion[cons.point[p, 0], 2] != 0.0:  # held, or no slip
+            c = cons.point[p, 0]
+            moving = carried and cons.motion[c, 2] != 0.0
+            vel[p, 0] = cons.motion[c, 0] if moving else 0.0
+            vel[p, 1] = cons.motion[c, 1] if moving else 0.0
             mob[p] = 0.0
             if tensor:
                 mobt[p, 0] = 0.0
@@ -122,11 +126,17 @@ def hold_xy(cons, pos, vx, vy, is_vertex):
     largest squared speed."""
     for p in range(cons.point.shape[0]):
         kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        if kind == 1:
+        if kind == 0:
+            continue
+        c = cons.point[p, 0]
+        if cons.motion[c, 2] != 0.0 and cons.point[p, 1] < 0:  # no slip: carried
+            vx[p] = cons.motion[c, 0]
+            vy[p] = cons.motion[c, 1]
+        elif kind == 1:
             vt = tx * vx[p] + ty * vy[p]
             vx[p] = vt * tx
             vy[p] = vt * ty
-        elif kind == 2:
+        else:
             vx[p] = 0.0
             vy[p] = 0.0
     vmax = 0.0
@@ -155,7 +165,7 @@ def kernel_cons(foam) -> Cons:
     seg_film = np.repeat(np.arange(foam.n_films), np.diff(foam.film_start))
     seg_con = c.film_con[seg_film].astype(np.int64)
     return Cons(point, code, val, c.par.astype(float), seg_con >= 0,
-                c.film_con.astype(np.int64), seg_con)  # fmt: skip
+                c.film_con.astype(np.int64), seg_con, c.motion())  # fmt: skip
 
 
 def adopt(foam, cons: Cons) -> None:
@@ -167,11 +177,11 @@ def check_scene(foam, settings, label: str) -> None:
     """Refuse, before a run, what walls do not have yet (each named, docs/scenes.md)."""
     if foam.constraints is None:
         return
-    if foam.periods is not None:
+    if foam.periods is not None and (foam.periods[0, 1] != 0 or foam.periods[1, 0] != 0):
         raise FrothError(
-            "walls (constraints) on a torus are not supported yet: froth's walls bound foams "
-            "in the open plane (a box, a bubble on a wall)",
-            hint="load the foam without `torus` and `periods`",
+            "walls on a torus make a channel, periodic along x: its periods must be (Lx, 0) "
+            "and (0, Ly), the walls lying inside the box",
+            hint="write the periods as two rows `Lx 0` and `0 Ly`",
         )
     if settings.pressure == "exact" and foam.n_bubbles:
         raise FrothError(

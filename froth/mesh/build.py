@@ -114,8 +114,8 @@ def build_foam(
     _set_target_areas(foam, faces, area)
     if faces and periods is not None:
         _check_torus(foam, faces, edges, films)
-    if periods is not None:
-        _check_tiling(foam, area)
+    if periods is not None and foam.constraints is None:
+        _check_tiling(foam, area)  # (with walls the bubbles fill the channel, not the box)
     return foam
 
 
@@ -547,7 +547,10 @@ def _set_target_areas(foam: Foam, faces: list[FaceSpec], area: np.ndarray) -> No
 def _check_torus(foam: Foam, faces, edges, films: _Films) -> None:
     """On a torus every film borders two bubbles, and V - E + F = 0."""
     F = len(films.film_start) - 1
+    wall = foam.constraints.film_con if foam.constraints is not None else np.full(F, -1)
     for f in range(F):
+        if wall[f] >= 0:  # a wall piece: a bubble on one side, the outside on the other
+            continue
         if foam.film_left[f] < 0 or foam.film_right[f] < 0:
             e = edges[films.seg_edge[films.film_start[f]]]
             n_faces = int(foam.film_left[f] >= 0) + int(foam.film_right[f] >= 0)

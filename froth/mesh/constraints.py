@@ -24,7 +24,7 @@ gradient (``snap``), which is exact for a straight wall and quadratic for a curv
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numba import njit
@@ -60,6 +60,11 @@ class Constraint:
     formula: str
     code: np.ndarray
     val: np.ndarray
+    # the wall's motion along itself: with slip (the default) its points slide freely under
+    # the films' forces; without, they are carried at (vx, vy) (0, 0: held)
+    vx: float = 0.0
+    vy: float = 0.0
+    slip: bool = True
 
 
 @dataclass
@@ -76,7 +81,8 @@ class Constraints:
         if not isinstance(other, Constraints):
             return NotImplemented
         return (
-            [(c.id, c.formula) for c in self.items] == [(c.id, c.formula) for c in other.items]
+            [(c.id, c.formula, c.vx, c.vy, c.slip) for c in self.items]
+            == [(c.id, c.formula, c.vx, c.vy, c.slip) for c in other.items]
             and self.par_names == other.par_names
             and np.array_equal(self.par, other.par)
             and np.array_equal(self.vertex_con, other.vertex_con)
@@ -85,7 +91,7 @@ class Constraints:
 
     def copy(self) -> Constraints:
         return Constraints(
-            list(self.items),
+            [replace(c) for c in self.items],
             list(self.par_names),
             self.par.copy(),
             self.vertex_con.copy(),
@@ -107,6 +113,12 @@ class Constraints:
             code[i, : len(c.code)] = c.code
             val[i, : len(c.val)] = c.val
         return code, val
+
+    def motion(self) -> np.ndarray:
+        """(C, 3) each wall's (vx, vy, 1 without slip / 0 with)."""
+        return np.array([[c.vx, c.vy, 0.0 if c.slip else 1.0] for c in self.items], float).reshape(
+            len(self.items), 3
+        )
 
 
 @dataclass

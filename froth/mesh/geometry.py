@@ -75,9 +75,9 @@ def mean_area(foam: Foam) -> float:
     """A_av: box area / n on a torus, else the mean target area (nan with no bubbles)."""
     if foam.n_bubbles == 0:
         return float("nan")
-    if foam.periods is not None:
+    if foam.periods is not None and foam.constraints is None:
         return foam.box_area / foam.n_bubbles
-    return float(np.mean(foam.target_area))
+    return float(np.mean(foam.target_area))  # (with walls too: a channel's box is not its foam)
 
 
 def stress(foam: Foam, E_hat: float) -> dict[str, float]:
@@ -94,7 +94,11 @@ def stress(foam: Foam, E_hat: float) -> dict[str, float]:
     total_len = float(length.sum())
     gamma_av = float(np.sum(gamma * length) / total_len) if total_len > 0 else float("nan")
     a_av = mean_area(foam)
-    area = foam.box_area if foam.periods is not None else a_av * foam.n_bubbles
+    area = (
+        foam.box_area
+        if foam.periods is not None and foam.constraints is None
+        else a_av * foam.n_bubbles
+    )
     scale = np.sqrt(a_av) / area  # 1/(n A_av), then normalised by gamma_eq/sqrt(A_av)
     # gamma l t_i t_j = gamma d_i d_j / l
     w = gamma / length
@@ -209,11 +213,12 @@ def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -
             else:
                 out[point[p, 0]] += 0.5 * f
                 out[point[p, 1]] += 0.5 * f
+    noslip = np.array([not k.slip for k in c.items], bool)
     for p in np.flatnonzero(point[:, 0] >= 0):
         c1 = int(point[p, 0])
         if corner[p]:
             continue  # (above, by segment)
-        if not foam.is_vertex[p]:
+        if not foam.is_vertex[p] or noslip[c1]:  # held or carried: the wall takes it all
             out[c1] += force[p]
         else:
             nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])

@@ -213,7 +213,7 @@ def _areas(foam: Foam, rtol: float) -> None:
     if np.any(bad):
         b = _first(bad)
         _fail(f"bubble {b} has area {area[b]:.6g}; a bubble's area must be positive")
-    if foam.torus:
+    if foam.torus and foam.constraints is None:  # (a channel's bubbles fill it, not its box)
         total, box = float(np.sum(area)), foam.box_area
         if not abs(total - box) <= rtol * box:
             _fail(
