@@ -80,6 +80,15 @@ _reg(
     choices=("gas", "exact"),
 )
 _reg(
+    "diffusion",
+    "float",
+    0.0,
+    "gas diffusion through the films (coarsening; Surface Evolver's DIFFUSION): a film of "
+    "length l between bubbles i and j carries K (p_i - p_j) l of area (at the reference "
+    "pressure C_w/A_av under the gas law) a unit of time from i to j; 0 = none",
+    minimum=0.0,
+)
+_reg(
     "l_min",
     "float",
     0.021,

@@ -25,14 +25,18 @@ class Limits:
     surfactant: float
     gas: float
     exchange: float
+    diffusion: float = math.inf  # gas through the films (set diffusion K > 0)
 
     def items(self) -> list[tuple[str, float]]:
-        return [
+        out = [
             ("curvature (lambda l_min^2 / 2 gamma_max)", self.curvature),
             ("surfactant diffusion (mu l_min^2 / 2 E_hat gamma_eq)", self.surfactant),
             ("gas stiffness (2 / fastest area-mode rate)", self.gas),
             ("vertex exchange (Eq. 5: 1 / 4 D_m E_hat max gamma0 / m pairwise)", self.exchange),
         ]
+        if math.isfinite(self.diffusion):  # (only with diffusion on: else as before)
+            out.append(("diffusion of gas (1 / K max dp_b/dA0_b perimeter_b)", self.diffusion))
+        return out
 
     def binding(self) -> tuple[str, float]:
         return min(self.items(), key=lambda kv: kv[1])
@@ -101,7 +105,36 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     if foam.n_bubbles and settings.pressure == "gas":
         rate = gas_rate(foam, settings)
         gas = 2.0 / rate if rate > 0 else inf
-    return Limits(curvature, surfactant, gas, exchange)
+    return Limits(curvature, surfactant, gas, exchange, diffusion_limit(foam, settings))
+
+
+def diffusion_limit(foam: Foam, settings: Settings) -> float:
+    """Forward Euler's limit on the gas diffusion's step (``set diffusion K``), the films held
+    still: the flow dA0_i/dt = -K sum_j (p_i - p_j) l_ij responds to A0 through the pressures
+    only, and by Gershgorin its rate is at most 2 K max_b (dp_b/dA0_b) perimeter_b, so Euler is
+    stable for dt < 1 / (K max_b dp_b/dA0_b perimeter_b). Under the gas law dp_b/dA0_b =
+    (C_w / A_av) / A_b (the areas held); under exact areas the pressure is Laplace's, whose
+    response for a round bubble is gamma / (2 A R), taken with gamma_max and R = sqrt(A / pi)
+    (an estimate: a polygonal bubble's is smaller). inf without diffusion or bubbles."""
+    K = float(settings.diffusion)
+    if K <= 0.0 or foam.n_bubbles == 0:
+        return math.inf
+    areas = np.abs(bubble_areas(foam))
+    ln = seg_lengths(foam)
+    seg_film = foam.seg_film()
+    left = foam.film_left[seg_film]
+    right = foam.film_right[seg_film]
+    perim = np.zeros(foam.n_bubbles)
+    inside = (left >= 0) & (right >= 0) & (left != right)
+    np.add.at(perim, left[inside], ln[inside])
+    np.add.at(perim, right[inside], ln[inside])
+    if settings.pressure == "gas":
+        dpda = (settings.C_w / mean_area(foam)) / areas
+    else:
+        gmax = float(np.max(foam.film_tension, initial=1.0))
+        dpda = gmax / (2.0 * areas * np.sqrt(areas / math.pi))
+    rate = K * float(np.max(dpda * perim))
+    return 1.0 / rate if rate > 0.0 else math.inf
 
 
 def gas_rate(foam: Foam, settings: Settings) -> float:

@@ -46,6 +46,7 @@ from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
     CURVE_FACTOR,
     Limits,
     d_m,
+    diffusion_limit,
     gas_constants,
     gas_rate,
     stability_limits,
@@ -100,6 +101,7 @@ _LIMIT_FIX = (
     "raise mu_hat or lower E_hat (the surfactant diffuses at E_hat gamma_eq / mu)",
     "lower C_w, or set pressure exact (the gas law's area modes are stiff at a large C_w)",
     "lower D_m (Eq. 5 exchanges at up to 8 D_m E_hat gamma_eq / m a segment)",
+    "lower diffusion (the gas crosses the films at K dp/dA0 a unit of perimeter)",
 )
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 _COL_T = ROW_KEYS.index("t")
@@ -177,6 +179,14 @@ def choose_dt(foam: Foam, settings: Settings, period: float | None = None) -> tu
                 f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}{caps}; "
                 f"the stiffest explicit limit, {name} = {value:.3g}, sets the stages"
             )
+        if float(settings.dt) > limits.diffusion:
+            # the gas diffusion is a forward-Euler sub-step after each RKC step: a set step
+            # above its limit would blow up whatever the stages
+            raise StabilityError(
+                f"dt = {float(settings.dt):.3g} is above the diffusion of gas stability limit "
+                f"{limits.diffusion:.3g}; the gas diffusion's step would blow up",
+                hint=f"set dt auto, or set dt {settings.safety * limits.diffusion:.2g}",
+            )
         return float(settings.dt), (
             f"dt = {float(settings.dt):.3g} (set; a fixed RKC step, its error estimated; "
             f"stages follow the {name} limit {value:.3g})"
@@ -211,7 +221,7 @@ def _check_affordable(foam: Foam, settings: Settings, command: str, duration: fl
     beta evaluations. (Where the stages follow a looser bound the run costs more, not less.)"""
     limits = stability_limits(foam, settings)
     items = limits.items()
-    fixes = dict(zip((name for name, _ in items), _LIMIT_FIX, strict=True))
+    fixes = dict(zip((name for name, _ in items), _LIMIT_FIX[: len(items)], strict=True))
     if settings.integrator == "rkc" and gas_implicit(settings):
         items = [kv for kv in items if not kv[0].startswith("gas")]
     name, value = min(items, key=lambda kv: kv[1])
@@ -765,6 +775,18 @@ class _Run:
                     }
                 )
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
+                h_step = h_max
+                if s.diffusion > 0.0:
+                    # the gas diffusion is a forward-Euler sub-step after each RKC step: its
+                    # limit caps the step (the areas shrink as the foam coarsens: per chunk)
+                    d_lim = diffusion_limit(foam, s)
+                    if fixed_dt and h_max > d_lim:
+                        raise StabilityError(
+                            f"dt = {h_max:.3g} is above the diffusion of gas stability limit "
+                            f"{d_lim:.3g}; the gas diffusion's step would blow up",
+                            hint=f"set dt auto, or set dt {s.safety * d_lim:.2g}",
+                        )
+                    h_step = min(h_max, s.safety * d_lim)
                 mesh = self._mesh()
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
                 events = np.empty((RKC_EVENTS, 7))
@@ -780,7 +802,7 @@ class _Run:
                     float(foam.strain),
                     float(self._stop(t_end)),
                     float(h),
-                    float(h_max),
+                    float(h_step),
                     accuracy,
                     len_scale,
                     float(rho_gas),
@@ -894,6 +916,7 @@ class _Run:
             float(self.a_av),
             float(self.box_area),
             VERTEX_DRAG[s.vertex_drag],
+            float(s.diffusion),
         )
 
     def snapshot(self) -> dict:

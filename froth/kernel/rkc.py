@@ -52,6 +52,7 @@ from froth.kernel.step import (
     _record,
     _segments,
     _times_mobility,
+    diffuse,
     no_k,
     vertex_mobility,
 )
@@ -1189,6 +1190,10 @@ def run_rkc(
     n_events = 0
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
+    # gas diffusion (prm.diffusion > 0): after each accepted step, at its pressures (split)
+    diffusing = prm.diffusion > 0.0 and nb > 0 and prm.pressure_mode != PRESSURE_NONE
+    gas_law = prm.pressure_mode == PRESSURE_GAS or prm.pressure_mode == PRESSURE_GAS_IMPLICIT
+    flow = np.zeros(nb if diffusing else 0)
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
     areas_known = False  # w.a_end holds the areas of pos (the last step's end)
     measured = np.isfinite(accuracy)  # error control: the stages for the measured stiffness
@@ -1459,6 +1464,15 @@ def run_rkc(
         time += hh
         strain = base_strain + strain_at(prm, time) - strain_ref
         _box_at(prm, box_ref, strain_ref, time, box)
+        if diffusing:
+            # the gas through the films over the step (Lie splitting: at the step's pressures,
+            # w.pres, and its end's lengths, w.ln from the FSAL evaluation); F0 is then
+            # evaluated again at the new gas contents
+            diffuse(
+                mesh.seg_left, mesh.seg_right, w.ln, w.pres, prm.diffusion, hh, prm.p_out,
+                gas_law, mesh.gas_c, mesh.target_area, flow,
+            )  # fmt: skip
+            have_f0 = False
         if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
                 pressure_out[b] = w.pres[b]

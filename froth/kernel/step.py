@@ -71,7 +71,8 @@ Mesh = namedtuple(
 Params = namedtuple(
     "Params",
     "E_hat mu lam D_m p_out l_min l_max l_curve vertex_pressure pressure_mode "
-    "shear_mode rate amp omega t0 strain0 a_av box_area vertex_drag",
+    "shear_mode rate amp omega t0 strain0 a_av box_area vertex_drag diffusion",
+    defaults=(0.0,),  # diffusion: K of Surface Evolver's DIFFUSION (0: none, not a bit changed)
 )
 # a vertex's drag (Eq. 4): the paper's, lambda (sum of its segments' lengths) isotropic, or the
 # consistent one, its half-segments' sum (l/2)(lambda n n^T + mu_t t t^T) (``vertex_mobility``)
@@ -344,6 +345,31 @@ def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
             py[b] -= c * dx[s]
 
 
+@njit(cache=True, fastmath=FAST)
+def diffuse(seg_left, seg_right, ln, pres, K, dt, p_ref, gas, gas_c, target_area, flow):
+    """Gas diffusion through the films over dt (Surface Evolver's DIFFUSION K): a segment of
+    length l between bubbles L and R carries dt K (p_L - p_R) l of gas, counted as area at
+    the reference pressure p_ref = C_w / A_av (under the gas law P A = gas_c, so that is
+    gas_c / p_ref: the bubble's target area), from L to R. Adds it to ``target_area`` and,
+    under the gas law (``gas``), p_ref times it to ``gas_c``. Films on the outside of an open
+    foam or on a wall (a side -1) carry none. Antisymmetric: the total is conserved to
+    rounding. ``flow``: (B,) scratch, left holding each bubble's dA0/dt."""
+    for b in range(len(flow)):
+        flow[b] = 0.0
+    for s in range(len(seg_left)):
+        a = seg_left[s]
+        c = seg_right[s]
+        if a < 0 or c < 0 or a == c:
+            continue
+        q = K * (pres[a] - pres[c]) * ln[s]
+        flow[a] -= q
+        flow[c] += q
+    for b in range(len(flow)):
+        target_area[b] += dt * flow[b]
+        if gas:
+            gas_c[b] += dt * p_ref * flow[b]
+
+
 @njit(cache=True)
 def _empty4(n):
     return np.empty(n), np.empty(n), np.empty(n), np.empty(n)
@@ -428,6 +454,9 @@ def run_chunk(
     )  # fmt: skip
     area_work = (dx, dy, ln, areas, err, mult, hsum, mob, g)
     surf = E_hat > 0.0
+    K = prm.diffusion
+    diffusing = K > 0.0 and nb > 0
+    flow = np.zeros(nb if diffusing else 0)
     nrows = 0
     vmax = 0.0
     worst = 0.0
@@ -443,6 +472,19 @@ def run_chunk(
                 for b in range(nb):
                     pressure_out[b] = pres[b]
                     pres[b] = 0.0
+                if diffusing:
+                    # the last step's gas flow, at its (Laplace) pressures, the multipliers
+                    # just found: the targets move, the next step's projection follows them
+                    _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+                    diffuse(
+                        seg_left, seg_right, ln, pressure_out, K, dt, p_out, False, gas_c,
+                        target_area, flow,
+                    )  # fmt: skip
+                    if step == nsteps:  # (the chunk's end: onto the moved targets now)
+                        _project_areas(
+                            pos, periods, area_mesh, lam, vertex_pressure, torus, area_work,
+                            pres, 0.0,
+                        )  # fmt: skip
         if step == nsteps:
             break
         _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
@@ -592,6 +634,9 @@ def run_chunk(
         if surf and D_m > 0.0:
             for s in range(S):
                 seg_mass[s] += dm[s]
+        if diffusing and pressure_mode == 1:
+            # the gas through the films over the step, at its start's pressures and lengths
+            diffuse(seg_left, seg_right, ln, pres, K, dt, p_out, True, gas_c, target_area, flow)
         time += dt
     if pressure_mode == 1:
         for b in range(nb):

@@ -59,7 +59,7 @@ ATTRIBUTES = frozenset(("fixed", "tension", "density", "mass", "surfactant", "ar
 SE_IGNORED = frozenset(
     """autopop autochop area_normalization scale quantity method_instance define
     gravity_constant gravity keep_originals conformal_metric symmetric_content effective_area
-    approximate_curvature runge_kutta diffusion clip_coeff homothety keep_macros linear
+    approximate_curvature runge_kutta clip_coeff homothety keep_macros linear
     quadratic lagrange hessian_special_normal_vector length_method_name area_method_name
     suppress_warning jiggle temperature total_time zoom_parameter""".split()
 )

@@ -1,0 +1,231 @@
+"""Gas diffusion through the films (`set diffusion K`, Surface Evolver's DIFFUSION): von
+Neumann's law bubble by bubble, the gas conserved, both integrators and both pressure
+models, the step controller's limit, the .fe keyword, bad input (docs/coarsening.md)."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from froth.errors import FrothError
+from froth.interp.session import Session
+from froth.kernel import protocols
+from froth.mesh.geometry import bubble_areas
+
+REPO = Path(__file__).resolve().parent.parent
+SCRIPT = REPO / "scripts" / "coarsening" / "von_neumann.froth"
+GRAIN = Path(__file__).parent / "data" / "se" / "100grain.fe"
+
+
+def _von_neumann(tmp_path: Path, before: str = "") -> tuple[dict[int, float], float]:
+    """Run the von Neumann script as `froth run` does (``before``: settings put first) and
+    give each bubble's error |dA/dt - (pi/3) K (n - 6)| / ((pi/3) K max(|n - 6|, 1)) by
+    its side number n (keyed by bubble id, with n), and the script's K."""
+    path = tmp_path / "vn.froth"
+    path.write_text(before + SCRIPT.read_text())
+    out = io.StringIO()
+    s = Session(out=out, err=io.StringIO())
+    s.settings.set("progress", False)
+    s.run_file(path)
+    t1_before = len(s.foam.t1_log)
+    rows: dict[str, dict[int, tuple[int, float]]] = {"before": {}, "after": {}}
+    K = T = math.nan
+    for line in out.getvalue().splitlines():
+        w = line.split()
+        if len(w) == 4 and w[0] in rows:
+            rows[w[0]][int(w[1])] = (int(w[2]), float(w[3]))
+        elif len(w) == 4 and w[0] == "K":
+            K, T = float(w[1]), float(w[3])
+    assert len(rows["before"]) == len(rows["after"]) == 100
+    assert len(s.foam.t1_log) == t1_before
+    unit = math.pi / 3.0 * K  # gamma = 1
+    err = {}
+    for i, (n, a0) in rows["before"].items():
+        n1, a1 = rows["after"][i]
+        assert n1 == n  # no T1 moved a side during the measurement
+        rate = (a1 - a0) / T
+        err[(i, n)] = abs(rate - unit * (n - 6)) / (unit * max(abs(n - 6), 1))
+    s.close()
+    return err, K
+
+
+def test_von_neumann_bubble_by_bubble_through_froth_run(tmp_path):
+    # scripts/coarsening/von_neumann.froth at default settings (rkc, pressure gas, l_max
+    # 0.12). Measured: the worst non-hexagon 1.40% off its (pi/3) K (n - 6), the worst
+    # hexagon 3.77% of one side's rate (pi/3) K (its law is 0). The error is the
+    # discretisation's (sum (p_i - p_j) l_ij against gamma's total turning of polyline
+    # films): 0.8% at l_max 0.06 (the slow test below). The bounds are the issue's 2% for
+    # n != 6 and, for hexagons, 5%: 1.3x what is measured, the margin against a change of
+    # the relaxed foam's rounding, not of the law.
+    err, K = _von_neumann(tmp_path)
+    assert K == 1e-3
+    other = max(e for (_, n), e in err.items() if n != 6)
+    hexagons = max(e for (_, n), e in err.items() if n == 6)
+    assert other < 0.02, other
+    assert hexagons < 0.05, hexagons
+
+
+@pytest.mark.slow
+def test_von_neumann_converges_with_l_max(tmp_path):
+    # the same script with the segments halved (l_max 0.06, l_min 0.0105: the default
+    # ratio): measured worst bubble 0.79% (against 3.77% at the default l_max), so the
+    # error is the discretisation's and it falls (about as l^2 for the flux itself:
+    # 3.65%, 1.05%, 0.49% at l_max 0.12, 0.06, 0.03). Bound: below 2% everywhere and at
+    # most half of the default's worst.
+    coarse, _ = _von_neumann(tmp_path)
+    fine, _ = _von_neumann(tmp_path, "set l_max 0.06\nset l_min 0.0105\n")
+    assert max(fine.values()) < 0.02
+    assert max(fine.values()) < 0.5 * max(coarse.values())
+
+
+def _gas_run(integrator: str, pressure: str, K: float = 1e-2, E_hat: float = 1.0):
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run(
+        f"set progress off\nvoronoi 30 seed 2 area 0.09\nset E_hat {E_hat}\n"
+        f"set integrator {integrator}\nset pressure {pressure}\nrelax 0.05\n"
+    )
+    a0 = s.foam.target_area.copy()
+    s.run(f"set diffusion {K}\nrelax 0.1\n")
+    return s, a0
+
+
+@pytest.mark.parametrize("integrator", ["rkc", "explicit"])
+@pytest.mark.parametrize("pressure", ["gas", "exact"])
+def test_the_gas_moves_between_bubbles_and_its_total_is_conserved(integrator, pressure):
+    s, a0 = _gas_run(integrator, pressure)
+    a1 = s.foam.target_area
+    # the flow is antisymmetric film by film: the total target area (the gas at the
+    # reference pressure) moves by rounding only (bound 1e-13 relative: a few hundred
+    # roundings of the sum)
+    assert abs(a1.sum() - a0.sum()) <= 1e-13 * a0.sum()
+    # and it does move: small bubbles (high pressure) lose gas. Expected size: K |dp| l T
+    # ~ 1e-2 x 3 x 0.3 x 0.1 ~ 1e-3; bound: more than a tenth of that
+    change = a1 - a0
+    assert np.abs(change).max() > 1e-4
+    small = a0 < np.median(a0)
+    assert change[small].mean() < 0 < change[~small].mean()
+    # the areas follow their targets (exact: projected to 1e-10; gas: within the gas
+    # law's compression, < 2% as without diffusion)
+    areas = bubble_areas(s.foam)
+    tol = 1e-9 if pressure == "exact" else 2e-2
+    assert np.abs(areas / a1 - 1).max() < tol
+    if pressure == "gas":
+        # the gas constants the kernel moved are those of the moved targets, C_w A0 / A_av
+        run = protocols._Run(s.foam, s.settings, None, None, "t")
+        np.testing.assert_allclose(
+            run.gas_c, s.settings.C_w * a1 / (s.foam.box_area / 30), rtol=1e-12
+        )
+    s.close()
+
+
+def test_both_integrators_give_the_same_coarsening():
+    # rkc (a split gas sub-step after each of its steps, at accuracy 1e-3) against forward
+    # Euler (a gas step in each of its 1e-4 steps): the targets after relax 0.1 at K = 0.01
+    # agree to the time stepping's error. Measured: 4.3e-6 apart, 1.4e-3 of the largest
+    # change (3.1e-3). Bound 5e-3 of it: 3.6x the measured, far below the change itself
+    rk, a0 = _gas_run("rkc", "gas", E_hat=0.0)
+    fe, b0 = _gas_run("explicit", "gas", E_hat=0.0)
+    np.testing.assert_array_equal(a0, b0)  # (no gas had moved before)
+    scale = np.abs(fe.foam.target_area - b0).max()
+    assert scale > 1e-3
+    assert np.abs(rk.foam.target_area - fe.foam.target_area).max() < 5e-3 * scale
+    rk.close()
+    fe.close()
+
+
+def test_the_diffusion_limit_binds_forward_euler_and_refuses_a_step_above_it():
+    # K = 10 on bubbles of 0.09: 1 / (K (C_w / A_av) max perimeter / A) = 6.5e-6, below the
+    # curvature limit (2.2e-4): dt auto takes it, a set dt above it is refused by name
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 30 seed 2 area 0.09\nset integrator explicit\n")
+    s.run("set diffusion 10\n")
+    limits = protocols.stability_limits(s.foam, s.settings)
+    name, value = limits.binding()
+    assert name.startswith("diffusion of gas")
+    assert 5e-6 < value < 1e-5  # measured 6.5e-6 (1 / (1e4 x 555 x ~0.3 / 0.016): a small bubble's)
+    dt, why = protocols.choose_dt(s.foam, s.settings)
+    assert dt == pytest.approx(s.settings.safety * value)
+    a0 = s.foam.target_area.copy()
+    s.run("relax 0.002\n")  # at dt auto: stable, the gas conserved
+    assert np.all(np.isfinite(s.foam.pos))
+    assert abs(s.foam.target_area.sum() - a0.sum()) <= 1e-13 * a0.sum()
+    s.run("set dt 1e-4\n")
+    with pytest.raises(FrothError) as info:
+        s.run("relax 0.001\n", "x.froth")
+    assert "above the diffusion of gas (" in info.value.message
+    assert info.value.loc.line == 1 and info.value.loc.column == 1
+    s.close()
+
+
+def test_rkc_with_a_set_dt_above_the_diffusion_limit_is_refused():
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 30 seed 2 area 0.09\nset diffusion 10\nset dt 1e-3\n")
+    a0 = s.foam.target_area.copy()
+    with pytest.raises(FrothError) as info:
+        s.run("relax 0.01\n", "y.froth")
+    assert "above the diffusion of gas stability limit" in info.value.message
+    assert "set dt" in (info.value.hint or "")
+    # refused before a step: no time passed, no gas moved
+    assert s.foam.time == 0.0
+    np.testing.assert_array_equal(s.foam.target_area, a0)
+    s.close()
+
+
+def test_rkc_with_dt_auto_stays_stable_under_strong_diffusion():
+    # K = 10: the rkc step is capped at safety x the diffusion limit; the run finishes and
+    # conserves the gas (without the cap the split gas step at rkc's ~1e-3 steps blows up)
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 30 seed 2 area 0.09\nset diffusion 10\n")
+    a0 = s.foam.target_area.copy()
+    s.run("relax 0.005\n")
+    assert s.foam.time == pytest.approx(0.005)
+    assert abs(s.foam.target_area.sum() - a0.sum()) <= 1e-13 * a0.sum()
+    assert s.foam.target_area.min() > 0
+    s.close()
+
+
+def test_a_negative_diffusion_is_a_user_error_with_a_caret():
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    with pytest.raises(FrothError) as info:
+        s.run("voronoi 4 seed 1\nset diffusion -1\n", "neg.froth")
+    err = info.value
+    assert err.message == "setting diffusion must be at least 0 (its range is [0, 1e+06]), not -1.0"
+    assert (err.loc.line, err.loc.column) == (2, 15)
+    shown = str(err).split("\n")
+    assert shown[0].startswith("neg.froth:2:15: ")
+    assert shown[2] == "    " + " " * 14 + "^"
+    s.close()
+
+
+def test_surface_evolver_diffusion_is_read_into_the_setting(tmp_path):
+    text = GRAIN.read_text().split("\n")
+    at = next(i for i, line in enumerate(text) if line.lower().startswith("scale"))
+    text.insert(at, "DIFFUSION 0.25")
+    path = tmp_path / "g.fe"
+    path.write_text("\n".join(text))
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    opened = s.open(path, commands="skip")
+    assert s.settings.diffusion == 0.25
+    # (each entry is "file:line: what"; the file's folder is named after this test)
+    assert not any("diffusion" in e.split(": ", 1)[1].lower() for e in opened.ignored)
+    s.close()
+    # a negative one: the datafile's line and column
+    text[at] = "DIFFUSION -0.25"
+    path.write_text("\n".join(text))
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    with pytest.raises(FrothError) as info:
+        s.open(path, commands="skip")
+    assert info.value.message.startswith("setting diffusion must be at least 0")
+    # (the datafile reader's caret is under the number after the sign, column 12)
+    assert (info.value.loc.line, info.value.loc.column) == (at + 1, 12)
+    s.close()
+
+
+def test_the_von_neumann_script_exists_where_the_docs_say():
+    doc = (REPO / "docs" / "coarsening.md").read_text()
+    assert "scripts/coarsening/von_neumann.froth" in doc
+    assert (REPO / "scripts" / "coarsening" / "von_neumann.py").is_file()
