@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -229,3 +230,69 @@ def test_the_von_neumann_script_exists_where_the_docs_say():
     doc = (REPO / "docs" / "coarsening.md").read_text()
     assert "scripts/coarsening/von_neumann.froth" in doc
     assert (REPO / "scripts" / "coarsening" / "von_neumann.py").is_file()
+
+
+RESUME_SCRIPT = """\
+voronoi 16 seed 1
+set diffusion 0.02
+checkpoint "every.froth" every 0.04
+record "a.csv"
+set integrator explicit
+set pressure exact
+relax 0.03
+set integrator rkc
+set pressure gas
+relax 0.1
+record off
+dump "end.froth"
+"""
+
+
+def _resume_run(folder: Path, resume: str | None = None) -> None:
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    if resume is not None:
+        s.resume(str(folder / resume), str(folder / "s.froth"))
+    s.run_file(folder / "s.froth")
+    s.close()
+
+
+def test_a_run_with_diffusion_resumed_from_a_checkpoint_writes_the_same_bytes(
+    tmp_path, monkeypatch
+):
+    # the gas contents the kernels move are recomputed from the targets bit for bit
+    # (step.diffuse), and the targets are in the checkpoint's foam: resumed from the last
+    # checkpoint (t = 0.12, inside the rkc relax under the gas law, after forward Euler's
+    # under exact areas) the run goes on exactly, its CSV and dump byte for byte the
+    # uninterrupted run's
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    (ref / "s.froth").write_text(RESUME_SCRIPT)
+    monkeypatch.chdir(ref)
+    _resume_run(ref)
+    again = tmp_path / "again"
+    shutil.copytree(ref, again)  # (a resume checks the CSV's prefix is the run's)
+    monkeypatch.chdir(again)
+    _resume_run(again, "every.froth")
+    for name in ("a.csv", "end.froth"):
+        assert (again / name).read_bytes() == (ref / name).read_bytes(), name
+
+
+def test_diffusion_on_a_foam_without_bubbles_is_a_user_error(tmp_path):
+    # a film between two fixed vertices: no bubble for the gas to leave or enter. Refused at
+    # the timed command (the setting alone is fine: a foam with bubbles may be loaded next),
+    # naming the setting, with the command's line and column; the film has not moved
+    (tmp_path / "film.froth").write_text(
+        "vertices\n1 0 0 fixed\n2 1 0 fixed\n3 0.5 0.2\nedges\n1 1 3\n2 3 2\nread\n"
+        "set diffusion 1\nrelax 0.01\n"
+    )
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    with pytest.raises(FrothError) as info:
+        s.run_file(tmp_path / "film.froth")
+    err = info.value
+    assert err.message == (
+        "diffusion 1 needs bubbles: the gas crosses films between two bubbles, and this foam "
+        "has none"
+    )
+    assert (err.loc.line, err.loc.column) == (10, 1)
+    assert s.foam.time == 0.0
+    s.close()

@@ -461,6 +461,12 @@ class _Run:
         loop (``explicit_step``), RKC taking over where the limits overtake it.
         """
         args = (shear_mode, rate, amp, omega, t0, strain0, tol)
+        if self.s.diffusion > 0.0 and self.foam.n_bubbles == 0:
+            raise FrothError(
+                f"diffusion {self.s.diffusion:g} needs bubbles: the gas crosses films between "
+                "two bubbles, and this foam has none",
+                hint="set diffusion 0, or load or make a foam with bubbles",
+            )
         if self.s.integrator == "explicit":
             return self._run_explicit(duration, dt, *args, resume=resume)
         # under rkc, a set or capped step at which forward Euler is stable is taken by forward
@@ -917,6 +923,7 @@ class _Run:
             float(self.box_area),
             VERTEX_DRAG[s.vertex_drag],
             float(s.diffusion),
+            float(s.C_w),
         )
 
     def snapshot(self) -> dict:

@@ -1469,8 +1469,8 @@ def run_rkc(
             # w.pres, and its end's lengths, w.ln from the FSAL evaluation); F0 is then
             # evaluated again at the new gas contents
             diffuse(
-                mesh.seg_left, mesh.seg_right, w.ln, w.pres, prm.diffusion, hh, prm.p_out,
-                gas_law, mesh.gas_c, mesh.target_area, flow,
+                mesh.seg_left, mesh.seg_right, w.ln, w.pres, prm.diffusion, hh, prm.C_w,
+                prm.a_av, gas_law, mesh.gas_c, mesh.target_area, flow,
             )  # fmt: skip
             have_f0 = False
         if prm.pressure_mode == PRESSURE_EXACT and nb > 0:

@@ -71,8 +71,10 @@ Mesh = namedtuple(
 Params = namedtuple(
     "Params",
     "E_hat mu lam D_m p_out l_min l_max l_curve vertex_pressure pressure_mode "
-    "shear_mode rate amp omega t0 strain0 a_av box_area vertex_drag diffusion",
-    defaults=(0.0,),  # diffusion: K of Surface Evolver's DIFFUSION (0: none, not a bit changed)
+    "shear_mode rate amp omega t0 strain0 a_av box_area vertex_drag diffusion C_w",
+    # diffusion: K of Surface Evolver's DIFFUSION (0: none, not a bit changed); C_w: the gas
+    # law's constant, which the diffused gas contents are recomputed from (gas_constants)
+    defaults=(0.0, 0.0),
 )
 # a vertex's drag (Eq. 4): the paper's, lambda (sum of its segments' lengths) isotropic, or the
 # consistent one, its half-segments' sum (l/2)(lambda n n^T + mu_t t t^T) (``vertex_mobility``)
@@ -345,15 +347,18 @@ def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
             py[b] -= c * dx[s]
 
 
-@njit(cache=True, fastmath=FAST)
-def diffuse(seg_left, seg_right, ln, pres, K, dt, p_ref, gas, gas_c, target_area, flow):
+@njit(cache=True, fastmath=FAST_RKC)
+def diffuse(seg_left, seg_right, ln, pres, K, dt, C_w, a_av, gas, gas_c, target_area, flow):
     """Gas diffusion through the films over dt (Surface Evolver's DIFFUSION K): a segment of
     length l between bubbles L and R carries dt K (p_L - p_R) l of gas, counted as area at
-    the reference pressure p_ref = C_w / A_av (under the gas law P A = gas_c, so that is
-    gas_c / p_ref: the bubble's target area), from L to R. Adds it to ``target_area`` and,
-    under the gas law (``gas``), p_ref times it to ``gas_c``. Films on the outside of an open
-    foam or on a wall (a side -1) carry none. Antisymmetric: the total is conserved to
-    rounding. ``flow``: (B,) scratch, left holding each bubble's dA0/dt."""
+    the reference pressure C_w / A_av (under the gas law P A = gas_c = C_w A0 / A_av, so
+    that is the bubble's target area A0), from L to R. Adds it to ``target_area`` and, under
+    the gas law (``gas``), sets ``gas_c`` from the new targets as
+    ``froth.kernel.limits.gas_constants`` does, to the bit (no reciprocal estimates here:
+    FAST_RKC), so that a run resumed from a checkpoint, which recomputes them, goes on
+    exactly. Films on the outside of an open foam or on a wall (a side -1) carry none.
+    Antisymmetric: the total is conserved to rounding. ``flow``: (B,) scratch, left holding
+    each bubble's dA0/dt."""
     for b in range(len(flow)):
         flow[b] = 0.0
     for s in range(len(seg_left)):
@@ -367,7 +372,7 @@ def diffuse(seg_left, seg_right, ln, pres, K, dt, p_ref, gas, gas_c, target_area
     for b in range(len(flow)):
         target_area[b] += dt * flow[b]
         if gas:
-            gas_c[b] += dt * p_ref * flow[b]
+            gas_c[b] = C_w * target_area[b] / a_av
 
 
 @njit(cache=True)
@@ -477,8 +482,8 @@ def run_chunk(
                     # just found: the targets move, the next step's projection follows them
                     _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
                     diffuse(
-                        seg_left, seg_right, ln, pressure_out, K, dt, p_out, False, gas_c,
-                        target_area, flow,
+                        seg_left, seg_right, ln, pressure_out, K, dt, prm.C_w, a_av, False,
+                        gas_c, target_area, flow,
                     )  # fmt: skip
                     if step == nsteps:  # (the chunk's end: onto the moved targets now)
                         _project_areas(
@@ -636,7 +641,9 @@ def run_chunk(
                 seg_mass[s] += dm[s]
         if diffusing and pressure_mode == 1:
             # the gas through the films over the step, at its start's pressures and lengths
-            diffuse(seg_left, seg_right, ln, pres, K, dt, p_out, True, gas_c, target_area, flow)
+            diffuse(
+                seg_left, seg_right, ln, pres, K, dt, prm.C_w, a_av, True, gas_c, target_area, flow
+            )
         time += dt
     if pressure_mode == 1:
         for b in range(nb):
