@@ -296,3 +296,24 @@ def test_diffusion_on_a_foam_without_bubbles_is_a_user_error(tmp_path):
     assert (err.loc.line, err.loc.column) == (10, 1)
     assert s.foam.time == 0.0
     s.close()
+
+
+def test_a_bubble_that_diffuses_away_ends_the_run_naming_it():
+    # froth has no T2 yet: a three-sided bubble shrinks under von Neumann's (pi/3) K (3 - 6)
+    # until its last film cannot T1 (a T1 would leave it two sides). The run stops with the
+    # bubble named (measured: bubble 7, 3 sides, area 2.5e-14, at t = 0.4275) and the last
+    # good state handed back, not a traceback and not a silent run past it
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 30 seed 2 area 0.09\nset diffusion 0.05\n")
+    a0 = s.foam.target_area.sum()
+    with pytest.raises(FrothError) as info:
+        s.run("relax 3\n", "v.froth")
+    err = info.value
+    assert "bubble 7 (3 sides, area " in err.message
+    assert "is vanishing by gas diffusion (diffusion 0.05), and froth has no T2" in err.message
+    assert "froth has no T2 yet" in err.hint
+    assert (err.loc.line, err.loc.column) == (1, 1)
+    assert 0.3 < s.foam.time < 0.6  # measured 0.4275: (pi/3) K 3 ~ 0.16 an area unit
+    # the gas is conserved up to the end
+    assert abs(s.foam.target_area.sum() - a0) <= 1e-13 * a0
+    s.close()

@@ -1093,6 +1093,25 @@ class _Run:
             every = max(1, min(every, int(cycle / dt * (1.0 + 1e-9))))
         return every
 
+    def _vanishing(self, f: int) -> str:
+        """With gas diffusion on: the words for a bubble beside film f that is shrinking
+        away (three sides or fewer, a T1 of f would leave it fewer), "" if none."""
+        foam = self.foam
+        if self.s.diffusion <= 0.0 or foam.n_bubbles == 0:
+            return ""
+        sides = np.diff(foam.bubble_start)
+        areas = np.abs(bubble_areas(foam))
+        near = [int(b) for b in (foam.film_left[f], foam.film_right[f]) if b >= 0]
+        near = [b for b in near if sides[b] <= 3]
+        if not near:
+            return ""
+        b = min(near, key=lambda i: areas[i])
+        return (
+            f"; bubble {b + 1} ({int(sides[b])} sides, area {areas[b]:.3g}, target "
+            f"{foam.target_area[b]:.3g}) is vanishing by gas diffusion (diffusion "
+            f"{self.s.diffusion:g}), and froth has no T2 to remove it"
+        )
+
     def _blowup(self, vmax: float, dt: float) -> None:
         name, value = stability_limits(self.foam, self.s).binding()
         cause = ""
@@ -1106,6 +1125,16 @@ class _Run:
                 f"; film {f + 1} could not T1 ({reason}) and shrank to {lengths[k]:.2g} "
                 f"(l_min = {self.s.l_min:g}), concentrating its surfactant"
             )
+            vanishing = self._vanishing(f)
+            if vanishing:
+                cause += vanishing
+                raise StabilityError(
+                    f"the run became unstable at t = {self.foam.time:.6g}{cause}",
+                    hint="froth has no T2 yet (docs/coarsening.md): a bubble that diffuses away "
+                    "ends the run; the last good state is dumped, and a shorter run stops "
+                    "before it",
+                    foam=self.foam.copy(),
+                )
         if 0.0 < dt < rkc.CLOCK * max(1.0, abs(self.foam.time)):
             # rkc's steps fell below the clock's resolution (a film heading for zero length)
             what = f"the step fell to {dt:.3g}, which the clock at t cannot resolve"
