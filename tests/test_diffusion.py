@@ -59,7 +59,7 @@ def test_von_neumann_bubble_by_bubble_through_froth_run(tmp_path):
     # 0.12). Measured: the worst non-hexagon 1.40% off its (pi/3) K (n - 6), the worst
     # hexagon 3.77% of one side's rate (pi/3) K (its law is 0). The error is the
     # discretisation's (sum (p_i - p_j) l_ij against gamma's total turning of polyline
-    # films): 0.8% at l_max 0.06 (the slow test below). The bounds are the 2% for
+    # films): 0.8% at l_max 0.06 (the next test). The bounds are the 2% for
     # n != 6 and, for hexagons, 5%: 1.3x what is measured, the margin against a change of
     # the relaxed foam's rounding, not of the law.
     err, K = _von_neumann(tmp_path)
@@ -70,7 +70,6 @@ def test_von_neumann_bubble_by_bubble_through_froth_run(tmp_path):
     assert hexagons < 0.05, hexagons
 
 
-@pytest.mark.slow
 def test_von_neumann_converges_with_l_max(tmp_path):
     # the same script with the segments halved (l_max 0.06, l_min 0.0105: the default
     # ratio): measured worst bubble 0.79% (against 3.77% at the default l_max), so the
@@ -317,3 +316,29 @@ def test_a_bubble_that_diffuses_away_ends_the_run_naming_it():
     # the gas is conserved up to the end
     assert abs(s.foam.target_area.sum() - a0) <= 1e-13 * a0
     s.close()
+
+
+@pytest.mark.integration
+def test_the_documented_command_prints_the_table(tmp_path):
+    # docs/coarsening.md's command as a user runs it: `froth run ... --quiet | python
+    # scripts/coarsening/von_neumann.py`; the table's last line is the worst bubble
+    # (measured 0.0377, a hexagon; the bound as in the in-process test above: 5%)
+    import subprocess
+    import sys
+
+    from conftest import froth_env, froth_exe
+
+    run = subprocess.run(
+        [*froth_exe(), "run", str(SCRIPT), "--quiet"],
+        capture_output=True, text=True, timeout=600, cwd=tmp_path, env=froth_env(),
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    table = subprocess.run(
+        [sys.executable, str(SCRIPT.with_suffix(".py"))],
+        input=run.stdout, capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert table.returncode == 0, table.stderr
+    last = table.stdout.strip().splitlines()[-1]
+    assert last.startswith("worst bubble: ")
+    assert float(last.split()[-1]) < 0.05
+    assert " 5       28 " in table.stdout  # the side-number rows: 28 pentagons
