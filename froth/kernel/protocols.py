@@ -1100,12 +1100,12 @@ class _Run:
         if self.s.diffusion <= 0.0 or foam.n_bubbles == 0:
             return ""
         sides = np.diff(foam.bubble_start)
-        areas = np.abs(bubble_areas(foam))
+        areas = bubble_areas(foam)  # (signed: a bubble turned inside out shows as one)
         near = [int(b) for b in (foam.film_left[f], foam.film_right[f]) if b >= 0]
         near = [b for b in near if sides[b] <= 3]
         if not near:
             return ""
-        b = min(near, key=lambda i: areas[i])
+        b = min(near, key=lambda i: foam.target_area[i])
         return (
             f"; bubble {b + 1} ({int(sides[b])} sides, area {areas[b]:.3g}, target "
             f"{foam.target_area[b]:.3g}) is vanishing by gas diffusion (diffusion "
