@@ -46,6 +46,7 @@ from froth.kernel.limits import (  # noqa: F401 - part of the protocols API
     CURVE_FACTOR,
     Limits,
     d_m,
+    diffusion_limit,
     gas_constants,
     gas_rate,
     stability_limits,
@@ -100,6 +101,7 @@ _LIMIT_FIX = (
     "raise mu_hat or lower E_hat (the surfactant diffuses at E_hat gamma_eq / mu)",
     "lower C_w, or set pressure exact (the gas law's area modes are stiff at a large C_w)",
     "lower D_m (Eq. 5 exchanges at up to 8 D_m E_hat gamma_eq / m a segment)",
+    "lower diffusion (the gas crosses the films at K dp/dA0 a unit of perimeter)",
 )
 ROW_KEYS = COLUMNS  # the kernel's record row, in docs/contract.md's column order
 _COL_T = ROW_KEYS.index("t")
@@ -177,6 +179,14 @@ def choose_dt(foam: Foam, settings: Settings, period: float | None = None) -> tu
                 f"dt auto: RKC steps chosen for accuracy {float(settings.accuracy):g}{caps}; "
                 f"the stiffest explicit limit, {name} = {value:.3g}, sets the stages"
             )
+        if float(settings.dt) > limits.diffusion:
+            # the gas diffusion is a forward-Euler sub-step after each RKC step: a set step
+            # above its limit would blow up whatever the stages
+            raise StabilityError(
+                f"dt = {float(settings.dt):.3g} is above the diffusion of gas stability limit "
+                f"{limits.diffusion:.3g}; the gas diffusion's step would blow up",
+                hint=f"set dt auto, or set dt {settings.safety * limits.diffusion:.2g}",
+            )
         return float(settings.dt), (
             f"dt = {float(settings.dt):.3g} (set; a fixed RKC step, its error estimated; "
             f"stages follow the {name} limit {value:.3g})"
@@ -211,7 +221,7 @@ def _check_affordable(foam: Foam, settings: Settings, command: str, duration: fl
     beta evaluations. (Where the stages follow a looser bound the run costs more, not less.)"""
     limits = stability_limits(foam, settings)
     items = limits.items()
-    fixes = dict(zip((name for name, _ in items), _LIMIT_FIX, strict=True))
+    fixes = dict(zip((name for name, _ in items), _LIMIT_FIX[: len(items)], strict=True))
     if settings.integrator == "rkc" and gas_implicit(settings):
         items = [kv for kv in items if not kv[0].startswith("gas")]
     name, value = min(items, key=lambda kv: kv[1])
@@ -454,6 +464,12 @@ class _Run:
         loop (``explicit_step``), RKC taking over where the limits overtake it.
         """
         args = (shear_mode, rate, amp, omega, t0, strain0, tol)
+        if self.s.diffusion > 0.0 and self.foam.n_bubbles == 0:
+            raise FrothError(
+                f"diffusion {self.s.diffusion:g} needs bubbles: the gas crosses films between "
+                "two bubbles, and this foam has none",
+                hint="set diffusion 0, or load or make a foam with bubbles",
+            )
         if self.s.integrator == "explicit":
             return self._run_explicit(duration, dt, *args, resume=resume)
         # under rkc, a set or capped step at which forward Euler is stable is taken by forward
@@ -768,6 +784,18 @@ class _Run:
                     }
                 )
                 rho_gas = self._gas_rho() if self.pressure_mode == 1 else 0.0
+                h_step = h_max
+                if s.diffusion > 0.0:
+                    # the gas diffusion is a forward-Euler sub-step after each RKC step: its
+                    # limit caps the step (the areas shrink as the foam coarsens: per chunk)
+                    d_lim = diffusion_limit(foam, s)
+                    if fixed_dt and h_max > d_lim:
+                        raise StabilityError(
+                            f"dt = {h_max:.3g} is above the diffusion of gas stability limit "
+                            f"{d_lim:.3g}; the gas diffusion's step would blow up",
+                            hint=f"set dt auto, or set dt {s.safety * d_lim:.2g}",
+                        )
+                    h_step = min(h_max, s.safety * d_lim)
                 mesh = self._mesh()
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
                 events = np.empty((RKC_EVENTS, 7))
@@ -783,7 +811,7 @@ class _Run:
                     float(foam.strain),
                     float(self._stop(t_end)),
                     float(h),
-                    float(h_max),
+                    float(h_step),
                     accuracy,
                     len_scale,
                     float(rho_gas),
@@ -897,6 +925,8 @@ class _Run:
             float(self.a_av),
             float(self.box_area),
             VERTEX_DRAG[s.vertex_drag],
+            float(s.diffusion),
+            float(s.C_w),
         )
 
     def snapshot(self) -> dict:
@@ -1066,6 +1096,25 @@ class _Run:
             every = max(1, min(every, int(cycle / dt * (1.0 + 1e-9))))
         return every
 
+    def _vanishing(self, f: int) -> str:
+        """With gas diffusion on: the words for a bubble beside film f that is shrinking
+        away (three sides or fewer, a T1 of f would leave it fewer), "" if none."""
+        foam = self.foam
+        if self.s.diffusion <= 0.0 or foam.n_bubbles == 0:
+            return ""
+        sides = np.diff(foam.bubble_start)
+        areas = bubble_areas(foam)  # (signed: a bubble turned inside out shows as one)
+        near = [int(b) for b in (foam.film_left[f], foam.film_right[f]) if b >= 0]
+        near = [b for b in near if sides[b] <= 3]
+        if not near:
+            return ""
+        b = min(near, key=lambda i: foam.target_area[i])
+        return (
+            f"; bubble {b + 1} ({int(sides[b])} sides, area {areas[b]:.3g}, target "
+            f"{foam.target_area[b]:.3g}) is vanishing by gas diffusion (diffusion "
+            f"{self.s.diffusion:g}), and froth has no T2 to remove it"
+        )
+
     def _blowup(self, vmax: float, dt: float) -> None:
         name, value = stability_limits(self.foam, self.s).binding()
         cause = ""
@@ -1079,6 +1128,16 @@ class _Run:
                 f"; film {f + 1} could not T1 ({reason}) and shrank to {lengths[k]:.2g} "
                 f"(l_min = {self.s.l_min:g}), concentrating its surfactant"
             )
+            vanishing = self._vanishing(f)
+            if vanishing:
+                cause += vanishing
+                raise StabilityError(
+                    f"the run became unstable at t = {self.foam.time:.6g}{cause}",
+                    hint="froth has no T2 yet (docs/coarsening.md): a bubble that diffuses away "
+                    "ends the run; the last good state is dumped, and a shorter run stops "
+                    "before it",
+                    foam=self.foam.copy(),
+                )
         if 0.0 < dt < rkc.CLOCK * max(1.0, abs(self.foam.time)):
             # rkc's steps fell below the clock's resolution (a film heading for zero length)
             what = f"the step fell to {dt:.3g}, which the clock at t cannot resolve"
