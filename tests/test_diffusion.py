@@ -342,3 +342,16 @@ def test_the_documented_command_prints_the_table(tmp_path):
     assert last.startswith("worst bubble: ")
     assert float(last.split()[-1]) < 0.05
     assert " 5       28 " in table.stdout  # the side-number rows: 28 pentagons
+
+
+def test_an_fe_dump_carries_diffusion_as_surface_evolver_s_keyword(tmp_path):
+    # `DIFFUSION K` in the header, SE's own keyword (SE 2.70 prints it back as diffusion_coeff
+    # 0.01 from such a dump), and froth reads it back as the setting
+    from froth.interp.session import Session
+    from froth.lang.datafile import load
+
+    s = Session()
+    s.run(f'voronoi 10 seed 1\nset diffusion 0.01\ndump "{tmp_path / "d.fe"}"\n')
+    text = (tmp_path / "d.fe").read_text()
+    assert "\nDIFFUSION 0.01\n" in text
+    assert load(tmp_path / "d.fe").settings["diffusion"] == 0.01

@@ -219,6 +219,8 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
         "define edge attribute surfactant real",
     ]
     out += _periods_lines(foam, "TORUS", "PERIODS")
+    if settings is not None and float(settings.diffusion) > 0:  # SE's own keyword: SE diffuses
+        out.append(f"DIFFUSION {_f(float(settings.diffusion))}")
     out += _constraint_lines(foam)
     out += ["", "VERTICES", *_vertex_lines(foam)]
     wrap = _se_wrap if foam.periods is not None else (lambda w: "")
