@@ -23,10 +23,12 @@ from lark import Tree
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.interp import user_data
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 from froth.interp.se import se_answer
 from froth.interp.se_commands import SE_COMMANDS, force_t1
+from froth.interp.user_commands import USER_COMMANDS
 from froth.lang import args as A
 from froth.settings import REGISTRY, lookup
 from froth.trajectory import load_trajectory
@@ -1079,6 +1081,7 @@ def refine(ctx, a: A.NoArguments):
             f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})",
             ctx.loc(a.meta),
         )
+    snap = user_data.snapshot(foam)
     d = foam.seg_vectors()
     mid = np.arange(P, P + S)  # the new point of segment s is P + s
     a = np.empty(2 * S, dtype=np.int64)
@@ -1095,6 +1098,7 @@ def refine(ctx, a: A.NoArguments):
     foam.is_vertex = np.concatenate([foam.is_vertex, np.zeros(S, dtype=bool)])
     foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass = a, b, wrap, mass
     foam.film_start = 2 * foam.film_start
+    user_data.carry(foam, snap)  # both halves keep an edge attribute (as SE's refine)
     ctx._table = None
     return {"points": foam.n_points, "segments": foam.n_segments}
 
@@ -2193,6 +2197,7 @@ def moduli(ctx, a: A.NoArguments):
     return ctx.session.moduli()
 
 
-# Surface Evolver's commands (froth.interp.se_commands): registered as every command here
-for _name, (_summary, _aliases, _func) in SE_COMMANDS.items():
+# Surface Evolver's commands (froth.interp.se_commands, froth.interp.user_commands):
+# registered as every command here
+for _name, (_summary, _aliases, _func) in {**SE_COMMANDS, **USER_COMMANDS}.items():
     command(_name, _summary, _aliases)(_func)

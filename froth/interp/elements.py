@@ -88,6 +88,35 @@ ATTRIBUTE_ALIASES: dict[str, dict[str, str]] = {
 LIST_ATTRIBUTES = frozenset((("film", "bubbles"), ("vertex", "films")))
 
 
+# froth's kind of element -> Surface Evolver's kinds whose user attributes it carries
+USER_KINDS = {"vertex": ("vertex",), "edge": ("edge",), "bubble": ("body", "facet")}
+
+
+def user_attribute(foam, kind: str, attr: str) -> tuple[str, str] | None:
+    """The key in ``foam.attributes`` of the user attribute ``attr`` of a ``kind`` (froth's
+    kind: a bubble carries SE's body and facet attributes), or None."""
+    if foam is None:
+        return None
+    for se_kind in USER_KINDS.get(kind, ()):
+        if (se_kind, attr) in foam.attributes:
+            return (se_kind, attr)
+    return None
+
+
+def attribute_names(foam, kind: str) -> list[str]:
+    """froth's attributes of a kind, then the user attributes the foam defines for it."""
+    names = list(ATTRIBUTES[kind])
+    if foam is not None:
+        for se_kind, name in foam.attributes:
+            if se_kind in USER_KINDS.get(kind, ()) and name not in names:
+                names.append(name)
+    return names
+
+
+def has_attribute(foam, kind: str, attr: str) -> bool:
+    return attr in ATTRIBUTES[kind] or user_attribute(foam, kind, attr) is not None
+
+
 class ElementTable:
     """Attributes of every film, bubble and vertex of a foam as arrays, computed on first
     use (one table per evaluation: the foam may change between statements)."""
@@ -110,7 +139,11 @@ class ElementTable:
     def column(self, kind: str, attr: str):
         key = (kind, attr)
         if key not in self.cache:
-            self.cache[key] = getattr(self, f"_{kind}_{attr}")()
+            user = None if attr in ATTRIBUTES[kind] else user_attribute(self.foam, kind, attr)
+            if user is not None:
+                self.cache[key] = self.foam.attributes[user]
+            else:
+                self.cache[key] = getattr(self, f"_{kind}_{attr}")()
         return self.cache[key]
 
     def value(self, kind: str, attr: str, index: int):

@@ -36,16 +36,18 @@ from froth.interp.context import (
     suggest,
 )
 from froth.interp.elements import (
-    ATTRIBUTES,
     PLURALS,
     ElementTable,
+    attribute_names,
     element_kind,
+    has_attribute,
     scalar,
 )
 from froth.interp.se import EMPTY_AGGREGATE, SE_OPERATORS, se_answer
 from froth.interp.se_lang import SETTABLE_TEXT, SEStatements
 from froth.lang import expr as exprmod
 from froth.lang import lines
+from froth.lang import quantities as quantmod
 from froth.lang.args import ArgumentError, Block, Element, Expr, arguments
 from froth.lang.expr import grammar_path
 from froth.mesh import geometry
@@ -858,7 +860,7 @@ class Interpreter(SEStatements):
         key = str(tok)
         if self.current:
             kind, index = self.current[-1]
-            if key in ATTRIBUTES[kind]:
+            if has_attribute(self.session.foam, kind, key):
                 if key in self.env():
                     raise FrothError(
                         f"'{key}' is both a variable and the {kind} attribute {key}; rename "
@@ -867,13 +869,26 @@ class Interpreter(SEStatements):
                     )
                 return self.attribute(kind, index, key, tok)
         what = self.builtin(key)
+        named = self.named_quantity(key)
+        if what is None and named is not None:
+            if key in self.env():
+                raise FrothError(
+                    f"'{key}' is both a variable of this script and the quantity {key}; "
+                    "rename the variable",
+                    self.loc(tok),
+                )
+            try:
+                return quantmod.value(self.session.foam, named)
+            except FrothError as err:
+                raise err.with_loc(self.loc(tok)) from None
         if what is None:
             if key in self.bound:
                 kind = self.bound[key][0]
                 raise FrothError(
                     f"'{key}' is a {kind}, not a number",
                     self.loc(tok),
-                    hint=f"its attributes: {', '.join(f'{key}.{a}' for a in ATTRIBUTES[kind])}",
+                    hint="its attributes: "
+                    + ", ".join(f"{key}.{a}" for a in attribute_names(self.session.foam, kind)),
                 )
             if key not in self.env():
                 cname = canonical(key)
@@ -897,8 +912,9 @@ class Interpreter(SEStatements):
                     return float(self.session.info()[low])
             if low in BARE_QUANTITIES:
                 foam = self.session.need_foam()
-                if low == "energy":
-                    return geometry.energy(foam, float(self.session.settings.E_hat))
+                if low == "energy":  # the films' and the energy quantities' (SE's total_energy)
+                    film = geometry.energy(foam, float(self.session.settings.E_hat))
+                    return film + quantmod.energy(foam) if foam.quantities else film
                 return float(foam.time if low == "time" else foam.strain)
             setting = REGISTRY[low]
             v = self.session.settings.get(setting.name)
@@ -913,6 +929,29 @@ class Interpreter(SEStatements):
                 f"the setting {setting.name} is '{v}', a word, not a number", self.loc(tok)
             )
         return float(v)
+
+    def named_quantity_key(self, named: dict, obj_tok, key_tok) -> float:
+        """NAME.value (also bare NAME) and NAME.modulus of a quantity."""
+        key = str(key_tok).lower()
+        if key == "value":
+            try:
+                return quantmod.value(self.session.foam, named)
+            except FrothError as err:
+                raise err.with_loc(self.loc(obj_tok)) from None
+        if key == "modulus":
+            return float(named["modulus"])
+        raise FrothError(
+            f"the quantity {obj_tok} has no '{key_tok}'",
+            self.loc(key_tok),
+            hint=f"{obj_tok}.value (also bare: {obj_tok}), {obj_tok}.modulus",
+        )
+
+    def named_quantity(self, name: str) -> dict | None:
+        """The foam's quantity (`quantity NAME ...`) of this name, or None."""
+        foam = self.session.foam
+        if foam is None or not foam.quantities:
+            return None
+        return next((q for q in foam.quantities if q["name"] == name), None)
 
     def node(self, tree: Tree) -> float:
         """The value of a quantity (stress.sxy, modulus.G, f.length), an element attribute
@@ -947,6 +986,9 @@ class Interpreter(SEStatements):
         obj, key = str(obj_tok), str(key_tok)
         low = obj.lower()
         cname = canonical(low)
+        named = self.named_quantity(obj)
+        if named is not None and low not in LIVE_RESULTS and cname is None:
+            return f"{obj}.{key}", self.named_quantity_key(named, obj_tok, key_tok)
         if low in LIVE_RESULTS:
             try:
                 result = getattr(self.session, low)()
@@ -995,11 +1037,11 @@ class Interpreter(SEStatements):
         return kind, n - 1
 
     def attribute(self, kind: str, index: int, attr: str, tok) -> float:
-        if attr not in ATTRIBUTES[kind]:
+        if not has_attribute(self.session.foam, kind, attr):
             raise FrothError(
                 f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} has no attribute '{attr}'",
                 self.loc(tok),
-                hint=f"{kind} attributes: {', '.join(ATTRIBUTES[kind])}",
+                hint=f"{kind} attributes: {', '.join(attribute_names(self.session.foam, kind))}",
             )
         table = self.table()
         if index >= table.count(kind):
@@ -1030,7 +1072,7 @@ class Interpreter(SEStatements):
             raise FrothError(
                 f"{fname}({kind} ...) needs an attribute: {fname}({kind}, ATTR)",
                 self.loc(fname_tok),
-                hint=f"{kind} attributes: {', '.join(ATTRIBUTES[kind])}",
+                hint=f"{kind} attributes: {', '.join(attribute_names(self.session.foam, kind))}",
             )
         n = self.table().count(kind)
         values: list[float] = []

@@ -34,14 +34,6 @@ SE_ANSWERS: dict[str, tuple[str, str]] = {
         "froth has no boundaries yet (Surface Evolver's constraint/boundary: planned, see docs/surface-evolver.md)",
         "the nearest froth feature is `fix vertex[ID]` (a vertex held in place)",
     ),
-    "quantity": (
-        "froth has no quantities yet (Surface Evolver's `quantity NAME energy method M`: planned, see docs/surface-evolver.md)",
-        "`energy` prints the film energy; `print sum(film, length)` sums over films",
-    ),
-    "define": (
-        "froth has no define yet (Surface Evolver's variables and user attributes: planned, see docs/surface-evolver.md)",
-        "a script variable is `NAME = EXPR`; `help print` lists the element attributes",
-    ),
     "unset": (
         "froth has no bubble without a target area (Surface Evolver's `unset body[ID] target`): every bubble has one",
         "`set body[ID] target V` changes it; under `set pressure gas` (the default) the areas follow the gas law P A = C_w about their targets",

@@ -18,7 +18,7 @@ from lark import Token, Tree
 
 from froth import fileio
 from froth.errors import FrothError
-from froth.interp import limits
+from froth.interp import limits, user_data
 from froth.interp.elements import element_kind
 from froth.kernel import minimize, topology
 from froth.kernel.protocols import T1_LENGTH_FACTOR
@@ -384,6 +384,7 @@ def _minimiser_step(ctx, tol: float, max_iter: int, loc) -> dict:
     s = ctx.session
     foam = s.need_foam()
     limits.check_targets("g", foam, s.settings)
+    user_data.check_dynamics(foam, "g")
     # g minimises on the mesh as it is (as SE's g without autochop): no bound on the length
     # of a segment, no curved-film split; a film below l_min (a T1 is due) still stops it
     settings = s.settings.copy()
@@ -605,6 +606,7 @@ def force_t1(ctx, index: int, loc) -> None:
     reason = topology.t1_blocked_reason(foam, index)  # before anything changes
     if reason is not None:
         raise FrothError(f"film {index + 1} cannot be swapped: {reason}", loc)
+    snap = user_data.snapshot(foam)
     trial = foam.copy()  # a film of several segments is collapsed to one first
     topology.collapse_film(trial, index)
     try:
@@ -612,6 +614,7 @@ def force_t1(ctx, index: int, loc) -> None:
     except topology.T1Blocked as err:
         raise FrothError(f"film {index + 1} cannot be swapped: {err}", loc) from None
     foam.__dict__.update(trial.__dict__)  # the session's foam object, swapped
+    user_data.carry(foam, snap)
     foam.t1_log.append(event)
     ctx._table = None
 

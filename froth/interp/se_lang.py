@@ -26,7 +26,12 @@ from lark import Token, Tree
 
 from froth.errors import FrothError
 from froth.interp import limits
-from froth.interp.elements import ATTRIBUTE_ALIASES, ATTRIBUTES
+from froth.interp.elements import (
+    ATTRIBUTE_ALIASES,
+    ATTRIBUTES,
+    attribute_names,
+    user_attribute,
+)
 
 # (kind, attribute) an assignment or `set` may change, with what it changes (for messages)
 SETTABLE = {
@@ -109,11 +114,17 @@ class SEStatements:
         attr = ATTRIBUTE_ALIASES.get(kind, {}).get(attr, attr)
         if (kind, attr) in SETTABLE:
             return attr
+        if attr not in ATTRIBUTES[kind] and user_attribute(self.session.foam, kind, attr):
+            return attr  # a user attribute (`define KIND attribute NAME real`)
         if attr not in ATTRIBUTES[kind]:
+            names = attribute_names(self.session.foam, kind)
+            hint = f"{kind} attributes: {', '.join(names)}"
+            if kind in ("vertex", "edge", "bubble"):
+                hint += f"; `define {'body' if kind == 'bubble' else kind} attribute {attr} real` makes one"
             raise FrothError(
                 f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} has no attribute '{attr}'",
                 self.loc(tok),
-                hint=f"{kind} attributes: {', '.join(ATTRIBUTES[kind])}",
+                hint=hint,
             )
         hint = f"settable: {SETTABLE_TEXT}"
         if (kind, attr) == ("film", "tension"):
@@ -125,6 +136,13 @@ class SEStatements:
     def set_attribute(self, kind: str, index: int, attr: str, v: float, node, stmt) -> None:
         """Set a settable attribute (froth's name) of one element to ``v``."""
         foam = self.session.foam
+        user = None if (kind, attr) in SETTABLE else user_attribute(foam, kind, attr)
+        if user is not None:
+            if not math.isfinite(v):
+                raise FrothError(f"{attr} must be a finite number, not {v:g}", self.loc(node))
+            foam.attributes[user][index] = v
+            self._table = None
+            return
         if (kind, attr) == ("bubble", "target_area"):
             if not v > 0:
                 raise FrothError(f"a target area must be positive, not {v:g}", self.loc(node))

@@ -26,7 +26,7 @@ import numpy as np
 from froth import export, fileio
 from froth.errors import FrothError, FrothInterrupted, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
-from froth.interp import limits, outputs, static
+from froth.interp import limits, outputs, static, user_data
 from froth.interp.context import read_text
 from froth.interp.elements import ElementTable
 from froth.interp.interpreter import Interpreter, Source
@@ -649,6 +649,8 @@ class Session(SessionMeasurements, SessionOutputs):
     def _protocol(self, kind: str, protocol, *args, begin: bool = True, **kw) -> dict:
         """Run one protocol of froth.kernel.protocols on the foam with the recorder and the
         interrupt; a run that blew up leaves its last good state in a rescue dump."""
+        user_data.check_dynamics(self.foam, kind)
+        snap = user_data.snapshot(self.foam)
         if begin:
             self._begin(kind)
         try:
@@ -667,6 +669,7 @@ class Session(SessionMeasurements, SessionOutputs):
             raise
         finally:
             self._end(kind)
+            user_data.carry(self.foam, snap)  # the user attributes onto the changed mesh
         result = {"command": kind, **dict(summary or {})}
         notes = self._series_notes(kind)
         warning = result.get("warning")

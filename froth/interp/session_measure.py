@@ -14,6 +14,7 @@ import numpy as np
 
 from froth import analysis
 from froth.errors import FrothError
+from froth.lang import quantities
 from froth.mesh import geometry
 
 
@@ -26,7 +27,14 @@ class SessionMeasurements:
 
     def energy(self) -> dict:
         foam = self.need_foam()
-        return {"command": "energy", "energy": geometry.energy(foam, float(self.settings.E_hat))}
+        film = geometry.energy(foam, float(self.settings.E_hat))
+        if not foam.quantities:
+            return {"command": "energy", "energy": film}
+        # Surface Evolver's total_energy: the films' and the `energy` quantities'; every
+        # quantity's value beside it under its name (froth.lang.quantities)
+        values = {q["name"]: quantities.value(foam, q) for q in foam.quantities}
+        total = film + sum(values[q["name"]] for q in foam.quantities if q["type"] == "energy")
+        return {"command": "energy", "energy": total, "film_energy": film, **values}
 
     def areas(self) -> dict:
         foam = self.need_foam()

@@ -27,6 +27,7 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from froth.errors import FrothError, SourceLoc
+from froth.lang import quantities as Q
 from froth.lang.expr import evaluate, grammar_path, grammar_text, tree_position
 from froth.lang.expr import parse as parse_expr
 from froth.lang.formula import compile_formula
@@ -54,6 +55,8 @@ DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
 CLOCK = ("time", "strain")
 SE_COLOR_ATTRS = frozenset(("color", "colour", "frontcolor", "backcolor"))
 ATTRIBUTES = frozenset(("fixed", "tension", "density", "mass", "surfactant", "area", "volume"))
+
+MAX_MACRO_DEPTH = 100  # rescans of one line's macros (SE: "no checks for recursiveness")
 
 # Surface Evolver header settings that mean nothing to froth: skipped, and listed as ignored.
 SE_IGNORED = frozenset(
@@ -236,6 +239,10 @@ def is_datafile(text: str) -> bool:
         if not words:
             continue
         word = words[0].lower()
+        if word in ("define", "quantity", "#define") or re.match(
+            r"(scalar_integrand|vector_integrand|q[12])\s*:", line.strip(), re.I
+        ):
+            continue  # a script may start with these too: the next line decides
         if word in DATAFILE_KEYWORDS or word.endswith("_predicted"):
             return True  # (*_predicted: the first lines of a Surface Evolver dump)
         if word in REGISTRY and len(words) >= 2 and words[1] != "=":
@@ -401,6 +408,11 @@ class _Loader:
         self.ignored_attrs: set[tuple[str, str]] = set()
         self.constraint_specs: list[tuple[int, str, int, int, int]] = []  # id, text, line, col, end
         self.notes: list[str] = []
+        # user attributes: (SE kind, name) -> default; values read: (SE kind, name) -> {id: v}
+        self.user_attrs: dict[tuple[str, str], float] = {}
+        self.user_values: dict[tuple[str, str], dict[int, float]] = {}
+        self.quantity_specs: list[dict] = []
+        self.body_face: dict[int, int] = {}
 
     # -- helpers
     def loc(self, node: Tree | Token | None) -> SourceLoc | None:
@@ -444,6 +456,7 @@ class _Loader:
                 self.line_loc(first, 1),
                 hint="run it with `froth run FILE`, or `include` it",
             )
+        self.expand_macros(lines)
         words = [_first_word(s) for s in lines]
         mesh_lines = lines if read_at is None else lines[:read_at]
         self.se = is_se_name(self.file) or any(
@@ -452,6 +465,7 @@ class _Loader:
         self.fmt = "fe" if self.se else "froth"
         self.check_supported(mesh_lines)
         self.read_constraints(mesh_lines, words)
+        self.read_user_data(mesh_lines, words)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
         self.skip_se_only(mesh_lines, words)
@@ -482,6 +496,7 @@ class _Loader:
         except UnexpectedInput as err:
             raise self.syntax_error(err, mesh_text) from None
         foam = self.build(tree)
+        self.apply_user_data(foam)
         if self.froth_clock:
             foam.time = self.froth_clock.get("time", foam.time)
             foam.strain = self.froth_clock.get("strain", foam.strain)
@@ -593,6 +608,240 @@ class _Loader:
             if rows:
                 shown += f" and the {rows} line{'s' if rows > 1 else ''} after it"
             self.ignore(first + 1, f"{shown} ({what})")
+
+    def expand_macros(self, lines: list[str]) -> None:
+        """Surface Evolver's `#define NAME TEXT` (SE's simple macros): NAME is replaced by
+        TEXT wherever it stands as a word in the lines after it, rescanned (a macro may use
+        an earlier one), in the header, the elements and the read section alike; the
+        `#define` line itself is blanked. A macro that expands without end is an error."""
+        macros: dict[str, str] = {}
+        pattern = None
+        for i in range(len(self.raw_lines)):
+            clean = lines[i] if i < len(lines) else None
+            text = clean if clean is not None else self.raw_lines[i]
+            m = re.match(
+                r"[ \t\f]*#define[ \t\f]+([A-Za-z_]\w*)[ \t\f]*(.*?)[ \t\f\r]*$", text, re.I
+            )
+            if m is not None:
+                macros[m.group(1)] = m.group(2)
+                pattern = re.compile(r"\b(" + "|".join(map(re.escape, macros)) + r")\b")
+                if clean is not None:
+                    lines[i] = ""
+                self.raw_lines[i] = ""
+                continue
+            if pattern is None:
+                continue
+            for k, src in ((0, clean), (1, self.raw_lines[i])):
+                if src is None or not pattern.search(src):
+                    continue
+                out = src
+                for _ in range(MAX_MACRO_DEPTH):
+                    nxt = pattern.sub(lambda mm: macros[mm.group(1)], out)
+                    if nxt == out:
+                        break
+                    out = nxt
+                else:
+                    raise FrothError(
+                        f"the macros on this line expand more than {MAX_MACRO_DEPTH} times (a "
+                        "macro that uses itself?)",
+                        self.line_loc(i + 1),
+                    )
+                if len(out) > MAX_DATAFILE_LINE_CHARS:
+                    raise FrothError(
+                        f"this line is longer than {MAX_DATAFILE_LINE_CHARS} characters once "
+                        "its macros are expanded",
+                        self.line_loc(i + 1),
+                    )
+                if k == 0:
+                    lines[i] = out
+                else:
+                    self.raw_lines[i] = out
+        if macros:
+            self.raw = "\n".join(self.raw_lines)
+
+    def read_user_data(self, mesh_lines: list[str], words: list[str | None]) -> None:
+        """`define KIND attribute NAME real|integer` (a user attribute of vertices, edges,
+        facets or bodies: its values are read from the element lines, `NAME value`) and
+        `quantity NAME energy|info_only [modulus M] method METHOD global` with the method's
+        `scalar_integrand:` or `vector_integrand:` `q1:` `q2:` lines after it; the lines are
+        blanked. froth's own `define edge attribute surfactant real` is left to
+        ``skip_se_only`` (the surfactant mass)."""
+        i = 0
+        while i < len(mesh_lines):
+            w = words[i]
+            line = mesh_lines[i]
+            stripped = " ".join(line.split())
+            if w == "define":
+                m = re.fullmatch(
+                    r"define\s+(\w+)\s+attribute\s+([A-Za-z_]\w*)\s+(\w+)(\s*\[.*\])?"
+                    r"(?:\s+(\S+))?",
+                    stripped,
+                    re.I,
+                )
+                if m is not None and not (
+                    m.group(1).lower() == "edge" and m.group(2) == "surfactant"
+                ):
+                    col = line.lower().find("define") + 1
+                    loc = self.line_loc(i + 1, col)
+                    kind, name, typ = m.group(1).lower(), m.group(2), m.group(3).lower()
+                    if kind not in Q.ATTRIBUTE_KINDS:
+                        raise FrothError(
+                            f"froth has no {kind} attributes (Surface Evolver's kinds: vertex, "
+                            "edge, facet, body)",
+                            loc,
+                        )
+                    if typ not in Q.ATTRIBUTE_TYPES or m.group(4):
+                        raise FrothError(
+                            f"froth's user attributes are one real number; `{typ}"
+                            f"{m.group(4) or ''}` is not",
+                            loc,
+                            hint=f"define {kind} attribute {name} real",
+                        )
+                    if (kind, name) in self.user_attrs:
+                        raise FrothError(f"the {kind} attribute {name} is defined twice", loc)
+                    default = 0.0
+                    if m.group(5) is not None:
+                        try:
+                            default = float(m.group(5))
+                        except ValueError:
+                            raise FrothError(
+                                f"the default of {name} must be a number, not '{m.group(5)}'",
+                                loc,
+                            ) from None
+                    self.user_attrs[(kind, name)] = default
+                    mesh_lines[i] = ""
+                    words[i] = None
+            elif w == "quantity" and not re.fullmatch(r"quantity\s+\w+\s*;", stripped, re.I):
+                # (`quantity NAME;`: SE's forward declaration in its dumps, skipped)
+                col = line.lower().find("quantity") + 1
+                loc = self.line_loc(i + 1, col)
+                m = re.fullmatch(
+                    r"quantity\s+([A-Za-z_]\w*)\s+(\w+)(?:\s*=\s*\S+)?"
+                    r"(?:\s+(?:lagrange_multiplier|tolerance)\s+\S+)*"
+                    r"(?:\s+modulus\s+(\S+))?\s+(?:global_)?method\s+(\w+)(\s+global)?"
+                    r"(?:\s+(scalar_integrand\s*:.*))?",
+                    stripped,
+                    re.I,
+                )
+                if m is None:
+                    raise FrothError(
+                        "froth reads a quantity as `quantity NAME energy|info_only [modulus M] "
+                        "method METHOD global` (one method; no `function`)",
+                        loc,
+                        hint=f"methods: {Q.method_list()}",
+                    )
+                global_ = bool(m.group(5)) or "global_method" in stripped.lower()
+                mesh_lines[i] = ""
+                words[i] = None
+                integrand: list[str] = []
+                iloc = None
+                tail = [m.group(6)] if m.group(6) else []
+                k = i + 1
+                while True:  # the integrand lines after it
+                    if tail:
+                        text = tail.pop()
+                    elif k < len(mesh_lines) and re.match(
+                        r"\s*(scalar_integrand|vector_integrand|q[123])\s*:", mesh_lines[k], re.I
+                    ):
+                        text = mesh_lines[k].strip()
+                        iloc = self.line_loc(k + 1, mesh_lines[k].find(text[0]) + 1)
+                        mesh_lines[k] = ""
+                        words[k] = None
+                        k += 1
+                    else:
+                        break
+                    key, _, rest = text.partition(":")
+                    key = key.strip().lower()
+                    if key != "vector_integrand" and rest.strip():
+                        integrand.append(rest.strip())
+                    if key == "q3":
+                        raise FrothError("froth is 2D: a vector integrand has q1 and q2", iloc)
+                if not global_:
+                    raise FrothError(
+                        f"quantity {m.group(1)} applies to the elements that name it: froth "
+                        "applies a quantity to every element only",
+                        loc,
+                        hint="add `global` after the method",
+                    )
+                self.quantity_specs.append(
+                    {
+                        "name": m.group(1),
+                        "type": m.group(2),
+                        "modulus": m.group(3),
+                        "method": m.group(4),
+                        "integrand": tuple(integrand),
+                        "loc": loc,
+                        "iloc": iloc,
+                    }
+                )
+                i = k
+                continue
+            i += 1
+
+    def apply_user_data(self, foam: Foam) -> None:
+        """The user attributes' values and the quantities, onto the built foam (ids of the
+        file mapped to froth's indices: vertices in file order, a face's bubble, edges by
+        their ends and wrap)."""
+        for spec in self.quantity_specs:
+            mod = 1.0
+            if spec["modulus"] is not None:
+                mod = self.number(parse_expr(spec["modulus"], self.file), "modulus")
+            locs = {"name": spec["loc"], "type": spec["loc"], "method": spec["loc"]}
+            locs["integrand"] = spec["iloc"]
+            q = Q.make(
+                spec["name"], spec["type"], spec["method"], spec["integrand"], mod, self.env, locs
+            )
+            if any(o["name"] == q["name"] for o in foam.quantities):
+                raise FrothError(f"quantity {q['name']} is defined twice", spec["loc"])
+            try:
+                Q.value(foam, q)  # refused now, at its line, rather than when printed
+            except FrothError as err:
+                raise err.with_loc(spec["loc"]) from None
+            foam.quantities.append(q)
+        if not self.user_attrs:
+            return
+        counts = {"vertex": foam.n_points, "edge": foam.n_segments}
+        for (kind, name), default in self.user_attrs.items():
+            n = counts.get(kind, foam.n_bubbles)
+            col = np.full(n, default, dtype=float)
+            for eid, v in self.user_values.get((kind, name), {}).items():
+                index = self.index_of(foam, kind, eid)
+                if index is not None:
+                    col[index] = v
+            foam.attributes[(kind, name)] = col
+
+    def index_of(self, foam: Foam, kind: str, eid: int) -> int | None:
+        """froth's index of the element the file calls ``eid`` (None: dropped on load)."""
+        if not hasattr(self, "_id_maps"):
+            self._id_maps = self.id_maps(foam)
+        return self._id_maps[kind].get(eid)
+
+    def id_maps(self, foam: Foam) -> dict[str, dict[int, int]]:
+        vid = {v.id: k for k, v in enumerate(self.vertex_specs)}
+        faces = {f.id: k for k, f in enumerate(self.face_specs)}
+        body = {b: faces[f] for b, f in self.body_face.items() if f in faces}
+        ends: dict[tuple[int, int], list[int]] = {}
+        for s_ in range(foam.n_segments):
+            key = (int(foam.seg_a[s_]), int(foam.seg_b[s_]))
+            ends.setdefault(key, []).append(s_)
+            ends.setdefault(key[::-1], []).append(s_)
+        edge: dict[int, int] = {}
+        used: set[int] = set()
+        for e in self.edge_specs:
+            if e.a not in vid or e.b not in vid:
+                continue
+            cands = [s_ for s_ in ends.get((vid[e.a], vid[e.b]), []) if s_ not in used]
+            same = [
+                s_
+                for s_ in cands
+                if tuple(int(x) for x in foam.seg_wrap[s_])
+                in (tuple(e.wrap), tuple(-np.array(e.wrap)))
+            ]
+            pick = (same or cands or [None])[0]
+            if pick is not None:
+                used.add(pick)
+                edge[e.id] = pick
+        return {"vertex": vid, "edge": edge, "facet": faces, "body": body}
 
     def read_constraints(self, mesh_lines: list[str], words: list[str | None]) -> None:
         """Surface Evolver's ``constraint N`` blocks of the header: the id and the formula
@@ -986,6 +1235,7 @@ class _Loader:
                     "the torus periods must be two independent vectors", self.loc(periods_node)
                 )
         self.apply_bodies(bodies, faces)
+        self.vertex_specs, self.edge_specs, self.face_specs = vertices, edges, faces
         items, par_names, par = self.compile_constraints()
         try:
             foam = build_foam(
@@ -1067,16 +1317,31 @@ class _Loader:
         except FrothError as err:
             raise err.with_loc(self.loc(value)) from None
 
-    def attrs(self, node_attrs: list, element: str, allowed: dict[str, str]) -> dict:
+    def attrs(
+        self, node_attrs: list, element: str, allowed: dict[str, str], eid: int | None = None
+    ) -> dict:
         """Element attributes: name -> (value node or True, node). Unknown ones are errors in
-        .froth files and listed as ignored in Surface Evolver files."""
+        .froth files and listed as ignored in Surface Evolver files. A user attribute (`define
+        KIND attribute NAME real` above) is read into ``user_values``."""
         out: dict[str, tuple[object, object]] = {}
         node_attrs = list(node_attrs)
+        se_kind = {"face": "facet"}.get(element, element)
         while node_attrs:
             a = node_attrs.pop(0)
             kind = str(a.data)
             name_tok = a.children[0]
             name = str(name_tok).lower()
+            user = (se_kind, str(name_tok))
+            if kind == "other_attr" and eid is not None and user in self.user_attrs:
+                if a.children[1] is None:
+                    raise FrothError(
+                        f"the {se_kind} attribute {name_tok} needs a value", self.loc(name_tok)
+                    )
+                values = self.user_values.setdefault(user, {})
+                if eid in values:
+                    raise FrothError(f"{name_tok} is given twice", self.loc(name_tok))
+                values[eid] = self.number(a.children[1], f"{name_tok} of {element} {eid}")
+                continue
             if name in SE_COLOR_ATTRS and kind == "other_attr" and a.children[1] is None:
                 nxt = node_attrs[0] if node_attrs else None
                 if nxt is not None and str(nxt.data) == "other_attr" and nxt.children[1] is None:
@@ -1117,7 +1382,7 @@ class _Loader:
         x = self.number(xn, f"x of vertex {vid}")
         y = self.number(yn, f"y of vertex {vid}")
         attr_nodes, cons = self.constraint_attrs(attr_nodes, "vertex", vid)
-        a = self.attrs(attr_nodes, "vertex", {"fixed": "fixed"})
+        a = self.attrs(attr_nodes, "vertex", {"fixed": "fixed"}, vid)
         return VertexSpec(vid, x, y, fixed="fixed" in a, loc=loc, constraints=cons)
 
     def constraint_attrs(self, attr_nodes: list, element: str, eid: int) -> tuple[list, tuple]:
@@ -1144,7 +1409,7 @@ class _Loader:
             wrap = tuple(self.wrap_part(w) for w in wrap_node.children)
         allowed = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
         attr_nodes, cons = self.constraint_attrs(attr_nodes, "edge", eid)
-        a = self.attrs(attr_nodes, "edge", allowed)
+        a = self.attrs(attr_nodes, "edge", allowed, eid)
         tension = self.number(a["tension"][0], f"tension of edge {eid}") if "tension" in a else 1.0
         mass = self.number(a["mass"][0], f"surfactant mass of edge {eid}") if "mass" in a else None
         return EdgeSpec(
@@ -1178,7 +1443,7 @@ class _Loader:
         id_tok, *items = node.children
         fid = self.element_id(id_tok, "face")
         loop, attr_nodes = self.signed_ids(items)
-        a = self.attrs(attr_nodes, "face", {"area": "area"})
+        a = self.attrs(attr_nodes, "face", {"area": "area"}, fid)
         area = self.number(a["area"][0], f"area of face {fid}") if "area" in a else None
         return FaceSpec(fid, loop, area, loc=self.loc(id_tok))
 
@@ -1195,7 +1460,8 @@ class _Loader:
             )
         if face_ids[0] < 0:
             raise FrothError(f"body {bid} uses face {-face_ids[0]} reversed", loc)
-        a = self.attrs(attr_nodes, "body", {"volume": "volume"})
+        a = self.attrs(attr_nodes, "body", {"volume": "volume"}, bid)
+        self.body_face[bid] = face_ids[0]
         volume = self.number(a["volume"][0], f"volume of body {bid}") if "volume" in a else None
         return bid, face_ids[0], volume, loc
 

@@ -18,6 +18,10 @@ bubbles     ``bubble_start`` (B+1,) offsets into ``bubble_film``/``bubble_sign``
 box         ``periods`` (2, 2): rows are the period vectors, or None for an open plane.
 walls       ``constraints``: the curves points are held on and the wall pieces (films of zero
             tension on a curve), or None (``froth.mesh.constraints``).
+user data   ``attributes``: Surface Evolver's `define KIND attribute NAME real`, keyed
+            (KIND, NAME) with KIND vertex (one value a point), edge (a segment), facet or body
+            (a bubble); ``quantities``: SE's named quantities (``froth.interp.quantities``).
+            Both empty by default.
 
 Indices are not identities: only topology code (``froth.kernel.topology``) renumbers.
 """
@@ -62,6 +66,8 @@ class Foam:
     time: float = 0.0
     strain: float = 0.0
     t1_log: list[T1Event] = field(default_factory=list)
+    attributes: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)
+    quantities: list = field(default_factory=list)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -121,6 +127,8 @@ class Foam:
             v = getattr(self, name)
             kw[name] = v.copy() if isinstance(v, np.ndarray | Constraints) else v
         kw["t1_log"] = list(self.t1_log)
+        kw["attributes"] = {k: v.copy() for k, v in self.attributes.items()}
+        kw["quantities"] = list(self.quantities)
         return Foam(**kw)
 
     def same_as(self, other: Foam) -> bool:
@@ -128,6 +136,10 @@ class Foam:
         for name in self.__dataclass_fields__:
             a, b = getattr(self, name), getattr(other, name)
             if name == "t1_log":
+                continue
+            if name == "attributes":
+                if a.keys() != b.keys() or any(not np.array_equal(a[k], b[k]) for k in a):
+                    return False
                 continue
             if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
                 if a is None or b is None or a.shape != b.shape or not np.array_equal(a, b):

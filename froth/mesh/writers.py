@@ -137,12 +137,40 @@ def _enclosed(foam: Foam) -> bool:
     return bool(np.all(c.film_con[outside] >= 0))
 
 
+def _user_lines(foam: Foam) -> list[str]:
+    """The user attributes' `define` lines, the parameters the quantities' integrands read
+    (those the constraints do not write already) and the quantities (both formats)."""
+    out = [f"define {kind} attribute {name} real" for kind, name in foam.attributes]
+    written = set(foam.constraints.par_names) if foam.constraints is not None else set()
+    params: dict[str, float] = {}
+    for q in foam.quantities:
+        params.update({k: v for k, v in q.get("params", {}).items() if k not in written})
+    out += [f"parameter {k} = {_f(v)}" for k, v in params.items()]
+    for q in foam.quantities:
+        mod = f" modulus {_f(q['modulus'])}" if q["modulus"] != 1.0 else ""
+        out.append(f"quantity {q['name']} {q['type']}{mod} method {q['method']} global")
+        if len(q["integrand"]) == 1:
+            out.append(f"scalar_integrand: {q['integrand'][0]}")
+        elif len(q["integrand"]) == 2:
+            out += ["vector_integrand:", f"q1: {q['integrand'][0]}", f"q2: {q['integrand'][1]}"]
+    return out
+
+
+def _user_values(foam: Foam, kind: str, n: int) -> list[str]:
+    """Each element's ` NAME value` of the user attributes of ``kind`` (n elements)."""
+    cols = [(name, v) for (k, name), v in foam.attributes.items() if k == kind]
+    if not cols:
+        return [""] * n
+    return ["".join(f" {name} {_f(v[i])}" for name, v in cols) for i in range(n)]
+
+
 def _vertex_lines(foam: Foam) -> list[str]:
     """Points in index order with ids 1..P (both formats)."""
     cons = _point_constraints(foam)
+    user = _user_values(foam, "vertex", foam.n_points)
     return [
         f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{' fixed' if foam.fixed[p] else ''}"
-        f"{cons[p]}"
+        f"{cons[p]}{user[p]}"
         for p in range(foam.n_points)
     ]
 
@@ -154,13 +182,14 @@ def _edge_lines(foam: Foam, wrap_text, mass_keyword: str) -> list[str]:
     if foam.constraints is not None:
         wall = foam.constraints.film_con[foam.seg_film()]
     out = []
+    user = _user_values(foam, "edge", foam.n_segments)
     for s in range(foam.n_segments):
         t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
         if wall[s] >= 0:
             t += f" constraint {foam.constraints.items[int(wall[s])].id}"
         out.append(
             f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap_text(foam.seg_wrap[s])}{t} "
-            f"{mass_keyword} {_f(foam.seg_mass[s])}"
+            f"{mass_keyword} {_f(foam.seg_mass[s])}{user[s]}"
         )
     return out
 
@@ -186,6 +215,7 @@ def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
     ]
     out += _periods_lines(foam, "torus", "periods")
     out += _constraint_lines(foam)
+    out += _user_lines(foam)
     if foam.time != 0.0 or foam.strain != 0.0:
         out += [f"time {_f(foam.time)}", f"strain {_f(foam.strain)}"]
     for name, value in _settings_dict(settings).items():
@@ -193,9 +223,13 @@ def dumps_froth(foam: Foam, settings: Settings | None = None) -> str:
     out += ["", "vertices", *_vertex_lines(foam)]
     out += ["", "edges", *_edge_lines(foam, _froth_wrap, "mass")]
     out += ["", "faces"]
+    facet = _user_values(foam, "facet", foam.n_bubbles)
     for b, loop in enumerate(_face_loops(foam)):
         ids = " ".join(str(i) for i in loop)
-        out.append(f"{b + 1} {ids} area {_f(foam.target_area[b])}")
+        out.append(f"{b + 1} {ids} area {_f(foam.target_area[b])}{facet[b]}")
+    if any(k == "body" for k, _ in foam.attributes):
+        body = _user_values(foam, "body", foam.n_bubbles)
+        out += ["", "bodies", *[f"{b + 1} {b + 1}{body[b]}" for b in range(foam.n_bubbles)]]
     out += ["", "read", ""]
     return "\n".join(out)
 
@@ -220,13 +254,16 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     ]
     out += _periods_lines(foam, "TORUS", "PERIODS")
     out += _constraint_lines(foam)
+    out += _user_lines(foam)
     out += ["", "VERTICES", *_vertex_lines(foam)]
     wrap = _se_wrap if foam.periods is not None else (lambda w: "")
     out += ["", "EDGES", *_edge_lines(foam, wrap, "surfactant")]
     out += ["", "FACES"]
     loops = _face_loops(foam)
+    facet = _user_values(foam, "facet", foam.n_bubbles)
+    body = _user_values(foam, "body", foam.n_bubbles)
     for b, loop in enumerate(loops):
-        out.append(f"{b + 1} " + " ".join(str(i) for i in loop))
+        out.append(f"{b + 1} " + " ".join(str(i) for i in loop) + facet[b])
     out += ["", "BODIES"]
     # bubbles that fill a closed box of walls: their areas sum to the box's, so one volume
     # constraint too many; Evolver's constraint matrix would be singular (its error 3005), so
@@ -234,7 +271,7 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     free = len(loops) - 1 if _enclosed(foam) else -1
     for b in range(len(loops)):
         volume = "" if b == free else f" volume {_f(foam.target_area[b])}"
-        out.append(f"{b + 1} {b + 1}{volume}")
+        out.append(f"{b + 1} {b + 1}{volume}{body[b]}")
     # froth's clock and settings: comments to Evolver, read back by froth's loader
     out += ["", "read"]
     if foam.time != 0.0 or foam.strain != 0.0:
