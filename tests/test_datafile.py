@@ -263,11 +263,9 @@ read
     foam = result.foam
     assert foam.film_tension.tolist() == [2.0, 1.0]  # density is SE's name for tension
     assert foam.seg_mass[0] == 0.25
-    assert [e.split(": ", 1)[1] for e in result.ignored] == [
-        "define vertex attribute weight real (Surface Evolver setting, ignored)",
-        "vertex attribute weight (ignored)",
-        "edge attribute color (ignored)",
-    ]
+    assert [e.split(": ", 1)[1] for e in result.ignored] == ["edge attribute color (ignored)"]
+    # a user attribute: read (tests/test_se_attributes.py), 0 where not given
+    assert foam.attributes[("vertex", "weight")].tolist() == [0.0, 3.0]
 
 
 def test_se_body_volume_sets_the_target_area():
@@ -605,12 +603,14 @@ def test_hand_written_se_file_is_the_brick_wall():
     assert [entry.split(": ", 1)[1] for entry in result.ignored] == [
         "autopop (Surface Evolver setting, ignored)",
         "autochop 0.015 (Surface Evolver setting, ignored)",
-        "quantity perimeter info_only method edge_length global (Surface Evolver setting, ignored)",
         "edge attribute color (ignored)",
         "g 10 (Surface Evolver command, ignored)",
         "hessian (Surface Evolver command, ignored)",
     ]
     assert result.commands == ""
+    # its quantity is read now (tests/test_se_quantities.py): the total length of the edges
+    (q,) = foam.quantities
+    assert (q["name"], q["type"], q["method"]) == ("perimeter", "info_only", "edge_length")
 
 
 def test_command_text_after_read_is_returned_untouched():

@@ -45,6 +45,8 @@ LOADS = {
     "plane_se_dump.dmp": (2, 3, 2, 7, False),
     "plane_froth.fe": (2, 3, 2, 6, False),  # froth's dump of plane.fe (test_se_peer_cmds)
     "torus6.fe": (6, 18, 12, 12, True),  # froth's dump, every film one edge (the same)
+    "attrs_quantities.fe": (6, 18, 12, 12, True),  # torus6.fe, attributes and quantities
+    "plane_area.fe": (2, 5, 4, 6, False),  # plane.fe, macros, quantities; edge 3 tension 2
 }
 # file -> what froth says when it refuses it (the feature, by name)
 REFUSED = {
@@ -145,8 +147,9 @@ def test_se_header_lines_froth_does_not_know_are_skipped_in_se_files_only():
     result = loads(text, "x.fe")
     assert result.foam.n_bubbles == 4
     first = [e.split(": ", 1)[1].split()[0] for e in result.ignored]
-    for word in ("VIEW_MATRIX", "clip_coeff", "#define", "hessian_epsilon", "frobnicate"):
+    for word in ("VIEW_MATRIX", "clip_coeff", "hessian_epsilon", "frobnicate"):
         assert word in first
+    assert "#define" not in first  # a macro is read now (tests/test_se_quantities.py)
     assert "PRESSURE" in first and "SCALE:" in first
     assert result.settings == {}  # PRESSURE 2.5 is not froth's `pressure`
     # the same lines in a .froth file are errors (a typo there must not pass silently)
@@ -399,7 +402,8 @@ def test_a_dump_keeps_parameters_and_body_volumes():
     assert result.foam.target_area.tolist() == [0.5, 0.5, 0.45, 0.5]
     got = notes("bricks.dmp")
     assert got[20] == "quantity perimeter; (Surface Evolver setting, ignored)"
-    assert got[43].startswith("QUANTITY perimeter INFO_ONLY")
+    assert 43 not in got  # its QUANTITY line is read (tests/test_se_quantities.py)
+    assert [q["name"] for q in result.foam.quantities] == ["perimeter"]
 
 
 def _slow_spec(section: str, line: str, se: bool):

@@ -58,8 +58,10 @@ CASES = [
         2,
         1,
     ),
-    ("define vertex attribute foo real\n", None, "NAME = EXPR", 1, 1),
-    ("quantity q energy method edge_length\n", None, "`energy`", 1, 1),
+    # define and quantity are froth commands now (tests/test_se_attributes.py,
+    # tests/test_se_quantities.py): without a foam they say so
+    ("define vertex attribute foo real\n", "there is no foam yet", "honeycomb NX NY", 1, 1),
+    ("quantity q energy method edge_length\n", "there is no foam yet", "load a datafile", 1, 1),
     ("set E_hat\n", "set E_hat needs a value", "set E_hat VALUE", 1, 10),
     ("set E_hat", "set E_hat needs a value", "set E_hat VALUE", 1, 10),  # no newline: $END
     ("#define WW 3\n", None, "NAME = EXPR", 1, 1),
@@ -110,11 +112,10 @@ def test_a_typo_still_gets_its_command(typo, want):
     assert suggest(typo, command_names()) == f"did you mean {want}?"
 
 
-@pytest.mark.parametrize("word", ["define", "constraint", "quantity", "volume", "ab"])
+@pytest.mark.parametrize("word", ["constraint", "volume", "ab", "attribute", "method"])
 def test_a_word_without_a_typo_s_likeness_gets_no_guess(word):
-    # define/refine differ in the first letter, which a typo keeps (difflib's ratio 0.83
-    # passed it); constraint/continue by 5 edits, quantity/quit by 4; two letters are too
-    # few to guess from
+    # constraint/continue differ by 5 edits; two letters are too few to guess from (define
+    # and quantity, once the examples here, are commands now: `help define`)
     assert suggest(word, command_names()) is None
 
 
