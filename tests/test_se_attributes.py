@@ -1,4 +1,4 @@
-"""Surface Evolver's user attributes, `define KIND attribute NAME real` (issue 21, item 2;
+"""Surface Evolver's user attributes, `define KIND attribute NAME real` (
 docs/surface-evolver.md, `help define`): in scripts and datafiles, settable and printable,
 through dumps and reloads, and through froth's topology changes (froth.interp.user_data)."""
 
@@ -153,3 +153,29 @@ def test_a_vector_attribute_is_refused_by_name():
     with pytest.raises(FrothError) as e:
         datafile.loads(text, "a.fe")
     assert "froth's user attributes are one real number; `real[3]` is not" in e.value.message
+
+
+def test_a_checkpoint_keeps_the_attributes_and_quantities():
+    import json
+
+    from froth.interp import checkpoint as ck
+
+    foam = datafile.load(SE / "attrs_quantities.fe").foam
+    back = ck.decode_foam(json.loads(json.dumps(ck.encode_foam(foam))))  # as a checkpoint
+    assert back.same_as(foam)  # every attribute value bit for bit
+    assert back.quantities == foam.quantities  # names, methods, integrands, moduli
+
+
+def test_a_relax_that_remeshes_keeps_the_film_end_vertices_values():
+    s, lines = run(
+        "honeycomb 2 2\nset l_max 0.05\ndefine vertex attribute heat real\n"
+        "foreach vertex vv do vv.heat := vv.id\n"
+        "relax 0.002\n"
+        "odd := 0\nforeach vertex vv do { ok := 0; for k = 1 to 8 { if vv.heat == k { ok := 1 } }; "
+        "odd += 1 - ok }\n"
+        "print count(vertex), sum(vertex where valence == 3, heat), odd\n"
+    )
+    n, ends, odd = lines[-1].split()
+    assert int(n) > 8  # new points inside the films
+    assert ends == "36"  # the 8 Plateau vertices keep 1..8 (sum 36) exactly
+    assert odd == "0"  # every new point took the value of an old point of its film

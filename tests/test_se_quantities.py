@@ -1,4 +1,4 @@
-"""Surface Evolver's named quantities and `#define` macros (issue 21, item 2;
+"""Surface Evolver's named quantities and `#define` macros (
 docs/surface-evolver.md): datafiles of our own, tests/data/se/attrs_quantities.fe (a torus)
 and plane_area.fe (the open plane), run with SE command files (cmds_attrs.txt,
 cmds_plane_area.txt) in froth and in SE 2.70a; SE's output is recorded beside them

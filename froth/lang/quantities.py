@@ -74,8 +74,8 @@ def check_integrand(text: str, params: dict[str, float], loc: SourceLoc | None) 
         low = str(tok).lower()
         if low not in ("x", "y", "x1", "x2", "pi", "e") and str(tok) not in params:
             raise FrothError(
-                f"unknown name '{tok}' in the integrand '{text}' (x, y, pi, e and the "
-                "parameters defined above it)",
+                f"unknown name '{tok}' in an integrand (it reads x, y, pi, e and the "
+                "parameters or variables defined before it)",
                 loc,
             )
 
