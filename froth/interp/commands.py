@@ -256,8 +256,12 @@ def dump(ctx, a: A.Dump):
     and `.h5` needs h5py (`pip install "froth[export]"`; the error says so). ParaView's
     polydata `.vtp` is not written: `.vtu` holds the same cells. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
     attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
-    `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly.
-    Another `dump` to the same file overwrites it (a dump in a loop keeps the newest).
+    `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly;
+    the same settings and clock also as `parameter froth_NAME = V` lines (a word as its index
+    among the setting's choices, on/off as 1/0, `auto` as -1), which Surface Evolver keeps in
+    its own dump where it drops the comments, so an SE load-and-dump keeps them (to SE's 15
+    digits). User attributes and quantities (`help define`, `help quantity`) are written in
+    both formats. Another `dump` to the same file overwrites it (a dump in a loop keeps the newest).
     A file that another kind of output of this run writes (a record CSV, a trajectory, a
     checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
     (docs/limits.md, "One file, one output").

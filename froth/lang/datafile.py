@@ -143,6 +143,9 @@ def _parser() -> Lark:
 _FIRST_WORD = re.compile(r"[ \t\f]*([A-Za-z_][A-Za-z_0-9]*)")
 _NUMERIC_ROW = re.compile(r"[ \t\f]*[-+]?(\d|\.\d)")  # a row of numbers (a matrix in the header)
 _FROTH_COMMENT = re.compile(r"[ \t\f]*//[ \t]*froth:(.*)$")
+_FROTH_PARAMETER = re.compile(
+    r"[ \t\f]*parameter[ \t\f]+froth_(\w+)[ \t\f]*=[ \t\f]*(\S+)[ \t\f\r]*(?://.*)?$", re.I
+)
 # the settings a froth .fe dump names in its `// froth:` lines when they differ from the
 # defaults (the ones a user sets most); said when a Surface Evolver dump has lost them
 FROTH_DUMPED = ("E_hat", "mu_hat", "lambda", "D_m", "C_w", "pressure", "l_min", "l_max")
@@ -990,6 +993,8 @@ class _Loader:
                     self.settings[setting.name] = coerce(setting, value)
                 except FrothError as err:
                     raise err.with_loc(at) from None
+        if not found:
+            found = self.read_froth_parameters()
         head = "\n".join(self.raw_lines[:3])
         if not found and getattr(self, "froth_surfactant", False) and "Dump of structure" in head:
             # froth's .fe dump, loaded and dumped by Surface Evolver, which drops comments
@@ -1000,6 +1005,52 @@ class _Loader:
                 "and clock (time, strain) were not found; the settings keep the session's "
                 "values (the defaults unless set) and the clock starts at 0",
             )
+
+    def read_froth_parameters(self) -> bool:
+        """froth's settings and clock from the `parameter froth_NAME = V` lines froth's `.fe`
+        dumps write beside the `// froth:` comments (froth.mesh.writers): what is left of them
+        once Surface Evolver has loaded and dumped the file (SE keeps parameters, to 15
+        digits). True if there were any."""
+        found = False
+        for i, raw in enumerate(self.raw_lines):
+            m = _FROTH_PARAMETER.match(raw)
+            if m is None:
+                continue
+            name, text = m.group(1), m.group(2)
+            key = name.lower()
+            at = self.line_loc(i + 1, m.start(2) + 1)
+            try:
+                v = float(text)
+            except ValueError:
+                continue  # (an expression: a parameter of the user's own)
+            if key in CLOCK:
+                self.froth_clock[key] = v
+                found = True
+                continue
+            setting = REGISTRY.get(key)
+            if setting is None:
+                continue
+            if v == -1.0 and setting.kind == "float_or_auto":
+                word = "auto"
+            elif setting.kind == "bool":
+                word = "on" if v else "off"
+            elif setting.kind == "choice":
+                k = int(v)
+                if k != v or not 0 <= k < len(setting.choices):
+                    raise FrothError(
+                        f"froth_{setting.name} = {text}: not the index of one of "
+                        f"{', '.join(setting.choices)}",
+                        at,
+                    )
+                word = setting.choices[k]
+            else:
+                word = repr(int(v)) if setting.kind == "int" else repr(v)
+            try:
+                self.settings[setting.name] = coerce(setting, word)
+            except FrothError as err:
+                raise err.with_loc(at) from None
+            found = True
+        return found
 
     def fast_lines(self, mesh_lines: list[str], words: list[str | None]) -> dict[str, list]:
         """Read the plain element lines with the fast patterns and blank them (the grammar

@@ -14,7 +14,7 @@ from froth import fileio
 from froth.errors import FrothError
 from froth.mesh.constraints import point_con
 from froth.mesh.foam import Foam
-from froth.settings import Settings
+from froth.settings import REGISTRY, Settings
 
 
 def _f(x: float) -> str:
@@ -91,6 +91,34 @@ def _check_dumpable(foam: Foam) -> None:
 
 def _settings_dict(settings: Settings | None) -> dict[str, object]:
     return settings.changed() if settings is not None else {}
+
+
+# froth's settings and clock as Surface Evolver parameters too (`parameter froth_E_hat =
+# 0.5`): SE's own dump keeps parameters (it drops the `// froth:` comments), so a froth `.fe`
+# dump that SE loads and dumps again still carries them, to SE's 15 digits. A word is its
+# index among the setting's choices, on/off 1/0, `auto` -1 (no such number is a value).
+SE_PARAMETER_PREFIX = "froth_"
+
+
+def se_parameter_value(setting, value: object) -> float:
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    if isinstance(value, str):
+        if value == "auto":
+            return -1.0
+        return float(setting.choices.index(value))
+    return float(value)
+
+
+def _froth_parameter_lines(foam: Foam, settings: Settings | None) -> list[str]:
+    out = []
+    if foam.time != 0.0 or foam.strain != 0.0:
+        out += [f"parameter {SE_PARAMETER_PREFIX}time = {_f(foam.time)}"]
+        out += [f"parameter {SE_PARAMETER_PREFIX}strain = {_f(foam.strain)}"]
+    for name, value in _settings_dict(settings).items():
+        v = se_parameter_value(REGISTRY[name.lower()], value)
+        out.append(f"parameter {SE_PARAMETER_PREFIX}{name} = {_f(v)}")
+    return out
 
 
 def _periods_lines(foam: Foam, keyword: str, periods_keyword: str) -> list[str]:
@@ -254,6 +282,7 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     ]
     out += _periods_lines(foam, "TORUS", "PERIODS")
     out += _constraint_lines(foam)
+    out += _froth_parameter_lines(foam, settings)
     out += _user_lines(foam)
     out += ["", "VERTICES", *_vertex_lines(foam)]
     wrap = _se_wrap if foam.periods is not None else (lambda w: "")
