@@ -204,7 +204,8 @@ def test_fe_writes_se_notation_and_refuses_wraps_beyond_one_period():
         and "BODIES" in lines
         and lines[-3:] == ["read", "// froth: E_hat 0.25", ""]
     )
-    assert "4 4 1 + * surfactant 0.5" in lines  # edge 4 crosses the x period once
+    # edge 4 crosses the x period once (froth_edge: its segment id, tests/test_se_roundtrip.py)
+    assert "4 4 1 + * surfactant 0.5 froth_edge 4" in lines
     assert "// froth: E_hat 0.25" in lines
     wide = foam.copy()
     wide.seg_wrap[3] = (2, 0)

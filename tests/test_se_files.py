@@ -46,7 +46,15 @@ LOADS = {
     "plane_froth.fe": (2, 3, 2, 6, False),  # froth's dump of plane.fe (test_se_peer_cmds)
     "torus6.fe": (6, 18, 12, 12, True),  # froth's dump, every film one edge (the same)
     "attrs_quantities.fe": (6, 18, 12, 12, True),  # torus6.fe, attributes and quantities
-    "froth_settings.dmp": (6, 18, 12, 36, True),  # SE's dump of a froth dump (settings kept)
+    "froth_settings.dmp": (6, 18, 12, 36, True),
+    "froth_refine_src.fe": (6, 18, 12, 38, True),  # froth's dump at E_hat 2 (README.md)
+    "froth_refined.dmp": (
+        6,
+        18,
+        12,
+        170,
+        True,
+    ),  # the same after SE's `r; r`  # SE's dump of a froth dump (settings kept)
     "plane_area.fe": (2, 5, 4, 6, False),  # plane.fe, macros, quantities; edge 3 tension 2
 }
 # file -> what froth says when it refuses it (the feature, by name)

@@ -255,7 +255,8 @@ def dump(ctx, a: A.Dump):
     Needs a foam (an `.h5` export needs a trajectory instead). `.vtu`, `.vtk` need meshio
     and `.h5` needs h5py (`pip install "froth[export]"`; the error says so). ParaView's
     polydata `.vtp` is not written: `.vtu` holds the same cells. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
-    attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
+    attribute `surfactant`; `froth_edge`, each edge's segment id, lets `load` share the mass
+    of an edge Surface Evolver's refine split among its pieces), target areas (body volumes), and froth's settings and clock as
     `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly;
     the same settings and clock also as `parameter froth_NAME = V` lines (a word as its index
     among the setting's choices, on/off as 1/0, `auto` as -1), which Surface Evolver keeps in

@@ -302,10 +302,10 @@ _FAST_VERTEX = re.compile(
 _FAST_EDGE = re.compile(
     r"[ \t\f]*(\d+)[ \t\f]+(\d+)[ \t\f]+(\d+)"
     r"(?:[ \t\f]+([*+-])[ \t\f]+([*+-])(?![^ \t\f\r])|[ \t\f]+([-+]?\d+)[ \t\f]+([-+]?\d+))?"
-    rf"((?:[ \t\f]+(?:tension|density|mass|surfactant)[ \t\f]+{_NUM})*)[ \t\f\r]*",
+    rf"((?:[ \t\f]+(?:tension|density|mass|surfactant|froth_edge)[ \t\f]+{_NUM})*)[ \t\f\r]*",
     re.I,
 )
-_FAST_ATTR = re.compile(rf"(tension|density|mass|surfactant)[ \t\f]+({_NUM})", re.I)
+_FAST_ATTR = re.compile(rf"(tension|density|mass|surfactant|froth_edge)[ \t\f]+({_NUM})", re.I)
 _FAST_FACE = re.compile(
     rf"[ \t\f]*(\d+)((?:[ \t\f]+[-+]?\d+)+)(?:[ \t\f]+area[ \t\f]+({_NUM}))?[ \t\f\r]*", re.I
 )
@@ -313,7 +313,13 @@ _FAST_BODY = re.compile(
     rf"[ \t\f]*(\d+)[ \t\f]+(\+?\d+)(?:[ \t\f]+volume[ \t\f]+({_NUM}))?[ \t\f\r]*", re.I
 )
 _WRAP_SYMBOL = {"*": 0, "+": 1, "-": -1}
-_EDGE_KEYS = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
+_EDGE_KEYS = {
+    "tension": "tension",
+    "density": "tension",
+    "mass": "mass",
+    "surfactant": "mass",
+    "froth_edge": "froth_edge",
+}
 
 
 class _Slow(Exception):
@@ -416,6 +422,8 @@ class _Loader:
         self.user_values: dict[tuple[str, str], dict[int, float]] = {}
         self.quantity_specs: list[dict] = []
         self.body_face: dict[int, int] = {}
+        self.froth_edge_declared = False  # `define edge attribute froth_edge real` (dumps)
+        self.froth_edge_of: dict[int, float] = {}  # edge id -> the froth segment it was
 
     # -- helpers
     def loc(self, node: Tree | Token | None) -> SourceLoc | None:
@@ -575,11 +583,17 @@ class _Loader:
             if w == "periods":
                 rows_of_periods = max(0, 2 - len(stripped.split()[1:]) // 2)
             if w in SE_IGNORED and w not in REGISTRY:  # a froth setting of that name wins
-                if w == "define" and re.fullmatch(
-                    r"define\s+edge\s+attribute\s+surfactant\s+real", stripped, re.I
-                ):
-                    mesh_lines[i] = ""  # the surfactant mass froth writes into .fe files
-                    self.froth_surfactant = True
+                m_own = re.fullmatch(
+                    r"define\s+edge\s+attribute\s+(surfactant|froth_edge)\s+real", stripped, re.I
+                )
+                if w == "define" and m_own is not None:
+                    # the surfactant mass froth writes into .fe files, and the segment id
+                    # that tells the halves of an edge SE's refine split apart
+                    mesh_lines[i] = ""
+                    if m_own.group(1).lower() == "surfactant":
+                        self.froth_surfactant = True
+                    else:
+                        self.froth_edge_declared = True
                     i += 1
                     continue
                 what = "Surface Evolver setting, ignored"
@@ -682,7 +696,7 @@ class _Loader:
                     re.I,
                 )
                 if m is not None and not (
-                    m.group(1).lower() == "edge" and m.group(2) == "surfactant"
+                    m.group(1).lower() == "edge" and m.group(2) in ("surfactant", "froth_edge")
                 ):
                     col = line.lower().find("define") + 1
                     loc = self.line_loc(i + 1, col)
@@ -1113,6 +1127,10 @@ class _Loader:
             if key in values:
                 raise _Slow  # given twice: the grammar path says so
             values[key] = v
+        if "froth_edge" in values:
+            if not self.froth_edge_declared:
+                raise _Slow  # the grammar path lists it as an attribute froth does not know
+            self.froth_edge_of[int(m.group(1))] = values["froth_edge"]
         return EdgeSpec(
             int(m.group(1)),
             int(m.group(2)),
@@ -1287,6 +1305,7 @@ class _Loader:
                 )
         self.apply_bodies(bodies, faces)
         self.vertex_specs, self.edge_specs, self.face_specs = vertices, edges, faces
+        self.share_split_masses(vertices, edges, periods)
         items, par_names, par = self.compile_constraints()
         try:
             foam = build_foam(
@@ -1306,6 +1325,47 @@ class _Loader:
         foam.time = clock["time"]
         foam.strain = clock["strain"]
         return foam
+
+    def share_split_masses(self, vertices, edges, periods) -> None:
+        """Edges of a froth `.fe` dump that SE's refine split carry the same `froth_edge` (the
+        segment they were) and each a copy of its surfactant mass (SE copies an attribute to
+        both halves): the mass is shared among them in proportion to their lengths, so the
+        total is conserved and the concentration is the segment's. An edge alone with its
+        `froth_edge` keeps its mass exactly."""
+        if not self.froth_edge_of:
+            return
+        groups: dict[float, list[EdgeSpec]] = {}
+        for e in edges:
+            k = self.froth_edge_of.get(e.id)
+            if k is not None and e.mass is not None:
+                groups.setdefault(k, []).append(e)
+        pos = {v.id: (v.x, v.y) for v in vertices}
+        split = 0
+        for group in groups.values():
+            if len(group) < 2:
+                continue
+            lengths = []
+            for e in group:
+                if e.a not in pos or e.b not in pos:
+                    return  # (an undefined vertex: build_foam says so)
+                d = np.subtract(pos[e.b], pos[e.a])
+                if periods is not None:
+                    d = d + np.asarray(e.wrap, float) @ periods
+                lengths.append(float(np.hypot(d[0], d[1])))
+            total = sum(lengths)
+            mass = group[0].mass
+            if total <= 0 or any(e.mass != mass for e in group):
+                continue  # not copies of one mass: left as they are (the checks see them)
+            for e, ln in zip(group, lengths, strict=True):
+                e.mass = mass * ln / total
+            split += 1
+        if split:
+            self.ignore(
+                1,
+                f"{split} froth segment{'s' if split > 1 else ''} split by Surface Evolver "
+                "(edges with the same froth_edge): each one's surfactant mass shared among its "
+                "pieces by length (SE copies it to both halves)",
+            )
 
     def snap_to_constraints(self, foam: Foam, vertices: list[VertexSpec]) -> None:
         """Put every point said to be on a constraint on it: within SNAP_NOTE x the foam's
@@ -1459,8 +1519,12 @@ class _Loader:
         if wrap_node is not None:
             wrap = tuple(self.wrap_part(w) for w in wrap_node.children)
         allowed = {"tension": "tension", "density": "tension", "mass": "mass", "surfactant": "mass"}
+        if self.froth_edge_declared:
+            allowed["froth_edge"] = "froth_edge"
         attr_nodes, cons = self.constraint_attrs(attr_nodes, "edge", eid)
         a = self.attrs(attr_nodes, "edge", allowed, eid)
+        if "froth_edge" in a:
+            self.froth_edge_of[eid] = self.number(a["froth_edge"][0], f"froth_edge of edge {eid}")
         tension = self.number(a["tension"][0], f"tension of edge {eid}") if "tension" in a else 1.0
         mass = self.number(a["mass"][0], f"surfactant mass of edge {eid}") if "mass" in a else None
         return EdgeSpec(

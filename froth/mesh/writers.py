@@ -279,6 +279,7 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
         "STRING",
         "SPACE_DIMENSION 2",
         "define edge attribute surfactant real",
+        "define edge attribute froth_edge real",
     ]
     out += _periods_lines(foam, "TORUS", "PERIODS")
     out += _constraint_lines(foam)
@@ -286,7 +287,10 @@ def dumps_fe(foam: Foam, settings: Settings | None = None) -> str:
     out += _user_lines(foam)
     out += ["", "VERTICES", *_vertex_lines(foam)]
     wrap = _se_wrap if foam.periods is not None else (lambda w: "")
-    out += ["", "EDGES", *_edge_lines(foam, wrap, "surfactant")]
+    out += ["", "EDGES"]
+    out += [
+        f"{ln} froth_edge {s + 1}" for s, ln in enumerate(_edge_lines(foam, wrap, "surfactant"))
+    ]
     out += ["", "FACES"]
     loops = _face_loops(foam)
     facet = _user_values(foam, "facet", foam.n_bubbles)
