@@ -243,3 +243,14 @@ def test_a_script_quantity_is_computed_and_printed():
     # total_energy both the films' plus grav (to rounding of the two sums, 1e-15)
     assert words[0] == 0.0 and words[1] == 0.5 and words[2] == 0.0
     assert abs(words[3]) < 1e-12
+
+
+def test_an_open_foam_s_froth_dump_starting_with_define_reloads(tmp_path):
+    # no torus: the .froth dump's first line is `define ...`, which a script may start
+    # with too; the loader looks past it to the `vertices` line
+    foam = datafile.load(SE / "plane_area.fe").foam
+    text = dumps_froth(foam)
+    assert text.split("\n")[2] == "define edge attribute wgt real"
+    back = datafile.loads(text, "p.froth").foam
+    assert back.same_as(foam)
+    assert [Q.value(back, q) for q in back.quantities] == [2.0, 10.5]  # SE's area_q, grav
