@@ -254,3 +254,19 @@ def test_an_open_foam_s_froth_dump_starting_with_define_reloads(tmp_path):
     back = datafile.loads(text, "p.froth").foam
     assert back.same_as(foam)
     assert [Q.value(back, q) for q in back.quantities] == [2.0, 10.5]  # SE's area_q, grav
+
+
+def test_assigning_a_parameter_an_integrand_reads_changes_the_quantity(tmp_path):
+    shutil.copy(SE / "attrs_quantities.fe", tmp_path)
+    out = io.StringIO()
+    s = Session(out=out, err=io.StringIO())
+    (tmp_path / "s.froth").write_text(
+        'load "attrs_quantities.fe"\na := sx\nkk := 4\nprintf "%.17g\\n", sx - a\n'
+    )
+    s.run_file(tmp_path / "s.froth")
+    # sx integrates x^2 + kk*y: raising kk from 3 to 4 adds the integral of y over arc length
+    foam = s.foam
+    p0, d = foam.pos[foam.seg_a], foam.seg_vectors()
+    y_integral = float(np.sum((p0[:, 1] + d[:, 1] / 2) * np.hypot(d[:, 0], d[:, 1])))
+    diff = float(out.getvalue().split()[-1])
+    assert abs(diff - y_integral) < 1e-13  # y is linear on a segment: the midpoint is exact

@@ -787,6 +787,17 @@ class Interpreter(SEStatements):
         else:
             self.globals[name] = value
             self.session.move_walls(name, value)
+            self.move_quantities(name, value)
+
+    def move_quantities(self, name: str, value: float) -> None:
+        """A parameter a quantity's integrand reads takes its new value there too (SE
+        evaluates the integrand's formula at each use)."""
+        foam = self.session.foam
+        if foam is None:
+            return
+        for i, q in enumerate(foam.quantities):
+            if name in q.get("params", {}):  # a new dict: a copy of the foam keeps its own
+                foam.quantities[i] = {**q, "params": {**q["params"], name: float(value)}}
 
     def rule_assign(self, tree: Tree) -> None:
         name, node = tree.children

@@ -138,7 +138,8 @@ def quantity(ctx, tree: Tree):
     modulus is defined (an `info_only` quantity does not stop them). SE's `fixed` and
     `conserved` quantities, `function` quantities, other methods and quantities applied to
     listed elements only are refused by name. An integrand reads x, y, pi, e and the
-    script's variables as they are when the quantity is defined.
+    script's variables (a datafile's parameters); assigning one of them later (`kk := 4`)
+    changes the quantity, as SE evaluates the integrand at each use.
 
     ## Related
 

@@ -4,8 +4,8 @@ A quantity (SE: `quantity NAME energy|info_only [modulus M] method METHOD global
 method's integrand on the lines after it) is a dict with plain values, so that it survives
 a checkpoint: ``name``, ``type`` (energy or info_only), ``method``, ``integrand`` (a tuple of
 expression texts: none, one scalar integrand, or q1 and q2 of a vector integrand),
-``modulus`` and ``params`` (the values of the file's parameters the integrand reads, taken
-when it was defined). ``value(foam, q)`` computes it as SE does:
+``modulus`` and ``params`` (the values of the parameters the integrand reads; an assignment
+in a script updates them, froth.interp.interpreter.move_quantities). ``value(foam, q)`` computes it as SE does:
 
 - ``edge_length`` (SE's ``edge_tension`` too): the sum of the segments' lengths;
 - ``density_edge_length``: the sum of length x the edge's tension (SE's density; froth's
