@@ -179,3 +179,22 @@ def test_a_relax_that_remeshes_keeps_the_film_end_vertices_values():
     assert int(n) > 8  # new points inside the films
     assert ends == "36"  # the 8 Plateau vertices keep 1..8 (sum 36) exactly
     assert odd == "0"  # every new point took the value of an old point of its film
+
+
+def test_the_carry_falls_back_to_the_nearest_element_if_vertices_change():
+    from froth.interp import user_data
+
+    s, _ = run("honeycomb 2 2\ndefine vertex attribute heat real\ndefine edge attribute wgt real\n"
+               "foreach vertex vv do vv.heat := vv.id\nforeach edge ee do ee.wgt := ee.id\n")  # fmt: skip
+    foam = s.foam
+    snap = user_data.snapshot(foam)
+    foam.is_vertex = foam.is_vertex.copy()
+    foam.is_vertex[0] = False  # as if a change had removed a film-end vertex
+    foam.pos = foam.pos.copy()
+    foam.seg_a = foam.seg_a[::-1].copy()  # and renumbered the segments
+    foam.seg_b = foam.seg_b[::-1].copy()
+    foam.seg_wrap = foam.seg_wrap[::-1].copy()
+    user_data.carry(foam, snap)
+    # every point is where it was: each takes its own value; each reversed segment its own
+    assert foam.attributes[("vertex", "heat")].tolist() == list(range(1, 9))
+    assert foam.attributes[("edge", "wgt")].tolist() == list(range(12, 0, -1))

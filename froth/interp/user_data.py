@@ -14,6 +14,10 @@ gives every element of the changed mesh its value after it:
   their order); a point inside a film takes the value of the old point of its film nearest to
   it by the fraction of the film's length (its ends included; a tie: the earlier);
 - body and facet attributes stay with their bubble (bubbles are never renumbered).
+
+Should a change ever make or remove films or film-end vertices (froth's do not), an element
+takes the value of the old one nearest it in the plane (segments by their midpoints) rather
+than the rule failing in the middle of a run.
 """
 
 from __future__ import annotations
@@ -55,8 +59,20 @@ def snapshot(foam: Foam | None) -> dict | None:
         "n_points": foam.n_points,
         "is_vertex": foam.is_vertex.copy(),
         "bounds": bounds,
+        "pos": foam.pos.copy(),
+        "mid": foam.pos[foam.seg_a] + foam.seg_vectors() / 2,
         "values": {k: v.copy() for k, v in foam.attributes.items()},
     }
+
+
+def _nearest(old_xy: np.ndarray, new_xy: np.ndarray) -> np.ndarray:
+    """For every new point the index of the nearest old one (plain distance)."""
+    if len(old_xy) == 0:
+        return np.zeros(len(new_xy), dtype=np.int64)
+    out = np.empty(len(new_xy), dtype=np.int64)
+    for i, p in enumerate(new_xy):
+        out[i] = int(np.argmin(np.sum((old_xy - p) ** 2, axis=1)))
+    return out
 
 
 def carry(foam: Foam, snap: dict | None) -> None:
@@ -72,8 +88,16 @@ def carry(foam: Foam, snap: dict | None) -> None:
     )
     if unchanged:
         return
-    if len(foam.film_start) != len(snap["film_start"]):
-        raise FrothError("the number of films changed: the user attributes cannot follow")
+    same_films = len(foam.film_start) == len(snap["film_start"])
+    same_vertices = int(foam.is_vertex.sum()) == int(snap["is_vertex"].sum())
+    if not (same_films and same_vertices):  # (not froth's changes: see the docstring)
+        mid = foam.pos[foam.seg_a] + foam.seg_vectors() / 2
+        for key, old in snap["values"].items():
+            if key[0] == "edge":
+                foam.attributes[key] = old[_nearest(snap["mid"], mid)]
+            elif key[0] == "vertex":
+                foam.attributes[key] = old[_nearest(snap["pos"], foam.pos)]
+        return
     new_bounds, new_mids = _fractions(foam)
     old_start = snap["film_start"]
     old_a, old_b = snap["seg_a"], snap["seg_b"]
@@ -92,10 +116,6 @@ def carry(foam: Foam, snap: dict | None) -> None:
             col = np.zeros(foam.n_points)
             old_v = np.flatnonzero(snap["is_vertex"])
             new_v = np.flatnonzero(foam.is_vertex)
-            if len(old_v) != len(new_v):
-                raise FrothError(
-                    "the number of vertices changed: the user attributes cannot follow"
-                )
             col[new_v] = old[old_v]
             for f in range(foam.n_films):
                 lo, hi = int(old_start[f]), int(old_start[f + 1])
