@@ -23,10 +23,12 @@ from lark import Tree
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.interp import user_data
 from froth.interp.context import BreakLoop, ContinueLoop, QuitScript, suggest
 from froth.interp.elements import LIST_ATTRIBUTES, element_kind
 from froth.interp.se import se_answer
 from froth.interp.se_commands import SE_COMMANDS, force_t1
+from froth.interp.user_commands import USER_COMMANDS
 from froth.lang import args as A
 from froth.settings import REGISTRY, lookup
 from froth.trajectory import load_trajectory
@@ -253,9 +255,14 @@ def dump(ctx, a: A.Dump):
     Needs a foam (an `.h5` export needs a trajectory instead). `.vtu`, `.vtk` need meshio
     and `.h5` needs h5py (`pip install "froth[export]"`; the error says so). ParaView's
     polydata `.vtp` is not written: `.vtu` holds the same cells. A `.fe` file keeps the geometry, topology, surfactant masses (an edge
-    attribute `surfactant`), target areas (body volumes), and froth's settings and clock as
-    `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly.
-    Another `dump` to the same file overwrites it (a dump in a loop keeps the newest).
+    attribute `surfactant`; `froth_edge`, each edge's segment id, lets `load` share the mass
+    of an edge Surface Evolver's refine split among its pieces), target areas (body volumes), and froth's settings and clock as
+    `// froth:` comments after `read`, which `load` reads back: a reload resumes exactly;
+    the same settings and clock also as `parameter froth_NAME = V` lines (a word as its index
+    among the setting's choices, on/off as 1/0, `auto` as -1), which Surface Evolver keeps in
+    its own dump where it drops the comments, so an SE load-and-dump keeps them (to SE's 15
+    digits). User attributes and quantities (`help define`, `help quantity`) are written in
+    both formats. Another `dump` to the same file overwrites it (a dump in a loop keeps the newest).
     A file that another kind of output of this run writes (a record CSV, a trajectory, a
     checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
     (docs/limits.md, "One file, one output").
@@ -1079,6 +1086,7 @@ def refine(ctx, a: A.NoArguments):
             f"refine would make {2 * S} segments (at most {MAX_REFINED_SEGMENTS})",
             ctx.loc(a.meta),
         )
+    snap = user_data.snapshot(foam)
     d = foam.seg_vectors()
     mid = np.arange(P, P + S)  # the new point of segment s is P + s
     a = np.empty(2 * S, dtype=np.int64)
@@ -1095,6 +1103,7 @@ def refine(ctx, a: A.NoArguments):
     foam.is_vertex = np.concatenate([foam.is_vertex, np.zeros(S, dtype=bool)])
     foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass = a, b, wrap, mass
     foam.film_start = 2 * foam.film_start
+    user_data.carry(foam, snap)  # both halves keep an edge attribute (as SE's refine)
     ctx._table = None
     return {"points": foam.n_points, "segments": foam.n_segments}
 
@@ -2193,6 +2202,7 @@ def moduli(ctx, a: A.NoArguments):
     return ctx.session.moduli()
 
 
-# Surface Evolver's commands (froth.interp.se_commands): registered as every command here
-for _name, (_summary, _aliases, _func) in SE_COMMANDS.items():
+# Surface Evolver's commands (froth.interp.se_commands, froth.interp.user_commands):
+# registered as every command here
+for _name, (_summary, _aliases, _func) in {**SE_COMMANDS, **USER_COMMANDS}.items():
     command(_name, _summary, _aliases)(_func)
