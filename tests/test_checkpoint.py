@@ -110,11 +110,21 @@ def reference(tmp_path_factory) -> tuple[Path, float]:
     return folder, time.monotonic() - first
 
 
-def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path):
+@pytest.mark.parametrize(
+    "rounds",
+    [
+        pytest.param((0,), id="killed-twice"),
+        # (slow: the suite's 10 minutes on 2 cores; -m slow runs these two rounds too)
+        pytest.param((1, 2), id="two-more-kills", marks=pytest.mark.slow),
+    ],
+)
+def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path, rounds):
     ref, length = reference
     rng = random.Random(SEED)
+    for _ in range(2 * rounds[0]):  # the draws of the rounds before, so each round's kills
+        rng.uniform(0.0, 1.0)  # are the ones it had when the three ran in one test
     killed = 0
-    for k in range(3):
+    for k in rounds:
         folder = tmp_path / f"kill{k}"
         folder.mkdir()
         (folder / "s.froth").write_text(SCRIPT)

@@ -197,6 +197,8 @@ def test_record_append_continues_a_csv_and_checks_its_columns(tmp_path):
 
 
 # ====================================================================== failed writes
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 def test_a_full_disk_is_a_clean_error_naming_the_file(tmp_path):
     os.symlink("/dev/full", tmp_path / "full.froth")
     os.symlink("/dev/full", tmp_path / "full.png")
@@ -365,6 +367,8 @@ def _alive(pid: int) -> bool:
     return fields[0] != "Z"
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGKILL, -9)])
 def test_killing_a_sweep_ends_its_workers(tmp_path, sig, code):
@@ -418,6 +422,8 @@ def test_var_names_and_values_are_checked(tmp_path):
     assert r.returncode == 0 and "3" in r.stdout
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 def test_settings_outside_their_range_are_refused(tmp_path):
     user_error(run_script(tmp_path, "set safety 5\n"), "safety", "(0, 1]")
     user_error(run_script(tmp_path, "set safety 0\n"), "safety")
@@ -430,6 +436,8 @@ def test_settings_outside_their_range_are_refused(tmp_path):
     assert r.returncode == 0, r.stderr
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 def test_plot_refuses_an_extension_matplotlib_cannot_write(tmp_path):
     r = run_script(tmp_path, FOAM + 'plot "x.bogus"\n')
     user_error(r, "x.bogus", "not an image format", ".png")
@@ -587,6 +595,8 @@ def test_one_ctrl_c_stops_a_generator_or_the_parser_within_a_second(tmp_path, te
 
 
 # ====================================================================== full disk: trajectories
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 def test_record_positions_on_a_full_disk_fails_naming_the_file_with_whole_frames(tmp_path):
     """/dev/full is refused at once (a trajectory must be seekable); a disk that fills
     mid-run (RLIMIT_FSIZE: EFBIG on the write that crosses it) leaves whole frames."""

@@ -115,12 +115,16 @@ def check(text: str) -> None:
                 assert err.node is not None
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(token_texts())
 def test_grammar_token_sequences_check_or_point_at_the_error(tmp_path_factory, text):
     check(text)
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 @pytest.mark.integration
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(token_texts())

@@ -319,6 +319,8 @@ def test_froths_own_golden_scenarios_are_collected_once():
     assert sorted(ids) == want, res.stdout + res.stderr  # each once, every one of them
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 @pytest.mark.integration
 def test_the_installed_command(tmp_path):
     script = write(tmp_path, "c.froth", "honeycomb 2 2 area 0.09\nenergy\n")

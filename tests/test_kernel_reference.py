@@ -386,6 +386,8 @@ def test_power_iteration_finds_the_spectral_radius(E_hat):
     assert bound >= est and bound >= radius
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 def test_stage_count_is_the_fewest_stable_stages():
     # stages_for takes the exact stability interval beta(s) (rkc.stability_length), not the
     # uniform 0.58 (s - 1)^2 below it. Checked on the step itself: the numpy reference's RKC step

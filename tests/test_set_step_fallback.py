@@ -327,6 +327,8 @@ def _kill_after_checkpoint(proc, folder, delay: float) -> bool:
     return alive
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 @pytest.mark.integration
 def test_a_run_killed_in_forward_eulers_steps_resumes_to_the_same_bytes(tmp_path):
     # 80,000 forward Euler steps under rkc (a set dt, then a capped one), checkpointed every

@@ -228,6 +228,8 @@ def _film_pixels(shot: np.ndarray) -> int:
     return int(((b - r > 60) & (g > 40)).sum())  # viridis, as above
 
 
+# slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
+@pytest.mark.slow
 @pytest.mark.integration
 @NEEDS_XVFB
 def test_the_window_from_the_repl_follows_each_line(xdisplay, tmp_path):
