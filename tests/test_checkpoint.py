@@ -148,7 +148,9 @@ def test_killed_and_resumed_runs_write_the_same_bytes(reference, tmp_path, round
         assert "resuming s.froth from run.froth" in r.stderr
         for name in OUTPUTS:
             assert (folder / name).read_bytes() == (ref / name).read_bytes(), (k, name)
-    assert killed >= 2, "the kills came too late to test a resume"
+    # each round retries until its run is killed; the second kill of round 0 (of a resumed
+    # run) may come after that run has finished, and is then not counted
+    assert killed >= len(rounds), "the kills came too late to test a resume"
 
 
 def test_resuming_from_the_last_checkpoint_of_a_finished_run_is_exact(reference, tmp_path):
