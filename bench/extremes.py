@@ -261,7 +261,7 @@ def classify(case: Case, rc: int | None, stdout: str, stderr: str, folder: Path)
     else:
         outcome = "internal"
     # a run under rkc that took forward Euler steps at a set or capped step says so
-    # (protocols._Run.explicit_step): the table's message names the kernel
+    # (protocols.Run.explicit_step): the table's message names the kernel
     kernels = sorted({r["kernel"] for r in dyn if "kernel" in r})
     if kernels and not message:
         message = f"kernel: {', '.join(kernels)} (forward Euler steps under rkc)"

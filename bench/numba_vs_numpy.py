@@ -37,7 +37,7 @@ def main(argv=None) -> int:
 
     def numba_run():
         f = foam.copy()
-        run = protocols._Run(f, frozen, None, None, "bench")
+        run = protocols.Run(f, frozen, None, None, "bench")
         t = time.perf_counter()
         run.run(n * dt, dt, shear_mode=1, rate=1.0)
         return (time.perf_counter() - t) / n

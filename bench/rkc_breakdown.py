@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from tradeoff import _session, relaxed  # noqa: E402
 
-from froth.kernel import protocols, rkc  # noqa: E402
+from froth.kernel import rkc  # noqa: E402
 
 # (part, marker in run_rkc, where the clock read goes): each part runs from the previous
 # read to this one
@@ -57,8 +57,8 @@ FIRST = 7  # the first spare counter (run_rkc's own use 0..6)
 
 _EDITS = [
     (
-        "        if _needs_topology(mesh, prm, w.ln):\n",
-        "        _c0 = _clock()\n        if _needs_topology(mesh, prm, w.ln):\n",
+        "        if needs_topology(mesh, prm, w.ln):\n",
+        "        _c0 = _clock()\n        if needs_topology(mesh, prm, w.ln):\n",
     ),
     (
         "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
@@ -70,9 +70,9 @@ _EDITS = [
         "        stats[8] += _clock() - _c0\n        _c0 = _clock()\n",
     ),
     (
-        "        if measured:\n            bound = _spectral_radius(",
+        "        if measured:\n            bound = spectral_radius(",
         "        stats[9] += _clock() - _c0\n        _c0 = _clock()\n"
-        "        if measured:\n            bound = _spectral_radius(",
+        "        if measured:\n            bound = spectral_radius(",
     ),
     (
         "        if implicit_gas:  # F0 at the pressures held so far, from which each attempt",
@@ -90,21 +90,21 @@ _EDITS = [
         "        while True:\n            hh = min(h, h_max, h_geo, t_end - time)\n",
     ),
     (
-        "            if implicit_gas:\n                _gas_pressures(",
-        "            _c0 = _clock()\n            if implicit_gas:\n                _gas_pressures(",
+        "            if implicit_gas:\n                gas_pressures(",
+        "            _c0 = _clock()\n            if implicit_gas:\n                gas_pressures(",
     ),
     (
-        "            ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
+        "            ok = rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
         "stage, box)\n",
         "            stats[13] += _clock() - _c0\n            _c0 = _clock()\n"
-        "            ok = _rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
+        "            ok = rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
         "stage, box)\n"
         "            stats[14] += _clock() - _c0\n            _c0 = _clock()\n",
     ),
     (
-        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w, prm.vertex_drag)\n",
+        "                if implicit_gas:\n                    gas_error(mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref)\n",
         "                stats[15] += _clock() - _c0\n                _c0 = _clock()\n"
-        "                if implicit_gas:\n                    _gas_error(mesh, hh, yjx, w, prm.vertex_drag)\n"
+        "                if implicit_gas:\n                    gas_error(mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref)\n"
         "                stats[16] += _clock() - _c0\n                _c0 = _clock()\n",
     ),
     (
@@ -120,9 +120,9 @@ _EDITS = [
         "        steps += 1\n        stats[18] += _clock() - _c0\n",
     ),
     (
-        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n",
+        "                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n",
         "                _c1 = _clock()\n"
-        "                pos, mass, mesh, ns, nm = _remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n"
+        "                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n"
         "                stats[19] += _clock() - _c1\n",
     ),
     (
@@ -195,7 +195,7 @@ def main(argv=None) -> int:
         clocks[:] += big[FIRST:]
         return out
 
-    protocols.rkc.run_rkc = run_rkc
+    rkc.run_rkc = run_rkc  # (froth.kernel.run_rkc calls it through the module)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         s = _session()  # warm-up: compile the timed copy

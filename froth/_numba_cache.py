@@ -23,13 +23,20 @@ import numba
 ROOT = Path(__file__).resolve().parent
 # every file of froth with numba functions (tests/test_architecture.py checks the list)
 KERNEL_SOURCES = (
+    "kernel/chebyshev.py",
+    "kernel/control.py",
+    "kernel/events.py",
     "kernel/gas_flow.py",
     "kernel/minimize.py",
+    "kernel/ode.py",
+    "kernel/pressures.py",
     "kernel/rkc.py",
     "kernel/step.py",
+    "kernel/stiffness.py",
     "kernel/t1_batch.py",
     "kernel/topology.py",
     "kernel/walls.py",
+    "kernel/work.py",
     "mesh/constraints.py",
     "mesh/primitives.py",
 )

@@ -279,7 +279,7 @@ for _s in list(REGISTRY.values()):  # every number has an upper end
 def dt_cap(settings) -> float:
     """The cap on the automatic step of the settings' integrator: dt_max when set, else
     DT_MAX_EXPLICIT for forward Euler and none (inf) for RKC, whose own caps are the
-    protocols' (froth.kernel.protocols.RKC_MAX_STEP, RKC_STRAIN_STEP)."""
+    protocols' (froth.kernel.step_choice.RKC_MAX_STEP, RKC_STRAIN_STEP)."""
     if settings.dt_max != "auto":
         return float(settings.dt_max)
     return DT_MAX_EXPLICIT if settings.integrator == "explicit" else math.inf

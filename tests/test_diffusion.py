@@ -115,7 +115,7 @@ def test_the_gas_moves_between_bubbles_and_its_total_is_conserved(integrator, pr
     assert np.abs(areas / a1 - 1).max() < tol
     if pressure == "gas":
         # the gas constants the kernel moved are those of the moved targets, C_w A0 / A_av
-        run = protocols._Run(s.foam, s.settings, None, None, "t")
+        run = protocols.Run(s.foam, s.settings, None, None, "t")
         np.testing.assert_allclose(
             run.gas_c, s.settings.C_w * a1 / (s.foam.box_area / 30), rtol=1e-12
         )

@@ -97,18 +97,18 @@ def test_topology_defines_one_lattice_wrap():
 
 
 def test_run_rkc_takes_no_unread_step():
-    # _Run._run_rkc chose its own step (accuracy or the set dt) and never read a dt argument
+    # Run._run_rkc chose its own step (accuracy or the set dt) and never read a dt argument
     import inspect
 
-    from froth.kernel.protocols import _Run
+    from froth.kernel.run import Run
 
-    assert "dt" not in inspect.signature(_Run._run_rkc).parameters
+    assert "dt" not in inspect.signature(Run._run_rkc).parameters
 
 
 def test_rkc_docstring_quotes_the_measured_stability_interval():
-    from froth.kernel import rkc
+    from froth.kernel import chebyshev, rkc
 
-    beta = rkc.stability_length(400) / 400**2  # the large-s limit of beta(s) / s^2
+    beta = chebyshev.stability_length(400) / 400**2  # the large-s limit of beta(s) / s^2
     doc = rkc.__doc__
     grows = float(re.search(r"grows as (\d\.\d+) s\^2", doc).group(1))
     cost = float(re.search(r"sqrt\((\d\.\d+) h rho\)", doc).group(1))
@@ -260,13 +260,36 @@ def test_every_repository_path_a_doc_page_cites_exists():
 
 
 def test_every_kernel_and_mesh_name_a_doc_page_cites_exists():
-    # the pages also cite functions by their module's short name (`rkc._spectral_radius`,
+    # the pages also cite functions by their module's short name (`stiffness.spectral_radius`,
     # `protocols.settle`): docs/equilibrium.md described a `minimize.gas_constants` that had
     # become `limits.gas_constants`; every such name must exist in its module
     import importlib
 
     short = {
-        "kernel": ("protocols", "rkc", "topology", "step", "limits", "minimize", "reference"),
+        "kernel": (
+            "protocols",
+            "rkc",
+            "topology",
+            "step",
+            "limits",
+            "minimize",
+            "reference",
+            "ode",
+            "chebyshev",
+            "stiffness",
+            "pressures",
+            "control",
+            "events",
+            "work",
+            "modes",
+            "run",
+            "run_state",
+            "run_rkc",
+            "run_explicit",
+            "step_choice",
+            "settle",
+            "equilibria",
+        ),  # fmt: skip
         "mesh": ("geometry", "generate", "build", "writers", "primitives", "validate"),
     }
     modules = {
@@ -288,10 +311,10 @@ def test_every_kernel_and_mesh_name_a_doc_page_cites_exists():
 
 # ------------------------------------------------------------------ rooms a newcomer can hold
 MAX_MODULE_LINES = 1000
-# the modules of froth/ still over MAX_MODULE_LINES: an allow-list that may only shrink (the
-# kernel's two are being split); a module that falls under the bar leaves the list, and none
-# may join it
-OVER_THE_BAR = {"froth/kernel/rkc.py", "froth/kernel/protocols.py"}
+# the modules of froth/ still over MAX_MODULE_LINES: an allow-list that may only shrink; a
+# module that falls under the bar leaves the list, and none may join it. (Empty since the
+# kernel's two, rkc.py and protocols.py, were split along their seams.)
+OVER_THE_BAR: set[str] = set()
 
 
 def module_lines() -> dict[str, int]:

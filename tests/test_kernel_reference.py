@@ -8,7 +8,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from froth.kernel import protocols, reference, rkc
+from froth.kernel import (
+    chebyshev,
+    events,
+    modes,
+    ode,
+    pressures,
+    protocols,
+    reference,
+    rkc,
+    settle,
+    stiffness,
+    work,
+)
 from froth.kernel.walls import no_cons
 from froth.mesh import geometry
 from froth.mesh.generate import voronoi
@@ -43,7 +55,7 @@ def test_kernel_step_matches_the_numpy_reference(E_hat, vertex_pressure, drag):
     frozen = s.copy()
     frozen.l_min, frozen.l_max = 0.005, 10.0
     frozen.curved_films = False
-    run = protocols._Run(foam, frozen, None, None, "test")
+    run = protocols.Run(foam, frozen, None, None, "test")
     run.run(n * dt, dt, shear_mode=1, rate=rate)
     assert run.splits == run.merges == 0 and not run.t1_new
     gas_c = protocols.gas_constants(ref, s)
@@ -66,13 +78,13 @@ def _kernel_inputs(E_hat, pressure_mode, rate, drag=rkc.DRAG_PAPER):
     foam, _ = voronoi(24, seed=3, area=0.09)
     s = Settings(E_hat=E_hat, integrator="explicit")
     protocols.relax(foam, s, time=0.02)
-    run = protocols._Run(foam, s, None, None, "test")
+    run = protocols.Run(foam, s, None, None, "test")
     run._topology()
     lam, mu, dm = 1.0, s.mu_hat, protocols.d_m(foam, s)
     gas_c = protocols.gas_constants(foam, s)
     prm = rkc.Params(
         E_hat, mu, lam, dm, float(run.p_out), s.l_min, s.l_max, float(run.l_curve), True,
-        pressure_mode, rkc.SHEAR_RATE if rate else rkc.SHEAR_NONE, rate, 0.0, 0.0, 0.0, 0.0,
+        pressure_mode, modes.SHEAR_RATE if rate else modes.SHEAR_NONE, rate, 0.0, 0.0, 0.0, 0.0,
         float(run.a_av), float(run.box_area), drag,
     )  # fmt: skip
     mesh = rkc.Mesh(
@@ -87,20 +99,20 @@ def _kernel_inputs(E_hat, pressure_mode, rate, drag=rkc.DRAG_PAPER):
 @pytest.mark.parametrize("E_hat,rate", [(1.0, 1.0), (0.0, 0.0)])
 @pytest.mark.parametrize("stages", [2, 7])
 def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages, drag):
-    # one RKC step of the kernel (froth.kernel.rkc._rkc_step with its _rhs) against the numpy
+    # one RKC step of the kernel (froth.kernel.chebyshev.rkc_step with its _rhs) against the numpy
     # reference (reference.rkc_step: coefficients from the Chebyshev polynomials themselves,
     # the explicit reference's velocities and exchange); gas pressure, shear at `rate`.
     # Tolerance 1e-12: they differ in summation order only (the step is 5e-4 at 7 stages).
     code = rkc.DRAG_CONSISTENT if drag == "consistent" else rkc.DRAG_PAPER
-    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS, rate, code)
+    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, modes.PRESSURE_GAS, rate, code)
     h = 1e-4 * stages
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    w, _ = rkc._arrays(mesh, P, S, nb, np.zeros(nb))
+    w, _ = work.arrays(mesh, P, S, nb, np.zeros(nb))
     f0x, f0m = np.empty((P, 2)), np.empty(S)
     box = np.empty((2, 2))
-    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, f0x, f0m)
+    ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, f0x, f0m)
     arrays = [np.empty((P, 2)) if k % 2 == 0 else np.empty(S) for k in range(8)]
-    ok = rkc._rkc_step(
+    ok = chebyshev.rkc_step(
         mesh, prm, foam.pos, foam.seg_mass, foam.periods.copy(), 0.0, 0.0, h, stages, w,
         (f0x, f0m, *arrays), box,
     )  # fmt: skip
@@ -108,7 +120,7 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages, drag):
     got_x, got_m = arrays[6], arrays[7]
     rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, rate=rate, vertex_drag=drag)
     y0 = np.concatenate([foam.pos.ravel(), foam.seg_mass])
-    want = reference.rkc_step(rhs, y0, 0.0, h, stages, rkc.EPS_DAMP)
+    want = reference.rkc_step(rhs, y0, 0.0, h, stages, chebyshev.EPS_DAMP)
     assert np.max(np.abs(got_x.ravel() - want[: 2 * P])) < 1e-12
     assert np.max(np.abs(got_m - want[2 * P :])) < 1e-12
     # and the step really moved the foam (a test that could not fail would not)
@@ -159,20 +171,20 @@ def _frozen(s):
 
 def test_reused_work_arrays_are_set_as_fresh_ones():
     # run_rkc reuses its work arrays across remeshes and T1s (views of arrays with room,
-    # rkc._arrays_in): they must hold what fresh ones (rkc._arrays) start with, and one
+    # work.arrays_in): they must hold what fresh ones (work.arrays) start with, and one
     # evaluation in each must give the same bits; a room too small must be seen (_fits).
-    foam, s, prm, mesh, _, gas_c = _kernel_inputs(1.0, rkc.PRESSURE_GAS_IMPLICIT, 1.0)
+    foam, s, prm, mesh, _, gas_c = _kernel_inputs(1.0, modes.PRESSURE_GAS_IMPLICIT, 1.0)
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
     pressure = np.linspace(1.0, 2.0, nb)
-    fresh, fresh_stage = rkc._arrays(mesh, P, S, nb, pressure)
-    degree, k_width = rkc._sizes(mesh, P, S, nb, np.empty(P, np.int64))
-    room = rkc._room(P + 7, S + 9, nb, degree, k_width)
+    fresh, fresh_stage = work.arrays(mesh, P, S, nb, pressure)
+    degree, k_width = work.sizes(mesh, P, S, nb, np.empty(P, np.int64))
+    room = work.with_room(P + 7, S + 9, nb, degree, k_width)
     for b in room[0]:  # stale values everywhere, as after an earlier mesh
         if b.dtype.kind == "f":
             b[...] = 7.5
         else:
             b[...] = 3
-    reused, stage = rkc._arrays_in(room, mesh, P, S, nb, pressure, False)
+    reused, stage = work.arrays_in(room, mesh, P, S, nb, pressure, False)
     assert reused.dx.shape == (S,) and reused.hsum.shape == (P,) and stage[0].shape == (P, 2)
     w_fresh = fresh.vtab.shape[1]
     assert np.array_equal(reused.vtab[:, :w_fresh], fresh.vtab)
@@ -183,13 +195,13 @@ def test_reused_work_arrays_are_set_as_fresh_ones():
     assert np.array_equal(reused.pres, pressure)
     box = foam.periods.copy()
     v1, m1 = np.empty((P, 2)), np.empty(S)
-    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, fresh, v1, m1)
-    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, reused, stage[0], stage[1])
+    ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, fresh, v1, m1)
+    ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, reused, stage[0], stage[1])
     assert np.array_equal(v1, stage[0]) and np.array_equal(m1, stage[1])
     assert np.max(np.abs(v1)) > 1e-3  # (the foam moves: equal zeros would prove nothing)
-    assert rkc._fits(room, P + 7, S + 9, degree, k_width)
-    assert not rkc._fits(room, P + 7 + int(0.25 * (P + 7)) + 17, S, degree, k_width)
-    assert not rkc._fits(room, P, S, degree + 2, k_width)
+    assert work.fits(room, P + 7, S + 9, degree, k_width)
+    assert not work.fits(room, P + 7 + int(0.25 * (P + 7)) + 17, S, degree, k_width)
+    assert not work.fits(room, P, S, degree + 2, k_width)
 
 
 def test_cyclic_order_is_counter_clockwise_and_differs_from_pairwise():
@@ -241,7 +253,7 @@ def test_explicit_step_matches_the_numpy_reference_in_every_mode(mode):
     ref = foam.copy()
     dt, n = 5e-5, 20
     kw, strain = _protocol(shear, foam.time)
-    run = protocols._Run(foam, _frozen(s), None, None, "test")
+    run = protocols.Run(foam, _frozen(s), None, None, "test")
     run.run(n * dt, dt, **kw)
     assert run.splits == run.merges == 0 and not run.t1_new
     gas_c = protocols.gas_constants(ref, s)
@@ -277,7 +289,7 @@ def _rkc_mode_id(m):
 @pytest.mark.parametrize("h", [1e-4, 2e-3])
 @pytest.mark.parametrize("rkc_mode", RKC_MODES, ids=_rkc_mode_id)
 def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeypatch):
-    # one RKC step through the production path (protocols._Run with a set dt: run_rkc with
+    # one RKC step through the production path (protocols.Run with a set dt: run_rkc with
     # its exact-area multipliers, stages, box at the stage times, projection) against
     # reference.rkc_foam_step. Exact pressure: the kernel solves K p = -dA/dt by conjugate
     # gradients to a residual of 1e-12 x the mean |rhs| and projects by CG at 1e-14 until the
@@ -289,14 +301,14 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
     # ~h |M J (K + E)^-1 r| < 1e-14 here.
     mode, gas_implicit, drag = rkc_mode
     pressure, exchange, shear = mode
-    monkeypatch.setattr(rkc, "GAS_CG_TOL", 1e-11)  # (runs use 1e-6: a solve, not a reading)
+    monkeypatch.setattr(pressures, "GAS_CG_TOL", 1e-11)  # (runs use 1e-6: a solve, not a reading)
     foam, s = _relaxed(pressure, exchange, "rkc")
     s.gas_implicit = gas_implicit
     s.vertex_drag = drag
     s.dt = h
     ref = foam.copy()
     kw, strain = _protocol(shear, foam.time)
-    run = protocols._Run(foam, _frozen(s), None, None, "test")
+    run = protocols.Run(foam, _frozen(s), None, None, "test")
     run.run(h, h, **kw)
     assert run.steps == 1 and run.splits == run.merges == 0 and not run.t1_new
     stages = run.stages_max
@@ -305,7 +317,7 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
 
     def ref_step(strain=strain, implicit=gas_implicit):
         return reference.rkc_foam_step(
-            ref, h, stages, rkc.EPS_DAMP, *args, strain=strain, pressure=pressure,
+            ref, h, stages, chebyshev.EPS_DAMP, *args, strain=strain, pressure=pressure,
             exchange_mode=exchange, gas_implicit=implicit, vertex_drag=drag,
         )  # fmt: skip
 
@@ -336,7 +348,7 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
         assert far(ref_step(implicit=not gas_implicit))
     if drag == "consistent":  # the paper's vertex drag instead
         assert far(reference.rkc_foam_step(
-            ref, h, stages, rkc.EPS_DAMP, *args, strain=strain, pressure=pressure,
+            ref, h, stages, chebyshev.EPS_DAMP, *args, strain=strain, pressure=pressure,
             exchange_mode=exchange, gas_implicit=gas_implicit,
         ))  # fmt: skip
 
@@ -344,30 +356,32 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
 # ----------------------------------------------------------------------------- stiffness
 @pytest.mark.parametrize("E_hat", [1.0, 0.0])
 def test_power_iteration_finds_the_spectral_radius(E_hat):
-    # Under error control the stage count takes its stiffness from rkc._power_rho (nonlinear
+    # Under error control the stage count takes its stiffness from stiffness.power_rho (nonlinear
     # power iteration, rkc.f's RKCRHO) as a ratio to the cheap bound _spectral_radius. Here it
     # is checked against the largest |eigenvalue| of the numpy reference's right-hand side
     # (reference.rhs_of, written separately), its Jacobian taken densely by central
     # differences at a relaxed 24-bubble foam, the pressures held at the gas law's (as the
     # default gas_implicit holds them over a step: the gas modes are not in the stages).
-    # Tolerances: the iteration stops when its estimate changes by < 1% a step (rkc.RHO_TOL,
+    # Tolerances: the iteration stops when its estimate changes by < 1% a step (stiffness.RHO_TOL,
     # rkc.f's rule), which does not bound its distance from the radius: it approaches from
     # below and stopped 5.4% and 2.3% below here, in 9 and 7 evaluations (at 0.2% it was
     # 1.5% and 0.7%, in 19 and 12, and the runs took more evaluations in all). So: within 7%
     # below and 3% above, and, times the safety factor the stage count applies
-    # (rkc.RHO_SAFETY = 1.2, rkc.f's), above it. The bound, what the stage count used before
+    # (stiffness.RHO_SAFETY = 1.2, rkc.f's), above it. The bound, what the stage count used before
     # and a set dt still uses, is 2.2x the radius here.
-    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(E_hat, rkc.PRESSURE_GAS_IMPLICIT, 0.0)
+    foam, s, prm, mesh, (lam, mu, dm), gas_c = _kernel_inputs(
+        E_hat, modes.PRESSURE_GAS_IMPLICIT, 0.0
+    )
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    w, _ = rkc._arrays(mesh, P, S, nb, np.zeros(nb))
+    w, _ = work.arrays(mesh, P, S, nb, np.zeros(nb))
     f0x, f0m = np.empty((P, 2)), np.empty(S)
     box = foam.periods.copy()
     pressures = gas_c / geometry.bubble_areas(foam)
     w.pres[:] = pressures
-    rkc._rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, w, f0x, f0m)
-    bound = rkc._spectral_radius(mesh, prm, w.ln, w.gam, foam.seg_mass, 0.0)
+    ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, box, w, f0x, f0m)
+    bound = stiffness.spectral_radius(mesh, prm, w.ln, w.gam, foam.seg_mass, 0.0)
     scratch = tuple(np.empty((P, 2)) if k % 2 == 0 else np.empty(S) for k in range(6))
-    est, evals = rkc._power_rho(
+    est, evals = stiffness.power_rho(
         mesh, prm, 0.0, foam.pos, foam.seg_mass, box, w, f0x, f0m, scratch, float(s.l_min)
     )
     rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, pressures=pressures)
@@ -382,38 +396,38 @@ def test_power_iteration_finds_the_spectral_radius(E_hat):
     print(f"E_hat {E_hat}: radius {radius:.6g}, power {est:.6g} ({evals} evaluations), "
           f"bound {bound:.6g}")  # fmt: skip
     assert 0.93 * radius <= est <= 1.03 * radius
-    assert rkc.RHO_SAFETY * est >= radius
+    assert stiffness.RHO_SAFETY * est >= radius
     assert bound >= est and bound >= radius
 
 
 # slow: kept out of the default run so the suite stays under 10 minutes on 2 cores (-m slow runs it)
 @pytest.mark.slow
 def test_stage_count_is_the_fewest_stable_stages():
-    # stages_for takes the exact stability interval beta(s) (rkc.stability_length), not the
+    # stages_for takes the exact stability interval beta(s) (chebyshev.stability_length), not the
     # uniform 0.58 (s - 1)^2 below it. Checked on the step itself: the numpy reference's RKC step
     # (reference.rkc_step, equal to the kernel's to 1e-12) on y' = z y has |R(z)| <= 1 over
     # [-beta(s), 0] (400 points; 1e-12 for rounding), and the stage count for h rho = beta(s)
     # is s, for 1.001 beta(s) it is s + 1.
     for s in range(2, 16):
-        beta = rkc.stability_length(s)
+        beta = chebyshev.stability_length(s)
         worst = max(
             abs(
-                reference.rkc_step(lambda y, t, z=z: z * y, np.ones(1), 0.0, 1.0, s, rkc.EPS_DAMP)[
-                    0
-                ]
+                reference.rkc_step(
+                    lambda y, t, z=z: z * y, np.ones(1), 0.0, 1.0, s, chebyshev.EPS_DAMP
+                )[0]
             )
             for z in -np.linspace(0.0, beta, 400)
         )
         assert worst <= 1.0 + 1e-12, (s, worst)
-        assert rkc.stages_for(beta, 1.0) == s
-        assert rkc.stages_for(1.001 * beta, 1.0) == s + 1
+        assert chebyshev.stages_for(beta, 1.0) == s
+        assert chebyshev.stages_for(1.001 * beta, 1.0) == s + 1
     # and it is the longer interval: 1.8 at s = 2 against 0.58, 14.2 at s = 5 against 9.3
-    assert rkc.stability_length(2) == pytest.approx(1.8, rel=1e-3)
-    assert rkc.stability_length(5) == pytest.approx(14.238, rel=1e-3)
+    assert chebyshev.stability_length(2) == pytest.approx(1.8, rel=1e-3)
+    assert chebyshev.stability_length(5) == pytest.approx(14.238, rel=1e-3)
 
 
 def test_vectorised_logarithm_matches_numpy():
-    # rkc._logs (Eq. 6's logarithm in loops that vectorise) against np.log: over the range of
+    # ode.logs (Eq. 6's logarithm in loops that vectorise) against np.log: over the range of
     # concentrations a run meets and far beyond (1e-300 .. 1e300), at the points where the
     # mantissa's reduction switches (sqrt 2, powers of two) and near 1, where log x is small
     # and only a relative error counts. Tolerance: 2 ulp of the result, what the series
@@ -430,19 +444,19 @@ def test_vectorised_logarithm_matches_numpy():
         ]
     )
     out, scratch = np.empty_like(x), np.empty_like(x)
-    rkc._logs(x, out, scratch)
+    ode.logs(x, out, scratch)
     want = np.log(x)
     ulp = np.spacing(np.abs(want))
     assert np.max(np.abs(out - want) / ulp) <= 2.0
     odd = np.array([0.0, -1.0, np.inf, np.nan, 1e-310, -np.inf])
     out, scratch = np.empty_like(odd), np.empty_like(odd)
-    rkc._logs(odd, out, scratch)
+    ode.logs(odd, out, scratch)
     with np.errstate(divide="ignore", invalid="ignore"):
         np.testing.assert_array_equal(out, np.log(odd))
 
 
 def test_the_kernels_t1s_are_the_python_t1s():
-    # The RKC kernel swaps short films itself (rkc._t1_pass, through topology._t1_swap, the
+    # The RKC kernel swaps short films itself (events.t1_pass, through topology._t1_swap, the
     # one T1 of both paths) instead of handing them to protocols.swap_short_films. On a raw
     # Voronoi foam, whose many short films make a T1 pass of several swaps (each changing the
     # next one's neighbours), both passes must give the same events in the same order and the
@@ -451,20 +465,20 @@ def test_the_kernels_t1s_are_the_python_t1s():
     # Python's.
     foam, _ = voronoi(60, seed=5, area=0.09)
     s = Settings(integrator="rkc")
-    run = protocols._Run(foam, s, None, None, "test")
+    run = protocols.Run(foam, s, None, None, "test")
     mesh = run._mesh()
     prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    l_new = protocols.T1_LENGTH_FACTOR * s.l_min
+    l_new = settle.T1_LENGTH_FACTOR * s.l_min
     py = foam.copy()
     want, refused = protocols.swap_short_films(py, s.l_min, set(), None, set())
     assert len(want) >= 5 and not refused  # a pass of several swaps, none blocked
     pos, mass = foam.pos.copy(), foam.seg_mass.copy()
-    events = np.empty((64, 9))
-    new, n, handed = rkc._t1_pass(
-        mesh, prm, pos, mass, foam.periods.copy(), True, l_new, events, 0, 0.5, 0.25
+    log = np.empty((64, 9))
+    new, n, handed = events.t1_pass(
+        mesh, prm, pos, mass, foam.periods.copy(), True, l_new, log, 0, 0.5, 0.25
     )
     assert not handed and n == len(want)
-    for row, ev in zip(events[:n], want, strict=True):
+    for row, ev in zip(log[:n], want, strict=True):
         assert (int(row[2]), (int(row[3]), int(row[4])), (int(row[5]), int(row[6]))) == (
             ev.film,
             ev.lost,

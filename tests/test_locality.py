@@ -64,7 +64,7 @@ def test_voronoi_points_come_in_film_order():
 
 
 def test_keep_order_puts_a_remeshed_foam_back_in_film_order(relaxed):
-    # the run kept the order (froth.kernel.protocols._Run._prepare): the disorder is at most
+    # the run kept the order (froth.kernel.protocols.Run._prepare): the disorder is at most
     # the threshold (it is exactly 0 right after a re-sort)
     assert order.disorder(relaxed) <= order.DISORDER
     f = relaxed.copy()

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from froth.kernel.protocols import RKC_MAX_STEP
+from froth.kernel.step_choice import RKC_MAX_STEP
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPTS = os.path.join(REPO, "scripts", "paper")

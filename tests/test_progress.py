@@ -13,8 +13,8 @@ import sys
 import pytest
 
 from froth.interp import cli
-from froth.kernel import protocols
-from froth.kernel.protocols import progress_postfix
+from froth.kernel import progress
+from froth.kernel.progress import progress_postfix
 
 
 class FakeTerminal(io.StringIO):
@@ -27,8 +27,8 @@ def terminal(monkeypatch, tmp_path):
     """``terminal()`` (called in the test: pytest's capture puts its own sys.stderr back
     between a fixture's setup and the test) makes sys.stderr a fake terminal and returns it."""
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(protocols, "PROGRESS_DELAY", 0.0)
-    monkeypatch.setattr(protocols, "PROGRESS_MININTERVAL", 0.0)
+    monkeypatch.setattr(progress, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(progress, "PROGRESS_MININTERVAL", 0.0)
 
     def install() -> FakeTerminal:
         fake = FakeTerminal()

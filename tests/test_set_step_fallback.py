@@ -4,7 +4,7 @@ Where the user fixes the step (`set dt`) or caps it (`set dt_max`, below RKC's o
 or below ``safety`` x the smallest explicit stability limit, an RKC step of that size costs
 at least one evaluation plus RKC's overhead (stiffness and error estimates, the implicit gas
 pressures), so ``integrator rkc`` takes forward Euler's steps there
-(``protocols._Run.explicit_step``) and says so in the result (``kernel``,
+(``protocols.Run.explicit_step``) and says so in the result (``kernel``,
 ``explicit_steps``, ``kernel_reason``). It runs the very steps `integrator explicit` takes at
 the same settings, so the foam, the stress and (for a capped step) the CSV are the same bits.
 
@@ -29,7 +29,7 @@ from conftest import froth_env, froth_exe
 
 import froth
 from froth.interp import checkpoint as ck
-from froth.kernel import protocols
+from froth.kernel import protocols, run_explicit
 
 SCRIPT = """\
 voronoi 16 seed 1
@@ -131,7 +131,7 @@ def test_the_default_settings_and_steps_beyond_the_limits_stay_rkc(quiet, tmp_pa
             assert "kernel" not in r and r["evaluations"] > r["steps"], sets
             assert "error_estimate" in r
     # under pressure exact forward Euler's projection every step costs more than RKC's steps
-    # on large foams (protocols._Run.explicit_step): RKC's steps, as before
+    # on large foams (protocols.Run.explicit_step): RKC's steps, as before
     _, exact, _, _, _ = _run(quiet, tmp_path, "rkc", "set dt 1e-6\nset pressure exact", "exact")
     for r in exact:
         assert "kernel" not in r and r["evaluations"] > r["steps"] == 2000
@@ -189,7 +189,7 @@ def test_a_checkpoint_taken_in_rkc_steps_goes_on_with_rkc(tmp_path, monkeypatch)
     (ref / "s.froth").write_text(CHECKPOINTED.replace("1e-6", "2e-5"))
     monkeypatch.chdir(ref)
     with monkeypatch.context() as m:
-        m.setattr(protocols._Run, "explicit_step", lambda self, *a: None)
+        m.setattr(protocols.Run, "explicit_step", lambda self, *a: None)
         _session_run(ref)
     state = ck.read(str(ref / "every.froth"))
     assert state["protocol"] is not None and "kernel" not in state["protocol"]["loop"]
@@ -237,9 +237,9 @@ def test_where_the_limits_fall_below_the_step_rkc_takes_over(quiet, tmp_path, mo
     # is rare at these sizes (voronoi 16 seed 1's gas limit moves by ~2% over a shear), so
     # the limits are made to fall: the choice and the first re-check (every 500 steps here)
     # find the step stable, the second does not (at t ~ 0.01)
-    monkeypatch.setattr(protocols, "RECHECK", 500)
+    monkeypatch.setattr(run_explicit, "RECHECK", 500)
     calls = []
-    real = protocols._Run._explicit_stable
+    real = protocols.Run._explicit_stable
 
     def stable(self, h):
         calls.append(h)
@@ -247,7 +247,7 @@ def test_where_the_limits_fall_below_the_step_rkc_takes_over(quiet, tmp_path, mo
 
     q = quiet()
     with monkeypatch.context() as m:
-        m.setattr(protocols._Run, "_explicit_stable", stable)
+        m.setattr(protocols.Run, "_explicit_stable", stable)
         results = q.run(HANDOVER.format(csv=tmp_path / "h.csv"))
     shear = next(r for r in results if r["command"] == "shear")
     assert shear["kernel"] == "explicit, then rkc"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from froth.interp.session import Session
-from froth.kernel import protocols, rkc, step
+from froth.kernel import control, protocols, run_rkc, step
 from froth.settings import Settings
 
 
@@ -26,7 +26,7 @@ def _one_film_shrinking():
     s = _session()
     s.run("honeycomb 4 4 area 0.0041569")  # side 0.04 = sqrt(2 A / (3 sqrt 3))
     foam = s.foam
-    run = protocols._Run(foam, Settings(), None, None, "test")
+    run = protocols.Run(foam, Settings(), None, None, "test")
     mesh = run._mesh()
     prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
     S = len(foam.seg_a)
@@ -45,18 +45,20 @@ def test_a_film_heading_for_its_t1_cuts_the_step_only_where_it_lands():
     # T1s at step ends (slack -1 and the floor of a foam of many films): the film is held only
     # so that it keeps T1_SHRINK_FLOOR l_min, as any segment: at rate 1 a step of length -
     # 0.25 l_min (exact up to the rounding of the rate: 1e-12)
-    floor = protocols.T1_SHRINK_FLOOR
-    h = rkc._shrink_limit(mesh, prm, 0.0, pos, vel, dx, dy, ln, -1.0, floor)
+    floor = run_rkc.T1_SHRINK_FLOOR
+    h = control.shrink_limit(mesh, prm, 0.0, pos, vel, dx, dy, ln, -1.0, floor)
     assert h == pytest.approx(length - floor * l_min, rel=1e-12)
     # without the floor (a foam of few films) the half-length rule: length / 2
-    h_half = rkc._shrink_limit(mesh, prm, 0.0, pos, vel, dx, dy, ln, -1.0, 0.0)
+    h_half = control.shrink_limit(mesh, prm, 0.0, pos, vel, dx, dy, ln, -1.0, 0.0)
     assert h_half == pytest.approx(0.5 * length, rel=1e-12)
     # landing (a small foam, or set steps): the step ends a slack of the gap past l_min
-    h_set = rkc._shrink_limit(mesh, prm, 0.0, pos, vel, dx, dy, ln, rkc.T1_LOCATE, 0.0)
+    h_set = control.shrink_limit(mesh, prm, 0.0, pos, vel, dx, dy, ln, control.T1_LOCATE, 0.0)
     gap = length - l_min
-    assert h_set == pytest.approx(gap * (1 + rkc.T1_LOCATE) + rkc.T1_OVERSHOOT * l_min, rel=1e-12)
+    assert h_set == pytest.approx(
+        gap * (1 + control.T1_LOCATE) + control.T1_OVERSHOOT * l_min, rel=1e-12
+    )
     # and with every point at rest nothing limits the step
-    assert rkc._shrink_limit(mesh, prm, 0.0, pos, 0 * vel, dx, dy, ln, -1.0, 0.25) == 1e300
+    assert control.shrink_limit(mesh, prm, 0.0, pos, 0 * vel, dx, dy, ln, -1.0, 0.25) == 1e300
 
 
 def test_which_foams_do_their_t1s_at_step_ends():
@@ -65,7 +67,7 @@ def test_which_foams_do_their_t1s_at_step_ends():
     # 300) at every accuracy up to 1e-2, and at the default accuracy every foam of fewer than
     # 10,000 films (3,333 bubbles); a set step (no tolerance: inf) always lands
     assert not protocols.local_events(960, 1e-4)
-    assert not protocols.local_events(960, protocols.RKC_LOCAL_FRACTION * 1e-2)
+    assert not protocols.local_events(960, run_rkc.RKC_LOCAL_FRACTION * 1e-2)
     assert not protocols.local_events(300, 3e-3)
     assert not protocols.local_events(9_999, 1e-4)
     assert protocols.local_events(10_000, 1e-4)
@@ -89,12 +91,12 @@ def test_the_shears_steps_do_not_grow_with_the_foam_when_its_t1s_are_local():
             assert out["t1"] >= 30  # the large foam does have its T1s
             landed = _session()
             landed.run(f"set accuracy 1e-2\nvoronoi {n} seed 1 area 0.09\nrelax 0.5")
-            old = protocols.local_events
-            protocols.local_events = lambda n_films, accuracy: False
+            old = run_rkc.local_events  # (the RKC driver reads it)
+            run_rkc.local_events = lambda n_films, accuracy: False
             try:
                 steps["landed"] = landed.run("shear 0.3 rate 1")[-1]["steps"]
             finally:
-                protocols.local_events = old
+                run_rkc.local_events = old
     assert 60 <= steps[400] <= 100, steps  # at least the strain cap's 60
     assert steps[1600] <= 1.2 * steps[400], steps
     assert steps[1600] <= 0.75 * steps["landed"], steps

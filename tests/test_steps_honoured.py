@@ -169,22 +169,23 @@ def test_the_resampling_stops_at_an_interrupt():
     # a long step resampled finely: the interrupt is looked at every RESAMPLE_CHECK rows,
     # so a set Event stops it within them (not at the end of the command)
     from froth.errors import FrothInterrupted
-    from froth.kernel import protocols
+    from froth.kernel import protocols, run_state
+    from froth.kernel.run import RESAMPLE_CHECK
 
     s = session()
     s.run(FOAM)
-    run = protocols._Run(s.foam, s.settings, s.recorder, None, "relax")
+    run = protocols.Run(s.foam, s.settings, s.recorder, None, "relax")
     run._record_dt, run._next_record, run._last_row = 1e-9, 0.0, None
     import threading
 
     run.interrupt = threading.Event()
     run.interrupt.set()
-    raw = np.zeros((2, len(protocols.ROW_KEYS)))
+    raw = np.zeros((2, len(run_state.ROW_KEYS)))
     raw[1, 0] = 1.0  # one step of 1 resampled every 1e-9: 1e9 rows
     with pytest.raises(FrothInterrupted):
         run._resample(raw)
     # stopped at the first look: exactly RESAMPLE_CHECK rows written
-    assert len(s.recorder) == protocols.RESAMPLE_CHECK
+    assert len(s.recorder) == RESAMPLE_CHECK
 
 
 # ------------------------------------------------------------------ oscillation

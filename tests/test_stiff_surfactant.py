@@ -6,7 +6,7 @@ at t = 0.08 on the 16-bubble foam below). RKC measured its stress error against 
 stress's trace, which vanished with the tensions, so the tolerance went to zero and the step
 fell below what the clock resolves ("the run became unstable at t = 0.0797"); forward Euler,
 with no error control, went on. The stress reading's scale is now floored at half the trace
-the films would carry at their equilibrium tensions (``rkc.TRACE_FLOOR``, docs/physics.md).
+the films would carry at their equilibrium tensions (``control.TRACE_FLOOR``, docs/physics.md).
 
 Each case runs the same script under both integrators through the interpreter `froth run`
 uses, with default settings but the one named.

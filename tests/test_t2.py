@@ -133,7 +133,7 @@ def test_a_coarsening_run_reports_its_t2s_through_froth_run(tmp_path):
     assert log["count"] == 13 and len(log["events"]) == 13
     times = [e["time"] for e in log["events"]]
     assert times == sorted(times) and 0.0 < times[0] and times[-1] <= 3.0
-    # each went below the threshold, and not below half of it (froth.kernel.protocols._t2_due)
+    # each went below the threshold, and not below half of it (froth.kernel.run.Run._t2_due)
     limit = area_threshold(0.021)
     assert all(0.5 * limit <= e["area"] < limit for e in log["events"])
     assert all(len(e["neighbours"]) == 3 and min(e["neighbours"]) >= 1 for e in log["events"])

@@ -10,7 +10,7 @@ The state: the foam's arrays in their own order, the settings, the script's vari
 the results so far, the in-memory series, the record CSV's path, byte length, row count
 and SHA-256, the checkpoint schedule, where in the script the run was (one frame per
 block and loop: ``Interpreter.position``) and, for a checkpoint taken inside a relax,
-shear or oscillate, the protocol's whole loop state (``froth.kernel.protocols._Run``).
+shear or oscillate, the protocol's whole loop state (``froth.kernel.protocols.Run``).
 ``froth run SCRIPT --resume FILE`` (``Session.resume``) puts it all back.
 """
 

@@ -21,7 +21,7 @@ from froth.errors import FrothError
 from froth.interp import limits, user_data, vectorized
 from froth.interp.elements import element_kind
 from froth.kernel import minimize, topology
-from froth.kernel.protocols import T1_LENGTH_FACTOR
+from froth.kernel.settle import T1_LENGTH_FACTOR
 from froth.mesh import geometry, writers
 
 MAX_G = 1_000_000  # `g N` iterations at most (a typo like 1e9 would run for days)

@@ -1,6 +1,6 @@
 """The gas diffusion (``set diffusion K``) inside rkc's linearly implicit gas pressures.
 
-``froth.kernel.rkc._gas_pressures`` solves a step's gas pressures p* backward-Euler in the
+``froth.kernel.pressures.gas_pressures`` solves a step's gas pressures p* backward-Euler in the
 area modes: p* = c(t + h) / A(t + h), linearised. Diffusion moves the gas contents too,
 dc/dt = p_ref dA0/dt = -p_ref K L p (L the films' length-weighted graph Laplacian of the
 bubbles, (L p)_i = sum_j l_ij (p_i - p_j); p_ref = C_w / A_av), so c(t + h) = c + h dc/dt(p*).
@@ -15,7 +15,7 @@ step (``froth.kernel.limits.diffusion_limit``; 6e-5 for K = 0.1 at a bubble of 1
 T2). With it the flow is implicit in the same solve as the area modes, and what is left
 explicit is the films' response to it (Laplace's pressures, ``diffusion_limit(laplace=True)``).
 
-The step's error estimate (``rkc._gas_error``) compares p* with the mean of the gas law's
+The step's error estimate (``pressures.gas_error``) compares p* with the mean of the gas law's
 pressures at the step's ends, the end's with the gas the step moves (``laplacian_times``).
 
 ``drain_limit``: the implicit pressures are a linearisation of p = c / A, good while a step
@@ -24,7 +24,7 @@ any bubble's (at the step's start's pressures). Without it a bubble whose films 
 three-sided one whose film cannot T1) was drained below zero gas while its area stayed
 (voronoi 2500 seed 1, E_hat 0, diffusion 0.1, at t = 0.12).
 
-``t2_watch``: rkc's stand-in for ``froth.kernel.protocols._Run._t2_due`` inside a kernel call.
+``t2_watch``: rkc's stand-in for ``froth.kernel.protocols.Run._t2_due`` inside a kernel call.
 
 Only a run with diffusion calls these (``kd`` > 0); without diffusion rkc's arithmetic is
 unchanged to the bit.
@@ -98,7 +98,7 @@ def laplacian_times(seg_left, seg_right, dx, dy, kd, p, out):
 def t2_watch(bubble_start, areas, area_min, rate, blocked, first):
     """(h, due): the longest step before a bubble of five sides or fewer (at or above the T2
     threshold ``area_min``) could be half-way below it, shrinking at ``rate`` (von Neumann's
-    three-sided rate with room: froth.kernel.protocols._Run._t2_due), and whether a
+    three-sided rate with room: froth.kernel.protocols.Run._t2_due), and whether a
     three-sided bubble is below the threshold (the call then hands back, for the T2).
     ``blocked``: (B,) flags of the three-sided bubbles already below it at the call's first
     step (``first``: set them), which Python could not remove (t2.t2_reason): they call for

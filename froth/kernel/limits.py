@@ -62,7 +62,7 @@ def gas_constants(foam: Foam, settings: Settings) -> np.ndarray:
 
 def _exchange_c(foam: Foam, l_min: float) -> float:
     """max over segments of gamma0_s / (Gamma_s max(l_s, l_min / 2)): Eq. 5's linearised rate
-    per unit D_m E_hat, as rkc._spectral_radius takes it."""
+    per unit D_m E_hat, as stiffness.spectral_radius takes it."""
     if foam.n_segments == 0:
         return 1.0 / l_min
     gamma0 = np.repeat(foam.film_tension, np.diff(foam.film_start))
@@ -90,7 +90,7 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     # cyclic: eigenvalues c (1.5 +- 0.87i) at an isolated vertex, c = D_m E gamma_eq / l_min,
     # Euler stable for dt < 2 Re / |lambda|^2 = 1 / c. Pairwise: the linearised Eq. 5 is
     # dm/dt = -D_m A diag(c_s) dm with c_s = E gamma0_s / m_s (the length floored at l_min / 2,
-    # as RKC's stage count takes it, rkc._spectral_radius), and by Gershgorin its rate is at
+    # as RKC's stage count takes it, stiffness.spectral_radius), and by Gershgorin its rate is at
     # most 8 D_m max c_s (4 per end of a one-segment film): dt < 2 / (8 D_m max c_s). (The
     # isolated vertex's 3 c, the limit until 23 Dec 2026, was 2.7x too long on the 320-bubble
     # foam at D_m 4e3 and 1e6: forward Euler blew up at dt auto, docs/extremes-matrix.md.)

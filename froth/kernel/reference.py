@@ -225,7 +225,7 @@ def gas_implicit_pressures(
     vertex_drag: str = "paper",
 ) -> np.ndarray:
     """The pressures the RKC kernel holds over a first step of size h under ``gas_implicit``
-    (rkc._gas_pressures): p* = p0 + dp, (K + E) dp = -dA/dt(p0), p0 = c / A the gas law of
+    (pressures.gas_pressures): p* = p0 + dp, (K + E) dp = -dA/dt(p0), p0 = c / A the gas law of
     the start, E = diag(A / (h p0)), K = J M J^T, dA/dt = J v(p0) (dense solve). With the
     consistent vertex drag M is not diagonal: K is taken column by column from the
     velocities' response to each bubble's pressure (they are affine in the pressures)."""

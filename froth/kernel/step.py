@@ -11,6 +11,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from froth.kernel.modes import PRESSURE_EXACT, PRESSURE_GAS, SHEAR_OSCILLATE, SHEAR_RATE
 from froth.kernel.walls import (
     add_arc_areas,
     drop_wall_lengths,
@@ -176,7 +177,7 @@ def no_k():
 def _k_product(x, kf, ka, out):
     """out = K x, K = J^T M J: matrix-free from kf = (seg_a, seg_b, seg_left, seg_right, dx,
     dy, mob, g) (``_apply_k``), or, when ka = (k_id, k_val, k_cnt, shift, inv_diag) has rows
-    (froth.kernel.rkc._k_assemble), from them with diag(shift) added."""
+    (froth.kernel.pressures.k_assemble), from them with diag(shift) added."""
     k_id, k_val, k_cnt, shift, _ = ka
     if len(k_cnt) > 0:
         for b in range(len(x)):
@@ -360,7 +361,7 @@ def _scatter(P, seg, d, gam, pressure, pres, p_out, sums):
     the length sum, the tension difference and, with ``pressure``, the pressure force from
     the bubble pressures ``pres`` (p_out outside an open foam). seg: (seg_a, seg_b, seg_left,
     seg_right); d: the segment vectors and lengths (dx, dy, ln); gam: the tensions. The
-    explicit step's (run_chunk); the RKC right-hand side (rkc._rhs) gathers the same sums in
+    explicit step's (run_chunk); the RKC right-hand side (ode.rhs) gathers the same sums in
     the same order point by point (both tested against the numpy reference,
     tests/test_kernel_reference.py)."""
     seg_a, seg_b, seg_left, seg_right = seg
@@ -471,10 +472,11 @@ def run_chunk(
 
     mesh: ``Mesh`` (connectivity and per-segment constants); prm: ``Params`` (the physics and
     the protocol; its t0, strain0 the oscillation's origin). Of Params: l_curve, a one-segment
-    film longer than this is handed back to be split (inf: never); pressure_mode 0 none, 1 ideal
-    gas P_b = gas_c[b] / A_b, 2 exact areas (projection); p_out, the gas pressure outside an
-    open foam (bubble index -1), the ambient C_w / A_av; shear_mode 0 none, 1 simple shear at
-    ``rate``, 2 oscillation strain0 + amp sin(omega (t - t0)). Of Mesh: ring, (V, 3) end
+    film longer than this is handed back to be split (inf: never); pressure_mode
+    (``froth.kernel.modes``) PRESSURE_NONE, PRESSURE_GAS (the ideal gas P_b = gas_c[b] / A_b)
+    or PRESSURE_EXACT (exact areas, by projection); p_out, the gas pressure outside an open
+    foam (bubble index -1), the ambient C_w / A_av; shear_mode SHEAR_NONE, SHEAR_RATE (simple
+    shear at ``rate``) or SHEAR_OSCILLATE (strain0 + amp sin(omega (t - t0))). Of Mesh: ring, (V, 3) end
     segments of each three-film vertex counter-clockwise for the cyclic reading of Eq. 5, or
     shape (0, 3) for the pairwise reading.
     Returns (steps_taken, status, rows_written, time, strain, vmax, worst_area_err).
@@ -533,7 +535,7 @@ def run_chunk(
     vmax = 0.0
     worst = 0.0
     for step in range(nsteps + 1):
-        if pressure_mode == 2 and nb > 0:
+        if pressure_mode == PRESSURE_EXACT and nb > 0:
             # project the last step onto the area constraints (at step 0: restore the areas a
             # topology change (merge, recentred point, T1) moved, before anything is recorded)
             scale = 0.0 if step == 0 else 1.0 / dt
@@ -590,7 +592,7 @@ def run_chunk(
                     worst_now = e
         if worst_now > worst:
             worst = worst_now
-        if pressure_mode == 1:
+        if pressure_mode == PRESSURE_GAS:
             for b in range(nb):
                 pres[b] = gas_c[b] / areas[b]
         # record (state at the start of the step)
@@ -598,7 +600,7 @@ def run_chunk(
             _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)
             nrows += 1
         # scatter forces over segments
-        _scatter(P, seg4, d3, gam, pressure_mode == 1, pres, p_out, sums)
+        _scatter(P, seg4, d3, gam, pressure_mode == PRESSURE_GAS, pres, p_out, sums)
         if walls:  # a wall piece carries no drag (froth.kernel.walls)
             drop_wall_lengths(cons, seg_a, seg_b, ln, hsum)
         _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
@@ -687,9 +689,9 @@ def run_chunk(
                 if not (seg_mass[s] + dm[s] > 0.0):
                     return step, BLOWUP, nrows, time, strain, vmax, worst
         # affine shear increment, then the relaxation step
-        if shear_mode == 1:
+        if shear_mode == SHEAR_RATE:
             de = rate * dt
-        elif shear_mode == 2:
+        elif shear_mode == SHEAR_OSCILLATE:
             de = amp * (np.sin(omega * (time + dt - t0)) - np.sin(omega * (time - t0)))
         else:
             de = 0.0
@@ -709,13 +711,13 @@ def run_chunk(
         if surf and D_m > 0.0:
             for s in range(S):
                 seg_mass[s] += dm[s]
-        if diffusing and pressure_mode == 1:
+        if diffusing and pressure_mode == PRESSURE_GAS:
             # the gas through the films over the step, at its start's pressures and lengths
             diffuse(
                 seg_left, seg_right, ln, pres, K, dt, prm.C_w, a_av, True, gas_c, target_area, flow
             )
         time += dt
-    if pressure_mode == 1:
+    if pressure_mode == PRESSURE_GAS:
         for b in range(nb):
             pressure_out[b] = pres[b]
     return nsteps, DONE, nrows, time, strain, vmax, worst

@@ -9,7 +9,7 @@ segments, masses and sides by ``topology._t1_core``, the same arithmetic as ``_t
 the loops are packed back once at the end (``packed_loops``). The result is ``_t1_swap``'s, bit
 for bit, swap after swap: the same neighbours in the same order, the same loops.
 
-``T1Batch`` is the Python side (``protocols.swap_short_films``); ``rkc._t1_pass`` the kernel's.
+``T1Batch`` is the Python side (``protocols.swap_short_films``); ``events.t1_pass`` the kernel's.
 """
 
 from __future__ import annotations

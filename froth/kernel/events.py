@@ -1,0 +1,303 @@
+"""Local events inside the RKC kernel: whether a step left a segment outside [l_min, l_max] or a
+film ready for a T1 (``needs_topology``, ``needs_t1``), the remesh done there
+(``remesh_mesh``: splits and merges, the walls' arrays carried), and the T1 pass
+(``t1_pass``: the T1s the kernel can do alone, the rest handed to Python). ``mesh_areas`` is
+the bubbles' areas of a mesh, walls' arcs included.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from froth.kernel.step import (
+    FAST_RKC,
+    Mesh,
+    _areas_from_d,
+)
+from froth.kernel.t1_batch import (
+    SLACK,
+    packed_loops,
+    padded_loops,
+    t1_reason_local,
+    t1_swap_local,
+    vertex_ends,
+)
+from froth.kernel.topology import _films_from_lengths, _remesh_films
+from froth.kernel.walls import Cons, add_arc_areas, has_walls, snap
+from froth.mesh.primitives import seg_vector
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def mesh_areas(mesh, w, pos, out):
+    """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
+    _areas_from_d(
+        w.dx,
+        w.dy,
+        pos,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.film_start,
+        mesh.bubble_start,
+        mesh.bubble_film,
+        mesh.bubble_sign,
+        out,
+    )
+    if has_walls(mesh.cons):  # curved walls: their arcs' areas
+        add_arc_areas(mesh.cons, pos, mesh.seg_a, mesh.seg_b, w.dx, w.dy, mesh.seg_left,
+                      mesh.seg_right, out)  # fmt: skip
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def needs_topology(mesh, prm, ln):
+    for s in range(len(ln)):
+        l = ln[s]
+        if (
+            l > prm.l_max
+            or (l < prm.l_min and mesh.seg_single[s] != 2)
+            or (mesh.seg_single[s] != 0 and l > prm.l_curve)
+        ):
+            return True
+    return False
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def needs_t1(mesh, prm, ln):
+    """A one-segment film between free vertices shorter than l_min (a T1: ``t1_pass``)."""
+    for s in range(len(ln)):
+        if mesh.seg_single[s] == 1 and ln[s] < prm.l_min:
+            return True
+    return False
+
+
+@njit(cache=True)
+def remesh_mesh(mesh, prm, pos, mass, box, ln):
+    """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
+    the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
+    mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
+    T1 is due)."""
+    # the films to remesh from the step loop's lengths of the same state (w.ln), not again
+    needs, extra, longest = _films_from_lengths(
+        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, True
+    )
+    if not needs.any():
+        return pos, mass, mesh, 0, 0
+    F = len(mesh.film_start) - 1
+    film_g0 = np.empty(F)
+    film_l = np.empty(F, np.int64)
+    film_r = np.empty(F, np.int64)
+    film_blocked = np.zeros(F, np.bool_)
+    for f in range(F):
+        s0 = mesh.film_start[f]
+        film_g0[f] = mesh.seg_gamma0[s0]
+        film_l[f] = mesh.seg_left[s0]
+        film_r[f] = mesh.seg_right[s0]
+        film_blocked[f] = mesh.seg_single[s0] == 2
+    new_pos, newidx, a, b, wr, m, start, n_split, n_merge = _remesh_films(
+        pos,
+        mesh.seg_a,
+        mesh.seg_b,
+        mesh.seg_wrap,
+        mass,
+        mesh.film_start,
+        box,
+        prm.l_min,
+        prm.l_max,
+        prm.l_curve,
+        needs,
+        extra,
+        longest,
+    )
+    P_new = len(new_pos)
+    is_vertex = np.zeros(P_new, np.bool_)
+    fixed = np.zeros(P_new, np.bool_)
+    for p in range(len(pos)):
+        q = newidx[p]
+        if q >= 0:
+            is_vertex[q] = mesh.is_vertex[p]
+            fixed[q] = mesh.fixed[p]
+    S_new = len(a)
+    g0 = np.empty(S_new)
+    left = np.empty(S_new, np.int64)
+    right = np.empty(S_new, np.int64)
+    single = np.empty(S_new, np.int8)
+    cons = _remeshed_cons(mesh.cons, newidx, P_new, a, b, start)
+    walls = has_walls(cons)
+    for f in range(F):
+        lo = start[f]
+        hi = start[f + 1]
+        code = 0
+        if hi - lo == 1:
+            # a blocked film stays blocked; a film ending at a fixed vertex never T1s (nor,
+            # as yet, one ending on a wall: docs/scenes.md)
+            code = 2 if film_blocked[f] or fixed[a[lo]] or fixed[b[lo]] else 1
+            # (next to a wall: 1, and the T1 pass hands it to Python, which swaps or blocks it)
+        for s in range(lo, hi):
+            g0[s] = film_g0[f]
+            left[s] = film_l[f]
+            right[s] = film_r[f]
+            single[s] = code
+    if walls:
+        snap(cons, new_pos)  # a split's new point is the chord's midpoint: onto the curve
+    new_mesh = Mesh(
+        a,
+        b,
+        wr,
+        g0,
+        left,
+        right,
+        single,
+        is_vertex,
+        fixed,
+        start,
+        mesh.bubble_start,
+        mesh.bubble_film,
+        mesh.bubble_sign,
+        mesh.gas_c,
+        mesh.target_area,
+        mesh.ring,
+        cons,
+    )
+    return new_pos, m, new_mesh, n_split, n_merge
+
+
+@njit(cache=True)
+def _remeshed_cons(cons, newidx, P_new, a, b, start):
+    """The walls' arrays for a remeshed mesh: a vertex keeps its curves, a wall piece's points
+    (old and new) are on its curve, a segment is a wall piece's if its film is."""
+    if not has_walls(cons):
+        return cons
+    point = np.full((P_new, 2), -1, np.int64)
+    for p in range(cons.point.shape[0]):  # (the old points; newidx goes on for new ones)
+        q = newidx[p]
+        if q >= 0:
+            point[q, 0] = cons.point[p, 0]
+            point[q, 1] = cons.point[p, 1]
+    seg_wall = np.zeros(len(a), np.bool_)
+    for f in range(len(start) - 1):
+        c = cons.film[f]
+        if c < 0:
+            continue
+        for s in range(start[f], start[f + 1]):
+            seg_wall[s] = True
+            if s > start[f]:  # an interior point of the piece
+                point[a[s], 0] = c
+                point[a[s], 1] = -1
+    seg_con = np.full(len(a), -1, np.int64)
+    for f in range(len(start) - 1):
+        for s in range(start[f], start[f + 1]):
+            seg_con[s] = cons.film[f]
+    return Cons(point, cons.code, cons.val, cons.par, seg_wall, cons.film, seg_con, cons.motion)
+
+
+@njit(cache=True)
+def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, strain):
+    """The T1s the mesh asks for, as ``protocols.swap_short_films`` does them outside an
+    equilibrium: each one-segment film between free vertices shorter than l_min, in film
+    order (its length taken after the swaps before it), swapped by ``t1_batch.t1_swap_local`` (pos
+    and mass in place), logged in ``events``. Hands the rest to Python (returns handed) at a
+    film a T1 cannot swap (Python blocks it), when ``events`` is full, or when a blocked film
+    has grown back past l_min (Python unblocks it), before any swap. Returns (mesh,
+    n_events, handed)."""
+    fs = mesh.film_start
+    F = len(fs) - 1
+    for f in range(F):
+        s = fs[f]
+        if fs[f + 1] - s == 1 and mesh.seg_single[s] == 2:
+            if mesh.fixed[mesh.seg_a[s]] or mesh.fixed[mesh.seg_b[s]]:
+                continue  # pinned, not blocked: never swapped
+            x, y = seg_vector(pos, mesh.seg_a[s], mesh.seg_b[s], mesh.seg_wrap[s, 0],
+                              mesh.seg_wrap[s, 1], box)  # fmt: skip
+            if np.sqrt(x * x + y * y) >= prm.l_min:
+                return mesh, n_events, True
+    film_left = np.empty(F, np.int64)
+    film_right = np.empty(F, np.int64)
+    for f in range(F):
+        film_left[f] = mesh.seg_left[fs[f]]
+        film_right[f] = mesh.seg_right[fs[f]]
+    seg_a = mesh.seg_a.copy()
+    seg_b = mesh.seg_b.copy()
+    seg_wrap = mesh.seg_wrap.copy()
+    b_start, b_film, b_sign = mesh.bubble_start, mesh.bubble_film, mesh.bubble_sign
+    # the film ends at each point and the loops with room, once a pass (t1_batch: each T1
+    # then costs the films it touches), made at the first short film
+    ends_start, ends = np.empty(0, np.int64), np.empty(0, np.int64)
+    lp_start, lp_n = np.empty(0, np.int64), np.empty(0, np.int64)
+    lp_film, lp_sign = np.empty(0, np.int64), np.empty(0, np.int64)
+    built = False
+    swapped = False
+    handed = False
+    for f in range(F):
+        s = fs[f]
+        if fs[f + 1] - s != 1 or mesh.seg_single[s] != 1:
+            continue
+        x, y = seg_vector(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], box)
+        if np.sqrt(x * x + y * y) >= prm.l_min:
+            continue
+        if not built:
+            ends_start, ends = vertex_ends(seg_a, seg_b, fs, len(pos))
+            lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
+            built = True
+        code, _ = t1_reason_local(
+            seg_a, seg_b, fs, film_left, film_right, mesh.fixed, lp_n, ends_start, ends, f
+        )
+        if has_walls(mesh.cons) and (
+            mesh.cons.point[seg_a[s], 0] >= 0 or mesh.cons.point[seg_b[s], 0] >= 0
+        ):
+            code = 8  # a T1 next to a wall: Python's (froth.kernel.wall_t1)
+        if code != 0 or n_events == events.shape[0]:
+            handed = True
+            break
+        mid_x = pos[seg_a[s], 0] + 0.5 * x  # the T1's place: the swap turns s about it
+        mid_y = pos[seg_a[s], 1] + 0.5 * y
+        L, R, T, Bo = t1_swap_local(
+            pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
+            lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,
+        )  # fmt: skip
+        if L < 0:  # a loop without room: packed and laid out again
+            b_start, b_film, b_sign = packed_loops(lp_start, lp_n, lp_film, lp_sign)
+            lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
+            L, R, T, Bo = t1_swap_local(
+                pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
+                lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,
+            )  # fmt: skip
+        swapped = True
+        row = events[n_events]
+        row[0] = time
+        row[1] = strain
+        row[2] = f
+        row[3] = L
+        row[4] = R
+        row[5] = T
+        row[6] = Bo
+        row[7] = mid_x
+        row[8] = mid_y
+        n_events += 1
+    if swapped:
+        b_start, b_film, b_sign = packed_loops(lp_start, lp_n, lp_film, lp_sign)
+    seg_left = mesh.seg_left.copy()
+    seg_right = mesh.seg_right.copy()
+    for f in range(F):
+        for s in range(fs[f], fs[f + 1]):
+            seg_left[s] = film_left[f]
+            seg_right[s] = film_right[f]
+    new_mesh = Mesh(
+        seg_a,
+        seg_b,
+        seg_wrap,
+        mesh.seg_gamma0,
+        seg_left,
+        seg_right,
+        mesh.seg_single,
+        mesh.is_vertex,
+        mesh.fixed,
+        fs,
+        b_start,
+        b_film,
+        b_sign,
+        mesh.gas_c,
+        mesh.target_area,
+        mesh.ring,
+        mesh.cons,
+    )
+    return new_mesh, n_events, handed
