@@ -15,6 +15,7 @@ from froth import _numba_cache
 
 # first: froth's numba kernels, decorated with their cache in a folder keyed by their sources
 with _numba_cache.keyed():
+    from froth import laws  # noqa: F401
     from froth.kernel import minimize, rkc, step, topology  # noqa: F401
     from froth.mesh import primitives  # noqa: F401
 from froth.errors import FrothError, FrothInterrupted

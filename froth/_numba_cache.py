@@ -36,6 +36,7 @@ KERNEL_SOURCES = (
     "kernel/t1_batch.py",
     "kernel/topology.py",
     "kernel/walls.py",
+    "laws.py",
     "kernel/work.py",
     "mesh/constraints.py",
     "mesh/primitives.py",

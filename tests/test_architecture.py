@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -97,7 +98,9 @@ def test_the_numba_cache_is_keyed_by_every_kernel_source(tmp_path):
     from froth.mesh import primitives
 
     with_njit = sorted(
-        str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if "@njit" in p.read_text()
+        str(p.relative_to(PACKAGE))
+        for p in PACKAGE.rglob("*.py")
+        if re.search(r"@njit|\bnjit\(", p.read_text())  # (froth.laws decorates through njit(...))
     )
     assert with_njit == sorted(nc.KERNEL_SOURCES)
     one_of_each = (

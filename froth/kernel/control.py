@@ -13,6 +13,7 @@ from froth.kernel.ode import strain_rate_at
 from froth.kernel.step import (
     FAST_RKC,
 )
+from froth.laws import tension_change
 from froth.mesh.primitives import seg_vector
 
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
@@ -131,7 +132,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
         el = np.sqrt(ex * ex + ey * ey)
         if surf:
             m = m_new[s]
-            g = g - prm.E_hat * mesh.seg_gamma0[s] * ((mlow[s] - m) / m - (el - ln) / ln)
+            g = g + tension_change(mesh.seg_gamma0[s], prm.E_hat, (mlow[s] - m) / m, (el - ln) / ln)
         c = g / el
         bxy += c * ex * ey
         bdif += 0.5 * c * (ex * ex - ey * ey)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from froth import laws
 from froth.kernel import step
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas, mean_area, seg_lengths, seg_tensions
@@ -79,13 +80,13 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     gamma = seg_tensions(foam, E) if foam.n_segments else np.ones(1)
     gmax = max(float(np.max(gamma)), float(np.max(foam.film_tension, initial=1.0)))
     g0 = float(np.max(foam.film_tension, initial=1.0))
-    curvature = lam * l_min**2 / (2 * gmax)
+    curvature = 2.0 / laws.curvature_rate.py_func(gmax, lam, l_min)
     if settings.vertex_drag == "consistent":
         # a vertex's rate under the consistent drag is up to twice the zig-zag's: its
         # stiffness is at most sum gamma / l (3 gamma / l_min), its drag at least DRAG_FLOOR
         # lam sum l (0.375 lam l_min), 8 gamma / (lam l_min^2) against 4
         curvature *= 0.5
-    surfactant = mu * l_min**2 / (2 * E * g0) if E > 0 else inf
+    surfactant = 2.0 / laws.marangoni_rate.py_func(g0, E, mu, l_min) if E > 0 else inf
     dm = d_m(foam, settings)
     # cyclic: eigenvalues c (1.5 +- 0.87i) at an isolated vertex, c = D_m E gamma_eq / l_min,
     # Euler stable for dt < 2 Re / |lambda|^2 = 1 / c. Pairwise: the linearised Eq. 5 is
@@ -96,9 +97,9 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     # foam at D_m 4e3 and 1e6: forward Euler blew up at dt auto, docs/extremes-matrix.md.)
     if E > 0 and dm > 0:
         if settings.exchange == "pairwise":
-            exchange = 2.0 / (8.0 * dm * E * _exchange_c(foam, l_min))
+            exchange = 2.0 / laws.exchange_rate.py_func(8.0, dm, E, _exchange_c(foam, l_min))
         else:
-            exchange = 1.0 / (dm * E * g0 / l_min)
+            exchange = 1.0 / laws.exchange_rate.py_func(1.0, dm, E, g0 / l_min)
     else:
         exchange = inf
     gas = inf
@@ -148,7 +149,7 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
     2 lambda A^2/(C_w perimeter); neighbours couple (up to ~2x), and films without interior
     points soften it."""
     areas = np.abs(bubble_areas(foam))
-    stiffness = gas_constants(foam, settings) / areas**2
+    stiffness = laws.gas_stiffness.py_func(gas_constants(foam, settings), areas)
     seg_film = foam.seg_film()
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
     rate = step.gas_rate_max(

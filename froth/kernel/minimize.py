@@ -22,6 +22,7 @@ from numba import njit
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
+from froth import laws
 from froth.errors import FrothInterrupted
 from froth.kernel import limits
 from froth.mesh import primitives
@@ -282,10 +283,10 @@ class _Model:
         if self.case == "plain":
             return self.gamma0, np.zeros(self.S), None
         if self.case == "film":
-            g = self.gamma0 * (1.0 - self.E * np.log(self.mass / length))
-            return g, self.gamma0 * self.E / length, None
+            g = laws.tension.py_func(self.gamma0, self.E, np.log(self.mass / length))
+            return g, laws.film_stiffness.py_func(self.gamma0, self.E, length), None
         L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
-        gc = self.comp_g0 * (1.0 - self.E * np.log(self.comp_mass / L))
+        gc = laws.tension.py_func(self.comp_g0, self.E, np.log(self.comp_mass / L))
         return gc[self.comp], np.zeros(self.S), L
 
     def film_energy(self, length) -> float:
@@ -294,9 +295,9 @@ class _Model:
         if self.case == "plain":
             return float(np.sum(self.gamma0 * length))
         if self.case == "film":
-            return float(np.sum(self.gamma0 * length * (1 - E - E * np.log(self.mass / length))))
+            return float(np.sum(laws.film_free_energy.py_func(self.gamma0, E, self.mass, length)))
         L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
-        return float(np.sum(self.comp_g0 * L * (1 - E - E * np.log(self.comp_mass / L))))
+        return float(np.sum(laws.film_free_energy.py_func(self.comp_g0, E, self.comp_mass, L)))
 
     def film_energy_change(self, d0, l0, d1, l1) -> float:
         """W(new) - W(old), summed term by term so that it is accurate near a minimum."""
@@ -305,16 +306,12 @@ class _Model:
         if self.case == "plain":
             return float(np.sum(self.gamma0 * dl))
         if self.case == "film":
-            x = (1 - E - E * np.log(self.mass)) * dl + E * (
-                dl * np.log(l1) + l0 * np.log1p(dl / l0)
-            )
-            return float(np.sum(self.gamma0 * x))
+            change = laws.film_free_energy_change.py_func
+            return float(np.sum(change(self.gamma0, E, self.mass, l0, l1, dl)))
         L0 = np.bincount(self.comp, weights=l0, minlength=self.n_comp)
         dL = np.bincount(self.comp, weights=dl, minlength=self.n_comp)
-        x = (1 - E - E * np.log(self.comp_mass)) * dL + E * (
-            dL * np.log(L0 + dL) + L0 * np.log1p(dL / L0)
-        )
-        return float(np.sum(self.comp_g0 * x))
+        change = laws.film_free_energy_change.py_func
+        return float(np.sum(change(self.comp_g0, E, self.comp_mass, L0, L0 + dL, dL)))
 
     # ---------------------------------------------------------------- derivatives
     def across(self, w) -> np.ndarray:
@@ -533,10 +530,15 @@ class _Model:
             cross = step[self.a, 0] * step[self.b, 1] - step[self.a, 1] * step[self.b, 0]
             q += float(np.sum(self.across(st.area_w) * cross))
             if self.pressure == "gas":
-                q += float(np.sum(self.gas_c / st.A**2 * self.area_dot(st.d, step) ** 2))
+                q += float(
+                    np.sum(
+                        laws.gas_stiffness.py_func(self.gas_c, st.A)
+                        * self.area_dot(st.d, step) ** 2
+                    )
+                )
         if self.case == "uniform":
             dL = np.bincount(self.comp, along, self.n_comp)
-            q += float(np.sum(self.comp_g0 * self.E / st.L * dL**2))
+            q += float(np.sum(laws.film_stiffness.py_func(self.comp_g0, self.E, st.L) * dL**2))
         return q
 
     def residual(self, force, nrm) -> float:
@@ -662,7 +664,7 @@ def _multipliers(model: _Model, st: _State) -> None:
     """Fill st.lam, st.g, st.area_w: gas pressures, or least-squares Lagrange multipliers
     (the pressures that best balance the film forces on the free DOFs)."""
     if model.pressure == "gas":
-        st.lam = model.gas_c / st.A
+        st.lam = laws.gas_pressure.py_func(model.gas_c, st.A)
         st.area_w = model.p_out - st.lam
         st.g = st.gW + model.area_force(st.d, st.area_w)
         return
@@ -765,6 +767,7 @@ class _System:
             rhs.append(model.target[model.con] - st.A[model.con])
         if model.case == "uniform":
             rr, cc, vv = model.length_gradients_r(st.basis, st.d, st.l)
+            # (-1 / laws.film_stiffness, formed as L / (gamma0 E): the component compliance)
             block(rr, cc, vv, -st.L / (model.comp_g0 * model.E))
             rhs.append(np.zeros(model.n_comp))
         self.size = off

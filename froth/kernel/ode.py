@@ -23,6 +23,7 @@ from froth.kernel.step import (
     vertex_mobility,
 )
 from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities
+from froth.laws import gas_pressure, tension
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
 LN2_HI = 6.93147180369123816490e-01
@@ -125,7 +126,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             tx[s] = mass[s] / ln[s]
         logs(tx, ty, cs)
         for s in range(S):
-            gam[s] = mesh.seg_gamma0[s] * (1.0 - prm.E_hat * ty[s])
+            gam[s] = tension(mesh.seg_gamma0[s], prm.E_hat, ty[s])
     else:
         for s in range(S):
             gam[s] = mesh.seg_gamma0[s]
@@ -150,7 +151,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             add_arc_areas(mesh.cons, pos, seg_a, seg_b, dx, dy, mesh.seg_left, mesh.seg_right,
                           w.areas)  # fmt: skip
         for b in range(nb):
-            pres[b] = mesh.gas_c[b] / w.areas[b]
+            pres[b] = gas_pressure(mesh.gas_c[b], w.areas[b])
     # each segment's pressure jump / 2 (exact areas: the multipliers in w.pres, solved at the
     # start of the step, held over it)
     if prm.pressure_mode != PRESSURE_NONE and nb > 0:

@@ -23,6 +23,7 @@ from froth.kernel.step import (
     cg_held,
     no_k,
 )
+from froth.laws import gas_pressure
 
 # the gas pressures' CG: to this fraction of its right-hand side, at most this many products.
 # Read by protocols at each kernel call (run_rkc's gas_tol; the reference tests solve to 1e-11).
@@ -331,7 +332,7 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd):
     for b in range(nb):
         floor2 += c * c * w.areas[b]
     for b in range(nb):
-        p0 = mesh.gas_c[b] / w.areas[b]
+        p0 = gas_pressure(mesh.gas_c[b], w.areas[b])
         w.shift[b] = w.areas[b] / (h * p0)
         w.inv_diag[b] = 1.0 / (w.kdiag[b] + w.shift[b])
         rhs_b[b] = w.shift[b] * (p0 - w.pold[b]) - w.ra[b]
@@ -383,12 +384,12 @@ def gas_error(mesh, h, y, w, drag, kd, p_ref):
     if kd > 0.0:
         laplacian_times(mesh.seg_left, mesh.seg_right, w.dx, w.dy, kd, w.pres, d)
         for b in range(nb):
-            p0 = mesh.gas_c[b] / w.areas[b]
+            p0 = gas_pressure(mesh.gas_c[b], w.areas[b])
             p1 = (mesh.gas_c[b] - h * p_ref * d[b]) / w.a_end[b]
             d[b] = w.pres[b] - 0.5 * (p0 + p1)
     else:
         for b in range(nb):
-            p0 = mesh.gas_c[b] / w.areas[b]
-            p1 = mesh.gas_c[b] / w.a_end[b]
+            p0 = gas_pressure(mesh.gas_c[b], w.areas[b])
+            p1 = gas_pressure(mesh.gas_c[b], w.a_end[b])
             d[b] = w.pres[b] - 0.5 * (p0 + p1)
     _push(mesh, d, w.dx0, w.dy0, h, w.mob0, w.mobt0, drag, w.eg)

@@ -75,6 +75,7 @@ from froth.kernel.stiffness import (
 )
 from froth.kernel.walls import has_walls, snap, turn
 from froth.kernel.work import arrays_in, fits, sizes, with_room
+from froth.laws import gas_pressure
 
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER", "DRAG_CONSISTENT"]
 # the clock's resolution: a run ends within this x max(1, t) of its end, and a step shorter than
@@ -263,7 +264,7 @@ def run_rkc(
                 mesh_areas(mesh, w, pos, w.a_end)  # (the step's start takes them from there)
                 areas_known = True
                 for b in range(nb):
-                    w.pres[b] = mesh.gas_c[b] / w.a_end[b]
+                    w.pres[b] = gas_pressure(mesh.gas_c[b], w.a_end[b])
             vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True

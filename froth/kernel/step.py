@@ -20,6 +20,7 @@ from froth.kernel.walls import (
     snap,
     turn_xy,
 )
+from froth.laws import gas_pressure, tension
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
 
 # fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
@@ -575,7 +576,7 @@ def run_chunk(
         # tensions (Eq. 6)
         for s in range(S):
             if surf:
-                gam[s] = seg_gamma0[s] * (1.0 - E_hat * np.log(seg_mass[s] / ln[s]))
+                gam[s] = tension(seg_gamma0[s], E_hat, np.log(seg_mass[s] / ln[s]))
             else:
                 gam[s] = seg_gamma0[s]
         # bubble areas and pressures
@@ -594,7 +595,7 @@ def run_chunk(
             worst = worst_now
         if pressure_mode == PRESSURE_GAS:
             for b in range(nb):
-                pres[b] = gas_c[b] / areas[b]
+                pres[b] = gas_pressure(gas_c[b], areas[b])
         # record (state at the start of the step)
         if record_every > 0 and (step_offset + step) % record_every == 0 and nrows < rows.shape[0]:
             _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)

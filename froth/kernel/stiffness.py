@@ -15,6 +15,7 @@ from froth.kernel.step import (
     DRAG_CONSISTENT,
     FAST_RKC,
 )
+from froth.laws import curvature_rate, exchange_rate, marangoni_rate
 
 # the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
 # diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
@@ -53,7 +54,7 @@ def cyclic_limit(mesh, prm, mass):
             c = mesh.seg_gamma0[q] / mass[q]
             if c > cmax:
                 cmax = c
-    return CYCLIC_HC / (prm.D_m * prm.E_hat * cmax)
+    return CYCLIC_HC / exchange_rate(1.0, prm.D_m, prm.E_hat, cmax)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -83,16 +84,16 @@ def spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
             cmax = c
     if lmin < 0.5 * prm.l_min:
         lmin = 0.5 * prm.l_min
-    rho = 4.0 * gmax / (prm.lam * lmin * lmin)
+    rho = curvature_rate(gmax, prm.lam, lmin)
     if prm.vertex_drag == DRAG_CONSISTENT:
         rho *= 2.0  # a vertex's rate under the consistent drag (froth.kernel.limits)
     if prm.E_hat > 0.0:
-        r = 4.0 * prm.E_hat * g0 / (prm.mu * lmin * lmin)
+        r = marangoni_rate(g0, prm.E_hat, prm.mu, lmin)
         if r > rho:
             rho = r
         if prm.D_m > 0.0:
             rows = 4.0 if mesh.ring.shape[0] > 0 else 8.0
-            r = rows * prm.D_m * prm.E_hat * cmax
+            r = exchange_rate(rows, prm.D_m, prm.E_hat, cmax)
             if r > rho:
                 rho = r
     if rho_gas > rho:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from froth import laws
 from froth.mesh import primitives
 from froth.mesh.constraints import arc_areas, centres, point_con, unit_normal
 from froth.mesh.foam import Foam
@@ -25,7 +26,7 @@ def seg_tensions(foam: Foam, E_hat: float) -> np.ndarray:
     if E_hat == 0.0:
         return gamma_eq.copy()
     conc = foam.seg_mass / seg_lengths(foam)
-    return gamma_eq * (1.0 - E_hat * np.log(conc))
+    return laws.tension.py_func(gamma_eq, E_hat, np.log(conc))
 
 
 def bubble_areas(foam: Foam) -> np.ndarray:
