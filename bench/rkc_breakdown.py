@@ -183,12 +183,14 @@ def main(argv=None) -> int:
     clocks = np.zeros(len(PARTS), np.int64)
     kernel = [0.0, 0]
 
-    def run_rkc(*a):
-        stats = a[19]
+    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
+        stats = logs.stats
         big = np.zeros(FIRST + len(PARTS), np.int64)
         big[:FIRST] = stats
         t = time.perf_counter()
-        out = timed.run_rkc(*a[:19], big, *a[20:])
+        out = timed.run_rkc(
+            mesh, prm, pos, mass, periods, pressure_out, span, rules, logs._replace(stats=big)
+        )
         kernel[0] += time.perf_counter() - t
         kernel[1] += 1
         stats[:] = big[:FIRST]

@@ -6,6 +6,7 @@ here, not in a reader's head."""
 
 from __future__ import annotations
 
+import ast
 import math
 import re
 import subprocess
@@ -487,3 +488,26 @@ def test_the_paper_scripts_define_each_shared_helper_once():
     }
     assert "def log" not in (PAPER / "fig3.py").read_text(encoding="utf-8")
     assert settings_made == {"common"}
+
+
+MAX_PARAMETERS = 12
+
+
+def test_no_function_of_froth_takes_more_than_12_parameters():
+    # the kernels took their state by position (run_rkc 25 arguments and a 17-tuple back,
+    # run_chunk 15, the T1 swaps 13-18): they take named tuples now (rkc.Span, T1Rules, Logs,
+    # Outcome; step.Chunk; foam.Films; reference.Model). Counted as a reader counts them:
+    # every parameter but self/cls, *args and **kwargs one each
+    over = []
+    for rel, text in FILES.items():
+        if not (rel.startswith("froth/") and rel.endswith(".py")):
+            continue
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = node.args
+                names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+                n = len(names) + bool(a.vararg) + bool(a.kwarg)
+                n -= bool(names) and names[0] in ("self", "cls")
+                if n > MAX_PARAMETERS:
+                    over.append(f"{rel}:{node.lineno} {node.name} ({n})")
+    assert over == []

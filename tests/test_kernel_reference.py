@@ -118,7 +118,8 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages, drag):
     )  # fmt: skip
     assert ok
     got_x, got_m = arrays[6], arrays[7]
-    rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, rate=rate, vertex_drag=drag)
+    model = reference.Model(gas_c, E_hat, mu, lam, dm, vertex_drag=drag)
+    rhs = reference.rhs_of(foam, model, rate=rate)
     y0 = np.concatenate([foam.pos.ravel(), foam.seg_mass])
     want = reference.rkc_step(rhs, y0, 0.0, h, stages, chebyshev.EPS_DAMP)
     assert np.max(np.abs(got_x.ravel() - want[: 2 * P])) < 1e-12
@@ -313,12 +314,15 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
     assert run.steps == 1 and run.splits == run.merges == 0 and not run.t1_new
     stages = run.stages_max
     assert stages >= 2
-    args = (protocols.gas_constants(ref, s), 1.0, s.mu_hat, 1.0, protocols.d_m(ref, s))
+    model = reference.Model(
+        protocols.gas_constants(ref, s), 1.0, s.mu_hat, 1.0, protocols.d_m(ref, s),
+        exchange_mode=exchange, vertex_drag=drag,
+    )  # fmt: skip
 
     def ref_step(strain=strain, implicit=gas_implicit):
         return reference.rkc_foam_step(
-            ref, h, stages, chebyshev.EPS_DAMP, *args, strain=strain, pressure=pressure,
-            exchange_mode=exchange, gas_implicit=implicit, vertex_drag=drag,
+            ref, h, stages, chebyshev.EPS_DAMP, model, strain=strain, pressure=pressure,
+            gas_implicit=implicit,
         )  # fmt: skip
 
     got = ref_step()
@@ -348,8 +352,8 @@ def test_rkc_step_matches_the_numpy_reference_in_every_mode(rkc_mode, h, monkeyp
         assert far(ref_step(implicit=not gas_implicit))
     if drag == "consistent":  # the paper's vertex drag instead
         assert far(reference.rkc_foam_step(
-            ref, h, stages, chebyshev.EPS_DAMP, *args, strain=strain, pressure=pressure,
-            exchange_mode=exchange, gas_implicit=gas_implicit,
+            ref, h, stages, chebyshev.EPS_DAMP, model._replace(vertex_drag="paper"),
+            strain=strain, pressure=pressure, gas_implicit=gas_implicit,
         ))  # fmt: skip
 
 
@@ -384,7 +388,7 @@ def test_power_iteration_finds_the_spectral_radius(E_hat):
     est, evals = stiffness.power_rho(
         mesh, prm, 0.0, foam.pos, foam.seg_mass, box, w, f0x, f0m, scratch, float(s.l_min)
     )
-    rhs = reference.rhs_of(foam, gas_c, E_hat, mu, lam, dm, pressures=pressures)
+    rhs = reference.rhs_of(foam, reference.Model(gas_c, E_hat, mu, lam, dm), pressures=pressures)
     y0 = np.concatenate([foam.pos.ravel(), foam.seg_mass])
     scale = np.concatenate([np.full(2 * P, float(s.l_min)), foam.seg_mass]) * 1e-6
     jac = np.empty((len(y0), len(y0)))

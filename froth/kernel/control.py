@@ -140,7 +140,7 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def step_error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy, len_scale, w):
+def step_error(mesh, prm, box, t, y0, y1, f0, f1, h, accuracy, len_scale, w):
     """The step's error against the target (1 is on target), from rkc.f's embedded estimate
     est = 0.8 (y_n - y_n+1) + 0.4 h (F_n + F_n+1), read two ways, the larger counting:
 
@@ -154,7 +154,12 @@ def step_error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accu
     Masses enter through the tensions of the stress estimate. With the gas pressures held over
     the step (``gas_pressures``) the stress reading's shifted state also moves by w.eg, what
     holding them moved the points (``gas_error``; zero otherwise); the motion reading does
-    not see it."""
+    not see it. y0, y1: the states (positions, masses) before and after the step; f0, f1: F
+    at them."""
+    pos, mass = y0
+    yx, ym = y1
+    f0x, f0m = f0
+    f1x, f1m = f1
     P = len(pos)
     S = len(mass)
     e2 = 0.0

@@ -25,6 +25,7 @@ from froth.kernel.t1_batch import (
 )
 from froth.kernel.topology import _films_from_lengths, _remesh_films
 from froth.kernel.walls import Cons, add_arc_areas, has_walls, snap
+from froth.mesh.foam import Films
 from froth.mesh.primitives import seg_vector
 
 
@@ -101,12 +102,8 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
         mass,
         mesh.film_start,
         box,
-        prm.l_min,
-        prm.l_max,
-        prm.l_curve,
-        needs,
-        extra,
-        longest,
+        (prm.l_min, prm.l_max, prm.l_curve),
+        (needs, extra, longest),
     )
     P_new = len(new_pos)
     is_vertex = np.zeros(P_new, np.bool_)
@@ -250,17 +247,16 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
             break
         mid_x = pos[seg_a[s], 0] + 0.5 * x  # the T1's place: the swap turns s about it
         mid_y = pos[seg_a[s], 1] + 0.5 * y
+        films = Films(pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right)
         L, R, T, Bo = t1_swap_local(
-            pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
-            lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,
-        )  # fmt: skip
+            films, (lp_start, lp_n, lp_film, lp_sign), ends_start, ends, box, torus, f, l_new
+        )
         if L < 0:  # a loop without room: packed and laid out again
             b_start, b_film, b_sign = packed_loops(lp_start, lp_n, lp_film, lp_sign)
             lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
             L, R, T, Bo = t1_swap_local(
-                pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
-                lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,
-            )  # fmt: skip
+                films, (lp_start, lp_n, lp_film, lp_sign), ends_start, ends, box, torus, f, l_new
+            )
         swapped = True
         row = events[n_events]
         row[0] = time

@@ -153,14 +153,8 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
     seg_film = foam.seg_film()
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
     rate = step.gas_rate_max(
-        foam.pos,
-        foam.seg_a,
-        foam.seg_b,
-        foam.seg_wrap,
-        foam.film_left[seg_film],
-        foam.film_right[seg_film],
-        foam.is_vertex,
-        foam.fixed,
+        (foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap),
+        (foam.film_left[seg_film], foam.film_right[seg_film], foam.is_vertex, foam.fixed),
         periods,
         stiffness,
         float(settings.get("lambda")),

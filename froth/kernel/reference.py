@@ -12,6 +12,8 @@ integrators never call it.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numpy.polynomial import chebyshev as C
 
@@ -339,23 +341,31 @@ def rkc_step(rhs, y0: np.ndarray, t: float, h: float, s: int, eps: float) -> np.
     return prev1
 
 
+class Model(NamedTuple):
+    """The model's constants as the oracle's whole-model functions take them: the bubbles'
+    gas constants (None: no gas law), Eq. 6's E_hat, Eq. 3's mu, Eq. 1's lambda, Eq. 5's D_m,
+    the pressure force at vertices, Eq. 5's reading and the vertex drag."""
+
+    gas_c: np.ndarray | None
+    E_hat: float
+    mu: float
+    lam: float
+    D_m: float
+    vertex_pressure: bool = True
+    exchange_mode: str = "pairwise"
+    vertex_drag: str = "paper"
+
+
 def rhs_of(
     foam: Foam,
-    gas_c,
-    E_hat,
-    mu,
-    lam,
-    D_m,
-    vertex_pressure=True,
+    model: Model,
     rate=0.0,
     t0=0.0,
     *,
     strain=None,
     pressures=None,
     p_out=None,
-    exchange_mode="pairwise",
     t_box=None,
-    vertex_drag="paper",
 ):
     """The RKC kernel's right-hand side as a function of (y, t) for ``rkc_step``: y packs the
     positions (P, 2) and the masses (S,) as one vector. The box is foam's box (taken as the
@@ -364,6 +374,7 @@ def rhs_of(
     default: steady at ``rate`` from t0). t_box defaults to foam.time with a ``strain``, to t0
     without (the box shears at ``rate`` from t0). ``pressures``: bubble pressures held over the
     step (the exact-area multipliers) instead of the gas law."""
+    gas_c, E_hat, mu, lam, D_m, vertex_pressure, exchange_mode, vertex_drag = model
     P = foam.n_points
     base = foam.periods.copy() if foam.periods is not None else None
     shear = strain if strain is not None else steady(rate, t0)
@@ -398,24 +409,18 @@ def rkc_foam_step(
     h: float,
     stages: int,
     eps: float,
-    gas_c,
-    E_hat: float,
-    mu: float,
-    lam: float,
-    D_m: float,
-    vertex_pressure: bool = True,
+    model: Model,
     *,
     strain=None,
     pressure: str = "gas",
-    exchange_mode: str = "pairwise",
     p_out=None,
     gas_implicit: bool = False,
-    vertex_drag: str = "paper",
 ) -> Foam:
     """One RKC step of the whole model from foam (a new Foam at foam.time + h). With pressure
     exact: the multipliers of the start state (``exact_multipliers``) held over the stages,
     then the completed step projected onto the areas (``project_areas``). With pressure gas
     and ``gas_implicit``: the pressures of ``gas_implicit_pressures`` held over the stages."""
+    gas_c, E_hat, mu, lam, _, vertex_pressure, _, vertex_drag = model
     if p_out is None:  # the ambient C_w / A_av outside an open foam
         p_out = gas_c.sum() / foam.target_area.sum() if gas_c is not None and gas_c.any() else 0.0
     pressures = None
@@ -426,10 +431,7 @@ def rkc_foam_step(
             foam, gas_c, E_hat, mu, lam, vertex_pressure, h, p_out, vertex_drag
         )
     shear = strain if strain is not None else steady(0.0)
-    rhs = rhs_of(
-        foam, gas_c, E_hat, mu, lam, D_m, vertex_pressure, strain=shear,
-        pressures=pressures, p_out=p_out, exchange_mode=exchange_mode, vertex_drag=vertex_drag,
-    )  # fmt: skip
+    rhs = rhs_of(foam, model, strain=shear, pressures=pressures, p_out=p_out)
     y = rkc_step(rhs, np.concatenate([foam.pos.ravel(), foam.seg_mass]), foam.time, h, stages, eps)
     out = foam.copy()
     P = foam.n_points

@@ -32,6 +32,8 @@ topology change) and ``Params`` (the physics and the protocol), the two named tu
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
@@ -67,7 +69,9 @@ from froth.kernel.step import (
     diffuse,
 )
 from froth.kernel.stiffness import (
+    RHO_AGE,
     RHO_EVERY,
+    RHO_RATIO,
     RHO_SAFETY,
     cyclic_limit,
     measure_stiffness,
@@ -77,6 +81,38 @@ from froth.kernel.walls import has_walls, snap, turn
 from froth.kernel.work import arrays_in, fits, sizes, with_room
 from froth.laws import gas_pressure
 
+# what a kernel call is asked to do: from (time, strain) to t_end, the first step to try h
+# and the longest h_max, the error control (accuracy, len_scale; rho_gas the gas modes' rate),
+# at most max_steps steps, settling below tol > 0 (relax until), the gas CG's tolerance
+Span = namedtuple(
+    "Span", "time strain t_end h h_max accuracy len_scale rho_gas max_steps tol gas_tol"
+)
+# the T1s done in the kernel: new films l_new long (0: none here, Python's), after one the
+# step starts again from at most h_restart; the landing slack and the shrink floor
+# (control.shrink_limit; negative slack: T1s at step ends)
+T1Rules = namedtuple("T1Rules", "l_new h_restart t1_slack shrink_floor")
+# what the kernel writes besides the state: a record row at the start of every step when
+# ``record`` (into ``rows``; ``t1_count`` the T1s so far, for the row), the T1s it did (rows of
+# ``events``: time, strain, film, lost left and right, gained two, x, y), the step counters
+# (``stats``, indices STAT_*) and the measured stiffness (``rho_state``, stiffness.RHO_*)
+Logs = namedtuple("Logs", "record rows t1_count events stats rho_state")
+# what a kernel call did: its steps, evaluations of the right-hand side, status (step.DONE,
+# TOPOLOGY, BLOWUP, SETTLED), record rows written, the time and strain reached, the next step
+# to try, the fastest point's speed, the worst area error, the largest accepted error
+# estimate, the last step's stages, the mesh and state (new arrays after a remesh or T1), and
+# its splits, merges and T1s
+Outcome = namedtuple(
+    "Outcome",
+    "steps evaluations status rows_written time strain h_next vmax worst_area err_max stages "
+    "mesh pos mass splits merges t1s",
+)
+# the step counters (Logs.stats): steps whose size the error estimate, the shrink limit,
+# h_max or the cyclic exchange's limit set; rejected steps; steps accepted on the position
+# estimate and on the stress estimate
+STAT_ERROR, STAT_SHRINK, STAT_H_MAX, STAT_REJECTED, STAT_BY_POSITIONS, STAT_BY_STRESS = range(6)
+STAT_CYCLIC = 6
+N_STATS = 7
+
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER", "DRAG_CONSISTENT"]
 # the clock's resolution: a run ends within this x max(1, t) of its end, and a step shorter than
 # it (not the run's last) is no step (``run_rkc``)
@@ -85,37 +121,12 @@ T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def run_rkc(
-    mesh,
-    prm,
-    pos,
-    mass,
-    periods,
-    pressure_out,
-    time,
-    strain,
-    t_end,
-    h,
-    h_max,
-    accuracy,
-    len_scale,
-    rho_gas,
-    max_steps,
-    tol,
-    rows,
-    t1_count,
-    record,
-    stats,
-    rho_state,
-    l_new,
-    h_restart,
-    events,
-    gas_tol,
-    t1_slack,
-    shrink_floor,
-):
+def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
-    below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
+    below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out, and the
+    arrays of ``logs``. ``span`` (a ``Span``: what the call is asked to do), ``rules`` (a
+    ``T1Rules``: the T1s done here) and ``logs`` (a ``Logs``: what it writes) are named
+    tuples; their fields are read below by name.
 
     h: the first step to try (adapted from the error estimate, at most h_max). accuracy: the
     target local error, relative for masses and in units of ``len_scale`` for positions
@@ -134,10 +145,11 @@ def run_rkc(
     be new arrays. gas_tol: the relative residual the gas pressures' CG solves to
     (GAS_CG_TOL). A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
     film; the cyclic exchange's vertex rings; a full ``events``) returns TOPOLOGY.
-    Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
-    largest accepted error estimate, stages of the last step, mesh, pos, mass, splits,
-    merges, T1s logged).
+    Returns an ``Outcome``.
     """
+    time, strain, t_end, h, h_max, accuracy, len_scale, rho_gas, max_steps, tol, gas_tol = span
+    l_new, h_restart, t1_slack, shrink_floor = rules
+    record, rows, t1_count, events, stats, rho_state = logs
     P = len(pos)
     S = len(mass)
     nb = len(mesh.bubble_start) - 1
@@ -324,7 +336,7 @@ def run_rkc(
             break
         if measured:
             bound = spectral_radius(mesh, prm, w.ln, w.gam, mass, 0.0)
-            remeasure = rho_state[0] <= 0.0 or rho_state[1] >= RHO_EVERY
+            remeasure = rho_state[RHO_RATIO] <= 0.0 or rho_state[RHO_AGE] >= RHO_EVERY
         else:
             rho = spectral_radius(mesh, prm, w.ln, w.gam, mass, rho_gas)
         # no segment may lose more than half its length (or, with shrink_floor > 0, shrink below
@@ -337,13 +349,13 @@ def run_rkc(
         h_cyc = cyclic_limit(mesh, prm, mass)
         rejected = 0
         if h <= min(h_max, h_geo, h_cyc):
-            stats[0] += 1
+            stats[STAT_ERROR] += 1
         elif h_cyc < min(h_max, h_geo):
-            stats[6] += 1
+            stats[STAT_CYCLIC] += 1
         elif h_geo < h_max:
-            stats[1] += 1
+            stats[STAT_SHRINK] += 1
         else:
-            stats[2] += 1
+            stats[STAT_H_MAX] += 1
         if h_cyc < h_geo:
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
@@ -356,10 +368,10 @@ def run_rkc(
             # that w.pres holds, the ones the power iteration holds)
             if remeasure:
                 evals += measure_stiffness(
-                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
+                    mesh, prm, time, (pos, mass), box, w, (f0x, f0m), stage[4:10], len_scale,
                     bound, rho_state, False,
                 )  # fmt: skip
-            rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
+            rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)
         while True:
             hh = min(h, h_max, h_geo, t_end - time)
             if hh <= 0.0:
@@ -395,14 +407,10 @@ def run_rkc(
                     prm,
                     box,
                     time,
-                    pos,
-                    mass,
-                    yjx,
-                    yjm,
-                    f0x,
-                    f0m,
-                    fjx,
-                    fjm,
+                    (pos, mass),
+                    (yjx, yjm),
+                    (f0x, f0m),
+                    (fjx, fjm),
                     hh,
                     err_scale,
                     len_scale,
@@ -412,20 +420,20 @@ def run_rkc(
             else:
                 err = np.inf
             if ok and (err <= 1.0 or not measured):
-                stats[4 + w.which[0]] += 1
+                stats[STAT_BY_POSITIONS + w.which[0]] += 1  # (positions 0, stress 1)
                 break
             rejected += 1
-            stats[3] += 1
+            stats[STAT_REJECTED] += 1
             if measured and rejected == 2:
                 # a step outside the stable interval is rejected again when shortened (one
                 # rejected for accuracy rarely is): measure again, and keep the larger (F0
                 # and the pressures held are the failed attempt's, a pair)
                 box_at(prm, box_ref, strain_ref, time, box)
                 evals += measure_stiffness(
-                    mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
+                    mesh, prm, time, (pos, mass), box, w, (f0x, f0m), stage[4:10], len_scale,
                     bound, rho_state, True,
                 )  # fmt: skip
-                rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
+                rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)
             if rejected > 30 or hh < 1e-12:
                 status = BLOWUP
                 h = hh
@@ -494,7 +502,7 @@ def run_rkc(
                 w.dp_last[b] = w.mult[b]
             k_age += 1
         steps += 1
-        rho_state[1] += 1.0
+        rho_state[RHO_AGE] += 1.0
         remeshes = 0
         passes = 0
         last_s = s
@@ -524,7 +532,7 @@ def run_rkc(
             pressure_out[b] = w.pres[b]
     box_at(prm, box_ref, strain_ref, time, box)  # the box of the state handed back
     store(periods, box)
-    return (
+    return Outcome(
         steps,
         evals,
         status,

@@ -690,15 +690,18 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         if self.s.integrator == "rkc":
             out["evaluations"] = int(self.evaluations)
             out["stages_max"] = int(self.stages_max)
-            st = self.rkc_stats if self.rkc_stats is not None else np.zeros(7, np.int64)
+            st = self.rkc_stats
+            if st is None:
+                st = np.zeros(rkc.N_STATS, np.int64)
             out["step_set_by"] = {
-                "error": int(st[0]),
-                "shrink": int(st[1]),
-                "dt_max": int(st[2]),
-                "rejected": int(st[3]),
-                "accepted_by_positions": int(st[4]),
-                "accepted_by_stress": int(st[5]),
-                "cyclic_exchange": int(st[6]),  # capped by the cyclic Eq. 5's rotation
+                "error": int(st[rkc.STAT_ERROR]),
+                "shrink": int(st[rkc.STAT_SHRINK]),
+                "dt_max": int(st[rkc.STAT_H_MAX]),
+                "rejected": int(st[rkc.STAT_REJECTED]),
+                "accepted_by_positions": int(st[rkc.STAT_BY_POSITIONS]),
+                "accepted_by_stress": int(st[rkc.STAT_BY_STRESS]),
+                # capped by the cyclic Eq. 5's rotation
+                "cyclic_exchange": int(st[rkc.STAT_CYCLIC]),
             }
             out["accuracy"] = float(self.s.accuracy)
             # the largest accepted local error estimate (the kernel's is a fraction of the

@@ -18,7 +18,7 @@ from froth.kernel.limits import (
     stability_limits,
 )
 from froth.kernel.run_state import COL_T
-from froth.kernel.step_choice import RKC_MAX_STEP, RKC_STRAIN_STEP, cycle_step
+from froth.kernel.step_choice import RKC_MAX_STEP, RKC_STRAIN_STEP, cycle_step, strain_speed
 from froth.settings import record_unit
 
 CHUNK = 500  # steps per kernel call: interrupts and progress are seen this often
@@ -70,13 +70,7 @@ class ExplicitDriver:
         if s.integrator != "rkc" or self.pressure_mode == modes.PRESSURE_EXACT:
             return None
         cycle = cycle_step(s, self.osc_period)
-        speed = (
-            abs(rate)
-            if shear_mode == modes.SHEAR_RATE
-            else abs(amp * omega)
-            if shear_mode == modes.SHEAR_OSCILLATE
-            else 0.0
-        )
+        speed = strain_speed(shear_mode, rate, amp, omega)
         if s.dt != "auto":
             h = float(s.dt)
         elif s.dt_max != "auto":
@@ -193,13 +187,15 @@ class ExplicitDriver:
                     mass,
                     periods,
                     self.pressure,
-                    float(step_dt),
-                    float(foam.time),
-                    float(foam.strain),
-                    n,
-                    float(tol),
-                    every,
-                    self.steps,
+                    step.Chunk(
+                        dt=float(step_dt),
+                        time=float(foam.time),
+                        strain=float(foam.strain),
+                        nsteps=int(n),
+                        tol=float(tol),
+                        record_every=int(every),
+                        step_offset=int(self.steps),
+                    ),
                     rows,
                     float(len(foam.t1_log)),
                 )

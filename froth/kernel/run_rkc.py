@@ -28,6 +28,7 @@ from froth.kernel.step_choice import (
     cycle_step,
     gas_implicit,
     local_events,
+    strain_speed,
 )
 from froth.mesh.foam import T1Event
 from froth.settings import dt_cap, record_unit
@@ -73,7 +74,7 @@ class RkcDriver:
         prm = self._params(shear_mode, rate, amp, omega, t_ref, strain_ref)
         fixed_dt = s.dt != "auto"
         if self.rkc_stats is None:
-            self.rkc_stats = np.zeros(7, np.int64)
+            self.rkc_stats = np.zeros(rkc.N_STATS, np.int64)
         if self.rho_state is None:  # the measured stiffness ratio (stiffness.RHO_EVERY)
             self.rho_state = np.zeros(3)
         # the controller's local tolerance: a tenth of the accuracy asked, measured so that
@@ -84,13 +85,7 @@ class RkcDriver:
             h = resume["h"]
         # the largest strain one step may take: the recorded series resolves the stress-strain
         # curve at least this finely
-        speed = (
-            abs(rate)
-            if shear_mode == modes.SHEAR_RATE
-            else abs(amp * omega)
-            if shear_mode == modes.SHEAR_OSCILLATE
-            else 0.0
-        )
+        speed = strain_speed(shear_mode, rate, amp, omega)
         # with dt auto: a dt_max that is set caps the step (dt_cap), as an oscillation's
         # period / steps_per_cycle does (a set dt longer than that was refused)
         cycle = cycle_step(s, self.osc_period)
@@ -140,41 +135,48 @@ class RkcDriver:
                 rows = np.zeros((RKC_CHUNK + 1 if record else 1, step.ROW_WIDTH))
                 events = np.empty((RKC_EVENTS, 9))
                 periods = self.periods.copy()
-                out = rkc.run_rkc(
-                    mesh,
-                    prm,
-                    foam.pos,
-                    foam.seg_mass,
-                    periods,
-                    self.pressure,
-                    float(foam.time),
-                    float(foam.strain),
-                    float(self._stop(t_end, t2_in_kernel=True)),
-                    float(h),
-                    float(h_step),
-                    accuracy,
-                    len_scale,
-                    float(rho_gas),
-                    RKC_CHUNK,
-                    float(tol),
-                    rows,
-                    float(len(foam.t1_log)),
-                    record,
-                    self.rkc_stats,
-                    self.rho_state,
+                span = rkc.Span(
+                    time=float(foam.time),
+                    strain=float(foam.strain),
+                    t_end=float(self._stop(t_end, t2_in_kernel=True)),
+                    h=float(h),
+                    h_max=float(h_step),
+                    accuracy=float(accuracy),
+                    len_scale=float(len_scale),
+                    rho_gas=float(rho_gas),
+                    max_steps=int(RKC_CHUNK),
+                    tol=float(tol),
+                    gas_tol=float(pressures.GAS_CG_TOL),
+                )
+                rules = rkc.T1Rules(
                     # the T1s in the kernel, but not in an equilibrium's dynamics (Python's
                     # swap_short_films refuses the T1s that would undo one made during it)
-                    T1_LENGTH_FACTOR * float(s.l_min) if self.gained is None else 0.0,
-                    math.inf if local else RKC_RESTART_STEP,
-                    events,
-                    pressures.GAS_CG_TOL,
-                    -1.0 if local else min(T1_SLACK * accuracy, T1_SLACK_MAX),
-                    T1_SHRINK_FLOOR if local else 0.0,
+                    l_new=T1_LENGTH_FACTOR * float(s.l_min) if self.gained is None else 0.0,
+                    h_restart=math.inf if local else RKC_RESTART_STEP,
+                    t1_slack=-1.0 if local else min(T1_SLACK * accuracy, T1_SLACK_MAX),
+                    shrink_floor=T1_SHRINK_FLOOR if local else 0.0,
                 )
-                steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
-                    :11
-                ]
-                new_mesh, foam.pos, foam.seg_mass, n_split, n_merge, n_t1 = out[11:]
+                logs = rkc.Logs(
+                    record=bool(record),
+                    rows=rows,
+                    t1_count=float(len(foam.t1_log)),
+                    events=events,
+                    stats=self.rkc_stats,
+                    rho_state=self.rho_state,
+                )
+                out = rkc.run_rkc(
+                    mesh, prm, foam.pos, foam.seg_mass, periods, self.pressure, span, rules, logs
+                )
+                steps, evals, status, nrows = (
+                    out.steps,
+                    out.evaluations,
+                    out.status,
+                    out.rows_written,
+                )
+                t_new, strain_new, h, vmax = out.time, out.strain, out.h_next, out.vmax
+                worst, err, stages = out.worst_area, out.err_max, out.stages
+                new_mesh, foam.pos, foam.seg_mass = out.mesh, out.pos, out.mass
+                n_split, n_merge, n_t1 = out.splits, out.merges, out.t1s
                 if n_split or n_merge or n_t1:
                     self._adopt(new_mesh)
                     self.splits += n_split

@@ -77,6 +77,8 @@ Mesh = namedtuple(
     "seg_a seg_b seg_wrap seg_gamma0 seg_left seg_right seg_single is_vertex fixed "
     "film_start bubble_start bubble_film bubble_sign gas_c target_area ring cons",
 )
+# the steps one explicit kernel call is asked for (``run_chunk``)
+Chunk = namedtuple("Chunk", "dt time strain nsteps tol record_every step_offset")
 Params = namedtuple(
     "Params",
     "E_hat mu lam D_m p_out l_min l_max l_curve vertex_pressure pressure_mode "
@@ -450,23 +452,7 @@ def _empty4(n):
 
 
 @njit(cache=True, fastmath=FAST)
-def run_chunk(
-    mesh,
-    prm,
-    pos,
-    seg_mass,
-    periods,
-    pressure_out,
-    dt,
-    time,
-    strain,
-    nsteps,
-    tol,
-    record_every,
-    step_offset,
-    rows,
-    t1_count,
-):
+def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_count):
     """Advance the foam by up to ``nsteps`` forward-Euler steps of the viscous froth with
     surfactant (Eqs. 1, 3, 4, 5, 6 of Zaccagnino & Cox 2020). Mutates pos, seg_mass, periods,
     pressure_out in place.
@@ -480,8 +466,12 @@ def run_chunk(
     shear at ``rate``) or SHEAR_OSCILLATE (strain0 + amp sin(omega (t - t0))). Of Mesh: ring, (V, 3) end
     segments of each three-film vertex counter-clockwise for the cyclic reading of Eq. 5, or
     shape (0, 3) for the pairwise reading.
+    chunk: a ``Chunk`` (the steps asked: nsteps of dt from (time, strain), a row into ``rows``
+    every record_every steps counted from step_offset, t1_count T1s so far for the rows, and
+    a stop when the fastest point is slower than tol > 0).
     Returns (steps_taken, status, rows_written, time, strain, vmax, worst_area_err).
     """
+    dt, time, strain, nsteps, tol, record_every, step_offset = chunk
     seg_a, seg_b, seg_wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
     seg_gamma0, seg_left, seg_right = mesh.seg_gamma0, mesh.seg_left, mesh.seg_right
     seg_single, is_vertex, fixed = mesh.seg_single, mesh.is_vertex, mesh.fixed
@@ -811,27 +801,15 @@ def _record(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box_ar
 
 
 @njit(cache=True)
-def gas_rate_max(
-    pos,
-    seg_a,
-    seg_b,
-    seg_wrap,
-    seg_left,
-    seg_right,
-    is_vertex,
-    fixed,
-    periods,
-    stiffness,
-    lam,
-    vertex_pressure,
-    iters,
-    drag=DRAG_PAPER,
-    mu_t=0.0,
-):
+def gas_rate_max(segs, sides, periods, stiffness, lam, vertex_pressure, iters, drag, mu_t):
     """Largest decay rate of area perturbations under the gas law: the top eigenvalue of
     D^(1/2) K D^(1/2), K = J^T M J the area-rate response to pressures and D = dP/dA
     (= C_b / A_b^2), by power iteration. Forward Euler is stable for dt < 2 / rate. With the
-    consistent vertex drag (tangential drag mu_t) a vertex's M is its ``vertex_mobility``."""
+    consistent vertex drag (``drag`` DRAG_CONSISTENT, tangential drag mu_t) a vertex's M is
+    its ``vertex_mobility``. segs: (pos, seg_a, seg_b, seg_wrap); sides: each segment's
+    bubbles (seg_left, seg_right) and the points' kinds (is_vertex, fixed)."""
+    pos, seg_a, seg_b, seg_wrap = segs
+    seg_left, seg_right, is_vertex, fixed = sides
     P = len(pos)
     S = len(seg_a)
     nb = len(stiffness)

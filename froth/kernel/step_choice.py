@@ -13,6 +13,7 @@ import math
 from froth.errors import FrothError, StabilityError
 from froth.kernel import (
     chebyshev,
+    modes,
 )
 from froth.kernel.limits import (
     stability_limits,
@@ -217,3 +218,13 @@ def check_mesh(foam: Foam, settings: Settings) -> None:
                 hint=f"set l_min {0.07 * size:.2g} and l_max {0.4 * size:.2g} (the paper's "
                 "0.021 and 0.12 at A_av = 0.09), or make the bubbles larger",
             )
+
+
+def strain_speed(shear_mode: int, rate: float, amp: float, omega: float) -> float:
+    """The fastest strain rate of a protocol: |rate| for a steady shear, |amp omega| for an
+    oscillation, 0 at rest (it caps the step: at most RKC_STRAIN_STEP of strain a step)."""
+    if shear_mode == modes.SHEAR_RATE:
+        return abs(rate)
+    if shear_mode == modes.SHEAR_OSCILLATE:
+        return abs(amp * omega)
+    return 0.0

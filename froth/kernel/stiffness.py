@@ -38,6 +38,10 @@ RHO_TOL = 0.01  # converged when the estimate changes by less than this fraction
 RHO_EPS = 1e-7  # the perturbation, relative (masses) and in units of len_scale (positions)
 RHO_SEED = 1.5  # the start vector is concentrated on segments within this of the stiffest
 RHO_FLOOR = 0.05
+# the measured stiffness carried across kernel calls (rkc.Logs.rho_state, (3,) float): the
+# ratio of the measured radius to the bound (0: not measured yet), the steps since it was
+# measured, and the evaluations the measurements took
+RHO_RATIO, RHO_AGE, RHO_EVALS = range(3)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -182,16 +186,19 @@ def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, bound,
-                       rho_state, keep_larger):  # fmt: skip
-    """Measure the ratio of the spectral radius (``power_rho``) to the bound into
-    rho_state (at least RHO_FLOOR; 1 without a bound), or, with ``keep_larger``, keep the
-    larger of it and the ratio held; restart the step count. Returns the evaluations."""
+def measure_stiffness(mesh, prm, t, y, box, w, f0, scratch, len_scale, bound, rho_state,
+                      keep_larger):  # fmt: skip
+    """Measure the ratio of the spectral radius (``power_rho``) at the state y = (pos, mass),
+    F there f0 = (f0x, f0m), to the bound into rho_state (at least RHO_FLOOR; 1 without a
+    bound), or, with ``keep_larger``, keep the larger of it and the ratio held; restart the
+    step count. Returns the evaluations."""
+    pos, mass = y
+    f0x, f0m = f0
     rho_p, n_ev = power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale)
     if not keep_larger:
-        rho_state[0] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
-    elif bound > 0.0 and rho_p / bound > rho_state[0]:
-        rho_state[0] = rho_p / bound
-    rho_state[1] = 0.0
-    rho_state[2] += n_ev
+        rho_state[RHO_RATIO] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
+    elif bound > 0.0 and rho_p / bound > rho_state[RHO_RATIO]:
+        rho_state[RHO_RATIO] = rho_p / bound
+    rho_state[RHO_AGE] = 0.0
+    rho_state[RHO_EVALS] += n_ev
     return n_ev

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from froth.kernel import topology
-from froth.mesh.foam import Foam, T1Event
+from froth.mesh.foam import Films, Foam, T1Event
 from froth.mesh.geometry import t1_place
 
 # room left in each bubble's loop for the films its T1s of one pass add (one each); a bubble
@@ -187,12 +187,14 @@ def _move_end(ends_start, ends, v, old, new):
 
 
 @njit(cache=True)
-def t1_swap_local(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right,
-                  lp_start, lp_n, lp_film, lp_sign, ends_start, ends, periods, torus, f,
-                  l_new):  # fmt: skip
+def t1_swap_local(films_in, loops, ends_start, ends, periods, torus, f, l_new):
     """``topology._t1_swap`` of film f on the map and the padded loops, all in place (the
-    reason must be 0). Returns (L, R, T, Bo), or (-1, ...) with nothing changed when T's or
-    Bo's loop has no room left (lay the loops out again and call again)."""
+    reason must be 0): ``films_in`` a ``topology.Films``, ``loops`` the padded loops
+    (lp_start, lp_n, lp_film, lp_sign). Returns (L, R, T, Bo), or (-1, ...) with nothing
+    changed when T's or Bo's loop has no room left (lay the loops out again and call again)."""
+    seg_a, seg_b, film_start = films_in.seg_a, films_in.seg_b, films_in.film_start
+    film_left, film_right = films_in.film_left, films_in.film_right
+    lp_start, lp_n, lp_film, lp_sign = loops
     s_f = film_start[f]
     A = seg_a[s_f]
     B = seg_b[s_f]
@@ -208,9 +210,8 @@ def t1_swap_local(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, 
             if bub != L and bub != R and lp_n[bub] >= lp_start[bub + 1] - lp_start[bub]:
                 return -1, -1, -1, -1
     L, R, T, Bo, g_aL, g_aR, g_bL, g_bR, k_aR, k_bL = topology._t1_core(
-        pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right, near,
-        periods, torus, f, l_new,
-    )  # fmt: skip
+        films_in, near, periods, torus, f, l_new
+    )
     _move_end(ends_start, ends, A, 2 * g_aR + k_aR, 2 * g_bL + k_bL)
     _move_end(ends_start, ends, B, 2 * g_bL + k_bL, 2 * g_aR + k_aR)
     _remove(lp_start, lp_n, lp_film, lp_sign, L, f)
@@ -280,12 +281,13 @@ class T1Batch:
         periods = foam.periods if torus else np.zeros((2, 2))
         x, y = t1_place(foam, int(fi))  # where it happens (the log's place), before the swap
         for attempt in range(2):
-            lp_start, lp_n, lp_film, lp_sign = self.lp
-            L, R, T, Bo = t1_swap_local(
+            films = Films(
                 foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass,
-                foam.film_start, foam.film_left, foam.film_right, lp_start, lp_n, lp_film,
-                lp_sign, self.ends_start, self.ends, periods, torus, int(fi), float(l_new),
+                foam.film_start, foam.film_left, foam.film_right,
             )  # fmt: skip
+            L, R, T, Bo = t1_swap_local(
+                films, self.lp, self.ends_start, self.ends, periods, torus, int(fi), float(l_new)
+            )
             if L >= 0:
                 break
             if attempt:  # pragma: no cover - a fresh layout has room for one more

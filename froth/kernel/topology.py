@@ -18,7 +18,7 @@ from numba import njit
 
 from froth.kernel.wall_t1 import wall_t1, wall_t1_kind
 from froth.mesh.constraints import point_con, snap_all
-from froth.mesh.foam import Foam, T1Event
+from froth.mesh.foam import Films, Foam, T1Event
 from froth.mesh.geometry import t1_place
 from froth.mesh.primitives import seg_vector as _vec
 
@@ -33,17 +33,17 @@ def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l
         pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve
     )
     return _remesh_films(
-        pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve,
-        needs, extra, longest,
+        pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, (l_min, l_max, l_curve),
+        (needs, extra, longest),
     )  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy")
-def _remesh_films(
-    pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve,
-    needs, extra, longest,
-):  # fmt: skip
-    """``_remesh`` of the films ``_films_to_remesh`` found (needs, extra, longest)."""
+def _remesh_films(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, lengths, plan):
+    """``_remesh`` of the films ``_films_to_remesh`` found (``plan``: needs, extra, longest),
+    at ``lengths`` (l_min, l_max, l_curve)."""
+    l_min, l_max, l_curve = lengths
+    needs, extra, longest = plan
     P = len(pos)
     S = len(seg_a)
     F = len(film_start) - 1
@@ -101,8 +101,9 @@ def _remesh_films(
         n_merge += merged
         removed += n0 - n
         ns, np_, split = _split_film(
-            newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out_a, out_b, out_w, out_m, ns, np_
-        )
+            newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, (out_a, out_b, out_w, out_m),
+            ns, np_,
+        )  # fmt: skip
         n_split += split
         f += 1
     out_start[F] = ns
@@ -240,12 +241,12 @@ def _merge_film(newpos, alive, pts, wx, wy, ms, n, periods, l_min, l_max, l_curv
 
 
 @njit(cache=True, error_model="numpy")
-def _split_film(
-    newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out_a, out_b, out_w, out_m, ns, np_
-):
+def _split_film(newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out, ns, np_):
     """Split one film's segments longer than l_max (a one-segment film longer than l_curve
-    in two), writing the segments to ``out_*`` from ``ns`` and new points to ``newpos`` from
-    ``np_``. Returns the next ``ns`` and ``np_`` and the number of splits."""
+    in two), writing the segments to ``out`` (their ends, wraps and masses) from ``ns`` and
+    new points to ``newpos`` from ``np_``. Returns the next ``ns`` and ``np_`` and the number
+    of splits."""
+    out_a, out_b, out_w, out_m = out
     n_split = 0
     for j in range(n):
         a = pts[j]
@@ -592,10 +593,10 @@ def _lattice_wrap(dx, dy, rx, ry, periods):
 
 
 @njit(cache=True)
-def _t1_swap(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right,
-             bubble_start, bubble_film, bubble_sign, periods, torus, f, l_new):  # fmt: skip
+def _t1_swap(films_in, bubble_start, bubble_film, bubble_sign, periods, torus, f, l_new):
     """Swap the one-segment film f (A -> B, bubble L on its left, R on its right), in place
-    on the point, segment and film arrays (t1_blocked_reason must have found it possible).
+    on the point, segment and film arrays ``films_in`` (a ``Films``; t1_blocked_reason must
+    have found it possible).
 
     The bubbles T (beyond A) and Bo (beyond B) come to share a new film of length l_new,
     perpendicular to the old one at its midpoint; L and R stop touching. Vertex A becomes the
@@ -609,14 +610,12 @@ def _t1_swap(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_
     not start nearly bare (gamma >> 1). Film f leaves the loops of L and R and joins T's
     (between the films at A, sign -1) and Bo's (between those at B, +1). Returns (L, R, T,
     Bo) and the new bubble arrays (bubble_start, bubble_film, bubble_sign)."""
+    seg_a, seg_b, film_start = films_in.seg_a, films_in.seg_b, films_in.film_start
     s_f = film_start[f]
     near = np.empty(4, np.int64)
     _films_at(seg_a, seg_b, film_start, seg_a[s_f], f, near[:2])
     _films_at(seg_a, seg_b, film_start, seg_b[s_f], f, near[2:])
-    L, R, T, Bo, g_aL, g_aR, g_bL, g_bR, _, _ = _t1_core(
-        pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right, near,
-        periods, torus, f, l_new,
-    )  # fmt: skip
+    L, R, T, Bo, g_aL, g_aR, g_bL, g_bR, _, _ = _t1_core(films_in, near, periods, torus, f, l_new)
     # the loops: f leaves L's and R's, joins T's between aL's and aR's films (sign -1) and
     # Bo's between bL's and bR's (+1)
     nb = len(bubble_start) - 1
@@ -660,13 +659,13 @@ def _t1_swap(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_
 
 
 @njit(cache=True)
-def _t1_core(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right, near,
-             periods, torus, f, l_new):  # fmt: skip
+def _t1_core(films_in, near, periods, torus, f, l_new):
     """``_t1_swap`` but for the bubbles' loops: the points, segments, masses and the film's
     sides swapped in place, ``near`` the four neighbouring films (those at A, then those at B,
     as ``_films_at`` gives them; sorted here). Returns (L, R, T, Bo, the films of the corners
     aL, aR, bL, bR, and which end of its film (0: the start, 1: the end) the segment of aR
     and of bL moved: aR's from A to B, bL's from B to A)."""
+    pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, film_right = films_in
     s_f = film_start[f]
     A = seg_a[s_f]
     B = seg_b[s_f]
@@ -792,8 +791,9 @@ def t1(foam: Foam, f: int, l_new: float) -> T1Event:
     seg_wrap, seg_mass = foam.seg_wrap.copy(), foam.seg_mass.copy()
     left, right = foam.film_left.copy(), foam.film_right.copy()
     L, R, T, Bo, start, films, signs = _t1_swap(
-        pos, seg_a, seg_b, seg_wrap, seg_mass, foam.film_start, left, right, foam.bubble_start,
-        foam.bubble_film, foam.bubble_sign, periods, torus, int(f), float(l_new),
+        Films(pos, seg_a, seg_b, seg_wrap, seg_mass, foam.film_start, left, right),
+        foam.bubble_start, foam.bubble_film, foam.bubble_sign, periods, torus, int(f),
+        float(l_new),
     )  # fmt: skip
     foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.seg_mass = (
         pos,

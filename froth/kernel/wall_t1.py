@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.mesh.constraints import point_con, snap_all
-from froth.mesh.foam import Foam
+from froth.mesh.foam import Films, Foam
 
 LEAVE, REACH = "leave", "reach"
 
@@ -113,9 +113,9 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap) -> tuple:
     segs = [s_f] + [s for g, s in _ends(foam, a0) + _ends(foam, b0) if g != f]
     film_mass = sum(seg_mass[s] for s in segs if c.film_con[_film_of(foam, s)] < 0)
     out = swap(
-        pos, seg_a, seg_b, seg_wrap, seg_mass, foam.film_start, left, right, foam.bubble_start,
-        foam.bubble_film, foam.bubble_sign, periods, foam.periods is not None, int(f),
-        float(l_new),
+        Films(pos, seg_a, seg_b, seg_wrap, seg_mass, foam.film_start, left, right),
+        foam.bubble_start, foam.bubble_film, foam.bubble_sign, periods, foam.periods is not None,
+        int(f), float(l_new),
     )  # fmt: skip
     L, R, T, Bo = out[:4]
     vcon = c.vertex_con

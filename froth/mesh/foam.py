@@ -29,11 +29,16 @@ Indices are not identities: only topology code (``froth.kernel.topology``) renum
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from froth.mesh.constraints import Constraints
+
+# the arrays of a Foam that a T1 changes in place, as the kernels take them: the points, the
+# segments (ends, wraps, surfactant) and the films (their first segments, their sides' bubbles)
+Films = namedtuple("Films", "pos seg_a seg_b seg_wrap seg_mass film_start film_left film_right")
 
 
 @dataclass
