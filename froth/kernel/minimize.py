@@ -24,6 +24,7 @@ from scipy.sparse.linalg import splu
 
 from froth.errors import FrothInterrupted
 from froth.kernel import limits
+from froth.kernel.newton_walls import NewtonWalls
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
 from froth.settings import Settings
@@ -150,8 +151,12 @@ class _Model:
                     "vertex_pressure off (the paper's literal Eq. 4: vertices feel no pressure) "
                     "makes the rest state a stationary point of no energy"
                 )
-        if foam.constraints is not None:
-            self.reason = "walls: froth's Newton solver has no constraints yet (docs/scenes.md)"
+        # degrees of freedom (deg: segments at each point)
+        deg = np.bincount(self.a, minlength=P) + np.bincount(self.b, minlength=P)
+        # walls (docs/equilibrium.md, "Walls"): points sliding along a curve, points held
+        self.walls = NewtonWalls(foam, deg) if foam.constraints is not None else None
+        if self.walls is not None and self.walls.reason:
+            self.reason = self.walls.reason
         self.gas_c = limits.gas_constants(foam, settings) if B else np.zeros(0)
         self.p_out = 0.0
         held = foam.target_area > 0.0  # (a free bubble, target 0, holds no gas: C_b = 0)
@@ -160,9 +165,11 @@ class _Model:
         if B and foam.periods is None and np.any(held):
             self.p_out = float(settings.C_w) / float(np.mean(foam.target_area[held]))
         self.torus = foam.periods is not None
+        # the bubbles tile the box (a torus without walls: a channel's walls lie inside it)
+        self.tiles = self.torus and self.walls is None
         self.target = foam.target_area.astype(float)
         self.any_free = bool(B) and bool(np.any(~held))
-        if self.pressure == "exact" and self.torus and B and not self.any_free:
+        if self.pressure == "exact" and self.tiles and B and not self.any_free:
             box = foam.box_area
             if abs(self.target.sum() - box) > 1e-11 * box:
                 self.reason = (
@@ -170,7 +177,7 @@ class _Model:
                     f"{box:.15g}: on a torus exact areas cannot all hold"
                 )
         # exact pressure on a torus: the areas tile the box, one constraint is redundant
-        self.n_con = B - 1 if (self.pressure == "exact" and self.torus and B) else B
+        self.n_con = B - 1 if (self.pressure == "exact" and self.tiles and B) else B
         # the constrained bubbles: the first n_con, or with free bubbles (target 0, no
         # constraint) the held ones, all of them (on a torus the free ones take the rest)
         self.con = np.arange(self.n_con)
@@ -180,9 +187,11 @@ class _Model:
         self.rel_target = np.where(held, self.target, np.inf) if B else self.target
         if self.case == "uniform":
             self._components(foam, settings, seg_film, nseg)
-        # degrees of freedom
-        deg = np.bincount(self.a, minlength=P) + np.bincount(self.b, minlength=P)
         free = ~foam.fixed & (deg > 0)
+        slide = np.zeros(P, bool)
+        if self.walls is not None:
+            slide[self.walls.slide] = True
+            free &= ~self.walls.held & ~slide
         vert = foam.is_vertex & free
         inner = ~foam.is_vertex & free
         if self.case == "film":
@@ -192,7 +201,7 @@ class _Model:
             two_d = vert
             normal = inner
         self.pinned = -1
-        if self.torus and not foam.fixed.any() and not normal.any() and two_d.any():
+        if self.tiles and not foam.fixed.any() and not normal.any() and two_d.any():
             # every point moves in 2D: translation is an exact null mode; pin one vertex (at
             # equilibrium its force is minus the sum of all others', i.e. zero)
             cand = np.nonzero(vert)[0]
@@ -213,12 +222,23 @@ class _Model:
         self.n_prev = self.a[self.n_in]  # (N,) the neighbours of the normal-only points
         self.n_next = self.b[self.n_out]
         k = len(self.move2)
-        self.n_dof = 2 * k + len(self.normal)
+        self.slide = np.nonzero(slide)[0]  # (k,) points moving along a wall (its tangent)
+        nn = len(self.normal)
+        self.n_dof = 2 * k + nn + len(self.slide)
         # (P, 2) DOF index of each point's two basis vectors (-1: none)
         self.dof = np.full((P, 2), -1, np.int64)
         self.dof[self.move2, 0] = np.arange(0, 2 * k, 2)
         self.dof[self.move2, 1] = np.arange(1, 2 * k, 2)
-        self.dof[self.normal, 0] = 2 * k + np.arange(len(self.normal))
+        self.dof[self.normal, 0] = 2 * k + np.arange(nn)
+        self.dof[self.slide, 0] = 2 * k + nn + np.arange(len(self.slide))
+        # the segments whose pushes enter the reduced system: a wall chord's push at its
+        # sliding ends is normal to the curve (its part along it the arc's derivative
+        # cancels), and it has none at its held points, so it enters none of the area
+        # gradients, the area Hessian or the steps' area changes
+        self.area_left, self.area_right = self.left, self.right
+        if self.walls is not None:
+            self.area_left = np.where(self.walls.seg_wall, -1, self.left)
+            self.area_right = np.where(self.walls.seg_wall, -1, self.right)
 
     def _components(self, foam, settings, seg_film, nseg) -> None:
         """Exchange components: films joined through vertices where Eq. 5 exchanges mass."""
@@ -230,6 +250,10 @@ class _Model:
         ok = count[ends_v] >= 2
         if settings.exchange == "cyclic":
             ok &= (count[ends_v] == 3) & ~foam.fixed[ends_v]
+        if foam.constraints is not None:
+            # a wall piece exchanges with nothing (walls.py): each its own component, of
+            # tension 0 (its energy and stiffness are zero)
+            ok &= np.concatenate([foam.constraints.film_con] * 2) < 0
         # bipartite film-vertex graph: films 0..F-1, vertices F..F+P-1
         rows = ends_f[ok]
         cols = F + ends_v[ok]
@@ -251,6 +275,10 @@ class _Model:
                 "vertex exchange is not the minimum of one free energy here"
             )
         self.comp_g0 = lo
+        # the components with a tension (not wall pieces): the uniform block's unknowns
+        self.comp_live = np.flatnonzero(lo > 0)
+        self.comp_index = np.full(self.n_comp, -1, np.int64)
+        self.comp_index[self.comp_live] = np.arange(len(self.comp_live))
 
     # ---------------------------------------------------------------- geometry
     def seg(self, pos):
@@ -260,11 +288,12 @@ class _Model:
             d = d + self.wrap_shift
         return d, np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
 
-    def areas(self, pos) -> np.ndarray:
+    def areas(self, pos, d=None) -> np.ndarray:
+        """(B,) the bubble areas: their chords', and with walls each wall chord's arc."""
         if not self.B:
             return np.zeros(0)
         f = self.foam
-        return primitives.bubble_areas(
+        out = primitives.bubble_areas(
             pos,
             self.a,
             self.b,
@@ -275,6 +304,11 @@ class _Model:
             f.bubble_film,
             f.bubble_sign,
         )
+        if self.walls is not None:
+            if d is None:
+                d, _ = self.seg(pos)
+            self.walls.add_arcs(pos, self.a, self.b, d, self.left, self.right, out)
+        return out
 
     # ---------------------------------------------------------------- film energy
     def tension(self, length):
@@ -388,10 +422,11 @@ class _Model:
             shape=(2 * self.P, 2 * self.P),
         )
 
-    def basis(self, d) -> tuple[np.ndarray, np.ndarray]:
+    def basis(self, d, frame=None) -> tuple[np.ndarray, np.ndarray]:
         """(P, 2, 2) basis vectors of every point's DOFs (basis[p, k] belongs to DOF
         dof[p, k]; zero where there is none) and the (N, 2) unit normals of the normal-only
-        points, perpendicular to their chord p_next - p_prev (re-taken at every state)."""
+        points, perpendicular to their chord p_next - p_prev (re-taken at every state);
+        ``frame``: the walls' (t, n, kappa) at the sliding points (their basis is t)."""
         c = d[self.n_in] + d[self.n_out]
         cl = np.hypot(c[:, 0], c[:, 1])
         nrm = np.stack([-c[:, 1] / cl, c[:, 0] / cl], axis=1)
@@ -399,6 +434,8 @@ class _Model:
         basis[self.move2, 0, 0] = 1.0
         basis[self.move2, 1, 1] = 1.0
         basis[self.normal, 0] = nrm
+        if frame is not None:
+            basis[self.slide, 0] = frame[0]
         return basis, nrm
 
     def reduce(self, basis, v) -> np.ndarray:
@@ -417,15 +454,40 @@ class _Model:
             out[m] += basis[m, k] * x[self.dof[m, k], None]
         return out
 
-    def area_force(self, d, w) -> np.ndarray:
-        """(P, 2) sum_b w_b grad A_b (the kernel's pressure force for w = P)."""
+    def area_force(self, d, w, basis=None) -> np.ndarray:
+        """(P, 2) sum_b w_b grad A_b (the kernel's pressure force for w = P). With walls
+        (``basis`` given), a wall chord's push at a sliding end is along the curve's normal
+        only (``NewtonWalls.wall_push``)."""
         c = 0.5 * self.across(w)
+        wall = None
+        if self.walls is not None and basis is not None:
+            wall = self.walls.wall_push(self.a, self.b, d, c, self.P, basis[self.slide, 0])
+            c = np.where(self.walls.seg_wall, 0.0, c)
         fx, fy = c * d[:, 1], -c * d[:, 0]
         P = self.P
         out = np.empty((P, 2))
         out[:, 0] = np.bincount(self.a, fx, P) + np.bincount(self.b, fx, P)
         out[:, 1] = np.bincount(self.a, fy, P) + np.bincount(self.b, fy, P)
-        return out
+        return out if wall is None else out + wall
+
+    def wall_part(self, st) -> np.ndarray:
+        """(k,) the wall chords' pushes . n at the sliding points (in st.g): the part of
+        the gradient that the curvature term of a sliding DOF leaves out."""
+        if not len(self.slide) or not self.B:
+            return np.zeros(len(self.slide))
+        c = 0.5 * self.across(st.area_w)
+        push = self.walls.wall_push(self.a, self.b, st.d, c, self.P, st.frame[0])
+        return np.sum(push[self.slide] * st.frame[1], axis=1)
+
+    def slide_curvature(self, st) -> np.ndarray:
+        """(k,) the second-order term of each sliding DOF: moved s along t and back onto
+        its curve, a point goes to x + s t - kappa s^2 n / 2, so the merit's curvature along
+        the curve is t^T H t - kappa (g . n), g the gradient less the wall chords' pushes
+        (whose normal part's own turn with n cancels it, docs/equilibrium.md)."""
+        if not len(self.slide):
+            return np.zeros(0)
+        gn = np.sum(st.g[self.slide] * st.frame[1], axis=1) - self.wall_part(st)
+        return -st.frame[2] * gn
 
     def area_dot(self, d, step) -> np.ndarray:
         """(B,) grad A_b . step for a (P, 2) displacement."""
@@ -434,10 +496,10 @@ class _Model:
             - d[:, 0] * (step[self.a, 1] + step[self.b, 1])
         )
         out = np.zeros(self.B)
-        m = self.left >= 0
-        out += np.bincount(self.left[m], h[m], self.B)
-        m = self.right >= 0
-        out -= np.bincount(self.right[m], h[m], self.B)
+        m = self.area_left >= 0
+        out += np.bincount(self.area_left[m], h[m], self.B)
+        m = self.area_right >= 0
+        out -= np.bincount(self.area_right[m], h[m], self.B)
         return out
 
     def _end_coo(self, basis, vec_a, vec_b, col):
@@ -448,14 +510,14 @@ class _Model:
     def area_jacobian_r(self, basis, d):
         """COO (rows, cols, vals) of the (n, B) reduced area Jacobian."""
         h = 0.5 * np.stack([d[:, 1], -d[:, 0]], axis=1)
-        r1, c1, v1 = self._end_coo(basis, h, h, self.left)
-        r2, c2, v2 = self._end_coo(basis, h, h, self.right)
+        r1, c1, v1 = self._end_coo(basis, h, h, self.area_left)
+        r2, c2, v2 = self._end_coo(basis, h, h, self.area_right)
         return np.concatenate([r1, r2]), np.concatenate([c1, c2]), np.concatenate([v1, -v2])
 
     def length_gradients_r(self, basis, d, length):
         """COO of the (n, C) reduced gradients of the components' total lengths."""
         u = d / length[:, None]
-        return self._end_coo(basis, -u, u, self.comp)
+        return self._end_coo(basis, -u, u, self.comp_index[self.comp])
 
     def hessian_r(self, basis, d, length, gam, f2, area_w):
         """COO of the (n, n) reduced Hessian B^T H B (see ``hessian``): the numba assembly,
@@ -463,6 +525,8 @@ class _Model:
         w = np.zeros(self.S)
         if area_w is not None and len(area_w):
             w = 0.5 * self.across(area_w)
+            if self.walls is not None:
+                w[self.walls.seg_wall] = 0.0
         return _hessian_coo(self.a, self.b, self.dof, basis, d, length, gam, f2, w)
 
     def hessian_r_numpy(self, basis, d, length, gam, f2, area_w):
@@ -531,16 +595,22 @@ class _Model:
         q = float(np.sum(st.gam * (np.sum(dd * dd, axis=1) - along**2) / st.l + st.f2 * along**2))
         if self.B:
             cross = step[self.a, 0] * step[self.b, 1] - step[self.a, 1] * step[self.b, 0]
+            if self.walls is not None:
+                cross[self.walls.seg_wall] = 0.0
             q += float(np.sum(self.across(st.area_w) * cross))
             if self.pressure == "gas":
                 q += float(np.sum(self.gas_c / st.A**2 * self.area_dot(st.d, step) ** 2))
         if self.case == "uniform":
             dL = np.bincount(self.comp, along, self.n_comp)
             q += float(np.sum(self.comp_g0 * self.E / st.L * dL**2))
+        if len(self.slide):
+            s = np.sum(step[self.slide] * st.frame[0], axis=1)
+            q += float(np.sum(st.slide_k * s * s))
         return q
 
-    def residual(self, force, nrm) -> float:
-        """Max over the free points of |force| (2D points) or |force . n| (normal-only)."""
+    def residual(self, force, nrm, tangent=None) -> float:
+        """Max over the free points of |force| (2D points), |force . n| (normal-only) or
+        |force . t| (sliding along a wall, ``tangent`` (k, 2))."""
         r = 0.0
         if len(self.two_d):
             f = force[self.two_d]
@@ -548,6 +618,9 @@ class _Model:
         if len(self.normal):
             f = force[self.normal]
             r = max(r, float(np.max(np.abs(f[:, 0] * nrm[:, 0] + f[:, 1] * nrm[:, 1]))))
+        if len(self.slide) and tangent is not None:
+            f = force[self.slide]
+            r = max(r, float(np.max(np.abs(np.sum(f * tangent, axis=1)))))
         return r
 
 
@@ -642,10 +715,13 @@ class _State:
     def __init__(self, model: _Model, pos: np.ndarray):
         self.pos = pos
         self.d, self.l = model.seg(pos)
-        self.A = model.areas(pos)
+        self.A = model.areas(pos, self.d)
         self.gam, self.f2, self.L = model.tension(self.l)
         self.gW = model.gradient(self.d, self.l, self.gam)
-        self.basis, self.nrm = model.basis(self.d)
+        # the sliding points' (t, n, kappa) on their walls, and their curvature terms
+        self.frame = model.walls.frame(pos) if model.walls is not None else None
+        self.slide_k = np.zeros(len(model.slide))
+        self.basis, self.nrm = model.basis(self.d, self.frame)
         self.lam = np.zeros(model.B)  # pressures (gas) or multipliers (exact)
         self.area_w = np.zeros(model.B)  # weights of the area Hessians
         self.g = self.gW  # gradient of the merit (gas) or of the Lagrangian (exact)
@@ -664,7 +740,8 @@ def _multipliers(model: _Model, st: _State) -> None:
     if model.pressure == "gas":
         st.lam = model.gas_c / st.A
         st.area_w = model.p_out - st.lam
-        st.g = st.gW + model.area_force(st.d, st.area_w)
+        st.g = st.gW + model.area_force(st.d, st.area_w, st.basis)
+        st.slide_k = model.slide_curvature(st)
         return
     if model.pressure != "exact":
         return
@@ -674,11 +751,12 @@ def _multipliers(model: _Model, st: _State) -> None:
     if nc and model.n_dof:
         Jc = st.Jr[:, con]
         lam[con] = _gram_solve(Jc, Jc.T @ st.gr)
-    if model.torus and not model.any_free:
+    if model.tiles and not model.any_free:
         lam -= lam.mean()  # the gauge of the kernel's exact pressures (mean zero)
     st.lam = lam
     st.area_w = -lam
-    st.g = st.gW - model.area_force(st.d, lam)
+    st.g = st.gW - model.area_force(st.d, lam, st.basis)
+    st.slide_k = model.slide_curvature(st)
 
 
 def _project(model: _Model, pos: np.ndarray, basis):
@@ -699,6 +777,8 @@ def _project(model: _Model, pos: np.ndarray, basis):
         Jc = _jr(model, basis, d)[:, con]
         c = _gram_solve(Jc, err[con])
         pos = pos + model.expand(basis, Jc @ c)
+        if model.walls is not None:
+            model.walls.snap(pos)  # (the sliding points back on their curves)
     A = model.areas(pos)
     return pos, float(np.max(np.abs(model.target - A) / model.rel_target))
 
@@ -733,6 +813,11 @@ class _System:
             rows.append(r)
             cols.append(c)
             vals.append(v)
+        if len(model.slide):  # the walls' curvature along each sliding DOF
+            r = model.dof[model.slide, 0]
+            rows.append(r)
+            cols.append(r)
+            vals.append(st.slide_k)
         # gas: Newton on the merit W + E_gas; exact: the KKT form takes the gradient of W
         self.g = model.reduce(st.basis, st.g) if model.pressure == "gas" else st.gr
         rhs = [-self.g]
@@ -765,8 +850,9 @@ class _System:
             rhs.append(model.target[model.con] - st.A[model.con])
         if model.case == "uniform":
             rr, cc, vv = model.length_gradients_r(st.basis, st.d, st.l)
-            block(rr, cc, vv, -st.L / (model.comp_g0 * model.E))
-            rhs.append(np.zeros(model.n_comp))
+            live = model.comp_live  # (wall pieces: tension 0, no stiffness, no unknown)
+            block(rr, cc, vv, -st.L[live] / (model.comp_g0[live] * model.E))
+            rhs.append(np.zeros(len(live)))
         self.size = off
         self.rows = np.concatenate(rows)
         self.cols = np.concatenate(cols)
@@ -812,9 +898,12 @@ def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dic
             m[idx[-1]] = model.comp_mass[c] - np.sum(m[idx[:-1]])
         foam.seg_mass[:] = m
     force = -st.g
-    return {
+    tangent = st.frame[0] if st.frame is not None else None
+    out = {
         "status": status,
-        "residual": model.residual(force, st.nrm) if model.n_dof or len(model.two_d) else 0.0,
+        "residual": (
+            model.residual(force, st.nrm, tangent) if model.n_dof or len(model.two_d) else 0.0
+        ),
         "iterations": it,
         "energy": model.film_energy(st.l),
         "pressures": st.lam.copy(),
@@ -823,6 +912,18 @@ def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dic
         "pressure": model.pressure,
         "dofs": model.n_dof,
     }
+    if model.walls is not None:
+        # the constraints' multipliers: the force on each wall ((C, 2), docs/scenes.md)
+        # (gas: the outside's pressure is C_w / A_av, in a channel too, where the merit
+        # has none; exact: the multipliers are the pressures above the outside's)
+        p_out = 0.0
+        held = foam.target_area > 0.0
+        if model.pressure == "gas" and model.B and np.any(held):
+            p_out = float(np.mean(model.gas_c[held] / model.target[held]))
+        out["wall_forces"] = model.walls.forces(
+            st.pos, model.a, model.b, st.d, st.l, st.gam, model.left, model.right, st.lam, p_out
+        )
+    return out
 
 
 def equilibrate(
@@ -872,7 +973,7 @@ def equilibrate(
         return _finish(model, foam, st, TOPOLOGY, 0)
     if model.n_dof == 0:
         return _finish(model, foam, st, CONVERGED, 0)
-    res = model.residual(-st.g, st.nrm)
+    res = model.residual(-st.g, st.nrm, st.frame[0] if st.frame is not None else None)
     mu = MU_FLOOR
     max_move = MAX_MOVE * model.l_min
     it = 0
@@ -908,6 +1009,8 @@ def equilibrate(
                 ok = pred < 0 or abs(pred) <= noise
             if ok:
                 trial = pos + step
+                if model.walls is not None:
+                    model.walls.snap(trial)  # (moved along t: back onto the curves)
                 if model.pressure == "exact":
                     trial, err = _project(model, trial, st.basis)
                     ok = err < 1e-12
@@ -918,7 +1021,9 @@ def equilibrate(
                     ok = bool(np.all(new.A > 0))
             if ok:
                 _multipliers(model, new)
-                new_res = model.residual(-new.g, new.nrm)
+                new_res = model.residual(
+                    -new.g, new.nrm, new.frame[0] if new.frame is not None else None
+                )
                 change = _merit_change(model, st, new)
                 if abs(pred) > noise:
                     # sufficient decrease against the model (a trust-region ratio test)
