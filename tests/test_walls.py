@@ -169,13 +169,14 @@ def test_walls_refuse_what_they_do_not_have_yet(tmp_path):
     assert "s.froth:2:1" in r.stderr and "driven by moving its walls" in r.stderr
 
 
-def test_relax_until_with_walls_relaxes_in_time_and_says_so(tmp_path):
+def test_relax_until_with_walls_is_solved_by_newton(tmp_path):
+    # (it relaxed in time before Newton had constraints: tests/test_newton_walls.py)
     from froth.interp.session import Session
 
     s = Session()
     s.run(f'load "{DATA / "box_film.froth"}"\nset E_hat 0\n')
-    out = s.run("relax until 1e-6\n")
-    assert "no constraints yet" in json.dumps(out, default=str)
+    out = json.dumps(s.run("relax until 1e-6\n"), default=str)
+    assert "newton" in out and "relaxed in time" not in out and "no constraints" not in out
 
 
 @pytest.mark.integration
