@@ -298,3 +298,57 @@ def test_surface_evolver_s_hessian_and_froth_s_newton_agree_on_the_same_mesh(tmp
     assert se_a3 == pytest.approx(a3, rel=1e-6)  # (the free bubble's area: the box's rest)
     assert se_p1 == pytest.approx(p1 - p3, rel=1e-6)
     assert se_p2 == pytest.approx(p2 - p3, rel=1e-6)
+
+
+# ----------------------------------------------------------------------- exact pressure
+def test_with_exact_areas_newton_holds_the_bubble_on_a_wall_at_its_area():
+    # pressure exact with walls is refused before a run (the dynamics' area projection has
+    # no walls), so Newton is called as protocols.settle calls it: Newton and mesh upkeep
+    from froth.kernel import protocols
+
+    foam = load(DATA / "semicircle.froth").foam
+    s = Settings(E_hat=0.0, pressure="exact", l_min=0.021, l_max=0.12)
+    r = protocols.settle(foam, s, 1e-10)
+    assert r["status"] == "converged"
+    m = minimize._Model(foam, s, ())
+    area = float(m.areas(foam.pos)[0])
+    # the area held to the projection's 1e-13 relative
+    assert area == pytest.approx(2.0, rel=1e-13)
+    R = math.sqrt(2 * area / math.pi)
+    # the semicircle at the default mesh: 1e-3 as under the gas law (measured 3.2e-4 for the
+    # length; the multiplier, the pressure above the outside's, 2.8e-4 against 1/R)
+    assert r["energy"] == pytest.approx(math.pi * R, rel=1e-3)
+    assert r["pressures"][0] == pytest.approx(1 / R, rel=1e-3)
+
+
+@pytest.mark.integration
+@pytest.mark.skipif(shutil.which("evolver") is None, reason="Surface Evolver is not installed")
+@pytest.mark.parametrize("name", SE_FILES)
+def test_surface_evolver_and_froth_hold_the_same_volumes_to_the_same_rest_state(tmp_path, name):
+    # Both at the file's volumes, each relaxing on its own: SE (`hessian`, one volume free,
+    # as the box holds their sum) and froth's Newton with exact areas (one constraint
+    # dropped for the same reason, the multipliers' mean zero); the pressures compare as
+    # differences from the free bubble's
+    from froth.kernel import protocols
+
+    foam = load(DATA / name).foam
+    s = Settings(E_hat=0.0, pressure="exact", curved_films=False, l_min=0.05, l_max=10.0)
+    r = protocols.settle(foam, s, 1e-12)
+    assert r["status"] == "converged"
+    lam = r["pressures"]
+    cmds = tmp_path / "cmds.txt"
+    cmds.write_text(
+        "hessian_normal off\nunset body[3] target\ng 10\n" + "hessian\n" * 8 + 'printf "= '
+        '%.17g %.17g %.17g\\n", sum(edge, length*density), body[1].pressure, '
+        "body[2].pressure\nq\n"
+    )
+    se = subprocess.run(
+        ["evolver", "-x", "-f", str(cmds), str(DATA / name)],
+        capture_output=True, text=True, stdin=subprocess.DEVNULL, timeout=120,
+    )  # fmt: skip
+    se_line = next(ln for ln in se.stdout.splitlines() if ln.startswith("="))
+    se_energy, se_p1, se_p2 = (float(x) for x in se_line.split()[1:])
+    # 1e-6 relative, the brief's bound (measured: the same minimum to rounding)
+    assert se_energy == pytest.approx(r["energy"], rel=1e-6)
+    assert se_p1 == pytest.approx(lam[0] - lam[2], rel=1e-6)
+    assert se_p2 == pytest.approx(lam[1] - lam[2], rel=1e-6)

@@ -169,15 +169,23 @@ class _Model:
         self.tiles = self.torus and self.walls is None
         self.target = foam.target_area.astype(float)
         self.any_free = bool(B) and bool(np.any(~held))
-        if self.pressure == "exact" and self.tiles and B and not self.any_free:
-            box = foam.box_area
+        # ... or fill what walls close: every film between two bubbles, so the areas add up
+        # to the walls' (fixed) area, as a torus's add up to the box's
+        self.fills = self.tiles
+        if self.walls is not None and B:
+            films = ~self.walls.seg_wall
+            self.fills = bool(np.all(self.left[films] >= 0) and np.all(self.right[films] >= 0))
+        if self.pressure == "exact" and self.fills and B and not self.any_free:
+            box = foam.box_area if self.tiles else float(np.sum(self.areas(foam.pos)))
+            where = "the box area" if self.tiles else "the area the walls close"
             if abs(self.target.sum() - box) > 1e-11 * box:
                 self.reason = (
-                    f"the target areas sum to {self.target.sum():.15g}, not the box area "
-                    f"{box:.15g}: on a torus exact areas cannot all hold"
+                    f"the target areas sum to {self.target.sum():.15g}, not {where} "
+                    f"{box:.15g}: exact areas cannot all hold"
                 )
-        # exact pressure on a torus: the areas tile the box, one constraint is redundant
-        self.n_con = B - 1 if (self.pressure == "exact" and self.tiles and B) else B
+        # exact pressure on a torus (or in a closed box): the areas fill it, one constraint
+        # is redundant
+        self.n_con = B - 1 if (self.pressure == "exact" and self.fills and B) else B
         # the constrained bubbles: the first n_con, or with free bubbles (target 0, no
         # constraint) the held ones, all of them (on a torus the free ones take the rest)
         self.con = np.arange(self.n_con)
@@ -751,7 +759,7 @@ def _multipliers(model: _Model, st: _State) -> None:
     if nc and model.n_dof:
         Jc = st.Jr[:, con]
         lam[con] = _gram_solve(Jc, Jc.T @ st.gr)
-    if model.tiles and not model.any_free:
+    if model.fills and not model.any_free:
         lam -= lam.mean()  # the gauge of the kernel's exact pressures (mean zero)
     st.lam = lam
     st.area_w = -lam
