@@ -79,7 +79,7 @@ def test_newton_puts_a_bubble_on_a_wall_or_in_a_corner_at_rest_converging_in_l_m
         area, energy, dp = (float(x) for x in line.split()[1:])
         R = radius(area)
         errors.append((energy / (arc * R) - 1, dp * R - 1))
-    # at l_max 0.12 within the dynamic test's 1e-3 (Newton: 3.3e-4 and 2.9e-4 on the wall,
+    # at l_max 0.12 within the dynamic test's 1e-3 (Newton: 3.2e-4 and 2.8e-4 on the wall,
     # 4.7e-4 and 3.6e-4 in the corner, as the dynamics: the inscribed polygon's error)
     assert abs(errors[0][0]) < 1e-3 and abs(errors[0][1]) < 1e-3
     for coarse, fine in zip(errors[:-1], errors[1:], strict=True):
