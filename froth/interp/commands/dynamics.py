@@ -43,10 +43,12 @@ def relax(ctx, a: A.Relax):
     needs no change. With surfactant the energy is each segment's free energy at fixed mass
     when `D_m` is 0, and one common tension (exchange across vertices) otherwise. At the
     default TOL = 1e-10 equilibrium quantities (stress, energy, areas) are converged far
-    below 1e-6 relative. Where Newton stalls (far from any minimum) the dynamics runs briefly
-    and Newton starts again; where no energy describes the rest state (`vertex_pressure
-    off`) the dynamics runs until the fastest point is slower than TOL. Bare `relax` is
-    `relax until relax_tol`. Reports what the minimiser did: `newton_iterations` (Newton
+    below 1e-6 relative. With walls a film's end on a wall slides along it (corners and wall
+    pieces' points are held), and the walls' forces are the constraints' multipliers
+    (docs/scenes.md, "Rest states"). Where Newton stalls (far from any minimum) the
+    dynamics runs briefly and Newton starts again; where no energy describes the rest state
+    (`vertex_pressure off`, or a wall that moves) the dynamics runs until the fastest point
+    is slower than TOL. Bare `relax` is `relax until relax_tol`. Reports what the minimiser did: `newton_iterations` (Newton
     steps over all solves), `rounds` (Newton solves with the mesh upkeep between them),
     `residual` (the force residual reached), `energy_before`, `energy` and `energy_change`
     (the energy of the command `energy`), `dynamics_bursts`, and the T1s, splits and merges
