@@ -352,3 +352,26 @@ def test_surface_evolver_and_froth_hold_the_same_volumes_to_the_same_rest_state(
     assert se_energy == pytest.approx(r["energy"], rel=1e-6)
     assert se_p1 == pytest.approx(lam[0] - lam[2], rel=1e-6)
     assert se_p2 == pytest.approx(lam[1] - lam[2], rel=1e-6)
+
+
+@pytest.mark.integration
+def test_newton_brings_a_voronoi_foam_in_a_box_to_rest_with_its_t1s_at_the_walls(tmp_path):
+    lines, objects = run_script(
+        tmp_path,
+        "voronoi 30 seed 1 area 0.09 walls\nset E_hat 0\nrelax until 1e-8\n"
+        'printf "= %.17g %.17g %.17g %.17g %.17g\\n", sum(bubble, area) - width * height, '
+        "constraint[1].fy, constraint[3].fy, "
+        "constraint[1].fx + constraint[2].fx + constraint[3].fx + constraint[4].fx, "
+        "constraint[1].fy + constraint[2].fy + constraint[3].fy + constraint[4].fy\n",
+        json_out=True,
+    )
+    relax = next(o for o in objects if o["command"] == "relax")
+    # Newton's rest state, with the mesh upkeep's T1s (some at the walls) between solves
+    assert relax["method"] == "newton" and relax["settled"] and "note" not in relax
+    assert relax["residual"] < 1e-8 and relax["t1"] > 0
+    darea, fy_bottom, fy_top, fx_net, fy_net = (float(x) for x in lines[0].split()[1:])
+    # the bubbles fill the box to rounding, and the walls balance as in the dynamic test
+    # (tests/test_walls.py: the normal-only points' tangential forces, 0.5% at this l_max)
+    assert abs(darea) < 1e-12
+    assert fy_bottom > 1 and fy_top < -1
+    assert math.hypot(fx_net, fy_net) < 1e-2 * abs(fy_bottom)
