@@ -6,7 +6,8 @@ the bubble areas as constraints) with a sparse Hessian, the Surface Evolver way.
 
 The connectivity is never changed: when an accepted iterate needs remeshing or a T1 the call
 returns status "topology" and the caller fixes the mesh and calls again. docs/equilibrium.md
-has the energies, the degrees of freedom, the residual and the globalisation.
+has the energies, the degrees of freedom, the residual and the globalisation, and (its
+"Walls") the constraints: a point on one wall slides along it (``newton_walls``).
 
 Units are the paper's dimensionless ones (gamma_eq = 1): energies in gamma_eq x length,
 forces (the residual) in gamma_eq, pressures in gamma_eq / length.
@@ -875,7 +876,11 @@ def equilibrate(
 
     Returns {"status": "converged" | "topology" | "stalled" | "unsupported", "residual": max
     force on a free DOF (gamma_eq), "iterations", "energy": W, "pressures": (B,) gas pressures or
-    Lagrange multipliers (mean zero on a torus), "reason": str, "case", "pressure", "dofs"}.
+    Lagrange multipliers (mean zero on a torus or in a closed box), "reason": str, "case",
+    "pressure", "dofs"}, and with walls "wall_forces": (C, 2) the force on each constraint,
+    its multipliers (``NewtonWalls.forces``). A point on one wall moves along it (one DOF, put
+    back on the curve after each update); corners, wall pieces' interior points and walls
+    without slip hold theirs.
     """
     model = _Model(foam, settings, blocked)
     pos = foam.pos.astype(float).copy()
