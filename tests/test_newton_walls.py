@@ -375,3 +375,15 @@ def test_newton_brings_a_voronoi_foam_in_a_box_to_rest_with_its_t1s_at_the_walls
     assert abs(darea) < 1e-12
     assert fy_bottom > 1 and fy_top < -1
     assert math.hypot(fx_net, fy_net) < 1e-2 * abs(fy_bottom)
+
+
+def test_a_moving_wall_has_no_rest_state_for_newton():
+    # a wall that carries its points (constraint[N].vx, no slip) moves the foam for ever:
+    # `unsupported`, named, so that `relax until` relaxes in time and says why
+    foam = load(DATA / "channel.froth").foam
+    foam.constraints.items[1].slip = False
+    s = Settings(E_hat=0.0)
+    assert minimize.equilibrate(foam.copy(), s, 1e-10)["status"] != "unsupported"  # (held)
+    foam.constraints.items[1].vx = 0.1
+    r = minimize.equilibrate(foam, s, 1e-10)
+    assert r["status"] == "unsupported" and "moves" in r["reason"]
