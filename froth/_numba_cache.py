@@ -23,11 +23,13 @@ import numba
 ROOT = Path(__file__).resolve().parent
 # every file of froth with numba functions (tests/test_architecture.py checks the list)
 KERNEL_SOURCES = (
+    "kernel/areas.py",
     "kernel/chebyshev.py",
     "kernel/control.py",
     "kernel/events.py",
     "kernel/gas_flow.py",
     "kernel/minimize.py",
+    "kernel/mobility.py",
     "kernel/ode.py",
     "kernel/pressures.py",
     "kernel/rkc.py",

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# the laws' floating-point flags: RKC's (froth.kernel.step.FAST_RKC): signed zeros ignored and
+# the laws' floating-point flags: RKC's (froth.kernel.modes.FAST_RKC): signed zeros ignored and
 # a * b + c contracted, no reassociation, no approximate functions
 FLAGS = {"nsz", "contract"}
 

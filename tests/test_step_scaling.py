@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from froth.interp.session import Session
-from froth.kernel import control, protocols, run_rkc, step
+from froth.kernel import areas, control, protocols, run_rkc
 from froth.settings import Settings
 
 
@@ -31,7 +31,7 @@ def _one_film_shrinking():
     prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
     S = len(foam.seg_a)
     dx, dy, ln = np.empty(S), np.empty(S), np.empty(S)
-    step._segments(foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.periods, dx, dy, ln)
+    areas.segments(foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.periods, dx, dy, ln)
     f = int(np.flatnonzero(mesh.seg_single == 1)[0])
     vel = np.zeros_like(foam.pos)
     b = foam.seg_b[f]

@@ -15,10 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.modes import FAST_RKC
 from froth.kernel.ode import box_at, rhs
-from froth.kernel.step import (
-    FAST_RKC,
-)
 
 EPS_DAMP = 1.0  # stronger than rkc.f (2/13): |R| <= 0.75 over the damped interval, ~0.59 s^2 long
 MAX_STAGES = 400

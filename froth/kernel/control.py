@@ -9,10 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.modes import FAST_RKC
 from froth.kernel.ode import strain_rate_at
-from froth.kernel.step import (
-    FAST_RKC,
-)
 from froth.laws import tension_change
 from froth.mesh.primitives import seg_vector
 

@@ -10,11 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from froth.kernel.step import (
-    FAST_RKC,
-    Mesh,
-    _areas_from_d,
-)
+from froth.kernel.areas import areas_from_d
+from froth.kernel.modes import FAST_RKC
+from froth.kernel.step import Mesh
 from froth.kernel.t1_batch import (
     SLACK,
     packed_loops,
@@ -32,7 +30,7 @@ from froth.mesh.primitives import seg_vector
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def mesh_areas(mesh, w, pos, out):
     """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
-    _areas_from_d(
+    areas_from_d(
         w.dx,
         w.dy,
         pos,

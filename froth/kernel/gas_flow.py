@@ -35,7 +35,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from froth.kernel.step import FAST_RKC, film_flux
+from froth.kernel.modes import FAST_RKC
+from froth.kernel.step import film_flux
 
 DRAIN_FRACTION = 0.2  # the most of a bubble's gas (its target area) one step may move
 

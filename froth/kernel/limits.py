@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from froth import laws
-from froth.kernel import step
+from froth.kernel import mobility, step
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas, mean_area, seg_lengths, seg_tensions
 from froth.settings import Settings
@@ -160,7 +160,7 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
         float(settings.get("lambda")),
         bool(settings.vertex_pressure),
         60,
-        step.DRAG_CONSISTENT if settings.vertex_drag == "consistent" else step.DRAG_PAPER,
+        mobility.DRAG_CONSISTENT if settings.vertex_drag == "consistent" else mobility.DRAG_PAPER,
         float(settings.mu_hat * settings.get("lambda")) if settings.E_hat > 0 else 0.0,
     )
     return 1.05 * float(rate)

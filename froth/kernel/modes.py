@@ -1,6 +1,8 @@
-"""The kernels' mode codes, in one place: how the pressures are found, which strain protocol
-runs. (The drag laws' codes, DRAG_PAPER and DRAG_CONSISTENT, and the kernels' status codes are
-``froth.kernel.step``'s, which the explicit kernel and RKC share.)
+"""The kernels' mode codes and floating-point flags, in one place: how the pressures are found,
+which strain protocol runs, and the fastmath sets the kernels compile with (FAST for the
+explicit step's loops, FAST_RKC for RKC's and what it calls). The drag laws' codes,
+DRAG_PAPER and DRAG_CONSISTENT, are ``froth.kernel.mobility``'s; the kernels' status codes
+``froth.kernel.step``'s, which the explicit kernel and RKC share.
 
 - ``PRESSURE_NONE``: no area law (every pressure 0); ``PRESSURE_GAS``: the gas law, evaluated
   at every stage; ``PRESSURE_EXACT``: the area multipliers solved at the start of each step
@@ -17,3 +19,18 @@ from __future__ import annotations
 PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT, PRESSURE_GAS_IMPLICIT = 0, 1, 2, 3
 # strain protocols
 SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
+
+# fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
+# without "reassoc": with it LLVM may reorder floating-point sums (vectorised reductions),
+# and the code numba runs in the process that compiles the kernel and the code it loads
+# from its cache later summed in different orders (results differing in the last bits
+# between the first run after an install and every later one). Without it the two agree
+# bit for bit, at no measurable cost (docs/limits.md, "Bits and the numba cache").
+FAST = {"nsz", "arcp", "contract", "afn"}
+# the RKC kernels' fastmath (and of what they call here): FAST without arcp and afn. Once
+# numba's numpy error model let their loops vectorise, LLVM's reciprocal estimates (arcp, afn)
+# made the code a process compiled and the code it loaded from numba's cache differ in the
+# last bits (a run compiled fresh and a run from the cache wrote different CSVs, which broke
+# kill-and-resume); without them the two agree bit for bit (docs/limits.md, "Bits and the
+# numba cache")
+FAST_RKC = {"nsz", "contract"}

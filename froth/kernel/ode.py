@@ -14,14 +14,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from froth.kernel.modes import PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
-from froth.kernel.step import (
-    DRAG_CONSISTENT,
-    FAST_RKC,
-    _areas_from_d,
-    _segments,
-    vertex_mobility,
-)
+from froth.kernel.areas import areas_from_d, segments
+from froth.kernel.mobility import DRAG_CONSISTENT, vertex_mobility
+from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
 from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities
 from froth.laws import gas_pressure, tension
 
@@ -119,7 +114,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     dx, dy, ln, gam, tx, ty, cs = w.dx, w.dy, w.ln, w.gam, w.tx, w.ty, w.cs
     surf = prm.E_hat > 0.0
     lam = prm.lam
-    _segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
+    segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
     if surf:
         for s in range(S):
@@ -135,7 +130,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         ty[s] = gam[s] * (dy[s] / ln[s])
     pres = w.pres
     if prm.pressure_mode == PRESSURE_GAS and nb > 0:
-        _areas_from_d(
+        areas_from_d(
             dx,
             dy,
             pos,

@@ -10,19 +10,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.areas import cg, cg_held, j_times, no_k, project_areas
 from froth.kernel.events import mesh_areas
 from froth.kernel.gas_flow import add_laplacian, laplacian_times
+from froth.kernel.mobility import DRAG_CONSISTENT, times_mobility
+from froth.kernel.modes import FAST_RKC
 from froth.kernel.ode import mobility_kind, rhs, strain_rate_at
-from froth.kernel.step import (
-    DRAG_CONSISTENT,
-    FAST_RKC,
-    _cg,
-    _j_times,
-    _project_areas,
-    _times_mobility,
-    cg_held,
-    no_k,
-)
 from froth.laws import gas_pressure
 
 # the gas pressures' CG: to this fraction of its right-hand side, at most this many products.
@@ -48,7 +41,7 @@ GAS_K_REUSE = 8
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def project(mesh, prm, pos, box, torus, w):
-    """Move the points onto the area constraints (froth.kernel.step._project_areas)."""
+    """Move the points onto the area constraints (froth.kernel.areas.project_areas)."""
     area_mesh = (
         mesh.seg_a, mesh.seg_b, mesh.seg_wrap, mesh.film_start, mesh.bubble_start,
         mesh.bubble_film, mesh.bubble_sign, mesh.seg_left, mesh.seg_right, mesh.is_vertex,
@@ -56,7 +49,7 @@ def project(mesh, prm, pos, box, torus, w):
     )  # fmt: skip
     area_work = (w.dx, w.dy, w.ln, w.areas, w.err, w.mult, w.hsum, w.mob, w.g)
     # the multipliers are not wanted here: scale 0 adds nothing to w.mlow
-    _project_areas(pos, box, area_mesh, prm.lam, prm.vertex_pressure, torus, area_work, w.mlow, 0.0)
+    project_areas(pos, box, area_mesh, prm.lam, prm.vertex_pressure, torus, area_work, w.mlow, 0.0)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -83,7 +76,7 @@ def exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
         if mesh.target_area[b] <= 0.0:
             held = False
     if held:
-        _cg(rate, w.pres, kf, no_k(), torus, 1e-12, 500)
+        cg(rate, w.pres, kf, no_k(), torus, 1e-12, 500)
     else:
         cg_held(rate, w.pres, kf, mesh.target_area, 1e-12, 500)
     return 1
@@ -149,10 +142,10 @@ def _k_add(w, bi, bj, v):
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def k_assemble(mesh, dx, dy, mob, mobt, drag, w):
-    """K = J^T M J (the bubbles' area response to their pressures, which ``_apply_k`` applies
+    """K = J^T M J (the bubbles' area response to their pressures, which ``apply_k`` applies
     matrix-free) as rows: K_bc = sum_p mob_p dA_b/dx_p . dA_c/dx_p, dA_b/dx_p half the
     perpendicular of the segments at p on b's boundary (+ on a segment's left, - on its right,
-    as in _apply_k). An interior point borders only its film's two bubbles, with gradients g
+    as in apply_k). An interior point borders only its film's two bubbles, with gradients g
     and -g, so a film adds k_f = sum mob |g|^2 over its interior points to K_LL and K_RR and
     -k_f to K_LR and K_RL; a vertex borders three bubbles (or as many as its segments), its
     gradients gathered in slots (rows and slots are wide enough by construction, arrays).
@@ -344,7 +337,7 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd):
             rhs_b[b] -= flow[b]
     kf = (mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, w.dx0, w.dy0, w.mob0, w.g)
     ka = (w.k_id, w.k_val, w.k_cnt, w.shift, w.inv_diag)
-    _cg(rhs_b, dp, kf, ka, torus, tol, GAS_CG_MAXIT, floor2)
+    cg(rhs_b, dp, kf, ka, torus, tol, GAS_CG_MAXIT, floor2)
     for b in range(nb):
         w.pres[b] = w.pold[b] + dp[b]
     # F0 at p*: the pressure force is linear in the pressures, M J dp added
@@ -357,11 +350,11 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd):
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def _push(mesh, dp, dx, dy, scale, mob, mobt, drag, out):
     """out = scale M J dp per point: how the pressure changes dp move the points (J dp by
-    ``step._j_times``, times the point's mobility: with the consistent drag a vertex's is the
+    ``areas.j_times``, times the point's mobility: with the consistent drag a vertex's is the
     tensor (mob, mobt))."""
-    _j_times(dp, mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, out)
+    j_times(dp, mesh.seg_a, mesh.seg_b, mesh.seg_left, mesh.seg_right, dx, dy, out)
     if drag == DRAG_CONSISTENT:
-        _times_mobility(mesh.is_vertex, mob, mobt, scale, out)
+        times_mobility(mesh.is_vertex, mob, mobt, scale, out)
         return
     for p in range(len(out)):
         out[p, 0] *= scale * mob[p]

@@ -20,7 +20,7 @@ from numpy.polynomial import chebyshev as C
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
 
-DRAG_FLOOR = 0.125  # the kernels' (froth.kernel.step.DRAG_FLOOR), stated again: a reference
+DRAG_FLOOR = 0.125  # the kernels' (froth.kernel.mobility.DRAG_FLOOR), stated again: a reference
 
 
 def _scatter(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:

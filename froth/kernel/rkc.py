@@ -37,11 +37,19 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from froth.kernel.areas import segments
 from froth.kernel.chebyshev import MAX_STAGES, rkc_step, stability_length, stages_for
 from froth.kernel.control import POS_TOL, T1_LOCATE, shrink_limit, speed, step_error, store
 from froth.kernel.events import mesh_areas, needs_t1, needs_topology, remesh_mesh, t1_pass
 from froth.kernel.gas_flow import drain_limit, t2_watch
-from froth.kernel.modes import PRESSURE_EXACT, PRESSURE_GAS, PRESSURE_GAS_IMPLICIT, PRESSURE_NONE
+from froth.kernel.mobility import DRAG_CONSISTENT, DRAG_PAPER
+from froth.kernel.modes import (
+    FAST_RKC,
+    PRESSURE_EXACT,
+    PRESSURE_GAS,
+    PRESSURE_GAS_IMPLICIT,
+    PRESSURE_NONE,
+)
 from froth.kernel.ode import box_at, mobility_kind, rhs, strain_at
 from froth.kernel.pressures import (
     GAS_CG_FLOOR,
@@ -56,17 +64,13 @@ from froth.kernel.pressures import (
 from froth.kernel.step import (
     BLOWUP,
     DONE,
-    DRAG_CONSISTENT,
-    DRAG_PAPER,
-    FAST_RKC,
     ROW_WIDTH,
     SETTLED,
     TOPOLOGY,
     Mesh,
     Params,
-    _record,
-    _segments,
     diffuse,
+    record_row,
 )
 from froth.kernel.stiffness import (
     RHO_AGE,
@@ -213,7 +217,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             # restore the areas a topology change moved, before anything is recorded
             project(mesh, prm, pos, box, torus, w)
         need_projection = False
-        _segments(pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
+        segments(pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.dx, w.dy, w.ln)
         if needs_topology(mesh, prm, w.ln):
             t1_due = needs_t1(mesh, prm, w.ln)
             if mesh.ring.shape[0] == 0 and (not t1_due or (l_new > 0.0 and passes < T1_PASSES)):
@@ -314,7 +318,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
         if worst_now > worst:
             worst = worst_now
         if record and nrows < rows.shape[0]:
-            _record(
+            record_row(
                 rows[nrows],
                 w.dx,
                 w.dy,

@@ -14,6 +14,7 @@ import numpy as np
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
 from froth.kernel import (
+    mobility,
     modes,
     rkc,
     step,
@@ -53,7 +54,7 @@ from froth.mesh.geometry import (
 from froth.record import COLUMNS
 from froth.settings import Settings
 
-VERTEX_DRAG = {"paper": step.DRAG_PAPER, "consistent": step.DRAG_CONSISTENT}
+VERTEX_DRAG = {"paper": mobility.DRAG_PAPER, "consistent": mobility.DRAG_CONSISTENT}
 RESAMPLE_CHECK = 10_000  # rows the RKC resampling writes between looks at the interrupt
 
 

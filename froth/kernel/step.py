@@ -1,4 +1,9 @@
-"""Numba kernels: the hot loops over the mesh arrays. Pure array-in/array-out functions.
+"""The explicit kernel: forward-Euler steps of the whole model (``run_chunk``), its record
+row (``record_row``), the gas modes' rate (``gas_rate_max``), the films' gas flux and the
+diffusion (``film_flux``, ``diffuse``), and the two named tuples both integrators take
+(``Mesh``, ``Params``). What it shares with RKC has its own modules: ``froth.kernel.areas``
+(the areas and the area system), ``froth.kernel.mobility`` (the drag), ``froth.kernel.modes``
+(the codes and flags).
 
 See ``froth.mesh.foam`` for the layout. Every function here works on plain arrays so it can be
 compiled once and reused; the Python layer (``froth.kernel.protocols``) owns the state.
@@ -11,7 +16,29 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from froth.kernel.modes import PRESSURE_EXACT, PRESSURE_GAS, SHEAR_OSCILLATE, SHEAR_RATE
+from froth.kernel.areas import (
+    apply_k,
+    area_rates_of,
+    areas_from_d,
+    j_times,
+    project_areas,
+    segments,
+)
+from froth.kernel.mobility import (
+    DRAG_CONSISTENT,
+    drag_sums,
+    mobility,
+    times_mobility,
+    vertex_mobility,
+)
+from froth.kernel.modes import (
+    FAST,
+    FAST_RKC,
+    PRESSURE_EXACT,
+    PRESSURE_GAS,
+    SHEAR_OSCILLATE,
+    SHEAR_RATE,
+)
 from froth.kernel.walls import (
     add_arc_areas,
     drop_wall_lengths,
@@ -22,51 +49,6 @@ from froth.kernel.walls import (
 )
 from froth.laws import gas_pressure, tension
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
-
-# fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
-# without "reassoc": with it LLVM may reorder floating-point sums (vectorised reductions),
-# and the code numba runs in the process that compiles the kernel and the code it loads
-# from its cache later summed in different orders (results differing in the last bits
-# between the first run after an install and every later one). Without it the two agree
-# bit for bit, at no measurable cost (docs/limits.md, "Bits and the numba cache").
-FAST = {"nsz", "arcp", "contract", "afn"}
-# the RKC kernels' fastmath (and of what they call here): FAST without arcp and afn. Once
-# numba's numpy error model let their loops vectorise, LLVM's reciprocal estimates (arcp, afn)
-# made the code a process compiled and the code it loaded from numba's cache differ in the
-# last bits (a run compiled fresh and a run from the cache wrote different CSVs, which broke
-# kill-and-resume); without them the two agree bit for bit (docs/limits.md, "Bits and the
-# numba cache")
-FAST_RKC = {"nsz", "contract"}
-
-
-@njit(cache=True, fastmath=FAST)
-def _areas_from_d(
-    dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, out
-):
-    """Bubble areas as bubble_areas(), reusing segment vectors already computed this step."""
-    for b in range(len(bubble_start) - 1):
-        acc = 0.0
-        k0 = bubble_start[b]
-        f0 = bubble_film[k0]
-        p0 = seg_a[film_start[f0]] if bubble_sign[k0] > 0 else seg_b[film_start[f0 + 1] - 1]
-        qx = pos[p0, 0]
-        qy = pos[p0, 1]
-        for k in range(k0, bubble_start[b + 1]):
-            f = bubble_film[k]
-            lo = film_start[f]
-            hi = film_start[f + 1]
-            if bubble_sign[k] > 0:
-                for s in range(lo, hi):
-                    acc += qx * dy[s] - qy * dx[s]
-                    qx += dx[s]
-                    qy += dy[s]
-            else:
-                for s in range(hi - 1, lo - 1, -1):
-                    acc -= qx * dy[s] - qy * dx[s]
-                    qx -= dx[s]
-                    qy -= dy[s]
-        out[b] = 0.5 * acc
-
 
 # ----------------------------------------------------------------------------- the step
 # the two named structures both integrators take (built once per kernel call): the mesh's
@@ -89,14 +71,6 @@ Params = namedtuple(
     # t2_area, t2_rate: with diffusion, rkc's watch for T2s (gas_flow.t2_watch; 0: none)
     defaults=(0.0, 0.0, 0.0, 0.0),
 )
-# a vertex's drag (Eq. 4): the paper's, lambda (sum of its segments' lengths) isotropic, or the
-# consistent one, its half-segments' sum (l/2)(lambda n n^T + mu_t t t^T) (``vertex_mobility``)
-DRAG_PAPER, DRAG_CONSISTENT = 0, 1
-# the consistent drag's smallest eigenvalue is held at least this x lambda x (sum of lengths):
-# a Y at 120 degrees without surfactant has 0.25, so this binds only where a vertex's films are
-# near collinear (where the normal-only drag is singular), and the vertex's rate stays under
-# twice the curvature zig-zag's (the stability limits count that)
-DRAG_FLOOR = 0.125
 
 # status codes returned by run_chunk
 DONE = 0  # all requested steps taken
@@ -107,254 +81,6 @@ SETTLED = 3  # the fastest point is slower than the tolerance (relax until)
 # columns of a record row (docs/contract.md's record columns, t1 filled in by the caller)
 ROW_T, ROW_STRAIN, ROW_SXY, ROW_SXYU, ROW_SXX, ROW_SYY, ROW_GAV, ROW_T1, ROW_E, ROW_AERR = range(10)
 ROW_WIDTH = 10
-
-
-@njit(cache=True, fastmath=FAST)
-def _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln):
-    for s in range(len(seg_a)):
-        a = seg_a[s]
-        b = seg_b[s]
-        x = pos[b, 0] - pos[a, 0] + seg_wrap[s, 0] * periods[0, 0] + seg_wrap[s, 1] * periods[1, 0]
-        y = pos[b, 1] - pos[a, 1] + seg_wrap[s, 0] * periods[0, 1] + seg_wrap[s, 1] * periods[1, 1]
-        dx[s] = x
-        dy[s] = y
-        ln[s] = np.sqrt(x * x + y * y)
-
-
-@njit(cache=True, fastmath=FAST)
-def _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g):
-    """g = J p per point (P, 2): the force of bubble pressures (or multipliers) p on each point,
-    c = (p_left - p_right) / 2 along each segment's normal at both its ends (nothing outside)."""
-    g[:, :] = 0.0
-    for s in range(len(seg_a)):
-        pl = pmult[seg_left[s]] if seg_left[s] >= 0 else 0.0
-        pr = pmult[seg_right[s]] if seg_right[s] >= 0 else 0.0
-        c = 0.5 * (pl - pr)
-        gx = c * dy[s]
-        gy = -c * dx[s]
-        g[seg_a[s], 0] += gx
-        g[seg_a[s], 1] += gy
-        g[seg_b[s], 0] += gx
-        g[seg_b[s], 1] += gy
-
-
-@njit(cache=True, fastmath=FAST)
-def _area_rates_of(v, seg_a, seg_b, seg_left, seg_right, dx, dy, scale, out):
-    """out = J v (times ``scale`` per point): the bubbles' area rates under point velocities v
-    (``_apply_k``'s second half, for a v that is not a scalar mobility times J^T p)."""
-    out[:] = 0.0
-    for s in range(len(seg_a)):
-        a = seg_a[s]
-        b = seg_b[s]
-        val = 0.5 * (
-            dy[s] * (scale[a] * v[a, 0] + scale[b] * v[b, 0])
-            - dx[s] * (scale[a] * v[a, 1] + scale[b] * v[b, 1])
-        )
-        if seg_left[s] >= 0:
-            out[seg_left[s]] += val
-        if seg_right[s] >= 0:
-            out[seg_right[s]] -= val
-
-
-@njit(cache=True, fastmath=FAST)
-def _apply_k(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out):
-    """out = J^T M J p: area-rate response of every bubble to multipliers p (matrix-free)."""
-    _j_times(pmult, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
-    _area_rates_of(g, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, out)
-
-
-@njit(cache=True)
-def no_k():
-    """The ``ka`` of ``_cg`` for K applied matrix-free (no assembled rows, no shift, no
-    preconditioner)."""
-    return (
-        np.zeros((0, 0), np.int64),
-        np.zeros((0, 0)),
-        np.zeros(0, np.int64),
-        np.zeros(0),
-        np.zeros(0),
-    )
-
-
-@njit(cache=True, fastmath=FAST)
-def _k_product(x, kf, ka, out):
-    """out = K x, K = J^T M J: matrix-free from kf = (seg_a, seg_b, seg_left, seg_right, dx,
-    dy, mob, g) (``_apply_k``), or, when ka = (k_id, k_val, k_cnt, shift, inv_diag) has rows
-    (froth.kernel.pressures.k_assemble), from them with diag(shift) added."""
-    k_id, k_val, k_cnt, shift, _ = ka
-    if len(k_cnt) > 0:
-        for b in range(len(x)):
-            acc = shift[b] * x[b]
-            for k in range(k_cnt[b]):
-                acc += k_val[b, k] * x[k_id[b, k]]
-            out[b] = acc
-    else:
-        seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g = kf
-        _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, out)
-
-
-@njit(cache=True, fastmath=FAST)
-def _cg(rhs, x, kf, ka, torus, tol, maxit, floor2=0.0):
-    """Solve K x = rhs by conjugate gradients (x is the warm start, updated in place), K as
-    ``_k_product`` applies it: matrix-free (ka = ``no_k()``: on a torus K's uniform null space
-    is projected out of rhs) or assembled with a shift, Jacobi-preconditioned by ka's
-    inv_diag. Stops when the RMS residual is below tol x the mean |rhs|, or its squared norm
-    below ``floor2`` (an absolute bound; 0: none); returns the iterations."""
-    nb = len(rhs)
-    inv_diag = ka[4]
-    precond = len(inv_diag) > 0
-    r = np.empty(nb)
-    z = np.empty(nb)
-    p = np.empty(nb)
-    kp = np.empty(nb)
-    if torus and len(ka[2]) == 0:
-        rhs -= rhs.mean()
-    _k_product(x, kf, ka, kp)
-    diag_scale = 0.0
-    for b in range(nb):
-        r[b] = rhs[b] - kp[b]
-        diag_scale += abs(rhs[b])
-    rr = 0.0
-    rz = 0.0
-    for b in range(nb):
-        z[b] = inv_diag[b] * r[b] if precond else r[b]
-        p[b] = z[b]
-        rr += r[b] * r[b]
-        rz += r[b] * z[b]
-    target = max((tol * (diag_scale / nb + 1e-300)) ** 2 * nb, floor2)
-    it = 0
-    while rr > target and it < maxit:
-        _k_product(p, kf, ka, kp)
-        pkp = 0.0
-        for b in range(nb):
-            pkp += p[b] * kp[b]
-        if pkp <= 0.0:
-            break
-        alpha = rz / pkp
-        rr = 0.0
-        rz_new = 0.0
-        for b in range(nb):
-            x[b] += alpha * p[b]
-            r[b] -= alpha * kp[b]
-            z[b] = inv_diag[b] * r[b] if precond else r[b]
-            rr += r[b] * r[b]
-            rz_new += r[b] * z[b]
-        beta = rz_new / rz
-        rz = rz_new
-        for b in range(nb):
-            p[b] = z[b] + beta * p[b]
-        it += 1
-    return it
-
-
-@njit(cache=True, fastmath=FAST)
-def cg_held(rhs, x, kf, target_area, tol, maxit):
-    """``_cg`` (matrix-free, unpreconditioned) on the held bubbles only: K restricted to the
-    bubbles with a target (target_area > 0), the free ones' entries of x held at 0 (their
-    multipliers: a free bubble is no constraint). K restricted is not singular on a torus
-    while any bubble is free, so nothing is projected out. Returns the iterations."""
-    nb = len(rhs)
-    r = np.empty(nb)
-    p = np.empty(nb)
-    kp = np.empty(nb)
-    for b in range(nb):
-        if target_area[b] <= 0.0:
-            x[b] = 0.0
-            rhs[b] = 0.0
-    seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g = kf
-    _apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
-    scale = 0.0
-    rr = 0.0
-    for b in range(nb):
-        r[b] = rhs[b] - kp[b] if target_area[b] > 0.0 else 0.0
-        p[b] = r[b]
-        scale += abs(rhs[b])
-        rr += r[b] * r[b]
-    target = (tol * (scale / nb + 1e-300)) ** 2 * nb
-    it = 0
-    while rr > target and it < maxit:
-        _apply_k(p, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
-        pkp = 0.0
-        for b in range(nb):
-            if target_area[b] > 0.0:
-                pkp += p[b] * kp[b]
-        if pkp <= 0.0:
-            break
-        alpha = rr / pkp
-        rr_new = 0.0
-        for b in range(nb):
-            if target_area[b] > 0.0:
-                x[b] += alpha * p[b]
-                r[b] -= alpha * kp[b]
-                rr_new += r[b] * r[b]
-        beta = rr_new / rr
-        rr = rr_new
-        for b in range(nb):
-            p[b] = r[b] + beta * p[b]
-        it += 1
-    return it
-
-
-@njit(cache=True, fastmath=FAST)
-def _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob):
-    for p in range(len(mob)):
-        if fixed[p] or hsum[p] == 0.0:
-            mob[p] = 0.0
-        elif is_vertex[p]:
-            mob[p] = 1.0 / (lam * hsum[p]) if vertex_pressure else 0.0
-        else:
-            mob[p] = 2.0 / (lam * hsum[p])
-
-
-@njit(cache=True, fastmath=FAST_RKC)
-def vertex_mobility(lam, mu_t, hs, sxx, sxy, syy):
-    """The consistent drag's mobility at a vertex, the inverse of M = sum over its segments of
-    (l/2)(lam n n^T + mu_t t t^T) = (lam/2) hs I + ((mu_t - lam)/2) S, hs = sum l, S = sum
-    d d^T / l (d a segment's vector): the drag its half-segments carry, as an interior point
-    carries the halves around it (mu_t = mu with surfactant, 0 without; docs/convergence.md,
-    section 1b). M's smaller eigenvalue is held at least DRAG_FLOOR lam hs. Returns (m_xx,
-    m_xy, m_yy) of M^-1."""
-    a = 0.5 * lam * hs + 0.5 * (mu_t - lam) * sxx
-    b = 0.5 * (mu_t - lam) * sxy
-    c = 0.5 * lam * hs + 0.5 * (mu_t - lam) * syy
-    half = 0.5 * (a - c)
-    e_min = 0.5 * (a + c) - np.sqrt(half * half + b * b)
-    floor = DRAG_FLOOR * lam * hs
-    if e_min < floor:
-        a += floor - e_min
-        c += floor - e_min
-    det = a * c - b * b
-    return c / det, -b / det, a / det
-
-
-@njit(cache=True, fastmath=FAST_RKC)
-def _times_mobility(is_vertex, mob, mobt, scale, g):
-    """g <- scale M^-1 g per point, in place, under the consistent vertex drag: an interior
-    point's mobility is the scalar mob, a vertex's the tensor (mob, mobt) = (m_xx; m_xy, m_yy)
-    of ``vertex_mobility`` (zero where the point is fixed or the pressures do not push it)."""
-    for p in range(len(g)):
-        if is_vertex[p]:
-            gx = g[p, 0]
-            gy = g[p, 1]
-            g[p, 0] = scale * (mob[p] * gx + mobt[p, 0] * gy)
-            g[p, 1] = scale * (mobt[p, 0] * gx + mobt[p, 1] * gy)
-        else:
-            g[p, 0] *= scale * mob[p]
-            g[p, 1] *= scale * mob[p]
-
-
-@njit(cache=True, fastmath=FAST)
-def _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy):
-    """The consistent drag's S = sum d d^T / l over each point's segments (zeroed first)."""
-    for p in range(len(sxx)):
-        sxx[p] = 0.0
-        sxy[p] = 0.0
-        syy[p] = 0.0
-    for s in range(len(seg_a)):
-        for q in (seg_a[s], seg_b[s]):
-            sxx[q] += dx[s] * dx[s] / ln[s]
-            sxy[q] += dx[s] * dy[s] / ln[s]
-            syy[q] += dy[s] * dy[s] / ln[s]
 
 
 @njit(cache=True, fastmath=FAST)
@@ -512,7 +238,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
     areas = np.zeros(nb)
     mult = np.zeros(nb)
     err = np.zeros(nb)
-    # what _project_areas reads and works in
+    # what project_areas reads and works in
     area_mesh = (
         seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
         seg_left, seg_right, is_vertex, fixed, target_area,
@@ -530,7 +256,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
             # project the last step onto the area constraints (at step 0: restore the areas a
             # topology change (merge, recentred point, T1) moved, before anything is recorded)
             scale = 0.0 if step == 0 else 1.0 / dt
-            _project_areas(
+            project_areas(
                 pos, periods, area_mesh, lam, vertex_pressure, torus, area_work, pres, scale
             )
             if step > 0:
@@ -540,19 +266,19 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
                 if diffusing:
                     # the last step's gas flow, at its (Laplace) pressures, the multipliers
                     # just found: the targets move, the next step's projection follows them
-                    _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+                    segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
                     diffuse(
                         seg_left, seg_right, ln, pressure_out, K, dt, prm.C_w, a_av, False,
                         gas_c, target_area, flow,
                     )  # fmt: skip
                     if step == nsteps:  # (the chunk's end: onto the moved targets now)
-                        _project_areas(
+                        project_areas(
                             pos, periods, area_mesh, lam, vertex_pressure, torus, area_work,
                             pres, 0.0,
                         )  # fmt: skip
         if step == nsteps:
             break
-        _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+        segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
         # topology check before moving: the caller remeshes / swaps and calls again
         # seg_single: 0 film of several segments (merge), 1 one-segment film (T1), 2 T1 blocked
         for s in range(S):
@@ -570,7 +296,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
             else:
                 gam[s] = seg_gamma0[s]
         # bubble areas and pressures
-        _areas_from_d(
+        areas_from_d(
             dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, areas
         )
         if walls:  # curved walls: their arcs' areas
@@ -588,17 +314,19 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
                 pres[b] = gas_pressure(gas_c[b], areas[b])
         # record (state at the start of the step)
         if record_every > 0 and (step_offset + step) % record_every == 0 and nrows < rows.shape[0]:
-            _record(rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area)
+            record_row(
+                rows[nrows], dx, dy, ln, gam, time, strain, t1_count, worst_now, a_av, box_area
+            )
             nrows += 1
         # scatter forces over segments
         _scatter(P, seg4, d3, gam, pressure_mode == PRESSURE_GAS, pres, p_out, sums)
         if walls:  # a wall piece carries no drag (froth.kernel.walls)
             drop_wall_lengths(cons, seg_a, seg_b, ln, hsum)
-        _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+        mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0
         if consistent:
-            _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
+            drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
         for p in range(P):
             if fixed[p] or hsum[p] == 0.0:
                 vx[p] = 0.0
@@ -715,63 +443,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
 
 
 @njit(cache=True, fastmath=FAST)
-def _project_areas(pos, periods, mesh, lam, vertex_pressure, torus, work, pres, pressure_scale):
-    """Project positions onto the area constraints, dx_p = mob_p sum_b c_b grad_p A_b with
-    K c = A0 - A (Newton, until every area is within 1e-13 relative). Adds
-    pressure_scale * c to ``pres`` (the Lagrange multipliers as pressures when it is 1/dt).
-    mesh: (seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
-    seg_left, seg_right, is_vertex, fixed, target_area); work: the scratch arrays (dx, dy,
-    ln, areas, err, mult, hsum, mob, g)."""
-    (
-        seg_a, seg_b, seg_wrap, film_start, bubble_start, bubble_film, bubble_sign,
-        seg_left, seg_right, is_vertex, fixed, target_area,
-    ) = mesh  # fmt: skip
-    dx, dy, ln, areas, err, mult, hsum, mob, g = work
-    P = len(pos)
-    S = len(seg_a)
-    nb = len(target_area)
-    any_free = False  # (a free bubble, target 0, is no constraint: cg_held leaves it out)
-    for b in range(nb):
-        if target_area[b] <= 0.0:
-            any_free = True
-    for _it in range(8):
-        _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
-        _areas_from_d(
-            dx, dy, pos, seg_a, seg_b, film_start, bubble_start, bubble_film, bubble_sign, areas
-        )
-        emax = 0.0
-        for b in range(nb):
-            if target_area[b] <= 0.0:
-                err[b] = 0.0
-                continue
-            err[b] = target_area[b] - areas[b]
-            if abs(err[b]) > emax * target_area[b]:
-                emax = abs(err[b]) / target_area[b]
-        if emax < 1e-13:
-            return
-        for p in range(P):
-            hsum[p] = 0.0
-        for s in range(S):
-            hsum[seg_a[s]] += ln[s]
-            hsum[seg_b[s]] += ln[s]
-        _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
-        for b in range(nb):
-            mult[b] = 0.0
-        kf = (seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g)
-        if any_free:
-            cg_held(err, mult, kf, target_area, 1e-14, 500)
-        else:
-            _cg(err, mult, kf, no_k(), torus, 1e-14, 500)
-        _apply_k(mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, err)
-        for p in range(P):
-            pos[p, 0] += mob[p] * g[p, 0]
-            pos[p, 1] += mob[p] * g[p, 1]
-        for b in range(nb):
-            pres[b] += pressure_scale * mult[b]
-
-
-@njit(cache=True, fastmath=FAST)
-def _record(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box_area):
+def record_row(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box_area):
     sxx = 0.0
     syy = 0.0
     sxy = 0.0
@@ -816,18 +488,18 @@ def gas_rate_max(segs, sides, periods, stiffness, lam, vertex_pressure, iters, d
     dx = np.empty(S)
     dy = np.empty(S)
     ln = np.empty(S)
-    _segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
+    segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
     hsum = np.zeros(P)
     for s in range(S):
         hsum[seg_a[s]] += ln[s]
         hsum[seg_b[s]] += ln[s]
     mob = np.empty(P)
-    _mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
+    mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
     tensor = drag == DRAG_CONSISTENT and vertex_pressure
     mobt = np.zeros((P if tensor else 0, 2))  # a vertex's (m_xy, m_yy); m_xx in mob
     if tensor:
         sxx, sxy, syy, _ = _empty4(P)
-        _drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
+        drag_sums(seg_a, seg_b, dx, dy, ln, sxx, sxy, syy)
         for p in range(P):
             if is_vertex[p] and not fixed[p] and hsum[p] > 0.0:
                 mob[p], mobt[p, 0], mobt[p, 1] = vertex_mobility(
@@ -854,11 +526,11 @@ def gas_rate_max(segs, sides, periods, stiffness, lam, vertex_pressure, iters, d
             z[b] = root[b] * x[b]
         if tensor:
             # K z = J M J^T z with M a tensor at the vertices: J^T z, times M, then J
-            _j_times(z, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
-            _times_mobility(is_vertex, mob, mobt, 1.0, g)
-            _area_rates_of(g, seg_a, seg_b, seg_left, seg_right, dx, dy, ones, y)
+            j_times(z, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
+            times_mobility(is_vertex, mob, mobt, 1.0, g)
+            area_rates_of(g, seg_a, seg_b, seg_left, seg_right, dx, dy, ones, y)
         else:
-            _apply_k(z, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
+            apply_k(z, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, y)
         rate = 0.0
         for b in range(nb):
             y[b] *= root[b]

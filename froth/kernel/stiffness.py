@@ -10,11 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.mobility import DRAG_CONSISTENT
+from froth.kernel.modes import FAST_RKC
 from froth.kernel.ode import rhs
-from froth.kernel.step import (
-    DRAG_CONSISTENT,
-    FAST_RKC,
-)
 from froth.laws import curvature_rate, exchange_rate, marangoni_rate
 
 # the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
