@@ -111,3 +111,17 @@ def test_the_rates_are_the_laws_derivatives():
     assert laws.marangoni_rate(G0, E, mu, length) == pytest.approx(
         laws.curvature_rate(slope, mu, length), rel=1e-12
     )
+
+
+def test_the_film_stress_is_gamma_l_t_t():
+    # Eq. 7's segment term gamma l t t^T: a segment at angle theta of length l and tension
+    # gamma gives gamma l (cos^2, sin^2, cos sin); its trace gamma l at every angle and its
+    # shear gamma l / 2 at 45 degrees, to rounding (1e-14 relative)
+    gamma, length = 0.8, 0.13
+    for theta in np.linspace(0.0, np.pi, 7):
+        dx, dy = length * np.cos(theta), length * np.sin(theta)
+        sxx, syy, sxy = laws.film_stress(gamma, dx, dy, length)
+        assert sxx + syy == pytest.approx(gamma * length, rel=1e-14)
+        assert sxy == pytest.approx(gamma * length * np.cos(theta) * np.sin(theta), abs=1e-15)
+    sxx, syy, sxy = laws.film_stress(gamma, 1.0, 1.0, np.sqrt(2.0))
+    assert sxy == pytest.approx(gamma * np.sqrt(2.0) / 2, rel=1e-14)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from froth.kernel.modes import FAST_RKC
+from froth.kernel.modes import FAST_RKC, SINGLE_T1
 from froth.kernel.ode import strain_rate_at
 from froth.laws import tension_change
 from froth.mesh.primitives import seg_vector
@@ -63,7 +63,7 @@ def shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln, slack, floor=0.0):
         lim = -max(SHRINK_SHARE * ln[s], ln[s] - fl) / rate
         if not rate < 0.0:
             lim = 1e300
-        if slack >= 0.0 and mesh.seg_single[s] == 1 and ln[s] > prm.l_min and rate < 0.0:
+        if slack >= 0.0 and mesh.seg_single[s] == SINGLE_T1 and ln[s] > prm.l_min and rate < 0.0:
             # a film heading for its T1: land just past l_min, so the swap happens when it
             # would in a fine-stepped run (its time sets the stress after; a step that merely
             # crossed l_min somewhere would do it up to a step late)

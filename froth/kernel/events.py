@@ -11,8 +11,8 @@ import numpy as np
 from numba import njit
 
 from froth.kernel.areas import areas_from_d
-from froth.kernel.modes import FAST_RKC
-from froth.kernel.step import Mesh
+from froth.kernel.modes import FAST_RKC, SINGLE_BLOCKED, SINGLE_T1
+from froth.kernel.step import Mesh, segment_due
 from froth.kernel.t1_batch import (
     SLACK,
     packed_loops,
@@ -49,13 +49,9 @@ def mesh_areas(mesh, w, pos, out):
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def needs_topology(mesh, prm, ln):
+    """Whether any segment needs the mesh changed (``step.segment_due``)."""
     for s in range(len(ln)):
-        l = ln[s]
-        if (
-            l > prm.l_max
-            or (l < prm.l_min and mesh.seg_single[s] != 2)
-            or (mesh.seg_single[s] != 0 and l > prm.l_curve)
-        ):
+        if segment_due(ln[s], mesh.seg_single[s], prm.l_min, prm.l_max, prm.l_curve):
             return True
     return False
 
@@ -64,7 +60,7 @@ def needs_topology(mesh, prm, ln):
 def needs_t1(mesh, prm, ln):
     """A one-segment film between free vertices shorter than l_min (a T1: ``t1_pass``)."""
     for s in range(len(ln)):
-        if mesh.seg_single[s] == 1 and ln[s] < prm.l_min:
+        if mesh.seg_single[s] == SINGLE_T1 and ln[s] < prm.l_min:
             return True
     return False
 
@@ -91,7 +87,7 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
         film_g0[f] = mesh.seg_gamma0[s0]
         film_l[f] = mesh.seg_left[s0]
         film_r[f] = mesh.seg_right[s0]
-        film_blocked[f] = mesh.seg_single[s0] == 2
+        film_blocked[f] = mesh.seg_single[s0] == SINGLE_BLOCKED
     new_pos, newidx, a, b, wr, m, start, n_split, n_merge = _remesh_films(
         pos,
         mesh.seg_a,
@@ -198,7 +194,7 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
     F = len(fs) - 1
     for f in range(F):
         s = fs[f]
-        if fs[f + 1] - s == 1 and mesh.seg_single[s] == 2:
+        if fs[f + 1] - s == 1 and mesh.seg_single[s] == SINGLE_BLOCKED:
             if mesh.fixed[mesh.seg_a[s]] or mesh.fixed[mesh.seg_b[s]]:
                 continue  # pinned, not blocked: never swapped
             x, y = seg_vector(pos, mesh.seg_a[s], mesh.seg_b[s], mesh.seg_wrap[s, 0],

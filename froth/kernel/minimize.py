@@ -26,6 +26,7 @@ from scipy.sparse.linalg import splu
 from froth import laws
 from froth.errors import FrothInterrupted
 from froth.kernel import limits, minimize_reference
+from froth.kernel.modes import SINGLE_BLOCKED, SINGLE_NO, SINGLE_REFUSED, SINGLE_T1
 from froth.kernel.newton_walls import NewtonWalls
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
@@ -55,17 +56,18 @@ CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", 
 
 # ----------------------------------------------------------------------------- topology
 def _seg_single(foam: Foam, blocked=()) -> np.ndarray:
-    """(S,) int8: 0 a segment of a film of several segments, 1 a one-segment film between two
-    free vertices (T1 when shorter than l_min), 2 a one-segment film that cannot T1 (ends at a
-    fixed vertex), 3 one whose film index is in ``blocked`` (the caller refused its T1)."""
+    """(S,) int8, the kernels' codes (modes.SINGLE_*): SINGLE_NO a segment of a film of
+    several segments, SINGLE_T1 a one-segment film between two free vertices (T1 when shorter
+    than l_min), SINGLE_BLOCKED a one-segment film that cannot T1 (ends at a fixed vertex),
+    SINGLE_REFUSED one whose film index is in ``blocked`` (the caller refused its T1)."""
     nseg = np.diff(foam.film_start)
     single = (nseg == 1).astype(np.int8)
     v0, v1 = foam.film_vertices()
     pinned = foam.fixed[v0] | foam.fixed[v1]
-    single[(single == 1) & pinned] = 2
+    single[(single == SINGLE_T1) & pinned] = SINGLE_BLOCKED
     for f in blocked:
-        if 0 <= f < len(single) and single[f] == 1:
-            single[f] = 3
+        if 0 <= f < len(single) and single[f] == SINGLE_T1:
+            single[f] = SINGLE_REFUSED
     return np.repeat(single, nseg)
 
 
@@ -75,24 +77,24 @@ def _swap_needed(length, single, l_min, l_max) -> bool:
     film of several, above 2 l_max)."""
     return bool(
         np.any(
-            ((length < l_min) & (single == 1))
-            | ((single == 3) & (length < COLLAPSE * l_min))
-            | ((length < 0.25 * l_min) & (single == 0))
+            ((length < l_min) & (single == SINGLE_T1))
+            | ((single == SINGLE_REFUSED) & (length < COLLAPSE * l_min))
+            | ((length < 0.25 * l_min) & (single == SINGLE_NO))
             | (length > 2.0 * l_max)
         )
     )
 
 
 def _topology_needed(length, single, l_min, l_max, l_curve) -> bool:
-    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths, plus: a film
-    the caller blocked (single 3) that collapses below COLLAPSE x l_min is handed back too
-    (the block was wrong: that topology has no rest state with the film)."""
+    """The kernels' topology test (froth.kernel.step.segment_due) on (S,) lengths, plus: a
+    film the caller blocked (SINGLE_REFUSED) that collapses below COLLAPSE x l_min is handed
+    back too (the block was wrong: that topology has no rest state with the film)."""
     return bool(
         np.any(
             (length > l_max)
-            | ((length < l_min) & (single <= 1))
-            | ((single == 3) & (length < COLLAPSE * l_min))
-            | ((single != 0) & (length > l_curve))
+            | ((length < l_min) & (single <= SINGLE_T1))
+            | ((single == SINGLE_REFUSED) & (length < COLLAPSE * l_min))
+            | ((single != SINGLE_NO) & (length > l_curve))
         )
     )
 

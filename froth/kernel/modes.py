@@ -34,3 +34,9 @@ FAST = {"nsz", "arcp", "contract", "afn"}
 # kill-and-resume); without them the two agree bit for bit (docs/limits.md, "Bits and the
 # numba cache")
 FAST_RKC = {"nsz", "contract"}
+
+# a segment's film, as the kernels' topology test reads it (Mesh.seg_single): a film of several
+# segments (a segment shorter than l_min is merged), a one-segment film (a T1 below l_min), one
+# that cannot T1 (it ends at a fixed vertex, or a T1 of it was refused), and, in the Newton
+# minimiser only, one whose T1 the caller refused (handed back only if it collapses)
+SINGLE_NO, SINGLE_T1, SINGLE_BLOCKED, SINGLE_REFUSED = 0, 1, 2, 3

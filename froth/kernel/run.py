@@ -194,15 +194,15 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         self.seg_gamma0 = foam.film_tension[seg_film]
         self.seg_left = foam.film_left[seg_film]
         self.seg_right = foam.film_right[seg_film]
-        single = (nseg == 1).astype(np.int8)
+        single = (nseg == 1).astype(np.int8)  # (modes.SINGLE_NO or SINGLE_T1)
         for f in self.blocked:
             if f < len(single) and single[f]:
-                single[f] = 2
+                single[f] = modes.SINGLE_BLOCKED
         # films ending at a fixed vertex never T1; next to a wall, those that cannot make a
         # wall T1 (froth.kernel.wall_t1) never do
         v0, v1 = foam.film_vertices()
         pinned = foam.fixed[v0] | foam.fixed[v1]
-        single[(single == 1) & pinned] = 2
+        single[(single == modes.SINGLE_T1) & pinned] = modes.SINGLE_BLOCKED
         single = topology.wall_t1_codes(foam, single)
         self.seg_single = single[seg_film]
         self.cons = walls.kernel_cons(foam)

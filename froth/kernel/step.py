@@ -38,6 +38,8 @@ from froth.kernel.modes import (
     PRESSURE_GAS,
     SHEAR_OSCILLATE,
     SHEAR_RATE,
+    SINGLE_BLOCKED,
+    SINGLE_NO,
 )
 from froth.kernel.walls import (
     add_arc_areas,
@@ -173,6 +175,18 @@ def diffuse(seg_left, seg_right, ln, pres, K, dt, C_w, a_av, gas, gas_c, target_
 
 
 @njit(cache=True)
+def segment_due(l, single, l_min, l_max, l_curve):
+    """Whether a segment of length l needs the mesh changed before the next step (both
+    kernels' topology test): longer than l_max, shorter than l_min unless its film cannot T1
+    (``single``: modes.SINGLE_*), or a one-segment film longer than l_curve (split to curve)."""
+    return (
+        l > l_max
+        or (l < l_min and single != SINGLE_BLOCKED)
+        or (single != SINGLE_NO and l > l_curve)
+    )
+
+
+@njit(cache=True)
 def _empty4(n):
     return np.empty(n), np.empty(n), np.empty(n), np.empty(n)
 
@@ -280,14 +294,8 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
             break
         segments(pos, seg_a, seg_b, seg_wrap, periods, dx, dy, ln)
         # topology check before moving: the caller remeshes / swaps and calls again
-        # seg_single: 0 film of several segments (merge), 1 one-segment film (T1), 2 T1 blocked
         for s in range(S):
-            l = ln[s]
-            if (
-                l > l_max
-                or (l < l_min and seg_single[s] != 2)
-                or (seg_single[s] != 0 and l > l_curve)
-            ):
+            if segment_due(ln[s], seg_single[s], l_min, l_max, l_curve):
                 return step, TOPOLOGY, nrows, time, strain, vmax, worst
         # tensions (Eq. 6)
         for s in range(S):
