@@ -13,6 +13,7 @@ step control bounds) is here beside it, so changing a law is this file and the n
   energy W = gamma_eq l (1 - E_hat - E_hat ln Gamma) whose length derivative at fixed m is
   gamma; ``film_free_energy_change``: W(l0 + dl) - W(l0), term by term (accurate near a
   minimum).
+- Eq. 7, the film stress: ``film_stress``, a segment's gamma l t t^T.
 - The gas law: ``gas_pressure``: P_b = C_b / A_b; ``gas_stiffness``: -dP/dA = C_b / A_b^2.
 - The stiffness rates of the laws (the step control's bounds, froth.kernel.stiffness and
   froth.kernel.limits): ``curvature_rate`` (a film's zig-zag mode relaxes at
@@ -81,6 +82,16 @@ def film_free_energy_change(gamma0, E_hat, mass, l0, l1, dl):
     return gamma0 * (
         (1 - E_hat - E_hat * np.log(mass)) * dl + E_hat * (dl * np.log(l1) + l0 * np.log1p(dl / l0))
     )
+
+
+# ------------------------------------------------------------------ Eq. 7: the stress
+@_law
+def film_stress(gamma, dx, dy, length):
+    """Eq. 7: a segment's share of the film stress, gamma l t t^T = (gamma / l) d d^T for its
+    vector d = (dx, dy): (sxx, syy, sxy), before the sum's normalisation by the area (the
+    caller's: 1 / (n A_av), then gamma_eq / sqrt(A_av))."""
+    w = gamma / length
+    return w * dx * dx, w * dy * dy, w * dx * dy
 
 
 # ------------------------------------------------------------------ the gas law

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from froth.errors import StabilityError
-from froth.kernel import protocols, topology
+from froth.kernel import protocols, run, topology
 from froth.mesh import geometry
 from froth.mesh.build import EdgeSpec, VertexSpec, build_foam
 from froth.mesh.generate import honeycomb, voronoi
@@ -264,9 +264,13 @@ def test_blowup_stops_with_a_message_and_keeps_the_last_good_state(tmp_path, mon
     session = Session(out=io.StringIO(), err=io.StringIO())
     session.settings.integrator = "explicit"  # a forced explicit step 500x its limit
     session.voronoi(10, seed=1, area=0.09)
-    monkeypatch.setattr(
-        protocols, "choose_dt", lambda foam, settings, period=None: (0.05, "forced")
-    )
+
+    def forced(foam, settings, period=None):
+        return 0.05, "forced"
+
+    # (the protocol's choice, and the run's own when it retries after the blow-up)
+    monkeypatch.setattr(protocols, "choose_dt", forced)
+    monkeypatch.setattr(run, "choose_dt", forced)
     with pytest.raises(StabilityError, match="unstable") as err:
         session.relax(time=1.0)
     assert err.value.foam is None  # written, then dropped

@@ -11,7 +11,7 @@ from numba import njit
 
 from froth.kernel.modes import FAST_RKC, SINGLE_T1
 from froth.kernel.ode import strain_rate_at
-from froth.laws import tension_change
+from froth.laws import film_stress, tension_change
 from froth.mesh.primitives import seg_vector
 
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
@@ -121,19 +121,19 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
         dy = w.dy[s]
         ln = w.ln[s]
         g = w.gam[s]
-        c = g / ln
-        sxy += c * dx * dy
-        dif += 0.5 * c * (dx * dx - dy * dy)
-        tr += 0.5 * c * (dx * dx + dy * dy)
+        a, b, c = film_stress(g, dx, dy, ln)
+        sxy += c
+        dif += 0.5 * (a - b)
+        tr += 0.5 * (a + b)
         tr0 += 0.5 * mesh.seg_gamma0[s] * ln
         ex, ey = seg_vector(shifted, seg_a[s], seg_b[s], wrap[s, 0], wrap[s, 1], box)
         el = np.sqrt(ex * ex + ey * ey)
         if surf:
             m = m_new[s]
             g = g + tension_change(mesh.seg_gamma0[s], prm.E_hat, (mlow[s] - m) / m, (el - ln) / ln)
-        c = g / el
-        bxy += c * ex * ey
-        bdif += 0.5 * c * (ex * ex - ey * ey)
+        a, b, c = film_stress(g, ex, ey, el)
+        bxy += c
+        bdif += 0.5 * (a - b)
     return sxy, dif, tr, tr0, bxy, bdif
 
 

@@ -49,7 +49,7 @@ from froth.kernel.walls import (
     snap,
     turn_xy,
 )
-from froth.laws import gas_pressure, tension
+from froth.laws import film_stress, gas_pressure, tension
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
 
 # ----------------------------------------------------------------------------- the step
@@ -459,10 +459,10 @@ def record_row(row, dx, dy, ln, gam, time, strain, t1_count, area_err, a_av, box
     glen = 0.0
     tl = 0.0
     for s in range(len(ln)):
-        w = gam[s] / ln[s]
-        sxx += w * dx[s] * dx[s]
-        syy += w * dy[s] * dy[s]
-        sxy += w * dx[s] * dy[s]
+        a, b, c = film_stress(gam[s], dx[s], dy[s], ln[s])
+        sxx += a
+        syy += b
+        sxy += c
         geo += dx[s] * dy[s] / ln[s]
         glen += gam[s] * ln[s]
         tl += ln[s]

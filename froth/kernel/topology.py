@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.modes import SINGLE_BLOCKED, SINGLE_T1
 from froth.kernel.wall_t1 import wall_t1, wall_t1_kind
 from froth.mesh.constraints import point_con, snap_all
 from froth.mesh.foam import Films, Foam, T1Event
@@ -353,16 +354,16 @@ def held_points(foam: Foam) -> np.ndarray:
 
 
 def wall_t1_codes(foam: Foam, single: np.ndarray) -> np.ndarray:
-    """``single`` (per film: 1 a one-segment film that may T1) with the films next to walls
-    that cannot (``wall_t1_kind``) set to 2 (blocked)."""
+    """``single`` (per film: SINGLE_T1 a one-segment film that may T1) with the films next to
+    walls that cannot (``wall_t1_kind``) set to SINGLE_BLOCKED."""
     out = single.copy()
     if foam.constraints is None:
         return out
     held = foam.constraints.vertex_con[:, 0] >= 0
     a, b = foam.film_vertices()
-    for f in np.flatnonzero((single == 1) & (held[a] | held[b])):
+    for f in np.flatnonzero((single == SINGLE_T1) & (held[a] | held[b])):
         if wall_t1_kind(foam, int(f))[0] is None:
-            out[f] = 2
+            out[f] = SINGLE_BLOCKED
     return out
 
 

@@ -118,11 +118,11 @@ def stress(foam: Foam, E_hat: float) -> dict[str, float]:
         else a_av * foam.n_bubbles
     )
     scale = np.sqrt(a_av) / area  # 1/(n A_av), then normalised by gamma_eq/sqrt(A_av)
-    # gamma l t_i t_j = gamma d_i d_j / l
-    w = gamma / length
-    sxx = float(np.sum(w * d[:, 0] ** 2) * scale)
-    syy = float(np.sum(w * d[:, 1] ** 2) * scale)
-    sxy = float(np.sum(w * d[:, 0] * d[:, 1]) * scale)
+    # gamma l t_i t_j = gamma d_i d_j / l (laws.film_stress)
+    s_xx, s_yy, s_xy = laws.film_stress.py_func(gamma, d[:, 0], d[:, 1], length)
+    sxx = float(np.sum(s_xx) * scale)
+    syy = float(np.sum(s_yy) * scale)
+    sxy = float(np.sum(s_xy) * scale)
     sxy_uniform = float(gamma_av * np.sum(d[:, 0] * d[:, 1] / length) * scale)
     return {
         "sxx": sxx,
