@@ -216,6 +216,26 @@ def test_a_curved_wall_bounds_its_bubble_with_the_arc_not_the_chords():
     assert foam.target_area[0] == pytest.approx(math.pi, rel=1e-13)
 
 
+@pytest.mark.integration
+def test_a_bubble_bounded_by_wall_pieces_only_relaxes_and_rests(tmp_path):
+    # disk.froth has no film with tension: its one bubble is bounded by the circle's wall
+    # pieces alone, so nothing pulls and nothing moves. `relax 1` and `relax until` used to
+    # stop with "float division by zero" (the exchange's stability limit divided by a rate of
+    # 0); now both run, the energy stays 0 and the area pi (the arcs', exact to 1e-12)
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "disk.froth"}"\n'
+        "relax 1\n"
+        'printf "=E %.17g\\n", energy\n'
+        "relax until 1e-8\n"
+        'printf "=E %.17g\\n", energy\n'
+        'printf "=A %.17g\\n", body[1].area\n',
+    )
+    values = [float(ln.split()[1]) for ln in lines]
+    assert values[0] == 0.0 and values[1] == 0.0
+    assert values[2] == pytest.approx(math.pi, rel=1e-12)
+
+
 def test_a_walled_foam_survives_a_checkpoint_s_encoding():
     # a checkpoint stores the foam field by field (froth.interp.checkpoint): the walls with it
     import json as _json

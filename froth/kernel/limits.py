@@ -97,7 +97,8 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     # foam at D_m 4e3 and 1e6: forward Euler blew up at dt auto, docs/extremes-matrix.md.)
     if E > 0 and dm > 0:
         if settings.exchange == "pairwise":
-            exchange = 2.0 / laws.exchange_rate.py_func(8.0, dm, E, _exchange_c(foam, l_min))
+            rate = laws.exchange_rate.py_func(8.0, dm, E, _exchange_c(foam, l_min))
+            exchange = 2.0 / rate if rate > 0 else inf  # (no film with tension: no exchange)
         else:
             exchange = 1.0 / laws.exchange_rate.py_func(1.0, dm, E, g0 / l_min)
     else:
