@@ -13,6 +13,8 @@ step control bounds) is here beside it, so changing a law is this file and the n
   energy W = gamma_eq l (1 - E_hat - E_hat ln Gamma) whose length derivative at fixed m is
   gamma; ``film_free_energy_change``: W(l0 + dl) - W(l0), term by term (accurate near a
   minimum).
+- Eq. 5, the exchange across vertices, per unit D_m: ``pairwise_exchange`` (the default
+  reading) and ``cyclic_exchange`` (the literal one).
 - Eq. 7, the film stress: ``film_stress``, a segment's gamma l t t^T.
 - The gas law: ``gas_pressure``: P_b = C_b / A_b; ``gas_stiffness``: -dP/dA = C_b / A_b^2.
 - The stiffness rates of the laws (the step control's bounds, froth.kernel.stiffness and
@@ -82,6 +84,22 @@ def film_free_energy_change(gamma0, E_hat, mass, l0, l1, dl):
     return gamma0 * (
         (1 - E_hat - E_hat * np.log(mass)) * dl + E_hat * (dl * np.log(l1) + l0 * np.log1p(dl / l0))
     )
+
+
+# ------------------------------------------------------------------ Eq. 5: the exchange
+@_law
+def pairwise_exchange(n, gamma_i, gamma_sum):
+    """Eq. 5, pairwise: a segment's share of the exchange at one vertex of n films whose
+    tensions sum to gamma_sum, per unit D_m: sum_j (gamma_i - gamma_j) = n gamma_i - gamma_sum
+    (dm_i/dt is D_m times its sum over the segment's vertices; the total is conserved)."""
+    return n * gamma_i - gamma_sum
+
+
+@_law
+def cyclic_exchange(gamma_i, gamma_next):
+    """Eq. 5, cyclic (the literal reading): film i's exchange at a three-film vertex, its
+    films counter-clockwise, per unit D_m: gamma_i - gamma_next."""
+    return gamma_i - gamma_next
 
 
 # ------------------------------------------------------------------ Eq. 7: the stress

@@ -125,3 +125,15 @@ def test_the_film_stress_is_gamma_l_t_t():
         assert sxy == pytest.approx(gamma * length * np.cos(theta) * np.sin(theta), abs=1e-15)
     sxx, syy, sxy = laws.film_stress(gamma, 1.0, 1.0, np.sqrt(2.0))
     assert sxy == pytest.approx(gamma * np.sqrt(2.0) / 2, rel=1e-14)
+
+
+def test_the_exchange_conserves_the_surfactant_at_a_vertex():
+    # Eq. 5 pairwise: the shares of a vertex's n films sum to n sum(g) - n sum(g) = 0 (the
+    # exchange only moves surfactant); each is sum_j (g_i - g_j). Cyclic: the three shares
+    # (g1 - g2) + (g2 - g3) + (g3 - g1) sum to 0. To rounding (1e-15 of the tensions)
+    g = np.array([0.93, 1.07, 1.01])
+    shares = [laws.pairwise_exchange(3.0, gi, g.sum()) for gi in g]
+    assert sum(shares) == pytest.approx(0.0, abs=1e-15)
+    assert shares[0] == pytest.approx((g[0] - g[1]) + (g[0] - g[2]), abs=1e-15)
+    cyc = [laws.cyclic_exchange(g[i], g[(i + 1) % 3]) for i in range(3)]
+    assert sum(cyc) == pytest.approx(0.0, abs=1e-15)

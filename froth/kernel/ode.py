@@ -18,7 +18,7 @@ from froth.kernel.areas import areas_from_d, segments
 from froth.kernel.mobility import DRAG_CONSISTENT, vertex_mobility
 from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
 from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities
-from froth.laws import gas_pressure, tension
+from froth.laws import cyclic_exchange, gas_pressure, pairwise_exchange, tension
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
 LN2_HI = 6.93147180369123816490e-01
@@ -251,7 +251,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
                     break
                 sg = e >> 1
                 if not (walls and seg_wall[sg]):
-                    dmass[sg] += n * gam[sg] - gs
+                    dmass[sg] += pairwise_exchange(float(n), gam[sg], gs)
         if fixed[p] or hs == 0.0:
             w.mob[p] = 0.0
             if consistent or walls:  # (the tensor's other entries too: _push reads them)
@@ -296,9 +296,9 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             s3 = ring[r, 2]
             if walls and (seg_wall[s1] or seg_wall[s2] or seg_wall[s3]):
                 continue  # (a film ending on a wall exchanges with no wall piece)
-            dmass[s1] += prm.D_m * (gam[s1] - gam[s2])
-            dmass[s2] += prm.D_m * (gam[s2] - gam[s3])
-            dmass[s3] += prm.D_m * (gam[s3] - gam[s1])
+            dmass[s1] += prm.D_m * cyclic_exchange(gam[s1], gam[s2])
+            dmass[s2] += prm.D_m * cyclic_exchange(gam[s2], gam[s3])
+            dmass[s3] += prm.D_m * cyclic_exchange(gam[s3], gam[s1])
     if walls:  # the points on walls move along them (walls.py); the speed is theirs
         hold_velocities(mesh.cons, pos, vel, w.mob, is_vertex, w.mobt, True)
         vmax = 0.0

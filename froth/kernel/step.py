@@ -49,7 +49,13 @@ from froth.kernel.walls import (
     snap,
     turn_xy,
 )
-from froth.laws import film_stress, gas_pressure, tension
+from froth.laws import (
+    cyclic_exchange,
+    film_stress,
+    gas_pressure,
+    pairwise_exchange,
+    tension,
+)
 from froth.mesh.primitives import bubble_areas  # noqa: F401 - part of the kernel API
 
 # ----------------------------------------------------------------------------- the step
@@ -383,9 +389,9 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
                 s3 = ring[r, 2]
                 if walls and (seg_wall[s1] or seg_wall[s2] or seg_wall[s3]):
                     continue  # (a film ending on a wall exchanges with no wall piece)
-                dm[s1] += dt * D_m * (gam[s1] - gam[s2])
-                dm[s2] += dt * D_m * (gam[s2] - gam[s3])
-                dm[s3] += dt * D_m * (gam[s3] - gam[s1])
+                dm[s1] += dt * D_m * cyclic_exchange(gam[s1], gam[s2])
+                dm[s2] += dt * D_m * cyclic_exchange(gam[s2], gam[s3])
+                dm[s3] += dt * D_m * cyclic_exchange(gam[s3], gam[s1])
             for s in range(S):
                 if not (seg_mass[s] + dm[s] > 0.0):
                     return step, BLOWUP, nrows, time, strain, vmax, worst
@@ -409,9 +415,9 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
                     continue
                 d = 0.0
                 if is_vertex[seg_a[s]]:
-                    d += gcnt[seg_a[s]] * gam[s] - gsum[seg_a[s]]
+                    d += pairwise_exchange(gcnt[seg_a[s]], gam[s], gsum[seg_a[s]])
                 if is_vertex[seg_b[s]]:
-                    d += gcnt[seg_b[s]] * gam[s] - gsum[seg_b[s]]
+                    d += pairwise_exchange(gcnt[seg_b[s]], gam[s], gsum[seg_b[s]])
                 dm[s] = dt * D_m * d
                 if not (seg_mass[s] + dm[s] > 0.0):
                     return step, BLOWUP, nrows, time, strain, vmax, worst
