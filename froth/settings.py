@@ -182,6 +182,15 @@ _reg(
     choices=("paper", "consistent"),
 )
 _reg(
+    "wall_drag",
+    "float",
+    0.0,
+    "sliding drag of a film end on a wall, X times its films' Eq. 4 drag, against the "
+    "wall's own motion: 0 slides freely, larger holds it nearer the wall (no slip as X -> "
+    "inf; `constraint[N].slip = 0` is no slip exactly); docs/physics.md",
+    minimum=0.0,
+)
+_reg(
     "curved_films",
     "bool",
     True,

@@ -69,7 +69,19 @@ def encode(v: object) -> object:
         return {"__t": "t2", "v": [encode(x) for x in fields]}
     if isinstance(v, Constraints):
         items = [
-            [c.id, c.formula, encode(c.code), encode(c.val), c.vx, c.vy, c.slip, c.omega]
+            [
+                c.id,
+                c.formula,
+                encode(c.code),
+                encode(c.val),
+                c.vx,
+                c.vy,
+                c.slip,
+                c.omega,
+                c.sx,
+                c.sy,
+                c.t0,
+            ]  # fmt: skip
             for c in v.items
         ]
         return {
@@ -119,6 +131,7 @@ def decode(v: object) -> object:
                 float(vy),
                 bool(slip),
                 float(rest[0]) if rest else 0.0,
+                *(float(r) for r in rest[1:4]),
             )  # fmt: skip
             for i, f, c, x, vx, vy, slip, *rest in items  # (older checkpoints: no omega)
         ]

@@ -81,8 +81,12 @@ ATTRIBUTES: dict[str, dict[str, str]] = {
         "torque": "on a circle, the torque of that force about its centre (z of the sum of "
         "(r - centre) x f over its points; counter-clockwise positive; NaN on another curve)",
         "points": "number of points on it",
-        "vx": "the wall's velocity along x (settable: the wall carries its points, no slip)",
-        "vy": "the wall's velocity along y (settable)",
+        "vx": "the wall's velocity along x (settable: the whole curve translated at (vx, vy), "
+        "carrying its points, no slip; with `.slip = 1` set after it the points slide, the "
+        "normal part of the velocity imposed; docs/scenes.md)",
+        "vy": "the wall's velocity along y (settable, as vx)",
+        "dx": "how far the curve has been translated along x (by vx over time) since loaded",
+        "dy": "how far along y",
         "slip": "1 if its points slide freely along it (the default), 0 if they move with it",
         "omega": "a circle's angular velocity about its centre (settable: the wall turns, "
         "carrying its points, no slip; counter-clockwise positive)",
@@ -312,8 +316,9 @@ class ElementTable:
             p_out = float(s.C_w) / float(np.mean(f.target_area[held])) if np.any(held) else 0.0
             pres = self.column("bubble", "pressure") if f.n_bubbles else np.zeros(0)
             self.cache[("constraint", "force")] = geometry.wall_loads(
-                f, float(s.E_hat), np.asarray(pres, float), p_out
-            )
+                f, float(s.E_hat), np.asarray(pres, float), p_out,
+                lam=float(s.get("lambda")), wall_drag=float(s.wall_drag),
+            )  # fmt: skip
         return self.cache[("constraint", "force")]
 
     def _constraint_vx(self):
@@ -321,6 +326,14 @@ class ElementTable:
 
     def _constraint_vy(self):
         return np.array([k.vy for k in self.foam.constraints.items], float)
+
+    def _constraint_dx(self):
+        t = float(self.foam.time)
+        return np.array([k.shift(t)[0] for k in self.foam.constraints.items], float)
+
+    def _constraint_dy(self):
+        t = float(self.foam.time)
+        return np.array([k.shift(t)[1] for k in self.foam.constraints.items], float)
 
     def _constraint_slip(self):
         return np.array([float(k.slip) for k in self.foam.constraints.items], float)

@@ -40,8 +40,9 @@ SETTABLE = {
     ("bubble", "target_area"): "the target area",
     ("edge", "tension"): "the equilibrium tension of its film (a one-segment film)",
     ("film", "rest_tension"): "the film's equilibrium tension gamma_eq",
-    ("constraint", "vx"): "the wall's velocity along x (its points carried at it: no slip)",
-    ("constraint", "vy"): "the wall's velocity along y (its points carried at it: no slip)",
+    ("constraint", "vx"): "the wall's velocity along x: the curve translated at it, its "
+    "points carried (no slip; `.slip = 1` after it: they slide, the normal part imposed)",
+    ("constraint", "vy"): "the wall's velocity along y (as vx)",
     ("constraint", "slip"): "1: the wall's points slide freely (the default); 0: no slip",
     ("constraint", "omega"): "a circle's angular velocity about its centre (no slip)",
 }
@@ -167,8 +168,14 @@ class SEStatements:
             return
         if kind == "constraint":
             item = foam.constraints.items[index]
+            if not math.isfinite(v):
+                raise FrothError(f"{attr} must be a finite number, not {v:g}", self.loc(node))
             if attr == "slip":
                 item.slip = bool(v)
+            elif attr in ("vx", "vy"):  # the curve translated from now on (re-based)
+                vx, vy = (v, item.vy) if attr == "vx" else (item.vx, v)
+                item.set_velocity(vx, vy, float(foam.time))
+                item.slip = False  # a wall given a velocity carries its points
             else:
                 setattr(item, attr, float(v))
                 item.slip = False  # a wall given a velocity carries its points

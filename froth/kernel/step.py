@@ -16,6 +16,7 @@ from froth.kernel.walls import (
     drop_wall_lengths,
     has_walls,
     hold_xy,
+    set_time,
     snap,
     turn_xy,
 )
@@ -700,11 +701,12 @@ def run_chunk(
             periods[1, 0] += de * periods[1, 1]
             strain += de
         if walls:  # a turning wall's points turned exactly (walls.turn_xy)
-            turn_xy(cons, pos, vx, vy, dt)
+            turn_xy(cons, pos, vx, vy, dt, time)
         for p in range(P):
             pos[p, 0] += dt * vx[p]
             pos[p, 1] += dt * vy[p]
-        if walls:
+        if walls:  # onto the curves where they are at the step's end
+            set_time(cons, time + dt)
             snap(cons, pos)
         if surf and D_m > 0.0:
             for s in range(S):

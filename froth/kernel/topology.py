@@ -338,7 +338,7 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
         vcon[newidx[old]] = c.vertex_con[old]
         c.vertex_con = vcon
         point = point_con(vcon, c.film_con, is_vertex, a, b, start)
-        code, val = c.program()
+        code, val = c.program(foam.time)
         snap_all(point, code, val, c.par, foam.pos)
     return int(n_split), int(n_merge)
 

@@ -137,7 +137,7 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap) -> tuple:
     foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap = pos, seg_a, seg_b, seg_wrap
     foam.film_left, foam.film_right = left, right
     point = point_con(vcon, c.film_con, foam.is_vertex, seg_a, seg_b, foam.film_start)
-    code, val = c.program()
+    code, val = c.program(foam.time)
     snap_all(point, code, val, c.par, foam.pos)
     if kind == LEAVE:  # the new film l_new long from the wall (at l_new / 2 it would T1 back)
         d = foam.pos[inner_end] - foam.pos[outside_end]

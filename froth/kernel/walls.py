@@ -23,7 +23,15 @@ import numpy as np
 from numba import njit
 
 from froth.errors import FrothError
-from froth.mesh.constraints import arc_areas, centres, point_con, snap_all, unit_normal
+from froth.mesh.constraints import (
+    MOTION,
+    arc_areas,
+    centres,
+    point_con,
+    shift_program,
+    snap_all,
+    unit_normal,
+)
 
 Cons = namedtuple("Cons", "point code val par seg_wall film seg_con motion")
 
@@ -38,7 +46,7 @@ def no_cons() -> Cons:
         np.zeros(0, np.bool_),
         np.zeros(0, np.int64),
         np.zeros(0, np.int64),
-        np.zeros((0, 6)),
+        np.zeros((0, MOTION)),
     )
 
 
@@ -69,12 +77,25 @@ def carried_velocity(cons, c, x, y):
 
 
 @njit(cache=True)
-def turn(cons, src, dst, dt):
+def set_time(cons, t):
+    """The curves at time t: a translated curve's program shifted by its motion to then
+    (``froth.mesh.constraints.shift_program``); the kernels call it at every state they
+    evaluate, so that the curve at t is the curve as written moved by v (t - t0) exactly."""
+    shift_program(cons.code, cons.val, cons.motion, t)
+
+
+@njit(cache=True)
+def _translating(cons, c):
+    return cons.motion[c, 0] != 0.0 or cons.motion[c, 1] != 0.0
+
+
+@njit(cache=True)
+def turn(cons, src, dst, dt, t=0.0):
     """The points a turning wall carries (on one circle, no slip, omega != 0) put in ``dst``
-    at ``src`` turned about the centre by omega dt exactly (and moved by (vx, vy) dt), so
-    that they stay on the circle to rounding: stepping along the tangent would leave it by
-    (omega dt)^2 R / 2 and a snap back would turn them by atan(omega dt), not omega dt.
-    Returns whether any point was turned."""
+    at ``src`` (the state at time t) turned about the centre then by omega dt exactly (and
+    moved by (vx, vy) dt), so that they stay on the circle to rounding: stepping along the
+    tangent would leave it by (omega dt)^2 R / 2 and a snap back would turn them by
+    atan(omega dt), not omega dt. Returns whether any point was turned."""
     m = cons.motion
     turned = False
     for p in range(cons.point.shape[0]):
@@ -83,18 +104,21 @@ def turn(cons, src, dst, dt):
             continue
         a = m[c, 3] * dt
         ca, sa = np.cos(a), np.sin(a)
-        rx, ry = src[p, 0] - m[c, 4], src[p, 1] - m[c, 5]
-        dst[p, 0] = m[c, 4] + ca * rx - sa * ry + m[c, 0] * dt
-        dst[p, 1] = m[c, 5] + sa * rx + ca * ry + m[c, 1] * dt
+        # the centre at t: the centre of the curve as written, moved by its shift then
+        cx = m[c, 4] + (m[c, 6] + m[c, 0] * (t - m[c, 8]))
+        cy = m[c, 5] + (m[c, 7] + m[c, 1] * (t - m[c, 8]))
+        rx, ry = src[p, 0] - cx, src[p, 1] - cy
+        dst[p, 0] = cx + ca * rx - sa * ry + m[c, 0] * dt
+        dst[p, 1] = cy + sa * rx + ca * ry + m[c, 1] * dt
         turned = True
     return turned
 
 
 @njit(cache=True)
-def turn_xy(cons, pos, vx, vy, dt):
+def turn_xy(cons, pos, vx, vy, dt, t):
     """``turn`` for the explicit integrator, in place before its update pos += dt v: the
     turned points' velocities are then zeroed, so the update leaves them where turned."""
-    turn(cons, pos, pos, dt)
+    turn(cons, pos, pos, dt, t)
     m = cons.motion
     for p in range(cons.point.shape[0]):
         c = cons.point[p, 0]
@@ -114,22 +138,56 @@ def drop_wall_lengths(cons, seg_a, seg_b, ln, hsum):
 
 
 @njit(cache=True)
+def held_velocity(cons, p, pos):
+    """The velocity of a point that does not move along its curve(s): a wall piece's
+    interior point moves with its curve's translation (carried, with no slip: also turned);
+    a corner where two curves meet moves as their crossing does, n_i . v = n_i . V_i for the
+    curves' normals n_i and translations V_i (0 where neither moves)."""
+    c1, c2 = cons.point[p, 0], cons.point[p, 1]
+    m = cons.motion
+    if c2 < 0:
+        if m[c1, 2] != 0.0:
+            return carried_velocity(cons, c1, pos[p, 0], pos[p, 1])
+        return m[c1, 0], m[c1, 1]
+    if not (_translating(cons, c1) or _translating(cons, c2)):
+        return 0.0, 0.0
+    ax, ay = unit_normal(cons.code, cons.val, cons.par, c1, pos[p, 0], pos[p, 1])
+    bx, by = unit_normal(cons.code, cons.val, cons.par, c2, pos[p, 0], pos[p, 1])
+    det = ax * by - ay * bx
+    if det == 0.0:
+        return 0.0, 0.0
+    ua = ax * m[c1, 0] + ay * m[c1, 1]
+    ub = bx * m[c2, 0] + by * m[c2, 1]
+    return (ua * by - ub * ay) / det, (ub * ax - ua * bx) / det
+
+
+@njit(cache=True)
 def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
     """The velocities (P, 2) of the points on walls, in place: along the curve (its normal
     part taken by the wall), or zero where held; their mobilities (``mob``, and with
     ``tensor`` the vertex tensors ``mobt``: (m_xx in mob; m_xy, m_yy)) made the same
     projection's, so that the pressures' share (the implicit gas law, exact areas) moves
-    them along the curve too."""
+    them along the curve too.
+
+    A wall that moves (``Constraints.motion``: translated at (vx, vy), turned at omega)
+    imposes its velocity's normal part W . n on a point sliding on it; the tangential part
+    is the least dissipation's with the wall's sliding drag X (``wall_drag``, docs/physics.md):
+    a drag X (t . M t) against the wall's own tangential velocity W . t besides the films'
+    t . M t, v_t = (t . F - (W . n) t . M n + X (t . M t) W . t) / ((1 + X) t . M t).
+    X = 0 and a still wall give the free slide."""
+    m = cons.motion
     for p in range(cons.point.shape[0]):
         kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
         if kind == 0:
             continue
         carried = kind == 1 or cons.point[p, 1] < 0  # (a corner is held)
-        if kind == 2 or cons.motion[cons.point[p, 0], 2] != 0.0:  # held, or no slip
-            c = cons.point[p, 0]
-            moving = carried and cons.motion[c, 2] != 0.0
+        c = cons.point[p, 0]
+        if kind == 2 or m[c, 2] != 0.0:  # held, or no slip
+            moving = carried and m[c, 2] != 0.0
             if moving:
                 vel[p, 0], vel[p, 1] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+            elif kind == 2:
+                vel[p, 0], vel[p, 1] = held_velocity(cons, p, pos)
             else:
                 vel[p, 0] = 0.0
                 vel[p, 1] = 0.0
@@ -142,21 +200,41 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
             mxx, mxy, myy = mob[p], mobt[p, 0], mobt[p, 1]
         else:
             mxx, mxy, myy = mob[p], 0.0, mob[p]
+        drag = m[c, 9]
+        wall_moves = _translating(cons, c) or m[c, 3] != 0.0
         # the free velocity v = M^-1 F: F = M v, then v_t = t (t . F) / (t . M t), with the
         # drag M the inverse of the mobility (m_xx, m_xy; m_xy, m_yy)
         det = mxx * myy - mxy * mxy
         vx, vy = vel[p, 0], vel[p, 1]
-        if det > 0.0:
-            fx = (myy * vx - mxy * vy) / det
-            fy = (-mxy * vx + mxx * vy) / det
-            tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
-            m_t = 1.0 / tmt
-            vt = m_t * (tx * fx + ty * fy)
-        else:  # no mobility (a vertex the pressures do not push): project the velocity
-            m_t = 0.0
-            vt = tx * vx + ty * vy
-        vel[p, 0] = vt * tx
-        vel[p, 1] = vt * ty
+        if not (wall_moves or drag != 0.0):  # (a still wall, no sliding drag: the free slide)
+            if det > 0.0:
+                fx = (myy * vx - mxy * vy) / det
+                fy = (-mxy * vx + mxx * vy) / det
+                tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
+                m_t = 1.0 / tmt
+                vt = m_t * (tx * fx + ty * fy)
+            else:  # no mobility (a vertex the pressures do not push): project the velocity
+                m_t = 0.0
+                vt = tx * vx + ty * vy
+            vel[p, 0] = vt * tx
+            vel[p, 1] = vt * ty
+        else:
+            wx, wy = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+            nx, ny = ty, -tx  # (the normal: t = (-n_y, n_x))
+            wn = wx * nx + wy * ny
+            wt = wx * tx + wy * ty
+            if det > 0.0:
+                fx = (myy * vx - mxy * vy) / det
+                fy = (-mxy * vx + mxx * vy) / det
+                tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
+                tmn = (tx * nx * myy - (tx * ny + ty * nx) * mxy + ty * ny * mxx) / det
+                m_t = 1.0 / ((1.0 + drag) * tmt)
+                vt = m_t * (tx * fx + ty * fy - wn * tmn + drag * tmt * wt)
+            else:
+                m_t = 0.0
+                vt = (tx * vx + ty * vy + drag * wt) / (1.0 + drag)
+            vel[p, 0] = vt * tx + wn * nx
+            vel[p, 1] = vt * ty + wn * ny
         if tensor:
             mob[p] = m_t * tx * tx
             mobt[p, 0] = m_t * tx * ty
@@ -168,22 +246,31 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
 @njit(cache=True)
 def hold_xy(cons, pos, vx, vy, is_vertex):
     """``hold_velocities`` for the explicit integrator's velocities (vx, vy) and its scalar
-    mobilities (the tension's and the gas pressures' push together, projected). Returns the
+    mobilities (the tension's and the gas pressures' push together, projected; with the
+    isotropic drag, v_t = (t . v + X W . t) / (1 + X), the normal part W . n). Returns the
     largest squared speed."""
+    m = cons.motion
     for p in range(cons.point.shape[0]):
         kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
         if kind == 0:
             continue
         c = cons.point[p, 0]
-        if cons.motion[c, 2] != 0.0 and cons.point[p, 1] < 0:  # no slip: carried
+        if m[c, 2] != 0.0 and cons.point[p, 1] < 0:  # no slip: carried
             vx[p], vy[p] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
         elif kind == 1:
             vt = tx * vx[p] + ty * vy[p]
-            vx[p] = vt * tx
-            vy[p] = vt * ty
+            drag = m[c, 9]
+            if _translating(cons, c) or m[c, 3] != 0.0 or drag != 0.0:
+                wx, wy = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+                wn = wx * ty - wy * tx  # (the normal (t_y, -t_x))
+                vt = (vt + drag * (wx * tx + wy * ty)) / (1.0 + drag)
+                vx[p] = vt * tx + wn * ty
+                vy[p] = vt * ty - wn * tx
+            else:
+                vx[p] = vt * tx
+                vy[p] = vt * ty
         else:
-            vx[p] = 0.0
-            vy[p] = 0.0
+            vx[p], vy[p] = held_velocity(cons, p, pos)
     vmax = 0.0
     for p in range(len(vx)):
         sp = vx[p] * vx[p] + vy[p] * vy[p]
@@ -199,19 +286,21 @@ def snap(cons, pos):
 
 
 # ----------------------------------------------------------------------- the Python side
-def kernel_cons(foam) -> Cons:
-    """The Cons of a foam as it is now (``no_cons()`` without walls)."""
+def kernel_cons(foam, wall_drag: float = 0.0) -> Cons:
+    """The Cons of a foam as it is now, its curves at the foam's time (``no_cons()`` without
+    walls); ``wall_drag`` the sliding drag X of film ends on walls (``set wall_drag``)."""
     c = foam.constraints
     if c is None:
         return no_cons()
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
-    code, val = c.program()
+    code, val = c.program(foam.time)
     seg_film = np.repeat(np.arange(foam.n_films), np.diff(foam.film_start))
     seg_con = c.film_con[seg_film].astype(np.int64)
     par = c.par.astype(float)
+    motion = c.motion(centres(foam, point, code, val, par), foam.time, float(wall_drag))
     return Cons(point, code, val, par, seg_con >= 0, c.film_con.astype(np.int64), seg_con,
-                c.motion(centres(foam, point, code, val, par)))  # fmt: skip
+                motion)  # fmt: skip
 
 
 def adopt(foam, cons: Cons) -> None:
@@ -269,7 +358,7 @@ def move(foam, k: int, value: float) -> None:
     c.par[k] = float(value)
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
-    code, val = c.program()
+    code, val = c.program(foam.time)
     ends = np.where(foam.is_vertex[:, None], point, -1)
     snap_all(ends, code, val, c.par, foam.pos)
     problem = (

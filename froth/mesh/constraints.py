@@ -25,6 +25,7 @@ gradient (``snap``), which is exact for a straight wall and quadratic for a curv
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -53,6 +54,7 @@ UNARY = {
     "atan": OP_ATAN,
 }
 MAX_STACK = 64
+MOTION = 10  # the columns of Constraints.motion
 SNAP_ITERATIONS = 8  # Newton steps back onto a curve (a line needs one, a circle two or three)
 
 
@@ -72,6 +74,22 @@ class Constraint:
     vy: float = 0.0
     slip: bool = True
     omega: float = 0.0
+    # the curve's translation: at time t it is the curve as written moved by
+    # (sx + vx (t - t0), sy + vy (t - t0)) (``shift``), exactly, so a wall driven at a speed
+    # does not drift; (sx, sy, t0) are re-based when its velocity is set
+    sx: float = 0.0
+    sy: float = 0.0
+    t0: float = 0.0
+
+    def shift(self, time: float) -> tuple[float, float]:
+        """How far the curve has moved from its formula at ``time``."""
+        return self.sx + self.vx * (time - self.t0), self.sy + self.vy * (time - self.t0)
+
+    def set_velocity(self, vx: float, vy: float, time: float) -> None:
+        """The translation's velocity from ``time`` on, the curve where it is then."""
+        self.sx, self.sy = self.shift(time)
+        self.t0 = float(time)
+        self.vx, self.vy = float(vx), float(vy)
 
 
 @dataclass
@@ -88,8 +106,11 @@ class Constraints:
         if not isinstance(other, Constraints):
             return NotImplemented
         return (
-            [(c.id, c.formula, c.vx, c.vy, c.slip, c.omega) for c in self.items]
-            == [(c.id, c.formula, c.vx, c.vy, c.slip, c.omega) for c in other.items]
+            [(c.id, c.formula, c.vx, c.vy, c.slip, c.omega, c.sx, c.sy, c.t0) for c in self.items]
+            == [
+                (c.id, c.formula, c.vx, c.vy, c.slip, c.omega, c.sx, c.sy, c.t0)
+                for c in other.items
+            ]
             and self.par_names == other.par_names
             and np.array_equal(self.par, other.par)
             and np.array_equal(self.vertex_con, other.vertex_con)
@@ -111,24 +132,37 @@ class Constraints:
                 return i
         raise KeyError(user_id)
 
-    def program(self) -> tuple[np.ndarray, np.ndarray]:
-        """(C, K) int64 codes and (C, K) float values, each row ended by OP_END."""
+    def program(self, time: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(C, K) int64 codes and (C, K) float values, each row ended by OP_END, of the
+        curves at ``time`` (the foam's: a translated curve's x and y entries read x - sx,
+        y - sy, its shift then; ``shift_program``)."""
         k = max((len(c.code) for c in self.items), default=0) + 1
         code = np.zeros((len(self.items), k), np.int64)
         val = np.zeros((len(self.items), k))
         for i, c in enumerate(self.items):
             code[i, : len(c.code)] = c.code
             val[i, : len(c.val)] = c.val
+            sx, sy = c.shift(time)
+            if sx != 0.0 or sy != 0.0:
+                val[i, : len(c.code)][c.code == OP_X] = sx
+                val[i, : len(c.code)][c.code == OP_Y] = sy
         return code, val
 
-    def motion(self, centres: np.ndarray | None = None) -> np.ndarray:
-        """(C, 6) each wall's (vx, vy, 1 without slip / 0 with, omega, cx, cy): ``centres``
-        (C, 2) the circles' centres a turning wall turns about (``circle_centre``)."""
-        out = np.zeros((len(self.items), 6))
+    def motion(
+        self, centres: np.ndarray | None = None, time: float = 0.0, wall_drag: float = 0.0
+    ) -> np.ndarray:
+        """(C, MOTION) each wall's (vx, vy, 1 without slip / 0 with, omega, cx, cy, sx, sy,
+        t0, wall_drag): ``centres`` (C, 2) the circles' centres at ``time`` a turning wall
+        turns about (``circle_centre``), kept as the centre of the curve as written (less
+        its shift then), so that the centre at t is (cx, cy) + shift(t)."""
+        out = np.zeros((len(self.items), MOTION))
         for i, c in enumerate(self.items):
             out[i, :4] = c.vx, c.vy, 0.0 if c.slip else 1.0, c.omega
             if centres is not None and np.all(np.isfinite(centres[i])):
-                out[i, 4:] = centres[i]  # (else 0: a wall that is no circle does not turn)
+                sx, sy = c.shift(time)
+                out[i, 4:6] = centres[i, 0] - sx, centres[i, 1] - sy
+                # (else 0: a wall that is no circle does not turn)
+            out[i, 6:] = c.sx, c.sy, c.t0, wall_drag
         return out
 
 
@@ -143,6 +177,24 @@ class Program:
     seg_wall: np.ndarray  # (S,) bool, or (0,)
     film: np.ndarray  # (F,) int64, or (0,)
     extra: dict = field(default_factory=dict)
+
+
+_COORD = re.compile(r"\b(x1|x2|x|y)\b", re.IGNORECASE)
+
+
+def shifted_formula(text: str, sx: float, sy: float) -> str:
+    """A formula's text with the curve moved by (sx, sy): x read as (x - sx), y as (y - sy)
+    (the dump of a translated wall)."""
+    if sx == 0.0 and sy == 0.0:
+        return text
+
+    def sub(m: re.Match) -> str:
+        along_x = m.group(1).lower() in ("x", "x1")
+        d = sx if along_x else sy
+        name = m.group(1)
+        return f"({name} - {d!r})" if d >= 0 else f"({name} + {-d!r})"
+
+    return _COORD.sub(sub, text)
 
 
 def point_con(vertex_con, film_con, is_vertex, seg_a, seg_b, film_start) -> np.ndarray:
@@ -173,13 +225,13 @@ def con_eval(code, val, par, c, x, y):
             sx[n] = 0.0
             sy[n] = 0.0
             n += 1
-        elif op == OP_X:
-            sv[n] = x
+        elif op == OP_X:  # (val: the curve's shift along x, 0 unless it was translated)
+            sv[n] = x - val[c, k]
             sx[n] = 1.0
             sy[n] = 0.0
             n += 1
         elif op == OP_Y:
-            sv[n] = y
+            sv[n] = y - val[c, k]
             sx[n] = 0.0
             sy[n] = 1.0
             n += 1
@@ -256,6 +308,24 @@ def con_eval(code, val, par, c, x, y):
             sx[n - 1] = d * sx[n - 1]
             sy[n - 1] = d * sy[n - 1]
     return sv[0], sx[0], sy[0]
+
+
+@njit(cache=True)
+def shift_program(code, val, motion, t):
+    """The curves' x and y entries of ``val`` (in place) made their shifts at time t:
+    (sx + vx (t - t0), sy + vy (t - t0)) from ``motion`` (``Constraints.motion``); a curve
+    that never moved is left as it is (0)."""
+    for c in range(code.shape[0]):
+        vx, vy, sx, sy, t0 = motion[c, 0], motion[c, 1], motion[c, 6], motion[c, 7], motion[c, 8]
+        if vx == 0.0 and vy == 0.0 and sx == 0.0 and sy == 0.0:
+            continue
+        ax = sx + vx * (t - t0)
+        ay = sy + vy * (t - t0)
+        for k in range(code.shape[1]):
+            if code[c, k] == OP_X:
+                val[c, k] = ax
+            elif code[c, k] == OP_Y:
+                val[c, k] = ay
 
 
 @njit(cache=True)
@@ -373,7 +443,7 @@ def centres(foam, point=None, code=None, val=None, par=None) -> np.ndarray:
     if point is None:
         point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                           foam.film_start)  # fmt: skip
-        code, val = c.program()
+        code, val = c.program(foam.time)
         par = c.par.astype(float)
     out = np.full((len(c.items), 2), np.nan)
     for i in range(len(c.items)):
@@ -384,9 +454,9 @@ def centres(foam, point=None, code=None, val=None, par=None) -> np.ndarray:
     return out
 
 
-def distance(cons: Constraints, c: int, x: float, y: float) -> float:
-    """How far (x, y) is from constraint c (first order: |f| / |grad f|)."""
-    code, val = cons.program()
+def distance(cons: Constraints, c: int, x: float, y: float, time: float = 0.0) -> float:
+    """How far (x, y) is from constraint c at ``time`` (first order: |f| / |grad f|)."""
+    code, val = cons.program(time)
     f, gx, gy = con_eval(code, val, cons.par, c, x, y)
     g = float(np.hypot(gx, gy))
     return abs(f) / g if g > 0 else float("inf") if f != 0 else 0.0

@@ -44,7 +44,7 @@ def bubble_areas(foam: Foam) -> np.ndarray:
     )
     c = foam.constraints
     if c is not None and foam.n_bubbles:  # curved walls: their arcs' areas (exact for circles)
-        code, val = c.program()
+        code, val = c.program(foam.time)
         seg_film = foam.seg_film()
         d = foam.seg_vectors()
         arc_areas(code, val, c.par, c.film_con[seg_film].astype(np.int64), foam.pos, foam.seg_a,
@@ -190,7 +190,14 @@ def wall_forces(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -
     return wall_loads(foam, E_hat, pressures, p_out)[:, :2]
 
 
-def wall_loads(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) -> np.ndarray:
+def wall_loads(
+    foam: Foam,
+    E_hat: float,
+    pressures: np.ndarray,
+    p_out: float,
+    lam: float = 1.0,
+    wall_drag: float = 0.0,
+) -> np.ndarray:
     """(C, 3) the force the foam exerts on each constraint (fx, fy) and, on a circle, its
     torque about the centre (z of sum (r - c) x f over the points, NaN on another curve;
     docs/scenes.md): at every point on it, the films' tensions that end there and the
@@ -199,7 +206,12 @@ def wall_loads(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) ->
     rest moves the point against its drag; on a circle it is radial, so it turns nothing), of
     a held point (a wall piece's interior point) all of it; a corner gives each curve the
     push on its own wall piece's half-segment (a film's pull there is split evenly). A film
-    between walls y = 0 and y = H pulls the top one with fy = -gamma."""
+    between walls y = 0 and y = H pulls the top one with fy = -gamma.
+
+    With a sliding drag X (``wall_drag``, docs/physics.md) a sliding film end also drags its
+    wall along: the tangential force X lambda L (v_t - W_t) of its velocity v_t relative to
+    the wall's W_t there, L the length of its films' segments (Eq. 4's), with
+    v_t = (F_t + X lambda L W_t) / ((1 + X) lambda L), the isotropic drag's motion."""
     c = foam.constraints
     if c is None:
         return np.zeros((0, 3))
@@ -222,7 +234,7 @@ def wall_loads(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) ->
     np.add.at(force, foam.seg_b, push)
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
-    code, val = c.program()
+    code, val = c.program(foam.time)
     out = np.zeros((len(c.items), 3))
     ctr = centres(foam, point, code, val, c.par.astype(float))
 
@@ -250,6 +262,12 @@ def wall_loads(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) ->
                 load(point[p, 0], p, 0.5 * f)
                 load(point[p, 1], p, 0.5 * f)
     noslip = np.array([not k.slip for k in c.items], bool)
+    if wall_drag > 0.0:  # the films' Eq. 4 drag length at each point (wall pieces carry none)
+        wall_seg = seg_con >= 0
+        hsum = np.zeros(P)
+        np.add.at(hsum, foam.seg_a[~wall_seg], ln[~wall_seg])
+        np.add.at(hsum, foam.seg_b[~wall_seg], ln[~wall_seg])
+        motion = c.motion(ctr, foam.time)
     for p in np.flatnonzero(point[:, 0] >= 0):
         c1 = int(point[p, 0])
         if corner[p]:
@@ -259,7 +277,20 @@ def wall_loads(foam: Foam, E_hat: float, pressures: np.ndarray, p_out: float) ->
         else:
             nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
             fn = force[p, 0] * nx + force[p, 1] * ny
-            load(c1, p, fn * np.array([nx, ny]))
+            f = fn * np.array([nx, ny])
+            if wall_drag > 0.0:
+                m = motion[c1]
+                sx, sy = c.items[c1].shift(foam.time)
+                cx, cy = m[4] + sx, m[5] + sy
+                wx = m[0] - m[3] * (foam.pos[p, 1] - cy)
+                wy = m[1] + m[3] * (foam.pos[p, 0] - cx)
+                tx, ty = -ny, nx
+                drag = lam * hsum[p]
+                ft = force[p, 0] * tx + force[p, 1] * ty
+                wt = wx * tx + wy * ty
+                rel = ft / drag - wt if drag > 0 else 0.0  # (v_t - W_t)(1 + X)
+                f = f + wall_drag * drag * rel / (1.0 + wall_drag) * np.array([tx, ty])
+            load(c1, p, f)
     return out
 
 

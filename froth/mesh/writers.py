@@ -12,7 +12,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
-from froth.mesh.constraints import point_con
+from froth.mesh.constraints import point_con, shifted_formula
 from froth.mesh.foam import Foam
 from froth.settings import REGISTRY, Settings
 
@@ -150,8 +150,9 @@ def _constraint_lines(foam: Foam) -> list[str]:
     if c is None:
         return []
     out = [f"parameter {n} = {_f(v)}" for n, v in zip(c.par_names, c.par, strict=True)]
-    for k in c.items:
-        out += ["", f"constraint {k.id}", f"formula: {k.formula}"]
+    for k in c.items:  # (a translated wall: its curve where it is now)
+        text = shifted_formula(k.formula, *k.shift(foam.time))
+        out += ["", f"constraint {k.id}", f"formula: {text}"]
     return out + [""]
 
 
