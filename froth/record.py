@@ -62,6 +62,10 @@ class Recorder:
         self.rows_written = 0
         self.notes: list[str] = []  # what opening the last CSV did (a partial row dropped)
         self._sha = hashlib.sha256()  # of the CSV's bytes so far (a checkpoint keeps it)
+        # columns the CSV has after COLUMNS (``record ... columns``): their names, and what
+        # gives their values at a row's time (``extra_at(t)`` -> floats; CSV only)
+        self.extra: tuple[str, ...] = ()
+        self.extra_at = None
 
     # ---------------------------------------------------------------- memory
     def new_series(self) -> None:
@@ -107,6 +111,8 @@ class Recorder:
         row = tuple(values)
         self._keep(row)
         if self._file is not None:
+            if self.extra:
+                row = (*row, *(_number(v) for v in self.extra_at(row[0])))
             line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
             try:
                 self._file.write_line(line)
@@ -129,13 +135,15 @@ class Recorder:
     def active(self) -> bool:
         return self._file is not None
 
-    def open(self, path: str | os.PathLike, append: bool = False) -> None:
+    def open(self, path: str | os.PathLike, append: bool = False, extra=(), extra_at=None) -> None:
         """Start writing rows to a CSV at ``path`` (header first); closes any previous one.
 
         A new CSV replaces an existing file only when its first row is written. ``append``
-        continues an existing file whose header is ``COLUMNS`` (FrothError if it differs)."""
+        continues an existing file whose header is ``COLUMNS`` (FrothError if it differs).
+        ``extra`` names columns after COLUMNS, ``extra_at(t)`` their values at time t."""
         self.close()
-        stream = LineStream(path, ",".join(COLUMNS), append=append)
+        stream = LineStream(path, ",".join((*COLUMNS, *extra)), append=append)
+        self.extra, self.extra_at = tuple(extra), extra_at
         self._file = stream
         self.notes = list(stream.notes)
         self.path = os.fspath(path)
@@ -188,6 +196,7 @@ class Recorder:
         if self._file is not None:
             stream, self._file = self._file, None
             stream.close()
+        self.extra, self.extra_at = (), None
 
     def __del__(self) -> None:  # pragma: no cover - best effort at interpreter exit
         try:

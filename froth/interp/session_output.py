@@ -17,6 +17,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.interp import wall_columns
 from froth.mesh import geometry
 from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
 
@@ -24,17 +25,35 @@ from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
 class SessionOutputs:
     """Session methods that write the user's files or show the foam (see the module)."""
 
-    def record(self, path: str | os.PathLike | None, append: bool = False) -> list[str]:
+    def record(self, path: str | os.PathLike | None, append: bool = False, columns=()) -> list[str]:
         """Stream the recorded rows to a CSV at ``path``; None stops. A new CSV replaces an
         existing file when its first row is written; ``append`` continues an existing CSV
-        with the same columns. Returns the notes of the opening (``note: ...``, e.g. a
-        partial last row that an append removed); nothing is written to the streams."""
+        with the same columns. ``columns``: wall columns after the contract's, each
+        (constraint id, fx | fy | torque) (froth.interp.wall_columns). Returns the notes of
+        the opening (``note: ...``, e.g. a partial last row that an append removed);
+        nothing is written to the streams."""
+        self.wall_columns = None
         if path is None:
             self.recorder.close()
             return []
         self.check_output(path, "a record CSV")
+        names = [wall_columns.column_name(cid, kind) for cid, kind in columns]
+        if columns:
+            cons = self.need_foam().constraints
+            have = [k.id for k in cons.items] if cons is not None else []
+            for cid, _ in columns:
+                if cid not in have:
+                    raise FrothError(
+                        f"the foam has no constraint {cid} to record the force on",
+                        hint=f"its constraints: {', '.join(map(str, have)) or 'none'}",
+                    )
+            index = [(cons.index(cid), wall_columns.KIND[kind]) for cid, kind in columns]
+            self.wall_columns = wall_columns.WallColumns(index, names, self.settings)
         key = self._claim(path, "record")
-        self.recorder.open(path, append=append)
+        sampler = self.wall_columns
+        self.recorder.open(
+            path, append=append, extra=names, extra_at=sampler.values_at if sampler else None
+        )
         self._own(key, "record", path)
         return [f"note: {note}" for note in self.recorder.notes]
 

@@ -304,6 +304,7 @@ class Record:
     append: bool
     positions: bool
     every: Expr | None
+    columns: tuple = ()  # WALL_COLUMN tokens: ``columns constraint[N].fx, ...``
 
 
 @dataclass(frozen=True)
@@ -345,7 +346,7 @@ class Yield:
 # ---------------------------------------------------------------- the builder
 # the rules below a command that are its arguments (transformed); any other subtree is an
 # expression (Expr) or a statement (Block) and is left as it is
-ARGUMENT_RULES = frozenset(("voronoi_option", "honeycomb_option", "element"))
+ARGUMENT_RULES = frozenset(("voronoi_option", "honeycomb_option", "element", "record_columns"))
 STATEMENT_RULES = frozenset(("block", "if"))
 
 
@@ -486,8 +487,12 @@ class ArgumentBuilder(Transformer):
             args = args[1:]
         if _is(args[0], "OFF"):
             return Record(meta, None, args[0], False, positions, None)
-        every = args[1] if len(args) > 1 else None
-        return Record(meta, args[0], None, append, positions, every)
+        columns = tuple(args[1]) if len(args) > 1 and isinstance(args[1], list) else ()
+        every = args[1] if len(args) > 1 and not columns else None
+        return Record(meta, args[0], None, append, positions, every, columns)
+
+    def record_columns(self, meta, *tokens):
+        return list(tokens)
 
     def checkpoint(self, meta, *children):
         args = _present(children)

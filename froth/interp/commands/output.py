@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from froth import fileio
 from froth.errors import FrothError
+from froth.interp import wall_columns
 from froth.interp.commands.registry import command
 from froth.lang import args as A
 
@@ -18,6 +19,7 @@ def record(ctx, a: A.Record):
     ## Syntax
 
         record "file.csv"
+        record "file.csv" columns constraint[N].fx, constraint[N].fy, constraint[N].torque
         record append "file.csv"
         record off
         record positions "file.traj" every DT
@@ -37,6 +39,10 @@ def record(ctx, a: A.Record):
         shear 1 rate 1
         movie "shear.gif"
 
+        record "drag.csv" columns constraint[3].fx, constraint[3].fy
+        constraint[3].vx = 0.1
+        relax 5
+
     ## Description
 
     From now on, relax, shear and oscillate append a row every `record_every` steps with the
@@ -48,6 +54,15 @@ def record(ctx, a: A.Record):
     commands until `record off`, another `record`, or the end of the script. The rows of the
     last protocol are also kept in memory for `modulus`, `yield`, `moduli` and `plot stress`
     whether or not a file is open.
+
+    `columns` adds the forces on walls after those columns, each named as in expressions:
+    `constraint[N].fx`, `constraint[N].fy` (the force the foam exerts on constraint N) and
+    `constraint[N].torque` (about a circle's centre), docs/scenes.md. Each row's forces are
+    the foam's at the row's time: the runs end their steps on every row's time (every
+    `record_every` x `dt_max`, 1e-3 by default) to take them there, which costs a kernel
+    call a row, so only a record with columns pays it. They go to the CSV only (the series
+    kept in memory has the columns above); a row whose time is no sample's (the explicit
+    integrator's rows between them) has nan there.
 
     `record "file.csv"` starts a new file: the header and rows go to a temporary file in the
     same folder, which replaces `file.csv` when the first row is complete, so an existing
@@ -103,10 +118,11 @@ def record(ctx, a: A.Record):
         _record_positions(ctx, a)
         return None
     path = ctx.output_path(a.path)
+    columns = [wall_columns.parse(str(tok)) for tok in a.columns]
     try:
-        notes = ctx.session.record(path, append=a.append)
+        notes = ctx.session.record(path, append=a.append, columns=columns)
     except FrothError as err:
-        raise err.with_loc(ctx.loc(a.path)) from None
+        raise err.with_loc(ctx.loc(a.columns[0] if a.columns else a.path)) from None
     for note in notes:
         ctx.session.notice(note)
     ctx.session.say(f"{'appending' if a.append else 'recording'} to {path}")
