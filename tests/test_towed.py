@@ -1,0 +1,189 @@
+"""Walls driven at a speed (docs/scenes.md, "Walls driven at a speed"): `constraint[N].vx`,
+`.vy` translate the whole curve, its points with it (the normal part imposed on the film ends
+that slide on it), the sliding drag `set wall_drag X`, and the wall forces as record columns,
+through `froth run` (and the Session API the CLI uses) with the default settings.
+
+The answers: the curve at time t is the curve as written moved by V (t - t0), so its points
+are on x = x0 + V t to rounding; a closed box whose wall moves still has its bubbles filling
+it exactly; a bubble pushed by a wall at a speed small against gamma / (lambda R) keeps its
+shape and area and is pushed with the force its pressure and its film exert, at rest zero.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import froth
+from froth.kernel.walls import kernel_cons
+from froth.lang.datafile import load
+from froth.mesh.geometry import bubble_areas
+from tests.conftest import froth_env, froth_exe
+
+DATA = Path(__file__).parent / "data" / "walls"
+
+
+def run_script(tmp_path, text: str) -> list[list[float]]:
+    """The numbers of the script's `print "=", ...` lines."""
+    script = tmp_path / "s.froth"
+    script.write_text(text)
+    r = subprocess.run(
+        [*froth_exe(), "run", str(script)],
+        capture_output=True,
+        text=True,
+        env=froth_env(),
+        cwd=tmp_path,
+        timeout=900,
+    )
+    assert r.returncode == 0, r.stderr
+    return [[float(x) for x in ln.split()[1:]] for ln in r.stdout.splitlines() if ln[:1] == "="]
+
+
+def _on(foam, cid: int) -> np.ndarray:
+    """The positions of the points on constraint ``cid`` (its film ends, corners and wall
+    pieces' points)."""
+    point = kernel_cons(foam).point
+    i = foam.constraints.index(cid)
+    return foam.pos[(point[:, 0] == i) | (point[:, 1] == i)]
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("integrator", ["rkc", "explicit"])
+def test_a_box_whose_wall_moves_at_a_speed_stays_filled_and_on_its_walls(tmp_path, integrator):
+    # box_film.froth (2 x 1, one film across): the right wall x = width moved at 0.05 for
+    # 2, sliding its ends (there are none but its corners); the corners follow the walls'
+    # crossing and the wall piece's points the wall, so the bubbles fill the box 2.1 x 1
+    line = "" if integrator == "rkc" else f"set integrator {integrator}\n"
+    (tmp_path / "s").mkdir()
+    rows = run_script(
+        tmp_path,
+        f'load "{DATA / "box_film.froth"}"\nset E_hat 0\n{line}relax 2\n'
+        "constraint[4].vx = 0.05\nconstraint[4].slip = 1\nrelax 2\n"
+        'print "=", constraint[4].dx, bubble[1].area + bubble[2].area, constraint[4].fx, '
+        "bubble[2].pressure - 50 / bubble[2].target_area, bubble[1].area, bubble[2].area\n"
+        'dump "moved.froth"\n',
+    )
+    dx, total, fx, dp2, a1, a2 = rows[0]
+    # the shift is V (t - t0) on the run's clock: exact but for the clock's rounding
+    assert dx == pytest.approx(0.1, abs=1e-12)
+    foam = load(str(tmp_path / "moved.froth"))
+    right = _on(foam, 4)
+    assert len(right) >= 2  # (its two corners at least)
+    assert np.abs(right[:, 0] - 2.1).max() < 1e-12  # on the moved wall to rounding
+    # the bubbles fill the moved box (straight walls: the chords are the walls) to rounding
+    assert total == pytest.approx(2.1, abs=1e-12)
+    assert bubble_areas(foam).sum() == pytest.approx(2.1, abs=1e-12)
+    # the wall, no film ending on it, takes bubble 2's pressure over its length 1, less the
+    # outside's (C_w / A_av, the target areas 1): fx = (P_2 - p_out) x 1, to rounding
+    assert fx == pytest.approx(dp2, abs=1e-9)
+    # the gas law shares the new room: the film follows the wall, the two areas within a
+    # few percent of each other (the film lags by its drag: lambda V over gamma's pull)
+    assert a1 + a2 == pytest.approx(2.1, abs=1e-12)
+    assert abs(a1 - a2) < 0.05
+
+
+@pytest.mark.integration
+def test_a_bubble_pushed_by_a_wall_keeps_its_area_and_feels_its_pressure_and_film(tmp_path):
+    # corner.froth: a bubble in the corner of walls y = 0 and x = 0, at rest a quarter
+    # circle (R = 1). The wall x = 0 is then pushed at V = 0.02 (its points sliding along
+    # it), for a travel of 0.1: the bubble moves with it
+    rows = run_script(
+        tmp_path,
+        f'load "{DATA / "corner.froth"}"\nset E_hat 0\nrelax 5\n'
+        'print "=", bubble[1].area, constraint[2].fx\n'
+        "constraint[2].vx = 0.02\nconstraint[2].slip = 1\nrelax 5\n"
+        "dp = bubble[1].pressure - 50 / bubble[1].target_area\n"
+        'print "=", bubble[1].area, constraint[2].fx, constraint[2].dx, dp, film[3].length, '
+        "film[2].length\n"
+        'dump "pushed.froth"\n',
+    )
+    (a0, fx0), (a1, fx, dx, dp, wet, arc) = rows
+    assert abs(fx0) < 1e-6  # at rest the film's pull and the pressure's push cancel
+    assert dx == pytest.approx(0.1, abs=1e-12)
+    foam = load(str(tmp_path / "pushed.froth"))
+    assert np.abs(_on(foam, 2)[:, 0] - 0.1).max() < 1e-12  # the wall's points at x = 0.1
+    # the area: the gas law lets it change by its pressure's change over C_w / A, the drag's
+    # share lambda V / R = 0.02 at most: 0.02 x 0.79 / 50 = 3e-4; 1e-3 bounds it
+    assert a1 == pytest.approx(a0, rel=1e-3)
+    # the force on the wall is its film's pull, gamma (the film leaves the wall at 90
+    # degrees, along +x), less the pressure over its wetted length: 5e-3 of gamma bounds the
+    # half-segment of film next to the wall that the wall point also carries and the film's
+    # tilt (measured 2e-3 with the explicit integrator)
+    assert fx == pytest.approx(1.0 - dp * wet, abs=5e-3)
+    # and it resists the push: the films' drag lambda V per length, over a quarter circle
+    # lambda V pi R / 4 = 0.0157 for the normal part alone (the film ends drag too)
+    assert fx < -0.5 * 0.02 * math.pi / 4
+    assert fx > -10 * 0.02 * arc  # (at most the drag of the whole film moving at V)
+
+
+@pytest.mark.integration
+def test_a_towed_obstacle_crosses_the_channels_end_on_its_image():
+    # the channel of 40 bubbles of test_obstacle.py, the obstacle towed at 0.25 (its film
+    # ends sliding on it) from L/2 for 2.5: its centre at ox + 0.625 - L, past the end. The
+    # generator's circle reads x - ox modulo L, and the shift moves x: its points stay in
+    # the box and on the image to rounding
+    s = froth.Session()
+    s.run(
+        "voronoi 40 seed 1 area 0.01 lloyd 3 channel 0.4 obstacle 0.05\nset E_hat 0\n"
+        "set l_min 0.01\nset l_max 0.04\nset progress off\nconstraint[1].slip = 0\n"
+        "constraint[2].slip = 0\nrelax 0.1"
+    )
+    L = s.foam.periods[0, 0]
+    total = bubble_areas(s.foam).sum()
+    s.run("constraint[3].vx = 0.25\nconstraint[3].slip = 1\nrelax 2.5")
+    c = s.foam.constraints
+    ox, oy, r = (c.par[c.par_names.index(n)] for n in ("ox", "oy", "radius"))
+    dx, dy = c.items[c.index(3)].shift(s.foam.time)
+    assert dx == pytest.approx(0.625, abs=1e-12) and dy == 0.0
+    xy = _on(s.foam, 3)
+    assert ox + dx - r > L
+    assert xy[:, 0].max() < L and xy[:, 0].min() >= 0
+    assert np.abs(np.hypot(xy[:, 0] - (ox + dx - L), xy[:, 1] - oy) - r).max() < 1e-13 * r
+    # the bubbles fill the channel less the disc: the arcs' areas exact for a circle (1e-9:
+    # the sum of 40 areas' rounding and the arcs' sagitta solve)
+    assert bubble_areas(s.foam).sum() == pytest.approx(total, rel=1e-9)
+
+
+@pytest.mark.integration
+def test_the_record_has_the_wall_forces_as_columns_at_each_rows_time(tmp_path):
+    # `record ... columns`: the contract's columns first, then the wall columns; each row's
+    # force is the foam's at that row's time, so the last row's is what `print` gives then
+    rows = run_script(
+        tmp_path,
+        f'load "{DATA / "corner.froth"}"\nset E_hat 0\nrelax 2\n'
+        'record "r.csv" columns constraint[2].fx, constraint[1].fy, constraint[2].torque\n'
+        "constraint[2].vx = 0.02\nconstraint[2].slip = 1\nrelax 0.2\nrecord off\n"
+        'print "=", constraint[2].fx, constraint[1].fy\n',
+    )
+    with open(tmp_path / "r.csv") as f:
+        table = list(csv.reader(f))
+    head, body = table[0], [[float(x) for x in row] for row in table[1:]]
+    assert head[:11] == ["t", "strain", "sxy", "sxy_uniform", "sxx", "syy", "gamma_av", "t1",
+                         "energy", "area_error", "t2"]  # fmt: skip
+    assert head[11:] == ["constraint[2].fx", "constraint[1].fy", "constraint[2].torque"]
+    assert len(body) >= 100  # (every 1e-3 of the 0.2: about 200 rows)
+    fx = np.array([row[11] for row in body])
+    assert np.all(np.isfinite(fx))
+    assert all(math.isnan(row[13]) for row in body)  # a straight wall has no torque: NaN
+    # the last row is the foam at the end: as printed, to the digits print gives (1e-9)
+    assert fx[-1] == pytest.approx(rows[0][0], abs=1e-9)
+    assert body[-1][12] == pytest.approx(rows[0][1], abs=1e-9)
+    # at rest before the push the force is near 0; pushed, the drag builds up against it
+    assert abs(fx[0]) < 1e-2 and fx[-1] < -1e-3
+
+
+def test_record_columns_name_a_constraint_the_foam_has(tmp_path):
+    script = tmp_path / "s.froth"
+    script.write_text(f'load "{DATA / "corner.froth"}"\nrecord "r.csv" columns constraint[7].fx\n')
+    r = subprocess.run(
+        [*froth_exe(), "run", str(script)],
+        capture_output=True, text=True, env=froth_env(), cwd=tmp_path,
+    )  # fmt: skip
+    assert r.returncode != 0
+    assert "s.froth:2:" in r.stderr and "no constraint 7" in r.stderr
+    assert "Traceback" not in r.stderr
