@@ -9,9 +9,15 @@ l_min 0.01, l_max 0.04, E_hat 0. The figure is the wall time per unit of the obs
 travel (wall and CPU time: the machine is shared), measured over ``--travel`` (default 0.1, 20 steps, after the foam's first
 `relax 0.2`), and the run the issue names (5 diameters, 1.5) extrapolated from it.
 
+``--mode towed`` (the default) tows the obstacle at the same mean speed instead,
+`constraint[3].vx = 0.1` with its film ends sliding on it (`constraint[3].slip = 1`, as the
+steps' obstacle lets them), and one `relax` for the whole travel; ``--mode steps`` is the
+quasi-static steps above.
+
     python bench/obstacle.py                  # the table
     python bench/obstacle.py --json           # one JSON object
-    python bench/obstacle.py --travel 1.5     # the whole run the issue names (long)
+    python bench/obstacle.py --travel 1.5     # the whole run the issue names
+    python bench/obstacle.py --mode steps     # the quasi-static steps
 """
 
 from __future__ import annotations
@@ -38,10 +44,23 @@ STEP = 0.005  # the obstacle's step: d / 20
 RELAX = 0.05  # the relaxation after each step
 
 
-def run(n: int, width: float, radius: float, travel: float) -> dict:
+SPEED = STEP / RELAX  # the steps' mean speed, the towed obstacle's speed
+
+
+def run(
+    n: int,
+    width: float,
+    radius: float,
+    travel: float,
+    mode: str = "towed",
+    speed: float = SPEED,
+    accuracy: float | None = None,
+) -> dict:
     s = froth.Session()
     t0 = time.perf_counter()
     s.run(SCENE.format(n=n, width=width, radius=radius))
+    if accuracy is not None:
+        s.run(f"set accuracy {accuracy}")
     t_gen = time.perf_counter() - t0
     t0 = time.perf_counter()
     s.run("relax 0.2")
@@ -49,13 +68,22 @@ def run(n: int, width: float, radius: float, travel: float) -> dict:
     steps = max(1, round(travel / STEP))
     t1_before = len(s.foam.t1_log)
     t0, c0 = time.perf_counter(), time.process_time()
-    for _ in range(steps):
-        s.run(f"ox := ox + {STEP}\nrelax {RELAX}")
+    if mode == "towed":
+        duration = steps * STEP / speed
+        res = s.run(f"constraint[3].vx = {speed}\nconstraint[3].slip = 1\nrelax {duration}")
+        summary = next((r for r in res if r.get("command") == "relax"), {})
+    else:
+        for _ in range(steps):
+            s.run(f"ox := ox + {STEP}\nrelax {RELAX}")
+        summary = {}
     t_run = time.perf_counter() - t0
     c_run = time.process_time() - c0  # (the machine is shared: CPU time is the fair figure)
     per_unit = t_run / (steps * STEP)
     cpu_unit = c_run / (steps * STEP)
     return {
+        "mode": mode,
+        "speed": speed if mode == "towed" else SPEED,
+        "accuracy": accuracy,
         "n": n,
         "width": width,
         "radius": radius,
@@ -70,6 +98,7 @@ def run(n: int, width: float, radius: float, travel: float) -> dict:
         "cpu_s_per_unit_travel": round(cpu_unit, 3),
         "five_diameters_cpu_s": round(cpu_unit * 10 * radius, 1),
         "t1": len(s.foam.t1_log) - t1_before,
+        "steps": summary.get("steps"),
     }
 
 
@@ -79,9 +108,12 @@ def main() -> None:
     ap.add_argument("--width", type=float, default=2.0)
     ap.add_argument("--radius", type=float, default=0.15)
     ap.add_argument("--travel", type=float, default=0.1)
+    ap.add_argument("--mode", choices=("towed", "steps"), default="towed")
+    ap.add_argument("--speed", type=float, default=SPEED, help="the towed obstacle's speed")
+    ap.add_argument("--accuracy", type=float, default=None, help="set accuracy (default: 1e-3)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
-    out = run(a.n, a.width, a.radius, a.travel)
+    out = run(a.n, a.width, a.radius, a.travel, a.mode, a.speed, a.accuracy)
     if a.json:
         print(json.dumps(out))
         return

@@ -190,3 +190,48 @@ def test_record_columns_name_a_constraint_the_foam_has(tmp_path):
     assert r.returncode != 0
     assert "s.froth:2:" in r.stderr and "no constraint 7" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("drag", [0.0, 3.0])
+def test_a_wall_s_sliding_drag_carries_the_films_at_the_speed_the_drags_balance(drag):
+    # channel.froth: four straight films across a channel (gap L = 1) between walls y = 1
+    # and y = 2; the top wall slides along itself at U = 0.01, the film ends sliding on both
+    # walls with the sliding drag X (`set wall_drag`). In steady state a film translates at
+    # v: the top wall drags its end forward, X lambda l (U - v), the bottom one drags its end
+    # back, X lambda l v, and the plates drag the film, lambda v (L + l) (its interior points'
+    # normal drag over L - l and its two ends' Eq. 4 drag, l each, l the end segment's
+    # length): v = X l U / (2 X l + L + l); 0 with X = 0 (the free slide)
+    s = froth.Session()
+    s.run(
+        f'load "{DATA / "channel.froth"}"\nset E_hat 0\nrelax 5\nset wall_drag {drag}\n'
+        "constraint[2].vx = 0.01\nconstraint[2].slip = 1\nrelax 10"
+    )
+    f = s.foam
+
+    def ends():
+        point = kernel_cons(f).point
+        top = np.flatnonzero((point[:, 0] == f.constraints.index(2)) & f.is_vertex)
+        return top, f.pos[top, 0].copy()
+
+    top, x0 = ends()
+    s.run("relax 1")
+    top1, x1 = ends()
+    assert np.array_equal(top, top1)  # (no remesh in between: the same points)
+    v = x1 - x0
+    wall = f.constraints.film_con[f.seg_film()] >= 0
+    d = f.seg_vectors()
+    ln = np.hypot(d[:, 0], d[:, 1])
+    for p, vp in zip(top, v, strict=True):
+        own = ((f.seg_a == p) | (f.seg_b == p)) & ~wall
+        l_end = ln[own].sum()  # (the film's end segment: Eq. 4's length at the end)
+        expected = drag * l_end * 0.01 / (2 * drag * l_end + 1.0 + l_end)
+        # 1e-3 of U: the films' tilt (their normal is off x by the ends' lag) and the
+        # transient's tail after 10 relaxation times (measured: 4e-8 of U at X = 3)
+        assert vp == pytest.approx(expected, abs=1e-5)
+    # the force on the top wall is its ends' drag, X lambda l (v_t - U) each, at their
+    # velocity at the end of the run (the mean over the last 1 is its steady value to 4e-8)
+    s.run("fx_top = constraint[2].fx")
+    l_end = np.array([ln[((f.seg_a == p) | (f.seg_b == p)) & ~wall].sum() for p in top])
+    fx_top = s.interpreter.globals["fx_top"]
+    assert fx_top == pytest.approx(float(np.sum(drag * l_end * (v - 0.01))), abs=1e-6)
