@@ -22,7 +22,7 @@ from froth.kernel.step import (
     _segments,
     vertex_mobility,
 )
-from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities
+from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities, set_time
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
 LN2_HI = 6.93147180369123816490e-01
@@ -118,6 +118,8 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     dx, dy, ln, gam, tx, ty, cs = w.dx, w.dy, w.ln, w.gam, w.tx, w.ty, w.cs
     surf = prm.E_hat > 0.0
     lam = prm.lam
+    if has_walls(mesh.cons):  # the curves where they are at t (a wall driven at a speed)
+        set_time(mesh.cons, t)
     _segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
     if surf:

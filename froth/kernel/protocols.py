@@ -266,7 +266,7 @@ def resume(
     (``frames``: the trajectory writer as it was then, froth.trajectory)."""
     run = Run.__new__(Run)
     put_state(run, state["attrs"])
-    run.cons = walls.kernel_cons(foam)
+    run.cons = walls.kernel_cons(foam, float(settings.wall_drag))
     run.foam, run.s, run.recorder, run.interrupt = foam, settings, recorder, interrupt
     run.frames = frames
     run.started, run._bar = _time.perf_counter(), None

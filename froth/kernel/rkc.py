@@ -73,7 +73,7 @@ from froth.kernel.stiffness import (
     measure_stiffness,
     spectral_radius,
 )
-from froth.kernel.walls import has_walls, snap, turn
+from froth.kernel.walls import has_walls, set_time, snap, turn
 from froth.kernel.work import arrays_in, fits, sizes, with_room
 
 __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER", "DRAG_CONSISTENT"]
@@ -444,7 +444,9 @@ def run_rkc(
         # the gas-law error took the areas at y_n+1 (w.a_end), the next step's start's unless
         # a fixed point moved from where the stages put it
         areas_known = implicit_gas
-        if has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh):
+        if has_walls(mesh.cons):  # the curves at the step's end (walls driven at a speed)
+            set_time(mesh.cons, time + hh)
+        if has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh, time):
             areas_known = False  # (a turning wall's points turned exactly: walls.turn)
         for p in range(P):
             if mesh.fixed[p]:

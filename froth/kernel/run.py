@@ -204,7 +204,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         single[(single == 1) & pinned] = 2
         single = topology.wall_t1_codes(foam, single)
         self.seg_single = single[seg_film]
-        self.cons = walls.kernel_cons(foam)
+        self.cons = walls.kernel_cons(foam, float(self.s.wall_drag))
         self.ring = (
             vertex_rings(foam) if self.s.exchange == "cyclic" else np.zeros((0, 3), np.int64)
         )
