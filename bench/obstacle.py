@@ -44,7 +44,7 @@ STEP = 0.005  # the obstacle's step: d / 20
 RELAX = 0.05  # the relaxation after each step
 
 
-SPEED = STEP / RELAX  # the steps' mean speed, the towed obstacle's speed
+SPEED = 0.1  # the steps' mean speed (STEP / RELAX), the towed obstacle's speed
 
 
 def run(

@@ -177,9 +177,9 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
     X = 0 and a still wall give the free slide."""
     m = cons.motion
     for p in range(cons.point.shape[0]):
+        if cons.point[p, 0] < 0:  # (a free point, before any call: a call passes the
+            continue  # tuple's arrays, whose reference counts cost more than the test)
         kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        if kind == 0:
-            continue
         carried = kind == 1 or cons.point[p, 1] < 0  # (a corner is held)
         c = cons.point[p, 0]
         if kind == 2 or m[c, 2] != 0.0:  # held, or no slip
@@ -251,9 +251,9 @@ def hold_xy(cons, pos, vx, vy, is_vertex):
     largest squared speed."""
     m = cons.motion
     for p in range(cons.point.shape[0]):
-        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        if kind == 0:
+        if cons.point[p, 0] < 0:  # (a free point: no call, as in hold_velocities)
             continue
+        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
         c = cons.point[p, 0]
         if m[c, 2] != 0.0 and cons.point[p, 1] < 0:  # no slip: carried
             vx[p], vy[p] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
