@@ -26,7 +26,7 @@ import numpy as np
 from froth import export, fileio
 from froth.errors import FrothError, FrothInterrupted, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
-from froth.interp import limits, outputs, static, user_data, wall_columns
+from froth.interp import limits, outputs, static, user_data
 from froth.interp.context import read_text
 from froth.interp.elements import ElementTable
 from froth.interp.interpreter import Interpreter, Source
@@ -666,18 +666,6 @@ class Session(SessionMeasurements, SessionOutputs):
             )
 
     # ---------------------------------------------------------------- dynamics
-    def _frames(self):
-        """What a run stops its kernel calls for: the trajectory's frames and the record's
-        wall columns' samples (froth.interp.wall_columns)."""
-        sampler = getattr(self, "wall_columns", None)
-        if sampler is None or not self.recorder.active:
-            return self.positions
-        if self.foam is not None and self.foam.time < sampler.next_time:
-            sampler.rewind(float(self.foam.time))
-        if sampler.next_time == -math.inf and self.foam is not None:
-            sampler.write(self.foam)  # (the run's first row is the foam now)
-        return wall_columns.Frames(self.positions, sampler)
-
     def _protocol(self, kind: str, protocol, *args, begin: bool = True, **kw) -> dict:
         """Run one protocol of froth.kernel.protocols on the foam with the recorder and the
         interrupt; a run that blew up leaves its last good state in a rescue dump."""

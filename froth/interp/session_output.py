@@ -57,6 +57,18 @@ class SessionOutputs:
         self._own(key, "record", path)
         return [f"note: {note}" for note in self.recorder.notes]
 
+    def _frames(self):
+        """What a run stops its kernel calls for: the trajectory's frames and the record's
+        wall columns' samples (froth.interp.wall_columns)."""
+        sampler = getattr(self, "wall_columns", None)
+        if sampler is None or not self.recorder.active:
+            return self.positions
+        if self.foam is not None and self.foam.time < sampler.next_time:
+            sampler.rewind(float(self.foam.time))
+        if sampler.next_time == -float("inf") and self.foam is not None:
+            sampler.write(self.foam)  # (the run's first row is the foam now)
+        return wall_columns.Frames(self.positions, sampler)
+
     def record_positions(self, path: str | os.PathLike | None, every: float | None = None) -> None:
         """Stream the foam itself to a trajectory file at ``path`` every ``every`` of
         simulated time (None: the CSV's row spacing, and every equilibrium); None stops.
