@@ -25,11 +25,12 @@ from numba import njit
 from froth.errors import FrothError
 from froth.mesh.constraints import (
     MOTION,
-    arc_areas,
+    arc_area,
     centres,
     point_con,
     shift_program,
     snap_all,
+    straight_lines,
     unit_normal,
 )
 
@@ -55,7 +56,7 @@ def has_walls(cons) -> bool:
     return cons.point.shape[0] > 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tangent_at(cons, p, pos, is_vertex):
     """(kind, tx, ty) at point p: kind 0 free, 1 on one curve (unit tangent t), 2 held (a
     corner or a wall piece's interior point)."""
@@ -64,11 +65,13 @@ def tangent_at(cons, p, pos, is_vertex):
         return 0, 0.0, 0.0
     if cons.point[p, 1] >= 0 or not is_vertex[p]:
         return 2, 0.0, 0.0
+    if cons.motion[c1, 10] != 0.0:  # a straight line: its normal (constraints.straight_lines)
+        return 1, -cons.motion[c1, 12], cons.motion[c1, 11]
     nx, ny = unit_normal(cons.code, cons.val, cons.par, c1, pos[p, 0], pos[p, 1])
     return 1, -ny, nx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def carried_velocity(cons, c, x, y):
     """The velocity of a point (x, y) that wall c carries (no slip): its (vx, vy), and on a
     turning circle omega z x (p - centre)."""
@@ -84,7 +87,7 @@ def set_time(cons, t):
     shift_program(cons.code, cons.val, cons.motion, t)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _translating(cons, c):
     return cons.motion[c, 0] != 0.0 or cons.motion[c, 1] != 0.0
 
@@ -299,6 +302,8 @@ def kernel_cons(foam, wall_drag: float = 0.0) -> Cons:
     seg_con = c.film_con[seg_film].astype(np.int64)
     par = c.par.astype(float)
     motion = c.motion(centres(foam, point, code, val, par), foam.time, float(wall_drag))
+    box = np.ptp(foam.pos, axis=0).max() if foam.n_points else 1.0
+    straight_lines(code, val, par, motion, float(box) if box > 0 else 1.0)
     return Cons(point, code, val, par, seg_con >= 0, c.film_con.astype(np.int64), seg_con,
                 motion)  # fmt: skip
 
@@ -342,9 +347,21 @@ def check_scene(foam, settings, label: str) -> None:
 
 @njit(cache=True)
 def add_arc_areas(cons, pos, seg_a, seg_b, dx, dy, seg_left, seg_right, areas):
-    """The bubbles' areas (from their chords) made their curved walls' (``arc_areas``)."""
-    arc_areas(cons.code, cons.val, cons.par, cons.seg_con, pos, seg_a, dx, dy, seg_left,
-              seg_right, areas)  # fmt: skip
+    """The bubbles' areas (from their chords) made their curved walls'
+    (``froth.mesh.constraints.arc_areas``, which this is but for the straight lines' chords,
+    whose arcs are 0 and are not evaluated)."""
+    for s in range(len(seg_a)):
+        c = cons.seg_con[s]
+        if c < 0 or cons.motion[c, 10] != 0.0:
+            continue
+        a = arc_area(cons.code, cons.val, cons.par, pos[seg_a[s], 0], pos[seg_a[s], 1], dx[s],
+                     dy[s], c)  # fmt: skip
+        if a == 0.0:
+            continue
+        if seg_left[s] >= 0:
+            areas[seg_left[s]] -= a
+        if seg_right[s] >= 0:
+            areas[seg_right[s]] += a
 
 
 def move(foam, k: int, value: float) -> None:

@@ -54,7 +54,7 @@ UNARY = {
     "atan": OP_ATAN,
 }
 MAX_STACK = 64
-MOTION = 10  # the columns of Constraints.motion
+MOTION = 13  # the columns of Constraints.motion (the last three: ``straight_lines``)
 SNAP_ITERATIONS = 8  # Newton steps back onto a curve (a line needs one, a circle two or three)
 
 
@@ -152,7 +152,8 @@ class Constraints:
         self, centres: np.ndarray | None = None, time: float = 0.0, wall_drag: float = 0.0
     ) -> np.ndarray:
         """(C, MOTION) each wall's (vx, vy, 1 without slip / 0 with, omega, cx, cy, sx, sy,
-        t0, wall_drag): ``centres`` (C, 2) the circles' centres at ``time`` a turning wall
+        t0, wall_drag, and 1, nx, ny for a straight line: ``straight_lines``): ``centres``
+        (C, 2) the circles' centres at ``time`` a turning wall
         turns about (``circle_centre``), kept as the centre of the curve as written (less
         its shift then), so that the centre at t is (cx, cy) + shift(t)."""
         out = np.zeros((len(self.items), MOTION))
@@ -162,7 +163,7 @@ class Constraints:
                 sx, sy = c.shift(time)
                 out[i, 4:6] = centres[i, 0] - sx, centres[i, 1] - sy
                 # (else 0: a wall that is no circle does not turn)
-            out[i, 6:] = c.sx, c.sy, c.t0, wall_drag
+            out[i, 6:10] = c.sx, c.sy, c.t0, wall_drag
         return out
 
 
@@ -378,6 +379,23 @@ def unit_normal(code, val, par, c, x, y):
     if g == 0.0:
         return 0.0, 0.0
     return gx / g, gy / g
+
+
+def straight_lines(code, val, par, motion, scale: float) -> None:
+    """Mark in ``motion`` (columns 10, 11, 12: 1, the unit normal) each constraint that is a
+    straight line: its gradient the same, bit for bit, at five points spread over ``scale``
+    (an affine f, whose zero set is a line; a curve's gradient turns). The kernels then take
+    its normal from there and give its chords no arc, as they would find (a line's sagitta
+    is 0), without evaluating the formula at every point."""
+    probe = ((0.0, 0.0), (scale, 0.0), (0.0, scale), (-0.7 * scale, 0.3 * scale),
+             (0.37 * scale, -1.3 * scale))  # fmt: skip
+    for c in range(code.shape[0]):
+        grads = {con_eval(code, val, par, c, x, y)[1:] for x, y in probe}
+        if len(grads) == 1:
+            gx, gy = grads.pop()
+            nx, ny = unit_normal(code, val, par, c, 0.0, 0.0)
+            if (gx != 0.0 or gy != 0.0) and math.isfinite(gx) and math.isfinite(gy):
+                motion[c, 10:13] = 1.0, nx, ny
 
 
 CIRCLE_TOL = 1e-9  # relative to R: how near a circle a curve must be to have a centre
