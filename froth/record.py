@@ -189,6 +189,7 @@ class Recorder:
             "sha256": self._sha.hexdigest(),
             "placed": stream._tmp is None,
             "regular": stream._regular,
+            "extra": list(self.extra),  # (the wall columns: froth.interp.wall_columns)
         }
 
     def close(self) -> None:

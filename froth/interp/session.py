@@ -26,7 +26,7 @@ import numpy as np
 from froth import export, fileio
 from froth.errors import FrothError, FrothInterrupted, SourceLoc, StabilityError
 from froth.interp import checkpoint as ck
-from froth.interp import limits, outputs, static, user_data
+from froth.interp import limits, outputs, static, user_data, wall_columns
 from froth.interp.context import read_text
 from froth.interp.elements import ElementTable
 from froth.interp.interpreter import Interpreter, Source
@@ -956,11 +956,12 @@ class Session(SessionMeasurements, SessionOutputs):
         self._outputs.update(ck.decode(state.get("outputs") or {}))
         csv = state["csv"]
         if csv is not None:
+            columns = [wall_columns.parse(n) for n in csv.get("extra", ())]
             if csv["placed"] and csv["regular"]:
                 ck.restore_csv(csv["path"], csv["size"], csv["sha256"], checkpoint_path)
-                self.record(csv["path"], append=True)
+                self.record(csv["path"], append=True, columns=columns)
             else:
-                self.record(csv["path"])
+                self.record(csv["path"], columns=columns)
             self.recorder.rows_written = int(csv["rows"])
         traj = state.get("positions")
         if traj is not None:

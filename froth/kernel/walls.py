@@ -72,6 +72,26 @@ def tangent_at(cons, p, pos, is_vertex):
 
 
 @njit(cache=True, inline="always")
+def _tangent(point, m, code, val, par, p, pos, is_vertex):
+    """``tangent_at`` on the arrays themselves (the hot loops' form: a call that passes the
+    Cons tuple pays its eight arrays' reference counts)."""
+    c1 = point[p, 0]
+    if c1 < 0:
+        return 0, 0.0, 0.0
+    if point[p, 1] >= 0 or not is_vertex[p]:
+        return 2, 0.0, 0.0
+    if m[c1, 10] != 0.0:  # a straight line: its normal (constraints.straight_lines)
+        return 1, -m[c1, 12], m[c1, 11]
+    nx, ny = unit_normal(code, val, par, c1, pos[p, 0], pos[p, 1])
+    return 1, -ny, nx
+
+
+@njit(cache=True, inline="always")
+def _carried(m, c, x, y):
+    return m[c, 0] - m[c, 3] * (y - m[c, 5]), m[c, 1] + m[c, 3] * (x - m[c, 4])
+
+
+@njit(cache=True, inline="always")
 def carried_velocity(cons, c, x, y):
     """The velocity of a point (x, y) that wall c carries (no slip): its (vx, vy), and on a
     turning circle omega z x (p - centre)."""
@@ -141,27 +161,32 @@ def drop_wall_lengths(cons, seg_a, seg_b, ln, hsum):
 
 
 @njit(cache=True)
-def held_velocity(cons, p, pos):
+def _held(point, m, code, val, par, p, pos):
     """The velocity of a point that does not move along its curve(s): a wall piece's
     interior point moves with its curve's translation (carried, with no slip: also turned);
     a corner where two curves meet moves as their crossing does, n_i . v = n_i . V_i for the
     curves' normals n_i and translations V_i (0 where neither moves)."""
-    c1, c2 = cons.point[p, 0], cons.point[p, 1]
-    m = cons.motion
+    c1, c2 = point[p, 0], point[p, 1]
     if c2 < 0:
         if m[c1, 2] != 0.0:
-            return carried_velocity(cons, c1, pos[p, 0], pos[p, 1])
+            return _carried(m, c1, pos[p, 0], pos[p, 1])
         return m[c1, 0], m[c1, 1]
-    if not (_translating(cons, c1) or _translating(cons, c2)):
+    if not (m[c1, 0] != 0.0 or m[c1, 1] != 0.0 or m[c2, 0] != 0.0 or m[c2, 1] != 0.0):
         return 0.0, 0.0
-    ax, ay = unit_normal(cons.code, cons.val, cons.par, c1, pos[p, 0], pos[p, 1])
-    bx, by = unit_normal(cons.code, cons.val, cons.par, c2, pos[p, 0], pos[p, 1])
+    ax, ay = unit_normal(code, val, par, c1, pos[p, 0], pos[p, 1])
+    bx, by = unit_normal(code, val, par, c2, pos[p, 0], pos[p, 1])
     det = ax * by - ay * bx
     if det == 0.0:
         return 0.0, 0.0
     ua = ax * m[c1, 0] + ay * m[c1, 1]
     ub = bx * m[c2, 0] + by * m[c2, 1]
     return (ua * by - ub * ay) / det, (ub * ax - ua * bx) / det
+
+
+@njit(cache=True)
+def held_velocity(cons, p, pos):
+    """``_held`` of a Cons."""
+    return _held(cons.point, cons.motion, cons.code, cons.val, cons.par, p, pos)
 
 
 @njit(cache=True)
@@ -179,18 +204,19 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
     t . M t, v_t = (t . F - (W . n) t . M n + X (t . M t) W . t) / ((1 + X) t . M t).
     X = 0 and a still wall give the free slide."""
     m = cons.motion
-    for p in range(cons.point.shape[0]):
-        if cons.point[p, 0] < 0:  # (a free point, before any call: a call passes the
+    point, code, val, par = cons.point, cons.code, cons.val, cons.par
+    for p in range(point.shape[0]):
+        if point[p, 0] < 0:  # (a free point, before any call: a call passes the
             continue  # tuple's arrays, whose reference counts cost more than the test)
-        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        carried = kind == 1 or cons.point[p, 1] < 0  # (a corner is held)
-        c = cons.point[p, 0]
+        kind, tx, ty = _tangent(point, m, code, val, par, p, pos, is_vertex)
+        carried = kind == 1 or point[p, 1] < 0  # (a corner is held)
+        c = point[p, 0]
         if kind == 2 or m[c, 2] != 0.0:  # held, or no slip
             moving = carried and m[c, 2] != 0.0
             if moving:
-                vel[p, 0], vel[p, 1] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+                vel[p, 0], vel[p, 1] = _carried(m, c, pos[p, 0], pos[p, 1])
             elif kind == 2:
-                vel[p, 0], vel[p, 1] = held_velocity(cons, p, pos)
+                vel[p, 0], vel[p, 1] = _held(point, m, code, val, par, p, pos)
             else:
                 vel[p, 0] = 0.0
                 vel[p, 1] = 0.0
@@ -204,7 +230,7 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
         else:
             mxx, mxy, myy = mob[p], 0.0, mob[p]
         drag = m[c, 9]
-        wall_moves = _translating(cons, c) or m[c, 3] != 0.0
+        wall_moves = (m[c, 0] != 0.0 or m[c, 1] != 0.0) or m[c, 3] != 0.0
         # the free velocity v = M^-1 F: F = M v, then v_t = t (t . F) / (t . M t), with the
         # drag M the inverse of the mobility (m_xx, m_xy; m_xy, m_yy)
         det = mxx * myy - mxy * mxy
@@ -222,7 +248,7 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
             vel[p, 0] = vt * tx
             vel[p, 1] = vt * ty
         else:
-            wx, wy = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+            wx, wy = _carried(m, c, pos[p, 0], pos[p, 1])
             nx, ny = ty, -tx  # (the normal: t = (-n_y, n_x))
             wn = wx * nx + wy * ny
             wt = wx * tx + wy * ty
@@ -253,18 +279,19 @@ def hold_xy(cons, pos, vx, vy, is_vertex):
     isotropic drag, v_t = (t . v + X W . t) / (1 + X), the normal part W . n). Returns the
     largest squared speed."""
     m = cons.motion
-    for p in range(cons.point.shape[0]):
-        if cons.point[p, 0] < 0:  # (a free point: no call, as in hold_velocities)
+    point, code, val, par = cons.point, cons.code, cons.val, cons.par
+    for p in range(point.shape[0]):
+        if point[p, 0] < 0:  # (a free point: no call, as in hold_velocities)
             continue
-        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        c = cons.point[p, 0]
-        if m[c, 2] != 0.0 and cons.point[p, 1] < 0:  # no slip: carried
-            vx[p], vy[p] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+        kind, tx, ty = _tangent(point, m, code, val, par, p, pos, is_vertex)
+        c = point[p, 0]
+        if m[c, 2] != 0.0 and point[p, 1] < 0:  # no slip: carried
+            vx[p], vy[p] = _carried(m, c, pos[p, 0], pos[p, 1])
         elif kind == 1:
             vt = tx * vx[p] + ty * vy[p]
             drag = m[c, 9]
-            if _translating(cons, c) or m[c, 3] != 0.0 or drag != 0.0:
-                wx, wy = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+            if (m[c, 0] != 0.0 or m[c, 1] != 0.0) or m[c, 3] != 0.0 or drag != 0.0:
+                wx, wy = _carried(m, c, pos[p, 0], pos[p, 1])
                 wn = wx * ty - wy * tx  # (the normal (t_y, -t_x))
                 vt = (vt + drag * (wx * tx + wy * ty)) / (1.0 + drag)
                 vx[p] = vt * tx + wn * ty
@@ -273,7 +300,7 @@ def hold_xy(cons, pos, vx, vy, is_vertex):
                 vx[p] = vt * tx
                 vy[p] = vt * ty
         else:
-            vx[p], vy[p] = held_velocity(cons, p, pos)
+            vx[p], vy[p] = _held(point, m, code, val, par, p, pos)
     vmax = 0.0
     for p in range(len(vx)):
         sp = vx[p] * vx[p] + vy[p] * vy[p]
