@@ -11,8 +11,15 @@ The motion (docs/scenes.md): a point on one curve moves as it would free, less i
 part along the curve's normal, which the wall takes: with the isotropic drag of Eq. 4 this is
 the motion of least dissipation along the curve; under the consistent drag the velocity is
 t (t . F) / (t . M t) for the drag tensor M and tangent t. A point on two curves (a corner)
-and the interior points of wall pieces do not move. A wall piece carries no drag (the drag on a
-film end at a wall is its films'), no tension and no surfactant exchange.
+and the interior points of wall pieces do not move along their curves. A wall piece carries no
+drag (the drag on a film end at a wall is its films', and with ``wall_drag`` X the wall's
+sliding drag, X times it), no tension and no surfactant exchange.
+
+A wall driven at a speed (``Cons.motion``: a translation (vx, vy) from (sx, sy) at t0, a
+circle's omega) moves with the clock: ``set_time`` shifts the curves' programs to each state's
+time, a sliding point gets the wall's normal velocity, a wall piece's interior point and a
+corner move with their curves (``_held``), a point carried without slip moves with the wall
+(``turn``: exactly, on a turning circle). docs/physics.md derives the motion and the drag.
 """
 
 from __future__ import annotations

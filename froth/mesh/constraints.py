@@ -67,9 +67,10 @@ class Constraint:
     formula: str
     code: np.ndarray
     val: np.ndarray
-    # the wall's motion along itself: with slip (the default) its points slide freely under
-    # the films' forces; without, they are carried at (vx, vy) (0, 0: held) and, on a circle,
-    # turned about its centre at the angular velocity omega (counter-clockwise)
+    # the wall's motion: the curve translated at (vx, vy) (below) and, a circle, turned about
+    # its centre at the angular velocity omega (counter-clockwise); with slip (the default)
+    # its points slide under the films' forces (the normal part of its velocity imposed);
+    # without, they are carried with it (at rest: held)
     vx: float = 0.0
     vy: float = 0.0
     slip: bool = True
