@@ -9,10 +9,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.modes import FAST_RKC, SINGLE_T1
 from froth.kernel.ode import strain_rate_at
-from froth.kernel.step import (
-    FAST_RKC,
-)
+from froth.laws import film_stress, tension_change
 from froth.mesh.primitives import seg_vector
 
 POS_TOL = 30.0  # RMS position error per step: this x accuracy x l_min
@@ -64,7 +63,7 @@ def shrink_limit(mesh, prm, t, pos, vel, dx, dy, ln, slack, floor=0.0):
         lim = -max(SHRINK_SHARE * ln[s], ln[s] - fl) / rate
         if not rate < 0.0:
             lim = 1e300
-        if slack >= 0.0 and mesh.seg_single[s] == 1 and ln[s] > prm.l_min and rate < 0.0:
+        if slack >= 0.0 and mesh.seg_single[s] == SINGLE_T1 and ln[s] > prm.l_min and rate < 0.0:
             # a film heading for its T1: land just past l_min, so the swap happens when it
             # would in a fine-stepped run (its time sets the stress after; a step that merely
             # crossed l_min somewhere would do it up to a step late)
@@ -122,24 +121,24 @@ def _stress_pair(mesh, prm, box, shifted, m_new, mlow, w):
         dy = w.dy[s]
         ln = w.ln[s]
         g = w.gam[s]
-        c = g / ln
-        sxy += c * dx * dy
-        dif += 0.5 * c * (dx * dx - dy * dy)
-        tr += 0.5 * c * (dx * dx + dy * dy)
+        a, b, c = film_stress(g, dx, dy, ln)
+        sxy += c
+        dif += 0.5 * (a - b)
+        tr += 0.5 * (a + b)
         tr0 += 0.5 * mesh.seg_gamma0[s] * ln
         ex, ey = seg_vector(shifted, seg_a[s], seg_b[s], wrap[s, 0], wrap[s, 1], box)
         el = np.sqrt(ex * ex + ey * ey)
         if surf:
             m = m_new[s]
-            g = g - prm.E_hat * mesh.seg_gamma0[s] * ((mlow[s] - m) / m - (el - ln) / ln)
-        c = g / el
-        bxy += c * ex * ey
-        bdif += 0.5 * c * (ex * ex - ey * ey)
+            g = g + tension_change(mesh.seg_gamma0[s], prm.E_hat, (mlow[s] - m) / m, (el - ln) / ln)
+        a, b, c = film_stress(g, ex, ey, el)
+        bxy += c
+        bdif += 0.5 * (a - b)
     return sxy, dif, tr, tr0, bxy, bdif
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def step_error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accuracy, len_scale, w):
+def step_error(mesh, prm, box, t, y0, y1, f0, f1, h, accuracy, len_scale, w):
     """The step's error against the target (1 is on target), from rkc.f's embedded estimate
     est = 0.8 (y_n - y_n+1) + 0.4 h (F_n + F_n+1), read two ways, the larger counting:
 
@@ -153,7 +152,12 @@ def step_error(mesh, prm, box, t, pos, mass, yx, ym, f0x, f0m, f1x, f1m, h, accu
     Masses enter through the tensions of the stress estimate. With the gas pressures held over
     the step (``gas_pressures``) the stress reading's shifted state also moves by w.eg, what
     holding them moved the points (``gas_error``; zero otherwise); the motion reading does
-    not see it."""
+    not see it. y0, y1: the states (positions, masses) before and after the step; f0, f1: F
+    at them."""
+    pos, mass = y0
+    yx, ym = y1
+    f0x, f0m = f0
+    f1x, f1m = f1
     P = len(pos)
     S = len(mass)
     e2 = 0.0

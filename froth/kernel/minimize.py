@@ -6,7 +6,8 @@ the bubble areas as constraints) with a sparse Hessian, the Surface Evolver way.
 
 The connectivity is never changed: when an accepted iterate needs remeshing or a T1 the call
 returns status "topology" and the caller fixes the mesh and calls again. docs/equilibrium.md
-has the energies, the degrees of freedom, the residual and the globalisation.
+has the energies, the degrees of freedom, the residual and the globalisation, and (its
+"Walls") the constraints: a point on one wall slides along it (``newton_walls``).
 
 Units are the paper's dimensionless ones (gamma_eq = 1): energies in gamma_eq x length,
 forces (the residual) in gamma_eq, pressures in gamma_eq / length.
@@ -22,8 +23,11 @@ from numba import njit
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
+from froth import laws
 from froth.errors import FrothInterrupted
-from froth.kernel import limits
+from froth.kernel import limits, minimize_reference
+from froth.kernel.modes import SINGLE_BLOCKED, SINGLE_NO, SINGLE_REFUSED, SINGLE_T1
+from froth.kernel.newton_walls import NewtonWalls
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
 from froth.settings import Settings
@@ -52,17 +56,18 @@ CONVERGED, TOPOLOGY, STALLED, UNSUPPORTED = "converged", "topology", "stalled", 
 
 # ----------------------------------------------------------------------------- topology
 def _seg_single(foam: Foam, blocked=()) -> np.ndarray:
-    """(S,) int8: 0 a segment of a film of several segments, 1 a one-segment film between two
-    free vertices (T1 when shorter than l_min), 2 a one-segment film that cannot T1 (ends at a
-    fixed vertex), 3 one whose film index is in ``blocked`` (the caller refused its T1)."""
+    """(S,) int8, the kernels' codes (modes.SINGLE_*): SINGLE_NO a segment of a film of
+    several segments, SINGLE_T1 a one-segment film between two free vertices (T1 when shorter
+    than l_min), SINGLE_BLOCKED a one-segment film that cannot T1 (ends at a fixed vertex),
+    SINGLE_REFUSED one whose film index is in ``blocked`` (the caller refused its T1)."""
     nseg = np.diff(foam.film_start)
     single = (nseg == 1).astype(np.int8)
     v0, v1 = foam.film_vertices()
     pinned = foam.fixed[v0] | foam.fixed[v1]
-    single[(single == 1) & pinned] = 2
+    single[(single == SINGLE_T1) & pinned] = SINGLE_BLOCKED
     for f in blocked:
-        if 0 <= f < len(single) and single[f] == 1:
-            single[f] = 3
+        if 0 <= f < len(single) and single[f] == SINGLE_T1:
+            single[f] = SINGLE_REFUSED
     return np.repeat(single, nseg)
 
 
@@ -72,24 +77,24 @@ def _swap_needed(length, single, l_min, l_max) -> bool:
     film of several, above 2 l_max)."""
     return bool(
         np.any(
-            ((length < l_min) & (single == 1))
-            | ((single == 3) & (length < COLLAPSE * l_min))
-            | ((length < 0.25 * l_min) & (single == 0))
+            ((length < l_min) & (single == SINGLE_T1))
+            | ((single == SINGLE_REFUSED) & (length < COLLAPSE * l_min))
+            | ((length < 0.25 * l_min) & (single == SINGLE_NO))
             | (length > 2.0 * l_max)
         )
     )
 
 
 def _topology_needed(length, single, l_min, l_max, l_curve) -> bool:
-    """The kernel's TOPOLOGY test (froth.kernel.step.run_chunk) on (S,) lengths, plus: a film
-    the caller blocked (single 3) that collapses below COLLAPSE x l_min is handed back too
-    (the block was wrong: that topology has no rest state with the film)."""
+    """The kernels' topology test (froth.kernel.step.segment_due) on (S,) lengths, plus: a
+    film the caller blocked (SINGLE_REFUSED) that collapses below COLLAPSE x l_min is handed
+    back too (the block was wrong: that topology has no rest state with the film)."""
     return bool(
         np.any(
             (length > l_max)
-            | ((length < l_min) & (single <= 1))
-            | ((single == 3) & (length < COLLAPSE * l_min))
-            | ((single != 0) & (length > l_curve))
+            | ((length < l_min) & (single <= SINGLE_T1))
+            | ((single == SINGLE_REFUSED) & (length < COLLAPSE * l_min))
+            | ((single != SINGLE_NO) & (length > l_curve))
         )
     )
 
@@ -150,8 +155,12 @@ class _Model:
                     "vertex_pressure off (the paper's literal Eq. 4: vertices feel no pressure) "
                     "makes the rest state a stationary point of no energy"
                 )
-        if foam.constraints is not None:
-            self.reason = "walls: froth's Newton solver has no constraints yet (docs/scenes.md)"
+        # degrees of freedom (deg: segments at each point)
+        deg = np.bincount(self.a, minlength=P) + np.bincount(self.b, minlength=P)
+        # walls (docs/equilibrium.md, "Walls"): points sliding along a curve, points held
+        self.walls = NewtonWalls(foam, deg) if foam.constraints is not None else None
+        if self.walls is not None and self.walls.reason:
+            self.reason = self.walls.reason
         self.gas_c = limits.gas_constants(foam, settings) if B else np.zeros(0)
         self.p_out = 0.0
         held = foam.target_area > 0.0  # (a free bubble, target 0, holds no gas: C_b = 0)
@@ -160,17 +169,27 @@ class _Model:
         if B and foam.periods is None and np.any(held):
             self.p_out = float(settings.C_w) / float(np.mean(foam.target_area[held]))
         self.torus = foam.periods is not None
+        # the bubbles tile the box (a torus without walls: a channel's walls lie inside it)
+        self.tiles = self.torus and self.walls is None
         self.target = foam.target_area.astype(float)
         self.any_free = bool(B) and bool(np.any(~held))
-        if self.pressure == "exact" and self.torus and B and not self.any_free:
-            box = foam.box_area
+        # ... or fill what walls close: every film between two bubbles, so the areas add up
+        # to the walls' (fixed) area, as a torus's add up to the box's
+        self.fills = self.tiles
+        if self.walls is not None and B:
+            films = ~self.walls.seg_wall
+            self.fills = bool(np.all(self.left[films] >= 0) and np.all(self.right[films] >= 0))
+        if self.pressure == "exact" and self.fills and B and not self.any_free:
+            box = foam.box_area if self.tiles else float(np.sum(self.areas(foam.pos)))
+            where = "the box area" if self.tiles else "the area the walls close"
             if abs(self.target.sum() - box) > 1e-11 * box:
                 self.reason = (
-                    f"the target areas sum to {self.target.sum():.15g}, not the box area "
-                    f"{box:.15g}: on a torus exact areas cannot all hold"
+                    f"the target areas sum to {self.target.sum():.15g}, not {where} "
+                    f"{box:.15g}: exact areas cannot all hold"
                 )
-        # exact pressure on a torus: the areas tile the box, one constraint is redundant
-        self.n_con = B - 1 if (self.pressure == "exact" and self.torus and B) else B
+        # exact pressure on a torus (or in a closed box): the areas fill it, one constraint
+        # is redundant
+        self.n_con = B - 1 if (self.pressure == "exact" and self.fills and B) else B
         # the constrained bubbles: the first n_con, or with free bubbles (target 0, no
         # constraint) the held ones, all of them (on a torus the free ones take the rest)
         self.con = np.arange(self.n_con)
@@ -180,9 +199,11 @@ class _Model:
         self.rel_target = np.where(held, self.target, np.inf) if B else self.target
         if self.case == "uniform":
             self._components(foam, settings, seg_film, nseg)
-        # degrees of freedom
-        deg = np.bincount(self.a, minlength=P) + np.bincount(self.b, minlength=P)
         free = ~foam.fixed & (deg > 0)
+        slide = np.zeros(P, bool)
+        if self.walls is not None:
+            slide[self.walls.slide] = True
+            free &= ~self.walls.held & ~slide
         vert = foam.is_vertex & free
         inner = ~foam.is_vertex & free
         if self.case == "film":
@@ -192,7 +213,7 @@ class _Model:
             two_d = vert
             normal = inner
         self.pinned = -1
-        if self.torus and not foam.fixed.any() and not normal.any() and two_d.any():
+        if self.tiles and not foam.fixed.any() and not normal.any() and two_d.any():
             # every point moves in 2D: translation is an exact null mode; pin one vertex (at
             # equilibrium its force is minus the sum of all others', i.e. zero)
             cand = np.nonzero(vert)[0]
@@ -213,12 +234,23 @@ class _Model:
         self.n_prev = self.a[self.n_in]  # (N,) the neighbours of the normal-only points
         self.n_next = self.b[self.n_out]
         k = len(self.move2)
-        self.n_dof = 2 * k + len(self.normal)
+        self.slide = np.nonzero(slide)[0]  # (k,) points moving along a wall (its tangent)
+        nn = len(self.normal)
+        self.n_dof = 2 * k + nn + len(self.slide)
         # (P, 2) DOF index of each point's two basis vectors (-1: none)
         self.dof = np.full((P, 2), -1, np.int64)
         self.dof[self.move2, 0] = np.arange(0, 2 * k, 2)
         self.dof[self.move2, 1] = np.arange(1, 2 * k, 2)
-        self.dof[self.normal, 0] = 2 * k + np.arange(len(self.normal))
+        self.dof[self.normal, 0] = 2 * k + np.arange(nn)
+        self.dof[self.slide, 0] = 2 * k + nn + np.arange(len(self.slide))
+        # the segments whose pushes enter the reduced system: a wall chord's push at its
+        # sliding ends is normal to the curve (its part along it the arc's derivative
+        # cancels), and it has none at its held points, so it enters none of the area
+        # gradients, the area Hessian or the steps' area changes
+        self.area_left, self.area_right = self.left, self.right
+        if self.walls is not None:
+            self.area_left = np.where(self.walls.seg_wall, -1, self.left)
+            self.area_right = np.where(self.walls.seg_wall, -1, self.right)
 
     def _components(self, foam, settings, seg_film, nseg) -> None:
         """Exchange components: films joined through vertices where Eq. 5 exchanges mass."""
@@ -230,6 +262,10 @@ class _Model:
         ok = count[ends_v] >= 2
         if settings.exchange == "cyclic":
             ok &= (count[ends_v] == 3) & ~foam.fixed[ends_v]
+        if foam.constraints is not None:
+            # a wall piece exchanges with nothing (walls.py): each its own component, of
+            # tension 0 (its energy and stiffness are zero)
+            ok &= np.concatenate([foam.constraints.film_con] * 2) < 0
         # bipartite film-vertex graph: films 0..F-1, vertices F..F+P-1
         rows = ends_f[ok]
         cols = F + ends_v[ok]
@@ -251,6 +287,10 @@ class _Model:
                 "vertex exchange is not the minimum of one free energy here"
             )
         self.comp_g0 = lo
+        # the components with a tension (not wall pieces): the uniform block's unknowns
+        self.comp_live = np.flatnonzero(lo > 0)
+        self.comp_index = np.full(self.n_comp, -1, np.int64)
+        self.comp_index[self.comp_live] = np.arange(len(self.comp_live))
 
     # ---------------------------------------------------------------- geometry
     def seg(self, pos):
@@ -260,11 +300,12 @@ class _Model:
             d = d + self.wrap_shift
         return d, np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
 
-    def areas(self, pos) -> np.ndarray:
+    def areas(self, pos, d=None) -> np.ndarray:
+        """(B,) the bubble areas: their chords', and with walls each wall chord's arc."""
         if not self.B:
             return np.zeros(0)
         f = self.foam
-        return primitives.bubble_areas(
+        out = primitives.bubble_areas(
             pos,
             self.a,
             self.b,
@@ -275,6 +316,11 @@ class _Model:
             f.bubble_film,
             f.bubble_sign,
         )
+        if self.walls is not None:
+            if d is None:
+                d, _ = self.seg(pos)
+            self.walls.add_arcs(pos, self.a, self.b, d, self.left, self.right, out)
+        return out
 
     # ---------------------------------------------------------------- film energy
     def tension(self, length):
@@ -282,10 +328,10 @@ class _Model:
         if self.case == "plain":
             return self.gamma0, np.zeros(self.S), None
         if self.case == "film":
-            g = self.gamma0 * (1.0 - self.E * np.log(self.mass / length))
-            return g, self.gamma0 * self.E / length, None
+            g = laws.tension.py_func(self.gamma0, self.E, np.log(self.mass / length))
+            return g, laws.film_stiffness.py_func(self.gamma0, self.E, length), None
         L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
-        gc = self.comp_g0 * (1.0 - self.E * np.log(self.comp_mass / L))
+        gc = laws.tension.py_func(self.comp_g0, self.E, np.log(self.comp_mass / L))
         return gc[self.comp], np.zeros(self.S), L
 
     def film_energy(self, length) -> float:
@@ -294,9 +340,9 @@ class _Model:
         if self.case == "plain":
             return float(np.sum(self.gamma0 * length))
         if self.case == "film":
-            return float(np.sum(self.gamma0 * length * (1 - E - E * np.log(self.mass / length))))
+            return float(np.sum(laws.film_free_energy.py_func(self.gamma0, E, self.mass, length)))
         L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
-        return float(np.sum(self.comp_g0 * L * (1 - E - E * np.log(self.comp_mass / L))))
+        return float(np.sum(laws.film_free_energy.py_func(self.comp_g0, E, self.comp_mass, L)))
 
     def film_energy_change(self, d0, l0, d1, l1) -> float:
         """W(new) - W(old), summed term by term so that it is accurate near a minimum."""
@@ -305,16 +351,12 @@ class _Model:
         if self.case == "plain":
             return float(np.sum(self.gamma0 * dl))
         if self.case == "film":
-            x = (1 - E - E * np.log(self.mass)) * dl + E * (
-                dl * np.log(l1) + l0 * np.log1p(dl / l0)
-            )
-            return float(np.sum(self.gamma0 * x))
+            change = laws.film_free_energy_change.py_func
+            return float(np.sum(change(self.gamma0, E, self.mass, l0, l1, dl)))
         L0 = np.bincount(self.comp, weights=l0, minlength=self.n_comp)
         dL = np.bincount(self.comp, weights=dl, minlength=self.n_comp)
-        x = (1 - E - E * np.log(self.comp_mass)) * dL + E * (
-            dL * np.log(L0 + dL) + L0 * np.log1p(dL / L0)
-        )
-        return float(np.sum(self.comp_g0 * x))
+        change = laws.film_free_energy_change.py_func
+        return float(np.sum(change(self.comp_g0, E, self.comp_mass, L0, L0 + dL, dL)))
 
     # ---------------------------------------------------------------- derivatives
     def across(self, w) -> np.ndarray:
@@ -334,64 +376,17 @@ class _Model:
         g[:, 1] = np.bincount(self.b, ty, P) - np.bincount(self.a, ty, P)
         return g
 
-    def area_jacobian(self, d) -> sp.csr_matrix:
-        """(2P, B) sparse: column b is grad A_b (the variational 0.5 rot(segment) per end).
-        Full-space reference (tests); the solver assembles ``area_jacobian_r``."""
-        a2, b2 = 2 * self.a, 2 * self.b
-        hx, hy = 0.5 * d[:, 1], -0.5 * d[:, 0]
-        rows, cols, vals = [], [], []
-        for side, sign in ((self.left, 1.0), (self.right, -1.0)):
-            m = side >= 0
-            c = side[m]
-            for r, v in ((a2[m], hx[m]), (a2[m] + 1, hy[m]), (b2[m], hx[m]), (b2[m] + 1, hy[m])):
-                rows.append(r)
-                cols.append(c)
-                vals.append(sign * v)
-        return sp.csr_matrix(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-            shape=(2 * self.P, self.B),
-        )
+    # the full-space references (tests; froth.kernel.minimize_reference)
+    area_jacobian = minimize_reference.area_jacobian
+    length_gradients = minimize_reference.length_gradients
+    hessian = minimize_reference.hessian
+    hessian_r_numpy = minimize_reference.hessian_r_numpy
 
-    def length_gradients(self, d, length) -> sp.csr_matrix:
-        """(2P, C) sparse: column c is the gradient of component c's total length.
-        Full-space reference (tests); the solver assembles ``length_gradients_r``."""
-        ux, uy = d[:, 0] / length, d[:, 1] / length
-        a2, b2 = 2 * self.a, 2 * self.b
-        rows = np.concatenate([a2, a2 + 1, b2, b2 + 1])
-        cols = np.tile(self.comp, 4)
-        vals = np.concatenate([-ux, -uy, ux, uy])
-        return sp.csr_matrix((vals, (rows, cols)), shape=(2 * self.P, self.n_comp))
-
-    def hessian(self, d, length, gam, f2, area_w) -> sp.csr_matrix:
-        """(2P, 2P) sparse Hessian: per segment gamma d2l/dx2 + F'' (dl/dx)(dl/dx)^T, plus
-        sum_b area_w[b] d2A_b/dx2 (constant per-segment blocks of the shoelace formula).
-        Full-space reference (tests); the solver assembles ``hessian_r``. Units: gamma_eq /
-        length (film part), pressure (area part)."""
-        ux, uy = d[:, 0] / length, d[:, 1] / length
-        inv = 1.0 / length
-        qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
-        qyy = gam * (1 - uy * uy) * inv + f2 * uy * uy
-        qxy = -gam * ux * uy * inv + f2 * ux * uy
-        a2, b2 = 2 * self.a, 2 * self.b
-        rows, cols, vals = [], [], []
-        for i, j, sgn in ((a2, a2, 1.0), (b2, b2, 1.0), (a2, b2, -1.0), (b2, a2, -1.0)):
-            rows += [i, i, i + 1, i + 1]
-            cols += [j, j + 1, j, j + 1]
-            vals += [sgn * qxx, sgn * qxy, sgn * qxy, sgn * qyy]
-        if area_w is not None and len(area_w):
-            w = 0.5 * self.across(area_w)
-            rows += [a2, a2 + 1, b2 + 1, b2]
-            cols += [b2 + 1, b2, a2, a2 + 1]
-            vals += [w, -w, w, -w]
-        return sp.csr_matrix(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-            shape=(2 * self.P, 2 * self.P),
-        )
-
-    def basis(self, d) -> tuple[np.ndarray, np.ndarray]:
+    def basis(self, d, frame=None) -> tuple[np.ndarray, np.ndarray]:
         """(P, 2, 2) basis vectors of every point's DOFs (basis[p, k] belongs to DOF
         dof[p, k]; zero where there is none) and the (N, 2) unit normals of the normal-only
-        points, perpendicular to their chord p_next - p_prev (re-taken at every state)."""
+        points, perpendicular to their chord p_next - p_prev (re-taken at every state);
+        ``frame``: the walls' (t, n, kappa) at the sliding points (their basis is t)."""
         c = d[self.n_in] + d[self.n_out]
         cl = np.hypot(c[:, 0], c[:, 1])
         nrm = np.stack([-c[:, 1] / cl, c[:, 0] / cl], axis=1)
@@ -399,6 +394,8 @@ class _Model:
         basis[self.move2, 0, 0] = 1.0
         basis[self.move2, 1, 1] = 1.0
         basis[self.normal, 0] = nrm
+        if frame is not None:
+            basis[self.slide, 0] = frame[0]
         return basis, nrm
 
     def reduce(self, basis, v) -> np.ndarray:
@@ -417,15 +414,40 @@ class _Model:
             out[m] += basis[m, k] * x[self.dof[m, k], None]
         return out
 
-    def area_force(self, d, w) -> np.ndarray:
-        """(P, 2) sum_b w_b grad A_b (the kernel's pressure force for w = P)."""
+    def area_force(self, d, w, basis=None) -> np.ndarray:
+        """(P, 2) sum_b w_b grad A_b (the kernel's pressure force for w = P). With walls
+        (``basis`` given), a wall chord's push at a sliding end is along the curve's normal
+        only (``NewtonWalls.wall_push``)."""
         c = 0.5 * self.across(w)
+        wall = None
+        if self.walls is not None and basis is not None:
+            wall = self.walls.wall_push(self.a, self.b, d, c, self.P, basis[self.slide, 0])
+            c = np.where(self.walls.seg_wall, 0.0, c)
         fx, fy = c * d[:, 1], -c * d[:, 0]
         P = self.P
         out = np.empty((P, 2))
         out[:, 0] = np.bincount(self.a, fx, P) + np.bincount(self.b, fx, P)
         out[:, 1] = np.bincount(self.a, fy, P) + np.bincount(self.b, fy, P)
-        return out
+        return out if wall is None else out + wall
+
+    def wall_part(self, st) -> np.ndarray:
+        """(k,) the wall chords' pushes . n at the sliding points (in st.g): the part of
+        the gradient that the curvature term of a sliding DOF leaves out."""
+        if not len(self.slide) or not self.B:
+            return np.zeros(len(self.slide))
+        c = 0.5 * self.across(st.area_w)
+        push = self.walls.wall_push(self.a, self.b, st.d, c, self.P, st.frame[0])
+        return np.sum(push[self.slide] * st.frame[1], axis=1)
+
+    def slide_curvature(self, st) -> np.ndarray:
+        """(k,) the second-order term of each sliding DOF: moved s along t and back onto
+        its curve, a point goes to x + s t - kappa s^2 n / 2, so the merit's curvature along
+        the curve is t^T H t - kappa (g . n), g the gradient less the wall chords' pushes
+        (whose normal part's own turn with n cancels it, docs/equilibrium.md)."""
+        if not len(self.slide):
+            return np.zeros(0)
+        gn = np.sum(st.g[self.slide] * st.frame[1], axis=1) - self.wall_part(st)
+        return -st.frame[2] * gn
 
     def area_dot(self, d, step) -> np.ndarray:
         """(B,) grad A_b . step for a (P, 2) displacement."""
@@ -434,10 +456,10 @@ class _Model:
             - d[:, 0] * (step[self.a, 1] + step[self.b, 1])
         )
         out = np.zeros(self.B)
-        m = self.left >= 0
-        out += np.bincount(self.left[m], h[m], self.B)
-        m = self.right >= 0
-        out -= np.bincount(self.right[m], h[m], self.B)
+        m = self.area_left >= 0
+        out += np.bincount(self.area_left[m], h[m], self.B)
+        m = self.area_right >= 0
+        out -= np.bincount(self.area_right[m], h[m], self.B)
         return out
 
     def _end_coo(self, basis, vec_a, vec_b, col):
@@ -448,14 +470,14 @@ class _Model:
     def area_jacobian_r(self, basis, d):
         """COO (rows, cols, vals) of the (n, B) reduced area Jacobian."""
         h = 0.5 * np.stack([d[:, 1], -d[:, 0]], axis=1)
-        r1, c1, v1 = self._end_coo(basis, h, h, self.left)
-        r2, c2, v2 = self._end_coo(basis, h, h, self.right)
+        r1, c1, v1 = self._end_coo(basis, h, h, self.area_left)
+        r2, c2, v2 = self._end_coo(basis, h, h, self.area_right)
         return np.concatenate([r1, r2]), np.concatenate([c1, c2]), np.concatenate([v1, -v2])
 
     def length_gradients_r(self, basis, d, length):
         """COO of the (n, C) reduced gradients of the components' total lengths."""
         u = d / length[:, None]
-        return self._end_coo(basis, -u, u, self.comp)
+        return self._end_coo(basis, -u, u, self.comp_index[self.comp])
 
     def hessian_r(self, basis, d, length, gam, f2, area_w):
         """COO of the (n, n) reduced Hessian B^T H B (see ``hessian``): the numba assembly,
@@ -463,47 +485,9 @@ class _Model:
         w = np.zeros(self.S)
         if area_w is not None and len(area_w):
             w = 0.5 * self.across(area_w)
+            if self.walls is not None:
+                w[self.walls.seg_wall] = 0.0
         return _hessian_coo(self.a, self.b, self.dof, basis, d, length, gam, f2, w)
-
-    def hessian_r_numpy(self, basis, d, length, gam, f2, area_w):
-        """The vectorised-numpy reference of ``hessian_r``."""
-        ux, uy = d[:, 0] / length, d[:, 1] / length
-        inv = 1.0 / length
-        qxx = gam * (1 - ux * ux) * inv + f2 * ux * ux
-        qyy = gam * (1 - uy * uy) * inv + f2 * uy * uy
-        qxy = -gam * ux * uy * inv + f2 * ux * uy
-        w = None
-        if area_w is not None and len(area_w):
-            w = 0.5 * self.across(area_w)
-        rows, cols, vals = [], [], []
-        for i, j, sgn in (
-            (self.a, self.a, 1.0),
-            (self.b, self.b, 1.0),
-            (self.a, self.b, -1.0),
-            (self.b, self.a, -1.0),
-        ):
-            for ka in (0, 1):
-                bi = basis[i, ka]
-                ri = self.dof[i, ka]
-                for kb in (0, 1):
-                    bj = basis[j, kb]
-                    cj = self.dof[j, kb]
-                    m = (ri >= 0) & (cj >= 0)
-                    if not m.any():
-                        continue
-                    x, y = bi[m], bj[m]
-                    v = sgn * (
-                        x[:, 0] * (qxx[m] * y[:, 0] + qxy[m] * y[:, 1])
-                        + x[:, 1] * (qxy[m] * y[:, 0] + qyy[m] * y[:, 1])
-                    )
-                    if w is not None and sgn < 0:
-                        # area block (a, b) = w M, (b, a) = w M^T, M = [[0, 1], [-1, 0]]
-                        cross = x[:, 0] * y[:, 1] - x[:, 1] * y[:, 0]
-                        v = v + (w[m] * cross if i is self.a else -w[m] * cross)
-                    rows.append(ri[m])
-                    cols.append(cj[m])
-                    vals.append(v)
-        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
 
     def basis_correction(self, basis, nrm, d, g):
         """COO of d(n_p . g_p)/dx through the normal's rotation: the normal-only rows of the
@@ -531,16 +515,27 @@ class _Model:
         q = float(np.sum(st.gam * (np.sum(dd * dd, axis=1) - along**2) / st.l + st.f2 * along**2))
         if self.B:
             cross = step[self.a, 0] * step[self.b, 1] - step[self.a, 1] * step[self.b, 0]
+            if self.walls is not None:
+                cross[self.walls.seg_wall] = 0.0
             q += float(np.sum(self.across(st.area_w) * cross))
             if self.pressure == "gas":
-                q += float(np.sum(self.gas_c / st.A**2 * self.area_dot(st.d, step) ** 2))
+                q += float(
+                    np.sum(
+                        laws.gas_stiffness.py_func(self.gas_c, st.A)
+                        * self.area_dot(st.d, step) ** 2
+                    )
+                )
         if self.case == "uniform":
             dL = np.bincount(self.comp, along, self.n_comp)
-            q += float(np.sum(self.comp_g0 * self.E / st.L * dL**2))
+            q += float(np.sum(laws.film_stiffness.py_func(self.comp_g0, self.E, st.L) * dL**2))
+        if len(self.slide):
+            s = np.sum(step[self.slide] * st.frame[0], axis=1)
+            q += float(np.sum(st.slide_k * s * s))
         return q
 
-    def residual(self, force, nrm) -> float:
-        """Max over the free points of |force| (2D points) or |force . n| (normal-only)."""
+    def residual(self, force, nrm, tangent=None) -> float:
+        """Max over the free points of |force| (2D points), |force . n| (normal-only) or
+        |force . t| (sliding along a wall, ``tangent`` (k, 2))."""
         r = 0.0
         if len(self.two_d):
             f = force[self.two_d]
@@ -548,6 +543,9 @@ class _Model:
         if len(self.normal):
             f = force[self.normal]
             r = max(r, float(np.max(np.abs(f[:, 0] * nrm[:, 0] + f[:, 1] * nrm[:, 1]))))
+        if len(self.slide) and tangent is not None:
+            f = force[self.slide]
+            r = max(r, float(np.max(np.abs(np.sum(f * tangent, axis=1)))))
         return r
 
 
@@ -642,10 +640,13 @@ class _State:
     def __init__(self, model: _Model, pos: np.ndarray):
         self.pos = pos
         self.d, self.l = model.seg(pos)
-        self.A = model.areas(pos)
+        self.A = model.areas(pos, self.d)
         self.gam, self.f2, self.L = model.tension(self.l)
         self.gW = model.gradient(self.d, self.l, self.gam)
-        self.basis, self.nrm = model.basis(self.d)
+        # the sliding points' (t, n, kappa) on their walls, and their curvature terms
+        self.frame = model.walls.frame(pos) if model.walls is not None else None
+        self.slide_k = np.zeros(len(model.slide))
+        self.basis, self.nrm = model.basis(self.d, self.frame)
         self.lam = np.zeros(model.B)  # pressures (gas) or multipliers (exact)
         self.area_w = np.zeros(model.B)  # weights of the area Hessians
         self.g = self.gW  # gradient of the merit (gas) or of the Lagrangian (exact)
@@ -662,9 +663,10 @@ def _multipliers(model: _Model, st: _State) -> None:
     """Fill st.lam, st.g, st.area_w: gas pressures, or least-squares Lagrange multipliers
     (the pressures that best balance the film forces on the free DOFs)."""
     if model.pressure == "gas":
-        st.lam = model.gas_c / st.A
+        st.lam = laws.gas_pressure.py_func(model.gas_c, st.A)
         st.area_w = model.p_out - st.lam
-        st.g = st.gW + model.area_force(st.d, st.area_w)
+        st.g = st.gW + model.area_force(st.d, st.area_w, st.basis)
+        st.slide_k = model.slide_curvature(st)
         return
     if model.pressure != "exact":
         return
@@ -674,11 +676,12 @@ def _multipliers(model: _Model, st: _State) -> None:
     if nc and model.n_dof:
         Jc = st.Jr[:, con]
         lam[con] = _gram_solve(Jc, Jc.T @ st.gr)
-    if model.torus and not model.any_free:
+    if model.fills and not model.any_free:
         lam -= lam.mean()  # the gauge of the kernel's exact pressures (mean zero)
     st.lam = lam
     st.area_w = -lam
-    st.g = st.gW - model.area_force(st.d, lam)
+    st.g = st.gW - model.area_force(st.d, lam, st.basis)
+    st.slide_k = model.slide_curvature(st)
 
 
 def _project(model: _Model, pos: np.ndarray, basis):
@@ -699,6 +702,8 @@ def _project(model: _Model, pos: np.ndarray, basis):
         Jc = _jr(model, basis, d)[:, con]
         c = _gram_solve(Jc, err[con])
         pos = pos + model.expand(basis, Jc @ c)
+        if model.walls is not None:
+            model.walls.snap(pos)  # (the sliding points back on their curves)
     A = model.areas(pos)
     return pos, float(np.max(np.abs(model.target - A) / model.rel_target))
 
@@ -733,6 +738,11 @@ class _System:
             rows.append(r)
             cols.append(c)
             vals.append(v)
+        if len(model.slide):  # the walls' curvature along each sliding DOF
+            r = model.dof[model.slide, 0]
+            rows.append(r)
+            cols.append(r)
+            vals.append(st.slide_k)
         # gas: Newton on the merit W + E_gas; exact: the KKT form takes the gradient of W
         self.g = model.reduce(st.basis, st.g) if model.pressure == "gas" else st.gr
         rhs = [-self.g]
@@ -765,8 +775,10 @@ class _System:
             rhs.append(model.target[model.con] - st.A[model.con])
         if model.case == "uniform":
             rr, cc, vv = model.length_gradients_r(st.basis, st.d, st.l)
-            block(rr, cc, vv, -st.L / (model.comp_g0 * model.E))
-            rhs.append(np.zeros(model.n_comp))
+            live = model.comp_live  # (wall pieces: tension 0, no stiffness, no unknown)
+            # (-1 / laws.film_stiffness, formed as L / (gamma0 E): the component compliance)
+            block(rr, cc, vv, -st.L[live] / (model.comp_g0[live] * model.E))
+            rhs.append(np.zeros(len(live)))
         self.size = off
         self.rows = np.concatenate(rows)
         self.cols = np.concatenate(cols)
@@ -812,9 +824,12 @@ def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dic
             m[idx[-1]] = model.comp_mass[c] - np.sum(m[idx[:-1]])
         foam.seg_mass[:] = m
     force = -st.g
-    return {
+    tangent = st.frame[0] if st.frame is not None else None
+    out = {
         "status": status,
-        "residual": model.residual(force, st.nrm) if model.n_dof or len(model.two_d) else 0.0,
+        "residual": (
+            model.residual(force, st.nrm, tangent) if model.n_dof or len(model.two_d) else 0.0
+        ),
         "iterations": it,
         "energy": model.film_energy(st.l),
         "pressures": st.lam.copy(),
@@ -823,6 +838,18 @@ def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dic
         "pressure": model.pressure,
         "dofs": model.n_dof,
     }
+    if model.walls is not None:
+        # the constraints' multipliers: the force on each wall ((C, 2), docs/scenes.md)
+        # (gas: the outside's pressure is C_w / A_av, in a channel too, where the merit
+        # has none; exact: the multipliers are the pressures above the outside's)
+        p_out = 0.0
+        held = foam.target_area > 0.0
+        if model.pressure == "gas" and model.B and np.any(held):
+            p_out = float(np.mean(model.gas_c[held] / model.target[held]))
+        out["wall_forces"] = model.walls.forces(
+            st.pos, model.a, model.b, st.d, st.l, st.gam, model.left, model.right, st.lam, p_out
+        )
+    return out
 
 
 def equilibrate(
@@ -854,7 +881,11 @@ def equilibrate(
 
     Returns {"status": "converged" | "topology" | "stalled" | "unsupported", "residual": max
     force on a free DOF (gamma_eq), "iterations", "energy": W, "pressures": (B,) gas pressures or
-    Lagrange multipliers (mean zero on a torus), "reason": str, "case", "pressure", "dofs"}.
+    Lagrange multipliers (mean zero on a torus or in a closed box), "reason": str, "case",
+    "pressure", "dofs"}, and with walls "wall_forces": (C, 2) the force on each constraint,
+    its multipliers (``NewtonWalls.forces``). A point on one wall moves along it (one DOF, put
+    back on the curve after each update); corners, wall pieces' interior points and walls
+    without slip hold theirs.
     """
     model = _Model(foam, settings, blocked)
     pos = foam.pos.astype(float).copy()
@@ -872,7 +903,7 @@ def equilibrate(
         return _finish(model, foam, st, TOPOLOGY, 0)
     if model.n_dof == 0:
         return _finish(model, foam, st, CONVERGED, 0)
-    res = model.residual(-st.g, st.nrm)
+    res = model.residual(-st.g, st.nrm, st.frame[0] if st.frame is not None else None)
     mu = MU_FLOOR
     max_move = MAX_MOVE * model.l_min
     it = 0
@@ -908,6 +939,8 @@ def equilibrate(
                 ok = pred < 0 or abs(pred) <= noise
             if ok:
                 trial = pos + step
+                if model.walls is not None:
+                    model.walls.snap(trial)  # (moved along t: back onto the curves)
                 if model.pressure == "exact":
                     trial, err = _project(model, trial, st.basis)
                     ok = err < 1e-12
@@ -918,7 +951,9 @@ def equilibrate(
                     ok = bool(np.all(new.A > 0))
             if ok:
                 _multipliers(model, new)
-                new_res = model.residual(-new.g, new.nrm)
+                new_res = model.residual(
+                    -new.g, new.nrm, new.frame[0] if new.frame is not None else None
+                )
                 change = _merit_change(model, st, new)
                 if abs(pred) > noise:
                     # sufficient decrease against the model (a trust-region ratio test)

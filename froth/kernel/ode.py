@@ -14,15 +14,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from froth.kernel.modes import PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
-from froth.kernel.step import (
-    DRAG_CONSISTENT,
-    FAST_RKC,
-    _areas_from_d,
-    _segments,
-    vertex_mobility,
-)
+from froth.kernel.areas import areas_from_d, segments
+from froth.kernel.mobility import DRAG_CONSISTENT, vertex_mobility
+from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
 from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities, set_time
+from froth.laws import gas_pressure, tension
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
 LN2_HI = 6.93147180369123816490e-01
@@ -120,14 +116,14 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     lam = prm.lam
     if has_walls(mesh.cons):  # the curves where they are at t (a wall driven at a speed)
         set_time(mesh.cons, t)
-    _segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
+    segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
     if surf:
         for s in range(S):
             tx[s] = mass[s] / ln[s]
         logs(tx, ty, cs)
         for s in range(S):
-            gam[s] = mesh.seg_gamma0[s] * (1.0 - prm.E_hat * ty[s])
+            gam[s] = tension(mesh.seg_gamma0[s], prm.E_hat, ty[s])
     else:
         for s in range(S):
             gam[s] = mesh.seg_gamma0[s]
@@ -136,7 +132,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
         ty[s] = gam[s] * (dy[s] / ln[s])
     pres = w.pres
     if prm.pressure_mode == PRESSURE_GAS and nb > 0:
-        _areas_from_d(
+        areas_from_d(
             dx,
             dy,
             pos,
@@ -152,7 +148,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             add_arc_areas(mesh.cons, pos, seg_a, seg_b, dx, dy, mesh.seg_left, mesh.seg_right,
                           w.areas)  # fmt: skip
         for b in range(nb):
-            pres[b] = mesh.gas_c[b] / w.areas[b]
+            pres[b] = gas_pressure(mesh.gas_c[b], w.areas[b])
     # each segment's pressure jump / 2 (exact areas: the multipliers in w.pres, solved at the
     # start of the step, held over it)
     if prm.pressure_mode != PRESSURE_NONE and nb > 0:

@@ -14,6 +14,7 @@ import numpy as np
 
 from froth.errors import FrothError, FrothInterrupted, StabilityError
 from froth.kernel import (
+    mobility,
     modes,
     rkc,
     step,
@@ -53,7 +54,7 @@ from froth.mesh.geometry import (
 from froth.record import COLUMNS
 from froth.settings import Settings
 
-VERTEX_DRAG = {"paper": step.DRAG_PAPER, "consistent": step.DRAG_CONSISTENT}
+VERTEX_DRAG = {"paper": mobility.DRAG_PAPER, "consistent": mobility.DRAG_CONSISTENT}
 RESAMPLE_CHECK = 10_000  # rows the RKC resampling writes between looks at the interrupt
 
 
@@ -193,15 +194,15 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         self.seg_gamma0 = foam.film_tension[seg_film]
         self.seg_left = foam.film_left[seg_film]
         self.seg_right = foam.film_right[seg_film]
-        single = (nseg == 1).astype(np.int8)
+        single = (nseg == 1).astype(np.int8)  # (modes.SINGLE_NO or SINGLE_T1)
         for f in self.blocked:
             if f < len(single) and single[f]:
-                single[f] = 2
+                single[f] = modes.SINGLE_BLOCKED
         # films ending at a fixed vertex never T1; next to a wall, those that cannot make a
         # wall T1 (froth.kernel.wall_t1) never do
         v0, v1 = foam.film_vertices()
         pinned = foam.fixed[v0] | foam.fixed[v1]
-        single[(single == 1) & pinned] = 2
+        single[(single == modes.SINGLE_T1) & pinned] = modes.SINGLE_BLOCKED
         single = topology.wall_t1_codes(foam, single)
         self.seg_single = single[seg_film]
         self.cons = walls.kernel_cons(foam, float(self.s.wall_drag))
@@ -690,15 +691,18 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         if self.s.integrator == "rkc":
             out["evaluations"] = int(self.evaluations)
             out["stages_max"] = int(self.stages_max)
-            st = self.rkc_stats if self.rkc_stats is not None else np.zeros(7, np.int64)
+            st = self.rkc_stats
+            if st is None:
+                st = np.zeros(rkc.N_STATS, np.int64)
             out["step_set_by"] = {
-                "error": int(st[0]),
-                "shrink": int(st[1]),
-                "dt_max": int(st[2]),
-                "rejected": int(st[3]),
-                "accepted_by_positions": int(st[4]),
-                "accepted_by_stress": int(st[5]),
-                "cyclic_exchange": int(st[6]),  # capped by the cyclic Eq. 5's rotation
+                "error": int(st[rkc.STAT_ERROR]),
+                "shrink": int(st[rkc.STAT_SHRINK]),
+                "dt_max": int(st[rkc.STAT_H_MAX]),
+                "rejected": int(st[rkc.STAT_REJECTED]),
+                "accepted_by_positions": int(st[rkc.STAT_BY_POSITIONS]),
+                "accepted_by_stress": int(st[rkc.STAT_BY_STRESS]),
+                # capped by the cyclic Eq. 5's rotation
+                "cyclic_exchange": int(st[rkc.STAT_CYCLIC]),
             }
             out["accuracy"] = float(self.s.accuracy)
             # the largest accepted local error estimate (the kernel's is a fraction of the
