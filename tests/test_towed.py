@@ -235,3 +235,18 @@ def test_a_wall_s_sliding_drag_carries_the_films_at_the_speed_the_drags_balance(
     l_end = np.array([ln[((f.seg_a == p) | (f.seg_b == p)) & ~wall].sum() for p in top])
     fx_top = s.interpreter.globals["fx_top"]
     assert fx_top == pytest.approx(float(np.sum(drag * l_end * (v - 0.01))), abs=1e-6)
+
+
+def test_a_wall_translated_with_its_points_sliding_has_no_rest_state_for_newton():
+    # a curve that moves (constraint[N].vy) moves the foam for ever even when its points
+    # slide on it: Newton is `unsupported`, named, and `relax until` relaxes in time
+    from froth.kernel import minimize
+    from froth.settings import Settings
+
+    foam = load(DATA / "box_film.froth").foam
+    s = Settings(E_hat=0.0)
+    assert minimize.equilibrate(foam.copy(), s, 1e-10)["status"] != "unsupported"  # (still)
+    foam.constraints.items[1].set_velocity(0.0, 0.05, foam.time)  # the top wall rises
+    assert foam.constraints.items[1].slip  # (its points slide: only the curve moves)
+    r = minimize.equilibrate(foam, s, 1e-10)
+    assert r["status"] == "unsupported" and "moves" in r["reason"]
