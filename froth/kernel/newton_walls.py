@@ -48,7 +48,8 @@ class NewtonWalls:
         self.reason = ""
         motion = cons.motion
         for c in range(self.n_con):
-            if motion[c, 2] != 0.0 and np.any(motion[c, [0, 1, 3]] != 0.0):
+            # (a translated curve moves, sliding or not; a circle turns only what it carries)
+            if np.any(motion[c, [0, 1]] != 0.0) or (motion[c, 2] != 0.0 and motion[c, 3] != 0.0):
                 if np.any(c1 == c) or np.any(c2 == c):
                     self.reason = (
                         f"walls: constraint {foam.constraints.items[c].id} moves (vx, vy or "

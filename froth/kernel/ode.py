@@ -17,7 +17,7 @@ from numba import njit
 from froth.kernel.areas import areas_from_d, segments
 from froth.kernel.mobility import DRAG_CONSISTENT, vertex_mobility
 from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
-from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities
+from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities, set_time
 from froth.laws import cyclic_exchange, gas_pressure, pairwise_exchange, tension
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
@@ -114,6 +114,8 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     dx, dy, ln, gam, tx, ty, cs = w.dx, w.dy, w.ln, w.gam, w.tx, w.ty, w.cs
     surf = prm.E_hat > 0.0
     lam = prm.lam
+    if has_walls(mesh.cons):  # the curves where they are at t (a wall driven at a speed)
+        set_time(mesh.cons, t)
     segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
     if surf:

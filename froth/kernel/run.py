@@ -205,7 +205,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         single[(single == modes.SINGLE_T1) & pinned] = modes.SINGLE_BLOCKED
         single = topology.wall_t1_codes(foam, single)
         self.seg_single = single[seg_film]
-        self.cons = walls.kernel_cons(foam)
+        self.cons = walls.kernel_cons(foam, float(self.s.wall_drag))
         self.ring = (
             vertex_rings(foam) if self.s.exchange == "cyclic" else np.zeros((0, 3), np.int64)
         )

@@ -11,8 +11,15 @@ The motion (docs/scenes.md): a point on one curve moves as it would free, less i
 part along the curve's normal, which the wall takes: with the isotropic drag of Eq. 4 this is
 the motion of least dissipation along the curve; under the consistent drag the velocity is
 t (t . F) / (t . M t) for the drag tensor M and tangent t. A point on two curves (a corner)
-and the interior points of wall pieces do not move. A wall piece carries no drag (the drag on a
-film end at a wall is its films'), no tension and no surfactant exchange.
+and the interior points of wall pieces do not move along their curves. A wall piece carries no
+drag (the drag on a film end at a wall is its films', and with ``wall_drag`` X the wall's
+sliding drag, X times it), no tension and no surfactant exchange.
+
+A wall driven at a speed (``Cons.motion``: a translation (vx, vy) from (sx, sy) at t0, a
+circle's omega) moves with the clock: ``set_time`` shifts the curves' programs to each state's
+time, a sliding point gets the wall's normal velocity, a wall piece's interior point and a
+corner move with their curves (``_held``), a point carried without slip moves with the wall
+(``turn``: exactly, on a turning circle). docs/physics.md derives the motion and the drag.
 """
 
 from __future__ import annotations
@@ -23,7 +30,16 @@ import numpy as np
 from numba import njit
 
 from froth.errors import FrothError
-from froth.mesh.constraints import arc_areas, centres, point_con, snap_all, unit_normal
+from froth.mesh.constraints import (
+    MOTION,
+    arc_area,
+    centres,
+    point_con,
+    shift_program,
+    snap_all,
+    straight_lines,
+    unit_normal,
+)
 
 Cons = namedtuple("Cons", "point code val par seg_wall film seg_con motion")
 
@@ -38,7 +54,7 @@ def no_cons() -> Cons:
         np.zeros(0, np.bool_),
         np.zeros(0, np.int64),
         np.zeros(0, np.int64),
-        np.zeros((0, 6)),
+        np.zeros((0, MOTION)),
     )
 
 
@@ -47,7 +63,7 @@ def has_walls(cons) -> bool:
     return cons.point.shape[0] > 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tangent_at(cons, p, pos, is_vertex):
     """(kind, tx, ty) at point p: kind 0 free, 1 on one curve (unit tangent t), 2 held (a
     corner or a wall piece's interior point)."""
@@ -56,11 +72,33 @@ def tangent_at(cons, p, pos, is_vertex):
         return 0, 0.0, 0.0
     if cons.point[p, 1] >= 0 or not is_vertex[p]:
         return 2, 0.0, 0.0
+    if cons.motion[c1, 10] != 0.0:  # a straight line: its normal (constraints.straight_lines)
+        return 1, -cons.motion[c1, 12], cons.motion[c1, 11]
     nx, ny = unit_normal(cons.code, cons.val, cons.par, c1, pos[p, 0], pos[p, 1])
     return 1, -ny, nx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _tangent(point, m, code, val, par, p, pos, is_vertex):
+    """``tangent_at`` on the arrays themselves (the hot loops' form: a call that passes the
+    Cons tuple pays its eight arrays' reference counts)."""
+    c1 = point[p, 0]
+    if c1 < 0:
+        return 0, 0.0, 0.0
+    if point[p, 1] >= 0 or not is_vertex[p]:
+        return 2, 0.0, 0.0
+    if m[c1, 10] != 0.0:  # a straight line: its normal (constraints.straight_lines)
+        return 1, -m[c1, 12], m[c1, 11]
+    nx, ny = unit_normal(code, val, par, c1, pos[p, 0], pos[p, 1])
+    return 1, -ny, nx
+
+
+@njit(cache=True, inline="always")
+def _carried(m, c, x, y):
+    return m[c, 0] - m[c, 3] * (y - m[c, 5]), m[c, 1] + m[c, 3] * (x - m[c, 4])
+
+
+@njit(cache=True, inline="always")
 def carried_velocity(cons, c, x, y):
     """The velocity of a point (x, y) that wall c carries (no slip): its (vx, vy), and on a
     turning circle omega z x (p - centre)."""
@@ -69,12 +107,25 @@ def carried_velocity(cons, c, x, y):
 
 
 @njit(cache=True)
-def turn(cons, src, dst, dt):
+def set_time(cons, t):
+    """The curves at time t: a translated curve's program shifted by its motion to then
+    (``froth.mesh.constraints.shift_program``); the kernels call it at every state they
+    evaluate, so that the curve at t is the curve as written moved by v (t - t0) exactly."""
+    shift_program(cons.code, cons.val, cons.motion, t)
+
+
+@njit(cache=True, inline="always")
+def _translating(cons, c):
+    return cons.motion[c, 0] != 0.0 or cons.motion[c, 1] != 0.0
+
+
+@njit(cache=True)
+def turn(cons, src, dst, dt, t=0.0):
     """The points a turning wall carries (on one circle, no slip, omega != 0) put in ``dst``
-    at ``src`` turned about the centre by omega dt exactly (and moved by (vx, vy) dt), so
-    that they stay on the circle to rounding: stepping along the tangent would leave it by
-    (omega dt)^2 R / 2 and a snap back would turn them by atan(omega dt), not omega dt.
-    Returns whether any point was turned."""
+    at ``src`` (the state at time t) turned about the centre then by omega dt exactly (and
+    moved by (vx, vy) dt), so that they stay on the circle to rounding: stepping along the
+    tangent would leave it by (omega dt)^2 R / 2 and a snap back would turn them by
+    atan(omega dt), not omega dt. Returns whether any point was turned."""
     m = cons.motion
     turned = False
     for p in range(cons.point.shape[0]):
@@ -83,18 +134,21 @@ def turn(cons, src, dst, dt):
             continue
         a = m[c, 3] * dt
         ca, sa = np.cos(a), np.sin(a)
-        rx, ry = src[p, 0] - m[c, 4], src[p, 1] - m[c, 5]
-        dst[p, 0] = m[c, 4] + ca * rx - sa * ry + m[c, 0] * dt
-        dst[p, 1] = m[c, 5] + sa * rx + ca * ry + m[c, 1] * dt
+        # the centre at t: the centre of the curve as written, moved by its shift then
+        cx = m[c, 4] + (m[c, 6] + m[c, 0] * (t - m[c, 8]))
+        cy = m[c, 5] + (m[c, 7] + m[c, 1] * (t - m[c, 8]))
+        rx, ry = src[p, 0] - cx, src[p, 1] - cy
+        dst[p, 0] = cx + ca * rx - sa * ry + m[c, 0] * dt
+        dst[p, 1] = cy + sa * rx + ca * ry + m[c, 1] * dt
         turned = True
     return turned
 
 
 @njit(cache=True)
-def turn_xy(cons, pos, vx, vy, dt):
+def turn_xy(cons, pos, vx, vy, dt, t):
     """``turn`` for the explicit integrator, in place before its update pos += dt v: the
     turned points' velocities are then zeroed, so the update leaves them where turned."""
-    turn(cons, pos, pos, dt)
+    turn(cons, pos, pos, dt, t)
     m = cons.motion
     for p in range(cons.point.shape[0]):
         c = cons.point[p, 0]
@@ -114,22 +168,62 @@ def drop_wall_lengths(cons, seg_a, seg_b, ln, hsum):
 
 
 @njit(cache=True)
+def _held(point, m, code, val, par, p, pos):
+    """The velocity of a point that does not move along its curve(s): a wall piece's
+    interior point moves with its curve's translation (carried, with no slip: also turned);
+    a corner where two curves meet moves as their crossing does, n_i . v = n_i . V_i for the
+    curves' normals n_i and translations V_i (0 where neither moves)."""
+    c1, c2 = point[p, 0], point[p, 1]
+    if c2 < 0:
+        if m[c1, 2] != 0.0:
+            return _carried(m, c1, pos[p, 0], pos[p, 1])
+        return m[c1, 0], m[c1, 1]
+    if not (m[c1, 0] != 0.0 or m[c1, 1] != 0.0 or m[c2, 0] != 0.0 or m[c2, 1] != 0.0):
+        return 0.0, 0.0
+    ax, ay = unit_normal(code, val, par, c1, pos[p, 0], pos[p, 1])
+    bx, by = unit_normal(code, val, par, c2, pos[p, 0], pos[p, 1])
+    det = ax * by - ay * bx
+    if det == 0.0:
+        return 0.0, 0.0
+    ua = ax * m[c1, 0] + ay * m[c1, 1]
+    ub = bx * m[c2, 0] + by * m[c2, 1]
+    return (ua * by - ub * ay) / det, (ub * ax - ua * bx) / det
+
+
+@njit(cache=True)
+def held_velocity(cons, p, pos):
+    """``_held`` of a Cons."""
+    return _held(cons.point, cons.motion, cons.code, cons.val, cons.par, p, pos)
+
+
+@njit(cache=True)
 def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
     """The velocities (P, 2) of the points on walls, in place: along the curve (its normal
     part taken by the wall), or zero where held; their mobilities (``mob``, and with
     ``tensor`` the vertex tensors ``mobt``: (m_xx in mob; m_xy, m_yy)) made the same
     projection's, so that the pressures' share (the implicit gas law, exact areas) moves
-    them along the curve too."""
-    for p in range(cons.point.shape[0]):
-        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        if kind == 0:
-            continue
-        carried = kind == 1 or cons.point[p, 1] < 0  # (a corner is held)
-        if kind == 2 or cons.motion[cons.point[p, 0], 2] != 0.0:  # held, or no slip
-            c = cons.point[p, 0]
-            moving = carried and cons.motion[c, 2] != 0.0
+    them along the curve too.
+
+    A wall that moves (``Constraints.motion``: translated at (vx, vy), turned at omega)
+    imposes its velocity's normal part W . n on a point sliding on it; the tangential part
+    is the least dissipation's with the wall's sliding drag X (``wall_drag``, docs/physics.md):
+    a drag X (t . M t) against the wall's own tangential velocity W . t besides the films'
+    t . M t, v_t = (t . F - (W . n) t . M n + X (t . M t) W . t) / ((1 + X) t . M t).
+    X = 0 and a still wall give the free slide."""
+    m = cons.motion
+    point, code, val, par = cons.point, cons.code, cons.val, cons.par
+    for p in range(point.shape[0]):
+        if point[p, 0] < 0:  # (a free point, before any call: a call passes the
+            continue  # tuple's arrays, whose reference counts cost more than the test)
+        kind, tx, ty = _tangent(point, m, code, val, par, p, pos, is_vertex)
+        carried = kind == 1 or point[p, 1] < 0  # (a corner is held)
+        c = point[p, 0]
+        if kind == 2 or m[c, 2] != 0.0:  # held, or no slip
+            moving = carried and m[c, 2] != 0.0
             if moving:
-                vel[p, 0], vel[p, 1] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+                vel[p, 0], vel[p, 1] = _carried(m, c, pos[p, 0], pos[p, 1])
+            elif kind == 2:
+                vel[p, 0], vel[p, 1] = _held(point, m, code, val, par, p, pos)
             else:
                 vel[p, 0] = 0.0
                 vel[p, 1] = 0.0
@@ -142,21 +236,41 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
             mxx, mxy, myy = mob[p], mobt[p, 0], mobt[p, 1]
         else:
             mxx, mxy, myy = mob[p], 0.0, mob[p]
+        drag = m[c, 9]
+        wall_moves = (m[c, 0] != 0.0 or m[c, 1] != 0.0) or m[c, 3] != 0.0
         # the free velocity v = M^-1 F: F = M v, then v_t = t (t . F) / (t . M t), with the
         # drag M the inverse of the mobility (m_xx, m_xy; m_xy, m_yy)
         det = mxx * myy - mxy * mxy
         vx, vy = vel[p, 0], vel[p, 1]
-        if det > 0.0:
-            fx = (myy * vx - mxy * vy) / det
-            fy = (-mxy * vx + mxx * vy) / det
-            tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
-            m_t = 1.0 / tmt
-            vt = m_t * (tx * fx + ty * fy)
-        else:  # no mobility (a vertex the pressures do not push): project the velocity
-            m_t = 0.0
-            vt = tx * vx + ty * vy
-        vel[p, 0] = vt * tx
-        vel[p, 1] = vt * ty
+        if not (wall_moves or drag != 0.0):  # (a still wall, no sliding drag: the free slide)
+            if det > 0.0:
+                fx = (myy * vx - mxy * vy) / det
+                fy = (-mxy * vx + mxx * vy) / det
+                tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
+                m_t = 1.0 / tmt
+                vt = m_t * (tx * fx + ty * fy)
+            else:  # no mobility (a vertex the pressures do not push): project the velocity
+                m_t = 0.0
+                vt = tx * vx + ty * vy
+            vel[p, 0] = vt * tx
+            vel[p, 1] = vt * ty
+        else:
+            wx, wy = _carried(m, c, pos[p, 0], pos[p, 1])
+            nx, ny = ty, -tx  # (the normal: t = (-n_y, n_x))
+            wn = wx * nx + wy * ny
+            wt = wx * tx + wy * ty
+            if det > 0.0:
+                fx = (myy * vx - mxy * vy) / det
+                fy = (-mxy * vx + mxx * vy) / det
+                tmt = (tx * tx * myy - 2.0 * tx * ty * mxy + ty * ty * mxx) / det
+                tmn = (tx * nx * myy - (tx * ny + ty * nx) * mxy + ty * ny * mxx) / det
+                m_t = 1.0 / ((1.0 + drag) * tmt)
+                vt = m_t * (tx * fx + ty * fy - wn * tmn + drag * tmt * wt)
+            else:
+                m_t = 0.0
+                vt = (tx * vx + ty * vy + drag * wt) / (1.0 + drag)
+            vel[p, 0] = vt * tx + wn * nx
+            vel[p, 1] = vt * ty + wn * ny
         if tensor:
             mob[p] = m_t * tx * tx
             mobt[p, 0] = m_t * tx * ty
@@ -168,22 +282,32 @@ def hold_velocities(cons, pos, vel, mob, is_vertex, mobt, tensor):
 @njit(cache=True)
 def hold_xy(cons, pos, vx, vy, is_vertex):
     """``hold_velocities`` for the explicit integrator's velocities (vx, vy) and its scalar
-    mobilities (the tension's and the gas pressures' push together, projected). Returns the
+    mobilities (the tension's and the gas pressures' push together, projected; with the
+    isotropic drag, v_t = (t . v + X W . t) / (1 + X), the normal part W . n). Returns the
     largest squared speed."""
-    for p in range(cons.point.shape[0]):
-        kind, tx, ty = tangent_at(cons, p, pos, is_vertex)
-        if kind == 0:
+    m = cons.motion
+    point, code, val, par = cons.point, cons.code, cons.val, cons.par
+    for p in range(point.shape[0]):
+        if point[p, 0] < 0:  # (a free point: no call, as in hold_velocities)
             continue
-        c = cons.point[p, 0]
-        if cons.motion[c, 2] != 0.0 and cons.point[p, 1] < 0:  # no slip: carried
-            vx[p], vy[p] = carried_velocity(cons, c, pos[p, 0], pos[p, 1])
+        kind, tx, ty = _tangent(point, m, code, val, par, p, pos, is_vertex)
+        c = point[p, 0]
+        if m[c, 2] != 0.0 and point[p, 1] < 0:  # no slip: carried
+            vx[p], vy[p] = _carried(m, c, pos[p, 0], pos[p, 1])
         elif kind == 1:
             vt = tx * vx[p] + ty * vy[p]
-            vx[p] = vt * tx
-            vy[p] = vt * ty
+            drag = m[c, 9]
+            if (m[c, 0] != 0.0 or m[c, 1] != 0.0) or m[c, 3] != 0.0 or drag != 0.0:
+                wx, wy = _carried(m, c, pos[p, 0], pos[p, 1])
+                wn = wx * ty - wy * tx  # (the normal (t_y, -t_x))
+                vt = (vt + drag * (wx * tx + wy * ty)) / (1.0 + drag)
+                vx[p] = vt * tx + wn * ty
+                vy[p] = vt * ty - wn * tx
+            else:
+                vx[p] = vt * tx
+                vy[p] = vt * ty
         else:
-            vx[p] = 0.0
-            vy[p] = 0.0
+            vx[p], vy[p] = _held(point, m, code, val, par, p, pos)
     vmax = 0.0
     for p in range(len(vx)):
         sp = vx[p] * vx[p] + vy[p] * vy[p]
@@ -199,19 +323,23 @@ def snap(cons, pos):
 
 
 # ----------------------------------------------------------------------- the Python side
-def kernel_cons(foam) -> Cons:
-    """The Cons of a foam as it is now (``no_cons()`` without walls)."""
+def kernel_cons(foam, wall_drag: float = 0.0) -> Cons:
+    """The Cons of a foam as it is now, its curves at the foam's time (``no_cons()`` without
+    walls); ``wall_drag`` the sliding drag X of film ends on walls (``set wall_drag``)."""
     c = foam.constraints
     if c is None:
         return no_cons()
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
-    code, val = c.program()
+    code, val = c.program(foam.time)
     seg_film = np.repeat(np.arange(foam.n_films), np.diff(foam.film_start))
     seg_con = c.film_con[seg_film].astype(np.int64)
     par = c.par.astype(float)
+    motion = c.motion(centres(foam, point, code, val, par), foam.time, float(wall_drag))
+    box = np.ptp(foam.pos, axis=0).max() if foam.n_points else 1.0
+    straight_lines(code, val, par, motion, float(box) if box > 0 else 1.0)
     return Cons(point, code, val, par, seg_con >= 0, c.film_con.astype(np.int64), seg_con,
-                c.motion(centres(foam, point, code, val, par)))  # fmt: skip
+                motion)  # fmt: skip
 
 
 def adopt(foam, cons: Cons) -> None:
@@ -253,9 +381,21 @@ def check_scene(foam, settings, label: str) -> None:
 
 @njit(cache=True)
 def add_arc_areas(cons, pos, seg_a, seg_b, dx, dy, seg_left, seg_right, areas):
-    """The bubbles' areas (from their chords) made their curved walls' (``arc_areas``)."""
-    arc_areas(cons.code, cons.val, cons.par, cons.seg_con, pos, seg_a, dx, dy, seg_left,
-              seg_right, areas)  # fmt: skip
+    """The bubbles' areas (from their chords) made their curved walls'
+    (``froth.mesh.constraints.arc_areas``, which this is but for the straight lines' chords,
+    whose arcs are 0 and are not evaluated)."""
+    for s in range(len(seg_a)):
+        c = cons.seg_con[s]
+        if c < 0 or cons.motion[c, 10] != 0.0:
+            continue
+        a = arc_area(cons.code, cons.val, cons.par, pos[seg_a[s], 0], pos[seg_a[s], 1], dx[s],
+                     dy[s], c)  # fmt: skip
+        if a == 0.0:
+            continue
+        if seg_left[s] >= 0:
+            areas[seg_left[s]] -= a
+        if seg_right[s] >= 0:
+            areas[seg_right[s]] += a
 
 
 def move(foam, k: int, value: float) -> None:
@@ -269,7 +409,7 @@ def move(foam, k: int, value: float) -> None:
     c.par[k] = float(value)
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
-    code, val = c.program()
+    code, val = c.program(foam.time)
     ends = np.where(foam.is_vertex[:, None], point, -1)
     snap_all(ends, code, val, c.par, foam.pos)
     problem = (
