@@ -10,11 +10,13 @@ from __future__ import annotations
 import io
 import json
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import froth_env, froth_exe
 
+import froth
 from froth.interp.checkpoint import decode_foam, encode_foam
 from froth.interp.session import Session
 from froth.kernel.t2 import T2Blocked, area_threshold, t2, t2_candidates, t2_reason
@@ -73,7 +75,9 @@ def test_t2s_that_would_leave_an_invalid_foam_are_refused_with_the_reason(relaxe
     foam = relaxed.copy()
     sides = np.diff(foam.bubble_start)
     four = int(np.flatnonzero(sides == 4)[0])
-    assert t2_reason(foam, four) == "it has 4 sides, and a T2 removes a three-sided bubble"
+    assert (
+        t2_reason(foam, four) == "it has 4 sides, and a T2 removes a bubble of two or three sides"
+    )
     with pytest.raises(T2Blocked, match=rf"bubble {four + 1} cannot vanish: it has 4 sides"):
         t2(foam, four)
     # a fixed point on its films
@@ -165,3 +169,112 @@ def test_t2_takes_no_argument_and_names_its_keys(tmp_path):
         assert r.returncode == 1, r.stderr
         assert where in r.stderr and message in r.stderr and "^" in r.stderr, r.stderr
         assert "Traceback" not in r.stderr
+
+
+LOZENGE = Path(__file__).parent / "data" / "lozenge.froth"
+
+
+def _film_ends_per_vertex(foam):
+    first, last = foam.film_vertices()
+    return np.bincount(np.concatenate([first, last]), minlength=foam.n_points)[foam.is_vertex]
+
+
+def test_a_t2_beside_a_three_sided_bubble_leaves_a_lens_and_the_lens_goes_by_its_own_t2():
+    # tests/data/lozenge.froth: four hexagons and two three-sided bubbles (5, 6) sharing a
+    # film (scripts/coarsening/lozenge.py); bubble 5's T2 leaves bubble 6 two sides, a lens
+    foam = froth.load(LOZENGE)
+    # (hexagons 2 and 4 have the film the lozenge sits on in three pieces, and its sides)
+    assert list(np.diff(foam.bubble_start)) == [6, 9, 6, 9, 3, 3]
+    mass, gas = foam.seg_mass.sum(), foam.target_area.sum()
+    before = (foam.n_vertices, foam.n_films, foam.n_bubbles)
+    ev = t2(foam, 4)
+    assert (foam.n_vertices, foam.n_films, foam.n_bubbles) == (
+        before[0] - 2,
+        before[1] - 3,
+        before[2] - 1,
+    )
+    assert list(np.diff(foam.bubble_start)) == [6, 8, 6, 8, 2]  # 2, 4 lost a side; the lens
+    assert set(ev.neighbours) == {1, 3, 5}  # (0-based before the T2: hexagons 2, 4, bubble 6)
+    assert list(_film_ends_per_vertex(foam)) == [3] * foam.n_vertices
+    # the lens: both films one straight segment here (bubble 6's unrefined sides), so no
+    # area (validate would refuse it) and below the lens threshold: it goes at once
+    assert abs(bubble_areas(foam)[4]) < 1e-15  # (rounding of sums of 0.5-sized terms)
+    assert t2_candidates(foam, area_threshold(0.021)) == [4]
+    assert t2_reason(foam, 4) is None
+    lens = t2(foam, 4)
+    validate(foam)
+    assert (foam.n_vertices, foam.n_films, foam.n_bubbles, foam.euler) == (
+        before[0] - 4,
+        before[1] - 6,
+        before[2] - 2,
+        0,
+    )
+    assert len(lens.neighbours) == 2 and set(lens.neighbours) == {1, 3}
+    # back to the honeycomb's topology: each hexagon six sides, every vertex three films
+    assert list(np.diff(foam.bubble_start)) == [6, 6, 6, 6]
+    assert list(_film_ends_per_vertex(foam)) == [3] * foam.n_vertices
+    # rounding only: sums of a few dozen terms moved in thirds and halves
+    assert abs(foam.seg_mass.sum() - mass) <= 1e-14 * mass
+    assert abs(foam.target_area.sum() - gas) <= 1e-14 * gas
+    assert bubble_areas(foam).sum() == pytest.approx(foam.box_area, rel=1e-14)
+
+
+@pytest.mark.integration
+def test_the_lozenge_coarsens_through_froth_run_its_lens_living_until_its_own_t2(tmp_path):
+    # as a user runs it, default settings but the diffusion: bubble 5 goes by a T2 of three
+    # neighbours, bubble 6 then lives as a lens (two neighbours) and goes by its T2; the foam
+    # left is the four hexagons, valid, with the gas, the area and the surfactant conserved
+    (tmp_path / "c.froth").write_text(
+        f'load "{LOZENGE}"\ninfo\nset diffusion 0.01\nrelax 0.1\ninfo\nt2\ndump "end.froth"\n'
+    )
+    r = subprocess.run(
+        [*froth_exe(), "run", "c.froth", "--json"],
+        cwd=tmp_path,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    out = [json.loads(line) for line in r.stdout.splitlines()]
+    start, end = [o for o in out if o["command"] == "info"]
+    events = next(o for o in out if o["command"] == "t2")["events"]
+    assert [len(e["neighbours"]) for e in events] == [3, 2]
+    # measured 0.0118 and 0.0384: the lens lived 0.027 of time (von Neumann's lens rate,
+    # 4 pi K / 3, takes 0.026 to lose its 1.1e-3)
+    assert events[1]["time"] - events[0]["time"] > 0.01
+    assert end["bubbles"] == 4 and end["euler"] == 0 and end["t2"] == 2
+    assert end["total_area"] == pytest.approx(end["box_area"], rel=1e-13)  # (rounding)
+    # surfactant: exact moves, summed over 30 segments (rounding)
+    assert end["surfactant_mass"] == pytest.approx(start["surfactant_mass"], rel=1e-13)
+    left = froth.load(tmp_path / "end.froth")  # (the loader checks every vertex has 3 films)
+    assert list(np.diff(left.bubble_start)) == [6, 6, 6, 6]
+    assert left.target_area.sum() == pytest.approx(start["box_area"], rel=1e-13)
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_voronoi_5000_coarsens_past_the_t2_beside_a_three_sided_bubble(tmp_path):
+    # the run that stopped at t = 0.0696 (bubble 4379's neighbour 3290 had three sides) before
+    # T2s could leave lenses: it now goes on; 5 CPU minutes
+    (tmp_path / "c.froth").write_text(
+        "set progress off\nvoronoi 5000 seed 1 area 0.09\ninfo\nset E_hat 0\n"
+        "set diffusion 0.1\nrelax 0.1\ninfo\nt2\n"
+    )
+    r = subprocess.run(
+        [*froth_exe(), "run", "c.froth", "--json"],
+        cwd=tmp_path,
+        env=froth_env(),
+        capture_output=True,
+        text=True,
+        timeout=3600,
+    )
+    assert r.returncode == 0, r.stderr
+    out = [json.loads(line) for line in r.stdout.splitlines()]
+    start, end = [o for o in out if o["command"] == "info"]
+    events = next(o for o in out if o["command"] == "t2")["events"]
+    assert end["time"] == pytest.approx(0.1, abs=1e-12)
+    assert end["bubbles"] == 5000 - end["t2"] and end["euler"] == 0
+    assert any(len(e["neighbours"]) == 2 for e in events)  # a lens went (measured: 1 by t=0.12)
+    assert end["total_area"] == pytest.approx(end["box_area"], rel=1e-12)
+    assert end["surfactant_mass"] == pytest.approx(start["surfactant_mass"], rel=1e-12)

@@ -36,6 +36,7 @@ import numpy as np
 from numba import njit
 
 from froth.kernel.step import FAST_RKC, film_flux
+from froth.kernel.t2 import LENS_RATIO
 
 DRAIN_FRACTION = 0.2  # the most of a bubble's gas (its target area) one step may move
 
@@ -97,9 +98,11 @@ def laplacian_times(seg_left, seg_right, dx, dy, kd, p, out):
 @njit(cache=True)
 def t2_watch(bubble_start, areas, area_min, rate, blocked, first):
     """(h, due): the longest step before a bubble of five sides or fewer (at or above the T2
-    threshold ``area_min``) could be half-way below it, shrinking at ``rate`` (von Neumann's
-    three-sided rate with room: froth.kernel.protocols._Run._t2_due), and whether a
-    three-sided bubble is below the threshold (the call then hands back, for the T2).
+    threshold ``area_min``; a lens, two sides, above LENS_RATIO ``area_min``:
+    froth.kernel.t2.lens_threshold) could be half-way below it, shrinking at ``rate`` (von
+    Neumann's three-sided rate with room: froth.kernel.protocols._Run._t2_due; a lens shrinks
+    at 4/3 of it, within the room), and whether a three- or two-sided bubble is below its
+    threshold (the call then hands back, for the T2).
     ``blocked``: (B,) flags of the three-sided bubbles already below it at the call's first
     step (``first``: set them), which Python could not remove (t2.t2_reason): they call for
     no T2 in this call (else every call would end after one step)."""
@@ -112,14 +115,15 @@ def t2_watch(bubble_start, areas, area_min, rate, blocked, first):
         if sides > 5:
             continue
         a = areas[b]
-        if a < area_min:
-            if sides == 3:
+        a_min = LENS_RATIO * area_min if sides == 2 else area_min
+        if a < a_min:
+            if sides <= 3:
                 if first:
                     blocked[b] = True
                 elif not blocked[b]:
                     due = True
             continue
-        hb = (a - 0.5 * area_min) / rate
+        hb = (a - 0.5 * a_min) / rate
         if hb < h:
             h = hb
     return h, due

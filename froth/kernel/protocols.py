@@ -525,6 +525,10 @@ class _Run:
                 "two bubbles, and this foam has none",
                 hint="set diffusion 0, or load or make a foam with bubbles",
             )
+        if resume is None:
+            # a foam made or loaded with a bubble already below the T2 threshold (a dump of
+            # the last good state, say): it goes first, as it would have after a kernel call
+            self._vanish()
         if self.s.integrator == "explicit":
             return self._run_explicit(duration, dt, *args, resume=resume)
         # under rkc, a set or capped step at which forward Euler is stable is taken by forward
@@ -1075,13 +1079,13 @@ class _Run:
         return done > 0
 
     def _collapsing(self, l_min: float) -> list[int]:
-        """Free three-sided bubbles with a film shorter than l_min, smallest first, that a
-        T2 can remove: the film's T1 would leave the bubble two sides (refused), and under
-        curvature alone it goes on shrinking (Surface Evolver's autopop makes the bubble a
-        two-sided lens there, which froth does not have), so the bubble goes now."""
+        """Free bubbles of three sides (or two, lenses) with a film shorter than l_min,
+        smallest first, that a T2 can remove: the film's T1 would leave the bubble fewer sides
+        (refused), and under curvature alone it goes on shrinking (Surface Evolver's autopop
+        makes a three-sided one a two-sided lens there; froth removes it), so it goes now."""
         foam = self.foam
         sides = np.diff(foam.bubble_start)
-        three = np.flatnonzero((sides == 3) & (foam.target_area == 0.0))
+        three = np.flatnonzero((sides <= 3) & (foam.target_area == 0.0))
         if len(three) == 0:
             return []
         length = film_lengths(foam)
@@ -1149,21 +1153,23 @@ class _Run:
         foam = self.foam
         if foam.n_bubbles == 0:
             return math.inf
-        threshold = t2.area_threshold(self.s.l_min)
-        small = np.diff(foam.bubble_start) <= 5
+        sides = np.diff(foam.bubble_start)
+        small = sides <= 5
         if self.s.diffusion <= 0.0:  # (only free bubbles shrink: by curvature)
             small &= foam.target_area == 0.0
-        areas = bubble_areas(foam)[small]
-        areas = areas[areas >= threshold]  # (those below are blocked: t2.t2_reason)
-        if len(areas) == 0:
+        # the T2 thresholds: a lens's is t2.lens_threshold
+        threshold = t2.area_threshold(self.s.l_min) * np.where(sides == 2, t2.LENS_RATIO, 1.0)
+        areas, threshold = bubble_areas(foam)[small], threshold[small]
+        above = areas >= threshold  # (those below are blocked: t2.t2_reason)
+        if not above.any():
             return math.inf
-        area = float(np.min(areas))
+        margin = float(np.min(areas[above] - 0.5 * threshold[above]))
         gamma = 2.0 * max(float(np.max(foam.film_tension)), 1.0)
         # a free bubble (grain growth, von Neumann-Mullins) of three sides: lambda dA/dt =
         # -gamma (2 pi - 3 pi / 3) = -pi gamma (its films' turning, lambda v_n = gamma kappa)
         mobility = 1.0 / float(self.s.get("lambda")) if self.any_free else 0.0
         rate = math.pi * (float(self.s.diffusion) + mobility) * gamma
-        return foam.time + (area - 0.5 * threshold) / rate
+        return foam.time + margin / rate
 
     def _resample(self, raw: np.ndarray) -> None:
         """Feed the recorder rows at t = t0 + k record_dt, interpolated linearly in time between

@@ -1,5 +1,4 @@
-"""T2: a three-sided bubble that has shrunk away is removed, its three films joined at one
-vertex.
+"""T2: a bubble of three sides (or a lens of two) that has shrunk away is removed.
 
 The topology (Weaire & Hutzler, The Physics of Foams, 1999, ch. 2): a bubble of three sides
 with vertices v0, v1, v2 (in its loop's order) and loop films f0 = v0->v1, f1 = v1->v2,
@@ -8,11 +7,19 @@ with their interior points and v1, v2, and moves v0 to the bubble's centroid c, 
 and g2 now meet. The neighbour across fk loses that side; the outer films keep their shapes
 but for the one segment that ended at vk and now ends at c. V - E + F is unchanged (-2 + 3 - 1).
 
-Conservation, to rounding: the surfactant of f0, f1, f2 goes in equal thirds to the segments of
-g0, g1, g2 at c; the bubble's target area (its gas, all but gone) in equal thirds to the
-neighbours across f0, f1, f2. Whatever remains of the bubble's area (at the threshold,
-``area_threshold``, a triangle of sides l_min) the neighbours take with c's move; the next
-area projection (or the gas law) absorbs it.
+A neighbour of three sides is left with two: a lens, two films between the same two vertices
+(Surface Evolver's foams have them too). A lens shrinks faster still (von Neumann: n - 6 = -4)
+and goes by its own T2 (``_lens_t2``) below ``lens_threshold``: its two films, one of its two
+vertices and the lens go, and its two outer films are joined into one film through the other
+vertex, moved to the lens's middle (V - E + F: -2 + 3 - 1); each bubble across it loses two
+sides. A lens whose films the remesh has left straight (a film of two segments is recentred
+on its chord when one is shorter than l_min) has no area left and goes at once.
+
+Conservation, to rounding: the surfactant of the removed films goes in equal parts to the
+segments at the joint (thirds for a triangle, halves for a lens); the bubble's target area
+(its gas, all but gone) in equal parts to its neighbours. Whatever remains of the bubble's area
+(at the threshold, ``area_threshold``, a triangle of sides l_min) the neighbours take with the
+joint's move; the next area projection (or the gas law) absorbs it.
 
 Wraps: on a torus the loop is unwrapped from v0 (u0 = pos[v0], u(k+1) = uk + fk's vector), vk
 lies at uk = pos[vk] + nk P with nk integer, and c is placed in v0's frame. A segment of gk that
@@ -20,9 +27,10 @@ started at vk now starts at c: its wrap w becomes w + nk; one that ended there, 
 vector from c is the old vector plus uk - c). The bubble must be small: a loop that wraps the
 torus is refused.
 
-Refused (``T2Blocked``): a bubble that does not have three sides, a fixed or wall-held point
-on its films, an outer film shared by two of its vertices (it would become a loop), a
-neighbour that would be left with fewer than three sides, a bubble that wraps the torus.
+Refused (``T2Blocked``): a bubble of more than three sides, a fixed or wall-held point on its
+films, an outer film shared by two of its vertices (it would become a loop), a neighbour that
+would be left with fewer than two sides, a bubble that wraps the torus; for a lens also the
+same bubble on both its sides and outer films of different tensions or walls.
 Ids: bubbles, films and points after removed ones move down (as every froth topology change
 renumbers); body and facet attributes follow their bubble, vertex and edge attributes are
 carried by ``froth.interp.user_data`` as after any remesh.
@@ -39,6 +47,16 @@ from froth.mesh.foam import Foam, T2Event
 from froth.mesh.geometry import bubble_areas
 
 SQRT3_4 = math.sqrt(3.0) / 4.0
+# a lens of 120-degree corners whose films have length L has area LENS_SHAPE L^2: two circular
+# segments of half-angle 60 degrees on the chord d, radius d / sqrt 3, L = (2 pi / 3) d / sqrt 3
+LENS_SHAPE = (
+    (2.0 * math.pi / 3.0 - math.sqrt(3.0) / 2.0) / 3.0 * (1.5 * math.sqrt(3.0) / math.pi) ** 2
+)
+# a lens goes when it is below the lens of films LENS_FILMS l_min long, before the remesh can
+# leave its films one straight segment each (curved_films keeps a second segment only above
+# CURVE_FACTOR = 2.2 l_min), which would leave it no area: 1.750 l_min^2
+LENS_FILMS = 2.5
+LENS_RATIO = LENS_SHAPE * LENS_FILMS**2 / SQRT3_4  # the lens threshold / the triangle's (4.04)
 
 
 class T2Blocked(Exception):
@@ -72,8 +90,10 @@ def _loop(foam: Foam, b: int):
 def t2_reason(foam: Foam, b: int) -> str | None:
     """Why bubble ``b`` cannot T2, or None if it can."""
     sides = int(foam.bubble_start[b + 1] - foam.bubble_start[b])
+    if sides == 2:
+        return _lens_plan(foam, b)[0]
     if sides != 3:
-        return f"it has {sides} sides, and a T2 removes a three-sided bubble"
+        return f"it has {sides} sides, and a T2 removes a bubble of two or three sides"
     films, signs, verts = _loop(foam, b)
     if len(set(films)) != 3 or len(set(verts)) != 3:
         return "it touches itself"
@@ -89,8 +109,13 @@ def t2_reason(foam: Foam, b: int) -> str | None:
     sides_all = np.diff(foam.bubble_start)
     for f in films:
         n = _across(foam, f, b)
-        if n >= 0 and sides_all[n] - sum(1 for g in films if _across(foam, g, b) == n) < 3:
-            return f"its neighbour bubble {n + 1} would be left with fewer than three sides"
+        if n >= 0 and sides_all[n] - sum(1 for g in films if _across(foam, g, b) == n) < 2:
+            return f"its neighbour bubble {n + 1} would be left with fewer than two sides"
+    return _wraps(foam, films, signs)
+
+
+def _wraps(foam: Foam, films: list[int], signs: list[int]) -> str | None:
+    """Why not: the bubble's loop does not close in the plane (it wraps the torus), or None."""
     if foam.periods is not None:
         u = np.zeros(2)
         scale = 0.0
@@ -123,24 +148,28 @@ def _outer_films(foam: Foam, films: list[int], verts: list[int]) -> list[int] | 
 
 
 def t2_candidates(foam: Foam, area_max: float) -> list[int]:
-    """Bubbles of three sides whose area is below ``area_max``, smallest first."""
+    """Bubbles of three sides whose area is below ``area_max`` and lenses (two sides) below
+    LENS_RATIO ``area_max``, smallest first."""
     if foam.n_bubbles == 0:
         return []
     sides = np.diff(foam.bubble_start)
-    small = np.flatnonzero(sides == 3)
+    small = np.flatnonzero((sides == 3) | (sides == 2))
     if len(small) == 0:
         return []
     areas = bubble_areas(foam)
-    small = small[areas[small] < area_max]
+    limit = np.where(sides[small] == 2, LENS_RATIO * area_max, area_max)
+    small = small[areas[small] < limit]
     return [int(b) for b in small[np.argsort(areas[small], kind="stable")]]
 
 
 def t2(foam: Foam, b: int) -> T2Event:
-    """Remove the three-sided bubble ``b`` in place (the module docstring); raises T2Blocked
-    if the T2 is impossible."""
+    """Remove the bubble ``b`` of three sides, or the lens ``b`` of two, in place (the module
+    docstring); raises T2Blocked if the T2 is impossible."""
     reason = t2_reason(foam, b)
     if reason is not None:
         raise T2Blocked(f"bubble {b + 1} cannot vanish: {reason}")
+    if int(foam.bubble_start[b + 1] - foam.bubble_start[b]) == 2:
+        return _lens_t2(foam, b)
     area = float(bubble_areas(foam)[b])
     films, signs, verts = _loop(foam, b)
     outer = _outer_films(foam, films, verts)
@@ -228,6 +257,173 @@ def t2(foam: Foam, b: int) -> T2Event:
     foam.bubble_sign = np.asarray(loop_s, dtype=foam.bubble_sign.dtype)
     foam.target_area = target[keep_bub]
     if foam.constraints is not None:  # (no point of the T2 is on a wall: t2_reason)
+        cons = foam.constraints.copy()
+        cons.vertex_con = cons.vertex_con[keep_pt]
+        cons.film_con = cons.film_con[keep_film]
+        foam.constraints = cons
+    for key, values in list(foam.attributes.items()):
+        if key[0] in ("body", "facet"):
+            foam.attributes[key] = values[keep_bub]
+    return T2Event(foam.time, foam.strain, int(b), area, neighbours)
+
+
+def lens_threshold(l_min: float) -> float:
+    """The area below which a two-sided bubble (a lens) is removed: LENS_RATIO times
+    ``area_threshold`` (1.75 l_min^2, 7.7e-4 at the default 0.021)."""
+    return LENS_RATIO * area_threshold(l_min)
+
+
+def _lens_plan(foam: Foam, b: int):
+    """(reason, plan) for the T2 of the lens ``b``: reason None if it can go, and then plan =
+    (films, signs, verts, outer, flips, neighbours): its films e0, e1 and vertices p, q (e0
+    leaves p in its loop), the outer films g_p, g_q, whether each must be reversed for the
+    joined film to run g_p into p and on out of q along g_q, and the bubbles across e0, e1."""
+    films, signs, verts = _loop(foam, b)
+    if len(set(films)) != 2 or len(set(verts)) != 2:
+        return "it touches itself", None
+    held = held_points(foam)
+    for f in films:
+        s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
+        pts = np.concatenate([foam.seg_a[s0:s1], foam.seg_b[s1 - 1 : s1]])
+        if held[pts].any():
+            return "a point of its films is fixed or on a wall", None
+    outer = _outer_films(foam, films, verts)
+    first, last = foam.film_vertices()
+    if outer is None or outer[0] == outer[1] or any(first[g] == last[g] for g in outer):
+        return "its two outer films are one film (it would become a loop)", None
+    gp, gq = outer
+    p, q = verts
+    flips = (bool(first[gp] == p), bool(last[gq] == q))  # g_p must end at p, g_q leave q
+    neighbours = tuple(_across(foam, f, b) for f in films)
+    if neighbours[0] == neighbours[1]:
+        return f"bubble {neighbours[0] + 1} lies on both of its sides", None
+    sides_all = np.diff(foam.bubble_start)
+    for n in neighbours:
+        if n >= 0 and sides_all[n] - 2 < 2:
+            return f"its neighbour bubble {n + 1} would be left with fewer than two sides", None
+
+    def sides_of(g, flip):
+        lr = (int(foam.film_left[g]), int(foam.film_right[g]))
+        return lr[::-1] if flip else lr
+
+    if sides_of(gp, flips[0]) != sides_of(gq, flips[1]):
+        return "its outer films do not continue one another", None
+    if foam.film_tension[gp] != foam.film_tension[gq]:
+        return "its two outer films have different tensions", None
+    if foam.constraints is not None and (
+        foam.constraints.film_con[gp] != foam.constraints.film_con[gq]
+    ):
+        return "its two outer films lie on different walls", None
+    reason = _wraps(foam, films, signs)
+    if reason is not None:
+        return reason, None
+    return None, (films, signs, verts, outer, flips, neighbours)
+
+
+def _lens_t2(foam: Foam, b: int) -> T2Event:
+    """Remove the lens ``b`` (two films e0, e1 between its vertices p, q) in place: p moves
+    to the midpoint of p and q and becomes an interior point of one film, g_p then g_q (the
+    outer films at p and q, joined); q, e0, e1 and their points go. Each bubble across the
+    lens loses two sides; V - E + F is unchanged (-2 + 3 - 1). The lens's surfactant goes in
+    halves to the two segments at the joint, its target area in halves to its neighbours."""
+    area = float(bubble_areas(foam)[b])
+    _, (films, signs, verts, outer, flips, neighbours) = _lens_plan(foam, b)
+    p, q = verts
+    gp, gq = outer
+    u_p = foam.pos[p].copy()
+    u_q = u_p + signs[0] * _film_vector(foam, films[0])
+    mid = 0.5 * (u_p + u_q)
+    shift_q = np.zeros(2, dtype=np.int64)
+    if foam.periods is not None:
+        shift_q = np.rint(np.linalg.solve(foam.periods.T, u_q - foam.pos[q])).astype(np.int64)
+
+    seg_a, seg_b = foam.seg_a.copy(), foam.seg_b.copy()
+    seg_wrap, seg_mass = foam.seg_wrap.copy(), foam.seg_mass.copy()
+    film_of = np.repeat(np.arange(foam.n_films), np.diff(foam.film_start))
+    place = np.arange(foam.n_segments) - foam.film_start[film_of]  # a segment's place in its film
+    for g, flip in zip(outer, flips, strict=True):  # reversed: its segments' order, ends, wraps
+        s0, s1 = int(foam.film_start[g]), int(foam.film_start[g + 1])
+        if flip:
+            seg_a[s0:s1], seg_b[s0:s1] = foam.seg_b[s0:s1], foam.seg_a[s0:s1]
+            seg_wrap[s0:s1] = -foam.seg_wrap[s0:s1]
+            place[s0:s1] = (s1 - s0 - 1) - place[s0:s1]
+    # g_q's segment leaving q now leaves the joint (p's index, at the midpoint in p's frame)
+    s0q, s1q = int(foam.film_start[gq]), int(foam.film_start[gq + 1])
+    sq = s1q - 1 if flips[1] else s0q
+    seg_a[sq] = p
+    seg_wrap[sq] = seg_wrap[sq] + shift_q
+    s0p, s1p = int(foam.film_start[gp]), int(foam.film_start[gp + 1])
+    sp = s0p if flips[0] else s1p - 1  # g_p's segment into p
+    mass = sum(float(np.sum(seg_mass[foam.film_start[f] : foam.film_start[f + 1]])) for f in films)
+    seg_mass[sp] += 0.5 * mass
+    seg_mass[sq] += 0.5 * mass
+    place[s0q:s1q] += s1p - s0p  # g_q's segments follow g_p's
+    pos = foam.pos.copy()
+    pos[p] = mid
+    is_vertex = foam.is_vertex.copy()
+    is_vertex[p] = False
+
+    keep_seg = np.ones(foam.n_segments, dtype=bool)
+    keep_pt = np.ones(foam.n_points, dtype=bool)
+    for f in films:
+        s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
+        keep_seg[s0:s1] = False
+        keep_pt[foam.seg_a[s0:s1]] = False
+        keep_pt[foam.seg_b[s0:s1]] = False
+    keep_pt[p] = True
+    keep_film = np.ones(foam.n_films, dtype=bool)
+    keep_film[films] = False
+    keep_film[gq] = False
+    keep_bub = np.ones(foam.n_bubbles, dtype=bool)
+    keep_bub[b] = False
+    new_pt = np.cumsum(keep_pt) - 1
+    new_film = np.cumsum(keep_film) - 1
+    new_bub = np.cumsum(keep_bub) - 1
+
+    # the segments in their films' order, the joined film in g_p's place
+    slot = film_of.copy()
+    slot[film_of == gq] = gp
+    order = np.flatnonzero(keep_seg)
+    order = order[np.lexsort((place[order], slot[order]))]
+    counts = np.bincount(new_film[slot[order]], minlength=int(keep_film.sum()))
+
+    target = foam.target_area.copy()
+    across = [n for n in neighbours if n >= 0]
+    for n in across:
+        target[n] += target[b] / len(across)
+
+    # the loops: e0, e1 and g_q leave them; g_p is the joined film (its sign flipped with it)
+    owner = np.repeat(np.arange(foam.n_bubbles), np.diff(foam.bubble_start))
+    kept = keep_film[foam.bubble_film] & (owner != b)
+    sign = foam.bubble_sign.copy()
+    if flips[0]:
+        sign[foam.bubble_film == gp] *= -1
+    loop_f = new_film[foam.bubble_film[kept]]
+    loop_s = sign[kept]
+    bcounts = np.bincount(new_bub[owner[kept]], minlength=foam.n_bubbles - 1)
+
+    remap = np.where(keep_bub, new_bub, -1)
+    left, right = foam.film_left.copy(), foam.film_right.copy()
+    if flips[0]:
+        left[gp], right[gp] = foam.film_right[gp], foam.film_left[gp]
+    left, right = left[keep_film], right[keep_film]
+
+    foam.pos = pos[keep_pt]
+    foam.fixed = foam.fixed[keep_pt]
+    foam.is_vertex = is_vertex[keep_pt]
+    foam.seg_a = new_pt[seg_a[order]].astype(foam.seg_a.dtype)
+    foam.seg_b = new_pt[seg_b[order]].astype(foam.seg_b.dtype)
+    foam.seg_wrap = seg_wrap[order]
+    foam.seg_mass = seg_mass[order]
+    foam.film_start = np.concatenate([[0], np.cumsum(counts)]).astype(foam.film_start.dtype)
+    foam.film_tension = foam.film_tension[keep_film]
+    foam.film_left = np.where(left >= 0, remap[np.maximum(left, 0)], -1).astype(left.dtype)
+    foam.film_right = np.where(right >= 0, remap[np.maximum(right, 0)], -1).astype(right.dtype)
+    foam.bubble_start = np.concatenate([[0], np.cumsum(bcounts)]).astype(foam.bubble_start.dtype)
+    foam.bubble_film = np.asarray(loop_f, dtype=foam.bubble_film.dtype)
+    foam.bubble_sign = np.asarray(loop_s, dtype=foam.bubble_sign.dtype)
+    foam.target_area = target[keep_bub]
+    if foam.constraints is not None:  # (no point of the lens is on a wall: _lens_plan)
         cons = foam.constraints.copy()
         cons.vertex_con = cons.vertex_con[keep_pt]
         cons.film_con = cons.film_con[keep_film]
