@@ -128,10 +128,11 @@ def diffusion_limit(foam: Foam, settings: Settings, laplace: bool = False) -> fl
     seg_film = foam.seg_film()
     left = foam.film_left[seg_film]
     right = foam.film_right[seg_film]
-    perim = np.zeros(foam.n_bubbles)
     inside = (left >= 0) & (right >= 0) & (left != right)
-    np.add.at(perim, left[inside], ln[inside])
-    np.add.at(perim, right[inside], ln[inside])
+    # (bincount: the same sums as np.add.at, which took 3.9 s of a 100 s coarsening run)
+    perim = np.bincount(left[inside], ln[inside], foam.n_bubbles) + np.bincount(
+        right[inside], ln[inside], foam.n_bubbles
+    )
     if settings.pressure == "gas" and not laplace:
         dpda = (settings.C_w / mean_area(foam)) / areas
     else:
