@@ -42,21 +42,12 @@ import math
 
 import numpy as np
 
+from froth.kernel.gas_flow import LENS_RATIO
 from froth.kernel.topology import held_points
 from froth.mesh.foam import Foam, T2Event
 from froth.mesh.geometry import bubble_areas
 
 SQRT3_4 = math.sqrt(3.0) / 4.0
-# a lens of 120-degree corners whose films have length L has area LENS_SHAPE L^2: two circular
-# segments of half-angle 60 degrees on the chord d, radius d / sqrt 3, L = (2 pi / 3) d / sqrt 3
-LENS_SHAPE = (
-    (2.0 * math.pi / 3.0 - math.sqrt(3.0) / 2.0) / 3.0 * (1.5 * math.sqrt(3.0) / math.pi) ** 2
-)
-# a lens goes when it is below the lens of films LENS_FILMS l_min long, before the remesh can
-# leave its films one straight segment each (curved_films keeps a second segment only above
-# CURVE_FACTOR = 2.2 l_min), which would leave it no area: 1.750 l_min^2
-LENS_FILMS = 2.5
-LENS_RATIO = LENS_SHAPE * LENS_FILMS**2 / SQRT3_4  # the lens threshold / the triangle's (4.04)
 
 
 class T2Blocked(Exception):
