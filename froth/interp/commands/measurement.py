@@ -385,10 +385,13 @@ def t2(ctx, a: A.NoArguments):
 
     `t2` reports the T2s so far: the three-sided bubbles that gas diffusion (`set
     diffusion K`), or curvature alone for free grains (`help unset`), shrank below the T2
-    threshold, (sqrt 3 / 4) `l_min`^2, and that were removed, their three films joined at one vertex (docs/coarsening.md). Keys: `count` and
-    `events`, each with `time`, `strain`, `bubble` (the id it had, as `bubble[i]` takes
-    them, from 1), `area` (its area when it went) and `neighbours` (the ids of the three
-    bubbles across its films, 0 for the outside), all as they were just before that T2.
+    threshold, (sqrt 3 / 4) `l_min`^2, and that were removed, their three films joined at
+    one vertex; and the lenses (two-sided bubbles, left where a three-sided bubble went
+    beside another) below 1.75 `l_min`^2, removed with their two outer films joined into one
+    (docs/coarsening.md). Keys: `count` and `events`, each with `time`, `strain`, `bubble`
+    (the id it had, as `bubble[i]` takes them, from 1), `area` (its area when it went) and
+    `neighbours` (the ids of the three bubbles across its films, two for a lens, 0 for the
+    outside), all as they were just before that T2.
 
     `t2.count` is the number in an expression; `record` has it as the column `t2`, `info`
     as its key `t2`, and a timed run's result has `t2` (the run's) and `t2_total` when
