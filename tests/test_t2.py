@@ -256,7 +256,7 @@ def test_the_lozenge_coarsens_through_froth_run_its_lens_living_until_its_own_t2
 @pytest.mark.integration
 def test_voronoi_5000_coarsens_past_the_t2_beside_a_three_sided_bubble(tmp_path):
     # the run that stopped at t = 0.0696 (bubble 4379's neighbour 3290 had three sides) before
-    # T2s could leave lenses: it now goes on; 5 CPU minutes
+    # T2s could leave lenses: it now goes on (33 s here, under load)
     (tmp_path / "c.froth").write_text(
         "set progress off\nvoronoi 5000 seed 1 area 0.09\ninfo\nset E_hat 0\n"
         "set diffusion 0.1\nrelax 0.1\ninfo\nt2\n"
