@@ -278,3 +278,27 @@ def test_voronoi_5000_coarsens_past_the_t2_beside_a_three_sided_bubble(tmp_path)
     assert any(len(e["neighbours"]) == 2 for e in events)  # a lens went (measured: 1 by t=0.12)
     assert end["total_area"] == pytest.approx(end["box_area"], rel=1e-12)
     assert end["surfactant_mass"] == pytest.approx(start["surfactant_mass"], rel=1e-12)
+
+
+def test_the_lozenge_across_the_torus_corner_goes_the_same_way():
+    # the same foam moved so the lozenge sits on the box's corner (its films cross both
+    # periods): the T2s unwrap the loops, so the foam left is the same honeycomb, its
+    # invariants to rounding
+    from froth.kernel.topology import rewrap
+
+    foam = froth.load(LOZENGE)
+    centre = foam.pos[foam.seg_a[foam.film_start[foam.bubble_film[foam.bubble_start[4]]]]]
+    foam.pos = foam.pos - centre
+    rewrap(foam)
+    wraps = foam.seg_wrap[foam.film_start[foam.bubble_film[foam.bubble_start[4] :]]]
+    assert np.abs(wraps).sum() > 0  # (the lozenge's films do cross the box)
+    mass, gas = foam.seg_mass.sum(), foam.target_area.sum()
+    t2(foam, 4)
+    t2(foam, 4)  # the lens
+    validate(foam)
+    assert list(np.diff(foam.bubble_start)) == [6, 6, 6, 6]
+    assert list(_film_ends_per_vertex(foam)) == [3] * foam.n_vertices
+    assert abs(foam.seg_mass.sum() - mass) <= 1e-14 * mass
+    assert abs(foam.target_area.sum() - gas) <= 1e-14 * gas
+    assert bubble_areas(foam).sum() == pytest.approx(foam.box_area, rel=1e-14)
+    assert np.all(bubble_areas(foam) > 0.08)  # (hexagons of 0.09 and their share)
