@@ -55,7 +55,7 @@ class T2Event:
     strain: float
     bubble: int  # the bubble that vanished, its index before the T2
     area: float  # its area when it went
-    neighbours: tuple[int, int, int]  # the bubbles across its three films (before the T2)
+    neighbours: tuple[int, ...]  # the bubbles across its three films, two for a lens (before)
 
 
 @dataclass
