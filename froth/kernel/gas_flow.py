@@ -37,7 +37,8 @@ import math
 import numpy as np
 from numba import njit
 
-from froth.kernel.step import FAST_RKC, film_flux
+from froth.kernel.modes import FAST_RKC
+from froth.kernel.step import film_flux
 
 # the T2 threshold of a lens (froth.kernel.t2.lens_threshold), here for t2_watch (numba
 # freezes it into the kernel, and the kernels' cache is keyed by this file)

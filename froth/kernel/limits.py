@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from froth import laws
-from froth.kernel import step
+from froth.kernel import mobility, step
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas, mean_area, seg_lengths, seg_tensions
 from froth.settings import Settings
@@ -97,7 +97,8 @@ def stability_limits(foam: Foam, settings: Settings) -> Limits:
     # foam at D_m 4e3 and 1e6: forward Euler blew up at dt auto, docs/extremes-matrix.md.)
     if E > 0 and dm > 0:
         if settings.exchange == "pairwise":
-            exchange = 2.0 / laws.exchange_rate.py_func(8.0, dm, E, _exchange_c(foam, l_min))
+            rate = laws.exchange_rate.py_func(8.0, dm, E, _exchange_c(foam, l_min))
+            exchange = 2.0 / rate if rate > 0 else inf  # (no film with tension: no exchange)
         else:
             exchange = 1.0 / laws.exchange_rate.py_func(1.0, dm, E, g0 / l_min)
     else:
@@ -154,20 +155,14 @@ def gas_rate(foam: Foam, settings: Settings) -> float:
     seg_film = foam.seg_film()
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
     rate = step.gas_rate_max(
-        foam.pos,
-        foam.seg_a,
-        foam.seg_b,
-        foam.seg_wrap,
-        foam.film_left[seg_film],
-        foam.film_right[seg_film],
-        foam.is_vertex,
-        foam.fixed,
+        (foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap),
+        (foam.film_left[seg_film], foam.film_right[seg_film], foam.is_vertex, foam.fixed),
         periods,
         stiffness,
         float(settings.get("lambda")),
         bool(settings.vertex_pressure),
         60,
-        step.DRAG_CONSISTENT if settings.vertex_drag == "consistent" else step.DRAG_PAPER,
+        mobility.DRAG_CONSISTENT if settings.vertex_drag == "consistent" else mobility.DRAG_PAPER,
         float(settings.mu_hat * settings.get("lambda")) if settings.E_hat > 0 else 0.0,
     )
     return 1.05 * float(rate)
