@@ -32,12 +32,26 @@ unchanged to the bit.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 from froth.kernel.modes import FAST_RKC
 from froth.kernel.step import film_flux
 
+# the T2 threshold of a lens (froth.kernel.t2.lens_threshold), here for t2_watch (numba
+# freezes it into the kernel, and the kernels' cache is keyed by this file)
+# a lens of 120-degree corners whose films have length L has area LENS_SHAPE L^2: two circular
+# segments of half-angle 60 degrees on the chord d, radius d / sqrt 3, L = (2 pi / 3) d / sqrt 3
+LENS_SHAPE = (
+    (2.0 * math.pi / 3.0 - math.sqrt(3.0) / 2.0) / 3.0 * (1.5 * math.sqrt(3.0) / math.pi) ** 2
+)
+# a lens goes when it is below the lens of films LENS_FILMS l_min long, before the remesh can
+# leave its films one straight segment each (curved_films keeps a second segment only above
+# CURVE_FACTOR = 2.2 l_min), which would leave it no area: 1.750 l_min^2
+LENS_FILMS = 2.5
+LENS_RATIO = LENS_SHAPE * LENS_FILMS**2 / (math.sqrt(3.0) / 4.0)  # over the triangle's: 4.04
 DRAIN_FRACTION = 0.2  # the most of a bubble's gas (its target area) one step may move
 
 
@@ -98,9 +112,11 @@ def laplacian_times(seg_left, seg_right, dx, dy, kd, p, out):
 @njit(cache=True)
 def t2_watch(bubble_start, areas, area_min, rate, blocked, first):
     """(h, due): the longest step before a bubble of five sides or fewer (at or above the T2
-    threshold ``area_min``) could be half-way below it, shrinking at ``rate`` (von Neumann's
-    three-sided rate with room: froth.kernel.protocols.Run._t2_due), and whether a
-    three-sided bubble is below the threshold (the call then hands back, for the T2).
+    threshold ``area_min``; a lens, two sides, above LENS_RATIO ``area_min``:
+    froth.kernel.t2.lens_threshold) could be half-way below it, shrinking at ``rate`` (von
+    Neumann's three-sided rate with room: froth.kernel.run.Run._t2_due; a lens shrinks at
+    4/3 of it, within the room), and whether a three- or two-sided bubble is below its
+    threshold (the call then hands back, for the T2).
     ``blocked``: (B,) flags of the three-sided bubbles already below it at the call's first
     step (``first``: set them), which Python could not remove (t2.t2_reason): they call for
     no T2 in this call (else every call would end after one step)."""
@@ -113,14 +129,15 @@ def t2_watch(bubble_start, areas, area_min, rate, blocked, first):
         if sides > 5:
             continue
         a = areas[b]
-        if a < area_min:
-            if sides == 3:
+        a_min = LENS_RATIO * area_min if sides == 2 else area_min
+        if a < a_min:
+            if sides <= 3:
                 if first:
                     blocked[b] = True
                 elif not blocked[b]:
                     due = True
             continue
-        hb = (a - 0.5 * area_min) / rate
+        hb = (a - 0.5 * a_min) / rate
         if hb < h:
             h = hb
     return h, due
