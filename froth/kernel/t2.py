@@ -198,18 +198,7 @@ def t2(foam: Foam, b: int) -> T2Event:
     pos[v0] = c
 
     # what goes: the loop films' segments, their points but v0, the bubble
-    keep_seg = np.ones(foam.n_segments, dtype=bool)
-    keep_pt = np.ones(foam.n_points, dtype=bool)
-    for f in films:
-        s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
-        keep_seg[s0:s1] = False
-        keep_pt[foam.seg_a[s0:s1]] = False
-        keep_pt[foam.seg_b[s0:s1]] = False
-    keep_pt[v0] = True
-    keep_film = np.ones(foam.n_films, dtype=bool)
-    keep_film[films] = False
-    keep_bub = np.ones(foam.n_bubbles, dtype=bool)
-    keep_bub[b] = False
+    keep_seg, keep_pt, keep_film, keep_bub = _kept(foam, films, v0, b)
     new_pt = np.cumsum(keep_pt) - 1
     new_film = np.cumsum(keep_film) - 1
     new_bub = np.cumsum(keep_bub) - 1
@@ -354,19 +343,8 @@ def _lens_t2(foam: Foam, b: int) -> T2Event:
     is_vertex = foam.is_vertex.copy()
     is_vertex[p] = False
 
-    keep_seg = np.ones(foam.n_segments, dtype=bool)
-    keep_pt = np.ones(foam.n_points, dtype=bool)
-    for f in films:
-        s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
-        keep_seg[s0:s1] = False
-        keep_pt[foam.seg_a[s0:s1]] = False
-        keep_pt[foam.seg_b[s0:s1]] = False
-    keep_pt[p] = True
-    keep_film = np.ones(foam.n_films, dtype=bool)
-    keep_film[films] = False
+    keep_seg, keep_pt, keep_film, keep_bub = _kept(foam, films, p, b)
     keep_film[gq] = False
-    keep_bub = np.ones(foam.n_bubbles, dtype=bool)
-    keep_bub[b] = False
     new_pt = np.cumsum(keep_pt) - 1
     new_film = np.cumsum(keep_film) - 1
     new_bub = np.cumsum(keep_bub) - 1
@@ -423,3 +401,22 @@ def _lens_t2(foam: Foam, b: int) -> T2Event:
         if key[0] in ("body", "facet"):
             foam.attributes[key] = values[keep_bub]
     return T2Event(foam.time, foam.strain, int(b), area, neighbours)
+
+
+def _kept(foam: Foam, films, vertex: int, b: int):
+    """What a T2 keeps of the foam (boolean masks of its segments, points, films and
+    bubbles): everything but ``films``' segments and their points (``vertex`` kept: where the
+    films join) and the bubble ``b``."""
+    keep_seg = np.ones(foam.n_segments, dtype=bool)
+    keep_pt = np.ones(foam.n_points, dtype=bool)
+    for f in films:
+        s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
+        keep_seg[s0:s1] = False
+        keep_pt[foam.seg_a[s0:s1]] = False
+        keep_pt[foam.seg_b[s0:s1]] = False
+    keep_pt[vertex] = True
+    keep_film = np.ones(foam.n_films, dtype=bool)
+    keep_film[films] = False
+    keep_bub = np.ones(foam.n_bubbles, dtype=bool)
+    keep_bub[b] = False
+    return keep_seg, keep_pt, keep_film, keep_bub
