@@ -1,4 +1,4 @@
-"""Benchmark: the 100,000-bubble script (docs/performance.md, "100,000 bubbles") and how its parts grow with N.
+"""Benchmark: the 100,000-bubble script (docs/performance-history.md, "100,000 bubbles") and how its parts grow with N.
 
     python bench/big.py --json                        # N = 10,000, 30,000, 100,000
     python bench/big.py --sizes 10000,30000 --json    # the exponents from 10,000 to 30,000

@@ -1,4 +1,4 @@
-"""Benchmark: the cost of one evaluation per point as the foam grows (docs/performance.md,
+"""Benchmark: the cost of one evaluation per point as the foam grows (docs/performance-history.md,
 "Locality and 100,000 bubbles").
 
 For each size N: `voronoi N seed 1 area 0.09` and `relax WARM` (0.01: the Voronoi transient,

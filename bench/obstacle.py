@@ -1,6 +1,6 @@
 """The obstacle benchmark of the scenes issue: a channel of 1,000 bubbles past a circular
 obstacle, driven until the foam has moved 5 obstacle diameters past it (docs/scenes.md,
-docs/performance.md "Obstacles (24 Dec 2026)").
+docs/performance-history.md "Obstacles (24 Dec 2026)").
 
 The scene is scripts/scenes/obstacle_drag.froth's at 1,000 bubbles: bubbles of area 0.01
 (d = 0.1), a channel of width 2 (length 5.07), walls that hold their film ends, an obstacle

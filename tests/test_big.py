@@ -1,5 +1,5 @@
 """Large foams: T1s at the cost of their films (froth.kernel.t1_batch) and element
-expressions over whole arrays (froth.interp.vectorized); docs/performance.md, "100,000
+expressions over whole arrays (froth.interp.vectorized); docs/performance-history.md, "100,000
 bubbles"."""
 
 from __future__ import annotations

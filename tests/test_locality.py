@@ -1,5 +1,5 @@
 """Points in film order (froth.mesh.order) and the Voronoi generator built from arrays
-(docs/performance.md, "Locality and 100,000 bubbles")."""
+(docs/performance-history.md, "Locality and 100,000 bubbles")."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 ``topology._t1_swap`` finds a film's neighbours by scanning every film (``_films_at``) and
 rebuilds every bubble's loop after each swap: O(N) a T1, O(N^2) over the Voronoi transient
-of a large foam (docs/performance.md, "100,000 bubbles"). Here a pass builds, once, a map
+of a large foam (docs/performance-history.md, "100,000 bubbles"). Here a pass builds, once, a map
 from each vertex to the film ends there (``vertex_ends``) and the bubbles' loops with room to
 grow (``padded_loops``); each swap then edits both in place (``t1_swap_local``: the points,
 segments, masses and sides by ``topology._t1_core``, the same arithmetic as ``_t1_swap``), and

@@ -1,6 +1,6 @@
 """Points ordered for locality: the foam's point arrays renumbered so that the kernels'
 loops, which run over segments in film order, read and write the point arrays nearly in
-sequence (docs/performance.md, "Locality and 100,000 bubbles").
+sequence (docs/performance-history.md, "Locality and 100,000 bubbles").
 
 The kernels loop over segments (``Foam.film_start``: the segments of a film are contiguous,
 the films in id order) and gather and scatter through ``seg_a`` and ``seg_b`` into the point
@@ -101,7 +101,7 @@ def film_order(foam: Foam) -> np.ndarray:
     points (each in that order): the order a remesh leaves, as it appends a film's new
     interior points together, so that a re-sort and a remesh agree. Against the vertices
     interleaved (each where its first film reaches it) the measurements disagree within the
-    shared machine's noise (docs/performance.md, "The point order")."""
+    shared machine's noise (docs/performance-history.md, "The point order")."""
     perm = first_reached(np.stack([foam.seg_a, foam.seg_b], axis=1), foam.n_points)
     return perm[np.argsort(~foam.is_vertex[perm], kind="stable")]
 
