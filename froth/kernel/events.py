@@ -78,7 +78,7 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
     T1 is due)."""
     # the films to remesh from the step loop's lengths of the same state (w.ln), not again
     needs, extra, longest = _films_from_lengths(
-        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, True
+        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, np.bool_(True)
     )
     if not needs.any():
         return pos, mass, mesh, 0, 0
@@ -236,7 +236,9 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
             continue
         if not built:
             ends_start, ends = vertex_ends(seg_a, seg_b, fs, len(pos))
-            lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
+            lp_start, lp_n, lp_film, lp_sign = padded_loops(
+                b_start, b_film, b_sign, np.int64(SLACK)
+            )
             built = True
         code, _ = t1_reason_local(
             seg_a, seg_b, fs, film_left, film_right, mesh.fixed, lp_n, ends_start, ends, f
@@ -256,7 +258,9 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
         )  # fmt: skip
         if L < 0:  # a loop without room: packed and laid out again
             b_start, b_film, b_sign = packed_loops(lp_start, lp_n, lp_film, lp_sign)
-            lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
+            lp_start, lp_n, lp_film, lp_sign = padded_loops(
+                b_start, b_film, b_sign, np.int64(SLACK)
+            )
             L, R, T, Bo = t1_swap_local(
                 pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
                 lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,

@@ -82,7 +82,7 @@ def exact_pressures(mesh, prm, t, pos, mass, box, w, vel, dmass, torus):
         if mesh.target_area[b] <= 0.0:
             held = False
     if held:
-        _cg(rate, w.pres, kf, no_k(), torus, 1e-12, 500)
+        _cg(rate, w.pres, kf, no_k(), torus, 1e-12, 500, 0.0)
     else:
         cg_held(rate, w.pres, kf, mesh.target_area, 1e-12, 500)
     return 1

@@ -112,6 +112,7 @@ def run_rkc(
     gas_tol,
     t1_slack,
     shrink_floor,
+    exact,
 ):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
@@ -133,6 +134,10 @@ def run_rkc(
     be new arrays. gas_tol: the relative residual the gas pressures' CG solves to
     (GAS_CG_TOL). A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
     film; the cyclic exchange's vertex rings; a full ``events``) returns TOPOLOGY.
+    exact: None, or True under ``pressure exact``: the exact-area multipliers and the
+    projection (``froth.kernel.pressures``) are compiled into the kernel only when it is not
+    None (numba prunes the branches on a None argument), so a scene without them does not
+    wait for their compile (docs/performance.md, "First run's compile").
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
     largest accepted error estimate, stages of the last step, mesh, pos, mass, splits,
     merges, T1s logged).
@@ -143,7 +148,7 @@ def run_rkc(
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
     degree, k_width = sizes(mesh, P, S, nb, np.empty(P, np.int64))
     room = with_room(P, S, nb, degree, k_width)
-    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, False)
+    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, np.bool_(False))
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     box = np.empty((2, 2))
     box_ref = periods.copy()
@@ -163,7 +168,7 @@ def run_rkc(
     n_merge = 0
     remeshes = 0
     passes = 0  # T1 passes since the last step
-    n_events = 0
+    n_events = np.int64(0)
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     # gas diffusion (prm.diffusion > 0): after each accepted step, at its pressures (split)
@@ -196,7 +201,7 @@ def run_rkc(
         if t_end - time <= CLOCK * max(1.0, abs(t_end)):
             break
         box_at(prm, box_ref, strain_ref, time, box)
-        if need_projection and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+        if need_projection and exact is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             # restore the areas a topology change moved, before anything is recorded
             project(mesh, prm, pos, box, torus, w)
         need_projection = False
@@ -230,7 +235,7 @@ def run_rkc(
                 if not fits(room, P, S, degree, k_width):
                     w_old = w
                     room = with_room(P, S, nb, degree, k_width)
-                    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, False)
+                    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, np.bool_(False))
                     if keep:
                         keep_gas(w_old, w)
                 else:
@@ -257,7 +262,7 @@ def run_rkc(
             status = TOPOLOGY
             break
         if not have_f0:
-            if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+            if exact is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
                 mesh_areas(mesh, w, pos, w.a_end)  # (the step's start takes them from there)
@@ -356,7 +361,7 @@ def run_rkc(
             if remeasure:
                 evals += measure_stiffness(
                     mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
-                    bound, rho_state, False,
+                    bound, rho_state, np.bool_(False),
                 )  # fmt: skip
             rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
         while True:
@@ -373,7 +378,7 @@ def run_rkc(
                 break
             s = stages_for(hh, rho)
             if s > MAX_STAGES:
-                s = MAX_STAGES
+                s = np.int64(MAX_STAGES)
                 hh = min(hh, stability_length(s) / rho)
             if implicit_gas:
                 gas_pressures(
@@ -422,7 +427,7 @@ def run_rkc(
                 box_at(prm, box_ref, strain_ref, time, box)
                 evals += measure_stiffness(
                     mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
-                    bound, rho_state, True,
+                    bound, rho_state, np.bool_(True),
                 )  # fmt: skip
                 rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
             if rejected > 30 or hh < 1e-12:
@@ -483,7 +488,7 @@ def run_rkc(
                 prm.a_av, gas_law, mesh.gas_c, mesh.target_area, flow,
             )  # fmt: skip
             have_f0 = False
-        if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+        if exact is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
                 pressure_out[b] = w.pres[b]
             project(mesh, prm, pos, box, torus, w)

@@ -170,6 +170,8 @@ class RkcDriver:
                     pressures.GAS_CG_TOL,
                     -1.0 if local else min(T1_SLACK * accuracy, T1_SLACK_MAX),
                     T1_SHRINK_FLOOR if local else 0.0,
+                    # (None: the exact-area code stays out of the compiled kernel)
+                    True if prm.pressure_mode == modes.PRESSURE_EXACT else None,
                 )
                 steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
                     :11

@@ -770,7 +770,7 @@ def _project_areas(pos, periods, mesh, lam, vertex_pressure, torus, work, pres, 
         if any_free:
             cg_held(err, mult, kf, target_area, 1e-14, 500)
         else:
-            _cg(err, mult, kf, no_k(), torus, 1e-14, 500)
+            _cg(err, mult, kf, no_k(), torus, 1e-14, 500, 0.0)
         _apply_k(mult, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, err)
         for p in range(P):
             pos[p, 0] += mob[p] * g[p, 0]

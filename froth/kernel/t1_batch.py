@@ -215,8 +215,8 @@ def t1_swap_local(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, film_left, 
     _move_end(ends_start, ends, B, 2 * g_bL + k_bL, 2 * g_aR + k_aR)
     _remove(lp_start, lp_n, lp_film, lp_sign, L, f)
     _remove(lp_start, lp_n, lp_film, lp_sign, R, f)
-    _insert_after(lp_start, lp_n, lp_film, lp_sign, T, g_aL, g_aR, f, -1)
-    _insert_after(lp_start, lp_n, lp_film, lp_sign, Bo, g_bL, g_bR, f, 1)
+    _insert_after(lp_start, lp_n, lp_film, lp_sign, T, g_aL, g_aR, f, np.int64(-1))
+    _insert_after(lp_start, lp_n, lp_film, lp_sign, Bo, g_bL, g_bR, f, np.int64(1))
     return L, R, T, Bo
 
 

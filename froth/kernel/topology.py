@@ -61,7 +61,7 @@ def _remesh_films(
     out_w = np.empty((S + extra, 2), dtype=np.int64)
     out_m = np.empty(S + extra)
     out_start = np.empty(F + 1, dtype=np.int64)
-    ns = 0
+    ns = np.int64(0)
     n_split = 0
     n_merge = 0
     removed = 0
@@ -131,7 +131,7 @@ def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_
     for s in range(len(seg_a)):
         x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
         ln[s] = np.sqrt(x * x + y * y)
-    return _films_from_lengths(film_start, ln, l_min, l_max, l_curve, False)
+    return _films_from_lengths(film_start, ln, l_min, l_max, l_curve, np.bool_(False))
 
 
 @njit(cache=True, error_model="numpy")

@@ -401,7 +401,7 @@ def arc_area(code, val, par, ax, ay, dx, dy, c):
     line); for another curve the osculating circle's, an error of fifth order in the chord."""
     mx = ax + 0.5 * dx
     my = ay + 0.5 * dy
-    qx, qy = snap_point(code, val, par, c, -1, mx, my)
+    qx, qy = snap_point(code, val, par, c, np.int64(-1), mx, my)
     bx = qx - mx
     by = qy - my
     sag = np.sqrt(bx * bx + by * by)
