@@ -78,6 +78,7 @@ def rkc_step(
     w,
     stage,
     box,
+    extras=True,
 ):
     """One s-stage RKC step of size h from (pos, mass) with F0 = (f0x, f0m) given; the result
     goes to (yjx, yjm). ``stage``: the stage vectors as ``arrays`` makes them, (f0x, f0m,
@@ -120,7 +121,7 @@ def rkc_step(
             if not (y1m[q] > 0.0):
                 return False
         box_at(prm, box_ref, strain_ref, time + h * thjm1, box)
-        v = rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm)
+        v = rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm, extras)
         if not np.isfinite(v):
             return False
         c0 = 1.0 - mu - nu

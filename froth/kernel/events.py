@@ -29,8 +29,9 @@ from froth.mesh.primitives import seg_vector
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def mesh_areas(mesh, w, pos, out):
-    """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
+def mesh_areas(mesh, w, pos, out, extras=True):
+    """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``).
+    extras: None leaves the walls' arcs out of the compile (``froth.kernel.ode.rhs``)."""
     _areas_from_d(
         w.dx,
         w.dy,
@@ -43,7 +44,7 @@ def mesh_areas(mesh, w, pos, out):
         mesh.bubble_sign,
         out,
     )
-    if has_walls(mesh.cons):  # curved walls: their arcs' areas
+    if extras is not None and has_walls(mesh.cons):  # curved walls: their arcs' areas
         add_arc_areas(mesh.cons, pos, mesh.seg_a, mesh.seg_b, w.dx, w.dy, mesh.seg_left,
                       mesh.seg_right, out)  # fmt: skip
 
@@ -71,7 +72,7 @@ def needs_t1(mesh, prm, ln):
 
 
 @njit(cache=True)
-def remesh_mesh(mesh, prm, pos, mass, box, ln):
+def remesh_mesh(mesh, prm, pos, mass, box, ln, extras=True):
     """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
     the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
     mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
@@ -121,7 +122,10 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
     left = np.empty(S_new, np.int64)
     right = np.empty(S_new, np.int64)
     single = np.empty(S_new, np.int8)
-    cons = _remeshed_cons(mesh.cons, newidx, P_new, a, b, start)
+    # (extras None: no walls, whose code stays out of the compile; froth.kernel.ode.rhs)
+    cons = (
+        _remeshed_cons(mesh.cons, newidx, P_new, a, b, start) if extras is not None else mesh.cons
+    )
     walls = has_walls(cons)
     for f in range(F):
         lo = start[f]
@@ -137,7 +141,7 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
             left[s] = film_l[f]
             right[s] = film_r[f]
             single[s] = code
-    if walls:
+    if extras is not None and walls:
         snap(cons, new_pos)  # a split's new point is the chord's midpoint: onto the curve
     new_mesh = Mesh(
         a,

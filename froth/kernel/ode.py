@@ -99,7 +99,7 @@ def box_at(prm, periods_ref, strain_ref, t, out):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
+def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
     """Velocities (P, 2) and surfactant rates dm/dt (S,) of the state (pos, mass) at time t in
     the box ``periods``; ``w`` holds the work arrays (on return: the segment vectors, lengths,
     tensions and the mobilities of this state). Returns the largest speed.
@@ -109,7 +109,10 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     interior point from its film's two consecutive segments (Eqs. 1, 3), a vertex from the
     end segments ``w.vtab`` lists for it in segment order (Eq. 4, and Eq. 5's sums). The sums
     are those ``froth.kernel.step._scatter`` forms for the explicit kernel, in the same order,
-    without scattering into per-point accumulators."""
+    without scattering into per-point accumulators. extras: None for a scene without walls
+    and the cyclic exchange, whose code is then pruned from the compile (numba drops the
+    branches on a None argument: ``froth.kernel.rkc.run_rkc``); True (the default) keeps it,
+    the mesh deciding at run time."""
     seg_a, seg_b = mesh.seg_a, mesh.seg_b
     is_vertex, fixed = mesh.is_vertex, mesh.fixed
     S = len(seg_a)
@@ -146,7 +149,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             mesh.bubble_sign,
             w.areas,
         )
-        if has_walls(mesh.cons):  # curved walls: their arcs' areas
+        if extras is not None and has_walls(mesh.cons):  # curved walls: their arcs' areas
             add_arc_areas(mesh.cons, pos, seg_a, seg_b, dx, dy, mesh.seg_left, mesh.seg_right,
                           w.areas)  # fmt: skip
         for b in range(nb):
@@ -292,7 +295,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
     if pairwise:
         for s in range(S):
             dmass[s] = prm.D_m * dmass[s]
-    elif surf and prm.D_m > 0.0:  # cyclic: around each vertex counter-clockwise (mesh.ring)
+    elif extras is not None and surf and prm.D_m > 0.0:  # cyclic: around each vertex (mesh.ring)
         ring = mesh.ring
         for r in range(ring.shape[0]):
             s1 = ring[r, 0]
@@ -303,7 +306,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             dmass[s1] += prm.D_m * (gam[s1] - gam[s2])
             dmass[s2] += prm.D_m * (gam[s2] - gam[s3])
             dmass[s3] += prm.D_m * (gam[s3] - gam[s1])
-    if walls:  # the points on walls move along them (walls.py); the speed is theirs
+    if extras is not None and walls:  # the points on walls move along them (walls.py)
         hold_velocities(mesh.cons, pos, vel, w.mob, is_vertex, w.mobt, True)
         vmax = 0.0
         for p in range(P):

@@ -107,7 +107,7 @@ def _area_rates(mesh, erate, pos, vel, dx, dy, out):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def gas_start(mesh, prm, t, pos, w, f0x, assemble):
+def gas_start(mesh, prm, t, pos, w, f0x, assemble, extras=True):
     """What every attempt of a step's ``gas_pressures`` starts from, kept while the stages
     overwrite the work arrays: F0 and the pressures it was evaluated at (w.fb, w.pold), the
     segments and mobilities of the step's start (w.dx0, w.dy0, w.mob0) and the bubbles' area
@@ -126,7 +126,7 @@ def gas_start(mesh, prm, t, pos, w, f0x, assemble):
     _area_rates(mesh, strain_rate_at(prm, t), pos, f0x, w.dx, w.dy, w.ra)
     if assemble:
         k_assemble(mesh, w.dx0, w.dy0, w.mob0, w.mobt0, mobility_kind(mesh, prm), w)
-        if prm.diffusion > 0.0:  # the gas flow, implicit with the area modes (gas_flow)
+        if extras is not None and prm.diffusion > 0.0:  # the gas flow, implicit (gas_flow)
             add_laplacian(mesh.seg_left, mesh.seg_right, w.dx0, w.dy0, prm.diffusion, w)
 
 
@@ -299,7 +299,7 @@ def keep_gas(old, new):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd):
+def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd, extras=True):
     """The gas pressures of a step of size h, linearly implicit, held over its stages.
 
     The gas law p_b = c_b / A_b makes the area modes stiff (their rate grows with C_w): taken
@@ -336,7 +336,7 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd):
         w.inv_diag[b] = 1.0 / (w.kdiag[b] + w.shift[b])
         rhs_b[b] = w.shift[b] * (p0 - w.pold[b]) - w.ra[b]
         dp[b] = guess * w.dp_last[b]
-    if kd > 0.0:
+    if extras is not None and kd > 0.0:
         flow = w.dpe  # (free until gas_error)
         laplacian_times(mesh.seg_left, mesh.seg_right, w.dx0, w.dy0, kd, w.pold, flow)
         for b in range(nb):
@@ -368,7 +368,7 @@ def _push(mesh, dp, dx, dy, scale, mob, mobt, drag, out):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def gas_error(mesh, h, y, w, drag, kd, p_ref):
+def gas_error(mesh, h, y, w, drag, kd, p_ref, extras=True):
     """The error of holding the gas pressures at p* over a step, into w.eg (per point): the
     pressures of the gas law move from p0 = c / A(t) to p1 = c / A(t + h) over it, and p*
     (about p1 when the area modes are fast) stands for their mean, (p0 + p1) / 2, so the
@@ -378,9 +378,9 @@ def gas_error(mesh, h, y, w, drag, kd, p_ref):
     w.a_end, the next step's start's. With gas diffusion (``kd`` > 0) p1 has the gas the step
     moves at p* (dc/dt = -p_ref kd L p*, the end's segments), as ``step.diffuse`` moves it."""
     nb = len(mesh.bubble_start) - 1
-    mesh_areas(mesh, w, y, w.a_end)
+    mesh_areas(mesh, w, y, w.a_end, extras)
     d = w.dpe
-    if kd > 0.0:
+    if extras is not None and kd > 0.0:
         laplacian_times(mesh.seg_left, mesh.seg_right, w.dx, w.dy, kd, w.pres, d)
         for b in range(nb):
             p0 = mesh.gas_c[b] / w.areas[b]

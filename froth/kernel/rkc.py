@@ -112,7 +112,7 @@ def run_rkc(
     gas_tol,
     t1_slack,
     shrink_floor,
-    exact,
+    extras,
 ):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out.
@@ -134,10 +134,11 @@ def run_rkc(
     be new arrays. gas_tol: the relative residual the gas pressures' CG solves to
     (GAS_CG_TOL). A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
     film; the cyclic exchange's vertex rings; a full ``events``) returns TOPOLOGY.
-    exact: None, or True under ``pressure exact``: the exact-area multipliers and the
-    projection (``froth.kernel.pressures``) are compiled into the kernel only when it is not
-    None (numba prunes the branches on a None argument), so a scene without them does not
-    wait for their compile (docs/performance.md, "First run's compile").
+    extras: None for a scene without walls, pressure exact, the cyclic exchange and gas
+    diffusion (``extras_of`` in froth.kernel.run_rkc): numba prunes the branches on a None
+    argument, so their code is not compiled into this specialisation and a plain scene does
+    not wait for it (docs/performance.md, "First run's compile"); True: all of it compiled,
+    the mesh and the settings deciding at run time, as before.
     Returns (steps, evaluations, status, rows_written, time, strain, h_next, vmax, worst_area,
     largest accepted error estimate, stages of the last step, mesh, pos, mass, splits,
     merges, T1s logged).
@@ -201,7 +202,12 @@ def run_rkc(
         if t_end - time <= CLOCK * max(1.0, abs(t_end)):
             break
         box_at(prm, box_ref, strain_ref, time, box)
-        if need_projection and exact is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+        if (
+            need_projection
+            and extras is not None
+            and prm.pressure_mode == PRESSURE_EXACT
+            and nb > 0
+        ):
             # restore the areas a topology change moved, before anything is recorded
             project(mesh, prm, pos, box, torus, w)
         need_projection = False
@@ -210,7 +216,7 @@ def run_rkc(
             t1_due = needs_t1(mesh, prm, w.ln)
             if mesh.ring.shape[0] == 0 and (not t1_due or (l_new > 0.0 and passes < T1_PASSES)):
                 # splits and merges (and T1s): here, without a trip through Python
-                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln)
+                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln, extras)
                 n_split += ns
                 n_merge += nm
                 handed = False
@@ -262,14 +268,16 @@ def run_rkc(
             status = TOPOLOGY
             break
         if not have_f0:
-            if exact is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+            if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
-                mesh_areas(mesh, w, pos, w.a_end)  # (the step's start takes them from there)
+                mesh_areas(
+                    mesh, w, pos, w.a_end, extras
+                )  # (the step's start takes them from there)
                 areas_known = True
                 for b in range(nb):
                     w.pres[b] = mesh.gas_c[b] / w.a_end[b]
-            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
+            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)
             evals += 1
             have_f0 = True
         else:
@@ -279,10 +287,10 @@ def run_rkc(
             for b in range(nb):
                 w.areas[b] = w.a_end[b]
         elif nb > 0:
-            mesh_areas(mesh, w, pos, w.areas)
+            mesh_areas(mesh, w, pos, w.areas, extras)
         areas_known = False
         h_t2 = np.inf
-        if watch_t2:
+        if extras is not None and watch_t2:
             # a three-sided bubble below the T2 threshold: back to Python for its T2 (not those
             # below it at the call's first step: Python could not remove them)
             h_t2, t2_due = t2_watch(
@@ -290,7 +298,9 @@ def run_rkc(
             )
             if t2_due:
                 break
-        if kd_implicit > 0.0:  # (a step moves at most DRAIN_FRACTION of a bubble's gas)
+        if (
+            extras is not None and kd_implicit > 0.0
+        ):  # (a step moves at most DRAIN_FRACTION of a bubble's gas)
             h_drain = drain_limit(
                 mesh.seg_left, mesh.seg_right, w.ln, w.pres, kd_implicit, mesh.target_area,
                 w.dpe,
@@ -352,7 +362,7 @@ def run_rkc(
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
             assemble = k_age >= GAS_K_REUSE
-            gas_start(mesh, prm, time, pos, w, f0x, assemble)
+            gas_start(mesh, prm, time, pos, w, f0x, assemble, extras)
             if assemble:
                 k_age = 0
         if measured:
@@ -361,7 +371,7 @@ def run_rkc(
             if remeasure:
                 evals += measure_stiffness(
                     mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
-                    bound, rho_state, np.bool_(False),
+                    bound, rho_state, np.bool_(False), extras,
                 )  # fmt: skip
             rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
         while True:
@@ -383,17 +393,21 @@ def run_rkc(
             if implicit_gas:
                 gas_pressures(
                     mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol,
-                    cg_pos_tol, mobility_kind(mesh, prm), kd_implicit,
+                    cg_pos_tol, mobility_kind(mesh, prm), kd_implicit, extras,
                 )  # fmt: skip
-            ok = rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
+            ok = rkc_step(
+                mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box, extras
+            )
             evals += s
             if ok:
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
                 box_at(prm, box_ref, strain_ref, time + hh, box)
-                rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
+                rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras)
                 evals += 1
                 if implicit_gas:
-                    gas_error(mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref)
+                    gas_error(
+                        mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref, extras
+                    )
                 err = step_error(
                     mesh,
                     prm,
@@ -427,7 +441,7 @@ def run_rkc(
                 box_at(prm, box_ref, strain_ref, time, box)
                 evals += measure_stiffness(
                     mesh, prm, time, pos, mass, box, w, f0x, f0m, stage[4:10], len_scale,
-                    bound, rho_state, np.bool_(True),
+                    bound, rho_state, np.bool_(True), extras,
                 )  # fmt: skip
                 rho = max(RHO_SAFETY * rho_state[0] * bound, rho_gas)
             if rejected > 30 or hh < 1e-12:
@@ -449,7 +463,7 @@ def run_rkc(
         # the gas-law error took the areas at y_n+1 (w.a_end), the next step's start's unless
         # a fixed point moved from where the stages put it
         areas_known = implicit_gas
-        if has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh):
+        if extras is not None and has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh):
             areas_known = False  # (a turning wall's points turned exactly: walls.turn)
         for p in range(P):
             if mesh.fixed[p]:
@@ -461,7 +475,7 @@ def run_rkc(
             f0x[p, 0] = fjx[p, 0]
             f0x[p, 1] = fjx[p, 1]
         # back on the curves (a curved one's chord is off it by h^2)
-        if has_walls(mesh.cons) and snap(mesh.cons, pos):
+        if extras is not None and has_walls(mesh.cons) and snap(mesh.cons, pos):
             areas_known = False
             have_f0 = False
         # Eq. 5 conserves surfactant exactly, and so does each stage, but the stage weights
@@ -479,7 +493,7 @@ def run_rkc(
         time += hh
         strain = base_strain + strain_at(prm, time) - strain_ref
         box_at(prm, box_ref, strain_ref, time, box)
-        if diffusing:
+        if extras is not None and diffusing:
             # the gas through the films over the step (Lie splitting: at the step's pressures,
             # w.pres, and its end's lengths, w.ln from the FSAL evaluation); F0 is then
             # evaluated again at the new gas contents
@@ -488,7 +502,7 @@ def run_rkc(
                 prm.a_av, gas_law, mesh.gas_c, mesh.target_area, flow,
             )  # fmt: skip
             have_f0 = False
-        if exact is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+        if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
                 pressure_out[b] = w.pres[b]
             project(mesh, prm, pos, box, torus, w)

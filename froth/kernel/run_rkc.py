@@ -32,6 +32,20 @@ from froth.kernel.step_choice import (
 from froth.mesh.foam import T1Event
 from froth.settings import dt_cap, record_unit
 
+
+def extras_of(mesh: step.Mesh, prm: step.Params) -> bool | None:
+    """``rkc.run_rkc``'s extras: None for a scene with none of walls, pressure exact, the
+    cyclic exchange and gas diffusion (their code then stays out of the compiled kernel: one
+    compile of the plain kernel, a second, of the whole one, for a scene that has any)."""
+    plain = (
+        mesh.cons.point.shape[0] == 0
+        and mesh.ring.shape[0] == 0
+        and prm.pressure_mode != modes.PRESSURE_EXACT
+        and prm.diffusion == 0.0
+    )
+    return None if plain else True
+
+
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
 RKC_EVENTS = 64  # T1s one RKC kernel call may do (then it hands back)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
@@ -170,8 +184,7 @@ class RkcDriver:
                     pressures.GAS_CG_TOL,
                     -1.0 if local else min(T1_SLACK * accuracy, T1_SLACK_MAX),
                     T1_SHRINK_FLOOR if local else 0.0,
-                    # (None: the exact-area code stays out of the compiled kernel)
-                    True if prm.pressure_mode == modes.PRESSURE_EXACT else None,
+                    extras_of(mesh, prm),
                 )
                 steps, evals, status, nrows, t_new, strain_new, h, vmax, worst, err, stages = out[
                     :11

@@ -111,7 +111,7 @@ def _weighted_norm(vx, vm, mass, len_scale):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
+def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, extras=True):
     """The spectral radius of the right-hand side's Jacobian at (pos, mass), where F = (f0x,
     f0m), by nonlinear power iteration (rkc.f's RKCRHO): v <- (F(y + v) - F(y)) rescaled to a
     small norm, the estimate |F(y + v) - F(y)| / |v|, until it changes by less than RHO_TOL.
@@ -163,7 +163,7 @@ def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
             yx[p, 1] = pos[p, 1] + f * vx[p, 1]
         for q in range(S):
             ym[q] = mass[q] + f * vm[q]
-        rhs(mesh, prm, t, yx, ym, box, w, fx, fm)
+        rhs(mesh, prm, t, yx, ym, box, w, fx, fm, extras)
         evals += 1
         for p in range(P):
             vx[p, 0] = fx[p, 0] - f0x[p, 0]
@@ -182,11 +182,11 @@ def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale):
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, bound,
-                       rho_state, keep_larger):  # fmt: skip
+                       rho_state, keep_larger, extras=True):  # fmt: skip
     """Measure the ratio of the spectral radius (``power_rho``) to the bound into
     rho_state (at least RHO_FLOOR; 1 without a bound), or, with ``keep_larger``, keep the
     larger of it and the ratio held; restart the step count. Returns the evaluations."""
-    rho_p, n_ev = power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale)
+    rho_p, n_ev = power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, extras)
     if not keep_larger:
         rho_state[0] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
     elif bound > 0.0 and rho_p / bound > rho_state[0]:
