@@ -29,17 +29,36 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # the child: numba's compile events recorded around the script, the table written at exit
 CHILD = r"""
-import atexit, collections, json, runpy, sys
+import atexit, collections, json, runpy, sys, time
 from numba.core import event
 from numba.core.registry import CPUDispatcher
 out, script = sys.argv[1], sys.argv[2]
 sys.argv = [script] + sys.argv[3:]
 rec_cm = event.install_recorder("numba:compile")
 rec = rec_cm.__enter__()
+# time.time() of the script's first output (numba's events are on that clock), and the CPU
+# time this process had taken by then
+first = []
+
+
+class Stamped:
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text):
+        if not first and text.strip():
+            first.extend((time.time(), time.process_time()))
+        return self.stream.write(text)
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
+sys.stdout = Stamped(sys.stdout)
 
 def dump():
     rec_cm.__exit__(None, None, None)
-    stack, top = [], 0.0
+    stack, top, before, early = [], 0.0, 0.0, []
     own, total, count = collections.Counter(), collections.Counter(), collections.Counter()
     for ts, ev in rec.buffer:
         f = ev.data["dispatcher"].py_func
@@ -56,6 +75,9 @@ def dump():
             stack[-1][2] += dt
         else:
             top += dt
+            if first and ts <= first[0]:
+                before += dt
+                early.append([name, dt])
     import gc
     sigs = {}
     for o in gc.get_objects():
@@ -68,7 +90,12 @@ def dump():
     ]
     rows.sort(key=lambda r: -r["own_s"])
     with open(out, "w") as fh:
-        json.dump({"compile_s": top, "functions": rows, "specialisations": sigs}, fh)
+        json.dump(
+            {"compile_s": top, "compile_before_first_s": before, "before_first": early,
+             "first_result_cpu_s": first[1] if first else None,
+             "functions": rows, "specialisations": sigs},
+            fh,
+        )
 
 atexit.register(dump)
 runpy.run_path(script, run_name="__main__")
@@ -129,8 +156,9 @@ def main(argv=None) -> int:
         return 0
     for name, r in report.items():
         print(
-            f"{name}: first result {r['first_result_s']:.1f} s, whole run {r['wall_s']:.1f} s "
-            f"wall / {r['cpu_s']:.1f} s CPU, numba compiling {r['compile_s']:.1f} s "
+            f"{name}: first result at {r['first_result_s']:.1f} s ({r['first_result_cpu_s']:.1f} s "
+            f"CPU) after {r['compile_before_first_s']:.1f} s of compiling; whole run {r['wall_s']:.1f} s "
+            f"wall / {r['cpu_s']:.1f} s CPU, numba compiling {r['compile_s']:.1f} s in all "
             f"(load {r['load_before']:.1f} -> {r['load_after']:.1f})"
         )
     print(f"{'own s':>7} {'with callees s':>14} {'compiles':>8}  function")
@@ -140,6 +168,9 @@ def main(argv=None) -> int:
             f"{row['function']}"
         )
     print("functions with more than one specialisation:", cold["specialisations"] or "none")
+    print("compiled before the first result (top-level compiles, s):")
+    for name, dt in cold["before_first"]:
+        print(f"{dt:7.2f}  {name}")
     return 0
 
 
