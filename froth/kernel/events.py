@@ -10,11 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from froth.kernel.step import (
-    FAST_RKC,
-    Mesh,
-    _areas_from_d,
-)
+from froth.kernel.areas import areas_from_d
+from froth.kernel.modes import FAST_RKC, SINGLE_BLOCKED, SINGLE_T1
+from froth.kernel.step import Mesh, segment_due
 from froth.kernel.t1_batch import (
     SLACK,
     packed_loops,
@@ -25,6 +23,7 @@ from froth.kernel.t1_batch import (
 )
 from froth.kernel.topology import _films_from_lengths, _remesh_films
 from froth.kernel.walls import Cons, add_arc_areas, has_walls, snap
+from froth.mesh.foam import Films
 from froth.mesh.primitives import seg_vector
 
 
@@ -32,7 +31,7 @@ from froth.mesh.primitives import seg_vector
 def mesh_areas(mesh, w, pos, out, extras=True):
     """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``).
     extras: None leaves the walls' arcs out of the compile (``froth.kernel.ode.rhs``)."""
-    _areas_from_d(
+    areas_from_d(
         w.dx,
         w.dy,
         pos,
@@ -51,13 +50,9 @@ def mesh_areas(mesh, w, pos, out, extras=True):
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def needs_topology(mesh, prm, ln):
+    """Whether any segment needs the mesh changed (``step.segment_due``)."""
     for s in range(len(ln)):
-        l = ln[s]
-        if (
-            l > prm.l_max
-            or (l < prm.l_min and mesh.seg_single[s] != 2)
-            or (mesh.seg_single[s] != 0 and l > prm.l_curve)
-        ):
+        if segment_due(ln[s], mesh.seg_single[s], prm.l_min, prm.l_max, prm.l_curve):
             return True
     return False
 
@@ -66,7 +61,7 @@ def needs_topology(mesh, prm, ln):
 def needs_t1(mesh, prm, ln):
     """A one-segment film between free vertices shorter than l_min (a T1: ``t1_pass``)."""
     for s in range(len(ln)):
-        if mesh.seg_single[s] == 1 and ln[s] < prm.l_min:
+        if mesh.seg_single[s] == SINGLE_T1 and ln[s] < prm.l_min:
             return True
     return False
 
@@ -93,7 +88,7 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln, extras=True):
         film_g0[f] = mesh.seg_gamma0[s0]
         film_l[f] = mesh.seg_left[s0]
         film_r[f] = mesh.seg_right[s0]
-        film_blocked[f] = mesh.seg_single[s0] == 2
+        film_blocked[f] = mesh.seg_single[s0] == SINGLE_BLOCKED
     new_pos, newidx, a, b, wr, m, start, n_split, n_merge = _remesh_films(
         pos,
         mesh.seg_a,
@@ -102,12 +97,8 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln, extras=True):
         mass,
         mesh.film_start,
         box,
-        prm.l_min,
-        prm.l_max,
-        prm.l_curve,
-        needs,
-        extra,
-        longest,
+        (prm.l_min, prm.l_max, prm.l_curve),
+        (needs, extra, longest),
     )
     P_new = len(new_pos)
     is_vertex = np.zeros(P_new, np.bool_)
@@ -207,7 +198,7 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
     F = len(fs) - 1
     for f in range(F):
         s = fs[f]
-        if fs[f + 1] - s == 1 and mesh.seg_single[s] == 2:
+        if fs[f + 1] - s == 1 and mesh.seg_single[s] == SINGLE_BLOCKED:
             if mesh.fixed[mesh.seg_a[s]] or mesh.fixed[mesh.seg_b[s]]:
                 continue  # pinned, not blocked: never swapped
             x, y = seg_vector(pos, mesh.seg_a[s], mesh.seg_b[s], mesh.seg_wrap[s, 0],
@@ -256,19 +247,18 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
             break
         mid_x = pos[seg_a[s], 0] + 0.5 * x  # the T1's place: the swap turns s about it
         mid_y = pos[seg_a[s], 1] + 0.5 * y
+        films = Films(pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right)
         L, R, T, Bo = t1_swap_local(
-            pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
-            lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,
-        )  # fmt: skip
+            films, (lp_start, lp_n, lp_film, lp_sign), ends_start, ends, box, torus, f, l_new
+        )
         if L < 0:  # a loop without room: packed and laid out again
             b_start, b_film, b_sign = packed_loops(lp_start, lp_n, lp_film, lp_sign)
             lp_start, lp_n, lp_film, lp_sign = padded_loops(
                 b_start, b_film, b_sign, np.int64(SLACK)
             )
             L, R, T, Bo = t1_swap_local(
-                pos, seg_a, seg_b, seg_wrap, mass, fs, film_left, film_right, lp_start, lp_n,
-                lp_film, lp_sign, ends_start, ends, box, torus, f, l_new,
-            )  # fmt: skip
+                films, (lp_start, lp_n, lp_film, lp_sign), ends_start, ends, box, torus, f, l_new
+            )
         swapped = True
         row = events[n_events]
         row[0] = time

@@ -10,11 +10,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.kernel.mobility import DRAG_CONSISTENT
+from froth.kernel.modes import FAST_RKC
 from froth.kernel.ode import rhs
-from froth.kernel.step import (
-    DRAG_CONSISTENT,
-    FAST_RKC,
-)
+from froth.laws import curvature_rate, exchange_rate, marangoni_rate
 
 # the cyclic (literal) Eq. 5 rotates: at a three-film vertex its modes are -(I - S) C, C the
 # diagonal of c_i = D_m E_hat gamma0_i / m_i, eigenvalues up to 30 degrees off the negative real
@@ -37,6 +36,10 @@ RHO_TOL = 0.01  # converged when the estimate changes by less than this fraction
 RHO_EPS = 1e-7  # the perturbation, relative (masses) and in units of len_scale (positions)
 RHO_SEED = 1.5  # the start vector is concentrated on segments within this of the stiffest
 RHO_FLOOR = 0.05
+# the measured stiffness carried across kernel calls (rkc.Logs.rho_state, (3,) float): the
+# ratio of the measured radius to the bound (0: not measured yet), the steps since it was
+# measured, and the evaluations the measurements took
+RHO_RATIO, RHO_AGE, RHO_EVALS = range(3)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -53,7 +56,7 @@ def cyclic_limit(mesh, prm, mass):
             c = mesh.seg_gamma0[q] / mass[q]
             if c > cmax:
                 cmax = c
-    return CYCLIC_HC / (prm.D_m * prm.E_hat * cmax)
+    return CYCLIC_HC / exchange_rate(1.0, prm.D_m, prm.E_hat, cmax)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -83,16 +86,16 @@ def spectral_radius(mesh, prm, ln, gam, mass, rho_gas):
             cmax = c
     if lmin < 0.5 * prm.l_min:
         lmin = 0.5 * prm.l_min
-    rho = 4.0 * gmax / (prm.lam * lmin * lmin)
+    rho = curvature_rate(gmax, prm.lam, lmin)
     if prm.vertex_drag == DRAG_CONSISTENT:
         rho *= 2.0  # a vertex's rate under the consistent drag (froth.kernel.limits)
     if prm.E_hat > 0.0:
-        r = 4.0 * prm.E_hat * g0 / (prm.mu * lmin * lmin)
+        r = marangoni_rate(g0, prm.E_hat, prm.mu, lmin)
         if r > rho:
             rho = r
         if prm.D_m > 0.0:
             rows = 4.0 if mesh.ring.shape[0] > 0 else 8.0
-            r = rows * prm.D_m * prm.E_hat * cmax
+            r = exchange_rate(rows, prm.D_m, prm.E_hat, cmax)
             if r > rho:
                 rho = r
     if rho_gas > rho:
@@ -181,16 +184,19 @@ def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, ext
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def measure_stiffness(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, bound,
-                       rho_state, keep_larger, extras=True):  # fmt: skip
-    """Measure the ratio of the spectral radius (``power_rho``) to the bound into
-    rho_state (at least RHO_FLOOR; 1 without a bound), or, with ``keep_larger``, keep the
-    larger of it and the ratio held; restart the step count. Returns the evaluations."""
+def measure_stiffness(mesh, prm, t, y, box, w, f0, scratch, len_scale, bound, rho_state,
+                      keep_larger, extras=True):  # fmt: skip
+    """Measure the ratio of the spectral radius (``power_rho``) at the state y = (pos, mass),
+    F there f0 = (f0x, f0m), to the bound into rho_state (at least RHO_FLOOR; 1 without a
+    bound), or, with ``keep_larger``, keep the larger of it and the ratio held; restart the
+    step count. Returns the evaluations."""
+    pos, mass = y
+    f0x, f0m = f0
     rho_p, n_ev = power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, extras)
     if not keep_larger:
-        rho_state[0] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
-    elif bound > 0.0 and rho_p / bound > rho_state[0]:
-        rho_state[0] = rho_p / bound
-    rho_state[1] = 0.0
-    rho_state[2] += n_ev
+        rho_state[RHO_RATIO] = max(rho_p / bound, RHO_FLOOR) if bound > 0.0 else 1.0
+    elif bound > 0.0 and rho_p / bound > rho_state[RHO_RATIO]:
+        rho_state[RHO_RATIO] = rho_p / bound
+    rho_state[RHO_AGE] = 0.0
+    rho_state[RHO_EVALS] += n_ev
     return n_ev
