@@ -61,9 +61,8 @@ _EDITS = [
         "        _c0 = _clock()\n        if needs_topology(mesh, prm, w.ln):\n",
     ),
     (
-        "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
-        "        stats[7] += _clock() - _c0\n        _c0 = _clock()\n"
-        "        if not have_f0:\n            if prm.pressure_mode == PRESSURE_EXACT",
+        "        if not have_f0:\n",
+        "        stats[7] += _clock() - _c0\n        _c0 = _clock()\n        if not have_f0:\n",
     ),
     (
         "        # area error and the record row (state at the start of the step)\n",
@@ -94,18 +93,23 @@ _EDITS = [
         "            _c0 = _clock()\n            if implicit_gas:\n                gas_pressures(",
     ),
     (
-        "            ok = rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
-        "stage, box)\n",
+        "            ok = rkc_step(\n",
         "            stats[13] += _clock() - _c0\n            _c0 = _clock()\n"
-        "            ok = rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, "
-        "stage, box)\n"
-        "            stats[14] += _clock() - _c0\n            _c0 = _clock()\n",
+        "            ok = rkc_step(\n",
     ),
     (
-        "                if implicit_gas:\n                    gas_error(mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref)\n",
+        "            evals += s\n",
+        "            evals += s\n            stats[14] += _clock() - _c0\n            _c0 = _clock()\n",
+    ),
+    (
+        "                if implicit_gas:\n                    gas_error(\n",
         "                stats[15] += _clock() - _c0\n                _c0 = _clock()\n"
-        "                if implicit_gas:\n                    gas_error(mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref)\n"
-        "                stats[16] += _clock() - _c0\n                _c0 = _clock()\n",
+        "                if implicit_gas:\n                    gas_error(\n",
+    ),
+    (
+        "                err = step_error(\n",
+        "                stats[16] += _clock() - _c0\n                _c0 = _clock()\n"
+        "                err = step_error(\n",
     ),
     (
         "                ok = np.isfinite(err)\n",
@@ -120,9 +124,9 @@ _EDITS = [
         "        steps += 1\n        stats[18] += _clock() - _c0\n",
     ),
     (
-        "                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n",
+        "                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln, extras)\n",
         "                _c1 = _clock()\n"
-        "                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln)\n"
+        "                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln, extras)\n"
         "                stats[19] += _clock() - _c1\n",
     ),
     (
@@ -183,14 +187,15 @@ def main(argv=None) -> int:
     clocks = np.zeros(len(PARTS), np.int64)
     kernel = [0.0, 0]
 
-    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
+    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras):
         stats = logs.stats
         big = np.zeros(FIRST + len(PARTS), np.int64)
         big[:FIRST] = stats
         t = time.perf_counter()
         out = timed.run_rkc(
-            mesh, prm, pos, mass, periods, pressure_out, span, rules, logs._replace(stats=big)
-        )
+            mesh, prm, pos, mass, periods, pressure_out, span, rules, logs._replace(stats=big),
+            extras,
+        )  # fmt: skip
         kernel[0] += time.perf_counter() - t
         kernel[1] += 1
         stats[:] = big[:FIRST]

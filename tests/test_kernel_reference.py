@@ -113,7 +113,7 @@ def test_rkc_step_matches_the_numpy_reference(E_hat, rate, stages, drag):
     ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, f0x, f0m)
     arrays = [np.empty((P, 2)) if k % 2 == 0 else np.empty(S) for k in range(8)]
     ok = chebyshev.rkc_step(
-        mesh, prm, foam.pos, foam.seg_mass, foam.periods.copy(), 0.0, 0.0, h, stages, w,
+        mesh, prm, foam.pos, foam.seg_mass, (foam.periods.copy(), 0.0), 0.0, h, stages, w,
         (f0x, f0m, *arrays), box,
     )  # fmt: skip
     assert ok

@@ -68,19 +68,20 @@ def rkc_step(
     prm,
     pos,
     mass,
-    box_ref,
-    strain_ref,
+    ref,
     time,
     h,
     s,
     w,
     stage,
     box,
+    extras=True,
 ):
     """One s-stage RKC step of size h from (pos, mass) with F0 = (f0x, f0m) given; the result
     goes to (yjx, yjm). ``stage``: the stage vectors as ``arrays`` makes them, (f0x, f0m,
     fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm). False if a stage became non-finite or a mass
     non-positive."""
+    box_ref, strain_ref = ref  # (the box and strain the protocol's box is reckoned from)
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     P = len(pos)
     S = len(mass)
@@ -118,7 +119,7 @@ def rkc_step(
             if not (y1m[q] > 0.0):
                 return False
         box_at(prm, box_ref, strain_ref, time + h * thjm1, box)
-        v = rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm)
+        v = rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm, extras)
         if not np.isfinite(v):
             return False
         c0 = 1.0 - mu - nu

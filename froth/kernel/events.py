@@ -28,8 +28,9 @@ from froth.mesh.primitives import seg_vector
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def mesh_areas(mesh, w, pos, out):
-    """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``)."""
+def mesh_areas(mesh, w, pos, out, extras=True):
+    """The bubbles' areas into ``out``, from the segment vectors in w.dx, w.dy (of ``pos``).
+    extras: None leaves the walls' arcs out of the compile (``froth.kernel.ode.rhs``)."""
     areas_from_d(
         w.dx,
         w.dy,
@@ -42,7 +43,7 @@ def mesh_areas(mesh, w, pos, out):
         mesh.bubble_sign,
         out,
     )
-    if has_walls(mesh.cons):  # curved walls: their arcs' areas
+    if extras is not None and has_walls(mesh.cons):  # curved walls: their arcs' areas
         add_arc_areas(mesh.cons, pos, mesh.seg_a, mesh.seg_b, w.dx, w.dy, mesh.seg_left,
                       mesh.seg_right, out)  # fmt: skip
 
@@ -66,14 +67,14 @@ def needs_t1(mesh, prm, ln):
 
 
 @njit(cache=True)
-def remesh_mesh(mesh, prm, pos, mass, box, ln):
+def remesh_mesh(mesh, prm, pos, mass, box, ln, extras=True):
     """Split and merge (froth.kernel.topology._remesh) and rebuild the per-segment arrays of
     the mesh for the new segments; films and bubbles keep their indices. Returns (pos, mass,
     mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
     T1 is due)."""
     # the films to remesh from the step loop's lengths of the same state (w.ln), not again
     needs, extra, longest = _films_from_lengths(
-        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, True
+        mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, np.bool_(True)
     )
     if not needs.any():
         return pos, mass, mesh, 0, 0
@@ -112,7 +113,10 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
     left = np.empty(S_new, np.int64)
     right = np.empty(S_new, np.int64)
     single = np.empty(S_new, np.int8)
-    cons = _remeshed_cons(mesh.cons, newidx, P_new, a, b, start)
+    # (extras None: no walls, whose code stays out of the compile; froth.kernel.ode.rhs)
+    cons = (
+        _remeshed_cons(mesh.cons, newidx, P_new, a, b, start) if extras is not None else mesh.cons
+    )
     walls = has_walls(cons)
     for f in range(F):
         lo = start[f]
@@ -128,7 +132,7 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln):
             left[s] = film_l[f]
             right[s] = film_r[f]
             single[s] = code
-    if walls:
+    if extras is not None and walls:
         snap(cons, new_pos)  # a split's new point is the chord's midpoint: onto the curve
     new_mesh = Mesh(
         a,
@@ -227,7 +231,9 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
             continue
         if not built:
             ends_start, ends = vertex_ends(seg_a, seg_b, fs, len(pos))
-            lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
+            lp_start, lp_n, lp_film, lp_sign = padded_loops(
+                b_start, b_film, b_sign, np.int64(SLACK)
+            )
             built = True
         code, _ = t1_reason_local(
             seg_a, seg_b, fs, film_left, film_right, mesh.fixed, lp_n, ends_start, ends, f
@@ -247,7 +253,9 @@ def t1_pass(mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, str
         )
         if L < 0:  # a loop without room: packed and laid out again
             b_start, b_film, b_sign = packed_loops(lp_start, lp_n, lp_film, lp_sign)
-            lp_start, lp_n, lp_film, lp_sign = padded_loops(b_start, b_film, b_sign, SLACK)
+            lp_start, lp_n, lp_film, lp_sign = padded_loops(
+                b_start, b_film, b_sign, np.int64(SLACK)
+            )
             L, R, T, Bo = t1_swap_local(
                 films, (lp_start, lp_n, lp_film, lp_sign), ends_start, ends, box, torus, f, l_new
             )

@@ -125,7 +125,7 @@ T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
+def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out, and the
     arrays of ``logs``. ``span`` (a ``Span``: what the call is asked to do), ``rules`` (a
@@ -149,6 +149,12 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
     be new arrays. gas_tol: the relative residual the gas pressures' CG solves to
     (GAS_CG_TOL). A T1 that Python must see (l_new = 0: during an equilibrium; a blocked
     film; the cyclic exchange's vertex rings; a full ``events``) returns TOPOLOGY.
+    extras: None for a scene without walls, pressure exact, the cyclic exchange and gas
+    diffusion (``extras_of`` in froth.kernel.run_rkc): numba prunes the branches on a None
+    argument (an argument: a field of a named tuple is not pruned), so their code is not
+    compiled into this specialisation and a plain scene does not wait for it
+    (docs/performance.md, "First run's compile"); True: all of it compiled, the mesh and the
+    settings deciding at run time, as before.
     Returns an ``Outcome``.
     """
     time, strain, t_end, h, h_max, accuracy, len_scale, rho_gas, max_steps, tol, gas_tol = span
@@ -160,7 +166,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
     torus = periods[0, 0] != 0.0 or periods[1, 1] != 0.0 or periods[0, 1] != 0.0
     degree, k_width = sizes(mesh, P, S, nb, np.empty(P, np.int64))
     room = with_room(P, S, nb, degree, k_width)
-    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, False)
+    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, np.bool_(False))
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     box = np.empty((2, 2))
     box_ref = periods.copy()
@@ -180,7 +186,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
     n_merge = 0
     remeshes = 0
     passes = 0  # T1 passes since the last step
-    n_events = 0
+    n_events = np.int64(0)
     need_projection = True
     implicit_gas = prm.pressure_mode == PRESSURE_GAS_IMPLICIT and nb > 0
     # gas diffusion (prm.diffusion > 0): after each accepted step, at its pressures (split)
@@ -213,7 +219,12 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
         if t_end - time <= CLOCK * max(1.0, abs(t_end)):
             break
         box_at(prm, box_ref, strain_ref, time, box)
-        if need_projection and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+        if (
+            need_projection
+            and extras is not None
+            and prm.pressure_mode == PRESSURE_EXACT
+            and nb > 0
+        ):
             # restore the areas a topology change moved, before anything is recorded
             project(mesh, prm, pos, box, torus, w)
         need_projection = False
@@ -222,7 +233,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             t1_due = needs_t1(mesh, prm, w.ln)
             if mesh.ring.shape[0] == 0 and (not t1_due or (l_new > 0.0 and passes < T1_PASSES)):
                 # splits and merges (and T1s): here, without a trip through Python
-                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln)
+                pos, mass, mesh, ns, nm = remesh_mesh(mesh, prm, pos, mass, box, w.ln, extras)
                 n_split += ns
                 n_merge += nm
                 handed = False
@@ -247,7 +258,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
                 if not fits(room, P, S, degree, k_width):
                     w_old = w
                     room = with_room(P, S, nb, degree, k_width)
-                    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, False)
+                    w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, np.bool_(False))
                     if keep:
                         keep_gas(w_old, w)
                 else:
@@ -274,14 +285,16 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             status = TOPOLOGY
             break
         if not have_f0:
-            if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+            if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
             if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
-                mesh_areas(mesh, w, pos, w.a_end)  # (the step's start takes them from there)
+                mesh_areas(
+                    mesh, w, pos, w.a_end, extras
+                )  # (the step's start takes them from there)
                 areas_known = True
                 for b in range(nb):
                     w.pres[b] = gas_pressure(mesh.gas_c[b], w.a_end[b])
-            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
+            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)
             evals += 1
             have_f0 = True
         else:
@@ -291,10 +304,10 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             for b in range(nb):
                 w.areas[b] = w.a_end[b]
         elif nb > 0:
-            mesh_areas(mesh, w, pos, w.areas)
+            mesh_areas(mesh, w, pos, w.areas, extras)
         areas_known = False
         h_t2 = np.inf
-        if watch_t2:
+        if extras is not None and watch_t2:
             # a three-sided bubble below the T2 threshold: back to Python for its T2 (not those
             # below it at the call's first step: Python could not remove them)
             h_t2, t2_due = t2_watch(
@@ -302,7 +315,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             )
             if t2_due:
                 break
-        if kd_implicit > 0.0:  # (a step moves at most DRAIN_FRACTION of a bubble's gas)
+        if (
+            extras is not None and kd_implicit > 0.0
+        ):  # (a step moves at most DRAIN_FRACTION of a bubble's gas)
             h_drain = drain_limit(
                 mesh.seg_left, mesh.seg_right, w.ln, w.pres, kd_implicit, mesh.target_area,
                 w.dpe,
@@ -364,7 +379,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
             assemble = k_age >= GAS_K_REUSE
-            gas_start(mesh, prm, time, pos, w, f0x, assemble)
+            gas_start(mesh, prm, time, pos, w, f0x, assemble, extras)
             if assemble:
                 k_age = 0
         if measured:
@@ -373,7 +388,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             if remeasure:
                 evals += measure_stiffness(
                     mesh, prm, time, (pos, mass), box, w, (f0x, f0m), stage[4:10], len_scale,
-                    bound, rho_state, False,
+                    (bound, rho_state), np.bool_(False), extras,
                 )  # fmt: skip
             rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)
         while True:
@@ -390,22 +405,26 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
                 break
             s = stages_for(hh, rho)
             if s > MAX_STAGES:
-                s = MAX_STAGES
+                s = np.int64(MAX_STAGES)
                 hh = min(hh, stability_length(s) / rho)
             if implicit_gas:
                 gas_pressures(
                     mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol,
-                    cg_pos_tol, mobility_kind(mesh, prm), kd_implicit,
+                    cg_pos_tol, mobility_kind(mesh, prm), kd_implicit, extras,
                 )  # fmt: skip
-            ok = rkc_step(mesh, prm, pos, mass, box_ref, strain_ref, time, hh, s, w, stage, box)
+            ok = rkc_step(
+                mesh, prm, pos, mass, (box_ref, strain_ref), time, hh, s, w, stage, box, extras
+            )
             evals += s
             if ok:
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
                 box_at(prm, box_ref, strain_ref, time + hh, box)
-                rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
+                rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras)
                 evals += 1
                 if implicit_gas:
-                    gas_error(mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref)
+                    gas_error(
+                        mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref, extras
+                    )
                 err = step_error(
                     mesh,
                     prm,
@@ -435,7 +454,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
                 box_at(prm, box_ref, strain_ref, time, box)
                 evals += measure_stiffness(
                     mesh, prm, time, (pos, mass), box, w, (f0x, f0m), stage[4:10], len_scale,
-                    bound, rho_state, True,
+                    (bound, rho_state), np.bool_(True), extras,
                 )  # fmt: skip
                 rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)
             if rejected > 30 or hh < 1e-12:
@@ -457,9 +476,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
         # the gas-law error took the areas at y_n+1 (w.a_end), the next step's start's unless
         # a fixed point moved from where the stages put it
         areas_known = implicit_gas
-        if has_walls(mesh.cons):  # the curves at the step's end (walls driven at a speed)
-            set_time(mesh.cons, time + hh)
-        if has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh, time):
+        if extras is not None and has_walls(mesh.cons):  # the curves at the step's end
+            set_time(mesh.cons, time + hh)  # (walls driven at a speed)
+        if extras is not None and has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh, time):
             areas_known = False  # (a turning wall's points turned exactly: walls.turn)
         for p in range(P):
             if mesh.fixed[p]:
@@ -471,7 +490,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
             f0x[p, 0] = fjx[p, 0]
             f0x[p, 1] = fjx[p, 1]
         # back on the curves (a curved one's chord is off it by h^2)
-        if has_walls(mesh.cons) and snap(mesh.cons, pos):
+        if extras is not None and has_walls(mesh.cons) and snap(mesh.cons, pos):
             areas_known = False
             have_f0 = False
         # Eq. 5 conserves surfactant exactly, and so does each stage, but the stage weights
@@ -489,7 +508,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
         time += hh
         strain = base_strain + strain_at(prm, time) - strain_ref
         box_at(prm, box_ref, strain_ref, time, box)
-        if diffusing:
+        if extras is not None and diffusing:
             # the gas through the films over the step (Lie splitting: at the step's pressures,
             # w.pres, and its end's lengths, w.ln from the FSAL evaluation); F0 is then
             # evaluated again at the new gas contents
@@ -498,7 +517,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs):
                 prm.a_av, gas_law, mesh.gas_c, mesh.target_area, flow,
             )  # fmt: skip
             have_f0 = False
-        if prm.pressure_mode == PRESSURE_EXACT and nb > 0:
+        if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
                 pressure_out[b] = w.pres[b]
             project(mesh, prm, pos, box, torus, w)

@@ -33,6 +33,20 @@ from froth.kernel.step_choice import (
 from froth.mesh.foam import T1Event
 from froth.settings import dt_cap, record_unit
 
+
+def extras_of(mesh: step.Mesh, prm: step.Params) -> bool | None:
+    """``rkc.run_rkc``'s extras: None for a scene with none of walls, pressure exact, the
+    cyclic exchange and gas diffusion (their code then stays out of the compiled kernel: one
+    compile of the plain kernel, a second, of the whole one, for a scene that has any)."""
+    plain = (
+        mesh.cons.point.shape[0] == 0
+        and mesh.ring.shape[0] == 0
+        and prm.pressure_mode != modes.PRESSURE_EXACT
+        and prm.diffusion == 0.0
+    )
+    return None if plain else True
+
+
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
 RKC_EVENTS = 64  # T1s one RKC kernel call may do (then it hands back)
 RKC_GAS_SAFETY = 1.2  # the gas modes' rate from power iteration, with room
@@ -165,8 +179,9 @@ class RkcDriver:
                     rho_state=self.rho_state,
                 )
                 out = rkc.run_rkc(
-                    mesh, prm, foam.pos, foam.seg_mass, periods, self.pressure, span, rules, logs
-                )
+                    mesh, prm, foam.pos, foam.seg_mass, periods, self.pressure, span, rules, logs,
+                    extras_of(mesh, prm),  # (None: the features a scene lacks not compiled)
+                )  # fmt: skip
                 steps, evals, status, nrows = (
                     out.steps,
                     out.evaluations,
