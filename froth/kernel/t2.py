@@ -229,21 +229,10 @@ def t2(foam: Foam, b: int) -> T2Event:
     foam.seg_wrap = seg_wrap[keep_seg]
     foam.seg_mass = seg_mass[keep_seg]
     foam.film_start = np.concatenate([[0], np.cumsum(lengths)]).astype(foam.film_start.dtype)
-    foam.film_tension = foam.film_tension[keep_film]
-    foam.film_left = np.where(left >= 0, remap[np.maximum(left, 0)], -1).astype(left.dtype)
-    foam.film_right = np.where(right >= 0, remap[np.maximum(right, 0)], -1).astype(right.dtype)
     foam.bubble_start = np.asarray(starts, dtype=foam.bubble_start.dtype)
-    foam.bubble_film = np.asarray(loop_f, dtype=foam.bubble_film.dtype)
-    foam.bubble_sign = np.asarray(loop_s, dtype=foam.bubble_sign.dtype)
-    foam.target_area = target[keep_bub]
-    if foam.constraints is not None:  # (no point of the T2 is on a wall: t2_reason)
-        cons = foam.constraints.copy()
-        cons.vertex_con = cons.vertex_con[keep_pt]
-        cons.film_con = cons.film_con[keep_film]
-        foam.constraints = cons
-    for key, values in list(foam.attributes.items()):
-        if key[0] in ("body", "facet"):
-            foam.attributes[key] = values[keep_bub]
+    # (no point of the T2 is on a wall: t2_reason)
+    _keep_films_and_bubbles(foam, (keep_pt, keep_film, keep_bub), remap, (left, right),
+                            (loop_f, loop_s), target)  # fmt: skip
     return T2Event(foam.time, foam.strain, int(b), area, neighbours)
 
 
@@ -385,21 +374,10 @@ def _lens_t2(foam: Foam, b: int) -> T2Event:
     foam.seg_wrap = seg_wrap[order]
     foam.seg_mass = seg_mass[order]
     foam.film_start = np.concatenate([[0], np.cumsum(counts)]).astype(foam.film_start.dtype)
-    foam.film_tension = foam.film_tension[keep_film]
-    foam.film_left = np.where(left >= 0, remap[np.maximum(left, 0)], -1).astype(left.dtype)
-    foam.film_right = np.where(right >= 0, remap[np.maximum(right, 0)], -1).astype(right.dtype)
     foam.bubble_start = np.concatenate([[0], np.cumsum(bcounts)]).astype(foam.bubble_start.dtype)
-    foam.bubble_film = np.asarray(loop_f, dtype=foam.bubble_film.dtype)
-    foam.bubble_sign = np.asarray(loop_s, dtype=foam.bubble_sign.dtype)
-    foam.target_area = target[keep_bub]
-    if foam.constraints is not None:  # (no point of the lens is on a wall: _lens_plan)
-        cons = foam.constraints.copy()
-        cons.vertex_con = cons.vertex_con[keep_pt]
-        cons.film_con = cons.film_con[keep_film]
-        foam.constraints = cons
-    for key, values in list(foam.attributes.items()):
-        if key[0] in ("body", "facet"):
-            foam.attributes[key] = values[keep_bub]
+    # (no point of the lens is on a wall: _lens_plan)
+    _keep_films_and_bubbles(foam, (keep_pt, keep_film, keep_bub), remap, (left, right),
+                            (loop_f, loop_s), target)  # fmt: skip
     return T2Event(foam.time, foam.strain, int(b), area, neighbours)
 
 
@@ -420,3 +398,26 @@ def _kept(foam: Foam, films, vertex: int, b: int):
     keep_bub = np.ones(foam.n_bubbles, dtype=bool)
     keep_bub[b] = False
     return keep_seg, keep_pt, keep_film, keep_bub
+
+
+def _keep_films_and_bubbles(foam: Foam, keep, remap, sides, loops, target) -> None:
+    """The films' and bubbles' arrays of the foam after a T2 (the triangle's or the lens's):
+    ``keep`` the masks (points, films, bubbles) of ``_kept``, ``remap`` the old bubble index
+    to the new one, ``sides`` the kept films' (left, right) bubbles before the remap, ``loops``
+    the new loops' films and signs, ``target`` the target areas before the bubble went."""
+    keep_pt, keep_film, keep_bub = keep
+    left, right = sides
+    foam.film_tension = foam.film_tension[keep_film]
+    foam.film_left = np.where(left >= 0, remap[np.maximum(left, 0)], -1).astype(left.dtype)
+    foam.film_right = np.where(right >= 0, remap[np.maximum(right, 0)], -1).astype(right.dtype)
+    foam.bubble_film = np.asarray(loops[0], dtype=foam.bubble_film.dtype)
+    foam.bubble_sign = np.asarray(loops[1], dtype=foam.bubble_sign.dtype)
+    foam.target_area = target[keep_bub]
+    if foam.constraints is not None:
+        cons = foam.constraints.copy()
+        cons.vertex_con = cons.vertex_con[keep_pt]
+        cons.film_con = cons.film_con[keep_film]
+        foam.constraints = cons
+    for key, values in list(foam.attributes.items()):
+        if key[0] in ("body", "facet"):
+            foam.attributes[key] = values[keep_bub]
