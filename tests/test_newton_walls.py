@@ -21,7 +21,7 @@ import pytest
 from froth.kernel import minimize, topology
 from froth.lang.datafile import load
 from froth.settings import Settings
-from tests.conftest import froth_env, froth_exe
+from tests.conftest import froth_run
 
 DATA = Path(__file__).parent / "data" / "walls"
 
@@ -29,14 +29,7 @@ DATA = Path(__file__).parent / "data" / "walls"
 def run_script(tmp_path, text: str, json_out: bool = False):
     script = tmp_path / "s.froth"
     script.write_text(text)
-    r = subprocess.run(
-        [*froth_exe(), "run", str(script), *(["--json"] if json_out else [])],
-        capture_output=True,
-        text=True,
-        env=froth_env(),
-        cwd=tmp_path,
-        timeout=900,
-    )
+    r = froth_run("run", str(script), *(["--json"] if json_out else []), cwd=tmp_path, timeout=900)
     assert r.returncode == 0, r.stderr
     # (with --json the results are JSON on stdout and print's lines go to stderr)
     text = r.stdout + "\n" + r.stderr

@@ -23,7 +23,7 @@ import froth
 from froth.kernel.walls import kernel_cons
 from froth.lang.datafile import load
 from froth.mesh.geometry import bubble_areas
-from tests.conftest import froth_env, froth_exe
+from tests.conftest import froth_env, froth_exe, froth_run
 
 DATA = Path(__file__).parent / "data" / "walls"
 
@@ -32,14 +32,7 @@ def run_script(tmp_path, text: str) -> list[list[float]]:
     """The numbers of the script's `print "=", ...` lines."""
     script = tmp_path / "s.froth"
     script.write_text(text)
-    r = subprocess.run(
-        [*froth_exe(), "run", str(script)],
-        capture_output=True,
-        text=True,
-        env=froth_env(),
-        cwd=tmp_path,
-        timeout=900,
-    )
+    r = froth_run("run", str(script), cwd=tmp_path, timeout=900)
     assert r.returncode == 0, r.stderr
     return [[float(x) for x in ln.split()[1:]] for ln in r.stdout.splitlines() if ln[:1] == "="]
 

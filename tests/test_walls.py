@@ -22,7 +22,7 @@ from froth.errors import FrothError
 from froth.lang.datafile import load, loads
 from froth.mesh.geometry import bubble_areas
 from froth.mesh.writers import dumps_fe, dumps_froth
-from tests.conftest import froth_env, froth_exe
+from tests.conftest import froth_env, froth_exe, froth_run
 
 DATA = Path(__file__).parent / "data" / "walls"
 
@@ -30,14 +30,7 @@ DATA = Path(__file__).parent / "data" / "walls"
 def run_script(tmp_path, text: str) -> tuple[list[str], subprocess.CompletedProcess]:
     script = tmp_path / "s.froth"
     script.write_text(text)
-    r = subprocess.run(
-        [*froth_exe(), "run", str(script)],
-        capture_output=True,
-        text=True,
-        env=froth_env(),
-        cwd=tmp_path,
-        timeout=900,
-    )
+    r = froth_run("run", str(script), cwd=tmp_path, timeout=900)
     assert r.returncode == 0, r.stderr
     return [ln for ln in r.stdout.splitlines() if ln.startswith("=")], r
 
