@@ -358,3 +358,15 @@ def test_an_fe_dump_carries_diffusion_as_surface_evolver_s_keyword(tmp_path):
     text = (tmp_path / "d.fe").read_text()
     assert "\nDIFFUSION 0.01\n" in text
     assert load(tmp_path / "d.fe").settings["diffusion"] == 0.01
+
+
+def test_rkc_s_reason_does_not_name_the_diffusion_limit_it_does_not_apply():
+    # under rkc with the gas pressures implicit (the default) the gas flow is implicit in
+    # the same solve (froth.kernel.gas_flow), so forward Euler's diffusion limit (6.5e-6 here,
+    # the explicit binding limit above) sets neither the stages nor the step: the reason
+    # names the stiffest limit the stages do follow (the curvature's)
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 30 seed 2 area 0.09\nset diffusion 10\n")
+    _, why = protocols.choose_dt(s.foam, s.settings)
+    assert "diffusion of gas" not in why and "curvature" in why
+    s.close()

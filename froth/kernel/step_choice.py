@@ -81,10 +81,11 @@ def choose_dt(foam: Foam, settings: Settings, period: float | None = None) -> tu
     cycle = cycle_step(settings, period)
     if settings.integrator == "rkc":
         # stable at any step: the stages follow the stiffness, the accuracy picks the step;
-        # gas pressures solved implicitly (gas_implicit) leave the gas stiffness out
+        # gas pressures solved implicitly (gas_implicit) leave the gas stiffness out, and the
+        # gas diffusion with them (it is implicit in the same solve: froth.kernel.gas_flow)
         if gas_implicit(settings):
             name, value = min(
-                (kv for kv in limits.items() if not kv[0].startswith("gas")),
+                (kv for kv in limits.items() if not kv[0].startswith(("gas", "diffusion"))),
                 key=lambda kv: kv[1],
             )
         if settings.dt == "auto":
