@@ -53,7 +53,7 @@ PARTS = [
     "T1 pass (the swaps in the kernel)",
     "work arrays after a remesh or a T1",
 ]
-FIRST = 7  # the first spare counter (run_rkc's own use 0..6)
+FIRST = rkc.N_STATS  # the first spare counter (run_rkc's own are 0 .. N_STATS - 1)
 
 _EDITS = [
     (

@@ -31,8 +31,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# the laws' floating-point flags: RKC's (froth.kernel.modes.FAST_RKC): signed zeros ignored and
-# a * b + c contracted, no reassociation, no approximate functions
+# the laws' floating-point flags, which are also RKC's (froth.kernel.modes.FAST_RKC, where the
+# reasons are): signed zeros ignored and a * b + c contracted, no reassociation, no
+# approximate functions
 FLAGS = {"nsz", "contract"}
 
 
@@ -59,7 +60,7 @@ def tension_slope(gamma0, E_hat):
 def tension_change(gamma0, E_hat, rel_dm, rel_dl):
     """Eq. 6 linearised: the tension's change when m and l change by the fractions rel_dm
     and rel_dl (d ln Gamma = dm / m - dl / l)."""
-    return -(E_hat * gamma0 * (rel_dm - rel_dl))
+    return tension_slope(gamma0, E_hat) * (rel_dm - rel_dl)
 
 
 @_law

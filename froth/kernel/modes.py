@@ -14,6 +14,8 @@ DRAG_PAPER and DRAG_CONSISTENT, are ``froth.kernel.mobility``'s; the kernels' st
 
 from __future__ import annotations
 
+from froth.laws import FLAGS
+
 # pressure modes; PRESSURE_GAS_IMPLICIT is the gas law with the pressures solved linearly
 # implicitly once a step (``gas_pressures``) and held over its stages
 PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT, PRESSURE_GAS_IMPLICIT = 0, 1, 2, 3
@@ -33,7 +35,7 @@ FAST = {"nsz", "arcp", "contract", "afn"}
 # last bits (a run compiled fresh and a run from the cache wrote different CSVs, which broke
 # kill-and-resume); without them the two agree bit for bit (docs/limits.md, "Bits and the
 # numba cache")
-FAST_RKC = {"nsz", "contract"}
+FAST_RKC = FLAGS  # (froth.laws compiles the laws with the same set)
 
 # a segment's film, as the kernels' topology test reads it (Mesh.seg_single): a film of several
 # segments (a segment shorter than l_min is merged), a one-segment film (a T1 below l_min), one
