@@ -94,7 +94,7 @@ def test_the_numba_cache_is_keyed_by_every_kernel_source(tmp_path):
     import numba
 
     from froth import _numba_cache as nc
-    from froth.kernel import minimize, rkc, step, topology
+    from froth.kernel import newton_coo, rkc, step, topology
     from froth.mesh import primitives
 
     with_njit = sorted(
@@ -104,7 +104,7 @@ def test_the_numba_cache_is_keyed_by_every_kernel_source(tmp_path):
     )
     assert with_njit == sorted(nc.KERNEL_SOURCES)
     one_of_each = (
-        minimize._hessian_coo, rkc.run_rkc, step.run_chunk, topology._remesh,
+        newton_coo.hessian_coo, rkc.run_rkc, step.run_chunk, topology._remesh,
         primitives.seg_vector,
     )  # fmt: skip
     for kernel in one_of_each:

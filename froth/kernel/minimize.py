@@ -19,7 +19,6 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
@@ -27,6 +26,7 @@ from froth import laws
 from froth.errors import FrothInterrupted
 from froth.kernel import limits, minimize_reference
 from froth.kernel.modes import SINGLE_BLOCKED, SINGLE_NO, SINGLE_REFUSED, SINGLE_T1
+from froth.kernel.newton_coo import end_coo, hessian_coo
 from froth.kernel.newton_walls import NewtonWalls
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
@@ -465,7 +465,7 @@ class _Model:
     def _end_coo(self, basis, vec_a, vec_b, col):
         """COO triplets of a (n, k) matrix with per-segment vectors at each end: entry
         (dof of end e, col[s]) = basis . vec_e[s] (col[s] < 0: no entry)."""
-        return _end_coo(self.a, self.b, self.dof, basis, vec_a, vec_b, col)
+        return end_coo(self.a, self.b, self.dof, basis, vec_a, vec_b, col)
 
     def area_jacobian_r(self, basis, d):
         """COO (rows, cols, vals) of the (n, B) reduced area Jacobian."""
@@ -487,7 +487,7 @@ class _Model:
             w = 0.5 * self.across(area_w)
             if self.walls is not None:
                 w[self.walls.seg_wall] = 0.0
-        return _hessian_coo(self.a, self.b, self.dof, basis, d, length, gam, f2, w)
+        return hessian_coo(self.a, self.b, self.dof, basis, d, length, gam, f2, w)
 
     def basis_correction(self, basis, nrm, d, g):
         """COO of d(n_p . g_p)/dx through the normal's rotation: the normal-only rows of the
@@ -547,81 +547,6 @@ class _Model:
             f = force[self.slide]
             r = max(r, float(np.max(np.abs(np.sum(f * tangent, axis=1)))))
         return r
-
-
-@njit(cache=True)
-def _triplets(n):
-    """Room for ``n`` COO triplets (rows, cols, vals): filled from the front, and the first k
-    (the count filled) of each returned, by _hessian_coo and _end_coo."""
-    return np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n)
-
-
-@njit(cache=True)
-def _hessian_coo(seg_a, seg_b, dof, basis, d, length, gam, f2, w):
-    """COO triplets of the reduced Hessian: per segment the 4x4 block [[Q, -Q], [-Q, Q]],
-    Q = gamma (I - u u^T)/l + F'' u u^T, plus the area block w M in (a, b) and w M^T in (b, a)
-    (M = [[0, 1], [-1, 0]]), each projected on the DOF basis vectors of its two points."""
-    S = len(seg_a)
-    rows, cols, vals = _triplets(16 * S)
-    k = 0
-    for s in range(S):
-        ux = d[s, 0] / length[s]
-        uy = d[s, 1] / length[s]
-        inv = 1.0 / length[s]
-        qxx = gam[s] * (1 - ux * ux) * inv + f2[s] * ux * ux
-        qyy = gam[s] * (1 - uy * uy) * inv + f2[s] * uy * uy
-        qxy = -gam[s] * ux * uy * inv + f2[s] * ux * uy
-        for e1 in range(2):
-            i = seg_a[s] if e1 == 0 else seg_b[s]
-            for e2 in range(2):
-                j = seg_a[s] if e2 == 0 else seg_b[s]
-                sgn = 1.0 if e1 == e2 else -1.0
-                for ka in range(2):
-                    ri = dof[i, ka]
-                    if ri < 0:
-                        continue
-                    x0 = basis[i, ka, 0]
-                    x1 = basis[i, ka, 1]
-                    for kb in range(2):
-                        cj = dof[j, kb]
-                        if cj < 0:
-                            continue
-                        y0 = basis[j, kb, 0]
-                        y1 = basis[j, kb, 1]
-                        v = sgn * (x0 * (qxx * y0 + qxy * y1) + x1 * (qxy * y0 + qyy * y1))
-                        if e1 != e2:
-                            cross = x0 * y1 - x1 * y0
-                            v += w[s] * cross if e1 == 0 else -w[s] * cross
-                        rows[k] = ri
-                        cols[k] = cj
-                        vals[k] = v
-                        k += 1
-    return rows[:k], cols[:k], vals[:k]
-
-
-@njit(cache=True)
-def _end_coo(seg_a, seg_b, dof, basis, vec_a, vec_b, col):
-    S = len(seg_a)
-    rows, cols, vals = _triplets(4 * S)
-    k = 0
-    for s in range(S):
-        if col[s] < 0:
-            continue
-        for e in range(2):
-            p = seg_a[s] if e == 0 else seg_b[s]
-            for kk in range(2):
-                r = dof[p, kk]
-                if r < 0:
-                    continue
-                if e == 0:
-                    v = basis[p, kk, 0] * vec_a[s, 0] + basis[p, kk, 1] * vec_a[s, 1]
-                else:
-                    v = basis[p, kk, 0] * vec_b[s, 0] + basis[p, kk, 1] * vec_b[s, 1]
-                rows[k] = r
-                cols[k] = col[s]
-                vals[k] = v
-                k += 1
-    return rows[:k], cols[:k], vals[:k]
 
 
 def _gram_solve(Jc, rhs):
