@@ -152,6 +152,52 @@ def test_at_rest_the_walls_shear_stresses_close_on_the_bulk_eq7_stress_at_the_de
     assert all(r[8] == rows[0][8] for r in rows)  # (no T1 after the stop)
 
 
+NEWTON_ROW = re.compile(r"^\s+rest\s+" + r"\s+".join([r"(-?[\d.e+-]+)"] * 6) + r"\s+(\d+)$")
+
+
+def _points(path: Path) -> np.ndarray:
+    """(P, 2) the points of a `dump` datafile, in its order."""
+    lines = path.read_text().splitlines()
+    block = lines[lines.index("vertices") + 1 : lines.index("edges")]
+    return np.array([[float(x) for x in ln.split()[1:3]] for ln in block if ln.strip()])
+
+
+@pytest.mark.integration
+def test_newtons_rest_state_is_the_dynamics_and_its_walls_carry_the_bulk_stress(tmp_path):
+    # scripts/scenes/couette_plane_newton.froth: couette_plane_rest.froth's cell, sheared at
+    # U = 0.05 to a strain of 1 and stopped, brought to rest by `relax until 1e-9`; then the
+    # dynamics for 1 and 99 more. Newton now drives the dynamics' own balance to zero (every
+    # free point in full, an interior point along its chord too; docs/physics.md, "Eq. 1 and
+    # Eq. 3"), so L W sigma_bulk = -W fx_top - sum_i y_i F_x,i holds with every |F_i| below
+    # the residual (5e-13 reached): over ~2,000 points at y <= 8 that bounds |top - bulk| by
+    # 2e-10 of the bulk's 0.21. Measured 2e-16 (top) and 1.3e-15 (bottom); Newton's
+    # difference form gave +1.44% and -1.38% from this state (+0.52% and -0.37% from the
+    # dynamics' t = 362), against the dynamics' own +0.058% and -0.061% after 400 of rest
+    _, results, err = _run(tmp_path, script=SCENES / "couette_plane_newton.froth")
+    rows = [
+        [float(x) for x in m.groups()] for ln in err.splitlines() if (m := NEWTON_ROW.match(ln))
+    ]
+    assert [r[0] for r in rows] == [162.0, 163.0, 262.0], err
+    newton = [r for r in results if r.get("method") == "newton"]
+    assert len(newton) == 1 and newton[0]["settled"] and newton[0]["residual"] < 1e-9
+    assert newton[0]["dynamics_bursts"] == 0  # (Newton alone: its state, not a burst's)
+    t, top, bot, bulk, rtop, rbot, t1 = rows[0]
+    assert abs(rtop) < 1e-9 and abs(rbot) < 1e-9, rows[0]  # (the bound above, x 5)
+    # the dynamics from Newton's state stay there: the points move by the residual's
+    # velocity (|F| / (lambda h) over the time 1: 3.4e-13 measured; the difference form's
+    # state moved by 4.6e-3, its walls from +1.44% to +1.26% in that time)
+    moved = _points(tmp_path / "couette_plane_newton_1.froth") - _points(
+        tmp_path / "couette_plane_newton.froth"
+    )
+    moved[:, 0] -= 30.0 * np.round(moved[:, 0] / 30.0)  # (x is periodic, L = 30)
+    assert np.max(np.hypot(moved[:, 0], moved[:, 1])) < 1e-10
+    assert abs(rows[1][4]) < 1e-11 and abs(rows[1][5]) < 1e-11, rows[1]  # (1.8e-14, 2.8e-14)
+    # 100 later the integrator's own error (accuracy 1e-3 a step, error estimate 4e-8) has
+    # moved the walls by 7e-8 and 7e-7 of the bulk: still 900x inside the dynamics' 0.06%
+    assert abs(rows[2][4]) < 1e-5 and abs(rows[2][5]) < 1e-5, rows[2]
+    assert rows[2][3] == pytest.approx(bulk, rel=1e-5) and rows[2][6] == t1  # (no T1)
+
+
 ROW = re.compile(r"^\s*(\d[\d.e-]*)\s+(\d+)\s+" + r"\s+".join([r"(-?[\d.]+)"] * 9) + r"\s+(\d+)$")
 
 

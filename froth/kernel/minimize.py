@@ -132,7 +132,6 @@ class _Model:
         self.periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
         self.wrap_shift = (foam.seg_wrap @ foam.periods) if foam.periods is not None else None
         seg_film = foam.seg_film()
-        nseg = np.diff(foam.film_start)
         self.gamma0 = foam.film_tension[seg_film].astype(float)
         self.left = foam.film_left[seg_film]
         self.right = foam.film_right[seg_film]
@@ -144,9 +143,13 @@ class _Model:
         self.l_curve = limits.CURVE_FACTOR * self.l_min if settings.curved_films else math.inf
         self.single = _seg_single(foam, blocked)
         # energy case: "plain" (E_hat = 0), "film" (each segment keeps its mass), "uniform"
-        # (D_m > 0: one tension per exchange component)
+        # (D_m > 0: one tension per exchange component), "ends" (D_m > 0 with walls, where
+        # Eq. 3 takes the whole tangential force: each segment keeps its mass but the end
+        # segments that exchange at a vertex share one; docs/physics.md, "The rest state")
         dm = limits.d_m(foam, settings) if self.E > 0 else 0.0
         self.case = "plain" if self.E == 0 else ("film" if dm == 0 else "uniform")
+        if self.case == "uniform" and foam.constraints is not None:
+            self.case = "ends"
         self.pressure = "none"
         if B:
             self.pressure = settings.pressure
@@ -197,8 +200,8 @@ class _Model:
             self.con = np.flatnonzero(held)
             self.n_con = len(self.con)
         self.rel_target = np.where(held, self.target, np.inf) if B else self.target
-        if self.case == "uniform":
-            self._components(foam, settings, seg_film, nseg)
+        if self.case in ("uniform", "ends"):
+            self._components(foam, settings, seg_film)
         free = ~foam.fixed & (deg > 0)
         slide = np.zeros(P, bool)
         if self.walls is not None:
@@ -206,7 +209,7 @@ class _Model:
             free &= ~self.walls.held & ~slide
         vert = foam.is_vertex & free
         inner = ~foam.is_vertex & free
-        if self.case == "film":
+        if self.case in ("film", "ends"):
             two_d = vert | inner
             normal = np.zeros(P, bool)
         else:
@@ -252,12 +255,17 @@ class _Model:
             self.area_left = np.where(self.walls.seg_wall, -1, self.left)
             self.area_right = np.where(self.walls.seg_wall, -1, self.right)
 
-    def _components(self, foam, settings, seg_film, nseg) -> None:
-        """Exchange components: films joined through vertices where Eq. 5 exchanges mass."""
+    def _components(self, foam, settings, seg_film) -> None:
+        """Exchange components: films joined through vertices where Eq. 5 exchanges mass
+        ("uniform"), or ("ends") segments joined there, a film's end segments to the
+        vertex at each end, so that a segment inside a film is a component of its own."""
         F = foam.n_films
         v0, v1 = foam.film_vertices()
         ends_v = np.concatenate([v0, v1])
         ends_f = np.concatenate([np.arange(F), np.arange(F)])
+        if self.case == "ends":  # (nodes: segments, the first and last of each film)
+            F = self.S
+            ends_f = np.concatenate([foam.film_start[:-1], foam.film_start[1:] - 1])
         count = np.bincount(ends_v, minlength=foam.n_points)
         ok = count[ends_v] >= 2
         if settings.exchange == "cyclic":
@@ -273,7 +281,8 @@ class _Model:
         g = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
         _, label = connected_components(g, directed=False)
         _, comp_f = np.unique(label[:F], return_inverse=True)
-        self.comp = comp_f[seg_film]  # (S,) component of each segment
+        # (S,) component of each segment
+        self.comp = comp_f if self.case == "ends" else comp_f[seg_film]
         self.n_comp = int(comp_f.max()) + 1 if F else 0
         self.comp_mass = np.bincount(self.comp, weights=foam.seg_mass, minlength=self.n_comp)
         g0 = self.gamma0
@@ -525,7 +534,7 @@ class _Model:
                         * self.area_dot(st.d, step) ** 2
                     )
                 )
-        if self.case == "uniform":
+        if self.case in ("uniform", "ends"):
             dL = np.bincount(self.comp, along, self.n_comp)
             q += float(np.sum(laws.film_stiffness.py_func(self.comp_g0, self.E, st.L) * dL**2))
         if len(self.slide):
@@ -698,7 +707,7 @@ class _System:
             m = index[cc] >= 0
             block(rr[m], index[cc[m]], vv[m], np.zeros(model.n_con))
             rhs.append(model.target[model.con] - st.A[model.con])
-        if model.case == "uniform":
+        if model.case in ("uniform", "ends"):
             rr, cc, vv = model.length_gradients_r(st.basis, st.d, st.l)
             live = model.comp_live  # (wall pieces: tension 0, no stiffness, no unknown)
             # (-1 / laws.film_stiffness, formed as L / (gamma0 E): the component compliance)
@@ -741,10 +750,17 @@ class _System:
 
 
 def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dict:
-    if model.case == "uniform" and status != UNSUPPORTED:
-        # one concentration per exchange component: m_s = (M_c / L_c) l_s, total exact
+    if model.case in ("uniform", "ends") and status != UNSUPPORTED:
+        # one concentration per exchange component: m_s = (M_c / L_c) l_s, the total exact
+        # (the last segment of each takes the rest; one alone keeps its mass)
         m = model.comp_mass[model.comp] / st.L[model.comp] * st.l
-        for c in range(model.n_comp):
+        many = range(model.n_comp)
+        if model.case == "ends":
+            size = np.bincount(model.comp, minlength=model.n_comp)
+            alone = size[model.comp] == 1
+            m[alone] = model.mass[alone]
+            many = np.flatnonzero(size > 1)
+        for c in many:
             idx = np.nonzero(model.comp == c)[0]
             m[idx[-1]] = model.comp_mass[c] - np.sum(m[idx[:-1]])
         foam.seg_mass[:] = m

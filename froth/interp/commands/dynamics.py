@@ -41,7 +41,10 @@ def relax(ctx, a: A.Relax):
     the force residual — the largest net force on any free point (its normal component for
     points that may only move normally), in units of gamma_eq — is below TOL on a mesh that
     needs no change. With surfactant the energy is each segment's free energy at fixed mass
-    when `D_m` is 0, and one common tension (exchange across vertices) otherwise. At the
+    when `D_m` is 0, and one common tension (exchange across vertices) otherwise; with walls
+    (where Eq. 3 takes the whole tangential force) each segment keeps its mass but the end
+    segments that exchange at a vertex share one, and points inside films balance in full
+    (docs/physics.md, "Eq. 1 and Eq. 3"). At the
     default TOL = 1e-10 equilibrium quantities (stress, energy, areas) are converged far
     below 1e-6 relative. With walls a film's end on a wall slides along it (corners and wall
     pieces' points are held), and the walls' forces are the constraints' multipliers
