@@ -198,6 +198,39 @@ def test_newtons_rest_state_is_the_dynamics_and_its_walls_carry_the_bulk_stress(
     assert rows[2][3] == pytest.approx(bulk, rel=1e-5) and rows[2][6] == t1  # (no T1)
 
 
+QS_ROW = re.compile(r"^\s*(\d+)\s+" + r"\s+".join([r"(-?[\d.e+-]+)"] * 7) + r"\s+(\d+)$")
+
+
+@pytest.mark.integration
+def test_quasi_static_plane_couette_the_walls_carry_the_bulk_stress_at_every_step(tmp_path):
+    # scripts/scenes/couette_plane_qs.froth, its first 6 steps: the 240-bubble cell at rest
+    # (`relax until 1e-9`), then the top wall's points moved by D = 0.05 along x and `relax
+    # until 1e-9`, each step. At each rest state the force balance gives L W sigma_bulk =
+    # -W fx_top = W fx_bottom to the solver's residual (below 1e-9 at each point, ~2,000
+    # points at y <= 8: at most 2e-7 of a stress of 0.001 to 0.02, relative 2e-4 at the
+    # first step's 0.0012, far less after), so both walls are on the bulk within the
+    # issue's 1% with a margin; measured 1.4e-10 at most over the script's 100 steps
+    text = (SCENES / "couette_plane_qs.froth").read_text()
+    assert text.count("for k = 0 to 100 {") == 1
+    _, results, err = _run(tmp_path, text.replace("for k = 0 to 100 {", "for k = 0 to 6 {"))
+    rows = [[float(x) for x in m.groups()] for ln in err.splitlines() if (m := QS_ROW.match(ln))]
+    assert [r[0] for r in rows] == list(range(7)), err
+    newton = [r for r in results if r.get("method") == "newton"]
+    assert len(newton) == 7 and all(r["settled"] and r["residual"] < 1e-9 for r in newton)
+    for k, travel, strain, top, bot, bulk, rtop, rbot, _ in rows:
+        assert travel == pytest.approx(0.05 * k, abs=1e-12)
+        assert strain == pytest.approx(travel / 8, abs=1e-4)  # (printed to 4 places)
+        assert abs(top - bulk) <= 1e-6 * abs(bulk) + 2e-9, (k, top, bulk)  # (the bound)
+        assert abs(bot - bulk) <= 1e-6 * abs(bulk) + 2e-9, (k, bot, bulk)
+        assert abs(rtop) < 0.01 and abs(rbot) < 0.01  # (the issue's 1%)
+    # the wall's steps load the foam elastically: the bulk stress rises by the same amount at
+    # each (0.00301 to 0.00302 measured, G = 0.482 in Eq. 7's units: a strain step of
+    # 0.00625), no T1 yet
+    rise = np.diff([r[5] for r in rows])
+    assert np.all(np.abs(rise - 0.003014) < 0.0001), rise
+    assert len({r[8] for r in rows}) == 1
+
+
 ROW = re.compile(r"^\s*(\d[\d.e-]*)\s+(\d+)\s+" + r"\s+".join([r"(-?[\d.]+)"] * 9) + r"\s+(\d+)$")
 
 
