@@ -185,9 +185,12 @@ def test_a_bubble_leaves_the_wall_beside_a_corner_that_carries_a_film(tmp_path):
     # where the film between bubbles 1 and 2 ends, to the film end between 1 and 3. The first
     # upkeep swaps it: bubble 1 leaves the bottom wall, a new film between 2 and 3 goes to
     # the corner and its end at once onto the wall it leans towards, the left one (bubble 3
-    # fills the corner). Relaxing, bubble 3's new piece on the left wall shrinks and its end
-    # passes the corner back (bubble 2 fills it), and bubble 1 reaches the bottom wall again
-    # beyond bubble 2: three T1s in all
+    # fills the corner). Then the foam comes to rest with no other T1: the dynamics' own rest
+    # (`relax 1111` from the file: this T1 alone, the same sides, energy 2.37540), which
+    # Newton's is since it balances what the dynamics do with walls (each segment's mass its
+    # own; docs/physics.md, "Eq. 1 and Eq. 3"). (Newton's earlier energy, one tension a
+    # component of films, let the films trade surfactant freely and went on to two more T1s,
+    # which the dynamics do not make.)
     fixed = tmp_path / "fixed_corner.froth"
     text = (DATA / "corner_leave.froth").read_text()
     assert "\n1 0 0 constraint 1 2 " in text
@@ -203,22 +206,25 @@ def test_a_bubble_leaves_the_wall_beside_a_corner_that_carries_a_film(tmp_path):
         'dump "rest.froth"\nt1\n'
         f'load "{fixed}"\n'
         "relax until 1e-8\n"
-        'printf "= %.17g\\n", energy\n',
+        'printf "= %.17g %d %d %d %d %d %d\\n", energy, t1.count, bubble[1].sides, '
+        "bubble[2].sides, bubble[3].sides, bubble[4].sides, bubble[5].sides\n",
     )
     e0 = float(printed[0][0])
     t1, *sides = (int(x) for x in printed[1][:6])
     energy, darea = (float(x) for x in printed[1][6:])
-    e_pinned = float(printed[2][0])
+    pinned = [int(x) for x in printed[2][1:]]
     events = next(r for r in records if r.get("command") == "t1")["events"]
-    assert t1 == 3 and sides == [4, 4, 5, 4, 5]
+    assert t1 == 1 and sides == [3, 4, 7, 4, 5], (t1, sides)
     # first the leave beside the corner: bubble 1 and the outside lose their contact, 2 and
     # 3 gain one, at the wall piece's midpoint
     assert events[0]["lost"] == [1, 0] and events[0]["gained"] == [2, 3]
     assert (events[0]["x"], events[0]["y"]) == (pytest.approx(0.0175, abs=1e-15), 0.0)
-    # with the corner fixed the wall piece cannot swap (a bulk T1 happens instead): the rest
-    # is higher (measured 2.2534 against 2.0976 here, 2.9115 at the start); 2% is well
-    # inside the 7% measured
-    assert energy < e0 and energy < 0.98 * e_pinned
+    # (Newton's rest 2.37617 against the dynamics' 2.37540, 0.03% apart: the masses at
+    # rest are each path's; 0.2% allowed. 2.9115 at the start)
+    assert energy < 0.9 * e0 and energy == pytest.approx(2.3754, rel=0.002)
+    # with the corner fixed the wall piece cannot swap: a bulk T1 happens instead, and the
+    # rest is another foam (sides 3 4 6 4 4 measured)
+    assert pinned[0] == 1 and pinned[1:] != sides, pinned
     assert abs(darea) < 1e-12  # the box stays filled (measured 0)
     foam = load(tmp_path / "rest.froth").foam
     validate(foam)
