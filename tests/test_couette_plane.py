@@ -211,8 +211,8 @@ def test_quasi_static_plane_couette_the_walls_carry_the_bulk_stress_at_every_ste
     # first step's 0.0012, far less after), so both walls are on the bulk within the
     # issue's 1% with a margin; measured 1.4e-10 at most over the script's 100 steps
     text = (SCENES / "couette_plane_qs.froth").read_text()
-    assert text.count("for k = 0 to 100 {") == 1
-    _, results, err = _run(tmp_path, text.replace("for k = 0 to 100 {", "for k = 0 to 6 {"))
+    assert text.count("for k = 0 to 240 {") == 1
+    _, results, err = _run(tmp_path, text.replace("for k = 0 to 240 {", "for k = 0 to 6 {"))
     rows = [[float(x) for x in m.groups()] for ln in err.splitlines() if (m := QS_ROW.match(ln))]
     assert [r[0] for r in rows] == list(range(7)), err
     newton = [r for r in results if r.get("method") == "newton"]
