@@ -209,7 +209,7 @@ def test_quasi_static_plane_couette_the_walls_carry_the_bulk_stress_at_every_ste
     # -W fx_top = W fx_bottom to the solver's residual (below 1e-9 at each point, ~2,000
     # points at y <= 8: at most 2e-7 of a stress of 0.001 to 0.02, relative 2e-4 at the
     # first step's 0.0012, far less after), so both walls are on the bulk within the
-    # issue's 1% with a margin; measured 1.4e-10 at most over the script's 100 steps
+    # issue's 1% with a margin; measured 5.5e-10 at most over the script's 240 steps
     text = (SCENES / "couette_plane_qs.froth").read_text()
     assert text.count("for k = 0 to 240 {") == 1
     _, results, err = _run(tmp_path, text.replace("for k = 0 to 240 {", "for k = 0 to 6 {"))

@@ -9,7 +9,8 @@ the weighted lines
 through every (speed, seed) window, m the drag's first moment from the window's velocity
 profile (couette_plane.py), each difference weighted by its block standard error. Prints each
 window, then a and C with their standard errors, a over the mean bulk stress, and the largest
-distance of a window from its line in its standard errors.
+distance of a window from its line in its standard errors; with several runs, the lines with
+one intercept and a slope C for each run too.
 
     python scripts/scenes/couette_plane_fit.py seed1.out seed2.out seed3.out
 """
@@ -56,6 +57,18 @@ def fit(d, se, m):
     return a, float(np.sqrt(cov[0, 0])), C, float(np.sqrt(cov[1, 1])), worst
 
 
+def fit_per_run(d, se, m, run):
+    """The weighted lines d = a + C_r m with one intercept a and a slope C_r for each run r
+    (its foam's drag per area where it flows): (a, s.e. of a, the C_r, max |residual| / se)."""
+    w = 1.0 / se**2
+    runs = sorted(set(run))
+    A = np.column_stack([np.ones_like(m)] + [m * (np.array(run) == r) for r in runs])
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    coef = cov @ (A.T @ (w * d))
+    worst = float(np.max(np.abs(d - A @ coef) / se))
+    return coef[0], float(np.sqrt(cov[0, 0])), coef[1:], worst
+
+
 def main(paths) -> None:
     runs = [(path, row, p) for path in paths for row, p in windows(path)]
     print(f"{'run':>12} {'U':>9} {'bulk':>8} {'top-bulk':>9} {'se':>7} {'m_top':>8} "
@@ -74,6 +87,11 @@ def main(paths) -> None:
         print(f"{name:>6}: a = {a:+.5f} +- {sa:.5f} ({100 * a / bulk:+.2f}% +- "
               f"{100 * sa / bulk:.2f}% of the mean bulk {bulk:.4f}), C = {C:.3f} +- {sC:.3f}, "
               f"{len(d)} windows, the farthest {worst:.2f} s.e. from the line")  # fmt: skip
+        if len(paths) > 1:
+            a, sa, Cs, worst = fit_per_run(d, se, m, [path for path, _, _ in runs])
+            print(f"{'':>6}  one C a run: a = {a:+.5f} +- {sa:.5f} ({100 * a / bulk:+.2f}% +- "
+                  f"{100 * sa / bulk:.2f}%), C = {' '.join(f'{c:.3f}' for c in Cs)}, the "
+                  f"farthest {worst:.2f} s.e. from its line")  # fmt: skip
 
 
 if __name__ == "__main__":
