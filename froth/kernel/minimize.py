@@ -270,6 +270,8 @@ class _Model:
         ok = count[ends_v] >= 2
         if settings.exchange == "cyclic":
             ok &= (count[ends_v] == 3) & ~foam.fixed[ends_v]
+        if self.case == "ends":  # (Eq. 5 acts at vertices only: a closed film's own
+            ok &= foam.is_vertex[ends_v]  # junction is an interior point of it)
         if foam.constraints is not None:
             # a wall piece exchanges with nothing (walls.py): each its own component, of
             # tension 0 (its energy and stiffness are zero)
