@@ -93,6 +93,27 @@ def test_surface_evolver_words_get_froth_s_answer(tmp_path, script, message, hin
     assert caret(err) == (line, column)
 
 
+def test_se_diffusion_points_at_froth_s_diffusion_setting(tmp_path):
+    # the answer said "froth has no gas diffusion between bubbles" and pointed at the pressure
+    # settings, though froth has `set diffusion K` (docs/coarsening.md); its hint must be a
+    # command that runs and sets the constant it names
+    err = error(tmp_path, "honeycomb 2 2\ndiffusion\n")
+    assert "no gas diffusion" not in err.message
+    assert "setting `diffusion`" in err.message
+    assert "`set diffusion K`" in err.hint
+    assert caret(err) == (2, 1)
+    s = run(tmp_path, "honeycomb 2 2\nset diffusion 0.25\n", name="d.froth")
+    assert s.settings.get("diffusion") == 0.25  # exactly the value given
+
+
+def test_se_boundary_points_at_constraints_which_froth_has(tmp_path):
+    # the answer said constraints were "planned"; froth reads them (docs/scenes.md)
+    err = error(tmp_path, "honeycomb 2 2\nboundary\n")
+    assert "planned" not in err.message and "constraint/boundary" not in err.message
+    assert "`constraint N`" in err.hint and "docs/scenes.md" in err.hint
+    assert caret(err) == (2, 1)
+
+
 def test_an_edge_takes_an_article_that_fits(tmp_path):
     err = error(tmp_path, "honeycomb 2 2\nprint edge[1].foo\n")
     assert err.message == "an edge has no attribute 'foo'"  # was "a edge"

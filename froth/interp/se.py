@@ -39,12 +39,15 @@ SE_ANSWERS: dict[str, tuple[str, str]] = {
         "in a script, `print constraint[N].fy` reads the force on one",
     ),
     "boundary": (
-        "froth has no boundaries yet (Surface Evolver's constraint/boundary: planned, see docs/surface-evolver.md)",
-        "the nearest froth feature is `fix vertex[ID]` (a vertex held in place)",
+        "froth has no boundary (Surface Evolver's parametrised curve x = f(p), y = g(p)) yet",
+        "a constraint in the datafile (`constraint N` with `formula: LHS = RHS`) holds points "
+        "on a curve given by an equation (docs/scenes.md); `fix vertex[ID]` holds one still",
     ),
     "diffusion": (
-        "froth has no gas diffusion between bubbles (Surface Evolver's DIFFUSION)",
-        "bubble areas are held by `set pressure gas` (P·A = C_w) or `set pressure exact`",
+        "froth has no diffusion command (Surface Evolver's toggle of its DIFFUSION): gas "
+        "diffusion through the films is froth's setting `diffusion`",
+        "`set diffusion K` turns it on with SE's constant K (a datafile's DIFFUSION K sets "
+        "it too), `set diffusion 0` off (docs/coarsening.md)",
     ),
 }
 
