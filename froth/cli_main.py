@@ -13,8 +13,12 @@ from froth.interp import cli
 from froth.sweep import cli as sweep_cli
 
 SUBCOMMANDS = {"sweep": sweep_cli.main, "golden": golden_cli.main}  # each parses its own options
+HELPS = {
+    "sweep": "a parameter sweep of a template script (docs/sweep.md)",
+    "golden": "record a script's results with tolerances, or check them (docs/golden.md)",
+}
 
 
 def main(argv: list[str] | None = None) -> int:
     """``froth ...``: exit status as froth.interp.cli.main (0, 1, 2, 130, 143)."""
-    return cli.main(argv, subcommands=SUBCOMMANDS)
+    return cli.main(argv, subcommands=SUBCOMMANDS, helps=HELPS)

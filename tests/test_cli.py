@@ -260,3 +260,21 @@ def test_an_internal_error_is_one_message_and_exit_2(monkeypatch, capsys, tmp_pa
     assert "Traceback" not in err
     assert cli.main(["run", str(tmp_path / "x.froth"), "--debug"]) == 2
     assert "Traceback" in capsys.readouterr().err  # only with --debug
+
+
+def test_froth_help_and_a_mistyped_subcommand_list_sweep_and_golden(capsys):
+    # `froth --help` listed run, check, help, repl only, and `froth swep` answered "choose
+    # from 'run', 'check', 'help', 'repl'": the two subcommands of the layers above were
+    # missing from both (froth.cli_main dispatches them before argparse sees them)
+    from froth import cli_main
+
+    assert cli_main.main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert "{run,check,help,repl,sweep,golden}" in out
+    assert "docs/sweep.md" in out and "docs/golden.md" in out  # each with its help line
+    assert cli_main.main(["swep"]) == 1  # a bad command line: a user error (README)
+    err = capsys.readouterr().err
+    assert "invalid choice: 'swep'" in err and "'sweep', 'golden')" in err
+    # a leading --debug still reaches the subcommand, as `froth sweep --help` does
+    assert cli_main.main(["--debug", "golden", "--help"]) == 0
+    assert capsys.readouterr().out.startswith("usage: froth golden")

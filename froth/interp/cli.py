@@ -49,7 +49,9 @@ EXIT_CODES = (
 )
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(subcommands: dict[str, str] | None = None) -> argparse.ArgumentParser:
+    """``subcommands``: {name: its help line} of the layers above (froth.cli_main), listed
+    among the choices (`froth --help`, a mistyped subcommand); each parses its own options."""
     p = argparse.ArgumentParser(
         prog="froth",
         description="froth: a scripted geometry kernel for 2D dry foams.",
@@ -107,6 +109,8 @@ def _parser() -> argparse.ArgumentParser:
 
     repl = sub.add_parser("repl", help="the interactive prompt (the default)")
     repl.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
+    for name, line in (subcommands or {}).items():
+        sub.add_parser(name, help=line, add_help=False)  # dispatched before parsing: _main
     return p
 
 
@@ -188,17 +192,20 @@ def _help(args) -> int:
 
 
 def main(
-    argv: list[str] | None = None, subcommands: dict[str, Callable[[list[str]], int]] | None = None
+    argv: list[str] | None = None,
+    subcommands: dict[str, Callable[[list[str]], int]] | None = None,
+    helps: dict[str, str] | None = None,
 ) -> int:
     """``subcommands``: {name: main(argv)} of the layers above this one (``froth sweep``;
-    froth.cli_main, the console command, passes them), each parsing its own options."""
+    froth.cli_main, the console command, passes them), each parsing its own options;
+    ``helps``: {name: the line `froth --help` shows for it}."""
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
     try:
         with warnings.catch_warnings():
             if not debug:  # the backstop: no Python warning (with its source path) reaches the user
                 warnings.simplefilter("ignore")
-            return _main(argv, debug, subcommands or {})
+            return _main(argv, debug, subcommands or {}, helps or {})
     finally:
         _quiet_stdout()
 
@@ -228,10 +235,15 @@ def parse_command_line(parser: argparse.ArgumentParser, argv: list[str]):
         return None, EXIT_USER if code == 2 else code
 
 
-def _main(argv: list[str], debug: bool, subcommands: dict) -> int:
-    if argv and argv[0] in subcommands:  # e.g. froth sweep (froth.sweep.cli)
-        return _guard(lambda: int(subcommands[argv[0]](argv[1:]) or 0), debug)
-    args, code = parse_command_line(_parser(), argv)
+def _main(argv: list[str], debug: bool, subcommands: dict, helps: dict) -> int:
+    lead = 0  # `froth --debug sweep ...` as `froth sweep ...` (its own --debug after it)
+    while lead < len(argv) and argv[lead] == "--debug":
+        lead += 1
+    if lead < len(argv) and argv[lead] in subcommands:  # e.g. froth sweep (froth.sweep.cli)
+        name, rest = argv[lead], argv[lead + 1 :]
+        return _guard(lambda: int(subcommands[name](rest) or 0), debug)
+    shown = {name: helps.get(name, f"`froth {name} --help`") for name in subcommands}
+    args, code = parse_command_line(_parser(shown), argv)
     if args is None:
         return code
     if args.version:
