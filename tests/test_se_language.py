@@ -220,6 +220,37 @@ def test_a_command_defined_with_colon_equals_runs_by_its_name(tmp_path):
     assert "gogo" in s.interpreter.procedures
 
 
+def test_se_repetition_counts_run_a_block_or_a_command_n_times(tmp_path):
+    # SE's `{ ... } N` and `gogo N` (its manual, "Command repetition") were parse errors
+    # ("unexpected '{'", "unknown command 'gogo'" for a command defined a line before); each
+    # `r` doubles plane_froth.fe's 7 edges, as in the test above: SE prints 14, 28, then 56, 112
+    s, out = run(
+        tmp_path,
+        PLANE + 'gogo := { r; printf "%d\\n", count(edge, id) }\ngogo 2\n'
+        '{ r; printf "%d\\n", count(edge, id) } 2\nk = 0\n{ k += 1 } 0\n{ k += 1; k *= 3 } 2 * 2\n',
+    )
+    assert [ln for ln in out.splitlines() if ln.isdigit()] == ["14", "28", "56", "112"]
+    assert s.interpreter.globals["k"] == 120.0  # ((((0+1)3+1)3+1)3+1)3: four passes, none for 0
+    # SE's `r 2` (a single-letter command with a count) was "unexpected '2' in `refine`"
+    s, out = run(tmp_path, PLANE + 'r 2\nprintf "%d\\n", count(edge, id)\nr = 5\nr\nrefine 1\n'
+                 'printf "%d %g\\n", count(edge, id), r\n')  # fmt: skip
+    assert [ln for ln in out.splitlines() if ln[:1].isdigit()] == ["28", "112 5"]
+
+
+@pytest.mark.parametrize(
+    "text,message,column",
+    [
+        ("{ print 1 } 2.5\n", "the repeat count must be a whole number, not 2.5", 13),
+        ("{ print 1 } -1\n", "the repeat count must be at least 0, not -1", 13),
+        ("{ print 1 }\n", "a `{ }` block alone is not a statement", 12),
+        ("x = 1; { print 1 }; print 2\n", "a `{ }` block alone is not a statement", 19),
+    ],
+)
+def test_a_repetition_count_s_errors_point_at_it(tmp_path, text, message, column):
+    err = error(tmp_path, text)
+    assert err.message.startswith(message) and (err.loc.line, err.loc.column) == (1, column)
+
+
 def test_a_colon_equals_to_a_value_is_still_an_assignment(tmp_path):
     s, _ = run(tmp_path, "gogo := 2 * 3\n")
     assert s.interpreter.globals["gogo"] == 6.0

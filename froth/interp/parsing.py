@@ -103,6 +103,7 @@ def node_loc(node: Tree | Token | Meta | Expr | Block | Element, source: Source)
 
 # ------------------------------------------------------------------ parse errors
 _WORD = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
+_COUNT = re.compile(r"[0-9.]+(?:[eE][-+]?[0-9]+)?")  # a number after a name: SE's `gogo 10`
 
 _TOKEN_NAMES = {
     "_NL": "end of line",
@@ -134,10 +135,42 @@ def parse_raw(text: str) -> Tree:
     was = gc.isenabled()
     gc.disable()
     try:
-        return parser().parse(text)
+        tree = parser().parse(text)
     finally:
         if was:
             gc.enable()
+    return se_repetitions(tree)
+
+
+def _meta_of(token: Token) -> Meta:
+    meta = Meta()
+    meta.line, meta.column, meta.start_pos = token.line, token.column, token.start_pos
+    meta.end_line, meta.end_column, meta.end_pos = token.end_line, token.end_column, token.end_pos
+    meta.empty = False
+    return meta
+
+
+def se_repetitions(tree: Tree) -> Tree:
+    """Surface Evolver's repetition counts as froth's `repeat N { ... }`, in place: `{ g 20;
+    u } 20` (``block_repeat``: a block, then the count), `gogo 10` (``call_repeat``: a
+    procedure without parameters, then the count) and `r 3` (``refine_repeat``). The loop
+    keeps the statement's position and the count its own, so its errors point where the
+    user wrote them."""
+    for node in tree.iter_subtrees():
+        if node.data == "block_repeat":
+            body, count = node.children
+            node.data, node.children = "repeat", [count, body]
+        elif node.data == "call_repeat":
+            name, number = node.children
+            call = Tree("call", [name], meta=_meta_of(name))
+            count = Tree("expr__number", [number], meta=_meta_of(number))
+            node.data, node.children = "repeat", [count, Tree("block", [call], meta=node.meta)]
+        elif node.data == "refine_repeat":
+            (number,) = node.children
+            refine = Tree("refine", [], meta=node.meta)
+            count = Tree("expr__number", [number], meta=_meta_of(number))
+            node.data, node.children = "repeat", [count, Tree("block", [refine], meta=node.meta)]
+    return tree
 
 
 def is_incomplete(text: str) -> bool:
@@ -194,6 +227,15 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
                 source.loc(line, end),
                 hint=f"usage: set {whole[1]} VALUE (`help set` lists the values it takes)",
             )
+    ends = token is not None and (token.type in ("$END", "_NL", "SEMICOLON") or at_end)
+    before = line_text if token is not None and token.type == "$END" else line_text[: column - 1]
+    if ends and _lone_block(before.rstrip()):
+        return FrothError(  # SE's compound command `{ ... }` alone: froth needs its count
+            "a `{ }` block alone is not a statement: `{ ... } N` runs it N times (Surface "
+            "Evolver's repetition count), as `repeat N { ... }` does",
+            loc,
+            hint="write `{ ... } 1` or the statements without braces to run them once",
+        )
     if token is not None and token.type == "$END":
         if "RBRACE" in expected:
             return FrothError("unexpected end of input: a '{' block is not closed", loc)
@@ -213,7 +255,9 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     if len(words) >= 1 and _WORD.fullmatch(words[0]):
         first = words[0].lower()
         if first not in COMMANDS and first not in command_names():
-            if len(words) == 1 and token is not None and token.type not in ("EQUAL", "LPAR"):
+            counted = len(words) == 2 and _COUNT.fullmatch(words[1])  # `voronio 10 seed 1`
+            named = len(words) == 1 or counted
+            if named and token is not None and token.type not in ("EQUAL", "LPAR"):
                 message, hint = unknown_command(words[0], command_names())
                 start_col = line_text.find(words[0], 0) + 1 if words[0] in line_text else column
                 # point at the unknown word itself
@@ -238,6 +282,20 @@ def translate_parse_error(err: UnexpectedInput, source: Source) -> FrothError:
     want = sorted({_TOKEN_NAMES.get(t, t.strip("_").lower()) for t in expected})[:6]
     hint = "expected " + ", ".join(want) if want else None
     return FrothError(f"unexpected {shown}", loc, hint=hint)
+
+
+def _lone_block(text: str) -> bool:
+    """True if ``text`` ends with a `{ ... }` that starts a statement (a line's start, or
+    after `;`): Surface Evolver's compound command without its repetition count."""
+    if not text.endswith("}"):
+        return False
+    depth = 0
+    for i in range(len(text) - 1, -1, -1):  # (braces in strings are too rare to matter here)
+        depth += {"}": 1, "{": -1}.get(text[i], 0)
+        if depth == 0:
+            head = text[:i].rstrip()
+            return not head or head.endswith(";")
+    return False
 
 
 def unknown_command(word: str, choices, kind: str = "unknown command") -> tuple[str, str]:

@@ -241,10 +241,15 @@ def repeat(ctx, a: A.Repeat):
             relax 0.1
             energy
         }
+        { relax 0.1; energy } 3    // Surface Evolver's spelling of the same loop
 
     ## Description
 
-    Runs the block N times. N is evaluated once, before the first pass.
+    Runs the block N times. N is evaluated once, before the first pass. Surface
+    Evolver's repetition counts are the same loop: `{ COMMANDS } N` (a block, then N, on
+    its line) and `NAME N` (a procedure without parameters run N times: `gogo := { r; g
+    5 }` then `gogo 2`; there N is a number as written, not an expression). Unlike SE's, they are loops for `break`
+    and `continue`. A block alone, `{ COMMANDS }` without N, is refused: give it its count.
 
     ## Restrictions
 
@@ -783,12 +788,14 @@ def refine(ctx, a: A.NoArguments):
     ## Syntax
 
         refine
+        refine N
 
     ## Examples
 
         honeycomb 2 2
         refine
         print count(edge), count(film)
+        r 2    // Surface Evolver's spelling: refine twice
 
     ## Description
 
@@ -796,6 +803,7 @@ def refine(ctx, a: A.NoArguments):
     point is an interior point of its film, each half keeps half the surfactant (so the
     concentration, the tensions, the lengths, the areas and the energy are unchanged), and
     the film, bubble and Plateau-vertex ids stay. Reports `points` and `segments`.
+    `refine N` (or SE's `r N`) refines N times, as `repeat N { refine }`.
 
     ## Restrictions
 
