@@ -584,3 +584,20 @@ def test_settings_survive_pickle_and_copy():
         assert (t.E_hat, t.pressure, t.dt, t.get("lambda")) == (0.5, "exact", 2e-5, 1.0)
         t.E_hat = 2.0
         assert s.E_hat == 0.5
+
+
+@pytest.mark.parametrize(
+    "text,column,words",
+    [
+        # the lattice's refusals were put at the command (column 1), not at the value refused
+        ("honeycomb 4 4 angle 45", 21, "angle 45.0 does not fit a hexagonal lattice"),
+        ("honeycomb 3 4", 11, "so nx must be even, not 3"),
+        ("honeycomb 4 3 angle 90", 13, "so ny must be even, not 3"),
+        ("honeycomb 3 4 angle 60", 11, "so nx must be even, not 3"),
+        ("voronoi 20 seed 1 mu2 5", 23, "mu2 5.0 is above this foam's unsmoothed mu2"),
+    ],
+)
+def test_a_generator_s_refusal_points_at_the_value_refused(quiet, text, column, words):
+    err = error_of(quiet(), text + "\n", "s.froth")
+    assert words in err.message
+    assert (err.loc.line, err.loc.column) == (1, column) and caret_column(err) == column

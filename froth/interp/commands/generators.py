@@ -6,6 +6,8 @@ help page."""
 
 from __future__ import annotations
 
+import math
+
 from froth.errors import FrothError
 from froth.interp.commands.registry import command
 from froth.lang import args as A
@@ -143,7 +145,9 @@ def voronoi(ctx, a: A.Voronoi):
         at = a.obstacle if a.obstacle is not None else a.meta
         return _generated(ctx, a, at, ctx.session.voronoi, n, seed=seed, area=area, lloyd=lloyd,
                           walls=True, obstacle=radius)  # fmt: skip
-    return _located(ctx, a, ctx.session.voronoi(n, seed=seed, area=area, lloyd=lloyd, mu2=mu2))
+    at = a.mu2 if a.mu2 is not None else a.meta  # a mu2 above the unsmoothed foam's
+    return _generated(ctx, a, at, ctx.session.voronoi, n, seed=seed, area=area, lloyd=lloyd,
+                      mu2=mu2)  # fmt: skip
 
 
 def _generated(ctx, a, at, make, *args, **kw):
@@ -238,5 +242,21 @@ def honeycomb(ctx, a: A.Honeycomb):
             ctx.loc(a.angle),
         )
     angle = ctx.number(a.angle) if a.angle is not None else 0.0
-    return _generated(ctx, a, a.meta, ctx.session.honeycomb, nx, ny, area=area, angle=angle,
+    at = _honeycomb_option(a, nx, ny, angle)
+    return _generated(ctx, a, at, ctx.session.honeycomb, nx, ny, area=area, angle=angle,
                       channel=a.channel, walls=a.walls)  # fmt: skip
+
+
+def _honeycomb_option(a, nx: int, ny: int, angle: float):
+    """Where the lattice's refusal belongs (froth.mesh.generate.honeycomb gives no place):
+    an angle off the lattice at the angle; an odd count at NX (flat-topped hexagons, angle
+    0, 60, ...: offset columns) or NY (pointy-topped, 30, 90, ...: offset rows); else the
+    command."""
+    turns = angle / 30.0
+    if a.angle is not None and (not math.isfinite(turns) or abs(turns - round(turns)) > 1e-9):
+        return a.angle
+    if a.channel or a.walls:  # (froth.mesh.walled's lattice takes any counts)
+        return a.meta
+    if round(turns) % 2:  # pointy-topped
+        return a.ny if ny % 2 else a.meta
+    return a.nx if nx % 2 else a.meta
