@@ -243,6 +243,24 @@ def test_a_missing_folder_is_a_clean_error(tmp_path):
         user_error(r, "cannot write /nonexistent/x.", "no folder /nonexistent")
 
 
+def test_a_missing_output_folder_is_refused_before_the_script_runs(tmp_path):
+    # the folder was found missing only when `dump` was reached: a long run ended there with
+    # nothing saved. Now every output's folder is checked with the script's other checks, at
+    # the path; nothing runs and no file is made (the record CSV named first neither)
+    for cmd, col in (('dump "nodir/x.froth"', 6), ('plot "nodir/x.png"', 6),
+                     ('checkpoint "nodir/c.froth"', 12), ('movie "nodir/m.gif"', 7)):  # fmt: skip
+        r = run_script(tmp_path, FOAM + 'record "r.csv"\nrelax 0.05\n' + cmd + "\n")
+        user_error(r, f"s.froth:4:{col}: cannot write nodir/", "no folder nodir", "make the folder")
+        assert "relax" not in r.stdout and "voronoi" not in r.stdout, r.stdout  # nothing ran
+        assert not (tmp_path / "r.csv").exists()
+    r = froth("check", "s.froth", cwd=tmp_path)  # `froth check` says the same
+    user_error(r, "s.froth:4:7: cannot write nodir/m.gif: no folder nodir")
+    (tmp_path / "nodir").mkdir()  # with the folder, the same script runs and writes
+    r = run_script(tmp_path, FOAM + 'relax 0.05\ndump "nodir/x.froth"\n')
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "nodir" / "x.froth").stat().st_size > 0
+
+
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
 def test_no_permission_is_a_clean_error(tmp_path):
     ro = tmp_path / "ro"

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from lark import Token, Tree
 from lark.exceptions import UnexpectedInput
 
+from froth import fileio
 from froth.errors import FrothError, FrothInterrupted, SourceLoc
 from froth.interp.commands import COMMANDS, canonical, command_names
 from froth.interp.context import (
@@ -59,6 +60,7 @@ LOOP_RULES = frozenset(("repeat", "for", "for_range", "while", "foreach"))
 # the statements with a `{ }` (define_command: Surface Evolver's `NAME := { ... }`)
 _HOLDS_BLOCKS = LOOP_RULES | {"block", "if", "procedure", "define_command"}
 _DEFINES = ("procedure", "define_command")  # the statements that define a procedure
+_OUTPUTS = frozenset(("dump", "record", "plot", "movie", "checkpoint"))  # a file named by path
 _RELAXES = ("hessian", "hessian_seek")  # commands that run `relax until` (a checkpoint's)
 
 
@@ -262,6 +264,8 @@ class Interpreter(SEStatements, Values):
                         node_loc(name_tok, source),
                         hint=hint or "`help set` lists the settings",
                     )
+            elif node.data in _OUTPUTS and (path := getattr(arguments(node), "path", None)):
+                self._check_output_folder(path, source)
             elif node.data == "call":
                 name = str(node.children[0])
                 if name not in defined:
@@ -269,6 +273,20 @@ class Interpreter(SEStatements, Values):
                     kind = "unknown procedure" if len(node.children) > 1 else "unknown command"
                     message, hint = unknown_command(name, choices, kind)
                     raise FrothError(message, node_loc(node.children[0], source), hint=hint)
+
+    def _check_output_folder(self, tok: Token, source: Source) -> None:
+        """An output's folder must exist before the script runs: found missing only when
+        the command is reached, it ended a long run with its work unsaved."""
+        name = self.output_path(tok)
+        if name:  # (an empty name is the command's own error, when it runs)
+            try:
+                fileio.check_folder(name)
+            except FrothError as err:
+                err.hint = err.hint or (
+                    "make the folder first: froth checks every output's folder before a "
+                    "script runs, so that a run does not end on it with its work unsaved"
+                )
+                raise err.with_loc(node_loc(tok, source)) from None
 
     # ------------------------------------------------------------ dispatch
     def visit(self, tree: Tree):
