@@ -251,6 +251,20 @@ def test_a_repetition_count_s_errors_point_at_it(tmp_path, text, message, column
     assert err.message.startswith(message) and (err.loc.line, err.loc.column) == (1, column)
 
 
+def test_list_takes_se_s_plurals(tmp_path):
+    # `list vertices` was "'vertices' is not an element of a foreach": SE's plural is the list
+    # of every element, the same table line for line as the singular's
+    for plural, singular in (("vertices", "vertex"), ("edges where length > 0.5", "edge where "
+                             "length > 0.5"), ("bodies", "body"), ("Facets", "facet")):  # fmt: skip
+        _, many = run(tmp_path, PLANE + f"list {plural}\n")
+        _, one = run(tmp_path, PLANE + f"list {singular}\n")
+        assert many == one and len(many.splitlines()) >= 2, (plural, many)
+    s, out = run(tmp_path, PLANE + "vertices = 2\nprint vertices\n")  # still a variable's name
+    assert s.interpreter.globals["vertices"] == 2.0
+    err = error(tmp_path, PLANE + "foreach edge ee where id == 1 do list ee where id > 0\n")
+    assert "takes no `where`" in err.message and (err.loc.line, err.loc.column) == (2, 48)
+
+
 def test_a_colon_equals_to_a_value_is_still_an_assignment(tmp_path):
     s, _ = run(tmp_path, "gogo := 2 * 3\n")
     assert s.interpreter.globals["gogo"] == 6.0

@@ -114,6 +114,16 @@ def test_se_boundary_points_at_constraints_which_froth_has(tmp_path):
     assert caret(err) == (2, 1)
 
 
+def test_se_read_of_a_command_file_points_at_include(tmp_path):
+    # SE's `read "f.cmd"` was "unknown command 'read'"; froth's `include` is that command
+    (tmp_path / "f.cmd").write_text("zz = 7\n")
+    err = error(tmp_path, 'read "f.cmd"\n')
+    assert err.message.startswith("froth has no read command") and caret(err) == (1, 1)
+    assert '`include "FILE"`' in err.hint
+    s = run(tmp_path, f'include "{tmp_path / "f.cmd"}"\n', name="i.froth")  # the hint works
+    assert s.interpreter.globals["zz"] == 7.0
+
+
 def test_an_edge_takes_an_article_that_fits(tmp_path):
     err = error(tmp_path, "honeycomb 2 2\nprint edge[1].foo\n")
     assert err.message == "an edge has no attribute 'foo'"  # was "a edge"

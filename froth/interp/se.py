@@ -25,6 +25,10 @@ SE_ANSWERS: dict[str, tuple[str, str]] = {
         "froth has no v (Surface Evolver's volume report)",
         "`areas` prints every bubble's area and target",
     ),
+    "read": (
+        "froth has no read command (Surface Evolver's running of a file of commands)",
+        '`include "FILE"` runs the commands of FILE here; `load "FILE"` reads a datafile',
+    ),
     "pop": (
         "froth has no pop (Surface Evolver's splitting of a vertex of more than three edges): "
         "froth's vertices always have three films (a datafile's vertex of four or more edges "

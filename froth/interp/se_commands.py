@@ -158,6 +158,17 @@ def printf(ctx, tree: Tree):
 
 
 # ---------------------------------------------------------------- list
+# Surface Evolver's plural element names, as `list` takes them (`list vertices`)
+PLURALS = {
+    "vertices": "vertex",
+    "edges": "edge",
+    "facets": "facet",
+    "bodies": "body",
+    "films": "film",
+    "bubbles": "bubble",
+}
+
+
 def bound_element(ctx, tok: Token, what: str) -> tuple[str, int]:
     """(kind, 0-based index) of the element a foreach name stands for (SE's `list ee`)."""
     bound = ctx.bound.get(str(tok))
@@ -262,6 +273,7 @@ def list_(ctx, tree: Tree):
 
         list KIND[ID]
         list KIND [where COND]
+        list KINDS [where COND]
         list NAME
 
     ## Examples
@@ -283,8 +295,10 @@ def list_(ctx, tree: Tree):
     `volume`, its area as `actual`, its pressure as `lagrange_multiplier`); `bubble` lists
     as `body`, and `film` (froth's own: a chain of edges) lists its points, length, mean
     tension and the bubbles on its two sides. `where COND` keeps the elements for which it
-    holds (attributes bare, as in `count(edge where length > 0.05)`). `list NAME` lists the
-    element a `foreach` NAME stands for.
+    holds (attributes bare, as in `count(edge where length > 0.05)`). SE's plurals are the
+    same lists (`list vertices`, `list edges where length > 0.05`; vertices, edges,
+    facets, bodies, films, bubbles). `list NAME` lists the element a `foreach` NAME stands
+    for.
 
     Ids are froth's (as `dump` writes them and `vertex[i]` reads them); on a file that froth
     wrote, SE's are the same. A file SE wrote is numbered again when froth loads it
@@ -310,7 +324,18 @@ def list_(ctx, tree: Tree):
         word = str(child.children[0]).lower()
         kind, index = ctx.element(child)
         indices = [index]
+    elif child.type == "NAME" and str(child) not in ctx.bound and str(child).lower() in PLURALS:
+        word = PLURALS[str(child).lower()]  # SE's `list vertices`, `list edges where ...`
+        kind = element_kind(word)
+        indices = _selected(ctx, kind, tree.children[1])
     elif child.type == "NAME":  # list ee: the element of a foreach
+        if tree.children[1] is not None:
+            raise FrothError(
+                f"`list {child}` lists the one element a foreach's {child} stands for: it takes "
+                "no `where`",
+                ctx.loc(tree.children[1]),
+                hint="`list KIND where COND` (`list edge where length > 0.05`) selects",
+            )
         kind, index = bound_element(ctx, child, "list")
         word, indices = kind, [index]
     else:
