@@ -124,6 +124,32 @@ def test_se_read_of_a_command_file_points_at_include(tmp_path):
     assert s.interpreter.globals["zz"] == 7.0
 
 
+@pytest.mark.parametrize(
+    "text,message,hint",
+    [
+        # SE's single-letter commands were "unknown command 't'" with the hint `help`; and `U`
+        # (SE's conjugate-gradient toggle) was answered as `u`, equiangulation
+        ("t 0.01", "froth has no t (Surface Evolver's: remove tiny edges)", "`l_min`"),
+        ("l 0.1", "froth has no l (Surface Evolver's: subdivide long edges)", "`l_max`"),
+        ("c", "froth has no c (Surface Evolver's: report the count of elements)", "`info`"),
+        (
+            "f 0.1",
+            "froth has no f (Surface Evolver's: set the diffusion constant)",
+            "`set diffusion K`",
+        ),  # fmt: skip
+        ("U", "unknown command 'U'", "`help` lists the commands"),
+    ],
+)
+def test_se_single_letter_commands_get_froth_s_answer(tmp_path, text, message, hint):
+    err = error(tmp_path, "honeycomb 2 2\n" + text + "\n")
+    assert err.message == message and hint in err.hint and caret(err) == (2, 1)
+
+
+def test_single_letters_still_name_variables_and_loop_counters(tmp_path):
+    s = run(tmp_path, "t = 2\nc = t + 1\ns = 0\nfor i = 1 to 3 { s += i * c }\n")
+    assert (s.interpreter.globals["c"], s.interpreter.globals["s"]) == (3.0, 18.0)
+
+
 def test_an_edge_takes_an_article_that_fits(tmp_path):
     err = error(tmp_path, "honeycomb 2 2\nprint edge[1].foo\n")
     assert err.message == "an edge has no attribute 'foo'"  # was "a edge"

@@ -55,6 +55,61 @@ SE_ANSWERS: dict[str, tuple[str, str]] = {
     ),
 }
 
+# Surface Evolver's other single-letter commands (its manual, "Single-letter commands"), each
+# case-sensitive as in SE (`U` is not `u`): (what it does in SE, froth's answer)
+_LETTERS = {
+    "c": ("report the count of elements", "`info` prints the counts of vertices, films, bubbles"),
+    "i": ("information on status", "`info` prints the foam's counts, areas, time and strain"),
+    "d": (
+        "dump the surface",
+        '`dump "f.fe"` writes Surface Evolver\'s format, `dump "f.froth"` froth\'s',
+    ),
+    "s": ("screen display", '`show` opens a live window; `plot "f.png"` draws the foam to a file'),
+    "P": (
+        "graphics output",
+        '`plot "f.png"` (or .pdf, .svg) draws the foam; `dump "f.vtu"` for ParaView',
+    ),
+    "A": ("set variables and parameters", "`set` with no arguments lists froth's settings"),
+    "f": ("set the diffusion constant", "`set diffusion K` (docs/coarsening.md)"),
+    "t": (
+        "remove tiny edges",
+        "froth swaps (T1) every film shorter than `l_min` itself: `set l_min`",
+    ),
+    "l": (
+        "subdivide long edges",
+        "froth splits every segment longer than `l_max` itself: `set l_max`",
+    ),
+    "o": (
+        "pop non-minimal vertices",
+        "froth's vertices always have three films, so none needs popping",
+    ),
+    "O": (
+        "pop non-minimal edges",
+        "froth's vertices always have three films, so none needs popping",
+    ),
+    "j": ("jiggle the vertices", "froth has no random moves; `vertex[ID].x += D` moves one vertex"),
+    "m": (
+        "toggle the fixed motion scale",
+        "froth's time step is `set dt` (or `auto`) and `set accuracy`",
+    ),
+    "M": (
+        "toggle the linear/quadratic model",
+        "froth's films are chains of straight segments (`refine` halves them)",
+    ),
+    "G": ("set gravity", "froth's foams are weightless (the paper's horizontal 2D foam)"),
+    "e": (
+        "extrapolate the energy",
+        "`energy` prints the energy; `refine` and `relax until TOL` show its convergence",
+    ),
+    "C": ("run consistency checks", "froth checks a foam when it loads it (`froth check FILE`)"),
+    "w": (
+        "weed out small triangles",
+        "a 2D string foam has no facets; froth keeps segments in [l_min, l_max]",
+    ),
+}
+for _letter, (_what, _hint) in _LETTERS.items():
+    SE_ANSWERS.setdefault(_letter, (f"froth has no {_letter} (Surface Evolver's: {_what})", _hint))
+
 # the aggregates of no element, as Surface Evolver 2.70 gives them (measured with
 # `printf "%.17g"` of each over `edge where length > 100`): count and sum 0, avg 0, max
 # -1e38 and min 1e38 (SE's starting values, left as they are when nothing matches)
@@ -66,7 +121,9 @@ SE_OPERATORS = (":=", "+=", "-=", "*=", "/=")
 
 def se_answer(word: str) -> tuple[str, str] | None:
     """(message, hint) for a Surface Evolver word froth does not have, else None."""
-    entry = SE_ANSWERS.get(word) or SE_ANSWERS.get(word.lower())
+    entry = SE_ANSWERS.get(word)
+    if entry is None and len(word) > 1:  # one letter is as typed: SE's `U` is not its `u`
+        entry = SE_ANSWERS.get(word.lower())
     if entry is None:
         return None
     return entry
