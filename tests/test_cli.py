@@ -278,3 +278,18 @@ def test_froth_help_and_a_mistyped_subcommand_list_sweep_and_golden(capsys):
     # a leading --debug still reaches the subcommand, as `froth sweep --help` does
     assert cli_main.main(["--debug", "golden", "--help"]) == 0
     assert capsys.readouterr().out.startswith("usage: froth golden")
+
+
+def test_a_bad_set_option_names_the_option(capsys, tmp_path):
+    # "setting E_hat needs a number, not 'abc'" did not say which of the command line's
+    # options it was about (--var's errors did: `--var 1x=2: ...`)
+    from froth.interp import cli
+
+    script = write(tmp_path, "s.froth", "print E_hat\n")
+    assert cli.main(["run", str(script), "--set", "mu_hat=2", "--set", "E_hat=abc"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("--set E_hat=abc: setting E_hat needs a number, not 'abc'"), err
+    assert cli.main(["run", str(script), "--set", "E_hat=-1"]) == 1
+    assert capsys.readouterr().err.startswith("--set E_hat=-1: setting E_hat must be at least 0")
+    assert cli.main(["run", str(script), "--set", "E_hat=0.5"]) == 0  # and a good one runs
+    assert capsys.readouterr().out.strip() == "0.5"

@@ -137,7 +137,11 @@ def _run(args) -> int:
     if args.quiet:
         session.settings.set("progress", "off")
     for name, value in _pairs(args.set, "set"):
-        session.settings.set(name, value)
+        try:
+            session.settings.set(name, value)
+        except FrothError as err:  # which option: a command line may hold several
+            err.message = f"--set {name}={value}: {err.message}"
+            raise
     for name, value in _pairs(args.var, "var"):
         session.variables[name] = _variable(name, value)
     for folder in {os.getcwd(), os.path.dirname(os.path.abspath(args.file))}:
