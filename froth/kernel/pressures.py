@@ -309,6 +309,164 @@ def k_assemble(mesh, dx, dy, mob, mobt, drag, w):
                 w.gas.kdiag[b] = w.gas.k_val[b, k]
 
 
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _k_reset(w, c, touched):
+    """The entries of row c (a bubble no T1 touched) in the columns of touched bubbles, zeroed
+    (``k_patch`` sums them again)."""
+    for k in range(w.gas.k_cnt[c]):
+        if touched[w.gas.k_id[c, k]]:
+            w.gas.k_val[c, k] = 0.0
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def k_patch(mesh, dx, dy, mob, mobt, drag, w, t1_bubbles):
+    """K of ``k_assemble`` made again where a T1 pass changed it, from the segments (dx, dy)
+    and mobilities given: the rows of the T1s' bubbles (flags ``t1_bubbles``: each T1's four,
+    events rows 3-6) and of their neighbours in full, and the entries in those rows' columns
+    of the bubbles next to them. A T1 moves its film's two vertices, which changes the films
+    at them (all between its four bubbles: the pairs of neighbours that appear or vanish are
+    among them) and, through the segment at its end, the slots and mobility of a vertex at the
+    far end of each of those films, whose third bubble is a neighbour of the four: the rows
+    made again are rebuilt (their entries made in the order ``k_assemble`` makes them); the
+    rows of the others keep their entries, their places and their diagonal. Every entry made
+    again is summed as ``k_assemble`` sums it: its films in film order, then its vertices in
+    point order, the same operations on the same numbers (tests/test_gas_k.py: after a T1
+    pass of many T1s the patched K is a fresh assembly's bit for bit). The rows kept are
+    those of K's last assembly, as between assemblies (GAS_K_REUSE)."""
+    nb = len(w.gas.k_cnt)
+    slot_b, slot_g = w.pt.slot_b, w.pt.slot_g
+    D = slot_b.shape[1]
+    vtab = w.pt.vtab
+    # the rows to make again: the T1s' bubbles and the bubbles at the vertices of their films
+    touched = t1_bubbles.copy()
+    for b in range(nb):
+        if t1_bubbles[b]:
+            for k in range(mesh.bubble_start[b], mesh.bubble_start[b + 1]):
+                f = mesh.bubble_film[k]
+                for p in (mesh.seg_a[mesh.film_start[f]], mesh.seg_b[mesh.film_start[f + 1] - 1]):
+                    if not mesh.is_vertex[p]:
+                        continue
+                    for e in range(vtab.shape[1]):
+                        if vtab[p, e] < 0:
+                            break
+                        s = vtab[p, e] >> 1
+                        for c in (mesh.seg_left[s], mesh.seg_right[s]):
+                            if c >= 0:
+                                touched[c] = True
+    # the films of the touched bubbles and the vertices at their ends, in order
+    nf = 0
+    for b in range(nb):
+        if touched[b]:
+            nf += mesh.bubble_start[b + 1] - mesh.bubble_start[b]
+    films = np.empty(nf, np.int64)
+    ends = np.empty(2 * nf, np.int64)
+    n = 0
+    for b in range(nb):
+        if touched[b]:
+            for k in range(mesh.bubble_start[b], mesh.bubble_start[b + 1]):
+                f = mesh.bubble_film[k]
+                films[n] = f
+                ends[2 * n] = mesh.seg_a[mesh.film_start[f]]
+                ends[2 * n + 1] = mesh.seg_b[mesh.film_start[f + 1] - 1]
+                n += 1
+    films = np.unique(films)
+    verts = np.unique(ends)
+    for b in range(nb):
+        if touched[b]:
+            w.gas.k_cnt[b] = 0
+    for f in films:  # (the untouched sides' entries in touched columns zeroed first)
+        for c in (mesh.seg_left[mesh.film_start[f]], mesh.seg_right[mesh.film_start[f]]):
+            if c >= 0 and not touched[c]:
+                _k_reset(w, c, touched)
+    for p in verts:
+        if mesh.is_vertex[p]:
+            for e in range(vtab.shape[1]):
+                if vtab[p, e] < 0:
+                    break
+                s = vtab[p, e] >> 1
+                for c in (mesh.seg_left[s], mesh.seg_right[s]):
+                    if c >= 0 and not touched[c]:
+                        _k_reset(w, c, touched)
+    for f in films:  # (k_assemble's film loop)
+        lo = mesh.film_start[f]
+        hi = mesh.film_start[f + 1]
+        kf = 0.0
+        for s in range(lo, hi):
+            q = mesh.seg_b[s]
+            if mesh.is_vertex[q] or mob[q] == 0.0:
+                continue
+            t = s + 1 if s + 1 < hi else lo  # the segment after q (a closed film wraps)
+            gx = 0.5 * (dy[s] + dy[t])
+            gy = -0.5 * (dx[s] + dx[t])
+            kf += mob[q] * (gx * gx + gy * gy)
+        left = mesh.seg_left[lo]
+        right = mesh.seg_right[lo]
+        if kf == 0.0:
+            continue
+        if left >= 0 and touched[left]:
+            _k_add(w, left, left, kf)
+        if right >= 0 and touched[right]:
+            _k_add(w, right, right, kf)
+        if left >= 0 and right >= 0:
+            _k_add(w, left, right, -kf)  # (one of the two is touched)
+            _k_add(w, right, left, -kf)
+    walls = has_walls(mesh.cons)
+    for p in verts:  # (k_assemble's slots, from p's segments in segment order, and its pairs)
+        if not mesh.is_vertex[p]:
+            continue
+        for k in range(D):
+            slot_b[p, k] = -1
+            slot_g[p, k, 0] = 0.0
+            slot_g[p, k, 1] = 0.0
+        for e in range(vtab.shape[1]):
+            code = vtab[p, e]
+            if code < 0:
+                break
+            s = code >> 1
+            if walls and curved_chord(mesh.cons, s):
+                continue
+            vx = 0.5 * dy[s]
+            vy = -0.5 * dx[s]
+            for side in range(2):
+                bub = mesh.seg_left[s] if side == 0 else mesh.seg_right[s]
+                if bub < 0:
+                    continue
+                sg = 1.0 if side == 0 else -1.0
+                for k in range(D):
+                    if slot_b[p, k] == bub or slot_b[p, k] == -1:
+                        slot_b[p, k] = bub
+                        slot_g[p, k, 0] += sg * vx
+                        slot_g[p, k, 1] += sg * vy
+                        break
+        m = mob[p]
+        if m == 0.0 and (drag != DRAG_CONSISTENT or (mobt[p, 0] == 0.0 and mobt[p, 1] == 0.0)):
+            continue
+        for i in range(D):
+            bi = slot_b[p, i]
+            if bi < 0:
+                continue
+            for j in range(D):
+                bj = slot_b[p, j]
+                if bj < 0 or not (touched[bi] or touched[bj]):
+                    continue
+                if drag == DRAG_CONSISTENT:  # g_i^T M^-1 g_j, M^-1 = (mob, mobt)
+                    v = (
+                        m * slot_g[p, i, 0] * slot_g[p, j, 0]
+                        + mobt[p, 0]
+                        * (slot_g[p, i, 0] * slot_g[p, j, 1] + slot_g[p, i, 1] * slot_g[p, j, 0])
+                        + mobt[p, 1] * slot_g[p, i, 1] * slot_g[p, j, 1]
+                    )
+                else:
+                    v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
+                _k_add(w, bi, bj, v)
+    for b in range(nb):
+        if touched[b]:
+            w.gas.kdiag[b] = 0.0
+            for k in range(w.gas.k_cnt[b]):
+                if w.gas.k_id[b, k] == b:
+                    w.gas.kdiag[b] = w.gas.k_val[b, k]
+
+
 @njit(cache=True)
 def keep_gas(old, new):
     """Carry K and the last pressure change over to a remeshed mesh's work arrays (their
