@@ -35,9 +35,10 @@ GAS_CG_TOL = 1e-6
 GAS_CG_FLOOR = 10.0
 PERIMETER = 3.7224
 GAS_CG_MAXIT = 500
-# K is reassembled every this many steps (and at the start of a kernel call) and kept across
-# splits and merges: it moves with the geometry slowly, and what a stale K mispredicts of the
-# areas is in the gas-law error of the step (``gas_error``) and pulled back by the next step
+# K is reassembled every this many steps (and at the start of a kernel call), kept across
+# splits and merges and patched after a T1 pass where the pass changed it (``k_patch``): it
+# moves with the geometry slowly, and what a stale K mispredicts of the areas is in the gas-law
+# error of the step (``gas_error``) and pulled back by the next step
 GAS_K_REUSE = 8
 
 
