@@ -133,8 +133,8 @@ _EDITS = [
         "                stats[19] += _clock() - _c1\n",
     ),
     (
-        "                    mesh, n_events, handed = t1_pass(\n",
-        "                    _c1 = _clock()\n                    mesh, n_events, handed = t1_pass(\n",
+        "                    n_before = n_events\n",
+        "                    n_before = n_events\n                    _c1 = _clock()\n",
     ),
     (
         "                    swapped = n_events > n_before\n",
@@ -142,8 +142,8 @@ _EDITS = [
         "                    stats[20] += _clock() - _c1\n",
     ),
     (
-        "                patch = swapped and kd_implicit == 0.0\n",
-        "                _c1 = _clock()\n                patch = swapped and kd_implicit == 0.0\n",
+        "                keep = implicit_gas and not swapped\n",
+        "                _c1 = _clock()\n                keep = implicit_gas and not swapped\n",
     ),
     (
         "                f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage\n"

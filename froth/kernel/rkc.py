@@ -65,7 +65,6 @@ from froth.kernel.pressures import (
     gas_error,
     gas_pressures,
     gas_start,
-    k_patch,
     keep_gas,
     project,
 )
@@ -211,11 +210,6 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     t2_pick = np.zeros(nb if watch_t2 else 0, np.bool_)  # (events.t2_early)
     p_ref = prm.C_w / prm.a_av if prm.a_av > 0.0 else 0.0
     k_age = GAS_K_REUSE  # steps since K was assembled: at once on the first
-    # the bubbles T1 passes have touched since K was last made: their rows patched at the next
-    # step's start (k_patch) instead of K assembled again (with the gas flow implicit, kd L in
-    # K, it is assembled again)
-    k_touched = np.zeros(nb if implicit_gas else 0, np.bool_)
-    k_due = False
     areas_known = False  # w.bub.a_end holds the areas of pos (the last step's end)
     # w.seg's vectors and lengths are those of pos in this box: the FSAL evaluation of the step
     # just accepted computed them there (``segments`` in ``rhs``), unless a point moved after
@@ -260,8 +254,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 n_merge += nm
                 handed = False
                 swapped = False
-                n_before = n_events
                 if t1_due:
+                    n_before = n_events
                     mesh, n_events, handed = t1_pass(
                         mesh, prm, pos, mass, box, torus, l_new, events, n_events, time, strain
                     )
@@ -271,10 +265,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 P = len(pos)
                 S = len(mass)
                 # the work arrays for the new mesh: the same ones while they have room, K and
-                # the last pressure change (in bubble space) kept; after T1s K is patched at
-                # the bubbles they touched and the last pressure change dropped
-                patch = swapped and kd_implicit == 0.0
-                keep = implicit_gas and (not swapped or patch)
+                # the last pressure change (in bubble space) kept unless the bubbles'
+                # neighbours have changed
+                keep = implicit_gas and not swapped
                 if swapped:  # (splits and merges change neither a vertex's films nor a bubble's)
                     ends = room[2] if P <= len(room[2]) else np.empty(P, np.int64)
                     degree, k_width = sizes(mesh, P, S, nb, ends)
@@ -286,21 +279,13 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                         keep_gas(w_old.gas, w.gas)
                 else:
                     w, stage = arrays_in(room, mesh, P, S, nb, pressure_out, keep)
-                if implicit_gas and patch:  # (the T1s' four bubbles, events rows 3-6)
-                    for b in range(nb):
-                        w.gas.dp_last[b] = 0.0
-                    for e in range(n_before, n_events):
-                        for c in range(3, 7):
-                            k_touched[int(events[e, c])] = True
-                    k_due = True
                 f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
                 if swapped:
-                    # as a new kernel call starts: with set steps the step controller's memory
-                    # afresh (and K, if not patched); under error control the step goes on
-                    # (h_restart inf: what a T1 far away does to this step's error is for the
-                    # error estimate to say)
-                    if not patch:
-                        k_age = GAS_K_REUSE
+                    # as a new kernel call starts: K (the bubbles' neighbours have changed)
+                    # and, with set steps, the step controller's memory afresh; under error
+                    # control the step goes on (h_restart inf: what a T1 far away does to
+                    # this step's error is for the error estimate to say)
+                    k_age = GAS_K_REUSE
                     if not keep_memory:
                         h_prev = 0.0
                         err_prev = 0.0
@@ -427,12 +412,6 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             gas_start(mesh, prm, time, pos, w, f0x, assemble, extras)
             if assemble:
                 k_age = 0
-            elif k_due:  # (the T1s' bubbles, at this step's segments and mobilities)
-                k_patch(mesh, w.seg.dx0, w.seg.dy0, w.pt.mob0, w.pt.mobt0, mobility_kind(mesh, prm),
-                        w, k_touched)  # fmt: skip
-            if k_due:
-                k_touched[:] = False
-                k_due = False
         if measured:
             # (here: what follows reads only what gas_start kept, and F0 is at the pressures
             # that w.bub.pres holds, the ones the power iteration holds)
