@@ -182,15 +182,12 @@ def k_assemble(mesh, dx, dy, mob, mobt, drag, w):
     made, so that a vertex finds the entries of its pairs through the film between them
     instead of searching the rows: the same entries, made in the same order, and the same
     sums (only where no film at the vertex joins a pair, or its entry is not made yet, is the
-    row searched). A vertex's slots are gathered from its own segments (w.pt.vtab, in segment
-    order: the order a pass over the segments adds them in) into a few scalars, its pairs
-    added straight after: the same sums as slots of every point filled by one pass over the
-    segments and read back by a pass over the points, at 0.7-0.8x the cost
-    (bench/k_assemble.py)."""
+    row searched)."""
     P = len(mob)
     nb = len(w.gas.k_cnt)
     F = len(mesh.film_start) - 1
-    D = w.pt.slot_b.shape[1]  # (a point's slots: as wide as its work arrays)
+    slot_b, slot_g = w.pt.slot_b, w.pt.slot_g
+    D = slot_b.shape[1]
     for b in range(nb):
         w.gas.k_cnt[b] = 0
     at_diag = np.full(nb, -1, np.int64)
@@ -215,72 +212,64 @@ def k_assemble(mesh, dx, dy, mob, mobt, drag, w):
         right = mesh.seg_right[lo]
         if kf == 0.0:
             continue
-        if left >= 0:  # (the diagonal's place, once made, remembered: no search)
-            if at_diag[left] >= 0:
-                w.gas.k_val[left, at_diag[left]] += kf
-            else:
-                at_diag[left] = _k_add(w, left, left, kf)
+        if left >= 0:
+            at_diag[left] = _k_add(w, left, left, kf)
         if right >= 0:
-            if at_diag[right] >= 0:
-                w.gas.k_val[right, at_diag[right]] += kf
-            else:
-                at_diag[right] = _k_add(w, right, right, kf)
+            at_diag[right] = _k_add(w, right, right, kf)
         if left >= 0 and right >= 0:
             at_lr[f] = _k_add(w, left, right, -kf)
             at_rl[f] = _k_add(w, right, left, -kf)
-    walls = has_walls(mesh.cons)
-    vtab = w.pt.vtab
-    sb = np.empty(D, np.int64)  # the vertex's slots: its bubbles and their area gradients
-    sgx = np.empty(D)
-    sgy = np.empty(D)
     for p in range(P):
-        if not mesh.is_vertex[p]:
-            continue
-        # the slots from p's segments in segment order (vtab: ends in segment order, a
-        # segment's start before its end), each gradient summed in that order
-        for k in range(D):
-            sb[k] = -1
-            sgx[k] = 0.0
-            sgy[k] = 0.0
-        for e in range(vtab.shape[1]):
-            code = vtab[p, e]
-            if code < 0:
-                break
-            s = code >> 1
-            if walls and curved_chord(mesh.cons, s):
-                continue  # (its ends slide along the curve or are held: walls.drop_arc_push)
-            vx = 0.5 * dy[s]
-            vy = -0.5 * dx[s]
+        if mesh.is_vertex[p]:
+            for k in range(D):
+                slot_b[p, k] = -1
+                slot_g[p, k, 0] = 0.0
+                slot_g[p, k, 1] = 0.0
+    walls = has_walls(mesh.cons)
+    for s in range(len(mesh.seg_a)):
+        if walls and curved_chord(mesh.cons, s):
+            continue  # (its ends slide along the curve or are held: walls.drop_arc_push)
+        vx = 0.5 * dy[s]
+        vy = -0.5 * dx[s]
+        for end in range(2):
+            q = mesh.seg_a[s] if end == 0 else mesh.seg_b[s]
+            if not mesh.is_vertex[q]:
+                continue
             for side in range(2):
                 bub = mesh.seg_left[s] if side == 0 else mesh.seg_right[s]
                 if bub < 0:
                     continue
                 sg = 1.0 if side == 0 else -1.0
                 for k in range(D):
-                    if sb[k] == bub or sb[k] == -1:
-                        sb[k] = bub
-                        sgx[k] += sg * vx
-                        sgy[k] += sg * vy
+                    if slot_b[q, k] == bub or slot_b[q, k] == -1:
+                        slot_b[q, k] = bub
+                        slot_g[q, k, 0] += sg * vx
+                        slot_g[q, k, 1] += sg * vy
                         break
+    vtab = w.pt.vtab
+    for p in range(P):
         m = mob[p]
+        if not mesh.is_vertex[p]:
+            continue
         if m == 0.0 and (drag != DRAG_CONSISTENT or (mobt[p, 0] == 0.0 and mobt[p, 1] == 0.0)):
             continue  # (a wall's projection may leave m_xx 0 and m_yy not: a vertical wall)
         for i in range(D):
-            bi = sb[i]
+            bi = slot_b[p, i]
             if bi < 0:
                 continue
             for j in range(D):
-                bj = sb[j]
+                bj = slot_b[p, j]
                 if bj < 0:
                     continue
                 if drag == DRAG_CONSISTENT:  # g_i^T M^-1 g_j, M^-1 = (mob, mobt)
                     v = (
-                        m * sgx[i] * sgx[j]
-                        + mobt[p, 0] * (sgx[i] * sgy[j] + sgy[i] * sgx[j])
-                        + mobt[p, 1] * sgy[i] * sgy[j]
+                        m * slot_g[p, i, 0] * slot_g[p, j, 0]
+                        + mobt[p, 0]
+                        * (slot_g[p, i, 0] * slot_g[p, j, 1] + slot_g[p, i, 1] * slot_g[p, j, 0])
+                        + mobt[p, 1] * slot_g[p, i, 1] * slot_g[p, j, 1]
                     )
                 else:
-                    v = m * (sgx[i] * sgx[j] + sgy[i] * sgy[j])
+                    v = m * (slot_g[p, i, 0] * slot_g[p, j, 0] + slot_g[p, i, 1] * slot_g[p, j, 1])
                 # the entry's place: the diagonal's, or that of the film here between bi, bj
                 k = -1
                 f = -1
@@ -313,8 +302,11 @@ def k_assemble(mesh, dx, dy, mob, mobt, drag, w):
                             at_lr[f] = k
                         else:
                             at_rl[f] = k
-    for b in range(nb):  # (a row's one entry in its own column, where it was made)
-        w.gas.kdiag[b] = w.gas.k_val[b, at_diag[b]] if at_diag[b] >= 0 else 0.0
+    for b in range(nb):
+        w.gas.kdiag[b] = 0.0
+        for k in range(w.gas.k_cnt[b]):
+            if w.gas.k_id[b, k] == b:
+                w.gas.kdiag[b] = w.gas.k_val[b, k]
 
 
 @njit(cache=True)
