@@ -292,3 +292,30 @@ def test_the_piped_repl_refuses_and_goes_on(tmp_path):
     # the record went on through the second relax: its last row is at t = 0.02 (the end of
     # a run is recorded; 1e-12 allows the sum of the steps' rounding)
     assert abs(float(rows[-1].split(",")[0]) - 0.02) < 1e-12, rows[-1]
+
+
+def test_a_record_started_again_on_its_file_says_its_rows_go(tmp_path):
+    """A second `record "r.csv"` to the file this run already recorded to starts it again (as
+    documented) and says so, naming both records, so rows are never lost unannounced; with
+    `record append` the first rows are kept and nothing is said. Through `froth run`, and
+    `froth check` says it before the run."""
+    base = FOAM + 'record "r.csv"\nrelax 0.01\n'
+    (tmp_path / "s.froth").write_text(base + 'record "r.csv"\nrelax 0.01\n')
+    appended = base.replace("r.csv", "q.csv") + 'record append "q.csv"\nrelax 0.01\n'
+    (tmp_path / "a.froth").write_text(appended)
+    said = froth_run("run", "s.froth", cwd=tmp_path)
+    assert said.returncode == 0, said.stderr
+    note = (
+        'note: s.froth:4:1: `record "r.csv"` starts r.csv again: the rows recorded there by '
+        "the record at s.froth:2:1 are replaced"
+    )
+    assert note in said.stderr
+    checked = froth_run("check", "s.froth", cwd=tmp_path)
+    assert 'note: s.froth:4:8: `record "r.csv"` starts r.csv again' in checked.stderr
+    kept = froth_run("run", "a.froth", cwd=tmp_path)
+    assert kept.returncode == 0, kept.stderr
+    assert "starts q.csv again" not in kept.stderr
+    rows = (tmp_path / "q.csv").read_text().splitlines()
+    restarted = (tmp_path / "r.csv").read_text().splitlines()
+    # one header; the appended file holds both relaxes' rows, the restarted one the second's
+    assert len(rows) - 1 == 2 * (len(restarted) - 1) > 0

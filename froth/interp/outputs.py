@@ -45,3 +45,17 @@ def refusal(kind: str, path: str | os.PathLike, first: dict) -> FrothError:
         "one file",
         hint="give each output its own file name",
     )
+
+
+def restarted(path: str, first: dict, loc=None) -> str:
+    """The note for a second ``record "f.csv"`` (not ``append``) to a file this run's record
+    (``first``, an ``owner``) wrote: it starts the file again, replacing the rows recorded
+    there; ``loc``: where the second record is, when known before the run."""
+    since = first.get("at")
+    since = f" by the record at {since[0]}:{since[1]}:{since[2]}" if since else ""
+    here = f"{loc.file}:{loc.line}:{loc.column}: " if loc is not None else ""
+    return (
+        f'note: {here}`record "{path}"` starts {path} again: the rows recorded there'
+        f'{since} are replaced when its first row is written (`record append "{path}"` '
+        "keeps them)"
+    )

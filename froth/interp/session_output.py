@@ -17,7 +17,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
-from froth.interp import wall_columns
+from froth.interp import outputs, wall_columns
 from froth.mesh import geometry
 from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
 
@@ -50,12 +50,18 @@ class SessionOutputs:
             index = [(cons.index(cid), wall_columns.KIND[kind]) for cid, kind in columns]
             self.wall_columns = wall_columns.WallColumns(index, names, self.settings)
         key = self._claim(path, "record")
+        again = None if append else self._outputs.get(key)
         sampler = self.wall_columns
         self.recorder.open(
             path, append=append, extra=names, extra_at=sampler.values_at if sampler else None
         )
         self._own(key, "record", path)
-        return [f"note: {note}" for note in self.recorder.notes]
+        notes = [f"note: {note}" for note in self.recorder.notes]
+        if again is not None:  # this run recorded to the file before: its rows go
+            where = self.interpreter.command_loc()
+            loc = where[1] if where is not None else None
+            notes.append(outputs.restarted(os.fspath(path), again, loc))
+        return notes
 
     def _frames(self):
         """What a run stops its kernel calls for: the trajectory's frames and the record's

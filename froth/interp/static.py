@@ -221,6 +221,10 @@ def _output(checker: Checker, node: Tree, source: Source, branches: tuple) -> No
     elif first[0]["kind"] != kind and not _exclusive(first[1], branches):
         at = node if kind in ("dump", "plot") else a.path  # where `froth run` puts the caret
         raise outputs.refusal(kind, path, first[0]).with_loc(node_loc(at, source))
+    elif kind == "record" and not a.append and not _exclusive(first[1], branches):
+        note = outputs.restarted(path, first[0], node_loc(a.path, source))
+        if note not in checker.notes:
+            checker.notes.append(note)
 
 
 def _command(checker: Checker, node: Tree, source: Source) -> None:

@@ -93,7 +93,8 @@ def record(ctx, a: A.Record):
     are whole foams (about 100 bytes a segment): DT sets the disk space a run needs. A
     quasi-static `shear S` takes no simulated time: with `every DT` it adds no frame.
     Another `record` to the same file starts it again (and another `record positions` its
-    trajectory).
+    trajectory); a run says so in a note naming both records, since the rows the first
+    wrote are replaced (`record append` keeps them), and so does `froth check`.
     A file that another kind of output of this run writes (a record CSV, a trajectory, a
     checkpoint, a dump, a picture, a movie) is refused, naming that output and its line
     (docs/limits.md, "One file, one output"):
