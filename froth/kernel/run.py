@@ -423,7 +423,8 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
 
     def _vanish(self) -> bool:
         """T2s (froth.kernel.t2): with gas diffusion on, every three-sided bubble whose
-        area is below t2.area_threshold(l_min) is removed. Checked after each kernel call;
+        area is below t2.area_threshold(l_min) is removed, and those a T1 squeezed
+        (t2.squeezed). Checked after each kernel call;
         ``_t2_due`` ends the calls before a bubble can vanish within one. True if one
         went."""
         foam, s = self.foam, self.s
@@ -443,6 +444,8 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
             bubbles = [b for b in t2.t2_candidates(foam, limit) if t2.t2_reason(foam, b) is None]
             if s.diffusion <= 0.0:  # (free bubbles shrink by curvature; held ones cannot)
                 bubbles = [b for b in bubbles if foam.target_area[b] == 0.0]
+            elif not bubbles:  # (the triangles a T1 squeezed: t2.squeezed)
+                bubbles = [b for b in t2.squeezed(foam, s.l_min) if t2.t2_reason(foam, b) is None]
             if not bubbles and self.any_free:
                 bubbles = self._collapsing(s.l_min)
             if not bubbles:

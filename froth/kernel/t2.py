@@ -27,6 +27,9 @@ started at vk now starts at c: its wrap w becomes w + nk; one that ended there, 
 vector from c is the old vector plus uk - c). The bubble must be small: a loop that wraps the
 torus is refused.
 
+A three-sided bubble below the lens threshold that a T1 has squeezed to less than SQUEEZED of
+its target area goes too (``squeezed``), with diffusion.
+
 Refused (``T2Blocked``): a bubble of more than three sides, a fixed or wall-held point on its
 films, an outer film shared by two of its vertices (it would become a loop), a neighbour that
 would be left with fewer than two sides, a bubble that wraps the torus; for a lens also the
@@ -157,6 +160,35 @@ def t2_candidates(foam: Foam, area_max: float) -> list[int]:
     areas = bubble_areas(foam)
     limit = np.where(sides[small] == 2, LENS_RATIO * area_max, area_max)
     small = small[areas[small] < limit]
+    return [int(b) for b in small[np.argsort(areas[small], kind="stable")]]
+
+
+# a three-sided bubble below the lens threshold whose area is below this fraction of its
+# target area (its gas's area at the reference pressure: under the gas law, a pressure above
+# 1 / SQUEEZED times the reference) is removed too (``squeezed``)
+SQUEEZED = 0.5
+
+
+def squeezed(foam: Foam, l_min: float) -> list[int]:
+    """Three-sided bubbles at or above the T2 threshold but below ``lens_threshold(l_min)``
+    whose area is below SQUEEZED times their target area, smallest first: the T1 that made
+    them three-sided took most of their area (a T1's new film, 1.2 l_min, is as long as such
+    a bubble's films), leaving them at two to three times the reference pressure, and the
+    films' response to that (and the T1s that follow at their vertices) could turn them
+    inside out within a step (docs/coarsening.md, "Squeezed triangles"). Their gas is all
+    but gone at their size (von Neumann: within about 2e-3 of time at the default l_min and
+    K 0.1); the T2 conserves it as every T2 does."""
+    if foam.n_bubbles == 0:
+        return []
+    sides = np.diff(foam.bubble_start)
+    areas = bubble_areas(foam)
+    pick = (
+        (sides == 3)
+        & (areas >= area_threshold(l_min))
+        & (areas < lens_threshold(l_min))
+        & (areas < SQUEEZED * foam.target_area)
+    )
+    small = np.flatnonzero(pick)
     return [int(b) for b in small[np.argsort(areas[small], kind="stable")]]
 
 
