@@ -18,7 +18,14 @@ from conftest import froth_run
 import froth
 from froth.interp.checkpoint import decode_foam, encode_foam
 from froth.interp.session import Session
-from froth.kernel.t2 import T2Blocked, area_threshold, t2, t2_candidates, t2_reason
+from froth.kernel.t2 import (
+    T2Blocked,
+    area_threshold,
+    lens_threshold,
+    t2,
+    t2_candidates,
+    t2_reason,
+)
 from froth.mesh.geometry import bubble_areas
 from froth.mesh.validate import validate
 
@@ -129,9 +136,12 @@ def test_a_coarsening_run_reports_its_t2s_through_froth_run(tmp_path):
     assert log["count"] == 13 and len(log["events"]) == 13
     times = [e["time"] for e in log["events"]]
     assert times == sorted(times) and 0.0 < times[0] and times[-1] <= 3.0
-    # each went below the threshold, and not below half of it (froth.kernel.run.Run._t2_due)
+    # each went below the threshold, and not below half of it (froth.kernel.run.Run._t2_due),
+    # or, squeezed by a T1 to below half its target, below the lens threshold (t2.squeezed:
+    # 4 of the 13 measured, at 2.1e-4 - 6.5e-4; the other 9 at 1.85e-4 - 1.91e-4)
     limit = area_threshold(0.021)
-    assert all(0.5 * limit <= e["area"] < limit for e in log["events"])
+    assert all(0.5 * limit <= e["area"] < lens_threshold(0.021) for e in log["events"])
+    assert sum(e["area"] < limit for e in log["events"]) >= 8
     assert all(len(e["neighbours"]) == 3 and min(e["neighbours"]) >= 1 for e in log["events"])
     assert "13" in r.stderr.split()  # (`print` writes to stderr under --json)
     rows = (tmp_path / "c.csv").read_text().splitlines()
@@ -273,3 +283,38 @@ def test_the_lozenge_across_the_torus_corner_goes_the_same_way():
     assert abs(foam.target_area.sum() - gas) <= 1e-14 * gas
     assert bubble_areas(foam).sum() == pytest.approx(foam.box_area, rel=1e-14)
     assert np.all(bubble_areas(foam) > 0.08)  # (hexagons of 0.09 and their share)
+
+
+@pytest.mark.integration
+def test_a_squeezed_triangle_below_the_lens_threshold_goes_by_a_t2_through_froth_run(tmp_path):
+    # t2.squeezed: a three-sided bubble above the T2 threshold (1.9e-4 at l_min 0.021) but
+    # below the lens threshold (7.7e-4) whose area is below half its target goes at once.
+    # The lozenge's bubble 5 (area 4.1e-4) with its target tripled, as the T1s that turned
+    # such a triangle inside out left it (area 0.31 - 0.33 of its target in scaling seeds 2
+    # and 3 at ARC_END_TURN inf: docs/coarsening.md, "Squeezed triangles"); the control, its
+    # target as loaded, lives on (it goes at t = 0.0118 in the test above)
+    def run(squeeze: str) -> tuple[dict, dict, list]:
+        (tmp_path / "c.froth").write_text(
+            f'load "{LOZENGE}"\n{squeeze}info\nset diffusion 0.01\nrelax 0.001\ninfo\nt2\n'
+            'dump "end.froth"\n'
+        )
+        r = froth_run("run", "c.froth", "--json", cwd=tmp_path, timeout=300)
+        assert r.returncode == 0, r.stderr
+        out = [json.loads(line) for line in r.stdout.splitlines()]
+        start, end = [o for o in out if o["command"] == "info"]
+        return start, end, next(o for o in out if o["command"] == "t2")["events"]
+
+    start, end, events = run("set bubble[5].target_area 3 * bubble[5].target_area\n")
+    assert len(events) == 1 and events[0]["bubble"] == 5 and len(events[0]["neighbours"]) == 3
+    assert events[0]["time"] == 0.0  # (the run's first check, before any step)
+    # its area as loaded, to the 2 digits of scripts/coarsening/lozenge.py's 4.1e-4
+    assert events[0]["area"] == pytest.approx(4.1e-4, rel=0.02)
+    assert end["bubbles"] == 5 and end["euler"] == 0
+    # the gas (the targets), the surfactant and the box area: moved in thirds, rounding only
+    loaded = froth.load(LOZENGE)
+    gas = loaded.target_area.sum() + 2.0 * loaded.target_area[4]  # (bubble 5's tripled)
+    assert froth.load(tmp_path / "end.froth").target_area.sum() == pytest.approx(gas, rel=1e-13)
+    assert end["surfactant_mass"] == pytest.approx(start["surfactant_mass"], rel=1e-13)
+    assert end["total_area"] == pytest.approx(end["box_area"], rel=1e-13)
+    _, end, events = run("")
+    assert events == [] and end["bubbles"] == 6
