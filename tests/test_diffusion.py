@@ -326,10 +326,11 @@ def test_diffusion_on_a_foam_without_bubbles_is_a_user_error(tmp_path):
 
 def test_a_bubble_that_diffuses_away_is_removed_by_a_t2_and_the_run_goes_on():
     # before T2s this run stopped at t = 0.4275 (measured on main at e6e99de: bubble 7,
-    # 3 sides, area 2.5e-14, "no T2 to remove it"). Now bubble 7 goes by a T2 once its area
-    # is below the threshold (sqrt 3 / 4) l_min^2 = 1.91e-4, a little before that time
-    # (measured 0.4063), and the run reaches t = 3 with the gas conserved to rounding
-    from froth.kernel.t2 import area_threshold
+    # 3 sides, area 2.5e-14, "no T2 to remove it"). Now bubble 7 goes by a T2 a little
+    # before that time (measured 0.4063 once its area was below the threshold (sqrt 3 / 4)
+    # l_min^2 = 1.91e-4; 0.4037 since t2.squeezed), and the run reaches t = 3 with the gas
+    # conserved to rounding
+    from froth.kernel.t2 import area_threshold, lens_threshold
 
     s = Session(out=io.StringIO(), err=io.StringIO())
     s.run("set progress off\nvoronoi 30 seed 2 area 0.09\nset diffusion 0.05\n")
@@ -338,11 +339,14 @@ def test_a_bubble_that_diffuses_away_is_removed_by_a_t2_and_the_run_goes_on():
     assert s.foam.time == pytest.approx(3.0, abs=1e-12)
     first = s.foam.t2_log[0]
     assert first.bubble + 1 == 7
-    assert 0.40 < first.time < 0.4275  # measured 0.4063
+    assert 0.40 < first.time < 0.4275  # measured 0.4037
     threshold = area_threshold(s.settings.l_min)
     # each T2 meets its bubble below the threshold and above half of it (the kernel calls
-    # end by _t2_due before a bubble could pass half the threshold)
-    assert all(0.5 * threshold <= e.area < threshold for e in s.foam.t2_log)
+    # end by _t2_due before a bubble could pass half the threshold), or, a triangle a T1
+    # squeezed below half its target, below the lens threshold (t2.squeezed: 4 of the 13,
+    # bubble 7 the first, at 5.4e-4 and t = 0.4037)
+    assert all(0.5 * threshold <= e.area < lens_threshold(0.021) for e in s.foam.t2_log)
+    assert sum(e.area < threshold for e in s.foam.t2_log) >= 8  # measured 9
     assert r["t2"] == r["t2_total"] == len(s.foam.t2_log) == 30 - s.foam.n_bubbles  # 13
     assert abs(s.foam.target_area.sum() - a0) <= 1e-13 * a0  # measured 2.3e-15
     s.close()
