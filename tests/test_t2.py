@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -318,3 +319,40 @@ def test_a_squeezed_triangle_below_the_lens_threshold_goes_by_a_t2_through_froth
     assert end["total_area"] == pytest.approx(end["box_area"], rel=1e-13)
     _, end, events = run("")
     assert events == [] and end["bubbles"] == 6
+
+
+@pytest.mark.slow
+def test_scaling_seed_2_without_the_end_segments_refinement_goes_past_its_squeezed_triangle(
+    monkeypatch,
+):
+    # scripts/coarsening/rate_cause.py scaling --seed 2 --turn inf: stopped at t = 1.33 with
+    # "film ... could not T1 ... no T2 could remove it", a triangle squeezed by a T1 (area
+    # 0.31 of its target) having turned inside out at t = 1.32 (area -4.0 at a kernel call's
+    # end). With t2.squeezed it reaches t = 1.4, and after every T2 check no bubble has a
+    # negative area (docs/coarsening.md, "Squeezed triangles"; about 60 s of CPU)
+    from froth.kernel import arc_ends, run
+
+    monkeypatch.setattr(arc_ends, "ARC_END_TURN", math.inf)
+    inverted, after = [], [math.inf]
+    vanish = run.Run._vanish
+
+    def watched(self):
+        areas = bubble_areas(self.foam)
+        sides = np.diff(self.foam.bubble_start)
+        inverted.extend(int(sides[b]) for b in np.flatnonzero(areas < 0.0))
+        out = vanish(self)
+        after[0] = min(after[0], float(bubble_areas(self.foam).min()))
+        return out
+
+    monkeypatch.setattr(run.Run, "_vanish", watched)
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 2500 seed 2 area 0.09\nset E_hat 0\nset diffusion 0.1\n")
+    for _ in range(7):
+        s.run(f"relax {0.02 / 0.1}\n")
+    assert s.foam.time == pytest.approx(1.4, abs=1e-9)
+    # a triangle still turned inside out once within a call (t = 0.766, area -5.6e-4): three
+    # sides, so its area below the threshold took it by a T2 at that call's end
+    assert len(inverted) <= 2 and all(n == 3 for n in inverted), inverted
+    assert after[0] > 0.0
+    assert bubble_areas(s.foam).sum() == pytest.approx(s.foam.box_area, rel=1e-12)
+    s.close()
