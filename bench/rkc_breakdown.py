@@ -219,14 +219,14 @@ def main(argv=None) -> int:
     clocks = np.zeros(len(PARTS), np.int64)
     kernel = [0.0, 0]
 
-    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras):
+    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras, par=None):
         stats = logs.stats
         big = np.zeros(FIRST + len(PARTS), np.int64)
         big[:FIRST] = stats
         t = time.process_time()
         out = timed.run_rkc(
             mesh, prm, pos, mass, periods, pressure_out, span, rules, logs._replace(stats=big),
-            extras,
+            extras, par,
         )  # fmt: skip
         kernel[0] += time.process_time() - t
         kernel[1] += 1

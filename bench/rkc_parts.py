@@ -131,13 +131,13 @@ def main(argv=None) -> int:
     ticks = np.zeros(len(PROBES), np.int64)
     done = [False, 0]
 
-    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras):
+    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras, par=None):
         stats = logs.stats
         big = np.zeros(first + len(PROBES) + 1, np.int64)
         big[:first] = stats
         out = mod.run_rkc(
             mesh, prm, pos, mass, periods, pressure_out, span, rules, logs._replace(stats=big),
-            extras,
+            extras, par,
         )  # fmt: skip
         stats[:] = big[:first]
         if big[first + len(PROBES)] > 0 and not done[0]:

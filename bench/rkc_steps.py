@@ -359,14 +359,14 @@ def main(argv=None) -> int:
     f0 = [0]
     rho = [0.0]
 
-    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs_, extras):
+    def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs_, extras, par=None):
         stats = logs_.stats
         big = np.zeros(FIRST + 2 + WIDTH * ROOM)
         big[:FIRST] = stats
         e0 = logs_.rho_state[2]
         out = traced.run_rkc(
             mesh, prm, pos, mass, periods, pressure_out, span, rules, logs_._replace(stats=big),
-            extras,
+            extras, par,
         )  # fmt: skip
         stats[:] = big[:FIRST].astype(np.int64)
         n = int(big[FIRST])

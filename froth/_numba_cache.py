@@ -32,6 +32,7 @@ KERNEL_SOURCES = (
     "kernel/minimize.py",
     "kernel/mobility.py",
     "kernel/ode.py",
+    "kernel/parallel.py",
     "kernel/pressures.py",
     "kernel/rkc.py",
     "kernel/step.py",

@@ -249,6 +249,18 @@ _reg(
     True,
     "show a progress bar on a terminal for long runs (time, strain, T1s, time left)",
 )
+_reg(
+    "threads",
+    "int",
+    0,
+    "cores a large run's RKC kernel uses (from 20,000 points, plain scenes: "
+    'docs/performance.md, "Two cores"); 0: all of them (at most the machine\'s). The '
+    "results are the same bits at any count; sweeps run each worker on 1",
+    minimum=0,
+)
+# settings of the machine, not of the run: not written to dumps (a dump read on another
+# machine keeps that machine's), and a run's results do not depend on them
+MACHINE = ("threads",)
 
 
 # The upper end of every numeric setting's range (the lower ends are registered above). The

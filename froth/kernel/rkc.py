@@ -58,6 +58,7 @@ from froth.kernel.modes import (
     PRESSURE_NONE,
 )
 from froth.kernel.ode import box_at, mobility_kind, rhs, strain_at
+from froth.kernel.parallel import par_rhs, par_step
 from froth.kernel.pressures import (
     GAS_CG_FLOOR,
     GAS_K_REUSE,
@@ -135,7 +136,7 @@ T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras):
+def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras, par=None):
     """Advance by RKC steps until t_end (or ``max_steps`` steps, a topology event, settling
     below ``tol`` > 0, or a blow-up). Mutates pos, mass, periods, pressure_out, and the
     arrays of ``logs``. ``span`` (a ``Span``: what the call is asked to do), ``rules`` (a
@@ -165,6 +166,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     compiled into this specialisation and a plain scene does not wait for it
     (docs/performance.md, "First run's compile"); True: all of it compiled, the mesh and the
     settings deciding at run time, as before.
+    par: None (the default), the serial kernel; True (a large plain scene, extras None:
+    ``froth.kernel.run_rkc.par_of``), the stages and the evaluations on all cores
+    (``froth.kernel.parallel``, the same bits), whose code None prunes from the compile.
     Returns an ``Outcome``.
     """
     time, strain, t_end, h, h_max, accuracy, len_scale, rho_gas, max_steps, tol, gas_tol = span
@@ -310,7 +314,10 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 areas_known = True
                 for b in range(nb):
                     w.bub.pres[b] = gas_pressure(mesh.gas_c[b], w.bub.a_end[b])
-            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)
+            if par is None:
+                vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)
+            else:  # (all cores: froth.kernel.parallel)
+                vmax = par_rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True
         else:
@@ -444,12 +451,17 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 )  # fmt: skip
             ok = rkc_step(
                 mesh, prm, pos, mass, (box_ref, strain_ref), time, hh, s, w, stage, box, extras
-            )
+            ) if par is None else par_step(
+                mesh, prm, pos, mass, (box_ref, strain_ref), time, hh, s, w, stage, box
+            )  # fmt: skip
             evals += s
             if ok:
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
                 box_at(prm, box_ref, strain_ref, time + hh, box)
-                rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras)
+                if par is None:
+                    rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras)
+                else:
+                    par_rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
                 evals += 1
                 if implicit_gas:
                     gas_error(

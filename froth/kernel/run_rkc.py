@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from froth.errors import StabilityError
 from froth.kernel import (
     modes,
+    parallel,
     pressures,
     rkc,
     step,
@@ -46,6 +48,19 @@ def extras_of(mesh: step.Mesh, prm: step.Params) -> bool | None:
         and prm.diffusion == 0.0
     )
     return None if plain else True
+
+
+def par_of(mesh: step.Mesh, extras: bool | None, threads: int) -> bool | None:
+    """``rkc.run_rkc``'s par: True (the stages and the evaluations on ``threads`` cores,
+    froth.kernel.parallel) for a plain scene (extras None) of at least parallel.PAR_POINTS
+    points, None otherwise (the serial kernel; the parallel one is then not compiled). The
+    choice reads the size only, never the thread count, so a run's bits do not depend on
+    it; numba is set to ``threads`` (0: every core numba has, at most that many)."""
+    if extras is not None or len(mesh.is_vertex) < parallel.PAR_POINTS:
+        return None
+    cores = numba.config.NUMBA_NUM_THREADS
+    numba.set_num_threads(cores if threads <= 0 else min(int(threads), cores))
+    return True
 
 
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
@@ -181,9 +196,10 @@ class RkcDriver:
                     stats=self.rkc_stats,
                     rho_state=self.rho_state,
                 )
+                extras = extras_of(mesh, prm)  # (None: the features a scene lacks not compiled)
                 out = rkc.run_rkc(
                     mesh, prm, foam.pos, foam.seg_mass, periods, self.pressure, span, rules, logs,
-                    extras_of(mesh, prm),  # (None: the features a scene lacks not compiled)
+                    extras, par_of(mesh, extras, s.threads),
                 )  # fmt: skip
                 steps, evals, status, nrows = (
                     out.steps,

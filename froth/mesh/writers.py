@@ -14,7 +14,7 @@ from froth import fileio
 from froth.errors import FrothError
 from froth.mesh.constraints import point_con, shifted_formula
 from froth.mesh.foam import Foam
-from froth.settings import REGISTRY, Settings
+from froth.settings import MACHINE, REGISTRY, Settings
 
 
 def _f(x: float) -> str:
@@ -90,7 +90,9 @@ def _check_dumpable(foam: Foam) -> None:
 
 
 def _settings_dict(settings: Settings | None) -> dict[str, object]:
-    return settings.changed() if settings is not None else {}
+    if settings is None:
+        return {}
+    return {k: v for k, v in settings.changed().items() if k not in MACHINE}
 
 
 # froth's settings and clock as Surface Evolver parameters too (`parameter froth_E_hat =

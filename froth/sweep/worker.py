@@ -78,6 +78,7 @@ def execute(
     t0 = time.perf_counter()
     session = Session(out=io.StringIO(), err=io.StringIO())
     session.settings.set("progress", False)  # the kernel's bars would garble the sweep's
+    session.settings.set("threads", 1)  # (the pool's processes share the cores: one each)
     timer = None
     status, message = "ok", ""
     try:

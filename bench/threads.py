@@ -1,0 +1,104 @@
+"""Benchmark: one large run on 1 and 2 threads (docs/performance.md, "Two cores").
+
+    python bench/threads.py                      # foam10k.froth, shear 0.3 rate 1, 3 repeats
+    python bench/threads.py --start foam10k.froth --command "shear 0.3 rate 1" --json
+
+The foam (made once if ``--start`` does not exist: ``voronoi 10000 seed 1 area 0.09``,
+``relax 0.5``, dumped there) is loaded fresh for each run, and the command run with
+``set threads 1`` and ``set threads 2`` in turn (1, 2, 1, 2, ...: the machine's load drifts
+over minutes, so the two counts share it), after one warm-up run of each that compiles the
+kernels; the wall time of each run, the medians and their ratio are printed with the load
+average before and after (the machine is shared: the ratio is only as good as the load
+lets it be). Each run's dump is compared too: the bits must not depend on the threads.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import io
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from froth.interp.session import Session
+
+
+def _session(threads: int) -> Session:
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.settings.progress = False
+    s.settings.set("threads", threads)
+    return s
+
+
+def _foam(path: Path, bubbles: int) -> None:
+    """The relaxed foam the runs start from, dumped to ``path``."""
+    s = _session(0)
+    s.run(f"voronoi {bubbles} seed 1 area 0.09")
+    s.run("relax 0.5")
+    s.run(f'dump "{path}"')
+
+
+def _one(start: Path, command: str, threads: int, folder: Path) -> tuple[float, str]:
+    """(wall seconds of ``command``, sha1 of the dump after it) at ``threads``."""
+    s = _session(threads)
+    s.run(f'load "{start}"')
+    t = time.perf_counter()
+    s.run(command)
+    wall = time.perf_counter() - t
+    out = folder / f"after_{threads}.froth"
+    s.run(f'dump "{out}"')
+    return wall, hashlib.sha1(out.read_bytes()).hexdigest()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--start", default="foam10k.froth")
+    ap.add_argument("--bubbles", type=int, default=10000, help="the foam made if --start is absent")
+    ap.add_argument("--command", default="shear 0.3 rate 1")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    start = Path(args.start).resolve()
+    if not start.exists():
+        _foam(start, args.bubbles)
+    folder = Path(tempfile.mkdtemp(prefix="froth-threads-"))
+    load_before = os.getloadavg()
+    for threads in (1, 2):  # warm-up: compile (or load) the kernels
+        _one(start, "shear 0.001 rate 1", threads, folder)
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    digests: set[str] = set()
+    for _ in range(args.repeats):
+        for threads in (1, 2):
+            wall, digest = _one(start, args.command, threads, folder)
+            walls[threads].append(wall)
+            digests.add(digest)
+    load_after = os.getloadavg()
+    med = {k: statistics.median(v) for k, v in walls.items()}
+    row = {
+        "start": str(start),
+        "command": args.command,
+        "walls_s": walls,
+        "median_s": med,
+        "ratio": med[1] / med[2],
+        "same_bits": len(digests) == 1,
+        "load_before": load_before,
+        "load_after": load_after,
+        "cores": os.cpu_count(),
+    }
+    if args.json:
+        print(json.dumps(row))
+    else:
+        print(f"{args.command} from {start.name}: 1 thread {med[1]:.2f} s, 2 threads "
+              f"{med[2]:.2f} s (medians of {args.repeats}): {row['ratio']:.2f}x; "
+              f"same bits: {row['same_bits']}")  # fmt: skip
+        print(f"  runs: {walls}; load average {load_before} before, {load_after} after")
+    return 0 if row["same_bits"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

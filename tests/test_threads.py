@@ -1,0 +1,136 @@
+"""The RKC kernel on all cores (froth.kernel.parallel; docs/performance.md, "Two cores"): the
+parallel kernels against the serial ones, and a large run through `froth run` at 1 and 2
+threads. Not timed (bench/threads.py times them)."""
+
+from __future__ import annotations
+
+import filecmp
+
+import numpy as np
+import pytest
+from conftest import froth_run
+
+from froth.kernel import chebyshev, modes, ode, parallel, protocols, rkc, run_rkc, work
+from froth.kernel.walls import no_cons
+from froth.mesh.generate import voronoi
+from froth.settings import Settings
+
+
+def _inputs(E_hat, pressure_mode, drag):
+    """A relaxed 24-bubble foam, sheared at rate 1, and the kernels' structures for it (as
+    tests/test_kernel_reference.py builds them)."""
+    foam, _ = voronoi(24, seed=3, area=0.09)
+    s = Settings(E_hat=E_hat, integrator="explicit")
+    protocols.relax(foam, s, time=0.02)
+    run = protocols.Run(foam, s, None, None, "test")
+    run._topology()
+    gas_c = protocols.gas_constants(foam, s)
+    prm = rkc.Params(
+        E_hat, s.mu_hat, 1.0, protocols.d_m(foam, s), float(run.p_out), s.l_min, s.l_max,
+        float(run.l_curve), True, pressure_mode, modes.SHEAR_RATE, 1.0, 0.0, 0.0, 0.0, 0.0,
+        float(run.a_av), float(run.box_area), drag,
+    )  # fmt: skip
+    mesh = rkc.Mesh(
+        foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
+        run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
+        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring, no_cons(),
+    )  # fmt: skip
+    return foam, prm, mesh
+
+
+MODES = [
+    (1.0, modes.PRESSURE_GAS, rkc.DRAG_PAPER),
+    (1.0, modes.PRESSURE_GAS_IMPLICIT, rkc.DRAG_CONSISTENT),
+    (0.0, modes.PRESSURE_NONE, rkc.DRAG_PAPER),
+]
+
+
+@pytest.mark.parametrize("E_hat,pressure_mode,drag", MODES)
+def test_parallel_rhs_and_step_are_the_serial_bits(E_hat, pressure_mode, drag):
+    # par_rhs and par_step gather each output in the order the serial rhs and rkc_step form
+    # it (the pairwise exchange from a segment's two end vertices in point order, as the
+    # serial scatter adds them), so the tolerance is zero: the same bits, not rounding-close.
+    # (A stage count of 7 and h = 7e-4: the 24-bubble foam's stable step at 7 stages.)
+    foam, prm, mesh = _inputs(E_hat, pressure_mode, drag)
+    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
+    pres = np.full(nb, 1.0)
+    out = []
+    for kind in ("serial", "parallel"):
+        w, stage = work.arrays(mesh, P, S, nb, pres.copy())
+        f0x, f0m = stage[0], stage[1]
+        evaluate = ode.rhs if kind == "serial" else parallel.par_rhs
+        vmax = evaluate(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, f0x, f0m)
+        f = (f0x.copy(), f0m.copy(), w.pt.mob.copy(), w.pt.mobt.copy(), w.seg.gam.copy())
+        box = np.empty((2, 2))
+        ref = (foam.periods.copy(), 0.0)
+        args = (mesh, prm, foam.pos, foam.seg_mass, ref, 0.0, 7e-4, 7, w, stage, box)
+        ok = chebyshev.rkc_step(*args) if kind == "serial" else parallel.par_step(*args)
+        out.append((vmax, f, ok, stage[8].copy(), stage[9].copy()))
+    (v1, f1, ok1, x1, m1), (v2, f2, ok2, x2, m2) = out
+    assert ok1 and ok2
+    assert v1 == v2 and v1 > 0.0
+    for a, b in zip(f1, f2, strict=True):
+        assert np.array_equal(a, b)
+    assert np.array_equal(x1, x2) and np.array_equal(m1, m2)
+    if E_hat > 0.0:  # (the exchange ran: its rates are not all zero)
+        assert np.max(np.abs(f1[1])) > 0.0
+
+
+def test_the_parallel_path_is_chosen_by_size_only():
+    # par_of reads the points and the extras, never the thread count: a run's bits cannot
+    # depend on how many threads it is given
+    foam, prm, mesh = _inputs(1.0, modes.PRESSURE_GAS_IMPLICIT, rkc.DRAG_PAPER)
+    assert run_rkc.par_of(mesh, None, 1) is None  # (24 bubbles: far below PAR_POINTS)
+    assert run_rkc.par_of(mesh, True, 2) is None
+    saved = parallel.PAR_POINTS
+    try:
+        parallel.PAR_POINTS = foam.n_points
+        assert run_rkc.par_of(mesh, None, 1) is True
+        assert run_rkc.par_of(mesh, None, 2) is True
+        assert run_rkc.par_of(mesh, True, 2) is None  # (walls and the rest: serial)
+    finally:
+        parallel.PAR_POINTS = saved
+
+
+LARGE = """voronoi 2500 seed 2 area 0.09
+set progress off
+set threads {threads}
+relax 0.02
+info
+shear 0.01 rate 1
+dump "large.froth"
+"""
+
+
+def test_a_large_run_is_the_same_bits_on_one_and_two_threads(tmp_path):
+    # a foam above PAR_POINTS (2,500 bubbles: ~25,000 points after the relax refines its
+    # films) relaxed and sheared through `froth run` with set threads 1 and 2: the dumps are
+    # byte-identical (cmp), and the threads setting is not in them
+    dumps = []
+    for threads in (1, 2):
+        folder = tmp_path / f"t{threads}"
+        folder.mkdir()
+        (folder / "s.froth").write_text(LARGE.format(threads=threads))
+        r = froth_run("run", "s.froth", "--json", cwd=folder, timeout=1800)
+        assert r.returncode == 0, r.stderr
+        points = [int(x) for x in _values(r.stdout, "points")]
+        assert points and points[-1] >= parallel.PAR_POINTS  # (the parallel path ran)
+        dumps.append(folder / "large.froth")
+    assert filecmp.cmp(dumps[0], dumps[1], shallow=False)
+    assert "threads" not in dumps[0].read_text()
+
+
+def _values(stdout, key):
+    """Every value of ``key`` in the JSON results of a `froth run --json`."""
+    import json
+
+    out = []
+    for line in stdout.splitlines():
+        if line.startswith("{"):
+            row = json.loads(line)
+            if key in row:
+                out.append(row[key])
+            for v in row.values():
+                if isinstance(v, dict) and key in v:
+                    out.append(v[key])
+    return out
