@@ -10,7 +10,18 @@ import numpy as np
 import pytest
 from conftest import froth_run
 
-from froth.kernel import chebyshev, modes, ode, parallel, protocols, rkc, run_rkc, work
+from froth.kernel import (
+    chebyshev,
+    events,
+    modes,
+    ode,
+    parallel,
+    pressures,
+    protocols,
+    rkc,
+    run_rkc,
+    work,
+)
 from froth.kernel.walls import no_cons
 from froth.mesh.generate import voronoi
 from froth.settings import Settings
@@ -134,3 +145,34 @@ def _values(stdout, key):
                 if isinstance(v, dict) and key in v:
                     out.append(v[key])
     return out
+
+
+@pytest.mark.parametrize("drag", [rkc.DRAG_PAPER, rkc.DRAG_CONSISTENT])
+def test_parallel_gas_error_is_the_serial_error_to_rounding(drag):
+    # par_gas_error: the areas by bubble (each its own loop's sum: the same bits) and the
+    # push J d gathered by point in the order the serial areas.j_times scatters it, but the
+    # two compiled codes round differently (by inference LLVM's "contract" fusing a multiply
+    # into an add in one and not the other; areas.j_times has FAST's flags): measured up to
+    # 3.5e-18 against max |eg| 1.6e-2, about one ulp, at some points of both kinds. A point
+    # sums at most 4 terms here, so the tolerance is 4 ulp of the largest: 4 x 2.2e-16 x
+    # max |eg|
+    foam, prm, mesh = _inputs(1.0, modes.PRESSURE_GAS_IMPLICIT, drag)
+    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
+    out = []
+    for kind in ("serial", "parallel"):
+        w, stage = work.arrays(mesh, P, S, nb, np.full(nb, 1.0))
+        ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, stage[0], stage[1])
+        pressures.gas_start(mesh, prm, 0.0, foam.pos, w, stage[0], True)
+        events.mesh_areas(mesh, w, foam.pos, w.bub.areas)
+        y = foam.pos + 1e-3 * stage[0]  # (a step's end: the areas move)
+        ode.rhs(mesh, prm, 1e-3, y, foam.seg_mass, foam.periods, w, stage[2], stage[3])
+        if kind == "serial":
+            pressures.gas_error(mesh, 1e-3, y, w, drag, 0.0, 0.0)
+        else:
+            parallel.par_gas_error(mesh, 1e-3, y, w, drag)
+        out.append((w.pt.eg.copy(), w.bub.a_end.copy()))
+    (eg1, a1), (eg2, a2) = out
+    scale = np.max(np.abs(eg1))
+    assert scale > 0.0
+    assert np.max(np.abs(eg1 - eg2)) <= 4 * 2.2e-16 * scale
+    assert np.array_equal(a1, a2)

@@ -1,18 +1,24 @@
 """The RKC kernel's hot loops on all cores, for large plain foams (docs/performance.md, "Two
-cores"): ``par_rhs`` (the right-hand side, ``froth.kernel.ode.rhs``) and ``par_step`` (one
-RKC step, ``froth.kernel.chebyshev.rkc_step``), with numba's ``parallel=True`` and
+cores"): ``par_rhs`` (the right-hand side, ``froth.kernel.ode.rhs``), ``par_step`` (one
+RKC step, ``froth.kernel.chebyshev.rkc_step``) and ``par_gas_error`` (the held gas
+pressures' error, ``froth.kernel.pressures.gas_error``), with numba's ``parallel=True`` and
 ``prange``.
 
 Every loop is in gather form: each output element (a segment's vector, length, tension and
 mass rate, a point's velocity and mobility) is computed by exactly one iteration, from the
 same values in the same order as the serial kernel computes it, so the bits depend neither on
 the thread count nor on how numba splits the loops, and they are the serial kernel's bits
-(tests/test_threads.py checks both). No prange reductions and no scatters: the fastest
+(tests/test_threads.py checks both). The loops are fused into few parallel regions (two an
+evaluation, one a stage's update): each region ends in a barrier where every thread waits
+for the slowest, and on a loaded machine a thread the scheduler has put aside holds the
+others for its time slice (docs/performance.md, "Two cores"). No prange reductions and no scatters: the fastest
 point's speed is a maximum over fixed chunks (CHUNKS of them) combined in chunk order (a
 maximum is exact in any order), and the pairwise surfactant exchange, which the serial
 kernel scatters from each vertex into its end segments in point order, is gathered by each
 segment from its two end vertices in point order (each vertex's film count and tension sum
-kept per point first). The serial kernel's 0.0 + c1 + c2 is the same sum.
+taken over its row of the vertex table, in the vertex loop's order). The serial kernel's 0.0 + c1 + c2 is the same sum; so are the
+pressures' push J dp, gathered by each point from its segments in segment order, and the
+areas, each bubble's sum its own loop's.
 
 Only plain scenes take this path (``froth.kernel.run_rkc.par_of``: no walls, no pressure
 exact, no cyclic exchange, no gas diffusion: ``rkc.run_rkc``'s extras None), and only from
@@ -53,14 +59,19 @@ def _chunk(n, c):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _segments(mesh, prm, pos, mass, periods, w):
+def _segments(mesh, prm, pos, mass, periods, w, jumps):
     """Per segment: its vector and length (``areas.segments``), its tension (Eq. 6, by
-    ``ode.logs`` on each chunk) and its tension vector, as ``rhs`` forms them."""
+    ``ode.logs`` on each chunk), its tension vector and, with ``jumps``, its pressure jump / 2
+    (cs), as ``rhs`` forms them. One parallel region."""
     seg_a, seg_b, wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
     dx, dy, ln, gam, tx, ty, cs = (
         w.seg.dx, w.seg.dy, w.seg.ln, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs,
     )  # fmt: skip
     gamma0 = mesh.seg_gamma0
+    pres = w.bub.pres
+    left, right = mesh.seg_left, mesh.seg_right
+    p_out = prm.p_out
+    held = prm.pressure_mode != PRESSURE_NONE and len(mesh.bubble_start) > 1
     S = len(seg_a)
     E_hat = prm.E_hat
     surf = E_hat > 0.0
@@ -86,269 +97,260 @@ def _segments(mesh, prm, pos, mass, periods, w):
         for s in range(lo, hi):
             tx[s] = gam[s] * (dx[s] / ln[s])
             ty[s] = gam[s] * (dy[s] / ln[s])
+        if jumps:
+            for s in range(lo, hi):
+                if held:
+                    pl = pres[left[s]] if left[s] >= 0 else p_out
+                    pr = pres[right[s]] if right[s] >= 0 else p_out
+                    cs[s] = 0.5 * (pl - pr)
+                else:
+                    cs[s] = 0.0
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _jumps(mesh, prm, w, nb):
-    """Each segment's pressure jump / 2 (``rhs``'s cs)."""
+def _jumps(mesh, prm, w):
+    """Each segment's pressure jump / 2 (``rhs``'s cs), after the gas law's pressures."""
     pres, cs = w.bub.pres, w.seg.cs
     left, right = mesh.seg_left, mesh.seg_right
     p_out = prm.p_out
-    S = len(cs)
-    if prm.pressure_mode != PRESSURE_NONE and nb > 0:
-        for s in prange(S):
-            pl = pres[left[s]] if left[s] >= 0 else p_out
-            pr = pres[right[s]] if right[s] >= 0 else p_out
-            cs[s] = 0.5 * (pl - pr)
-    else:
-        for s in prange(S):
-            cs[s] = 0.0
+    for s in prange(len(cs)):
+        pl = pres[left[s]] if left[s] >= 0 else p_out
+        pr = pres[right[s]] if right[s] >= 0 else p_out
+        cs[s] = 0.5 * (pl - pr)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _interior(mesh, prm, pos, erate, w, vel, top):
-    """Eqs. 1 and 3 at the interior points, each from its film's segments s and u (``rhs``);
-    top[c] = the largest squared speed in chunk c of the segments."""
+def _points(mesh, prm, pos, erate, w, vel, dmass, top, pairwise):
+    """One parallel region of 3 x CHUNKS chunks: Eqs. 1 and 3 at the interior points, each
+    from its film's segments s and u (chunks of the segments); Eq. 4 at the vertices, each
+    from the end segments w.pt.vtab lists for it (chunks of the points, no walls); and each
+    segment's dm/dt, the pairwise Eq. 5 gathered from its end vertices in point order, each
+    vertex's film count and tension sum taken over its vtab row in the vertex loop's order
+    (chunks of the segments). top[c] = the largest squared speed in chunk c."""
     seg_a, seg_b = mesh.seg_a, mesh.seg_b
     is_vertex, fixed = mesh.is_vertex, mesh.fixed
     dx, dy, ln, gam, tx, ty, cs = (
         w.seg.dx, w.seg.dy, w.seg.ln, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs,
     )  # fmt: skip
-    mob = w.pt.mob
+    mob, mobt, vtab = w.pt.mob, w.pt.mobt, w.pt.vtab
+    D = vtab.shape[1]
     S = len(seg_a)
+    P = len(pos)
     surf = prm.E_hat > 0.0
     lam = prm.lam
     mu = prm.mu
-    for c in prange(CHUNKS):
-        lo, hi = _chunk(S, c)
-        vmax = 0.0
-        for s in range(lo, hi):
-            q = seg_b[s]
-            if is_vertex[q]:
-                continue
-            u = s + 1
-            if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
-                u = s
-                while u > 0 and seg_a[u] == seg_b[u - 1]:
-                    u -= 1
-            hs = ln[s] + ln[u]
-            if fixed[q] or hs == 0.0:
-                mob[q] = 0.0
-                vel[q, 0] = erate * pos[q, 1]
-                vel[q, 1] = 0.0
-                continue
-            fqx = -tx[s] + tx[u]
-            fqy = -ty[s] + ty[u]
-            cqx = dx[s] + dx[u]
-            cqy = dy[s] + dy[u]
-            pqx = cs[s] * dy[s] + cs[s] * dy[u]
-            pqy = -(cs[s] * dx[s]) - cs[s] * dx[u]
-            m, vx, vy = interior_velocity(
-                fqx, fqy, cqx, cqy, pqx, pqy, -gam[s] + gam[u], 0.5 * hs, lam, mu, surf, False
-            )
-            mob[q] = m
-            sp = vx * vx + vy * vy
-            if sp > vmax:
-                vmax = sp
-            vel[q, 0] = vx + erate * pos[q, 1]
-            vel[q, 1] = vy
-        top[c] = vmax
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _vertices(mesh, prm, pos, erate, w, vel, top):
-    """Eq. 4 at the vertices, each from the end segments w.pt.vtab lists for it (``rhs``, no
-    walls); each vertex's film count and tension sum into w.pt.hsum and w.pt.fx (scratch
-    here) for ``_exchange``; top[c] = the largest squared speed in chunk c of the points."""
-    is_vertex, fixed = mesh.is_vertex, mesh.fixed
-    dx, dy, ln, gam, tx, ty, cs = (
-        w.seg.dx, w.seg.dy, w.seg.ln, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs,
-    )  # fmt: skip
-    P = len(pos)
-    vtab = w.pt.vtab
-    D = vtab.shape[1]
-    surf = prm.E_hat > 0.0
-    lam = prm.lam
     consistent = prm.vertex_drag == DRAG_CONSISTENT
     mu_t = prm.mu if surf else 0.0
     vertex_pressure = prm.vertex_pressure
-    n_at, g_at = w.pt.hsum, w.pt.fx
-    mob, mobt = w.pt.mob, w.pt.mobt
-    for c in prange(CHUNKS):
-        lo, hi = _chunk(P, c)
-        vmax = 0.0
-        for p in range(lo, hi):
-            if not is_vertex[p]:
-                continue
-            fvx = 0.0
-            fvy = 0.0
-            hs = 0.0
-            pvx = 0.0
-            pvy = 0.0
-            gs = 0.0
-            sxx = 0.0
-            sxy = 0.0
-            syy = 0.0
-            n = 0
-            for k in range(D):
-                e = vtab[p, k]
-                if e < 0:
-                    break
-                sg = e >> 1
-                if e & 1 == 0:  # the segment starts here
-                    fvx += tx[sg]
-                    fvy += ty[sg]
-                else:
-                    fvx -= tx[sg]
-                    fvy -= ty[sg]
-                pvx += cs[sg] * dy[sg]
-                pvy -= cs[sg] * dx[sg]
-                hs += ln[sg]
-                gs += gam[sg]
-                if consistent:
-                    sxx += dx[sg] * dx[sg] / ln[sg]
-                    sxy += dx[sg] * dy[sg] / ln[sg]
-                    syy += dy[sg] * dy[sg] / ln[sg]
-                n += 1
-            n_at[p] = float(n)
-            g_at[p] = gs
-            if fixed[p] or hs == 0.0:
-                mob[p] = 0.0
-                if consistent:
-                    mobt[p, 0] = 0.0
-                    mobt[p, 1] = 0.0
-                vel[p, 0] = erate * pos[p, 1]
-                vel[p, 1] = 0.0
-                continue
-            if consistent:
-                mxx, mxy, myy = vertex_mobility(lam, mu_t, hs, sxx, sxy, syy)
-                if not vertex_pressure:
-                    pvx = 0.0
-                    pvy = 0.0
-                vx = mxx * (fvx + pvx) + mxy * (fvy + pvy)
-                vy = mxy * (fvx + pvx) + myy * (fvy + pvy)
-                keep = 1.0 if vertex_pressure else 0.0
-                mob[p] = keep * mxx
-                mobt[p, 0] = keep * mxy
-                mobt[p, 1] = keep * myy
-            else:
-                m, vx, vy = vertex_velocity(fvx, fvy, pvx, pvy, hs, lam, vertex_pressure)
-                mob[p] = m
-            sp = vx * vx + vy * vy
-            if sp > vmax:
-                vmax = sp
-            vel[p, 0] = vx + erate * pos[p, 1]
-            vel[p, 1] = vy
-        top[c] = vmax
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _exchange(mesh, prm, w, dmass, pairwise):
-    """dm/dt of each segment: the pairwise Eq. 5 gathered from its end vertices in point
-    order (the serial kernel's scatter, the same sum), or 0."""
-    seg_a, seg_b, is_vertex = mesh.seg_a, mesh.seg_b, mesh.is_vertex
-    gam = w.seg.gam
-    n_at, g_at = w.pt.hsum, w.pt.fx
     d_m = prm.D_m
-    S = len(seg_a)
-    for s in prange(S):
-        acc = 0.0
-        if pairwise:
-            a = seg_a[s]
-            b = seg_b[s]
-            first = a if a <= b else b
-            second = b if a <= b else a
-            if is_vertex[first]:
-                acc += pairwise_exchange(n_at[first], gam[s], g_at[first])
-            if is_vertex[second]:
-                acc += pairwise_exchange(n_at[second], gam[s], g_at[second])
-            acc = d_m * acc
-        dmass[s] = acc
+    for c in prange(3 * CHUNKS):
+        vmax = 0.0
+        if c < CHUNKS:  # the interior points, by the segments s that end at them
+            lo, hi = _chunk(S, c)
+            for s in range(lo, hi):
+                q = seg_b[s]
+                if is_vertex[q]:
+                    continue
+                u = s + 1
+                if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
+                    u = s
+                    while u > 0 and seg_a[u] == seg_b[u - 1]:
+                        u -= 1
+                hs = ln[s] + ln[u]
+                if fixed[q] or hs == 0.0:
+                    mob[q] = 0.0
+                    vel[q, 0] = erate * pos[q, 1]
+                    vel[q, 1] = 0.0
+                    continue
+                fqx = -tx[s] + tx[u]
+                fqy = -ty[s] + ty[u]
+                cqx = dx[s] + dx[u]
+                cqy = dy[s] + dy[u]
+                pqx = cs[s] * dy[s] + cs[s] * dy[u]
+                pqy = -(cs[s] * dx[s]) - cs[s] * dx[u]
+                m, vx, vy = interior_velocity(
+                    fqx, fqy, cqx, cqy, pqx, pqy, -gam[s] + gam[u], 0.5 * hs, lam, mu, surf, False
+                )
+                mob[q] = m
+                sp = vx * vx + vy * vy
+                if sp > vmax:
+                    vmax = sp
+                vel[q, 0] = vx + erate * pos[q, 1]
+                vel[q, 1] = vy
+        elif c < 2 * CHUNKS:  # the vertices
+            lo, hi = _chunk(P, c - CHUNKS)
+            for p in range(lo, hi):
+                if not is_vertex[p]:
+                    continue
+                fvx = 0.0
+                fvy = 0.0
+                hs = 0.0
+                pvx = 0.0
+                pvy = 0.0
+                sxx = 0.0
+                sxy = 0.0
+                syy = 0.0
+                for k in range(D):
+                    e = vtab[p, k]
+                    if e < 0:
+                        break
+                    sg = e >> 1
+                    if e & 1 == 0:  # the segment starts here
+                        fvx += tx[sg]
+                        fvy += ty[sg]
+                    else:
+                        fvx -= tx[sg]
+                        fvy -= ty[sg]
+                    pvx += cs[sg] * dy[sg]
+                    pvy -= cs[sg] * dx[sg]
+                    hs += ln[sg]
+                    if consistent:
+                        sxx += dx[sg] * dx[sg] / ln[sg]
+                        sxy += dx[sg] * dy[sg] / ln[sg]
+                        syy += dy[sg] * dy[sg] / ln[sg]
+                if fixed[p] or hs == 0.0:
+                    mob[p] = 0.0
+                    if consistent:
+                        mobt[p, 0] = 0.0
+                        mobt[p, 1] = 0.0
+                    vel[p, 0] = erate * pos[p, 1]
+                    vel[p, 1] = 0.0
+                    continue
+                if consistent:
+                    mxx, mxy, myy = vertex_mobility(lam, mu_t, hs, sxx, sxy, syy)
+                    if not vertex_pressure:
+                        pvx = 0.0
+                        pvy = 0.0
+                    vx = mxx * (fvx + pvx) + mxy * (fvy + pvy)
+                    vy = mxy * (fvx + pvx) + myy * (fvy + pvy)
+                    keep = 1.0 if vertex_pressure else 0.0
+                    mob[p] = keep * mxx
+                    mobt[p, 0] = keep * mxy
+                    mobt[p, 1] = keep * myy
+                else:
+                    m, vx, vy = vertex_velocity(fvx, fvy, pvx, pvy, hs, lam, vertex_pressure)
+                    mob[p] = m
+                sp = vx * vx + vy * vy
+                if sp > vmax:
+                    vmax = sp
+                vel[p, 0] = vx + erate * pos[p, 1]
+                vel[p, 1] = vy
+        else:  # the segments' exchange
+            lo, hi = _chunk(S, c - 2 * CHUNKS)
+            for s in range(lo, hi):
+                acc = 0.0
+                if pairwise:
+                    a = seg_a[s]
+                    b = seg_b[s]
+                    for end in range(2):  # (its two ends in point order, as the scatter)
+                        v = (a if a <= b else b) if end == 0 else (b if a <= b else a)
+                        if not is_vertex[v]:
+                            continue
+                        gs = 0.0
+                        n = 0
+                        for k in range(D):
+                            e = vtab[v, k]
+                            if e < 0:
+                                break
+                            gs += gam[e >> 1]
+                            n += 1
+                        acc += pairwise_exchange(float(n), gam[s], gs)
+                    acc = d_m * acc
+                dmass[s] = acc
+        top[c] = vmax
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def par_rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
-    """``froth.kernel.ode.rhs`` of a plain scene (extras None) on all cores: the same
-    velocities, rates, work arrays and largest speed, bit for bit (w.pt.hsum and w.pt.fx are
-    scratch here)."""
+    """``froth.kernel.ode.rhs`` of a plain scene (extras None) on all cores, in two parallel
+    regions (three with the explicit gas law, whose pressures need the areas first): the
+    same velocities, rates, work arrays and largest speed, bit for bit."""
     nb = len(mesh.bubble_start) - 1
-    _segments(mesh, prm, pos, mass, periods, w)
-    if prm.pressure_mode == PRESSURE_GAS and nb > 0:
+    gas = prm.pressure_mode == PRESSURE_GAS and nb > 0
+    _segments(mesh, prm, pos, mass, periods, w, not gas)
+    if gas:
         areas_from_d(
             w.seg.dx, w.seg.dy, pos, mesh.seg_a, mesh.seg_b, mesh.film_start,
             mesh.bubble_start, mesh.bubble_film, mesh.bubble_sign, w.bub.areas,
         )  # fmt: skip
         for b in range(nb):
             w.bub.pres[b] = gas_pressure(mesh.gas_c[b], w.bub.areas[b])
-    _jumps(mesh, prm, w, nb)
+        _jumps(mesh, prm, w)
     erate = strain_rate_at(prm, t)
-    top = np.zeros(2 * CHUNKS)
-    _interior(mesh, prm, pos, erate, w, vel, top[:CHUNKS])
-    _vertices(mesh, prm, pos, erate, w, vel, top[CHUNKS:])
+    top = np.zeros(3 * CHUNKS)
     pairwise = prm.E_hat > 0.0 and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
-    _exchange(mesh, prm, w, dmass, pairwise)
+    _points(mesh, prm, pos, erate, w, vel, dmass, top, pairwise)
     vmax = 0.0
-    for c in range(2 * CHUNKS):
+    for c in range(3 * CHUNKS):
         if top[c] > vmax:
             vmax = top[c]
     return np.sqrt(vmax)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _first(y0, f0, hm, y1, y2):
-    """Stage 1 of ``rkc_step`` for one part of the state (positions or masses, flattened):
-    y2 = Y0, y1 = Y0 + hm F0. (One prange a function: numba ran the second of two loops of
-    different lengths in one function wrongly, seen while developing.)"""
-    for i in prange(len(y0)):
-        y2[i] = y0[i]
-        y1[i] = y0[i] + hm * f0[i]
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _positive(m, flags):
-    """Whether every entry of m is > 0 (nan is not), by fixed chunks."""
+def _combine(x, m, coef, stage, flags):
+    """One parallel region: a stage's Y_j = mu Y_j-1 + nu Y_j-2 + (1 - mu - nu) Y0 + hm (F_j-1
+    - a F0) and the shift (y2 = y1, y1 = Y_j), as ``rkc_step`` forms them, for the positions
+    (flattened, x) and the masses (m), by CHUNKS chunks of each; coef = (mu, nu, hm, ajm1),
+    and stage 1 (y2 = Y0, y1 = Y0 + hm F0) where ajm1 is nan. flags[c]: every mass of chunk c
+    of the new Y_j is > 0 (nan is not)."""
+    mu, nu, hm, ajm1 = coef
+    first = not (ajm1 == ajm1)
+    c0 = 1.0 - mu - nu
+    f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     for c in prange(CHUNKS):
+        lo, hi = _chunk(len(x), c)
+        for i in range(lo, hi):
+            if first:
+                y2x[i] = x[i]
+                y1x[i] = x[i] + hm * f0x[i]
+            else:
+                yjx[i] = mu * y1x[i] + nu * y2x[i] + c0 * x[i] + hm * (fjx[i] - ajm1 * f0x[i])
+                y2x[i] = y1x[i]
+                y1x[i] = yjx[i]
         lo, hi = _chunk(len(m), c)
         ok = True
         for q in range(lo, hi):
-            if not (m[q] > 0.0):
+            if first:
+                y2m[q] = m[q]
+                y1m[q] = m[q] + hm * f0m[q]
+            else:
+                yjm[q] = mu * y1m[q] + nu * y2m[q] + c0 * m[q] + hm * (fjm[q] - ajm1 * f0m[q])
+                y2m[q] = y1m[q]
+                y1m[q] = yjm[q]
+            if not (y1m[q] > 0.0):
                 ok = False
         flags[c] = ok
-    for c in range(CHUNKS):
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _all(flags):
+    for c in range(len(flags)):
         if not flags[c]:
             return False
     return True
 
 
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _combine(y0, coef, f0, fj, y1, y2, yj):
-    """A stage's Y_j = mu Y_j-1 + nu Y_j-2 + (1 - mu - nu) Y0 + hm (F_j-1 - a F0), and the
-    shift (y2 = y1, y1 = Y_j), as ``rkc_step`` forms them, for one part of the state
-    (flattened); coef = (mu, nu, hm, ajm1)."""
-    mu, nu, hm, ajm1 = coef
-    c0 = 1.0 - mu - nu
-    for i in prange(len(y0)):
-        yj[i] = mu * y1[i] + nu * y2[i] + c0 * y0[i] + hm * (fj[i] - ajm1 * f0[i])
-        y2[i] = y1[i]
-        y1[i] = yj[i]
-
-
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def par_step(mesh, prm, pos, mass, ref, time, h, s, w, stage, box):
     """``froth.kernel.chebyshev.rkc_step`` of a plain scene on all cores (its stages by
-    ``par_rhs``, its vector updates by point and by segment): the same result, bit for bit."""
+    ``par_rhs``, its vector updates by ``_combine``): the same result, bit for bit. The
+    masses' check before each stage's evaluation and after the last reads the flags the
+    update before it left (the same test of the same values)."""
     box_ref, strain_ref = ref
     f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
     # the positions flattened (p, k) -> 2 p + k: the same elements in the same formulas
-    pos1, f0x1, fjx1 = pos.reshape(-1), f0x.reshape(-1), fjx.reshape(-1)
-    y1x1, y2x1, yjx1 = y1x.reshape(-1), y2x.reshape(-1), yjx.reshape(-1)
+    flat = (
+        f0x.reshape(-1), f0m, fjx.reshape(-1), fjm, y1x.reshape(-1), y1m, y2x.reshape(-1), y2m,
+        yjx.reshape(-1), yjm,
+    )  # fmt: skip
+    pos1 = pos.reshape(-1)
+    flags = np.empty(CHUNKS, np.bool_)
     w0, w1 = damped(s)
     bjm1 = 1.0 / (2.0 * w0) ** 2
     bjm2 = bjm1
     mus = w1 * bjm1
-    _first(pos1, f0x1, h * mus, y1x1, y2x1)
-    _first(mass, f0m, h * mus, y1m, y2m)
-    flags = np.empty(CHUNKS, np.bool_)
+    _combine(pos1, mass, (0.0, 0.0, h * mus, np.nan), flat, flags)
     thjm2 = 0.0
     thjm1 = mus
     zjm1 = w0
@@ -366,15 +368,13 @@ def par_step(mesh, prm, pos, mass, ref, time, h, s, w, stage, box):
         mu = 2.0 * w0 * bj / bjm1
         nu = -bj / bjm2
         mus = mu * w1 / w0
-        if not _positive(y1m, flags):
+        if not _all(flags):
             return False
         box_at(prm, box_ref, strain_ref, time + h * thjm1, box)
         v = par_rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm)
         if not np.isfinite(v):
             return False
-        coef = (mu, nu, h * mus, ajm1)
-        _combine(pos1, coef, f0x1, fjx1, y1x1, y2x1, yjx1)
-        _combine(mass, coef, f0m, fjm, y1m, y2m, yjm)
+        _combine(pos1, mass, (mu, nu, h * mus, ajm1), flat, flags)
         thj = mu * thjm1 + nu * thjm2 + mus * (1.0 - ajm1)
         thjm2 = thjm1
         thjm1 = thj
@@ -386,4 +386,104 @@ def par_step(mesh, prm, pos, mass, ref, time, h, s, w, stage, box):
         dzjm1 = dzj
         d2zjm2 = d2zjm1
         d2zjm1 = d2zj
-    return _positive(yjm, flags)
+    return _all(flags)
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
+def _areas(mesh, dx, dy, pos, out):
+    """The bubbles' areas (``areas.areas_from_d``), by fixed chunks of bubbles: each bubble's
+    sum is its own loop's, in its order (areas_from_d on the chunk's rows of bubble_start)."""
+    bs = mesh.bubble_start
+    seg_a, seg_b, fs, bf, bsg = (
+        mesh.seg_a, mesh.seg_b, mesh.film_start, mesh.bubble_film, mesh.bubble_sign,
+    )  # fmt: skip
+    nb = len(bs) - 1
+    for c in prange(CHUNKS):
+        lo, hi = _chunk(nb, c)
+        if hi > lo:
+            areas_from_d(dx, dy, pos, seg_a, seg_b, fs, bs[lo : hi + 1], bf, bsg, out[lo:hi])
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _force(pmult, left, right, dx, dy, s):
+    """Segment s's share of J p at each of its ends (``areas.j_times``)."""
+    pl = pmult[left[s]] if left[s] >= 0 else 0.0
+    pr = pmult[right[s]] if right[s] >= 0 else 0.0
+    c = 0.5 * (pl - pr)
+    return c * dy[s], -c * dx[s]
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
+def _push_interior(mesh, dp, dx, dy, scale, mob, out):
+    """``pressures._push`` at the interior points: J dp gathered from the point's two
+    segments in segment order (the serial scatter's order), times scale x its mobility."""
+    seg_a, seg_b, is_vertex = mesh.seg_a, mesh.seg_b, mesh.is_vertex
+    left, right = mesh.seg_left, mesh.seg_right
+    S = len(seg_a)
+    for s0 in prange(S):
+        s = np.int64(s0)  # (prange's index is unsigned: a mix with a signed one is a float)
+        q = seg_b[s]
+        if is_vertex[q]:
+            continue
+        u = s + 1
+        if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
+            u = s
+            while u > 0 and seg_a[u] == seg_b[u - 1]:
+                u -= 1
+        first = s if s < u else u
+        second = u if s < u else s
+        gx = 0.0
+        gy = 0.0
+        ax, ay = _force(dp, left, right, dx, dy, first)
+        gx += ax
+        gy += ay
+        ax, ay = _force(dp, left, right, dx, dy, second)
+        gx += ax
+        gy += ay
+        out[q, 0] = gx * (scale * mob[q])
+        out[q, 1] = gy * (scale * mob[q])
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
+def _push_vertices(mesh, dp, dx, dy, scale, mob, mobt, consistent, vtab, out):
+    """``pressures._push`` at the vertices: J dp gathered from the end segments vtab lists
+    (segment order, a segment's start before its end: the serial scatter's order), times
+    scale x the mobility (the consistent drag's tensor, ``mobility.times_mobility``)."""
+    is_vertex = mesh.is_vertex
+    left, right = mesh.seg_left, mesh.seg_right
+    D = vtab.shape[1]
+    for p in prange(len(is_vertex)):
+        if not is_vertex[p]:
+            continue
+        gx = 0.0
+        gy = 0.0
+        for k in range(D):
+            e = vtab[p, k]
+            if e < 0:
+                break
+            ax, ay = _force(dp, left, right, dx, dy, e >> 1)
+            gx += ax
+            gy += ay
+        if consistent:
+            out[p, 0] = scale * (mob[p] * gx + mobt[p, 0] * gy)
+            out[p, 1] = scale * (mobt[p, 0] * gx + mobt[p, 1] * gy)
+        else:
+            out[p, 0] = gx * (scale * mob[p])
+            out[p, 1] = gy * (scale * mob[p])
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def par_gas_error(mesh, h, y, w, drag):
+    """``pressures.gas_error`` of a plain scene (no gas diffusion, no walls) on all cores: the
+    areas at the step's end by bubble, the push M J d by point; the same bits."""
+    nb = len(mesh.bubble_start) - 1
+    _areas(mesh, w.seg.dx, w.seg.dy, y, w.bub.a_end)
+    d = w.bub.dpe
+    for b in range(nb):
+        p0 = gas_pressure(mesh.gas_c[b], w.bub.areas[b])
+        p1 = gas_pressure(mesh.gas_c[b], w.bub.a_end[b])
+        d[b] = w.bub.pres[b] - 0.5 * (p0 + p1)
+    dx, dy, mob = w.seg.dx0, w.seg.dy0, w.pt.mob0
+    _push_interior(mesh, d, dx, dy, h, mob, w.pt.eg)
+    consistent = drag == DRAG_CONSISTENT
+    _push_vertices(mesh, d, dx, dy, h, mob, w.pt.mobt0, consistent, w.pt.vtab, w.pt.eg)

@@ -58,7 +58,7 @@ from froth.kernel.modes import (
     PRESSURE_NONE,
 )
 from froth.kernel.ode import box_at, mobility_kind, rhs, strain_at
-from froth.kernel.parallel import par_rhs, par_step
+from froth.kernel.parallel import par_gas_error, par_rhs, par_step
 from froth.kernel.pressures import (
     GAS_CG_FLOOR,
     GAS_K_REUSE,
@@ -466,7 +466,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 if implicit_gas:
                     gas_error(
                         mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref, extras
-                    )
+                    ) if par is None else par_gas_error(
+                        mesh, hh, yjx, w, mobility_kind(mesh, prm)
+                    )  # fmt: skip
                 err = step_error(
                     mesh,
                     prm,
