@@ -10,6 +10,11 @@ over minutes, so the two counts share it), after one warm-up run of each that co
 kernels; the wall time of each run, the medians and their ratio are printed with the load
 average before and after (the machine is shared: the ratio is only as good as the load
 lets it be). Each run's dump is compared too: the bits must not depend on the threads.
+
+``--evaluations N`` times the parallel right-hand side alone (``parallel.par_rhs`` on the
+loaded foam) N times at 1 and 2 threads, and reports the minimum and the median of each:
+the minimum is the evaluation's cost when both threads had a core, the nearest a loaded
+machine comes to a quiet one's figure.
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numba
 
 from froth.interp.session import Session
 
@@ -55,17 +62,56 @@ def _one(start: Path, command: str, threads: int, folder: Path) -> tuple[float, 
     return wall, hashlib.sha1(out.read_bytes()).hexdigest()
 
 
+def _evaluations(start: Path, n: int) -> dict:
+    """par_rhs on the foam of ``start``, n times at each thread count: {threads: (min, median)}
+    in seconds (the serial rhs too, at 1)."""
+    import numpy as np
+
+    from froth.kernel import ode, parallel, protocols, work
+
+    s = _session(1)
+    foam = s.load(str(start))
+    run = protocols.Run(foam, s.settings, None, None, "bench")
+    run._topology()
+    mesh = run._mesh()
+    prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
+    w, stage = work.arrays(mesh, P, S, nb, np.zeros(nb))
+    args = (mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, stage[0], stage[1])
+    out = {}
+    for name, f, threads in (("serial", ode.rhs, 1), ("1", parallel.par_rhs, 1),
+                             ("2", parallel.par_rhs, 2)):  # fmt: skip
+        numba.set_num_threads(threads)
+        f(*args)  # (compile or load)
+        times = []
+        for _ in range(n):
+            t = time.perf_counter()
+            f(*args)
+            times.append(time.perf_counter() - t)
+        out[name] = (min(times), statistics.median(times))
+    out["points"] = P
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--start", default="foam10k.froth")
     ap.add_argument("--bubbles", type=int, default=10000, help="the foam made if --start is absent")
     ap.add_argument("--command", default="shear 0.3 rate 1")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--evaluations", type=int, default=0, help="time par_rhs alone N times")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     start = Path(args.start).resolve()
     if not start.exists():
         _foam(start, args.bubbles)
+    if args.evaluations:
+        load_before = os.getloadavg()
+        ev = _evaluations(start, args.evaluations)
+        ev["load_before"], ev["load_after"] = load_before, os.getloadavg()
+        ev["ratio_of_minima"] = ev["1"][0] / ev["2"][0]
+        print(json.dumps(ev))
+        return 0
     folder = Path(tempfile.mkdtemp(prefix="froth-threads-"))
     load_before = os.getloadavg()
     for threads in (1, 2):  # warm-up: compile (or load) the kernels
@@ -89,6 +135,7 @@ def main(argv=None) -> int:
         "load_before": load_before,
         "load_after": load_after,
         "cores": os.cpu_count(),
+        "threading_layer": numba.threading_layer(),
     }
     if args.json:
         print(json.dumps(row))
@@ -96,7 +143,8 @@ def main(argv=None) -> int:
         print(f"{args.command} from {start.name}: 1 thread {med[1]:.2f} s, 2 threads "
               f"{med[2]:.2f} s (medians of {args.repeats}): {row['ratio']:.2f}x; "
               f"same bits: {row['same_bits']}")  # fmt: skip
-        print(f"  runs: {walls}; load average {load_before} before, {load_after} after")
+        print(f"  runs: {walls}; load average {load_before} before, {load_after} after; "
+              f"numba's threading layer {row['threading_layer']}")  # fmt: skip
     return 0 if row["same_bits"] else 1
 
 

@@ -103,7 +103,7 @@ def test_the_parallel_path_is_chosen_by_size_only():
         parallel.PAR_POINTS = saved
 
 
-LARGE = """voronoi 2500 seed 2 area 0.09
+LARGE = """voronoi 3200 seed 2 area 0.09
 set progress off
 set threads {threads}
 relax 0.02
@@ -114,7 +114,7 @@ dump "large.froth"
 
 
 def test_a_large_run_is_the_same_bits_on_one_and_two_threads(tmp_path):
-    # a foam above PAR_POINTS (2,500 bubbles: ~25,000 points after the relax refines its
+    # a foam above PAR_POINTS (3,200 bubbles: ~23,000 points after the relax refines its
     # films) relaxed and sheared through `froth run` with set threads 1 and 2: the dumps are
     # byte-identical (cmp), and the threads setting is not in them
     dumps = []

@@ -75,13 +75,16 @@ def _segments(mesh, prm, pos, mass, periods, w, jumps):
     S = len(seg_a)
     E_hat = prm.E_hat
     surf = E_hat > 0.0
+    # the box's entries read once (in the loop they were read again at every segment: the
+    # loop did not vectorise, 1.7x the serial loop's time on one thread)
+    p00, p01, p10, p11 = periods[0, 0], periods[0, 1], periods[1, 0], periods[1, 1]
     for c in prange(CHUNKS):
         lo, hi = _chunk(S, c)
         for s in range(lo, hi):
             a = seg_a[s]
             b = seg_b[s]
-            x = pos[b, 0] - pos[a, 0] + wrap[s, 0] * periods[0, 0] + wrap[s, 1] * periods[1, 0]
-            y = pos[b, 1] - pos[a, 1] + wrap[s, 0] * periods[0, 1] + wrap[s, 1] * periods[1, 1]
+            x = pos[b, 0] - pos[a, 0] + wrap[s, 0] * p00 + wrap[s, 1] * p10
+            y = pos[b, 1] - pos[a, 1] + wrap[s, 0] * p01 + wrap[s, 1] * p11
             dx[s] = x
             dy[s] = y
             ln[s] = np.sqrt(x * x + y * y)

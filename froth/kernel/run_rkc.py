@@ -7,6 +7,7 @@ step ends": T1_SLACK, T1_SHRINK_FLOOR), the gas modes' rate measured (RKC_GAS_SA
 from __future__ import annotations
 
 import math
+import os
 
 import numba
 import numpy as np
@@ -55,12 +56,25 @@ def par_of(mesh: step.Mesh, extras: bool | None, threads: int) -> bool | None:
     froth.kernel.parallel) for a plain scene (extras None) of at least parallel.PAR_POINTS
     points, None otherwise (the serial kernel; the parallel one is then not compiled). The
     choice reads the size only, never the thread count, so a run's bits do not depend on
-    it; numba is set to ``threads`` (0: every core numba has, at most that many)."""
+    it; numba is set to ``threads``, at most the cores numba has; 0 (the default): the cores
+    the load leaves free (``free_cores``)."""
     if extras is not None or len(mesh.is_vertex) < parallel.PAR_POINTS:
         return None
     cores = numba.config.NUMBA_NUM_THREADS
-    numba.set_num_threads(cores if threads <= 0 else min(int(threads), cores))
+    numba.set_num_threads(free_cores(cores) if threads <= 0 else min(int(threads), cores))
     return True
+
+
+def free_cores(cores: int) -> int:
+    """The cores other work leaves free, by the 1-minute load average less this run's own
+    core, at least 1: a parallel region waits at its end for its slowest thread, and where
+    the cores are taken a thread waits for its time slice (measured at load 7-8 on 2 cores:
+    the 10,000-bubble shear 4x slower on 2 threads than on 1, docs/performance.md)."""
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        return cores
+    return max(1, min(cores, int(cores - max(0.0, load - 1.0) + 0.5)))
 
 
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
