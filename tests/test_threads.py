@@ -12,11 +12,9 @@ from conftest import froth_run
 
 from froth.kernel import (
     chebyshev,
-    events,
     modes,
     ode,
     parallel,
-    pressures,
     protocols,
     rkc,
     run_rkc,
@@ -87,20 +85,27 @@ def test_parallel_rhs_and_step_are_the_serial_bits(E_hat, pressure_mode, drag):
         assert np.max(np.abs(f1[1])) > 0.0
 
 
-def test_the_parallel_path_is_chosen_by_size_only():
-    # par_of reads the points and the extras, never the thread count: a run's bits cannot
-    # depend on how many threads it is given
+def test_the_parallel_path_is_chosen_by_size_and_threads():
+    # par_of: the parallel kernel for a plain scene from PAR_POINTS points given 2 threads or
+    # more; it gives the serial kernel's bits (above), so the choice cannot move a result
     foam, prm, mesh = _inputs(1.0, modes.PRESSURE_GAS_IMPLICIT, rkc.DRAG_PAPER)
-    assert run_rkc.par_of(mesh, None, 1) is None  # (24 bubbles: far below PAR_POINTS)
-    assert run_rkc.par_of(mesh, True, 2) is None
+    assert run_rkc.par_of(mesh, None, 2) is None  # (24 bubbles: far below PAR_POINTS)
     saved = parallel.PAR_POINTS
     try:
         parallel.PAR_POINTS = foam.n_points
-        assert run_rkc.par_of(mesh, None, 1) is True
         assert run_rkc.par_of(mesh, None, 2) is True
+        assert run_rkc.par_of(mesh, None, 1) is None  # (one thread: the serial kernel)
         assert run_rkc.par_of(mesh, True, 2) is None  # (walls and the rest: serial)
     finally:
         parallel.PAR_POINTS = saved
+
+
+def test_free_cores_reads_the_load(monkeypatch):
+    # set threads 0: the cores less the load of other work (the 1-minute load average less
+    # this run's own 1), at least 1, at most the cores
+    for load, want in ((0.2, 2), (1.0, 2), (1.6, 1), (2.0, 1), (8.0, 1)):
+        monkeypatch.setattr(run_rkc.os, "getloadavg", lambda load=load: (load, load, load))
+        assert run_rkc.free_cores(2) == want, load
 
 
 LARGE = """voronoi 3200 seed 2 area 0.09
@@ -115,8 +120,9 @@ dump "large.froth"
 
 def test_a_large_run_is_the_same_bits_on_one_and_two_threads(tmp_path):
     # a foam above PAR_POINTS (3,200 bubbles: ~23,000 points after the relax refines its
-    # films) relaxed and sheared through `froth run` with set threads 1 and 2: the dumps are
-    # byte-identical (cmp), and the threads setting is not in them
+    # films) relaxed and sheared through `froth run` with set threads 1 (the serial kernel)
+    # and 2 (the parallel one): the dumps are byte-identical (cmp), and the threads setting
+    # is not in them
     dumps = []
     for threads in (1, 2):
         folder = tmp_path / f"t{threads}"
@@ -145,34 +151,3 @@ def _values(stdout, key):
                 if isinstance(v, dict) and key in v:
                     out.append(v[key])
     return out
-
-
-@pytest.mark.parametrize("drag", [rkc.DRAG_PAPER, rkc.DRAG_CONSISTENT])
-def test_parallel_gas_error_is_the_serial_error_to_rounding(drag):
-    # par_gas_error: the areas by bubble (each its own loop's sum: the same bits) and the
-    # push J d gathered by point in the order the serial areas.j_times scatters it, but the
-    # two compiled codes round differently (by inference LLVM's "contract" fusing a multiply
-    # into an add in one and not the other; areas.j_times has FAST's flags): measured up to
-    # 3.5e-18 against max |eg| 1.6e-2, about one ulp, at some points of both kinds. A point
-    # sums at most 4 terms here, so the tolerance is 4 ulp of the largest: 4 x 2.2e-16 x
-    # max |eg|
-    foam, prm, mesh = _inputs(1.0, modes.PRESSURE_GAS_IMPLICIT, drag)
-    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    out = []
-    for kind in ("serial", "parallel"):
-        w, stage = work.arrays(mesh, P, S, nb, np.full(nb, 1.0))
-        ode.rhs(mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, stage[0], stage[1])
-        pressures.gas_start(mesh, prm, 0.0, foam.pos, w, stage[0], True)
-        events.mesh_areas(mesh, w, foam.pos, w.bub.areas)
-        y = foam.pos + 1e-3 * stage[0]  # (a step's end: the areas move)
-        ode.rhs(mesh, prm, 1e-3, y, foam.seg_mass, foam.periods, w, stage[2], stage[3])
-        if kind == "serial":
-            pressures.gas_error(mesh, 1e-3, y, w, drag, 0.0, 0.0)
-        else:
-            parallel.par_gas_error(mesh, 1e-3, y, w, drag)
-        out.append((w.pt.eg.copy(), w.bub.a_end.copy()))
-    (eg1, a1), (eg2, a2) = out
-    scale = np.max(np.abs(eg1))
-    assert scale > 0.0
-    assert np.max(np.abs(eg1 - eg2)) <= 4 * 2.2e-16 * scale
-    assert np.array_equal(a1, a2)

@@ -1,7 +1,6 @@
 """The RKC kernel's hot loops on all cores, for large plain foams (docs/performance.md, "Two
-cores"): ``par_rhs`` (the right-hand side, ``froth.kernel.ode.rhs``), ``par_step`` (one
-RKC step, ``froth.kernel.chebyshev.rkc_step``) and ``par_gas_error`` (the held gas
-pressures' error, ``froth.kernel.pressures.gas_error``), with numba's ``parallel=True`` and
+cores"): ``par_rhs`` (the right-hand side, ``froth.kernel.ode.rhs``) and ``par_step`` (one
+RKC step, ``froth.kernel.chebyshev.rkc_step``), with numba's ``parallel=True`` and
 ``prange``.
 
 Every loop is in gather form: each output element (a segment's vector, length, tension and
@@ -16,16 +15,19 @@ point's speed is a maximum over fixed chunks (CHUNKS of them) combined in chunk 
 maximum is exact in any order), and the pairwise surfactant exchange, which the serial
 kernel scatters from each vertex into its end segments in point order, is gathered by each
 segment from its two end vertices in point order (each vertex's film count and tension sum
-taken over its row of the vertex table, in the vertex loop's order). The serial kernel's 0.0 + c1 + c2 is the same sum; so are the
-pressures' push J dp, gathered by each point from its segments in segment order, and the
-areas, each bubble's sum its own loop's.
+taken over its row of the vertex table, in the vertex loop's order). The serial kernel's
+0.0 + c1 + c2 is the same sum. (The held gas pressures' error, ``pressures.gas_error``, was
+gathered too, but its push J d rounds differently from ``areas.j_times``'s scatter, about an
+ulp, though summed in the same order: it stays serial, and the parallel path keeps the
+serial bits.)
 
 Only plain scenes take this path (``froth.kernel.run_rkc.par_of``: no walls, no pressure
-exact, no cyclic exchange, no gas diffusion: ``rkc.run_rkc``'s extras None), and only from
-PAR_POINTS points: below that a parallel region's start costs more than it saves, and the
-small scenes (the golden ones, the quick-start) run the serial kernel, which does not compile
-this module at all (``run_rkc``'s ``par`` argument is None for them, and numba prunes the
-calls).
+exact, no cyclic exchange, no gas diffusion: ``rkc.run_rkc``'s extras None), only from
+PAR_POINTS points and only with 2 threads or more: with one the serial kernel is faster
+(this module's loops on one thread take 2.1-2.4x the serial ones' time, docs/performance.md), and
+since the two give the same bits the choice cannot move a result. The small scenes (the
+golden ones, the quick-start) run the serial kernel, which does not compile this module at
+all (``run_rkc``'s ``par`` argument is None for them, and numba prunes the calls).
 """
 
 from __future__ import annotations
@@ -45,8 +47,8 @@ from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE
 from froth.kernel.ode import box_at, logs, strain_rate_at
 from froth.laws import gas_pressure, pairwise_exchange, tension
 
-# the parallel kernels run from this many points (a 10,000-bubble foam has ~100,000; the
-# quick-start's 64 bubbles ~700): below it the serial kernel
+# the parallel kernels run from this many points (a relaxed 10,000-bubble foam has ~70,000,
+# the quick-start's 64 bubbles ~700): below it the serial kernel
 PAR_POINTS = 20_000
 # the fixed chunks a maximum is taken over (whatever the thread count)
 CHUNKS = 64
@@ -390,103 +392,3 @@ def par_step(mesh, prm, pos, mass, ref, time, h, s, w, stage, box):
         d2zjm2 = d2zjm1
         d2zjm1 = d2zj
     return _all(flags)
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _areas(mesh, dx, dy, pos, out):
-    """The bubbles' areas (``areas.areas_from_d``), by fixed chunks of bubbles: each bubble's
-    sum is its own loop's, in its order (areas_from_d on the chunk's rows of bubble_start)."""
-    bs = mesh.bubble_start
-    seg_a, seg_b, fs, bf, bsg = (
-        mesh.seg_a, mesh.seg_b, mesh.film_start, mesh.bubble_film, mesh.bubble_sign,
-    )  # fmt: skip
-    nb = len(bs) - 1
-    for c in prange(CHUNKS):
-        lo, hi = _chunk(nb, c)
-        if hi > lo:
-            areas_from_d(dx, dy, pos, seg_a, seg_b, fs, bs[lo : hi + 1], bf, bsg, out[lo:hi])
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _force(pmult, left, right, dx, dy, s):
-    """Segment s's share of J p at each of its ends (``areas.j_times``)."""
-    pl = pmult[left[s]] if left[s] >= 0 else 0.0
-    pr = pmult[right[s]] if right[s] >= 0 else 0.0
-    c = 0.5 * (pl - pr)
-    return c * dy[s], -c * dx[s]
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _push_interior(mesh, dp, dx, dy, scale, mob, out):
-    """``pressures._push`` at the interior points: J dp gathered from the point's two
-    segments in segment order (the serial scatter's order), times scale x its mobility."""
-    seg_a, seg_b, is_vertex = mesh.seg_a, mesh.seg_b, mesh.is_vertex
-    left, right = mesh.seg_left, mesh.seg_right
-    S = len(seg_a)
-    for s0 in prange(S):
-        s = np.int64(s0)  # (prange's index is unsigned: a mix with a signed one is a float)
-        q = seg_b[s]
-        if is_vertex[q]:
-            continue
-        u = s + 1
-        if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
-            u = s
-            while u > 0 and seg_a[u] == seg_b[u - 1]:
-                u -= 1
-        first = s if s < u else u
-        second = u if s < u else s
-        gx = 0.0
-        gy = 0.0
-        ax, ay = _force(dp, left, right, dx, dy, first)
-        gx += ax
-        gy += ay
-        ax, ay = _force(dp, left, right, dx, dy, second)
-        gx += ax
-        gy += ay
-        out[q, 0] = gx * (scale * mob[q])
-        out[q, 1] = gy * (scale * mob[q])
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _push_vertices(mesh, dp, dx, dy, scale, mob, mobt, consistent, vtab, out):
-    """``pressures._push`` at the vertices: J dp gathered from the end segments vtab lists
-    (segment order, a segment's start before its end: the serial scatter's order), times
-    scale x the mobility (the consistent drag's tensor, ``mobility.times_mobility``)."""
-    is_vertex = mesh.is_vertex
-    left, right = mesh.seg_left, mesh.seg_right
-    D = vtab.shape[1]
-    for p in prange(len(is_vertex)):
-        if not is_vertex[p]:
-            continue
-        gx = 0.0
-        gy = 0.0
-        for k in range(D):
-            e = vtab[p, k]
-            if e < 0:
-                break
-            ax, ay = _force(dp, left, right, dx, dy, e >> 1)
-            gx += ax
-            gy += ay
-        if consistent:
-            out[p, 0] = scale * (mob[p] * gx + mobt[p, 0] * gy)
-            out[p, 1] = scale * (mobt[p, 0] * gx + mobt[p, 1] * gy)
-        else:
-            out[p, 0] = gx * (scale * mob[p])
-            out[p, 1] = gy * (scale * mob[p])
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def par_gas_error(mesh, h, y, w, drag):
-    """``pressures.gas_error`` of a plain scene (no gas diffusion, no walls) on all cores: the
-    areas at the step's end by bubble, the push M J d by point; the same bits."""
-    nb = len(mesh.bubble_start) - 1
-    _areas(mesh, w.seg.dx, w.seg.dy, y, w.bub.a_end)
-    d = w.bub.dpe
-    for b in range(nb):
-        p0 = gas_pressure(mesh.gas_c[b], w.bub.areas[b])
-        p1 = gas_pressure(mesh.gas_c[b], w.bub.a_end[b])
-        d[b] = w.bub.pres[b] - 0.5 * (p0 + p1)
-    dx, dy, mob = w.seg.dx0, w.seg.dy0, w.pt.mob0
-    _push_interior(mesh, d, dx, dy, h, mob, w.pt.eg)
-    consistent = drag == DRAG_CONSISTENT
-    _push_vertices(mesh, d, dx, dy, h, mob, w.pt.mobt0, consistent, w.pt.vtab, w.pt.eg)

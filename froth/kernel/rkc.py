@@ -58,7 +58,7 @@ from froth.kernel.modes import (
     PRESSURE_NONE,
 )
 from froth.kernel.ode import box_at, mobility_kind, rhs, strain_at
-from froth.kernel.parallel import par_gas_error, par_rhs, par_step
+from froth.kernel.parallel import par_rhs, par_step
 from froth.kernel.pressures import (
     GAS_CG_FLOOR,
     GAS_K_REUSE,
@@ -166,9 +166,10 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     compiled into this specialisation and a plain scene does not wait for it
     (docs/performance.md, "First run's compile"); True: all of it compiled, the mesh and the
     settings deciding at run time, as before.
-    par: None (the default), the serial kernel; True (a large plain scene, extras None:
-    ``froth.kernel.run_rkc.par_of``), the stages and the evaluations on all cores
-    (``froth.kernel.parallel``, the same bits), whose code None prunes from the compile.
+    par: None (the default), the serial kernel; True (a large plain scene, extras None, given
+    2 threads or more: ``froth.kernel.run_rkc.par_of``), the stages and the evaluations on
+    all cores (``froth.kernel.parallel``: the same bits), whose code None prunes from the
+    compile.
     Returns an ``Outcome``.
     """
     time, strain, t_end, h, h_max, accuracy, len_scale, rho_gas, max_steps, tol, gas_tol = span
@@ -466,9 +467,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 if implicit_gas:
                     gas_error(
                         mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref, extras
-                    ) if par is None else par_gas_error(
-                        mesh, hh, yjx, w, mobility_kind(mesh, prm)
-                    )  # fmt: skip
+                    )
                 err = step_error(
                     mesh,
                     prm,

@@ -53,15 +53,18 @@ def extras_of(mesh: step.Mesh, prm: step.Params) -> bool | None:
 
 def par_of(mesh: step.Mesh, extras: bool | None, threads: int) -> bool | None:
     """``rkc.run_rkc``'s par: True (the stages and the evaluations on ``threads`` cores,
-    froth.kernel.parallel) for a plain scene (extras None) of at least parallel.PAR_POINTS
-    points, None otherwise (the serial kernel; the parallel one is then not compiled). The
-    choice reads the size only, never the thread count, so a run's bits do not depend on
-    it; numba is set to ``threads``, at most the cores numba has; 0 (the default): the cores
-    the load leaves free (``free_cores``)."""
+    froth.kernel.parallel, numba set to that many) for a plain scene (extras None) of at least
+    parallel.PAR_POINTS points given 2 threads or more, None otherwise (the serial kernel; the
+    parallel one is then not compiled). The parallel kernel gives the serial one's bits, so
+    the choice does not move a result. threads: at most the cores numba has; 0 (the
+    default): the cores the load leaves free (``free_cores``)."""
     if extras is not None or len(mesh.is_vertex) < parallel.PAR_POINTS:
         return None
     cores = numba.config.NUMBA_NUM_THREADS
-    numba.set_num_threads(free_cores(cores) if threads <= 0 else min(int(threads), cores))
+    n = free_cores(cores) if threads <= 0 else min(int(threads), cores)
+    if n < 2:
+        return None
+    numba.set_num_threads(n)
     return True
 
 
