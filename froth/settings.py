@@ -252,11 +252,12 @@ _reg(
 _reg(
     "threads",
     "int",
-    0,
+    1,
     "cores a large run's RKC kernel uses (from 20,000 points, plain scenes: "
     'docs/performance.md, "Two cores"), at most the machine\'s; 0: the cores the load '
-    "average leaves free, at least 1. The results are the same bits at any count; sweeps "
-    "run each worker on 1",
+    "average leaves free. 1 (the default) runs the serial kernel: the parallel one was "
+    "measured slower on 2 cores. The results are the same bits at any count; sweeps run "
+    "each worker on 1",
     minimum=0,
 )
 # settings of the machine, not of the run: not written to dumps (a dump read on another

@@ -56,8 +56,8 @@ def par_of(mesh: step.Mesh, extras: bool | None, threads: int) -> bool | None:
     froth.kernel.parallel, numba set to that many) for a plain scene (extras None) of at least
     parallel.PAR_POINTS points given 2 threads or more, None otherwise (the serial kernel; the
     parallel one is then not compiled). The parallel kernel gives the serial one's bits, so
-    the choice does not move a result. threads: at most the cores numba has; 0 (the
-    default): the cores the load leaves free (``free_cores``)."""
+    the choice does not move a result. threads: at most the cores numba has (1, the
+    default: the serial kernel); 0: the cores the load leaves free (``free_cores``)."""
     if extras is not None or len(mesh.is_vertex) < parallel.PAR_POINTS:
         return None
     cores = numba.config.NUMBA_NUM_THREADS
