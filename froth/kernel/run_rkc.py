@@ -64,6 +64,11 @@ def par_of(mesh: step.Mesh, extras: bool | None, threads: int) -> bool | None:
     n = free_cores(cores) if threads <= 0 else min(int(threads), cores)
     if n < 2:
         return None
+    # GNU OpenMP's threads spin after each parallel region, taking the core the serial code
+    # between regions needs: the 10,000-bubble shear took 18.1 s on 2 threads spinning and
+    # 4.5 s waiting passively (load 3.3; docs/performance.md). Read when numba first starts
+    # its threads (below), and a user's own setting kept
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     numba.set_num_threads(n)
     return True
 
