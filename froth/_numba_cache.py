@@ -32,6 +32,7 @@ KERNEL_SOURCES = (
     "kernel/mobility.py",
     "kernel/newton_coo.py",
     "kernel/ode.py",
+    "kernel/parallel.py",
     "kernel/pressures.py",
     "kernel/rkc.py",
     "kernel/step.py",

@@ -7,12 +7,15 @@ step ends": T1_SLACK, T1_SHRINK_FLOOR), the gas modes' rate measured (RKC_GAS_SA
 from __future__ import annotations
 
 import math
+import os
 
+import numba
 import numpy as np
 
 from froth.errors import StabilityError
 from froth.kernel import (
     modes,
+    parallel,
     pressures,
     rkc,
     step,
@@ -46,6 +49,40 @@ def extras_of(mesh: step.Mesh, prm: step.Params) -> bool | None:
         and prm.diffusion == 0.0
     )
     return None if plain else True
+
+
+def par_of(mesh: step.Mesh, extras: bool | None, threads: int) -> bool | None:
+    """``rkc.run_rkc``'s par: True (the stages and the evaluations on ``threads`` cores,
+    froth.kernel.parallel, numba set to that many) for a plain scene (extras None) of at least
+    parallel.PAR_POINTS points given 2 threads or more, None otherwise (the serial kernel; the
+    parallel one is then not compiled). The parallel kernel gives the serial one's bits, so
+    the choice does not move a result. threads: at most the cores numba has (1, the
+    default: the serial kernel); 0: the cores the load leaves free (``free_cores``)."""
+    if extras is not None or len(mesh.is_vertex) < parallel.PAR_POINTS:
+        return None
+    cores = numba.config.NUMBA_NUM_THREADS
+    n = free_cores(cores) if threads <= 0 else min(int(threads), cores)
+    if n < 2:
+        return None
+    # GNU OpenMP's threads spin after each parallel region, taking the core the serial code
+    # between regions needs: the 10,000-bubble shear took 18.1 s on 2 threads spinning and
+    # 4.5 s waiting passively (load 3.3; docs/performance.md). Read when numba first starts
+    # its threads (below), and a user's own setting kept
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    numba.set_num_threads(n)
+    return True
+
+
+def free_cores(cores: int) -> int:
+    """The cores other work leaves free, by the 1-minute load average less this run's own
+    core, at least 1: a parallel region waits at its end for its slowest thread, and where
+    the cores are taken a thread waits for its time slice (measured at load 7-8 on 2 cores:
+    the 10,000-bubble shear 4x slower on 2 threads than on 1, docs/performance.md)."""
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        return cores
+    return max(1, min(cores, int(cores - max(0.0, load - 1.0) + 0.5)))
 
 
 RKC_CHUNK = 100  # RKC steps per kernel call (each of several stages)
@@ -181,9 +218,10 @@ class RkcDriver:
                     stats=self.rkc_stats,
                     rho_state=self.rho_state,
                 )
+                extras = extras_of(mesh, prm)  # (None: the features a scene lacks not compiled)
                 out = rkc.run_rkc(
                     mesh, prm, foam.pos, foam.seg_mass, periods, self.pressure, span, rules, logs,
-                    extras_of(mesh, prm),  # (None: the features a scene lacks not compiled)
+                    extras, par_of(mesh, extras, s.threads),
                 )  # fmt: skip
                 steps, evals, status, nrows = (
                     out.steps,
