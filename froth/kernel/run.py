@@ -118,6 +118,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
                 f"l_max = {settings.l_max} must be at least twice l_min = {settings.l_min} "
                 "(a split segment must not be too short)"
             )
+        self._start: Foam | None = None  # (a kernel call's start: _check_inside_out)
         self.pressure_mode = modes.PRESSURE_NONE
         free = free_bubbles(foam)
         self.any_free = bool(np.any(free))
@@ -276,6 +277,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
             # the last good state, say): it goes first, as it would have after a kernel call
             self._vanish()
             self._refine_ends()
+        self._keep_start()  # (the first kernel call's start: see _check_inside_out)
         if self.s.integrator == "explicit":
             return self._run_explicit(duration, dt, *args, resume=resume)
         # under rkc, a set or capped step at which forward Euler is stable is taken by forward
@@ -401,7 +403,45 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
             self._wrap()
         if self._vanish():
             swapped = True
+        self._check_inside_out()
         return False, stuck, swapped
+
+    def _keep_start(self) -> None:
+        """Keep a copy of the foam as the next kernel call starts from it: the state dumped
+        if that call turns a bubble inside out (``_check_inside_out``). Only when the check
+        can fire: some bubble holds a target area."""
+        foam = self.foam
+        held = foam.n_bubbles > 0 and bool(np.any(foam.target_area > 0.0))
+        self._start = foam.copy() if held else None
+
+    def _check_inside_out(self) -> None:
+        """At a kernel call's end, after its T2s: a bubble with a target area whose signed
+        area is 0 or less was turned inside out within the call (its films crossed). The run
+        stops, naming it, and dumps the state at the call's start (a foam that loads back:
+        the loader refuses a negative area); otherwise that state is kept for the next call."""
+        start = self._start
+        foam = self.foam
+        if start is None or foam.n_bubbles == 0:
+            self._keep_start()
+            return
+        areas = bubble_areas(foam)
+        bad = np.flatnonzero((foam.target_area > 0.0) & (areas <= 0.0))
+        if len(bad) == 0:
+            self._keep_start()
+            return
+        b = int(bad[np.argmin(areas[bad])])
+        sides = int(foam.bubble_start[b + 1] - foam.bubble_start[b])
+        raise StabilityError(
+            f"bubble {b + 1} ({sides} sides, area {areas[b]:.3g}, target "
+            f"{foam.target_area[b]:.3g}) turned inside out within one kernel call, between "
+            f"t = {start.time:.6g} and t = {foam.time:.6g}"
+            + (f" ({len(bad)} bubbles in all)" if len(bad) > 1 else "")
+            + ": its films crossed, most likely a step too long for its short films (a "
+            "small bubble, a T1 flipping at its vertex, or a target far from its area)",
+            hint="a smaller `set accuracy` or dt, or a smaller l_min; the state at that "
+            "call's start is dumped",
+            foam=start,
+        )
 
     def _refine_ends(self) -> bool:
         """At a timed run's start, with gas diffusion on under the gas law: split the films'
