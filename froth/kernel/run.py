@@ -393,6 +393,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         whether a T1 happened). A blow-up raises; a topology stop is kept up (``_upkeep``);
         otherwise the points are brought back into the box."""
         if status == step.SETTLED:
+            self._check_inside_out()
             return True, stuck, False
         if status == step.BLOWUP:
             self._blowup(vmax, dt)
@@ -414,6 +415,19 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         held = foam.n_bubbles > 0 and bool(np.any(foam.target_area > 0.0))
         self._start = foam.copy() if held else None
 
+    def _inside_out(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the bubbles' signed areas, the bubbles with a target area at area 0 or less)."""
+        foam = self.foam
+        areas = bubble_areas(foam)
+        return areas, np.flatnonzero((foam.target_area > 0.0) & (areas <= 0.0))
+
+    def _last_good(self) -> Foam:
+        """The state a blow-up dumps: the foam as it is, unless a bubble is inside out in it
+        (the loader would refuse it), then the kernel call's start."""
+        if self._start is not None and self.foam.n_bubbles and len(self._inside_out()[1]):
+            return self._start
+        return self.foam.copy()
+
     def _check_inside_out(self) -> None:
         """At a kernel call's end, after its T2s: a bubble with a target area whose signed
         area is 0 or less was turned inside out within the call (its films crossed). The run
@@ -424,8 +438,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
         if start is None or foam.n_bubbles == 0:
             self._keep_start()
             return
-        areas = bubble_areas(foam)
-        bad = np.flatnonzero((foam.target_area > 0.0) & (areas <= 0.0))
+        areas, bad = self._inside_out()
         if len(bad) == 0:
             self._keep_start()
             return
@@ -729,7 +742,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
                     hint="a T2 removes a three-sided bubble below the area threshold "
                     "(docs/coarsening.md); this one could not go: the last good state is "
                     "dumped",
-                    foam=self.foam.copy(),
+                    foam=self._last_good(),
                 )
         if 0.0 < dt < rkc.CLOCK * max(1.0, abs(self.foam.time)):
             # rkc's steps fell below the clock's resolution (a film heading for zero length)
@@ -743,7 +756,7 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
             f"the run became unstable at t = {self.foam.time:.6g}{cause} ({what}); "
             f"binding limit: {name} = {value:.3g}",
             hint=blowup_hint(self.s, bool(short)),
-            foam=self.foam.copy(),
+            foam=self._last_good(),
         )
 
     def summary(self, command: str, dt: float, why: str, **extra) -> dict:
