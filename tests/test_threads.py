@@ -9,41 +9,23 @@ import filecmp
 import numpy as np
 import pytest
 from conftest import froth_run
+from test_kernel_reference import _kernel_inputs
 
 from froth.kernel import (
     chebyshev,
     modes,
     ode,
     parallel,
-    protocols,
     rkc,
     run_rkc,
     work,
 )
-from froth.kernel.walls import no_cons
-from froth.mesh.generate import voronoi
-from froth.settings import Settings
 
 
 def _inputs(E_hat, pressure_mode, drag):
-    """A relaxed 24-bubble foam, sheared at rate 1, and the kernels' structures for it (as
-    tests/test_kernel_reference.py builds them)."""
-    foam, _ = voronoi(24, seed=3, area=0.09)
-    s = Settings(E_hat=E_hat, integrator="explicit")
-    protocols.relax(foam, s, time=0.02)
-    run = protocols.Run(foam, s, None, None, "test")
-    run._topology()
-    gas_c = protocols.gas_constants(foam, s)
-    prm = rkc.Params(
-        E_hat, s.mu_hat, 1.0, protocols.d_m(foam, s), float(run.p_out), s.l_min, s.l_max,
-        float(run.l_curve), True, pressure_mode, modes.SHEAR_RATE, 1.0, 0.0, 0.0, 0.0, 0.0,
-        float(run.a_av), float(run.box_area), drag,
-    )  # fmt: skip
-    mesh = rkc.Mesh(
-        foam.seg_a, foam.seg_b, foam.seg_wrap, run.seg_gamma0, run.seg_left, run.seg_right,
-        run.seg_single, foam.is_vertex, foam.fixed, foam.film_start, foam.bubble_start,
-        foam.bubble_film, foam.bubble_sign, gas_c, foam.target_area, run.ring, no_cons(),
-    )  # fmt: skip
+    """A relaxed 24-bubble foam, sheared at rate 1, and the kernels' structures for it:
+    (foam, prm, mesh), as tests/test_kernel_reference.py builds them."""
+    foam, _, prm, mesh, _, _ = _kernel_inputs(E_hat, pressure_mode, 1.0, drag)
     return foam, prm, mesh
 
 
