@@ -263,6 +263,23 @@ def test_the_corner_t1_keeps_the_films_surfactant_and_makes_a_valid_foam():
     assert np.max(np.abs(new - areas)) < 2 * l_min**2
 
 
+def _walked_against(foam, width: float, height: float) -> list[int]:
+    """The wall pieces of a box [0, width] x [0, height] whose bubble is not on the box's
+    side of them: a piece's first segment, a -> b, has its film_left bubble on its left
+    (the rotation of b - a by +90 degrees), so a piece with its bubble on its left must have
+    the box there, and one with its bubble on its right the outside."""
+    bad = []
+    for g in np.flatnonzero(foam.constraints.film_con >= 0):
+        s = int(foam.film_start[g])
+        a, b = foam.pos[foam.seg_a[s]], foam.pos[foam.seg_b[s]]
+        d = b - a
+        probe = 0.5 * (a + b) + 1e-6 * np.array([-d[1], d[0]]) / np.hypot(*d)
+        box_on_left = 0 < probe[0] < width and 0 < probe[1] < height
+        if box_on_left != (foam.film_left[g] >= 0):
+            bad.append(int(g))
+    return bad
+
+
 @pytest.mark.integration
 def test_a_box_sheared_in_quasi_static_steps_makes_corner_t1s_and_stays_valid(tmp_path):
     # voronoi 40 in a box of walls, sheared at constant area: height x 0.95 and width / 0.95,
@@ -278,10 +295,24 @@ def test_a_box_sheared_in_quasi_static_steps_makes_corner_t1s_and_stays_valid(tm
     printed, records = _run(tmp_path, text)
     w0, h0, gas0 = (float(x) for x in printed[0])
     events = next(r for r in records if r.get("command") == "t1")["events"]
+    # every relax until comes to rest: residual below 1e-8 on a mesh that needs no change,
+    # and no "the mesh keeps changing" (steps 11 and 12 stopped so after 500 rounds and
+    # 3,435 T1s each when a reach on a film the moving top wall had turned inside out made
+    # a wall piece walked against its bubble: docs/scenes.md)
+    relaxes = [r for r in records if r.get("command") == "relax"]
+    assert len(relaxes) == steps + 1
+    for r in relaxes:
+        assert r["settled"] and r["residual"] < 1e-8 and r.get("note") is None, r
+    # T1s: 37 measured on this kernel, 32 on 8cba4eb (before the wall ends' Newton energy):
+    # the same 26 in the bulk and one corner T1 on both, the rest reaches of the top wall
+    # each undone by a leave within its step (5 and 5 here, 3 and 2 there); a cycle makes
+    # thousands, a step at most 11 (the first rest's, from the raw Voronoi foam)
+    assert 30 <= len(events) <= 45
+    assert all(r["t1"] <= 11 for r in relaxes)
     # corner T1s (the outside on both sides of the swap: a film end passing a corner, or a
-    # film leaving one): measured 1 of 32 T1s; leave and reach make 2 and 3
+    # film leaving one): measured 1
     corner = [e for e in events if 0 in e["lost"] and 0 in e["gained"]]
-    assert len(events) >= 20 and len(corner) >= 1
+    assert len(corner) >= 1
     for k in range(1, steps + 1):
         width, height, area = (float(x) for x in printed[k])
         assert width * height == pytest.approx(w0 * h0, rel=1e-12)  # the shear keeps area
@@ -291,6 +322,11 @@ def test_a_box_sheared_in_quasi_static_steps_makes_corner_t1s_and_stays_valid(tm
         assert foam.n_bubbles == 40  # nothing lost
         assert float(np.sum(foam.target_area)) == pytest.approx(gas0, rel=1e-14)
         assert _wall_points_off(foam) < 1e-12
+        # at rest every point is in the box (to rounding: the wall points are on its
+        # lines to 1e-12) and every wall piece has its bubble on the box's side
+        lo, hi = foam.pos.min(axis=0), foam.pos.max(axis=0)
+        assert min(lo) > -1e-12 and hi[0] < width + 1e-12 and hi[1] < height + 1e-12
+        assert _walked_against(foam, width, height) == []
 
 
 def test_the_leave_beside_a_corner_keeps_the_films_surfactant_and_makes_a_valid_foam():
