@@ -263,8 +263,8 @@ def test_the_corner_t1_keeps_the_films_surfactant_and_makes_a_valid_foam():
     assert np.max(np.abs(new - areas)) < 2 * l_min**2
 
 
-def _walked_against(foam, width: float, height: float) -> list[int]:
-    """The wall pieces of a box [0, width] x [0, height] whose bubble is not on the box's
+def _walked_against(foam, width: float, height: float, floor: float = 0.0) -> list[int]:
+    """The wall pieces of a box [0, width] x [floor, height] whose bubble is not on the box's
     side of them: a piece's first segment, a -> b, has its film_left bubble on its left
     (the rotation of b - a by +90 degrees), so a piece with its bubble on its left must have
     the box there, and one with its bubble on its right the outside."""
@@ -274,7 +274,7 @@ def _walked_against(foam, width: float, height: float) -> list[int]:
         a, b = foam.pos[foam.seg_a[s]], foam.pos[foam.seg_b[s]]
         d = b - a
         probe = 0.5 * (a + b) + 1e-6 * np.array([-d[1], d[0]]) / np.hypot(*d)
-        box_on_left = 0 < probe[0] < width and 0 < probe[1] < height
+        box_on_left = 0 < probe[0] < width and floor < probe[1] < height
         if box_on_left != (foam.film_left[g] >= 0):
             bad.append(int(g))
     return bad
@@ -304,9 +304,10 @@ def test_a_box_sheared_in_quasi_static_steps_makes_corner_t1s_and_stays_valid(tm
     for r in relaxes:
         assert r["settled"] and r["residual"] < 1e-8 and r.get("note") is None, r
     # T1s: 37 measured on this kernel, 32 on 8cba4eb (before the wall ends' Newton energy):
-    # the same 26 in the bulk and one corner T1 on both, the rest reaches of the top wall
-    # each undone by a leave within its step (5 and 5 here, 3 and 2 there); a cycle makes
-    # thousands, a step at most 11 (the first rest's, from the raw Voronoi foam)
+    # on both the same 26 in the bulk, one corner T1 and a bubble leaving the left wall; the
+    # rest at the top wall, which each step brings down by 4.8 to 2.6 l_min: 4 reaches each
+    # undone by a leave within its step and one that stays here, 1 and 2 there. A cycle
+    # makes thousands; a step at most 11 (the first rest's, from the raw Voronoi foam)
     assert 30 <= len(events) <= 45
     assert all(r["t1"] <= 11 for r in relaxes)
     # corner T1s (the outside on both sides of the swap: a film end passing a corner, or a
@@ -355,3 +356,34 @@ def test_the_leave_beside_a_corner_keeps_the_films_surfactant_and_makes_a_valid_
         if corner in (foam.seg_a[foam.film_start[g]], foam.seg_b[foam.film_start[g + 1] - 1])
     ]
     assert sorted(int(c.film_con[g]) for g in ends) == [0, 1]
+
+
+@pytest.mark.integration
+def test_a_wall_moved_past_a_film_s_free_end_brings_its_bubble_onto_the_wall_once(tmp_path):
+    # reach_past.froth: the middle bubble hangs 0.015 above the bottom wall by a short film;
+    # the box moved up by 0.03 (floor := 0.03, top := 1.03) leaves that film's free end 0.015
+    # below the wall, outside the box, the film turned inside out and shorter than l_min
+    # (0.07 here). Its reach brings the bubble onto the wall, its new piece's ends in the
+    # order of the pieces beside them; before, the labels of the inside-out film put them
+    # the wrong way round, the leave that followed put the new vertex below the wall, and
+    # relax until stopped after 500 rounds and 417 T1s (measured on e0cafc5)
+    printed, records = _run(
+        tmp_path,
+        f'load "{DATA / "reach_past.froth"}"\nfloor := 0.03\ntop := 1.03\n'
+        "relax until 1e-8\n"
+        'printf "= %d %d %.17g\\n", t1.count, bubble[2].sides, sum(bubble, area) - 3\n'
+        'dump "rest.froth"\nt1\n',
+    )
+    (relax,) = [r for r in records if r.get("command") == "relax"]
+    assert relax["settled"] and relax["residual"] < 1e-8 and relax.get("note") is None, relax
+    t1, sides = int(printed[0][0]), int(printed[0][1])
+    assert t1 == 1 and sides == 4  # the one reach; the bubble keeps the wall (measured 1, 4)
+    (event,) = next(r for r in records if r.get("command") == "t1")["events"]
+    assert sorted(event["lost"]) == [1, 3] and sorted(event["gained"]) == [0, 2]
+    assert abs(float(printed[0][2])) < 1e-12  # the box (3 x 1) stays filled
+    foam = load(tmp_path / "rest.froth").foam
+    validate(foam)
+    assert _wall_points_off(foam) < 1e-12
+    lo, hi = foam.pos.min(axis=0), foam.pos.max(axis=0)  # every point in the moved box
+    assert lo[0] > -1e-12 and lo[1] > 0.03 - 1e-12 and hi[0] < 3 + 1e-12 and hi[1] < 1.03 + 1e-12
+    assert _walked_against(foam, 3.0, 1.03, floor=0.03) == []

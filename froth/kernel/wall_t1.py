@@ -489,10 +489,9 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap, collapse=None) -> tuple:
     point = point_con(vcon, c.film_con, foam.is_vertex, seg_a, seg_b, foam.film_start)
     code, val = c.program(foam.time)
     snap_all(point, code, val, c.par, foam.pos)
-    if kind == LEAVE:
-        # the new film l_new long from the wall (at l_new / 2 it would T1 back), across it
-        # (at 90 degrees, as at rest) on the side its other films run to
-        _into_foam(foam, f, outside_end, inner_end, l_new)
+    if kind == LEAVE:  # the new film l_new long from the wall (at l_new / 2 it would T1 back)
+        d = foam.pos[inner_end] - foam.pos[outside_end]
+        foam.pos[inner_end] = foam.pos[outside_end] + l_new * d / np.hypot(*d)
     else:
         _wall_order(foam, f, a0, b0)
     # surfactant: the films' among the films of the swap at one concentration; a wall piece's
@@ -525,31 +524,16 @@ def _far(foam: Foam, p: int, films) -> np.ndarray:
     return np.array(out)
 
 
-def _into_foam(foam: Foam, f: int, out: int, inner: int, l_new: float) -> None:
-    """A leave's new film f, from its end ``out`` on the wall to ``inner``: ``inner`` goes
-    l_new from ``out`` away from the wall, on the side of the wall where the two other films
-    at ``inner`` run. The swap put it on the side the old wall piece's labels give, which is
-    the wrong one where that piece was walked against its bubble (a piece a reach made on a
-    film that a moving wall had turned inside out, before ``_wall_order``); a film born
-    outside the walls is pulled back through them, shrinks and is swapped back, forever."""
-    c = foam.constraints
-    d = foam.pos[inner] - foam.pos[out]  # (f's wrap is 0 after the swap)
-    pieces = [g for g, _ in _ends(foam, out) if g != f and c.film_con[g] >= 0]
-    if len(pieces) == 2:  # (at a corner from_corner_t1 moves this end off it next)
-        t = np.subtract(*_far(foam, out, pieces))  # (the wall's chord at out)
-        n = np.array([-t[1], t[0]])
-        others = [g for g, _ in _ends(foam, inner) if g != f]
-        toward = np.sum(d + _far(foam, inner, others), axis=0)  # (out to their next points)
-        if (n @ d) * (n @ toward) < 0:
-            d = -d
-    foam.pos[inner] = foam.pos[out] + l_new * d / np.hypot(*d)
-
-
 def _wall_order(foam: Foam, f: int, a: int, b: int) -> None:
     """A reach's new wall piece f (a -> b) between the wall pieces at a and at b: a and b in
-    that order along the wall. The swap placed them by the labels of the old film's sides,
-    which a foam whose wall moved past the old film's free end (the film turned inside out)
-    has the wrong way round; there the pieces are exchanged along their chord."""
+    that order along the wall. The swap placed them by the side labels of the old film, a
+    film from its end on the wall to a free vertex; where a wall moved at once past that
+    vertex (a quasi-static step: ``height := ...``), the film runs from the wall out to it,
+    turned inside out, and the labels put a and b the wrong way round, the new piece with its
+    bubble on the outside's side. Its leave would then put the new vertex beyond the wall,
+    to be pulled back through it and swapped back, forever (docs/scenes.md, "A box sheared
+    in quasi-static steps"). There a and b are exchanged along their chord (both stay on the
+    curve: each goes to the other's place)."""
     c = foam.constraints
     pa = [g for g, _ in _ends(foam, a) if g != f and c.film_con[g] >= 0]
     pb = [g for g, _ in _ends(foam, b) if g != f and c.film_con[g] >= 0]
