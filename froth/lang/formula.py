@@ -28,6 +28,49 @@ def compile_formula(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(code, val) of ``lhs - rhs``. A name other than x, y and the constants must be in
     ``known`` (the file's parameters); it is appended to ``par_names`` when new."""
+    code, val = _program((lhs, rhs), par_names, known, file, source)
+    code.append(C.OP_SUB)
+    val.append(0.0)
+    if _depth(code) > C.MAX_STACK:
+        raise FrothError(
+            f"the formula is too deep (more than {C.MAX_STACK} nested terms)",
+            _loc(lhs, file, source) or SourceLoc(file),
+        )
+    return np.array(code, np.int64), np.array(val, float)
+
+
+def compile_curve(
+    x1: Tree | Token,
+    x2: Tree | Token,
+    par_names: list[str],
+    known: set[str] | dict,
+    span: tuple[float, float],
+    file: str = "<input>",
+    source: str | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(code, val) of the curve (x1(p1), x2(p1)) (a boundary, ``froth.mesh.constraints``'
+    OP_CURVE row without its table): p1 and the parameters in ``known`` are its names; its
+    sampling table covers ``span`` in p1."""
+    progs = []
+    for node in (x1, x2):
+        code, val = _program((node,), par_names, known, file, source, curve=True)
+        if _depth(code) > C.MAX_STACK:
+            raise FrothError(
+                f"the expression is too deep (more than {C.MAX_STACK} nested terms)",
+                _loc(node, file, source) or SourceLoc(file),
+            )
+        progs.append((code + [C.OP_SEP], val + [0.0]))
+    head = C.CURVE_HEAD
+    ky = head + len(progs[0][0])
+    code = [C.OP_CURVE, C.OP_X, C.OP_Y] + [C.OP_DATA] * (head - 3) + progs[0][0] + progs[1][0]
+    val = [0.0, 0.0, 0.0, float(ky), 0.0, float(span[0]), float(span[1])]
+    val += progs[0][1] + progs[1][1]
+    return np.array(code, np.int64), np.array(val, float)
+
+
+def _program(nodes, par_names, known, file, source, curve: bool = False):
+    """The postfix program of ``nodes`` one after the other: x and y the point's coordinates
+    (``curve``: p1 the curve's parameter, and no x or y)."""
     code: list[int] = []
     val: list[float] = []
 
@@ -41,9 +84,11 @@ def compile_formula(
     def name(tok: Token) -> None:
         n = str(tok)
         low = n.lower()
-        if low == "x" or low == "x1":
+        if curve and low == "p1":
+            emit(C.OP_P)
+        elif not curve and (low == "x" or low == "x1"):
             emit(C.OP_X)
-        elif low == "y" or low == "x2":
+        elif not curve and (low == "y" or low == "x2"):
             emit(C.OP_Y)
         elif n in known:
             if n not in par_names:
@@ -52,11 +97,12 @@ def compile_formula(
         elif low in _CONSTANTS:
             emit(C.OP_CONST, _CONSTANTS[low])
         else:
-            raise fail(
-                f"unknown name '{n}' in a constraint formula (x, y, pi, e and the "
-                "parameters defined above it)",
-                tok,
+            what = (
+                "a boundary's coordinate (p1, pi, e"
+                if curve
+                else "a constraint formula (x, y, pi, e"
             )
+            raise fail(f"unknown name '{n}' in {what} and the parameters defined above it)", tok)
 
     def ev(node) -> None:
         if isinstance(node, Token):
@@ -99,18 +145,15 @@ def compile_formula(
         else:
             raise fail("this cannot be used in a constraint formula", node)
 
-    ev(lhs)
-    ev(rhs)
-    emit(C.OP_SUB)
-    if _depth(code) > C.MAX_STACK:
-        raise fail(f"the formula is too deep (more than {C.MAX_STACK} nested terms)", lhs)
-    return np.array(code, np.int64), np.array(val, float)
+    for node in nodes:
+        ev(node)
+    return code, val
 
 
 def _depth(code: list[int]) -> int:
     n = deepest = 0
     for op in code:
-        if op in (C.OP_CONST, C.OP_X, C.OP_Y, C.OP_PAR):
+        if op in (C.OP_CONST, C.OP_X, C.OP_Y, C.OP_PAR, C.OP_P):
             n += 1
         elif C.OP_ADD <= op <= C.OP_POW or op == C.OP_ATAN2:
             n -= 1

@@ -41,6 +41,20 @@ OP_ASIN, OP_ACOS, OP_ATAN, OP_ATAN2 = 18, 19, 20, 21
 # a channel reads (x - ox) through it, so it stays one curve where it crosses the channel's
 # periodic end (the generators' obstacles; a datafile's formula has no such operation)
 OP_PWRAP = 22
+# a parametric curve (Surface Evolver's ``boundary N parameters 1``, froth.mesh.boundary): a
+# row starting with OP_CURVE is no formula but the curve (x1(p1), x2(p1)), its value at a point
+# the signed distance to its foot point there (``curve_eval``); its layout is CURVE_HEAD entries
+# (OP_CURVE, OP_X and OP_Y carrying its shift, then OP_DATA: where the x2 program starts, where
+# the sampling table starts, the sampled range p_lo, p_hi), the x1 program and the x2 program in
+# p1 (OP_P), each ended by OP_SEP, and the table (OP_DATA: p, x, y of CURVE_SAMPLES points)
+OP_CURVE, OP_P, OP_SEP, OP_DATA = 23, 24, 25, 26
+CURVE_HEAD = 7
+CURVE_SAMPLES = 256
+CURVE_NEWTON = 40  # Newton steps for a foot point (from the nearest sample: 3 to 6)
+# Gauss-Legendre nodes and weights on [0, 1] for the area between a chord and its arc
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+GL_X = 0.5 * (_GL_X + 1.0)
+GL_W = 0.5 * _GL_W
 UNARY = {
     "sqrt": OP_SQRT,
     "sin": OP_SIN,
@@ -84,6 +98,18 @@ class Constraint:
     # the sliding drag X of film ends on this wall (``constraint[N].drag``); None: the
     # setting's (`set wall_drag`)
     drag: float | None = None
+
+    def is_curve(self) -> bool:
+        """Whether this is a parametric curve (a boundary: ``curve_eval``), not a formula."""
+        return len(self.code) > 0 and self.code[0] == OP_CURVE
+
+    def curve_row(self) -> tuple[np.ndarray, np.ndarray]:
+        """A boundary's row with room for its sampling table (filled by ``program``)."""
+        n = len(self.code)
+        code = np.concatenate([self.code, np.full(3 * CURVE_SAMPLES, OP_DATA, np.int64)])
+        val = np.concatenate([self.val, np.zeros(3 * CURVE_SAMPLES)])
+        val[4] = n
+        return code, val
 
     def shift(self, time: float) -> tuple[float, float]:
         """How far the curve has moved from its formula at ``time``."""
@@ -143,16 +169,21 @@ class Constraints:
         """(C, K) int64 codes and (C, K) float values, each row ended by OP_END, of the
         curves at ``time`` (the foam's: a translated curve's x and y entries read x - sx,
         y - sy, its shift then; ``shift_program``)."""
-        k = max((len(c.code) for c in self.items), default=0) + 1
+        rows = [(c.code, c.val) if not c.is_curve() else c.curve_row() for c in self.items]
+        k = max((len(r[0]) for r in rows), default=0) + 1
         code = np.zeros((len(self.items), k), np.int64)
         val = np.zeros((len(self.items), k))
+        par = np.asarray(self.par, float)
         for i, c in enumerate(self.items):
-            code[i, : len(c.code)] = c.code
-            val[i, : len(c.val)] = c.val
+            n = len(rows[i][0])
+            code[i, :n] = rows[i][0]
+            val[i, :n] = rows[i][1]
+            if c.is_curve():  # (its table from the parameters as they are now)
+                fill_curve_table(code, val, par, i)
             sx, sy = c.shift(time)
             if sx != 0.0 or sy != 0.0:
-                val[i, : len(c.code)][c.code == OP_X] = sx
-                val[i, : len(c.code)][c.code == OP_Y] = sy
+                val[i, :n][code[i, :n] == OP_X] = sx
+                val[i, :n][code[i, :n] == OP_Y] = sy
         return code, val
 
     def motion(
@@ -220,7 +251,9 @@ def point_con(vertex_con, film_con, is_vertex, seg_a, seg_b, film_start) -> np.n
 
 @njit(cache=True)
 def con_eval(code, val, par, c, x, y):
-    """(f, df/dx, df/dy) of constraint c at (x, y)."""
+    """(f, df/dx, df/dy) of constraint c at (x, y) (a boundary's: ``curve_eval``)."""
+    if code[c, 0] == OP_CURVE:
+        return curve_eval(code, val, par, c, x, y)
     sv = np.empty(MAX_STACK)
     sx = np.empty(MAX_STACK)
     sy = np.empty(MAX_STACK)
@@ -494,7 +527,10 @@ def arc_area(code, val, par, ax, ay, dx, dy, c):
     signed + where the curve bulges to the chord's left: the circular segment through the
     chord's ends and the curve's point on the chord's perpendicular bisector (its midpoint
     put on the curve, ``snap``), R^2 (theta - sin theta) / 2. Exact for a circle (and 0 for a
-    line); for another curve the osculating circle's, an error of fifth order in the chord."""
+    line); for another curve the osculating circle's, an error of fifth order in the chord; a
+    boundary's from its parametrisation (``curve_arc_area``)."""
+    if code[c, 0] == OP_CURVE:
+        return curve_arc_area(code, val, par, ax, ay, dx, dy, c)
     mx = ax + 0.5 * dx
     my = ay + 0.5 * dy
     qx, qy = snap_point(code, val, par, c, np.int64(-1), mx, my)
@@ -529,3 +565,213 @@ def arc_areas(code, val, par, seg_con, pos, seg_a, dx, dy, seg_left, seg_right, 
             areas[seg_left[s]] -= a
         if seg_right[s] >= 0:
             areas[seg_right[s]] += a
+
+
+# ----------------------------------------------------------------------- parametric curves
+@njit(cache=True)
+def p_eval(code, val, par, c, start, p):
+    """(v, dv/dp, d2v/dp2) of the program of row c from ``start`` to its OP_SEP at p (a
+    boundary's x1 or x2; forward mode to second order: each stack entry carries its value and
+    its first and second derivatives in p)."""
+    sv = np.empty(MAX_STACK)
+    s1 = np.empty(MAX_STACK)
+    s2 = np.empty(MAX_STACK)
+    n = 0
+    for k in range(start, code.shape[1]):
+        op = code[c, k]
+        if op == OP_SEP or op == OP_END:
+            break
+        if op == OP_CONST or op == OP_PAR or op == OP_P:
+            if op == OP_CONST:
+                sv[n] = val[c, k]
+                s1[n] = 0.0
+            elif op == OP_PAR:
+                sv[n] = par[int(val[c, k])]
+                s1[n] = 0.0
+            else:
+                sv[n] = p
+                s1[n] = 1.0
+            s2[n] = 0.0
+            n += 1
+        elif op <= OP_POW or op == OP_ATAN2:  # binary: a (n-2), b (n-1) -> a op b
+            a, a1, a2 = sv[n - 2], s1[n - 2], s2[n - 2]
+            b, b1, b2 = sv[n - 1], s1[n - 1], s2[n - 1]
+            n -= 1
+            if op == OP_ADD:
+                r, r1, r2 = a + b, a1 + b1, a2 + b2
+            elif op == OP_SUB:
+                r, r1, r2 = a - b, a1 - b1, a2 - b2
+            elif op == OP_MUL:
+                r, r1, r2 = a * b, a1 * b + a * b1, a2 * b + 2.0 * a1 * b1 + a * b2
+            elif op == OP_DIV:
+                r = a / b
+                r1 = (a1 - r * b1) / b
+                r2 = (a2 - 2.0 * r1 * b1 - r * b2) / b
+            elif op == OP_ATAN2:
+                d = a * a + b * b
+                r = np.arctan2(a, b)
+                num = b * a1 - a * b1
+                r1 = num / d
+                r2 = ((b * a2 - a * b2) * d - num * 2.0 * (a * a1 + b * b1)) / (d * d)
+            else:  # a^b
+                r = a**b
+                if b1 == 0.0 and b2 == 0.0:  # a constant power (also of a negative base)
+                    d1 = b * a ** (b - 1.0) if b != 0.0 else 0.0
+                    d2 = b * (b - 1.0) * a ** (b - 2.0) if b != 0.0 and b != 1.0 else 0.0
+                    r1 = d1 * a1
+                    r2 = d2 * a1 * a1 + d1 * a2
+                else:  # exp(g), g = b log a
+                    la = np.log(a)
+                    g1 = b1 * la + b * a1 / a
+                    g2 = b2 * la + 2.0 * b1 * a1 / a + b * (a2 / a - a1 * a1 / (a * a))
+                    r1 = r * g1
+                    r2 = r * (g2 + g1 * g1)
+            sv[n - 1], s1[n - 1], s2[n - 1] = r, r1, r2
+        else:  # unary on the top entry: f(u), f'(u), f''(u)
+            u = sv[n - 1]
+            if op == OP_NEG:
+                r, d1, d2 = -u, -1.0, 0.0
+            elif op == OP_SQRT:
+                r = np.sqrt(u)
+                d1 = 0.5 / r
+                d2 = -0.25 / (r * r * r)
+            elif op == OP_SIN:
+                r, d1, d2 = np.sin(u), np.cos(u), -np.sin(u)
+            elif op == OP_COS:
+                r, d1, d2 = np.cos(u), -np.sin(u), -np.cos(u)
+            elif op == OP_TAN:
+                r = np.tan(u)
+                d1 = 1.0 + r * r
+                d2 = 2.0 * r * d1
+            elif op == OP_EXP:
+                r = np.exp(u)
+                d1, d2 = r, r
+            elif op == OP_LOG:
+                r, d1, d2 = np.log(u), 1.0 / u, -1.0 / (u * u)
+            elif op == OP_ABS:
+                r = abs(u)
+                d1 = 1.0 if u >= 0.0 else -1.0
+                d2 = 0.0
+            elif op == OP_ASIN or op == OP_ACOS:
+                w = 1.0 - u * u
+                d1 = 1.0 / np.sqrt(w)
+                d2 = u / (w * np.sqrt(w))
+                if op == OP_ASIN:
+                    r = np.arcsin(u)
+                else:
+                    r, d1, d2 = np.arccos(u), -d1, -d2
+            else:  # OP_ATAN
+                w = 1.0 + u * u
+                r, d1, d2 = np.arctan(u), 1.0 / w, -2.0 * u / (w * w)
+            u1 = s1[n - 1]
+            sv[n - 1] = r
+            s2[n - 1] = d2 * u1 * u1 + d1 * s2[n - 1]
+            s1[n - 1] = d1 * u1
+    return sv[0], s1[0], s2[0]
+
+
+@njit(cache=True)
+def curve_at(code, val, par, c, p):
+    """(x, y, x', y', x'', y'') of boundary c at parameter p, as written (no shift)."""
+    x, x1, x2 = p_eval(code, val, par, c, CURVE_HEAD, p)
+    y, y1, y2 = p_eval(code, val, par, c, int(val[c, 3]), p)
+    return x, y, x1, y1, x2, y2
+
+
+@njit(cache=True)
+def fill_curve_table(code, val, par, c):
+    """The sampling table of boundary c (in place): CURVE_SAMPLES points evenly spaced in p
+    over its range (``val[c, 5:7]``), for ``foot``'s first guess."""
+    kt = int(val[c, 4])
+    lo, hi = val[c, 5], val[c, 6]
+    for i in range(CURVE_SAMPLES):
+        p = lo + (hi - lo) * i / (CURVE_SAMPLES - 1)
+        x, y, _, _, _, _ = curve_at(code, val, par, c, p)
+        val[c, kt + 3 * i] = p
+        val[c, kt + 3 * i + 1] = x
+        val[c, kt + 3 * i + 2] = y
+
+
+@njit(cache=True)
+def foot_from(code, val, par, c, x, y, p, step):
+    """The parameter of the foot point of (x, y) (the curve's coordinates, unshifted) on
+    boundary c by Newton's method on (X(p) - P) . X'(p) = 0 from p, each step at most
+    ``step`` (Gauss-Newton where the distance's second derivative is not positive)."""
+    for _ in range(CURVE_NEWTON):
+        cx, cy, tx, ty, ax, ay = curve_at(code, val, par, c, p)
+        ex = cx - x
+        ey = cy - y
+        g = ex * tx + ey * ty
+        t2 = tx * tx + ty * ty
+        h = t2 + ex * ax + ey * ay
+        if not h > 0.0:
+            h = t2
+        if not h > 0.0:
+            break
+        dp = -g / h
+        if abs(dp) > step:
+            dp = step if dp > 0.0 else -step
+        p += dp
+        if abs(dp) <= 1e-15 * (1.0 + abs(p)):
+            break
+    return p
+
+
+@njit(cache=True)
+def foot(code, val, par, c, x, y):
+    """The parameter of the foot point of (x, y) (unshifted) on boundary c: the nearest point
+    of its sampling table, then ``foot_from``."""
+    kt = int(val[c, 4])
+    best, bd = 0, np.inf
+    for i in range(CURVE_SAMPLES):
+        dx = val[c, kt + 3 * i + 1] - x
+        dy = val[c, kt + 3 * i + 2] - y
+        d = dx * dx + dy * dy
+        if d < bd:
+            best, bd = i, d
+    step = (val[c, 6] - val[c, 5]) / (CURVE_SAMPLES - 1)
+    return foot_from(code, val, par, c, x, y, val[c, kt + 3 * best], abs(step) + 1e-300)
+
+
+@njit(cache=True)
+def curve_eval(code, val, par, c, x, y):
+    """(f, df/dx, df/dy) of boundary c at (x, y): the signed distance to its foot point X(p)
+    along the curve's unit normal there, n = (y', -x') / |X'| (to the right of the direction
+    of increasing p: outward for a counter-clockwise closed curve), and its gradient n."""
+    xs = x - val[c, 1]
+    ys = y - val[c, 2]
+    p = foot(code, val, par, c, xs, ys)
+    cx, cy, tx, ty, _, _ = curve_at(code, val, par, c, p)
+    t = np.sqrt(tx * tx + ty * ty)
+    if not t > 0.0:
+        return np.nan, 0.0, 0.0
+    nx = ty / t
+    ny = -tx / t
+    return (xs - cx) * nx + (ys - cy) * ny, nx, ny
+
+
+@njit(cache=True)
+def curve_arc_area(code, val, par, ax, ay, dx, dy, c):
+    """``arc_area`` on boundary c: the area between the chord from A = (ax, ay) along (dx, dy)
+    and the curve between the ends' foot points p_a, p_b (p_b found from p_a, so a closed curve
+    gives the short arc), signed + where the curve bulges to the chord's left:
+    -1/2 of the integral of (X(p) - A) x X'(p) dp from p_a to p_b (the chord adds nothing to
+    it), by 16-point Gauss-Legendre: exact for a polynomial of degree 31 in p, so to rounding
+    for an arc short beside the curve's features (its error is of the 32nd order in p_b - p_a;
+    a circle's arc of 120 degrees: 1e-16 of its area)."""
+    ax -= val[c, 1]
+    ay -= val[c, 2]
+    pa = foot(code, val, par, c, ax, ay)
+    _, _, tx, ty, _, _ = curve_at(code, val, par, c, pa)
+    t2 = tx * tx + ty * ty
+    guess = pa + (dx * tx + dy * ty) / t2 if t2 > 0.0 else pa
+    span = abs(guess - pa) + 1e-300
+    pb = foot_from(code, val, par, c, ax + dx, ay + dy, guess, span)
+    if pb == pa:
+        return 0.0
+    total = 0.0
+    for i in range(len(GL_X)):
+        p = pa + (pb - pa) * GL_X[i]
+        cx, cy, tx, ty, _, _ = curve_at(code, val, par, c, p)
+        total += GL_W[i] * ((cx - ax) * ty - (cy - ay) * tx)
+    return -0.5 * total * (pb - pa)
