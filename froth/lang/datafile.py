@@ -29,6 +29,7 @@ from lark import Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from froth.errors import FrothError, SourceLoc
+from froth.lang.datafile_boundary import BoundaryParts
 from froth.lang.datafile_header import HeaderParts
 from froth.lang.datafile_syntax import (
     ATTRIBUTES,
@@ -115,7 +116,7 @@ def loads(text: str, filename: str = "<string>", E_hat: float | None = None) -> 
     return loader.run()
 
 
-class _Loader(HeaderParts):
+class _Loader(HeaderParts, BoundaryParts):
     session_E_hat: float | None = None  # E_hat where the file sets none (loads)
 
     def __init__(self, text: str, file: str):
@@ -196,6 +197,7 @@ class _Loader(HeaderParts):
         self.fmt = "fe" if self.se else "froth"
         self.check_supported(mesh_lines)
         self.read_constraints(mesh_lines, words)
+        self.read_boundaries(mesh_lines, words)
         self.read_user_data(mesh_lines, words)
 
         # SE-only settings: blank them (positions of the rest stay put) and list them
@@ -445,11 +447,13 @@ class _Loader(HeaderParts):
                 raise FrothError(
                     "the torus periods must be two independent vectors", self.loc(periods_node)
                 )
+        items, par_names, par = self.compile_constraints()
+        self.compile_boundaries(vertices, items, par_names)  # (and places their vertices)
+        par = np.array([self.env[n] for n in par_names], float)
         self.apply_bodies(bodies, faces)
         self.close_on_content(vertices, edges, faces)
         self.vertex_specs, self.edge_specs, self.face_specs = vertices, edges, faces
         self.share_split_masses(vertices, edges, periods)
-        items, par_names, par = self.compile_constraints()
         try:
             foam = build_foam(
                 vertices,
@@ -611,9 +615,12 @@ class _Loader(HeaderParts):
         return v
 
     def vertex(self, node: Tree) -> VertexSpec:
+        if str(node.data) == "boundary_vertex":
+            return self.boundary_vertex(node)
         id_tok, xn, yn, *attr_nodes = node.children
         loc = self.loc(id_tok)
         vid = self.element_id(id_tok, "vertex")
+        self.refuse_coordinates_on_boundary(vid, yn, attr_nodes)
         x = self.number(xn, f"x of vertex {vid}")
         y = self.number(yn, f"y of vertex {vid}")
         attr_nodes, cons = self.constraint_attrs(attr_nodes, "vertex", vid)

@@ -739,6 +739,8 @@ class HeaderParts:
                             f"{element} {eid}: there is no constraint {c}", self.loc(tok)
                         )
                     ids.append(c)
+            elif isinstance(a, Tree) and str(a.data) == "boundary_attr":
+                ids.append(self.boundary_internal(a.children[1], element, eid))
             else:
                 rest.append(a)
         return rest, tuple(ids)

@@ -31,6 +31,7 @@ HEADER_KEYWORDS = (
     "space_dimension",
     "soapfilm",
     "constraint",
+    "boundary",
 )
 DATAFILE_KEYWORDS = HEADER_KEYWORDS + SECTIONS
 CLOCK = ("time", "strain")
@@ -50,7 +51,6 @@ SE_IGNORED = frozenset(
 
 # Surface Evolver header sections froth cannot honour: refused with a clear message.
 SE_UNSUPPORTED = {
-    "boundary": "Surface Evolver parametrised boundaries",
     "symmetry_group": "Surface Evolver symmetry groups",
     "klein_bottle": "Klein bottle domains",
     "metric": "Surface Evolver Riemannian metrics (METRIC)",
