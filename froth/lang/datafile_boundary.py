@@ -31,8 +31,8 @@ from froth.errors import FrothError
 from froth.lang.datafile_syntax import SECTIONS
 from froth.lang.expr import parse as parse_expr
 from froth.lang.formula import compile_curve
-from froth.mesh.build import VertexSpec
 from froth.mesh import constraints as C
+from froth.mesh.build import VertexSpec
 
 BOUNDARY_LINE = re.compile(r"\s*boundary\b\s*(\d+)?\s*(?:(parameters?)\s*(\d+)?)?(.*)$", re.I)
 COORD_LINE = re.compile(r"\s*(x1|x2|x3|y1)\s*:", re.I)
