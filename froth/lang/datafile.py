@@ -620,7 +620,7 @@ class _Loader(HeaderParts, BoundaryParts):
         id_tok, xn, yn, *attr_nodes = node.children
         loc = self.loc(id_tok)
         vid = self.element_id(id_tok, "vertex")
-        self.refuse_coordinates_on_boundary(vid, yn, attr_nodes)
+        self.refuse_coordinates_on_boundary(vid, xn, yn, attr_nodes)
         x = self.number(xn, f"x of vertex {vid}")
         y = self.number(yn, f"y of vertex {vid}")
         attr_nodes, cons = self.constraint_attrs(attr_nodes, "vertex", vid)

@@ -174,8 +174,17 @@ class BoundaryParts:
         return VertexSpec(vid, math.nan, math.nan, fixed="fixed" in a, loc=self.loc(id_tok),
                           constraints=(internal,))  # fmt: skip
 
-    def refuse_coordinates_on_boundary(self, vid: int, yn, attr_nodes) -> None:
-        """A vertex given x and y and said to be on a boundary: refused (its parameter)."""
+    def refuse_coordinates_on_boundary(self, vid: int, xn, yn, attr_nodes) -> None:
+        """A vertex given x and y and said to be on a boundary, or given no parameter before
+        `boundary N` (read as a name): refused, asking for its parameter."""
+        if (
+            str(getattr(xn, "data", "")).endswith("name")
+            and str(xn.children[0]).lower() == "boundary"
+        ):
+            raise FrothError(
+                f"vertex {vid} is on a boundary: give its parameter p1 first (`id p1 boundary N`)",
+                self.loc(xn),
+            )
         for a in attr_nodes:
             if getattr(a, "data", None) == "boundary_attr":
                 n = int(a.children[1])
