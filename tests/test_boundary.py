@@ -307,3 +307,24 @@ def test_a_boundary_numbered_as_a_constraint_takes_the_next_free_number():
     assert any("boundary 1 is constraint 2 in froth" in s for s in result.ignored)
     # the vertices on it at (cos p1, sin p1)
     assert result.foam.pos[1] == pytest.approx([math.cos(1.0), math.sin(1.0)], abs=1e-16)
+
+
+# ----------------------------------------------------------------------- dumps
+@pytest.mark.parametrize("fmt", ["fe", "froth"])
+def test_a_foam_on_a_boundary_dumps_and_loads_back(tmp_path, fmt):
+    from froth.interp.session import Session
+
+    s = Session()
+    # the dynamics remesh the walls: wall pieces with interior points on the boundary
+    s.run(f'load "{DATA / "obstacle.fe"}"\nrelax 0.5\ndump "{tmp_path / ("d." + fmt)}"\n')
+    before = s.foam
+    on = before.constraints.items[4]
+    text = (tmp_path / f"d.{fmt}").read_text()
+    assert "boundary 5 parameters 1" in text and " boundary 5" in text.lower().split("\nedges\n")[1]
+    after = load(tmp_path / f"d.{fmt}").foam
+    assert after.constraints.items[4].is_curve() and after.constraints.items[4].id == on.id
+    # each point on the circle written as its p1 and placed at X(p1): the same point to
+    # rounding (1e-16 of the obstacle's size, two evaluations of cos and sin)
+    assert after.pos.shape == before.pos.shape
+    assert np.max(np.abs(after.pos - before.pos)) < 1e-14
+    assert bubble_areas(after) == pytest.approx(bubble_areas(before), rel=1e-13)

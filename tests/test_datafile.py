@@ -639,9 +639,12 @@ def test_se_torus_filled_is_a_torus():
     np.testing.assert_array_equal(foam.periods, [[2.0, 0.0], [0.0, 1.0]])
 
 
-def test_check_se_boundaries_are_refused_by_name():
-    # constraints load (tests/test_walls.py); parametrised boundaries not yet
-    text = "STRING\nSPACE_DIMENSION 2\nboundary 1 parameters 1\nx1: p1\nx2: 0\nvertices\n1 0\n"
-    err = load_error(text, "walls.fe")
-    assert err.message == "Surface Evolver parametrised boundaries are not supported by froth"
-    assert_located(err, text, 3, 1, file="walls.fe")
+def test_se_boundaries_load_their_vertices_at_their_parameters():
+    # a boundary is a constraint curve (tests/test_boundary.py); a vertex on it gives p1
+    text = (
+        "STRING\nSPACE_DIMENSION 2\nboundary 1 parameters 1\nx1: p1\nx2: 2*p1 + 1\n"
+        "vertices\n1 0.25 boundary 1\n"
+    )
+    foam = loads(text, "walls.fe").foam
+    assert foam.pos.tolist() == [[0.25, 1.5]]  # (exact in binary)
+    assert foam.constraints.items[0].is_curve()

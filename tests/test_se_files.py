@@ -62,7 +62,8 @@ REFUSED = {
     "metric.fe": "Surface Evolver Riemannian metrics (METRIC) are not supported by froth",
     # (its constraint's content integral is read: the drop's facet is closed along the slide)
     "slidestr.fe": "body 1 has a density: Surface Evolver's gravity",
-    "knotty.fe": "Surface Evolver parametrised boundaries are not supported by froth",
+    # (its boundary is read: the trefoil's third coordinate is what froth cannot have)
+    "knotty.fe": "boundary 1 has a third coordinate (x3:): a curve in 3D space",
     "popstr.fe": "a vertex has two coordinates, x and y; froth reads 2D files only",
     "plane_refined_surfactant.dmp": "edge 8 has tension -0.3863 at E_hat 2",
 }

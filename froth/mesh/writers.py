@@ -12,7 +12,7 @@ import numpy as np
 
 from froth import fileio
 from froth.errors import FrothError
-from froth.mesh.constraints import point_con, shifted_formula
+from froth.mesh.constraints import foot, point_con, shifted_formula
 from froth.mesh.foam import Foam
 from froth.settings import MACHINE, REGISTRY, Settings
 
@@ -142,7 +142,36 @@ def _point_constraints(foam: Foam) -> list[str]:
     out = []
     for p in range(foam.n_points):
         ids = [str(c.items[int(k)].id) for k in point[p] if k >= 0]
-        out.append(f" constraint {' '.join(ids)}" if ids else "")
+        curve = [int(k) for k in point[p] if k >= 0 and c.items[int(k)].is_curve()]
+        if curve and len(ids) > 1:
+            raise FrothError(
+                f"point {p + 1} is on boundary {c.items[curve[0]].id} and on another "
+                "constraint: a corner a Surface Evolver datafile cannot write (a vertex on a "
+                "boundary has no constraints)",
+            )
+        if curve:
+            out.append(f" boundary {ids[0]}")
+        else:
+            out.append(f" constraint {' '.join(ids)}" if ids else "")
+    return out
+
+
+def _boundary_parameters(foam: Foam) -> dict[int, float]:
+    """Each point on a boundary's parameter p1 (its foot point's, the curve where it is at
+    the foam's time)."""
+    c = foam.constraints
+    if c is None or not any(k.is_curve() for k in c.items):
+        return {}
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    code, val = c.program(foam.time)
+    par = np.asarray(c.par, float)
+    out = {}
+    for p in np.flatnonzero(point[:, 0] >= 0):
+        k = int(point[p, 0])
+        if c.items[k].is_curve():
+            x, y = foam.pos[p] - c.items[k].shift(foam.time)
+            out[int(p)] = float(foot(code, val, par, k, float(x), float(y)))
     return out
 
 
@@ -153,6 +182,13 @@ def _constraint_lines(foam: Foam) -> list[str]:
         return []
     out = [f"parameter {n} = {_f(v)}" for n, v in zip(c.par_names, c.par, strict=True)]
     for k in c.items:  # (a translated wall: its curve where it is now)
+        if k.is_curve():
+            sx, sy = k.shift(foam.time)
+            x1, x2 = k.formula[len("x1: ") :].split("; x2: ")
+            x1 = f"({x1}) + {sx!r}" if sx != 0.0 else x1
+            x2 = f"({x2}) + {sy!r}" if sy != 0.0 else x2
+            out += ["", f"boundary {k.id} parameters 1", f"x1: {x1}", f"x2: {x2}"]
+            continue
         text = shifted_formula(k.formula, *k.shift(foam.time))
         out += ["", f"constraint {k.id}", f"formula: {text}"]
     return out + [""]
@@ -199,11 +235,13 @@ def _vertex_lines(foam: Foam) -> list[str]:
     """Points in index order with ids 1..P (both formats)."""
     cons = _point_constraints(foam)
     user = _user_values(foam, "vertex", foam.n_points)
+    on_curve = _boundary_parameters(foam)  # (a point on a boundary: its p1, not x and y)
     return [
-        f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}{' fixed' if foam.fixed[p] else ''}"
-        f"{cons[p]}{user[p]}"
+        (f"{p + 1} {_f(on_curve[p])}" if p in on_curve else
+         f"{p + 1} {_f(foam.pos[p, 0])} {_f(foam.pos[p, 1])}")
+        + f"{' fixed' if foam.fixed[p] else ''}{cons[p]}{user[p]}"
         for p in range(foam.n_points)
-    ]
+    ]  # fmt: skip
 
 
 def _edge_lines(foam: Foam, wrap_text, mass_keyword: str) -> list[str]:
@@ -217,7 +255,8 @@ def _edge_lines(foam: Foam, wrap_text, mass_keyword: str) -> list[str]:
     for s in range(foam.n_segments):
         t = f" tension {_f(tension[s])}" if tension[s] != 1.0 else ""
         if wall[s] >= 0:
-            t += f" constraint {foam.constraints.items[int(wall[s])].id}"
+            k = foam.constraints.items[int(wall[s])]
+            t += f" {'boundary' if k.is_curve() else 'constraint'} {k.id}"
         out.append(
             f"{s + 1} {foam.seg_a[s] + 1} {foam.seg_b[s] + 1}{wrap_text(foam.seg_wrap[s])}{t} "
             f"{mass_keyword} {_f(foam.seg_mass[s])}{user[s]}"
