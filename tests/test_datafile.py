@@ -643,8 +643,8 @@ def test_se_boundaries_load_their_vertices_at_their_parameters():
     # a boundary is a constraint curve (tests/test_boundary.py); a vertex on it gives p1
     text = (
         "STRING\nSPACE_DIMENSION 2\nboundary 1 parameters 1\nx1: p1\nx2: 2*p1 + 1\n"
-        "vertices\n1 0.25 boundary 1\n"
+        "vertices\n1 0.25 boundary 1\n2 0 0 fixed\nedges\n1 1 2\n"
     )
     foam = loads(text, "walls.fe").foam
-    assert foam.pos.tolist() == [[0.25, 1.5]]  # (exact in binary)
+    assert foam.pos.tolist() == [[0.25, 1.5], [0.0, 0.0]]  # (exact in binary)
     assert foam.constraints.items[0].is_curve()
