@@ -569,13 +569,10 @@ def arc_areas(code, val, par, seg_con, pos, seg_a, dx, dy, seg_left, seg_right, 
 
 # ----------------------------------------------------------------------- parametric curves
 @njit(cache=True)
-def p_eval(code, val, par, c, start, p):
+def p_eval(code, val, par, c, start, p, sv, s1, s2):
     """(v, dv/dp, d2v/dp2) of the program of row c from ``start`` to its OP_SEP at p (a
     boundary's x1 or x2; forward mode to second order: each stack entry carries its value and
-    its first and second derivatives in p)."""
-    sv = np.empty(MAX_STACK)
-    s1 = np.empty(MAX_STACK)
-    s2 = np.empty(MAX_STACK)
+    its first and second derivatives in p, in the scratch stacks sv, s1, s2)."""
     n = 0
     for k in range(start, code.shape[1]):
         op = code[c, k]
@@ -673,8 +670,14 @@ def p_eval(code, val, par, c, start, p):
 @njit(cache=True)
 def curve_at(code, val, par, c, p):
     """(x, y, x', y', x'', y'') of boundary c at parameter p, as written (no shift)."""
-    x, x1, x2 = p_eval(code, val, par, c, CURVE_HEAD, p)
-    y, y1, y2 = p_eval(code, val, par, c, int(val[c, 3]), p)
+    return curve_at_in(code, val, par, c, p, np.empty((3, MAX_STACK)))
+
+
+@njit(cache=True)
+def curve_at_in(code, val, par, c, p, st):
+    """``curve_at`` with the scratch stacks ``st`` (3, MAX_STACK) of its caller."""
+    x, x1, x2 = p_eval(code, val, par, c, CURVE_HEAD, p, st[0], st[1], st[2])
+    y, y1, y2 = p_eval(code, val, par, c, int(val[c, 3]), p, st[0], st[1], st[2])
     return x, y, x1, y1, x2, y2
 
 
@@ -684,9 +687,10 @@ def fill_curve_table(code, val, par, c):
     over its range (``val[c, 5:7]``), for ``foot``'s first guess."""
     kt = int(val[c, 4])
     lo, hi = val[c, 5], val[c, 6]
+    st = np.empty((3, MAX_STACK))
     for i in range(CURVE_SAMPLES):
         p = lo + (hi - lo) * i / (CURVE_SAMPLES - 1)
-        x, y, _, _, _, _ = curve_at(code, val, par, c, p)
+        x, y, _, _, _, _ = curve_at_in(code, val, par, c, p, st)
         val[c, kt + 3 * i] = p
         val[c, kt + 3 * i + 1] = x
         val[c, kt + 3 * i + 2] = y
@@ -697,8 +701,9 @@ def foot_from(code, val, par, c, x, y, p, step):
     """The parameter of the foot point of (x, y) (the curve's coordinates, unshifted) on
     boundary c by Newton's method on (X(p) - P) . X'(p) = 0 from p, each step at most
     ``step`` (Gauss-Newton where the distance's second derivative is not positive)."""
+    st = np.empty((3, MAX_STACK))
     for _ in range(CURVE_NEWTON):
-        cx, cy, tx, ty, ax, ay = curve_at(code, val, par, c, p)
+        cx, cy, tx, ty, ax, ay = curve_at_in(code, val, par, c, p, st)
         ex = cx - x
         ey = cy - y
         g = ex * tx + ey * ty
@@ -770,8 +775,9 @@ def curve_arc_area(code, val, par, ax, ay, dx, dy, c):
     if pb == pa:
         return 0.0
     total = 0.0
+    st = np.empty((3, MAX_STACK))
     for i in range(len(GL_X)):
         p = pa + (pb - pa) * GL_X[i]
-        cx, cy, tx, ty, _, _ = curve_at(code, val, par, c, p)
+        cx, cy, tx, ty, _, _ = curve_at_in(code, val, par, c, p, st)
         total += GL_W[i] * ((cx - ax) * ty - (cy - ay) * tx)
     return -0.5 * total * (pb - pa)
