@@ -328,3 +328,18 @@ def test_a_foam_on_a_boundary_dumps_and_loads_back(tmp_path, fmt):
     assert after.pos.shape == before.pos.shape
     assert np.max(np.abs(after.pos - before.pos)) < 1e-14
     assert bubble_areas(after) == pytest.approx(bubble_areas(before), rel=1e-13)
+
+
+def test_a_checkpoint_keeps_a_boundary():
+    # (froth.interp.checkpoint stores a constraint's program: a boundary's row without its
+    # sampling table, which the kernels' arrays are made with again)
+    import json as _json
+
+    from froth.interp.checkpoint import decode_foam, encode_foam
+
+    foam = load(DATA / "obstacle.fe").foam
+    back = decode_foam(_json.loads(_json.dumps(encode_foam(foam))))
+    assert back.constraints == foam.constraints and back.constraints.items[4].is_curve()
+    code, val = back.constraints.program()
+    ref_code, ref_val = foam.constraints.program()
+    assert np.array_equal(code, ref_code) and np.array_equal(val, ref_val)
