@@ -343,3 +343,39 @@ def test_a_checkpoint_keeps_a_boundary():
     code, val = back.constraints.program()
     ref_code, ref_val = foam.constraints.program()
     assert np.array_equal(code, ref_code) and np.array_equal(val, ref_val)
+
+
+# ----------------------------------------------------------------------- the exact arcs
+@pytest.mark.integration
+def test_bubbles_fill_an_elliptic_boundary_exactly_through_the_dynamics_and_remeshing(tmp_path):
+    # three bubbles tile the ellipse: with the boundary's exact arcs their areas add up to
+    # pi a b whatever the mesh (the remesh splits the wall pieces, the films curve), with the
+    # formula's osculating circles to the arcs' error
+    out = {}
+    for name in ("ellipse.fe", "ellipse_formula.fe"):
+        lines, _ = run_script(
+            tmp_path,
+            f'load "{DATA / name}"\nrelax 3\n'
+            'printf "= %.17g %.17g\\n", sum(bubble, area), total_energy\n'
+            "set E_hat 0\nrelax until 1e-10\n"
+            'printf "= %.17g %.17g\\n", sum(bubble, area), total_energy\n'
+            "set l_max 0.05\nset l_min 0.00875\nrelax until 1e-10\n"
+            'printf "= %.17g %.17g\\n", sum(bubble, area), total_energy\n',
+        )
+        out[name] = lines
+    exact = math.pi * 1.5 * 1.0
+    # the boundary: pi a b to rounding at every stage (measured 0 and 2.2e-16); 1e-13
+    for total, _ in out["ellipse.fe"]:
+        assert total == pytest.approx(exact, rel=1e-13)
+    # the formula: off by its osculating circles' error, 2.8e-6 and 2.3e-6 at the default
+    # mesh (which the assertion above would catch), 2.1e-10 at l_max 0.05: fifth order in the
+    # chord, the default l_max (0.4 sqrt(A_av) = 0.5) ten times 0.05, so at least 1,000 times
+    # less (measured 10,700)
+    err = [abs(total / exact - 1) for total, _ in out["ellipse_formula.fe"]]
+    assert err[1] > 1e-7 and err[2] < err[1] / 1000
+    # the energies at rest converge to each other with it: 1.4e-6 relative apart at the
+    # default mesh, 8e-10 at l_max 0.05 (1,800 times less; at least 100)
+    gap = [
+        abs(b[1] - f[1]) for b, f in zip(out["ellipse.fe"], out["ellipse_formula.fe"], strict=True)
+    ]
+    assert gap[2] < gap[1] / 100
