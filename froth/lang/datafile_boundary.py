@@ -144,7 +144,7 @@ class BoundaryParts:
                     "energy): drop the energy integral",
                 )
             spec["content"] = j + 1
-            self.read_content(mesh_lines, j, -bid)  # (blanks the block; keyed below)
+            self.read_content(mesh_lines, j, -bid, f"boundary {bid}")  # (blanked; keyed below)
             self.content_cons.pop(-bid, None)
         return spec
 

@@ -469,7 +469,7 @@ class HeaderParts:
                     )
                 i = self.read_content(mesh_lines, i, cid)
 
-    def read_content(self, mesh_lines: list[str], i: int, cid: int) -> int:
+    def read_content(self, mesh_lines: list[str], i: int, cid: int, what: str = "") -> int:
         """A constraint's `content:` integral (Surface Evolver's area of a body along the curve
         where its facet has no edge there: `c1: EXPR`, `c2: EXPR`, on the same line or the
         next ones): the lines blanked and the constraint marked, so that a face's loop that
@@ -494,7 +494,8 @@ class HeaderParts:
             i += 1
         if not seen:
             raise FrothError(
-                f"constraint {cid}'s content integral needs its integrand (`c1: EXPR`)",
+                f"{what or f'constraint {cid}'}'s content integral needs its integrand "
+                "(`c1: EXPR`)",
                 self.line_loc(self.content_cons[cid], 1),
             )
         return i
