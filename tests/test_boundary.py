@@ -190,8 +190,8 @@ def test_surface_evolver_and_froth_rest_at_the_same_state_on_a_boundary(tmp_path
     )  # fmt: skip
     se_line = next(ln for ln in se.stdout.splitlines() if ln.startswith("="))
     se_energy, se_a3, se_p1, se_p2 = (float(x) for x in se_line.split()[1:])
-    # the 1e-6 relative; measured: the energies equal to the last digit printed
-    # (obstacle 2.7e-16, ellipse 0), the pressures 1e-11 relative: the same discrete minimum
+    # the 1e-6 relative; measured: the energies to rounding (obstacle 4e-16, ellipse
+    # 0), the pressures to 1e-13 (obstacle) and 2e-12 (ellipse): the same discrete minimum
     assert se_energy == pytest.approx(energy, rel=1e-6)
     assert se_a3 == pytest.approx(a3, rel=1e-6)  # (the free bubble's area: the rest)
     assert se_p1 == pytest.approx(p1 - p3, rel=1e-6)
