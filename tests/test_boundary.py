@@ -92,7 +92,8 @@ def test_a_wall_chord_s_arc_area_on_an_ellipse_is_its_exact_segment(p0, dp):
     bx, by = a * math.cos(p0 + dp), b * math.sin(p0 + dp)
     area = C.arc_area(code, val, par, ax, ay, bx - ax, by - ay, 0)
     exact = -math.copysign(a * b * (abs(dp) - math.sin(abs(dp))) / 2, dp)
-    # 16-point Gauss-Legendre on an arc of up to 2 rad: measured 2e-15 relative at most
+    # 16-point Gauss-Legendre on an arc of up to 2 rad: measured 2.9e-15 relative at most (the
+    # 0.4 rad arc's small segment: rounding of the integrand, of the chord's size)
     assert area == pytest.approx(exact, rel=1e-13)
 
 
