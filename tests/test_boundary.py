@@ -77,6 +77,24 @@ def test_a_boundary_s_value_is_the_signed_distance_and_its_gradient_the_unit_nor
         assert (sx / a) ** 2 + (sy / b) ** 2 == pytest.approx(1.0, abs=1e-15)
 
 
+def test_a_point_far_along_an_open_boundary_beyond_its_samples_finds_its_foot():
+    # a parabola sampled over p1 in [-1, 1] (its vertices' range, and half again each side:
+    # [-2, 2]); a point near p1 = 30, far beyond the samples, is found by Newton's doubling
+    # steps from the end sample
+    code, val, par = _curve("p1", "p1^2/10", {}, span=(-2.0, 2.0))
+    f, gx, gy = C.con_eval(code, val, par, 0, 30.0, 90.0 + 0.01)
+    x, y = C.snap_point(code, val, par, 0, -1, 30.0, 90.0 + 0.01)
+    assert y == pytest.approx(x * x / 10, abs=1e-12)
+    # the distance, against a dense sampling near p1 = 30 and a denser one about its best
+    # (spacing 1e-12: the sampling's error is second order in that over d, 1e-21); both
+    # round p1^2 / 10 = 90 to 1.4e-14, so 5e-14 (measured 1.2e-15)
+    ps = np.linspace(29.9, 30.1, 2_000_001)
+    best = ps[np.argmin(np.hypot(ps - 30.0, ps * ps / 10 - 90.01))]
+    ps = np.linspace(best - 1e-6, best + 1e-6, 2_000_001)
+    d = np.hypot(ps - 30.0, ps * ps / 10 - 90.01).min()
+    assert -f == pytest.approx(d, abs=5e-14)  # (above the parabola: on its left, negative)
+
+
 @pytest.mark.parametrize(
     "p0, dp",
     [(0.1, 0.4), (0.0, 2 * math.pi / 3), (2.0, 2.0), (6.0, 0.5), (1.0, -0.5), (5.9, 0.9)],

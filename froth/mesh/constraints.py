@@ -700,7 +700,9 @@ def fill_curve_table(code, val, par, c):
 def foot_from(code, val, par, c, x, y, p, step):
     """The parameter of the foot point of (x, y) (the curve's coordinates, unshifted) on
     boundary c by Newton's method on (X(p) - P) . X'(p) = 0 from p, each step at most
-    ``step`` (Gauss-Newton where the distance's second derivative is not positive)."""
+    ``step``, which doubles each time it holds a step back (so a point far along an open
+    curve beyond its sampled range is reached in a few steps more); Gauss-Newton where the
+    distance's second derivative is not positive."""
     st = np.empty((3, MAX_STACK))
     for _ in range(CURVE_NEWTON):
         cx, cy, tx, ty, ax, ay = curve_at_in(code, val, par, c, p, st)
@@ -716,6 +718,7 @@ def foot_from(code, val, par, c, x, y, p, step):
         dp = -g / h
         if abs(dp) > step:
             dp = step if dp > 0.0 else -step
+            step *= 2.0
         p += dp
         if abs(dp) <= 1e-15 * (1.0 + abs(p)):
             break
