@@ -1,6 +1,7 @@
 """Benchmark: what a parametric boundary costs against the same curve as a formula.
 
     python bench/boundary_cost.py [--runs 3] [--time 2]
+    python bench/boundary_cost.py --micro      # a point's snap, value and arc area alone
 
 `voronoi 100 seed 1 area 0.09 lloyd 5 walls obstacle 0.4` dumped to .fe (its obstacle
 constraint 5, `(x - ox)^2 + (y - oy)^2 = radius^2`), and the same dump with the obstacle
@@ -8,6 +9,10 @@ rewritten as `boundary 5 parameters 1`, x1: ox + radius*cos(p1), x2: oy + radius
 points by their angle p1, its wall pieces `boundary 5`). Each is run `relax TIME` at the default
 settings through `froth run`, alternating, RUNS times; printed: each run's wall time (the relax's
 own, compilation excluded by a warm-up run), the medians' ratio, and both energies at the end.
+With --micro: the circle of radius 0.4 about (1.5, 1) as a boundary and as the formula, 2,000
+points 1e-3 off it snapped onto it (``snap_all``), 2,000 values and gradients on it
+(``con_eval``) and 2,000 arc areas of its chords (``arc_area``), each the median of 7, in
+microseconds a point.
 """
 
 from __future__ import annotations
@@ -50,11 +55,81 @@ def as_boundary(text: str) -> str:
     return head + "\nVERTICES\n" + "\n".join(out) + "\nEDGES\n" + tail
 
 
+def micro() -> None:
+    import numpy as np
+    from numba import njit
+
+    from froth.lang.expr import parse as parse_expr
+    from froth.lang.formula import compile_curve, compile_formula
+    from froth.mesh import constraints as C
+
+    env = {"ox": 1.5, "oy": 1.0, "r": 0.4}
+
+    def program(code, val, names):
+        par = np.array([env[n] for n in names], float)
+        cons = C.Constraints([C.Constraint(1, "", code, val)], names, par,
+                             np.zeros((0, 2), np.int64), np.zeros(0, np.int64))  # fmt: skip
+        return (*cons.program(), par)
+
+    names_b: list[str] = []
+    names_f: list[str] = []
+    curves = {
+        "boundary": program(*compile_curve(parse_expr("ox + r*cos(p1)"), parse_expr(
+            "oy + r*sin(p1)"), names_b, env, (0.0, 2 * math.pi)), names_b),
+        "formula": program(*compile_formula(parse_expr("(x - ox)^2 + (y - oy)^2"),
+                                            parse_expr("r^2"), names_f, env), names_f),
+    }  # fmt: skip
+
+    @njit
+    def values(code, val, par, pts):
+        s = 0.0
+        for i in range(pts.shape[0]):
+            s += C.con_eval(code, val, par, 0, pts[i, 0], pts[i, 1])[0]
+        return s
+
+    @njit
+    def arcs(code, val, par, pts):
+        s = 0.0
+        for i in range(pts.shape[0] - 1):
+            d0, d1 = pts[i + 1, 0] - pts[i, 0], pts[i + 1, 1] - pts[i, 1]
+            s += C.arc_area(code, val, par, pts[i, 0], pts[i, 1], d0, d1, 0)
+        return s
+
+    rng = np.random.default_rng(1)
+    th = rng.uniform(0, 2 * np.pi, 2000)
+    off = np.stack([1.5 + 0.4 * np.cos(th), 1 + 0.4 * np.sin(th)], 1)
+    off += 1e-3 * rng.standard_normal((2000, 2))
+    ring = np.linspace(0, 2 * np.pi, 2001)
+    on = np.stack([1.5 + 0.4 * np.cos(ring), 1 + 0.4 * np.sin(ring)], 1)
+    point = np.zeros((2000, 2), np.int64)
+    point[:, 1] = -1
+    import time
+
+    def snap(code, val, par, pts):
+        C.snap_all(point, code, val, par, pts.copy())
+
+    for name, prog in curves.items():
+        row = []
+        for what, run, pts in (("snap", snap, off), ("value", values, on), ("arc", arcs, on)):
+            run(*prog, pts)  # (compiles)
+            ts = []
+            for _ in range(7):
+                t = time.perf_counter()
+                run(*prog, pts)
+                ts.append(time.perf_counter() - t)
+            row.append(f"{what} {statistics.median(ts) / 2000 * 1e6:.2f} us")
+        print(name, ", ".join(row))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--time", type=float, default=2.0)
+    ap.add_argument("--micro", action="store_true")
     a = ap.parse_args()
+    if a.micro:
+        micro()
+        return
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         (d / "make.froth").write_text(
