@@ -87,11 +87,17 @@ def test_t2s_that_would_leave_an_invalid_foam_are_refused_with_the_reason(relaxe
     )
     with pytest.raises(T2Blocked, match=rf"bubble {four + 1} cannot vanish: it has 4 sides"):
         t2(foam, four)
-    # a fixed point on its films
+    # fixed points on its films: two of its vertices, or a point inside a film (one fixed
+    # vertex is kept: tests/test_t2_walls.py)
     fixed = relaxed.copy()
-    f = int(fixed.bubble_film[fixed.bubble_start[13]])
-    fixed.fixed[fixed.seg_a[fixed.film_start[f]]] = True
-    assert t2_reason(fixed, 13) == "a point of its films is fixed or on a wall"
+    films = fixed.bubble_film[fixed.bubble_start[13] : fixed.bubble_start[14]]
+    fixed.fixed[fixed.seg_a[fixed.film_start[films[:2]]]] = True
+    assert t2_reason(fixed, 13) == "two of its vertices are fixed"
+    inside = relaxed.copy()
+    f = max(films, key=lambda f: inside.film_start[f + 1] - inside.film_start[f])
+    assert inside.film_start[f + 1] - inside.film_start[f] >= 2  # (it has an interior point)
+    inside.fixed[inside.seg_b[inside.film_start[f]]] = True
+    assert t2_reason(inside, 13) == "a point inside one of its films is fixed"
 
 
 def test_only_three_sided_bubbles_below_the_threshold_are_candidates(relaxed):

@@ -47,10 +47,13 @@ import numpy as np
 
 from froth.kernel.gas_flow import LENS_RATIO
 from froth.kernel.topology import held_points
+from froth.mesh.constraints import snap_point
 from froth.mesh.foam import Foam, T2Event
 from froth.mesh.geometry import bubble_areas
 
 SQRT3_4 = math.sqrt(3.0) / 4.0
+# how a three-sided bubble goes (``_triangle_plan``)
+FREE, FIXED, WALL, CORNER = "free", "fixed", "wall", "corner"
 
 
 class T2Blocked(Exception):
@@ -88,24 +91,143 @@ def t2_reason(foam: Foam, b: int) -> str | None:
         return _lens_plan(foam, b)[0]
     if sides != 3:
         return f"it has {sides} sides, and a T2 removes a bubble of two or three sides"
-    films, signs, verts = _loop(foam, b)
-    if len(set(films)) != 3 or len(set(verts)) != 3:
-        return "it touches itself"
-    held = held_points(foam)
+    return _triangle_plan(foam, b)[0]
+
+
+def _wall_of(foam: Foam, f: int) -> int:
+    """The constraint wall piece f lies on, -1 for an ordinary film."""
+    return -1 if foam.constraints is None else int(foam.constraints.film_con[f])
+
+
+def _interior_fixed(foam: Foam, films: list[int]) -> bool:
+    """Whether a point inside one of ``films`` (not an end) is fixed."""
     for f in films:
         s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
-        pts = np.concatenate([foam.seg_a[s0:s1], foam.seg_b[s1 - 1 : s1]])
-        if held[pts].any():
-            return "a point of its films is fixed or on a wall"
+        if foam.fixed[foam.seg_b[s0 : s1 - 1]].any():
+            return True
+    return False
+
+
+def _triangle_plan(foam: Foam, b: int):
+    """(reason, plan) for the T2 of the three-sided bubble ``b``: reason None if it can go,
+    and then plan = (films, signs, verts, outer, kind) with the loop turned so that the point
+    kept is verts[0]; kind FREE (the joint at the centroid), FIXED (verts[0] is fixed: the
+    joint stays there), WALL (f0 is a wall piece: the joint at the middle of its ends, on
+    its wall) or CORNER (f0 and f2 are wall pieces meeting at the corner verts[0], f1 a film
+    from wall to wall: the corner is kept, the wall pieces beyond f1's ends reach it)."""
+    films, signs, verts = _loop(foam, b)
+    if len(set(films)) != 3 or len(set(verts)) != 3:
+        return "it touches itself", None
+    walls = [_wall_of(foam, f) for f in films]
+    if sum(w >= 0 for w in walls) == 2:
+        return _corner_plan(foam, b, films, signs, verts, walls)
+    if sum(w >= 0 for w in walls) > 2:
+        return "all its sides are wall pieces", None
+    if _interior_fixed(foam, films):
+        return "a point inside one of its films is fixed", None
+    kind = FREE
+    if foam.constraints is not None:
+        vcon = foam.constraints.vertex_con
+        if max(walls) >= 0:
+            j = walls.index(max(walls))
+            films, signs, verts = (
+                films[j:] + films[:j],
+                signs[j:] + signs[:j],
+                verts[j:] + verts[:j],
+            )
+            c = walls[j]
+            if any(int(vcon[v, 0]) != c or int(vcon[v, 1]) >= 0 for v in verts[:2]):
+                return "its wall piece does not end at two film ends on its wall", None
+            if int(vcon[verts[2], 0]) >= 0:
+                return "its vertex off the wall is on a wall", None
+            kind = WALL
+        elif (vcon[verts, 0] >= 0).any():
+            return "a vertex of its films is on a wall", None
+    fixed = [k for k, v in enumerate(verts) if foam.fixed[v]]
+    if kind == WALL and fixed:
+        return "a vertex of its films is fixed and it lies on a wall", None
+    if len(fixed) > 1:
+        return "two of its vertices are fixed", None
+    if fixed:
+        j = fixed[0]
+        films, signs, verts = films[j:] + films[:j], signs[j:] + signs[:j], verts[j:] + verts[:j]
+        kind = FIXED
     outer = _outer_films(foam, films, verts)
     if outer is None or len(set(outer)) != 3:
-        return "an outer film joins two of its vertices (it would become a loop)"
+        return "an outer film joins two of its vertices (it would become a loop)", None
+    if kind == WALL and any(_wall_of(foam, g) != _wall_of(foam, films[0]) for g in outer[:2]):
+        return "the wall pieces beyond its ends are not on its wall", None
     sides_all = np.diff(foam.bubble_start)
     for f in films:
         n = _across(foam, f, b)
         if n >= 0 and sides_all[n] - sum(1 for g in films if _across(foam, g, b) == n) < 2:
-            return f"its neighbour bubble {n + 1} would be left with fewer than two sides"
-    return _wraps(foam, films, signs)
+            return f"its neighbour bubble {n + 1} would be left with fewer than two sides", None
+    reason = _wraps(foam, films, signs)
+    if reason is not None:
+        return reason, None
+    return None, (films, signs, verts, outer, kind)
+
+
+def _corner_plan(foam: Foam, b: int, films, signs, verts, walls):
+    """``_triangle_plan`` for a bubble of two wall pieces and one film: in a corner (the wall
+    pieces on two walls meeting at the corner, the film from one wall to the other)."""
+    j = walls.index(-1)
+    k = (j + 2) % 3  # the corner: the vertex that does not end the film
+    films, signs, verts = films[k:] + films[:k], signs[k:] + signs[:k], verts[k:] + verts[:k]
+    walls = walls[k:] + walls[:k]
+    vcon = foam.constraints.vertex_con
+    corner = verts[0]
+    if walls[0] == walls[2] or set(int(c) for c in vcon[corner]) != {walls[0], walls[2]}:
+        return "its two wall pieces do not meet at a corner", None
+    if [int(c) for c in vcon[verts[1]]] != [walls[0], -1] or [int(c) for c in vcon[verts[2]]] != [
+        walls[2],
+        -1,
+    ]:
+        return "its film does not end on the two walls", None
+    if foam.fixed[verts[1]] or foam.fixed[verts[2]] or _interior_fixed(foam, films):
+        return "a point of its film is fixed", None
+    first, last = foam.film_vertices()
+    if int(np.sum(first == corner) + np.sum(last == corner)) != 2:
+        return "a film ends at its corner", None
+    rest = _outer_films(foam, films, verts[1:])
+    if rest is None or rest[0] == rest[1]:
+        return "the wall pieces beyond its film's ends are not one each", None
+    if [_wall_of(foam, g) for g in rest] != [walls[0], walls[2]]:
+        return "the wall pieces beyond its film's ends are not on their walls", None
+    n = _across(foam, films[1], b)
+    if n < 0:
+        return "its film has no bubble beyond it", None
+    loop = foam.bubble_film[foam.bubble_start[n] : foam.bubble_start[n + 1]]
+    if sum(1 for g in loop if _wall_of(foam, int(g)) < 0) < 2:
+        return f"its neighbour bubble {n + 1} would be left with no film", None
+    reason = _wraps(foam, films, signs)
+    if reason is not None:
+        return reason, None
+    return None, (films, signs, verts, [-1, *rest], CORNER)
+
+
+def _to_loop_films(foam: Foam, n: int, pieces: list[int], mass: float) -> None:
+    """Give ``mass`` (the surfactant of a film that went where no film is left at the joint:
+    a corner bubble's, a wall lens's) in halves to the films of bubble ``n``'s loop next to
+    its wall pieces ``pieces`` (which are consecutive in it), each at its segment nearest
+    them; the same film both ways takes both halves."""
+    k0, k1 = int(foam.bubble_start[n]), int(foam.bubble_start[n + 1])
+    loop = [int(f) for f in foam.bubble_film[k0:k1]]
+    sign = [int(x) for x in foam.bubble_sign[k0:k1]]
+    m = len(loop)
+    at = [i for i in range(m) if loop[i] in pieces]
+    # the block of pieces: its first entry is the one whose predecessor is not a piece
+    start = next(i for i in at if loop[(i - 1) % m] not in pieces)
+    end = next(i for i in at if loop[(i + 1) % m] not in pieces)
+    for step, i, into in ((-1, start, True), (1, end, False)):
+        while _wall_of(foam, loop[i]) >= 0:
+            i = (i + step) % m
+        f = loop[i]
+        # the segment at the end nearer the pieces: entering them (into) is the end the
+        # loop runs to, leaving them the end it runs from
+        at_end = into == (sign[i] > 0)
+        seg = int(foam.film_start[f + 1]) - 1 if at_end else int(foam.film_start[f])
+        foam.seg_mass[seg] += 0.5 * mass
 
 
 def _wraps(foam: Foam, films: list[int], signs: list[int]) -> str | None:
@@ -201,15 +323,19 @@ def t2(foam: Foam, b: int) -> T2Event:
     if int(foam.bubble_start[b + 1] - foam.bubble_start[b]) == 2:
         return _lens_t2(foam, b)
     area = float(bubble_areas(foam)[b])
-    films, signs, verts = _loop(foam, b)
-    outer = _outer_films(foam, films, verts)
+    films, signs, verts, outer, kind = _triangle_plan(foam, b)[1]
     neighbours = tuple(_across(foam, f, b) for f in films)
 
     # the loop unwrapped from v0, and c in v0's frame
     u = [foam.pos[verts[0]].copy()]
     for f, s in zip(films[:2], signs[:2], strict=True):
         u.append(u[-1] + s * _film_vector(foam, f))
-    c = (u[0] + u[1] + u[2]) / 3.0
+    if kind == FREE:
+        c = (u[0] + u[1] + u[2]) / 3.0
+    elif kind in (FIXED, CORNER):
+        c = u[0]
+    else:  # WALL: the middle of its wall piece's ends, on the wall
+        c = _on_wall(foam, _wall_of(foam, films[0]), 0.5 * (u[0] + u[1]))
     shifts = [np.zeros(2, dtype=np.int64)]
     if foam.periods is not None:
         for k in (1, 2):
@@ -220,9 +346,16 @@ def t2(foam: Foam, b: int) -> T2Event:
 
     seg_a, seg_b = foam.seg_a.copy(), foam.seg_b.copy()
     seg_wrap, seg_mass = foam.seg_wrap.copy(), foam.seg_mass.copy()
-    mass = sum(float(np.sum(seg_mass[foam.film_start[f] : foam.film_start[f + 1]])) for f in films)
+    # the surfactant of its films (a wall piece's mass is its length and does not count) in
+    # equal parts to the films at the joint (a wall triangle: all to the one film)
+    mass = sum(float(np.sum(seg_mass[foam.film_start[f] : foam.film_start[f + 1]]))
+               for f in films if _wall_of(foam, f) < 0)  # fmt: skip
+    takers = [k for k, g in enumerate(outer) if g >= 0 and _wall_of(foam, g) < 0]
     v0 = verts[0]
+    joint = []
     for k, (g, v) in enumerate(zip(outer, verts, strict=True)):
+        if g < 0:  # (a corner: no film beyond it)
+            continue
         s0, s1 = int(foam.film_start[g]), int(foam.film_start[g + 1])
         if seg_a[s0] == v:
             s = s0
@@ -232,7 +365,9 @@ def t2(foam: Foam, b: int) -> T2Event:
             s = s1 - 1
             seg_b[s] = v0
             seg_wrap[s] = seg_wrap[s] - shifts[k]
-        seg_mass[s] += mass / 3.0
+        if k in takers:
+            seg_mass[s] += mass / float(len(takers))
+        joint.append((k, s))
     pos = foam.pos.copy()
     pos[v0] = c
 
@@ -243,9 +378,9 @@ def t2(foam: Foam, b: int) -> T2Event:
     new_bub = np.cumsum(keep_bub) - 1
 
     target = foam.target_area.copy()
-    for n in neighbours:
-        if n >= 0:
-            target[n] += target[b] / 3.0
+    across = [n for n in neighbours if n >= 0]
+    for n in across:
+        target[n] += target[b] / float(len(across))
 
     # the bubbles' loops without the removed films (b's loop is all removed films), in their
     # order: arrays, not a loop over the bubbles (a T2 of 10,000 bubbles took 0.1 s so)
@@ -269,10 +404,30 @@ def t2(foam: Foam, b: int) -> T2Event:
     foam.seg_mass = seg_mass[keep_seg]
     foam.film_start = np.concatenate([[0], np.cumsum(lengths)]).astype(foam.film_start.dtype)
     foam.bubble_start = np.asarray(starts, dtype=foam.bubble_start.dtype)
-    # (no point of the T2 is on a wall: t2_reason)
     _keep_films_and_bubbles(foam, (keep_pt, keep_film, keep_bub), remap, (left, right),
                             (loop_f, loop_s), target)  # fmt: skip
+    if kind in (WALL, CORNER):  # the wall pieces at the joint: their mass is their length
+        new_seg = np.cumsum(keep_seg) - 1
+        _wall_masses(foam, [int(new_seg[s]) for k, s in joint if k not in takers])
+    if kind == CORNER:  # its film's surfactant to the films next to the corner's wall pieces
+        pieces = [int(new_film[g]) for g in outer if g >= 0]
+        _to_loop_films(foam, int(remap[across[0]]), pieces, mass)
     return T2Event(foam.time, foam.strain, int(b), area, neighbours)
+
+
+def _on_wall(foam: Foam, c: int, x: np.ndarray) -> np.ndarray:
+    """The point x put on the curve of constraint c (at the foam's time) by Newton's method."""
+    cons = foam.constraints
+    code, val = cons.program(foam.time)
+    return np.array(snap_point(code, val, cons.par, int(c), -1, float(x[0]), float(x[1])))
+
+
+def _wall_masses(foam: Foam, segs) -> None:
+    """A wall piece's segments carry their length as mass (Gamma = 1: it does not count);
+    set again for ``segs`` after their ends moved."""
+    segs = np.asarray(segs, dtype=np.int64)
+    if len(segs):
+        foam.seg_mass[segs] = np.hypot(*foam.seg_vectors(segs).T)
 
 
 def lens_threshold(l_min: float) -> float:
@@ -289,12 +444,23 @@ def _lens_plan(foam: Foam, b: int):
     films, signs, verts = _loop(foam, b)
     if len(set(films)) != 2 or len(set(verts)) != 2:
         return "it touches itself", None
-    held = held_points(foam)
-    for f in films:
-        s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
-        pts = np.concatenate([foam.seg_a[s0:s1], foam.seg_b[s1 - 1 : s1]])
-        if held[pts].any():
-            return "a point of its films is fixed or on a wall", None
+    walls = [_wall_of(foam, f) for f in films]
+    wall = max(walls)
+    if min(walls) >= 0:
+        return "both its sides are wall pieces", None
+    if wall >= 0:  # a wall lens: one film and the wall piece under it
+        vcon = foam.constraints.vertex_con
+        if any([int(c) for c in vcon[v]] != [wall, -1] for v in verts):
+            return "its film does not end at two film ends on its wall", None
+        if foam.fixed[verts].any() or _interior_fixed(foam, films):
+            return "a point of its films is fixed", None
+    else:
+        held = held_points(foam)
+        for f in films:
+            s0, s1 = int(foam.film_start[f]), int(foam.film_start[f + 1])
+            pts = np.concatenate([foam.seg_a[s0:s1], foam.seg_b[s1 - 1 : s1]])
+            if held[pts].any():
+                return "a point of its films is fixed or on a wall", None
     outer = _outer_films(foam, films, verts)
     first, last = foam.film_vertices()
     if outer is None or outer[0] == outer[1] or any(first[g] == last[g] for g in outer):
@@ -318,14 +484,17 @@ def _lens_plan(foam: Foam, b: int):
         return "its outer films do not continue one another", None
     if foam.film_tension[gp] != foam.film_tension[gq]:
         return "its two outer films have different tensions", None
-    if foam.constraints is not None and (
-        foam.constraints.film_con[gp] != foam.constraints.film_con[gq]
-    ):
+    if _wall_of(foam, gp) != _wall_of(foam, gq) or (wall >= 0 and _wall_of(foam, gp) != wall):
         return "its two outer films lie on different walls", None
+    if wall >= 0:
+        n = max(neighbours)
+        loop = foam.bubble_film[foam.bubble_start[n] : foam.bubble_start[n + 1]]
+        if sum(1 for g in loop if _wall_of(foam, int(g)) < 0) < 2:
+            return f"its neighbour bubble {n + 1} would be left with no film", None
     reason = _wraps(foam, films, signs)
     if reason is not None:
         return reason, None
-    return None, (films, signs, verts, outer, flips, neighbours)
+    return None, (films, signs, verts, outer, flips, neighbours, wall)
 
 
 def _lens_t2(foam: Foam, b: int) -> T2Event:
@@ -335,12 +504,14 @@ def _lens_t2(foam: Foam, b: int) -> T2Event:
     lens loses two sides; V - E + F is unchanged (-2 + 3 - 1). The lens's surfactant goes in
     halves to the two segments at the joint, its target area in halves to its neighbours."""
     area = float(bubble_areas(foam)[b])
-    _, (films, signs, verts, outer, flips, neighbours) = _lens_plan(foam, b)
+    _, (films, signs, verts, outer, flips, neighbours, wall) = _lens_plan(foam, b)
     p, q = verts
     gp, gq = outer
     u_p = foam.pos[p].copy()
     u_q = u_p + signs[0] * _film_vector(foam, films[0])
     mid = 0.5 * (u_p + u_q)
+    if wall >= 0:  # a wall lens: the joint on the wall, inside the joined wall piece
+        mid = _on_wall(foam, wall, mid)
     shift_q = np.zeros(2, dtype=np.int64)
     if foam.periods is not None:
         shift_q = np.rint(np.linalg.solve(foam.periods.T, u_q - foam.pos[q])).astype(np.int64)
@@ -362,9 +533,11 @@ def _lens_t2(foam: Foam, b: int) -> T2Event:
     seg_wrap[sq] = seg_wrap[sq] + shift_q
     s0p, s1p = int(foam.film_start[gp]), int(foam.film_start[gp + 1])
     sp = s0p if flips[0] else s1p - 1  # g_p's segment into p
-    mass = sum(float(np.sum(seg_mass[foam.film_start[f] : foam.film_start[f + 1]])) for f in films)
-    seg_mass[sp] += 0.5 * mass
-    seg_mass[sq] += 0.5 * mass
+    mass = sum(float(np.sum(seg_mass[foam.film_start[f] : foam.film_start[f + 1]]))
+               for f in films if _wall_of(foam, f) < 0)  # fmt: skip
+    if wall < 0:
+        seg_mass[sp] += 0.5 * mass
+        seg_mass[sq] += 0.5 * mass
     place[s0q:s1q] += s1p - s0p  # g_q's segments follow g_p's
     pos = foam.pos.copy()
     pos[p] = mid
@@ -414,9 +587,15 @@ def _lens_t2(foam: Foam, b: int) -> T2Event:
     foam.seg_mass = seg_mass[order]
     foam.film_start = np.concatenate([[0], np.cumsum(counts)]).astype(foam.film_start.dtype)
     foam.bubble_start = np.concatenate([[0], np.cumsum(bcounts)]).astype(foam.bubble_start.dtype)
-    # (no point of the lens is on a wall: _lens_plan)
     _keep_films_and_bubbles(foam, (keep_pt, keep_film, keep_bub), remap, (left, right),
                             (loop_f, loop_s), target)  # fmt: skip
+    if wall >= 0:  # p is inside the joined wall piece now: on its curve through it
+        foam.constraints.vertex_con[new_pt[p]] = -1
+        new_seg = np.empty(len(seg_a), dtype=np.int64)
+        new_seg[order] = np.arange(len(order))
+        _wall_masses(foam, [int(new_seg[sp]), int(new_seg[sq])])
+        n = max(neighbours)
+        _to_loop_films(foam, int(remap[n]), [int(new_film[gp])], mass)
     return T2Event(foam.time, foam.strain, int(b), area, neighbours)
 
 

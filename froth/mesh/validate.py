@@ -181,8 +181,10 @@ def _loops(foam: Foam) -> None:
     fwd = foam.bubble_sign > 0
     n_fwd = np.bincount(foam.bubble_film[fwd], minlength=F)
     n_bwd = np.bincount(foam.bubble_film[~fwd], minlength=F)
+    # (a channel, periodic with walls: a wall piece has the outside on one side)
+    piece = foam.constraints.film_con >= 0 if foam.constraints is not None else np.zeros(F, bool)
     for name, n in (("forwards", n_fwd), ("backwards", n_bwd)):
-        bad = (n != 1) if foam.torus else (n > 1)
+        bad = ((n != 1) & ~piece) | (n > 1) if foam.torus else (n > 1)
         if np.any(bad):
             f = _first(bad)
             must = "exactly one" if foam.torus else "at most one"
@@ -220,7 +222,7 @@ def _loops(foam: Foam) -> None:
                 f"the loop of bubble {b} does not close through its wraps (they add up to "
                 f"{tuple(int(x) for x in wsum[b])}, not (0, 0))"
             )
-        if foam.euler != 0:
+        if foam.euler != 0 and foam.constraints is None:
             _fail(
                 f"V - E + F = {foam.n_vertices} - {F} + {B} = {foam.euler}; on a torus it must be 0"
             )
