@@ -240,8 +240,9 @@ def test_a_walled_foam_coarsens_from_200_bubbles_to_about_50_with_t2s_at_its_wal
 ):
     # measured (docs/coarsening.md, "T2s at walls"): the box 200 -> 54 bubbles by t = 2,
     # 146 T2s, 23 of them wall triangles; the channel 200 -> 51, 149 T2s, 32 at its walls
-    # (18 and 16 s of CPU). Before wall T2s the first wall triangle to shrink away stopped
-    # the run ("a point of its films is fixed or on a wall")
+    # (18 and 16 s of CPU). Before wall T2s (e0cafc5) the box stopped at t = 0.018: a wall
+    # triangle on x = width that no T2 could remove ("a point of its films is fixed or on a
+    # wall") shrank to 5e-8 and turned inside out
     printed, log = _coarsen(tmp_path, generator, 10, 0.2)
     n0, _, gas0, area0 = printed[0]
     assert int(n0) == 200
