@@ -30,10 +30,31 @@ torus is refused.
 A three-sided bubble below the lens threshold that a T1 has squeezed to less than SQUEEZED of
 its target area goes too (``squeezed``), with diffusion.
 
-Refused (``T2Blocked``): a bubble of more than three sides, a fixed or wall-held point on its
-films, an outer film shared by two of its vertices (it would become a loop), a neighbour that
-would be left with fewer than two sides, a bubble that wraps the torus; for a lens also the
-same bubble on both its sides and outer films of different tensions or walls.
+At walls (a wall piece is a side: docs/coarsening.md, "T2s at walls"), each as Surface
+Evolver's ``delete`` collapses edges, a vertex on a constraint the edge is not on kept:
+
+- a wall triangle (two films from a free vertex to film ends on one wall, and the wall piece
+  between them): the joint is v0, the wall piece's first end, moved to the middle of its
+  two ends and put on the wall's curve; the film at the free vertex now ends there on the
+  wall, between the wall pieces beyond the two ends (the box's area exact: the wall pieces
+  still cover the wall), and takes all the films' surfactant;
+- a corner bubble (one film from one wall to another, a wall piece on each to their corner):
+  the corner stays, the wall pieces beyond the film's ends reach it, the neighbour fills it;
+- a wall lens (one film and its wall piece): the lens's T2, the joint on the wall inside the
+  joined wall piece (its interior point, on the curve through it).
+
+Where no film is left at the joint (the corner, the wall lens) the film's surfactant goes in
+halves to the neighbour's films next to its wall pieces (``_to_loop_films``); a wall piece's
+mass is its length (Gamma = 1, not counted) and is set again where its ends moved; the gas
+goes to the bubbles across the films. A triangle with one fixed vertex joins its films there
+(the point does not move); a lens with a fixed vertex is refused.
+
+Refused (``T2Blocked``): a bubble of more than three sides, two fixed vertices or a fixed
+point inside a film, a fixed point of a wall bubble, a vertex on a wall of a bubble that has
+no wall piece there, an outer film shared by two of its vertices (it would become a loop), a
+neighbour that would be left with fewer than two sides (or, at a wall, with no film), a
+bubble that wraps the torus; for a lens also the same bubble on both its sides and outer
+films of different tensions or walls.
 Ids: bubbles, films and points after removed ones move down (as every froth topology change
 renumbers); body and facet attributes follow their bubble, vertex and edge attributes are
 carried by ``froth.interp.user_data`` as after any remesh.
