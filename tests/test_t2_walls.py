@@ -23,6 +23,7 @@ from conftest import froth_run
 from froth.interp.checkpoint import decode_foam, encode_foam
 from froth.interp.session import Session
 from froth.kernel.t2 import t2, t2_reason
+from froth.kernel.topology import rewrap
 from froth.lang.datafile import load
 from froth.mesh.constraints import distance, point_con
 from froth.mesh.geometry import bubble_areas, film_lengths, seg_lengths
@@ -254,3 +255,41 @@ def test_a_walled_foam_coarsens_from_200_bubbles_to_about_50_with_t2s_at_its_wal
     wall = [e for e in log["events"] if 0 in e["neighbours"]]
     assert len(wall) >= 15, len(wall)  # T2s at the walls (23 and 32 measured)
     assert math.isclose(float(printed[-1][2]), 2.0, rel_tol=TOL)  # the gas: the box's area
+
+
+def test_a_wall_triangle_across_the_channels_periodic_end_goes_as_it_does_inside():
+    # voronoi 200 seed 1 area 0.01 channel 1 (2 x 1, periodic in x) has two wall triangles,
+    # bubbles 162 and 197; the channel moved along x so that each straddles x = 0 (its films
+    # then wrap) gives the same T2 moved by as much: the same joint, to rounding
+    s = Session(out=io.StringIO(), err=io.StringIO())
+    s.run("set progress off\nvoronoi 200 seed 1 area 0.01 channel 1\n")
+    foam = s.foam.copy()
+    s.close()
+    length = float(foam.periods[0, 0])
+    for b in (161, 196):
+        assert t2_reason(foam, b) is None
+        films = foam.bubble_film[foam.bubble_start[b] : foam.bubble_start[b + 1]]
+        ends = [int(foam.seg_a[foam.film_start[f]]) for f in films]
+        shift = length - float(np.mean(foam.pos[ends, 0]))
+        moved = foam.copy()
+        moved.pos[:, 0] += shift
+        rewrap(moved)
+        assert any(np.any(moved.seg_wrap[moved.film_start[f] : moved.film_start[f + 1]])
+                   for f in films)  # fmt: skip
+        plain = foam.copy()
+        t2(plain, b)
+        t2(moved, b)
+        for after, before in ((plain, foam), (moved, foam)):
+            validate(after)
+            assert abs(_film_mass(after) - _film_mass(before)) <= TOL * _film_mass(before)
+            gas = float(np.sum(before.target_area))
+            assert abs(float(np.sum(after.target_area)) - gas) <= TOL * gas
+            area = float(np.sum(bubble_areas(before)))
+            assert abs(float(np.sum(bubble_areas(after))) - area) <= TOL * area
+            assert _wall_off(after) <= 1e-15
+        # the same points, moved by the shift modulo the channel's length
+        d = moved.pos - plain.pos
+        d[:, 0] = (d[:, 0] - shift + 0.5 * length) % length - 0.5 * length
+        assert np.max(np.abs(d)) <= 1e-14
+        # (rounding: a wall piece's mass is its length, from the shifted coordinates)
+        assert np.max(np.abs(moved.seg_mass - plain.seg_mass)) <= 1e-14 * np.max(plain.seg_mass)
