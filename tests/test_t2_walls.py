@@ -293,3 +293,29 @@ def test_a_wall_triangle_across_the_channels_periodic_end_goes_as_it_does_inside
         assert np.max(np.abs(d)) <= 1e-14
         # (rounding: a wall piece's mass is its length, from the shifted coordinates)
         assert np.max(np.abs(moved.seg_mass - plain.seg_mass)) <= 1e-14 * np.max(plain.seg_mass)
+
+
+@pytest.mark.integration
+def test_a_bubble_with_a_fixed_vertex_vanishes_there_through_froth_run(tmp_path):
+    # voronoi 60 seed 3: bubble 26 (four sides, area 0.012) has vertex 72; fixed, the bubble
+    # shrinks by diffusion, loses a side by a T1 elsewhere and vanishes at t = 0.17 with its
+    # films joined at the fixed vertex, which has not moved (its id falls to 70: two points
+    # before it went). Before (e0cafc5) the run stopped at t = 0.19: "no T2 could remove it
+    # (a point of its films is fixed or on a wall)"
+    row = 'foreach vertex v where v.fixed do printf "= %d %.17g %.17g\\n", v.id, v.x, v.y\n'
+    (tmp_path / "c.froth").write_text(
+        "voronoi 60 seed 3 area 0.09\nfix vertex[72]\nset diffusion 0.1\n" + row
+        + "relax 0.3\n" + row + 'dump "end.froth"\nt2\n'
+    )  # fmt: skip
+    r = froth_run("run", "c.froth", "--json", cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    printed = [ln.split()[1:] for ln in r.stderr.splitlines() if ln.startswith("=")]
+    log = next(json.loads(ln) for ln in r.stdout.splitlines() if '"command": "t2"' in ln)
+    assert log["count"] == 2 and log["events"][0]["bubble"] == 26
+    (before, after) = printed
+    assert before[0] == "72" and after[0] == "70" and before[1:] == after[1:]  # not moved
+    foam = load(tmp_path / "end.froth").foam
+    validate(foam)
+    (kept,) = np.flatnonzero(foam.fixed)
+    first, last = foam.film_vertices()
+    assert int(np.sum(first == kept) + np.sum(last == kept)) == 3
