@@ -14,6 +14,7 @@ from __future__ import annotations
 import io
 import json
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from conftest import froth_run
 
 from froth.interp.checkpoint import decode_foam, encode_foam
 from froth.interp.session import Session
-from froth.kernel.t2 import t2, t2_reason
+from froth.kernel.t2 import _triangle_plan, t2, t2_reason
 from froth.kernel.topology import rewrap
 from froth.lang.datafile import load
 from froth.mesh.constraints import distance, point_con
@@ -208,14 +209,16 @@ def test_wall_t2s_that_cannot_be_made_are_refused_with_the_reason():
     assert t2_reason(corner, 0) == "a point of its film is fixed"
 
 
-def _coarsen(tmp_path, generator: str, relaxes: int, dt: float) -> tuple[list, dict, dict]:
+def _coarsen(tmp_path, generator: str, relaxes: int, dt: float) -> tuple[list, dict, Counter]:
     """`generator`, `set diffusion 0.1` and `relaxes` x `relax dt` through `froth run`, with
-    default settings, each state dumped; (printed rows, the first relax, the t2 log)."""
+    default settings, each state dumped; every state valid, its films' surfactant that of the
+    start, and every bubble of three sides or two in it that a T2 can remove removed on a copy
+    (each kind's count) with the conservation of a T2; (printed rows, the t2 log, kinds)."""
     lines = [generator, "set diffusion 0.1"]
     row = 'printf "= %d %d %.17g %.17g\\n", count(body, id), t2.count, '
     row += "sum(bubble, target_area), sum(bubble, area)"
-    lines.append(row)
-    for k in range(relaxes):
+    lines += [row, 'dump "s0.froth"']
+    for k in range(1, relaxes + 1):
         lines += [f"relax {dt}", row, f'dump "s{k}.froth"']
     lines.append("t2")
     (tmp_path / "c.froth").write_text("\n".join(lines) + "\n")
@@ -223,28 +226,53 @@ def _coarsen(tmp_path, generator: str, relaxes: int, dt: float) -> tuple[list, d
     assert r.returncode == 0, r.stderr
     printed = [ln.split()[1:] for ln in r.stderr.splitlines() if ln.startswith("=")]
     out = [json.loads(ln) for ln in r.stdout.splitlines() if ln.startswith("{")]
-    for k in range(relaxes):  # every state valid, its wall points on their walls
+    kinds: Counter = Counter()
+    mass0 = _film_mass(load(tmp_path / "s0.froth").foam)
+    for k in range(relaxes + 1):
         foam = load(tmp_path / f"s{k}.froth").foam
         validate(foam)
-        assert _wall_off(foam) < 1e-9 * 5.0
+        assert _wall_off(foam) < 1e-9 * 5.0  # (validate's WALL_TOL x the scene's size)
+        # the surfactant through all the run's T2s, T1s and remeshes: rounding (6.8e-14 and
+        # 3.4e-14 measured)
+        assert abs(_film_mass(foam) - mass0) <= 1e-12 * mass0
+        sides = np.diff(foam.bubble_start)
+        for b in (int(b) for b in np.flatnonzero(sides <= 3)):
+            if t2_reason(foam, b) is None:
+                kinds[_triangle_plan(foam, b)[1][4] if sides[b] == 3 else "lens"] += 1
+                after = foam.copy()
+                t2(after, b)
+                validate(after)
+                assert abs(_film_mass(after) - _film_mass(foam)) <= TOL * mass0
+                gas = float(np.sum(foam.target_area))
+                assert abs(float(np.sum(after.target_area)) - gas) <= TOL * gas
+                area = float(np.sum(bubble_areas(foam)))
+                assert abs(float(np.sum(bubble_areas(after))) - area) <= TOL * area
     log = next(o for o in out if o["command"] == "t2")
-    return printed, log
+    return printed, log, kinds
 
 
 @pytest.mark.integration
 @pytest.mark.parametrize(
-    "generator",
-    ["voronoi 200 seed 1 area 0.01 walls", "voronoi 200 seed 1 area 0.01 channel 1"],
+    ("generator", "want"),
+    [
+        ("voronoi 200 seed 1 area 0.01 walls", {"wall": 10, "corner": 10}),
+        ("voronoi 200 seed 1 area 0.01 channel 1", {"wall": 2}),
+    ],
 )
 def test_a_walled_foam_coarsens_from_200_bubbles_to_about_50_with_t2s_at_its_walls(
-    tmp_path, generator
+    tmp_path, generator, want
 ):
     # measured (docs/coarsening.md, "T2s at walls"): the box 200 -> 54 bubbles by t = 2,
     # 146 T2s, 23 of them wall triangles; the channel 200 -> 51, 149 T2s, 32 at its walls
     # (18 and 16 s of CPU). Before wall T2s (e0cafc5) the box stopped at t = 0.018: a wall
     # triangle on x = width that no T2 could remove ("a point of its films is fixed or on a
     # wall") shrank to 5e-8 and turned inside out
-    printed, log = _coarsen(tmp_path, generator, 10, 0.2)
+    printed, log, kinds = _coarsen(tmp_path, generator, 10, 0.2)
+    # the T2s every state allows, made on copies (a bubble counted in each state it is in):
+    # the box's 14 wall triangles, 16 corner bubbles (corner bubbles of one film, which
+    # shrink at half a free triangle's rate) and 16 free ones; the channel's 3 wall triangles
+    # and 18 free ones (measured)
+    assert all(kinds[k] >= n for k, n in want.items()), kinds
     n0, _, gas0, area0 = printed[0]
     assert int(n0) == 200
     for n, count, gas, area in printed[1:]:
