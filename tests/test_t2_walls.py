@@ -1,4 +1,5 @@
-"""T2s at walls and at a fixed vertex (froth.kernel.t2, docs/coarsening.md, "T2s at walls").
+"""T2s at walls and at a fixed vertex (froth.kernel.t2; docs/coarsening.md, "T2s at walls and
+at fixed points").
 
 Each case on a small scene of tests/data/walls (a 2 x 1 box, walls y = 0, x = 0, x = 2,
 y = 1): a wall triangle (two films and a wall piece), a wall lens (one film and a wall piece),
@@ -262,8 +263,8 @@ def _coarsen(tmp_path, generator: str, relaxes: int, dt: float) -> tuple[list, d
 def test_a_walled_foam_coarsens_from_200_bubbles_to_about_50_with_t2s_at_its_walls(
     tmp_path, generator, want
 ):
-    # measured (docs/coarsening.md, "T2s at walls"): the box 200 -> 54 bubbles by t = 2,
-    # 146 T2s, 23 of them wall triangles; the channel 200 -> 51, 149 T2s, 32 at its walls
+    # measured (docs/coarsening.md, "T2s at walls and at fixed points"): the box 200 -> 54
+    # bubbles by t = 2, 146 T2s, 23 of them wall triangles; the channel 200 -> 51, 149 T2s, 32 at its walls
     # (18 and 16 s of CPU). Before wall T2s (e0cafc5) the box stopped at t = 0.018: a wall
     # triangle on x = width that no T2 could remove ("a point of its films is fixed or on a
     # wall") shrank to 5e-8 and turned inside out

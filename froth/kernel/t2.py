@@ -30,8 +30,9 @@ torus is refused.
 A three-sided bubble below the lens threshold that a T1 has squeezed to less than SQUEEZED of
 its target area goes too (``squeezed``), with diffusion.
 
-At walls (a wall piece is a side: docs/coarsening.md, "T2s at walls"), each as Surface
-Evolver's ``delete`` collapses edges, a vertex on a constraint the edge is not on kept:
+At walls (a wall piece is a side: docs/coarsening.md, "T2s at walls and at fixed points"),
+each as Surface Evolver's ``delete`` collapses edges (a vertex on a constraint the edge is
+not on kept):
 
 - a wall triangle (two films from a free vertex to film ends on one wall, and the wall piece
   between them): the joint is v0, the wall piece's first end, moved to the middle of its

@@ -1,6 +1,6 @@
-"""Coarsening with walls (docs/coarsening.md, "T2s at walls"): 200 bubbles in a closed box and
-in a channel (periodic in x, walls at y = 0 and y = 1), `set diffusion 0.1`, ten `relax 0.2`,
-default settings otherwise, through `froth run` as a user runs it; every state dumped and
+"""Coarsening with walls (docs/coarsening.md, "T2s at walls and at fixed points"): 200 bubbles
+in a closed box and in a channel (periodic in x, walls at y = 0 and y = 1), `set diffusion
+0.1`, ten `relax 0.2`, default settings otherwise, through `froth run` as a user runs it; every state dumped and
 validated (froth.mesh.validate); prints a row per relax and the T2s at the walls (those with
 the outside, 0, among their neighbours).
 

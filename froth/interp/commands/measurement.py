@@ -517,7 +517,11 @@ def t2(ctx, a: A.NoArguments):
     threshold, (sqrt 3 / 4) `l_min`^2, and that were removed, their three films joined at
     one vertex; and the lenses (two-sided bubbles, left where a three-sided bubble went
     beside another) below 1.75 `l_min`^2, removed with their two outer films joined into one
-    (docs/coarsening.md). Keys: `count` and `events`, each with `time`, `strain`, `bubble`
+    (docs/coarsening.md). A wall piece is a side: a bubble on a wall goes too, its films
+    joined into one film ending on the wall (a wall triangle), its wall piece left to its
+    neighbour (a lens on a wall, a bubble in a corner); a triangle with one fixed vertex is
+    joined there, the vertex unmoved (docs/coarsening.md, "T2s at walls and at fixed
+    points"). Keys: `count` and `events`, each with `time`, `strain`, `bubble`
     (the id it had, as `bubble[i]` takes them, from 1), `area` (its area when it went) and
     `neighbours` (the ids of the three bubbles across its films, two for a lens, 0 for the
     outside), all as they were just before that T2.
