@@ -62,12 +62,29 @@ def _one(start: Path, command: str, threads: int, folder: Path) -> tuple[float, 
     return wall, hashlib.sha1(out.read_bytes()).hexdigest()
 
 
-def _evaluations(start: Path, n: int) -> dict:
-    """par_rhs on the foam of ``start``, n times at each thread count: {threads: (min, median)}
-    in seconds (the serial rhs too, at 1)."""
+def _timed(f, args, n: int) -> tuple[float, float, float]:
+    """(minimum, median, minimum CPU) of n calls of f(*args), in seconds, after one that
+    compiles (or loads) it. The CPU time (the process's, every thread's) is what a loaded
+    machine leaves honest: a call put aside by the scheduler loses wall time, not CPU."""
+    f(*args)
+    times = []
+    cpus = []
+    for _ in range(n):
+        c = time.process_time()
+        t = time.perf_counter()
+        f(*args)
+        times.append(time.perf_counter() - t)
+        cpus.append(time.process_time() - c)
+    return min(times), statistics.median(times), min(cpus)
+
+
+def _evaluations(start: Path, n: int, parts: bool = False) -> dict:
+    """On the foam of ``start``, n times at each thread count: {name: (min, median)} in
+    seconds of the serial rhs and one 7-stage serial RKC step (at 1 thread), and of par_rhs
+    and par_step at 1 and 2 threads; with ``parts``, par_rhs's parallel regions alone too."""
     import numpy as np
 
-    from froth.kernel import ode, parallel, protocols, work
+    from froth.kernel import chebyshev, ode, parallel, protocols, work
 
     s = _session(1)
     foam = s.load(str(start))
@@ -76,19 +93,31 @@ def _evaluations(start: Path, n: int) -> dict:
     mesh = run._mesh()
     prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
     P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    w, stage = work.arrays(mesh, P, S, nb, np.zeros(nb))
-    args = (mesh, prm, 0.0, foam.pos, foam.seg_mass, foam.periods, w, stage[0], stage[1])
+    w, stage = work.arrays(mesh, P, S, nb, np.ones(nb))
+    pos, mass, periods = foam.pos, foam.seg_mass, foam.periods
+    args = (mesh, prm, 0.0, pos, mass, periods, w, stage[0], stage[1])
+    # a step of 7 stages and h = 1e-4 (its result is not used: only its cost)
+    step = (mesh, prm, pos, mass, (periods.copy(), 0.0), 0.0, 1e-4, 7, w, stage, np.empty((2, 2)))
+    top = np.zeros(2 * parallel.CHUNKS)
+    pairwise = parallel._pairwise(mesh, prm)
     out = {}
-    for name, f, threads in (("serial", ode.rhs, 1), ("1", parallel.par_rhs, 1),
-                             ("2", parallel.par_rhs, 2)):  # fmt: skip
+    numba.set_num_threads(1)
+    out["serial rhs"] = _timed(ode.rhs, args + (None,), n)
+    out["serial rkc_step"] = _timed(chebyshev.rkc_step, step + (None,), max(1, n // 7))
+    for threads in (1, 2):
         numba.set_num_threads(threads)
-        f(*args)  # (compile or load)
-        times = []
-        for _ in range(n):
-            t = time.perf_counter()
-            f(*args)
-            times.append(time.perf_counter() - t)
-        out[name] = (min(times), statistics.median(times))
+        out[f"par_rhs {threads}"] = _timed(parallel.par_rhs, args, n)
+        out[f"par_step {threads}"] = _timed(parallel.par_step, step, max(1, n // 7))
+        if parts:
+            seg = (mesh, prm, pos, mass, periods, w, True)
+            pts = (mesh, prm, pos, 1.0, w, stage[0], stage[1], top, pairwise)
+            out[f"_segments {threads}"] = _timed(parallel._segments, seg, n)
+            out[f"_points {threads}"] = _timed(parallel._points, pts, n)
+            flat = tuple(a.reshape(-1) for a in stage)
+            flags = np.empty(parallel.CHUNKS, np.bool_)
+            comb = (pos.reshape(-1), mass, (0.5, 0.3, 1e-6, 0.1), flat, flags)
+            out[f"_combine {threads}"] = _timed(parallel._combine, comb, n)
+    out["step ok"] = bool(chebyshev.rkc_step(*step, None)) and bool(parallel.par_step(*step))
     out["points"] = P
     return out
 
@@ -100,6 +129,7 @@ def main(argv=None) -> int:
     ap.add_argument("--command", default="shear 0.3 rate 1")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--evaluations", type=int, default=0, help="time par_rhs alone N times")
+    ap.add_argument("--parts", action="store_true", help="with --evaluations: each region too")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     start = Path(args.start).resolve()
@@ -107,10 +137,24 @@ def main(argv=None) -> int:
         _foam(start, args.bubbles)
     if args.evaluations:
         load_before = os.getloadavg()
-        ev = _evaluations(start, args.evaluations)
+        ev = _evaluations(start, args.evaluations, args.parts)
         ev["load_before"], ev["load_after"] = load_before, os.getloadavg()
-        ev["ratio_of_minima"] = ev["1"][0] / ev["2"][0]
-        print(json.dumps(ev))
+        for k, serial in (("rhs", "serial rhs"), ("step", "serial rkc_step")):
+            # the parallel kernel on 1 thread against the serial one, by CPU minima; on 2
+            # threads, the serial kernel's wall over the parallel one's (minima)
+            ev[f"par_{k} on 1 thread / serial, CPU"] = ev[f"par_{k} 1"][2] / ev[serial][2]
+            ev[f"speed-up of par_{k} on 2 threads, wall"] = ev[serial][0] / ev[f"par_{k} 2"][0]
+        if args.json:
+            print(json.dumps(ev))
+        else:
+            for k, v in ev.items():
+                if isinstance(v, tuple):
+                    print(
+                        f"  {k:22s} min {v[0] * 1e3:8.3f} ms, median {v[1] * 1e3:8.3f} ms, "
+                        f"min CPU {v[2] * 1e3:8.3f} ms"
+                    )
+                else:
+                    print(f"  {k}: {v}")
         return 0
     folder = Path(tempfile.mkdtemp(prefix="froth-threads-"))
     load_before = os.getloadavg()

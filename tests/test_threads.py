@@ -65,6 +65,11 @@ def test_parallel_rhs_and_step_are_the_serial_bits(E_hat, pressure_mode, drag):
     assert np.array_equal(x1, x2) and np.array_equal(m1, m2)
     if E_hat > 0.0:  # (the exchange ran: its rates are not all zero)
         assert np.max(np.abs(f1[1])) > 0.0
+    # the parallel exchange's rare path ran too: a one-segment film between two vertices,
+    # whose rate the later vertex writes for both (parallel._vertex_exchange); this foam has
+    # two such films among its 174 segments
+    both = mesh.is_vertex[mesh.seg_a] & mesh.is_vertex[mesh.seg_b]
+    assert np.count_nonzero(both) >= 1
 
 
 def test_the_parallel_path_is_chosen_by_size_and_threads():

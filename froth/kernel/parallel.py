@@ -3,31 +3,36 @@ cores"): ``par_rhs`` (the right-hand side, ``froth.kernel.ode.rhs``) and ``par_s
 RKC step, ``froth.kernel.chebyshev.rkc_step``), with numba's ``parallel=True`` and
 ``prange``.
 
-Every loop is in gather form: each output element (a segment's vector, length, tension and
-mass rate, a point's velocity and mobility) is computed by exactly one iteration, from the
-same values in the same order as the serial kernel computes it, so the bits depend neither on
-the thread count nor on how numba splits the loops, and they are the serial kernel's bits
-(tests/test_threads.py checks both). The loops are fused into few parallel regions (two an
-evaluation, one a stage's update): each region ends in a barrier where every thread waits
-for the slowest, and on a loaded machine a thread the scheduler has put aside holds the
-others for its time slice (docs/performance.md, "Two cores"). No prange reductions and no scatters: the fastest
-point's speed is a maximum over fixed chunks (CHUNKS of them) combined in chunk order (a
-maximum is exact in any order), and the pairwise surfactant exchange, which the serial
-kernel scatters from each vertex into its end segments in point order, is gathered by each
-segment from its two end vertices in point order (each vertex's film count and tension sum
-taken over its row of the vertex table, in the vertex loop's order). The serial kernel's
-0.0 + c1 + c2 is the same sum. (The held gas pressures' error, ``pressures.gas_error``, was
-gathered too, but its push J d rounds differently from ``areas.j_times``'s scatter, about an
-ulp, though summed in the same order: it stays serial, and the parallel path keeps the
-serial bits.)
+Every output element (a segment's vector, length, tension and mass rate, a point's velocity
+and mobility) is written by exactly one loop iteration, from the same values in the same
+order as the serial kernel computes it, so the bits depend neither on the thread count nor
+on how numba splits the loops, and they are the serial kernel's bits (tests/test_threads.py
+checks both). The loops are fused into few parallel regions (two an evaluation, one a
+stage's update): each region ends in a barrier where every thread waits for the slowest,
+and on a loaded machine a thread the scheduler has put aside holds the others for its time
+slice. No prange reductions: the fastest point's speed is a maximum over fixed chunks
+(CHUNKS of them) combined in chunk order (a maximum is exact in any order). The pairwise
+surfactant exchange, which the serial kernel scatters from each vertex into its end segments
+in point order, is written by the vertex loop for every segment only one vertex ends (0.0 +
+c, as the scatter forms it), and for a one-segment film between two vertices by the later
+vertex, which sums the earlier one's terms again (``_vertex_exchange``). (The held gas
+pressures' error, ``pressures.gas_error``, was gathered too, but its push J d rounds
+differently from ``areas.j_times``'s scatter, about an ulp, though summed in the same order:
+it stays serial, and the parallel path keeps the serial bits.)
+
+Each chunk runs the serial kernel's own loops where they can take slices (``areas.segments``,
+``_tensions``, the stage updates): a loop from 0 over a slice vectorises, one over
+range(lo, hi) of the whole arrays did not (numba cannot prove such an index non-negative and
+keeps its wraparound test), 1.6-4.3x slower on one thread (docs/performance.md, "Two
+cores"); the gather loops (interior points, vertices) are functions of their own.
 
 Only plain scenes take this path (``froth.kernel.run_rkc.par_of``: no walls, no pressure
 exact, no cyclic exchange, no gas diffusion: ``rkc.run_rkc``'s extras None), only from
 PAR_POINTS points and only with 2 threads or more: with one the serial kernel is faster
-(this module's loops on one thread take 2.1-2.4x the serial ones' time, docs/performance.md), and
-since the two give the same bits the choice cannot move a result. The small scenes (the
-golden ones, the quick-start) run the serial kernel, which does not compile this module at
-all (``run_rkc``'s ``par`` argument is None for them, and numba prunes the calls).
+(an evaluation here on one thread takes about 1.5x the serial one's time), and since the
+two give the same bits the choice cannot move a result. The small scenes (the golden ones,
+the quick-start) run the serial kernel, which does not compile this module at all
+(``run_rkc``'s ``par`` argument is None for them, and numba prunes the calls).
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from froth.kernel.areas import areas_from_d
+from froth.kernel.areas import areas_from_d, segments
 from froth.kernel.chebyshev import damped
 from froth.kernel.mobility import (
     DRAG_CONSISTENT,
@@ -60,15 +65,51 @@ def _chunk(n, c):
     return (n * c) // CHUNKS, (n * (c + 1)) // CHUNKS
 
 
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _tensions(mass, ln, gamma0, E_hat, surf, dx, dy, gam, tx, ty, cs):
+    """Eq. 6 and the tension vectors on one chunk of the segments (the arguments: slices), as
+    ``ode.rhs`` forms them: each loop runs from 0 over its slice, so that numba's index is
+    known non-negative and the loop vectorises (a loop over range(lo, hi) of the whole arrays
+    did not: 1.9x the serial time for Eq. 6, 4.3x for the tension vectors, bench/threads.py
+    --parts)."""
+    n = len(ln)
+    if surf:
+        for s in range(n):
+            tx[s] = mass[s] / ln[s]
+        logs(tx, ty, cs)
+        for s in range(n):
+            gam[s] = tension(gamma0[s], E_hat, ty[s])
+    else:
+        for s in range(n):
+            gam[s] = gamma0[s]
+    for s in range(n):
+        tx[s] = gam[s] * (dx[s] / ln[s])
+        ty[s] = gam[s] * (dy[s] / ln[s])
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _jumps_of(pres, left, right, p_out, held, cs):
+    """Each segment's pressure jump / 2 (``rhs``'s cs) on one chunk (slices; 0 unless held)."""
+    for s in range(len(cs)):
+        if held:
+            pl = pres[left[s]] if left[s] >= 0 else p_out
+            pr = pres[right[s]] if right[s] >= 0 else p_out
+            cs[s] = 0.5 * (pl - pr)
+        else:
+            cs[s] = 0.0
+
+
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
 def _segments(mesh, prm, pos, mass, periods, w, jumps):
-    """Per segment: its vector and length (``areas.segments``), its tension (Eq. 6, by
-    ``ode.logs`` on each chunk), its tension vector and, with ``jumps``, its pressure jump / 2
-    (cs), as ``rhs`` forms them. One parallel region."""
-    seg_a, seg_b, wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
+    """Per segment: its vector and length (``areas.segments``, the serial kernel's own
+    function), its tension (Eq. 6), its tension vector and, with ``jumps``, its pressure jump
+    / 2 (cs), as ``rhs`` forms them, each chunk on slices. One parallel region."""
+    # (the named tuples' fields read before the loop: numba's parfor lowering cannot take a
+    # named tuple into the loop's body)
     dx, dy, ln, gam, tx, ty, cs = (
         w.seg.dx, w.seg.dy, w.seg.ln, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs,
     )  # fmt: skip
+    seg_a, seg_b, wrap = mesh.seg_a, mesh.seg_b, mesh.seg_wrap
     gamma0 = mesh.seg_gamma0
     pres = w.bub.pres
     left, right = mesh.seg_left, mesh.seg_right
@@ -77,39 +118,17 @@ def _segments(mesh, prm, pos, mass, periods, w, jumps):
     S = len(seg_a)
     E_hat = prm.E_hat
     surf = E_hat > 0.0
-    # the box's entries read once (in the loop they were read again at every segment: the
-    # loop did not vectorise, 1.7x the serial loop's time on one thread)
-    p00, p01, p10, p11 = periods[0, 0], periods[0, 1], periods[1, 0], periods[1, 1]
     for c in prange(CHUNKS):
         lo, hi = _chunk(S, c)
-        for s in range(lo, hi):
-            a = seg_a[s]
-            b = seg_b[s]
-            x = pos[b, 0] - pos[a, 0] + wrap[s, 0] * p00 + wrap[s, 1] * p10
-            y = pos[b, 1] - pos[a, 1] + wrap[s, 0] * p01 + wrap[s, 1] * p11
-            dx[s] = x
-            dy[s] = y
-            ln[s] = np.sqrt(x * x + y * y)
-        if surf:
-            for s in range(lo, hi):
-                tx[s] = mass[s] / ln[s]
-            logs(tx[lo:hi], ty[lo:hi], cs[lo:hi])
-            for s in range(lo, hi):
-                gam[s] = tension(gamma0[s], E_hat, ty[s])
-        else:
-            for s in range(lo, hi):
-                gam[s] = gamma0[s]
-        for s in range(lo, hi):
-            tx[s] = gam[s] * (dx[s] / ln[s])
-            ty[s] = gam[s] * (dy[s] / ln[s])
+        segments(
+            pos, seg_a[lo:hi], seg_b[lo:hi], wrap[lo:hi], periods, dx[lo:hi], dy[lo:hi], ln[lo:hi]
+        )
+        _tensions(
+            mass[lo:hi], ln[lo:hi], gamma0[lo:hi], E_hat, surf, dx[lo:hi], dy[lo:hi],
+            gam[lo:hi], tx[lo:hi], ty[lo:hi], cs[lo:hi],
+        )  # fmt: skip
         if jumps:
-            for s in range(lo, hi):
-                if held:
-                    pl = pres[left[s]] if left[s] >= 0 else p_out
-                    pr = pres[right[s]] if right[s] >= 0 else p_out
-                    cs[s] = 0.5 * (pl - pr)
-                else:
-                    cs[s] = 0.0
+            _jumps_of(pres, left[lo:hi], right[lo:hi], p_out, held, cs[lo:hi])
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
@@ -118,151 +137,211 @@ def _jumps(mesh, prm, w):
     pres, cs = w.bub.pres, w.seg.cs
     left, right = mesh.seg_left, mesh.seg_right
     p_out = prm.p_out
-    for s in prange(len(cs)):
-        pl = pres[left[s]] if left[s] >= 0 else p_out
-        pr = pres[right[s]] if right[s] >= 0 else p_out
-        cs[s] = 0.5 * (pl - pr)
+    S = len(cs)
+    for c in prange(CHUNKS):
+        lo, hi = _chunk(S, c)
+        _jumps_of(pres, left[lo:hi], right[lo:hi], p_out, True, cs[lo:hi])
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _sums(p, vtab, gam):
+    """Vertex p's film count and tension sum over its vtab row, in the order the vertex loop
+    of ``rhs`` sums them (no walls)."""
+    gs = 0.0
+    n = 0
+    for k in range(vtab.shape[1]):
+        e = vtab[p, k]
+        if e < 0:
+            break
+        gs += gam[e >> 1]
+        n += 1
+    return float(n), gs
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy", inline="always")
+def _vertex_exchange(p, n, gs, vtab, ends, is_vertex, gam, d_m, dmass):
+    """The pairwise Eq. 5 at vertex p (n films, tensions summing to gs), written as dm/dt of
+    the end segments whose rate no other vertex adds to: the serial kernel scatters each
+    vertex's terms into its segments in point order from 0.0, so a segment whose other end is
+    an interior point gets D_m (0.0 + c); one from vertex p back to itself, both its ends
+    here, D_m (0.0 + c + c); and a one-segment film between two vertices is written by the
+    later of the two in point order, D_m (0.0 + c_first + c_later), the first's terms summed
+    again from its row (``_sums``). Every segment has exactly one writer (or none: 0, by
+    ``_interior``), so the chunks never write the same element."""
+    seg_a, seg_b = ends
+    for k in range(vtab.shape[1]):
+        e = vtab[p, k]
+        if e < 0:
+            break
+        sg = e >> 1
+        o = seg_b[sg] if e & 1 == 0 else seg_a[sg]  # (the segment's other end)
+        c = pairwise_exchange(n, gam[sg], gs)
+        if o == p:
+            if e & 1 == 0:
+                dmass[sg] = d_m * (0.0 + c + c)
+        elif not is_vertex[o]:
+            dmass[sg] = d_m * (0.0 + c)
+        elif o < p:
+            no, gso = _sums(o, vtab, gam)
+            dmass[sg] = d_m * (0.0 + pairwise_exchange(no, gam[sg], gso) + c)
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _interior(lo, hi, topo, sw, pos, law, mob, vel, dmass):
+    """Eqs. 1 and 3 at the interior points that end the segments [lo, hi), each from its
+    film's segments s and u, as ``rhs`` forms them; dm/dt = 0 for the segments of [lo, hi)
+    with neither end a vertex (every one without the pairwise exchange). A function of its
+    own, as the serial kernel's loop is part of one (inline in the parallel loop's body, the
+    same loop took about twice the time). Returns the largest squared speed."""
+    seg_a, seg_b, is_vertex, fixed = topo
+    dx, dy, ln, gam, tx, ty, cs = sw
+    lam, mu, surf, erate, pairwise = law[:5]
+    S = len(seg_a)
+    vmax = 0.0
+    for s in range(lo, hi):
+        q = seg_b[s]
+        if not pairwise or not (is_vertex[seg_a[s]] or is_vertex[q]):
+            dmass[s] = 0.0
+        if is_vertex[q]:
+            continue
+        u = s + 1
+        if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
+            u = s
+            while u > 0 and seg_a[u] == seg_b[u - 1]:
+                u -= 1
+        hs = ln[s] + ln[u]
+        if fixed[q] or hs == 0.0:
+            mob[q] = 0.0
+            vel[q, 0] = erate * pos[q, 1]
+            vel[q, 1] = 0.0
+            continue
+        fqx = -tx[s] + tx[u]
+        fqy = -ty[s] + ty[u]
+        cqx = dx[s] + dx[u]
+        cqy = dy[s] + dy[u]
+        pqx = cs[s] * dy[s] + cs[s] * dy[u]
+        pqy = -(cs[s] * dx[s]) - cs[s] * dx[u]
+        m, vx, vy = interior_velocity(
+            fqx, fqy, cqx, cqy, pqx, pqy, -gam[s] + gam[u], 0.5 * hs, lam, mu, surf, False
+        )
+        mob[q] = m
+        sp = vx * vx + vy * vy
+        if sp > vmax:
+            vmax = sp
+        vel[q, 0] = vx + erate * pos[q, 1]
+        vel[q, 1] = vy
+    return vmax
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _vertices(lo, hi, topo, sw, pos, law, pt, vel, dmass):
+    """Eq. 4 at the vertices among the points [lo, hi), each from the end segments vtab lists
+    for it (no walls), with the pairwise Eq. 5 (``_vertex_exchange``), as ``rhs`` forms
+    them; pt = (vtab, mob, mobt). Returns the largest squared speed."""
+    seg_a, seg_b, is_vertex, fixed = topo
+    dx, dy, ln, gam, tx, ty, cs = sw
+    lam, mu, surf, erate, pairwise, consistent, mu_t, vertex_pressure, d_m = law
+    vtab, mob, mobt = pt
+    ends = (seg_a, seg_b)
+    D = vtab.shape[1]
+    vmax = 0.0
+    for p in range(lo, hi):
+        if not is_vertex[p]:
+            continue
+        fvx = 0.0
+        fvy = 0.0
+        hs = 0.0
+        pvx = 0.0
+        pvy = 0.0
+        gs = 0.0
+        sxx = 0.0
+        sxy = 0.0
+        syy = 0.0
+        n = 0
+        for k in range(D):
+            e = vtab[p, k]
+            if e < 0:
+                break
+            sg = e >> 1
+            if e & 1 == 0:  # the segment starts here
+                fvx += tx[sg]
+                fvy += ty[sg]
+            else:
+                fvx -= tx[sg]
+                fvy -= ty[sg]
+            pvx += cs[sg] * dy[sg]
+            pvy -= cs[sg] * dx[sg]
+            hs += ln[sg]
+            gs += gam[sg]
+            if consistent:
+                sxx += dx[sg] * dx[sg] / ln[sg]
+                sxy += dx[sg] * dy[sg] / ln[sg]
+                syy += dy[sg] * dy[sg] / ln[sg]
+            n += 1
+        if pairwise:
+            _vertex_exchange(p, float(n), gs, vtab, ends, is_vertex, gam, d_m, dmass)
+        if fixed[p] or hs == 0.0:
+            mob[p] = 0.0
+            if consistent:
+                mobt[p, 0] = 0.0
+                mobt[p, 1] = 0.0
+            vel[p, 0] = erate * pos[p, 1]
+            vel[p, 1] = 0.0
+            continue
+        if consistent:
+            mxx, mxy, myy = vertex_mobility(lam, mu_t, hs, sxx, sxy, syy)
+            if not vertex_pressure:
+                pvx = 0.0
+                pvy = 0.0
+            vx = mxx * (fvx + pvx) + mxy * (fvy + pvy)
+            vy = mxy * (fvx + pvx) + myy * (fvy + pvy)
+            keep = 1.0 if vertex_pressure else 0.0
+            mob[p] = keep * mxx
+            mobt[p, 0] = keep * mxy
+            mobt[p, 1] = keep * myy
+        else:
+            m, vx, vy = vertex_velocity(fvx, fvy, pvx, pvy, hs, lam, vertex_pressure)
+            mob[p] = m
+        sp = vx * vx + vy * vy
+        if sp > vmax:
+            vmax = sp
+        vel[p, 0] = vx + erate * pos[p, 1]
+        vel[p, 1] = vy
+    return vmax
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
 def _points(mesh, prm, pos, erate, w, vel, dmass, top, pairwise):
-    """One parallel region of 3 x CHUNKS chunks: Eqs. 1 and 3 at the interior points, each
-    from its film's segments s and u (chunks of the segments); Eq. 4 at the vertices, each
-    from the end segments w.pt.vtab lists for it (chunks of the points, no walls); and each
-    segment's dm/dt, the pairwise Eq. 5 gathered from its end vertices in point order, each
-    vertex's film count and tension sum taken over its vtab row in the vertex loop's order
-    (chunks of the segments). top[c] = the largest squared speed in chunk c."""
-    seg_a, seg_b = mesh.seg_a, mesh.seg_b
-    is_vertex, fixed = mesh.is_vertex, mesh.fixed
-    dx, dy, ln, gam, tx, ty, cs = (
-        w.seg.dx, w.seg.dy, w.seg.ln, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs,
-    )  # fmt: skip
-    mob, mobt, vtab = w.pt.mob, w.pt.mobt, w.pt.vtab
-    D = vtab.shape[1]
-    S = len(seg_a)
-    P = len(pos)
+    """One parallel region of 2 x CHUNKS chunks: Eqs. 1 and 3 at the interior points
+    (``_interior``, chunks of the segments, which also set dm/dt = 0 where neither end of a
+    segment is a vertex, or everywhere without the pairwise exchange); Eq. 4 at the vertices
+    (``_vertices``, chunks of the points, no walls), with the pairwise Eq. 5
+    (``_vertex_exchange``). top[c] = the largest squared speed in chunk c."""
+    # (plain tuples: numba's parfor lowering cannot take a named tuple into the loop's body)
+    topo = (mesh.seg_a, mesh.seg_b, mesh.is_vertex, mesh.fixed)
+    sw = (w.seg.dx, w.seg.dy, w.seg.ln, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs)
+    pt = (w.pt.vtab, w.pt.mob, w.pt.mobt)
+    mob = w.pt.mob
     surf = prm.E_hat > 0.0
-    lam = prm.lam
-    mu = prm.mu
-    consistent = prm.vertex_drag == DRAG_CONSISTENT
-    mu_t = prm.mu if surf else 0.0
-    vertex_pressure = prm.vertex_pressure
-    d_m = prm.D_m
-    for c in prange(3 * CHUNKS):
-        vmax = 0.0
-        if c < CHUNKS:  # the interior points, by the segments s that end at them
+    law = (
+        prm.lam, prm.mu, surf, erate, pairwise, prm.vertex_drag == DRAG_CONSISTENT,
+        prm.mu if surf else 0.0, prm.vertex_pressure, prm.D_m,
+    )  # fmt: skip
+    S = len(mesh.seg_a)
+    P = len(pos)
+    for c in prange(2 * CHUNKS):
+        if c < CHUNKS:
             lo, hi = _chunk(S, c)
-            for s in range(lo, hi):
-                q = seg_b[s]
-                if is_vertex[q]:
-                    continue
-                u = s + 1
-                if u == S or seg_a[u] != q:  # the last segment of a closed film: u is its first
-                    u = s
-                    while u > 0 and seg_a[u] == seg_b[u - 1]:
-                        u -= 1
-                hs = ln[s] + ln[u]
-                if fixed[q] or hs == 0.0:
-                    mob[q] = 0.0
-                    vel[q, 0] = erate * pos[q, 1]
-                    vel[q, 1] = 0.0
-                    continue
-                fqx = -tx[s] + tx[u]
-                fqy = -ty[s] + ty[u]
-                cqx = dx[s] + dx[u]
-                cqy = dy[s] + dy[u]
-                pqx = cs[s] * dy[s] + cs[s] * dy[u]
-                pqy = -(cs[s] * dx[s]) - cs[s] * dx[u]
-                m, vx, vy = interior_velocity(
-                    fqx, fqy, cqx, cqy, pqx, pqy, -gam[s] + gam[u], 0.5 * hs, lam, mu, surf, False
-                )
-                mob[q] = m
-                sp = vx * vx + vy * vy
-                if sp > vmax:
-                    vmax = sp
-                vel[q, 0] = vx + erate * pos[q, 1]
-                vel[q, 1] = vy
-        elif c < 2 * CHUNKS:  # the vertices
+            top[c] = _interior(lo, hi, topo, sw, pos, law, mob, vel, dmass)
+        else:
             lo, hi = _chunk(P, c - CHUNKS)
-            for p in range(lo, hi):
-                if not is_vertex[p]:
-                    continue
-                fvx = 0.0
-                fvy = 0.0
-                hs = 0.0
-                pvx = 0.0
-                pvy = 0.0
-                sxx = 0.0
-                sxy = 0.0
-                syy = 0.0
-                for k in range(D):
-                    e = vtab[p, k]
-                    if e < 0:
-                        break
-                    sg = e >> 1
-                    if e & 1 == 0:  # the segment starts here
-                        fvx += tx[sg]
-                        fvy += ty[sg]
-                    else:
-                        fvx -= tx[sg]
-                        fvy -= ty[sg]
-                    pvx += cs[sg] * dy[sg]
-                    pvy -= cs[sg] * dx[sg]
-                    hs += ln[sg]
-                    if consistent:
-                        sxx += dx[sg] * dx[sg] / ln[sg]
-                        sxy += dx[sg] * dy[sg] / ln[sg]
-                        syy += dy[sg] * dy[sg] / ln[sg]
-                if fixed[p] or hs == 0.0:
-                    mob[p] = 0.0
-                    if consistent:
-                        mobt[p, 0] = 0.0
-                        mobt[p, 1] = 0.0
-                    vel[p, 0] = erate * pos[p, 1]
-                    vel[p, 1] = 0.0
-                    continue
-                if consistent:
-                    mxx, mxy, myy = vertex_mobility(lam, mu_t, hs, sxx, sxy, syy)
-                    if not vertex_pressure:
-                        pvx = 0.0
-                        pvy = 0.0
-                    vx = mxx * (fvx + pvx) + mxy * (fvy + pvy)
-                    vy = mxy * (fvx + pvx) + myy * (fvy + pvy)
-                    keep = 1.0 if vertex_pressure else 0.0
-                    mob[p] = keep * mxx
-                    mobt[p, 0] = keep * mxy
-                    mobt[p, 1] = keep * myy
-                else:
-                    m, vx, vy = vertex_velocity(fvx, fvy, pvx, pvy, hs, lam, vertex_pressure)
-                    mob[p] = m
-                sp = vx * vx + vy * vy
-                if sp > vmax:
-                    vmax = sp
-                vel[p, 0] = vx + erate * pos[p, 1]
-                vel[p, 1] = vy
-        else:  # the segments' exchange
-            lo, hi = _chunk(S, c - 2 * CHUNKS)
-            for s in range(lo, hi):
-                acc = 0.0
-                if pairwise:
-                    a = seg_a[s]
-                    b = seg_b[s]
-                    for end in range(2):  # (its two ends in point order, as the scatter)
-                        v = (a if a <= b else b) if end == 0 else (b if a <= b else a)
-                        if not is_vertex[v]:
-                            continue
-                        gs = 0.0
-                        n = 0
-                        for k in range(D):
-                            e = vtab[v, k]
-                            if e < 0:
-                                break
-                            gs += gam[e >> 1]
-                            n += 1
-                        acc += pairwise_exchange(float(n), gam[s], gs)
-                    acc = d_m * acc
-                dmass[s] = acc
-        top[c] = vmax
+            top[c] = _vertices(lo, hi, topo, sw, pos, law, pt, vel, dmass)
+
+
+@njit(cache=True)
+def _pairwise(mesh, prm):
+    """The pairwise Eq. 5 runs (as ``rhs`` decides it)."""
+    return prm.E_hat > 0.0 and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -282,50 +361,71 @@ def par_rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass):
             w.bub.pres[b] = gas_pressure(mesh.gas_c[b], w.bub.areas[b])
         _jumps(mesh, prm, w)
     erate = strain_rate_at(prm, t)
-    top = np.zeros(3 * CHUNKS)
-    pairwise = prm.E_hat > 0.0 and prm.D_m > 0.0 and mesh.ring.shape[0] == 0
-    _points(mesh, prm, pos, erate, w, vel, dmass, top, pairwise)
+    top = np.zeros(2 * CHUNKS)
+    _points(mesh, prm, pos, erate, w, vel, dmass, top, _pairwise(mesh, prm))
     vmax = 0.0
-    for c in range(3 * CHUNKS):
+    for c in range(2 * CHUNKS):
         if top[c] > vmax:
             vmax = top[c]
     return np.sqrt(vmax)
 
 
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _first_stage(x, f, hm, y1, y2):
+    """Stage 1 on one chunk (slices): y2 = Y0, y1 = Y0 + hm F0."""
+    for i in range(len(x)):
+        y2[i] = x[i]
+        y1[i] = x[i] + hm * f[i]
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _next_stage(x, f0, fj, coef, y1, y2, yj):
+    """A stage's Y_j = mu Y_j-1 + nu Y_j-2 + (1 - mu - nu) Y0 + hm (F_j-1 - a F0) and the
+    shift (y2 = y1, y1 = Y_j) on one chunk (slices), as ``rkc_step`` forms them; coef = (mu,
+    nu, hm, ajm1)."""
+    mu, nu, hm, ajm1 = coef
+    c0 = 1.0 - mu - nu
+    for i in range(len(x)):
+        yj[i] = mu * y1[i] + nu * y2[i] + c0 * x[i] + hm * (fj[i] - ajm1 * f0[i])
+        y2[i] = y1[i]
+        y1[i] = yj[i]
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _positive(m):
+    """Every element of m is > 0 (nan is not)."""
+    ok = True
+    for i in range(len(m)):
+        if not (m[i] > 0.0):
+            ok = False
+    return ok
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def _update(lo, hi, x, m, coef, stage, c):
+    """Stage 1 (coef's ajm1 nan) or stage j's update (``_next_stage``) of the flattened
+    positions' chunk c and of the masses' [lo, hi); True if every new mass is > 0."""
+    f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
+    a, b = _chunk(len(x), c)
+    if not (coef[3] == coef[3]):
+        _first_stage(x[a:b], f0x[a:b], coef[2], y1x[a:b], y2x[a:b])
+        _first_stage(m[lo:hi], f0m[lo:hi], coef[2], y1m[lo:hi], y2m[lo:hi])
+    else:
+        _next_stage(x[a:b], f0x[a:b], fjx[a:b], coef, y1x[a:b], y2x[a:b], yjx[a:b])
+        _next_stage(
+            m[lo:hi], f0m[lo:hi], fjm[lo:hi], coef, y1m[lo:hi], y2m[lo:hi], yjm[lo:hi]
+        )  # fmt: skip
+    return _positive(y1m[lo:hi])
+
+
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
 def _combine(x, m, coef, stage, flags):
-    """One parallel region: a stage's Y_j = mu Y_j-1 + nu Y_j-2 + (1 - mu - nu) Y0 + hm (F_j-1
-    - a F0) and the shift (y2 = y1, y1 = Y_j), as ``rkc_step`` forms them, for the positions
-    (flattened, x) and the masses (m), by CHUNKS chunks of each; coef = (mu, nu, hm, ajm1),
-    and stage 1 (y2 = Y0, y1 = Y0 + hm F0) where ajm1 is nan. flags[c]: every mass of chunk c
-    of the new Y_j is > 0 (nan is not)."""
-    mu, nu, hm, ajm1 = coef
-    first = not (ajm1 == ajm1)
-    c0 = 1.0 - mu - nu
-    f0x, f0m, fjx, fjm, y1x, y1m, y2x, y2m, yjx, yjm = stage
+    """One parallel region: stage 1 (y2 = Y0, y1 = Y0 + hm F0; coef's ajm1 nan) or stage j's
+    update (``_next_stage``) for the positions (flattened, x) and the masses (m), by CHUNKS
+    chunks of each. flags[c]: every mass of chunk c of the new Y_j is > 0."""
     for c in prange(CHUNKS):
-        lo, hi = _chunk(len(x), c)
-        for i in range(lo, hi):
-            if first:
-                y2x[i] = x[i]
-                y1x[i] = x[i] + hm * f0x[i]
-            else:
-                yjx[i] = mu * y1x[i] + nu * y2x[i] + c0 * x[i] + hm * (fjx[i] - ajm1 * f0x[i])
-                y2x[i] = y1x[i]
-                y1x[i] = yjx[i]
         lo, hi = _chunk(len(m), c)
-        ok = True
-        for q in range(lo, hi):
-            if first:
-                y2m[q] = m[q]
-                y1m[q] = m[q] + hm * f0m[q]
-            else:
-                yjm[q] = mu * y1m[q] + nu * y2m[q] + c0 * m[q] + hm * (fjm[q] - ajm1 * f0m[q])
-                y2m[q] = y1m[q]
-                y1m[q] = yjm[q]
-            if not (y1m[q] > 0.0):
-                ok = False
-        flags[c] = ok
+        flags[c] = _update(lo, hi, x, m, coef, stage, c)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -339,7 +439,8 @@ def _all(flags):
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
 def par_step(mesh, prm, pos, mass, ref, time, h, s, w, stage, box):
     """``froth.kernel.chebyshev.rkc_step`` of a plain scene on all cores (its stages by
-    ``par_rhs``, its vector updates by ``_combine``): the same result, bit for bit. The
+    ``par_rhs``, its vector updates by ``_combine``: three parallel regions a stage): the
+    same result, bit for bit. The
     masses' check before each stage's evaluation and after the last reads the flags the
     update before it left (the same test of the same values)."""
     box_ref, strain_ref = ref
