@@ -329,12 +329,15 @@ def _points(mesh, prm, pos, erate, w, vel, dmass, top, pairwise):
     )  # fmt: skip
     S = len(mesh.seg_a)
     P = len(pos)
+    # (the two kinds of chunk alternate: numba hands each thread one contiguous run of the
+    # iterations, which would otherwise be all the interior points for one thread and all the
+    # vertices for the other)
     for c in prange(2 * CHUNKS):
-        if c < CHUNKS:
-            lo, hi = _chunk(S, c)
+        if c % 2 == 0:
+            lo, hi = _chunk(S, c // 2)
             top[c] = _interior(lo, hi, topo, sw, pos, law, mob, vel, dmass)
         else:
-            lo, hi = _chunk(P, c - CHUNKS)
+            lo, hi = _chunk(P, c // 2)
             top[c] = _vertices(lo, hi, topo, sw, pos, law, pt, vel, dmass)
 
 
