@@ -11,10 +11,14 @@ kernels; the wall time of each run, the medians and their ratio are printed with
 average before and after (the machine is shared: the ratio is only as good as the load
 lets it be). Each run's dump is compared too: the bits must not depend on the threads.
 
-``--evaluations N`` times the parallel right-hand side alone (``parallel.par_rhs`` on the
-loaded foam) N times at 1 and 2 threads, and reports the minimum and the median of each:
-the minimum is the evaluation's cost when both threads had a core, the nearest a loaded
-machine comes to a quiet one's figure.
+``--evaluations N`` times the kernels alone on the loaded foam, N calls each: the serial
+``ode.rhs`` and a 7-stage ``chebyshev.rkc_step`` (N / 7 calls) on 1 thread, and
+``parallel.par_rhs`` and ``parallel.par_step`` on 1 and 2 threads (``--parts``: each of
+par_rhs's parallel regions and a stage update too), with the minimum and median wall time
+and the minimum CPU time of each, and two ratios: the parallel kernel on 1 thread over the
+serial one (CPU minima: what a loaded machine inflates least) and the serial kernel's wall
+over the parallel one's on 2 threads (minima: the nearest a loaded machine comes to a quiet
+one's figure, and only that when another job leaves a core free).
 """
 
 from __future__ import annotations
