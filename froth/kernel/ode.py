@@ -71,6 +71,42 @@ def logs(x, out, scratch):
             out[i] = np.log(x[i])
 
 
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def tensions(mass, ln, gamma0, E_hat, surf, dx, dy, gam, tx, ty, cs):
+    """Eq. 6 and the tension vectors (tx, ty), per segment, as ``rhs`` forms them (tx, ty, cs
+    are scratch until filled): of all the segments (``rhs``) or of one chunk's slices
+    (``froth.kernel.parallel``: a loop from 0 over a slice vectorises, one over a range of
+    the whole arrays did not)."""
+    n = len(ln)
+    if surf:
+        for s in range(n):
+            tx[s] = mass[s] / ln[s]
+        logs(tx, ty, cs)
+        for s in range(n):
+            gam[s] = tension(gamma0[s], E_hat, ty[s])
+    else:
+        for s in range(n):
+            gam[s] = gamma0[s]
+    for s in range(n):
+        tx[s] = gam[s] * (dx[s] / ln[s])
+        ty[s] = gam[s] * (dy[s] / ln[s])
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def jumps(pres, left, right, p_out, held, cs):
+    """Each segment's pressure jump / 2 (``rhs``'s cs; 0 unless the pressures are held), of
+    all the segments or of one chunk's slices. (The test of ``held`` outside the loops: inside
+    it, the serial rhs took 2% longer.)"""
+    if held:
+        for s in range(len(cs)):
+            pl = pres[left[s]] if left[s] >= 0 else p_out
+            pr = pres[right[s]] if right[s] >= 0 else p_out
+            cs[s] = 0.5 * (pl - pr)
+    else:
+        for s in range(len(cs)):
+            cs[s] = 0.0
+
+
 @njit(cache=True)
 def strain_at(prm, t):
     """The protocol's strain at time t, relative to the strain at t0 (= prm.strain0)."""
@@ -134,18 +170,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
         set_time(mesh.cons, t)
     segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
-    if surf:
-        for s in range(S):
-            tx[s] = mass[s] / ln[s]
-        logs(tx, ty, cs)
-        for s in range(S):
-            gam[s] = tension(mesh.seg_gamma0[s], prm.E_hat, ty[s])
-    else:
-        for s in range(S):
-            gam[s] = mesh.seg_gamma0[s]
-    for s in range(S):
-        tx[s] = gam[s] * (dx[s] / ln[s])
-        ty[s] = gam[s] * (dy[s] / ln[s])
+    tensions(mass, ln, mesh.seg_gamma0, prm.E_hat, surf, dx, dy, gam, tx, ty, cs)
     pres = w.bub.pres
     if prm.pressure_mode == PRESSURE_GAS and nb > 0:
         areas_from_d(
@@ -167,14 +192,8 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
             pres[b] = gas_pressure(mesh.gas_c[b], w.bub.areas[b])
     # each segment's pressure jump / 2 (exact areas: the multipliers in w.bub.pres, solved at the
     # start of the step, held over it)
-    if prm.pressure_mode != PRESSURE_NONE and nb > 0:
-        for s in range(S):
-            pl = pres[mesh.seg_left[s]] if mesh.seg_left[s] >= 0 else prm.p_out
-            pr = pres[mesh.seg_right[s]] if mesh.seg_right[s] >= 0 else prm.p_out
-            cs[s] = 0.5 * (pl - pr)
-    else:
-        for s in range(S):
-            cs[s] = 0.0
+    held = prm.pressure_mode != PRESSURE_NONE and nb > 0
+    jumps(pres, mesh.seg_left, mesh.seg_right, prm.p_out, held, cs)
     erate = strain_rate_at(prm, t)
     vmax = 0.0
     full = surf and has_walls(mesh.cons)  # (Eq. 3's whole tangential force: mobility.py)

@@ -21,7 +21,7 @@ differently from ``areas.j_times``'s scatter, about an ulp, though summed in the
 it stays serial, and the parallel path keeps the serial bits.)
 
 Each chunk runs the serial kernel's own loops where they can take slices (``areas.segments``,
-``_tensions``, the stage updates): a loop from 0 over a slice vectorises, one over
+``ode.tensions``, the stage updates): a loop from 0 over a slice vectorises, one over
 range(lo, hi) of the whole arrays did not (numba cannot prove such an index non-negative and
 keeps its wraparound test), 1.6-4.3x slower on one thread (docs/performance.md, "Two
 cores"); the gather loops (interior points, vertices) are functions of their own.
@@ -49,8 +49,8 @@ from froth.kernel.mobility import (
     vertex_velocity,
 )
 from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE
-from froth.kernel.ode import box_at, logs, strain_rate_at
-from froth.laws import gas_pressure, pairwise_exchange, tension
+from froth.kernel.ode import box_at, jumps, strain_rate_at, tensions
+from froth.laws import gas_pressure, pairwise_exchange
 
 # the parallel kernels run from this many points (a relaxed 10,000-bubble foam has ~70,000,
 # the quick-start's 64 bubbles ~700): below it the serial kernel
@@ -65,44 +65,10 @@ def _chunk(n, c):
     return (n * c) // CHUNKS, (n * (c + 1)) // CHUNKS
 
 
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _tensions(mass, ln, gamma0, E_hat, surf, dx, dy, gam, tx, ty, cs):
-    """Eq. 6 and the tension vectors on one chunk of the segments (the arguments: slices), as
-    ``ode.rhs`` forms them: each loop runs from 0 over its slice, so that numba's index is
-    known non-negative and the loop vectorises (a loop over range(lo, hi) of the whole arrays
-    did not: 1.9x the serial time for Eq. 6, 4.3x for the tension vectors, bench/threads.py
-    --parts)."""
-    n = len(ln)
-    if surf:
-        for s in range(n):
-            tx[s] = mass[s] / ln[s]
-        logs(tx, ty, cs)
-        for s in range(n):
-            gam[s] = tension(gamma0[s], E_hat, ty[s])
-    else:
-        for s in range(n):
-            gam[s] = gamma0[s]
-    for s in range(n):
-        tx[s] = gam[s] * (dx[s] / ln[s])
-        ty[s] = gam[s] * (dy[s] / ln[s])
-
-
-@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def _jumps_of(pres, left, right, p_out, held, cs):
-    """Each segment's pressure jump / 2 (``rhs``'s cs) on one chunk (slices; 0 unless held)."""
-    for s in range(len(cs)):
-        if held:
-            pl = pres[left[s]] if left[s] >= 0 else p_out
-            pr = pres[right[s]] if right[s] >= 0 else p_out
-            cs[s] = 0.5 * (pl - pr)
-        else:
-            cs[s] = 0.0
-
-
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
-def _segments(mesh, prm, pos, mass, periods, w, jumps):
+def _segments(mesh, prm, pos, mass, periods, w, with_jumps):
     """Per segment: its vector and length (``areas.segments``, the serial kernel's own
-    function), its tension (Eq. 6), its tension vector and, with ``jumps``, its pressure jump
+    function), its tension (Eq. 6), its tension vector and, with ``with_jumps``, its pressure jump
     / 2 (cs), as ``rhs`` forms them, each chunk on slices. One parallel region."""
     # (the named tuples' fields read before the loop: numba's parfor lowering cannot take a
     # named tuple into the loop's body)
@@ -123,12 +89,12 @@ def _segments(mesh, prm, pos, mass, periods, w, jumps):
         segments(
             pos, seg_a[lo:hi], seg_b[lo:hi], wrap[lo:hi], periods, dx[lo:hi], dy[lo:hi], ln[lo:hi]
         )
-        _tensions(
+        tensions(
             mass[lo:hi], ln[lo:hi], gamma0[lo:hi], E_hat, surf, dx[lo:hi], dy[lo:hi],
             gam[lo:hi], tx[lo:hi], ty[lo:hi], cs[lo:hi],
         )  # fmt: skip
-        if jumps:
-            _jumps_of(pres, left[lo:hi], right[lo:hi], p_out, held, cs[lo:hi])
+        if with_jumps:
+            jumps(pres, left[lo:hi], right[lo:hi], p_out, held, cs[lo:hi])
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy", parallel=True)
@@ -140,7 +106,7 @@ def _jumps(mesh, prm, w):
     S = len(cs)
     for c in prange(CHUNKS):
         lo, hi = _chunk(S, c)
-        _jumps_of(pres, left[lo:hi], right[lo:hi], p_out, True, cs[lo:hi])
+        jumps(pres, left[lo:hi], right[lo:hi], p_out, True, cs[lo:hi])
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
