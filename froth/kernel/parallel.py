@@ -55,8 +55,23 @@ from froth.laws import gas_pressure, pairwise_exchange
 # the parallel kernels run from this many points (a relaxed 10,000-bubble foam has ~70,000,
 # the quick-start's 64 bubbles ~700): below it the serial kernel
 PAR_POINTS = 20_000
-# the fixed chunks a maximum is taken over (whatever the thread count)
+# the fixed chunks a maximum is taken over (whatever the thread count; a power of 2, _spread)
 CHUNKS = 64
+
+
+@njit(cache=True)
+def _spread(i):
+    """i's bits reversed (CHUNKS a power of 2): the chunks in an order whose every
+    contiguous half, quarter, ... takes chunks from all over the range."""
+    j = 0
+    b = 1
+    k = CHUNKS >> 1
+    while b < CHUNKS:
+        if i & b:
+            j |= k
+        b <<= 1
+        k >>= 1
+    return j
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -295,15 +310,16 @@ def _points(mesh, prm, pos, erate, w, vel, dmass, top, pairwise):
     )  # fmt: skip
     S = len(mesh.seg_a)
     P = len(pos)
-    # (the two kinds of chunk alternate: numba hands each thread one contiguous run of the
-    # iterations, which would otherwise be all the interior points for one thread and all the
-    # vertices for the other)
+    # (the two kinds of chunk alternate, and the vertices' chunks go in bit-reversed order:
+    # numba hands each thread one contiguous run of the iterations, which would otherwise be
+    # all the interior points for one thread and all the vertices for the other, or, the
+    # vertices being numbered first in a foam as made, every vertex for the first thread)
     for c in prange(2 * CHUNKS):
         if c % 2 == 0:
             lo, hi = _chunk(S, c // 2)
             top[c] = _interior(lo, hi, topo, sw, pos, law, mob, vel, dmass)
         else:
-            lo, hi = _chunk(P, c // 2)
+            lo, hi = _chunk(P, _spread(c // 2))
             top[c] = _vertices(lo, hi, topo, sw, pos, law, pt, vel, dmass)
 
 
