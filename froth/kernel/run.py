@@ -497,8 +497,9 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
             bubbles = [b for b in t2.t2_candidates(foam, limit) if t2.t2_reason(foam, b) is None]
             if s.diffusion <= 0.0:  # (free bubbles shrink by curvature; held ones cannot)
                 bubbles = [b for b in bubbles if foam.target_area[b] == 0.0]
-            elif not bubbles:  # (the triangles a T1 squeezed: t2.squeezed)
-                bubbles = [b for b in t2.squeezed(foam, s.l_min) if t2.t2_reason(foam, b) is None]
+            elif not bubbles:  # (the triangles a T1 squeezed, or whose film shrank away)
+                held = t2.squeezed(foam, s.l_min) + t2.collapsed(foam, s.l_min)
+                bubbles = [b for b in held if t2.t2_reason(foam, b) is None]
             if not bubbles and self.any_free:
                 bubbles = self._collapsing(s.l_min)
             if not bubbles:

@@ -28,7 +28,8 @@ vector from c is the old vector plus uk - c). The bubble must be small: a loop t
 torus is refused.
 
 A three-sided bubble below the lens threshold that a T1 has squeezed to less than SQUEEZED of
-its target area goes too (``squeezed``), with diffusion.
+its target area goes too (``squeezed``), with diffusion, and so does one below the lens
+threshold with a film shorter than l_min, whose T1 is refused (``collapsed``).
 
 At walls (a wall piece is a side: docs/coarsening.md, "T2s at walls and at fixed points"),
 each as Surface Evolver's ``delete`` collapses edges (a vertex on a constraint the edge is
@@ -334,6 +335,40 @@ def squeezed(foam: Foam, l_min: float) -> list[int]:
     )
     small = np.flatnonzero(pick)
     return [int(b) for b in small[np.argsort(areas[small], kind="stable")]]
+
+
+def collapsed(foam: Foam, l_min: float) -> list[int]:
+    """Three-sided bubbles holding gas, below ``lens_threshold(l_min)``, with a film shorter
+    than l_min, smallest first. That film's T1 is refused (it would leave the bubble a
+    lens: two sides) and the film shrinks on to nothing while the bubble's area stays put,
+    its other two films closing on each other (docs/coarsening.md, "A triangle whose film
+    shrinks away": `voronoi 200 seed 2 area 0.01 channel 1`, `set diffusion 0.1`, stopped at
+    t = 0.0786 on a film of 3.4e-11 and a bubble of 4.5e-5 at its target). The T1 would
+    make it a lens below the lens threshold, which the lens's T2 removes at once, and a T1
+    then that lens T2 leaves the same foam as the triangle's T2 (its three neighbours one
+    side fewer each, meeting at one vertex): Surface Evolver's autopop does the same in two
+    steps (it deletes the short edge, pops the vertex, and deletes the lens's edges as they
+    shrink). So it goes now by the triangle's T2, which conserves gas, surfactant and box
+    area as every T2 does."""
+    if foam.n_bubbles == 0:
+        return []
+    sides = np.diff(foam.bubble_start)
+    areas = bubble_areas(foam)
+    pick = (sides == 3) & (foam.target_area > 0.0) & (areas < lens_threshold(l_min))
+    small = np.flatnonzero(pick)
+    if len(small) == 0:
+        return []
+    s0 = foam.film_start[:-1]
+    d = foam.pos[foam.seg_b] - foam.pos[foam.seg_a]
+    if foam.periods is not None:
+        d = d + foam.seg_wrap @ foam.periods
+    length = np.add.reduceat(np.hypot(d[:, 0], d[:, 1]), s0)
+    out = []
+    for b in small:
+        films = foam.bubble_film[foam.bubble_start[b] : foam.bubble_start[b + 1]]
+        if float(np.min(length[films])) < l_min:
+            out.append(int(b))
+    return sorted(out, key=lambda b: areas[b])
 
 
 def t2(foam: Foam, b: int) -> T2Event:

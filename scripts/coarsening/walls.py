@@ -4,8 +4,8 @@ in a closed box and in a channel (periodic in x, walls at y = 0 and y = 1), `set
 validated (froth.mesh.validate); prints a row per relax and the T2s at the walls (those with
 the outside, 0, among their neighbours).
 
-    python scripts/coarsening/walls.py            # both scenes
-    python scripts/coarsening/walls.py walls      # the box only (or: channel)
+    python scripts/coarsening/walls.py            # the box and the channel
+    python scripts/coarsening/walls.py walls      # the box only (or: channel, channel2, torus)
 """
 
 from __future__ import annotations
@@ -22,6 +22,9 @@ from pathlib import Path
 SCENES = {
     "walls": "voronoi 200 seed 1 area 0.01 walls",
     "channel": "voronoi 200 seed 1 area 0.01 channel 1",
+    # (docs/coarsening.md, "A triangle whose film shrinks away": these two stopped on one)
+    "channel2": "voronoi 200 seed 2 area 0.01 channel 1",
+    "torus": "voronoi 200 seed 1 area 0.01",
 }
 ROW = 'printf "= %g %d %d %.17g %.17g\\n", time, count(body, id), t2.count, '
 ROW += "sum(bubble, target_area), sum(bubble, area)"
@@ -51,7 +54,11 @@ def run(name: str, relaxes: int = 10, dt: float = 0.2) -> None:
         for k in range(relaxes + 1):
             foam = load(Path(tmp) / f"s{k}.froth").foam
             validate(foam)
-            films = foam.constraints.film_con[foam.seg_film()] < 0
+            films = (
+                slice(None)
+                if foam.constraints is None
+                else foam.constraints.film_con[foam.seg_film()] < 0
+            )
             mass.append(float(foam.seg_mass[films].sum()))
     rows = [ln.split()[1:] for ln in r.stderr.splitlines() if ln.startswith("=")]
     log = next(json.loads(ln) for ln in r.stdout.splitlines() if ln.startswith('{"command": "t2"'))
@@ -74,5 +81,5 @@ def run(name: str, relaxes: int = 10, dt: float = 0.2) -> None:
 
 
 if __name__ == "__main__":
-    for name in sys.argv[1:] or list(SCENES):
+    for name in sys.argv[1:] or ["walls", "channel"]:
         run(name)
