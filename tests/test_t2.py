@@ -362,3 +362,75 @@ def test_scaling_seed_2_without_the_end_segments_refinement_goes_past_its_squeez
     assert after[0] > 0.0
     assert bubble_areas(s.foam).sum() == pytest.approx(s.foam.box_area, rel=1e-12)
     s.close()
+
+
+def test_a_triangle_below_the_lens_threshold_whose_film_is_below_l_min_is_collapsed(relaxed):
+    # t2.collapsed: bubble 14 (0-based 13, three sides) is picked at an l_min just above its
+    # shortest film, where its area is below the lens threshold 1.75 l_min^2; not at an
+    # l_min just below that film (no film whose T1 is refused), nor without a target area
+    # (a free bubble: froth.kernel.run.Run._collapsing's), nor with a four-sided bubble's
+    from froth.kernel.t2 import collapsed
+    from froth.mesh.geometry import film_lengths
+
+    b = 13
+    films = relaxed.bubble_film[relaxed.bubble_start[b] : relaxed.bubble_start[b + 1]]
+    assert len(films) == 3
+    shortest = float(film_lengths(relaxed)[films].min())
+    area = float(bubble_areas(relaxed)[b])
+    above = shortest * 1.001
+    assert area < lens_threshold(above)  # (the case the rule is for: checked, not assumed)
+    assert b in collapsed(relaxed, above)
+    assert b not in collapsed(relaxed, shortest * 0.999)
+    free = relaxed.copy()
+    free.target_area[b] = 0.0
+    assert b not in collapsed(free, above)
+    # and a larger l_min keeps it (its film shorter still), a smaller one whose lens threshold
+    # is below its area does not: the pick is exactly the two conditions
+    assert b in collapsed(relaxed, 2.0 * shortest)
+    small = math.sqrt(area / lens_threshold(1.0)) * 0.999  # lens threshold just below its area
+    assert area >= lens_threshold(small)
+    assert b not in collapsed(relaxed, min(small, 0.999 * shortest))
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(
+    ("scene", "relaxes"),
+    [("voronoi 200 seed 2 area 0.01 channel 1", 1), ("voronoi 200 seed 1 area 0.01", 5)],
+)
+def test_a_triangle_whose_film_shrinks_away_goes_by_a_t2_through_froth_run(
+    tmp_path, scene, relaxes
+):
+    # docs/coarsening.md, "A triangle whose film shrinks away": before t2.collapsed the
+    # channel stopped at t = 0.0786 (film 166 of bubble 63 shrank to 3.4e-11, its T1 refused
+    # since the bubble would be a lens, the bubble at 4.5e-5, twice the T2 threshold at
+    # l_min 0.007, and at its target, so not squeezed) and the torus at t = 0.877 (the same:
+    # film 1 at 2.5e-11, bubble 1 at 4.9e-5); both now reach the end, default settings
+    lines = ["set progress off", scene, 'dump "start.froth"', "set diffusion 0.1"]
+    lines += ["relax 0.1" if relaxes == 1 else "relax 0.2"] * relaxes
+    lines += ["info", "t2", 'dump "end.froth"']
+    (tmp_path / "c.froth").write_text("\n".join(lines) + "\n")
+    r = froth_run("run", "c.froth", "--json", cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    out = [json.loads(line) for line in r.stdout.splitlines()]
+    end = next(o for o in out if o["command"] == "info")
+    assert end["time"] == pytest.approx(0.1 if relaxes == 1 else 1.0, abs=1e-12)
+    assert end["bubbles"] == 200 - end["t2"] and end["euler"] == 0
+    start, left = froth.load(tmp_path / "start.froth"), froth.load(tmp_path / "end.froth")
+    validate(left)
+    from froth.kernel.t2 import collapsed
+
+    # after the run's last T2 check none is left that the rule would take
+    l_min = 0.007  # (the default, following the mean area 0.01: printed by `show l_min`)
+    assert collapsed(left, l_min) == []
+    # the gas (the targets, as the foam was made: its areas) and the box's area to rounding;
+    # the films' surfactant (a wall piece's mass is its length: not counted) moved exactly
+    # by the T2s, summed over ~1,500 segments (measured drift 4e-14 over ten relaxes)
+    assert left.target_area.sum() == pytest.approx(bubble_areas(start).sum(), rel=1e-13)
+    assert bubble_areas(left).sum() == pytest.approx(bubble_areas(start).sum(), rel=1e-13)
+
+    def mass(foam):
+        if foam.constraints is None:
+            return float(foam.seg_mass.sum())
+        return float(foam.seg_mass[foam.constraints.film_con[foam.seg_film()] < 0].sum())
+
+    assert mass(left) == pytest.approx(mass(start), rel=1e-12)
