@@ -143,12 +143,15 @@ def test_a_coarsening_run_reports_its_t2s_through_froth_run(tmp_path):
     assert log["count"] == 13 and len(log["events"]) == 13
     times = [e["time"] for e in log["events"]]
     assert times == sorted(times) and 0.0 < times[0] and times[-1] <= 3.0
-    # each went below the threshold, and not below half of it (froth.kernel.run.Run._t2_due),
-    # or, squeezed by a T1 to below half its target, below the lens threshold (t2.squeezed:
-    # 4 of the 13 measured, at 2.1e-4 - 6.5e-4; the other 9 at 1.85e-4 - 1.91e-4)
+    # each went below the lens threshold and not below half the T2 threshold (the T2 watch,
+    # froth.kernel.run.Run._t2_due, meets a bubble there): squeezed by a T1 to below half its
+    # target (t2.squeezed), or with a film shorter than l_min whose T1 is refused
+    # (t2.collapsed), which takes the other 9 as their film reaches l_min, before they reach
+    # the T2 threshold: all 13 measured at 1.12 - 2.85 times it (before t2.collapsed those 9
+    # went below it, at 0.97 - 1.0 times it)
     limit = area_threshold(0.021)
     assert all(0.5 * limit <= e["area"] < lens_threshold(0.021) for e in log["events"])
-    assert sum(e["area"] < limit for e in log["events"]) >= 8
+    assert all(e["area"] >= limit for e in log["events"])
     assert all(len(e["neighbours"]) == 3 and min(e["neighbours"]) >= 1 for e in log["events"])
     assert "13" in r.stderr.split()  # (`print` writes to stderr under --json)
     rows = (tmp_path / "c.csv").read_text().splitlines()

@@ -8,6 +8,7 @@ but `set diffusion 0.1`; `--off` runs without t2.collapsed (the stop it mends).
 
     python scripts/coarsening/collapsed.py channel2       # voronoi 200 seed 2 channel 1
     python scripts/coarsening/collapsed.py torus --off    # voronoi 200 seed 1, without the rule
+    python scripts/coarsening/collapsed.py v1000          # voronoi 1000 seed 1 area 0.09, E_hat 0
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from pathlib import Path
 SCENES = {
     "channel2": ("voronoi 200 seed 2 area 0.01 channel 1", 10),
     "torus": ("voronoi 200 seed 1 area 0.01", 15),
+    # the speed check of docs/coarsening.md ("Not done yet"): the scaling runs' settings
+    "v1000": ("voronoi 1000 seed 1 area 0.09\nset E_hat 0", 3),
 }
 
 
