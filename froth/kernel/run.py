@@ -477,7 +477,8 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
     def _vanish(self) -> bool:
         """T2s (froth.kernel.t2): with gas diffusion on, every three-sided bubble whose
         area is below t2.area_threshold(l_min) is removed, and those a T1 squeezed
-        (t2.squeezed). Checked after each kernel call;
+        (t2.squeezed) or whose film shrank below l_min (t2.collapsed). Checked after each
+        kernel call;
         ``_t2_due`` ends the calls before a bubble can vanish within one. True if one
         went."""
         foam, s = self.foam, self.s
