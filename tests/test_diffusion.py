@@ -341,12 +341,14 @@ def test_a_bubble_that_diffuses_away_is_removed_by_a_t2_and_the_run_goes_on():
     assert first.bubble + 1 == 7
     assert 0.40 < first.time < 0.4275  # measured 0.4037
     threshold = area_threshold(s.settings.l_min)
-    # each T2 meets its bubble below the threshold and above half of it (the kernel calls
-    # end by _t2_due before a bubble could pass half the threshold), or, a triangle a T1
-    # squeezed below half its target, below the lens threshold (t2.squeezed: 4 of the 13,
-    # bubble 7 the first, at 5.4e-4 and t = 0.4037)
+    # each T2 meets its bubble below the lens threshold and above half the T2 threshold (the
+    # kernel calls end by _t2_due before a bubble could pass half of it): a triangle a T1
+    # squeezed below half its target (t2.squeezed: 4 of the 13, bubble 7 the first, at
+    # 5.4e-4 and t = 0.4037), or one whose film fell below l_min, its T1 refused
+    # (t2.collapsed: the other 9, which went just below the threshold before it, now a
+    # little before they reach it: all 13 at 1.12 - 2.85 times the threshold, measured)
     assert all(0.5 * threshold <= e.area < lens_threshold(0.021) for e in s.foam.t2_log)
-    assert sum(e.area < threshold for e in s.foam.t2_log) >= 8  # measured 9
+    assert all(e.area >= threshold for e in s.foam.t2_log)
     assert r["t2"] == r["t2_total"] == len(s.foam.t2_log) == 30 - s.foam.n_bubbles  # 13
     assert abs(s.foam.target_area.sum() - a0) <= 1e-13 * a0  # measured 2.3e-15
     s.close()
