@@ -263,8 +263,9 @@ def _coarsen(tmp_path, generator: str, relaxes: int, dt: float) -> tuple[list, d
 def test_a_walled_foam_coarsens_from_200_bubbles_to_about_50_with_t2s_at_its_walls(
     tmp_path, generator, want
 ):
-    # measured (docs/coarsening.md, "T2s at walls and at fixed points"): the box 200 -> 54
-    # bubbles by t = 2, 146 T2s, 23 of them wall triangles; the channel 200 -> 51, 149 T2s, 32 at its walls
+    # measured (docs/coarsening.md, "T2s at walls and at fixed points"): the box 200 -> 52
+    # bubbles by t = 2, 148 T2s, 24 of them wall triangles; the channel 200 -> 51, 149 T2s,
+    # 32 at its walls (with t2.collapsed; before it 54, 146, 23 and 51, 149, 32)
     # (18 and 16 s of CPU). Before wall T2s (e0cafc5) the box stopped at t = 0.018: a wall
     # triangle on x = width that no T2 could remove ("a point of its films is fixed or on a
     # wall") shrank to 5e-8 and turned inside out
@@ -280,9 +281,9 @@ def test_a_walled_foam_coarsens_from_200_bubbles_to_about_50_with_t2s_at_its_wal
         assert int(n) + int(count) == 200  # every bubble that went is a T2
         assert abs(float(gas) - float(gas0)) <= TOL * float(gas0)
         assert abs(float(area) - float(area0)) <= TOL * float(area0)
-    assert int(printed[-1][0]) <= 60  # (to about 50: 54 and 51 measured)
+    assert int(printed[-1][0]) <= 60  # (to about 50: 52 and 51 measured)
     wall = [e for e in log["events"] if 0 in e["neighbours"]]
-    assert len(wall) >= 15, len(wall)  # T2s at the walls (23 and 32 measured)
+    assert len(wall) >= 15, len(wall)  # T2s at the walls (24 and 32 measured)
     assert math.isclose(float(printed[-1][2]), 2.0, rel_tol=TOL)  # the gas: the box's area
 
 
