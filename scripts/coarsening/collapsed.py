@@ -3,7 +3,8 @@ away"): each T2 of ``froth.kernel.run.Run._vanish`` is put under the rule that p
 the area threshold, a lens below its threshold, squeezed by a T1 (t2.squeezed), or a film
 shrunk below l_min whose T1 is refused (t2.collapsed)), and for the collapsed ones the
 bubble's area over its target and over the two thresholds, and its shortest film over
-l_min, at the moment it went. In-process (the same kernel as `froth run`), default settings
+l_min, at the moment it went; and how often a triangle above the lens threshold (which the
+rule leaves) has a film below l_min at a check's end. In-process (the same kernel as `froth run`), default settings
 but `set diffusion 0.1`; `--off` runs without t2.collapsed (the stop it mends).
 
     python scripts/coarsening/collapsed.py channel2       # voronoi 200 seed 2 channel 1
@@ -69,6 +70,23 @@ def main() -> None:
         return real_t2(foam, b)
 
     t2.t2 = watched
+    from froth.kernel import run
+
+    above = []  # a triangle above the lens threshold with a film below l_min, at a check's end
+    vanish = run.Run._vanish
+
+    def checked(self):
+        out = vanish(self)
+        f, lm = self.foam, l_min[0]
+        sides, areas, length = np.diff(f.bubble_start), bubble_areas(f), film_lengths(f)
+        big = (sides == 3) & (f.target_area > 0.0) & (areas >= t2.lens_threshold(lm))
+        for b in np.flatnonzero(big):
+            m = float(length[f.bubble_film[f.bubble_start[b] : f.bubble_start[b + 1]]].min())
+            if m < lm:
+                above.append(m / lm)
+        return out
+
+    run.Run._vanish = checked
     scene, relaxes = SCENES[a.scene]
     s = Session(out=io.StringIO(), err=io.StringIO())
     s.run(f"set progress off\n{scene}\nset diffusion 0.1\n")
@@ -82,6 +100,9 @@ def main() -> None:
         print(f"stopped: {str(e)[:300]}")
     print(f"{scene}, set diffusion 0.1, l_min {l_min[0]:g}: T2s {dict(routes)}; "
           f"{time.process_time() - t0:.1f} s of CPU")  # fmt: skip
+    if above:
+        print(f"  above the lens threshold with a film below l_min at a check's end: "
+              f"{len(above)} times, the film down to {min(above):.3g} l_min")  # fmt: skip
     if rows:
         r = np.array(rows)
         for k, name in enumerate(("area / target", "area / T2 threshold",
