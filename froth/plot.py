@@ -300,7 +300,7 @@ def _movie_frames(n: int, cap: int) -> np.ndarray:
     return np.unique(np.round(np.linspace(0, n - 1, cap)).astype(int))
 
 
-def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
+def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0, between=None) -> int:
     """Render a trajectory to ``path`` (.gif or .mp4); returns the number of frames drawn.
 
     ``traj`` is a froth.trajectory.Trajectory (anything with ``len``, ``foam(i)``,
@@ -308,7 +308,9 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
     them, on one colour scale and one view for the whole movie (the range over the frames
     drawn), so colours and the box compare across frames. A GIF holds at most
     MAX_GIF_FRAMES frames (evenly chosen from a longer trajectory), an MP4 MAX_MP4_FRAMES.
-    The file is written atomically. ``fps`` default: 10 frames a second."""
+    The file is written atomically. ``fps`` default: 10 frames a second. ``between``, if
+    given, is called before each frame is drawn (a caller's stop check: it may raise, and
+    nothing is written then), so a stop never lands inside matplotlib's own code."""
     fmt = movie_format(path)
     n = len(traj)
     if n == 0:
@@ -325,6 +327,8 @@ def movie(traj, path, fps=None, cmap="viridis", linewidth=1.0) -> int:
     ax.set_ylabel("y")
 
     def draw(i: int) -> None:
+        if between is not None:
+            between()
         _draw_frame(traj, i, n, lc, box_line, title)
         canvas.draw()
 

@@ -16,7 +16,7 @@ import os
 import numpy as np
 
 from froth import fileio
-from froth.errors import FrothError
+from froth.errors import FrothError, FrothInterrupted
 from froth.interp import outputs, wall_columns
 from froth.mesh import geometry
 from froth.trajectory import TrajectoryWriter, load_trajectory, require_pandas
@@ -114,14 +114,24 @@ class SessionOutputs:
         if fileio.file_id(path) is not None and fileio.file_id(path) == fileio.file_id(source):
             raise FrothError(f"refusing to write the movie over its trajectory {source}")
         key = self._claim(path, "movie")
-        with self.at_once():  # a signal stops it between frames; the old file stays
+        with self.at_once():
             traj = load_trajectory(source)
-            shown = plot.movie(traj, path, fps=fps)
+        # a signal stops it between frames (polled there, not raised inside matplotlib,
+        # whose C++ converters turn an exception raised mid-call into their own ValueError);
+        # the old file stays
+        shown = plot.movie(traj, path, fps=fps, between=self._stop_between_frames)
         self._own(key, "movie", path)
         result = {"command": "movie", "path": path, "frames": shown, "source": os.fspath(source)}
         if traj.note:  # (a torn last frame, dropped): for the caller to show
             result["notes"] = [f"note: {traj.note}"]
         return result
+
+    def _stop_between_frames(self) -> None:
+        """A movie's stop check before each frame: a signal caught since (Ctrl-C, SIGTERM)
+        stops it there."""
+        if self.interrupt.is_set():
+            self.interrupt.clear()
+            raise FrothInterrupted("interrupted")
 
     def plot(self, path: str | os.PathLike, kind: str = "foam") -> str:
         """Draw the foam (kind "foam"), the last stress-strain series ("stress") or the
