@@ -40,8 +40,10 @@ EPS_DAMP = [None]  # (--eps: chebyshev.EPS_DAMP for the run)
 NEWBORN_TAU = [3e-3]  # (the newborn variant's time; --tau)
 FIRST = rkc.N_STATS
 # log layout: [FIRST] attempts logged, [FIRST + 1] F0 evaluations, then WIDTH floats an attempt
-WIDTH = 15
-T, HH, H, HGEO, HMAX, S, ERR, RHO, BOUND, OK, WHICH, HALF, SEG, GAP, RATE = range(WIDTH)
+WIDTH = 17
+T, HH, H, HGEO, HMAX, S, ERR, RHO, BOUND, OK, WHICH, HALF, SEG, GAP, RATE, FRESH, SWAP = range(
+    WIDTH
+)
 ROOM = 20000
 
 _LOG = (
@@ -63,6 +65,8 @@ _LOG = (
     "                    stats[o + 12] = b_seg\n"
     "                    stats[o + 13] = b_gap\n"
     "                    stats[o + 14] = b_rate\n"
+    "                    stats[o + 15] = fresh_now\n"
+    "                    stats[o + 16] = swap_now\n"
     f"                    stats[{FIRST}] = n0 + 1\n"
 )
 
@@ -79,11 +83,28 @@ _EDITS = [
         "            if True:\n" + _LOG,
     ),
     (
-        "            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)\n"
+        "                vmax = par_rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)\n"
         "            evals += 1\n            have_f0 = True\n",
-        "            vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)\n"
+        "                vmax = par_rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)\n"
         "            evals += 1\n            have_f0 = True\n"
-        f"            stats[{FIRST + 1}] += 1\n",
+        f"            stats[{FIRST + 1}] += 1\n"
+        "            fresh_now = 1.0\n",
+    ),
+    # (whether this step's F0 was evaluated afresh, after a remesh or a T1, and whether a T1
+    # came before it: the log's FRESH and SWAP)
+    (
+        "    status = DONE\n    while steps < max_steps:\n",
+        "    status = DONE\n    fresh_now = 0.0\n    swap_now = 0.0\n"
+        "    while steps < max_steps:\n",
+    ),
+    (
+        "                    swapped = n_events > n_before\n",
+        "                    swapped = n_events > n_before\n"
+        "                    if swapped:\n                        swap_now = 1.0\n",
+    ),
+    (
+        "        steps += 1\n",
+        "        steps += 1\n        fresh_now = 0.0\n        swap_now = 0.0\n",
     ),
 ]
 
@@ -304,6 +325,12 @@ def summarise(log: np.ndarray, f0_evals: int, rho_evals: float, out: dict) -> di
         "set_by_stress": int((acc[:, WHICH] > 0.5).sum()),
         "rejected": len(rejected),
         "rejected_nonfinite": int((~np.isfinite(rejected[:, ERR])).sum()),
+        # (of the rejected attempts: those whose F0 was evaluated afresh, after a remesh or a
+        # T1, and those right after a T1; and the same shares of all attempts)
+        "rejected_after_fresh_f0": int((rejected[:, FRESH] > 0.5).sum()),
+        "rejected_after_t1": int((rejected[:, SWAP] > 0.5).sum()),
+        "attempts_after_fresh_f0": int((log[:, FRESH] > 0.5).sum()),
+        "attempts_after_t1": int((log[:, SWAP] > 0.5).sum()),
         "rejected_err_median": float(np.median(rejected[np.isfinite(rejected[:, ERR]), ERR]))
         if len(rejected)
         else None,
@@ -337,6 +364,10 @@ def main(argv=None) -> int:
     ap.add_argument("--tau", type=float, default=NEWBORN_TAU[0], help="the newborn variant's time")
     ap.add_argument("--eps", type=float, default=None, help="chebyshev.EPS_DAMP for the run")
     ap.add_argument("--dump", default=None, help="save the attempt log (.npy) of the last command")
+    ap.add_argument(
+        "--local", action="store_true",
+        help="T1s at step ends in every foam (step_choice.local_events true under error control)",
+    )  # fmt: skip
     args = ap.parse_args(argv)
     commands = args.command or ["shear 5 rate 1", "shear 1 rate 0.1"]
     start = args.start or str(Path(tradeoff_cache()) / "speed_s11.froth")
@@ -352,6 +383,8 @@ def main(argv=None) -> int:
         if not hasattr(driver, name):
             raise SystemExit(f"rkc_steps: froth.kernel.run_rkc has no {name}")
         setattr(driver, name, float(value))
+    if args.local:
+        driver.local_events = lambda n_films, accuracy: bool(np.isfinite(accuracy))
     NEWBORN_TAU[0] = args.tau
     EPS_DAMP[0] = args.eps
     traced = traced_module(args.variant)
