@@ -97,6 +97,9 @@ RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
 # l_min, the step and the controller's memory go on, and a segment may shrink to
 # T1_SHRINK_FLOOR x l_min in a step
 RKC_RESTART_STEP = 1e-3
+# where T1s are done at step ends, the step after one is not cut (inf; a finite value caps it
+# and resets the controller's memory as after a landing: bench/landing.py's ends_restart)
+RKC_LOCAL_RESTART = math.inf
 T1_SLACK = 200.0
 T1_SLACK_MAX = 0.5
 T1_SHRINK_FLOOR = 0.25
@@ -204,7 +207,7 @@ class RkcDriver:
                     # the T1s in the kernel, but not in an equilibrium's dynamics (Python's
                     # swap_short_films refuses the T1s that would undo one made during it)
                     l_new=T1_LENGTH_FACTOR * float(s.l_min) if self.gained is None else 0.0,
-                    h_restart=math.inf if local else RKC_RESTART_STEP,
+                    h_restart=RKC_LOCAL_RESTART if local else RKC_RESTART_STEP,
                     t1_slack=-1.0 if local else min(T1_SLACK * accuracy, T1_SLACK_MAX),
                     shrink_floor=T1_SHRINK_FLOOR if local else 0.0,
                     # (T2s brought forward where T1s are local events too: docs/physics.md)
