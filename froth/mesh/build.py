@@ -294,10 +294,30 @@ def _incidence(
         v = vertices[p]
         if deg == 0:
             raise FrothError(f"vertex {v.id} is on no edge", v.loc)
-        if deg > 3:
+        # a corner (a point on two curves) carries a wall piece on each and may end two films
+        # there, as a Surface Evolver vertex on two constraints may: it is held (pinned) as
+        # any corner is, so it needs no 120-degree balance (docs/scenes.md, "Two films at a
+        # corner")
+        corner = vcon is not None and vcon[p, 1] >= 0
+        if deg > 3 and not (corner and deg == 4):
             raise FrothError(
-                f"vertex {v.id} has {deg} edges; dry-foam vertices have three films", v.loc
+                f"vertex {v.id} has {deg} edges; dry-foam vertices have three films"
+                + (", and a corner two wall pieces and at most two films" if corner else ""),
+                v.loc,
+                hint="split the vertex: end each film beyond the first two at its own point on "
+                "a wall (`constraint N`), joined to the corner by a wall piece"
+                if corner
+                else None,
             )
+        if deg == 4 and edges is not None:
+            pieces = sum(edges[k].tension == 0 for k, _ in inc[p])
+            if pieces != 2:
+                raise FrothError(
+                    f"vertex {v.id} is a corner with 4 edges, {pieces} of them wall pieces "
+                    "(tension 0): a corner with two films carries one wall piece on each of "
+                    "its two constraints",
+                    v.loc,
+                )
         held = fixed[p] or (vcon is not None and vcon[p, 0] >= 0)
         if deg == 1 and not held:
             raise FrothError(
