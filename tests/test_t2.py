@@ -250,13 +250,109 @@ def test_the_lozenge_coarsens_through_froth_run_its_lens_living_until_its_own_t2
     assert left.target_area.sum() == pytest.approx(start["box_area"], rel=1e-13)
 
 
+def _plant_lozenge(text: str) -> tuple[str, int]:
+    """The datafile ``text`` (a froth dump of a foam of one edge a film) with its first
+    unwrapped film 0.17 - 0.20 long between two bubbles of five sides or more replaced by
+    scripts/coarsening/lozenge.py's lozenge; returns the new text and that edge's id."""
+    head, rest = text.split("\nvertices\n", 1)
+    vtext, rest = rest.split("\nedges\n", 1)
+    etext, rest = rest.split("\nfaces\n", 1)
+    ftext, tail = rest.split("\nread", 1)
+    verts = {int(l.split()[0]): l for l in vtext.strip().splitlines()}
+    pos = {k: tuple(map(float, l.split()[1:3])) for k, l in verts.items()}
+    edges = {int(l.split()[0]): l for l in etext.strip().splitlines()}
+    faces = [l.split() for l in ftext.strip().splitlines()]
+    loops = [[int(x) for x in f[1 : f.index("area")]] for f in faces]
+    sides = {}
+    for loop in loops:
+        for e in loop:
+            sides.setdefault(abs(e), []).append(len(loop))
+    for k, l in edges.items():
+        w = l.split()
+        if w[3] != "mass":
+            continue  # (a wrap)
+        u, v = int(w[1]), int(w[2])
+        L = math.dist(pos[u], pos[v])
+        if 0.17 < L < 0.20 and min(sides[k]) >= 5:
+            break
+    a, b = pos[u], pos[v]
+    t = ((b[0] - a[0]) / L, (b[1] - a[1]) / L)
+    n = (-t[1], t[0])
+    h = 0.022
+
+    def at(s: float, o: float) -> tuple[float, float]:
+        return a[0] + s * L * t[0] + o * n[0], a[1] + s * L * t[1] + o * n[1]
+
+    p = [at(0.4, h), at(0.3, 0.0), at(0.4, -h), at(0.8, 0.0)]
+    nv = max(verts) + 1
+    i1, i2, i3, i4 = nv, nv + 1, nv + 2, nv + 3
+    for i, q in zip((i1, i2, i3, i4), p, strict=True):
+        verts[i] = f"{i} {q[0]!r} {q[1]!r}"
+    ne = max(edges) + 1
+    new = [(u, i2), (i2, i1), (i1, i4), (i2, i3), (i3, i4), (i1, i3), (i4, v)]
+    nid = {e: ne + j for j, e in enumerate(new)}
+    del edges[k]
+    for (x, y), j in nid.items():
+        edges[j] = f"{j} {x} {y}"
+    out = []
+    for f, loop in zip(faces, loops, strict=True):
+        if k in loop or -k in loop:
+            new_loop = []
+            for e in loop:
+                if abs(e) != k:
+                    new_loop.append(e)
+                    continue
+                side = [(i2, i1), (i1, i4)] if e > 0 else [(i2, i3), (i3, i4)]
+                path = [nid[(u, i2)], *(nid[s] for s in side), nid[(i4, v)]]
+                new_loop += path if e > 0 else [-x for x in reversed(path)]
+            out.append(" ".join([f[0], *map(str, new_loop)]))  # (target: its area as loaded)
+        else:
+            out.append(" ".join(f))
+    nf = len(faces) + 1
+    out.append(f"{nf} {nid[(i2, i3)]} {-nid[(i1, i3)]} {-nid[(i2, i1)]}")
+    out.append(f"{nf + 1} {nid[(i1, i3)]} {nid[(i3, i4)]} {-nid[(i1, i4)]}")
+    text = (
+        head
+        + "\nvertices\n"
+        + "\n".join(verts.values())
+        + "\n\nedges\n"
+        + "\n".join(edges[j] for j in sorted(edges))
+        + "\n\nfaces\n"
+        + "\n".join(out)
+        + "\n\nread"
+        + tail
+    )
+    return text, k
+
+
 @pytest.mark.slow
 @pytest.mark.integration
 def test_voronoi_5000_coarsens_past_the_t2_beside_a_three_sided_bubble(tmp_path):
-    # the run that stopped at t = 0.0696 (bubble 4379's neighbour 3290 had three sides) before
-    # T2s could leave lenses: it now goes on (33 s here, under load)
+    # The run that stopped at t = 0.0696 (bubble 4379's neighbour 3290 had three sides) before
+    # T2s could leave lenses went on after, with one lens by t = 0.12. The kernel's changes
+    # since have moved its trajectory so that no triangle is beside another when it goes:
+    # measured on f80c42a, its 58 T2s to t = 0.1 all of triangles with three neighbours, and
+    # the same without t2.collapsed (81 to t = 0.12) and without t2.squeezed too (83), so
+    # neither rule is why; nor do 34 other runs (1,000 bubbles seeds 1 - 8 to t = 0.5 or 2,
+    # 2,000 seeds 1 - 12 to 0.2, 5,000 seeds 2 - 15 to 0.1: 5,898 T2s, none of a lens) leave
+    # one: a triangle's neighbours are large (Aboav-Weaire)
+    # and triangles are under 1% of the bubbles. So the lens is planted: the same foam with
+    # scripts/coarsening/lozenge.py's lozenge (two triangles sharing a film, 4.1e-4 and
+    # 1.6e-3 of area at a film 0.186 long there, here the foam's first unwrapped film 0.17 -
+    # 0.20 long between bubbles of five sides or more), coarsened as before. Measured: the
+    # smaller triangle (bubble 5001) goes first, at t = 0.00105 (area 1.7e-4, below the T2
+    # threshold 1.9e-4), beside the other (5002), which is left a lens and goes by its own
+    # T2 at t = 0.00304 (area 6.1e-4, below the lens threshold 7.7e-4, its two neighbours
+    # the first one's other two); 60 T2s to t = 0.1, 7 s here
+    (tmp_path / "v.froth").write_text(
+        'set progress off\nvoronoi 5000 seed 1 area 0.09\ndump "v5000.froth"\n'
+    )
+    r = froth_run("run", "v.froth", cwd=tmp_path, timeout=600)
+    assert r.returncode == 0, r.stderr
+    text, _ = _plant_lozenge((tmp_path / "v5000.froth").read_text())
+    (tmp_path / "planted.froth").write_text(text)
     (tmp_path / "c.froth").write_text(
-        "set progress off\nvoronoi 5000 seed 1 area 0.09\ninfo\nset E_hat 0\n"
+        'set progress off\nload "planted.froth"\ninfo\nset E_hat 0\n'
         "set diffusion 0.1\nrelax 0.1\ninfo\nt2\n"
     )
     r = froth_run("run", "c.froth", "--json", cwd=tmp_path, timeout=3600)
@@ -264,9 +360,16 @@ def test_voronoi_5000_coarsens_past_the_t2_beside_a_three_sided_bubble(tmp_path)
     out = [json.loads(line) for line in r.stdout.splitlines()]
     start, end = [o for o in out if o["command"] == "info"]
     events = next(o for o in out if o["command"] == "t2")["events"]
+    assert start["bubbles"] == 5002 and start["euler"] == 0
+    first = events[0]  # (the run's first T2: the lozenge's smaller triangle)
+    assert first["bubble"] == 5001 and len(first["neighbours"]) == 3 and 5002 in first["neighbours"]
+    lens = [e for e in events if len(e["neighbours"]) == 2]
+    assert len(lens) == 1  # (the lozenge's other triangle, renumbered 5001 by the first T2)
+    assert lens[0]["bubble"] == 5001
+    assert sorted(lens[0]["neighbours"]) == sorted(set(first["neighbours"]) - {5002})
+    assert lens[0]["area"] < 7.7e-4  # (below the lens threshold 1.75 l_min^2, l_min 0.021)
     assert end["time"] == pytest.approx(0.1, abs=1e-12)
-    assert end["bubbles"] == 5000 - end["t2"] and end["euler"] == 0
-    assert any(len(e["neighbours"]) == 2 for e in events)  # a lens went (measured: 1 by t=0.12)
+    assert end["bubbles"] == 5002 - end["t2"] and end["euler"] == 0
     assert end["total_area"] == pytest.approx(end["box_area"], rel=1e-12)
     assert end["surfactant_mass"] == pytest.approx(start["surfactant_mass"], rel=1e-12)
 
