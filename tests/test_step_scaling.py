@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from froth.interp.session import Session
-from froth.kernel import areas, control, protocols, run_rkc
+from froth.kernel import areas, control, protocols, rkc, run_rkc
 from froth.settings import Settings
 
 
@@ -59,6 +59,28 @@ def test_a_film_heading_for_its_t1_cuts_the_step_only_where_it_lands():
     )
     # and with every point at rest nothing limits the step
     assert control.shrink_limit(mesh, prm, 0.0, pos, 0 * vel, dx, dy, ln, -1.0, 0.25) == 1e300
+
+
+def test_the_shrink_is_checked_after_the_step_where_t1s_are_at_step_ends():
+    # rkc.shrink_after: the film 0.04 long, its end vertex moved a distance d towards its start
+    # (every other point still). The bound is the least of half its length and the floor
+    # T1_SHRINK_FLOOR l_min = 0.00525; a step that ends above it stands (1.0), one that ends
+    # below it, or turned round, is retried at SHRINK_AFTER_CUT of the way to the bound at the
+    # step's mean rate: 0.9 (0.04 - 0.00525) / d (exact but for rounding: 1e-12)
+    mesh, prm, pos, vel, dx, dy, ln, length, l_min = _one_film_shrinking()
+    floor = run_rkc.T1_SHRINK_FLOOR * l_min
+    same = _session()
+    same.run("honeycomb 4 4 area 0.0041569")  # (the helper's foam: its box)
+    box = same.foam.periods
+    f = int(np.flatnonzero(mesh.seg_single == 1)[0])
+    for d, want in ((0.03, 1.0), (0.038, 0.9 * (length - floor) / 0.038),
+                    (0.05, 0.9 * (length - floor) / 0.05)):  # fmt: skip
+        end = pos + d * vel  # (vel: unit speed along the film, at its end vertex only)
+        ex, ey, el = np.empty_like(dx), np.empty_like(dy), np.empty_like(ln)
+        areas.segments(end, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, ex, ey, el)
+        assert el[f] == pytest.approx(abs(length - d), rel=1e-9)
+        got = rkc.shrink_after(mesh, pos, box, ex, ey, floor)
+        assert got == pytest.approx(want, rel=1e-12), (d, got, want)
 
 
 def test_which_foams_do_their_t1s_at_step_ends():

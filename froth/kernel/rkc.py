@@ -92,6 +92,7 @@ from froth.kernel.stiffness import (
 from froth.kernel.walls import has_walls, set_time, snap, turn
 from froth.kernel.work import arrays_in, fits, sizes, with_room
 from froth.laws import gas_pressure
+from froth.mesh.primitives import seg_vector
 
 # what a kernel call is asked to do: from (time, strain) to t_end, the first step to try h
 # and the longest h_max, the error control (accuracy, len_scale; rho_gas the gas modes' rate),
@@ -133,6 +134,34 @@ __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER",
 # it (not the run's last) is no step (``run_rkc``)
 CLOCK = 1e-12
 T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
+SHRINK_AFTER_CUT = 0.9  # (shrink_after: the retried step ends this share of the way to the bound)
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def shrink_after(mesh, pos, box0, dx1, dy1, floor):
+    """Where T1s are done at step ends (docs/physics.md, "Local events at step ends"): whether a
+    step just taken, from ``pos`` (box ``box0``) to the segment vectors (dx1, dy1) of its end,
+    took a segment below the shrink limit's bound, the least of half its length and ``floor``
+    (an absolute length), or turned it round (its end vector's component along its start's
+    direction below that bound, negative if inverted). Returns 1.0 if none did, else the share
+    of the step to retry: SHRINK_AFTER_CUT of the way to the bound for the worst segment at
+    the step's mean rate (at least 0.1). The shrink limit bounds the same from the rates at
+    the step's start, and a film born by a T1 shrinks fast at first (its vertices far from
+    120 degrees): measured at the start, its rate cut most steps of a 10,000-bubble shear."""
+    worst = 1.0
+    for s in range(len(dx1)):
+        ex, ey = seg_vector(pos, mesh.seg_a[s], mesh.seg_b[s], mesh.seg_wrap[s, 0],
+                            mesh.seg_wrap[s, 1], box0)  # fmt: skip
+        l0 = np.sqrt(ex * ex + ey * ey)
+        bound = min(0.5 * l0, floor)
+        along = (ex * dx1[s] + ey * dy1[s]) / l0
+        if along < bound:
+            share = SHRINK_AFTER_CUT * (l0 - bound) / (l0 - along)
+            if share < worst:
+                worst = share
+    if worst < 0.1:
+        worst = 0.1
+    return worst
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -227,6 +256,10 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     if not measured:
         shrink_floor = 0.0
     keep_memory = measured and not np.isfinite(h_restart)
+    # with T1s at step ends (error control and a floor), the shrink is checked after each step
+    # (shrink_after) instead of bounded from the start's rates (shrink_limit); the bound the same
+    check_after = measured and shrink_floor > 0.0
+    box0 = np.empty((2, 2))
     # (the position tolerance x the fraction of it the gas pressures' CG may leave)
     cg_pos_tol = GAS_CG_FLOOR * accuracy * POS_TOL * accuracy * len_scale if measured else 0.0
     # a set step (accuracy inf: no error control) still has its error estimated, against 1
@@ -394,9 +427,12 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             rho = spectral_radius(mesh, prm, w.seg.ln, w.seg.gam, mass, rho_gas)
         # no segment may lose more than half its length (or, with shrink_floor > 0, shrink below
         # shrink_floor l_min, if that is more) in one step: topology is checked between steps
-        h_geo = shrink_limit(
-            mesh, prm, time, pos, f0x, w.seg.dx, w.seg.dy, w.seg.ln, slack, shrink_floor
-        )
+        if check_after:
+            h_geo = np.inf
+        else:
+            h_geo = shrink_limit(
+                mesh, prm, time, pos, f0x, w.seg.dx, w.seg.dy, w.seg.ln, slack, shrink_floor
+            )
         if h_t2 < h_geo:  # (the T2 watch and the drain limit: counted as shrink steps)
             h_geo = h_t2
         # set steps and error-controlled ones alike: the error estimate does not see the
@@ -404,15 +440,16 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
         h_cyc = cyclic_limit(mesh, prm, mass)
         rejected = 0
         if h <= min(h_max, h_geo, h_cyc):
-            stats[STAT_ERROR] += 1
+            set_by = STAT_ERROR
         elif h_cyc < min(h_max, h_geo):
-            stats[STAT_CYCLIC] += 1
+            set_by = STAT_CYCLIC
         elif h_geo < h_max:
-            stats[STAT_SHRINK] += 1
+            set_by = STAT_SHRINK
             if h_geo == h_t2:  # (of which: the T2 watch's, the drain limit's)
                 stats[STAT_DRAIN if t2_drain else STAT_T2] += 1
         else:
-            stats[STAT_H_MAX] += 1
+            set_by = STAT_H_MAX
+        stats[set_by] += 1
         if h_cyc < h_geo:
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
@@ -485,6 +522,18 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 ok = np.isfinite(err)
             else:
                 err = np.inf
+            if ok and (err <= 1.0 or not measured) and check_after:
+                # (w.seg holds the step end's vectors: the FSAL evaluation's)
+                box_at(prm, box_ref, strain_ref, time, box0)
+                cut = shrink_after(mesh, pos, box0, w.seg.dx, w.seg.dy, shrink_floor * prm.l_min)
+                if cut < 1.0:  # retried shorter; the proposal h kept (a shrink step)
+                    stats[STAT_REJECTED] += 1
+                    if set_by != STAT_SHRINK:
+                        stats[set_by] -= 1
+                        set_by = STAT_SHRINK
+                        stats[STAT_SHRINK] += 1
+                    h_geo = cut * hh
+                    continue
             if ok and (err <= 1.0 or not measured):
                 stats[STAT_BY_POSITIONS + w.pt.which[0]] += 1  # (positions 0, stress 1)
                 break

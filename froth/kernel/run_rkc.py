@@ -95,7 +95,7 @@ RKC_GAS_RECHECK = 0.05  # simulated time between re-measurements of the gas rate
 # most RKC_RESTART_STEP after it; in a foam of more films than 1 / the tolerance (3,333 bubbles
 # at the default accuracy) T1s are done at the ends of the steps that take their films below
 # l_min, the step and the controller's memory go on, and a segment may shrink to
-# T1_SHRINK_FLOOR x l_min in a step
+# T1_SHRINK_FLOOR x l_min in a step (checked after the step: rkc.shrink_after)
 RKC_RESTART_STEP = 1e-3
 # where T1s are done at step ends, the step after one is not cut (inf; a finite value caps it
 # and resets the controller's memory as after a landing: bench/landing.py's ends_restart)
