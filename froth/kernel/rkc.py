@@ -135,6 +135,7 @@ __all__ = ["Mesh", "Params", "run_rkc", "stages_for", "ROW_WIDTH", "DRAG_PAPER",
 CLOCK = 1e-12
 T1_PASSES = 4  # T1 passes with no step between before Python is asked to look
 SHRINK_AFTER_CUT = 0.9  # (shrink_after: the retried step ends this share of the way to the bound)
+AREA_AFTER_KEEP = 0.5  # (area_after: no bubble may lose more than half its area in one step)
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -157,6 +158,27 @@ def shrink_after(mesh, pos, box0, dx1, dy1, floor):
         along = (ex * dx1[s] + ey * dy1[s]) / l0
         if along < bound:
             share = SHRINK_AFTER_CUT * (l0 - bound) / (l0 - along)
+            if share < worst:
+                worst = share
+    if worst < 0.1:
+        worst = 0.1
+    return worst
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def area_after(a0, a1):
+    """With the shrink checked after the step (shrink_after), whether a step took any bubble
+    from its area ``a0`` at the step's start to below AREA_AFTER_KEEP of it at the end, ``a1``
+    (turned inside out: below zero). The segment check alone does not see it: a small bubble
+    whose films move across one another without shortening turns inside out with every segment
+    above its bound (the 10,000-bubble coarsening, docs/performance-history.md). The rate-based
+    shrink limit kept such steps short only because it bounded every film from the step's start.
+    Returns 1.0 if none did, else the share of the step to retry: SHRINK_AFTER_CUT of the way
+    to the bound for the worst bubble at the step's mean rate of area loss (at least 0.1)."""
+    worst = 1.0
+    for b in range(len(a0)):
+        if a0[b] > 0.0 and a1[b] < AREA_AFTER_KEEP * a0[b]:
+            share = SHRINK_AFTER_CUT * (1.0 - AREA_AFTER_KEEP) * a0[b] / (a0[b] - a1[b])
             if share < worst:
                 worst = share
     if worst < 0.1:
@@ -260,6 +282,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     # (shrink_after) instead of bounded from the start's rates (shrink_limit); the bound the same
     check_after = measured and shrink_floor > 0.0
     box0 = np.empty((2, 2))
+    a_start = np.empty(nb if check_after else 0)  # (area_after: the step's start's and end's)
+    a_stop = np.empty(nb if check_after else 0)
     # (the position tolerance x the fraction of it the gas pressures' CG may leave)
     cg_pos_tol = GAS_CG_FLOOR * accuracy * POS_TOL * accuracy * len_scale if measured else 0.0
     # a set step (accuracy inf: no error control) still has its error estimated, against 1
@@ -363,6 +387,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
         elif nb > 0:
             mesh_areas(mesh, w, pos, w.bub.areas, extras)
         areas_known = False
+        if check_after:
+            for b in range(nb):
+                a_start[b] = w.bub.areas[b]
         h_t2 = np.inf
         t2_drain = False
         if extras is not None and watch_t2:
@@ -526,6 +553,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 # (w.seg holds the step end's vectors: the FSAL evaluation's)
                 box_at(prm, box_ref, strain_ref, time, box0)
                 cut = shrink_after(mesh, pos, box0, w.seg.dx, w.seg.dy, shrink_floor * prm.l_min)
+                if nb > 0:  # (the end's areas from the FSAL evaluation's vectors)
+                    mesh_areas(mesh, w, yjx, a_stop, extras)
+                    cut = min(cut, area_after(a_start, a_stop))
                 if cut < 1.0:  # retried shorter; the proposal h kept (a shrink step)
                     stats[STAT_REJECTED] += 1
                     if set_by != STAT_SHRINK:
