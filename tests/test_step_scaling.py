@@ -83,6 +83,37 @@ def test_the_shrink_is_checked_after_the_step_where_t1s_are_at_step_ends():
         assert got == pytest.approx(want, rel=1e-12), (d, got, want)
 
 
+def test_a_step_that_takes_a_bubble_below_half_its_area_is_retried():
+    # rkc.area_after, with the shrink checked after the step: a bubble may lose at most
+    # AREA_AFTER_KEEP = half its area in one step. The honeycomb's areas (0.0041569 each: the
+    # sums of its segment vectors, to 1e-9) and one bubble's end area set to a share q of
+    # them: q >= 1/2 stands (1.0); below it the step is retried at SHRINK_AFTER_CUT of the way
+    # to half its area at the step's mean rate, 0.9 x 0.5 / (1 - q), exact but for rounding
+    # (1e-12), down to the floor 0.1 (inside out many times over: q = -10)
+    s = _session()
+    s.run("honeycomb 4 4 area 0.0041569")
+    foam = s.foam
+    mesh = protocols.Run(foam, Settings(), None, None, "test")._mesh()
+    S, nb = len(foam.seg_a), len(mesh.bubble_start) - 1
+    dx, dy, ln = np.empty(S), np.empty(S), np.empty(S)
+    areas.segments(foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.periods, dx, dy, ln)
+    a0 = np.empty(nb)
+    areas.areas_from_d(dx, dy, foam.pos, mesh.seg_a, mesh.seg_b, mesh.film_start,
+                       mesh.bubble_start, mesh.bubble_film, mesh.bubble_sign, a0)  # fmt: skip
+    assert nb == 16 and a0 == pytest.approx(np.full(nb, 0.0041569), rel=1e-9)
+    for q, want in ((1.5, 1.0), (1.0, 1.0), (0.5, 1.0), (0.36, 0.9 * 0.5 / 0.64),
+                    (-0.1, 0.9 * 0.5 / 1.1), (-10.0, 0.1)):  # fmt: skip
+        a1 = a0.copy()
+        a1[5] = q * a0[5]
+        got = rkc.area_after(a0, a1)
+        assert got == pytest.approx(want, rel=1e-12), (q, got, want)
+    # the worst bubble sets the share; a bubble of no area at the start is not one
+    a1 = a0.copy()
+    a1[2], a1[7] = 0.4 * a0[2], 0.2 * a0[7]
+    assert rkc.area_after(a0, a1) == pytest.approx(0.9 * 0.5 / 0.8, rel=1e-12)
+    assert rkc.area_after(np.zeros(3), -np.ones(3)) == 1.0
+
+
 def test_which_foams_do_their_t1s_at_step_ends():
     # one T1 weighs 1 / films of the stress; it is landed on while that is at least the local
     # tolerance (a tenth of accuracy): the paper's foams (section 3.1: 960 films; section 4:
