@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from froth.interp.session import Session
-from froth.kernel import areas, control, protocols, run_rkc
+from froth.kernel import areas, control, protocols, rkc, run_rkc
 from froth.settings import Settings
 
 
@@ -59,6 +59,59 @@ def test_a_film_heading_for_its_t1_cuts_the_step_only_where_it_lands():
     )
     # and with every point at rest nothing limits the step
     assert control.shrink_limit(mesh, prm, 0.0, pos, 0 * vel, dx, dy, ln, -1.0, 0.25) == 1e300
+
+
+def test_the_shrink_is_checked_after_the_step_where_t1s_are_at_step_ends():
+    # rkc.shrink_after: the film 0.04 long, its end vertex moved a distance d towards its start
+    # (every other point still). The bound is the least of half its length and the floor
+    # T1_SHRINK_FLOOR l_min = 0.00525; a step that ends above it stands (1.0), one that ends
+    # below it, or turned round, is retried at SHRINK_AFTER_CUT of the way to the bound at the
+    # step's mean rate: 0.9 (0.04 - 0.00525) / d (exact but for rounding: 1e-12)
+    mesh, prm, pos, vel, dx, dy, ln, length, l_min = _one_film_shrinking()
+    floor = run_rkc.T1_SHRINK_FLOOR * l_min
+    same = _session()
+    same.run("honeycomb 4 4 area 0.0041569")  # (the helper's foam: its box)
+    box = same.foam.periods
+    f = int(np.flatnonzero(mesh.seg_single == 1)[0])
+    for d, want in ((0.03, 1.0), (0.038, 0.9 * (length - floor) / 0.038),
+                    (0.05, 0.9 * (length - floor) / 0.05)):  # fmt: skip
+        end = pos + d * vel  # (vel: unit speed along the film, at its end vertex only)
+        ex, ey, el = np.empty_like(dx), np.empty_like(dy), np.empty_like(ln)
+        areas.segments(end, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, ex, ey, el)
+        assert el[f] == pytest.approx(abs(length - d), rel=1e-9)
+        got = rkc.shrink_after(mesh, pos, box, ex, ey, floor)
+        assert got == pytest.approx(want, rel=1e-12), (d, got, want)
+
+
+def test_a_step_that_takes_a_bubble_below_half_its_area_is_retried():
+    # rkc.area_after, with the shrink checked after the step: a bubble may lose at most
+    # AREA_AFTER_KEEP = half its area in one step. The honeycomb's areas (0.0041569 each: the
+    # sums of its segment vectors, to 1e-9) and one bubble's end area set to a share q of
+    # them: q >= 1/2 stands (1.0); below it the step is retried at SHRINK_AFTER_CUT of the way
+    # to half its area at the step's mean rate, 0.9 x 0.5 / (1 - q), exact but for rounding
+    # (1e-12), down to the floor 0.1 (inside out many times over: q = -10)
+    s = _session()
+    s.run("honeycomb 4 4 area 0.0041569")
+    foam = s.foam
+    mesh = protocols.Run(foam, Settings(), None, None, "test")._mesh()
+    S, nb = len(foam.seg_a), len(mesh.bubble_start) - 1
+    dx, dy, ln = np.empty(S), np.empty(S), np.empty(S)
+    areas.segments(foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap, foam.periods, dx, dy, ln)
+    a0 = np.empty(nb)
+    areas.areas_from_d(dx, dy, foam.pos, mesh.seg_a, mesh.seg_b, mesh.film_start,
+                       mesh.bubble_start, mesh.bubble_film, mesh.bubble_sign, a0)  # fmt: skip
+    assert nb == 16 and a0 == pytest.approx(np.full(nb, 0.0041569), rel=1e-9)
+    for q, want in ((1.5, 1.0), (1.0, 1.0), (0.5, 1.0), (0.36, 0.9 * 0.5 / 0.64),
+                    (-0.1, 0.9 * 0.5 / 1.1), (-10.0, 0.1)):  # fmt: skip
+        a1 = a0.copy()
+        a1[5] = q * a0[5]
+        got = rkc.area_after(a0, a1)
+        assert got == pytest.approx(want, rel=1e-12), (q, got, want)
+    # the worst bubble sets the share; a bubble of no area at the start is not one
+    a1 = a0.copy()
+    a1[2], a1[7] = 0.4 * a0[2], 0.2 * a0[7]
+    assert rkc.area_after(a0, a1) == pytest.approx(0.9 * 0.5 / 0.8, rel=1e-12)
+    assert rkc.area_after(np.zeros(3), -np.ones(3)) == 1.0
 
 
 def test_which_foams_do_their_t1s_at_step_ends():
