@@ -209,7 +209,10 @@ class _Model:
             free &= ~self.walls.held & ~slide
         vert = foam.is_vertex & free
         inner = ~foam.is_vertex & free
-        if self.case in ("film", "ends"):
+        if self.case in ("film", "ends") or (self.case == "plain" and self.walls is not None):
+            # (with walls at E_hat = 0 too: the rest state whose points all balance in full,
+            # one of the dynamics' and the one whose walls take the bulk's stress;
+            # docs/physics.md, "Eq. 1 and Eq. 3")
             two_d = vert | inner
             normal = np.zeros(P, bool)
         else:

@@ -196,7 +196,11 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
     jumps(pres, mesh.seg_left, mesh.seg_right, prm.p_out, held, cs)
     erate = strain_rate_at(prm, t)
     vmax = 0.0
-    full = surf and has_walls(mesh.cons)  # (Eq. 3's whole tangential force: mobility.py)
+    # with walls, the whole tangential force moves interior points (mobility.py), at E_hat = 0
+    # too, over the normal drag lam (docs/physics.md, "Walls at E_hat = 0")
+    full = has_walls(mesh.cons)
+    tang = surf or full
+    mu_i = prm.mu if surf else lam
     # the interior points: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), each
     # between its film's segments s and u
     for s in range(S):
@@ -222,7 +226,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
         pqy = -(cs[s] * dx[s]) - cs[s] * dx[u]
         # (m = 1 / (lam h) = 2 / (lam hs) exactly: the mobility of Eq. 1)
         m, vx, vy = interior_velocity(
-            fqx, fqy, cqx, cqy, pqx, pqy, -gam[s] + gam[u], 0.5 * hs, lam, prm.mu, surf, full
+            fqx, fqy, cqx, cqy, pqx, pqy, -gam[s] + gam[u], 0.5 * hs, lam, mu_i, tang, full
         )
         w.pt.mob[q] = m
         sp = vx * vx + vy * vy

@@ -271,6 +271,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
     area_work = (dx, dy, ln, areas, err, mult, hsum, mob, g)
     wall_work = (dx, dy, ln, areas, err, mult, hsum, mob, g, np.zeros((P if walls else 0, 2)))
     surf = E_hat > 0.0
+    mu_i = mu if surf else lam  # (walls at E_hat = 0: the tangential drag, ode.rhs)
     K = prm.diffusion
     diffusing = K > 0.0 and nb > 0
     flow = np.zeros(nb if diffusing else 0)
@@ -373,8 +374,8 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
                 )
             else:
                 _, vx[p], vy[p] = interior_velocity(
-                    fx[p], fy[p], cx[p], cy[p], px[p], py[p], tg[p], 0.5 * hsum[p], lam, mu, surf,
-                    walls,
+                    fx[p], fy[p], cx[p], cy[p], px[p], py[p], tg[p], 0.5 * hsum[p], lam, mu_i,
+                    surf or walls, walls,
                 )  # fmt: skip
             sp = vx[p] * vx[p] + vy[p] * vy[p]
             if sp > vmax:
