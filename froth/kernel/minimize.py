@@ -211,8 +211,8 @@ class _Model:
         inner = ~foam.is_vertex & free
         if self.case in ("film", "ends") or (self.case == "plain" and self.walls is not None):
             # (with walls at E_hat = 0 too: the rest state whose points all balance in full,
-            # one of the dynamics' and the one whose walls take the bulk's stress;
-            # docs/physics.md, "Eq. 1 and Eq. 3")
+            # the dynamics' (ode.rhs moves them along their chords there) and the one whose
+            # walls take the bulk's stress; docs/physics.md, "Walls at Ê = 0")
             two_d = vert | inner
             normal = np.zeros(P, bool)
         else:
@@ -814,7 +814,8 @@ def equilibrate(
     segment keeps its mass, sum F(l; m); D_m > 0: one tension per exchange component, F(L; M))
     plus, for ``pressure gas``, -sum_b C_b ln A_b (+ p_out sum A_b on an open plane), or, for
     ``pressure exact``, subject to A_b = target_area[b]. Free vertices move in 2D; interior
-    points in 2D when each segment keeps its mass, otherwise only along their normal. Damped
+    points in 2D when each segment keeps its mass or walls bound a foam at E_hat = 0
+    (docs/physics.md, "Walls at Ê = 0"), otherwise only along their normal. Damped
     (Levenberg-Marquardt) Newton with a sparse Hessian; see docs/equilibrium.md.
 
     foam.pos (P, 2) is updated in place to every accepted iterate (and foam.seg_mass (S,) to one
