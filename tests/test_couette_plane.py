@@ -59,7 +59,10 @@ def test_the_profile_across_a_bamboo_channel_at_rest_is_its_straight_films_stres
     want = 0.4 / math.sqrt(1.16)
     prof = [x for x in results if x.get("command") == "profile" and "y" in x][-1]
     assert prof["y"] == pytest.approx([1.125, 1.375, 1.625, 1.875], abs=1e-15)
-    assert prof["count"] == [0, 0, 4, 0]  # (the bubbles' centroids at y = 1.5)
+    # the bubbles' centroids are at y = 1.5, the edge between the middle bins, to rounding
+    # (1.4999999999999996 to 1.5000000000000002 measured): which side is rounding's
+    assert prof["count"][0] == 0 and prof["count"][3] == 0
+    assert prof["count"][1] + prof["count"][2] == 4
     # Newton's rest state to 1e-12: the films straight to rounding
     assert np.max(np.abs(np.array(prof["sxy"]) - want)) <= 1e-12
     assert np.max(np.abs(np.array(prof["walls"]) - want)) <= 1e-12

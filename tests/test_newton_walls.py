@@ -57,6 +57,7 @@ def test_newton_puts_a_bubble_on_a_wall_or_in_a_corner_at_rest_converging_in_l_m
             "relax until 1e-10\n"
             'printf "= %.15g %.15g %.15g\\n", bubble[1].area, total_energy, '
             "bubble[1].pressure - C_w / bubble[1].target_area\n"
+            'foreach film f where f.rest_tension > 0 do printf "= n %d\\n", f.points - 1\n'
         )
     lines, objects = run_script(tmp_path, script, json_out=True)
     relaxes = [o for o in objects if o["command"] == "relax"]
@@ -67,18 +68,27 @@ def test_newton_puts_a_bubble_on_a_wall_or_in_a_corner_at_rest_converging_in_l_m
         # stall once, and the usual short dynamics burst carries it on: that is allowed)
         assert o["method"] == "newton" and "note" not in o and o["settled"], o
         assert o["residual"] < 1e-10 and o["dynamics_bursts"] <= 1
+    counts = [int(ln.split()[2]) for ln in lines if ln.split()[1] == "n"]
+    lines = [ln for ln in lines if ln.split()[1] != "n"]
     errors = []
     for line in lines:
         area, energy, dp = (float(x) for x in line.split()[1:])
         R = radius(area)
         errors.append((energy / (arc * R) - 1, dp * R - 1))
+    # the arc's segments at each mesh: the order is in the mesh's spacing, arc / n. The arc's
+    # points slide along it at E_hat 0 (docs/physics.md, "Walls at Ê = 0"), so n follows the
+    # remeshing's history, not l_max alone: 35, 64, 178 on the wall (errors x n^2 = 0.41,
+    # 0.41, 0.41), 14, 28, 56 in the corner (measured)
+    assert len(counts) == 3 and len(errors) == 3
     # at l_max 0.12 within the dynamic test's 1e-3 (Newton: 3.2e-4 and 2.8e-4 on the wall,
     # 4.7e-4 and 3.6e-4 in the corner, as the dynamics: the inscribed polygon's error)
     assert abs(errors[0][0]) < 1e-3 and abs(errors[0][1]) < 1e-3
-    for coarse, fine in zip(errors[:-1], errors[1:], strict=True):
+    pairs = zip(errors[:-1], errors[1:], counts[:-1], counts[1:], strict=True)
+    for coarse, fine, n_coarse, n_fine in pairs:
         for e_coarse, e_fine in zip(coarse, fine, strict=True):
             # second order, the dynamic test's bounds: 1.6 to 2.5 tells it from first and third
-            assert 1.6 < math.log2(abs(e_coarse / e_fine)) < 2.5, (name, errors)
+            order = math.log(abs(e_coarse / e_fine)) / math.log(n_fine / n_coarse)
+            assert 1.6 < order < 2.5, (name, errors, counts)
 
 
 @pytest.mark.integration
@@ -188,7 +198,10 @@ def test_on_a_circular_wall_newton_and_the_dynamics_rest_at_the_same_state(l_max
         DATA / "cap.froth",
         f"set E_hat 0\nset l_min {l_max * 0.175}\nset l_max {l_max}\n{accuracy}",
     )
-    s.run("relax until 1e-10\n")
+    # Newton to 1e-12: at E_hat 0 the interior points move along their films too, whose soft
+    # tangential modes (stiffness O((K h)^2)) leave the points 1.6e-9 from the rest state at a
+    # residual of 1e-10 (measured; 2.4e-13 at 1e-12, the energy the same to 2e-11 either way)
+    s.run("relax until 1e-12\n")
     newton, area = _print(s, "total_energy, bubble[1].area")
     before = s.foam.pos.copy()
     s.run("relax 40\n")  # the dynamics, for long, from Newton's rest state

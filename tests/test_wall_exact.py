@@ -60,7 +60,7 @@ def test_with_exact_areas_a_bubble_on_a_wall_rests_as_a_semicircle_and_newton_ag
     lines, _ = run_script(
         tmp_path,
         f'load "{DATA / "semicircle.froth"}"\nset pressure exact\nset E_hat 0\n'
-        "set l_min 0.021\nset l_max 0.12\nrelax 30\n"
+        "set l_min 0.021\nset l_max 0.12\nrelax 3000\n"
         'printf "= %.17g %.17g %.17g\\n", total_energy, bubble[1].area, bubble[1].pressure\n'
         "relax until 1e-10\n"
         'printf "= %.17g %.17g %.17g\\n", total_energy, bubble[1].area, bubble[1].pressure\n',
@@ -72,7 +72,10 @@ def test_with_exact_areas_a_bubble_on_a_wall_rests_as_a_semicircle_and_newton_ag
     assert e_dyn == pytest.approx(math.pi * R, rel=1e-3)
     # the multiplier is the pressure above the outside's, Laplace's 1/R (measured 2.8e-4)
     assert p_dyn == pytest.approx(1.0 / R, rel=1e-3)
-    # the dynamics' rest state is Newton's: the same energy to the time stepping's error
+    # the dynamics' rest state is Newton's: the same energy to the time stepping's error. At
+    # E_hat 0 the points slide along the arc to it on the slow time of its soft tangential
+    # modes (docs/physics.md, "Walls at Ê = 0"): 7e-6 above Newton's energy at t = 30, 2.3e-7
+    # at 300, 2e-14 at 3000 (measured)
     assert e_dyn == pytest.approx(e_newton, rel=1e-8)
     assert p_dyn == pytest.approx(p_newton, rel=1e-5)
 
