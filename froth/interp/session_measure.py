@@ -54,6 +54,9 @@ class SessionMeasurements:
     def info(self) -> dict:
         foam = self.need_foam()
         a = geometry.bubble_areas(foam) if foam.n_bubbles else np.zeros(0)
+        # the area the stress is divided by (froth.kernel.run): a torus's cell; with walls (a
+        # channel's torus is not its foam) the region they bound, which the bubbles fill
+        box = foam.box_area if foam.constraints is None else float(a.sum())
         return {
             "command": "info",
             "vertices": foam.n_vertices,
@@ -63,7 +66,7 @@ class SessionMeasurements:
             "segments": foam.n_segments,
             "euler": foam.euler,
             "torus": foam.torus,
-            "box_area": foam.box_area,
+            "box_area": box,
             "total_area": float(a.sum()),
             "mean_area": geometry.mean_area(foam),
             "mu2": geometry.mu2(a),
