@@ -220,13 +220,19 @@ def _corner_plan(foam: Foam, b: int, films, signs, verts, walls):
     n = _across(foam, films[1], b)
     if n < 0:
         return "its film has no bubble beyond it", None
-    loop = foam.bubble_film[foam.bubble_start[n] : foam.bubble_start[n + 1]]
-    if sum(1 for g in loop if _wall_of(foam, int(g)) < 0) < 2:
+    if _films_of(foam, n) < 2:
         return f"its neighbour bubble {n + 1} would be left with no film", None
     reason = _wraps(foam, films, signs)
     if reason is not None:
         return reason, None
     return None, (films, signs, verts, [-1, *rest], CORNER)
+
+
+def _films_of(foam: Foam, n: int) -> int:
+    """How many of bubble n's loop are films (not wall pieces): a wall T2 that takes one of
+    them must leave it at least one."""
+    loop = foam.bubble_film[foam.bubble_start[n] : foam.bubble_start[n + 1]]
+    return sum(1 for g in loop if _wall_of(foam, int(g)) < 0)
 
 
 def _to_loop_films(foam: Foam, n: int, pieces: list[int], mass: float) -> None:
@@ -545,8 +551,7 @@ def _lens_plan(foam: Foam, b: int):
         return "its two outer films lie on different walls", None
     if wall >= 0:
         n = max(neighbours)
-        loop = foam.bubble_film[foam.bubble_start[n] : foam.bubble_start[n + 1]]
-        if sum(1 for g in loop if _wall_of(foam, int(g)) < 0) < 2:
+        if _films_of(foam, n) < 2:
             return f"its neighbour bubble {n + 1} would be left with no film", None
     reason = _wraps(foam, films, signs)
     if reason is not None:
