@@ -27,6 +27,7 @@ from froth.lang.formula import compile_curve
 from froth.mesh import constraints as C
 from froth.mesh.geometry import bubble_areas
 from tests.conftest import froth_run
+from tests.test_newton_walls import froth_and_se_at_rest
 
 DATA = Path(__file__).parent / "data" / "boundary"
 WALLS = Path(__file__).parent / "data" / "walls"
@@ -185,30 +186,9 @@ def test_surface_evolver_and_froth_rest_at_the_same_state_on_a_boundary(tmp_path
     # froth relaxes under the gas law (Newton); SE holds the volumes at froth's rest areas,
     # one free, and relaxes with `hessian`; its pressures are then froth's less the free
     # bubble's.
-    (line,), objects = run_script(
-        tmp_path,
-        f'load "{DATA / name}"\nset E_hat 0\nset curved_films off\nset l_min 0.05\n'
-        "set l_max 10\nrelax until 1e-12\n"
-        'printf "= %.17g %.17g %.17g %.17g %.17g %.17g %.17g\\n", total_energy, '
-        "bubble[1].area, bubble[2].area, bubble[3].area, bubble[1].pressure, "
-        "bubble[2].pressure, bubble[3].pressure\n",
+    (energy, a1, a2, a3, p1, p2, p3), (se_energy, se_a3, se_p1, se_p2) = froth_and_se_at_rest(
+        tmp_path, DATA / name
     )
-    relax = next(o for o in objects if o["command"] == "relax")
-    assert relax["method"] == "newton" and relax["splits"] == 0 and relax["merges"] == 0
-    energy, a1, a2, a3, p1, p2, p3 = line
-    cmds = tmp_path / "cmds.txt"
-    cmds.write_text(
-        f"hessian_normal off\nset body[1] target {a1!r}\nset body[2] target {a2!r}\n"
-        "unset body[3] target\ng 10\n" + "hessian\n" * 8 + 'printf "= %.17g %.17g %.17g '
-        '%.17g\\n", sum(edge, length*density), body[3].volume, body[1].pressure, '
-        "body[2].pressure\nq\n"
-    )
-    se = subprocess.run(
-        ["evolver", "-x", "-f", str(cmds), str(DATA / name)],
-        capture_output=True, text=True, stdin=subprocess.DEVNULL, timeout=120,
-    )  # fmt: skip
-    se_line = next(ln for ln in se.stdout.splitlines() if ln.startswith("="))
-    se_energy, se_a3, se_p1, se_p2 = (float(x) for x in se_line.split()[1:])
     # the issue's 1e-6 relative; measured: the energies to rounding (obstacle 4e-16, ellipse
     # 0), the pressures to 1e-13 (obstacle) and 2e-12 (ellipse): the same discrete minimum
     assert se_energy == pytest.approx(energy, rel=1e-6)

@@ -277,6 +277,40 @@ def test_with_walls_the_reduced_gradient_and_jacobian_match_central_differences(
 
 
 # ----------------------------------------------------------------------- Surface Evolver
+def froth_and_se_at_rest(tmp_path, path: Path):
+    """Three bubbles of ``path`` relaxed on one unrefined mesh by both codes: froth by
+    Newton under the gas law (E_hat 0, curved_films off, l_min and l_max beyond the edges),
+    then Surface Evolver by `hessian` with bodies 1 and 2 held at froth's rest areas and body
+    3 free. Returns froth's (energy, a1, a2, a3, p1, p2, p3) and SE's (energy, a3, p1, p2);
+    asserts froth's relax was Newton's, with no split or merge (the same mesh)."""
+    lines, objects = run_script(
+        tmp_path,
+        f'load "{path}"\nset E_hat 0\nset curved_films off\nset l_min 0.05\n'
+        "set l_max 10\nrelax until 1e-12\n"
+        'printf "= %.17g %.17g %.17g %.17g %.17g %.17g %.17g\\n", total_energy, '
+        "bubble[1].area, bubble[2].area, bubble[3].area, bubble[1].pressure, "
+        "bubble[2].pressure, bubble[3].pressure\n",
+        json_out=True,
+    )
+    relax = next(o for o in objects if o["command"] == "relax")
+    assert relax["method"] == "newton" and relax["splits"] == 0 and relax["merges"] == 0
+    ours = tuple(float(x) for x in lines[0].split()[1:])
+    a1, a2 = ours[1], ours[2]
+    cmds = tmp_path / "cmds.txt"
+    cmds.write_text(
+        f"hessian_normal off\nset body[1] target {a1!r}\nset body[2] target {a2!r}\n"
+        "unset body[3] target\ng 10\n" + "hessian\n" * 8 + 'printf "= %.17g %.17g %.17g '
+        '%.17g\\n", sum(edge, length*density), body[3].volume, body[1].pressure, '
+        "body[2].pressure\nq\n"
+    )
+    se = subprocess.run(
+        ["evolver", "-x", "-f", str(cmds), str(path)],
+        capture_output=True, text=True, stdin=subprocess.DEVNULL, timeout=120,
+    )  # fmt: skip
+    se_line = next(ln for ln in se.stdout.splitlines() if ln.startswith("="))
+    return ours, tuple(float(x) for x in se_line.split()[1:])
+
+
 SE_FILES = ["newton_box.fe", "newton_obstacle.fe"]
 
 
@@ -292,31 +326,9 @@ def test_surface_evolver_s_hessian_and_froth_s_newton_agree_on_the_same_mesh(tmp
     # under the gas law; SE holds the volumes at froth's rest areas (its ideal-gas mode stops
     # `hessian` with "Log argument is 0"), one volume free (the box holds their sum), and
     # relaxes with `hessian`; its pressures are then froth's less the free bubble's.
-    lines, objects = run_script(
-        tmp_path,
-        f'load "{DATA / name}"\nset E_hat 0\nset curved_films off\nset l_min 0.05\n'
-        "set l_max 10\nrelax until 1e-12\n"
-        'printf "= %.17g %.17g %.17g %.17g %.17g %.17g %.17g\\n", total_energy, '
-        "bubble[1].area, bubble[2].area, bubble[3].area, bubble[1].pressure, "
-        "bubble[2].pressure, bubble[3].pressure\n",
-        json_out=True,
+    (energy, a1, a2, a3, p1, p2, p3), (se_energy, se_a3, se_p1, se_p2) = froth_and_se_at_rest(
+        tmp_path, DATA / name
     )
-    relax = next(o for o in objects if o["command"] == "relax")
-    assert relax["method"] == "newton" and relax["splits"] == 0 and relax["merges"] == 0
-    energy, a1, a2, a3, p1, p2, p3 = (float(x) for x in lines[0].split()[1:])
-    cmds = tmp_path / "cmds.txt"
-    cmds.write_text(
-        f"hessian_normal off\nset body[1] target {a1!r}\nset body[2] target {a2!r}\n"
-        "unset body[3] target\ng 10\n" + "hessian\n" * 8 + 'printf "= %.17g %.17g %.17g '
-        '%.17g\\n", sum(edge, length*density), body[3].volume, body[1].pressure, '
-        "body[2].pressure\nq\n"
-    )
-    se = subprocess.run(
-        ["evolver", "-x", "-f", str(cmds), str(DATA / name)],
-        capture_output=True, text=True, stdin=subprocess.DEVNULL, timeout=120,
-    )  # fmt: skip
-    se_line = next(ln for ln in se.stdout.splitlines() if ln.startswith("="))
-    se_energy, se_a3, se_p1, se_p2 = (float(x) for x in se_line.split()[1:])
     # the brief's 1e-6 relative; measured 1e-16 (box) and 2e-13 (obstacle) for the energy,
     # 1e-12 for the pressures: the same discrete minimum
     assert se_energy == pytest.approx(energy, rel=1e-6)
