@@ -149,7 +149,7 @@ def test_the_yield_drag_is_linear_in_the_obstacles_size(tmp_path):
     t = _table(r.stdout, "2R/d")
     assert t[:, 0].tolist() == [1.0, 2.0, 3.0, 4.0]
     drag = t[:, 2]
-    # linear in 2R/d from 2 to 4 (docs/scenes.md: 2.70, 5.42, 8.54): the drag at 3 within
+    # linear in 2R/d from 2 to 4 (docs/scenes.md, c4c2f99: 2.66, 5.65, 8.61): the drag at 3 within
     # 0.46 of the line through those at 2 and 4. Why 0.46: twice the statistical error of
     # that residual, sigma sqrt(1 + 1/2) with sigma ~0.19 the error of one mean drag (the
     # same script with the obstacle's interior points moved slightly differently (before
@@ -215,7 +215,8 @@ def test_the_t1s_around_a_moving_obstacle_are_mostly_ahead_of_it(tmp_path):
     spec.loader.exec_module(t1s)
     res = t1s.main((run.stdout + "\n" + run.stderr).splitlines())
     assert res["travel_in_d"] == pytest.approx(8.0, rel=1e-9)
-    # the fraction ahead: 0.69 measured; the three seeds span 0.55-0.69, and 0.1 either side
+    # the fraction ahead: 0.69 measured on 0b0b81d, 0.67 on c4c2f99 (docs/scenes.md); the
+    # three seeds span 0.55-0.69, and 0.1 either side
     # of seed 1's value still tells "mostly ahead" (above 0.5) from no asymmetry
     fore = res["fore"] / res["within_3d"]
     assert fore == pytest.approx(0.69, abs=0.1)

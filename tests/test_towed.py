@@ -96,8 +96,9 @@ def test_a_bubble_pushed_by_a_wall_keeps_its_area_and_feels_its_pressure_and_fil
     )
     (a0, fx0), (a1, fx, dx, dp, wet, arc) = rows
     # at rest the film's pull and the pressure's push cancel, to the discretisation's residue
-    # (a point inside a film at E_hat 0 may keep a tangential force; measured 1.0e-3 under
-    # rkc's error control, 3e-14 with the explicit integrator)
+    # (a point inside a film at E_hat 0 relaxes tangentially slowly; measured 1.8e-4 under
+    # rkc's error control on c4c2f99, 1.0e-3 before interior points moved along their films,
+    # 3e-14 with the explicit integrator)
     assert abs(fx0) < 2e-3
     assert dx == pytest.approx(0.1, abs=1e-12)
     foam = load(str(tmp_path / "pushed.froth")).foam

@@ -257,9 +257,10 @@ def test_a_voronoi_foam_in_a_box_of_walls_relaxes_and_its_walls_balance(tmp_path
     # the foam pushes (its films pull) each wall: the bottom one down... the forces are ~4
     assert fy_bottom > 1 and fy_top < -1
     # at rest the forces on the four walls cancel (Newton's third law), up to the model's
-    # discretisation (a point inside a film at E_hat 0 moves only along its normal, so its
-    # tangential force is not zero at rest): measured 0.5% of the wall force at the default
-    # l_max, 0.08% at l_max / 3; 1% bounds the default
+    # discretisation and the slow tangential relaxation of interior points at E_hat 0 (they
+    # move along their films over the normal drag, docs/physics.md "Walls at E_hat 0"):
+    # measured 0.045% of the wall force at the default l_max on c4c2f99 (0.5% when interior
+    # points moved along their normals only); 1% bounds the default
     assert math.hypot(fx_net, fy_net) < 1e-2 * abs(fy_bottom)
 
 
