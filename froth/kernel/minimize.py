@@ -24,7 +24,7 @@ from scipy.sparse.linalg import splu
 
 from froth import laws
 from froth.errors import FrothInterrupted
-from froth.kernel import limits, minimize_reference
+from froth.kernel import limits, minimize_reference, newton_gauge
 from froth.kernel.modes import SINGLE_BLOCKED, SINGLE_NO, SINGLE_REFUSED, SINGLE_T1
 from froth.kernel.newton_coo import end_coo, hessian_coo
 from froth.kernel.newton_walls import NewtonWalls
@@ -839,6 +839,13 @@ def equilibrate(
     st = _State(model, pos)
     if model.reason:
         return _finish(model, foam, st, UNSUPPORTED, 0, model.reason)
+    if model.case == "plain" and model.walls is not None:
+        # (a point's place along its film is a gauge here whose force is second order in the
+        # film's turn: the films respaced to the rest state's equal spacing first, so that
+        # Newton is not left to find it along its softest modes; newton_gauge)
+        pos = newton_gauge.equidistribute(model, pos, newton_gauge.films_to_space(model))
+        foam.pos[:] = pos
+        st = _State(model, pos)
     if model.pressure == "exact" and model.n_dof:
         pos, err = _project(model, pos, st.basis)
         if not err < 1e-12:
