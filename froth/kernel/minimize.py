@@ -843,9 +843,11 @@ def equilibrate(
         # (a point's place along its film is a gauge here whose force is second order in the
         # film's turn: the films respaced to the rest state's equal spacing first, so that
         # Newton is not left to find it along its softest modes; newton_gauge)
-        pos = newton_gauge.equidistribute(model, pos, newton_gauge.films_to_space(model))
-        foam.pos[:] = pos
-        st = _State(model, pos)
+        films = newton_gauge.films_to_space(model, pos)
+        if len(films):
+            pos = newton_gauge.equidistribute(model, pos, films)
+            foam.pos[:] = pos
+            st = _State(model, pos)
     if model.pressure == "exact" and model.n_dof:
         pos, err = _project(model, pos, st.basis)
         if not err < 1e-12:
