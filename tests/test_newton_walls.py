@@ -77,7 +77,7 @@ def test_newton_puts_a_bubble_on_a_wall_or_in_a_corner_at_rest_converging_in_l_m
         errors.append((energy / (arc * R) - 1, dp * R - 1))
     # the arc's segments at each mesh: the order is in the mesh's spacing, arc / n. The arc's
     # points slide along it at E_hat 0 (docs/physics.md, "Walls at Ê = 0"), so n follows the
-    # remeshing's history, not l_max alone: 35, 64, 178 on the wall (errors x n^2 = 0.41,
+    # remeshing's history, not l_max alone: 35, 64, 133 on the wall (errors x n^2 = 0.41,
     # 0.41, 0.41), 14, 28, 56 in the corner (measured)
     assert len(counts) == 3 and len(errors) == 3
     # at l_max 0.12 within the dynamic test's 1e-3 (Newton: 3.2e-4 and 2.8e-4 on the wall,
