@@ -2,24 +2,25 @@
 (``froth.kernel.minimize``, its ``plain`` case with interior points in 2D; docs/physics.md,
 "Walls at Ê = 0", and docs/equilibrium.md, "Walls").
 
-    films_to_space(model, pos, soft) -> (F',) the soft films, whose points are respaced
+    films_to_space(model, pos) -> (F',) the films whose interior points are respaced
     equidistribute(model, pos, films) -> (P, 2) positions, those films' points respaced
 
 With uniform tension along a film, an interior point's force along its chord is
 F_p . t = gamma0 (l+ - l-)(1 - cos theta) / |p+ - p-|, so at rest every point where the film
-bends (theta != 0) has l+ = l-: the rest state's films are equally spaced. The force that
+bends (theta != 0) has l+ = l-: the rest state's films have equal chords. The force that
 sets the spacing is second order in the turning angle (exactly zero on a straight film), and
 Newton, started from an uneven spacing (the dynamics' relax, a split's midpoint), must move
 points a good part of a segment along modes whose stiffness is ~theta^2 times the normal
 one: far outside the region where its quadratic model holds, so the damping and the trust
-radius take ~1,500 iterations. Respacing each film at equal arc length along its polygon
-before Newton puts the points at the rest state's spacing at once (the new polygon is
-inscribed in the old one: the shape moves by at most kappa l^2 / 8 along the normals, which
-Newton's stiff normal modes take in a few iterations), and what is left along the films is
-the small tangential change the shapes' own change induces.
+radius took ~1,500 iterations (traced in docs/physics.md). Respacing each film to equal
+chords along its own polygon before Newton puts the points at the rest state's spacing at
+once (the new polygon is inscribed in the old one: the shape moves by at most kappa l^2 / 8
+along the normals, which Newton's stiff normal modes take in a few iterations), and what is
+left along the films is the small tangential change that the shapes' own change induces.
 
 Only a film of uniform tension whose interior points are all free in 2D is respaced (wall
-pieces, films with held or fixed points inside, per-edge tensions are left as they are).
+pieces, films with held or fixed points inside, per-edge tensions are left as they are),
+and only if its chords are not equal already (a foam at rest keeps its points bit for bit).
 Units as minimize's: lengths.
 """
 
@@ -54,7 +55,8 @@ def films_to_space(model, pos: np.ndarray) -> np.ndarray:
     inside[start[1:] - 1] = False
     s_in = np.flatnonzero(inside)
     inner_ok = np.ones(F, bool)
-    np.logical_and.at(inner_ok, seg_film[s_in], free[model.b[s_in]])
+    chained = model.b[s_in] == model.a[s_in + 1]  # (a film's segments head to tail)
+    np.logical_and.at(inner_ok, seg_film[s_in], free[model.b[s_in]] & chained)
     d, length = model.seg(pos)
     lmin = np.full(F, np.inf)
     lmax = np.zeros(F)
