@@ -50,12 +50,13 @@ def test_at_e_hat_0_the_walls_take_the_bulk_stress_and_newtons_state_is_the_dyna
     assert bulk == pytest.approx(-0.0209, rel=0.01)
     # at rest every free point balances in full, so the walls' force is the films' end pulls
     # and equals the bulk's Eq. 7 stress to Newton's residual (1e-9): 1e-6 is the bound asked
-    # (measured 3e-12; before, with interior points moving along their normals only, the
-    # walls were 1.6% and 1.7% off)
+    # (measured 3e-12, 1.8e-14 since Newton respaces the films; before, with interior points
+    # moving along their normals only, the walls were 1.6% and 1.7% off)
     assert top == pytest.approx(bulk, rel=1e-6)
     assert bot == pytest.approx(bulk, rel=1e-6)
     # Newton's state is the dynamics' rest state: a time 1 of the dynamics from it moves no
-    # point more than 1e-9 (measured 1.4e-11: the residual 1e-9 over the drag lam h)
+    # point more than 1e-9 (measured 1.4e-11: the residual 1e-9 over the drag lam h; since
+    # Newton respaces the films its residual is lower and no point moves by one bit)
     a = froth.load(tmp_path / "newton.froth")
     b = froth.load(tmp_path / "after.froth")
     assert a.pos.shape == b.pos.shape
