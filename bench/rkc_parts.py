@@ -53,6 +53,19 @@ PROBES = [
     ("speed", "speed(mesh, f0x, pos, prm, time)"),
     ("cyclic_limit", "cyclic_limit(mesh, prm, mass)"),
     ("rhs (one evaluation)", "rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras)"),
+    # (two parts of it, on the same state: Eq. 6 with the tension vectors, the pressure jumps;
+    # each writes the values the evaluation above left; its point loops are the rest, less
+    # ``segments`` below)
+    (
+        "rhs: tensions (Eq. 6)",
+        "tensions(yjm, w.seg.ln, mesh.seg_gamma0, prm.E_hat, prm.E_hat > 0.0, w.seg.dx, "
+        "w.seg.dy, w.seg.gam, w.seg.tx, w.seg.ty, w.seg.cs)",
+    ),
+    (
+        "rhs: jumps (the pressure jumps)",
+        "jumps(w.bub.pres, mesh.seg_left, mesh.seg_right, prm.p_out, "
+        "prm.pressure_mode != PRESSURE_NONE and nb > 0, w.seg.cs)",
+    ),
     (
         "gas_pressures (the solve)",
         "gas_pressures(mesh, hh, w, f0x, torus, hh / h_prev if h_prev > 0.0 else 0.0, gas_tol, "
@@ -74,6 +87,12 @@ PROBES = [
         "segments(pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, box, w.seg.dx, w.seg.dy, w.seg.ln)",
     ),
     ("needs_topology", "needs_topology(mesh, prm, w.seg.ln)"),
+    # (last: it overwrites F at the step's end, which the probes above read; its stages are the
+    # step's own, reported beside it)
+    (
+        "rkc_step (the step's stages)",
+        "rkc_step(mesh, prm, pos, mass, (box_ref, strain_ref), time, hh, s, w, stage, box, extras)",
+    ),
 ]
 _VALUED = {
     "step_error",
@@ -105,12 +124,17 @@ def probed_module(probe: int, reps: int):
         ]
     lines += [
         f"                    stats[{first + len(PROBES)}] = 1 if _sink == 0.123456789 else 2\n",
+        f"                    stats[{first + len(PROBES) + 1}] = s\n",
         "                    status = BLOWUP\n",
         "                    break\n",
     ]
     edits = [
         ("from numba import njit\n", _CLOCK),
         ("    gas_start,\n", "    gas_start,\n    k_assemble,\n"),
+        (
+            "from froth.kernel.ode import box_at,",
+            "from froth.kernel.ode import jumps, tensions, box_at,",
+        ),
         (_MARK, _MARK + "".join(lines)),
     ]
     return import_copy(edited(src, edits, "rkc_parts"), "rkc_parts")
@@ -133,7 +157,7 @@ def main(argv=None) -> int:
 
     def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extras, par=None):
         stats = logs.stats
-        big = np.zeros(first + len(PROBES) + 1, np.int64)
+        big = np.zeros(first + len(PROBES) + 2, np.int64)
         big[:first] = stats
         out = mod.run_rkc(
             mesh, prm, pos, mass, periods, pressure_out, span, rules, logs._replace(stats=big),
@@ -144,6 +168,7 @@ def main(argv=None) -> int:
             ticks[:] = big[first : first + len(PROBES)]
             done[0] = True
             done[1] = len(pos)
+            done.append(int(big[first + len(PROBES) + 1]))
         return out
 
     rkc.run_rkc = run_rkc  # (froth.kernel.run_rkc calls it through the module)
@@ -165,7 +190,13 @@ def main(argv=None) -> int:
         "reps": args.reps,
         "points": done[1],
         "us_per_call": {name: ticks[i] / args.reps for i, (name, _) in enumerate(PROBES)},
+        "stages": done[2],
     }
+    # what a stage costs besides its evaluation (the vector updates and the checks)
+    per = row["us_per_call"]
+    row["us_per_stage_beyond_rhs"] = (
+        per["rkc_step (the step's stages)"] / done[2] - per["rhs (one evaluation)"]
+    )
     if args.json:
         print(json.dumps(row))
     else:
@@ -173,6 +204,8 @@ def main(argv=None) -> int:
               f"{args.reps} calls each (CPU clock)")  # fmt: skip
         for name, us in row["us_per_call"].items():
             print(f"  {name:36s} {us:8.2f} us")
+        print(f"  (rkc_step took {done[2]} stages: {row['us_per_stage_beyond_rhs']:.2f} us a "
+              "stage beyond its evaluation)")  # fmt: skip
     return 0
 
 

@@ -19,7 +19,9 @@ after a step a limit cut short (the T1 landing's cost).
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
+import re
 import sys
 import time
 import warnings
@@ -34,16 +36,18 @@ from rkc_breakdown import edited, import_copy  # noqa: E402
 from targets import shear_stats, tradeoff_cache  # noqa: E402
 from tradeoff import _session, measures  # noqa: E402
 
-from froth.kernel import rkc  # noqa: E402
+from froth.kernel import rkc, stiffness  # noqa: E402
 
 EPS_DAMP = [None]  # (--eps: chebyshev.EPS_DAMP for the run)
 NEWBORN_TAU = [3e-3]  # (the newborn variant's time; --tau)
 FIRST = rkc.N_STATS
 # log layout: [FIRST] attempts logged, [FIRST + 1] F0 evaluations, then WIDTH floats an attempt
-WIDTH = 17
-T, HH, H, HGEO, HMAX, S, ERR, RHO, BOUND, OK, WHICH, HALF, SEG, GAP, RATE, FRESH, SWAP = range(
-    WIDTH
-)
+WIDTH = 19
+T, HH, H, HGEO, HMAX, S, ERR, RHO, BOUND, OK, WHICH, HALF, SEG, GAP, RATE, FRESH, SWAP = range(17)
+# (--true-rho: the spectral radius by a long power iteration at the step's start, and the
+# stages the attempt would take were the stage count's radius RHO_SAFETY x that; 0 without)
+TRUE, S_TRUE = 17, 18
+TRUE_RHO = [False]
 ROOM = 20000
 
 _LOG = (
@@ -67,6 +71,8 @@ _LOG = (
     "                    stats[o + 14] = b_rate\n"
     "                    stats[o + 15] = fresh_now\n"
     "                    stats[o + 16] = swap_now\n"
+    "                    stats[o + 17] = rho_true_now\n"
+    "                    stats[o + 18] = stages_for(hh, RHO_SAFETY * rho_true_now) if rho_true_now > 0.0 else 0.0\n"
     f"                    stats[{FIRST}] = n0 + 1\n"
 )
 
@@ -94,7 +100,7 @@ _EDITS = [
     # came before it: the log's FRESH and SWAP)
     (
         "    status = DONE\n    while steps < max_steps:\n",
-        "    status = DONE\n    fresh_now = 0.0\n    swap_now = 0.0\n"
+        "    status = DONE\n    fresh_now = 0.0\n    swap_now = 0.0\n    rho_true_now = 0.0\n"
         "    while steps < max_steps:\n",
     ),
     (
@@ -124,6 +130,19 @@ VARIANTS: dict[str, list[tuple[str, str, int]]] = {
     ],
     # the stiffness's safety factor (stiffness.RHO_SAFETY, rkc.f's 1.2): 1.0, 1.1 (1.2: as is)
     "rho_safety_1.0": [("RHO_SAFETY * rho_state", "1.0 * rho_state", 2)],
+    # no growth into a step whose F0 was evaluated afresh (after a remesh or a T1): its first
+    # attempt at most the last accepted step (the rejections follow the fresh F0s)
+    "no_growth_fresh": [
+        (
+            "            rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)\n"
+            "        while True:\n",
+            "            rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)\n"
+            "        if fresh_now > 0.5 and h_prev > 0.0 and h > h_prev:\n"
+            "            h = h_prev\n"
+            "        while True:\n",
+            1,
+        )
+    ],
     "rho_safety_1.1": [("RHO_SAFETY * rho_state", "1.1 * rho_state", 2)],
     "rho_safety_1.2": [("RHO_SAFETY * rho_state", "1.2 * rho_state", 2)],
     # the driver as it was before the step after a cut-short one kept the proposal before the
@@ -273,6 +292,30 @@ def traced_module(variants=()):
         "from froth.kernel.ode import", "from froth.kernel.ode import strain_rate_at,", 1
     )
     src += _BINDING + _YOUNG
+    if TRUE_RHO[0]:
+        # a long power iteration (power_rho's own loop, 300 iterations to a change of 1e-5) at
+        # each step's start, where the stiffness is measured (the same scratch, F0 and held
+        # pressures), logged beside the radius the stages were counted for
+        from froth.kernel import stiffness
+
+        marker = (
+            "            rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)\n"
+            "        while True:\n"
+        )
+        call = (
+            "            rho = max(RHO_SAFETY * rho_state[RHO_RATIO] * bound, rho_gas)\n"
+            "            rho_true_now, _n = _true_rho(mesh, prm, time, pos, mass, box, w, f0x, f0m, "
+            "stage[4:10], len_scale, extras)\n"
+            "        while True:\n"
+        )
+        src = edited(src, [(marker, call)], "rkc_steps")
+        body = inspect.getsource(stiffness.power_rho.py_func)
+        body = body.replace("def power_rho(", "def _true_rho(").replace(
+            "range(RHO_ITERS)", "range(300)"
+        )
+        body = body.replace("RHO_TOL * sigma", "1e-5 * sigma")
+        body = re.sub(r"@njit\([^)]*\)", "@njit(cache=False)", body, count=1)
+        src += "\nfrom froth.kernel.stiffness import RHO_EPS, RHO_SEED, _weighted_norm\n\n" + body
     if EPS_DAMP[0] is not None:
         # the method's damping (chebyshev.EPS_DAMP) changed: chebyshev's functions in the copy
         from froth.kernel import chebyshev
@@ -310,6 +353,25 @@ def summarise(log: np.ndarray, f0_evals: int, rho_evals: float, out: dict) -> di
     # set again reached the size proposed before the cut
     stages = Counter(int(s) for s in acc[:, S])
     rejected = log[~ok]
+    extra = {}
+    has = log[:, TRUE] > 0.0
+    if has.any():  # (--true-rho)
+        q = log[has, RHO] / log[has, TRUE]
+        extra = {
+            # the radius the stages were counted for over the long power iteration's
+            "rho_over_true": [float(x) for x in np.quantile(q, (0.05, 0.25, 0.5, 0.75, 0.95))],
+            "rho_over_true_mean": float(q.mean()),
+            "true_over_bound_range": [
+                float((log[has, TRUE] / log[has, BOUND]).min()),
+                float((log[has, TRUE] / log[has, BOUND]).max()),
+            ],
+            # the stages of every attempt, and what RHO_SAFETY x the long iteration's radius
+            # would have taken for the same steps
+            "stages_used": int(log[has, S].sum()),
+            "stages_at_safety_x_true": int(log[has, S_TRUE].sum()),
+            "attempts_below_safety_x_true": int((q < stiffness.RHO_SAFETY).sum()),
+            "attempts_below_true": int((q < 1.0).sum()),
+        }
     return {
         "steps": int(ok.sum()),
         "attempts": len(log),
@@ -339,6 +401,7 @@ def summarise(log: np.ndarray, f0_evals: int, rho_evals: float, out: dict) -> di
         "err_median": float(np.median(acc[:, ERR])),
         "rho_over_bound_median": float(np.median(acc[:, RHO] / acc[:, BOUND])),
         "t1": out.get("t1"),
+        **extra,
     }
 
 
@@ -362,6 +425,10 @@ def main(argv=None) -> int:
         help="a session setting after the load (l_max=0.12)",
     )  # fmt: skip
     ap.add_argument("--tau", type=float, default=NEWBORN_TAU[0], help="the newborn variant's time")
+    ap.add_argument(
+        "--true-rho", action="store_true",
+        help="log a long power iteration's spectral radius at every step (slow)",
+    )  # fmt: skip
     ap.add_argument("--eps", type=float, default=None, help="chebyshev.EPS_DAMP for the run")
     ap.add_argument("--dump", default=None, help="save the attempt log (.npy) of the last command")
     ap.add_argument(
@@ -387,6 +454,7 @@ def main(argv=None) -> int:
         driver.local_events = lambda n_films, accuracy: bool(np.isfinite(accuracy))
     NEWBORN_TAU[0] = args.tau
     EPS_DAMP[0] = args.eps
+    TRUE_RHO[0] = args.true_rho
     traced = traced_module(args.variant)
     logs: list[np.ndarray] = []
     f0 = [0]
