@@ -130,6 +130,32 @@ VARIANTS: dict[str, list[tuple[str, str, int]]] = {
     ],
     # the stiffness's safety factor (stiffness.RHO_SAFETY, rkc.f's 1.2): 1.0, 1.1 (1.2: as is)
     "rho_safety_1.0": [("RHO_SAFETY * rho_state", "1.0 * rho_state", 2)],
+    # a diagnostic, not a scheme: the stress reading without the held gas pressures' error
+    # (control.step_error's w.pt.eg zeroed after gas_error), to see how much of the error and
+    # of the rejections after a fresh F0 that term makes
+    "no_gas_error": [
+        (
+            "                        mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref, extras\n"
+            "                    )\n",
+            "                        mesh, hh, yjx, w, mobility_kind(mesh, prm), kd_implicit, p_ref, extras\n"
+            "                    )\n"
+            "                    w.pt.eg[:] = 0.0\n",
+            1,
+        )
+    ],
+    # the T1 landing under error control aimed OVERSHOOT_LMIN x l_min past l_min instead of
+    # control.T1_OVERSHOOT (1e-4): --overshoot, a copy of control.shrink_limit with it
+    "overshoot": [
+        (
+            "            h_geo = shrink_limit(\n"
+            "                mesh, prm, time, pos, f0x, w.seg.dx, w.seg.dy, w.seg.ln, slack, shrink_floor\n"
+            "            )\n",
+            "            h_geo = _shrink_over(\n"
+            "                mesh, prm, time, pos, f0x, w.seg.dx, w.seg.dy, w.seg.ln, slack, shrink_floor\n"
+            "            )\n",
+            1,
+        )
+    ],
     # no growth into a step whose F0 was evaluated afresh (after a remesh or a T1): its first
     # attempt at most the last accepted step (the rejections follow the fresh F0s)
     "no_growth_fresh": [
@@ -245,6 +271,34 @@ def _shrink_young(mesh, prm, t, pos, vel, dx, dy, ln, slack, floor, young):
 """
 
 
+_OVER = """
+
+@njit(cache=False)
+def _shrink_over(mesh, prm, t, pos, vel, dx, dy, ln, slack, floor=0.0):
+    erate = strain_rate_at(prm, t)
+    h = 1e300
+    fl = floor * prm.l_min if floor > 0.0 else 1e300
+    for s in range(len(ln)):
+        a = mesh.seg_a[s]
+        b = mesh.seg_b[s]
+        rvx = (vel[b, 0] - erate * pos[b, 1]) - (vel[a, 0] - erate * pos[a, 1])
+        rvy = vel[b, 1] - vel[a, 1]
+        rate = (dx[s] * (rvx + erate * dy[s]) + dy[s] * rvy) / ln[s]
+        lim = -max(SHRINK_SHARE * ln[s], ln[s] - fl) / rate
+        if not rate < 0.0:
+            lim = 1e300
+        if slack >= 0.0 and mesh.seg_single[s] == 1 and ln[s] > prm.l_min and rate < 0.0:
+            gap = ln[s] - prm.l_min
+            reach = (gap * (1.0 + slack) + OVERSHOOT_LMIN * prm.l_min) / (-rate)
+            if reach < lim:
+                lim = reach
+        if lim < h:
+            h = lim
+    return h
+"""
+OVERSHOOT = [1e-4]  # (the overshoot variant's share of l_min; --overshoot)
+
+
 # the segment that binds the shrink limit, its distance to l_min and its rate (a copy of
 # control.shrink_limit's loop, for the log)
 _BINDING = """
@@ -291,7 +345,7 @@ def traced_module(variants=()):
     src = src.replace(
         "from froth.kernel.ode import", "from froth.kernel.ode import strain_rate_at,", 1
     )
-    src += _BINDING + _YOUNG
+    src += _BINDING + _YOUNG + _OVER.replace("OVERSHOOT_LMIN", repr(float(OVERSHOOT[0])))
     if TRUE_RHO[0]:
         # a long power iteration (power_rho's own loop, 300 iterations to a change of 1e-5) at
         # each step's start, where the stiffness is measured (the same scratch, F0 and held
@@ -429,6 +483,12 @@ def main(argv=None) -> int:
         "--true-rho", action="store_true",
         help="log a long power iteration's spectral radius at every step (slow)",
     )  # fmt: skip
+    ap.add_argument(
+        "--overshoot",
+        type=float,
+        default=OVERSHOOT[0],
+        help="the overshoot variant's share of l_min",
+    )
     ap.add_argument("--eps", type=float, default=None, help="chebyshev.EPS_DAMP for the run")
     ap.add_argument("--dump", default=None, help="save the attempt log (.npy) of the last command")
     ap.add_argument(
@@ -455,6 +515,7 @@ def main(argv=None) -> int:
     NEWBORN_TAU[0] = args.tau
     EPS_DAMP[0] = args.eps
     TRUE_RHO[0] = args.true_rho
+    OVERSHOOT[0] = args.overshoot
     traced = traced_module(args.variant)
     logs: list[np.ndarray] = []
     f0 = [0]
