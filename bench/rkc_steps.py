@@ -39,7 +39,6 @@ from tradeoff import _session, measures  # noqa: E402
 from froth.kernel import rkc, stiffness  # noqa: E402
 
 EPS_DAMP = [None]  # (--eps: chebyshev.EPS_DAMP for the run)
-NEWBORN_TAU = [3e-3]  # (the newborn variant's time; --tau)
 FIRST = rkc.N_STATS
 # log layout: [FIRST] attempts logged, [FIRST + 1] F0 evaluations, then WIDTH floats an attempt
 WIDTH = 19
@@ -213,63 +212,7 @@ VARIANTS: dict[str, list[tuple[str, str, int]]] = {
             1,
         )
     ],
-    # the films a T1 has just made: no landing on them for NEWBORN_TAU after (their length's
-    # relaxation transient is no prediction of a T1; the half-length rule still holds)
-    "newborn": [
-        (
-            "    status = DONE\n    while steps < max_steps:\n",
-            "    born = np.full(len(mesh.film_start) - 1, -1e300)\n"
-            "    status = DONE\n    while steps < max_steps:\n",
-            1,
-        ),
-        (
-            "                    swapped = n_events > n_before\n",
-            "                    swapped = n_events > n_before\n"
-            "                    for k in range(n_before, n_events):\n"
-            "                        born[int(events[k, 2])] = time\n",
-            1,
-        ),
-        (
-            "        h_geo = shrink_limit(\n"
-            "            mesh, prm, time, pos, f0x, w.seg.dx, w.seg.dy, w.seg.ln, slack, shrink_floor\n"
-            "        )\n",
-            "        young = np.zeros(len(w.seg.ln), np.bool_)\n"
-            "        for f in range(len(born)):\n"
-            "            if born[f] > time - NEWBORN_TAU:\n"
-            "                young[mesh.film_start[f]] = True\n"
-            "        h_geo = _shrink_young(mesh, prm, time, pos, f0x, w.seg.dx, w.seg.dy, w.seg.ln, slack, shrink_floor, young)\n",
-            1,
-        ),
-    ],
 }
-
-_YOUNG = """
-
-@njit(cache=False)
-def _shrink_young(mesh, prm, t, pos, vel, dx, dy, ln, slack, floor, young):
-    erate = strain_rate_at(prm, t)
-    h = 1e300
-    fl = floor * prm.l_min if floor > 0.0 else 1e300
-    for s in range(len(ln)):
-        a = mesh.seg_a[s]
-        b = mesh.seg_b[s]
-        rvx = (vel[b, 0] - erate * pos[b, 1]) - (vel[a, 0] - erate * pos[a, 1])
-        rvy = vel[b, 1] - vel[a, 1]
-        rate = (dx[s] * (rvx + erate * dy[s]) + dy[s] * rvy) / ln[s]
-        lim = -max(SHRINK_SHARE * ln[s], ln[s] - fl) / rate
-        if not rate < 0.0:
-            lim = 1e300
-        if (slack >= 0.0 and mesh.seg_single[s] == 1 and ln[s] > prm.l_min and rate < 0.0
-                and not young[s]):
-            gap = ln[s] - prm.l_min
-            reach = (gap * (1.0 + slack) + T1_OVERSHOOT * prm.l_min) / (-rate)
-            if reach < lim:
-                lim = reach
-        if lim < h:
-            h = lim
-    return h
-"""
-
 
 _OVER = """
 
@@ -345,7 +288,7 @@ def traced_module(variants=()):
     src = src.replace(
         "from froth.kernel.ode import", "from froth.kernel.ode import strain_rate_at,", 1
     )
-    src += _BINDING + _YOUNG + _OVER.replace("OVERSHOOT_LMIN", repr(float(OVERSHOOT[0])))
+    src += _BINDING + _OVER.replace("OVERSHOOT_LMIN", repr(float(OVERSHOOT[0])))
     if TRUE_RHO[0]:
         # a long power iteration (power_rho's own loop, 300 iterations to a change of 1e-5) at
         # each step's start, where the stiffness is measured (the same scratch, F0 and held
@@ -382,7 +325,6 @@ def traced_module(variants=()):
         cheb = cheb[cheb.index("\nEPS_DAMP = ") + 1 :]
         cheb = "EPS_DAMP = " + repr(EPS_DAMP[0]) + cheb[cheb.index("\n") :]
         src += "\n" + cheb
-    src = src.replace("NEWBORN_TAU", repr(float(NEWBORN_TAU[0])))
     return import_copy(src, "rkc_steps_copy")
 
 
@@ -478,7 +420,6 @@ def main(argv=None) -> int:
         "--setting", action="append", default=[], metavar="NAME=VALUE",
         help="a session setting after the load (l_max=0.12)",
     )  # fmt: skip
-    ap.add_argument("--tau", type=float, default=NEWBORN_TAU[0], help="the newborn variant's time")
     ap.add_argument(
         "--true-rho", action="store_true",
         help="log a long power iteration's spectral radius at every step (slow)",
@@ -512,7 +453,6 @@ def main(argv=None) -> int:
         setattr(driver, name, float(value))
     if args.local:
         driver.local_events = lambda n_films, accuracy: bool(np.isfinite(accuracy))
-    NEWBORN_TAU[0] = args.tau
     EPS_DAMP[0] = args.eps
     TRUE_RHO[0] = args.true_rho
     OVERSHOOT[0] = args.overshoot
