@@ -163,8 +163,12 @@ def _corner_leave(foam: Foam, f: int) -> str | None:
     at_corner = [g for g, _ in _ends(foam, corner) if g != f]
     pieces = [g for g in at_corner if c.film_con[g] >= 0 and c.film_con[g] != cw]
     films = [g for g in at_corner if c.film_con[g] < 0]
-    if len(at_corner) != 2 or len(pieces) != 1 or len(films) != 1:
+    if len(pieces) != 1 or len(films) not in (1, 2) or len(at_corner) != 1 + len(films):
         return ""
+    if len(films) == 2:  # the film next to f around the corner: the one on f's bubble
+        films = [g for g in films if _inside(foam, f) in (foam.film_left[g], foam.film_right[g])]
+        if len(films) != 1:
+            return "the wall piece's bubble does not border one film at the corner"
     at_end = [g for g, _ in _ends(foam, end) if g != f]
     if len(at_end) != 2 or sorted(int(c.film_con[g]) < 0 for g in at_end) != [False, True]:
         return "the wall piece's other end is not one film and two wall pieces"
@@ -283,36 +287,54 @@ def _from_corner(foam: Foam, f: int):
     """The parts of the T1 of a film f (one segment) that ends at a corner: (corner C, its
     other end v, and per wall W whose piece at C is next to f around C (the piece's bubble
     is one of f's): (W's piece P_W at C, its bubble b_W, f's bubble on its other side b_O)),
-    or a reason it cannot be made."""
+    or a reason it cannot be made. v may be a free vertex, or a point on a wall through C or
+    another corner on one (docs/scenes.md, "A film from a corner to a wall"): a wall v is on
+    is no W (f would join two points of one wall, the bubble between them and W's piece a
+    lens that only shrinks), and if both ends are corners, C is the one with a W left (the
+    first, if both have). A film across the gap from a corner to a wall not through it has
+    no T1 (moving its end along a wall only lengthens it)."""
     c = foam.constraints
     s_f = int(foam.film_start[f])
     a, b = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
-    if c.vertex_con[a, 1] >= 0 and c.vertex_con[b, 1] >= 0:
-        return "the film joins two corners"
-    corner, v = (a, b) if c.vertex_con[a, 1] >= 0 else (b, a)
-    if c.vertex_con[v, 0] >= 0:
-        return "the film joins a corner to a wall"
     if foam.periods is not None:
         return "a corner on a torus (a channel has none)"
-    if np.array_equal(foam.pos[v], foam.pos[corner]):
+    if np.array_equal(foam.pos[a], foam.pos[b]):
         return "the film has no length"
     sides = (int(foam.film_left[f]), int(foam.film_right[f]))
     if min(sides) < 0 or sides[0] == sides[1]:
         return "the film does not separate two bubbles"
-    pieces = [g for g, _ in _ends(foam, corner) if c.film_con[g] >= 0]
-    walls = sorted(int(c.film_con[g]) for g in pieces)
-    if walls != sorted(int(w) for w in c.vertex_con[corner]):
-        return "the corner is not one wall piece on each of its walls and films"
-    options = []
-    for g in pieces:
-        if min(foam.film_left[g], foam.film_right[g]) >= 0 or _inside(foam, g) < 0:
-            return "a wall piece at the corner does not separate a bubble from the outside"
-        b_w = _inside(foam, g)
-        if b_w in sides:  # f is next to g around the corner: its end may go onto g's wall
-            options.append((g, b_w, sides[1] if sides[0] == b_w else sides[0]))
-    if not options:
-        return "the film is not next to a wall piece at the corner"
-    return corner, v, options
+    why = None
+    for corner, v in ((a, b), (b, a)):
+        if c.vertex_con[corner, 1] < 0:
+            continue
+        pieces = [g for g, _ in _ends(foam, corner) if c.film_con[g] >= 0]
+        walls = sorted(int(c.film_con[g]) for g in pieces)
+        if walls != sorted(int(w) for w in c.vertex_con[corner]):
+            return "the corner is not one wall piece on each of its walls and films"
+        v_walls = [int(w) for w in c.vertex_con[v] if w >= 0]
+        if v_walls and not set(v_walls) & set(walls):
+            # across a gap from the corner to a wall not through it: f is as short as the
+            # gap, and moving its end along a wall from the corner only lengthens it
+            why = why or "the film spans the gap from a corner to a wall not through it"
+            continue
+        options = []
+        for g in pieces:
+            if min(foam.film_left[g], foam.film_right[g]) >= 0 or _inside(foam, g) < 0:
+                return "a wall piece at the corner does not separate a bubble from the outside"
+            b_w = _inside(foam, g)
+            if b_w in sides and int(c.film_con[g]) not in v_walls:
+                # f is next to g around the corner: its end may go onto g's wall
+                options.append((g, b_w, sides[1] if sides[0] == b_w else sides[0]))
+        if options:
+            return corner, v, options
+        if why is None:
+            why = (
+                "the film is not next to a wall piece at the corner"
+                if not v_walls
+                else "the film joins a corner to a point on the same wall, and no other "
+                "wall's piece at the corner is next to it"
+            )
+    return why
 
 
 def _from_corner_kind(foam: Foam, f: int) -> tuple[str | None, str | None]:
@@ -360,7 +382,10 @@ def from_corner_t1(foam: Foam, f: int, l_new: float) -> tuple:
     _, g, b_w, b_o, sg, t, s = best
     u_pos = foam.pos[corner] + s * t
     normal = e - (e @ t) * t  # (across W, on v's side)
-    if np.hypot(*normal) <= 1e-9 * ell:  # f along W: across it on the corner's other wall's side
+    on_wall = c.vertex_con[v, 0] >= 0  # (then v stays where it is, on its wall)
+    if (
+        not on_wall and np.hypot(*normal) <= 1e-9 * ell
+    ):  # f along W: across it on the corner's other wall's side
         other = [h for h, _ in _ends(foam, corner) if h not in (f, g)]
         normal = np.array([-t[1], t[0]])
         if (
@@ -373,7 +398,8 @@ def from_corner_t1(foam: Foam, f: int, l_new: float) -> tuple:
     n_p, n_s, n_f = foam.n_points, foam.n_segments, foam.n_films
     # the new point u (a film end on W), the new wall piece n = C -> u at the arrays' ends
     foam.pos = np.vstack([foam.pos, u_pos[None, :]])
-    foam.pos[v] = u_pos + l_new * normal / np.hypot(*normal)
+    if not on_wall:
+        foam.pos[v] = u_pos + l_new * normal / np.hypot(*normal)
     foam.fixed = np.append(foam.fixed, False)
     foam.is_vertex = np.append(foam.is_vertex, True)
     c.vertex_con = np.vstack([c.vertex_con, np.array([[w, -1]], c.vertex_con.dtype)])
@@ -444,6 +470,8 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap, collapse=None) -> tuple:
     s_f = int(foam.film_start[f])
     a0, b0 = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
     corner_cons = None
+    if kind == CORNER_LEAVE and _films_at_corner(foam, f) == 2:
+        return two_film_leave_t1(foam, f, l_new)
     if kind == CORNER_LEAVE:  # a leave whose end on the outside's side is the corner
         corner_cons = c.vertex_con[a0 if c.vertex_con[a0, 1] >= 0 else b0].copy()
         kind = LEAVE
@@ -511,6 +539,151 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap, collapse=None) -> tuple:
         if not isinstance(_from_corner(foam, f), str):
             out = out[:4] + from_corner_t1(foam, f, l_new)[4:]
     return out
+
+
+def _films_at_corner(foam: Foam, f: int) -> int:
+    """How many films (not wall pieces) end at the corner end of wall piece f."""
+    c = foam.constraints
+    s_f = int(foam.film_start[f])
+    a, b = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
+    corner = a if c.vertex_con[a, 1] >= 0 else b
+    return sum(1 for g, _ in _ends(foam, corner) if c.film_con[g] < 0)
+
+
+def _loop_insert(loop: tuple[list, list], g1: int, g2: int, new: list[tuple[int, int]]) -> None:
+    """Put the films ``new`` ((film, sign) in the order the loop walks them from g1 towards
+    g2) between the neighbours g1 and g2 of a bubble's loop (g1, g2 in either order there)."""
+    lf, ls = loop
+    m = len(lf)
+    for k in range(m):
+        if lf[k] == g1 and lf[(k + 1) % m] == g2:
+            lf[k + 1 : k + 1] = [h for h, _ in new]
+            ls[k + 1 : k + 1] = [sg for _, sg in new]
+            return
+        if lf[k] == g2 and lf[(k + 1) % m] == g1:
+            back = [(h, -sg) for h, sg in reversed(new)]
+            lf[k + 1 : k + 1] = [h for h, _ in back]
+            ls[k + 1 : k + 1] = [sg for _, sg in back]
+            return
+    raise AssertionError(f"films {g1} and {g2} are not neighbours in the loop")
+
+
+def _walks_to(foam: Foam, g: int, sign: int, p: int) -> bool:
+    """Whether a loop walking film g with ``sign`` arrives at point p (its last point)."""
+    lo, hi = int(foam.film_start[g]), int(foam.film_start[g + 1])
+    return int(foam.seg_b[hi - 1] if sign > 0 else foam.seg_a[lo]) == p
+
+
+def two_film_leave_t1(foam: Foam, f: int, l_new: float) -> tuple:
+    """The leave beside a corner C that carries two films (docs/scenes.md, "Two films at a
+    corner"): wall piece f, from C to a film end u on wall A, shorter than l_min, under the
+    bubble b1 between f and the film f1 at C next to it. As beside a one-film corner, b1
+    leaves the wall: f1 and the film F at u now meet at a new vertex q off the wall, and a new
+    film g from q to the wall separates b2 (beyond F, on A's next piece P2) from b3 (across
+    f1; the wedge between C's two films). Beside a one-film corner g first ends at C and its
+    end then leaves the corner onto the wall it leans towards (``wall_t1``); here only A can
+    take it, since C's other film lies on g's other side towards B, so the two steps are made
+    as one: g runs from q to u, which goes l_new from C along A (at most half of P2's first
+    segment), q l_new from u across A (g meets A at 90 degrees, as a leave's new film), and f
+    stays the piece C-u, now under b3, which fills the corner: b1 loses f, b2 gains g, b3
+    gains g and f. C keeps its other film and its piece on B: a corner with one film. The
+    films' surfactant among f1's and F's end segments and g is shared at one concentration
+    (f1's and F's masses are kept in sum exactly); a wall piece's mass is its length. The
+    new point and film go at the ends of their arrays. Returns (b1, -1, b2, b3) and the new
+    bubble arrays."""
+    c = foam.constraints
+    fs = foam.film_start
+    s_f = int(fs[f])
+    a, b = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
+    corner, u = (a, b) if c.vertex_con[a, 1] >= 0 else (b, a)
+    b1 = _inside(foam, f)
+    at_c = [h for h, _ in _ends(foam, corner) if h != f]
+    (f1,) = [h for h in at_c if c.film_con[h] < 0 and b1 in (foam.film_left[h], foam.film_right[h])]
+    at_u = [h for h, _ in _ends(foam, u) if h != f]
+    (F,) = [h for h in at_u if c.film_con[h] < 0]
+    (P2,) = [h for h in at_u if c.film_con[h] >= 0]
+    b2 = _inside(foam, P2)
+    b3 = int(foam.film_left[f1] if foam.film_right[f1] == b1 else foam.film_right[f1])
+    # the bubbles' loops before the change (the films' ends are read from the old arrays)
+    start, films, signs = foam.bubble_start, foam.bubble_film, foam.bubble_sign
+    loops = [
+        (list(films[start[k] : start[k + 1]]), list(signs[start[k] : start[k + 1]]))
+        for k in range(foam.n_bubbles)
+    ]
+    n_p, n_s, n_f = foam.n_points, foam.n_segments, foam.n_films
+    q = n_p
+    # b3's loop at C: f1 and the film h before or after it there; f and g go between them
+    lf3, ls3 = loops[b3]
+    k1 = lf3.index(f1)
+    from_c = not _walks_to(foam, f1, ls3[k1], corner)  # b3 walks f1 away from C
+    h = lf3[k1 - 1] if from_c else lf3[(k1 + 1) % len(lf3)]
+    kF = loops[b2][0].index(F)
+    g_sign = 1 if _walks_to(foam, F, loops[b2][1][kF], u) else -1  # (b2 walks F, then g q -> u)
+    # new points: u l_new from C along A, q l_new from u across A (on the foam's side)
+    _, nxt = _near_end(foam, P2, u)
+    t = foam.pos[nxt] - foam.pos[corner]
+    ln = float(np.hypot(*t))
+    t = t / ln
+    u_pos = foam.pos[corner] + min(l_new, 0.5 * ln) * t
+    normal = np.array([-t[1], t[0]])
+    s1, nxt1 = _near_end(foam, f1, corner)
+    if normal @ (foam.pos[nxt1] - foam.pos[corner]) < 0:
+        normal = -normal
+    seg_a, seg_b = foam.seg_a.copy(), foam.seg_b.copy()
+    sF, _ = _near_end(foam, F, u)
+    m_films = float(foam.seg_mass[s1] + foam.seg_mass[sF])
+    for seg, old in ((s1, corner), (sF, u)):  # f1's end at C and F's at u now at q
+        if seg_a[seg] == old:
+            seg_a[seg] = q
+        else:
+            seg_b[seg] = q
+    foam.pos = np.vstack([foam.pos, (u_pos + l_new * normal)[None, :]])
+    foam.pos[u] = u_pos
+    foam.fixed = np.append(foam.fixed, False)
+    foam.is_vertex = np.append(foam.is_vertex, True)
+    c.vertex_con = np.vstack([c.vertex_con, np.array([[-1, -1]], c.vertex_con.dtype)])
+    foam.seg_a = np.append(seg_a, q).astype(seg_a.dtype)  # g: q -> u
+    foam.seg_b = np.append(seg_b, u).astype(seg_b.dtype)
+    foam.seg_wrap = np.vstack([foam.seg_wrap, np.zeros((1, 2), foam.seg_wrap.dtype)])
+    foam.seg_mass = np.append(foam.seg_mass, 0.0)
+    foam.film_start = np.append(fs, n_s + 1).astype(fs.dtype)
+    tension = float(max(foam.film_tension[f1], foam.film_tension[F]))
+    foam.film_tension = np.append(foam.film_tension, tension)
+    c.film_con = np.append(c.film_con, -1).astype(c.film_con.dtype)
+    # the loops: b1 loses f (F and f1 now meet at q); b2 walks F, g, P2 (or back); b3 walks
+    # h, f, g, f1 from C (or back)
+    k = loops[b1][0].index(f)
+    del loops[b1][0][k], loops[b1][1][k]
+    _loop_insert(loops[b2], F, P2, [(n_f, g_sign)])
+    f_sign = 1 if foam.seg_a[s_f] == corner else -1  # f walked C -> u
+    if from_c:  # ... h (to C), f (C -> u), g (u -> q), f1 (from q) ...
+        _loop_insert(loops[b3], h, f1, [(f, f_sign), (n_f, -1)])
+    else:  # ... f1 (to q), g (q -> u), f (u -> C), h ...
+        _loop_insert(loops[b3], f1, h, [(n_f, 1), (f, -f_sign)])
+    left_g, right_g = (b2, b3) if g_sign > 0 else (b3, b2)
+    foam.film_left = np.append(foam.film_left, left_g).astype(foam.film_left.dtype)
+    foam.film_right = np.append(foam.film_right, right_g).astype(foam.film_right.dtype)
+    b3_f = f_sign if from_c else -f_sign
+    foam.film_left[f], foam.film_right[f] = (b3, -1) if b3_f > 0 else (-1, b3)
+    new_start = np.zeros(foam.n_bubbles + 1, dtype=start.dtype)
+    new_start[1:] = np.cumsum([len(lf_) for lf_, _ in loops])
+    new_films = np.array([x for lf_, _ in loops for x in lf_], dtype=films.dtype)
+    new_signs = np.array([x for _, ls_ in loops for x in ls_], dtype=signs.dtype)
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    code, val = c.program(foam.time)
+    snap_all(point, code, val, c.par, foam.pos)
+    dv = foam.seg_vectors()
+    lengths = np.hypot(dv[:, 0], dv[:, 1])
+    share = [s1, sF, n_s]  # the films' end segments and g at one concentration
+    l_sum = float(sum(lengths[x] for x in share))
+    for x in share[:2]:
+        foam.seg_mass[x] = m_films * lengths[x] / l_sum
+    foam.seg_mass[n_s] = m_films - foam.seg_mass[s1] - foam.seg_mass[sF]
+    for pc in (f, P2):  # a wall piece's mass is its length
+        for x in range(int(foam.film_start[pc]), int(foam.film_start[pc + 1])):
+            foam.seg_mass[x] = lengths[x]
+    return b1, -1, b2, b3, new_start, new_films, new_signs
 
 
 def _far(foam: Foam, p: int, films) -> np.ndarray:
