@@ -40,6 +40,7 @@ KERNEL_SOURCES = (
     "kernel/t1_batch.py",
     "kernel/topology.py",
     "kernel/wall_areas.py",
+    "kernel/wall_k.py",
     "kernel/walls.py",
     "laws.py",
     "kernel/work.py",

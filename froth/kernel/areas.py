@@ -8,10 +8,12 @@ projection of a state back onto the target areas (``project_areas``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from froth.kernel.mobility import mobility
 from froth.kernel.modes import FAST
+from froth.kernel.wall_k import k_times
 
 
 @njit(cache=True, fastmath=FAST)
@@ -181,22 +183,56 @@ def cg(rhs, x, kf, ka, torus, tol, maxit, floor2=0.0):
     return it
 
 
+def _product(cons, x, kf, out):
+    """out = K x: ``apply_k`` of kf without walls (cons None), ``wall_k.k_times`` with them;
+    chosen when numba types the caller (``_product_impl``), so each case compiles only its
+    own product."""
+    raise NotImplementedError("called from numba only")
+
+
+@overload(_product, inline="always", jit_options={"fastmath": FAST})
+def _product_impl(cons, x, kf, out):
+    if cons is None or isinstance(cons, (types.NoneType, types.Omitted)):
+
+        def plain(cons, x, kf, out):
+            apply_k(x, kf[0], kf[1], kf[2], kf[3], kf[4], kf[5], kf[6], kf[7], out)
+
+        return plain
+
+    def walled(cons, x, kf, out):
+        k_times(cons, x, kf, out)
+
+    return walled
+
+
 @njit(cache=True, fastmath=FAST)
-def cg_held(rhs, x, kf, target_area, tol, maxit):
-    """``cg`` (matrix-free, unpreconditioned) on the held bubbles only: K restricted to the
-    bubbles with a target (target_area > 0), the free ones' entries of x held at 0 (their
-    multipliers: a free bubble is no constraint). K restricted is not singular on a torus
-    while any bubble is free, so nothing is projected out. Returns the iterations."""
+def cg_held(rhs, x, kf, target_area, tol, maxit, cons=None, project_mean=False):
+    """Conjugate gradients (matrix-free, unpreconditioned) for K x = rhs on the held bubbles
+    only: K restricted to the bubbles with a target (target_area > 0), the free ones' entries
+    of x held at 0 (their multipliers: a free bubble is no constraint), x the warm start,
+    updated in place. K restricted is not singular on a torus while any bubble is free, so
+    nothing is projected out. Without walls (``cons`` None) K is ``apply_k`` of kf = (seg_a,
+    seg_b, seg_left, seg_right, dx, dy, mob, g); with walls it is ``wall_k.k_times`` of the
+    walls ``cons`` and kf = (seg_a, seg_b, seg_left, seg_right, is_vertex, dx, dy, mob, mobt,
+    g), and with ``project_mean`` (the walls close the foam: ``wall_k.closed``) and every
+    bubble held, rhs's mean is projected out first (K's uniform null space, as on a torus;
+    ``wall_areas.k_solve``). Stops when the RMS residual is below tol x the mean |rhs|;
+    returns the iterations."""
     nb = len(rhs)
     r = np.empty(nb)
     p = np.empty(nb)
     kp = np.empty(nb)
+    any_free = False
     for b in range(nb):
         if target_area[b] <= 0.0:
+            any_free = True
             x[b] = 0.0
             rhs[b] = 0.0
-    seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g = kf
-    apply_k(x, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
+    if project_mean and not any_free and nb > 0:
+        mean = rhs.mean()
+        for b in range(nb):
+            rhs[b] -= mean
+    _product(cons, x, kf, kp)
     scale = 0.0
     rr = 0.0
     for b in range(nb):
@@ -204,10 +240,10 @@ def cg_held(rhs, x, kf, target_area, tol, maxit):
         p[b] = r[b]
         scale += abs(rhs[b])
         rr += r[b] * r[b]
-    target = (tol * (scale / nb + 1e-300)) ** 2 * nb
+    target = (tol * (scale / max(nb, 1) + 1e-300)) ** 2 * nb
     it = 0
     while rr > target and it < maxit:
-        apply_k(p, seg_a, seg_b, seg_left, seg_right, dx, dy, mob, g, kp)
+        _product(cons, p, kf, kp)
         pkp = 0.0
         for b in range(nb):
             if target_area[b] > 0.0:
@@ -224,7 +260,7 @@ def cg_held(rhs, x, kf, target_area, tol, maxit):
         beta = rr_new / rr
         rr = rr_new
         for b in range(nb):
-            p[b] = r[b] + beta * p[b]
+            p[b] = r[b] + beta * p[b] if target_area[b] > 0.0 else 0.0
         it += 1
     return it
 

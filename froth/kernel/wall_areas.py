@@ -9,9 +9,10 @@ along t: ``walls.drop_arc_push``) or are held (mobility zero); a straight wall's
 along its normal, which the projected mobility removes. K = J^T M J with M the projected
 mobilities (the tensor m_t t t^T at a point sliding on a wall, 0 at a held one).
 
-- ``k_solve``: K p = r by conjugate gradients (bubbles with no target held at 0; a foam the
-  walls close on every side, a box or a channel, has K's uniform null space, projected out as
-  on a torus). ``pressures.exact_pressures`` solves the step's multipliers with it.
+- ``k_solve``: K p = r by conjugate gradients (``areas.cg_held``, the one loop, with the
+  walls' product ``wall_k.k_times``; bubbles with no target held at 0; a foam the walls close
+  on every side, a box or a channel, has K's uniform null space, projected out as on a
+  torus). ``pressures.exact_pressures`` solves the step's multipliers with it.
 - ``project_walls``: the projection of a state back onto its target areas, the points on
   walls moved along their curves and put back on them (Newton on the areas, to 1e-13
   relative), as ``areas.project_areas`` does without walls.
@@ -19,16 +20,15 @@ mobilities (the tensor m_t t t^T at a point sliding on a wall, 0 at a held one).
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
-from froth.kernel.areas import areas_from_d, segments
+from froth.kernel.areas import areas_from_d, cg_held, segments
 from froth.kernel.mobility import mobility, times_mobility
 from froth.kernel.modes import FAST
+from froth.kernel.wall_k import _gradient, closed
 from froth.kernel.walls import (
     _tangent,
     add_arc_areas,
-    curved_chord,
     drop_wall_lengths,
     snap,
 )
@@ -37,113 +37,13 @@ PROJECT_ITERATIONS = 20  # Newton on the areas (the curves' snap makes it not qu
 
 
 @njit(cache=True, fastmath=FAST)
-def _gradient(cons, x, seg_a, seg_b, seg_left, seg_right, dx, dy, g):
-    """g = J^T x per point (P, 2): the push of multipliers x (nothing outside), the curved wall
-    chords' left out (``walls.drop_arc_push``)."""
-    g[:, :] = 0.0
-    for s in range(len(seg_a)):
-        if curved_chord(cons, s):
-            continue
-        pl = x[seg_left[s]] if seg_left[s] >= 0 else 0.0
-        pr = x[seg_right[s]] if seg_right[s] >= 0 else 0.0
-        c = 0.5 * (pl - pr)
-        g[seg_a[s], 0] += c * dy[s]
-        g[seg_a[s], 1] -= c * dx[s]
-        g[seg_b[s], 0] += c * dy[s]
-        g[seg_b[s], 1] -= c * dx[s]
-
-
-@njit(cache=True, fastmath=FAST)
-def _rates(cons, v, seg_a, seg_b, seg_left, seg_right, dx, dy, out):
-    """out = J v: the area rates of velocities v that move the points on walls along them (or
-    not at all), the curved wall chords' left out (their arcs slide with their ends)."""
-    out[:] = 0.0
-    for s in range(len(seg_a)):
-        if curved_chord(cons, s):
-            continue
-        a = seg_a[s]
-        b = seg_b[s]
-        val = 0.5 * (dy[s] * (v[a, 0] + v[b, 0]) - dx[s] * (v[a, 1] + v[b, 1]))
-        if seg_left[s] >= 0:
-            out[seg_left[s]] += val
-        if seg_right[s] >= 0:
-            out[seg_right[s]] -= val
-
-
-@njit(cache=True, fastmath=FAST)
-def k_times(cons, x, kf, out):
-    """out = K x = J M J^T x, kf = (seg_a, seg_b, seg_left, seg_right, is_vertex, dx, dy, mob,
-    mobt, g): M the points' mobilities, a vertex's the tensor (mob, mobt) (the walls'
-    projection's), an interior point's the scalar mob."""
-    seg_a, seg_b, seg_left, seg_right, is_vertex, dx, dy, mob, mobt, g = kf
-    _gradient(cons, x, seg_a, seg_b, seg_left, seg_right, dx, dy, g)
-    times_mobility(is_vertex, mob, mobt, 1.0, g)
-    _rates(cons, g, seg_a, seg_b, seg_left, seg_right, dx, dy, out)
-
-
-@njit(cache=True)
-def closed(cons, seg_left, seg_right):
-    """Whether the walls close the foam on every side (a box, a channel): every segment with
-    the outside on one side is a wall chord, so a uniform pressure pushes only on walls, which
-    take it, and K has the uniform null space."""
-    for s in range(len(seg_left)):
-        if (seg_left[s] < 0 or seg_right[s] < 0) and cons.seg_con[s] < 0:
-            return False
-    return True
-
-
-@njit(cache=True, fastmath=FAST)
 def k_solve(cons, rhs, x, kf, target_area, tol, maxit):
-    """Solve K x = rhs (``k_times``) by conjugate gradients, x the warm start, updated in
-    place: the bubbles with no target (target_area <= 0) are no constraint, their entries held
-    at 0; with every bubble held in a foam the walls close (``closed``), rhs's mean is
-    projected out (K's null space, as on a torus). Stops when the RMS residual is below tol x
-    the mean |rhs|; returns the iterations."""
-    nb = len(rhs)
-    r = np.empty(nb)
-    p = np.empty(nb)
-    kp = np.empty(nb)
-    any_free = False
-    for b in range(nb):
-        if target_area[b] <= 0.0:
-            any_free = True
-            x[b] = 0.0
-            rhs[b] = 0.0
-    if not any_free and nb > 0 and closed(cons, kf[2], kf[3]):
-        mean = rhs.mean()
-        for b in range(nb):
-            rhs[b] -= mean
-    k_times(cons, x, kf, kp)
-    scale = 0.0
-    rr = 0.0
-    for b in range(nb):
-        r[b] = rhs[b] - kp[b] if target_area[b] > 0.0 else 0.0
-        p[b] = r[b]
-        scale += abs(rhs[b])
-        rr += r[b] * r[b]
-    target = (tol * (scale / max(nb, 1) + 1e-300)) ** 2 * nb
-    it = 0
-    while rr > target and it < maxit:
-        k_times(cons, p, kf, kp)
-        pkp = 0.0
-        for b in range(nb):
-            if target_area[b] > 0.0:
-                pkp += p[b] * kp[b]
-        if pkp <= 0.0:
-            break
-        alpha = rr / pkp
-        rr_new = 0.0
-        for b in range(nb):
-            if target_area[b] > 0.0:
-                x[b] += alpha * p[b]
-                r[b] -= alpha * kp[b]
-                rr_new += r[b] * r[b]
-        beta = rr_new / rr
-        rr = rr_new
-        for b in range(nb):
-            p[b] = r[b] + beta * p[b] if target_area[b] > 0.0 else 0.0
-        it += 1
-    return it
+    """Solve K x = rhs (``wall_k.k_times``) by ``areas.cg_held``'s conjugate gradients, x the
+    warm start, updated in place: the bubbles with no target (target_area <= 0) are no
+    constraint, their entries held at 0; with every bubble held in a foam the walls close
+    (``wall_k.closed``), rhs's mean is projected out (K's null space, as on a torus). Stops
+    when the RMS residual is below tol x the mean |rhs|; returns the iterations."""
+    return cg_held(rhs, x, kf, target_area, tol, maxit, cons, closed(cons, kf[2], kf[3]))
 
 
 @njit(cache=True)
