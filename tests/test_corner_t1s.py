@@ -24,6 +24,7 @@ from froth.lang.datafile import load
 from froth.mesh.geometry import bubble_areas
 from froth.mesh.validate import validate
 from tests.conftest import froth_run
+from tests.test_newton_walls import froth_and_se_at_rest
 from tests.test_wall_corner import _wall_points_off
 
 DATA = Path(__file__).parent / "data" / "walls"
@@ -182,3 +183,60 @@ def test_surface_evolver_rests_the_two_film_corner_s_t1_state_at_froth_s_energy(
     assert se_v[1] == pytest.approx(areas[5], rel=1e-6)  # (the free body: the box's rest)
     for i in range(5):
         assert se_v[2 + i] == pytest.approx(pres[i] - pres[5], rel=1e-6)
+
+
+# ------------------------------------------------ films from a corner to a wall: no T1, a note
+
+LENS = DATA / "corner_lens.froth"
+GAP = DATA / "corner_gap.fe"
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(
+    ("path", "why"),
+    [
+        (
+            LENS,
+            "the film joins a corner to a point on one of its walls (the bubble between is a lens)",
+        ),
+        (GAP, "the film spans the gap from a corner to a point on a wall not through it"),
+    ],
+)
+def test_a_film_from_a_corner_to_a_wall_is_kept_with_a_note_not_a_stop(tmp_path, path, why):
+    # corner_lens.froth: the 0.03 film from the quarter disk's corner (1, 0) to a point on
+    # the circle, below l_min = 0.0358, cuts off a lens of area 2.2e-6; corner_gap.fe: the
+    # 0.0297 film from the box's corner to a circular obstacle, below l_min = 0.0392. Neither
+    # has a T1 (docs/scenes.md, "A film from a corner to a wall"): the run keeps the film,
+    # settles, and the relax report names it in a note
+    _, records = _run(
+        tmp_path,
+        f'load "{path}"\nrelax until 1e-8\nt1\ndump "end.froth"\n',
+    )
+    relax = next(o for o in records if o["command"] == "relax")
+    assert relax["settled"] and relax["t1"] == 0
+    # (in the lens the arc's wall piece from the corner to the film's end is as short, and
+    # is named too: its swap would leave the lens's four bubbles not distinct)
+    assert relax["note"].startswith(f"kept shorter than l_min with no T1 at a wall: film 1: {why}")
+    foam = load(tmp_path / "end.froth").foam
+    validate(foam)
+    # the points stay on their curves: the lines exactly, the circles to rounding (the
+    # dump's 17 digits: 1e-15)
+    assert _wall_points_off(foam) <= 1e-15
+
+
+@pytest.mark.integration
+@pytest.mark.skipif(shutil.which("evolver") is None, reason="Surface Evolver is not installed")
+def test_surface_evolver_rests_the_corner_gap_at_froth_s_energy(tmp_path):
+    # corner_gap.fe in both codes on the same mesh (tests/test_newton_walls.py's comparison:
+    # each film one edge, no refinement; froth's l_min 0.05 is above the gap film, whose T1
+    # is refused, so the mesh stays SE's). Measured: energies 0.26915626951304938 and
+    # ...394 (2e-14 relative), the free bubble's area to 3e-14; bubbles 1 and 3 are mirror
+    # images across the box's diagonal, so their pressure difference is 0 in both (SE's
+    # 3.2e-13, froth's to rounding): compared within 1e-9 of bubble 2's 13.7
+    (energy, a1, a2, a3, p1, p2, p3), (se_energy, se_a3, se_p1, se_p2) = froth_and_se_at_rest(
+        tmp_path, GAP
+    )
+    assert se_energy == pytest.approx(energy, rel=1e-6)
+    assert se_a3 == pytest.approx(a3, rel=1e-6)
+    assert se_p1 == pytest.approx(p1 - p3, abs=1e-9)
+    assert se_p2 == pytest.approx(p2 - p3, rel=1e-6)

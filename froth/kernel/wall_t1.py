@@ -287,54 +287,58 @@ def _from_corner(foam: Foam, f: int):
     """The parts of the T1 of a film f (one segment) that ends at a corner: (corner C, its
     other end v, and per wall W whose piece at C is next to f around C (the piece's bubble
     is one of f's): (W's piece P_W at C, its bubble b_W, f's bubble on its other side b_O)),
-    or a reason it cannot be made. v may be a free vertex, or a point on a wall through C or
-    another corner on one (docs/scenes.md, "A film from a corner to a wall"): a wall v is on
-    is no W (f would join two points of one wall, the bubble between them and W's piece a
-    lens that only shrinks), and if both ends are corners, C is the one with a W left (the
-    first, if both have). A film across the gap from a corner to a wall not through it has
-    no T1 (moving its end along a wall only lengthens it)."""
+    or a reason it cannot be made. v must be a free vertex: a film from a corner to a point
+    on a wall or to another corner has no T1 (``wall_t1_kind``; docs/scenes.md, "A film from
+    a corner to a wall")."""
     c = foam.constraints
     s_f = int(foam.film_start[f])
     a, b = int(foam.seg_a[s_f]), int(foam.seg_b[s_f])
+    if c.vertex_con[a, 1] >= 0 and c.vertex_con[b, 1] >= 0:
+        return _to_wall_reason(foam, a, b)
+    corner, v = (a, b) if c.vertex_con[a, 1] >= 0 else (b, a)
+    if c.vertex_con[v, 0] >= 0:
+        return _to_wall_reason(foam, corner, v)
     if foam.periods is not None:
         return "a corner on a torus (a channel has none)"
-    if np.array_equal(foam.pos[a], foam.pos[b]):
+    if np.array_equal(foam.pos[v], foam.pos[corner]):
         return "the film has no length"
     sides = (int(foam.film_left[f]), int(foam.film_right[f]))
     if min(sides) < 0 or sides[0] == sides[1]:
         return "the film does not separate two bubbles"
-    why = None
-    for corner, v in ((a, b), (b, a)):
-        if c.vertex_con[corner, 1] < 0:
-            continue
-        pieces = [g for g, _ in _ends(foam, corner) if c.film_con[g] >= 0]
-        walls = sorted(int(c.film_con[g]) for g in pieces)
-        if walls != sorted(int(w) for w in c.vertex_con[corner]):
-            return "the corner is not one wall piece on each of its walls and films"
-        v_walls = [int(w) for w in c.vertex_con[v] if w >= 0]
-        if v_walls and not set(v_walls) & set(walls):
-            # across a gap from the corner to a wall not through it: f is as short as the
-            # gap, and moving its end along a wall from the corner only lengthens it
-            why = why or "the film spans the gap from a corner to a wall not through it"
-            continue
-        options = []
-        for g in pieces:
-            if min(foam.film_left[g], foam.film_right[g]) >= 0 or _inside(foam, g) < 0:
-                return "a wall piece at the corner does not separate a bubble from the outside"
-            b_w = _inside(foam, g)
-            if b_w in sides and int(c.film_con[g]) not in v_walls:
-                # f is next to g around the corner: its end may go onto g's wall
-                options.append((g, b_w, sides[1] if sides[0] == b_w else sides[0]))
-        if options:
-            return corner, v, options
-        if why is None:
-            why = (
-                "the film is not next to a wall piece at the corner"
-                if not v_walls
-                else "the film joins a corner to a point on the same wall, and no other "
-                "wall's piece at the corner is next to it"
-            )
-    return why
+    pieces = [g for g, _ in _ends(foam, corner) if c.film_con[g] >= 0]
+    walls = sorted(int(c.film_con[g]) for g in pieces)
+    if walls != sorted(int(w) for w in c.vertex_con[corner]):
+        return "the corner is not one wall piece on each of its walls and films"
+    options = []
+    for g in pieces:
+        if min(foam.film_left[g], foam.film_right[g]) >= 0 or _inside(foam, g) < 0:
+            return "a wall piece at the corner does not separate a bubble from the outside"
+        b_w = _inside(foam, g)
+        if b_w in sides:  # f is next to g around the corner: its end may go onto g's wall
+            options.append((g, b_w, sides[1] if sides[0] == b_w else sides[0]))
+    if not options:
+        return "the film is not next to a wall piece at the corner"
+    return corner, v, options
+
+
+def _to_wall_reason(foam: Foam, corner: int, v: int) -> str:
+    """Why a film from a corner to a point v on a wall (or to another corner) has no T1. If v
+    is on a wall through the corner, the bubble between the film and that wall is a lens
+    whose area is the arc's segment beyond a chord shorter than l_min (O(l_min^3 / R)): the
+    end leaving the corner onto its other wall would give it the corner, a triangle it cannot
+    fill, and it swaps back (measured in corner_lens.froth: three T1s, then a crash of the
+    remesh under exact pressure). Across a gap to a wall not through the corner the film is
+    as short as the gap, and moving its end along a wall only lengthens it."""
+    c = foam.constraints
+    shared = set(int(w) for w in c.vertex_con[corner] if w >= 0) & set(
+        int(w) for w in c.vertex_con[v] if w >= 0
+    )
+    what = "another corner" if c.vertex_con[v, 1] >= 0 else "a point"
+    if shared:
+        return (
+            f"the film joins a corner to {what} on one of its walls (the bubble between is a lens)"
+        )
+    return f"the film spans the gap from a corner to {what} on a wall not through it"
 
 
 def _from_corner_kind(foam: Foam, f: int) -> tuple[str | None, str | None]:
@@ -382,10 +386,7 @@ def from_corner_t1(foam: Foam, f: int, l_new: float) -> tuple:
     _, g, b_w, b_o, sg, t, s = best
     u_pos = foam.pos[corner] + s * t
     normal = e - (e @ t) * t  # (across W, on v's side)
-    on_wall = c.vertex_con[v, 0] >= 0  # (then v stays where it is, on its wall)
-    if (
-        not on_wall and np.hypot(*normal) <= 1e-9 * ell
-    ):  # f along W: across it on the corner's other wall's side
+    if np.hypot(*normal) <= 1e-9 * ell:  # f along W: across it on the corner's other wall's side
         other = [h for h, _ in _ends(foam, corner) if h not in (f, g)]
         normal = np.array([-t[1], t[0]])
         if (
@@ -398,8 +399,7 @@ def from_corner_t1(foam: Foam, f: int, l_new: float) -> tuple:
     n_p, n_s, n_f = foam.n_points, foam.n_segments, foam.n_films
     # the new point u (a film end on W), the new wall piece n = C -> u at the arrays' ends
     foam.pos = np.vstack([foam.pos, u_pos[None, :]])
-    if not on_wall:
-        foam.pos[v] = u_pos + l_new * normal / np.hypot(*normal)
+    foam.pos[v] = u_pos + l_new * normal / np.hypot(*normal)
     foam.fixed = np.append(foam.fixed, False)
     foam.is_vertex = np.append(foam.is_vertex, True)
     c.vertex_con = np.vstack([c.vertex_con, np.array([[w, -1]], c.vertex_con.dtype)])
@@ -717,6 +717,27 @@ def _wall_order(foam: Foam, f: int, a: int, b: int) -> None:
     if d @ (d + _far(foam, b, pb)[0] - _far(foam, a, pa)[0]) < 0:
         foam.pos[a] = foam.pos[a] + d
         foam.pos[b] = foam.pos[b] - d
+
+
+def kept_short(foam: Foam, l_min: float) -> list[tuple[int, str]]:
+    """(film, why) for every one-segment film that touches a wall, is shorter than l_min and
+    has no wall T1 (``wall_t1_kind``'s reason), but for those at a fixed vertex (a user's
+    pin): a film from a corner to a wall, across a gap between walls, .... A run keeps them
+    (the upkeep blocks them) and `relax` names them in a note."""
+    c = foam.constraints
+    if c is None:
+        return []
+    held = c.vertex_con[:, 0] >= 0
+    a, b = foam.film_vertices()
+    one = np.diff(foam.film_start) == 1
+    dv = foam.seg_vectors(foam.film_start[:-1])
+    short = np.hypot(dv[:, 0], dv[:, 1]) < l_min
+    out = []
+    for f in np.flatnonzero(one & short & (held[a] | held[b])):
+        kind, why = wall_t1_kind(foam, int(f))
+        if kind is None and why is not None and why != "the film ends at a fixed vertex":
+            out.append((int(f), why))
+    return out
 
 
 def _film_of(foam: Foam, s: int) -> int:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from froth.errors import FrothError
 from froth.interp.commands.registry import command
+from froth.kernel.wall_t1 import kept_short
 from froth.lang import args as A
 
 
@@ -80,13 +81,29 @@ def relax(ctx, a: A.Relax):
     s = ctx.session
     if a.until is not None:
         tol = ctx.positive(a.until, "the tolerance")
-        return s.relax(until=tol)
+        return _kept_short(s, s.relax(until=tol))
     if a.time is not None:
         t = ctx.number(a.time)
         if not t >= 0:
             raise FrothError(f"the relax time must be >= 0, not {t:g}", ctx.loc(a.time))
-        return s.relax(time=t)
-    return s.relax(until=float(s.settings.relax_tol))
+        return _kept_short(s, s.relax(time=t))
+    return _kept_short(s, s.relax(until=float(s.settings.relax_tol)))
+
+
+def _kept_short(session, result):
+    """The relax report with a note naming the films next to walls shorter than l_min that
+    have no T1 (``froth.kernel.wall_t1.kept_short``: a film from a corner to a wall, ...):
+    the run keeps them and goes on."""
+    foam = session.foam
+    if not isinstance(result, dict) or foam is None or foam.constraints is None:
+        return result
+    kept = kept_short(foam, float(session.settings.l_min))
+    if kept:
+        text = "; ".join(f"film {f + 1}: {why}" for f, why in kept[:3])
+        more = f" (and {len(kept) - 3} more)" if len(kept) > 3 else ""
+        note = f"kept shorter than l_min with no T1 at a wall: {text}{more}"
+        result["note"] = f"{result['note']}; {note}" if result.get("note") else note
+    return result
 
 
 @command("shear", "simple shear by a strain, at a rate or quasi-statically")
