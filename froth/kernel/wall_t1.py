@@ -20,7 +20,11 @@ fourth bubble:
   film end and a new wall piece, the films keep their identities).
 - **corner leave**: a wall piece from a corner that also carries a film, to a film end on
   the same wall, shorter than l_min: the leave above, with the corner as the new film's end
-  on the outside's side; that end then leaves the corner at once (``from_corner_t1``).
+  on the outside's side; that end then leaves the corner at once (``from_corner_t1``). At a
+  corner with two films the two steps are one (``two_film_leave_t1``).
+
+A film from a corner to a point on a wall or to another corner has none (``_to_wall_reason``);
+``kept_short`` names the films a run keeps shorter than l_min next to walls, for relax's note.
 
 After the swap the new edge is made what it is (a film of the tension of the films beside it,
 or a wall piece of no tension on the wall), the vertices on the outside's side are put on the

@@ -57,7 +57,10 @@ def relax(ctx, a: A.Relax):
     `residual` (the force residual reached), `energy_before`, `energy` and `energy_change`
     (the energy of the command `energy`), `dynamics_bursts`, and the T1s, splits and merges
     of the mesh upkeep; the time-stepping fields (`steps`, `dt`, `time`, `error_estimate`,
-    ...) only when the dynamics ran (a burst, or the rest state relaxed in time).
+    ...) only when the dynamics ran (a burst, or the rest state relaxed in time). With walls,
+    a `note` names the films next to a wall that are shorter than l_min but have no T1 (a
+    film from a corner to a wall, across a gap between walls: docs/scenes.md, "A film from
+    a corner to a wall"); the run keeps them and goes on.
 
     ## Restrictions
 
