@@ -12,6 +12,7 @@ and 2 goes down to the bottom wall, and the wedge fills the corner.
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import subprocess
 from pathlib import Path
@@ -193,25 +194,33 @@ GAP = DATA / "corner_gap.fe"
 
 @pytest.mark.integration
 @pytest.mark.parametrize(
-    ("path", "why"),
+    ("path", "why", "domain"),
     [
         (
             LENS,
             "the film joins a corner to a point on one of its walls (the bubble between is a lens)",
+            math.pi / 4,  # (the quarter disk)
         ),
-        (GAP, "the film spans the gap from a corner to a point on a wall not through it"),
+        (
+            GAP,
+            "the film spans the gap from a corner to a point on a wall not through it",
+            1 - math.pi * 0.14**2,  # (the box less the obstacle)
+        ),
     ],
 )
-def test_a_film_from_a_corner_to_a_wall_is_kept_with_a_note_not_a_stop(tmp_path, path, why):
+def test_a_film_from_a_corner_to_a_wall_is_kept_with_a_note_not_a_stop(tmp_path, path, why, domain):
     # corner_lens.froth: the 0.03 film from the quarter disk's corner (1, 0) to a point on
     # the circle, below l_min = 0.0358, cuts off a lens of area 2.2e-6; corner_gap.fe: the
     # 0.0297 film from the box's corner to a circular obstacle, below l_min = 0.0392. Neither
     # has a T1 (docs/scenes.md, "A film from a corner to a wall"): the run keeps the film,
     # settles, and the relax report names it in a note
-    _, records = _run(
+    printed, records = _run(
         tmp_path,
-        f'load "{path}"\nrelax until 1e-8\nt1\ndump "end.froth"\n',
+        f'load "{path}"\nrelax until 1e-8\nt1\ndump "end.froth"\n'
+        'printf "= %.17g %.17g %.17g\\n", bubble[1].area, bubble[2].area, bubble[3].area\n',
     )
+    # the gas law: the bubbles fill the domain (the walls' arcs counted exactly), to rounding
+    assert sum(float(x) for x in printed[0]) == pytest.approx(domain, abs=1e-14)
     relax = next(o for o in records if o["command"] == "relax")
     assert relax["settled"] and relax["t1"] == 0
     # (in the lens the arc's wall piece from the corner to the film's end is as short, and
