@@ -164,6 +164,12 @@ class _Model:
         self.walls = NewtonWalls(foam, deg) if foam.constraints is not None else None
         if self.walls is not None and self.walls.reason:
             self.reason = self.walls.reason
+        # a wall piece's tension (a wall energy) carries no surfactant: with E_hat > 0 it is
+        # kept out of the law (gamma0 0 there) and added as sigma l (``tension``)
+        self.sigma = None
+        if self.walls is not None and self.E > 0 and np.any(self.gamma0[self.walls.seg_wall]):
+            self.sigma = np.where(self.walls.seg_wall, self.gamma0, 0.0)
+            self.gamma0 = np.where(self.walls.seg_wall, 0.0, self.gamma0)
         self.gas_c = limits.gas_constants(foam, settings) if B else np.zeros(0)
         self.p_out = 0.0
         held = foam.target_area > 0.0  # (a free bubble, target 0, holds no gas: C_b = 0)
@@ -341,22 +347,26 @@ class _Model:
         """(S,) dF/dl: the segment tensions, (S,) d2F/dl2 and the (C,) component lengths."""
         if self.case == "plain":
             return self.gamma0, np.zeros(self.S), None
+        sigma = 0.0 if self.sigma is None else self.sigma  # (wall pieces' own tensions)
         if self.case == "film":
             g = laws.tension.py_func(self.gamma0, self.E, np.log(self.mass / length))
-            return g, laws.film_stiffness.py_func(self.gamma0, self.E, length), None
+            return g + sigma, laws.film_stiffness.py_func(self.gamma0, self.E, length), None
         L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
         gc = laws.tension.py_func(self.comp_g0, self.E, np.log(self.comp_mass / L))
-        return gc[self.comp], np.zeros(self.S), L
+        return gc[self.comp] + sigma, np.zeros(self.S), L
 
     def film_energy(self, length) -> float:
         """W: the film free energy."""
         E = self.E
         if self.case == "plain":
             return float(np.sum(self.gamma0 * length))
+        walls = 0.0 if self.sigma is None else float(np.sum(self.sigma * length))
         if self.case == "film":
-            return float(np.sum(laws.film_free_energy.py_func(self.gamma0, E, self.mass, length)))
+            w = np.sum(laws.film_free_energy.py_func(self.gamma0, E, self.mass, length))
+            return float(w) + walls
         L = np.bincount(self.comp, weights=length, minlength=self.n_comp)
-        return float(np.sum(laws.film_free_energy.py_func(self.comp_g0, E, self.comp_mass, L)))
+        w = np.sum(laws.film_free_energy.py_func(self.comp_g0, E, self.comp_mass, L))
+        return float(w) + walls
 
     def film_energy_change(self, d0, l0, d1, l1) -> float:
         """W(new) - W(old), summed term by term so that it is accurate near a minimum."""
@@ -364,13 +374,14 @@ class _Model:
         E = self.E
         if self.case == "plain":
             return float(np.sum(self.gamma0 * dl))
+        walls = 0.0 if self.sigma is None else float(np.sum(self.sigma * dl))
         if self.case == "film":
             change = laws.film_free_energy_change.py_func
-            return float(np.sum(change(self.gamma0, E, self.mass, l0, l1, dl)))
+            return float(np.sum(change(self.gamma0, E, self.mass, l0, l1, dl))) + walls
         L0 = np.bincount(self.comp, weights=l0, minlength=self.n_comp)
         dL = np.bincount(self.comp, weights=dl, minlength=self.n_comp)
         change = laws.film_free_energy_change.py_func
-        return float(np.sum(change(self.comp_g0, E, self.comp_mass, L0, L0 + dL, dL)))
+        return float(np.sum(change(self.comp_g0, E, self.comp_mass, L0, L0 + dL, dL))) + walls
 
     # ---------------------------------------------------------------- derivatives
     def across(self, w) -> np.ndarray:

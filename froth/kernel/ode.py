@@ -22,7 +22,7 @@ from froth.kernel.mobility import (
     vertex_velocity,
 )
 from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
-from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities, set_time
+from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities, set_time, wall_tensions
 from froth.laws import cyclic_exchange, gas_pressure, pairwise_exchange, tension
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
@@ -171,6 +171,8 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
     segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
     tensions(mass, ln, mesh.seg_gamma0, prm.E_hat, surf, dx, dy, gam, tx, ty, cs)
+    if extras is not None and surf and has_walls(mesh.cons):  # a wall piece's own tension
+        wall_tensions(mesh.cons, mesh.seg_gamma0, dx, dy, ln, gam, tx, ty)
     pres = w.bub.pres
     if prm.pressure_mode == PRESSURE_GAS and nb > 0:
         areas_from_d(

@@ -319,7 +319,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
                 return step, TOPOLOGY, nrows, time, strain, vmax, worst
         # tensions (Eq. 6)
         for s in range(S):
-            if surf:
+            if surf and not (walls and seg_wall[s]):  # (a wall piece: no surfactant)
                 gam[s] = tension(seg_gamma0[s], E_hat, np.log(seg_mass[s] / ln[s]))
             else:
                 gam[s] = seg_gamma0[s]

@@ -13,7 +13,8 @@ the motion of least dissipation along the curve; under the consistent drag the v
 t (t . F) / (t . M t) for the drag tensor M and tangent t. A point on two curves (a corner)
 and the interior points of wall pieces do not move along their curves. A wall piece carries no
 drag (the drag on a film end at a wall is its films', and with ``wall_drag`` X the wall's
-sliding drag, X times it), no tension and no surfactant exchange.
+sliding drag, X times it), no surfactant and no exchange; its tension is 0 or its own
+constant (a wall energy: ``wall_tensions``), which pulls the points it ends at.
 
 A wall driven at a speed (``Cons.motion``: a translation (vx, vy) from (sx, sy) at t0, a
 circle's omega) moves with the clock: ``set_time`` shifts the curves' programs to each state's
@@ -156,6 +157,19 @@ def turn_xy(cons, pos, vx, vy, dt, t):
         if c >= 0 and cons.point[p, 1] < 0 and m[c, 2] != 0.0 and m[c, 3] != 0.0:
             vx[p] = 0.0
             vy[p] = 0.0
+
+
+@njit(cache=True)
+def wall_tensions(cons, gamma0, dx, dy, ln, gam, tx, ty):
+    """A wall piece's tension is its own (its wall energy per length, ``gamma0``), whatever
+    the surfactant law gives its mass: a wall piece carries no surfactant. Its pull acts on
+    the points it ends at as a film's does, and the wall takes the pull's normal part. Only
+    pieces of positive tension are touched (a tension-0 piece keeps its bits)."""
+    for s in range(len(gam)):
+        if cons.seg_wall[s] and gamma0[s] != 0.0:
+            gam[s] = gamma0[s]
+            tx[s] = gam[s] * (dx[s] / ln[s])
+            ty[s] = gam[s] * (dy[s] / ln[s])
 
 
 @njit(cache=True)

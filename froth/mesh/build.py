@@ -68,8 +68,10 @@ def build_foam(
 
     With ``constraints`` (``froth.mesh.constraints``; their ids are the ones vertices and
     edges name): a film of zero tension is a wall piece on the constraint its edges (or all its
-    points) are on; a film may end at a point on a constraint; where two edges of different
-    tension meet, two films meet at a vertex.
+    points) are on, and so is a film of positive tension whose edges name a constraint (a
+    wall piece with a wall energy, its tension times its chords' length); a film may end at
+    a point on a constraint; where two edges of different tension meet, two films meet at a
+    vertex.
     """
     vid, pos, fixed, periods = _index_vertices(vertices, periods)
     eid, ea, eb = _index_edges(edges, vid, periods)
@@ -179,8 +181,8 @@ def _check_tensions(edges, films, length, mass, E_hat: float) -> None:
     conc = mass / length
     with np.errstate(divide="ignore", invalid="ignore"):
         gamma = 1.0 - E_hat * np.log(conc)
-    wall = np.array([edges[k].tension == 0 for k in films.seg_edge], dtype=bool)
-    bad = np.nonzero(~(gamma > 0) & ~wall)[0]  # (a wall piece has no tension: see _walls)
+    wall = np.array([_is_piece(edges[k]) for k in films.seg_edge], dtype=bool)
+    bad = np.nonzero(~(gamma > 0) & ~wall)[0]  # (a wall piece has no surfactant: see _walls)
     if len(bad):
         s = int(bad[0])
         e = edges[films.seg_edge[s]]
@@ -214,9 +216,16 @@ def _vertex_constraints(vertices: list[VertexSpec], cons_ids: dict[int, int]) ->
     return out
 
 
+def _is_piece(e: EdgeSpec) -> bool:
+    """Whether edge e is (part of) a wall piece: of tension 0, or on a constraint it names
+    (a wall piece of positive tension: a wall energy, docs/scenes.md)."""
+    return e.tension == 0 or bool(e.constraints)
+
+
 def _walls(foam: Foam, edges, films, vcon: np.ndarray, constraints, cons_ids) -> Constraints:
-    """The constraints of a loaded foam: each zero-tension film a wall piece on the
-    constraint its edges name (or all its points are on), its end vertices on it too."""
+    """The constraints of a loaded foam: each zero-tension film, and each film whose edges
+    name a constraint, a wall piece on the constraint its edges name (a zero-tension one: or
+    all its points are on), its end vertices on it too."""
     F = foam.n_films
     film_con = np.full(F, -1, np.int64)
     vcon = vcon.copy()
@@ -227,18 +236,8 @@ def _walls(foam: Foam, edges, films, vcon: np.ndarray, constraints, cons_ids) ->
         t = films.film_tension[f]
         if t < 0:
             raise FrothError(f"edge {first.id} has a negative tension {t:g}", first.loc)
-        if t > 0:
-            if any(named):
-                e = edges[films.seg_edge[next(i for i in range(hi - lo) if named[i]) + lo]]
-                raise FrothError(
-                    f"edge {e.id} has a tension and is on a constraint: froth holds only wall "
-                    "pieces (edges of tension 0, or density 0) on a constraint, and the points "
-                    "where films end on it",
-                    e.loc,
-                    hint="give the edge `density 0` if it is a piece of the wall, or put the "
-                    "constraint on the vertex where the film meets the wall",
-                )
-            continue
+        if t > 0 and not any(named):
+            continue  # a film (a chain of edges names one set of constraints: _incidence)
         common = set.intersection(*named) if all(named) else set()
         if not common:  # no edge names it: the constraint all the film's points are on
             pts = [foam.seg_a[s] for s in range(lo, hi)] + [foam.seg_b[hi - 1]]
@@ -310,11 +309,12 @@ def _incidence(
                 else None,
             )
         if deg == 4 and edges is not None:
-            pieces = sum(edges[k].tension == 0 for k, _ in inc[p])
+            pieces = sum(_is_piece(edges[k]) for k, _ in inc[p])
             if pieces != 2:
                 raise FrothError(
                     f"vertex {v.id} is a corner with 4 edges, {pieces} of them wall pieces "
-                    "(tension 0): a corner with two films carries one wall piece on each of "
+                    "(tension 0, or on a constraint): a corner with two films carries one wall "
+                    "piece on each of "
                     "its two constraints",
                     v.loc,
                 )
@@ -329,7 +329,8 @@ def _incidence(
             is_vertex[p] |= edges[k1].tension != edges[k2].tension
             # a film's point on a constraint is a vertex (two films meet there); inside a
             # wall piece it is an interior point (the piece is on the constraint)
-            is_vertex[p] |= held and not fixed[p] and edges[k1].tension != 0
+            is_vertex[p] |= held and not fixed[p] and not _is_piece(edges[k1])
+            is_vertex[p] |= _is_piece(edges[k1]) != _is_piece(edges[k2])
             # a corner (a point on two curves), or where wall pieces of two curves meet
             is_vertex[p] |= vcon is not None and vcon[p, 1] >= 0
             is_vertex[p] |= set(edges[k1].constraints) != set(edges[k2].constraints)

@@ -21,12 +21,17 @@ def seg_lengths(foam: Foam) -> np.ndarray:
 
 
 def seg_tensions(foam: Foam, E_hat: float) -> np.ndarray:
-    """(S,) tension gamma = gamma_eq * (1 - E_hat ln Gamma), Gamma = m / l (Eq. 6)."""
+    """(S,) tension gamma = gamma_eq * (1 - E_hat ln Gamma), Gamma = m / l (Eq. 6); a wall
+    piece's is its own, carrying no surfactant (its wall energy per length, often 0)."""
     gamma_eq = np.repeat(foam.film_tension, np.diff(foam.film_start))
     if E_hat == 0.0:
         return gamma_eq.copy()
     conc = foam.seg_mass / seg_lengths(foam)
-    return laws.tension.py_func(gamma_eq, E_hat, np.log(conc))
+    gam = laws.tension.py_func(gamma_eq, E_hat, np.log(conc))
+    if foam.constraints is not None:
+        wall = foam.constraints.film_con[foam.seg_film()] >= 0
+        gam[wall] = gamma_eq[wall]
+    return gam
 
 
 def bubble_areas(foam: Foam) -> np.ndarray:

@@ -118,8 +118,8 @@ def _values(foam: Foam) -> None:
         s = _first(bad)
         _fail(f"segment {s} has surfactant mass {float(foam.seg_mass[s])!r}; it must be positive")
     bad = ~(np.isfinite(foam.film_tension) & (foam.film_tension > 0))
-    if foam.constraints is not None:  # a wall piece has none
-        bad &= ~((foam.constraints.film_con >= 0) & (foam.film_tension == 0))
+    if foam.constraints is not None:  # a wall piece's tension (its wall energy) may be 0
+        bad &= ~((foam.constraints.film_con >= 0) & (foam.film_tension >= 0))
     if np.any(bad):
         f = _first(bad)
         _fail(f"film {f} has tension {float(foam.film_tension[f])!r}; it must be positive")

@@ -1,0 +1,120 @@
+"""Wall pieces with a tension (a wall energy): through `froth run`.
+
+A wall piece of tension sigma adds sigma times its chords' length to the energy, and its pull
+acts on the film ends on it, the wall taking the pull's normal part (docs/physics.md, "Wall
+energy"). A film of tension gamma ending on a wall between pieces a and b is at rest when
+gamma cos(theta_a) = sigma_b - sigma_a, theta_a the angle between the film and piece a. A
+bubble of area A on a straight wall whose wetted piece has tension sigma (nothing outside it)
+is then a circular cap meeting the wall at theta inside the bubble, cos(theta) = -sigma /
+gamma, of radius R with A = R^2 (theta - sin(theta) cos(theta)); its energy is
+gamma 2 theta R + sigma 2 R sin(theta) = 2 gamma A / R and its pressure gamma / R above the
+outside's (Laplace).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from froth.lang.datafile import load, loads
+from froth.mesh.writers import dumps_fe, dumps_froth
+from tests.test_newton_walls import froth_and_se_at_rest, run_script
+
+DATA = Path(__file__).parent / "data" / "walls"
+SIGMA = 0.5  # the wetted piece's tension in wetted_cap.froth
+
+
+def cap(area: float, gamma: float, sigma: float) -> tuple[float, float, float]:
+    """The cap's (energy, pressure above the outside, arc length) for its area."""
+    theta = math.acos(-sigma / gamma)
+    R = math.sqrt(area / (theta - math.sin(theta) * math.cos(theta)))
+    return gamma * 2 * theta * R + sigma * 2 * R * math.sin(theta), gamma / R, 2 * theta * R
+
+
+@pytest.mark.integration
+def test_newton_puts_a_bubble_on_a_wetted_wall_at_the_cap_converging_in_l_max(tmp_path):
+    l_maxes = (0.12, 0.06, 0.03)
+    script = ""
+    for l_max in l_maxes:
+        # tests/test_walls.py's meshes (l_min at the default ratio); E_hat 0: gamma = 1
+        script += (
+            f'load "{DATA / "wetted_cap.froth"}"\nset E_hat 0\nset l_max {l_max}\n'
+            f"set l_min {l_max * 0.175}\nrelax until 1e-10\n"
+            'printf "= %.15g %.15g %.15g\\n", bubble[1].area, total_energy, '
+            "bubble[1].pressure - C_w / bubble[1].target_area\n"
+        )
+    lines, _ = run_script(tmp_path, script)
+    errors = []
+    for line in lines:
+        area, energy, dp = (float(x) for x in line.split()[1:])
+        e, p, _ = cap(area, 1.0, SIGMA)
+        errors.append((energy / e - 1, dp / p - 1))
+    # at the paper's l_max 0.12 within 1e-3 (measured 3.3e-4 for both: the inscribed polygon
+    # of about 30 segments, as the semicircle's, tests/test_walls.py)
+    assert abs(errors[0][0]) < 1e-3 and abs(errors[0][1]) < 1e-3, errors
+    for coarse, fine in zip(errors[:-1], errors[1:], strict=True):
+        for e_coarse, e_fine in zip(coarse, fine, strict=True):
+            order = math.log2(abs(e_coarse / e_fine))
+            # second order, as the semicircle's (each halving of l_max divides the error by
+            # about 4; the remesher's segment counts are whole numbers): 1.6 to 2.5 tells
+            # second order from first and third
+            assert 1.6 < order < 2.5, errors
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("integrator", ["rkc", "explicit"])
+def test_the_dynamics_relax_a_bubble_on_a_wetted_wall_to_the_cap(tmp_path, integrator):
+    # the default physics (E_hat 1, surfactant on the films, none on the wall piece) on the
+    # paper's mesh: the film's tension at rest is its own (its surfactant spread over a longer
+    # film), so the cap's angle is read with it
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "wetted_cap.froth"}"\nset integrator {integrator}\n'
+        "set l_min 0.021\nset l_max 0.12\nrelax 20\n"
+        'printf "= %.15g %.15g %.15g %.15g %.15g %.15g\\n", bubble[1].area, total_energy, '
+        "bubble[1].pressure - C_w / bubble[1].target_area, film[2].tension, film[2].length, "
+        "film[1].tension\n",
+    )
+    area, energy, dp, gamma, length, sigma = (float(x) for x in lines[0].split()[1:])
+    # the wall piece keeps its tension (no surfactant), the film's is below 1 (stretched)
+    assert sigma == SIGMA
+    assert 0.85 < gamma < 0.95
+    e, p, arc = cap(area, gamma, SIGMA)
+    # the discretisation as in Newton's test (3.3e-4 at E_hat 0) and what relax 20 leaves
+    # of the motion: measured 5.2e-4 (energy and pressure) and 1.7e-4 (the arc) under rkc;
+    # 1e-3 bounds them, and a film meeting the wall at 90 degrees (a semicircle of the same
+    # area) is 8% off in energy
+    assert energy == pytest.approx(e, rel=1e-3)
+    assert dp == pytest.approx(p, rel=1e-3)
+    assert length == pytest.approx(arc, rel=1e-3)
+
+
+@pytest.mark.integration
+@pytest.mark.skipif(shutil.which("evolver") is None, reason="Surface Evolver is not installed")
+def test_surface_evolver_and_froth_agree_on_a_box_whose_wall_pieces_have_tensions(tmp_path):
+    # newton_box.fe with tensions 0.3, 0.1 (bottom), 0.25 (right), 0.2 (top), 0.15 (left, corner
+    # to corner: a constant) on its wall pieces: each film end slides to Young's angle. Both
+    # count each wall piece's tension times its length (SE's sum(edge, length*density)).
+    (energy, a1, a2, a3, p1, p2, p3), (se_energy, se_a3, se_p1, se_p2) = froth_and_se_at_rest(
+        tmp_path, DATA / "wall_tension.fe"
+    )
+    # the brief's 1e-6 relative: the same discrete minimum on the same mesh
+    assert se_energy == pytest.approx(energy, rel=1e-6)
+    assert se_a3 == pytest.approx(a3, rel=1e-6)
+    assert se_p1 == pytest.approx(p1 - p3, rel=1e-6)
+    assert se_p2 == pytest.approx(p2 - p3, rel=1e-6)
+
+
+def test_a_wall_piece_s_tension_loads_dumps_and_counts_in_the_energy():
+    foam = load(DATA / "wall_tension.fe").foam
+    c = foam.constraints
+    pieces = sorted(float(t) for t, k in zip(foam.film_tension, c.film_con, strict=True) if k >= 0)
+    # the seven wall pieces, five of them with a tension, and the three films of tension 1
+    assert pieces == [0.0, 0.0, 0.1, 0.15, 0.2, 0.25, 0.3]
+    for text in (dumps_froth(foam), dumps_fe(foam)):
+        again = loads(text).foam
+        assert sorted(again.film_tension.tolist()) == sorted(foam.film_tension.tolist())
+        assert again.constraints.film_con.tolist() == c.film_con.tolist()
