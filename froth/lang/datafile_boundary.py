@@ -140,8 +140,9 @@ class BoundaryParts:
                 raise FrothError(
                     "boundary energy integrals (a wall energy) are not supported by froth yet",
                     self.line_loc(j + 1, 1),
-                    hint="froth's films meet a wall at 90 degrees (a dry foam, no wall "
-                    "energy): drop the energy integral",
+                    hint="a wall energy per length is a wall piece's tension: give the "
+                    'edges on the curve `tension S` (docs/scenes.md, "Wall energy"), or '
+                    "drop the energy integral",
                 )
             spec["content"] = j + 1
             self.read_content(mesh_lines, j, -bid, f"boundary {bid}")  # (blanked; keyed below)

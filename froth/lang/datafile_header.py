@@ -464,8 +464,9 @@ class HeaderParts:
                         "constraint energy integrals (a wall energy) are not supported by froth "
                         "yet",
                         self.line_loc(i + 1, 1),
-                        hint="froth's films meet a wall at 90 degrees (a dry foam, no wall "
-                        "energy): drop the energy integral",
+                        hint="a wall energy per length is a wall piece's tension: give the "
+                        'edges on the curve `tension S` (docs/scenes.md, "Wall energy"), or '
+                        "drop the energy integral",
                     )
                 i = self.read_content(mesh_lines, i, cid)
 
