@@ -118,3 +118,31 @@ def test_a_wall_piece_s_tension_loads_dumps_and_counts_in_the_energy():
         again = loads(text).foam
         assert sorted(again.film_tension.tolist()) == sorted(foam.film_tension.tolist())
         assert again.constraints.film_con.tolist() == c.film_con.tolist()
+
+
+@pytest.mark.integration
+def test_on_a_curved_wall_the_dynamics_rest_where_newton_does(tmp_path):
+    # wetted_circle.froth: a bubble outside the unit circle on a wall piece of tension 0.5.
+    # The pieces' chords pull the film ends along the curve (each chord's direction turning
+    # with it); Newton minimises the same energy. Newton, then each integrator from the file.
+    script = ""
+    for how in (
+        "relax until 1e-10",
+        "set integrator explicit\nrelax 20",
+        "set integrator rkc\nrelax 20",
+    ):
+        script += (
+            f'load "{DATA / "wetted_circle.froth"}"\nset E_hat 0\n{how}\n'
+            'printf "= %.15g %.15g\\n", total_energy, vertex[1].x\n'
+        )
+    lines, _ = run_script(tmp_path, script)
+    (e_newton, x_newton), *dynamics = [tuple(float(x) for x in ln.split()[1:]) for ln in lines]
+    # the film end leaves x = -0.5 (where it starts, and where a wall piece of tension 0
+    # leaves it: -0.492 at rest) for -0.3351
+    assert -0.34 < x_newton < -0.33
+    for energy, x in dynamics:
+        # relax 20 at E_hat 0 leaves the slow tangential modes a little way from rest
+        # (docs/scenes.md, "Rest states"): measured 4.9e-8 (explicit) and 4.5e-8 (rkc) in
+        # the energy and 1.4e-6 at the end; 1e-6 and 1e-5 bound them
+        assert energy == pytest.approx(e_newton, rel=1e-6)
+        assert abs(x - x_newton) < 1e-5
