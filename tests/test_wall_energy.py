@@ -146,3 +146,20 @@ def test_on_a_curved_wall_the_dynamics_rest_where_newton_does(tmp_path):
         # the energy and 1.4e-6 at the end; 1e-6 and 1e-5 bound them
         assert energy == pytest.approx(e_newton, rel=1e-6)
         assert abs(x - x_newton) < 1e-5
+
+
+@pytest.mark.integration
+def test_a_wall_piece_of_tension_on_a_parametric_boundary_rests_as_on_a_constraint(tmp_path):
+    # the same cap with its wall written as `boundary 1 parameters 1` and the piece as
+    # `boundary 1 density 0.5`: the same points, the same minimum
+    script = ""
+    for name in ("wetted_cap.froth", "wetted_cap_boundary.fe"):
+        script += (
+            f'load "{DATA / name}"\nset E_hat 0\nset l_max 0.12\nset l_min 0.021\n'
+            'relax until 1e-10\nprintf "= %.15g %.15g\\n", total_energy, film[1].tension\n'
+        )
+    lines, _ = run_script(tmp_path, script)
+    (e_con, s_con), (e_bnd, s_bnd) = [tuple(float(x) for x in ln.split()[1:]) for ln in lines]
+    assert s_con == s_bnd == SIGMA
+    # measured equal to the last digit printed; 1e-12 is Newton's residual's reach
+    assert e_bnd == pytest.approx(e_con, rel=1e-12)
