@@ -163,3 +163,30 @@ def test_a_wall_piece_of_tension_on_a_parametric_boundary_rests_as_on_a_constrai
     assert s_con == s_bnd == SIGMA
     # measured equal to the last digit printed; 1e-12 is Newton's residual's reach
     assert e_bnd == pytest.approx(e_con, rel=1e-12)
+
+
+@pytest.mark.integration
+def test_the_walls_take_the_pieces_pulls_at_their_corners_and_balance_at_rest(tmp_path):
+    # wall_tension.fe at Newton's rest: a wall's force along itself is its pieces' pulls on
+    # its corners (its film end slides, so the wall takes only that end's normal force):
+    # the bottom wall, pieces 0.3 and 0.1 between corners at x = 0 and 2, is pulled along +x
+    # by 0.3 - 0.1; the top (0.2 and 0) along -x by 0.2; the right (0.25 from its bottom
+    # corner, 0) up by 0.25; the left piece (0.15, corner to corner) pulls both its corners
+    # and adds nothing along it. In a closed box the foam's forces on its walls sum to zero.
+    lines, _ = run_script(
+        tmp_path,
+        f'load "{DATA / "wall_tension.fe"}"\nset E_hat 0\nset curved_films off\n'
+        "set l_min 0.05\nset l_max 10\nrelax until 1e-12\n"
+        'printf "= %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\\n", constraint[1].fx, '
+        "constraint[1].fy, constraint[2].fx, constraint[2].fy, constraint[3].fx, "
+        "constraint[3].fy, constraint[4].fx, constraint[4].fy\n",
+    )
+    f = [float(x) for x in lines[0].split()[1:]]
+    fx, fy = f[0::2], f[1::2]
+    # the tangential loads are sums of the pieces' tensions: rounding (1e-12)
+    assert fx[0] == pytest.approx(0.2, abs=1e-12)
+    assert fx[2] == pytest.approx(-0.2, abs=1e-12)
+    assert fy[1] == pytest.approx(0.25, abs=1e-12)
+    assert abs(fy[3]) < 1e-12
+    # the balance: measured 6e-15 and 5e-14 (Newton's residual 1e-12 bounds it)
+    assert abs(sum(fx)) < 1e-11 and abs(sum(fy)) < 1e-11
