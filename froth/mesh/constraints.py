@@ -11,9 +11,10 @@ Who is on a constraint
 ----------------------
 ``vertex_con`` (P, 2): the constraints a film-ending vertex is on (-1: none; two: a corner,
 where the point is held at their intersection). ``film_con`` (F,): the constraint a wall piece
-lies on (-1: an ordinary film). A wall piece is a film of zero tension on a constraint: it
-bounds bubbles (its side of a wall) and carries no tension, drag or surfactant exchange; its
-interior points are on its constraint. ``point_con(foam)`` is the per-point view the kernels
+lies on (-1: an ordinary film). A wall piece is a film on a constraint, of tension 0 or of its
+own tension (a wall energy, docs/scenes.md): it bounds bubbles (its side of a wall) and
+carries no drag, surfactant or surfactant exchange; its interior points are on its
+constraint. ``point_con(foam)`` is the per-point view the kernels
 take: a vertex's own constraints, a wall piece's interior points its constraint.
 
 The motion on a constraint (docs/scenes.md): a point moves as it would free, less the part of
