@@ -190,3 +190,34 @@ def test_the_walls_take_the_pieces_pulls_at_their_corners_and_balance_at_rest(tm
     assert abs(fy[3]) < 1e-12
     # the balance: measured 6e-15 and 5e-14 (Newton's residual 1e-12 bounds it)
     assert abs(sum(fx)) < 1e-11 and abs(sum(fy)) < 1e-11
+
+
+@pytest.mark.integration
+def test_a_bubble_that_reaches_a_wetted_wall_wets_it_with_the_wall_s_tension(tmp_path):
+    # reach.froth (the middle bubble 0.015 above the bottom wall by a short film; its T1
+    # brings the bubble onto the wall, tests/test_walls.py) with every wall piece of tension
+    # 0.5: the box is filled, so the whole wall (length 8) is wetted before and after the T1,
+    # the pieces' pulls cancel at every film end on a straight wall, and the run is the
+    # tension-0 run's with 0.5 x 8 = 4 more energy. The new piece (film 8) takes the tension
+    # of the pieces beside it; before, it was made with tension 0 and the energy was 0.25 less
+    wetted = tmp_path / "reach_wetted.froth"
+    text = (DATA / "reach.froth").read_text()
+    assert text.count(" tension 0 constraint") == 7
+    wetted.write_text(text.replace(" tension 0 constraint", " tension 0.5 constraint"))
+    out = {}
+    for name, path in (("dry", DATA / "reach.froth"), ("wetted", wetted)):
+        lines, _ = run_script(
+            tmp_path,
+            f'load "{path}"\nrelax 10\n'
+            'printf "= %d %d %.15g %.15g %.15g\\n", t1.count, film[8].bubble1 * film[8].bubble2, '
+            "film[8].tension, film[8].length, energy\n",
+        )
+        out[name] = [float(x) for x in lines[0].split()[1:]]
+    (t1_d, pair_d, sig_d, len_d, e_d), (t1_w, pair_w, sig_w, len_w, e_w) = out["dry"], out["wetted"]
+    assert (t1_d, pair_d, sig_d) == (1, 0, 0)  # film 8 a wall piece (outside: bubble 0)
+    assert (t1_w, pair_w, sig_w) == (1, 0, 0.5)  # the same T1; the new piece wets at 0.5
+    # the same rest state: the cancelling pulls change the rounding, not the forces, and rkc's
+    # error control leaves each run ~1e-7 from rest (film 8's lengths measured 1.3e-7 apart;
+    # 1e-6 bounds it); the energy, stationary at rest, 4 + 1e-13 apart (1e-9 bounds it)
+    assert len_w == pytest.approx(len_d, abs=1e-6)
+    assert e_w - e_d == pytest.approx(4.0, abs=1e-9)

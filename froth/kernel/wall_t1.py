@@ -27,7 +27,8 @@ A film from a corner to a point on a wall or to another corner has none (``_to_w
 ``kept_short`` names the films a run keeps shorter than l_min next to walls, for relax's note.
 
 After the swap the new edge is made what it is (a film of the tension of the films beside it,
-or a wall piece of no tension on the wall), the vertices on the outside's side are put on the
+or a wall piece on the wall with the tension of the pieces beside it, 0 on a wall of
+tension-0 pieces), the vertices on the outside's side are put on the
 wall (and on its curve), and the films' surfactant among the films of the swap is shared at one
 concentration (a wall piece carries none that counts: its mass is its length, Gamma = 1).
 """
@@ -423,7 +424,8 @@ def from_corner_t1(foam: Foam, f: int, l_new: float) -> tuple:
     foam.seg_wrap = np.vstack([foam.seg_wrap, np.zeros((1, 2), foam.seg_wrap.dtype)])
     foam.seg_mass = np.append(foam.seg_mass, 0.0)
     foam.film_start = np.append(fs, n_s + 1).astype(fs.dtype)
-    foam.film_tension = np.append(foam.film_tension, 0.0)
+    # (the new piece continues P_W along W: its wall energy per length is P_W's)
+    foam.film_tension = np.append(foam.film_tension, foam.film_tension[g])
     c.film_con = np.append(c.film_con, w).astype(c.film_con.dtype)
     # b_O's loop: n beside f, on C's side (walked C -> u if the loop walked f from C)
     start, films, signs = foam.bubble_start, foam.bubble_film, foam.bubble_sign
@@ -513,7 +515,7 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap, collapse=None) -> tuple:
     else:
         # f is now a wall piece under the bubble that reached the wall; both ends on the wall
         c.film_con[f] = cw
-        foam.film_tension[f] = 0.0
+        foam.film_tension[f] = _piece_tension(foam, near, cw)
         vcon[a0] = [cw, -1]
         vcon[b0] = [cw, -1]
     foam.pos, foam.seg_a, foam.seg_b, foam.seg_wrap = pos, seg_a, seg_b, seg_wrap
@@ -543,6 +545,17 @@ def wall_t1(foam: Foam, f: int, l_new: float, swap, collapse=None) -> tuple:
         if not isinstance(_from_corner(foam, f), str):
             out = out[:4] + from_corner_t1(foam, f, l_new)[4:]
     return out
+
+
+def _piece_tension(foam: Foam, near, w: int) -> float:
+    """The tension (wall energy per length, docs/scenes.md "Wall energy") of a new wall piece
+    on wall w made from the swap of a film whose neighbours are ``near``: that of the pieces
+    of w beside it (0 on a wall of tension-0 pieces, as before), their mean where they
+    differ: froth keeps a tension per piece, not per bubble and wall, so a bubble that
+    reaches a wall between pieces of different tensions has no tension of its own there."""
+    c = foam.constraints
+    sigma = [float(foam.film_tension[g]) for g in near if c.film_con[g] == w]
+    return float(np.mean(sigma)) if sigma else 0.0
 
 
 def _films_at_corner(foam: Foam, f: int) -> int:
