@@ -63,12 +63,15 @@ def reference(tmp_path_factory) -> tuple[Path, float]:
     folder = tmp_path_factory.mktemp("reference")
     (folder / "s.froth").write_text(SCRIPT)
     proc = start(folder)
-    deadline = time.monotonic() + 120
+    # (a hang guard, not a measurement: on a cold numba cache the child compiles the explicit
+    # and oscillate kernels before its first checkpoint, which took over 120 s in a clean
+    # clone's CI run beside other jobs, 24 Dec; 600 s still stops a hung child)
+    deadline = time.monotonic() + 600
     while inode(folder / "run.froth") is None and proc.poll() is None:
         assert time.monotonic() < deadline
         time.sleep(0.005)
     first = time.monotonic()
-    assert proc.wait(timeout=120) == 0
+    assert proc.wait(timeout=600) == 0
     return folder, time.monotonic() - first
 
 
