@@ -11,7 +11,6 @@ and 2 goes down to the bottom wall, and the wedge fills the corner.
 
 from __future__ import annotations
 
-import json
 import math
 import shutil
 import subprocess
@@ -24,29 +23,12 @@ from froth.kernel import topology
 from froth.lang.datafile import load
 from froth.mesh.geometry import bubble_areas
 from froth.mesh.validate import validate
-from tests.conftest import froth_run
+from tests.test_corner_two_films import _corner, _run
 from tests.test_newton_walls import froth_and_se_at_rest
 from tests.test_wall_corner import _wall_points_off
 
 DATA = Path(__file__).parent / "data" / "walls"
 TWO = DATA / "corner2_leave.froth"
-
-
-def _run(tmp_path, text: str) -> tuple[list[list[str]], list[dict]]:
-    script = tmp_path / "s.froth"
-    script.write_text(text)
-    r = froth_run("run", str(script), "--json", cwd=tmp_path, timeout=900)
-    assert r.returncode == 0, r.stderr
-    assert "Traceback" not in r.stderr
-    printed = [ln.split()[1:] for ln in r.stderr.splitlines() if ln.startswith("=")]
-    records = [json.loads(ln) for ln in r.stdout.splitlines() if ln.startswith("{")]
-    return printed, records
-
-
-def _corner(foam, x: float, y: float) -> int:
-    c = foam.constraints
-    return int(np.flatnonzero((c.vertex_con >= 0).all(axis=1)
-                              & (foam.pos == (x, y)).all(axis=1))[0])  # fmt: skip
 
 
 def _films_at(foam, p: int) -> list[int]:

@@ -30,9 +30,17 @@ def _run(tmp_path, text: str) -> tuple[list[list[str]], list[dict]]:
     script.write_text(text)
     r = froth_run("run", str(script), "--json", cwd=tmp_path, timeout=900)
     assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
     printed = [ln.split()[1:] for ln in r.stderr.splitlines() if ln.startswith("=")]
     records = [json.loads(ln) for ln in r.stdout.splitlines() if ln.startswith("{")]
     return printed, records
+
+
+def _corner(foam, x: float, y: float) -> int:
+    """The corner (a point on two constraints) at (x, y)."""
+    c = foam.constraints
+    return int(np.flatnonzero((c.vertex_con >= 0).all(axis=1)
+                              & (foam.pos == (x, y)).all(axis=1))[0])  # fmt: skip
 
 
 def _films_at(foam, p: int) -> int:
@@ -63,8 +71,7 @@ def test_the_films_at_a_corner_stay_pinned_there_through_a_relax(tmp_path):
     assert relax["settled"] and relax["t1"] == 0
     foam = load(tmp_path / "end.froth").foam
     validate(foam)
-    corner = int(np.flatnonzero((foam.constraints.vertex_con >= 0).all(axis=1)
-                                & (foam.pos == 0.0).all(axis=1))[0])  # fmt: skip
+    corner = _corner(foam, 0.0, 0.0)
     assert _films_at(foam, corner) == 2
 
 
@@ -85,8 +92,7 @@ def test_a_short_film_at_a_two_film_corner_leaves_it_onto_the_wall_beside_it(tmp
     assert events[0]["lost"] == [1, 0] and events[0]["gained"] == [3, 0]
     foam = load(tmp_path / "end.froth").foam
     validate(foam)
-    corner = int(np.flatnonzero((foam.constraints.vertex_con >= 0).all(axis=1)
-                                & (foam.pos == 0.0).all(axis=1))[0])  # fmt: skip
+    corner = _corner(foam, 0.0, 0.0)
     assert _films_at(foam, corner) == 1
 
 
