@@ -270,11 +270,11 @@ BODY = "vertices\n1 0 boundary 1\n2 1 boundary 1\n3 0 0\nedges\n1 1 3\n2 3 2\n"
             "5:",
             "boundary 1: its x1: not an arithmetic expression",
         ),
-        (  # a wall energy
-            "boundary 1 parameters 1\nx1: r*cos(p1)\nx2: r*sin(p1)\nenergy:\ne1: x\n",
+        (  # an energy with a name that is no parameter
+            "boundary 1 parameters 1\nx1: r*cos(p1)\nx2: r*sin(p1)\nenergy:\ne1: x + q\n",
             BODY,
-            "7:1",
-            "boundary energy integrals (a wall energy) are not supported",
+            "8:9",
+            "boundary 1's energy e1: unknown name 'q'",
         ),
     ],
 )

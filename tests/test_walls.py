@@ -119,8 +119,8 @@ def test_a_walled_foam_dumps_and_loads_back_the_same(tmp_path):
         ),
         ("constraint 1\nformula: y = Q\nvertices\n1 0 0 fixed\n", "unknown name 'Q'"),
         (
-            "constraint 1\nformula: x^2 + y^2 = 1\nenergy:\ne1: 0\nvertices\n1 0 0 fixed\n",
-            "constraint energy integrals (a wall energy) are not supported",
+            "constraint 1\nformula: x^2 + y^2 = 1\nenergy:\ne1: 0\ne2: x\nvertices\n1 0 0 fixed\n",
+            "constraint 1's energy has a component e2: in the string model",
         ),
         (
             "constraint 1\nformula: y = 0\ncontent:\nvertices\n1 0 0 fixed\n",

@@ -82,6 +82,9 @@ def encode(v: object) -> object:
                 c.sy,
                 c.t0,
                 c.drag,
+                c.energy,
+                None if c.ecode is None else encode(c.ecode),
+                None if c.evals is None else encode(c.evals),
             ]  # fmt: skip
             for c in v.items
         ]
@@ -102,6 +105,14 @@ def encode(v: object) -> object:
             return {k: encode(x) for k, x in v.items()}
         return {"__t": "dict", "v": [[encode(k), encode(x)] for k, x in v.items()]}
     raise TypeError(f"cannot checkpoint a {type(v).__name__}")
+
+
+def _energy(rest: list) -> tuple:
+    """A constraint's energy (text, code, values) from a checkpoint's fields after its drag
+    (none in older checkpoints)."""
+    if not rest or not rest[0]:
+        return ("", None, None)
+    return (str(rest[0]), decode(rest[1]), decode(rest[2]))
 
 
 def decode(v: object) -> object:
@@ -134,6 +145,7 @@ def decode(v: object) -> object:
                 float(rest[0]) if rest else 0.0,
                 *(float(r) for r in rest[1:4]),
                 None if len(rest) < 5 or rest[4] is None else float(rest[4]),
+                *_energy(rest[5:]),
             )  # fmt: skip
             for i, f, c, x, vx, vy, slip, *rest in items  # (older checkpoints: no omega, drag)
         ]

@@ -223,7 +223,8 @@ def _remeshed_cons(cons, newidx, P_new, a, b, start):
     for f in range(len(start) - 1):
         for s in range(start[f], start[f + 1]):
             seg_con[s] = cons.film[f]
-    return Cons(point, cons.code, cons.val, cons.par, seg_wall, cons.film, seg_con, cons.motion)
+    return Cons(point, cons.code, cons.val, cons.par, seg_wall, cons.film, seg_con, cons.motion,
+                cons.ecode, cons.evals)  # fmt: skip
 
 
 @njit(cache=True)

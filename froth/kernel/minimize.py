@@ -167,6 +167,9 @@ class _Model:
         # a wall piece's tension (a wall energy) carries no surfactant: with E_hat > 0 it is
         # kept out of the law (gamma0 0 there) and added as sigma l (``tension``)
         self.sigma = None
+        # the constraints' energies (e1, newton_walls): in the energy, its gradient and the
+        # sliding DOFs' curvatures
+        self.pot = self.walls if self.walls is not None and self.walls.energy else None
         if self.walls is not None and self.E > 0 and np.any(self.gamma0[self.walls.seg_wall]):
             self.sigma = np.where(self.walls.seg_wall, self.gamma0, 0.0)
             self.gamma0 = np.where(self.walls.seg_wall, 0.0, self.gamma0)
@@ -472,6 +475,8 @@ class _Model:
         if not len(self.slide):
             return np.zeros(0)
         gn = np.sum(st.g[self.slide] * st.frame[1], axis=1) - self.wall_part(st)
+        if self.pot is not None:  # (E1's own curvature along t: its kappa term is in gn)
+            return -st.frame[2] * gn + self.pot.potential_curvature(st.pos, st.frame[0])
         return -st.frame[2] * gn
 
     def area_dot(self, d, step) -> np.ndarray:
@@ -593,6 +598,8 @@ class _State:
         self.A = model.areas(pos, self.d)
         self.gam, self.f2, self.L = model.tension(self.l)
         self.gW = model.gradient(self.d, self.l, self.gam)
+        if model.pot is not None:  # (the constraints' energies: grad E1 at sliding points)
+            self.gW = self.gW + model.pot.potential_gradient(pos)
         # the sliding points' (t, n, kappa) on their walls, and their curvature terms
         self.frame = model.walls.frame(pos) if model.walls is not None else None
         self.slide_k = np.zeros(len(model.slide))
@@ -619,6 +626,8 @@ def _multipliers(model: _Model, st: _State) -> None:
         st.slide_k = model.slide_curvature(st)
         return
     if model.pressure != "exact":
+        if model.pot is not None:  # (no pressures: the sliding DOFs' curvatures alone)
+            st.slide_k = model.slide_curvature(st)
         return
     nc, con = model.n_con, model.con
     st.Jr = _jr(model, st.basis, st.d)
@@ -660,6 +669,8 @@ def _project(model: _Model, pos: np.ndarray, basis):
 
 def _merit_change(model: _Model, old: _State, new: _State) -> float:
     dW = model.film_energy_change(old.d, old.l, new.d, new.l)
+    if model.pot is not None:  # (the constraints' energies)
+        dW += model.pot.potential(new.pos) - model.pot.potential(old.pos)
     if model.pressure == "gas":
         dA = new.A - old.A
         dW += float(-np.sum(model.gas_c * np.log1p(dA / old.A)) + model.p_out * np.sum(dA))
@@ -788,7 +799,8 @@ def _finish(model: _Model, foam: Foam, st: _State, status, it, reason="") -> dic
             model.residual(force, st.nrm, tangent) if model.n_dof or len(model.two_d) else 0.0
         ),
         "iterations": it,
-        "energy": model.film_energy(st.l),
+        "energy": model.film_energy(st.l)
+        + (model.pot.potential(st.pos) if model.pot is not None else 0.0),
         "pressures": st.lam.copy(),
         "reason": reason,
         "case": model.case,

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.kernel import walls
-from froth.mesh.constraints import unit_normal
+from froth.mesh.constraints import con_eval, point_energy, unit_normal
 
 FRAME_STEP = 1e-5  # central differences of the unit normal along t, x (1 + |x| + |y|)
 
@@ -46,6 +46,13 @@ class NewtonWalls:
         self.slide_con = c1[self.slide]
         self.seg_wall = cons.seg_wall.astype(bool)  # (S,)
         self.reason = ""
+        # the constraints' energies (e1): summed over the vertices on their curves, a force
+        # along the curve at the sliding points on one with an energy (``e_slide``)
+        self.is_vertex = foam.is_vertex
+        self.energy = cons.ecode.shape[0] > 0
+        self.e_slide = np.zeros(0, np.int64)
+        if self.energy:
+            self.e_slide = np.flatnonzero(cons.ecode[self.slide_con, 0] != 0)
         motion = cons.motion
         for c in range(self.n_con):
             # (a translated curve moves, sliding or not; a circle turns only what it carries)
@@ -76,6 +83,43 @@ class NewtonWalls:
             kappa[i] = (-ny * (ax - bx) + nx * (ay - by)) / (2.0 * h)
         t = np.stack([-n[:, 1], n[:, 0]], axis=1) if k else np.zeros((0, 2))
         return t, n, kappa
+
+    # ------------------------------------------------------------------ energies (e1)
+    def potential(self, pos: np.ndarray) -> float:
+        """The constraints' energies: E1 summed over the vertices on each curve with one
+        (``froth.mesh.constraints.point_energy``: fixed ones and corners too)."""
+        c = self.cons
+        return float(point_energy(c.point, c.ecode, c.evals, c.par, pos, self.is_vertex))
+
+    def _grad(self, i: int, x: float, y: float) -> tuple[float, float]:
+        c = self.cons
+        _, gx, gy = con_eval(c.ecode, c.evals, c.par, self.slide_con[i], x, y)
+        return gx, gy
+
+    def potential_gradient(self, pos: np.ndarray) -> np.ndarray:
+        """(P, 2) grad E1 at the sliding points on a curve with an energy (0 elsewhere: a
+        held point's energy does not change)."""
+        g = np.zeros((len(pos), 2))
+        for i in self.e_slide:
+            p = self.slide[i]
+            g[p] = self._grad(i, float(pos[p, 0]), float(pos[p, 1]))
+        return g
+
+    def potential_curvature(self, pos: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """(k,) t^T (Hessian of E1) t at the sliding points (0 on a curve with no energy), by
+        central differences of the exact gradient along t (step FRAME_STEP (1 + |x| + |y|):
+        the Newton matrix's entry, not the rest state, depends on it). With the curve's
+        curvature term -kappa (grad E1 . n), which ``minimize`` takes from the whole
+        gradient, this is d2 E1 / ds2 along the curve."""
+        out = np.zeros(len(self.slide))
+        for i in self.e_slide:
+            p = self.slide[i]
+            x, y = float(pos[p, 0]), float(pos[p, 1])
+            h = FRAME_STEP * (1.0 + abs(x) + abs(y))
+            ax, ay = self._grad(i, x + h * t[i, 0], y + h * t[i, 1])
+            bx, by = self._grad(i, x - h * t[i, 0], y - h * t[i, 1])
+            out[i] = ((ax - bx) * t[i, 0] + (ay - by) * t[i, 1]) / (2.0 * h)
+        return out
 
     def snap(self, pos: np.ndarray) -> None:
         """Every point on a curve back on it (in place)."""

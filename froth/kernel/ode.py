@@ -22,7 +22,15 @@ from froth.kernel.mobility import (
     vertex_velocity,
 )
 from froth.kernel.modes import FAST_RKC, PRESSURE_GAS, PRESSURE_NONE, SHEAR_OSCILLATE, SHEAR_RATE
-from froth.kernel.walls import add_arc_areas, has_walls, hold_velocities, set_time, wall_tensions
+from froth.kernel.walls import (
+    add_arc_areas,
+    energy_push,
+    has_energy,
+    has_walls,
+    hold_velocities,
+    set_time,
+    wall_tensions,
+)
 from froth.laws import cyclic_exchange, gas_pressure, pairwise_exchange, tension
 
 # logs: ln 2 in two parts (fdlibm's), and the bounds of the positive normal numbers
@@ -246,6 +254,7 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
     seg_wall = mesh.cons.seg_wall
     seg_con, wall_motion = mesh.cons.seg_con, mesh.cons.motion
     mu_t = prm.mu if surf else 0.0  # (the consistent drag: no sliding drag without surfactant)
+    energy = walls and has_energy(mesh.cons)  # (a constraint's e1: a force on its film ends)
     for s in range(S):
         dmass[s] = 0.0
     for p in range(P):
@@ -295,6 +304,11 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
                 sg = e >> 1
                 if not (walls and seg_wall[sg]):
                     dmass[sg] += pairwise_exchange(float(n), gam[sg], gs)
+        if energy:  # -grad E1 of the curve the point slides on (walls.energy_push)
+            ex, ey = energy_push(mesh.cons.point, mesh.cons.ecode, mesh.cons.evals,
+                                 mesh.cons.par, p, pos[p, 0], pos[p, 1])  # fmt: skip
+            fvx += ex
+            fvy += ey
         if fixed[p] or hs == 0.0:
             w.pt.mob[p] = 0.0
             if consistent or walls:  # (the tensor's other entries too: _push reads them)

@@ -46,6 +46,7 @@ from froth.kernel.modes import (
 from froth.kernel.wall_areas import project_walls
 from froth.kernel.walls import (
     add_arc_areas,
+    add_energy_push,
     drop_arc_push,
     drop_wall_lengths,
     has_walls,
@@ -352,6 +353,7 @@ def run_chunk(mesh, prm, pos, seg_mass, periods, pressure_out, chunk, rows, t1_c
             drop_arc_push(cons, seg_a, seg_b, seg_left, seg_right, dx, dy, pres, p_out, px, py)
         if walls:  # a wall piece carries no drag (froth.kernel.walls)
             drop_wall_lengths(cons, seg_a, seg_b, ln, hsum)
+            add_energy_push(cons, pos, is_vertex, fx, fy)  # (a constraint's e1, if any)
         mobility(is_vertex, fixed, hsum, lam, vertex_pressure, mob)
         # velocities: Eq. 1 (normal, drag lambda), Eq. 3 (tangential, drag mu), Eq. 4 (vertices)
         vmax = 0.0

@@ -33,8 +33,10 @@ from numba import njit
 from froth.errors import FrothError
 from froth.mesh.constraints import (
     MOTION,
+    OP_END,
     arc_area,
     centres,
+    con_eval,
     point_con,
     shift_program,
     snap_all,
@@ -43,7 +45,7 @@ from froth.mesh.constraints import (
 )
 from froth.mesh.geometry import bubble_areas
 
-Cons = namedtuple("Cons", "point code val par seg_wall film seg_con motion")
+Cons = namedtuple("Cons", "point code val par seg_wall film seg_con motion ecode evals")
 
 
 def no_cons() -> Cons:
@@ -57,12 +59,46 @@ def no_cons() -> Cons:
         np.zeros(0, np.int64),
         np.zeros(0, np.int64),
         np.zeros((0, MOTION)),
+        np.zeros((0, 1), np.int64),
+        np.zeros((0, 1)),
     )
 
 
 @njit(cache=True)
 def has_walls(cons) -> bool:
     return cons.point.shape[0] > 0
+
+
+@njit(cache=True, inline="always")
+def has_energy(cons) -> bool:
+    """Whether a constraint of the scene has an energy (``e1:``, ``Cons.ecode``)."""
+    return cons.ecode.shape[0] > 0
+
+
+@njit(cache=True)
+def energy_push(point, ecode, evals, par, p, x, y):
+    """The force -grad E1 at point p (at (x, y)) of the energy of the one curve it slides
+    on; (0, 0) on no curve, at a corner (held: its two curves' energies are constants) or on
+    a curve with no energy. The wall takes its normal part, as it does the films'."""
+    c = point[p, 0]
+    if c < 0 or point[p, 1] >= 0 or ecode[c, 0] == OP_END:
+        return 0.0, 0.0
+    _, gx, gy = con_eval(ecode, evals, par, c, x, y)
+    return -gx, -gy
+
+
+@njit(cache=True)
+def add_energy_push(cons, pos, is_vertex, fx, fy):
+    """The constraints' energies' forces (``energy_push``) added to the vertices' forces
+    (fx, fy) in place: the explicit integrator's, before its velocities."""
+    if not has_energy(cons):
+        return
+    for p in range(cons.point.shape[0]):
+        if is_vertex[p] and cons.point[p, 0] >= 0:
+            ex, ey = energy_push(cons.point, cons.ecode, cons.evals, cons.par, p, pos[p, 0],
+                                 pos[p, 1])  # fmt: skip
+            fx[p] += ex
+            fy[p] += ey
 
 
 @njit(cache=True, inline="always")
@@ -434,8 +470,9 @@ def kernel_cons(foam, wall_drag: float = 0.0) -> Cons:
     motion = c.motion(centres(foam, point, code, val, par), foam.time, float(wall_drag))
     box = np.ptp(foam.pos, axis=0).max() if foam.n_points else 1.0
     straight_lines(code, val, par, motion, float(box) if box > 0 else 1.0)
+    ecode, evals = c.energy_program()
     return Cons(point, code, val, par, seg_con >= 0, c.film_con.astype(np.int64), seg_con,
-                motion)  # fmt: skip
+                motion, ecode, evals)  # fmt: skip
 
 
 def adopt(foam, cons: Cons) -> None:

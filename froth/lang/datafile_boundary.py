@@ -68,6 +68,8 @@ class BoundaryParts:
                 )
             if spec["content"] is not None:
                 self.content_cons[internal] = spec["content"]
+            if spec["energy"] is not None:  # (its e1, compiled with the curve)
+                self.energy_specs[internal] = spec["energy"]
             self.boundary_specs.append(spec)
 
     def read_boundary(self, mesh_lines: list[str], i: int, header_end: int) -> dict:
@@ -135,18 +137,13 @@ class BoundaryParts:
                     f"(its {name} is missing)",
                     self.line_loc(min(j, len(mesh_lines) - 1) + 1 if j < header_end else i + 1),
                 )
-        if j < len(mesh_lines) and re.match(r"\s*(content|energy)\s*:", mesh_lines[j], re.I):
-            if re.match(r"\s*energy", mesh_lines[j], re.I):
-                raise FrothError(
-                    "boundary energy integrals (a wall energy) are not supported by froth yet",
-                    self.line_loc(j + 1, 1),
-                    hint="a wall energy per length is a wall piece's tension: give the "
-                    'edges on the curve `tension S` (docs/scenes.md, "Wall energy"), or '
-                    "drop the energy integral",
-                )
-            spec["content"] = j + 1
-            self.read_content(mesh_lines, j, -bid, f"boundary {bid}")  # (blanked; keyed below)
-            self.content_cons.pop(-bid, None)
+        if not hasattr(self, "energy_specs"):
+            self.energy_specs = {}
+        before = set(self.content_cons)
+        self.read_integrals(mesh_lines, j, -bid, f"boundary {bid}")  # (blanked; keyed below)
+        if -bid in self.content_cons and -bid not in before:
+            spec["content"] = self.content_cons.pop(-bid)
+        spec["energy"] = self.energy_specs.pop(-bid, None)
         return spec
 
     def boundary_internal(self, tok, element: str, eid: int) -> int:
@@ -213,6 +210,7 @@ class BoundaryParts:
             code, val = compile_curve(nodes[0], nodes[1], par_names, self.env, span)
             xt, yt = (" ".join(spec[k][0].split()) for k in ("x", "y"))
             items.append(C.Constraint(internal, f"x1: {xt}; x2: {yt}", code, val))
+            self.attach_energy(items[-1], par_names, f"boundary {spec['id']}")
         code, val, par = self.curve_program(items, par_names)
         row = {c.id: r for r, c in enumerate(items)}
         for v in vertices:

@@ -36,7 +36,7 @@ from froth.lang.datafile_syntax import (
     parses_as_commands,
 )
 from froth.lang.expr import parse as parse_expr
-from froth.lang.formula import compile_formula
+from froth.lang.formula import compile_expr, compile_formula
 from froth.mesh.build import EdgeSpec, VertexSpec
 from froth.mesh.constraints import Constraint, point_con, snap_all
 from froth.mesh.foam import Foam
@@ -388,7 +388,8 @@ class HeaderParts:
         """Surface Evolver's ``constraint N`` blocks of the header: the id and the formula
         (``formula: LHS = RHS``, also spelled ``function:``, on the same line or the next),
         kept for ``build`` (which compiles them once the parameters are known); the lines
-        blanked. Content and energy integrals and one-sided constraints are refused by name."""
+        blanked; their content and energy integrals (``read_integrals``). One-sided constraints
+        are refused by name."""
         header_end = next((i for i, w in enumerate(words) if w in SECTIONS), len(mesh_lines))
         i = 0
         while i < min(header_end, len(mesh_lines)):
@@ -457,18 +458,91 @@ class HeaderParts:
             i = j + 1
             while i < len(mesh_lines) and not mesh_lines[i].strip():
                 i += 1
-            if i < len(mesh_lines) and re.match(r"\s*(content|energy)\s*:", mesh_lines[i], re.I):
-                kind = re.match(r"\s*(content|energy)", mesh_lines[i], re.I).group(1).lower()
-                if kind == "energy":
+            i = self.read_integrals(mesh_lines, i, cid)
+
+    def read_integrals(self, mesh_lines: list[str], i: int, cid: int, what: str = "") -> int:
+        """A constraint's (or boundary's) ``content:`` and ``energy:`` blocks from line i, in
+        either order, each at most once; returns the index of the line after them."""
+        seen: set[str] = set()
+        while True:
+            while i < len(mesh_lines) and not mesh_lines[i].strip():
+                i += 1
+            m = (
+                re.match(r"\s*(content|energy)\s*:", mesh_lines[i], re.I)
+                if i < len(mesh_lines)
+                else None
+            )
+            if m is None:
+                return i
+            kind = m.group(1).lower()
+            if kind in seen:
+                raise FrothError(
+                    f"{what or f'constraint {cid}'} has two {kind} integrals",
+                    self.line_loc(i + 1, m.start(1) + 1),
+                )
+            seen.add(kind)
+            if kind == "content":
+                i = self.read_content(mesh_lines, i, cid, what)
+            else:
+                i = self.read_energy(mesh_lines, i, cid, what)
+
+    def read_energy(self, mesh_lines: list[str], i: int, cid: int, what: str = "") -> int:
+        """A constraint's ``energy:`` integral in Surface Evolver's string model: ``e1: EXPR``
+        (on the same line or the next), a potential in x, y and the parameters evaluated at
+        each vertex on the curve (compiled in ``compile_constraints``: ``energy_specs``). An
+        ``e2:``/``e3:`` is refused by name: with two components Surface Evolver integrates
+        e1 dx + e2 dy along the curve's edges instead (measured in SE 2.70a: a fixed edge
+        of length 2 under e1: 1, e2: 0 adds 2, and refine leaves it 2), which froth does not
+        have. Returns the index of the line after the block."""
+        name = what or f"constraint {cid}"
+        if not hasattr(self, "energy_specs"):
+            self.energy_specs = {}
+        head = i
+        m = re.match(r"\s*energy\s*:", mesh_lines[i], re.I)
+        rest, base = mesh_lines[i][m.end() :], m.end()
+        mesh_lines[i] = ""
+        found = None
+        while True:
+            cm = re.match(r"\s*(e[1-9])\s*:", rest, re.I)
+            if cm is not None:
+                comp = cm.group(1).lower()
+                if comp != "e1":
                     raise FrothError(
-                        "constraint energy integrals (a wall energy) are not supported by froth "
-                        "yet",
-                        self.line_loc(i + 1, 1),
-                        hint="a wall energy per length is a wall piece's tension: give the "
-                        'edges on the curve `tension S` (docs/scenes.md, "Wall energy"), or '
-                        "drop the energy integral",
+                        f"{name}'s energy has a component {cm.group(1)}: in the string model "
+                        "an energy integral is e1 alone, evaluated at each vertex on the "
+                        "curve (with e2 Surface Evolver integrates e1 dx + e2 dy along the "
+                        "curve's edges instead, which froth does not have)",
+                        self.line_loc(i + 1, base + cm.start(1) + 1),
+                        hint="give `e1: EXPR` alone: a potential at the curve's vertices",
                     )
-                i = self.read_content(mesh_lines, i, cid)
+                if found is not None:
+                    raise FrothError(
+                        f"{name}'s energy gives e1 twice",
+                        self.line_loc(i + 1, base + cm.start(1) + 1),
+                    )
+                found = (rest[cm.end() :], i + 1, base + cm.end())
+            elif rest.strip():
+                if found is None:
+                    raise FrothError(
+                        f"{name}'s energy integral: expected `e1: EXPR`",
+                        self.line_loc(i + 1, base + len(rest) - len(rest.lstrip()) + 1),
+                    )
+                break
+            if i != head:
+                mesh_lines[i] = ""
+            i += 1
+            while i < len(mesh_lines) and not mesh_lines[i].strip():
+                i += 1
+            if i >= len(mesh_lines) or not re.match(r"\s*e[1-9]\s*:", mesh_lines[i], re.I):
+                break
+            rest, base = mesh_lines[i], 0
+        if found is None:
+            raise FrothError(
+                f"{name}'s energy integral needs its integrand (`e1: EXPR`)",
+                self.line_loc(head + 1, 1),
+            )
+        self.energy_specs[cid] = found
+        return i
 
     def read_content(self, mesh_lines: list[str], i: int, cid: int, what: str = "") -> int:
         """A constraint's `content:` integral (Surface Evolver's area of a body along the curve
@@ -556,8 +630,36 @@ class HeaderParts:
                 raise FrothError(f"constraint {cid}: {err.message}", loc) from None
             formula = " ".join(left.split()) + " = " + " ".join(right.split())
             items.append(Constraint(cid, formula, code, val))
+            self.attach_energy(items[-1], par_names)
         par = np.array([self.env[n] for n in par_names], float)
         return items, par_names, par
+
+    def attach_energy(self, item: Constraint, par_names: list[str], what: str = "") -> None:
+        """Constraint ``item``'s energy integrand e1 (``read_energy``), if it has one, compiled
+        (``froth.lang.formula.compile_expr``: x, y and the parameters) into its ``energy``,
+        ``ecode`` and ``evals``; an unknown name or a bad expression is refused where it is."""
+        spec = getattr(self, "energy_specs", {}).get(item.id)
+        if spec is None:
+            return
+        text, line, col = spec
+        name = what or f"constraint {item.id}"
+        lead = len(text) - len(text.lstrip())
+        try:
+            node = parse_expr(text)
+        except FrothError:
+            raise FrothError(
+                f"{name}'s energy e1: not an arithmetic expression: {text.strip()!r}",
+                self.line_loc(line, col + lead + 1),
+            ) from None
+        try:
+            code, val = compile_expr(node, par_names, self.env)
+        except FrothError as err:
+            where = err.loc.column if err.loc is not None and err.loc.column else lead + 1
+            raise FrothError(
+                f"{name}'s energy e1: {err.message}", self.line_loc(line, col + where)
+            ) from None
+        item.energy = " ".join(text.split())
+        item.ecode, item.evals = code, val
 
     def read_froth_comments(self, lines: list[str], read_at: int | None) -> None:
         """Settings and clock that froth writes into a Surface Evolver file as comments,
@@ -728,6 +830,32 @@ class HeaderParts:
                 f"{moved.max():.3g})",
             )
         foam.pos = new
+        self.refuse_inner_energy(foam, pc, vertices)
+
+    def refuse_inner_energy(self, foam: Foam, pc: np.ndarray, vertices: list) -> None:
+        """Refuse a vertex of the file inside a wall piece on a curve with an energy (a
+        vertex whose two edges both lie on it): Surface Evolver's string-model energy sums e1
+        over every vertex on the curve, those too, but froth's over the foam's vertices on it
+        (film ends and corners) alone, since its remesher adds and removes a wall piece's
+        interior points (docs/physics.md, "Constraint energy"); with none such the two sums
+        are the same."""
+        items = foam.constraints.items
+        has = np.array([k.ecode is not None for k in items] + [False])
+        inner = np.flatnonzero(~foam.is_vertex & (pc[:, 0] >= 0) & has[pc[:, 0]])
+        if not len(inner):
+            return
+        p = int(inner[0])
+        v = vertices[p] if p < len(vertices) else None
+        k = items[int(pc[p, 0])]
+        raise FrothError(
+            f"vertex {v.id if v else p + 1} lies inside a wall piece on constraint {k.id}, "
+            f"which has an energy (e1: {k.energy}): Surface Evolver sums e1 over it too, froth "
+            "over the film ends and corners on the curve alone (its remesher adds and removes "
+            "a wall piece's interior points), so the two would differ",
+            v.loc if v else None,
+            hint="join the wall piece's edges into one edge between the film ends and "
+            'corners (docs/physics.md, "Constraint energy")',
+        )
 
     def constraint_attrs(self, attr_nodes: list, element: str, eid: int) -> tuple[list, tuple]:
         """The attributes other than ``constraint N [M]``, and the constraint ids named."""

@@ -39,6 +39,24 @@ def compile_formula(
     return np.array(code, np.int64), np.array(val, float)
 
 
+def compile_expr(
+    node: Tree | Token,
+    par_names: list[str],
+    known: set[str] | dict,
+    file: str = "<input>",
+    source: str | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(code, val) of one expression in x, y and the parameters (a constraint's energy
+    integrand E1, evaluated with its gradient by ``froth.mesh.constraints.con_eval``)."""
+    code, val = _program((node,), par_names, known, file, source)
+    if _depth(code) > C.MAX_STACK:
+        raise FrothError(
+            f"the expression is too deep (more than {C.MAX_STACK} nested terms)",
+            _loc(node, file, source) or SourceLoc(file),
+        )
+    return np.array(code, np.int64), np.array(val, float)
+
+
 def compile_curve(
     x1: Tree | Token,
     x2: Tree | Token,

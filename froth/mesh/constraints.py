@@ -99,6 +99,12 @@ class Constraint:
     # the sliding drag X of film ends on this wall (``constraint[N].drag``); None: the
     # setting's (`set wall_drag`)
     drag: float | None = None
+    # Surface Evolver's ``energy:`` integral in the string model (``e1: EXPR``): a potential
+    # E1(x, y) summed over the foam's vertices on the curve (docs/physics.md, "Constraint
+    # energy"); its text ("" none) and its program (``froth.lang.formula.compile_expr``)
+    energy: str = ""
+    ecode: np.ndarray | None = None
+    evals: np.ndarray | None = None
 
     def is_curve(self) -> bool:
         """Whether this is a parametric curve (a boundary: ``curve_eval``), not a formula."""
@@ -123,6 +129,12 @@ class Constraint:
         self.vx, self.vy = float(vx), float(vy)
 
 
+def _key(c: Constraint) -> tuple:
+    """What ``Constraints.__eq__`` compares of one constraint (its programs follow from
+    these texts)."""
+    return (c.id, c.formula, c.vx, c.vy, c.slip, c.omega, c.sx, c.sy, c.t0, c.drag, c.energy)
+
+
 @dataclass
 class Constraints:
     """The constraints of a scene and the parameters their formulas read."""
@@ -137,14 +149,7 @@ class Constraints:
         if not isinstance(other, Constraints):
             return NotImplemented
         return (
-            [
-                (c.id, c.formula, c.vx, c.vy, c.slip, c.omega, c.sx, c.sy, c.t0, c.drag)
-                for c in self.items
-            ]
-            == [
-                (c.id, c.formula, c.vx, c.vy, c.slip, c.omega, c.sx, c.sy, c.t0, c.drag)
-                for c in other.items
-            ]
+            [_key(c) for c in self.items] == [_key(c) for c in other.items]
             and self.par_names == other.par_names
             and np.array_equal(self.par, other.par)
             and np.array_equal(self.vertex_con, other.vertex_con)
@@ -185,6 +190,22 @@ class Constraints:
             if sx != 0.0 or sy != 0.0:
                 val[i, :n][code[i, :n] == OP_X] = sx
                 val[i, :n][code[i, :n] == OP_Y] = sy
+        return code, val
+
+    def energy_program(self) -> tuple[np.ndarray, np.ndarray]:
+        """(C, K) codes and values of the constraints' energies E1 (a row OP_END: none), as
+        ``program``'s rows; (0, 1) arrays where no constraint has one (the kernels then take
+        no energy branch)."""
+        rows = [(c.ecode, c.evals) for c in self.items]
+        if all(r[0] is None for r in rows):
+            return np.zeros((0, 1), np.int64), np.zeros((0, 1))
+        k = max(len(r[0]) for r in rows if r[0] is not None) + 1
+        code = np.zeros((len(rows), k), np.int64)
+        val = np.zeros((len(rows), k))
+        for i, (c, v) in enumerate(rows):
+            if c is not None:
+                code[i, : len(c)] = c
+                val[i, : len(c)] = v
         return code, val
 
     def motion(
@@ -351,6 +372,26 @@ def con_eval(code, val, par, c, x, y):
             sx[n - 1] = d * sx[n - 1]
             sy[n - 1] = d * sy[n - 1]
     return sv[0], sx[0], sy[0]
+
+
+@njit(cache=True)
+def point_energy(point, ecode, evals, par, pos, is_vertex):
+    """The constraints' energies: E1 of each curve with one summed over the foam's vertices
+    on it (film ends and corners, fixed ones too: a corner counts each of its two curves'),
+    Surface Evolver's string-model sum where no wall piece has interior vertices
+    (docs/physics.md, "Constraint energy")."""
+    total = 0.0
+    if ecode.shape[0] == 0:
+        return total
+    for p in range(point.shape[0]):
+        if not is_vertex[p]:
+            continue
+        for k in range(2):
+            c = point[p, k]
+            if c >= 0 and ecode[c, 0] != OP_END:
+                e, _, _ = con_eval(ecode, evals, par, c, pos[p, 0], pos[p, 1])
+                total += e
+    return total
 
 
 @njit(cache=True)

@@ -10,7 +10,7 @@ import numpy as np
 
 from froth import laws
 from froth.mesh import primitives
-from froth.mesh.constraints import arc_areas, centres, point_con, unit_normal
+from froth.mesh.constraints import arc_areas, centres, point_con, point_energy, unit_normal
 from froth.mesh.foam import Foam
 
 
@@ -65,8 +65,27 @@ def film_lengths(foam: Foam) -> np.ndarray:
 
 
 def energy(foam: Foam, E_hat: float = 0.0) -> float:
-    """Total film energy: sum of length x tension. With E_hat = 0 this is sum of gamma_eq*l."""
-    return float(np.sum(seg_tensions(foam, E_hat) * seg_lengths(foam)))
+    """Total film energy: sum of length x tension (with E_hat = 0, sum of gamma_eq*l), and
+    the constraints' energies (``constraint_energy``) where a constraint has one."""
+    films = float(np.sum(seg_tensions(foam, E_hat) * seg_lengths(foam)))
+    c = foam.constraints
+    if c is None or all(k.ecode is None for k in c.items):
+        return films
+    return films + constraint_energy(foam)
+
+
+def constraint_energy(foam: Foam) -> float:
+    """The constraints' ``energy:`` integrals in Surface Evolver's string model: each
+    curve's E1 summed over the foam's vertices on it (film ends and corners, fixed ones
+    too), froth.mesh.constraints.point_energy; 0 without."""
+    c = foam.constraints
+    if c is None or all(k.ecode is None for k in c.items):
+        return 0.0
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    ecode, evals = c.energy_program()
+    return float(point_energy(point, ecode, evals, c.par.astype(float), foam.pos,
+                              foam.is_vertex))  # fmt: skip
 
 
 def mu2(areas: np.ndarray) -> float:

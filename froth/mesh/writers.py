@@ -188,9 +188,11 @@ def _constraint_lines(foam: Foam) -> list[str]:
             x1 = f"({x1}) + {sx!r}" if sx != 0.0 else x1
             x2 = f"({x2}) + {sy!r}" if sy != 0.0 else x2
             out += ["", f"boundary {k.id} parameters 1", f"x1: {x1}", f"x2: {x2}"]
+            out += ["energy:", f"e1: {k.energy}"] if k.energy else []
             continue
         text = shifted_formula(k.formula, *k.shift(foam.time))
         out += ["", f"constraint {k.id}", f"formula: {text}"]
+        out += ["energy:", f"e1: {k.energy}"] if k.energy else []  # (x, y as written)
     return out + [""]
 
 
