@@ -68,9 +68,10 @@ def evolver(tmp_path, path: Path, values: str, iterations: int = 300) -> list[fl
 def test_newton_leans_a_pulled_film_until_its_tension_balances_the_pull(tmp_path):
     lines, _ = run_script(
         tmp_path,
-        f'load "{DATA / "tilt_energy.fe"}"\n{SAME_MESH}{END}relax until 1e-12\n{END}',
+        f'load "{DATA / "tilt_energy.fe"}"\n{SAME_MESH}{END}relax until 1e-12\n{END}'
+        'printf "= %.17g %.17g\\n", constraint[1].fx, constraint[1].fy\n',
     )
-    (e0, x0, _), (e, x, y) = ([float(v) for v in ln.split()[1:]] for ln in lines)
+    (e0, x0, _), (e, x, y), (fx, fy) = ([float(v) for v in ln.split()[1:]] for ln in lines)
     # at load: the two edges' lengths and e1 = -push x at the end on the wall (the fixed
     # point is on no constraint): the sum as Surface Evolver reads it
     assert e0 == pytest.approx(2 * math.hypot(0.1, 0.5) - PUSH * 0.2, rel=1e-15)
@@ -78,6 +79,11 @@ def test_newton_leans_a_pulled_film_until_its_tension_balances_the_pull(tmp_path
     # Newton to a residual of 1e-12: measured 1e-16 from both (rounding)
     assert e == pytest.approx(e_rest, rel=1e-12) and x == pytest.approx(x_rest, rel=1e-10)
     assert y == 0.0  # on its wall exactly (a straight line: the snap is exact)
+    # the wall bears the film's whole pull at the end: along it through the energy (the
+    # wall pushes the end with +push, the end pushes it back), across it the normal part
+    # (measured: -0.29999999999999999 and 0.95393920141694577)
+    assert fx == pytest.approx(-PUSH, rel=1e-12)
+    assert fy == pytest.approx(math.sqrt(1 - PUSH**2), rel=1e-12)
 
 
 @pytest.mark.integration

@@ -183,8 +183,10 @@ class NewtonWalls:
         out = np.zeros((self.n_con, 2))
         point = self.cons.point
         code, val, par = self.cons.code, self.cons.val, self.cons.par
-        for i, p in enumerate(self.slide):
-            out[self.slide_con[i]] += float(force[p] @ n[i]) * n[i]
+        ge = self.potential_gradient(pos) if self.energy else np.zeros((P, 2))
+        for i, p in enumerate(self.slide):  # (a curve's energy: -grad E1 on the point, +grad
+            # E1 on the wall)
+            out[self.slide_con[i]] += float((force[p] - ge[p]) @ n[i]) * n[i] + ge[p]
         for p in np.flatnonzero(self.held):
             a, b = point[p]
             if b < 0:

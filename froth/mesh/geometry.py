@@ -10,7 +10,15 @@ import numpy as np
 
 from froth import laws
 from froth.mesh import primitives
-from froth.mesh.constraints import arc_areas, centres, point_con, point_energy, unit_normal
+from froth.mesh.constraints import (
+    OP_END,
+    arc_areas,
+    centres,
+    con_eval,
+    point_con,
+    point_energy,
+    unit_normal,
+)
 from froth.mesh.foam import Foam
 
 
@@ -261,6 +269,7 @@ def wall_loads(
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
     code, val = c.program(foam.time)
+    ecode, evals = c.energy_program()
     out = np.zeros((len(c.items), 3))
     ctr = centres(foam, point, code, val, c.par.astype(float))
 
@@ -302,8 +311,12 @@ def wall_loads(
             load(c1, p, force[p])
         else:
             nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
+            ge = np.zeros(2)  # the curve's energy e1: -grad E1 pushes the point, +grad E1
+            if ecode.shape[0] and ecode[c1, 0] != OP_END:  # the wall (docs/physics.md)
+                ge[:] = con_eval(ecode, evals, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])[1:]
+                force[p] -= ge
             fn = force[p, 0] * nx + force[p, 1] * ny
-            f = fn * np.array([nx, ny])
+            f = fn * np.array([nx, ny]) + ge
             X = motion[c1, 9]
             if X > 0.0:
                 m = motion[c1]
