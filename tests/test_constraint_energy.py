@@ -222,3 +222,31 @@ def test_a_vertex_inside_a_wall_piece_on_a_curve_with_an_energy_is_refused_by_na
     text = str(err.value)
     assert text.startswith(f"{DATA / 'inner_energy.fe'}:15:1") or ":15:1:" in text, text
     assert "vertex 3 lies inside a wall piece on constraint 1, which has an energy" in text
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("integrator", ["rkc", "explicit"])
+@pytest.mark.parametrize("pressure", ["gas", "exact"])
+def test_an_energy_at_a_drop_s_ends_moves_it_as_a_wall_piece_s_tension_does(
+    tmp_path, integrator, pressure
+):
+    # e1 = -tau |x| with tau := -0.5 (a parameter moved from the script reaches the energy)
+    # at the ends of wetting_drop.fe's drop is 0.5 times its wetted length: the wall piece of
+    # tension 0.5 under wetted_cap.froth's same drop on the same mesh. So at the default
+    # physics (E_hat 1), from the same start, the dynamics move both alike
+    script = ""
+    for path, extra in (
+        (DATA / "wetting_drop.fe", "tau := -0.5\n"),
+        (DATA / "wetted_cap.froth", ""),
+    ):
+        script += (
+            f'load "{path}"\n{extra}set pressure {pressure}\nset integrator {integrator}\n'
+            "set l_max 0.12\nset l_min 0.021\nrelax 20\n"
+            'printf "= %.17g %.17g %.17g\\n", total_energy, bubble[1].area, vertex[2].x\n'
+        )
+    lines, _ = run_script(tmp_path, script)
+    ours, theirs = ([float(v) for v in ln.split()[1:]] for ln in lines)
+    # measured: explicit gas the same bits, explicit exact 1.5e-14, rkc exact 1.7e-13 and
+    # rkc gas 8.4e-8 in the energy (its step controller reads a wall piece's tension in its
+    # stiffness estimate, and the energy's not: other steps, each within accuracy 1e-3)
+    assert ours == pytest.approx(theirs, rel=1e-6)
