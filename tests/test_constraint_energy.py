@@ -12,6 +12,7 @@ x = H push / sqrt(gamma^2 - push^2), the energy gamma L - push x = H sqrt(gamma^
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 import subprocess
@@ -20,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from froth.errors import FrothError
+from froth.interp.checkpoint import decode_foam, encode_foam
 from froth.lang.datafile import load, loads
 from froth.mesh.geometry import energy
 from froth.mesh.writers import dumps_fe, dumps_froth
@@ -179,6 +181,13 @@ def test_the_sum_runs_over_every_vertex_on_the_curve_fixed_corners_too():
     # (the film 1.0770329614269007 + (2 + 0) + (2 + 2) + (2 + 0.8))
     foam = load(DATA / "box_energy.fe").foam
     assert energy(foam) == pytest.approx(9.8770329614269006, rel=1e-15)
+
+
+def test_a_checkpoint_keeps_the_energy():
+    foam = load(DATA / "spring_energy.fe").foam
+    back = decode_foam(json.loads(json.dumps(encode_foam(foam))))  # (as a checkpoint is)
+    assert back.constraints == foam.constraints
+    assert energy(back) == energy(foam)  # the programs too: the same bits
 
 
 def test_a_dump_keeps_the_energy():
