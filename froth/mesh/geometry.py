@@ -10,7 +10,15 @@ import numpy as np
 
 from froth import laws
 from froth.mesh import primitives
-from froth.mesh.constraints import arc_areas, centres, point_con, unit_normal
+from froth.mesh.constraints import (
+    OP_END,
+    arc_areas,
+    centres,
+    con_eval,
+    point_con,
+    point_energy,
+    unit_normal,
+)
 from froth.mesh.foam import Foam
 
 
@@ -65,8 +73,27 @@ def film_lengths(foam: Foam) -> np.ndarray:
 
 
 def energy(foam: Foam, E_hat: float = 0.0) -> float:
-    """Total film energy: sum of length x tension. With E_hat = 0 this is sum of gamma_eq*l."""
-    return float(np.sum(seg_tensions(foam, E_hat) * seg_lengths(foam)))
+    """Total film energy: sum of length x tension (with E_hat = 0, sum of gamma_eq*l), and
+    the constraints' energies (``constraint_energy``) where a constraint has one."""
+    films = float(np.sum(seg_tensions(foam, E_hat) * seg_lengths(foam)))
+    c = foam.constraints
+    if c is None or all(k.ecode is None for k in c.items):
+        return films
+    return films + constraint_energy(foam)
+
+
+def constraint_energy(foam: Foam) -> float:
+    """The constraints' ``energy:`` integrals in Surface Evolver's string model: each
+    curve's E1 summed over the foam's vertices on it (film ends and corners, fixed ones
+    too), froth.mesh.constraints.point_energy; 0 without."""
+    c = foam.constraints
+    if c is None or all(k.ecode is None for k in c.items):
+        return 0.0
+    point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
+                      foam.film_start)  # fmt: skip
+    ecode, evals = c.energy_program()
+    return float(point_energy(point, ecode, evals, c.par.astype(float), foam.pos,
+                              foam.is_vertex))  # fmt: skip
 
 
 def mu2(areas: np.ndarray) -> float:
@@ -242,6 +269,7 @@ def wall_loads(
     point = point_con(c.vertex_con, c.film_con, foam.is_vertex, foam.seg_a, foam.seg_b,
                       foam.film_start)  # fmt: skip
     code, val = c.program(foam.time)
+    ecode, evals = c.energy_program()
     out = np.zeros((len(c.items), 3))
     ctr = centres(foam, point, code, val, c.par.astype(float))
 
@@ -283,8 +311,12 @@ def wall_loads(
             load(c1, p, force[p])
         else:
             nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
+            ge = np.zeros(2)  # the curve's energy e1: -grad E1 pushes the point, +grad E1
+            if ecode.shape[0] and ecode[c1, 0] != OP_END:  # the wall (docs/physics.md)
+                ge[:] = con_eval(ecode, evals, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])[1:]
+                force[p] -= ge
             fn = force[p, 0] * nx + force[p, 1] * ny
-            f = fn * np.array([nx, ny])
+            f = fn * np.array([nx, ny]) + ge
             X = motion[c1, 9]
             if X > 0.0:
                 m = motion[c1]
