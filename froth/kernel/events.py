@@ -104,7 +104,9 @@ def remesh_mesh(mesh, prm, pos, mass, box, ln, extras=True):
     mesh, splits, merges): the arrays given when there is nothing to split or merge (only a
     T1 is due)."""
     # the films to remesh from the step loop's lengths of the same state (w.seg.ln), not again
-    needs, extra, longest = _films_from_lengths(
+    # (a segment no split can make, of a foam that has blown up, is left whole: the kernel's
+    # blow-up check or Python's remesh, which refuses it by name, stops the run)
+    needs, extra, longest, _ = _films_from_lengths(
         mesh.film_start, ln, prm.l_min, prm.l_max, prm.l_curve, np.bool_(True)
     )
     if not needs.any():

@@ -220,7 +220,11 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
     def _topology(self) -> bool:
         """Remesh and swap; True if anything changed."""
         foam, s = self.foam, self.s
-        n_split, n_merge = topology.remesh(foam, s.l_min, s.l_max, self.l_curve)
+        try:
+            n_split, n_merge = topology.remesh(foam, s.l_min, s.l_max, self.l_curve)
+        except StabilityError as err:  # (the foam blew up: the kernel call's start is dumped)
+            err.foam = self._last_good() if err.foam is None else err.foam
+            raise
         self.splits += n_split
         self.merges += n_merge
         changed = bool(n_split or n_merge)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from froth.errors import StabilityError
 from froth.kernel.modes import SINGLE_BLOCKED, SINGLE_T1
 from froth.kernel.wall_t1 import wall_t1, wall_t1_kind
 from froth.mesh.constraints import point_con, snap_all
@@ -23,20 +24,28 @@ from froth.mesh.foam import Films, Foam, T1Event
 from froth.mesh.geometry import t1_place
 from froth.mesh.primitives import seg_vector as _vec
 
+# a segment longer than this many l_max (or of no finite length) is no film's: the foam has
+# blown up. The remesh leaves it whole (its piece count would not fit an integer: 1e45 pieces
+# once summed to a negative count that sized the new arrays, a numpy error), and
+# ``remesh`` refuses it by name (``_films_from_lengths``)
+MAX_PIECES = 1 << 20
+
 
 @njit(cache=True, error_model="numpy")
 def _remesh(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, l_min, l_max, l_curve):
     """The new mesh: each film that needs work has its short segments merged (``_merge_film``)
     and its long ones split (``_split_film``); the others are copied. Returns the points
     (compacted), the old -> new point index (-1: removed), the segment arrays, the film
-    starts and the numbers of splits and merges."""
-    needs, extra, longest = _films_to_remesh(
+    starts, the numbers of splits and merges, and the first film with a segment no split can
+    make (-1: none; ``MAX_PIECES``)."""
+    needs, extra, longest, bad = _films_to_remesh(
         pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve
     )
-    return _remesh_films(
+    out = _remesh_films(
         pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, (l_min, l_max, l_curve),
         (needs, extra, longest),
     )  # fmt: skip
+    return out + (bad,)
 
 
 @njit(cache=True, error_model="numpy")
@@ -127,8 +136,8 @@ def _remesh_films(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, le
 
 @njit(cache=True, error_model="numpy")
 def _films_to_remesh(pos, seg_a, seg_b, seg_wrap, film_start, periods, l_min, l_max, l_curve):
-    """Which films need work, an upper bound on the points their splits add, and the
-    longest film's segment count."""
+    """Which films need work, an upper bound on the points their splits add, the longest
+    film's segment count, and the first film with a segment no split can make (-1: none)."""
     ln = np.empty(len(seg_a))
     for s in range(len(seg_a)):
         x, y = _vec(pos, seg_a[s], seg_b[s], seg_wrap[s, 0], seg_wrap[s, 1], periods)
@@ -143,11 +152,14 @@ def _films_from_lengths(film_start, ln, l_min, l_max, l_curve, margin):
     one segment longer than l_curve (split in two). margin: the bound on the new points
     counts one more for every segment of a film that needs work (for lengths computed
     elsewhere, which may differ from ``_split_film``'s in the last bit: the bound sizes the
-    new arrays)."""
+    new arrays). A segment of no finite length, or longer than MAX_PIECES l_max, is left
+    whole (as ``_split_film`` leaves it) and its film is returned as ``bad`` (the first such,
+    -1 if none), so that the bound stays a count."""
     F = len(film_start) - 1
     extra = 0
     needs = np.zeros(F, dtype=np.bool_)
     longest = 1
+    bad = -1
     for f in range(F):
         lo = film_start[f]
         hi = film_start[f + 1]
@@ -155,7 +167,10 @@ def _films_from_lengths(film_start, ln, l_min, l_max, l_curve, margin):
             longest = hi - lo
         for s in range(lo, hi):
             l = ln[s]
-            if l > l_max:
+            if not l <= l_max * MAX_PIECES:  # (NaN too)
+                if bad < 0:
+                    bad = f
+            elif l > l_max:
                 extra += int(np.ceil(l / l_max)) - 1
                 needs[f] = True
             elif l < l_min and hi - lo > 1:
@@ -165,7 +180,7 @@ def _films_from_lengths(film_start, ln, l_min, l_max, l_curve, margin):
                 needs[f] = True
         if margin and needs[f]:
             extra += hi - lo
-    return needs, extra, longest
+    return needs, extra, longest, bad
 
 
 @njit(cache=True, error_model="numpy")
@@ -255,7 +270,7 @@ def _split_film(newpos, pts, wx, wy, ms, n, periods, l_max, l_curve, out, ns, np
         x, y = _vec(newpos, a, b, wx[j], wy[j], periods)
         l = np.sqrt(x * x + y * y)
         k = 1
-        if l > l_max:
+        if l_max < l <= l_max * MAX_PIECES:  # (a longer one, or NaN, is left whole)
             k = int(np.ceil(l / l_max))
         if n == 1 and l > l_curve and k < 2:
             k = 2  # a film long enough to curve gets an interior point
@@ -312,7 +327,7 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
     several segments), in place; a one-segment film longer than l_curve is split in two so it
     can curve. Returns (splits, merges)."""
     periods = foam.periods if foam.periods is not None else np.zeros((2, 2))
-    pos, newidx, a, b, w, m, start, n_split, n_merge = _remesh(
+    pos, newidx, a, b, w, m, start, n_split, n_merge, bad = _remesh(
         foam.pos,
         foam.seg_a,
         foam.seg_b,
@@ -324,6 +339,8 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
         l_max,
         l_curve,
     )
+    if bad >= 0:  # (the foam is left as it was)
+        raise _blown_up(foam, int(bad), l_max)
     if n_split == 0 and n_merge == 0:
         return 0, 0
     P = foam.n_points
@@ -345,6 +362,21 @@ def remesh(foam: Foam, l_min: float, l_max: float, l_curve: float = np.inf) -> t
         code, val = c.program(foam.time)
         snap_all(point, code, val, c.par, foam.pos)
     return int(n_split), int(n_merge)
+
+
+def _blown_up(foam: Foam, f: int, l_max: float) -> StabilityError:
+    """The remesh's refusal of film f, whose longest segment (of no finite length, or more
+    than MAX_PIECES l_max) no split can make: the points have run away."""
+    lo, hi = int(foam.film_start[f]), int(foam.film_start[f + 1])
+    longest = float(np.max(segment_lengths(foam, np.arange(lo, hi))))
+    reach = float(np.max(np.abs(foam.pos))) if foam.n_points else 0.0
+    return StabilityError(
+        f"the remesh cannot split film {f + 1}: a segment of it is {longest:.3g} long "
+        f"(l_max = {l_max:g}), more than {MAX_PIECES} segments' worth; the foam has blown up "
+        f"(its points reach {reach:.3g} from the origin)",
+        hint="a smaller `set accuracy` or dt, or a bubble whose target area its films cannot "
+        "enclose (a lens on a wall: docs/scenes.md); the last good state is dumped",
+    )
 
 
 def held_points(foam: Foam) -> np.ndarray:
