@@ -143,8 +143,15 @@ def _corner(foam: Foam, f: int):
         return "the wall piece does not separate a bubble from the outside"
     if int(max(foam.film_left[Q], foam.film_right[Q])) != b1 or b2 < 0 or b2 == b1:
         return "the corner's wall pieces do not bound one bubble"
-    if foam.bubble_start[b1 + 1] - foam.bubble_start[b1] <= 2:
+    sides = foam.bubble_start[b1 + 1] - foam.bubble_start[b1]
+    if sides <= 2:
         return f"bubble {b1 + 1} would be left with fewer than two sides"
+    if sides == 3 and foam.film_start[F + 1] - foam.film_start[F] == 1:
+        # b1 is Q, f and F, a triangle in the corner: F's end would go onto Q's wall beside
+        # Q, and b1 be left a lens between the one straight segment F and that wall, its
+        # area the wall's beyond a chord (0 on a line), which no pressure can change
+        # (corner_triangle.froth: under `pressure exact` its target then blew the foam up)
+        return f"bubble {b1 + 1} would be left a lens of one straight film on a wall"
     return corner, end, Q, P2, F, b1, b2
 
 
