@@ -23,6 +23,55 @@ REPO = Path(__file__).resolve().parent.parent
 pytest_plugins = ["froth.golden.plugin"]
 
 
+# The kernels nearly every test runs, one script per integrator, compiled side by side (one
+# core each) by pytest_sessionstart below on a cold numba cache.
+WARM_UP = {
+    "rkc.froth": "voronoi 12 seed 1 area 0.09\nrelax 0.01\nshear 0.01 rate 1\n",
+    "explicit.froth": (
+        "voronoi 12 seed 1 area 0.09\nset integrator explicit\nrelax 0.001\nshear 0.001 rate 1\n"
+    ),
+}
+
+
+def pytest_sessionstart(session):
+    """Under ``-n``, before the workers start, when numba's cache lacks the RKC kernel (a fresh
+    clone, or an edited kernel: froth/_numba_cache.py): compile the kernels of WARM_UP, each
+    script in its own `froth run`, the two at once. Else each worker and each `froth run` a
+    test starts compiles the same kernels at the same time, each on its own (numba caches a
+    kernel once it is compiled): on a fresh clone four processes or more compiled the RKC kernel
+    side by side on 2 cores for the suite's first minutes (README, "Set-up"). On
+    a cached kernel this is skipped. A warm-up that fails costs time only: the tests compile
+    what they need and report any failure themselves."""
+    config = session.config
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    from froth._numba_cache import cache_dir
+
+    if any(cache_dir().glob("kernel_*/rkc.run_rkc-*.nbi")):  # (numba's index of the kernel)
+        return
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="froth-warm-up-") as folder:
+        runs = []
+        for name, text in WARM_UP.items():
+            (Path(folder) / name).write_text(text)
+            runs.append(
+                subprocess.Popen(
+                    [*froth_exe(), "run", name],
+                    cwd=folder,
+                    env=froth_env(),
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )
+        for run in runs:
+            try:
+                run.wait(timeout=1800)
+            except subprocess.TimeoutExpired:
+                run.kill()
+                run.wait()
+
+
 class Quiet:
     """A Session whose human output and notices are captured in ``.out`` / ``.err``."""
 
