@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from froth.kernel import walls
-from froth.mesh.constraints import con_eval, point_energy, unit_normal
+from froth.mesh.constraints import OP_END, con_eval, point_energy, unit_normal
 
 FRAME_STEP = 1e-5  # central differences of the unit normal along t, x (1 + |x| + |y|)
 
@@ -52,7 +52,7 @@ class NewtonWalls:
         self.energy = cons.ecode.shape[0] > 0
         self.e_slide = np.zeros(0, np.int64)
         if self.energy:
-            self.e_slide = np.flatnonzero(cons.ecode[self.slide_con, 0] != 0)
+            self.e_slide = np.flatnonzero(cons.ecode[self.slide_con, 0] != OP_END)
         motion = cons.motion
         for c in range(self.n_con):
             # (a translated curve moves, sliding or not; a circle turns only what it carries)

@@ -31,12 +31,7 @@ def compile_formula(
     code, val = _program((lhs, rhs), par_names, known, file, source)
     code.append(C.OP_SUB)
     val.append(0.0)
-    if _depth(code) > C.MAX_STACK:
-        raise FrothError(
-            f"the formula is too deep (more than {C.MAX_STACK} nested terms)",
-            _loc(lhs, file, source) or SourceLoc(file),
-        )
-    return np.array(code, np.int64), np.array(val, float)
+    return _checked(code, val, "formula", lhs, file, source)
 
 
 def compile_expr(
@@ -49,9 +44,14 @@ def compile_expr(
     """(code, val) of one expression in x, y and the parameters (a constraint's energy
     integrand E1, evaluated with its gradient by ``froth.mesh.constraints.con_eval``)."""
     code, val = _program((node,), par_names, known, file, source)
+    return _checked(code, val, "expression", node, file, source)
+
+
+def _checked(code: list, val: list, what: str, node, file: str, source: str | None):
+    """(code, val) as arrays, refused (at ``node``) if deeper than the evaluator's stack."""
     if _depth(code) > C.MAX_STACK:
         raise FrothError(
-            f"the expression is too deep (more than {C.MAX_STACK} nested terms)",
+            f"the {what} is too deep (more than {C.MAX_STACK} nested terms)",
             _loc(node, file, source) or SourceLoc(file),
         )
     return np.array(code, np.int64), np.array(val, float)

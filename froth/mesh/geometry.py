@@ -76,9 +76,6 @@ def energy(foam: Foam, E_hat: float = 0.0) -> float:
     """Total film energy: sum of length x tension (with E_hat = 0, sum of gamma_eq*l), and
     the constraints' energies (``constraint_energy``) where a constraint has one."""
     films = float(np.sum(seg_tensions(foam, E_hat) * seg_lengths(foam)))
-    c = foam.constraints
-    if c is None or all(k.ecode is None for k in c.items):
-        return films
     return films + constraint_energy(foam)
 
 
@@ -311,12 +308,14 @@ def wall_loads(
             load(c1, p, force[p])
         else:
             nx, ny = unit_normal(code, val, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])
-            ge = np.zeros(2)  # the curve's energy e1: -grad E1 pushes the point, +grad E1
-            if ecode.shape[0] and ecode[c1, 0] != OP_END:  # the wall (docs/physics.md)
-                ge[:] = con_eval(ecode, evals, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])[1:]
+            ge = None  # the curve's energy e1: -grad E1 pushes the point, +grad E1 the
+            if ecode.shape[0] and ecode[c1, 0] != OP_END:  # wall (docs/physics.md)
+                ge = np.array(con_eval(ecode, evals, c.par, c1, foam.pos[p, 0], foam.pos[p, 1])[1:])
                 force[p] -= ge
             fn = force[p, 0] * nx + force[p, 1] * ny
-            f = fn * np.array([nx, ny]) + ge
+            f = fn * np.array([nx, ny])
+            if ge is not None:
+                f = f + ge
             X = motion[c1, 9]
             if X > 0.0:
                 m = motion[c1]
