@@ -62,8 +62,12 @@ def _remesh_films(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, le
             pos.copy(), np.arange(P), seg_a.copy(), seg_b.copy(), seg_wrap.copy(),
             seg_mass.copy(), film_start.copy(), 0, 0,
         )  # fmt: skip
+    # (copies element by element here and below: a slice assignment compiles numba's shape
+    # check and its message, 3.4-4.7 s of a first run's compile, bench/compile.py)
     newpos = np.empty((P + extra, 2))
-    newpos[:P] = pos
+    for p in range(P):
+        newpos[p, 0] = pos[p, 0]
+        newpos[p, 1] = pos[p, 1]
     alive = np.ones(P + extra, dtype=np.bool_)
     np_ = P
     out_a = np.empty(S + extra, dtype=np.int64)
@@ -88,13 +92,13 @@ def _remesh_films(pos, seg_a, seg_b, seg_wrap, seg_mass, film_start, periods, le
             while g < F and not needs[g]:
                 out_start[g] = ns + film_start[g] - film_start[f]
                 g += 1
-            lo = film_start[f]
-            hi = film_start[g]
-            out_a[ns : ns + hi - lo] = seg_a[lo:hi]
-            out_b[ns : ns + hi - lo] = seg_b[lo:hi]
-            out_w[ns : ns + hi - lo] = seg_wrap[lo:hi]
-            out_m[ns : ns + hi - lo] = seg_mass[lo:hi]
-            ns += hi - lo
+            for s in range(film_start[f], film_start[g]):
+                out_a[ns] = seg_a[s]
+                out_b[ns] = seg_b[s]
+                out_w[ns, 0] = seg_wrap[s, 0]
+                out_w[ns, 1] = seg_wrap[s, 1]
+                out_m[ns] = seg_mass[s]
+                ns += 1
             f = g
             continue
         out_start[f] = ns
@@ -708,7 +712,13 @@ def _t1_core(films_in, near, periods, torus, f, l_new):
     R = film_right[f]
     # the end segments at A and B of the four neighbouring films, in film order: (film,
     # segment, starts at the vertex, vertex)
-    near.sort()
+    for i in range(1, len(near)):  # (insertion: four films; ndarray.sort compiled numba's
+        g = near[i]  # quicksort, 0.9 s of a first run's compile before its first result)
+        j = i
+        while j > 0 and near[j - 1] > g:
+            near[j] = near[j - 1]
+            j -= 1
+        near[j] = g
     e_g = np.empty(8, np.int64)
     e_s = np.empty(8, np.int64)
     e_start = np.empty(8, np.bool_)
