@@ -718,7 +718,8 @@ def curve_at(code, val, par, c, p):
 @njit(cache=True)
 def curve_at_in(code, val, par, c, p, st):
     """``curve_at`` with the scratch stacks ``st`` (3, MAX_STACK) of its caller."""
-    x, x1, x2 = p_eval(code, val, par, c, CURVE_HEAD, p, st[0], st[1], st[2])
+    # (np.int64: a bare CURVE_HEAD is a literal to numba, and p_eval compiled a second time)
+    x, x1, x2 = p_eval(code, val, par, c, np.int64(CURVE_HEAD), p, st[0], st[1], st[2])
     y, y1, y2 = p_eval(code, val, par, c, int(val[c, 3]), p, st[0], st[1], st[2])
     return x, y, x1, y1, x2, y2
 
