@@ -19,6 +19,7 @@ run, and the RMS and largest difference of its drags from the reference run's
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import sys
@@ -52,12 +53,12 @@ constraint[3].slip = 1
 
 
 def settle(n: int, dump: str) -> None:
-    froth.Session().run(SCENE.format(n=n, dump=dump))
+    froth.Session(out=io.StringIO()).run(SCENE.format(n=n, dump=dump))
 
 
 def tow(dump: str, accuracy: str, samples: int, dt: float) -> dict:
     """One run from the dump: its counts and the drag after each `relax dt`."""
-    s = froth.Session()
+    s = froth.Session(out=io.StringIO())  # (the summaries not printed)
     s.run(TOW.format(dump=dump))
     if accuracy != "default":
         s.run(f"set accuracy {accuracy}")
