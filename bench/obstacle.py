@@ -23,6 +23,7 @@ quasi-static steps above.
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import sys
@@ -56,7 +57,7 @@ def run(
     speed: float = SPEED,
     accuracy: float | None = None,
 ) -> dict:
-    s = froth.Session()
+    s = froth.Session(out=io.StringIO())  # (the summaries not printed: --json is one line)
     t0 = time.perf_counter()
     s.run(SCENE.format(n=n, width=width, radius=radius))
     if accuracy is not None:
