@@ -60,7 +60,7 @@ def test_with_exact_areas_a_bubble_on_a_wall_rests_as_a_semicircle_and_newton_ag
     lines, _ = run_script(
         tmp_path,
         f'load "{DATA / "semicircle.froth"}"\nset pressure exact\nset E_hat 0\n'
-        "set l_min 0.021\nset l_max 0.12\nrelax 3000\n"
+        "set l_min 0.021\nset l_max 0.12\nrelax 1500\n"
         'printf "= %.17g %.17g %.17g\\n", total_energy, bubble[1].area, bubble[1].pressure\n'
         "relax until 1e-10\n"
         'printf "= %.17g %.17g %.17g\\n", total_energy, bubble[1].area, bubble[1].pressure\n',
@@ -75,7 +75,8 @@ def test_with_exact_areas_a_bubble_on_a_wall_rests_as_a_semicircle_and_newton_ag
     # the dynamics' rest state is Newton's: the same energy to the time stepping's error. At
     # E_hat 0 the points slide along the arc to it on the slow time of its soft tangential
     # modes (docs/physics.md, "Walls at Ê = 0"): 7e-6 above Newton's energy at t = 30, 2.3e-7
-    # at 300, 2e-14 at 3000 (measured)
+    # at 300, 1.3e-10 at 1000, 6.6e-13 at 1500, 4e-14 at 3000 (measured; the pressure 1.7e-8 at
+    # 1000 and 1.2e-9 at 1500): t = 1500 leaves both checks about 1e4 of margin at half the cost
     assert e_dyn == pytest.approx(e_newton, rel=1e-8)
     assert p_dyn == pytest.approx(p_newton, rel=1e-5)
 
