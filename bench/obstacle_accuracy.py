@@ -29,31 +29,22 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.dirname(__file__))
+
+from obstacle import SCENE, SPEED  # noqa: E402  (the benchmark's scene, one home)
 
 import froth  # noqa: E402
 
-SCENE = """set E_hat 0
-set l_min 0.01
-set l_max 0.04
-set progress off
-voronoi {n} seed 1 area 0.01 lloyd 5 channel 2 obstacle 0.15
-constraint[1].slip = 0
-constraint[2].slip = 0
-relax 0.2
-dump "{dump}"
-"""
-TOW = """set progress off
-load "{dump}"
-set E_hat 0
-set l_min 0.01
-set l_max 0.04
-constraint[3].vx = 0.1
+# the dump keeps the scene's settings (E_hat, l_min, l_max, progress): a load restores them
+TOW = f"""load "{{dump}}"
+constraint[3].vx = {SPEED}
 constraint[3].slip = 1
 """
 
 
 def settle(n: int, dump: str) -> None:
-    froth.Session(out=io.StringIO()).run(SCENE.format(n=n, dump=dump))
+    scene = SCENE.format(n=n, width=2.0, radius=0.15)
+    froth.Session(out=io.StringIO()).run(f'{scene}relax 0.2\ndump "{dump}"\n')
 
 
 def tow(dump: str, accuracy: str, samples: int, dt: float) -> dict:

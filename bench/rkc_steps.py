@@ -500,7 +500,7 @@ def main(argv=None) -> int:
         row = {"command": command, "variant": args.variant + args.set, "wall_s": wall}
         if command.startswith("oscillate"):  # (the section-4 run: G', G'' at omega 1)
             row.update(measures("s4", s.series, s))
-        elif "shear" in command:  # (a relax has no strain to fit)
+        elif np.max(s.series["strain"]) > 0.0:  # (a run without a strain has no G to fit)
             row.update(shear_stats(s))
         row.update(summarise(log, f0[0], rho[0], out))
         if args.dump:
