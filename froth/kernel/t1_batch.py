@@ -66,9 +66,14 @@ def films_at(ends_start, ends, v, skip, out):
             if found[j] == g:
                 new = False
         if new:
-            found[n] = g
+            # kept ascending by insertion (a handful of films; np.sort compiled for 1.2 s of
+            # a first run's compile, before its first result)
+            j = n
+            while j > 0 and found[j - 1] > g:
+                found[j] = found[j - 1]
+                j -= 1
+            found[j] = g
             n += 1
-    topology.sort_small(found, n)
     for j in range(min(n, len(out))):
         out[j] = found[j]
     return n

@@ -698,20 +698,6 @@ def _t1_swap(films_in, bubble_start, bubble_film, bubble_sign, periods, torus, f
 
 
 @njit(cache=True)
-def sort_small(a, n):
-    """a[:n] sorted ascending in place, by insertion: a handful of films (ndarray.sort and
-    np.sort compiled numba's quicksort, 0.9-1.2 s of a first run's compile before its first
-    result; bench/compile.py)."""
-    for i in range(1, n):
-        g = a[i]
-        j = i
-        while j > 0 and a[j - 1] > g:
-            a[j] = a[j - 1]
-            j -= 1
-        a[j] = g
-
-
-@njit(cache=True)
 def _t1_core(films_in, near, periods, torus, f, l_new):
     """``_t1_swap`` but for the bubbles' loops: the points, segments, masses and the film's
     sides swapped in place, ``near`` the four neighbouring films (those at A, then those at B,
@@ -726,7 +712,13 @@ def _t1_core(films_in, near, periods, torus, f, l_new):
     R = film_right[f]
     # the end segments at A and B of the four neighbouring films, in film order: (film,
     # segment, starts at the vertex, vertex)
-    sort_small(near, len(near))
+    for i in range(1, len(near)):  # (insertion: four films; ndarray.sort compiled numba's
+        g = near[i]  # quicksort, 0.9 s of a first run's compile before its first result)
+        j = i
+        while j > 0 and near[j - 1] > g:
+            near[j] = near[j - 1]
+            j -= 1
+        near[j] = g
     e_g = np.empty(8, np.int64)
     e_s = np.empty(8, np.int64)
     e_start = np.empty(8, np.bool_)
