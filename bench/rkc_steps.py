@@ -13,7 +13,10 @@ a remesh or a T1 and the stiffness measurements took. Each marker must occur exa
 the source, or the script stops saying which. The copy cannot be cached; it compiles at every
 start (~1 min). What it prints: steps by what set them, the stages a step took, the
 evaluations by purpose, the rejected attempts, and the steps the controller took to grow back
-after a step a limit cut short (the T1 landing's cost).
+after a step a limit cut short (the T1 landing's cost); under the gas law, the medians of the
+held pressures' parts at the accepted steps' ends (``gas_end_median``: p* − p1,
+``gas_change_median``: p1 − p0, ``gas_d_median``: gas_error's p* − (p0 + p1)/2, RMS over the
+bubbles, and ``gas_z_median``: how fast the area modes are for the step, K_bb / E_b).
 """
 
 from __future__ import annotations
@@ -41,11 +44,15 @@ from froth.kernel import rkc, stiffness  # noqa: E402
 EPS_DAMP = [None]  # (--eps: chebyshev.EPS_DAMP for the run)
 FIRST = rkc.N_STATS
 # log layout: [FIRST] attempts logged, [FIRST + 1] F0 evaluations, then WIDTH floats an attempt
-WIDTH = 19
+WIDTH = 23
 T, HH, H, HGEO, HMAX, S, ERR, RHO, BOUND, OK, WHICH, HALF, SEG, GAP, RATE, FRESH, SWAP = range(17)
 # (--true-rho: the spectral radius by a long power iteration at the step's start, and the
 # stages the attempt would take were the stage count's radius RHO_SAFETY x that; 0 without)
 TRUE, S_TRUE = 17, 18
+# the held gas pressures at an attempt's end (pressure gas; 0 otherwise), RMS over the bubbles:
+# p* - p1, p1 - p0 and p* - (p0 + p1) / 2 (gas_error's d; p0, p1 the gas law's at the step's
+# two ends), and the geometric mean of z = K_bb / E_b (how fast the area modes are for the step)
+GAS_END, GAS_CHANGE, GAS_D, GAS_Z = 19, 20, 21, 22
 TRUE_RHO = [False]
 ROOM = 20000
 
@@ -72,6 +79,10 @@ _LOG = (
     "                    stats[o + 16] = swap_now\n"
     "                    stats[o + 17] = rho_true_now\n"
     "                    stats[o + 18] = stages_for(hh, RHO_SAFETY * rho_true_now) if rho_true_now > 0.0 else 0.0\n"
+    "                    if implicit_gas and ok:\n"
+    "                        _g = _gas_parts(mesh, w)\n"
+    "                        for _k in range(4):\n"
+    "                            stats[o + 19 + _k] = _g[_k]\n"
     f"                    stats[{FIRST}] = n0 + 1\n"
 )
 
@@ -247,6 +258,28 @@ OVERSHOOT = [1e-4]  # (the overshoot variant's share of l_min; --overshoot)
 _BINDING = """
 from froth.kernel.control import SHRINK_SHARE, T1_OVERSHOOT
 
+
+@njit(cache=False)
+def _gas_parts(mesh, w):
+    # the log's GAS_END, GAS_CHANGE, GAS_D, GAS_Z (after gas_error: w.bub.a_end is the end's)
+    out = np.zeros(4)
+    n = 0
+    for b in range(len(mesh.bubble_start) - 1):
+        if mesh.gas_c[b] <= 0.0:
+            continue
+        p0 = mesh.gas_c[b] / w.bub.areas[b]
+        p1 = mesh.gas_c[b] / w.bub.a_end[b]
+        out[0] += (w.bub.pres[b] - p1) ** 2
+        out[1] += (p1 - p0) ** 2
+        out[2] += (w.bub.pres[b] - 0.5 * (p0 + p1)) ** 2
+        out[3] += np.log(w.gas.kdiag[b] / w.bub.shift[b])
+        n += 1
+    if n > 0:
+        for k in range(3):
+            out[k] = np.sqrt(out[k] / n)
+        out[3] = np.exp(out[3] / n)
+    return out
+
 @njit(cache=False)
 def _binding(mesh, prm, t, pos, vel, dx, dy, ln, slack, floor):
     erate = strain_rate_at(prm, t)
@@ -350,6 +383,13 @@ def summarise(log: np.ndarray, f0_evals: int, rho_evals: float, out: dict) -> di
     stages = Counter(int(s) for s in acc[:, S])
     rejected = log[~ok]
     extra = {}
+    gas = {}
+    if (acc[:, GAS_Z] > 0.0).any():  # (pressure gas: the held pressures, accepted steps)
+        g = acc[acc[:, GAS_Z] > 0.0]
+        gas = {
+            f"gas_{name}_median": float(np.median(g[:, col]))
+            for name, col in (("end", GAS_END), ("change", GAS_CHANGE), ("d", GAS_D), ("z", GAS_Z))
+        }
     has = log[:, TRUE] > 0.0
     if has.any():  # (--true-rho)
         q = log[has, RHO] / log[has, TRUE]
@@ -397,6 +437,7 @@ def summarise(log: np.ndarray, f0_evals: int, rho_evals: float, out: dict) -> di
         "err_median": float(np.median(acc[:, ERR])),
         "rho_over_bound_median": float(np.median(acc[:, RHO] / acc[:, BOUND])),
         "t1": out.get("t1"),
+        **gas,
         **extra,
     }
 

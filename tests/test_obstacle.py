@@ -221,3 +221,52 @@ def test_the_t1s_around_a_moving_obstacle_are_mostly_ahead_of_it(tmp_path):
     fore = res["fore"] / res["within_3d"]
     assert fore == pytest.approx(0.69, abs=0.1)
     assert res["within_3d"] >= 100  # enough T1s near the obstacle for a fraction to mean it
+
+
+SETTLE = """set E_hat 0
+set l_min 0.01
+set l_max 0.04
+set progress off
+voronoi 200 seed 1 area 0.01 lloyd 5 channel 1 obstacle 0.15
+constraint[1].slip = 0
+constraint[2].slip = 0
+relax 0.2
+dump "settled.froth"
+"""
+TOW = """load "settled.froth"
+constraint[3].vx = 0.1
+constraint[3].slip = 1
+for k = 1 to 40 {
+  relax 0.01
+  printf "drag %.12g %.12g\\n", constraint[3].fx, constraint[3].fy
+}
+"""
+
+
+@pytest.mark.integration
+def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_path):
+    """The towed obstacle of scripts/scenes/obstacle_towed.froth (200 bubbles, 2R/d = 3),
+    settled once and dumped, then towed at 0.1 from the dump by `froth run` at the default
+    settings and with `--set accuracy=1e-6`: the 40 drags (fx every 0.01 of time, |fx| up to
+    1.4 gamma) of the default run against the tight run's. Measured on 25 Dec 2026: RMS 0.029,
+    largest 0.12 (5,673 evaluations); the kernel before the gas pressures' drift on walls
+    (docs/physics.md, "The gas pressures' drift") gave 0.045 and 0.25 (6,279). The error is in
+    the gas law's pressures on the obstacle (the films' share is 1e-4), read at areas the
+    stages leave off the gas law: the bounds, 0.04 RMS and 0.2 at most (a tenth and two
+    fifths of the drag's 0.5 gamma s.d. over the travel, docs/scenes.md), hold the drift's
+    gain (the kernel before fails both)."""
+    (tmp_path / "settle.froth").write_text(SETTLE)
+    (tmp_path / "tow.froth").write_text(TOW)
+    r = froth_run("run", "settle.froth", cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    drags = []
+    for extra in ([], ["--set", "accuracy=1e-6"]):
+        r = froth_run("run", "tow.froth", *extra, cwd=tmp_path, timeout=300)
+        assert r.returncode == 0, r.stderr
+        rows = [ln.split()[1:] for ln in r.stdout.splitlines() if ln.startswith("drag ")]
+        drags.append(np.array(rows, float))
+    default, tight = drags
+    assert default.shape == tight.shape == (40, 2)
+    err = default[:, 0] - tight[:, 0]
+    assert np.sqrt(np.mean(err**2)) < 0.04
+    assert np.abs(err).max() < 0.2

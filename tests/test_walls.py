@@ -77,9 +77,13 @@ def test_a_film_across_a_box_is_straight_and_pulls_each_wall_with_its_tension(tm
         "set E_hat 0\n"
         "relax 20\n"
         'print "=", film[7].length, constraint[2].fy, constraint[1].fy, constraint[2].fx, '
-        "constraint[3].fx + constraint[4].fx, bubble[1].area, bubble[2].area\n",
+        "constraint[3].fx + constraint[4].fx, bubble[1].area, bubble[2].area\n"
+        # (the rest state held for 40 more: the side walls' sum at t = 40 and 60)
+        'relax 20\nprint "=", constraint[3].fx + constraint[4].fx\n'
+        'relax 20\nprint "=", constraint[3].fx + constraint[4].fx\n',
     )
     length, fy_top, fy_bottom, fx_top, fx_sides, a1, a2 = (float(x) for x in lines[0].split()[1:])
+    later = [float(ln.split()[1]) for ln in lines[1:]]
     # at rest the film is the shortest path between the walls: straight and vertical, of
     # length H = 1 (its ends slide along the walls until it meets them at 90 degrees); the
     # approach is exponential in time, and 20 T_lambda leave it within 1e-6
@@ -91,8 +95,13 @@ def test_a_film_across_a_box_is_straight_and_pulls_each_wall_with_its_tension(tm
     assert abs(fx_top) < 1e-6
     # the side walls take the bubbles' pressures, which differ by 2 C_w delta / A where the
     # film stands delta off the middle: the time stepping's error control (default accuracy)
-    # leaves delta ~ 3e-8 (measured: 2.6e-8), so the sum is ~ 100 delta ~ 3e-6; 1e-5 bounds it
-    assert abs(fx_sides) < 1e-5
+    # leaves the film wandering about the middle, the sum 100 delta. Measured at t = 20, 40
+    # and 60 (25 Dec 2026): -1.8e-6, 1.0e-5, 1.5e-5 before the gas pressures' drift on walls,
+    # -1.8e-5, -2.3e-6, 1.6e-5 with it (delta up to 1.8e-7, where 1e-5 at t = 20 alone had been
+    # set from one sample, 2.6e-8; the error control's own RMS bound on a step, 30 x accuracy
+    # x l_min, is thousands of times larger); 5e-5 bounds the wander at all three
+    assert len(later) == 2
+    assert max(abs(fx_sides), *map(abs, later)) < 5e-5
     assert a1 == pytest.approx(1.0, abs=1e-6) and a2 == pytest.approx(1.0, abs=1e-6)
 
 

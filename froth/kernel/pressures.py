@@ -127,11 +127,12 @@ def _area_rates(mesh, erate, pos, vel, dx, dy, out):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def gas_start(mesh, prm, t, pos, w, f0x, assemble, extras=True):
+def gas_start(mesh, prm, t, pos, w, f0x, assemble, extras=True, h_last=0.0):
     """What every attempt of a step's ``gas_pressures`` starts from, kept while the stages
     overwrite the work arrays: F0 and the pressures it was evaluated at (w.pt.fb, w.bub.pold), the
     segments and mobilities of the step's start (w.seg.dx0, w.seg.dy0, w.pt.mob0) and the bubbles' area
-    rates at F0 (w.bub.ra, the affine part left out: it keeps every area); and K, if ``assemble``."""
+    rates at F0 (w.bub.ra, the affine part left out: it keeps every area); and K, if ``assemble``;
+    and the area rates' drift over the last step, of size ``h_last`` (``drift_rates``; 0: none)."""
     for p in range(len(pos)):
         w.pt.fb[p, 0] = f0x[p, 0]
         w.pt.fb[p, 1] = f0x[p, 1]
@@ -148,6 +149,19 @@ def gas_start(mesh, prm, t, pos, w, f0x, assemble, extras=True):
         k_assemble(mesh, w.seg.dx0, w.seg.dy0, w.pt.mob0, w.pt.mobt0, mobility_kind(mesh, prm), w)
         if extras is not None and prm.diffusion > 0.0:  # the gas flow, implicit (gas_flow)
             add_laplacian(mesh.seg_left, mesh.seg_right, w.seg.dx0, w.seg.dy0, prm.diffusion, w)
+    drift_rates(w, len(mesh.bubble_start) - 1, h_last)
+
+
+@njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
+def drift_rates(w, nb, h_last):
+    """w.gas.drift: how fast the bubbles' area rates at fixed pressures move with the
+    geometry, from the last step (of size h_last; 0: not known, the drift taken as 0): the area
+    rates at its end at the pressures it held (this step's F0's, w.bub.ra: run_rkc passes
+    h_last only where F0 is at them) less those its solve predicted at its start at the same
+    pressures (w.gas.pred), over h_last. ``gas_pressures`` takes the rates at the step's
+    middle from it."""
+    for b in range(nb):
+        w.gas.drift[b] = 0.0 if h_last <= 0.0 else (w.bub.ra[b] - w.gas.pred[b]) / h_last
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
@@ -335,6 +349,13 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd, extras=
     areas off their gas-law value are pulled back), the pressure part of the velocity moved by
     M J dp. As h -> 0 this is the explicit gas law, as C_w -> oo the exact area constraint.
 
+    dA/dt(p_old) is the start's, but the geometry moves over the step: where the last step's
+    drift of the area rates is known (w.gas.drift, ``drift_rates``) the solve takes the rates
+    at the step's middle, dA/dt(p_old) + (h / 2) drift, so that the areas the stages reach sit
+    on the gas law to second order in h, not first (docs/physics.md, "The gas pressures'
+    drift"); the rates it predicts at the start at p*, dA/dt(p_old) + K dp, are kept for the
+    next step's drift (w.gas.pred).
+
     The CG stops at ``tol`` relative to the right-hand side, or once what is left of it can
     move the points by no more than ``pos_tol`` (a fraction of the step's position tolerance,
     GAS_CG_FLOOR; 0: no such bound): a residual r leaves an error e with (K + E) e = r, so
@@ -358,7 +379,7 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd, extras=
         p0 = gas_pressure(mesh.gas_c[b], w.bub.areas[b])
         w.bub.shift[b] = w.bub.areas[b] / (h * p0)
         w.bub.inv_diag[b] = 1.0 / (w.gas.kdiag[b] + w.bub.shift[b])
-        rhs_b[b] = w.bub.shift[b] * (p0 - w.bub.pold[b]) - w.bub.ra[b]
+        rhs_b[b] = w.bub.shift[b] * (p0 - w.bub.pold[b]) - w.bub.ra[b] - 0.5 * h * w.gas.drift[b]
         dp[b] = guess * w.gas.dp_last[b]
     if extras is not None and kd > 0.0:
         flow = w.bub.dpe  # (free until gas_error)
@@ -379,6 +400,12 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd, extras=
     cg(rhs_b, dp, kf, ka, torus, tol, GAS_CG_MAXIT, floor2)
     for b in range(nb):
         w.bub.pres[b] = w.bub.pold[b] + dp[b]
+        # the area rates the solve predicts at the step's start at p*, dA/dt(p_old) + K dp
+        # from K's rows (the CG's residual in them: drift_rates reads them)
+        kdp = 0.0
+        for k in range(w.gas.k_cnt[b]):
+            kdp += w.gas.k_val[b, k] * dp[w.gas.k_id[b, k]]
+        w.gas.pred[b] = w.bub.ra[b] + kdp
     # F0 at p*: the pressure force is linear in the pressures, M J dp added
     _push(mesh, dp, w.seg.dx0, w.seg.dy0, 1.0, w.pt.mob0, w.pt.mobt0, drag, w.pt.g)
     for p in range(len(f0x)):

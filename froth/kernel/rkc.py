@@ -248,6 +248,11 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     h_prev = 0.0
     err_prev = 0.0
     have_f0 = False
+    # with walls, the F0 after a step's snap is evaluated at the pressures the step held (not
+    # the gas law's), and the next step's solve takes the area rates' drift from the step
+    # (pressures.drift_rates; drift_h its size, 0 where not known): measured, docs/physics.md
+    keep_held = False
+    drift_h = 0.0
     n_split = 0
     n_merge = 0
     remeshes = 0
@@ -357,6 +362,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 have_f0 = False
                 areas_known = False
                 need_projection = True
+                keep_held = False
+                drift_h = 0.0
                 remeshes += 1
                 if not handed and remeshes < 2:
                     continue  # (a second remesh with no step between: let Python look)
@@ -365,7 +372,9 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
         if not have_f0:
             if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
-            if implicit_gas:  # F0 at the gas law's pressures; each step then solves its own
+            if implicit_gas and not keep_held:
+                # F0 at the gas law's pressures (each step then solves its own), or after a
+                # snap at the ones the step held
                 mesh_areas(
                     mesh, w, pos, w.bub.a_end, extras
                 )  # (the step's start takes them from there)
@@ -378,6 +387,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 vmax = par_rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True
+            keep_held = False
         else:
             vmax = speed(mesh, f0x, pos, prm, time)
         # area error and the record row (state at the start of the step)
@@ -481,7 +491,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             h_geo = h_cyc
         if implicit_gas:  # F0 at the pressures held so far, from which each attempt starts
             assemble = k_age >= GAS_K_REUSE
-            gas_start(mesh, prm, time, pos, w, f0x, assemble, extras)
+            gas_start(mesh, prm, time, pos, w, f0x, assemble, extras, drift_h)
             if assemble:
                 k_age = 0
         if measured:
@@ -619,6 +629,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             areas_known = False
             seg_known = False
             have_f0 = False
+            keep_held = True
         # Eq. 5 conserves surfactant exactly, and so does each stage, but the stage weights
         # (mu + nu + 1 - mu - nu) sum to one only to rounding: over hundreds of stages that is
         # 1e-12 of the mass, so the total is restored (a relative change of ~1e-14)
@@ -643,6 +654,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 prm.a_av, gas_law, mesh.gas_c, mesh.target_area, flow,
             )  # fmt: skip
             have_f0 = False
+            keep_held = False  # (the gas moved: F0 at the gas law's pressures)
         if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
                 pressure_out[b] = w.bub.pres[b]
@@ -653,6 +665,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             for b in range(nb):
                 w.gas.dp_last[b] = w.bub.mult[b]
             k_age += 1
+            if extras is not None and has_walls(mesh.cons) and kd_implicit == 0.0:
+                drift_h = hh
         steps += 1
         rho_state[RHO_AGE] += 1.0
         remeshes = 0

@@ -29,8 +29,9 @@ Points = namedtuple("Points", "vtab fx hsum mob g fb mob0 slot_b slot_g eg mobt 
 # mult), the gas pressures' linearisation (pold, shift, ra, inv_diag, a_end, dpe)
 Bubbles = namedtuple("Bubbles", "areas pres err mult pold shift ra inv_diag a_end dpe")
 # the implicit gas pressures' matrix K (rows of k_id, k_val, k_cnt entries, its diagonal) and
-# the last step's pressure change: what ``arrays_in`` carries across calls with keep_gas
-GasMatrix = namedtuple("GasMatrix", "k_id k_val k_cnt kdiag dp_last")
+# the last step's pressure change: what ``arrays_in`` carries across calls with keep_gas; the
+# area rates a step's solve predicts at its start (pred) and their drift (pressures.drift_rates)
+GasMatrix = namedtuple("GasMatrix", "k_id k_val k_cnt kdiag dp_last pred drift")
 Work = namedtuple("Work", "seg pt bub gas")
 
 
@@ -58,7 +59,7 @@ def _work(P, S, nb, k_width=1, degree=3):
         ),
         GasMatrix(
             np.empty((nb, k_width), np.int64), np.empty((nb, k_width)), np.zeros(nb, np.int64),
-            np.zeros(nb), np.zeros(nb),
+            np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb),
         ),
     )  # fmt: skip
 
