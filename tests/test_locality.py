@@ -145,11 +145,16 @@ def test_unique_rows_is_numpys_row_unique():
         assert np.array_equal(np.asarray(w).ravel(), g.ravel())
 
 
+@pytest.mark.slow  # a timed test: out of the default run (speed is bench/big.py's, issue 23)
 def test_voronoi_grows_near_linearly():
     """voronoi at 32,000 bubbles against 3,200 (the best of a few runs each): measured 10x to
     17x on the shared project machine (linear is 10x; qhull's Delaunay, most of the time,
     grows as N log N, 13x). 25x fails for anything growing as N^1.5 (32x) or faster (an
-    O(N) piece per bubble: 100x) while leaving room for a loaded machine's noise."""
+    O(N) piece per bubble: 100x) while leaving room for a loaded machine's noise. In the
+    default run, beside xdist's other worker, it measured 27x once (25 Dec 2026, a CI run of a
+    change that did not touch the generator): a timing, not a count, so it is run with -m slow
+    (alone, `pytest -m slow tests/test_locality.py -k voronoi`), and the growth is measured by
+    `python bench/big.py` (docs/performance.md)."""
 
     def best(n: int, reps: int) -> float:
         out = []
