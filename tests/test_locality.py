@@ -145,7 +145,7 @@ def test_unique_rows_is_numpys_row_unique():
         assert np.array_equal(np.asarray(w).ravel(), g.ravel())
 
 
-@pytest.mark.slow  # a timed test: out of the default run (speed is bench/big.py's, issue 23)
+@pytest.mark.slow  # a timed test: out of the default run (the speed is bench/big.py's)
 def test_voronoi_grows_near_linearly():
     """voronoi at 32,000 bubbles against 3,200 (the best of a few runs each): measured 10x to
     17x on the shared project machine (linear is 10x; qhull's Delaunay, most of the time,
