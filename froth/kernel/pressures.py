@@ -400,12 +400,14 @@ def gas_pressures(mesh, h, w, f0x, torus, guess, tol, pos_tol, drag, kd, extras=
     cg(rhs_b, dp, kf, ka, torus, tol, GAS_CG_MAXIT, floor2)
     for b in range(nb):
         w.bub.pres[b] = w.bub.pold[b] + dp[b]
+    if has_walls(mesh.cons) and kd == 0.0:  # (where run_rkc takes the drift: walls, no flow)
         # the area rates the solve predicts at the step's start at p*, dA/dt(p_old) + K dp
         # from K's rows (the CG's residual in them: drift_rates reads them)
-        kdp = 0.0
-        for k in range(w.gas.k_cnt[b]):
-            kdp += w.gas.k_val[b, k] * dp[w.gas.k_id[b, k]]
-        w.gas.pred[b] = w.bub.ra[b] + kdp
+        for b in range(nb):
+            kdp = 0.0
+            for k in range(w.gas.k_cnt[b]):
+                kdp += w.gas.k_val[b, k] * dp[w.gas.k_id[b, k]]
+            w.gas.pred[b] = w.bub.ra[b] + kdp
     # F0 at p*: the pressure force is linear in the pressures, M J dp added
     _push(mesh, dp, w.seg.dx0, w.seg.dy0, 1.0, w.pt.mob0, w.pt.mobt0, drag, w.pt.g)
     for p in range(len(f0x)):
