@@ -46,15 +46,13 @@ CORNER_LEAVE = "corner leave"
 
 def _ends(foam: Foam, p: int) -> list[tuple[int, int]]:
     """(film, segment) of every film end at point p."""
-    out = []
     fs = foam.film_start
-    for f in range(foam.n_films):
-        lo, hi = fs[f], fs[f + 1] - 1
-        if foam.seg_a[lo] == p:
-            out.append((f, lo))
-        if foam.seg_b[hi] == p:
-            out.append((f, hi))
-    return out
+    lo, hi = fs[:-1], fs[1:] - 1
+    at_a = np.flatnonzero(foam.seg_a[lo] == p)
+    at_b = np.flatnonzero(foam.seg_b[hi] == p)
+    # in film order, a film's start before its end (the order a loop over the films gives)
+    ends = [(int(f), 0, int(lo[f])) for f in at_a] + [(int(f), 1, int(hi[f])) for f in at_b]
+    return [(f, s) for f, _, s in sorted(ends)]
 
 
 def wall_t1_kind(foam: Foam, f: int) -> tuple[str | None, str | None]:
