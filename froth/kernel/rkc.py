@@ -248,10 +248,10 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
     h_prev = 0.0
     err_prev = 0.0
     have_f0 = False
-    # with walls, the F0 after a step's snap is evaluated at the pressures the step held (not
-    # the gas law's), and the next step's solve takes the area rates' drift from the step
-    # (pressures.drift_rates; drift_h its size, 0 where not known): measured, docs/physics.md
-    keep_held = False
+    # with walls, a step's end is snapped onto the curves before its FSAL evaluation (the next
+    # F0, at the pressures the step held), and the next step's solve takes the area rates'
+    # drift from the step (pressures.drift_rates; drift_h its size, 0 where not known):
+    # measured, docs/physics.md
     drift_h = 0.0
     n_split = 0
     n_merge = 0
@@ -362,7 +362,6 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 have_f0 = False
                 areas_known = False
                 need_projection = True
-                keep_held = False
                 drift_h = 0.0
                 remeshes += 1
                 if not handed and remeshes < 2:
@@ -372,9 +371,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
         if not have_f0:
             if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
                 evals += exact_pressures(mesh, prm, time, pos, mass, box, w, f0x, f0m, torus)
-            if implicit_gas and not keep_held:
-                # F0 at the gas law's pressures (each step then solves its own), or after a
-                # snap at the ones the step held
+            if implicit_gas:
+                # F0 at the gas law's pressures (each step then solves its own)
                 mesh_areas(
                     mesh, w, pos, w.bub.a_end, extras
                 )  # (the step's start takes them from there)
@@ -387,7 +385,6 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 vmax = par_rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
             have_f0 = True
-            keep_held = False
         else:
             vmax = speed(mesh, f0x, pos, prm, time)
         # area error and the record row (state at the start of the step)
@@ -531,6 +528,14 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             )  # fmt: skip
             evals += s
             if ok:
+                if extras is not None and has_walls(mesh.cons):
+                    # the end on the curves before F is evaluated there: a turning wall's
+                    # points turned exactly, every wall point snapped (a curved wall's chord
+                    # is off it by ~h^3), so that the FSAL evaluation, the areas and the error
+                    # estimate are the state's that is kept, and F0 needs no evaluation again
+                    set_time(mesh.cons, time + hh)
+                    turn(mesh.cons, pos, yjx, hh, time)
+                    snap(mesh.cons, yjx)
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
                 box_at(prm, box_ref, strain_ref, time + hh, box)
                 if par is None:
@@ -609,11 +614,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
         # a fixed point moved from where the stages put it
         areas_known = implicit_gas
         seg_known = True  # (the FSAL evaluation's, at time + hh: the next step's box)
-        if extras is not None and has_walls(mesh.cons):  # the curves at the step's end
-            set_time(mesh.cons, time + hh)  # (walls driven at a speed)
-        if extras is not None and has_walls(mesh.cons) and turn(mesh.cons, pos, yjx, hh, time):
-            areas_known = False  # (a turning wall's points turned exactly: walls.turn)
-            seg_known = False
+        # (with walls the end is on the curves already, turned and snapped before the FSAL
+        # evaluation, and the curves are at the step's end)
         for p in range(P):
             if mesh.fixed[p]:
                 yjx[p, 0] = pos[p, 0] + de_fixed * pos[p, 1]
@@ -624,12 +626,6 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
             pos[p, 1] = yjx[p, 1]
             f0x[p, 0] = fjx[p, 0]
             f0x[p, 1] = fjx[p, 1]
-        # back on the curves (a curved one's chord is off it by h^2)
-        if extras is not None and has_walls(mesh.cons) and snap(mesh.cons, pos):
-            areas_known = False
-            seg_known = False
-            have_f0 = False
-            keep_held = True
         # Eq. 5 conserves surfactant exactly, and so does each stage, but the stage weights
         # (mu + nu + 1 - mu - nu) sum to one only to rounding: over hundreds of stages that is
         # 1e-12 of the mass, so the total is restored (a relative change of ~1e-14)
@@ -654,7 +650,6 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 prm.a_av, gas_law, mesh.gas_c, mesh.target_area, flow,
             )  # fmt: skip
             have_f0 = False
-            keep_held = False  # (the gas moved: F0 at the gas law's pressures)
         if extras is not None and prm.pressure_mode == PRESSURE_EXACT and nb > 0:
             for b in range(nb):
                 pressure_out[b] = w.bub.pres[b]
