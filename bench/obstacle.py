@@ -37,7 +37,7 @@ SCENE = """set E_hat 0
 set l_min 0.01
 set l_max 0.04
 set progress off
-voronoi {n} seed 1 area 0.01 lloyd 5 channel {width} obstacle {radius}
+voronoi {n} seed {seed} area 0.01 lloyd 5 channel {width} obstacle {radius}
 constraint[1].slip = 0
 constraint[2].slip = 0
 """
@@ -59,7 +59,7 @@ def run(
 ) -> dict:
     s = froth.Session(out=io.StringIO())  # (the summaries not printed: --json is one line)
     t0 = time.perf_counter()
-    s.run(SCENE.format(n=n, width=width, radius=radius))
+    s.run(SCENE.format(n=n, seed=1, width=width, radius=radius))
     if accuracy is not None:
         s.run(f"set accuracy {accuracy}")
     t_gen = time.perf_counter() - t0

@@ -14,6 +14,7 @@ run, and the RMS and largest difference of its drags from the reference run's
     python bench/obstacle_accuracy.py --accuracy 1e-3,1e-4 --json
     python bench/obstacle_accuracy.py --reference ref.json     # a saved reference run
     python bench/obstacle_accuracy.py --save ref.json --accuracy 1e-6
+    python bench/obstacle_accuracy.py --seed 2 --json            # another settled foam
 """
 
 from __future__ import annotations
@@ -42,8 +43,8 @@ constraint[3].slip = 1
 """
 
 
-def settle(n: int, dump: str) -> None:
-    scene = SCENE.format(n=n, width=2.0, radius=0.15)
+def settle(n: int, dump: str, seed: int = 1) -> None:
+    scene = SCENE.format(n=n, seed=seed, width=2.0, radius=0.15)
     froth.Session(out=io.StringIO()).run(f'{scene}relax 0.2\ndump "{dump}"\n')
 
 
@@ -75,6 +76,7 @@ def tow(dump: str, accuracy: str, samples: int, dt: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000)
+    ap.add_argument("--seed", type=int, default=1, help="the foam's voronoi seed (1: the bench's)")
     ap.add_argument("--accuracy", default="default", help="comma-separated; 'default' for 1e-3")
     ap.add_argument("--reference", help="a reference run saved with --save (else one at 1e-6)")
     ap.add_argument("--save", help="save the first run here (a reference for later trees)")
@@ -84,7 +86,7 @@ def main() -> None:
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         dump = os.path.join(tmp, "settled.froth")
-        settle(a.n, dump)
+        settle(a.n, dump, a.seed)
         runs = [tow(dump, acc.strip(), a.samples, a.dt) for acc in a.accuracy.split(",")]
         if a.save:
             with open(a.save, "w") as f:
@@ -99,8 +101,10 @@ def main() -> None:
         e = np.asarray(r["drags"], float) - b
         r["rms_error"] = float(np.sqrt(np.mean(e**2)))
         r["max_error"] = float(np.abs(e).max())
+        r["fx_errors"] = e[:, 0].tolist()  # (to pool over seeds: --seed)
     if a.json:
-        print(json.dumps({"reference": {k: ref[k] for k in ref if k != "drags"}, "runs": runs}))
+        print(json.dumps({"seed": a.seed, "reference": {k: ref[k] for k in ref if k != "drags"},
+                          "runs": runs}))  # fmt: skip
         return
     print(f"reference: accuracy {ref['accuracy']}, {ref['steps']} steps")
     print("accuracy   steps  evaluations  cpu_s  rms_error  max_error")
