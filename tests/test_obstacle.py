@@ -255,7 +255,10 @@ def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_
     the gas law's pressures on the obstacle (the films' share is 1e-4), read at areas the
     stages leave off the gas law: the bounds, 0.04 RMS and 0.2 at most (a tenth and two
     fifths of the drag's 0.5 gamma s.d. over the travel, docs/scenes.md), hold the drift's
-    gain (the kernel before fails both)."""
+    gain (the kernel before fails both). They are seed 1's: the same scene on seeds 2-5 gives
+    RMS 0.036-0.058 and largest 0.17-0.28 on the same kernel (a T1 near the obstacle a sample
+    earlier or later than the tight run's; docs/performance-history.md, "The snap before the
+    FSAL evaluation"): a regression check on one realisation."""
     (tmp_path / "settle.froth").write_text(SETTLE)
     (tmp_path / "tow.froth").write_text(TOW)
     r = froth_run("run", "settle.froth", cwd=tmp_path, timeout=300)
