@@ -103,8 +103,8 @@ def main() -> None:
         r["max_error"] = float(np.abs(e).max())
         r["fx_errors"] = e[:, 0].tolist()  # (to pool over seeds: --seed)
     if a.json:
-        print(json.dumps({"seed": a.seed, "reference": {k: ref[k] for k in ref if k != "drags"},
-                          "runs": runs}))  # fmt: skip
+        reference = {k: ref[k] for k in ref if k != "drags"}
+        print(json.dumps({"seed": a.seed, "reference": reference, "runs": runs}))
         return
     print(f"reference: accuracy {ref['accuracy']}, {ref['steps']} steps")
     print("accuracy   steps  evaluations  cpu_s  rms_error  max_error")

@@ -46,13 +46,15 @@ CORNER_LEAVE = "corner leave"
 
 def _ends(foam: Foam, p: int) -> list[tuple[int, int]]:
     """(film, segment) of every film end at point p."""
+    first, last = foam.film_vertices()
     fs = foam.film_start
-    lo, hi = fs[:-1], fs[1:] - 1
-    at_a = np.flatnonzero(foam.seg_a[lo] == p)
-    at_b = np.flatnonzero(foam.seg_b[hi] == p)
-    # in film order, a film's start before its end (the order a loop over the films gives)
-    ends = [(int(f), 0, int(lo[f])) for f in at_a] + [(int(f), 1, int(hi[f])) for f in at_b]
-    return [(f, s) for f, _, s in sorted(ends)]
+    out = []
+    for f in np.flatnonzero((first == p) | (last == p)):  # (in film order, start before end)
+        if first[f] == p:
+            out.append((int(f), int(fs[f])))
+        if last[f] == p:
+            out.append((int(f), int(fs[f + 1] - 1)))
+    return out
 
 
 def wall_t1_kind(foam: Foam, f: int) -> tuple[str | None, str | None]:
