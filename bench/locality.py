@@ -14,6 +14,7 @@ Python upkeep between its calls, whose T1s cost O(N) each: docs/performance.md).
     python bench/locality.py --compare             # the point orders against each other
     python bench/locality.py --t1 --sizes 10000,100000   # ms per T1 in Python (O(N) each)
     python bench/locality.py --big --set l_min=0.005 --warm 0.001 --T 0.0005
+    python bench/locality.py --rhs --big --json    # one evaluation alone, by pass and numbering
 
 ``--compare`` times the same warm foam with its points numbered four ways and kept so
 (froth.mesh.order.keep_order off): ``film`` (film order, vertices first: froth's default),
@@ -23,6 +24,16 @@ the wrapped positions), ``random``, and ``spatial-ids``: films and bubbles renum
 a Hilbert curve, then points in film order (a measurement of what an id map would buy: froth
 itself keeps film and bubble ids). Run with a froth before froth.mesh.order (main's
 PYTHONPATH) it times the default only: the A/B of the whole change.
+
+``--rhs`` times the evaluation alone, ``ode.rhs`` (RKC's right-hand side at the default
+settings: the pressures held), on the foam after ``relax 0.0002`` (its first remesh: films of
+several segments), with nothing else of a run around it: the minimum CPU time of a call over
+five rounds of calls, per point, in the four numberings above that froth can hold or could
+(film order, the default; spatial-ids; hilbert; random), and, for the default, by the rhs's
+passes: the segment vectors (``areas.segments``, a gather of the points through
+``seg_a``/``seg_b``), Eq. 6 and the tension vectors (``ode.tensions``: one pass in segment
+order, nothing gathered), the pressure jumps (``ode.jumps``) and the rest (the points'
+loops: interior points in film order, vertices gathering their end segments).
 """
 
 from __future__ import annotations
@@ -144,6 +155,73 @@ def spatial_ids(foam: froth.Foam) -> froth.Foam:
     return f
 
 
+def _cpu_min(f, args, calls: int, rounds: int = 5) -> float:
+    """The least CPU seconds of one call of f(*args), over ``rounds`` rounds of ``calls``."""
+    f(*args)
+    best = float("inf")
+    for _ in range(rounds):
+        c = time.process_time()
+        for _ in range(calls):
+            f(*args)
+        best = min(best, (time.process_time() - c) / calls)
+    return best
+
+
+def rhs_cost(n: int) -> dict:
+    """ns per point of one ``ode.rhs`` on `voronoi n seed 1 area 0.09` after `relax 0.0002`:
+    in each numbering, and by pass in the default one."""
+    from froth.kernel import ode, protocols, work
+
+    s = _session()
+    s.run(f"voronoi {n} seed 1 area 0.09")
+    s.run("relax 0.0002")
+    base = s.foam.copy()
+    row = {"n": n, "points": base.n_points, "segments": base.n_segments}
+    calls = max(3, int(6e6 / base.n_points))
+    rng = np.random.default_rng(0)
+    numberings = {
+        "film": order.film_order,
+        "spatial-ids": "spatial-ids",
+        "hilbert": order.hilbert_order,
+        "random": lambda f: rng.permutation(f.n_points),
+    }
+    keep = order.DISORDER
+    order.DISORDER = float("inf")  # (the numbering given is kept)
+    try:
+        for name, fn in numberings.items():
+            if fn == "spatial-ids":
+                f = spatial_ids(base)
+            else:
+                f = base.copy()
+                order.reorder_points(f, fn(f))
+            run = protocols.Run(f, s.settings, None, None, "bench")
+            run._topology()  # (it may remesh: the arrays are sized after it)
+            mesh = run._mesh()
+            prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            P = f.n_points
+            w, stage = work.arrays(mesh, P, f.n_segments, f.n_bubbles, np.ones(f.n_bubbles))
+            pos, mass, per = f.pos, f.seg_mass, f.periods
+            rhs = (mesh, prm, 0.0, pos, mass, per, w, stage[0], stage[1], None)
+            row[name] = round(1e9 * _cpu_min(ode.rhs, rhs, calls) / P, 2)
+            if name != "film":
+                continue
+            g = w.seg
+            parts = {
+                "segments": (ode.segments, (pos, mesh.seg_a, mesh.seg_b, mesh.seg_wrap, per,
+                             g.dx, g.dy, g.ln)),
+                "tensions": (ode.tensions, (mass, g.ln, mesh.seg_gamma0, prm.E_hat,
+                             prm.E_hat > 0.0, g.dx, g.dy, g.gam, g.tx, g.ty, g.cs)),
+                "jumps": (ode.jumps, (w.bub.pres, mesh.seg_left, mesh.seg_right, prm.p_out,
+                          True, g.cs)),
+            }  # fmt: skip
+            cost = {k: 1e9 * _cpu_min(fn_, a, calls) / P for k, (fn_, a) in parts.items()}
+            cost["points' loops"] = row["film"] - sum(cost.values())
+            row["film_parts"] = {k: round(v, 2) for k, v in cost.items()}
+    finally:
+        order.DISORDER = keep
+    return row
+
+
 def orders(foam: froth.Foam) -> dict:
     rng = np.random.default_rng(0)
     return {
@@ -249,6 +327,7 @@ def main(argv=None) -> int:
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--json", action="store_true")
     p.add_argument("--t1", action="store_true", help="the cost of one Python T1 instead")
+    p.add_argument("--rhs", action="store_true", help="one evaluation alone (ns per point)")
     p.add_argument(
         "--set",
         action="append",
@@ -265,6 +344,15 @@ def main(argv=None) -> int:
     if args.t1:
         for n in sizes:
             print(json.dumps(t1_cost(n)), flush=True)
+        return 0
+    if args.rhs:
+        rows = []
+        for n in sizes:
+            rows.append(rhs_cost(n))
+            print(json.dumps(rows[-1]) if args.json else rows[-1], flush=True)
+        least = min(r["film"] for r in rows)
+        ratios = {r["n"]: round(r["film"] / least, 3) for r in rows}
+        print(json.dumps({"ratio_to_least": ratios}) if args.json else f"ratios: {ratios}")
         return 0
     rows = []
     for n in sizes:
