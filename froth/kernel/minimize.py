@@ -16,11 +16,9 @@ forces (the residual) in gamma_eq, pressures in gamma_eq / length.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu
 
 from froth import laws
 from froth.errors import FrothInterrupted
@@ -31,6 +29,9 @@ from froth.kernel.newton_walls import NewtonWalls
 from froth.mesh import primitives
 from froth.mesh.foam import Foam
 from froth.settings import Settings
+
+if TYPE_CHECKING:  # scipy.sparse is imported in the functions that use it: ~0.2 s that a run
+    import scipy.sparse as sp  # solving for no equilibrium does not wait for
 
 MAX_MOVE = 0.5  # no point moves more than this x l_min in one iteration (a trust radius)
 AREA_RTOL = 1e-13  # exact pressure: the projection holds every area to this, relative
@@ -292,6 +293,9 @@ class _Model:
         rows = ends_f[ok]
         cols = F + ends_v[ok]
         n = F + foam.n_points
+        import scipy.sparse as sp  # (scipy where it is used: TYPE_CHECKING above)
+        from scipy.sparse.csgraph import connected_components
+
         g = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
         _, label = connected_components(g, directed=False)
         _, comp_f = np.unique(label[:F], return_inverse=True)
@@ -586,6 +590,8 @@ def _gram_solve(Jc, rhs):
     G = Jc.T @ Jc
     if G.shape[0] <= 128:
         return np.linalg.solve(G.toarray(), rhs)
+    from scipy.sparse.linalg import splu
+
     return splu(G.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(rhs)
 
 
@@ -613,6 +619,8 @@ class _State:
 
 def _jr(model: _Model, basis, d) -> sp.csc_matrix:
     r, c, v = model.area_jacobian_r(basis, d)
+    import scipy.sparse as sp
+
     return sp.csc_matrix((v, (r, c)), shape=(model.n_dof, model.B))
 
 
@@ -748,6 +756,8 @@ class _System:
         # the undamped matrix in CSC once, with explicit diagonal entries on the DOF block so
         # that every damping only adds to them (no re-sorting per solve)
         diag = np.arange(n)
+        import scipy.sparse as sp
+
         K = sp.coo_matrix(
             (
                 np.concatenate([self.vals, np.zeros(n)]),
@@ -766,6 +776,9 @@ class _System:
         n = self.n
         data = self.K.data.copy()
         data[self.dpos] += mu * self.scale
+        import scipy.sparse as sp
+        from scipy.sparse.linalg import splu
+
         K = sp.csc_matrix((data, self.K.indices, self.K.indptr), shape=self.K.shape)
         try:
             sol = splu(K, **LU_OPTIONS).solve(self.rhs)

@@ -6,8 +6,12 @@ solver's alone, checked by central differences (tests/test_newton_walls.py)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.sparse as sp
+
+if TYPE_CHECKING:  # (imported where used: as froth.kernel.minimize does)
+    import scipy.sparse as sp
 
 
 def area_jacobian(self, d) -> sp.csr_matrix:
@@ -23,6 +27,8 @@ def area_jacobian(self, d) -> sp.csr_matrix:
             rows.append(r)
             cols.append(c)
             vals.append(sign * v)
+    import scipy.sparse as sp
+
     return sp.csr_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
         shape=(2 * self.P, self.B),
@@ -37,6 +43,8 @@ def length_gradients(self, d, length) -> sp.csr_matrix:
     rows = np.concatenate([a2, a2 + 1, b2, b2 + 1])
     cols = np.tile(self.comp, 4)
     vals = np.concatenate([-ux, -uy, ux, uy])
+    import scipy.sparse as sp
+
     return sp.csr_matrix((vals, (rows, cols)), shape=(2 * self.P, self.n_comp))
 
 
@@ -61,6 +69,8 @@ def hessian(self, d, length, gam, f2, area_w) -> sp.csr_matrix:
         rows += [a2, a2 + 1, b2 + 1, b2]
         cols += [b2 + 1, b2, a2, a2 + 1]
         vals += [w, -w, w, -w]
+    import scipy.sparse as sp
+
     return sp.csr_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
         shape=(2 * self.P, 2 * self.P),

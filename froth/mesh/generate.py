@@ -17,13 +17,27 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import Delaunay, cKDTree
 
 from froth.errors import FrothError, FrothInterrupted
 from froth.mesh import geometry, order
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
+
+
+# scipy.spatial where it is first used (~0.25 s to import: a run that generates no foam does
+# not wait for it)
+def Delaunay(*args, **kwargs):
+    from scipy.spatial import Delaunay as made
+
+    return made(*args, **kwargs)
+
+
+def cKDTree(*args, **kwargs):
+    from scipy.spatial import cKDTree as made
+
+    return made(*args, **kwargs)
+
 
 MU2_TOL = 5e-4  # the mu2 target is met to this absolute tolerance
 MAX_LLOYD = 1000  # full Lloyd steps allowed while chasing a mu2 target

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import Voronoi, cKDTree
 
 from froth.errors import FrothError
 from froth.mesh import constraints as C
@@ -22,6 +21,20 @@ from froth.mesh.constraints import Constraint
 from froth.mesh.foam import Foam
 from froth.mesh.generate import box_sides
 from froth.mesh.geometry import bubble_areas
+
+
+# scipy.spatial where it is first used (~0.25 s to import: a run that generates no foam does
+# not wait for it)
+def Voronoi(*args, **kwargs):
+    from scipy.spatial import Voronoi as made
+
+    return made(*args, **kwargs)
+
+
+def cKDTree(*args, **kwargs):
+    from scipy.spatial import cKDTree as made
+
+    return made(*args, **kwargs)
 
 
 # ------------------------------------------------------------------ a Voronoi foam in a box
