@@ -32,8 +32,9 @@ five rounds of calls, per point, in the four numberings above that froth can hol
 (film order, the default; spatial-ids; hilbert; random), and, for the default, by the rhs's
 passes: the segment vectors (``areas.segments``, a gather of the points through
 ``seg_a``/``seg_b``), Eq. 6 and the tension vectors (``ode.tensions``: one pass in segment
-order, nothing gathered), the pressure jumps (``ode.jumps``) and the rest (the points'
-loops: interior points in film order, vertices gathering their end segments).
+order, nothing gathered), the pressure jumps (``ode.jumps``) and the rest (the call less
+those: the points' loops, interior points in film order and vertices gathering their end
+segments, with the call's own overhead).
 """
 
 from __future__ import annotations
@@ -199,6 +200,7 @@ def rhs_cost(n: int) -> dict:
             mesh = run._mesh()
             prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
             P = f.n_points
+            row["points"], row["segments"] = P, f.n_segments  # (after _topology's remesh)
             w, stage = work.arrays(mesh, P, f.n_segments, f.n_bubbles, np.ones(f.n_bubbles))
             pos, mass, per = f.pos, f.seg_mass, f.periods
             rhs = (mesh, prm, 0.0, pos, mass, per, w, stage[0], stage[1], None)
@@ -215,7 +217,7 @@ def rhs_cost(n: int) -> dict:
                           True, g.cs)),
             }  # fmt: skip
             cost = {k: 1e9 * _cpu_min(fn_, a, calls) / P for k, (fn_, a) in parts.items()}
-            cost["points' loops"] = row["film"] - sum(cost.values())
+            cost["the rest (points' loops)"] = row["film"] - sum(cost.values())
             row["film_parts"] = {k: round(v, 2) for k, v in cost.items()}
     finally:
         order.DISORDER = keep

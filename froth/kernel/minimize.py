@@ -30,7 +30,7 @@ from froth.mesh import primitives
 from froth.mesh.foam import Foam
 from froth.settings import Settings
 
-if TYPE_CHECKING:  # scipy.sparse is imported in the functions that use it: ~0.2 s that a run
+if TYPE_CHECKING:  # scipy.sparse is imported in the functions that use it: 0.2–0.3 s that a run
     import scipy.sparse as sp  # solving for no equilibrium does not wait for
 
 MAX_MOVE = 0.5  # no point moves more than this x l_min in one iteration (a trust radius)

@@ -25,8 +25,8 @@ from froth.mesh.foam import Foam
 from froth.mesh.geometry import bubble_areas
 
 
-# scipy.spatial where it is first used (~0.25 s to import: a run that generates no foam does
-# not wait for it)
+# scipy.spatial where it is first used (0.2–0.3 s to import: a run that generates no foam
+# does not wait for it)
 def Delaunay(*args, **kwargs):
     from scipy.spatial import Delaunay as made
 

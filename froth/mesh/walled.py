@@ -19,20 +19,14 @@ from froth.mesh import geometry
 from froth.mesh.build import EdgeSpec, FaceSpec, VertexSpec, build_foam
 from froth.mesh.constraints import Constraint
 from froth.mesh.foam import Foam
-from froth.mesh.generate import box_sides
+from froth.mesh.generate import box_sides, cKDTree
 from froth.mesh.geometry import bubble_areas
 
 
-# scipy.spatial where it is first used (~0.25 s to import: a run that generates no foam does
-# not wait for it)
+# scipy.spatial where it is first used (0.2–0.3 s to import: a run that generates no foam
+# does not wait for it)
 def Voronoi(*args, **kwargs):
     from scipy.spatial import Voronoi as made
-
-    return made(*args, **kwargs)
-
-
-def cKDTree(*args, **kwargs):
-    from scipy.spatial import cKDTree as made
 
     return made(*args, **kwargs)
 
