@@ -243,6 +243,25 @@ for k = 1 to 40 {
 """
 
 
+def _drag_errors(tmp_path, seed: int) -> np.ndarray:
+    """The 40 fx of TOW at the default settings less those at accuracy 1e-6, from SETTLE's
+    foam on ``seed``, each run through `froth run` as a user runs it."""
+    folder = tmp_path / f"seed{seed}"
+    folder.mkdir()
+    (folder / "settle.froth").write_text(SETTLE.replace("seed 1 ", f"seed {seed} "))
+    (folder / "tow.froth").write_text(TOW)
+    r = froth_run("run", "settle.froth", cwd=folder, timeout=300)
+    assert r.returncode == 0, r.stderr
+    drags = []
+    for extra in ([], ["--set", "accuracy=1e-6"]):
+        r = froth_run("run", "tow.froth", *extra, cwd=folder, timeout=300)
+        assert r.returncode == 0, r.stderr
+        rows = [ln.split()[1:] for ln in r.stdout.splitlines() if ln.startswith("drag ")]
+        drags.append(np.array(rows, float))
+    assert drags[0].shape == drags[1].shape == (40, 2)
+    return drags[0][:, 0] - drags[1][:, 0]
+
+
 @pytest.mark.integration
 def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_path):
     """The towed obstacle of scripts/scenes/obstacle_towed.froth (200 bubbles, 2R/d = 3),
@@ -256,21 +275,26 @@ def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_
     areas the stages leave off the gas law: the bounds, 0.04 RMS and 0.2 at most (a tenth and
     two fifths of the drag's 0.5 gamma s.d. over the travel, docs/scenes.md), hold the drift's
     gain (the kernel before fails both). They are seed 1's: the same scene on seeds 2-5 gives
-    RMS 0.036-0.058 and largest 0.17-0.28 on the same kernel (a T1 near the obstacle a sample
+    RMS 0.036-0.058 and largest 0.17-0.27 on the same kernel (a T1 near the obstacle a sample
     earlier or later than the tight run's; docs/performance-history.md, "The snap before the
-    FSAL evaluation"): a regression check on one realisation."""
-    (tmp_path / "settle.froth").write_text(SETTLE)
-    (tmp_path / "tow.froth").write_text(TOW)
-    r = froth_run("run", "settle.froth", cwd=tmp_path, timeout=300)
-    assert r.returncode == 0, r.stderr
-    drags = []
-    for extra in ([], ["--set", "accuracy=1e-6"]):
-        r = froth_run("run", "tow.froth", *extra, cwd=tmp_path, timeout=300)
-        assert r.returncode == 0, r.stderr
-        rows = [ln.split()[1:] for ln in r.stdout.splitlines() if ln.startswith("drag ")]
-        drags.append(np.array(rows, float))
-    default, tight = drags
-    assert default.shape == tight.shape == (40, 2)
-    err = default[:, 0] - tight[:, 0]
+    FSAL evaluation"): a regression check on one realisation, and the five seeds' test below
+    (slow) the bound the kernel keeps over realisations."""
+    err = _drag_errors(tmp_path, 1)
     assert np.sqrt(np.mean(err**2)) < 0.04
     assert np.abs(err).max() < 0.2
+
+
+@pytest.mark.slow  # about a minute on 2 cores: five seeds, each settled and towed twice
+@pytest.mark.integration
+def test_the_towed_obstacles_drag_over_five_seeds_follows_tight_runs(tmp_path):
+    """The drag test above over seeds 1-5 (200 drags), the form of it that does not rest on
+    one realisation of where the T1s near the obstacle fall. Measured on 25 Dec 2026 (9755356,
+    each seed's 40 fx against its run at 1e-6): RMS 0.022, 0.058, 0.036,
+    0.051, 0.044 by seed, 0.044 over the 200, the largest 0.27 (seed 2; 0.08-0.18 on the others). Bounds: the RMS over
+    the 200 at most 0.05, a tenth of the drag's 0.5 gamma s.d. over the travel (docs/scenes.md),
+    the default's error small against the drag's own fluctuation; no drag off by more than 0.4
+    (four fifths of the s.d.: a T1 near the obstacle a sample earlier or later than the tight
+    run's moves one drag that far, no more)."""
+    err = np.concatenate([_drag_errors(tmp_path, seed) for seed in range(1, 6)])
+    assert np.sqrt(np.mean(err**2)) < 0.05
+    assert np.abs(err).max() < 0.4
