@@ -179,13 +179,8 @@ def rhs_cost(n: int) -> dict:
     base = s.foam.copy()
     row = {"n": n, "points": base.n_points, "segments": base.n_segments}
     calls = max(3, int(6e6 / base.n_points))
-    rng = np.random.default_rng(0)
-    numberings = {
-        "film": order.film_order,
-        "spatial-ids": "spatial-ids",
-        "hilbert": order.hilbert_order,
-        "random": lambda f: rng.permutation(f.n_points),
-    }
+    kept = ("film", "spatial-ids", "hilbert", "random")  # (--compare's, less two)
+    numberings = {k: v for k, v in orders(base).items() if k in kept}
     keep = order.DISORDER
     order.DISORDER = float("inf")  # (the numbering given is kept)
     try:

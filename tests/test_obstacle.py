@@ -284,17 +284,17 @@ def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_
     assert np.abs(err).max() < 0.2
 
 
-@pytest.mark.slow  # about a minute on 2 cores: five seeds, each settled and towed twice
+@pytest.mark.slow  # 45 s on 2 cores: five seeds, each settled and towed twice
 @pytest.mark.integration
 def test_the_towed_obstacles_drag_over_five_seeds_follows_tight_runs(tmp_path):
     """The drag test above over seeds 1-5 (200 drags), the form of it that does not rest on
     one realisation of where the T1s near the obstacle fall. Measured on 25 Dec 2026 (9755356,
-    each seed's 40 fx against its run at 1e-6): RMS 0.022, 0.058, 0.036,
-    0.051, 0.044 by seed, 0.044 over the 200, the largest 0.27 (seed 2; 0.08-0.18 on the others). Bounds: the RMS over
-    the 200 at most 0.05, a tenth of the drag's 0.5 gamma s.d. over the travel (docs/scenes.md),
-    the default's error small against the drag's own fluctuation; no drag off by more than 0.4
-    (four fifths of the s.d.: a T1 near the obstacle a sample earlier or later than the tight
-    run's moves one drag that far, no more)."""
+    each seed's 40 fx against its run at 1e-6): RMS 0.022, 0.058, 0.036, 0.051, 0.044 by seed,
+    0.044 over the 200, the largest 0.27 (seed 2; 0.08-0.18 on the others). Bounds: the RMS
+    over the 200 at most 0.05, a tenth of the drag's 0.5 gamma s.d. over the travel
+    (docs/scenes.md), the default's error small against the drag's own fluctuation; no drag
+    off by more than 0.4 (four fifths of the s.d.: a T1 near the obstacle a sample earlier or
+    later than the tight run's moves one drag that far, no more)."""
     err = np.concatenate([_drag_errors(tmp_path, seed) for seed in range(1, 6)])
     assert np.sqrt(np.mean(err**2)) < 0.05
     assert np.abs(err).max() < 0.4
