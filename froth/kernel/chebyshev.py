@@ -106,7 +106,7 @@ def rkc_step(
     dzjm2 = 0.0
     d2zjm1 = 0.0
     d2zjm2 = 0.0
-    for _j in range(2, s + 1):
+    for j in range(2, s + 1):
         zj = 2.0 * w0 * zjm1 - zjm2
         dzj = 2.0 * w0 * dzjm1 - dzjm2 + 2.0 * zjm1
         d2zj = 2.0 * w0 * d2zjm1 - d2zjm2 + 4.0 * dzjm1
@@ -123,25 +123,23 @@ def rkc_step(
         if not np.isfinite(v):
             return False
         c0 = 1.0 - mu - nu
+        # Y_j into the buffer of Y_{j-2}, which each element is read from just before it is
+        # written, and the two then trade names (y1 the newest): no copies between stages;
+        # the last stage's into yjx, the step's end
+        outx, outm = (yjx, yjm) if j == s else (y2x, y2m)
         for p in range(P):
             for k in range(2):
-                yjx[p, k] = (
+                outx[p, k] = (
                     mu * y1x[p, k]
                     + nu * y2x[p, k]
                     + c0 * pos[p, k]
                     + h * mus * (fjx[p, k] - ajm1 * f0x[p, k])
                 )
         for q in range(S):
-            yjm[q] = mu * y1m[q] + nu * y2m[q] + c0 * mass[q] + h * mus * (fjm[q] - ajm1 * f0m[q])
+            outm[q] = mu * y1m[q] + nu * y2m[q] + c0 * mass[q] + h * mus * (fjm[q] - ajm1 * f0m[q])
         thj = mu * thjm1 + nu * thjm2 + mus * (1.0 - ajm1)
-        # shift
-        for p in range(P):
-            for k in range(2):
-                y2x[p, k] = y1x[p, k]
-                y1x[p, k] = yjx[p, k]
-        for q in range(S):
-            y2m[q] = y1m[q]
-            y1m[q] = yjm[q]
+        y1x, y2x = outx, y1x
+        y1m, y2m = outm, y1m
         thjm2 = thjm1
         thjm1 = thj
         bjm2 = bjm1
