@@ -20,9 +20,10 @@ import sys
 import time
 
 import numpy as np
+from kernel_inputs import kernel_inputs
 
 from froth.interp.session import Session
-from froth.kernel import ode, pressures, protocols, work
+from froth.kernel import ode, pressures, work
 
 
 def _timed(fn, reps: int) -> float:
@@ -44,14 +45,11 @@ def main(argv=None) -> int:
     s.settings.progress = False
     s.load(args.start)
     foam = s.foam
-    run = protocols.Run(foam, s.settings, None, None, "bench")
-    mesh = run._mesh()
-    prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    mesh, prm, w, stage = kernel_inputs(foam, s.settings, np.zeros(foam.n_bubbles), False)
     drag = ode.mobility_kind(mesh, prm)
     pos, mass, box = foam.pos.copy(), foam.seg_mass.copy(), foam.periods.copy()
     P, S, nb = len(pos), len(mass), len(mesh.bubble_start) - 1
     degree, k_width = work.sizes(mesh, P, S, nb, np.empty(P, np.int64))
-    w, stage = work.arrays(mesh, P, S, nb, np.zeros(nb))
     f0x, f0m = stage[0], stage[1]
     ode.rhs(mesh, prm, 0.0, pos, mass, box, w, f0x, f0m)
     pressures.gas_start(mesh, prm, 0.0, pos, w, f0x, False)

@@ -171,7 +171,9 @@ def _cpu_min(f, args, calls: int, rounds: int = 5) -> float:
 def rhs_cost(n: int) -> dict:
     """ns per point of one ``ode.rhs`` on `voronoi n seed 1 area 0.09` after `relax 0.0002`:
     in each numbering, and by pass in the default one."""
-    from froth.kernel import ode, protocols, work
+    from kernel_inputs import kernel_inputs
+
+    from froth.kernel import ode
 
     s = _session()
     s.run(f"voronoi {n} seed 1 area 0.09")
@@ -190,13 +192,9 @@ def rhs_cost(n: int) -> dict:
             else:
                 f = base.copy()
                 order.reorder_points(f, fn(f))
-            run = protocols.Run(f, s.settings, None, None, "bench")
-            run._topology()  # (it may remesh: the arrays are sized after it)
-            mesh = run._mesh()
-            prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            mesh, prm, w, stage = kernel_inputs(f, s.settings)
             P = f.n_points
             row["points"], row["segments"] = P, f.n_segments  # (after _topology's remesh)
-            w, stage = work.arrays(mesh, P, f.n_segments, f.n_bubbles, np.ones(f.n_bubbles))
             pos, mass, per = f.pos, f.seg_mass, f.periods
             rhs = (mesh, prm, 0.0, pos, mass, per, w, stage[0], stage[1], None)
             row[name] = round(1e9 * _cpu_min(ode.rhs, rhs, calls) / P, 2)

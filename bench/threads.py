@@ -87,17 +87,14 @@ def _evaluations(start: Path, n: int, parts: bool = False) -> dict:
     seconds of the serial rhs and one 7-stage serial RKC step (at 1 thread), and of par_rhs
     and par_step at 1 and 2 threads; with ``parts``, par_rhs's parallel regions alone too."""
     import numpy as np
+    from kernel_inputs import kernel_inputs
 
-    from froth.kernel import chebyshev, ode, parallel, protocols, work
+    from froth.kernel import chebyshev, ode, parallel
 
     s = _session(1)
     foam = s.load(str(start))
-    run = protocols.Run(foam, s.settings, None, None, "bench")
-    run._topology()
-    mesh = run._mesh()
-    prm = run._params(0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    P, S, nb = foam.n_points, foam.n_segments, foam.n_bubbles
-    w, stage = work.arrays(mesh, P, S, nb, np.ones(nb))
+    mesh, prm, w, stage = kernel_inputs(foam, s.settings)
+    P = foam.n_points
     pos, mass, periods = foam.pos, foam.seg_mass, foam.periods
     args = (mesh, prm, 0.0, pos, mass, periods, w, stage[0], stage[1])
     # a step of 7 stages and h = 1e-4 (its result is not used: only its cost)

@@ -272,9 +272,10 @@ def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_
     onto the curves ahead of its FSAL evaluation); the kernel before the gas pressures' drift
     on walls (docs/physics.md, "The gas pressures' drift") gave 0.045 and 0.25 (6,279). The
     error is in the gas law's pressures on the obstacle (the films' share is 1e-4), read at
-    areas the stages leave off the gas law: the bounds, 0.04 RMS and 0.2 at most (a tenth and
-    two fifths of the drag's 0.5 gamma s.d. over the travel, docs/scenes.md), hold the drift's
-    gain (the kernel before fails both). They are seed 1's: the same scene on seeds 2-5 gives
+    areas the stages leave off the gas law: the bounds, 0.04 RMS (inside a tenth of the drag's
+    0.5 gamma s.d. over the travel, docs/scenes.md, which is 0.05, and below the kernel before's
+    0.045) and 0.2 at most (two fifths of the s.d.), hold the drift's gain (the kernel before
+    fails both). They are seed 1's: the same scene on seeds 2-5 gives
     RMS 0.036-0.058 and largest 0.17-0.27 on the same kernel (a T1 near the obstacle a sample
     earlier or later than the tight run's; docs/performance-history.md, "The snap before the
     FSAL evaluation"): a regression check on one realisation, and the five seeds' test below
