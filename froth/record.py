@@ -90,14 +90,51 @@ class Recorder:
             self._block = np.empty((CHUNK, len(COLUMNS)))
             self._fill = 0
         if len(self) > MAX_MEMORY_ROWS:
-            data = self._data()[::2]
-            self._stride *= 2
-            self.thinned = True
-            full = len(data) // CHUNK * CHUNK
-            self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
-            self._block = np.empty((CHUNK, len(COLUMNS)))
-            self._fill = len(data) - full
-            self._block[: self._fill] = data[full:]
+            self._thin()
+
+    def _keep_block(self, rows: np.ndarray) -> None:
+        """``_keep`` of each row of ``rows`` in turn, with numpy: the rows its stride keeps
+        copied in as blocks, and the series thinned where the row that takes it past
+        MAX_MEMORY_ROWS was kept, as ``_keep`` does it."""
+        n, i = len(rows), 0
+        while i < n:
+            first = i + (-self._seen) % self._stride  # (the next row whose offer is kept)
+            if first >= n:
+                break
+            room = MAX_MEMORY_ROWS + 1 - len(self)  # (the room-th kept row thins the series)
+            kept = rows[first : n : self._stride][:room]
+            self._append(kept)
+            if len(kept) < room:
+                break
+            last = first + (len(kept) - 1) * self._stride
+            self._seen += last + 1 - i
+            i = last + 1
+            self._thin()
+        self._seen += n - i
+
+    def _append(self, rows: np.ndarray) -> None:
+        """Copy rows into the blocks of the in-memory series."""
+        k = 0
+        while k < len(rows):
+            take = min(CHUNK - self._fill, len(rows) - k)
+            self._block[self._fill : self._fill + take] = rows[k : k + take]
+            self._fill += take
+            k += take
+            if self._fill == CHUNK:
+                self._blocks.append(self._block)
+                self._block = np.empty((CHUNK, len(COLUMNS)))
+                self._fill = 0
+
+    def _thin(self) -> None:
+        """Every second row dropped, and from then on only every second one kept."""
+        data = self._data()[::2]
+        self._stride *= 2
+        self.thinned = True
+        full = len(data) // CHUNK * CHUNK
+        self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
+        self._block = np.empty((CHUNK, len(COLUMNS)))
+        self._fill = len(data) - full
+        self._block[: self._fill] = data[full:]
 
     def _data(self) -> np.ndarray:
         return np.concatenate([*self._blocks, self._block[: self._fill]], axis=0)
@@ -111,16 +148,35 @@ class Recorder:
         row = tuple(values)
         self._keep(row)
         if self._file is not None:
-            if self.extra:
-                row = (*row, *(_number(v) for v in self.extra_at(row[0])))
-            line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
+            self._write(row)
+
+    def row_block(self, rows: np.ndarray) -> None:
+        """``row_values`` of each row of ``rows`` ((n, len(COLUMNS)) floats) in turn: the
+        in-memory series and the CSV as those calls leave them (where a write fails, the
+        series holds the rows up to the one that failed, as there)."""
+        if self._file is None:
+            self._keep_block(rows)
+            return
+        for k, row in enumerate(rows.tolist()):
             try:
-                self._file.write_line(line)
-            finally:
-                if self._file.closed:  # the write failed: the stream gave up the file
-                    self._file = None
-            self._sha.update(line.encode("utf-8"))
-            self.rows_written += 1
+                self._write(tuple(row))
+            except BaseException:
+                self._keep_block(rows[: k + 1])
+                raise
+        self._keep_block(rows)
+
+    def _write(self, row: tuple) -> None:
+        """One row to the CSV, a line."""
+        if self.extra:
+            row = (*row, *(_number(v) for v in self.extra_at(row[0])))
+        line = ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
+        try:
+            self._file.write_line(line)
+        finally:
+            if self._file.closed:  # the write failed: the stream gave up the file
+                self._file = None
+        self._sha.update(line.encode("utf-8"))
+        self.rows_written += 1
 
     def __len__(self) -> int:
         return len(self._blocks) * CHUNK + self._fill

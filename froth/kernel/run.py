@@ -620,39 +620,67 @@ class Run(RunState, Progress, ExplicitDriver, RkcDriver):
 
     def _resample(self, raw: np.ndarray) -> None:
         """Feed the recorder rows at t = t0 + k record_dt, interpolated linearly in time between
-        the kernel's per-step rows (the T1 count is taken from the earlier row: it is a count)."""
-        if self.recorder is None:
+        the kernel's per-step rows (the T1 count is taken from the earlier row: it is a count).
+
+        A target time goes to the first row at or past it (its time, with a 1e-12 relative
+        slack), interpolated from the row before it (the last call's last row for the first);
+        the targets are t0 + record_dt + record_dt + ..., summed one at a time. In batches of
+        RESAMPLE_CHECK rows, with a look at the interrupt between them (a long step between
+        fine rows), each batch's rows formed and handed over at once (``_put_rows``)."""
+        if self.recorder is None or len(raw) == 0:
             return
         col_t, col_t1 = ROW_KEYS.index("t"), ROW_KEYS.index("t1")
-        written = 0
-        for r in raw:
-            prev = self._last_row
-            while self._next_record <= r[col_t] + 1e-12 * max(1.0, abs(r[col_t])):
-                t = self._next_record
-                if prev is None or r[col_t] - prev[col_t] <= 0.0 or t >= r[col_t]:
-                    out = r.copy()
-                else:
-                    a = (t - prev[col_t]) / (r[col_t] - prev[col_t])
-                    out = prev + a * (r - prev)
-                    out[col_t1] = prev[col_t1]
-                out[col_t] = t
-                self._put_row(out.tolist())
-                self._next_record += self._record_dt
-                written += 1
-                if written % RESAMPLE_CHECK == 0:  # (a long step between fine rows)
-                    self._check_interrupt()
-            self._last_row = r.copy()
+        times = raw[:, col_t]
+        # the targets row i takes are those up to its reach no earlier row took: the first row
+        # whose reach (the running largest) is at or past a target takes it
+        reach = np.maximum.accumulate(times + 1e-12 * np.maximum(1.0, np.abs(times)))
+        last = reach[-1]
+        before = self._last_row
+        while self._next_record <= last:
+            targets = []
+            t = self._next_record
+            while t <= last and len(targets) < RESAMPLE_CHECK:
+                targets.append(t)
+                t += self._record_dt
+            at = np.asarray(targets)
+            idx = np.searchsorted(reach, at, side="left")
+            rows = raw[idx]
+            # the rows before: the previous kernel row of each (NaN where there is none)
+            prev = np.empty_like(rows)
+            inner = idx > 0
+            prev[inner] = raw[idx[inner] - 1]
+            if before is None:
+                prev[~inner] = np.nan
+            else:
+                prev[~inner] = before
+            t_row, t_prev = rows[:, col_t], prev[:, col_t]
+            mix = (t_row - t_prev > 0.0) & (at < t_row)  # (False where prev is NaN)
+            a = (at[mix] - t_prev[mix]) / (t_row[mix] - t_prev[mix])
+            out = rows.copy()
+            out[mix] = prev[mix] + a[:, None] * (rows[mix] - prev[mix])
+            out[mix, col_t1] = prev[mix, col_t1]
+            out[:, col_t] = at
+            self._put_rows(out)
+            self._next_record = t
+            if self._next_record <= last:
+                self._check_interrupt()
+        self._last_row = raw[-1].copy()
 
-    def _put_row(self, values: list) -> None:
-        """A kernel row (floats in ROW_KEYS order), the T2 count appended (COLUMNS), to the
-        recorder: as they are if it takes them (froth.record.Recorder.row_values), else as
-        the {column: value} of any recorder."""
+    def _put_rows(self, rows: np.ndarray) -> None:
+        """Kernel rows (one a row, floats in ROW_KEYS order), the T2 count appended
+        (COLUMNS), to the recorder: as a block if it takes them (froth.record.Recorder.
+        row_block), else one by one as {column: value}: any recorder."""
+        if not len(rows):
+            return
         rec = self.recorder
-        values = [*values, float(len(self.foam.t2_log))]
-        if hasattr(rec, "row_values"):
-            rec.row_values(values)
+        block = np.empty((len(rows), rows.shape[1] + 1))
+        block[:, :-1] = rows
+        block[:, -1] = float(len(self.foam.t2_log))
+        if hasattr(rec, "row_block"):
+            rec.row_block(block)
         else:
-            rec.row(dict(zip(COLUMNS, values, strict=True)))
+            for values in block.tolist():
+                rec.row(dict(zip(COLUMNS, values, strict=True)))
 
     def _adopt(self, mesh) -> None:
         """Take the connectivity of a mesh the RKC kernel remeshed or swapped (films and

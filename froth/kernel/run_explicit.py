@@ -214,14 +214,12 @@ class ExplicitDriver:
                     if resampled:
                         self._resample(rows[:nrows])
                     else:
-                        for r in rows[:nrows]:
-                            self._put_row(r.tolist())
+                        self._put_rows(rows[:nrows])
                         if nrows:  # (where RKC's resampling goes on after a handover)
                             self._last_row = rows[nrows - 1].copy()
                             self._next_record = self._last_row[COL_T] + self._record_dt
                 else:
-                    for r in rows[:nrows]:
-                        self._put_row(r.tolist())
+                    self._put_rows(rows[:nrows])
                 self._progress()
                 if fallback and status == step.BLOWUP:
                     # (the kernel stopped before the step that failed): RKC goes on from here

@@ -5,7 +5,7 @@ from them (a checkpoint that lacks a field written by a later froth gets its def
 with a field this froth does not know is refused, naming it). The objects a run is handed
 (the foam, the settings, the recorder, the frames, the interrupt, the checkpoint hook) and the
 wall clock are not state. ROW_KEYS is the kernels' record row: docs/contract.md's columns but
-the last (T2s happen between kernel calls, so ``_put_row`` appends their count).
+the last (T2s happen between kernel calls, so ``_put_rows`` appends their count).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from froth.kernel import modes, step
 from froth.record import COLUMNS
 
 # the kernels' record row (froth.kernel.step.ROW_WIDTH floats), docs/contract.md's columns
-# but the last: T2s happen between kernel calls, so ``_put_row`` appends their count
+# but the last: T2s happen between kernel calls, so ``_put_rows`` appends their count
 ROW_KEYS = COLUMNS[:-1]
 assert COLUMNS[-1] == "t2" and len(ROW_KEYS) == step.ROW_WIDTH
 COL_T = ROW_KEYS.index("t")
