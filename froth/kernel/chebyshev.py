@@ -119,7 +119,7 @@ def rkc_step(
             if not (y1m[q] > 0.0):
                 return False
         box_at(prm, box_ref, strain_ref, time + h * thjm1, box)
-        v = rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm, extras)
+        v = rhs(mesh, prm, time + h * thjm1, y1x, y1m, box, w, fjx, fjm, extras, np.bool_(False))
         if not np.isfinite(v):
             return False
         c0 = 1.0 - mu - nu

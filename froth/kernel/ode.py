@@ -144,7 +144,7 @@ def box_at(prm, periods_ref, strain_ref, t, out):
 
 
 @njit(cache=True, fastmath=FAST_RKC, error_model="numpy")
-def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
+def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True, seg_known=False):
     """Velocities (P, 2) and surfactant rates dm/dt (S,) of the state (pos, mass) at time t in
     the box ``periods``; ``w`` holds the work arrays (on return: the segment vectors, lengths,
     tensions and the mobilities of this state). Returns the largest speed.
@@ -157,7 +157,9 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
     without scattering into per-point accumulators. extras: None for a scene without walls
     and the cyclic exchange, whose code is then pruned from the compile (numba drops the
     branches on a None argument: ``froth.kernel.rkc.run_rkc``); True (the default) keeps it,
-    the mesh deciding at run time."""
+    the mesh deciding at run time. seg_known: w.seg.dx, dy, ln already hold the segments of
+    (pos, periods) (``segments``, the same function: the same bits), as at a fresh F0 after the
+    step loop's topology check; they are not computed again."""
     seg_a, seg_b = mesh.seg_a, mesh.seg_b
     is_vertex, fixed = mesh.is_vertex, mesh.fixed
     S = len(seg_a)
@@ -176,7 +178,8 @@ def rhs(mesh, prm, t, pos, mass, periods, w, vel, dmass, extras=True):
     lam = prm.lam
     if extras is not None and has_walls(mesh.cons):  # the curves where they are at t
         set_time(mesh.cons, t)
-    segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
+    if not seg_known:
+        segments(pos, seg_a, seg_b, mesh.seg_wrap, periods, dx, dy, ln)
     # Eq. 6 (tx, ty, cs are scratch until filled below)
     tensions(mass, ln, mesh.seg_gamma0, prm.E_hat, surf, dx, dy, gam, tx, ty, cs)
     if extras is not None and surf and has_walls(mesh.cons):  # a wall piece's own tension

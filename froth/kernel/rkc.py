@@ -379,8 +379,8 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 areas_known = True
                 for b in range(nb):
                     w.bub.pres[b] = gas_pressure(mesh.gas_c[b], w.bub.a_end[b])
-            if par is None:
-                vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras)
+            if par is None:  # (w.seg: the segments of pos in box, from the loop's top)
+                vmax = rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m, extras, np.bool_(True))
             else:  # (all cores: froth.kernel.parallel)
                 vmax = par_rhs(mesh, prm, time, pos, mass, box, w, f0x, f0m)
             evals += 1
@@ -539,7 +539,7 @@ def run_rkc(mesh, prm, pos, mass, periods, pressure_out, span, rules, logs, extr
                 # the embedded estimate needs F at the new point (FSAL: the next step's F0)
                 box_at(prm, box_ref, strain_ref, time + hh, box)
                 if par is None:
-                    rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras)
+                    rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm, extras, np.bool_(False))
                 else:
                     par_rhs(mesh, prm, time + hh, yjx, yjm, box, w, fjx, fjm)
                 evals += 1

@@ -168,7 +168,7 @@ def power_rho(mesh, prm, t, pos, mass, box, w, f0x, f0m, scratch, len_scale, ext
             yx[p, 1] = pos[p, 1] + f * vx[p, 1]
         for q in range(S):
             ym[q] = mass[q] + f * vm[q]
-        rhs(mesh, prm, t, yx, ym, box, w, fx, fm, extras)
+        rhs(mesh, prm, t, yx, ym, box, w, fx, fm, extras, np.bool_(False))
         evals += 1
         for p in range(P):
             vx[p, 0] = fx[p, 0] - f0x[p, 0]
