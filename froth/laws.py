@@ -32,9 +32,9 @@ import numpy as np
 from numba import njit
 
 # the laws' floating-point flags, which are also RKC's (froth.kernel.modes.FAST_RKC, where the
-# reasons are): signed zeros ignored and a * b + c contracted, no reassociation, no
-# approximate functions
-FLAGS = {"nsz", "contract"}
+# reasons are): signed zeros ignored; no contraction, reassociation or approximate functions,
+# which let LLVM change a result
+FLAGS = {"nsz"}
 
 
 def _law(fn):

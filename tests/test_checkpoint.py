@@ -200,3 +200,43 @@ def test_a_fresh_compile_and_a_cached_kernel_write_the_same_bytes(tmp_path):
     assert any((tmp_path / "cache").rglob("*.nbi"))  # the second run had a cache to load
     for name in OUTPUTS:
         assert (tmp_path / "run1" / name).read_bytes() == (tmp_path / "run2" / name).read_bytes()
+
+
+WALLED = """set E_hat 0
+set l_min 0.01
+set l_max 0.04
+set progress off
+voronoi 200 seed 2 area 0.01 lloyd 5 channel 1 obstacle 0.15
+constraint[1].slip = 0
+constraint[2].slip = 0
+relax 0.2
+dump "settled.froth"
+"""
+PERIODIC_FIRST = "voronoi 30 seed 1 area 0.09\nrelax 0.05\nshear 0.05 rate 1\n"
+
+
+@pytest.mark.slow
+def test_a_scenes_bits_do_not_depend_on_what_compiled_the_cache_before_it(tmp_path):
+    # The same walled script (tests/test_obstacle.py's settle on seed 2) against two empty
+    # cache folders, one where it is the first thing run and one where a periodic script ran
+    # first: the kernels the walled run needs are then partly compiled and partly loaded
+    # (numba's cache holds machine code, so a callee loaded from it is not inlined into a
+    # caller compiled after it, one compiled with it may be). With fused multiply-adds
+    # allowed (fastmath "contract") the two settled foams differed (three cache histories
+    # gave three dumps, and the five-seed drag test's RMS 0.044 or 0.065 with them); with no
+    # flag that lets LLVM change a result, the dumps are the same bytes (docs/limits.md,
+    # "Bits and the numba cache"). Slow: each cache compiles the kernels (~2-4 min).
+    dumps = []
+    for first in (None, PERIODIC_FIRST):
+        env = froth_env(NUMBA_CACHE_DIR=str(tmp_path / f"cache{len(dumps)}"))
+        folder = tmp_path / f"run{len(dumps)}"
+        folder.mkdir()
+        if first is not None:
+            (folder / "first.froth").write_text(first)
+            r = froth_run("run", "first.froth", cwd=folder, timeout=900, env=env)
+            assert r.returncode == 0, r.stderr
+        (folder / "settle.froth").write_text(WALLED)
+        r = froth_run("run", "settle.froth", cwd=folder, timeout=900, env=env)
+        assert r.returncode == 0, r.stderr
+        dumps.append((folder / "settled.froth").read_bytes())
+    assert dumps[0] == dumps[1]

@@ -23,18 +23,15 @@ PRESSURE_NONE, PRESSURE_GAS, PRESSURE_EXACT, PRESSURE_GAS_IMPLICIT = 0, 1, 2, 3
 SHEAR_NONE, SHEAR_RATE, SHEAR_OSCILLATE = 0, 1, 2
 
 # fast-math without the no-NaN/no-Inf assumptions: the blow-up checks must see NaN; and
-# without "reassoc": with it LLVM may reorder floating-point sums (vectorised reductions),
-# and the code numba runs in the process that compiles the kernel and the code it loads
-# from its cache later summed in different orders (results differing in the last bits
-# between the first run after an install and every later one). Without it the two agree
-# bit for bit, at no measurable cost (docs/limits.md, "Bits and the numba cache").
-FAST = {"nsz", "arcp", "contract", "afn"}
-# the RKC kernels' fastmath (and of what they call here): FAST without arcp and afn. Once
-# numba's numpy error model let their loops vectorise, LLVM's reciprocal estimates (arcp, afn)
-# made the code a process compiled and the code it loaded from numba's cache differ in the
-# last bits (a run compiled fresh and a run from the cache wrote different CSVs, which broke
-# kill-and-resume); without them the two agree bit for bit (docs/limits.md, "Bits and the
-# numba cache")
+# without any flag that lets LLVM change a result: "reassoc" (sums reordered into vectorised
+# reductions), "arcp" and "afn" (reciprocal and function estimates) made the code a process
+# compiled and the code it loaded from numba's cache differ in the last bits, and "contract"
+# (a * b + c fused) made the code of a kernel depend on which of its callees were compiled
+# with it and which loaded from the cache (machine code, not inlined): a scene's bits followed
+# the cache's history, what ran first after an install. Only "nsz" (the sign of a zero) is
+# left, at about 1% of the default's CPU (docs/limits.md, "Bits and the numba cache"). FAST
+# is the explicit step's loops', FAST_RKC RKC's and what it calls: the same set now
+FAST = {"nsz"}
 FAST_RKC = FLAGS  # (froth.laws compiles the laws with the same set)
 
 # a segment's film, as the kernels' topology test reads it (Mesh.seg_single): a film of several
