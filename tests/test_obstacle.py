@@ -267,16 +267,18 @@ def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_
     """The towed obstacle of scripts/scenes/obstacle_towed.froth (200 bubbles, 2R/d = 3),
     settled once and dumped, then towed at 0.1 from the dump by `froth run` at the default
     settings and with `--set accuracy=1e-6`: the 40 drags (fx every 0.01 of time, |fx| up to
-    1.4 gamma) of the default run against the tight run's. Measured on 25 Dec 2026: RMS 0.022,
-    largest 0.081 (5,352 evaluations; 0.029 and 0.12 in 5,673 before a step's end was snapped
-    onto the curves ahead of its FSAL evaluation); the kernel before the gas pressures' drift
+    1.4 gamma) of the default run against the tight run's. Measured on 25 Dec 2026 with every
+    kernel at fastmath nsz alone (the same on any numba cache, docs/limits.md): RMS 0.031,
+    largest 0.146; with contract, on one cache's history, 0.022 and 0.081 (5,352 evaluations;
+    0.029 and 0.12 in 5,673 before a step's end was snapped onto the curves ahead of its FSAL
+    evaluation); the kernel before the gas pressures' drift
     on walls (docs/physics.md, "The gas pressures' drift") gave 0.045 and 0.25 (6,279). The
     error is in the gas law's pressures on the obstacle (the films' share is 1e-4), read at
     areas the stages leave off the gas law: the bounds, 0.04 RMS (inside a tenth of the drag's
     0.5 gamma s.d. over the travel, docs/scenes.md, which is 0.05, and below the kernel before's
     0.045) and 0.2 at most (two fifths of the s.d.), hold the drift's gain (the kernel before
     fails both). They are seed 1's: the same scene on seeds 2-5 gives
-    RMS 0.036-0.058 and largest 0.17-0.27 on the same kernel (a T1 near the obstacle a sample
+    RMS 0.043-0.056 and largest 0.17-0.21 on the same kernel (a T1 near the obstacle a sample
     earlier or later than the tight run's; docs/performance-history.md, "The snap before the
     FSAL evaluation"): a regression check on one realisation, and the five seeds' test below
     (slow) the bound the kernel keeps over realisations."""
@@ -289,9 +291,11 @@ def test_a_towed_obstacles_drag_at_the_default_accuracy_follows_a_tight_run(tmp_
 @pytest.mark.integration
 def test_the_towed_obstacles_drag_over_five_seeds_follows_tight_runs(tmp_path):
     """The drag test above over seeds 1-5 (200 drags), the form of it that does not rest on
-    one realisation of where the T1s near the obstacle fall. Measured on 25 Dec 2026 (9755356,
-    each seed's 40 fx against its run at 1e-6): RMS 0.022, 0.058, 0.036, 0.051, 0.044 by seed,
-    0.044 over the 200, the largest 0.27 (seed 2; 0.08-0.18 on the others). Bounds: the RMS
+    one realisation of where the T1s near the obstacle fall. Measured on 25 Dec 2026 (34cd81f,
+    every kernel at fastmath nsz alone, each seed's 40 fx against its run at 1e-6): RMS 0.031,
+    0.056, 0.048, 0.048, 0.043 by seed, 0.046 over the 200, the largest 0.21 (seed 2; 0.15-0.18
+    on the others); with contract the figures followed the numba cache's history (0.044 over
+    the 200 on one, 0.065 and a largest of 0.63 on another). Bounds: the RMS
     over the 200 at most 0.05, a tenth of the drag's 0.5 gamma s.d. over the travel
     (docs/scenes.md), the default's error small against the drag's own fluctuation; no drag
     off by more than 0.4 (four fifths of the s.d.: a T1 near the obstacle a sample earlier or
