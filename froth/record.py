@@ -76,26 +76,11 @@ class Recorder:
         self._seen = 0
         self.thinned = False
 
-    def _keep(self, row: tuple[float, ...]) -> None:
-        """Add a row to the in-memory series, in blocks of CHUNK rows; past MAX_MEMORY_ROWS
-        every second row is dropped (and from then on only every second one kept), so a run
-        of any length holds at most MAX_MEMORY_ROWS rows, over its whole span."""
-        self._seen += 1
-        if (self._seen - 1) % self._stride:
-            return
-        self._block[self._fill] = row
-        self._fill += 1
-        if self._fill == CHUNK:
-            self._blocks.append(self._block)
-            self._block = np.empty((CHUNK, len(COLUMNS)))
-            self._fill = 0
-        if len(self) > MAX_MEMORY_ROWS:
-            self._thin()
-
     def _keep_block(self, rows: np.ndarray) -> None:
-        """``_keep`` of each row of ``rows`` in turn, with numpy: the rows its stride keeps
-        copied in as blocks, and the series thinned where the row that takes it past
-        MAX_MEMORY_ROWS was kept, as ``_keep`` does it."""
+        """Add rows to the in-memory series, in blocks of CHUNK rows: of the rows offered, every
+        ``_stride``-th is kept; when a kept row takes the series past MAX_MEMORY_ROWS every
+        second row is dropped (and from then on only every second one kept), so a run of any
+        length holds at most MAX_MEMORY_ROWS rows, over its whole span."""
         n, i = len(rows), 0
         while i < n:
             first = i + (-self._seen) % self._stride  # (the next row whose offer is kept)
@@ -127,14 +112,16 @@ class Recorder:
 
     def _thin(self) -> None:
         """Every second row dropped, and from then on only every second one kept."""
-        data = self._data()[::2]
+        self._set_data(self._data()[::2])
         self._stride *= 2
         self.thinned = True
-        full = len(data) // CHUNK * CHUNK
-        self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
+
+    def _set_data(self, data: np.ndarray) -> None:
+        """The in-memory series made ``data`` (rows of COLUMNS), in fresh blocks."""
+        self._blocks = []
         self._block = np.empty((CHUNK, len(COLUMNS)))
-        self._fill = len(data) - full
-        self._block[: self._fill] = data[full:]
+        self._fill = 0
+        self._append(data)
 
     def _data(self) -> np.ndarray:
         return np.concatenate([*self._blocks, self._block[: self._fill]], axis=0)
@@ -145,15 +132,14 @@ class Recorder:
 
     def row_values(self, values) -> None:
         """Record one sample given as floats in ``COLUMNS`` order (the kernels' rows)."""
-        row = tuple(values)
-        self._keep(row)
-        if self._file is not None:
-            self._write(row)
+        self.row_block(np.asarray(values, dtype=float).reshape(1, -1))
 
     def row_block(self, rows: np.ndarray) -> None:
-        """``row_values`` of each row of ``rows`` ((n, len(COLUMNS)) floats) in turn: the
-        in-memory series and the CSV as those calls leave them (where a write fails, the
-        series holds the rows up to the one that failed, as there)."""
+        """Record rows ((n, len(COLUMNS)) floats) in turn: into the in-memory series
+        (``_keep_block``) and, while a CSV is open, each a line of it (where a write fails, the
+        series holds the rows up to the one that failed)."""
+        if rows.ndim != 2 or rows.shape[1] != len(COLUMNS):  # (before anything is written)
+            raise ValueError(f"record rows need {len(COLUMNS)} columns, not shape {rows.shape}")
         if self._file is None:
             self._keep_block(rows)
             return
@@ -222,12 +208,7 @@ class Recorder:
         }
 
     def restore_memory(self, state: dict) -> None:
-        data = np.asarray(state["data"], dtype=float).reshape(-1, len(COLUMNS))
-        full = len(data) // CHUNK * CHUNK
-        self._blocks = [data[i : i + CHUNK].copy() for i in range(0, full, CHUNK)]
-        self._block = np.empty((CHUNK, len(COLUMNS)))
-        self._fill = len(data) - full
-        self._block[: self._fill] = data[full:]
+        self._set_data(np.asarray(state["data"], dtype=float).reshape(-1, len(COLUMNS)))
         self._stride, self._seen = int(state["stride"]), int(state["seen"])
         self.thinned = bool(state["thinned"])
 

@@ -1,7 +1,7 @@
 """The record's rows handed over as blocks (``Run._resample``, ``Run._put_rows``,
 ``Recorder.row_block``) give exactly what one row at a time gave: the same resampled rows, the
 same in-memory series (its thinning too) and the same CSV bytes. The oracles are the one-row
-loops the blocks replaced, kept here as they were."""
+loops and rules the blocks replaced, kept here as they were."""
 
 from __future__ import annotations
 
@@ -114,39 +114,72 @@ def test_the_resampling_batches_look_at_the_interrupt_between_them(monkeypatch):
     assert looks == [10, 20]
 
 
+def _kept_one_by_one(rows, limit):
+    """The in-memory series the per-row ``Recorder._keep`` left (its rule, verbatim but for
+    the blocks it stored the rows in): (data, stride, rows seen, thinned)."""
+    data, stride, seen, thinned = [], 1, 0, False
+    for row in rows.tolist():
+        seen += 1
+        if (seen - 1) % stride:
+            continue
+        data.append(row)
+        if len(data) > limit:
+            data = data[::2]
+            stride *= 2
+            thinned = True
+    return np.asarray(data), stride, seen, thinned
+
+
+def _csv_one_by_one(rows):
+    """The CSV's lines the per-row ``Recorder.row_values`` wrote (its format, verbatim)."""
+    return [
+        ",".join(repr(v) if not math.isnan(v) else "nan" for v in row) + "\n"
+        for row in rows.tolist()
+    ]
+
+
 @pytest.mark.parametrize("with_csv", [False, True])
 def test_a_block_leaves_the_series_and_the_csv_as_its_rows_one_by_one(
     tmp_path, monkeypatch, with_csv
 ):
-    """Two recorders fed the same 700 rows, one by ``row_values`` row by row, the other by
-    ``row_block`` in blocks of 1 to 90 rows, with the series' blocks 16 rows long and its
-    limit 100 rows (so it is thinned three times, in the middle of blocks): the same series
-    (data, stride, rows seen, thinned), and with a CSV the same file, byte for byte."""
+    """700 rows recorded in blocks of 1 to 90 rows (``row_block``; ``row_values`` is a block
+    of one), with the series' blocks 16 rows long and its limit 100 rows (so it is thinned
+    three times, in the middle of blocks): the same series (data, stride, rows seen, thinned)
+    as the per-row rule keeps, and with a CSV the header and the per-row lines, byte for
+    byte."""
     monkeypatch.setattr(record, "CHUNK", 16)
     monkeypatch.setattr(record, "MAX_MEMORY_ROWS", 100)
     rng = np.random.default_rng(7)
     rows = rng.normal(size=(700, len(COLUMNS)))
     rows[5, 3] = math.nan
-    one, block = Recorder(), Recorder()
+    block = Recorder()
     if with_csv:
-        one.open(tmp_path / "one.csv")
         block.open(tmp_path / "block.csv")
-    for r in rows.tolist():
-        one.row_values(r)
-    i = 0
+    block.row_values(rows[0].tolist())
+    i = 1
     while i < len(rows):
         k = int(rng.integers(1, 91))
         block.row_block(rows[i : i + k])
         i += k
-    a, b = one.memory_state(), block.memory_state()
-    assert a["thinned"] and a["stride"] == 8  # (thinned three times)
-    np.testing.assert_array_equal(a["data"], b["data"])
-    assert (a["stride"], a["seen"], a["thinned"]) == (b["stride"], b["seen"], b["thinned"])
+    data, stride, seen, thinned = _kept_one_by_one(rows, 100)
+    got = block.memory_state()
+    assert thinned and stride == 8  # (thinned three times)
+    np.testing.assert_array_equal(got["data"], data)
+    assert (got["stride"], got["seen"], got["thinned"]) == (stride, seen, thinned)
     if with_csv:
-        one.close()
         block.close()
-        assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "block.csv").read_bytes()
-        assert one.rows_written == block.rows_written == 700
+        want = ",".join(COLUMNS) + "\n" + "".join(_csv_one_by_one(rows))
+        assert (tmp_path / "block.csv").read_text() == want
+        assert block.rows_written == 700
+
+
+def test_a_row_of_the_wrong_width_is_refused_before_anything_is_written(tmp_path):
+    """A row of one column too few: a ValueError, and neither the series nor the CSV has it."""
+    rec = Recorder()
+    rec.open(tmp_path / "r.csv")
+    with pytest.raises(ValueError, match="columns"):
+        rec.row_values([1.0] * (len(COLUMNS) - 1))
+    assert len(rec) == 0 and rec.rows_written == 0
 
 
 def test_a_target_at_a_rows_reach_goes_to_that_row():
