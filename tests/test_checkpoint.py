@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 from conftest import froth_env, froth_run, inode, kill_after_checkpoint, start
+from test_obstacle import SETTLE
 
 pytestmark = pytest.mark.integration
 
@@ -202,16 +203,7 @@ def test_a_fresh_compile_and_a_cached_kernel_write_the_same_bytes(tmp_path):
         assert (tmp_path / "run1" / name).read_bytes() == (tmp_path / "run2" / name).read_bytes()
 
 
-WALLED = """set E_hat 0
-set l_min 0.01
-set l_max 0.04
-set progress off
-voronoi 200 seed 2 area 0.01 lloyd 5 channel 1 obstacle 0.15
-constraint[1].slip = 0
-constraint[2].slip = 0
-relax 0.2
-dump "settled.froth"
-"""
+WALLED = SETTLE.replace("seed 1 ", "seed 2 ")  # (the obstacle test's settle, seed 2)
 PERIODIC_FIRST = "voronoi 30 seed 1 area 0.09\nrelax 0.05\nshear 0.05 rate 1\n"
 
 
